@@ -1,0 +1,134 @@
+//! Monomial → Bernstein conversion on the box `[-1,1]³` and the rigorous range enclosure it
+//! gives.
+//!
+//! Every family's monomials have each exponent `≤ n`, so any polynomial is converted in the
+//! tensor Bernstein basis of degree `(n, n, n)`:
+//! `f = Σ b_{lmq} Bₗⁿ(u) Bₘⁿ(v) B_qⁿ(w)` with `u = (x+1)/2` and so on. By the convex-hull
+//! property `min b ≤ f ≤ max b` on the box, and the corner coefficients equal the values at
+//! the corners, so the enclosure is exact when the extrema lie at corners.
+//!
+//! The conversion of `xⁱ` to degree-`n` Bernstein coefficients is the blossom
+//! `M[l][i] = Σ_s C(l,s)·C(n−l,i−s)·(−1)^(i−s) / C(n,i)`, an average of `±1` products, so
+//! `|M| ≤ 1`. Three passes (one per axis) cost `3(n+1)⁴` multiply-adds.
+//!
+//! **Rigour.** f64 rounding in the conversion changes each coefficient by at most
+//! `γ_{6n+9}·Σ|cᵢⱼₖ|` (three passes of `n+1`-term sums, each entry of `M` itself carrying
+//! `≤ (n+2)` roundings, and `|M| ≤ 1`); [`BernsteinBox::range`] widens by twice that, so the
+//! returned interval contains every real value of the polynomial on the box.
+
+use crate::Poly;
+
+/// The tensor Bernstein form of a polynomial over `[-1,1]³`.
+#[derive(Clone, Debug)]
+pub struct BernsteinBox {
+    degree: u32,
+    coeffs: Vec<f64>,
+    margin: f64,
+}
+
+fn binomial(n: u32, k: u32) -> f64 {
+    if k > n {
+        return 0.0;
+    }
+    (0..k).fold(1.0, |acc, i| acc * f64::from(n - i) / f64::from(i + 1))
+}
+
+/// `M[l][i]`: the degree-`n` Bernstein coefficients (index `l`) of `xⁱ` on `[-1,1]`.
+fn monomial_to_bernstein(n: u32) -> Vec<f64> {
+    let w = n as usize + 1;
+    let mut m = vec![0.0; w * w];
+    for l in 0..=n {
+        for i in 0..=n {
+            let mut sum = 0.0;
+            for s in i.saturating_sub(n - l)..=l.min(i) {
+                let sign = if (i - s) % 2 == 0 { 1.0 } else { -1.0 };
+                sum += sign * binomial(l, s) * binomial(n - l, i - s);
+            }
+            m[l as usize * w + i as usize] = sum / binomial(n, i);
+        }
+    }
+    m
+}
+
+impl BernsteinBox {
+    /// Converts `poly` (in f64).
+    pub fn new(poly: &Poly) -> Self {
+        let n = poly.degree();
+        let w = n as usize + 1;
+        let mut dense = vec![0.0; w * w * w];
+        for (e, &c) in crate::exponents(poly.family(), n).zip(poly.coeffs()) {
+            let [i, j, k] = e.map(|e| e as usize);
+            dense[i + w * (j + w * k)] = c;
+        }
+        let sum_abs: f64 = poly.coeffs().iter().map(|c| c.abs()).sum();
+        let m = monomial_to_bernstein(n);
+        // One pass per axis: stride 1 (x), w (y), w² (z).
+        let mut scratch = vec![0.0; w];
+        for stride in [1, w, w * w] {
+            for start in 0..dense.len() {
+                if (start / stride) % w != 0 {
+                    continue; // not the first element of a line along this axis
+                }
+                for (l, s) in scratch.iter_mut().enumerate() {
+                    *s = (0..w).map(|i| m[l * w + i] * dense[start + i * stride]).sum();
+                }
+                for (l, &s) in scratch.iter().enumerate() {
+                    dense[start + l * stride] = s;
+                }
+            }
+        }
+        let gamma = (6.0 * f64::from(n) + 9.0) * f64::EPSILON / 2.0;
+        Self {
+            degree: n,
+            coeffs: dense,
+            margin: 2.0 * gamma * sum_abs,
+        }
+    }
+
+    /// The degree `n` in each variable.
+    pub fn degree(&self) -> u32 {
+        self.degree
+    }
+
+    /// The coefficients `b_{lmq}`, at index `l + (n+1)(m + (n+1)q)`.
+    pub fn coeffs(&self) -> &[f64] {
+        &self.coeffs
+    }
+
+    /// The bound on the f64 rounding error of every coefficient.
+    pub fn margin(&self) -> f64 {
+        self.margin
+    }
+
+    /// `[lo, hi]` containing every value of the polynomial on `[-1,1]³`: the extreme
+    /// coefficients widened by [`BernsteinBox::margin`].
+    pub fn range(&self) -> [f64; 2] {
+        let lo = self.coeffs.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = self.coeffs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        [lo - self.margin, hi + self.margin]
+    }
+
+    /// The value at `p ∈ [-1,1]³` by de Casteljau's algorithm on the Bernstein form: an
+    /// evaluation independent of the monomial coefficients.
+    pub fn value(&self, p: [f64; 3]) -> f64 {
+        let w = self.degree as usize + 1;
+        let mut cur = self.coeffs.clone();
+        for (axis, &x) in p.iter().enumerate().rev() {
+            let u = (x + 1.0) / 2.0;
+            let lines = w.pow(axis as u32);
+            // `cur` holds lines^... values indexed [rest][axis]: reduce the slowest axis.
+            let mut next = vec![0.0; lines];
+            for (r, out) in next.iter_mut().enumerate() {
+                let mut line: Vec<f64> = (0..w).map(|l| cur[r + lines * l]).collect();
+                for level in 1..w {
+                    for l in 0..w - level {
+                        line[l] = line[l] * (1.0 - u) + line[l + 1] * u;
+                    }
+                }
+                *out = line[0];
+            }
+            cur = next;
+        }
+        cur[0]
+    }
+}

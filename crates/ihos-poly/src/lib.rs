@@ -1,0 +1,54 @@
+//! Polynomials of ihos: the three families, their one coefficient order, generated Horner
+//! evaluators, a naive oracle, restriction to rays and Bernstein range bounds.
+//!
+//! # Conventions
+//! A cell's polynomial lives in the cell's local coordinates, where the reference element fills
+//! `[-1,1]³`, in the monomial basis of its [`Family`] and degree (`1..=10`). The coefficient
+//! order is defined once, in [`ihos_family`] (re-exported here as [`index`] and
+//! [`exponents`]): `z` slowest, `x` fastest. Rust evaluators, WGSL evaluators and GPU buffers
+//! all use it, and it implies the nested Horner scheme
+//! `f = Σ_k zᵏ (Σ_j yʲ (Σ_i cᵢⱼₖ xⁱ))` that the generated code unrolls.
+//!
+//! # Evaluators
+//! `cargo xtask codegen` writes, for every (family, degree), three fully unrolled functions:
+//! the value; the value and the derivative along a direction (what Newton along a ray needs);
+//! the value and the gradient. [`Evaluators::new`] finds them at run time.
+//!
+//! They are **one generic function per entry point over the small scalar trait [`Real`]**,
+//! rather than separate generated functions per scalar type. Generic functions are
+//! monomorphised, so `f32` and `f64` get the same machine code a hand-specialised copy would:
+//! measured on the 2-core development machine (`cargo bench -p ihos-poly`, see the README),
+//! the generic `f64` instantiation and a scratch non-generic copy of `Q(6)` `value_grad` ran
+//! within 1% of each other. Generic code keeps the generated source at one copy, and later
+//! scalar types (intervals, dual numbers) reuse the same evaluators.
+//!
+//! Arithmetic is plain `a * b + c` rather than `mul_add`: without a hardware FMA target feature
+//! `mul_add` becomes a slow library call, and the WGSL side leaves contraction to the driver.
+//!
+//! # Accuracy
+//! Evaluating with nested Horner in floating point with unit roundoff `u` (`2⁻²⁴` for `f32`)
+//! satisfies the standard bound `|fl(f) − f| ≤ γ₂ₘ · Σ|cᵢⱼₖ xⁱ yʲ zᵏ|` with `γ₂ₘ ≈ 2m·u` and
+//! `m` the largest total degree (P: `n`, Q: `3n`, W: `2n`): [`oracle::abs_terms`] computes the
+//! sum. In `f32` this means about 7 significant digits relative to that sum, so a field whose
+//! monomial terms cancel heavily (a degree-10 Chebyshev product has terms of size ~10³ summing
+//! to ≤ 1) keeps only about 4 digits; use `f64` (the CPU and exact paths) where that matters.
+//! For finite coefficients and points in `[-1,1]³` no evaluation overflows unless
+//! `Σ|c|` itself is near `f32::MAX`.
+#![deny(missing_docs)]
+
+pub mod bernstein;
+mod evaluators;
+#[rustfmt::skip]
+mod generated;
+pub mod oracle;
+mod poly;
+pub mod ray;
+pub mod testing;
+
+pub use bernstein::BernsteinBox;
+pub use evaluators::{Evaluators, Real};
+pub use ihos_family::{
+    Family, MAX_DEGREE, MIN_DEGREE, all_family_degrees, exponents, index, is_supported_degree,
+};
+pub use poly::{Poly, PolyError};
+pub use ray::LinePoly;

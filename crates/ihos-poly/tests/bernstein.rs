@@ -1,0 +1,81 @@
+//! Bernstein enclosures over `[-1,1]³`.
+
+use ihos_poly::testing::{Rng, random_poly, test_polys};
+use ihos_poly::{Family, Poly, all_family_degrees};
+
+#[test]
+fn enclosure_contains_sampled_values_for_every_family_and_degree() {
+    let mut rng = Rng::new(0xB3);
+    for (family, n) in all_family_degrees() {
+        let poly = random_poly(&mut rng, family, n);
+        let [lo, hi] = poly.bernstein_box().range();
+        assert!(lo <= hi);
+        let (mut smin, mut smax) = (f64::INFINITY, f64::NEG_INFINITY);
+        for _ in 0..10_000 {
+            let v = poly.value(rng.point(1.0));
+            assert!(lo <= v && v <= hi, "{family}{n}: {v} outside [{lo}, {hi}]");
+            smin = smin.min(v);
+            smax = smax.max(v);
+        }
+        // Not vacuous: the enclosure is within a modest factor of the sampled spread.
+        assert!(hi - lo <= 50.0 * (smax - smin), "{family}{n}: [{lo},{hi}] vs [{smin},{smax}]");
+    }
+}
+
+#[test]
+fn de_casteljau_on_the_bernstein_form_reproduces_the_polynomial() {
+    let mut rng = Rng::new(0xDC);
+    for (family, n) in all_family_degrees() {
+        for poly in test_polys(&mut rng, family, n) {
+            let bern = poly.bernstein_box();
+            let scale: f64 = poly.coeffs().iter().map(|c| c.abs()).sum();
+            for _ in 0..20 {
+                let p = rng.point(1.0);
+                let diff = (bern.value(p) - poly.value(p)).abs();
+                assert!(diff <= 1e-12 * scale, "{family}{n} at {p:?}: {diff:e}");
+            }
+        }
+    }
+}
+
+/// `Π_a (x_a + s_a)^e_a · scale + shift` with `s_a ≥ 1`: monotone in each variable on the box,
+/// so the extrema lie at two opposite corners.
+fn corner_extremal(family: Family, n: u32, shifts: [f64; 3], exps: [u32; 3], scale: f64) -> Poly {
+    let binom = |m: u32, k: u32| (0..k).fold(1.0, |a, i| a * f64::from(m - i) / f64::from(i + 1));
+    Poly::from_fn(family, n, |[i, j, k]| {
+        let term = |e: u32, p: u32, s: f64| {
+            if p > e { 0.0 } else { binom(e, p) * s.powi((e - p) as i32) }
+        };
+        let c = term(exps[0], i, shifts[0]) * term(exps[1], j, shifts[1]) * term(exps[2], k, shifts[2]);
+        c * scale + if [i, j, k] == [0, 0, 0] { 0.25 } else { 0.0 }
+    })
+    .unwrap()
+}
+
+#[test]
+fn enclosure_is_exact_when_extrema_lie_at_corners() {
+    for (family, n) in all_family_degrees() {
+        // Exponents that fit the family, as high as possible.
+        let exps = match family {
+            Family::P => [n - n / 2, n / 2, 0],
+            Family::Q => [n, n, n],
+            Family::W => [n - n / 2, n / 2, n],
+        };
+        for (shifts, scale) in [([1.0, 1.5, 2.0], 1.0), ([1.0, 1.0, 1.0], -3.0)] {
+            let poly = corner_extremal(family, n, shifts, exps, scale);
+            let corners = [-1.0f64, 1.0];
+            let values: Vec<f64> = corners
+                .iter()
+                .flat_map(|&x| corners.iter().flat_map(move |&y| corners.map(|z| [x, y, z])))
+                .map(|p| poly.value(p))
+                .collect();
+            let min = values.iter().copied().fold(f64::INFINITY, f64::min);
+            let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let bern = poly.bernstein_box();
+            let [lo, hi] = bern.range();
+            let tol = 4.0 * bern.margin() + 1e-14 * (max - min).abs();
+            assert!((lo - min).abs() <= tol && (hi - max).abs() <= tol,
+                "{family}{n}: enclosure [{lo}, {hi}] vs corner range [{min}, {max}]");
+        }
+    }
+}

@@ -1,0 +1,98 @@
+//! The WGSL back-end: evaluator functions and complete modules.
+//!
+//! Every evaluator reads coefficients as `coeffs[base + K]` with constant `K` from the global
+//! storage buffer `coeffs` declared in `shaders/common/coefficients.wgsl`; [`crate::shader_check`]
+//! enforces that, and the absence of loops and branches, on the parsed module.
+
+use std::fmt::Write as _;
+
+use ihos_family::Family;
+
+use crate::program::{self, Entry, Op, Operand, Program};
+
+/// The hand-written pieces every module contains, in order, relative to `shaders/common/`.
+pub const COMMON_PIECES: [&str; 2] = ["coefficients.wgsl", "eval_batch.wgsl"];
+
+fn operand(o: Operand) -> String {
+    match o {
+        Operand::Var(v) => v.ident().to_owned(),
+        Operand::Coeff(0) => "coeffs[base]".to_owned(),
+        Operand::Coeff(k) => format!("coeffs[base + {k}u]"),
+    }
+}
+
+/// The WGSL function of one program, named `poly_<entry>`.
+pub fn function(prog: &Program) -> String {
+    let (params, ret, result) = match prog.entry {
+        Entry::Value => ("", "f32", "f".to_owned()),
+        Entry::ValueDir => (", d: vec3<f32>", "vec2<f32>", "vec2<f32>(f, ft)".to_owned()),
+        Entry::ValueGrad => ("", "vec4<f32>", "vec4<f32>(f, fx, fy, fz)".to_owned()),
+    };
+    let doc = match prog.entry {
+        Entry::Value => "value f(p)",
+        Entry::ValueDir => "(f(p), ∇f(p)·d): value and derivative along d",
+        Entry::ValueGrad => "(f(p), ∂f/∂x, ∂f/∂y, ∂f/∂z): value and gradient",
+    };
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "// {}({}) {doc}, for the cell whose coefficients start at coeffs[base].",
+        prog.family, prog.degree
+    );
+    let _ = writeln!(
+        s,
+        "fn poly_{}(base: u32, p: vec3<f32>{params}) -> {ret} {{",
+        prog.entry.name()
+    );
+    s.push_str("    let x = p.x;\n    let y = p.y;\n    let z = p.z;\n");
+    if prog.entry == Entry::ValueDir {
+        s.push_str("    let dx = d.x;\n    let dy = d.y;\n    let dz = d.z;\n");
+    }
+    for (var, _) in prog.assignments() {
+        let _ = writeln!(s, "    var {}: f32;", var.ident());
+    }
+    for op in &prog.ops {
+        let line = match *op {
+            Op::Copy(d, a) => format!("{} = {};", d.ident(), operand(a)),
+            Op::Mul(d, a, b) => format!("{} = {} * {};", d.ident(), operand(a), operand(b)),
+            Op::MulAdd(d, a, b, c) => format!(
+                "{} = {} * {} + {};",
+                d.ident(),
+                operand(a),
+                operand(b),
+                operand(c)
+            ),
+        };
+        let _ = writeln!(s, "    {line}");
+    }
+    let _ = writeln!(s, "    return {result};\n}}");
+    s
+}
+
+/// The complete module of `(family, degree)`: constants, the common pieces and the evaluators.
+///
+/// `common` yields the text of each of [`COMMON_PIECES`], in order.
+pub fn module(family: Family, degree: u32, common: &[(&str, &str)], header: &str) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "// {header}");
+    let _ = writeln!(
+        s,
+        "// Complete module for {family}({degree}): {} coefficients per cell, order of ihos-family.\n",
+        family.count(degree)
+    );
+    let _ = writeln!(s, "const POLY_FAMILY: u32 = {}u;", family.code());
+    let _ = writeln!(s, "const POLY_DEGREE: u32 = {degree}u;");
+    let _ = writeln!(s, "const POLY_COUNT: u32 = {}u;", family.count(degree));
+    for (name, text) in common {
+        let _ = write!(s, "\n// ---- shaders/common/{name} ----\n{text}");
+        if !text.ends_with('\n') {
+            s.push('\n');
+        }
+    }
+    s.push_str("\n// ---- generated evaluators ----\n");
+    for entry in Entry::ALL {
+        s.push('\n');
+        s.push_str(&function(&program::build(family, degree, entry)));
+    }
+    s
+}
