@@ -10,7 +10,12 @@ const USAGE: &str = "usage: cargo xtask codegen [--check]
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let check = match args.iter().map(String::as_str).collect::<Vec<_>>().as_slice() {
+    let check = match args
+        .iter()
+        .map(String::as_str)
+        .collect::<Vec<_>>()
+        .as_slice()
+    {
         ["codegen"] => false,
         ["codegen", "--check"] => true,
         _ => {
@@ -30,7 +35,9 @@ fn main() -> ExitCode {
         let stale = codegen::stale_files(&root, &outputs);
         for s in &stale {
             match s {
-                Stale::Differs(p) => eprintln!("stale: {} (run `cargo xtask codegen`)", p.display()),
+                Stale::Differs(p) => {
+                    eprintln!("stale: {} (run `cargo xtask codegen`)", p.display())
+                }
                 Stale::Extra(p) => eprintln!("stale: {} is not generated any more", p.display()),
             }
         }

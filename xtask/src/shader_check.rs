@@ -8,8 +8,12 @@ use naga::{BinaryOperator, Block, Expression, Function, Literal, Module, Stateme
 ///
 /// `name` names the module in the error, which carries naga's diagnostic.
 pub fn check_module(name: &str, source: &str) -> Result<Module, String> {
-    let module = naga::front::wgsl::parse_str(source)
-        .map_err(|e| format!("{name}: WGSL parse error\n{}", e.emit_to_string_with_path(source, name)))?;
+    let module = naga::front::wgsl::parse_str(source).map_err(|e| {
+        format!(
+            "{name}: WGSL parse error\n{}",
+            e.emit_to_string_with_path(source, name)
+        )
+    })?;
     Validator::new(ValidationFlags::all(), Capabilities::empty())
         .validate(&module)
         .map_err(|e| {
@@ -18,7 +22,8 @@ pub fn check_module(name: &str, source: &str) -> Result<Module, String> {
                 e.emit_to_string_with_path(source, name)
             )
         })?;
-    lint_evaluators(&module).map_err(|errs| format!("{name}: evaluator lint\n  {}", errs.join("\n  ")))?;
+    lint_evaluators(&module)
+        .map_err(|errs| format!("{name}: evaluator lint\n  {}", errs.join("\n  ")))?;
     Ok(module)
 }
 
@@ -31,7 +36,9 @@ pub fn lint_evaluators(module: &Module) -> Result<(), Vec<String>> {
     let mut errs = Vec::new();
     let mut evaluators = 0;
     for (_, f) in module.functions.iter() {
-        let Some(name) = f.name.as_deref() else { continue };
+        let Some(name) = f.name.as_deref() else {
+            continue;
+        };
         if !name.starts_with("poly_") {
             continue;
         }
@@ -62,20 +69,28 @@ fn lint_indexing(module: &Module, name: &str, f: &Function, errs: &mut Vec<Strin
     let is_base = |h| matches!(f.expressions[h], Expression::FunctionArgument(0));
     let is_const = |h| matches!(f.expressions[h], Expression::Literal(Literal::U32(_)));
     for (_, expr) in f.expressions.iter() {
-        let Expression::Access { base, index } = *expr else { continue };
+        let Expression::Access { base, index } = *expr else {
+            continue;
+        };
         let into_coeffs = match f.expressions[base] {
-            Expression::GlobalVariable(g) => module.global_variables[g].name.as_deref() == Some("coeffs"),
+            Expression::GlobalVariable(g) => {
+                module.global_variables[g].name.as_deref() == Some("coeffs")
+            }
             _ => false,
         };
         let constant_offset = match f.expressions[index] {
             Expression::FunctionArgument(0) => true,
-            Expression::Binary { op: BinaryOperator::Add, left, right } => {
-                is_base(left) && is_const(right)
-            }
+            Expression::Binary {
+                op: BinaryOperator::Add,
+                left,
+                right,
+            } => is_base(left) && is_const(right),
             _ => false,
         };
         if !into_coeffs {
-            errs.push(format!("{name}: dynamic indexing into something other than `coeffs`"));
+            errs.push(format!(
+                "{name}: dynamic indexing into something other than `coeffs`"
+            ));
         } else if !constant_offset {
             errs.push(format!(
                 "{name}: `coeffs` indexed at other than `base + constant`"

@@ -70,7 +70,9 @@ impl BernsteinBox {
                     continue; // not the first element of a line along this axis
                 }
                 for (l, s) in scratch.iter_mut().enumerate() {
-                    *s = (0..w).map(|i| m[l * w + i] * dense[start + i * stride]).sum();
+                    *s = (0..w)
+                        .map(|i| m[l * w + i] * dense[start + i * stride])
+                        .sum();
                 }
                 for (l, &s) in scratch.iter().enumerate() {
                     dense[start + l * stride] = s;
@@ -104,7 +106,11 @@ impl BernsteinBox {
     /// coefficients widened by [`BernsteinBox::margin`].
     pub fn range(&self) -> [f64; 2] {
         let lo = self.coeffs.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = self.coeffs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let hi = self
+            .coeffs
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max);
         [lo - self.margin, hi + self.margin]
     }
 

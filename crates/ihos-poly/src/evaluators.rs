@@ -23,6 +23,13 @@ impl Real for f64 {
     const ONE: Self = 1.0;
 }
 
+/// `f(p)` from coefficients and a point.
+pub type ValueFn<T> = fn(&[T], [T; 3]) -> T;
+/// `(f(p), ∇f(p)·d)` from coefficients, a point and a direction.
+pub type ValueDirFn<T> = fn(&[T], [T; 3], [T; 3]) -> (T, T);
+/// `(f(p), ∇f(p))` from coefficients and a point.
+pub type ValueGradFn<T> = fn(&[T], [T; 3]) -> (T, [T; 3]);
+
 /// The generated evaluators of one (family, degree), for scalar type `T`.
 ///
 /// Each function takes the polynomial's coefficients (at least [`Evaluators::count`] of them,
@@ -35,11 +42,11 @@ pub struct Evaluators<T> {
     /// The number of coefficients.
     pub count: usize,
     /// `f(p)`.
-    pub value: fn(&[T], [T; 3]) -> T,
+    pub value: ValueFn<T>,
     /// `(f(p), ∇f(p)·d)`.
-    pub value_dir: fn(&[T], [T; 3], [T; 3]) -> (T, T),
+    pub value_dir: ValueDirFn<T>,
     /// `(f(p), ∇f(p))`.
-    pub value_grad: fn(&[T], [T; 3]) -> (T, [T; 3]),
+    pub value_grad: ValueGradFn<T>,
 }
 
 // Manual impls: derives would demand `T: Clone`/`T: Copy` although only fn pointers are held.

@@ -46,7 +46,7 @@ pub mod ray;
 pub mod testing;
 
 pub use bernstein::BernsteinBox;
-pub use evaluators::{Evaluators, Real};
+pub use evaluators::{Evaluators, Real, ValueDirFn, ValueFn, ValueGradFn};
 pub use ihos_family::{
     Family, MAX_DEGREE, MIN_DEGREE, all_family_degrees, exponents, index, is_supported_degree,
 };

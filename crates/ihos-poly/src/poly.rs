@@ -94,7 +94,11 @@ impl Poly {
         if !is_supported_degree(degree) {
             return Err(PolyError::UnsupportedDegree { family, degree });
         }
-        Self::new(family, degree, crate::exponents(family, degree).map(coeff).collect())
+        Self::new(
+            family,
+            degree,
+            crate::exponents(family, degree).map(coeff).collect(),
+        )
     }
 
     /// The family.

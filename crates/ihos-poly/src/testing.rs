@@ -91,11 +91,16 @@ pub fn chebyshev(m: u32) -> Vec<f64> {
 /// # Panics
 /// When the product is not in the family's degree-`degree` space.
 pub fn chebyshev_product(family: Family, degree: u32, [a, b, c]: [u32; 3]) -> Poly {
-    assert!(family.contains(degree, [a, b, c]), "T{a}T{b}T{c} not in {family}({degree})");
+    assert!(
+        family.contains(degree, [a, b, c]),
+        "T{a}T{b}T{c} not in {family}({degree})"
+    );
     let (ta, tb, tc) = (chebyshev(a), chebyshev(b), chebyshev(c));
     let get = |t: &[f64], e: u32| t.get(e as usize).copied().unwrap_or(0.0);
-    Poly::from_fn(family, degree, |[i, j, k]| get(&ta, i) * get(&tb, j) * get(&tc, k))
-        .expect("supported degree")
+    Poly::from_fn(family, degree, |[i, j, k]| {
+        get(&ta, i) * get(&tb, j) * get(&tc, k)
+    })
+    .expect("supported degree")
 }
 
 /// The Chebyshev products of the highest degrees that fit the family: the hardest cases.
@@ -182,4 +187,55 @@ pub fn round_to_f32(poly: &Poly) -> Poly {
 /// `p` rounded to f32 (and back, exactly).
 pub fn round_point(p: [f64; 3]) -> [f64; 3] {
     p.map(|x| f64::from(x as f32))
+}
+
+/// The outputs of the three f32 evaluators at one point, from any backend.
+#[derive(Clone, Copy, Debug)]
+pub struct F32Eval {
+    /// `value(p)`.
+    pub value: f32,
+    /// The value from `value_dir(p, d)`.
+    pub dir_value: f32,
+    /// The derivative from `value_dir(p, d)`.
+    pub dir_deriv: f32,
+    /// The value from `value_grad(p)`.
+    pub grad_value: f32,
+    /// The gradient from `value_grad(p)`.
+    pub grad: [f32; 3],
+}
+
+/// Checks f32 results against the f64 oracle within [`f32_bounds`].
+///
+/// `poly` holds the f32-rounded coefficients and `p`, `d` are f32-representable. Returns the
+/// largest ratio error/bound (≤ 1), or a message naming the first quantity that is not finite
+/// or exceeds its bound.
+pub fn check_f32_eval(poly: &Poly, p: [f64; 3], d: [f64; 3], got: &F32Eval) -> Result<f64, String> {
+    let b = f32_bounds(poly, p, d);
+    let want = oracle::value(poly.family(), poly.degree(), poly.coeffs(), p);
+    let want_grad = oracle::gradient(poly, p);
+    let want_dir: f64 = (0..3).map(|a| want_grad[a] * d[a]).sum();
+    let checks = [
+        ("value", got.value, want, b.value),
+        ("value_dir value", got.dir_value, want, b.value),
+        ("value_grad value", got.grad_value, want, b.value),
+        ("directional derivative", got.dir_deriv, want_dir, b.dir),
+        ("∂f/∂x", got.grad[0], want_grad[0], b.grad[0]),
+        ("∂f/∂y", got.grad[1], want_grad[1], b.grad[1]),
+        ("∂f/∂z", got.grad[2], want_grad[2], b.grad[2]),
+    ];
+    let mut worst: f64 = 0.0;
+    for (what, got, want, bound) in checks {
+        let name = format!("{}({}) {what} at {p:?}", poly.family(), poly.degree());
+        if !got.is_finite() {
+            return Err(format!("{name} is {got}"));
+        }
+        let err = (f64::from(got) - want).abs();
+        if err > bound {
+            return Err(format!(
+                "{name}: error {err:e} > bound {bound:e} (exact {want:e})"
+            ));
+        }
+        worst = worst.max(err / bound);
+    }
+    Ok(worst)
 }

@@ -18,7 +18,10 @@ fn enclosure_contains_sampled_values_for_every_family_and_degree() {
             smax = smax.max(v);
         }
         // Not vacuous: the enclosure is within a modest factor of the sampled spread.
-        assert!(hi - lo <= 50.0 * (smax - smin), "{family}{n}: [{lo},{hi}] vs [{smin},{smax}]");
+        assert!(
+            hi - lo <= 50.0 * (smax - smin),
+            "{family}{n}: [{lo},{hi}] vs [{smin},{smax}]"
+        );
     }
 }
 
@@ -44,9 +47,14 @@ fn corner_extremal(family: Family, n: u32, shifts: [f64; 3], exps: [u32; 3], sca
     let binom = |m: u32, k: u32| (0..k).fold(1.0, |a, i| a * f64::from(m - i) / f64::from(i + 1));
     Poly::from_fn(family, n, |[i, j, k]| {
         let term = |e: u32, p: u32, s: f64| {
-            if p > e { 0.0 } else { binom(e, p) * s.powi((e - p) as i32) }
+            if p > e {
+                0.0
+            } else {
+                binom(e, p) * s.powi((e - p) as i32)
+            }
         };
-        let c = term(exps[0], i, shifts[0]) * term(exps[1], j, shifts[1]) * term(exps[2], k, shifts[2]);
+        let c =
+            term(exps[0], i, shifts[0]) * term(exps[1], j, shifts[1]) * term(exps[2], k, shifts[2]);
         c * scale + if [i, j, k] == [0, 0, 0] { 0.25 } else { 0.0 }
     })
     .unwrap()
@@ -66,7 +74,11 @@ fn enclosure_is_exact_when_extrema_lie_at_corners() {
             let corners = [-1.0f64, 1.0];
             let values: Vec<f64> = corners
                 .iter()
-                .flat_map(|&x| corners.iter().flat_map(move |&y| corners.map(|z| [x, y, z])))
+                .flat_map(|&x| {
+                    corners
+                        .iter()
+                        .flat_map(move |&y| corners.map(|z| [x, y, z]))
+                })
                 .map(|p| poly.value(p))
                 .collect();
             let min = values.iter().copied().fold(f64::INFINITY, f64::min);
@@ -74,8 +86,10 @@ fn enclosure_is_exact_when_extrema_lie_at_corners() {
             let bern = poly.bernstein_box();
             let [lo, hi] = bern.range();
             let tol = 4.0 * bern.margin() + 1e-14 * (max - min).abs();
-            assert!((lo - min).abs() <= tol && (hi - max).abs() <= tol,
-                "{family}{n}: enclosure [{lo}, {hi}] vs corner range [{min}, {max}]");
+            assert!(
+                (lo - min).abs() <= tol && (hi - max).abs() <= tol,
+                "{family}{n}: enclosure [{lo}, {hi}] vs corner range [{min}, {max}]"
+            );
         }
     }
 }

@@ -18,17 +18,32 @@ fn check(poly: &Poly, p: [f64; 3], d: [f64; 3]) {
     let scale = oracle::abs_terms(poly, p);
     let want_grad = oracle::gradient(poly, p);
     let grad_scale = oracle::abs_gradient_terms(poly, p);
-    close(poly.value(p), want, scale, &format!("{name} value at {p:?}"));
+    close(
+        poly.value(p),
+        want,
+        scale,
+        &format!("{name} value at {p:?}"),
+    );
     let (v, g) = poly.value_grad(p);
     close(v, want, scale, &format!("{name} value_grad value"));
     for a in 0..3 {
-        close(g[a], want_grad[a], grad_scale[a], &format!("{name} ∂{a} at {p:?}"));
+        close(
+            g[a],
+            want_grad[a],
+            grad_scale[a],
+            &format!("{name} ∂{a} at {p:?}"),
+        );
     }
     let (v, dd) = poly.value_dir(p, d);
     close(v, want, scale, &format!("{name} value_dir value"));
     let want_dd: f64 = (0..3).map(|a| want_grad[a] * d[a]).sum();
     let dd_scale: f64 = (0..3).map(|a| grad_scale[a] * d[a].abs()).sum();
-    close(dd, want_dd, dd_scale, &format!("{name} ∇f·d at {p:?} along {d:?}"));
+    close(
+        dd,
+        want_dd,
+        dd_scale,
+        &format!("{name} ∇f·d at {p:?} along {d:?}"),
+    );
 }
 
 #[test]
@@ -41,7 +56,12 @@ fn generated_f64_matches_oracle_for_every_family_and_degree() {
                 check(&poly, p, d);
             }
             // Corners, the centre and the axes, where powers are exactly 0 or ±1.
-            for p in [[1.0, 1.0, 1.0], [-1.0, -1.0, -1.0], [0.0, 0.0, 0.0], [0.0, -1.0, 1.0]] {
+            for p in [
+                [1.0, 1.0, 1.0],
+                [-1.0, -1.0, -1.0],
+                [0.0, 0.0, 0.0],
+                [0.0, -1.0, 1.0],
+            ] {
                 check(&poly, p, [0.3, -0.5, 0.8]);
             }
         }
@@ -59,7 +79,10 @@ fn each_coefficient_reaches_its_own_monomial() {
             c[pos] = 1.0;
             let poly = Poly::new(family, n, c).unwrap();
             let want = p[0].powi(i as i32) * p[1].powi(j as i32) * p[2].powi(k as i32);
-            assert!((poly.value(p) - want).abs() <= 1e-15, "{family}{n} x^{i}y^{j}z^{k}");
+            assert!(
+                (poly.value(p) - want).abs() <= 1e-15,
+                "{family}{n} x^{i}y^{j}z^{k}"
+            );
         }
     }
 }
@@ -85,7 +108,10 @@ fn f32_instantiation_runs_the_same_program() {
 fn unsupported_degrees_and_bad_coefficients_are_errors() {
     assert_eq!(
         Evaluators::<f64>::new(Family::Q, 11).unwrap_err(),
-        PolyError::UnsupportedDegree { family: Family::Q, degree: 11 }
+        PolyError::UnsupportedDegree {
+            family: Family::Q,
+            degree: 11
+        }
     );
     assert!(Poly::new(Family::P, 0, vec![1.0]).is_err());
     let err = Poly::new(Family::W, 2, vec![0.0; 17]).unwrap_err();

@@ -26,7 +26,10 @@ fn restriction_agrees_with_evaluation_along_the_ray() {
                 let (_, dd) = poly.value_dir(o, d);
                 let c1 = line.coeffs()[1];
                 let scale: f64 = ihos_poly::oracle::abs_gradient_terms(&poly, o).iter().sum();
-                assert!((c1 - dd).abs() <= 1e-12 * (scale + 1.0), "{family}{n}: {c1} vs {dd}");
+                assert!(
+                    (c1 - dd).abs() <= 1e-12 * (scale + 1.0),
+                    "{family}{n}: {c1} vs {dd}"
+                );
             }
         }
     }

@@ -1,0 +1,163 @@
+//! Adapter choice and device creation.
+
+use std::fmt;
+
+use ihos_poly::Family;
+
+/// Errors of the GPU backend.
+#[derive(Debug, thiserror::Error)]
+pub enum GpuError {
+    /// No adapter on any backend.
+    #[error(
+        "no GPU adapter found (backends tried: {backends}); install a Vulkan driver, e.g. Mesa's \
+         lavapipe (`apt-get install mesa-vulkan-drivers`), or use the CPU backend"
+    )]
+    NoAdapter {
+        /// The backends that were searched.
+        backends: String,
+    },
+    /// The adapter refused to create a device.
+    #[error("adapter {adapter} could not create a device: {source}")]
+    RequestDevice {
+        /// The adapter's name.
+        adapter: String,
+        /// wgpu's error.
+        source: wgpu::RequestDeviceError,
+    },
+    /// No generated module exists for the pair.
+    #[error("no generated WGSL module for {family}({degree}) (supported degrees: 1..=10)")]
+    NoModule {
+        /// The family.
+        family: Family,
+        /// The degree.
+        degree: u32,
+    },
+    /// wgpu reported a validation error (a shader or pipeline the device rejected).
+    #[error("{what}: {message}")]
+    Validation {
+        /// What was being created.
+        what: String,
+        /// wgpu's message.
+        message: String,
+    },
+    /// A batch exceeds what one dispatch or the device's buffers allow.
+    #[error("batch of {points} points exceeds the device limit of {limit} points per dispatch")]
+    BatchTooLarge {
+        /// Points requested.
+        points: usize,
+        /// The limit.
+        limit: usize,
+    },
+    /// Waiting for the device or mapping a buffer failed.
+    #[error("reading results back from the device failed: {0}")]
+    Readback(String),
+}
+
+/// A device and queue on the best adapter available.
+pub struct GpuContext {
+    /// The device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+    /// What was chosen: name, backend, device type.
+    pub info: wgpu::AdapterInfo,
+}
+
+impl fmt::Debug for GpuContext {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "GpuContext({})", self.describe())
+    }
+}
+
+/// Preference among device types: real GPUs first, software devices last.
+fn rank(t: wgpu::DeviceType) -> u8 {
+    match t {
+        wgpu::DeviceType::DiscreteGpu => 0,
+        wgpu::DeviceType::IntegratedGpu => 1,
+        wgpu::DeviceType::VirtualGpu => 2,
+        wgpu::DeviceType::Other => 3,
+        wgpu::DeviceType::Cpu => 4,
+    }
+}
+
+impl GpuContext {
+    /// Opens the best adapter: a discrete, integrated or virtual GPU if any exists, otherwise a
+    /// software device (lavapipe, reported as device type `Cpu`). The device gets the adapter's
+    /// own limits, so large storage buffers are available where the hardware has them.
+    ///
+    /// # Errors
+    /// [`GpuError::NoAdapter`] when no backend offers an adapter, [`GpuError::RequestDevice`]
+    /// when the chosen one cannot open a device.
+    pub fn new() -> Result<Self, GpuError> {
+        let backends = wgpu::Backends::PRIMARY;
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+        desc.backends = backends;
+        let instance = wgpu::Instance::new(desc);
+        let mut adapters = pollster::block_on(instance.enumerate_adapters(backends));
+        adapters.sort_by_key(|a| rank(a.get_info().device_type));
+        let adapter = adapters
+            .into_iter()
+            .next()
+            .ok_or_else(|| GpuError::NoAdapter {
+                backends: format!("{backends:?}"),
+            })?;
+        let info = adapter.get_info();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("ihos"),
+            required_limits: adapter.limits(),
+            ..Default::default()
+        }))
+        .map_err(|source| GpuError::RequestDevice {
+            adapter: info.name.clone(),
+            source,
+        })?;
+        Ok(Self {
+            device,
+            queue,
+            info,
+        })
+    }
+
+    /// One line naming the adapter, e.g. `llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu)`.
+    pub fn describe(&self) -> String {
+        format!(
+            "{} ({:?}, {:?})",
+            self.info.name, self.info.backend, self.info.device_type
+        )
+    }
+
+    /// The context for a GPU test, printing the adapter it uses.
+    ///
+    /// Returns `None` (the test should return, i.e. skip) after printing the reason when no
+    /// adapter exists.
+    ///
+    /// # Panics
+    /// When no adapter exists and the environment sets `IHOS_REQUIRE_GPU=1`.
+    pub fn for_tests() -> Option<Self> {
+        let required = std::env::var("IHOS_REQUIRE_GPU").is_ok_and(|v| v == "1");
+        match Self::new() {
+            Ok(ctx) => {
+                println!("GPU test adapter: {}", ctx.describe());
+                Some(ctx)
+            }
+            Err(e) if required => panic!("IHOS_REQUIRE_GPU=1 but no usable adapter: {e}"),
+            Err(e) => {
+                println!("skipping GPU test: {e}");
+                None
+            }
+        }
+    }
+
+    /// Runs `f`, turning any wgpu validation error it raises into [`GpuError::Validation`].
+    pub(crate) fn checked<T>(&self, what: &str, f: impl FnOnce() -> T) -> Result<T, GpuError> {
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let out = f();
+        match pollster::block_on(scope.pop()) {
+            None => Ok(out),
+            Some(e) => Err(GpuError::Validation {
+                what: what.to_owned(),
+                message: e.to_string(),
+            }),
+        }
+    }
+}

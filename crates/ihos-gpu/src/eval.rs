@@ -1,0 +1,215 @@
+//! The batch evaluation harness: `eval_batch` of `shaders/common/eval_batch.wgsl`.
+
+use std::borrow::Cow;
+
+use bytemuck::{Pod, Zeroable};
+use ihos_poly::Family;
+use wgpu::util::DeviceExt;
+
+use crate::{GpuContext, GpuError, module_source};
+
+/// Workgroup size of `eval_batch`.
+const WORKGROUP: usize = 64;
+
+/// One query: a point and direction in local coordinates and the base index of its
+/// polynomial's coefficients. Matches `EvalPoint` in WGSL.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct EvalPoint {
+    /// The point.
+    pub p: [f32; 3],
+    /// Base index of the coefficients in the coefficient buffer.
+    pub base: u32,
+    /// Direction of the directional derivative.
+    pub d: [f32; 3],
+    /// Padding.
+    pub pad: u32,
+}
+
+/// The three evaluators' results at one point. Matches `EvalResult` in WGSL.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct EvalResult {
+    /// `poly_value`.
+    pub value: f32,
+    /// The value from `poly_value_dir`.
+    pub dir_value: f32,
+    /// The directional derivative from `poly_value_dir`.
+    pub dir_deriv: f32,
+    /// The value from `poly_value_grad`.
+    pub grad_value: f32,
+    /// The gradient from `poly_value_grad`.
+    pub grad: [f32; 3],
+    /// Padding.
+    pub pad: f32,
+}
+
+/// The compute pipeline running the generated evaluators of one (family, degree).
+pub struct BatchEvaluator<'a> {
+    ctx: &'a GpuContext,
+    pipeline: wgpu::ComputePipeline,
+    family: Family,
+    degree: u32,
+}
+
+impl<'a> BatchEvaluator<'a> {
+    /// Compiles the module of `(family, degree)` and its `eval_batch` pipeline.
+    ///
+    /// # Errors
+    /// [`GpuError::NoModule`] for an unsupported degree; [`GpuError::Validation`] when the
+    /// device rejects the module or pipeline.
+    pub fn new(ctx: &'a GpuContext, family: Family, degree: u32) -> Result<Self, GpuError> {
+        let source = module_source(family, degree).ok_or(GpuError::NoModule { family, degree })?;
+        let label = family.module_name(degree);
+        let pipeline = ctx.checked(&format!("module {label}.wgsl"), || {
+            let module = ctx
+                .device
+                .create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some(&label),
+                    source: wgpu::ShaderSource::Wgsl(Cow::Borrowed(source)),
+                });
+            ctx.device
+                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(&label),
+                    layout: None,
+                    module: &module,
+                    entry_point: Some("eval_batch"),
+                    compilation_options: Default::default(),
+                    cache: None,
+                })
+        })?;
+        Ok(Self {
+            ctx,
+            pipeline,
+            family,
+            degree,
+        })
+    }
+
+    /// The most points one [`BatchEvaluator::run`] accepts on this device.
+    pub fn max_points(&self) -> usize {
+        let limits = self.ctx.device.limits();
+        let by_dispatch = limits.max_compute_workgroups_per_dimension as usize * WORKGROUP;
+        let by_binding = limits.max_storage_buffer_binding_size as usize
+            / size_of::<EvalResult>().max(size_of::<EvalPoint>());
+        by_dispatch.min(by_binding)
+    }
+
+    /// Evaluates at every point, with `coeffs` as the coefficient buffer (each point's `base`
+    /// indexes it; every polynomial must have this evaluator's family and degree).
+    ///
+    /// # Errors
+    /// [`GpuError::BatchTooLarge`] past [`BatchEvaluator::max_points`];
+    /// [`GpuError::Readback`] when the device fails while results are read back.
+    ///
+    /// # Panics
+    /// When a point's `base` leaves fewer than the family's coefficient count in `coeffs`.
+    pub fn run(&self, coeffs: &[f32], points: &[EvalPoint]) -> Result<Vec<EvalResult>, GpuError> {
+        let count = self.family.count(self.degree);
+        assert!(
+            points
+                .iter()
+                .all(|q| q.base as usize + count <= coeffs.len()),
+            "a point's base index leaves fewer than {count} coefficients"
+        );
+        if points.len() > self.max_points() {
+            return Err(GpuError::BatchTooLarge {
+                points: points.len(),
+                limit: self.max_points(),
+            });
+        }
+        if points.is_empty() {
+            return Ok(Vec::new());
+        }
+        let dev = &self.ctx.device;
+        let storage = |label, bytes: &[u8], usage| {
+            dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: bytes,
+                usage,
+            })
+        };
+        let coeff_buf = storage(
+            "coeffs",
+            bytemuck::cast_slice(coeffs),
+            wgpu::BufferUsages::STORAGE,
+        );
+        let point_buf = storage(
+            "eval_points",
+            bytemuck::cast_slice(points),
+            wgpu::BufferUsages::STORAGE,
+        );
+        let params = [points.len() as u32, 0, 0, 0];
+        let param_buf = storage(
+            "eval_params",
+            bytemuck::cast_slice(&params),
+            wgpu::BufferUsages::UNIFORM,
+        );
+        let out_size = (points.len() * size_of::<EvalResult>()) as u64;
+        let out_buf = dev.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("eval_results"),
+            size: out_size,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let read_buf = dev.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("eval_readback"),
+            size: out_size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bind = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("eval_batch"),
+            layout: &self.pipeline.get_bind_group_layout(0),
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: coeff_buf.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: point_buf.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: out_buf.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: param_buf.as_entire_binding(),
+                },
+            ],
+        });
+        let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("eval_batch"),
+        });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("eval_batch"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &bind, &[]);
+            pass.dispatch_workgroups(points.len().div_ceil(WORKGROUP) as u32, 1, 1);
+        }
+        enc.copy_buffer_to_buffer(&out_buf, 0, &read_buf, 0, out_size);
+        self.ctx.queue.submit([enc.finish()]);
+        let slice = read_buf.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        dev.poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| GpuError::Readback(e.to_string()))?;
+        rx.recv()
+            .map_err(|e| GpuError::Readback(e.to_string()))?
+            .map_err(|e| GpuError::Readback(e.to_string()))?;
+        let view = slice
+            .get_mapped_range()
+            .map_err(|e| GpuError::Readback(e.to_string()))?;
+        let out = bytemuck::pod_collect_to_vec(&view);
+        drop(view);
+        read_buf.unmap();
+        Ok(out)
+    }
+}

@@ -1,0 +1,145 @@
+//! The generated files are up to date, every module validates, and the lint bites.
+
+use xtask::codegen::{self, Stale};
+use xtask::shader_check;
+
+#[test]
+fn generated_files_are_up_to_date() {
+    let root = codegen::workspace_root();
+    let outputs = codegen::generate(&root).expect("generation succeeds");
+    let stale = codegen::stale_files(&root, &outputs);
+    assert!(
+        stale.is_empty(),
+        "stale generated files, run `cargo xtask codegen`: {stale:?}"
+    );
+}
+
+#[test]
+fn every_generated_file_starts_with_the_header() {
+    let outputs = codegen::generate(&codegen::workspace_root()).unwrap();
+    assert_eq!(outputs.len(), 2 * 30 + 2);
+    for o in &outputs {
+        let first = o.contents.lines().next().unwrap();
+        assert_eq!(
+            first,
+            format!("// {}", codegen::HEADER),
+            "{}",
+            o.path.display()
+        );
+    }
+}
+
+#[test]
+fn committed_wgsl_modules_validate_with_naga() {
+    let root = codegen::workspace_root();
+    let dir = root.join("shaders/generated");
+    let mut count = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let source = std::fs::read_to_string(&path).unwrap();
+        let module = shader_check::check_module(&name, &source).unwrap_or_else(|e| panic!("{e}"));
+        for f in ["poly_value", "poly_value_dir", "poly_value_grad"] {
+            assert!(
+                module
+                    .functions
+                    .iter()
+                    .any(|(_, g)| g.name.as_deref() == Some(f)),
+                "{name}: {f}"
+            );
+        }
+        count += 1;
+    }
+    assert_eq!(count, 30);
+}
+
+const COMMON: &str = "@group(0) @binding(0) var<storage, read> coeffs: array<f32>;\n";
+
+#[test]
+fn lint_rejects_a_loop_in_an_evaluator() {
+    let src = format!(
+        "{COMMON}fn poly_value(base: u32, p: vec3<f32>) -> f32 {{
+            var f = 0.0;
+            for (var i = 0u; i < 4u; i++) {{ f = f * p.x + coeffs[base + 3u]; }}
+            return f;
+        }}"
+    );
+    let err = shader_check::check_module("looped.wgsl", &src).unwrap_err();
+    assert!(
+        err.contains("looped.wgsl") && err.contains("poly_value: contains a loop"),
+        "{err}"
+    );
+}
+
+#[test]
+fn lint_rejects_dynamic_indexing_and_branches() {
+    let src = format!(
+        "{COMMON}fn poly_value(base: u32, p: vec3<f32>) -> f32 {{
+            let k = u32(p.x * 4.0);
+            if p.y > 0.0 {{ return 1.0; }}
+            return coeffs[base + k];
+        }}"
+    );
+    let err = shader_check::check_module("dynamic.wgsl", &src).unwrap_err();
+    assert!(err.contains("contains a branch"), "{err}");
+    assert!(
+        err.contains("indexed at other than `base + constant`"),
+        "{err}"
+    );
+}
+
+#[test]
+fn lint_accepts_constant_offsets() {
+    let src = format!(
+        "{COMMON}fn poly_value(base: u32, p: vec3<f32>) -> f32 {{
+            return coeffs[base + 1u] * p.x + coeffs[base];
+        }}"
+    );
+    shader_check::check_module("ok.wgsl", &src).unwrap();
+}
+
+#[test]
+fn invalid_wgsl_reports_naga_diagnostic_with_module_name() {
+    let err = shader_check::check_module("broken.wgsl", "fn poly_value( -> f32 {}").unwrap_err();
+    assert!(err.starts_with("broken.wgsl: WGSL parse error"), "{err}");
+    let err = shader_check::check_module(
+        "typed.wgsl",
+        "fn poly_value(base: u32) -> f32 { return base; }",
+    )
+    .unwrap_err();
+    assert!(
+        err.starts_with("typed.wgsl: naga validation error"),
+        "{err}"
+    );
+}
+
+#[test]
+fn check_reports_a_changed_and_an_extra_file() {
+    let tmp = std::env::temp_dir().join(format!("ihos-codegen-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(tmp.join("shaders/common")).unwrap();
+    let root = codegen::workspace_root();
+    for piece in xtask::wgsl::COMMON_PIECES {
+        std::fs::copy(
+            root.join("shaders/common").join(piece),
+            tmp.join("shaders/common").join(piece),
+        )
+        .unwrap();
+    }
+    let outputs = codegen::generate(&tmp).unwrap();
+    assert_eq!(codegen::stale_files(&tmp, &outputs).len(), outputs.len());
+    codegen::write(&tmp, &outputs).unwrap();
+    assert!(codegen::stale_files(&tmp, &outputs).is_empty());
+    let q3 = tmp.join("shaders/generated/q3.wgsl");
+    std::fs::write(&q3, "// edited by hand\n").unwrap();
+    std::fs::write(tmp.join("shaders/generated/old.wgsl"), "").unwrap();
+    let stale = codegen::stale_files(&tmp, &outputs);
+    assert_eq!(
+        stale,
+        vec![
+            Stale::Differs("shaders/generated/q3.wgsl".into()),
+            Stale::Extra("shaders/generated/old.wgsl".into())
+        ]
+    );
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
