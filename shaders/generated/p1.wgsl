@@ -91,8 +91,12 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     var a: f32;
     var ax: f32;
     var b: f32;
-    var bt: f32;
+    var bx: f32;
+    var by: f32;
     var f: f32;
+    var fx: f32;
+    var fy: f32;
+    var fz: f32;
     var ft: f32;
     var t: f32;
     a = coeffs[base + 3u];
@@ -103,13 +107,16 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     a = coeffs[base + 1u];
     ax = a;
     a = a * x + coeffs[base];
-    t = ax * dx;
-    t = b * dy + t;
-    bt = t;
+    by = b;
+    bx = ax;
     b = b * y + a;
-    t = f * dz + bt;
-    ft = t;
+    fz = f;
+    fx = bx;
+    fy = by;
     f = f * z + b;
+    t = fx * dx;
+    t = fy * dy + t;
+    ft = fz * dz + t;
     return vec2<f32>(f, ft);
 }
 

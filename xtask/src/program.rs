@@ -4,11 +4,15 @@
 //!
 //! The nesting follows the coefficient order of `ihos-family`:
 //! `f = Σ_k zᵏ (Σ_j yʲ (Σ_i cᵢⱼₖ xⁱ))`, innermost first. Row results (`a`, with its
-//! `x`-derivative `ax`) feed a Horner scheme in `y` (`b`, `bx`, `by`, or `b`, `bt` for the
-//! directional derivative), which feeds one in `z` (`f`, `fx`, `fy`, `fz`, or `f`, `ft`).
-//! Derivatives use the Horner derivative recurrence `p' ← p'·x + p`, so no integer constants
-//! appear. The builder tracks variables known to be zero and folds `0·x + c` to `c` and
-//! `a·b + 0` to `a·b`.
+//! `x`-derivative `ax`) feed a Horner scheme in `y` (`b`, `bx`, `by`), which feeds one in `z`
+//! (`f`, `fx`, `fy`, `fz`). Derivatives use the Horner derivative recurrence `p' ← p'·x + p`,
+//! so no integer constants appear. The builder tracks variables known to be zero and folds
+//! `0·x + c` to `c` and `a·b + 0` to `a·b`.
+//!
+//! The directional derivative is the gradient dotted with `d` at the end. A dual-number form
+//! (carrying `∂/∂t` through the `y` and `z` levels: fewer live variables) was measured first and
+//! ran 1.3–1.6× slower than the gradient on the CPU for degrees 6 and 10 (`cargo bench -p
+//! ihos-poly`), and needs more operations per row, so it was dropped.
 
 use ihos_family::Family;
 
@@ -71,8 +75,6 @@ pub enum Var {
     Bx,
     /// `∂b/∂y`.
     By,
-    /// Derivative of `b` along `d`.
-    Bt,
     /// Result accumulator (Horner in `z`).
     F,
     /// `∂f/∂x`.
@@ -102,7 +104,6 @@ impl Var {
             Var::B => "b",
             Var::Bx => "bx",
             Var::By => "by",
-            Var::Bt => "bt",
             Var::F => "f",
             Var::Fx => "fx",
             Var::Fy => "fy",
@@ -260,20 +261,10 @@ pub fn build(family: Family, degree: u32, entry: Entry) -> Program {
                 bld.set_zero(Var::B);
                 bld.set_zero(Var::Bx);
                 bld.set_zero(Var::By);
-                bld.set_zero(Var::Bt);
             }
-            match entry {
-                Entry::Value => {}
-                Entry::ValueGrad => {
-                    bld.mul_add(Var::By, v(Var::By), v(Var::Y), v(Var::B));
-                    bld.mul_add(Var::Bx, v(Var::Bx), v(Var::Y), v(Var::Ax));
-                }
-                Entry::ValueDir => {
-                    // bt ← bt·y + b·dy + ax·dx
-                    bld.mul(Var::T, v(Var::Ax), v(Var::Dx));
-                    bld.mul_add(Var::T, v(Var::B), v(Var::Dy), v(Var::T));
-                    bld.mul_add(Var::Bt, v(Var::Bt), v(Var::Y), v(Var::T));
-                }
+            if derivs {
+                bld.mul_add(Var::By, v(Var::By), v(Var::Y), v(Var::B));
+                bld.mul_add(Var::Bx, v(Var::Bx), v(Var::Y), v(Var::Ax));
             }
             bld.mul_add(Var::B, v(Var::B), v(Var::Y), v(Var::A));
         }
@@ -283,22 +274,19 @@ pub fn build(family: Family, degree: u32, entry: Entry) -> Program {
             bld.set_zero(Var::Fx);
             bld.set_zero(Var::Fy);
             bld.set_zero(Var::Fz);
-            bld.set_zero(Var::Ft);
         }
-        match entry {
-            Entry::Value => {}
-            Entry::ValueGrad => {
-                bld.mul_add(Var::Fz, v(Var::Fz), v(Var::Z), v(Var::F));
-                bld.mul_add(Var::Fx, v(Var::Fx), v(Var::Z), v(Var::Bx));
-                bld.mul_add(Var::Fy, v(Var::Fy), v(Var::Z), v(Var::By));
-            }
-            Entry::ValueDir => {
-                // ft ← ft·z + f·dz + bt
-                bld.mul_add(Var::T, v(Var::F), v(Var::Dz), v(Var::Bt));
-                bld.mul_add(Var::Ft, v(Var::Ft), v(Var::Z), v(Var::T));
-            }
+        if derivs {
+            bld.mul_add(Var::Fz, v(Var::Fz), v(Var::Z), v(Var::F));
+            bld.mul_add(Var::Fx, v(Var::Fx), v(Var::Z), v(Var::Bx));
+            bld.mul_add(Var::Fy, v(Var::Fy), v(Var::Z), v(Var::By));
         }
         bld.mul_add(Var::F, v(Var::F), v(Var::Z), v(Var::B));
+    }
+    if entry == Entry::ValueDir {
+        // ft = ∇f·d
+        bld.mul(Var::T, v(Var::Fx), v(Var::Dx));
+        bld.mul_add(Var::T, v(Var::Fy), v(Var::Dy), v(Var::T));
+        bld.mul_add(Var::Ft, v(Var::Fz), v(Var::Dz), v(Var::T));
     }
     for out in entry.outputs() {
         assert!(

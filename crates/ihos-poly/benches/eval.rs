@@ -1,7 +1,8 @@
 //! Generated vs naive evaluation, f32 and f64, for each family at degrees 3, 6 and 10, and
 //! the cost of value+gradient and value+directional derivative relative to value alone.
 //!
-//! `cargo bench -p ihos-poly --bench eval`; each measurement evaluates 256 points.
+//! `cargo bench -p ihos-poly --bench eval`; each measurement evaluates 256 points and sums
+//! every output, so no part of an evaluator is optimised away.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -29,14 +30,16 @@ fn bench_scalar<T: Real>(c: &mut Criterion, ty: &str, family: Family, n: u32, cv
     g.bench_function("value_dir", |b| {
         b.iter(|| {
             pts.iter().fold(T::ZERO, |acc, &p| {
-                acc + (e.value_dir)(black_box(&coeffs), p, dir).1
+                let (v, dd) = (e.value_dir)(black_box(&coeffs), p, dir);
+                acc + v + dd
             })
         });
     });
     g.bench_function("value_grad", |b| {
         b.iter(|| {
             pts.iter().fold(T::ZERO, |acc, &p| {
-                acc + (e.value_grad)(black_box(&coeffs), p).1[0]
+                let (v, [gx, gy, gz]) = (e.value_grad)(black_box(&coeffs), p);
+                acc + v + gx + gy + gz
             })
         });
     });

@@ -16,11 +16,12 @@
 //!
 //! They are **one generic function per entry point over the small scalar trait [`Real`]**,
 //! rather than separate generated functions per scalar type. Generic functions are
-//! monomorphised, so `f32` and `f64` get the same machine code a hand-specialised copy would:
-//! measured on the 2-core development machine (`cargo bench -p ihos-poly`, see the README),
-//! the generic `f64` instantiation and a scratch non-generic copy of `Q(6)` `value_grad` ran
-//! within 1% of each other. Generic code keeps the generated source at one copy, and later
-//! scalar types (intervals, dual numbers) reuse the same evaluators.
+//! monomorphised, so `f32` and `f64` get the machine code a hand-specialised copy would. This
+//! was measured on the 2-core development machine with criterion: `Q(6)` `value_grad` over 256
+//! points, the generic `f64` instantiation against a non-generic copy of the same generated
+//! source, in two alternating rounds: 31.4 µs vs 31.9 µs and 35.9 µs vs 33.8 µs, within that
+//! machine's noise. Generic code keeps one copy of the generated source, and later scalar types
+//! (intervals, dual numbers) reuse the same evaluators.
 //!
 //! Arithmetic is plain `a * b + c` rather than `mul_add`: without a hardware FMA target feature
 //! `mul_add` becomes a slow library call, and the WGSL side leaves contraction to the driver.

@@ -170,7 +170,7 @@ pub fn f32_bounds(poly: &Poly, p: [f64; 3], d: [f64; 3]) -> F32Bounds {
     F32Bounds {
         value: gamma(2.0 * m) * s + tiny,
         grad,
-        dir: gamma(2.0 * m + 4.0) * dir_scale + tiny,
+        dir: gamma(2.0 * m + 5.0) * dir_scale + tiny,
     }
 }
 

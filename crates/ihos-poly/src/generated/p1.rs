@@ -37,13 +37,16 @@ pub fn value_dir<T: Real>(c: &[T], p: [T; 3], d: [T; 3]) -> (T, T) {
     a = c[1];
     let ax = a;
     a = a * x + c[0];
-    let mut t = ax * dx;
-    t = b * dy + t;
-    let bt = t;
+    let by = b;
+    let bx = ax;
     b = b * y + a;
-    t = f * dz + bt;
-    let ft = t;
+    let fz = f;
+    let fx = bx;
+    let fy = by;
     f = f * z + b;
+    let mut t = fx * dx;
+    t = fy * dy + t;
+    let ft = fz * dz + t;
     (f, ft)
 }
 /// The value and the gradient of the P(1) polynomial at `p`.

@@ -37,25 +37,27 @@ pub fn value_dir<T: Real>(c: &[T], p: [T; 3], d: [T; 3]) -> (T, T) {
     a = c[4];
     let mut ax = a;
     a = a * x + c[3];
-    let mut t = ax * dx;
-    t = b * dy + t;
-    let mut bt = t;
+    let mut by = b;
+    let mut bx = ax;
     b = b * y + a;
-    t = bt;
-    let mut ft = t;
+    let mut fx = bx;
+    let mut fy = by;
     let mut f = b;
     a = c[2];
     b = a;
     a = c[1];
     ax = a;
     a = a * x + c[0];
-    t = ax * dx;
-    t = b * dy + t;
-    bt = t;
+    by = b;
+    bx = ax;
     b = b * y + a;
-    t = f * dz + bt;
-    ft = ft * z + t;
+    let fz = f;
+    fx = fx * z + bx;
+    fy = fy * z + by;
     f = f * z + b;
+    let mut t = fx * dx;
+    t = fy * dy + t;
+    let ft = fz * dz + t;
     (f, ft)
 }
 /// The value and the gradient of the W(1) polynomial at `p`.
