@@ -62,22 +62,12 @@ impl BernsteinBox {
         }
         let sum_abs: f64 = poly.coeffs().iter().map(|c| c.abs()).sum();
         let m = monomial_to_bernstein(n);
-        // One pass per axis: stride 1 (x), w (y), w² (z).
-        let mut scratch = vec![0.0; w];
-        for stride in [1, w, w * w] {
-            for start in 0..dense.len() {
-                if (start / stride) % w != 0 {
-                    continue; // not the first element of a line along this axis
+        for axis in 0..3 {
+            crate::tensor::map_lines(&mut dense, w, axis, |line, out| {
+                for (l, o) in out.iter_mut().enumerate() {
+                    *o = (0..w).map(|i| m[l * w + i] * line[i]).sum();
                 }
-                for (l, s) in scratch.iter_mut().enumerate() {
-                    *s = (0..w)
-                        .map(|i| m[l * w + i] * dense[start + i * stride])
-                        .sum();
-                }
-                for (l, &s) in scratch.iter().enumerate() {
-                    dense[start + l * stride] = s;
-                }
-            }
+            });
         }
         let gamma = (6.0 * f64::from(n) + 9.0) * f64::EPSILON / 2.0;
         Self {

@@ -44,6 +44,7 @@ mod generated;
 pub mod oracle;
 mod poly;
 pub mod ray;
+pub mod tensor;
 pub mod testing;
 
 pub use bernstein::BernsteinBox;

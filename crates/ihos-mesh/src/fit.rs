@@ -1,0 +1,285 @@
+//! Nodal data → the interpolating monomial polynomial in local coordinates, in f64.
+//!
+//! Every cell of one shape, degree and node set has the same nodes in local coordinates, so
+//! the Vandermonde matrix `V[node][monomial]` of the shape's family is factored once
+//! ([`Fitter::new`], LU with partial pivoting, `O(N³)` for `N` coefficients) and each cell costs
+//! one solve ([`Fitter::fit`], `O(N²)`). Hexahedral nodes given as a lexicographic tensor grid
+//! (`x` fastest, as MFEM stores them and as VTK's nodes are after reordering) are detected and
+//! solved axis by axis instead, which is cheaper (`3(n+1)⁴` flops per cell instead of
+//! `(n+1)⁶`).
+//!
+//! **Accuracy.** The interpolant as a function is reproduced to about `1e-12` relative to the
+//! values. Its monomial coefficients are as well determined as the node set allows: from
+//! equispaced nodes, random degree-`n` polynomials come back with coefficient errors of about
+//! `1e-15·10ⁿ` (measured: `1e-14` at degree 4, `1e-6`–`1e-5` at degree 10, all shapes), the
+//! conditioning of monomials at equispaced points, not of the solver. Monomials are bounded by 1 on `[-1,1]³`, so the
+//! matrix needs no scaling; its conditioning is that of the node set (equispaced nodes grow
+//! worse with degree, Gauss–Lobatto and Gauss–Legendre nodes stay good). Each fit reports its
+//! residual so ill-conditioning is visible rather than silent.
+
+use ihos_poly::{Poly, exponents};
+
+use crate::Shape;
+
+/// Errors fitting nodal data.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FitError {
+    /// The number of nodes differs from the number of coefficients.
+    #[error("{shape:?} of degree {degree} needs {expected} nodes, got {got}")]
+    NodeCount {
+        /// The shape.
+        shape: Shape,
+        /// The degree.
+        degree: u32,
+        /// The family's coefficient count.
+        expected: usize,
+        /// Nodes given.
+        got: usize,
+    },
+    /// The nodes do not determine a unique polynomial (coincident or coplanar nodes).
+    #[error("{shape:?} nodes of degree {degree} are not unisolvent (Vandermonde pivot {pivot:e})")]
+    Singular {
+        /// The shape.
+        shape: Shape,
+        /// The degree.
+        degree: u32,
+        /// The smallest pivot seen.
+        pivot: f64,
+    },
+    /// The polynomial could not be formed (unsupported degree, non-finite values).
+    #[error(transparent)]
+    Poly(#[from] ihos_poly::PolyError),
+}
+
+/// A fitted polynomial and how well it interpolates.
+#[derive(Clone, Debug)]
+pub struct Fit {
+    /// The polynomial in local coordinates.
+    pub poly: Poly,
+    /// `max |p(node) − value|` over the nodes, relative to `max |value|` (or absolute when
+    /// all values are zero).
+    pub residual: f64,
+}
+
+/// A factored Vandermonde system for one shape, degree and node set.
+#[derive(Clone, Debug)]
+pub struct Fitter {
+    shape: Shape,
+    degree: u32,
+    vandermonde: Vec<f64>,
+    solver: Solver,
+}
+
+/// How the system is solved.
+#[derive(Clone, Debug)]
+enum Solver {
+    /// One LU of the whole `N×N` Vandermonde matrix.
+    Dense(Lu),
+    /// Hexahedral nodes on a lexicographic tensor grid (`x` fastest): one `(n+1)×(n+1)`
+    /// Vandermonde LU per axis, applied along each axis in turn (`3(n+1)⁴` flops per cell, and
+    /// the conditioning of a 1D system rather than of their product).
+    Tensor([Lu; 3]),
+}
+
+/// An LU factorisation with its row permutation.
+#[derive(Clone, Debug)]
+struct Lu {
+    lu: Vec<f64>,
+    perm: Vec<usize>,
+}
+
+/// The 1D node coordinates per axis when `nodes` form a lexicographic tensor grid.
+fn tensor_axes(nodes: &[[f64; 3]], degree: u32) -> Option<[Vec<f64>; 3]> {
+    let w = degree as usize + 1;
+    let axes = [1, w, w * w].map(|stride| (0..w).map(|i| nodes[i * stride]).collect::<Vec<_>>());
+    let coords: [Vec<f64>; 3] = [0, 1, 2].map(|a| axes[a].iter().map(|p| p[a]).collect());
+    for (idx, p) in nodes.iter().enumerate() {
+        let ijk = [idx % w, (idx / w) % w, idx / (w * w)];
+        if (0..3).any(|a| (p[a] - coords[a][ijk[a]]).abs() > 1e-12 * (1.0 + p[a].abs())) {
+            return None;
+        }
+    }
+    Some(coords)
+}
+
+/// The 1D monomial Vandermonde matrix of `xs`, degree `xs.len() − 1`.
+fn vandermonde_1d(xs: &[f64]) -> Vec<f64> {
+    xs.iter()
+        .flat_map(|&x| (0..xs.len() as i32).map(move |e| x.powi(e)))
+        .collect()
+}
+
+impl Fitter {
+    /// Factors the Vandermonde matrix of `shape`'s family at `nodes` (local coordinates).
+    ///
+    /// # Errors
+    /// [`FitError::NodeCount`] unless there is one node per coefficient;
+    /// [`FitError::Singular`] when the nodes do not determine the polynomial.
+    pub fn new(shape: Shape, degree: u32, nodes: &[[f64; 3]]) -> Result<Self, FitError> {
+        let family = shape.family();
+        if !ihos_poly::is_supported_degree(degree) {
+            return Err(ihos_poly::PolyError::UnsupportedDegree { family, degree }.into());
+        }
+        let n = family.count(degree);
+        if nodes.len() != n {
+            return Err(FitError::NodeCount {
+                shape,
+                degree,
+                expected: n,
+                got: nodes.len(),
+            });
+        }
+        let exps: Vec<[u32; 3]> = exponents(family, degree).collect();
+        let mut v = Vec::with_capacity(n * n);
+        for p in nodes {
+            let pw = |x: f64| -> Vec<f64> { (0..=degree as i32).map(|e| x.powi(e)).collect() };
+            let (px, py, pz) = (pw(p[0]), pw(p[1]), pw(p[2]));
+            v.extend(
+                exps.iter()
+                    .map(|&[i, j, k]| px[i as usize] * py[j as usize] * pz[k as usize]),
+            );
+        }
+        let singular = |pivot| FitError::Singular {
+            shape,
+            degree,
+            pivot,
+        };
+        let tensor = (shape == Shape::Hexahedron)
+            .then(|| tensor_axes(nodes, degree))
+            .flatten();
+        let solver = match (shape, tensor) {
+            (Shape::Hexahedron, Some(axes)) => {
+                let w = degree as usize + 1;
+                let [x, y, z] = axes.map(|xs| lu_factor(vandermonde_1d(&xs), w));
+                Solver::Tensor([
+                    x.map_err(singular)?,
+                    y.map_err(singular)?,
+                    z.map_err(singular)?,
+                ])
+            }
+            _ => Solver::Dense(lu_factor(v.clone(), n).map_err(singular)?),
+        };
+        Ok(Self {
+            shape,
+            degree,
+            vandermonde: v,
+            solver,
+        })
+    }
+
+    /// The shape.
+    pub fn shape(&self) -> Shape {
+        self.shape
+    }
+
+    /// The degree.
+    pub fn degree(&self) -> u32 {
+        self.degree
+    }
+
+    /// The interpolating polynomial of `values` (one per node, in node order).
+    ///
+    /// # Errors
+    /// [`FitError::NodeCount`] when the value count differs from the node count;
+    /// [`FitError::Poly`] when a value is not finite.
+    pub fn fit(&self, values: &[f64]) -> Result<Fit, FitError> {
+        let n = self.shape.family().count(self.degree);
+        if values.len() != n {
+            return Err(FitError::NodeCount {
+                shape: self.shape,
+                degree: self.degree,
+                expected: n,
+                got: values.len(),
+            });
+        }
+        let coeffs = match &self.solver {
+            Solver::Dense(lu) => lu.solve(values),
+            Solver::Tensor(axes) => {
+                // Values and Q(n) coefficients share the lexicographic index i + w(j + w·k).
+                let w = self.degree as usize + 1;
+                let mut c = values.to_vec();
+                for (axis, lu) in axes.iter().enumerate() {
+                    ihos_poly::tensor::map_lines(&mut c, w, axis, |line, out| {
+                        out.copy_from_slice(&lu.solve(line));
+                    });
+                }
+                c
+            }
+        };
+        let poly = Poly::new(self.shape.family(), self.degree, coeffs)?;
+        let scale = values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let worst = self
+            .vandermonde
+            .chunks_exact(n)
+            .zip(values)
+            .map(|(row, v)| {
+                (row.iter()
+                    .zip(poly.coeffs())
+                    .map(|(a, c)| a * c)
+                    .sum::<f64>()
+                    - v)
+                    .abs()
+            })
+            .fold(0.0f64, f64::max);
+        let residual = if scale > 0.0 { worst / scale } else { worst };
+        Ok(Fit { poly, residual })
+    }
+}
+
+/// In-place LU with partial pivoting of the row-major `n×n` matrix `a`; `Err(pivot)` when a
+/// pivot is negligible relative to the matrix's largest entry.
+fn lu_factor(mut a: Vec<f64>, n: usize) -> Result<Lu, f64> {
+    let scale = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let mut perm: Vec<usize> = (0..n).collect();
+    for col in 0..n {
+        let (piv, pmax) = (col..n)
+            .map(|r| (r, a[r * n + col].abs()))
+            .fold((col, -1.0), |best, x| if x.1 > best.1 { x } else { best });
+        if pmax.is_nan() || pmax <= 1e-13 * scale {
+            return Err(pmax);
+        }
+        if piv != col {
+            for c in 0..n {
+                a.swap(col * n + c, piv * n + c);
+            }
+            perm.swap(col, piv);
+        }
+        let d = a[col * n + col];
+        for r in col + 1..n {
+            let f = a[r * n + col] / d;
+            a[r * n + col] = f;
+            if f != 0.0 {
+                for c in col + 1..n {
+                    a[r * n + c] -= f * a[col * n + c];
+                }
+            }
+        }
+    }
+    Ok(Lu { lu: a, perm })
+}
+
+impl Lu {
+    /// Solves `A·x = b`.
+    fn solve(&self, b: &[f64]) -> Vec<f64> {
+        let (lu, n) = (&self.lu, self.perm.len());
+        let mut x: Vec<f64> = self.perm.iter().map(|&p| b[p]).collect();
+        for r in 0..n {
+            let s: f64 = (0..r).map(|c| lu[r * n + c] * x[c]).sum();
+            x[r] -= s;
+        }
+        for r in (0..n).rev() {
+            let s: f64 = (r + 1..n).map(|c| lu[r * n + c] * x[c]).sum();
+            x[r] = (x[r] - s) / lu[r * n + r];
+        }
+        x
+    }
+}
+
+/// Equispaced nodes of `shape` and `degree` in local coordinates, lexicographic (`x` fastest):
+/// the nodes of VTK's Lagrange cells, in a different order.
+pub fn equispaced_nodes(shape: Shape, degree: u32) -> Vec<[f64; 3]> {
+    let h = |i: u32| 2.0 * f64::from(i) / f64::from(degree) - 1.0;
+    exponents(shape.family(), degree)
+        .map(|[i, j, k]| [h(i), h(j), h(k)])
+        .collect()
+}

@@ -1,0 +1,24 @@
+//! Cells of ihos: reference shapes in local coordinates, affine maps between world and local
+//! coordinates, and the conversion of nodal data to the monomial polynomials of `ihos-poly`.
+//!
+//! # Local coordinates
+//! Every cell's reference element sits in `[-1,1]³`, at `local = 2·p − 1` of VTK's parametric
+//! coordinates `p ∈ [0,1]³`:
+//!
+//! | shape | reference element (local) | family |
+//! |---|---|---|
+//! | hexahedron | `[-1,1]³` | `Q(n)` |
+//! | tetrahedron | `x, y, z ≥ −1`, `x + y + z ≤ −1` | `P(n)` |
+//! | wedge | `x, y ≥ −1`, `x + y ≤ 0`, `−1 ≤ z ≤ 1` | `W(n)` |
+//!
+//! A cell's geometry is an affine map from local to world coordinates; its inverse takes
+//! world points into the coordinates its polynomial is written in.
+#![deny(missing_docs)]
+
+pub mod affine;
+pub mod fit;
+pub mod shape;
+
+pub use affine::Affine;
+pub use fit::{FitError, Fitter};
+pub use shape::{HalfSpace, Shape};
