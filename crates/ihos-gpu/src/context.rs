@@ -69,6 +69,13 @@ impl fmt::Debug for GpuContext {
     }
 }
 
+/// Writes a line to the process's stderr handle directly: the test harness captures only the
+/// `print!` family, so this stays visible in `cargo test` output.
+fn uncaptured(line: &str) {
+    use std::io::Write as _;
+    let _ = writeln!(std::io::stderr(), "{line}");
+}
+
 /// Preference among device types: real GPUs first, software devices last.
 fn rank(t: wgpu::DeviceType) -> u8 {
     match t {
@@ -129,7 +136,8 @@ impl GpuContext {
     /// The context for a GPU test, printing the adapter it uses.
     ///
     /// Returns `None` (the test should return, i.e. skip) after printing the reason when no
-    /// adapter exists.
+    /// adapter exists. Both lines go straight to the process's stderr, past the test
+    /// harness's output capture, so a CI log always shows which device ran the GPU tests.
     ///
     /// # Panics
     /// When no adapter exists and the environment sets `IHOS_REQUIRE_GPU=1`.
@@ -137,12 +145,12 @@ impl GpuContext {
         let required = std::env::var("IHOS_REQUIRE_GPU").is_ok_and(|v| v == "1");
         match Self::new() {
             Ok(ctx) => {
-                println!("GPU test adapter: {}", ctx.describe());
+                uncaptured(&format!("GPU test adapter: {}", ctx.describe()));
                 Some(ctx)
             }
             Err(e) if required => panic!("IHOS_REQUIRE_GPU=1 but no usable adapter: {e}"),
             Err(e) => {
-                println!("skipping GPU test: {e}");
+                uncaptured(&format!("skipping GPU test: {e}"));
                 None
             }
         }
