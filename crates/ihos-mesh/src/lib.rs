@@ -1,5 +1,6 @@
 //! Cells of ihos: reference shapes in local coordinates, affine maps between world and local
-//! coordinates, and the conversion of nodal data to the monomial polynomials of `ihos-poly`.
+//! coordinates, the conversion of nodal data to the monomial polynomials of `ihos-poly`, and
+//! readers of real high-order files.
 //!
 //! # Local coordinates
 //! Every cell's reference element sits in `[-1,1]³`, at `local = 2·p − 1` of VTK's parametric
@@ -16,9 +17,15 @@
 #![deny(missing_docs)]
 
 pub mod affine;
+mod dataset;
+pub mod error;
 pub mod fit;
+pub mod nodal;
 pub mod shape;
+pub mod vtu;
 
 pub use affine::Affine;
+pub use dataset::{Cell, Dataset};
+pub use error::{Location, ReadError};
 pub use fit::{FitError, Fitter};
 pub use shape::{HalfSpace, Shape};

@@ -1,0 +1,139 @@
+//! Turning one cell's nodal data into a [`Cell`]: geometry from the corner vertices, nodes
+//! matched to the reference element's node lattice, values fitted by a cached [`Fitter`].
+
+use std::collections::HashMap;
+
+use crate::affine::dist;
+use crate::fit::equispaced_nodes;
+use crate::{Affine, Cell, FitError, Fitter, Shape};
+
+/// Nodes farther than this from the affine map's image, relative to the cell's diameter,
+/// make the cell non-affine (loose enough for single-precision node coordinates).
+pub const AFFINE_TOLERANCE: f64 = 1e-6;
+
+/// Why a cell could not be built.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CellProblem {
+    /// The nodes deviate from an affine map by this much (relative to the cell's diameter).
+    NotAffine(f64),
+    /// Anything else, described.
+    Invalid(String),
+}
+
+impl From<FitError> for CellProblem {
+    fn from(e: FitError) -> Self {
+        CellProblem::Invalid(e.to_string())
+    }
+}
+
+/// Builds cells, caching one factored [`Fitter`] per (shape, degree, node set).
+#[derive(Default)]
+pub struct CellBuilder {
+    fitters: HashMap<(Shape, u32, &'static str), Fitter>,
+    /// The largest fit residual so far.
+    pub max_residual: f64,
+    /// The largest accepted geometric deviation so far (relative to the cell diameter).
+    pub max_deviation: f64,
+}
+
+impl CellBuilder {
+    /// A cell of VTK-style equispaced Lagrange nodes: the shape's vertices first (VTK order),
+    /// the other nodes in any order — each is matched by position to its point of the
+    /// equispaced lattice, so VTK's old and new node orderings read alike. With
+    /// `allow_non_affine`, cells whose nodes deviate from the affine map of their vertices are
+    /// kept, using that map, and their deviation is recorded.
+    pub fn lagrange(
+        &mut self,
+        shape: Shape,
+        degree: u32,
+        points: &[[f64; 3]],
+        values: &[f64],
+        allow_non_affine: bool,
+    ) -> Result<Cell, CellProblem> {
+        let family = shape.family();
+        let nv = shape.vertices().len();
+        if points.len() != family.count(degree) || values.len() != points.len() || points.len() < nv
+        {
+            return Err(CellProblem::Invalid(format!(
+                "{} nodes and {} values for a degree-{degree} {shape:?} (needs {})",
+                points.len(),
+                values.len(),
+                family.count(degree)
+            )));
+        }
+        let (to_world, _) = Affine::local_to_world(shape, &points[..nv]);
+        let to_local = to_world
+            .inverse()
+            .ok_or_else(|| CellProblem::Invalid("degenerate cell (zero volume)".into()))?;
+        let diameter = points[..nv]
+            .iter()
+            .flat_map(|p| points[..nv].iter().map(move |q| dist(*p, *q)))
+            .fold(0.0, f64::max);
+        let n = f64::from(degree);
+        let mut ordered = vec![f64::NAN; points.len()];
+        let mut deviation: f64 = 0.0;
+        for (node, (&p, &v)) in points.iter().zip(values).enumerate() {
+            let lattice = to_local.apply(p).map(|l| (l + 1.0) * n / 2.0);
+            let ijk = lattice.map(|a| a.round());
+            let snap = (0..3)
+                .map(|a| (lattice[a] - ijk[a]).abs())
+                .fold(0.0, f64::max);
+            let exps = ijk.map(|a| a.clamp(0.0, n) as u32);
+            let slot = ihos_poly::index(family, degree, exps)
+                .filter(|_| snap < 0.25 && ijk.iter().all(|&a| (0.0..=n).contains(&a)))
+                .ok_or_else(|| CellProblem::NotAffine(snap * 2.0 / n))?;
+            if !ordered[slot].is_nan() {
+                return Err(CellProblem::Invalid(format!(
+                    "nodes {node} and an earlier one share lattice point {exps:?}"
+                )));
+            }
+            ordered[slot] = v;
+            let on_lattice = to_world.apply(exps.map(|e| 2.0 * f64::from(e) / n - 1.0));
+            deviation = deviation.max(dist(p, on_lattice) / diameter);
+        }
+        if deviation > AFFINE_TOLERANCE {
+            if !allow_non_affine {
+                return Err(CellProblem::NotAffine(deviation));
+            }
+            self.max_deviation = self.max_deviation.max(deviation);
+        }
+        let fitter = self.fitter(shape, degree, "equispaced", || {
+            equispaced_nodes(shape, degree)
+        })?;
+        let fit = fitter.fit(&ordered)?;
+        self.max_residual = self.max_residual.max(fit.residual);
+        Cell::new(shape, to_world, fit.poly)
+            .ok_or_else(|| CellProblem::Invalid("degenerate cell".into()))
+    }
+
+    /// A cell whose nodes are known in local coordinates (`nodes`, named `set` for caching),
+    /// with values in the same order, and whose geometry is `to_world`.
+    pub fn nodal(
+        &mut self,
+        shape: Shape,
+        degree: u32,
+        to_world: Affine,
+        set: &'static str,
+        nodes: impl FnOnce() -> Vec<[f64; 3]>,
+        values: &[f64],
+    ) -> Result<Cell, CellProblem> {
+        let fit = self.fitter(shape, degree, set, nodes)?.fit(values)?;
+        self.max_residual = self.max_residual.max(fit.residual);
+        Cell::new(shape, to_world, fit.poly)
+            .ok_or_else(|| CellProblem::Invalid("degenerate cell (zero volume)".into()))
+    }
+
+    fn fitter(
+        &mut self,
+        shape: Shape,
+        degree: u32,
+        set: &'static str,
+        nodes: impl FnOnce() -> Vec<[f64; 3]>,
+    ) -> Result<&Fitter, FitError> {
+        use std::collections::hash_map::Entry;
+        Ok(match self.fitters.entry((shape, degree, set)) {
+            Entry::Occupied(e) => e.into_mut(),
+            Entry::Vacant(e) => e.insert(Fitter::new(shape, degree, &nodes())?),
+        })
+    }
+}

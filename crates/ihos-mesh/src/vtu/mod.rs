@@ -1,0 +1,346 @@
+//! VTK XML UnstructuredGrid (`.vtu`) reader for Lagrange and linear hexahedra, tetrahedra and
+//! wedges.
+//!
+//! Supported: ascii, inline base64 binary, raw or base64 appended data; zlib compression;
+//! UInt32 and UInt64 headers; every integer and float type; little- and big-endian files;
+//! several pieces; `HigherOrderDegrees` cell data for per-cell degrees (otherwise the degree
+//! follows from the point count). Lagrange nodes are matched to the equispaced lattice by
+//! position, so files of VTK ≥ 9 (version ≥ 2.1) and older files, whose hexahedra order two
+//! vertical edges differently, read alike. Cell types: Lagrange hexahedron (72), tetrahedron
+//! (71), wedge (73); linear hexahedron (12), tetrahedron (10), wedge (13) as degree 1.
+
+mod data;
+pub mod xml;
+
+use std::path::Path;
+
+use crate::error::{Location, ReadError};
+use crate::nodal::{CellBuilder, CellProblem};
+use crate::{Dataset, Shape};
+
+/// How a vector field becomes the scalar ihos renders.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Component {
+    /// A scalar array (or the first component of a vector one).
+    #[default]
+    Scalar,
+    /// Component `i` of a vector array.
+    Index(usize),
+    /// The Euclidean norm of a vector array (not a polynomial of the nodal values' degree in
+    /// general; fitted at the nodes like any field).
+    Magnitude,
+}
+
+/// Options for reading.
+#[derive(Clone, Debug, Default)]
+pub struct ReadOptions {
+    /// The point-data array to read; `None` takes the first one with one component.
+    pub field: Option<String>,
+    /// Which component of a vector array.
+    pub component: Component,
+    /// Keep cells whose geometry is not affine within [`crate::nodal::AFFINE_TOLERANCE`],
+    /// using the affine map of their vertices, and report the largest deviation.
+    pub allow_non_affine: bool,
+}
+
+/// Reads a `.vtu` file.
+///
+/// # Errors
+/// A [`ReadError`] naming the file and the byte offset or cell index of the first problem.
+pub fn read(path: &Path, opts: &ReadOptions) -> Result<Dataset, ReadError> {
+    let name = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|e| ReadError::new(&name, None, e.to_string()))?;
+    read_bytes(&name, &bytes, opts)
+}
+
+/// The VTK cell type's shape, and its fixed degree for linear types.
+fn cell_type(t: u8) -> Option<(Shape, Option<u32>)> {
+    Some(match t {
+        72 => (Shape::Hexahedron, None),
+        71 => (Shape::Tetrahedron, None),
+        73 => (Shape::Wedge, None),
+        12 => (Shape::Hexahedron, Some(1)),
+        10 => (Shape::Tetrahedron, Some(1)),
+        13 => (Shape::Wedge, Some(1)),
+        _ => return None,
+    })
+}
+
+fn type_name(t: u8) -> &'static str {
+    match t {
+        14 => "pyramid",
+        74 => "Lagrange pyramid",
+        68..=70 => "Lagrange curve/triangle/quadrilateral (not a volume cell)",
+        25 | 29 | 33 | 24 => "quadratic serendipity cell",
+        77..=81 => "Bézier cell",
+        _ => "unsupported",
+    }
+}
+
+/// The child `<DataArray Name="n">` of `parent`.
+fn find_array<'a>(parent: &'a xml::Element, n: &str) -> Option<&'a xml::Element> {
+    parent
+        .children_named("DataArray")
+        .find(|a| a.attr("Name") == Some(n))
+}
+
+/// The degree whose point count for `shape` is `points`.
+fn degree_from_points(shape: Shape, points: usize) -> Option<u32> {
+    (1..=ihos_poly::MAX_DEGREE).find(|&n| shape.family().count(n) == points)
+}
+
+/// Reads `.vtu` contents; `name` names the source in errors.
+///
+/// # Errors
+/// As [`read`].
+pub fn read_bytes(name: &str, bytes: &[u8], opts: &ReadOptions) -> Result<Dataset, ReadError> {
+    let fail = |at: usize, m: String| ReadError::new(name, Some(Location::Byte(at)), m);
+    let doc = xml::parse(bytes).map_err(|e| fail(e.offset, e.message))?;
+    let root = &doc.root;
+    if root.name != "VTKFile" {
+        return Err(fail(
+            root.offset,
+            format!("root element is <{}>, not <VTKFile>", root.name),
+        ));
+    }
+    match root.attr("type") {
+        Some("UnstructuredGrid") => {}
+        other => {
+            return Err(fail(
+                root.offset,
+                format!("VTKFile type {other:?} is not UnstructuredGrid"),
+            ));
+        }
+    }
+    let enc = data::Encoding {
+        bytes,
+        header64: match root.attr("header_type").unwrap_or("UInt32") {
+            "UInt32" => false,
+            "UInt64" => true,
+            other => {
+                return Err(fail(
+                    root.offset,
+                    format!("unknown header_type \"{other}\""),
+                ));
+            }
+        },
+        zlib: match root.attr("compressor") {
+            None | Some("") => false,
+            Some("vtkZLibDataCompressor") => true,
+            Some(other) => {
+                return Err(fail(
+                    root.offset,
+                    format!("unsupported compressor \"{other}\" (only vtkZLibDataCompressor)"),
+                ));
+            }
+        },
+        big_endian: root.attr("byte_order") == Some("BigEndian"),
+        appended: doc.appended.as_ref().map(|(e, s, t)| (e.as_str(), *s, *t)),
+    };
+    let grid = root
+        .child("UnstructuredGrid")
+        .ok_or_else(|| fail(root.offset, "no <UnstructuredGrid>".into()))?;
+    let mut builder = CellBuilder::default();
+    let mut cells = Vec::new();
+    let mut range = [f64::INFINITY, f64::NEG_INFINITY];
+    let mut field_name = None;
+    let mut non_affine: Option<(usize, usize, f64)> = None; // (first cell, count, worst)
+    for piece in grid.children_named("Piece") {
+        let count = |key: &str| -> Result<usize, ReadError> {
+            piece
+                .attr(key)
+                .and_then(|v| v.trim().parse::<usize>().ok())
+                .filter(|&n| n <= bytes.len())
+                .ok_or_else(|| fail(piece.offset, format!("missing or impossible {key}")))
+        };
+        let (npoints, ncells) = (count("NumberOfPoints")?, count("NumberOfCells")?);
+        let array =
+            |el: &xml::Element, n: usize| data::read(&enc, el, n).map_err(|(at, m)| fail(at, m));
+        let points_el = piece
+            .child("Points")
+            .and_then(|p| p.child("DataArray"))
+            .ok_or_else(|| fail(piece.offset, "no <Points> DataArray".into()))?;
+        if data::components(points_el).map_err(|(a, m)| fail(a, m))? != 3 {
+            return Err(fail(
+                points_el.offset,
+                "Points must have 3 components".into(),
+            ));
+        }
+        let coords = array(points_el, 3 * npoints)?;
+        if let Some(i) = coords.iter().position(|c| !c.is_finite()) {
+            return Err(fail(
+                points_el.offset,
+                format!("point {} has a non-finite coordinate", i / 3),
+            ));
+        }
+        let cells_el = piece
+            .child("Cells")
+            .ok_or_else(|| fail(piece.offset, "no <Cells>".into()))?;
+        let missing = |parent: &xml::Element, n: &str| {
+            fail(
+                parent.offset,
+                format!("no DataArray \"{n}\" in <{}>", parent.name),
+            )
+        };
+        let offsets = array(
+            find_array(cells_el, "offsets").ok_or_else(|| missing(cells_el, "offsets"))?,
+            ncells,
+        )?;
+        let types = array(
+            find_array(cells_el, "types").ok_or_else(|| missing(cells_el, "types"))?,
+            ncells,
+        )?;
+        let conn_len = offsets.last().copied().unwrap_or(0.0);
+        if !(0.0..=bytes.len() as f64).contains(&conn_len) || conn_len.fract() != 0.0 {
+            return Err(fail(
+                cells_el.offset,
+                format!("last cell offset {conn_len} is impossible"),
+            ));
+        }
+        let conn = array(
+            find_array(cells_el, "connectivity")
+                .ok_or_else(|| missing(cells_el, "connectivity"))?,
+            conn_len as usize,
+        )?;
+        // The field.
+        let pd = piece
+            .child("PointData")
+            .ok_or_else(|| fail(piece.offset, "no <PointData>: the file has no field".into()))?;
+        let field_el = match &opts.field {
+            Some(f) => find_array(pd, f).ok_or_else(|| missing(pd, f))?,
+            None => pd
+                .children_named("DataArray")
+                .find(|a| data::components(a) == Ok(1))
+                .or_else(|| pd.child("DataArray"))
+                .ok_or_else(|| fail(pd.offset, "no point-data arrays".into()))?,
+        };
+        let ncomp = data::components(field_el).map_err(|(a, m)| fail(a, m))?;
+        let raw = array(
+            field_el,
+            npoints
+                .checked_mul(ncomp)
+                .ok_or_else(|| fail(field_el.offset, "array too large".into()))?,
+        )?;
+        let values: Vec<f64> = match opts.component {
+            Component::Scalar => raw.iter().step_by(ncomp).copied().collect(),
+            Component::Index(i) if i < ncomp => {
+                raw.iter().skip(i).step_by(ncomp).copied().collect()
+            }
+            Component::Index(i) => {
+                return Err(fail(
+                    field_el.offset,
+                    format!("component {i} requested of a {ncomp}-component array"),
+                ));
+            }
+            Component::Magnitude => raw
+                .chunks_exact(ncomp)
+                .map(|c| c.iter().map(|x| x * x).sum::<f64>().sqrt())
+                .collect(),
+        };
+        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+            return Err(fail(
+                field_el.offset,
+                format!("value at point {i} is not finite ({})", values[i]),
+            ));
+        }
+        field_name.get_or_insert_with(|| field_el.attr("Name").unwrap_or("").to_owned());
+        // Per-cell degrees.
+        let hod = match piece
+            .child("CellData")
+            .and_then(|cd| cd.attr("HigherOrderDegrees").map(|n| (cd, n)))
+        {
+            Some((cd, n)) => Some(array(
+                find_array(cd, n).ok_or_else(|| missing(cd, n))?,
+                3 * ncells,
+            )?),
+            None => None,
+        };
+        let base = cells.len();
+        let mut start = 0usize;
+        for c in 0..ncells {
+            let cell_fail = |m: String| ReadError::new(name, Some(Location::Cell(base + c)), m);
+            let end = offsets[c];
+            if end.fract() != 0.0 || end < start as f64 || end > conn.len() as f64 {
+                return Err(cell_fail(format!(
+                    "offset {end} is not after {start} and within the connectivity ({})",
+                    conn.len()
+                )));
+            }
+            let end = end as usize;
+            let t = types[c];
+            let (shape, fixed) = (t.fract() == 0.0 && (0.0..256.0).contains(&t))
+                .then(|| cell_type(t as u8))
+                .flatten()
+                .ok_or_else(|| cell_fail(format!("VTK cell type {t} ({}) is not supported; ihos reads hexahedra, tetrahedra and wedges", type_name(t as u8))))?;
+            let npts = end - start;
+            let degree = match (fixed, &hod) {
+                (Some(d), _) => d,
+                (None, Some(h)) => {
+                    let d = &h[3 * c..3 * c + 3];
+                    if d.iter().any(|&x| x != d[0]) {
+                        return Err(cell_fail(format!(
+                            "anisotropic degrees {d:?} are not supported"
+                        )));
+                    }
+                    if d[0] < 1.0 || d[0] > f64::from(ihos_poly::MAX_DEGREE) || d[0].fract() != 0.0
+                    {
+                        return Err(cell_fail(format!("degree {} outside 1..=10", d[0])));
+                    }
+                    d[0] as u32
+                }
+                (None, None) => degree_from_points(shape, npts).ok_or_else(|| {
+                    cell_fail(format!(
+                        "{npts} points fit no degree 1..=10 of a Lagrange {shape:?}"
+                    ))
+                })?,
+            };
+            if shape.family().count(degree) != npts {
+                return Err(cell_fail(format!(
+                    "{npts} points, but a degree-{degree} {shape:?} has {}",
+                    shape.family().count(degree)
+                )));
+            }
+            let mut pts = Vec::with_capacity(npts);
+            let mut vals = Vec::with_capacity(npts);
+            for &id in &conn[start..end] {
+                if id < 0.0 || id >= npoints as f64 || id.fract() != 0.0 {
+                    return Err(cell_fail(format!("point index {id} outside 0..{npoints}")));
+                }
+                let id = id as usize;
+                pts.push([coords[3 * id], coords[3 * id + 1], coords[3 * id + 2]]);
+                vals.push(values[id]);
+                range = [range[0].min(values[id]), range[1].max(values[id])];
+            }
+            match builder.lagrange(shape, degree, &pts, &vals, opts.allow_non_affine) {
+                Ok(cell) => cells.push(cell),
+                Err(CellProblem::NotAffine(dev)) => {
+                    let e = non_affine.get_or_insert((base + c, 0, 0.0));
+                    e.1 += 1;
+                    e.2 = e.2.max(dev);
+                }
+                Err(CellProblem::Invalid(m)) => return Err(cell_fail(m)),
+            }
+            start = end;
+        }
+    }
+    if let Some((first, count, worst)) = non_affine {
+        return Err(ReadError::new(
+            name,
+            Some(Location::Cell(first)),
+            format!(
+                "geometry is not affine (curved high-order cell): {count} such cell(s), nodes up to {worst:.2e} of the cell size off; ihos needs affine cells — allow the best affine fit to proceed"
+            ),
+        ));
+    }
+    if cells.is_empty() {
+        return Err(ReadError::new(name, None, "no cells"));
+    }
+    Ok(Dataset {
+        source: name.to_owned(),
+        field: field_name.unwrap_or_default(),
+        cells,
+        field_range: range,
+        fit_residual: builder.max_residual,
+        geometry_deviation: builder.max_deviation,
+    })
+}

@@ -1,0 +1,73 @@
+//! The real solver files load, and at every probe point the converted polynomial reproduces
+//! the producing library's value to 1e-9 relative to the field range.
+
+use std::path::PathBuf;
+
+use ihos_mesh::vtu::{self, ReadOptions};
+use ihos_mesh::{Dataset, Shape};
+
+fn data(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data").join(name)
+}
+
+/// `(x, y, z, cell, value)` rows of a probes file.
+fn probes(name: &str) -> Vec<([f64; 3], usize, f64)> {
+    let text = std::fs::read_to_string(data(name)).unwrap();
+    text.lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with('x') && !l.trim().is_empty())
+        .map(|l| {
+            let f: Vec<f64> = l.split(',').map(|s| s.trim().parse().unwrap()).collect();
+            ([f[0], f[1], f[2]], f[3] as usize, f[4])
+        })
+        .collect()
+}
+
+fn check_probes(ds: &Dataset, probe_file: &str) {
+    let rows = probes(probe_file);
+    assert_eq!(rows.len(), 200);
+    let range = ds.field_range[1] - ds.field_range[0];
+    let mut worst: f64 = 0.0;
+    for (p, cell, want) in rows {
+        let c = &ds.cells[cell];
+        assert!(c.contains(p, 1e-9), "{}: probe {p:?} not inside its cell {cell}", ds.source);
+        let err = (c.value_at(p) - want).abs() / range;
+        worst = worst.max(err);
+        assert!(err <= 1e-9, "{}: cell {cell} at {p:?}: {} vs {want} (rel {err:e})", ds.source, c.value_at(p));
+    }
+    println!("{}: worst probe error {worst:.1e} of the range, fit residual {:.1e}", ds.source, ds.fit_residual);
+}
+
+fn load(name: &str) -> Dataset {
+    vtu::read(&data(name), &ReadOptions::default()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn pyfr_hex_probes() {
+    let ds = load("pyfr-tgv-hex-p4.vtu");
+    assert_eq!(ds.cells.len(), 512);
+    assert_eq!(ds.field, "Density");
+    assert!(ds.cells.iter().all(|c| c.shape == Shape::Hexahedron && c.poly.degree() == 4));
+    let [lo, hi] = ds.field_range;
+    assert!((0.97..0.98).contains(&lo) && (1.05..1.06).contains(&hi), "{lo} {hi}");
+    check_probes(&ds, "pyfr-tgv-hex-p4.probes.csv");
+}
+
+#[test]
+fn ngsolve_tet_probes_raw_and_ascii() {
+    for file in ["ngsolve-tet-p4.vtu", "ngsolve-tet-p4-ascii.vtu"] {
+        let ds = load(file);
+        assert_eq!(ds.cells.len(), 648);
+        assert!(ds.cells.iter().all(|c| c.shape == Shape::Tetrahedron && c.poly.degree() == 4));
+        check_probes(&ds, "ngsolve-tet-p4.probes.csv");
+    }
+}
+
+#[test]
+fn ngsolve_prism_probes_raw_and_zlib_base64() {
+    for file in ["ngsolve-prism-p4.vtu", "ngsolve-prism-p4-zlib-base64.vtu"] {
+        let ds = load(file);
+        assert_eq!(ds.cells.len(), 250);
+        assert!(ds.cells.iter().all(|c| c.shape == Shape::Wedge && c.poly.degree() == 4));
+        check_probes(&ds, "ngsolve-prism-p4.probes.csv");
+    }
+}
