@@ -79,8 +79,9 @@ impl Affine {
 
     /// The map from the shape's local coordinates to world coordinates that takes the reference
     /// vertices to `world` (in VTK's vertex order), fitted from vertex 0 and the three
-    /// [`Shape::axis_vertices`], and the largest distance by which any other vertex misses it
-    /// (zero for an exactly affine cell).
+    /// [`Shape::axis_vertices`], and the largest distance by which any vertex misses it,
+    /// relative to the largest distance between two vertices (zero for an exactly affine
+    /// cell).
     ///
     /// # Panics
     /// When `world` does not hold one point per vertex of the shape.
@@ -98,13 +99,17 @@ impl Affine {
         // Vertex 0 is local (−1,−1,−1): b = w0 + A·(1,1,1).
         let b = [0, 1, 2].map(|r| w0[r] + a[r][0] + a[r][1] + a[r][2]);
         let map = Affine { a, b };
+        let diameter = world
+            .iter()
+            .flat_map(|p| world.iter().map(move |q| dist(*p, *q)))
+            .fold(0.0, f64::max);
         let deviation = shape
             .vertices()
             .iter()
             .zip(world)
             .map(|(&l, w)| dist(map.apply(l), *w))
             .fold(0.0, f64::max);
-        (map, deviation)
+        (map, deviation / diameter)
     }
 }
 

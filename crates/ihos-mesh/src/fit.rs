@@ -283,3 +283,107 @@ pub fn equispaced_nodes(shape: Shape, degree: u32) -> Vec<[f64; 3]> {
         .map(|[i, j, k]| [h(i), h(j), h(k)])
         .collect()
 }
+
+/// `(P_m(x), P_m'(x))`, the Legendre polynomial of degree `m` and its derivative.
+fn legendre(m: u32, x: f64) -> (f64, f64) {
+    let (mut p0, mut p1) = (1.0, x);
+    if m == 0 {
+        return (1.0, 0.0);
+    }
+    for k in 2..=m {
+        let k = f64::from(k);
+        let p2 = ((2.0 * k - 1.0) * x * p1 - (k - 1.0) * p0) / k;
+        p0 = p1;
+        p1 = p2;
+    }
+    let m = f64::from(m);
+    // P_m' = m (x P_m − P_{m−1}) / (x² − 1), away from ±1 (where the nodes never are).
+    (p1, m * (x * p1 - p0) / (x * x - 1.0))
+}
+
+/// Polishes a root of `f` (given with its derivative) by Newton's method.
+fn newton(mut x: f64, f: impl Fn(f64) -> (f64, f64)) -> f64 {
+    for _ in 0..100 {
+        let (v, d) = f(x);
+        let step = v / d;
+        x -= step;
+        if step.abs() <= 1e-16 * x.abs().max(1.0) {
+            break;
+        }
+    }
+    x
+}
+
+/// The `n + 1` Gauss–Legendre points on `[0, 1]`, ascending (MFEM's `BasisType::GaussLegendre`).
+pub fn gauss_legendre_01(n: u32) -> Vec<f64> {
+    let m = n + 1;
+    let mut xs: Vec<f64> = (0..m)
+        .map(|i| {
+            let guess =
+                -(std::f64::consts::PI * (f64::from(i) + 0.75) / (f64::from(m) + 0.5)).cos();
+            newton(guess, |x| legendre(m, x))
+        })
+        .collect();
+    xs.sort_by(f64::total_cmp);
+    xs.into_iter().map(|x| (x + 1.0) / 2.0).collect()
+}
+
+/// The `n + 1` Gauss–Lobatto points on `[0, 1]`, ascending (MFEM's `BasisType::GaussLobatto`):
+/// the end points and the roots of `P_n'`.
+pub fn gauss_lobatto_01(n: u32) -> Vec<f64> {
+    let mut xs = vec![-1.0];
+    for i in 1..n {
+        let guess = -(std::f64::consts::PI * f64::from(i) / f64::from(n)).cos();
+        // Roots of P_n': Newton on P_n' with P_n'' = (2x P_n' − n(n+1) P_n) / (1 − x²).
+        let nn = f64::from(n);
+        xs.push(newton(guess, |x| {
+            let (p, dp) = legendre(n, x);
+            (dp, (2.0 * x * dp - nn * (nn + 1.0) * p) / (1.0 - x * x))
+        }));
+    }
+    xs.push(1.0);
+    xs.sort_by(f64::total_cmp);
+    xs.into_iter().map(|x| (x + 1.0) / 2.0).collect()
+}
+
+/// Hexahedral nodes on the tensor grid of the 1D points `pts01` (in `[0, 1]`), lexicographic
+/// (`x` fastest), in local coordinates.
+pub fn tensor_nodes(pts01: &[f64]) -> Vec<[f64; 3]> {
+    let l: Vec<f64> = pts01.iter().map(|p| 2.0 * p - 1.0).collect();
+    let mut out = Vec::with_capacity(l.len().pow(3));
+    for &z in &l {
+        for &y in &l {
+            for &x in &l {
+                out.push([x, y, z]);
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gauss_points_are_the_known_ones() {
+        let gl = gauss_legendre_01(1);
+        let h = 0.5 / 3f64.sqrt();
+        assert!((gl[0] - (0.5 - h)).abs() < 1e-15 && (gl[1] - (0.5 + h)).abs() < 1e-15);
+        let gll = gauss_lobatto_01(4);
+        let r = (3.0f64 / 7.0).sqrt() / 2.0;
+        for (g, w) in gll.iter().zip([0.0, 0.5 - r, 0.5, 0.5 + r, 1.0]) {
+            assert!((g - w).abs() < 1e-15, "{gll:?}");
+        }
+        for n in 1..=10 {
+            // Symmetric and strictly increasing.
+            for pts in [gauss_legendre_01(n), gauss_lobatto_01(n)] {
+                assert_eq!(pts.len(), n as usize + 1);
+                assert!(pts.windows(2).all(|w| w[0] < w[1]));
+                for (a, b) in pts.iter().zip(pts.iter().rev()) {
+                    assert!((a + b - 1.0).abs() < 1e-14);
+                }
+            }
+        }
+    }
+}

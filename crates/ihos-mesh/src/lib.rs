@@ -20,6 +20,7 @@ pub mod affine;
 mod dataset;
 pub mod error;
 pub mod fit;
+pub mod mfem;
 pub mod nodal;
 pub mod shape;
 pub mod vtu;

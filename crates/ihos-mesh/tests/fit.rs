@@ -54,11 +54,7 @@ fn fitting_reproduces_random_polynomials_through_affine_maps() {
                 let values: Vec<f64> = nodes.iter().map(|&p| truth.value(p)).collect();
                 // Recover the geometry, take the nodes back to local coordinates, fit.
                 let (to_world, dev) = Affine::local_to_world(shape, &world_vertices);
-                let scale = world_vertices
-                    .iter()
-                    .flatten()
-                    .fold(0.0f64, |m, x| m.max(x.abs()));
-                assert!(dev <= 1e-12 * scale, "{shape:?}: deviation {dev}");
+                assert!(dev <= 1e-12, "{shape:?}: deviation {dev}");
                 let to_local = to_world.inverse().unwrap();
                 let local: Vec<_> = world_nodes.iter().map(|&w| to_local.apply(w)).collect();
                 for (l, n) in local.iter().zip(&nodes) {

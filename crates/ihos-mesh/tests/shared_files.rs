@@ -7,7 +7,9 @@ use ihos_mesh::vtu::{self, ReadOptions};
 use ihos_mesh::{Dataset, Shape};
 
 fn data(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/data")
+        .join(name)
 }
 
 /// `(x, y, z, cell, value)` rows of a probes file.
@@ -29,12 +31,24 @@ fn check_probes(ds: &Dataset, probe_file: &str) {
     let mut worst: f64 = 0.0;
     for (p, cell, want) in rows {
         let c = &ds.cells[cell];
-        assert!(c.contains(p, 1e-9), "{}: probe {p:?} not inside its cell {cell}", ds.source);
+        assert!(
+            c.contains(p, 1e-9),
+            "{}: probe {p:?} not inside its cell {cell}",
+            ds.source
+        );
         let err = (c.value_at(p) - want).abs() / range;
         worst = worst.max(err);
-        assert!(err <= 1e-9, "{}: cell {cell} at {p:?}: {} vs {want} (rel {err:e})", ds.source, c.value_at(p));
+        assert!(
+            err <= 1e-9,
+            "{}: cell {cell} at {p:?}: {} vs {want} (rel {err:e})",
+            ds.source,
+            c.value_at(p)
+        );
     }
-    println!("{}: worst probe error {worst:.1e} of the range, fit residual {:.1e}", ds.source, ds.fit_residual);
+    println!(
+        "{}: worst probe error {worst:.1e} of the range, fit residual {:.1e}",
+        ds.source, ds.fit_residual
+    );
 }
 
 fn load(name: &str) -> Dataset {
@@ -46,9 +60,16 @@ fn pyfr_hex_probes() {
     let ds = load("pyfr-tgv-hex-p4.vtu");
     assert_eq!(ds.cells.len(), 512);
     assert_eq!(ds.field, "Density");
-    assert!(ds.cells.iter().all(|c| c.shape == Shape::Hexahedron && c.poly.degree() == 4));
+    assert!(
+        ds.cells
+            .iter()
+            .all(|c| c.shape == Shape::Hexahedron && c.poly.degree() == 4)
+    );
     let [lo, hi] = ds.field_range;
-    assert!((0.97..0.98).contains(&lo) && (1.05..1.06).contains(&hi), "{lo} {hi}");
+    assert!(
+        (0.97..0.98).contains(&lo) && (1.05..1.06).contains(&hi),
+        "{lo} {hi}"
+    );
     check_probes(&ds, "pyfr-tgv-hex-p4.probes.csv");
 }
 
@@ -57,7 +78,11 @@ fn ngsolve_tet_probes_raw_and_ascii() {
     for file in ["ngsolve-tet-p4.vtu", "ngsolve-tet-p4-ascii.vtu"] {
         let ds = load(file);
         assert_eq!(ds.cells.len(), 648);
-        assert!(ds.cells.iter().all(|c| c.shape == Shape::Tetrahedron && c.poly.degree() == 4));
+        assert!(
+            ds.cells
+                .iter()
+                .all(|c| c.shape == Shape::Tetrahedron && c.poly.degree() == 4)
+        );
         check_probes(&ds, "ngsolve-tet-p4.probes.csv");
     }
 }
@@ -67,7 +92,52 @@ fn ngsolve_prism_probes_raw_and_zlib_base64() {
     for file in ["ngsolve-prism-p4.vtu", "ngsolve-prism-p4-zlib-base64.vtu"] {
         let ds = load(file);
         assert_eq!(ds.cells.len(), 250);
-        assert!(ds.cells.iter().all(|c| c.shape == Shape::Wedge && c.poly.degree() == 4));
+        assert!(
+            ds.cells
+                .iter()
+                .all(|c| c.shape == Shape::Wedge && c.poly.degree() == 4)
+        );
         check_probes(&ds, "ngsolve-prism-p4.probes.csv");
     }
+}
+
+fn load_mfem() -> Dataset {
+    ihos_mesh::mfem::read(
+        &data("mfem-tgv-hex-p4.mesh"),
+        &data("mfem-tgv-hex-p4-rho.gf"),
+        0,
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn mfem_hex_probes() {
+    let ds = load_mfem();
+    assert_eq!(ds.cells.len(), 512);
+    assert!(
+        ds.cells
+            .iter()
+            .all(|c| c.shape == Shape::Hexahedron && c.poly.degree() == 4)
+    );
+    check_probes(&ds, "mfem-tgv-hex-p4-rho.probes.csv");
+}
+
+#[test]
+fn pyfr_and_mfem_taylor_green_agree() {
+    // Same problem, same mesh, two solvers: they agree to about 1e-7 at random points.
+    let (pyfr, mfem) = (load("pyfr-tgv-hex-p4.vtu"), load_mfem());
+    let mut rng = ihos_poly::testing::Rng::new(0x7A6);
+    let [lo, hi] = pyfr.bounds();
+    let mut worst: f64 = 0.0;
+    for _ in 0..300 {
+        // Cell interiors only: DG fields are two-valued on faces.
+        let p = [0, 1, 2].map(|a| rng.uniform(lo[a], hi[a]));
+        let (Some(a), Some(b)) = (pyfr.locate(p, -1e-6), mfem.locate(p, -1e-6)) else {
+            continue;
+        };
+        let diff = (pyfr.cells[a].value_at(p) - mfem.cells[b].value_at(p)).abs();
+        worst = worst.max(diff);
+    }
+    println!("PyFR vs MFEM: worst difference {worst:.1e}");
+    assert!(worst < 1e-6, "PyFR and MFEM differ by {worst:e}");
 }

@@ -1,0 +1,481 @@
+//! MFEM native files: a mesh (`MFEM mesh v1.0`, with or without a `nodes` section) and a
+//! GridFunction on it.
+//!
+//! Supported now:
+//! - geometry from `vertices`, or from a `nodes` section in `H1_3D_P1` (vertex dofs) or in
+//!   `L2_3D_P1` / `L2_T1_3D_P1` (one set of corner nodes per element, as periodic meshes need),
+//!   Ordering byNODES (0) or byVDIM (1);
+//! - GridFunctions in `L2_3D_Pn` (Gauss–Legendre nodes) and `L2_T1_3D_Pn` (Gauss–Lobatto) on
+//!   hexahedra, element `e` owning dofs `[e·(n+1)³, (e+1)·(n+1)³)`, lexicographic, `x` fastest;
+//!   `H1_3D_P1` on any supported shape; vector functions by component (`VDim`, either ordering).
+//!
+//! Not yet: H1 fields of order > 1 and L2 fields on tetrahedra and prisms (both need MFEM's own
+//! dof orderings), curved (order > 1) geometry. Each gets a clear error.
+
+use std::path::Path;
+
+use crate::error::{Location, ReadError};
+use crate::fit::{gauss_legendre_01, gauss_lobatto_01, tensor_nodes};
+use crate::nodal::{AFFINE_TOLERANCE, CellBuilder, CellProblem};
+use crate::{Affine, Dataset, Shape};
+
+/// Reads an MFEM mesh and a GridFunction; `component` picks one component of a vector field.
+///
+/// # Errors
+/// A [`ReadError`] naming the file and the line or element of the first problem.
+pub fn read(mesh: &Path, grid_function: &Path, component: usize) -> Result<Dataset, ReadError> {
+    let read = |p: &Path| {
+        std::fs::read_to_string(p)
+            .map_err(|e| ReadError::new(&p.display().to_string(), None, e.to_string()))
+    };
+    read_str(
+        &mesh.display().to_string(),
+        &read(mesh)?,
+        &grid_function.display().to_string(),
+        &read(grid_function)?,
+        component,
+    )
+}
+
+/// Lines without comments and blank lines, with their 1-based numbers.
+struct Lines<'a> {
+    name: &'a str,
+    lines: Vec<(usize, &'a str)>,
+    pos: usize,
+}
+
+impl<'a> Lines<'a> {
+    fn new(name: &'a str, text: &'a str) -> Self {
+        let lines = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| (i + 1, l.split('#').next().unwrap_or("").trim()))
+            .filter(|(_, l)| !l.is_empty())
+            .collect();
+        Self {
+            name,
+            lines,
+            pos: 0,
+        }
+    }
+
+    fn line_no(&self) -> usize {
+        self.lines
+            .get(self.pos)
+            .or(self.lines.last())
+            .map_or(1, |l| l.0)
+    }
+
+    fn err(&self, m: impl Into<String>) -> ReadError {
+        ReadError::new(self.name, Some(Location::Line(self.line_no())), m)
+    }
+
+    fn peek(&self) -> Option<&'a str> {
+        self.lines.get(self.pos).map(|l| l.1)
+    }
+
+    fn next(&mut self, what: &str) -> Result<&'a str, ReadError> {
+        let l = self
+            .peek()
+            .ok_or_else(|| self.err(format!("file ends before {what}")))?;
+        self.pos += 1;
+        Ok(l)
+    }
+
+    fn expect(&mut self, keyword: &str) -> Result<(), ReadError> {
+        let l = self.next(keyword)?;
+        if l != keyword {
+            self.pos -= 1;
+            return Err(self.err(format!("expected \"{keyword}\", found \"{l}\"")));
+        }
+        Ok(())
+    }
+
+    /// A count on its own line, no larger than `max` (what the file could possibly hold).
+    fn count(&mut self, what: &str, max: usize) -> Result<usize, ReadError> {
+        let l = self.next(what)?;
+        l.parse::<usize>()
+            .ok()
+            .filter(|&n| n <= max)
+            .ok_or_else(|| {
+                self.pos -= 1;
+                self.err(format!("bad {what} \"{l}\""))
+            })
+    }
+
+    /// `key: value` header line.
+    fn header(&mut self, key: &str) -> Result<&'a str, ReadError> {
+        let l = self.next(key)?;
+        l.strip_prefix(key)
+            .and_then(|r| r.trim_start().strip_prefix(':'))
+            .map(str::trim)
+            .ok_or_else(|| {
+                self.pos -= 1;
+                self.err(format!("expected \"{key}: …\", found \"{l}\""))
+            })
+    }
+
+    /// `n` numbers, across as many lines as they take.
+    fn numbers(&mut self, n: usize, what: &str) -> Result<Vec<f64>, ReadError> {
+        let mut out = Vec::with_capacity(n.min(self.lines.len() * 8));
+        while out.len() < n {
+            let l = self.next(what)?;
+            for tok in l.split_whitespace() {
+                let v: f64 = tok.parse().map_err(|_| {
+                    self.pos -= 1;
+                    self.err(format!("{what}: not a number: \"{tok}\""))
+                })?;
+                if !v.is_finite() {
+                    self.pos -= 1;
+                    return Err(self.err(format!("{what}: non-finite value {tok}")));
+                }
+                out.push(v);
+            }
+        }
+        if out.len() != n {
+            self.pos -= 1;
+            return Err(self.err(format!(
+                "{what}: {} values on the last line exceed the {n} expected",
+                out.len() - n
+            )));
+        }
+        Ok(out)
+    }
+}
+
+/// A parsed `FiniteElementCollection` name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Collection {
+    h1: bool,
+    /// MFEM `BasisType`: 0 Gauss–Legendre, 1 Gauss–Lobatto, …
+    basis: u32,
+    order: u32,
+}
+
+fn collection(name: &str) -> Option<Collection> {
+    let (h1, rest) = if let Some(r) = name.strip_prefix("H1_") {
+        (true, r)
+    } else {
+        (false, name.strip_prefix("L2_")?)
+    };
+    let (basis, rest) = match rest.strip_prefix('T') {
+        Some(r) => {
+            let (b, r) = r.split_once('_')?;
+            (b.parse().ok()?, r)
+        }
+        None => (if h1 { 1 } else { 0 }, rest),
+    };
+    let order = rest.strip_prefix("3D_P")?.parse().ok()?;
+    Some(Collection { h1, basis, order })
+}
+
+/// The `FiniteElementSpace` header: collection, VDim, ordering (true = byVDIM).
+fn space(lines: &mut Lines<'_>) -> Result<(String, Collection, usize, bool), ReadError> {
+    lines.expect("FiniteElementSpace")?;
+    let name = lines.header("FiniteElementCollection")?.to_owned();
+    let coll = collection(&name).ok_or_else(|| {
+        lines.err(format!(
+            "unsupported FiniteElementCollection \"{name}\" (3D H1 or L2 expected)"
+        ))
+    })?;
+    let vdim: usize = lines
+        .header("VDim")?
+        .parse()
+        .ok()
+        .filter(|v| (1..=64).contains(v))
+        .ok_or_else(|| lines.err("bad VDim"))?;
+    let by_vdim = match lines.header("Ordering")? {
+        "0" => false,
+        "1" => true,
+        o => return Err(lines.err(format!("bad Ordering {o} (0 byNODES or 1 byVDIM)"))),
+    };
+    Ok((name, coll, vdim, by_vdim))
+}
+
+fn shape_of(geom: u32) -> Result<Shape, String> {
+    match geom {
+        4 => Ok(Shape::Tetrahedron),
+        5 => Ok(Shape::Hexahedron),
+        6 => Ok(Shape::Wedge),
+        7 => Err("pyramids are not supported (ihos reads hexahedra, tetrahedra and prisms)".into()),
+        g => Err(format!("geometry type {g} is not a 3D cell")),
+    }
+}
+
+/// Value `c` of dof `dof` in a vector of `ndofs` dofs.
+fn at(values: &[f64], ndofs: usize, vdim: usize, by_vdim: bool, dof: usize, c: usize) -> f64 {
+    if by_vdim {
+        values[dof * vdim + c]
+    } else {
+        values[c * ndofs + dof]
+    }
+}
+
+/// The 1D nodes of an MFEM nodal basis, on `[0, 1]`.
+fn basis_points(basis: u32, order: u32) -> Option<(Vec<f64>, &'static str)> {
+    match basis {
+        0 => Some((gauss_legendre_01(order), "gauss-legendre")),
+        1 => Some((gauss_lobatto_01(order), "gauss-lobatto")),
+        _ => None,
+    }
+}
+
+/// Reads MFEM contents; the names label errors.
+///
+/// # Errors
+/// As [`read`].
+pub fn read_str(
+    mesh_name: &str,
+    mesh: &str,
+    gf_name: &str,
+    gf: &str,
+    component: usize,
+) -> Result<Dataset, ReadError> {
+    let mut m = Lines::new(mesh_name, mesh);
+    let head = m.next("the header")?;
+    if !matches!(head, "MFEM mesh v1.0" | "MFEM mesh v1.1") {
+        m.pos -= 1;
+        return Err(m.err(format!("\"{head}\" is not an MFEM mesh v1.0 header")));
+    }
+    m.expect("dimension")?;
+    if m.next("the dimension")? != "3" {
+        m.pos -= 1;
+        return Err(m.err("only 3D meshes are supported"));
+    }
+    m.expect("elements")?;
+    let max = mesh.len() / 4;
+    let ne = m.count("element count", max)?;
+    let mut elements = Vec::with_capacity(ne);
+    for e in 0..ne {
+        let line = m.next("an element")?;
+        let ints: Option<Vec<usize>> = line.split_whitespace().map(|t| t.parse().ok()).collect();
+        let ints = ints
+            .filter(|v| v.len() >= 2)
+            .ok_or_else(|| m.err(format!("element {e}: bad line \"{line}\"")))?;
+        let shape = shape_of(ints[1] as u32)
+            .map_err(|msg| ReadError::new(mesh_name, Some(Location::Cell(e)), msg))?;
+        if ints.len() != 2 + shape.vertices().len() {
+            return Err(m.err(format!(
+                "element {e}: {} vertices for a {shape:?}",
+                ints.len() - 2
+            )));
+        }
+        elements.push((shape, ints[2..].to_vec()));
+    }
+    if m.peek() == Some("boundary") {
+        m.pos += 1;
+        let nb = m.count("boundary count", max)?;
+        m.pos += nb; // boundary elements are not needed
+    }
+    m.expect("vertices")?;
+    let nv = m.count("vertex count", max)?;
+    if let Some((e, v)) = elements
+        .iter()
+        .enumerate()
+        .find_map(|(e, (_, vs))| vs.iter().find(|&&v| v >= nv).map(|v| (e, *v)))
+    {
+        return Err(ReadError::new(
+            mesh_name,
+            Some(Location::Cell(e)),
+            format!("vertex {v} outside 0..{nv}"),
+        ));
+    }
+    // Element corner positions, VTK vertex order, and the local positions of the geometry's
+    // nodes, from which each element's affine map follows.
+    let geometry: Vec<(Affine, f64)> = if m.peek() == Some("nodes") {
+        m.pos += 1;
+        let (name, coll, vdim, by_vdim) = space(&mut m)?;
+        if vdim != 3 || coll.order != 1 {
+            return Err(m.err(format!("nodes in {name}: only order-1 (affine) geometry with VDim 3 is supported; curved meshes are not yet")));
+        }
+        if coll.h1 {
+            let ndofs = nv;
+            let v = m.numbers(3 * ndofs, "node coordinates")?;
+            let pos = |d: usize| [0, 1, 2].map(|c| at(&v, ndofs, 3, by_vdim, d, c));
+            elements
+                .iter()
+                .map(|(s, vs)| {
+                    Affine::local_to_world(*s, &vs.iter().map(|&d| pos(d)).collect::<Vec<_>>())
+                })
+                .collect()
+        } else {
+            if let Some(e) = elements.iter().position(|(s, _)| *s != Shape::Hexahedron) {
+                return Err(ReadError::new(
+                    mesh_name,
+                    Some(Location::Cell(e)),
+                    "L2 nodes are supported on hexahedra only",
+                ));
+            }
+            let (pts, _) = basis_points(coll.basis, 1)
+                .ok_or_else(|| m.err(format!("nodes in {name}: unsupported basis type")))?;
+            let local = tensor_nodes(&pts);
+            let ndofs = 8 * ne;
+            let v = m.numbers(3 * ndofs, "node coordinates")?;
+            (0..ne)
+                .map(|e| {
+                    let w: Vec<[f64; 3]> = (0..8)
+                        .map(|d| [0, 1, 2].map(|c| at(&v, ndofs, 3, by_vdim, 8 * e + d, c)))
+                        .collect();
+                    affine_from_tensor_corners(&local, &w)
+                })
+                .collect()
+        }
+    } else {
+        let sdim = m.count("space dimension", 3)?;
+        if sdim != 3 {
+            return Err(m.err("vertices must have 3 coordinates"));
+        }
+        let v = m.numbers(3 * nv, "vertex coordinates")?;
+        elements
+            .iter()
+            .map(|(s, vs)| {
+                Affine::local_to_world(
+                    *s,
+                    &vs.iter()
+                        .map(|&d| [v[3 * d], v[3 * d + 1], v[3 * d + 2]])
+                        .collect::<Vec<_>>(),
+                )
+            })
+            .collect()
+    };
+    if let Some(e) = geometry.iter().position(|g| g.1 > AFFINE_TOLERANCE) {
+        let count = geometry.iter().filter(|g| g.1 > AFFINE_TOLERANCE).count();
+        return Err(ReadError::new(
+            mesh_name,
+            Some(Location::Cell(e)),
+            format!("geometry is not affine: {count} such element(s)"),
+        ));
+    }
+
+    // The grid function.
+    let mut g = Lines::new(gf_name, gf);
+    let (name, coll, vdim, by_vdim) = space(&mut g)?;
+    if component >= vdim {
+        return Err(g.err(format!(
+            "component {component} requested of a {vdim}-component function"
+        )));
+    }
+    let n = coll.order;
+    if !ihos_poly::is_supported_degree(n) {
+        return Err(g.err(format!("{name}: order {n} outside 1..=10")));
+    }
+    let mut builder = CellBuilder::default();
+    let mut cells = Vec::with_capacity(ne);
+    let mut range = [f64::INFINITY, f64::NEG_INFINITY];
+    let cell_err = |e: usize, msg: String| ReadError::new(gf_name, Some(Location::Cell(e)), msg);
+    if coll.h1 {
+        if n != 1 {
+            return Err(g.err(format!("{name}: H1 fields of order > 1 are not supported yet (need MFEM's dof ordering); project to L2 or write VTU")));
+        }
+        let v = g.numbers(nv * vdim, "values")?;
+        for (e, ((shape, vs), (map, _))) in elements.iter().zip(&geometry).enumerate() {
+            let vals: Vec<f64> = vs
+                .iter()
+                .map(|&d| at(&v, nv, vdim, by_vdim, d, component))
+                .collect();
+            vals.iter()
+                .for_each(|&x| range = [range[0].min(x), range[1].max(x)]);
+            cells.push(
+                build(
+                    &mut builder,
+                    *shape,
+                    1,
+                    *map,
+                    "vertices",
+                    || shape.vertices().to_vec(),
+                    &vals,
+                )
+                .map_err(|m| cell_err(e, m))?,
+            );
+        }
+    } else {
+        if let Some(e) = elements.iter().position(|(s, _)| *s != Shape::Hexahedron) {
+            return Err(cell_err(
+                e,
+                format!(
+                    "{name} on tetrahedra and prisms is not supported yet (MFEM's simplex dof ordering)"
+                ),
+            ));
+        }
+        let (pts, set) = basis_points(coll.basis, n).ok_or_else(|| {
+            g.err(format!(
+                "{name}: basis type {} is not a supported nodal basis",
+                coll.basis
+            ))
+        })?;
+        let per = (n as usize + 1).pow(3);
+        let ndofs = per * ne;
+        let v = g.numbers(ndofs * vdim, "values")?;
+        for (e, (map, _)) in geometry.iter().enumerate() {
+            let vals: Vec<f64> = (0..per)
+                .map(|d| at(&v, ndofs, vdim, by_vdim, e * per + d, component))
+                .collect();
+            vals.iter()
+                .for_each(|&x| range = [range[0].min(x), range[1].max(x)]);
+            cells.push(
+                build(
+                    &mut builder,
+                    Shape::Hexahedron,
+                    n,
+                    *map,
+                    set,
+                    || tensor_nodes(&pts),
+                    &vals,
+                )
+                .map_err(|m| cell_err(e, m))?,
+            );
+        }
+    }
+    if g.peek().is_some() {
+        return Err(g.err("more values than the space has dofs"));
+    }
+    Ok(Dataset {
+        source: format!("{mesh_name} + {gf_name}"),
+        field: gf_name.rsplit('/').next().unwrap_or(gf_name).to_owned(),
+        cells,
+        field_range: range,
+        fit_residual: builder.max_residual,
+        geometry_deviation: 0.0,
+    })
+}
+
+fn build(
+    b: &mut CellBuilder,
+    shape: Shape,
+    n: u32,
+    map: Affine,
+    set: &'static str,
+    nodes: impl FnOnce() -> Vec<[f64; 3]>,
+    vals: &[f64],
+) -> Result<crate::Cell, String> {
+    b.nodal(shape, n, map, set, nodes, vals)
+        .map_err(|p| match p {
+            CellProblem::Invalid(m) => m,
+            CellProblem::NotAffine(d) => format!("geometry is not affine ({d:.1e})"),
+        })
+}
+
+/// The affine map through the 8 lexicographic tensor corner nodes `w` at local `local`, and
+/// how far the other corners miss it (relative to the cell size).
+fn affine_from_tensor_corners(local: &[[f64; 3]], w: &[[f64; 3]]) -> (Affine, f64) {
+    let h = [
+        local[1][0] - local[0][0],
+        local[2][1] - local[0][1],
+        local[4][2] - local[0][2],
+    ];
+    let cols = [1, 2, 4].map(|d| [0, 1, 2].map(|r| w[d][r] - w[0][r]));
+    let a = [0, 1, 2].map(|r| [cols[0][r] / h[0], cols[1][r] / h[1], cols[2][r] / h[2]]);
+    let lin = Affine { a, b: [0.0; 3] };
+    let l0 = lin.apply(local[0]);
+    let map = Affine {
+        a,
+        b: [0, 1, 2].map(|r| w[0][r] - l0[r]),
+    };
+    let size = crate::affine::dist(w[0], w[7]);
+    let dev = local
+        .iter()
+        .zip(w)
+        .map(|(&l, &p)| crate::affine::dist(map.apply(l), p) / size)
+        .fold(0.0, f64::max);
+    (map, dev)
+}
