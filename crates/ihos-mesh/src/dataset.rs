@@ -83,6 +83,21 @@ impl Dataset {
         b
     }
 
+    /// Each cell's rigorous value range over the cell itself ([`ihos_poly::element_range`]:
+    /// Bernstein form on the box, the tetrahedron or the prism).
+    pub fn cell_ranges(&self) -> Vec<[f64; 2]> {
+        self.cells
+            .iter()
+            .map(|c| ihos_poly::element_range(&c.poly))
+            .collect()
+    }
+
+    /// The interval tree over [`Dataset::cell_ranges`]: `tree.query(iso)` lists the cells an
+    /// isosurface can cross.
+    pub fn range_tree(&self) -> crate::IntervalTree {
+        crate::IntervalTree::new(&self.cell_ranges())
+    }
+
     /// The index of the first cell containing the world point (`tol` in local coordinates).
     pub fn locate(&self, world: [f64; 3], tol: f64) -> Option<usize> {
         self.cells.iter().position(|c| c.contains(world, tol))

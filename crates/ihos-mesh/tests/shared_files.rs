@@ -141,3 +141,52 @@ fn pyfr_and_mfem_taylor_green_agree() {
     println!("PyFR vs MFEM: worst difference {worst:.1e}");
     assert!(worst < 1e-6, "PyFR and MFEM differ by {worst:e}");
 }
+
+/// A random local point inside the shape's reference element.
+fn inside(rng: &mut ihos_poly::testing::Rng, shape: Shape) -> [f64; 3] {
+    loop {
+        let p = rng.point(1.0);
+        if shape.contains(p, 0.0) {
+            return p;
+        }
+    }
+}
+
+#[test]
+fn cell_ranges_contain_sampled_values_and_cull_against_brute_force() {
+    let mut rng = ihos_poly::testing::Rng::new(0xC0);
+    for (file, iso) in [
+        ("pyfr-tgv-hex-p4.vtu", 1.02),
+        ("ngsolve-tet-p4.vtu", 0.5),
+        ("ngsolve-prism-p4.vtu", 0.5),
+    ] {
+        let ds = load(file);
+        let ranges = ds.cell_ranges();
+        for (c, r) in ds.cells.iter().zip(&ranges) {
+            for _ in 0..200 {
+                let v = c.poly.value(inside(&mut rng, c.shape));
+                assert!(r[0] <= v && v <= r[1], "{file}: {v} outside {r:?}");
+            }
+        }
+        let active = ds.range_tree().query(iso);
+        let brute: Vec<usize> = (0..ranges.len())
+            .filter(|&i| ranges[i][0] <= iso && iso <= ranges[i][1])
+            .collect();
+        assert_eq!(active, brute);
+        let box_active = ds
+            .cells
+            .iter()
+            .filter(|c| {
+                let [lo, hi] = c.poly.bernstein_box().range();
+                lo <= iso && iso <= hi
+            })
+            .count();
+        println!(
+            "{file}: iso {iso}: {} of {} cells active ({} with box enclosures)",
+            active.len(),
+            ds.cells.len(),
+            box_active
+        );
+        assert!(active.len() <= box_active);
+    }
+}

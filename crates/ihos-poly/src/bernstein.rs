@@ -128,3 +128,122 @@ impl BernsteinBox {
         cur[0]
     }
 }
+
+/// `C(n, k)` as f64 (exact for the small arguments used here).
+fn choose(n: u32, k: u32) -> f64 {
+    binomial(n, k)
+}
+
+/// The dense `w³` tensor of `poly`'s coefficients in the variables `u = (x+1)/2`,
+/// `v = (y+1)/2`, `w = (z+1)/2`, and the same computed from absolute values (a bound on the
+/// magnitude of every term, for the rounding margin).
+fn unit_coordinates(poly: &Poly) -> (Vec<f64>, Vec<f64>) {
+    let n = poly.degree();
+    let w = n as usize + 1;
+    let mut dense = vec![0.0; w * w * w];
+    for (e, &c) in crate::exponents(poly.family(), n).zip(poly.coeffs()) {
+        let [i, j, k] = e.map(|e| e as usize);
+        dense[i + w * (j + w * k)] = c;
+    }
+    let mut abs: Vec<f64> = dense.iter().map(|c| c.abs()).collect();
+    // x = 2u − 1: xⁱ = Σ_a C(i,a) 2ᵃ (−1)^(i−a) uᵃ.
+    let s = |a: usize, i: usize| {
+        if a > i {
+            0.0
+        } else {
+            let sign = if (i - a) % 2 == 0 { 1.0 } else { -1.0 };
+            sign * choose(i as u32, a as u32) * 2f64.powi(a as i32)
+        }
+    };
+    for axis in 0..3 {
+        crate::tensor::map_lines(&mut dense, w, axis, |line, out| {
+            for (a, o) in out.iter_mut().enumerate() {
+                *o = (0..w).map(|i| s(a, i) * line[i]).sum();
+            }
+        });
+        crate::tensor::map_lines(&mut abs, w, axis, |line, out| {
+            for (a, o) in out.iter_mut().enumerate() {
+                *o = (0..w).map(|i| s(a, i).abs() * line[i]).sum();
+            }
+        });
+    }
+    (dense, abs)
+}
+
+/// `[lo, hi]` containing every value of `poly` on its family's reference element: the box
+/// `[-1,1]³` for `Q`, the tetrahedron `x, y, z ≥ −1, x + y + z ≤ −1` for `P`, the prism
+/// `x, y ≥ −1, x + y ≤ 0, −1 ≤ z ≤ 1` for `W`.
+///
+/// For `P` and `W` this uses the Bernstein form on the element itself (simplex Bernstein
+/// coefficients for the tetrahedron, triangle × interval for the prism): a polynomial fitted on
+/// a tetrahedron can be far larger elsewhere in the box, so the box enclosure would be loose.
+/// The conversion `u^β = Σ_{α ≥ β} [C(α,β) / C(n,β)] B_α` (multi-index binomials) is applied
+/// to the coefficients in unit coordinates. The result is widened by a rounding margin
+/// computed from the same conversion on absolute values.
+pub fn element_range(poly: &Poly) -> [f64; 2] {
+    let n = poly.degree();
+    if poly.family() == crate::Family::Q {
+        return BernsteinBox::new(poly).range();
+    }
+    let w = n as usize + 1;
+    let (e, abs) = unit_coordinates(poly);
+    let at = |t: &[f64], i: u32, j: u32, k: u32| t[i as usize + w * (j as usize + w * k as usize)];
+    let fact = |m: u32| (1..=m).fold(1.0, |a, x| a * f64::from(x));
+    // C(n, β) for a simplex multi-index β of |β| ≤ n.
+    let multinomial = |b: &[u32]| {
+        fact(n) / (b.iter().map(|&x| fact(x)).product::<f64>() * fact(n - b.iter().sum::<u32>()))
+    };
+    let (mut lo, mut hi, mut mag) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
+    let mut push = |b: f64, m: f64| {
+        lo = lo.min(b);
+        hi = hi.max(b);
+        mag = mag.max(m);
+    };
+    match poly.family() {
+        crate::Family::P => {
+            for a1 in 0..=n {
+                for a2 in 0..=n - a1 {
+                    for a3 in 0..=n - a1 - a2 {
+                        let (mut b, mut m) = (0.0, 0.0);
+                        for b1 in 0..=a1 {
+                            for b2 in 0..=a2 {
+                                for b3 in 0..=a3 {
+                                    let f = choose(a1, b1) * choose(a2, b2) * choose(a3, b3)
+                                        / multinomial(&[b1, b2, b3]);
+                                    b += f * at(&e, b1, b2, b3);
+                                    m += f * at(&abs, b1, b2, b3);
+                                }
+                            }
+                        }
+                        push(b, m);
+                    }
+                }
+            }
+        }
+        crate::Family::W => {
+            for a1 in 0..=n {
+                for a2 in 0..=n - a1 {
+                    for k in 0..=n {
+                        let (mut b, mut m) = (0.0, 0.0);
+                        for b1 in 0..=a1 {
+                            for b2 in 0..=a2 {
+                                for c in 0..=k {
+                                    let f = choose(a1, b1) * choose(a2, b2)
+                                        / multinomial(&[b1, b2])
+                                        * choose(k, c)
+                                        / choose(n, c);
+                                    b += f * at(&e, b1, b2, c);
+                                    m += f * at(&abs, b1, b2, c);
+                                }
+                            }
+                        }
+                        push(b, m);
+                    }
+                }
+            }
+        }
+        crate::Family::Q => unreachable!("handled above"),
+    }
+    let margin = (8.0 * f64::from(n) + 20.0) * f64::EPSILON * mag;
+    [lo - margin, hi + margin]
+}

@@ -47,7 +47,7 @@ pub mod ray;
 pub mod tensor;
 pub mod testing;
 
-pub use bernstein::BernsteinBox;
+pub use bernstein::{BernsteinBox, element_range};
 pub use evaluators::{Evaluators, Real, ValueDirFn, ValueFn, ValueGradFn};
 pub use ihos_family::{
     Family, MAX_DEGREE, MIN_DEGREE, all_family_degrees, exponents, index, is_supported_degree,

@@ -93,3 +93,91 @@ fn enclosure_is_exact_when_extrema_lie_at_corners() {
         }
     }
 }
+
+/// A uniform-ish point of the family's reference element (rejection from the box).
+fn element_point(rng: &mut Rng, family: Family) -> [f64; 3] {
+    loop {
+        let [x, y, z] = rng.point(1.0);
+        let inside = match family {
+            Family::Q => true,
+            Family::P => x + y + z <= -1.0,
+            Family::W => x + y <= 0.0,
+        };
+        if inside {
+            return [x, y, z];
+        }
+    }
+}
+
+#[test]
+fn element_range_contains_sampled_values_on_tets_and_prisms() {
+    let mut rng = Rng::new(0xE1);
+    for (family, n) in all_family_degrees() {
+        let poly = random_poly(&mut rng, family, n);
+        let [lo, hi] = ihos_poly::element_range(&poly);
+        for _ in 0..10_000 {
+            let v = poly.value(element_point(&mut rng, family));
+            assert!(lo <= v && v <= hi, "{family}{n}: {v} outside [{lo}, {hi}]");
+        }
+    }
+}
+
+#[test]
+fn element_range_is_exact_for_linear_fields_and_tighter_than_the_box() {
+    let mut rng = Rng::new(0xE2);
+    for family in [Family::P, Family::W] {
+        let mut ratio_sum = 0.0;
+        for n in 1..=10 {
+            let g = [
+                rng.uniform(-2.0, 2.0),
+                rng.uniform(-2.0, 2.0),
+                rng.uniform(-2.0, 2.0),
+            ];
+            let linear = Poly::from_fn(family, n, |e| match e {
+                [0, 0, 0] => 0.5,
+                [1, 0, 0] => g[0],
+                [0, 1, 0] => g[1],
+                [0, 0, 1] => g[2],
+                _ => 0.0,
+            })
+            .unwrap();
+            let vertices: &[[f64; 3]] = match family {
+                Family::P => &[
+                    [-1.0, -1.0, -1.0],
+                    [1.0, -1.0, -1.0],
+                    [-1.0, 1.0, -1.0],
+                    [-1.0, -1.0, 1.0],
+                ],
+                _ => &[
+                    [-1.0, -1.0, -1.0],
+                    [1.0, -1.0, -1.0],
+                    [-1.0, 1.0, -1.0],
+                    [-1.0, -1.0, 1.0],
+                    [1.0, -1.0, 1.0],
+                    [-1.0, 1.0, 1.0],
+                ],
+            };
+            let vals: Vec<f64> = vertices.iter().map(|&v| linear.value(v)).collect();
+            let (min, max) = vals
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                    (a.min(v), b.max(v))
+                });
+            let [lo, hi] = ihos_poly::element_range(&linear);
+            assert!(
+                (lo - min).abs() < 1e-12 && (hi - max).abs() < 1e-12,
+                "{family}{n}: [{lo},{hi}] vs [{min},{max}]"
+            );
+            let poly = random_poly(&mut rng, family, n);
+            let [a, b] = ihos_poly::element_range(&poly);
+            let [c, d] = poly.bernstein_box().range();
+            ratio_sum += (b - a) / (d - c);
+        }
+        let mean = ratio_sum / 10.0;
+        println!("{family}: element enclosure / box enclosure width, mean over degrees: {mean:.2}");
+        assert!(
+            mean < 1.0,
+            "{family}: element enclosure not tighter than the box ({mean})"
+        );
+    }
+}

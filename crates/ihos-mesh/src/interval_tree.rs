@@ -1,0 +1,161 @@
+//! A centred interval tree over per-cell value ranges: "which cells' ranges contain the
+//! isovalue" in `O(log n + k)`, the paper's early cell culling.
+
+/// A static interval tree over `[lo, hi]` ranges, answering stabbing queries.
+#[derive(Clone, Debug, Default)]
+pub struct IntervalTree {
+    nodes: Vec<Node>,
+    /// Interval ids of every node, sorted by `lo` ascending (per node, a contiguous run).
+    by_lo: Vec<u32>,
+    /// The same runs, sorted by `hi` descending.
+    by_hi: Vec<u32>,
+    ranges: Vec<[f64; 2]>,
+}
+
+#[derive(Clone, Debug)]
+struct Node {
+    center: f64,
+    /// The node's run in `by_lo` / `by_hi`.
+    start: u32,
+    len: u32,
+    left: Option<u32>,
+    right: Option<u32>,
+}
+
+impl IntervalTree {
+    /// Builds the tree over `ranges` (interval `i` is `ranges[i]`), in `O(n log n)`.
+    ///
+    /// # Panics
+    /// When a range has `lo > hi` or a NaN bound, or there are more than `u32::MAX` ranges.
+    pub fn new(ranges: &[[f64; 2]]) -> Self {
+        assert!(
+            ranges.iter().all(|r| r[0] <= r[1]),
+            "ranges must satisfy lo ≤ hi and not be NaN"
+        );
+        let ids: Vec<u32> =
+            (0..u32::try_from(ranges.len()).expect("at most u32::MAX ranges")).collect();
+        let mut tree = Self {
+            ranges: ranges.to_vec(),
+            ..Self::default()
+        };
+        tree.build(ids);
+        tree
+    }
+
+    fn build(&mut self, ids: Vec<u32>) -> Option<u32> {
+        if ids.is_empty() {
+            return None;
+        }
+        // The median endpoint splits the intervals in balanced halves.
+        let mut ends: Vec<f64> = ids.iter().flat_map(|&i| self.ranges[i as usize]).collect();
+        let mid = ends.len() / 2;
+        let center = *ends.select_nth_unstable_by(mid, f64::total_cmp).1;
+        let (mut here, mut left, mut right) = (Vec::new(), Vec::new(), Vec::new());
+        for i in ids {
+            let [lo, hi] = self.ranges[i as usize];
+            if hi < center {
+                left.push(i);
+            } else if lo > center {
+                right.push(i);
+            } else {
+                here.push(i);
+            }
+        }
+        let node = self.nodes.len();
+        let start = self.by_lo.len() as u32;
+        here.sort_by(|&a, &b| self.ranges[a as usize][0].total_cmp(&self.ranges[b as usize][0]));
+        self.by_lo.extend(&here);
+        here.sort_by(|&a, &b| self.ranges[b as usize][1].total_cmp(&self.ranges[a as usize][1]));
+        self.by_hi.extend(&here);
+        self.nodes.push(Node {
+            center,
+            start,
+            len: here.len() as u32,
+            left: None,
+            right: None,
+        });
+        let l = self.build(left);
+        let r = self.build(right);
+        self.nodes[node].left = l;
+        self.nodes[node].right = r;
+        Some(node as u32)
+    }
+
+    /// The number of intervals.
+    pub fn len(&self) -> usize {
+        self.ranges.len()
+    }
+
+    /// Whether there are no intervals.
+    pub fn is_empty(&self) -> bool {
+        self.ranges.is_empty()
+    }
+
+    /// Calls `f` with the id of every interval containing `x` (`lo ≤ x ≤ hi`), in
+    /// `O(log n + k)`.
+    pub fn stab(&self, x: f64, mut f: impl FnMut(usize)) {
+        let mut at = if self.nodes.is_empty() { None } else { Some(0) };
+        while let Some(n) = at {
+            let node = &self.nodes[n as usize];
+            let run = node.start as usize..(node.start + node.len) as usize;
+            if x < node.center {
+                for &i in &self.by_lo[run] {
+                    if self.ranges[i as usize][0] > x {
+                        break;
+                    }
+                    f(i as usize);
+                }
+                at = node.left;
+            } else {
+                for &i in &self.by_hi[run] {
+                    if self.ranges[i as usize][1] < x {
+                        break;
+                    }
+                    f(i as usize);
+                }
+                at = if x > node.center { node.right } else { None };
+            }
+        }
+    }
+
+    /// The ids of the intervals containing `x`, ascending.
+    pub fn query(&self, x: f64) -> Vec<usize> {
+        let mut out = Vec::new();
+        self.stab(x, |i| out.push(i));
+        out.sort_unstable();
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ihos_poly::testing::Rng;
+
+    #[test]
+    fn queries_equal_brute_force() {
+        let mut rng = Rng::new(0x17);
+        for n in [0, 1, 2, 7, 100, 2000] {
+            let ranges: Vec<[f64; 2]> = (0..n)
+                .map(|i| {
+                    if i % 10 == 0 {
+                        let x = rng.uniform(-1.0, 1.0);
+                        [x, x] // degenerate intervals (constant cells)
+                    } else {
+                        let a = rng.uniform(-1.0, 1.0);
+                        [a, a + rng.uniform(0.0, 0.3)]
+                    }
+                })
+                .collect();
+            let tree = IntervalTree::new(&ranges);
+            let mut probes: Vec<f64> = (0..200).map(|_| rng.uniform(-1.5, 1.5)).collect();
+            probes.extend(ranges.iter().take(50).flatten()); // exactly on endpoints
+            for x in probes {
+                let brute: Vec<usize> = (0..n)
+                    .filter(|&i| ranges[i][0] <= x && x <= ranges[i][1])
+                    .collect();
+                assert_eq!(tree.query(x), brute, "n={n} x={x}");
+            }
+        }
+    }
+}
