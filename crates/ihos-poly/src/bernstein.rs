@@ -151,7 +151,7 @@ fn unit_coordinates(poly: &Poly) -> (Vec<f64>, Vec<f64>) {
         if a > i {
             0.0
         } else {
-            let sign = if (i - a) % 2 == 0 { 1.0 } else { -1.0 };
+            let sign = if (i - a).is_multiple_of(2) { 1.0 } else { -1.0 };
             sign * choose(i as u32, a as u32) * 2f64.powi(a as i32)
         }
     };
