@@ -112,11 +112,15 @@ pub fn components(el: &Element) -> Result<usize, Located> {
 pub fn read(enc: &Encoding<'_>, el: &Element, expected: usize) -> Result<Vec<f64>, Located> {
     let name = el.attr("Name").unwrap_or("");
     let at = el.offset;
+    let label = if name.is_empty() {
+        "DataArray".to_owned()
+    } else {
+        format!("DataArray \"{name}\"")
+    };
     let ty = el
         .attr("type")
-        .ok_or((at, format!("DataArray \"{name}\" has no type")))?;
-    let scalar =
-        Scalar::parse(ty).ok_or((at, format!("DataArray \"{name}\": unknown type \"{ty}\"")))?;
+        .ok_or((at, format!("{label} has no type")))?;
+    let scalar = Scalar::parse(ty).ok_or((at, format!("{label}: unknown type \"{ty}\"")))?;
     let format = el.attr("format").unwrap_or("ascii");
     let values = match format {
         "ascii" => ascii(enc.bytes, el, expected)?,
@@ -129,15 +133,18 @@ pub fn read(enc: &Encoding<'_>, el: &Element, expected: usize) -> Result<Vec<f64
         "appended" => {
             let (encoding, start, end) = enc.appended.ok_or((
                 at,
-                format!("DataArray \"{name}\" is appended but the file has no <AppendedData>"),
+                format!("{label} is appended but the file has no <AppendedData>"),
             ))?;
             let offset: usize = el
                 .attr("offset")
                 .and_then(|o| o.trim().parse().ok())
-                .ok_or((at, format!("DataArray \"{name}\": missing or bad offset")))?;
+                .ok_or((at, format!("{label}: missing or bad offset")))?;
             let begin = start.checked_add(offset).filter(|&b| b <= end).ok_or((
                 at,
-                format!("DataArray \"{name}\": offset {offset} lies past the end of the appended data ({} bytes)", end - start),
+                format!(
+                    "{label}: offset {offset} lies past the end of the appended data ({} bytes)",
+                    end - start
+                ),
             ))?;
             let payload = match encoding {
                 "raw" => raw_payload(enc, &enc.bytes[begin..end], expected * scalar.size())
@@ -151,19 +158,13 @@ pub fn read(enc: &Encoding<'_>, el: &Element, expected: usize) -> Result<Vec<f64
             decode_all(&payload, scalar, enc.big_endian)
         }
         other => {
-            return Err((
-                at,
-                format!("DataArray \"{name}\": unknown format \"{other}\""),
-            ));
+            return Err((at, format!("{label}: unknown format \"{other}\"")));
         }
     };
     if values.len() != expected {
         return Err((
             at,
-            format!(
-                "DataArray \"{name}\" holds {} values, expected {expected}",
-                values.len()
-            ),
+            format!("{label} holds {} values, expected {expected}", values.len()),
         ));
     }
     Ok(values)

@@ -68,12 +68,12 @@ fn cell_type(t: u8) -> Option<(Shape, Option<u32>)> {
 
 fn type_name(t: u8) -> &'static str {
     match t {
-        14 => "pyramid",
-        74 => "Lagrange pyramid",
-        68..=70 => "Lagrange curve/triangle/quadrilateral (not a volume cell)",
-        25 | 29 | 33 | 24 => "quadratic serendipity cell",
-        77..=81 => "Bézier cell",
-        _ => "unsupported",
+        14 => " (pyramid)",
+        74 => " (Lagrange pyramid)",
+        68..=70 => " (Lagrange curve, triangle or quadrilateral: not a volume cell)",
+        24 | 25 | 26 | 29 | 32 | 33 => " (quadratic cell: write Lagrange cells instead)",
+        77..=81 => " (Bézier cell)",
+        _ => "",
     }
 }
 
@@ -108,7 +108,10 @@ pub fn read_bytes(name: &str, bytes: &[u8], opts: &ReadOptions) -> Result<Datase
         other => {
             return Err(fail(
                 root.offset,
-                format!("VTKFile type {other:?} is not UnstructuredGrid"),
+                format!(
+                    "VTKFile type \"{}\" is not UnstructuredGrid",
+                    other.unwrap_or("")
+                ),
             ));
         }
     }
@@ -271,7 +274,7 @@ pub fn read_bytes(name: &str, bytes: &[u8], opts: &ReadOptions) -> Result<Datase
             let (shape, fixed) = (t.fract() == 0.0 && (0.0..256.0).contains(&t))
                 .then(|| cell_type(t as u8))
                 .flatten()
-                .ok_or_else(|| cell_fail(format!("VTK cell type {t} ({}) is not supported; ihos reads hexahedra, tetrahedra and wedges", type_name(t as u8))))?;
+                .ok_or_else(|| cell_fail(format!("VTK cell type {t}{} is not supported; ihos reads hexahedra, tetrahedra and wedges", type_name(t as u8))))?;
             let npts = end - start;
             let degree = match (fixed, &hod) {
                 (Some(d), _) => d,

@@ -1,0 +1,108 @@
+//! Small hand-made files in every encoding read correctly, and every file of the malformed
+//! corpus gets a clear error naming the file — never a panic.
+
+use std::path::PathBuf;
+
+use ihos_mesh::vtu::{self, ReadOptions};
+use ihos_mesh::{Dataset, Shape, mfem};
+use ihos_poly::testing::Rng;
+
+fn data(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/data")
+        .join(name)
+}
+
+/// The field of the small files: x + 2y + 3z + xy (in Q(1) and in P(2)).
+fn field([x, y, z]: [f64; 3]) -> f64 {
+    x + 2.0 * y + 3.0 * z + x * y
+}
+
+fn check_small(ds: &Dataset, shapes: &[(Shape, u32)]) {
+    assert_eq!(ds.cells.len(), shapes.len(), "{}", ds.source);
+    let mut rng = Rng::new(5);
+    for (c, &(shape, degree)) in ds.cells.iter().zip(shapes) {
+        assert_eq!((c.shape, c.poly.degree()), (shape, degree));
+        for _ in 0..100 {
+            let local = rng.point(1.0);
+            if !shape.contains(local, 0.0) {
+                continue;
+            }
+            let w = c.to_world.apply(local);
+            assert!(
+                (c.value_at(w) - field(w)).abs() < 1e-12,
+                "{}: at {w:?}",
+                ds.source
+            );
+        }
+    }
+}
+
+#[test]
+fn small_vtu_files_in_every_encoding() {
+    for f in [
+        "small-ascii.vtu",
+        "small-zlib-base64.vtu",
+        "small-appended-raw.vtu",
+        "small-base64-joint.vtu",
+    ] {
+        let ds = vtu::read(&data(f), &ReadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(ds.field, "u");
+        check_small(&ds, &[(Shape::Hexahedron, 1), (Shape::Tetrahedron, 2)]);
+    }
+}
+
+#[test]
+fn small_mfem_file() {
+    let ds =
+        mfem::read(&data("small.mesh"), &data("small-l2.gf"), 0).unwrap_or_else(|e| panic!("{e}"));
+    check_small(&ds, &[(Shape::Hexahedron, 1)]);
+}
+
+fn read_any(path: &PathBuf) -> Result<Dataset, String> {
+    let name = path.display().to_string();
+    if name.ends_with(".mfem") {
+        let text = String::from_utf8_lossy(&std::fs::read(path).unwrap()).into_owned();
+        let (mesh, gf) = text.split_once("\n----GF----\n").unwrap();
+        mfem::read_str(&name, mesh, &name, gf, 0).map_err(|e| e.to_string())
+    } else {
+        vtu::read(path, &ReadOptions::default()).map_err(|e| e.to_string())
+    }
+}
+
+#[test]
+fn malformed_corpus_errors_cleanly() {
+    let expected = std::fs::read_to_string(data("malformed/EXPECTED")).unwrap();
+    let mut checked = 0;
+    let mut failures = Vec::new();
+    for line in expected.lines().filter(|l| !l.starts_with('#')) {
+        let (file, substring) = line.split_once('\t').unwrap();
+        let path = data(&format!("malformed/{file}"));
+        let result = std::panic::catch_unwind(|| read_any(&path));
+        let Ok(result) = result else {
+            failures.push(format!("{file}: the reader panicked"));
+            continue;
+        };
+        let Err(msg) = result else {
+            failures.push(format!("{file}: read without error"));
+            continue;
+        };
+        if !msg.starts_with(&path.display().to_string())
+            || msg.contains('\n')
+            || !msg.contains(substring)
+        {
+            failures.push(format!(
+                "{file}: expected one line naming the file and containing \"{substring}\": {msg}"
+            ));
+        }
+        println!(
+            "{file}: {}",
+            msg.rsplit_once(".vtu: ")
+                .or(msg.rsplit_once(".mfem: "))
+                .map_or(&*msg, |m| m.1)
+        );
+        checked += 1;
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    assert_eq!(checked, 34);
+}
