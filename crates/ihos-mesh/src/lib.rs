@@ -17,6 +17,7 @@
 #![deny(missing_docs)]
 
 pub mod affine;
+pub mod builtin;
 mod dataset;
 pub mod error;
 pub mod fit;
