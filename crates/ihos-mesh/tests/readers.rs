@@ -106,3 +106,64 @@ fn malformed_corpus_errors_cleanly() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
     assert_eq!(checked, 34);
 }
+
+#[test]
+fn vtk_point_order_matches_vtk_itself() {
+    // tests/data/vtk-lagrange-order.txt: VTK 9.7.2's vtkLagrange{Hexahedron,Tetra,Wedge}
+    // parametric coordinates × n, for n = 1..=10.
+    let table = std::fs::read_to_string(data("vtk-lagrange-order.txt")).unwrap();
+    let mut rows = 0;
+    for line in table.lines() {
+        let mut it = line.split_whitespace();
+        let shape = match it.next().unwrap() {
+            "hex" => Shape::Hexahedron,
+            "tet" => Shape::Tetrahedron,
+            _ => Shape::Wedge,
+        };
+        let n: u32 = it.next().unwrap().parse().unwrap();
+        let want: Vec<[u32; 3]> = it
+            .map(|t| {
+                let v: Vec<u32> = t.split(',').map(|x| x.parse().unwrap()).collect();
+                [v[0], v[1], v[2]]
+            })
+            .collect();
+        assert_eq!(
+            vtu::order::vtk_order(shape, n),
+            want,
+            "{shape:?} degree {n}"
+        );
+        rows += 1;
+    }
+    assert_eq!(rows, 30);
+}
+
+#[test]
+fn write_then_read_round_trips_builtins_and_shared_files() {
+    let mut sets = vec![
+        ihos_mesh::builtin::builtin("dg-flow").unwrap(),
+        ihos_mesh::builtin::builtin("tangle").unwrap(),
+    ];
+    sets.push(vtu::read(&data("ngsolve-prism-p4.vtu"), &ReadOptions::default()).unwrap());
+    sets.push(mfem::read(&data("small.mesh"), &data("small-l2.gf"), 0).unwrap());
+    let mut rng = Rng::new(11);
+    for ds in sets {
+        let bytes = vtu::to_bytes(&ds);
+        let back = vtu::read_bytes("round-trip.vtu", &bytes, &ReadOptions::default())
+            .unwrap_or_else(|e| panic!("{}: {e}", ds.source));
+        assert_eq!(back.cells.len(), ds.cells.len());
+        assert_eq!(back.field, ds.field);
+        let scale = ds.field_range[1].abs().max(ds.field_range[0].abs());
+        for (a, b) in ds.cells.iter().zip(&back.cells) {
+            assert_eq!((a.shape, a.poly.degree()), (b.shape, b.poly.degree()));
+            for _ in 0..5 {
+                let local = rng.point(1.0);
+                let w = a.to_world.apply(local);
+                assert!(
+                    (a.value_at(w) - b.value_at(w)).abs() <= 1e-11 * scale,
+                    "{}",
+                    ds.source
+                );
+            }
+        }
+    }
+}

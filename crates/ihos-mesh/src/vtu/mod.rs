@@ -10,6 +10,10 @@
 //! (71), wedge (73); linear hexahedron (12), tetrahedron (10), wedge (13) as degree 1.
 
 mod data;
+pub mod order;
+mod write;
+
+pub use write::{to_bytes, write};
 pub mod xml;
 
 use std::path::Path;
