@@ -113,6 +113,57 @@ impl Affine {
     }
 }
 
+impl Affine {
+    /// The least-squares affine map taking each `local[i]` to `world[i]` (at least four points,
+    /// not coplanar), or `None` when the points do not determine one.
+    pub fn least_squares(local: &[[f64; 3]], world: &[[f64; 3]]) -> Option<Affine> {
+        // Normal equations M·[a_r | b_r] = rhs_r with M = Σ [l,1][l,1]ᵀ (4×4), per row r.
+        let mut m = [[0.0; 4]; 4];
+        let mut rhs = [[0.0; 4]; 3];
+        for (l, w) in local.iter().zip(world) {
+            let x = [l[0], l[1], l[2], 1.0];
+            for i in 0..4 {
+                for j in 0..4 {
+                    m[i][j] += x[i] * x[j];
+                }
+                for r in 0..3 {
+                    rhs[r][i] += x[i] * w[r];
+                }
+            }
+        }
+        // Gaussian elimination with partial pivoting on [M | rhsᵀ].
+        let mut aug = [[0.0; 7]; 4];
+        for i in 0..4 {
+            aug[i][..4].copy_from_slice(&m[i]);
+            for r in 0..3 {
+                aug[i][4 + r] = rhs[r][i];
+            }
+        }
+        let scale = m.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
+        for col in 0..4 {
+            let piv = (col..4).max_by(|&a, &b| aug[a][col].abs().total_cmp(&aug[b][col].abs()))?;
+            if aug[piv][col].abs() <= 1e-12 * scale {
+                return None;
+            }
+            aug.swap(col, piv);
+            for r in 0..4 {
+                if r != col {
+                    let f = aug[r][col] / aug[col][col];
+                    let pivot_row = aug[col];
+                    for (x, p) in aug[r].iter_mut().zip(pivot_row).skip(col) {
+                        *x -= f * p;
+                    }
+                }
+            }
+        }
+        let sol = |i: usize, r: usize| aug[i][4 + r] / aug[i][i];
+        Some(Affine {
+            a: [0, 1, 2].map(|r| [sol(0, r), sol(1, r), sol(2, r)]),
+            b: [0, 1, 2].map(|r| sol(3, r)),
+        })
+    }
+}
+
 /// Euclidean distance.
 pub fn dist(p: [f64; 3], q: [f64; 3]) -> f64 {
     ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()

@@ -41,7 +41,8 @@ impl CellBuilder {
     /// the other nodes in any order — each is matched by position to its point of the
     /// equispaced lattice, so VTK's old and new node orderings read alike. With
     /// `allow_non_affine`, cells whose nodes deviate from the affine map of their vertices are
-    /// kept, using that map, and their deviation is recorded.
+    /// kept with the least-squares affine fit of all their nodes, and the largest distance of a
+    /// node from that fit is recorded.
     pub fn lagrange(
         &mut self,
         shape: Shape,
@@ -71,6 +72,7 @@ impl CellBuilder {
             .fold(0.0, f64::max);
         let n = f64::from(degree);
         let mut ordered = vec![f64::NAN; points.len()];
+        let mut lattice_local = vec![[0.0; 3]; points.len()];
         let mut deviation: f64 = 0.0;
         for (node, (&p, &v)) in points.iter().zip(values).enumerate() {
             let lattice = to_local.apply(p).map(|l| (l + 1.0) * n / 2.0);
@@ -88,14 +90,23 @@ impl CellBuilder {
                 )));
             }
             ordered[slot] = v;
-            let on_lattice = to_world.apply(exps.map(|e| 2.0 * f64::from(e) / n - 1.0));
-            deviation = deviation.max(dist(p, on_lattice) / diameter);
+            lattice_local[node] = exps.map(|e| 2.0 * f64::from(e) / n - 1.0);
+            deviation = deviation.max(dist(p, to_world.apply(lattice_local[node])) / diameter);
         }
+        let mut to_world = to_world;
         if deviation > AFFINE_TOLERANCE {
             if !allow_non_affine {
                 return Err(CellProblem::NotAffine(deviation));
             }
-            self.max_deviation = self.max_deviation.max(deviation);
+            // The best affine fit of all nodes, and how far the nodes are from it.
+            to_world = Affine::least_squares(&lattice_local, points)
+                .ok_or_else(|| CellProblem::Invalid("no affine fit of the nodes".into()))?;
+            let worst = points
+                .iter()
+                .zip(&lattice_local)
+                .map(|(&p, &l)| dist(p, to_world.apply(l)) / diameter)
+                .fold(0.0, f64::max);
+            self.max_deviation = self.max_deviation.max(worst);
         }
         let fitter = self.fitter(shape, degree, "equispaced", || {
             equispaced_nodes(shape, degree)

@@ -167,3 +167,105 @@ fn write_then_read_round_trips_builtins_and_shared_files() {
         }
     }
 }
+
+#[test]
+fn pvtu_reads_all_pieces_and_pvd_its_first_dataset() {
+    let ds =
+        vtu::read(&data("small.pvtu"), &ReadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+    check_small(
+        &ds,
+        &[
+            (Shape::Hexahedron, 1),
+            (Shape::Tetrahedron, 2),
+            (Shape::Hexahedron, 1),
+            (Shape::Tetrahedron, 2),
+        ],
+    );
+    let ds =
+        vtu::read(&data("small.pvd"), &ReadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+    check_small(&ds, &[(Shape::Hexahedron, 1), (Shape::Tetrahedron, 2)]);
+}
+
+#[test]
+fn arrays_by_name_component_and_magnitude() {
+    use ihos_mesh::vtu::Component;
+    let path = data("small-vector.vtu");
+    let read = |field: Option<&str>, component| {
+        let opts = ReadOptions {
+            field: field.map(str::to_owned),
+            component,
+            allow_non_affine: false,
+        };
+        vtu::read(&path, &opts).unwrap_or_else(|e| panic!("{e}"))
+    };
+    // Default: the first scalar array, "u", although "vel" comes first.
+    assert_eq!(read(None, Component::Scalar).field, "u");
+    let p = [0.3, 0.6, 0.2];
+    let u = field(p);
+    for (component, want) in [
+        (Component::Index(0), u),
+        (Component::Index(1), -2.0 * u),
+        (Component::Index(2), 3.0),
+    ] {
+        let ds = read(Some("vel"), component);
+        assert!(
+            (ds.cells[0].value_at(p) - want).abs() < 1e-12,
+            "{component:?}"
+        );
+    }
+    // The magnitude is fitted at the nodes: exact at nodes, not a polynomial in between.
+    let ds = read(Some("vel"), Component::Magnitude);
+    let node = [1.0, 1.0, 1.0];
+    let want = (5.0 * field(node).powi(2) + 9.0).sqrt();
+    assert!((ds.cells[0].value_at(node) - want).abs() < 1e-12);
+    let err = vtu::read(
+        &path,
+        &ReadOptions {
+            field: Some("vel".into()),
+            component: Component::Index(3),
+            allow_non_affine: false,
+        },
+    )
+    .unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("component 3 requested of a 3-component array"),
+        "{err}"
+    );
+    let err = vtu::read(
+        &path,
+        &ReadOptions {
+            field: Some("pressure".into()),
+            ..Default::default()
+        },
+    )
+    .unwrap_err();
+    assert!(
+        err.to_string().contains("no DataArray \"pressure\""),
+        "{err}"
+    );
+}
+
+#[test]
+fn curved_cells_are_an_error_unless_the_affine_fit_is_allowed() {
+    let text = std::fs::read_to_string(data("small-ascii.vtu")).unwrap();
+    // Bend the tetrahedron's first edge: its midpoint moves off the straight edge.
+    let curved = text.replacen("2.5 0.0 0.0", "2.5 0.05 0.0", 1);
+    let err =
+        vtu::read_bytes("curved.vtu", curved.as_bytes(), &ReadOptions::default()).unwrap_err();
+    assert_eq!(err.location, Some(ihos_mesh::Location::Cell(1)));
+    assert!(
+        err.to_string().contains("not affine") && err.to_string().contains("1 such cell"),
+        "{err}"
+    );
+    let opts = ReadOptions {
+        allow_non_affine: true,
+        ..Default::default()
+    };
+    let ds = vtu::read_bytes("curved.vtu", curved.as_bytes(), &opts).unwrap();
+    assert!(
+        ds.geometry_deviation > 0.01 && ds.geometry_deviation < 0.1,
+        "{}",
+        ds.geometry_deviation
+    );
+}

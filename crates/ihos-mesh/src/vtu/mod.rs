@@ -43,17 +43,79 @@ pub struct ReadOptions {
     /// Which component of a vector array.
     pub component: Component,
     /// Keep cells whose geometry is not affine within [`crate::nodal::AFFINE_TOLERANCE`],
-    /// using the affine map of their vertices, and report the largest deviation.
+    /// using the least-squares affine fit of their nodes, and report the largest deviation
+    /// ([`Dataset::geometry_deviation`]).
     pub allow_non_affine: bool,
 }
 
-/// Reads a `.vtu` file.
+/// Reads a `.vtu` file, or a `.pvtu` (all its pieces) or `.pvd` (its first dataset) that
+/// points to `.vtu` files.
 ///
 /// # Errors
 /// A [`ReadError`] naming the file and the byte offset or cell index of the first problem.
 pub fn read(path: &Path, opts: &ReadOptions) -> Result<Dataset, ReadError> {
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if !matches!(ext, "pvtu" | "pvd") {
+        return read_bytes_of(path, opts);
+    }
+    let (name, bytes) = load(path)?;
+    let doc = xml::parse(&bytes)
+        .map_err(|e| ReadError::new(&name, Some(Location::Byte(e.offset)), e.message))?;
+    let (container, tag, attr) = if ext == "pvtu" {
+        ("PUnstructuredGrid", "Piece", "Source")
+    } else {
+        ("Collection", "DataSet", "file")
+    };
+    let list = doc.root.child(container).ok_or_else(|| {
+        ReadError::new(
+            &name,
+            Some(Location::Byte(doc.root.offset)),
+            format!("no <{container}>"),
+        )
+    })?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let mut files = list.children_named(tag).map(|el| {
+        el.attr(attr).map(|f| dir.join(f)).ok_or_else(|| {
+            ReadError::new(
+                &name,
+                Some(Location::Byte(el.offset)),
+                format!("<{tag}> without {attr}="),
+            )
+        })
+    });
+    let mut merged: Option<Dataset> = None;
+    for file in files.by_ref() {
+        let part = read_bytes_of(&file?, opts)?;
+        match &mut merged {
+            None => merged = Some(part),
+            Some(m) => {
+                m.cells.extend(part.cells);
+                m.field_range = [
+                    m.field_range[0].min(part.field_range[0]),
+                    m.field_range[1].max(part.field_range[1]),
+                ];
+                m.fit_residual = m.fit_residual.max(part.fit_residual);
+                m.geometry_deviation = m.geometry_deviation.max(part.geometry_deviation);
+            }
+        }
+        if ext == "pvd" {
+            break; // a collection lists time steps: read the first
+        }
+    }
+    let mut ds = merged.ok_or_else(|| ReadError::new(&name, None, format!("lists no <{tag}>")))?;
+    ds.source = name;
+    Ok(ds)
+}
+
+/// The file's name (for errors) and contents.
+fn load(path: &Path) -> Result<(String, Vec<u8>), ReadError> {
     let name = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|e| ReadError::new(&name, None, e.to_string()))?;
+    Ok((name, bytes))
+}
+
+fn read_bytes_of(path: &Path, opts: &ReadOptions) -> Result<Dataset, ReadError> {
+    let (name, bytes) = load(path)?;
     read_bytes(&name, &bytes, opts)
 }
 
@@ -335,7 +397,7 @@ pub fn read_bytes(name: &str, bytes: &[u8], opts: &ReadOptions) -> Result<Datase
             name,
             Some(Location::Cell(first)),
             format!(
-                "geometry is not affine (curved high-order cell): {count} such cell(s), nodes up to {worst:.2e} of the cell size off; ihos needs affine cells — allow the best affine fit to proceed"
+                "geometry is not affine (curved high-order cell): {count} such cell(s), nodes up to {worst:.2e} of the cell size off; ihos needs affine cells; allow non-affine cells to proceed with each one's best affine fit"
             ),
         ));
     }
