@@ -1,0 +1,102 @@
+//! `ihos`: exact isosurfaces of high-order finite-element data. This binary is thin: every
+//! command parses its arguments, calls the libraries, and prints.
+
+mod input;
+mod probe;
+
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::{Parser, Subcommand};
+
+use input::Input;
+
+/// Exact isosurfaces of high-order finite-element data.
+#[derive(Parser)]
+#[command(name = "ihos", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Summarise a dataset: cells by shape and degree, field range, bounding box, memory, load time.
+    Info {
+        #[command(flatten)]
+        input: Input,
+        /// Also report how many cells an isosurface at this value can cross (interval-tree culling).
+        #[arg(long, allow_negative_numbers = true)]
+        iso: Vec<f64>,
+    },
+    /// Evaluate the field at points read from a CSV file (`x,y,z` columns, optional `cell`).
+    Probe {
+        #[command(flatten)]
+        input: Input,
+        /// The CSV file of points.
+        #[arg(long)]
+        points: std::path::PathBuf,
+    },
+    /// Write a dataset as a VTK Lagrange `.vtu` file that ParaView opens.
+    Convert {
+        #[command(flatten)]
+        input: Input,
+        /// The output `.vtu` file.
+        #[arg(long, short)]
+        out: std::path::PathBuf,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cmd: Command) -> Result<(), String> {
+    match cmd {
+        Command::Info { input, iso } => {
+            let t = Instant::now();
+            let ds = input.load()?;
+            let load = t.elapsed();
+            print!("{}", input::summary(&ds, load));
+            if !iso.is_empty() {
+                let t = Instant::now();
+                let tree = ds.range_tree();
+                let build = t.elapsed();
+                for v in iso {
+                    let t = Instant::now();
+                    let active = tree.query(v).len();
+                    println!(
+                        "iso {v}: {active} of {} cells active ({:.1}%), query {:.1?} (tree built in {build:.1?})",
+                        ds.cells.len(),
+                        100.0 * active as f64 / ds.cells.len() as f64,
+                        t.elapsed()
+                    );
+                }
+            }
+            Ok(())
+        }
+        Command::Probe { input, points } => {
+            let ds = input.load()?;
+            probe::run(&ds, &points)
+        }
+        Command::Convert { input, out } => {
+            let t = Instant::now();
+            let ds = input.load()?;
+            ihos_mesh::vtu::write(&out, &ds).map_err(|e| e.to_string())?;
+            eprintln!(
+                "wrote {} ({} cells) in {:.1?}",
+                out.display(),
+                ds.cells.len(),
+                t.elapsed()
+            );
+            Ok(())
+        }
+    }
+}

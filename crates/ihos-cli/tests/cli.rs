@@ -1,0 +1,125 @@
+//! The `ihos` binary end to end: info, probe, convert, and its errors.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn data(name: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/data")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+fn ihos(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_ihos"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+    )
+}
+
+#[test]
+fn info_reports_cells_range_and_active_cells() {
+    let (ok, out, err) = ihos(&["info", &data("ngsolve-prism-p4.vtu"), "--iso", "0.5"]);
+    assert!(ok, "{err}");
+    assert!(out.contains("cells: 250 (250 wedge of degree 4)"), "{out}");
+    assert!(out.contains("field: rho, range [-1.47"), "{out}");
+    assert!(out.contains("iso 0.5: 196 of 250 cells active"), "{out}");
+}
+
+#[test]
+fn probe_reproduces_the_producing_librarys_values() {
+    for (file, probes) in [
+        ("ngsolve-tet-p4.vtu", "ngsolve-tet-p4.probes.csv"),
+        ("pyfr-tgv-hex-p4.vtu", "pyfr-tgv-hex-p4.probes.csv"),
+    ] {
+        let (ok, out, err) = ihos(&["probe", &data(file), "--points", &data(probes)]);
+        assert!(ok, "{err}");
+        let want = std::fs::read_to_string(data(probes)).unwrap();
+        let want: Vec<&str> = want
+            .lines()
+            .filter(|l| !l.starts_with('#'))
+            .skip(1)
+            .collect();
+        let got: Vec<&str> = out.lines().skip(1).collect();
+        assert_eq!(got.len(), want.len());
+        for (g, w) in got.iter().zip(want) {
+            let (g, w): (Vec<&str>, Vec<&str>) = (g.split(',').collect(), w.split(',').collect());
+            assert_eq!(g[3], w[3], "cell");
+            let (a, b): (f64, f64) = (g[4].parse().unwrap(), w[4].parse().unwrap());
+            assert!((a - b).abs() < 1e-9, "{file}: {a} vs {b}");
+        }
+    }
+}
+
+#[test]
+fn probe_finds_the_cell_or_leaves_the_value_empty() {
+    let csv = std::env::temp_dir().join(format!("ihos-probe-{}.csv", std::process::id()));
+    std::fs::write(&csv, "# two points\nx,y,z\n0.5,0.5,0.5\n9,9,9\n").unwrap();
+    let (ok, out, err) = ihos(&[
+        "probe",
+        &data("small-ascii.vtu"),
+        "--points",
+        &csv.display().to_string(),
+    ]);
+    std::fs::remove_file(&csv).unwrap();
+    assert!(ok, "{err}");
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines[0], "x,y,z,cell,value");
+    assert_eq!(lines[1], "0.5,0.5,0.5,0,3.25"); // x + 2y + 3z + xy
+    assert_eq!(lines[2], "9.0,9.0,9.0,,");
+}
+
+#[test]
+fn convert_writes_a_file_that_reads_back() {
+    let out = std::env::temp_dir().join(format!("ihos-convert-{}.vtu", std::process::id()));
+    let out_s = out.display().to_string();
+    let (ok, _, err) = ihos(&[
+        "convert",
+        &data("mfem-tgv-hex-p4.mesh"),
+        "--gf",
+        &data("mfem-tgv-hex-p4-rho.gf"),
+        "-o",
+        &out_s,
+    ]);
+    assert!(ok, "{err}");
+    let (ok, info, err) = ihos(&["info", &out_s]);
+    std::fs::remove_file(&out).unwrap();
+    assert!(ok, "{err}");
+    assert!(
+        info.contains("cells: 512 (512 hexahedron of degree 4)"),
+        "{info}"
+    );
+}
+
+#[test]
+fn bad_input_gets_one_line_naming_the_file() {
+    for (args, want) in [
+        (
+            vec!["info".to_owned(), data("malformed/truncated-xml.vtu")],
+            "truncated-xml.vtu: byte 516: file ends inside <DataArray>",
+        ),
+        (
+            vec!["info".to_owned(), "missing.vtu".to_owned()],
+            "missing.vtu: No such file",
+        ),
+        (
+            vec!["info".to_owned(), data("small.mesh")],
+            "an MFEM mesh needs its field: --gf",
+        ),
+        (
+            vec!["info".to_owned(), "--builtin".to_owned(), "cube".to_owned()],
+            "unknown built-in dataset \"cube\"",
+        ),
+    ] {
+        let (ok, out, err) = ihos(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(!ok && out.is_empty(), "{args:?}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.starts_with("error: ") && err.contains(want), "{err}");
+    }
+}
