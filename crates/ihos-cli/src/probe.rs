@@ -4,10 +4,13 @@ use std::path::Path;
 
 use ihos_mesh::Dataset;
 
+/// A point and, when the CSV names one, the cell to evaluate it in.
+pub type ProbePoint = ([f64; 3], Option<usize>);
+
 /// Points with an optional cell index, from CSV text: `#` comments are skipped; a header row
 /// names the columns (`x`, `y`, `z`, optional `cell`; others ignored); without one the first
 /// three columns are x, y, z.
-pub fn parse(name: &str, text: &str) -> Result<Vec<([f64; 3], Option<usize>)>, String> {
+pub fn parse(name: &str, text: &str) -> Result<Vec<ProbePoint>, String> {
     let mut cols: Option<(usize, usize, usize, Option<usize>)> = None;
     let mut out = Vec::new();
     for (n, line) in text.lines().enumerate() {
