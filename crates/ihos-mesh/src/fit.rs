@@ -6,7 +6,8 @@
 //! one solve ([`Fitter::fit`], `O(N²)`). Hexahedral nodes given as a lexicographic tensor grid
 //! (`x` fastest, as MFEM stores them and as VTK's nodes are after reordering) are detected and
 //! solved axis by axis instead, which is cheaper (`3(n+1)⁴` flops per cell instead of
-//! `(n+1)⁶`).
+//! `(n+1)⁶`). Wedge nodes given as a triangle node set times a set of `z` values (triangle
+//! fastest, as the equispaced lattice is) are solved as a triangle system and a 1D system.
 //!
 //! **Accuracy.** The interpolant as a function is reproduced to about `1e-12` relative to the
 //! values. Its monomial coefficients are as well determined as the node set allows: from
@@ -79,6 +80,14 @@ enum Solver {
     /// Vandermonde LU per axis, applied along each axis in turn (`3(n+1)⁴` flops per cell, and
     /// the conditioning of a 1D system rather than of their product).
     Tensor([Lu; 3]),
+    /// Wedge nodes on a triangle node set × a line node set (triangle index fastest): one
+    /// triangle Vandermonde LU and one 1D LU.
+    Prism {
+        /// The `T×T` system of the triangle nodes, `T = (n+1)(n+2)/2`.
+        triangle: Lu,
+        /// The `(n+1)×(n+1)` system of the `z` nodes.
+        line: Lu,
+    },
 }
 
 /// An LU factorisation with its row permutation.
@@ -100,6 +109,34 @@ fn tensor_axes(nodes: &[[f64; 3]], degree: u32) -> Option<[Vec<f64>; 3]> {
         }
     }
     Some(coords)
+}
+
+/// The triangle nodes and the `z` values when wedge `nodes` are the product of a triangle
+/// node set (fastest) and a set of `z` values.
+fn prism_axes(nodes: &[[f64; 3]], degree: u32) -> Option<(Vec<[f64; 2]>, Vec<f64>)> {
+    let w = degree as usize + 1;
+    let t = w * (w + 1) / 2;
+    let tri: Vec<[f64; 2]> = nodes[..t].iter().map(|p| [p[0], p[1]]).collect();
+    let zs: Vec<f64> = (0..w).map(|k| nodes[k * t][2]).collect();
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + a.abs());
+    nodes
+        .iter()
+        .enumerate()
+        .all(|(idx, p)| {
+            let (ti, k) = (idx % t, idx / t);
+            close(p[0], tri[ti][0]) && close(p[1], tri[ti][1]) && close(p[2], zs[k])
+        })
+        .then_some((tri, zs))
+}
+
+/// The monomial Vandermonde matrix of triangle nodes: `xⁱyʲ`, `i + j ≤ n`, `j` outer.
+fn vandermonde_triangle(tri: &[[f64; 2]], degree: u32) -> Vec<f64> {
+    let mono: Vec<(i32, i32)> = (0..=degree as i32)
+        .flat_map(|j| (0..=degree as i32 - j).map(move |i| (i, j)))
+        .collect();
+    tri.iter()
+        .flat_map(|p| mono.iter().map(move |&(i, j)| p[0].powi(i) * p[1].powi(j)))
+        .collect()
 }
 
 /// The 1D monomial Vandermonde matrix of `xs`, degree `xs.len() − 1`.
@@ -144,20 +181,28 @@ impl Fitter {
             degree,
             pivot,
         };
+        let w = degree as usize + 1;
         let tensor = (shape == Shape::Hexahedron)
             .then(|| tensor_axes(nodes, degree))
             .flatten();
-        let solver = match (shape, tensor) {
-            (Shape::Hexahedron, Some(axes)) => {
-                let w = degree as usize + 1;
-                let [x, y, z] = axes.map(|xs| lu_factor(vandermonde_1d(&xs), w));
-                Solver::Tensor([
-                    x.map_err(singular)?,
-                    y.map_err(singular)?,
-                    z.map_err(singular)?,
-                ])
+        let prism = (shape == Shape::Wedge)
+            .then(|| prism_axes(nodes, degree))
+            .flatten();
+        let solver = if let Some(axes) = tensor {
+            let [x, y, z] = axes.map(|xs| lu_factor(vandermonde_1d(&xs), w));
+            Solver::Tensor([
+                x.map_err(singular)?,
+                y.map_err(singular)?,
+                z.map_err(singular)?,
+            ])
+        } else if let Some((tri, zs)) = prism {
+            Solver::Prism {
+                triangle: lu_factor(vandermonde_triangle(&tri, degree), tri.len())
+                    .map_err(singular)?,
+                line: lu_factor(vandermonde_1d(&zs), w).map_err(singular)?,
             }
-            _ => Solver::Dense(lu_factor(v.clone(), n).map_err(singular)?),
+        } else {
+            Solver::Dense(lu_factor(v.clone(), n).map_err(singular)?)
         };
         Ok(Self {
             shape,
@@ -202,6 +247,22 @@ impl Fitter {
                     ihos_poly::tensor::map_lines(&mut c, w, axis, |line, out| {
                         out.copy_from_slice(&lu.solve(line));
                     });
+                }
+                c
+            }
+            Solver::Prism { triangle, line } => {
+                // Values and W(n) coefficients share the index t + T·k (triangle fastest).
+                let t = triangle.perm.len();
+                let mut c = values.to_vec();
+                for ti in 0..t {
+                    let col: Vec<f64> = (0..line.perm.len()).map(|k| c[ti + t * k]).collect();
+                    for (k, x) in line.solve(&col).into_iter().enumerate() {
+                        c[ti + t * k] = x;
+                    }
+                }
+                for slab in c.chunks_exact_mut(t) {
+                    let x = triangle.solve(slab);
+                    slab.copy_from_slice(&x);
                 }
                 c
             }

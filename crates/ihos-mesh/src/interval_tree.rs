@@ -5,10 +5,11 @@
 #[derive(Clone, Debug, Default)]
 pub struct IntervalTree {
     nodes: Vec<Node>,
-    /// Interval ids of every node, sorted by `lo` ascending (per node, a contiguous run).
-    by_lo: Vec<u32>,
-    /// The same runs, sorted by `hi` descending.
-    by_hi: Vec<u32>,
+    /// `(lo, id)` of every node's intervals, sorted by `lo` ascending (per node, a contiguous
+    /// run), the bound inline so a scan touches one array.
+    by_lo: Vec<(f64, u32)>,
+    /// `(hi, id)` of the same runs, sorted by `hi` descending.
+    by_hi: Vec<(f64, u32)>,
     ranges: Vec<[f64; 2]>,
 }
 
@@ -63,10 +64,18 @@ impl IntervalTree {
         }
         let node = self.nodes.len();
         let start = self.by_lo.len() as u32;
-        here.sort_by(|&a, &b| self.ranges[a as usize][0].total_cmp(&self.ranges[b as usize][0]));
-        self.by_lo.extend(&here);
-        here.sort_by(|&a, &b| self.ranges[b as usize][1].total_cmp(&self.ranges[a as usize][1]));
-        self.by_hi.extend(&here);
+        let mut lo: Vec<(f64, u32)> = here
+            .iter()
+            .map(|&i| (self.ranges[i as usize][0], i))
+            .collect();
+        lo.sort_by(|a, b| a.0.total_cmp(&b.0));
+        self.by_lo.extend(lo);
+        let mut hi: Vec<(f64, u32)> = here
+            .iter()
+            .map(|&i| (self.ranges[i as usize][1], i))
+            .collect();
+        hi.sort_by(|a, b| b.0.total_cmp(&a.0));
+        self.by_hi.extend(hi);
         self.nodes.push(Node {
             center,
             start,
@@ -99,16 +108,16 @@ impl IntervalTree {
             let node = &self.nodes[n as usize];
             let run = node.start as usize..(node.start + node.len) as usize;
             if x < node.center {
-                for &i in &self.by_lo[run] {
-                    if self.ranges[i as usize][0] > x {
+                for &(lo, i) in &self.by_lo[run] {
+                    if lo > x {
                         break;
                     }
                     f(i as usize);
                 }
                 at = node.left;
             } else {
-                for &i in &self.by_hi[run] {
-                    if self.ranges[i as usize][1] < x {
+                for &(hi, i) in &self.by_hi[run] {
+                    if hi < x {
                         break;
                     }
                     f(i as usize);

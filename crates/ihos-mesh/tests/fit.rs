@@ -90,6 +90,7 @@ fn fitting_reproduces_random_polynomials_through_affine_maps() {
                 // Monomial coefficients from equispaced values are determined only to the
                 // conditioning of the problem, measured at about 1e-15·10ⁿ (see fit.rs).
                 let tol = 4e-15 * 10f64.powi(degree as i32);
+                println!("{shape:?} degree {degree}: coefficient error {cdiff:.1e}");
                 assert!(
                     cdiff < tol,
                     "{shape:?} degree {degree}: coefficient error {cdiff:e} > {tol:e}"

@@ -269,3 +269,23 @@ fn curved_cells_are_an_error_unless_the_affine_fit_is_allowed() {
         ds.geometry_deviation
     );
 }
+
+#[test]
+fn lagrange_nodes_are_matched_by_position_in_any_order() {
+    // VTK's old and new hexahedron orders differ in two vertical edges; any order of the
+    // non-vertex nodes must give the same polynomial.
+    let text = std::fs::read_to_string(data("small-ascii.vtu")).unwrap();
+    let shuffled = text.replacen("12 13 14 15 16 17<", "17 15 13 16 14 12<", 1);
+    assert_ne!(text, shuffled);
+    let a = vtu::read_bytes("a.vtu", text.as_bytes(), &ReadOptions::default()).unwrap();
+    let b = vtu::read_bytes("b.vtu", shuffled.as_bytes(), &ReadOptions::default()).unwrap();
+    for (x, y) in a.cells.iter().zip(&b.cells) {
+        let diff = x
+            .poly
+            .coeffs()
+            .iter()
+            .zip(y.poly.coeffs())
+            .fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
+        assert!(diff < 1e-13, "{diff}");
+    }
+}

@@ -1,0 +1,102 @@
+//! Reader throughput (MB/s and cells/s), fitting cost per cell by shape and degree, and the
+//! interval-tree query at 35,000 cells. `cargo bench -p ihos-mesh --bench readers`.
+
+use std::hint::black_box;
+use std::path::PathBuf;
+use std::time::Duration;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use ihos_mesh::fit::{equispaced_nodes, gauss_legendre_01, tensor_nodes};
+use ihos_mesh::vtu::{self, ReadOptions};
+use ihos_mesh::{Fitter, Shape, builtin, mfem};
+use ihos_poly::testing::Rng;
+
+fn data(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/data")
+        .join(name)
+}
+
+fn readers(c: &mut Criterion) {
+    let large = vtu::to_bytes(&builtin::large());
+    let mut files: Vec<(String, Vec<u8>)> = [
+        "pyfr-tgv-hex-p4.vtu",
+        "ngsolve-tet-p4.vtu",
+        "ngsolve-tet-p4-ascii.vtu",
+        "ngsolve-prism-p4-zlib-base64.vtu",
+    ]
+    .iter()
+    .map(|f| (f.to_string(), std::fs::read(data(f)).unwrap()))
+    .collect();
+    files.push(("large (written by ihos)".into(), large));
+    let mut g = c.benchmark_group("read");
+    for (name, bytes) in &files {
+        let cells = vtu::read_bytes(name, bytes, &ReadOptions::default())
+            .unwrap()
+            .cells
+            .len();
+        g.throughput(Throughput::Bytes(bytes.len() as u64));
+        g.bench_function(
+            format!("{name} ({cells} cells, {:.1} MB)", bytes.len() as f64 / 1e6),
+            |b| {
+                b.iter(|| {
+                    vtu::read_bytes(name, black_box(bytes), &ReadOptions::default()).unwrap()
+                });
+            },
+        );
+    }
+    let (mesh, gf) = (
+        std::fs::read_to_string(data("mfem-tgv-hex-p4.mesh")).unwrap(),
+        std::fs::read_to_string(data("mfem-tgv-hex-p4-rho.gf")).unwrap(),
+    );
+    g.throughput(Throughput::Bytes((mesh.len() + gf.len()) as u64));
+    g.bench_function("mfem-tgv-hex-p4 (512 cells)", |b| {
+        b.iter(|| mfem::read_str("m", black_box(&mesh), "g", &gf, 0).unwrap())
+    });
+    g.finish();
+}
+
+fn fitting(c: &mut Criterion) {
+    let mut g = c.benchmark_group("fit one cell");
+    let mut rng = Rng::new(3);
+    for shape in Shape::ALL {
+        for n in [2, 4, 6, 8] {
+            let nodes = match shape {
+                Shape::Hexahedron => tensor_nodes(&gauss_legendre_01(n)),
+                _ => equispaced_nodes(shape, n),
+            };
+            let fitter = Fitter::new(shape, n, &nodes).unwrap();
+            let values: Vec<f64> = nodes.iter().map(|_| rng.uniform(-1.0, 1.0)).collect();
+            g.bench_function(format!("{shape:?} degree {n}"), |b| {
+                b.iter(|| fitter.fit(black_box(&values)).unwrap())
+            });
+        }
+    }
+    g.finish();
+}
+
+fn culling(c: &mut Criterion) {
+    let ds = builtin::large();
+    let tree = ds.range_tree();
+    let ranges = ds.cell_ranges();
+    let mut g = c.benchmark_group("active cells, large (34,912 cells)");
+    g.bench_function("interval tree", |b| {
+        b.iter(|| tree.query(black_box(1.0)).len())
+    });
+    g.bench_function("brute force", |b| {
+        b.iter(|| {
+            ranges
+                .iter()
+                .filter(|r| r[0] <= black_box(1.0) && 1.0 <= r[1])
+                .count()
+        })
+    });
+    g.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().warm_up_time(Duration::from_millis(300)).measurement_time(Duration::from_secs(1)).sample_size(10);
+    targets = readers, fitting, culling
+}
+criterion_main!(benches);
