@@ -363,30 +363,47 @@ pub fn read_str(
     let mut cells = Vec::with_capacity(ne);
     let mut range = [f64::INFINITY, f64::NEG_INFINITY];
     let cell_err = |e: usize, msg: String| ReadError::new(gf_name, Some(Location::Cell(e)), msg);
+    // Builds element e of (shape, degree) from its values at `nodes` (local, named `set`).
+    let mut add = |e: usize,
+                   (shape, degree): (Shape, u32),
+                   map: Affine,
+                   set: &'static str,
+                   nodes: &dyn Fn() -> Vec<[f64; 3]>,
+                   vals: Vec<f64>| {
+        vals.iter()
+            .for_each(|&x| range = [range[0].min(x), range[1].max(x)]);
+        let cell = builder
+            .nodal(shape, degree, map, set, nodes, &vals)
+            .map_err(|p| {
+                cell_err(
+                    e,
+                    match p {
+                        CellProblem::Invalid(m) => m,
+                        CellProblem::NotAffine(d) => format!("geometry is not affine ({d:.1e})"),
+                    },
+                )
+            })?;
+        cells.push(cell);
+        Ok::<(), ReadError>(())
+    };
     if coll.h1 {
         if n != 1 {
             return Err(g.err(format!("{name}: H1 fields of order > 1 are not supported yet (need MFEM's dof ordering); project to L2 or write VTU")));
         }
         let v = g.numbers(nv * vdim, "values")?;
         for (e, ((shape, vs), (map, _))) in elements.iter().zip(&geometry).enumerate() {
-            let vals: Vec<f64> = vs
+            let vals = vs
                 .iter()
                 .map(|&d| at(&v, nv, vdim, by_vdim, d, component))
                 .collect();
-            vals.iter()
-                .for_each(|&x| range = [range[0].min(x), range[1].max(x)]);
-            cells.push(
-                build(
-                    &mut builder,
-                    *shape,
-                    1,
-                    *map,
-                    "vertices",
-                    || shape.vertices().to_vec(),
-                    &vals,
-                )
-                .map_err(|m| cell_err(e, m))?,
-            );
+            add(
+                e,
+                (*shape, 1),
+                *map,
+                "vertices",
+                &|| shape.vertices().to_vec(),
+                vals,
+            )?;
         }
     } else {
         if let Some(e) = elements.iter().position(|(s, _)| *s != Shape::Hexahedron) {
@@ -407,23 +424,17 @@ pub fn read_str(
         let ndofs = per * ne;
         let v = g.numbers(ndofs * vdim, "values")?;
         for (e, (map, _)) in geometry.iter().enumerate() {
-            let vals: Vec<f64> = (0..per)
+            let vals = (0..per)
                 .map(|d| at(&v, ndofs, vdim, by_vdim, e * per + d, component))
                 .collect();
-            vals.iter()
-                .for_each(|&x| range = [range[0].min(x), range[1].max(x)]);
-            cells.push(
-                build(
-                    &mut builder,
-                    Shape::Hexahedron,
-                    n,
-                    *map,
-                    set,
-                    || tensor_nodes(&pts),
-                    &vals,
-                )
-                .map_err(|m| cell_err(e, m))?,
-            );
+            add(
+                e,
+                (Shape::Hexahedron, n),
+                *map,
+                set,
+                &|| tensor_nodes(&pts),
+                vals,
+            )?;
         }
     }
     if g.peek().is_some() {
@@ -437,22 +448,6 @@ pub fn read_str(
         fit_residual: builder.max_residual,
         geometry_deviation: 0.0,
     })
-}
-
-fn build(
-    b: &mut CellBuilder,
-    shape: Shape,
-    n: u32,
-    map: Affine,
-    set: &'static str,
-    nodes: impl FnOnce() -> Vec<[f64; 3]>,
-    vals: &[f64],
-) -> Result<crate::Cell, String> {
-    b.nodal(shape, n, map, set, nodes, vals)
-        .map_err(|p| match p {
-            CellProblem::Invalid(m) => m,
-            CellProblem::NotAffine(d) => format!("geometry is not affine ({d:.1e})"),
-        })
 }
 
 /// The affine map through the 8 lexicographic tensor corner nodes `w` at local `local`, and

@@ -50,16 +50,24 @@ fn monomial_to_bernstein(n: u32) -> Vec<f64> {
     m
 }
 
+/// The coefficients as a dense `(n+1)³` tensor at `i + (n+1)(j + (n+1)k)` (zero where the
+/// family has no monomial): every family's exponents are each `≤ n`.
+fn dense_tensor(poly: &Poly) -> Vec<f64> {
+    let w = poly.degree() as usize + 1;
+    let mut dense = vec![0.0; w * w * w];
+    for (e, &c) in crate::exponents(poly.family(), poly.degree()).zip(poly.coeffs()) {
+        let [i, j, k] = e.map(|e| e as usize);
+        dense[i + w * (j + w * k)] = c;
+    }
+    dense
+}
+
 impl BernsteinBox {
     /// Converts `poly` (in f64).
     pub fn new(poly: &Poly) -> Self {
         let n = poly.degree();
         let w = n as usize + 1;
-        let mut dense = vec![0.0; w * w * w];
-        for (e, &c) in crate::exponents(poly.family(), n).zip(poly.coeffs()) {
-            let [i, j, k] = e.map(|e| e as usize);
-            dense[i + w * (j + w * k)] = c;
-        }
+        let mut dense = dense_tensor(poly);
         let sum_abs: f64 = poly.coeffs().iter().map(|c| c.abs()).sum();
         let m = monomial_to_bernstein(n);
         for axis in 0..3 {
@@ -138,13 +146,8 @@ fn choose(n: u32, k: u32) -> f64 {
 /// `v = (y+1)/2`, `w = (z+1)/2`, and the same computed from absolute values (a bound on the
 /// magnitude of every term, for the rounding margin).
 fn unit_coordinates(poly: &Poly) -> (Vec<f64>, Vec<f64>) {
-    let n = poly.degree();
-    let w = n as usize + 1;
-    let mut dense = vec![0.0; w * w * w];
-    for (e, &c) in crate::exponents(poly.family(), n).zip(poly.coeffs()) {
-        let [i, j, k] = e.map(|e| e as usize);
-        dense[i + w * (j + w * k)] = c;
-    }
+    let w = poly.degree() as usize + 1;
+    let mut dense = dense_tensor(poly);
     let mut abs: Vec<f64> = dense.iter().map(|c| c.abs()).collect();
     // x = 2u − 1: xⁱ = Σ_a C(i,a) 2ᵃ (−1)^(i−a) uᵃ.
     let s = |a: usize, i: usize| {
