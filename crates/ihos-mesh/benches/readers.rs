@@ -80,17 +80,24 @@ fn culling(c: &mut Criterion) {
     let tree = ds.range_tree();
     let ranges = ds.cell_ranges();
     let mut g = c.benchmark_group("active cells, large (34,912 cells)");
-    g.bench_function("interval tree", |b| {
-        b.iter(|| tree.query(black_box(1.0)).len())
-    });
-    g.bench_function("brute force", |b| {
-        b.iter(|| {
-            ranges
-                .iter()
-                .filter(|r| r[0] <= black_box(1.0) && 1.0 <= r[1])
-                .count()
-        })
-    });
+    for iso in [0.75, 1.0] {
+        let active = tree.query(iso).len();
+        g.bench_function(format!("interval tree, iso {iso} ({active} active)"), |b| {
+            b.iter(|| {
+                let mut k = 0;
+                tree.stab(black_box(iso), |_| k += 1);
+                k
+            })
+        });
+        g.bench_function(format!("brute force, iso {iso}"), |b| {
+            b.iter(|| {
+                ranges
+                    .iter()
+                    .filter(|r| r[0] <= black_box(iso) && iso <= r[1])
+                    .count()
+            })
+        });
+    }
     g.finish();
 }
 

@@ -67,7 +67,6 @@ pub struct Fit {
 pub struct Fitter {
     shape: Shape,
     degree: u32,
-    vandermonde: Vec<f64>,
     solver: Solver,
 }
 
@@ -75,11 +74,11 @@ pub struct Fitter {
 #[derive(Clone, Debug)]
 enum Solver {
     /// One LU of the whole `N×N` Vandermonde matrix.
-    Dense(Lu),
+    Dense(Lu, Vec<f64>),
     /// Hexahedral nodes on a lexicographic tensor grid (`x` fastest): one `(n+1)×(n+1)`
     /// Vandermonde LU per axis, applied along each axis in turn (`3(n+1)⁴` flops per cell, and
     /// the conditioning of a 1D system rather than of their product).
-    Tensor([Lu; 3]),
+    Tensor([Lu; 3], [Vec<f64>; 3]),
     /// Wedge nodes on a triangle node set × a line node set (triangle index fastest): one
     /// triangle Vandermonde LU and one 1D LU.
     Prism {
@@ -87,6 +86,8 @@ enum Solver {
         triangle: Lu,
         /// The `(n+1)×(n+1)` system of the `z` nodes.
         line: Lu,
+        /// The two Vandermonde matrices themselves (for residuals).
+        matrices: [Vec<f64>; 2],
     },
 }
 
@@ -109,6 +110,21 @@ fn tensor_axes(nodes: &[[f64; 3]], degree: u32) -> Option<[Vec<f64>; 3]> {
         }
     }
     Some(coords)
+}
+
+/// The full monomial Vandermonde matrix `V[node][monomial]` of the shape's family.
+fn vandermonde(shape: Shape, degree: u32, nodes: &[[f64; 3]]) -> Vec<f64> {
+    let exps: Vec<[u32; 3]> = exponents(shape.family(), degree).collect();
+    let mut v = Vec::with_capacity(nodes.len() * exps.len());
+    for p in nodes {
+        let pw = |x: f64| -> Vec<f64> { (0..=degree as i32).map(|e| x.powi(e)).collect() };
+        let (px, py, pz) = (pw(p[0]), pw(p[1]), pw(p[2]));
+        v.extend(
+            exps.iter()
+                .map(|&[i, j, k]| px[i as usize] * py[j as usize] * pz[k as usize]),
+        );
+    }
+    v
 }
 
 /// The triangle nodes and the `z` values when wedge `nodes` are the product of a triangle
@@ -166,16 +182,6 @@ impl Fitter {
                 got: nodes.len(),
             });
         }
-        let exps: Vec<[u32; 3]> = exponents(family, degree).collect();
-        let mut v = Vec::with_capacity(n * n);
-        for p in nodes {
-            let pw = |x: f64| -> Vec<f64> { (0..=degree as i32).map(|e| x.powi(e)).collect() };
-            let (px, py, pz) = (pw(p[0]), pw(p[1]), pw(p[2]));
-            v.extend(
-                exps.iter()
-                    .map(|&[i, j, k]| px[i as usize] * py[j as usize] * pz[k as usize]),
-            );
-        }
         let singular = |pivot| FitError::Singular {
             shape,
             degree,
@@ -189,25 +195,30 @@ impl Fitter {
             .then(|| prism_axes(nodes, degree))
             .flatten();
         let solver = if let Some(axes) = tensor {
-            let [x, y, z] = axes.map(|xs| lu_factor(vandermonde_1d(&xs), w));
-            Solver::Tensor([
-                x.map_err(singular)?,
-                y.map_err(singular)?,
-                z.map_err(singular)?,
-            ])
+            let mats = axes.map(|xs| vandermonde_1d(&xs));
+            let [x, y, z] = mats.clone().map(|m| lu_factor(m, w));
+            Solver::Tensor(
+                [
+                    x.map_err(singular)?,
+                    y.map_err(singular)?,
+                    z.map_err(singular)?,
+                ],
+                mats,
+            )
         } else if let Some((tri, zs)) = prism {
+            let (vt, vz) = (vandermonde_triangle(&tri, degree), vandermonde_1d(&zs));
             Solver::Prism {
-                triangle: lu_factor(vandermonde_triangle(&tri, degree), tri.len())
-                    .map_err(singular)?,
-                line: lu_factor(vandermonde_1d(&zs), w).map_err(singular)?,
+                triangle: lu_factor(vt.clone(), tri.len()).map_err(singular)?,
+                line: lu_factor(vz.clone(), w).map_err(singular)?,
+                matrices: [vt, vz],
             }
         } else {
-            Solver::Dense(lu_factor(v.clone(), n).map_err(singular)?)
+            let v = vandermonde(shape, degree, nodes);
+            Solver::Dense(lu_factor(v.clone(), n).map_err(singular)?, v)
         };
         Ok(Self {
             shape,
             degree,
-            vandermonde: v,
             solver,
         })
     }
@@ -237,53 +248,84 @@ impl Fitter {
                 got: values.len(),
             });
         }
-        let coeffs = match &self.solver {
-            Solver::Dense(lu) => lu.solve(values),
-            Solver::Tensor(axes) => {
+        // Solve, then multiply back by the same structured matrix for the residual.
+        let w = self.degree as usize + 1;
+        let (coeffs, reproduced) = match &self.solver {
+            Solver::Dense(lu, v) => {
+                let c = lu.solve(values);
+                let back = v.chunks_exact(n).map(|row| dot(row, &c)).collect();
+                (c, back)
+            }
+            Solver::Tensor(axes, mats) => {
                 // Values and Q(n) coefficients share the lexicographic index i + w(j + w·k).
-                let w = self.degree as usize + 1;
                 let mut c = values.to_vec();
                 for (axis, lu) in axes.iter().enumerate() {
                     ihos_poly::tensor::map_lines(&mut c, w, axis, |line, out| {
-                        out.copy_from_slice(&lu.solve(line));
+                        out.copy_from_slice(&lu.solve(line))
                     });
                 }
-                c
+                let mut back = c.clone();
+                for (axis, m) in mats.iter().enumerate() {
+                    ihos_poly::tensor::map_lines(&mut back, w, axis, |line, out| {
+                        matvec(m, line, out)
+                    });
+                }
+                (c, back)
             }
-            Solver::Prism { triangle, line } => {
+            Solver::Prism {
+                triangle,
+                line,
+                matrices: [vt, vz],
+            } => {
                 // Values and W(n) coefficients share the index t + T·k (triangle fastest).
                 let t = triangle.perm.len();
-                let mut c = values.to_vec();
-                for ti in 0..t {
-                    let col: Vec<f64> = (0..line.perm.len()).map(|k| c[ti + t * k]).collect();
-                    for (k, x) in line.solve(&col).into_iter().enumerate() {
-                        c[ti + t * k] = x;
+                let along_z = |data: &mut [f64], f: &dyn Fn(&[f64], &mut [f64])| {
+                    let (mut col, mut out) = (vec![0.0; w], vec![0.0; w]);
+                    for ti in 0..t {
+                        for (k, x) in col.iter_mut().enumerate() {
+                            *x = data[ti + t * k];
+                        }
+                        f(&col, &mut out);
+                        for (k, &x) in out.iter().enumerate() {
+                            data[ti + t * k] = x;
+                        }
                     }
-                }
+                };
+                let mut c = values.to_vec();
+                along_z(&mut c, &|col, out| out.copy_from_slice(&line.solve(col)));
                 for slab in c.chunks_exact_mut(t) {
                     let x = triangle.solve(slab);
                     slab.copy_from_slice(&x);
                 }
-                c
+                let mut back = c.clone();
+                for slab in back.chunks_exact_mut(t) {
+                    let x: Vec<f64> = vt.chunks_exact(t).map(|row| dot(row, slab)).collect();
+                    slab.copy_from_slice(&x);
+                }
+                along_z(&mut back, &|col, out| matvec(vz, col, out));
+                (c, back)
             }
         };
         let poly = Poly::new(self.shape.family(), self.degree, coeffs)?;
         let scale = values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let worst = self
-            .vandermonde
-            .chunks_exact(n)
+        let worst = reproduced
+            .iter()
             .zip(values)
-            .map(|(row, v)| {
-                (row.iter()
-                    .zip(poly.coeffs())
-                    .map(|(a, c)| a * c)
-                    .sum::<f64>()
-                    - v)
-                    .abs()
-            })
+            .map(|(r, v)| (r - v).abs())
             .fold(0.0f64, f64::max);
         let residual = if scale > 0.0 { worst / scale } else { worst };
         Ok(Fit { poly, residual })
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// `out = M·x` for the row-major square matrix `m`.
+fn matvec(m: &[f64], x: &[f64], out: &mut [f64]) {
+    for (o, row) in out.iter_mut().zip(m.chunks_exact(x.len())) {
+        *o = dot(row, x);
     }
 }
 
