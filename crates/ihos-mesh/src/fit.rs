@@ -490,3 +490,40 @@ mod tests {
         }
     }
 }
+
+/// MFEM's nodes of its `L2` tetrahedra and prisms, in local coordinates and MFEM's order, from
+/// the 1D points `op` (`n + 1` of them, in `[0, 1]`): simplex node `(i, j, k)` sits at
+/// `(op[i], op[j], op[k]) / (op[i] + op[j] + op[k] + op[n−i−j−k])` (`k` slowest, `i` fastest);
+/// a prism node is the triangle node `(op[i], op[j]) / (op[i] + op[j] + op[n−i−j])` at height
+/// `op[k]`.
+///
+/// # Panics
+/// For hexahedra (their nodes are [`tensor_nodes`]).
+pub fn mfem_simplex_nodes(shape: Shape, op: &[f64]) -> Vec<[f64; 3]> {
+    let n = op.len() - 1;
+    let local = |x: f64| 2.0 * x - 1.0;
+    let mut out = Vec::new();
+    for k in 0..=n {
+        let j_max = if shape == Shape::Tetrahedron {
+            n - k
+        } else {
+            n
+        };
+        for j in 0..=j_max {
+            for i in 0..=j_max - j {
+                out.push(match shape {
+                    Shape::Tetrahedron => {
+                        let w = op[i] + op[j] + op[k] + op[n - i - j - k];
+                        [op[i] / w, op[j] / w, op[k] / w].map(local)
+                    }
+                    Shape::Wedge => {
+                        let w = op[i] + op[j] + op[n - i - j];
+                        [local(op[i] / w), local(op[j] / w), local(op[k])]
+                    }
+                    Shape::Hexahedron => panic!("hexahedral nodes are tensor_nodes"),
+                });
+            }
+        }
+    }
+    out
+}

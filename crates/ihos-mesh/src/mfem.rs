@@ -6,16 +6,18 @@
 //!   `L2_3D_P1` / `L2_T1_3D_P1` (one set of corner nodes per element, as periodic meshes need),
 //!   Ordering byNODES (0) or byVDIM (1);
 //! - GridFunctions in `L2_3D_Pn` (Gauss–Legendre nodes) and `L2_T1_3D_Pn` (Gauss–Lobatto) on
-//!   hexahedra, element `e` owning dofs `[e·(n+1)³, (e+1)·(n+1)³)`, lexicographic, `x` fastest;
-//!   `H1_3D_P1` on any supported shape; vector functions by component (`VDim`, either ordering).
+//!   hexahedra, tetrahedra and prisms, each element owning a contiguous block of dofs in
+//!   element order: lexicographic tensor nodes (`x` fastest) on hexahedra, MFEM's simplex and
+//!   prism nodes ([`crate::fit::mfem_simplex_nodes`]) on the others; `H1_3D_P1` on any shape;
+//!   vector functions by component (`VDim`, either ordering).
 //!
-//! Not yet: H1 fields of order > 1 and L2 fields on tetrahedra and prisms (both need MFEM's own
-//! dof orderings), curved (order > 1) geometry. Each gets a clear error.
+//! Not yet: H1 fields of order > 1 (they need MFEM's global edge and face numbering and
+//! orientations), curved (order > 1) geometry. Each gets a clear error.
 
 use std::path::Path;
 
 use crate::error::{Location, ReadError};
-use crate::fit::{gauss_legendre_01, gauss_lobatto_01, tensor_nodes};
+use crate::fit::{gauss_legendre_01, gauss_lobatto_01, mfem_simplex_nodes, tensor_nodes};
 use crate::nodal::{AFFINE_TOLERANCE, CellBuilder, CellProblem};
 use crate::{Affine, Dataset, Shape};
 
@@ -388,7 +390,7 @@ pub fn read_str(
     };
     if coll.h1 {
         if n != 1 {
-            return Err(g.err(format!("{name}: H1 fields of order > 1 are not supported yet (need MFEM's dof ordering); project to L2 or write VTU")));
+            return Err(g.err(format!("{name}: H1 fields of order > 1 are not supported yet (they need MFEM's edge and face numbering); project onto L2 in MFEM, or export VTU")));
         }
         let v = g.numbers(nv * vdim, "values")?;
         for (e, ((shape, vs), (map, _))) in elements.iter().zip(&geometry).enumerate() {
@@ -406,35 +408,27 @@ pub fn read_str(
             )?;
         }
     } else {
-        if let Some(e) = elements.iter().position(|(s, _)| *s != Shape::Hexahedron) {
-            return Err(cell_err(
-                e,
-                format!(
-                    "{name} on tetrahedra and prisms is not supported yet (MFEM's simplex dof ordering)"
-                ),
-            ));
-        }
         let (pts, set) = basis_points(coll.basis, n).ok_or_else(|| {
             g.err(format!(
                 "{name}: basis type {} is not a supported nodal basis",
                 coll.basis
             ))
         })?;
-        let per = (n as usize + 1).pow(3);
-        let ndofs = per * ne;
+        // Element e owns dofs [offset_e, offset_e + count) in MFEM's element order.
+        let counts: Vec<usize> = elements.iter().map(|(s, _)| s.family().count(n)).collect();
+        let ndofs: usize = counts.iter().sum();
         let v = g.numbers(ndofs * vdim, "values")?;
-        for (e, (map, _)) in geometry.iter().enumerate() {
-            let vals = (0..per)
-                .map(|d| at(&v, ndofs, vdim, by_vdim, e * per + d, component))
+        let mut offset = 0;
+        for (e, ((shape, _), (map, _))) in elements.iter().zip(&geometry).enumerate() {
+            let vals = (0..counts[e])
+                .map(|d| at(&v, ndofs, vdim, by_vdim, offset + d, component))
                 .collect();
-            add(
-                e,
-                (Shape::Hexahedron, n),
-                *map,
-                set,
-                &|| tensor_nodes(&pts),
-                vals,
-            )?;
+            offset += counts[e];
+            let nodes = || match shape {
+                Shape::Hexahedron => tensor_nodes(&pts),
+                _ => mfem_simplex_nodes(*shape, &pts),
+            };
+            add(e, (*shape, n), *map, set, &nodes, vals)?;
         }
     }
     if g.peek().is_some() {
