@@ -464,33 +464,6 @@ pub fn tensor_nodes(pts01: &[f64]) -> Vec<[f64; 3]> {
     out
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn gauss_points_are_the_known_ones() {
-        let gl = gauss_legendre_01(1);
-        let h = 0.5 / 3f64.sqrt();
-        assert!((gl[0] - (0.5 - h)).abs() < 1e-15 && (gl[1] - (0.5 + h)).abs() < 1e-15);
-        let gll = gauss_lobatto_01(4);
-        let r = (3.0f64 / 7.0).sqrt() / 2.0;
-        for (g, w) in gll.iter().zip([0.0, 0.5 - r, 0.5, 0.5 + r, 1.0]) {
-            assert!((g - w).abs() < 1e-15, "{gll:?}");
-        }
-        for n in 1..=10 {
-            // Symmetric and strictly increasing.
-            for pts in [gauss_legendre_01(n), gauss_lobatto_01(n)] {
-                assert_eq!(pts.len(), n as usize + 1);
-                assert!(pts.windows(2).all(|w| w[0] < w[1]));
-                for (a, b) in pts.iter().zip(pts.iter().rev()) {
-                    assert!((a + b - 1.0).abs() < 1e-14);
-                }
-            }
-        }
-    }
-}
-
 /// MFEM's nodes of its `L2` tetrahedra and prisms, in local coordinates and MFEM's order, from
 /// the 1D points `op` (`n + 1` of them, in `[0, 1]`): simplex node `(i, j, k)` sits at
 /// `(op[i], op[j], op[k]) / (op[i] + op[j] + op[k] + op[n−i−j−k])` (`k` slowest, `i` fastest);
@@ -526,4 +499,31 @@ pub fn mfem_simplex_nodes(shape: Shape, op: &[f64]) -> Vec<[f64; 3]> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gauss_points_are_the_known_ones() {
+        let gl = gauss_legendre_01(1);
+        let h = 0.5 / 3f64.sqrt();
+        assert!((gl[0] - (0.5 - h)).abs() < 1e-15 && (gl[1] - (0.5 + h)).abs() < 1e-15);
+        let gll = gauss_lobatto_01(4);
+        let r = (3.0f64 / 7.0).sqrt() / 2.0;
+        for (g, w) in gll.iter().zip([0.0, 0.5 - r, 0.5, 0.5 + r, 1.0]) {
+            assert!((g - w).abs() < 1e-15, "{gll:?}");
+        }
+        for n in 1..=10 {
+            // Symmetric and strictly increasing.
+            for pts in [gauss_legendre_01(n), gauss_lobatto_01(n)] {
+                assert_eq!(pts.len(), n as usize + 1);
+                assert!(pts.windows(2).all(|w| w[0] < w[1]));
+                for (a, b) in pts.iter().zip(pts.iter().rev()) {
+                    assert!((a + b - 1.0).abs() < 1e-14);
+                }
+            }
+        }
+    }
 }
