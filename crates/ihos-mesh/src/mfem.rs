@@ -8,11 +8,13 @@
 //! - GridFunctions in `L2_3D_Pn` (Gauss–Legendre nodes) and `L2_T1_3D_Pn` (Gauss–Lobatto) on
 //!   hexahedra, tetrahedra and prisms, each element owning a contiguous block of dofs in
 //!   element order: lexicographic tensor nodes (`x` fastest) on hexahedra, MFEM's simplex and
-//!   prism nodes ([`crate::fit::mfem_simplex_nodes`]) on the others; `H1_3D_P1` on any shape;
-//!   vector functions by component (`VDim`, either ordering).
+//!   prism nodes ([`crate::fit::mfem_simplex_nodes`]) on the others;
+//! - `H1_3D_P1` on any shape, and `H1_3D_Pn` (Gauss–Lobatto) on hexahedra, with MFEM's global
+//!   numbering of edge and face dofs and their orientations (`h1_hex_dofs`);
+//! - vector functions by component (`VDim`, either ordering).
 //!
-//! Not yet: H1 fields of order > 1 (they need MFEM's global edge and face numbering and
-//! orientations), curved (order > 1) geometry. Each gets a clear error.
+//! Not yet: H1 fields of order > 1 on tetrahedra and prisms, curved (order > 1) geometry. Each
+//! gets a clear error.
 
 use std::path::Path;
 
@@ -388,10 +390,7 @@ pub fn read_str(
         cells.push(cell);
         Ok::<(), ReadError>(())
     };
-    if coll.h1 {
-        if n != 1 {
-            return Err(g.err(format!("{name}: H1 fields of order > 1 are not supported yet (they need MFEM's edge and face numbering); project onto L2 in MFEM, or export VTU")));
-        }
+    if coll.h1 && n == 1 {
         let v = g.numbers(nv * vdim, "values")?;
         for (e, ((shape, vs), (map, _))) in elements.iter().zip(&geometry).enumerate() {
             let vals = vs
@@ -404,6 +403,35 @@ pub fn read_str(
                 *map,
                 "vertices",
                 &|| shape.vertices().to_vec(),
+                vals,
+            )?;
+        }
+    } else if coll.h1 {
+        if let Some(e) = elements.iter().position(|(s, _)| *s != Shape::Hexahedron) {
+            return Err(cell_err(
+                e,
+                format!("{name} of order > 1 is supported on hexahedra only so far"),
+            ));
+        }
+        if coll.basis != 1 {
+            return Err(g.err(format!(
+                "{name}: only the Gauss–Lobatto H1 basis (the default) is supported"
+            )));
+        }
+        let pts = gauss_lobatto_01(n);
+        let (dofs, ndofs) = h1_hex_dofs(&elements, nv, n);
+        let v = g.numbers(ndofs * vdim, "values")?;
+        for (e, (map, _)) in geometry.iter().enumerate() {
+            let vals = dofs[e]
+                .iter()
+                .map(|&d| at(&v, ndofs, vdim, by_vdim, d, component))
+                .collect();
+            add(
+                e,
+                (Shape::Hexahedron, n),
+                *map,
+                "gauss-lobatto",
+                &|| tensor_nodes(&pts),
                 vals,
             )?;
         }
@@ -442,6 +470,132 @@ pub fn read_str(
         fit_residual: builder.max_residual,
         geometry_deviation: 0.0,
     })
+}
+
+/// MFEM's hexahedron edges and faces, as local vertex indices (MFEM and VTK share the vertex
+/// order; faces are listed in MFEM's orientation).
+const HEX_EDGES: [[usize; 2]; 12] = [
+    [0, 1],
+    [1, 2],
+    [3, 2],
+    [0, 3],
+    [4, 5],
+    [5, 6],
+    [7, 6],
+    [4, 7],
+    [0, 4],
+    [1, 5],
+    [2, 6],
+    [3, 7],
+];
+const HEX_FACES: [[usize; 4]; 6] = [
+    [3, 2, 1, 0],
+    [0, 1, 5, 4],
+    [1, 2, 6, 5],
+    [2, 3, 7, 6],
+    [3, 0, 4, 7],
+    [4, 5, 6, 7],
+];
+
+/// The global H1 dof of every lexicographic node (`x` fastest) of every hexahedron, and the
+/// number of dofs, following MFEM's numbering: vertex dofs first (the vertex index), then
+/// `n − 1` per edge, `(n − 1)²` per face, `(n − 1)³` per element interior. Edges and faces are
+/// numbered in order of first appearance (elements in order, each element's edges and faces in
+/// MFEM's local order); edge dofs run from the smaller global vertex to the larger; face dofs
+/// are lexicographic in the frame of the face as its first element lists it (first vertex the
+/// origin, the second along the fast axis, the fourth along the slow one); interiors are
+/// lexicographic. Checked against PyMFEM on meshes with shuffled vertex numbers.
+fn h1_hex_dofs(elements: &[(Shape, Vec<usize>)], nv: usize, n: u32) -> (Vec<Vec<usize>>, usize) {
+    use std::collections::HashMap;
+    let n = n as usize;
+    let q = n - 1;
+    let corner = |l: usize| [(l & 1) ^ ((l >> 1) & 1), (l >> 1) & 1, l >> 2].map(|c| c * n);
+    let mut edges: HashMap<[usize; 2], usize> = HashMap::new();
+    let mut faces: HashMap<[usize; 4], (usize, [usize; 4])> = HashMap::new();
+    for (_, v) in elements {
+        for [a, b] in HEX_EDGES {
+            let mut key = [v[a], v[b]];
+            key.sort_unstable();
+            let next = edges.len();
+            edges.entry(key).or_insert(next);
+        }
+        for f in HEX_FACES {
+            let stored = f.map(|l| v[l]);
+            let mut key = stored;
+            key.sort_unstable();
+            let next = faces.len();
+            faces.entry(key).or_insert((next, stored));
+        }
+    }
+    let (edge_base, face_base) = (nv, nv + edges.len() * q);
+    let interior_base = face_base + faces.len() * q * q;
+    let mut out = Vec::with_capacity(elements.len());
+    for (e, (_, v)) in elements.iter().enumerate() {
+        let mut dofs = Vec::with_capacity((n + 1).pow(3));
+        for k in 0..=n {
+            for j in 0..=n {
+                for i in 0..=n {
+                    let ijk = [i, j, k];
+                    let on: Vec<usize> = (0..3).filter(|&a| ijk[a] == 0 || ijk[a] == n).collect();
+                    let dof = match on.len() {
+                        3 => v[(0..8).find(|&l| corner(l) == ijk).expect("a corner")],
+                        2 => {
+                            let axis = (0..3).find(|a| !on.contains(a)).expect("one free axis");
+                            let [a, b] = HEX_EDGES
+                                .into_iter()
+                                .find(|&[a, b]| {
+                                    let (pa, pb) = (corner(a), corner(b));
+                                    pa[axis] != pb[axis]
+                                        && (0..3).all(|d| {
+                                            d == axis || (pa[d] == ijk[d] && pb[d] == ijk[d])
+                                        })
+                                })
+                                .expect("an edge");
+                            // (lo, hi): the edge's ends at coordinate 0 and n along the axis.
+                            let (lo, hi) = if corner(a)[axis] == 0 {
+                                (v[a], v[b])
+                            } else {
+                                (v[b], v[a])
+                            };
+                            let t = ijk[axis];
+                            let along = if lo < hi { t - 1 } else { n - 1 - t };
+                            let mut key = [v[a], v[b]];
+                            key.sort_unstable();
+                            edge_base + edges[&key] * q + along
+                        }
+                        1 => {
+                            let axis = on[0];
+                            let f = HEX_FACES
+                                .into_iter()
+                                .find(|f| f.iter().all(|&l| corner(l)[axis] == ijk[axis]))
+                                .expect("a face");
+                            let mut key = f.map(|l| v[l]);
+                            key.sort_unstable();
+                            let (id, stored) = faces[&key];
+                            let at = |g: usize| {
+                                corner(f[(0..4).find(|&m| v[f[m]] == g).expect("a face vertex")])
+                            };
+                            let (o, p1, p3) = (at(stored[0]), at(stored[1]), at(stored[3]));
+                            let coord = |p: [usize; 3]| -> usize {
+                                (0..3)
+                                    .map(|d| {
+                                        (ijk[d] as isize - o[d] as isize)
+                                            * (p[d] as isize - o[d] as isize)
+                                    })
+                                    .sum::<isize>() as usize
+                                    / n
+                            };
+                            face_base + id * q * q + (coord(p1) - 1) + q * (coord(p3) - 1)
+                        }
+                        _ => interior_base + e * q * q * q + (i - 1) + q * ((j - 1) + q * (k - 1)),
+                    };
+                    dofs.push(dof);
+                }
+            }
+        }
+        out.push(dofs);
+    }
+    (out, interior_base + elements.len() * q * q * q)
 }
 
 /// The affine map through the 8 lexicographic tensor corner nodes `w` at local `local`, and
