@@ -264,6 +264,12 @@ pub fn read_str(
                 ints.len() - 2
             )));
         }
+        let vs = &ints[2..];
+        if vs.iter().enumerate().any(|(i, a)| vs[..i].contains(a)) {
+            return Err(m.err(format!(
+                "element {e}: a vertex is repeated (degenerate element)"
+            )));
+        }
         elements.push((shape, ints[2..].to_vec()));
     }
     if m.peek() == Some("boundary") {

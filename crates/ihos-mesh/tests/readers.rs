@@ -104,7 +104,7 @@ fn malformed_corpus_errors_cleanly() {
         checked += 1;
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
-    assert_eq!(checked, 34);
+    assert_eq!(checked, 35);
 }
 
 #[test]
