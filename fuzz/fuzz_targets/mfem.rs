@@ -7,5 +7,5 @@ use libfuzzer_sys::fuzz_target;
 fuzz_target!(|data: &[u8]| {
     let text = String::from_utf8_lossy(data);
     let (mesh, gf) = text.split_once('\0').unwrap_or((&text, ""));
-    let _ = ihos_mesh::mfem::read_str("fuzz.mesh", mesh, "fuzz.gf", gf, 0);
+    let _ = ihos_mesh::mfem::read_str("fuzz.mesh", mesh, "fuzz.gf", gf, 0, false);
 });

@@ -77,7 +77,7 @@ impl Input {
                         );
                     }
                 };
-                ihos_mesh::mfem::read(file, gf, index).map_err(hint)
+                ihos_mesh::mfem::read(file, gf, index, self.allow_non_affine).map_err(hint)
             }
             "vtu" | "pvtu" | "pvd" => {
                 let opts = ReadOptions {

@@ -51,7 +51,7 @@ fn readers(c: &mut Criterion) {
     );
     g.throughput(Throughput::Bytes((mesh.len() + gf.len()) as u64));
     g.bench_function("mfem-tgv-hex-p4 (512 cells)", |b| {
-        b.iter(|| mfem::read_str("m", black_box(&mesh), "g", &gf, 0).unwrap())
+        b.iter(|| mfem::read_str("m", black_box(&mesh), "g", &gf, 0, false).unwrap())
     });
     g.finish();
 }

@@ -13,8 +13,11 @@
 //!   numbering of edge and face dofs and their orientations (`h1_hex_dofs`);
 //! - vector functions by component (`VDim`, either ordering).
 //!
-//! Not yet: H1 fields of order > 1 on tetrahedra and prisms, curved (order > 1) geometry. Each
-//! gets a clear error.
+//! Geometry given by `nodes` of order > 1 (hexahedra, H1 or L2) is checked for affinity; curved
+//! elements are an error naming the first and the count, or, when allowed, are replaced by
+//! their best affine fit.
+//!
+//! Not yet: H1 fields of order > 1 on tetrahedra and prisms. They get a clear error.
 
 use std::path::Path;
 
@@ -23,11 +26,18 @@ use crate::fit::{gauss_legendre_01, gauss_lobatto_01, mfem_simplex_nodes, tensor
 use crate::nodal::{AFFINE_TOLERANCE, CellBuilder, CellProblem};
 use crate::{Affine, Dataset, Shape};
 
-/// Reads an MFEM mesh and a GridFunction; `component` picks one component of a vector field.
+/// Reads an MFEM mesh and a GridFunction; `component` picks one component of a vector field;
+/// `allow_non_affine` accepts curved elements (order > 1 nodes that are not affine) with each
+/// one's least-squares affine fit, reporting the largest deviation.
 ///
 /// # Errors
 /// A [`ReadError`] naming the file and the line or element of the first problem.
-pub fn read(mesh: &Path, grid_function: &Path, component: usize) -> Result<Dataset, ReadError> {
+pub fn read(
+    mesh: &Path,
+    grid_function: &Path,
+    component: usize,
+    allow_non_affine: bool,
+) -> Result<Dataset, ReadError> {
     let read = |p: &Path| {
         std::fs::read_to_string(p)
             .map_err(|e| ReadError::new(&p.display().to_string(), None, e.to_string()))
@@ -38,6 +48,7 @@ pub fn read(mesh: &Path, grid_function: &Path, component: usize) -> Result<Datas
         &grid_function.display().to_string(),
         &read(grid_function)?,
         component,
+        allow_non_affine,
     )
 }
 
@@ -234,6 +245,7 @@ pub fn read_str(
     gf_name: &str,
     gf: &str,
     component: usize,
+    allow_non_affine: bool,
 ) -> Result<Dataset, ReadError> {
     let mut m = Lines::new(mesh_name, mesh);
     let head = m.next("the header")?;
@@ -295,13 +307,25 @@ pub fn read_str(
     let geometry: Vec<(Affine, f64)> = if m.peek() == Some("nodes") {
         m.pos += 1;
         let (name, coll, vdim, by_vdim) = space(&mut m)?;
-        if vdim != 3 || coll.order != 1 {
-            return Err(m.err(format!("nodes in {name}: only order-1 (affine) geometry with VDim 3 is supported; curved meshes are not yet")));
+        if vdim != 3 {
+            return Err(m.err(format!("nodes in {name}: VDim must be 3")));
         }
-        if coll.h1 {
-            let ndofs = nv;
-            let v = m.numbers(3 * ndofs, "node coordinates")?;
-            let pos = |d: usize| [0, 1, 2].map(|c| at(&v, ndofs, 3, by_vdim, d, c));
+        let k = coll.order;
+        if !ihos_poly::is_supported_degree(k) {
+            return Err(m.err(format!("nodes in {name}: order {k} outside 1..=10")));
+        }
+        if k > 1 || !coll.h1 {
+            if let Some(e) = elements.iter().position(|(s, _)| *s != Shape::Hexahedron) {
+                return Err(ReadError::new(
+                    mesh_name,
+                    Some(Location::Cell(e)),
+                    format!("nodes in {name}: supported on hexahedra only"),
+                ));
+            }
+        }
+        if coll.h1 && k == 1 {
+            let v = m.numbers(3 * nv, "node coordinates")?;
+            let pos = |d: usize| [0, 1, 2].map(|c| at(&v, nv, 3, by_vdim, d, c));
             elements
                 .iter()
                 .map(|(s, vs)| {
@@ -309,24 +333,30 @@ pub fn read_str(
                 })
                 .collect()
         } else {
-            if let Some(e) = elements.iter().position(|(s, _)| *s != Shape::Hexahedron) {
-                return Err(ReadError::new(
-                    mesh_name,
-                    Some(Location::Cell(e)),
-                    "L2 nodes are supported on hexahedra only",
-                ));
-            }
-            let (pts, _) = basis_points(coll.basis, 1)
+            // Per-element node positions at a tensor lattice: H1 through MFEM's global dof
+            // numbering, L2 as contiguous lexicographic blocks.
+            let (pts, _) = basis_points(coll.basis, k)
                 .ok_or_else(|| m.err(format!("nodes in {name}: unsupported basis type")))?;
             let local = tensor_nodes(&pts);
-            let ndofs = 8 * ne;
+            let per = local.len();
+            let (dofs, ndofs) = if coll.h1 {
+                h1_hex_dofs(&elements, nv, k)
+            } else {
+                (
+                    (0..ne)
+                        .map(|e| (e * per..(e + 1) * per).collect())
+                        .collect(),
+                    ne * per,
+                )
+            };
             let v = m.numbers(3 * ndofs, "node coordinates")?;
-            (0..ne)
-                .map(|e| {
-                    let w: Vec<[f64; 3]> = (0..8)
-                        .map(|d| [0, 1, 2].map(|c| at(&v, ndofs, 3, by_vdim, 8 * e + d, c)))
+            dofs.iter()
+                .map(|d| {
+                    let world: Vec<[f64; 3]> = d
+                        .iter()
+                        .map(|&d| [0, 1, 2].map(|c| at(&v, ndofs, 3, by_vdim, d, c)))
                         .collect();
-                    affine_from_tensor_corners(&local, &w)
+                    fit_affine(&local, &world)
                 })
                 .collect()
         }
@@ -348,15 +378,23 @@ pub fn read_str(
             })
             .collect()
     };
-    if let Some(e) = geometry.iter().position(|g| g.1 > AFFINE_TOLERANCE) {
-        let count = geometry.iter().filter(|g| g.1 > AFFINE_TOLERANCE).count();
-        return Err(ReadError::new(
-            mesh_name,
-            Some(Location::Cell(e)),
-            format!("geometry is not affine: {count} such element(s)"),
-        ));
+    // NaN deviations (degenerate elements) count as not affine.
+    let not_affine = |g: &&(Affine, f64)| g.1.is_nan() || g.1 > AFFINE_TOLERANCE;
+    let mut geometry_deviation = 0.0f64;
+    if let Some(e) = geometry.iter().position(|g| not_affine(&g)) {
+        let count = geometry.iter().filter(not_affine).count();
+        let worst = geometry.iter().map(|g| g.1).fold(0.0, f64::max);
+        if !allow_non_affine || !worst.is_finite() {
+            return Err(ReadError::new(
+                mesh_name,
+                Some(Location::Cell(e)),
+                format!(
+                    "geometry is not affine (curved or degenerate element): {count} such element(s), nodes up to {worst:.2e} of the element size off; allow non-affine cells to proceed with each one's best affine fit"
+                ),
+            ));
+        }
+        geometry_deviation = worst;
     }
-
     // The grid function.
     let mut g = Lines::new(gf_name, gf);
     let (name, coll, vdim, by_vdim) = space(&mut g)?;
@@ -474,7 +512,7 @@ pub fn read_str(
         cells,
         field_range: range,
         fit_residual: builder.max_residual,
-        geometry_deviation: 0.0,
+        geometry_deviation,
     })
 }
 
@@ -604,27 +642,22 @@ fn h1_hex_dofs(elements: &[(Shape, Vec<usize>)], nv: usize, n: u32) -> (Vec<Vec<
     (out, interior_base + elements.len() * q * q * q)
 }
 
-/// The affine map through the 8 lexicographic tensor corner nodes `w` at local `local`, and
-/// how far the other corners miss it (relative to the cell size).
-fn affine_from_tensor_corners(local: &[[f64; 3]], w: &[[f64; 3]]) -> (Affine, f64) {
-    let h = [
-        local[1][0] - local[0][0],
-        local[2][1] - local[0][1],
-        local[4][2] - local[0][2],
-    ];
-    let cols = [1, 2, 4].map(|d| [0, 1, 2].map(|r| w[d][r] - w[0][r]));
-    let a = [0, 1, 2].map(|r| [cols[0][r] / h[0], cols[1][r] / h[1], cols[2][r] / h[2]]);
-    let lin = Affine { a, b: [0.0; 3] };
-    let l0 = lin.apply(local[0]);
-    let map = Affine {
-        a,
-        b: [0, 1, 2].map(|r| w[0][r] - l0[r]),
+/// The least-squares affine map from `local` to `world` node positions, and the largest
+/// distance of a node from it relative to the element's size (infinite when the nodes do not
+/// determine a map: a degenerate element).
+fn fit_affine(local: &[[f64; 3]], world: &[[f64; 3]]) -> (Affine, f64) {
+    let Some(map) = Affine::least_squares(local, world) else {
+        return (Affine::IDENTITY, f64::INFINITY);
     };
-    let size = crate::affine::dist(w[0], w[7]);
+    let size = world
+        .iter()
+        .flat_map(|p| world.iter().map(move |q| crate::affine::dist(*p, *q)))
+        .fold(0.0, f64::max);
     let dev = local
         .iter()
-        .zip(w)
-        .map(|(&l, &p)| crate::affine::dist(map.apply(l), p) / size)
-        .fold(0.0, f64::max);
+        .zip(world)
+        .map(|(&l, &p)| crate::affine::dist(map.apply(l), p))
+        .fold(0.0, f64::max)
+        / size;
     (map, dev)
 }

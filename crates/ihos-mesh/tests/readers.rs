@@ -54,8 +54,8 @@ fn small_vtu_files_in_every_encoding() {
 
 #[test]
 fn small_mfem_file() {
-    let ds =
-        mfem::read(&data("small.mesh"), &data("small-l2.gf"), 0).unwrap_or_else(|e| panic!("{e}"));
+    let ds = mfem::read(&data("small.mesh"), &data("small-l2.gf"), 0, false)
+        .unwrap_or_else(|e| panic!("{e}"));
     check_small(&ds, &[(Shape::Hexahedron, 1)]);
 }
 
@@ -64,7 +64,7 @@ fn read_any(path: &PathBuf) -> Result<Dataset, String> {
     if name.ends_with(".mfem") {
         let text = String::from_utf8_lossy(&std::fs::read(path).unwrap()).into_owned();
         let (mesh, gf) = text.split_once("\n----GF----\n").unwrap();
-        mfem::read_str(&name, mesh, &name, gf, 0).map_err(|e| e.to_string())
+        mfem::read_str(&name, mesh, &name, gf, 0, false).map_err(|e| e.to_string())
     } else {
         vtu::read(path, &ReadOptions::default()).map_err(|e| e.to_string())
     }
@@ -144,7 +144,7 @@ fn write_then_read_round_trips_builtins_and_shared_files() {
         ihos_mesh::builtin::builtin("tangle").unwrap(),
     ];
     sets.push(vtu::read(&data("ngsolve-prism-p4.vtu"), &ReadOptions::default()).unwrap());
-    sets.push(mfem::read(&data("small.mesh"), &data("small-l2.gf"), 0).unwrap());
+    sets.push(mfem::read(&data("small.mesh"), &data("small-l2.gf"), 0, false).unwrap());
     let mut rng = Rng::new(11);
     for ds in sets {
         let bytes = vtu::to_bytes(&ds);

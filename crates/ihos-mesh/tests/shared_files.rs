@@ -106,6 +106,7 @@ fn load_mfem() -> Dataset {
         &data("mfem-tgv-hex-p4.mesh"),
         &data("mfem-tgv-hex-p4-rho.gf"),
         0,
+        false,
     )
     .unwrap_or_else(|e| panic!("{e}"))
 }
@@ -200,6 +201,7 @@ fn mfem_l2_tets_prisms_and_h1_probes() {
             &data(&format!("mfem-{tag}.mesh")),
             &data(&format!("mfem-{tag}.gf")),
             0,
+            false,
         )
         .unwrap_or_else(|e| panic!("{e}"));
         let rows = probes(&format!("mfem-{tag}.probes.csv"));
@@ -213,4 +215,42 @@ fn mfem_l2_tets_prisms_and_h1_probes() {
             );
         }
     }
+}
+
+#[test]
+fn mfem_order_two_nodes_affine_read_and_curved_are_refused_unless_allowed() {
+    // Geometry as H1_3D_P2 nodes (through MFEM's global dof numbering), affine: probes match.
+    let ds = ihos_mesh::mfem::read(
+        &data("mfem-hex-h1nodes-p2.mesh"),
+        &data("mfem-hex-h1nodes-p2.gf"),
+        0,
+        false,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(ds.geometry_deviation, 0.0);
+    let range = ds.field_range[1] - ds.field_range[0];
+    for (p, cell, want) in probes("mfem-hex-h1nodes-p2.probes.csv") {
+        assert!(
+            (ds.cells[cell].value_at(p) - want).abs() <= 1e-9 * range,
+            "cell {cell} at {p:?}"
+        );
+    }
+    // The same mesh bent by x += 0.08 sin(πy): refused, naming an element and the count.
+    let (mesh, gf) = (data("mfem-hex-curved.mesh"), data("mfem-hex-curved.gf"));
+    let err = ihos_mesh::mfem::read(&mesh, &gf, 0, false).unwrap_err();
+    assert!(
+        matches!(err.location, Some(ihos_mesh::Location::Cell(_))),
+        "{err}"
+    );
+    assert!(
+        err.to_string().contains("not affine") && err.to_string().contains("12 such element(s)"),
+        "{err}"
+    );
+    let ds = ihos_mesh::mfem::read(&mesh, &gf, 0, true).unwrap_or_else(|e| panic!("{e}"));
+    // The same least-squares deviation computed with PyMFEM's element dofs and numpy: 0.1377087…
+    assert!(
+        (ds.geometry_deviation - 0.137_708_730_873_378).abs() < 1e-9,
+        "{}",
+        ds.geometry_deviation
+    );
 }
