@@ -196,7 +196,14 @@ fn cell_ranges_contain_sampled_values_and_cull_against_brute_force() {
 fn mfem_l2_tets_prisms_and_h1_probes() {
     // hex-h1-p4: vertex numbers shuffled, so H1 edge and face dofs meet every orientation.
     // Files written by PyMFEM 4.10 (see tests/data/README.md), probes by GridFunction::GetValue.
-    for tag in ["tet-l2-p3", "prism-l2t1-p4", "tet-h1-p1", "hex-h1-p4"] {
+    for tag in [
+        "tet-l2-p3",
+        "prism-l2t1-p4",
+        "tet-h1-p1",
+        "hex-h1-p4",
+        "tet-h1-p4",
+        "prism-h1-p3",
+    ] {
         let ds = ihos_mesh::mfem::read(
             &data(&format!("mfem-{tag}.mesh")),
             &data(&format!("mfem-{tag}.gf")),

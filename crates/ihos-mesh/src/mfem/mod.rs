@@ -9,15 +9,15 @@
 //!   hexahedra, tetrahedra and prisms, each element owning a contiguous block of dofs in
 //!   element order: lexicographic tensor nodes (`x` fastest) on hexahedra, MFEM's simplex and
 //!   prism nodes ([`crate::fit::mfem_simplex_nodes`]) on the others;
-//! - `H1_3D_P1` on any shape, and `H1_3D_Pn` (Gauss–Lobatto) on hexahedra, with MFEM's global
-//!   numbering of edge and face dofs and their orientations (`h1_hex_dofs`);
+//! - `H1_3D_Pn` (Gauss–Lobatto) on every shape, with MFEM's global numbering of edge and face
+//!   dofs and their orientations reproduced ([`h1`]);
 //! - vector functions by component (`VDim`, either ordering).
 //!
-//! Geometry given by `nodes` of order > 1 (hexahedra, H1 or L2) is checked for affinity; curved
-//! elements are an error naming the first and the count, or, when allowed, are replaced by
-//! their best affine fit.
-//!
-//! Not yet: H1 fields of order > 1 on tetrahedra and prisms. They get a clear error.
+//! Geometry given by `nodes` of any order (H1 or L2) is checked for affinity; curved elements
+//! are an error naming the first and the count, or, when allowed, are replaced by their best
+//! affine fit. Pyramids, other collections and non-nodal bases get clear errors.
+
+pub mod h1;
 
 use std::path::Path;
 
@@ -314,15 +314,6 @@ pub fn read_str(
         if !ihos_poly::is_supported_degree(k) {
             return Err(m.err(format!("nodes in {name}: order {k} outside 1..=10")));
         }
-        if k > 1 || !coll.h1 {
-            if let Some(e) = elements.iter().position(|(s, _)| *s != Shape::Hexahedron) {
-                return Err(ReadError::new(
-                    mesh_name,
-                    Some(Location::Cell(e)),
-                    format!("nodes in {name}: supported on hexahedra only"),
-                ));
-            }
-        }
         if coll.h1 && k == 1 {
             let v = m.numbers(3 * nv, "node coordinates")?;
             let pos = |d: usize| [0, 1, 2].map(|c| at(&v, nv, 3, by_vdim, d, c));
@@ -333,30 +324,43 @@ pub fn read_str(
                 })
                 .collect()
         } else {
-            // Per-element node positions at a tensor lattice: H1 through MFEM's global dof
-            // numbering, L2 as contiguous lexicographic blocks.
+            // Each element's node positions: H1 through MFEM's global dof numbering, L2 as
+            // contiguous blocks in MFEM's element node order.
             let (pts, _) = basis_points(coll.basis, k)
                 .ok_or_else(|| m.err(format!("nodes in {name}: unsupported basis type")))?;
-            let local = tensor_nodes(&pts);
-            let per = local.len();
+            if coll.h1 && coll.basis != 1 {
+                return Err(m.err(format!(
+                    "nodes in {name}: only the Gauss–Lobatto H1 basis (the default) is supported"
+                )));
+            }
+            let local_nodes = |shape: Shape| match (coll.h1, shape) {
+                (true, _) => h1::node_positions(shape, k, &pts),
+                (false, Shape::Hexahedron) => tensor_nodes(&pts),
+                (false, _) => mfem_simplex_nodes(shape, &pts),
+            };
             let (dofs, ndofs) = if coll.h1 {
-                h1_hex_dofs(&elements, nv, k)
+                h1::dofs(&elements, nv, k)
             } else {
-                (
-                    (0..ne)
-                        .map(|e| (e * per..(e + 1) * per).collect())
-                        .collect(),
-                    ne * per,
-                )
+                let mut start = 0;
+                let blocks: Vec<Vec<usize>> = elements
+                    .iter()
+                    .map(|(s, _)| {
+                        let len = s.family().count(k);
+                        start += len;
+                        (start - len..start).collect()
+                    })
+                    .collect();
+                (blocks, start)
             };
             let v = m.numbers(3 * ndofs, "node coordinates")?;
             dofs.iter()
-                .map(|d| {
+                .zip(&elements)
+                .map(|(d, (shape, _))| {
                     let world: Vec<[f64; 3]> = d
                         .iter()
                         .map(|&d| [0, 1, 2].map(|c| at(&v, ndofs, 3, by_vdim, d, c)))
                         .collect();
-                    fit_affine(&local, &world)
+                    fit_affine(&local_nodes(*shape), &world)
                 })
                 .collect()
         }
@@ -451,31 +455,25 @@ pub fn read_str(
             )?;
         }
     } else if coll.h1 {
-        if let Some(e) = elements.iter().position(|(s, _)| *s != Shape::Hexahedron) {
-            return Err(cell_err(
-                e,
-                format!("{name} of order > 1 is supported on hexahedra only so far"),
-            ));
-        }
         if coll.basis != 1 {
             return Err(g.err(format!(
                 "{name}: only the Gauss–Lobatto H1 basis (the default) is supported"
             )));
         }
         let pts = gauss_lobatto_01(n);
-        let (dofs, ndofs) = h1_hex_dofs(&elements, nv, n);
+        let (dofs, ndofs) = h1::dofs(&elements, nv, n);
         let v = g.numbers(ndofs * vdim, "values")?;
-        for (e, (map, _)) in geometry.iter().enumerate() {
+        for (e, ((shape, _), (map, _))) in elements.iter().zip(&geometry).enumerate() {
             let vals = dofs[e]
                 .iter()
                 .map(|&d| at(&v, ndofs, vdim, by_vdim, d, component))
                 .collect();
             add(
                 e,
-                (Shape::Hexahedron, n),
+                (*shape, n),
                 *map,
-                "gauss-lobatto",
-                &|| tensor_nodes(&pts),
+                "mfem-h1",
+                &|| h1::node_positions(*shape, n, &pts),
                 vals,
             )?;
         }
@@ -514,132 +512,6 @@ pub fn read_str(
         fit_residual: builder.max_residual,
         geometry_deviation,
     })
-}
-
-/// MFEM's hexahedron edges and faces, as local vertex indices (MFEM and VTK share the vertex
-/// order; faces are listed in MFEM's orientation).
-const HEX_EDGES: [[usize; 2]; 12] = [
-    [0, 1],
-    [1, 2],
-    [3, 2],
-    [0, 3],
-    [4, 5],
-    [5, 6],
-    [7, 6],
-    [4, 7],
-    [0, 4],
-    [1, 5],
-    [2, 6],
-    [3, 7],
-];
-const HEX_FACES: [[usize; 4]; 6] = [
-    [3, 2, 1, 0],
-    [0, 1, 5, 4],
-    [1, 2, 6, 5],
-    [2, 3, 7, 6],
-    [3, 0, 4, 7],
-    [4, 5, 6, 7],
-];
-
-/// The global H1 dof of every lexicographic node (`x` fastest) of every hexahedron, and the
-/// number of dofs, following MFEM's numbering: vertex dofs first (the vertex index), then
-/// `n − 1` per edge, `(n − 1)²` per face, `(n − 1)³` per element interior. Edges and faces are
-/// numbered in order of first appearance (elements in order, each element's edges and faces in
-/// MFEM's local order); edge dofs run from the smaller global vertex to the larger; face dofs
-/// are lexicographic in the frame of the face as its first element lists it (first vertex the
-/// origin, the second along the fast axis, the fourth along the slow one); interiors are
-/// lexicographic. Checked against PyMFEM on meshes with shuffled vertex numbers.
-fn h1_hex_dofs(elements: &[(Shape, Vec<usize>)], nv: usize, n: u32) -> (Vec<Vec<usize>>, usize) {
-    use std::collections::HashMap;
-    let n = n as usize;
-    let q = n - 1;
-    let corner = |l: usize| [(l & 1) ^ ((l >> 1) & 1), (l >> 1) & 1, l >> 2].map(|c| c * n);
-    let mut edges: HashMap<[usize; 2], usize> = HashMap::new();
-    let mut faces: HashMap<[usize; 4], (usize, [usize; 4])> = HashMap::new();
-    for (_, v) in elements {
-        for [a, b] in HEX_EDGES {
-            let mut key = [v[a], v[b]];
-            key.sort_unstable();
-            let next = edges.len();
-            edges.entry(key).or_insert(next);
-        }
-        for f in HEX_FACES {
-            let stored = f.map(|l| v[l]);
-            let mut key = stored;
-            key.sort_unstable();
-            let next = faces.len();
-            faces.entry(key).or_insert((next, stored));
-        }
-    }
-    let (edge_base, face_base) = (nv, nv + edges.len() * q);
-    let interior_base = face_base + faces.len() * q * q;
-    let mut out = Vec::with_capacity(elements.len());
-    for (e, (_, v)) in elements.iter().enumerate() {
-        let mut dofs = Vec::with_capacity((n + 1).pow(3));
-        for k in 0..=n {
-            for j in 0..=n {
-                for i in 0..=n {
-                    let ijk = [i, j, k];
-                    let on: Vec<usize> = (0..3).filter(|&a| ijk[a] == 0 || ijk[a] == n).collect();
-                    let dof = match on.len() {
-                        3 => v[(0..8).find(|&l| corner(l) == ijk).expect("a corner")],
-                        2 => {
-                            let axis = (0..3).find(|a| !on.contains(a)).expect("one free axis");
-                            let [a, b] = HEX_EDGES
-                                .into_iter()
-                                .find(|&[a, b]| {
-                                    let (pa, pb) = (corner(a), corner(b));
-                                    pa[axis] != pb[axis]
-                                        && (0..3).all(|d| {
-                                            d == axis || (pa[d] == ijk[d] && pb[d] == ijk[d])
-                                        })
-                                })
-                                .expect("an edge");
-                            // (lo, hi): the edge's ends at coordinate 0 and n along the axis.
-                            let (lo, hi) = if corner(a)[axis] == 0 {
-                                (v[a], v[b])
-                            } else {
-                                (v[b], v[a])
-                            };
-                            let t = ijk[axis];
-                            let along = if lo < hi { t - 1 } else { n - 1 - t };
-                            let mut key = [v[a], v[b]];
-                            key.sort_unstable();
-                            edge_base + edges[&key] * q + along
-                        }
-                        1 => {
-                            let axis = on[0];
-                            let f = HEX_FACES
-                                .into_iter()
-                                .find(|f| f.iter().all(|&l| corner(l)[axis] == ijk[axis]))
-                                .expect("a face");
-                            let mut key = f.map(|l| v[l]);
-                            key.sort_unstable();
-                            let (id, stored) = faces[&key];
-                            let at = |g: usize| {
-                                corner(f[(0..4).find(|&m| v[f[m]] == g).expect("a face vertex")])
-                            };
-                            let (o, p1, p3) = (at(stored[0]), at(stored[1]), at(stored[3]));
-                            let coord = |p: [usize; 3]| -> usize {
-                                (0..3)
-                                    .map(|d| {
-                                        (ijk[d] as isize - o[d] as isize)
-                                            * (p[d] as isize - o[d] as isize)
-                                    })
-                                    .sum::<isize>() as usize
-                                    / n
-                            };
-                            face_base + id * q * q + (coord(p1) - 1) + q * (coord(p3) - 1)
-                        }
-                        _ => interior_base + e * q * q * q + (i - 1) + q * ((j - 1) + q * (k - 1)),
-                    };
-                    dofs.push(dof);
-                }
-            }
-        }
-        out.push(dofs);
-    }
-    (out, interior_base + elements.len() * q * q * q)
 }
 
 /// The least-squares affine map from `local` to `world` node positions, and the largest
