@@ -261,3 +261,26 @@ fn mfem_order_two_nodes_affine_read_and_curved_are_refused_unless_allowed() {
         ds.geometry_deviation
     );
 }
+
+#[test]
+fn mfem_vector_functions_by_component_in_both_orderings() {
+    let rows = probes("mfem-vector.probes.csv");
+    assert_eq!(rows.len(), 60);
+    for ordering in ["bynodes", "byvdim"] {
+        let gf = data(&format!("mfem-vector-h1-p3-{ordering}.gf"));
+        let ds = ihos_mesh::mfem::read(&data("mfem-vector.mesh"), &gf, 1, false)
+            .unwrap_or_else(|e| panic!("{e}"));
+        for &(p, cell, want) in &rows {
+            assert!(
+                (ds.cells[cell].value_at(p) - want).abs() < 1e-10,
+                "{ordering}: cell {cell}"
+            );
+        }
+        let err = ihos_mesh::mfem::read(&data("mfem-vector.mesh"), &gf, 3, false).unwrap_err();
+        assert!(
+            err.to_string()
+                .contains("component 3 requested of a 3-component function"),
+            "{err}"
+        );
+    }
+}
