@@ -144,25 +144,20 @@ pub fn parse(bytes: &[u8]) -> Result<Document, XmlError> {
         if let (Some(start), Some(top)) = (text_open.take(), stack.last_mut()) {
             top.text = (start, lt);
         }
-        if bytes[lt..].starts_with(b"<?") {
-            pos = find(bytes, lt, b"?>").ok_or(XmlError {
+        // Declarations, comments and doctype-like markup are skipped whole.
+        const SKIPPED: [(&[u8], &[u8], &str); 3] = [
+            (b"<?", b"?>", "unterminated <?"),
+            (b"<!--", b"-->", "unterminated comment"),
+            (b"<!", b">", "unterminated <!"),
+        ];
+        if let Some((_, close, what)) = SKIPPED
+            .iter()
+            .find(|(open, _, _)| bytes[lt..].starts_with(open))
+        {
+            pos = find(bytes, lt, close).ok_or(XmlError {
                 offset: lt,
-                message: "unterminated <?".into(),
-            })? + 2;
-            continue;
-        }
-        if bytes[lt..].starts_with(b"<!--") {
-            pos = find(bytes, lt, b"-->").ok_or(XmlError {
-                offset: lt,
-                message: "unterminated comment".into(),
-            })? + 3;
-            continue;
-        }
-        if bytes[lt..].starts_with(b"<!") {
-            pos = find(bytes, lt, b">").ok_or(XmlError {
-                offset: lt,
-                message: "unterminated <!".into(),
-            })? + 1;
+                message: (*what).into(),
+            })? + close.len();
             continue;
         }
         if bytes[lt..].starts_with(b"</") {
