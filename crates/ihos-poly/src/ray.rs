@@ -154,7 +154,7 @@ impl LinePoly {
     /// degree `m`; the number of pieces grows with the number of roots and near-roots, not with
     /// the degree.
     pub fn first_root(&self, t0: f64, t1: f64, tol: f64) -> Option<f64> {
-        if !(t0 <= t1) || self.coeffs().is_empty() {
+        if t0.is_nan() || t1.is_nan() || t0 > t1 || self.coeffs().is_empty() {
             return None;
         }
         let (bern, margin) = self.bernstein_on(t0, t1);
