@@ -13,7 +13,7 @@ use ihos_mesh::{Dataset, builtin};
 #[derive(clap::Args)]
 pub struct Input {
     /// The data file: .vtu, .pvtu, .pvd, or an MFEM .mesh (with --gf).
-    #[arg(required_unless_present = "builtin", conflicts_with = "builtin")]
+    #[arg(conflicts_with = "builtin")]
     file: Option<PathBuf>,
     /// A built-in dataset instead of a file: tangle, dg-flow or large.
     #[arg(long)]
@@ -33,6 +33,19 @@ pub struct Input {
 }
 
 impl Input {
+    /// Whether neither a file nor a built-in dataset was named.
+    pub fn is_empty(&self) -> bool {
+        self.file.is_none() && self.builtin.is_none()
+    }
+
+    /// The same input, with the built-in dataset `name` when none was named.
+    pub fn or_builtin(mut self, name: &str) -> Self {
+        if self.is_empty() {
+            self.builtin = Some(name.to_owned());
+        }
+        self
+    }
+
     /// Loads the dataset, or says in one line why it cannot.
     pub fn load(&self) -> Result<Dataset, String> {
         if let Some(name) = &self.builtin {
@@ -43,7 +56,10 @@ impl Input {
                 )
             });
         }
-        let file = self.file.as_ref().ok_or("no input file")?;
+        let file = self
+            .file
+            .as_ref()
+            .ok_or("no input: name a data FILE or --builtin NAME")?;
         let component = match self.component.as_deref() {
             None => Component::Scalar,
             Some("magnitude") => Component::Magnitude,

@@ -123,3 +123,51 @@ fn bad_input_gets_one_line_naming_the_file() {
         assert!(err.starts_with("error: ") && err.contains(want), "{err}");
     }
 }
+
+#[test]
+fn render_with_no_arguments_writes_a_picture() {
+    let dir = std::env::temp_dir().join(format!("ihos-render-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // The README's main command, smaller: the built-in dg-flow at a mid-range isovalue.
+    let out = Command::new(env!("CARGO_BIN_EXE_ihos"))
+        .args(["render", "--size", "96x96"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let line = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        line.starts_with("builtin:dg-flow: 133 cells,")
+            && line.contains("method exact")
+            && line.contains("-> ihos.png"),
+        "{line}"
+    );
+    let img = image::open(dir.join("ihos.png")).unwrap().to_rgba8();
+    assert_eq!(img.dimensions(), (96, 96));
+    let first = *img.get_pixel(0, 0);
+    let differing = img.pixels().filter(|p| **p != first).count();
+    assert!(
+        differing > 96 * 96 / 10,
+        "only {differing} pixels differ from the background"
+    );
+    let distinct: std::collections::BTreeSet<[u8; 4]> = img.pixels().map(|p| p.0).collect();
+    assert!(
+        distinct.len() > 50,
+        "a shaded surface has many tones, got {}",
+        distinct.len()
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn render_rejects_a_bad_size() {
+    let (ok, _, err) = ihos(&["render", "--builtin", "tangle", "--size", "12by4"]);
+    assert!(
+        !ok && err.contains("--size 12by4: expected WIDTHxHEIGHT"),
+        "{err}"
+    );
+}

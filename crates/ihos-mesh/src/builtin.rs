@@ -40,9 +40,9 @@ fn tangle_field([x, y, z]: [f64; 3]) -> f64 {
 /// tanh layer whose interface undulates.
 fn flow_density([x, y, z]: [f64; 3]) -> f64 {
     let core = |cx: f64, cy: f64, s: f64| (-((x - cx).powi(2) + (y - cy).powi(2)) / (s * s)).exp();
-    let layer = ((z - 0.5 - 0.12 * (3.0 * x).sin() * (2.0 * y).cos()) / 0.12).tanh();
-    1.0 - 0.25 * core(0.7, 0.45, 0.18) - 0.2 * core(1.25, 0.55, 0.15) * (1.0 + 0.5 * z)
-        + 0.08 * layer
+    let layer = ((z - 0.45 - 0.12 * (3.0 * x).sin() * (2.0 * y).cos()) / 0.15).tanh();
+    1.0 - 0.25 * core(0.7, 0.45, 0.22) - 0.2 * core(1.25, 0.55, 0.18) * (1.0 + 0.5 * z)
+        + 0.15 * layer
 }
 
 /// Accumulates cells of an analytic field.

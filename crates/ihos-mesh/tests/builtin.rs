@@ -57,7 +57,7 @@ fn dg_flow_mixes_shapes_degrees_and_frames_and_is_discontinuous() {
             .collect();
         assert!(!owners.is_empty(), "{p:?} is covered");
         let v = ds.cells[owners[0]].value_at(p);
-        assert!((0.6..1.2).contains(&v), "density {v} at {p:?}");
+        assert!((0.5..1.3).contains(&v), "density {v} at {p:?}");
     }
     // Vertices shared by two cells: the two polynomials disagree there.
     for (i, c) in ds.cells.iter().enumerate() {

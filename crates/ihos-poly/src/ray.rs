@@ -34,6 +34,13 @@ impl LinePoly {
         Some(p)
     }
 
+    /// `p − c`: the polynomial whose roots are where `p` takes the value `c` (an isovalue).
+    pub fn minus(&self, c: f64) -> Self {
+        let mut p = *self;
+        p.add_const(-c);
+        p
+    }
+
     /// The coefficients, constant term first; the length is the family's maximal total
     /// degree plus one (trailing coefficients may be zero).
     pub fn coeffs(&self) -> &[f64] {

@@ -1,0 +1,102 @@
+//! Cameras and primary rays.
+
+/// How the camera projects.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Projection {
+    /// Perspective with this vertical field of view, in degrees.
+    Perspective {
+        /// Vertical field of view in degrees.
+        fov_y: f64,
+    },
+    /// Orthographic with this visible height in world units.
+    Orthographic {
+        /// Visible height.
+        height: f64,
+    },
+}
+
+/// A look-at camera.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// The eye position.
+    pub eye: [f64; 3],
+    /// The point looked at.
+    pub target: [f64; 3],
+    /// The up direction (need not be orthogonal to the view direction).
+    pub up: [f64; 3],
+    /// The projection.
+    pub projection: Projection,
+}
+
+/// A ray `origin + t·dir`, `dir` of unit length, so `t` is a distance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ray {
+    /// The origin.
+    pub origin: [f64; 3],
+    /// The unit direction.
+    pub dir: [f64; 3],
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// `v / |v|`.
+pub fn normalize(v: [f64; 3]) -> [f64; 3] {
+    let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    v.map(|x| x / n)
+}
+
+impl Camera {
+    /// A perspective camera (30° field of view) that frames the box `[lo, hi]`, looking at its
+    /// centre from a raised three-quarter view.
+    pub fn framing([lo, hi]: [[f64; 3]; 2]) -> Self {
+        let center = [0, 1, 2].map(|a| 0.5 * (lo[a] + hi[a]));
+        let radius = 0.5 * (0..3).map(|a| (hi[a] - lo[a]).powi(2)).sum::<f64>().sqrt();
+        let fov_y: f64 = 30.0;
+        let distance = 1.05 * radius / (0.5 * fov_y.to_radians()).sin();
+        let dir = normalize([1.0, -1.3, 0.9]);
+        Self {
+            eye: [0, 1, 2].map(|a| center[a] + distance * dir[a]),
+            target: center,
+            up: [0.0, 0.0, 1.0],
+            projection: Projection::Perspective { fov_y },
+        }
+    }
+
+    /// The ray through the centre of pixel `(x, y)` of a `width × height` image (`y` down).
+    pub fn ray(&self, x: u32, y: u32, width: u32, height: u32) -> Ray {
+        let forward = normalize(sub(self.target, self.eye));
+        let right = normalize(cross(forward, self.up));
+        let up = cross(right, forward);
+        let aspect = f64::from(width) / f64::from(height);
+        // Pixel centre in [-1, 1] (u right, v up).
+        let u = (2.0 * (f64::from(x) + 0.5) / f64::from(width) - 1.0) * aspect;
+        let v = 1.0 - 2.0 * (f64::from(y) + 0.5) / f64::from(height);
+        match self.projection {
+            Projection::Perspective { fov_y } => {
+                let s = (0.5 * fov_y.to_radians()).tan();
+                let d = [0, 1, 2].map(|a| forward[a] + s * (u * right[a] + v * up[a]));
+                Ray {
+                    origin: self.eye,
+                    dir: normalize(d),
+                }
+            }
+            Projection::Orthographic { height } => {
+                let h = 0.5 * height;
+                Ray {
+                    origin: [0, 1, 2].map(|a| self.eye[a] + h * (u * right[a] + v * up[a])),
+                    dir: forward,
+                }
+            }
+        }
+    }
+}

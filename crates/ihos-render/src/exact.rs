@@ -1,0 +1,144 @@
+//! The exact reference renderer.
+//!
+//! For every pixel: the cells whose boxes the ray enters ([`Bvh`]), front to back; in each,
+//! the ray in the cell's local coordinates (an affine map keeps the ray parameter, so `t` stays
+//! the world distance), clipped to the cell's half-spaces; the cell's polynomial minus the
+//! isovalue restricted to that segment, parametrised from the entry point so that it stays
+//! well conditioned ([`ihos_poly::LinePoly`]); its first root isolated by
+//! Bernstein subdivision and polished ([`ihos_poly::LinePoly::first_root`]). The nearest root
+//! over all cells and isovalues wins; the normal is the normalised world gradient there.
+//! Everything is f64.
+//!
+//! **Tolerance.** Roots are polished to `1e-12` of the scene diameter in `t`. Simple roots
+//! are accurate to that or to `rounding / |∂f/∂t|`, whichever is larger; tangential (double)
+//! roots and grazing rays to about `√(rounding)` of the scene (≈ 1e-8). Rays through faces and
+//! edges are clipped against both cells' half-spaces with no tolerance, so a surface crossing
+//! a face is found from whichever side the ray reaches first.
+
+use ihos_mesh::Dataset;
+use rayon::prelude::*;
+
+use crate::bvh::Bvh;
+use crate::camera::normalize;
+use crate::shade::{BACKGROUND, PALETTE, shade};
+use crate::{Camera, Frame, Ray};
+
+/// The nearest hit of one ray: distance, world normal (unnormalised gradient), cell, surface.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    /// Distance along the ray.
+    pub t: f64,
+    /// The world-space gradient of the field at the hit.
+    pub gradient: [f64; 3],
+    /// The cell.
+    pub cell: u32,
+    /// Which isovalue.
+    pub surface: u8,
+}
+
+/// The nearest intersection of `ray` with the isosurfaces `isos` of `ds` within `t_max`.
+pub fn trace(
+    ds: &Dataset,
+    bvh: &Bvh,
+    isos: &[f64],
+    ray: &Ray,
+    t_max: f64,
+    tol: f64,
+) -> Option<Hit> {
+    let mut best: Option<Hit> = None;
+    for (t_enter, c) in bvh.candidates(ray, t_max) {
+        let limit = best.map_or(t_max, |b| b.t);
+        if t_enter > limit {
+            break; // sorted by entry: nothing later can be nearer
+        }
+        let cell = &ds.cells[c as usize];
+        let o = cell.to_local.apply(ray.origin);
+        let d = cell.to_local.linear(ray.dir);
+        let Some([t0, t1]) = cell.shape.clip_line(o, d) else {
+            continue;
+        };
+        let (t0, t1) = (t0.max(0.0), t1.min(limit));
+        if t0 > t1 {
+            continue;
+        }
+        // Restrict from the entry point, so the line polynomial's parameter runs over
+        // [0, t1 − t0] inside the cell: well conditioned whatever the distance to the eye.
+        let entry = [0, 1, 2].map(|a| o[a] + t0 * d[a]);
+        let line = cell.poly.restrict_to_line(entry, d);
+        for (s, &iso) in isos.iter().enumerate() {
+            let limit = best.map_or(t1, |b| b.t.min(t1));
+            if let Some(t) = line
+                .minus(iso)
+                .first_root(0.0, limit - t0, tol)
+                .map(|u| t0 + u)
+            {
+                if best.is_none_or(|b| t < b.t) {
+                    let p = [0, 1, 2].map(|a| o[a] + t * d[a]);
+                    let (_, g) = cell.poly.value_grad(p);
+                    // ∇_world f = Aᵀ ∇_local f for local = A·world + b.
+                    let a = cell.to_local.a;
+                    let gradient = [0, 1, 2].map(|j| (0..3).map(|i| a[i][j] * g[i]).sum());
+                    best = Some(Hit {
+                        t,
+                        gradient,
+                        cell: c,
+                        surface: s as u8,
+                    });
+                }
+            }
+        }
+    }
+    best
+}
+
+/// Renders the isosurfaces `isos` of `ds` seen by `camera` at `width × height`, exactly.
+///
+/// # Panics
+/// With more than 255 isovalues.
+pub fn render(
+    ds: &Dataset,
+    bvh: &Bvh,
+    isos: &[f64],
+    camera: &Camera,
+    width: u32,
+    height: u32,
+) -> Frame {
+    assert!(isos.len() < 255, "at most 254 isovalues");
+    let [lo, hi] = ds.bounds();
+    let diameter = (0..3).map(|a| (hi[a] - lo[a]).powi(2)).sum::<f64>().sqrt();
+    let eye_distance = (0..3)
+        .map(|a| (camera.eye[a] - 0.5 * (lo[a] + hi[a])).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let t_max = eye_distance + diameter;
+    let tol = 1e-12 * diameter;
+    let mut frame = Frame::new(width, height, BACKGROUND);
+    let rows: Vec<Vec<(usize, Hit, [f64; 3])>> = (0..height)
+        .into_par_iter()
+        .map(|y| {
+            (0..width)
+                .filter_map(|x| {
+                    let ray = camera.ray(x, y, width, height);
+                    trace(ds, bvh, isos, &ray, t_max, tol)
+                        .map(|h| ((y * width + x) as usize, h, ray.dir))
+                })
+                .collect()
+        })
+        .collect();
+    for (i, hit, dir) in rows.into_iter().flatten() {
+        let mut n = normalize(hit.gradient);
+        if n.iter().any(|x| !x.is_finite()) {
+            n = dir.map(|x| -x); // a critical point: face the viewer
+        }
+        // Face the viewer.
+        if n[0] * dir[0] + n[1] * dir[1] + n[2] * dir[2] > 0.0 {
+            n = n.map(|x| -x);
+        }
+        frame.depth[i] = hit.t;
+        frame.normal[i] = n.map(|x| x as f32);
+        frame.cell[i] = hit.cell;
+        frame.surface[i] = hit.surface;
+        frame.color[i] = shade(PALETTE[hit.surface as usize % PALETTE.len()], n, dir);
+    }
+    frame
+}

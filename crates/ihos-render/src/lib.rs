@@ -1,0 +1,16 @@
+//! The ihos algorithm on the CPU. So far: the camera, the per-pixel [`Frame`], Blinn–Phong
+//! shading, a bounding-volume hierarchy over cells, and the exact reference renderer
+//! ([`exact::render`]): for every pixel, the nearest intersection of the view ray with the
+//! isosurfaces over all cells, in f64, with robust root isolation. It is the ground truth for
+//! accuracy figures and a "final quality" mode. The two-phase iHOS pipeline (seed projection,
+//! quad refinement) builds on these pieces.
+#![deny(missing_docs)]
+
+pub mod bvh;
+pub mod camera;
+pub mod exact;
+pub mod frame;
+pub mod shade;
+
+pub use camera::{Camera, Projection, Ray};
+pub use frame::Frame;
