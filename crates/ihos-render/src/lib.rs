@@ -2,15 +2,19 @@
 //! shading, a bounding-volume hierarchy over cells, and the exact reference renderer
 //! ([`exact::render`]): for every pixel, the nearest intersection of the view ray with the
 //! isosurfaces over all cells, in f64, with robust root isolation. It is the ground truth for
-//! accuracy figures and a "final quality" mode. The two-phase iHOS pipeline (seed projection,
-//! quad refinement) builds on these pieces.
+//! accuracy figures and a "final quality" mode. Phase 1 of the iHOS pipeline
+//! ([`phase1::run`]: seeds, gradient-guided integration, directional Newton, samples) and the
+//! paper's [`Params`] are here too; phase 2 (quad refinement along view rays) comes next.
 #![deny(missing_docs)]
 
 pub mod bvh;
 pub mod camera;
 pub mod exact;
 pub mod frame;
+pub mod params;
+pub mod phase1;
 pub mod shade;
 
 pub use camera::{Camera, Projection, Ray};
 pub use frame::Frame;
+pub use params::Params;

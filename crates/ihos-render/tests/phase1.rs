@@ -1,0 +1,107 @@
+//! Phase 1 samples lie on the isosurface within ε1 (relative to the field's range) and inside
+//! their cells, for every built-in dataset and every shared file.
+
+use std::path::PathBuf;
+
+use ihos_mesh::{Dataset, builtin, mfem, vtu};
+use ihos_render::Params;
+use ihos_render::phase1::{self, seed_grid};
+
+fn data(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/data")
+        .join(name)
+}
+
+fn check(ds: &Dataset, iso: f64, params: &Params) -> usize {
+    let active = ds
+        .range_tree()
+        .query(iso)
+        .into_iter()
+        .map(|c| c as u32)
+        .collect::<Vec<_>>();
+    let out = phase1::run(ds, &active, &[iso], params);
+    let tol = params.eps1 * (ds.field_range[1] - ds.field_range[0]);
+    for s in &out.samples {
+        let cell = &ds.cells[s.cell as usize];
+        let local = cell.to_local.apply(s.position);
+        assert!(
+            cell.shape.contains(local, 1e-9),
+            "{}: sample outside cell {}",
+            ds.source,
+            s.cell
+        );
+        let v = cell.value_at(s.position);
+        assert!(
+            (v - iso).abs() <= tol,
+            "{}: |f − iso| = {:e} > {tol:e}",
+            ds.source,
+            (v - iso).abs()
+        );
+        let n = s.normal;
+        assert!(((n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt() - 1.0).abs() < 1e-12);
+        assert!(s.half_size > 0.0 && s.half_size.is_finite());
+    }
+    assert!(
+        out.samples.len() > out.seeds / 50,
+        "{}: only {} of {} seeds landed",
+        ds.source,
+        out.samples.len(),
+        out.seeds
+    );
+    out.samples.len()
+}
+
+#[test]
+fn samples_lie_on_the_surface_inside_their_cells() {
+    let params = Params {
+        n_s: 125,
+        ..Params::default()
+    };
+    let mut sets: Vec<(Dataset, f64)> = vec![
+        (builtin::builtin("tangle").unwrap(), 0.0),
+        (builtin::builtin("dg-flow").unwrap(), 0.9),
+        (
+            vtu::read(&data("pyfr-tgv-hex-p4.vtu"), &Default::default()).unwrap(),
+            1.02,
+        ),
+        (
+            vtu::read(&data("ngsolve-tet-p4.vtu"), &Default::default()).unwrap(),
+            0.5,
+        ),
+        (
+            vtu::read(&data("ngsolve-prism-p4.vtu"), &Default::default()).unwrap(),
+            0.5,
+        ),
+        (
+            mfem::read(
+                &data("mfem-tgv-hex-p4.mesh"),
+                &data("mfem-tgv-hex-p4-rho.gf"),
+                0,
+                false,
+            )
+            .unwrap(),
+            1.02,
+        ),
+    ];
+    let large = builtin::builtin("large").unwrap();
+    sets.push((large, 0.75));
+    for (ds, iso) in &sets {
+        let n = check(ds, *iso, &params);
+        println!("{}: {n} samples at iso {iso}", ds.source);
+    }
+}
+
+#[test]
+fn seed_grids_hold_about_n_s_seeds_inside_every_shape() {
+    for shape in ihos_mesh::Shape::ALL {
+        let (seeds, h) = seed_grid(shape, 1000);
+        assert!(
+            (700..1400).contains(&seeds.len()),
+            "{shape:?}: {}",
+            seeds.len()
+        );
+        assert!(seeds.iter().all(|&p| shape.contains(p, 0.0)));
+        assert!(h > 0.0);
+    }
+}
