@@ -140,12 +140,16 @@ fn render_with_no_arguments_writes_a_picture() {
         String::from_utf8_lossy(&out.stderr)
     );
     let line = String::from_utf8(out.stdout).unwrap();
-    assert!(
-        line.starts_with("builtin:dg-flow: 133 cells,")
-            && line.contains("method exact")
-            && line.contains("-> ihos.png"),
-        "{line}"
-    );
+    for part in [
+        "builtin:dg-flow: 133 cells,",
+        " active at iso ",
+        " seeds, ",
+        " samples, phase 1 ",
+        ", phase 2 ",
+        "backend cpu",
+    ] {
+        assert!(line.contains(part), "{part:?} missing from: {line}");
+    }
     let img = image::open(dir.join("ihos.png")).unwrap().to_rgba8();
     assert_eq!(img.dimensions(), (96, 96));
     let first = *img.get_pixel(0, 0);
@@ -161,6 +165,46 @@ fn render_with_no_arguments_writes_a_picture() {
         distinct.len()
     );
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn render_reference_prints_metrics_and_writes_the_error_image() {
+    let dir = std::env::temp_dir().join(format!("ihos-ref-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (png, err_png) = (dir.join("t.png"), dir.join("e.png"));
+    let (ok, out, err) = ihos(&[
+        "render",
+        "--builtin",
+        "tangle",
+        "--iso",
+        "0",
+        "--size",
+        "64x64",
+        "--ns",
+        "216",
+        "-o",
+        &png.display().to_string(),
+        "--reference",
+        "--error-image",
+        &err_png.display().to_string(),
+    ]);
+    assert!(ok, "{err}");
+    let metrics = out.lines().nth(1).unwrap();
+    assert!(
+        metrics.starts_with("against the exact reference")
+            && metrics.contains("holes ")
+            && metrics.contains("PSNR"),
+        "{out}"
+    );
+    assert!(png.exists() && err_png.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+    let (ok, _, err) = ihos(&["render", "--builtin", "tangle", "--error-image", "x.png"]);
+    assert!(
+        !ok && err.contains("--error-image needs --reference"),
+        "{err}"
+    );
+    let (ok, _, err) = ihos(&["render", "--builtin", "tangle", "--preset", "slow"]);
+    assert!(!ok && err.contains("unknown preset \"slow\""), "{err}");
 }
 
 #[test]

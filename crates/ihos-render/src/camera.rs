@@ -72,11 +72,42 @@ impl Camera {
         }
     }
 
-    /// The ray through the centre of pixel `(x, y)` of a `width × height` image (`y` down).
-    pub fn ray(&self, x: u32, y: u32, width: u32, height: u32) -> Ray {
+    /// The camera's orthonormal frame: forward, right, up.
+    fn basis(&self) -> ([f64; 3], [f64; 3], [f64; 3]) {
         let forward = normalize(sub(self.target, self.eye));
         let right = normalize(cross(forward, self.up));
-        let up = cross(right, forward);
+        (forward, right, cross(right, forward))
+    }
+
+    /// The continuous pixel coordinates `(x, y)` (pixel centres at `i + 0.5`) where the world
+    /// point `p` appears in a `width × height` image, or `None` when it is behind the eye.
+    pub fn project(&self, p: [f64; 3], width: u32, height: u32) -> Option<[f64; 2]> {
+        let (forward, right, up) = self.basis();
+        let aspect = f64::from(width) / f64::from(height);
+        let v = sub(p, self.eye);
+        let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        let (u, w) = match self.projection {
+            Projection::Perspective { fov_y } => {
+                let z = dot(v, forward);
+                if z <= 1e-9 {
+                    return None;
+                }
+                let s = (0.5 * fov_y.to_radians()).tan() * z;
+                (dot(v, right) / s, dot(v, up) / s)
+            }
+            Projection::Orthographic { height } => {
+                (dot(v, right) / (0.5 * height), dot(v, up) / (0.5 * height))
+            }
+        };
+        Some([
+            (u / aspect + 1.0) * 0.5 * f64::from(width),
+            (1.0 - w) * 0.5 * f64::from(height),
+        ])
+    }
+
+    /// The ray through the centre of pixel `(x, y)` of a `width × height` image (`y` down).
+    pub fn ray(&self, x: u32, y: u32, width: u32, height: u32) -> Ray {
+        let (forward, right, up) = self.basis();
         let aspect = f64::from(width) / f64::from(height);
         // Pixel centre in [-1, 1] (u right, v up).
         let u = (2.0 * (f64::from(x) + 0.5) / f64::from(width) - 1.0) * aspect;

@@ -11,8 +11,10 @@ pub mod bvh;
 pub mod camera;
 pub mod exact;
 pub mod frame;
+pub mod metrics;
 pub mod params;
 pub mod phase1;
+pub mod phase2;
 pub mod shade;
 
 pub use camera::{Camera, Projection, Ray};

@@ -43,7 +43,7 @@ pub const PRESETS: [&str; 3] = ["paper", "paper-large", "fast"];
 
 impl Params {
     /// A named preset: `paper` (the default: `n_s = 10³`), `paper-large` (`n_s = 8³`, the
-    /// paper's large dataset), `fast` (`n_s = 6³`, `n_i = 20`, `s_q = 2`).
+    /// paper's large dataset), `fast` (`n_s = 6³`, `n_i = 20`, `s_q = 1.2`).
     pub fn preset(name: &str) -> Option<Self> {
         let paper = Self::default();
         Some(match name {

@@ -1,0 +1,119 @@
+//! Accuracy of a [`Frame`] against the exact reference frame of the same camera and size.
+
+use crate::Frame;
+
+/// How far a frame is from the reference.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Metrics {
+    /// Pixels the reference covers.
+    pub covered: usize,
+    /// Reference hit, frame missed: fraction of the covered pixels.
+    pub holes: f64,
+    /// Frame hit, reference missed: fraction of the covered pixels.
+    pub false_hits: f64,
+    /// Depth error relative to the scene diameter over pixels both hit: median and 99th
+    /// percentile.
+    pub depth_median: f64,
+    /// 99th percentile of the relative depth error.
+    pub depth_p99: f64,
+    /// Normal angle error in degrees: median.
+    pub normal_median_deg: f64,
+    /// 99th percentile of the normal angle error.
+    pub normal_p99_deg: f64,
+    /// PSNR of the shaded images, in dB (infinite when identical).
+    pub psnr_db: f64,
+}
+
+fn percentile(v: &mut [f64], q: f64) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * q).round() as usize]
+}
+
+/// Compares `frame` with `reference` (same size), depths relative to `diameter`.
+///
+/// # Panics
+/// When the frames differ in size.
+pub fn compare(frame: &Frame, reference: &Frame, diameter: f64) -> Metrics {
+    assert_eq!(
+        (frame.width, frame.height),
+        (reference.width, reference.height),
+        "frames of one size"
+    );
+    let (mut covered, mut holes, mut false_hits) = (0, 0, 0);
+    let (mut depth, mut angle) = (Vec::new(), Vec::new());
+    let mut sq = 0.0;
+    for i in 0..frame.depth.len() {
+        let (a, b) = (frame.hit(i), reference.hit(i));
+        covered += usize::from(b);
+        holes += usize::from(b && !a);
+        false_hits += usize::from(a && !b);
+        if a && b {
+            depth.push((frame.depth[i] - reference.depth[i]).abs() / diameter);
+            let (n, m) = (frame.normal[i], reference.normal[i]);
+            let c = (0..3)
+                .map(|k| f64::from(n[k]) * f64::from(m[k]))
+                .sum::<f64>()
+                .clamp(-1.0, 1.0);
+            angle.push(c.acos().to_degrees());
+        }
+        for k in 0..3 {
+            sq += (f64::from(frame.color[i][k]) - f64::from(reference.color[i][k])).powi(2);
+        }
+    }
+    let mse = sq / (3 * frame.depth.len()) as f64;
+    let frac = |n: usize| n as f64 / covered.max(1) as f64;
+    Metrics {
+        covered,
+        holes: frac(holes),
+        false_hits: frac(false_hits),
+        depth_median: percentile(&mut depth, 0.5),
+        depth_p99: percentile(&mut depth, 0.99),
+        normal_median_deg: percentile(&mut angle, 0.5),
+        normal_p99_deg: percentile(&mut angle, 0.99),
+        psnr_db: if mse == 0.0 {
+            f64::INFINITY
+        } else {
+            10.0 * (255.0f64 * 255.0 / mse).log10()
+        },
+    }
+}
+
+/// An image of where `frame` differs from `reference`: holes red, false hits blue, the rest the
+/// frame's own colours darkened by their depth error (brighter = larger, saturating at 1e-3 of
+/// the diameter).
+pub fn error_image(frame: &Frame, reference: &Frame, diameter: f64) -> Frame {
+    let mut out = frame.clone();
+    for i in 0..frame.depth.len() {
+        out.color[i] = match (frame.hit(i), reference.hit(i)) {
+            (false, true) => [255, 40, 40, 255],
+            (true, false) => [40, 80, 255, 255],
+            (true, true) => {
+                let e = ((frame.depth[i] - reference.depth[i]).abs() / diameter / 1e-3).min(1.0);
+                let g = (40.0 + 215.0 * e) as u8;
+                [g, g, g, 255]
+            }
+            (false, false) => frame.color[i],
+        };
+    }
+    out
+}
+
+impl std::fmt::Display for Metrics {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "holes {:.3}%, false hits {:.3}%, depth error median {:.1e} p99 {:.1e} (of the scene diameter), normal error median {:.2}° p99 {:.2}°, PSNR {:.1} dB ({} reference pixels)",
+            100.0 * self.holes,
+            100.0 * self.false_hits,
+            self.depth_median,
+            self.depth_p99,
+            self.normal_median_deg,
+            self.normal_p99_deg,
+            self.psnr_db,
+            self.covered
+        )
+    }
+}

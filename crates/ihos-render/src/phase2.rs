@@ -1,0 +1,249 @@
+//! Phase 2 on the CPU (image space): every sample's surface-tangent quad is rasterised; each
+//! covered pixel's view ray starts at the quad and is refined by `n_N2` directional Newton
+//! steps along the ray (Eq. 3) in the cell's local coordinates. A fragment is kept when it
+//! converged (`|f − iso| ≤ ε2` of the field's range), lies inside the cell and its gradient is
+//! within the angle threshold of the sample's normal (else it jumped to another sheet). Tiles
+//! of the image run in parallel; within a tile, samples are taken cell by cell front to back.
+
+use ihos_mesh::Dataset;
+use rayon::prelude::*;
+
+use crate::camera::normalize;
+use crate::phase1::{Sample, Samples};
+use crate::shade::{BACKGROUND, PALETTE, shade};
+use crate::{Camera, Frame, Params};
+
+/// Which depth the depth test uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DepthMode {
+    /// The quad's own depth (the paper's; keeps early depth rejection).
+    Quad,
+    /// The refined hit's depth.
+    Exact,
+}
+
+/// Work counts of a phase-2 pass.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Stats {
+    /// Fragments (pixels covered by quads) examined.
+    pub fragments: u64,
+    /// Fragments that converged and passed every test.
+    pub accepted: u64,
+}
+
+const TILE: u32 = 32;
+
+/// One tile's winning fragments (pixel index, fragment) and its work counts.
+type TileResult = (Vec<(u32, Best)>, Stats);
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// Two unit vectors spanning the plane orthogonal to `n`.
+fn tangents(n: [f64; 3]) -> ([f64; 3], [f64; 3]) {
+    let helper = if n[0].abs() < 0.9 {
+        [1.0, 0.0, 0.0]
+    } else {
+        [0.0, 1.0, 0.0]
+    };
+    let t1 = normalize(cross(n, helper));
+    (t1, cross(n, t1))
+}
+
+/// One pixel's best fragment so far.
+#[derive(Clone, Copy)]
+struct Best {
+    test_depth: f64,
+    t: f64,
+    normal: [f64; 3],
+    cell: u32,
+    surface: u8,
+    dir: [f64; 3],
+}
+
+/// Renders the samples of phase 1.
+pub fn render(
+    ds: &Dataset,
+    samples: &Samples,
+    isos: &[f64],
+    camera: &Camera,
+    (width, height): (u32, u32),
+    params: &Params,
+    depth: DepthMode,
+) -> (Frame, Stats) {
+    let scale = (ds.field_range[1] - ds.field_range[0])
+        .abs()
+        .max(f64::MIN_POSITIVE);
+    let tol = params.eps2 * scale;
+    let cos_max = params.max_angle_deg.to_radians().cos();
+    // Cells front to back (the paper's order), samples grouped by cell.
+    let mut order: Vec<&Sample> = samples.samples.iter().collect();
+    let eye = camera.eye;
+    let dist = |s: &Sample| {
+        let c = ds.cells[s.cell as usize].to_world.b;
+        dot(
+            [c[0] - eye[0], c[1] - eye[1], c[2] - eye[2]],
+            [c[0] - eye[0], c[1] - eye[1], c[2] - eye[2]],
+        )
+    };
+    order.sort_by(|a, b| dist(a).total_cmp(&dist(b)).then(a.cell.cmp(&b.cell)));
+    // Bin every quad's screen rectangle into tiles.
+    let (tx, ty) = (width.div_ceil(TILE), height.div_ceil(TILE));
+    let mut bins: Vec<Vec<(u32, [u32; 4])>> = vec![Vec::new(); (tx * ty) as usize];
+    for (k, s) in order.iter().enumerate() {
+        let (t1, t2) = tangents(s.normal);
+        let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+            .map(|(a, b)| [0, 1, 2].map(|i| s.position[i] + s.half_size * (a * t1[i] + b * t2[i])));
+        let Some(px) = corners
+            .iter()
+            .map(|&c| camera.project(c, width, height))
+            .collect::<Option<Vec<_>>>()
+        else {
+            continue;
+        };
+        let (x0, x1) = px
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+                (l.min(p[0]), h.max(p[0]))
+            });
+        let (y0, y1) = px
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+                (l.min(p[1]), h.max(p[1]))
+            });
+        if x1 < 0.0 || y1 < 0.0 || x0 >= f64::from(width) || y0 >= f64::from(height) {
+            continue;
+        }
+        let rect = [
+            x0.floor().max(0.0) as u32,
+            y0.floor().max(0.0) as u32,
+            (x1.ceil() as u32).min(width),
+            (y1.ceil() as u32).min(height),
+        ];
+        for by in rect[1] / TILE..rect[3].div_ceil(TILE).min(ty) {
+            for bx in rect[0] / TILE..rect[2].div_ceil(TILE).min(tx) {
+                bins[(by * tx + bx) as usize].push((k as u32, rect));
+            }
+        }
+    }
+    let tiles: Vec<TileResult> = bins
+        .par_iter()
+        .enumerate()
+        .map(|(tile, list)| {
+            let (bx, by) = (tile as u32 % tx, tile as u32 / tx);
+            let (ox, oy) = (bx * TILE, by * TILE);
+            let (tw, th) = (TILE.min(width - ox), TILE.min(height - oy));
+            let mut best: Vec<Option<Best>> = vec![None; (tw * th) as usize];
+            let mut stats = Stats::default();
+            for &(k, rect) in list {
+                let s = order[k as usize];
+                let cell = &ds.cells[s.cell as usize];
+                let iso = isos[s.surface as usize];
+                let (t1, t2) = tangents(s.normal);
+                for y in rect[1].max(oy)..rect[3].min(oy + th) {
+                    for x in rect[0].max(ox)..rect[2].min(ox + tw) {
+                        let ray = camera.ray(x, y, width, height);
+                        let dn = dot(ray.dir, s.normal);
+                        if dn.abs() < 1e-12 {
+                            continue;
+                        }
+                        let rel = [0, 1, 2].map(|i| s.position[i] - ray.origin[i]);
+                        let t_quad = dot(rel, s.normal) / dn;
+                        let q =
+                            [0, 1, 2].map(|i| ray.origin[i] + t_quad * ray.dir[i] - s.position[i]);
+                        if t_quad <= 0.0
+                            || dot(q, t1).abs() > s.half_size
+                            || dot(q, t2).abs() > s.half_size
+                        {
+                            continue;
+                        }
+                        let slot = ((y - oy) * tw + (x - ox)) as usize;
+                        if depth == DepthMode::Quad
+                            && best[slot].is_some_and(|b| b.test_depth <= t_quad)
+                        {
+                            continue; // early depth rejection
+                        }
+                        stats.fragments += 1;
+                        // Directional Newton along the ray (Eq. 3), in local coordinates.
+                        let o = cell.to_local.apply(ray.origin);
+                        let d = cell.to_local.linear(ray.dir);
+                        let mut t = t_quad;
+                        for _ in 0..params.n_n2 {
+                            let p = [0, 1, 2].map(|i| o[i] + t * d[i]);
+                            let (v, dv) = cell.poly.value_dir(p, d);
+                            if dv == 0.0 || !dv.is_finite() {
+                                break;
+                            }
+                            t -= (v - iso) / dv;
+                        }
+                        let p = [0, 1, 2].map(|i| o[i] + t * d[i]);
+                        let (v, g) = cell.poly.value_grad(p);
+                        if !t.is_finite()
+                            || t <= 0.0
+                            || (v - iso).abs() > tol
+                            || !cell.shape.contains(p, 1e-9)
+                        {
+                            continue;
+                        }
+                        let a = cell.to_local.a;
+                        let gw = normalize([0, 1, 2].map(|j| (0..3).map(|i| a[i][j] * g[i]).sum()));
+                        let c = dot(gw, s.normal);
+                        if c.is_nan() || c < cos_max {
+                            continue; // jumped to another sheet (or a critical point)
+                        }
+                        let test_depth = if depth == DepthMode::Quad { t_quad } else { t };
+                        if best[slot].is_some_and(|b| b.test_depth <= test_depth) {
+                            continue;
+                        }
+                        stats.accepted += 1;
+                        best[slot] = Some(Best {
+                            test_depth,
+                            t,
+                            normal: gw,
+                            cell: s.cell,
+                            surface: s.surface,
+                            dir: ray.dir,
+                        });
+                    }
+                }
+            }
+            let pixels = best
+                .into_iter()
+                .enumerate()
+                .filter_map(|(i, b)| {
+                    b.map(|b| ((oy + i as u32 / tw) * width + ox + i as u32 % tw, b))
+                })
+                .collect();
+            (pixels, stats)
+        })
+        .collect();
+    let mut frame = Frame::new(width, height, BACKGROUND);
+    let mut stats = Stats::default();
+    for (pixels, st) in tiles {
+        stats.fragments += st.fragments;
+        stats.accepted += st.accepted;
+        for (i, b) in pixels {
+            let i = i as usize;
+            let n = if dot(b.normal, b.dir) > 0.0 {
+                b.normal.map(|x| -x)
+            } else {
+                b.normal
+            };
+            frame.depth[i] = b.t;
+            frame.normal[i] = n.map(|x| x as f32);
+            frame.cell[i] = b.cell;
+            frame.surface[i] = b.surface;
+            frame.color[i] = shade(PALETTE[b.surface as usize % PALETTE.len()], n, b.dir);
+        }
+    }
+    (frame, stats)
+}
