@@ -10,7 +10,7 @@ use ihos_mesh::vtu::{Component, ReadOptions};
 use ihos_mesh::{Dataset, builtin};
 
 /// The dataset arguments shared by every command.
-#[derive(clap::Args)]
+#[derive(Clone, clap::Args)]
 pub struct Input {
     /// The data file: .vtu, .pvtu, .pvd, or an MFEM .mesh (with --gf).
     #[arg(conflicts_with = "builtin")]

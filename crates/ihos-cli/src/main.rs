@@ -41,7 +41,7 @@ enum Command {
     /// Render isosurfaces to a PNG (with no arguments: the built-in dg-flow at a mid-range
     /// isovalue, to ihos.png). For now with the exact f64 ray caster; the interactive iHOS
     /// method follows.
-    Render(render::RenderArgs),
+    Render(Box<render::RenderArgs>),
     /// Write a dataset as a VTK Lagrange `.vtu` file that ParaView opens.
     Convert {
         #[command(flatten)]
@@ -91,7 +91,7 @@ fn run(cmd: Command) -> Result<(), String> {
             let ds = input.load()?;
             probe::run(&ds, &points)
         }
-        Command::Render(args) => render::run(args),
+        Command::Render(args) => render::run(*args),
         Command::Convert { input, out } => {
             let t = Instant::now();
             let ds = input.load()?;

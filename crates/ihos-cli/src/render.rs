@@ -18,6 +18,15 @@ pub enum Method {
     Exact,
 }
 
+/// Where to compute.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Backend {
+    /// The best available. Only the CPU backend exists so far, so this is the CPU.
+    Auto,
+    /// The CPU (rayon), always available.
+    Cpu,
+}
+
 /// The depth test of the iHOS method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Depth {
@@ -71,6 +80,24 @@ pub struct RenderArgs {
     /// Depth test of the iHOS method.
     #[arg(long, value_enum, default_value = "quad")]
     depth: Depth,
+    /// Where to compute.
+    #[arg(long, value_enum, default_value = "auto")]
+    backend: Backend,
+    /// Camera position X,Y,Z (default: a three-quarter view framing the data).
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    eye: Option<[f64; 3]>,
+    /// The point looked at, X,Y,Z (default: the centre of the data).
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    target: Option<[f64; 3]>,
+    /// The up direction, X,Y,Z (default: +z).
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    up: Option<[f64; 3]>,
+    /// Vertical field of view in degrees (perspective; default 30).
+    #[arg(long, conflicts_with = "ortho")]
+    fov: Option<f64>,
+    /// Orthographic projection showing this height in world units.
+    #[arg(long)]
+    ortho: Option<f64>,
     /// Also render the exact reference and print the accuracy metrics.
     #[arg(long)]
     reference: bool,
@@ -87,6 +114,51 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
         return Err(format!("--size {s}: each side must be 1..=16384"));
     }
     Ok((w, h))
+}
+
+fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("\"{s}\": expected X,Y,Z"))?;
+    match v.as_slice() {
+        &[x, y, z] if v.iter().all(|c| c.is_finite()) => Ok([x, y, z]),
+        _ => Err(format!("\"{s}\": expected three finite numbers X,Y,Z")),
+    }
+}
+
+/// The camera: the automatic framing, with any of the camera flags applied.
+fn camera(a: &RenderArgs, bounds: [[f64; 3]; 2]) -> Result<Camera, String> {
+    let mut c = Camera::framing(bounds);
+    c.eye = a.eye.unwrap_or(c.eye);
+    c.target = a.target.unwrap_or(c.target);
+    c.up = a.up.unwrap_or(c.up);
+    if let Some(fov) = a.fov {
+        if !(fov > 0.0 && fov < 180.0) {
+            return Err(format!("--fov {fov}: expected degrees in (0, 180)"));
+        }
+        c.projection = ihos_render::Projection::Perspective { fov_y: fov };
+    }
+    if let Some(h) = a.ortho {
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(format!("--ortho {h}: expected a positive height"));
+        }
+        c.projection = ihos_render::Projection::Orthographic { height: h };
+    }
+    let f = [0, 1, 2].map(|i| c.target[i] - c.eye[i]);
+    let cr = [
+        f[1] * c.up[2] - f[2] * c.up[1],
+        f[2] * c.up[0] - f[0] * c.up[2],
+        f[0] * c.up[1] - f[1] * c.up[0],
+    ];
+    if f.iter().all(|&x| x == 0.0) || cr.iter().all(|&x| x.abs() < 1e-12) {
+        return Err(
+            "camera: the eye must differ from the target, and up must not be parallel to the view"
+                .into(),
+        );
+    }
+    Ok(c)
 }
 
 fn params(a: &RenderArgs) -> Result<Params, String> {
@@ -119,7 +191,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     if args.error_image.is_some() && !args.reference {
         return Err("--error-image needs --reference".into());
     }
-    let input = args.input.or_builtin("dg-flow");
+    let input = args.input.clone().or_builtin("dg-flow");
     let ds = input.load()?;
     let isos = if args.iso.is_empty() {
         vec![0.5 * (ds.field_range[0] + ds.field_range[1])]
@@ -136,7 +208,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     }
     active.sort_unstable();
     active.dedup();
-    let camera = Camera::framing(ds.bounds());
+    let camera = camera(&args, ds.bounds())?;
     let isos_text: Vec<String> = isos.iter().map(|v| format!("{v}")).collect();
     let head = format!(
         "{}: {} cells, {} active at iso {}",
@@ -146,22 +218,32 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         isos_text.join(",")
     );
     let threads = rayon::current_num_threads();
+    let backend = match args.backend {
+        Backend::Auto | Backend::Cpu => "cpu",
+    };
+    // The exact renderer takes seconds at large sizes: a progress bar (drawn only on a
+    // terminal).
     let reference = || {
-        exact::render(
-            &ds,
-            &Bvh::over(&ds.cells, active.clone()),
-            &isos,
-            &camera,
-            width,
-            height,
-        )
+        let bar = indicatif::ProgressBar::new(u64::from(height)).with_message("exact reference");
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{msg} [{bar:30}] {pos}/{len} rows, {eta} left",
+            )
+            .expect("a valid template")
+            .progress_chars("=> "),
+        );
+        let bvh = Bvh::over(&ds.cells, active.clone());
+        let frame =
+            exact::render_with_progress(&ds, &bvh, &isos, &camera, width, height, &|| bar.inc(1));
+        bar.finish_and_clear();
+        frame
     };
     let frame = match args.method {
         Method::Exact => {
             let t = Instant::now();
             let frame = reference();
             println!(
-                "{head}, method exact, {width}x{height}, {} pixels hit, render {:.2?}, backend cpu ({threads} threads)",
+                "{head}, method exact, {width}x{height}, {} pixels hit, render {:.2?}, backend {backend} ({threads} threads)",
                 frame.hits(),
                 t.elapsed()
             );
@@ -188,7 +270,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
             );
             let p2 = t.elapsed();
             println!(
-                "{head}, {} seeds, {} samples, phase 1 {p1:.2?}, phase 2 {p2:.2?} ({width}x{height}, {} fragments, {} pixels hit), backend cpu ({threads} threads)",
+                "{head}, {} seeds, {} samples, phase 1 {p1:.2?}, phase 2 {p2:.2?} ({width}x{height}, {} fragments, {} pixels hit), backend {backend} ({threads} threads)",
                 samples.seeds,
                 samples.samples.len(),
                 stats.fragments,

@@ -103,6 +103,23 @@ pub fn render(
     width: u32,
     height: u32,
 ) -> Frame {
+    render_with_progress(ds, bvh, isos, camera, width, height, &|| {})
+}
+
+/// [`render`], calling `row_done` after each image row (from worker threads), for progress
+/// reports.
+///
+/// # Panics
+/// With more than 255 isovalues.
+pub fn render_with_progress(
+    ds: &Dataset,
+    bvh: &Bvh,
+    isos: &[f64],
+    camera: &Camera,
+    width: u32,
+    height: u32,
+    row_done: &(dyn Fn() + Sync),
+) -> Frame {
     assert!(isos.len() < 255, "at most 254 isovalues");
     let [lo, hi] = ds.bounds();
     let diameter = (0..3).map(|a| (hi[a] - lo[a]).powi(2)).sum::<f64>().sqrt();
@@ -122,8 +139,9 @@ pub fn render(
                     trace(ds, bvh, isos, &ray, t_max, tol)
                         .map(|h| ((y * width + x) as usize, h, ray.dir))
                 })
-                .collect()
+                .collect::<Vec<_>>()
         })
+        .inspect(|_| row_done())
         .collect();
     for (i, hit, dir) in rows.into_iter().flatten() {
         let mut n = normalize(hit.gradient);
