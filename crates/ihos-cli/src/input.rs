@@ -111,6 +111,27 @@ impl Input {
     }
 }
 
+/// [`Input::load`] with a spinner on stderr while it runs (shown only on a terminal, after
+/// half a second), so loading a large file is visibly at work.
+pub fn load_with_spinner(input: &Input) -> Result<Dataset, String> {
+    let spinner = indicatif::ProgressBar::new_spinner().with_message("loading");
+    let (done, finished) = std::sync::mpsc::channel::<()>();
+    std::thread::scope(|s| {
+        let spinner = &spinner;
+        s.spawn(move || {
+            // Start spinning only if loading outlasts half a second.
+            if finished.recv_timeout(Duration::from_millis(500)).is_err() {
+                spinner.enable_steady_tick(Duration::from_millis(120));
+                let _ = finished.recv();
+            }
+        });
+        let out = input.load();
+        let _ = done.send(());
+        spinner.finish_and_clear();
+        out
+    })
+}
+
 /// The `ihos info` report.
 pub fn summary(ds: &Dataset, load: Duration) -> String {
     let mut by: BTreeMap<(String, u32), usize> = BTreeMap::new();

@@ -67,7 +67,7 @@ fn run(cmd: Command) -> Result<(), String> {
     match cmd {
         Command::Info { input, iso } => {
             let t = Instant::now();
-            let ds = input.load()?;
+            let ds = input::load_with_spinner(&input)?;
             let load = t.elapsed();
             print!("{}", input::summary(&ds, load));
             if !iso.is_empty() {
@@ -88,13 +88,13 @@ fn run(cmd: Command) -> Result<(), String> {
             Ok(())
         }
         Command::Probe { input, points } => {
-            let ds = input.load()?;
+            let ds = input::load_with_spinner(&input)?;
             probe::run(&ds, &points)
         }
         Command::Render(args) => render::run(*args),
         Command::Convert { input, out } => {
             let t = Instant::now();
-            let ds = input.load()?;
+            let ds = input::load_with_spinner(&input)?;
             ihos_mesh::vtu::write(&out, &ds).map_err(|e| e.to_string())?;
             eprintln!(
                 "wrote {} ({} cells) in {:.1?}",

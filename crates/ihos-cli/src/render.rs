@@ -116,6 +116,18 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
+/// A progress bar on stderr, drawn only when stderr is a terminal and the work lasts.
+fn progress_bar(len: u64, what: &'static str, unit: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len).with_message(what);
+    let template = format!("{{msg}} [{{bar:30}}] {{pos}}/{{len}} {unit}, {{eta}} left");
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&template)
+            .expect("a valid template")
+            .progress_chars("=> "),
+    );
+    bar
+}
+
 fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
     let v: Vec<f64> = s
         .split(',')
@@ -192,7 +204,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         return Err("--error-image needs --reference".into());
     }
     let input = args.input.clone().or_builtin("dg-flow");
-    let ds = input.load()?;
+    let ds = crate::input::load_with_spinner(&input)?;
     let isos = if args.iso.is_empty() {
         vec![0.5 * (ds.field_range[0] + ds.field_range[1])]
     } else {
@@ -251,7 +263,9 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         }
         Method::Ihos => {
             let t = Instant::now();
-            let samples = phase1::run(&ds, &active, &isos, &params);
+            let bar = progress_bar(active.len() as u64, "phase 1", "cells");
+            let samples = phase1::run_with_progress(&ds, &active, &isos, &params, &|| bar.inc(1));
+            bar.finish_and_clear();
             let p1 = t.elapsed();
             let t = Instant::now();
             let depth = if args.depth == Depth::Quad {

@@ -102,6 +102,18 @@ fn project(
 
 /// Runs phase 1 for the isovalues `isos` over the cells `active` of `ds`.
 pub fn run(ds: &Dataset, active: &[u32], isos: &[f64], params: &Params) -> Samples {
+    run_with_progress(ds, active, isos, params, &|| {})
+}
+
+/// [`run`], calling `cell_done` after each active cell (from worker threads), for progress
+/// reports.
+pub fn run_with_progress(
+    ds: &Dataset,
+    active: &[u32],
+    isos: &[f64],
+    params: &Params,
+    cell_done: &(dyn Fn() + Sync),
+) -> Samples {
     let scale = (ds.field_range[1] - ds.field_range[0])
         .abs()
         .max(f64::MIN_POSITIVE);
@@ -137,6 +149,7 @@ pub fn run(ds: &Dataset, active: &[u32], isos: &[f64], params: &Params) -> Sampl
             }
             (seeds.len() * isos.len(), out)
         })
+        .inspect(|_| cell_done())
         .collect();
     let seeds = per_cell.iter().map(|(n, _)| n).sum();
     Samples {
