@@ -1,18 +1,12 @@
 //! The iHOS pipeline on the CPU against the exact renderer: holes, depth and normal errors at
 //! the paper's defaults with s_q = 1.5, on the built-ins and the shared files.
 
-use std::path::PathBuf;
+mod common;
 
-use ihos_mesh::{Dataset, builtin, vtu};
+use ihos_mesh::Dataset;
 use ihos_render::bvh::Bvh;
 use ihos_render::phase2::{self, DepthMode};
 use ihos_render::{Camera, Params, exact, metrics, phase1};
-
-fn data(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests/data")
-        .join(name)
-}
 
 fn run(ds: &Dataset, iso: f64, size: u32) -> metrics::Metrics {
     let params = Params::default();
@@ -48,22 +42,7 @@ fn run(ds: &Dataset, iso: f64, size: u32) -> metrics::Metrics {
 
 #[test]
 fn ihos_meets_the_accuracy_bounds_against_the_exact_renderer() {
-    let sets: Vec<(Dataset, f64)> = vec![
-        (builtin::builtin("tangle").unwrap(), 0.0),
-        (builtin::builtin("dg-flow").unwrap(), 0.9),
-        (
-            vtu::read(&data("pyfr-tgv-hex-p4.vtu"), &Default::default()).unwrap(),
-            1.02,
-        ),
-        (
-            vtu::read(&data("ngsolve-tet-p4.vtu"), &Default::default()).unwrap(),
-            0.5,
-        ),
-        (
-            vtu::read(&data("ngsolve-prism-p4.vtu"), &Default::default()).unwrap(),
-            0.5,
-        ),
-    ];
+    let sets = common::scenes();
     for (ds, iso) in &sets {
         let m = run(ds, *iso, 128);
         println!("{}: {m}", ds.source);

@@ -1,17 +1,11 @@
 //! Phase 1 samples lie on the isosurface within ε1 (relative to the field's range) and inside
 //! their cells, for every built-in dataset and every shared file.
 
-use std::path::PathBuf;
+mod common;
 
-use ihos_mesh::{Dataset, builtin, mfem, vtu};
+use ihos_mesh::{Dataset, builtin, mfem};
 use ihos_render::Params;
 use ihos_render::phase1::{self, seed_grid};
-
-fn data(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests/data")
-        .join(name)
-}
 
 fn check(ds: &Dataset, iso: f64, params: &Params) -> usize {
     let active = ds
@@ -58,32 +52,14 @@ fn samples_lie_on_the_surface_inside_their_cells() {
         n_s: 125,
         ..Params::default()
     };
-    let mut sets: Vec<(Dataset, f64)> = vec![
-        (builtin::builtin("tangle").unwrap(), 0.0),
-        (builtin::builtin("dg-flow").unwrap(), 0.9),
-        (
-            vtu::read(&data("pyfr-tgv-hex-p4.vtu"), &Default::default()).unwrap(),
-            1.02,
-        ),
-        (
-            vtu::read(&data("ngsolve-tet-p4.vtu"), &Default::default()).unwrap(),
-            0.5,
-        ),
-        (
-            vtu::read(&data("ngsolve-prism-p4.vtu"), &Default::default()).unwrap(),
-            0.5,
-        ),
-        (
-            mfem::read(
-                &data("mfem-tgv-hex-p4.mesh"),
-                &data("mfem-tgv-hex-p4-rho.gf"),
-                0,
-                false,
-            )
-            .unwrap(),
-            1.02,
-        ),
-    ];
+    let mut sets = common::scenes();
+    let mfem = mfem::read(
+        &common::data("mfem-tgv-hex-p4.mesh"),
+        &common::data("mfem-tgv-hex-p4-rho.gf"),
+        0,
+        false,
+    );
+    sets.push((mfem.unwrap(), 1.02));
     let large = builtin::builtin("large").unwrap();
     sets.push((large, 0.75));
     for (ds, iso) in &sets {
