@@ -110,8 +110,9 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let bad = || format!("--size {s}: expected WIDTHxHEIGHT, e.g. 512x512");
     let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
     let (w, h): (u32, u32) = (w.parse().map_err(|_| bad())?, h.parse().map_err(|_| bad())?);
-    if w == 0 || h == 0 || w > 16384 || h > 16384 {
-        return Err(format!("--size {s}: each side must be 1..=16384"));
+    // A frame costs about 30 bytes per pixel (colour, depth, normal, cell, surface).
+    if w == 0 || h == 0 || w > 8192 || h > 8192 {
+        return Err(format!("--size {s}: each side must be 1..=8192"));
     }
     Ok((w, h))
 }
@@ -192,6 +193,11 @@ fn params(a: &RenderArgs) -> Result<Params, String> {
     if p.n_s == 0 || !positive(p.eps1) || !positive(p.eps2) || !positive(p.s_q) {
         return Err("--ns, --eps1, --eps2 and --sq must be positive".into());
     }
+    if p.n_s > 1_000_000 || p.n_i > 10_000 || p.n_n1 > 10_000 || p.n_n2 > 10_000 {
+        return Err(
+            "--ns is limited to 10⁶ seeds per cell and --ni, --nn1, --nn2 to 10⁴ steps".into(),
+        );
+    }
     Ok(p)
 }
 
@@ -205,6 +211,9 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     }
     let input = args.input.clone().or_builtin("dg-flow");
     let ds = crate::input::load_with_spinner(&input)?;
+    if let Some(v) = args.iso.iter().find(|v| !v.is_finite()) {
+        return Err(format!("--iso {v}: isovalues must be finite"));
+    }
     let isos = if args.iso.is_empty() {
         vec![0.5 * (ds.field_range[0] + ds.field_range[1])]
     } else {

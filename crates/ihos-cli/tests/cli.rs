@@ -214,4 +214,26 @@ fn render_rejects_a_bad_size() {
         !ok && err.contains("--size 12by4: expected WIDTHxHEIGHT"),
         "{err}"
     );
+    for (args, want) in [
+        (
+            &["render", "--size", "9000x10"][..],
+            "each side must be 1..=8192",
+        ),
+        (&["render", "--iso", "nan"][..], "isovalues must be finite"),
+        (
+            &["render", "--ns", "100000000"][..],
+            "--ns is limited to 10⁶ seeds per cell",
+        ),
+        (
+            &["render", "--fov", "200"][..],
+            "--fov 200: expected degrees in (0, 180)",
+        ),
+        (
+            &["render", "--eye", "1,2"][..],
+            "expected three finite numbers",
+        ),
+    ] {
+        let (ok, _, err) = ihos(args);
+        assert!(!ok && err.contains(want), "{args:?}: {err}");
+    }
 }
