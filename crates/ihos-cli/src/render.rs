@@ -306,8 +306,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     if args.reference {
         let t = Instant::now();
         let exact_frame = reference();
-        let [lo, hi] = ds.bounds();
-        let diameter = (0..3).map(|a| (hi[a] - lo[a]).powi(2)).sum::<f64>().sqrt();
+        let diameter = ds.diameter();
         let m = metrics::compare(&frame, &exact_frame, diameter);
         println!("against the exact reference ({:.2?}): {m}", t.elapsed());
         if let Some(path) = &args.error_image {

@@ -99,10 +99,7 @@ impl Affine {
         // Vertex 0 is local (−1,−1,−1): b = w0 + A·(1,1,1).
         let b = [0, 1, 2].map(|r| w0[r] + a[r][0] + a[r][1] + a[r][2]);
         let map = Affine { a, b };
-        let diameter = world
-            .iter()
-            .flat_map(|p| world.iter().map(move |q| dist(*p, *q)))
-            .fold(0.0, f64::max);
+        let diameter = diameter(world);
         let deviation = shape
             .vertices()
             .iter()
@@ -162,6 +159,14 @@ impl Affine {
             b: [0, 1, 2].map(|r| sol(3, r)),
         })
     }
+}
+
+/// The largest distance between two of `points`.
+pub fn diameter(points: &[[f64; 3]]) -> f64 {
+    points
+        .iter()
+        .flat_map(|p| points.iter().map(move |q| dist(*p, *q)))
+        .fold(0.0, f64::max)
 }
 
 /// Euclidean distance.

@@ -43,6 +43,13 @@ impl Cell {
         self.shape.contains(self.to_local.apply(world), tol)
     }
 
+    /// The world-space gradient `Aᵀ·g` of the field, from its local gradient `g` (for
+    /// `local = A·world + b`).
+    pub fn world_gradient(&self, g: [f64; 3]) -> [f64; 3] {
+        let a = &self.to_local.a;
+        [0, 1, 2].map(|j| (0..3).map(|i| a[i][j] * g[i]).sum())
+    }
+
     /// The corner vertices in world coordinates (VTK order).
     pub fn world_vertices(&self) -> impl Iterator<Item = [f64; 3]> + '_ {
         self.shape
@@ -81,6 +88,12 @@ impl Dataset {
             }
         }
         b
+    }
+
+    /// The length of the bounding box's diagonal: the scale of depth errors and tolerances.
+    pub fn diameter(&self) -> f64 {
+        let [lo, hi] = self.bounds();
+        (0..3).map(|a| (hi[a] - lo[a]).powi(2)).sum::<f64>().sqrt()
     }
 
     /// Each cell's rigorous value range over the cell itself ([`ihos_poly::element_range`]:

@@ -66,10 +66,7 @@ impl CellBuilder {
         let to_local = to_world
             .inverse()
             .ok_or_else(|| CellProblem::Invalid("degenerate cell (zero volume)".into()))?;
-        let diameter = points[..nv]
-            .iter()
-            .flat_map(|p| points[..nv].iter().map(move |q| dist(*p, *q)))
-            .fold(0.0, f64::max);
+        let diameter = crate::affine::diameter(&points[..nv]);
         let n = f64::from(degree);
         let mut ordered = vec![f64::NAN; points.len()];
         let mut lattice_local = vec![[0.0; 3]; points.len()];

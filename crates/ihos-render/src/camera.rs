@@ -1,5 +1,7 @@
 //! Cameras and primary rays.
 
+use crate::vec3::{cross, dot, normalize, sub};
+
 /// How the camera projects.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Projection {
@@ -37,24 +39,6 @@ pub struct Ray {
     pub dir: [f64; 3],
 }
 
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-/// `v / |v|`.
-pub fn normalize(v: [f64; 3]) -> [f64; 3] {
-    let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    v.map(|x| x / n)
-}
-
 impl Camera {
     /// A perspective camera (30° field of view) that frames the box `[lo, hi]`, looking at its
     /// centre from a raised three-quarter view.
@@ -85,7 +69,6 @@ impl Camera {
         let (forward, right, up) = self.basis();
         let aspect = f64::from(width) / f64::from(height);
         let v = sub(p, self.eye);
-        let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
         let (u, w) = match self.projection {
             Projection::Perspective { fov_y } => {
                 let z = dot(v, forward);

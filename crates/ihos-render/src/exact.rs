@@ -19,8 +19,8 @@ use ihos_mesh::Dataset;
 use rayon::prelude::*;
 
 use crate::bvh::Bvh;
-use crate::camera::normalize;
 use crate::shade::{BACKGROUND, PALETTE, shade};
+use crate::vec3::normalize;
 use crate::{Camera, Frame, Ray};
 
 /// The nearest hit of one ray: distance, world normal (unnormalised gradient), cell, surface.
@@ -75,9 +75,7 @@ pub fn trace(
                 if best.is_none_or(|b| t < b.t) {
                     let p = [0, 1, 2].map(|a| o[a] + t * d[a]);
                     let (_, g) = cell.poly.value_grad(p);
-                    // ∇_world f = Aᵀ ∇_local f for local = A·world + b.
-                    let a = cell.to_local.a;
-                    let gradient = [0, 1, 2].map(|j| (0..3).map(|i| a[i][j] * g[i]).sum());
+                    let gradient = cell.world_gradient(g);
                     best = Some(Hit {
                         t,
                         gradient,
@@ -122,7 +120,7 @@ pub fn render_with_progress(
 ) -> Frame {
     assert!(isos.len() < 255, "at most 254 isovalues");
     let [lo, hi] = ds.bounds();
-    let diameter = (0..3).map(|a| (hi[a] - lo[a]).powi(2)).sum::<f64>().sqrt();
+    let diameter = ds.diameter();
     let eye_distance = (0..3)
         .map(|a| (camera.eye[a] - 0.5 * (lo[a] + hi[a])).powi(2))
         .sum::<f64>()

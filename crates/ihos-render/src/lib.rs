@@ -16,6 +16,7 @@ pub mod params;
 pub mod phase1;
 pub mod phase2;
 pub mod shade;
+pub mod vec3;
 
 pub use camera::{Camera, Projection, Ray};
 pub use frame::Frame;

@@ -134,9 +134,7 @@ pub fn run_with_progress(
                 for &seed in &seeds {
                     if let Some(p) = project(cell, iso, seed, h, params, tol) {
                         let (_, g) = cell.poly.value_grad(p);
-                        let a = cell.to_local.a;
-                        let gw: [f64; 3] = [0, 1, 2].map(|j| (0..3).map(|i| a[i][j] * g[i]).sum());
-                        let n = crate::camera::normalize(gw);
+                        let n = crate::vec3::normalize(cell.world_gradient(g));
                         out.push(Sample {
                             position: cell.to_world.apply(p),
                             normal: n,

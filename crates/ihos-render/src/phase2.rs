@@ -8,9 +8,9 @@
 use ihos_mesh::Dataset;
 use rayon::prelude::*;
 
-use crate::camera::normalize;
 use crate::phase1::{Sample, Samples};
 use crate::shade::{BACKGROUND, PALETTE, shade};
+use crate::vec3::{cross, dot, normalize};
 use crate::{Camera, Frame, Params};
 
 /// Which depth the depth test uses.
@@ -35,18 +35,6 @@ const TILE: u32 = 32;
 
 /// One tile's winning fragments (pixel index, fragment) and its work counts.
 type TileResult = (Vec<(u32, Best)>, Stats);
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
 
 /// Two unit vectors spanning the plane orthogonal to `n`.
 fn tangents(n: [f64; 3]) -> ([f64; 3], [f64; 3]) {
@@ -194,8 +182,7 @@ pub fn render(
                         {
                             continue;
                         }
-                        let a = cell.to_local.a;
-                        let gw = normalize([0, 1, 2].map(|j| (0..3).map(|i| a[i][j] * g[i]).sum()));
+                        let gw = normalize(cell.world_gradient(g));
                         let c = dot(gw, s.normal);
                         if c.is_nan() || c < cos_max {
                             continue; // jumped to another sheet (or a critical point)

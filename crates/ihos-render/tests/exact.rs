@@ -121,7 +121,7 @@ fn torus_of_degree_four_matches_an_independent_root_search() {
         let origin = [rng.uniform(-0.9, 0.9), rng.uniform(-0.9, 0.9), -2.0];
         let ray = Ray {
             origin,
-            dir: ihos_render::camera::normalize([
+            dir: ihos_render::vec3::normalize([
                 rng.uniform(-0.2, 0.2),
                 rng.uniform(-0.2, 0.2),
                 1.0,

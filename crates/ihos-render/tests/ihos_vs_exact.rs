@@ -35,9 +35,7 @@ fn run(ds: &Dataset, iso: f64, size: u32) -> metrics::Metrics {
         size,
         size,
     );
-    let [lo, hi] = ds.bounds();
-    let diameter = (0..3).map(|a| (hi[a] - lo[a]).powi(2)).sum::<f64>().sqrt();
-    metrics::compare(&frame, &reference, diameter)
+    metrics::compare(&frame, &reference, ds.diameter())
 }
 
 #[test]

@@ -521,10 +521,7 @@ fn fit_affine(local: &[[f64; 3]], world: &[[f64; 3]]) -> (Affine, f64) {
     let Some(map) = Affine::least_squares(local, world) else {
         return (Affine::IDENTITY, f64::INFINITY);
     };
-    let size = world
-        .iter()
-        .flat_map(|p| world.iter().map(move |q| crate::affine::dist(*p, *q)))
-        .fold(0.0, f64::max);
+    let size = crate::affine::diameter(world);
     let dev = local
         .iter()
         .zip(world)
