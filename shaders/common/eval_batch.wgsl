@@ -27,9 +27,9 @@ struct EvalParams {
     count: u32,
 }
 
-@group(0) @binding(1) var<storage, read> eval_points: array<EvalPoint>;
-@group(0) @binding(2) var<storage, read_write> eval_results: array<EvalResult>;
-@group(0) @binding(3) var<uniform> eval_params: EvalParams;
+@group(1) @binding(10) var<storage, read> eval_points: array<EvalPoint>;
+@group(1) @binding(11) var<storage, read_write> eval_results: array<EvalResult>;
+@group(1) @binding(12) var<uniform> eval_params: EvalParams;
 
 @compute @workgroup_size(64)
 fn eval_batch(@builtin(global_invocation_id) gid: vec3<u32>) {

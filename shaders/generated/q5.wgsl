@@ -11,6 +11,65 @@ const POLY_COUNT: u32 = 216u;
 // cell's block starting at its base index. Evaluators read coeffs[base + K] with constant K.
 @group(0) @binding(0) var<storage, read> coeffs: array<f32>;
 
+// ---- shaders/common/cells.wgsl ----
+// Per-cell geometry, shared by phase 1 and phase 2. World coordinates on the GPU are
+// normalised: (world − dataset centre) / dataset diameter, so that f32 keeps its precision for
+// data at any position and scale; the field is normalised the same way on upload
+// ((f − mid-range) / half-range), so isovalues and tolerances stay O(1) whatever the units.
+
+struct CellData {
+    // World → local: rows of the linear part in xyz, the offset in w (local = A·world + b).
+    to_local: array<vec4<f32>, 3>,
+    // Local → world, same layout.
+    to_world: array<vec4<f32>, 3>,
+    // Base index of the cell's coefficients in this chunk's `coeffs`.
+    base: u32,
+    // The cell's index in the whole dataset (what the frame's cell channel reports).
+    id: u32,
+    // cbrt|det(local → world)|: the mean linear scale from local to world.
+    scale: f32,
+    pad: u32,
+}
+
+@group(0) @binding(1) var<storage, read> cells: array<CellData>;
+
+fn affine_apply(m: array<vec4<f32>, 3>, p: vec3<f32>) -> vec3<f32> {
+    return vec3<f32>(dot(m[0].xyz, p) + m[0].w, dot(m[1].xyz, p) + m[1].w, dot(m[2].xyz, p) + m[2].w);
+}
+
+fn affine_linear(m: array<vec4<f32>, 3>, v: vec3<f32>) -> vec3<f32> {
+    return vec3<f32>(dot(m[0].xyz, v), dot(m[1].xyz, v), dot(m[2].xyz, v));
+}
+
+// The world gradient Aᵀ·g from the local gradient g (A: the world → local linear part).
+fn world_gradient(m: array<vec4<f32>, 3>, g: vec3<f32>) -> vec3<f32> {
+    return m[0].xyz * g.x + m[1].xyz * g.y + m[2].xyz * g.z;
+}
+
+// Whether the local point lies in this module's reference element, within `tol` of every
+// face: the hexahedron [-1,1]³ (Q), the tetrahedron x,y,z ≥ −1, x+y+z ≤ −1 (P), the wedge
+// x,y ≥ −1, x+y ≤ 0, |z| ≤ 1 (W), as ihos-mesh's `Shape::half_spaces`.
+fn inside_element(p: vec3<f32>, tol: f32) -> bool {
+    let lower = all(p >= vec3<f32>(-1.0 - tol));
+    if POLY_FAMILY == 1u {
+        return lower && all(p <= vec3<f32>(1.0 + tol));
+    }
+    if POLY_FAMILY == 0u {
+        return lower && p.x + p.y + p.z <= -1.0 + tol;
+    }
+    return lower && p.x + p.y <= tol && p.z <= 1.0 + tol;
+}
+
+// Whether x is finite, by its bits: WGSL lets compilers assume floats are never NaN or
+// infinite, so comparisons such as x == x cannot be relied on to detect them.
+fn is_finite(x: f32) -> bool {
+    return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u;
+}
+
+fn is_finite3(v: vec3<f32>) -> bool {
+    return is_finite(v.x) && is_finite(v.y) && is_finite(v.z);
+}
+
 // ---- shaders/common/eval_batch.wgsl ----
 // Batch evaluation harness: runs the three evaluators of this module at many points, each
 // point naming the base index of its polynomial's coefficients.
@@ -41,9 +100,9 @@ struct EvalParams {
     count: u32,
 }
 
-@group(0) @binding(1) var<storage, read> eval_points: array<EvalPoint>;
-@group(0) @binding(2) var<storage, read_write> eval_results: array<EvalResult>;
-@group(0) @binding(3) var<uniform> eval_params: EvalParams;
+@group(1) @binding(10) var<storage, read> eval_points: array<EvalPoint>;
+@group(1) @binding(11) var<storage, read_write> eval_results: array<EvalResult>;
+@group(1) @binding(12) var<uniform> eval_params: EvalParams;
 
 @compute @workgroup_size(64)
 fn eval_batch(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -56,6 +115,350 @@ fn eval_batch(@builtin(global_invocation_id) gid: vec3<u32>) {
     let vd = poly_value_dir(q.base, q.p, q.d);
     let vg = poly_value_grad(q.base, q.p);
     eval_results[i] = EvalResult(v, vd.x, vd.y, vg.x, vg.yzw, 0.0);
+}
+
+// ---- shaders/common/phase1.wgsl ----
+// Phase 1 as a compute pass: one invocation per (pair, seed), a pair being an active cell and
+// one isovalue crossing it. Mirrors `ihos_render::phase1`: n_i damped gradient steps (the
+// Newton flow), then up to n_N1 directional Newton steps along the gradient (Eq. 2), kept when
+// |f − iso| ≤ tol inside the cell. Survivors are appended to the pair's segment of the sample
+// buffer with an atomic counter (wgpu has no geometry shaders or transform feedback).
+
+struct Phase1Params {
+    // Pairs in this batch.
+    pairs: u32,
+    // Seeds per pair (the seed list's length; also each pair's segment length).
+    seeds: u32,
+    // Invocations per row of the 2-D dispatch.
+    row: u32,
+    n_i: u32,
+    n_n1: u32,
+    // Acceptance tolerance on the normalised field.
+    tol: f32,
+    // Local seed spacing.
+    h: f32,
+    // Quad half-size in seed spacings.
+    s_q: f32,
+}
+
+struct Pair {
+    // The cell, as an index into this chunk's `cells`.
+    cell: u32,
+    // Which isovalue.
+    surface: u32,
+    // The isovalue, normalised.
+    iso: f32,
+    pad: u32,
+}
+
+struct GpuSample {
+    // Normalised world position.
+    position: vec3<f32>,
+    // Half the side of the quad, normalised world units.
+    half_size: f32,
+    // Unit world normal.
+    normal: vec3<f32>,
+    // The cell, as an index into this chunk's `cells`.
+    cell: u32,
+}
+
+@group(1) @binding(0) var<uniform> p1: Phase1Params;
+@group(1) @binding(1) var<storage, read> p1_seeds: array<vec4<f32>>;
+@group(1) @binding(2) var<storage, read> p1_pairs: array<Pair>;
+@group(1) @binding(3) var<storage, read_write> p1_samples: array<GpuSample>;
+@group(1) @binding(4) var<storage, read_write> p1_counts: array<atomic<u32>>;
+
+// One damped gradient-Newton step towards f = iso, at most max_len long (local units); w = 0
+// at a critical point. The gradient is scaled by its largest component first so that |∇f|²
+// cannot overflow f32.
+fn gradient_step(base: u32, p: vec3<f32>, iso: f32, damping: f32, max_len: f32) -> vec4<f32> {
+    let vg = poly_value_grad(base, p);
+    let m = max(abs(vg.y), max(abs(vg.z), abs(vg.w)));
+    if !(m > 0.0) || !is_finite(m) || !is_finite(vg.x) {
+        return vec4<f32>(p, 0.0);
+    }
+    let g = vg.yzw / m;
+    let g2 = dot(g, g);
+    var s = -(vg.x - iso) / (m * g2) * damping;
+    let len = abs(s) * sqrt(g2);
+    if len > max_len {
+        s *= max_len / len;
+    }
+    return vec4<f32>(p + s * g, 1.0);
+}
+
+@compute @workgroup_size(64)
+fn phase1_project(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.y * p1.row + gid.x;
+    if gid.x >= p1.row || i >= p1.pairs * p1.seeds {
+        return;
+    }
+    let pair_index = i / p1.seeds;
+    let pair = p1_pairs[pair_index];
+    let cell = cells[pair.cell];
+    var p = p1_seeds[i % p1.seeds].xyz;
+    let h = p1.h;
+    let dt = 1.0 / f32(max(p1.n_i, 1u));
+    for (var k = 0u; k < p1.n_i; k++) {
+        let st = gradient_step(cell.base, p, pair.iso, dt * 4.0, h);
+        if st.w == 0.0 {
+            return;
+        }
+        p = st.xyz;
+    }
+    for (var k = 0u; k < p1.n_n1; k++) {
+        let st = gradient_step(cell.base, p, pair.iso, 1.0, 2.0 * h);
+        if st.w == 0.0 {
+            return;
+        }
+        p = st.xyz;
+        if !inside_element(p, 1e-6) {
+            return;
+        }
+        if abs(poly_value(cell.base, p) - pair.iso) <= p1.tol {
+            let g = poly_value_grad(cell.base, p).yzw;
+            let gw = world_gradient(cell.to_local, g);
+            let m = max(abs(gw.x), max(abs(gw.y), abs(gw.z)));
+            let n = normalize(gw / m);
+            if !is_finite3(n) {
+                return;
+            }
+            let slot = atomicAdd(&p1_counts[pair_index], 1u);
+            p1_samples[pair_index * p1.seeds + slot] = GpuSample(
+                affine_apply(cell.to_world, p),
+                p1.s_q * h * cell.scale,
+                n,
+                pair.cell,
+            );
+            return;
+        }
+    }
+}
+
+// ---- shaders/common/phase2.wgsl ----
+// Phase 2 as a render pass: one instanced quad per phase-1 sample, drawn front to back by
+// cell; each fragment refines its view ray with n_N2 directional Newton steps (Eq. 3) in the
+// cell's local coordinates. Mirrors `ihos_render::phase2`.
+
+struct View {
+    // Normalised world → clip space (column-major), computed by ihos-gpu's `clip_matrix`.
+    clip: mat4x4<f32>,
+    // Normalised world position of the eye.
+    eye: vec3<f32>,
+    // 1 for an orthographic camera, 0 for perspective.
+    ortho: u32,
+    forward: vec3<f32>,
+    // tan(fov_y / 2) (perspective) or half the visible height (orthographic).
+    half_height: f32,
+    right: vec3<f32>,
+    // Width / height.
+    aspect: f32,
+    up: vec3<f32>,
+    // Fragment tolerance on the normalised field.
+    tol: f32,
+    // Image size in pixels.
+    size: vec2<f32>,
+    // Cosine of the gradient angle threshold.
+    cos_max: f32,
+    n_n2: u32,
+    // Surface colours, one per isovalue in order (then repeated).
+    palette: array<vec4<f32>, 6>,
+}
+
+struct VertexOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) @interpolate(flat) center: vec3<f32>,
+    @location(1) @interpolate(flat) normal: vec3<f32>,
+    @location(2) @interpolate(flat) pair: u32,
+}
+
+@group(1) @binding(5) var<uniform> view: View;
+@group(1) @binding(6) var<uniform> p2: Phase1Params;
+@group(1) @binding(7) var<storage, read> p2_pairs: array<Pair>;
+@group(1) @binding(8) var<storage, read> p2_samples: array<GpuSample>;
+// The draw order: (first instance, pair) for every non-empty pair, cells front to back.
+@group(1) @binding(9) var<storage, read> p2_order: array<vec2<u32>>;
+
+// Two unit vectors spanning the plane orthogonal to n (as `tangents` of the CPU phase 2).
+fn tangent_frame(n: vec3<f32>) -> mat2x3<f32> {
+    var helper = vec3<f32>(0.0, 1.0, 0.0);
+    if abs(n.x) < 0.9 {
+        helper = vec3<f32>(1.0, 0.0, 0.0);
+    }
+    let t1 = normalize(cross(n, helper));
+    return mat2x3<f32>(t1, cross(n, t1));
+}
+
+@vertex
+fn phase2_vertex(@builtin(vertex_index) corner: u32, @builtin(instance_index) instance: u32) -> VertexOut {
+    // The order entry holding this instance: the last whose first instance is ≤ it.
+    var lo = 0u;
+    var hi = arrayLength(&p2_order);
+    while hi - lo > 1u {
+        let mid = (lo + hi) / 2u;
+        if p2_order[mid].x <= instance {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let entry = p2_order[lo];
+    let s = p2_samples[entry.y * p2.seeds + instance - entry.x];
+    let t = tangent_frame(s.normal);
+    // Triangle strip: (−1,−1), (1,−1), (−1,1), (1,1).
+    let a = f32(corner & 1u) * 2.0 - 1.0;
+    let b = f32(corner >> 1u) * 2.0 - 1.0;
+    let w = s.position + s.half_size * (a * t[0] + b * t[1]);
+    return VertexOut(view.clip * vec4<f32>(w, 1.0), s.position, s.normal, entry.y);
+}
+
+// A refined fragment: ok = 0 when it must be discarded.
+struct Hit {
+    color: vec4<f32>,
+    // Unit normal facing the viewer.
+    normal: vec3<f32>,
+    // Distance along the unit view ray, normalised world units.
+    t: f32,
+    cell: u32,
+    surface: u32,
+    // Depth-buffer value of the refined hit.
+    depth: f32,
+    ok: u32,
+}
+
+fn shade(base: vec3<f32>, n: vec3<f32>, dir: vec3<f32>) -> vec4<f32> {
+    let ndl = abs(dot(n, dir));
+    let spec = 0.35 * pow(ndl, 48.0);
+    return vec4<f32>(clamp(0.12 * base + 0.88 * base * ndl + spec, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
+}
+
+fn refine(in: VertexOut) -> Hit {
+    // In the fragment stage the position builtin is the pixel centre (x + 0.5, y + 0.5).
+    let frag = in.clip;
+    var miss: Hit;
+    miss.ok = 0u;
+    // The view ray through this pixel's centre (as `Camera::ray`).
+    let u = (2.0 * frag.x / view.size.x - 1.0) * view.aspect;
+    let v = 1.0 - 2.0 * frag.y / view.size.y;
+    var origin = view.eye;
+    var dir = view.forward;
+    if view.ortho == 1u {
+        origin = view.eye + view.half_height * (u * view.right + v * view.up);
+    } else {
+        dir = normalize(view.forward + view.half_height * (u * view.right + v * view.up));
+    }
+    let dn = dot(dir, in.normal);
+    if abs(dn) < 1e-6 {
+        return miss;
+    }
+    let t_quad = dot(in.center - origin, in.normal) / dn;
+    if !(t_quad > 0.0) {
+        return miss;
+    }
+    let pair = p2_pairs[in.pair];
+    let cell = cells[pair.cell];
+    // Newton along the ray, parametrised from the quad point so that no large local
+    // coordinate cancels.
+    let p0 = affine_apply(cell.to_local, origin + t_quad * dir);
+    let d = affine_linear(cell.to_local, dir);
+    var s = 0.0;
+    for (var k = 0u; k < view.n_n2; k++) {
+        let vd = poly_value_dir(cell.base, p0 + s * d, d);
+        if vd.y == 0.0 || !is_finite(vd.y) {
+            break;
+        }
+        s -= (vd.x - pair.iso) / vd.y;
+    }
+    let p = p0 + s * d;
+    let vg = poly_value_grad(cell.base, p);
+    let t = t_quad + s;
+    if !is_finite(t) || !(t > 0.0) || !(abs(vg.x - pair.iso) <= view.tol) || !inside_element(p, 1e-5) {
+        return miss;
+    }
+    let gw = world_gradient(cell.to_local, vg.yzw);
+    let m = max(abs(gw.x), max(abs(gw.y), abs(gw.z)));
+    let n = normalize(gw / m);
+    let c = dot(n, in.normal);
+    if !is_finite(c) || !(c >= view.cos_max) {
+        return miss;
+    }
+    var hit: Hit;
+    hit.normal = select(n, -n, dot(n, dir) > 0.0);
+    hit.color = shade(view.palette[pair.surface % 6u].xyz, hit.normal, dir);
+    hit.t = t;
+    hit.cell = cell.id;
+    hit.surface = pair.surface;
+    let c_hit = view.clip * vec4<f32>(origin + t * dir, 1.0);
+    hit.depth = c_hit.z / c_hit.w;
+    hit.ok = 1u;
+    return hit;
+}
+
+// Headless targets: colour, (normal, distance), (cell, surface, pipeline code, 0).
+struct Targets {
+    @location(0) color: vec4<f32>,
+    @location(1) normal_t: vec4<f32>,
+    @location(2) ids: vec4<u32>,
+}
+
+struct TargetsDepth {
+    @location(0) color: vec4<f32>,
+    @location(1) normal_t: vec4<f32>,
+    @location(2) ids: vec4<u32>,
+    @builtin(frag_depth) depth: f32,
+}
+
+struct ColorDepth {
+    @location(0) color: vec4<f32>,
+    @builtin(frag_depth) depth: f32,
+}
+
+// Which pipeline drew a pixel: family code · 256 + degree, + 1 (0 = none).
+const PIPELINE_CODE: u32 = POLY_FAMILY * 256u + POLY_DEGREE + 1u;
+
+fn targets(h: Hit) -> Targets {
+    return Targets(h.color, vec4<f32>(h.normal, h.t), vec4<u32>(h.cell, h.surface, PIPELINE_CODE, 0u));
+}
+
+// Headless, quad depth (the depth test keeps the quad's depth: early rejection).
+@fragment
+fn phase2_fragment_quad(in: VertexOut) -> Targets {
+    let h = refine(in);
+    if h.ok == 0u {
+        discard;
+    }
+    return targets(h);
+}
+
+// Headless, exact depth (the refined hit's depth is written).
+@fragment
+fn phase2_fragment_exact(in: VertexOut) -> TargetsDepth {
+    let h = refine(in);
+    if h.ok == 0u {
+        discard;
+    }
+    let o = targets(h);
+    return TargetsDepth(o.color, o.normal_t, o.ids, h.depth);
+}
+
+// Embedded, quad depth: colour only, into the caller's target.
+@fragment
+fn phase2_fragment_quad_color(in: VertexOut) -> @location(0) vec4<f32> {
+    let h = refine(in);
+    if h.ok == 0u {
+        discard;
+    }
+    return h.color;
+}
+
+// Embedded, exact depth: colour and the refined depth, into the caller's targets.
+@fragment
+fn phase2_fragment_exact_color(in: VertexOut) -> ColorDepth {
+    let h = refine(in);
+    if h.ok == 0u {
+        discard;
+    }
+    return ColorDepth(h.color, h.depth);
 }
 
 // ---- generated evaluators ----

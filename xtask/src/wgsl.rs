@@ -11,7 +11,13 @@ use ihos_family::Family;
 use crate::program::{self, Entry, Op, Operand, Program};
 
 /// The hand-written pieces every module contains, in order, relative to `shaders/common/`.
-pub const COMMON_PIECES: [&str; 2] = ["coefficients.wgsl", "eval_batch.wgsl"];
+pub const COMMON_PIECES: [&str; 5] = [
+    "coefficients.wgsl",
+    "cells.wgsl",
+    "eval_batch.wgsl",
+    "phase1.wgsl",
+    "phase2.wgsl",
+];
 
 fn operand(o: Operand) -> String {
     match o {

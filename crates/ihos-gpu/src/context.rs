@@ -51,9 +51,31 @@ pub enum GpuError {
     /// Waiting for the device or mapping a buffer failed.
     #[error("reading results back from the device failed: {0}")]
     Readback(String),
+    /// The device could not allocate what a step needs.
+    #[error("{what}: the device could not allocate {mib:.1} MiB ({message})")]
+    OutOfMemory {
+        /// The step.
+        what: String,
+        /// MiB requested.
+        mib: f64,
+        /// wgpu's message.
+        message: String,
+    },
+    /// Something does not fit the device's limits or f32.
+    #[error("{0}")]
+    TooLarge(String),
+    /// `IHOS_SHADER_DUMP` named a directory that cannot be written.
+    #[error("IHOS_SHADER_DUMP: cannot write {path}: {message}")]
+    ShaderDump {
+        /// The file.
+        path: String,
+        /// The I/O error.
+        message: String,
+    },
 }
 
-/// A device and queue on the best adapter available.
+/// A device and queue on the best adapter available (cheap to clone: wgpu handles are shared).
+#[derive(Clone)]
 pub struct GpuContext {
     /// The device.
     pub device: wgpu::Device,
@@ -125,6 +147,16 @@ impl GpuContext {
         })
     }
 
+    /// A context on an application's own device and queue (for embedding ihos in a wgpu
+    /// application); `info` names the adapter in reports.
+    pub fn from_device(device: wgpu::Device, queue: wgpu::Queue, info: wgpu::AdapterInfo) -> Self {
+        Self {
+            device,
+            queue,
+            info,
+        }
+    }
+
     /// One line naming the adapter, e.g. `llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu)`.
     pub fn describe(&self) -> String {
         format!(
@@ -153,6 +185,27 @@ impl GpuContext {
                 uncaptured(&format!("skipping GPU test: {e}"));
                 None
             }
+        }
+    }
+
+    /// Runs `f`, which allocates about `bytes` for `what`, turning an allocation failure into
+    /// [`GpuError::OutOfMemory`] stating the size and a validation error (e.g. a buffer past
+    /// `max_buffer_size`) into [`GpuError::Validation`].
+    pub(crate) fn allocating<T>(
+        &self,
+        what: &str,
+        bytes: u64,
+        f: impl FnOnce() -> T,
+    ) -> Result<T, GpuError> {
+        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let out = self.checked(what, f);
+        match pollster::block_on(oom.pop()) {
+            None => out,
+            Some(e) => Err(GpuError::OutOfMemory {
+                what: what.to_owned(),
+                mib: bytes as f64 / (1024.0 * 1024.0),
+                message: e.to_string(),
+            }),
         }
     }
 

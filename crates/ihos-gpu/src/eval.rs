@@ -2,11 +2,11 @@
 
 use std::borrow::Cow;
 
+use crate::layout::bind_group;
+use crate::readback::{buffer_with, read_all, staging, zeroed};
+use crate::{GpuContext, GpuError, module_source};
 use bytemuck::{Pod, Zeroable};
 use ihos_poly::Family;
-use wgpu::util::DeviceExt;
-
-use crate::{GpuContext, GpuError, module_source};
 
 /// Workgroup size of `eval_batch`.
 const WORKGROUP: usize = 64;
@@ -121,65 +121,47 @@ impl<'a> BatchEvaluator<'a> {
         if points.is_empty() {
             return Ok(Vec::new());
         }
-        let dev = &self.ctx.device;
-        let storage = |label, bytes: &[u8], usage| {
-            dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents: bytes,
-                usage,
-            })
-        };
-        let coeff_buf = storage(
+        let ctx = self.ctx;
+        let coeff_buf = buffer_with(
+            ctx,
             "coeffs",
             bytemuck::cast_slice(coeffs),
             wgpu::BufferUsages::STORAGE,
         );
-        let point_buf = storage(
+        let point_buf = buffer_with(
+            ctx,
             "eval_points",
             bytemuck::cast_slice(points),
             wgpu::BufferUsages::STORAGE,
         );
         let params = [points.len() as u32, 0, 0, 0];
-        let param_buf = storage(
+        let param_buf = buffer_with(
+            ctx,
             "eval_params",
             bytemuck::cast_slice(&params),
             wgpu::BufferUsages::UNIFORM,
         );
         let out_size = (points.len() * size_of::<EvalResult>()) as u64;
-        let out_buf = dev.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("eval_results"),
-            size: out_size,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-            mapped_at_creation: false,
-        });
-        let read_buf = dev.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("eval_readback"),
-            size: out_size,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let bind = dev.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("eval_batch"),
-            layout: &self.pipeline.get_bind_group_layout(0),
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: coeff_buf.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: point_buf.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: out_buf.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: param_buf.as_entire_binding(),
-                },
-            ],
-        });
+        let out_buf = zeroed(
+            ctx,
+            "eval_results",
+            out_size,
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        );
+        let read_buf = staging(ctx, out_size);
+        let dev = &ctx.device;
+        let data = bind_group(
+            dev,
+            "eval coeffs",
+            &self.pipeline.get_bind_group_layout(0),
+            &[(0, &coeff_buf)],
+        );
+        let io = bind_group(
+            dev,
+            "eval_batch",
+            &self.pipeline.get_bind_group_layout(1),
+            &[(10, &point_buf), (11, &out_buf), (12, &param_buf)],
+        );
         let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("eval_batch"),
         });
@@ -189,27 +171,13 @@ impl<'a> BatchEvaluator<'a> {
                 timestamp_writes: None,
             });
             pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &bind, &[]);
+            pass.set_bind_group(0, &data, &[]);
+            pass.set_bind_group(1, &io, &[]);
             pass.dispatch_workgroups(points.len().div_ceil(WORKGROUP) as u32, 1, 1);
         }
         enc.copy_buffer_to_buffer(&out_buf, 0, &read_buf, 0, out_size);
-        self.ctx.queue.submit([enc.finish()]);
-        let slice = read_buf.slice(..);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        dev.poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| GpuError::Readback(e.to_string()))?;
-        rx.recv()
-            .map_err(|e| GpuError::Readback(e.to_string()))?
-            .map_err(|e| GpuError::Readback(e.to_string()))?;
-        let view = slice
-            .get_mapped_range()
-            .map_err(|e| GpuError::Readback(e.to_string()))?;
-        let out = bytemuck::pod_collect_to_vec(&view);
-        drop(view);
-        read_buf.unmap();
-        Ok(out)
+        ctx.queue.submit([enc.finish()]);
+        let bytes = read_all(ctx, &[&read_buf])?.remove(0);
+        Ok(bytemuck::pod_collect_to_vec(&bytes[..out_size as usize]))
     }
 }

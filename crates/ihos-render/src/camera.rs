@@ -57,7 +57,7 @@ impl Camera {
     }
 
     /// The camera's orthonormal frame: forward, right, up.
-    fn basis(&self) -> ([f64; 3], [f64; 3], [f64; 3]) {
+    pub fn basis(&self) -> ([f64; 3], [f64; 3], [f64; 3]) {
         let forward = normalize(sub(self.target, self.eye));
         let right = normalize(cross(forward, self.up));
         (forward, right, cross(right, forward))

@@ -4,7 +4,9 @@
 //! isosurfaces over all cells, in f64, with robust root isolation. It is the ground truth for
 //! accuracy figures and a "final quality" mode. Phase 1 of the iHOS pipeline
 //! ([`phase1::run`]: seeds, gradient-guided integration, directional Newton, samples) and the
-//! paper's [`Params`] are here too; phase 2 (quad refinement along view rays) comes next.
+//! paper's [`Params`] are here too, and phase 2 on the CPU ([`phase2::render`]: quad
+//! refinement along view rays). The GPU backend (ihos-gpu) mirrors both phases and is checked
+//! against them.
 #![deny(missing_docs)]
 
 pub mod bvh;

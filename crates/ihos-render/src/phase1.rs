@@ -28,7 +28,8 @@ pub struct Sample {
 pub struct Samples {
     /// The samples.
     pub samples: Vec<Sample>,
-    /// Seeds placed.
+    /// Seeds placed: the seeds of every (cell, isovalue) pair whose value range contains the
+    /// isovalue.
     pub seeds: usize,
 }
 
@@ -127,10 +128,12 @@ pub fn run_with_progress(
             let world_h = h * cell.to_world.det().abs().cbrt();
             let range = ihos_poly::element_range(&cell.poly);
             let mut out = Vec::new();
+            let mut placed = 0;
             for (s, &iso) in isos.iter().enumerate() {
                 if iso < range[0] || iso > range[1] {
                     continue;
                 }
+                placed += seeds.len();
                 for &seed in &seeds {
                     if let Some(p) = project(cell, iso, seed, h, params, tol) {
                         let (_, g) = cell.poly.value_grad(p);
@@ -145,7 +148,7 @@ pub fn run_with_progress(
                     }
                 }
             }
-            (seeds.len() * isos.len(), out)
+            (placed, out)
         })
         .inspect(|_| cell_done())
         .collect();

@@ -1,0 +1,273 @@
+//! [`GpuDataset`]: a [`Dataset`] on the device, split into chunks that each fit one storage
+//! binding, in normalised coordinates.
+
+use ihos_mesh::{Affine, Dataset, IntervalTree, Shape};
+use ihos_poly::Family;
+
+use crate::layout::{CellData, bind_group};
+use crate::readback::buffer_with;
+use crate::renderer::GpuRenderer;
+use crate::{GpuContext, GpuError};
+
+/// The affine change to the coordinates and field values the device works in.
+///
+/// World points become `(world − center) / length` (the dataset's bounding box centre and
+/// diagonal), field values `(f − mid) / half` (the middle and half-width of the field's
+/// range). f32 then holds data of any position, size and field scale with its full relative
+/// precision, and the tolerances `ε1`, `ε2` (relative to the field's range) become O(1)
+/// numbers.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Normalization {
+    /// World point mapped to the origin.
+    pub center: [f64; 3],
+    /// World length mapped to 1.
+    pub length: f64,
+    /// Field value mapped to 0.
+    pub mid: f64,
+    /// Field difference mapped to 1.
+    pub half: f64,
+    /// The field's range width (the unit of `ε1` and `ε2`, as on the CPU).
+    pub range: f64,
+}
+
+impl Normalization {
+    /// The normalisation of `ds`.
+    pub fn of(ds: &Dataset) -> Self {
+        let [lo, hi] = ds.bounds();
+        let length = ds.diameter();
+        let [f0, f1] = ds.field_range;
+        let mid = 0.5 * (f0 + f1);
+        let half = 0.5 * (f1 - f0).abs();
+        let fallback = mid.abs().max(1.0);
+        Self {
+            center: [0, 1, 2].map(|a| 0.5 * (lo[a] + hi[a])),
+            length: if length > 0.0 && length.is_finite() {
+                length
+            } else {
+                1.0
+            },
+            mid,
+            half: if half > 0.0 && half.is_finite() {
+                half
+            } else {
+                fallback
+            },
+            range: (f1 - f0).abs().max(f64::MIN_POSITIVE),
+        }
+    }
+
+    /// A world point in normalised coordinates.
+    pub fn point(&self, w: [f64; 3]) -> [f64; 3] {
+        [0, 1, 2].map(|a| (w[a] - self.center[a]) / self.length)
+    }
+
+    /// The world point of normalised coordinates.
+    pub fn world(&self, p: [f64; 3]) -> [f64; 3] {
+        [0, 1, 2].map(|a| self.center[a] + self.length * p[a])
+    }
+
+    /// A field value, normalised.
+    pub fn value(&self, f: f64) -> f64 {
+        (f - self.mid) / self.half
+    }
+
+    /// The normalised tolerance of `eps` (relative to the field's range).
+    pub fn tolerance(&self, eps: f64) -> f64 {
+        eps * self.range / self.half
+    }
+
+    /// `to_local` of a cell, taking normalised world points.
+    fn to_local(&self, m: &Affine) -> Affine {
+        let mut out = Affine {
+            a: m.a.map(|r| r.map(|x| x * self.length)),
+            b: m.b,
+        };
+        for i in 0..3 {
+            out.b[i] += (0..3).map(|j| m.a[i][j] * self.center[j]).sum::<f64>();
+        }
+        out
+    }
+
+    /// `to_world` of a cell, giving normalised world points.
+    fn to_world(&self, m: &Affine) -> Affine {
+        Affine {
+            a: m.a.map(|r| r.map(|x| x / self.length)),
+            b: [0, 1, 2].map(|i| (m.b[i] - self.center[i]) / self.length),
+        }
+    }
+}
+
+/// A contiguous range of cells whose coefficients and records each fit one binding.
+pub(crate) struct Chunk {
+    /// The first cell's index in the dataset.
+    pub first: u32,
+    /// Group 0 of every pipeline: `coeffs` and `cells`.
+    pub bind: wgpu::BindGroup,
+}
+
+/// A dataset uploaded for rendering: every cell's coefficients (normalised, f32, in the
+/// shared layout with a per-cell base), its maps, and its (family, degree); split into chunks
+/// of at most one storage binding each.
+pub struct GpuDataset {
+    pub(crate) chunks: Vec<Chunk>,
+    /// Per cell: shape and degree.
+    pub(crate) kinds: Vec<(Shape, u32)>,
+    /// Per cell: the world point the CPU sorts cells by (`to_world.b`).
+    pub(crate) centers: Vec<[f64; 3]>,
+    /// Per cell: `cbrt|det(to_world)|` in normalised units.
+    pub(crate) scales: Vec<f64>,
+    pub(crate) tree: IntervalTree,
+    /// The normalisation.
+    pub norm: Normalization,
+    /// Bytes uploaded.
+    pub bytes: u64,
+}
+
+/// Bytes of one cell record.
+const CELL_BYTES: u64 = size_of::<CellData>() as u64;
+
+impl GpuDataset {
+    /// Uploads `ds` through `renderer`'s device (see [`GpuRenderer::upload`]).
+    pub(crate) fn new(renderer: &GpuRenderer, ds: &Dataset) -> Result<Self, GpuError> {
+        let ctx = renderer.context();
+        let limit = renderer.binding_limit();
+        let norm = Normalization::of(ds);
+        let mut coeffs: Vec<f32> = Vec::new();
+        let mut records: Vec<CellData> = Vec::with_capacity(ds.cells.len());
+        // (first cell, coefficient range, record range) of each chunk.
+        let mut spans: Vec<(u32, std::ops::Range<usize>, std::ops::Range<usize>)> = Vec::new();
+        let (mut chunk_cell, mut chunk_coeff) = (0usize, 0usize);
+        for (i, c) in ds.cells.iter().enumerate() {
+            let n = c.poly.coeffs().len();
+            let need = (n as u64 * 4).max(CELL_BYTES);
+            if need > limit {
+                return Err(GpuError::TooLarge(format!(
+                    "cell {i} ({} coefficients) does not fit one storage binding of {limit} bytes",
+                    n
+                )));
+            }
+            let coeff_bytes = (coeffs.len() - chunk_coeff + n) as u64 * 4;
+            let record_bytes = (i - chunk_cell + 1) as u64 * CELL_BYTES;
+            if i > chunk_cell && (coeff_bytes > limit || record_bytes > limit) {
+                spans.push((chunk_cell as u32, chunk_coeff..coeffs.len(), chunk_cell..i));
+                (chunk_cell, chunk_coeff) = (i, coeffs.len());
+            }
+            let base = (coeffs.len() - chunk_coeff) as u32;
+            for (k, &x) in c.poly.coeffs().iter().enumerate() {
+                let v = if k == 0 { x - norm.mid } else { x } / norm.half;
+                let v32 = v as f32;
+                if !v32.is_finite() {
+                    return Err(GpuError::TooLarge(format!(
+                        "cell {i}: coefficient {k} ({x:e}) is beyond f32 range once normalised by the field range"
+                    )));
+                }
+                coeffs.push(v32);
+            }
+            records.push(cell_record(&norm, c, base, i as u32));
+        }
+        spans.push((
+            chunk_cell as u32,
+            chunk_coeff..coeffs.len(),
+            chunk_cell..ds.cells.len(),
+        ));
+        let bytes = (coeffs.len() * 4 + records.len() * size_of::<CellData>()) as u64;
+        let chunks = ctx.allocating(
+            &format!("uploading {} cells", ds.cells.len()),
+            bytes,
+            || {
+                spans
+                    .iter()
+                    .map(|(first, cr, rr)| {
+                        upload_chunk(
+                            ctx,
+                            renderer,
+                            *first,
+                            &coeffs[cr.clone()],
+                            &records[rr.clone()],
+                        )
+                    })
+                    .collect()
+            },
+        )?;
+        Ok(Self {
+            chunks,
+            kinds: ds
+                .cells
+                .iter()
+                .map(|c| (c.shape, c.poly.degree()))
+                .collect(),
+            centers: ds.cells.iter().map(|c| c.to_world.b).collect(),
+            scales: records.iter().map(|r| f64::from(r.scale)).collect(),
+            tree: ds.range_tree(),
+            norm,
+            bytes,
+        })
+    }
+
+    /// The number of chunks the data was split into.
+    pub fn chunk_count(&self) -> usize {
+        self.chunks.len()
+    }
+
+    /// The (family, degree) pairs the data contains, sorted.
+    pub fn kinds(&self) -> Vec<(Family, u32)> {
+        let mut k: Vec<(Family, u32)> = self.kinds.iter().map(|&(s, d)| (s.family(), d)).collect();
+        k.sort_unstable();
+        k.dedup();
+        k
+    }
+
+    /// The chunk of a cell and the cell's index within it.
+    pub(crate) fn locate(&self, cell: u32) -> (usize, u32) {
+        let k = self.chunks.partition_point(|c| c.first <= cell) - 1;
+        (k, cell - self.chunks[k].first)
+    }
+
+    /// The number of cells.
+    pub fn len(&self) -> usize {
+        self.kinds.len()
+    }
+
+    /// Whether there are no cells.
+    pub fn is_empty(&self) -> bool {
+        self.kinds.is_empty()
+    }
+}
+
+fn rows(m: &Affine) -> [[f32; 4]; 3] {
+    [0, 1, 2].map(|i| {
+        let r = m.a[i];
+        [r[0] as f32, r[1] as f32, r[2] as f32, m.b[i] as f32]
+    })
+}
+
+fn cell_record(norm: &Normalization, c: &ihos_mesh::Cell, base: u32, id: u32) -> CellData {
+    let to_world = norm.to_world(&c.to_world);
+    CellData {
+        to_local: rows(&norm.to_local(&c.to_local)),
+        to_world: rows(&to_world),
+        base,
+        id,
+        scale: to_world.det().abs().cbrt() as f32,
+        pad: 0,
+    }
+}
+
+fn upload_chunk(
+    ctx: &GpuContext,
+    renderer: &GpuRenderer,
+    first: u32,
+    coeffs: &[f32],
+    records: &[CellData],
+) -> Chunk {
+    let storage = wgpu::BufferUsages::STORAGE;
+    let coeff_buf = buffer_with(ctx, "ihos coeffs", bytemuck::cast_slice(coeffs), storage);
+    let cell_buf = buffer_with(ctx, "ihos cells", bytemuck::cast_slice(records), storage);
+    let bind = bind_group(
+        &ctx.device,
+        "ihos data",
+        &renderer.layouts().data,
+        &[(0, &coeff_buf), (1, &cell_buf)],
+    );
+    Chunk { first, bind }
+}

@@ -1,0 +1,270 @@
+//! Phase 1 on the device: [`GpuSurfaces`], the samples of one set of isovalues.
+
+use std::collections::BTreeMap;
+
+use ihos_poly::Family;
+use ihos_render::Params;
+use ihos_render::phase1::{Sample, Samples, seed_grid};
+
+use crate::GpuError;
+use crate::dataset::GpuDataset;
+use crate::layout::{GpuSample, PairData, Phase1Params, bind_group};
+use crate::pipelines::{Pipeline, PipelineKey, Stage};
+use crate::readback::{buffer_with, read_all, staging, zeroed};
+use crate::renderer::GpuRenderer;
+
+/// Workgroup size of `phase1_project`.
+const WORKGROUP: u32 = 64;
+
+/// The pairs of one chunk and (family, degree), with their sample segments on the device.
+pub(crate) struct Batch {
+    pub chunk: usize,
+    pub family: Family,
+    pub degree: u32,
+    /// (cell index within the chunk, surface) per pair.
+    pub pairs: Vec<(u32, u32)>,
+    /// Samples found per pair.
+    pub counts: Vec<u32>,
+    /// Seeds per pair: the length of each pair's segment of `samples`.
+    pub seeds: u32,
+    pub params: wgpu::Buffer,
+    pub pairs_buf: wgpu::Buffer,
+    pub samples: wgpu::Buffer,
+}
+
+/// The isosurface samples of phase 1, kept on the device for phase 2. Made by
+/// [`GpuRenderer::phase1`]; valid for the dataset, isovalues and parameters it was made with.
+pub struct GpuSurfaces {
+    pub(crate) batches: Vec<Batch>,
+    /// Seeds placed (as [`Samples::seeds`]).
+    pub seeds: usize,
+    /// Samples found.
+    pub samples: usize,
+    /// The isovalues, in surface order.
+    pub isos: Vec<f64>,
+    /// The largest quad half-size, normalised units.
+    pub(crate) max_half: f64,
+}
+
+impl GpuSurfaces {
+    /// The number of batches (one per chunk and (family, degree), more when a batch's samples
+    /// exceed one storage binding): the dispatches of phase 1 and draws of phase 2.
+    pub fn batch_count(&self) -> usize {
+        self.batches.len()
+    }
+}
+
+/// Runs phase 1 (see [`GpuRenderer::phase1`]).
+pub(crate) fn run(
+    renderer: &mut GpuRenderer,
+    data: &GpuDataset,
+    isos: &[f64],
+    params: &Params,
+) -> Result<GpuSurfaces, GpuError> {
+    // Pairs (cell, surface) grouped by chunk and (family, degree), cells in index order.
+    let mut groups: BTreeMap<(usize, Family, u32), Vec<(u32, u32)>> = BTreeMap::new();
+    for (s, &iso) in isos.iter().enumerate() {
+        data.tree.stab(iso, |c| {
+            let (chunk, local) = data.locate(c as u32);
+            let (shape, degree) = data.kinds[c];
+            groups
+                .entry((chunk, shape.family(), degree))
+                .or_default()
+                .push((local, s as u32));
+        });
+    }
+    let limit = renderer.binding_limit();
+    let ctx = renderer.context().clone();
+    let mut batches = Vec::new();
+    let mut seeds_total = 0usize;
+    let mut max_half: f64 = 0.0;
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    let mut counts_bufs = Vec::new();
+    for ((chunk, family, degree), mut pairs) in groups {
+        pairs.sort_unstable();
+        let first = data.chunks[chunk].first;
+        let shape = data.kinds[(first + pairs[0].0) as usize].0;
+        let (seeds, h) = seed_grid(shape, params.n_s);
+        let per_pair = seeds.len() as u64;
+        let sample_bytes = per_pair * size_of::<GpuSample>() as u64;
+        if sample_bytes > limit {
+            return Err(GpuError::TooLarge(format!(
+                "{} seeds per cell need {sample_bytes} bytes of samples per cell, more than one storage binding ({limit} bytes): lower n_s",
+                seeds.len()
+            )));
+        }
+        let max_pairs = (limit / sample_bytes).min(limit / size_of::<PairData>() as u64) as usize;
+        let seed_data: Vec<[f32; 4]> = seeds
+            .iter()
+            .map(|p| [p[0] as f32, p[1] as f32, p[2] as f32, 0.0])
+            .collect();
+        let seed_buf = buffer_with(
+            &ctx,
+            "ihos seeds",
+            bytemuck::cast_slice(&seed_data),
+            wgpu::BufferUsages::STORAGE,
+        );
+        let key = PipelineKey {
+            family,
+            degree,
+            stage: Stage::Phase1,
+        };
+        for part in pairs.chunks(max_pairs) {
+            for &(local, _) in part {
+                max_half = max_half.max(params.s_q * h * data.scales[(first + local) as usize]);
+            }
+            seeds_total += part.len() * seeds.len();
+            let pair_data: Vec<PairData> = part
+                .iter()
+                .map(|&(cell, surface)| PairData {
+                    cell,
+                    surface,
+                    iso: data.norm.value(isos[surface as usize]) as f32,
+                    pad: 0,
+                })
+                .collect();
+            let invocations = part.len() as u64 * per_pair;
+            let groups_needed = invocations.div_ceil(u64::from(WORKGROUP));
+            let max_x = u64::from(ctx.device.limits().max_compute_workgroups_per_dimension);
+            let gx = groups_needed.min(max_x);
+            let gy = groups_needed.div_ceil(gx);
+            let p1 = Phase1Params {
+                pairs: part.len() as u32,
+                seeds: per_pair as u32,
+                row: (gx * u64::from(WORKGROUP)) as u32,
+                n_i: params.n_i,
+                n_n1: params.n_n1,
+                tol: data.norm.tolerance(params.eps1) as f32,
+                h: h as f32,
+                s_q: params.s_q as f32,
+            };
+            let (samples, pairs_buf, params_buf, counts) =
+                ctx.allocating("phase 1 sample buffers", invocations * 32, || {
+                    (
+                        zeroed(
+                            &ctx,
+                            "ihos samples",
+                            invocations * size_of::<GpuSample>() as u64,
+                            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                        ),
+                        buffer_with(
+                            &ctx,
+                            "ihos pairs",
+                            bytemuck::cast_slice(&pair_data),
+                            wgpu::BufferUsages::STORAGE,
+                        ),
+                        buffer_with(
+                            &ctx,
+                            "ihos phase 1 params",
+                            bytemuck::bytes_of(&p1),
+                            wgpu::BufferUsages::UNIFORM,
+                        ),
+                        zeroed(
+                            &ctx,
+                            "ihos counts",
+                            part.len() as u64 * 4,
+                            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                        ),
+                    )
+                })?;
+            let bind = bind_group(
+                &ctx.device,
+                "ihos phase 1",
+                &renderer.layouts().phase1,
+                &[
+                    (0, &params_buf),
+                    (1, &seed_buf),
+                    (2, &pairs_buf),
+                    (3, &samples),
+                    (4, &counts),
+                ],
+            );
+            let Pipeline::Compute(pipeline) = renderer.pipeline(key)? else {
+                unreachable!("phase 1 keys give compute pipelines");
+            };
+            {
+                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("ihos phase 1"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&pipeline);
+                pass.set_bind_group(0, &data.chunks[chunk].bind, &[]);
+                pass.set_bind_group(1, &bind, &[]);
+                pass.dispatch_workgroups(gx as u32, gy as u32, 1);
+            }
+            let read = staging(&ctx, part.len() as u64 * 4);
+            encoder.copy_buffer_to_buffer(&counts, 0, &read, 0, part.len() as u64 * 4);
+            counts_bufs.push(read);
+            batches.push(Batch {
+                chunk,
+                family,
+                degree,
+                pairs: part.to_vec(),
+                counts: Vec::new(),
+                seeds: per_pair as u32,
+                params: params_buf,
+                pairs_buf,
+                samples,
+            });
+        }
+    }
+    ctx.queue.submit([encoder.finish()]);
+    let refs: Vec<&wgpu::Buffer> = counts_bufs.iter().collect();
+    let counts = read_all(&ctx, &refs)?;
+    let mut total = 0usize;
+    for (b, bytes) in batches.iter_mut().zip(counts) {
+        b.counts = bytemuck::pod_collect_to_vec(&bytes[..b.pairs.len() * 4]);
+        total += b.counts.iter().map(|&c| c as usize).sum::<usize>();
+    }
+    Ok(GpuSurfaces {
+        batches,
+        seeds: seeds_total,
+        samples: total,
+        isos: isos.to_vec(),
+        max_half,
+    })
+}
+
+/// Reads the samples back into the CPU's [`Samples`] (world coordinates, f64).
+pub(crate) fn read(
+    renderer: &GpuRenderer,
+    data: &GpuDataset,
+    surfaces: &GpuSurfaces,
+) -> Result<Samples, GpuError> {
+    let ctx = renderer.context();
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    let mut reads = Vec::new();
+    for b in &surfaces.batches {
+        let size = b.samples.size();
+        let read = staging(ctx, size);
+        encoder.copy_buffer_to_buffer(&b.samples, 0, &read, 0, size);
+        reads.push(read);
+    }
+    ctx.queue.submit([encoder.finish()]);
+    let refs: Vec<&wgpu::Buffer> = reads.iter().collect();
+    let all = read_all(ctx, &refs)?;
+    let norm = &data.norm;
+    let mut samples = Vec::with_capacity(surfaces.samples);
+    for (b, bytes) in surfaces.batches.iter().zip(all) {
+        let gpu: Vec<GpuSample> = bytemuck::pod_collect_to_vec(
+            &bytes[..b.pairs.len() * b.seeds as usize * size_of::<GpuSample>()],
+        );
+        let first = data.chunks[b.chunk].first;
+        for (p, (&(cell, surface), &count)) in b.pairs.iter().zip(&b.counts).enumerate() {
+            let segment = &gpu[p * b.seeds as usize..][..count as usize];
+            for s in segment {
+                samples.push(Sample {
+                    position: norm.world(s.position.map(f64::from)),
+                    normal: s.normal.map(f64::from),
+                    half_size: f64::from(s.half_size) * norm.length,
+                    cell: first + cell,
+                    surface: surface as u8,
+                });
+            }
+        }
+    }
+    Ok(Samples {
+        samples,
+        seeds: surfaces.seeds,
+    })
+}

@@ -1,0 +1,219 @@
+//! The pipeline cache: one shader module per (family, degree) the data uses, one pipeline per
+//! (family, degree, entry point, targets), created on first use and kept for the renderer's
+//! life. `IHOS_SHADER_DUMP=DIR` writes the WGSL of every pipeline created into `DIR`.
+
+use std::borrow::Cow;
+use std::collections::HashMap;
+use std::path::PathBuf;
+
+use ihos_poly::Family;
+
+use crate::layout::Layouts;
+use crate::{GpuContext, GpuError, module_source};
+
+/// The colour and depth formats a phase-2 pipeline draws into.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Targets {
+    /// The headless frame: colour (`Rgba8Unorm`), normal and distance (`Rgba32Float`), cell,
+    /// surface and pipeline ids (`Rgba32Uint`), depth (`Depth32Float`).
+    Frame,
+    /// A caller's colour target and depth buffer (embedded rendering).
+    Color {
+        /// The colour target's format.
+        color: wgpu::TextureFormat,
+        /// The depth buffer's format.
+        depth: wgpu::TextureFormat,
+    },
+}
+
+/// What a pipeline runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Stage {
+    /// Phase 1: `phase1_project`.
+    Phase1,
+    /// Phase 2: `phase2_vertex` with one of the fragment entry points.
+    Phase2 {
+        /// Whether the fragment writes the refined depth (`exact`) or keeps the quad's.
+        exact_depth: bool,
+        /// Where it draws.
+        targets: Targets,
+    },
+}
+
+/// A pipeline's identity in the cache.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct PipelineKey {
+    /// The polynomial family of the cells it draws.
+    pub family: Family,
+    /// Their degree.
+    pub degree: u32,
+    /// What it runs.
+    pub stage: Stage,
+}
+
+impl PipelineKey {
+    /// The compute or fragment entry point's name in the module.
+    pub fn entry_point(&self) -> &'static str {
+        match self.stage {
+            Stage::Phase1 => "phase1_project",
+            Stage::Phase2 {
+                exact_depth,
+                targets,
+            } => match (exact_depth, targets) {
+                (false, Targets::Frame) => "phase2_fragment_quad",
+                (true, Targets::Frame) => "phase2_fragment_exact",
+                (false, Targets::Color { .. }) => "phase2_fragment_quad_color",
+                (true, Targets::Color { .. }) => "phase2_fragment_exact_color",
+            },
+        }
+    }
+}
+
+/// A cached pipeline.
+#[derive(Clone)]
+pub(crate) enum Pipeline {
+    Compute(wgpu::ComputePipeline),
+    Render(wgpu::RenderPipeline),
+}
+
+/// Shader modules and pipelines, created on demand.
+pub(crate) struct PipelineCache {
+    modules: HashMap<(Family, u32), wgpu::ShaderModule>,
+    pipelines: HashMap<PipelineKey, Pipeline>,
+    /// Creation order, for reports and tests.
+    created: Vec<PipelineKey>,
+    dump: Option<PathBuf>,
+}
+
+/// The formats of the headless frame's colour targets, in location order.
+pub(crate) const FRAME_FORMATS: [wgpu::TextureFormat; 3] = [
+    wgpu::TextureFormat::Rgba8Unorm,
+    wgpu::TextureFormat::Rgba32Float,
+    wgpu::TextureFormat::Rgba32Uint,
+];
+
+/// The headless frame's depth format.
+pub(crate) const FRAME_DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+impl PipelineCache {
+    pub fn new() -> Self {
+        Self {
+            modules: HashMap::new(),
+            pipelines: HashMap::new(),
+            created: Vec::new(),
+            dump: std::env::var_os("IHOS_SHADER_DUMP").map(PathBuf::from),
+        }
+    }
+
+    /// The pipelines created so far, in creation order.
+    pub fn created(&self) -> &[PipelineKey] {
+        &self.created
+    }
+
+    /// The pipeline of `key`, created (with its module) on first use.
+    pub fn get(
+        &mut self,
+        ctx: &GpuContext,
+        layouts: &Layouts,
+        key: PipelineKey,
+    ) -> Result<&Pipeline, GpuError> {
+        if !self.pipelines.contains_key(&key) {
+            let pipeline = self.create(ctx, layouts, key)?;
+            self.pipelines.insert(key, pipeline);
+            self.created.push(key);
+        }
+        Ok(&self.pipelines[&key])
+    }
+
+    fn create(
+        &mut self,
+        ctx: &GpuContext,
+        layouts: &Layouts,
+        key: PipelineKey,
+    ) -> Result<Pipeline, GpuError> {
+        let PipelineKey { family, degree, .. } = key;
+        let source = module_source(family, degree).ok_or(GpuError::NoModule { family, degree })?;
+        let name = family.module_name(degree);
+        if let Some(dir) = &self.dump {
+            let path = dir.join(format!("{name}-{}.wgsl", key.entry_point()));
+            std::fs::create_dir_all(dir)
+                .and_then(|()| std::fs::write(&path, source))
+                .map_err(|e| GpuError::ShaderDump {
+                    path: path.display().to_string(),
+                    message: e.to_string(),
+                })?;
+        }
+        if !self.modules.contains_key(&(family, degree)) {
+            let module = ctx.checked(&format!("module {name}.wgsl"), || {
+                ctx.device
+                    .create_shader_module(wgpu::ShaderModuleDescriptor {
+                        label: Some(&name),
+                        source: wgpu::ShaderSource::Wgsl(Cow::Borrowed(source)),
+                    })
+            })?;
+            self.modules.insert((family, degree), module);
+        }
+        let module = &self.modules[&(family, degree)];
+        let what = format!("pipeline {name}/{}", key.entry_point());
+        let label = what.as_str();
+        match key.stage {
+            Stage::Phase1 => ctx
+                .checked(label, || {
+                    ctx.device
+                        .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                            label: Some(label),
+                            layout: Some(&layouts.compute),
+                            module,
+                            entry_point: Some(key.entry_point()),
+                            compilation_options: Default::default(),
+                            cache: None,
+                        })
+                })
+                .map(Pipeline::Compute),
+            Stage::Phase2 { targets, .. } => {
+                let (colors, depth): (Vec<_>, _) = match targets {
+                    Targets::Frame => (FRAME_FORMATS.to_vec(), FRAME_DEPTH),
+                    Targets::Color { color, depth } => (vec![color], depth),
+                };
+                let colors: Vec<Option<wgpu::ColorTargetState>> = colors
+                    .into_iter()
+                    .map(|format| Some(format.into()))
+                    .collect();
+                ctx.checked(label, || {
+                    ctx.device
+                        .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                            label: Some(label),
+                            layout: Some(&layouts.render),
+                            vertex: wgpu::VertexState {
+                                module,
+                                entry_point: Some("phase2_vertex"),
+                                compilation_options: Default::default(),
+                                buffers: &[],
+                            },
+                            primitive: wgpu::PrimitiveState {
+                                topology: wgpu::PrimitiveTopology::TriangleStrip,
+                                ..Default::default()
+                            },
+                            depth_stencil: Some(wgpu::DepthStencilState {
+                                format: depth,
+                                depth_write_enabled: Some(true),
+                                depth_compare: Some(wgpu::CompareFunction::Less),
+                                stencil: Default::default(),
+                                bias: Default::default(),
+                            }),
+                            multisample: Default::default(),
+                            fragment: Some(wgpu::FragmentState {
+                                module,
+                                entry_point: Some(key.entry_point()),
+                                compilation_options: Default::default(),
+                                targets: &colors,
+                            }),
+                            multiview_mask: None,
+                            cache: None,
+                        })
+                })
+                .map(Pipeline::Render)
+            }
+        }
+    }
+}

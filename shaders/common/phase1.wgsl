@@ -1,0 +1,116 @@
+// Phase 1 as a compute pass: one invocation per (pair, seed), a pair being an active cell and
+// one isovalue crossing it. Mirrors `ihos_render::phase1`: n_i damped gradient steps (the
+// Newton flow), then up to n_N1 directional Newton steps along the gradient (Eq. 2), kept when
+// |f − iso| ≤ tol inside the cell. Survivors are appended to the pair's segment of the sample
+// buffer with an atomic counter (wgpu has no geometry shaders or transform feedback).
+
+struct Phase1Params {
+    // Pairs in this batch.
+    pairs: u32,
+    // Seeds per pair (the seed list's length; also each pair's segment length).
+    seeds: u32,
+    // Invocations per row of the 2-D dispatch.
+    row: u32,
+    n_i: u32,
+    n_n1: u32,
+    // Acceptance tolerance on the normalised field.
+    tol: f32,
+    // Local seed spacing.
+    h: f32,
+    // Quad half-size in seed spacings.
+    s_q: f32,
+}
+
+struct Pair {
+    // The cell, as an index into this chunk's `cells`.
+    cell: u32,
+    // Which isovalue.
+    surface: u32,
+    // The isovalue, normalised.
+    iso: f32,
+    pad: u32,
+}
+
+struct GpuSample {
+    // Normalised world position.
+    position: vec3<f32>,
+    // Half the side of the quad, normalised world units.
+    half_size: f32,
+    // Unit world normal.
+    normal: vec3<f32>,
+    // The cell, as an index into this chunk's `cells`.
+    cell: u32,
+}
+
+@group(1) @binding(0) var<uniform> p1: Phase1Params;
+@group(1) @binding(1) var<storage, read> p1_seeds: array<vec4<f32>>;
+@group(1) @binding(2) var<storage, read> p1_pairs: array<Pair>;
+@group(1) @binding(3) var<storage, read_write> p1_samples: array<GpuSample>;
+@group(1) @binding(4) var<storage, read_write> p1_counts: array<atomic<u32>>;
+
+// One damped gradient-Newton step towards f = iso, at most max_len long (local units); w = 0
+// at a critical point. The gradient is scaled by its largest component first so that |∇f|²
+// cannot overflow f32.
+fn gradient_step(base: u32, p: vec3<f32>, iso: f32, damping: f32, max_len: f32) -> vec4<f32> {
+    let vg = poly_value_grad(base, p);
+    let m = max(abs(vg.y), max(abs(vg.z), abs(vg.w)));
+    if !(m > 0.0) || !is_finite(m) || !is_finite(vg.x) {
+        return vec4<f32>(p, 0.0);
+    }
+    let g = vg.yzw / m;
+    let g2 = dot(g, g);
+    var s = -(vg.x - iso) / (m * g2) * damping;
+    let len = abs(s) * sqrt(g2);
+    if len > max_len {
+        s *= max_len / len;
+    }
+    return vec4<f32>(p + s * g, 1.0);
+}
+
+@compute @workgroup_size(64)
+fn phase1_project(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.y * p1.row + gid.x;
+    if gid.x >= p1.row || i >= p1.pairs * p1.seeds {
+        return;
+    }
+    let pair_index = i / p1.seeds;
+    let pair = p1_pairs[pair_index];
+    let cell = cells[pair.cell];
+    var p = p1_seeds[i % p1.seeds].xyz;
+    let h = p1.h;
+    let dt = 1.0 / f32(max(p1.n_i, 1u));
+    for (var k = 0u; k < p1.n_i; k++) {
+        let st = gradient_step(cell.base, p, pair.iso, dt * 4.0, h);
+        if st.w == 0.0 {
+            return;
+        }
+        p = st.xyz;
+    }
+    for (var k = 0u; k < p1.n_n1; k++) {
+        let st = gradient_step(cell.base, p, pair.iso, 1.0, 2.0 * h);
+        if st.w == 0.0 {
+            return;
+        }
+        p = st.xyz;
+        if !inside_element(p, 1e-6) {
+            return;
+        }
+        if abs(poly_value(cell.base, p) - pair.iso) <= p1.tol {
+            let g = poly_value_grad(cell.base, p).yzw;
+            let gw = world_gradient(cell.to_local, g);
+            let m = max(abs(gw.x), max(abs(gw.y), abs(gw.z)));
+            let n = normalize(gw / m);
+            if !is_finite3(n) {
+                return;
+            }
+            let slot = atomicAdd(&p1_counts[pair_index], 1u);
+            p1_samples[pair_index * p1.seeds + slot] = GpuSample(
+                affine_apply(cell.to_world, p),
+                p1.s_q * h * cell.scale,
+                n,
+                pair.cell,
+            );
+            return;
+        }
+    }
+}

@@ -1,0 +1,224 @@
+// Phase 2 as a render pass: one instanced quad per phase-1 sample, drawn front to back by
+// cell; each fragment refines its view ray with n_N2 directional Newton steps (Eq. 3) in the
+// cell's local coordinates. Mirrors `ihos_render::phase2`.
+
+struct View {
+    // Normalised world → clip space (column-major), computed by ihos-gpu's `clip_matrix`.
+    clip: mat4x4<f32>,
+    // Normalised world position of the eye.
+    eye: vec3<f32>,
+    // 1 for an orthographic camera, 0 for perspective.
+    ortho: u32,
+    forward: vec3<f32>,
+    // tan(fov_y / 2) (perspective) or half the visible height (orthographic).
+    half_height: f32,
+    right: vec3<f32>,
+    // Width / height.
+    aspect: f32,
+    up: vec3<f32>,
+    // Fragment tolerance on the normalised field.
+    tol: f32,
+    // Image size in pixels.
+    size: vec2<f32>,
+    // Cosine of the gradient angle threshold.
+    cos_max: f32,
+    n_n2: u32,
+    // Surface colours, one per isovalue in order (then repeated).
+    palette: array<vec4<f32>, 6>,
+}
+
+struct VertexOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) @interpolate(flat) center: vec3<f32>,
+    @location(1) @interpolate(flat) normal: vec3<f32>,
+    @location(2) @interpolate(flat) pair: u32,
+}
+
+@group(1) @binding(5) var<uniform> view: View;
+@group(1) @binding(6) var<uniform> p2: Phase1Params;
+@group(1) @binding(7) var<storage, read> p2_pairs: array<Pair>;
+@group(1) @binding(8) var<storage, read> p2_samples: array<GpuSample>;
+// The draw order: (first instance, pair) for every non-empty pair, cells front to back.
+@group(1) @binding(9) var<storage, read> p2_order: array<vec2<u32>>;
+
+// Two unit vectors spanning the plane orthogonal to n (as `tangents` of the CPU phase 2).
+fn tangent_frame(n: vec3<f32>) -> mat2x3<f32> {
+    var helper = vec3<f32>(0.0, 1.0, 0.0);
+    if abs(n.x) < 0.9 {
+        helper = vec3<f32>(1.0, 0.0, 0.0);
+    }
+    let t1 = normalize(cross(n, helper));
+    return mat2x3<f32>(t1, cross(n, t1));
+}
+
+@vertex
+fn phase2_vertex(@builtin(vertex_index) corner: u32, @builtin(instance_index) instance: u32) -> VertexOut {
+    // The order entry holding this instance: the last whose first instance is ≤ it.
+    var lo = 0u;
+    var hi = arrayLength(&p2_order);
+    while hi - lo > 1u {
+        let mid = (lo + hi) / 2u;
+        if p2_order[mid].x <= instance {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let entry = p2_order[lo];
+    let s = p2_samples[entry.y * p2.seeds + instance - entry.x];
+    let t = tangent_frame(s.normal);
+    // Triangle strip: (−1,−1), (1,−1), (−1,1), (1,1).
+    let a = f32(corner & 1u) * 2.0 - 1.0;
+    let b = f32(corner >> 1u) * 2.0 - 1.0;
+    let w = s.position + s.half_size * (a * t[0] + b * t[1]);
+    return VertexOut(view.clip * vec4<f32>(w, 1.0), s.position, s.normal, entry.y);
+}
+
+// A refined fragment: ok = 0 when it must be discarded.
+struct Hit {
+    color: vec4<f32>,
+    // Unit normal facing the viewer.
+    normal: vec3<f32>,
+    // Distance along the unit view ray, normalised world units.
+    t: f32,
+    cell: u32,
+    surface: u32,
+    // Depth-buffer value of the refined hit.
+    depth: f32,
+    ok: u32,
+}
+
+fn shade(base: vec3<f32>, n: vec3<f32>, dir: vec3<f32>) -> vec4<f32> {
+    let ndl = abs(dot(n, dir));
+    let spec = 0.35 * pow(ndl, 48.0);
+    return vec4<f32>(clamp(0.12 * base + 0.88 * base * ndl + spec, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
+}
+
+fn refine(in: VertexOut) -> Hit {
+    // In the fragment stage the position builtin is the pixel centre (x + 0.5, y + 0.5).
+    let frag = in.clip;
+    var miss: Hit;
+    miss.ok = 0u;
+    // The view ray through this pixel's centre (as `Camera::ray`).
+    let u = (2.0 * frag.x / view.size.x - 1.0) * view.aspect;
+    let v = 1.0 - 2.0 * frag.y / view.size.y;
+    var origin = view.eye;
+    var dir = view.forward;
+    if view.ortho == 1u {
+        origin = view.eye + view.half_height * (u * view.right + v * view.up);
+    } else {
+        dir = normalize(view.forward + view.half_height * (u * view.right + v * view.up));
+    }
+    let dn = dot(dir, in.normal);
+    if abs(dn) < 1e-6 {
+        return miss;
+    }
+    let t_quad = dot(in.center - origin, in.normal) / dn;
+    if !(t_quad > 0.0) {
+        return miss;
+    }
+    let pair = p2_pairs[in.pair];
+    let cell = cells[pair.cell];
+    // Newton along the ray, parametrised from the quad point so that no large local
+    // coordinate cancels.
+    let p0 = affine_apply(cell.to_local, origin + t_quad * dir);
+    let d = affine_linear(cell.to_local, dir);
+    var s = 0.0;
+    for (var k = 0u; k < view.n_n2; k++) {
+        let vd = poly_value_dir(cell.base, p0 + s * d, d);
+        if vd.y == 0.0 || !is_finite(vd.y) {
+            break;
+        }
+        s -= (vd.x - pair.iso) / vd.y;
+    }
+    let p = p0 + s * d;
+    let vg = poly_value_grad(cell.base, p);
+    let t = t_quad + s;
+    if !is_finite(t) || !(t > 0.0) || !(abs(vg.x - pair.iso) <= view.tol) || !inside_element(p, 1e-5) {
+        return miss;
+    }
+    let gw = world_gradient(cell.to_local, vg.yzw);
+    let m = max(abs(gw.x), max(abs(gw.y), abs(gw.z)));
+    let n = normalize(gw / m);
+    let c = dot(n, in.normal);
+    if !is_finite(c) || !(c >= view.cos_max) {
+        return miss;
+    }
+    var hit: Hit;
+    hit.normal = select(n, -n, dot(n, dir) > 0.0);
+    hit.color = shade(view.palette[pair.surface % 6u].xyz, hit.normal, dir);
+    hit.t = t;
+    hit.cell = cell.id;
+    hit.surface = pair.surface;
+    let c_hit = view.clip * vec4<f32>(origin + t * dir, 1.0);
+    hit.depth = c_hit.z / c_hit.w;
+    hit.ok = 1u;
+    return hit;
+}
+
+// Headless targets: colour, (normal, distance), (cell, surface, pipeline code, 0).
+struct Targets {
+    @location(0) color: vec4<f32>,
+    @location(1) normal_t: vec4<f32>,
+    @location(2) ids: vec4<u32>,
+}
+
+struct TargetsDepth {
+    @location(0) color: vec4<f32>,
+    @location(1) normal_t: vec4<f32>,
+    @location(2) ids: vec4<u32>,
+    @builtin(frag_depth) depth: f32,
+}
+
+struct ColorDepth {
+    @location(0) color: vec4<f32>,
+    @builtin(frag_depth) depth: f32,
+}
+
+// Which pipeline drew a pixel: family code · 256 + degree, + 1 (0 = none).
+const PIPELINE_CODE: u32 = POLY_FAMILY * 256u + POLY_DEGREE + 1u;
+
+fn targets(h: Hit) -> Targets {
+    return Targets(h.color, vec4<f32>(h.normal, h.t), vec4<u32>(h.cell, h.surface, PIPELINE_CODE, 0u));
+}
+
+// Headless, quad depth (the depth test keeps the quad's depth: early rejection).
+@fragment
+fn phase2_fragment_quad(in: VertexOut) -> Targets {
+    let h = refine(in);
+    if h.ok == 0u {
+        discard;
+    }
+    return targets(h);
+}
+
+// Headless, exact depth (the refined hit's depth is written).
+@fragment
+fn phase2_fragment_exact(in: VertexOut) -> TargetsDepth {
+    let h = refine(in);
+    if h.ok == 0u {
+        discard;
+    }
+    let o = targets(h);
+    return TargetsDepth(o.color, o.normal_t, o.ids, h.depth);
+}
+
+// Embedded, quad depth: colour only, into the caller's target.
+@fragment
+fn phase2_fragment_quad_color(in: VertexOut) -> @location(0) vec4<f32> {
+    let h = refine(in);
+    if h.ok == 0u {
+        discard;
+    }
+    return h.color;
+}
+
+// Embedded, exact depth: colour and the refined depth, into the caller's targets.
+@fragment
+fn phase2_fragment_exact_color(in: VertexOut) -> ColorDepth {
+    let h = refine(in);
+    if h.ok == 0u {
+        discard;
+    }
+    return ColorDepth(h.color, h.depth);
+}
