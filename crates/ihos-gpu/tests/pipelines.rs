@@ -1,0 +1,152 @@
+//! Pipeline selection and chunking (lavapipe in CI).
+
+use ihos_gpu::{GpuContext, GpuRenderer, PipelineKey, Stage, Targets, pipeline_code};
+use ihos_mesh::{Dataset, builtin};
+use ihos_render::phase2::DepthMode;
+use ihos_render::{Camera, Params};
+
+/// dg-flow without its degree-4 and degree-6 cells: hexahedra, tetrahedra and wedges of
+/// degrees 3 and 5.
+fn degrees_3_and_5() -> Dataset {
+    let mut ds = builtin::builtin("dg-flow").unwrap();
+    ds.cells.retain(|c| matches!(c.poly.degree(), 3 | 5));
+    ds
+}
+
+#[test]
+fn only_the_pipelines_of_the_data_are_created_and_each_cell_is_drawn_by_its_own() {
+    let Some(ctx) = GpuContext::for_tests() else {
+        return;
+    };
+    let ds = degrees_3_and_5();
+    let mut r = GpuRenderer::new(ctx);
+    let data = r.upload(&ds).unwrap();
+    let kinds = data.kinds();
+    println!("kinds: {kinds:?}");
+    assert!(kinds.len() >= 4, "a mixed-shape, mixed-degree dataset: {kinds:?}");
+    assert!(kinds.iter().all(|&(_, d)| d == 3 || d == 5));
+    assert!(r.pipelines().is_empty(), "uploading creates no pipeline");
+    // Isovalues across the range, so that every kind has cells crossing one.
+    let [lo, hi] = ds.field_range;
+    let isos: Vec<f64> = (1..8).map(|k| lo + (hi - lo) * f64::from(k) / 8.0).collect();
+    let params = Params::preset("fast").unwrap();
+    let surfaces = r.phase1(&data, &isos, &params).unwrap();
+    let camera = Camera::framing(ds.bounds());
+    let (frame, info) = r
+        .render(&data, &surfaces, &camera, (96, 96), &params, DepthMode::Quad)
+        .unwrap();
+    let mut created: Vec<PipelineKey> = r.pipelines().to_vec();
+    let mut expected: Vec<PipelineKey> = Vec::new();
+    for &(family, degree) in &kinds {
+        for stage in [
+            Stage::Phase1,
+            Stage::Phase2 {
+                exact_depth: false,
+                targets: Targets::Frame,
+            },
+        ] {
+            expected.push(PipelineKey {
+                family,
+                degree,
+                stage,
+            });
+        }
+    }
+    let order = |k: &PipelineKey| (k.family, k.degree, k.stage == Stage::Phase1);
+    created.sort_by_key(order);
+    expected.sort_by_key(order);
+    assert_eq!(created, expected);
+    assert!(!created.iter().any(|k| k.degree == 4), "no degree-4 pipeline");
+    // Every hit pixel was drawn by the pipeline of its cell's (family, degree).
+    let mut drawn = std::collections::BTreeSet::new();
+    for i in 0..frame.depth.len() {
+        if !frame.hit(i) {
+            assert_eq!(info.drawn_by[i], 0);
+            continue;
+        }
+        let c = &ds.cells[frame.cell[i] as usize];
+        let own = pipeline_code(c.poly.family(), c.poly.degree());
+        assert_eq!(info.drawn_by[i], own, "pixel {i}, cell {}", frame.cell[i]);
+        drawn.insert(own);
+    }
+    assert_eq!(drawn.len(), kinds.len(), "every kind shows in the frame");
+    // Rendering again, and the other depth mode, reuse or add only phase-2 pipelines.
+    let before = r.pipelines().len();
+    r.render(&data, &surfaces, &camera, (96, 96), &params, DepthMode::Quad)
+        .unwrap();
+    assert_eq!(r.pipelines().len(), before);
+    r.render(&data, &surfaces, &camera, (96, 96), &params, DepthMode::Exact)
+        .unwrap();
+    assert_eq!(r.pipelines().len(), before + kinds.len());
+}
+
+#[test]
+fn a_dataset_split_into_chunks_renders_the_frame_of_one_chunk() {
+    let Some(ctx) = GpuContext::for_tests() else {
+        return;
+    };
+    let ds = builtin::builtin("dg-flow").unwrap();
+    // 64 seeds per cell: 2 KiB of samples per cell, so that small bindings still hold one.
+    let params = Params {
+        n_s: 64,
+        ..Params::default()
+    };
+    let iso = 0.9;
+    let camera = Camera::framing(ds.bounds());
+    let render = |r: &mut GpuRenderer| {
+        let data = r.upload(&ds).unwrap();
+        let surfaces = r.phase1(&data, &[iso], &params).unwrap();
+        let samples = r.read_samples(&data, &surfaces).unwrap();
+        let (frame, _) = r
+            .render(&data, &surfaces, &camera, (128, 128), &params, DepthMode::Exact)
+            .unwrap();
+        (data.chunk_count(), surfaces.batch_count(), samples, frame)
+    };
+    let (one, one_batches, one_samples, one_frame) = render(&mut GpuRenderer::new(ctx.clone()));
+    // 8 KiB bindings: a few cells per chunk, four sample segments per batch.
+    let mut small = GpuRenderer::new(ctx).with_binding_limit(8 << 10);
+    let (many, many_batches, many_samples, many_frame) = render(&mut small);
+    println!("chunks {one} → {many}, batches {one_batches} → {many_batches}");
+    assert_eq!(one, 1);
+    assert!(many > 3, "{many} chunks");
+    assert!(many_batches > one_batches);
+    // The same samples (in another order) and the same frame.
+    let key = |s: &ihos_render::phase1::Sample| {
+        (s.cell, s.position.map(f64::to_bits), s.normal.map(f64::to_bits))
+    };
+    let mut a: Vec<_> = one_samples.samples.iter().map(key).collect();
+    let mut b: Vec<_> = many_samples.samples.iter().map(key).collect();
+    a.sort_unstable();
+    b.sort_unstable();
+    assert_eq!(a, b);
+    // Splitting changes the draw order, so where several fragments reach the same depth-buffer
+    // value a different one may win: the same surface point to f32 rounding.
+    let n = one_frame.depth.len();
+    let masks = (0..n).filter(|&i| one_frame.hit(i) != many_frame.hit(i)).count();
+    let differ: Vec<usize> = (0..n)
+        .filter(|&i| one_frame.depth[i].to_bits() != many_frame.depth[i].to_bits())
+        .collect();
+    println!("{masks} hit-mask and {} depth differences of {} hits", differ.len(), one_frame.hits());
+    assert!(one_frame.hits() > 1000);
+    assert_eq!(masks, 0);
+    assert!(differ.len() * 100 <= one_frame.hits(), "{} pixels differ", differ.len());
+    for &i in &differ {
+        let dd = (one_frame.depth[i] - many_frame.depth[i]).abs() / ds.diameter();
+        let dot: f32 = (0..3).map(|k| one_frame.normal[i][k] * many_frame.normal[i][k]).sum();
+        assert!(dd < 1e-6 && dot > 0.9999, "pixel {i}: depth {dd:e}, normal cosine {dot}");
+    }
+}
+
+#[test]
+fn a_binding_smaller_than_a_cell_is_a_clear_error() {
+    let Some(ctx) = GpuContext::for_tests() else {
+        return;
+    };
+    let ds = builtin::builtin("tangle").unwrap();
+    let r = GpuRenderer::new(ctx).with_binding_limit(256);
+    let err = r.upload(&ds).err().expect("an error").to_string();
+    assert!(
+        err.contains("cell 0") && err.contains("256 bytes"),
+        "{err}"
+    );
+}
