@@ -111,21 +111,26 @@ impl Input {
     }
 }
 
-/// [`Input::load`] with a spinner on stderr while it runs (shown only on a terminal, after
-/// half a second), so loading a large file is visibly at work.
+/// [`Input::load`] with a spinner (see [`with_spinner`]).
 pub fn load_with_spinner(input: &Input) -> Result<Dataset, String> {
-    let spinner = indicatif::ProgressBar::new_spinner().with_message("loading");
+    with_spinner("loading", || input.load())
+}
+
+/// Runs `f` with a spinner showing `message` on stderr while it runs (shown only on a
+/// terminal, after half a second), so long work without finer progress is visibly at work.
+pub fn with_spinner<T>(message: &'static str, f: impl FnOnce() -> T) -> T {
+    let spinner = indicatif::ProgressBar::new_spinner().with_message(message);
     let (done, finished) = std::sync::mpsc::channel::<()>();
     std::thread::scope(|s| {
         let spinner = &spinner;
         s.spawn(move || {
-            // Start spinning only if loading outlasts half a second.
+            // Start spinning only if the work outlasts half a second.
             if finished.recv_timeout(Duration::from_millis(500)).is_err() {
                 spinner.enable_steady_tick(Duration::from_millis(120));
                 let _ = finished.recv();
             }
         });
-        let out = input.load();
+        let out = f();
         let _ = done.send(());
         spinner.finish_and_clear();
         out

@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
+use ihos_gpu::{GpuContext, GpuRenderer};
 use ihos_render::bvh::Bvh;
 use ihos_render::phase2::{self, DepthMode};
 use ihos_render::{Camera, Params, exact, metrics, phase1};
@@ -21,10 +22,13 @@ pub enum Method {
 /// Where to compute.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Backend {
-    /// The best available. Only the CPU backend exists so far, so this is the CPU.
+    /// The GPU backend on a hardware adapter; the CPU backend when there is none or only a
+    /// software one (lavapipe), which is slower than the CPU backend.
     Auto,
     /// The CPU (rayon), always available.
     Cpu,
+    /// The GPU (wgpu: Vulkan, Metal, DX12; Mesa's lavapipe counts), or an error without one.
+    Gpu,
 }
 
 /// The depth test of the iHOS method.
@@ -239,9 +243,32 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         isos_text.join(",")
     );
     let threads = rayon::current_num_threads();
-    let backend = match args.backend {
-        Backend::Auto | Backend::Cpu => "cpu",
+    let gpu = match (args.method, args.backend) {
+        (Method::Exact, Backend::Gpu) => {
+            return Err("--backend gpu: the exact renderer runs on the CPU only".into());
+        }
+        (Method::Exact, _) | (_, Backend::Cpu) => None,
+        (Method::Ihos, Backend::Gpu) => {
+            Some(GpuContext::new().map_err(|e| format!("--backend gpu: {e}"))?)
+        }
+        (Method::Ihos, Backend::Auto) => match GpuContext::new() {
+            Ok(ctx) if ctx.info.device_type != wgpu::DeviceType::Cpu => Some(ctx),
+            Ok(ctx) => {
+                // A software device runs the same shaders several times slower than the CPU
+                // backend's native code (README, rendering benchmark).
+                eprintln!(
+                    "only a software adapter was found ({}): using the CPU backend, which is faster on this machine (--backend gpu forces the adapter)",
+                    ctx.describe()
+                );
+                None
+            }
+            Err(e) => {
+                eprintln!("{e}; using the CPU backend");
+                None
+            }
+        },
     };
+    let backend = format!("backend cpu ({threads} threads)");
     // The exact renderer takes seconds at large sizes: a progress bar (drawn only on a
     // terminal).
     let reference = || {
@@ -264,42 +291,72 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
             let t = Instant::now();
             let frame = reference();
             println!(
-                "{head}, method exact, {width}x{height}, {} pixels hit, render {:.2?}, backend {backend} ({threads} threads)",
+                "{head}, method exact, {width}x{height}, {} pixels hit, render {:.2?}, {backend}",
                 frame.hits(),
                 t.elapsed()
             );
             frame
         }
         Method::Ihos => {
-            let t = Instant::now();
-            let bar = progress_bar(active.len() as u64, "phase 1", "cells");
-            let samples = phase1::run_with_progress(&ds, &active, &isos, &params, &|| bar.inc(1));
-            bar.finish_and_clear();
-            let p1 = t.elapsed();
-            let t = Instant::now();
             let depth = if args.depth == Depth::Quad {
                 DepthMode::Quad
             } else {
                 DepthMode::Exact
             };
-            let (frame, stats) = phase2::render(
-                &ds,
-                &samples,
-                &isos,
-                &camera,
-                (width, height),
-                &params,
-                depth,
-            );
-            let p2 = t.elapsed();
-            println!(
-                "{head}, {} seeds, {} samples, phase 1 {p1:.2?}, phase 2 {p2:.2?} ({width}x{height}, {} fragments, {} pixels hit), backend {backend} ({threads} threads)",
-                samples.seeds,
-                samples.samples.len(),
-                stats.fragments,
-                frame.hits()
-            );
-            frame
+            if let Some(ctx) = gpu {
+                let adapter = ctx.describe();
+                let mut renderer = GpuRenderer::new(ctx);
+                let (frame, _, t) = crate::input::with_spinner("rendering on the GPU", || {
+                    ihos_gpu::render_dataset(
+                        &mut renderer,
+                        &ds,
+                        &isos,
+                        &camera,
+                        (width, height),
+                        &params,
+                        depth,
+                    )
+                })
+                .map_err(|e| format!("GPU backend ({adapter}): {e}"))?;
+                println!(
+                    "{head}, {} seeds, {} samples, upload {:.2?}, phase 1 {:.2?}, phase 2 {:.2?} ({width}x{height}, {} pixels hit), backend gpu: {adapter} ({} pipelines created in {:.2?})",
+                    t.seeds,
+                    t.samples,
+                    t.upload,
+                    t.phase1,
+                    t.phase2,
+                    frame.hits(),
+                    renderer.pipelines().len(),
+                    t.pipelines
+                );
+                frame
+            } else {
+                let t = Instant::now();
+                let bar = progress_bar(active.len() as u64, "phase 1", "cells");
+                let samples =
+                    phase1::run_with_progress(&ds, &active, &isos, &params, &|| bar.inc(1));
+                bar.finish_and_clear();
+                let p1 = t.elapsed();
+                let t = Instant::now();
+                let (frame, stats) = phase2::render(
+                    &ds,
+                    &samples,
+                    &isos,
+                    &camera,
+                    (width, height),
+                    &params,
+                    depth,
+                );
+                let p2 = t.elapsed();
+                println!(
+                    "{head}, {} seeds, {} samples, phase 1 {p1:.2?}, phase 2 {p2:.2?} ({width}x{height}, {} fragments, {} pixels hit), {backend}",
+                    samples.seeds,
+                    samples.samples.len(),
+                    stats.fragments,
+                    frame.hits()
+                );
+                frame
+            }
         }
     };
     frame.write_png(&args.out)?;

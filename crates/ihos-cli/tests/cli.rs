@@ -144,9 +144,10 @@ fn render_with_no_arguments_writes_a_picture() {
         "builtin:dg-flow: 133 cells,",
         " active at iso ",
         " seeds, ",
-        " samples, phase 1 ",
+        " samples, ",
+        "phase 1 ",
         ", phase 2 ",
-        "backend cpu",
+        "backend ",
     ] {
         assert!(line.contains(part), "{part:?} missing from: {line}");
     }
@@ -232,8 +233,61 @@ fn render_rejects_a_bad_size() {
             &["render", "--eye", "1,2"][..],
             "expected three finite numbers",
         ),
+        (
+            &["render", "--method", "exact", "--backend", "gpu"][..],
+            "the exact renderer runs on the CPU only",
+        ),
     ] {
         let (ok, _, err) = ihos(args);
         assert!(!ok && err.contains(want), "{args:?}: {err}");
     }
+}
+
+#[test]
+fn render_on_the_gpu_names_the_adapter_meets_the_reference_and_dumps_its_shaders() {
+    let Some(ctx) = ihos_gpu::GpuContext::for_tests() else {
+        return;
+    };
+    let dir = std::env::temp_dir().join(format!("ihos-gpu-{}", std::process::id()));
+    let shaders = dir.join("shaders");
+    std::fs::create_dir_all(&dir).unwrap();
+    let png = dir.join("t.png");
+    let out = Command::new(env!("CARGO_BIN_EXE_ihos"))
+        .args(["render", "--builtin", "tangle", "--iso", "0", "--size", "64x64"])
+        .args(["--backend", "gpu", "--depth", "exact", "--reference", "-o"])
+        .arg(&png)
+        .env("IHOS_SHADER_DUMP", &shaders)
+        .output()
+        .unwrap();
+    let (stdout, stderr) = (
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8_lossy(&out.stderr),
+    );
+    assert!(out.status.success(), "{stderr}");
+    let adapter = format!("backend gpu: {}", ctx.describe());
+    assert!(stdout.contains(&adapter), "{adapter:?} missing from: {stdout}");
+    assert!(stdout.contains("2 pipelines created"), "{stdout}");
+    // The reference metrics: holes and false hits as percentages, both small.
+    let metrics = stdout.lines().nth(1).unwrap();
+    let percent = |what: &str| -> f64 {
+        let rest = &metrics[metrics.find(what).unwrap() + what.len()..];
+        rest[..rest.find('%').unwrap()].parse().unwrap()
+    };
+    assert!(percent("holes ") < 0.5 && percent("false hits ") < 0.5, "{metrics}");
+    assert!(png.exists());
+    // tangle is one (family, degree): exactly its phase-1 and exact-depth phase-2 pipelines.
+    let mut names: Vec<String> = std::fs::read_dir(&shaders)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    assert_eq!(names.len(), 2, "{names:?}");
+    let module = names[0].strip_suffix("-phase1_project.wgsl").unwrap();
+    assert_eq!(names[1], format!("{module}-phase2_fragment_exact.wgsl"));
+    let degree: u32 = module.strip_prefix('q').unwrap().parse().unwrap();
+    let source = ihos_gpu::module_source(ihos_poly::Family::Q, degree).unwrap();
+    for n in &names {
+        assert_eq!(std::fs::read_to_string(shaders.join(n)).unwrap(), source);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }

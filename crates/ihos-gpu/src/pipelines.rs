@@ -82,6 +82,8 @@ pub(crate) struct PipelineCache {
     pipelines: HashMap<PipelineKey, Pipeline>,
     /// Creation order, for reports and tests.
     created: Vec<PipelineKey>,
+    /// Time spent creating modules and pipelines.
+    time: std::time::Duration,
     dump: Option<PathBuf>,
 }
 
@@ -101,6 +103,7 @@ impl PipelineCache {
             modules: HashMap::new(),
             pipelines: HashMap::new(),
             created: Vec::new(),
+            time: std::time::Duration::ZERO,
             dump: std::env::var_os("IHOS_SHADER_DUMP").map(PathBuf::from),
         }
     }
@@ -108,6 +111,11 @@ impl PipelineCache {
     /// The pipelines created so far, in creation order.
     pub fn created(&self) -> &[PipelineKey] {
         &self.created
+    }
+
+    /// Time spent creating modules and pipelines so far.
+    pub fn time(&self) -> std::time::Duration {
+        self.time
     }
 
     /// The pipeline of `key`, created (with its module) on first use.
@@ -118,7 +126,9 @@ impl PipelineCache {
         key: PipelineKey,
     ) -> Result<&Pipeline, GpuError> {
         if !self.pipelines.contains_key(&key) {
+            let t = std::time::Instant::now();
             let pipeline = self.create(ctx, layouts, key)?;
+            self.time += t.elapsed();
             self.pipelines.insert(key, pipeline);
             self.created.push(key);
         }

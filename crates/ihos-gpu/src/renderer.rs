@@ -86,6 +86,12 @@ impl GpuRenderer {
         self.pipelines.created()
     }
 
+    /// Time spent creating shader modules and pipelines so far (included in the calls that
+    /// created them; a driver compiles each on first use).
+    pub fn pipeline_time(&self) -> std::time::Duration {
+        self.pipelines.time()
+    }
+
     /// Uploads a dataset: every cell's coefficients (normalised to the field's range, f32,
     /// one block per cell at a base offset), its affine maps (normalised to the bounding box)
     /// and its (family, degree). Data beyond one storage binding is split into chunks of
@@ -198,43 +204,48 @@ pub fn render_dataset(
     size: (u32, u32),
     params: &Params,
     depth: DepthMode,
-) -> Result<(Frame, Timings), GpuError> {
+) -> Result<(Frame, DrawInfo, Timings), GpuError> {
+    let compile = |r: &GpuRenderer| r.pipeline_time();
     let t = std::time::Instant::now();
     let data = renderer.upload(ds)?;
     let upload = t.elapsed();
-    let t = std::time::Instant::now();
+    let (t, c) = (std::time::Instant::now(), compile(renderer));
     let surfaces = renderer.phase1(&data, isos, params)?;
-    let phase1 = t.elapsed();
-    let t = std::time::Instant::now();
+    let phase1_compile = compile(renderer) - c;
+    let phase1 = t.elapsed() - phase1_compile;
+    let (t, c) = (std::time::Instant::now(), compile(renderer));
     let (frame, info) = renderer.render(&data, &surfaces, camera, size, params, depth)?;
-    let phase2 = t.elapsed();
+    let phase2_compile = compile(renderer) - c;
+    let phase2 = t.elapsed() - phase2_compile;
     Ok((
         frame,
+        info,
         Timings {
             upload,
             phase1,
             phase2,
+            pipelines: phase1_compile + phase2_compile,
             seeds: surfaces.seeds,
             samples: surfaces.samples,
-            quads: info.quads,
         },
     ))
 }
 
 /// What [`render_dataset`] measured. Phase times include waiting for the device (phase 1
-/// reads back its counters; phase 2 reads back the frame).
+/// reads back its counters; phase 2 reads back the frame) but not pipeline creation, which is
+/// reported apart: it happens once per (family, degree, entry point) in a renderer's life.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Timings {
     /// Uploading the dataset.
     pub upload: std::time::Duration,
-    /// Phase 1, including pipeline creation on first use.
+    /// Phase 1.
     pub phase1: std::time::Duration,
-    /// Phase 2 and the frame's readback, including pipeline creation on first use.
+    /// Phase 2 and the frame's readback.
     pub phase2: std::time::Duration,
+    /// Creating the shader modules and pipelines the render needed.
+    pub pipelines: std::time::Duration,
     /// Seeds placed.
     pub seeds: usize,
     /// Samples found.
     pub samples: usize,
-    /// Quads drawn.
-    pub quads: u64,
 }
