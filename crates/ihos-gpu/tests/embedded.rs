@@ -1,0 +1,87 @@
+//! Embedded rendering (`examples/embedded.rs`): ihos draws into an application's targets on
+//! the application's device, depth tested against the application's own geometry.
+
+#[expect(dead_code, reason = "the example's main is not called here")]
+#[path = "../examples/embedded.rs"]
+mod embedded;
+
+use ihos_gpu::{EmbedTarget, GpuContext, GpuRenderer};
+use ihos_render::phase2::DepthMode;
+use ihos_render::shade::BACKGROUND;
+use ihos_render::{Camera, Params};
+
+const N: u32 = 128;
+
+#[test]
+fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth() {
+    let Some(ctx) = GpuContext::for_tests() else {
+        return;
+    };
+    let (device, queue) = (ctx.device.clone(), ctx.queue.clone());
+    let ds = ihos_mesh::builtin::builtin("tangle").unwrap();
+    let mut r = GpuRenderer::new(ctx);
+    let params = Params::default();
+    let data = r.upload(&ds).unwrap();
+    let surfaces = r.phase1(&data, &[0.0], &params).unwrap();
+    let camera = Camera::framing(ds.bounds());
+    let (frame, _) = r
+        .render(&data, &surfaces, &camera, (N, N), &params, DepthMode::Exact)
+        .unwrap();
+    let bg = BACKGROUND.map(|c| f64::from(c) / 255.0);
+    let background = wgpu::Color {
+        r: bg[0],
+        g: bg[1],
+        b: bg[2],
+        a: bg[3],
+    };
+    let clip = r.clip_from_world(&data, &surfaces, &camera, 1.0);
+    let bounds = ds.bounds();
+    let z = 0.5 * (bounds[0][2] + bounds[1][2]);
+    let mut draw = |floor| {
+        let scene = embedded::draw_scene(&device, &queue, (N, N), background, floor);
+        let (color, depth) = (
+            scene.color.create_view(&Default::default()),
+            scene.depth.create_view(&Default::default()),
+        );
+        let target = EmbedTarget {
+            color: &color,
+            color_format: embedded::COLOR,
+            depth: &depth,
+            depth_format: embedded::DEPTH,
+            size: (N, N),
+        };
+        let mut encoder = device.create_command_encoder(&Default::default());
+        r.render_into(&mut encoder, &target, &data, &surfaces, &camera, &params, DepthMode::Exact)
+            .unwrap();
+        queue.submit([encoder.finish()]);
+        embedded::read_color(&device, &queue, &scene.color)
+    };
+    // Over an empty scene: the headless frame's colours, pixel for pixel.
+    assert_eq!(draw(None), frame.color);
+    // Over the floor: the surface where it is nearer than the floor, the floor where not.
+    let over_floor = draw(Some((clip, bounds, z)));
+    let floor_color = embedded::FLOOR.map(|c| (c * 255.0).round() as u8);
+    let (mut in_front, mut behind) = (0, 0);
+    for y in 0..N {
+        for x in 0..N {
+            let i = (y * N + x) as usize;
+            let ray = camera.ray(x, y, N, N);
+            let t = (z - ray.origin[2]) / ray.dir[2];
+            let p = [0, 1].map(|a| ray.origin[a] + t * ray.dir[a]);
+            let on_floor = t > 0.0 && (0..2).all(|a| p[a] > bounds[0][a] && p[a] < bounds[1][a]);
+            if !on_floor || !frame.hit(i) {
+                continue;
+            }
+            let margin = 1e-3 * ds.diameter();
+            if frame.depth[i] < t - margin {
+                assert_eq!(over_floor[i], frame.color[i], "pixel ({x}, {y}) in front");
+                in_front += 1;
+            } else if frame.depth[i] > t + margin {
+                assert_eq!(over_floor[i], floor_color, "pixel ({x}, {y}) behind");
+                behind += 1;
+            }
+        }
+    }
+    println!("{in_front} surface pixels in front of the floor, {behind} behind it");
+    assert!(in_front > 200 && behind > 200);
+}
