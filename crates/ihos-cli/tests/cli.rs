@@ -253,7 +253,15 @@ fn render_on_the_gpu_names_the_adapter_meets_the_reference_and_dumps_its_shaders
     std::fs::create_dir_all(&dir).unwrap();
     let png = dir.join("t.png");
     let out = Command::new(env!("CARGO_BIN_EXE_ihos"))
-        .args(["render", "--builtin", "tangle", "--iso", "0", "--size", "64x64"])
+        .args([
+            "render",
+            "--builtin",
+            "tangle",
+            "--iso",
+            "0",
+            "--size",
+            "64x64",
+        ])
         .args(["--backend", "gpu", "--depth", "exact", "--reference", "-o"])
         .arg(&png)
         .env("IHOS_SHADER_DUMP", &shaders)
@@ -265,7 +273,10 @@ fn render_on_the_gpu_names_the_adapter_meets_the_reference_and_dumps_its_shaders
     );
     assert!(out.status.success(), "{stderr}");
     let adapter = format!("backend gpu: {}", ctx.describe());
-    assert!(stdout.contains(&adapter), "{adapter:?} missing from: {stdout}");
+    assert!(
+        stdout.contains(&adapter),
+        "{adapter:?} missing from: {stdout}"
+    );
     assert!(stdout.contains("2 pipelines created"), "{stdout}");
     // The reference metrics: holes and false hits as percentages, both small.
     let metrics = stdout.lines().nth(1).unwrap();
@@ -273,7 +284,10 @@ fn render_on_the_gpu_names_the_adapter_meets_the_reference_and_dumps_its_shaders
         let rest = &metrics[metrics.find(what).unwrap() + what.len()..];
         rest[..rest.find('%').unwrap()].parse().unwrap()
     };
-    assert!(percent("holes ") < 0.5 && percent("false hits ") < 0.5, "{metrics}");
+    assert!(
+        percent("holes ") < 0.5 && percent("false hits ") < 0.5,
+        "{metrics}"
+    );
     assert!(png.exists());
     // tangle is one (family, degree): exactly its phase-1 and exact-depth phase-2 pipelines.
     let mut names: Vec<String> = std::fs::read_dir(&shaders)

@@ -33,6 +33,17 @@ struct Floor { clip: mat4x4<f32>, lo: vec4<f32>, hi: vec4<f32>, color: vec4<f32>
 @fragment fn fs() -> @location(0) vec4<f32> { return floor.color; }
 ";
 
+/// The application's floor: a horizontal square over the box `bounds` at height `z`, drawn
+/// with ihos's world → clip matrix `clip`.
+pub struct Floor {
+    /// [`GpuRenderer::clip_from_world`] for the camera.
+    pub clip: [[f32; 4]; 4],
+    /// The box whose x and y extent the floor covers.
+    pub bounds: [[f64; 3]; 2],
+    /// Its height.
+    pub z: f64,
+}
+
 /// The application's targets.
 pub struct Scene {
     /// Colour.
@@ -41,14 +52,13 @@ pub struct Scene {
     pub depth: wgpu::Texture,
 }
 
-/// Creates the targets, clears them to `background`, and draws the floor at height `z`
-/// over the box `[lo, hi]` with `clip` (when given).
+/// Creates the targets, clears them to `background`, and draws the floor (when given).
 pub fn draw_scene(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     size: (u32, u32),
     background: wgpu::Color,
-    floor: Option<([[f32; 4]; 4], [[f64; 3]; 2], f64)>,
+    floor: Option<Floor>,
 ) -> Scene {
     let texture = |format, usage| {
         device.create_texture(&wgpu::TextureDescriptor {
@@ -98,7 +108,12 @@ pub fn draw_scene(
         occlusion_query_set: None,
         multiview_mask: None,
     });
-    if let Some((clip, [lo, hi], z)) = floor {
+    if let Some(Floor {
+        clip,
+        bounds: [lo, hi],
+        z,
+    }) = floor
+    {
         let mut uniform: Vec<f32> = clip.iter().flatten().copied().collect();
         uniform.extend([lo[0] as f32, lo[1] as f32, z as f32, 0.0]);
         uniform.extend([hi[0] as f32, hi[1] as f32, z as f32, 0.0]);
@@ -186,20 +201,30 @@ pub fn read_color(device: &wgpu::Device, queue: &wgpu::Queue, t: &wgpu::Texture)
         t.size(),
     );
     queue.submit([encoder.finish()]);
-    buffer.slice(..).map_async(wgpu::MapMode::Read, |r| r.expect("mapping"));
+    buffer
+        .slice(..)
+        .map_async(wgpu::MapMode::Read, |r| r.expect("mapping"));
     device
         .poll(wgpu::PollType::wait_indefinitely())
         .expect("device");
-    let bytes = buffer.slice(..).get_mapped_range().expect("mapped").to_vec();
+    let bytes = buffer
+        .slice(..)
+        .get_mapped_range()
+        .expect("mapped")
+        .to_vec();
     (0..h as usize)
         .flat_map(|y| {
-            bytemuck::pod_collect_to_vec::<u8, [u8; 4]>(&bytes[y * row as usize..][..w as usize * 4])
+            bytemuck::pod_collect_to_vec::<u8, [u8; 4]>(
+                &bytes[y * row as usize..][..w as usize * 4],
+            )
         })
         .collect()
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let out = std::env::args().nth(1).unwrap_or_else(|| "embedded.png".into());
+    let out = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "embedded.png".into());
     // The application's device (any wgpu device works; here the first adapter).
     let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle());
     let adapter = pollster::block_on(instance.request_adapter(&Default::default()))?;
@@ -229,7 +254,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         b: 0.24,
         a: 1.0,
     };
-    let scene = draw_scene(&device, &queue, size, background, Some((clip, bounds, mid)));
+    let scene = draw_scene(
+        &device,
+        &queue,
+        size,
+        background,
+        Some(Floor {
+            clip,
+            bounds,
+            z: mid,
+        }),
+    );
     let (color, depth) = (
         scene.color.create_view(&Default::default()),
         scene.depth.create_view(&Default::default()),
@@ -242,7 +277,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         size,
     };
     let mut encoder = device.create_command_encoder(&Default::default());
-    let quads = ihos.render_into(&mut encoder, &target, &data, &surfaces, &camera, &params, DepthMode::Exact)?;
+    let quads = ihos.render_into(
+        &mut encoder,
+        &target,
+        &data,
+        &surfaces,
+        &camera,
+        &params,
+        DepthMode::Exact,
+    )?;
     queue.submit([encoder.finish()]);
     let pixels = read_color(&device, &queue, &scene.color);
     let img = image::RgbaImage::from_raw(size.0, size.1, pixels.into_iter().flatten().collect())

@@ -77,7 +77,7 @@ impl Normalization {
     }
 
     /// `to_local` of a cell, taking normalised world points.
-    fn to_local(&self, m: &Affine) -> Affine {
+    fn local_map(&self, m: &Affine) -> Affine {
         let mut out = Affine {
             a: m.a.map(|r| r.map(|x| x * self.length)),
             b: m.b,
@@ -89,7 +89,7 @@ impl Normalization {
     }
 
     /// `to_world` of a cell, giving normalised world points.
-    fn to_world(&self, m: &Affine) -> Affine {
+    fn world_map(&self, m: &Affine) -> Affine {
         Affine {
             a: m.a.map(|r| r.map(|x| x / self.length)),
             b: [0, 1, 2].map(|i| (m.b[i] - self.center[i]) / self.length),
@@ -242,9 +242,9 @@ fn rows(m: &Affine) -> [[f32; 4]; 3] {
 }
 
 fn cell_record(norm: &Normalization, c: &ihos_mesh::Cell, base: u32, id: u32) -> CellData {
-    let to_world = norm.to_world(&c.to_world);
+    let to_world = norm.world_map(&c.to_world);
     CellData {
-        to_local: rows(&norm.to_local(&c.to_local)),
+        to_local: rows(&norm.local_map(&c.to_local)),
         to_world: rows(&to_world),
         base,
         id,

@@ -153,17 +153,19 @@ impl PipelineCache {
                     message: e.to_string(),
                 })?;
         }
-        if !self.modules.contains_key(&(family, degree)) {
-            let module = ctx.checked(&format!("module {name}.wgsl"), || {
-                ctx.device
-                    .create_shader_module(wgpu::ShaderModuleDescriptor {
-                        label: Some(&name),
-                        source: wgpu::ShaderSource::Wgsl(Cow::Borrowed(source)),
-                    })
-            })?;
-            self.modules.insert((family, degree), module);
-        }
-        let module = &self.modules[&(family, degree)];
+        let module = match self.modules.entry((family, degree)) {
+            std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+            std::collections::hash_map::Entry::Vacant(e) => {
+                e.insert(ctx.checked(&format!("module {name}.wgsl"), || {
+                    ctx.device
+                        .create_shader_module(wgpu::ShaderModuleDescriptor {
+                            label: Some(&name),
+                            source: wgpu::ShaderSource::Wgsl(Cow::Borrowed(source)),
+                        })
+                })?)
+            }
+        };
+        let module = &*module;
         let what = format!("pipeline {name}/{}", key.entry_point());
         let label = what.as_str();
         match key.stage {

@@ -44,8 +44,10 @@ impl GpuRenderer {
     /// through [`GpuContext::from_device`]).
     pub fn new(ctx: GpuContext) -> Self {
         let limits = ctx.device.limits();
-        let binding_limit =
-            u64::from(limits.max_storage_buffer_binding_size).min(limits.max_buffer_size) & !3;
+        let binding_limit = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size)
+            & !3;
         Self {
             layouts: Layouts::new(&ctx.device),
             pipelines: PipelineCache::new(),

@@ -51,15 +51,23 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
             size: (N, N),
         };
         let mut encoder = device.create_command_encoder(&Default::default());
-        r.render_into(&mut encoder, &target, &data, &surfaces, &camera, &params, DepthMode::Exact)
-            .unwrap();
+        r.render_into(
+            &mut encoder,
+            &target,
+            &data,
+            &surfaces,
+            &camera,
+            &params,
+            DepthMode::Exact,
+        )
+        .unwrap();
         queue.submit([encoder.finish()]);
         embedded::read_color(&device, &queue, &scene.color)
     };
     // Over an empty scene: the headless frame's colours, pixel for pixel.
     assert_eq!(draw(None), frame.color);
     // Over the floor: the surface where it is nearer than the floor, the floor where not.
-    let over_floor = draw(Some((clip, bounds, z)));
+    let over_floor = draw(Some(embedded::Floor { clip, bounds, z }));
     let floor_color = embedded::FLOOR.map(|c| (c * 255.0).round() as u8);
     let (mut in_front, mut behind) = (0, 0);
     for y in 0..N {

@@ -23,17 +23,29 @@ fn only_the_pipelines_of_the_data_are_created_and_each_cell_is_drawn_by_its_own(
     let data = r.upload(&ds).unwrap();
     let kinds = data.kinds();
     println!("kinds: {kinds:?}");
-    assert!(kinds.len() >= 4, "a mixed-shape, mixed-degree dataset: {kinds:?}");
+    assert!(
+        kinds.len() >= 4,
+        "a mixed-shape, mixed-degree dataset: {kinds:?}"
+    );
     assert!(kinds.iter().all(|&(_, d)| d == 3 || d == 5));
     assert!(r.pipelines().is_empty(), "uploading creates no pipeline");
     // Isovalues across the range, so that every kind has cells crossing one.
     let [lo, hi] = ds.field_range;
-    let isos: Vec<f64> = (1..8).map(|k| lo + (hi - lo) * f64::from(k) / 8.0).collect();
+    let isos: Vec<f64> = (1..8)
+        .map(|k| lo + (hi - lo) * f64::from(k) / 8.0)
+        .collect();
     let params = Params::preset("fast").unwrap();
     let surfaces = r.phase1(&data, &isos, &params).unwrap();
     let camera = Camera::framing(ds.bounds());
     let (frame, info) = r
-        .render(&data, &surfaces, &camera, (96, 96), &params, DepthMode::Quad)
+        .render(
+            &data,
+            &surfaces,
+            &camera,
+            (96, 96),
+            &params,
+            DepthMode::Quad,
+        )
         .unwrap();
     let mut created: Vec<PipelineKey> = r.pipelines().to_vec();
     let mut expected: Vec<PipelineKey> = Vec::new();
@@ -56,7 +68,10 @@ fn only_the_pipelines_of_the_data_are_created_and_each_cell_is_drawn_by_its_own(
     created.sort_by_key(order);
     expected.sort_by_key(order);
     assert_eq!(created, expected);
-    assert!(!created.iter().any(|k| k.degree == 4), "no degree-4 pipeline");
+    assert!(
+        !created.iter().any(|k| k.degree == 4),
+        "no degree-4 pipeline"
+    );
     // Every hit pixel was drawn by the pipeline of its cell's (family, degree).
     let mut drawn = std::collections::BTreeSet::new();
     for i in 0..frame.depth.len() {
@@ -72,11 +87,25 @@ fn only_the_pipelines_of_the_data_are_created_and_each_cell_is_drawn_by_its_own(
     assert_eq!(drawn.len(), kinds.len(), "every kind shows in the frame");
     // Rendering again, and the other depth mode, reuse or add only phase-2 pipelines.
     let before = r.pipelines().len();
-    r.render(&data, &surfaces, &camera, (96, 96), &params, DepthMode::Quad)
-        .unwrap();
+    r.render(
+        &data,
+        &surfaces,
+        &camera,
+        (96, 96),
+        &params,
+        DepthMode::Quad,
+    )
+    .unwrap();
     assert_eq!(r.pipelines().len(), before);
-    r.render(&data, &surfaces, &camera, (96, 96), &params, DepthMode::Exact)
-        .unwrap();
+    r.render(
+        &data,
+        &surfaces,
+        &camera,
+        (96, 96),
+        &params,
+        DepthMode::Exact,
+    )
+    .unwrap();
     assert_eq!(r.pipelines().len(), before + kinds.len());
 }
 
@@ -98,7 +127,14 @@ fn a_dataset_split_into_chunks_renders_the_frame_of_one_chunk() {
         let surfaces = r.phase1(&data, &[iso], &params).unwrap();
         let samples = r.read_samples(&data, &surfaces).unwrap();
         let (frame, _) = r
-            .render(&data, &surfaces, &camera, (128, 128), &params, DepthMode::Exact)
+            .render(
+                &data,
+                &surfaces,
+                &camera,
+                (128, 128),
+                &params,
+                DepthMode::Exact,
+            )
             .unwrap();
         (data.chunk_count(), surfaces.batch_count(), samples, frame)
     };
@@ -112,7 +148,11 @@ fn a_dataset_split_into_chunks_renders_the_frame_of_one_chunk() {
     assert!(many_batches > one_batches);
     // The same samples (in another order) and the same frame.
     let key = |s: &ihos_render::phase1::Sample| {
-        (s.cell, s.position.map(f64::to_bits), s.normal.map(f64::to_bits))
+        (
+            s.cell,
+            s.position.map(f64::to_bits),
+            s.normal.map(f64::to_bits),
+        )
     };
     let mut a: Vec<_> = one_samples.samples.iter().map(key).collect();
     let mut b: Vec<_> = many_samples.samples.iter().map(key).collect();
@@ -122,18 +162,33 @@ fn a_dataset_split_into_chunks_renders_the_frame_of_one_chunk() {
     // Splitting changes the draw order, so where several fragments reach the same depth-buffer
     // value a different one may win: the same surface point to f32 rounding.
     let n = one_frame.depth.len();
-    let masks = (0..n).filter(|&i| one_frame.hit(i) != many_frame.hit(i)).count();
+    let masks = (0..n)
+        .filter(|&i| one_frame.hit(i) != many_frame.hit(i))
+        .count();
     let differ: Vec<usize> = (0..n)
         .filter(|&i| one_frame.depth[i].to_bits() != many_frame.depth[i].to_bits())
         .collect();
-    println!("{masks} hit-mask and {} depth differences of {} hits", differ.len(), one_frame.hits());
+    println!(
+        "{masks} hit-mask and {} depth differences of {} hits",
+        differ.len(),
+        one_frame.hits()
+    );
     assert!(one_frame.hits() > 1000);
     assert_eq!(masks, 0);
-    assert!(differ.len() * 100 <= one_frame.hits(), "{} pixels differ", differ.len());
+    assert!(
+        differ.len() * 100 <= one_frame.hits(),
+        "{} pixels differ",
+        differ.len()
+    );
     for &i in &differ {
         let dd = (one_frame.depth[i] - many_frame.depth[i]).abs() / ds.diameter();
-        let dot: f32 = (0..3).map(|k| one_frame.normal[i][k] * many_frame.normal[i][k]).sum();
-        assert!(dd < 1e-6 && dot > 0.9999, "pixel {i}: depth {dd:e}, normal cosine {dot}");
+        let dot: f32 = (0..3)
+            .map(|k| one_frame.normal[i][k] * many_frame.normal[i][k])
+            .sum();
+        assert!(
+            dd < 1e-6 && dot > 0.9999,
+            "pixel {i}: depth {dd:e}, normal cosine {dot}"
+        );
     }
 }
 
@@ -145,8 +200,35 @@ fn a_binding_smaller_than_a_cell_is_a_clear_error() {
     let ds = builtin::builtin("tangle").unwrap();
     let r = GpuRenderer::new(ctx).with_binding_limit(256);
     let err = r.upload(&ds).err().expect("an error").to_string();
+    assert!(err.contains("cell 0") && err.contains("256 bytes"), "{err}");
+}
+
+#[test]
+fn a_frame_beyond_the_device_is_a_clear_error() {
+    let Some(ctx) = GpuContext::for_tests() else {
+        return;
+    };
+    let max = ctx.device.limits().max_texture_dimension_2d;
+    let ds = builtin::builtin("tangle").unwrap();
+    let mut r = GpuRenderer::new(ctx);
+    let params = Params::preset("fast").unwrap();
+    let data = r.upload(&ds).unwrap();
+    let surfaces = r.phase1(&data, &[0.0], &params).unwrap();
+    let camera = Camera::framing(ds.bounds());
+    let err = r
+        .render(
+            &data,
+            &surfaces,
+            &camera,
+            (max + 1, 8),
+            &params,
+            DepthMode::Quad,
+        )
+        .map(|_| ())
+        .expect_err("an error")
+        .to_string();
     assert!(
-        err.contains("cell 0") && err.contains("256 bytes"),
+        err.contains(&format!("{}x8", max + 1)) && err.contains(&format!("1..={max}")),
         "{err}"
     );
 }
