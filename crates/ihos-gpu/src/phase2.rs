@@ -267,6 +267,63 @@ fn record(
     Ok(quads)
 }
 
+/// Begins phase 2's render pass over `colors` (each with its load operation) and `depth`.
+fn begin_pass<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
+    label: &str,
+    colors: &[(&wgpu::TextureView, wgpu::LoadOp<wgpu::Color>)],
+    depth: &wgpu::TextureView,
+    depth_load: wgpu::LoadOp<f32>,
+) -> wgpu::RenderPass<'e> {
+    let attachments: Vec<Option<wgpu::RenderPassColorAttachment<'_>>> = colors
+        .iter()
+        .map(|&(view, load)| {
+            Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load,
+                    store: wgpu::StoreOp::Store,
+                },
+            })
+        })
+        .collect();
+    encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &attachments,
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: depth,
+            depth_ops: Some(wgpu::Operations {
+                load: depth_load,
+                store: wgpu::StoreOp::Store,
+            }),
+            stencil_ops: None,
+        }),
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    })
+}
+
+/// The view uniform and the draws of one frame.
+fn prepare(
+    renderer: &GpuRenderer,
+    data: &GpuDataset,
+    surfaces: &GpuSurfaces,
+    camera: &Camera,
+    size: (u32, u32),
+    params: &Params,
+) -> Vec<Draw> {
+    let view = buffer_with(
+        renderer.context(),
+        "ihos view",
+        bytemuck::bytes_of(&view_data(data, surfaces, camera, size, params)),
+        wgpu::BufferUsages::UNIFORM,
+    );
+    draws(renderer, data, surfaces, camera, &view)
+}
+
 fn texture(
     renderer: &GpuRenderer,
     (w, h): (u32, u32),
@@ -309,13 +366,7 @@ pub(crate) fn render(
         )));
     }
     let ctx = renderer.context().clone();
-    let view = buffer_with(
-        &ctx,
-        "ihos view",
-        bytemuck::bytes_of(&view_data(data, surfaces, camera, size, params)),
-        wgpu::BufferUsages::UNIFORM,
-    );
-    let draws = draws(renderer, data, surfaces, camera, &view);
+    let draws = prepare(renderer, data, surfaces, camera, size, params);
     let bytes_per_pixel = [4u32, 16, 16];
     let (targets, depth_tex) = ctx.allocating(
         &format!("a {width}x{height} frame"),
@@ -344,36 +395,18 @@ pub(crate) fn render(
     ];
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     let quads = {
-        let attachments: Vec<Option<wgpu::RenderPassColorAttachment<'_>>> = views
+        let colors: Vec<_> = views
             .iter()
             .zip(clears)
-            .map(|(v, clear)| {
-                Some(wgpu::RenderPassColorAttachment {
-                    view: v,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(clear),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })
-            })
+            .map(|(v, clear)| (v, wgpu::LoadOp::Clear(clear)))
             .collect();
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("ihos phase 2"),
-            color_attachments: &attachments,
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &depth_view,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let mut pass = begin_pass(
+            &mut encoder,
+            "ihos phase 2",
+            &colors,
+            &depth_view,
+            wgpu::LoadOp::Clear(1.0),
+        );
         record(
             renderer,
             data,
@@ -454,37 +487,14 @@ pub(crate) fn render_into(
     params: &Params,
     depth: DepthMode,
 ) -> Result<u64, GpuError> {
-    let ctx = renderer.context().clone();
-    let view = buffer_with(
-        &ctx,
-        "ihos view",
-        bytemuck::bytes_of(&view_data(data, surfaces, camera, target.size, params)),
-        wgpu::BufferUsages::UNIFORM,
+    let draws = prepare(renderer, data, surfaces, camera, target.size, params);
+    let mut pass = begin_pass(
+        encoder,
+        "ihos phase 2 (embedded)",
+        &[(target.color, wgpu::LoadOp::Load)],
+        target.depth,
+        wgpu::LoadOp::Load,
     );
-    let draws = draws(renderer, data, surfaces, camera, &view);
-    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-        label: Some("ihos phase 2 (embedded)"),
-        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-            view: target.color,
-            depth_slice: None,
-            resolve_target: None,
-            ops: wgpu::Operations {
-                load: wgpu::LoadOp::Load,
-                store: wgpu::StoreOp::Store,
-            },
-        })],
-        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-            view: target.depth,
-            depth_ops: Some(wgpu::Operations {
-                load: wgpu::LoadOp::Load,
-                store: wgpu::StoreOp::Store,
-            }),
-            stencil_ops: None,
-        }),
-        timestamp_writes: None,
-        occlusion_query_set: None,
-        multiview_mask: None,
-    });
     record(
         renderer,
         data,
