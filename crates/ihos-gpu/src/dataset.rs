@@ -222,16 +222,6 @@ impl GpuDataset {
         let k = self.chunks.partition_point(|c| c.first <= cell) - 1;
         (k, cell - self.chunks[k].first)
     }
-
-    /// The number of cells.
-    pub fn len(&self) -> usize {
-        self.kinds.len()
-    }
-
-    /// Whether there are no cells.
-    pub fn is_empty(&self) -> bool {
-        self.kinds.is_empty()
-    }
 }
 
 fn rows(m: &Affine) -> [[f32; 4]; 3] {

@@ -80,6 +80,7 @@ pub(crate) fn run(
     let mut max_half: f64 = 0.0;
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     let mut counts_bufs = Vec::new();
+    let max_x = u64::from(ctx.device.limits().max_compute_workgroups_per_dimension);
     for ((chunk, family, degree), mut pairs) in groups {
         pairs.sort_unstable();
         let first = data.chunks[chunk].first;
@@ -125,7 +126,6 @@ pub(crate) fn run(
                 .collect();
             let invocations = part.len() as u64 * per_pair;
             let groups_needed = invocations.div_ceil(u64::from(WORKGROUP));
-            let max_x = u64::from(ctx.device.limits().max_compute_workgroups_per_dimension);
             let gx = groups_needed.min(max_x);
             let gy = groups_needed.div_ceil(gx);
             let p1 = Phase1Params {
