@@ -31,7 +31,7 @@ struct EvalParams {
 @group(1) @binding(11) var<storage, read_write> eval_results: array<EvalResult>;
 @group(1) @binding(12) var<uniform> eval_params: EvalParams;
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(EVAL_WORKGROUP)
 fn eval_batch(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
     if i >= eval_params.count {

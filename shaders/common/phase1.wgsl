@@ -1,7 +1,7 @@
 // Phase 1 as a compute pass: one invocation per (pair, seed), a pair being an active cell and
-// one isovalue crossing it. Mirrors `ihos_render::phase1`: n_i damped gradient steps (the
-// Newton flow), then up to n_N1 directional Newton steps along the gradient (Eq. 2), kept when
-// |f − iso| ≤ tol inside the cell. Survivors are appended to the pair's segment of the sample
+// one isovalue crossing it. Mirrors `ihos_cpu::phase1` with the same constants: n_i damped
+// gradient steps (the Newton flow), then up to n_N1 directional Newton steps along the
+// gradient (Eq. 2), kept when |f − iso| ≤ tol inside the cell. Survivors are appended to the pair's segment of the sample
 // buffer with an atomic counter (wgpu has no geometry shaders or transform feedback).
 
 struct Phase1Params {
@@ -67,7 +67,7 @@ fn gradient_step(base: u32, p: vec3<f32>, iso: f32, damping: f32, max_len: f32) 
     return vec4<f32>(p + s * g, 1.0);
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(PHASE1_WORKGROUP)
 fn phase1_project(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.y * p1.row + gid.x;
     if gid.x >= p1.row || i >= p1.pairs * p1.seeds {
@@ -78,21 +78,22 @@ fn phase1_project(@builtin(global_invocation_id) gid: vec3<u32>) {
     let cell = cells[pair.cell];
     var p = p1_seeds[i % p1.seeds].xyz;
     let h = p1.h;
-    let dt = 1.0 / f32(max(p1.n_i, 1u));
+    // As ihos_core::policy::integration_damping.
+    let damping = INTEGRATION_GAIN / f32(max(p1.n_i, 1u));
     for (var k = 0u; k < p1.n_i; k++) {
-        let st = gradient_step(cell.base, p, pair.iso, dt * 4.0, h);
+        let st = gradient_step(cell.base, p, pair.iso, damping, INTEGRATION_MAX_STEP * h);
         if st.w == 0.0 {
             return;
         }
         p = st.xyz;
     }
     for (var k = 0u; k < p1.n_n1; k++) {
-        let st = gradient_step(cell.base, p, pair.iso, 1.0, 2.0 * h);
+        let st = gradient_step(cell.base, p, pair.iso, 1.0, PROJECTION_MAX_STEP * h);
         if st.w == 0.0 {
             return;
         }
         p = st.xyz;
-        if !inside_element(p, 1e-6) {
+        if !inside_element(p, SEED_INSIDE_TOL) {
             return;
         }
         if abs(poly_value(cell.base, p) - pair.iso) <= p1.tol {

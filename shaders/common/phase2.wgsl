@@ -1,6 +1,6 @@
 // Phase 2 as a render pass: one instanced quad per phase-1 sample, drawn front to back by
 // cell; each fragment refines its view ray with n_N2 directional Newton steps (Eq. 3) in the
-// cell's local coordinates. Mirrors `ihos_render::phase2`.
+// cell's local coordinates. Mirrors `ihos_cpu::phase2` with the same constants.
 
 struct View {
     // Normalised world → clip space (column-major), computed by ihos-gpu's `clip_matrix`.
@@ -18,13 +18,15 @@ struct View {
     up: vec3<f32>,
     // Fragment tolerance on the normalised field.
     tol: f32,
-    // Image size in pixels.
+    // The viewport's top-left corner in target pixels.
+    origin: vec2<f32>,
+    // The viewport's size in pixels.
     size: vec2<f32>,
     // Cosine of the gradient angle threshold.
     cos_max: f32,
     n_n2: u32,
     // Surface colours, one per isovalue in order (then repeated).
-    palette: array<vec4<f32>, 6>,
+    palette: array<vec4<f32>, PALETTE_LEN>,
 }
 
 struct VertexOut {
@@ -41,10 +43,10 @@ struct VertexOut {
 // The draw order: (first instance, pair) for every non-empty pair, cells front to back.
 @group(1) @binding(9) var<storage, read> p2_order: array<vec2<u32>>;
 
-// Two unit vectors spanning the plane orthogonal to n (as `tangents` of the CPU phase 2).
+// Two unit vectors spanning the plane orthogonal to n (as ihos_core::policy::tangent_frame).
 fn tangent_frame(n: vec3<f32>) -> mat2x3<f32> {
     var helper = vec3<f32>(0.0, 1.0, 0.0);
-    if abs(n.x) < 0.9 {
+    if abs(n.x) < TANGENT_HELPER_SWITCH {
         helper = vec3<f32>(1.0, 0.0, 0.0);
     }
     let t1 = normalize(cross(n, helper));
@@ -88,18 +90,21 @@ struct Hit {
     ok: u32,
 }
 
+// As ihos_core::shade.
 fn shade(base: vec3<f32>, n: vec3<f32>, dir: vec3<f32>) -> vec4<f32> {
     let ndl = abs(dot(n, dir));
-    let spec = 0.35 * pow(ndl, 48.0);
-    return vec4<f32>(clamp(0.12 * base + 0.88 * base * ndl + spec, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
+    let spec = SHADE_SPECULAR * pow(ndl, SHADE_SHININESS);
+    let c = SHADE_AMBIENT * base + SHADE_DIFFUSE * base * ndl + spec;
+    return vec4<f32>(clamp(c, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
 }
 
 fn refine(in: VertexOut) -> Hit {
-    // In the fragment stage the position builtin is the pixel centre (x + 0.5, y + 0.5).
-    let frag = in.clip;
+    // In the fragment stage the position builtin is the pixel centre (x + 0.5, y + 0.5) in
+    // target pixels; rays are relative to the viewport.
+    let frag = in.clip.xy - view.origin;
     var miss: Hit;
     miss.ok = 0u;
-    // The view ray through this pixel's centre (as `Camera::ray`).
+    // The view ray through this pixel's centre (as ihos_core's `Camera::ray_through`).
     let u = (2.0 * frag.x / view.size.x - 1.0) * view.aspect;
     let v = 1.0 - 2.0 * frag.y / view.size.y;
     var origin = view.eye;
@@ -110,7 +115,7 @@ fn refine(in: VertexOut) -> Hit {
         dir = normalize(view.forward + view.half_height * (u * view.right + v * view.up));
     }
     let dn = dot(dir, in.normal);
-    if abs(dn) < 1e-6 {
+    if abs(dn) < GRAZING_COS {
         return miss;
     }
     let t_quad = dot(in.center - origin, in.normal) / dn;
@@ -134,7 +139,7 @@ fn refine(in: VertexOut) -> Hit {
     let p = p0 + s * d;
     let vg = poly_value_grad(cell.base, p);
     let t = t_quad + s;
-    if !is_finite(t) || !(t > 0.0) || !(abs(vg.x - pair.iso) <= view.tol) || !inside_element(p, 1e-5) {
+    if !is_finite(t) || !(t > 0.0) || !(abs(vg.x - pair.iso) <= view.tol) || !inside_element(p, FRAGMENT_INSIDE_TOL) {
         return miss;
     }
     let gw = world_gradient(cell.to_local, vg.yzw);
@@ -146,7 +151,7 @@ fn refine(in: VertexOut) -> Hit {
     }
     var hit: Hit;
     hit.normal = select(n, -n, dot(n, dir) > 0.0);
-    hit.color = shade(view.palette[pair.surface % 6u].xyz, hit.normal, dir);
+    hit.color = shade(view.palette[pair.surface % PALETTE_LEN].xyz, hit.normal, dir);
     hit.t = t;
     hit.cell = cell.id;
     hit.surface = pair.surface;

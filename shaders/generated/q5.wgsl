@@ -5,6 +5,22 @@ const POLY_FAMILY: u32 = 1u;
 const POLY_DEGREE: u32 = 5u;
 const POLY_COUNT: u32 = 216u;
 
+// ---- shared with the CPU backend (ihos_family::constants) ----
+const SHADE_AMBIENT: f32 = 0.12;
+const SHADE_DIFFUSE: f32 = 0.88;
+const SHADE_SPECULAR: f32 = 0.35;
+const SHADE_SHININESS: f32 = 48.0;
+const PALETTE_LEN: u32 = 6u;
+const INTEGRATION_GAIN: f32 = 4.0;
+const INTEGRATION_MAX_STEP: f32 = 1.0;
+const PROJECTION_MAX_STEP: f32 = 2.0;
+const SEED_INSIDE_TOL: f32 = 1e-6;
+const FRAGMENT_INSIDE_TOL: f32 = 1e-5;
+const GRAZING_COS: f32 = 1e-6;
+const TANGENT_HELPER_SWITCH: f32 = 0.9;
+const PHASE1_WORKGROUP: u32 = 64u;
+const EVAL_WORKGROUP: u32 = 64u;
+
 // ---- shaders/common/coefficients.wgsl ----
 // The coefficient buffer shared by every cell of one (family, degree): f32 monomial
 // coefficients in local coordinates, in the order of ihos-family (z slowest, x fastest), each
@@ -104,7 +120,7 @@ struct EvalParams {
 @group(1) @binding(11) var<storage, read_write> eval_results: array<EvalResult>;
 @group(1) @binding(12) var<uniform> eval_params: EvalParams;
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(EVAL_WORKGROUP)
 fn eval_batch(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
     if i >= eval_params.count {
@@ -119,9 +135,9 @@ fn eval_batch(@builtin(global_invocation_id) gid: vec3<u32>) {
 
 // ---- shaders/common/phase1.wgsl ----
 // Phase 1 as a compute pass: one invocation per (pair, seed), a pair being an active cell and
-// one isovalue crossing it. Mirrors `ihos_render::phase1`: n_i damped gradient steps (the
-// Newton flow), then up to n_N1 directional Newton steps along the gradient (Eq. 2), kept when
-// |f − iso| ≤ tol inside the cell. Survivors are appended to the pair's segment of the sample
+// one isovalue crossing it. Mirrors `ihos_cpu::phase1` with the same constants: n_i damped
+// gradient steps (the Newton flow), then up to n_N1 directional Newton steps along the
+// gradient (Eq. 2), kept when |f − iso| ≤ tol inside the cell. Survivors are appended to the pair's segment of the sample
 // buffer with an atomic counter (wgpu has no geometry shaders or transform feedback).
 
 struct Phase1Params {
@@ -187,7 +203,7 @@ fn gradient_step(base: u32, p: vec3<f32>, iso: f32, damping: f32, max_len: f32) 
     return vec4<f32>(p + s * g, 1.0);
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(PHASE1_WORKGROUP)
 fn phase1_project(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.y * p1.row + gid.x;
     if gid.x >= p1.row || i >= p1.pairs * p1.seeds {
@@ -198,21 +214,22 @@ fn phase1_project(@builtin(global_invocation_id) gid: vec3<u32>) {
     let cell = cells[pair.cell];
     var p = p1_seeds[i % p1.seeds].xyz;
     let h = p1.h;
-    let dt = 1.0 / f32(max(p1.n_i, 1u));
+    // As ihos_core::policy::integration_damping.
+    let damping = INTEGRATION_GAIN / f32(max(p1.n_i, 1u));
     for (var k = 0u; k < p1.n_i; k++) {
-        let st = gradient_step(cell.base, p, pair.iso, dt * 4.0, h);
+        let st = gradient_step(cell.base, p, pair.iso, damping, INTEGRATION_MAX_STEP * h);
         if st.w == 0.0 {
             return;
         }
         p = st.xyz;
     }
     for (var k = 0u; k < p1.n_n1; k++) {
-        let st = gradient_step(cell.base, p, pair.iso, 1.0, 2.0 * h);
+        let st = gradient_step(cell.base, p, pair.iso, 1.0, PROJECTION_MAX_STEP * h);
         if st.w == 0.0 {
             return;
         }
         p = st.xyz;
-        if !inside_element(p, 1e-6) {
+        if !inside_element(p, SEED_INSIDE_TOL) {
             return;
         }
         if abs(poly_value(cell.base, p) - pair.iso) <= p1.tol {
@@ -238,7 +255,7 @@ fn phase1_project(@builtin(global_invocation_id) gid: vec3<u32>) {
 // ---- shaders/common/phase2.wgsl ----
 // Phase 2 as a render pass: one instanced quad per phase-1 sample, drawn front to back by
 // cell; each fragment refines its view ray with n_N2 directional Newton steps (Eq. 3) in the
-// cell's local coordinates. Mirrors `ihos_render::phase2`.
+// cell's local coordinates. Mirrors `ihos_cpu::phase2` with the same constants.
 
 struct View {
     // Normalised world → clip space (column-major), computed by ihos-gpu's `clip_matrix`.
@@ -256,13 +273,15 @@ struct View {
     up: vec3<f32>,
     // Fragment tolerance on the normalised field.
     tol: f32,
-    // Image size in pixels.
+    // The viewport's top-left corner in target pixels.
+    origin: vec2<f32>,
+    // The viewport's size in pixels.
     size: vec2<f32>,
     // Cosine of the gradient angle threshold.
     cos_max: f32,
     n_n2: u32,
     // Surface colours, one per isovalue in order (then repeated).
-    palette: array<vec4<f32>, 6>,
+    palette: array<vec4<f32>, PALETTE_LEN>,
 }
 
 struct VertexOut {
@@ -279,10 +298,10 @@ struct VertexOut {
 // The draw order: (first instance, pair) for every non-empty pair, cells front to back.
 @group(1) @binding(9) var<storage, read> p2_order: array<vec2<u32>>;
 
-// Two unit vectors spanning the plane orthogonal to n (as `tangents` of the CPU phase 2).
+// Two unit vectors spanning the plane orthogonal to n (as ihos_core::policy::tangent_frame).
 fn tangent_frame(n: vec3<f32>) -> mat2x3<f32> {
     var helper = vec3<f32>(0.0, 1.0, 0.0);
-    if abs(n.x) < 0.9 {
+    if abs(n.x) < TANGENT_HELPER_SWITCH {
         helper = vec3<f32>(1.0, 0.0, 0.0);
     }
     let t1 = normalize(cross(n, helper));
@@ -326,18 +345,21 @@ struct Hit {
     ok: u32,
 }
 
+// As ihos_core::shade.
 fn shade(base: vec3<f32>, n: vec3<f32>, dir: vec3<f32>) -> vec4<f32> {
     let ndl = abs(dot(n, dir));
-    let spec = 0.35 * pow(ndl, 48.0);
-    return vec4<f32>(clamp(0.12 * base + 0.88 * base * ndl + spec, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
+    let spec = SHADE_SPECULAR * pow(ndl, SHADE_SHININESS);
+    let c = SHADE_AMBIENT * base + SHADE_DIFFUSE * base * ndl + spec;
+    return vec4<f32>(clamp(c, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
 }
 
 fn refine(in: VertexOut) -> Hit {
-    // In the fragment stage the position builtin is the pixel centre (x + 0.5, y + 0.5).
-    let frag = in.clip;
+    // In the fragment stage the position builtin is the pixel centre (x + 0.5, y + 0.5) in
+    // target pixels; rays are relative to the viewport.
+    let frag = in.clip.xy - view.origin;
     var miss: Hit;
     miss.ok = 0u;
-    // The view ray through this pixel's centre (as `Camera::ray`).
+    // The view ray through this pixel's centre (as ihos_core's `Camera::ray_through`).
     let u = (2.0 * frag.x / view.size.x - 1.0) * view.aspect;
     let v = 1.0 - 2.0 * frag.y / view.size.y;
     var origin = view.eye;
@@ -348,7 +370,7 @@ fn refine(in: VertexOut) -> Hit {
         dir = normalize(view.forward + view.half_height * (u * view.right + v * view.up));
     }
     let dn = dot(dir, in.normal);
-    if abs(dn) < 1e-6 {
+    if abs(dn) < GRAZING_COS {
         return miss;
     }
     let t_quad = dot(in.center - origin, in.normal) / dn;
@@ -372,7 +394,7 @@ fn refine(in: VertexOut) -> Hit {
     let p = p0 + s * d;
     let vg = poly_value_grad(cell.base, p);
     let t = t_quad + s;
-    if !is_finite(t) || !(t > 0.0) || !(abs(vg.x - pair.iso) <= view.tol) || !inside_element(p, 1e-5) {
+    if !is_finite(t) || !(t > 0.0) || !(abs(vg.x - pair.iso) <= view.tol) || !inside_element(p, FRAGMENT_INSIDE_TOL) {
         return miss;
     }
     let gw = world_gradient(cell.to_local, vg.yzw);
@@ -384,7 +406,7 @@ fn refine(in: VertexOut) -> Hit {
     }
     var hit: Hit;
     hit.normal = select(n, -n, dot(n, dir) > 0.0);
-    hit.color = shade(view.palette[pair.surface % 6u].xyz, hit.normal, dir);
+    hit.color = shade(view.palette[pair.surface % PALETTE_LEN].xyz, hit.normal, dir);
     hit.t = t;
     hit.cell = cell.id;
     hit.surface = pair.surface;

@@ -6,7 +6,7 @@
 
 use std::fmt::Write as _;
 
-use ihos_family::Family;
+use ihos_family::{Family, constants};
 
 use crate::program::{self, Entry, Op, Operand, Program};
 
@@ -75,7 +75,8 @@ pub fn function(prog: &Program) -> String {
     s
 }
 
-/// The complete module of `(family, degree)`: constants, the common pieces and the evaluators.
+/// The complete module of `(family, degree)`: its own constants, the constants shared with the
+/// CPU backend, the common pieces and the evaluators.
 ///
 /// `common` yields the text of each of [`COMMON_PIECES`], in order.
 pub fn module(family: Family, degree: u32, common: &[(&str, &str)], header: &str) -> String {
@@ -89,6 +90,10 @@ pub fn module(family: Family, degree: u32, common: &[(&str, &str)], header: &str
     let _ = writeln!(s, "const POLY_FAMILY: u32 = {}u;", family.code());
     let _ = writeln!(s, "const POLY_DEGREE: u32 = {degree}u;");
     let _ = writeln!(s, "const POLY_COUNT: u32 = {}u;", family.count(degree));
+    s.push_str("\n// ---- shared with the CPU backend (ihos_family::constants) ----\n");
+    for c in constants::SHARED {
+        let _ = writeln!(s, "{}", constants::wgsl_declaration(c));
+    }
     for (name, text) in common {
         let _ = write!(s, "\n// ---- shaders/common/{name} ----\n{text}");
         if !text.ends_with('\n') {

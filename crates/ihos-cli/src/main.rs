@@ -3,6 +3,7 @@
 
 mod input;
 mod probe;
+mod progress;
 mod render;
 
 use std::process::ExitCode;
@@ -39,8 +40,8 @@ enum Command {
         points: std::path::PathBuf,
     },
     /// Render isosurfaces to a PNG (with no arguments: the built-in dg-flow at a mid-range
-    /// isovalue, to ihos.png). For now with the exact f64 ray caster; the interactive iHOS
-    /// method follows.
+    /// isovalue, to ihos.png) with the iHOS method on the GPU or CPU backend, or with the
+    /// exact f64 ray caster (--method exact).
     Render(Box<render::RenderArgs>),
     /// Write a dataset as a VTK Lagrange `.vtu` file that ParaView opens.
     Convert {
@@ -52,7 +53,29 @@ enum Command {
     },
 }
 
+/// Keeps Mesa's Vulkan device-selection layer out of adapter probing. The layer (an implicit
+/// layer of `mesa-vulkan-drivers`) connects to the Wayland display to rank devices and, with no
+/// session (`XDG_RUNTIME_DIR` unset, as on a server or in CI), prints
+/// `error: XDG_RUNTIME_DIR is invalid or not set in the environment.` twice on every run,
+/// although nothing failed. ihos ranks adapters itself, so the layer adds nothing; a user who
+/// sets `MESA_VK_DEVICE_SELECT` (to pick a device through it) or `NODEVICE_SELECT` keeps it.
+fn quiet_vulkan_layers() {
+    if std::env::var_os("NODEVICE_SELECT").is_none()
+        && std::env::var_os("MESA_VK_DEVICE_SELECT").is_none()
+    {
+        #[expect(
+            unsafe_code,
+            reason = "set_var is unsafe only with other threads running; main calls this first"
+        )]
+        // SAFETY: called at the start of `main`, before any other thread exists.
+        unsafe {
+            std::env::set_var("NODEVICE_SELECT", "1");
+        }
+    }
+}
+
 fn main() -> ExitCode {
+    quiet_vulkan_layers();
     let cli = Cli::parse();
     match run(cli.command) {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,14 +1,17 @@
-//! `ihos render`.
+//! `ihos render`: the arguments, the backend choice, and one [`RenderSession`] per render.
 
 use std::path::PathBuf;
-use std::time::Instant;
+use std::sync::Arc;
 
+use ihos_core::{
+    Backend, Camera, DepthMode, Frame, Isovalues, Params, PreparedDataset, Projection,
+    RenderReport, RenderSession, metrics,
+};
+use ihos_cpu::{CpuBackend, ExactBackend};
 use ihos_gpu::{GpuContext, GpuRenderer};
-use ihos_render::bvh::Bvh;
-use ihos_render::phase2::{self, DepthMode};
-use ihos_render::{Camera, Params, exact, metrics, phase1};
 
 use crate::input::Input;
+use crate::progress::Bar;
 
 /// How to render.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -21,7 +24,7 @@ pub enum Method {
 
 /// Where to compute.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum Backend {
+pub enum BackendChoice {
     /// The GPU backend on a hardware adapter; the CPU backend when there is none or only a
     /// software one (lavapipe), which is slower than the CPU backend.
     Auto,
@@ -86,7 +89,7 @@ pub struct RenderArgs {
     depth: Depth,
     /// Where to compute.
     #[arg(long, value_enum, default_value = "auto")]
-    backend: Backend,
+    backend: BackendChoice,
     /// Camera position X,Y,Z (default: a three-quarter view framing the data).
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     eye: Option<[f64; 3]>,
@@ -121,18 +124,6 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
-/// A progress bar on stderr, drawn only when stderr is a terminal and the work lasts.
-fn progress_bar(len: u64, what: &'static str, unit: &str) -> indicatif::ProgressBar {
-    let bar = indicatif::ProgressBar::new(len).with_message(what);
-    let template = format!("{{msg}} [{{bar:30}}] {{pos}}/{{len}} {unit}, {{eta}} left");
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(&template)
-            .expect("a valid template")
-            .progress_chars("=> "),
-    );
-    bar
-}
-
 fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
     let v: Vec<f64> = s
         .split(',')
@@ -155,26 +146,15 @@ fn camera(a: &RenderArgs, bounds: [[f64; 3]; 2]) -> Result<Camera, String> {
         if !(fov > 0.0 && fov < 180.0) {
             return Err(format!("--fov {fov}: expected degrees in (0, 180)"));
         }
-        c.projection = ihos_render::Projection::Perspective { fov_y: fov };
+        c.projection = Projection::Perspective { fov_y: fov };
     }
     if let Some(h) = a.ortho {
         if !(h > 0.0 && h.is_finite()) {
             return Err(format!("--ortho {h}: expected a positive height"));
         }
-        c.projection = ihos_render::Projection::Orthographic { height: h };
+        c.projection = Projection::Orthographic { height: h };
     }
-    let f = [0, 1, 2].map(|i| c.target[i] - c.eye[i]);
-    let cr = [
-        f[1] * c.up[2] - f[2] * c.up[1],
-        f[2] * c.up[0] - f[0] * c.up[2],
-        f[0] * c.up[1] - f[1] * c.up[0],
-    ];
-    if f.iter().all(|&x| x == 0.0) || cr.iter().all(|&x| x.abs() < 1e-12) {
-        return Err(
-            "camera: the eye must differ from the target, and up must not be parallel to the view"
-                .into(),
-        );
-    }
+    c.validate()?;
     Ok(c)
 }
 
@@ -183,7 +163,7 @@ fn params(a: &RenderArgs) -> Result<Params, String> {
         format!(
             "unknown preset \"{}\" (choose from {})",
             a.preset,
-            ihos_render::params::PRESETS.join(", ")
+            ihos_core::params::PRESETS.join(", ")
         )
     })?;
     p.n_s = a.ns.unwrap_or(p.n_s);
@@ -202,57 +182,40 @@ fn params(a: &RenderArgs) -> Result<Params, String> {
             "--ns is limited to 10⁶ seeds per cell and --ni, --nn1, --nn2 to 10⁴ steps".into(),
         );
     }
+    p.validate()?;
     Ok(p)
 }
 
-/// Loads, culls, renders, writes the PNG and prints one summary line (and the metrics with
-/// `--reference`).
-pub fn run(args: RenderArgs) -> Result<(), String> {
-    let (width, height) = parse_size(&args.size)?;
-    let params = params(&args)?;
-    if args.error_image.is_some() && !args.reference {
-        return Err("--error-image needs --reference".into());
-    }
-    let input = args.input.clone().or_builtin("dg-flow");
-    let ds = crate::input::load_with_spinner(&input)?;
-    if let Some(v) = args.iso.iter().find(|v| !v.is_finite()) {
-        return Err(format!("--iso {v}: isovalues must be finite"));
-    }
-    let isos = if args.iso.is_empty() {
-        vec![0.5 * (ds.field_range[0] + ds.field_range[1])]
-    } else {
-        args.iso.clone()
-    };
-    if isos.len() > 254 {
-        return Err("at most 254 isovalues".into());
-    }
-    let tree = ds.range_tree();
-    let mut active: Vec<u32> = Vec::new();
-    for &iso in &isos {
-        tree.stab(iso, |c| active.push(c as u32));
-    }
-    active.sort_unstable();
-    active.dedup();
-    let camera = camera(&args, ds.bounds())?;
-    let isos_text: Vec<String> = isos.iter().map(|v| format!("{v}")).collect();
-    let head = format!(
-        "{}: {} cells, {} active at iso {}",
-        ds.source,
-        ds.cells.len(),
-        active.len(),
-        isos_text.join(",")
-    );
-    let threads = rayon::current_num_threads();
-    let gpu = match (args.method, args.backend) {
-        (Method::Exact, Backend::Gpu) => {
+/// What one render needs besides the backend.
+struct Job {
+    isos: Isovalues,
+    params: Params,
+    camera: Camera,
+    size: (u32, u32),
+    depth: DepthMode,
+}
+
+/// Which backend a render uses.
+enum Chosen {
+    Cpu,
+    Exact,
+    Gpu(GpuContext),
+}
+
+/// The backend of `method` on `choice`; with `auto`, a hardware GPU or else the CPU (saying
+/// why on stderr).
+fn choose(method: Method, choice: BackendChoice) -> Result<Chosen, String> {
+    Ok(match (method, choice) {
+        (Method::Exact, BackendChoice::Gpu) => {
             return Err("--backend gpu: the exact renderer runs on the CPU only".into());
         }
-        (Method::Exact, _) | (_, Backend::Cpu) => None,
-        (Method::Ihos, Backend::Gpu) => {
-            Some(GpuContext::new().map_err(|e| format!("--backend gpu: {e}"))?)
+        (Method::Exact, _) => Chosen::Exact,
+        (Method::Ihos, BackendChoice::Cpu) => Chosen::Cpu,
+        (Method::Ihos, BackendChoice::Gpu) => {
+            Chosen::Gpu(GpuContext::new().map_err(|e| format!("--backend gpu: {e}"))?)
         }
-        (Method::Ihos, Backend::Auto) => match GpuContext::new() {
-            Ok(ctx) if ctx.info.device_type != wgpu::DeviceType::Cpu => Some(ctx),
+        (Method::Ihos, BackendChoice::Auto) => match GpuContext::new() {
+            Ok(ctx) if ctx.info.device_type != wgpu::DeviceType::Cpu => Chosen::Gpu(ctx),
             Ok(ctx) => {
                 // A software device runs the same shaders several times slower than the CPU
                 // backend's native code (README, rendering benchmark).
@@ -260,114 +223,152 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
                     "only a software adapter was found ({}): using the CPU backend, which is faster on this machine (--backend gpu forces the adapter)",
                     ctx.describe()
                 );
-                None
+                Chosen::Cpu
             }
             Err(e) => {
-                eprintln!("{e}; using the CPU backend");
-                None
+                eprintln!("note: {e}; using the CPU backend");
+                Chosen::Cpu
             }
         },
-    };
-    let backend = format!("backend cpu ({threads} threads)");
-    // The exact renderer takes seconds at large sizes: a progress bar (drawn only on a
-    // terminal).
-    let reference = || {
-        let bar = indicatif::ProgressBar::new(u64::from(height)).with_message("exact reference");
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{msg} [{bar:30}] {pos}/{len} rows, {eta} left",
-            )
-            .expect("a valid template")
-            .progress_chars("=> "),
-        );
-        let bvh = Bvh::over(&ds.cells, active.clone());
-        let frame =
-            exact::render_with_progress(&ds, &bvh, &isos, &camera, width, height, &|| bar.inc(1));
-        bar.finish_and_clear();
-        frame
-    };
-    let frame = match args.method {
-        Method::Exact => {
-            let t = Instant::now();
-            let frame = reference();
-            println!(
-                "{head}, method exact, {width}x{height}, {} pixels hit, render {:.2?}, {backend}",
-                frame.hits(),
-                t.elapsed()
-            );
-            frame
-        }
+    })
+}
+
+/// One frame of `job` on `backend`, with a progress bar for long work (terminal only); the
+/// session is returned for what the backend can tell after.
+fn render_on<B: Backend>(
+    backend: B,
+    data: &Arc<PreparedDataset>,
+    job: &Job,
+) -> Result<(Frame, RenderReport, RenderSession<B>), String> {
+    let mut session = RenderSession::new(backend, Arc::clone(data)).map_err(|e| e.to_string())?;
+    let (frame, report) = session
+        .render(
+            &job.isos,
+            &job.params,
+            &job.camera,
+            job.size,
+            job.depth,
+            &Bar::default(),
+        )
+        .map_err(|e| e.to_string())?;
+    Ok((frame, report, session))
+}
+
+/// The summary line after the dataset's: work counts and times of the method used.
+fn summary(method: Method, r: &RenderReport, size: (u32, u32), pipelines: Option<usize>) -> String {
+    let t = &r.timings;
+    let (w, h) = size;
+    let hits = r.phase2.hits;
+    match method {
+        Method::Exact => format!(
+            "method exact, {w}x{h}, {hits} pixels hit, render {:.2?}",
+            t.phase2
+        ),
         Method::Ihos => {
-            let depth = if args.depth == Depth::Quad {
-                DepthMode::Quad
+            let upload = if pipelines.is_some() {
+                format!("upload {:.2?}, ", t.upload)
             } else {
-                DepthMode::Exact
+                String::new()
             };
-            if let Some(ctx) = gpu {
-                let adapter = ctx.describe();
-                let mut renderer = GpuRenderer::new(ctx);
-                let (frame, _, t) = crate::input::with_spinner("rendering on the GPU", || {
-                    ihos_gpu::render_dataset(
-                        &mut renderer,
-                        &ds,
-                        &isos,
-                        &camera,
-                        (width, height),
-                        &params,
-                        depth,
-                    )
-                })
-                .map_err(|e| format!("GPU backend ({adapter}): {e}"))?;
-                println!(
-                    "{head}, {} seeds, {} samples, upload {:.2?}, phase 1 {:.2?}, phase 2 {:.2?} ({width}x{height}, {} pixels hit), backend gpu: {adapter} ({} pipelines created in {:.2?})",
-                    t.seeds,
-                    t.samples,
-                    t.upload,
-                    t.phase1,
-                    t.phase2,
-                    frame.hits(),
-                    renderer.pipelines().len(),
-                    t.pipelines
-                );
-                frame
-            } else {
-                let t = Instant::now();
-                let bar = progress_bar(active.len() as u64, "phase 1", "cells");
-                let samples =
-                    phase1::run_with_progress(&ds, &active, &isos, &params, &|| bar.inc(1));
-                bar.finish_and_clear();
-                let p1 = t.elapsed();
-                let t = Instant::now();
-                let (frame, stats) = phase2::render(
-                    &ds,
-                    &samples,
-                    &isos,
-                    &camera,
-                    (width, height),
-                    &params,
-                    depth,
-                );
-                let p2 = t.elapsed();
-                println!(
-                    "{head}, {} seeds, {} samples, phase 1 {p1:.2?}, phase 2 {p2:.2?} ({width}x{height}, {} fragments, {} pixels hit), {backend}",
-                    samples.seeds,
-                    samples.samples.len(),
-                    stats.fragments,
-                    frame.hits()
-                );
-                frame
-            }
+            let fragments = r
+                .phase2
+                .fragments
+                .map(|f| format!("{f} fragments, "))
+                .unwrap_or_default();
+            let created = pipelines
+                .map(|n| format!(" ({n} pipelines created in {:.2?})", t.pipelines))
+                .unwrap_or_default();
+            format!(
+                "{} seeds, {} samples, {upload}phase 1 {:.2?}, phase 2 {:.2?} ({w}x{h}, {fragments}{hits} pixels hit){created}",
+                r.phase1.seeds, r.phase1.samples, t.phase1, t.phase2
+            )
+        }
+    }
+}
+
+/// Loads, renders on the chosen backend, writes the PNG and prints one summary line (and the
+/// metrics against the exact reference with `--reference`).
+pub fn run(args: RenderArgs) -> Result<(), String> {
+    let size = parse_size(&args.size)?;
+    let params = params(&args)?;
+    if args.error_image.is_some() && !args.reference {
+        return Err("--error-image needs --reference".into());
+    }
+    if let Some(v) = args.iso.iter().find(|v| !v.is_finite()) {
+        return Err(format!("--iso {v}: isovalues must be finite"));
+    }
+    let ds = crate::input::load_with_spinner(&args.input.clone().or_builtin("dg-flow"))?;
+    let data = Arc::new(crate::input::with_spinner("preparing", || {
+        PreparedDataset::new(ds)
+    }));
+    let [f0, f1] = data.dataset().field_range;
+    let values = if args.iso.is_empty() {
+        vec![0.5 * (f0 + f1)]
+    } else {
+        args.iso.clone()
+    };
+    let isos = Isovalues::new(values).map_err(|e| e.to_string())?;
+    for v in data.unreachable(&isos) {
+        let [lo, hi] = data.value_range();
+        eprintln!(
+            "warning: isovalue {v} lies outside the field's range (nodal values [{f0}, {f1}], polynomials within [{lo:.6e}, {hi:.6e}]): it draws nothing"
+        );
+    }
+    let job = Job {
+        camera: camera(&args, data.bounds())?,
+        depth: if args.depth == Depth::Quad {
+            DepthMode::Quad
+        } else {
+            DepthMode::Exact
+        },
+        isos,
+        params,
+        size,
+    };
+    let (frame, report, backend, pipelines) = match choose(args.method, args.backend)? {
+        Chosen::Cpu => {
+            let (f, r, s) = render_on(CpuBackend, &data, &job)?;
+            (f, r, s.backend().describe(), None)
+        }
+        Chosen::Exact => {
+            let (f, r, s) = render_on(ExactBackend, &data, &job)?;
+            (f, r, s.backend().describe(), None)
+        }
+        Chosen::Gpu(ctx) => {
+            let (f, r, s) = crate::input::with_spinner("rendering on the GPU", || {
+                render_on(GpuRenderer::new(ctx), &data, &job)
+            })?;
+            (
+                f,
+                r,
+                s.backend().describe(),
+                Some(s.backend().pipelines().len()),
+            )
         }
     };
+    let isos_text: Vec<String> = job.isos.values().iter().map(|v| format!("{v}")).collect();
+    println!(
+        "{}: {} cells, {} active at iso {}, {}, backend {backend}",
+        data.dataset().source,
+        data.dataset().cells.len(),
+        report.active_cells,
+        isos_text.join(","),
+        summary(args.method, &report, size, pipelines),
+    );
     frame.write_png(&args.out)?;
     if args.reference {
-        let t = Instant::now();
-        let exact_frame = reference();
-        let diameter = ds.diameter();
-        let m = metrics::compare(&frame, &exact_frame, diameter);
+        let t = std::time::Instant::now();
+        // The exact method's frame is its own reference: not rendered twice.
+        let exact = match args.method {
+            Method::Exact => frame.clone(),
+            Method::Ihos => render_on(ExactBackend, &data, &job)?.0,
+        };
+        let m = metrics::compare(&frame, &exact, data.diameter()).map_err(|e| e.to_string())?;
         println!("against the exact reference ({:.2?}): {m}", t.elapsed());
         if let Some(path) = &args.error_image {
-            metrics::error_image(&frame, &exact_frame, diameter).write_png(path)?;
+            metrics::error_image(&frame, &exact, data.diameter())
+                .map_err(|e| e.to_string())?
+                .write_png(path)?;
         }
     }
     Ok(())

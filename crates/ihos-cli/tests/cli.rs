@@ -139,6 +139,13 @@ fn render_with_no_arguments_writes_a_picture() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    // A healthy run says nothing that reads like a failure (no windowing-system noise from
+    // adapter probing either).
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !stderr.lines().any(|l| l.contains("error")),
+        "stderr of a healthy run: {stderr}"
+    );
     let line = String::from_utf8(out.stdout).unwrap();
     for part in [
         "builtin:dg-flow: 133 cells,",
@@ -209,6 +216,38 @@ fn render_reference_prints_metrics_and_writes_the_error_image() {
 }
 
 #[test]
+fn an_isovalue_outside_the_field_range_is_named_in_a_warning() {
+    let dir = std::env::temp_dir().join(format!("ihos-out-of-range-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let png = dir.join("t.png");
+    let (ok, out, err) = ihos(&[
+        "render",
+        "--builtin",
+        "tangle",
+        "--iso",
+        "0",
+        "--iso",
+        "1e9",
+        "--size",
+        "32x32",
+        "--backend",
+        "cpu",
+        "-o",
+        &png.display().to_string(),
+    ]);
+    assert!(ok, "{err}");
+    let warnings: Vec<&str> = err.lines().filter(|l| l.starts_with("warning:")).collect();
+    assert_eq!(warnings.len(), 1, "{err}");
+    assert!(
+        warnings[0].contains("isovalue 1000000000 lies outside the field's range")
+            && warnings[0].contains("nodal values ["),
+        "{err}"
+    );
+    assert!(out.contains("active at iso 0,1000000000"), "{out}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn render_rejects_a_bad_size() {
     let (ok, _, err) = ihos(&["render", "--builtin", "tangle", "--size", "12by4"]);
     assert!(
@@ -245,7 +284,7 @@ fn render_rejects_a_bad_size() {
 
 #[test]
 fn render_on_the_gpu_names_the_adapter_meets_the_reference_and_dumps_its_shaders() {
-    let Some(ctx) = ihos_gpu::GpuContext::for_tests() else {
+    let Some(ctx) = ihos_testkit::gpu_context() else {
         return;
     };
     let dir = std::env::temp_dir().join(format!("ihos-gpu-{}", std::process::id()));

@@ -1,5 +1,6 @@
 //! The three polynomial families of ihos and the one coefficient order that the Rust evaluators,
-//! the WGSL evaluators and the GPU coefficient buffers share.
+//! the WGSL evaluators and the GPU coefficient buffers share; and the [`constants`] that the
+//! CPU and GPU backends share (the generator writes them into every WGSL module).
 //!
 //! This crate has no generated parts on purpose: the code generator (`cargo xtask codegen`)
 //! depends on it, so a stale or broken generated file can never stop the generator from
@@ -37,6 +38,8 @@
 //! whose results feed a Horner scheme in `y`, whose results feed one in `z`. Every row is
 //! contiguous in memory, and the evaluators read each coefficient exactly once.
 #![deny(missing_docs)]
+
+pub mod constants;
 
 use std::fmt;
 

@@ -9,9 +9,8 @@
 //! cargo run --release -p ihos-gpu --example embedded -- [OUT.png]
 //! ```
 
+use ihos_core::{Camera, DepthMode, Isovalues, Params, PreparedDataset};
 use ihos_gpu::{EmbedTarget, GpuContext, GpuRenderer};
-use ihos_render::phase2::DepthMode;
-use ihos_render::{Camera, Params};
 
 /// The application's colour format.
 pub const COLOR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
@@ -232,7 +231,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("adapter: {}", adapter.get_info().name);
 
     // ihos on the same device: upload once, phase 1 once per isovalue.
-    let ds = ihos_mesh::builtin::builtin("tangle").ok_or("no built-in tangle")?;
+    let ds = std::sync::Arc::new(PreparedDataset::new(
+        ihos_mesh::builtin::builtin("tangle").ok_or("no built-in tangle")?,
+    ));
     let mut ihos = GpuRenderer::new(GpuContext::from_device(
         device.clone(),
         queue.clone(),
@@ -240,7 +241,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     ));
     let params = Params::default();
     let data = ihos.upload(&ds)?;
-    let surfaces = ihos.phase1(&data, &[0.0], &params)?;
+    let surfaces = ihos.phase1(&data, &Isovalues::new(vec![0.0])?, &params)?;
 
     // The application draws its scene with ihos's camera matrix, then ihos draws into it.
     let size = (512, 512);
@@ -275,6 +276,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         depth: &depth,
         depth_format: DEPTH,
         size,
+        viewport: None,
+        clip_from_world: None,
     };
     let mut encoder = device.create_command_encoder(&Default::default());
     let quads = ihos.render_into(

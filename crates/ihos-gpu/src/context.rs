@@ -40,14 +40,9 @@ pub enum GpuError {
         /// wgpu's message.
         message: String,
     },
-    /// A batch exceeds what one dispatch or the device's buffers allow.
-    #[error("batch of {points} points exceeds the device limit of {limit} points per dispatch")]
-    BatchTooLarge {
-        /// Points requested.
-        points: usize,
-        /// The limit.
-        limit: usize,
-    },
+    /// Surfaces drawn with a dataset other than the one they were made from.
+    #[error("these surfaces were made from another dataset; run phase 1 on this one first")]
+    WrongDataset,
     /// Waiting for the device or mapping a buffer failed.
     #[error("reading results back from the device failed: {0}")]
     Readback(String),
@@ -89,13 +84,6 @@ impl fmt::Debug for GpuContext {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "GpuContext({})", self.describe())
     }
-}
-
-/// Writes a line to the process's stderr handle directly: the test harness captures only the
-/// `print!` family, so this stays visible in `cargo test` output.
-fn uncaptured(line: &str) {
-    use std::io::Write as _;
-    let _ = writeln!(std::io::stderr(), "{line}");
 }
 
 /// Preference among device types: real GPUs first, software devices last.
@@ -163,29 +151,6 @@ impl GpuContext {
             "{} ({:?}, {:?})",
             self.info.name, self.info.backend, self.info.device_type
         )
-    }
-
-    /// The context for a GPU test, printing the adapter it uses.
-    ///
-    /// Returns `None` (the test should return, i.e. skip) after printing the reason when no
-    /// adapter exists. Both lines go straight to the process's stderr, past the test
-    /// harness's output capture, so a CI log always shows which device ran the GPU tests.
-    ///
-    /// # Panics
-    /// When no adapter exists and the environment sets `IHOS_REQUIRE_GPU=1`.
-    pub fn for_tests() -> Option<Self> {
-        let required = std::env::var("IHOS_REQUIRE_GPU").is_ok_and(|v| v == "1");
-        match Self::new() {
-            Ok(ctx) => {
-                uncaptured(&format!("GPU test adapter: {}", ctx.describe()));
-                Some(ctx)
-            }
-            Err(e) if required => panic!("IHOS_REQUIRE_GPU=1 but no usable adapter: {e}"),
-            Err(e) => {
-                uncaptured(&format!("skipping GPU test: {e}"));
-                None
-            }
-        }
     }
 
     /// Runs `f`, which allocates about `bytes` for `what`, turning an allocation failure into

@@ -1,13 +1,16 @@
 //! [`GpuDataset`]: a [`Dataset`] on the device, split into chunks that each fit one storage
 //! binding, in normalised coordinates.
 
-use ihos_mesh::{Affine, Dataset, IntervalTree, Shape};
+use std::sync::Arc;
+
+use ihos_core::PreparedDataset;
+use ihos_mesh::{Affine, Dataset, Shape};
 use ihos_poly::Family;
 
+use crate::GpuError;
+use crate::device::GpuCore;
 use crate::layout::{CellData, bind_group};
 use crate::readback::buffer_with;
-use crate::renderer::GpuRenderer;
-use crate::{GpuContext, GpuError};
 
 /// The affine change to the coordinates and field values the device works in.
 ///
@@ -34,7 +37,8 @@ impl Normalization {
     /// The normalisation of `ds`.
     pub fn of(ds: &Dataset) -> Self {
         let [lo, hi] = ds.bounds();
-        let length = ds.diameter();
+        let length =
+            ihos_core::vec3::dot(ihos_core::vec3::sub(hi, lo), ihos_core::vec3::sub(hi, lo)).sqrt();
         let [f0, f1] = ds.field_range;
         let mid = 0.5 * (f0 + f1);
         let half = 0.5 * (f1 - f0).abs();
@@ -107,8 +111,10 @@ pub(crate) struct Chunk {
 
 /// A dataset uploaded for rendering: every cell's coefficients (normalised, f32, in the
 /// shared layout with a per-cell base), its maps, and its (family, degree); split into chunks
-/// of at most one storage binding each.
+/// of at most one storage binding each. It keeps the [`PreparedDataset`] it came from (whose
+/// interval tree phase 1 queries).
 pub struct GpuDataset {
+    pub(crate) prepared: Arc<PreparedDataset>,
     pub(crate) chunks: Vec<Chunk>,
     /// Per cell: shape and degree.
     pub(crate) kinds: Vec<(Shape, u32)>,
@@ -116,7 +122,6 @@ pub struct GpuDataset {
     pub(crate) centers: Vec<[f64; 3]>,
     /// Per cell: `cbrt|det(to_world)|` in normalised units.
     pub(crate) scales: Vec<f64>,
-    pub(crate) tree: IntervalTree,
     /// The normalisation.
     pub norm: Normalization,
     /// Bytes uploaded.
@@ -127,10 +132,11 @@ pub struct GpuDataset {
 const CELL_BYTES: u64 = size_of::<CellData>() as u64;
 
 impl GpuDataset {
-    /// Uploads `ds` through `renderer`'s device (see [`GpuRenderer::upload`]).
-    pub(crate) fn new(renderer: &GpuRenderer, ds: &Dataset) -> Result<Self, GpuError> {
-        let ctx = renderer.context();
-        let limit = renderer.binding_limit();
+    /// Uploads `prepared` to `core`'s device (see [`crate::GpuRenderer::upload`]).
+    pub(crate) fn new(core: &GpuCore, prepared: &Arc<PreparedDataset>) -> Result<Self, GpuError> {
+        let ds = prepared.dataset();
+        let ctx = core.context();
+        let limit = core.binding_limit();
         let norm = Normalization::of(ds);
         let mut coeffs: Vec<f32> = Vec::new();
         let mut records: Vec<CellData> = Vec::with_capacity(ds.cells.len());
@@ -178,18 +184,13 @@ impl GpuDataset {
                 spans
                     .iter()
                     .map(|(first, cr, rr)| {
-                        upload_chunk(
-                            ctx,
-                            renderer,
-                            *first,
-                            &coeffs[cr.clone()],
-                            &records[rr.clone()],
-                        )
+                        upload_chunk(core, *first, &coeffs[cr.clone()], &records[rr.clone()])
                     })
                     .collect()
             },
         )?;
         Ok(Self {
+            prepared: Arc::clone(prepared),
             chunks,
             kinds: ds
                 .cells
@@ -198,10 +199,14 @@ impl GpuDataset {
                 .collect(),
             centers: ds.cells.iter().map(|c| c.to_world.b).collect(),
             scales: records.iter().map(|r| f64::from(r.scale)).collect(),
-            tree: ds.range_tree(),
             norm,
             bytes,
         })
+    }
+
+    /// The prepared dataset this was uploaded from.
+    pub fn prepared(&self) -> &Arc<PreparedDataset> {
+        &self.prepared
     }
 
     /// The number of chunks the data was split into.
@@ -243,20 +248,15 @@ fn cell_record(norm: &Normalization, c: &ihos_mesh::Cell, base: u32, id: u32) ->
     }
 }
 
-fn upload_chunk(
-    ctx: &GpuContext,
-    renderer: &GpuRenderer,
-    first: u32,
-    coeffs: &[f32],
-    records: &[CellData],
-) -> Chunk {
+fn upload_chunk(core: &GpuCore, first: u32, coeffs: &[f32], records: &[CellData]) -> Chunk {
+    let ctx = core.context();
     let storage = wgpu::BufferUsages::STORAGE;
     let coeff_buf = buffer_with(ctx, "ihos coeffs", bytemuck::cast_slice(coeffs), storage);
     let cell_buf = buffer_with(ctx, "ihos cells", bytemuck::cast_slice(records), storage);
     let bind = bind_group(
         &ctx.device,
         "ihos data",
-        &renderer.layouts().data,
+        &core.layouts().data,
         &[(0, &coeff_buf), (1, &cell_buf)],
     );
     Chunk { first, bind }

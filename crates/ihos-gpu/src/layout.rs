@@ -73,10 +73,14 @@ pub(crate) struct ViewData {
     pub aspect: f32,
     pub up: [f32; 3],
     pub tol: f32,
+    /// The viewport's top-left corner in target pixels.
+    pub origin: [f32; 2],
+    /// The viewport's size in pixels.
     pub size: [f32; 2],
     pub cos_max: f32,
     pub n_n2: u32,
-    pub palette: [[f32; 4]; 6],
+    pub pad: [u32; 2],
+    pub palette: [[f32; 4]; ihos_core::shade::PALETTE_LEN],
 }
 
 /// The bind group layouts and the two pipeline layouts built from them.
@@ -114,6 +118,15 @@ const READ: wgpu::BufferBindingType = wgpu::BufferBindingType::Storage { read_on
 const WRITE: wgpu::BufferBindingType = wgpu::BufferBindingType::Storage { read_only: false };
 const UNIFORM: wgpu::BufferBindingType = wgpu::BufferBindingType::Uniform;
 
+/// Group 0: a chunk's `coeffs` and `cells`, read by every stage.
+pub(crate) const DATA_BINDINGS: [(u32, wgpu::BufferBindingType); 2] = [(0, READ), (1, READ)];
+/// Group 1 of phase 1: `p1`, `p1_seeds`, `p1_pairs`, `p1_samples`, `p1_counts`.
+pub(crate) const PHASE1_BINDINGS: [(u32, wgpu::BufferBindingType); 5] =
+    [(0, UNIFORM), (1, READ), (2, READ), (3, WRITE), (4, WRITE)];
+/// Group 1 of phase 2: `view`, `p2`, `p2_pairs`, `p2_samples`, `p2_order`.
+pub(crate) const PHASE2_BINDINGS: [(u32, wgpu::BufferBindingType); 5] =
+    [(5, UNIFORM), (6, UNIFORM), (7, READ), (8, READ), (9, READ)];
+
 impl Layouts {
     pub fn new(device: &wgpu::Device) -> Self {
         use wgpu::ShaderStages as S;
@@ -123,29 +136,17 @@ impl Layouts {
                 entries,
             })
         };
-        let all = S::COMPUTE | S::VERTEX | S::FRAGMENT;
-        let data = bgl("ihos data", &[entry(0, all, READ), entry(1, all, READ)]);
-        let c = S::COMPUTE;
-        let phase1 = bgl(
-            "ihos phase 1",
-            &[
-                entry(0, c, UNIFORM),
-                entry(1, c, READ),
-                entry(2, c, READ),
-                entry(3, c, WRITE),
-                entry(4, c, WRITE),
-            ],
+        let entries = |list: &[(u32, wgpu::BufferBindingType)], stages| -> Vec<_> {
+            list.iter().map(|&(b, ty)| entry(b, stages, ty)).collect()
+        };
+        let data = bgl(
+            "ihos data",
+            &entries(&DATA_BINDINGS, S::COMPUTE | S::VERTEX | S::FRAGMENT),
         );
-        let vf = S::VERTEX | S::FRAGMENT;
+        let phase1 = bgl("ihos phase 1", &entries(&PHASE1_BINDINGS, S::COMPUTE));
         let phase2 = bgl(
             "ihos phase 2",
-            &[
-                entry(5, vf, UNIFORM),
-                entry(6, vf, UNIFORM),
-                entry(7, vf, READ),
-                entry(8, vf, READ),
-                entry(9, vf, READ),
-            ],
+            &entries(&PHASE2_BINDINGS, S::VERTEX | S::FRAGMENT),
         );
         let pipeline_layout = |label, group1| {
             device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -185,4 +186,170 @@ pub(crate) fn bind_group(
         layout,
         entries: &entries,
     })
+}
+
+/// The Rust mirrors pinned to the generated WGSL: every shared struct's size and field offsets,
+/// and every binding's group, number and kind, read from a generated module by naga.
+#[cfg(test)]
+mod tests {
+    use std::mem::{offset_of, size_of};
+
+    use super::*;
+
+    /// (WGSL struct, Rust size, Rust field offsets in WGSL member order).
+    fn mirrors() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
+        vec![
+            (
+                "CellData",
+                size_of::<CellData>(),
+                vec![
+                    ("to_local", offset_of!(CellData, to_local)),
+                    ("to_world", offset_of!(CellData, to_world)),
+                    ("base", offset_of!(CellData, base)),
+                    ("id", offset_of!(CellData, id)),
+                    ("scale", offset_of!(CellData, scale)),
+                    ("pad", offset_of!(CellData, pad)),
+                ],
+            ),
+            (
+                "Phase1Params",
+                size_of::<Phase1Params>(),
+                vec![
+                    ("pairs", offset_of!(Phase1Params, pairs)),
+                    ("seeds", offset_of!(Phase1Params, seeds)),
+                    ("row", offset_of!(Phase1Params, row)),
+                    ("n_i", offset_of!(Phase1Params, n_i)),
+                    ("n_n1", offset_of!(Phase1Params, n_n1)),
+                    ("tol", offset_of!(Phase1Params, tol)),
+                    ("h", offset_of!(Phase1Params, h)),
+                    ("s_q", offset_of!(Phase1Params, s_q)),
+                ],
+            ),
+            (
+                "Pair",
+                size_of::<PairData>(),
+                vec![
+                    ("cell", offset_of!(PairData, cell)),
+                    ("surface", offset_of!(PairData, surface)),
+                    ("iso", offset_of!(PairData, iso)),
+                    ("pad", offset_of!(PairData, pad)),
+                ],
+            ),
+            (
+                "GpuSample",
+                size_of::<GpuSample>(),
+                vec![
+                    ("position", offset_of!(GpuSample, position)),
+                    ("half_size", offset_of!(GpuSample, half_size)),
+                    ("normal", offset_of!(GpuSample, normal)),
+                    ("cell", offset_of!(GpuSample, cell)),
+                ],
+            ),
+            (
+                "View",
+                size_of::<ViewData>(),
+                vec![
+                    ("clip", offset_of!(ViewData, clip)),
+                    ("eye", offset_of!(ViewData, eye)),
+                    ("ortho", offset_of!(ViewData, ortho)),
+                    ("forward", offset_of!(ViewData, forward)),
+                    ("half_height", offset_of!(ViewData, half_height)),
+                    ("right", offset_of!(ViewData, right)),
+                    ("aspect", offset_of!(ViewData, aspect)),
+                    ("up", offset_of!(ViewData, up)),
+                    ("tol", offset_of!(ViewData, tol)),
+                    ("origin", offset_of!(ViewData, origin)),
+                    ("size", offset_of!(ViewData, size)),
+                    ("cos_max", offset_of!(ViewData, cos_max)),
+                    ("n_n2", offset_of!(ViewData, n_n2)),
+                    ("palette", offset_of!(ViewData, palette)),
+                ],
+            ),
+            (
+                "EvalPoint",
+                size_of::<crate::eval::EvalPoint>(),
+                vec![
+                    ("p", offset_of!(crate::eval::EvalPoint, p)),
+                    ("base", offset_of!(crate::eval::EvalPoint, base)),
+                    ("d", offset_of!(crate::eval::EvalPoint, d)),
+                    ("pad", offset_of!(crate::eval::EvalPoint, pad)),
+                ],
+            ),
+            (
+                "EvalResult",
+                size_of::<crate::eval::EvalResult>(),
+                vec![
+                    ("value", offset_of!(crate::eval::EvalResult, value)),
+                    ("dir_value", offset_of!(crate::eval::EvalResult, dir_value)),
+                    ("dir_deriv", offset_of!(crate::eval::EvalResult, dir_deriv)),
+                    (
+                        "grad_value",
+                        offset_of!(crate::eval::EvalResult, grad_value),
+                    ),
+                    ("grad", offset_of!(crate::eval::EvalResult, grad)),
+                    ("pad", offset_of!(crate::eval::EvalResult, pad)),
+                ],
+            ),
+        ]
+    }
+
+    fn module() -> naga::Module {
+        let source = crate::module_source(ihos_poly::Family::W, 3).unwrap();
+        naga::front::wgsl::parse_str(source).unwrap()
+    }
+
+    #[test]
+    fn rust_structs_match_the_wgsl_structs() {
+        let m = module();
+        for (name, size, fields) in mirrors() {
+            let (members, span) = m
+                .types
+                .iter()
+                .find_map(|(_, t)| match &t.inner {
+                    naga::TypeInner::Struct { members, span }
+                        if t.name.as_deref() == Some(name) =>
+                    {
+                        Some((members.clone(), *span))
+                    }
+                    _ => None,
+                })
+                .unwrap_or_else(|| panic!("struct {name} not in the WGSL"));
+            // The Rust struct may only add trailing padding that WGSL's span also has.
+            assert_eq!(span as usize, size, "{name}: WGSL size {span}, Rust {size}");
+            let wgsl: Vec<(String, usize)> = members
+                .iter()
+                .map(|m| (m.name.clone().unwrap_or_default(), m.offset as usize))
+                .collect();
+            let rust: Vec<(String, usize)> =
+                fields.iter().map(|&(n, o)| (n.to_owned(), o)).collect();
+            assert_eq!(wgsl, rust, "{name}: member offsets");
+        }
+    }
+
+    #[test]
+    fn bindings_match_the_layouts() {
+        let m = module();
+        let mut wgsl: Vec<(u32, u32, wgpu::BufferBindingType)> = m
+            .global_variables
+            .iter()
+            .filter_map(|(_, g)| {
+                let b = g.binding.as_ref()?;
+                let ty = match g.space {
+                    naga::AddressSpace::Uniform => UNIFORM,
+                    naga::AddressSpace::Storage { access } => wgpu::BufferBindingType::Storage {
+                        read_only: !access.contains(naga::StorageAccess::STORE),
+                    },
+                    other => panic!("unexpected address space {other:?}"),
+                };
+                Some((b.group, b.binding, ty))
+            })
+            .filter(|&(group, binding, _)| !(group == 1 && binding >= 10)) // the test harness
+            .collect();
+        wgsl.sort_by_key(|&(g, b, _)| (g, b));
+        let mut rust: Vec<(u32, u32, wgpu::BufferBindingType)> = Vec::new();
+        rust.extend(DATA_BINDINGS.iter().map(|&(b, t)| (0, b, t)));
+        rust.extend(PHASE1_BINDINGS.iter().map(|&(b, t)| (1, b, t)));
+        rust.extend(PHASE2_BINDINGS.iter().map(|&(b, t)| (1, b, t)));
+        assert_eq!(wgsl, rust);
+    }
 }

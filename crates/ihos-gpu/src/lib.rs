@@ -1,17 +1,23 @@
 //! The iHOS pipeline on wgpu: the paper's two phases on the device, with one generated
-//! pipeline per (family, degree) the data uses.
+//! pipeline per (family, degree) the data uses. It depends on `ihos-core` for its vocabulary
+//! (camera, parameters, samples, frames, shared constants), never on the CPU backend.
 //!
 //! - [`GpuContext`]: adapter choice (a real GPU if present, else a software device such as
 //!   Mesa's lavapipe), device and queue; or an application's own device.
-//! - [`GpuRenderer`]: the long-lived renderer owning the bind group layouts and the pipeline
-//!   cache keyed by [`PipelineKey`] (family, degree, entry point, targets). It makes
-//!   [`GpuDataset`] (the uploaded cells, split into chunks of one storage binding each) and
-//!   [`GpuSurfaces`] (phase 1's samples, per isovalue set), and draws them headless
-//!   ([`GpuRenderer::render`]: the same [`ihos_render::Frame`] as the CPU backend) or into a
-//!   caller's texture ([`GpuRenderer::render_into`], see `examples/embedded.rs`).
+//! - [`GpuRenderer`]: the long-lived renderer — beneath it the crate's `GpuCore` owns the bind
+//!   group layouts, the pipeline cache keyed by [`PipelineKey`] (family, degree, entry point,
+//!   targets) and the headless frame targets, reused while the size stays. It makes
+//!   [`GpuDataset`] (the uploaded cells of a [`ihos_core::PreparedDataset`], split into chunks
+//!   of one storage binding each) and [`GpuSurfaces`] (phase 1's samples, per isovalue set,
+//!   tagged with their dataset; they keep their per-frame view uniform, draw-order buffers and
+//!   bind groups, whose contents each frame rewrites), and draws them headless
+//!   ([`GpuRenderer::render`]: the same [`ihos_core::Frame`] as the CPU backend) or into a
+//!   caller's texture, viewport and depth buffer ([`GpuRenderer::render_into`], see
+//!   `examples/embedded.rs`). It implements [`ihos_core::Backend`], so an
+//!   [`ihos_core::RenderSession`] drives it like the CPU backend.
 //! - [`module_source`]: the generated WGSL module of each (family, degree) (`shaders/generated/`,
-//!   written by `cargo xtask codegen` and embedded in the binary).
-//! - [`BatchEvaluator`]: runs one module's evaluators over a batch of points (tests).
+//!   written by `cargo xtask codegen` and embedded in the binary), which starts with the
+//!   constants shared with the CPU backend ([`ihos_core::constants`]).
 //!
 //! # How the phases map to wgpu
 //! wgpu has no geometry shaders or transform feedback, so phase 1 is a compute pass
@@ -29,13 +35,19 @@
 //! the bounding box, field values relative to the field's range. The frame's depth agrees
 //! with the CPU backend's f64 to about 1e-6 of the data's diameter; the fragment tolerance
 //! `ε2 = 1e-4` of the range is far above f32's evaluation error for degrees up to 10 (the
-//! evaluator tests bound it). Containment tests allow 1e-6 (phase 1) and 1e-5 (phase 2) in
-//! local coordinates where the CPU allows 1e-9.
+//! evaluator tests bound it). Containment tests allow `SEED_INSIDE_TOL` (1e-6, phase 1) and
+//! `FRAGMENT_INSIDE_TOL` (1e-5, phase 2) in local coordinates, the same constants as the CPU.
+//! Depth is a distance in normalised units in f32: with the eye `D` diameters away its
+//! resolution is about `6e-8·D` of the diameter (1e-6 at the default framing, 1e-5 with the eye
+//! 100 diameters away, as the tests check); past that f32 stops being enough for depth, not for
+//! the surface point itself.
 //!
 //! # Tests and `IHOS_REQUIRE_GPU`
-//! GPU tests call [`GpuContext::for_tests`], which prints the adapter used. With no adapter it
-//! prints why and the test returns early (skips), unless `IHOS_REQUIRE_GPU=1`, when it panics
-//! so that CI cannot pass without running them.
+//! GPU tests open their device through `ihos-testkit` (`gpu_context`), which prints the
+//! adapter used. With no adapter it prints why and the test returns early (skips), unless
+//! `IHOS_REQUIRE_GPU=1`, when it panics so that CI cannot pass without running them. The
+//! evaluator harness (`eval_batch`) and the layout checks against naga's reflection of the
+//! generated WGSL are unit tests of this crate.
 //!
 //! # Debugging
 //! `IHOS_SHADER_DUMP=DIR` writes the exact WGSL of every pipeline created to
@@ -44,6 +56,8 @@
 
 mod context;
 mod dataset;
+mod device;
+#[cfg(test)]
 mod eval;
 #[rustfmt::skip]
 mod generated;
@@ -56,9 +70,8 @@ mod renderer;
 
 pub use context::{GpuContext, GpuError};
 pub use dataset::{GpuDataset, Normalization};
-pub use eval::{BatchEvaluator, EvalPoint, EvalResult};
 pub use generated::module_source;
 pub use phase1::GpuSurfaces;
 pub use phase2::{DrawInfo, EmbedTarget, pipeline_code};
 pub use pipelines::{PipelineKey, Stage, Targets};
-pub use renderer::{GpuRenderer, Timings, render_dataset};
+pub use renderer::GpuRenderer;

@@ -2,19 +2,17 @@
 
 use std::collections::BTreeMap;
 
+use ihos_core::constants::PHASE1_WORKGROUP;
+use ihos_core::policy::quad_half_size;
+use ihos_core::{DatasetId, Isovalues, Params, Sample, Samples, seed_grid};
 use ihos_poly::Family;
-use ihos_render::Params;
-use ihos_render::phase1::{Sample, Samples, seed_grid};
 
 use crate::GpuError;
 use crate::dataset::GpuDataset;
+use crate::device::GpuCore;
 use crate::layout::{GpuSample, PairData, Phase1Params, bind_group};
 use crate::pipelines::{Pipeline, PipelineKey, Stage};
 use crate::readback::{buffer_with, read_all, staging, zeroed};
-use crate::renderer::GpuRenderer;
-
-/// Workgroup size of `phase1_project`.
-const WORKGROUP: u32 = 64;
 
 /// The pairs of one chunk and (family, degree), with their sample segments on the device.
 pub(crate) struct Batch {
@@ -32,21 +30,60 @@ pub(crate) struct Batch {
     pub samples: wgpu::Buffer,
 }
 
+/// A batch's phase-2 resources: its draw order (one `(first instance, pair)` entry per
+/// non-empty pair, rewritten each frame) and bind group.
+pub(crate) struct DrawSlot {
+    /// The batch.
+    pub batch: usize,
+    /// Its pairs with samples.
+    pub pairs: Vec<u32>,
+    /// The draw-order buffer.
+    pub order: wgpu::Buffer,
+    /// Group 1 of phase 2.
+    pub bind: wgpu::BindGroup,
+    /// The surfaces' view uniform (shared by every slot).
+    pub view: wgpu::Buffer,
+}
+
+/// Phase 2's resources of one [`GpuSurfaces`], made by its first frame (`phase2`).
+pub(crate) struct DrawResources {
+    /// The slots of the batches with samples.
+    pub slots: Vec<DrawSlot>,
+}
+
 /// The isosurface samples of phase 1, kept on the device for phase 2. Made by
-/// [`GpuRenderer::phase1`]; valid for the dataset, isovalues and parameters it was made with.
+/// [`crate::GpuRenderer::phase1`]; valid for the dataset (it is tagged with its
+/// [`DatasetId`]: phase 2 refuses another), isovalues and parameters it was made with.
 pub struct GpuSurfaces {
+    pub(crate) dataset: DatasetId,
     pub(crate) batches: Vec<Batch>,
+    /// (cell, isovalue) pairs whose range contains the isovalue.
+    pub pairs: usize,
     /// Seeds placed (as [`Samples::seeds`]).
     pub seeds: usize,
     /// Samples found.
     pub samples: usize,
     /// The isovalues, in surface order.
-    pub isos: Vec<f64>,
+    pub isos: Isovalues,
     /// The largest quad half-size, normalised units.
     pub(crate) max_half: f64,
+    /// Phase 2's resources, made on the first frame and reused.
+    pub(crate) draw: std::sync::OnceLock<DrawResources>,
 }
 
 impl GpuSurfaces {
+    /// Whether these surfaces were made from `data`'s dataset.
+    ///
+    /// # Errors
+    /// [`GpuError::WrongDataset`] otherwise.
+    pub(crate) fn check(&self, data: &GpuDataset) -> Result<(), GpuError> {
+        if self.dataset == data.prepared.id() {
+            Ok(())
+        } else {
+            Err(GpuError::WrongDataset)
+        }
+    }
+
     /// The number of batches (one per chunk and (family, degree), more when a batch's samples
     /// exceed one storage binding): the dispatches of phase 1 and draws of phase 2.
     pub fn batch_count(&self) -> usize {
@@ -54,27 +91,26 @@ impl GpuSurfaces {
     }
 }
 
-/// Runs phase 1 (see [`GpuRenderer::phase1`]).
+/// Runs phase 1 (see [`crate::GpuRenderer::phase1`]).
 pub(crate) fn run(
-    renderer: &mut GpuRenderer,
+    core: &mut GpuCore,
     data: &GpuDataset,
-    isos: &[f64],
+    isos: &Isovalues,
     params: &Params,
 ) -> Result<GpuSurfaces, GpuError> {
     // Pairs (cell, surface) grouped by chunk and (family, degree), cells in index order.
     let mut groups: BTreeMap<(usize, Family, u32), Vec<(u32, u32)>> = BTreeMap::new();
-    for (s, &iso) in isos.iter().enumerate() {
-        data.tree.stab(iso, |c| {
-            let (chunk, local) = data.locate(c as u32);
-            let (shape, degree) = data.kinds[c];
-            groups
-                .entry((chunk, shape.family(), degree))
-                .or_default()
-                .push((local, s as u32));
-        });
+    let all_pairs = data.prepared.pairs(isos);
+    for &(c, s) in &all_pairs {
+        let (chunk, local) = data.locate(c);
+        let (shape, degree) = data.kinds[c as usize];
+        groups
+            .entry((chunk, shape.family(), degree))
+            .or_default()
+            .push((local, u32::from(s)));
     }
-    let limit = renderer.binding_limit();
-    let ctx = renderer.context().clone();
+    let limit = core.binding_limit();
+    let ctx = core.context().clone();
     let mut batches = Vec::new();
     let mut seeds_total = 0usize;
     let mut max_half: f64 = 0.0;
@@ -112,7 +148,11 @@ pub(crate) fn run(
         };
         for part in pairs.chunks(max_pairs) {
             for &(local, _) in part {
-                max_half = max_half.max(params.s_q * h * data.scales[(first + local) as usize]);
+                max_half = max_half.max(quad_half_size(
+                    params.s_q,
+                    h,
+                    data.scales[(first + local) as usize],
+                ));
             }
             seeds_total += part.len() * seeds.len();
             let pair_data: Vec<PairData> = part
@@ -120,18 +160,18 @@ pub(crate) fn run(
                 .map(|&(cell, surface)| PairData {
                     cell,
                     surface,
-                    iso: data.norm.value(isos[surface as usize]) as f32,
+                    iso: data.norm.value(isos.values()[surface as usize]) as f32,
                     pad: 0,
                 })
                 .collect();
             let invocations = part.len() as u64 * per_pair;
-            let groups_needed = invocations.div_ceil(u64::from(WORKGROUP));
+            let groups_needed = invocations.div_ceil(u64::from(PHASE1_WORKGROUP));
             let gx = groups_needed.min(max_x);
             let gy = groups_needed.div_ceil(gx);
             let p1 = Phase1Params {
                 pairs: part.len() as u32,
                 seeds: per_pair as u32,
-                row: (gx * u64::from(WORKGROUP)) as u32,
+                row: (gx * u64::from(PHASE1_WORKGROUP)) as u32,
                 n_i: params.n_i,
                 n_n1: params.n_n1,
                 tol: data.norm.tolerance(params.eps1) as f32,
@@ -170,7 +210,7 @@ pub(crate) fn run(
             let bind = bind_group(
                 &ctx.device,
                 "ihos phase 1",
-                &renderer.layouts().phase1,
+                &core.layouts().phase1,
                 &[
                     (0, &params_buf),
                     (1, &seed_buf),
@@ -179,7 +219,7 @@ pub(crate) fn run(
                     (4, &counts),
                 ],
             );
-            let Pipeline::Compute(pipeline) = renderer.pipeline(key)? else {
+            let Pipeline::Compute(pipeline) = core.pipeline(key)? else {
                 unreachable!("phase 1 keys give compute pipelines");
             };
             {
@@ -217,21 +257,25 @@ pub(crate) fn run(
         total += b.counts.iter().map(|&c| c as usize).sum::<usize>();
     }
     Ok(GpuSurfaces {
+        dataset: data.prepared.id(),
+        pairs: all_pairs.len(),
         batches,
         seeds: seeds_total,
         samples: total,
-        isos: isos.to_vec(),
+        isos: isos.clone(),
         max_half,
+        draw: std::sync::OnceLock::new(),
     })
 }
 
 /// Reads the samples back into the CPU's [`Samples`] (world coordinates, f64).
 pub(crate) fn read(
-    renderer: &GpuRenderer,
+    core: &GpuCore,
     data: &GpuDataset,
     surfaces: &GpuSurfaces,
 ) -> Result<Samples, GpuError> {
-    let ctx = renderer.context();
+    surfaces.check(data)?;
+    let ctx = core.context();
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     let mut reads = Vec::new();
     for b in &surfaces.batches {

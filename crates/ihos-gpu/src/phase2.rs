@@ -1,33 +1,41 @@
 //! Phase 2 on the device: instanced quads from the phase-1 samples, refined per fragment.
 
-use ihos_render::phase2::DepthMode;
-use ihos_render::shade::{BACKGROUND, PALETTE};
-use ihos_render::vec3::dot;
-use ihos_render::{Camera, Frame, Params, Projection};
+use ihos_core::shade::{BACKGROUND, PALETTE};
+use ihos_core::vec3::{dot, sub};
+use ihos_core::{Camera, DepthMode, Frame, Params, Projection};
 
 use crate::GpuError;
 use crate::dataset::GpuDataset;
+use crate::device::GpuCore;
 use crate::layout::{ViewData, bind_group};
-use crate::phase1::GpuSurfaces;
-use crate::pipelines::{FRAME_DEPTH, FRAME_FORMATS, Pipeline, PipelineKey, Stage, Targets};
-use crate::readback::{buffer_with, read_all, staging};
-use crate::renderer::GpuRenderer;
+use crate::phase1::{DrawSlot, GpuSurfaces};
+use crate::pipelines::{Pipeline, PipelineKey, Stage, Targets};
+use crate::readback::{read_all, zeroed};
 
-/// A caller's render target for [`GpuRenderer::render_into`]: a colour view and a depth view
-/// of the same size, whose contents are kept (the isosurfaces are drawn over them, depth
-/// tested against the depth buffer).
+/// A caller's render target for [`crate::GpuRenderer::render_into`]: a colour view and a
+/// depth view of the same size, whose contents are kept (the isosurfaces are drawn over them,
+/// depth tested against the depth buffer), optionally only a viewport of them and with the
+/// caller's own world → clip matrix.
 pub struct EmbedTarget<'a> {
     /// The colour attachment.
     pub color: &'a wgpu::TextureView,
     /// Its format.
     pub color_format: wgpu::TextureFormat,
     /// The depth attachment, holding the depth of the caller's scene drawn with
-    /// [`GpuRenderer::clip_from_world`].
+    /// [`crate::GpuRenderer::clip_from_world`].
     pub depth: &'a wgpu::TextureView,
     /// Its format (a depth format; `Depth32Float` keeps the most precision).
     pub depth_format: wgpu::TextureFormat,
     /// The size of both, in pixels.
     pub size: (u32, u32),
+    /// The viewport drawn into, `[x, y, width, height]` in pixels (`y` down); `None` for the
+    /// whole target. Rays are generated relative to it, so the camera's aspect ratio is the
+    /// viewport's.
+    pub viewport: Option<[u32; 4]>,
+    /// The caller's world → clip matrix (column-major, wgpu's clip conventions), which must
+    /// describe `camera`'s view of the viewport (the rays come from the camera); `None` for
+    /// [`crate::GpuRenderer::clip_from_world`].
+    pub clip_from_world: Option<[[f32; 4]; 4]>,
 }
 
 /// What a headless phase-2 pass drew.
@@ -105,7 +113,7 @@ fn clip_rows(
     }
 }
 
-/// [`GpuRenderer::clip_from_world`].
+/// [`crate::GpuRenderer::clip_from_world`].
 pub(crate) fn clip_from_world(
     data: &GpuDataset,
     surfaces: &GpuSurfaces,
@@ -125,21 +133,46 @@ pub(crate) fn clip_from_world(
     cols
 }
 
+/// A caller's world → clip matrix (column-major) as the normalised-world → clip matrix the
+/// shaders use: composed with normalised → world, `x = c + L·x'`.
+fn normalised_clip(data: &GpuDataset, world: &[[f32; 4]; 4]) -> [[f32; 4]; 4] {
+    let n = &data.norm;
+    let mut cols = [[0.0f32; 4]; 4];
+    for i in 0..4 {
+        for j in 0..3 {
+            cols[j][i] = (f64::from(world[j][i]) * n.length) as f32;
+        }
+        let offset: f64 = (0..3)
+            .map(|j| f64::from(world[j][i]) * n.center[j])
+            .sum::<f64>()
+            + f64::from(world[3][i]);
+        cols[3][i] = offset as f32;
+    }
+    cols
+}
+
+/// The view uniform of one frame: `viewport` is `[x, y, width, height]` in target pixels,
+/// `clip` the normalised-world → clip matrix (column-major) or `None` for ihos's own.
 fn view_data(
     data: &GpuDataset,
     surfaces: &GpuSurfaces,
     camera: &Camera,
-    (width, height): (u32, u32),
+    viewport: [u32; 4],
+    clip: Option<[[f32; 4]; 4]>,
     params: &Params,
 ) -> ViewData {
+    let [_, _, width, height] = viewport;
     let aspect = f64::from(width) / f64::from(height);
-    let m = clip_rows(data, surfaces, camera, aspect);
-    let mut clip = [[0.0f32; 4]; 4];
-    for (i, row) in m.iter().enumerate() {
-        for (j, &x) in row.iter().enumerate() {
-            clip[j][i] = x as f32;
+    let clip = clip.unwrap_or_else(|| {
+        let m = clip_rows(data, surfaces, camera, aspect);
+        let mut c = [[0.0f32; 4]; 4];
+        for (i, row) in m.iter().enumerate() {
+            for (j, &x) in row.iter().enumerate() {
+                c[j][i] = x as f32;
+            }
         }
-    }
+        c
+    });
     let (f, r, u) = camera.basis();
     let (ortho, half_height) = match camera.projection {
         Projection::Perspective { fov_y } => (0, (0.5 * fov_y.to_radians()).tan()),
@@ -156,46 +189,100 @@ fn view_data(
         aspect: aspect as f32,
         up: v3(u),
         tol: data.norm.tolerance(params.eps2) as f32,
+        origin: [viewport[0] as f32, viewport[1] as f32],
         size: [width as f32, height as f32],
         cos_max: params.max_angle_deg.to_radians().cos() as f32,
         n_n2: params.n_n2,
+        pad: [0; 2],
         palette: PALETTE.map(|c| [c[0] as f32, c[1] as f32, c[2] as f32, 1.0]),
     }
 }
 
-/// One batch's draw: its bind group and instance count.
-struct Draw {
-    batch: usize,
-    bind: wgpu::BindGroup,
-    instances: u32,
+/// The phase-2 resources of `surfaces`, made on its first frame: the view uniform and per
+/// batch with samples a draw-order buffer (one entry per non-empty pair) and the bind group.
+/// Later frames only rewrite their contents.
+fn slots<'s>(core: &GpuCore, surfaces: &'s GpuSurfaces) -> &'s [DrawSlot] {
+    &surfaces
+        .draw
+        .get_or_init(|| {
+            let ctx = core.context();
+            let view = zeroed(
+                ctx,
+                "ihos view",
+                size_of::<ViewData>() as u64,
+                wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            );
+            let slots = surfaces
+                .batches
+                .iter()
+                .enumerate()
+                .filter_map(|(k, b)| {
+                    let pairs: Vec<u32> = (0..b.pairs.len() as u32)
+                        .filter(|&p| b.counts[p as usize] > 0)
+                        .collect();
+                    if pairs.is_empty() {
+                        return None;
+                    }
+                    let order = zeroed(
+                        ctx,
+                        "ihos draw order",
+                        (pairs.len() * 8) as u64,
+                        wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                    );
+                    let bind = bind_group(
+                        &ctx.device,
+                        "ihos phase 2",
+                        &core.layouts().phase2,
+                        &[
+                            (5, &view),
+                            (6, &b.params),
+                            (7, &b.pairs_buf),
+                            (8, &b.samples),
+                            (9, &order),
+                        ],
+                    );
+                    Some(DrawSlot {
+                        batch: k,
+                        pairs,
+                        order,
+                        bind,
+                        view: view.clone(),
+                    })
+                })
+                .collect();
+            crate::phase1::DrawResources { slots }
+        })
+        .slots
 }
 
-/// The per-frame draws: every batch's non-empty pairs ordered front to back by cell (the
-/// paper's order, for early depth rejection), batches ordered by their nearest cell.
-fn draws(
-    renderer: &GpuRenderer,
+/// One frame's draws: the view uniform written, every batch's non-empty pairs ordered front
+/// to back by cell (the paper's order, for early depth rejection) and written to its order
+/// buffer; returns (slot, instances) with batches ordered by their nearest cell.
+fn prepare<'s>(
+    core: &GpuCore,
     data: &GpuDataset,
-    surfaces: &GpuSurfaces,
+    surfaces: &'s GpuSurfaces,
     camera: &Camera,
-    view: &wgpu::Buffer,
-) -> Vec<Draw> {
-    let ctx = renderer.context();
-    let eye = camera.eye;
+    view: &ViewData,
+) -> Vec<(&'s DrawSlot, u32)> {
+    let queue = &core.context().queue;
+    let slots = slots(core, surfaces);
+    if let Some(first) = slots.first() {
+        queue.write_buffer(&first.view, 0, bytemuck::bytes_of(view));
+    }
     let dist = |cell: u32| {
-        let c = data.centers[cell as usize];
-        let d = [0, 1, 2].map(|i| c[i] - eye[i]);
+        let d = sub(data.centers[cell as usize], camera.eye);
         dot(d, d)
     };
-    let mut out: Vec<(f64, Draw)> = Vec::new();
-    for (k, b) in surfaces.batches.iter().enumerate() {
+    let mut out: Vec<(f64, &DrawSlot, u32)> = Vec::with_capacity(slots.len());
+    for slot in slots {
+        let b = &surfaces.batches[slot.batch];
         let first = data.chunks[b.chunk].first;
-        let mut pairs: Vec<(f64, u32)> = (0..b.pairs.len() as u32)
-            .filter(|&p| b.counts[p as usize] > 0)
-            .map(|p| (dist(first + b.pairs[p as usize].0), p))
+        let mut pairs: Vec<(f64, u32)> = slot
+            .pairs
+            .iter()
+            .map(|&p| (dist(first + b.pairs[p as usize].0), p))
             .collect();
-        if pairs.is_empty() {
-            continue;
-        }
         pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let mut order = Vec::with_capacity(pairs.len());
         let mut next = 0u32;
@@ -203,49 +290,25 @@ fn draws(
             order.push([next, p]);
             next += b.counts[p as usize];
         }
-        let order_buf = buffer_with(
-            ctx,
-            "ihos draw order",
-            bytemuck::cast_slice(&order),
-            wgpu::BufferUsages::STORAGE,
-        );
-        let bind = bind_group(
-            &ctx.device,
-            "ihos phase 2",
-            &renderer.layouts().phase2,
-            &[
-                (5, view),
-                (6, &b.params),
-                (7, &b.pairs_buf),
-                (8, &b.samples),
-                (9, &order_buf),
-            ],
-        );
-        out.push((
-            pairs[0].0,
-            Draw {
-                batch: k,
-                bind,
-                instances: next,
-            },
-        ));
+        queue.write_buffer(&slot.order, 0, bytemuck::cast_slice(&order));
+        out.push((pairs[0].0, slot, next));
     }
     out.sort_by(|a, b| a.0.total_cmp(&b.0));
-    out.into_iter().map(|(_, d)| d).collect()
+    out.into_iter().map(|(_, s, n)| (s, n)).collect()
 }
 
 /// Records the draws of every batch into `pass`, creating their pipelines as needed.
 fn record(
-    renderer: &mut GpuRenderer,
+    core: &mut GpuCore,
     data: &GpuDataset,
     surfaces: &GpuSurfaces,
-    draws: &[Draw],
+    draws: &[(&DrawSlot, u32)],
     pass: &mut wgpu::RenderPass<'_>,
     exact_depth: bool,
     targets: Targets,
 ) -> Result<u64, GpuError> {
     let mut quads = 0;
-    for d in draws {
+    for &(d, instances) in draws {
         let b = &surfaces.batches[d.batch];
         let key = PipelineKey {
             family: b.family,
@@ -255,14 +318,14 @@ fn record(
                 targets,
             },
         };
-        let Pipeline::Render(pipeline) = renderer.pipeline(key)? else {
+        let Pipeline::Render(pipeline) = core.pipeline(key)? else {
             unreachable!("phase 2 keys give render pipelines");
         };
         pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, &data.chunks[b.chunk].bind, &[]);
         pass.set_bind_group(1, &d.bind, &[]);
-        pass.draw(0..4, 0..d.instances);
-        quads += u64::from(d.instances);
+        pass.draw(0..4, 0..instances);
+        quads += u64::from(instances);
     }
     Ok(quads)
 }
@@ -306,51 +369,9 @@ fn begin_pass<'e>(
     })
 }
 
-/// The view uniform and the draws of one frame.
-fn prepare(
-    renderer: &GpuRenderer,
-    data: &GpuDataset,
-    surfaces: &GpuSurfaces,
-    camera: &Camera,
-    size: (u32, u32),
-    params: &Params,
-) -> Vec<Draw> {
-    let view = buffer_with(
-        renderer.context(),
-        "ihos view",
-        bytemuck::bytes_of(&view_data(data, surfaces, camera, size, params)),
-        wgpu::BufferUsages::UNIFORM,
-    );
-    draws(renderer, data, surfaces, camera, &view)
-}
-
-fn texture(
-    renderer: &GpuRenderer,
-    (w, h): (u32, u32),
-    format: wgpu::TextureFormat,
-) -> wgpu::Texture {
-    renderer
-        .context()
-        .device
-        .create_texture(&wgpu::TextureDescriptor {
-            label: Some("ihos frame"),
-            size: wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        })
-}
-
-/// Renders the headless frame and reads it back (see [`GpuRenderer::render`]).
+/// Renders the headless frame and reads it back (see [`crate::GpuRenderer::render`]).
 pub(crate) fn render(
-    renderer: &mut GpuRenderer,
+    core: &mut GpuCore,
     data: &GpuDataset,
     surfaces: &GpuSurfaces,
     camera: &Camera,
@@ -358,30 +379,20 @@ pub(crate) fn render(
     params: &Params,
     depth: DepthMode,
 ) -> Result<(Frame, DrawInfo), GpuError> {
+    surfaces.check(data)?;
     let (width, height) = size;
-    let max = renderer.context().device.limits().max_texture_dimension_2d;
+    let max = core.context().device.limits().max_texture_dimension_2d;
     if width == 0 || height == 0 || width > max || height > max {
         return Err(GpuError::TooLarge(format!(
             "a {width}x{height} frame: this device renders 1..={max} pixels per side"
         )));
     }
-    let ctx = renderer.context().clone();
-    let draws = prepare(renderer, data, surfaces, camera, size, params);
-    let bytes_per_pixel = [4u32, 16, 16];
-    let (targets, depth_tex) = ctx.allocating(
-        &format!("a {width}x{height} frame"),
-        u64::from(width) * u64::from(height) * 40,
-        || {
-            (
-                FRAME_FORMATS.map(|f| texture(renderer, size, f)),
-                texture(renderer, size, FRAME_DEPTH),
-            )
-        },
-    )?;
-    let views = targets
-        .each_ref()
-        .map(|t| t.create_view(&Default::default()));
-    let depth_view = depth_tex.create_view(&Default::default());
+    let mut frame =
+        Frame::new(width, height, BACKGROUND).map_err(|e| GpuError::TooLarge(e.to_string()))?;
+    let ctx = core.context().clone();
+    let view = view_data(data, surfaces, camera, [0, 0, width, height], None, params);
+    let draws = prepare(core, data, surfaces, camera, &view);
+    let targets = core.frame_targets(size)?;
     let bg = BACKGROUND.map(|c| f64::from(c) / 255.0);
     let clears = [
         wgpu::Color {
@@ -395,7 +406,8 @@ pub(crate) fn render(
     ];
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     let quads = {
-        let colors: Vec<_> = views
+        let colors: Vec<_> = targets
+            .views
             .iter()
             .zip(clears)
             .map(|(v, clear)| (v, wgpu::LoadOp::Clear(clear)))
@@ -404,11 +416,11 @@ pub(crate) fn render(
             &mut encoder,
             "ihos phase 2",
             &colors,
-            &depth_view,
+            &targets.depth_view,
             wgpu::LoadOp::Clear(1.0),
         );
         record(
-            renderer,
+            core,
             data,
             surfaces,
             &draws,
@@ -417,27 +429,11 @@ pub(crate) fn render(
             Targets::Frame,
         )?
     };
-    let mut reads = Vec::new();
-    for (t, bpp) in targets.iter().zip(bytes_per_pixel) {
-        let row = (width * bpp).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
-        let read = staging(&ctx, u64::from(row) * u64::from(height));
-        encoder.copy_texture_to_buffer(
-            t.as_image_copy(),
-            wgpu::TexelCopyBufferInfo {
-                buffer: &read,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(row),
-                    rows_per_image: None,
-                },
-            },
-            t.size(),
-        );
-        reads.push((read, row));
-    }
+    targets.copy_to_staging(&mut encoder);
     ctx.queue.submit([encoder.finish()]);
-    let refs: Vec<&wgpu::Buffer> = reads.iter().map(|(b, _)| b).collect();
+    let refs: Vec<&wgpu::Buffer> = targets.staging.iter().map(|(b, _)| b).collect();
     let bytes = read_all(&ctx, &refs)?;
+    let rows = targets.staging.each_ref().map(|(_, row)| *row);
     // Unpads a target's rows into one value per pixel.
     fn pixels<T: bytemuck::Pod>(bytes: &[u8], row: u32, width: u32, height: u32) -> Vec<T> {
         let px = size_of::<T>();
@@ -448,11 +444,10 @@ pub(crate) fn render(
             })
             .collect()
     }
-    let color: Vec<[u8; 4]> = pixels(&bytes[0], reads[0].1, width, height);
-    let normal_t: Vec<[f32; 4]> = pixels(&bytes[1], reads[1].1, width, height);
-    let ids: Vec<[u32; 4]> = pixels(&bytes[2], reads[2].1, width, height);
-    let mut frame = Frame::new(width, height, BACKGROUND);
-    for i in 0..(width * height) as usize {
+    let color: Vec<[u8; 4]> = pixels(&bytes[0], rows[0], width, height);
+    let normal_t: Vec<[f32; 4]> = pixels(&bytes[1], rows[1], width, height);
+    let ids: Vec<[u32; 4]> = pixels(&bytes[2], rows[2], width, height);
+    for i in 0..frame.depth.len() {
         if ids[i][2] == 0 {
             continue;
         }
@@ -472,13 +467,13 @@ pub(crate) fn render(
     ))
 }
 
-/// Draws into the caller's target (see [`GpuRenderer::render_into`]).
+/// Draws into the caller's target (see [`crate::GpuRenderer::render_into`]).
 #[expect(
     clippy::too_many_arguments,
     reason = "mirrors render, plus the encoder and target"
 )]
 pub(crate) fn render_into(
-    renderer: &mut GpuRenderer,
+    core: &mut GpuCore,
     encoder: &mut wgpu::CommandEncoder,
     target: &EmbedTarget<'_>,
     data: &GpuDataset,
@@ -487,7 +482,22 @@ pub(crate) fn render_into(
     params: &Params,
     depth: DepthMode,
 ) -> Result<u64, GpuError> {
-    let draws = prepare(renderer, data, surfaces, camera, target.size, params);
+    surfaces.check(data)?;
+    let (tw, th) = target.size;
+    let viewport = target.viewport.unwrap_or([0, 0, tw, th]);
+    let [x, y, w, h] = viewport;
+    if w == 0
+        || h == 0
+        || u64::from(x) + u64::from(w) > u64::from(tw)
+        || u64::from(y) + u64::from(h) > u64::from(th)
+    {
+        return Err(GpuError::TooLarge(format!(
+            "viewport {viewport:?} does not lie within the {tw}x{th} target"
+        )));
+    }
+    let clip = target.clip_from_world.map(|m| normalised_clip(data, &m));
+    let view = view_data(data, surfaces, camera, viewport, clip, params);
+    let draws = prepare(core, data, surfaces, camera, &view);
     let mut pass = begin_pass(
         encoder,
         "ihos phase 2 (embedded)",
@@ -495,8 +505,10 @@ pub(crate) fn render_into(
         target.depth,
         wgpu::LoadOp::Load,
     );
+    pass.set_viewport(x as f32, y as f32, w as f32, h as f32, 0.0, 1.0);
+    pass.set_scissor_rect(x, y, w, h);
     record(
-        renderer,
+        core,
         data,
         surfaces,
         &draws,

@@ -5,24 +5,27 @@
 #[path = "../examples/embedded.rs"]
 mod embedded;
 
-use ihos_gpu::{EmbedTarget, GpuContext, GpuRenderer};
-use ihos_render::phase2::DepthMode;
-use ihos_render::shade::BACKGROUND;
-use ihos_render::{Camera, Params};
+use ihos_core::shade::BACKGROUND;
+use ihos_core::{Camera, DepthMode, Isovalues, Params, PreparedDataset};
+use ihos_gpu::{EmbedTarget, GpuRenderer};
 
 const N: u32 = 128;
 
 #[test]
 fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth() {
-    let Some(ctx) = GpuContext::for_tests() else {
+    let Some(ctx) = ihos_testkit::gpu_context() else {
         return;
     };
     let (device, queue) = (ctx.device.clone(), ctx.queue.clone());
-    let ds = ihos_mesh::builtin::builtin("tangle").unwrap();
+    let ds = std::sync::Arc::new(PreparedDataset::new(
+        ihos_mesh::builtin::builtin("tangle").unwrap(),
+    ));
     let mut r = GpuRenderer::new(ctx);
     let params = Params::default();
     let data = r.upload(&ds).unwrap();
-    let surfaces = r.phase1(&data, &[0.0], &params).unwrap();
+    let surfaces = r
+        .phase1(&data, &Isovalues::new(vec![0.0]).unwrap(), &params)
+        .unwrap();
     let camera = Camera::framing(ds.bounds());
     let (frame, _) = r
         .render(&data, &surfaces, &camera, (N, N), &params, DepthMode::Exact)
@@ -49,6 +52,8 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
             depth: &depth,
             depth_format: embedded::DEPTH,
             size: (N, N),
+            viewport: None,
+            clip_from_world: None,
         };
         let mut encoder = device.create_command_encoder(&Default::default());
         r.render_into(

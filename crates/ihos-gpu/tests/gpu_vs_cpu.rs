@@ -1,38 +1,34 @@
 //! The GPU backend against the CPU backend and the exact renderer, on the built-ins and the
-//! shared files (lavapipe in CI): phase-1 samples, frames in both depth modes.
+//! shared files (lavapipe in CI): phase-1 samples, frames in both depth modes with the
+//! default, an orthographic and a distant camera, and the shading of one hit.
 
-#[path = "../../ihos-render/tests/common/mod.rs"]
-mod common;
+use std::sync::Arc;
 
-use ihos_gpu::{GpuContext, GpuRenderer};
-use ihos_mesh::Dataset;
-use ihos_render::bvh::Bvh;
-use ihos_render::phase2::{self, DepthMode};
-use ihos_render::{Camera, Frame, Params, exact, metrics, phase1};
+use ihos_core::shade::{self, shade};
+use ihos_core::{
+    Backend, Camera, DepthMode, Frame, Isovalues, NoProgress, Params, PreparedDataset, Projection,
+    RenderSession, metrics,
+};
+use ihos_cpu::{CpuBackend, ExactBackend};
+use ihos_gpu::GpuRenderer;
 
 const SIZE: u32 = 128;
-
-fn active(ds: &Dataset, iso: f64) -> Vec<u32> {
-    ds.range_tree()
-        .query(iso)
-        .into_iter()
-        .map(|c| c as u32)
-        .collect()
-}
 
 /// Phase 1 on both backends: sample counts within 0.5%, every GPU sample on the surface (f64
 /// oracle, within ε1 plus f32 rounding) and inside its cell.
 #[test]
 fn phase1_matches_the_cpu() {
-    let Some(ctx) = GpuContext::for_tests() else {
+    let Some(ctx) = ihos_testkit::gpu_context() else {
         return;
     };
     let mut r = GpuRenderer::new(ctx);
     let params = Params::default();
-    for (ds, iso) in common::scenes() {
-        let cpu = phase1::run(&ds, &active(&ds, iso), &[iso], &params);
-        let data = r.upload(&ds).unwrap();
-        let surfaces = r.phase1(&data, &[iso], &params).unwrap();
+    for (ds, iso) in ihos_testkit::scenes() {
+        let prepared = Arc::new(PreparedDataset::new(ds.clone()));
+        let isos = Isovalues::new(vec![iso]).unwrap();
+        let cpu = ihos_cpu::phase1::run(&prepared, &isos, &params, &NoProgress);
+        let data = r.upload(&prepared).unwrap();
+        let surfaces = r.phase1(&data, &isos, &params).unwrap();
         let gpu = r.read_samples(&data, &surfaces).unwrap();
         let (nc, ng) = (cpu.samples.len(), gpu.samples.len());
         println!(
@@ -61,6 +57,19 @@ fn phase1_matches_the_cpu() {
                 "{}: sample {s:?} outside its cell",
                 ds.source
             );
+            let cpu_half = cpu
+                .samples
+                .iter()
+                .find(|c| c.cell == s.cell)
+                .map(|c| c.half_size);
+            if let Some(h) = cpu_half {
+                assert!(
+                    (s.half_size - h).abs() <= 1e-5 * h,
+                    "{}: quad half-size {} on the GPU, {h} on the CPU",
+                    ds.source,
+                    s.half_size
+                );
+            }
             let n: f64 = s.normal.iter().map(|x| x * x).sum();
             assert!(
                 (n - 1.0).abs() < 1e-5,
@@ -72,69 +81,125 @@ fn phase1_matches_the_cpu() {
     }
 }
 
-fn cpu_frame(ds: &Dataset, iso: f64, params: &Params, depth: DepthMode) -> Frame {
-    let samples = phase1::run(ds, &active(ds, iso), &[iso], params);
-    let camera = Camera::framing(ds.bounds());
-    phase2::render(ds, &samples, &[iso], &camera, (SIZE, SIZE), params, depth).0
+/// One frame through a session.
+fn frame<B: Backend>(
+    backend: B,
+    data: &Arc<PreparedDataset>,
+    iso: f64,
+    camera: &Camera,
+    depth: DepthMode,
+) -> Frame {
+    let isos = Isovalues::new(vec![iso]).unwrap();
+    let mut session = RenderSession::new(backend, Arc::clone(data)).unwrap();
+    session
+        .render(
+            &isos,
+            &Params::default(),
+            camera,
+            (SIZE, SIZE),
+            depth,
+            &NoProgress,
+        )
+        .unwrap()
+        .0
 }
 
-/// Frames of both backends in both depth modes: hit masks agree on ≥ 99% of the pixels (the
-/// issue's bound; measured 100%), median depths to 1e-6 of the diameter (f32 against f64:
-/// measured 1–2e-7) and median normals to 0.1° (measured 0.00°); against the exact renderer
-/// the GPU meets the CPU pipeline's bounds except the depth median, 1e-6 here for f32 where
-/// the CPU's f64 reaches 1e-8.
+/// The cameras every scene is seen with: the default framing, an orthographic view of the
+/// same, and the framing seen from 50 times as far with a field of view 50 times narrower.
+fn cameras(data: &PreparedDataset) -> Vec<(&'static str, Camera)> {
+    let framing = Camera::framing(data.bounds());
+    let mut ortho = framing;
+    ortho.projection = Projection::Orthographic {
+        height: 1.1 * data.diameter(),
+    };
+    let mut distant = framing;
+    distant.eye =
+        [0, 1, 2].map(|a| framing.target[a] + 50.0 * (framing.eye[a] - framing.target[a]));
+    distant.projection = Projection::Perspective {
+        fov_y: 2.0 * ((15.0f64).to_radians().tan() / 50.0).atan().to_degrees(),
+    };
+    vec![
+        ("framing", framing),
+        ("orthographic", ortho),
+        ("distant", distant),
+    ]
+}
+
+/// Frames of both backends in both depth modes for every camera: hit masks agree on ≥ 99% of
+/// the pixels, median depths to 1e-6 of the diameter (f32 against f64) and median normals to
+/// 0.1°; against the exact renderer both meet the accuracy bounds (the depth median 1e-8 on
+/// the CPU, 1e-6 on the GPU's f32; for the distant camera 1e-5, f32's resolution of a
+/// distance 100 diameters long).
 #[test]
 fn frames_match_the_cpu_and_the_exact_renderer() {
-    let Some(ctx) = GpuContext::for_tests() else {
+    let Some(ctx) = ihos_testkit::gpu_context() else {
         return;
     };
-    let mut r = GpuRenderer::new(ctx);
-    let params = Params::default();
-    for (ds, iso) in common::scenes() {
-        let camera = Camera::framing(ds.bounds());
-        let data = r.upload(&ds).unwrap();
-        let surfaces = r.phase1(&data, &[iso], &params).unwrap();
-        let reference = exact::render(
-            &ds,
-            &Bvh::over(&ds.cells, active(&ds, iso)),
-            &[iso],
-            &camera,
-            SIZE,
-            SIZE,
-        );
-        for depth in [DepthMode::Quad, DepthMode::Exact] {
-            let (gpu, _) = r
-                .render(&data, &surfaces, &camera, (SIZE, SIZE), &params, depth)
-                .unwrap();
-            let cpu = cpu_frame(&ds, iso, &params, depth);
-            let m = metrics::compare(&gpu, &cpu, ds.diameter());
-            println!("{} {depth:?}: GPU vs CPU {m}", ds.source);
-            let disagree = m.holes + m.false_hits;
-            assert!(
-                disagree <= 0.01,
-                "{} {depth:?}: hit masks differ: {m}",
-                ds.source
-            );
-            assert!(m.depth_median < 1e-6, "{} {depth:?}: {m}", ds.source);
-            assert!(m.normal_median_deg < 0.1, "{} {depth:?}: {m}", ds.source);
-            let e = metrics::compare(&gpu, &reference, ds.diameter());
-            println!("{} {depth:?}: GPU vs exact {e}", ds.source);
-            assert!(e.covered > 500, "{}", ds.source);
-            assert!(
-                e.holes < 0.005 && e.false_hits < 0.005,
-                "{} {depth:?}: {e}",
-                ds.source
-            );
-            assert!(
-                e.depth_median < 1e-6 && e.depth_p99 < 1e-3,
-                "{} {depth:?}: {e}",
-                ds.source
-            );
-            assert!(
-                e.normal_median_deg < 0.5 && e.normal_p99_deg < 2.0,
-                "{} {depth:?}: {e}",
-                ds.source
-            );
+    let mut gpu_backend = GpuRenderer::new(ctx);
+    for (ds, iso) in ihos_testkit::scenes() {
+        let data = Arc::new(PreparedDataset::new(ds));
+        let name = &data.dataset().source;
+        for (view, camera) in cameras(&data) {
+            let f32_depth = if view == "distant" { 1e-5 } else { 1e-6 };
+            let reference = frame(ExactBackend, &data, iso, &camera, DepthMode::Exact);
+            for depth in [DepthMode::Quad, DepthMode::Exact] {
+                let gpu = frame(&mut gpu_backend, &data, iso, &camera, depth);
+                let cpu = frame(CpuBackend, &data, iso, &camera, depth);
+                let m = metrics::compare(&gpu, &cpu, data.diameter()).unwrap();
+                println!("{name} {view} {depth:?}: GPU vs CPU {m}");
+                assert!(
+                    m.holes + m.false_hits <= 0.01,
+                    "{name} {view} {depth:?}: {m}"
+                );
+                assert!(m.depth_median < f32_depth, "{name} {view} {depth:?}: {m}");
+                assert!(m.normal_median_deg < 0.1, "{name} {view} {depth:?}: {m}");
+                for (which, f, depth_bound) in [("GPU", &gpu, f32_depth), ("CPU", &cpu, 1e-8)] {
+                    let e = metrics::compare(f, &reference, data.diameter()).unwrap();
+                    println!("{name} {view} {depth:?}: {which} vs exact {e}");
+                    let tag = format!("{name} {view} {depth:?} {which}");
+                    assert!(e.covered > 500, "{tag}");
+                    assert!(e.holes < 0.005 && e.false_hits < 0.005, "{tag}: {e}");
+                    assert!(
+                        e.depth_median < depth_bound && e.depth_p99 < 1e-3,
+                        "{tag}: {e}"
+                    );
+                    assert!(
+                        e.normal_median_deg < 0.5 && e.normal_p99_deg < 2.0,
+                        "{tag}: {e}"
+                    );
+                }
+            }
         }
+    }
+}
+
+/// The GPU's shading of each hit equals `ihos_core::shade` of the same normal and view ray
+/// within one 8-bit level (the palette and shading constants are shared).
+#[test]
+fn the_gpu_shades_a_hit_as_the_cpu_does() {
+    let Some(ctx) = ihos_testkit::gpu_context() else {
+        return;
+    };
+    let mut gpu_backend = GpuRenderer::new(ctx);
+    for (ds, iso) in ihos_testkit::scenes() {
+        let data = Arc::new(PreparedDataset::new(ds));
+        let camera = Camera::framing(data.bounds());
+        let gpu = frame(&mut gpu_backend, &data, iso, &camera, DepthMode::Exact);
+        let mut worst = 0;
+        for i in (0..gpu.depth.len()).filter(|&i| gpu.hit(i)) {
+            let (x, y) = (i as u32 % SIZE, i as u32 / SIZE);
+            let dir = camera.ray(x, y, SIZE, SIZE).dir;
+            let n = gpu.normal[i].map(f64::from);
+            let base = shade::palette_color(usize::from(gpu.surface[i]));
+            let cpu = shade(base, n, dir);
+            for k in 0..4 {
+                worst = worst.max(cpu[k].abs_diff(gpu.color[i][k]));
+            }
+        }
+        println!(
+            "{}: largest channel difference {worst}",
+            data.dataset().source
+        );
+        assert!(worst <= 1, "{}: {worst} levels", data.dataset().source);
     }
 }

@@ -1,9 +1,12 @@
 //! Pipeline selection and chunking (lavapipe in CI).
 
-use ihos_gpu::{GpuContext, GpuRenderer, PipelineKey, Stage, Targets, pipeline_code};
+use ihos_gpu::{GpuRenderer, PipelineKey, Stage, Targets, pipeline_code};
 use ihos_mesh::{Dataset, builtin};
-use ihos_render::phase2::DepthMode;
-use ihos_render::{Camera, Params};
+
+fn prepared(ds: &Dataset) -> std::sync::Arc<PreparedDataset> {
+    std::sync::Arc::new(PreparedDataset::new(ds.clone()))
+}
+use ihos_core::{Camera, DepthMode, Isovalues, Params, PreparedDataset};
 
 /// dg-flow without its degree-4 and degree-6 cells: hexahedra, tetrahedra and wedges of
 /// degrees 3 and 5.
@@ -15,12 +18,12 @@ fn degrees_3_and_5() -> Dataset {
 
 #[test]
 fn only_the_pipelines_of_the_data_are_created_and_each_cell_is_drawn_by_its_own() {
-    let Some(ctx) = GpuContext::for_tests() else {
+    let Some(ctx) = ihos_testkit::gpu_context() else {
         return;
     };
     let ds = degrees_3_and_5();
     let mut r = GpuRenderer::new(ctx);
-    let data = r.upload(&ds).unwrap();
+    let data = r.upload(&prepared(&ds)).unwrap();
     let kinds = data.kinds();
     println!("kinds: {kinds:?}");
     assert!(
@@ -35,7 +38,9 @@ fn only_the_pipelines_of_the_data_are_created_and_each_cell_is_drawn_by_its_own(
         .map(|k| lo + (hi - lo) * f64::from(k) / 8.0)
         .collect();
     let params = Params::preset("fast").unwrap();
-    let surfaces = r.phase1(&data, &isos, &params).unwrap();
+    let surfaces = r
+        .phase1(&data, &Isovalues::new(isos).unwrap(), &params)
+        .unwrap();
     let camera = Camera::framing(ds.bounds());
     let (frame, info) = r
         .render(
@@ -111,7 +116,7 @@ fn only_the_pipelines_of_the_data_are_created_and_each_cell_is_drawn_by_its_own(
 
 #[test]
 fn a_dataset_split_into_chunks_renders_the_frame_of_one_chunk() {
-    let Some(ctx) = GpuContext::for_tests() else {
+    let Some(ctx) = ihos_testkit::gpu_context() else {
         return;
     };
     let ds = builtin::builtin("dg-flow").unwrap();
@@ -123,8 +128,10 @@ fn a_dataset_split_into_chunks_renders_the_frame_of_one_chunk() {
     let iso = 0.9;
     let camera = Camera::framing(ds.bounds());
     let render = |r: &mut GpuRenderer| {
-        let data = r.upload(&ds).unwrap();
-        let surfaces = r.phase1(&data, &[iso], &params).unwrap();
+        let data = r.upload(&prepared(&ds)).unwrap();
+        let surfaces = r
+            .phase1(&data, &Isovalues::new(vec![iso]).unwrap(), &params)
+            .unwrap();
         let samples = r.read_samples(&data, &surfaces).unwrap();
         let (frame, _) = r
             .render(
@@ -147,7 +154,7 @@ fn a_dataset_split_into_chunks_renders_the_frame_of_one_chunk() {
     assert!(many > 3, "{many} chunks");
     assert!(many_batches > one_batches);
     // The same samples (in another order) and the same frame.
-    let key = |s: &ihos_render::phase1::Sample| {
+    let key = |s: &ihos_core::Sample| {
         (
             s.cell,
             s.position.map(f64::to_bits),
@@ -194,26 +201,32 @@ fn a_dataset_split_into_chunks_renders_the_frame_of_one_chunk() {
 
 #[test]
 fn a_binding_smaller_than_a_cell_is_a_clear_error() {
-    let Some(ctx) = GpuContext::for_tests() else {
+    let Some(ctx) = ihos_testkit::gpu_context() else {
         return;
     };
     let ds = builtin::builtin("tangle").unwrap();
     let r = GpuRenderer::new(ctx).with_binding_limit(256);
-    let err = r.upload(&ds).err().expect("an error").to_string();
+    let err = r
+        .upload(&prepared(&ds))
+        .err()
+        .expect("an error")
+        .to_string();
     assert!(err.contains("cell 0") && err.contains("256 bytes"), "{err}");
 }
 
 #[test]
 fn a_frame_beyond_the_device_is_a_clear_error() {
-    let Some(ctx) = GpuContext::for_tests() else {
+    let Some(ctx) = ihos_testkit::gpu_context() else {
         return;
     };
     let max = ctx.device.limits().max_texture_dimension_2d;
     let ds = builtin::builtin("tangle").unwrap();
     let mut r = GpuRenderer::new(ctx);
     let params = Params::preset("fast").unwrap();
-    let data = r.upload(&ds).unwrap();
-    let surfaces = r.phase1(&data, &[0.0], &params).unwrap();
+    let data = r.upload(&prepared(&ds)).unwrap();
+    let surfaces = r
+        .phase1(&data, &Isovalues::new(vec![0.0]).unwrap(), &params)
+        .unwrap();
     let camera = Camera::framing(ds.bounds());
     let err = r
         .render(

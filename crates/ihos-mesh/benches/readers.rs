@@ -9,7 +9,7 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use ihos_mesh::fit::{equispaced_nodes, gauss_legendre_01, tensor_nodes};
 use ihos_mesh::vtu::{self, ReadOptions};
 use ihos_mesh::{Fitter, Shape, builtin, mfem};
-use ihos_poly::testing::Rng;
+use ihos_testkit::poly::Rng;
 
 fn data(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

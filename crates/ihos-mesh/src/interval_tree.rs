@@ -24,17 +24,19 @@ struct Node {
 }
 
 impl IntervalTree {
-    /// Builds the tree over `ranges` (interval `i` is `ranges[i]`), in `O(n log n)`.
+    /// Builds the tree over `ranges` (interval `i` is `ranges[i]`), in `O(n log n)`. A range
+    /// with `lo > hi` or a NaN bound contains no value: it is kept (ids stay those of
+    /// `ranges`) but never reported.
     ///
     /// # Panics
-    /// When a range has `lo > hi` or a NaN bound, or there are more than `u32::MAX` ranges.
+    /// With more than `u32::MAX` ranges (more cells than any dataset in memory can hold).
     pub fn new(ranges: &[[f64; 2]]) -> Self {
-        assert!(
-            ranges.iter().all(|r| r[0] <= r[1]),
-            "ranges must satisfy lo ≤ hi and not be NaN"
-        );
-        let ids: Vec<u32> =
-            (0..u32::try_from(ranges.len()).expect("at most u32::MAX ranges")).collect();
+        let ids: Vec<u32> = (0..u32::try_from(ranges.len()).expect("at most u32::MAX ranges"))
+            .filter(|&i| {
+                let [lo, hi] = ranges[i as usize];
+                lo <= hi
+            })
+            .collect();
         let mut tree = Self {
             ranges: ranges.to_vec(),
             ..Self::default()
@@ -101,9 +103,13 @@ impl IntervalTree {
     }
 
     /// Calls `f` with the id of every interval containing `x` (`lo ≤ x ≤ hi`), in
-    /// `O(log n + k)`.
+    /// `O(log n + k)`. A NaN `x` lies in no interval.
     pub fn stab(&self, x: f64, mut f: impl FnMut(usize)) {
-        let mut at = if self.nodes.is_empty() { None } else { Some(0) };
+        let mut at = if self.nodes.is_empty() || x.is_nan() {
+            None
+        } else {
+            Some(0)
+        };
         while let Some(n) = at {
             let node = &self.nodes[n as usize];
             let run = node.start as usize..(node.start + node.len) as usize;
@@ -139,7 +145,7 @@ impl IntervalTree {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use ihos_poly::testing::Rng;
+    use ihos_testkit::Rng;
 
     #[test]
     fn queries_equal_brute_force() {
@@ -166,5 +172,21 @@ mod tests {
                 assert_eq!(tree.query(x), brute, "n={n} x={x}");
             }
         }
+    }
+
+    #[test]
+    fn nan_and_inverted_ranges_and_nan_queries_report_nothing() {
+        let ranges = [
+            [0.0, 1.0],
+            [f64::NAN, 1.0],
+            [2.0, 1.0],
+            [0.5, f64::NAN],
+            [0.2, 0.8],
+        ];
+        let tree = IntervalTree::new(&ranges);
+        assert_eq!(tree.len(), 5);
+        assert_eq!(tree.query(0.6), vec![0, 4]);
+        assert_eq!(tree.query(1.5), Vec::<usize>::new());
+        assert!(tree.query(f64::NAN).is_empty());
     }
 }

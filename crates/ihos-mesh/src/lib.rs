@@ -25,6 +25,7 @@ pub mod interval_tree;
 pub mod mfem;
 pub mod nodal;
 pub mod shape;
+pub mod vec3;
 pub mod vtu;
 
 pub use affine::Affine;

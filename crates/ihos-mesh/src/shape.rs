@@ -1,5 +1,6 @@
 //! Reference shapes as convex polyhedra of half-spaces in local coordinates.
 
+use crate::vec3::dot;
 use ihos_poly::Family;
 
 /// A half-space `normal · p ≤ offset`.
@@ -137,10 +138,6 @@ impl Shape {
         }
         (t0 <= t1).then_some([t0, t1])
     }
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 #[cfg(test)]

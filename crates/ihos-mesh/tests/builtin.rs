@@ -3,7 +3,7 @@
 use std::collections::BTreeSet;
 
 use ihos_mesh::{Shape, builtin};
-use ihos_poly::testing::Rng;
+use ihos_testkit::poly::Rng;
 
 #[test]
 fn tangle_is_the_exact_polynomial() {

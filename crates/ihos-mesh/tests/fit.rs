@@ -3,7 +3,7 @@
 
 use ihos_mesh::fit::equispaced_nodes;
 use ihos_mesh::{Affine, FitError, Fitter, Shape};
-use ihos_poly::testing::{Rng, random_poly};
+use ihos_testkit::poly::{Rng, random_poly};
 
 /// A random affine map with a random orthogonal-ish part, scale, shear, reflection and offset.
 fn random_map(rng: &mut Rng, reflect: bool) -> Affine {

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use ihos_mesh::vtu::{self, ReadOptions};
 use ihos_mesh::{Dataset, Shape, mfem};
-use ihos_poly::testing::Rng;
+use ihos_testkit::poly::Rng;
 
 fn data(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

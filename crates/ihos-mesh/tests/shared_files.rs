@@ -127,7 +127,7 @@ fn mfem_hex_probes() {
 fn pyfr_and_mfem_taylor_green_agree() {
     // Same problem, same mesh, two solvers: they agree to about 1e-7 at random points.
     let (pyfr, mfem) = (load("pyfr-tgv-hex-p4.vtu"), load_mfem());
-    let mut rng = ihos_poly::testing::Rng::new(0x7A6);
+    let mut rng = ihos_testkit::poly::Rng::new(0x7A6);
     let [lo, hi] = pyfr.bounds();
     let mut worst: f64 = 0.0;
     for _ in 0..300 {
@@ -144,7 +144,7 @@ fn pyfr_and_mfem_taylor_green_agree() {
 }
 
 /// A random local point inside the shape's reference element.
-fn inside(rng: &mut ihos_poly::testing::Rng, shape: Shape) -> [f64; 3] {
+fn inside(rng: &mut ihos_testkit::poly::Rng, shape: Shape) -> [f64; 3] {
     loop {
         let p = rng.point(1.0);
         if shape.contains(p, 0.0) {
@@ -155,7 +155,7 @@ fn inside(rng: &mut ihos_poly::testing::Rng, shape: Shape) -> [f64; 3] {
 
 #[test]
 fn cell_ranges_contain_sampled_values_and_cull_against_brute_force() {
-    let mut rng = ihos_poly::testing::Rng::new(0xC0);
+    let mut rng = ihos_testkit::poly::Rng::new(0xC0);
     for (file, iso) in [
         ("pyfr-tgv-hex-p4.vtu", 1.02),
         ("ngsolve-tet-p4.vtu", 0.5),

@@ -8,8 +8,8 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use ihos_poly::testing::{Rng, random_poly};
 use ihos_poly::{Evaluators, Family, Real, oracle};
+use ihos_testkit::poly::{Rng, random_poly};
 
 const POINTS: usize = 256;
 

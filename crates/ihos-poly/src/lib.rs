@@ -45,7 +45,6 @@ pub mod oracle;
 mod poly;
 pub mod ray;
 pub mod tensor;
-pub mod testing;
 
 pub use bernstein::{BernsteinBox, element_range};
 pub use evaluators::{Evaluators, Real, ValueDirFn, ValueFn, ValueGradFn};

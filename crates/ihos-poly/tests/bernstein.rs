@@ -1,7 +1,7 @@
 //! Bernstein enclosures over `[-1,1]³`.
 
-use ihos_poly::testing::{Rng, random_poly, test_polys};
 use ihos_poly::{Family, Poly, all_family_degrees};
+use ihos_testkit::poly::{Rng, random_poly, test_polys};
 
 #[test]
 fn enclosure_contains_sampled_values_for_every_family_and_degree() {

@@ -1,7 +1,7 @@
 //! The generated f64 evaluators against the naive oracle, for every family and degree.
 
-use ihos_poly::testing::{Rng, random_poly, test_polys};
 use ihos_poly::{Evaluators, Family, Poly, PolyError, all_family_degrees, oracle};
+use ihos_testkit::poly::{Rng, random_poly, test_polys};
 
 fn close(got: f64, want: f64, scale: f64, what: &str) {
     let tol = 1e-12 * scale.max(f64::MIN_POSITIVE);

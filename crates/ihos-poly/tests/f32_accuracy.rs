@@ -1,8 +1,8 @@
 //! f32 evaluation stays within the standard Horner bound, including adversarial
 //! coefficients, and never produces NaN or Inf for finite input.
 
-use ihos_poly::testing::{F32Eval, Rng, check_f32_eval, round_point, round_to_f32, test_polys};
 use ihos_poly::{Evaluators, all_family_degrees};
+use ihos_testkit::poly::{F32Eval, Rng, check_f32_eval, round_point, round_to_f32, test_polys};
 
 fn eval_f32(e: &Evaluators<f32>, c: &[f32], p: [f64; 3], d: [f64; 3]) -> F32Eval {
     let (p, d) = (p.map(|x| x as f32), d.map(|x| x as f32));

@@ -1,7 +1,7 @@
 //! Restriction to a line agrees with direct evaluation along it.
 
 use ihos_poly::all_family_degrees;
-use ihos_poly::testing::{Rng, test_polys};
+use ihos_testkit::poly::{Rng, test_polys};
 
 #[test]
 fn restriction_agrees_with_evaluation_along_the_ray() {

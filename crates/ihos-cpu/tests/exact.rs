@@ -1,12 +1,20 @@
 //! The exact renderer against analytic surfaces: spheres, a torus, planes through cell faces,
 //! grazing and tangent rays.
 
+use ihos_core::{Camera, Frame, Isovalues, Projection, Ray};
+use ihos_cpu::bvh::Bvh;
+use ihos_cpu::exact::{self, trace};
 use ihos_mesh::fit::equispaced_nodes;
 use ihos_mesh::{Affine, Cell, Dataset, Fitter, Shape};
-use ihos_poly::testing::Rng;
-use ihos_render::bvh::Bvh;
-use ihos_render::exact::{render, trace};
-use ihos_render::{Camera, Projection, Ray};
+use ihos_testkit::poly::Rng;
+
+fn isos(v: f64) -> Isovalues {
+    Isovalues::new(vec![v]).unwrap()
+}
+
+fn render(ds: &Dataset, bvh: &Bvh, iso: &[f64], camera: &Camera, w: u32, h: u32) -> Frame {
+    exact::render(ds, bvh, &isos(iso[0]), camera, w, h).unwrap()
+}
 
 /// A dataset of hexahedra `boxes` (world `[lo, hi]`, local frames rotated by `frame(i)`)
 /// carrying the exact polynomial of `f` of degree `n`.
@@ -121,11 +129,7 @@ fn torus_of_degree_four_matches_an_independent_root_search() {
         let origin = [rng.uniform(-0.9, 0.9), rng.uniform(-0.9, 0.9), -2.0];
         let ray = Ray {
             origin,
-            dir: ihos_render::vec3::normalize([
-                rng.uniform(-0.2, 0.2),
-                rng.uniform(-0.2, 0.2),
-                1.0,
-            ]),
+            dir: ihos_core::vec3::normalize([rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), 1.0]),
         };
         // Reference: march the analytic field in steps of 1e-4, then bisect to 1e-15.
         let at = |t: f64| torus([0, 1, 2].map(|a| ray.origin[a] + t * ray.dir[a]));
@@ -152,7 +156,7 @@ fn torus_of_degree_four_matches_an_independent_root_search() {
             }
             t = u;
         }
-        let got = trace(&ds, &bvh, &[0.0], &ray, 10.0, 1e-13).map(|h| h.t);
+        let got = trace(&ds, &bvh, &isos(0.0), &ray, 10.0, 1e-13).map(|h| h.t);
         match (reference, got) {
             (Some(r), Some(g)) => {
                 assert!((r - g).abs() < 1e-9, "ray {ray:?}: {g} vs {r}");
@@ -212,14 +216,14 @@ fn a_tangent_ray_touches_the_sphere() {
         origin: [0.6, 0.0, -2.0],
         dir: [0.0, 0.0, 1.0],
     };
-    let hit = trace(&ds, &bvh, &[0.36], &ray, 10.0, 1e-13).expect("a tangent hit");
+    let hit = trace(&ds, &bvh, &isos(0.36), &ray, 10.0, 1e-13).expect("a tangent hit");
     assert!((hit.t - 2.0).abs() < 1e-6, "{}", hit.t);
     // Just outside: a miss.
     let ray = Ray {
         origin: [0.6 + 1e-4, 0.0, -2.0],
         dir: [0.0, 0.0, 1.0],
     };
-    assert!(trace(&ds, &bvh, &[0.36], &ray, 10.0, 1e-13).is_none());
+    assert!(trace(&ds, &bvh, &isos(0.36), &ray, 10.0, 1e-13).is_none());
 }
 
 #[test]
@@ -234,7 +238,7 @@ fn far_away_rays_keep_full_accuracy() {
             origin: [rng.uniform(-0.8, 0.8), rng.uniform(-0.8, 0.8), -1000.0],
             dir: [0.0, 0.0, 1.0],
         };
-        let got = trace(&ds, &bvh, &[0.36], &ray, 2000.0, 1e-12).map(|h| h.t);
+        let got = trace(&ds, &bvh, &isos(0.36), &ray, 2000.0, 1e-12).map(|h| h.t);
         match ray_sphere(&ray, 0.6) {
             Some(t) if t.is_finite() => {
                 let g = got.unwrap_or_else(|| panic!("{ray:?} missed"));

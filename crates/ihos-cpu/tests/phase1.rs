@@ -1,26 +1,22 @@
 //! Phase 1 samples lie on the isosurface within ε1 (relative to the field's range) and inside
 //! their cells, for every built-in dataset and every shared file.
 
-mod common;
-
+use ihos_core::constants::SEED_INSIDE_TOL;
+use ihos_core::{Isovalues, NoProgress, Params, PreparedDataset, seed_grid};
+use ihos_cpu::phase1;
 use ihos_mesh::{Dataset, builtin, mfem};
-use ihos_render::Params;
-use ihos_render::phase1::{self, seed_grid};
+use ihos_testkit as common;
 
 fn check(ds: &Dataset, iso: f64, params: &Params) -> usize {
-    let active = ds
-        .range_tree()
-        .query(iso)
-        .into_iter()
-        .map(|c| c as u32)
-        .collect::<Vec<_>>();
-    let out = phase1::run(ds, &active, &[iso], params);
+    let data = PreparedDataset::new(ds.clone());
+    let isos = Isovalues::new(vec![iso]).unwrap();
+    let out = phase1::run(&data, &isos, params, &NoProgress);
     let tol = params.eps1 * (ds.field_range[1] - ds.field_range[0]);
     for s in &out.samples {
         let cell = &ds.cells[s.cell as usize];
         let local = cell.to_local.apply(s.position);
         assert!(
-            cell.shape.contains(local, 1e-9),
+            cell.shape.contains(local, SEED_INSIDE_TOL),
             "{}: sample outside cell {}",
             ds.source,
             s.cell

@@ -5,22 +5,13 @@
 //! within the angle threshold of the sample's normal (else it jumped to another sheet). Tiles
 //! of the image run in parallel; within a tile, samples are taken cell by cell front to back.
 
+use ihos_core::constants::{FRAGMENT_INSIDE_TOL, GRAZING_COS};
+use ihos_core::policy::{field_tolerance, tangent_frame};
+use ihos_core::shade::{BACKGROUND, palette_color, shade};
+use ihos_core::vec3::{add_scaled, dot, normalize, sub};
+use ihos_core::{Camera, CoreError, DepthMode, Frame, Isovalues, Params, Sample, Samples};
 use ihos_mesh::Dataset;
 use rayon::prelude::*;
-
-use crate::phase1::{Sample, Samples};
-use crate::shade::{BACKGROUND, PALETTE, shade};
-use crate::vec3::{cross, dot, normalize};
-use crate::{Camera, Frame, Params};
-
-/// Which depth the depth test uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum DepthMode {
-    /// The quad's own depth (the paper's; keeps early depth rejection).
-    Quad,
-    /// The refined hit's depth.
-    Exact,
-}
 
 /// Work counts of a phase-2 pass.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -36,17 +27,6 @@ const TILE: u32 = 32;
 /// One tile's winning fragments (pixel index, fragment) and its work counts.
 type TileResult = (Vec<(u32, Best)>, Stats);
 
-/// Two unit vectors spanning the plane orthogonal to `n`.
-fn tangents(n: [f64; 3]) -> ([f64; 3], [f64; 3]) {
-    let helper = if n[0].abs() < 0.9 {
-        [1.0, 0.0, 0.0]
-    } else {
-        [0.0, 1.0, 0.0]
-    };
-    let t1 = normalize(cross(n, helper));
-    (t1, cross(n, t1))
-}
-
 /// One pixel's best fragment so far.
 #[derive(Clone, Copy)]
 struct Best {
@@ -58,37 +38,35 @@ struct Best {
     dir: [f64; 3],
 }
 
-/// Renders the samples of phase 1.
+/// Renders the samples of phase 1 (of `ds` and `isos`).
+///
+/// # Errors
+/// [`CoreError::FrameSize`] for an impossible frame size.
 pub fn render(
     ds: &Dataset,
     samples: &Samples,
-    isos: &[f64],
+    isos: &Isovalues,
     camera: &Camera,
     (width, height): (u32, u32),
     params: &Params,
     depth: DepthMode,
-) -> (Frame, Stats) {
-    let scale = (ds.field_range[1] - ds.field_range[0])
-        .abs()
-        .max(f64::MIN_POSITIVE);
-    let tol = params.eps2 * scale;
+) -> Result<(Frame, Stats), CoreError> {
+    let mut frame = Frame::new(width, height, BACKGROUND)?;
+    let tol = field_tolerance(params.eps2, ds.field_range);
     let cos_max = params.max_angle_deg.to_radians().cos();
     // Cells front to back (the paper's order), samples grouped by cell.
     let mut order: Vec<&Sample> = samples.samples.iter().collect();
     let eye = camera.eye;
     let dist = |s: &Sample| {
-        let c = ds.cells[s.cell as usize].to_world.b;
-        dot(
-            [c[0] - eye[0], c[1] - eye[1], c[2] - eye[2]],
-            [c[0] - eye[0], c[1] - eye[1], c[2] - eye[2]],
-        )
+        let c = sub(ds.cells[s.cell as usize].to_world.b, eye);
+        dot(c, c)
     };
     order.sort_by(|a, b| dist(a).total_cmp(&dist(b)).then(a.cell.cmp(&b.cell)));
     // Bin every quad's screen rectangle into tiles.
     let (tx, ty) = (width.div_ceil(TILE), height.div_ceil(TILE));
     let mut bins: Vec<Vec<(u32, [u32; 4])>> = vec![Vec::new(); (tx * ty) as usize];
     for (k, s) in order.iter().enumerate() {
-        let (t1, t2) = tangents(s.normal);
+        let (t1, t2) = tangent_frame(s.normal);
         let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
             .map(|(a, b)| [0, 1, 2].map(|i| s.position[i] + s.half_size * (a * t1[i] + b * t2[i])));
         let Some(px) = corners
@@ -135,14 +113,14 @@ pub fn render(
             for &(k, rect) in list {
                 let s = order[k as usize];
                 let cell = &ds.cells[s.cell as usize];
-                let iso = isos[s.surface as usize];
-                let (t1, t2) = tangents(s.normal);
+                let iso = isos.values()[usize::from(s.surface)];
+                let (t1, t2) = tangent_frame(s.normal);
                 for y in rect[1].max(oy)..rect[3].min(oy + th) {
                     for x in rect[0].max(ox)..rect[2].min(ox + tw) {
                         let ray = camera.ray(x, y, width, height);
                         let dn = dot(ray.dir, s.normal);
-                        if dn.abs() < 1e-12 {
-                            continue;
+                        if dn.abs() < GRAZING_COS {
+                            continue; // the ray grazes the quad
                         }
                         let rel = [0, 1, 2].map(|i| s.position[i] - ray.origin[i]);
                         let t_quad = dot(rel, s.normal) / dn;
@@ -161,24 +139,26 @@ pub fn render(
                             continue; // early depth rejection
                         }
                         stats.fragments += 1;
-                        // Directional Newton along the ray (Eq. 3), in local coordinates.
-                        let o = cell.to_local.apply(ray.origin);
+                        // Directional Newton along the ray (Eq. 3), in local coordinates,
+                        // parametrised from the quad point so that no large local coordinate
+                        // cancels (as the GPU does).
+                        let p0 = cell.to_local.apply(add_scaled(ray.origin, t_quad, ray.dir));
                         let d = cell.to_local.linear(ray.dir);
-                        let mut t = t_quad;
+                        let mut u = 0.0;
                         for _ in 0..params.n_n2 {
-                            let p = [0, 1, 2].map(|i| o[i] + t * d[i]);
-                            let (v, dv) = cell.poly.value_dir(p, d);
+                            let (v, dv) = cell.poly.value_dir(add_scaled(p0, u, d), d);
                             if dv == 0.0 || !dv.is_finite() {
                                 break;
                             }
-                            t -= (v - iso) / dv;
+                            u -= (v - iso) / dv;
                         }
-                        let p = [0, 1, 2].map(|i| o[i] + t * d[i]);
+                        let p = add_scaled(p0, u, d);
+                        let t = t_quad + u;
                         let (v, g) = cell.poly.value_grad(p);
                         if !t.is_finite()
                             || t <= 0.0
                             || (v - iso).abs() > tol
-                            || !cell.shape.contains(p, 1e-9)
+                            || !cell.shape.contains(p, FRAGMENT_INSIDE_TOL)
                         {
                             continue;
                         }
@@ -213,7 +193,6 @@ pub fn render(
             (pixels, stats)
         })
         .collect();
-    let mut frame = Frame::new(width, height, BACKGROUND);
     let mut stats = Stats::default();
     for (pixels, st) in tiles {
         stats.fragments += st.fragments;
@@ -229,8 +208,8 @@ pub fn render(
             frame.normal[i] = n.map(|x| x as f32);
             frame.cell[i] = b.cell;
             frame.surface[i] = b.surface;
-            frame.color[i] = shade(PALETTE[b.surface as usize % PALETTE.len()], n, b.dir);
+            frame.color[i] = shade(palette_color(usize::from(b.surface)), n, b.dir);
         }
     }
-    (frame, stats)
+    Ok((frame, stats))
 }

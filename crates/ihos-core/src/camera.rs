@@ -1,6 +1,6 @@
 //! Cameras and primary rays.
 
-use crate::vec3::{cross, dot, normalize, sub};
+use ihos_mesh::vec3::{cross, dot, normalize, sub};
 
 /// How the camera projects.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -18,6 +18,10 @@ pub enum Projection {
 }
 
 /// A look-at camera.
+///
+/// Rays are generated per pixel centre (`ray`); `project` is its inverse. The GPU backend
+/// builds the same rays in its fragment stage from the same basis (`basis`) and pixel
+/// convention.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
     /// The eye position.
@@ -56,7 +60,8 @@ impl Camera {
         }
     }
 
-    /// The camera's orthonormal frame: forward, right, up.
+    /// The camera's orthonormal frame: forward, right, up. Call [`Camera::validate`] first for
+    /// a camera from user input: a degenerate one gives NaN here.
     pub fn basis(&self) -> ([f64; 3], [f64; 3], [f64; 3]) {
         let forward = normalize(sub(self.target, self.eye));
         let right = normalize(cross(forward, self.up));
@@ -90,11 +95,21 @@ impl Camera {
 
     /// The ray through the centre of pixel `(x, y)` of a `width × height` image (`y` down).
     pub fn ray(&self, x: u32, y: u32, width: u32, height: u32) -> Ray {
+        self.ray_through(
+            [f64::from(x) + 0.5, f64::from(y) + 0.5],
+            [f64::from(width), f64::from(height)],
+        )
+    }
+
+    /// The ray through the continuous pixel position `at` (pixel centres at `i + 0.5`) of an
+    /// image of `size` pixels (`y` down). The GPU's fragment stage computes the same from its
+    /// position builtin, relative to its viewport.
+    pub fn ray_through(&self, at: [f64; 2], size: [f64; 2]) -> Ray {
         let (forward, right, up) = self.basis();
-        let aspect = f64::from(width) / f64::from(height);
-        // Pixel centre in [-1, 1] (u right, v up).
-        let u = (2.0 * (f64::from(x) + 0.5) / f64::from(width) - 1.0) * aspect;
-        let v = 1.0 - 2.0 * (f64::from(y) + 0.5) / f64::from(height);
+        let aspect = size[0] / size[1];
+        // The point in [-1, 1] (u right, v up).
+        let u = (2.0 * at[0] / size[0] - 1.0) * aspect;
+        let v = 1.0 - 2.0 * at[1] / size[1];
         match self.projection {
             Projection::Perspective { fov_y } => {
                 let s = (0.5 * fov_y.to_radians()).tan();
@@ -111,6 +126,36 @@ impl Camera {
                     dir: forward,
                 }
             }
+        }
+    }
+
+    /// Checks that the camera defines a view: finite vectors, the eye apart from the target,
+    /// `up` not parallel to the view direction, and a field of view in `(0°, 180°)` or a
+    /// positive orthographic height.
+    ///
+    /// # Errors
+    /// A one-line description of what is wrong.
+    pub fn validate(&self) -> Result<(), String> {
+        let all = [self.eye, self.target, self.up];
+        if all.iter().flatten().any(|x| !x.is_finite()) {
+            return Err("camera: eye, target and up must be finite".into());
+        }
+        let f = sub(self.target, self.eye);
+        let c = cross(normalize(f), self.up);
+        if dot(f, f) == 0.0 || !(dot(c, c).sqrt() >= 1e-12) {
+            return Err(
+                "camera: the eye must differ from the target, and up must not be parallel to the view"
+                    .into(),
+            );
+        }
+        match self.projection {
+            Projection::Perspective { fov_y } if !(fov_y > 0.0 && fov_y < 180.0) => Err(format!(
+                "camera: field of view {fov_y}°: expected degrees in (0, 180)"
+            )),
+            Projection::Orthographic { height } if !(height > 0.0 && height.is_finite()) => Err(
+                format!("camera: orthographic height {height}: expected a positive height"),
+            ),
+            _ => Ok(()),
         }
     }
 }

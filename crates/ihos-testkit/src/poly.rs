@@ -1,9 +1,9 @@
-//! Support for tests and benchmarks across the workspace: a seeded pseudo-random generator,
-//! random and adversarial polynomials, and the f32 Horner error bound.
+//! A seeded pseudo-random generator, random and adversarial polynomials, and the f32 Horner
+//! error bound (the oracle the f32 evaluator tests check against).
 //!
 //! Everything here is deterministic for a given seed.
 
-use crate::{Family, Poly, oracle};
+use ihos_poly::{Family, Poly, oracle};
 
 /// SplitMix64: a small, fast, seeded generator (not for cryptography).
 #[derive(Clone, Debug)]

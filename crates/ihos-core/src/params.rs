@@ -43,7 +43,8 @@ pub const PRESETS: [&str; 3] = ["paper", "paper-large", "fast"];
 
 impl Params {
     /// A named preset: `paper` (the default: `n_s = 10³`), `paper-large` (`n_s = 8³`, the
-    /// paper's large dataset), `fast` (`n_s = 6³`, `n_i = 20`, `s_q = 1.2`).
+    /// paper's large dataset), `fast` (`n_s = 6³`, `n_i = 20`, `s_q = 2.0`: fewer, larger
+    /// quads).
     pub fn preset(name: &str) -> Option<Self> {
         let paper = Self::default();
         Some(match name {
@@ -58,4 +59,47 @@ impl Params {
             _ => return None,
         })
     }
+
+    /// Checks that the parameters can run: positive `n_s`, tolerances and `s_q` (finite), an
+    /// angle in `(0°, 180°]`, and counts within bounds that keep one render finite
+    /// (`n_s ≤ 10⁶`, `n_i`, `n_N1`, `n_N2 ≤ 10⁴`).
+    ///
+    /// # Errors
+    /// A one-line description naming the parameter.
+    pub fn validate(&self) -> Result<(), String> {
+        let positive = |x: f64| x > 0.0 && x.is_finite();
+        if self.n_s == 0 || self.n_s > 1_000_000 {
+            return Err(format!(
+                "n_s = {}: expected 1..=10⁶ seeds per cell",
+                self.n_s
+            ));
+        }
+        for (name, v) in [("n_i", self.n_i), ("n_N1", self.n_n1), ("n_N2", self.n_n2)] {
+            if v > 10_000 {
+                return Err(format!("{name} = {v}: at most 10⁴ steps"));
+            }
+        }
+        for (name, v) in [("ε1", self.eps1), ("ε2", self.eps2), ("s_q", self.s_q)] {
+            if !positive(v) {
+                return Err(format!("{name} = {v}: expected a positive number"));
+            }
+        }
+        if !(self.max_angle_deg > 0.0 && self.max_angle_deg <= 180.0) {
+            return Err(format!(
+                "gradient angle threshold {}°: expected degrees in (0, 180]",
+                self.max_angle_deg
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Which depth phase 2's depth test uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum DepthMode {
+    /// The quad's own depth (the paper's; keeps early depth rejection).
+    #[default]
+    Quad,
+    /// The refined hit's depth.
+    Exact,
 }

@@ -1,4 +1,4 @@
-//! The few 3-vector operations the renderers share.
+//! The few 3-vector operations of ihos, on `[f64; 3]`: the one `dot` and `cross` every crate uses.
 
 /// `a − b`.
 pub fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -23,4 +23,9 @@ pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 pub fn normalize(v: [f64; 3]) -> [f64; 3] {
     let n = dot(v, v).sqrt();
     v.map(|x| x / n)
+}
+
+/// `a + s·b`.
+pub fn add_scaled(a: [f64; 3], s: f64, b: [f64; 3]) -> [f64; 3] {
+    [a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]]
 }

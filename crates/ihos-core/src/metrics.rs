@@ -1,6 +1,6 @@
 //! Accuracy of a [`Frame`] against the exact reference frame of the same camera and size.
 
-use crate::Frame;
+use crate::{CoreError, Frame};
 
 /// How far a frame is from the reference.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -34,14 +34,10 @@ fn percentile(v: &mut [f64], q: f64) -> f64 {
 
 /// Compares `frame` with `reference` (same size), depths relative to `diameter`.
 ///
-/// # Panics
-/// When the frames differ in size.
-pub fn compare(frame: &Frame, reference: &Frame, diameter: f64) -> Metrics {
-    assert_eq!(
-        (frame.width, frame.height),
-        (reference.width, reference.height),
-        "frames of one size"
-    );
+/// # Errors
+/// [`CoreError::SizeMismatch`] when the frames differ in size.
+pub fn compare(frame: &Frame, reference: &Frame, diameter: f64) -> Result<Metrics, CoreError> {
+    same_size(frame, reference)?;
     let (mut covered, mut holes, mut false_hits) = (0, 0, 0);
     let (mut depth, mut angle) = (Vec::new(), Vec::new());
     let mut sq = 0.0;
@@ -65,7 +61,7 @@ pub fn compare(frame: &Frame, reference: &Frame, diameter: f64) -> Metrics {
     }
     let mse = sq / (3 * frame.depth.len()) as f64;
     let frac = |n: usize| n as f64 / covered.max(1) as f64;
-    Metrics {
+    Ok(Metrics {
         covered,
         holes: frac(holes),
         false_hits: frac(false_hits),
@@ -78,13 +74,32 @@ pub fn compare(frame: &Frame, reference: &Frame, diameter: f64) -> Metrics {
         } else {
             10.0 * (255.0f64 * 255.0 / mse).log10()
         },
+    })
+}
+
+fn same_size(frame: &Frame, reference: &Frame) -> Result<(), CoreError> {
+    let (a, b) = (
+        (frame.width, frame.height),
+        (reference.width, reference.height),
+    );
+    if a == b && frame.depth.len() == reference.depth.len() {
+        Ok(())
+    } else {
+        Err(CoreError::SizeMismatch {
+            frame: a,
+            reference: b,
+        })
     }
 }
 
 /// An image of where `frame` differs from `reference`: holes red, false hits blue, the rest the
 /// frame's own colours darkened by their depth error (brighter = larger, saturating at 1e-3 of
 /// the diameter).
-pub fn error_image(frame: &Frame, reference: &Frame, diameter: f64) -> Frame {
+///
+/// # Errors
+/// [`CoreError::SizeMismatch`] when the frames differ in size.
+pub fn error_image(frame: &Frame, reference: &Frame, diameter: f64) -> Result<Frame, CoreError> {
+    same_size(frame, reference)?;
     let mut out = frame.clone();
     for i in 0..frame.depth.len() {
         out.color[i] = match (frame.hit(i), reference.hit(i)) {
@@ -98,7 +113,7 @@ pub fn error_image(frame: &Frame, reference: &Frame, diameter: f64) -> Frame {
             (false, false) => frame.color[i],
         };
     }
-    out
+    Ok(out)
 }
 
 impl std::fmt::Display for Metrics {

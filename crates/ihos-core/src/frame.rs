@@ -2,6 +2,11 @@
 
 use std::path::Path;
 
+use crate::CoreError;
+
+/// The largest frame side, in pixels (a 16384² frame holds about 8 GiB of per-pixel data).
+pub const MAX_FRAME_SIDE: u32 = 16384;
+
 /// Per-pixel results, row-major, `y` down.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Frame {
@@ -23,9 +28,13 @@ pub struct Frame {
 
 impl Frame {
     /// An empty frame (nothing hit) with the given background.
-    pub fn new(width: u32, height: u32, background: [u8; 4]) -> Self {
-        let n = (width * height) as usize;
-        Self {
+    ///
+    /// # Errors
+    /// [`CoreError::FrameSize`] unless both sides are in `1..=MAX_FRAME_SIDE`.
+    pub fn new(width: u32, height: u32, background: [u8; 4]) -> Result<Self, CoreError> {
+        check_size(width, height)?;
+        let n = width as usize * height as usize;
+        Ok(Self {
             width,
             height,
             color: vec![background; n],
@@ -33,7 +42,7 @@ impl Frame {
             normal: vec![[0.0; 3]; n],
             cell: vec![u32::MAX; n],
             surface: vec![u8::MAX; n],
-        }
+        })
     }
 
     /// Whether pixel `i` (row-major index) shows a surface.
@@ -52,9 +61,27 @@ impl Frame {
     /// When the file cannot be written.
     pub fn write_png(&self, path: &Path) -> Result<(), String> {
         let bytes: Vec<u8> = self.color.iter().flatten().copied().collect();
-        let img = image::RgbaImage::from_raw(self.width, self.height, bytes)
-            .ok_or("frame size mismatch")?;
+        let img = image::RgbaImage::from_raw(self.width, self.height, bytes).ok_or_else(|| {
+            format!(
+                "{}: the frame's colours do not fill {}x{}",
+                path.display(),
+                self.width,
+                self.height
+            )
+        })?;
         img.save(path)
             .map_err(|e| format!("{}: {e}", path.display()))
+    }
+}
+
+/// Checks a frame size: both sides in `1..=MAX_FRAME_SIDE`.
+///
+/// # Errors
+/// [`CoreError::FrameSize`] otherwise.
+pub fn check_size(width: u32, height: u32) -> Result<(), CoreError> {
+    if (1..=MAX_FRAME_SIDE).contains(&width) && (1..=MAX_FRAME_SIDE).contains(&height) {
+        Ok(())
+    } else {
+        Err(CoreError::FrameSize { width, height })
     }
 }

@@ -3,7 +3,7 @@
 
 use ihos_mesh::Cell;
 
-use crate::Ray;
+use ihos_core::Ray;
 
 #[derive(Clone, Debug)]
 struct Node {

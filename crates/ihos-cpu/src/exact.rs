@@ -15,13 +15,13 @@
 //! edges are clipped against both cells' half-spaces with no tolerance, so a surface crossing
 //! a face is found from whichever side the ray reaches first.
 
+use ihos_core::shade::{BACKGROUND, palette_color, shade};
+use ihos_core::vec3::{dot, normalize};
+use ihos_core::{Camera, CoreError, Frame, Isovalues, NoProgress, Progress, Ray};
 use ihos_mesh::Dataset;
 use rayon::prelude::*;
 
 use crate::bvh::Bvh;
-use crate::shade::{BACKGROUND, PALETTE, shade};
-use crate::vec3::normalize;
-use crate::{Camera, Frame, Ray};
 
 /// The nearest hit of one ray: distance, world normal (unnormalised gradient), cell, surface.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -40,7 +40,7 @@ pub struct Hit {
 pub fn trace(
     ds: &Dataset,
     bvh: &Bvh,
-    isos: &[f64],
+    isos: &Isovalues,
     ray: &Ray,
     t_max: f64,
     tol: f64,
@@ -65,7 +65,7 @@ pub fn trace(
         // [0, t1 − t0] inside the cell: well conditioned whatever the distance to the eye.
         let entry = [0, 1, 2].map(|a| o[a] + t0 * d[a]);
         let line = cell.poly.restrict_to_line(entry, d);
-        for (s, &iso) in isos.iter().enumerate() {
+        for (s, iso) in isos.surfaces() {
             let limit = best.map_or(t1, |b| b.t.min(t1));
             if let Some(t) = line
                 .minus(iso)
@@ -80,7 +80,7 @@ pub fn trace(
                         t,
                         gradient,
                         cell: c,
-                        surface: s as u8,
+                        surface: s,
                     });
                 }
             }
@@ -91,34 +91,33 @@ pub fn trace(
 
 /// Renders the isosurfaces `isos` of `ds` seen by `camera` at `width × height`, exactly.
 ///
-/// # Panics
-/// With more than 255 isovalues.
+/// # Errors
+/// [`CoreError::FrameSize`] for an impossible frame size.
 pub fn render(
     ds: &Dataset,
     bvh: &Bvh,
-    isos: &[f64],
+    isos: &Isovalues,
     camera: &Camera,
     width: u32,
     height: u32,
-) -> Frame {
-    render_with_progress(ds, bvh, isos, camera, width, height, &|| {})
+) -> Result<Frame, CoreError> {
+    render_with_progress(ds, bvh, isos, camera, width, height, &NoProgress)
 }
 
-/// [`render`], calling `row_done` after each image row (from worker threads), for progress
-/// reports.
+/// [`render`], reporting each image row done to `progress` (from worker threads).
 ///
-/// # Panics
-/// With more than 255 isovalues.
+/// # Errors
+/// [`CoreError::FrameSize`] for an impossible frame size.
 pub fn render_with_progress(
     ds: &Dataset,
     bvh: &Bvh,
-    isos: &[f64],
+    isos: &Isovalues,
     camera: &Camera,
     width: u32,
     height: u32,
-    row_done: &(dyn Fn() + Sync),
-) -> Frame {
-    assert!(isos.len() < 255, "at most 254 isovalues");
+    progress: &dyn Progress,
+) -> Result<Frame, CoreError> {
+    let mut frame = Frame::new(width, height, BACKGROUND)?;
     let [lo, hi] = ds.bounds();
     let diameter = ds.diameter();
     let eye_distance = (0..3)
@@ -127,7 +126,7 @@ pub fn render_with_progress(
         .sqrt();
     let t_max = eye_distance + diameter;
     let tol = 1e-12 * diameter;
-    let mut frame = Frame::new(width, height, BACKGROUND);
+    progress.start("exact reference", u64::from(height));
     let rows: Vec<Vec<(usize, Hit, [f64; 3])>> = (0..height)
         .into_par_iter()
         .map(|y| {
@@ -139,22 +138,23 @@ pub fn render_with_progress(
                 })
                 .collect::<Vec<_>>()
         })
-        .inspect(|_| row_done())
+        .inspect(|_| progress.advance(1))
         .collect();
+    progress.finish();
     for (i, hit, dir) in rows.into_iter().flatten() {
         let mut n = normalize(hit.gradient);
         if n.iter().any(|x| !x.is_finite()) {
             n = dir.map(|x| -x); // a critical point: face the viewer
         }
         // Face the viewer.
-        if n[0] * dir[0] + n[1] * dir[1] + n[2] * dir[2] > 0.0 {
+        if dot(n, dir) > 0.0 {
             n = n.map(|x| -x);
         }
         frame.depth[i] = hit.t;
         frame.normal[i] = n.map(|x| x as f32);
         frame.cell[i] = hit.cell;
         frame.surface[i] = hit.surface;
-        frame.color[i] = shade(PALETTE[hit.surface as usize % PALETTE.len()], n, dir);
+        frame.color[i] = shade(palette_color(usize::from(hit.surface)), n, dir);
     }
-    frame
+    Ok(frame)
 }

@@ -1,0 +1,171 @@
+//! [`Backend`]: what the CPU and GPU backends (and the exact renderer) implement, and the
+//! work counts and timings they report in one shape.
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use crate::{Camera, DepthMode, Frame, Isovalues, Params, PreparedDataset};
+
+/// Progress of long work, reported by a backend from its worker threads. The caller decides
+/// how to show it (the CLI draws a bar on a terminal); a library never prints.
+pub trait Progress: Sync {
+    /// Work of `total` units named `what` begins.
+    fn start(&self, what: &'static str, total: u64);
+    /// `n` more units are done.
+    fn advance(&self, n: u64);
+    /// The work is finished.
+    fn finish(&self);
+}
+
+/// Reports nothing.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoProgress;
+
+impl Progress for NoProgress {
+    fn start(&self, _: &'static str, _: u64) {}
+    fn advance(&self, _: u64) {}
+    fn finish(&self) {}
+}
+
+/// What phase 1 did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Phase1Stats {
+    /// (cell, isovalue) pairs whose cell range contains the isovalue.
+    pub pairs: usize,
+    /// Seeds placed in them.
+    pub seeds: usize,
+    /// Samples that landed on the surface inside their cell.
+    pub samples: usize,
+}
+
+/// What phase 2 did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Phase2Stats {
+    /// Quads drawn.
+    pub quads: u64,
+    /// Fragments (pixels covered by quads) refined, where the backend counts them.
+    pub fragments: Option<u64>,
+    /// Pixels showing a surface.
+    pub hits: usize,
+}
+
+/// Wall-clock times of a render's steps. Phase times include waiting for the device; the
+/// creation of GPU pipelines is reported apart (it happens once per pipeline in a backend's
+/// life, on first use).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Timings {
+    /// Making the backend's copy of the dataset (the GPU upload; zero on the CPU).
+    pub upload: Duration,
+    /// Phase 1 (zero when the surfaces were reused).
+    pub phase1: Duration,
+    /// Phase 2, including reading the frame back.
+    pub phase2: Duration,
+    /// Creating shader modules and pipelines, excluded from the phase times.
+    pub pipelines: Duration,
+}
+
+/// A renderer of prepared datasets: phase 1 per isovalue set, phase 2 per camera.
+///
+/// `Data` is the backend's form of a dataset (uploaded, on the GPU) and `Surfaces` phase 1's
+/// result; both are tagged with the [`crate::DatasetId`] they came from, and phase 2 refuses
+/// surfaces of another dataset.
+pub trait Backend {
+    /// The backend's form of a prepared dataset.
+    type Data;
+    /// Phase 1's result for one isovalue set.
+    type Surfaces;
+    /// What can go wrong.
+    type Error: std::error::Error + Send + Sync + 'static;
+
+    /// One line naming the backend and its device, e.g. `cpu (2 threads)`.
+    fn describe(&self) -> String;
+
+    /// The backend's copy of `data` (on the GPU: the upload).
+    ///
+    /// # Errors
+    /// When the device cannot hold the data.
+    fn upload(&mut self, data: &Arc<PreparedDataset>) -> Result<Self::Data, Self::Error>;
+
+    /// Phase 1: the samples of `isos` (seed projection per active cell and isovalue).
+    ///
+    /// # Errors
+    /// Device failures.
+    fn phase1(
+        &mut self,
+        data: &Self::Data,
+        isos: &Isovalues,
+        params: &Params,
+        progress: &dyn Progress,
+    ) -> Result<Self::Surfaces, Self::Error>;
+
+    /// What phase 1 found.
+    fn phase1_stats(&self, surfaces: &Self::Surfaces) -> Phase1Stats;
+
+    /// Phase 2: the frame of `surfaces` seen by `camera`, `size` pixels.
+    ///
+    /// # Errors
+    /// Surfaces of another dataset, an impossible frame size, device failures.
+    #[expect(clippy::too_many_arguments, reason = "the inputs of one frame")]
+    fn phase2(
+        &mut self,
+        data: &Self::Data,
+        surfaces: &Self::Surfaces,
+        camera: &Camera,
+        size: (u32, u32),
+        params: &Params,
+        depth: DepthMode,
+        progress: &dyn Progress,
+    ) -> Result<(Frame, Phase2Stats), Self::Error>;
+
+    /// Time spent creating pipelines so far (GPU; zero elsewhere).
+    fn pipeline_time(&self) -> Duration {
+        Duration::ZERO
+    }
+}
+
+/// A borrowed backend is a backend: a caller keeps its renderer (and its pipeline cache)
+/// across sessions.
+impl<B: Backend> Backend for &mut B {
+    type Data = B::Data;
+    type Surfaces = B::Surfaces;
+    type Error = B::Error;
+
+    fn describe(&self) -> String {
+        (**self).describe()
+    }
+
+    fn upload(&mut self, data: &Arc<PreparedDataset>) -> Result<Self::Data, Self::Error> {
+        (**self).upload(data)
+    }
+
+    fn phase1(
+        &mut self,
+        data: &Self::Data,
+        isos: &Isovalues,
+        params: &Params,
+        progress: &dyn Progress,
+    ) -> Result<Self::Surfaces, Self::Error> {
+        (**self).phase1(data, isos, params, progress)
+    }
+
+    fn phase1_stats(&self, surfaces: &Self::Surfaces) -> Phase1Stats {
+        (**self).phase1_stats(surfaces)
+    }
+
+    fn phase2(
+        &mut self,
+        data: &Self::Data,
+        surfaces: &Self::Surfaces,
+        camera: &Camera,
+        size: (u32, u32),
+        params: &Params,
+        depth: DepthMode,
+        progress: &dyn Progress,
+    ) -> Result<(Frame, Phase2Stats), Self::Error> {
+        (**self).phase2(data, surfaces, camera, size, params, depth, progress)
+    }
+
+    fn pipeline_time(&self) -> Duration {
+        (**self).pipeline_time()
+    }
+}

@@ -1,0 +1,42 @@
+//! [`CoreError`]: what the shared types refuse.
+
+/// Errors of the shared types and of a render session.
+#[derive(Debug, thiserror::Error)]
+pub enum CoreError {
+    /// A frame size outside `1..=MAX_FRAME_SIDE` per side.
+    #[error(
+        "a {width}x{height} frame: each side must be 1..={max} pixels",
+        max = crate::frame::MAX_FRAME_SIDE
+    )]
+    FrameSize {
+        /// Requested width.
+        width: u32,
+        /// Requested height.
+        height: u32,
+    },
+    /// Two frames compared that differ in size.
+    #[error("frames of different sizes: {}x{} against a {}x{} reference", frame.0, frame.1, reference.0, reference.1)]
+    SizeMismatch {
+        /// The frame's size.
+        frame: (u32, u32),
+        /// The reference's size.
+        reference: (u32, u32),
+    },
+    /// A NaN or infinite isovalue.
+    #[error("isovalue {0}: isovalues must be finite")]
+    Isovalue(f64),
+    /// More isovalues than a frame can name.
+    #[error("{0} isovalues: at most {max} surfaces per render", max = crate::MAX_SURFACES)]
+    TooManyIsovalues(usize),
+    /// Invalid parameters or camera (the message names which).
+    #[error("{0}")]
+    Invalid(String),
+    /// A backend failed (its message).
+    #[error("{backend}: {message}")]
+    Backend {
+        /// The backend, as it describes itself.
+        backend: String,
+        /// What went wrong.
+        message: String,
+    },
+}

@@ -1,0 +1,42 @@
+//! What the ihos backends share and must agree on.
+//!
+//! - The vocabulary of a render: [`Camera`] (rays, projection), [`Params`] (the paper's
+//!   parameters and presets) and [`DepthMode`], the phase-1 [`Sample`] layout and its
+//!   [`seed_grid`], the per-pixel [`Frame`], [`shade`] with the palette, and accuracy
+//!   [`metrics`] against the exact reference.
+//! - The numbers and rules both backends follow: [`constants`] (written once, in
+//!   `ihos-family`, and emitted into every generated WGSL module by `cargo xtask codegen`) and
+//!   the pure [`policy`] functions (tangent frame, integration damping, quad size).
+//! - Running the pipeline: a [`PreparedDataset`] (cell ranges and interval tree computed once,
+//!   reused by every backend and isovalue), checked [`Isovalues`], the [`Backend`] trait that
+//!   the CPU backend (`ihos-cpu`), the exact renderer (also `ihos-cpu`) and the GPU backend
+//!   (`ihos-gpu`) implement, and the [`RenderSession`] that drives one dataset on one backend.
+//!
+//! Dependencies point one way: `ihos-family ← ihos-poly ← ihos-mesh ← ihos-core ← {ihos-cpu,
+//! ihos-gpu} ← ihos-cli`; the backends never depend on each other. Nothing here prints or
+//! reads the environment.
+#![deny(missing_docs)]
+
+pub mod backend;
+pub mod camera;
+mod error;
+pub mod frame;
+pub mod metrics;
+pub mod params;
+pub mod policy;
+mod prepared;
+pub mod sample;
+pub mod session;
+pub mod shade;
+
+pub use backend::{Backend, NoProgress, Phase1Stats, Phase2Stats, Progress, Timings};
+pub use camera::{Camera, Projection, Ray};
+pub use error::CoreError;
+pub use frame::Frame;
+pub use ihos_family::constants;
+pub use ihos_mesh::vec3;
+pub use params::{DepthMode, Params};
+pub use prepared::{DatasetId, Isovalues, MAX_SURFACES, PreparedDataset};
+pub use sample::{Sample, Samples, seed_grid};
+pub use session::{RenderReport, RenderSession};
+pub use shade::shade;

@@ -1,0 +1,167 @@
+//! [`PreparedDataset`]: a dataset with what every backend and every isovalue reuse, computed
+//! once; and [`Isovalues`], a checked list of isovalues.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use ihos_mesh::{Dataset, IntervalTree};
+
+use crate::CoreError;
+
+/// The most isovalues one render draws: a sample and a pixel name their surface in a `u8`,
+/// and `u8::MAX` means "none".
+pub const MAX_SURFACES: usize = 254;
+
+/// Isovalues to draw, one surface each, in order: finite, at most [`MAX_SURFACES`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Isovalues(Vec<f64>);
+
+impl Isovalues {
+    /// Checks and wraps a list of isovalues.
+    ///
+    /// # Errors
+    /// [`CoreError::Isovalue`] for a NaN or infinite value, [`CoreError::TooManyIsovalues`]
+    /// for more than [`MAX_SURFACES`].
+    pub fn new(values: Vec<f64>) -> Result<Self, CoreError> {
+        if values.len() > MAX_SURFACES {
+            return Err(CoreError::TooManyIsovalues(values.len()));
+        }
+        if let Some(&v) = values.iter().find(|v| !v.is_finite()) {
+            return Err(CoreError::Isovalue(v));
+        }
+        Ok(Self(values))
+    }
+
+    /// The values, in surface order.
+    pub fn values(&self) -> &[f64] {
+        &self.0
+    }
+
+    /// `(surface index, isovalue)` pairs, the index as samples and frames store it.
+    pub fn surfaces(&self) -> impl Iterator<Item = (u8, f64)> + '_ {
+        // At most MAX_SURFACES < 255 values, so the index fits.
+        self.0.iter().enumerate().map(|(s, &v)| (s as u8, v))
+    }
+}
+
+/// Identifies a [`PreparedDataset`] for the life of the process: what a backend's uploaded
+/// data and surfaces are tagged with, so that surfaces of one dataset are never drawn with
+/// another's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct DatasetId(u64);
+
+/// A dataset ready to render: each cell's rigorous value range (Bernstein bounds) and the
+/// interval tree over them, built once; the bounding box and diameter. Every backend and every
+/// isovalue change reuse them.
+#[derive(Debug)]
+pub struct PreparedDataset {
+    dataset: Dataset,
+    ranges: Vec<[f64; 2]>,
+    tree: IntervalTree,
+    bounds: [[f64; 3]; 2],
+    diameter: f64,
+    value_range: [f64; 2],
+    id: DatasetId,
+}
+
+impl PreparedDataset {
+    /// Prepares `dataset`: `O(n log n)` in the cells, plus one Bernstein conversion per cell.
+    pub fn new(dataset: Dataset) -> Self {
+        static NEXT: AtomicU64 = AtomicU64::new(0);
+        let ranges = dataset.cell_ranges();
+        let tree = IntervalTree::new(&ranges);
+        let value_range = ranges
+            .iter()
+            .fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], r| {
+                [lo.min(r[0]), hi.max(r[1])]
+            });
+        Self {
+            bounds: dataset.bounds(),
+            diameter: dataset.diameter(),
+            dataset,
+            ranges,
+            tree,
+            value_range,
+            id: DatasetId(NEXT.fetch_add(1, Ordering::Relaxed)),
+        }
+    }
+
+    /// The dataset.
+    pub fn dataset(&self) -> &Dataset {
+        &self.dataset
+    }
+
+    /// This preparation's identity.
+    pub fn id(&self) -> DatasetId {
+        self.id
+    }
+
+    /// Each cell's value range over the cell (rigorous bounds).
+    pub fn ranges(&self) -> &[[f64; 2]] {
+        &self.ranges
+    }
+
+    /// The interval tree over [`PreparedDataset::ranges`].
+    pub fn tree(&self) -> &IntervalTree {
+        &self.tree
+    }
+
+    /// The world bounding box of all cells.
+    pub fn bounds(&self) -> [[f64; 3]; 2] {
+        self.bounds
+    }
+
+    /// The bounding box's diagonal: the unit of depth errors.
+    pub fn diameter(&self) -> f64 {
+        self.diameter
+    }
+
+    /// The union of the cells' value ranges: no isosurface exists outside it. It contains the
+    /// nodal range `Dataset::field_range` and can exceed it where polynomials overshoot
+    /// their nodes.
+    pub fn value_range(&self) -> [f64; 2] {
+        self.value_range
+    }
+
+    /// The cells an isosurface at `iso` can cross, ascending.
+    pub fn active(&self, iso: f64) -> Vec<u32> {
+        let mut out = Vec::new();
+        self.tree.stab(iso, |c| out.push(c as u32));
+        out.sort_unstable();
+        out
+    }
+
+    /// The cells any of `isos` can cross, ascending, without repeats.
+    pub fn active_any(&self, isos: &Isovalues) -> Vec<u32> {
+        let mut out = Vec::new();
+        for &iso in isos.values() {
+            self.tree.stab(iso, |c| out.push(c as u32));
+        }
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+
+    /// Every (cell, surface) pair whose cell range contains the surface's isovalue, by cell
+    /// ascending, then surface: phase 1's work list.
+    pub fn pairs(&self, isos: &Isovalues) -> Vec<(u32, u8)> {
+        let mut out = Vec::new();
+        for (s, iso) in isos.surfaces() {
+            self.tree.stab(iso, |c| out.push((c as u32, s)));
+        }
+        out.sort_unstable();
+        out
+    }
+
+    /// The isovalues of `isos` that no cell's range contains: nothing can be drawn for them.
+    pub fn unreachable(&self, isos: &Isovalues) -> Vec<f64> {
+        isos.values()
+            .iter()
+            .copied()
+            .filter(|&iso| {
+                let mut any = false;
+                self.tree.stab(iso, |_| any = true);
+                !any
+            })
+            .collect()
+    }
+}

@@ -1,0 +1,54 @@
+//! The sample layout of phase 1 and the seed grid both backends start from.
+
+use ihos_mesh::Shape;
+
+/// One surface sample: where a seed landed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// World position on the isosurface.
+    pub position: [f64; 3],
+    /// Unit world normal (the normalised gradient).
+    pub normal: [f64; 3],
+    /// Half the side of the sample's surface-tangent quad, in world units
+    /// ([`crate::policy::quad_half_size`]).
+    pub half_size: f64,
+    /// The cell.
+    pub cell: u32,
+    /// Which isovalue (index into the [`crate::Isovalues`]).
+    pub surface: u8,
+}
+
+/// What phase 1 produced and how much work it did.
+#[derive(Clone, Debug, Default)]
+pub struct Samples {
+    /// The samples.
+    pub samples: Vec<Sample>,
+    /// Seeds placed: the seeds of every (cell, isovalue) pair whose value range contains the
+    /// isovalue.
+    pub seeds: usize,
+}
+
+/// The seed grid of `shape` with about `n_s` points inside: a regular lattice over `[-1,1]³`
+/// whose density gives `n_s` points in the element (the tetrahedron fills 1/6 of the cube, the
+/// wedge 1/2), cell-centred, and its local spacing. Both backends place exactly these seeds.
+pub fn seed_grid(shape: Shape, n_s: u32) -> (Vec<[f64; 3]>, f64) {
+    let fill = match shape {
+        Shape::Hexahedron => 1.0,
+        Shape::Tetrahedron => 1.0 / 6.0,
+        Shape::Wedge => 0.5,
+    };
+    let k = ((f64::from(n_s) / fill).cbrt().round() as usize).max(1);
+    let h = 2.0 / k as f64;
+    let mut out = Vec::new();
+    for c in 0..k {
+        for b in 0..k {
+            for a in 0..k {
+                let p = [a, b, c].map(|i| -1.0 + (i as f64 + 0.5) * h);
+                if shape.contains(p, 0.0) {
+                    out.push(p);
+                }
+            }
+        }
+    }
+    (out, h)
+}

@@ -1,0 +1,188 @@
+//! [`RenderSession`]: one dataset on one backend, the pipeline run in its order — upload
+//! once, phase 1 when the isovalues or its parameters change, phase 2 per frame. The CLI, the
+//! tests, and later the sweep, the scene renderer and the viewer drive renders through it.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use crate::backend::{Backend, Phase1Stats, Phase2Stats, Progress, Timings};
+use crate::{Camera, CoreError, DepthMode, Frame, Isovalues, Params, PreparedDataset};
+
+/// What one [`RenderSession::render`] did and how long it took.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RenderReport {
+    /// Cells some isovalue can cross.
+    pub active_cells: usize,
+    /// Phase 1's work (of the surfaces drawn, whether made now or reused).
+    pub phase1: Phase1Stats,
+    /// Phase 2's work.
+    pub phase2: Phase2Stats,
+    /// Step times; `phase1` is zero when the surfaces were reused, `upload` is non-zero only
+    /// in the first render of a session.
+    pub timings: Timings,
+}
+
+/// The surfaces of the current isovalues, with what made them.
+struct Current<S> {
+    isos: Isovalues,
+    params: Params,
+    surfaces: S,
+    stats: Phase1Stats,
+    active_cells: usize,
+}
+
+/// A dataset on a backend. Phase 1 runs again only when the isovalues or a parameter that
+/// phase 1 uses (`n_s`, `n_i`, `n_N1`, `ε1`, `s_q`) changes; the surfaces are then replaced.
+///
+/// ```no_run
+/// # fn demo<B: ihos_core::Backend>(backend: B, ds: ihos_mesh::Dataset) -> Result<(), ihos_core::CoreError> {
+/// use std::sync::Arc;
+/// use ihos_core::{Camera, DepthMode, Isovalues, NoProgress, Params, PreparedDataset, RenderSession};
+/// let data = Arc::new(PreparedDataset::new(ds));
+/// let camera = Camera::framing(data.bounds());
+/// let mut session = RenderSession::new(backend, data)?;
+/// let isos = Isovalues::new(vec![0.5])?;
+/// let (frame, report) =
+///     session.render(&isos, &Params::default(), &camera, (512, 512), DepthMode::Quad, &NoProgress)?;
+/// # Ok(()) }
+/// ```
+pub struct RenderSession<B: Backend> {
+    backend: B,
+    prepared: Arc<PreparedDataset>,
+    data: B::Data,
+    upload: Option<std::time::Duration>,
+    current: Option<Current<B::Surfaces>>,
+}
+
+/// Whether phase 1 must run again going from `old` to `new`.
+fn phase1_changed(old: &Params, new: &Params) -> bool {
+    (old.n_s, old.n_i, old.n_n1, old.eps1, old.s_q)
+        != (new.n_s, new.n_i, new.n_n1, new.eps1, new.s_q)
+}
+
+impl<B: Backend> RenderSession<B> {
+    /// Puts `prepared` on `backend` (the upload, timed into the first render's report).
+    ///
+    /// # Errors
+    /// [`CoreError::Backend`] when the backend cannot hold the data.
+    pub fn new(mut backend: B, prepared: Arc<PreparedDataset>) -> Result<Self, CoreError> {
+        let t = Instant::now();
+        let data = backend
+            .upload(&prepared)
+            .map_err(|e| backend_error(&backend, &e))?;
+        Ok(Self {
+            upload: Some(t.elapsed()),
+            backend,
+            prepared,
+            data,
+            current: None,
+        })
+    }
+
+    /// The backend.
+    pub fn backend(&self) -> &B {
+        &self.backend
+    }
+
+    /// The prepared dataset.
+    pub fn prepared(&self) -> &Arc<PreparedDataset> {
+        &self.prepared
+    }
+
+    /// Runs phase 1 for `isos` unless the current surfaces were made for the same isovalues
+    /// and phase-1 parameters. Returns whether it ran.
+    ///
+    /// # Errors
+    /// [`CoreError::Invalid`] for invalid parameters, [`CoreError::Backend`] on failure.
+    pub fn set_isovalues(
+        &mut self,
+        isos: &Isovalues,
+        params: &Params,
+        progress: &dyn Progress,
+    ) -> Result<bool, CoreError> {
+        params.validate().map_err(CoreError::Invalid)?;
+        if let Some(c) = &mut self.current {
+            if &c.isos == isos && !phase1_changed(&c.params, params) {
+                c.params.clone_from(params);
+                return Ok(false);
+            }
+        }
+        let surfaces = self
+            .backend
+            .phase1(&self.data, isos, params, progress)
+            .map_err(|e| backend_error(&self.backend, &e))?;
+        self.current = Some(Current {
+            isos: isos.clone(),
+            params: *params,
+            stats: self.backend.phase1_stats(&surfaces),
+            surfaces,
+            active_cells: self.prepared.active_any(isos).len(),
+        });
+        Ok(true)
+    }
+
+    /// One frame of `isos` seen by `camera`: phase 1 first when needed
+    /// ([`RenderSession::set_isovalues`]), then phase 2. The report's times exclude pipeline
+    /// creation, which it gives apart.
+    ///
+    /// # Errors
+    /// [`CoreError::FrameSize`], [`CoreError::Invalid`] (parameters or camera),
+    /// [`CoreError::Backend`].
+    pub fn render(
+        &mut self,
+        isos: &Isovalues,
+        params: &Params,
+        camera: &Camera,
+        size: (u32, u32),
+        depth: DepthMode,
+        progress: &dyn Progress,
+    ) -> Result<(Frame, RenderReport), CoreError> {
+        crate::frame::check_size(size.0, size.1)?;
+        camera.validate().map_err(CoreError::Invalid)?;
+        let pipelines0 = self.backend.pipeline_time();
+        let t = Instant::now();
+        let ran = self.set_isovalues(isos, params, progress)?;
+        let pipelines1 = self.backend.pipeline_time();
+        let phase1 = if ran {
+            t.elapsed().saturating_sub(pipelines1 - pipelines0)
+        } else {
+            std::time::Duration::ZERO
+        };
+        let current = self.current.as_mut().expect("set_isovalues made surfaces");
+        current.params = *params;
+        let t = Instant::now();
+        let (frame, phase2_stats) = self
+            .backend
+            .phase2(
+                &self.data,
+                &current.surfaces,
+                camera,
+                size,
+                params,
+                depth,
+                progress,
+            )
+            .map_err(|e| backend_error(&self.backend, &e))?;
+        let pipelines2 = self.backend.pipeline_time();
+        let phase2 = t.elapsed().saturating_sub(pipelines2 - pipelines1);
+        let report = RenderReport {
+            active_cells: current.active_cells,
+            phase1: current.stats,
+            phase2: phase2_stats,
+            timings: Timings {
+                upload: self.upload.take().unwrap_or_default(),
+                phase1,
+                phase2,
+                pipelines: pipelines2 - pipelines0,
+            },
+        };
+        Ok((frame, report))
+    }
+}
+
+fn backend_error<B: Backend>(backend: &B, e: &B::Error) -> CoreError {
+    CoreError::Backend {
+        backend: backend.describe(),
+        message: e.to_string(),
+    }
+}

@@ -1,0 +1,190 @@
+//! [`CpuBackend`] and [`ExactBackend`]: the CPU's implementations of [`ihos_core::Backend`].
+
+use std::sync::Arc;
+
+use ihos_core::{
+    Backend, Camera, CoreError, DatasetId, DepthMode, Frame, Isovalues, Params, Phase1Stats,
+    Phase2Stats, PreparedDataset, Progress, Samples,
+};
+
+use crate::bvh::Bvh;
+
+/// Errors of the CPU backends.
+#[derive(Debug, thiserror::Error)]
+pub enum CpuError {
+    /// Surfaces drawn with a dataset other than the one they were made from.
+    #[error("these surfaces were made from another dataset; run phase 1 on this one first")]
+    WrongDataset,
+    /// A frame or input the shared types refuse.
+    #[error(transparent)]
+    Core(#[from] CoreError),
+}
+
+/// Phase 1's samples on the CPU, tagged with their dataset.
+#[derive(Clone, Debug)]
+pub struct CpuSurfaces {
+    dataset: DatasetId,
+    isos: Isovalues,
+    pairs: usize,
+    /// The samples.
+    pub samples: Samples,
+}
+
+/// The iHOS method on the CPU: [`crate::phase1::run`] and [`crate::phase2::render`] on
+/// rayon's threads.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CpuBackend;
+
+impl Backend for CpuBackend {
+    type Data = Arc<PreparedDataset>;
+    type Surfaces = CpuSurfaces;
+    type Error = CpuError;
+
+    fn describe(&self) -> String {
+        format!("cpu ({} threads)", rayon::current_num_threads())
+    }
+
+    fn upload(&mut self, data: &Arc<PreparedDataset>) -> Result<Self::Data, CpuError> {
+        Ok(Arc::clone(data))
+    }
+
+    fn phase1(
+        &mut self,
+        data: &Self::Data,
+        isos: &Isovalues,
+        params: &Params,
+        progress: &dyn Progress,
+    ) -> Result<CpuSurfaces, CpuError> {
+        Ok(CpuSurfaces {
+            dataset: data.id(),
+            isos: isos.clone(),
+            pairs: data.pairs(isos).len(),
+            samples: crate::phase1::run(data, isos, params, progress),
+        })
+    }
+
+    fn phase1_stats(&self, s: &CpuSurfaces) -> Phase1Stats {
+        Phase1Stats {
+            pairs: s.pairs,
+            seeds: s.samples.seeds,
+            samples: s.samples.samples.len(),
+        }
+    }
+
+    fn phase2(
+        &mut self,
+        data: &Self::Data,
+        surfaces: &CpuSurfaces,
+        camera: &Camera,
+        size: (u32, u32),
+        params: &Params,
+        depth: DepthMode,
+        _: &dyn Progress,
+    ) -> Result<(Frame, Phase2Stats), CpuError> {
+        if surfaces.dataset != data.id() {
+            return Err(CpuError::WrongDataset);
+        }
+        let (frame, stats) = crate::phase2::render(
+            data.dataset(),
+            &surfaces.samples,
+            &surfaces.isos,
+            camera,
+            size,
+            params,
+            depth,
+        )?;
+        let hits = frame.hits();
+        Ok((
+            frame,
+            Phase2Stats {
+                quads: surfaces.samples.samples.len() as u64,
+                fragments: Some(stats.fragments),
+                hits,
+            },
+        ))
+    }
+}
+
+/// The exact renderer's "phase 1": the active cells of the isovalues and a BVH over them.
+#[derive(Clone, Debug)]
+pub struct ExactSurfaces {
+    dataset: DatasetId,
+    isos: Isovalues,
+    bvh: Bvh,
+    pairs: usize,
+}
+
+/// The exact f64 ray caster ([`crate::exact`]) as a backend: phase 1 builds the BVH over the
+/// active cells, phase 2 casts one ray per pixel (ignoring the iHOS parameters and depth mode:
+/// its depth is the exact hit's).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ExactBackend;
+
+impl Backend for ExactBackend {
+    type Data = Arc<PreparedDataset>;
+    type Surfaces = ExactSurfaces;
+    type Error = CpuError;
+
+    fn describe(&self) -> String {
+        format!("exact, cpu ({} threads)", rayon::current_num_threads())
+    }
+
+    fn upload(&mut self, data: &Arc<PreparedDataset>) -> Result<Self::Data, CpuError> {
+        Ok(Arc::clone(data))
+    }
+
+    fn phase1(
+        &mut self,
+        data: &Self::Data,
+        isos: &Isovalues,
+        _: &Params,
+        _: &dyn Progress,
+    ) -> Result<ExactSurfaces, CpuError> {
+        Ok(ExactSurfaces {
+            dataset: data.id(),
+            isos: isos.clone(),
+            bvh: Bvh::over(&data.dataset().cells, data.active_any(isos)),
+            pairs: data.pairs(isos).len(),
+        })
+    }
+
+    fn phase1_stats(&self, s: &ExactSurfaces) -> Phase1Stats {
+        Phase1Stats {
+            pairs: s.pairs,
+            ..Phase1Stats::default()
+        }
+    }
+
+    fn phase2(
+        &mut self,
+        data: &Self::Data,
+        surfaces: &ExactSurfaces,
+        camera: &Camera,
+        (width, height): (u32, u32),
+        _: &Params,
+        _: DepthMode,
+        progress: &dyn Progress,
+    ) -> Result<(Frame, Phase2Stats), CpuError> {
+        if surfaces.dataset != data.id() {
+            return Err(CpuError::WrongDataset);
+        }
+        let frame = crate::exact::render_with_progress(
+            data.dataset(),
+            &surfaces.bvh,
+            &surfaces.isos,
+            camera,
+            width,
+            height,
+            progress,
+        )?;
+        let hits = frame.hits();
+        Ok((
+            frame,
+            Phase2Stats {
+                quads: 0,
+                fragments: None,
+                hits,
+            },
+        ))
+    }
+}

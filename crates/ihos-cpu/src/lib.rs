@@ -1,0 +1,22 @@
+//! The ihos CPU backend (rayon) and the exact reference renderer.
+//!
+//! - [`CpuBackend`]: the paper's two phases with the generated Rust evaluators in f64 —
+//!   [`phase1::run`] (seeds, gradient-guided integration, directional Newton, samples) and
+//!   [`phase2::render`] (quad rasterisation in tiles, Newton refinement along view rays).
+//! - [`ExactBackend`]: [`exact::render`], for every pixel the nearest intersection of the view
+//!   ray with the isosurfaces over all cells, in f64, with robust root isolation (over a
+//!   [`bvh::Bvh`] of the active cells). The ground truth for accuracy figures and a "final
+//!   quality" mode.
+//!
+//! Both implement [`ihos_core::Backend`]; the shared vocabulary (camera, parameters, samples,
+//! frames, shading, constants) is `ihos-core`'s, and the GPU backend (`ihos-gpu`) follows the
+//! same rules. Nothing here depends on the GPU backend.
+#![deny(missing_docs)]
+
+mod backend;
+pub mod bvh;
+pub mod exact;
+pub mod phase1;
+pub mod phase2;
+
+pub use backend::{CpuBackend, CpuError, CpuSurfaces, ExactBackend, ExactSurfaces};

@@ -1,0 +1,137 @@
+//! The numbers both backends must agree on, written once.
+//!
+//! The CPU backend reads these constants directly; `cargo xtask codegen` writes every entry of
+//! [`SHARED`] as a WGSL `const` at the top of each generated module, and the hand-written
+//! shaders (`shaders/common/`) use those names. Changing a value here and rerunning the
+//! generator changes both backends together; `cargo xtask codegen --check` fails until it is
+//! rerun. They live in this crate, which has no generated parts, so that the generator can
+//! depend on them.
+//!
+//! Lengths in local coordinates are in the units of the reference element (`[-1,1]³`).
+
+/// Ambient term of the two-sided Blinn–Phong shading (fraction of the base colour).
+pub const SHADE_AMBIENT: f64 = 0.12;
+/// Diffuse term, times `|n·l|` (the light sits at the eye).
+pub const SHADE_DIFFUSE: f64 = 0.88;
+/// Strength of the white highlight.
+pub const SHADE_SPECULAR: f64 = 0.35;
+/// Blinn–Phong exponent of the highlight (an integer: the CPU raises to it by `powi`).
+pub const SHADE_SHININESS: u32 = 48;
+
+/// The number of default surface colours.
+pub const PALETTE_LEN: usize = 6;
+
+/// Default surface colours (RGB in `[0, 1]`), one per isovalue in order, then repeated. The
+/// GPU receives them in its view uniform (`array<vec4<f32>, PALETTE_LEN>`).
+pub const PALETTE: [[f64; 3]; PALETTE_LEN] = [
+    [0.90, 0.55, 0.25],
+    [0.30, 0.60, 0.90],
+    [0.45, 0.80, 0.45],
+    [0.85, 0.40, 0.60],
+    [0.80, 0.80, 0.35],
+    [0.55, 0.50, 0.85],
+];
+
+/// Phase 1's gradient-guided integration: `n_i` Euler steps of the damped Newton flow, each
+/// step taking this fraction times `1/n_i` of a full Newton step (four times the flow over
+/// unit time, which brings a seed close to the isolevel in the paper's 50 steps).
+pub const INTEGRATION_GAIN: f64 = 4.0;
+/// The longest integration step, in seed spacings.
+pub const INTEGRATION_MAX_STEP: f64 = 1.0;
+/// The longest directional Newton step of the seed projection (Eq. 2), in seed spacings.
+pub const PROJECTION_MAX_STEP: f64 = 2.0;
+
+/// How far outside its reference element (local units) a projected seed may land and still
+/// count as inside its cell: f32 rounding of the GPU's local coordinates, with margin.
+pub const SEED_INSIDE_TOL: f64 = 1e-6;
+/// The same for a refined fragment (phase 2), whose point carries the rounding of the ray as
+/// well.
+pub const FRAGMENT_INSIDE_TOL: f64 = 1e-5;
+/// A view ray whose `|cos|` with a quad's normal is below this is taken as parallel to the
+/// quad (grazing): the fragment is skipped.
+pub const GRAZING_COS: f64 = 1e-6;
+/// The tangent frame of a quad with unit normal `n` is built from the x axis when
+/// `|n.x|` is below this, else from the y axis (see `ihos_core::policy::tangent_frame`).
+pub const TANGENT_HELPER_SWITCH: f64 = 0.9;
+
+/// Invocations per workgroup of phase 1's compute pass.
+pub const PHASE1_WORKGROUP: u32 = 64;
+/// Invocations per workgroup of the batch evaluator.
+pub const EVAL_WORKGROUP: u32 = 64;
+
+/// The value of a shared constant, as WGSL spells its type.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Value {
+    /// An `f32`.
+    F32(f64),
+    /// A `u32`.
+    U32(u32),
+}
+
+/// One constant shared with WGSL.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Constant {
+    /// Its name, the same in Rust and WGSL.
+    pub name: &'static str,
+    /// Its value.
+    pub value: Value,
+}
+
+const fn f32c(name: &'static str, v: f64) -> Constant {
+    Constant {
+        name,
+        value: Value::F32(v),
+    }
+}
+
+const fn u32c(name: &'static str, v: u32) -> Constant {
+    Constant {
+        name,
+        value: Value::U32(v),
+    }
+}
+
+/// Every constant the WGSL modules receive, in the order they are written.
+pub const SHARED: &[Constant] = &[
+    f32c("SHADE_AMBIENT", SHADE_AMBIENT),
+    f32c("SHADE_DIFFUSE", SHADE_DIFFUSE),
+    f32c("SHADE_SPECULAR", SHADE_SPECULAR),
+    f32c("SHADE_SHININESS", SHADE_SHININESS as f64),
+    u32c("PALETTE_LEN", PALETTE_LEN as u32),
+    f32c("INTEGRATION_GAIN", INTEGRATION_GAIN),
+    f32c("INTEGRATION_MAX_STEP", INTEGRATION_MAX_STEP),
+    f32c("PROJECTION_MAX_STEP", PROJECTION_MAX_STEP),
+    f32c("SEED_INSIDE_TOL", SEED_INSIDE_TOL),
+    f32c("FRAGMENT_INSIDE_TOL", FRAGMENT_INSIDE_TOL),
+    f32c("GRAZING_COS", GRAZING_COS),
+    f32c("TANGENT_HELPER_SWITCH", TANGENT_HELPER_SWITCH),
+    u32c("PHASE1_WORKGROUP", PHASE1_WORKGROUP),
+    u32c("EVAL_WORKGROUP", EVAL_WORKGROUP),
+];
+
+/// The WGSL declaration of one constant, e.g. `const GRAZING_COS: f32 = 1e-6;`.
+pub fn wgsl_declaration(c: &Constant) -> String {
+    match c.value {
+        // `{:?}` keeps a decimal point or an exponent, which WGSL needs to read an f32.
+        Value::F32(x) => format!("const {}: f32 = {x:?};", c.name),
+        Value::U32(x) => format!("const {}: u32 = {x}u;", c.name),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn declarations_are_wgsl_literals() {
+        let d: Vec<String> = SHARED.iter().map(wgsl_declaration).collect();
+        assert!(
+            d.contains(&"const GRAZING_COS: f32 = 1e-6;".to_owned()),
+            "{d:?}"
+        );
+        assert!(d.contains(&"const PHASE1_WORKGROUP: u32 = 64u;".to_owned()));
+        assert!(d.contains(&"const SHADE_SHININESS: f32 = 48.0;".to_owned()));
+        let names: std::collections::BTreeSet<&str> = SHARED.iter().map(|c| c.name).collect();
+        assert_eq!(names.len(), SHARED.len(), "names are unique");
+    }
+}

@@ -1,0 +1,165 @@
+//! [`GpuCore`]: what every phase uses and outlives per-data objects — the device, the bind
+//! group layouts, the pipeline cache, the binding limit. The phase modules and the dataset
+//! upload build on it; [`crate::GpuRenderer`] wraps it. Nothing here imports a phase module.
+
+use crate::layout::Layouts;
+use crate::pipelines::{FRAME_DEPTH, FRAME_FORMATS, Pipeline, PipelineCache, PipelineKey};
+use crate::readback::staging;
+use crate::{GpuContext, GpuError};
+
+/// Bytes per pixel of each headless colour target ([`FRAME_FORMATS`]).
+const FRAME_BYTES_PER_PIXEL: [u32; 3] = [4, 16, 16];
+
+/// The headless frame's targets and their readback buffers, kept while the frame size stays
+/// (wgpu handles: cloning shares them).
+#[derive(Clone)]
+pub(crate) struct FrameTargets {
+    size: (u32, u32),
+    textures: [wgpu::Texture; 3],
+    /// Views of the colour targets, in location order.
+    pub views: [wgpu::TextureView; 3],
+    /// The depth buffer's view.
+    pub depth_view: wgpu::TextureView,
+    /// Per colour target: the readback buffer and its padded row length in bytes.
+    pub staging: [(wgpu::Buffer, u32); 3],
+}
+
+impl FrameTargets {
+    /// Records the copies of every colour target into its readback buffer.
+    pub fn copy_to_staging(&self, encoder: &mut wgpu::CommandEncoder) {
+        for (t, (read, row)) in self.textures.iter().zip(&self.staging) {
+            encoder.copy_texture_to_buffer(
+                t.as_image_copy(),
+                wgpu::TexelCopyBufferInfo {
+                    buffer: read,
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(*row),
+                        rows_per_image: None,
+                    },
+                },
+                t.size(),
+            );
+        }
+    }
+}
+
+fn texture(ctx: &GpuContext, (w, h): (u32, u32), format: wgpu::TextureFormat) -> wgpu::Texture {
+    ctx.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("ihos frame"),
+        size: wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    })
+}
+
+/// The device, layouts and pipeline cache.
+pub(crate) struct GpuCore {
+    ctx: GpuContext,
+    layouts: Layouts,
+    pipelines: PipelineCache,
+    binding_limit: u64,
+    frame: Option<FrameTargets>,
+}
+
+impl GpuCore {
+    /// A renderer on `ctx`'s device (from [`GpuContext::new`], or an application's own device
+    /// through [`GpuContext::from_device`]).
+    pub(crate) fn new(ctx: GpuContext) -> Self {
+        let limits = ctx.device.limits();
+        let binding_limit = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size)
+            & !3;
+        Self {
+            layouts: Layouts::new(&ctx.device),
+            pipelines: PipelineCache::new(),
+            binding_limit,
+            ctx,
+            frame: None,
+        }
+    }
+
+    /// Lowers the bytes allowed in one storage binding below the device's limit, so that
+    /// chunking can be exercised (tests) or memory per buffer capped.
+    pub(crate) fn with_binding_limit(mut self, bytes: u64) -> Self {
+        self.binding_limit = self.binding_limit.min(bytes & !3);
+        self
+    }
+
+    /// The device.
+    pub(crate) fn context(&self) -> &GpuContext {
+        &self.ctx
+    }
+
+    /// The most bytes one storage binding holds: the device's `max_storage_buffer_binding_size`
+    /// (and `max_buffer_size`), or less after [`GpuCore::with_binding_limit`].
+    pub(crate) fn binding_limit(&self) -> u64 {
+        self.binding_limit
+    }
+
+    pub(crate) fn layouts(&self) -> &Layouts {
+        &self.layouts
+    }
+
+    pub(crate) fn pipeline(&mut self, key: PipelineKey) -> Result<Pipeline, GpuError> {
+        self.pipelines.get(&self.ctx, &self.layouts, key).cloned()
+    }
+
+    /// The pipelines created so far, in creation order: only those of the (family, degree)
+    /// pairs the rendered data contains, and only the entry points used.
+    pub(crate) fn pipelines(&self) -> &[PipelineKey] {
+        self.pipelines.created()
+    }
+
+    /// Time spent creating shader modules and pipelines so far (included in the calls that
+    /// created them; a driver compiles each on first use).
+    pub(crate) fn pipeline_time(&self) -> std::time::Duration {
+        self.pipelines.time()
+    }
+
+    /// The headless frame targets of `size`, made on the first frame of that size and reused
+    /// after.
+    ///
+    /// # Errors
+    /// [`GpuError::OutOfMemory`] when the device cannot allocate them.
+    pub(crate) fn frame_targets(&mut self, size: (u32, u32)) -> Result<FrameTargets, GpuError> {
+        if let Some(f) = self.frame.as_ref().filter(|f| f.size == size) {
+            return Ok(f.clone());
+        }
+        self.frame = None; // release the old size first
+        let (width, height) = size;
+        let ctx = &self.ctx;
+        let made = ctx.allocating(
+            &format!("a {width}x{height} frame"),
+            u64::from(width) * u64::from(height) * 76,
+            || {
+                let textures = FRAME_FORMATS.map(|f| texture(ctx, size, f));
+                let depth = texture(ctx, size, FRAME_DEPTH);
+                let staging = FRAME_BYTES_PER_PIXEL.map(|bpp| {
+                    let row = (width * bpp).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
+                    (staging(ctx, u64::from(row) * u64::from(height)), row)
+                });
+                FrameTargets {
+                    size,
+                    views: textures
+                        .each_ref()
+                        .map(|t| t.create_view(&Default::default())),
+                    depth_view: depth.create_view(&Default::default()),
+                    textures,
+                    staging,
+                }
+            },
+        )?;
+        self.frame = Some(made.clone());
+        Ok(made)
+    }
+}
