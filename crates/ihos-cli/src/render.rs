@@ -199,7 +199,7 @@ struct Job {
 enum Chosen {
     Cpu,
     Exact,
-    Gpu(GpuContext),
+    Gpu(Box<GpuContext>),
 }
 
 /// The backend of `method` on `choice`; with `auto`, a hardware GPU or else the CPU (saying
@@ -211,11 +211,11 @@ fn choose(method: Method, choice: BackendChoice) -> Result<Chosen, String> {
         }
         (Method::Exact, _) => Chosen::Exact,
         (Method::Ihos, BackendChoice::Cpu) => Chosen::Cpu,
-        (Method::Ihos, BackendChoice::Gpu) => {
-            Chosen::Gpu(GpuContext::new().map_err(|e| format!("--backend gpu: {e}"))?)
-        }
+        (Method::Ihos, BackendChoice::Gpu) => Chosen::Gpu(Box::new(
+            GpuContext::new().map_err(|e| format!("--backend gpu: {e}"))?,
+        )),
         (Method::Ihos, BackendChoice::Auto) => match GpuContext::new() {
-            Ok(ctx) if ctx.info.device_type != wgpu::DeviceType::Cpu => Chosen::Gpu(ctx),
+            Ok(ctx) if ctx.info.device_type != wgpu::DeviceType::Cpu => Chosen::Gpu(Box::new(ctx)),
             Ok(ctx) => {
                 // A software device runs the same shaders several times slower than the CPU
                 // backend's native code (README, rendering benchmark).
@@ -336,7 +336,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         }
         Chosen::Gpu(ctx) => {
             let (f, r, s) = crate::input::with_spinner("rendering on the GPU", || {
-                render_on(GpuRenderer::new(ctx), &data, &job)
+                render_on(GpuRenderer::new(*ctx), &data, &job)
             })?;
             (
                 f,

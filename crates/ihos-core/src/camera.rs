@@ -62,6 +62,7 @@ impl Camera {
 
     /// The camera's orthonormal frame: forward, right, up. Call [`Camera::validate`] first for
     /// a camera from user input: a degenerate one gives NaN here.
+    #[inline]
     pub fn basis(&self) -> ([f64; 3], [f64; 3], [f64; 3]) {
         let forward = normalize(sub(self.target, self.eye));
         let right = normalize(cross(forward, self.up));
@@ -70,6 +71,7 @@ impl Camera {
 
     /// The continuous pixel coordinates `(x, y)` (pixel centres at `i + 0.5`) where the world
     /// point `p` appears in a `width × height` image, or `None` when it is behind the eye.
+    #[inline]
     pub fn project(&self, p: [f64; 3], width: u32, height: u32) -> Option<[f64; 2]> {
         let (forward, right, up) = self.basis();
         let aspect = f64::from(width) / f64::from(height);
@@ -94,6 +96,7 @@ impl Camera {
     }
 
     /// The ray through the centre of pixel `(x, y)` of a `width × height` image (`y` down).
+    #[inline]
     pub fn ray(&self, x: u32, y: u32, width: u32, height: u32) -> Ray {
         self.ray_through(
             [f64::from(x) + 0.5, f64::from(y) + 0.5],
@@ -104,6 +107,7 @@ impl Camera {
     /// The ray through the continuous pixel position `at` (pixel centres at `i + 0.5`) of an
     /// image of `size` pixels (`y` down). The GPU's fragment stage computes the same from its
     /// position builtin, relative to its viewport.
+    #[inline]
     pub fn ray_through(&self, at: [f64; 2], size: [f64; 2]) -> Ray {
         let (forward, right, up) = self.basis();
         let aspect = size[0] / size[1];
@@ -142,7 +146,8 @@ impl Camera {
         }
         let f = sub(self.target, self.eye);
         let c = cross(normalize(f), self.up);
-        if dot(f, f) == 0.0 || !(dot(c, c).sqrt() >= 1e-12) {
+        let sin = dot(c, c).sqrt();
+        if dot(f, f) == 0.0 || sin.is_nan() || sin < 1e-12 {
             return Err(
                 "camera: the eye must differ from the target, and up must not be parallel to the view"
                     .into(),

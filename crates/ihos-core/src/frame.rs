@@ -1,7 +1,5 @@
 //! [`Frame`]: what a renderer produces per pixel.
 
-use std::path::Path;
-
 use crate::CoreError;
 
 /// The largest frame side, in pixels (a 16384² frame holds about 8 GiB of per-pixel data).
@@ -55,11 +53,12 @@ impl Frame {
         self.depth.iter().filter(|d| d.is_finite()).count()
     }
 
-    /// Writes the colours as a PNG.
+    /// Writes the colours as a PNG (feature `png`, on by default).
     ///
     /// # Errors
     /// When the file cannot be written.
-    pub fn write_png(&self, path: &Path) -> Result<(), String> {
+    #[cfg(feature = "png")]
+    pub fn write_png(&self, path: &std::path::Path) -> Result<(), String> {
         let bytes: Vec<u8> = self.color.iter().flatten().copied().collect();
         let img = image::RgbaImage::from_raw(self.width, self.height, bytes).ok_or_else(|| {
             format!(

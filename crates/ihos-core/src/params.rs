@@ -68,7 +68,7 @@ impl Params {
     /// A one-line description naming the parameter.
     pub fn validate(&self) -> Result<(), String> {
         let positive = |x: f64| x > 0.0 && x.is_finite();
-        if self.n_s == 0 || self.n_s > 1_000_000 {
+        if self.n_s == 0 || self.n_s > crate::sample::MAX_SEEDS {
             return Err(format!(
                 "n_s = {}: expected 1..=10⁶ seeds per cell",
                 self.n_s

@@ -28,10 +28,15 @@ pub struct Samples {
     pub seeds: usize,
 }
 
-/// The seed grid of `shape` with about `n_s` points inside: a regular lattice over `[-1,1]³`
-/// whose density gives `n_s` points in the element (the tetrahedron fills 1/6 of the cube, the
-/// wedge 1/2), cell-centred, and its local spacing. Both backends place exactly these seeds.
+/// The most seeds per cell a seed grid holds (`Params::validate` refuses more).
+pub const MAX_SEEDS: u32 = 1_000_000;
+
+/// The seed grid of `shape` with about `n_s` points inside (`n_s` at most [`MAX_SEEDS`]): a
+/// regular lattice over `[-1,1]³` whose density gives `n_s` points in the element (the
+/// tetrahedron fills 1/6 of the cube, the wedge 1/2), cell-centred, and its local spacing.
+/// Both backends place exactly these seeds.
 pub fn seed_grid(shape: Shape, n_s: u32) -> (Vec<[f64; 3]>, f64) {
+    let n_s = n_s.min(MAX_SEEDS);
     let fill = match shape {
         Shape::Hexahedron => 1.0,
         Shape::Tetrahedron => 1.0 / 6.0,

@@ -8,6 +8,7 @@ use crate::constants::{SHADE_AMBIENT, SHADE_DIFFUSE, SHADE_SHININESS, SHADE_SPEC
 pub const BACKGROUND: [u8; 4] = [24, 26, 30, 255];
 
 /// The palette colour of surface `surface` (the palette repeats).
+#[inline]
 pub fn palette_color(surface: usize) -> [f64; 3] {
     PALETTE[surface % PALETTE_LEN]
 }
@@ -16,6 +17,7 @@ pub fn palette_color(surface: usize) -> [f64; 3] {
 /// `dir`, lit by a light at the eye: ambient, diffuse `|n·l|` and a Blinn–Phong highlight.
 /// Two-sided: the normal's sign does not matter. Channels round to the nearest 8-bit value,
 /// as a `Rgba8Unorm` target stores the GPU's colour.
+#[inline]
 pub fn shade(base: [f64; 3], n: [f64; 3], dir: [f64; 3]) -> [u8; 4] {
     let ndl = (n[0] * dir[0] + n[1] * dir[1] + n[2] * dir[2]).abs();
     // With the light at the eye the half vector is the view direction itself.

@@ -196,8 +196,10 @@ mod tests {
 
     use super::*;
 
-    /// (WGSL struct, Rust size, Rust field offsets in WGSL member order).
-    fn mirrors() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
+    /// A WGSL struct's name, the Rust mirror's size and its field offsets in WGSL member order.
+    type Mirror = (&'static str, usize, Vec<(&'static str, usize)>);
+
+    fn mirrors() -> Vec<Mirror> {
         vec![
             (
                 "CellData",

@@ -40,8 +40,8 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
     let clip = r.clip_from_world(&data, &surfaces, &camera, 1.0);
     let bounds = ds.bounds();
     let z = 0.5 * (bounds[0][2] + bounds[1][2]);
-    let mut draw = |floor| {
-        let scene = embedded::draw_scene(&device, &queue, (N, N), background, floor);
+    let mut draw_in = |floor, size: (u32, u32), viewport, clip_from_world| {
+        let scene = embedded::draw_scene(&device, &queue, size, background, floor);
         let (color, depth) = (
             scene.color.create_view(&Default::default()),
             scene.depth.create_view(&Default::default()),
@@ -51,9 +51,9 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
             color_format: embedded::COLOR,
             depth: &depth,
             depth_format: embedded::DEPTH,
-            size: (N, N),
-            viewport: None,
-            clip_from_world: None,
+            size,
+            viewport,
+            clip_from_world,
         };
         let mut encoder = device.create_command_encoder(&Default::default());
         r.render_into(
@@ -69,6 +69,7 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
         queue.submit([encoder.finish()]);
         embedded::read_color(&device, &queue, &scene.color)
     };
+    let mut draw = |floor| draw_in(floor, (N, N), None, None);
     // Over an empty scene: the headless frame's colours, pixel for pixel.
     assert_eq!(draw(None), frame.color);
     // Over the floor: the surface where it is nearer than the floor, the floor where not.
@@ -97,4 +98,22 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
     }
     println!("{in_front} surface pixels in front of the floor, {behind} behind it");
     assert!(in_front > 200 && behind > 200);
+    // The caller's own world → clip matrix (here the same one, passed explicitly): the same
+    // picture, so the composition with ihos's normalised coordinates is right.
+    assert_eq!(draw_in(None, (N, N), None, Some(clip)), frame.color);
+    // A viewport: the right half of a 2N × N target shows the headless frame, the left half
+    // is untouched (the rays follow the viewport, not the target).
+    let wide = draw_in(None, (2 * N, N), Some([N, 0, N, N]), None);
+    let bg8 = BACKGROUND;
+    for y in 0..N as usize {
+        for x in 0..N as usize {
+            let row = y * 2 * N as usize;
+            assert_eq!(wide[row + x], bg8, "left half, pixel ({x}, {y})");
+            assert_eq!(
+                wide[row + N as usize + x],
+                frame.color[y * N as usize + x],
+                "viewport pixel ({x}, {y})"
+            );
+        }
+    }
 }

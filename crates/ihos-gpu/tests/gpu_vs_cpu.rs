@@ -192,8 +192,8 @@ fn the_gpu_shades_a_hit_as_the_cpu_does() {
             let n = gpu.normal[i].map(f64::from);
             let base = shade::palette_color(usize::from(gpu.surface[i]));
             let cpu = shade(base, n, dir);
-            for k in 0..4 {
-                worst = worst.max(cpu[k].abs_diff(gpu.color[i][k]));
+            for (a, b) in cpu.iter().zip(gpu.color[i]) {
+                worst = worst.max(a.abs_diff(b));
             }
         }
         println!(

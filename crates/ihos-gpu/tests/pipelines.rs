@@ -245,3 +245,29 @@ fn a_frame_beyond_the_device_is_a_clear_error() {
         "{err}"
     );
 }
+
+#[test]
+fn surfaces_of_one_dataset_are_refused_with_another() {
+    let Some(ctx) = ihos_testkit::gpu_context() else {
+        return;
+    };
+    let mut r = GpuRenderer::new(ctx);
+    let tangle = builtin::builtin("tangle").unwrap();
+    // The same cells prepared twice are two datasets: identity, not contents, decides.
+    let (a, b) = (prepared(&tangle), prepared(&tangle));
+    let (da, db) = (r.upload(&a).unwrap(), r.upload(&b).unwrap());
+    let params = Params::preset("fast").unwrap();
+    let surfaces = r
+        .phase1(&da, &Isovalues::new(vec![0.0]).unwrap(), &params)
+        .unwrap();
+    let camera = Camera::framing(a.bounds());
+    let err = r
+        .render(&db, &surfaces, &camera, (16, 16), &params, DepthMode::Quad)
+        .expect_err("surfaces of another dataset");
+    assert!(matches!(err, ihos_gpu::GpuError::WrongDataset), "{err}");
+    assert!(r.read_samples(&db, &surfaces).is_err());
+    assert!(
+        r.render(&da, &surfaces, &camera, (16, 16), &params, DepthMode::Quad)
+            .is_ok()
+    );
+}

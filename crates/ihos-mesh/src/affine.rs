@@ -19,11 +19,13 @@ impl Affine {
     };
 
     /// `A·x + b`.
+    #[inline]
     pub fn apply(&self, x: [f64; 3]) -> [f64; 3] {
         [0, 1, 2].map(|r| self.linear(x)[r] + self.b[r])
     }
 
     /// `A·x` (for directions).
+    #[inline]
     pub fn linear(&self, x: [f64; 3]) -> [f64; 3] {
         self.a
             .map(|row| row[0] * x[0] + row[1] * x[1] + row[2] * x[2])

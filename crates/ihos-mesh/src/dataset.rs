@@ -45,6 +45,7 @@ impl Cell {
 
     /// The world-space gradient `Aᵀ·g` of the field, from its local gradient `g` (for
     /// `local = A·world + b`).
+    #[inline]
     pub fn world_gradient(&self, g: [f64; 3]) -> [f64; 3] {
         let a = &self.to_local.a;
         [0, 1, 2].map(|j| (0..3).map(|i| a[i][j] * g[i]).sum())
@@ -114,17 +115,5 @@ impl Dataset {
     /// The index of the first cell containing the world point (`tol` in local coordinates).
     pub fn locate(&self, world: [f64; 3], tol: f64) -> Option<usize> {
         self.cells.iter().position(|c| c.contains(world, tol))
-    }
-
-    /// All coefficients as f32 in the shared layout, one block per cell, and each cell's base
-    /// index into it: what the GPU coefficient buffer holds.
-    pub fn coefficients_f32(&self) -> (Vec<f32>, Vec<u32>) {
-        let mut coeffs = Vec::new();
-        let mut bases = Vec::with_capacity(self.cells.len());
-        for c in &self.cells {
-            bases.push(coeffs.len() as u32);
-            coeffs.extend(c.poly.coeffs_f32());
-        }
-        (coeffs, bases)
     }
 }

@@ -114,6 +114,7 @@ impl Shape {
     }
 
     /// Whether `p` lies in the reference element, within `tol` of every face plane.
+    #[inline]
     pub fn contains(self, p: [f64; 3], tol: f64) -> bool {
         self.half_spaces()
             .iter()
