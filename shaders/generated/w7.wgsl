@@ -20,6 +20,7 @@ const GRAZING_COS: f32 = 1e-6;
 const TANGENT_HELPER_SWITCH: f32 = 0.9;
 const PHASE1_WORKGROUP: u32 = 64u;
 const EVAL_WORKGROUP: u32 = 64u;
+const ORDER_WORKGROUP: u32 = 256u;
 
 // ---- shaders/common/coefficients.wgsl ----
 // The coefficient buffer shared by every cell of one (family, degree): f32 monomial
@@ -295,7 +296,8 @@ struct VertexOut {
 @group(1) @binding(6) var<uniform> p2: Phase1Params;
 @group(1) @binding(7) var<storage, read> p2_pairs: array<Pair>;
 @group(1) @binding(8) var<storage, read> p2_samples: array<GpuSample>;
-// The draw order: (first instance, pair) for every non-empty pair, cells front to back.
+// The draw order: (first instance, pair) for every pair of the batch, cells front to back
+// (built on the device by draw_order.wgsl from phase 1's counters).
 @group(1) @binding(9) var<storage, read> p2_order: array<vec2<u32>>;
 
 // Two unit vectors spanning the plane orthogonal to n (as ihos_core::policy::tangent_frame).
@@ -310,9 +312,10 @@ fn tangent_frame(n: vec3<f32>) -> mat2x3<f32> {
 
 @vertex
 fn phase2_vertex(@builtin(vertex_index) corner: u32, @builtin(instance_index) instance: u32) -> VertexOut {
-    // The order entry holding this instance: the last whose first instance is ≤ it.
+    // The order entry holding this instance: the last whose first instance is ≤ it (pairs
+    // without samples share their successor's first instance, so it is never one of them).
     var lo = 0u;
-    var hi = arrayLength(&p2_order);
+    var hi = p2.pairs;
     while hi - lo > 1u {
         let mid = (lo + hi) / 2u;
         if p2_order[mid].x <= instance {

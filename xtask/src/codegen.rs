@@ -59,6 +59,14 @@ pub fn generate(root: &Path) -> Result<Vec<Output>, String> {
             contents: rust::module(family, n, HEADER),
         });
     }
+    let piece = root.join("shaders/common").join(wgsl::DRAW_ORDER_PIECE);
+    let piece = fs::read_to_string(&piece).map_err(|e| format!("{}: {e}", piece.display()))?;
+    let draw_order = wgsl::draw_order_module(&piece, HEADER);
+    shader_check::validate_module("draw_order.wgsl", &draw_order)?;
+    out.push(Output {
+        path: PathBuf::from("shaders/generated/draw_order.wgsl"),
+        contents: draw_order,
+    });
     out.push(Output {
         path: PathBuf::from("crates/ihos-poly/src/generated/mod.rs"),
         contents: rust::registry(HEADER),

@@ -175,7 +175,8 @@ pub fn shader_registry(header: &str) -> String {
     });
     pretty(
         quote! {
-            //! The generated WGSL modules, one per (family, degree), embedded in the binary.
+            //! The generated WGSL modules, one per (family, degree), and the draw-order module, embedded
+            //! in the binary.
             use ihos_poly::Family;
             /// The complete WGSL module of `(family, degree)`, or `None` for an unsupported degree.
             pub fn module_source(family: Family, degree: u32) -> Option<&'static str> {
@@ -183,6 +184,10 @@ pub fn shader_registry(header: &str) -> String {
                     #(#arms)*
                     _ => return None,
                 })
+            }
+            /// The draw-order module of phase 2 (one for every family and degree).
+            pub fn draw_order_source() -> &'static str {
+                include_str!("../../../shaders/generated/draw_order.wgsl")
             }
         },
         header,

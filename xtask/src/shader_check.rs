@@ -8,6 +8,14 @@ use naga::{BinaryOperator, Block, Expression, Function, Literal, Module, Stateme
 ///
 /// `name` names the module in the error, which carries naga's diagnostic.
 pub fn check_module(name: &str, source: &str) -> Result<Module, String> {
+    let module = validate_module(name, source)?;
+    lint_evaluators(&module)
+        .map_err(|errs| format!("{name}: evaluator lint\n  {}", errs.join("\n  ")))?;
+    Ok(module)
+}
+
+/// Parses and validates `source` with every validation flag (a module without evaluators).
+pub fn validate_module(name: &str, source: &str) -> Result<Module, String> {
     let module = naga::front::wgsl::parse_str(source).map_err(|e| {
         format!(
             "{name}: WGSL parse error\n{}",
@@ -22,8 +30,6 @@ pub fn check_module(name: &str, source: &str) -> Result<Module, String> {
                 e.emit_to_string_with_path(source, name)
             )
         })?;
-    lint_evaluators(&module)
-        .map_err(|errs| format!("{name}: evaluator lint\n  {}", errs.join("\n  ")))?;
     Ok(module)
 }
 

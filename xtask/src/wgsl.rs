@@ -19,6 +19,38 @@ pub const COMMON_PIECES: [&str; 5] = [
     "phase2.wgsl",
 ];
 
+/// The hand-written piece that is a module of its own (no evaluators): phase 2's draw order.
+pub const DRAW_ORDER_PIECE: &str = "draw_order.wgsl";
+
+/// Every hand-written piece the generator reads.
+pub fn pieces() -> impl Iterator<Item = &'static str> {
+    COMMON_PIECES.into_iter().chain([DRAW_ORDER_PIECE])
+}
+
+/// The constants shared with the CPU backend, as WGSL declarations under a heading.
+fn shared_constants(s: &mut String) {
+    s.push_str("\n// ---- shared with the CPU backend (ihos_family::constants) ----\n");
+    for c in constants::SHARED {
+        let _ = writeln!(s, "{}", constants::wgsl_declaration(c));
+    }
+}
+
+/// The draw-order module: the shared constants and [`DRAW_ORDER_PIECE`], whose text is `piece`.
+pub fn draw_order_module(piece: &str, header: &str) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "// {header}");
+    s.push_str("// Phase 2's draw order (one module for every family and degree).\n");
+    shared_constants(&mut s);
+    let _ = write!(
+        s,
+        "\n// ---- shaders/common/{DRAW_ORDER_PIECE} ----\n{piece}"
+    );
+    if !piece.ends_with('\n') {
+        s.push('\n');
+    }
+    s
+}
+
 fn operand(o: Operand) -> String {
     match o {
         Operand::Var(v) => v.ident().to_owned(),
@@ -90,10 +122,7 @@ pub fn module(family: Family, degree: u32, common: &[(&str, &str)], header: &str
     let _ = writeln!(s, "const POLY_FAMILY: u32 = {}u;", family.code());
     let _ = writeln!(s, "const POLY_DEGREE: u32 = {degree}u;");
     let _ = writeln!(s, "const POLY_COUNT: u32 = {}u;", family.count(degree));
-    s.push_str("\n// ---- shared with the CPU backend (ihos_family::constants) ----\n");
-    for c in constants::SHARED {
-        let _ = writeln!(s, "{}", constants::wgsl_declaration(c));
-    }
+    shared_constants(&mut s);
     for (name, text) in common {
         let _ = write!(s, "\n// ---- shaders/common/{name} ----\n{text}");
         if !text.ends_with('\n') {

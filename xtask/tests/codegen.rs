@@ -17,7 +17,7 @@ fn generated_files_are_up_to_date() {
 #[test]
 fn every_generated_file_starts_with_the_header() {
     let outputs = codegen::generate(&codegen::workspace_root()).unwrap();
-    assert_eq!(outputs.len(), 2 * 30 + 2);
+    assert_eq!(outputs.len(), 2 * 30 + 3);
     for o in &outputs {
         let first = o.contents.lines().next().unwrap();
         assert_eq!(
@@ -38,6 +38,11 @@ fn committed_wgsl_modules_validate_with_naga() {
         let path = entry.unwrap().path();
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
         let source = std::fs::read_to_string(&path).unwrap();
+        if name == "draw_order.wgsl" {
+            let m = shader_check::validate_module(&name, &source).unwrap_or_else(|e| panic!("{e}"));
+            assert!(m.entry_points.iter().any(|e| e.name == "draw_order"));
+            continue;
+        }
         let module = shader_check::check_module(&name, &source).unwrap_or_else(|e| panic!("{e}"));
         for f in ["poly_value", "poly_value_dir", "poly_value_grad"] {
             assert!(
@@ -119,7 +124,7 @@ fn check_reports_a_changed_and_an_extra_file() {
     let _ = std::fs::remove_dir_all(&tmp);
     std::fs::create_dir_all(tmp.join("shaders/common")).unwrap();
     let root = codegen::workspace_root();
-    for piece in xtask::wgsl::COMMON_PIECES {
+    for piece in xtask::wgsl::pieces() {
         std::fs::copy(
             root.join("shaders/common").join(piece),
             tmp.join("shaders/common").join(piece),

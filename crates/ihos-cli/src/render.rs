@@ -342,7 +342,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
                 f,
                 r,
                 s.backend().describe(),
-                Some(s.backend().pipelines().len()),
+                Some(s.backend().pipeline_count()),
             )
         }
     };

@@ -98,8 +98,12 @@ pub trait Backend {
         progress: &dyn Progress,
     ) -> Result<Self::Surfaces, Self::Error>;
 
-    /// What phase 1 found.
-    fn phase1_stats(&self, surfaces: &Self::Surfaces) -> Phase1Stats;
+    /// What phase 1 found. On the GPU this reads phase 1's counters back (a wait for the
+    /// device): ask for reports, not in a frame loop.
+    ///
+    /// # Errors
+    /// Device failures.
+    fn phase1_stats(&mut self, surfaces: &Self::Surfaces) -> Result<Phase1Stats, Self::Error>;
 
     /// Phase 2: the frame of `surfaces` seen by `camera`, `size` pixels.
     ///
@@ -148,7 +152,7 @@ impl<B: Backend> Backend for &mut B {
         (**self).phase1(data, isos, params, progress)
     }
 
-    fn phase1_stats(&self, surfaces: &Self::Surfaces) -> Phase1Stats {
+    fn phase1_stats(&mut self, surfaces: &Self::Surfaces) -> Result<Phase1Stats, Self::Error> {
         (**self).phase1_stats(surfaces)
     }
 

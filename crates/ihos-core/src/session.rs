@@ -27,7 +27,8 @@ struct Current<S> {
     isos: Isovalues,
     params: Params,
     surfaces: S,
-    stats: Phase1Stats,
+    /// Phase 1's counts, asked for once, at the first report.
+    stats: Option<Phase1Stats>,
     active_cells: usize,
 }
 
@@ -114,7 +115,7 @@ impl<B: Backend> RenderSession<B> {
         self.current = Some(Current {
             isos: isos.clone(),
             params: *params,
-            stats: self.backend.phase1_stats(&surfaces),
+            stats: None,
             surfaces,
             active_cells: self.prepared.active_any(isos).len(),
         });
@@ -165,9 +166,19 @@ impl<B: Backend> RenderSession<B> {
             .map_err(|e| backend_error(&self.backend, &e))?;
         let pipelines2 = self.backend.pipeline_time();
         let phase2 = t.elapsed().saturating_sub(pipelines2 - pipelines1);
+        let stats = match current.stats {
+            Some(s) => s,
+            None => {
+                let s = self
+                    .backend
+                    .phase1_stats(&current.surfaces)
+                    .map_err(|e| backend_error(&self.backend, &e))?;
+                *current.stats.insert(s)
+            }
+        };
         let report = RenderReport {
             active_cells: current.active_cells,
-            phase1: current.stats,
+            phase1: stats,
             phase2: phase2_stats,
             timings: Timings {
                 upload: self.upload.take().unwrap_or_default(),

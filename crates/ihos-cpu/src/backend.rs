@@ -63,12 +63,12 @@ impl Backend for CpuBackend {
         })
     }
 
-    fn phase1_stats(&self, s: &CpuSurfaces) -> Phase1Stats {
-        Phase1Stats {
+    fn phase1_stats(&mut self, s: &CpuSurfaces) -> Result<Phase1Stats, CpuError> {
+        Ok(Phase1Stats {
             pairs: s.pairs,
             seeds: s.samples.seeds,
             samples: s.samples.samples.len(),
-        }
+        })
     }
 
     fn phase2(
@@ -148,11 +148,11 @@ impl Backend for ExactBackend {
         })
     }
 
-    fn phase1_stats(&self, s: &ExactSurfaces) -> Phase1Stats {
-        Phase1Stats {
+    fn phase1_stats(&mut self, s: &ExactSurfaces) -> Result<Phase1Stats, CpuError> {
+        Ok(Phase1Stats {
             pairs: s.pairs,
             ..Phase1Stats::default()
-        }
+        })
     }
 
     fn phase2(

@@ -58,6 +58,8 @@ pub const TANGENT_HELPER_SWITCH: f64 = 0.9;
 pub const PHASE1_WORKGROUP: u32 = 64;
 /// Invocations per workgroup of the batch evaluator.
 pub const EVAL_WORKGROUP: u32 = 64;
+/// Invocations of the one workgroup that builds a batch's draw order (a power of two).
+pub const ORDER_WORKGROUP: u32 = 256;
 
 /// The value of a shared constant, as WGSL spells its type.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -107,6 +109,7 @@ pub const SHARED: &[Constant] = &[
     f32c("TANGENT_HELPER_SWITCH", TANGENT_HELPER_SWITCH),
     u32c("PHASE1_WORKGROUP", PHASE1_WORKGROUP),
     u32c("EVAL_WORKGROUP", EVAL_WORKGROUP),
+    u32c("ORDER_WORKGROUP", ORDER_WORKGROUP),
 ];
 
 /// The WGSL declaration of one constant, e.g. `const GRAZING_COS: f32 = 1e-6;`.

@@ -280,7 +280,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         clip_from_world: None,
     };
     let mut encoder = device.create_command_encoder(&Default::default());
-    let quads = ihos.render_into(
+    ihos.render_into(
         &mut encoder,
         &target,
         &data,
@@ -294,6 +294,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let img = image::RgbaImage::from_raw(size.0, size.1, pixels.into_iter().flatten().collect())
         .ok_or("frame size")?;
     img.save(&out)?;
-    println!("{quads} quads drawn over the application's floor into {out}");
+    println!(
+        "{} isosurface samples drawn over the application's floor into {out}",
+        ihos.sample_count(&surfaces)?
+    );
     Ok(())
 }

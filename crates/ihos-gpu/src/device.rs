@@ -120,6 +120,16 @@ impl GpuCore {
         self.pipelines.created()
     }
 
+    /// Pipelines created so far, the draw-order pass included.
+    pub(crate) fn pipeline_count(&self) -> usize {
+        self.pipelines.count()
+    }
+
+    /// The draw-order pass's pipeline, created on first use.
+    pub(crate) fn order_pipeline(&mut self) -> Result<wgpu::ComputePipeline, GpuError> {
+        self.pipelines.order(&self.ctx, &self.layouts)
+    }
+
     /// Time spent creating shader modules and pipelines so far (included in the calls that
     /// created them; a driver compiles each on first use).
     pub(crate) fn pipeline_time(&self) -> std::time::Duration {

@@ -95,6 +95,10 @@ pub(crate) struct Layouts {
     pub compute: wgpu::PipelineLayout,
     /// Phase 2's pipeline layout.
     pub render: wgpu::PipelineLayout,
+    /// Group 0 of the draw-order pass.
+    pub order: wgpu::BindGroupLayout,
+    /// The draw-order pass's pipeline layout.
+    pub order_pipeline: wgpu::PipelineLayout,
 }
 
 fn entry(
@@ -122,6 +126,10 @@ const UNIFORM: wgpu::BufferBindingType = wgpu::BufferBindingType::Uniform;
 pub(crate) const DATA_BINDINGS: [(u32, wgpu::BufferBindingType); 2] = [(0, READ), (1, READ)];
 /// Group 1 of phase 1: `p1`, `p1_seeds`, `p1_pairs`, `p1_samples`, `p1_counts`.
 pub(crate) const PHASE1_BINDINGS: [(u32, wgpu::BufferBindingType); 5] =
+    [(0, UNIFORM), (1, READ), (2, READ), (3, WRITE), (4, WRITE)];
+/// Group 0 of the draw-order pass (its own module): `order_params`, `sorted_pairs`,
+/// `pair_counts`, `entries`, `draw_args`.
+pub(crate) const ORDER_BINDINGS: [(u32, wgpu::BufferBindingType); 5] =
     [(0, UNIFORM), (1, READ), (2, READ), (3, WRITE), (4, WRITE)];
 /// Group 1 of phase 2: `view`, `p2`, `p2_pairs`, `p2_samples`, `p2_order`.
 pub(crate) const PHASE2_BINDINGS: [(u32, wgpu::BufferBindingType); 5] =
@@ -157,12 +165,20 @@ impl Layouts {
         };
         let compute = pipeline_layout("ihos phase 1", &phase1);
         let render = pipeline_layout("ihos phase 2", &phase2);
+        let order = bgl("ihos draw order", &entries(&ORDER_BINDINGS, S::COMPUTE));
+        let order_pipeline = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("ihos draw order"),
+            bind_group_layouts: &[Some(&order)],
+            immediate_size: 0,
+        });
         Self {
             data,
             phase1,
             phase2,
             compute,
             render,
+            order,
+            order_pipeline,
         }
     }
 }
@@ -296,8 +312,32 @@ mod tests {
     }
 
     fn module() -> naga::Module {
-        let source = crate::module_source(ihos_poly::Family::W, 3).unwrap();
+        parse(crate::module_source(ihos_poly::Family::W, 3).unwrap())
+    }
+
+    fn parse(source: &str) -> naga::Module {
         naga::front::wgsl::parse_str(source).unwrap()
+    }
+
+    /// `(group, binding, kind)` of every buffer binding of `m`.
+    fn bindings(m: &naga::Module) -> Vec<(u32, u32, wgpu::BufferBindingType)> {
+        let mut out: Vec<_> = m
+            .global_variables
+            .iter()
+            .filter_map(|(_, g)| {
+                let b = g.binding.as_ref()?;
+                let ty = match g.space {
+                    naga::AddressSpace::Uniform => UNIFORM,
+                    naga::AddressSpace::Storage { access } => wgpu::BufferBindingType::Storage {
+                        read_only: !access.contains(naga::StorageAccess::STORE),
+                    },
+                    other => panic!("unexpected address space {other:?}"),
+                };
+                Some((b.group, b.binding, ty))
+            })
+            .collect();
+        out.sort_by_key(|&(g, b, _)| (g, b));
+        out
     }
 
     #[test]
@@ -330,28 +370,19 @@ mod tests {
 
     #[test]
     fn bindings_match_the_layouts() {
-        let m = module();
-        let mut wgsl: Vec<(u32, u32, wgpu::BufferBindingType)> = m
-            .global_variables
-            .iter()
-            .filter_map(|(_, g)| {
-                let b = g.binding.as_ref()?;
-                let ty = match g.space {
-                    naga::AddressSpace::Uniform => UNIFORM,
-                    naga::AddressSpace::Storage { access } => wgpu::BufferBindingType::Storage {
-                        read_only: !access.contains(naga::StorageAccess::STORE),
-                    },
-                    other => panic!("unexpected address space {other:?}"),
-                };
-                Some((b.group, b.binding, ty))
-            })
+        let wgsl: Vec<_> = bindings(&module())
+            .into_iter()
             .filter(|&(group, binding, _)| !(group == 1 && binding >= 10)) // the test harness
             .collect();
-        wgsl.sort_by_key(|&(g, b, _)| (g, b));
         let mut rust: Vec<(u32, u32, wgpu::BufferBindingType)> = Vec::new();
         rust.extend(DATA_BINDINGS.iter().map(|&(b, t)| (0, b, t)));
         rust.extend(PHASE1_BINDINGS.iter().map(|&(b, t)| (1, b, t)));
         rust.extend(PHASE2_BINDINGS.iter().map(|&(b, t)| (1, b, t)));
         assert_eq!(wgsl, rust);
+        let order: Vec<_> = ORDER_BINDINGS.iter().map(|&(b, t)| (0, b, t)).collect();
+        assert_eq!(
+            bindings(&parse(crate::generated::draw_order_source())),
+            order
+        );
     }
 }

@@ -21,8 +21,8 @@ pub(crate) struct Batch {
     pub degree: u32,
     /// (cell index within the chunk, surface) per pair.
     pub pairs: Vec<(u32, u32)>,
-    /// Samples found per pair.
-    pub counts: Vec<u32>,
+    /// Samples found per pair (phase 1's atomic counters, on the device).
+    pub counts: wgpu::Buffer,
     /// Seeds per pair: the length of each pair's segment of `samples`.
     pub seeds: u32,
     pub params: wgpu::Buffer,
@@ -30,15 +30,18 @@ pub(crate) struct Batch {
     pub samples: wgpu::Buffer,
 }
 
-/// A batch's phase-2 resources: its draw order (one `(first instance, pair)` entry per
-/// non-empty pair, rewritten each frame) and bind group.
+/// A batch's phase-2 resources, rewritten each frame: its pairs sorted front to back (by the
+/// CPU), the `(first instance, pair)` entries and indirect draw arguments the draw-order pass
+/// makes of them on the device, and the bind groups of both passes.
 pub(crate) struct DrawSlot {
     /// The batch.
     pub batch: usize,
-    /// Its pairs with samples.
-    pub pairs: Vec<u32>,
-    /// The draw-order buffer.
-    pub order: wgpu::Buffer,
+    /// The batch's pairs, sorted front to back each frame.
+    pub sorted: wgpu::Buffer,
+    /// The indirect draw's arguments.
+    pub args: wgpu::Buffer,
+    /// Group 0 of the draw-order pass.
+    pub order_bind: wgpu::BindGroup,
     /// Group 1 of phase 2.
     pub bind: wgpu::BindGroup,
     /// The surfaces' view uniform (shared by every slot).
@@ -61,8 +64,6 @@ pub struct GpuSurfaces {
     pub pairs: usize,
     /// Seeds placed (as [`Samples::seeds`]).
     pub seeds: usize,
-    /// Samples found.
-    pub samples: usize,
     /// The isovalues, in surface order.
     pub isos: Isovalues,
     /// The largest quad half-size, normalised units.
@@ -115,7 +116,6 @@ pub(crate) fn run(
     let mut seeds_total = 0usize;
     let mut max_half: f64 = 0.0;
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
-    let mut counts_bufs = Vec::new();
     let max_x = u64::from(ctx.device.limits().max_compute_workgroups_per_dimension);
     for ((chunk, family, degree), mut pairs) in groups {
         pairs.sort_unstable();
@@ -232,15 +232,12 @@ pub(crate) fn run(
                 pass.set_bind_group(1, &bind, &[]);
                 pass.dispatch_workgroups(gx as u32, gy as u32, 1);
             }
-            let read = staging(&ctx, part.len() as u64 * 4);
-            encoder.copy_buffer_to_buffer(&counts, 0, &read, 0, part.len() as u64 * 4);
-            counts_bufs.push(read);
             batches.push(Batch {
                 chunk,
                 family,
                 degree,
                 pairs: part.to_vec(),
-                counts: Vec::new(),
+                counts,
                 seeds: per_pair as u32,
                 params: params_buf,
                 pairs_buf,
@@ -248,24 +245,44 @@ pub(crate) fn run(
             });
         }
     }
+    // Submitted, not waited for: phase 2 reads the counters on the device.
     ctx.queue.submit([encoder.finish()]);
-    let refs: Vec<&wgpu::Buffer> = counts_bufs.iter().collect();
-    let counts = read_all(&ctx, &refs)?;
-    let mut total = 0usize;
-    for (b, bytes) in batches.iter_mut().zip(counts) {
-        b.counts = bytemuck::pod_collect_to_vec(&bytes[..b.pairs.len() * 4]);
-        total += b.counts.iter().map(|&c| c as usize).sum::<usize>();
-    }
     Ok(GpuSurfaces {
         dataset: data.prepared.id(),
         pairs: all_pairs.len(),
         batches,
         seeds: seeds_total,
-        samples: total,
         isos: isos.clone(),
         max_half,
         draw: std::sync::OnceLock::new(),
     })
+}
+
+/// Reads phase 1's counters back: per batch, the samples of each pair (a wait for the device:
+/// reports and checks, not the render path).
+pub(crate) fn read_counts(
+    core: &GpuCore,
+    surfaces: &GpuSurfaces,
+) -> Result<Vec<Vec<u32>>, GpuError> {
+    let ctx = core.context();
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    let reads: Vec<wgpu::Buffer> = surfaces
+        .batches
+        .iter()
+        .map(|b| {
+            let size = b.pairs.len() as u64 * 4;
+            let read = staging(ctx, size);
+            encoder.copy_buffer_to_buffer(&b.counts, 0, &read, 0, size);
+            read
+        })
+        .collect();
+    ctx.queue.submit([encoder.finish()]);
+    let refs: Vec<&wgpu::Buffer> = reads.iter().collect();
+    Ok(read_all(ctx, &refs)?
+        .into_iter()
+        .zip(&surfaces.batches)
+        .map(|(bytes, b)| bytemuck::pod_collect_to_vec(&bytes[..b.pairs.len() * 4]))
+        .collect())
 }
 
 /// Reads the samples back into the CPU's [`Samples`] (world coordinates, f64).
@@ -275,6 +292,7 @@ pub(crate) fn read(
     surfaces: &GpuSurfaces,
 ) -> Result<Samples, GpuError> {
     surfaces.check(data)?;
+    let counts = read_counts(core, surfaces)?;
     let ctx = core.context();
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     let mut reads = Vec::new();
@@ -288,13 +306,13 @@ pub(crate) fn read(
     let refs: Vec<&wgpu::Buffer> = reads.iter().collect();
     let all = read_all(ctx, &refs)?;
     let norm = &data.norm;
-    let mut samples = Vec::with_capacity(surfaces.samples);
-    for (b, bytes) in surfaces.batches.iter().zip(all) {
+    let mut samples = Vec::new();
+    for ((b, bytes), counts) in surfaces.batches.iter().zip(all).zip(&counts) {
         let gpu: Vec<GpuSample> = bytemuck::pod_collect_to_vec(
             &bytes[..b.pairs.len() * b.seeds as usize * size_of::<GpuSample>()],
         );
         let first = data.chunks[b.chunk].first;
-        for (p, (&(cell, surface), &count)) in b.pairs.iter().zip(&b.counts).enumerate() {
+        for (p, (&(cell, surface), &count)) in b.pairs.iter().zip(counts).enumerate() {
             let segment = &gpu[p * b.seeds as usize..][..count as usize];
             for s in segment {
                 samples.push(Sample {

@@ -10,7 +10,7 @@ use crate::device::GpuCore;
 use crate::layout::{ViewData, bind_group};
 use crate::phase1::{DrawSlot, GpuSurfaces};
 use crate::pipelines::{Pipeline, PipelineKey, Stage, Targets};
-use crate::readback::{read_all, zeroed};
+use crate::readback::{buffer_with, read_all, staging, zeroed};
 
 /// A caller's render target for [`crate::GpuRenderer::render_into`]: a colour view and a
 /// depth view of the same size, whose contents are kept (the isosurfaces are drawn over them,
@@ -199,8 +199,8 @@ fn view_data(
 }
 
 /// The phase-2 resources of `surfaces`, made on its first frame: the view uniform and per
-/// batch with samples a draw-order buffer (one entry per non-empty pair) and the bind group.
-/// Later frames only rewrite their contents.
+/// batch the buffers and bind groups of the draw-order pass and of the draw. Later frames only
+/// rewrite their contents.
 fn slots<'s>(core: &GpuCore, surfaces: &'s GpuSurfaces) -> &'s [DrawSlot] {
     &surfaces
         .draw
@@ -216,18 +216,39 @@ fn slots<'s>(core: &GpuCore, surfaces: &'s GpuSurfaces) -> &'s [DrawSlot] {
                 .batches
                 .iter()
                 .enumerate()
-                .filter_map(|(k, b)| {
-                    let pairs: Vec<u32> = (0..b.pairs.len() as u32)
-                        .filter(|&p| b.counts[p as usize] > 0)
-                        .collect();
-                    if pairs.is_empty() {
-                        return None;
-                    }
-                    let order = zeroed(
+                .map(|(k, b)| {
+                    let n = b.pairs.len() as u64;
+                    let storage = wgpu::BufferUsages::STORAGE;
+                    let sorted = zeroed(
                         ctx,
+                        "ihos sorted pairs",
+                        n * 4,
+                        storage | wgpu::BufferUsages::COPY_DST,
+                    );
+                    let entries = zeroed(ctx, "ihos draw order", n * 8, storage);
+                    let args = zeroed(
+                        ctx,
+                        "ihos draw args",
+                        16,
+                        storage | wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::COPY_SRC,
+                    );
+                    let count = buffer_with(
+                        ctx,
+                        "ihos draw order params",
+                        bytemuck::bytes_of(&(n as u32)),
+                        wgpu::BufferUsages::UNIFORM,
+                    );
+                    let order_bind = bind_group(
+                        &ctx.device,
                         "ihos draw order",
-                        (pairs.len() * 8) as u64,
-                        wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                        &core.layouts().order,
+                        &[
+                            (0, &count),
+                            (1, &sorted),
+                            (2, &b.counts),
+                            (3, &entries),
+                            (4, &args),
+                        ],
                     );
                     let bind = bind_group(
                         &ctx.device,
@@ -238,16 +259,17 @@ fn slots<'s>(core: &GpuCore, surfaces: &'s GpuSurfaces) -> &'s [DrawSlot] {
                             (6, &b.params),
                             (7, &b.pairs_buf),
                             (8, &b.samples),
-                            (9, &order),
+                            (9, &entries),
                         ],
                     );
-                    Some(DrawSlot {
+                    DrawSlot {
                         batch: k,
-                        pairs,
-                        order,
+                        sorted,
+                        args,
+                        order_bind,
                         bind,
                         view: view.clone(),
-                    })
+                    }
                 })
                 .collect();
             crate::phase1::DrawResources { slots }
@@ -255,17 +277,21 @@ fn slots<'s>(core: &GpuCore, surfaces: &'s GpuSurfaces) -> &'s [DrawSlot] {
         .slots
 }
 
-/// One frame's draws: the view uniform written, every batch's non-empty pairs ordered front
-/// to back by cell (the paper's order, for early depth rejection) and written to its order
-/// buffer; returns (slot, instances) with batches ordered by their nearest cell.
+/// One frame's draws: the view uniform written, every batch's pairs sorted front to back by
+/// cell (the paper's order, for early depth rejection) and written for the draw-order pass,
+/// which `encoder` records (it turns phase 1's counters into the draw order and the indirect
+/// arguments on the device: no readback). Returns the slots with batches ordered by their
+/// nearest cell.
 fn prepare<'s>(
-    core: &GpuCore,
+    core: &mut GpuCore,
+    encoder: &mut wgpu::CommandEncoder,
     data: &GpuDataset,
     surfaces: &'s GpuSurfaces,
     camera: &Camera,
     view: &ViewData,
-) -> Vec<(&'s DrawSlot, u32)> {
-    let queue = &core.context().queue;
+) -> Result<Vec<&'s DrawSlot>, GpuError> {
+    let order = core.order_pipeline()?;
+    let queue = core.context().queue.clone();
     let slots = slots(core, surfaces);
     if let Some(first) = slots.first() {
         queue.write_buffer(&first.view, 0, bytemuck::bytes_of(view));
@@ -274,27 +300,29 @@ fn prepare<'s>(
         let d = sub(data.centers[cell as usize], camera.eye);
         dot(d, d)
     };
-    let mut out: Vec<(f64, &DrawSlot, u32)> = Vec::with_capacity(slots.len());
-    for slot in slots {
-        let b = &surfaces.batches[slot.batch];
-        let first = data.chunks[b.chunk].first;
-        let mut pairs: Vec<(f64, u32)> = slot
-            .pairs
-            .iter()
-            .map(|&p| (dist(first + b.pairs[p as usize].0), p))
-            .collect();
-        pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let mut order = Vec::with_capacity(pairs.len());
-        let mut next = 0u32;
-        for &(_, p) in &pairs {
-            order.push([next, p]);
-            next += b.counts[p as usize];
+    let mut out: Vec<(f64, &DrawSlot)> = Vec::with_capacity(slots.len());
+    {
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("ihos draw order"),
+            timestamp_writes: None,
+        });
+        pass.set_pipeline(&order);
+        for slot in slots {
+            let b = &surfaces.batches[slot.batch];
+            let first = data.chunks[b.chunk].first;
+            let mut pairs: Vec<(f64, u32)> = (0..b.pairs.len() as u32)
+                .map(|p| (dist(first + b.pairs[p as usize].0), p))
+                .collect();
+            pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            let sorted: Vec<u32> = pairs.iter().map(|&(_, p)| p).collect();
+            queue.write_buffer(&slot.sorted, 0, bytemuck::cast_slice(&sorted));
+            pass.set_bind_group(0, &slot.order_bind, &[]);
+            pass.dispatch_workgroups(1, 1, 1);
+            out.push((pairs[0].0, slot));
         }
-        queue.write_buffer(&slot.order, 0, bytemuck::cast_slice(&order));
-        out.push((pairs[0].0, slot, next));
     }
     out.sort_by(|a, b| a.0.total_cmp(&b.0));
-    out.into_iter().map(|(_, s, n)| (s, n)).collect()
+    Ok(out.into_iter().map(|(_, s)| s).collect())
 }
 
 /// Records the draws of every batch into `pass`, creating their pipelines as needed.
@@ -302,13 +330,12 @@ fn record(
     core: &mut GpuCore,
     data: &GpuDataset,
     surfaces: &GpuSurfaces,
-    draws: &[(&DrawSlot, u32)],
+    draws: &[&DrawSlot],
     pass: &mut wgpu::RenderPass<'_>,
     exact_depth: bool,
     targets: Targets,
-) -> Result<u64, GpuError> {
-    let mut quads = 0;
-    for &(d, instances) in draws {
+) -> Result<(), GpuError> {
+    for d in draws {
         let b = &surfaces.batches[d.batch];
         let key = PipelineKey {
             family: b.family,
@@ -324,10 +351,9 @@ fn record(
         pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, &data.chunks[b.chunk].bind, &[]);
         pass.set_bind_group(1, &d.bind, &[]);
-        pass.draw(0..4, 0..instances);
-        quads += u64::from(instances);
+        pass.draw_indirect(&d.args, 0);
     }
-    Ok(quads)
+    Ok(())
 }
 
 /// Begins phase 2's render pass over `colors` (each with its load operation) and `depth`.
@@ -391,8 +417,9 @@ pub(crate) fn render(
         Frame::new(width, height, BACKGROUND).map_err(|e| GpuError::TooLarge(e.to_string()))?;
     let ctx = core.context().clone();
     let view = view_data(data, surfaces, camera, [0, 0, width, height], None, params);
-    let draws = prepare(core, data, surfaces, camera, &view);
     let targets = core.frame_targets(size)?;
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    let draws = prepare(core, &mut encoder, data, surfaces, camera, &view)?;
     let bg = BACKGROUND.map(|c| f64::from(c) / 255.0);
     let clears = [
         wgpu::Color {
@@ -404,8 +431,7 @@ pub(crate) fn render(
         wgpu::Color::TRANSPARENT,
         wgpu::Color::TRANSPARENT,
     ];
-    let mut encoder = ctx.device.create_command_encoder(&Default::default());
-    let quads = {
+    {
         let colors: Vec<_> = targets
             .views
             .iter()
@@ -427,12 +453,22 @@ pub(crate) fn render(
             &mut pass,
             depth == DepthMode::Exact,
             Targets::Frame,
-        )?
-    };
+        )?;
+    }
     targets.copy_to_staging(&mut encoder);
+    // The instance counts of the draws, read back with the frame (quads drawn).
+    let args = staging(&ctx, 16 * draws.len().max(1) as u64);
+    for (k, d) in draws.iter().enumerate() {
+        encoder.copy_buffer_to_buffer(&d.args, 0, &args, 16 * k as u64, 16);
+    }
     ctx.queue.submit([encoder.finish()]);
-    let refs: Vec<&wgpu::Buffer> = targets.staging.iter().map(|(b, _)| b).collect();
+    let mut refs: Vec<&wgpu::Buffer> = targets.staging.iter().map(|(b, _)| b).collect();
+    refs.push(&args);
     let bytes = read_all(&ctx, &refs)?;
+    let quads: u64 = bytemuck::pod_collect_to_vec::<u8, [u32; 4]>(&bytes[3][..16 * draws.len()])
+        .iter()
+        .map(|a| u64::from(a[1]))
+        .sum();
     let rows = targets.staging.each_ref().map(|(_, row)| *row);
     // Unpads a target's rows into one value per pixel.
     fn pixels<T: bytemuck::Pod>(bytes: &[u8], row: u32, width: u32, height: u32) -> Vec<T> {
@@ -481,7 +517,7 @@ pub(crate) fn render_into(
     camera: &Camera,
     params: &Params,
     depth: DepthMode,
-) -> Result<u64, GpuError> {
+) -> Result<(), GpuError> {
     surfaces.check(data)?;
     let (tw, th) = target.size;
     let viewport = target.viewport.unwrap_or([0, 0, tw, th]);
@@ -497,7 +533,7 @@ pub(crate) fn render_into(
     }
     let clip = target.clip_from_world.map(|m| normalised_clip(data, &m));
     let view = view_data(data, surfaces, camera, viewport, clip, params);
-    let draws = prepare(core, data, surfaces, camera, &view);
+    let draws = prepare(core, encoder, data, surfaces, camera, &view)?;
     let mut pass = begin_pass(
         encoder,
         "ihos phase 2 (embedded)",

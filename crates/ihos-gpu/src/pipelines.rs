@@ -1,6 +1,7 @@
 //! The pipeline cache: one shader module per (family, degree) the data uses, one pipeline per
 //! (family, degree, entry point, targets), created on first use and kept for the renderer's
-//! life. `IHOS_SHADER_DUMP=DIR` writes the WGSL of every pipeline created into `DIR`.
+//! life; and phase 2's draw-order pass, one pipeline for all. `IHOS_SHADER_DUMP=DIR` writes the
+//! WGSL of every pipeline created into `DIR`.
 
 use std::borrow::Cow;
 use std::collections::HashMap;
@@ -80,6 +81,8 @@ pub(crate) enum Pipeline {
 pub(crate) struct PipelineCache {
     modules: HashMap<(Family, u32), wgpu::ShaderModule>,
     pipelines: HashMap<PipelineKey, Pipeline>,
+    /// The draw-order pass (one for every family and degree), once phase 2 ran.
+    order: Option<wgpu::ComputePipeline>,
     /// Creation order, for reports and tests.
     created: Vec<PipelineKey>,
     /// Time spent creating modules and pipelines.
@@ -102,6 +105,7 @@ impl PipelineCache {
         Self {
             modules: HashMap::new(),
             pipelines: HashMap::new(),
+            order: None,
             created: Vec::new(),
             time: std::time::Duration::ZERO,
             dump: std::env::var_os("IHOS_SHADER_DUMP").map(PathBuf::from),
@@ -116,6 +120,59 @@ impl PipelineCache {
     /// Time spent creating modules and pipelines so far.
     pub fn time(&self) -> std::time::Duration {
         self.time
+    }
+
+    /// Pipelines created so far, the draw-order pass included.
+    pub fn count(&self) -> usize {
+        self.created.len() + usize::from(self.order.is_some())
+    }
+
+    /// The draw-order pass's pipeline, created on first use.
+    pub fn order(
+        &mut self,
+        ctx: &GpuContext,
+        layouts: &Layouts,
+    ) -> Result<wgpu::ComputePipeline, GpuError> {
+        if let Some(p) = &self.order {
+            return Ok(p.clone());
+        }
+        let t = std::time::Instant::now();
+        let source = crate::generated::draw_order_source();
+        self.dump("draw_order.wgsl", source)?;
+        let pipeline = ctx.checked("pipeline draw_order", || {
+            let module = ctx
+                .device
+                .create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some("draw_order"),
+                    source: wgpu::ShaderSource::Wgsl(Cow::Borrowed(source)),
+                });
+            ctx.device
+                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some("ihos draw order"),
+                    layout: Some(&layouts.order_pipeline),
+                    module: &module,
+                    entry_point: Some("draw_order"),
+                    compilation_options: Default::default(),
+                    cache: None,
+                })
+        })?;
+        self.time += t.elapsed();
+        self.order = Some(pipeline.clone());
+        Ok(pipeline)
+    }
+
+    /// With `IHOS_SHADER_DUMP=DIR`, writes `source` to `DIR/file`.
+    fn dump(&self, file: &str, source: &str) -> Result<(), GpuError> {
+        let Some(dir) = &self.dump else {
+            return Ok(());
+        };
+        let path = dir.join(file);
+        std::fs::create_dir_all(dir)
+            .and_then(|()| std::fs::write(&path, source))
+            .map_err(|e| GpuError::ShaderDump {
+                path: path.display().to_string(),
+                message: e.to_string(),
+            })
     }
 
     /// The pipeline of `key`, created (with its module) on first use.
@@ -144,15 +201,7 @@ impl PipelineCache {
         let PipelineKey { family, degree, .. } = key;
         let source = module_source(family, degree).ok_or(GpuError::NoModule { family, degree })?;
         let name = family.module_name(degree);
-        if let Some(dir) = &self.dump {
-            let path = dir.join(format!("{name}-{}.wgsl", key.entry_point()));
-            std::fs::create_dir_all(dir)
-                .and_then(|()| std::fs::write(&path, source))
-                .map_err(|e| GpuError::ShaderDump {
-                    path: path.display().to_string(),
-                    message: e.to_string(),
-                })?;
-        }
+        self.dump(&format!("{name}-{}.wgsl", key.entry_point()), source)?;
         let module = match self.modules.entry((family, degree)) {
             std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
             std::collections::hash_map::Entry::Vacant(e) => {

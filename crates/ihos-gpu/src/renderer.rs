@@ -81,6 +81,22 @@ impl GpuRenderer {
         self.core.pipeline_time()
     }
 
+    /// The number of pipelines created so far: those of [`GpuRenderer::pipelines`] and, once
+    /// phase 2 has run, the draw-order pass.
+    pub fn pipeline_count(&self) -> usize {
+        self.core.pipeline_count()
+    }
+
+    /// The samples phase 1 found, read from its counters on the device (a wait for the
+    /// device; phase 2 itself never reads them back).
+    ///
+    /// # Errors
+    /// [`GpuError::Readback`] when the device fails.
+    pub fn sample_count(&self, surfaces: &GpuSurfaces) -> Result<usize, GpuError> {
+        let counts = crate::phase1::read_counts(&self.core, surfaces)?;
+        Ok(counts.iter().flatten().map(|&c| c as usize).sum())
+    }
+
     /// Uploads a prepared dataset: every cell's coefficients (normalised to the field's range,
     /// f32, one block per cell at a base offset), its affine maps (normalised to the bounding
     /// box) and its (family, degree). Data beyond one storage binding is split into chunks of
@@ -95,8 +111,9 @@ impl GpuRenderer {
 
     /// Phase 1 for `isos`: one compute dispatch per chunk and (family, degree) over every
     /// (active cell, seed), appending the samples that land on the surface inside their cell.
-    /// Active cells come from the prepared dataset's interval tree. Run it again only when
-    /// the isovalues, the data or the phase-1 parameters change.
+    /// Active cells come from the prepared dataset's interval tree. The work is submitted,
+    /// not waited for: phase 2 reads the counters on the device. Run it again only when the
+    /// isovalues, the data or the phase-1 parameters change.
     ///
     /// # Errors
     /// [`GpuError::OutOfMemory`] when the sample buffers do not fit the device,
@@ -144,10 +161,11 @@ impl GpuRenderer {
     }
 
     /// Phase 2 into a caller's colour and depth targets (or a viewport of them), recorded into
-    /// `encoder` (the caller submits it). The existing contents are kept: isosurfaces are
-    /// depth tested against the caller's depth buffer, drawn with the same world → clip
-    /// matrix ([`EmbedTarget::clip_from_world`], or [`GpuRenderer::clip_from_world`] when the
-    /// caller has none). Returns the quads drawn.
+    /// `encoder` (the caller submits it): the draw-order pass, then the draws, with nothing
+    /// read back. The existing contents are kept: isosurfaces are depth tested against the
+    /// caller's depth buffer, drawn with the same world → clip matrix
+    /// ([`EmbedTarget::clip_from_world`], or [`GpuRenderer::clip_from_world`] when the caller
+    /// has none).
     ///
     /// The view uniform of `surfaces` is written when this is called: record one
     /// `render_into` of given surfaces per submission.
@@ -168,7 +186,7 @@ impl GpuRenderer {
         camera: &Camera,
         params: &Params,
         depth: DepthMode,
-    ) -> Result<u64, GpuError> {
+    ) -> Result<(), GpuError> {
         crate::phase2::render_into(
             &mut self.core,
             encoder,
@@ -217,15 +235,21 @@ impl Backend for GpuRenderer {
         params: &Params,
         _: &dyn Progress,
     ) -> Result<GpuSurfaces, GpuError> {
-        GpuRenderer::phase1(self, data, isos, params)
+        let surfaces = GpuRenderer::phase1(self, data, isos, params)?;
+        // A session times phase 1 apart from phase 2: wait for the device here.
+        self.context()
+            .device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| GpuError::Readback(e.to_string()))?;
+        Ok(surfaces)
     }
 
-    fn phase1_stats(&self, s: &GpuSurfaces) -> Phase1Stats {
-        Phase1Stats {
+    fn phase1_stats(&mut self, s: &GpuSurfaces) -> Result<Phase1Stats, GpuError> {
+        Ok(Phase1Stats {
             pairs: s.pairs,
             seeds: s.seeds,
-            samples: s.samples,
-        }
+            samples: self.sample_count(s)?,
+        })
     }
 
     fn phase2(

@@ -271,3 +271,58 @@ fn surfaces_of_one_dataset_are_refused_with_another() {
             .is_ok()
     );
 }
+
+/// The draw order is built on the device by one workgroup of ORDER_WORKGROUP invocations: on
+/// `large` a batch holds thousands of pairs (many per invocation), and the quads the indirect
+/// draws issue equal the samples phase 1 counted, the frame the CPU backend's.
+#[test]
+fn the_device_built_draw_order_covers_every_sample_of_a_large_batch() {
+    let Some(ctx) = ihos_testkit::gpu_context() else {
+        return;
+    };
+    let ds = builtin::builtin("large").unwrap();
+    let data = prepared(&ds);
+    let iso = 0.5 * (ds.field_range[0] + ds.field_range[1]);
+    let isos = Isovalues::new(vec![iso]).unwrap();
+    let pairs = data.pairs(&isos).len();
+    assert!(
+        pairs > 4 * ihos_core::constants::ORDER_WORKGROUP as usize,
+        "{pairs} pairs"
+    );
+    let params = Params::preset("fast").unwrap();
+    let mut r = GpuRenderer::new(ctx);
+    let gpu_data = r.upload(&data).unwrap();
+    let surfaces = r.phase1(&gpu_data, &isos, &params).unwrap();
+    let camera = Camera::framing(data.bounds());
+    let (frame, info) = r
+        .render(
+            &gpu_data,
+            &surfaces,
+            &camera,
+            (64, 64),
+            &params,
+            DepthMode::Quad,
+        )
+        .unwrap();
+    let samples = r.sample_count(&surfaces).unwrap();
+    println!(
+        "{pairs} pairs, {samples} samples, {} quads drawn",
+        info.quads
+    );
+    assert!(samples > 10_000);
+    assert_eq!(info.quads, samples as u64);
+    let cpu_samples = ihos_cpu::phase1::run(&data, &isos, &params, &ihos_core::NoProgress);
+    let (cpu, _) = ihos_cpu::phase2::render(
+        &ds,
+        &cpu_samples,
+        &isos,
+        &camera,
+        (64, 64),
+        &params,
+        DepthMode::Quad,
+    )
+    .unwrap();
+    let m = ihos_core::metrics::compare(&frame, &cpu, data.diameter()).unwrap();
+    println!("GPU vs CPU: {m}");
+    assert!(m.covered > 500 && m.holes + m.false_hits < 0.01, "{m}");
+}
