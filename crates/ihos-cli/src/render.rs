@@ -254,8 +254,9 @@ fn render_on<B: Backend>(
     Ok((frame, report, session))
 }
 
-/// The summary line after the dataset's: work counts and times of the method used.
-fn summary(method: Method, r: &RenderReport, size: (u32, u32), pipelines: Option<usize>) -> String {
+/// The summary line after the dataset's: work counts and times of the method used (the upload
+/// only on the GPU, `gpu` true).
+fn summary(method: Method, r: &RenderReport, size: (u32, u32), gpu: bool) -> String {
     let t = &r.timings;
     let (w, h) = size;
     let hits = r.phase2.hits;
@@ -265,7 +266,7 @@ fn summary(method: Method, r: &RenderReport, size: (u32, u32), pipelines: Option
             t.phase2
         ),
         Method::Ihos => {
-            let upload = if pipelines.is_some() {
+            let upload = if gpu {
                 format!("upload {:.2?}, ", t.upload)
             } else {
                 String::new()
@@ -275,15 +276,61 @@ fn summary(method: Method, r: &RenderReport, size: (u32, u32), pipelines: Option
                 .fragments
                 .map(|f| format!("{f} fragments, "))
                 .unwrap_or_default();
-            let created = pipelines
-                .map(|n| format!(" ({n} pipelines created in {:.2?})", t.pipelines))
-                .unwrap_or_default();
             format!(
-                "{} seeds, {} samples, {upload}phase 1 {:.2?}, phase 2 {:.2?} ({w}x{h}, {fragments}{hits} pixels hit){created}",
+                "{} seeds, {} samples, {upload}phase 1 {:.2?}, phase 2 {:.2?} ({w}x{h}, {fragments}{hits} pixels hit)",
                 r.phase1.seeds, r.phase1.samples, t.phase1, t.phase2
             )
         }
     }
+}
+
+/// The isovalues asked for (default: the middle of the nodal range), with a warning on stderr
+/// for each that no cell's polynomial reaches.
+fn isovalues(args: &RenderArgs, data: &PreparedDataset) -> Result<Isovalues, String> {
+    let [f0, f1] = data.dataset().field_range;
+    let values = if args.iso.is_empty() {
+        vec![0.5 * (f0 + f1)]
+    } else {
+        args.iso.clone()
+    };
+    let isos = Isovalues::new(values).map_err(|e| e.to_string())?;
+    let [lo, hi] = data.value_range();
+    for v in data.unreachable(&isos) {
+        eprintln!(
+            "warning: isovalue {v} lies outside the field's range (nodal values [{f0}, {f1}], polynomials within [{lo:.6e}, {hi:.6e}]): it draws nothing"
+        );
+    }
+    Ok(isos)
+}
+
+/// Renders `job` on the chosen backend: the frame, the report, and how to name the backend in
+/// the summary (with the GPU's pipeline count).
+fn render_chosen(
+    chosen: Chosen,
+    data: &Arc<PreparedDataset>,
+    job: &Job,
+) -> Result<(Frame, RenderReport, String), String> {
+    Ok(match chosen {
+        Chosen::Cpu => {
+            let (f, r, s) = render_on(CpuBackend, data, job)?;
+            (f, r, s.backend().describe())
+        }
+        Chosen::Exact => {
+            let (f, r, s) = render_on(ExactBackend, data, job)?;
+            (f, r, s.backend().describe())
+        }
+        Chosen::Gpu(ctx) => {
+            let (f, r, s) = crate::input::with_spinner("rendering on the GPU", || {
+                render_on(GpuRenderer::new(*ctx), data, job)
+            })?;
+            let created = format!(
+                " ({} pipelines created in {:.2?})",
+                s.backend().pipeline_count(),
+                r.timings.pipelines
+            );
+            (f, r, s.backend().describe() + &created)
+        }
+    })
 }
 
 /// Loads, renders on the chosen backend, writes the PNG and prints one summary line (and the
@@ -301,51 +348,20 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     let data = Arc::new(crate::input::with_spinner("preparing", || {
         PreparedDataset::new(ds)
     }));
-    let [f0, f1] = data.dataset().field_range;
-    let values = if args.iso.is_empty() {
-        vec![0.5 * (f0 + f1)]
-    } else {
-        args.iso.clone()
+    let depth = match args.depth {
+        Depth::Quad => DepthMode::Quad,
+        Depth::Exact => DepthMode::Exact,
     };
-    let isos = Isovalues::new(values).map_err(|e| e.to_string())?;
-    for v in data.unreachable(&isos) {
-        let [lo, hi] = data.value_range();
-        eprintln!(
-            "warning: isovalue {v} lies outside the field's range (nodal values [{f0}, {f1}], polynomials within [{lo:.6e}, {hi:.6e}]): it draws nothing"
-        );
-    }
     let job = Job {
+        isos: isovalues(&args, &data)?,
         camera: camera(&args, data.bounds())?,
-        depth: if args.depth == Depth::Quad {
-            DepthMode::Quad
-        } else {
-            DepthMode::Exact
-        },
-        isos,
         params,
         size,
+        depth,
     };
-    let (frame, report, backend, pipelines) = match choose(args.method, args.backend)? {
-        Chosen::Cpu => {
-            let (f, r, s) = render_on(CpuBackend, &data, &job)?;
-            (f, r, s.backend().describe(), None)
-        }
-        Chosen::Exact => {
-            let (f, r, s) = render_on(ExactBackend, &data, &job)?;
-            (f, r, s.backend().describe(), None)
-        }
-        Chosen::Gpu(ctx) => {
-            let (f, r, s) = crate::input::with_spinner("rendering on the GPU", || {
-                render_on(GpuRenderer::new(*ctx), &data, &job)
-            })?;
-            (
-                f,
-                r,
-                s.backend().describe(),
-                Some(s.backend().pipeline_count()),
-            )
-        }
-    };
+    let chosen = choose(args.method, args.backend)?;
+    let gpu = matches!(chosen, Chosen::Gpu(_));
+    let (frame, report, backend) = render_chosen(chosen, &data, &job)?;
     let isos_text: Vec<String> = job.isos.values().iter().map(|v| format!("{v}")).collect();
     println!(
         "{}: {} cells, {} active at iso {}, {}, backend {backend}",
@@ -353,7 +369,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         data.dataset().cells.len(),
         report.active_cells,
         isos_text.join(","),
-        summary(args.method, &report, size, pipelines),
+        summary(args.method, &report, size, gpu),
     );
     frame.write_png(&args.out)?;
     if args.reference {

@@ -126,7 +126,7 @@ impl Backend for ExactBackend {
     type Error = CpuError;
 
     fn describe(&self) -> String {
-        format!("exact, cpu ({} threads)", rayon::current_num_threads())
+        CpuBackend.describe()
     }
 
     fn upload(&mut self, data: &Arc<PreparedDataset>) -> Result<Self::Data, CpuError> {

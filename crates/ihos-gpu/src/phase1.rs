@@ -50,8 +50,10 @@ pub(crate) struct DrawSlot {
 
 /// Phase 2's resources of one [`GpuSurfaces`], made by its first frame (`phase2`).
 pub(crate) struct DrawResources {
-    /// The slots of the batches with samples.
+    /// One slot per batch.
     pub slots: Vec<DrawSlot>,
+    /// Where a headless frame reads the slots' draw arguments back (quads drawn).
+    pub args_read: wgpu::Buffer,
 }
 
 /// The isosurface samples of phase 1, kept on the device for phase 2. Made by

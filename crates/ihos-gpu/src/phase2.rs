@@ -8,7 +8,7 @@ use crate::GpuError;
 use crate::dataset::GpuDataset;
 use crate::device::GpuCore;
 use crate::layout::{ViewData, bind_group};
-use crate::phase1::{DrawSlot, GpuSurfaces};
+use crate::phase1::{DrawResources, DrawSlot, GpuSurfaces};
 use crate::pipelines::{Pipeline, PipelineKey, Stage, Targets};
 use crate::readback::{buffer_with, read_all, staging, zeroed};
 
@@ -201,80 +201,80 @@ fn view_data(
 /// The phase-2 resources of `surfaces`, made on its first frame: the view uniform and per
 /// batch the buffers and bind groups of the draw-order pass and of the draw. Later frames only
 /// rewrite their contents.
-fn slots<'s>(core: &GpuCore, surfaces: &'s GpuSurfaces) -> &'s [DrawSlot] {
-    &surfaces
-        .draw
-        .get_or_init(|| {
-            let ctx = core.context();
-            let view = zeroed(
-                ctx,
-                "ihos view",
-                size_of::<ViewData>() as u64,
-                wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            );
-            let slots = surfaces
-                .batches
-                .iter()
-                .enumerate()
-                .map(|(k, b)| {
-                    let n = b.pairs.len() as u64;
-                    let storage = wgpu::BufferUsages::STORAGE;
-                    let sorted = zeroed(
-                        ctx,
-                        "ihos sorted pairs",
-                        n * 4,
-                        storage | wgpu::BufferUsages::COPY_DST,
-                    );
-                    let entries = zeroed(ctx, "ihos draw order", n * 8, storage);
-                    let args = zeroed(
-                        ctx,
-                        "ihos draw args",
-                        16,
-                        storage | wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::COPY_SRC,
-                    );
-                    let count = buffer_with(
-                        ctx,
-                        "ihos draw order params",
-                        bytemuck::bytes_of(&(n as u32)),
-                        wgpu::BufferUsages::UNIFORM,
-                    );
-                    let order_bind = bind_group(
-                        &ctx.device,
-                        "ihos draw order",
-                        &core.layouts().order,
-                        &[
-                            (0, &count),
-                            (1, &sorted),
-                            (2, &b.counts),
-                            (3, &entries),
-                            (4, &args),
-                        ],
-                    );
-                    let bind = bind_group(
-                        &ctx.device,
-                        "ihos phase 2",
-                        &core.layouts().phase2,
-                        &[
-                            (5, &view),
-                            (6, &b.params),
-                            (7, &b.pairs_buf),
-                            (8, &b.samples),
-                            (9, &entries),
-                        ],
-                    );
-                    DrawSlot {
-                        batch: k,
-                        sorted,
-                        args,
-                        order_bind,
-                        bind,
-                        view: view.clone(),
-                    }
-                })
-                .collect();
-            crate::phase1::DrawResources { slots }
-        })
-        .slots
+fn resources<'s>(core: &GpuCore, surfaces: &'s GpuSurfaces) -> &'s DrawResources {
+    surfaces.draw.get_or_init(|| {
+        let ctx = core.context();
+        let view = zeroed(
+            ctx,
+            "ihos view",
+            size_of::<ViewData>() as u64,
+            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        );
+        let slots = surfaces
+            .batches
+            .iter()
+            .enumerate()
+            .map(|(k, b)| {
+                let n = b.pairs.len() as u64;
+                let storage = wgpu::BufferUsages::STORAGE;
+                let sorted = zeroed(
+                    ctx,
+                    "ihos sorted pairs",
+                    n * 4,
+                    storage | wgpu::BufferUsages::COPY_DST,
+                );
+                let entries = zeroed(ctx, "ihos draw order", n * 8, storage);
+                let args = zeroed(
+                    ctx,
+                    "ihos draw args",
+                    16,
+                    storage | wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::COPY_SRC,
+                );
+                let count = buffer_with(
+                    ctx,
+                    "ihos draw order params",
+                    bytemuck::bytes_of(&(n as u32)),
+                    wgpu::BufferUsages::UNIFORM,
+                );
+                let order_bind = bind_group(
+                    &ctx.device,
+                    "ihos draw order",
+                    &core.layouts().order,
+                    &[
+                        (0, &count),
+                        (1, &sorted),
+                        (2, &b.counts),
+                        (3, &entries),
+                        (4, &args),
+                    ],
+                );
+                let bind = bind_group(
+                    &ctx.device,
+                    "ihos phase 2",
+                    &core.layouts().phase2,
+                    &[
+                        (5, &view),
+                        (6, &b.params),
+                        (7, &b.pairs_buf),
+                        (8, &b.samples),
+                        (9, &entries),
+                    ],
+                );
+                DrawSlot {
+                    batch: k,
+                    sorted,
+                    args,
+                    order_bind,
+                    bind,
+                    view: view.clone(),
+                }
+            })
+            .collect();
+        DrawResources {
+            slots,
+            args_read: staging(ctx, 16 * surfaces.batches.len().max(1) as u64),
+        }
+    })
 }
 
 /// One frame's draws: the view uniform written, every batch's pairs sorted front to back by
@@ -292,7 +292,7 @@ fn prepare<'s>(
 ) -> Result<Vec<&'s DrawSlot>, GpuError> {
     let order = core.order_pipeline()?;
     let queue = core.context().queue.clone();
-    let slots = slots(core, surfaces);
+    let slots = &resources(core, surfaces).slots;
     if let Some(first) = slots.first() {
         queue.write_buffer(&first.view, 0, bytemuck::bytes_of(view));
     }
@@ -457,13 +457,13 @@ pub(crate) fn render(
     }
     targets.copy_to_staging(&mut encoder);
     // The instance counts of the draws, read back with the frame (quads drawn).
-    let args = staging(&ctx, 16 * draws.len().max(1) as u64);
+    let args = &resources(core, surfaces).args_read;
     for (k, d) in draws.iter().enumerate() {
-        encoder.copy_buffer_to_buffer(&d.args, 0, &args, 16 * k as u64, 16);
+        encoder.copy_buffer_to_buffer(&d.args, 0, args, 16 * k as u64, 16);
     }
     ctx.queue.submit([encoder.finish()]);
     let mut refs: Vec<&wgpu::Buffer> = targets.staging.iter().map(|(b, _)| b).collect();
-    refs.push(&args);
+    refs.push(args);
     let bytes = read_all(&ctx, &refs)?;
     let quads: u64 = bytemuck::pod_collect_to_vec::<u8, [u32; 4]>(&bytes[3][..16 * draws.len()])
         .iter()
