@@ -168,7 +168,7 @@ impl Backend for ExactBackend {
         if surfaces.dataset != data.id() {
             return Err(CpuError::WrongDataset);
         }
-        let frame = crate::exact::render_with_progress(
+        let frame = crate::exact::render(
             data.dataset(),
             &surfaces.bvh,
             &surfaces.isos,

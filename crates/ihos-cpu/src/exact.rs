@@ -17,7 +17,7 @@
 
 use ihos_core::shade::{BACKGROUND, palette_color, shade};
 use ihos_core::vec3::{dot, normalize};
-use ihos_core::{Camera, CoreError, Frame, Isovalues, NoProgress, Progress, Ray};
+use ihos_core::{Camera, CoreError, Frame, Isovalues, Progress, Ray};
 use ihos_mesh::Dataset;
 use rayon::prelude::*;
 
@@ -89,26 +89,12 @@ pub fn trace(
     best
 }
 
-/// Renders the isosurfaces `isos` of `ds` seen by `camera` at `width × height`, exactly.
+/// Renders the isosurfaces `isos` of `ds` seen by `camera` at `width × height`, exactly,
+/// reporting each image row done to `progress` (from worker threads; `&NoProgress` for none).
 ///
 /// # Errors
 /// [`CoreError::FrameSize`] for an impossible frame size.
 pub fn render(
-    ds: &Dataset,
-    bvh: &Bvh,
-    isos: &Isovalues,
-    camera: &Camera,
-    width: u32,
-    height: u32,
-) -> Result<Frame, CoreError> {
-    render_with_progress(ds, bvh, isos, camera, width, height, &NoProgress)
-}
-
-/// [`render`], reporting each image row done to `progress` (from worker threads).
-///
-/// # Errors
-/// [`CoreError::FrameSize`] for an impossible frame size.
-pub fn render_with_progress(
     ds: &Dataset,
     bvh: &Bvh,
     isos: &Isovalues,

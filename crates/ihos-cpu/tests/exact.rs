@@ -13,7 +13,7 @@ fn isos(v: f64) -> Isovalues {
 }
 
 fn render(ds: &Dataset, bvh: &Bvh, iso: &[f64], camera: &Camera, w: u32, h: u32) -> Frame {
-    exact::render(ds, bvh, &isos(iso[0]), camera, w, h).unwrap()
+    exact::render(ds, bvh, &isos(iso[0]), camera, w, h, &ihos_core::NoProgress).unwrap()
 }
 
 /// A dataset of hexahedra `boxes` (world `[lo, hi]`, local frames rotated by `frame(i)`)

@@ -4,39 +4,16 @@
 
 use std::sync::Arc;
 
-use ihos_core::{
-    Backend, Camera, DepthMode, Isovalues, NoProgress, Params, PreparedDataset, RenderSession,
-    metrics,
-};
+use ihos_core::{Camera, DepthMode, PreparedDataset, metrics};
 use ihos_cpu::{CpuBackend, ExactBackend};
 use ihos_mesh::Dataset;
-
-fn frame<B: Backend>(
-    backend: B,
-    data: &Arc<PreparedDataset>,
-    iso: f64,
-    size: u32,
-) -> ihos_core::Frame {
-    let camera = Camera::framing(data.bounds());
-    let isos = Isovalues::new(vec![iso]).unwrap();
-    let mut session = RenderSession::new(backend, Arc::clone(data)).unwrap();
-    session
-        .render(
-            &isos,
-            &Params::default(),
-            &camera,
-            (size, size),
-            DepthMode::Exact,
-            &NoProgress,
-        )
-        .unwrap()
-        .0
-}
+use ihos_testkit::frame;
 
 fn run(ds: &Dataset, iso: f64, size: u32) -> metrics::Metrics {
     let data = Arc::new(PreparedDataset::new(ds.clone()));
-    let ihos = frame(CpuBackend, &data, iso, size);
-    let reference = frame(ExactBackend, &data, iso, size);
+    let camera = Camera::framing(data.bounds());
+    let ihos = frame(CpuBackend, &data, iso, &camera, size, DepthMode::Exact);
+    let reference = frame(ExactBackend, &data, iso, &camera, size, DepthMode::Exact);
     metrics::compare(&ihos, &reference, ds.diameter()).unwrap()
 }
 

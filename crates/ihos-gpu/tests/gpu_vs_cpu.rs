@@ -7,7 +7,7 @@ use std::sync::Arc;
 use ihos_core::shade::{self, shade};
 use ihos_core::{
     Backend, Camera, DepthMode, Frame, Isovalues, NoProgress, Params, PreparedDataset, Projection,
-    RenderSession, metrics,
+    metrics,
 };
 use ihos_cpu::{CpuBackend, ExactBackend};
 use ihos_gpu::GpuRenderer;
@@ -81,7 +81,7 @@ fn phase1_matches_the_cpu() {
     }
 }
 
-/// One frame through a session.
+/// One frame through a session, at the tests' size.
 fn frame<B: Backend>(
     backend: B,
     data: &Arc<PreparedDataset>,
@@ -89,19 +89,7 @@ fn frame<B: Backend>(
     camera: &Camera,
     depth: DepthMode,
 ) -> Frame {
-    let isos = Isovalues::new(vec![iso]).unwrap();
-    let mut session = RenderSession::new(backend, Arc::clone(data)).unwrap();
-    session
-        .render(
-            &isos,
-            &Params::default(),
-            camera,
-            (SIZE, SIZE),
-            depth,
-            &NoProgress,
-        )
-        .unwrap()
-        .0
+    ihos_testkit::frame(backend, data, iso, camera, SIZE, depth)
 }
 
 /// The cameras every scene is seen with: the default framing, an orthographic view of the

@@ -6,6 +6,7 @@
 //! - [`scenes`]: the test scenes (built-ins and the files in `tests/data`) with an isovalue
 //!   crossing each, and [`data`] for a file's path.
 //! - [`gpu_context`]: the device for a GPU test, named in the log, or a skip.
+//! - [`frame`]: one frame of a backend through a render session.
 #![deny(missing_docs)]
 
 mod gpu;
@@ -15,3 +16,38 @@ mod scenes;
 pub use gpu::{device_or_skip, gpu_context};
 pub use poly::Rng;
 pub use scenes::{data, scenes};
+
+use std::sync::Arc;
+
+use ihos_core::{
+    Backend, Camera, DepthMode, Frame, Isovalues, NoProgress, Params, PreparedDataset,
+    RenderSession,
+};
+
+/// One frame of `iso` on `backend` through a fresh render session: the paper's default
+/// parameters, `size × size` pixels.
+///
+/// # Panics
+/// When the backend fails (a test failure).
+pub fn frame<B: Backend>(
+    backend: B,
+    data: &Arc<PreparedDataset>,
+    iso: f64,
+    camera: &Camera,
+    size: u32,
+    depth: DepthMode,
+) -> Frame {
+    let isos = Isovalues::new(vec![iso]).expect("a finite isovalue");
+    let mut session = RenderSession::new(backend, Arc::clone(data)).expect("an upload");
+    session
+        .render(
+            &isos,
+            &Params::default(),
+            camera,
+            (size, size),
+            depth,
+            &NoProgress,
+        )
+        .unwrap_or_else(|e| panic!("{e}"))
+        .0
+}
