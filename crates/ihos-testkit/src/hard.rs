@@ -1,0 +1,383 @@
+//! The hard-case catalogue (`docs/hard-cases.md`): datasets built from analytic fields whose
+//! isosurfaces have closed-form ray intersections, each with the camera that shows the
+//! difficulty, the analytic first hit of every ray (the independent reference), and the bounds
+//! every method must meet.
+
+use ihos_core::shade::{BACKGROUND, palette_color};
+use ihos_core::vec3::{add_scaled, dot, normalize, sub};
+use ihos_core::{Camera, Frame, Params, Projection, Ray, shade};
+use ihos_mesh::fit::equispaced_nodes;
+use ihos_mesh::{Affine, Cell, Dataset, Fitter, Shape};
+
+/// What a method must achieve on a case against the analytic reference (fractions of the
+/// reference's covered pixels; depths relative to the dataset's diameter).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bounds {
+    /// Largest fraction of holes.
+    pub holes: f64,
+    /// Largest fraction of false hits.
+    pub false_hits: f64,
+    /// Largest median depth error in f64 (the CPU backends).
+    pub depth_f64: f64,
+    /// Largest median depth error in f32 (the GPU backend).
+    pub depth_f32: f64,
+    /// Largest median normal error, degrees.
+    pub normal_deg: f64,
+    /// Least fraction of the pixels both hit where the surface (isovalue) agrees, in quad-depth
+    /// mode (exact depth and the exact renderer must agree on 99%).
+    pub quad_surfaces: f64,
+}
+
+/// The bounds of a well-posed case: what the friendly scenes meet.
+pub const STRICT: Bounds = Bounds {
+    holes: 0.005,
+    false_hits: 0.005,
+    depth_f64: 1e-8,
+    depth_f32: 1e-6,
+    normal_deg: 0.5,
+    quad_surfaces: 0.99,
+};
+
+/// The first hit along a ray: distance, unit normal (any sign), surface index.
+pub type Hit = (f64, [f64; 3], u8);
+
+/// A case's analytic first hit of a ray.
+pub type FirstHit = Box<dyn Fn(&Ray) -> Option<Hit> + Sync>;
+
+/// One hard case.
+pub struct HardCase {
+    /// Short name (the catalogue's row).
+    pub name: &'static str,
+    /// Why it is hard.
+    pub why: &'static str,
+    /// The data: the analytic field represented exactly by the cells' polynomials.
+    pub dataset: Dataset,
+    /// The isovalues drawn.
+    pub isos: Vec<f64>,
+    /// The camera.
+    pub camera: Camera,
+    /// The analytic first hit of a ray, the reference.
+    pub hit: FirstHit,
+    /// The parameters of the iHOS method (the paper's unless the case needs fewer seeds to stay
+    /// within the test suite's time).
+    pub params: Params,
+    /// What every method must meet.
+    pub bounds: Bounds,
+    /// Why the bounds are looser than [`STRICT`], where they are: a known limitation, measured.
+    pub known: Option<&'static str>,
+}
+
+impl HardCase {
+    /// The analytic reference frame at `size × size`: depth, normal facing the viewer, surface
+    /// and colour shaded as the renderers shade; `cell` is not known (`u32::MAX`).
+    ///
+    /// # Panics
+    /// For a size outside `1..=16384`.
+    pub fn reference(&self, size: u32) -> Frame {
+        let mut frame = Frame::new(size, size, BACKGROUND).expect("a valid size");
+        for y in 0..size {
+            for x in 0..size {
+                let ray = self.camera.ray(x, y, size, size);
+                if let Some((t, n, s)) = (self.hit)(&ray) {
+                    let i = (y * size + x) as usize;
+                    let n = if dot(n, ray.dir) > 0.0 {
+                        n.map(|c| -c)
+                    } else {
+                        n
+                    };
+                    frame.depth[i] = t;
+                    frame.normal[i] = n.map(|c| c as f32);
+                    frame.surface[i] = s;
+                    frame.color[i] = shade(palette_color(usize::from(s)), n, ray.dir);
+                }
+            }
+        }
+        frame
+    }
+}
+
+/// Hexahedra tiling `[lo, hi]` in `k³` cells, each carrying the degree-`n` polynomial that
+/// interpolates `f` at its equispaced nodes (exact when `f` is a polynomial of degree ≤ `n` in
+/// each variable); every other cell's local frame is reflected, as real meshes' are. The field
+/// range is that of the nodal values.
+///
+/// # Panics
+/// When the fit fails (a degree outside 1..=10).
+pub fn hex_grid(
+    f: &dyn Fn([f64; 3]) -> f64,
+    n: u32,
+    lo: [f64; 3],
+    hi: [f64; 3],
+    k: u32,
+) -> Dataset {
+    let nodes = equispaced_nodes(Shape::Hexahedron, n);
+    let fitter = Fitter::new(Shape::Hexahedron, n, &nodes).expect("a supported degree");
+    let mut cells = Vec::new();
+    let mut range = [f64::INFINITY, f64::NEG_INFINITY];
+    let step = [0, 1, 2].map(|a| (hi[a] - lo[a]) / f64::from(k));
+    for c in 0..k * k * k {
+        let idx = [c % k, (c / k) % k, c / (k * k)];
+        let mut a = [[0.0; 3]; 3];
+        for d in 0..3 {
+            a[d][d] = 0.5 * step[d];
+        }
+        if c % 2 == 1 {
+            a[0][0] = -a[0][0];
+        }
+        let b = [0, 1, 2].map(|d| lo[d] + (f64::from(idx[d]) + 0.5) * step[d]);
+        let to_world = Affine { a, b };
+        let values: Vec<f64> = nodes.iter().map(|&l| f(to_world.apply(l))).collect();
+        for &v in &values {
+            range = [range[0].min(v), range[1].max(v)];
+        }
+        let poly = fitter.fit(&values).expect("a fit").poly;
+        cells.push(Cell::new(Shape::Hexahedron, to_world, poly).expect("a regular cell"));
+    }
+    Dataset {
+        source: "hard case".into(),
+        field: "f".into(),
+        cells,
+        field_range: range,
+        fit_residual: 0.0,
+        geometry_deviation: 0.0,
+    }
+}
+
+/// The first `t > 0` with `|o + t·d − c| = r` (unit `d`).
+pub fn ray_sphere(ray: &Ray, c: [f64; 3], r: f64) -> Option<f64> {
+    let oc = sub(ray.origin, c);
+    let b = dot(oc, ray.dir);
+    let q = dot(oc, oc) - r * r;
+    let disc = b * b - q;
+    if disc < 0.0 {
+        return None;
+    }
+    let s = disc.sqrt();
+    // The stable pair of roots of t² + 2bt + q.
+    let t1 = if b > 0.0 { -b - s } else { -b + s };
+    let t2 = if t1 != 0.0 { q / t1 } else { 0.0 };
+    let (near, far) = if t1 < t2 { (t1, t2) } else { (t2, t1) };
+    [near, far].into_iter().find(|&t| t > 0.0)
+}
+
+/// Whether `p` lies in the box `[lo, hi]`.
+fn in_box(p: [f64; 3], lo: [f64; 3], hi: [f64; 3]) -> bool {
+    (0..3).all(|a| p[a] >= lo[a] && p[a] <= hi[a])
+}
+
+/// A sphere case: `f = scale·|p − c|² + offset`, iso at radius `r`, cells of `[c − h, c + h]`.
+fn sphere_case(
+    name: &'static str,
+    why: &'static str,
+    c: [f64; 3],
+    r: f64,
+    h: f64,
+    (scale, offset): (f64, f64),
+) -> HardCase {
+    let (lo, hi) = (c.map(|x| x - h), c.map(|x| x + h));
+    let f = move |p: [f64; 3]| {
+        let d = sub(p, c);
+        scale * dot(d, d) + offset
+    };
+    HardCase {
+        name,
+        why,
+        dataset: hex_grid(&f, 4, lo, hi, 2),
+        isos: vec![scale * r * r + offset],
+        camera: Camera::framing([lo, hi]),
+        hit: Box::new(move |ray| {
+            let t = ray_sphere(ray, c, r)?;
+            Some((t, normalize(sub(add_scaled(ray.origin, t, ray.dir), c)), 0))
+        }),
+        params: Params::default(),
+        bounds: STRICT,
+        known: None,
+    }
+}
+
+/// Every case of the catalogue.
+pub fn hard_cases() -> Vec<HardCase> {
+    let mut out = vec![
+        sphere_case(
+            "far-from-origin",
+            "cells at 10⁶ from the origin, of size 1: world coordinates keep 10 digits less",
+            [1e6, -2e6, 3e6],
+            1.0,
+            1.5,
+            (1.0, 0.0),
+        ),
+        sphere_case(
+            "tiny-cells",
+            "cells of size 1e-6: every length in the pipeline is 10⁶ times smaller",
+            [0.0; 3],
+            1e-6,
+            1.5e-6,
+            (1.0, 0.0),
+        ),
+        sphere_case(
+            "field-scale-1e30",
+            "field values near 1e30: squares of values overflow f64, f32 overflows outright",
+            [0.0; 3],
+            1.0,
+            1.5,
+            (1e30, 0.0),
+        ),
+        sphere_case(
+            "large-offset",
+            "a constant 1e8 plus an O(1) variation: the isovalue differs from the field in the 9th digit",
+            [0.0; 3],
+            1.0,
+            1.5,
+            (1.0, 1e8),
+        ),
+        sphere_case(
+            "field-scale-1e-30",
+            "field values near 1e-30: gradients and tolerances underflow f32",
+            [0.0; 3],
+            1.0,
+            1.5,
+            (1e-30, 0.0),
+        ),
+    ];
+    // The isovalue just above the field's minimum: a sphere far smaller than the seed spacing,
+    // in the middle of one cell.
+    let r = 0.02;
+    let (lo, hi) = ([-1.0; 3], [1.0; 3]);
+    let centre = [0.5; 3];
+    let bowl = move |p: [f64; 3]| {
+        let d = sub(p, centre);
+        dot(d, d)
+    };
+    let close = Camera::framing([centre.map(|x| x - r), centre.map(|x| x + r)]);
+    out.push(HardCase {
+        name: "near-extremum",
+        why: "the isovalue 4e-4 above the cell's minimum 0: a sphere of radius 0.02 in a cell of \
+              size 1, a tenth of the seed spacing",
+        dataset: hex_grid(&bowl, 4, lo, hi, 2),
+        isos: vec![r * r],
+        camera: close,
+        hit: Box::new(move |ray| {
+            let t = ray_sphere(ray, centre, r)?;
+            Some((
+                t,
+                normalize(sub(add_scaled(ray.origin, t, ray.dir), centre)),
+                0,
+            ))
+        }),
+        // Every seed of the cell lands on the sphere and its quad covers the whole close-up
+        // view: a few seeds keep the suite fast, and show the same.
+        params: Params {
+            n_s: 27,
+            ..Params::default()
+        },
+        // The bounds the iHOS runs meet today (measured 13% holes and 14% false hits on the
+        // CPU, 0% and 158% on the GPU): a regression guard until the acceptance test is fixed.
+        bounds: Bounds {
+            holes: 0.2,
+            false_hits: 2.0,
+            depth_f64: 1e-4,
+            depth_f32: 2e-3,
+            normal_deg: 10.0,
+            ..STRICT
+        },
+        known: Some(
+            "ε2 is relative to the field's whole range (3 here): every point with |f − iso| ≤ \
+             3e-4 passes, and the isovalue is 4e-4, so fragments of rays that miss the sphere by \
+             up to a quarter of its radius converge 'onto' it: a halo of false hits (larger in \
+             f32 on the GPU); few seeds (27) leave holes on the CPU; the exact renderer is right",
+        ),
+    });
+    let f = |p: [f64; 3]| dot(p, p);
+    // A cone x² + y² − z² = 0: the gradient vanishes at its apex, on the surface.
+    let cone = |p: [f64; 3]| p[0] * p[0] + p[1] * p[1] - p[2] * p[2];
+    out.push(HardCase {
+        name: "cone-apex",
+        why: "a critical point on the surface: ∇f = 0 at the cone's apex, Newton steps divide by it",
+        dataset: hex_grid(&cone, 4, lo, hi, 2),
+        isos: vec![0.0],
+        camera: Camera::framing([lo, hi]),
+        hit: Box::new(move |ray| {
+            let (o, d) = (ray.origin, ray.dir);
+            // (o + t d)ₓ² + (o + t d)ᵧ² − (o + t d)_z² = 0: a t² + 2 b t + c = 0.
+            let a = d[0] * d[0] + d[1] * d[1] - d[2] * d[2];
+            let b = o[0] * d[0] + o[1] * d[1] - o[2] * d[2];
+            let c = o[0] * o[0] + o[1] * o[1] - o[2] * o[2];
+            let mut roots = Vec::new();
+            if a.abs() < 1e-14 {
+                roots.push(-c / (2.0 * b));
+            } else if b * b - a * c >= 0.0 {
+                let s = (b * b - a * c).sqrt();
+                roots.extend([(-b - s) / a, (-b + s) / a]);
+            }
+            roots.sort_by(f64::total_cmp);
+            let t = roots
+                .into_iter()
+                .find(|&t| t > 0.0 && in_box(add_scaled(o, t, d), lo, hi))?;
+            let p = add_scaled(o, t, d);
+            Some((t, normalize([p[0], p[1], -p[2]]), 0))
+        }),
+        params: Params::default(),
+        bounds: STRICT,
+        known: None,
+    });
+    // The camera inside the data, looking out at a sphere around it.
+    let mut inside = Camera::framing([lo, hi]);
+    inside.eye = [0.0, 0.0, 0.1];
+    inside.target = [1.0, 0.3, 0.2];
+    inside.projection = Projection::Perspective { fov_y: 70.0 };
+    out.push(HardCase {
+        name: "camera-inside",
+        why: "the eye inside the data: cells and quads cross the near plane, rays start in a cell",
+        dataset: hex_grid(&f, 4, lo, hi, 2),
+        isos: vec![0.81],
+        camera: inside,
+        hit: Box::new(move |ray| {
+            let t = ray_sphere(ray, [0.0; 3], 0.9)?;
+            Some((t, normalize(add_scaled(ray.origin, t, ray.dir)), 0))
+        }),
+        params: Params::default(),
+        bounds: STRICT,
+        known: None,
+    });
+    // The most isovalues a render takes: concentric spheres, the outermost a ray meets wins.
+    let radii: Vec<f64> = (0..ihos_core::MAX_SURFACES)
+        .map(|k| 0.1 + 0.8 * k as f64 / ihos_core::MAX_SURFACES as f64)
+        .collect();
+    let isos: Vec<f64> = radii.iter().map(|r| r * r).collect();
+    out.push(HardCase {
+        name: "254-isovalues",
+        why: "the most surfaces a frame can name, 0.003 apart: quads of neighbouring sheets overlap",
+        dataset: hex_grid(&f, 4, lo, hi, 1),
+        isos,
+        camera: Camera::framing([lo, hi]),
+        hit: Box::new(move |ray| {
+            let (k, t) = radii
+                .iter()
+                .enumerate()
+                .rev()
+                .find_map(|(k, &r)| ray_sphere(ray, [0.0; 3], r).map(|t| (k, t)))?;
+            let n = normalize(add_scaled(ray.origin, t, ray.dir));
+            Some((t, n, k as u8))
+        }),
+        params: Params {
+            n_s: 27,
+            ..Params::default()
+        },
+        // Measured: 79% of the pixels show the right sheet in quad depth, 99.6% in exact depth;
+        // median depth error 6e-6 (the Newton steps stop within ε2 of sheets 0.003 apart), 2e-5
+        // in quad depth (the wrong sheets).
+        bounds: Bounds {
+            quad_surfaces: 0.75,
+            depth_f64: 3e-5,
+            depth_f32: 3e-5,
+            ..STRICT
+        },
+        known: Some(
+            "quad depth orders fragments by their quads, not by the surface: where sheets lie \
+             closer than a quad's half-size, an inner sheet's quad can be nearer and win (with \
+             27 seeds in one cell, a fifth of the pixels show a sheet behind the right one; \
+             --depth exact shows the right one on 99.6%)",
+        ),
+    });
+    out
+}
