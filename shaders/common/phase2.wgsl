@@ -141,7 +141,9 @@ fn refine(in: VertexOut) -> Hit {
     let p = p0 + s * d;
     let vg = poly_value_grad(cell.base, p);
     let t = t_quad + s;
-    if !is_finite(t) || !(t > 0.0) || !(abs(vg.x - pair.iso) <= view.tol) || !inside_element(p, FRAGMENT_INSIDE_TOL) {
+    // The next Newton step's length in local units: a converged root (as the CPU).
+    let next = abs(vg.x - pair.iso) / abs(dot(vg.yzw, d)) * length(d);
+    if !is_finite(t) || !(t > 0.0) || !(abs(vg.x - pair.iso) <= view.tol) || !(next <= CONVERGED_STEP) || !inside_element(p, FRAGMENT_INSIDE_TOL) {
         return miss;
     }
     let gw = world_gradient(cell.to_local, vg.yzw);

@@ -17,6 +17,7 @@ const PROJECTION_MAX_STEP: f32 = 2.0;
 const SEED_INSIDE_TOL: f32 = 1e-6;
 const FRAGMENT_INSIDE_TOL: f32 = 1e-5;
 const GRAZING_COS: f32 = 1e-6;
+const CONVERGED_STEP: f32 = 0.001;
 const TANGENT_HELPER_SWITCH: f32 = 0.9;
 const PHASE1_WORKGROUP: u32 = 64u;
 const EVAL_WORKGROUP: u32 = 64u;
@@ -397,7 +398,9 @@ fn refine(in: VertexOut) -> Hit {
     let p = p0 + s * d;
     let vg = poly_value_grad(cell.base, p);
     let t = t_quad + s;
-    if !is_finite(t) || !(t > 0.0) || !(abs(vg.x - pair.iso) <= view.tol) || !inside_element(p, FRAGMENT_INSIDE_TOL) {
+    // The next Newton step's length in local units: a converged root (as the CPU).
+    let next = abs(vg.x - pair.iso) / abs(dot(vg.yzw, d)) * length(d);
+    if !is_finite(t) || !(t > 0.0) || !(abs(vg.x - pair.iso) <= view.tol) || !(next <= CONVERGED_STEP) || !inside_element(p, FRAGMENT_INSIDE_TOL) {
         return miss;
     }
     let gw = world_gradient(cell.to_local, vg.yzw);

@@ -1,11 +1,12 @@
 //! Phase 2 on the CPU (image space): every sample's surface-tangent quad is rasterised; each
 //! covered pixel's view ray starts at the quad and is refined by `n_N2` directional Newton
 //! steps along the ray (Eq. 3) in the cell's local coordinates. A fragment is kept when it
-//! converged (`|f − iso| ≤ ε2` of the field's range), lies inside the cell and its gradient is
+//! converged (`|f − iso| ≤ ε2` of the field's range and the next Newton step shorter than
+//! `CONVERGED_STEP`), lies inside the cell and its gradient is
 //! within the angle threshold of the sample's normal (else it jumped to another sheet). Tiles
 //! of the image run in parallel; within a tile, samples are taken cell by cell front to back.
 
-use ihos_core::constants::{FRAGMENT_INSIDE_TOL, GRAZING_COS};
+use ihos_core::constants::{CONVERGED_STEP, FRAGMENT_INSIDE_TOL, GRAZING_COS};
 use ihos_core::policy::{field_tolerance, tangent_frame};
 use ihos_core::shade::{BACKGROUND, palette_color, shade};
 use ihos_core::vec3::{add_scaled, dot, normalize, sub};
@@ -155,9 +156,13 @@ pub fn render(
                         let p = add_scaled(p0, u, d);
                         let t = t_quad + u;
                         let (v, g) = cell.poly.value_grad(p);
+                        // The next Newton step's length in local units: a converged root.
+                        let next = (v - iso).abs() / dot(g, d).abs() * dot(d, d).sqrt();
                         if !t.is_finite()
                             || t <= 0.0
                             || (v - iso).abs() > tol
+                            || next.is_nan()
+                            || next > CONVERGED_STEP
                             || !cell.shape.contains(p, FRAGMENT_INSIDE_TOL)
                         {
                             continue;

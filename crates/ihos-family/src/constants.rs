@@ -47,6 +47,10 @@ pub const SEED_INSIDE_TOL: f64 = 1e-6;
 /// The same for a refined fragment (phase 2), whose point carries the rounding of the ray as
 /// well.
 pub const FRAGMENT_INSIDE_TOL: f64 = 1e-5;
+/// A refined fragment is accepted only when the Newton step that would follow its last one is at
+/// most this long (local units): a converged root, not a point near a minimum of the field
+/// along a ray that misses the surface, where `|f − iso|` can be within `ε2` as well.
+pub const CONVERGED_STEP: f64 = 1e-3;
 /// A view ray whose `|cos|` with a quad's normal is below this is taken as parallel to the
 /// quad (grazing): the fragment is skipped.
 pub const GRAZING_COS: f64 = 1e-6;
@@ -106,6 +110,7 @@ pub const SHARED: &[Constant] = &[
     f32c("SEED_INSIDE_TOL", SEED_INSIDE_TOL),
     f32c("FRAGMENT_INSIDE_TOL", FRAGMENT_INSIDE_TOL),
     f32c("GRAZING_COS", GRAZING_COS),
+    f32c("CONVERGED_STEP", CONVERGED_STEP),
     f32c("TANGENT_HELPER_SWITCH", TANGENT_HELPER_SWITCH),
     u32c("PHASE1_WORKGROUP", PHASE1_WORKGROUP),
     u32c("EVAL_WORKGROUP", EVAL_WORKGROUP),

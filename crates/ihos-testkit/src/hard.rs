@@ -265,26 +265,25 @@ pub fn hard_cases() -> Vec<HardCase> {
             ))
         }),
         // Every seed of the cell lands on the sphere and its quad covers the whole close-up
-        // view: a few seeds keep the suite fast, and show the same.
+        // view: fewer seeds than the paper's keep the suite fast.
         params: Params {
-            n_s: 27,
+            n_s: 216,
             ..Params::default()
         },
-        // The bounds the iHOS runs meet today (measured 13% holes and 14% false hits on the
-        // CPU, 0% and 158% on the GPU): a regression guard until the acceptance test is fixed.
+        // Measured: holes 6.9% on the CPU and 0.8% on the GPU, no false hits, median depth
+        // error 6e-5 (CPU) and 1.3e-4 (GPU) of the diameter.
         bounds: Bounds {
-            holes: 0.2,
-            false_hits: 2.0,
+            holes: 0.1,
             depth_f64: 1e-4,
-            depth_f32: 2e-3,
-            normal_deg: 10.0,
+            depth_f32: 2e-4,
+            normal_deg: 1.0,
             ..STRICT
         },
         known: Some(
-            "ε2 is relative to the field's whole range (3 here): every point with |f − iso| ≤ \
-             3e-4 passes, and the isovalue is 4e-4, so fragments of rays that miss the sphere by \
-             up to a quarter of its radius converge 'onto' it: a halo of false hits (larger in \
-             f32 on the GPU); few seeds (27) leave holes on the CPU; the exact renderer is right",
+            "a sphere a tenth of the seed spacing: ε2 (relative to the field's whole range, 3 \
+             here) lets |f − iso| ≤ 3e-4 pass while the isovalue is 4e-4, so hits are placed only \
+             to the convergence test's step (1e-3 local): depth errors of 1e-4 of the diameter; \
+             7% holes on the CPU, 0.8% on the GPU at 216 seeds; the exact renderer is right",
         ),
     });
     let f = |p: [f64; 3]| dot(p, p);
