@@ -17,7 +17,7 @@ fi
 out=$(mktemp -d)
 echo "== machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
 command -v nvidia-smi >/dev/null && nvidia-smi --query-gpu=name,driver_version --format=csv,noheader
-run() { echo "-- ihos render $*"; "$IHOS_BIN" render "$@" --size "$size" -o "$out/frame.png" 2> >(grep -v XDG_RUNTIME_DIR >&2); }
+run() { echo "-- ihos render $*"; "$IHOS_BIN" render "$@" --size "$size" -o "$out/frame.png"; }
 for scene in "--builtin tangle --iso 0" "--builtin dg-flow" "--builtin large --preset paper-large" \
              "tests/data/pyfr-tgv-hex-p4.vtu --iso 1.02"; do
   # shellcheck disable=SC2086
