@@ -143,15 +143,9 @@ fn camera(a: &RenderArgs, bounds: [[f64; 3]; 2]) -> Result<Camera, String> {
     c.target = a.target.unwrap_or(c.target);
     c.up = a.up.unwrap_or(c.up);
     if let Some(fov) = a.fov {
-        if !(fov > 0.0 && fov < 180.0) {
-            return Err(format!("--fov {fov}: expected degrees in (0, 180)"));
-        }
         c.projection = Projection::Perspective { fov_y: fov };
     }
     if let Some(h) = a.ortho {
-        if !(h > 0.0 && h.is_finite()) {
-            return Err(format!("--ortho {h}: expected a positive height"));
-        }
         c.projection = Projection::Orthographic { height: h };
     }
     c.validate()?;
@@ -173,15 +167,7 @@ fn params(a: &RenderArgs) -> Result<Params, String> {
     p.n_n2 = a.nn2.unwrap_or(p.n_n2);
     p.eps2 = a.eps2.unwrap_or(p.eps2);
     p.s_q = a.sq.unwrap_or(p.s_q);
-    let positive = |x: f64| x > 0.0 && x.is_finite();
-    if p.n_s == 0 || !positive(p.eps1) || !positive(p.eps2) || !positive(p.s_q) {
-        return Err("--ns, --eps1, --eps2 and --sq must be positive".into());
-    }
-    if p.n_s > 1_000_000 || p.n_i > 10_000 || p.n_n1 > 10_000 || p.n_n2 > 10_000 {
-        return Err(
-            "--ns is limited to 10⁶ seeds per cell and --ni, --nn1, --nn2 to 10⁴ steps".into(),
-        );
-    }
+    // The flags are the paper's names (--ns is n_s, …), which the message uses.
     p.validate()?;
     Ok(p)
 }

@@ -262,11 +262,11 @@ fn render_rejects_a_bad_size() {
         (&["render", "--iso", "nan"][..], "isovalues must be finite"),
         (
             &["render", "--ns", "100000000"][..],
-            "--ns is limited to 10⁶ seeds per cell",
+            "n_s = 100000000: expected 1..=10⁶ seeds per cell",
         ),
         (
             &["render", "--fov", "200"][..],
-            "--fov 200: expected degrees in (0, 180)",
+            "field of view 200°: expected degrees in (0, 180)",
         ),
         (
             &["render", "--eye", "1,2"][..],

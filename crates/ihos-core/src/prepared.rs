@@ -55,7 +55,6 @@ pub struct DatasetId(u64);
 #[derive(Debug)]
 pub struct PreparedDataset {
     dataset: Dataset,
-    ranges: Vec<[f64; 2]>,
     tree: IntervalTree,
     bounds: [[f64; 3]; 2],
     diameter: f64,
@@ -69,16 +68,16 @@ impl PreparedDataset {
         static NEXT: AtomicU64 = AtomicU64::new(0);
         let ranges = dataset.cell_ranges();
         let tree = IntervalTree::new(&ranges);
+        let bounds = dataset.bounds();
         let value_range = ranges
             .iter()
             .fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], r| {
                 [lo.min(r[0]), hi.max(r[1])]
             });
         Self {
-            bounds: dataset.bounds(),
-            diameter: dataset.diameter(),
+            bounds,
+            diameter: ihos_mesh::affine::dist(bounds[0], bounds[1]),
             dataset,
-            ranges,
             tree,
             value_range,
             id: DatasetId(NEXT.fetch_add(1, Ordering::Relaxed)),
@@ -93,16 +92,6 @@ impl PreparedDataset {
     /// This preparation's identity.
     pub fn id(&self) -> DatasetId {
         self.id
-    }
-
-    /// Each cell's value range over the cell (rigorous bounds).
-    pub fn ranges(&self) -> &[[f64; 2]] {
-        &self.ranges
-    }
-
-    /// The interval tree over [`PreparedDataset::ranges`].
-    pub fn tree(&self) -> &IntervalTree {
-        &self.tree
     }
 
     /// The world bounding box of all cells.
@@ -122,21 +111,14 @@ impl PreparedDataset {
         self.value_range
     }
 
-    /// The cells an isosurface at `iso` can cross, ascending.
-    pub fn active(&self, iso: f64) -> Vec<u32> {
-        let mut out = Vec::new();
-        self.tree.stab(iso, |c| out.push(c as u32));
-        out.sort_unstable();
-        out
-    }
-
     /// The cells any of `isos` can cross, ascending, without repeats.
     pub fn active_any(&self, isos: &Isovalues) -> Vec<u32> {
-        let mut out = Vec::new();
-        for &iso in isos.values() {
-            self.tree.stab(iso, |c| out.push(c as u32));
-        }
-        out.sort_unstable();
+        Self::cells_of(&self.pairs(isos))
+    }
+
+    /// The cells of pairs from [`PreparedDataset::pairs`], ascending, without repeats.
+    pub fn cells_of(pairs: &[(u32, u8)]) -> Vec<u32> {
+        let mut out: Vec<u32> = pairs.iter().map(|&(c, _)| c).collect();
         out.dedup();
         out
     }

@@ -23,6 +23,8 @@ pub struct Sample {
 pub struct Samples {
     /// The samples.
     pub samples: Vec<Sample>,
+    /// (cell, isovalue) pairs whose cell range contains the isovalue.
+    pub pairs: usize,
     /// Seeds placed: the seeds of every (cell, isovalue) pair whose value range contains the
     /// isovalue.
     pub seeds: usize,

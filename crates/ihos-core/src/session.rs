@@ -85,11 +85,6 @@ impl<B: Backend> RenderSession<B> {
         &self.backend
     }
 
-    /// The prepared dataset.
-    pub fn prepared(&self) -> &Arc<PreparedDataset> {
-        &self.prepared
-    }
-
     /// Runs phase 1 for `isos` unless the current surfaces were made for the same isovalues
     /// and phase-1 parameters. Returns whether it ran.
     ///
@@ -150,7 +145,6 @@ impl<B: Backend> RenderSession<B> {
             std::time::Duration::ZERO
         };
         let current = self.current.as_mut().expect("set_isovalues made surfaces");
-        current.params = *params;
         let t = Instant::now();
         let (frame, phase2_stats) = self
             .backend

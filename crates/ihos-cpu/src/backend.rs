@@ -25,7 +25,6 @@ pub enum CpuError {
 pub struct CpuSurfaces {
     dataset: DatasetId,
     isos: Isovalues,
-    pairs: usize,
     /// The samples.
     pub samples: Samples,
 }
@@ -58,14 +57,13 @@ impl Backend for CpuBackend {
         Ok(CpuSurfaces {
             dataset: data.id(),
             isos: isos.clone(),
-            pairs: data.pairs(isos).len(),
             samples: crate::phase1::run(data, isos, params, progress),
         })
     }
 
     fn phase1_stats(&mut self, s: &CpuSurfaces) -> Result<Phase1Stats, CpuError> {
         Ok(Phase1Stats {
-            pairs: s.pairs,
+            pairs: s.samples.pairs,
             seeds: s.samples.seeds,
             samples: s.samples.samples.len(),
         })
@@ -140,11 +138,12 @@ impl Backend for ExactBackend {
         _: &Params,
         _: &dyn Progress,
     ) -> Result<ExactSurfaces, CpuError> {
+        let pairs = data.pairs(isos);
         Ok(ExactSurfaces {
             dataset: data.id(),
             isos: isos.clone(),
-            bvh: Bvh::over(&data.dataset().cells, data.active_any(isos)),
-            pairs: data.pairs(isos).len(),
+            bvh: Bvh::over(&data.dataset().cells, PreparedDataset::cells_of(&pairs)),
+            pairs: pairs.len(),
         })
     }
 

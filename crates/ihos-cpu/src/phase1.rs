@@ -72,7 +72,8 @@ pub fn run(
     let tol = field_tolerance(params.eps1, ds.field_range);
     // The work list, grouped by cell: (cell, its surfaces).
     let mut cells: Vec<(u32, Vec<u8>)> = Vec::new();
-    for (c, s) in data.pairs(isos) {
+    let pairs = data.pairs(isos);
+    for &(c, s) in &pairs {
         match cells.last_mut() {
             Some((last, list)) if *last == c => list.push(s),
             _ => cells.push((c, vec![s])),
@@ -112,6 +113,7 @@ pub fn run(
     let seeds = per_cell.iter().map(|(n, _)| n).sum();
     Samples {
         samples: per_cell.into_iter().flat_map(|(_, s)| s).collect(),
+        pairs: pairs.len(),
         seeds,
     }
 }

@@ -244,8 +244,8 @@ fn an_isovalue_no_cell_reaches_is_reported_and_draws_nothing() {
     assert!(lo < 0.0 && hi > 0.0);
     let both = isos(&[0.0, hi + 1.0]);
     assert_eq!(data.unreachable(&both), vec![hi + 1.0]);
-    assert!(data.active(hi + 1.0).is_empty());
-    assert_eq!(data.active_any(&both), data.active(0.0));
+    assert!(data.active_any(&isos(&[hi + 1.0])).is_empty());
+    assert_eq!(data.active_any(&both), data.active_any(&isos(&[0.0])));
     let camera = Camera::framing(data.bounds());
     let mut s = RenderSession::new(CpuBackend, Arc::clone(&data)).unwrap();
     let (f, _) = s

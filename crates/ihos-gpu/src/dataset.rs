@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use ihos_core::PreparedDataset;
-use ihos_mesh::{Affine, Dataset, Shape};
+use ihos_mesh::{Affine, Shape};
 use ihos_poly::Family;
 
 use crate::GpuError;
@@ -34,12 +34,11 @@ pub struct Normalization {
 }
 
 impl Normalization {
-    /// The normalisation of `ds`.
-    pub fn of(ds: &Dataset) -> Self {
-        let [lo, hi] = ds.bounds();
-        let length =
-            ihos_core::vec3::dot(ihos_core::vec3::sub(hi, lo), ihos_core::vec3::sub(hi, lo)).sqrt();
-        let [f0, f1] = ds.field_range;
+    /// The normalisation of `data`.
+    pub fn of(data: &PreparedDataset) -> Self {
+        let [lo, hi] = data.bounds();
+        let length = data.diameter();
+        let [f0, f1] = data.dataset().field_range;
         let mid = 0.5 * (f0 + f1);
         let half = 0.5 * (f1 - f0).abs();
         let fallback = mid.abs().max(1.0);
@@ -137,7 +136,7 @@ impl GpuDataset {
         let ds = prepared.dataset();
         let ctx = core.context();
         let limit = core.binding_limit();
-        let norm = Normalization::of(ds);
+        let norm = Normalization::of(prepared);
         let mut coeffs: Vec<f32> = Vec::new();
         let mut records: Vec<CellData> = Vec::with_capacity(ds.cells.len());
         // (first cell, coefficient range, record range) of each chunk.
@@ -202,11 +201,6 @@ impl GpuDataset {
             norm,
             bytes,
         })
-    }
-
-    /// The prepared dataset this was uploaded from.
-    pub fn prepared(&self) -> &Arc<PreparedDataset> {
-        &self.prepared
     }
 
     /// The number of chunks the data was split into.

@@ -44,12 +44,12 @@ pub(crate) struct DrawSlot {
     pub order_bind: wgpu::BindGroup,
     /// Group 1 of phase 2.
     pub bind: wgpu::BindGroup,
-    /// The surfaces' view uniform (shared by every slot).
-    pub view: wgpu::Buffer,
 }
 
 /// Phase 2's resources of one [`GpuSurfaces`], made by its first frame (`phase2`).
 pub(crate) struct DrawResources {
+    /// The view uniform every slot's bind group holds.
+    pub view: wgpu::Buffer,
     /// One slot per batch.
     pub slots: Vec<DrawSlot>,
     /// Where a headless frame reads the slots' draw arguments back (quads drawn).
@@ -329,6 +329,7 @@ pub(crate) fn read(
     }
     Ok(Samples {
         samples,
+        pairs: surfaces.pairs,
         seeds: surfaces.seeds,
     })
 }

@@ -266,11 +266,11 @@ fn resources<'s>(core: &GpuCore, surfaces: &'s GpuSurfaces) -> &'s DrawResources
                     args,
                     order_bind,
                     bind,
-                    view: view.clone(),
                 }
             })
             .collect();
         DrawResources {
+            view,
             slots,
             args_read: staging(ctx, 16 * surfaces.batches.len().max(1) as u64),
         }
@@ -292,10 +292,9 @@ fn prepare<'s>(
 ) -> Result<Vec<&'s DrawSlot>, GpuError> {
     let order = core.order_pipeline()?;
     let queue = core.context().queue.clone();
-    let slots = &resources(core, surfaces).slots;
-    if let Some(first) = slots.first() {
-        queue.write_buffer(&first.view, 0, bytemuck::bytes_of(view));
-    }
+    let resources = resources(core, surfaces);
+    queue.write_buffer(&resources.view, 0, bytemuck::bytes_of(view));
+    let slots = &resources.slots;
     let dist = |cell: u32| {
         let d = sub(data.centers[cell as usize], camera.eye);
         dot(d, d)

@@ -94,7 +94,7 @@ impl Dataset {
     /// The length of the bounding box's diagonal: the scale of depth errors and tolerances.
     pub fn diameter(&self) -> f64 {
         let [lo, hi] = self.bounds();
-        (0..3).map(|a| (hi[a] - lo[a]).powi(2)).sum::<f64>().sqrt()
+        crate::affine::dist(lo, hi)
     }
 
     /// Each cell's rigorous value range over the cell itself ([`ihos_poly::element_range`]:
