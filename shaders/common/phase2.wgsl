@@ -184,8 +184,8 @@ struct ColorDepth {
     @builtin(frag_depth) depth: f32,
 }
 
-// Which pipeline drew a pixel: family code · 256 + degree, + 1 (0 = none).
-const PIPELINE_CODE: u32 = POLY_FAMILY * 256u + POLY_DEGREE + 1u;
+// Which pipeline drew a pixel: basis code · 1024 + family code · 256 + degree, + 1 (0 = none).
+const PIPELINE_CODE: u32 = POLY_BASIS * 1024u + POLY_FAMILY * 256u + POLY_DEGREE + 1u;
 
 fn targets(h: Hit) -> Targets {
     return Targets(h.color, vec4<f32>(h.normal, h.t), vec4<u32>(h.cell, h.surface, PIPELINE_CODE, 0u));

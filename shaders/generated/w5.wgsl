@@ -3,6 +3,7 @@
 
 const POLY_FAMILY: u32 = 2u;
 const POLY_DEGREE: u32 = 5u;
+const POLY_BASIS: u32 = 0u;
 const POLY_COUNT: u32 = 126u;
 
 // ---- shared with the CPU backend (ihos_family::constants) ----
@@ -441,8 +442,8 @@ struct ColorDepth {
     @builtin(frag_depth) depth: f32,
 }
 
-// Which pipeline drew a pixel: family code · 256 + degree, + 1 (0 = none).
-const PIPELINE_CODE: u32 = POLY_FAMILY * 256u + POLY_DEGREE + 1u;
+// Which pipeline drew a pixel: basis code · 1024 + family code · 256 + degree, + 1 (0 = none).
+const PIPELINE_CODE: u32 = POLY_BASIS * 1024u + POLY_FAMILY * 256u + POLY_DEGREE + 1u;
 
 fn targets(h: Hit) -> Targets {
     return Targets(h.color, vec4<f32>(h.normal, h.t), vec4<u32>(h.cell, h.surface, PIPELINE_CODE, 0u));
@@ -491,7 +492,7 @@ fn phase2_fragment_exact_color(in: VertexOut) -> ColorDepth {
 
 // ---- generated evaluators ----
 
-// W(5) value f(p), for the cell whose coefficients start at coeffs[base].
+// W(5) value f(p), for the cell whose monomial coefficients start at coeffs[base].
 fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     let x = p.x;
     let y = p.y;
@@ -670,7 +671,7 @@ fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     return f;
 }
 
-// W(5) (f(p), ∇f(p)·d): value and derivative along d, for the cell whose coefficients start at coeffs[base].
+// W(5) (f(p), ∇f(p)·d): value and derivative along d, for the cell whose monomial coefficients start at coeffs[base].
 fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     let x = p.x;
     let y = p.y;
@@ -1030,7 +1031,7 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     return vec2<f32>(f, ft);
 }
 
-// W(5) (f(p), ∂f/∂x, ∂f/∂y, ∂f/∂z): value and gradient, for the cell whose coefficients start at coeffs[base].
+// W(5) (f(p), ∂f/∂x, ∂f/∂y, ∂f/∂z): value and gradient, for the cell whose monomial coefficients start at coeffs[base].
 fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     let x = p.x;
     let y = p.y;

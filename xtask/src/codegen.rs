@@ -4,7 +4,7 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use ihos_family::all_family_degrees;
+use ihos_family::{Basis, all_family_degrees};
 
 use crate::{rust, shader_check, wgsl};
 
@@ -46,13 +46,15 @@ pub fn generate(root: &Path) -> Result<Vec<Output>, String> {
     let common: Vec<(&str, &str)> = common.iter().map(|(n, t)| (*n, t.as_str())).collect();
     let mut out = Vec::new();
     for (family, n) in all_family_degrees() {
-        let name = format!("{}.wgsl", family.module_name(n));
-        let source = wgsl::module(family, n, &common, HEADER);
-        shader_check::check_module(&name, &source)?;
-        out.push(Output {
-            path: Path::new("shaders/generated").join(name),
-            contents: source,
-        });
+        for basis in Basis::ALL {
+            let name = format!("{}.wgsl", basis.module_name(family, n));
+            let source = wgsl::module(family, n, basis, &common, HEADER);
+            shader_check::check_module(&name, &source)?;
+            out.push(Output {
+                path: Path::new("shaders/generated").join(name),
+                contents: source,
+            });
+        }
         out.push(Output {
             path: Path::new("crates/ihos-poly/src/generated")
                 .join(format!("{}.rs", family.module_name(n))),

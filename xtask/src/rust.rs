@@ -1,7 +1,7 @@
 //! The Rust back-end: one module per (family, degree) with the three evaluators, generic over
 //! `ihos_poly::Real`, built with `quote`, parsed with `syn` and pretty-printed.
 
-use ihos_family::{Family, all_family_degrees};
+use ihos_family::{Basis, Family, all_family_degrees};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
 
@@ -38,6 +38,22 @@ fn function(prog: &Program) -> TokenStream {
             Op::MulAdd(_, a, b, c) => {
                 let (a, b, c) = (operand(a), operand(b), operand(c));
                 quote!(#a * #b + #c)
+            }
+            Op::Add(_, a, b) => {
+                let (a, b) = (operand(a), operand(b));
+                quote!(#a + #b)
+            }
+            Op::Sub(_, a, b) => {
+                let (a, b) = (operand(a), operand(b));
+                quote!(#a - #b)
+            }
+            Op::MulSub(_, a, b, c) => {
+                let (a, b, c) = (operand(a), operand(b), operand(c));
+                quote!(#a * #b - #c)
+            }
+            Op::MulAddSub(_, a, b, c, e) => {
+                let (a, b, c, e) = (operand(a), operand(b), operand(c), operand(e));
+                quote!(#a * #b + (#c - #e))
             }
         };
         let di = ident(d);
@@ -116,7 +132,7 @@ pub fn module(family: Family, degree: u32, header: &str) -> String {
         " Evaluators of {family}({degree}): {count} coefficients, fully unrolled nested Horner."
     );
     let count = Literal::usize_unsuffixed(count);
-    let fns = Entry::ALL.map(|e| function(&program::build(family, degree, e)));
+    let fns = Entry::ALL.map(|e| function(&program::build(family, degree, e, Basis::Monomial)));
     pretty(
         quote! {
             #![doc = #moddoc]
@@ -165,22 +181,29 @@ pub fn registry(header: &str) -> String {
     )
 }
 
-/// The GPU shader registry: `(family, degree)` → the complete WGSL module, embedded.
+/// The GPU shader registry: `(family, degree, basis)` → the complete WGSL module, embedded.
 pub fn shader_registry(header: &str) -> String {
-    let arms = all_family_degrees().map(|(f, n)| {
-        let fam = Ident::new(&f.to_string(), Span::call_site());
-        let path = format!("../../../shaders/generated/{}.wgsl", f.module_name(n));
-        let n = Literal::u32_unsuffixed(n);
-        quote!((Family::#fam, #n) => include_str!(#path),)
+    let arms = all_family_degrees().flat_map(|(f, n)| {
+        Basis::ALL.map(|basis| {
+            let fam = Ident::new(&f.to_string(), Span::call_site());
+            let b = Ident::new(&format!("{basis:?}"), Span::call_site());
+            let path = format!(
+                "../../../shaders/generated/{}.wgsl",
+                basis.module_name(f, n)
+            );
+            let n = Literal::u32_unsuffixed(n);
+            quote!((Family::#fam, #n, Basis::#b) => include_str!(#path),)
+        })
     });
     pretty(
         quote! {
-            //! The generated WGSL modules, one per (family, degree), and the draw-order module, embedded
-            //! in the binary.
-            use ihos_poly::Family;
-            /// The complete WGSL module of `(family, degree)`, or `None` for an unsupported degree.
-            pub fn module_source(family: Family, degree: u32) -> Option<&'static str> {
-                Some(match (family, degree) {
+            //! The generated WGSL modules, one per (family, degree, basis), and the draw-order
+            //! module, embedded in the binary.
+            use ihos_poly::{Basis, Family};
+            /// The complete WGSL module of `(family, degree)` with evaluators in `basis`, or
+            /// `None` for an unsupported degree.
+            pub fn module_source(family: Family, degree: u32, basis: Basis) -> Option<&'static str> {
+                Some(match (family, degree, basis) {
                     #(#arms)*
                     _ => return None,
                 })

@@ -6,7 +6,7 @@
 
 use std::fmt::Write as _;
 
-use ihos_family::{Family, constants};
+use ihos_family::{Basis, Family, constants};
 
 use crate::program::{self, Entry, Op, Operand, Program};
 
@@ -74,8 +74,8 @@ pub fn function(prog: &Program) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "// {}({}) {doc}, for the cell whose coefficients start at coeffs[base].",
-        prog.family, prog.degree
+        "// {}({}) {doc}, for the cell whose {} coefficients start at coeffs[base].",
+        prog.family, prog.degree, prog.basis
     );
     let _ = writeln!(
         s,
@@ -100,6 +100,23 @@ pub fn function(prog: &Program) -> String {
                 operand(b),
                 operand(c)
             ),
+            Op::Add(d, a, b) => format!("{} = {} + {};", d.ident(), operand(a), operand(b)),
+            Op::Sub(d, a, b) => format!("{} = {} - {};", d.ident(), operand(a), operand(b)),
+            Op::MulSub(d, a, b, c) => format!(
+                "{} = {} * {} - {};",
+                d.ident(),
+                operand(a),
+                operand(b),
+                operand(c)
+            ),
+            Op::MulAddSub(d, a, b, c, e) => format!(
+                "{} = {} * {} + ({} - {});",
+                d.ident(),
+                operand(a),
+                operand(b),
+                operand(c),
+                operand(e)
+            ),
         };
         let _ = writeln!(s, "    {line}");
     }
@@ -107,20 +124,31 @@ pub fn function(prog: &Program) -> String {
     s
 }
 
-/// The complete module of `(family, degree)`: its own constants, the constants shared with the
-/// CPU backend, the common pieces and the evaluators.
+/// The complete module of `(family, degree)` in `basis`: its own constants, the constants
+/// shared with the CPU backend, the common pieces and the evaluators.
 ///
 /// `common` yields the text of each of [`COMMON_PIECES`], in order.
-pub fn module(family: Family, degree: u32, common: &[(&str, &str)], header: &str) -> String {
+pub fn module(
+    family: Family,
+    degree: u32,
+    basis: Basis,
+    common: &[(&str, &str)],
+    header: &str,
+) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "// {header}");
+    let scheme = match basis {
+        Basis::Monomial => String::new(),
+        Basis::Chebyshev => " in the Chebyshev basis (nested Clenshaw)".to_owned(),
+    };
     let _ = writeln!(
         s,
-        "// Complete module for {family}({degree}): {} coefficients per cell, order of ihos-family.\n",
+        "// Complete module for {family}({degree}){scheme}: {} coefficients per cell, order of ihos-family.\n",
         family.count(degree)
     );
     let _ = writeln!(s, "const POLY_FAMILY: u32 = {}u;", family.code());
     let _ = writeln!(s, "const POLY_DEGREE: u32 = {degree}u;");
+    let _ = writeln!(s, "const POLY_BASIS: u32 = {}u;", basis.code());
     let _ = writeln!(s, "const POLY_COUNT: u32 = {}u;", family.count(degree));
     shared_constants(&mut s);
     for (name, text) in common {
@@ -132,7 +160,7 @@ pub fn module(family: Family, degree: u32, common: &[(&str, &str)], header: &str
     s.push_str("\n// ---- generated evaluators ----\n");
     for entry in Entry::ALL {
         s.push('\n');
-        s.push_str(&function(&program::build(family, degree, entry)));
+        s.push_str(&function(&program::build(family, degree, entry, basis)));
     }
     s
 }

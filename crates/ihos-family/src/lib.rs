@@ -139,6 +139,50 @@ impl fmt::Display for Family {
     }
 }
 
+/// The basis a backend holds a cell's polynomial in. Readers and the CPU backend keep the
+/// monomial basis of the crate docs; the GPU backend stores cells whose monomial form is too
+/// ill-conditioned for `f32` in the Chebyshev basis, `Σ dₐᵦ꜀ Tₐ(x) Tᵦ(y) T꜀(z)`, in the same
+/// coefficient order (the change of basis maps `xⁱ` to `T₀..Tᵢ`, so every family keeps its
+/// exponent set) and evaluates them with nested Clenshaw recurrences.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Basis {
+    /// Monomials `xⁱyʲzᵏ`, evaluated by nested Horner.
+    Monomial,
+    /// Chebyshev polynomials `Tᵢ(x)Tⱼ(y)Tₖ(z)`, evaluated by nested Clenshaw.
+    Chebyshev,
+}
+
+impl Basis {
+    /// Both bases, monomial first.
+    pub const ALL: [Basis; 2] = [Basis::Monomial, Basis::Chebyshev];
+
+    /// A stable numeric code (monomial 0, Chebyshev 1), used in WGSL constants.
+    pub fn code(self) -> u32 {
+        match self {
+            Basis::Monomial => 0,
+            Basis::Chebyshev => 1,
+        }
+    }
+
+    /// The name of the generated module of `(family, n)` in this basis: `q3` (monomial),
+    /// `q3c` (Chebyshev).
+    pub fn module_name(self, family: Family, n: u32) -> String {
+        match self {
+            Basis::Monomial => family.module_name(n),
+            Basis::Chebyshev => format!("{}c", family.module_name(n)),
+        }
+    }
+}
+
+impl fmt::Display for Basis {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Basis::Monomial => "monomial",
+            Basis::Chebyshev => "Chebyshev",
+        })
+    }
+}
+
 /// Whether `n` is a supported degree (`MIN_DEGREE..=MAX_DEGREE`).
 pub fn is_supported_degree(n: u32) -> bool {
     (MIN_DEGREE..=MAX_DEGREE).contains(&n)

@@ -38,6 +38,7 @@
 #![deny(missing_docs)]
 
 pub mod bernstein;
+pub mod chebyshev;
 mod evaluators;
 #[rustfmt::skip]
 mod generated;
@@ -49,7 +50,8 @@ pub mod tensor;
 pub use bernstein::{BernsteinBox, element_range};
 pub use evaluators::{Evaluators, Real, ValueDirFn, ValueFn, ValueGradFn};
 pub use ihos_family::{
-    Family, MAX_DEGREE, MIN_DEGREE, all_family_degrees, exponents, index, is_supported_degree,
+    Basis, Family, MAX_DEGREE, MIN_DEGREE, all_family_degrees, exponents, index,
+    is_supported_degree,
 };
 pub use poly::{Poly, PolyError};
 pub use ray::LinePoly;
