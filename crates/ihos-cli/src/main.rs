@@ -2,6 +2,7 @@
 //! command parses its arguments, calls the libraries, and prints.
 
 mod input;
+mod precision;
 mod probe;
 mod progress;
 mod render;
@@ -93,20 +94,21 @@ fn run(cmd: Command) -> Result<(), String> {
             let ds = input::load_with_spinner(&input)?;
             let load = t.elapsed();
             print!("{}", input::summary(&ds, load));
-            if !iso.is_empty() {
+            let t = Instant::now();
+            let cells = ds.cells.len();
+            let data = input::with_spinner("preparing", || ihos_core::PreparedDataset::new(ds));
+            let prepare = t.elapsed();
+            print!("{}", precision::summary(&data));
+            println!("prepared (value ranges, interval tree, conditioning) in {prepare:.1?}");
+            for v in iso {
                 let t = Instant::now();
-                let tree = ds.range_tree();
-                let build = t.elapsed();
-                for v in iso {
-                    let t = Instant::now();
-                    let active = tree.query(v).len();
-                    println!(
-                        "iso {v}: {active} of {} cells active ({:.1}%), query {:.1?} (tree built in {build:.1?})",
-                        ds.cells.len(),
-                        100.0 * active as f64 / ds.cells.len() as f64,
-                        t.elapsed()
-                    );
-                }
+                let isos = ihos_core::Isovalues::new(vec![v]).map_err(|e| e.to_string())?;
+                let active = data.active_any(&isos).len();
+                println!(
+                    "iso {v}: {active} of {cells} cells active ({:.1}%), query {:.1?}",
+                    100.0 * active as f64 / cells.max(1) as f64,
+                    t.elapsed()
+                );
             }
             Ok(())
         }

@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
+use ihos_core::policy::Precision;
 use ihos_core::{
     Backend, Camera, DepthMode, Frame, Isovalues, Params, PreparedDataset, Projection,
     RenderReport, RenderSession, metrics,
@@ -347,6 +348,10 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     };
     let chosen = choose(args.method, args.backend)?;
     let gpu = matches!(chosen, Chosen::Gpu(_));
+    let precision = if gpu { Precision::F32 } else { Precision::F64 };
+    if let Some(w) = crate::precision::warning(&data, &data.active_any(&job.isos), precision) {
+        eprintln!("{w}");
+    }
     let (frame, report, backend) = render_chosen(chosen, &data, &job)?;
     let isos_text: Vec<String> = job.isos.values().iter().map(|v| format!("{v}")).collect();
     println!(

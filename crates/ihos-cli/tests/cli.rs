@@ -33,6 +33,21 @@ fn info_reports_cells_range_and_active_cells() {
 }
 
 #[test]
+fn info_reports_conditioning_and_the_cells_the_gpu_holds_in_the_chebyshev_basis() {
+    let (ok, out, err) = ihos(&["info", "--builtin", "dg-flow"]);
+    assert!(ok, "{err}");
+    assert!(out.contains("conditioning κ"), "{out}");
+    assert!(
+        out.contains("gpu: 3 cells (2.3%) have monomial κ > 16"),
+        "{out}"
+    );
+    assert!(!out.contains("warning"), "{out}");
+    let (ok, out, err) = ihos(&["info", &data("pyfr-tgv-hex-p4.vtu")]);
+    assert!(ok, "{err}");
+    assert!(out.contains("gpu: every cell in monomials"), "{out}");
+}
+
+#[test]
 fn probe_reproduces_the_producing_librarys_values() {
     for (file, probes) in [
         ("ngsolve-tet-p4.vtu", "ngsolve-tet-p4.probes.csv"),
@@ -343,7 +358,8 @@ fn render_on_the_gpu_names_the_adapter_meets_the_reference_and_dumps_its_shaders
     let module = names[0].strip_suffix("-phase1_project.wgsl").unwrap();
     assert_eq!(names[1], format!("{module}-phase2_fragment_exact.wgsl"));
     let degree: u32 = module.strip_prefix('q').unwrap().parse().unwrap();
-    let source = ihos_gpu::module_source(ihos_poly::Family::Q, degree).unwrap();
+    let source =
+        ihos_gpu::module_source(ihos_poly::Family::Q, degree, ihos_poly::Basis::Monomial).unwrap();
     for n in &names {
         assert_eq!(std::fs::read_to_string(shaders.join(n)).unwrap(), source);
     }

@@ -6,6 +6,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use ihos_mesh::{Dataset, IntervalTree};
 
 use crate::CoreError;
+use crate::policy::{Conditioning, Precision, trustworthy};
 
 /// The most isovalues one render draws: a sample and a pixel name their surface in a `u8`,
 /// and `u8::MAX` means "none".
@@ -43,6 +44,36 @@ impl Isovalues {
     }
 }
 
+/// A cell's [`Conditioning`], relative to the range of its values at an equispaced lattice in
+/// the element (`min(n, 5) + 1` points per axis, the element's vertices included): a tight
+/// estimate of the range, where the Bernstein enclosure can be hundreds of times too wide for
+/// oscillatory polynomials (`T₈`: `[-143, 184]` for values in `[-1, 1]`). (Not Chebyshev
+/// points: `Tₙ` takes the same value at every one of them when `n` is a multiple of their
+/// count.)
+fn conditioning_of(c: &ihos_mesh::Cell) -> Conditioning {
+    let p = &c.poly;
+    let m = p.degree().min(5);
+    let nodes: Vec<f64> = (0..=m)
+        .map(|k| 2.0 * f64::from(k) / f64::from(m) - 1.0)
+        .collect();
+    let mut range = [f64::INFINITY, f64::NEG_INFINITY];
+    for &z in &nodes {
+        for &y in &nodes {
+            for &x in &nodes {
+                if c.shape.contains([x, y, z], 1e-12) {
+                    let v = p.value([x, y, z]);
+                    range = [range[0].min(v), range[1].max(v)];
+                }
+            }
+        }
+    }
+    let cheb = ihos_poly::chebyshev::from_monomial(p.family(), p.degree(), p.coeffs());
+    Conditioning {
+        monomial: ihos_poly::chebyshev::conditioning(p.coeffs(), range),
+        chebyshev: ihos_poly::chebyshev::conditioning(&cheb, range),
+    }
+}
+
 /// Identifies a [`PreparedDataset`] for the life of the process: what a backend's uploaded
 /// data and surfaces are tagged with, so that surfaces of one dataset are never drawn with
 /// another's.
@@ -59,14 +90,17 @@ pub struct PreparedDataset {
     bounds: [[f64; 3]; 2],
     diameter: f64,
     value_range: [f64; 2],
+    conditioning: Vec<Conditioning>,
     id: DatasetId,
 }
 
 impl PreparedDataset {
-    /// Prepares `dataset`: `O(n log n)` in the cells, plus one Bernstein conversion per cell.
+    /// Prepares `dataset`: `O(n log n)` in the cells, plus one Bernstein and one Chebyshev
+    /// conversion per cell.
     pub fn new(dataset: Dataset) -> Self {
         static NEXT: AtomicU64 = AtomicU64::new(0);
         let ranges = dataset.cell_ranges();
+        let conditioning = dataset.cells.iter().map(conditioning_of).collect();
         let tree = IntervalTree::new(&ranges);
         let bounds = dataset.bounds();
         let value_range = ranges
@@ -80,6 +114,7 @@ impl PreparedDataset {
             dataset,
             tree,
             value_range,
+            conditioning,
             id: DatasetId(NEXT.fetch_add(1, Ordering::Relaxed)),
         }
     }
@@ -109,6 +144,24 @@ impl PreparedDataset {
     /// their nodes.
     pub fn value_range(&self) -> [f64; 2] {
         self.value_range
+    }
+
+    /// Every cell's [`Conditioning`], in cell order: which basis an `f32` backend needs
+    /// ([`crate::policy::f32_basis`]) and whether a backend can be trusted with the cell
+    /// ([`crate::policy::trustworthy`]).
+    pub fn conditioning(&self) -> &[Conditioning] {
+        &self.conditioning
+    }
+
+    /// The cells of `cells` that `precision` cannot be trusted with
+    /// ([`crate::policy::trustworthy`]): where its rounding may move the surface by more than
+    /// [`crate::policy::PLACEMENT_LIMIT`] of the cell.
+    pub fn untrusted(&self, cells: &[u32], precision: Precision) -> Vec<u32> {
+        cells
+            .iter()
+            .copied()
+            .filter(|&c| !trustworthy(self.conditioning[c as usize], precision))
+            .collect()
     }
 
     /// The cells any of `isos` can cross, ascending, without repeats.

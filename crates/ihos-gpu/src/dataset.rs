@@ -4,8 +4,9 @@
 use std::sync::Arc;
 
 use ihos_core::PreparedDataset;
+use ihos_core::policy::f32_basis;
 use ihos_mesh::{Affine, Shape};
-use ihos_poly::Family;
+use ihos_poly::{Basis, Family};
 
 use crate::GpuError;
 use crate::device::GpuCore;
@@ -109,14 +110,15 @@ pub(crate) struct Chunk {
 }
 
 /// A dataset uploaded for rendering: every cell's coefficients (normalised, f32, in the
-/// shared layout with a per-cell base), its maps, and its (family, degree); split into chunks
-/// of at most one storage binding each. It keeps the [`PreparedDataset`] it came from (whose
+/// shared layout with a per-cell base, in the basis [`f32_basis`] picks for the cell: the
+/// monomials, or the Chebyshev form where the monomials cancel too much for f32), its maps,
+/// and its (family, degree, basis); split into chunks of at most one storage binding each. It keeps the [`PreparedDataset`] it came from (whose
 /// interval tree phase 1 queries).
 pub struct GpuDataset {
     pub(crate) prepared: Arc<PreparedDataset>,
     pub(crate) chunks: Vec<Chunk>,
-    /// Per cell: shape and degree.
-    pub(crate) kinds: Vec<(Shape, u32)>,
+    /// Per cell: shape, degree and the basis of its coefficients.
+    pub(crate) kinds: Vec<(Shape, u32, Basis)>,
     /// Per cell: the world point the CPU sorts cells by (`to_world.b`).
     pub(crate) centers: Vec<[f64; 3]>,
     /// Per cell: `cbrt|det(to_world)|` in normalised units.
@@ -139,6 +141,7 @@ impl GpuDataset {
         let norm = Normalization::of(prepared);
         let mut coeffs: Vec<f32> = Vec::new();
         let mut records: Vec<CellData> = Vec::with_capacity(ds.cells.len());
+        let mut kinds = Vec::with_capacity(ds.cells.len());
         // (first cell, coefficient range, record range) of each chunk.
         let mut spans: Vec<(u32, std::ops::Range<usize>, std::ops::Range<usize>)> = Vec::new();
         let (mut chunk_cell, mut chunk_coeff) = (0usize, 0usize);
@@ -158,7 +161,20 @@ impl GpuDataset {
                 (chunk_cell, chunk_coeff) = (i, coeffs.len());
             }
             let base = (coeffs.len() - chunk_coeff) as u32;
-            for (k, &x) in c.poly.coeffs().iter().enumerate() {
+            let (family, degree) = (c.poly.family(), c.poly.degree());
+            let basis = f32_basis(prepared.conditioning()[i]);
+            let chebyshev;
+            let cell_coeffs = match basis {
+                Basis::Monomial => c.poly.coeffs(),
+                Basis::Chebyshev => {
+                    chebyshev =
+                        ihos_poly::chebyshev::from_monomial(family, degree, c.poly.coeffs());
+                    &chebyshev
+                }
+            };
+            kinds.push((c.shape, degree, basis));
+            // The constant term is first in both bases (x⁰ = T₀ = 1).
+            for (k, &x) in cell_coeffs.iter().enumerate() {
                 let v = if k == 0 { x - norm.mid } else { x } / norm.half;
                 let v32 = v as f32;
                 if !v32.is_finite() {
@@ -191,11 +207,7 @@ impl GpuDataset {
         Ok(Self {
             prepared: Arc::clone(prepared),
             chunks,
-            kinds: ds
-                .cells
-                .iter()
-                .map(|c| (c.shape, c.poly.degree()))
-                .collect(),
+            kinds,
             centers: ds.cells.iter().map(|c| c.to_world.b).collect(),
             scales: records.iter().map(|r| f64::from(r.scale)).collect(),
             norm,
@@ -208,9 +220,13 @@ impl GpuDataset {
         self.chunks.len()
     }
 
-    /// The (family, degree) pairs the data contains, sorted.
-    pub fn kinds(&self) -> Vec<(Family, u32)> {
-        let mut k: Vec<(Family, u32)> = self.kinds.iter().map(|&(s, d)| (s.family(), d)).collect();
+    /// The (family, degree, basis) triples the data contains, sorted.
+    pub fn kinds(&self) -> Vec<(Family, u32, Basis)> {
+        let mut k: Vec<(Family, u32, Basis)> = self
+            .kinds
+            .iter()
+            .map(|&(s, d, b)| (s.family(), d, b))
+            .collect();
         k.sort_unstable();
         k.dedup();
         k

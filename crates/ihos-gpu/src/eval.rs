@@ -1,6 +1,8 @@
 //! The batch evaluation harness (tests only): `eval_batch` of `shaders/common/eval_batch.wgsl`
 //! runs one module's three evaluators over many points, and the tests below check them against
-//! the f64 oracle within the f32 Horner bound, for every family and degree.
+//! the f64 oracles, for every family and degree: the monomial modules within the f32 Horner
+//! bound, the Chebyshev modules within a Clenshaw bound and, on the polynomials whose monomial
+//! terms cancel, far more accurately than the monomial ones.
 
 use std::borrow::Cow;
 
@@ -8,7 +10,7 @@ use crate::layout::bind_group;
 use crate::readback::{buffer_with, read_all, staging, zeroed};
 use crate::{GpuContext, GpuError, module_source};
 use bytemuck::{Pod, Zeroable};
-use ihos_poly::Family;
+use ihos_poly::{Basis, Family};
 
 use ihos_core::constants::EVAL_WORKGROUP;
 
@@ -48,7 +50,7 @@ pub(crate) struct EvalResult {
     pub pad: f32,
 }
 
-/// The compute pipeline running the generated evaluators of one (family, degree).
+/// The compute pipeline running the generated evaluators of one (family, degree, basis).
 pub(crate) struct BatchEvaluator<'a> {
     ctx: &'a GpuContext,
     pipeline: wgpu::ComputePipeline,
@@ -57,14 +59,20 @@ pub(crate) struct BatchEvaluator<'a> {
 }
 
 impl<'a> BatchEvaluator<'a> {
-    /// Compiles the module of `(family, degree)` and its `eval_batch` pipeline.
+    /// Compiles the module of `(family, degree, basis)` and its `eval_batch` pipeline.
     ///
     /// # Errors
     /// [`GpuError::NoModule`] for an unsupported degree; [`GpuError::Validation`] when the
     /// device rejects the module or pipeline.
-    pub(crate) fn new(ctx: &'a GpuContext, family: Family, degree: u32) -> Result<Self, GpuError> {
-        let source = module_source(family, degree).ok_or(GpuError::NoModule { family, degree })?;
-        let label = family.module_name(degree);
+    pub(crate) fn new(
+        ctx: &'a GpuContext,
+        family: Family,
+        degree: u32,
+        basis: Basis,
+    ) -> Result<Self, GpuError> {
+        let source =
+            module_source(family, degree, basis).ok_or(GpuError::NoModule { family, degree })?;
+        let label = basis.module_name(family, degree);
         let pipeline = ctx.checked(&format!("module {label}.wgsl"), || {
             let module = ctx
                 .device
@@ -202,8 +210,61 @@ mod tests {
         device_or_skip(GpuContext::new, GpuContext::describe)
     }
 
-    /// Every degree of `family`: random, wide-magnitude, alternating and Chebyshev polynomials
-    /// side by side in one coefficient buffer, 48 points each (corners included).
+    /// The points of one polynomial's queries: three corners and 45 random points.
+    fn points(rng: &mut Rng) -> Vec<([f64; 3], [f64; 3])> {
+        (0..48)
+            .map(|q| {
+                if q < 3 {
+                    ([[1.0; 3], [-1.0; 3], [1.0, -1.0, 0.0]][q], [1.0; 3])
+                } else {
+                    (round_point(rng.point(1.0)), round_point(rng.point(1.0)))
+                }
+            })
+            .collect()
+    }
+
+    /// Runs `coeffs[k]` (one polynomial each, already in the module's basis and rounded to
+    /// f32) at `points` on the device, one result per (polynomial, point).
+    fn run_all(
+        eval: &BatchEvaluator<'_>,
+        coeffs: &[Vec<f64>],
+        points: &[([f64; 3], [f64; 3])],
+    ) -> Vec<Vec<F32Eval>> {
+        let mut buffer: Vec<f32> = Vec::new();
+        let mut queries = Vec::new();
+        for c in coeffs {
+            let base = buffer.len() as u32;
+            buffer.extend(c.iter().map(|&x| x as f32));
+            for (p, d) in points {
+                queries.push(EvalPoint {
+                    p: p.map(|x| x as f32),
+                    base,
+                    d: d.map(|x| x as f32),
+                    pad: 0,
+                });
+            }
+        }
+        let results = eval.run(&buffer, &queries).unwrap();
+        assert_eq!(results.len(), queries.len());
+        results
+            .chunks(points.len())
+            .map(|rs| {
+                rs.iter()
+                    .map(|r| F32Eval {
+                        value: r.value,
+                        dir_value: r.dir_value,
+                        dir_deriv: r.dir_deriv,
+                        grad_value: r.grad_value,
+                        grad: r.grad,
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// Every degree of `family` in the monomial basis: random, wide-magnitude, alternating and
+    /// Chebyshev polynomials side by side in one coefficient buffer, 48 points each (corners
+    /// included), within the f32 Horner bound.
     fn check_family(family: Family, seed: u64) {
         let Some(ctx) = context() else {
             return;
@@ -211,65 +272,110 @@ mod tests {
         let mut rng = Rng::new(seed);
         let mut worst: f64 = 0.0;
         for n in ihos_poly::MIN_DEGREE..=ihos_poly::MAX_DEGREE {
-            let eval = BatchEvaluator::new(&ctx, family, n).unwrap();
-            let polys = test_polys(&mut rng, family, n);
-            let mut coeffs = Vec::new();
-            let mut queries = Vec::new();
-            for (which, poly) in polys.iter().enumerate() {
-                let base = coeffs.len() as u32;
-                coeffs.extend(poly.coeffs_f32());
-                for q in 0..48 {
-                    let (p, d) = if q < 3 {
-                        ([[1.0; 3], [-1.0; 3], [1.0, -1.0, 0.0]][q], [1.0; 3])
-                    } else {
-                        (round_point(rng.point(1.0)), round_point(rng.point(1.0)))
-                    };
-                    queries.push((
-                        which,
-                        p,
-                        d,
-                        EvalPoint {
-                            p: p.map(|x| x as f32),
-                            base,
-                            d: d.map(|x| x as f32),
-                            pad: 0,
-                        },
-                    ));
+            let eval = BatchEvaluator::new(&ctx, family, n, Basis::Monomial).unwrap();
+            let polys: Vec<_> = test_polys(&mut rng, family, n)
+                .iter()
+                .map(round_to_f32)
+                .collect();
+            let pts = points(&mut rng);
+            let coeffs: Vec<Vec<f64>> = polys.iter().map(|p| p.coeffs().to_vec()).collect();
+            for (poly, got) in polys.iter().zip(run_all(&eval, &coeffs, &pts)) {
+                for ((p, d), got) in pts.iter().zip(&got) {
+                    let ratio = check_f32_eval(poly, *p, *d, got)
+                        .unwrap_or_else(|e| panic!("on {}: {e}", ctx.describe()));
+                    worst = worst.max(ratio);
                 }
-            }
-            let points: Vec<EvalPoint> = queries.iter().map(|q| q.3).collect();
-            let results = eval.run(&coeffs, &points).unwrap();
-            assert_eq!(results.len(), points.len());
-            for ((which, p, d, _), r) in queries.iter().zip(&results) {
-                let got = F32Eval {
-                    value: r.value,
-                    dir_value: r.dir_value,
-                    dir_deriv: r.dir_deriv,
-                    grad_value: r.grad_value,
-                    grad: r.grad,
-                };
-                let poly64 = round_to_f32(&polys[*which]);
-                let ratio = check_f32_eval(&poly64, *p, *d, &got)
-                    .unwrap_or_else(|e| panic!("on {}: {e}", ctx.describe()));
-                worst = worst.max(ratio);
             }
         }
         println!("{family}: worst device f32 error / Horner bound: {worst:.3}");
     }
 
+    /// Every degree of `family` in the Chebyshev basis, on the same kinds of polynomials
+    /// converted: values and gradients within `γ(8m)·(n+1)·Σ|d|` (and `n²` times that for
+    /// derivatives, `|Tₙ′| ≤ n²`), where `Σ|d|` is the sum of the Chebyshev coefficients'
+    /// magnitudes; and on the Chebyshev products (`|f| ≤ 1`, monomial terms up to 10¹⁰),
+    /// values within 1e-5, where the monomial modules' Horner bound is up to 10⁴.
+    fn check_chebyshev_family(family: Family, seed: u64) {
+        let Some(ctx) = context() else {
+            return;
+        };
+        let mut rng = Rng::new(seed);
+        let u = f64::from(f32::EPSILON) / 2.0;
+        let (mut worst, mut worst_product): (f64, f64) = (0.0, 0.0);
+        for n in ihos_poly::MIN_DEGREE..=ihos_poly::MAX_DEGREE {
+            let eval = BatchEvaluator::new(&ctx, family, n, Basis::Chebyshev).unwrap();
+            let polys = test_polys(&mut rng, family, n);
+            let coeffs: Vec<Vec<f64>> = polys
+                .iter()
+                .map(|p| {
+                    ihos_poly::chebyshev::from_monomial(family, n, p.coeffs())
+                        .iter()
+                        .map(|&x| f64::from(x as f32))
+                        .collect()
+                })
+                .collect();
+            let pts = points(&mut rng);
+            let m = f64::from(family.max_total_degree(n));
+            let gamma = 8.0 * m * u / (1.0 - 8.0 * m * u) * f64::from(n + 1);
+            let products = ihos_testkit::poly::chebyshev_cases(family, n).len();
+            for (which, (d, got)) in coeffs.iter().zip(run_all(&eval, &coeffs, &pts)).enumerate() {
+                let sum: f64 = d.iter().map(|x| x.abs()).sum();
+                let (bound, dbound) = (gamma * sum + 1e-30, gamma * sum * f64::from(n * n) + 1e-30);
+                let is_product = which >= polys.len() - products;
+                for ((p, dir), got) in pts.iter().zip(&got) {
+                    let (f, g) = ihos_poly::chebyshev::value_grad(family, n, d, *p);
+                    let fd: f64 = (0..3).map(|a| g[a] * dir[a]).sum();
+                    let dsum: f64 = dir.iter().map(|x| x.abs()).sum();
+                    let checks = [
+                        ("value", got.value, f, bound),
+                        ("value_dir value", got.dir_value, f, bound),
+                        ("value_grad value", got.grad_value, f, bound),
+                        ("directional derivative", got.dir_deriv, fd, dbound * dsum),
+                        ("∂f/∂x", got.grad[0], g[0], dbound),
+                        ("∂f/∂y", got.grad[1], g[1], dbound),
+                        ("∂f/∂z", got.grad[2], g[2], dbound),
+                    ];
+                    for (what, got, want, bound) in checks {
+                        let err = (f64::from(got) - want).abs();
+                        assert!(
+                            got.is_finite() && err <= bound,
+                            "{family}({n}) Chebyshev {what} at {p:?} on {}: {got} vs {want} (bound {bound:e})",
+                            ctx.describe()
+                        );
+                        worst = worst.max(err / bound);
+                    }
+                    if is_product {
+                        let err = (f64::from(got.value) - f).abs();
+                        assert!(
+                            err <= 1e-5,
+                            "{family}({n}) Chebyshev product at {p:?}: error {err:e}"
+                        );
+                        worst_product = worst_product.max(err);
+                    }
+                }
+            }
+        }
+        println!(
+            "{family}: worst device f32 Chebyshev error / bound {worst:.3}, on Chebyshev products {worst_product:.1e}"
+        );
+    }
+
     #[test]
     fn wgsl_p_evaluators_match_oracle_on_the_device() {
         check_family(Family::P, 0x6_9A);
+        check_chebyshev_family(Family::P, 0x6_AA);
     }
 
     #[test]
     fn wgsl_q_evaluators_match_oracle_on_the_device() {
         check_family(Family::Q, 0x6_9B);
+        check_chebyshev_family(Family::Q, 0x6_AB);
     }
 
     #[test]
     fn wgsl_w_evaluators_match_oracle_on_the_device() {
         check_family(Family::W, 0x6_9C);
+        check_chebyshev_family(Family::W, 0x6_AC);
     }
 
     #[test]
@@ -277,7 +383,9 @@ mod tests {
         let Some(ctx) = context() else {
             return;
         };
-        let err = BatchEvaluator::new(&ctx, Family::P, 11).err().unwrap();
+        let err = BatchEvaluator::new(&ctx, Family::P, 11, Basis::Monomial)
+            .err()
+            .unwrap();
         assert_eq!(
             err.to_string(),
             "no generated WGSL module for P(11) (supported degrees: 1..=10)"

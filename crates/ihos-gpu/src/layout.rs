@@ -312,7 +312,7 @@ mod tests {
     }
 
     fn module() -> naga::Module {
-        parse(crate::module_source(ihos_poly::Family::W, 3).unwrap())
+        parse(crate::module_source(ihos_poly::Family::W, 3, ihos_poly::Basis::Monomial).unwrap())
     }
 
     fn parse(source: &str) -> naga::Module {

@@ -1,12 +1,12 @@
 //! The iHOS pipeline on wgpu: the paper's two phases on the device, with one generated
-//! pipeline per (family, degree) the data uses. It depends on `ihos-core` for its vocabulary
+//! pipeline per (family, degree, basis) the data uses. It depends on `ihos-core` for its vocabulary
 //! (camera, parameters, samples, frames, shared constants), never on the CPU backend.
 //!
 //! - [`GpuContext`]: adapter choice (a real GPU if present, else a software device such as
 //!   Mesa's lavapipe), device and queue; or an application's own device.
 //! - [`GpuRenderer`]: the long-lived renderer — beneath it the crate's `GpuCore` owns the bind
-//!   group layouts, the pipeline cache keyed by [`PipelineKey`] (family, degree, entry point,
-//!   targets) and the headless frame targets, reused while the size stays. It makes
+//!   group layouts, the pipeline cache keyed by [`PipelineKey`] (family, degree, basis, entry
+//!   point, targets) and the headless frame targets, reused while the size stays. It makes
 //!   [`GpuDataset`] (the uploaded cells of a [`ihos_core::PreparedDataset`], split into chunks
 //!   of one storage binding each) and [`GpuSurfaces`] (phase 1's samples, per isovalue set,
 //!   tagged with their dataset; they keep their per-frame view uniform, draw-order buffers and
@@ -15,7 +15,7 @@
 //!   caller's texture, viewport and depth buffer ([`GpuRenderer::render_into`], see
 //!   `examples/embedded.rs`). It implements [`ihos_core::Backend`], so an
 //!   [`ihos_core::RenderSession`] drives it like the CPU backend.
-//! - [`module_source`]: the generated WGSL module of each (family, degree) (`shaders/generated/`,
+//! - [`module_source`]: the generated WGSL module of each (family, degree, basis) (`shaders/generated/`,
 //!   written by `cargo xtask codegen` and embedded in the binary), which starts with the
 //!   constants shared with the CPU backend ([`ihos_core::constants`]).
 //!
@@ -35,7 +35,9 @@
 //! the bounding box, field values relative to the field's range. The frame's depth agrees
 //! with the CPU backend's f64 to about 1e-6 of the data's diameter; the fragment tolerance
 //! `ε2 = 1e-4` of the range is far above f32's evaluation error for degrees up to 10 (the
-//! evaluator tests bound it). Containment tests allow `SEED_INSIDE_TOL` (1e-6, phase 1) and
+//! evaluator tests bound it) wherever a cell's monomials do not cancel; cells whose do
+//! (conditioning κ above `ihos_core::policy::F32_MONOMIAL_LIMIT`) are uploaded in the
+//! Chebyshev basis and drawn by the Clenshaw modules (`ihos_core::policy::f32_basis`). Containment tests allow `SEED_INSIDE_TOL` (1e-6, phase 1) and
 //! `FRAGMENT_INSIDE_TOL` (1e-5, phase 2) in local coordinates, the same constants as the CPU.
 //! Depth is a distance in normalised units in f32: with the eye `D` diameters away its
 //! resolution is about `6e-8·D` of the diameter (1e-6 at the default framing, 1e-5 with the eye

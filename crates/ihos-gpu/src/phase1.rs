@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use ihos_core::constants::PHASE1_WORKGROUP;
 use ihos_core::policy::quad_half_size;
 use ihos_core::{DatasetId, Isovalues, Params, Sample, Samples, seed_grid};
-use ihos_poly::Family;
+use ihos_poly::{Basis, Family};
 
 use crate::GpuError;
 use crate::dataset::GpuDataset;
@@ -14,11 +14,13 @@ use crate::layout::{GpuSample, PairData, Phase1Params, bind_group};
 use crate::pipelines::{Pipeline, PipelineKey, Stage};
 use crate::readback::{buffer_with, read_all, staging, zeroed};
 
-/// The pairs of one chunk and (family, degree), with their sample segments on the device.
+/// The pairs of one chunk and (family, degree, basis), with their sample segments on the
+/// device.
 pub(crate) struct Batch {
     pub chunk: usize,
     pub family: Family,
     pub degree: u32,
+    pub basis: Basis,
     /// (cell index within the chunk, surface) per pair.
     pub pairs: Vec<(u32, u32)>,
     /// Samples found per pair (phase 1's atomic counters, on the device).
@@ -87,12 +89,15 @@ impl GpuSurfaces {
         }
     }
 
-    /// The number of batches (one per chunk and (family, degree), more when a batch's samples
+    /// The number of batches (one per chunk and (family, degree, basis), more when a batch's samples
     /// exceed one storage binding): the dispatches of phase 1 and draws of phase 2.
     pub fn batch_count(&self) -> usize {
         self.batches.len()
     }
 }
+
+/// What a batch's pairs share: chunk, family, degree and basis.
+type BatchKey = (usize, Family, u32, Basis);
 
 /// Runs phase 1 (see [`crate::GpuRenderer::phase1`]).
 pub(crate) fn run(
@@ -101,14 +106,14 @@ pub(crate) fn run(
     isos: &Isovalues,
     params: &Params,
 ) -> Result<GpuSurfaces, GpuError> {
-    // Pairs (cell, surface) grouped by chunk and (family, degree), cells in index order.
-    let mut groups: BTreeMap<(usize, Family, u32), Vec<(u32, u32)>> = BTreeMap::new();
+    // Pairs (cell, surface) grouped by chunk and (family, degree, basis), cells in index order.
+    let mut groups: BTreeMap<BatchKey, Vec<(u32, u32)>> = BTreeMap::new();
     let all_pairs = data.prepared.pairs(isos);
     for &(c, s) in &all_pairs {
         let (chunk, local) = data.locate(c);
-        let (shape, degree) = data.kinds[c as usize];
+        let (shape, degree, basis) = data.kinds[c as usize];
         groups
-            .entry((chunk, shape.family(), degree))
+            .entry((chunk, shape.family(), degree, basis))
             .or_default()
             .push((local, u32::from(s)));
     }
@@ -119,7 +124,7 @@ pub(crate) fn run(
     let mut max_half: f64 = 0.0;
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     let max_x = u64::from(ctx.device.limits().max_compute_workgroups_per_dimension);
-    for ((chunk, family, degree), mut pairs) in groups {
+    for ((chunk, family, degree, basis), mut pairs) in groups {
         pairs.sort_unstable();
         let first = data.chunks[chunk].first;
         let shape = data.kinds[(first + pairs[0].0) as usize].0;
@@ -146,6 +151,7 @@ pub(crate) fn run(
         let key = PipelineKey {
             family,
             degree,
+            basis,
             stage: Stage::Phase1,
         };
         for part in pairs.chunks(max_pairs) {
@@ -238,6 +244,7 @@ pub(crate) fn run(
                 chunk,
                 family,
                 degree,
+                basis,
                 pairs: part.to_vec(),
                 counts,
                 seeds: per_pair as u32,

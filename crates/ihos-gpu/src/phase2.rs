@@ -43,14 +43,14 @@ pub struct EmbedTarget<'a> {
 pub struct DrawInfo {
     /// Quads drawn (instances over all batches).
     pub quads: u64,
-    /// Per pixel, which pipeline drew it: `family code · 256 + degree + 1`, 0 where nothing
-    /// was drawn (see [`pipeline_code`]).
+    /// Per pixel, which pipeline drew it: `basis code · 1024 + family code · 256 + degree + 1`,
+    /// 0 where nothing was drawn (see [`pipeline_code`]).
     pub drawn_by: Vec<u32>,
 }
 
-/// The code [`DrawInfo::drawn_by`] reports for the pipeline of `(family, degree)`.
-pub fn pipeline_code(family: ihos_poly::Family, degree: u32) -> u32 {
-    family.code() * 256 + degree + 1
+/// The code [`DrawInfo::drawn_by`] reports for the pipeline of `(family, degree, basis)`.
+pub fn pipeline_code(family: ihos_poly::Family, degree: u32, basis: ihos_poly::Basis) -> u32 {
+    basis.code() * 1024 + family.code() * 256 + degree + 1
 }
 
 /// The near and far planes (distances along the view direction, normalised units) that
@@ -339,6 +339,7 @@ fn record(
         let key = PipelineKey {
             family: b.family,
             degree: b.degree,
+            basis: b.basis,
             stage: Stage::Phase2 {
                 exact_depth,
                 targets,

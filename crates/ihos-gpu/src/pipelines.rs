@@ -1,5 +1,5 @@
-//! The pipeline cache: one shader module per (family, degree) the data uses, one pipeline per
-//! (family, degree, entry point, targets), created on first use and kept for the renderer's
+//! The pipeline cache: one shader module per (family, degree, basis) the data uses, one
+//! pipeline per (family, degree, basis, entry point, targets), created on first use and kept for the renderer's
 //! life; and phase 2's draw-order pass, one pipeline for all. `IHOS_SHADER_DUMP=DIR` writes the
 //! WGSL of every pipeline created into `DIR`.
 
@@ -7,7 +7,7 @@ use std::borrow::Cow;
 use std::collections::HashMap;
 use std::path::PathBuf;
 
-use ihos_poly::Family;
+use ihos_poly::{Basis, Family};
 
 use crate::layout::Layouts;
 use crate::{GpuContext, GpuError, module_source};
@@ -48,6 +48,8 @@ pub struct PipelineKey {
     pub family: Family,
     /// Their degree.
     pub degree: u32,
+    /// The basis of their coefficients (the module's evaluators).
+    pub basis: Basis,
     /// What it runs.
     pub stage: Stage,
 }
@@ -79,7 +81,7 @@ pub(crate) enum Pipeline {
 
 /// Shader modules and pipelines, created on demand.
 pub(crate) struct PipelineCache {
-    modules: HashMap<(Family, u32), wgpu::ShaderModule>,
+    modules: HashMap<(Family, u32, Basis), wgpu::ShaderModule>,
     pipelines: HashMap<PipelineKey, Pipeline>,
     /// The draw-order pass (one for every family and degree), once phase 2 ran.
     order: Option<wgpu::ComputePipeline>,
@@ -198,11 +200,17 @@ impl PipelineCache {
         layouts: &Layouts,
         key: PipelineKey,
     ) -> Result<Pipeline, GpuError> {
-        let PipelineKey { family, degree, .. } = key;
-        let source = module_source(family, degree).ok_or(GpuError::NoModule { family, degree })?;
-        let name = family.module_name(degree);
+        let PipelineKey {
+            family,
+            degree,
+            basis,
+            ..
+        } = key;
+        let source =
+            module_source(family, degree, basis).ok_or(GpuError::NoModule { family, degree })?;
+        let name = basis.module_name(family, degree);
         self.dump(&format!("{name}-{}.wgsl", key.entry_point()), source)?;
-        let module = match self.modules.entry((family, degree)) {
+        let module = match self.modules.entry((family, degree, basis)) {
             std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
             std::collections::hash_map::Entry::Vacant(e) => {
                 e.insert(ctx.checked(&format!("module {name}.wgsl"), || {

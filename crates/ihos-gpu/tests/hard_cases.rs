@@ -10,19 +10,21 @@ use ihos_core::{
 };
 use ihos_cpu::{CpuBackend, ExactBackend};
 use ihos_gpu::GpuRenderer;
-use ihos_testkit::hard::{HardCase, hard_cases};
+use ihos_testkit::hard::{CANCELLATION_DEPTH, CANCELLATION_HOLES, HardCase, hard_cases};
 
 const SIZE: u32 = 96;
 
+/// The frame of `case` on `backend`, and the seconds it took (phase 1 included).
 fn frame<B: Backend>(
     backend: B,
     data: &Arc<PreparedDataset>,
     case: &HardCase,
     depth: DepthMode,
-) -> Frame {
+) -> (Frame, f64) {
+    let started = std::time::Instant::now();
     let isos = Isovalues::new(case.isos.clone()).unwrap();
     let mut session = RenderSession::new(backend, Arc::clone(data)).unwrap();
-    session
+    let frame = session
         .render(
             &isos,
             &case.params,
@@ -32,7 +34,8 @@ fn frame<B: Backend>(
             &NoProgress,
         )
         .unwrap_or_else(|e| panic!("{}: {e}", case.name))
-        .0
+        .0;
+    (frame, started.elapsed().as_secs_f64())
 }
 
 /// Every output of a frame is a number: finite depths or +∞ for a miss, finite unit normals,
@@ -68,9 +71,9 @@ fn every_hard_case_meets_its_bounds_on_every_method() {
     let mut gpu_backend = gpu.map(GpuRenderer::new);
     let mut failures = Vec::new();
     println!(
-        "| case | method | holes | false hits | depth median | normal median | surface agreement |"
+        "| case | method | holes | false hits | depth median | normal median | surface agreement | time |"
     );
-    println!("|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|");
     for case in hard_cases() {
         let started = std::time::Instant::now();
         let data = Arc::new(PreparedDataset::new(case.dataset.clone()));
@@ -81,7 +84,7 @@ fn every_hard_case_meets_its_bounds_on_every_method() {
             case.name,
             reference.hits()
         );
-        let mut runs: Vec<(&str, Frame, f64)> = vec![
+        let mut runs: Vec<(&str, (Frame, f64), f64)> = vec![
             (
                 "exact",
                 frame(ExactBackend, &data, &case, DepthMode::Exact),
@@ -110,9 +113,11 @@ fn every_hard_case_meets_its_bounds_on_every_method() {
                 case.bounds.depth_f32,
             ));
         }
-        for (method, f, depth_bound) in &runs {
+        let mut holes = std::collections::HashMap::new();
+        for (method, (f, seconds), depth_bound) in &runs {
             check_finite(f, &case, method);
             let m = metrics::compare(f, &reference, data.diameter()).unwrap();
+            holes.insert(*method, (m.holes, m.depth_median));
             let both: Vec<usize> = (0..f.depth.len())
                 .filter(|&i| f.hit(i) && reference.hit(i))
                 .collect();
@@ -122,7 +127,7 @@ fn every_hard_case_meets_its_bounds_on_every_method() {
                 .count();
             let agreement = same as f64 / both.len().max(1) as f64;
             println!(
-                "| {} | {method} | {:.3}% | {:.3}% | {:.1e} | {:.2}° | {:.2}% |",
+                "| {} | {method} | {:.3}% | {:.3}% | {:.1e} | {:.2}° | {:.2}% | {seconds:.2} s |",
                 case.name,
                 100.0 * m.holes,
                 100.0 * m.false_hits,
@@ -148,6 +153,34 @@ fn every_hard_case_meets_its_bounds_on_every_method() {
                 ));
             }
         }
+        if case.cancellation {
+            // The GPU (f32) within CANCELLATION_HOLES of the f64 CPU path at the same seeds,
+            // and with a median depth error of at most CANCELLATION_DEPTH.
+            for depth in ["quad", "exact"] {
+                let (Some(&(cpu, _)), Some(&(gpu, gpu_depth))) = (
+                    holes.get(format!("cpu {depth}").as_str()),
+                    holes.get(format!("gpu {depth}").as_str()),
+                ) else {
+                    continue;
+                };
+                if gpu > cpu + CANCELLATION_HOLES || gpu_depth > CANCELLATION_DEPTH {
+                    failures.push(format!(
+                        "{} gpu {depth}: holes {:.3}% against the CPU's {:.3}%, depth median {gpu_depth:.1e}",
+                        case.name,
+                        100.0 * gpu,
+                        100.0 * cpu
+                    ));
+                }
+            }
+        }
+        let c = data.conditioning()[0];
+        println!(
+            "{}: κ monomial {:.1e}, Chebyshev {:.1e}, gpu basis {}",
+            case.name,
+            c.monomial,
+            c.chebyshev,
+            ihos_core::policy::f32_basis(c)
+        );
         println!(
             "{}: {:.1?} for every method; {}",
             case.name,

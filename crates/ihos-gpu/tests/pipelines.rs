@@ -6,6 +6,7 @@ use ihos_mesh::{Dataset, builtin};
 fn prepared(ds: &Dataset) -> std::sync::Arc<PreparedDataset> {
     std::sync::Arc::new(PreparedDataset::new(ds.clone()))
 }
+use ihos_core::policy::f32_basis;
 use ihos_core::{Camera, DepthMode, Isovalues, Params, PreparedDataset};
 
 /// dg-flow without its degree-4 and degree-6 cells: hexahedra, tetrahedra and wedges of
@@ -23,14 +24,15 @@ fn only_the_pipelines_of_the_data_are_created_and_each_cell_is_drawn_by_its_own(
     };
     let ds = degrees_3_and_5();
     let mut r = GpuRenderer::new(ctx);
-    let data = r.upload(&prepared(&ds)).unwrap();
+    let prep = prepared(&ds);
+    let data = r.upload(&prep).unwrap();
     let kinds = data.kinds();
     println!("kinds: {kinds:?}");
     assert!(
         kinds.len() >= 4,
         "a mixed-shape, mixed-degree dataset: {kinds:?}"
     );
-    assert!(kinds.iter().all(|&(_, d)| d == 3 || d == 5));
+    assert!(kinds.iter().all(|&(_, d, _)| d == 3 || d == 5));
     assert!(r.pipelines().is_empty(), "uploading creates no pipeline");
     // Isovalues across the range, so that every kind has cells crossing one.
     let [lo, hi] = ds.field_range;
@@ -54,7 +56,7 @@ fn only_the_pipelines_of_the_data_are_created_and_each_cell_is_drawn_by_its_own(
         .unwrap();
     let mut created: Vec<PipelineKey> = r.pipelines().to_vec();
     let mut expected: Vec<PipelineKey> = Vec::new();
-    for &(family, degree) in &kinds {
+    for &(family, degree, basis) in &kinds {
         for stage in [
             Stage::Phase1,
             Stage::Phase2 {
@@ -65,11 +67,12 @@ fn only_the_pipelines_of_the_data_are_created_and_each_cell_is_drawn_by_its_own(
             expected.push(PipelineKey {
                 family,
                 degree,
+                basis,
                 stage,
             });
         }
     }
-    let order = |k: &PipelineKey| (k.family, k.degree, k.stage == Stage::Phase1);
+    let order = |k: &PipelineKey| (k.family, k.degree, k.basis, k.stage == Stage::Phase1);
     created.sort_by_key(order);
     expected.sort_by_key(order);
     assert_eq!(created, expected);
@@ -84,8 +87,10 @@ fn only_the_pipelines_of_the_data_are_created_and_each_cell_is_drawn_by_its_own(
             assert_eq!(info.drawn_by[i], 0);
             continue;
         }
-        let c = &ds.cells[frame.cell[i] as usize];
-        let own = pipeline_code(c.poly.family(), c.poly.degree());
+        let cell = frame.cell[i] as usize;
+        let c = &ds.cells[cell];
+        let basis = f32_basis(prep.conditioning()[cell]);
+        let own = pipeline_code(c.poly.family(), c.poly.degree(), basis);
         assert_eq!(info.drawn_by[i], own, "pixel {i}, cell {}", frame.cell[i]);
         drawn.insert(own);
     }
