@@ -8,6 +8,9 @@ use ihos_core::vec3::{add_scaled, dot, normalize, sub};
 use ihos_core::{Camera, Frame, Params, Projection, Ray, shade};
 use ihos_mesh::fit::equispaced_nodes;
 use ihos_mesh::{Affine, Cell, Dataset, Fitter, Shape};
+use ihos_poly::Poly;
+
+use crate::Rng;
 
 /// What a method must achieve on a case against the analytic reference (fractions of the
 /// reference's covered pixels; depths relative to the dataset's diameter).
@@ -65,7 +68,18 @@ pub struct HardCase {
     pub bounds: Bounds,
     /// Why the bounds are looser than [`STRICT`], where they are: a known limitation, measured.
     pub known: Option<&'static str>,
+    /// Whether the case's monomial terms cancel heavily: the GPU must then stay within
+    /// [`CANCELLATION_HOLES`] of the f64 CPU path's holes, with a median depth error of at most
+    /// [`CANCELLATION_DEPTH`].
+    pub cancellation: bool,
 }
+
+/// On a cancellation case, the most the GPU's holes may exceed the f64 CPU path's (0.5
+/// percentage points).
+pub const CANCELLATION_HOLES: f64 = 0.005;
+
+/// On a cancellation case, the GPU's largest median depth error (of the diameter).
+pub const CANCELLATION_DEPTH: f64 = 1e-5;
 
 impl HardCase {
     /// The analytic reference frame at `size × size`: depth, normal facing the viewer, surface
@@ -192,6 +206,7 @@ fn sphere_case(
         params: Params::default(),
         bounds: STRICT,
         known: None,
+        cancellation: false,
     }
 }
 
@@ -279,6 +294,7 @@ pub fn hard_cases() -> Vec<HardCase> {
             normal_deg: 1.0,
             ..STRICT
         },
+        cancellation: false,
         known: Some(
             "a sphere a tenth of the seed spacing: ε2 (relative to the field's whole range, 3 \
              here) lets |f − iso| ≤ 3e-4 pass while the isovalue is 4e-4, so hits are placed only \
@@ -318,6 +334,7 @@ pub fn hard_cases() -> Vec<HardCase> {
         params: Params::default(),
         bounds: STRICT,
         known: None,
+        cancellation: false,
     });
     // The camera inside the data, looking out at a sphere around it.
     let mut inside = Camera::framing([lo, hi]);
@@ -337,6 +354,7 @@ pub fn hard_cases() -> Vec<HardCase> {
         params: Params::default(),
         bounds: STRICT,
         known: None,
+        cancellation: false,
     });
     // The most isovalues a render takes: concentric spheres, the outermost a ray meets wins.
     let radii: Vec<f64> = (0..ihos_core::MAX_SURFACES)
@@ -371,6 +389,7 @@ pub fn hard_cases() -> Vec<HardCase> {
             depth_f32: 3e-5,
             ..STRICT
         },
+        cancellation: false,
         known: Some(
             "quad depth orders fragments by their quads, not by the surface: where sheets lie \
              closer than a quad's half-size, an inner sheet's quad can be nearer and win (with \
@@ -378,5 +397,251 @@ pub fn hard_cases() -> Vec<HardCase> {
              --depth exact shows the right one on 99.6%)",
         ),
     });
+    out.extend(cancellation_cases());
     out
+}
+
+/// `Tₘ(u)` for `m ≤ n` by the three-term recurrence (stable on `[-1,1]`).
+fn chebyshev_values(n: u32, u: f64) -> Vec<f64> {
+    let mut t = vec![1.0, u];
+    for m in 2..=n as usize {
+        t.push(2.0 * u * t[m - 1] - t[m - 2]);
+    }
+    t.truncate(n as usize + 1);
+    t
+}
+
+/// A Chebyshev series `Σ w·Tₐ(x)T_b(y)T_c(z)`: its terms and degree.
+#[derive(Clone)]
+struct Series {
+    degree: u32,
+    terms: Vec<([u32; 3], f64)>,
+}
+
+impl Series {
+    /// The value at `p`, summed in the Chebyshev form: the reference's evaluation, which never
+    /// sees the monomial coefficients.
+    fn value(&self, p: [f64; 3]) -> f64 {
+        let t = p.map(|u| chebyshev_values(self.degree, u));
+        self.terms
+            .iter()
+            .map(|&([a, b, c], w)| w * t[0][a as usize] * t[1][b as usize] * t[2][c as usize])
+            .sum()
+    }
+
+    /// The series as a polynomial of `family` in monomials, expanded exactly term by term.
+    fn monomials(&self, family: ihos_poly::Family) -> Poly {
+        let t: Vec<Vec<f64>> = (0..=self.degree).map(crate::poly::chebyshev).collect();
+        let get = |m: u32, e: u32| t[m as usize].get(e as usize).copied().unwrap_or(0.0);
+        Poly::from_fn(family, self.degree, |[i, j, k]| {
+            self.terms
+                .iter()
+                .map(|&([a, b, c], w)| w * get(a, i) * get(b, j) * get(c, k))
+                .sum()
+        })
+        .expect("a supported degree")
+    }
+}
+
+/// The first crossing of `f = iso` along `ray` inside the reference element of `shape` (the
+/// world frame: the cell's map is the identity), by sampling `samples` points and bisecting
+/// the first sign change; the normal by central differences.
+fn first_crossing(
+    ray: &Ray,
+    shape: Shape,
+    f: &dyn Fn([f64; 3]) -> f64,
+    iso: f64,
+    samples: u32,
+) -> Option<Hit> {
+    let [t0, t1] = shape.clip_line(ray.origin, ray.dir)?;
+    let t0 = t0.max(0.0);
+    if t1 <= t0 {
+        return None;
+    }
+    let g = |t: f64| f(add_scaled(ray.origin, t, ray.dir)) - iso;
+    let step = (t1 - t0) / f64::from(samples);
+    let (mut a, mut ga) = (t0, g(t0));
+    for k in 1..=samples {
+        let b = t0 + step * f64::from(k);
+        let gb = g(b);
+        if ga == 0.0 || ga * gb < 0.0 {
+            let (mut lo, mut hi, mut glo) = (a, b, ga);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                let gm = g(mid);
+                if (gm < 0.0) == (glo < 0.0) && gm != 0.0 {
+                    (lo, glo) = (mid, gm);
+                } else {
+                    hi = mid;
+                }
+            }
+            let t = 0.5 * (lo + hi);
+            let p = add_scaled(ray.origin, t, ray.dir);
+            let h = 1e-6;
+            let grad = [0, 1, 2].map(|ax| {
+                let (mut q, mut r) = (p, p);
+                q[ax] += h;
+                r[ax] -= h;
+                (f(q) - f(r)) / (2.0 * h)
+            });
+            return Some((t, normalize(grad), 0));
+        }
+        (a, ga) = (b, gb);
+    }
+    None
+}
+
+/// A cancellation case: one cell of `shape`, the identity map, the Chebyshev `series` in
+/// monomials (whose terms cancel), drawn at `iso` against the crossing found in the Chebyshev
+/// form.
+fn cancellation_case(
+    name: &'static str,
+    why: &'static str,
+    shape: Shape,
+    series: Series,
+    iso: f64,
+    seeds: u32,
+    coverage: Option<(f64, &'static str)>,
+) -> HardCase {
+    let poly = series.monomials(shape.family());
+    let identity = Affine {
+        a: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        b: [0.0; 3],
+    };
+    // The field's range as a reader reports it: the values at nodes (a 41³ lattice here).
+    let mut range = [f64::INFINITY, f64::NEG_INFINITY];
+    for k in 0..41u32.pow(3) {
+        let p = [k % 41, (k / 41) % 41, k / 1681].map(|i| f64::from(i) / 20.0 - 1.0);
+        if shape.contains(p, 0.0) {
+            let v = series.value(p);
+            range = [range[0].min(v), range[1].max(v)];
+        }
+    }
+    let cell = Cell::new(shape, identity, poly).expect("the identity is regular");
+    let lo = [-1.0; 3];
+    let hi = [1.0; 3];
+    HardCase {
+        name,
+        why,
+        dataset: Dataset {
+            source: "hard case".into(),
+            field: "f".into(),
+            cells: vec![cell],
+            field_range: range,
+            fit_residual: 0.0,
+            geometry_deviation: 0.0,
+        },
+        isos: vec![iso],
+        camera: Camera::framing([lo, hi]),
+        hit: Box::new(move |ray| first_crossing(ray, shape, &|p| series.value(p), iso, 600)),
+        params: Params {
+            n_s: seeds,
+            ..Params::default()
+        },
+        bounds: Bounds {
+            holes: coverage.map_or(STRICT.holes, |c| c.0),
+            ..STRICT
+        },
+        known: coverage.map(|c| c.1),
+        cancellation: true,
+    }
+}
+
+/// The limitation the cancellation cases with many sheets show on every backend alike.
+const THIN_SHEETS: &str = "sheets closer than the seed spacing (near the cell's faces, where \
+     Chebyshev polynomials oscillate fastest) get no seed: holes on the CPU and the GPU alike \
+     (measured: Q(6) product 1.5% CPU / 1.2% GPU, Q(8) product 6.3% / 4.7%, random Q(7) 2.8% / \
+     2.8%), the coverage the issue on adaptive seeding addresses";
+
+/// `Tₙ(x) + Tₙ(y) + Tₙ(z)`.
+fn chebyshev_sum(n: u32) -> Series {
+    Series {
+        degree: n,
+        terms: vec![([n, 0, 0], 1.0), ([0, n, 0], 1.0), ([0, 0, n], 1.0)],
+    }
+}
+
+/// The heavy-cancellation cases: Chebyshev sums and products and a random Chebyshev series,
+/// degrees 6–10, every family, whose monomial terms reach 10³–10⁸ times the field's range.
+fn cancellation_cases() -> Vec<HardCase> {
+    let mut rng = Rng::new(0xCA_7C);
+    let mut random = Series {
+        degree: 7,
+        terms: Vec::new(),
+    };
+    for [a, b, c] in ihos_poly::exponents(ihos_poly::Family::Q, 7) {
+        let sign = if rng.unit() < 0.5 { -1.0 } else { 1.0 };
+        random
+            .terms
+            .push(([a, b, c], sign * 10f64.powf(-8.0 * rng.unit())));
+    }
+    let mut cases = vec![
+        cancellation_case(
+            "cancel-sum-q8",
+            "T₈(x)+T₈(y)+T₈(z) on a Q(8) hexahedron: monomial terms up to 1.7e3 times the range",
+            Shape::Hexahedron,
+            chebyshev_sum(8),
+            0.5,
+            8000,
+            None,
+        ),
+        cancellation_case(
+            "cancel-sum-p10",
+            "T₁₀(x)+T₁₀(y)+T₁₀(z) on a P(10) tetrahedron",
+            Shape::Tetrahedron,
+            chebyshev_sum(10),
+            0.5,
+            8000,
+            None,
+        ),
+        cancellation_case(
+            "cancel-sum-w8",
+            "T₈(x)+T₈(y)+T₈(z) on a W(8) wedge",
+            Shape::Wedge,
+            chebyshev_sum(8),
+            0.5,
+            8000,
+            None,
+        ),
+        cancellation_case(
+            "cancel-product-q6",
+            "T₆(x)·T₆(y)·T₆(z) on a Q(6) hexahedron: monomial terms up to 10⁶ times the range",
+            Shape::Hexahedron,
+            Series {
+                degree: 6,
+                terms: vec![([6, 6, 6], 1.0)],
+            },
+            0.3,
+            8000,
+            Some((0.025, THIN_SHEETS)),
+        ),
+        cancellation_case(
+            "cancel-product-q8",
+            "T₈(x)·T₈(y)·T₈(z) on a Q(8) hexahedron: monomial terms up to 10⁸ times the range",
+            Shape::Hexahedron,
+            Series {
+                degree: 8,
+                terms: vec![([8, 8, 8], 1.0)],
+            },
+            0.3,
+            8000,
+            Some((0.08, THIN_SHEETS)),
+        ),
+        cancellation_case(
+            "cancel-random-q7",
+            "512 Chebyshev terms of random sign and magnitudes 1e-8..1 on a Q(7) hexahedron: \
+             monomial coefficients spanning 1e-8..1e6",
+            Shape::Hexahedron,
+            random,
+            0.0,
+            1000,
+            Some((0.04, THIN_SHEETS)),
+        ),
+    ];
+    // Newton stops within ε2 of the isovalue, and where this field's gradient along the ray
+    // is small that leaves 3e-8 of the diameter in f64 (measured 3.3e-8, quad depth).
+    if let Some(random) = cases.last_mut() {
+        random.bounds.depth_f64 = 1e-7;
+    }
+    cases
 }
