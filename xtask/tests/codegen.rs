@@ -17,7 +17,8 @@ fn generated_files_are_up_to_date() {
 #[test]
 fn every_generated_file_starts_with_the_header() {
     let outputs = codegen::generate(&codegen::workspace_root()).unwrap();
-    assert_eq!(outputs.len(), 2 * 30 + 3);
+    // Per (family, degree): the monomial and Chebyshev WGSL modules and the Rust module.
+    assert_eq!(outputs.len(), 3 * 30 + 3);
     for o in &outputs {
         let first = o.contents.lines().next().unwrap();
         assert_eq!(
@@ -55,7 +56,11 @@ fn committed_wgsl_modules_validate_with_naga() {
         }
         count += 1;
     }
-    assert_eq!(count, 30);
+    assert_eq!(
+        count,
+        2 * 30,
+        "a monomial and a Chebyshev module per (family, degree)"
+    );
 }
 
 const COMMON: &str = "@group(0) @binding(0) var<storage, read> coeffs: array<f32>;\n";

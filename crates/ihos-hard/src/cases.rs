@@ -1,0 +1,797 @@
+//! The catalogue (`docs/hard-cases.md`): datasets built from analytic fields whose
+//! isosurfaces have an independent reference — closed-form ray intersections, or the first
+//! crossing of the field's Chebyshev form along each ray — each with the camera that shows the
+//! difficulty and the bounds every method must meet.
+
+use ihos_core::shade::{BACKGROUND, palette_color};
+use ihos_core::vec3::{add_scaled, dot, normalize, sub};
+use ihos_core::{Camera, Frame, Params, Projection, Ray, shade};
+use ihos_mesh::fit::equispaced_nodes;
+use ihos_mesh::{Affine, Cell, Dataset, Fitter, Shape};
+use ihos_poly::Poly;
+
+/// What a method must achieve on a case against the analytic reference (fractions of the
+/// reference's covered pixels; depths relative to the dataset's diameter).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bounds {
+    /// Largest fraction of holes.
+    pub holes: f64,
+    /// Largest fraction of false hits.
+    pub false_hits: f64,
+    /// Largest median depth error in f64 (the CPU backends).
+    pub depth_f64: f64,
+    /// Largest median depth error in f32 (the GPU backend).
+    pub depth_f32: f64,
+    /// Largest median normal error, degrees.
+    pub normal_deg: f64,
+    /// Least fraction of the pixels both hit where the surface (isovalue) agrees, in quad-depth
+    /// mode (exact depth and the exact renderer must agree on 99%).
+    pub quad_surfaces: f64,
+}
+
+/// The bounds of a well-posed case: what the friendly scenes meet.
+pub const STRICT: Bounds = Bounds {
+    holes: 0.005,
+    false_hits: 0.005,
+    depth_f64: 1e-8,
+    depth_f32: 1e-6,
+    normal_deg: 0.5,
+    quad_surfaces: 0.99,
+};
+
+/// The first hit along a ray: distance, unit normal (any sign), surface index.
+pub type Hit = (f64, [f64; 3], u8);
+
+/// A case's analytic first hit of a ray.
+pub type FirstHit = Box<dyn Fn(&Ray) -> Option<Hit> + Sync>;
+
+/// One hard case.
+pub struct HardCase {
+    /// Short name (the catalogue's row).
+    pub name: &'static str,
+    /// Why it is hard.
+    pub why: &'static str,
+    /// The data: the analytic field represented exactly by the cells' polynomials.
+    pub dataset: Dataset,
+    /// The isovalues drawn.
+    pub isos: Vec<f64>,
+    /// The camera.
+    pub camera: Camera,
+    /// The analytic first hit of a ray, the reference.
+    pub hit: FirstHit,
+    /// The parameters of the iHOS method (the paper's unless the case needs fewer seeds to stay
+    /// within the test suite's time).
+    pub params: Params,
+    /// What every method must meet.
+    pub bounds: Bounds,
+    /// Why the bounds are looser than [`STRICT`], where they are: a known limitation, measured.
+    pub known: Option<&'static str>,
+    /// Whether the case's monomial terms cancel heavily: the GPU must then stay within
+    /// [`CANCELLATION_HOLES`] of the f64 CPU path's holes, with a median depth error of at most
+    /// [`CANCELLATION_DEPTH`].
+    pub cancellation: bool,
+}
+
+/// On a cancellation case, the most the GPU's holes may exceed the f64 CPU path's (0.5
+/// percentage points).
+pub const CANCELLATION_HOLES: f64 = 0.005;
+
+/// On a cancellation case, the GPU's largest median depth error (of the diameter).
+pub const CANCELLATION_DEPTH: f64 = 1e-5;
+
+impl HardCase {
+    /// The analytic reference frame at `size × size`: depth, normal facing the viewer, surface
+    /// and colour shaded as the renderers shade; `cell` is not known (`u32::MAX`).
+    ///
+    /// # Panics
+    /// For a size outside `1..=16384`.
+    pub fn reference(&self, size: u32) -> Frame {
+        let mut frame = Frame::new(size, size, BACKGROUND).expect("a valid size");
+        for y in 0..size {
+            for x in 0..size {
+                let ray = self.camera.ray(x, y, size, size);
+                if let Some((t, n, s)) = (self.hit)(&ray) {
+                    let i = (y * size + x) as usize;
+                    let n = if dot(n, ray.dir) > 0.0 {
+                        n.map(|c| -c)
+                    } else {
+                        n
+                    };
+                    frame.depth[i] = t;
+                    frame.normal[i] = n.map(|c| c as f32);
+                    frame.surface[i] = s;
+                    frame.color[i] = shade(palette_color(usize::from(s)), n, ray.dir);
+                }
+            }
+        }
+        frame
+    }
+}
+
+/// Hexahedra tiling `[lo, hi]` in `k³` cells, each carrying the degree-`n` polynomial that
+/// interpolates `f` at its equispaced nodes (exact when `f` is a polynomial of degree ≤ `n` in
+/// each variable); every other cell's local frame is reflected, as real meshes' are. The field
+/// range is that of the nodal values.
+///
+/// # Panics
+/// When the fit fails (a degree outside 1..=10).
+pub fn hex_grid(
+    f: &dyn Fn([f64; 3]) -> f64,
+    n: u32,
+    lo: [f64; 3],
+    hi: [f64; 3],
+    k: u32,
+) -> Dataset {
+    let nodes = equispaced_nodes(Shape::Hexahedron, n);
+    let fitter = Fitter::new(Shape::Hexahedron, n, &nodes).expect("a supported degree");
+    let mut cells = Vec::new();
+    let mut range = [f64::INFINITY, f64::NEG_INFINITY];
+    let step = [0, 1, 2].map(|a| (hi[a] - lo[a]) / f64::from(k));
+    for c in 0..k * k * k {
+        let idx = [c % k, (c / k) % k, c / (k * k)];
+        let mut a = [[0.0; 3]; 3];
+        for d in 0..3 {
+            a[d][d] = 0.5 * step[d];
+        }
+        if c % 2 == 1 {
+            a[0][0] = -a[0][0];
+        }
+        let b = [0, 1, 2].map(|d| lo[d] + (f64::from(idx[d]) + 0.5) * step[d]);
+        let to_world = Affine { a, b };
+        let values: Vec<f64> = nodes.iter().map(|&l| f(to_world.apply(l))).collect();
+        for &v in &values {
+            range = [range[0].min(v), range[1].max(v)];
+        }
+        let poly = fitter.fit(&values).expect("a fit").poly;
+        cells.push(Cell::new(Shape::Hexahedron, to_world, poly).expect("a regular cell"));
+    }
+    Dataset {
+        source: "hard case".into(),
+        field: "f".into(),
+        cells,
+        field_range: range,
+        fit_residual: 0.0,
+        geometry_deviation: 0.0,
+    }
+}
+
+/// The first `t > 0` with `|o + t·d − c| = r` (unit `d`).
+pub fn ray_sphere(ray: &Ray, c: [f64; 3], r: f64) -> Option<f64> {
+    let oc = sub(ray.origin, c);
+    let b = dot(oc, ray.dir);
+    let q = dot(oc, oc) - r * r;
+    let disc = b * b - q;
+    if disc < 0.0 {
+        return None;
+    }
+    let s = disc.sqrt();
+    // The stable pair of roots of t² + 2bt + q.
+    let t1 = if b > 0.0 { -b - s } else { -b + s };
+    let t2 = if t1 != 0.0 { q / t1 } else { 0.0 };
+    let (near, far) = if t1 < t2 { (t1, t2) } else { (t2, t1) };
+    [near, far].into_iter().find(|&t| t > 0.0)
+}
+
+/// Whether `p` lies in the box `[lo, hi]`.
+fn in_box(p: [f64; 3], lo: [f64; 3], hi: [f64; 3]) -> bool {
+    (0..3).all(|a| p[a] >= lo[a] && p[a] <= hi[a])
+}
+
+/// A sphere case: `f = scale·|p − c|² + offset`, iso at radius `r`, cells of `[c − h, c + h]`.
+fn sphere_case(
+    name: &'static str,
+    why: &'static str,
+    c: [f64; 3],
+    r: f64,
+    h: f64,
+    (scale, offset): (f64, f64),
+) -> HardCase {
+    let (lo, hi) = (c.map(|x| x - h), c.map(|x| x + h));
+    let f = move |p: [f64; 3]| {
+        let d = sub(p, c);
+        scale * dot(d, d) + offset
+    };
+    HardCase {
+        name,
+        why,
+        dataset: hex_grid(&f, 4, lo, hi, 2),
+        isos: vec![scale * r * r + offset],
+        camera: Camera::framing([lo, hi]),
+        hit: Box::new(move |ray| {
+            let t = ray_sphere(ray, c, r)?;
+            Some((t, normalize(sub(add_scaled(ray.origin, t, ray.dir), c)), 0))
+        }),
+        params: Params::default(),
+        bounds: STRICT,
+        known: None,
+        cancellation: false,
+    }
+}
+
+/// Every case of the catalogue.
+pub fn hard_cases() -> Vec<HardCase> {
+    let mut out = vec![
+        sphere_case(
+            "far-from-origin",
+            "cells at 10⁶ from the origin, of size 1: world coordinates keep 10 digits less",
+            [1e6, -2e6, 3e6],
+            1.0,
+            1.5,
+            (1.0, 0.0),
+        ),
+        sphere_case(
+            "tiny-cells",
+            "cells of size 1e-6: every length in the pipeline is 10⁶ times smaller",
+            [0.0; 3],
+            1e-6,
+            1.5e-6,
+            (1.0, 0.0),
+        ),
+        sphere_case(
+            "field-scale-1e30",
+            "field values near 1e30: squares of values overflow f64, f32 overflows outright",
+            [0.0; 3],
+            1.0,
+            1.5,
+            (1e30, 0.0),
+        ),
+        sphere_case(
+            "large-offset",
+            "a constant 1e8 plus an O(1) variation: the isovalue differs from the field in the 9th digit",
+            [0.0; 3],
+            1.0,
+            1.5,
+            (1.0, 1e8),
+        ),
+        sphere_case(
+            "field-scale-1e-30",
+            "field values near 1e-30: gradients and tolerances underflow f32",
+            [0.0; 3],
+            1.0,
+            1.5,
+            (1e-30, 0.0),
+        ),
+    ];
+    // The isovalue just above the field's minimum: a sphere far smaller than the seed spacing,
+    // in the middle of one cell.
+    let r = 0.02;
+    let (lo, hi) = ([-1.0; 3], [1.0; 3]);
+    let centre = [0.5; 3];
+    let bowl = move |p: [f64; 3]| {
+        let d = sub(p, centre);
+        dot(d, d)
+    };
+    let close = Camera::framing([centre.map(|x| x - r), centre.map(|x| x + r)]);
+    out.push(HardCase {
+        name: "near-extremum",
+        why: "the isovalue 4e-4 above the cell's minimum 0: a sphere of radius 0.02 in a cell of \
+              size 1, a tenth of the seed spacing",
+        dataset: hex_grid(&bowl, 4, lo, hi, 2),
+        isos: vec![r * r],
+        camera: close,
+        hit: Box::new(move |ray| {
+            let t = ray_sphere(ray, centre, r)?;
+            Some((
+                t,
+                normalize(sub(add_scaled(ray.origin, t, ray.dir), centre)),
+                0,
+            ))
+        }),
+        // Every seed of the cell lands on the sphere and its quad covers the whole close-up
+        // view: fewer seeds than the paper's keep the suite fast.
+        params: Params {
+            n_s: 216,
+            ..Params::default()
+        },
+        // Measured: holes 6.9% on the CPU and 0.8% on the GPU, no false hits, median depth
+        // error 6e-5 (CPU) and 1.3e-4 (GPU) of the diameter.
+        bounds: Bounds {
+            holes: 0.1,
+            depth_f64: 1e-4,
+            depth_f32: 2e-4,
+            normal_deg: 1.0,
+            ..STRICT
+        },
+        cancellation: false,
+        known: Some(
+            "a sphere a tenth of the seed spacing: ε2 (relative to the field's whole range, 3 \
+             here) lets |f − iso| ≤ 3e-4 pass while the isovalue is 4e-4, so hits are placed only \
+             to the convergence test's step (1e-3 local): depth errors of 1e-4 of the diameter; \
+             7% holes on the CPU, 0.8% on the GPU at 216 seeds; the exact renderer is right",
+        ),
+    });
+    let f = |p: [f64; 3]| dot(p, p);
+    // A cone x² + y² − z² = 0: the gradient vanishes at its apex, on the surface.
+    let cone = |p: [f64; 3]| p[0] * p[0] + p[1] * p[1] - p[2] * p[2];
+    out.push(HardCase {
+        name: "cone-apex",
+        why: "a critical point on the surface: ∇f = 0 at the cone's apex, Newton steps divide by it",
+        dataset: hex_grid(&cone, 4, lo, hi, 2),
+        isos: vec![0.0],
+        camera: Camera::framing([lo, hi]),
+        hit: Box::new(move |ray| {
+            let (o, d) = (ray.origin, ray.dir);
+            // (o + t d)ₓ² + (o + t d)ᵧ² − (o + t d)_z² = 0: a t² + 2 b t + c = 0.
+            let a = d[0] * d[0] + d[1] * d[1] - d[2] * d[2];
+            let b = o[0] * d[0] + o[1] * d[1] - o[2] * d[2];
+            let c = o[0] * o[0] + o[1] * o[1] - o[2] * o[2];
+            let mut roots = Vec::new();
+            if a.abs() < 1e-14 {
+                roots.push(-c / (2.0 * b));
+            } else if b * b - a * c >= 0.0 {
+                let s = (b * b - a * c).sqrt();
+                roots.extend([(-b - s) / a, (-b + s) / a]);
+            }
+            roots.sort_by(f64::total_cmp);
+            let t = roots
+                .into_iter()
+                .find(|&t| t > 0.0 && in_box(add_scaled(o, t, d), lo, hi))?;
+            let p = add_scaled(o, t, d);
+            Some((t, normalize([p[0], p[1], -p[2]]), 0))
+        }),
+        params: Params::default(),
+        bounds: STRICT,
+        known: None,
+        cancellation: false,
+    });
+    // The camera inside the data, looking out at a sphere around it.
+    let mut inside = Camera::framing([lo, hi]);
+    inside.eye = [0.0, 0.0, 0.1];
+    inside.target = [1.0, 0.3, 0.2];
+    inside.projection = Projection::Perspective { fov_y: 70.0 };
+    out.push(HardCase {
+        name: "camera-inside",
+        why: "the eye inside the data: cells and quads cross the near plane, rays start in a cell",
+        dataset: hex_grid(&f, 4, lo, hi, 2),
+        isos: vec![0.81],
+        camera: inside,
+        hit: Box::new(move |ray| {
+            let t = ray_sphere(ray, [0.0; 3], 0.9)?;
+            Some((t, normalize(add_scaled(ray.origin, t, ray.dir)), 0))
+        }),
+        params: Params::default(),
+        bounds: STRICT,
+        known: None,
+        cancellation: false,
+    });
+    // The most isovalues a render takes: concentric spheres, the outermost a ray meets wins.
+    let radii: Vec<f64> = (0..ihos_core::MAX_SURFACES)
+        .map(|k| 0.1 + 0.8 * k as f64 / ihos_core::MAX_SURFACES as f64)
+        .collect();
+    let isos: Vec<f64> = radii.iter().map(|r| r * r).collect();
+    out.push(HardCase {
+        name: "254-isovalues",
+        why: "the most surfaces a frame can name, 0.003 apart: quads of neighbouring sheets overlap",
+        dataset: hex_grid(&f, 4, lo, hi, 1),
+        isos,
+        camera: Camera::framing([lo, hi]),
+        hit: Box::new(move |ray| {
+            let (k, t) = radii
+                .iter()
+                .enumerate()
+                .rev()
+                .find_map(|(k, &r)| ray_sphere(ray, [0.0; 3], r).map(|t| (k, t)))?;
+            let n = normalize(add_scaled(ray.origin, t, ray.dir));
+            Some((t, n, k as u8))
+        }),
+        params: Params {
+            n_s: 27,
+            ..Params::default()
+        },
+        // Measured: 79% of the pixels show the right sheet in quad depth, 99.6% in exact depth;
+        // median depth error 6e-6 (the Newton steps stop within ε2 of sheets 0.003 apart), 2e-5
+        // in quad depth (the wrong sheets).
+        bounds: Bounds {
+            quad_surfaces: 0.75,
+            depth_f64: 3e-5,
+            depth_f32: 3e-5,
+            ..STRICT
+        },
+        cancellation: false,
+        known: Some(
+            "quad depth orders fragments by their quads, not by the surface: where sheets lie \
+             closer than a quad's half-size, an inner sheet's quad can be nearer and win (with \
+             27 seeds in one cell, a fifth of the pixels show a sheet behind the right one; \
+             --depth exact shows the right one on 99.6%)",
+        ),
+    });
+    out.extend(geometry_cases());
+    out.extend(cancellation_cases());
+    out
+}
+
+/// The first `t > 0` where `ray` meets the plane `n·p = c` inside the box `[lo, hi]`.
+fn ray_plane(ray: &Ray, n: [f64; 3], c: f64, (lo, hi): ([f64; 3], [f64; 3])) -> Option<Hit> {
+    let nd = dot(n, ray.dir);
+    if nd == 0.0 {
+        return None;
+    }
+    let t = (c - dot(n, ray.origin)) / nd;
+    (t > 0.0 && in_box(add_scaled(ray.origin, t, ray.dir), lo, hi)).then(|| (t, normalize(n), 0))
+}
+
+/// A plane case: the field `f = n·p` (or `g(n·p)`, see `field`) on `k³` hexahedra of degree
+/// `degree` over `[lo, hi]`, drawn at `iso`, whose surface is the plane `n·p = c`.
+struct PlaneCase {
+    name: &'static str,
+    why: &'static str,
+    field: Box<dyn Fn([f64; 3]) -> f64>,
+    degree: u32,
+    k: u32,
+    bounds_box: ([f64; 3], [f64; 3]),
+    iso: f64,
+    plane: ([f64; 3], f64),
+    camera: Option<Camera>,
+}
+
+impl PlaneCase {
+    fn build(self) -> HardCase {
+        let (lo, hi) = self.bounds_box;
+        let (n, c) = self.plane;
+        HardCase {
+            name: self.name,
+            why: self.why,
+            dataset: hex_grid(&*self.field, self.degree, lo, hi, self.k),
+            isos: vec![self.iso],
+            camera: self.camera.unwrap_or_else(|| Camera::framing([lo, hi])),
+            hit: Box::new(move |ray| ray_plane(ray, n, c, (lo, hi))),
+            params: Params::default(),
+            bounds: STRICT,
+            known: None,
+            cancellation: false,
+        }
+    }
+}
+
+/// Cases of geometry and view: surfaces on shared faces and through a shared vertex, slivers,
+/// a triple root (a vanishing gradient all over the surface), grazing rays, a field of view
+/// near zero.
+fn geometry_cases() -> Vec<HardCase> {
+    let unit = ([-1.0; 3], [1.0; 3]);
+    let mut out = vec![
+        PlaneCase {
+            name: "on-shared-faces",
+            why: "the surface x = 0 lies exactly on the faces four cells share: both sides claim it",
+            field: Box::new(|p| p[0]),
+            degree: 2,
+            k: 2,
+            bounds_box: unit,
+            iso: 0.0,
+            plane: ([1.0, 0.0, 0.0], 0.0),
+            camera: None,
+        }
+        .build(),
+        PlaneCase {
+            name: "through-vertex",
+            why: "the plane x + y + z = 0 passes through the vertex all eight cells share and cuts \
+                  their edges",
+            field: Box::new(|p| p[0] + p[1] + p[2]),
+            degree: 2,
+            k: 2,
+            bounds_box: unit,
+            iso: 0.0,
+            plane: ([1.0, 1.0, 1.0], 0.0),
+            camera: None,
+        }
+        .build(),
+        PlaneCase {
+            name: "slivers",
+            why: "cells of 1 × 1 × 1e-4 (aspect 10⁴): local coordinates stretch one axis 10⁴ times",
+            field: Box::new(|p| p[2]),
+            degree: 2,
+            k: 2,
+            bounds_box: ([-1.0, -1.0, -1e-4], [1.0, 1.0, 1e-4]),
+            iso: 5e-5,
+            plane: ([0.0, 0.0, 1.0], 5e-5),
+            camera: None,
+        }
+        .build(),
+        PlaneCase {
+            name: "flat-gradient",
+            why: "f = (z − 0.3)³ at 0: a triple root, ∇f = 0 everywhere on the surface",
+            field: Box::new(|p| (p[2] - 0.3).powi(3)),
+            degree: 3,
+            k: 2,
+            bounds_box: unit,
+            iso: 0.0,
+            plane: ([0.0, 0.0, 1.0], 0.3),
+            camera: None,
+        }
+        .build(),
+    ];
+    // Rays that meet the plane z = 0.3 at under a degree, from an eye just above it.
+    let grazing = Camera {
+        eye: [-4.0, 0.1, 0.35],
+        target: [0.0, 0.0, 0.3],
+        up: [0.0, 0.0, 1.0],
+        projection: Projection::Perspective { fov_y: 2.0 },
+    };
+    out.push(
+        PlaneCase {
+            name: "grazing-rays",
+            why: "the eye 0.05 above the plane z = 0.3, 3 to 5 from it: rays meet it at 0.6°–1°",
+            field: Box::new(|p| p[2]),
+            degree: 2,
+            k: 2,
+            bounds_box: unit,
+            iso: 0.3,
+            plane: ([0.0, 0.0, 1.0], 0.3),
+            camera: Some(grazing),
+        }
+        .build(),
+    );
+    // A sphere seen through a field of view of 0.01°, from about 10⁴ diameters away.
+    let mut narrow = sphere_case(
+        "fov-near-zero",
+        "a field of view of 0.01°: the eye 2·10⁴ diameters away, rays almost parallel",
+        [0.0; 3],
+        1.0,
+        1.5,
+        (1.0, 0.0),
+    );
+    let fov_y: f64 = 0.01;
+    let distance = 1.05 * 1.5 * 3f64.sqrt() / (0.5 * fov_y.to_radians()).sin();
+    let dir = normalize([1.0, -1.3, 0.9]);
+    narrow.camera = Camera {
+        eye: dir.map(|d| d * distance),
+        target: [0.0; 3],
+        up: [0.0, 0.0, 1.0],
+        projection: Projection::Perspective { fov_y },
+    };
+    out.push(narrow);
+    out
+}
+
+/// `Tₘ(u)` for `m ≤ n` by the three-term recurrence (stable on `[-1,1]`).
+fn chebyshev_values(n: u32, u: f64) -> Vec<f64> {
+    let mut t = vec![1.0, u];
+    for m in 2..=n as usize {
+        t.push(2.0 * u * t[m - 1] - t[m - 2]);
+    }
+    t.truncate(n as usize + 1);
+    t
+}
+
+/// A Chebyshev series `Σ w·Tₐ(x)T_b(y)T_c(z)`: its terms and degree.
+#[derive(Clone)]
+struct Series {
+    degree: u32,
+    terms: Vec<([u32; 3], f64)>,
+}
+
+impl Series {
+    /// The value at `p`, summed in the Chebyshev form: the reference's evaluation, which never
+    /// sees the monomial coefficients.
+    fn value(&self, p: [f64; 3]) -> f64 {
+        let t = p.map(|u| chebyshev_values(self.degree, u));
+        self.terms
+            .iter()
+            .map(|&([a, b, c], w)| w * t[0][a as usize] * t[1][b as usize] * t[2][c as usize])
+            .sum()
+    }
+
+    /// The series as a polynomial of `family` in monomials, expanded exactly term by term.
+    fn monomials(&self, family: ihos_poly::Family) -> Poly {
+        let t: Vec<Vec<f64>> = (0..=self.degree)
+            .map(ihos_poly::chebyshev::monomials_of)
+            .collect();
+        let get = |m: u32, e: u32| t[m as usize].get(e as usize).copied().unwrap_or(0.0);
+        Poly::from_fn(family, self.degree, |[i, j, k]| {
+            self.terms
+                .iter()
+                .map(|&([a, b, c], w)| w * get(a, i) * get(b, j) * get(c, k))
+                .sum()
+        })
+        .expect("a supported degree")
+    }
+}
+
+/// The first crossing of `f = iso` along `ray` inside the reference element of `shape` (the
+/// world frame: the cell's map is the identity), by sampling `samples` points and bisecting
+/// the first sign change; the normal by central differences.
+fn first_crossing(
+    ray: &Ray,
+    shape: Shape,
+    f: &dyn Fn([f64; 3]) -> f64,
+    iso: f64,
+    samples: u32,
+) -> Option<Hit> {
+    let [t0, t1] = shape.clip_line(ray.origin, ray.dir)?;
+    let t0 = t0.max(0.0);
+    if t1 <= t0 {
+        return None;
+    }
+    let g = |t: f64| f(add_scaled(ray.origin, t, ray.dir)) - iso;
+    let step = (t1 - t0) / f64::from(samples);
+    let (mut a, mut ga) = (t0, g(t0));
+    for k in 1..=samples {
+        let b = t0 + step * f64::from(k);
+        let gb = g(b);
+        if ga == 0.0 || ga * gb < 0.0 {
+            let (mut lo, mut hi, mut glo) = (a, b, ga);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                let gm = g(mid);
+                if (gm < 0.0) == (glo < 0.0) && gm != 0.0 {
+                    (lo, glo) = (mid, gm);
+                } else {
+                    hi = mid;
+                }
+            }
+            let t = 0.5 * (lo + hi);
+            let p = add_scaled(ray.origin, t, ray.dir);
+            let h = 1e-6;
+            let grad = [0, 1, 2].map(|ax| {
+                let (mut q, mut r) = (p, p);
+                q[ax] += h;
+                r[ax] -= h;
+                (f(q) - f(r)) / (2.0 * h)
+            });
+            return Some((t, normalize(grad), 0));
+        }
+        (a, ga) = (b, gb);
+    }
+    None
+}
+
+/// A cancellation case: one cell of `shape`, the identity map, the Chebyshev `series` in
+/// monomials (whose terms cancel), drawn at `iso` against the crossing found in the Chebyshev
+/// form.
+fn cancellation_case(
+    name: &'static str,
+    why: &'static str,
+    shape: Shape,
+    series: Series,
+    iso: f64,
+    seeds: u32,
+    coverage: Option<(f64, &'static str)>,
+) -> HardCase {
+    let poly = series.monomials(shape.family());
+    let identity = Affine {
+        a: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        b: [0.0; 3],
+    };
+    // The field's range as a reader reports it: the values at nodes (a 41³ lattice here).
+    let mut range = [f64::INFINITY, f64::NEG_INFINITY];
+    for k in 0..41u32.pow(3) {
+        let p = [k % 41, (k / 41) % 41, k / 1681].map(|i| f64::from(i) / 20.0 - 1.0);
+        if shape.contains(p, 0.0) {
+            let v = series.value(p);
+            range = [range[0].min(v), range[1].max(v)];
+        }
+    }
+    let cell = Cell::new(shape, identity, poly).expect("the identity is regular");
+    let lo = [-1.0; 3];
+    let hi = [1.0; 3];
+    HardCase {
+        name,
+        why,
+        dataset: Dataset {
+            source: "hard case".into(),
+            field: "f".into(),
+            cells: vec![cell],
+            field_range: range,
+            fit_residual: 0.0,
+            geometry_deviation: 0.0,
+        },
+        isos: vec![iso],
+        camera: Camera::framing([lo, hi]),
+        hit: Box::new(move |ray| first_crossing(ray, shape, &|p| series.value(p), iso, 600)),
+        params: Params {
+            n_s: seeds,
+            ..Params::default()
+        },
+        bounds: Bounds {
+            holes: coverage.map_or(STRICT.holes, |c| c.0),
+            ..STRICT
+        },
+        known: coverage.map(|c| c.1),
+        cancellation: true,
+    }
+}
+
+/// The limitation the cancellation cases with many sheets show on every backend alike.
+const THIN_SHEETS: &str = "sheets closer than the seed spacing (near the cell's faces, where \
+     Chebyshev polynomials oscillate fastest) get no seed: holes on the CPU and the GPU alike \
+     (measured: Q(6) product 1.5% CPU / 1.2% GPU, Q(8) product 6.3% / 4.7%, random Q(7) 2.8% / \
+     2.8%), the coverage the issue on adaptive seeding addresses";
+
+/// `Tₙ(x) + Tₙ(y) + Tₙ(z)`.
+fn chebyshev_sum(n: u32) -> Series {
+    Series {
+        degree: n,
+        terms: vec![([n, 0, 0], 1.0), ([0, n, 0], 1.0), ([0, 0, n], 1.0)],
+    }
+}
+
+/// The heavy-cancellation cases: Chebyshev sums and products and a random Chebyshev series,
+/// degrees 6–10, every family, whose monomial terms reach 10³–10⁸ times the field's range.
+fn cancellation_cases() -> Vec<HardCase> {
+    // Magnitudes 10^(−8·frac(kφ)) and signs from frac(k√2): a fixed low-discrepancy sequence.
+    let frac = |x: f64| x - x.floor();
+    let golden = 0.5 * (1.0 + 5f64.sqrt());
+    let random = Series {
+        degree: 7,
+        terms: ihos_poly::exponents(ihos_poly::Family::Q, 7)
+            .enumerate()
+            .map(|(k, e)| {
+                let k = k as f64 + 1.0;
+                let sign = if frac(k * 2f64.sqrt()) < 0.5 {
+                    -1.0
+                } else {
+                    1.0
+                };
+                (e, sign * 10f64.powf(-8.0 * frac(k * golden)))
+            })
+            .collect(),
+    };
+    let mut cases = vec![
+        cancellation_case(
+            "cancel-sum-q8",
+            "T₈(x)+T₈(y)+T₈(z) on a Q(8) hexahedron: monomial terms up to 1.7e3 times the range",
+            Shape::Hexahedron,
+            chebyshev_sum(8),
+            0.5,
+            8000,
+            None,
+        ),
+        cancellation_case(
+            "cancel-sum-p10",
+            "T₁₀(x)+T₁₀(y)+T₁₀(z) on a P(10) tetrahedron",
+            Shape::Tetrahedron,
+            chebyshev_sum(10),
+            0.5,
+            8000,
+            None,
+        ),
+        cancellation_case(
+            "cancel-sum-w8",
+            "T₈(x)+T₈(y)+T₈(z) on a W(8) wedge",
+            Shape::Wedge,
+            chebyshev_sum(8),
+            0.5,
+            8000,
+            None,
+        ),
+        cancellation_case(
+            "cancel-product-q6",
+            "T₆(x)·T₆(y)·T₆(z) on a Q(6) hexahedron: monomial terms up to 10⁶ times the range",
+            Shape::Hexahedron,
+            Series {
+                degree: 6,
+                terms: vec![([6, 6, 6], 1.0)],
+            },
+            0.3,
+            8000,
+            Some((0.025, THIN_SHEETS)),
+        ),
+        cancellation_case(
+            "cancel-product-q8",
+            "T₈(x)·T₈(y)·T₈(z) on a Q(8) hexahedron: monomial terms up to 10⁸ times the range",
+            Shape::Hexahedron,
+            Series {
+                degree: 8,
+                terms: vec![([8, 8, 8], 1.0)],
+            },
+            0.3,
+            8000,
+            Some((0.08, THIN_SHEETS)),
+        ),
+        cancellation_case(
+            "cancel-random-q7",
+            "512 Chebyshev terms of scattered sign and magnitudes 1e-8..1 on a Q(7) \
+             hexahedron: monomial coefficients spanning 1e-8..1e6",
+            Shape::Hexahedron,
+            random,
+            0.0,
+            1000,
+            Some((0.04, THIN_SHEETS)),
+        ),
+    ];
+    // Newton stops within ε2 of the isovalue, and where this field's gradient along the ray
+    // is small that leaves 3e-8 of the diameter in f64 (measured 3.3e-8, quad depth).
+    if let Some(random) = cases.last_mut() {
+        random.bounds.depth_f64 = 1e-7;
+    }
+    cases
+}

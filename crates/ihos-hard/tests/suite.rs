@@ -1,0 +1,35 @@
+//! The hard-case suite (`docs/hard-cases.md`): every case of the catalogue on every method —
+//! the exact renderer, iHOS on the CPU and on the GPU (lavapipe in CI), both depth modes —
+//! against its independent reference, with the case's bounds; and no NaN or infinity in any
+//! output. `cargo test -p ihos-hard -- --nocapture` prints the catalogue's table.
+
+use ihos_gpu::GpuRenderer;
+use ihos_hard::{TABLE_HEADER, hard_cases, run_case};
+
+const SIZE: u32 = 96;
+
+#[test]
+fn every_hard_case_meets_its_bounds_on_every_method() {
+    let mut gpu = ihos_testkit::gpu_context().map(GpuRenderer::new);
+    let mut failures = Vec::new();
+    println!("{TABLE_HEADER}");
+    for case in hard_cases() {
+        let started = std::time::Instant::now();
+        let run = run_case(&case, SIZE, gpu.as_mut()).unwrap_or_else(|e| panic!("{e}"));
+        for row in &run.rows {
+            println!("{}", row.table_line(case.name));
+        }
+        println!(
+            "{}: {:.1?} for every method; {}",
+            case.name,
+            started.elapsed(),
+            case.known.unwrap_or("strict bounds")
+        );
+        failures.extend(run.failures);
+    }
+    assert!(
+        failures.is_empty(),
+        "outside their bounds:\n{}",
+        failures.join("\n")
+    );
+}
