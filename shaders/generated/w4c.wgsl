@@ -45,7 +45,8 @@ struct CellData {
     base: u32,
     // The cell's index in the whole dataset (what the frame's cell channel reports).
     id: u32,
-    // cbrt|det(local → world)|: the mean linear scale from local to world.
+    // The largest column norm of local → world (ihos_core::policy::cell_scale): the world
+    // length of a unit step along the cell's longest local axis.
     scale: f32,
     pad: u32,
 }

@@ -27,10 +27,41 @@ pub fn integration_damping(n_i: u32) -> f64 {
 }
 
 /// A sample's quad half-size in world units: `s_q` seed spacings, the local spacing scaled by
-/// the cell's mean linear size `scale` (`cbrt|det(local → world)|`).
+/// the cell's [`cell_scale`].
 #[inline]
 pub fn quad_half_size(s_q: f64, local_spacing: f64, scale: f64) -> f64 {
     s_q * local_spacing * scale
+}
+
+/// The scale of a cell's quads: the middle singular value of the local → world map. A
+/// surface's tangent plane always contains a direction the map stretches at least this much
+/// (and at most the largest singular value), so seeds one local spacing apart lie about this
+/// many times that apart on the surface, whatever the cell's shape: the paper's isotropic
+/// `cbrt|det|` shrinks quads in slivers (aspect 10⁴: 98% holes, `docs/hard-cases.md`) and grows
+/// them in needles; the largest singular value over-covers sheared cells (twice the fragments
+/// on `dg-flow`).
+pub fn cell_scale(to_world: &ihos_mesh::Affine) -> f64 {
+    let a = &to_world.a;
+    // M = AᵀA, symmetric positive semi-definite: its middle eigenvalue is σ₂².
+    let m = |i: usize, j: usize| (0..3).map(|k| a[k][i] * a[k][j]).sum::<f64>();
+    let (m00, m11, m22, m01, m02, m12) = (m(0, 0), m(1, 1), m(2, 2), m(0, 1), m(0, 2), m(1, 2));
+    let q = (m00 + m11 + m22) / 3.0;
+    let off = m01 * m01 + m02 * m02 + m12 * m12;
+    let p2 = (m00 - q).powi(2) + (m11 - q).powi(2) + (m22 - q).powi(2) + 2.0 * off;
+    if p2 <= 1e-30 * q * q {
+        return q.max(0.0).sqrt();
+    }
+    let p = (p2 / 6.0).sqrt();
+    // B = (M − qI)/p; det(B)/2 = cos(3φ).
+    let b = |x: f64| x / p;
+    let (b00, b11, b22) = (b(m00 - q), b(m11 - q), b(m22 - q));
+    let (b01, b02, b12) = (b(m01), b(m02), b(m12));
+    let det = b00 * (b11 * b22 - b12 * b12) - b01 * (b01 * b22 - b12 * b02)
+        + b02 * (b01 * b12 - b11 * b02);
+    let phi = (det / 2.0).clamp(-1.0, 1.0).acos() / 3.0;
+    let largest = q + 2.0 * p * phi.cos();
+    let smallest = q + 2.0 * p * (phi + 2.0 * std::f64::consts::PI / 3.0).cos();
+    (3.0 * q - largest - smallest).max(0.0).sqrt()
 }
 
 /// An absolute field tolerance from one relative to the field's range (`ε1`, `ε2`).
@@ -136,20 +167,66 @@ mod tests {
         })
     }
 
-    /// `Tₙ(x)` in monomials.
-    fn chebyshev(n: u32) -> Vec<f64> {
-        let (mut prev, mut cur) = (vec![1.0], vec![0.0, 1.0]);
-        for _ in 1..n {
-            let mut next = vec![0.0; cur.len() + 1];
-            for (i, &c) in cur.iter().enumerate() {
-                next[i + 1] += 2.0 * c;
-            }
-            for (i, &c) in prev.iter().enumerate() {
-                next[i] -= c;
-            }
-            (prev, cur) = (cur, next);
+    #[test]
+    fn cell_scale_is_the_middle_singular_value() {
+        let diag = |d: [f64; 3]| Affine {
+            a: [[d[0], 0.0, 0.0], [0.0, d[1], 0.0], [0.0, 0.0, d[2]]],
+            b: [0.0; 3],
+        };
+        for (d, want) in [
+            ([0.5, 0.5, 0.5], 0.5),
+            ([0.5, 0.5, 5e-5], 0.5),
+            ([1.0, 1e-4, 1e-4], 1e-4),
+            ([0.2, -0.4, 0.3], 0.3),
+        ] {
+            let got = cell_scale(&diag(d));
+            // Relative to the largest singular value, the closed form keeps 1e-16; relative to
+            // a middle one 10⁴ times smaller, 1e-8.
+            assert!((got - want).abs() < 1e-6 * want, "{d:?}: {got}");
         }
-        cur
+        // A rotation does not change it; a shear: against the singular values of A (computed
+        // by power iteration on AᵀA and its deflation).
+        let (c, s) = (0.6f64, 0.8f64);
+        let rotated = Affine {
+            a: [
+                [0.5 * c, -0.1 * s, 0.0],
+                [0.5 * s, 0.1 * c, 0.0],
+                [0.0, 0.0, 0.3],
+            ],
+            b: [1.0, 2.0, 3.0],
+        };
+        assert!((cell_scale(&rotated) - 0.3).abs() < 1e-12);
+        let sheared = Affine {
+            a: [[1.0, 0.7, 0.2], [0.0, 0.5, 0.3], [0.0, 0.0, 0.25]],
+            b: [0.0; 3],
+        };
+        let ata = |v: [f64; 3]| {
+            let av: Vec<f64> = (0..3)
+                .map(|i| (0..3).map(|j| sheared.a[i][j] * v[j]).sum())
+                .collect();
+            [0, 1, 2].map(|j| (0..3).map(|i| sheared.a[i][j] * av[i]).sum::<f64>())
+        };
+        let norm = |v: [f64; 3]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let mut v1 = [1.0, 0.3, 0.2];
+        for _ in 0..500 {
+            let w = ata(v1);
+            v1 = w.map(|x| x / norm(w));
+        }
+        let l1 = norm(ata(v1));
+        let mut v2 = [0.1, 1.0, -0.4];
+        for _ in 0..500 {
+            let w = ata(v2);
+            let along: f64 = (0..3).map(|i| w[i] * v1[i]).sum();
+            let w = [0, 1, 2].map(|i| w[i] - along * v1[i]);
+            v2 = w.map(|x| x / norm(w));
+        }
+        let l2 = norm(ata(v2));
+        assert!(l2 < l1);
+        assert!(
+            (cell_scale(&sheared) - l2.sqrt()).abs() < 1e-9,
+            "{}",
+            l2.sqrt()
+        );
     }
 
     #[test]
@@ -161,7 +238,7 @@ mod tests {
         assert_eq!(f32_basis(c), Basis::Monomial);
         assert!(d.untrusted(&[0], Precision::F32).is_empty());
         // T₈(x)·T₈(y)·T₈(z): monomial κ ≈ 577³/… ≫ 16, Chebyshev κ near 1.
-        let t = chebyshev(8);
+        let t = ihos_poly::chebyshev::monomials_of(8);
         let product = Poly::from_fn(Family::Q, 8, |[i, j, k]| {
             t[i as usize] * t[j as usize] * t[k as usize]
         });

@@ -121,7 +121,7 @@ pub struct GpuDataset {
     pub(crate) kinds: Vec<(Shape, u32, Basis)>,
     /// Per cell: the world point the CPU sorts cells by (`to_world.b`).
     pub(crate) centers: Vec<[f64; 3]>,
-    /// Per cell: `cbrt|det(to_world)|` in normalised units.
+    /// Per cell: `ihos_core::policy::cell_scale` of `to_world`, in normalised units.
     pub(crate) scales: Vec<f64>,
     /// The normalisation.
     pub norm: Normalization,
@@ -253,7 +253,7 @@ fn cell_record(norm: &Normalization, c: &ihos_mesh::Cell, base: u32, id: u32) ->
         to_world: rows(&to_world),
         base,
         id,
-        scale: to_world.det().abs().cbrt() as f32,
+        scale: ihos_core::policy::cell_scale(&to_world) as f32,
         pad: 0,
     }
 }

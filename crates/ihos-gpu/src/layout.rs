@@ -19,7 +19,7 @@ pub(crate) struct CellData {
     pub base: u32,
     /// The cell's index in the dataset.
     pub id: u32,
-    /// `cbrt|det(local → world)|`.
+    /// `ihos_core::policy::cell_scale` of local → world (normalised units).
     pub scale: f32,
     /// Padding.
     pub pad: u32,
