@@ -1,6 +1,7 @@
 //! `ihos`: exact isosurfaces of high-order finite-element data. This binary is thin: every
 //! command parses its arguments, calls the libraries, and prints.
 
+mod hard;
 mod input;
 mod precision;
 mod probe;
@@ -44,6 +45,10 @@ enum Command {
     /// isovalue, to ihos.png) with the iHOS method on the GPU or CPU backend, or with the
     /// exact f64 ray caster (--method exact).
     Render(Box<render::RenderArgs>),
+    /// Render the hard-case catalogue (docs/hard-cases.md) on every method against each
+    /// case's independent reference, print the table of errors, and fail if a case is outside
+    /// its bounds.
+    HardCases(hard::HardArgs),
     /// Write a dataset as a VTK Lagrange `.vtu` file that ParaView opens.
     Convert {
         #[command(flatten)]
@@ -117,6 +122,7 @@ fn run(cmd: Command) -> Result<(), String> {
             probe::run(&ds, &points)
         }
         Command::Render(args) => render::run(*args),
+        Command::HardCases(args) => hard::run(args),
         Command::Convert { input, out } => {
             let t = Instant::now();
             let ds = input::load_with_spinner(&input)?;

@@ -48,6 +48,41 @@ fn info_reports_conditioning_and_the_cells_the_gpu_holds_in_the_chebyshev_basis(
 }
 
 #[test]
+fn hard_cases_prints_the_table_and_writes_the_frames() {
+    let dir = std::env::temp_dir().join(format!("ihos-hard-{}", std::process::id()));
+    let out = dir.to_str().unwrap();
+    let (ok, stdout, err) = ihos(&[
+        "hard-cases",
+        "--case",
+        "cancel-product-q6",
+        "--size",
+        "64",
+        "--no-gpu",
+        "--out",
+        out,
+    ]);
+    assert!(ok, "{err}");
+    assert!(stdout.starts_with("| case | method | holes |"), "{stdout}");
+    for method in ["exact", "cpu-quad", "cpu-exact", "reference"] {
+        let png = dir.join(format!("cancel-product-q6-{method}.png"));
+        assert!(png.is_file(), "{} missing", png.display());
+        if method != "reference" {
+            let line = format!("| cancel-product-q6 | {} |", method.replace('-', " "));
+            assert!(stdout.contains(&line), "{stdout}");
+        }
+    }
+    assert!(err.contains("the GPU uses Chebyshev"), "{err}");
+    assert!(err.contains("every case within its bounds"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+    let (ok, _, err) = ihos(&["hard-cases", "--case", "no-such-case"]);
+    assert!(!ok);
+    assert!(
+        err.contains("--case no-such-case: no such case (choose from far-from-origin"),
+        "{err}"
+    );
+}
+
+#[test]
 fn probe_reproduces_the_producing_librarys_values() {
     for (file, probes) in [
         ("ngsolve-tet-p4.vtu", "ngsolve-tet-p4.probes.csv"),

@@ -57,6 +57,25 @@ pub fn from_monomial(family: Family, n: u32, c: &[f64]) -> Vec<f64> {
     cur
 }
 
+/// The monomial coefficients of `Tₙ`, constant term first (`T₃ = 4x³ − 3x`: `[0, −3, 0, 4]`).
+pub fn monomials_of(n: u32) -> Vec<f64> {
+    let (mut prev, mut cur) = (vec![1.0], vec![0.0, 1.0]);
+    if n == 0 {
+        return prev;
+    }
+    for _ in 1..n {
+        let mut next = vec![0.0; cur.len() + 1];
+        for (i, &c) in cur.iter().enumerate() {
+            next[i + 1] += 2.0 * c;
+        }
+        for (i, &c) in prev.iter().enumerate() {
+            next[i] -= c;
+        }
+        (prev, cur) = (cur, next);
+    }
+    cur
+}
+
 /// `(T₀(u)..Tₙ(u), T₀′(u)..Tₙ′(u))`.
 fn chebyshev_values(n: u32, u: f64) -> (Vec<f64>, Vec<f64>) {
     let (mut t, mut dt) = (vec![1.0, u], vec![0.0, 1.0]);
@@ -116,25 +135,6 @@ mod tests {
     use super::*;
     use crate::{all_family_degrees, oracle};
 
-    /// Coefficients of Tₙ(x) in the monomial basis (an independent recurrence on powers).
-    fn chebyshev_monomials(n: usize) -> Vec<f64> {
-        let (mut prev, mut cur) = (vec![1.0], vec![0.0, 1.0]);
-        if n == 0 {
-            return prev;
-        }
-        for _ in 1..n {
-            let mut next = vec![0.0; cur.len() + 1];
-            for (i, &c) in cur.iter().enumerate() {
-                next[i + 1] += 2.0 * c;
-            }
-            for (i, &c) in prev.iter().enumerate() {
-                next[i] -= c;
-            }
-            (prev, cur) = (cur, next);
-        }
-        cur
-    }
-
     #[test]
     fn chebyshev_form_equals_the_monomial_form() {
         let mut seed = 12345u64;
@@ -157,10 +157,23 @@ mod tests {
     }
 
     #[test]
+    fn monomials_of_matches_the_trigonometric_definition() {
+        for n in 0..=10 {
+            let c = monomials_of(n);
+            for k in 0..=20 {
+                let x = -1.0 + 0.1 * f64::from(k);
+                let v: f64 = c.iter().rev().fold(0.0, |a, &c| a * x + c);
+                let want = (f64::from(n) * x.acos()).cos();
+                assert!((v - want).abs() < 1e-9, "T{n}({x}) = {v}, want {want}");
+            }
+        }
+    }
+
+    #[test]
     fn a_chebyshev_polynomial_has_one_coefficient_and_conditioning_one() {
         for n in 1..=10u32 {
             // Tₙ(x) + Tₙ(y) + Tₙ(z) as a Q(n) polynomial in monomials.
-            let t = chebyshev_monomials(n as usize);
+            let t = monomials_of(n);
             let mut c = vec![0.0; Family::Q.count(n)];
             for (i, &w) in t.iter().enumerate() {
                 for axis in 0..3 {

@@ -7,11 +7,9 @@
 //!   crossing each, and [`data`] for a file's path.
 //! - [`gpu_context`]: the device for a GPU test, named in the log, or a skip.
 //! - [`frame`]: one frame of a backend through a render session.
-//! - [`hard`]: the hard-case catalogue, analytic fields with closed-form references.
 #![deny(missing_docs)]
 
 mod gpu;
-pub mod hard;
 pub mod poly;
 mod scenes;
 

@@ -64,27 +64,6 @@ pub fn alternating_poly(rng: &mut Rng, family: Family, degree: u32) -> Poly {
     .expect("supported degree")
 }
 
-/// The monomial coefficients of the Chebyshev polynomial `Tₘ`, constant term first.
-pub fn chebyshev(m: u32) -> Vec<f64> {
-    let mut prev = vec![1.0];
-    let mut cur = vec![0.0, 1.0];
-    if m == 0 {
-        return prev;
-    }
-    for _ in 1..m {
-        let mut next = vec![0.0; cur.len() + 1];
-        for (k, &c) in cur.iter().enumerate() {
-            next[k + 1] += 2.0 * c;
-        }
-        for (k, &c) in prev.iter().enumerate() {
-            next[k] -= c;
-        }
-        prev = cur;
-        cur = next;
-    }
-    cur
-}
-
 /// `Tₐ(x)·T_b(y)·T_c(z)` in the monomial basis: bounded by 1 on the box, but with monomial
 /// terms of size up to `2^(a+b+c)`, so evaluation cancels heavily.
 ///
@@ -95,7 +74,8 @@ pub fn chebyshev_product(family: Family, degree: u32, [a, b, c]: [u32; 3]) -> Po
         family.contains(degree, [a, b, c]),
         "T{a}T{b}T{c} not in {family}({degree})"
     );
-    let (ta, tb, tc) = (chebyshev(a), chebyshev(b), chebyshev(c));
+    let t = ihos_poly::chebyshev::monomials_of;
+    let (ta, tb, tc) = (t(a), t(b), t(c));
     let get = |t: &[f64], e: u32| t.get(e as usize).copied().unwrap_or(0.0);
     Poly::from_fn(family, degree, |[i, j, k]| {
         get(&ta, i) * get(&tb, j) * get(&tc, k)

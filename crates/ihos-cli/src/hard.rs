@@ -1,0 +1,100 @@
+//! `ihos hard-cases`: the hard-case catalogue (`docs/hard-cases.md`) on every method at a
+//! chosen size, its table on stdout, progress on stderr, the frames as PNGs.
+
+use std::path::PathBuf;
+
+use ihos_core::policy::f32_basis;
+use ihos_gpu::{GpuContext, GpuRenderer};
+use ihos_hard::{TABLE_HEADER, hard_cases, run_case};
+
+/// The arguments of `ihos hard-cases`.
+#[derive(clap::Args)]
+pub struct HardArgs {
+    /// Image size (square), pixels.
+    #[arg(long, default_value_t = 256)]
+    size: u32,
+    /// Write every method's frame and the reference of each case into this directory
+    /// (`<case>-<method>.png`, `<case>-reference.png`).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Run only the case of this name (see `docs/hard-cases.md`).
+    #[arg(long)]
+    case: Option<String>,
+    /// Leave the GPU backend out (by default it runs on any adapter, software ones included).
+    #[arg(long)]
+    no_gpu: bool,
+}
+
+/// Runs the catalogue; an error lists every case outside its bounds.
+pub fn run(args: HardArgs) -> Result<(), String> {
+    ihos_core::Frame::new(args.size, args.size, [0; 4]).map_err(|e| e.to_string())?;
+    let mut cases = hard_cases();
+    if let Some(name) = &args.case {
+        cases.retain(|c| c.name == name);
+        if cases.is_empty() {
+            let names: Vec<&str> = hard_cases().iter().map(|c| c.name).collect();
+            return Err(format!(
+                "--case {name}: no such case (choose from {})",
+                names.join(", ")
+            ));
+        }
+    }
+    let mut gpu = if args.no_gpu {
+        None
+    } else {
+        match GpuContext::new() {
+            Ok(ctx) => {
+                eprintln!("gpu: {}", ctx.describe());
+                Some(GpuRenderer::new(ctx))
+            }
+            Err(e) => {
+                eprintln!("note: {e}; the GPU rows are left out");
+                None
+            }
+        }
+    };
+    if let Some(dir) = &args.out {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    println!("{TABLE_HEADER}");
+    let mut failures = Vec::new();
+    let count = cases.len();
+    for (k, case) in cases.iter().enumerate() {
+        let c = ihos_core::PreparedDataset::new(case.dataset.clone()).conditioning()[0];
+        eprintln!(
+            "[{}/{count}] {}: {} (κ {:.1e} in monomials, {:.1e} in Chebyshev; the GPU uses {})",
+            k + 1,
+            case.name,
+            case.why,
+            c.monomial,
+            c.chebyshev,
+            f32_basis(c)
+        );
+        let run = run_case(case, args.size, gpu.as_mut())?;
+        for row in &run.rows {
+            println!("{}", row.table_line(case.name));
+        }
+        if let Some(dir) = &args.out {
+            let mut frames = vec![("reference".to_owned(), &run.reference)];
+            frames.extend(
+                run.rows
+                    .iter()
+                    .map(|r| (r.method.replace(' ', "-"), &r.frame)),
+            );
+            for (what, frame) in frames {
+                frame.write_png(&dir.join(format!("{}-{what}.png", case.name)))?;
+            }
+        }
+        failures.extend(run.failures);
+    }
+    if failures.is_empty() {
+        eprintln!("every case within its bounds");
+        Ok(())
+    } else {
+        Err(format!(
+            "{} outside their bounds:\n{}",
+            failures.len(),
+            failures.join("\n")
+        ))
+    }
+}

@@ -1,0 +1,234 @@
+//! The runner: one case on every method — the exact renderer, iHOS on the CPU backend and, when
+//! a device is given, on the GPU backend, each in quad and exact depth — against the case's
+//! reference, with its bounds, the cancellation cross-check (GPU against the f64 CPU path) and
+//! a NaN/Inf check of every output.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use ihos_core::metrics::{self, Metrics};
+use ihos_core::{Backend, DepthMode, Frame, Isovalues, NoProgress, PreparedDataset, RenderSession};
+use ihos_cpu::{CpuBackend, ExactBackend};
+use ihos_gpu::GpuRenderer;
+
+use crate::cases::{CANCELLATION_DEPTH, CANCELLATION_HOLES, HardCase};
+
+/// The fewest pixels a case's reference must cover for its fractions to mean something.
+pub const MIN_REFERENCE_PIXELS: usize = 300;
+
+/// One method's result on a case.
+pub struct Row {
+    /// The method: `exact`, `cpu quad`, `cpu exact`, `gpu quad`, `gpu exact`.
+    pub method: &'static str,
+    /// Its frame.
+    pub frame: Frame,
+    /// Against the reference.
+    pub metrics: Metrics,
+    /// The fraction of pixels both hit where the surface index agrees (1 when none is).
+    pub agreement: f64,
+    /// Seconds the render took (phase 1, and pipeline creation on the GPU, included).
+    pub seconds: f64,
+}
+
+impl Row {
+    /// The catalogue's table line of this row.
+    pub fn table_line(&self, case: &str) -> String {
+        let m = &self.metrics;
+        format!(
+            "| {case} | {} | {:.3}% | {:.3}% | {:.1e} | {:.2}° | {:.2}% | {:.2} s |",
+            self.method,
+            100.0 * m.holes,
+            100.0 * m.false_hits,
+            m.depth_median,
+            m.normal_median_deg,
+            100.0 * self.agreement,
+            self.seconds
+        )
+    }
+}
+
+/// The catalogue table's header (two lines).
+pub const TABLE_HEADER: &str = "| case | method | holes | false hits | depth median | normal median | surface agreement | time |\n|---|---|---|---|---|---|---|---|";
+
+/// A case's run: the reference, every method's row, and what fell outside the bounds.
+pub struct CaseRun {
+    /// The reference frame.
+    pub reference: Frame,
+    /// One row per method, in the order they ran.
+    pub rows: Vec<Row>,
+    /// Every bound missed, one line each (empty: the case passes).
+    pub failures: Vec<String>,
+}
+
+/// The frame of `case` on `backend` and the seconds it took.
+fn frame<B: Backend>(
+    backend: B,
+    data: &Arc<PreparedDataset>,
+    case: &HardCase,
+    size: u32,
+    depth: DepthMode,
+) -> Result<(Frame, f64), String> {
+    let started = Instant::now();
+    let isos = Isovalues::new(case.isos.clone()).map_err(|e| e.to_string())?;
+    let mut session = RenderSession::new(backend, Arc::clone(data)).map_err(|e| e.to_string())?;
+    let frame = session
+        .render(
+            &isos,
+            &case.params,
+            &case.camera,
+            (size, size),
+            depth,
+            &NoProgress,
+        )
+        .map_err(|e| format!("{}: {e}", case.name))?
+        .0;
+    Ok((frame, started.elapsed().as_secs_f64()))
+}
+
+/// What is not a number in a frame, if anything: depths must be finite or +∞ (a miss), normals
+/// finite and of unit length, surface ids within the isovalues.
+fn not_finite(f: &Frame, surfaces: usize) -> Option<String> {
+    for i in 0..f.depth.len() {
+        let d = f.depth[i];
+        if d.is_nan() || d == f64::NEG_INFINITY {
+            return Some(format!("depth {d} at pixel {i}"));
+        }
+        if f.hit(i) {
+            let n = f.normal[i];
+            let len: f32 = n.iter().map(|c| c * c).sum::<f32>().sqrt();
+            if !(n.iter().all(|c| c.is_finite()) && (len - 1.0).abs() < 1e-3) {
+                return Some(format!("normal {n:?} at pixel {i}"));
+            }
+            if usize::from(f.surface[i]) >= surfaces {
+                return Some(format!("surface {} at pixel {i}", f.surface[i]));
+            }
+        }
+    }
+    None
+}
+
+/// Runs `case` at `size²` on every method (the GPU ones with `gpu`).
+///
+/// # Errors
+/// When a backend fails outright (the message names the case), or the reference covers fewer
+/// than [`MIN_REFERENCE_PIXELS`] pixels at this size.
+pub fn run_case(
+    case: &HardCase,
+    size: u32,
+    gpu: Option<&mut GpuRenderer>,
+) -> Result<CaseRun, String> {
+    let data = Arc::new(PreparedDataset::new(case.dataset.clone()));
+    let reference = case.reference(size);
+    if reference.hits() < MIN_REFERENCE_PIXELS {
+        return Err(format!(
+            "{}: the reference covers {} pixels at {size}², fewer than {MIN_REFERENCE_PIXELS}",
+            case.name,
+            reference.hits()
+        ));
+    }
+    let b = &case.bounds;
+    let mut runs: Vec<(&'static str, (Frame, f64), f64)> = vec![
+        (
+            "exact",
+            frame(ExactBackend, &data, case, size, DepthMode::Exact)?,
+            b.depth_f64,
+        ),
+        (
+            "cpu quad",
+            frame(CpuBackend, &data, case, size, DepthMode::Quad)?,
+            b.depth_f64,
+        ),
+        (
+            "cpu exact",
+            frame(CpuBackend, &data, case, size, DepthMode::Exact)?,
+            b.depth_f64,
+        ),
+    ];
+    if let Some(g) = gpu {
+        for (method, depth) in [
+            ("gpu quad", DepthMode::Quad),
+            ("gpu exact", DepthMode::Exact),
+        ] {
+            runs.push((
+                method,
+                frame(&mut *g, &data, case, size, depth)?,
+                b.depth_f32,
+            ));
+        }
+    }
+    let mut rows = Vec::new();
+    let mut failures = Vec::new();
+    for (method, (f, seconds), depth_bound) in runs {
+        if let Some(what) = not_finite(&f, case.isos.len()) {
+            failures.push(format!("{} {method}: {what}", case.name));
+        }
+        let m = metrics::compare(&f, &reference, data.diameter()).map_err(|e| e.to_string())?;
+        let both: Vec<usize> = (0..f.depth.len())
+            .filter(|&i| f.hit(i) && reference.hit(i))
+            .collect();
+        let same = both
+            .iter()
+            .filter(|&&i| f.surface[i] == reference.surface[i])
+            .count();
+        // With no pixel hit by both (holes say why), nothing disagrees.
+        let agreement = if both.is_empty() {
+            1.0
+        } else {
+            same as f64 / both.len() as f64
+        };
+        let least_agreement = if method.ends_with("quad") {
+            b.quad_surfaces
+        } else {
+            0.99
+        };
+        if !(m.holes <= b.holes
+            && m.false_hits <= b.false_hits
+            && m.depth_median <= depth_bound
+            && m.normal_median_deg <= b.normal_deg
+            && agreement >= least_agreement)
+        {
+            failures.push(format!(
+                "{} {method}: {m}, surface ids agree on {agreement}",
+                case.name
+            ));
+        }
+        rows.push(Row {
+            method,
+            frame: f,
+            metrics: m,
+            agreement,
+            seconds,
+        });
+    }
+    if case.cancellation {
+        failures.extend(cancellation_failures(case.name, &rows));
+    }
+    Ok(CaseRun {
+        reference,
+        rows,
+        failures,
+    })
+}
+
+/// On a cancellation case, the GPU (f32) against the f64 CPU path at the same seeds, per depth
+/// mode: holes within [`CANCELLATION_HOLES`], median depth error at most
+/// [`CANCELLATION_DEPTH`].
+fn cancellation_failures(case: &str, rows: &[Row]) -> Vec<String> {
+    let find = |method: &str| rows.iter().find(|r| r.method == method).map(|r| &r.metrics);
+    let mut out = Vec::new();
+    for depth in ["quad", "exact"] {
+        let (Some(cpu), Some(gpu)) = (find(&format!("cpu {depth}")), find(&format!("gpu {depth}")))
+        else {
+            continue;
+        };
+        if gpu.holes > cpu.holes + CANCELLATION_HOLES || gpu.depth_median > CANCELLATION_DEPTH {
+            out.push(format!(
+                "{case} gpu {depth}: holes {:.3}% against the CPU's {:.3}%, depth median {:.1e}",
+                100.0 * gpu.holes,
+                100.0 * cpu.holes,
+                gpu.depth_median
+            ));
+        }
+    }
+    out
+}
