@@ -439,9 +439,42 @@ impl PlaneCase {
     }
 }
 
+/// Two cells whose fields jump across their shared face x = 0, the jump straddling the
+/// isovalue: the left cell's surface is the plane x = −0.5, the right cell's x = 0.5, and
+/// nothing lies on the face, where a renderer that treats the field as continuous would draw
+/// a wall.
+fn dg_jump() -> HardCase {
+    let left = hex_grid(&|p| p[0] + 0.6, 2, [-1.0; 3], [0.0, 1.0, 1.0], 1);
+    let right = hex_grid(&|p| p[0] - 0.4, 2, [0.0, -1.0, -1.0], [1.0; 3], 1);
+    let (lo, hi) = ([-1.0; 3], [1.0; 3]);
+    let mut dataset = left.clone();
+    dataset.cells.extend(right.cells);
+    dataset.field_range = [left.field_range[0].min(right.field_range[0]), 0.6];
+    HardCase {
+        name: "dg-jump",
+        why: "the field jumps from 0.6 to -0.4 across a shared face and the isovalue 0.1 lies in \
+              the jump: each cell has its own plane, the face none",
+        dataset,
+        isos: vec![0.1],
+        camera: Camera::framing([lo, hi]),
+        hit: Box::new(move |ray| {
+            let a = ray_plane(ray, [1.0, 0.0, 0.0], -0.5, (lo, [0.0, 1.0, 1.0]));
+            let b = ray_plane(ray, [1.0, 0.0, 0.0], 0.5, ([0.0, -1.0, -1.0], hi));
+            match (a, b) {
+                (Some(a), Some(b)) => Some(if a.0 < b.0 { a } else { b }),
+                (a, b) => a.or(b),
+            }
+        }),
+        params: Params::default(),
+        bounds: STRICT,
+        known: None,
+        cancellation: false,
+    }
+}
+
 /// Cases of geometry and view: surfaces on shared faces and through a shared vertex, slivers,
-/// a triple root (a vanishing gradient all over the surface), grazing rays, a field of view
-/// near zero.
+/// a triple root (a vanishing gradient all over the surface), grazing rays, a DG jump across a
+/// face that straddles the isovalue, a field of view near zero.
 fn geometry_cases() -> Vec<HardCase> {
     let unit = ([-1.0; 3], [1.0; 3]);
     let mut out = vec![
@@ -534,6 +567,7 @@ fn geometry_cases() -> Vec<HardCase> {
         }
         .build(),
     );
+    out.push(dg_jump());
     // A sphere seen through a field of view of 0.01°, from about 10⁴ diameters away.
     let mut narrow = sphere_case(
         "fov-near-zero",
@@ -552,6 +586,18 @@ fn geometry_cases() -> Vec<HardCase> {
         up: [0.0, 0.0, 1.0],
         projection: Projection::Perspective { fov_y },
     };
+    // The same sphere through an orthographic camera: parallel rays, origins spread over the
+    // view plane.
+    let mut ortho = sphere_case(
+        "orthographic",
+        "an orthographic camera: parallel rays from origins spread over the view plane",
+        [0.0; 3],
+        1.0,
+        1.5,
+        (1.0, 0.0),
+    );
+    ortho.camera.projection = Projection::Orthographic { height: 3.2 };
+    out.push(ortho);
     // Measured: the GPU 2.3e-4 of the diameter (the CPU 1e-11 or better).
     narrow.bounds.depth_f32 = 5e-4;
     narrow.known = Some(
