@@ -352,6 +352,12 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     if let Some(w) = crate::precision::warning(&data, &data.active_any(&job.isos), precision) {
         eprintln!("{w}");
     }
+    if let Some(w) = gpu
+        .then(|| crate::precision::distant_eye_warning(&data, &job.camera))
+        .flatten()
+    {
+        eprintln!("{w}");
+    }
     let (frame, report, backend) = render_chosen(chosen, &data, &job)?;
     let isos_text: Vec<String> = job.isos.values().iter().map(|v| format!("{v}")).collect();
     println!(

@@ -333,6 +333,46 @@ fn render_rejects_a_bad_size() {
 }
 
 #[test]
+fn a_distant_eye_on_the_gpu_warns_about_f32_depth_and_a_near_one_does_not() {
+    if ihos_testkit::gpu_context().is_none() {
+        return;
+    }
+    let render = |eye: &str, fov: &str| {
+        ihos(&[
+            "render",
+            "--builtin",
+            "tangle",
+            "--iso",
+            "0",
+            "--size",
+            "32x32",
+            "--backend",
+            "gpu",
+            "--eye",
+            eye,
+            "--target",
+            "0,0,0",
+            "--fov",
+            fov,
+            "-o",
+            std::env::temp_dir()
+                .join(format!("ihos-far-{}.png", std::process::id()))
+                .to_str()
+                .unwrap(),
+        ])
+    };
+    let (ok, _, err) = render("1e6,1e5,2e5", "0.001");
+    assert!(ok, "{err}");
+    assert!(
+        err.contains("diameters from the data: the GPU measures depth in f32"),
+        "{err}"
+    );
+    let (ok, _, err) = render("8,-6,5", "40");
+    assert!(ok, "{err}");
+    assert!(!err.contains("warning"), "{err}");
+}
+
+#[test]
 fn render_on_the_gpu_names_the_adapter_meets_the_reference_and_dumps_its_shaders() {
     let Some(ctx) = ihos_testkit::gpu_context() else {
         return;
