@@ -27,7 +27,7 @@ pub struct HardArgs {
 
 /// Runs the catalogue; an error lists every case outside its bounds.
 pub fn run(args: HardArgs) -> Result<(), String> {
-    ihos_core::Frame::new(args.size, args.size, [0; 4]).map_err(|e| e.to_string())?;
+    ihos_core::frame::check_size(args.size, args.size).map_err(|e| format!("--size: {e}"))?;
     let mut cases = hard_cases();
     if let Some(name) = &args.case {
         cases.retain(|c| c.name == name);
@@ -60,17 +60,17 @@ pub fn run(args: HardArgs) -> Result<(), String> {
     let mut failures = Vec::new();
     let count = cases.len();
     for (k, case) in cases.iter().enumerate() {
-        let c = ihos_core::PreparedDataset::new(case.dataset.clone()).conditioning()[0];
+        eprintln!("[{}/{count}] {}: {}", k + 1, case.name, case.why);
+        let run = run_case(case, args.size, gpu.as_mut())?;
+        let c = run.conditioning;
+        let chebyshev = c
+            .chebyshev
+            .map_or_else(|| "not needed".to_owned(), |k| format!("{k:.1e}"));
         eprintln!(
-            "[{}/{count}] {}: {} (κ {:.1e} in monomials, {:.1e} in Chebyshev; the GPU uses {})",
-            k + 1,
-            case.name,
-            case.why,
+            "    worst cell: κ {:.1e} in monomials, in Chebyshev {chebyshev}; the GPU uses {}",
             c.monomial,
-            c.chebyshev,
             f32_basis(c)
         );
-        let run = run_case(case, args.size, gpu.as_mut())?;
         for row in &run.rows {
             println!("{}", row.table_line(case.name));
         }

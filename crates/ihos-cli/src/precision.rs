@@ -52,7 +52,7 @@ pub fn summary(data: &PreparedDataset) -> String {
     let stable: Vec<f64> = cond
         .iter()
         .filter(|c| f32_basis(**c) == Basis::Chebyshev)
-        .map(|c| c.chebyshev)
+        .filter_map(|c| c.chebyshev)
         .collect();
     if stable.is_empty() {
         let _ = writeln!(s, "gpu: every cell in monomials (nested Horner in f32)");

@@ -79,8 +79,9 @@ pub fn field_tolerance(eps: f64, range: [f64; 2]) -> f64 {
 pub struct Conditioning {
     /// `κ` of the monomial form (what the readers produce and the CPU backend evaluates).
     pub monomial: f64,
-    /// `κ` of the Chebyshev form.
-    pub chebyshev: f64,
+    /// `κ` of the Chebyshev form, computed only where the monomial `κ` exceeds
+    /// [`F32_MONOMIAL_LIMIT`] (below it no backend considers the Chebyshev form).
+    pub chebyshev: Option<f64>,
 }
 
 /// The monomial conditioning above which an `f32` backend considers the Chebyshev basis. At
@@ -99,10 +100,11 @@ pub const CHEBYSHEV_GAIN: f64 = 2.0;
 /// is small for every polynomial; tetrahedra and wedges fill only part of the local cube that
 /// both bases are conditioned over, so either `κ` can be large there.)
 pub fn f32_basis(c: Conditioning) -> Basis {
-    if c.monomial > F32_MONOMIAL_LIMIT && c.chebyshev * CHEBYSHEV_GAIN < c.monomial {
-        Basis::Chebyshev
-    } else {
-        Basis::Monomial
+    match c.chebyshev {
+        Some(k) if c.monomial > F32_MONOMIAL_LIMIT && k * CHEBYSHEV_GAIN < c.monomial => {
+            Basis::Chebyshev
+        }
+        _ => Basis::Monomial,
     }
 }
 
@@ -126,8 +128,8 @@ impl Precision {
 
     /// The conditioning of a cell in the basis this precision evaluates it in.
     pub fn kappa(self, c: Conditioning) -> f64 {
-        match (self, f32_basis(c)) {
-            (Precision::F32, Basis::Chebyshev) => c.chebyshev,
+        match (self, f32_basis(c), c.chebyshev) {
+            (Precision::F32, Basis::Chebyshev, Some(k)) => k,
             _ => c.monomial,
         }
     }
@@ -153,14 +155,10 @@ mod tests {
 
     /// One cell of `shape` with the identity map carrying `poly`.
     fn one_cell(shape: Shape, poly: Poly) -> PreparedDataset {
-        let identity = Affine {
-            a: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-            b: [0.0; 3],
-        };
-        PreparedDataset::new(Dataset {
+            PreparedDataset::new(Dataset {
             source: "test".into(),
             field: "f".into(),
-            cells: vec![Cell::new(shape, identity, poly).unwrap()],
+            cells: vec![Cell::new(shape, Affine::IDENTITY, poly).unwrap()],
             field_range: [-1.0, 1.0],
             fit_residual: 0.0,
             geometry_deviation: 0.0,
@@ -234,7 +232,10 @@ mod tests {
         let linear = Poly::from_fn(Family::Q, 2, |e| if e == [1, 0, 0] { 1.0 } else { 0.0 });
         let d = one_cell(Shape::Hexahedron, linear.unwrap());
         let c = d.conditioning()[0];
-        assert!((c.monomial - 1.0).abs() < 1e-12, "{c:?}");
+        assert!(
+            (c.monomial - 1.0).abs() < 1e-12 && c.chebyshev.is_none(),
+            "{c:?}"
+        );
         assert_eq!(f32_basis(c), Basis::Monomial);
         assert!(d.untrusted(&[0], Precision::F32).is_empty());
         // T₈(x)·T₈(y)·T₈(z): monomial κ ≈ 577³/… ≫ 16, Chebyshev κ near 1.
@@ -244,7 +245,7 @@ mod tests {
         });
         let d = one_cell(Shape::Hexahedron, product.unwrap());
         let c = d.conditioning()[0];
-        assert!(c.monomial > 1e8 && c.chebyshev < 4.0, "{c:?}");
+        assert!(c.monomial > 1e8 && c.chebyshev.unwrap() < 4.0, "{c:?}");
         assert_eq!(f32_basis(c), Basis::Chebyshev);
         assert!(d.untrusted(&[0], Precision::F32).is_empty(), "{c:?}");
         assert!(d.untrusted(&[0], Precision::F64).is_empty(), "{c:?}");
@@ -261,7 +262,7 @@ mod tests {
         });
         let d = one_cell(Shape::Tetrahedron, poly.unwrap());
         let c = d.conditioning()[0];
-        assert!(c.monomial > 1e5 && c.chebyshev > 1e5, "{c:?}");
+        assert!(c.monomial > 1e5 && c.chebyshev.unwrap() > 1e5, "{c:?}");
         assert_eq!(d.untrusted(&[0], Precision::F32), vec![0], "{c:?}");
         assert!(d.untrusted(&[0], Precision::F64).is_empty(), "{c:?}");
     }

@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use ihos_mesh::{Dataset, IntervalTree};
 
 use crate::CoreError;
-use crate::policy::{Conditioning, Precision, trustworthy};
+use crate::policy::{Conditioning, F32_MONOMIAL_LIMIT, Precision, trustworthy};
 
 /// The most isovalues one render draws: a sample and a pixel name their surface in a `u8`,
 /// and `u8::MAX` means "none".
@@ -67,10 +67,14 @@ fn conditioning_of(c: &ihos_mesh::Cell) -> Conditioning {
             }
         }
     }
-    let cheb = ihos_poly::chebyshev::from_monomial(p.family(), p.degree(), p.coeffs());
+    let monomial = ihos_poly::chebyshev::conditioning(p.coeffs(), range);
+    let chebyshev = (monomial > F32_MONOMIAL_LIMIT).then(|| {
+        let cheb = ihos_poly::chebyshev::from_monomial(p.family(), p.degree(), p.coeffs());
+        ihos_poly::chebyshev::conditioning(&cheb, range)
+    });
     Conditioning {
-        monomial: ihos_poly::chebyshev::conditioning(p.coeffs(), range),
-        chebyshev: ihos_poly::chebyshev::conditioning(&cheb, range),
+        monomial,
+        chebyshev,
     }
 }
 
@@ -95,8 +99,9 @@ pub struct PreparedDataset {
 }
 
 impl PreparedDataset {
-    /// Prepares `dataset`: `O(n log n)` in the cells, plus one Bernstein and one Chebyshev
-    /// conversion per cell.
+    /// Prepares `dataset`: `O(n log n)` in the cells, plus per cell one Bernstein conversion
+    /// and a lattice of at most 6³ evaluations (and a Chebyshev conversion where the monomials
+    /// cancel).
     pub fn new(dataset: Dataset) -> Self {
         static NEXT: AtomicU64 = AtomicU64::new(0);
         let ranges = dataset.cell_ranges();

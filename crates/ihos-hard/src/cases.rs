@@ -713,10 +713,6 @@ fn cancellation_case(
     coverage: Option<(f64, &'static str)>,
 ) -> HardCase {
     let poly = series.monomials(shape.family());
-    let identity = Affine {
-        a: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-        b: [0.0; 3],
-    };
     // The field's range as a reader reports it: the values at nodes (a 41³ lattice here).
     let mut range = [f64::INFINITY, f64::NEG_INFINITY];
     for k in 0..41u32.pow(3) {
@@ -726,7 +722,7 @@ fn cancellation_case(
             range = [range[0].min(v), range[1].max(v)];
         }
     }
-    let cell = Cell::new(shape, identity, poly).expect("the identity is regular");
+    let cell = Cell::new(shape, Affine::IDENTITY, poly).expect("the identity is regular");
     let lo = [-1.0; 3];
     let hi = [1.0; 3];
     HardCase {

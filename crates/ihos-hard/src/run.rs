@@ -7,6 +7,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use ihos_core::metrics::{self, Metrics};
+use ihos_core::policy::Conditioning;
 use ihos_core::{Backend, DepthMode, Frame, Isovalues, NoProgress, PreparedDataset, RenderSession};
 use ihos_cpu::{CpuBackend, ExactBackend};
 use ihos_gpu::GpuRenderer;
@@ -52,6 +53,8 @@ pub const TABLE_HEADER: &str = "| case | method | holes | false hits | depth med
 
 /// A case's run: the reference, every method's row, and what fell outside the bounds.
 pub struct CaseRun {
+    /// The conditioning of the case's worst cell (largest monomial `κ`).
+    pub conditioning: Conditioning,
     /// The reference frame.
     pub reference: Frame,
     /// One row per method, in the order they ran.
@@ -203,7 +206,14 @@ pub fn run_case(
     if case.cancellation {
         failures.extend(cancellation_failures(case.name, &rows));
     }
+    let conditioning = data
+        .conditioning()
+        .iter()
+        .copied()
+        .max_by(|a, b| a.monomial.total_cmp(&b.monomial))
+        .ok_or_else(|| format!("{}: no cells", case.name))?;
     Ok(CaseRun {
+        conditioning,
         reference,
         rows,
         failures,
