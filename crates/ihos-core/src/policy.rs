@@ -155,7 +155,7 @@ mod tests {
 
     /// One cell of `shape` with the identity map carrying `poly`.
     fn one_cell(shape: Shape, poly: Poly) -> PreparedDataset {
-            PreparedDataset::new(Dataset {
+        PreparedDataset::new(Dataset {
             source: "test".into(),
             field: "f".into(),
             cells: vec![Cell::new(shape, Affine::IDENTITY, poly).unwrap()],
