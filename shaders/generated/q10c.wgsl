@@ -19,6 +19,9 @@ const SEED_INSIDE_TOL: f32 = 1e-6;
 const FRAGMENT_INSIDE_TOL: f32 = 1e-5;
 const GRAZING_COS: f32 = 1e-6;
 const CONVERGED_STEP: f32 = 0.001;
+const MULTIPLE_ROOT_STEPS: u32 = 3u;
+const MULTIPLE_ROOT_RATIO_MIN: f32 = 0.3;
+const MULTIPLE_ROOT_RATIO_MAX: f32 = 0.95;
 const TANGENT_HELPER_SWITCH: f32 = 0.9;
 const PHASE1_WORKGROUP: u32 = 64u;
 const EVAL_WORKGROUP: u32 = 64u;
@@ -359,6 +362,68 @@ fn shade(base: vec3<f32>, n: vec3<f32>, dir: vec3<f32>) -> vec4<f32> {
     return vec4<f32>(clamp(c, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
 }
 
+// A fragment refined along its ray.
+struct Refined {
+    // The parameter along d of the root.
+    s: f32,
+    // The local gradient that gives the normal.
+    grad: vec3<f32>,
+    // Whether it converged.
+    ok: bool,
+}
+
+// The directional Newton refinement of one fragment along d from the local point p0 and its
+// convergence test, as ihos_cpu's `refine`: n_N2 steps; then, where the field is within tol but
+// the steps shrink only linearly (a multiple root), up to MULTIPLE_ROOT_STEPS steps lengthened
+// by the multiplicity their ratio shows; converged when |f - iso| <= tol and the next step is
+// at most CONVERGED_STEP, or f - iso changes sign across ±CONVERGED_STEP along the ray (the
+// normal then from the gradients at the bracket's ends).
+fn refine_along(base: u32, p0: vec3<f32>, d: vec3<f32>, iso: f32) -> Refined {
+    var out: Refined;
+    out.ok = false;
+    var s = 0.0;
+    var last = 0.0;
+    for (var k = 0u; k < view.n_n2; k++) {
+        let vd = poly_value_dir(base, p0 + s * d, d);
+        if vd.y == 0.0 || !is_finite(vd.y) {
+            break;
+        }
+        last = (vd.x - iso) / vd.y;
+        s -= last;
+    }
+    let len = length(d);
+    for (var k = 0u; k < MULTIPLE_ROOT_STEPS; k++) {
+        let vd = poly_value_dir(base, p0 + s * d, d);
+        if vd.y == 0.0 || !is_finite(vd.y) {
+            break;
+        }
+        let step = (vd.x - iso) / vd.y;
+        let ratio = step / last;
+        if !(abs(vd.x - iso) <= view.tol) || abs(step) * len <= CONVERGED_STEP || !(ratio >= MULTIPLE_ROOT_RATIO_MIN && ratio < MULTIPLE_ROOT_RATIO_MAX) {
+            break;
+        }
+        s -= round(1.0 / (1.0 - ratio)) * step;
+        last = step;
+    }
+    let vg = poly_value_grad(base, p0 + s * d);
+    out.s = s;
+    out.grad = vg.yzw;
+    if !(abs(vg.x - iso) <= view.tol) {
+        return out;
+    }
+    // The next Newton step's length in local units: a converged root.
+    if abs(vg.x - iso) / abs(dot(vg.yzw, d)) * len <= CONVERGED_STEP {
+        out.ok = true;
+        return out;
+    }
+    let h = CONVERGED_STEP / len;
+    let a = poly_value_grad(base, p0 + (s - h) * d);
+    let b = poly_value_grad(base, p0 + (s + h) * d);
+    out.ok = (a.x - iso) * (b.x - iso) < 0.0;
+    out.grad = a.yzw + b.yzw;
+    return out;
+}
+
 fn refine(in: VertexOut) -> Hit {
     // In the fragment stage the position builtin is the pixel centre (x + 0.5, y + 0.5) in
     // target pixels; rays are relative to the viewport.
@@ -389,23 +454,13 @@ fn refine(in: VertexOut) -> Hit {
     // coordinate cancels.
     let p0 = affine_apply(cell.to_local, origin + t_quad * dir);
     let d = affine_linear(cell.to_local, dir);
-    var s = 0.0;
-    for (var k = 0u; k < view.n_n2; k++) {
-        let vd = poly_value_dir(cell.base, p0 + s * d, d);
-        if vd.y == 0.0 || !is_finite(vd.y) {
-            break;
-        }
-        s -= (vd.x - pair.iso) / vd.y;
-    }
-    let p = p0 + s * d;
-    let vg = poly_value_grad(cell.base, p);
+    let r = refine_along(cell.base, p0, d, pair.iso);
+    let s = r.s;
     let t = t_quad + s;
-    // The next Newton step's length in local units: a converged root (as the CPU).
-    let next = abs(vg.x - pair.iso) / abs(dot(vg.yzw, d)) * length(d);
-    if !is_finite(t) || !(t > 0.0) || !(abs(vg.x - pair.iso) <= view.tol) || !(next <= CONVERGED_STEP) || !inside_element(p, FRAGMENT_INSIDE_TOL) {
+    if !r.ok || !is_finite(t) || !(t > 0.0) || !inside_element(p0 + s * d, FRAGMENT_INSIDE_TOL) {
         return miss;
     }
-    let gw = world_gradient(cell.to_local, vg.yzw);
+    let gw = world_gradient(cell.to_local, r.grad);
     let m = max(abs(gw.x), max(abs(gw.y), abs(gw.z)));
     let n = normalize(gw / m);
     let c = dot(n, in.normal);

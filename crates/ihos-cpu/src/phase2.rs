@@ -1,17 +1,21 @@
 //! Phase 2 on the CPU (image space): every sample's surface-tangent quad is rasterised; each
 //! covered pixel's view ray starts at the quad and is refined by `n_N2` directional Newton
-//! steps along the ray (Eq. 3) in the cell's local coordinates. A fragment is kept when it
+//! steps along the ray (Eq. 3) in the cell's local coordinates, and a few steps more where
+//! they converge only linearly (a multiple root, see [`refine`]). A fragment is kept when it
 //! converged (`|f − iso| ≤ ε2` of the field's range and the next Newton step shorter than
-//! `CONVERGED_STEP`), lies inside the cell and its gradient is
+//! `CONVERGED_STEP`, or a sign change that close), lies inside the cell and its gradient is
 //! within the angle threshold of the sample's normal (else it jumped to another sheet). Tiles
 //! of the image run in parallel; within a tile, samples are taken cell by cell front to back.
 
-use ihos_core::constants::{CONVERGED_STEP, FRAGMENT_INSIDE_TOL, GRAZING_COS};
+use ihos_core::constants::{
+    CONVERGED_STEP, FRAGMENT_INSIDE_TOL, GRAZING_COS, MULTIPLE_ROOT_RATIO, MULTIPLE_ROOT_STEPS,
+};
 use ihos_core::policy::{field_tolerance, tangent_frame};
 use ihos_core::shade::{BACKGROUND, palette_color, shade};
 use ihos_core::vec3::{add_scaled, dot, normalize, sub};
 use ihos_core::{Camera, CoreError, DepthMode, Frame, Isovalues, Params, Sample, Samples};
 use ihos_mesh::Dataset;
+use ihos_poly::Poly;
 use rayon::prelude::*;
 
 /// Work counts of a phase-2 pass.
@@ -24,6 +28,63 @@ pub struct Stats {
 }
 
 const TILE: u32 = 32;
+
+/// The directional Newton refinement of one fragment along `d` from the local point `p0`, and
+/// its convergence test: the parameter along `d` of the root and the local gradient there, or
+/// `None` when it did not converge.
+///
+/// `n` Newton steps (Eq. 3); then, where the field is already within `tol` of `iso` but the
+/// steps shrink only linearly — a root of multiplicity `m` (a flat gradient on the surface),
+/// where each step covers `1/m` of the distance — up to [`MULTIPLE_ROOT_STEPS`] steps
+/// lengthened by the `m` their ratio shows (`ρ = (m − 1)/m`), which converge quadratically
+/// again. The point converged when `|f − iso| ≤ tol` and either the next Newton step is at
+/// most [`CONVERGED_STEP`] long, or — at a multiple root, where the gradient is rounding and
+/// the next step meaningless — `f − iso` changes sign across `±CONVERGED_STEP` along the ray: a
+/// crossing is then proven that close, and the gradient at the bracket's ends gives the normal.
+fn refine(
+    poly: &Poly,
+    p0: [f64; 3],
+    d: [f64; 3],
+    iso: f64,
+    n: u32,
+    tol: f64,
+) -> Option<(f64, [f64; 3])> {
+    // The Newton step from `u` and the field's distance from the isovalue there.
+    let step = |u: f64| {
+        let (v, dv) = poly.value_dir(add_scaled(p0, u, d), d);
+        (dv != 0.0 && dv.is_finite()).then(|| ((v - iso) / dv, (v - iso).abs()))
+    };
+    let (mut u, mut last) = (0.0, f64::NAN);
+    for _ in 0..n {
+        let Some((s, _)) = step(u) else { break };
+        u -= s;
+        last = s;
+    }
+    let length = dot(d, d).sqrt();
+    for _ in 0..MULTIPLE_ROOT_STEPS {
+        let Some((s, off)) = step(u) else { break };
+        let ratio = s / last;
+        if off > tol
+            || s.abs() * length <= CONVERGED_STEP
+            || !(MULTIPLE_ROOT_RATIO[0]..MULTIPLE_ROOT_RATIO[1]).contains(&ratio)
+        {
+            break;
+        }
+        u -= (1.0 / (1.0 - ratio)).round() * s;
+        last = s;
+    }
+    let (v, g) = poly.value_grad(add_scaled(p0, u, d));
+    if v.is_nan() || (v - iso).abs() > tol {
+        return None;
+    }
+    if (v - iso).abs() / dot(g, d).abs() * length <= CONVERGED_STEP {
+        return Some((u, g));
+    }
+    let h = CONVERGED_STEP / length;
+    let (a, ga) = poly.value_grad(add_scaled(p0, u - h, d));
+    let (b, gb) = poly.value_grad(add_scaled(p0, u + h, d));
+    ((a - iso) * (b - iso) < 0.0).then(|| (u, [0, 1, 2].map(|i| ga[i] + gb[i])))
+}
 
 /// One tile's winning fragments (pixel index, fragment) and its work counts.
 type TileResult = (Vec<(u32, Best)>, Stats);
@@ -145,25 +206,15 @@ pub fn render(
                         // cancels (as the GPU does).
                         let p0 = cell.to_local.apply(add_scaled(ray.origin, t_quad, ray.dir));
                         let d = cell.to_local.linear(ray.dir);
-                        let mut u = 0.0;
-                        for _ in 0..params.n_n2 {
-                            let (v, dv) = cell.poly.value_dir(add_scaled(p0, u, d), d);
-                            if dv == 0.0 || !dv.is_finite() {
-                                break;
-                            }
-                            u -= (v - iso) / dv;
-                        }
-                        let p = add_scaled(p0, u, d);
+                        let Some((u, g)) = refine(&cell.poly, p0, d, iso, params.n_n2, tol) else {
+                            continue;
+                        };
                         let t = t_quad + u;
-                        let (v, g) = cell.poly.value_grad(p);
-                        // The next Newton step's length in local units: a converged root.
-                        let next = (v - iso).abs() / dot(g, d).abs() * dot(d, d).sqrt();
                         if !t.is_finite()
                             || t <= 0.0
-                            || (v - iso).abs() > tol
-                            || next.is_nan()
-                            || next > CONVERGED_STEP
-                            || !cell.shape.contains(p, FRAGMENT_INSIDE_TOL)
+                            || !cell
+                                .shape
+                                .contains(add_scaled(p0, u, d), FRAGMENT_INSIDE_TOL)
                         {
                             continue;
                         }
@@ -217,4 +268,49 @@ pub fn render(
         }
     }
     Ok((frame, stats))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ihos_poly::Family;
+
+    /// `Σ c_k z^k` on a Q(n) polynomial (z the third local coordinate).
+    fn in_z(coeffs: &[f64]) -> Poly {
+        let n = coeffs.len() as u32 - 1;
+        Poly::from_fn(Family::Q, n, |[i, j, k]| {
+            if i == 0 && j == 0 {
+                coeffs[k as usize]
+            } else {
+                0.0
+            }
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn a_triple_root_is_reached_and_proven_by_its_bracket() {
+        // (z − 0.3)³ = z³ − 0.9 z² + 0.27 z − 0.027; a ray along z from 0.05 above the root.
+        let poly = in_z(&[-0.027, 0.27, -0.9, 1.0]);
+        let d = normalize([0.2, 0.1, -1.0]);
+        let p0 = add_scaled([0.1, 0.2, 0.3], -0.05, d);
+        let (u, g) = refine(&poly, p0, d, 0.0, 3, 1e-4).expect("converged");
+        let z = add_scaled(p0, u, d)[2];
+        assert!((z - 0.3).abs() < 1e-9, "z = {z}");
+        assert!(g[2] > 0.0 && g[0] == 0.0 && g[1] == 0.0, "{g:?}");
+        // Three plain Newton steps alone leave it 0.05·(2/3)³ away, far beyond the test.
+        let plain = refine(&poly, p0, d, 0.0, 3, 0.0);
+        assert!(plain.is_none());
+    }
+
+    #[test]
+    fn a_ray_passing_a_minimum_within_tolerance_is_not_a_root() {
+        // z² + 1e-6 along z: within 1e-5 of 0 near z = 0, but never 0 (no bracket either).
+        let poly = in_z(&[1e-6, 0.0, 1.0]);
+        let d = [0.0, 0.0, 1.0];
+        assert!(refine(&poly, [0.0, 0.0, -0.01], d, 0.0, 3, 1e-5).is_none());
+        // A simple root converges as before, with the gradient at the root.
+        let (u, g) = refine(&poly, [0.0, 0.0, 0.45], d, 0.25 + 1e-6, 3, 1e-5).unwrap();
+        assert!((u - 0.05).abs() < 1e-9 && (g[2] - 1.0).abs() < 1e-9);
+    }
 }

@@ -51,6 +51,14 @@ pub const FRAGMENT_INSIDE_TOL: f64 = 1e-5;
 /// most this long (local units): a converged root, not a point near a minimum of the field
 /// along a ray that misses the surface, where `|f − iso|` can be within `ε2` as well.
 pub const CONVERGED_STEP: f64 = 1e-3;
+/// The most extra Newton steps a fragment that converges only linearly (a multiple root: a
+/// flat gradient on the surface) takes after its `n_N2`, each lengthened by the multiplicity
+/// that the ratio of successive steps shows.
+pub const MULTIPLE_ROOT_STEPS: u32 = 3;
+/// The ratios of successive Newton steps read as a multiple root: `(m − 1)/m` is 0.5 for a
+/// double root and 0.67 for a triple one; below the window a simple root is converging, above
+/// it the steps barely shrink (no root near, or one of multiplicity beyond 20).
+pub const MULTIPLE_ROOT_RATIO: [f64; 2] = [0.3, 0.95];
 /// A view ray whose `|cos|` with a quad's normal is below this is taken as parallel to the
 /// quad (grazing): the fragment is skipped.
 pub const GRAZING_COS: f64 = 1e-6;
@@ -111,6 +119,9 @@ pub const SHARED: &[Constant] = &[
     f32c("FRAGMENT_INSIDE_TOL", FRAGMENT_INSIDE_TOL),
     f32c("GRAZING_COS", GRAZING_COS),
     f32c("CONVERGED_STEP", CONVERGED_STEP),
+    u32c("MULTIPLE_ROOT_STEPS", MULTIPLE_ROOT_STEPS),
+    f32c("MULTIPLE_ROOT_RATIO_MIN", MULTIPLE_ROOT_RATIO[0]),
+    f32c("MULTIPLE_ROOT_RATIO_MAX", MULTIPLE_ROOT_RATIO[1]),
     f32c("TANGENT_HELPER_SWITCH", TANGENT_HELPER_SWITCH),
     u32c("PHASE1_WORKGROUP", PHASE1_WORKGROUP),
     u32c("EVAL_WORKGROUP", EVAL_WORKGROUP),

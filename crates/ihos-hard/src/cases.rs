@@ -529,21 +529,21 @@ fn geometry_cases() -> Vec<HardCase> {
         .build(),
     ];
     // Measured: the exact renderer 6e-6 (f64's cube root of its rounding); iHOS on the CPU
-    // draws nothing; on the GPU everything, at 2e-3 of the diameter, with 0.6% false hits.
+    // 2e-15 (its multiple-root steps); on the GPU 2e-3 of the diameter, with 0.6% false hits.
     if let Some(flat) = out.last_mut() {
         flat.bounds = Bounds {
-            holes: 1.0,
             false_hits: 0.01,
             depth_f64: 1e-5,
             depth_f32: 3e-3,
             ..STRICT
         };
         flat.known = Some(
-            "a triple root: Newton converges linearly (each step a third of the distance), so \
-             three refinement steps never reach the convergence test's 1e-3 and the CPU (f64) \
-             accepts no fragment; in f32 the field is within rounding of the isovalue 2e-3 of \
-             the diameter away, where the GPU's steps stop and pass — a surface defined only to \
-             (ε2)^(1/3). The exact renderer is right",
+            "a triple root: plain Newton converges linearly there (each step a third of the \
+             distance), so phase 2 lengthens its steps by the multiplicity their ratio shows and \
+             proves the crossing by a sign change (the next step is rounding where ∇f = 0): the \
+             CPU places it to 2e-15. In f32 the field is within rounding of the isovalue 2e-3 of \
+             the diameter away, where the GPU's steps stop: a surface defined only to u^(1/3). \
+             ihos render warns (flat gradient) and names --backend cpu",
         );
     }
     // Rays that meet the plane z = 0.3 at under a degree, from an eye just above it.
