@@ -12,10 +12,7 @@ struct CellData {
     base: u32,
     // The cell's index in the whole dataset (what the frame's cell channel reports).
     id: u32,
-    // The largest column norm of local → world (ihos_core::policy::cell_scale): the world
-    // length of a unit step along the cell's longest local axis.
-    scale: f32,
-    pad: u32,
+    pad: vec2<u32>,
 }
 
 @group(0) @binding(1) var<storage, read> cells: array<CellData>;
@@ -31,6 +28,29 @@ fn affine_linear(m: array<vec4<f32>, 3>, v: vec3<f32>) -> vec3<f32> {
 // The world gradient Aᵀ·g from the local gradient g (A: the world → local linear part).
 fn world_gradient(m: array<vec4<f32>, 3>, g: vec3<f32>) -> vec3<f32> {
     return m[0].xyz * g.x + m[1].xyz * g.y + m[2].xyz * g.z;
+}
+
+// Two unit vectors spanning the plane orthogonal to n (as ihos_core::policy::tangent_frame).
+fn tangent_frame(n: vec3<f32>) -> mat2x3<f32> {
+    var helper = vec3<f32>(0.0, 1.0, 0.0);
+    if abs(n.x) < TANGENT_HELPER_SWITCH {
+        helper = vec3<f32>(1.0, 0.0, 0.0);
+    }
+    let t1 = normalize(cross(n, helper));
+    return mat2x3<f32>(t1, cross(n, t1));
+}
+
+// A sample's quad half-axes for the surface with local gradient g: `half` local units along
+// the directions of the local tangent plane that local → world (m, as CellData's to_world)
+// stretches most and least, mapped to the world (as ihos_core::policy::quad_axes).
+fn quad_axes(m: array<vec4<f32>, 3>, g: vec3<f32>, half: f32) -> mat2x3<f32> {
+    let t = tangent_frame(normalize(g));
+    let w1 = affine_linear(m, t[0]);
+    let w2 = affine_linear(m, t[1]);
+    let theta = 0.5 * atan2(2.0 * dot(w1, w2), dot(w1, w1) - dot(w2, w2));
+    let c = cos(theta);
+    let s = sin(theta);
+    return mat2x3<f32>(half * (c * w1 + s * w2), half * (c * w2 - s * w1));
 }
 
 // Whether the local point lies in this module's reference element, within `tol` of every

@@ -34,12 +34,15 @@ struct Pair {
 struct GpuSample {
     // Normalised world position.
     position: vec3<f32>,
-    // Half the side of the quad, normalised world units.
-    half_size: f32,
-    // Unit world normal.
-    normal: vec3<f32>,
     // The cell, as an index into this chunk's `cells`.
     cell: u32,
+    // Unit world normal.
+    normal: vec3<f32>,
+    // The length of the quad's second half-axis, cross(normal, first) (normalised world units).
+    second: f32,
+    // The quad's first (longer) half-axis (ihos_core::policy::quad_axes).
+    first: vec3<f32>,
+    pad: u32,
 }
 
 @group(1) @binding(0) var<uniform> p1: Phase1Params;
@@ -105,11 +108,14 @@ fn phase1_project(@builtin(global_invocation_id) gid: vec3<u32>) {
                 return;
             }
             let slot = atomicAdd(&p1_counts[pair_index], 1u);
+            let axes = quad_axes(cell.to_world, g, p1.s_q * h);
             p1_samples[pair_index * p1.seeds + slot] = GpuSample(
                 affine_apply(cell.to_world, p),
-                p1.s_q * h * cell.scale,
-                n,
                 pair.cell,
+                n,
+                length(axes[1]),
+                axes[0],
+                0u,
             );
             return;
         }

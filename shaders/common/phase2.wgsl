@@ -44,16 +44,6 @@ struct VertexOut {
 // (built on the device by draw_order.wgsl from phase 1's counters).
 @group(1) @binding(9) var<storage, read> p2_order: array<vec2<u32>>;
 
-// Two unit vectors spanning the plane orthogonal to n (as ihos_core::policy::tangent_frame).
-fn tangent_frame(n: vec3<f32>) -> mat2x3<f32> {
-    var helper = vec3<f32>(0.0, 1.0, 0.0);
-    if abs(n.x) < TANGENT_HELPER_SWITCH {
-        helper = vec3<f32>(1.0, 0.0, 0.0);
-    }
-    let t1 = normalize(cross(n, helper));
-    return mat2x3<f32>(t1, cross(n, t1));
-}
-
 @vertex
 fn phase2_vertex(@builtin(vertex_index) corner: u32, @builtin(instance_index) instance: u32) -> VertexOut {
     // The order entry holding this instance: the last whose first instance is ≤ it (pairs
@@ -70,11 +60,11 @@ fn phase2_vertex(@builtin(vertex_index) corner: u32, @builtin(instance_index) in
     }
     let entry = p2_order[lo];
     let s = p2_samples[entry.y * p2.seeds + instance - entry.x];
-    let t = tangent_frame(s.normal);
+    let second = s.second * normalize(cross(s.normal, s.first));
     // Triangle strip: (−1,−1), (1,−1), (−1,1), (1,1).
     let a = f32(corner & 1u) * 2.0 - 1.0;
     let b = f32(corner >> 1u) * 2.0 - 1.0;
-    let w = s.position + s.half_size * (a * t[0] + b * t[1]);
+    let w = s.position + a * s.first + b * second;
     return VertexOut(view.clip * vec4<f32>(w, 1.0), s.position, s.normal, entry.y);
 }
 
@@ -130,29 +120,28 @@ fn refine_along(base: u32, p0: vec3<f32>, d: vec3<f32>, iso: f32) -> Refined {
         s -= last;
     }
     let len = length(d);
-    for (var k = 0u; k < MULTIPLE_ROOT_STEPS; k++) {
-        let vd = poly_value_dir(base, p0 + s * d, d);
-        if vd.y == 0.0 || !is_finite(vd.y) {
-            break;
+    var vg = poly_value_grad(base, p0 + s * d);
+    var k = 0u;
+    loop {
+        out.s = s;
+        out.grad = vg.yzw;
+        if !(abs(vg.x - iso) <= view.tol) {
+            return out;
         }
-        let step = (vd.x - iso) / vd.y;
+        // The next Newton step: a converged root when short.
+        let step = (vg.x - iso) / dot(vg.yzw, d);
+        if abs(step) * len <= CONVERGED_STEP {
+            out.ok = true;
+            return out;
+        }
         let ratio = step / last;
-        if !(abs(vd.x - iso) <= view.tol) || abs(step) * len <= CONVERGED_STEP || !(ratio >= MULTIPLE_ROOT_RATIO_MIN && ratio < MULTIPLE_ROOT_RATIO_MAX) {
+        if k == MULTIPLE_ROOT_STEPS || !(ratio >= MULTIPLE_ROOT_RATIO_MIN && ratio < MULTIPLE_ROOT_RATIO_MAX) {
             break;
         }
         s -= round(1.0 / (1.0 - ratio)) * step;
         last = step;
-    }
-    let vg = poly_value_grad(base, p0 + s * d);
-    out.s = s;
-    out.grad = vg.yzw;
-    if !(abs(vg.x - iso) <= view.tol) {
-        return out;
-    }
-    // The next Newton step's length in local units: a converged root.
-    if abs(vg.x - iso) / abs(dot(vg.yzw, d)) * len <= CONVERGED_STEP {
-        out.ok = true;
-        return out;
+        k++;
+        vg = poly_value_grad(base, p0 + s * d);
     }
     let h = CONVERGED_STEP / len;
     let a = poly_value_grad(base, p0 + (s - h) * d);

@@ -48,10 +48,7 @@ struct CellData {
     base: u32,
     // The cell's index in the whole dataset (what the frame's cell channel reports).
     id: u32,
-    // The largest column norm of local → world (ihos_core::policy::cell_scale): the world
-    // length of a unit step along the cell's longest local axis.
-    scale: f32,
-    pad: u32,
+    pad: vec2<u32>,
 }
 
 @group(0) @binding(1) var<storage, read> cells: array<CellData>;
@@ -67,6 +64,29 @@ fn affine_linear(m: array<vec4<f32>, 3>, v: vec3<f32>) -> vec3<f32> {
 // The world gradient Aᵀ·g from the local gradient g (A: the world → local linear part).
 fn world_gradient(m: array<vec4<f32>, 3>, g: vec3<f32>) -> vec3<f32> {
     return m[0].xyz * g.x + m[1].xyz * g.y + m[2].xyz * g.z;
+}
+
+// Two unit vectors spanning the plane orthogonal to n (as ihos_core::policy::tangent_frame).
+fn tangent_frame(n: vec3<f32>) -> mat2x3<f32> {
+    var helper = vec3<f32>(0.0, 1.0, 0.0);
+    if abs(n.x) < TANGENT_HELPER_SWITCH {
+        helper = vec3<f32>(1.0, 0.0, 0.0);
+    }
+    let t1 = normalize(cross(n, helper));
+    return mat2x3<f32>(t1, cross(n, t1));
+}
+
+// A sample's quad half-axes for the surface with local gradient g: `half` local units along
+// the directions of the local tangent plane that local → world (m, as CellData's to_world)
+// stretches most and least, mapped to the world (as ihos_core::policy::quad_axes).
+fn quad_axes(m: array<vec4<f32>, 3>, g: vec3<f32>, half: f32) -> mat2x3<f32> {
+    let t = tangent_frame(normalize(g));
+    let w1 = affine_linear(m, t[0]);
+    let w2 = affine_linear(m, t[1]);
+    let theta = 0.5 * atan2(2.0 * dot(w1, w2), dot(w1, w1) - dot(w2, w2));
+    let c = cos(theta);
+    let s = sin(theta);
+    return mat2x3<f32>(half * (c * w1 + s * w2), half * (c * w2 - s * w1));
 }
 
 // Whether the local point lies in this module's reference element, within `tol` of every
@@ -177,12 +197,15 @@ struct Pair {
 struct GpuSample {
     // Normalised world position.
     position: vec3<f32>,
-    // Half the side of the quad, normalised world units.
-    half_size: f32,
-    // Unit world normal.
-    normal: vec3<f32>,
     // The cell, as an index into this chunk's `cells`.
     cell: u32,
+    // Unit world normal.
+    normal: vec3<f32>,
+    // The length of the quad's second half-axis, cross(normal, first) (normalised world units).
+    second: f32,
+    // The quad's first (longer) half-axis (ihos_core::policy::quad_axes).
+    first: vec3<f32>,
+    pad: u32,
 }
 
 @group(1) @binding(0) var<uniform> p1: Phase1Params;
@@ -248,11 +271,14 @@ fn phase1_project(@builtin(global_invocation_id) gid: vec3<u32>) {
                 return;
             }
             let slot = atomicAdd(&p1_counts[pair_index], 1u);
+            let axes = quad_axes(cell.to_world, g, p1.s_q * h);
             p1_samples[pair_index * p1.seeds + slot] = GpuSample(
                 affine_apply(cell.to_world, p),
-                p1.s_q * h * cell.scale,
-                n,
                 pair.cell,
+                n,
+                length(axes[1]),
+                axes[0],
+                0u,
             );
             return;
         }
@@ -306,16 +332,6 @@ struct VertexOut {
 // (built on the device by draw_order.wgsl from phase 1's counters).
 @group(1) @binding(9) var<storage, read> p2_order: array<vec2<u32>>;
 
-// Two unit vectors spanning the plane orthogonal to n (as ihos_core::policy::tangent_frame).
-fn tangent_frame(n: vec3<f32>) -> mat2x3<f32> {
-    var helper = vec3<f32>(0.0, 1.0, 0.0);
-    if abs(n.x) < TANGENT_HELPER_SWITCH {
-        helper = vec3<f32>(1.0, 0.0, 0.0);
-    }
-    let t1 = normalize(cross(n, helper));
-    return mat2x3<f32>(t1, cross(n, t1));
-}
-
 @vertex
 fn phase2_vertex(@builtin(vertex_index) corner: u32, @builtin(instance_index) instance: u32) -> VertexOut {
     // The order entry holding this instance: the last whose first instance is ≤ it (pairs
@@ -332,11 +348,11 @@ fn phase2_vertex(@builtin(vertex_index) corner: u32, @builtin(instance_index) in
     }
     let entry = p2_order[lo];
     let s = p2_samples[entry.y * p2.seeds + instance - entry.x];
-    let t = tangent_frame(s.normal);
+    let second = s.second * normalize(cross(s.normal, s.first));
     // Triangle strip: (−1,−1), (1,−1), (−1,1), (1,1).
     let a = f32(corner & 1u) * 2.0 - 1.0;
     let b = f32(corner >> 1u) * 2.0 - 1.0;
-    let w = s.position + s.half_size * (a * t[0] + b * t[1]);
+    let w = s.position + a * s.first + b * second;
     return VertexOut(view.clip * vec4<f32>(w, 1.0), s.position, s.normal, entry.y);
 }
 
@@ -392,29 +408,28 @@ fn refine_along(base: u32, p0: vec3<f32>, d: vec3<f32>, iso: f32) -> Refined {
         s -= last;
     }
     let len = length(d);
-    for (var k = 0u; k < MULTIPLE_ROOT_STEPS; k++) {
-        let vd = poly_value_dir(base, p0 + s * d, d);
-        if vd.y == 0.0 || !is_finite(vd.y) {
-            break;
+    var vg = poly_value_grad(base, p0 + s * d);
+    var k = 0u;
+    loop {
+        out.s = s;
+        out.grad = vg.yzw;
+        if !(abs(vg.x - iso) <= view.tol) {
+            return out;
         }
-        let step = (vd.x - iso) / vd.y;
+        // The next Newton step: a converged root when short.
+        let step = (vg.x - iso) / dot(vg.yzw, d);
+        if abs(step) * len <= CONVERGED_STEP {
+            out.ok = true;
+            return out;
+        }
         let ratio = step / last;
-        if !(abs(vd.x - iso) <= view.tol) || abs(step) * len <= CONVERGED_STEP || !(ratio >= MULTIPLE_ROOT_RATIO_MIN && ratio < MULTIPLE_ROOT_RATIO_MAX) {
+        if k == MULTIPLE_ROOT_STEPS || !(ratio >= MULTIPLE_ROOT_RATIO_MIN && ratio < MULTIPLE_ROOT_RATIO_MAX) {
             break;
         }
         s -= round(1.0 / (1.0 - ratio)) * step;
         last = step;
-    }
-    let vg = poly_value_grad(base, p0 + s * d);
-    out.s = s;
-    out.grad = vg.yzw;
-    if !(abs(vg.x - iso) <= view.tol) {
-        return out;
-    }
-    // The next Newton step's length in local units: a converged root.
-    if abs(vg.x - iso) / abs(dot(vg.yzw, d)) * len <= CONVERGED_STEP {
-        out.ok = true;
-        return out;
+        k++;
+        vg = poly_value_grad(base, p0 + s * d);
     }
     let h = CONVERGED_STEP / len;
     let a = poly_value_grad(base, p0 + (s - h) * d);

@@ -73,6 +73,9 @@ pub fn run(args: HardArgs) -> Result<(), String> {
         );
         for row in &run.rows {
             println!("{}", row.table_line(case.name));
+            for h in &row.hazards {
+                eprintln!("    {}: {h}", row.method);
+            }
         }
         if let Some(dir) = &args.out {
             let mut frames = vec![("reference".to_owned(), &run.reference)];

@@ -1,13 +1,13 @@
-//! What `ihos` says about rounding: the conditioning of a dataset's cells (`ihos info`), and the
-//! warnings `ihos render` prints when an active cell is beyond what the backend's arithmetic can
-//! place a surface in, or the eye so far away that the GPU's f32 depths lose resolution.
+//! What `ihos info` says about rounding: the conditioning of a dataset's cells, the basis the
+//! GPU evaluates them in, and the cells no backend's arithmetic can be trusted with (the render
+//! time warnings are `ihos_core::hazard`'s).
 
 use std::fmt::Write as _;
 
+use ihos_core::PreparedDataset;
 use ihos_core::policy::{
     CHEBYSHEV_GAIN, F32_MONOMIAL_LIMIT, PLACEMENT_LIMIT, Precision, f32_basis,
 };
-use ihos_core::{Camera, PreparedDataset};
 use ihos_poly::Basis;
 
 /// `n cell` or `n cells`.
@@ -81,49 +81,4 @@ pub fn summary(data: &PreparedDataset) -> String {
         }
     }
     s
-}
-
-/// The warning for active cells that `precision` cannot place surfaces in, if any.
-pub fn warning(data: &PreparedDataset, active: &[u32], precision: Precision) -> Option<String> {
-    let bad = data.untrusted(active, precision);
-    let first = *bad.first()?;
-    let (what, advice) = match precision {
-        Precision::F32 => (
-            "f32 on the GPU, even in the Chebyshev basis",
-            "--backend cpu evaluates in f64",
-        ),
-        Precision::F64 => (
-            "f64",
-            "the data's polynomials cancel beyond what any floating-point evaluation resolves",
-        ),
-    };
-    Some(format!(
-        "warning: {} of the {} active cells (first: cell {first}, κ = {:.2e}) are too ill-conditioned for {what}: rounding may move the surface there by more than {PLACEMENT_LIMIT:e} of the cell ({advice}; `ihos info` lists the conditioning)",
-        bad.len(),
-        active.len(),
-        precision.kappa(data.conditioning()[first as usize]),
-    ))
-}
-
-/// Depth resolution, as a fraction of the data's diameter, beyond which the GPU's f32 depths
-/// (distances from the eye) earn a warning.
-const DEPTH_RESOLUTION_LIMIT: f64 = 1e-5;
-
-/// The warning for a GPU render whose eye is so far from the data that f32 distances from it
-/// resolve depth worse than [`DEPTH_RESOLUTION_LIMIT`] of the diameter (measured on the
-/// hard case `fov-near-zero`: 2·10⁴ diameters away, depths right to 2e-4), if so.
-pub fn distant_eye_warning(data: &PreparedDataset, camera: &Camera) -> Option<String> {
-    let [lo, hi] = data.bounds();
-    let center = [0, 1, 2].map(|a| 0.5 * (lo[a] + hi[a]));
-    let diameter = data.diameter();
-    if diameter.is_nan() || diameter <= 0.0 {
-        return None;
-    }
-    let distance = ihos_mesh::affine::dist(camera.eye, center) / diameter + 0.5;
-    let resolution = distance * Precision::F32.unit_roundoff();
-    (resolution > DEPTH_RESOLUTION_LIMIT).then(|| {
-        format!(
-            "warning: the eye is {distance:.1e} diameters from the data: the GPU measures depth in f32 from the eye, which resolves it to about {resolution:.0e} of the diameter here (surfaces closer than that may be drawn out of order; --backend cpu measures in f64)"
-        )
-    })
 }

@@ -6,7 +6,7 @@ use std::sync::Arc;
 use ihos_core::policy::Precision;
 use ihos_core::{
     Backend, Camera, DepthMode, Frame, Isovalues, Params, PreparedDataset, Projection,
-    RenderReport, RenderSession, metrics,
+    RenderReport, RenderSession, hazard, metrics,
 };
 use ihos_cpu::{CpuBackend, ExactBackend};
 use ihos_gpu::{GpuContext, GpuRenderer};
@@ -271,8 +271,7 @@ fn summary(method: Method, r: &RenderReport, size: (u32, u32), gpu: bool) -> Str
     }
 }
 
-/// The isovalues asked for (default: the middle of the nodal range), with a warning on stderr
-/// for each that no cell's polynomial reaches.
+/// The isovalues asked for (default: the middle of the nodal range).
 fn isovalues(args: &RenderArgs, data: &PreparedDataset) -> Result<Isovalues, String> {
     let [f0, f1] = data.dataset().field_range;
     let values = if args.iso.is_empty() {
@@ -280,14 +279,7 @@ fn isovalues(args: &RenderArgs, data: &PreparedDataset) -> Result<Isovalues, Str
     } else {
         args.iso.clone()
     };
-    let isos = Isovalues::new(values).map_err(|e| e.to_string())?;
-    let [lo, hi] = data.value_range();
-    for v in data.unreachable(&isos) {
-        eprintln!(
-            "warning: isovalue {v} lies outside the field's range (nodal values [{f0}, {f1}], polynomials within [{lo:.6e}, {hi:.6e}]): it draws nothing"
-        );
-    }
-    Ok(isos)
+    Isovalues::new(values).map_err(|e| e.to_string())
 }
 
 /// Renders `job` on the chosen backend: the frame, the report, and how to name the backend in
@@ -348,15 +340,16 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     };
     let chosen = choose(args.method, args.backend)?;
     let gpu = matches!(chosen, Chosen::Gpu(_));
-    let precision = if gpu { Precision::F32 } else { Precision::F64 };
-    if let Some(w) = crate::precision::warning(&data, &data.active_any(&job.isos), precision) {
-        eprintln!("{w}");
-    }
-    if let Some(w) = gpu
-        .then(|| crate::precision::distant_eye_warning(&data, &job.camera))
-        .flatten()
-    {
-        eprintln!("{w}");
+    let setup = hazard::Setup {
+        data: &data,
+        isos: &job.isos,
+        camera: &job.camera,
+        params: &job.params,
+        ihos: (args.method == Method::Ihos).then_some(depth),
+        precision: if gpu { Precision::F32 } else { Precision::F64 },
+    };
+    for h in setup.before() {
+        eprintln!("{h}");
     }
     let (frame, report, backend) = render_chosen(chosen, &data, &job)?;
     let isos_text: Vec<String> = job.isos.values().iter().map(|v| format!("{v}")).collect();
@@ -368,6 +361,9 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         isos_text.join(","),
         summary(args.method, &report, size, gpu),
     );
+    for h in setup.after(&frame) {
+        eprintln!("{h}");
+    }
     frame.write_png(&args.out)?;
     if args.reference {
         let t = std::time::Instant::now();

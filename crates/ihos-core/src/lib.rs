@@ -21,6 +21,7 @@ pub mod backend;
 pub mod camera;
 mod error;
 pub mod frame;
+pub mod hazard;
 pub mod metrics;
 pub mod params;
 pub mod policy;

@@ -2,7 +2,7 @@
 //! shaders (`shaders/common/`) implement the same rules with the same constants; the GPU
 //! backend's tests pin the two together.
 
-use ihos_mesh::vec3::{cross, normalize};
+use ihos_mesh::vec3::{cross, dot, normalize};
 use ihos_poly::Basis;
 
 use crate::constants::{INTEGRATION_GAIN, TANGENT_HELPER_SWITCH};
@@ -26,42 +26,58 @@ pub fn integration_damping(n_i: u32) -> f64 {
     INTEGRATION_GAIN / f64::from(n_i.max(1))
 }
 
-/// A sample's quad half-size in world units: `s_q` seed spacings, the local spacing scaled by
-/// the cell's [`cell_scale`].
-#[inline]
-pub fn quad_half_size(s_q: f64, local_spacing: f64, scale: f64) -> f64 {
-    s_q * local_spacing * scale
+/// How a cell's map stretches the surface with local gradient `g`: the world images of the
+/// two orthonormal directions of the local tangent plane (the plane orthogonal to `g`) that
+/// the local → world map stretches most and least, longest first — orthogonal in world, of
+/// lengths the map's singular values restricted to the plane. NaN for a vanishing gradient.
+pub fn tangent_stretch(to_world: &ihos_mesh::Affine, g: [f64; 3]) -> [[f64; 3]; 2] {
+    let (u1, u2) = tangent_frame(normalize(g));
+    let (w1, w2) = (to_world.linear(u1), to_world.linear(u2));
+    let (a, c, b) = (dot(w1, w1), dot(w2, w2), dot(w1, w2));
+    // The eigenvector of the Gram matrix [[a, b], [b, c]] of the larger eigenvalue is at θ.
+    let theta = 0.5 * (2.0 * b).atan2(a - c);
+    let (cos, sin) = (theta.cos(), theta.sin());
+    [
+        [0, 1, 2].map(|i| cos * w1[i] + sin * w2[i]),
+        [0, 1, 2].map(|i| cos * w2[i] - sin * w1[i]),
+    ]
 }
 
-/// The scale of a cell's quads: the middle singular value of the local → world map. A
-/// surface's tangent plane always contains a direction the map stretches at least this much
-/// (and at most the largest singular value), so seeds one local spacing apart lie about this
-/// many times that apart on the surface, whatever the cell's shape: the paper's isotropic
-/// `cbrt|det|` shrinks quads in slivers (aspect 10⁴: 98% holes, `docs/hard-cases.md`) and grows
-/// them in needles; the largest singular value over-covers sheared cells (twice the fragments
-/// on `dg-flow`).
-pub fn cell_scale(to_world: &ihos_mesh::Affine) -> f64 {
-    let a = &to_world.a;
-    // M = AᵀA, symmetric positive semi-definite: its middle eigenvalue is σ₂².
-    let m = |i: usize, j: usize| (0..3).map(|k| a[k][i] * a[k][j]).sum::<f64>();
-    let (m00, m11, m22, m01, m02, m12) = (m(0, 0), m(1, 1), m(2, 2), m(0, 1), m(0, 2), m(1, 2));
-    let q = (m00 + m11 + m22) / 3.0;
-    let off = m01 * m01 + m02 * m02 + m12 * m12;
-    let p2 = (m00 - q).powi(2) + (m11 - q).powi(2) + (m22 - q).powi(2) + 2.0 * off;
-    if p2 <= 1e-30 * q * q {
-        return q.max(0.0).sqrt();
-    }
-    let p = (p2 / 6.0).sqrt();
-    // B = (M − qI)/p; det(B)/2 = cos(3φ).
-    let b = |x: f64| x / p;
-    let (b00, b11, b22) = (b(m00 - q), b(m11 - q), b(m22 - q));
-    let (b01, b02, b12) = (b(m01), b(m02), b(m12));
-    let det = b00 * (b11 * b22 - b12 * b12) - b01 * (b01 * b22 - b12 * b02)
-        + b02 * (b01 * b12 - b11 * b02);
-    let phi = (det / 2.0).clamp(-1.0, 1.0).acos() / 3.0;
-    let largest = q + 2.0 * p * phi.cos();
-    let smallest = q + 2.0 * p * (phi + 2.0 * std::f64::consts::PI / 3.0).cos();
-    (3.0 * q - largest - smallest).max(0.0).sqrt()
+/// How far apart on the surface with local gradient `g`, per unit of local spacing, a cell's
+/// seeds lie at most: the longer [`tangent_stretch`].
+pub fn surface_scale(to_world: &ihos_mesh::Affine, g: [f64; 3]) -> f64 {
+    let [w, _] = tangent_stretch(to_world, g);
+    dot(w, w).sqrt()
+}
+
+/// A sample's quad: its two half-axes in world units, `s_q` seed spacings of `local_spacing`
+/// along each [`tangent_stretch`]. Seeds fill the local element at one spacing in every
+/// direction, so on the surface they lie that far apart in local units; the quad is the local
+/// square of `s_q` spacings mapped to the world, a rectangle along the directions the map
+/// stretches most and least, whatever the cell's shape. The paper's square of `cbrt|det|`
+/// shrinks quads in slivers (aspect 10⁴: 98% holes); any one size per cell fails some surface:
+/// the middle singular value leaves holes where the surface contains a sheared cell's long
+/// direction (18% on the hard case `sheared-cells`), the largest one more than doubles
+/// `dg-flow`'s fragments (`docs/hard-cases.md`).
+pub fn quad_axes(
+    to_world: &ihos_mesh::Affine,
+    g: [f64; 3],
+    s_q: f64,
+    local_spacing: f64,
+) -> [[f64; 3]; 2] {
+    tangent_stretch(to_world, g).map(|w| w.map(|x| s_q * local_spacing * x))
+}
+
+/// An upper bound of the length of [`tangent_stretch`]'s diagonal over every surface of a
+/// cell: the Frobenius norm of the map's linear part.
+pub fn largest_surface_scale(to_world: &ihos_mesh::Affine) -> f64 {
+    to_world
+        .a
+        .iter()
+        .flatten()
+        .map(|x| x * x)
+        .sum::<f64>()
+        .sqrt()
 }
 
 /// An absolute field tolerance from one relative to the field's range (`ε1`, `ε2`).
@@ -165,66 +181,78 @@ mod tests {
         })
     }
 
+    /// The world normal of the surface with local gradient `g`: the world gradient `A⁻ᵀg`.
+    fn sheared_world_normal(m: &Affine, g: [f64; 3]) -> [f64; 3] {
+        // A is upper triangular here: solve Aᵀn = g by forward substitution.
+        let a = &m.a;
+        let n0 = g[0] / a[0][0];
+        let n1 = (g[1] - a[0][1] * n0) / a[1][1];
+        let n2 = (g[2] - a[0][2] * n0 - a[1][2] * n1) / a[2][2];
+        [n0, n1, n2]
+    }
+
     #[test]
-    fn cell_scale_is_the_middle_singular_value() {
+    fn surface_scale_is_the_largest_stretch_within_the_tangent_plane() {
         let diag = |d: [f64; 3]| Affine {
             a: [[d[0], 0.0, 0.0], [0.0, d[1], 0.0], [0.0, 0.0, d[2]]],
-            b: [0.0; 3],
-        };
-        for (d, want) in [
-            ([0.5, 0.5, 0.5], 0.5),
-            ([0.5, 0.5, 5e-5], 0.5),
-            ([1.0, 1e-4, 1e-4], 1e-4),
-            ([0.2, -0.4, 0.3], 0.3),
-        ] {
-            let got = cell_scale(&diag(d));
-            // Relative to the largest singular value, the closed form keeps 1e-16; relative to
-            // a middle one 10⁴ times smaller, 1e-8.
-            assert!((got - want).abs() < 1e-6 * want, "{d:?}: {got}");
-        }
-        // A rotation does not change it; a shear: against the singular values of A (computed
-        // by power iteration on AᵀA and its deflation).
-        let (c, s) = (0.6f64, 0.8f64);
-        let rotated = Affine {
-            a: [
-                [0.5 * c, -0.1 * s, 0.0],
-                [0.5 * s, 0.1 * c, 0.0],
-                [0.0, 0.0, 0.3],
-            ],
             b: [1.0, 2.0, 3.0],
         };
-        assert!((cell_scale(&rotated) - 0.3).abs() < 1e-12);
+        let (x, z) = ([1.0, 0.0, 0.0], [0.0, 0.0, 1.0]);
+        // A sliver and a needle, each with a surface along and across its short axes.
+        for (d, g, want) in [
+            ([0.5, 0.5, 0.5], x, 0.5),
+            ([1.0, 1.0, 1e-4], z, 1.0),
+            ([1.0, 1.0, 1e-4], x, 1.0),
+            ([1e-4, 1e-4, 1.0], x, 1.0),
+            ([1e-4, 1e-4, 1.0], z, 1e-4),
+        ] {
+            let got = surface_scale(&diag(d), g);
+            assert!((got - want).abs() < 1e-12 * want, "{d:?} {g:?}: {got}");
+        }
+        // A shear, any gradient: against the largest |A v| over unit v ⊥ g, sampled finely.
         let sheared = Affine {
-            a: [[1.0, 0.7, 0.2], [0.0, 0.5, 0.3], [0.0, 0.0, 0.25]],
+            a: [[1.0, 5.0, 0.2], [0.0, 1.0, 0.3], [0.0, 0.0, 0.25]],
             b: [0.0; 3],
         };
-        let ata = |v: [f64; 3]| {
-            let av: Vec<f64> = (0..3)
-                .map(|i| (0..3).map(|j| sheared.a[i][j] * v[j]).sum())
-                .collect();
-            [0, 1, 2].map(|j| (0..3).map(|i| sheared.a[i][j] * av[i]).sum::<f64>())
-        };
-        let norm = |v: [f64; 3]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
-        let mut v1 = [1.0, 0.3, 0.2];
-        for _ in 0..500 {
-            let w = ata(v1);
-            v1 = w.map(|x| x / norm(w));
+        for g in [[1.0, -5.0, 0.5], [0.3, 0.2, 1.0], [0.0, 1.0, 0.0]] {
+            let (u1, u2) = tangent_frame(normalize(g));
+            let brute = (0..100_000)
+                .map(|k| {
+                    let t = std::f64::consts::PI * f64::from(k) / 100_000.0;
+                    let v = [0, 1, 2].map(|i| t.cos() * u1[i] + t.sin() * u2[i]);
+                    let w = sheared.linear(v);
+                    dot(w, w).sqrt()
+                })
+                .fold(0.0, f64::max);
+            let got = surface_scale(&sheared, g);
+            assert!(
+                got >= brute && got - brute < 1e-8 * got,
+                "{g:?}: {got} vs {brute}"
+            );
+            // The axes: orthogonal, in the world tangent plane, the second the least stretch.
+            let [w1, w2] = tangent_stretch(&sheared, g);
+            let n = normalize(sheared_world_normal(&sheared, g));
+            assert!(dot(w1, w2).abs() < 1e-12 * got * got);
+            assert!(dot(w1, n).abs() < 1e-12 * got && dot(w2, n).abs() < 1e-12 * got);
+            let least = (0..100_000)
+                .map(|k| {
+                    let t = std::f64::consts::PI * f64::from(k) / 100_000.0;
+                    let v = [0, 1, 2].map(|i| t.cos() * u1[i] + t.sin() * u2[i]);
+                    let w = sheared.linear(v);
+                    dot(w, w).sqrt()
+                })
+                .fold(f64::INFINITY, f64::min);
+            let second = dot(w2, w2).sqrt();
+            assert!(
+                second <= least && least - second < 1e-8 * got,
+                "{second} vs {least}"
+            );
+            let diagonal = (got * got + second * second).sqrt();
+            assert!(diagonal <= largest_surface_scale(&sheared));
+            // The quad: s_q spacings along each.
+            let q = quad_axes(&sheared, g, 1.5, 0.2);
+            assert!((dot(q[0], w1) - 0.3 * got * got).abs() < 1e-12);
         }
-        let l1 = norm(ata(v1));
-        let mut v2 = [0.1, 1.0, -0.4];
-        for _ in 0..500 {
-            let w = ata(v2);
-            let along: f64 = (0..3).map(|i| w[i] * v1[i]).sum();
-            let w = [0, 1, 2].map(|i| w[i] - along * v1[i]);
-            v2 = w.map(|x| x / norm(w));
-        }
-        let l2 = norm(ata(v2));
-        assert!(l2 < l1);
-        assert!(
-            (cell_scale(&sheared) - l2.sqrt()).abs() < 1e-9,
-            "{}",
-            l2.sqrt()
-        );
     }
 
     #[test]

@@ -44,13 +44,12 @@ impl Isovalues {
     }
 }
 
-/// A cell's [`Conditioning`], relative to the range of its values at an equispaced lattice in
-/// the element (`min(n, 5) + 1` points per axis, the element's vertices included): a tight
-/// estimate of the range, where the Bernstein enclosure can be hundreds of times too wide for
-/// oscillatory polynomials (`T₈`: `[-143, 184]` for values in `[-1, 1]`). (Not Chebyshev
-/// points: `Tₙ` takes the same value at every one of them when `n` is a multiple of their
-/// count.)
-fn conditioning_of(c: &ihos_mesh::Cell) -> Conditioning {
+/// The range of a cell's values at an equispaced lattice in the element (`min(n, 5) + 1`
+/// points per axis, the element's vertices included): a tight estimate of the range, where the
+/// Bernstein enclosure can be hundreds of times too wide for oscillatory polynomials (`T₈`:
+/// `[-143, 184]` for values in `[-1, 1]`). (Not Chebyshev points: `Tₙ` takes the same value at
+/// every one of them when `n` is a multiple of their count.)
+fn sampled_range(c: &ihos_mesh::Cell) -> [f64; 2] {
     let p = &c.poly;
     let m = p.degree().min(5);
     let nodes: Vec<f64> = (0..=m)
@@ -67,6 +66,12 @@ fn conditioning_of(c: &ihos_mesh::Cell) -> Conditioning {
             }
         }
     }
+    range
+}
+
+/// A cell's [`Conditioning`], relative to its [`sampled_range`].
+fn conditioning_of(c: &ihos_mesh::Cell, range: [f64; 2]) -> Conditioning {
+    let p = &c.poly;
     let monomial = ihos_poly::chebyshev::conditioning(p.coeffs(), range);
     let chebyshev = (monomial > F32_MONOMIAL_LIMIT).then(|| {
         let cheb = ihos_poly::chebyshev::from_monomial(p.family(), p.degree(), p.coeffs());
@@ -94,6 +99,7 @@ pub struct PreparedDataset {
     bounds: [[f64; 3]; 2],
     diameter: f64,
     value_range: [f64; 2],
+    sampled: Vec<[f64; 2]>,
     conditioning: Vec<Conditioning>,
     id: DatasetId,
 }
@@ -105,7 +111,13 @@ impl PreparedDataset {
     pub fn new(dataset: Dataset) -> Self {
         static NEXT: AtomicU64 = AtomicU64::new(0);
         let ranges = dataset.cell_ranges();
-        let conditioning = dataset.cells.iter().map(conditioning_of).collect();
+        let sampled: Vec<[f64; 2]> = dataset.cells.iter().map(sampled_range).collect();
+        let conditioning = dataset
+            .cells
+            .iter()
+            .zip(&sampled)
+            .map(|(c, &r)| conditioning_of(c, r))
+            .collect();
         let tree = IntervalTree::new(&ranges);
         let bounds = dataset.bounds();
         let value_range = ranges
@@ -119,6 +131,7 @@ impl PreparedDataset {
             dataset,
             tree,
             value_range,
+            sampled,
             conditioning,
             id: DatasetId(NEXT.fetch_add(1, Ordering::Relaxed)),
         }
@@ -149,6 +162,13 @@ impl PreparedDataset {
     /// their nodes.
     pub fn value_range(&self) -> [f64; 2] {
         self.value_range
+    }
+
+    /// Every cell's range of values at an equispaced lattice in its element (`min(n, 5) + 1`
+    /// points per axis), in cell order: inside the true range, where the rigorous (Bernstein)
+    /// range behind [`PreparedDataset::pairs`] contains it and can be far wider.
+    pub fn sampled_ranges(&self) -> &[[f64; 2]] {
+        &self.sampled
     }
 
     /// Every cell's [`Conditioning`], in cell order: which basis an `f32` backend needs

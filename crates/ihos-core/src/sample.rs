@@ -9,9 +9,9 @@ pub struct Sample {
     pub position: [f64; 3],
     /// Unit world normal (the normalised gradient).
     pub normal: [f64; 3],
-    /// Half the side of the sample's surface-tangent quad, in world units
-    /// ([`crate::policy::quad_half_size`]).
-    pub half_size: f64,
+    /// The two half-axes of the sample's surface-tangent quad (a rectangle), in world units
+    /// ([`crate::policy::quad_axes`]).
+    pub half_axes: [[f64; 3]; 2],
     /// The cell.
     pub cell: u32,
     /// Which isovalue (index into the [`crate::Isovalues`]).

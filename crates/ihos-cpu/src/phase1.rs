@@ -3,7 +3,7 @@
 //! cell. Runs per isovalue set (and when the data or phase-1 parameters change), not per frame.
 
 use ihos_core::constants::{INTEGRATION_MAX_STEP, PROJECTION_MAX_STEP, SEED_INSIDE_TOL};
-use ihos_core::policy::{cell_scale, field_tolerance, integration_damping, quad_half_size};
+use ihos_core::policy::{field_tolerance, integration_damping, quad_axes};
 use ihos_core::vec3::normalize;
 use ihos_core::{Isovalues, Params, PreparedDataset, Progress, Sample, Samples, seed_grid};
 use ihos_mesh::Cell;
@@ -85,7 +85,6 @@ pub fn run(
         .map(|(c, surfaces)| {
             let cell = &ds.cells[*c as usize];
             let (seeds, h) = seed_grid(cell.shape, params.n_s);
-            let half_size = quad_half_size(params.s_q, h, cell_scale(&cell.to_world));
             let mut out = Vec::new();
             for &s in surfaces {
                 let iso = isos.values()[usize::from(s)];
@@ -97,7 +96,7 @@ pub fn run(
                             out.push(Sample {
                                 position: cell.to_world.apply(p),
                                 normal: n,
-                                half_size,
+                                half_axes: quad_axes(&cell.to_world, g, params.s_q, h),
                                 cell: *c,
                                 surface: s,
                             });

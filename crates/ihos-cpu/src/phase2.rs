@@ -10,7 +10,7 @@
 use ihos_core::constants::{
     CONVERGED_STEP, FRAGMENT_INSIDE_TOL, GRAZING_COS, MULTIPLE_ROOT_RATIO, MULTIPLE_ROOT_STEPS,
 };
-use ihos_core::policy::{field_tolerance, tangent_frame};
+use ihos_core::policy::field_tolerance;
 use ihos_core::shade::{BACKGROUND, palette_color, shade};
 use ihos_core::vec3::{add_scaled, dot, normalize, sub};
 use ihos_core::{Camera, CoreError, DepthMode, Frame, Isovalues, Params, Sample, Samples};
@@ -49,36 +49,34 @@ fn refine(
     n: u32,
     tol: f64,
 ) -> Option<(f64, [f64; 3])> {
-    // The Newton step from `u` and the field's distance from the isovalue there.
-    let step = |u: f64| {
-        let (v, dv) = poly.value_dir(add_scaled(p0, u, d), d);
-        (dv != 0.0 && dv.is_finite()).then(|| ((v - iso) / dv, (v - iso).abs()))
-    };
     let (mut u, mut last) = (0.0, f64::NAN);
     for _ in 0..n {
-        let Some((s, _)) = step(u) else { break };
-        u -= s;
-        last = s;
+        let (v, dv) = poly.value_dir(add_scaled(p0, u, d), d);
+        if dv == 0.0 || !dv.is_finite() {
+            break;
+        }
+        last = (v - iso) / dv;
+        u -= last;
     }
     let length = dot(d, d).sqrt();
-    for _ in 0..MULTIPLE_ROOT_STEPS {
-        let Some((s, off)) = step(u) else { break };
-        let ratio = s / last;
-        if off > tol
-            || s.abs() * length <= CONVERGED_STEP
+    for k in 0..=MULTIPLE_ROOT_STEPS {
+        let (v, g) = poly.value_grad(add_scaled(p0, u, d));
+        if v.is_nan() || (v - iso).abs() > tol {
+            return None;
+        }
+        // The next Newton step: a converged root when short.
+        let step = (v - iso) / dot(g, d);
+        if step.abs() * length <= CONVERGED_STEP {
+            return Some((u, g));
+        }
+        let ratio = step / last;
+        if k == MULTIPLE_ROOT_STEPS
             || !(MULTIPLE_ROOT_RATIO[0]..MULTIPLE_ROOT_RATIO[1]).contains(&ratio)
         {
             break;
         }
-        u -= (1.0 / (1.0 - ratio)).round() * s;
-        last = s;
-    }
-    let (v, g) = poly.value_grad(add_scaled(p0, u, d));
-    if v.is_nan() || (v - iso).abs() > tol {
-        return None;
-    }
-    if (v - iso).abs() / dot(g, d).abs() * length <= CONVERGED_STEP {
-        return Some((u, g));
+        u -= (1.0 / (1.0 - ratio)).round() * step;
+        last = step;
     }
     let h = CONVERGED_STEP / length;
     let (a, ga) = poly.value_grad(add_scaled(p0, u - h, d));
@@ -128,9 +126,9 @@ pub fn render(
     let (tx, ty) = (width.div_ceil(TILE), height.div_ceil(TILE));
     let mut bins: Vec<Vec<(u32, [u32; 4])>> = vec![Vec::new(); (tx * ty) as usize];
     for (k, s) in order.iter().enumerate() {
-        let (t1, t2) = tangent_frame(s.normal);
+        let [t1, t2] = s.half_axes;
         let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
-            .map(|(a, b)| [0, 1, 2].map(|i| s.position[i] + s.half_size * (a * t1[i] + b * t2[i])));
+            .map(|(a, b)| [0, 1, 2].map(|i| s.position[i] + a * t1[i] + b * t2[i]));
         let Some(px) = corners
             .iter()
             .map(|&c| camera.project(c, width, height))
@@ -176,7 +174,7 @@ pub fn render(
                 let s = order[k as usize];
                 let cell = &ds.cells[s.cell as usize];
                 let iso = isos.values()[usize::from(s.surface)];
-                let (t1, t2) = tangent_frame(s.normal);
+                let [t1, t2] = s.half_axes;
                 for y in rect[1].max(oy)..rect[3].min(oy + th) {
                     for x in rect[0].max(ox)..rect[2].min(ox + tw) {
                         let ray = camera.ray(x, y, width, height);
@@ -189,8 +187,8 @@ pub fn render(
                         let q =
                             [0, 1, 2].map(|i| ray.origin[i] + t_quad * ray.dir[i] - s.position[i]);
                         if t_quad <= 0.0
-                            || dot(q, t1).abs() > s.half_size
-                            || dot(q, t2).abs() > s.half_size
+                            || dot(q, t1).abs() > dot(t1, t1)
+                            || dot(q, t2).abs() > dot(t2, t2)
                         {
                             continue;
                         }

@@ -2,6 +2,7 @@
 //! their cells, for every built-in dataset and every shared file.
 
 use ihos_core::constants::SEED_INSIDE_TOL;
+use ihos_core::vec3::dot;
 use ihos_core::{Isovalues, NoProgress, Params, PreparedDataset, seed_grid};
 use ihos_cpu::phase1;
 use ihos_mesh::{Dataset, builtin, mfem};
@@ -30,7 +31,10 @@ fn check(ds: &Dataset, iso: f64, params: &Params) -> usize {
         );
         let n = s.normal;
         assert!(((n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt() - 1.0).abs() < 1e-12);
-        assert!(s.half_size > 0.0 && s.half_size.is_finite());
+        for axis in s.half_axes {
+            let len = dot(axis, axis).sqrt();
+            assert!(len > 0.0 && len.is_finite() && dot(axis, n).abs() < 1e-9 * len);
+        }
     }
     assert!(
         out.samples.len() > out.seeds / 50,

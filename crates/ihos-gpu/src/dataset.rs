@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use ihos_core::PreparedDataset;
-use ihos_core::policy::f32_basis;
+use ihos_core::policy::{f32_basis, largest_surface_scale};
 use ihos_mesh::{Affine, Shape};
 use ihos_poly::{Basis, Family};
 
@@ -121,7 +121,8 @@ pub struct GpuDataset {
     pub(crate) kinds: Vec<(Shape, u32, Basis)>,
     /// Per cell: the world point the CPU sorts cells by (`to_world.b`).
     pub(crate) centers: Vec<[f64; 3]>,
-    /// Per cell: `ihos_core::policy::cell_scale` of `to_world`, in normalised units.
+    /// Per cell: `ihos_core::policy::largest_surface_scale` of `to_world`, in normalised units
+    /// (the bound on its quads' size; each sample's own scale is the shader's).
     pub(crate) scales: Vec<f64>,
     /// The normalisation.
     pub norm: Normalization,
@@ -209,7 +210,11 @@ impl GpuDataset {
             chunks,
             kinds,
             centers: ds.cells.iter().map(|c| c.to_world.b).collect(),
-            scales: records.iter().map(|r| f64::from(r.scale)).collect(),
+            scales: ds
+                .cells
+                .iter()
+                .map(|c| largest_surface_scale(&norm.world_map(&c.to_world)))
+                .collect(),
             norm,
             bytes,
         })
@@ -247,14 +252,12 @@ fn rows(m: &Affine) -> [[f32; 4]; 3] {
 }
 
 fn cell_record(norm: &Normalization, c: &ihos_mesh::Cell, base: u32, id: u32) -> CellData {
-    let to_world = norm.world_map(&c.to_world);
     CellData {
         to_local: rows(&norm.local_map(&c.to_local)),
-        to_world: rows(&to_world),
+        to_world: rows(&norm.world_map(&c.to_world)),
         base,
         id,
-        scale: ihos_core::policy::cell_scale(&to_world) as f32,
-        pad: 0,
+        pad: [0; 2],
     }
 }
 

@@ -19,10 +19,8 @@ pub(crate) struct CellData {
     pub base: u32,
     /// The cell's index in the dataset.
     pub id: u32,
-    /// `ihos_core::policy::cell_scale` of local → world (normalised units).
-    pub scale: f32,
     /// Padding.
-    pub pad: u32,
+    pub pad: [u32; 2],
 }
 
 /// `Phase1Params` of `phase1.wgsl`.
@@ -54,9 +52,11 @@ pub(crate) struct PairData {
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub(crate) struct GpuSample {
     pub position: [f32; 3],
-    pub half_size: f32,
-    pub normal: [f32; 3],
     pub cell: u32,
+    pub normal: [f32; 3],
+    pub second: f32,
+    pub first: [f32; 3],
+    pub pad: u32,
 }
 
 /// `View` of `phase2.wgsl`.
@@ -225,7 +225,6 @@ mod tests {
                     ("to_world", offset_of!(CellData, to_world)),
                     ("base", offset_of!(CellData, base)),
                     ("id", offset_of!(CellData, id)),
-                    ("scale", offset_of!(CellData, scale)),
                     ("pad", offset_of!(CellData, pad)),
                 ],
             ),
@@ -258,9 +257,11 @@ mod tests {
                 size_of::<GpuSample>(),
                 vec![
                     ("position", offset_of!(GpuSample, position)),
-                    ("half_size", offset_of!(GpuSample, half_size)),
-                    ("normal", offset_of!(GpuSample, normal)),
                     ("cell", offset_of!(GpuSample, cell)),
+                    ("normal", offset_of!(GpuSample, normal)),
+                    ("second", offset_of!(GpuSample, second)),
+                    ("first", offset_of!(GpuSample, first)),
+                    ("pad", offset_of!(GpuSample, pad)),
                 ],
             ),
             (

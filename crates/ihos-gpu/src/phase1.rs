@@ -3,7 +3,7 @@
 use std::collections::BTreeMap;
 
 use ihos_core::constants::PHASE1_WORKGROUP;
-use ihos_core::policy::quad_half_size;
+use ihos_core::vec3::{cross, normalize};
 use ihos_core::{DatasetId, Isovalues, Params, Sample, Samples, seed_grid};
 use ihos_poly::{Basis, Family};
 
@@ -70,7 +70,7 @@ pub struct GpuSurfaces {
     pub seeds: usize,
     /// The isovalues, in surface order.
     pub isos: Isovalues,
-    /// The largest quad half-size, normalised units.
+    /// A bound on every quad's half-diagonal, normalised units.
     pub(crate) max_half: f64,
     /// Phase 2's resources, made on the first frame and reused.
     pub(crate) draw: std::sync::OnceLock<DrawResources>,
@@ -156,11 +156,8 @@ pub(crate) fn run(
         };
         for part in pairs.chunks(max_pairs) {
             for &(local, _) in part {
-                max_half = max_half.max(quad_half_size(
-                    params.s_q,
-                    h,
-                    data.scales[(first + local) as usize],
-                ));
+                // The quad's half-diagonal is at most this (`largest_surface_scale`).
+                max_half = max_half.max(params.s_q * h * data.scales[(first + local) as usize]);
             }
             seeds_total += part.len() * seeds.len();
             let pair_data: Vec<PairData> = part
@@ -324,10 +321,16 @@ pub(crate) fn read(
         for (p, (&(cell, surface), &count)) in b.pairs.iter().zip(counts).enumerate() {
             let segment = &gpu[p * b.seeds as usize..][..count as usize];
             for s in segment {
+                let normal = s.normal.map(f64::from);
+                let longer = s.first.map(|x| f64::from(x) * norm.length);
+                let across = normalize(cross(normal, longer));
                 samples.push(Sample {
                     position: norm.world(s.position.map(f64::from)),
-                    normal: s.normal.map(f64::from),
-                    half_size: f64::from(s.half_size) * norm.length,
+                    normal,
+                    half_axes: [
+                        longer,
+                        across.map(|x| x * f64::from(s.second) * norm.length),
+                    ],
                     cell: first + cell,
                     surface: surface as u8,
                 });

@@ -4,10 +4,12 @@
 
 use std::sync::Arc;
 
+use ihos_core::policy::quad_axes;
 use ihos_core::shade::{self, shade};
+use ihos_core::vec3::dot;
 use ihos_core::{
     Backend, Camera, DepthMode, Frame, Isovalues, NoProgress, Params, PreparedDataset, Projection,
-    metrics,
+    metrics, seed_grid,
 };
 use ihos_cpu::{CpuBackend, ExactBackend};
 use ihos_gpu::GpuRenderer;
@@ -57,17 +59,20 @@ fn phase1_matches_the_cpu() {
                 "{}: sample {s:?} outside its cell",
                 ds.source
             );
-            let cpu_half = cpu
-                .samples
-                .iter()
-                .find(|c| c.cell == s.cell)
-                .map(|c| c.half_size);
-            if let Some(h) = cpu_half {
+            // The quad the CPU's policy gives a sample there (f64 gradient at the GPU's point).
+            let (_, g) = cell.poly.value_grad(local);
+            let h = seed_grid(cell.shape, params.n_s).1;
+            let want = quad_axes(&cell.to_world, g, params.s_q, h);
+            let len = |v: [f64; 3]| dot(v, v).sqrt();
+            // Directions are defined only where the cell stretches the plane unequally.
+            let distinct = len(want[0]) > 1.01 * len(want[1]);
+            for (&got, want) in s.half_axes.iter().zip(want) {
+                let (g, w) = (len(got), len(want));
                 assert!(
-                    (s.half_size - h).abs() <= 1e-5 * h,
-                    "{}: quad half-size {} on the GPU, {h} on the CPU",
-                    ds.source,
-                    s.half_size
+                    (g - w).abs() <= 1e-3 * w
+                        && (!distinct || dot(got, want).abs() >= (1.0 - 1e-4) * g * w),
+                    "{}: quad axis {got:?} on the GPU, {want:?} by the policy",
+                    ds.source
                 );
             }
             let n: f64 = s.normal.iter().map(|x| x * x).sum();

@@ -66,6 +66,9 @@ pub struct HardCase {
     pub bounds: Bounds,
     /// Why the bounds are looser than [`STRICT`], where they are: a known limitation, measured.
     pub known: Option<&'static str>,
+    /// The methods (`Row::method` names) on which `ihos render` must warn of the case
+    /// (`ihos_core::hazard`); every other method must not warn.
+    pub warns_on: &'static [&'static str],
     /// Whether the case's monomial terms cancel heavily: the GPU must then stay within
     /// [`CANCELLATION_HOLES`] of the f64 CPU path's holes, with a median depth error of at most
     /// [`CANCELLATION_DEPTH`].
@@ -122,6 +125,21 @@ pub fn hex_grid(
     hi: [f64; 3],
     k: u32,
 ) -> Dataset {
+    sheared_grid(f, n, (lo, hi), k, Affine::IDENTITY.a)
+}
+
+/// [`hex_grid`] with every cell mapped further by the linear map `s` (world = `s`·grid): a
+/// tiling of the parallelepiped `s·[lo, hi]`.
+///
+/// # Panics
+/// When the fit fails (a degree outside 1..=10) or `s` is singular.
+pub fn sheared_grid(
+    f: &dyn Fn([f64; 3]) -> f64,
+    n: u32,
+    (lo, hi): ([f64; 3], [f64; 3]),
+    k: u32,
+    s: [[f64; 3]; 3],
+) -> Dataset {
     let nodes = equispaced_nodes(Shape::Hexahedron, n);
     let fitter = Fitter::new(Shape::Hexahedron, n, &nodes).expect("a supported degree");
     let mut cells = Vec::new();
@@ -137,7 +155,12 @@ pub fn hex_grid(
             a[0][0] = -a[0][0];
         }
         let b = [0, 1, 2].map(|d| lo[d] + (f64::from(idx[d]) + 0.5) * step[d]);
-        let to_world = Affine { a, b };
+        let times = |v: [f64; 3]| [0, 1, 2].map(|r| (0..3).map(|c| s[r][c] * v[c]).sum::<f64>());
+        let columns = [0, 1, 2].map(|c| times([a[0][c], a[1][c], a[2][c]]));
+        let to_world = Affine {
+            a: [0, 1, 2].map(|r| [0, 1, 2].map(|c| columns[c][r])),
+            b: times(b),
+        };
         let values: Vec<f64> = nodes.iter().map(|&l| f(to_world.apply(l))).collect();
         for &v in &values {
             range = [range[0].min(v), range[1].max(v)];
@@ -200,6 +223,7 @@ fn sphere_case(
         params: Params::default(),
         bounds: STRICT,
         known: None,
+        warns_on: &[],
         cancellation: false,
     }
 }
@@ -289,6 +313,7 @@ pub fn hard_cases() -> Vec<HardCase> {
             ..STRICT
         },
         cancellation: false,
+        warns_on: &["cpu quad", "cpu exact", "gpu quad", "gpu exact"],
         known: Some(
             "a sphere a tenth of the seed spacing: ε2 (relative to the field's whole range, 3 \
              here) lets |f − iso| ≤ 3e-4 pass while the isovalue is 4e-4, so hits are placed only \
@@ -328,6 +353,7 @@ pub fn hard_cases() -> Vec<HardCase> {
         params: Params::default(),
         bounds: STRICT,
         known: None,
+        warns_on: &[],
         cancellation: false,
     });
     // The camera inside the data, looking out at a sphere around it.
@@ -348,6 +374,7 @@ pub fn hard_cases() -> Vec<HardCase> {
         params: Params::default(),
         bounds: STRICT,
         known: None,
+        warns_on: &[],
         cancellation: false,
     });
     // The most isovalues a render takes: concentric spheres, the outermost a ray meets wins.
@@ -384,6 +411,7 @@ pub fn hard_cases() -> Vec<HardCase> {
             ..STRICT
         },
         cancellation: false,
+        warns_on: &["cpu quad", "gpu quad"],
         known: Some(
             "quad depth orders fragments by their quads, not by the surface: where sheets lie \
              closer than a quad's half-size, an inner sheet's quad can be nearer and win (with \
@@ -434,6 +462,7 @@ impl PlaneCase {
             params: Params::default(),
             bounds: STRICT,
             known: None,
+            warns_on: &[],
             cancellation: false,
         }
     }
@@ -468,8 +497,60 @@ fn dg_jump() -> HardCase {
         params: Params::default(),
         bounds: STRICT,
         known: None,
+        warns_on: &[],
         cancellation: false,
     }
+}
+
+/// The plane `x − 5y + z/2 = 0.3`, nearly parallel to the slab the cells tile, in cells sheared until they look degenerate: world
+/// `x = x' + 5y'`, so the edges meet at 11° (and 169°), every cell still a valid parallelepiped.
+fn sheared_cells() -> HardCase {
+    let shear = [[1.0, 5.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    let n = [1.0, -5.0, 0.5];
+    let (lo, hi) = ([-1.0; 3], [1.0; 3]);
+    let dataset = sheared_grid(&|p| dot(n, p), 2, (lo, hi), 4, shear);
+    HardCase {
+        name: "sheared-cells",
+        why: "parallelepipeds sheared 5:1, edges meeting at 11°: valid cells that look degenerate, \
+              local coordinates skewed against world ones",
+        isos: vec![0.3],
+        // Facing the slab |x − 5y| ≤ 1 the cells tile, 30 away.
+        camera: Camera {
+            eye: normalize([1.0, -5.0, 1.5]).map(|c| 30.0 * c),
+            target: [0.0; 3],
+            up: [0.0, 0.0, 1.0],
+            projection: Projection::Perspective { fov_y: 22.0 },
+        },
+        hit: Box::new(move |ray| {
+            let (t, normal, s) = ray_plane(ray, n, 0.3, ([-6.0, -1.0, -1.0], [6.0, 1.0, 1.0]))?;
+            // Inside the parallelepiped: the unsheared coordinate x' = x − 5y within [−1, 1].
+            let p = add_scaled(ray.origin, t, ray.dir);
+            ((p[0] - 5.0 * p[1]).abs() <= 1.0).then_some((t, normal, s))
+        }),
+        dataset,
+        params: Params::default(),
+        bounds: STRICT,
+        known: None,
+        warns_on: &[],
+        cancellation: false,
+    }
+}
+
+/// A sphere with two more isovalues beyond the field's range, below and above: they must draw
+/// nothing, leave the first surface's pixels and ids alone, and be warned about.
+fn outside_range() -> HardCase {
+    let mut case = sphere_case(
+        "outside-range",
+        "isovalues −1 and 10 beyond the field's range [0, 6.75] beside the sphere's: nothing of \
+         theirs is drawn and the sphere keeps its surface id",
+        [0.0; 3],
+        1.0,
+        1.5,
+        (1.0, 0.0),
+    );
+    case.isos.extend([-1.0, 10.0]);
+    case.warns_on = &["exact", "cpu quad", "cpu exact", "gpu quad", "gpu exact"];
+    case
 }
 
 /// Cases of geometry and view: surfaces on shared faces and through a shared vertex, slivers,
@@ -537,6 +618,7 @@ fn geometry_cases() -> Vec<HardCase> {
             depth_f32: 3e-3,
             ..STRICT
         };
+        flat.warns_on = &["gpu quad", "gpu exact"];
         flat.known = Some(
             "a triple root: plain Newton converges linearly there (each step a third of the \
              distance), so phase 2 lengthens its steps by the multiplicity their ratio shows and \
@@ -568,6 +650,8 @@ fn geometry_cases() -> Vec<HardCase> {
         .build(),
     );
     out.push(dg_jump());
+    out.push(sheared_cells());
+    out.push(outside_range());
     // A sphere seen through a field of view of 0.01°, from about 10⁴ diameters away.
     let mut narrow = sphere_case(
         "fov-near-zero",
@@ -600,6 +684,7 @@ fn geometry_cases() -> Vec<HardCase> {
     out.push(ortho);
     // Measured: the GPU 2.3e-4 of the diameter (the CPU 1e-11 or better).
     narrow.bounds.depth_f32 = 5e-4;
+    narrow.warns_on = &["gpu quad", "gpu exact"];
     narrow.known = Some(
         "the GPU measures depth in f32 from the eye: 2·10⁴ diameters away its resolution is \
          1e-3 of the diameter, so depths are right to 2e-4 (normals and coverage are unaffected)",
@@ -748,6 +833,9 @@ fn cancellation_case(
             ..STRICT
         },
         known: coverage.map(|c| c.1),
+        // Thin sheets (the coverage limitation) have no render-time warning yet: finding them
+        // needs the per-cell root analysis that adaptive seeding will bring.
+        warns_on: &[],
         cancellation: true,
     }
 }
@@ -755,8 +843,8 @@ fn cancellation_case(
 /// The limitation the cancellation cases with many sheets show on every backend alike.
 const THIN_SHEETS: &str = "sheets closer than the seed spacing (near the cell's faces, where \
      Chebyshev polynomials oscillate fastest) get no seed: holes on the CPU and the GPU alike \
-     (measured: Q(6) product 1.5% CPU / 1.2% GPU, Q(8) product 6.3% / 4.7%, random Q(7) 2.8% / \
-     2.8%), the coverage the issue on adaptive seeding addresses";
+     (measured: Q(6) product 1.5% CPU / 1.2% GPU, Q(8) product 6.2% / 4.9%, random Q(7) 1.4% / \
+     1.4%), the coverage the issue on adaptive seeding addresses";
 
 /// `Tₙ(x) + Tₙ(y) + Tₙ(z)`.
 fn chebyshev_sum(n: u32) -> Series {

@@ -1,13 +1,15 @@
 //! The runner: one case on every method — the exact renderer, iHOS on the CPU backend and, when
 //! a device is given, on the GPU backend, each in quad and exact depth — against the case's
-//! reference, with its bounds, the cancellation cross-check (GPU against the f64 CPU path) and
-//! a NaN/Inf check of every output.
+//! reference, with its bounds, the cancellation cross-check (GPU against the f64 CPU path), a
+//! NaN/Inf check of every output, and the render-time warnings (`ihos_core::hazard`): present on
+//! the methods a case's known limitation affects, absent everywhere else.
 
 use std::sync::Arc;
 use std::time::Instant;
 
+use ihos_core::hazard::{Hazard, Setup};
 use ihos_core::metrics::{self, Metrics};
-use ihos_core::policy::Conditioning;
+use ihos_core::policy::{Conditioning, Precision};
 use ihos_core::{Backend, DepthMode, Frame, Isovalues, NoProgress, PreparedDataset, RenderSession};
 use ihos_cpu::{CpuBackend, ExactBackend};
 use ihos_gpu::GpuRenderer;
@@ -29,6 +31,8 @@ pub struct Row {
     pub agreement: f64,
     /// Seconds the render took (phase 1, and pipeline creation on the GPU, included).
     pub seconds: f64,
+    /// The warnings `ihos render` prints for this method on this case.
+    pub hazards: Vec<Hazard>,
 }
 
 impl Row {
@@ -159,9 +163,39 @@ pub fn run_case(
             ));
         }
     }
+    let isos = Isovalues::new(case.isos.clone()).map_err(|e| e.to_string())?;
     let mut rows = Vec::new();
     let mut failures = Vec::new();
     for (method, (f, seconds), depth_bound) in runs {
+        let setup = Setup {
+            data: &data,
+            isos: &isos,
+            camera: &case.camera,
+            params: &case.params,
+            ihos: match method {
+                "exact" => None,
+                m if m.ends_with("quad") => Some(DepthMode::Quad),
+                _ => Some(DepthMode::Exact),
+            },
+            precision: if method.starts_with("gpu") {
+                Precision::F32
+            } else {
+                Precision::F64
+            },
+        };
+        let mut hazards = setup.before();
+        hazards.extend(setup.after(&f));
+        match (case.warns_on.contains(&method), hazards.is_empty()) {
+            (true, true) => failures.push(format!(
+                "{} {method}: no warning, where the case's known limitation needs one",
+                case.name
+            )),
+            (false, false) => failures.push(format!(
+                "{} {method}: an unexpected warning: {}",
+                case.name, hazards[0]
+            )),
+            _ => {}
+        }
         if let Some(what) = not_finite(&f, case.isos.len()) {
             failures.push(format!("{} {method}: {what}", case.name));
         }
@@ -201,6 +235,7 @@ pub fn run_case(
             metrics: m,
             agreement,
             seconds,
+            hazards,
         });
     }
     if case.cancellation {
