@@ -787,7 +787,8 @@ fn first_crossing(
 
 /// A cancellation case: one cell of `shape`, the identity map, the Chebyshev `series` in
 /// monomials (whose terms cancel), drawn at `iso` against the crossing found in the Chebyshev
-/// form.
+/// form; `coverage`: the holes thin sheets leave (its bound, why, and whether the thin-sheet
+/// warning reaches its share there).
 fn cancellation_case(
     name: &'static str,
     why: &'static str,
@@ -795,7 +796,7 @@ fn cancellation_case(
     series: Series,
     iso: f64,
     seeds: u32,
-    coverage: Option<(f64, &'static str)>,
+    coverage: Option<(f64, &'static str, bool)>,
 ) -> HardCase {
     let poly = series.monomials(shape.family());
     // The field's range as a reader reports it: the values at nodes (a 41³ lattice here).
@@ -833,9 +834,11 @@ fn cancellation_case(
             ..STRICT
         },
         known: coverage.map(|c| c.1),
-        // Thin sheets (the coverage limitation) have no render-time warning yet: finding them
-        // needs the per-cell root analysis that adaptive seeding will bring.
-        warns_on: &[],
+        warns_on: if coverage.is_some_and(|c| c.2) {
+            &["cpu quad", "cpu exact", "gpu quad", "gpu exact"]
+        } else {
+            &[]
+        },
         cancellation: true,
     }
 }
@@ -913,7 +916,8 @@ fn cancellation_cases() -> Vec<HardCase> {
             },
             0.3,
             8000,
-            Some((0.025, THIN_SHEETS)),
+            // The thin-sheet warning's share here is 0.9% (the sheets' pixels are the holes).
+            Some((0.025, THIN_SHEETS, false)),
         ),
         cancellation_case(
             "cancel-product-q8",
@@ -925,7 +929,7 @@ fn cancellation_cases() -> Vec<HardCase> {
             },
             0.3,
             8000,
-            Some((0.08, THIN_SHEETS)),
+            Some((0.08, THIN_SHEETS, true)),
         ),
         cancellation_case(
             "cancel-random-q7",
@@ -935,7 +939,7 @@ fn cancellation_cases() -> Vec<HardCase> {
             random,
             0.0,
             1000,
-            Some((0.04, THIN_SHEETS)),
+            Some((0.04, THIN_SHEETS, true)),
         ),
     ];
     // Newton stops within ε2 of the isovalue, and where this field's gradient along the ray
