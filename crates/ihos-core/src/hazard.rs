@@ -30,15 +30,6 @@ pub const SMALL_RADIUS: f64 = 0.25;
 /// small surface that seeds cover poorly is most of what a view of it shows.
 pub const SMALL_SHARE: f64 = 0.05;
 
-/// The share of the pixels checked where a second sheet lies within a seed spacing that is
-/// reported: higher than [`WARN_SHARE`], since oscillatory fields that seeds cover well have a
-/// few such pixels (measured on the hard cases' Chebyshev sums: 0–0.8%; the products and the
-/// random series, which leave 1.2–6% holes, 2.5–19%).
-pub const THIN_SHARE: f64 = 0.02;
-
-/// Samples per seed spacing of the search for a second sheet along the normal.
-const THIN_SAMPLES: u32 = 16;
-
 /// Depth resolution, as a fraction of the data's diameter, beyond which the GPU's f32 depths
 /// (distances from the eye) earn a warning.
 pub const DEPTH_RESOLUTION_LIMIT: f64 = 1e-5;
@@ -125,16 +116,6 @@ pub enum Hazard {
     /// Pixels on surfaces curved more tightly than [`SMALL_RADIUS`] seed spacings: small closed
     /// surfaces about an extremum of the field, far smaller than their quads (iHOS).
     SmallSurfaces {
-        /// Such pixels.
-        pixels: usize,
-        /// Of how many pixels checked.
-        checked: usize,
-        /// The first such pixel's cell.
-        first: u32,
-    },
-    /// Pixels with a second sheet of the same isovalue within one seed spacing along the
-    /// normal: sheets that close share seeds, and parts of them get none (iHOS).
-    ThinSheets {
         /// Such pixels.
         pixels: usize,
         /// Of how many pixels checked.
@@ -231,15 +212,6 @@ impl fmt::Display for Hazard {
                 "warning: {:.1}% of the pixels checked (first: cell {first}) lie on surfaces of a radius under {SMALL_RADIUS} seed spacings: small closed surfaces about an extremum of the field, far smaller than their quads, which cover them with holes and place their hits only to the convergence test, about {PLACEMENT_LIMIT:e} of a cell (--method exact finds and places them exactly; more seeds, --ns, shrink the quads)",
                 percent(pixels, checked)
             ),
-            Hazard::ThinSheets {
-                pixels,
-                checked,
-                first,
-            } => write!(
-                f,
-                "warning: at {:.1}% of the pixels checked (first: cell {first}) another sheet of the same isovalue lies within one seed spacing along the normal: sheets that close share their seeds, and parts of them get none (holes: 1–6% on the catalogue's oscillating Chebyshev products; more seeds, --ns, resolve them; --method exact finds every sheet)",
-                percent(pixels, checked)
-            ),
             Hazard::FlatGradient {
                 precision,
                 pixels,
@@ -287,12 +259,11 @@ impl Setup<'_> {
         out
     }
 
-    /// The hazards the frame shows: small surfaces and thin sheets (iHOS), flat gradients.
+    /// The hazards the frame shows: small surfaces (iHOS) and flat gradients.
     pub fn after(&self, frame: &Frame) -> Vec<Hazard> {
         let mut out = Vec::new();
         if self.ihos.is_some() {
             out.extend(self.small_surfaces(frame));
-            out.extend(self.thin_sheets(frame));
         }
         out.extend(self.flat_gradient(frame));
         out
@@ -421,46 +392,6 @@ impl Setup<'_> {
         }
         (pixels as f64 >= SMALL_SHARE * checked as f64).then_some(())?;
         Some(Hazard::SmallSurfaces {
-            pixels,
-            checked,
-            first: first?,
-        })
-    }
-
-    /// At up to [`MAX_CHECKED`] hit pixels: sign changes of `f − iso` along the local
-    /// gradient within one local seed spacing either side, [`THIN_SAMPLES`] per spacing; two or
-    /// more (the hit's own and another) mean a second sheet that close.
-    fn thin_sheets(&self, frame: &Frame) -> Option<Hazard> {
-        let (mut checked, mut pixels, mut first) = (0, 0, None);
-        for Checked {
-            p,
-            cell: c,
-            iso,
-            grad,
-            ..
-        } in self.checked_hits(frame)
-        {
-            let cell = &self.data.dataset().cells[c as usize];
-            let len = dot(grad, grad).sqrt();
-            if len == 0.0 {
-                continue;
-            }
-            checked += 1;
-            let h = seed_grid(cell.shape, self.params.n_s).1;
-            let n = grad.map(|x| x / len);
-            let off = |k: u32| {
-                let s = h * (f64::from(k) / f64::from(THIN_SAMPLES) - 1.0);
-                cell.poly.value(add_scaled(p, s, n)) - iso
-            };
-            let values: Vec<f64> = (0..=2 * THIN_SAMPLES).map(off).collect();
-            let changes = values.windows(2).filter(|w| w[0] * w[1] < 0.0).count();
-            if changes >= 2 {
-                pixels += 1;
-                first.get_or_insert(c);
-            }
-        }
-        (pixels as f64 >= THIN_SHARE * checked as f64).then_some(())?;
-        Some(Hazard::ThinSheets {
             pixels,
             checked,
             first: first?,
@@ -653,41 +584,6 @@ mod tests {
     }
 
     #[test]
-    fn two_sheets_closer_than_the_seed_spacing_are_thin_and_one_sheet_is_not() {
-        let camera = Camera {
-            eye: [0.1, 0.2, 4.0],
-            target: [0.1, 0.2, 0.0],
-            up: [0.0, 1.0, 0.0],
-            projection: crate::Projection::Perspective { fov_y: 30.0 },
-        };
-        let params = Params::default();
-        // z² = 1e-4: the planes z = ±0.01, 0.02 apart where the seeds are 0.2 apart.
-        let square = one_cell(2, |e| if e == [0, 0, 2] { 1.0 } else { 0.0 });
-        let iso = Isovalues::new(vec![1e-4]).unwrap();
-        let frame = one_hit(&camera, 0.01);
-        let h = setup(&square, &iso, &camera, &params, Precision::F64).after(&frame);
-        assert!(
-            matches!(
-                h[..],
-                [Hazard::ThinSheets {
-                    pixels: 1,
-                    checked: 1,
-                    first: 0
-                }]
-            ),
-            "{h:?}"
-        );
-        // z² = 0.25: the planes z = ±0.5, a full cell apart.
-        let apart = Isovalues::new(vec![0.25]).unwrap();
-        let frame = one_hit(&camera, 0.5);
-        assert!(
-            setup(&square, &apart, &camera, &params, Precision::F64)
-                .after(&frame)
-                .is_empty()
-        );
-    }
-
-    #[test]
     fn a_sphere_smaller_than_the_seed_spacing_is_small_and_a_large_one_is_not() {
         let camera = Camera {
             eye: [0.1, 0.2, 4.0],
@@ -710,15 +606,11 @@ mod tests {
         assert!(
             matches!(
                 h[..],
-                [
-                    Hazard::SmallSurfaces {
-                        pixels: 1,
-                        checked: 1,
-                        first: 0
-                    },
-                    // Its near and far sides are a second sheet within the spacing, too.
-                    Hazard::ThinSheets { .. }
-                ]
+                [Hazard::SmallSurfaces {
+                    pixels: 1,
+                    checked: 1,
+                    first: 0
+                }]
             ),
             "{h:?}"
         );

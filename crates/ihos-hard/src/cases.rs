@@ -787,8 +787,7 @@ fn first_crossing(
 
 /// A cancellation case: one cell of `shape`, the identity map, the Chebyshev `series` in
 /// monomials (whose terms cancel), drawn at `iso` against the crossing found in the Chebyshev
-/// form; `coverage`: the holes thin sheets leave (its bound, why, and whether the thin-sheet
-/// warning reaches its share there).
+/// form.
 fn cancellation_case(
     name: &'static str,
     why: &'static str,
@@ -796,7 +795,7 @@ fn cancellation_case(
     series: Series,
     iso: f64,
     seeds: u32,
-    coverage: Option<(f64, &'static str, bool)>,
+    coverage: Option<(f64, &'static str)>,
 ) -> HardCase {
     let poly = series.monomials(shape.family());
     // The field's range as a reader reports it: the values at nodes (a 41³ lattice here).
@@ -834,11 +833,9 @@ fn cancellation_case(
             ..STRICT
         },
         known: coverage.map(|c| c.1),
-        warns_on: if coverage.is_some_and(|c| c.2) {
-            &["cpu quad", "cpu exact", "gpu quad", "gpu exact"]
-        } else {
-            &[]
-        },
+        // Thin sheets (the coverage limitation) have no render-time warning yet: finding them
+        // needs the per-cell root analysis that adaptive seeding will bring.
+        warns_on: &[],
         cancellation: true,
     }
 }
@@ -916,8 +913,7 @@ fn cancellation_cases() -> Vec<HardCase> {
             },
             0.3,
             8000,
-            // The thin-sheet warning's share here is 0.9% (the sheets' pixels are the holes).
-            Some((0.025, THIN_SHEETS, false)),
+            Some((0.025, THIN_SHEETS)),
         ),
         cancellation_case(
             "cancel-product-q8",
@@ -929,7 +925,7 @@ fn cancellation_cases() -> Vec<HardCase> {
             },
             0.3,
             8000,
-            Some((0.08, THIN_SHEETS, true)),
+            Some((0.08, THIN_SHEETS)),
         ),
         cancellation_case(
             "cancel-random-q7",
@@ -939,7 +935,7 @@ fn cancellation_cases() -> Vec<HardCase> {
             random,
             0.0,
             1000,
-            Some((0.04, THIN_SHEETS, true)),
+            Some((0.04, THIN_SHEETS)),
         ),
     ];
     // Newton stops within ε2 of the isovalue, and where this field's gradient along the ray
