@@ -35,8 +35,11 @@ pub const MAX_SEEDS: u32 = 1_000_000;
 
 /// The seed grid of `shape` with about `n_s` points inside (`n_s` at most [`MAX_SEEDS`]): a
 /// regular lattice over `[-1,1]³` whose density gives `n_s` points in the element (the
-/// tetrahedron fills 1/6 of the cube, the wedge 1/2), cell-centred, and its local spacing.
-/// Both backends place exactly these seeds.
+/// tetrahedron fills 1/6 of the cube, the wedge 1/2), vertex-centred (its outermost points on
+/// the element's faces), and its local spacing. Both backends place exactly these seeds. A
+/// cell-centred lattice leaves a layer of half a spacing along every face without seeds, and
+/// surface cut off by a face inside that layer got no sample: the hard-case suite's Chebyshev
+/// products lost 1.5–6% of their pixels there (`docs/hard-cases.md`).
 pub fn seed_grid(shape: Shape, n_s: u32) -> (Vec<[f64; 3]>, f64) {
     let n_s = n_s.min(MAX_SEEDS);
     let fill = match shape {
@@ -44,14 +47,14 @@ pub fn seed_grid(shape: Shape, n_s: u32) -> (Vec<[f64; 3]>, f64) {
         Shape::Tetrahedron => 1.0 / 6.0,
         Shape::Wedge => 0.5,
     };
-    let k = ((f64::from(n_s) / fill).cbrt().round() as usize).max(1);
-    let h = 2.0 / k as f64;
+    let k = ((f64::from(n_s) / fill).cbrt().round() as usize).max(2);
+    let h = 2.0 / (k - 1) as f64;
     let mut out = Vec::new();
     for c in 0..k {
         for b in 0..k {
             for a in 0..k {
-                let p = [a, b, c].map(|i| -1.0 + (i as f64 + 0.5) * h);
-                if shape.contains(p, 0.0) {
+                let p = [a, b, c].map(|i| -1.0 + 2.0 * i as f64 / (k - 1) as f64);
+                if shape.contains(p, 1e-12) {
                     out.push(p);
                 }
             }

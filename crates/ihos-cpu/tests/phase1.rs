@@ -77,7 +77,9 @@ fn seed_grids_hold_about_n_s_seeds_inside_every_shape() {
             "{shape:?}: {}",
             seeds.len()
         );
-        assert!(seeds.iter().all(|&p| shape.contains(p, 0.0)));
+        assert!(seeds.iter().all(|&p| shape.contains(p, 1e-12)));
         assert!(h > 0.0);
+        // Vertex-centred: seeds on the element's faces (x = −1 for every shape).
+        assert!(seeds.iter().any(|p| p[0] == -1.0) && seeds.iter().any(|p| p[2] == -1.0));
     }
 }
