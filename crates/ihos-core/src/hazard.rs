@@ -534,6 +534,16 @@ mod tests {
         );
     }
 
+    /// A camera 4 above the point (0.1, 0.2, 0), looking down at it.
+    fn from_above() -> Camera {
+        Camera {
+            eye: [0.1, 0.2, 4.0],
+            target: [0.1, 0.2, 0.0],
+            up: [0.0, 1.0, 0.0],
+            projection: crate::Projection::Perspective { fov_y: 30.0 },
+        }
+    }
+
     /// A frame with one hit, at the pixel in the middle, on the plane `z = z0` seen from above.
     fn one_hit(camera: &Camera, z0: f64) -> Frame {
         let mut frame = Frame::new(9, 9, BACKGROUND).unwrap();
@@ -548,12 +558,7 @@ mod tests {
 
     #[test]
     fn a_triple_root_is_flat_in_f32_only_and_a_simple_root_in_neither() {
-        let camera = Camera {
-            eye: [0.1, 0.2, 4.0],
-            target: [0.1, 0.2, 0.0],
-            up: [0.0, 1.0, 0.0],
-            projection: crate::Projection::Perspective { fov_y: 30.0 },
-        };
+        let camera = from_above();
         let frame = one_hit(&camera, 0.0);
         let params = Params::default();
         let iso = Isovalues::new(vec![0.0]).unwrap();
@@ -585,12 +590,7 @@ mod tests {
 
     #[test]
     fn a_sphere_smaller_than_the_seed_spacing_is_small_and_a_large_one_is_not() {
-        let camera = Camera {
-            eye: [0.1, 0.2, 4.0],
-            target: [0.1, 0.2, 0.0],
-            up: [0.0, 1.0, 0.0],
-            projection: crate::Projection::Perspective { fov_y: 30.0 },
-        };
+        let camera = from_above();
         let params = Params::default();
         // (x − 0.1)² + (y − 0.2)² + z²: spheres about (0.1, 0.2, 0); the seed spacing is 0.2.
         let bowl = one_cell(2, |e| match e {

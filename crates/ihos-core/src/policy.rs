@@ -216,14 +216,16 @@ mod tests {
         };
         for g in [[1.0, -5.0, 0.5], [0.3, 0.2, 1.0], [0.0, 1.0, 0.0]] {
             let (u1, u2) = tangent_frame(normalize(g));
-            let brute = (0..100_000)
+            // |A v| for unit v ⊥ g, every 1/100,000 of a half turn.
+            let stretches: Vec<f64> = (0..100_000)
                 .map(|k| {
                     let t = std::f64::consts::PI * f64::from(k) / 100_000.0;
                     let v = [0, 1, 2].map(|i| t.cos() * u1[i] + t.sin() * u2[i]);
                     let w = sheared.linear(v);
                     dot(w, w).sqrt()
                 })
-                .fold(0.0, f64::max);
+                .collect();
+            let brute = stretches.iter().copied().fold(0.0, f64::max);
             let got = surface_scale(&sheared, g);
             assert!(
                 got >= brute && got - brute < 1e-8 * got,
@@ -234,14 +236,7 @@ mod tests {
             let n = normalize(sheared_world_normal(&sheared, g));
             assert!(dot(w1, w2).abs() < 1e-12 * got * got);
             assert!(dot(w1, n).abs() < 1e-12 * got && dot(w2, n).abs() < 1e-12 * got);
-            let least = (0..100_000)
-                .map(|k| {
-                    let t = std::f64::consts::PI * f64::from(k) / 100_000.0;
-                    let v = [0, 1, 2].map(|i| t.cos() * u1[i] + t.sin() * u2[i]);
-                    let w = sheared.linear(v);
-                    dot(w, w).sqrt()
-                })
-                .fold(f64::INFINITY, f64::min);
+            let least = stretches.iter().copied().fold(f64::INFINITY, f64::min);
             let second = dot(w2, w2).sqrt();
             assert!(
                 second <= least && least - second < 1e-8 * got,
