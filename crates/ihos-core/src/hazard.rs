@@ -261,12 +261,26 @@ impl Setup<'_> {
 
     /// The hazards the frame shows: small surfaces (iHOS) and flat gradients.
     pub fn after(&self, frame: &Frame) -> Vec<Hazard> {
+        let checked: Vec<Checked> = self.checked_hits(frame).collect();
         let mut out = Vec::new();
         if self.ihos.is_some() {
-            out.extend(self.small_surfaces(frame));
+            out.extend(self.small_surfaces(&checked));
         }
-        out.extend(self.flat_gradient(frame));
+        out.extend(self.flat_gradient(&checked));
         out
+    }
+
+    /// Of `checked`, how many `bad` picks and the cell of the first, when they are at least
+    /// `share` of them.
+    fn share(
+        checked: &[Checked],
+        share: f64,
+        bad: impl Fn(&Checked) -> bool,
+    ) -> Option<(usize, u32)> {
+        let mut picked = checked.iter().filter(|c| bad(c));
+        let first = picked.next()?.cell;
+        let pixels = 1 + picked.count();
+        (pixels as f64 >= share * checked.len() as f64).then_some((pixels, first))
     }
 
     fn ill_conditioned(&self) -> Option<Hazard> {
@@ -342,8 +356,8 @@ impl Setup<'_> {
     }
 
     /// The hit pixels: index, cell, isovalue.
-    fn hits<'f>(&self, frame: &'f Frame) -> impl Iterator<Item = (usize, u32, f64)> + 'f {
-        let values = self.isos.values().to_vec();
+    fn hits<'f>(&'f self, frame: &'f Frame) -> impl Iterator<Item = (usize, u32, f64)> + 'f {
+        let values = self.isos.values();
         let n = self.data.dataset().cells.len();
         (0..frame.depth.len()).filter_map(move |i| {
             let c = frame.cell[i];
@@ -357,23 +371,18 @@ impl Setup<'_> {
     /// [`PLACEMENT_LIMIT`] cell scales either side along the tangent frame), in world units,
     /// against [`SMALL_RADIUS`] seed spacings (the local spacing times the sample's
     /// [`surface_scale`], as quads are sized).
-    fn small_surfaces(&self, frame: &Frame) -> Option<Hazard> {
-        let (mut checked, mut pixels, mut first) = (0, 0, None);
-        for Checked {
-            p, cell: c, grad, ..
-        } in self.checked_hits(frame)
-        {
-            let cell = &self.data.dataset().cells[c as usize];
+    fn small_surfaces(&self, checked: &[Checked]) -> Option<Hazard> {
+        let small = |h: &Checked| {
+            let cell = &self.data.dataset().cells[h.cell as usize];
             // In world units: a sheared cell's local coordinates bend every surface.
-            let scale = surface_scale(&cell.to_world, grad);
+            let scale = surface_scale(&cell.to_world, h.grad);
             let spacing = seed_grid(cell.shape, self.params.n_s).1 * scale;
-            let g = cell.world_gradient(grad);
+            let g = cell.world_gradient(h.grad);
             let len = dot(g, g).sqrt();
-            checked += 1;
             if len == 0.0 {
-                continue;
+                return false;
             }
-            let pw = cell.to_world.apply(p);
+            let pw = cell.to_world.apply(h.p);
             let eps = PLACEMENT_LIMIT * scale;
             let (t1, t2) = tangent_frame(g.map(|x| x / len));
             let bend = |t: [f64; 3]| {
@@ -385,16 +394,13 @@ impl Setup<'_> {
                 };
                 (at(eps) - at(-eps)).abs() / (2.0 * eps)
             };
-            if len < SMALL_RADIUS * spacing * bend(t1).max(bend(t2)) {
-                pixels += 1;
-                first.get_or_insert(c);
-            }
-        }
-        (pixels as f64 >= SMALL_SHARE * checked as f64).then_some(())?;
+            len < SMALL_RADIUS * spacing * bend(t1).max(bend(t2))
+        };
+        let (pixels, first) = Self::share(checked, SMALL_SHARE, small)?;
         Some(Hazard::SmallSurfaces {
             pixels,
-            checked,
-            first: first?,
+            checked: checked.len(),
+            first,
         })
     }
 
@@ -428,42 +434,32 @@ impl Setup<'_> {
     /// side of the hit along the gradient, against the precision's rounding of the cell
     /// (`κ·u·m` times half its sampled range, `m = 3n` the nested Horner sweeps): flat when both
     /// sides are within it (a hit merely displaced from a steep surface has one side far off).
-    fn flat_gradient(&self, frame: &Frame) -> Option<Hazard> {
-        let (mut checked, mut pixels, mut first) = (0, 0, None);
-        for Checked {
-            p,
-            cell: c,
-            iso,
-            grad: g,
-            normal,
-        } in self.checked_hits(frame)
-        {
-            let cell = &self.data.dataset().cells[c as usize];
+    fn flat_gradient(&self, checked: &[Checked]) -> Option<Hazard> {
+        let flat = |h: &Checked| {
+            let cell = &self.data.dataset().cells[h.cell as usize];
             // Along the gradient; where it vanishes outright, along the frame's normal.
-            let n = if dot(g, g) > 0.0 {
-                normalize(g)
+            let n = if dot(h.grad, h.grad) > 0.0 {
+                normalize(h.grad)
             } else {
-                normal
+                h.normal
             };
-            let [lo, hi] = self.data.sampled_ranges()[c as usize];
-            let rounding = self.precision.kappa(self.data.conditioning()[c as usize])
+            let [lo, hi] = self.data.sampled_ranges()[h.cell as usize];
+            let rounding = self
+                .precision
+                .kappa(self.data.conditioning()[h.cell as usize])
                 * self.precision.unit_roundoff()
                 * f64::from(3 * cell.poly.degree())
                 * 0.5
                 * (hi - lo);
-            let off = |s: f64| (cell.poly.value(add_scaled(p, s, n)) - iso).abs();
-            checked += 1;
-            if off(PLACEMENT_LIMIT).max(off(-PLACEMENT_LIMIT)) <= rounding {
-                pixels += 1;
-                first.get_or_insert(c);
-            }
-        }
-        (pixels as f64 >= WARN_SHARE * checked as f64).then_some(())?;
+            let off = |s: f64| (cell.poly.value(add_scaled(h.p, s, n)) - h.iso).abs();
+            off(PLACEMENT_LIMIT).max(off(-PLACEMENT_LIMIT)) <= rounding
+        };
+        let (pixels, first) = Self::share(checked, WARN_SHARE, flat)?;
         Some(Hazard::FlatGradient {
             precision: self.precision,
             pixels,
-            checked,
-            first: first?,
+            checked: checked.len(),
+            first,
         })
     }
 }

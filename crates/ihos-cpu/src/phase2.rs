@@ -175,6 +175,8 @@ pub fn render(
                 let cell = &ds.cells[s.cell as usize];
                 let iso = isos.values()[usize::from(s.surface)];
                 let [t1, t2] = s.half_axes;
+                // A quad point q is inside when |q·tᵢ| ≤ |tᵢ|² for both half-axes.
+                let (r1, r2) = (dot(t1, t1), dot(t2, t2));
                 for y in rect[1].max(oy)..rect[3].min(oy + th) {
                     for x in rect[0].max(ox)..rect[2].min(ox + tw) {
                         let ray = camera.ray(x, y, width, height);
@@ -186,10 +188,7 @@ pub fn render(
                         let t_quad = dot(rel, s.normal) / dn;
                         let q =
                             [0, 1, 2].map(|i| ray.origin[i] + t_quad * ray.dir[i] - s.position[i]);
-                        if t_quad <= 0.0
-                            || dot(q, t1).abs() > dot(t1, t1)
-                            || dot(q, t2).abs() > dot(t2, t2)
-                        {
+                        if t_quad <= 0.0 || dot(q, t1).abs() > r1 || dot(q, t2).abs() > r2 {
                             continue;
                         }
                         let slot = ((y - oy) * tw + (x - ox)) as usize;

@@ -67,6 +67,20 @@ pub struct CaseRun {
     pub failures: Vec<String>,
 }
 
+/// One method's render of a case, before it is measured.
+struct Run {
+    /// As [`Row::method`].
+    method: &'static str,
+    /// iHOS's depth mode; `None` for the exact renderer.
+    ihos: Option<DepthMode>,
+    /// The backend's arithmetic.
+    precision: Precision,
+    /// The frame.
+    frame: Frame,
+    /// Seconds it took.
+    seconds: f64,
+}
+
 /// The frame of `case` on `backend` and the seconds it took.
 fn frame<B: Backend>(
     backend: B,
@@ -134,21 +148,31 @@ pub fn run_case(
         ));
     }
     let b = &case.bounds;
-    let mut runs: Vec<(&'static str, (Frame, f64), f64)> = vec![
-        (
+    let run = |method, ihos, precision, (frame, seconds)| Run {
+        method,
+        ihos,
+        precision,
+        frame,
+        seconds,
+    };
+    let mut runs = vec![
+        run(
             "exact",
+            None,
+            Precision::F64,
             frame(ExactBackend, &data, case, size, DepthMode::Exact)?,
-            b.depth_f64,
         ),
-        (
+        run(
             "cpu quad",
+            Some(DepthMode::Quad),
+            Precision::F64,
             frame(CpuBackend, &data, case, size, DepthMode::Quad)?,
-            b.depth_f64,
         ),
-        (
+        run(
             "cpu exact",
+            Some(DepthMode::Exact),
+            Precision::F64,
             frame(CpuBackend, &data, case, size, DepthMode::Exact)?,
-            b.depth_f64,
         ),
     ];
     if let Some(g) = gpu {
@@ -156,32 +180,32 @@ pub fn run_case(
             ("gpu quad", DepthMode::Quad),
             ("gpu exact", DepthMode::Exact),
         ] {
-            runs.push((
-                method,
-                frame(&mut *g, &data, case, size, depth)?,
-                b.depth_f32,
-            ));
+            let f = frame(&mut *g, &data, case, size, depth)?;
+            runs.push(run(method, Some(depth), Precision::F32, f));
         }
     }
     let isos = Isovalues::new(case.isos.clone()).map_err(|e| e.to_string())?;
     let mut rows = Vec::new();
     let mut failures = Vec::new();
-    for (method, (f, seconds), depth_bound) in runs {
+    for Run {
+        method,
+        ihos,
+        precision,
+        frame: f,
+        seconds,
+    } in runs
+    {
+        let depth_bound = match precision {
+            Precision::F64 => b.depth_f64,
+            Precision::F32 => b.depth_f32,
+        };
         let setup = Setup {
             data: &data,
             isos: &isos,
             camera: &case.camera,
             params: &case.params,
-            ihos: match method {
-                "exact" => None,
-                m if m.ends_with("quad") => Some(DepthMode::Quad),
-                _ => Some(DepthMode::Exact),
-            },
-            precision: if method.starts_with("gpu") {
-                Precision::F32
-            } else {
-                Precision::F64
-            },
+            ihos,
+            precision,
         };
         let mut hazards = setup.before();
         hazards.extend(setup.after(&f));
@@ -213,7 +237,7 @@ pub fn run_case(
         } else {
             same as f64 / both.len() as f64
         };
-        let least_agreement = if method.ends_with("quad") {
+        let least_agreement = if ihos == Some(DepthMode::Quad) {
             b.quad_surfaces
         } else {
             0.99
