@@ -112,6 +112,109 @@ impl BernsteinBox {
         [lo - self.margin, hi + self.margin]
     }
 
+    /// Whether `value` may be taken on the box: it lies within [`BernsteinBox::range`].
+    pub fn may_take(&self, value: f64) -> bool {
+        let [lo, hi] = self.range();
+        lo <= value && value <= hi
+    }
+
+    /// The two halves of the box split at the midpoint of `axis` (0 = `x`), by de Casteljau
+    /// subdivision of every line along it: each half's coefficients are the Bernstein form of
+    /// the same polynomial on that half, mapped to `[-1,1]³` again. The margin grows by the
+    /// rounding of the `n` averaging levels (`n·ε·max|b|`).
+    ///
+    /// # Panics
+    /// When `axis > 2`.
+    pub fn split(&self, axis: usize) -> [BernsteinBox; 2] {
+        let w = self.degree as usize + 1;
+        let (mut low, mut high) = (self.coeffs.clone(), self.coeffs.clone());
+        let halve = |line: &[f64], keep_low: bool, out: &mut [f64]| {
+            let mut tri = line.to_vec();
+            for level in 0..w {
+                if level > 0 {
+                    for l in 0..w - level {
+                        tri[l] = 0.5 * (tri[l] + tri[l + 1]);
+                    }
+                }
+                // The low half takes each level's first entry, the high half its last.
+                if keep_low {
+                    out[level] = tri[0];
+                } else {
+                    out[w - 1 - level] = tri[w - 1 - level];
+                }
+            }
+        };
+        crate::tensor::map_lines(&mut low, w, axis, |line, out| halve(line, true, out));
+        crate::tensor::map_lines(&mut high, w, axis, |line, out| halve(line, false, out));
+        let max_abs = self.coeffs.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+        let margin = self.margin + f64::from(self.degree) * f64::EPSILON * max_abs;
+        [low, high].map(|coeffs| BernsteinBox {
+            degree: self.degree,
+            coeffs,
+            margin,
+        })
+    }
+
+    /// The differences of consecutive coefficients along `axis`, line by line: the Bernstein
+    /// coefficients (times `1/n`) of the derivative along it.
+    fn differences(&self, axis: usize) -> impl Iterator<Item = (bool, f64)> + '_ {
+        let w = self.degree as usize + 1;
+        let stride = w.pow(axis as u32);
+        (0..self.coeffs.len())
+            .filter(move |start| (start / stride).is_multiple_of(w))
+            .flat_map(move |start| {
+                (0..w - 1).map(move |l| {
+                    let at = start + l * stride;
+                    (l == 0, self.coeffs[at + stride] - self.coeffs[at])
+                })
+            })
+    }
+
+    /// An axis along which the polynomial is strictly monotone on the whole box, proven by
+    /// the derivative's Bernstein coefficients all having one sign beyond twice the margin:
+    /// every line along that axis then meets each level set at most once, so each isosurface
+    /// in the box is one sheet, a graph over the other two axes.
+    pub fn monotone_axis(&self) -> Option<usize> {
+        let eps = 2.0 * self.margin;
+        (0..3).find(|&axis| {
+            let mut d = self.differences(axis).map(|(_, d)| d);
+            match d.next() {
+                Some(first) if first > eps => d.all(|d| d > eps),
+                Some(first) if first < -eps => d.all(|d| d < -eps),
+                _ => false,
+            }
+        })
+    }
+
+    /// The most sign changes of the derivative's coefficients along `axis` on any one line
+    /// (differences within twice the margin do not count): a measure of how far the
+    /// polynomial is from monotone along `axis`, which bounds the number of the line's
+    /// critical points (Descartes' rule of signs for the Bernstein basis).
+    pub fn sign_changes(&self, axis: usize) -> usize {
+        let eps = 2.0 * self.margin;
+        let (mut most, mut count, mut last) = (0, 0, 0i8);
+        for (first, d) in self.differences(axis) {
+            if first {
+                most = most.max(count);
+                (count, last) = (0, 0);
+            }
+            let sign = if d > eps {
+                1
+            } else if d < -eps {
+                -1
+            } else {
+                0
+            };
+            if sign != 0 {
+                if last != 0 && sign != last {
+                    count += 1;
+                }
+                last = sign;
+            }
+        }
+        most.max(count)
+    }
+
     /// The value at `p ∈ [-1,1]³` by de Casteljau's algorithm on the Bernstein form: an
     /// evaluation independent of the monomial coefficients.
     pub fn value(&self, p: [f64; 3]) -> f64 {

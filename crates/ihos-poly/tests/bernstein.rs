@@ -181,3 +181,83 @@ fn element_range_is_exact_for_linear_fields_and_tighter_than_the_box() {
         );
     }
 }
+
+/// The point `p` of `[-1,1]³` in the coordinates of the half of the box along `axis` that holds
+/// it (`0` low, `1` high), mapped back to `[-1,1]³`.
+fn into_half(p: [f64; 3], axis: usize) -> (usize, [f64; 3]) {
+    let mut q = p;
+    let half = usize::from(p[axis] > 0.0);
+    q[axis] = if half == 0 {
+        2.0 * p[axis] + 1.0
+    } else {
+        2.0 * p[axis] - 1.0
+    };
+    (half, q)
+}
+
+#[test]
+fn split_halves_reproduce_the_polynomial_and_enclose_it() {
+    let mut rng = Rng::new(0x5B);
+    for (family, n) in all_family_degrees() {
+        let poly = random_poly(&mut rng, family, n);
+        let bern = poly.bernstein_box();
+        let scale: f64 = poly.coeffs().iter().map(|c| c.abs()).sum();
+        for axis in 0..3 {
+            let halves = bern.split(axis);
+            for _ in 0..50 {
+                let p = rng.point(1.0);
+                let (h, q) = into_half(p, axis);
+                let v = poly.value(p);
+                let diff = (halves[h].value(q) - v).abs();
+                assert!(diff <= 1e-12 * scale, "{family}{n} axis {axis}: {diff:e}");
+                let [lo, hi] = halves[h].range();
+                assert!(lo <= v && v <= hi, "{family}{n}: {v} outside [{lo}, {hi}]");
+            }
+            // A half's enclosure is never wider than the whole box's.
+            for half in &halves {
+                let ([lo, hi], [blo, bhi]) = (half.range(), bern.range());
+                assert!(lo >= blo - 1e-12 * scale && hi <= bhi + 1e-12 * scale);
+            }
+        }
+    }
+}
+
+#[test]
+fn monotone_axis_and_sign_changes_read_the_derivative() {
+    // x³ + 2y + 3 is monotone in y only (x³'s derivative vanishes at 0: its Bernstein
+    // differences there are zero, which proves nothing); along x no sign changes.
+    let cubic_x = Poly::from_fn(Family::Q, 3, |e| match e {
+        [3, 0, 0] => 1.0,
+        [0, 1, 0] => 2.0,
+        [0, 0, 0] => 3.0,
+        _ => 0.0,
+    })
+    .unwrap();
+    let b = cubic_x.bernstein_box();
+    assert_eq!(b.monotone_axis(), Some(1));
+    // T₄(x) = 8x⁴ − 8x² + 1 has three critical points in (−1, 1), 0 and ±1/√2; its
+    // derivative's Bernstein coefficients change sign three times.
+    let t4 = Poly::from_fn(Family::Q, 4, |e| match e {
+        [4, 0, 0] => 8.0,
+        [2, 0, 0] => -8.0,
+        [0, 0, 0] => 1.0,
+        _ => 0.0,
+    })
+    .unwrap();
+    let b = t4.bernstein_box();
+    assert_eq!(b.monotone_axis(), None);
+    assert_eq!(b.sign_changes(0), 3);
+    assert_eq!((b.sign_changes(1), b.sign_changes(2)), (0, 0));
+    // Split at x = 0: the half [−1, 0] still holds −1/√2 inside, and its quarter [−½, 0] has
+    // the derivative vanish at its end x = 0 (a zero coefficient proves nothing): neither is
+    // proven monotone. [−1, −½] holds −1/√2; of its halves, [−1, −¾] is monotone and
+    // [−¾, −½] (holding −0.707) is not.
+    let [low, _] = b.split(0);
+    assert_eq!(low.monotone_axis(), None);
+    let [ll, lh] = low.split(0);
+    assert_eq!((ll.monotone_axis(), lh.monotone_axis()), (None, None));
+    let [a, c] = ll.split(0);
+    assert_eq!((a.monotone_axis(), c.monotone_axis()), (Some(0), None));
+    let [lo, hi] = b.range();
+    assert!(b.may_take(1.0) && b.may_take(-1.0) && !b.may_take(hi + 0.5) && !b.may_take(lo - 0.5));
+}
