@@ -7,7 +7,9 @@
 struct Phase1Params {
     // Pairs in this batch.
     pairs: u32,
-    // Seeds per pair (the seed list's length; also each pair's segment length).
+    // Seeds per pair of a lattice batch (the seed list's length; also each pair's segment
+    // length); 0 in a batch of subdivided pairs (ihos_core::coverage), whose seed list holds
+    // every pair's seeds in turn, pair p's from pairs[p].first.
     seeds: u32,
     // Invocations per row of the 2-D dispatch.
     row: u32,
@@ -15,8 +17,8 @@ struct Phase1Params {
     n_n1: u32,
     // Acceptance tolerance on the normalised field.
     tol: f32,
-    // Local seed spacing.
-    h: f32,
+    // Invocations: seeds over all pairs.
+    total: u32,
     // Quad half-size in seed spacings.
     s_q: f32,
 }
@@ -28,7 +30,9 @@ struct Pair {
     surface: u32,
     // The isovalue, normalised.
     iso: f32,
-    pad: u32,
+    // The start of the pair's segment of the samples (and of the seeds, in a batch of
+    // subdivided pairs).
+    first: u32,
 }
 
 struct GpuSample {
@@ -46,6 +50,7 @@ struct GpuSample {
 }
 
 @group(1) @binding(0) var<uniform> p1: Phase1Params;
+// Local position (xyz) and the spacing of its lattice (w).
 @group(1) @binding(1) var<storage, read> p1_seeds: array<vec4<f32>>;
 @group(1) @binding(2) var<storage, read> p1_pairs: array<Pair>;
 @group(1) @binding(3) var<storage, read_write> p1_samples: array<GpuSample>;
@@ -73,14 +78,31 @@ fn gradient_step(base: u32, p: vec3<f32>, iso: f32, damping: f32, max_len: f32) 
 @compute @workgroup_size(PHASE1_WORKGROUP)
 fn phase1_project(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.y * p1.row + gid.x;
-    if gid.x >= p1.row || i >= p1.pairs * p1.seeds {
+    if gid.x >= p1.row || i >= p1.total {
         return;
     }
-    let pair_index = i / p1.seeds;
+    var pair_index = 0u;
+    var seed: vec4<f32>;
+    if p1.seeds > 0u {
+        pair_index = i / p1.seeds;
+        seed = p1_seeds[i % p1.seeds];
+    } else {
+        // The last pair whose segment starts at or before i.
+        var hi = p1.pairs;
+        while hi - pair_index > 1u {
+            let mid = (pair_index + hi) / 2u;
+            if p1_pairs[mid].first <= i {
+                pair_index = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        seed = p1_seeds[i];
+    }
     let pair = p1_pairs[pair_index];
     let cell = cells[pair.cell];
-    var p = p1_seeds[i % p1.seeds].xyz;
-    let h = p1.h;
+    var p = seed.xyz;
+    let h = seed.w;
     // As ihos_core::policy::integration_damping.
     let damping = INTEGRATION_GAIN / f32(max(p1.n_i, 1u));
     for (var k = 0u; k < p1.n_i; k++) {
@@ -109,7 +131,7 @@ fn phase1_project(@builtin(global_invocation_id) gid: vec3<u32>) {
             }
             let slot = atomicAdd(&p1_counts[pair_index], 1u);
             let axes = quad_axes(cell.to_world, g, p1.s_q * h);
-            p1_samples[pair_index * p1.seeds + slot] = GpuSample(
+            p1_samples[pair.first + slot] = GpuSample(
                 affine_apply(cell.to_world, p),
                 pair.cell,
                 n,

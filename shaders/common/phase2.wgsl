@@ -59,7 +59,7 @@ fn phase2_vertex(@builtin(vertex_index) corner: u32, @builtin(instance_index) in
         }
     }
     let entry = p2_order[lo];
-    let s = p2_samples[entry.y * p2.seeds + instance - entry.x];
+    let s = p2_samples[p2_pairs[entry.y].first + instance - entry.x];
     let second = s.second * normalize(cross(s.normal, s.first));
     // Triangle strip: (−1,−1), (1,−1), (−1,1), (1,1).
     let a = f32(corner & 1u) * 2.0 - 1.0;
@@ -100,6 +100,18 @@ struct Refined {
     ok: bool,
 }
 
+// As ihos_cpu::phase2's `multiplicity`: the multiplicity of the root that Newton steps of
+// this ratio approach; 1 below the multiple-root window (a simple root), 0 above it.
+fn multiplicity(ratio: f32) -> f32 {
+    if abs(ratio) < MULTIPLE_ROOT_RATIO_MIN {
+        return 1.0;
+    }
+    if ratio >= MULTIPLE_ROOT_RATIO_MIN && ratio < MULTIPLE_ROOT_RATIO_MAX {
+        return round(1.0 / (1.0 - ratio));
+    }
+    return 0.0;
+}
+
 // The directional Newton refinement of one fragment along d from the local point p0 and its
 // convergence test, as ihos_cpu's `refine`: n_N2 steps; then, where the field is within tol but
 // the steps shrink only linearly (a multiple root), up to MULTIPLE_ROOT_STEPS steps lengthened
@@ -128,17 +140,23 @@ fn refine_along(base: u32, p0: vec3<f32>, d: vec3<f32>, iso: f32) -> Refined {
         if !(abs(vg.x - iso) <= view.tol) {
             return out;
         }
-        // The next Newton step: a converged root when short.
+        // The next Newton step: a converged root when short. As on the CPU, that step is
+        // taken too, lengthened by the multiplicity its ratio shows, where it brings the field
+        // closer to the isovalue (a triple root: from a third of the distance to rounding).
         let step = (vg.x - iso) / dot(vg.yzw, d);
+        let ratio = step / last;
         if abs(step) * len <= CONVERGED_STEP {
+            let polished = s - multiplicity(ratio) * step;
+            if abs(poly_value(base, p0 + polished * d) - iso) < abs(vg.x - iso) {
+                out.s = polished;
+            }
             out.ok = true;
             return out;
         }
-        let ratio = step / last;
         if k == MULTIPLE_ROOT_STEPS || !(ratio >= MULTIPLE_ROOT_RATIO_MIN && ratio < MULTIPLE_ROOT_RATIO_MAX) {
             break;
         }
-        s -= round(1.0 / (1.0 - ratio)) * step;
+        s -= multiplicity(ratio) * step;
         last = step;
         k++;
         vg = poly_value_grad(base, p0 + s * d);

@@ -170,7 +170,9 @@ fn eval_batch(@builtin(global_invocation_id) gid: vec3<u32>) {
 struct Phase1Params {
     // Pairs in this batch.
     pairs: u32,
-    // Seeds per pair (the seed list's length; also each pair's segment length).
+    // Seeds per pair of a lattice batch (the seed list's length; also each pair's segment
+    // length); 0 in a batch of subdivided pairs (ihos_core::coverage), whose seed list holds
+    // every pair's seeds in turn, pair p's from pairs[p].first.
     seeds: u32,
     // Invocations per row of the 2-D dispatch.
     row: u32,
@@ -178,8 +180,8 @@ struct Phase1Params {
     n_n1: u32,
     // Acceptance tolerance on the normalised field.
     tol: f32,
-    // Local seed spacing.
-    h: f32,
+    // Invocations: seeds over all pairs.
+    total: u32,
     // Quad half-size in seed spacings.
     s_q: f32,
 }
@@ -191,7 +193,9 @@ struct Pair {
     surface: u32,
     // The isovalue, normalised.
     iso: f32,
-    pad: u32,
+    // The start of the pair's segment of the samples (and of the seeds, in a batch of
+    // subdivided pairs).
+    first: u32,
 }
 
 struct GpuSample {
@@ -209,6 +213,7 @@ struct GpuSample {
 }
 
 @group(1) @binding(0) var<uniform> p1: Phase1Params;
+// Local position (xyz) and the spacing of its lattice (w).
 @group(1) @binding(1) var<storage, read> p1_seeds: array<vec4<f32>>;
 @group(1) @binding(2) var<storage, read> p1_pairs: array<Pair>;
 @group(1) @binding(3) var<storage, read_write> p1_samples: array<GpuSample>;
@@ -236,14 +241,31 @@ fn gradient_step(base: u32, p: vec3<f32>, iso: f32, damping: f32, max_len: f32) 
 @compute @workgroup_size(PHASE1_WORKGROUP)
 fn phase1_project(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.y * p1.row + gid.x;
-    if gid.x >= p1.row || i >= p1.pairs * p1.seeds {
+    if gid.x >= p1.row || i >= p1.total {
         return;
     }
-    let pair_index = i / p1.seeds;
+    var pair_index = 0u;
+    var seed: vec4<f32>;
+    if p1.seeds > 0u {
+        pair_index = i / p1.seeds;
+        seed = p1_seeds[i % p1.seeds];
+    } else {
+        // The last pair whose segment starts at or before i.
+        var hi = p1.pairs;
+        while hi - pair_index > 1u {
+            let mid = (pair_index + hi) / 2u;
+            if p1_pairs[mid].first <= i {
+                pair_index = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        seed = p1_seeds[i];
+    }
     let pair = p1_pairs[pair_index];
     let cell = cells[pair.cell];
-    var p = p1_seeds[i % p1.seeds].xyz;
-    let h = p1.h;
+    var p = seed.xyz;
+    let h = seed.w;
     // As ihos_core::policy::integration_damping.
     let damping = INTEGRATION_GAIN / f32(max(p1.n_i, 1u));
     for (var k = 0u; k < p1.n_i; k++) {
@@ -272,7 +294,7 @@ fn phase1_project(@builtin(global_invocation_id) gid: vec3<u32>) {
             }
             let slot = atomicAdd(&p1_counts[pair_index], 1u);
             let axes = quad_axes(cell.to_world, g, p1.s_q * h);
-            p1_samples[pair_index * p1.seeds + slot] = GpuSample(
+            p1_samples[pair.first + slot] = GpuSample(
                 affine_apply(cell.to_world, p),
                 pair.cell,
                 n,
@@ -347,7 +369,7 @@ fn phase2_vertex(@builtin(vertex_index) corner: u32, @builtin(instance_index) in
         }
     }
     let entry = p2_order[lo];
-    let s = p2_samples[entry.y * p2.seeds + instance - entry.x];
+    let s = p2_samples[p2_pairs[entry.y].first + instance - entry.x];
     let second = s.second * normalize(cross(s.normal, s.first));
     // Triangle strip: (−1,−1), (1,−1), (−1,1), (1,1).
     let a = f32(corner & 1u) * 2.0 - 1.0;
@@ -388,6 +410,18 @@ struct Refined {
     ok: bool,
 }
 
+// As ihos_cpu::phase2's `multiplicity`: the multiplicity of the root that Newton steps of
+// this ratio approach; 1 below the multiple-root window (a simple root), 0 above it.
+fn multiplicity(ratio: f32) -> f32 {
+    if abs(ratio) < MULTIPLE_ROOT_RATIO_MIN {
+        return 1.0;
+    }
+    if ratio >= MULTIPLE_ROOT_RATIO_MIN && ratio < MULTIPLE_ROOT_RATIO_MAX {
+        return round(1.0 / (1.0 - ratio));
+    }
+    return 0.0;
+}
+
 // The directional Newton refinement of one fragment along d from the local point p0 and its
 // convergence test, as ihos_cpu's `refine`: n_N2 steps; then, where the field is within tol but
 // the steps shrink only linearly (a multiple root), up to MULTIPLE_ROOT_STEPS steps lengthened
@@ -416,17 +450,23 @@ fn refine_along(base: u32, p0: vec3<f32>, d: vec3<f32>, iso: f32) -> Refined {
         if !(abs(vg.x - iso) <= view.tol) {
             return out;
         }
-        // The next Newton step: a converged root when short.
+        // The next Newton step: a converged root when short. As on the CPU, that step is
+        // taken too, lengthened by the multiplicity its ratio shows, where it brings the field
+        // closer to the isovalue (a triple root: from a third of the distance to rounding).
         let step = (vg.x - iso) / dot(vg.yzw, d);
+        let ratio = step / last;
         if abs(step) * len <= CONVERGED_STEP {
+            let polished = s - multiplicity(ratio) * step;
+            if abs(poly_value(base, p0 + polished * d) - iso) < abs(vg.x - iso) {
+                out.s = polished;
+            }
             out.ok = true;
             return out;
         }
-        let ratio = step / last;
         if k == MULTIPLE_ROOT_STEPS || !(ratio >= MULTIPLE_ROOT_RATIO_MIN && ratio < MULTIPLE_ROOT_RATIO_MAX) {
             break;
         }
-        s -= round(1.0 / (1.0 - ratio)) * step;
+        s -= multiplicity(ratio) * step;
         last = step;
         k++;
         vg = poly_value_grad(base, p0 + s * d);

@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use ihos_core::policy::Precision;
 use ihos_core::{
-    Backend, Camera, DepthMode, Frame, Isovalues, Params, PreparedDataset, Projection,
+    Backend, Camera, Coverage, DepthMode, Frame, Isovalues, Params, PreparedDataset, Projection,
     RenderReport, RenderSession, hazard, metrics,
 };
 use ihos_cpu::{CpuBackend, ExactBackend};
@@ -42,6 +42,17 @@ pub enum Depth {
     Quad,
     /// The refined hit's depth.
     Exact,
+}
+
+/// Where phase 1 seeds each active cell.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum CoverageChoice {
+    /// The lattice where the cell's polynomial is monotone along an axis; elsewhere seeds in
+    /// the sub-boxes of a Bernstein subdivision that can hold the surface (thin sheets,
+    /// small closed surfaces).
+    Adaptive,
+    /// The paper's: n_s seeds in every active cell.
+    Fixed,
 }
 
 /// Arguments of `ihos render`.
@@ -85,6 +96,9 @@ pub struct RenderArgs {
     /// Quad half-size in seed spacings (s_q).
     #[arg(long)]
     sq: Option<f64>,
+    /// Seed placement of phase 1.
+    #[arg(long, value_enum, default_value = "adaptive")]
+    coverage: CoverageChoice,
     /// Depth test of the iHOS method.
     #[arg(long, value_enum, default_value = "quad")]
     depth: Depth,
@@ -168,6 +182,10 @@ fn params(a: &RenderArgs) -> Result<Params, String> {
     p.n_n2 = a.nn2.unwrap_or(p.n_n2);
     p.eps2 = a.eps2.unwrap_or(p.eps2);
     p.s_q = a.sq.unwrap_or(p.s_q);
+    p.coverage = match a.coverage {
+        CoverageChoice::Adaptive => Coverage::Adaptive,
+        CoverageChoice::Fixed => Coverage::Fixed,
+    };
     // The flags are the paper's names (--ns is n_s, …), which the message uses.
     p.validate()?;
     Ok(p)

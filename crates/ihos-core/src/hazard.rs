@@ -9,6 +9,7 @@ use std::fmt;
 
 use ihos_mesh::vec3::{add_scaled, dot, normalize};
 
+use crate::coverage::finest_spacing;
 use crate::policy::{PLACEMENT_LIMIT, Precision, surface_scale, tangent_frame};
 use crate::{Camera, DepthMode, Frame, Isovalues, Params, PreparedDataset, seed_grid};
 
@@ -369,14 +370,14 @@ impl Setup<'_> {
     /// At up to [`MAX_CHECKED`] hit pixels: the surface's radius of curvature, `|∇f|` over the
     /// largest tangential second derivative (central differences of the gradient
     /// [`PLACEMENT_LIMIT`] cell scales either side along the tangent frame), in world units,
-    /// against [`SMALL_RADIUS`] seed spacings (the local spacing times the sample's
-    /// [`surface_scale`], as quads are sized).
+    /// against [`SMALL_RADIUS`] seed spacings (the finest local spacing the cell's seeds can
+    /// have, [`finest_spacing`], times the sample's [`surface_scale`], as quads are sized).
     fn small_surfaces(&self, checked: &[Checked]) -> Option<Hazard> {
         let small = |h: &Checked| {
             let cell = &self.data.dataset().cells[h.cell as usize];
             // In world units: a sheared cell's local coordinates bend every surface.
             let scale = surface_scale(&cell.to_world, h.grad);
-            let spacing = seed_grid(cell.shape, self.params.n_s).1 * scale;
+            let spacing = finest_spacing(self.data, h.cell, self.params) * scale;
             let g = cell.world_gradient(h.grad);
             let len = dot(g, g).sqrt();
             if len == 0.0 {
@@ -587,7 +588,10 @@ mod tests {
     #[test]
     fn a_sphere_smaller_than_the_seed_spacing_is_small_and_a_large_one_is_not() {
         let camera = from_above();
-        let params = Params::default();
+        let params = Params {
+            coverage: crate::Coverage::Fixed,
+            ..Params::default()
+        };
         // (x − 0.1)² + (y − 0.2)² + z²: spheres about (0.1, 0.2, 0); the seed spacing is 0.2.
         let bowl = one_cell(2, |e| match e {
             [2, 0, 0] | [0, 2, 0] | [0, 0, 2] => 1.0,
@@ -615,6 +619,18 @@ mod tests {
             ..setup(&bowl, &small, &camera, &params, Precision::F64)
         };
         assert!(exact.after(&frame).is_empty());
+        // Adaptive coverage subdivides this cell (no axis is monotone) down to an eighth of
+        // the spacing, 0.028: the sphere of radius 0.01 is not small for it, one of 0.001 is.
+        let adaptive = Params::default();
+        assert!(
+            setup(&bowl, &small, &camera, &adaptive, Precision::F64)
+                .after(&frame)
+                .is_empty()
+        );
+        let tiny = Isovalues::new(vec![1e-6]).unwrap();
+        let frame_tiny = one_hit(&camera, 0.001);
+        let h = setup(&bowl, &tiny, &camera, &adaptive, Precision::F64).after(&frame_tiny);
+        assert!(matches!(h[..], [Hazard::SmallSurfaces { .. }]), "{h:?}");
         let large = Isovalues::new(vec![0.25]).unwrap();
         let frame = one_hit(&camera, 0.5);
         assert!(

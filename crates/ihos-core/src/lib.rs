@@ -5,8 +5,9 @@
 //!   [`seed_grid`], the per-pixel [`Frame`], [`shade`] with the palette, and accuracy
 //!   [`metrics`] against the exact reference.
 //! - The numbers and rules both backends follow: [`constants`] (written once, in
-//!   `ihos-family`, and emitted into every generated WGSL module by `cargo xtask codegen`) and
-//!   the pure [`policy`] functions (tangent frame, integration damping, quad size).
+//!   `ihos-family`, and emitted into every generated WGSL module by `cargo xtask codegen`),
+//!   the pure [`policy`] functions (tangent frame, integration damping, quad size) and where
+//!   phase 1 seeds each cell ([`coverage`]: the lattice, or a Bernstein subdivision's leaves).
 //! - Running the pipeline: a [`PreparedDataset`] (cell ranges and interval tree computed once,
 //!   reused by every backend and isovalue), checked [`Isovalues`], the [`Backend`] trait that
 //!   the CPU backend (`ihos-cpu`), the exact renderer (also `ihos-cpu`) and the GPU backend
@@ -19,6 +20,7 @@
 
 pub mod backend;
 pub mod camera;
+pub mod coverage;
 mod error;
 pub mod frame;
 pub mod hazard;
@@ -36,7 +38,7 @@ pub use error::CoreError;
 pub use frame::Frame;
 pub use ihos_family::constants;
 pub use ihos_mesh::vec3;
-pub use params::{DepthMode, Params};
+pub use params::{Coverage, DepthMode, Params};
 pub use prepared::{DatasetId, Isovalues, MAX_SURFACES, PreparedDataset};
 pub use sample::{Sample, Samples, seed_grid};
 pub use session::{RenderReport, RenderSession};

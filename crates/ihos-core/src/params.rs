@@ -20,10 +20,25 @@ pub struct Params {
     /// Largest angle, in degrees, between a fragment's gradient and its sample's normal
     /// before the fragment is taken to have jumped to another sheet.
     pub max_angle_deg: f64,
+    /// Where phase 1 puts its seeds ([`crate::coverage`]).
+    pub coverage: Coverage,
+}
+
+/// Where phase 1 seeds a cell.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Coverage {
+    /// The paper's: the same lattice of `n_s` seeds in every active cell.
+    Fixed,
+    /// The lattice where the cell's polynomial is monotone along an axis; elsewhere, per
+    /// isovalue, seeds in the sub-boxes of a Bernstein subdivision that can hold the surface
+    /// ([`crate::coverage`]).
+    #[default]
+    Adaptive,
 }
 
 impl Default for Params {
-    /// The paper's settings for its small dataset with `s_q = 1.5` (Figure 9).
+    /// The paper's settings for its small dataset with `s_q = 1.5` (Figure 9), with
+    /// adaptive coverage.
     fn default() -> Self {
         Self {
             n_s: 1000,
@@ -34,6 +49,7 @@ impl Default for Params {
             eps2: 1e-4,
             s_q: 1.5,
             max_angle_deg: 60.0,
+            coverage: Coverage::Adaptive,
         }
     }
 }

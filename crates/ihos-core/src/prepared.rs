@@ -101,11 +101,12 @@ pub struct PreparedDataset {
     value_range: [f64; 2],
     sampled: Vec<[f64; 2]>,
     conditioning: Vec<Conditioning>,
+    monotone: Vec<bool>,
     id: DatasetId,
 }
 
 impl PreparedDataset {
-    /// Prepares `dataset`: `O(n log n)` in the cells, plus per cell one Bernstein conversion
+    /// Prepares `dataset`: `O(n log n)` in the cells, plus per cell two Bernstein conversions (range, monotony)
     /// and a lattice of at most 6³ evaluations (and a Chebyshev conversion where the monomials
     /// cancel).
     pub fn new(dataset: Dataset) -> Self {
@@ -117,6 +118,11 @@ impl PreparedDataset {
             .iter()
             .zip(&sampled)
             .map(|(c, &r)| conditioning_of(c, r))
+            .collect();
+        let monotone = dataset
+            .cells
+            .iter()
+            .map(|c| c.poly.bernstein_box().monotone_axis().is_some())
             .collect();
         let tree = IntervalTree::new(&ranges);
         let bounds = dataset.bounds();
@@ -133,6 +139,7 @@ impl PreparedDataset {
             value_range,
             sampled,
             conditioning,
+            monotone,
             id: DatasetId(NEXT.fetch_add(1, Ordering::Relaxed)),
         }
     }
@@ -176,6 +183,13 @@ impl PreparedDataset {
     /// ([`crate::policy::trustworthy`]).
     pub fn conditioning(&self) -> &[Conditioning] {
         &self.conditioning
+    }
+
+    /// Per cell, in cell order, whether its polynomial is proven monotone along some axis on
+    /// its local box ([`ihos_poly::BernsteinBox::monotone_axis`]): such cells keep the seed
+    /// lattice under adaptive coverage ([`crate::coverage`]).
+    pub fn monotone(&self) -> &[bool] {
+        &self.monotone
     }
 
     /// The cells of `cells` that `precision` cannot be trusted with

@@ -57,8 +57,8 @@ pub struct RenderSession<B: Backend> {
 
 /// Whether phase 1 must run again going from `old` to `new`.
 fn phase1_changed(old: &Params, new: &Params) -> bool {
-    (old.n_s, old.n_i, old.n_n1, old.eps1, old.s_q)
-        != (new.n_s, new.n_i, new.n_n1, new.eps1, new.s_q)
+    (old.n_s, old.n_i, old.n_n1, old.eps1, old.s_q, old.coverage)
+        != (new.n_s, new.n_i, new.n_n1, new.eps1, new.s_q, new.coverage)
 }
 
 impl<B: Backend> RenderSession<B> {

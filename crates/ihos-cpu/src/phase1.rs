@@ -1,8 +1,9 @@
-//! Phase 1 (object space): seeds in every active cell, moved towards the isolevel along the
+//! Phase 1 (object space): seeds in every active cell (where [`cell_seeds`] puts them), moved towards the isolevel along the
 //! gradient, projected by directional Newton, kept when they land on the surface inside their
 //! cell. Runs per isovalue set (and when the data or phase-1 parameters change), not per frame.
 
 use ihos_core::constants::{INTEGRATION_MAX_STEP, PROJECTION_MAX_STEP, SEED_INSIDE_TOL};
+use ihos_core::coverage::{CellSeeds, Seed, cell_seeds};
 use ihos_core::policy::{field_tolerance, integration_damping, quad_axes};
 use ihos_core::vec3::normalize;
 use ihos_core::{Isovalues, Params, PreparedDataset, Progress, Sample, Samples, seed_grid};
@@ -84,12 +85,26 @@ pub fn run(
         .par_iter()
         .map(|(c, surfaces)| {
             let cell = &ds.cells[*c as usize];
-            let (seeds, h) = seed_grid(cell.shape, params.n_s);
-            let mut out = Vec::new();
+            let (lattice, h) = seed_grid(cell.shape, params.n_s);
+            let lattice: Vec<Seed> = lattice
+                .into_iter()
+                .map(|at| Seed { at, spacing: h })
+                .collect();
+            let (mut placed, mut out) = (0, Vec::new());
             for &s in surfaces {
                 let iso = isos.values()[usize::from(s)];
-                for &seed in &seeds {
-                    if let Some(p) = project(cell, iso, seed, h, params, tol) {
+                let subdivided;
+                let seeds = match cell_seeds(data, *c, iso, params) {
+                    CellSeeds::Lattice => &lattice,
+                    CellSeeds::Subdivided(seeds) => {
+                        subdivided = seeds;
+                        &subdivided
+                    }
+                };
+                placed += seeds.len();
+                for seed in seeds {
+                    let h = seed.spacing;
+                    if let Some(p) = project(cell, iso, seed.at, h, params, tol) {
                         let (_, g) = cell.poly.value_grad(p);
                         let n = normalize(cell.world_gradient(g));
                         if n.iter().all(|x| x.is_finite()) {
@@ -104,7 +119,7 @@ pub fn run(
                     }
                 }
             }
-            (surfaces.len() * seeds.len(), out)
+            (placed, out)
         })
         .inspect(|_| progress.advance(1))
         .collect();

@@ -29,6 +29,20 @@ pub struct Stats {
 
 const TILE: u32 = 32;
 
+/// The multiplicity of the root that Newton steps of ratio `ratio` (this step over the last)
+/// approach: `m` steps of `1 − 1/m` ratio at an `m`-fold root; 1 for a ratio below
+/// [`MULTIPLE_ROOT_RATIO`]'s window (a simple root, converging faster than linearly), 0
+/// above it (no convergence to speak of).
+fn multiplicity(ratio: f64) -> f64 {
+    if ratio.abs() < MULTIPLE_ROOT_RATIO[0] {
+        1.0
+    } else if (MULTIPLE_ROOT_RATIO[0]..MULTIPLE_ROOT_RATIO[1]).contains(&ratio) {
+        (1.0 / (1.0 - ratio)).round()
+    } else {
+        0.0
+    }
+}
+
 /// The directional Newton refinement of one fragment along `d` from the local point `p0`, and
 /// its convergence test: the parameter along `d` of the root and the local gradient there, or
 /// `None` when it did not converge.
@@ -41,6 +55,8 @@ const TILE: u32 = 32;
 /// most [`CONVERGED_STEP`] long, or — at a multiple root, where the gradient is rounding and
 /// the next step meaningless — `f − iso` changes sign across `±CONVERGED_STEP` along the ray: a
 /// crossing is then proven that close, and the gradient at the bracket's ends gives the normal.
+/// A point converged by the step test moves by that last step too, lengthened by the
+/// [`multiplicity`] its ratio shows, where this brings the field closer to the isovalue.
 fn refine(
     poly: &Poly,
     p0: [f64; 3],
@@ -64,18 +80,25 @@ fn refine(
         if v.is_nan() || (v - iso).abs() > tol {
             return None;
         }
-        // The next Newton step: a converged root when short.
+        // The next Newton step: a converged root when short. That step is taken too (it is
+        // computed already), lengthened by the multiplicity its ratio to the last shows,
+        // where it brings the field closer to the isovalue: at a simple root the hit's error
+        // goes from the step's length to about its square (1e-8 → 1e-14 of the diameter on the
+        // hard cases), at a triple root from a third of the distance to rounding; where value
+        // and gradient are both rounding the step is noise and the check refuses it.
         let step = (v - iso) / dot(g, d);
-        if step.abs() * length <= CONVERGED_STEP {
-            return Some((u, g));
-        }
         let ratio = step / last;
+        if step.abs() * length <= CONVERGED_STEP {
+            let polished = u - multiplicity(ratio) * step;
+            let closer = (poly.value(add_scaled(p0, polished, d)) - iso).abs() < (v - iso).abs();
+            return Some((if closer { polished } else { u }, g));
+        }
         if k == MULTIPLE_ROOT_STEPS
             || !(MULTIPLE_ROOT_RATIO[0]..MULTIPLE_ROOT_RATIO[1]).contains(&ratio)
         {
             break;
         }
-        u -= (1.0 / (1.0 - ratio)).round() * step;
+        u -= multiplicity(ratio) * step;
         last = step;
     }
     let h = CONVERGED_STEP / length;

@@ -28,12 +28,15 @@ pub(crate) struct CellData {
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub(crate) struct Phase1Params {
     pub pairs: u32,
+    /// Seeds per pair of a lattice batch; 0 for a batch of subdivided pairs, whose seed list
+    /// holds every pair's seeds in turn.
     pub seeds: u32,
     pub row: u32,
     pub n_i: u32,
     pub n_n1: u32,
     pub tol: f32,
-    pub h: f32,
+    /// Invocations: seeds over all the batch's pairs.
+    pub total: u32,
     pub s_q: f32,
 }
 
@@ -44,7 +47,9 @@ pub(crate) struct PairData {
     pub cell: u32,
     pub surface: u32,
     pub iso: f32,
-    pub pad: u32,
+    /// The start of the pair's segment of the samples (and, in a batch of subdivided pairs, of
+    /// the seed list).
+    pub first: u32,
 }
 
 /// `GpuSample` of `phase1.wgsl`.
@@ -238,7 +243,7 @@ mod tests {
                     ("n_i", offset_of!(Phase1Params, n_i)),
                     ("n_n1", offset_of!(Phase1Params, n_n1)),
                     ("tol", offset_of!(Phase1Params, tol)),
-                    ("h", offset_of!(Phase1Params, h)),
+                    ("total", offset_of!(Phase1Params, total)),
                     ("s_q", offset_of!(Phase1Params, s_q)),
                 ],
             ),
@@ -249,7 +254,7 @@ mod tests {
                     ("cell", offset_of!(PairData, cell)),
                     ("surface", offset_of!(PairData, surface)),
                     ("iso", offset_of!(PairData, iso)),
-                    ("pad", offset_of!(PairData, pad)),
+                    ("first", offset_of!(PairData, first)),
                 ],
             ),
             (

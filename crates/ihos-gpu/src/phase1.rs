@@ -3,6 +3,7 @@
 use std::collections::BTreeMap;
 
 use ihos_core::constants::PHASE1_WORKGROUP;
+use ihos_core::coverage::{CellSeeds, cell_seeds};
 use ihos_core::vec3::{cross, normalize};
 use ihos_core::{DatasetId, Isovalues, Params, Sample, Samples, seed_grid};
 use ihos_poly::{Basis, Family};
@@ -25,8 +26,8 @@ pub(crate) struct Batch {
     pub pairs: Vec<(u32, u32)>,
     /// Samples found per pair (phase 1's atomic counters, on the device).
     pub counts: wgpu::Buffer,
-    /// Seeds per pair: the length of each pair's segment of `samples`.
-    pub seeds: u32,
+    /// Where each pair's segment of `samples` starts (its length: the pair's seeds).
+    pub firsts: Vec<u32>,
     pub params: wgpu::Buffer,
     pub pairs_buf: wgpu::Buffer,
     pub samples: wgpu::Buffer,
@@ -96,6 +97,9 @@ impl GpuSurfaces {
     }
 }
 
+/// A pair of a batch: (cell index within the chunk, surface).
+type Pair = (u32, u32);
+
 /// What a batch's pairs share: chunk, family, degree and basis.
 type BatchKey = (usize, Family, u32, Basis);
 
@@ -123,132 +127,105 @@ pub(crate) fn run(
     let mut seeds_total = 0usize;
     let mut max_half: f64 = 0.0;
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
-    let max_x = u64::from(ctx.device.limits().max_compute_workgroups_per_dimension);
     for ((chunk, family, degree, basis), mut pairs) in groups {
         pairs.sort_unstable();
         let first = data.chunks[chunk].first;
         let shape = data.kinds[(first + pairs[0].0) as usize].0;
-        let (seeds, h) = seed_grid(shape, params.n_s);
-        let per_pair = seeds.len() as u64;
-        let sample_bytes = per_pair * size_of::<GpuSample>() as u64;
-        if sample_bytes > limit {
-            return Err(GpuError::TooLarge(format!(
-                "{} seeds per cell need {sample_bytes} bytes of samples per cell, more than one storage binding ({limit} bytes): lower n_s",
-                seeds.len()
-            )));
-        }
-        let max_pairs = (limit / sample_bytes).min(limit / size_of::<PairData>() as u64) as usize;
-        let seed_data: Vec<[f32; 4]> = seeds
-            .iter()
-            .map(|p| [p[0] as f32, p[1] as f32, p[2] as f32, 0.0])
-            .collect();
-        let seed_buf = buffer_with(
-            &ctx,
-            "ihos seeds",
-            bytemuck::cast_slice(&seed_data),
-            wgpu::BufferUsages::STORAGE,
-        );
         let key = PipelineKey {
             family,
             degree,
             basis,
             stage: Stage::Phase1,
         };
-        for part in pairs.chunks(max_pairs) {
-            for &(local, _) in part {
-                // The quad's half-diagonal is at most this (`largest_surface_scale`).
-                max_half = max_half.max(params.s_q * h * data.scales[(first + local) as usize]);
+        let (lattice, h) = seed_grid(shape, params.n_s);
+        let sample_size = size_of::<GpuSample>() as u64;
+        let max_seeds = (limit / sample_size).max(1) as usize;
+        // Each pair's seeds: the shared lattice, or the subdivided cell's own.
+        let mut lattice_pairs = Vec::new();
+        let mut subdivided: Vec<(Pair, Vec<[f32; 4]>)> = Vec::new();
+        for &(local, surface) in &pairs {
+            // The quad's half-diagonal is at most this (`largest_surface_scale`; no seed's
+            // spacing exceeds the lattice's).
+            max_half = max_half.max(params.s_q * h * data.scales[(first + local) as usize]);
+            let iso = isos.values()[surface as usize];
+            match cell_seeds(&data.prepared, first + local, iso, params) {
+                CellSeeds::Lattice => lattice_pairs.push((local, surface)),
+                // A list too long for one binding goes in pieces, each drawn as a pair.
+                CellSeeds::Subdivided(seeds) => {
+                    for piece in seeds.chunks(max_seeds) {
+                        let list = piece.iter().map(|s| seed_vec(s.at, s.spacing)).collect();
+                        subdivided.push(((local, surface), list));
+                    }
+                }
             }
-            seeds_total += part.len() * seeds.len();
-            let pair_data: Vec<PairData> = part
-                .iter()
-                .map(|&(cell, surface)| PairData {
-                    cell,
-                    surface,
-                    iso: data.norm.value(isos.values()[surface as usize]) as f32,
-                    pad: 0,
-                })
-                .collect();
-            let invocations = part.len() as u64 * per_pair;
-            let groups_needed = invocations.div_ceil(u64::from(PHASE1_WORKGROUP));
-            let gx = groups_needed.min(max_x);
-            let gy = groups_needed.div_ceil(gx);
-            let p1 = Phase1Params {
-                pairs: part.len() as u32,
-                seeds: per_pair as u32,
-                row: (gx * u64::from(PHASE1_WORKGROUP)) as u32,
-                n_i: params.n_i,
-                n_n1: params.n_n1,
-                tol: data.norm.tolerance(params.eps1) as f32,
-                h: h as f32,
-                s_q: params.s_q as f32,
-            };
-            let (samples, pairs_buf, params_buf, counts) =
-                ctx.allocating("phase 1 sample buffers", invocations * 32, || {
-                    (
-                        zeroed(
-                            &ctx,
-                            "ihos samples",
-                            invocations * size_of::<GpuSample>() as u64,
-                            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-                        ),
-                        buffer_with(
-                            &ctx,
-                            "ihos pairs",
-                            bytemuck::cast_slice(&pair_data),
-                            wgpu::BufferUsages::STORAGE,
-                        ),
-                        buffer_with(
-                            &ctx,
-                            "ihos phase 1 params",
-                            bytemuck::bytes_of(&p1),
-                            wgpu::BufferUsages::UNIFORM,
-                        ),
-                        zeroed(
-                            &ctx,
-                            "ihos counts",
-                            part.len() as u64 * 4,
-                            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-                        ),
-                    )
-                })?;
-            let bind = bind_group(
-                &ctx.device,
-                "ihos phase 1",
-                &core.layouts().phase1,
-                &[
-                    (0, &params_buf),
-                    (1, &seed_buf),
-                    (2, &pairs_buf),
-                    (3, &samples),
-                    (4, &counts),
-                ],
+        }
+        if !lattice_pairs.is_empty() {
+            let sample_bytes = lattice.len() as u64 * sample_size;
+            if sample_bytes > limit {
+                return Err(GpuError::TooLarge(format!(
+                    "{} seeds per cell need {sample_bytes} bytes of samples per cell, more than one storage binding ({limit} bytes): lower n_s",
+                    lattice.len()
+                )));
+            }
+            let max_pairs =
+                (limit / sample_bytes).min(limit / size_of::<PairData>() as u64) as usize;
+            let seed_data: Vec<[f32; 4]> = lattice.iter().map(|&p| seed_vec(p, h)).collect();
+            let seed_buf = buffer_with(
+                &ctx,
+                "ihos seeds",
+                bytemuck::cast_slice(&seed_data),
+                wgpu::BufferUsages::STORAGE,
             );
-            let Pipeline::Compute(pipeline) = core.pipeline(key)? else {
-                unreachable!("phase 1 keys give compute pipelines");
-            };
-            {
-                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("ihos phase 1"),
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(&pipeline);
-                pass.set_bind_group(0, &data.chunks[chunk].bind, &[]);
-                pass.set_bind_group(1, &bind, &[]);
-                pass.dispatch_workgroups(gx as u32, gy as u32, 1);
+            let per_pair = lattice.len() as u32;
+            for part in lattice_pairs.chunks(max_pairs) {
+                let firsts = (0..part.len() as u32).map(|p| p * per_pair).collect();
+                seeds_total += part.len() * lattice.len();
+                let work = Work {
+                    chunk,
+                    key,
+                    pairs: part,
+                    firsts,
+                    seeds: &seed_buf,
+                    per_pair,
+                };
+                batches.push(dispatch(core, &mut encoder, data, isos, params, work)?);
             }
-            batches.push(Batch {
+        }
+        // Subdivided pairs: batches of whole pairs whose seeds fit one storage binding.
+        let mut rest = subdivided.as_slice();
+        while !rest.is_empty() {
+            let (mut n, mut total) = (0, 0u64);
+            while n < rest.len()
+                && (n == 0 || (total + rest[n].1.len() as u64) * sample_size <= limit)
+            {
+                total += rest[n].1.len() as u64;
+                n += 1;
+            }
+            let (part, later) = rest.split_at(n);
+            rest = later;
+            let mut firsts = Vec::with_capacity(part.len());
+            let mut seed_data: Vec<[f32; 4]> = Vec::with_capacity(total as usize);
+            for (_, seeds) in part {
+                firsts.push(seed_data.len() as u32);
+                seed_data.extend_from_slice(seeds);
+            }
+            seeds_total += seed_data.len();
+            let seed_buf = buffer_with(
+                &ctx,
+                "ihos subdivided seeds",
+                bytemuck::cast_slice(&seed_data),
+                wgpu::BufferUsages::STORAGE,
+            );
+            let pairs: Vec<(u32, u32)> = part.iter().map(|(pair, _)| *pair).collect();
+            let work = Work {
                 chunk,
-                family,
-                degree,
-                basis,
-                pairs: part.to_vec(),
-                counts,
-                seeds: per_pair as u32,
-                params: params_buf,
-                pairs_buf,
-                samples,
-            });
+                key,
+                pairs: &pairs,
+                firsts,
+                seeds: &seed_buf,
+                per_pair: 0,
+            };
+            batches.push(dispatch(core, &mut encoder, data, isos, params, work)?);
         }
     }
     // Submitted, not waited for: phase 2 reads the counters on the device.
@@ -261,6 +238,131 @@ pub(crate) fn run(
         isos: isos.clone(),
         max_half,
         draw: std::sync::OnceLock::new(),
+    })
+}
+
+/// One dispatch of phase 1: a batch's pairs, where their sample segments start, and their
+/// seeds (`per_pair` seeds shared by every pair, or 0: the list holds each pair's seeds from
+/// its segment's start).
+struct Work<'a> {
+    chunk: usize,
+    key: PipelineKey,
+    pairs: &'a [(u32, u32)],
+    firsts: Vec<u32>,
+    seeds: &'a wgpu::Buffer,
+    per_pair: u32,
+}
+
+/// A seed as the shader reads it: local position and its lattice's spacing.
+fn seed_vec(p: [f64; 3], spacing: f64) -> [f32; 4] {
+    [p[0] as f32, p[1] as f32, p[2] as f32, spacing as f32]
+}
+
+/// Records `work`'s dispatch into `encoder`, with its buffers: the batch it makes.
+fn dispatch(
+    core: &mut GpuCore,
+    encoder: &mut wgpu::CommandEncoder,
+    data: &GpuDataset,
+    isos: &Isovalues,
+    params: &Params,
+    work: Work<'_>,
+) -> Result<Batch, GpuError> {
+    let ctx = core.context().clone();
+    let max_x = u64::from(ctx.device.limits().max_compute_workgroups_per_dimension);
+    let invocations = if work.per_pair > 0 {
+        work.pairs.len() as u64 * u64::from(work.per_pair)
+    } else {
+        work.seeds.size() / size_of::<[f32; 4]>() as u64
+    };
+    let pair_data: Vec<PairData> = work
+        .pairs
+        .iter()
+        .zip(&work.firsts)
+        .map(|(&(cell, surface), &first)| PairData {
+            cell,
+            surface,
+            iso: data.norm.value(isos.values()[surface as usize]) as f32,
+            first,
+        })
+        .collect();
+    let groups_needed = invocations.div_ceil(u64::from(PHASE1_WORKGROUP));
+    let gx = groups_needed.min(max_x);
+    let gy = groups_needed.div_ceil(gx);
+    let p1 = Phase1Params {
+        pairs: work.pairs.len() as u32,
+        seeds: work.per_pair,
+        row: (gx * u64::from(PHASE1_WORKGROUP)) as u32,
+        n_i: params.n_i,
+        n_n1: params.n_n1,
+        tol: data.norm.tolerance(params.eps1) as f32,
+        total: invocations as u32,
+        s_q: params.s_q as f32,
+    };
+    let (samples, pairs_buf, params_buf, counts) =
+        ctx.allocating("phase 1 sample buffers", invocations * 32, || {
+            (
+                zeroed(
+                    &ctx,
+                    "ihos samples",
+                    invocations * size_of::<GpuSample>() as u64,
+                    wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                ),
+                buffer_with(
+                    &ctx,
+                    "ihos pairs",
+                    bytemuck::cast_slice(&pair_data),
+                    wgpu::BufferUsages::STORAGE,
+                ),
+                buffer_with(
+                    &ctx,
+                    "ihos phase 1 params",
+                    bytemuck::bytes_of(&p1),
+                    wgpu::BufferUsages::UNIFORM,
+                ),
+                zeroed(
+                    &ctx,
+                    "ihos counts",
+                    work.pairs.len() as u64 * 4,
+                    wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                ),
+            )
+        })?;
+    let bind = bind_group(
+        &ctx.device,
+        "ihos phase 1",
+        &core.layouts().phase1,
+        &[
+            (0, &params_buf),
+            (1, work.seeds),
+            (2, &pairs_buf),
+            (3, &samples),
+            (4, &counts),
+        ],
+    );
+    let Pipeline::Compute(pipeline) = core.pipeline(work.key)? else {
+        unreachable!("phase 1 keys give compute pipelines");
+    };
+    {
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("ihos phase 1"),
+            timestamp_writes: None,
+        });
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &data.chunks[work.chunk].bind, &[]);
+        pass.set_bind_group(1, &bind, &[]);
+        pass.dispatch_workgroups(gx as u32, gy as u32, 1);
+    }
+    Ok(Batch {
+        chunk: work.chunk,
+        family: work.key.family,
+        degree: work.key.degree,
+        basis: work.key.basis,
+        pairs: work.pairs.to_vec(),
+        counts,
+        firsts: work.firsts,
+        params: params_buf,
+        pairs_buf,
+        samples,
     })
 }
 
@@ -314,12 +416,10 @@ pub(crate) fn read(
     let norm = &data.norm;
     let mut samples = Vec::new();
     for ((b, bytes), counts) in surfaces.batches.iter().zip(all).zip(&counts) {
-        let gpu: Vec<GpuSample> = bytemuck::pod_collect_to_vec(
-            &bytes[..b.pairs.len() * b.seeds as usize * size_of::<GpuSample>()],
-        );
+        let gpu: Vec<GpuSample> = bytemuck::pod_collect_to_vec(&bytes);
         let first = data.chunks[b.chunk].first;
-        for (p, (&(cell, surface), &count)) in b.pairs.iter().zip(counts).enumerate() {
-            let segment = &gpu[p * b.seeds as usize..][..count as usize];
+        for ((&(cell, surface), &count), &start) in b.pairs.iter().zip(counts).zip(&b.firsts) {
+            let segment = &gpu[start as usize..][..count as usize];
             for s in segment {
                 let normal = s.normal.map(f64::from);
                 let longer = s.first.map(|x| f64::from(x) * norm.length);

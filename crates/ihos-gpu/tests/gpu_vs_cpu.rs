@@ -66,8 +66,20 @@ fn phase1_matches_the_cpu() {
             let len = |v: [f64; 3]| dot(v, v).sqrt();
             // Directions are defined only where the cell stretches the plane unequally.
             let distinct = len(want[0]) > 1.01 * len(want[1]);
+            // A subdivided cell's seeds have their leaf's spacing, at most the lattice's: both
+            // axes shrink by the same factor.
+            let shrink = if prepared.monotone()[s.cell as usize] {
+                1.0
+            } else {
+                len(s.half_axes[0]) / len(want[0])
+            };
+            assert!(
+                shrink <= 1.0 + 1e-3,
+                "{}: quad larger than the lattice's",
+                ds.source
+            );
             for (&got, want) in s.half_axes.iter().zip(want) {
-                let (g, w) = (len(got), len(want));
+                let (g, w) = (len(got), shrink * len(want));
                 assert!(
                     (g - w).abs() <= 1e-3 * w
                         && (!distinct || dot(got, want).abs() >= (1.0 - 1e-4) * g * w),

@@ -14,8 +14,10 @@ use ihos_poly::Poly;
 /// reference's covered pixels; depths relative to the dataset's diameter).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bounds {
-    /// Largest fraction of holes.
+    /// Largest fraction of holes in f64 (the CPU backends).
     pub holes: f64,
+    /// Largest fraction of holes in f32 (the GPU backend).
+    pub holes_f32: f64,
     /// Largest fraction of false hits.
     pub false_hits: f64,
     /// Largest median depth error in f64 (the CPU backends).
@@ -32,6 +34,7 @@ pub struct Bounds {
 /// The bounds of a well-posed case: what the friendly scenes meet.
 pub const STRICT: Bounds = Bounds {
     holes: 0.005,
+    holes_f32: 0.005,
     false_hits: 0.005,
     depth_f64: 1e-8,
     depth_f32: 1e-6,
@@ -303,23 +306,23 @@ pub fn hard_cases() -> Vec<HardCase> {
             n_s: 216,
             ..Params::default()
         },
-        // Measured: holes 11.5% on the CPU and 0.6% on the GPU, no false hits, median depth
-        // error 9e-5 (CPU) and 1.3e-4 (GPU) of the diameter.
+        // Measured with adaptive coverage: holes 0.095% on both backends (11.5% CPU, 0.6% GPU
+        // on the fixed lattice), median depth error 1e-10 (CPU) and 1.0e-6 (GPU) of the
+        // diameter (9e-5 and 1.3e-4 on the lattice).
         bounds: Bounds {
-            holes: 0.15,
-            depth_f64: 1e-4,
-            depth_f32: 2e-4,
-            normal_deg: 1.0,
+            holes: 0.01,
+            holes_f32: 0.01,
+            depth_f32: 3e-6,
             ..STRICT
         },
         cancellation: false,
-        warns_on: &["cpu quad", "cpu exact", "gpu quad", "gpu exact"],
+        warns_on: &[],
         known: Some(
-            "a sphere a tenth of the seed spacing: ε2 (relative to the field's whole range, 3 \
-             here) lets |f − iso| ≤ 3e-4 pass while the isovalue is 4e-4, so hits are placed only \
-             to the convergence test's step (1e-3 local): depth errors of 1e-4 of the diameter; \
-             11.5% holes on the CPU, 0.6% on the GPU at 216 seeds (6 a side, 0.4 apart); the \
-             exact renderer is right",
+            "a sphere a tenth of the seed spacing: on the paper's fixed lattice its quads (1.5 \
+             spacings) cover it with holes (11.5% on the CPU at 216 seeds) and ε2, relative to the \
+             field's whole range, places hits only to 1e-4 of the diameter; adaptive coverage \
+             subdivides the cell around the minimum and seeds the sphere at an eighth of the \
+             spacing: 0.095% holes, 1e-10. --coverage fixed warns (small surfaces)",
         ),
     });
     let f = |p: [f64; 3]| dot(p, p);
@@ -611,10 +614,12 @@ fn geometry_cases() -> Vec<HardCase> {
         .build(),
     ];
     // Measured: the exact renderer 6e-6 (f64's cube root of its rounding); iHOS on the CPU
-    // 2e-15 (its multiple-root steps); on the GPU 2e-3 of the diameter, with 0.6% false hits.
+    // 4e-11 (its multiple-root steps); on the GPU 2.4e-3 of the diameter, with 0.24% false hits
+    // and 64% holes (0.6% on the fixed lattice, whose seeds lay farther from the surface).
     if let Some(flat) = out.last_mut() {
         flat.bounds = Bounds {
             false_hits: 0.01,
+            holes_f32: 0.7,
             depth_f64: 1e-5,
             depth_f32: 3e-3,
             ..STRICT
@@ -624,9 +629,11 @@ fn geometry_cases() -> Vec<HardCase> {
             "a triple root: plain Newton converges linearly there (each step a third of the \
              distance), so phase 2 lengthens its steps by the multiplicity their ratio shows and \
              proves the crossing by a sign change (the next step is rounding where ∇f = 0): the \
-             CPU places it to 2e-15. In f32 the field is within rounding of the isovalue 2e-3 of \
+             CPU places it to 4e-11. In f32 the field is within rounding of the isovalue 2e-3 of \
              the diameter away, where the GPU's steps stop: a surface defined only to u^(1/3). \
-             ihos render warns (flat gradient) and names --backend cpu",
+             Adaptive coverage (no box around the plane is ever proven monotone) seeds within \
+             that zone, where f32's steps have no signal: 64% holes on the GPU. ihos render \
+             warns (flat gradient) and names --backend cpu",
         );
     }
     // Rays that meet the plane z = 0.3 at under a degree, from an eye just above it.
@@ -796,7 +803,6 @@ fn cancellation_case(
     series: Series,
     iso: f64,
     seeds: u32,
-    coverage: Option<(f64, &'static str)>,
 ) -> HardCase {
     let poly = series.monomials(shape.family());
     // The field's range as a reader reports it: the values at nodes (a 41³ lattice here).
@@ -829,25 +835,12 @@ fn cancellation_case(
             n_s: seeds,
             ..Params::default()
         },
-        bounds: Bounds {
-            holes: coverage.map_or(STRICT.holes, |c| c.0),
-            ..STRICT
-        },
-        known: coverage.map(|c| c.1),
-        // Thin sheets (the coverage limitation) have no render-time warning yet: finding them
-        // needs the per-cell root analysis that adaptive seeding will bring.
+        bounds: STRICT,
+        known: None,
         warns_on: &[],
         cancellation: true,
     }
 }
-
-/// The limitation the cancellation cases with many sheets show on every backend alike.
-const THIN_SHEETS: &str = "pieces of surface between the seeds (near the cell's faces and \
-     edges, where Chebyshev polynomials oscillate fastest) get no sample: holes on the CPU and \
-     the GPU alike (measured: Q(8) product 1.2% CPU / 1.25% GPU, random Q(7) 1.4% / 1.2%; \
-     before the seeds reached the faces, 6.2% / 4.9% and 1.4% / 1.4%, and the Q(6) product \
-     1.5% / 1.2%, now 0.16% / 0.08%); no render-time warning finds them yet: the coverage the \
-     issue on adaptive seeding addresses";
 
 /// `Tₙ(x) + Tₙ(y) + Tₙ(z)`.
 fn chebyshev_sum(n: u32) -> Series {
@@ -878,15 +871,14 @@ fn cancellation_cases() -> Vec<HardCase> {
             })
             .collect(),
     };
-    let mut cases = vec![
+    vec![
         cancellation_case(
             "cancel-sum-q8",
             "T₈(x)+T₈(y)+T₈(z) on a Q(8) hexahedron: monomial terms up to 1.7e3 times the range",
             Shape::Hexahedron,
             chebyshev_sum(8),
             0.5,
-            8000,
-            None,
+            1000,
         ),
         cancellation_case(
             "cancel-sum-p10",
@@ -894,8 +886,7 @@ fn cancellation_cases() -> Vec<HardCase> {
             Shape::Tetrahedron,
             chebyshev_sum(10),
             0.5,
-            8000,
-            None,
+            1000,
         ),
         cancellation_case(
             "cancel-sum-w8",
@@ -903,8 +894,7 @@ fn cancellation_cases() -> Vec<HardCase> {
             Shape::Wedge,
             chebyshev_sum(8),
             0.5,
-            8000,
-            None,
+            1000,
         ),
         cancellation_case(
             "cancel-product-q6",
@@ -915,8 +905,7 @@ fn cancellation_cases() -> Vec<HardCase> {
                 terms: vec![([6, 6, 6], 1.0)],
             },
             0.3,
-            8000,
-            None,
+            1000,
         ),
         cancellation_case(
             "cancel-product-q8",
@@ -928,7 +917,6 @@ fn cancellation_cases() -> Vec<HardCase> {
             },
             0.3,
             8000,
-            Some((0.025, THIN_SHEETS)),
         ),
         cancellation_case(
             "cancel-random-q7",
@@ -938,13 +926,6 @@ fn cancellation_cases() -> Vec<HardCase> {
             random,
             0.0,
             1000,
-            Some((0.025, THIN_SHEETS)),
         ),
-    ];
-    // Newton stops within ε2 of the isovalue, and where this field's gradient along the ray
-    // is small that leaves 3e-8 of the diameter in f64 (measured 3.3e-8, quad depth).
-    if let Some(random) = cases.last_mut() {
-        random.bounds.depth_f64 = 1e-7;
-    }
-    cases
+    ]
 }

@@ -195,9 +195,9 @@ pub fn run_case(
         seconds,
     } in runs
     {
-        let depth_bound = match precision {
-            Precision::F64 => b.depth_f64,
-            Precision::F32 => b.depth_f32,
+        let (depth_bound, holes_bound) = match precision {
+            Precision::F64 => (b.depth_f64, b.holes),
+            Precision::F32 => (b.depth_f32, b.holes_f32),
         };
         let setup = Setup {
             data: &data,
@@ -242,7 +242,7 @@ pub fn run_case(
         } else {
             0.99
         };
-        if !(m.holes <= b.holes
+        if !(m.holes <= holes_bound
             && m.false_hits <= b.false_hits
             && m.depth_median <= depth_bound
             && m.normal_median_deg <= b.normal_deg

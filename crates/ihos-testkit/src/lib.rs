@@ -15,7 +15,7 @@ mod scenes;
 
 pub use gpu::{device_or_skip, gpu_context};
 pub use poly::Rng;
-pub use scenes::{data, scenes};
+pub use scenes::{data, scenes, thin_sheets};
 
 use std::sync::Arc;
 

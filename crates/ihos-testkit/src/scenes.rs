@@ -27,3 +27,45 @@ pub fn scenes() -> Vec<(Dataset, f64)> {
         (read("ngsolve-prism-p4.vtu"), 0.5),
     ]
 }
+
+/// The thin-sheet field: `T₁₀(x) + y²/10` on one Q(10) hexahedron `[-1,1]³` (the identity
+/// map), drawn at 0. Its ten sheets are slightly bent planes near the roots of `T₁₀`,
+/// `cos((2k−1)π/20)`, as little as 0.1 apart towards `x = ±1`: closer than the spacing of the
+/// paper's 10³ seeds (0.22), so the fixed lattice leaves whole sheets without samples.
+///
+/// # Panics
+/// Never: the polynomial and the map are valid.
+pub fn thin_sheets() -> Dataset {
+    // T₁₀(x) = 512x¹⁰ − 1280x⁸ + 1120x⁶ − 400x⁴ + 50x² − 1.
+    let t10 = [
+        (10, 512.0),
+        (8, -1280.0),
+        (6, 1120.0),
+        (4, -400.0),
+        (2, 50.0),
+        (0, -1.0),
+    ];
+    let poly = ihos_poly::Poly::from_fn(ihos_poly::Family::Q, 10, |[i, j, k]| {
+        let x = t10.iter().find(|&&(e, _)| e == i).map_or(0.0, |&(_, c)| c);
+        match (j, k) {
+            (0, 0) => x,
+            (2, 0) if i == 0 => 0.1,
+            _ => 0.0,
+        }
+    })
+    .expect("a Q(10) polynomial");
+    let cell = ihos_mesh::Cell::new(
+        ihos_mesh::Shape::Hexahedron,
+        ihos_mesh::Affine::IDENTITY,
+        poly,
+    )
+    .expect("the identity is regular");
+    Dataset {
+        source: "thin sheets".into(),
+        field: "T10(x) + y^2/10".into(),
+        cells: vec![cell],
+        field_range: [-1.0, 1.1],
+        fit_residual: 0.0,
+        geometry_deviation: 0.0,
+    }
+}
