@@ -8,7 +8,7 @@ use ihos_core::{
     Backend, Camera, Coverage, DepthMode, Frame, Isovalues, Params, PreparedDataset, Projection,
     RenderReport, RenderSession, hazard, metrics,
 };
-use ihos_cpu::{CpuBackend, ExactBackend};
+use ihos_cpu::{CpuBackend, ExactBackend, LinearBackend};
 use ihos_gpu::{GpuContext, GpuRenderer};
 
 use crate::input::Input;
@@ -21,6 +21,9 @@ pub enum Method {
     Ihos,
     /// The exact f64 ray caster (robust root isolation per cell): slow, final quality.
     Exact,
+    /// What today's tools show: each cell cut into --subdiv³ sub-cells, marching tetrahedra,
+    /// the triangles ray cast (CPU), for comparison.
+    Linear,
 }
 
 /// Where to compute.
@@ -96,6 +99,9 @@ pub struct RenderArgs {
     /// Quad half-size in seed spacings (s_q).
     #[arg(long)]
     sq: Option<f64>,
+    /// With --method linear: sub-cells a side of each cell (K, 1..=64).
+    #[arg(long, default_value_t = 4)]
+    subdiv: u32,
     /// Seed placement of phase 1.
     #[arg(long, value_enum, default_value = "adaptive")]
     coverage: CoverageChoice,
@@ -204,17 +210,22 @@ struct Job {
 enum Chosen {
     Cpu,
     Exact,
+    Linear(u32),
     Gpu(Box<GpuContext>),
 }
 
 /// The backend of `method` on `choice`; with `auto`, a hardware GPU or else the CPU (saying
 /// why on stderr).
-fn choose(method: Method, choice: BackendChoice) -> Result<Chosen, String> {
+fn choose(method: Method, choice: BackendChoice, subdiv: u32) -> Result<Chosen, String> {
     Ok(match (method, choice) {
         (Method::Exact, BackendChoice::Gpu) => {
             return Err("--backend gpu: the exact renderer runs on the CPU only".into());
         }
+        (Method::Linear, BackendChoice::Gpu) => {
+            return Err("--backend gpu: the linearised baseline runs on the CPU only".into());
+        }
         (Method::Exact, _) => Chosen::Exact,
+        (Method::Linear, _) => Chosen::Linear(subdiv),
         (Method::Ihos, BackendChoice::Cpu) => Chosen::Cpu,
         (Method::Ihos, BackendChoice::Gpu) => Chosen::Gpu(Box::new(
             GpuContext::new().map_err(|e| format!("--backend gpu: {e}"))?,
@@ -270,6 +281,10 @@ fn summary(method: Method, r: &RenderReport, size: (u32, u32), gpu: bool) -> Str
             "method exact, {w}x{h}, {hits} pixels hit, render {:.2?}",
             t.phase2
         ),
+        Method::Linear => format!(
+            "method linear, {} sub-cells, {} triangles, triangulation {:.2?}, ray casting {:.2?} ({w}x{h}, {hits} pixels hit)",
+            r.phase1.seeds, r.phase1.samples, t.phase1, t.phase2
+        ),
         Method::Ihos => {
             let upload = if gpu {
                 format!("upload {:.2?}, ", t.upload)
@@ -316,6 +331,10 @@ fn render_chosen(
             let (f, r, s) = render_on(ExactBackend, data, job)?;
             (f, r, s.backend().describe())
         }
+        Chosen::Linear(subdiv) => {
+            let (f, r, s) = render_on(LinearBackend { subdiv }, data, job)?;
+            (f, r, s.backend().describe())
+        }
         Chosen::Gpu(ctx) => {
             let (f, r, s) = crate::input::with_spinner("rendering on the GPU", || {
                 render_on(GpuRenderer::new(*ctx), data, job)
@@ -338,6 +357,13 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     if args.error_image.is_some() && !args.reference {
         return Err("--error-image needs --reference".into());
     }
+    if !(1..=ihos_cpu::linear::MAX_SUBDIV).contains(&args.subdiv) {
+        return Err(format!(
+            "--subdiv {}: expected 1..={} sub-cells a side",
+            args.subdiv,
+            ihos_cpu::linear::MAX_SUBDIV
+        ));
+    }
     if let Some(v) = args.iso.iter().find(|v| !v.is_finite()) {
         return Err(format!("--iso {v}: isovalues must be finite"));
     }
@@ -356,7 +382,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         size,
         depth,
     };
-    let chosen = choose(args.method, args.backend)?;
+    let chosen = choose(args.method, args.backend, args.subdiv)?;
     let gpu = matches!(chosen, Chosen::Gpu(_));
     let setup = hazard::Setup {
         data: &data,
@@ -388,7 +414,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         // The exact method's frame is its own reference: not rendered twice.
         let exact = match args.method {
             Method::Exact => frame.clone(),
-            Method::Ihos => render_on(ExactBackend, &data, &job)?.0,
+            Method::Ihos | Method::Linear => render_on(ExactBackend, &data, &job)?.0,
         };
         let m = metrics::compare(&frame, &exact, data.diameter()).map_err(|e| e.to_string())?;
         println!("against the exact reference ({:.2?}): {m}", t.elapsed());

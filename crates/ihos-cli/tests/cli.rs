@@ -266,6 +266,60 @@ fn render_reference_prints_metrics_and_writes_the_error_image() {
 }
 
 #[test]
+fn render_linear_cuts_the_active_cells_and_measures_against_the_reference() {
+    let dir = std::env::temp_dir().join(format!("ihos-linear-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let png = dir.join("l.png");
+    let (ok, out, err) = ihos(&[
+        "render",
+        "--builtin",
+        "tangle",
+        "--iso",
+        "0",
+        "--size",
+        "64x64",
+        "--method",
+        "linear",
+        "--subdiv",
+        "3",
+        "-o",
+        &png.display().to_string(),
+        "--reference",
+    ]);
+    assert!(ok, "{err}");
+    let first = out.lines().next().unwrap();
+    // "N active …, method linear, 27·N sub-cells, T triangles, …"
+    let active: usize = first
+        .split(" active")
+        .next()
+        .and_then(|s| s.rsplit(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("{first}"));
+    assert!(
+        first.contains(&format!("method linear, {} sub-cells", 27 * active)),
+        "{first}"
+    );
+    assert!(out.lines().nth(1).unwrap().contains("holes "), "{out}");
+    assert!(png.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+    for (args, says) in [
+        (&["--subdiv", "0"][..], "--subdiv 0: expected 1..=64"),
+        (
+            &["--backend", "gpu"][..],
+            "the linearised baseline runs on the CPU only",
+        ),
+    ] {
+        let mut all = vec!["render", "--builtin", "tangle", "--method", "linear"];
+        all.extend_from_slice(args);
+        let (ok, _, err) = ihos(&all);
+        assert!(
+            !ok && err.contains(says) && err.lines().count() == 1,
+            "{err}"
+        );
+    }
+}
+
+#[test]
 fn an_isovalue_outside_the_field_range_is_named_in_a_warning() {
     let dir = std::env::temp_dir().join(format!("ihos-out-of-range-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

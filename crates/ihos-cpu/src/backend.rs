@@ -187,3 +187,85 @@ impl Backend for ExactBackend {
         ))
     }
 }
+
+/// The linearised baseline's "phase 1": the triangles of the isovalues.
+#[derive(Clone, Debug)]
+pub struct LinearSurfaces {
+    dataset: DatasetId,
+    pairs: usize,
+    subcells: usize,
+    /// The triangles.
+    pub triangles: Vec<crate::linear::Triangle>,
+}
+
+/// What today's tools show ([`crate::linear`]): each active cell cut into `subdiv³`
+/// sub-cells, marching tetrahedra, the triangles ray cast. Phase 1 triangulates (per
+/// isovalue set), phase 2 casts the rays (ignoring the iHOS parameters and depth mode).
+#[derive(Clone, Copy, Debug)]
+pub struct LinearBackend {
+    /// Sub-cells a side (`K`).
+    pub subdiv: u32,
+}
+
+impl Backend for LinearBackend {
+    type Data = Arc<PreparedDataset>;
+    type Surfaces = LinearSurfaces;
+    type Error = CpuError;
+
+    fn describe(&self) -> String {
+        CpuBackend.describe()
+    }
+
+    fn upload(&mut self, data: &Arc<PreparedDataset>) -> Result<Self::Data, CpuError> {
+        Ok(Arc::clone(data))
+    }
+
+    fn phase1(
+        &mut self,
+        data: &Self::Data,
+        isos: &Isovalues,
+        _: &Params,
+        _: &dyn Progress,
+    ) -> Result<LinearSurfaces, CpuError> {
+        let pairs = data.pairs(isos).len();
+        Ok(LinearSurfaces {
+            dataset: data.id(),
+            pairs,
+            subcells: pairs * (self.subdiv as usize).pow(3),
+            triangles: crate::linear::triangulate(data, isos, self.subdiv)?,
+        })
+    }
+
+    fn phase1_stats(&mut self, s: &LinearSurfaces) -> Result<Phase1Stats, CpuError> {
+        Ok(Phase1Stats {
+            pairs: s.pairs,
+            seeds: s.subcells,
+            samples: s.triangles.len(),
+        })
+    }
+
+    fn phase2(
+        &mut self,
+        data: &Self::Data,
+        surfaces: &LinearSurfaces,
+        camera: &Camera,
+        size: (u32, u32),
+        _: &Params,
+        _: DepthMode,
+        _: &dyn Progress,
+    ) -> Result<(Frame, Phase2Stats), CpuError> {
+        if surfaces.dataset != data.id() {
+            return Err(CpuError::WrongDataset);
+        }
+        let frame = crate::linear::render(&surfaces.triangles, camera, size)?;
+        let hits = frame.hits();
+        Ok((
+            frame,
+            Phase2Stats {
+                quads: surfaces.triangles.len() as u64,
+                fragments: None,
+                hits,
+            },
+        ))
+    }
+}

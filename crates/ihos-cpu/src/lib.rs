@@ -8,7 +8,11 @@
 //!   [`bvh::Bvh`] of the active cells). The ground truth for accuracy figures and a "final
 //!   quality" mode.
 //!
-//! Both implement [`ihos_core::Backend`]; the shared vocabulary (camera, parameters, samples,
+//! - [`LinearBackend`]: [`linear`], the linearised baseline — each cell cut into `K³`
+//!   sub-cells, marching tetrahedra, the triangles ray cast — what today's tools show, for
+//!   comparison.
+//!
+//! All implement [`ihos_core::Backend`]; the shared vocabulary (camera, parameters, samples,
 //! frames, shading, constants) is `ihos-core`'s, and the GPU backend (`ihos-gpu`) follows the
 //! same rules. Nothing here depends on the GPU backend.
 #![deny(missing_docs)]
@@ -16,7 +20,10 @@
 mod backend;
 pub mod bvh;
 pub mod exact;
+pub mod linear;
 pub mod phase1;
 pub mod phase2;
 
-pub use backend::{CpuBackend, CpuError, CpuSurfaces, ExactBackend, ExactSurfaces};
+pub use backend::{
+    CpuBackend, CpuError, CpuSurfaces, ExactBackend, ExactSurfaces, LinearBackend, LinearSurfaces,
+};
