@@ -226,6 +226,9 @@ fn rows(camera: &Camera, tri: &Triangle, width: u32, height: u32) -> Option<([u3
     Some((range(0), range(1)))
 }
 
+/// A pixel's nearest triangle: pixel index, distance, triangle index, ray direction.
+type PixelHit = (usize, f64, u32, [f64; 3]);
+
 /// Ray casts `triangles` into a `width × height` frame seen by `camera`: per pixel the nearest
 /// triangle, shaded with its face normal turned to the viewer.
 ///
@@ -246,7 +249,7 @@ pub fn render(
             }
         }
     }
-    let rows: Vec<Vec<(usize, f64, u32, [f64; 3])>> = buckets
+    let rows: Vec<Vec<PixelHit>> = buckets
         .par_iter()
         .enumerate()
         .map(|(y, bucket)| {
