@@ -3,10 +3,12 @@
 
 mod hard;
 mod input;
+mod plot;
 mod precision;
 mod probe;
 mod progress;
 mod render;
+mod sweep;
 
 use std::process::ExitCode;
 use std::time::Instant;
@@ -49,6 +51,10 @@ enum Command {
     /// case's independent reference, print the table of errors, and fail if a case is outside
     /// its bounds.
     HardCases(hard::HardArgs),
+    /// Measure what accuracy costs in time on one dataset: iHOS over its parameters (CPU, and
+    /// GPU when an adapter is found), the exact renderer and the linearised baseline, each
+    /// timed and compared with the exact frame; writes sweep.csv, sweep.md and pareto.png.
+    Sweep(sweep::SweepArgs),
     /// Write a dataset as a VTK Lagrange `.vtu` file that ParaView opens.
     Convert {
         #[command(flatten)]
@@ -123,6 +129,7 @@ fn run(cmd: Command) -> Result<(), String> {
         }
         Command::Render(args) => render::run(*args),
         Command::HardCases(args) => hard::run(args),
+        Command::Sweep(args) => sweep::run(args),
         Command::Convert { input, out } => {
             let t = Instant::now();
             let ds = input::load_with_spinner(&input)?;

@@ -494,3 +494,99 @@ fn render_on_the_gpu_names_the_adapter_meets_the_reference_and_dumps_its_shaders
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn sweep_measures_every_method_and_writes_the_table_and_the_plot() {
+    let dir = std::env::temp_dir().join(format!("ihos-sweep-{}", std::process::id()));
+    let (ok, out, err) = ihos(&[
+        "sweep",
+        "--builtin",
+        "tangle",
+        "--iso",
+        "0",
+        "--size",
+        "48x48",
+        "--backend",
+        "cpu",
+        "--quick",
+        "--out",
+        &dir.display().to_string(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(out.contains("settings measured"), "{out}");
+    let csv = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for column in [
+        "method",
+        "backend",
+        "n_s",
+        "s_q",
+        "n_n2",
+        "eps2",
+        "depth",
+        "coverage",
+        "subdiv",
+        "time_s",
+        "phase1_s",
+        "phase2_s",
+        "holes_pct",
+        "false_hits_pct",
+        "depth_median",
+        "depth_p99",
+        "depth_max",
+        "normal_p99_deg",
+        "pareto",
+    ] {
+        assert!(header.contains(&column), "{column} missing: {header:?}");
+    }
+    let col = |name: &str| header.iter().position(|c| *c == name).unwrap();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    for method in ["ihos", "exact", "linear"] {
+        assert!(
+            rows.iter().any(|r| r[col("method")] == method),
+            "{method}: {csv}"
+        );
+    }
+    for r in &rows {
+        let t: f64 = r[col("time_s")].parse().unwrap();
+        assert!(t > 0.0 && t.is_finite(), "{r:?}");
+    }
+    // Measured, not assumed: 10³ seeds take longer in phase 1 than 6³ on the same run.
+    let phase1 = |n_s: &str| -> f64 {
+        rows.iter()
+            .find(|r| {
+                r[col("method")] == "ihos"
+                    && r[col("n_s")] == n_s
+                    && r[col("s_q")] == "1.5"
+                    && r[col("depth")] == "quad"
+                    && r[col("coverage")] == "adaptive"
+            })
+            .unwrap_or_else(|| panic!("no n_s = {n_s} row: {csv}"))[col("phase1_s")]
+        .parse()
+        .unwrap()
+    };
+    assert!(phase1("1000") > phase1("216"), "{csv}");
+    // The exact renderer is the reference: nothing wrong.
+    let exact = rows.iter().find(|r| r[col("method")] == "exact").unwrap();
+    assert_eq!(exact[col("wrong_pct")], "0.0000");
+    let md = std::fs::read_to_string(dir.join("sweep.md")).unwrap();
+    assert!(md.contains("★") && md.contains("| exact |"), "{md}");
+    let plot = image::open(dir.join("pareto.png")).unwrap();
+    assert!(plot.width() > 300 && plot.height() > 200);
+    std::fs::remove_dir_all(&dir).unwrap();
+    let (ok, _, err) = ihos(&[
+        "sweep",
+        "--builtin",
+        "tangle",
+        "--iso",
+        "1e6",
+        "--quick",
+        "--backend",
+        "cpu",
+    ]);
+    assert!(
+        !ok && err.contains("--iso 1000000: outside the field's range"),
+        "{err}"
+    );
+}

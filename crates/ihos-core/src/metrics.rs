@@ -16,6 +16,8 @@ pub struct Metrics {
     pub depth_median: f64,
     /// 99th percentile of the relative depth error.
     pub depth_p99: f64,
+    /// Largest relative depth error.
+    pub depth_max: f64,
     /// Normal angle error in degrees: median.
     pub normal_median_deg: f64,
     /// 99th percentile of the normal angle error.
@@ -67,6 +69,7 @@ pub fn compare(frame: &Frame, reference: &Frame, diameter: f64) -> Result<Metric
         false_hits: frac(false_hits),
         depth_median: percentile(&mut depth, 0.5),
         depth_p99: percentile(&mut depth, 0.99),
+        depth_max: depth.iter().copied().fold(0.0, f64::max),
         normal_median_deg: percentile(&mut angle, 0.5),
         normal_p99_deg: percentile(&mut angle, 0.99),
         psnr_db: if mse == 0.0 {
