@@ -8,7 +8,7 @@ use ihos_core::{
     Backend, Camera, Coverage, DepthMode, Frame, Isovalues, Params, PreparedDataset, Projection,
     RenderReport, RenderSession, hazard, metrics,
 };
-use ihos_cpu::{CpuBackend, ExactBackend, LinearBackend};
+use ihos_cpu::{CertifiedBackend, CpuBackend, ExactBackend, LinearBackend};
 use ihos_gpu::{GpuContext, GpuRenderer};
 
 use crate::input::Input;
@@ -21,6 +21,9 @@ pub enum Method {
     Ihos,
     /// The exact f64 ray caster (robust root isolation per cell): slow, final quality.
     Exact,
+    /// iHOS on the CPU with every hit verified and every other pixel traced exactly: the
+    /// exact renderer's picture (to 1e-10 of the diameter).
+    Certified,
     /// What today's tools show: each cell cut into --subdiv³ sub-cells, marching tetrahedra,
     /// the triangles ray cast (CPU), for comparison.
     Linear,
@@ -210,6 +213,7 @@ struct Job {
 enum Chosen {
     Cpu,
     Exact,
+    Certified,
     Linear(u32),
     Gpu(Box<GpuContext>),
 }
@@ -224,7 +228,11 @@ fn choose(method: Method, choice: BackendChoice, subdiv: u32) -> Result<Chosen, 
         (Method::Linear, BackendChoice::Gpu) => {
             return Err("--backend gpu: the linearised baseline runs on the CPU only".into());
         }
+        (Method::Certified, BackendChoice::Gpu) => {
+            return Err("--backend gpu: the certified method runs on the CPU only".into());
+        }
         (Method::Exact, _) => Chosen::Exact,
+        (Method::Certified, _) => Chosen::Certified,
         (Method::Linear, _) => Chosen::Linear(subdiv),
         (Method::Ihos, BackendChoice::Cpu) => Chosen::Cpu,
         (Method::Ihos, BackendChoice::Gpu) => Chosen::Gpu(Box::new(
@@ -281,6 +289,14 @@ fn summary(method: Method, r: &RenderReport, size: (u32, u32), gpu: bool) -> Str
             "method exact, {w}x{h}, {hits} pixels hit, render {:.2?}",
             t.phase2
         ),
+        Method::Certified => format!(
+            "method certified, {} seeds, {} samples, phase 1 {:.2?}, phase 2 and verification {:.2?} ({w}x{h}, {hits} pixels hit, {} traced exactly)",
+            r.phase1.seeds,
+            r.phase1.samples,
+            t.phase1,
+            t.phase2,
+            r.phase2.fallback.unwrap_or(0)
+        ),
         Method::Linear => format!(
             "method linear, {} sub-cells, {} triangles, triangulation {:.2?}, ray casting {:.2?} ({w}x{h}, {hits} pixels hit)",
             r.phase1.seeds, r.phase1.samples, t.phase1, t.phase2
@@ -329,6 +345,10 @@ fn render_chosen(
         }
         Chosen::Exact => {
             let (f, r, s) = render_on(ExactBackend, data, job)?;
+            (f, r, s.backend().describe())
+        }
+        Chosen::Certified => {
+            let (f, r, s) = render_on(CertifiedBackend, data, job)?;
             (f, r, s.backend().describe())
         }
         Chosen::Linear(subdiv) => {
@@ -414,7 +434,9 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         // The exact method's frame is its own reference: not rendered twice.
         let exact = match args.method {
             Method::Exact => frame.clone(),
-            Method::Ihos | Method::Linear => render_on(ExactBackend, &data, &job)?.0,
+            Method::Ihos | Method::Certified | Method::Linear => {
+                render_on(ExactBackend, &data, &job)?.0
+            }
         };
         let m = metrics::compare(&frame, &exact, data.diameter()).map_err(|e| e.to_string())?;
         println!("against the exact reference ({:.2?}): {m}", t.elapsed());

@@ -1,7 +1,8 @@
 //! `ihos sweep`: what accuracy costs in time, measured. One dataset, one isovalue, one camera;
 //! a grid of methods and settings — iHOS around the paper's defaults (one parameter varied at a
 //! time: s_q, n_s, n_N2, ε2, the depth test, the coverage) on the CPU and on the GPU when an
-//! adapter is found, the exact renderer, the linearised baseline at several K — each timed
+//! adapter is found, the exact renderer, the certified method, the linearised baseline at
+//! several K — each timed
 //! (phase 1 + phase 2 from a fresh session, the median of `--reps` runs after a warm-up) and
 //! compared with the exact frame. Writes `sweep.csv`, `sweep.md` (the Pareto-optimal rows
 //! marked) and `pareto.png` (the error's 99th percentile against time, log scales).
@@ -16,7 +17,7 @@ use ihos_core::{
     Backend, Camera, Coverage, DepthMode, Frame, Isovalues, NoProgress, Params, PreparedDataset,
     RenderSession,
 };
-use ihos_cpu::{CpuBackend, ExactBackend, LinearBackend};
+use ihos_cpu::{CertifiedBackend, CpuBackend, ExactBackend, LinearBackend};
 use ihos_gpu::{GpuContext, GpuRenderer};
 
 use crate::input::Input;
@@ -58,6 +59,7 @@ enum Method {
         gpu: bool,
     },
     Exact,
+    Certified,
     Linear(u32),
 }
 
@@ -68,6 +70,7 @@ impl Method {
             Method::Ihos { gpu: false, .. } => ("ihos", "cpu"),
             Method::Ihos { gpu: true, .. } => ("ihos", "gpu"),
             Method::Exact => ("exact", "cpu"),
+            Method::Certified => ("certified", "cpu"),
             Method::Linear(_) => ("linear", "cpu"),
         }
     }
@@ -80,7 +83,13 @@ impl Method {
 }
 
 /// The plot's series (marker and colour by position), one per method and backend.
-const SERIES: [&str; 4] = ["ihos cpu", "ihos gpu", "exact cpu", "linear cpu"];
+const SERIES: [&str; 5] = [
+    "ihos cpu",
+    "ihos gpu",
+    "exact cpu",
+    "linear cpu",
+    "certified cpu",
+];
 
 /// The grid: iHOS around the defaults (one parameter varied at a time) on each backend, the
 /// exact renderer, the linearised baseline.
@@ -122,6 +131,7 @@ fn grid(quick: bool, gpu: bool) -> Vec<Method> {
         }));
     }
     out.push(Method::Exact);
+    out.push(Method::Certified);
     let ks: &[u32] = if quick { &[1, 4] } else { &[1, 2, 4, 8, 16] };
     out.extend(ks.iter().map(|&k| Method::Linear(k)));
     out
@@ -202,6 +212,7 @@ fn once(
             on(GpuRenderer::new(ctx), view, &params, depth)
         }
         Method::Exact => on(ExactBackend, view, &base, DepthMode::Exact),
+        Method::Certified => on(CertifiedBackend, view, &base, DepthMode::Exact),
         Method::Linear(subdiv) => on(LinearBackend { subdiv }, view, &base, DepthMode::Exact),
     }
 }
@@ -293,7 +304,7 @@ fn settings(m: &Method) -> [String; 7] {
             format!("{:?}", params.coverage).to_lowercase(),
             String::new(),
         ],
-        Method::Exact => Default::default(),
+        Method::Exact | Method::Certified => Default::default(),
         Method::Linear(k) => {
             let mut s: [String; 7] = Default::default();
             s[6] = k.to_string();
@@ -347,7 +358,7 @@ fn markdown(rows: &[Row], title: &str) -> String {
                 "n_s {}, s_q {}, n_N2 {}, ε2 {}, {} depth, {}",
                 set[0], set[1], set[2], set[3], set[4], set[5]
             ),
-            Method::Exact => String::new(),
+            Method::Exact | Method::Certified => String::new(),
             Method::Linear(k) => format!("K = {k}"),
         };
         let x = &r.metrics;

@@ -542,7 +542,7 @@ fn sweep_measures_every_method_and_writes_the_table_and_the_plot() {
     }
     let col = |name: &str| header.iter().position(|c| *c == name).unwrap();
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    for method in ["ihos", "exact", "linear"] {
+    for method in ["ihos", "exact", "certified", "linear"] {
         assert!(
             rows.iter().any(|r| r[col("method")] == method),
             "{method}: {csv}"
@@ -567,9 +567,11 @@ fn sweep_measures_every_method_and_writes_the_table_and_the_plot() {
         .unwrap()
     };
     assert!(phase1("1000") > phase1("216"), "{csv}");
-    // The exact renderer is the reference: nothing wrong.
-    let exact = rows.iter().find(|r| r[col("method")] == "exact").unwrap();
-    assert_eq!(exact[col("wrong_pct")], "0.0000");
+    // The exact renderer is the reference, the certified method equals it: nothing wrong.
+    for method in ["exact", "certified"] {
+        let row = rows.iter().find(|r| r[col("method")] == method).unwrap();
+        assert_eq!(row[col("wrong_pct")], "0.0000", "{method}");
+    }
     let md = std::fs::read_to_string(dir.join("sweep.md")).unwrap();
     assert!(md.contains("★") && md.contains("| exact |"), "{md}");
     let plot = image::open(dir.join("pareto.png")).unwrap();

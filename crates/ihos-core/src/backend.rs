@@ -47,6 +47,9 @@ pub struct Phase2Stats {
     pub fragments: Option<u64>,
     /// Pixels showing a surface.
     pub hits: usize,
+    /// Pixels the certified method could not verify and drew by exact root isolation (its
+    /// hits' failures and its holes), where the backend verifies.
+    pub fallback: Option<u64>,
 }
 
 /// Wall-clock times of a render's steps. Phase times include waiting for the device; the

@@ -43,6 +43,15 @@ impl Frame {
         })
     }
 
+    /// Makes pixel `i` show nothing: `background`, infinite depth, no normal, cell or surface.
+    pub fn clear(&mut self, i: usize, background: [u8; 4]) {
+        self.color[i] = background;
+        self.depth[i] = f64::INFINITY;
+        self.normal[i] = [0.0; 3];
+        self.cell[i] = u32::MAX;
+        self.surface[i] = u8::MAX;
+    }
+
     /// Whether pixel `i` (row-major index) shows a surface.
     pub fn hit(&self, i: usize) -> bool {
         self.depth[i].is_finite()

@@ -98,6 +98,7 @@ impl Backend for CpuBackend {
                 quads: surfaces.samples.samples.len() as u64,
                 fragments: Some(stats.fragments),
                 hits,
+                fallback: None,
             },
         ))
     }
@@ -183,6 +184,7 @@ impl Backend for ExactBackend {
                 quads: 0,
                 fragments: None,
                 hits,
+                fallback: None,
             },
         ))
     }
@@ -265,6 +267,88 @@ impl Backend for LinearBackend {
                 quads: surfaces.triangles.len() as u64,
                 fragments: None,
                 hits,
+                fallback: None,
+            },
+        ))
+    }
+}
+
+/// The certified method's "phase 1": the iHOS samples and the exact renderer's BVH.
+#[derive(Clone, Debug)]
+pub struct CertifiedSurfaces {
+    ihos: CpuSurfaces,
+    exact: ExactSurfaces,
+}
+
+/// The certified method ([`crate::certified`]): the iHOS frame on the CPU (quad depth),
+/// each hit verified and every other pixel traced exactly — the exact renderer's picture, to
+/// [`crate::certified::CERTIFIED_DEPTH`]. Ignores the depth mode.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CertifiedBackend;
+
+impl Backend for CertifiedBackend {
+    type Data = Arc<PreparedDataset>;
+    type Surfaces = CertifiedSurfaces;
+    type Error = CpuError;
+
+    fn describe(&self) -> String {
+        CpuBackend.describe()
+    }
+
+    fn upload(&mut self, data: &Arc<PreparedDataset>) -> Result<Self::Data, CpuError> {
+        Ok(Arc::clone(data))
+    }
+
+    fn phase1(
+        &mut self,
+        data: &Self::Data,
+        isos: &Isovalues,
+        params: &Params,
+        progress: &dyn Progress,
+    ) -> Result<CertifiedSurfaces, CpuError> {
+        Ok(CertifiedSurfaces {
+            ihos: CpuBackend.phase1(data, isos, params, progress)?,
+            exact: ExactBackend.phase1(data, isos, params, progress)?,
+        })
+    }
+
+    fn phase1_stats(&mut self, s: &CertifiedSurfaces) -> Result<Phase1Stats, CpuError> {
+        CpuBackend.phase1_stats(&s.ihos)
+    }
+
+    fn phase2(
+        &mut self,
+        data: &Self::Data,
+        surfaces: &CertifiedSurfaces,
+        camera: &Camera,
+        size: (u32, u32),
+        params: &Params,
+        _: DepthMode,
+        progress: &dyn Progress,
+    ) -> Result<(Frame, Phase2Stats), CpuError> {
+        let (mut frame, stats) = CpuBackend.phase2(
+            data,
+            &surfaces.ihos,
+            camera,
+            size,
+            params,
+            DepthMode::Quad,
+            progress,
+        )?;
+        let fallback = crate::certified::certify(
+            data.dataset(),
+            &surfaces.exact.bvh,
+            &surfaces.exact.isos,
+            camera,
+            &mut frame,
+        );
+        let hits = frame.hits();
+        Ok((
+            frame,
+            Phase2Stats {
+                hits,
+                fallback: Some(fallback),
+                ..stats
             },
         ))
     }

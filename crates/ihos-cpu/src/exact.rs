@@ -104,14 +104,7 @@ pub fn render(
     progress: &dyn Progress,
 ) -> Result<Frame, CoreError> {
     let mut frame = Frame::new(width, height, BACKGROUND)?;
-    let [lo, hi] = ds.bounds();
-    let diameter = ds.diameter();
-    let eye_distance = (0..3)
-        .map(|a| (camera.eye[a] - 0.5 * (lo[a] + hi[a])).powi(2))
-        .sum::<f64>()
-        .sqrt();
-    let t_max = eye_distance + diameter;
-    let tol = 1e-12 * diameter;
+    let (t_max, tol) = search_range(ds, camera);
     progress.start("exact reference", u64::from(height));
     let rows: Vec<Vec<(usize, Hit, [f64; 3])>> = (0..height)
         .into_par_iter()
@@ -128,19 +121,37 @@ pub fn render(
         .collect();
     progress.finish();
     for (i, hit, dir) in rows.into_iter().flatten() {
-        let mut n = normalize(hit.gradient);
-        if n.iter().any(|x| !x.is_finite()) {
-            n = dir.map(|x| -x); // a critical point: face the viewer
-        }
-        // Face the viewer.
-        if dot(n, dir) > 0.0 {
-            n = n.map(|x| -x);
-        }
-        frame.depth[i] = hit.t;
-        frame.normal[i] = n.map(|x| x as f32);
-        frame.cell[i] = hit.cell;
-        frame.surface[i] = hit.surface;
-        frame.color[i] = shade(palette_color(usize::from(hit.surface)), n, dir);
+        paint(&mut frame, i, &hit, dir);
     }
     Ok(frame)
+}
+
+/// The farthest distance a ray from `camera` needs to search in `ds`, and the root tolerance
+/// in `t` (1e-12 of the diameter).
+pub fn search_range(ds: &Dataset, camera: &Camera) -> (f64, f64) {
+    let [lo, hi] = ds.bounds();
+    let diameter = ds.diameter();
+    let eye_distance = (0..3)
+        .map(|a| (camera.eye[a] - 0.5 * (lo[a] + hi[a])).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    (eye_distance + diameter, 1e-12 * diameter)
+}
+
+/// Writes `hit` of the ray along `dir` into pixel `i` of `frame`: depth, the normal facing the
+/// viewer (the ray's reverse at a critical point), cell, surface and the shaded colour.
+pub fn paint(frame: &mut Frame, i: usize, hit: &Hit, dir: [f64; 3]) {
+    let mut n = normalize(hit.gradient);
+    if n.iter().any(|x| !x.is_finite()) {
+        n = dir.map(|x| -x); // a critical point: face the viewer
+    }
+    // Face the viewer.
+    if dot(n, dir) > 0.0 {
+        n = n.map(|x| -x);
+    }
+    frame.depth[i] = hit.t;
+    frame.normal[i] = n.map(|x| x as f32);
+    frame.cell[i] = hit.cell;
+    frame.surface[i] = hit.surface;
+    frame.color[i] = shade(palette_color(usize::from(hit.surface)), n, dir);
 }

@@ -8,6 +8,9 @@
 //!   [`bvh::Bvh`] of the active cells). The ground truth for accuracy figures and a "final
 //!   quality" mode.
 //!
+//! - [`CertifiedBackend`]: [`certified`], the iHOS frame with every hit verified (no
+//!   crossing before it, a sign change at it) and every other pixel traced exactly: the exact
+//!   renderer's picture.
 //! - [`LinearBackend`]: [`linear`], the linearised baseline — each cell cut into `K³`
 //!   sub-cells, marching tetrahedra, the triangles ray cast — what today's tools show, for
 //!   comparison.
@@ -19,11 +22,13 @@
 
 mod backend;
 pub mod bvh;
+pub mod certified;
 pub mod exact;
 pub mod linear;
 pub mod phase1;
 pub mod phase2;
 
 pub use backend::{
-    CpuBackend, CpuError, CpuSurfaces, ExactBackend, ExactSurfaces, LinearBackend, LinearSurfaces,
+    CertifiedBackend, CertifiedSurfaces, CpuBackend, CpuError, CpuSurfaces, ExactBackend,
+    ExactSurfaces, LinearBackend, LinearSurfaces,
 };

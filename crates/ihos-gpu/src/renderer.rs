@@ -270,6 +270,7 @@ impl Backend for GpuRenderer {
                 quads: info.quads,
                 fragments: None,
                 hits,
+                fallback: None,
             },
         ))
     }

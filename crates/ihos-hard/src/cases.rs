@@ -553,7 +553,14 @@ fn outside_range() -> HardCase {
         (1.0, 0.0),
     );
     case.isos.extend([-1.0, 10.0]);
-    case.warns_on = &["exact", "cpu quad", "cpu exact", "gpu quad", "gpu exact"];
+    case.warns_on = &[
+        "exact",
+        "certified",
+        "cpu quad",
+        "cpu exact",
+        "gpu quad",
+        "gpu exact",
+    ];
     case
 }
 

@@ -1,5 +1,6 @@
-//! The runner: one case on every method — the exact renderer, iHOS on the CPU backend and, when
-//! a device is given, on the GPU backend, each in quad and exact depth — against the case's
+//! The runner: one case on every method — the exact renderer, the certified method, iHOS on the
+//! CPU backend and, when a device is given, on the GPU backend, each in quad and exact depth —
+//! against the case's
 //! reference, with its bounds, the cancellation cross-check (GPU against the f64 CPU path), a
 //! NaN/Inf check of every output, and the render-time warnings (`ihos_core::hazard`): present on
 //! the methods a case's known limitation affects, absent everywhere else.
@@ -11,7 +12,7 @@ use ihos_core::hazard::{Hazard, Setup};
 use ihos_core::metrics::{self, Metrics};
 use ihos_core::policy::{Conditioning, Precision};
 use ihos_core::{Backend, DepthMode, Frame, Isovalues, NoProgress, PreparedDataset, RenderSession};
-use ihos_cpu::{CpuBackend, ExactBackend};
+use ihos_cpu::{CertifiedBackend, CpuBackend, ExactBackend};
 use ihos_gpu::GpuRenderer;
 
 use crate::cases::{CANCELLATION_DEPTH, CANCELLATION_HOLES, HardCase};
@@ -161,6 +162,12 @@ pub fn run_case(
             None,
             Precision::F64,
             frame(ExactBackend, &data, case, size, DepthMode::Exact)?,
+        ),
+        run(
+            "certified",
+            None,
+            Precision::F64,
+            frame(CertifiedBackend, &data, case, size, DepthMode::Quad)?,
         ),
         run(
             "cpu quad",

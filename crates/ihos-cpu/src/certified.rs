@@ -1,0 +1,118 @@
+//! The certified method: the iHOS frame (quad depth: a wrong sheet fails verification like any
+//! other wrong hit), every hit verified, every pixel that
+//! fails verification or has no hit drawn by the exact renderer's root isolation. The result
+//! equals the exact renderer's to [`CERTIFIED_DEPTH`] of the scene diameter.
+//!
+//! A hit at distance `t` in cell `c` of surface `s` is verified when
+//! - it lies in `c` and `f_c − iso_s` changes sign across `[t − δ, t + δ]` along the ray
+//!   (`δ` = [`CERTIFIED_DEPTH`] of the diameter): a crossing is proven within `δ`; and
+//! - no isosurface is crossed before `t − δ`: in every active cell the ray passes first, the
+//!   restriction of every isovalue's field to the ray's segment in the cell holds no root
+//!   ([`ihos_poly::LinePoly::first_root`], whose Bernstein exclusion settles most segments at
+//!   once).
+//!
+//! Then the exact renderer's first root lies within `δ` of `t`. The work is the exact
+//! renderer's in front of the hit (one restriction per cell and a Bernstein test) plus two
+//! evaluations at the hit, in place of the root isolation and polishing there; pixels without
+//! a hit cost a full exact ray.
+
+use ihos_core::shade::BACKGROUND;
+use ihos_core::{Camera, Frame, Isovalues, Ray};
+use ihos_mesh::Dataset;
+use rayon::prelude::*;
+
+use crate::bvh::Bvh;
+use crate::exact::{Hit, paint, search_range, trace};
+
+/// How close to the exact renderer's depth a certified hit is, relative to the diameter.
+pub const CERTIFIED_DEPTH: f64 = 1e-10;
+
+/// Whether the hit at `t` in `cell` on `surface` is the first crossing of `ray` within `delta`.
+fn verified(
+    ds: &Dataset,
+    bvh: &Bvh,
+    isos: &Isovalues,
+    ray: &Ray,
+    (t, cell, surface): (f64, u32, u8),
+    delta: f64,
+    tol: f64,
+) -> bool {
+    let c = &ds.cells[cell as usize];
+    let iso = isos.values()[usize::from(surface)];
+    let local = |s: f64| {
+        c.to_local
+            .apply([0, 1, 2].map(|a| ray.origin[a] + s * ray.dir[a]))
+    };
+    let at = |s: f64| c.poly.value(local(s)) - iso;
+    // In the cell (as the exact renderer clips, without tolerance), and a proven crossing.
+    if !c.shape.contains(local(t), 0.0) || at(t - delta) * at(t + delta) >= 0.0 {
+        return false;
+    }
+    let before = t - delta;
+    for (t_enter, k) in bvh.candidates(ray, before) {
+        if t_enter > before {
+            break;
+        }
+        let cell = &ds.cells[k as usize];
+        let o = cell.to_local.apply(ray.origin);
+        let d = cell.to_local.linear(ray.dir);
+        let Some([t0, t1]) = cell.shape.clip_line(o, d) else {
+            continue;
+        };
+        let (t0, t1) = (t0.max(0.0), t1.min(before));
+        if t0 > t1 {
+            continue;
+        }
+        let entry = [0, 1, 2].map(|a| o[a] + t0 * d[a]);
+        let line = cell.poly.restrict_to_line(entry, d);
+        for (_, iso) in isos.surfaces() {
+            if line.minus(iso).first_root(0.0, t1 - t0, tol).is_some() {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// A pixel traced exactly: index, hit (`None`: background), ray direction.
+type Traced = (usize, Option<Hit>, [f64; 3]);
+
+/// Certifies `frame` (the iHOS method's, of `isos` seen by `camera`) in
+/// place: each hit verified, each other pixel traced exactly. Returns the pixels drawn by
+/// exact root isolation.
+pub fn certify(
+    ds: &Dataset,
+    bvh: &Bvh,
+    isos: &Isovalues,
+    camera: &Camera,
+    frame: &mut Frame,
+) -> u64 {
+    let (width, height) = (frame.width, frame.height);
+    let (t_max, tol) = search_range(ds, camera);
+    let delta = CERTIFIED_DEPTH * ds.diameter();
+    let view: &Frame = frame;
+    // Per row: the pixels traced exactly, with their hits.
+    let rows: Vec<Vec<Traced>> = (0..height)
+        .into_par_iter()
+        .map(|y| {
+            (0..width)
+                .filter_map(|x| {
+                    let i = (y * width + x) as usize;
+                    let ray = camera.ray(x, y, width, height);
+                    let hit = (view.depth[i], view.cell[i], view.surface[i]);
+                    let ok = view.hit(i) && verified(ds, bvh, isos, &ray, hit, delta, tol);
+                    (!ok).then(|| (i, trace(ds, bvh, isos, &ray, t_max, tol), ray.dir))
+                })
+                .collect()
+        })
+        .collect();
+    let mut traced = 0;
+    for (i, hit, dir) in rows.into_iter().flatten() {
+        traced += 1;
+        match hit {
+            Some(h) => paint(frame, i, &h, dir),
+            None => frame.clear(i, BACKGROUND),
+        }
+    }
+    traced
+}
