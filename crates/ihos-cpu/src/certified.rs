@@ -22,7 +22,7 @@ use ihos_mesh::Dataset;
 use rayon::prelude::*;
 
 use crate::bvh::Bvh;
-use crate::exact::{Hit, paint, search_range, trace};
+use crate::exact::{Hit, Segment, paint, search_range, segment, trace};
 
 /// How close to the exact renderer's depth a certified hit is, relative to the diameter.
 pub const CERTIFIED_DEPTH: f64 = 1e-10;
@@ -53,18 +53,9 @@ fn verified(
         if t_enter > before {
             break;
         }
-        let cell = &ds.cells[k as usize];
-        let o = cell.to_local.apply(ray.origin);
-        let d = cell.to_local.linear(ray.dir);
-        let Some([t0, t1]) = cell.shape.clip_line(o, d) else {
+        let Some(Segment { t0, t1, line, .. }) = segment(&ds.cells[k as usize], ray, before) else {
             continue;
         };
-        let (t0, t1) = (t0.max(0.0), t1.min(before));
-        if t0 > t1 {
-            continue;
-        }
-        let entry = [0, 1, 2].map(|a| o[a] + t0 * d[a]);
-        let line = cell.poly.restrict_to_line(entry, d);
         for (_, iso) in isos.surfaces() {
             if line.minus(iso).first_root(0.0, t1 - t0, tol).is_some() {
                 return false;

@@ -36,6 +36,37 @@ pub struct Hit {
     pub surface: u8,
 }
 
+/// The part of a ray inside one cell: its parameter interval, the cell's polynomial restricted
+/// to it from the entry point (parameter `0..t1 − t0`), and the ray in local coordinates.
+pub struct Segment {
+    /// Where the ray enters the cell (at least 0).
+    pub t0: f64,
+    /// Where it leaves (at most the limit asked for).
+    pub t1: f64,
+    /// The polynomial along the segment, parameter `t − t0`.
+    pub line: ihos_poly::LinePoly,
+    /// The ray's origin in local coordinates.
+    pub o: [f64; 3],
+    /// The ray's direction in local coordinates (an affine map keeps the parameter).
+    pub d: [f64; 3],
+}
+
+/// The segment of `ray` in `cell` within `[0, limit]`, clipped to the cell's half-spaces
+/// without tolerance, or `None` where the ray misses it there. The restriction starts at the
+/// entry point, so the line polynomial stays well conditioned whatever the distance to the eye.
+pub fn segment(cell: &ihos_mesh::Cell, ray: &Ray, limit: f64) -> Option<Segment> {
+    let o = cell.to_local.apply(ray.origin);
+    let d = cell.to_local.linear(ray.dir);
+    let [t0, t1] = cell.shape.clip_line(o, d)?;
+    let (t0, t1) = (t0.max(0.0), t1.min(limit));
+    if t0 > t1 {
+        return None;
+    }
+    let entry = [0, 1, 2].map(|a| o[a] + t0 * d[a]);
+    let line = cell.poly.restrict_to_line(entry, d);
+    Some(Segment { t0, t1, line, o, d })
+}
+
 /// The nearest intersection of `ray` with the isosurfaces `isos` of `ds` within `t_max`.
 pub fn trace(
     ds: &Dataset,
@@ -52,19 +83,9 @@ pub fn trace(
             break; // sorted by entry: nothing later can be nearer
         }
         let cell = &ds.cells[c as usize];
-        let o = cell.to_local.apply(ray.origin);
-        let d = cell.to_local.linear(ray.dir);
-        let Some([t0, t1]) = cell.shape.clip_line(o, d) else {
+        let Some(Segment { t0, t1, line, o, d }) = segment(cell, ray, limit) else {
             continue;
         };
-        let (t0, t1) = (t0.max(0.0), t1.min(limit));
-        if t0 > t1 {
-            continue;
-        }
-        // Restrict from the entry point, so the line polynomial's parameter runs over
-        // [0, t1 − t0] inside the cell: well conditioned whatever the distance to the eye.
-        let entry = [0, 1, 2].map(|a| o[a] + t0 * d[a]);
-        let line = cell.poly.restrict_to_line(entry, d);
         for (s, iso) in isos.surfaces() {
             let limit = best.map_or(t1, |b| b.t.min(t1));
             if let Some(t) = line
