@@ -12,7 +12,10 @@ struct CellData {
     base: u32,
     // The cell's index in the whole dataset (what the frame's cell channel reports).
     id: u32,
-    pad: vec2<u32>,
+    // The rounding of one f32 evaluation of the cell's field, normalised
+    // (ihos_core::policy::rounding): values of f - iso within it cannot be told from zero.
+    noise: f32,
+    pad: u32,
 }
 
 @group(0) @binding(1) var<storage, read> cells: array<CellData>;

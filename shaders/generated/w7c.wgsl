@@ -48,7 +48,10 @@ struct CellData {
     base: u32,
     // The cell's index in the whole dataset (what the frame's cell channel reports).
     id: u32,
-    pad: vec2<u32>,
+    // The rounding of one f32 evaluation of the cell's field, normalised
+    // (ihos_core::policy::rounding): values of f - iso within it cannot be told from zero.
+    noise: f32,
+    pad: u32,
 }
 
 @group(0) @binding(1) var<storage, read> cells: array<CellData>;
@@ -427,8 +430,10 @@ fn multiplicity(ratio: f32) -> f32 {
 // the steps shrink only linearly (a multiple root), up to MULTIPLE_ROOT_STEPS steps lengthened
 // by the multiplicity their ratio shows; converged when |f - iso| <= tol and the next step is
 // at most CONVERGED_STEP, or f - iso changes sign across ±CONVERGED_STEP along the ray (the
-// normal then from the gradients at the bracket's ends).
-fn refine_along(base: u32, p0: vec3<f32>, d: vec3<f32>, iso: f32) -> Refined {
+// normal then from the gradients at the bracket's ends), or — f32 only — |f - iso| is within
+// the cell's rounding `noise` where the next step is long (noise over noise: nothing finer can
+// be told; the CPU's f64 rounding is below every tolerance).
+fn refine_along(base: u32, noise: f32, p0: vec3<f32>, d: vec3<f32>, iso: f32) -> Refined {
     var out: Refined;
     out.ok = false;
     var s = 0.0;
@@ -438,7 +443,14 @@ fn refine_along(base: u32, p0: vec3<f32>, d: vec3<f32>, iso: f32) -> Refined {
         if vd.y == 0.0 || !is_finite(vd.y) {
             break;
         }
-        last = (vd.x - iso) / vd.y;
+        let step = (vd.x - iso) / vd.y;
+        // Within the cell's f32 rounding of the isovalue, a long step is noise over noise (a
+        // multiple root's zone, where the derivative is rounding too) and can throw the point
+        // anywhere: stay.
+        if abs(vd.x - iso) <= noise && abs(step) * length(d) > CONVERGED_STEP {
+            break;
+        }
+        last = step;
         s -= last;
     }
     let len = length(d);
@@ -460,6 +472,11 @@ fn refine_along(base: u32, p0: vec3<f32>, d: vec3<f32>, iso: f32) -> Refined {
             if abs(poly_value(base, p0 + polished * d) - iso) < abs(vg.x - iso) {
                 out.s = polished;
             }
+            out.ok = true;
+            return out;
+        }
+        // As close as f32 can tell, where the step is noise: converged.
+        if abs(vg.x - iso) <= noise {
             out.ok = true;
             return out;
         }
@@ -509,7 +526,7 @@ fn refine(in: VertexOut) -> Hit {
     // coordinate cancels.
     let p0 = affine_apply(cell.to_local, origin + t_quad * dir);
     let d = affine_linear(cell.to_local, dir);
-    let r = refine_along(cell.base, p0, d, pair.iso);
+    let r = refine_along(cell.base, cell.noise, p0, d, pair.iso);
     let s = r.s;
     let t = t_quad + s;
     if !r.ok || !is_finite(t) || !(t > 0.0) || !inside_element(p0 + s * d, FRAGMENT_INSIDE_TOL) {

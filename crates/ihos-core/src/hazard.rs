@@ -10,7 +10,7 @@ use std::fmt;
 use ihos_mesh::vec3::{add_scaled, dot, normalize};
 
 use crate::coverage::finest_spacing;
-use crate::policy::{PLACEMENT_LIMIT, Precision, surface_scale, tangent_frame};
+use crate::policy::{PLACEMENT_LIMIT, Precision, rounding, surface_scale, tangent_frame};
 use crate::{Camera, DepthMode, Frame, Isovalues, Params, PreparedDataset, seed_grid};
 
 /// The most hit pixels [`Setup::after`] evaluates the field around (evenly spread over the
@@ -444,14 +444,12 @@ impl Setup<'_> {
             } else {
                 h.normal
             };
-            let [lo, hi] = self.data.sampled_ranges()[h.cell as usize];
-            let rounding = self
-                .precision
-                .kappa(self.data.conditioning()[h.cell as usize])
-                * self.precision.unit_roundoff()
-                * f64::from(3 * cell.poly.degree())
-                * 0.5
-                * (hi - lo);
+            let rounding = rounding(
+                self.precision,
+                self.data.conditioning()[h.cell as usize],
+                cell.poly.degree(),
+                self.data.sampled_ranges()[h.cell as usize],
+            );
             let off = |s: f64| (cell.poly.value(add_scaled(h.p, s, n)) - h.iso).abs();
             off(PLACEMENT_LIMIT).max(off(-PLACEMENT_LIMIT)) <= rounding
         };

@@ -151,6 +151,17 @@ impl Precision {
     }
 }
 
+/// The rounding of one evaluation of a cell's field in `precision` (`κ·u·m` times half its
+/// `range`, `m = 3n` the nested Horner or Clenshaw sweeps of degree `n`, `κ` in the basis the
+/// precision uses): values of `f − iso` within it cannot be told from zero.
+pub fn rounding(precision: Precision, c: Conditioning, degree: u32, range: [f64; 2]) -> f64 {
+    precision.kappa(c)
+        * precision.unit_roundoff()
+        * f64::from(3 * degree)
+        * 0.5
+        * (range[1] - range[0])
+}
+
 /// How far, as a fraction of the cell, rounding may be estimated to move a surface (`κ·u`)
 /// before ihos warns: a thousandth of a cell is about a pixel of a 1024² view across ten cells.
 pub const PLACEMENT_LIMIT: f64 = 1e-3;

@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use ihos_core::PreparedDataset;
-use ihos_core::policy::{f32_basis, largest_surface_scale};
+use ihos_core::policy::{Precision, f32_basis, largest_surface_scale, rounding};
 use ihos_mesh::{Affine, Shape};
 use ihos_poly::{Basis, Family};
 
@@ -185,7 +185,13 @@ impl GpuDataset {
                 }
                 coeffs.push(v32);
             }
-            records.push(cell_record(&norm, c, base, i as u32));
+            let noise = rounding(
+                Precision::F32,
+                prepared.conditioning()[i],
+                degree,
+                prepared.sampled_ranges()[i],
+            );
+            records.push(cell_record(&norm, c, base, i as u32, noise));
         }
         spans.push((
             chunk_cell as u32,
@@ -251,13 +257,20 @@ fn rows(m: &Affine) -> [[f32; 4]; 3] {
     })
 }
 
-fn cell_record(norm: &Normalization, c: &ihos_mesh::Cell, base: u32, id: u32) -> CellData {
+fn cell_record(
+    norm: &Normalization,
+    c: &ihos_mesh::Cell,
+    base: u32,
+    id: u32,
+    noise: f64,
+) -> CellData {
     CellData {
         to_local: rows(&norm.local_map(&c.to_local)),
         to_world: rows(&norm.world_map(&c.to_world)),
         base,
         id,
-        pad: [0; 2],
+        noise: (noise / norm.half) as f32,
+        pad: 0,
     }
 }
 

@@ -19,8 +19,12 @@ pub(crate) struct CellData {
     pub base: u32,
     /// The cell's index in the dataset.
     pub id: u32,
+    /// The rounding of one f32 evaluation of the cell's field, normalised
+    /// (`ihos_core::policy::rounding`): phase 2 takes a point this close to the isovalue as
+    /// converged.
+    pub noise: f32,
     /// Padding.
-    pub pad: [u32; 2],
+    pub pad: u32,
 }
 
 /// `Phase1Params` of `phase1.wgsl`.
@@ -230,6 +234,7 @@ mod tests {
                     ("to_world", offset_of!(CellData, to_world)),
                     ("base", offset_of!(CellData, base)),
                     ("id", offset_of!(CellData, id)),
+                    ("noise", offset_of!(CellData, noise)),
                     ("pad", offset_of!(CellData, pad)),
                 ],
             ),
