@@ -621,12 +621,13 @@ fn geometry_cases() -> Vec<HardCase> {
         .build(),
     ];
     // Measured: the exact renderer 6e-6 (f64's cube root of its rounding); iHOS on the CPU
-    // 4e-11 (its multiple-root steps); on the GPU 2.4e-3 of the diameter, with 0.24% false hits
-    // and 64% holes (0.6% on the fixed lattice, whose seeds lay farther from the surface).
+    // 4e-11 (its multiple-root steps); on the GPU 2.3e-3 of the diameter, with 0.56% false hits
+    // and 0.64% holes (64% before phase 2 took a point within the cell's f32 rounding of the
+    // isovalue as converged: adaptive coverage seeds inside that zone).
     if let Some(flat) = out.last_mut() {
         flat.bounds = Bounds {
             false_hits: 0.01,
-            holes_f32: 0.7,
+            holes_f32: 0.01,
             depth_f64: 1e-5,
             depth_f32: 3e-3,
             ..STRICT
@@ -639,8 +640,9 @@ fn geometry_cases() -> Vec<HardCase> {
              CPU places it to 4e-11. In f32 the field is within rounding of the isovalue 2e-3 of \
              the diameter away, where the GPU's steps stop: a surface defined only to u^(1/3). \
              Adaptive coverage (no box around the plane is ever proven monotone) seeds within \
-             that zone, where f32's steps have no signal: 64% holes on the GPU. ihos render \
-             warns (flat gradient) and names --backend cpu",
+             that zone, where f32's steps have no signal: phase 2 takes a point within the \
+             cell's f32 rounding of the isovalue as converged (64% holes before, 0.64% now). \
+             ihos render warns (flat gradient) and names --backend cpu",
         );
     }
     // Rays that meet the plane z = 0.3 at under a degree, from an eye just above it.
@@ -857,8 +859,9 @@ fn chebyshev_sum(n: u32) -> Series {
     }
 }
 
-/// The heavy-cancellation cases: Chebyshev sums and products and a random Chebyshev series,
-/// degrees 6–10, every family, whose monomial terms reach 10³–10⁸ times the field's range.
+/// The heavy-cancellation cases: Chebyshev sums and products, a random Chebyshev series and
+/// thin sheets, degrees 6–10, every family, whose monomial terms reach 10³–10⁸ times the
+/// field's range.
 fn cancellation_cases() -> Vec<HardCase> {
     // Magnitudes 10^(−8·frac(kφ)) and signs from frac(k√2): a fixed low-discrepancy sequence.
     let frac = |x: f64| x - x.floor();
@@ -931,6 +934,19 @@ fn cancellation_cases() -> Vec<HardCase> {
              hexahedron: monomial coefficients spanning 1e-8..1e6",
             Shape::Hexahedron,
             random,
+            0.0,
+            1000,
+        ),
+        cancellation_case(
+            "thin-sheets",
+            "T₈(x) + y²/10 = 0 on a Q(8) hexahedron: eight bent sheets as little as 0.15 apart, \
+             closer than the paper's seed spacing (0.22)",
+            Shape::Hexahedron,
+            Series {
+                degree: 8,
+                // y²/10 = (T₂(y) + 1)/20.
+                terms: vec![([8, 0, 0], 1.0), ([0, 2, 0], 0.05), ([0, 0, 0], 0.05)],
+            },
             0.0,
             1000,
         ),
