@@ -44,16 +44,17 @@ enum Command {
         points: std::path::PathBuf,
     },
     /// Render isosurfaces to a PNG (with no arguments: the built-in dg-flow at a mid-range
-    /// isovalue, to ihos.png) with the iHOS method on the GPU or CPU backend, or with the
-    /// exact f64 ray caster (--method exact).
+    /// isovalue, to ihos.png) with the iHOS method on the GPU or CPU backend, the exact f64
+    /// ray caster (--method exact), the certified method or the linearised baseline.
     Render(Box<render::RenderArgs>),
     /// Render the hard-case catalogue (docs/hard-cases.md) on every method against each
     /// case's independent reference, print the table of errors, and fail if a case is outside
     /// its bounds.
     HardCases(hard::HardArgs),
     /// Measure what accuracy costs in time on one dataset: iHOS over its parameters (CPU, and
-    /// GPU when an adapter is found), the exact renderer and the linearised baseline, each
-    /// timed and compared with the exact frame; writes sweep.csv, sweep.md and pareto.png.
+    /// GPU when an adapter is found), the exact renderer, the certified method and the
+    /// linearised baseline, each timed and compared with the exact frame; writes sweep.csv,
+    /// sweep.md and pareto.png.
     Sweep(sweep::SweepArgs),
     /// Write a dataset as a VTK Lagrange `.vtu` file that ParaView opens.
     Convert {
