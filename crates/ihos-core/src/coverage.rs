@@ -12,16 +12,19 @@
 //! ([`ihos_poly::BernsteinBox::split`]): a sub-box whose Bernstein range excludes the
 //! isovalue, or that lies outside the element, is dropped; one proven monotone along an axis
 //! is a leaf; the others are split at the midpoint of the axis along which the derivative's
-//! coefficients change sign most often, down to [`MIN_LEAF`] of the lattice spacing, with at
-//! most [`MAX_LEAVES`] leaves. Each leaf gets seeds of its own, at most the base spacing apart
-//! and at least one, so every sheet, each in its own leaves, gets seeds next to it. Cells of simple fields keep their `n_s` seeds; the
-//! seeds go where the polynomial needs them, and only where the isovalue can be.
+//! coefficients change sign most often, down to [`MIN_LEAF`] of the lattice spacing (a box
+//! whose only such axes are at that width is a leaf: around a flat-gradient surface it is not
+//! cut along the surface as well), with at most [`MAX_LEAVES`] leaves. Each leaf gets seeds of
+//! its own, at most the base spacing apart and at least one, so every sheet, in leaves of its
+//! own, gets seeds next to it. Cells of simple fields keep their `n_s` seeds; the seeds go
+//! where the polynomial needs them, and only where the isovalue can be.
 
 use ihos_mesh::{Cell, Shape};
 use ihos_poly::BernsteinBox;
 
 use crate::params::Coverage;
-use crate::{Params, PreparedDataset, seed_grid};
+use crate::sample::seed_spacing;
+use crate::{Params, PreparedDataset};
 
 /// The smallest leaf, as a fraction of the lattice spacing: sheets closer than this share a
 /// leaf (a box around a critical point on the surface stops here too).
@@ -57,8 +60,7 @@ pub fn cell_seeds(data: &PreparedDataset, cell: u32, iso: f64, params: &Params) 
         return CellSeeds::Lattice;
     }
     let c = &data.dataset().cells[cell as usize];
-    let (_, h) = seed_grid(c.shape, params.n_s);
-    CellSeeds::Subdivided(subdivided_seeds(c, iso, h))
+    CellSeeds::Subdivided(subdivided_seeds(c, iso, seed_spacing(c.shape, params.n_s)))
 }
 
 /// The finest local seed spacing `params` can give `cell`: the lattice's, or [`MIN_LEAF`] of
@@ -66,7 +68,7 @@ pub fn cell_seeds(data: &PreparedDataset, cell: u32, iso: f64, params: &Params) 
 /// an axis, so under adaptive coverage a small one gets seeds this close.
 pub fn finest_spacing(data: &PreparedDataset, cell: u32, params: &Params) -> f64 {
     let c = &data.dataset().cells[cell as usize];
-    let h = seed_grid(c.shape, params.n_s).1;
+    let h = seed_spacing(c.shape, params.n_s);
     if params.coverage == Coverage::Fixed || data.monotone()[cell as usize] {
         h
     } else {

@@ -11,7 +11,7 @@ use ihos_mesh::vec3::{add_scaled, dot, normalize};
 
 use crate::coverage::finest_spacing;
 use crate::policy::{PLACEMENT_LIMIT, Precision, rounding, surface_scale, tangent_frame};
-use crate::{Camera, DepthMode, Frame, Isovalues, Params, PreparedDataset, seed_grid};
+use crate::{Camera, DepthMode, Frame, Isovalues, Params, PreparedDataset, seed_spacing};
 
 /// The most hit pixels [`Setup::after`] evaluates the field around (evenly spread over the
 /// frame's hits).
@@ -333,7 +333,7 @@ impl Setup<'_> {
                 .collect();
             inside.sort_by(f64::total_cmp);
             inside.dedup();
-            let spacing = seed_grid(cells_[c as usize].shape, self.params.n_s).1;
+            let spacing = seed_spacing(cells_[c as usize].shape, self.params.n_s);
             let quad = self.params.s_q * spacing / 2.0;
             let closest = inside
                 .windows(2)

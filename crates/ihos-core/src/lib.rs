@@ -40,6 +40,6 @@ pub use ihos_family::constants;
 pub use ihos_mesh::vec3;
 pub use params::{Coverage, DepthMode, Params};
 pub use prepared::{DatasetId, Isovalues, MAX_SURFACES, PreparedDataset};
-pub use sample::{Sample, Samples, seed_grid};
+pub use sample::{Sample, Samples, seed_grid, seed_spacing};
 pub use session::{RenderReport, RenderSession};
 pub use shade::shade;

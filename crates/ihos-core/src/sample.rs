@@ -33,6 +33,21 @@ pub struct Samples {
 /// The most seeds per cell a seed grid holds (`Params::validate` refuses more).
 pub const MAX_SEEDS: u32 = 1_000_000;
 
+/// The points a side of [`seed_grid`]'s lattice for `shape` and `n_s` (at least 2).
+fn lattice_side(shape: Shape, n_s: u32) -> usize {
+    let fill = match shape {
+        Shape::Hexahedron => 1.0,
+        Shape::Tetrahedron => 1.0 / 6.0,
+        Shape::Wedge => 0.5,
+    };
+    ((f64::from(n_s.min(MAX_SEEDS)) / fill).cbrt().round() as usize).max(2)
+}
+
+/// The local spacing of [`seed_grid`]'s lattice, without building it.
+pub fn seed_spacing(shape: Shape, n_s: u32) -> f64 {
+    2.0 / (lattice_side(shape, n_s) - 1) as f64
+}
+
 /// The seed grid of `shape` with about `n_s` points inside (`n_s` at most [`MAX_SEEDS`]): a
 /// regular lattice over `[-1,1]³` whose density gives `n_s` points in the element (the
 /// tetrahedron fills 1/6 of the cube, the wedge 1/2), vertex-centred (its outermost points on
@@ -41,13 +56,7 @@ pub const MAX_SEEDS: u32 = 1_000_000;
 /// surface cut off by a face inside that layer got no sample: the hard-case suite's Chebyshev
 /// products lost 1.5–6% of their pixels there (`docs/hard-cases.md`).
 pub fn seed_grid(shape: Shape, n_s: u32) -> (Vec<[f64; 3]>, f64) {
-    let n_s = n_s.min(MAX_SEEDS);
-    let fill = match shape {
-        Shape::Hexahedron => 1.0,
-        Shape::Tetrahedron => 1.0 / 6.0,
-        Shape::Wedge => 0.5,
-    };
-    let k = ((f64::from(n_s) / fill).cbrt().round() as usize).max(2);
+    let k = lattice_side(shape, n_s);
     let h = 2.0 / (k - 1) as f64;
     let mut out = Vec::new();
     for c in 0..k {

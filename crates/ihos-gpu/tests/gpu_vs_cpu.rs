@@ -9,7 +9,7 @@ use ihos_core::shade::{self, shade};
 use ihos_core::vec3::dot;
 use ihos_core::{
     Backend, Camera, DepthMode, Frame, Isovalues, NoProgress, Params, PreparedDataset, Projection,
-    metrics, seed_grid,
+    metrics, seed_spacing,
 };
 use ihos_cpu::{CpuBackend, ExactBackend};
 use ihos_gpu::GpuRenderer;
@@ -61,7 +61,7 @@ fn phase1_matches_the_cpu() {
             );
             // The quad the CPU's policy gives a sample there (f64 gradient at the GPU's point).
             let (_, g) = cell.poly.value_grad(local);
-            let h = seed_grid(cell.shape, params.n_s).1;
+            let h = seed_spacing(cell.shape, params.n_s);
             let want = quad_axes(&cell.to_world, g, params.s_q, h);
             let len = |v: [f64; 3]| dot(v, v).sqrt();
             // Directions are defined only where the cell stretches the plane unequally.
