@@ -20,6 +20,29 @@ pub enum CpuError {
     Core(#[from] CoreError),
 }
 
+/// Surfaces of `dataset` may be drawn with `data` only if it is the same dataset.
+fn same_dataset(dataset: DatasetId, data: &PreparedDataset) -> Result<(), CpuError> {
+    if dataset == data.id() {
+        Ok(())
+    } else {
+        Err(CpuError::WrongDataset)
+    }
+}
+
+/// A frame with its phase-2 counts: `quads` drawn, `fragments` refined, its hit pixels.
+fn drawn(frame: Frame, quads: u64, fragments: Option<u64>) -> (Frame, Phase2Stats) {
+    let hits = frame.hits();
+    (
+        frame,
+        Phase2Stats {
+            quads,
+            fragments,
+            hits,
+            fallback: None,
+        },
+    )
+}
+
 /// Phase 1's samples on the CPU, tagged with their dataset.
 #[derive(Clone, Debug)]
 pub struct CpuSurfaces {
@@ -79,9 +102,7 @@ impl Backend for CpuBackend {
         depth: DepthMode,
         _: &dyn Progress,
     ) -> Result<(Frame, Phase2Stats), CpuError> {
-        if surfaces.dataset != data.id() {
-            return Err(CpuError::WrongDataset);
-        }
+        same_dataset(surfaces.dataset, data)?;
         let (frame, stats) = crate::phase2::render(
             data.dataset(),
             &surfaces.samples,
@@ -91,15 +112,10 @@ impl Backend for CpuBackend {
             params,
             depth,
         )?;
-        let hits = frame.hits();
-        Ok((
+        Ok(drawn(
             frame,
-            Phase2Stats {
-                quads: surfaces.samples.samples.len() as u64,
-                fragments: Some(stats.fragments),
-                hits,
-                fallback: None,
-            },
+            surfaces.samples.samples.len() as u64,
+            Some(stats.fragments),
         ))
     }
 }
@@ -165,9 +181,7 @@ impl Backend for ExactBackend {
         _: DepthMode,
         progress: &dyn Progress,
     ) -> Result<(Frame, Phase2Stats), CpuError> {
-        if surfaces.dataset != data.id() {
-            return Err(CpuError::WrongDataset);
-        }
+        same_dataset(surfaces.dataset, data)?;
         let frame = crate::exact::render(
             data.dataset(),
             &surfaces.bvh,
@@ -177,16 +191,7 @@ impl Backend for ExactBackend {
             height,
             progress,
         )?;
-        let hits = frame.hits();
-        Ok((
-            frame,
-            Phase2Stats {
-                quads: 0,
-                fragments: None,
-                hits,
-                fallback: None,
-            },
-        ))
+        Ok(drawn(frame, 0, None))
     }
 }
 
@@ -256,20 +261,9 @@ impl Backend for LinearBackend {
         _: DepthMode,
         _: &dyn Progress,
     ) -> Result<(Frame, Phase2Stats), CpuError> {
-        if surfaces.dataset != data.id() {
-            return Err(CpuError::WrongDataset);
-        }
+        same_dataset(surfaces.dataset, data)?;
         let frame = crate::linear::render(&surfaces.triangles, camera, size)?;
-        let hits = frame.hits();
-        Ok((
-            frame,
-            Phase2Stats {
-                quads: surfaces.triangles.len() as u64,
-                fragments: None,
-                hits,
-                fallback: None,
-            },
-        ))
+        Ok(drawn(frame, surfaces.triangles.len() as u64, None))
     }
 }
 
