@@ -187,6 +187,12 @@ struct Phase1Params {
     total: u32,
     // Quad half-size in seed spacings.
     s_q: f32,
+    // 1 where p1_scales holds each invocation's FTLE quad scale (ihos_core::ftle), 0 where
+    // every quad keeps s_q.
+    scaled: u32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
 }
 
 struct Pair {
@@ -221,6 +227,8 @@ struct GpuSample {
 @group(1) @binding(2) var<storage, read> p1_pairs: array<Pair>;
 @group(1) @binding(3) var<storage, read_write> p1_samples: array<GpuSample>;
 @group(1) @binding(4) var<storage, read_write> p1_counts: array<atomic<u32>>;
+// Per invocation, the FTLE scale of its seed's quad (read only where p1.scaled is 1).
+@group(1) @binding(13) var<storage, read> p1_scales: array<f32>;
 
 // One damped gradient-Newton step towards f = iso, at most max_len long (local units); w = 0
 // at a critical point. The gradient is scaled by its largest component first so that |∇f|²
@@ -296,7 +304,11 @@ fn phase1_project(@builtin(global_invocation_id) gid: vec3<u32>) {
                 return;
             }
             let slot = atomicAdd(&p1_counts[pair_index], 1u);
-            let axes = quad_axes(cell.to_world, g, p1.s_q * h);
+            var scale = 1.0;
+            if p1.scaled != 0u {
+                scale = p1_scales[i];
+            }
+            let axes = quad_axes(cell.to_world, g, p1.s_q * scale * h);
             p1_samples[pair.first + slot] = GpuSample(
                 affine_apply(cell.to_world, p),
                 pair.cell,

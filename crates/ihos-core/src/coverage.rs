@@ -56,11 +56,17 @@ pub enum CellSeeds {
 
 /// The seeds of `cell` (index into `data`) for `iso` under `params` (see the module's text).
 pub fn cell_seeds(data: &PreparedDataset, cell: u32, iso: f64, params: &Params) -> CellSeeds {
-    if params.coverage == Coverage::Fixed || data.monotone()[cell as usize] {
+    if uses_lattice(data, cell, params) {
         return CellSeeds::Lattice;
     }
     let c = &data.dataset().cells[cell as usize];
     CellSeeds::Subdivided(subdivided_seeds(c, iso, seed_spacing(c.shape, params.n_s)))
+}
+
+/// Whether `params` seed `cell` (index into `data`) with the lattice for every isovalue
+/// ([`CellSeeds::Lattice`]): under fixed coverage, or where the cell is monotone.
+pub fn uses_lattice(data: &PreparedDataset, cell: u32, params: &Params) -> bool {
+    params.coverage == Coverage::Fixed || data.monotone()[cell as usize]
 }
 
 /// The finest local seed spacing `params` can give `cell`: the lattice's, or [`MIN_LEAF`] of
@@ -69,7 +75,7 @@ pub fn cell_seeds(data: &PreparedDataset, cell: u32, iso: f64, params: &Params) 
 pub fn finest_spacing(data: &PreparedDataset, cell: u32, params: &Params) -> f64 {
     let c = &data.dataset().cells[cell as usize];
     let h = seed_spacing(c.shape, params.n_s);
-    if params.coverage == Coverage::Fixed || data.monotone()[cell as usize] {
+    if uses_lattice(data, cell, params) {
         h
     } else {
         MIN_LEAF * h

@@ -7,7 +7,8 @@
 //! - The numbers and rules both backends follow: [`constants`] (written once, in
 //!   `ihos-family`, and emitted into every generated WGSL module by `cargo xtask codegen`),
 //!   the pure [`policy`] functions (tangent frame, integration damping, quad size) and where
-//!   phase 1 seeds each cell ([`coverage`]: the lattice, or a Bernstein subdivision's leaves).
+//!   phase 1 seeds each cell ([`coverage`]: the lattice, or a Bernstein subdivision's leaves),
+//!   how it projects a seed ([`projection`]) and how FTLE sizes its quad ([`ftle`]).
 //! - Running the pipeline: a [`PreparedDataset`] (cell ranges and interval tree computed once,
 //!   reused by every backend and isovalue), checked [`Isovalues`], the [`Backend`] trait that
 //!   the CPU backend (`ihos-cpu`), the exact renderer (also `ihos-cpu`) and the GPU backend
@@ -23,11 +24,13 @@ pub mod camera;
 pub mod coverage;
 mod error;
 pub mod frame;
+pub mod ftle;
 pub mod hazard;
 pub mod metrics;
 pub mod params;
 pub mod policy;
 mod prepared;
+pub mod projection;
 pub mod sample;
 pub mod session;
 pub mod shade;

@@ -22,6 +22,10 @@ pub struct Params {
     pub max_angle_deg: f64,
     /// Where phase 1 puts its seeds ([`crate::coverage`]).
     pub coverage: Coverage,
+    /// FTLE quad sizing ([`crate::ftle`]): each lattice seed's quad scaled by how far its
+    /// neighbours land from it on the surface (off by default, as in the paper's previews:
+    /// it only ever enlarges quads, so it costs overdraw).
+    pub ftle: bool,
 }
 
 /// Where phase 1 seeds a cell.
@@ -50,6 +54,7 @@ impl Default for Params {
             s_q: 1.5,
             max_angle_deg: 60.0,
             coverage: Coverage::Adaptive,
+            ftle: false,
         }
     }
 }

@@ -1,12 +1,18 @@
 //! [`PreparedDataset`]: a dataset with what every backend and every isovalue reuse, computed
 //! once; and [`Isovalues`], a checked list of isovalues.
 
+use std::collections::HashMap;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+
+use rayon::prelude::*;
 
 use ihos_mesh::{Dataset, IntervalTree};
 
-use crate::CoreError;
+use crate::ftle::{FTLE_A_MIN, FtleKey, levels, separation};
+use crate::policy::field_tolerance;
 use crate::policy::{Conditioning, F32_MONOMIAL_LIMIT, Precision, trustworthy};
+use crate::{CoreError, Params, Progress};
 
 /// The most isovalues one render draws: a sample and a pixel name their surface in a `u8`,
 /// and `u8::MAX` means "none".
@@ -102,6 +108,7 @@ pub struct PreparedDataset {
     sampled: Vec<[f64; 2]>,
     conditioning: Vec<Conditioning>,
     monotone: Vec<bool>,
+    quad_scales: Mutex<HashMap<(FtleKey, u32), Arc<[f32]>>>,
     id: DatasetId,
 }
 
@@ -140,6 +147,7 @@ impl PreparedDataset {
             sampled,
             conditioning,
             monotone,
+            quad_scales: Mutex::default(),
             id: DatasetId(NEXT.fetch_add(1, Ordering::Relaxed)),
         }
     }
@@ -190,6 +198,46 @@ impl PreparedDataset {
     /// lattice under adaptive coverage ([`crate::coverage`]).
     pub fn monotone(&self) -> &[bool] {
         &self.monotone
+    }
+
+    /// FTLE's quad scale `ŝ` ([`crate::ftle`]) of every seed of each of `cells`' lattices
+    /// under `params`, in `cells`' order (each in [`crate::seed_grid`]'s order): computed in
+    /// parallel where this dataset has not computed it for the same lattice and projection
+    /// before (reporting each such cell to `progress`), then kept for later isovalues.
+    pub fn quad_scales(
+        &self,
+        cells: &[u32],
+        params: &Params,
+        progress: &dyn Progress,
+    ) -> Vec<Arc<[f32]>> {
+        let key = FtleKey::of(params);
+        let lock = || self.quad_scales.lock().unwrap_or_else(|e| e.into_inner());
+        let missing: Vec<u32> = {
+            let cache = lock();
+            cells
+                .iter()
+                .copied()
+                .filter(|&c| !cache.contains_key(&(key, c)))
+                .collect()
+        };
+        if !missing.is_empty() {
+            let tol = field_tolerance(params.eps1, self.dataset.field_range);
+            progress.start("FTLE quad sizes", missing.len() as u64);
+            let computed: Vec<(u32, Arc<[f32]>)> = missing
+                .par_iter()
+                .map(|&c| {
+                    let cell = &self.dataset.cells[c as usize];
+                    let at = levels(self.sampled[c as usize]);
+                    let s = separation(cell, &at, params, tol, FTLE_A_MIN);
+                    progress.advance(1);
+                    (c, s.into_iter().map(|x| x as f32).collect())
+                })
+                .collect();
+            progress.finish();
+            lock().extend(computed.into_iter().map(|(c, s)| ((key, c), s)));
+        }
+        let cache = lock();
+        cells.iter().map(|&c| cache[&(key, c)].clone()).collect()
     }
 
     /// The cells of `cells` that `precision` cannot be trusted with

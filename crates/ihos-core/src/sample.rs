@@ -56,6 +56,13 @@ pub fn seed_spacing(shape: Shape, n_s: u32) -> f64 {
 /// surface cut off by a face inside that layer got no sample: the hard-case suite's Chebyshev
 /// products lost 1.5–6% of their pixels there (`docs/hard-cases.md`).
 pub fn seed_grid(shape: Shape, n_s: u32) -> (Vec<[f64; 3]>, f64) {
+    let (points, h) = lattice(shape, n_s);
+    (points.into_iter().map(|(_, p)| p).collect(), h)
+}
+
+/// [`seed_grid`]'s points in its order, each with its integer position `[a, b, c]` on the
+/// lattice (the neighbours of FTLE's separation, [`crate::ftle`]), and the spacing.
+pub(crate) fn lattice(shape: Shape, n_s: u32) -> (Vec<([usize; 3], [f64; 3])>, f64) {
     let k = lattice_side(shape, n_s);
     let h = 2.0 / (k - 1) as f64;
     let mut out = Vec::new();
@@ -64,7 +71,7 @@ pub fn seed_grid(shape: Shape, n_s: u32) -> (Vec<[f64; 3]>, f64) {
             for a in 0..k {
                 let p = [a, b, c].map(|i| -1.0 + 2.0 * i as f64 / (k - 1) as f64);
                 if shape.contains(p, 1e-12) {
-                    out.push(p);
+                    out.push(([a, b, c], p));
                 }
             }
         }

@@ -2,8 +2,9 @@
 //! layouts every pipeline uses.
 //!
 //! Group 0 holds a chunk of the dataset (`coeffs`, `cells`); group 1 the per-pass resources:
-//! bindings 0–4 for phase 1 (`Phase1Params`, seeds, pairs, samples, counters), 5–9 for phase 2
-//! (`View`, `Phase1Params`, pairs, samples, draw order), 10–12 for the batch evaluator.
+//! bindings 0–4 and 13 for phase 1 (`Phase1Params`, seeds, pairs, samples, counters, FTLE
+//! scales), 5–9 for phase 2 (`View`, `Phase1Params`, pairs, samples, draw order), 10–12 for
+//! the batch evaluator.
 
 use bytemuck::{Pod, Zeroable};
 
@@ -42,6 +43,10 @@ pub(crate) struct Phase1Params {
     /// Invocations: seeds over all the batch's pairs.
     pub total: u32,
     pub s_q: f32,
+    /// 1 where `p1_scales` holds each invocation's FTLE quad scale, else 0.
+    pub scaled: u32,
+    /// Padding.
+    pub pad: [u32; 3],
 }
 
 /// `Pair` of `phase1.wgsl`: an active cell (index into the chunk) and an isovalue crossing it.
@@ -133,9 +138,15 @@ const UNIFORM: wgpu::BufferBindingType = wgpu::BufferBindingType::Uniform;
 
 /// Group 0: a chunk's `coeffs` and `cells`, read by every stage.
 pub(crate) const DATA_BINDINGS: [(u32, wgpu::BufferBindingType); 2] = [(0, READ), (1, READ)];
-/// Group 1 of phase 1: `p1`, `p1_seeds`, `p1_pairs`, `p1_samples`, `p1_counts`.
-pub(crate) const PHASE1_BINDINGS: [(u32, wgpu::BufferBindingType); 5] =
-    [(0, UNIFORM), (1, READ), (2, READ), (3, WRITE), (4, WRITE)];
+/// Group 1 of phase 1: `p1`, `p1_seeds`, `p1_pairs`, `p1_samples`, `p1_counts`, `p1_scales`.
+pub(crate) const PHASE1_BINDINGS: [(u32, wgpu::BufferBindingType); 6] = [
+    (0, UNIFORM),
+    (1, READ),
+    (2, READ),
+    (3, WRITE),
+    (4, WRITE),
+    (13, READ),
+];
 /// Group 0 of the draw-order pass (its own module): `order_params`, `sorted_pairs`,
 /// `pair_counts`, `entries`, `draw_args`.
 pub(crate) const ORDER_BINDINGS: [(u32, wgpu::BufferBindingType); 5] =

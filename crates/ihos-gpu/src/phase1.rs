@@ -3,9 +3,11 @@
 use std::collections::BTreeMap;
 
 use ihos_core::constants::PHASE1_WORKGROUP;
-use ihos_core::coverage::{CellSeeds, cell_seeds};
+use ihos_core::coverage::{CellSeeds, cell_seeds, uses_lattice};
 use ihos_core::vec3::{cross, normalize};
-use ihos_core::{DatasetId, Isovalues, Params, Sample, Samples, seed_grid};
+use ihos_core::{
+    DatasetId, Isovalues, Params, PreparedDataset, Progress, Sample, Samples, seed_grid,
+};
 use ihos_poly::{Basis, Family};
 
 use crate::GpuError;
@@ -109,6 +111,7 @@ pub(crate) fn run(
     data: &GpuDataset,
     isos: &Isovalues,
     params: &Params,
+    progress: &dyn Progress,
 ) -> Result<GpuSurfaces, GpuError> {
     // Pairs (cell, surface) grouped by chunk and (family, degree, basis), cells in index order.
     let mut groups: BTreeMap<BatchKey, Vec<(u32, u32)>> = BTreeMap::new();
@@ -121,8 +124,21 @@ pub(crate) fn run(
             .or_default()
             .push((local, u32::from(s)));
     }
+    // FTLE's quad scales of the lattice cells (computed on the CPU, the core's one
+    // definition), by cell.
+    let mut quad_scales = BTreeMap::new();
+    if params.ftle {
+        let lattice_cells: Vec<u32> = PreparedDataset::cells_of(&all_pairs)
+            .into_iter()
+            .filter(|&c| uses_lattice(&data.prepared, c, params))
+            .collect();
+        let scales = data.prepared.quad_scales(&lattice_cells, params, progress);
+        quad_scales.extend(lattice_cells.into_iter().zip(scales));
+    }
     let limit = core.binding_limit();
     let ctx = core.context().clone();
+    // Bound where a batch has no FTLE scales (the shader does not read it).
+    let unscaled = zeroed(&ctx, "ihos no quad scales", 4, wgpu::BufferUsages::STORAGE);
     let mut batches = Vec::new();
     let mut seeds_total = 0usize;
     let mut max_half: f64 = 0.0;
@@ -145,8 +161,13 @@ pub(crate) fn run(
         let mut subdivided: Vec<(Pair, Vec<[f32; 4]>)> = Vec::new();
         for &(local, surface) in &pairs {
             // The quad's half-diagonal is at most this (`largest_surface_scale`; no seed's
-            // spacing exceeds the lattice's).
-            max_half = max_half.max(params.s_q * h * data.scales[(first + local) as usize]);
+            // spacing exceeds the lattice's, no FTLE scale its cell's largest).
+            let ftle = quad_scales
+                .get(&(first + local))
+                .map_or(1.0, |s: &std::sync::Arc<[f32]>| {
+                    f64::from(s.iter().copied().fold(1.0, f32::max))
+                });
+            max_half = max_half.max(params.s_q * ftle * h * data.scales[(first + local) as usize]);
             let iso = isos.values()[surface as usize];
             match cell_seeds(&data.prepared, first + local, iso, params) {
                 CellSeeds::Lattice => lattice_pairs.push((local, surface)),
@@ -180,6 +201,19 @@ pub(crate) fn run(
             for part in lattice_pairs.chunks(max_pairs) {
                 let firsts = (0..part.len() as u32).map(|p| p * per_pair).collect();
                 seeds_total += part.len() * lattice.len();
+                // Each pair's seeds' FTLE scales in turn, as the invocations run.
+                let scales = params.ftle.then(|| {
+                    let all: Vec<f32> = part
+                        .iter()
+                        .flat_map(|&(local, _)| quad_scales[&(first + local)].iter().copied())
+                        .collect();
+                    buffer_with(
+                        &ctx,
+                        "ihos quad scales",
+                        bytemuck::cast_slice(&all),
+                        wgpu::BufferUsages::STORAGE,
+                    )
+                });
                 let work = Work {
                     chunk,
                     key,
@@ -187,6 +221,8 @@ pub(crate) fn run(
                     firsts,
                     seeds: &seed_buf,
                     per_pair,
+                    scales: scales.as_ref().unwrap_or(&unscaled),
+                    scaled: scales.is_some(),
                 };
                 batches.push(dispatch(core, &mut encoder, data, isos, params, work)?);
             }
@@ -224,6 +260,8 @@ pub(crate) fn run(
                 firsts,
                 seeds: &seed_buf,
                 per_pair: 0,
+                scales: &unscaled,
+                scaled: false,
             };
             batches.push(dispatch(core, &mut encoder, data, isos, params, work)?);
         }
@@ -243,7 +281,7 @@ pub(crate) fn run(
 
 /// One dispatch of phase 1: a batch's pairs, where their sample segments start, and their
 /// seeds (`per_pair` seeds shared by every pair, or 0: the list holds each pair's seeds from
-/// its segment's start).
+/// its segment's start), with the FTLE scale of each invocation's quad where `scaled`.
 struct Work<'a> {
     chunk: usize,
     key: PipelineKey,
@@ -251,6 +289,8 @@ struct Work<'a> {
     firsts: Vec<u32>,
     seeds: &'a wgpu::Buffer,
     per_pair: u32,
+    scales: &'a wgpu::Buffer,
+    scaled: bool,
 }
 
 /// A seed as the shader reads it: local position and its lattice's spacing.
@@ -297,6 +337,8 @@ fn dispatch(
         tol: data.norm.tolerance(params.eps1) as f32,
         total: invocations as u32,
         s_q: params.s_q as f32,
+        scaled: u32::from(work.scaled),
+        pad: [0; 3],
     };
     let (samples, pairs_buf, params_buf, counts) =
         ctx.allocating("phase 1 sample buffers", invocations * 32, || {
@@ -337,6 +379,7 @@ fn dispatch(
             (2, &pairs_buf),
             (3, &samples),
             (4, &counts),
+            (13, work.scales),
         ],
     );
     let Pipeline::Compute(pipeline) = core.pipeline(work.key)? else {

@@ -124,7 +124,7 @@ impl GpuRenderer {
         isos: &Isovalues,
         params: &Params,
     ) -> Result<GpuSurfaces, GpuError> {
-        crate::phase1::run(&mut self.core, data, isos, params)
+        crate::phase1::run(&mut self.core, data, isos, params, &ihos_core::NoProgress)
     }
 
     /// Reads phase 1's samples back, in world coordinates (for checks against the CPU).
@@ -233,9 +233,9 @@ impl Backend for GpuRenderer {
         data: &GpuDataset,
         isos: &Isovalues,
         params: &Params,
-        _: &dyn Progress,
+        progress: &dyn Progress,
     ) -> Result<GpuSurfaces, GpuError> {
-        let surfaces = GpuRenderer::phase1(self, data, isos, params)?;
+        let surfaces = crate::phase1::run(&mut self.core, data, isos, params, progress)?;
         // A session times phase 1 apart from phase 2: wait for the device here.
         self.context()
             .device

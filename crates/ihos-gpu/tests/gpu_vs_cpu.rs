@@ -208,3 +208,57 @@ fn the_gpu_shades_a_hit_as_the_cpu_does() {
         assert!(worst <= 1, "{}: {worst} levels", data.dataset().source);
     }
 }
+
+/// FTLE on the GPU: the quads of its phase 1 have the CPU's total area (the scales are the
+/// core's, the samples the GPU's own: within 1%), and its frames at quads a third of the seed
+/// spacing have fewer holes than without, never more.
+#[test]
+fn ftle_sizes_the_gpus_quads_as_the_cpus() {
+    let Some(ctx) = ihos_testkit::gpu_context() else {
+        return;
+    };
+    let mut r = GpuRenderer::new(ctx);
+    let area = |s: &ihos_core::Samples| -> f64 {
+        let len = |v: [f64; 3]| dot(v, v).sqrt();
+        s.samples
+            .iter()
+            .map(|x| len(x.half_axes[0]) * len(x.half_axes[1]))
+            .sum()
+    };
+    for (ds, iso) in ihos_testkit::scenes().into_iter().take(2) {
+        let data = Arc::new(PreparedDataset::new(ds));
+        let name = data.dataset().source.clone();
+        let isos = Isovalues::new(vec![iso]).unwrap();
+        let params = |ftle| Params {
+            n_s: 216,
+            s_q: 0.3,
+            coverage: ihos_core::Coverage::Fixed,
+            ftle,
+            ..Params::default()
+        };
+        let cpu = ihos_cpu::phase1::run(&data, &isos, &params(true), &NoProgress);
+        let uploaded = r.upload(&data).unwrap();
+        let surfaces = r.phase1(&uploaded, &isos, &params(true)).unwrap();
+        let gpu = r.read_samples(&uploaded, &surfaces).unwrap();
+        let (a_cpu, a_gpu) = (area(&cpu), area(&gpu));
+        println!("{name}: FTLE quad area CPU {a_cpu:.4e}, GPU {a_gpu:.4e}");
+        assert!((a_cpu - a_gpu).abs() <= 0.01 * a_cpu, "{name}");
+        let camera = Camera::framing(data.bounds());
+        let reference = frame(ExactBackend, &data, iso, &camera, DepthMode::Exact);
+        let [without, with] = [false, true].map(|ftle| {
+            let (f, _) = ihos_testkit::frame_with(
+                &mut r,
+                &data,
+                iso,
+                &camera,
+                SIZE,
+                DepthMode::Quad,
+                &params(ftle),
+            );
+            metrics::compare(&f, &reference, data.diameter()).unwrap()
+        });
+        println!("{name}: GPU holes {without} → with FTLE {with}");
+        assert!(without.holes > 0.01, "{name}: {without}");
+        assert!(with.holes < 0.8 * without.holes, "{name}: {with}");
+    }
+}

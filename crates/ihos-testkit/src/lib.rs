@@ -21,7 +21,7 @@ use std::sync::Arc;
 
 use ihos_core::{
     Backend, Camera, DepthMode, Frame, Isovalues, NoProgress, Params, PreparedDataset,
-    RenderSession,
+    RenderReport, RenderSession,
 };
 
 /// One frame of `iso` on `backend` through a fresh render session: the paper's default
@@ -37,17 +37,25 @@ pub fn frame<B: Backend>(
     size: u32,
     depth: DepthMode,
 ) -> Frame {
+    frame_with(backend, data, iso, camera, size, depth, &Params::default()).0
+}
+
+/// [`frame`] with `params`, and the session's report.
+///
+/// # Panics
+/// When the backend fails (a test failure).
+pub fn frame_with<B: Backend>(
+    backend: B,
+    data: &Arc<PreparedDataset>,
+    iso: f64,
+    camera: &Camera,
+    size: u32,
+    depth: DepthMode,
+    params: &Params,
+) -> (Frame, RenderReport) {
     let isos = Isovalues::new(vec![iso]).expect("a finite isovalue");
     let mut session = RenderSession::new(backend, Arc::clone(data)).expect("an upload");
     session
-        .render(
-            &isos,
-            &Params::default(),
-            camera,
-            (size, size),
-            depth,
-            &NoProgress,
-        )
+        .render(&isos, params, camera, (size, size), depth, &NoProgress)
         .unwrap_or_else(|e| panic!("{e}"))
-        .0
 }

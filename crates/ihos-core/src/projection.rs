@@ -1,0 +1,61 @@
+//! Phase 1's seed projection (the paper's Section 3.3), the one definition both the CPU
+//! backend's phase 1 and the FTLE quad sizing ([`crate::ftle`]) follow (the GPU's
+//! `shaders/common/phase1.wgsl` implements the same steps with the same constants).
+
+use ihos_mesh::Cell;
+
+use crate::Params;
+use crate::constants::{INTEGRATION_MAX_STEP, PROJECTION_MAX_STEP, SEED_INSIDE_TOL};
+use crate::policy::integration_damping;
+
+/// One damped gradient-Newton step towards `f = iso` (Eq. 2 scaled by `damping`), at most
+/// `max_len` long in local units; `None` at a critical point (no direction to move in).
+fn gradient_step(
+    cell: &Cell,
+    iso: f64,
+    p: [f64; 3],
+    damping: f64,
+    max_len: f64,
+) -> Option<[f64; 3]> {
+    let (v, g) = cell.poly.value_grad(p);
+    let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+    if g2.is_nan() || g2 <= 0.0 || g2.is_infinite() {
+        return None;
+    }
+    let mut s = -(v - iso) / g2 * damping;
+    let len = s.abs() * g2.sqrt();
+    if len > max_len {
+        s *= max_len / len;
+    }
+    Some([0, 1, 2].map(|a| p[a] + s * g[a]))
+}
+
+/// Projects one seed (local coordinates, its lattice's spacing `h`) onto `f = iso` in `cell`:
+/// `n_i` damped steps of the Newton flow, each at most [`INTEGRATION_MAX_STEP`] spacings, then
+/// up to `n_N1` directional Newton steps of at most [`PROJECTION_MAX_STEP`] spacings, accepted
+/// once `|f − iso| ≤ tol`. `None` when it leaves the cell, meets a critical point or does not
+/// converge.
+pub fn project(
+    cell: &Cell,
+    iso: f64,
+    seed: [f64; 3],
+    h: f64,
+    params: &Params,
+    tol: f64,
+) -> Option<[f64; 3]> {
+    let mut p = seed;
+    let damping = integration_damping(params.n_i);
+    for _ in 0..params.n_i {
+        p = gradient_step(cell, iso, p, damping, INTEGRATION_MAX_STEP * h)?;
+    }
+    for _ in 0..params.n_n1 {
+        p = gradient_step(cell, iso, p, 1.0, PROJECTION_MAX_STEP * h)?;
+        if !cell.shape.contains(p, SEED_INSIDE_TOL) {
+            return None;
+        }
+        if (cell.poly.value(p) - iso).abs() <= tol {
+            return Some(p);
+        }
+    }
+    None
+}
