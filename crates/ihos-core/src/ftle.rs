@@ -113,7 +113,7 @@ pub fn separation(cell: &Cell, levels: &[f64], params: &Params, tol: f64, a_min:
 /// The levels of [`FTLE_LEVELS`] over the value range `range`: none for a constant cell.
 pub fn levels(range: [f64; 2]) -> Vec<f64> {
     let width = range[1] - range[0];
-    if !(width > 0.0) {
+    if width.is_nan() || width <= 0.0 {
         return Vec::new();
     }
     (0..FTLE_LEVELS)
@@ -128,7 +128,7 @@ fn same_sheet(cell: &Cell, x: [f64; 3], y: [f64; 3], a_min: f64) -> bool {
     let s = sub(y, x);
     let sw = cell.to_world.linear(s);
     let len = dot(sw, sw).sqrt();
-    if !(len > 0.0) {
+    if len == 0.0 {
         return true;
     }
     (0..SEGMENT_POINTS).all(|k| {
@@ -137,7 +137,7 @@ fn same_sheet(cell: &Cell, x: [f64; 3], y: [f64; 3], a_min: f64) -> bool {
         let gw = cell.world_gradient(g);
         let norm = dot(gw, gw).sqrt();
         // The directional derivative s·g is the same in local and world coordinates.
-        !(norm > 0.0) || dot(s, g).abs() <= a_min * len * norm
+        norm == 0.0 || dot(s, g).abs() <= a_min * len * norm
     })
 }
 

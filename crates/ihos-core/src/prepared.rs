@@ -89,6 +89,9 @@ fn conditioning_of(c: &ihos_mesh::Cell, range: [f64; 2]) -> Conditioning {
     }
 }
 
+/// FTLE's quad scales, by projection parameters and cell ([`PreparedDataset::quad_scales`]).
+type ScaleCache = Mutex<HashMap<(FtleKey, u32), Arc<[f32]>>>;
+
 /// Identifies a [`PreparedDataset`] for the life of the process: what a backend's uploaded
 /// data and surfaces are tagged with, so that surfaces of one dataset are never drawn with
 /// another's.
@@ -108,7 +111,7 @@ pub struct PreparedDataset {
     sampled: Vec<[f64; 2]>,
     conditioning: Vec<Conditioning>,
     monotone: Vec<bool>,
-    quad_scales: Mutex<HashMap<(FtleKey, u32), Arc<[f32]>>>,
+    quad_scales: ScaleCache,
     id: DatasetId,
 }
 
