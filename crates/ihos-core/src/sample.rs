@@ -60,9 +60,12 @@ pub fn seed_grid(shape: Shape, n_s: u32) -> (Vec<[f64; 3]>, f64) {
     (points.into_iter().map(|(_, p)| p).collect(), h)
 }
 
-/// [`seed_grid`]'s points in its order, each with its integer position `[a, b, c]` on the
-/// lattice (the neighbours of FTLE's separation, [`crate::ftle`]), and the spacing.
-pub(crate) fn lattice(shape: Shape, n_s: u32) -> (Vec<([usize; 3], [f64; 3])>, f64) {
+/// A lattice point: its integer position `[a, b, c]` on the lattice and its local coordinates.
+pub(crate) type LatticePoint = ([usize; 3], [f64; 3]);
+
+/// [`seed_grid`]'s points in its order, each with its integer position (the neighbours of
+/// FTLE's separation, [`crate::ftle`]), and the spacing.
+pub(crate) fn lattice(shape: Shape, n_s: u32) -> (Vec<LatticePoint>, f64) {
     let k = lattice_side(shape, n_s);
     let h = 2.0 / (k - 1) as f64;
     let mut out = Vec::new();
