@@ -108,6 +108,11 @@ pub struct RenderArgs {
     /// Seed placement of phase 1.
     #[arg(long, value_enum, default_value = "adaptive")]
     coverage: CoverageChoice,
+    /// FTLE quad sizing (the paper's Section 4.2): each lattice seed's quad enlarged by how
+    /// far its neighbours land from it on the surface over the cell's isolevels (computed
+    /// once per cell, then reused). Fewer holes at small --sq, more fragments.
+    #[arg(long)]
+    ftle: bool,
     /// Depth test of the iHOS method.
     #[arg(long, value_enum, default_value = "quad")]
     depth: Depth,
@@ -195,6 +200,7 @@ fn params(a: &RenderArgs) -> Result<Params, String> {
         CoverageChoice::Adaptive => Coverage::Adaptive,
         CoverageChoice::Fixed => Coverage::Fixed,
     };
+    p.ftle = a.ftle;
     // The flags are the paper's names (--ns is n_s, …), which the message uses.
     p.validate()?;
     Ok(p)
@@ -307,10 +313,14 @@ fn summary(method: Method, r: &RenderReport, size: (u32, u32), gpu: bool) -> Str
             } else {
                 String::new()
             };
+            // Overdraw: fragments refined per pixel hit.
             let fragments = r
                 .phase2
                 .fragments
-                .map(|f| format!("{f} fragments, "))
+                .map(|f| {
+                    let per = f as f64 / hits.max(1) as f64;
+                    format!("{f} fragments ({per:.1} per pixel hit), ")
+                })
                 .unwrap_or_default();
             format!(
                 "{} seeds, {} samples, {upload}phase 1 {:.2?}, phase 2 {:.2?} ({w}x{h}, {fragments}{hits} pixels hit)",

@@ -1,11 +1,12 @@
 //! `ihos sweep`: what accuracy costs in time, measured. One dataset, one isovalue, one camera;
 //! a grid of methods and settings — iHOS around the paper's defaults (one parameter varied at a
-//! time: s_q, n_s, n_N2, ε2, the depth test, the coverage) on the CPU and on the GPU when an
-//! adapter is found, the exact renderer, the certified method, the linearised baseline at
-//! several K — each timed
-//! (phase 1 + phase 2 from a fresh session, the median of `--reps` runs after a warm-up) and
-//! compared with the exact frame. Writes `sweep.csv`, `sweep.md` (the Pareto-optimal rows
-//! marked) and `pareto.png` (the error's 99th percentile against time, log scales).
+//! time: s_q, n_s, n_N2, ε2, the depth test, the coverage, FTLE quad sizing at small quads) on
+//! the CPU and on the GPU when an adapter is found, the exact renderer, the certified method,
+//! the linearised baseline at several K — each timed (phase 1 + phase 2 from a fresh session,
+//! the median of `--reps` runs after a warm-up whose phase 1, with the one-off costs a
+//! dataset keeps — FTLE's quad sizes, GPU pipelines —, is reported too) and compared with the
+//! exact frame. Writes `sweep.csv`, `sweep.md` (the Pareto-optimal rows marked) and
+//! `pareto.png` (the error's 99th percentile against time, log scales).
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -118,6 +119,24 @@ fn grid(quick: bool, gpu: bool) -> Vec<Method> {
         coverage: Coverage::Fixed,
         ..base
     });
+    // FTLE quad sizing at the smaller quads it is for, with either coverage (fixed: the
+    // paper's configuration).
+    let ftle_s_q = s_qs[0];
+    for coverage in [Coverage::Adaptive, Coverage::Fixed] {
+        vary(Params {
+            ftle: true,
+            s_q: ftle_s_q,
+            coverage,
+            ..base
+        });
+    }
+    if !quick {
+        vary(Params {
+            coverage: Coverage::Fixed,
+            s_q: ftle_s_q,
+            ..base
+        });
+    }
     variants.push((base, DepthMode::Exact));
     let mut out = Vec::new();
     for on_gpu in [false, true] {
@@ -140,6 +159,9 @@ fn grid(quick: bool, gpu: bool) -> Vec<Method> {
 /// What one setting cost and got wrong.
 struct Row {
     method: Method,
+    /// Phase 1 of the warm-up run: with what a dataset computes once (FTLE's quad sizes where
+    /// no earlier row computed them for the same projection; the GPU's pipelines).
+    first_phase1: Duration,
     phase1: Duration,
     phase2: Duration,
     metrics: Metrics,
@@ -267,7 +289,7 @@ fn mark_pareto(rows: &mut [Row]) {
 }
 
 /// The CSV columns, in order.
-const COLUMNS: [&str; 22] = [
+const COLUMNS: [&str; 24] = [
     "method",
     "backend",
     "n_s",
@@ -276,10 +298,12 @@ const COLUMNS: [&str; 22] = [
     "eps2",
     "depth",
     "coverage",
+    "ftle",
     "subdiv",
     "time_s",
     "phase1_s",
     "phase2_s",
+    "first_phase1_s",
     "holes_pct",
     "false_hits_pct",
     "wrong_pct",
@@ -293,7 +317,7 @@ const COLUMNS: [&str; 22] = [
 ];
 
 /// The settings columns of a row (empty where the method has no such setting).
-fn settings(m: &Method) -> [String; 7] {
+fn settings(m: &Method) -> [String; 8] {
     match m {
         Method::Ihos { params, depth, .. } => [
             params.n_s.to_string(),
@@ -302,12 +326,13 @@ fn settings(m: &Method) -> [String; 7] {
             format!("{:e}", params.eps2),
             format!("{depth:?}").to_lowercase(),
             format!("{:?}", params.coverage).to_lowercase(),
+            params.ftle.to_string(),
             String::new(),
         ],
         Method::Exact | Method::Certified => Default::default(),
         Method::Linear(k) => {
-            let mut s: [String; 7] = Default::default();
-            s[6] = k.to_string();
+            let mut s: [String; 8] = Default::default();
+            s[7] = k.to_string();
             s
         }
     }
@@ -323,6 +348,7 @@ fn cells(r: &Row) -> Vec<String> {
         format!("{:.6}", r.time().as_secs_f64()),
         format!("{:.6}", r.phase1.as_secs_f64()),
         format!("{:.6}", r.phase2.as_secs_f64()),
+        format!("{:.6}", r.first_phase1.as_secs_f64()),
         format!("{:.4}", 100.0 * m.holes),
         format!("{:.4}", 100.0 * m.false_hits),
         format!("{:.4}", r.wrong_pct),
@@ -346,17 +372,24 @@ fn markdown(rows: &[Row], title: &str) -> String {
          the depth error (of the scene diameter), a hole or a false hit counting 1. Wrong \
          pixels: holes, false hits and hits off by more than {OFF:e} of the diameter. ★: on \
          the Pareto front of time against error p99 (no other row is both faster and more \
-         accurate).\n\n\
-         | | method | backend | settings | time | phase 1 | phase 2 | error p99 | holes | false hits | wrong | depth median / p99 / max | normal p99 | PSNR |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
+         accurate). First phase 1: the warm-up's, with the one-off costs the dataset then \
+         keeps (FTLE's quad sizes, GPU pipelines).\n\n\
+         | | method | backend | settings | time | phase 1 | phase 2 | first phase 1 | error p99 | holes | false hits | wrong | depth median / p99 / max | normal p99 | PSNR |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
     );
     for r in order {
         let (m, b) = r.method.names();
         let set = settings(&r.method);
         let setting = match r.method {
-            Method::Ihos { .. } => format!(
-                "n_s {}, s_q {}, n_N2 {}, ε2 {}, {} depth, {}",
-                set[0], set[1], set[2], set[3], set[4], set[5]
+            Method::Ihos { params, .. } => format!(
+                "n_s {}, s_q {}, n_N2 {}, ε2 {}, {} depth, {}{}",
+                set[0],
+                set[1],
+                set[2],
+                set[3],
+                set[4],
+                set[5],
+                if params.ftle { ", FTLE" } else { "" }
             ),
             Method::Exact | Method::Certified => String::new(),
             Method::Linear(k) => format!("K = {k}"),
@@ -364,11 +397,12 @@ fn markdown(rows: &[Row], title: &str) -> String {
         let x = &r.metrics;
         let _ = writeln!(
             s,
-            "| {} | {m} | {b} | {setting} | {:.3} s | {:.3} s | {:.3} s | {:.1e} | {:.3}% | {:.3}% | {:.3}% | {:.1e} / {:.1e} / {:.1e} | {:.2}° | {:.1} dB |",
+            "| {} | {m} | {b} | {setting} | {:.3} s | {:.3} s | {:.3} s | {:.3} s | {:.1e} | {:.3}% | {:.3}% | {:.3}% | {:.1e} / {:.1e} / {:.1e} | {:.2}° | {:.1} dB |",
             if r.pareto { "★" } else { "" },
             r.time().as_secs_f64(),
             r.phase1.as_secs_f64(),
             r.phase2.as_secs_f64(),
+            r.first_phase1.as_secs_f64(),
             r.error_p99,
             100.0 * x.holes,
             100.0 * x.false_hits,
@@ -433,7 +467,8 @@ pub fn run(args: SweepArgs) -> Result<(), String> {
     let mut rows = Vec::new();
     for method in methods {
         bar.set_message(method.series());
-        once(&method, &view, gpu.as_ref())?; // warm-up (and GPU pipelines)
+        // The warm-up pays the one-off costs: GPU pipelines, FTLE's quad sizes.
+        let (_, first_phase1, _) = once(&method, &view, gpu.as_ref())?;
         let (mut p1, mut p2, mut frame) = (Vec::new(), Vec::new(), None);
         for _ in 0..reps {
             let (f, a, b) = once(&method, &view, gpu.as_ref())?;
@@ -444,6 +479,7 @@ pub fn run(args: SweepArgs) -> Result<(), String> {
         let frame = frame.expect("at least one repetition");
         rows.push(Row {
             method,
+            first_phase1,
             phase1: median(p1),
             phase2: median(p2),
             metrics: metrics::compare(&frame, &reference, data.diameter())

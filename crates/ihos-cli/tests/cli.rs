@@ -266,6 +266,56 @@ fn render_reference_prints_metrics_and_writes_the_error_image() {
 }
 
 #[test]
+fn render_ftle_reports_fewer_holes_for_more_fragments() {
+    let dir = std::env::temp_dir().join(format!("ihos-ftle-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let png = dir.join("f.png").display().to_string();
+    // Holes (percent) and fragments of one run, read from what it prints.
+    let run = |ftle: bool| -> (f64, u64) {
+        let mut args = vec![
+            "render",
+            "--builtin",
+            "tangle",
+            "--iso",
+            "0",
+            "--size",
+            "64x64",
+            "--ns",
+            "216",
+            "--sq",
+            "0.3",
+            "--coverage",
+            "fixed",
+            "--backend",
+            "cpu",
+            "--reference",
+            "-o",
+            &png,
+        ];
+        if ftle {
+            args.push("--ftle");
+        }
+        let (ok, out, err) = ihos(&args);
+        assert!(ok, "{err}");
+        let after = |key: &str| -> &str {
+            let at = out.find(key).unwrap_or_else(|| panic!("no {key:?}: {out}"));
+            out[..at].rsplit([' ', '(']).next().unwrap()
+        };
+        assert!(out.contains("per pixel hit"), "{out}");
+        let holes = after("%, false hits").parse().unwrap();
+        let fragments = after(" fragments").parse().unwrap();
+        (holes, fragments)
+    };
+    let (without, with) = (run(false), run(true));
+    assert!(with.0 < without.0, "holes {without:?} → {with:?} with FTLE");
+    assert!(
+        with.1 > without.1,
+        "fragments {without:?} → {with:?} with FTLE"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn render_linear_cuts_the_active_cells_and_measures_against_the_reference() {
     let dir = std::env::temp_dir().join(format!("ihos-linear-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -526,10 +576,12 @@ fn sweep_measures_every_method_and_writes_the_table_and_the_plot() {
         "eps2",
         "depth",
         "coverage",
+        "ftle",
         "subdiv",
         "time_s",
         "phase1_s",
         "phase2_s",
+        "first_phase1_s",
         "holes_pct",
         "false_hits_pct",
         "depth_median",
@@ -548,6 +600,7 @@ fn sweep_measures_every_method_and_writes_the_table_and_the_plot() {
             "{method}: {csv}"
         );
     }
+    assert!(rows.iter().any(|r| r[col("ftle")] == "true"), "{csv}");
     for r in &rows {
         let t: f64 = r[col("time_s")].parse().unwrap();
         assert!(t > 0.0 && t.is_finite(), "{r:?}");
@@ -561,6 +614,7 @@ fn sweep_measures_every_method_and_writes_the_table_and_the_plot() {
                     && r[col("s_q")] == "1.5"
                     && r[col("depth")] == "quad"
                     && r[col("coverage")] == "adaptive"
+                    && r[col("ftle")] == "false"
             })
             .unwrap_or_else(|| panic!("no n_s = {n_s} row: {csv}"))[col("phase1_s")]
         .parse()
