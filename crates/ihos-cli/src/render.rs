@@ -319,7 +319,12 @@ fn summary(method: Method, r: &RenderReport, size: (u32, u32), gpu: bool) -> Str
                 .fragments
                 .map(|f| {
                     let per = f as f64 / hits.max(1) as f64;
-                    format!("{f} fragments ({per:.1} per pixel hit), ")
+                    let refined = r
+                        .phase2
+                        .refined
+                        .map(|n| format!(", {n} refined"))
+                        .unwrap_or_default();
+                    format!("{f} fragments ({per:.1} per pixel hit{refined}), ")
                 })
                 .unwrap_or_default();
             format!(

@@ -43,8 +43,11 @@ pub struct Phase1Stats {
 pub struct Phase2Stats {
     /// Quads drawn.
     pub quads: u64,
-    /// Fragments (pixels covered by quads) refined, where the backend counts them.
+    /// Fragments (pixels covered by quads: the overdraw), where the backend counts them.
     pub fragments: Option<u64>,
+    /// Fragments refined by Newton's method, where the backend counts them (the CPU refines
+    /// a pixel's fragments front to back only until one is accepted).
+    pub refined: Option<u64>,
     /// Pixels showing a surface.
     pub hits: usize,
     /// Pixels the certified method could not verify and drew by exact root isolation (its

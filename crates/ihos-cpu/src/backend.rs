@@ -29,14 +29,16 @@ fn same_dataset(dataset: DatasetId, data: &PreparedDataset) -> Result<(), CpuErr
     }
 }
 
-/// A frame with its phase-2 counts: `quads` drawn, `fragments` refined, its hit pixels.
-fn drawn(frame: Frame, quads: u64, fragments: Option<u64>) -> (Frame, Phase2Stats) {
+/// A frame with its phase-2 counts: `quads` drawn, the phase-2 pass's fragments and
+/// refinements where it ran one, its hit pixels.
+fn drawn(frame: Frame, quads: u64, pass: Option<crate::phase2::Stats>) -> (Frame, Phase2Stats) {
     let hits = frame.hits();
     (
         frame,
         Phase2Stats {
             quads,
-            fragments,
+            fragments: pass.map(|s| s.fragments),
+            refined: pass.map(|s| s.refined),
             hits,
             fallback: None,
         },
@@ -115,7 +117,7 @@ impl Backend for CpuBackend {
         Ok(drawn(
             frame,
             surfaces.samples.samples.len() as u64,
-            Some(stats.fragments),
+            Some(stats),
         ))
     }
 }

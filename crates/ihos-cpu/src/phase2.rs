@@ -5,7 +5,11 @@
 //! converged (`|f − iso| ≤ ε2` of the field's range and the next Newton step shorter than
 //! `CONVERGED_STEP`, or a sign change that close), lies inside the cell and its gradient is
 //! within the angle threshold of the sample's normal (else it jumped to another sheet). Tiles
-//! of the image run in parallel; within a tile, samples are taken cell by cell front to back.
+//! of the image run in parallel. Visibility comes before refinement: a tile first collects
+//! every quad's fragments (a ray–plane test each), then refines each pixel's fragments in
+//! quad-depth order only until the pixel is decided (see `Pass::tile`) — the quad-depth image
+//! of the paper's depth test, at about one refinement per covered pixel instead of one per
+//! fragment.
 
 use ihos_core::constants::{
     CONVERGED_STEP, FRAGMENT_INSIDE_TOL, GRAZING_COS, MULTIPLE_ROOT_RATIO, MULTIPLE_ROOT_STEPS,
@@ -13,7 +17,7 @@ use ihos_core::constants::{
 use ihos_core::policy::field_tolerance;
 use ihos_core::shade::{BACKGROUND, palette_color, shade};
 use ihos_core::vec3::{add_scaled, dot, normalize, sub};
-use ihos_core::{Camera, CoreError, DepthMode, Frame, Isovalues, Params, Sample, Samples};
+use ihos_core::{Camera, CoreError, DepthMode, Frame, Isovalues, Params, Ray, Sample, Samples};
 use ihos_mesh::Dataset;
 use ihos_poly::Poly;
 use rayon::prelude::*;
@@ -21,9 +25,12 @@ use rayon::prelude::*;
 /// Work counts of a phase-2 pass.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Stats {
-    /// Fragments (pixels covered by quads) examined.
+    /// Fragments: pixels covered by quads (the overdraw), each tested against its quad.
     pub fragments: u64,
-    /// Fragments that converged and passed every test.
+    /// Fragments refined by Newton's method (in quad-depth order per pixel, until the pixel
+    /// is decided).
+    pub refined: u64,
+    /// Pixels given a hit.
     pub accepted: u64,
 }
 
@@ -113,12 +120,255 @@ type TileResult = (Vec<(u32, Best)>, Stats);
 /// One pixel's best fragment so far.
 #[derive(Clone, Copy)]
 struct Best {
-    test_depth: f64,
     t: f64,
     normal: [f64; 3],
     cell: u32,
     surface: u8,
     dir: [f64; 3],
+}
+
+/// A quad's fragment: the tile pixel it covers, the depth along that pixel's ray where the ray
+/// meets the quad, and the sample (its index in the front-to-back order).
+#[derive(Clone, Copy)]
+struct Fragment {
+    slot: u32,
+    sample: u32,
+    t_quad: f64,
+}
+
+/// What phase 2 shares across tiles: the frame's camera and size, the sample order and the
+/// per-fragment tests' thresholds.
+struct Pass<'a> {
+    ds: &'a Dataset,
+    isos: &'a Isovalues,
+    camera: &'a Camera,
+    size: (u32, u32),
+    order: Vec<&'a Sample>,
+    n_n2: u32,
+    tol: f64,
+    cos_max: f64,
+    depth: DepthMode,
+}
+
+/// The screen rectangle `[x0, y0, x1, y1)` a quad covers in a `width × height` frame, or `None`
+/// when a corner is behind the camera or the quad is off screen.
+fn screen_rect(s: &Sample, camera: &Camera, width: u32, height: u32) -> Option<[u32; 4]> {
+    let [t1, t2] = s.half_axes;
+    let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+        .map(|(a, b)| [0, 1, 2].map(|i| s.position[i] + a * t1[i] + b * t2[i]));
+    let px = corners
+        .iter()
+        .map(|&c| camera.project(c, width, height))
+        .collect::<Option<Vec<_>>>()?;
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for p in &px {
+        (x0, x1, y0, y1) = (x0.min(p[0]), x1.max(p[0]), y0.min(p[1]), y1.max(p[1]));
+    }
+    if x1 < 0.0 || y1 < 0.0 || x0 >= f64::from(width) || y0 >= f64::from(height) {
+        return None;
+    }
+    Some([
+        x0.floor().max(0.0) as u32,
+        y0.floor().max(0.0) as u32,
+        (x1.ceil() as u32).min(width),
+        (y1.ceil() as u32).min(height),
+    ])
+}
+
+/// How many of a pixel's fragments are brought to the front one by one (a scan for the
+/// nearest each) before the rest is sorted: most pixels are decided by their first fragment
+/// or two, and sorting them all cost more than refining.
+const SCANNED: usize = 4;
+
+/// Puts the `k`-th nearest of a pixel's fragments (by quad depth; ties: the cell order) at
+/// `group[k]`, where `group[..k]` holds the `k` nearest in order: by a scan for the nearest of
+/// the rest for the first [`SCANNED`], by sorting the rest at the next.
+fn nearest_to_front(group: &mut [Fragment], k: usize) {
+    let key = |f: &Fragment| (f.t_quad, f.sample);
+    let order = |a: &Fragment, b: &Fragment| {
+        let (ka, kb) = (key(a), key(b));
+        ka.0.total_cmp(&kb.0).then(ka.1.cmp(&kb.1))
+    };
+    if k < SCANNED {
+        let nearest = (k..group.len())
+            .min_by(|&a, &b| order(&group[a], &group[b]))
+            .unwrap_or(k);
+        group.swap(k, nearest);
+    } else if k == SCANNED {
+        group[k..].sort_unstable_by(order);
+    }
+}
+
+/// Where `ray` meets the quad of `s` (`r1`, `r2` its half-axes' squared lengths), or `None`
+/// where it misses it, grazes it, or meets it behind the eye. A quad point `q` is inside when
+/// `|q·tᵢ| ≤ |tᵢ|²` for both half-axes.
+fn quad_depth(s: &Sample, ray: &Ray, r1: f64, r2: f64) -> Option<f64> {
+    let dn = dot(ray.dir, s.normal);
+    if dn.abs() < GRAZING_COS {
+        return None; // the ray grazes the quad
+    }
+    let t_quad = dot(sub(s.position, ray.origin), s.normal) / dn;
+    let q = sub(add_scaled(ray.origin, t_quad, ray.dir), s.position);
+    let [t1, t2] = s.half_axes;
+    (t_quad > 0.0 && dot(q, t1).abs() <= r1 && dot(q, t2).abs() <= r2).then_some(t_quad)
+}
+
+impl<'a> Pass<'a> {
+    /// The pass of `samples` (of `ds` and `isos`): samples ordered cell by cell front to back
+    /// (the paper's order; it breaks quad-depth ties).
+    fn new(
+        ds: &'a Dataset,
+        samples: &'a Samples,
+        isos: &'a Isovalues,
+        camera: &'a Camera,
+        size: (u32, u32),
+        params: &Params,
+        depth: DepthMode,
+    ) -> Self {
+        let mut order: Vec<&Sample> = samples.samples.iter().collect();
+        let dist = |s: &Sample| {
+            let c = sub(ds.cells[s.cell as usize].to_world.b, camera.eye);
+            dot(c, c)
+        };
+        order.sort_by(|a, b| dist(a).total_cmp(&dist(b)).then(a.cell.cmp(&b.cell)));
+        Self {
+            ds,
+            isos,
+            camera,
+            size,
+            order,
+            n_n2: params.n_n2,
+            tol: field_tolerance(params.eps2, ds.field_range),
+            cos_max: params.max_angle_deg.to_radians().cos(),
+            depth,
+        }
+    }
+
+    /// The refined hit of one fragment, or `None` where it fails a test: Newton along the ray
+    /// (Eq. 3) in local coordinates from the quad point (so that no large local coordinate
+    /// cancels, as on the GPU), converged, in front of the eye, inside the cell, its gradient
+    /// within the angle threshold of the sample's normal (else it jumped to another sheet).
+    fn refine(&self, f: &Fragment, ray: &Ray) -> Option<Best> {
+        let s = self.order[f.sample as usize];
+        let cell = &self.ds.cells[s.cell as usize];
+        let iso = self.isos.values()[usize::from(s.surface)];
+        let p0 = cell
+            .to_local
+            .apply(add_scaled(ray.origin, f.t_quad, ray.dir));
+        let d = cell.to_local.linear(ray.dir);
+        let (u, g) = refine(&cell.poly, p0, d, iso, self.n_n2, self.tol)?;
+        let t = f.t_quad + u;
+        if !t.is_finite()
+            || t <= 0.0
+            || !cell
+                .shape
+                .contains(add_scaled(p0, u, d), FRAGMENT_INSIDE_TOL)
+        {
+            return None;
+        }
+        let normal = normalize(cell.world_gradient(g));
+        let c = dot(normal, s.normal);
+        if c.is_nan() || c < self.cos_max {
+            return None;
+        }
+        Some(Best {
+            t,
+            normal,
+            cell: s.cell,
+            surface: s.surface,
+            dir: ray.dir,
+        })
+    }
+
+    /// One tile: every quad's fragments in it first (the ray–quad test only), then, pixel by
+    /// pixel, the fragments in quad-depth order, refined until the pixel is decided — with
+    /// quad depth (the paper's) the first that passes every test wins, so a pixel costs one
+    /// refinement where its front quad's fragment converges; with exact depth the nearest hit
+    /// wins, and refinement stops at the first fragment whose quad lies farther behind the
+    /// best hit than its own half-diagonal (a refinement that moves back farther than its
+    /// quad's size has left its sample's sheet).
+    fn tile(&self, tile: usize, list: &[(u32, [u32; 4])], tx: u32) -> TileResult {
+        let (width, height) = self.size;
+        let (bx, by) = (tile as u32 % tx, tile as u32 / tx);
+        let (ox, oy) = (bx * TILE, by * TILE);
+        let (tw, th) = (TILE.min(width - ox), TILE.min(height - oy));
+        let rays: Vec<Ray> = (0..th)
+            .flat_map(|y| (0..tw).map(move |x| (ox + x, oy + y)))
+            .map(|(x, y)| self.camera.ray(x, y, width, height))
+            .collect();
+        let mut fragments = Vec::new();
+        for &(k, rect) in list {
+            let s = self.order[k as usize];
+            let [t1, t2] = s.half_axes;
+            let (r1, r2) = (dot(t1, t1), dot(t2, t2));
+            for y in rect[1].max(oy)..rect[3].min(oy + th) {
+                for x in rect[0].max(ox)..rect[2].min(ox + tw) {
+                    let slot = (y - oy) * tw + (x - ox);
+                    let Some(t_quad) = quad_depth(s, &rays[slot as usize], r1, r2) else {
+                        continue;
+                    };
+                    fragments.push(Fragment {
+                        slot,
+                        sample: k,
+                        t_quad,
+                    });
+                }
+            }
+        }
+        let mut stats = Stats {
+            fragments: fragments.len() as u64,
+            ..Stats::default()
+        };
+        // The fragments of each pixel together (a counting sort by pixel, in quad order).
+        let n = (tw * th) as usize;
+        let mut start = vec![0usize; n + 1];
+        for f in &fragments {
+            start[f.slot as usize + 1] += 1;
+        }
+        for i in 0..n {
+            start[i + 1] += start[i];
+        }
+        let mut grouped = fragments.clone();
+        let mut next = start.clone();
+        for f in &fragments {
+            grouped[next[f.slot as usize]] = *f;
+            next[f.slot as usize] += 1;
+        }
+        let mut pixels = Vec::new();
+        for slot in 0..n {
+            let group = &mut grouped[start[slot]..start[slot + 1]];
+            let ray = &rays[slot];
+            let mut best: Option<Best> = None;
+            for k in 0..group.len() {
+                nearest_to_front(group, k);
+                let f = group[k];
+                if let Some(b) = best {
+                    let [t1, t2] = self.order[f.sample as usize].half_axes;
+                    let reach = (dot(t1, t1) + dot(t2, t2)).sqrt();
+                    if self.depth == DepthMode::Quad || f.t_quad - reach > b.t {
+                        break;
+                    }
+                }
+                stats.refined += 1;
+                let Some(hit) = self.refine(&f, ray) else {
+                    continue;
+                };
+                if best.is_none_or(|b| hit.t < b.t) {
+                    best = Some(hit);
+                }
+            }
+            if let Some(b) = best {
+                stats.accepted += 1;
+                pixels.push(((oy + slot as u32 / tw) * width + ox + slot as u32 % tw, b));
+            }
+        }
+        (pixels, stats)
+    }
 }
 
 /// Renders the samples of phase 1 (of `ds` and `isos`).
@@ -135,49 +385,14 @@ pub fn render(
     depth: DepthMode,
 ) -> Result<(Frame, Stats), CoreError> {
     let mut frame = Frame::new(width, height, BACKGROUND)?;
-    let tol = field_tolerance(params.eps2, ds.field_range);
-    let cos_max = params.max_angle_deg.to_radians().cos();
-    // Cells front to back (the paper's order), samples grouped by cell.
-    let mut order: Vec<&Sample> = samples.samples.iter().collect();
-    let eye = camera.eye;
-    let dist = |s: &Sample| {
-        let c = sub(ds.cells[s.cell as usize].to_world.b, eye);
-        dot(c, c)
-    };
-    order.sort_by(|a, b| dist(a).total_cmp(&dist(b)).then(a.cell.cmp(&b.cell)));
+    let pass = Pass::new(ds, samples, isos, camera, (width, height), params, depth);
     // Bin every quad's screen rectangle into tiles.
     let (tx, ty) = (width.div_ceil(TILE), height.div_ceil(TILE));
     let mut bins: Vec<Vec<(u32, [u32; 4])>> = vec![Vec::new(); (tx * ty) as usize];
-    for (k, s) in order.iter().enumerate() {
-        let [t1, t2] = s.half_axes;
-        let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
-            .map(|(a, b)| [0, 1, 2].map(|i| s.position[i] + a * t1[i] + b * t2[i]));
-        let Some(px) = corners
-            .iter()
-            .map(|&c| camera.project(c, width, height))
-            .collect::<Option<Vec<_>>>()
-        else {
+    for (k, s) in pass.order.iter().enumerate() {
+        let Some(rect) = screen_rect(s, camera, width, height) else {
             continue;
         };
-        let (x0, x1) = px
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
-                (l.min(p[0]), h.max(p[0]))
-            });
-        let (y0, y1) = px
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
-                (l.min(p[1]), h.max(p[1]))
-            });
-        if x1 < 0.0 || y1 < 0.0 || x0 >= f64::from(width) || y0 >= f64::from(height) {
-            continue;
-        }
-        let rect = [
-            x0.floor().max(0.0) as u32,
-            y0.floor().max(0.0) as u32,
-            (x1.ceil() as u32).min(width),
-            (y1.ceil() as u32).min(height),
-        ];
         for by in rect[1] / TILE..rect[3].div_ceil(TILE).min(ty) {
             for bx in rect[0] / TILE..rect[2].div_ceil(TILE).min(tx) {
                 bins[(by * tx + bx) as usize].push((k as u32, rect));
@@ -187,91 +402,12 @@ pub fn render(
     let tiles: Vec<TileResult> = bins
         .par_iter()
         .enumerate()
-        .map(|(tile, list)| {
-            let (bx, by) = (tile as u32 % tx, tile as u32 / tx);
-            let (ox, oy) = (bx * TILE, by * TILE);
-            let (tw, th) = (TILE.min(width - ox), TILE.min(height - oy));
-            let mut best: Vec<Option<Best>> = vec![None; (tw * th) as usize];
-            let mut stats = Stats::default();
-            for &(k, rect) in list {
-                let s = order[k as usize];
-                let cell = &ds.cells[s.cell as usize];
-                let iso = isos.values()[usize::from(s.surface)];
-                let [t1, t2] = s.half_axes;
-                // A quad point q is inside when |q·tᵢ| ≤ |tᵢ|² for both half-axes.
-                let (r1, r2) = (dot(t1, t1), dot(t2, t2));
-                for y in rect[1].max(oy)..rect[3].min(oy + th) {
-                    for x in rect[0].max(ox)..rect[2].min(ox + tw) {
-                        let ray = camera.ray(x, y, width, height);
-                        let dn = dot(ray.dir, s.normal);
-                        if dn.abs() < GRAZING_COS {
-                            continue; // the ray grazes the quad
-                        }
-                        let rel = [0, 1, 2].map(|i| s.position[i] - ray.origin[i]);
-                        let t_quad = dot(rel, s.normal) / dn;
-                        let q =
-                            [0, 1, 2].map(|i| ray.origin[i] + t_quad * ray.dir[i] - s.position[i]);
-                        if t_quad <= 0.0 || dot(q, t1).abs() > r1 || dot(q, t2).abs() > r2 {
-                            continue;
-                        }
-                        let slot = ((y - oy) * tw + (x - ox)) as usize;
-                        if depth == DepthMode::Quad
-                            && best[slot].is_some_and(|b| b.test_depth <= t_quad)
-                        {
-                            continue; // early depth rejection
-                        }
-                        stats.fragments += 1;
-                        // Directional Newton along the ray (Eq. 3), in local coordinates,
-                        // parametrised from the quad point so that no large local coordinate
-                        // cancels (as the GPU does).
-                        let p0 = cell.to_local.apply(add_scaled(ray.origin, t_quad, ray.dir));
-                        let d = cell.to_local.linear(ray.dir);
-                        let Some((u, g)) = refine(&cell.poly, p0, d, iso, params.n_n2, tol) else {
-                            continue;
-                        };
-                        let t = t_quad + u;
-                        if !t.is_finite()
-                            || t <= 0.0
-                            || !cell
-                                .shape
-                                .contains(add_scaled(p0, u, d), FRAGMENT_INSIDE_TOL)
-                        {
-                            continue;
-                        }
-                        let gw = normalize(cell.world_gradient(g));
-                        let c = dot(gw, s.normal);
-                        if c.is_nan() || c < cos_max {
-                            continue; // jumped to another sheet (or a critical point)
-                        }
-                        let test_depth = if depth == DepthMode::Quad { t_quad } else { t };
-                        if best[slot].is_some_and(|b| b.test_depth <= test_depth) {
-                            continue;
-                        }
-                        stats.accepted += 1;
-                        best[slot] = Some(Best {
-                            test_depth,
-                            t,
-                            normal: gw,
-                            cell: s.cell,
-                            surface: s.surface,
-                            dir: ray.dir,
-                        });
-                    }
-                }
-            }
-            let pixels = best
-                .into_iter()
-                .enumerate()
-                .filter_map(|(i, b)| {
-                    b.map(|b| ((oy + i as u32 / tw) * width + ox + i as u32 % tw, b))
-                })
-                .collect();
-            (pixels, stats)
-        })
+        .map(|(tile, list)| pass.tile(tile, list, tx))
         .collect();
     let mut stats = Stats::default();
     for (pixels, st) in tiles {
         stats.fragments += st.fragments;
+        stats.refined += st.refined;
         stats.accepted += st.accepted;
         for (i, b) in pixels {
             let i = i as usize;
@@ -293,7 +429,90 @@ pub fn render(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use ihos_core::{NoProgress, PreparedDataset};
     use ihos_poly::Family;
+
+    /// Every fragment refined, in the paper's order, the accepted one of least test depth
+    /// winning each pixel (the quad's, or the hit's): what refining front to back until the
+    /// pixel is decided must reproduce.
+    fn refine_everything(pass: &Pass<'_>) -> Vec<Option<(f64, Best)>> {
+        let (width, height) = pass.size;
+        let mut best: Vec<Option<(f64, Best)>> = vec![None; (width * height) as usize];
+        for (k, s) in pass.order.iter().enumerate() {
+            let Some(rect) = screen_rect(s, pass.camera, width, height) else {
+                continue;
+            };
+            let [t1, t2] = s.half_axes;
+            let (r1, r2) = (dot(t1, t1), dot(t2, t2));
+            for y in rect[1]..rect[3] {
+                for x in rect[0]..rect[2] {
+                    let ray = pass.camera.ray(x, y, width, height);
+                    let Some(t_quad) = quad_depth(s, &ray, r1, r2) else {
+                        continue;
+                    };
+                    let f = Fragment {
+                        slot: 0,
+                        sample: k as u32,
+                        t_quad,
+                    };
+                    let Some(hit) = pass.refine(&f, &ray) else {
+                        continue;
+                    };
+                    let test = if pass.depth == DepthMode::Quad {
+                        t_quad
+                    } else {
+                        hit.t
+                    };
+                    let slot = &mut best[(y * width + x) as usize];
+                    if slot.is_none_or(|(d, _)| test < d) {
+                        *slot = Some((test, hit));
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn refining_front_to_back_until_decided_equals_refining_every_fragment() {
+        let size = 96;
+        for (ds, iso) in ihos_testkit::scenes().into_iter().take(3) {
+            let data = PreparedDataset::new(ds);
+            let isos = Isovalues::new(vec![iso]).unwrap();
+            let params = Params::default();
+            let samples = crate::phase1::run(&data, &isos, &params, &NoProgress);
+            let camera = Camera::framing(data.bounds());
+            let ds = data.dataset();
+            for depth in [DepthMode::Quad, DepthMode::Exact] {
+                let (frame, stats) =
+                    render(ds, &samples, &isos, &camera, (size, size), &params, depth).unwrap();
+                let pass = Pass::new(ds, &samples, &isos, &camera, (size, size), &params, depth);
+                let all = refine_everything(&pass);
+                let tag = format!("{} {depth:?}", ds.source);
+                // Quad depth: the same fragment wins, the same hit, bit for bit. Exact depth:
+                // the same pixels hit; where two fragments of a quad's neighbourhood converge to
+                // the same root, the nearest of those refined may differ by the refinement's
+                // accuracy.
+                let tol = if depth == DepthMode::Quad {
+                    0.0
+                } else {
+                    1e-7 * data.diameter()
+                };
+                let differ = (0..all.len())
+                    .filter(|&i| match all[i] {
+                        None => frame.hit(i),
+                        Some((_, b)) => !frame.hit(i) || (frame.depth[i] - b.t).abs() > tol,
+                    })
+                    .count();
+                println!(
+                    "{tag}: {} fragments, {} refined, {differ} pixels differ",
+                    stats.fragments, stats.refined
+                );
+                assert_eq!(differ, 0, "{tag}");
+                assert!(stats.refined < stats.fragments, "{tag}");
+            }
+        }
+    }
 
     /// `Σ c_k z^k` on a Q(n) polynomial (z the third local coordinate).
     fn in_z(coeffs: &[f64]) -> Poly {

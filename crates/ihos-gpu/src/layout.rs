@@ -45,8 +45,9 @@ pub(crate) struct Phase1Params {
     pub s_q: f32,
     /// 1 where `p1_scales` holds each invocation's FTLE quad scale, else 0.
     pub scaled: u32,
-    /// Padding.
-    pub pad: [u32; 3],
+    pub pad0: u32,
+    pub pad1: u32,
+    pub pad2: u32,
 }
 
 /// `Pair` of `phase1.wgsl`: an active cell (index into the chunk) and an isovalue crossing it.
@@ -261,6 +262,10 @@ mod tests {
                     ("tol", offset_of!(Phase1Params, tol)),
                     ("total", offset_of!(Phase1Params, total)),
                     ("s_q", offset_of!(Phase1Params, s_q)),
+                    ("scaled", offset_of!(Phase1Params, scaled)),
+                    ("pad0", offset_of!(Phase1Params, pad0)),
+                    ("pad1", offset_of!(Phase1Params, pad1)),
+                    ("pad2", offset_of!(Phase1Params, pad2)),
                 ],
             ),
             (
@@ -392,14 +397,16 @@ mod tests {
 
     #[test]
     fn bindings_match_the_layouts() {
-        let wgsl: Vec<_> = bindings(&module())
+        let mut wgsl: Vec<_> = bindings(&module())
             .into_iter()
-            .filter(|&(group, binding, _)| !(group == 1 && binding >= 10)) // the test harness
+            .filter(|&(group, binding, _)| !(group == 1 && (10..=12).contains(&binding))) // the test harness
             .collect();
         let mut rust: Vec<(u32, u32, wgpu::BufferBindingType)> = Vec::new();
         rust.extend(DATA_BINDINGS.iter().map(|&(b, t)| (0, b, t)));
         rust.extend(PHASE1_BINDINGS.iter().map(|&(b, t)| (1, b, t)));
         rust.extend(PHASE2_BINDINGS.iter().map(|&(b, t)| (1, b, t)));
+        wgsl.sort_by_key(|&(g, b, _)| (g, b));
+        rust.sort_by_key(|&(g, b, _)| (g, b));
         assert_eq!(wgsl, rust);
         let order: Vec<_> = ORDER_BINDINGS.iter().map(|&(b, t)| (0, b, t)).collect();
         assert_eq!(

@@ -338,7 +338,7 @@ fn dispatch(
         total: invocations as u32,
         s_q: params.s_q as f32,
         scaled: u32::from(work.scaled),
-        pad: [0; 3],
+        ..Phase1Params::default()
     };
     let (samples, pairs_buf, params_buf, counts) =
         ctx.allocating("phase 1 sample buffers", invocations * 32, || {

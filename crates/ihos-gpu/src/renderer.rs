@@ -269,6 +269,7 @@ impl Backend for GpuRenderer {
             Phase2Stats {
                 quads: info.quads,
                 fragments: None,
+                refined: None,
                 hits,
                 fallback: None,
             },
