@@ -2,6 +2,7 @@
 //! order of entry.
 
 use ihos_mesh::Cell;
+use ihos_poly::bernstein::SlopeBound;
 
 use ihos_core::Ray;
 
@@ -14,11 +15,14 @@ struct Node {
     count: u32,
 }
 
-/// A BVH over the cells of a dataset (median split on the longest axis, leaves of ≤ 4 cells).
+/// A BVH over the cells of a dataset (median split on the longest axis, leaves of ≤ 4 cells),
+/// with each member cell's [`SlopeBound`] (the exact renderer's exclusion of ray segments).
 #[derive(Clone, Debug, Default)]
 pub struct Bvh {
     nodes: Vec<Node>,
     items: Vec<u32>,
+    /// By cell index: the slope bound of each member (the default elsewhere).
+    slopes: Vec<SlopeBound>,
 }
 
 fn bounds_of(boxes: &[([f64; 3], [f64; 3])], ids: &[u32]) -> ([f64; 3], [f64; 3]) {
@@ -57,9 +61,14 @@ impl Bvh {
             })
             .collect();
         let n = ids.len() as u32;
+        let mut slopes = vec![SlopeBound::default(); cells.len()];
+        for &i in &ids {
+            slopes[i as usize] = cells[i as usize].poly.bernstein_box().slope_bound();
+        }
         let mut bvh = Self {
             nodes: Vec::new(),
             items: ids,
+            slopes,
         };
         if n == 0 {
             return bvh;
@@ -99,6 +108,11 @@ impl Bvh {
             bvh.nodes[n].count = 0; // inner
         }
         bvh
+    }
+
+    /// The slope bound of member cell `cell`.
+    pub fn slope(&self, cell: u32) -> &SlopeBound {
+        &self.slopes[cell as usize]
     }
 
     /// The cells whose boxes the ray enters at `t ∈ [0, t_max]`, with their entry `t`, sorted

@@ -2,7 +2,10 @@
 //!
 //! For every pixel: the cells whose boxes the ray enters ([`Bvh`]), front to back; in each,
 //! the ray in the cell's local coordinates (an affine map keeps the ray parameter, so `t` stays
-//! the world distance), clipped to the cell's half-spaces; the cell's polynomial minus the
+//! the world distance), clipped to the cell's half-spaces; segments on which the field cannot
+//! reach any isovalue skipped by four evaluations and the cell's slope bound (`excluded`:
+//! rigorous, and it skips most segments, which would otherwise pay for the restriction);
+//! on the others the cell's polynomial minus the
 //! isovalue restricted to that segment, parametrised from the entry point so that it stays
 //! well conditioned ([`ihos_poly::LinePoly`]); its first root isolated by
 //! Bernstein subdivision and polished ([`ihos_poly::LinePoly::first_root`]). The nearest root
@@ -55,16 +58,51 @@ pub struct Segment {
 /// without tolerance, or `None` where the ray misses it there. The restriction starts at the
 /// entry point, so the line polynomial stays well conditioned whatever the distance to the eye.
 pub fn segment(cell: &ihos_mesh::Cell, ray: &Ray, limit: f64) -> Option<Segment> {
+    let (t0, t1, o, d) = clip(cell, ray, limit)?;
+    Some(restricted(cell, t0, t1, o, d))
+}
+
+/// The ray's parameter interval in `cell` within `[0, limit]` and the ray in local
+/// coordinates (origin, direction), as [`segment`] without the restriction.
+fn clip(cell: &ihos_mesh::Cell, ray: &Ray, limit: f64) -> Option<(f64, f64, [f64; 3], [f64; 3])> {
     let o = cell.to_local.apply(ray.origin);
     let d = cell.to_local.linear(ray.dir);
     let [t0, t1] = cell.shape.clip_line(o, d)?;
     let (t0, t1) = (t0.max(0.0), t1.min(limit));
-    if t0 > t1 {
-        return None;
-    }
+    (t0 <= t1).then_some((t0, t1, o, d))
+}
+
+/// The [`Segment`] of a clipped interval: the polynomial restricted from the entry point.
+fn restricted(cell: &ihos_mesh::Cell, t0: f64, t1: f64, o: [f64; 3], d: [f64; 3]) -> Segment {
     let entry = [0, 1, 2].map(|a| o[a] + t0 * d[a]);
     let line = cell.poly.restrict_to_line(entry, d);
-    Some(Segment { t0, t1, line, o, d })
+    Segment { t0, t1, line, o, d }
+}
+
+/// The pieces a segment is cut into for [`excluded`]: one evaluation each.
+const EXCLUSION_PIECES: usize = 4;
+
+/// Whether no isovalue of `isos` is taken on the segment `[t0, t1]` of the local ray `o + t·d`
+/// in `cell`: on each of [`EXCLUSION_PIECES`] equal pieces the field at the midpoint is
+/// farther from every isovalue than the cell's [`SlopeBound`] lets it change over half the
+/// piece. Rigorous (a root is never excluded); four evaluations instead of the restriction
+/// (`O(n⁴)`) and the root isolation.
+fn excluded(
+    cell: &ihos_mesh::Cell,
+    slope: &ihos_poly::bernstein::SlopeBound,
+    isos: &Isovalues,
+    (t0, t1): (f64, f64),
+    o: [f64; 3],
+    d: [f64; 3],
+) -> bool {
+    let piece = (t1 - t0) / EXCLUSION_PIECES as f64;
+    (0..EXCLUSION_PIECES).all(|k| {
+        let t = t0 + (k as f64 + 0.5) * piece;
+        let v = cell.poly.value([0, 1, 2].map(|a| o[a] + t * d[a]));
+        isos.values()
+            .iter()
+            .all(|&iso| slope.excludes(v - iso, d, 0.5 * piece))
+    })
 }
 
 /// The nearest intersection of `ray` with the isosurfaces `isos` of `ds` within `t_max`.
@@ -83,9 +121,13 @@ pub fn trace(
             break; // sorted by entry: nothing later can be nearer
         }
         let cell = &ds.cells[c as usize];
-        let Some(Segment { t0, t1, line, o, d }) = segment(cell, ray, limit) else {
+        let Some((t0, t1, o, d)) = clip(cell, ray, limit) else {
             continue;
         };
+        if excluded(cell, bvh.slope(c), isos, (t0, t1), o, d) {
+            continue;
+        }
+        let Segment { line, .. } = restricted(cell, t0, t1, o, d);
         for (s, iso) in isos.surfaces() {
             let limit = best.map_or(t1, |b| b.t.min(t1));
             if let Some(t) = line

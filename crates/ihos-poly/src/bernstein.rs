@@ -18,6 +18,27 @@
 
 use crate::Poly;
 
+/// How fast a polynomial can change on `[-1,1]³` ([`BernsteinBox::slope_bound`]): what lets
+/// the exact renderer skip a ray's segment without restricting the polynomial to it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SlopeBound {
+    /// `|∂f/∂xₐ| ≤ slope[a]` everywhere on the box.
+    pub slope: [f64; 3],
+    /// A bound on the f64 rounding of one evaluation in the box (Horner's `γ_{6n}·Σ|c|` is
+    /// below the Bernstein conversion's margin).
+    pub rounding: f64,
+}
+
+impl SlopeBound {
+    /// Whether `f − c` has no root on the segment `p(t) = m + t·d`, `|t| ≤ half`, inside the
+    /// box, given `f(m) − c = offset` (computed in f64): `|offset|` exceeds the most the field
+    /// can change along it, `half · Σ |dₐ|·slope[a]`, plus rounding.
+    pub fn excludes(&self, offset: f64, d: [f64; 3], half: f64) -> bool {
+        let change: f64 = (0..3).map(|a| d[a].abs() * self.slope[a]).sum();
+        offset.abs() > half * change + 2.0 * self.rounding
+    }
+}
+
 /// The tensor Bernstein form of a polynomial over `[-1,1]³`.
 #[derive(Clone, Debug)]
 pub struct BernsteinBox {
@@ -110,6 +131,23 @@ impl BernsteinBox {
             .copied()
             .fold(f64::NEG_INFINITY, f64::max);
         [lo - self.margin, hi + self.margin]
+    }
+
+    /// Bounds of the polynomial's first derivatives over the box, with the rounding of its
+    /// evaluation there ([`SlopeBound`]): `|∂f/∂xₐ| ≤ n/2 · max |Δₐb|` (the derivative's
+    /// Bernstein coefficients on `[-1,1]`), widened by the coefficients' rounding.
+    pub fn slope_bound(&self) -> SlopeBound {
+        let n = f64::from(self.degree);
+        let slope = [0, 1, 2].map(|axis| {
+            let most = self
+                .differences(axis)
+                .fold(0.0f64, |m, (_, d)| m.max(d.abs()));
+            0.5 * n * (most + 2.0 * self.margin)
+        });
+        SlopeBound {
+            slope,
+            rounding: self.margin,
+        }
     }
 
     /// Whether `value` may be taken on the box: it lies within [`BernsteinBox::range`].

@@ -132,12 +132,25 @@ impl LinePoly {
             *qk *= scale;
             scale *= h;
         }
-        // Monomial → Bernstein on [0, 1]: b_k = Σ_{i ≤ k} C(k,i)/C(m,i) q_i.
-        let choose =
-            |n: usize, k: usize| (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64);
-        let bern: Vec<f64> = (0..=m)
-            .map(|k| (0..=k).map(|i| choose(k, i) / choose(m, i) * q[i]).sum())
-            .collect();
+        // Monomial → Bernstein on [0, 1]: b_k = Σ_{i ≤ k} C(k,i)/C(m,i) q_i, with q_i/C(m,i)
+        // formed once and C(k,·) as Pascal's rows.
+        let mut scaled = q;
+        let mut choose_m = 1.0;
+        for (i, x) in scaled.iter_mut().enumerate() {
+            *x /= choose_m;
+            choose_m *= (m - i) as f64 / (i + 1) as f64;
+        }
+        let mut row = [0.0; MAX_LINE_COEFFS];
+        row[0] = 1.0;
+        let mut bern = Vec::with_capacity(m + 1);
+        for k in 0..=m {
+            bern.push((0..=k).map(|i| row[i] * scaled[i]).sum());
+            if k < m {
+                for i in (1..=k + 1).rev() {
+                    row[i] += row[i - 1];
+                }
+            }
+        }
         // Every intermediate of the shift, the scaling and the conversion is bounded by
         // Σ|cᵢ|(|a| + |h|)ⁱ, and each passes through at most 2m + 4 roundings.
         let mag: f64 = c

@@ -261,3 +261,50 @@ fn monotone_axis_and_sign_changes_read_the_derivative() {
     let [lo, hi] = b.range();
     assert!(b.may_take(1.0) && b.may_take(-1.0) && !b.may_take(hi + 0.5) && !b.may_take(lo - 0.5));
 }
+
+#[test]
+fn slope_bounds_hold_and_exclusion_never_drops_a_root() {
+    let mut rng = Rng::new(0x51);
+    let (mut excluded, mut tried) = (0usize, 0usize);
+    for (family, n) in all_family_degrees() {
+        for poly in test_polys(&mut rng, family, n) {
+            let bound = poly.bernstein_box().slope_bound();
+            for _ in 0..200 {
+                let p = rng.point(1.0);
+                // The gradient at a point is within the bound on every axis.
+                let (_, g) = poly.value_grad(p);
+                for (a, (g, s)) in g.iter().zip(bound.slope).enumerate() {
+                    assert!(g.abs() <= s, "{family}{n}: ∂{a} {g} > {s}");
+                }
+                // A short segment around p, inside the box, and an isovalue near f(p).
+                let d = rng.point(1.0);
+                let half = 0.2 * rng.unit();
+                let inside = |t: f64| (0..3).all(|a| (p[a] + t * d[a]).abs() <= 1.0);
+                if !inside(half) || !inside(-half) {
+                    continue;
+                }
+                let v = poly.value(p);
+                let iso = v
+                    + (rng.unit() - 0.5)
+                        * 4.0
+                        * half
+                        * (bound.slope[0] + bound.slope[1] + bound.slope[2]);
+                tried += 1;
+                if !bound.excludes(v - iso, d, half) {
+                    continue;
+                }
+                excluded += 1;
+                for k in 0..=100 {
+                    let t = -half + 2.0 * half * f64::from(k) / 100.0;
+                    let w = poly.value([0, 1, 2].map(|a| p[a] + t * d[a]));
+                    assert!(
+                        (w - iso) * (v - iso) > 0.0,
+                        "{family}{n}: the isovalue {iso} is taken at t = {t} of an excluded segment"
+                    );
+                }
+            }
+        }
+    }
+    // Not vacuous: a good share of the segments are excluded.
+    assert!(excluded * 10 > tried, "{excluded} of {tried} excluded");
+}
