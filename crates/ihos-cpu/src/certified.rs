@@ -7,9 +7,9 @@
 //! - it lies in `c` and `f_c − iso_s` changes sign across `[t − δ, t + δ]` along the ray
 //!   (`δ` = [`CERTIFIED_DEPTH`] of the diameter): a crossing is proven within `δ`; and
 //! - no isosurface is crossed before `t − δ`: in every active cell the ray passes first, the
-//!   restriction of every isovalue's field to the ray's segment in the cell holds no root
-//!   ([`ihos_poly::LinePoly::first_root`], whose Bernstein exclusion settles most segments at
-//!   once).
+//!   field provably takes no isovalue on the ray's segment in the cell (the exact renderer's
+//!   slope-bound exclusion, then [`ihos_poly::LinePoly::first_root`] on the restriction, whose
+//!   Bernstein exclusion settles most of the rest at once).
 //!
 //! Then the exact renderer's first root lies within `δ` of `t`. The work is the exact
 //! renderer's in front of the hit (one restriction per cell and a Bernstein test) plus two
@@ -53,7 +53,9 @@ fn verified(
         if t_enter > before {
             break;
         }
-        let Some(Segment { t0, t1, line, .. }) = segment(&ds.cells[k as usize], ray, before) else {
+        let Some(Segment { t0, t1, line, .. }) =
+            segment(&ds.cells[k as usize], bvh.slope(k), isos, ray, before)
+        else {
             continue;
         };
         for (_, iso) in isos.surfaces() {

@@ -25,6 +25,7 @@ use ihos_mesh::Dataset;
 use rayon::prelude::*;
 
 use crate::bvh::Bvh;
+use ihos_poly::bernstein::SlopeBound;
 
 /// The nearest hit of one ray: distance, world normal (unnormalised gradient), cell, surface.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -55,15 +56,28 @@ pub struct Segment {
 }
 
 /// The segment of `ray` in `cell` within `[0, limit]`, clipped to the cell's half-spaces
-/// without tolerance, or `None` where the ray misses it there. The restriction starts at the
-/// entry point, so the line polynomial stays well conditioned whatever the distance to the eye.
-pub fn segment(cell: &ihos_mesh::Cell, ray: &Ray, limit: f64) -> Option<Segment> {
+/// without tolerance, or `None` where the ray misses it there or the field provably takes
+/// none of `isos` on it (`excluded`, with the cell's `slope` bound). The restriction starts
+/// at the entry point, so the line polynomial stays well conditioned whatever the distance to
+/// the eye.
+pub fn segment(
+    cell: &ihos_mesh::Cell,
+    slope: &SlopeBound,
+    isos: &Isovalues,
+    ray: &Ray,
+    limit: f64,
+) -> Option<Segment> {
     let (t0, t1, o, d) = clip(cell, ray, limit)?;
-    Some(restricted(cell, t0, t1, o, d))
+    if excluded(cell, slope, isos, (t0, t1), o, d) {
+        return None;
+    }
+    let entry = [0, 1, 2].map(|a| o[a] + t0 * d[a]);
+    let line = cell.poly.restrict_to_line(entry, d);
+    Some(Segment { t0, t1, line, o, d })
 }
 
 /// The ray's parameter interval in `cell` within `[0, limit]` and the ray in local
-/// coordinates (origin, direction), as [`segment`] without the restriction.
+/// coordinates (origin, direction).
 fn clip(cell: &ihos_mesh::Cell, ray: &Ray, limit: f64) -> Option<(f64, f64, [f64; 3], [f64; 3])> {
     let o = cell.to_local.apply(ray.origin);
     let d = cell.to_local.linear(ray.dir);
@@ -72,24 +86,19 @@ fn clip(cell: &ihos_mesh::Cell, ray: &Ray, limit: f64) -> Option<(f64, f64, [f64
     (t0 <= t1).then_some((t0, t1, o, d))
 }
 
-/// The [`Segment`] of a clipped interval: the polynomial restricted from the entry point.
-fn restricted(cell: &ihos_mesh::Cell, t0: f64, t1: f64, o: [f64; 3], d: [f64; 3]) -> Segment {
-    let entry = [0, 1, 2].map(|a| o[a] + t0 * d[a]);
-    let line = cell.poly.restrict_to_line(entry, d);
-    Segment { t0, t1, line, o, d }
-}
-
 /// The pieces a segment is cut into for [`excluded`]: one evaluation each.
 const EXCLUSION_PIECES: usize = 4;
 
 /// Whether no isovalue of `isos` is taken on the segment `[t0, t1]` of the local ray `o + t·d`
 /// in `cell`: on each of [`EXCLUSION_PIECES`] equal pieces the field at the midpoint is
 /// farther from every isovalue than the cell's [`SlopeBound`] lets it change over half the
-/// piece. Rigorous (a root is never excluded); four evaluations instead of the restriction
-/// (`O(n⁴)`) and the root isolation.
+/// piece, plus what the rounding of the midpoint (`o + t·d`, whose terms can be far larger
+/// than their sum: the slivers hard case's local origin is 5·10⁴ from a point near 0) and of
+/// the value can account for. Rigorous (a root is never excluded); four evaluations instead of
+/// the restriction (`O(n⁴)`) and the root isolation.
 fn excluded(
     cell: &ihos_mesh::Cell,
-    slope: &ihos_poly::bernstein::SlopeBound,
+    slope: &SlopeBound,
     isos: &Isovalues,
     (t0, t1): (f64, f64),
     o: [f64; 3],
@@ -99,9 +108,15 @@ fn excluded(
     (0..EXCLUSION_PIECES).all(|k| {
         let t = t0 + (k as f64 + 0.5) * piece;
         let v = cell.poly.value([0, 1, 2].map(|a| o[a] + t * d[a]));
-        isos.values()
-            .iter()
-            .all(|&iso| slope.excludes(v - iso, d, 0.5 * piece))
+        // Each coordinate of the midpoint is off by at most 2u(|oₐ| + |t·dₐ|), and the
+        // field by the slope times that.
+        let point: f64 = (0..3)
+            .map(|a| slope.slope[a] * 2.0 * f64::EPSILON * (o[a].abs() + (t * d[a]).abs()))
+            .sum();
+        isos.values().iter().all(|&iso| {
+            let slack = point + f64::EPSILON * (v.abs() + iso.abs());
+            slope.excludes(v - iso, d, 0.5 * piece, slack)
+        })
     })
 }
 
@@ -121,13 +136,10 @@ pub fn trace(
             break; // sorted by entry: nothing later can be nearer
         }
         let cell = &ds.cells[c as usize];
-        let Some((t0, t1, o, d)) = clip(cell, ray, limit) else {
+        let Some(Segment { t0, t1, line, o, d }) = segment(cell, bvh.slope(c), isos, ray, limit)
+        else {
             continue;
         };
-        if excluded(cell, bvh.slope(c), isos, (t0, t1), o, d) {
-            continue;
-        }
-        let Segment { line, .. } = restricted(cell, t0, t1, o, d);
         for (s, iso) in isos.surfaces() {
             let limit = best.map_or(t1, |b| b.t.min(t1));
             if let Some(t) = line

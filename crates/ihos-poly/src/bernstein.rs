@@ -31,11 +31,14 @@ pub struct SlopeBound {
 
 impl SlopeBound {
     /// Whether `f − c` has no root on the segment `p(t) = m + t·d`, `|t| ≤ half`, inside the
-    /// box, given `f(m) − c = offset` (computed in f64): `|offset|` exceeds the most the field
-    /// can change along it, `half · Σ |dₐ|·slope[a]`, plus rounding.
-    pub fn excludes(&self, offset: f64, d: [f64; 3], half: f64) -> bool {
+    /// box, given `f(m) − c = offset` computed in f64 to within `slack` (the caller's rounding
+    /// of `m` and of the subtraction): `|offset|` exceeds the most the field can change along
+    /// the segment, `half · Σ |dₐ|·slope[a]` (widened by a relative 10⁻¹² for its own
+    /// rounding), plus the evaluation's rounding and `slack`. A root exactly at the segment's
+    /// end, where the bound is tight, is never excluded.
+    pub fn excludes(&self, offset: f64, d: [f64; 3], half: f64, slack: f64) -> bool {
         let change: f64 = (0..3).map(|a| d[a].abs() * self.slope[a]).sum();
-        offset.abs() > half * change + 2.0 * self.rounding
+        offset.abs() > half * change * (1.0 + 1e-12) + 2.0 * self.rounding + slack
     }
 }
 

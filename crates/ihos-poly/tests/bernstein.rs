@@ -290,7 +290,7 @@ fn slope_bounds_hold_and_exclusion_never_drops_a_root() {
                         * half
                         * (bound.slope[0] + bound.slope[1] + bound.slope[2]);
                 tried += 1;
-                if !bound.excludes(v - iso, d, half) {
+                if !bound.excludes(v - iso, d, half, 0.0) {
                     continue;
                 }
                 excluded += 1;
