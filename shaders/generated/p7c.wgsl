@@ -12,7 +12,7 @@ const SHADE_DIFFUSE: f32 = 0.88;
 const SHADE_SPECULAR: f32 = 0.35;
 const SHADE_SHININESS: f32 = 48.0;
 const PALETTE_LEN: u32 = 6u;
-const INTEGRATION_GAIN: f32 = 4.0;
+const INTEGRATION_GAIN: f32 = 25.0;
 const INTEGRATION_MAX_STEP: f32 = 1.0;
 const PROJECTION_MAX_STEP: f32 = 2.0;
 const SEED_INSIDE_TOL: f32 = 1e-6;
@@ -231,10 +231,13 @@ struct GpuSample {
 @group(1) @binding(13) var<storage, read> p1_scales: array<f32>;
 
 // One damped gradient-Newton step towards f = iso, at most max_len long (local units); w = 0
-// at a critical point. The gradient is scaled by its largest component first so that |∇f|²
-// cannot overflow f32.
-fn gradient_step(base: u32, p: vec3<f32>, iso: f32, damping: f32, max_len: f32) -> vec4<f32> {
+// at a critical point, w = 2 (and p unchanged) where |f − iso| ≤ stop already. The gradient
+// is scaled by its largest component first so that |∇f|² cannot overflow f32.
+fn gradient_step(base: u32, p: vec3<f32>, iso: f32, damping: f32, max_len: f32, stop: f32) -> vec4<f32> {
     let vg = poly_value_grad(base, p);
+    if abs(vg.x - iso) <= stop {
+        return vec4<f32>(p, 2.0);
+    }
     let m = max(abs(vg.y), max(abs(vg.z), abs(vg.w)));
     if !(m > 0.0) || !is_finite(m) || !is_finite(vg.x) {
         return vec4<f32>(p, 0.0);
@@ -278,16 +281,20 @@ fn phase1_project(@builtin(global_invocation_id) gid: vec3<u32>) {
     var p = seed.xyz;
     let h = seed.w;
     // As ihos_core::policy::integration_damping.
-    let damping = INTEGRATION_GAIN / f32(max(p1.n_i, 1u));
+    let damping = min(INTEGRATION_GAIN / f32(max(p1.n_i, 1u)), 1.0);
+    // As ihos_core::projection::project: a seed stops integrating once within tol.
     for (var k = 0u; k < p1.n_i; k++) {
-        let st = gradient_step(cell.base, p, pair.iso, damping, INTEGRATION_MAX_STEP * h);
+        let st = gradient_step(cell.base, p, pair.iso, damping, INTEGRATION_MAX_STEP * h, p1.tol);
         if st.w == 0.0 {
             return;
+        }
+        if st.w == 2.0 {
+            break;
         }
         p = st.xyz;
     }
     for (var k = 0u; k < p1.n_n1; k++) {
-        let st = gradient_step(cell.base, p, pair.iso, 1.0, PROJECTION_MAX_STEP * h);
+        let st = gradient_step(cell.base, p, pair.iso, 1.0, PROJECTION_MAX_STEP * h, -1.0);
         if st.w == 0.0 {
             return;
         }

@@ -20,10 +20,11 @@ pub fn tangent_frame(n: [f64; 3]) -> ([f64; 3], [f64; 3]) {
     (t1, cross(n, t1))
 }
 
-/// The fraction of a full Newton step each of phase 1's `n_i` integration steps takes.
+/// The fraction of a full Newton step each of phase 1's `n_i` integration steps takes (at
+/// most one).
 #[inline]
 pub fn integration_damping(n_i: u32) -> f64 {
-    INTEGRATION_GAIN / f64::from(n_i.max(1))
+    (INTEGRATION_GAIN / f64::from(n_i.max(1))).min(1.0)
 }
 
 /// How a cell's map stretches the surface with local gradient `g`: the world images of the

@@ -8,16 +8,29 @@ use crate::Params;
 use crate::constants::{INTEGRATION_MAX_STEP, PROJECTION_MAX_STEP, SEED_INSIDE_TOL};
 use crate::policy::integration_damping;
 
+/// What one step of [`gradient_step`] did.
+enum Step {
+    /// Moved to this point.
+    To([f64; 3]),
+    /// Stayed: the point is already within the tolerance of the isovalue.
+    Arrived,
+}
+
 /// One damped gradient-Newton step towards `f = iso` (Eq. 2 scaled by `damping`), at most
-/// `max_len` long in local units; `None` at a critical point (no direction to move in).
+/// `max_len` long in local units, or none where `|f − iso| ≤ stop`; `None` at a critical point
+/// (no direction to move in).
 fn gradient_step(
     cell: &Cell,
     iso: f64,
     p: [f64; 3],
     damping: f64,
     max_len: f64,
-) -> Option<[f64; 3]> {
+    stop: f64,
+) -> Option<Step> {
     let (v, g) = cell.poly.value_grad(p);
+    if (v - iso).abs() <= stop {
+        return Some(Step::Arrived);
+    }
     let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
     if g2.is_nan() || g2 <= 0.0 || g2.is_infinite() {
         return None;
@@ -27,11 +40,12 @@ fn gradient_step(
     if len > max_len {
         s *= max_len / len;
     }
-    Some([0, 1, 2].map(|a| p[a] + s * g[a]))
+    Some(Step::To([0, 1, 2].map(|a| p[a] + s * g[a])))
 }
 
 /// Projects one seed (local coordinates, its lattice's spacing `h`) onto `f = iso` in `cell`:
-/// `n_i` damped steps of the Newton flow, each at most [`INTEGRATION_MAX_STEP`] spacings, then
+/// up to `n_i` damped steps of the Newton flow, each at most [`INTEGRATION_MAX_STEP`] spacings
+/// (a seed stops integrating once within `tol` of the isovalue: work that stops when done), then
 /// up to `n_N1` directional Newton steps of at most [`PROJECTION_MAX_STEP`] spacings, accepted
 /// once `|f − iso| ≤ tol`. `None` when it leaves the cell, meets a critical point or does not
 /// converge.
@@ -46,10 +60,17 @@ pub fn project(
     let mut p = seed;
     let damping = integration_damping(params.n_i);
     for _ in 0..params.n_i {
-        p = gradient_step(cell, iso, p, damping, INTEGRATION_MAX_STEP * h)?;
+        match gradient_step(cell, iso, p, damping, INTEGRATION_MAX_STEP * h, tol)? {
+            Step::To(next) => p = next,
+            Step::Arrived => break, // done: on to the projection, which accepts it at once
+        }
     }
     for _ in 0..params.n_n1 {
-        p = gradient_step(cell, iso, p, 1.0, PROJECTION_MAX_STEP * h)?;
+        let Step::To(next) = gradient_step(cell, iso, p, 1.0, PROJECTION_MAX_STEP * h, -1.0)?
+        else {
+            unreachable!("no stop below 0");
+        };
+        p = next;
         if !cell.shape.contains(p, SEED_INSIDE_TOL) {
             return None;
         }

@@ -32,10 +32,14 @@ pub const PALETTE: [[f64; 3]; PALETTE_LEN] = [
     [0.55, 0.50, 0.85],
 ];
 
-/// Phase 1's gradient-guided integration: `n_i` Euler steps of the damped Newton flow, each
-/// step taking this fraction times `1/n_i` of a full Newton step (four times the flow over
-/// unit time, which brings a seed close to the isolevel in the paper's 50 steps).
-pub const INTEGRATION_GAIN: f64 = 4.0;
+/// Phase 1's gradient-guided integration: up to `n_i` Euler steps of the damped Newton flow,
+/// each step taking this fraction times `1/n_i` of a full Newton step (at most a whole one),
+/// and at most [`INTEGRATION_MAX_STEP`] spacings long. At the paper's 50 steps, half a Newton
+/// step each: a seed a spacing from the surface arrives within ε1 in about ten, and stops
+/// there (with a gain of 4, the flow over unit time, every seed took all 50: phase 1 cost
+/// 2.7× as much on PyFR p4 and 3× on `large` for the same samples, within 0.3%, and the same
+/// holes).
+pub const INTEGRATION_GAIN: f64 = 25.0;
 /// The longest integration step, in seed spacings.
 pub const INTEGRATION_MAX_STEP: f64 = 1.0;
 /// The longest directional Newton step of the seed projection (Eq. 2), in seed spacings.
