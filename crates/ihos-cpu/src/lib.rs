@@ -2,10 +2,12 @@
 //!
 //! - [`CpuBackend`]: the paper's two phases with the generated Rust evaluators in f64 —
 //!   [`phase1::run`] (seeds, gradient-guided integration, directional Newton, samples) and
-//!   [`phase2::render`] (quad rasterisation in tiles, Newton refinement along view rays).
+//!   [`phase2::render`] (quad rasterisation in tiles, then each pixel's fragments refined by
+//!   Newton steps along its view ray in quad-depth order until one is accepted).
 //! - [`ExactBackend`]: [`exact::render`], for every pixel the nearest intersection of the view
 //!   ray with the isosurfaces over all cells, in f64, with robust root isolation (over a
-//!   [`bvh::Bvh`] of the active cells). The ground truth for accuracy figures and a "final
+//!   [`bvh::Bvh`] of the active cells; segments that cannot reach an isovalue skipped by a
+//!   slope bound). The ground truth for accuracy figures and a "final
 //!   quality" mode.
 //!
 //! - [`CertifiedBackend`]: [`certified`], the iHOS frame with every hit verified (no
