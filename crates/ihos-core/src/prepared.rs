@@ -9,6 +9,7 @@ use rayon::prelude::*;
 
 use ihos_mesh::{Dataset, IntervalTree};
 
+use crate::coverage::uses_lattice;
 use crate::ftle::{FTLE_A_MIN, FtleKey, levels, separation};
 use crate::policy::field_tolerance;
 use crate::policy::{Conditioning, F32_MONOMIAL_LIMIT, Precision, trustworthy};
@@ -203,16 +204,19 @@ impl PreparedDataset {
         &self.monotone
     }
 
-    /// FTLE's quad scale `ŝ` ([`crate::ftle`]) of every seed of each of `cells`' lattices
-    /// under `params`, in `cells`' order (each in [`crate::seed_grid`]'s order): computed in
-    /// parallel where this dataset has not computed it for the same lattice and projection
-    /// before (reporting each such cell to `progress`), then kept for later isovalues.
+    /// FTLE's quad scale `ŝ` ([`crate::ftle`]) of every seed of each of `cells`, in `cells`'
+    /// order (each in [`crate::seed_grid`]'s order), where `params` ask for FTLE and seed the
+    /// cell with its lattice ([`crate::coverage::uses_lattice`]); `None` elsewhere (the quads
+    /// keep `s_q`). Computed in parallel where this dataset has not computed it for the same
+    /// lattice and projection before (reporting each such cell to `progress`), then kept for
+    /// later isovalues.
     pub fn quad_scales(
         &self,
         cells: &[u32],
         params: &Params,
         progress: &dyn Progress,
-    ) -> Vec<Arc<[f32]>> {
+    ) -> Vec<Option<Arc<[f32]>>> {
+        let scaled = |c: u32| params.ftle && uses_lattice(self, c, params);
         let key = FtleKey::of(params);
         let lock = || self.quad_scales.lock().unwrap_or_else(|e| e.into_inner());
         let missing: Vec<u32> = {
@@ -220,7 +224,7 @@ impl PreparedDataset {
             cells
                 .iter()
                 .copied()
-                .filter(|&c| !cache.contains_key(&(key, c)))
+                .filter(|&c| scaled(c) && !cache.contains_key(&(key, c)))
                 .collect()
         };
         if !missing.is_empty() {
@@ -240,7 +244,10 @@ impl PreparedDataset {
             lock().extend(computed.into_iter().map(|(c, s)| ((key, c), s)));
         }
         let cache = lock();
-        cells.iter().map(|&c| cache[&(key, c)].clone()).collect()
+        cells
+            .iter()
+            .map(|&c| scaled(c).then(|| cache[&(key, c)].clone()))
+            .collect()
     }
 
     /// The cells of `cells` that `precision` cannot be trusted with

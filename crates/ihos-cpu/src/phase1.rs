@@ -2,13 +2,12 @@
 //! gradient, projected by directional Newton, kept when they land on the surface inside their
 //! cell. Runs per isovalue set (and when the data or phase-1 parameters change), not per frame.
 
-use ihos_core::coverage::{CellSeeds, Seed, cell_seeds, uses_lattice};
+use ihos_core::coverage::{CellSeeds, Seed, cell_seeds};
 use ihos_core::policy::{field_tolerance, quad_axes};
 use ihos_core::projection::project;
 use ihos_core::vec3::normalize;
 use ihos_core::{Isovalues, Params, PreparedDataset, Progress, Sample, Samples, seed_grid};
 use rayon::prelude::*;
-use std::sync::Arc;
 
 /// Runs phase 1 for `isos` over the cells of `data` whose ranges contain them, calling
 /// `progress` once per active cell (from worker threads).
@@ -29,24 +28,9 @@ pub fn run(
             _ => cells.push((c, vec![s])),
         }
     }
-    // FTLE's quad scales, for the lattice cells when asked for.
-    let scales: Vec<Option<Arc<[f32]>>> = if params.ftle {
-        let lattice = |c: u32| uses_lattice(data, c, params);
-        let lattice_cells: Vec<u32> = cells
-            .iter()
-            .map(|&(c, _)| c)
-            .filter(|&c| lattice(c))
-            .collect();
-        let mut computed = data
-            .quad_scales(&lattice_cells, params, progress)
-            .into_iter();
-        cells
-            .iter()
-            .map(|&(c, _)| lattice(c).then(|| computed.next()).flatten())
-            .collect()
-    } else {
-        vec![None; cells.len()]
-    };
+    // FTLE's quad scales, where asked for.
+    let ids: Vec<u32> = cells.iter().map(|&(c, _)| c).collect();
+    let scales = data.quad_scales(&ids, params, progress);
     progress.start("phase 1", cells.len() as u64);
     let per_cell: Vec<(usize, Vec<Sample>)> = cells
         .par_iter()

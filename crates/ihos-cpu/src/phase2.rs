@@ -30,8 +30,6 @@ pub struct Stats {
     /// Fragments refined by Newton's method (in quad-depth order per pixel, until the pixel
     /// is decided).
     pub refined: u64,
-    /// Pixels given a hit.
-    pub accepted: u64,
 }
 
 const TILE: u32 = 32;
@@ -363,7 +361,6 @@ impl<'a> Pass<'a> {
                 }
             }
             if let Some(b) = best {
-                stats.accepted += 1;
                 pixels.push(((oy + slot as u32 / tw) * width + ox + slot as u32 % tw, b));
             }
         }
@@ -408,7 +405,6 @@ pub fn render(
     for (pixels, st) in tiles {
         stats.fragments += st.fragments;
         stats.refined += st.refined;
-        stats.accepted += st.accepted;
         for (i, b) in pixels {
             let i = i as usize;
             let n = if dot(b.normal, b.dir) > 0.0 {

@@ -3,7 +3,7 @@
 use std::collections::BTreeMap;
 
 use ihos_core::constants::PHASE1_WORKGROUP;
-use ihos_core::coverage::{CellSeeds, cell_seeds, uses_lattice};
+use ihos_core::coverage::{CellSeeds, cell_seeds};
 use ihos_core::vec3::{cross, normalize};
 use ihos_core::{
     DatasetId, Isovalues, Params, PreparedDataset, Progress, Sample, Samples, seed_grid,
@@ -124,17 +124,19 @@ pub(crate) fn run(
             .or_default()
             .push((local, u32::from(s)));
     }
-    // FTLE's quad scales of the lattice cells (computed on the CPU, the core's one
-    // definition), by cell.
-    let mut quad_scales = BTreeMap::new();
-    if params.ftle {
-        let lattice_cells: Vec<u32> = PreparedDataset::cells_of(&all_pairs)
-            .into_iter()
-            .filter(|&c| uses_lattice(&data.prepared, c, params))
-            .collect();
-        let scales = data.prepared.quad_scales(&lattice_cells, params, progress);
-        quad_scales.extend(lattice_cells.into_iter().zip(scales));
-    }
+    // FTLE's quad scales where asked for (computed on the CPU, the core's one definition),
+    // by cell, with the largest of each.
+    let active = PreparedDataset::cells_of(&all_pairs);
+    let scales = data.prepared.quad_scales(&active, params, progress);
+    let quad_scales: BTreeMap<u32, (std::sync::Arc<[f32]>, f64)> = active
+        .into_iter()
+        .zip(scales)
+        .filter_map(|(c, s)| {
+            let s = s?;
+            let largest = f64::from(s.iter().copied().fold(1.0, f32::max));
+            Some((c, (s, largest)))
+        })
+        .collect();
     let limit = core.binding_limit();
     let ctx = core.context().clone();
     // Bound where a batch has no FTLE scales (the shader does not read it).
@@ -162,11 +164,7 @@ pub(crate) fn run(
         for &(local, surface) in &pairs {
             // The quad's half-diagonal is at most this (`largest_surface_scale`; no seed's
             // spacing exceeds the lattice's, no FTLE scale its cell's largest).
-            let ftle = quad_scales
-                .get(&(first + local))
-                .map_or(1.0, |s: &std::sync::Arc<[f32]>| {
-                    f64::from(s.iter().copied().fold(1.0, f32::max))
-                });
+            let ftle = quad_scales.get(&(first + local)).map_or(1.0, |s| s.1);
             max_half = max_half.max(params.s_q * ftle * h * data.scales[(first + local) as usize]);
             let iso = isos.values()[surface as usize];
             match cell_seeds(&data.prepared, first + local, iso, params) {
@@ -205,7 +203,7 @@ pub(crate) fn run(
                 let scales = params.ftle.then(|| {
                     let all: Vec<f32> = part
                         .iter()
-                        .flat_map(|&(local, _)| quad_scales[&(first + local)].iter().copied())
+                        .flat_map(|&(local, _)| quad_scales[&(first + local)].0.iter().copied())
                         .collect();
                     buffer_with(
                         &ctx,
