@@ -23,6 +23,7 @@ const MULTIPLE_ROOT_STEPS: u32 = 3u;
 const MULTIPLE_ROOT_RATIO_MIN: f32 = 0.3;
 const MULTIPLE_ROOT_RATIO_MAX: f32 = 0.95;
 const TANGENT_HELPER_SWITCH: f32 = 0.9;
+const MAX_CLIP_PLANES: u32 = 6u;
 const PHASE1_WORKGROUP: u32 = 64u;
 const EVAL_WORKGROUP: u32 = 64u;
 const ORDER_WORKGROUP: u32 = 256u;
@@ -357,8 +358,25 @@ struct View {
     // Cosine of the gradient angle threshold.
     cos_max: f32,
     n_n2: u32,
+    // The clip planes in use (the first of `planes`).
+    clip_count: u32,
     // Surface colours, one per isovalue in order (then repeated).
     palette: array<vec4<f32>, PALETTE_LEN>,
+    // Clip planes (n, d), normalised world: a point p is kept where dot(n, p) + d >= 0.
+    planes: array<vec4<f32>, MAX_CLIP_PLANES>,
+}
+
+// Whether the clip tests are compiled in: set by the pipeline (ihos-gpu's `Stage::Phase2`),
+// true only for renders with clip planes, so that others carry no clip code.
+override CLIPPED: bool = false;
+
+// The signed distance of p to the nearest plane's discarded side (>= 0: kept).
+fn clip_margin(p: vec3<f32>) -> f32 {
+    var m = 3.4e38;
+    for (var k = 0u; k < view.clip_count; k++) {
+        m = min(m, dot(view.planes[k].xyz, p) + view.planes[k].w);
+    }
+    return m;
 }
 
 struct VertexOut {
@@ -397,6 +415,10 @@ fn phase2_vertex(@builtin(vertex_index) corner: u32, @builtin(instance_index) in
     let a = f32(corner & 1u) * 2.0 - 1.0;
     let b = f32(corner >> 1u) * 2.0 - 1.0;
     let w = s.position + a * s.first + b * second;
+    // A quad wholly beyond a clip plane: degenerate (all corners at one point), no fragments.
+    if CLIPPED && clip_margin(s.position) < -sqrt(dot(s.first, s.first) + s.second * s.second) {
+        return VertexOut(vec4<f32>(0.0, 0.0, 2.0, 1.0), s.position, s.normal, entry.y);
+    }
     return VertexOut(view.clip * vec4<f32>(w, 1.0), s.position, s.normal, entry.y);
 }
 
@@ -549,6 +571,9 @@ fn refine(in: VertexOut) -> Hit {
     let s = r.s;
     let t = t_quad + s;
     if !r.ok || !is_finite(t) || !(t > 0.0) || !inside_element(p0 + s * d, FRAGMENT_INSIDE_TOL) {
+        return miss;
+    }
+    if CLIPPED && !(clip_margin(origin + t * dir) >= 0.0) {
         return miss;
     }
     let gw = world_gradient(cell.to_local, r.grad);

@@ -53,6 +53,10 @@ pub struct SweepArgs {
 
 /// One setting of the grid.
 #[derive(Clone, Copy, Debug)]
+#[expect(
+    clippy::large_enum_variant,
+    reason = "a few dozen settings per sweep; Params carries its clip planes inline"
+)]
 enum Method {
     Ihos {
         params: Params,

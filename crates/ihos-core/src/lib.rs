@@ -21,6 +21,7 @@
 
 pub mod backend;
 pub mod camera;
+pub mod clip;
 pub mod coverage;
 mod error;
 pub mod frame;
@@ -37,6 +38,7 @@ pub mod shade;
 
 pub use backend::{Backend, NoProgress, Phase1Stats, Phase2Stats, Progress, Timings};
 pub use camera::{Camera, Projection, Ray};
+pub use clip::{ClipPlanes, Plane};
 pub use error::CoreError;
 pub use frame::Frame;
 pub use ihos_family::constants;

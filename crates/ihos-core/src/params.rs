@@ -26,6 +26,9 @@ pub struct Params {
     /// neighbours land from it on the surface (off by default, as in the paper's previews:
     /// it only ever enlarges quads, so it costs overdraw).
     pub ftle: bool,
+    /// Clip planes (phase 2 and the exact renderer): only surface points on the kept side of
+    /// every plane are drawn. None by default.
+    pub clip: crate::ClipPlanes,
 }
 
 /// Where phase 1 seeds a cell.
@@ -55,6 +58,7 @@ impl Default for Params {
             max_angle_deg: 60.0,
             coverage: Coverage::Adaptive,
             ftle: false,
+            clip: crate::ClipPlanes::NONE,
         }
     }
 }

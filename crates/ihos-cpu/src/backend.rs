@@ -179,7 +179,7 @@ impl Backend for ExactBackend {
         surfaces: &ExactSurfaces,
         camera: &Camera,
         (width, height): (u32, u32),
-        _: &Params,
+        params: &Params,
         _: DepthMode,
         progress: &dyn Progress,
     ) -> Result<(Frame, Phase2Stats), CpuError> {
@@ -189,8 +189,8 @@ impl Backend for ExactBackend {
             &surfaces.bvh,
             &surfaces.isos,
             camera,
-            width,
-            height,
+            (width, height),
+            &params.clip,
             progress,
         )?;
         Ok(drawn(frame, 0, None))
@@ -259,12 +259,12 @@ impl Backend for LinearBackend {
         surfaces: &LinearSurfaces,
         camera: &Camera,
         size: (u32, u32),
-        _: &Params,
+        params: &Params,
         _: DepthMode,
         _: &dyn Progress,
     ) -> Result<(Frame, Phase2Stats), CpuError> {
         same_dataset(surfaces.dataset, data)?;
-        let frame = crate::linear::render(&surfaces.triangles, camera, size)?;
+        let frame = crate::linear::render(&surfaces.triangles, camera, size, &params.clip)?;
         Ok(drawn(frame, surfaces.triangles.len() as u64, None))
     }
 }
@@ -336,6 +336,7 @@ impl Backend for CertifiedBackend {
             &surfaces.exact.bvh,
             &surfaces.exact.isos,
             camera,
+            &params.clip,
             &mut frame,
         );
         let hits = frame.hits();

@@ -17,22 +17,28 @@
 //! a hit cost a full exact ray.
 
 use ihos_core::shade::BACKGROUND;
-use ihos_core::{Camera, Frame, Isovalues, Ray};
+use ihos_core::{Camera, ClipPlanes, Frame, Isovalues, Ray};
 use ihos_mesh::Dataset;
 use rayon::prelude::*;
 
 use crate::bvh::Bvh;
-use crate::exact::{Hit, Segment, paint, search_range, segment, trace};
+use crate::exact::{Hit, Segment, paint, search_range, segment, trace, window};
 
 /// How close to the exact renderer's depth a certified hit is, relative to the diameter.
 pub const CERTIFIED_DEPTH: f64 = 1e-10;
 
-/// Whether the hit at `t` in `cell` on `surface` is the first crossing of `ray` within `delta`.
+/// Whether the hit at `t` in `cell` on `surface` is the first crossing of `ray` within `delta`
+/// after `from` (where the clip planes start keeping the ray).
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the hit and what it is checked against"
+)]
 fn verified(
     ds: &Dataset,
     bvh: &Bvh,
     isos: &Isovalues,
     ray: &Ray,
+    from: f64,
     (t, cell, surface): (f64, u32, u8),
     delta: f64,
     tol: f64,
@@ -53,9 +59,13 @@ fn verified(
         if t_enter > before {
             break;
         }
-        let Some(Segment { t0, t1, line, .. }) =
-            segment(&ds.cells[k as usize], bvh.slope(k), isos, ray, before)
-        else {
+        let Some(Segment { t0, t1, line, .. }) = segment(
+            &ds.cells[k as usize],
+            bvh.slope(k),
+            isos,
+            ray,
+            (from, before),
+        ) else {
             continue;
         };
         for (_, iso) in isos.surfaces() {
@@ -70,7 +80,7 @@ fn verified(
 /// A pixel traced exactly: index, hit (`None`: background), ray direction.
 type Traced = (usize, Option<Hit>, [f64; 3]);
 
-/// Certifies `frame` (the iHOS method's, of `isos` seen by `camera`) in
+/// Certifies `frame` (the iHOS method's, of `isos` seen by `camera`, cut by `clip`) in
 /// place: each hit verified, each other pixel traced exactly. Returns the pixels drawn by
 /// exact root isolation.
 pub fn certify(
@@ -78,6 +88,7 @@ pub fn certify(
     bvh: &Bvh,
     isos: &Isovalues,
     camera: &Camera,
+    clip: &ClipPlanes,
     frame: &mut Frame,
 ) -> u64 {
     let (width, height) = (frame.width, frame.height);
@@ -92,9 +103,13 @@ pub fn certify(
                 .filter_map(|x| {
                     let i = (y * width + x) as usize;
                     let ray = camera.ray(x, y, width, height);
+                    let Some(w) = window(clip, &ray, t_max) else {
+                        // Nothing of the ray is kept: background.
+                        return view.hit(i).then_some((i, None, ray.dir));
+                    };
                     let hit = (view.depth[i], view.cell[i], view.surface[i]);
-                    let ok = view.hit(i) && verified(ds, bvh, isos, &ray, hit, delta, tol);
-                    (!ok).then(|| (i, trace(ds, bvh, isos, &ray, t_max, tol), ray.dir))
+                    let ok = view.hit(i) && verified(ds, bvh, isos, &ray, w.0, hit, delta, tol);
+                    (!ok).then(|| (i, trace(ds, bvh, isos, &ray, w, tol), ray.dir))
                 })
                 .collect()
         })

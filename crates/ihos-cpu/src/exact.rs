@@ -20,7 +20,7 @@
 
 use ihos_core::shade::{BACKGROUND, palette_color, shade};
 use ihos_core::vec3::{dot, normalize};
-use ihos_core::{Camera, CoreError, Frame, Isovalues, Progress, Ray};
+use ihos_core::{Camera, ClipPlanes, CoreError, Frame, Isovalues, Progress, Ray};
 use ihos_mesh::Dataset;
 use rayon::prelude::*;
 
@@ -55,7 +55,8 @@ pub struct Segment {
     pub d: [f64; 3],
 }
 
-/// The segment of `ray` in `cell` within `[0, limit]`, clipped to the cell's half-spaces
+/// The segment of `ray` in `cell` within `window` (`[from, limit]`, `from ≥ 0`: the part the
+/// clip planes keep, up to the search's limit), clipped to the cell's half-spaces
 /// without tolerance, or `None` where the ray misses it there or the field provably takes
 /// none of `isos` on it (`excluded`, with the cell's `slope` bound). The restriction starts
 /// at the entry point, so the line polynomial stays well conditioned whatever the distance to
@@ -65,9 +66,9 @@ pub fn segment(
     slope: &SlopeBound,
     isos: &Isovalues,
     ray: &Ray,
-    limit: f64,
+    window: (f64, f64),
 ) -> Option<Segment> {
-    let (t0, t1, o, d) = clip(cell, ray, limit)?;
+    let (t0, t1, o, d) = clip(cell, ray, window)?;
     if excluded(cell, slope, isos, (t0, t1), o, d) {
         return None;
     }
@@ -76,13 +77,17 @@ pub fn segment(
     Some(Segment { t0, t1, line, o, d })
 }
 
-/// The ray's parameter interval in `cell` within `[0, limit]` and the ray in local
+/// The ray's parameter interval in `cell` within `[from, limit]` and the ray in local
 /// coordinates (origin, direction).
-fn clip(cell: &ihos_mesh::Cell, ray: &Ray, limit: f64) -> Option<(f64, f64, [f64; 3], [f64; 3])> {
+fn clip(
+    cell: &ihos_mesh::Cell,
+    ray: &Ray,
+    (from, limit): (f64, f64),
+) -> Option<(f64, f64, [f64; 3], [f64; 3])> {
     let o = cell.to_local.apply(ray.origin);
     let d = cell.to_local.linear(ray.dir);
     let [t0, t1] = cell.shape.clip_line(o, d)?;
-    let (t0, t1) = (t0.max(0.0), t1.min(limit));
+    let (t0, t1) = (t0.max(from), t1.min(limit));
     (t0 <= t1).then_some((t0, t1, o, d))
 }
 
@@ -120,13 +125,14 @@ fn excluded(
     })
 }
 
-/// The nearest intersection of `ray` with the isosurfaces `isos` of `ds` within `t_max`.
+/// The nearest intersection of `ray` with the isosurfaces `isos` of `ds` within
+/// `(from, t_max)` (`from ≥ 0`; [`window`] gives it for a render's clip planes).
 pub fn trace(
     ds: &Dataset,
     bvh: &Bvh,
     isos: &Isovalues,
     ray: &Ray,
-    t_max: f64,
+    (from, t_max): (f64, f64),
     tol: f64,
 ) -> Option<Hit> {
     let mut best: Option<Hit> = None;
@@ -136,7 +142,8 @@ pub fn trace(
             break; // sorted by entry: nothing later can be nearer
         }
         let cell = &ds.cells[c as usize];
-        let Some(Segment { t0, t1, line, o, d }) = segment(cell, bvh.slope(c), isos, ray, limit)
+        let Some(Segment { t0, t1, line, o, d }) =
+            segment(cell, bvh.slope(c), isos, ray, (from, limit))
         else {
             continue;
         };
@@ -164,8 +171,9 @@ pub fn trace(
     best
 }
 
-/// Renders the isosurfaces `isos` of `ds` seen by `camera` at `width × height`, exactly,
-/// reporting each image row done to `progress` (from worker threads; `&NoProgress` for none).
+/// Renders the isosurfaces `isos` of `ds` seen by `camera` at `width × height`, exactly, on
+/// the side of the `clip` planes they keep, reporting each image row done to `progress` (from
+/// worker threads; `&NoProgress` for none).
 ///
 /// # Errors
 /// [`CoreError::FrameSize`] for an impossible frame size.
@@ -174,8 +182,8 @@ pub fn render(
     bvh: &Bvh,
     isos: &Isovalues,
     camera: &Camera,
-    width: u32,
-    height: u32,
+    (width, height): (u32, u32),
+    clip: &ClipPlanes,
     progress: &dyn Progress,
 ) -> Result<Frame, CoreError> {
     let mut frame = Frame::new(width, height, BACKGROUND)?;
@@ -187,7 +195,7 @@ pub fn render(
             (0..width)
                 .filter_map(|x| {
                     let ray = camera.ray(x, y, width, height);
-                    trace(ds, bvh, isos, &ray, t_max, tol)
+                    trace(ds, bvh, isos, &ray, window(clip, &ray, t_max)?, tol)
                         .map(|h| ((y * width + x) as usize, h, ray.dir))
                 })
                 .collect::<Vec<_>>()
@@ -199,6 +207,13 @@ pub fn render(
         paint(&mut frame, i, &hit, dir);
     }
     Ok(frame)
+}
+
+/// The part `(from, to)` of `ray` within `t_max` that the `clip` planes keep, or `None` where
+/// they keep nothing of it.
+pub fn window(clip: &ClipPlanes, ray: &Ray, t_max: f64) -> Option<(f64, f64)> {
+    let (t0, t1) = clip.window(ray)?;
+    (t0 <= t_max).then_some((t0, t1.min(t_max)))
 }
 
 /// The farthest distance a ray from `camera` needs to search in `ds`, and the root tolerance

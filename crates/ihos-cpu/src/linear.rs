@@ -15,8 +15,8 @@
 //! users see today.
 
 use ihos_core::shade::{BACKGROUND, palette_color, shade};
-use ihos_core::vec3::{cross, dot, normalize, sub};
-use ihos_core::{Camera, CoreError, Frame, Isovalues, PreparedDataset, Ray};
+use ihos_core::vec3::{add_scaled, cross, dot, normalize, sub};
+use ihos_core::{Camera, ClipPlanes, CoreError, Frame, Isovalues, PreparedDataset, Ray};
 use ihos_mesh::{Cell, Shape};
 use rayon::prelude::*;
 
@@ -230,7 +230,8 @@ fn rows(camera: &Camera, tri: &Triangle, width: u32, height: u32) -> Option<([u3
 type PixelHit = (usize, f64, u32, [f64; 3]);
 
 /// Ray casts `triangles` into a `width × height` frame seen by `camera`: per pixel the nearest
-/// triangle, shaded with its face normal turned to the viewer.
+/// triangle hit on the kept side of the `clip` planes, shaded with its face normal turned to
+/// the viewer.
 ///
 /// # Errors
 /// [`CoreError::FrameSize`] for an impossible frame size.
@@ -238,6 +239,7 @@ pub fn render(
     triangles: &[Triangle],
     camera: &Camera,
     (width, height): (u32, u32),
+    clip: &ClipPlanes,
 ) -> Result<Frame, CoreError> {
     let mut frame = Frame::new(width, height, BACKGROUND)?;
     // Bucket the triangles by the rows they can cover.
@@ -257,7 +259,9 @@ pub fn render(
             for &(i, [x0, x1]) in bucket {
                 for x in x0..=x1 {
                     let ray = camera.ray(x, y as u32, width, height);
-                    if let Some(t) = intersect(&ray, &triangles[i as usize]) {
+                    if let Some(t) = intersect(&ray, &triangles[i as usize])
+                        .filter(|&t| clip.keeps(add_scaled(ray.origin, t, ray.dir)))
+                    {
                         let slot = &mut best[x as usize];
                         if slot.is_none_or(|(b, _)| t < b) {
                             *slot = Some((t, i));

@@ -17,7 +17,9 @@ use ihos_core::constants::{
 use ihos_core::policy::field_tolerance;
 use ihos_core::shade::{BACKGROUND, palette_color, shade};
 use ihos_core::vec3::{add_scaled, dot, normalize, sub};
-use ihos_core::{Camera, CoreError, DepthMode, Frame, Isovalues, Params, Ray, Sample, Samples};
+use ihos_core::{
+    Camera, ClipPlanes, CoreError, DepthMode, Frame, Isovalues, Params, Ray, Sample, Samples,
+};
 use ihos_mesh::Dataset;
 use ihos_poly::Poly;
 use rayon::prelude::*;
@@ -146,6 +148,7 @@ struct Pass<'a> {
     tol: f64,
     cos_max: f64,
     depth: DepthMode,
+    clip: ClipPlanes,
 }
 
 /// The screen rectangle `[x0, y0, x1, y1)` a quad covers in a `width × height` frame, or `None`
@@ -244,13 +247,15 @@ impl<'a> Pass<'a> {
             tol: field_tolerance(params.eps2, ds.field_range),
             cos_max: params.max_angle_deg.to_radians().cos(),
             depth,
+            clip: params.clip,
         }
     }
 
     /// The refined hit of one fragment, or `None` where it fails a test: Newton along the ray
     /// (Eq. 3) in local coordinates from the quad point (so that no large local coordinate
     /// cancels, as on the GPU), converged, in front of the eye, inside the cell, its gradient
-    /// within the angle threshold of the sample's normal (else it jumped to another sheet).
+    /// within the angle threshold of the sample's normal (else it jumped to another sheet), and
+    /// on the kept side of every clip plane.
     fn refine(&self, f: &Fragment, ray: &Ray) -> Option<Best> {
         let s = self.order[f.sample as usize];
         let cell = &self.ds.cells[s.cell as usize];
@@ -263,6 +268,7 @@ impl<'a> Pass<'a> {
         let t = f.t_quad + u;
         if !t.is_finite()
             || t <= 0.0
+            || !self.clip.keeps(add_scaled(ray.origin, t, ray.dir))
             || !cell
                 .shape
                 .contains(add_scaled(p0, u, d), FRAGMENT_INSIDE_TOL)
@@ -383,10 +389,17 @@ pub fn render(
 ) -> Result<(Frame, Stats), CoreError> {
     let mut frame = Frame::new(width, height, BACKGROUND)?;
     let pass = Pass::new(ds, samples, isos, camera, (width, height), params, depth);
-    // Bin every quad's screen rectangle into tiles.
+    // Bin every quad's screen rectangle into tiles; quads wholly beyond a clip plane are
+    // dropped here (no fragment of theirs could be kept).
     let (tx, ty) = (width.div_ceil(TILE), height.div_ceil(TILE));
     let mut bins: Vec<Vec<(u32, [u32; 4])>> = vec![Vec::new(); (tx * ty) as usize];
     for (k, s) in pass.order.iter().enumerate() {
+        if !pass.clip.is_empty() {
+            let [t1, t2] = s.half_axes;
+            if pass.clip.margin(s.position) < -(dot(t1, t1) + dot(t2, t2)).sqrt() {
+                continue;
+            }
+        }
         let Some(rect) = screen_rect(s, camera, width, height) else {
             continue;
         };

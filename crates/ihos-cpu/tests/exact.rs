@@ -13,7 +13,16 @@ fn isos(v: f64) -> Isovalues {
 }
 
 fn render(ds: &Dataset, bvh: &Bvh, iso: &[f64], camera: &Camera, w: u32, h: u32) -> Frame {
-    exact::render(ds, bvh, &isos(iso[0]), camera, w, h, &ihos_core::NoProgress).unwrap()
+    exact::render(
+        ds,
+        bvh,
+        &isos(iso[0]),
+        camera,
+        (w, h),
+        &ihos_core::ClipPlanes::NONE,
+        &ihos_core::NoProgress,
+    )
+    .unwrap()
 }
 
 /// A dataset of hexahedra `boxes` (world `[lo, hi]`, local frames rotated by `frame(i)`)
@@ -156,7 +165,7 @@ fn torus_of_degree_four_matches_an_independent_root_search() {
             }
             t = u;
         }
-        let got = trace(&ds, &bvh, &isos(0.0), &ray, 10.0, 1e-13).map(|h| h.t);
+        let got = trace(&ds, &bvh, &isos(0.0), &ray, (0.0, 10.0), 1e-13).map(|h| h.t);
         match (reference, got) {
             (Some(r), Some(g)) => {
                 assert!((r - g).abs() < 1e-9, "ray {ray:?}: {g} vs {r}");
@@ -216,14 +225,14 @@ fn a_tangent_ray_touches_the_sphere() {
         origin: [0.6, 0.0, -2.0],
         dir: [0.0, 0.0, 1.0],
     };
-    let hit = trace(&ds, &bvh, &isos(0.36), &ray, 10.0, 1e-13).expect("a tangent hit");
+    let hit = trace(&ds, &bvh, &isos(0.36), &ray, (0.0, 10.0), 1e-13).expect("a tangent hit");
     assert!((hit.t - 2.0).abs() < 1e-6, "{}", hit.t);
     // Just outside: a miss.
     let ray = Ray {
         origin: [0.6 + 1e-4, 0.0, -2.0],
         dir: [0.0, 0.0, 1.0],
     };
-    assert!(trace(&ds, &bvh, &isos(0.36), &ray, 10.0, 1e-13).is_none());
+    assert!(trace(&ds, &bvh, &isos(0.36), &ray, (0.0, 10.0), 1e-13).is_none());
 }
 
 #[test]
@@ -238,7 +247,7 @@ fn far_away_rays_keep_full_accuracy() {
             origin: [rng.uniform(-0.8, 0.8), rng.uniform(-0.8, 0.8), -1000.0],
             dir: [0.0, 0.0, 1.0],
         };
-        let got = trace(&ds, &bvh, &isos(0.36), &ray, 2000.0, 1e-12).map(|h| h.t);
+        let got = trace(&ds, &bvh, &isos(0.36), &ray, (0.0, 2000.0), 1e-12).map(|h| h.t);
         match ray_sphere(&ray, 0.6) {
             Some(t) if t.is_finite() => {
                 let g = got.unwrap_or_else(|| panic!("{ray:?} missed"));

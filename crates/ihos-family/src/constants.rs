@@ -70,6 +70,10 @@ pub const GRAZING_COS: f64 = 1e-6;
 /// `|n.x|` is below this, else from the y axis (see `ihos_core::policy::tangent_frame`).
 pub const TANGENT_HELPER_SWITCH: f64 = 0.9;
 
+/// The most clip planes one render takes (a box is six); the GPU's view uniform holds this
+/// many.
+pub const MAX_CLIP_PLANES: usize = 6;
+
 /// Invocations per workgroup of phase 1's compute pass.
 pub const PHASE1_WORKGROUP: u32 = 64;
 /// Invocations per workgroup of the batch evaluator.
@@ -127,6 +131,7 @@ pub const SHARED: &[Constant] = &[
     f32c("MULTIPLE_ROOT_RATIO_MIN", MULTIPLE_ROOT_RATIO[0]),
     f32c("MULTIPLE_ROOT_RATIO_MAX", MULTIPLE_ROOT_RATIO[1]),
     f32c("TANGENT_HELPER_SWITCH", TANGENT_HELPER_SWITCH),
+    u32c("MAX_CLIP_PLANES", MAX_CLIP_PLANES as u32),
     u32c("PHASE1_WORKGROUP", PHASE1_WORKGROUP),
     u32c("EVAL_WORKGROUP", EVAL_WORKGROUP),
     u32c("ORDER_WORKGROUP", ORDER_WORKGROUP),

@@ -94,8 +94,12 @@ pub(crate) struct ViewData {
     pub size: [f32; 2],
     pub cos_max: f32,
     pub n_n2: u32,
-    pub pad: [u32; 2],
+    /// The clip planes in use (the first of `planes`).
+    pub clip_count: u32,
+    pub pad: u32,
     pub palette: [[f32; 4]; ihos_core::shade::PALETTE_LEN],
+    /// Clip planes `[n, d]` in normalised world coordinates (kept where `n·p + d ≥ 0`).
+    pub planes: [[f32; 4]; ihos_core::constants::MAX_CLIP_PLANES],
 }
 
 /// The bind group layouts and the two pipeline layouts built from them.
@@ -307,7 +311,9 @@ mod tests {
                     ("size", offset_of!(ViewData, size)),
                     ("cos_max", offset_of!(ViewData, cos_max)),
                     ("n_n2", offset_of!(ViewData, n_n2)),
+                    ("clip_count", offset_of!(ViewData, clip_count)),
                     ("palette", offset_of!(ViewData, palette)),
+                    ("planes", offset_of!(ViewData, planes)),
                 ],
             ),
             (

@@ -1,5 +1,6 @@
 //! Phase 2 on the device: instanced quads from the phase-1 samples, refined per fragment.
 
+use ihos_core::constants::MAX_CLIP_PLANES;
 use ihos_core::shade::{BACKGROUND, PALETTE};
 use ihos_core::vec3::{dot, sub};
 use ihos_core::{Camera, DepthMode, Frame, Params, Projection};
@@ -179,6 +180,14 @@ fn view_data(
         Projection::Orthographic { height } => (1, 0.5 * height / data.norm.length),
     };
     let v3 = |v: [f64; 3]| v.map(|x| x as f32);
+    // The clip planes in normalised coordinates: n·p + d ≥ 0 with p = c + L·p' is
+    // n·p' + (n·c + d)/L ≥ 0.
+    let mut planes = [[0.0f32; 4]; MAX_CLIP_PLANES];
+    for (out, q) in planes.iter_mut().zip(params.clip.planes()) {
+        let n = [q[0], q[1], q[2]];
+        let d = (dot(n, data.norm.center) + q[3]) / data.norm.length;
+        *out = [q[0] as f32, q[1] as f32, q[2] as f32, d as f32];
+    }
     ViewData {
         clip,
         eye: v3(data.norm.point(camera.eye)),
@@ -193,8 +202,10 @@ fn view_data(
         size: [width as f32, height as f32],
         cos_max: params.max_angle_deg.to_radians().cos() as f32,
         n_n2: params.n_n2,
-        pad: [0; 2],
+        clip_count: params.clip.planes().len() as u32,
+        pad: 0,
         palette: PALETTE.map(|c| [c[0] as f32, c[1] as f32, c[2] as f32, 1.0]),
+        planes,
     }
 }
 
@@ -331,8 +342,7 @@ fn record(
     surfaces: &GpuSurfaces,
     draws: &[&DrawSlot],
     pass: &mut wgpu::RenderPass<'_>,
-    exact_depth: bool,
-    targets: Targets,
+    stage: Stage,
 ) -> Result<(), GpuError> {
     for d in draws {
         let b = &surfaces.batches[d.batch];
@@ -340,10 +350,7 @@ fn record(
             family: b.family,
             degree: b.degree,
             basis: b.basis,
-            stage: Stage::Phase2 {
-                exact_depth,
-                targets,
-            },
+            stage,
         };
         let Pipeline::Render(pipeline) = core.pipeline(key)? else {
             unreachable!("phase 2 keys give render pipelines");
@@ -451,8 +458,11 @@ pub(crate) fn render(
             surfaces,
             &draws,
             &mut pass,
-            depth == DepthMode::Exact,
-            Targets::Frame,
+            Stage::Phase2 {
+                exact_depth: depth == DepthMode::Exact,
+                clipped: !params.clip.is_empty(),
+                targets: Targets::Frame,
+            },
         )?;
     }
     targets.copy_to_staging(&mut encoder);
@@ -549,10 +559,13 @@ pub(crate) fn render_into(
         surfaces,
         &draws,
         &mut pass,
-        depth == DepthMode::Exact,
-        Targets::Color {
-            color: target.color_format,
-            depth: target.depth_format,
+        Stage::Phase2 {
+            exact_depth: depth == DepthMode::Exact,
+            clipped: !params.clip.is_empty(),
+            targets: Targets::Color {
+                color: target.color_format,
+                depth: target.depth_format,
+            },
         },
     )
 }

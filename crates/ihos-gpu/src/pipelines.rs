@@ -36,6 +36,9 @@ pub enum Stage {
     Phase2 {
         /// Whether the fragment writes the refined depth (`exact`) or keeps the quad's.
         exact_depth: bool,
+        /// Whether the clip-plane tests are compiled in (the `CLIPPED` override constant):
+        /// only for renders with clip planes.
+        clipped: bool,
         /// Where it draws.
         targets: Targets,
     },
@@ -62,6 +65,7 @@ impl PipelineKey {
             Stage::Phase2 {
                 exact_depth,
                 targets,
+                ..
             } => match (exact_depth, targets) {
                 (false, Targets::Frame) => "phase2_fragment_quad",
                 (true, Targets::Frame) => "phase2_fragment_exact",
@@ -209,7 +213,12 @@ impl PipelineCache {
         let source =
             module_source(family, degree, basis).ok_or(GpuError::NoModule { family, degree })?;
         let name = basis.module_name(family, degree);
-        self.dump(&format!("{name}-{}.wgsl", key.entry_point()), source)?;
+        let clipped = matches!(key.stage, Stage::Phase2 { clipped: true, .. });
+        let variant = if clipped { "-clipped" } else { "" };
+        self.dump(
+            &format!("{name}-{}{variant}.wgsl", key.entry_point()),
+            source,
+        )?;
         let module = match self.modules.entry((family, degree, basis)) {
             std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
             std::collections::hash_map::Entry::Vacant(e) => {
@@ -223,7 +232,13 @@ impl PipelineCache {
             }
         };
         let module = &*module;
-        let what = format!("pipeline {name}/{}", key.entry_point());
+        let what = format!("pipeline {name}/{}{variant}", key.entry_point());
+        // Phase 2's clip tests are pipeline-overridable: off, the compiler drops them.
+        let constants = [("CLIPPED", if clipped { 1.0 } else { 0.0 })];
+        let phase2_options = wgpu::PipelineCompilationOptions {
+            constants: &constants,
+            ..Default::default()
+        };
         let label = what.as_str();
         match key.stage {
             Stage::Phase1 => ctx
@@ -256,7 +271,7 @@ impl PipelineCache {
                             vertex: wgpu::VertexState {
                                 module,
                                 entry_point: Some("phase2_vertex"),
-                                compilation_options: Default::default(),
+                                compilation_options: phase2_options.clone(),
                                 buffers: &[],
                             },
                             primitive: wgpu::PrimitiveState {
@@ -274,7 +289,7 @@ impl PipelineCache {
                             fragment: Some(wgpu::FragmentState {
                                 module,
                                 entry_point: Some(key.entry_point()),
-                                compilation_options: Default::default(),
+                                compilation_options: phase2_options.clone(),
                                 targets: &colors,
                             }),
                             multiview_mask: None,

@@ -262,3 +262,75 @@ fn ftle_sizes_the_gpus_quads_as_the_cpus() {
         assert!(with.holes < 0.8 * without.holes, "{name}: {with}");
     }
 }
+
+/// One quad-depth frame of `iso` with `params`, at the tests' size.
+fn frame_with<B: Backend>(
+    backend: B,
+    data: &Arc<PreparedDataset>,
+    iso: f64,
+    camera: &Camera,
+    params: &Params,
+) -> Frame {
+    let isos = Isovalues::new(vec![iso]).unwrap();
+    let mut s = ihos_core::RenderSession::new(backend, Arc::clone(data)).unwrap();
+    let size = (SIZE, SIZE);
+    s.render(&isos, params, camera, size, DepthMode::Quad, &NoProgress)
+        .unwrap()
+        .0
+}
+
+/// Clip planes on the GPU: the clip-test pipelines are created only for a render with planes
+/// (`Stage::Phase2 { clipped }`), every hit lies on the kept side (within f32 rounding), and
+/// the frame matches the exact renderer cut by the same plane.
+#[test]
+fn clip_planes_cut_the_gpus_frame_as_the_exact_renderers() {
+    use ihos_core::vec3::add_scaled;
+    use ihos_core::{ClipPlanes, Plane};
+    use ihos_gpu::Stage;
+    let Some(ctx) = ihos_testkit::gpu_context() else {
+        return;
+    };
+    let mut gpu = GpuRenderer::new(ctx);
+    let clipped_pipelines = |g: &GpuRenderer| {
+        let clipped =
+            |k: &&ihos_gpu::PipelineKey| matches!(k.stage, Stage::Phase2 { clipped: true, .. });
+        g.pipelines().iter().filter(clipped).count()
+    };
+    for (ds, iso) in ihos_testkit::scenes().into_iter().take(3) {
+        let data = Arc::new(PreparedDataset::new(ds));
+        let name = data.dataset().source.clone();
+        let [lo, hi] = data.bounds();
+        let clip = ClipPlanes::new(&[Plane {
+            point: [0, 1, 2].map(|a| 0.5 * (lo[a] + hi[a])),
+            normal: [0.3, -1.0, 0.5],
+        }])
+        .unwrap();
+        let camera = Camera::framing(data.bounds());
+        let cut = Params {
+            clip,
+            ..Params::default()
+        };
+        frame_with(&mut gpu, &data, iso, &camera, &Params::default());
+        assert_eq!(
+            clipped_pipelines(&gpu),
+            0,
+            "{name}: no planes, no clip pipelines"
+        );
+        let frame = frame_with(&mut gpu, &data, iso, &camera, &cut);
+        assert!(clipped_pipelines(&gpu) > 0, "{name}");
+        let exact = frame_with(ExactBackend, &data, iso, &camera, &cut);
+        let d = data.diameter();
+        for i in (0..frame.depth.len()).filter(|&i| frame.hit(i)) {
+            let ray = camera.ray(i as u32 % SIZE, i as u32 / SIZE, SIZE, SIZE);
+            let m = clip.margin(add_scaled(ray.origin, frame.depth[i], ray.dir));
+            assert!(m >= -1e-5 * d, "{name}: pixel {i} is {m} beyond the plane");
+        }
+        let m = metrics::compare(&frame, &exact, d).unwrap();
+        println!("{name} clipped: GPU vs exact {m}");
+        assert!(m.covered > 300, "{name}: {m}");
+        assert!(m.holes < 0.01 && m.false_hits < 0.01, "{name}: {m}");
+        assert!(m.depth_median < 1e-6, "{name}: {m}");
+        // Later renders of this renderer reuse the clip pipelines: count them per scene.
+        gpu = GpuRenderer::new(ihos_testkit::gpu_context().unwrap());
+    }
+}

@@ -61,6 +61,7 @@ fn only_the_pipelines_of_the_data_are_created_and_each_cell_is_drawn_by_its_own(
             Stage::Phase1,
             Stage::Phase2 {
                 exact_depth: false,
+                clipped: false,
                 targets: Targets::Frame,
             },
         ] {
