@@ -6,8 +6,9 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Duration;
 
-use ihos_mesh::vtu::{Component, ReadOptions};
-use ihos_mesh::{Dataset, builtin};
+use ihos_mesh::Dataset;
+use ihos_scene::DataSpec;
+use ihos_scene::file::ComponentSpec;
 
 /// The dataset arguments shared by every command.
 #[derive(Clone, clap::Args)]
@@ -15,7 +16,8 @@ pub struct Input {
     /// The data file: .vtu, .pvtu, .pvd, or an MFEM .mesh (with --gf).
     #[arg(conflicts_with = "builtin")]
     file: Option<PathBuf>,
-    /// A built-in dataset instead of a file: tangle, dg-flow or large.
+    /// A built-in dataset instead of a file: tangle, dg-flow or large (dg-flow and large
+    /// also carry --field pressure).
     #[arg(long)]
     builtin: Option<String>,
     /// The MFEM GridFunction file for a .mesh input.
@@ -38,6 +40,11 @@ impl Input {
         self.file.is_none() && self.builtin.is_none()
     }
 
+    /// Whether a field, GridFunction or component was named.
+    pub fn names_a_field(&self) -> bool {
+        self.field.is_some() || self.gf.is_some() || self.component.is_some()
+    }
+
     /// The same input, with the built-in dataset `name` when none was named.
     pub fn or_builtin(mut self, name: &str) -> Self {
         if self.is_empty() {
@@ -46,74 +53,37 @@ impl Input {
         self
     }
 
-    /// Loads the dataset, or says in one line why it cannot.
-    pub fn load(&self) -> Result<Dataset, String> {
-        if let Some(name) = &self.builtin {
-            return builtin::builtin(name).ok_or_else(|| {
-                format!(
-                    "unknown built-in dataset \"{name}\" (choose from {})",
-                    builtin::NAMES.join(", ")
-                )
-            });
-        }
-        let file = self
-            .file
-            .as_ref()
-            .ok_or("no input: name a data FILE or --builtin NAME")?;
+    /// The data these arguments name (no check that it exists).
+    ///
+    /// # Errors
+    /// A `--component` that is neither an index nor `magnitude`.
+    pub fn spec(&self) -> Result<DataSpec, String> {
         let component = match self.component.as_deref() {
-            None => Component::Scalar,
-            Some("magnitude") => Component::Magnitude,
-            Some(c) => Component::Index(
-                c.parse()
-                    .map_err(|_| format!("--component {c}: expected an index or `magnitude`"))?,
-            ),
+            None => None,
+            Some("magnitude") => Some(ComponentSpec::Magnitude),
+            Some(c) => Some(ComponentSpec::Index(c.parse().map_err(|_| {
+                format!("--component {c}: expected an index or `magnitude`")
+            })?)),
         };
-        let hint = |e: ihos_mesh::ReadError| {
-            let mut m = e.to_string();
-            if m.contains("not affine") {
-                m.push_str(" (--allow-non-affine)");
-            }
-            m
-        };
-        let ext = file.extension().and_then(|e| e.to_str()).unwrap_or("");
-        match ext {
-            "mesh" => {
-                let gf = self.gf.as_ref().ok_or_else(|| {
-                    format!(
-                        "{}: an MFEM mesh needs its field: --gf FILE.gf",
-                        file.display()
-                    )
-                })?;
-                let index = match component {
-                    Component::Scalar => 0,
-                    Component::Index(i) => i,
-                    Component::Magnitude => {
-                        return Err(
-                            "--component magnitude is not supported for MFEM input yet".into()
-                        );
-                    }
-                };
-                ihos_mesh::mfem::read(file, gf, index, self.allow_non_affine).map_err(hint)
-            }
-            "vtu" | "pvtu" | "pvd" => {
-                let opts = ReadOptions {
-                    field: self.field.clone(),
-                    component,
-                    allow_non_affine: self.allow_non_affine,
-                };
-                ihos_mesh::vtu::read(file, &opts).map_err(hint)
-            }
-            _ => Err(format!(
-                "{}: unknown file type (expected .vtu, .pvtu, .pvd or .mesh)",
-                file.display()
-            )),
-        }
+        Ok(DataSpec {
+            file: self.file.clone(),
+            builtin: self.builtin.clone(),
+            gf: self.gf.clone(),
+            field: self.field.clone(),
+            component,
+            allow_non_affine: self.allow_non_affine,
+        })
     }
 }
 
-/// [`Input::load`] with a spinner (see [`with_spinner`]).
+/// Loads the dataset of `input` with a spinner (see [`with_spinner`]).
 pub fn load_with_spinner(input: &Input) -> Result<Dataset, String> {
-    with_spinner("loading", || input.load())
+    load_spec_with_spinner(&input.spec()?)
+}
+
+/// [`ihos_scene::data::load`] with a spinner.
+pub fn load_spec_with_spinner(spec: &DataSpec) -> Result<Dataset, String> {
+    with_spinner("loading", || ihos_scene::data::load(spec))
 }
 
 /// Runs `f` with a spinner showing `message` on stderr while it runs (shown only on a

@@ -5,11 +5,13 @@ use std::sync::Arc;
 
 use ihos_core::policy::Precision;
 use ihos_core::{
-    Backend, Camera, Coverage, DepthMode, Frame, Isovalues, Params, PreparedDataset, Projection,
-    RenderReport, RenderSession, hazard, metrics,
+    Backend, Camera, Coverage, DepthMode, Frame, Params, PreparedDataset, Projection, RenderReport,
+    RenderSession, hazard, metrics,
 };
 use ihos_cpu::{CertifiedBackend, CpuBackend, ExactBackend, LinearBackend};
 use ihos_gpu::{GpuContext, GpuRenderer};
+use ihos_scene::file::CameraSpec;
+use ihos_scene::{Method as PlanMethod, Plan, Ran, Scene, Surface};
 
 use crate::input::Input;
 use crate::progress::Bar;
@@ -69,18 +71,26 @@ pub struct RenderArgs {
     /// Isovalues, one coloured surface each (default: the middle of the field's range).
     #[arg(long, allow_negative_numbers = true)]
     iso: Vec<f64>,
-    /// Image size, WIDTHxHEIGHT.
-    #[arg(long, default_value = "512x512")]
-    size: String,
-    /// The PNG to write.
-    #[arg(long, short, default_value = "ihos.png")]
-    out: PathBuf,
-    /// The method.
-    #[arg(long, value_enum, default_value = "ihos")]
-    method: Method,
+    /// A scene file (TOML: data, camera, surfaces, clip planes, lights, effects, method; see
+    /// the README's "Scenes"). The flags given override it.
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// Print the render plan (each pass, the key that asked for it, what it creates) before
+    /// rendering and each pass's measured time after.
+    #[arg(long)]
+    explain: bool,
+    /// Image size, WIDTHxHEIGHT (default 512x512, or the scene's).
+    #[arg(long)]
+    size: Option<String>,
+    /// The PNG to write (default ihos.png, or the scene file's name with .png).
+    #[arg(long, short)]
+    out: Option<PathBuf>,
+    /// The method (default ihos).
+    #[arg(long, value_enum)]
+    method: Option<Method>,
     /// Parameter preset: paper (default), paper-large, fast. Flags below override it.
-    #[arg(long, default_value = "paper")]
-    preset: String,
+    #[arg(long)]
+    preset: Option<String>,
     /// Seeds per cell (n_s).
     #[arg(long)]
     ns: Option<u32>,
@@ -105,20 +115,20 @@ pub struct RenderArgs {
     /// With --method linear: sub-cells a side of each cell (K, 1..=64).
     #[arg(long, default_value_t = 4)]
     subdiv: u32,
-    /// Seed placement of phase 1.
-    #[arg(long, value_enum, default_value = "adaptive")]
-    coverage: CoverageChoice,
+    /// Seed placement of phase 1 (default adaptive).
+    #[arg(long, value_enum)]
+    coverage: Option<CoverageChoice>,
     /// FTLE quad sizing (the paper's Section 4.2): each lattice seed's quad enlarged by how
     /// far its neighbours land from it on the surface over the cell's isolevels (computed
     /// once per cell, then reused). Fewer holes at small --sq, more fragments.
     #[arg(long)]
     ftle: bool,
-    /// Depth test of the iHOS method.
-    #[arg(long, value_enum, default_value = "quad")]
-    depth: Depth,
-    /// Where to compute.
-    #[arg(long, value_enum, default_value = "auto")]
-    backend: BackendChoice,
+    /// Depth test of the iHOS method (default quad).
+    #[arg(long, value_enum)]
+    depth: Option<Depth>,
+    /// Where to compute (default auto).
+    #[arg(long, value_enum)]
+    backend: Option<BackendChoice>,
     /// Camera position X,Y,Z (default: a three-quarter view framing the data).
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     eye: Option<[f64; 3]>,
@@ -165,54 +175,102 @@ fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
     }
 }
 
-/// The camera: the automatic framing, with any of the camera flags applied.
-fn camera(a: &RenderArgs, bounds: [[f64; 3]; 2]) -> Result<Camera, String> {
+/// The camera: the automatic framing, then the scene's camera keys, then the camera flags.
+fn camera(a: &RenderArgs, scene: &CameraSpec, bounds: [[f64; 3]; 2]) -> Result<Camera, String> {
     let mut c = Camera::framing(bounds);
-    c.eye = a.eye.unwrap_or(c.eye);
-    c.target = a.target.unwrap_or(c.target);
-    c.up = a.up.unwrap_or(c.up);
-    if let Some(fov) = a.fov {
+    c.eye = a.eye.or(scene.eye).unwrap_or(c.eye);
+    c.target = a.target.or(scene.target).unwrap_or(c.target);
+    c.up = a.up.or(scene.up).unwrap_or(c.up);
+    // A flag's projection replaces the scene's.
+    let (fov, ortho) = if a.fov.is_some() || a.ortho.is_some() {
+        (a.fov, a.ortho)
+    } else {
+        (scene.fov, scene.ortho)
+    };
+    if let Some(fov) = fov {
         c.projection = Projection::Perspective { fov_y: fov };
     }
-    if let Some(h) = a.ortho {
+    if let Some(h) = ortho {
         c.projection = Projection::Orthographic { height: h };
     }
     c.validate()?;
     Ok(c)
 }
 
-fn params(a: &RenderArgs) -> Result<Params, String> {
-    let mut p = Params::preset(&a.preset).ok_or_else(|| {
+/// A choice of the scene's `[method]` table (already checked against the same names).
+fn choice<T: clap::ValueEnum>(v: &Option<String>) -> Option<T> {
+    v.as_deref().and_then(|v| T::from_str(v, false).ok())
+}
+
+/// The parameters: the preset, then the scene's `[method]` values, then the flags; with the
+/// scene's clip planes.
+fn params(a: &RenderArgs, scene: &Scene) -> Result<Params, String> {
+    let m = &scene.method;
+    let preset = a
+        .preset
+        .as_ref()
+        .or(m.preset.as_ref())
+        .map_or("paper", |p| p);
+    let mut p = Params::preset(preset).ok_or_else(|| {
         format!(
-            "unknown preset \"{}\" (choose from {})",
-            a.preset,
+            "unknown preset \"{preset}\" (choose from {})",
             ihos_core::params::PRESETS.join(", ")
         )
     })?;
-    p.n_s = a.ns.unwrap_or(p.n_s);
-    p.n_i = a.ni.unwrap_or(p.n_i);
-    p.n_n1 = a.nn1.unwrap_or(p.n_n1);
-    p.eps1 = a.eps1.unwrap_or(p.eps1);
-    p.n_n2 = a.nn2.unwrap_or(p.n_n2);
-    p.eps2 = a.eps2.unwrap_or(p.eps2);
-    p.s_q = a.sq.unwrap_or(p.s_q);
-    p.coverage = match a.coverage {
-        CoverageChoice::Adaptive => Coverage::Adaptive,
-        CoverageChoice::Fixed => Coverage::Fixed,
+    p.n_s = a.ns.or(m.ns).unwrap_or(p.n_s);
+    p.n_i = a.ni.or(m.ni).unwrap_or(p.n_i);
+    p.n_n1 = a.nn1.or(m.nn1).unwrap_or(p.n_n1);
+    p.eps1 = a.eps1.or(m.eps1).unwrap_or(p.eps1);
+    p.n_n2 = a.nn2.or(m.nn2).unwrap_or(p.n_n2);
+    p.eps2 = a.eps2.or(m.eps2).unwrap_or(p.eps2);
+    p.s_q = a.sq.or(m.sq).unwrap_or(p.s_q);
+    p.coverage = match a.coverage.or(choice(&m.coverage)) {
+        None | Some(CoverageChoice::Adaptive) => Coverage::Adaptive,
+        Some(CoverageChoice::Fixed) => Coverage::Fixed,
     };
-    p.ftle = a.ftle;
+    p.ftle = a.ftle || m.ftle.unwrap_or(false);
+    p.clip = ihos_scene::render::clip_planes(scene)?;
     // The flags are the paper's names (--ns is n_s, …), which the message uses.
     p.validate()?;
     Ok(p)
 }
 
+/// The scene of these arguments: the scene file's (or a plain one), with the data, the
+/// isovalues and the flags' overrides applied.
+fn scene(args: &RenderArgs) -> Result<Scene, String> {
+    let mut scene = match &args.scene {
+        Some(path) => Scene::read(path)?,
+        None => Scene::default(),
+    };
+    if !args.input.is_empty() || args.scene.is_none() {
+        scene.data = args.input.clone().or_builtin("dg-flow").spec()?;
+    } else if args.input.names_a_field() {
+        return Err(
+            "--field, --gf and --component with --scene need a data FILE or --builtin too (else the scene's [data] names the field)"
+                .into(),
+        );
+    }
+    if !args.iso.is_empty() {
+        scene.surfaces.truncate(args.iso.len());
+        for (k, &iso) in args.iso.iter().enumerate() {
+            match scene.surfaces.get_mut(k) {
+                Some(s) => s.iso = iso,
+                None => scene.surfaces.push(Surface {
+                    iso,
+                    color: None,
+                    opacity: 1.0,
+                    color_by: None,
+                }),
+            }
+        }
+    }
+    Ok(scene)
+}
+
 /// What one render needs besides the backend.
-struct Job {
-    isos: Isovalues,
-    params: Params,
-    camera: Camera,
-    size: (u32, u32),
-    depth: DepthMode,
+struct Job<'a> {
+    scene: ihos_scene::render::Job<'a>,
+    plan: Plan,
 }
 
 /// Which backend a render uses.
@@ -263,25 +321,17 @@ fn choose(method: Method, choice: BackendChoice, subdiv: u32) -> Result<Chosen, 
     })
 }
 
-/// One frame of `job` on `backend`, with a progress bar for long work (terminal only); the
-/// session is returned for what the backend can tell after.
+/// One frame of `job` on `backend` with the scene's effects, with a progress bar for long
+/// work (terminal only); the session is returned for what the backend can tell after.
 fn render_on<B: Backend>(
     backend: B,
-    data: &Arc<PreparedDataset>,
-    job: &Job,
-) -> Result<(Frame, RenderReport, RenderSession<B>), String> {
-    let mut session = RenderSession::new(backend, Arc::clone(data)).map_err(|e| e.to_string())?;
-    let (frame, report) = session
-        .render(
-            &job.isos,
-            &job.params,
-            &job.camera,
-            job.size,
-            job.depth,
-            &Bar::default(),
-        )
-        .map_err(|e| e.to_string())?;
-    Ok((frame, report, session))
+    job: &Job<'_>,
+) -> Result<(Frame, RenderReport, Vec<Ran>, RenderSession<B>), String> {
+    let mut session =
+        RenderSession::new(backend, Arc::clone(job.scene.data)).map_err(|e| e.to_string())?;
+    let (frame, report, ran) =
+        ihos_scene::render::run(&job.scene, &job.plan, &mut session, &Bar::default())?;
+    Ok((frame, report, ran, session))
 }
 
 /// The summary line after the dataset's: work counts and times of the method used (the upload
@@ -335,60 +385,47 @@ fn summary(method: Method, r: &RenderReport, size: (u32, u32), gpu: bool) -> Str
     }
 }
 
-/// The isovalues asked for (default: the middle of the nodal range).
-fn isovalues(args: &RenderArgs, data: &PreparedDataset) -> Result<Isovalues, String> {
-    let [f0, f1] = data.dataset().field_range;
-    let values = if args.iso.is_empty() {
-        vec![0.5 * (f0 + f1)]
-    } else {
-        args.iso.clone()
-    };
-    Isovalues::new(values).map_err(|e| e.to_string())
-}
-
-/// Renders `job` on the chosen backend: the frame, the report, and how to name the backend in
-/// the summary (with the GPU's pipeline count).
+/// Renders `job` on the chosen backend: the frame, the report, the passes run, and how to
+/// name the backend in the summary (with the GPU's pipeline count).
 fn render_chosen(
     chosen: Chosen,
-    data: &Arc<PreparedDataset>,
-    job: &Job,
-) -> Result<(Frame, RenderReport, String), String> {
+    job: &Job<'_>,
+) -> Result<(Frame, RenderReport, Vec<Ran>, String), String> {
     Ok(match chosen {
         Chosen::Cpu => {
-            let (f, r, s) = render_on(CpuBackend, data, job)?;
-            (f, r, s.backend().describe())
+            let (f, r, ran, s) = render_on(CpuBackend, job)?;
+            (f, r, ran, s.backend().describe())
         }
         Chosen::Exact => {
-            let (f, r, s) = render_on(ExactBackend, data, job)?;
-            (f, r, s.backend().describe())
+            let (f, r, ran, s) = render_on(ExactBackend, job)?;
+            (f, r, ran, s.backend().describe())
         }
         Chosen::Certified => {
-            let (f, r, s) = render_on(CertifiedBackend, data, job)?;
-            (f, r, s.backend().describe())
+            let (f, r, ran, s) = render_on(CertifiedBackend, job)?;
+            (f, r, ran, s.backend().describe())
         }
         Chosen::Linear(subdiv) => {
-            let (f, r, s) = render_on(LinearBackend { subdiv }, data, job)?;
-            (f, r, s.backend().describe())
+            let (f, r, ran, s) = render_on(LinearBackend { subdiv }, job)?;
+            (f, r, ran, s.backend().describe())
         }
         Chosen::Gpu(ctx) => {
-            let (f, r, s) = crate::input::with_spinner("rendering on the GPU", || {
-                render_on(GpuRenderer::new(*ctx), data, job)
+            let (f, r, ran, s) = crate::input::with_spinner("rendering on the GPU", || {
+                render_on(GpuRenderer::new(*ctx), job)
             })?;
             let created = format!(
                 " ({} pipelines created in {:.2?})",
                 s.backend().pipeline_count(),
                 r.timings.pipelines
             );
-            (f, r, s.backend().describe() + &created)
+            (f, r, ran, s.backend().describe() + &created)
         }
     })
 }
 
-/// Loads, renders on the chosen backend, writes the PNG and prints one summary line (and the
-/// metrics against the exact reference with `--reference`).
+/// Loads, renders on the chosen backend (with the scene's effects), writes the PNG and prints
+/// one summary line (the plan and the passes' times with `--explain`, the metrics against the
+/// exact reference with `--reference`).
 pub fn run(args: RenderArgs) -> Result<(), String> {
-    let size = parse_size(&args.size)?;
-    let params = params(&args)?;
     if args.error_image.is_some() && !args.reference {
         return Err("--error-image needs --reference".into());
     }
@@ -402,56 +439,95 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     if let Some(v) = args.iso.iter().find(|v| !v.is_finite()) {
         return Err(format!("--iso {v}: isovalues must be finite"));
     }
-    let ds = crate::input::load_with_spinner(&args.input.clone().or_builtin("dg-flow"))?;
+    let scene = scene(&args)?;
+    let size = match &args.size {
+        Some(s) => parse_size(s)?,
+        None => scene.size.unwrap_or((512, 512)),
+    };
+    let params = params(&args, &scene)?;
+    let method = args
+        .method
+        .or(choice(&scene.method.name))
+        .unwrap_or(Method::Ihos);
+    let backend = args
+        .backend
+        .or(choice(&scene.method.backend))
+        .unwrap_or(BackendChoice::Auto);
+    let depth = match args.depth.or(choice(&scene.method.depth)) {
+        None | Some(Depth::Quad) => DepthMode::Quad,
+        Some(Depth::Exact) => DepthMode::Exact,
+    };
+    let out = args.out.clone().unwrap_or_else(|| match &args.scene {
+        Some(p) => PathBuf::from(p.file_stem().unwrap_or_default()).with_extension("png"),
+        None => PathBuf::from("ihos.png"),
+    });
+    let ds = crate::input::load_spec_with_spinner(&scene.data)?;
     let data = Arc::new(crate::input::with_spinner("preparing", || {
         PreparedDataset::new(ds)
     }));
-    let depth = match args.depth {
-        Depth::Quad => DepthMode::Quad,
-        Depth::Exact => DepthMode::Exact,
+    let chosen = choose(method, backend, args.subdiv)?;
+    let gpu = matches!(chosen, Chosen::Gpu(_));
+    let plan_method = match method {
+        Method::Ihos => PlanMethod::Ihos { gpu },
+        Method::Exact => PlanMethod::Exact,
+        Method::Certified => PlanMethod::Certified,
+        Method::Linear => PlanMethod::Linear,
     };
     let job = Job {
-        isos: isovalues(&args, &data)?,
-        camera: camera(&args, data.bounds())?,
-        params,
-        size,
-        depth,
+        plan: Plan::new(&scene, plan_method, size)?,
+        scene: ihos_scene::render::Job {
+            scene: &scene,
+            data: &data,
+            isos: ihos_scene::render::isovalues(&scene, data.dataset().field_range)?,
+            camera: camera(&args, &scene.camera, data.bounds())?,
+            params,
+            size,
+            depth,
+        },
     };
-    let chosen = choose(args.method, args.backend, args.subdiv)?;
-    let gpu = matches!(chosen, Chosen::Gpu(_));
+    if args.explain {
+        print!("{}", job.plan);
+    }
     let setup = hazard::Setup {
         data: &data,
-        isos: &job.isos,
-        camera: &job.camera,
-        params: &job.params,
-        ihos: (args.method == Method::Ihos).then_some(depth),
+        isos: &job.scene.isos,
+        camera: &job.scene.camera,
+        params: &job.scene.params,
+        ihos: (method == Method::Ihos).then_some(depth),
         precision: if gpu { Precision::F32 } else { Precision::F64 },
     };
     for h in setup.before() {
         eprintln!("{h}");
     }
-    let (frame, report, backend) = render_chosen(chosen, &data, &job)?;
-    let isos_text: Vec<String> = job.isos.values().iter().map(|v| format!("{v}")).collect();
+    let (frame, report, ran, backend) = render_chosen(chosen, &job)?;
+    let isos_text: Vec<String> = job
+        .scene
+        .isos
+        .values()
+        .iter()
+        .map(|v| format!("{v}"))
+        .collect();
     println!(
         "{}: {} cells, {} active at iso {}, {}, backend {backend}",
         data.dataset().source,
         data.dataset().cells.len(),
         report.active_cells,
         isos_text.join(","),
-        summary(args.method, &report, size, gpu),
+        summary(method, &report, size, gpu),
     );
+    if args.explain {
+        print!("{}", ihos_scene::plan::report(&ran));
+    }
     for h in setup.after(&frame) {
         eprintln!("{h}");
     }
-    frame.write_png(&args.out)?;
+    frame.write_png(&out)?;
     if args.reference {
         let t = std::time::Instant::now();
         // The exact method's frame is its own reference: not rendered twice.
-        let exact = match args.method {
+        let exact = match method {
             Method::Exact => frame.clone(),
-            Method::Ihos | Method::Certified | Method::Linear => {
-                render_on(ExactBackend, &data, &job)?.0
-            }
+            Method::Ihos | Method::Certified | Method::Linear => render_on(ExactBackend, &job)?.0,
         };
         let m = metrics::compare(&frame, &exact, data.diameter()).map_err(|e| e.to_string())?;
         println!("against the exact reference ({:.2?}): {m}", t.elapsed());

@@ -18,7 +18,7 @@ fn data(name: &str) -> PathBuf {
 }
 
 fn readers(c: &mut Criterion) {
-    let large = vtu::to_bytes(&builtin::large());
+    let large = vtu::to_bytes(&builtin::builtin("large").unwrap());
     let mut files: Vec<(String, Vec<u8>)> = [
         "pyfr-tgv-hex-p4.vtu",
         "ngsolve-tet-p4.vtu",
@@ -76,7 +76,7 @@ fn fitting(c: &mut Criterion) {
 }
 
 fn culling(c: &mut Criterion) {
-    let ds = builtin::large();
+    let ds = builtin::builtin("large").unwrap();
     let tree = ds.range_tree();
     let ranges = ds.cell_ranges();
     let mut g = c.benchmark_group("active cells, large (34,912 cells)");

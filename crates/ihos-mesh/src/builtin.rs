@@ -10,6 +10,10 @@
 //! - `large`: about 35,000 cells of degree 3 (hexahedra, tetrahedra, wedges), the size of the
 //!   paper's large dataset, with the same density.
 //!
+//! `dg-flow` and `large` carry a second field, `pressure` ([`builtin_field`]): the same mesh,
+//! another analytic function (a streamwise gradient, low pressure in wider vortex cores, a
+//! wave across the layer), for colouring density isosurfaces by it.
+//!
 //! Per-cell projection is collocation at nodes inside the cell (Gauss–Legendre points for
 //! hexahedra, the equispaced lattice shrunk by 10% towards the centroid for tetrahedra and
 //! wedges): the nodal DG projection, so neighbouring cells disagree on shared faces by the
@@ -26,10 +30,31 @@ pub const NAMES: [&str; 3] = ["tangle", "dg-flow", "large"];
 pub fn builtin(name: &str) -> Option<Dataset> {
     Some(match name {
         "tangle" => tangle(),
-        "dg-flow" => dg_flow(),
-        "large" => large(),
+        "dg-flow" => dg_flow(&flow_density, "density"),
+        "large" => large(&flow_density, "density"),
         _ => return None,
     })
+}
+
+/// The fields of the built-in dataset `name` (the first is [`builtin`]'s); empty for an
+/// unknown name.
+pub fn fields(name: &str) -> &'static [&'static str] {
+    match name {
+        "tangle" => &["tangle"],
+        "dg-flow" | "large" => &["density", "pressure"],
+        _ => &[],
+    }
+}
+
+/// The built-in dataset `name` carrying its field `field` (one of [`fields`]): the same cells
+/// in the same order whatever the field. `None` for an unknown name or field.
+pub fn builtin_field(name: &str, field: &str) -> Option<Dataset> {
+    match (name, field) {
+        ("dg-flow", "pressure") => Some(dg_flow(&flow_pressure, "pressure")),
+        ("large", "pressure") => Some(large(&flow_pressure, "pressure")),
+        _ if fields(name).first() == Some(&field) => builtin(name),
+        _ => None,
+    }
 }
 
 fn tangle_field([x, y, z]: [f64; 3]) -> f64 {
@@ -43,6 +68,14 @@ fn flow_density([x, y, z]: [f64; 3]) -> f64 {
     let layer = ((z - 0.45 - 0.12 * (3.0 * x).sin() * (2.0 * y).cos()) / 0.15).tanh();
     1.0 - 0.25 * core(0.7, 0.45, 0.22) - 0.2 * core(1.25, 0.55, 0.18) * (1.0 + 0.5 * z)
         + 0.15 * layer
+}
+
+/// The analytic pressure of `dg-flow` and `large`: a streamwise gradient, low pressure in the
+/// vortex cores (wider than the density's), and a wave across the shear layer.
+fn flow_pressure([x, y, z]: [f64; 3]) -> f64 {
+    let core = |cx: f64, cy: f64, s: f64| (-((x - cx).powi(2) + (y - cy).powi(2)) / (s * s)).exp();
+    1.0 + 0.12 * (x - 1.0) - 0.3 * core(0.7, 0.45, 0.3) - 0.25 * core(1.25, 0.55, 0.25)
+        + 0.05 * (4.0 * y).sin() * z
 }
 
 /// Accumulates cells of an analytic field.
@@ -194,8 +227,8 @@ pub fn tangle() -> Dataset {
 /// `dg-flow` (see the module docs): a 4×2×2 grid over `[0,2]×[0,1]×[0,1]`, cells near the
 /// vortex cores refined once into 8, every cell a hexahedron, six tetrahedra or two wedges,
 /// degrees 3 to 6, local frames rotated and reflected.
-pub fn dg_flow() -> Dataset {
-    let mut m = Mesher::new(&flow_density);
+fn dg_flow(field: &dyn Fn([f64; 3]) -> f64, name: &str) -> Dataset {
+    let mut m = Mesher::new(field);
     let mut n = 0usize;
     for k in 0..2 {
         for j in 0..2 {
@@ -226,13 +259,13 @@ pub fn dg_flow() -> Dataset {
             }
         }
     }
-    m.finish("builtin:dg-flow", "density")
+    m.finish("builtin:dg-flow", name)
 }
 
 /// `large` (see the module docs): a 23×23×22 grid over `[0,2]×[0,1]×[0,1]` whose cells are
 /// by turns a hexahedron, six tetrahedra or two wedges, all of degree 3 (34,915 cells).
-pub fn large() -> Dataset {
-    let mut m = Mesher::new(&flow_density);
+fn large(field: &dyn Fn([f64; 3]) -> f64, name: &str) -> Dataset {
+    let mut m = Mesher::new(field);
     let (nx, ny, nz) = (23, 23, 22);
     let size = [
         2.0 / f64::from(nx),
@@ -253,5 +286,5 @@ pub fn large() -> Dataset {
             }
         }
     }
-    m.finish("builtin:large", "density")
+    m.finish("builtin:large", name)
 }

@@ -91,3 +91,21 @@ fn large_has_about_35000_cells_of_degree_3() {
     }
     assert!(builtin::builtin("nope").is_none());
 }
+
+#[test]
+fn a_builtins_second_field_lives_on_the_same_cells() {
+    assert_eq!(builtin::fields("dg-flow"), ["density", "pressure"]);
+    let density = builtin::builtin("dg-flow").unwrap();
+    let pressure = builtin::builtin_field("dg-flow", "pressure").unwrap();
+    assert_eq!(pressure.field, "pressure");
+    assert_eq!(density.cells.len(), pressure.cells.len());
+    for (a, b) in density.cells.iter().zip(&pressure.cells) {
+        assert_eq!(a.to_world, b.to_world);
+    }
+    let p = [0.7, 0.45, 0.2];
+    let c = density.locate(p, 0.0).unwrap();
+    // Low pressure in the vortex core, below the ambient 1 + 0.12 (x − 1).
+    assert!(pressure.cells[c].value_at(p) < 0.85);
+    assert!(builtin::builtin_field("dg-flow", "nope").is_none());
+    assert!(builtin::builtin_field("tangle", "tangle").is_some());
+}

@@ -1,0 +1,145 @@
+//! Loading a scene's data: the dataset of a [`DataSpec`] (a file or a built-in) and the second
+//! fields that surfaces are coloured by ([`ColorField`]), checked to live on the same cells.
+
+use std::path::Path;
+
+use ihos_mesh::vtu::{Component, ReadOptions};
+use ihos_mesh::{Dataset, builtin};
+use ihos_poly::Poly;
+
+use crate::file::{ColorBy, ComponentSpec, DataSpec};
+
+/// Loads the dataset of `spec`, or says in one line why it cannot.
+///
+/// # Errors
+/// An unknown built-in or field, a missing or unreadable file, a file type ihos does not
+/// read; the readers' own errors name the file and the byte offset or cell.
+pub fn load(spec: &DataSpec) -> Result<Dataset, String> {
+    if let Some(name) = &spec.builtin {
+        let fields = builtin::fields(name);
+        if fields.is_empty() {
+            return Err(format!(
+                "unknown built-in dataset \"{name}\" (choose from {})",
+                builtin::NAMES.join(", ")
+            ));
+        }
+        let field = spec.field.as_deref().unwrap_or(fields[0]);
+        return builtin::builtin_field(name, field).ok_or_else(|| {
+            format!(
+                "built-in {name} has no field \"{field}\" (choose from {})",
+                fields.join(", ")
+            )
+        });
+    }
+    let file = spec
+        .file
+        .as_ref()
+        .ok_or("no input: name a data FILE or --builtin NAME")?;
+    let component = match spec.component {
+        None => Component::Scalar,
+        Some(ComponentSpec::Magnitude) => Component::Magnitude,
+        Some(ComponentSpec::Index(i)) => Component::Index(i),
+    };
+    let hint = |e: ihos_mesh::ReadError| {
+        let mut m = e.to_string();
+        if m.contains("not affine") {
+            m.push_str(" (--allow-non-affine)");
+        }
+        m
+    };
+    let ext = file.extension().and_then(|e| e.to_str()).unwrap_or("");
+    match ext {
+        "mesh" => {
+            let gf = spec.gf.as_ref().ok_or_else(|| {
+                format!(
+                    "{}: an MFEM mesh needs its field: --gf FILE.gf",
+                    file.display()
+                )
+            })?;
+            let index = match component {
+                Component::Scalar => 0,
+                Component::Index(i) => i,
+                Component::Magnitude => {
+                    return Err("--component magnitude is not supported for MFEM input yet".into());
+                }
+            };
+            ihos_mesh::mfem::read(file, gf, index, spec.allow_non_affine).map_err(hint)
+        }
+        "vtu" | "pvtu" | "pvd" => {
+            let opts = ReadOptions {
+                field: spec.field.clone(),
+                component,
+                allow_non_affine: spec.allow_non_affine,
+            };
+            ihos_mesh::vtu::read(file, &opts).map_err(hint)
+        }
+        _ => Err(format!(
+            "{}: unknown file type (expected .vtu, .pvtu, .pvd or .mesh)",
+            file.display()
+        )),
+    }
+}
+
+/// A second field on the dataset's cells, for colouring: one polynomial per cell (in the
+/// cell's local coordinates, any degree) and the range mapped onto the colour map.
+#[derive(Clone, Debug)]
+pub struct ColorField {
+    /// Its name, as the legend shows it.
+    pub name: String,
+    /// One polynomial per cell of the dataset, in the same order.
+    pub polys: Vec<Poly>,
+    /// The values at the ends of the colour map.
+    pub range: [f64; 2],
+}
+
+impl ColorField {
+    /// The bytes its polynomials hold (f64 coefficients).
+    pub fn bytes(&self) -> u64 {
+        self.polys.iter().map(|p| 8 * p.coeffs().len() as u64).sum()
+    }
+}
+
+/// Loads the field `by` of the data of `spec` and checks that it lives on `on`'s cells (same
+/// count, same geometry). For MFEM data `by.field` is a GridFunction file, relative to
+/// `scene_dir`.
+///
+/// # Errors
+/// What [`load`] reports, and a field on other cells (naming the first cell that differs).
+pub fn load_color_field(
+    spec: &DataSpec,
+    by: &ColorBy,
+    on: &Dataset,
+    scene_dir: &Path,
+) -> Result<ColorField, String> {
+    let mut other = spec.clone();
+    other.component = by.component;
+    let is_mesh = spec
+        .file
+        .as_ref()
+        .is_some_and(|f| f.extension().is_some_and(|e| e == "mesh"));
+    if is_mesh {
+        other.gf = Some(scene_dir.join(&by.field));
+    } else {
+        other.field = Some(by.field.clone());
+    }
+    let ds = load(&other)?;
+    if ds.cells.len() != on.cells.len() {
+        return Err(format!(
+            "color_by \"{}\": {} cells, the data has {}",
+            by.field,
+            ds.cells.len(),
+            on.cells.len()
+        ));
+    }
+    if let Some(k) = (0..ds.cells.len()).find(|&k| ds.cells[k].to_world != on.cells[k].to_world) {
+        return Err(format!(
+            "color_by \"{}\": cell {k} differs from the data's cell {k}: a field on another mesh",
+            by.field
+        ));
+    }
+    Ok(ColorField {
+        name: ds.field.clone(),
+        range: by.range.unwrap_or(ds.field_range),
+        polys: ds.cells.into_iter().map(|c| c.poly).collect(),
+    })
+}

@@ -1,0 +1,512 @@
+//! The effects, applied to a rendered [`Frame`] (its per-pixel depth, normal, cell and surface
+//! are a G-buffer, the same from every backend and method): lighting with the scene's lights
+//! and shadow maps, surface colours and colour by a second field, the background, cell
+//! edges, the outline and axis triad (depth tested against the surfaces), and the colour bar.
+
+use ihos_core::constants::{SHADE_AMBIENT, SHADE_DIFFUSE, SHADE_SHININESS, SHADE_SPECULAR};
+use ihos_core::vec3::{add_scaled, cross, dot, normalize, sub};
+use ihos_core::{Camera, Frame, Projection};
+use rayon::prelude::*;
+
+use crate::colormap::Colormap;
+use crate::file::Light;
+use crate::font;
+
+/// An 8-bit colour of `c` (channels clamped to `[0, 1]`, rounded as a `Rgba8Unorm` target
+/// stores them).
+pub fn rgba(c: [f64; 3]) -> [u8; 4] {
+    let q = c.map(|x| (x.clamp(0.0, 1.0) * 255.0).round() as u8);
+    [q[0], q[1], q[2], 255]
+}
+
+/// Blinn–Phong with the scene's lights, in ihos's constants: ambient, and per light `k` its
+/// intensity times `visible(k)` (1 where lit, 0 in its shadow) times a diffuse term and a
+/// white highlight. `n` is the unit normal facing the viewer, `dir` the unit view ray. A
+/// headlight lights both sides (`|n·l|`, as [`ihos_core::shade`], which one headlight of
+/// intensity 1 reproduces exactly); a directional light lights the side it faces.
+pub fn lit(
+    base: [f64; 3],
+    n: [f64; 3],
+    dir: [f64; 3],
+    lights: &[Light],
+    visible: impl Fn(usize) -> f64,
+) -> [f64; 3] {
+    let mut diffuse = 0.0;
+    let mut spec = 0.0;
+    for (k, light) in lights.iter().enumerate() {
+        let (ndl, ndh, intensity) = match *light {
+            Light::Headlight { intensity } => {
+                let ndl = dot(n, dir).abs();
+                (ndl, ndl, intensity)
+            }
+            Light::Directional {
+                direction,
+                intensity,
+            } => {
+                let l = direction.map(|x| -x);
+                let ndl = dot(n, l).max(0.0);
+                let h = normalize(sub(l, dir));
+                let ndh = if ndl > 0.0 { dot(n, h).max(0.0) } else { 0.0 };
+                (ndl, ndh, intensity)
+            }
+        };
+        if ndl == 0.0 {
+            continue;
+        }
+        let v = intensity * visible(k);
+        diffuse += v * ndl;
+        spec += v * ndh.powi(SHADE_SHININESS as i32);
+    }
+    base.map(|b| SHADE_AMBIENT * b + SHADE_DIFFUSE * b * diffuse + SHADE_SPECULAR * spec)
+}
+
+/// The world point a frame's pixel `i` shows (its ray at the hit's depth).
+pub fn hit_point(frame: &Frame, camera: &Camera, i: usize) -> [f64; 3] {
+    let (x, y) = (i as u32 % frame.width, i as u32 / frame.width);
+    let ray = camera.ray(x, y, frame.width, frame.height);
+    add_scaled(ray.origin, frame.depth[i], ray.dir)
+}
+
+/// A directional light's view of the data, and the depth of the surfaces it sees.
+pub struct ShadowMap {
+    /// The light's orthographic camera.
+    pub camera: Camera,
+    /// The surfaces' distance from the light's eye plane per texel (infinite where none).
+    pub depth: Vec<f64>,
+    /// Texels a side.
+    pub side: u32,
+    /// A texel's world size.
+    pub texel: f64,
+}
+
+/// The shadow map's side for an image of `size`: the larger side, within `256..=2048`.
+pub fn shadow_side(size: (u32, u32)) -> u32 {
+    size.0.max(size.1).clamp(256, 2048)
+}
+
+/// The orthographic camera of a light travelling along `direction` (unit) that sees the whole
+/// bounding box `bounds` (its bounding sphere) from outside it.
+pub fn light_camera(bounds: [[f64; 3]; 2], direction: [f64; 3]) -> Camera {
+    let [lo, hi] = bounds;
+    let center = [0, 1, 2].map(|a| 0.5 * (lo[a] + hi[a]));
+    let diameter = ihos_mesh::affine::dist(lo, hi).max(f64::MIN_POSITIVE);
+    // Up: the axis least parallel to the light.
+    let axis = (0..3)
+        .min_by(|&a, &b| direction[a].abs().total_cmp(&direction[b].abs()))
+        .unwrap_or(0);
+    let mut up = [0.0; 3];
+    up[axis] = 1.0;
+    Camera {
+        eye: add_scaled(center, -diameter, direction),
+        target: center,
+        up,
+        projection: Projection::Orthographic {
+            height: 1.02 * diameter,
+        },
+    }
+}
+
+impl ShadowMap {
+    /// The map of `frame`, rendered by `camera` (from [`light_camera`]), square.
+    pub fn new(camera: Camera, frame: &Frame) -> Self {
+        let height = match camera.projection {
+            Projection::Orthographic { height } => height,
+            Projection::Perspective { .. } => f64::NAN,
+        };
+        Self {
+            camera,
+            side: frame.width,
+            texel: height / f64::from(frame.width),
+            depth: frame.depth.clone(),
+        }
+    }
+
+    /// The fraction of the 3×3 texels around `p` (a surface point whose normal makes an angle
+    /// of cosine `cos` with the light) in which `p` is not behind the light's nearest surface:
+    /// percentage-closer filtering, so shadow edges are a texel or two soft. The depth bias —
+    /// two texels plus the depth change of a slope of that angle across 1.5 texels (the
+    /// filter's reach) — keeps a surface from shadowing itself (acne) at any angle up to 83°
+    /// from the light; beyond, the diffuse term is below 0.12 and the bias capped.
+    pub fn visibility(&self, p: [f64; 3], cos: f64) -> f64 {
+        let Some([px, py]) = self.camera.project(p, self.side, self.side) else {
+            return 1.0;
+        };
+        let (forward, _, _) = self.camera.basis();
+        let t = dot(sub(p, self.camera.eye), forward);
+        let c = cos.abs().max(0.12);
+        let tan = (1.0 - c * c).sqrt() / c;
+        let bias = self.texel * (2.0 + 1.5 * tan);
+        let (ix, iy) = (px.floor() as i64, py.floor() as i64);
+        let side = i64::from(self.side);
+        let mut lit = 0u32;
+        for dy in -1..=1 {
+            for dx in -1..=1 {
+                let (x, y) = ((ix + dx).clamp(0, side - 1), (iy + dy).clamp(0, side - 1));
+                let d = self.depth[(y * side + x) as usize];
+                lit += u32::from(t <= d + bias);
+            }
+        }
+        f64::from(lit) / 9.0
+    }
+}
+
+/// What the shading pass needs per surface: its base colour, or its colour map, field and
+/// range.
+pub enum Base<'a> {
+    /// A plain colour.
+    Color([f64; 3]),
+    /// Colour by a field.
+    Field {
+        /// The colour map.
+        colormap: Colormap,
+        /// The field's per-cell polynomials.
+        field: &'a crate::data::ColorField,
+    },
+}
+
+/// Shades every hit pixel of `frame` (seen by `camera` of the dataset `cells`) with the
+/// scene's lights and shadow maps (`shadows[k]` for light `k`, `None` for unshadowed
+/// lights): the base colour of each surface from `bases`.
+pub fn shade(
+    frame: &mut Frame,
+    camera: &Camera,
+    cells: &[ihos_mesh::Cell],
+    bases: &[Base<'_>],
+    lights: &[Light],
+    shadows: &[Option<ShadowMap>],
+) {
+    let (w, h) = (frame.width, frame.height);
+    let view: &Frame = frame;
+    let colors: Vec<Option<[u8; 4]>> = (0..view.depth.len())
+        .into_par_iter()
+        .map(|i| {
+            if !view.hit(i) {
+                return None;
+            }
+            let ray = camera.ray(i as u32 % w, i as u32 / w, w, h);
+            let p = add_scaled(ray.origin, view.depth[i], ray.dir);
+            let n = view.normal[i].map(f64::from);
+            let base = match &bases[usize::from(view.surface[i]) % bases.len()] {
+                Base::Color(c) => *c,
+                Base::Field { colormap, field } => {
+                    let cell = &cells[view.cell[i] as usize];
+                    let v = field.polys[view.cell[i] as usize].value(cell.to_local.apply(p));
+                    let [lo, hi] = field.range;
+                    colormap.color((v - lo) / (hi - lo))
+                }
+            };
+            let visible = |k: usize| match &shadows[k] {
+                Some(map) => {
+                    let l = match lights[k] {
+                        Light::Directional { direction, .. } => direction,
+                        Light::Headlight { .. } => ray.dir,
+                    };
+                    map.visibility(p, dot(n, l))
+                }
+                None => 1.0,
+            };
+            Some(rgba(lit(base, n, ray.dir, lights, visible)))
+        })
+        .collect();
+    for (i, c) in colors.into_iter().enumerate() {
+        if let Some(c) = c {
+            frame.color[i] = c;
+        }
+    }
+}
+
+/// Paints every pixel without a hit `background`.
+pub fn background(frame: &mut Frame, background: [u8; 4]) {
+    for i in 0..frame.depth.len() {
+        if !frame.hit(i) {
+            frame.color[i] = background;
+        }
+    }
+}
+
+/// How much of its colour an edge pixel keeps.
+const EDGE_SHADE: f64 = 0.35;
+
+/// Darkens the pixels where a surface crosses from one cell into the next: a hit pixel whose
+/// right or lower neighbour shows the same surface in another cell at a depth within
+/// `continuity` (a jump beyond it is a silhouette, not a cell face). Returns the pixels drawn.
+pub fn cell_edges(frame: &mut Frame, continuity: f64) -> usize {
+    let (w, h) = (frame.width as usize, frame.height as usize);
+    let mut edge = vec![false; w * h];
+    for y in 0..h {
+        for x in 0..w {
+            let i = y * w + x;
+            if !frame.hit(i) {
+                continue;
+            }
+            let across = |j: usize| {
+                frame.hit(j)
+                    && frame.surface[j] == frame.surface[i]
+                    && frame.cell[j] != frame.cell[i]
+                    && (frame.depth[j] - frame.depth[i]).abs() <= continuity
+            };
+            edge[i] = (x + 1 < w && across(i + 1)) || (y + 1 < h && across(i + w));
+        }
+    }
+    let mut n = 0;
+    for (i, e) in edge.into_iter().enumerate() {
+        if e {
+            let dark = |c: u8| (f64::from(c) * EDGE_SHADE).round() as u8;
+            let [r, g, b, a] = frame.color[i];
+            frame.color[i] = [dark(r), dark(g), dark(b), a];
+            n += 1;
+        }
+    }
+    n
+}
+
+/// A colour that stands out against `background`: light grey on dark, dark grey on light.
+pub fn contrast(background: [u8; 4]) -> [u8; 4] {
+    let l = 0.2126 * f64::from(background[0])
+        + 0.7152 * f64::from(background[1])
+        + 0.0722 * f64::from(background[2]);
+    if l > 127.0 {
+        [40, 40, 40, 255]
+    } else {
+        [220, 220, 220, 255]
+    }
+}
+
+/// Draws the world segment `a`–`b` into `frame` seen by `camera`, `width` pixels wide, hidden
+/// where a surface lies in front of it. Returns the pixels drawn.
+pub fn line(
+    frame: &mut Frame,
+    camera: &Camera,
+    [a, b]: [[f64; 3]; 2],
+    color: [u8; 4],
+    width: u32,
+) -> usize {
+    let (w, h) = (frame.width, frame.height);
+    let (Some(pa), Some(pb)) = (camera.project(a, w, h), camera.project(b, w, h)) else {
+        return 0;
+    };
+    let (forward, _, _) = camera.basis();
+    let pixels = ((pb[0] - pa[0]).hypot(pb[1] - pa[1]) * 2.0).ceil() as usize + 1;
+    let mut drawn = 0;
+    for k in 0..=pixels.min(1 << 16) {
+        let p = add_scaled(a, k as f64 / pixels as f64, sub(b, a));
+        let Some([x, y]) = camera.project(p, w, h) else {
+            continue;
+        };
+        // The depth convention of frames: along the unit ray from the eye (perspective) or
+        // from the eye plane (orthographic).
+        let t = match camera.projection {
+            Projection::Perspective { .. } => ihos_mesh::affine::dist(p, camera.eye),
+            Projection::Orthographic { .. } => dot(sub(p, camera.eye), forward),
+        };
+        let half = i64::from(width / 2);
+        for dy in 0..i64::from(width) {
+            for dx in 0..i64::from(width) {
+                let (px, py) = (x.floor() as i64 + dx - half, y.floor() as i64 + dy - half);
+                if px < 0 || py < 0 || px >= i64::from(w) || py >= i64::from(h) {
+                    continue;
+                }
+                let i = (py * i64::from(w) + px) as usize;
+                if t <= frame.depth[i] * (1.0 + 1e-9) {
+                    frame.color[i] = color;
+                    drawn += 1;
+                }
+            }
+        }
+    }
+    drawn
+}
+
+/// The twelve edges of the box `[lo, hi]`.
+pub fn box_edges([lo, hi]: [[f64; 3]; 2]) -> Vec<[[f64; 3]; 2]> {
+    let corner = |k: usize| [0, 1, 2].map(|a| if k >> a & 1 == 1 { hi[a] } else { lo[a] });
+    let mut out = Vec::new();
+    for k in 0..8 {
+        for a in 0..3 {
+            if k >> a & 1 == 0 {
+                out.push([corner(k), corner(k | 1 << a)]);
+            }
+        }
+    }
+    out
+}
+
+/// Line widths and text scales grow with the image: 1 up to 600 pixels high, then one more
+/// per 600.
+pub fn scale(frame: &Frame) -> u32 {
+    frame.height / 600 + 1
+}
+
+/// Draws the axis triad at the box's lowest corner: x red, y green, z blue, each a quarter of
+/// the box's largest side, named at its end. Returns the pixels drawn.
+pub fn axes(frame: &mut Frame, camera: &Camera, [lo, hi]: [[f64; 3]; 2]) -> usize {
+    let len = 0.25 * (0..3).map(|a| hi[a] - lo[a]).fold(0.0, f64::max);
+    let colors = [[230, 60, 50, 255], [60, 190, 70, 255], [70, 120, 240, 255]];
+    let s = scale(frame);
+    let mut drawn = 0;
+    for (a, (color, name)) in colors.into_iter().zip(["x", "y", "z"]).enumerate() {
+        let mut end = lo;
+        end[a] += len;
+        drawn += line(frame, camera, [lo, end], color, s + 1);
+        let mut label = lo;
+        label[a] += 1.15 * len;
+        if let Some([x, y]) = camera.project(label, frame.width, frame.height) {
+            let (w, h) = (i64::from(frame.width), i64::from(frame.height));
+            let x0 = x as i64 - i64::from(font::text_width(name, s)) / 2;
+            let y0 = y as i64 - i64::from(font::GLYPH_H * s) / 2;
+            font::draw(name, x0, y0, s, |px, py| {
+                if (0..w).contains(&px) && (0..h).contains(&py) {
+                    frame.color[(py * w + px) as usize] = color;
+                    drawn += 1;
+                }
+            });
+        }
+    }
+    drawn
+}
+
+/// A tick label: enough decimals to tell ticks `step` apart, or scientific notation for very
+/// large or small values.
+pub fn tick_label(v: f64, step: f64) -> String {
+    let big = v.abs().max(step.abs());
+    if big >= 1e5 || (step.abs() < 1e-3 && v.abs() < 1e-2) {
+        return format!("{v:.2e}");
+    }
+    let decimals = (-step.abs().log10().floor() + 1.0).clamp(0.0, 6.0) as usize;
+    let s = format!("{v:.decimals$}");
+    if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') {
+        s[1..].to_owned()
+    } else {
+        s
+    }
+}
+
+/// Draws the colour bar of `colormap` over `range`, titled `name`, at the right edge: the map
+/// from bottom (low) to top (high), five tick labels beside it. Returns the pixels drawn.
+pub fn colorbar(
+    frame: &mut Frame,
+    colormap: Colormap,
+    range: [f64; 2],
+    name: &str,
+    text: [u8; 4],
+) -> usize {
+    let (w, h) = (i64::from(frame.width), i64::from(frame.height));
+    let s = scale(frame);
+    let ticks: Vec<String> = (0..5)
+        .map(|k| {
+            tick_label(
+                range[0] + (range[1] - range[0]) * f64::from(k) / 4.0,
+                (range[1] - range[0]) / 4.0,
+            )
+        })
+        .collect();
+    let label_w = ticks
+        .iter()
+        .map(|t| font::text_width(t, s))
+        .max()
+        .unwrap_or(0) as i64;
+    let bar_w = (h / 40).max(6);
+    let margin = 6 * i64::from(s);
+    let x0 = w - margin - label_w - margin / 2 - bar_w;
+    let (y0, y1) = (h / 4, 3 * h / 4);
+    let mut drawn = 0;
+    let mut set = |frame: &mut Frame, x: i64, y: i64, c: [u8; 4]| {
+        if (0..w).contains(&x) && (0..h).contains(&y) {
+            frame.color[(y * w + x) as usize] = c;
+            drawn += 1;
+        }
+    };
+    for y in y0..=y1 {
+        let c = rgba(colormap.color((y1 - y) as f64 / (y1 - y0).max(1) as f64));
+        for x in x0..x0 + bar_w {
+            set(frame, x, y, c);
+        }
+    }
+    let glyph_h = i64::from(font::GLYPH_H * s);
+    for (k, t) in ticks.iter().enumerate() {
+        let y = y1 - (y1 - y0) * k as i64 / 4;
+        for x in x0 + bar_w..x0 + bar_w + margin / 3 {
+            set(frame, x, y, text);
+        }
+        font::draw(t, x0 + bar_w + margin / 2, y - glyph_h / 2, s, |x, y| {
+            set(frame, x, y, text)
+        });
+    }
+    let title_w = i64::from(font::text_width(name, s));
+    let tx = (x0 + bar_w / 2 - title_w / 2).min(w - title_w - 2).max(0);
+    font::draw(name, tx, y0 - glyph_h - 2 * i64::from(s) - 4, s, |x, y| {
+        set(frame, x, y, text)
+    });
+    drawn
+}
+
+/// The unit vector of the view from `camera` (the eye towards the target).
+pub fn view_direction(camera: &Camera) -> [f64; 3] {
+    normalize(sub(camera.target, camera.eye))
+}
+
+/// Whether `a` and `b` are parallel (for a light along the view, whose shadows are hidden).
+pub fn parallel(a: [f64; 3], b: [f64; 3]) -> bool {
+    let c = cross(a, b);
+    dot(c, c) < 1e-18
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ihos_core::shade::{palette_color, shade as core_shade};
+
+    #[test]
+    fn one_headlight_shades_as_the_backends_do() {
+        let mut rng = ihos_testkit::Rng::new(7);
+        let lights = [Light::Headlight { intensity: 1.0 }];
+        for k in 0..200 {
+            let n = normalize([
+                rng.uniform(-1.0, 1.0),
+                rng.uniform(-1.0, 1.0),
+                rng.uniform(-1.0, 1.0),
+            ]);
+            let d = normalize([
+                rng.uniform(-1.0, 1.0),
+                rng.uniform(-1.0, 1.0),
+                rng.uniform(-1.0, 1.0),
+            ]);
+            let base = palette_color(k);
+            assert_eq!(
+                rgba(lit(base, n, d, &lights, |_| 1.0)),
+                core_shade(base, n, d)
+            );
+        }
+    }
+
+    #[test]
+    fn a_directional_light_lights_the_side_it_faces_and_shadow_removes_it() {
+        let lights = [Light::Directional {
+            direction: [0.0, 0.0, -1.0],
+            intensity: 1.0,
+        }];
+        let base = [1.0, 0.5, 0.2];
+        let up = lit(base, [0.0, 0.0, 1.0], [0.0, 0.0, -1.0], &lights, |_| 1.0);
+        let down = lit(base, [0.0, 0.0, -1.0], [0.0, 0.0, 1.0], &lights, |_| 1.0);
+        let shadowed = lit(base, [0.0, 0.0, 1.0], [0.0, 0.0, -1.0], &lights, |_| 0.0);
+        assert!(up[0] > 0.9 && (down[0] - SHADE_AMBIENT).abs() < 1e-12);
+        assert_eq!(shadowed, down);
+    }
+
+    #[test]
+    fn tick_labels_tell_ticks_apart() {
+        assert_eq!(tick_label(0.975, 0.02), "0.975");
+        assert_eq!(tick_label(1.0, 0.25), "1.00");
+        assert_eq!(tick_label(-0.0, 0.5), "0.00");
+        assert_eq!(tick_label(250000.0, 1000.0), "2.50e5");
+        assert_eq!(tick_label(12.0, 5.0), "12.0");
+    }
+
+    #[test]
+    fn a_box_has_twelve_edges_of_its_sides_lengths() {
+        let e = box_edges([[0.0; 3], [1.0, 2.0, 3.0]]);
+        assert_eq!(e.len(), 12);
+        let total: f64 = e.iter().map(|[a, b]| ihos_mesh::affine::dist(*a, *b)).sum();
+        assert!((total - 24.0).abs() < 1e-12);
+    }
+}

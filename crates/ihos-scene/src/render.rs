@@ -1,0 +1,228 @@
+//! Running a [`Plan`]: phases 1 and 2 through the caller's [`RenderSession`] (any backend,
+//! any method), then only the planned passes, each timed and its allocations recorded
+//! ([`Ran`]).
+
+use std::path::Path;
+use std::sync::Arc;
+use std::time::Instant;
+
+use ihos_core::shade::palette_color;
+use ihos_core::{
+    Backend, Camera, ClipPlanes, DepthMode, Frame, Isovalues, Params, PreparedDataset, Progress,
+    RenderReport, RenderSession,
+};
+
+use crate::data::{ColorField, load_color_field};
+use crate::effects::{self, Base, ShadowMap};
+use crate::file::{Light, Scene};
+use crate::plan::{PassKind, Plan, Ran, lights_of};
+
+/// One render of a scene: the loaded data and the settings resolved from the scene and the
+/// command line.
+pub struct Job<'a> {
+    /// The scene.
+    pub scene: &'a Scene,
+    /// Its data, prepared.
+    pub data: &'a Arc<PreparedDataset>,
+    /// The isovalues (the scene's surfaces in order).
+    pub isos: Isovalues,
+    /// The method's parameters (with the scene's clip planes).
+    pub params: Params,
+    /// The camera.
+    pub camera: Camera,
+    /// Image size.
+    pub size: (u32, u32),
+    /// Depth mode of the iHOS method.
+    pub depth: DepthMode,
+}
+
+/// The isovalues of `scene`'s surfaces, or the middle of `field_range` without surfaces.
+///
+/// # Errors
+/// Invalid isovalues (the core's message).
+pub fn isovalues(scene: &Scene, field_range: [f64; 2]) -> Result<Isovalues, String> {
+    let values = if scene.surfaces.is_empty() {
+        vec![0.5 * (field_range[0] + field_range[1])]
+    } else {
+        scene.surfaces.iter().map(|s| s.iso).collect()
+    };
+    Isovalues::new(values).map_err(|e| e.to_string())
+}
+
+/// The clip planes of `scene`.
+///
+/// # Errors
+/// Never for a scene that [`Scene::parse`] accepted (it checks them).
+pub fn clip_planes(scene: &Scene) -> Result<ClipPlanes, String> {
+    ClipPlanes::new(&scene.clip)
+}
+
+/// Runs `plan` for `job` on `session`: the frame with every planned effect, phase 2's report,
+/// and what each pass did.
+///
+/// # Errors
+/// Backend failures, and a colour-by field that cannot be read or lives on other cells.
+pub fn run<B: Backend>(
+    job: &Job<'_>,
+    plan: &Plan,
+    session: &mut RenderSession<B>,
+    progress: &dyn Progress,
+) -> Result<(Frame, RenderReport, Vec<Ran>), String> {
+    let scene = job.scene;
+    let mut ran = Vec::new();
+    let (mut frame, report) = session
+        .render(
+            &job.isos,
+            &job.params,
+            &job.camera,
+            job.size,
+            job.depth,
+            progress,
+        )
+        .map_err(|e| e.to_string())?;
+    let (w, h) = job.size;
+    ran.push(Ran {
+        kind: PassKind::Phase1,
+        time: report.timings.phase1,
+        buffers: Vec::new(),
+        pixels: 0,
+    });
+    ran.push(Ran {
+        kind: PassKind::Phase2,
+        time: report.timings.phase2,
+        buffers: Vec::new(),
+        pixels: frame.hits(),
+    });
+    let ds = job.data.dataset();
+    let scene_dir = scene.path.parent().unwrap_or(Path::new(""));
+    // The second fields, per surface.
+    let mut fields: Vec<Option<ColorField>> = vec![None; scene.surfaces.len()];
+    if plan.count(PassKind::ColorField) > 0 {
+        for (k, s) in scene.surfaces.iter().enumerate() {
+            if let Some(by) = &s.color_by {
+                let t = Instant::now();
+                let f = load_color_field(&scene.data, by, ds, scene_dir)?;
+                ran.push(Ran {
+                    kind: PassKind::ColorField,
+                    time: t.elapsed(),
+                    buffers: vec![(format!("field {}", f.name), f.bytes())],
+                    pixels: 0,
+                });
+                fields[k] = Some(f);
+            }
+        }
+    }
+    let lights = lights_of(scene);
+    let mut shadows: Vec<Option<ShadowMap>> = lights.iter().map(|_| None).collect();
+    if plan.count(PassKind::Shadow) > 0 {
+        let side = effects::shadow_side(job.size);
+        for (k, light) in lights.iter().enumerate() {
+            let Light::Directional { direction, .. } = *light else {
+                continue;
+            };
+            let t = Instant::now();
+            let camera = effects::light_camera(job.data.bounds(), direction);
+            // Quad depth: the front surface's refined depth, at quad depth's cost.
+            let (map, _) = session
+                .render(
+                    &job.isos,
+                    &job.params,
+                    &camera,
+                    (side, side),
+                    DepthMode::Quad,
+                    progress,
+                )
+                .map_err(|e| e.to_string())?;
+            let texels = map.hits();
+            let map = ShadowMap::new(camera, &map);
+            ran.push(Ran {
+                kind: PassKind::Shadow,
+                time: t.elapsed(),
+                buffers: vec![(format!("shadow map {}", k + 1), 8 * map.depth.len() as u64)],
+                pixels: texels,
+            });
+            shadows[k] = Some(map);
+        }
+    }
+    let timed = |ran: &mut Vec<Ran>, kind: PassKind, f: &mut dyn FnMut() -> usize| {
+        let t = Instant::now();
+        let pixels = f();
+        ran.push(Ran {
+            kind,
+            time: t.elapsed(),
+            buffers: Vec::new(),
+            pixels,
+        });
+    };
+    if plan.count(PassKind::Shading) > 0 {
+        let bases: Vec<Base<'_>> = (0..job.isos.values().len())
+            .map(|k| {
+                let s = scene.surfaces.get(k);
+                match (
+                    s.and_then(|s| s.color_by.as_ref()),
+                    fields.get(k).and_then(Option::as_ref),
+                ) {
+                    (Some(by), Some(field)) => Base::Field {
+                        colormap: by.colormap,
+                        field,
+                    },
+                    _ => Base::Color(s.and_then(|s| s.color).unwrap_or_else(|| palette_color(k))),
+                }
+            })
+            .collect();
+        timed(&mut ran, PassKind::Shading, &mut || {
+            effects::shade(
+                &mut frame,
+                &job.camera,
+                &ds.cells,
+                &bases,
+                &lights,
+                &shadows,
+            );
+            frame.hits()
+        });
+    }
+    let background = scene
+        .background
+        .map_or(ihos_core::shade::BACKGROUND, effects::rgba);
+    if plan.count(PassKind::Background) > 0 {
+        timed(&mut ran, PassKind::Background, &mut || {
+            effects::background(&mut frame, background);
+            (w * h) as usize - frame.hits()
+        });
+    }
+    let ink = effects::contrast(background);
+    if plan.count(PassKind::CellEdges) > 0 {
+        let continuity = 0.01 * job.data.diameter();
+        timed(&mut ran, PassKind::CellEdges, &mut || {
+            effects::cell_edges(&mut frame, continuity)
+        });
+    }
+    if plan.count(PassKind::Outline) > 0 {
+        timed(&mut ran, PassKind::Outline, &mut || {
+            let s = effects::scale(&frame);
+            effects::box_edges(job.data.bounds())
+                .into_iter()
+                .map(|e| effects::line(&mut frame, &job.camera, e, ink, s))
+                .sum()
+        });
+    }
+    if plan.count(PassKind::Axes) > 0 {
+        timed(&mut ran, PassKind::Axes, &mut || {
+            effects::axes(&mut frame, &job.camera, job.data.bounds())
+        });
+    }
+    if plan.count(PassKind::Colorbar) > 0 {
+        if let Some((by, field)) = scene
+            .surfaces
+            .iter()
+            .zip(&fields)
+            .find_map(|(s, f)| Some((s.color_by.as_ref()?, f.as_ref()?)))
+        {
+            timed(&mut ran, PassKind::Colorbar, &mut || {
+                effects::colorbar(&mut frame, by.colormap, field.range, &field.name, ink)
+            });
+        }
+    }
+    Ok((frame, report, ran))
+}
