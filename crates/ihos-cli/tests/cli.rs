@@ -646,3 +646,163 @@ fn sweep_measures_every_method_and_writes_the_table_and_the_plot() {
         "{err}"
     );
 }
+
+/// The shipped example scenes, each rendered small on the CPU backend with its plan.
+#[test]
+fn every_example_scene_renders_and_explains_its_plan() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/scenes");
+    let tmp = std::env::temp_dir().join(format!("ihos-scenes-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "toml") {
+            continue;
+        }
+        let png = tmp.join(path.file_stem().unwrap()).with_extension("png");
+        let (ok, out, err) = ihos(&[
+            "render",
+            "--scene",
+            path.to_str().unwrap(),
+            "--size",
+            "96x64",
+            "--backend",
+            "cpu",
+            "--explain",
+            "-o",
+            png.to_str().unwrap(),
+        ]);
+        assert!(ok, "{}: {err}", path.display());
+        assert!(out.starts_with("render plan ("), "{out}");
+        assert!(out.contains("passes run:\n  1. Phase1"), "{out}");
+        assert!(out.contains("pixels hit"), "{out}");
+        let img = image::open(&png).unwrap().to_rgba8();
+        assert_eq!(img.dimensions(), (96, 64));
+        n += 1;
+    }
+    assert!(n >= 3, "{n} example scenes");
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
+
+/// Flags override the scene; a bad scene file or a scene asking for what no method draws is
+/// one line naming the file, line and key.
+#[test]
+fn scene_files_are_overridden_by_flags_and_bad_ones_named_in_one_line() {
+    let tmp = std::env::temp_dir().join(format!("ihos-scene-errors-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let write = |name: &str, text: &str| {
+        let p = tmp.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_owned()
+    };
+    let good = write(
+        "good.toml",
+        "[data]\nbuiltin = \"tangle\"\n[image]\nsize = [40, 30]\n[[surface]]\niso = 0.0\ncolor = [1.0, 0.0, 0.0]\n",
+    );
+    let png = tmp.join("good.png");
+    let (ok, out, err) = ihos(&[
+        "render",
+        "--scene",
+        &good,
+        "--size",
+        "48x32",
+        "--iso",
+        "1.5",
+        "--backend",
+        "cpu",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(out.contains("at iso 1.5") && out.contains("48x32"), "{out}");
+    assert_eq!(image::open(&png).unwrap().to_rgba8().dimensions(), (48, 32));
+    for (name, text, want) in [
+        (
+            "typo.toml",
+            "[data]\nbuiltin = \"tangle\"\n[effects]\nshadow = true\n",
+            ":4: unknown field `shadow`",
+        ),
+        (
+            "range.toml",
+            "[data]\nbuiltin = \"tangle\"\n[image]\nsize = [0, 10]\n",
+            ":4:",
+        ),
+        (
+            "glass.toml",
+            "[data]\nbuiltin = \"tangle\"\n[[surface]]\niso = 0.0\nopacity = 0.5\n",
+            "translucent",
+        ),
+        (
+            "field.toml",
+            "[data]\nbuiltin = \"tangle\"\n[[surface]]\niso = 0.0\ncolor_by = \"p\"\n",
+            "no field \"p\"",
+        ),
+    ] {
+        let path = write(name, text);
+        let (ok, _, err) = ihos(&[
+            "render",
+            "--scene",
+            &path,
+            "--backend",
+            "cpu",
+            "-o",
+            png.to_str().unwrap(),
+        ]);
+        assert!(!ok, "{name}");
+        let line = err.trim_end();
+        assert!(
+            !line.contains('\n') && line.contains(want),
+            "{name}: {line}"
+        );
+        assert!(line.contains(name), "{name}: {line}");
+    }
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
+
+/// A scene with a clip plane and shadows on the GPU: the plan names the clip pipelines, and
+/// the picture's surfaces cover what the CPU's cover.
+#[test]
+fn a_scene_on_the_gpu_matches_the_cpu() {
+    let Some(_ctx) = ihos_testkit::gpu_context() else {
+        return;
+    };
+    let tmp = std::env::temp_dir().join(format!("ihos-scene-gpu-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let scene = tmp.join("s.toml");
+    std::fs::write(
+        &scene,
+        "[data]\nbuiltin = \"dg-flow\"\n[image]\nsize = [96, 64]\nbackground = [1.0, 1.0, 1.0]\n[[surface]]\niso = 0.9\n[[clip]]\npoint = [1.0, 0.5, 0.5]\nnormal = [1.0, 0.0, 0.0]\n[[light]]\ndirection = [0.5, 0.5, -1.0]\n[effects]\nshadows = true\n",
+    )
+    .unwrap();
+    let mut images = Vec::new();
+    for backend in ["gpu", "cpu"] {
+        let png = tmp.join(format!("{backend}.png"));
+        let (ok, out, err) = ihos(&[
+            "render",
+            "--scene",
+            scene.to_str().unwrap(),
+            "--backend",
+            backend,
+            "--explain",
+            "-o",
+            png.to_str().unwrap(),
+        ]);
+        assert!(ok, "{backend}: {err}");
+        if backend == "gpu" {
+            assert!(out.contains("CLIPPED pipeline variants"), "{out}");
+        }
+        assert!(out.contains("Shadow"), "{out}");
+        images.push(image::open(&png).unwrap().to_rgba8());
+    }
+    let white = |p: &image::Rgba<u8>| p.0 == [255, 255, 255, 255];
+    let differ = images[0]
+        .pixels()
+        .zip(images[1].pixels())
+        .filter(|(a, b)| white(a) != white(b))
+        .count();
+    assert!(
+        differ <= 96 * 64 / 100,
+        "{differ} pixels covered by one backend only"
+    );
+    std::fs::remove_dir_all(&tmp).unwrap();
+}

@@ -101,7 +101,13 @@ pub fn run<B: Backend>(
         for (k, s) in scene.surfaces.iter().enumerate() {
             if let Some(by) = &s.color_by {
                 let t = Instant::now();
-                let f = load_color_field(&scene.data, by, ds, scene_dir)?;
+                let f = load_color_field(&scene.data, by, ds, scene_dir).map_err(|e| {
+                    format!(
+                        "{}: [[surface]] {} color_by: {e}",
+                        scene.path.display(),
+                        k + 1
+                    )
+                })?;
                 ran.push(Ran {
                     kind: PassKind::ColorField,
                     time: t.elapsed(),
