@@ -4,7 +4,7 @@
 use std::sync::Arc;
 use std::time::Duration;
 
-use crate::{Camera, DepthMode, Frame, Isovalues, Params, PreparedDataset};
+use crate::{Camera, DepthMode, Frame, Isovalues, Layers, Params, PreparedDataset};
 
 /// Progress of long work, reported by a backend from its worker threads. The caller decides
 /// how to show it (the CLI draws a bar on a terminal); a library never prints.
@@ -127,6 +127,30 @@ pub trait Backend {
         progress: &dyn Progress,
     ) -> Result<(Frame, Phase2Stats), Self::Error>;
 
+    /// Phase 2 for translucency: every surface crossing along each pixel's ray, front to
+    /// back, through the first of a surface whose `opaque[surface]` is true; crossings of one
+    /// surface within `merge` (a distance) are one. `None` where the backend does not draw
+    /// layers (the default).
+    ///
+    /// # Errors
+    /// As [`Backend::phase2`].
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "phase 2's inputs and the layers' rule"
+    )]
+    fn phase2_layers(
+        &mut self,
+        _data: &Self::Data,
+        _surfaces: &Self::Surfaces,
+        _camera: &Camera,
+        _size: (u32, u32),
+        _params: &Params,
+        _opaque: &[bool],
+        _merge: f64,
+    ) -> Result<Option<(Layers, Phase2Stats)>, Self::Error> {
+        Ok(None)
+    }
+
     /// Time spent creating pipelines so far (GPU; zero elsewhere).
     fn pipeline_time(&self) -> Duration {
         Duration::ZERO
@@ -173,6 +197,19 @@ impl<B: Backend> Backend for &mut B {
         progress: &dyn Progress,
     ) -> Result<(Frame, Phase2Stats), Self::Error> {
         (**self).phase2(data, surfaces, camera, size, params, depth, progress)
+    }
+
+    fn phase2_layers(
+        &mut self,
+        data: &Self::Data,
+        surfaces: &Self::Surfaces,
+        camera: &Camera,
+        size: (u32, u32),
+        params: &Params,
+        opaque: &[bool],
+        merge: f64,
+    ) -> Result<Option<(Layers, Phase2Stats)>, Self::Error> {
+        (**self).phase2_layers(data, surfaces, camera, size, params, opaque, merge)
     }
 
     fn pipeline_time(&self) -> Duration {

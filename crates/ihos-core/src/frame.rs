@@ -82,6 +82,80 @@ impl Frame {
     }
 }
 
+/// One surface crossing along a pixel's ray, for translucency ([`Layers`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Layer {
+    /// Distance along the unit view ray.
+    pub t: f64,
+    /// Unit normal facing the viewer.
+    pub normal: [f32; 3],
+    /// The cell.
+    pub cell: u32,
+    /// Which isovalue.
+    pub surface: u8,
+}
+
+/// Every surface crossing along each pixel's ray, front to back, through the first one of an
+/// opaque surface: what translucent surfaces are composited from. Crossings of one surface
+/// closer together than the renderer's merge distance are one crossing (the same root found
+/// from two cells or quads).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Layers {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Pixel `i`'s layers are `layers[start[i]..start[i + 1]]` (row-major pixels).
+    pub start: Vec<u32>,
+    /// The layers, pixel by pixel, each pixel's front to back.
+    pub layers: Vec<Layer>,
+}
+
+impl Layers {
+    /// Layers from each pixel's list (row-major, each front to back).
+    pub fn from_pixels(width: u32, height: u32, pixels: Vec<Vec<Layer>>) -> Self {
+        let mut start = Vec::with_capacity(pixels.len() + 1);
+        let mut layers = Vec::new();
+        start.push(0);
+        for p in pixels {
+            layers.extend(p);
+            start.push(layers.len() as u32);
+        }
+        Self {
+            width,
+            height,
+            start,
+            layers,
+        }
+    }
+
+    /// The number of pixels with at least one layer.
+    pub fn hits(&self) -> usize {
+        self.start.windows(2).filter(|w| w[1] > w[0]).count()
+    }
+
+    /// Pixel `i`'s layers, front to back.
+    pub fn pixel(&self, i: usize) -> &[Layer] {
+        &self.layers[self.start[i] as usize..self.start[i + 1] as usize]
+    }
+
+    /// The frame of the front layers (what an opaque render shows), colours `background`
+    /// where nothing is hit and black elsewhere (the compositor paints them).
+    pub fn front(&self, background: [u8; 4]) -> Result<Frame, CoreError> {
+        let mut f = Frame::new(self.width, self.height, background)?;
+        for i in 0..self.start.len() - 1 {
+            if let Some(l) = self.pixel(i).first() {
+                f.depth[i] = l.t;
+                f.normal[i] = l.normal;
+                f.cell[i] = l.cell;
+                f.surface[i] = l.surface;
+                f.color[i] = [0, 0, 0, 255];
+            }
+        }
+        Ok(f)
+    }
+}
+
 /// Checks a frame size: both sides in `1..=MAX_FRAME_SIDE`.
 ///
 /// # Errors

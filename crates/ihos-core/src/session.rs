@@ -6,7 +6,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use crate::backend::{Backend, Phase1Stats, Phase2Stats, Progress, Timings};
-use crate::{Camera, CoreError, DepthMode, Frame, Isovalues, Params, PreparedDataset};
+use crate::{Camera, CoreError, DepthMode, Frame, Isovalues, Layers, Params, PreparedDataset};
 
 /// What one [`RenderSession::render`] did and how long it took.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -133,6 +133,53 @@ impl<B: Backend> RenderSession<B> {
         depth: DepthMode,
         progress: &dyn Progress,
     ) -> Result<(Frame, RenderReport), CoreError> {
+        self.draw(isos, params, camera, size, progress, |b, data, surfaces| {
+            b.phase2(data, surfaces, camera, size, params, depth, progress)
+        })
+    }
+
+    /// [`RenderSession::render`] for translucency: every surface crossing along each pixel's
+    /// ray, front to back, through the first of a surface with `opaque[surface]`, crossings
+    /// of one surface within `merge` taken as one ([`Backend::phase2_layers`]). `None` where
+    /// the backend does not draw layers.
+    ///
+    /// # Errors
+    /// As [`RenderSession::render`].
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "render's inputs and the layers' rule"
+    )]
+    pub fn render_layers(
+        &mut self,
+        isos: &Isovalues,
+        params: &Params,
+        camera: &Camera,
+        size: (u32, u32),
+        opaque: &[bool],
+        merge: f64,
+        progress: &dyn Progress,
+    ) -> Result<Option<(Layers, RenderReport)>, CoreError> {
+        let (layers, report) = self.draw(isos, params, camera, size, progress, |b, data, s| {
+            Ok(
+                match b.phase2_layers(data, s, camera, size, params, opaque, merge)? {
+                    Some((layers, stats)) => (Some(layers), stats),
+                    None => (None, Phase2Stats::default()),
+                },
+            )
+        })?;
+        Ok(layers.map(|l| (l, report)))
+    }
+
+    /// Phase 1 when needed, then `phase2`, timed (without pipeline creation) into the report.
+    fn draw<T>(
+        &mut self,
+        isos: &Isovalues,
+        params: &Params,
+        camera: &Camera,
+        size: (u32, u32),
+        progress: &dyn Progress,
+        phase2: impl FnOnce(&mut B, &B::Data, &B::Surfaces) -> Result<(T, Phase2Stats), B::Error>,
+    ) -> Result<(T, RenderReport), CoreError> {
         crate::frame::check_size(size.0, size.1)?;
         camera.validate().map_err(CoreError::Invalid)?;
         let pipelines0 = self.backend.pipeline_time();
@@ -146,17 +193,7 @@ impl<B: Backend> RenderSession<B> {
         };
         let current = self.current.as_mut().expect("set_isovalues made surfaces");
         let t = Instant::now();
-        let (frame, phase2_stats) = self
-            .backend
-            .phase2(
-                &self.data,
-                &current.surfaces,
-                camera,
-                size,
-                params,
-                depth,
-                progress,
-            )
+        let (out, phase2_stats) = phase2(&mut self.backend, &self.data, &current.surfaces)
             .map_err(|e| backend_error(&self.backend, &e))?;
         let pipelines2 = self.backend.pipeline_time();
         let phase2 = t.elapsed().saturating_sub(pipelines2 - pipelines1);
@@ -181,7 +218,7 @@ impl<B: Backend> RenderSession<B> {
                 pipelines: pipelines2 - pipelines0,
             },
         };
-        Ok((frame, report))
+        Ok((out, report))
     }
 }
 

@@ -3,8 +3,8 @@
 use std::sync::Arc;
 
 use ihos_core::{
-    Backend, Camera, CoreError, DatasetId, DepthMode, Frame, Isovalues, Params, Phase1Stats,
-    Phase2Stats, PreparedDataset, Progress, Samples,
+    Backend, Camera, CoreError, DatasetId, DepthMode, Frame, Isovalues, Layers, Params,
+    Phase1Stats, Phase2Stats, PreparedDataset, Progress, Samples,
 };
 
 use crate::bvh::Bvh;
@@ -120,6 +120,40 @@ impl Backend for CpuBackend {
             Some(stats),
         ))
     }
+
+    fn phase2_layers(
+        &mut self,
+        data: &Self::Data,
+        surfaces: &CpuSurfaces,
+        camera: &Camera,
+        size: (u32, u32),
+        params: &Params,
+        opaque: &[bool],
+        merge: f64,
+    ) -> Result<Option<(Layers, Phase2Stats)>, CpuError> {
+        same_dataset(surfaces.dataset, data)?;
+        let (layers, stats) = crate::phase2::layers(
+            data.dataset(),
+            &surfaces.samples,
+            &surfaces.isos,
+            camera,
+            size,
+            params,
+            opaque,
+            merge,
+        )?;
+        let hits = layers.hits();
+        Ok(Some((
+            layers,
+            Phase2Stats {
+                quads: surfaces.samples.samples.len() as u64,
+                fragments: Some(stats.fragments),
+                refined: Some(stats.refined),
+                hits,
+                fallback: None,
+            },
+        )))
+    }
 }
 
 /// The exact renderer's "phase 1": the active cells of the isovalues and a BVH over them.
@@ -194,6 +228,37 @@ impl Backend for ExactBackend {
             progress,
         )?;
         Ok(drawn(frame, 0, None))
+    }
+
+    fn phase2_layers(
+        &mut self,
+        data: &Self::Data,
+        surfaces: &ExactSurfaces,
+        camera: &Camera,
+        size: (u32, u32),
+        params: &Params,
+        opaque: &[bool],
+        merge: f64,
+    ) -> Result<Option<(Layers, Phase2Stats)>, CpuError> {
+        same_dataset(surfaces.dataset, data)?;
+        let layers = crate::exact::layers(
+            data.dataset(),
+            &surfaces.bvh,
+            &surfaces.isos,
+            camera,
+            size,
+            &params.clip,
+            opaque,
+            merge,
+        )?;
+        let hits = layers.hits();
+        Ok(Some((
+            layers,
+            Phase2Stats {
+                hits,
+                ..Phase2Stats::default()
+            },
+        )))
     }
 }
 

@@ -20,7 +20,7 @@
 
 use ihos_core::shade::{BACKGROUND, palette_color, shade};
 use ihos_core::vec3::{dot, normalize};
-use ihos_core::{Camera, ClipPlanes, CoreError, Frame, Isovalues, Progress, Ray};
+use ihos_core::{Camera, ClipPlanes, CoreError, Frame, Isovalues, Layer, Layers, Progress, Ray};
 use ihos_mesh::Dataset;
 use rayon::prelude::*;
 
@@ -209,6 +209,55 @@ pub fn render(
     Ok(frame)
 }
 
+/// Every crossing along each pixel's ray, front to back, through the first of a surface with
+/// `opaque[surface]` (see [`ihos_core::Backend::phase2_layers`]): the nearest hit, then the
+/// nearest beyond it by more than `merge`, and so on, each exactly.
+///
+/// # Errors
+/// [`CoreError::FrameSize`] for an impossible frame size.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "render's inputs and the layers' rule"
+)]
+pub fn layers(
+    ds: &Dataset,
+    bvh: &Bvh,
+    isos: &Isovalues,
+    camera: &Camera,
+    (width, height): (u32, u32),
+    clip: &ClipPlanes,
+    opaque: &[bool],
+    merge: f64,
+) -> Result<Layers, CoreError> {
+    ihos_core::frame::check_size(width, height)?;
+    let (t_max, tol) = search_range(ds, camera);
+    let pixels: Vec<Vec<Layer>> = (0..width * height)
+        .into_par_iter()
+        .map(|i| {
+            let ray = camera.ray(i % width, i / width, width, height);
+            let mut out = Vec::new();
+            let Some((mut from, to)) = window(clip, &ray, t_max) else {
+                return out;
+            };
+            while let Some(h) = trace(ds, bvh, isos, &ray, (from, to), tol) {
+                let n = facing(&h, ray.dir);
+                out.push(Layer {
+                    t: h.t,
+                    normal: n.map(|x| x as f32),
+                    cell: h.cell,
+                    surface: h.surface,
+                });
+                if opaque.get(usize::from(h.surface)).copied().unwrap_or(true) || out.len() > 1024 {
+                    break;
+                }
+                from = h.t + merge;
+            }
+            out
+        })
+        .collect();
+    Ok(Layers::from_pixels(width, height, pixels))
+}
+
 /// The part `(from, to)` of `ray` within `t_max` that the `clip` planes keep, or `None` where
 /// they keep nothing of it.
 pub fn window(clip: &ClipPlanes, ray: &Ray, t_max: f64) -> Option<(f64, f64)> {
@@ -228,17 +277,20 @@ pub fn search_range(ds: &Dataset, camera: &Camera) -> (f64, f64) {
     (eye_distance + diameter, 1e-12 * diameter)
 }
 
+/// The unit normal of `hit` facing the viewer along `dir` (the ray's reverse at a critical
+/// point).
+fn facing(hit: &Hit, dir: [f64; 3]) -> [f64; 3] {
+    let n = normalize(hit.gradient);
+    if n.iter().any(|x| !x.is_finite()) {
+        return dir.map(|x| -x);
+    }
+    if dot(n, dir) > 0.0 { n.map(|x| -x) } else { n }
+}
+
 /// Writes `hit` of the ray along `dir` into pixel `i` of `frame`: depth, the normal facing the
 /// viewer (the ray's reverse at a critical point), cell, surface and the shaded colour.
 pub fn paint(frame: &mut Frame, i: usize, hit: &Hit, dir: [f64; 3]) {
-    let mut n = normalize(hit.gradient);
-    if n.iter().any(|x| !x.is_finite()) {
-        n = dir.map(|x| -x); // a critical point: face the viewer
-    }
-    // Face the viewer.
-    if dot(n, dir) > 0.0 {
-        n = n.map(|x| -x);
-    }
+    let n = facing(hit, dir);
     frame.depth[i] = hit.t;
     frame.normal[i] = n.map(|x| x as f32);
     frame.cell[i] = hit.cell;

@@ -18,7 +18,8 @@ use ihos_core::policy::field_tolerance;
 use ihos_core::shade::{BACKGROUND, palette_color, shade};
 use ihos_core::vec3::{add_scaled, dot, normalize, sub};
 use ihos_core::{
-    Camera, ClipPlanes, CoreError, DepthMode, Frame, Isovalues, Params, Ray, Sample, Samples,
+    Camera, ClipPlanes, CoreError, DepthMode, Frame, Isovalues, Layer, Layers, Params, Ray, Sample,
+    Samples,
 };
 use ihos_mesh::Dataset;
 use ihos_poly::Poly;
@@ -149,6 +150,7 @@ struct Pass<'a> {
     cos_max: f64,
     depth: DepthMode,
     clip: ClipPlanes,
+    keep: Keep<'a>,
 }
 
 /// The screen rectangle `[x0, y0, x1, y1)` a quad covers in a `width × height` frame, or `None`
@@ -248,6 +250,7 @@ impl<'a> Pass<'a> {
             cos_max: params.max_angle_deg.to_radians().cos(),
             depth,
             clip: params.clip,
+            keep: Keep::Nearest,
         }
     }
 
@@ -347,30 +350,153 @@ impl<'a> Pass<'a> {
         for slot in 0..n {
             let group = &mut grouped[start[slot]..start[slot + 1]];
             let ray = &rays[slot];
-            let mut best: Option<Best> = None;
-            for k in 0..group.len() {
-                nearest_to_front(group, k);
-                let f = group[k];
-                if let Some(b) = best {
-                    let [t1, t2] = self.order[f.sample as usize].half_axes;
-                    let reach = (dot(t1, t1) + dot(t2, t2)).sqrt();
-                    if self.depth == DepthMode::Quad || f.t_quad - reach > b.t {
-                        break;
+            let index = (oy + slot as u32 / tw) * width + ox + slot as u32 % tw;
+            match self.keep {
+                Keep::Nearest => {
+                    if let Some(b) = self.nearest(group, ray, &mut stats) {
+                        pixels.push((index, b));
                     }
                 }
-                stats.refined += 1;
-                let Some(hit) = self.refine(&f, ray) else {
-                    continue;
-                };
-                if best.is_none_or(|b| hit.t < b.t) {
-                    best = Some(hit);
+                Keep::Layers { opaque, merge } => {
+                    let layers = self.layers(group, ray, &mut stats, opaque, merge);
+                    pixels.extend(layers.into_iter().map(|b| (index, b)));
                 }
-            }
-            if let Some(b) = best {
-                pixels.push(((oy + slot as u32 / tw) * width + ox + slot as u32 % tw, b));
             }
         }
         (pixels, stats)
+    }
+
+    /// The half-diagonal of the quad of fragment `f`: how far behind its quad a hit of its
+    /// sample's sheet can lie.
+    fn reach(&self, f: &Fragment) -> f64 {
+        let [t1, t2] = self.order[f.sample as usize].half_axes;
+        (dot(t1, t1) + dot(t2, t2)).sqrt()
+    }
+
+    /// A pixel's hit: its fragments (`group`) refined in quad-depth order until it is decided
+    /// (see [`Pass::tile`]).
+    fn nearest(&self, group: &mut [Fragment], ray: &Ray, stats: &mut Stats) -> Option<Best> {
+        let mut best: Option<Best> = None;
+        for k in 0..group.len() {
+            nearest_to_front(group, k);
+            let f = group[k];
+            if let Some(b) = best {
+                if self.depth == DepthMode::Quad || f.t_quad - self.reach(&f) > b.t {
+                    break;
+                }
+            }
+            stats.refined += 1;
+            let Some(hit) = self.refine(&f, ray) else {
+                continue;
+            };
+            if best.is_none_or(|b| hit.t < b.t) {
+                best = Some(hit);
+            }
+        }
+        best
+    }
+
+    /// A pixel's layers: its fragments refined in quad-depth order until the next one's quad
+    /// lies farther behind the nearest opaque hit than its half-diagonal; the hits sorted by
+    /// depth, a hit within `merge` of a kept one of the same surface dropped (the same root
+    /// found from another quad or cell), and nothing kept behind the first opaque hit.
+    fn layers(
+        &self,
+        group: &mut [Fragment],
+        ray: &Ray,
+        stats: &mut Stats,
+        opaque: &[bool],
+        merge: f64,
+    ) -> Vec<Best> {
+        let mut hits: Vec<Best> = Vec::new();
+        let mut stop = f64::INFINITY;
+        for k in 0..group.len() {
+            nearest_to_front(group, k);
+            let f = group[k];
+            if f.t_quad - self.reach(&f) > stop {
+                break;
+            }
+            stats.refined += 1;
+            let Some(hit) = self.refine(&f, ray) else {
+                continue;
+            };
+            if opaque
+                .get(usize::from(hit.surface))
+                .copied()
+                .unwrap_or(true)
+            {
+                stop = stop.min(hit.t);
+            }
+            hits.push(hit);
+        }
+        hits.sort_by(|a, b| a.t.total_cmp(&b.t));
+        let mut kept: Vec<Best> = Vec::with_capacity(hits.len());
+        for h in hits {
+            if h.t > stop {
+                break;
+            }
+            if !kept
+                .iter()
+                .any(|k| k.surface == h.surface && h.t - k.t <= merge)
+            {
+                kept.push(h);
+            }
+        }
+        kept
+    }
+}
+
+/// What a pixel keeps: its nearest hit (a frame), or every crossing through the first opaque
+/// one (layers, for translucency).
+#[derive(Clone, Copy)]
+enum Keep<'o> {
+    Nearest,
+    Layers { opaque: &'o [bool], merge: f64 },
+}
+
+/// Runs `pass` over the image's tiles: every tile's kept fragments (pixel index, hit; a
+/// pixel's in front-to-back order) and the work counts.
+fn run(pass: &Pass<'_>) -> (Vec<TileResult>, Stats) {
+    let (width, height) = pass.size;
+    // Bin every quad's screen rectangle into tiles; quads wholly beyond a clip plane are
+    // dropped here (no fragment of theirs could be kept).
+    let (tx, ty) = (width.div_ceil(TILE), height.div_ceil(TILE));
+    let mut bins: Vec<Vec<(u32, [u32; 4])>> = vec![Vec::new(); (tx * ty) as usize];
+    for (k, s) in pass.order.iter().enumerate() {
+        if !pass.clip.is_empty() {
+            let [t1, t2] = s.half_axes;
+            if pass.clip.margin(s.position) < -(dot(t1, t1) + dot(t2, t2)).sqrt() {
+                continue;
+            }
+        }
+        let Some(rect) = screen_rect(s, pass.camera, width, height) else {
+            continue;
+        };
+        for by in rect[1] / TILE..rect[3].div_ceil(TILE).min(ty) {
+            for bx in rect[0] / TILE..rect[2].div_ceil(TILE).min(tx) {
+                bins[(by * tx + bx) as usize].push((k as u32, rect));
+            }
+        }
+    }
+    let tiles: Vec<TileResult> = bins
+        .par_iter()
+        .enumerate()
+        .map(|(tile, list)| pass.tile(tile, list, tx))
+        .collect();
+    let mut stats = Stats::default();
+    for (_, st) in &tiles {
+        stats.fragments += st.fragments;
+        stats.refined += st.refined;
+    }
+    (tiles, stats)
+}
+
+/// A hit's normal turned to face the viewer.
+fn facing(b: &Best) -> [f64; 3] {
+    if dot(b.normal, b.dir) > 0.0 {
+        b.normal.map(|x| -x)
+    } else {
+        b.normal
     }
 }
 
@@ -389,42 +515,11 @@ pub fn render(
 ) -> Result<(Frame, Stats), CoreError> {
     let mut frame = Frame::new(width, height, BACKGROUND)?;
     let pass = Pass::new(ds, samples, isos, camera, (width, height), params, depth);
-    // Bin every quad's screen rectangle into tiles; quads wholly beyond a clip plane are
-    // dropped here (no fragment of theirs could be kept).
-    let (tx, ty) = (width.div_ceil(TILE), height.div_ceil(TILE));
-    let mut bins: Vec<Vec<(u32, [u32; 4])>> = vec![Vec::new(); (tx * ty) as usize];
-    for (k, s) in pass.order.iter().enumerate() {
-        if !pass.clip.is_empty() {
-            let [t1, t2] = s.half_axes;
-            if pass.clip.margin(s.position) < -(dot(t1, t1) + dot(t2, t2)).sqrt() {
-                continue;
-            }
-        }
-        let Some(rect) = screen_rect(s, camera, width, height) else {
-            continue;
-        };
-        for by in rect[1] / TILE..rect[3].div_ceil(TILE).min(ty) {
-            for bx in rect[0] / TILE..rect[2].div_ceil(TILE).min(tx) {
-                bins[(by * tx + bx) as usize].push((k as u32, rect));
-            }
-        }
-    }
-    let tiles: Vec<TileResult> = bins
-        .par_iter()
-        .enumerate()
-        .map(|(tile, list)| pass.tile(tile, list, tx))
-        .collect();
-    let mut stats = Stats::default();
-    for (pixels, st) in tiles {
-        stats.fragments += st.fragments;
-        stats.refined += st.refined;
+    let (tiles, stats) = run(&pass);
+    for (pixels, _) in tiles {
         for (i, b) in pixels {
             let i = i as usize;
-            let n = if dot(b.normal, b.dir) > 0.0 {
-                b.normal.map(|x| -x)
-            } else {
-                b.normal
-            };
+            let n = facing(&b);
             frame.depth[i] = b.t;
             frame.normal[i] = n.map(|x| x as f32);
             frame.cell[i] = b.cell;
@@ -433,6 +528,52 @@ pub fn render(
         }
     }
     Ok((frame, stats))
+}
+
+/// The layers of the samples of phase 1 (see [`ihos_core::Backend::phase2_layers`]): every
+/// crossing along each pixel's ray through the first of a surface with `opaque[surface]`,
+/// crossings of one surface within `merge` taken as one.
+///
+/// # Errors
+/// [`CoreError::FrameSize`] for an impossible frame size.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "render's inputs and the layers' rule"
+)]
+pub fn layers(
+    ds: &Dataset,
+    samples: &Samples,
+    isos: &Isovalues,
+    camera: &Camera,
+    (width, height): (u32, u32),
+    params: &Params,
+    opaque: &[bool],
+    merge: f64,
+) -> Result<(Layers, Stats), CoreError> {
+    ihos_core::frame::check_size(width, height)?;
+    let mut pass = Pass::new(
+        ds,
+        samples,
+        isos,
+        camera,
+        (width, height),
+        params,
+        DepthMode::Exact,
+    );
+    pass.keep = Keep::Layers { opaque, merge };
+    let (tiles, stats) = run(&pass);
+    let mut pixels: Vec<Vec<Layer>> = vec![Vec::new(); width as usize * height as usize];
+    for (hits, _) in tiles {
+        for (i, b) in hits {
+            pixels[i as usize].push(Layer {
+                t: b.t,
+                normal: facing(&b).map(|x| x as f32),
+                cell: b.cell,
+                surface: b.surface,
+            });
+        }
+    }
+    Ok((Layers::from_pixels(width, height, pixels), stats))
 }
 
 #[cfg(test)]

@@ -164,17 +164,56 @@ pub enum Base<'a> {
     },
 }
 
-/// Shades every hit pixel of `frame` (seen by `camera` of the dataset `cells`) with the
-/// scene's lights and shadow maps (`shadows[k]` for light `k`, `None` for unshadowed
-/// lights): the base colour of each surface from `bases`.
-pub fn shade(
-    frame: &mut Frame,
-    camera: &Camera,
-    cells: &[ihos_mesh::Cell],
-    bases: &[Base<'_>],
-    lights: &[Light],
-    shadows: &[Option<ShadowMap>],
-) {
+/// How surfaces are shaded: each surface's base colour, the lights and their shadow maps
+/// (`shadows[k]` for light `k`, `None` for unshadowed lights), and the cells the colour-by
+/// fields are evaluated in.
+pub struct Shading<'a> {
+    /// The cells of the dataset.
+    pub cells: &'a [ihos_mesh::Cell],
+    /// Per surface (repeating), its base colour.
+    pub bases: &'a [Base<'a>],
+    /// The lights.
+    pub lights: &'a [Light],
+    /// Their shadow maps.
+    pub shadows: &'a [Option<ShadowMap>],
+}
+
+impl Shading<'_> {
+    /// The lit colour of a crossing of `surface` in `cell` at `p` (normal `n` facing the
+    /// viewer) seen along the unit ray `dir`.
+    pub fn color(
+        &self,
+        surface: u8,
+        cell: u32,
+        p: [f64; 3],
+        n: [f64; 3],
+        dir: [f64; 3],
+    ) -> [f64; 3] {
+        let base = match &self.bases[usize::from(surface) % self.bases.len()] {
+            Base::Color(c) => *c,
+            Base::Field { colormap, field } => {
+                let local = self.cells[cell as usize].to_local.apply(p);
+                let v = field.polys[cell as usize].value(local);
+                let [lo, hi] = field.range;
+                colormap.color((v - lo) / (hi - lo))
+            }
+        };
+        let visible = |k: usize| match &self.shadows[k] {
+            Some(map) => {
+                let l = match self.lights[k] {
+                    Light::Directional { direction, .. } => direction,
+                    Light::Headlight { .. } => dir,
+                };
+                map.visibility(p, dot(n, l))
+            }
+            None => 1.0,
+        };
+        lit(base, n, dir, self.lights, visible)
+    }
+}
+
+/// Shades every hit pixel of `frame` (seen by `camera`) with `shading`.
+pub fn shade(frame: &mut Frame, camera: &Camera, shading: &Shading<'_>) {
     let (w, h) = (frame.width, frame.height);
     let view: &Frame = frame;
     let colors: Vec<Option<[u8; 4]>> = (0..view.depth.len())
@@ -186,26 +225,55 @@ pub fn shade(
             let ray = camera.ray(i as u32 % w, i as u32 / w, w, h);
             let p = add_scaled(ray.origin, view.depth[i], ray.dir);
             let n = view.normal[i].map(f64::from);
-            let base = match &bases[usize::from(view.surface[i]) % bases.len()] {
-                Base::Color(c) => *c,
-                Base::Field { colormap, field } => {
-                    let cell = &cells[view.cell[i] as usize];
-                    let v = field.polys[view.cell[i] as usize].value(cell.to_local.apply(p));
-                    let [lo, hi] = field.range;
-                    colormap.color((v - lo) / (hi - lo))
+            Some(rgba(shading.color(
+                view.surface[i],
+                view.cell[i],
+                p,
+                n,
+                ray.dir,
+            )))
+        })
+        .collect();
+    for (i, c) in colors.into_iter().enumerate() {
+        if let Some(c) = c {
+            frame.color[i] = c;
+        }
+    }
+}
+
+/// Composites each pixel's `layers` front to back over `background` into `frame`'s colours:
+/// `C = Σₖ αₖ cₖ Πⱼ₍ⱼ₍ₖ₎ (1 − αⱼ) + background · Πₖ (1 − αₖ)`, `cₖ` each crossing's lit colour
+/// and `αₖ = opacity[surface]` (the list ends at the first opaque crossing).
+pub fn composite(
+    frame: &mut Frame,
+    camera: &Camera,
+    shading: &Shading<'_>,
+    layers: &ihos_core::Layers,
+    opacity: &[f64],
+    background: [u8; 4],
+) {
+    let (w, h) = (frame.width, frame.height);
+    let bg = [0, 1, 2].map(|c| f64::from(background[c]) / 255.0);
+    let colors: Vec<Option<[u8; 4]>> = (0..frame.depth.len())
+        .into_par_iter()
+        .map(|i| {
+            let px = layers.pixel(i);
+            if px.is_empty() {
+                return None;
+            }
+            let ray = camera.ray(i as u32 % w, i as u32 / w, w, h);
+            let (mut acc, mut through) = ([0.0; 3], 1.0);
+            for l in px {
+                let p = add_scaled(ray.origin, l.t, ray.dir);
+                let n = l.normal.map(f64::from);
+                let c = shading.color(l.surface, l.cell, p, n, ray.dir);
+                let a = opacity.get(usize::from(l.surface)).copied().unwrap_or(1.0);
+                for k in 0..3 {
+                    acc[k] += through * a * c[k].clamp(0.0, 1.0);
                 }
-            };
-            let visible = |k: usize| match &shadows[k] {
-                Some(map) => {
-                    let l = match lights[k] {
-                        Light::Directional { direction, .. } => direction,
-                        Light::Headlight { .. } => ray.dir,
-                    };
-                    map.visibility(p, dot(n, l))
-                }
-                None => 1.0,
-            };
-            Some(rgba(lit(base, n, ray.dir, lights, visible)))
+                through *= 1.0 - a;
+            }
+            Some(rgba([0, 1, 2].map(|k| acc[k] + through * bg[k])))
         })
         .collect();
     for (i, c) in colors.into_iter().enumerate() {
@@ -491,6 +559,34 @@ mod tests {
         let shadowed = lit(base, [0.0, 0.0, 1.0], [0.0, 0.0, -1.0], &lights, |_| 0.0);
         assert!(up[0] > 0.9 && (down[0] - SHADE_AMBIENT).abs() < 1e-12);
         assert_eq!(shadowed, down);
+    }
+
+    #[test]
+    fn layers_composite_front_to_back_over_the_background() {
+        let camera = Camera::framing([[0.0; 3], [1.0; 3]]);
+        let layer = |t: f64, surface: u8| ihos_core::Layer {
+            t,
+            normal: [0.0, 0.0, 1.0],
+            cell: 0,
+            surface,
+        };
+        let lights = [Light::Headlight { intensity: 0.0 }];
+        let bases = [Base::Color([1.0, 0.0, 0.0]), Base::Color([0.0, 1.0, 0.0])];
+        let shading = Shading {
+            cells: &[],
+            bases: &bases,
+            lights: &lights,
+            shadows: &[None],
+        };
+        let bg = [0, 0, 255, 255];
+        let mut frame = Frame::new(2, 1, bg).unwrap();
+        // Pixel 0: red at opacity 0.5 over green at 0.25, then the background; pixel 1: none.
+        let layers =
+            ihos_core::Layers::from_pixels(2, 1, vec![vec![layer(1.0, 0), layer(2.0, 1)], vec![]]);
+        composite(&mut frame, &camera, &shading, &layers, &[0.5, 0.25], bg);
+        let a = SHADE_AMBIENT;
+        let want = rgba([0.5 * a, 0.5 * 0.25 * a, 0.5 * 0.75]);
+        assert_eq!(frame.color, vec![want, bg]);
     }
 
     #[test]

@@ -11,7 +11,8 @@ use crate::file::{Light, Scene};
 pub enum PassKind {
     /// The isosurfaces' samples (iHOS), active cells and BVH (exact), per isovalue set.
     Phase1,
-    /// The frame: per pixel colour, depth, normal, cell and surface.
+    /// The frame: per pixel colour, depth, normal, cell and surface; with translucent
+    /// surfaces, every crossing per pixel through the first opaque one (layers).
     Phase2,
     /// A second field read for colouring.
     ColorField,
@@ -85,16 +86,19 @@ impl Plan {
     /// The plan of `scene` rendered by `method` at `size`.
     ///
     /// # Errors
-    /// A translucent surface (opacity below 1), which no method draws yet: one line naming
-    /// the surface.
+    /// A translucent surface (opacity below 1) for a method that does not draw layers (the
+    /// GPU backend, the certified method, the linear baseline): one line naming the surface.
     pub fn new(scene: &Scene, method: Method, size: (u32, u32)) -> Result<Self, String> {
-        if let Some(k) = scene.surfaces.iter().position(|s| s.opacity < 1.0) {
-            return Err(format!(
-                "{}: [[surface]] {} opacity {}: translucent surfaces are not drawn yet (give opacity = 1.0)",
-                scene.path.display(),
-                k + 1,
-                scene.surfaces[k].opacity
-            ));
+        let translucent = scene.surfaces.iter().position(|s| s.opacity < 1.0);
+        if let Some(k) = translucent {
+            if !matches!(method, Method::Ihos { gpu: false } | Method::Exact) {
+                return Err(format!(
+                    "{}: [[surface]] {} opacity {}: translucent surfaces are drawn by the CPU backend's iHOS method and the exact method only (--backend cpu, or --method exact)",
+                    scene.path.display(),
+                    k + 1,
+                    scene.surfaces[k].opacity
+                ));
+            }
         }
         let mut passes = Vec::new();
         let mut add = |kind, what: String, why: String, creates: String| {
@@ -148,6 +152,13 @@ impl Plan {
         );
         let (w, h) = size;
         let mut frame = format!("a {w}x{h} frame (colour, depth, normal, cell, surface)");
+        let mut p2 = p2;
+        let mut surfaces = surfaces;
+        if let Some(k) = translucent {
+            p2.push_str(", keeping every crossing per pixel through the first opaque surface");
+            frame.push_str(" and per pixel its layers, front to back");
+            surfaces.push_str(&format!("; [[surface]] {} opacity", k + 1));
+        }
         let clip = scene.clip.len();
         let why2 = if clip > 0 {
             frame.push_str(&match method {
@@ -198,8 +209,15 @@ impl Plan {
             .surfaces
             .iter()
             .any(|s| s.color.is_some() || s.color_by.is_some());
-        if coloured || !default_lights(&scene.lights) || scene.effects.shadows {
+        if coloured
+            || !default_lights(&scene.lights)
+            || scene.effects.shadows
+            || translucent.is_some()
+        {
             let mut why = Vec::new();
+            if translucent.is_some() {
+                why.push("[[surface]] opacity");
+            }
             if scene.surfaces.iter().any(|s| s.color.is_some()) {
                 why.push("[[surface]] color");
             }
@@ -212,9 +230,14 @@ impl Plan {
             if scene.effects.shadows {
                 why.push("[effects] shadows");
             }
+            let composite = if translucent.is_some() {
+                ", layers composited front to back"
+            } else {
+                ""
+            };
             add(
                 PassKind::Shading,
-                format!("shading with {} light(s)", lights.len()),
+                format!("shading with {} light(s){composite}", lights.len()),
                 why.join(", "),
                 "per hit pixel: base colour (and field value), lights, shadow lookups".into(),
             );

@@ -17,6 +17,11 @@ use crate::effects::{self, Base, ShadowMap};
 use crate::file::{Light, Scene};
 use crate::plan::{PassKind, Plan, Ran, lights_of};
 
+/// Crossings of one surface closer than this (relative to the diameter) along a ray are one
+/// layer: the same root found from two cells of discontinuous data or from two quads. Two
+/// sheets of one isovalue closer than this composite as one.
+pub const LAYER_MERGE: f64 = 1e-3;
+
 /// One render of a scene: the loaded data and the settings resolved from the scene and the
 /// command line.
 pub struct Job<'a> {
@@ -70,16 +75,40 @@ pub fn run<B: Backend>(
 ) -> Result<(Frame, RenderReport, Vec<Ran>), String> {
     let scene = job.scene;
     let mut ran = Vec::new();
-    let (mut frame, report) = session
-        .render(
-            &job.isos,
-            &job.params,
-            &job.camera,
-            job.size,
-            job.depth,
-            progress,
-        )
-        .map_err(|e| e.to_string())?;
+    let background = scene
+        .background
+        .map_or(ihos_core::shade::BACKGROUND, effects::rgba);
+    let opacity: Vec<f64> = (0..job.isos.values().len())
+        .map(|k| scene.surfaces.get(k).map_or(1.0, |s| s.opacity))
+        .collect();
+    let (mut frame, report, layers) = if opacity.iter().any(|&a| a < 1.0) {
+        let opaque: Vec<bool> = opacity.iter().map(|&a| a >= 1.0).collect();
+        let merge = LAYER_MERGE * job.data.diameter();
+        let (layers, report) = session
+            .render_layers(&job.isos, &job.params, &job.camera, job.size, &opaque, merge, progress)
+            .map_err(|e| e.to_string())?
+            .ok_or_else(|| {
+                format!(
+                    "{}: translucent surfaces: {} does not draw layers (--backend cpu, or --method exact)",
+                    scene.path.display(),
+                    session.backend().describe()
+                )
+            })?;
+        let frame = layers.front(background).map_err(|e| e.to_string())?;
+        (frame, report, Some(layers))
+    } else {
+        let (frame, report) = session
+            .render(
+                &job.isos,
+                &job.params,
+                &job.camera,
+                job.size,
+                job.depth,
+                progress,
+            )
+            .map_err(|e| e.to_string())?;
+        (frame, report, None)
+    };
     let (w, h) = job.size;
     ran.push(Ran {
         kind: PassKind::Phase1,
@@ -87,10 +116,16 @@ pub fn run<B: Backend>(
         buffers: Vec::new(),
         pixels: 0,
     });
+    let layer_bytes = |l: &ihos_core::Layers| {
+        (l.layers.len() * size_of::<ihos_core::Layer>() + 4 * l.start.len()) as u64
+    };
     ran.push(Ran {
         kind: PassKind::Phase2,
         time: report.timings.phase2,
-        buffers: Vec::new(),
+        buffers: layers
+            .iter()
+            .map(|l| ("layers".to_owned(), layer_bytes(l)))
+            .collect(),
         pixels: frame.hits(),
     });
     let ds = job.data.dataset();
@@ -176,21 +211,22 @@ pub fn run<B: Backend>(
                 }
             })
             .collect();
+        let shading = effects::Shading {
+            cells: &ds.cells,
+            bases: &bases,
+            lights: &lights,
+            shadows: &shadows,
+        };
         timed(&mut ran, PassKind::Shading, &mut || {
-            effects::shade(
-                &mut frame,
-                &job.camera,
-                &ds.cells,
-                &bases,
-                &lights,
-                &shadows,
-            );
+            match &layers {
+                Some(l) => {
+                    effects::composite(&mut frame, &job.camera, &shading, l, &opacity, background);
+                }
+                None => effects::shade(&mut frame, &job.camera, &shading),
+            }
             frame.hits()
         });
     }
-    let background = scene
-        .background
-        .map_or(ihos_core::shade::BACKGROUND, effects::rgba);
     if plan.count(PassKind::Background) > 0 {
         timed(&mut ran, PassKind::Background, &mut || {
             effects::background(&mut frame, background);

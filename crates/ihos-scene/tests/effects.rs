@@ -25,6 +25,11 @@ const DATA: &str = "[data]\nbuiltin = \"dg-flow\"\n[image]\nsize = [128, 96]\n";
 
 /// Renders the scene `text` (dg-flow unless it names other data) on the CPU backend.
 fn render(text: &str) -> Rendered {
+    render_on(CpuBackend, Method::Ihos { gpu: false }, text)
+}
+
+/// Renders the scene `text` on `backend`, planned for `method`.
+fn render_on<B: ihos_core::Backend>(backend: B, method: Method, text: &str) -> Rendered {
     let scene = Scene::parse(text, Path::new("test.toml")).unwrap();
     let data = Arc::new(PreparedDataset::new(
         ihos_scene::data::load(&scene.data).unwrap(),
@@ -34,7 +39,7 @@ fn render(text: &str) -> Rendered {
         camera.projection = ihos_core::Projection::Orthographic { height: h };
     }
     let size = scene.size.unwrap();
-    let plan = Plan::new(&scene, Method::Ihos { gpu: false }, size).unwrap();
+    let plan = Plan::new(&scene, method, size).unwrap();
     let job = Job {
         scene: &scene,
         data: &data,
@@ -47,7 +52,7 @@ fn render(text: &str) -> Rendered {
         size,
         depth: DepthMode::Quad,
     };
-    let mut session = RenderSession::new(CpuBackend, Arc::clone(&data)).unwrap();
+    let mut session = RenderSession::new(backend, Arc::clone(&data)).unwrap();
     let (frame, _, ran) = ihos_scene::render::run(&job, &plan, &mut session, &NoProgress).unwrap();
     Rendered {
         frame,
@@ -309,4 +314,55 @@ fn a_colour_field_on_other_cells_or_unknown_is_refused_in_one_line() {
     let e =
         ihos_scene::data::load_color_field(&scene.data, &by, &tangle, Path::new("")).unwrap_err();
     assert!(e.contains("cells"), "{e}");
+}
+
+#[test]
+fn translucent_surfaces_composite_as_the_exact_layers_do() {
+    // The upper layer at half opacity over the lower, opaque one: iHOS's layers (every
+    // crossing per pixel) against the exact renderer's (each crossing found by root isolation
+    // beyond the last), composited alike.
+    let text = format!("{DATA}[[surface]]\niso = 1.1\nopacity = 0.5\n[[surface]]\niso = 0.9\n");
+    let ihos = render(&text);
+    let exact = render_on(ihos_cpu::ExactBackend, Method::Exact, &text);
+    assert!(ihos.plan.passes[1].what.contains("every crossing"));
+    let layers = ihos.ran[1].buffers.iter().map(|b| b.1).sum::<u64>();
+    assert!(layers > 0, "the layers were kept");
+    let opaque = render(&text.replace("opacity = 0.5\n", ""));
+    assert!(
+        opaque.ran[1].buffers.is_empty(),
+        "no layers without translucency"
+    );
+    let (a, b) = (&ihos.frame, &exact.frame);
+    let mut far = 0;
+    let mut see_through = 0;
+    for i in 0..a.color.len() {
+        let d = (0..3)
+            .map(|c| a.color[i][c].abs_diff(b.color[i][c]))
+            .max()
+            .unwrap();
+        far += usize::from(d > 8);
+        // Where the translucent sheet is in front, the opaque render shows only it; the
+        // composite also shows what lies behind.
+        see_through +=
+            usize::from(a.hit(i) && a.surface[i] == 0 && a.color[i] != opaque.frame.color[i]);
+    }
+    println!("{far} pixels differ by more than 8 levels, {see_through} see through");
+    assert!(
+        far <= a.color.len() / 100,
+        "{far} pixels differ from the exact composite"
+    );
+    assert!(see_through > 500, "{see_through}");
+}
+
+#[test]
+fn the_gpu_and_certified_methods_refuse_translucency_in_one_line() {
+    let text = format!("{DATA}[[surface]]\niso = 1.1\nopacity = 0.5\n");
+    let scene = Scene::parse(&text, Path::new("glass.toml")).unwrap();
+    for method in [Method::Ihos { gpu: true }, Method::Certified] {
+        let e = Plan::new(&scene, method, (8, 8)).unwrap_err();
+        assert!(
+            e.contains("glass.toml") && e.contains("[[surface]] 1 opacity") && !e.contains('\n'),
+            "{e}"
+        );
+    }
 }
