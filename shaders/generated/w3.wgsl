@@ -595,6 +595,11 @@ fn refine(in: VertexOut) -> Hit {
     return hit;
 }
 
+// Depth peeling (translucency): per viewport pixel the distance (normalised units) a hit must
+// lie beyond — the previous layer's plus the merge distance, -1 for the first layer, +inf where
+// the pixel is done. Bound (group 2) only for the peel pipelines, which alone read it.
+@group(2) @binding(0) var<storage, read> peel: array<f32>;
+
 // Headless targets: colour, (normal, distance), (cell, surface, pipeline code, 0).
 struct Targets {
     @location(0) color: vec4<f32>,
@@ -636,6 +641,20 @@ fn phase2_fragment_quad(in: VertexOut) -> Targets {
 fn phase2_fragment_exact(in: VertexOut) -> TargetsDepth {
     let h = refine(in);
     if h.ok == 0u {
+        discard;
+    }
+    let o = targets(h);
+    return TargetsDepth(o.color, o.normal_t, o.ids, h.depth);
+}
+
+// Headless, one layer of depth peeling: the nearest refined hit beyond the pixel's peel
+// distance (exact depth).
+@fragment
+fn phase2_fragment_peel(in: VertexOut) -> TargetsDepth {
+    let h = refine(in);
+    let frag = in.clip.xy - view.origin;
+    let beyond = peel[u32(frag.y) * u32(view.size.x) + u32(frag.x)];
+    if h.ok == 0u || !(h.t > beyond) {
         discard;
     }
     let o = targets(h);

@@ -729,7 +729,7 @@ fn scene_files_are_overridden_by_flags_and_bad_ones_named_in_one_line() {
         ),
         (
             "glass.toml",
-            "[data]\nbuiltin = \"tangle\"\n[[surface]]\niso = 0.0\nopacity = 0.5\n",
+            "[data]\nbuiltin = \"tangle\"\n[[surface]]\niso = 0.0\nopacity = 0.5\n[method]\nname = \"certified\"\n",
             "translucent",
         ),
         (
@@ -759,8 +759,8 @@ fn scene_files_are_overridden_by_flags_and_bad_ones_named_in_one_line() {
     std::fs::remove_dir_all(&tmp).unwrap();
 }
 
-/// A scene with a clip plane and shadows on the GPU: the plan names the clip pipelines, and
-/// the picture's surfaces cover what the CPU's cover.
+/// A scene with a clip plane, a translucent surface and shadows on the GPU: the plan names the
+/// clip pipelines and depth peeling, and the picture's surfaces cover what the CPU's cover.
 #[test]
 fn a_scene_on_the_gpu_matches_the_cpu() {
     let Some(_ctx) = ihos_testkit::gpu_context() else {
@@ -771,7 +771,7 @@ fn a_scene_on_the_gpu_matches_the_cpu() {
     let scene = tmp.join("s.toml");
     std::fs::write(
         &scene,
-        "[data]\nbuiltin = \"dg-flow\"\n[image]\nsize = [96, 64]\nbackground = [1.0, 1.0, 1.0]\n[[surface]]\niso = 0.9\n[[clip]]\npoint = [1.0, 0.5, 0.5]\nnormal = [1.0, 0.0, 0.0]\n[[light]]\ndirection = [0.5, 0.5, -1.0]\n[effects]\nshadows = true\n",
+        "[data]\nbuiltin = \"dg-flow\"\n[image]\nsize = [96, 64]\nbackground = [1.0, 1.0, 1.0]\n[[surface]]\niso = 0.9\n[[surface]]\niso = 1.1\nopacity = 0.5\n[[clip]]\npoint = [1.0, 0.5, 0.5]\nnormal = [1.0, 0.0, 0.0]\n[[light]]\ndirection = [0.5, 0.5, -1.0]\n[effects]\nshadows = true\n",
     )
     .unwrap();
     let mut images = Vec::new();
@@ -790,6 +790,7 @@ fn a_scene_on_the_gpu_matches_the_cpu() {
         assert!(ok, "{backend}: {err}");
         if backend == "gpu" {
             assert!(out.contains("CLIPPED pipeline variants"), "{out}");
+            assert!(out.contains("depth peeling"), "{out}");
         }
         assert!(out.contains("Shadow"), "{out}");
         images.push(image::open(&png).unwrap().to_rgba8());

@@ -114,6 +114,10 @@ pub(crate) struct Layouts {
     pub compute: wgpu::PipelineLayout,
     /// Phase 2's pipeline layout.
     pub render: wgpu::PipelineLayout,
+    /// Group 2 of the peel pipelines: the per-pixel peel distances.
+    pub peel: wgpu::BindGroupLayout,
+    /// The peel pipelines' layout: phase 2's and group 2.
+    pub render_peel: wgpu::PipelineLayout,
     /// Group 0 of the draw-order pass.
     pub order: wgpu::BindGroupLayout,
     /// The draw-order pass's pipeline layout.
@@ -156,6 +160,8 @@ pub(crate) const PHASE1_BINDINGS: [(u32, wgpu::BufferBindingType); 6] = [
 /// `pair_counts`, `entries`, `draw_args`.
 pub(crate) const ORDER_BINDINGS: [(u32, wgpu::BufferBindingType); 5] =
     [(0, UNIFORM), (1, READ), (2, READ), (3, WRITE), (4, WRITE)];
+/// Group 2 of the peel pipelines: `peel`.
+pub(crate) const PEEL_BINDINGS: [(u32, wgpu::BufferBindingType); 1] = [(0, READ)];
 /// Group 1 of phase 2: `view`, `p2`, `p2_pairs`, `p2_samples`, `p2_order`.
 pub(crate) const PHASE2_BINDINGS: [(u32, wgpu::BufferBindingType); 5] =
     [(5, UNIFORM), (6, UNIFORM), (7, READ), (8, READ), (9, READ)];
@@ -190,6 +196,12 @@ impl Layouts {
         };
         let compute = pipeline_layout("ihos phase 1", &phase1);
         let render = pipeline_layout("ihos phase 2", &phase2);
+        let peel = bgl("ihos peel", &entries(&PEEL_BINDINGS, S::FRAGMENT));
+        let render_peel = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("ihos phase 2 (peel)"),
+            bind_group_layouts: &[Some(&data), Some(&phase2), Some(&peel)],
+            immediate_size: 0,
+        });
         let order = bgl("ihos draw order", &entries(&ORDER_BINDINGS, S::COMPUTE));
         let order_pipeline = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("ihos draw order"),
@@ -202,6 +214,8 @@ impl Layouts {
             phase2,
             compute,
             render,
+            peel,
+            render_peel,
             order,
             order_pipeline,
         }
@@ -411,6 +425,7 @@ mod tests {
         rust.extend(DATA_BINDINGS.iter().map(|&(b, t)| (0, b, t)));
         rust.extend(PHASE1_BINDINGS.iter().map(|&(b, t)| (1, b, t)));
         rust.extend(PHASE2_BINDINGS.iter().map(|&(b, t)| (1, b, t)));
+        rust.extend(PEEL_BINDINGS.iter().map(|&(b, t)| (2, b, t)));
         wgsl.sort_by_key(|&(g, b, _)| (g, b));
         rust.sort_by_key(|&(g, b, _)| (g, b));
         assert_eq!(wgsl, rust);

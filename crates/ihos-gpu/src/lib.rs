@@ -76,4 +76,4 @@ pub use generated::module_source;
 pub use phase1::GpuSurfaces;
 pub use phase2::{DrawInfo, EmbedTarget, pipeline_code};
 pub use pipelines::{PipelineKey, Stage, Targets};
-pub use renderer::GpuRenderer;
+pub use renderer::{GpuRenderer, MAX_PEEL_LAYERS};

@@ -343,7 +343,11 @@ fn record(
     draws: &[&DrawSlot],
     pass: &mut wgpu::RenderPass<'_>,
     stage: Stage,
+    peel: Option<&wgpu::BindGroup>,
 ) -> Result<(), GpuError> {
+    if let Some(peel) = peel {
+        pass.set_bind_group(2, peel, &[]);
+    }
     for d in draws {
         let b = &surfaces.batches[d.batch];
         let key = PipelineKey {
@@ -402,7 +406,13 @@ fn begin_pass<'e>(
     })
 }
 
-/// Renders the headless frame and reads it back (see [`crate::GpuRenderer::render`]).
+/// Renders the headless frame and reads it back (see [`crate::GpuRenderer::render`]); with
+/// `peel` (the bind group of a per-pixel peel-distance buffer), one layer of depth peeling:
+/// the nearest hit beyond each pixel's distance, at exact depth.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "render's inputs and the peel layer"
+)]
 pub(crate) fn render(
     core: &mut GpuCore,
     data: &GpuDataset,
@@ -411,6 +421,7 @@ pub(crate) fn render(
     size: (u32, u32),
     params: &Params,
     depth: DepthMode,
+    peel: Option<&wgpu::BindGroup>,
 ) -> Result<(Frame, DrawInfo), GpuError> {
     surfaces.check(data)?;
     let (width, height) = size;
@@ -458,11 +469,17 @@ pub(crate) fn render(
             surfaces,
             &draws,
             &mut pass,
-            Stage::Phase2 {
-                exact_depth: depth == DepthMode::Exact,
-                clipped: !params.clip.is_empty(),
-                targets: Targets::Frame,
+            match peel {
+                Some(_) => Stage::Peel {
+                    clipped: !params.clip.is_empty(),
+                },
+                None => Stage::Phase2 {
+                    exact_depth: depth == DepthMode::Exact,
+                    clipped: !params.clip.is_empty(),
+                    targets: Targets::Frame,
+                },
             },
+            peel,
         )?;
     }
     targets.copy_to_staging(&mut encoder);
@@ -567,5 +584,6 @@ pub(crate) fn render_into(
                 depth: target.depth_format,
             },
         },
+        None,
     )
 }

@@ -42,6 +42,12 @@ pub enum Stage {
         /// Where it draws.
         targets: Targets,
     },
+    /// One layer of depth peeling (translucency): `phase2_vertex` with
+    /// `phase2_fragment_peel`, headless targets, exact depth, group 2 bound.
+    Peel {
+        /// Whether the clip-plane tests are compiled in.
+        clipped: bool,
+    },
 }
 
 /// A pipeline's identity in the cache.
@@ -72,6 +78,7 @@ impl PipelineKey {
                 (false, Targets::Color { .. }) => "phase2_fragment_quad_color",
                 (true, Targets::Color { .. }) => "phase2_fragment_exact_color",
             },
+            Stage::Peel { .. } => "phase2_fragment_peel",
         }
     }
 }
@@ -213,7 +220,10 @@ impl PipelineCache {
         let source =
             module_source(family, degree, basis).ok_or(GpuError::NoModule { family, degree })?;
         let name = basis.module_name(family, degree);
-        let clipped = matches!(key.stage, Stage::Phase2 { clipped: true, .. });
+        let clipped = matches!(
+            key.stage,
+            Stage::Phase2 { clipped: true, .. } | Stage::Peel { clipped: true }
+        );
         let variant = if clipped { "-clipped" } else { "" };
         self.dump(
             &format!("{name}-{}{variant}.wgsl", key.entry_point()),
@@ -254,10 +264,18 @@ impl PipelineCache {
                         })
                 })
                 .map(Pipeline::Compute),
-            Stage::Phase2 { targets, .. } => {
-                let (colors, depth): (Vec<_>, _) = match targets {
-                    Targets::Frame => (FRAME_FORMATS.to_vec(), FRAME_DEPTH),
-                    Targets::Color { color, depth } => (vec![color], depth),
+            Stage::Phase2 { .. } | Stage::Peel { .. } => {
+                let (colors, depth): (Vec<_>, _) = match key.stage {
+                    Stage::Phase2 {
+                        targets: Targets::Color { color, depth },
+                        ..
+                    } => (vec![color], depth),
+                    _ => (FRAME_FORMATS.to_vec(), FRAME_DEPTH),
+                };
+                let layout = if matches!(key.stage, Stage::Peel { .. }) {
+                    &layouts.render_peel
+                } else {
+                    &layouts.render
                 };
                 let colors: Vec<Option<wgpu::ColorTargetState>> = colors
                     .into_iter()
@@ -267,7 +285,7 @@ impl PipelineCache {
                     ctx.device
                         .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                             label: Some(label),
-                            layout: Some(&layouts.render),
+                            layout: Some(layout),
                             vertex: wgpu::VertexState {
                                 module,
                                 entry_point: Some("phase2_vertex"),

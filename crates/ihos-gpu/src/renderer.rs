@@ -3,7 +3,7 @@
 use std::sync::Arc;
 
 use ihos_core::{
-    Backend, Camera, DepthMode, Frame, Isovalues, Params, Phase1Stats, Phase2Stats,
+    Backend, Camera, DepthMode, Frame, Isovalues, Layer, Layers, Params, Phase1Stats, Phase2Stats,
     PreparedDataset, Progress, Samples,
 };
 
@@ -157,7 +157,16 @@ impl GpuRenderer {
         params: &Params,
         depth: DepthMode,
     ) -> Result<(Frame, DrawInfo), GpuError> {
-        crate::phase2::render(&mut self.core, data, surfaces, camera, size, params, depth)
+        crate::phase2::render(
+            &mut self.core,
+            data,
+            surfaces,
+            camera,
+            size,
+            params,
+            depth,
+            None,
+        )
     }
 
     /// Phase 2 into a caller's colour and depth targets (or a viewport of them), recorded into
@@ -276,7 +285,92 @@ impl Backend for GpuRenderer {
         ))
     }
 
+    /// Depth peeling: up to [`MAX_PEEL_LAYERS`] headless passes, each the nearest hit beyond
+    /// the last layer's (plus `merge`) per pixel, a pixel done at its first opaque crossing
+    /// or its first pass without a hit.
+    fn phase2_layers(
+        &mut self,
+        data: &GpuDataset,
+        surfaces: &GpuSurfaces,
+        camera: &Camera,
+        (width, height): (u32, u32),
+        params: &Params,
+        opaque: &[bool],
+        merge: f64,
+    ) -> Result<Option<(Layers, Phase2Stats)>, GpuError> {
+        let n = width as usize * height as usize;
+        let ctx = self.context().clone();
+        let mut beyond = vec![-1.0f32; n];
+        let buffer = crate::readback::zeroed(
+            &ctx,
+            "ihos peel",
+            4 * n as u64,
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        );
+        let bind = crate::layout::bind_group(
+            &ctx.device,
+            "ihos peel",
+            &self.core.layouts().peel,
+            &[(0, &buffer)],
+        );
+        let mut pixels: Vec<Vec<Layer>> = vec![Vec::new(); n];
+        let mut quads = 0;
+        let length = data.norm.length;
+        for _ in 0..MAX_PEEL_LAYERS {
+            ctx.queue
+                .write_buffer(&buffer, 0, bytemuck::cast_slice(&beyond));
+            let (frame, info) = crate::phase2::render(
+                &mut self.core,
+                data,
+                surfaces,
+                camera,
+                (width, height),
+                params,
+                DepthMode::Exact,
+                Some(&bind),
+            )?;
+            quads += info.quads;
+            let mut open = false;
+            for i in 0..n {
+                if !frame.hit(i) {
+                    beyond[i] = f32::INFINITY;
+                    continue;
+                }
+                let surface = frame.surface[i];
+                pixels[i].push(Layer {
+                    t: frame.depth[i],
+                    normal: frame.normal[i],
+                    cell: frame.cell[i],
+                    surface,
+                });
+                if opaque.get(usize::from(surface)).copied().unwrap_or(true) {
+                    beyond[i] = f32::INFINITY;
+                } else {
+                    beyond[i] = ((frame.depth[i] + merge) / length) as f32;
+                    open = true;
+                }
+            }
+            if !open {
+                break;
+            }
+        }
+        let layers = Layers::from_pixels(width, height, pixels);
+        let hits = layers.hits();
+        Ok(Some((
+            layers,
+            Phase2Stats {
+                quads,
+                hits,
+                ..Phase2Stats::default()
+            },
+        )))
+    }
+
     fn pipeline_time(&self) -> std::time::Duration {
         GpuRenderer::pipeline_time(self)
     }
 }
+
+/// The most layers depth peeling draws per pixel: a pixel with more translucent crossings
+/// before its first opaque one composites only the first this many.
+pub const MAX_PEEL_LAYERS: usize = 8;

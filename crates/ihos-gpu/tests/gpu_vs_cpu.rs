@@ -271,12 +271,7 @@ fn frame_with<B: Backend>(
     camera: &Camera,
     params: &Params,
 ) -> Frame {
-    let isos = Isovalues::new(vec![iso]).unwrap();
-    let mut s = ihos_core::RenderSession::new(backend, Arc::clone(data)).unwrap();
-    let size = (SIZE, SIZE);
-    s.render(&isos, params, camera, size, DepthMode::Quad, &NoProgress)
-        .unwrap()
-        .0
+    ihos_testkit::frame_with(backend, data, iso, camera, SIZE, DepthMode::Quad, params).0
 }
 
 /// Clip planes on the GPU: the clip-test pipelines are created only for a render with planes
@@ -333,4 +328,66 @@ fn clip_planes_cut_the_gpus_frame_as_the_exact_renderers() {
         // Later renders of this renderer reuse the clip pipelines: count them per scene.
         gpu = GpuRenderer::new(ihos_testkit::gpu_context().unwrap());
     }
+}
+
+/// Depth peeling on the GPU against the CPU's layers: a translucent surface over an opaque
+/// one, the same crossings per pixel (count and depth) on almost every pixel.
+#[test]
+fn the_gpus_peeled_layers_are_the_cpus() {
+    use ihos_core::RenderSession;
+    let Some(ctx) = ihos_testkit::gpu_context() else {
+        return;
+    };
+    let mut gpu = GpuRenderer::new(ctx);
+    let data = Arc::new(PreparedDataset::new(
+        ihos_mesh::builtin::builtin("dg-flow").unwrap(),
+    ));
+    let camera = Camera::framing(data.bounds());
+    let isos = Isovalues::new(vec![1.1, 0.9]).unwrap();
+    let (opaque, merge) = ([false, true], 1e-3 * data.diameter());
+    let params = Params::default();
+    let peels = |g: &GpuRenderer| {
+        let peel = |k: &&ihos_gpu::PipelineKey| matches!(k.stage, ihos_gpu::Stage::Peel { .. });
+        g.pipelines().iter().filter(peel).count()
+    };
+    ihos_testkit::frame_with(
+        &mut gpu,
+        &data,
+        0.9,
+        &camera,
+        SIZE,
+        DepthMode::Quad,
+        &params,
+    );
+    assert_eq!(peels(&gpu), 0, "an opaque render creates no peel pipeline");
+    let mut layers = Vec::new();
+    for backend in [true, false] {
+        let size = (SIZE, SIZE);
+        let got = if backend {
+            let mut s = RenderSession::new(&mut gpu, Arc::clone(&data)).unwrap();
+            s.render_layers(&isos, &params, &camera, size, &opaque, merge, &NoProgress)
+        } else {
+            let mut s = RenderSession::new(CpuBackend, Arc::clone(&data)).unwrap();
+            s.render_layers(&isos, &params, &camera, size, &opaque, merge, &NoProgress)
+        };
+        layers.push(got.unwrap().expect("both backends draw layers").0);
+    }
+    assert!(peels(&gpu) > 0);
+    let (g, c) = (&layers[0], &layers[1]);
+    let n = (SIZE * SIZE) as usize;
+    let d = data.diameter();
+    let mut differ = 0;
+    let mut deep = 0;
+    for i in 0..n {
+        let (a, b) = (g.pixel(i), c.pixel(i));
+        deep += usize::from(b.len() > 1);
+        let same = a.len() == b.len()
+            && a.iter()
+                .zip(b)
+                .all(|(x, y)| x.surface == y.surface && (x.t - y.t).abs() < 1e-4 * d);
+        differ += usize::from(!same);
+    }
+    println!("{differ} of {n} pixels differ, {deep} with more than one layer");
+    assert!(deep > 500, "{deep}");
+    assert!(differ <= n / 50, "{differ} of {n} pixels differ");
 }

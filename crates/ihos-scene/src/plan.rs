@@ -87,13 +87,13 @@ impl Plan {
     ///
     /// # Errors
     /// A translucent surface (opacity below 1) for a method that does not draw layers (the
-    /// GPU backend, the certified method, the linear baseline): one line naming the surface.
+    /// certified method, the linear baseline): one line naming the surface.
     pub fn new(scene: &Scene, method: Method, size: (u32, u32)) -> Result<Self, String> {
         let translucent = scene.surfaces.iter().position(|s| s.opacity < 1.0);
         if let Some(k) = translucent {
-            if !matches!(method, Method::Ihos { gpu: false } | Method::Exact) {
+            if !matches!(method, Method::Ihos { .. } | Method::Exact) {
                 return Err(format!(
-                    "{}: [[surface]] {} opacity {}: translucent surfaces are drawn by the CPU backend's iHOS method and the exact method only (--backend cpu, or --method exact)",
+                    "{}: [[surface]] {} opacity {}: translucent surfaces are drawn by the iHOS and exact methods only (--method ihos or exact)",
                     scene.path.display(),
                     k + 1,
                     scene.surfaces[k].opacity
@@ -157,6 +157,11 @@ impl Plan {
         if let Some(k) = translucent {
             p2.push_str(", keeping every crossing per pixel through the first opaque surface");
             frame.push_str(" and per pixel its layers, front to back");
+            if method == (Method::Ihos { gpu: true }) {
+                frame.push_str(
+                    "; depth peeling: a per-pixel peel buffer and up to 8 peel passes (phase2_fragment_peel pipelines)",
+                );
+            }
             surfaces.push_str(&format!("; [[surface]] {} opacity", k + 1));
         }
         let clip = scene.clip.len();

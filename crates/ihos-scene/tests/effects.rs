@@ -355,10 +355,10 @@ fn translucent_surfaces_composite_as_the_exact_layers_do() {
 }
 
 #[test]
-fn the_gpu_and_certified_methods_refuse_translucency_in_one_line() {
+fn the_certified_and_linear_methods_refuse_translucency_in_one_line() {
     let text = format!("{DATA}[[surface]]\niso = 1.1\nopacity = 0.5\n");
     let scene = Scene::parse(&text, Path::new("glass.toml")).unwrap();
-    for method in [Method::Ihos { gpu: true }, Method::Certified] {
+    for method in [Method::Linear, Method::Certified] {
         let e = Plan::new(&scene, method, (8, 8)).unwrap_err();
         assert!(
             e.contains("glass.toml") && e.contains("[[surface]] 1 opacity") && !e.contains('\n'),
