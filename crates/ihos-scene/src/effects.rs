@@ -4,7 +4,7 @@
 //! edges, the outline and axis triad (depth tested against the surfaces), and the colour bar.
 
 use ihos_core::constants::{SHADE_AMBIENT, SHADE_DIFFUSE, SHADE_SHININESS, SHADE_SPECULAR};
-use ihos_core::vec3::{add_scaled, cross, dot, normalize, sub};
+use ihos_core::vec3::{add_scaled, dot, normalize, sub};
 use ihos_core::{Camera, Frame, Projection};
 use rayon::prelude::*;
 
@@ -242,7 +242,7 @@ pub fn shade(frame: &mut Frame, camera: &Camera, shading: &Shading<'_>) {
 }
 
 /// Composites each pixel's `layers` front to back over `background` into `frame`'s colours:
-/// `C = Σₖ αₖ cₖ Πⱼ₍ⱼ₍ₖ₎ (1 − αⱼ) + background · Πₖ (1 − αₖ)`, `cₖ` each crossing's lit colour
+/// `C = Σₖ αₖ cₖ Π_{j<k} (1 − αⱼ) + background · Πₖ (1 − αₖ)`, `cₖ` each crossing's lit colour
 /// and `αₖ = opacity[surface]` (the list ends at the first opaque crossing).
 pub fn composite(
     frame: &mut Frame,
@@ -506,17 +506,6 @@ pub fn colorbar(
         set(frame, x, y, text)
     });
     drawn
-}
-
-/// The unit vector of the view from `camera` (the eye towards the target).
-pub fn view_direction(camera: &Camera) -> [f64; 3] {
-    normalize(sub(camera.target, camera.eye))
-}
-
-/// Whether `a` and `b` are parallel (for a light along the view, whose shadows are hidden).
-pub fn parallel(a: [f64; 3], b: [f64; 3]) -> bool {
-    let c = cross(a, b);
-    dot(c, c) < 1e-18
 }
 
 #[cfg(test)]
