@@ -397,7 +397,8 @@ impl<'a> Pass<'a> {
     }
 
     /// A pixel's layers: its fragments refined in quad-depth order until the next one's quad
-    /// lies farther behind the nearest opaque hit than its half-diagonal; the hits sorted by
+    /// lies farther behind the nearest opaque hit than its half-diagonal (those of a crossing
+    /// already found skipped, see the loop); the hits sorted by
     /// depth, a hit within `merge` of a kept one of the same surface dropped (the same root
     /// found from another quad or cell), and nothing kept behind the first opaque hit.
     fn layers(
@@ -413,8 +414,23 @@ impl<'a> Pass<'a> {
         for k in 0..group.len() {
             nearest_to_front(group, k);
             let f = group[k];
-            if f.t_quad - self.reach(&f) > stop {
+            let reach = self.reach(&f);
+            if f.t_quad - reach > stop {
                 break;
+            }
+            // A quad of a surface this ray already crosses within the quad's reach, in the same
+            // direction (the field's gradient on the same side of the ray): its fragment
+            // converges to that crossing again (a sheet's neighbouring quads overlap about
+            // n_s^(1/3) deep), so it is not refined. A fold's other crossing, where the ray
+            // leaves the surface it entered, has the gradient on the other side.
+            let s = self.order[f.sample as usize];
+            let side = dot(s.normal, ray.dir) > 0.0;
+            if hits.iter().any(|h| {
+                h.surface == s.surface
+                    && (f.t_quad - h.t).abs() <= reach
+                    && (dot(h.normal, ray.dir) > 0.0) == side
+            }) {
+                continue;
             }
             stats.refined += 1;
             let Some(hit) = self.refine(&f, ray) else {
