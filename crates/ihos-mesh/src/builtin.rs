@@ -263,7 +263,7 @@ fn dg_flow(field: &dyn Fn([f64; 3]) -> f64, name: &str) -> Dataset {
 }
 
 /// `large` (see the module docs): a 23×23×22 grid over `[0,2]×[0,1]×[0,1]` whose cells are
-/// by turns a hexahedron, six tetrahedra or two wedges, all of degree 3 (34,915 cells).
+/// by turns a hexahedron, six tetrahedra or two wedges, all of degree 3 (34,912 cells).
 fn large(field: &dyn Fn([f64; 3]) -> f64, name: &str) -> Dataset {
     let mut m = Mesher::new(field);
     let (nx, ny, nz) = (23, 23, 22);
