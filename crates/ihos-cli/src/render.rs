@@ -229,7 +229,7 @@ fn params(a: &RenderArgs, scene: &Scene) -> Result<Params, String> {
         Some(CoverageChoice::Fixed) => Coverage::Fixed,
     };
     p.ftle = a.ftle || m.ftle.unwrap_or(false);
-    p.clip = ihos_scene::render::clip_planes(scene)?;
+    p.clip = scene.clip;
     // The flags are the paper's names (--ns is n_s, …), which the message uses.
     p.validate()?;
     Ok(p)

@@ -129,6 +129,12 @@ impl Layers {
         }
     }
 
+    /// Whether `surface` is opaque by the list `opaque` (one entry per surface; a surface
+    /// beyond the list is opaque, so a short list never lets a ray run on).
+    pub fn is_opaque(opaque: &[bool], surface: u8) -> bool {
+        opaque.get(usize::from(surface)).copied().unwrap_or(true)
+    }
+
     /// The number of pixels with at least one layer.
     pub fn hits(&self) -> usize {
         self.start.windows(2).filter(|w| w[1] > w[0]).count()

@@ -209,6 +209,10 @@ pub fn render(
     Ok(frame)
 }
 
+/// The most crossings [`layers`] keeps per pixel: a bound on the work of a ray that runs along
+/// a surface's folds, far beyond what a composite shows.
+pub const MAX_LAYERS: usize = 1024;
+
 /// Every crossing along each pixel's ray, front to back, through the first of a surface with
 /// `opaque[surface]` (see [`ihos_core::Backend::phase2_layers`]): the nearest hit, then the
 /// nearest beyond it by more than `merge`, and so on, each exactly.
@@ -247,7 +251,7 @@ pub fn layers(
                     cell: h.cell,
                     surface: h.surface,
                 });
-                if opaque.get(usize::from(h.surface)).copied().unwrap_or(true) || out.len() > 1024 {
+                if Layers::is_opaque(opaque, h.surface) || out.len() >= MAX_LAYERS {
                     break;
                 }
                 from = h.t + merge;

@@ -436,11 +436,7 @@ impl<'a> Pass<'a> {
             let Some(hit) = self.refine(&f, ray) else {
                 continue;
             };
-            if opaque
-                .get(usize::from(hit.surface))
-                .copied()
-                .unwrap_or(true)
-            {
+            if Layers::is_opaque(opaque, hit.surface) {
                 stop = stop.min(hit.t);
             }
             hits.push(hit);

@@ -343,7 +343,7 @@ impl Backend for GpuRenderer {
                     cell: frame.cell[i],
                     surface,
                 });
-                if opaque.get(usize::from(surface)).copied().unwrap_or(true) {
+                if Layers::is_opaque(opaque, surface) {
                     beyond[i] = f32::INFINITY;
                 } else {
                     beyond[i] = ((frame.depth[i] + merge) / length) as f32;

@@ -60,13 +60,6 @@ pub fn lit(
     base.map(|b| SHADE_AMBIENT * b + SHADE_DIFFUSE * b * diffuse + SHADE_SPECULAR * spec)
 }
 
-/// The world point a frame's pixel `i` shows (its ray at the hit's depth).
-pub fn hit_point(frame: &Frame, camera: &Camera, i: usize) -> [f64; 3] {
-    let (x, y) = (i as u32 % frame.width, i as u32 / frame.width);
-    let ray = camera.ray(x, y, frame.width, frame.height);
-    add_scaled(ray.origin, frame.depth[i], ray.dir)
-}
-
 /// A directional light's view of the data, and the depth of the surfaces it sees.
 pub struct ShadowMap {
     /// The light's orthographic camera.

@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use ihos_core::Plane;
+use ihos_core::{ClipPlanes, Plane};
 use serde::Deserialize;
 use serde::de::{self, Deserializer};
 
@@ -174,7 +174,7 @@ pub struct Scene {
     /// The isosurfaces (none: one at the middle of the field's range).
     pub surfaces: Vec<Surface>,
     /// Clip planes.
-    pub clip: Vec<Plane>,
+    pub clip: ClipPlanes,
     /// The lights (none: one headlight).
     pub lights: Vec<Light>,
     /// The effects.
@@ -568,17 +568,17 @@ impl Scene {
                 ),
             ));
         }
-        let clip: Vec<Plane> = file
-            .clip
-            .iter()
-            .map(|c| Plane {
+        let mut planes = Vec::new();
+        for (k, c) in file.clip.iter().enumerate() {
+            if c.normal.0 == [0.0; 3] {
+                return Err(at("clip", k, "normal", "must not be zero".into()));
+            }
+            planes.push(Plane {
                 point: c.point.0,
                 normal: c.normal.0,
-            })
-            .collect();
-        if let Err(e) = ihos_core::ClipPlanes::new(&clip) {
-            return Err(at("clip", 0, "normal", e));
+            });
         }
+        let clip = ClipPlanes::new(&planes).map_err(|e| at("clip", 0, "point", e))?;
         let mut lights = Vec::new();
         for (k, l) in file.light.into_iter().enumerate() {
             let intensity = l.intensity.map_or(1.0, |i| i.0);

@@ -110,12 +110,12 @@ impl Plan {
             });
         };
         let n = scene.surfaces.len().max(1);
-        let surfaces = if scene.surfaces.is_empty() {
+        let mut surfaces = if scene.surfaces.is_empty() {
             "default: one surface at the middle of the field's range".to_owned()
         } else {
             format!("[[surface]] iso ×{n}")
         };
-        let (p1, p2) = match method {
+        let (p1, mut p2) = match method {
             Method::Ihos { gpu } => (
                 format!(
                     "phase 1 on the {}: seeds projected onto {n} isosurface(s)",
@@ -152,8 +152,6 @@ impl Plan {
         );
         let (w, h) = size;
         let mut frame = format!("a {w}x{h} frame (colour, depth, normal, cell, surface)");
-        let mut p2 = p2;
-        let mut surfaces = surfaces;
         if let Some(k) = translucent {
             p2.push_str(", keeping every crossing per pixel through the first opaque surface");
             frame.push_str(" and per pixel its layers, front to back");
@@ -164,7 +162,7 @@ impl Plan {
             }
             surfaces.push_str(&format!("; [[surface]] {} opacity", k + 1));
         }
-        let clip = scene.clip.len();
+        let clip = scene.clip.planes().len();
         let why2 = if clip > 0 {
             frame.push_str(&match method {
                 Method::Ihos { gpu: true } => format!(

@@ -8,8 +8,8 @@ use std::time::Instant;
 
 use ihos_core::shade::palette_color;
 use ihos_core::{
-    Backend, Camera, ClipPlanes, DepthMode, Frame, Isovalues, Params, PreparedDataset, Progress,
-    RenderReport, RenderSession,
+    Backend, Camera, DepthMode, Frame, Isovalues, Params, PreparedDataset, Progress, RenderReport,
+    RenderSession,
 };
 
 use crate::data::{ColorField, load_color_field};
@@ -52,14 +52,6 @@ pub fn isovalues(scene: &Scene, field_range: [f64; 2]) -> Result<Isovalues, Stri
         scene.surfaces.iter().map(|s| s.iso).collect()
     };
     Isovalues::new(values).map_err(|e| e.to_string())
-}
-
-/// The clip planes of `scene`.
-///
-/// # Errors
-/// Never for a scene that [`Scene::parse`] accepted (it checks them).
-pub fn clip_planes(scene: &Scene) -> Result<ClipPlanes, String> {
-    ClipPlanes::new(&scene.clip)
 }
 
 /// Runs `plan` for `job` on `session`: the frame with every planned effect, phase 2's report,

@@ -9,8 +9,8 @@ use std::sync::Arc;
 use ihos_core::vec3::add_scaled;
 use ihos_core::{Camera, DepthMode, Frame, NoProgress, Params, PreparedDataset, RenderSession};
 use ihos_cpu::CpuBackend;
-use ihos_scene::effects::{self, hit_point};
-use ihos_scene::render::{Job, clip_planes, isovalues};
+use ihos_scene::effects;
+use ihos_scene::render::{Job, isovalues};
 use ihos_scene::{Colormap, Method, PassKind, Plan, Ran, Scene};
 
 /// A rendered scene: the frame, the plan, the passes run, the camera.
@@ -45,7 +45,7 @@ fn render_on<B: ihos_core::Backend>(backend: B, method: Method, text: &str) -> R
         data: &data,
         isos: isovalues(&scene, data.dataset().field_range).unwrap(),
         params: Params {
-            clip: clip_planes(&scene).unwrap(),
+            clip: scene.clip,
             ..Params::default()
         },
         camera,
@@ -97,18 +97,27 @@ fn a_scene_without_effects_runs_phases_1_and_2_only() {
     assert_eq!(kinds, [PassKind::Phase1, PassKind::Phase2]);
     assert_eq!(r.plan.passes.len(), 2);
     assert!(r.ran.iter().all(|p| p.buffers.is_empty()));
-    // The backend's own shading: what `ihos render` draws.
-    let plain = ihos_testkit::frame(
-        CpuBackend,
-        &Arc::new(PreparedDataset::new(
-            ihos_mesh::builtin::builtin("dg-flow").unwrap(),
-        )),
-        0.9,
-        &r.camera,
-        96,
-        DepthMode::Quad,
+    // The backend's own frame, colours included: what `ihos render` draws.
+    let data = Arc::new(PreparedDataset::new(
+        ihos_mesh::builtin::builtin("dg-flow").unwrap(),
+    ));
+    let isos = ihos_core::Isovalues::new(vec![0.9]).unwrap();
+    let mut session = RenderSession::new(CpuBackend, data).unwrap();
+    let (plain, _) = session
+        .render(
+            &isos,
+            &Params::default(),
+            &r.camera,
+            (128, 96),
+            DepthMode::Quad,
+            &NoProgress,
+        )
+        .unwrap();
+    assert!(plain.hits() > 500);
+    assert!(
+        plain == r.frame,
+        "a scene without effects draws the plain frame"
     );
-    assert_eq!(plain.hits() > 0, r.frame.hits() > 0);
 }
 
 #[test]
@@ -191,7 +200,10 @@ fn colour_by_a_second_field_shows_its_values_through_the_colormap() {
     let mut checked = 0;
     // The colour bar sits at the right edge: check the surface left of it.
     for i in (0..f.color.len()).filter(|&i| f.hit(i) && (i as u32 % f.width) < f.width / 2) {
-        let p = hit_point(f, &by.camera, i);
+        let ray = by
+            .camera
+            .ray(i as u32 % f.width, i as u32 / f.width, f.width, f.height);
+        let p = add_scaled(ray.origin, f.depth[i], ray.dir);
         let v = pressure.cells[f.cell[i] as usize].value_at(p);
         let c = Colormap::Coolwarm.color((v - 0.7) / 0.4);
         let want = effects::rgba(c.map(|x| ihos_core::constants::SHADE_AMBIENT * x));
