@@ -9,6 +9,7 @@ mod probe;
 mod progress;
 mod render;
 mod sweep;
+mod view;
 
 use std::process::ExitCode;
 use std::time::Instant;
@@ -47,6 +48,10 @@ enum Command {
     /// isovalue, to ihos.png) with the iHOS method on the GPU or CPU backend, the exact f64
     /// ray caster (--method exact), the certified method or the linearised baseline.
     Render(Box<render::RenderArgs>),
+    /// Open the interactive viewer (with no arguments: the built-in dg-flow): drag the
+    /// isovalue sliders and orbit while the exact surface follows; idle views are refined by
+    /// the exact renderer. Takes render's data, scene, method and camera options.
+    View(Box<view::ViewArgs>),
     /// Render the hard-case catalogue (docs/hard-cases.md) on every method against each
     /// case's independent reference, print the table of errors, and fail if a case is outside
     /// its bounds.
@@ -129,6 +134,7 @@ fn run(cmd: Command) -> Result<(), String> {
             probe::run(&ds, &points)
         }
         Command::Render(args) => render::run(*args),
+        Command::View(args) => view::run(*args),
         Command::HardCases(args) => hard::run(args),
         Command::Sweep(args) => sweep::run(args),
         Command::Convert { input, out } => {

@@ -63,9 +63,10 @@ pub enum CoverageChoice {
     Fixed,
 }
 
-/// Arguments of `ihos render`.
+/// What `ihos render` and `ihos view` share: the data, the scene, the method and its
+/// parameters, the backend, the camera and the size.
 #[derive(clap::Args)]
-pub struct RenderArgs {
+pub struct Settings {
     #[command(flatten)]
     input: Input,
     /// Isovalues, one coloured surface each (default: the middle of the field's range).
@@ -75,16 +76,9 @@ pub struct RenderArgs {
     /// the README's "Scenes"). The flags given override it.
     #[arg(long)]
     scene: Option<PathBuf>,
-    /// Print the render plan (each pass, the key that asked for it, what it creates) before
-    /// rendering and each pass's measured time after.
-    #[arg(long)]
-    explain: bool,
     /// Image size, WIDTHxHEIGHT (default 512x512, or the scene's).
     #[arg(long)]
     size: Option<String>,
-    /// The PNG to write (default ihos.png, or the scene file's name with .png).
-    #[arg(long, short)]
-    out: Option<PathBuf>,
     /// The method (default ihos).
     #[arg(long, value_enum)]
     method: Option<Method>,
@@ -144,6 +138,20 @@ pub struct RenderArgs {
     /// Orthographic projection showing this height in world units.
     #[arg(long)]
     ortho: Option<f64>,
+}
+
+/// Arguments of `ihos render`.
+#[derive(clap::Args)]
+pub struct RenderArgs {
+    #[command(flatten)]
+    settings: Settings,
+    /// Print the render plan (each pass, the key that asked for it, what it creates) before
+    /// rendering and each pass's measured time after.
+    #[arg(long)]
+    explain: bool,
+    /// The PNG to write (default ihos.png, or the scene file's name with .png).
+    #[arg(long, short)]
+    out: Option<PathBuf>,
     /// Also render the exact reference and print the accuracy metrics.
     #[arg(long)]
     reference: bool,
@@ -176,7 +184,7 @@ fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
 }
 
 /// The camera: the automatic framing, then the scene's camera keys, then the camera flags.
-fn camera(a: &RenderArgs, scene: &CameraSpec, bounds: [[f64; 3]; 2]) -> Result<Camera, String> {
+fn camera(a: &Settings, scene: &CameraSpec, bounds: [[f64; 3]; 2]) -> Result<Camera, String> {
     let mut c = Camera::framing(bounds);
     c.eye = a.eye.or(scene.eye).unwrap_or(c.eye);
     c.target = a.target.or(scene.target).unwrap_or(c.target);
@@ -204,7 +212,7 @@ fn choice<T: clap::ValueEnum>(v: &Option<String>) -> Option<T> {
 
 /// The parameters: the preset, then the scene's `[method]` values, then the flags; with the
 /// scene's clip planes.
-fn params(a: &RenderArgs, scene: &Scene) -> Result<Params, String> {
+fn params(a: &Settings, scene: &Scene) -> Result<Params, String> {
     let m = &scene.method;
     let preset = a
         .preset
@@ -237,7 +245,7 @@ fn params(a: &RenderArgs, scene: &Scene) -> Result<Params, String> {
 
 /// The scene of these arguments: the scene file's (or a plain one), with the data, the
 /// isovalues and the flags' overrides applied.
-fn scene(args: &RenderArgs) -> Result<Scene, String> {
+fn scene(args: &Settings) -> Result<Scene, String> {
     let mut scene = match &args.scene {
         Some(path) => Scene::read(path)?,
         None => Scene::default(),
@@ -255,12 +263,7 @@ fn scene(args: &RenderArgs) -> Result<Scene, String> {
         for (k, &iso) in args.iso.iter().enumerate() {
             match scene.surfaces.get_mut(k) {
                 Some(s) => s.iso = iso,
-                None => scene.surfaces.push(Surface {
-                    iso,
-                    color: None,
-                    opacity: 1.0,
-                    color_by: None,
-                }),
+                None => scene.surfaces.push(Surface::plain(iso)),
             }
         }
     }
@@ -422,13 +425,29 @@ fn render_chosen(
     })
 }
 
-/// Loads, renders on the chosen backend (with the scene's effects), writes the PNG and prints
-/// one summary line (the plan and the passes' times with `--explain`, the metrics against the
-/// exact reference with `--reference`).
-pub fn run(args: RenderArgs) -> Result<(), String> {
-    if args.error_image.is_some() && !args.reference {
-        return Err("--error-image needs --reference".into());
-    }
+/// The settings resolved: the scene with the flags applied, its data loaded and prepared,
+/// and each choice with the flag, then the scene, then the default deciding.
+pub struct Resolved {
+    /// The scene.
+    pub scene: Scene,
+    /// Image (or view) size.
+    pub size: (u32, u32),
+    /// The method's parameters (with the scene's clip planes).
+    pub params: Params,
+    /// The method.
+    pub method: Method,
+    /// Where to compute.
+    pub backend: BackendChoice,
+    /// Phase 2's depth mode.
+    pub depth: DepthMode,
+    /// The data, prepared.
+    pub data: Arc<PreparedDataset>,
+    /// The camera.
+    pub camera: Camera,
+}
+
+/// Checks the settings, reads the scene, loads and prepares the data (with spinners).
+pub fn resolve(args: &Settings) -> Result<Resolved, String> {
     if !(1..=ihos_cpu::linear::MAX_SUBDIV).contains(&args.subdiv) {
         return Err(format!(
             "--subdiv {}: expected 1..={} sub-cells a side",
@@ -439,12 +458,12 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     if let Some(v) = args.iso.iter().find(|v| !v.is_finite()) {
         return Err(format!("--iso {v}: isovalues must be finite"));
     }
-    let scene = scene(&args)?;
+    let scene = scene(args)?;
     let size = match &args.size {
         Some(s) => parse_size(s)?,
         None => scene.size.unwrap_or((512, 512)),
     };
-    let params = params(&args, &scene)?;
+    let params = params(args, &scene)?;
     let method = args
         .method
         .or(choice(&scene.method.name))
@@ -457,15 +476,48 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         None | Some(Depth::Quad) => DepthMode::Quad,
         Some(Depth::Exact) => DepthMode::Exact,
     };
-    let out = args.out.clone().unwrap_or_else(|| match &args.scene {
-        Some(p) => PathBuf::from(p.file_stem().unwrap_or_default()).with_extension("png"),
-        None => PathBuf::from("ihos.png"),
-    });
     let ds = crate::input::load_spec_with_spinner(&scene.data)?;
     let data = Arc::new(crate::input::with_spinner("preparing", || {
         PreparedDataset::new(ds)
     }));
-    let chosen = choose(method, backend, args.subdiv)?;
+    let camera = camera(args, &scene.camera, data.bounds())?;
+    Ok(Resolved {
+        scene,
+        size,
+        params,
+        method,
+        backend,
+        depth,
+        data,
+        camera,
+    })
+}
+
+/// Loads, renders on the chosen backend (with the scene's effects), writes the PNG and prints
+/// one summary line (the plan and the passes' times with `--explain`, the metrics against the
+/// exact reference with `--reference`).
+pub fn run(args: RenderArgs) -> Result<(), String> {
+    if args.error_image.is_some() && !args.reference {
+        return Err("--error-image needs --reference".into());
+    }
+    let Resolved {
+        scene,
+        size,
+        params,
+        method,
+        backend,
+        depth,
+        data,
+        camera,
+    } = resolve(&args.settings)?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| match &args.settings.scene {
+            Some(p) => PathBuf::from(p.file_stem().unwrap_or_default()).with_extension("png"),
+            None => PathBuf::from("ihos.png"),
+        });
+    let chosen = choose(method, backend, args.settings.subdiv)?;
     let gpu = matches!(chosen, Chosen::Gpu(_));
     let plan_method = match method {
         Method::Ihos => PlanMethod::Ihos { gpu },
@@ -479,7 +531,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
             scene: &scene,
             data: &data,
             isos: ihos_scene::render::isovalues(&scene, data.dataset().field_range)?,
-            camera: camera(&args, &scene.camera, data.bounds())?,
+            camera,
             params,
             size,
             depth,

@@ -15,6 +15,12 @@ pub trait Progress: Sync {
     fn advance(&self, n: u64);
     /// The work is finished.
     fn finish(&self);
+    /// Whether the caller no longer wants the result (an interactive viewer whose user has
+    /// moved on). The exact renderer checks it between image rows and stops early,
+    /// failing with [`crate::CoreError::Cancelled`]; never cancelled by default.
+    fn cancelled(&self) -> bool {
+        false
+    }
 }
 
 /// Reports nothing.

@@ -31,6 +31,9 @@ pub enum CoreError {
     /// Invalid parameters or camera (the message names which).
     #[error("{0}")]
     Invalid(String),
+    /// The caller cancelled the work through [`crate::Progress::cancelled`].
+    #[error("cancelled")]
+    Cancelled,
     /// A backend failed (its message).
     #[error("{backend}: {message}")]
     Backend {

@@ -173,10 +173,11 @@ pub fn trace(
 
 /// Renders the isosurfaces `isos` of `ds` seen by `camera` at `width × height`, exactly, on
 /// the side of the `clip` planes they keep, reporting each image row done to `progress` (from
-/// worker threads; `&NoProgress` for none).
+/// worker threads; `&NoProgress` for none). Rows not yet started when `progress` reports
+/// [`Progress::cancelled`] are skipped.
 ///
 /// # Errors
-/// [`CoreError::FrameSize`] for an impossible frame size.
+/// [`CoreError::FrameSize`] for an impossible frame size, [`CoreError::Cancelled`].
 pub fn render(
     ds: &Dataset,
     bvh: &Bvh,
@@ -192,6 +193,9 @@ pub fn render(
     let rows: Vec<Vec<(usize, Hit, [f64; 3])>> = (0..height)
         .into_par_iter()
         .map(|y| {
+            if progress.cancelled() {
+                return Vec::new();
+            }
             (0..width)
                 .filter_map(|x| {
                     let ray = camera.ray(x, y, width, height);
@@ -203,6 +207,9 @@ pub fn render(
         .inspect(|_| progress.advance(1))
         .collect();
     progress.finish();
+    if progress.cancelled() {
+        return Err(CoreError::Cancelled);
+    }
     for (i, hit, dir) in rows.into_iter().flatten() {
         paint(&mut frame, i, &hit, dir);
     }

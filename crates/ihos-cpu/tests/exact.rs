@@ -257,3 +257,50 @@ fn far_away_rays_keep_full_accuracy() {
         }
     }
 }
+
+/// Reports cancellation once `after` rows are done, counting the rows it sees.
+struct CancelAfter {
+    after: u64,
+    done: std::sync::atomic::AtomicU64,
+}
+
+impl ihos_core::Progress for CancelAfter {
+    fn start(&self, _: &'static str, _: u64) {}
+    fn advance(&self, n: u64) {
+        self.done.fetch_add(n, std::sync::atomic::Ordering::SeqCst);
+    }
+    fn finish(&self) {}
+    fn cancelled(&self) -> bool {
+        self.done.load(std::sync::atomic::Ordering::SeqCst) >= self.after
+    }
+}
+
+#[test]
+fn a_cancelled_render_stops_early_and_says_so() {
+    let tangle = ihos_mesh::builtin::builtin("tangle").unwrap();
+    let active: Vec<u32> = (0..tangle.cells.len() as u32).collect();
+    let bvh = Bvh::over(&tangle.cells, active);
+    let camera = Camera::framing(tangle.bounds());
+    let progress = CancelAfter {
+        after: 4,
+        done: 0.into(),
+    };
+    let run = |p: &dyn ihos_core::Progress| {
+        exact::render(
+            &tangle,
+            &bvh,
+            &isos(0.0),
+            &camera,
+            (48, 48),
+            &ihos_core::ClipPlanes::NONE,
+            p,
+        )
+    };
+    let err = run(&progress).unwrap_err();
+    assert!(matches!(err, ihos_core::CoreError::Cancelled), "{err}");
+    // Rows not started when it was cancelled were skipped (each still counts as done).
+    assert_eq!(progress.done.load(std::sync::atomic::Ordering::SeqCst), 48);
+    // Never cancelled: the whole frame.
+    let frame = run(&ihos_core::NoProgress).unwrap();
+    assert!(frame.hits() > 100);
+}

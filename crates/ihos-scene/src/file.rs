@@ -79,6 +79,18 @@ pub struct Surface {
     pub color_by: Option<ColorBy>,
 }
 
+impl Surface {
+    /// An opaque surface of `iso` in its palette colour.
+    pub fn plain(iso: f64) -> Self {
+        Self {
+            iso,
+            color: None,
+            opacity: 1.0,
+            color_by: None,
+        }
+    }
+}
+
 /// A light.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Light {

@@ -1,0 +1,74 @@
+//! `ihos view`: the interactive viewer (`ihos-viewer`) on the data, scene and settings that
+//! `ihos render` takes.
+
+use std::path::PathBuf;
+
+use ihos_scene::Method as PlanMethod;
+use ihos_viewer::script::Script;
+
+use crate::render::{BackendChoice, Method, Resolved, Settings};
+
+/// Arguments of `ihos view`.
+#[derive(clap::Args)]
+pub struct ViewArgs {
+    #[command(flatten)]
+    settings: Settings,
+    /// Run the commands of this file (one a line: iso V, orbit DEG_X DEG_Y, zoom F,
+    /// refine on|off, wait, screenshot PNG, quit), then quit.
+    #[arg(long)]
+    script: Option<PathBuf>,
+    /// Do not refine the view with the exact renderer when it stays still.
+    #[arg(long)]
+    no_refine: bool,
+}
+
+/// Opens the viewer.
+pub fn run(args: ViewArgs) -> Result<(), String> {
+    // The script is checked before anything loads or a window opens.
+    let script = match &args.script {
+        Some(path) => Some((path.clone(), Script::read(path)?)),
+        None => None,
+    };
+    let Resolved {
+        scene,
+        size,
+        params,
+        method,
+        backend,
+        depth,
+        data,
+        camera,
+    } = crate::render::resolve(&args.settings)?;
+    let method = match method {
+        Method::Ihos => PlanMethod::Ihos { gpu: false },
+        Method::Exact => PlanMethod::Exact,
+        Method::Certified => PlanMethod::Certified,
+        Method::Linear => {
+            return Err(
+                "--method linear: the viewer draws iHOS, exact or certified surfaces (ihos render draws the linearised baseline)"
+                    .into(),
+            );
+        }
+    };
+    // The plan's checks (translucency by the certified method, …) before the window opens.
+    ihos_scene::Plan::new(&scene, method, size)?;
+    if backend == BackendChoice::Gpu && method != (PlanMethod::Ihos { gpu: false }) {
+        return Err("--backend gpu: only the iHOS method runs on the GPU".into());
+    }
+    ihos_viewer::run(ihos_viewer::Config {
+        scene,
+        data,
+        camera,
+        params,
+        depth,
+        size,
+        method,
+        backend: match backend {
+            BackendChoice::Auto => ihos_viewer::BackendChoice::Auto,
+            BackendChoice::Cpu => ihos_viewer::BackendChoice::Cpu,
+            BackendChoice::Gpu => ihos_viewer::BackendChoice::Gpu,
+        },
+        refine: !args.no_refine,
+        script,
+    })
+}

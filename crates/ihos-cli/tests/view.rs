@@ -1,0 +1,204 @@
+//! `ihos view` end to end: a scripted run in a real window under Xvfb (the software adapter),
+//! its screenshots against `ihos render` of the same views, and its one-line errors.
+//!
+//! The scripted test needs `xvfb-run` (Debian: `apt-get install xvfb xauth`; `.ci/run`
+//! installs it). Without it the test says so and returns, unless `IHOS_REQUIRE_GPU=1` (CI),
+//! when it fails.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn ihos() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_ihos"))
+}
+
+fn run(mut c: Command) -> (bool, String, String) {
+    let out = c.output().unwrap();
+    (
+        out.status.success(),
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+    )
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("ihos-view-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A PNG's RGBA pixels and size.
+fn png(path: &Path) -> (u32, u32, Vec<[u8; 4]>) {
+    let img = image::open(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .to_rgba8();
+    let (w, h) = img.dimensions();
+    (w, h, img.pixels().map(|p| p.0).collect())
+}
+
+/// One screenshot line of the viewer: the file, the view's rectangle in it, and the
+/// `ihos render` arguments of the same view.
+struct Shot {
+    path: PathBuf,
+    view: [u32; 4],
+    render: Vec<String>,
+}
+
+fn shots(stdout: &str) -> Vec<Shot> {
+    stdout
+        .lines()
+        .filter_map(|l| l.strip_prefix("screenshot "))
+        .map(|l| {
+            let (path, rest) = l.split_once(": ").unwrap();
+            let at = rest.split_once("view at ").unwrap().1;
+            let (xy, rest) = at.split_once(' ').unwrap();
+            let (wh, _) = rest.split_once(';').unwrap();
+            let (x, y) = xy.split_once(',').unwrap();
+            let (w, h) = wh.split_once('x').unwrap();
+            let args = rest.split_once("ihos render ").unwrap().1;
+            Shot {
+                path: PathBuf::from(path),
+                view: [x, y, w, h].map(|v| v.parse().unwrap()),
+                render: args.split_whitespace().map(str::to_owned).collect(),
+            }
+        })
+        .collect()
+}
+
+/// The view's pixels cut out of a screenshot.
+fn crop(shot: &Shot) -> Vec<[u8; 4]> {
+    let (w, _, px) = png(&shot.path);
+    let [x0, y0, vw, vh] = shot.view;
+    (y0..y0 + vh)
+        .flat_map(|y| (x0..x0 + vw).map(move |x| (y * w + x) as usize))
+        .map(|i| px[i])
+        .collect()
+}
+
+/// `ihos render` of a screenshot's view with `extra` arguments.
+fn render(shot: &Shot, dir: &Path, name: &str, extra: &[&str]) -> Vec<[u8; 4]> {
+    let out = dir.join(name);
+    let mut c = ihos();
+    c.args(["render", "--builtin", "tangle", "--backend", "cpu"])
+        .args(&shot.render)
+        .args(extra)
+        .arg("-o")
+        .arg(&out);
+    let (ok, _, err) = run(c);
+    assert!(ok, "{err}");
+    png(&out).2
+}
+
+/// Pixels farther apart than 1 in some channel (8-bit rounding).
+fn differing(a: &[[u8; 4]], b: &[[u8; 4]]) -> usize {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .filter(|(p, q)| (0..3).any(|c| p[c].abs_diff(q[c]) > 1))
+        .count()
+}
+
+#[test]
+fn a_scripted_view_under_xvfb_matches_ihos_render_of_the_same_views() {
+    if Command::new("xvfb-run").arg("--help").output().is_err() {
+        assert!(
+            std::env::var_os("IHOS_REQUIRE_GPU").is_none(),
+            "IHOS_REQUIRE_GPU is set but xvfb-run is missing (apt-get install xvfb xauth)"
+        );
+        eprintln!("skipping: xvfb-run not found (apt-get install xvfb xauth)");
+        return;
+    }
+    let dir = scratch("script");
+    let [a, b, c] = ["a.png", "b.png", "c.png"].map(|n| dir.join(n));
+    let script = dir.join("demo.txt");
+    std::fs::write(
+        &script,
+        format!(
+            "# refinement off: the interactive pictures\nrefine off\nwait\nscreenshot {}\niso 0.3\norbit 35 12\nzoom 1.3\nscreenshot {}\n# the idle refinement: the exact picture\nrefine on\nscreenshot {}\nquit\n",
+            a.display(),
+            b.display(),
+            c.display()
+        ),
+    )
+    .unwrap();
+    let mut view = Command::new("xvfb-run");
+    view.args(["-a", "-s", "-screen 0 1024x768x24"])
+        .arg(env!("CARGO_BIN_EXE_ihos"))
+        .args([
+            "view",
+            "--builtin",
+            "tangle",
+            "--size",
+            "160x120",
+            "--script",
+        ])
+        .arg(&script);
+    let (ok, out, err) = run(view);
+    assert!(ok, "ihos view failed:\n{out}\n{err}");
+    // A healthy run prints no window-system noise.
+    assert!(!err.contains("XDG_RUNTIME_DIR"), "{err}");
+    let shots = shots(&out);
+    assert_eq!(shots.len(), 3, "{out}");
+    for s in &shots {
+        assert_eq!(&s.view[2..], &[160, 120], "{out}");
+    }
+    let views: Vec<Vec<[u8; 4]>> = shots.iter().map(crop).collect();
+    // Non-trivial: the surface covers part of the view, and an isovalue change shows.
+    let background = ihos_core::shade::BACKGROUND;
+    let covered = views[0].iter().filter(|p| **p != background).count();
+    assert!(covered > views[0].len() / 10, "{covered} pixels drawn");
+    assert!(differing(&views[0], &views[1]) > views[0].len() / 20);
+    // Each view is `ihos render`'s picture of the same view (iHOS on the CPU, then exact).
+    for (k, (shot, extra)) in shots
+        .iter()
+        .zip([&[][..], &[], &["--method", "exact"]])
+        .enumerate()
+    {
+        let reference = render(shot, &dir, &format!("ref{k}.png"), extra);
+        let n = differing(&views[k], &reference);
+        assert!(
+            n == 0,
+            "screenshot {k}: {n} pixels differ from ihos render {:?}",
+            shot.render
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn view_errors_are_one_line() {
+    let dir = scratch("errors");
+    // A bad script line, named before any window opens.
+    let script = dir.join("bad.txt");
+    std::fs::write(&script, "wait\nspin 3\n").unwrap();
+    let mut c = ihos();
+    c.args(["view", "--builtin", "tangle", "--script"])
+        .arg(&script);
+    let (ok, _, err) = run(c);
+    assert!(!ok);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains(&format!("{}:2: unknown command \"spin\"", script.display())),
+        "{err}"
+    );
+    // No display: what to do instead.
+    let mut c = ihos();
+    c.args(["view", "--builtin", "tangle"])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY");
+    let (ok, _, err) = run(c);
+    assert!(!ok);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("cannot open a window") && err.contains("xvfb-run"),
+        "{err}"
+    );
+    // The linearised baseline is render's only.
+    let (ok, _, err) = run({
+        let mut c = ihos();
+        c.args(["view", "--builtin", "tangle", "--method", "linear"]);
+        c
+    });
+    assert!(!ok && err.contains("--method linear"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

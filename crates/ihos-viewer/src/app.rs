@@ -1,0 +1,832 @@
+//! The window: winit's event loop, egui's panels, mouse and keyboard, the script driver. Every
+//! change of what is shown becomes a [`Request`] to the [`Worker`]; its pictures are drawn
+//! in the view as they arrive.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use ihos_core::shade::palette_color;
+use ihos_core::{DepthMode, Isovalues, Params, Projection, RenderReport};
+use ihos_scene::Surface;
+use winit::application::ApplicationHandler;
+use winit::event::WindowEvent;
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop, EventLoopProxy};
+use winit::window::{Window, WindowId};
+
+use crate::gfx::{Gfx, Rect};
+use crate::orbit::Orbit;
+use crate::script::Command;
+use crate::worker::{Image, Quality, Reply, Request, Worker};
+use crate::{BackendChoice, Config};
+
+/// Width of the side panel, in points.
+const PANEL_WIDTH: f32 = 300.0;
+/// Degrees of orbit per pixel dragged.
+const DEGREES_PER_PIXEL: f64 = 0.4;
+/// While moving, frames slower than this render at half the resolution.
+const SMOOTH_FRAME: Duration = Duration::from_millis(66);
+
+/// The settings the user changes, from which each request is made.
+struct View {
+    surfaces: Vec<Surface>,
+    orbit: Orbit,
+    home: Orbit,
+    params: Params,
+    depth: DepthMode,
+    refine: bool,
+    help: bool,
+}
+
+/// The picture on screen.
+struct Shown {
+    generation: u64,
+    quality: Quality,
+    report: RenderReport,
+    took: Duration,
+}
+
+/// A reply's news for the status line.
+enum Status {
+    Idle,
+    Working { what: &'static str, fraction: f64 },
+    Failed(String),
+}
+
+/// The viewer's state across events.
+struct App {
+    config: Config,
+    proxy: EventLoopProxy<()>,
+    gfx: Option<Gfx>,
+    egui: Option<egui_winit::State>,
+    worker: Option<Worker>,
+    view: View,
+    /// The last request sent and whether it was sent while moving.
+    sent: Option<Request>,
+    shown: Option<Shown>,
+    /// The generation of the last picture that answered the last request for good (its
+    /// refinement, when asked for).
+    settled: Option<u64>,
+    status: Status,
+    /// The view's rectangle in window pixels (from the last layout).
+    view_rect: Rect,
+    /// Frame times of the UI, for its fps.
+    frames: Vec<Instant>,
+    /// Time of the request the current picture answers, for "change to picture" latency.
+    asked: Option<(u64, Instant)>,
+    latency: Option<Duration>,
+    script: Option<Runner>,
+    shots: u32,
+    /// How the run ends.
+    result: Result<(), String>,
+}
+
+/// A script being run.
+struct Runner {
+    commands: Vec<(usize, Command)>,
+    next: usize,
+    path: PathBuf,
+}
+
+/// Opens the window and runs until it is closed or the script quits.
+///
+/// # Errors
+/// No display, no adapter that can draw into the window, a backend that cannot hold the data,
+/// a script command that fails (e.g. a screenshot that cannot be written).
+pub fn run(config: Config) -> Result<(), String> {
+    let event_loop = EventLoop::new().map_err(|e| {
+        format!("cannot open a window ({e}): is there a display? (DISPLAY unset: run under xvfb-run, or write pictures with `ihos render`)")
+    })?;
+    event_loop.set_control_flow(ControlFlow::Wait);
+    let home = Orbit::new(&config.camera);
+    let mut surfaces = config.scene.surfaces.clone();
+    if surfaces.is_empty() {
+        let [lo, hi] = config.data.dataset().field_range;
+        surfaces.push(Surface::plain(0.5 * (lo + hi)));
+    }
+    let script = config.script.as_ref().map(|(path, s)| Runner {
+        commands: s.commands.clone(),
+        next: 0,
+        path: path.clone(),
+    });
+    let mut app = App {
+        proxy: event_loop.create_proxy(),
+        view: View {
+            surfaces,
+            orbit: home,
+            home,
+            params: config.params,
+            depth: config.depth,
+            refine: config.refine,
+            help: false,
+        },
+        config,
+        gfx: None,
+        egui: None,
+        worker: None,
+        sent: None,
+        shown: None,
+        settled: None,
+        status: Status::Idle,
+        view_rect: [0, 0, 1, 1],
+        frames: Vec::new(),
+        asked: None,
+        latency: None,
+        script,
+        shots: 0,
+        result: Ok(()),
+    };
+    event_loop
+        .run_app(&mut app)
+        .map_err(|e| format!("the window's event loop failed: {e}"))?;
+    app.result
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.gfx.is_some() {
+            return;
+        }
+        if let Err(e) = self.open(event_loop) {
+            self.result = Err(e);
+            event_loop.exit();
+        }
+    }
+
+    fn user_event(&mut self, _: &ActiveEventLoop, (): ()) {
+        if let Some(g) = &self.gfx {
+            g.window.request_redraw();
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _: WindowId, event: WindowEvent) {
+        let (Some(gfx), Some(egui)) = (&mut self.gfx, &mut self.egui) else {
+            return;
+        };
+        let response = egui.on_window_event(&gfx.window, &event);
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::Resized(size) => {
+                gfx.resize(size.width, size.height);
+                gfx.window.request_redraw();
+            }
+            WindowEvent::RedrawRequested => {
+                if let Err(e) = self.frame(event_loop) {
+                    self.result = Err(e);
+                    event_loop.exit();
+                }
+            }
+            _ => {
+                if response.repaint {
+                    gfx.window.request_redraw();
+                }
+            }
+        }
+    }
+}
+
+impl App {
+    /// Opens the window, its device and the render thread.
+    fn open(&mut self, event_loop: &ActiveEventLoop) -> Result<(), String> {
+        let (w, h) = self.config.size;
+        let attributes = Window::default_attributes()
+            .with_title(format!("ihos — {}", self.config.data.dataset().source))
+            .with_inner_size(winit::dpi::PhysicalSize::new(
+                w + (PANEL_WIDTH.ceil() as u32),
+                h,
+            ));
+        let window = Arc::new(
+            event_loop
+                .create_window(attributes)
+                .map_err(|e| format!("cannot open a window: {e}"))?,
+        );
+        let gfx = Gfx::new(Arc::clone(&window), event_loop.owned_display_handle())?;
+        let ctx = egui::Context::default();
+        let state = egui_winit::State::new(
+            ctx,
+            egui::ViewportId::ROOT,
+            &window,
+            Some(window.scale_factor() as f32),
+            None,
+            Some(gfx.device.limits().max_texture_dimension_2d as usize),
+        );
+        let proxy = self.proxy.clone();
+        let wake = move || {
+            let _ = proxy.send_event(());
+        };
+        let data = Arc::clone(&self.config.data);
+        let software = gfx.adapter.device_type == wgpu::DeviceType::Cpu;
+        let gpu = match (self.config.method, self.config.backend) {
+            (ihos_scene::Method::Ihos { .. }, BackendChoice::Gpu) => true,
+            (ihos_scene::Method::Ihos { .. }, BackendChoice::Auto) => !software,
+            _ => false,
+        };
+        let worker = match self.config.method {
+            ihos_scene::Method::Ihos { .. } if gpu => {
+                let ctx = ihos_gpu::GpuContext::from_device(
+                    gfx.device.clone(),
+                    gfx.queue.clone(),
+                    gfx.adapter.clone(),
+                );
+                Worker::start(
+                    ihos_gpu::GpuRenderer::new(ctx),
+                    ihos_scene::Method::Ihos { gpu: true },
+                    data,
+                    wake,
+                )?
+            }
+            ihos_scene::Method::Ihos { .. } => Worker::start(
+                ihos_cpu::CpuBackend,
+                ihos_scene::Method::Ihos { gpu: false },
+                data,
+                wake,
+            )?,
+            ihos_scene::Method::Exact => Worker::start(
+                ihos_cpu::ExactBackend,
+                ihos_scene::Method::Exact,
+                data,
+                wake,
+            )?,
+            ihos_scene::Method::Certified | ihos_scene::Method::Linear => Worker::start(
+                ihos_cpu::CertifiedBackend,
+                ihos_scene::Method::Certified,
+                data,
+                wake,
+            )?,
+        };
+        if software && !gpu && self.config.backend == BackendChoice::Auto {
+            eprintln!(
+                "only a software adapter draws the window ({}): rendering on the CPU backend, which is faster here (--backend gpu forces the adapter)",
+                gfx.adapter.name
+            );
+        }
+        self.worker = Some(worker);
+        self.egui = Some(state);
+        window.request_redraw();
+        self.gfx = Some(gfx);
+        Ok(())
+    }
+
+    /// One frame: the worker's news, the panels, the request for what is shown now, the
+    /// drawing, and the script's next commands.
+    fn frame(&mut self, event_loop: &ActiveEventLoop) -> Result<(), String> {
+        self.receive();
+        let now = Instant::now();
+        self.frames
+            .retain(|t| now.duration_since(*t) < Duration::from_secs(1));
+        self.frames.push(now);
+        let (Some(gfx), Some(egui)) = (&self.gfx, &mut self.egui) else {
+            return Ok(());
+        };
+        let input = egui.take_egui_input(&gfx.window);
+        let ctx = egui.egui_ctx().clone();
+        let mut moving = false;
+        let mut quit = false;
+        let mut shot_key = false;
+        let mut view_rect = egui::Rect::NOTHING;
+        let output = ctx.run_ui(input, |ui| {
+            egui::Panel::right("ihos panel")
+                .exact_size(PANEL_WIDTH)
+                .resizable(false)
+                .show(ui, |ui| {
+                    egui::ScrollArea::vertical().show(ui, |ui| {
+                        moving |= self.panel(ui);
+                    });
+                });
+            egui::CentralPanel::no_frame().show(ui, |ui| {
+                let rect = ui.max_rect();
+                view_rect = rect;
+                let r = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+                moving |= self.mouse(ui, &r);
+            });
+            let (q, s) = self.keys(ui.ctx());
+            quit |= q;
+            shot_key |= s;
+            if self.view.help {
+                help(ui.ctx(), &mut self.view.help);
+            }
+        });
+        let Some(gfx) = &mut self.gfx else {
+            return Ok(());
+        };
+        let Some(egui) = &mut self.egui else {
+            return Ok(());
+        };
+        egui.handle_platform_output(&gfx.window, output.platform_output);
+        let ppp = output.pixels_per_point;
+        self.view_rect = pixel_rect(view_rect, ppp, gfx.size());
+        self.request(moving);
+        let settled = self.is_settled();
+        let shot = match self.script.as_ref().and_then(|s| s.commands.get(s.next)) {
+            Some((_, Command::Screenshot(path))) if settled => Some(path.clone()),
+            _ => None,
+        };
+        let shot = shot.or_else(|| {
+            shot_key.then(|| {
+                self.shots += 1;
+                PathBuf::from(format!("ihos-view-{}.png", self.shots))
+            })
+        });
+        let Some(gfx) = &mut self.gfx else {
+            return Ok(());
+        };
+        let paint = ctx.tessellate(output.shapes, ppp);
+        let background = self
+            .config
+            .scene
+            .background
+            .map_or(ihos_core::shade::BACKGROUND, ihos_scene::effects::rgba);
+        let image = match gfx.draw(
+            background,
+            self.view_rect,
+            &paint,
+            output.textures_delta,
+            ppp,
+            shot.is_some(),
+        ) {
+            Ok(image) => image,
+            // A surface that gave no frame (resize, occlusion) is drawn again next time.
+            Err(e) if shot.is_none() => {
+                eprintln!("{e}");
+                None
+            }
+            Err(e) => return Err(e),
+        };
+        if let (Some(path), Some(image)) = (shot, image) {
+            self.screenshot(&path, &image)?;
+            if let Some(s) = &mut self.script {
+                if matches!(s.commands.get(s.next), Some((_, Command::Screenshot(_)))) {
+                    s.next += 1;
+                }
+            }
+        }
+        if quit || self.step_script(settled) {
+            event_loop.exit();
+            return Ok(());
+        }
+        let busy = !self.is_settled() || self.script.is_some();
+        let Some(gfx) = &self.gfx else {
+            return Ok(());
+        };
+        let repaint = output
+            .viewport_output
+            .get(&egui::ViewportId::ROOT)
+            .map_or(Duration::MAX, |v| v.repaint_delay);
+        if busy || moving || repaint.is_zero() {
+            gfx.window.request_redraw();
+        } else if repaint < Duration::from_secs(3600) {
+            event_loop.set_control_flow(ControlFlow::WaitUntil(now + repaint));
+        }
+        Ok(())
+    }
+
+    /// Reads the worker's replies: pictures of the newest request (older ones too while the
+    /// newest is not done: a picture stays until the next arrives), progress, failures.
+    fn receive(&mut self) {
+        let (Some(worker), Some(gfx)) = (&self.worker, &mut self.gfx) else {
+            return;
+        };
+        let newest = self.sent.as_ref().map_or(0, |r| r.generation);
+        for reply in worker.replies() {
+            match reply {
+                Reply::Frame {
+                    generation,
+                    quality,
+                    image,
+                    report,
+                    took,
+                } => {
+                    if self
+                        .shown
+                        .as_ref()
+                        .is_some_and(|s| s.generation > generation)
+                    {
+                        continue;
+                    }
+                    gfx.set_picture(&image);
+                    if let Some((g, t)) = self.asked {
+                        if g == generation && quality == Quality::Interactive {
+                            self.latency = Some(t.elapsed());
+                        }
+                    }
+                    let refine = self.sent.as_ref().is_some_and(|r| r.refine)
+                        && self.config.method != ihos_scene::Method::Exact;
+                    if generation == newest && (quality == Quality::Exact || !refine) {
+                        self.settled = Some(generation);
+                    }
+                    self.status = Status::Idle;
+                    self.shown = Some(Shown {
+                        generation,
+                        quality,
+                        report,
+                        took,
+                    });
+                }
+                Reply::Progress {
+                    generation,
+                    what,
+                    fraction,
+                } if generation == newest => {
+                    self.status = Status::Working { what, fraction };
+                }
+                Reply::Progress { .. } => {}
+                Reply::Failed {
+                    generation,
+                    message,
+                } => {
+                    if generation == newest {
+                        self.settled = Some(generation);
+                    }
+                    self.status = Status::Failed(message);
+                }
+            }
+        }
+    }
+
+    /// Whether every picture the last request will bring has arrived.
+    fn is_settled(&self) -> bool {
+        self.sent
+            .as_ref()
+            .is_some_and(|r| self.settled == Some(r.generation))
+    }
+
+    /// Sends a request when what should be shown differs from what was last asked for. While
+    /// `moving`, slow frames are asked at half the resolution and without refinement.
+    fn request(&mut self, moving: bool) {
+        let Some(worker) = &self.worker else {
+            return;
+        };
+        let [_, _, w, h] = self.view_rect;
+        let slow = self
+            .shown
+            .as_ref()
+            .is_some_and(|s| s.quality == Quality::Interactive && s.took > SMOOTH_FRAME);
+        let half = moving && slow;
+        let size = if half {
+            ((w / 2).max(1), (h / 2).max(1))
+        } else {
+            (w.max(1), h.max(1))
+        };
+        let mut scene = self.config.scene.clone();
+        scene.surfaces.clone_from(&self.view.surfaces);
+        let isos = match Isovalues::new(scene.surfaces.iter().map(|s| s.iso).collect()) {
+            Ok(i) => i,
+            Err(e) => {
+                self.status = Status::Failed(e.to_string());
+                return;
+            }
+        };
+        let request = Request {
+            generation: self.sent.as_ref().map_or(1, |r| r.generation + 1),
+            scene,
+            isos,
+            params: self.view.params,
+            camera: self.view.orbit.camera(),
+            size,
+            depth: self.view.depth,
+            refine: self.view.refine && !moving,
+        };
+        if let Some(last) = &self.sent {
+            if same(last, &request) {
+                return;
+            }
+        }
+        self.asked = Some((request.generation, Instant::now()));
+        self.status = Status::Working {
+            what: "rendering",
+            fraction: 0.0,
+        };
+        worker.send(request.clone());
+        self.sent = Some(request);
+    }
+
+    /// The side panel; returns whether a slider is being dragged.
+    fn panel(&mut self, ui: &mut egui::Ui) -> bool {
+        let mut moving = false;
+        let ds = self.config.data.dataset();
+        let [lo, hi] = ds.field_range;
+        ui.heading("ihos");
+        ui.label(format!("{}: {} cells", ds.source, ds.cells.len()));
+        ui.label(format!("field range [{lo:.4}, {hi:.4}]"));
+        ui.separator();
+        ui.strong("Surfaces");
+        let mut remove = None;
+        let n = self.view.surfaces.len();
+        for (k, s) in self.view.surfaces.iter_mut().enumerate() {
+            ui.horizontal(|ui| {
+                let base = s.color.unwrap_or_else(|| palette_color(k));
+                let mut rgb = base.map(|c| (c * 255.0).round() as u8);
+                if ui.color_edit_button_srgb(&mut rgb).changed() {
+                    s.color = Some(rgb.map(|c| f64::from(c) / 255.0));
+                }
+                let r = ui.add(
+                    egui::Slider::new(&mut s.iso, lo..=hi)
+                        .text(format!("iso {}", k + 1))
+                        .max_decimals(6),
+                );
+                moving |= r.dragged();
+                if n > 1 && ui.small_button("✕").on_hover_text("remove").clicked() {
+                    remove = Some(k);
+                }
+            });
+            let r = ui.add(egui::Slider::new(&mut s.opacity, 0.05..=1.0).text("opacity"));
+            moving |= r.dragged();
+        }
+        if let Some(k) = remove {
+            self.view.surfaces.remove(k);
+        }
+        if n < ihos_core::MAX_SURFACES && ui.button("Add surface").clicked() {
+            let iso = lo + (hi - lo) * (n as f64 + 1.0) / (n as f64 + 2.0);
+            self.view.surfaces.push(Surface::plain(iso));
+        }
+        ui.separator();
+        ui.strong("Method");
+        let worker = self.worker.as_ref().map_or("", |w| w.backend.as_str());
+        ui.label(format!("{} on {worker}", method_name(self.config.method)));
+        let p = &mut self.view.params;
+        ui.add(
+            egui::Slider::new(&mut p.n_s, 8..=4096)
+                .logarithmic(true)
+                .text("n_s seeds"),
+        );
+        ui.add(egui::Slider::new(&mut p.s_q, 0.25..=4.0).text("s_q quad size"));
+        ui.add(egui::Slider::new(&mut p.n_n2, 1..=10).text("n_N2 steps"));
+        ui.checkbox(&mut p.ftle, "FTLE quad sizing");
+        ui.horizontal(|ui| {
+            ui.label("depth");
+            ui.radio_value(&mut self.view.depth, DepthMode::Quad, "quad");
+            ui.radio_value(&mut self.view.depth, DepthMode::Exact, "exact");
+        });
+        ui.checkbox(&mut self.view.refine, "refine when idle (exact renderer)");
+        ui.horizontal(|ui| {
+            if ui.button("Reset view (R)").clicked() {
+                self.view.orbit = self.view.home;
+            }
+            if ui.button("Help (H)").clicked() {
+                self.view.help = !self.view.help;
+            }
+        });
+        ui.separator();
+        ui.strong("Numbers");
+        self.numbers(ui);
+        moving
+    }
+
+    /// The measured numbers and the status line.
+    fn numbers(&self, ui: &mut egui::Ui) {
+        if let Some(g) = &self.gfx {
+            ui.label(format!(
+                "adapter: {} ({:?}, {:?})",
+                g.adapter.name, g.adapter.backend, g.adapter.device_type
+            ));
+        }
+        ui.label(format!("UI {} fps", self.frames.len()));
+        if let Some(s) = &self.shown {
+            let r = &s.report;
+            let ms = |d: Duration| d.as_secs_f64() * 1e3;
+            ui.label(format!(
+                "last picture: {:.0} ms ({:.1} per second)",
+                ms(s.took),
+                1.0 / s.took.as_secs_f64().max(1e-6)
+            ));
+            if let Some(l) = self.latency {
+                ui.label(format!("change to picture: {:.0} ms", ms(l)));
+            }
+            ui.label(format!(
+                "phase 1 {:.1} ms, phase 2 {:.1} ms",
+                ms(r.timings.phase1),
+                ms(r.timings.phase2)
+            ));
+            ui.label(format!(
+                "{} samples, {} active cells, {} pixels hit",
+                r.phase1.samples, r.active_cells, r.phase2.hits
+            ));
+        }
+        ui.horizontal(|ui| match &self.status {
+            Status::Working { what, fraction } => {
+                ui.spinner();
+                if *what == "exact reference" {
+                    ui.label(format!("refining… {:.0} %", 100.0 * fraction));
+                } else {
+                    ui.label(format!("{what}… {:.0} %", 100.0 * fraction));
+                }
+            }
+            Status::Failed(m) => {
+                ui.colored_label(egui::Color32::LIGHT_RED, m);
+            }
+            Status::Idle => {
+                let words = match self.shown.as_ref().map(|s| s.quality) {
+                    Some(Quality::Exact) => "exact",
+                    Some(Quality::Interactive) => "interactive (iHOS)",
+                    None => "",
+                };
+                ui.label(words);
+            }
+        });
+    }
+
+    /// Orbit (left drag), pan (right or middle drag, or shift + left), zoom (wheel) over the
+    /// view; returns whether the camera moves.
+    fn mouse(&mut self, ui: &egui::Ui, r: &egui::Response) -> bool {
+        let d = r.drag_delta();
+        let shift = ui.input(|i| i.modifiers.shift);
+        let [_, _, _, h] = self.view_rect;
+        let ppp = f64::from(ui.ctx().pixels_per_point());
+        let mut moving = false;
+        if r.dragged_by(egui::PointerButton::Primary) && !shift {
+            self.view.orbit.rotate(
+                -f64::from(d.x) * ppp * DEGREES_PER_PIXEL,
+                f64::from(d.y) * ppp * DEGREES_PER_PIXEL,
+            );
+            moving = true;
+        } else if r.dragged() {
+            let h = f64::from(h.max(1));
+            self.view
+                .orbit
+                .pan(-f64::from(d.x) * ppp / h, f64::from(d.y) * ppp / h);
+            moving = true;
+        }
+        if r.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            if scroll != 0.0 {
+                self.view.orbit.zoom(1.002f64.powf(f64::from(scroll)));
+                moving = true;
+            }
+        }
+        moving
+    }
+
+    /// Keyboard shortcuts (when no text field has focus); returns (quit, screenshot).
+    fn keys(&mut self, ctx: &egui::Context) -> (bool, bool) {
+        if ctx.egui_wants_keyboard_input() {
+            return (false, false);
+        }
+        let [lo, hi] = self.config.data.dataset().field_range;
+        let step = 0.01 * (hi - lo);
+        ctx.input(|i| {
+            if i.key_pressed(egui::Key::R) {
+                self.view.orbit = self.view.home;
+            }
+            if i.key_pressed(egui::Key::H) || i.key_pressed(egui::Key::F1) {
+                self.view.help = !self.view.help;
+            }
+            if i.key_pressed(egui::Key::E) {
+                self.view.refine = !self.view.refine;
+            }
+            let s = &mut self.view.surfaces[0];
+            if i.key_pressed(egui::Key::ArrowUp) {
+                s.iso = (s.iso + step).min(hi);
+            }
+            if i.key_pressed(egui::Key::ArrowDown) {
+                s.iso = (s.iso - step).max(lo);
+            }
+            (
+                i.key_pressed(egui::Key::Escape) || i.key_pressed(egui::Key::Q),
+                i.key_pressed(egui::Key::S),
+            )
+        })
+    }
+
+    /// Writes the window's content to `path` and prints the view's place in it and the
+    /// `ihos render` flags that draw the same view.
+    fn screenshot(&self, path: &Path, image: &Image) -> Result<(), String> {
+        let buf: Vec<u8> = image.pixels.iter().flatten().copied().collect();
+        image::save_buffer(
+            path,
+            &buf,
+            image.width,
+            image.height,
+            image::ExtendedColorType::Rgba8,
+        )
+        .map_err(|e| format!("screenshot {}: {e}", path.display()))?;
+        let [x, y, w, h] = self.view_rect;
+        let c = self.view.orbit.camera();
+        let v = |p: [f64; 3]| format!("{},{},{}", p[0], p[1], p[2]);
+        let projection = match c.projection {
+            Projection::Perspective { fov_y } => format!("--fov {fov_y}"),
+            Projection::Orthographic { height } => format!("--ortho {height}"),
+        };
+        let isos: Vec<String> = self
+            .view
+            .surfaces
+            .iter()
+            .map(|s| format!("--iso {}", s.iso))
+            .collect();
+        println!(
+            "screenshot {}: {}x{} window, view at {x},{y} {w}x{h}; the same view: ihos render --size {w}x{h} {} --eye {} --target {} --up {} {projection}",
+            path.display(),
+            image.width,
+            image.height,
+            isos.join(" "),
+            v(c.eye),
+            v(c.target),
+            v(c.up),
+        );
+        Ok(())
+    }
+
+    /// Runs the script's commands up to the next one that must wait; returns whether it quits.
+    fn step_script(&mut self, settled: bool) -> bool {
+        let Some(s) = &mut self.script else {
+            return false;
+        };
+        while let Some((line, command)) = s.commands.get(s.next) {
+            match command {
+                Command::Iso(v) => self.view.surfaces[0].iso = *v,
+                Command::Orbit(x, y) => self.view.orbit.rotate(*x, *y),
+                Command::Zoom(f) => self.view.orbit.zoom(*f),
+                Command::Refine(on) => self.view.refine = *on,
+                Command::Wait if settled => {}
+                Command::Wait | Command::Screenshot(_) => return false,
+                Command::Quit => return true,
+            }
+            eprintln!("{}:{line}: {}", s.path.display(), describe(command));
+            s.next += 1;
+            // A command that changed the view must be asked for before the next wait.
+            if !matches!(command, Command::Wait) {
+                return false;
+            }
+        }
+        // The end of the script quits, once its last work is done.
+        settled
+    }
+}
+
+/// Whether two requests ask for the same picture.
+fn same(a: &Request, b: &Request) -> bool {
+    a.scene == b.scene
+        && a.isos == b.isos
+        && a.params == b.params
+        && a.camera == b.camera
+        && a.size == b.size
+        && a.depth == b.depth
+        && a.refine == b.refine
+}
+
+/// An egui rectangle (points) as window pixels, within the window.
+fn pixel_rect(r: egui::Rect, ppp: f32, (w, h): (u32, u32)) -> Rect {
+    if !r.is_positive() {
+        return [0, 0, 1, 1];
+    }
+    let x0 = ((r.min.x * ppp).round().max(0.0) as u32).min(w - 1);
+    let y0 = ((r.min.y * ppp).round().max(0.0) as u32).min(h - 1);
+    let x1 = ((r.max.x * ppp).round() as u32).clamp(x0 + 1, w);
+    let y1 = ((r.max.y * ppp).round() as u32).clamp(y0 + 1, h);
+    [x0, y0, x1 - x0, y1 - y0]
+}
+
+/// The method's name in the panel.
+fn method_name(m: ihos_scene::Method) -> &'static str {
+    match m {
+        ihos_scene::Method::Ihos { .. } => "iHOS",
+        ihos_scene::Method::Exact => "exact ray casting",
+        ihos_scene::Method::Certified | ihos_scene::Method::Linear => "certified iHOS",
+    }
+}
+
+/// A script command as the log line says it.
+fn describe(c: &Command) -> String {
+    match c {
+        Command::Iso(v) => format!("iso {v}"),
+        Command::Orbit(x, y) => format!("orbit {x} {y}"),
+        Command::Zoom(f) => format!("zoom {f}"),
+        Command::Refine(on) => format!("refine {}", if *on { "on" } else { "off" }),
+        Command::Wait => "wait: done".into(),
+        Command::Screenshot(p) => format!("screenshot {}", p.display()),
+        Command::Quit => "quit".into(),
+    }
+}
+
+/// The controls, as the help overlay lists them.
+pub const CONTROLS: [(&str, &str); 10] = [
+    ("left drag", "orbit"),
+    ("right or middle drag, shift + left drag", "pan"),
+    ("wheel", "zoom"),
+    ("R", "reset the view"),
+    ("↑ / ↓", "first isovalue ± 1 % of the range"),
+    ("E", "refinement by the exact renderer when idle, on / off"),
+    ("S", "screenshot (ihos-view-N.png)"),
+    ("H or F1", "this help"),
+    ("Esc or Q", "quit"),
+    (
+        "side panel",
+        "isovalues, colours, opacity, method parameters",
+    ),
+];
+
+/// The help overlay.
+fn help(ctx: &egui::Context, open: &mut bool) {
+    egui::Window::new("Controls")
+        .open(open)
+        .collapsible(false)
+        .resizable(false)
+        .show(ctx, |ui| {
+            egui::Grid::new("controls").striped(true).show(ui, |ui| {
+                for (key, what) in CONTROLS {
+                    ui.strong(key);
+                    ui.label(what);
+                    ui.end_row();
+                }
+            });
+        });
+}

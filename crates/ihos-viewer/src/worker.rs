@@ -1,0 +1,354 @@
+//! [`Worker`]: the renders, off the UI thread. The UI sends a [`Request`] whenever what it
+//! shows changes (isovalue, camera, size, surfaces, parameters); the worker takes the newest
+//! request waiting (stale ones are dropped unrendered), runs phase 1 when the isovalues or its
+//! parameters changed and phase 2, with the scene's effects, through one
+//! [`ihos_core::RenderSession`], and sends the picture back. The picture on screen stays until
+//! the new one arrives.
+//!
+//! When a request asks for refinement and no newer one arrives for [`REFINE_DELAY`], the worker
+//! renders the same view with the exact renderer on the CPU, reporting its progress row by row;
+//! a newer request cancels it ([`ihos_core::Progress::cancelled`]) at the next row.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use ihos_core::{
+    Backend, Camera, DepthMode, Isovalues, Params, PreparedDataset, Progress, RenderReport,
+    RenderSession,
+};
+use ihos_cpu::ExactBackend;
+use ihos_scene::{Method, Plan, Scene};
+
+/// How long the view must stay unchanged before the exact refinement starts.
+pub const REFINE_DELAY: Duration = Duration::from_millis(400);
+
+/// What to draw.
+#[derive(Clone, Debug)]
+pub struct Request {
+    /// Increases with every request the UI sends.
+    pub generation: u64,
+    /// The scene: surfaces (isovalues, colours, opacity), effects, clip planes, lights.
+    pub scene: Scene,
+    /// The isovalues of the scene's surfaces.
+    pub isos: Isovalues,
+    /// The iHOS parameters (with the scene's clip planes).
+    pub params: Params,
+    /// The camera.
+    pub camera: Camera,
+    /// Picture size in pixels.
+    pub size: (u32, u32),
+    /// Phase 2's depth mode.
+    pub depth: DepthMode,
+    /// Refine with the exact renderer once the view stays unchanged.
+    pub refine: bool,
+}
+
+/// Which renderer drew a picture.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quality {
+    /// The interactive method (iHOS on the chosen backend).
+    Interactive,
+    /// The exact renderer (the idle refinement).
+    Exact,
+}
+
+/// An RGBA picture, rows top to bottom.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// The pixels.
+    pub pixels: Vec<[u8; 4]>,
+}
+
+/// What the worker sends back.
+#[derive(Clone, Debug)]
+pub enum Reply {
+    /// A finished picture of a request.
+    Frame {
+        /// The request's generation.
+        generation: u64,
+        /// Who drew it.
+        quality: Quality,
+        /// The picture.
+        image: Image,
+        /// Phase 1 and 2's counts and times.
+        report: RenderReport,
+        /// Wall time of the whole render, effects included.
+        took: Duration,
+    },
+    /// Progress of long work of a request.
+    Progress {
+        /// The request's generation.
+        generation: u64,
+        /// What runs (`phase 1`, `exact reference`, …).
+        what: &'static str,
+        /// Fraction done, 0 to 1.
+        fraction: f64,
+    },
+    /// A render failed (one line).
+    Failed {
+        /// The request's generation.
+        generation: u64,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+/// The UI's handle on the render thread.
+pub struct Worker {
+    requests: Sender<Request>,
+    replies: Receiver<Reply>,
+    newest: Arc<AtomicU64>,
+    /// How the worker names its backend (`cpu (2 threads)`, `gpu: …`).
+    pub backend: String,
+}
+
+impl Worker {
+    /// Starts the render thread on `backend` (iHOS, or the method `method` names) for `data`.
+    /// `wake` is called after every reply is sent (the UI's event loop wakes up to read it).
+    ///
+    /// # Errors
+    /// When the backend cannot hold the data (the session's message).
+    pub fn start<B>(
+        backend: B,
+        method: Method,
+        data: Arc<PreparedDataset>,
+        wake: impl Fn() + Send + Sync + 'static,
+    ) -> Result<Self, String>
+    where
+        B: Backend + Send + 'static,
+        B::Data: Send,
+        B::Surfaces: Send,
+    {
+        let describe = backend.describe();
+        let session = RenderSession::new(backend, Arc::clone(&data)).map_err(|e| e.to_string())?;
+        let (requests, inbox) = mpsc::channel();
+        let (outbox, replies) = mpsc::channel();
+        let newest = Arc::new(AtomicU64::new(0));
+        let state = Thread {
+            session,
+            method,
+            exact: None,
+            data,
+            inbox,
+            link: Link {
+                outbox: Mutex::new(outbox),
+                newest: Arc::clone(&newest),
+                wake: Box::new(wake),
+            },
+        };
+        std::thread::Builder::new()
+            .name("ihos render".into())
+            .spawn(move || state.run())
+            .map_err(|e| format!("cannot start the render thread: {e}"))?;
+        Ok(Self {
+            requests,
+            replies,
+            newest,
+            backend: describe,
+        })
+    }
+
+    /// Queues `request` (newer than every one before: its generation is larger); a refinement
+    /// in progress stops at its next row.
+    pub fn send(&self, request: Request) {
+        self.newest.store(request.generation, Ordering::SeqCst);
+        // A closed channel means the thread ended (it reported why); nothing to do here.
+        let _ = self.requests.send(request);
+    }
+
+    /// The replies that have arrived, oldest first.
+    pub fn replies(&self) -> Vec<Reply> {
+        self.replies.try_iter().collect()
+    }
+
+    /// Blocks up to `timeout` for the next reply.
+    pub fn wait(&self, timeout: Duration) -> Option<Reply> {
+        self.replies.recv_timeout(timeout).ok()
+    }
+}
+
+/// The way back to the UI: the replies, the newest generation sent, the wake-up call.
+struct Link {
+    outbox: Mutex<Sender<Reply>>,
+    newest: Arc<AtomicU64>,
+    wake: Box<dyn Fn() + Send + Sync>,
+}
+
+impl Link {
+    fn send(&self, reply: Reply) {
+        let sent = self
+            .outbox
+            .lock()
+            .map(|out| out.send(reply).is_ok())
+            .unwrap_or(false);
+        if sent {
+            (self.wake)();
+        }
+    }
+
+    /// Whether a request newer than `generation` has been sent.
+    fn superseded(&self, generation: u64) -> bool {
+        self.newest.load(Ordering::SeqCst) != generation
+    }
+}
+
+/// The render thread's state.
+struct Thread<B: Backend> {
+    session: RenderSession<B>,
+    method: Method,
+    /// The exact renderer's session, made on the first refinement.
+    exact: Option<RenderSession<ExactBackend>>,
+    data: Arc<PreparedDataset>,
+    inbox: Receiver<Request>,
+    link: Link,
+}
+
+impl<B: Backend> Thread<B> {
+    /// Serves requests until the UI hangs up.
+    fn run(mut self) {
+        let mut next: Option<Request> = None;
+        loop {
+            let Some(first) = next.take().or_else(|| self.inbox.recv().ok()) else {
+                return;
+            };
+            // The newest request waiting wins; the others are dropped unrendered.
+            let request = self.inbox.try_iter().last().unwrap_or(first);
+            self.render(&request, Quality::Interactive);
+            if !request.refine || self.method == Method::Exact {
+                continue;
+            }
+            match self.inbox.recv_timeout(REFINE_DELAY) {
+                Ok(newer) => next = Some(newer),
+                Err(RecvTimeoutError::Timeout) => self.render(&request, Quality::Exact),
+                Err(RecvTimeoutError::Disconnected) => return,
+            }
+        }
+    }
+
+    /// Renders `request` with the interactive method or the exact renderer and sends the
+    /// picture (nothing when a newer request cancelled the refinement).
+    fn render(&mut self, request: &Request, quality: Quality) {
+        let t = Instant::now();
+        let progress = Reporter {
+            link: &self.link,
+            generation: request.generation,
+            // A refinement gives way to any newer request; interactive work runs to its end.
+            cancellable: quality == Quality::Exact,
+            state: Mutex::new(Steps::default()),
+        };
+        let method = match quality {
+            Quality::Interactive => self.method,
+            Quality::Exact => Method::Exact,
+        };
+        let job = ihos_scene::render::Job {
+            scene: &request.scene,
+            data: &self.data,
+            isos: request.isos.clone(),
+            params: request.params,
+            camera: request.camera,
+            size: request.size,
+            depth: request.depth,
+        };
+        let result =
+            Plan::new(&request.scene, method, request.size).and_then(|plan| match quality {
+                Quality::Interactive => {
+                    ihos_scene::render::run(&job, &plan, &mut self.session, &progress)
+                }
+                Quality::Exact => {
+                    let exact = match &mut self.exact {
+                        Some(s) => s,
+                        None => self.exact.insert(
+                            RenderSession::new(ExactBackend, Arc::clone(&self.data))
+                                .map_err(|e| e.to_string())?,
+                        ),
+                    };
+                    ihos_scene::render::run(&job, &plan, exact, &progress)
+                }
+            });
+        let reply = match result {
+            Ok((frame, report, _)) => Reply::Frame {
+                generation: request.generation,
+                quality,
+                image: Image {
+                    width: frame.width,
+                    height: frame.height,
+                    pixels: frame.color,
+                },
+                report,
+                took: t.elapsed(),
+            },
+            Err(_) if progress.cancelled() => return,
+            Err(message) => Reply::Failed {
+                generation: request.generation,
+                message,
+            },
+        };
+        self.link.send(reply);
+    }
+}
+
+/// Counts of the current step of long work.
+#[derive(Default)]
+struct Steps {
+    what: &'static str,
+    total: u64,
+    done: u64,
+    /// The last percentage sent.
+    sent: Option<u64>,
+}
+
+/// A request's [`Progress`]: whole percentages sent to the UI as [`Reply::Progress`].
+struct Reporter<'a> {
+    link: &'a Link,
+    generation: u64,
+    cancellable: bool,
+    state: Mutex<Steps>,
+}
+
+impl Reporter<'_> {
+    fn update(&self, f: impl FnOnce(&mut Steps)) {
+        let Ok(mut s) = self.state.lock() else {
+            return;
+        };
+        f(&mut s);
+        let percent = (100 * s.done).checked_div(s.total).unwrap_or(0).min(100);
+        if s.sent != Some(percent) {
+            s.sent = Some(percent);
+            self.link.send(Reply::Progress {
+                generation: self.generation,
+                what: s.what,
+                fraction: percent as f64 / 100.0,
+            });
+        }
+    }
+}
+
+impl Progress for Reporter<'_> {
+    fn start(&self, what: &'static str, total: u64) {
+        self.update(|s| {
+            *s = Steps {
+                what,
+                total,
+                ..Steps::default()
+            }
+        });
+    }
+
+    fn advance(&self, n: u64) {
+        self.update(|s| s.done += n);
+    }
+
+    fn finish(&self) {
+        self.update(|s| s.done = s.total);
+    }
+
+    fn cancelled(&self) -> bool {
+        self.cancellable && self.link.superseded(self.generation)
+    }
+}
