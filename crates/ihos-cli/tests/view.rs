@@ -79,7 +79,7 @@ fn crop(shot: &Shot) -> Vec<[u8; 4]> {
 fn render(shot: &Shot, dir: &Path, name: &str, extra: &[&str]) -> Vec<[u8; 4]> {
     let out = dir.join(name);
     let mut c = ihos();
-    c.args(["render", "--builtin", "tangle", "--backend", "cpu"])
+    c.args(["render", "--builtin", "tangle"])
         .args(&shot.render)
         .args(extra)
         .arg("-o")
@@ -98,14 +98,35 @@ fn differing(a: &[[u8; 4]], b: &[[u8; 4]]) -> usize {
         .count()
 }
 
+/// Whether `xvfb-run` exists (else the test says so and skips, or fails under
+/// `IHOS_REQUIRE_GPU`).
+fn have_xvfb() -> bool {
+    if Command::new("xvfb-run").arg("--help").output().is_ok() {
+        return true;
+    }
+    assert!(
+        std::env::var_os("IHOS_REQUIRE_GPU").is_none(),
+        "IHOS_REQUIRE_GPU is set but xvfb-run is missing (apt-get install xvfb xauth)"
+    );
+    eprintln!("skipping: xvfb-run not found (apt-get install xvfb xauth)");
+    false
+}
+
+/// `ihos view ARGS --script SCRIPT` under Xvfb.
+fn view(args: &[&str], script: &Path) -> Command {
+    let mut c = Command::new("xvfb-run");
+    c.args(["-a", "-s", "-screen 0 1024x768x24"])
+        .arg(env!("CARGO_BIN_EXE_ihos"))
+        .arg("view")
+        .args(args)
+        .arg("--script")
+        .arg(script);
+    c
+}
+
 #[test]
 fn a_scripted_view_under_xvfb_matches_ihos_render_of_the_same_views() {
-    if Command::new("xvfb-run").arg("--help").output().is_err() {
-        assert!(
-            std::env::var_os("IHOS_REQUIRE_GPU").is_none(),
-            "IHOS_REQUIRE_GPU is set but xvfb-run is missing (apt-get install xvfb xauth)"
-        );
-        eprintln!("skipping: xvfb-run not found (apt-get install xvfb xauth)");
+    if !have_xvfb() {
         return;
     }
     let dir = scratch("script");
@@ -166,6 +187,37 @@ fn a_scripted_view_under_xvfb_matches_ihos_render_of_the_same_views() {
 }
 
 #[test]
+fn on_the_gpu_the_view_is_drawn_on_the_windows_device_as_ihos_render_draws_it() {
+    if !have_xvfb() {
+        return;
+    }
+    let dir = scratch("gpu");
+    let shot = dir.join("gpu.png");
+    let script = dir.join("gpu.txt");
+    std::fs::write(
+        &script,
+        format!(
+            "refine off\niso 0.3\norbit 35 12\nwait\nscreenshot {}\n",
+            shot.display()
+        ),
+    )
+    .unwrap();
+    let args = ["--builtin", "tangle", "--size", "96x72", "--backend", "gpu"];
+    let (ok, out, err) = run(view(&args, &script));
+    assert!(ok, "ihos view failed:\n{out}\n{err}");
+    // The GPU backend drew the picture into a texture on the window's device (the embedding
+    // API), never read back.
+    assert!(err.contains("wait: done; interactive picture"), "{err}");
+    assert!(err.contains("drawn on the window's device"), "{err}");
+    let shots = shots(&out);
+    assert_eq!(shots.len(), 1, "{out}");
+    let reference = render(&shots[0], &dir, "ref.png", &["--backend", "gpu"]);
+    let n = differing(&crop(&shots[0]), &reference);
+    assert!(n == 0, "{n} pixels differ from ihos render --backend gpu");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn view_errors_are_one_line() {
     let dir = scratch("errors");
     // A bad script line, named before any window opens.
@@ -200,5 +252,19 @@ fn view_errors_are_one_line() {
         c
     });
     assert!(!ok && err.contains("--method linear"), "{err}");
+    // A display but no adapter that can draw into it: what to install.
+    if have_xvfb() {
+        let script = dir.join("quit.txt");
+        std::fs::write(&script, "quit\n").unwrap();
+        let mut c = view(&["--builtin", "tangle"], &script);
+        c.env("VK_ICD_FILENAMES", dir.join("no-driver.json"));
+        let (ok, _, err) = run(c);
+        assert!(!ok);
+        assert!(
+            err.contains("no graphics adapter can draw into the window")
+                && err.contains("mesa-vulkan-drivers"),
+            "{err}"
+        );
+    }
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -133,7 +133,7 @@ impl<B: Backend> RenderSession<B> {
         depth: DepthMode,
         progress: &dyn Progress,
     ) -> Result<(Frame, RenderReport), CoreError> {
-        self.draw(isos, params, camera, size, progress, |b, data, surfaces| {
+        self.render_with(isos, params, camera, size, progress, |b, data, surfaces| {
             b.phase2(data, surfaces, camera, size, params, depth, progress)
         })
     }
@@ -159,19 +159,26 @@ impl<B: Backend> RenderSession<B> {
         merge: f64,
         progress: &dyn Progress,
     ) -> Result<Option<(Layers, RenderReport)>, CoreError> {
-        let (layers, report) = self.draw(isos, params, camera, size, progress, |b, data, s| {
-            Ok(
-                match b.phase2_layers(data, s, camera, size, params, opaque, merge)? {
-                    Some((layers, stats)) => (Some(layers), stats),
-                    None => (None, Phase2Stats::default()),
-                },
-            )
-        })?;
+        let (layers, report) =
+            self.render_with(isos, params, camera, size, progress, |b, data, s| {
+                Ok(
+                    match b.phase2_layers(data, s, camera, size, params, opaque, merge)? {
+                        Some((layers, stats)) => (Some(layers), stats),
+                        None => (None, Phase2Stats::default()),
+                    },
+                )
+            })?;
         Ok(layers.map(|l| (l, report)))
     }
 
-    /// Phase 1 when needed, then `phase2`, timed (without pipeline creation) into the report.
-    fn draw<T>(
+    /// Phase 1 when needed, then the caller's own `phase2` on the backend, its data and the
+    /// current surfaces (e.g. the GPU backend drawing into an application's texture through
+    /// its embedding API), timed (without pipeline creation) into the report as
+    /// [`RenderSession::render`] times its own.
+    ///
+    /// # Errors
+    /// As [`RenderSession::render`], and `phase2`'s own.
+    pub fn render_with<T>(
         &mut self,
         isos: &Isovalues,
         params: &Params,

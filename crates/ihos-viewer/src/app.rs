@@ -17,7 +17,7 @@ use winit::window::{Window, WindowId};
 use crate::gfx::{Gfx, Rect};
 use crate::orbit::Orbit;
 use crate::script::Command;
-use crate::worker::{Image, Quality, Reply, Request, Worker};
+use crate::worker::{Image, Picture, Quality, Reply, Request, Worker};
 use crate::{BackendChoice, Config};
 
 /// Width of the side panel, in points.
@@ -44,6 +44,9 @@ struct Shown {
     quality: Quality,
     report: RenderReport,
     took: Duration,
+    /// Whether the report counts the pixels hit (not for pictures drawn into a texture on the
+    /// device, which are never read back).
+    counted: bool,
 }
 
 /// A reply's news for the status line.
@@ -228,12 +231,7 @@ impl App {
                     gfx.queue.clone(),
                     gfx.adapter.clone(),
                 );
-                Worker::start(
-                    ihos_gpu::GpuRenderer::new(ctx),
-                    ihos_scene::Method::Ihos { gpu: true },
-                    data,
-                    wake,
-                )?
+                Worker::start_embedded(ihos_gpu::GpuRenderer::new(ctx), data, wake)?
             }
             ihos_scene::Method::Ihos { .. } => Worker::start(
                 ihos_cpu::CpuBackend,
@@ -392,7 +390,7 @@ impl App {
                 Reply::Frame {
                     generation,
                     quality,
-                    image,
+                    picture,
                     report,
                     took,
                 } => {
@@ -403,7 +401,7 @@ impl App {
                     {
                         continue;
                     }
-                    gfx.set_picture(&image);
+                    gfx.set_picture(&picture);
                     if let Some((g, t)) = self.asked {
                         if g == generation && quality == Quality::Interactive {
                             self.latency = Some(t.elapsed());
@@ -420,6 +418,7 @@ impl App {
                         quality,
                         report,
                         took,
+                        counted: matches!(picture, Picture::Pixels(_)),
                     });
                 }
                 Reply::Progress {
@@ -597,9 +596,14 @@ impl App {
                 ms(r.timings.phase1),
                 ms(r.timings.phase2)
             ));
+            let hits = if s.counted {
+                format!(", {} pixels hit", r.phase2.hits)
+            } else {
+                String::new()
+            };
             ui.label(format!(
-                "{} samples, {} active cells, {} pixels hit",
-                r.phase1.samples, r.active_cells, r.phase2.hits
+                "{} samples, {} active cells{hits}",
+                r.phase1.samples, r.active_cells
             ));
         }
         ui.horizontal(|ui| match &self.status {
@@ -725,8 +729,40 @@ impl App {
         Ok(())
     }
 
+    /// The picture on screen in one line: who drew it, its times and counts, how it reached
+    /// the window.
+    fn summary(&self) -> String {
+        let Some(s) = &self.shown else {
+            return "no picture".into();
+        };
+        let ms = |d: Duration| d.as_secs_f64() * 1e3;
+        let r = &s.report;
+        let latency = self
+            .latency
+            .map(|l| format!(", change to picture {:.0} ms", ms(l)))
+            .unwrap_or_default();
+        format!(
+            "{} picture in {:.0} ms (phase 1 {:.1} ms, phase 2 {:.1} ms), {} samples, {} active cells, {}{latency}",
+            match s.quality {
+                Quality::Interactive => "interactive",
+                Quality::Exact => "exact",
+            },
+            ms(s.took),
+            ms(r.timings.phase1),
+            ms(r.timings.phase2),
+            r.phase1.samples,
+            r.active_cells,
+            if s.counted {
+                "read back and uploaded"
+            } else {
+                "drawn on the window's device"
+            },
+        )
+    }
+
     /// Runs the script's commands up to the next one that must wait; returns whether it quits.
     fn step_script(&mut self, settled: bool) -> bool {
+        let summary = self.summary();
         let Some(s) = &mut self.script else {
             return false;
         };
@@ -740,7 +776,10 @@ impl App {
                 Command::Wait | Command::Screenshot(_) => return false,
                 Command::Quit => return true,
             }
-            eprintln!("{}:{line}: {}", s.path.display(), describe(command));
+            match command {
+                Command::Wait => eprintln!("{}:{line}: wait: done; {summary}", s.path.display()),
+                _ => eprintln!("{}:{line}: {}", s.path.display(), describe(command)),
+            }
             s.next += 1;
             // A command that changed the view must be asked for before the next wait.
             if !matches!(command, Command::Wait) {
@@ -791,7 +830,7 @@ fn describe(c: &Command) -> String {
         Command::Orbit(x, y) => format!("orbit {x} {y}"),
         Command::Zoom(f) => format!("zoom {f}"),
         Command::Refine(on) => format!("refine {}", if *on { "on" } else { "off" }),
-        Command::Wait => "wait: done".into(),
+        Command::Wait => "wait".into(),
         Command::Screenshot(p) => format!("screenshot {}", p.display()),
         Command::Quit => "quit".into(),
     }

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use winit::event_loop::OwnedDisplayHandle;
 use winit::window::Window;
 
-use crate::worker::Image;
+use crate::worker::{Image, Picture};
 
 /// The picture pass: a triangle covering the viewport, each fragment the picture's texel that
 /// its pixel falls on (no filtering: a picture of the view's size appears exactly; one of half
@@ -27,6 +27,10 @@ struct Place { origin: vec2<f32>, scale: vec2<f32> }
     return textureLoad(picture, vec2<i32>(texel), 0);
 }
 ";
+
+/// What to do when no adapter can draw into the window.
+const NO_ADAPTER: &str = "no graphics adapter can draw into the window: install a Vulkan driver \
+     (a software one: apt-get install mesa-vulkan-drivers), or write pictures with `ihos render`";
 
 /// The device, the window's surface and the two passes.
 pub struct Gfx {
@@ -48,7 +52,10 @@ pub struct Gfx {
     pipeline: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
     place: wgpu::Buffer,
+    /// The picture shown and its bind group.
     picture: Option<(wgpu::Texture, wgpu::BindGroup)>,
+    /// The texture uploaded pictures go to.
+    uploads: Option<wgpu::Texture>,
 }
 
 /// A rectangle in window pixels: `[x, y, width, height]`.
@@ -67,17 +74,14 @@ impl Gfx {
         });
         let surface = instance
             .create_surface(Arc::clone(&window))
-            .map_err(|e| format!("cannot draw into the window: {e}"))?;
+            .map_err(|e| format!("{NO_ADAPTER} ({e})"))?;
         let mut adapters: Vec<wgpu::Adapter> =
             pollster::block_on(instance.enumerate_adapters(wgpu::Backends::PRIMARY))
                 .into_iter()
                 .filter(|a| a.is_surface_supported(&surface))
                 .collect();
         adapters.sort_by_key(|a| a.get_info().device_type == wgpu::DeviceType::Cpu);
-        let adapter = adapters.into_iter().next().ok_or(
-            "no graphics adapter can draw into the window: install a Vulkan driver (a software one: \
-             apt-get install mesa-vulkan-drivers), or write pictures with `ihos render`",
-        )?;
+        let adapter = adapters.into_iter().next().ok_or(NO_ADAPTER)?;
         let info = adapter.get_info();
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("ihos viewer"),
@@ -139,6 +143,7 @@ impl Gfx {
             layout,
             place,
             picture: None,
+            uploads: None,
         })
     }
 
@@ -156,55 +161,69 @@ impl Gfx {
         (self.config.width, self.config.height)
     }
 
-    /// Replaces the picture drawn in the view.
-    pub fn set_picture(&mut self, image: &Image) {
-        let size = wgpu::Extent3d {
-            width: image.width,
-            height: image.height,
-            depth_or_array_layers: 1,
-        };
-        let texture = match &self.picture {
-            Some((t, _)) if t.size() == size => t.clone(),
-            _ => {
-                let t = self.device.create_texture(&wgpu::TextureDescriptor {
-                    label: Some("ihos viewer picture"),
-                    size,
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format: wgpu::TextureFormat::Rgba8Unorm,
-                    usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-                    view_formats: &[],
-                });
-                let view = t.create_view(&Default::default());
-                let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("ihos viewer picture"),
-                    layout: &self.layout,
-                    entries: &[
-                        wgpu::BindGroupEntry {
-                            binding: 0,
-                            resource: wgpu::BindingResource::TextureView(&view),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 1,
-                            resource: self.place.as_entire_binding(),
-                        },
-                    ],
-                });
-                self.picture = Some((t.clone(), bind));
-                t
+    /// Replaces the picture drawn in the view: pixels are uploaded into the window's own
+    /// texture; a texture drawn on this device is shown as it is.
+    pub fn set_picture(&mut self, picture: &Picture) {
+        let texture = match picture {
+            Picture::Texture(t) => t.clone(),
+            Picture::Pixels(image) => {
+                let texture = self.upload_texture(image.width, image.height);
+                self.queue.write_texture(
+                    texture.as_image_copy(),
+                    bytemuck::cast_slice(&image.pixels),
+                    wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(4 * image.width),
+                        rows_per_image: None,
+                    },
+                    texture.size(),
+                );
+                texture
             }
         };
-        self.queue.write_texture(
-            texture.as_image_copy(),
-            bytemuck::cast_slice(&image.pixels),
-            wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(4 * image.width),
-                rows_per_image: None,
-            },
+        if self.picture.as_ref().is_some_and(|(t, _)| *t == texture) {
+            return;
+        }
+        let view = texture.create_view(&Default::default());
+        let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("ihos viewer picture"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: self.place.as_entire_binding(),
+                },
+            ],
+        });
+        self.picture = Some((texture, bind));
+    }
+
+    /// The window's texture for uploaded pictures of this size (kept while the size stays).
+    fn upload_texture(&mut self, width: u32, height: u32) -> wgpu::Texture {
+        let size = wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        };
+        if let Some(t) = self.uploads.as_ref().filter(|t| t.size() == size) {
+            return t.clone();
+        }
+        let t = self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("ihos viewer picture"),
             size,
-        );
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8Unorm,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        self.uploads = Some(t.clone());
+        t
     }
 
     /// Draws the frame: `background`, the picture in `view`, then egui's `paint` over it,

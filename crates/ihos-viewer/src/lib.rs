@@ -22,6 +22,7 @@
 #![deny(missing_docs)]
 
 mod app;
+mod embed;
 pub mod gfx;
 pub mod orbit;
 pub mod script;

@@ -65,6 +65,30 @@ pub struct Image {
     pub pixels: Vec<[u8; 4]>,
 }
 
+/// A finished picture.
+#[derive(Clone, Debug)]
+pub enum Picture {
+    /// Pixels of the scene renderer's frame (uploaded by the window).
+    Pixels(Image),
+    /// A texture the GPU backend drew on the window's device (shown as it is).
+    Texture(wgpu::Texture),
+}
+
+/// A way of drawing interactive pictures on the device, tried before the scene renderer.
+pub trait DeviceDraw<B: Backend>: Send {
+    /// The picture of `request` with its report, or `None` when this scene needs the scene
+    /// renderer (its host-side effects).
+    ///
+    /// # Errors
+    /// The backend's failures, one line.
+    fn draw(
+        &mut self,
+        session: &mut RenderSession<B>,
+        request: &Request,
+        progress: &dyn Progress,
+    ) -> Result<Option<(Picture, RenderReport)>, String>;
+}
+
 /// What the worker sends back.
 #[derive(Clone, Debug)]
 pub enum Reply {
@@ -75,7 +99,7 @@ pub enum Reply {
         /// Who drew it.
         quality: Quality,
         /// The picture.
-        image: Image,
+        picture: Picture,
         /// Phase 1 and 2's counts and times.
         report: RenderReport,
         /// Wall time of the whole render, effects included.
@@ -125,6 +149,41 @@ impl Worker {
         B::Data: Send,
         B::Surfaces: Send,
     {
+        Self::spawn(backend, method, None, data, wake)
+    }
+
+    /// Starts the render thread on the GPU backend, drawing plain scenes' pictures through its
+    /// embedding API into textures on `renderer`'s device ([`crate::embed`]), which must be the
+    /// window's.
+    ///
+    /// # Errors
+    /// When the device cannot hold the data.
+    pub fn start_embedded(
+        renderer: ihos_gpu::GpuRenderer,
+        data: Arc<PreparedDataset>,
+        wake: impl Fn() + Send + Sync + 'static,
+    ) -> Result<Self, String> {
+        Self::spawn(
+            renderer,
+            Method::Ihos { gpu: true },
+            Some(Box::new(crate::embed::Embedded::default())),
+            data,
+            wake,
+        )
+    }
+
+    fn spawn<B>(
+        backend: B,
+        method: Method,
+        device: Option<Box<dyn DeviceDraw<B>>>,
+        data: Arc<PreparedDataset>,
+        wake: impl Fn() + Send + Sync + 'static,
+    ) -> Result<Self, String>
+    where
+        B: Backend + Send + 'static,
+        B::Data: Send,
+        B::Surfaces: Send,
+    {
         let describe = backend.describe();
         let session = RenderSession::new(backend, Arc::clone(&data)).map_err(|e| e.to_string())?;
         let (requests, inbox) = mpsc::channel();
@@ -132,6 +191,7 @@ impl Worker {
         let newest = Arc::new(AtomicU64::new(0));
         let state = Thread {
             session,
+            device,
             method,
             exact: None,
             data,
@@ -201,6 +261,8 @@ impl Link {
 /// The render thread's state.
 struct Thread<B: Backend> {
     session: RenderSession<B>,
+    /// The device's own way of drawing, tried first for interactive pictures.
+    device: Option<Box<dyn DeviceDraw<B>>>,
     method: Method,
     /// The exact renderer's session, made on the first refinement.
     exact: Option<RenderSession<ExactBackend>>,
@@ -255,31 +317,42 @@ impl<B: Backend> Thread<B> {
             size: request.size,
             depth: request.depth,
         };
-        let result =
-            Plan::new(&request.scene, method, request.size).and_then(|plan| match quality {
-                Quality::Interactive => {
-                    ihos_scene::render::run(&job, &plan, &mut self.session, &progress)
-                }
-                Quality::Exact => {
-                    let exact = match &mut self.exact {
-                        Some(s) => s,
-                        None => self.exact.insert(
-                            RenderSession::new(ExactBackend, Arc::clone(&self.data))
-                                .map_err(|e| e.to_string())?,
-                        ),
-                    };
-                    ihos_scene::render::run(&job, &plan, exact, &progress)
-                }
-            });
-        let reply = match result {
-            Ok((frame, report, _)) => Reply::Frame {
-                generation: request.generation,
-                quality,
-                image: Image {
+        let drawn = match (&mut self.device, quality) {
+            (Some(d), Quality::Interactive) => d.draw(&mut self.session, request, &progress),
+            _ => Ok(None),
+        };
+        let result = drawn.and_then(|drawn| match drawn {
+            Some(d) => Ok(d),
+            None => {
+                let plan = Plan::new(&request.scene, method, request.size)?;
+                let (frame, report, _) = match quality {
+                    Quality::Interactive => {
+                        ihos_scene::render::run(&job, &plan, &mut self.session, &progress)?
+                    }
+                    Quality::Exact => {
+                        let exact = match &mut self.exact {
+                            Some(s) => s,
+                            None => self.exact.insert(
+                                RenderSession::new(ExactBackend, Arc::clone(&self.data))
+                                    .map_err(|e| e.to_string())?,
+                            ),
+                        };
+                        ihos_scene::render::run(&job, &plan, exact, &progress)?
+                    }
+                };
+                let image = Image {
                     width: frame.width,
                     height: frame.height,
                     pixels: frame.color,
-                },
+                };
+                Ok((Picture::Pixels(image), report))
+            }
+        });
+        let reply = match result {
+            Ok((picture, report)) => Reply::Frame {
+                generation: request.generation,
+                quality,
+                picture,
                 report,
                 took: t.elapsed(),
             },

@@ -7,7 +7,7 @@ use std::time::Duration;
 use ihos_core::{Camera, DepthMode, Isovalues, NoProgress, Params, PreparedDataset, RenderSession};
 use ihos_cpu::{CpuBackend, ExactBackend};
 use ihos_scene::{Method, Plan, Scene, Surface};
-use ihos_viewer::worker::{Image, Quality, Reply, Request, Worker};
+use ihos_viewer::worker::{Image, Picture, Quality, Reply, Request, Worker};
 
 const SIZE: (u32, u32) = (64, 48);
 
@@ -80,9 +80,10 @@ fn frames(replies: &[Reply]) -> Vec<(u64, Quality, &Image)> {
             Reply::Frame {
                 generation,
                 quality,
-                image,
+                picture: Picture::Pixels(image),
                 ..
             } => Some((*generation, *quality, image)),
+            Reply::Frame { picture, .. } => panic!("the CPU backend drew {picture:?}"),
             _ => None,
         })
         .collect()
