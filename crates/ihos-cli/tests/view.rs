@@ -55,7 +55,7 @@ fn shots(stdout: &str) -> Vec<Shot> {
             let (wh, _) = rest.split_once(';').unwrap();
             let (x, y) = xy.split_once(',').unwrap();
             let (w, h) = wh.split_once('x').unwrap();
-            let args = rest.split_once("ihos render ").unwrap().1;
+            let args = rest.split_once("method options and ").unwrap().1;
             Shot {
                 path: PathBuf::from(path),
                 view: [x, y, w, h].map(|v| v.parse().unwrap()),

@@ -10,7 +10,7 @@ use ihos_core::shade::palette_color;
 use ihos_core::{DepthMode, Isovalues, Params, Projection, RenderReport};
 use ihos_scene::Surface;
 use winit::application::ApplicationHandler;
-use winit::event::WindowEvent;
+use winit::event::{StartCause, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop, EventLoopProxy};
 use winit::window::{Window, WindowId};
 
@@ -24,6 +24,12 @@ use crate::{BackendChoice, Config};
 const PANEL_WIDTH: f32 = 300.0;
 /// Degrees of orbit per pixel dragged.
 const DEGREES_PER_PIXEL: f64 = 0.4;
+/// The time between frames while a script runs commands that need no waiting.
+const SCRIPT_FRAME: Duration = Duration::from_millis(16);
+/// The shortest time between frames of an animation egui asks for (the spinner).
+const ANIMATION_FRAME: Duration = Duration::from_millis(33);
+/// The window's frame times kept for its numbers.
+const FRAME_LOG: usize = 1000;
 /// While moving, frames slower than this render at half the resolution.
 const SMOOTH_FRAME: Duration = Duration::from_millis(66);
 
@@ -75,9 +81,13 @@ struct App {
     view_rect: Rect,
     /// Frame times of the UI, for its fps.
     frames: Vec<Instant>,
+    /// How long the window's own work took per frame (panels, picture, present), newest last,
+    /// at most [`FRAME_LOG`] of them.
+    work: Vec<Duration>,
     /// Time of the request the current picture answers, for "change to picture" latency.
     asked: Option<(u64, Instant)>,
-    latency: Option<Duration>,
+    /// The time from a request to its interactive picture, with the request's generation.
+    latency: Option<(u64, Duration)>,
     script: Option<Runner>,
     shots: u32,
     /// How the run ends.
@@ -133,6 +143,7 @@ pub fn run(config: Config) -> Result<(), String> {
         status: Status::Idle,
         view_rect: [0, 0, 1, 1],
         frames: Vec::new(),
+        work: Vec::new(),
         asked: None,
         latency: None,
         script,
@@ -156,6 +167,12 @@ impl ApplicationHandler for App {
         }
     }
 
+    fn new_events(&mut self, _: &ActiveEventLoop, cause: StartCause) {
+        if let (StartCause::ResumeTimeReached { .. }, Some(g)) = (cause, &self.gfx) {
+            g.window.request_redraw();
+        }
+    }
+
     fn user_event(&mut self, _: &ActiveEventLoop, (): ()) {
         if let Some(g) = &self.gfx {
             g.window.request_redraw();
@@ -174,7 +191,13 @@ impl ApplicationHandler for App {
                 gfx.window.request_redraw();
             }
             WindowEvent::RedrawRequested => {
-                if let Err(e) = self.frame(event_loop) {
+                let t = Instant::now();
+                let drawn = self.frame(event_loop);
+                if self.work.len() == FRAME_LOG {
+                    self.work.remove(0);
+                }
+                self.work.push(t.elapsed());
+                if let Err(e) = drawn {
                     self.result = Err(e);
                     event_loop.exit();
                 }
@@ -269,6 +292,10 @@ impl App {
     /// drawing, and the script's next commands.
     fn frame(&mut self, event_loop: &ActiveEventLoop) -> Result<(), String> {
         self.receive();
+        // A script stops at the first render that fails: its screenshots would be wrong.
+        if let (Some(s), Status::Failed(m)) = (&self.script, &self.status) {
+            return Err(format!("{}: {m}", s.path.display()));
+        }
         let now = Instant::now();
         self.frames
             .retain(|t| now.duration_since(*t) < Duration::from_secs(1));
@@ -292,7 +319,9 @@ impl App {
                     });
                 });
             egui::CentralPanel::no_frame().show(ui, |ui| {
-                let rect = ui.max_rect();
+                // The view: everything left of the panel.
+                let mut rect = ui.ctx().content_rect();
+                rect.max.x -= PANEL_WIDTH;
                 view_rect = rect;
                 let r = ui.allocate_rect(rect, egui::Sense::click_and_drag());
                 moving |= self.mouse(ui, &r);
@@ -362,19 +391,24 @@ impl App {
             event_loop.exit();
             return Ok(());
         }
-        let busy = !self.is_settled() || self.script.is_some();
-        let Some(gfx) = &self.gfx else {
-            return Ok(());
-        };
+        // The next frame: soon while the script has commands to run; when egui asks (an
+        // animation such as the spinner), at most 30 times a second; else on the next input
+        // or reply from the worker (which wakes the loop).
         let repaint = output
             .viewport_output
             .get(&egui::ViewportId::ROOT)
             .map_or(Duration::MAX, |v| v.repaint_delay);
-        if busy || moving || repaint.is_zero() {
-            gfx.window.request_redraw();
+        let next = if self.script_can_run() {
+            Some(SCRIPT_FRAME)
         } else if repaint < Duration::from_secs(3600) {
-            event_loop.set_control_flow(ControlFlow::WaitUntil(now + repaint));
-        }
+            Some(repaint.max(ANIMATION_FRAME))
+        } else {
+            None
+        };
+        event_loop.set_control_flow(match next {
+            Some(d) => ControlFlow::WaitUntil(now + d),
+            None => ControlFlow::Wait,
+        });
         Ok(())
     }
 
@@ -404,7 +438,7 @@ impl App {
                     gfx.set_picture(&picture);
                     if let Some((g, t)) = self.asked {
                         if g == generation && quality == Quality::Interactive {
-                            self.latency = Some(t.elapsed());
+                            self.latency = Some((g, t.elapsed()));
                         }
                     }
                     let refine = self.sent.as_ref().is_some_and(|r| r.refine)
@@ -416,7 +450,7 @@ impl App {
                     self.shown = Some(Shown {
                         generation,
                         quality,
-                        report,
+                        report: *report,
                         took,
                         counted: matches!(picture, Picture::Pixels(_)),
                     });
@@ -429,6 +463,17 @@ impl App {
                     self.status = Status::Working { what, fraction };
                 }
                 Reply::Progress { .. } => {}
+                Reply::Unchanged { generation } => {
+                    let refine = self.sent.as_ref().is_some_and(|r| r.refine)
+                        && self.config.method != ihos_scene::Method::Exact;
+                    if generation == newest && !refine {
+                        self.settled = Some(generation);
+                    }
+                    if let Some(s) = &mut self.shown {
+                        s.generation = generation;
+                    }
+                    self.status = Status::Idle;
+                }
                 Reply::Failed {
                     generation,
                     message,
@@ -440,6 +485,16 @@ impl App {
                 }
             }
         }
+    }
+
+    /// Whether the script's next command can run now (it does not wait for the worker).
+    fn script_can_run(&self) -> bool {
+        self.script
+            .as_ref()
+            .is_some_and(|s| match s.commands.get(s.next) {
+                Some((_, Command::Wait | Command::Screenshot(_))) | None => self.is_settled(),
+                Some(_) => true,
+            })
     }
 
     /// Whether every picture the last request will bring has arrived.
@@ -486,7 +541,7 @@ impl App {
             refine: self.view.refine && !moving,
         };
         if let Some(last) = &self.sent {
-            if same(last, &request) {
+            if last.same_picture(&request) && last.refine == request.refine {
                 return;
             }
         }
@@ -513,18 +568,25 @@ impl App {
         let n = self.view.surfaces.len();
         for (k, s) in self.view.surfaces.iter_mut().enumerate() {
             ui.horizontal(|ui| {
-                let base = s.color.unwrap_or_else(|| palette_color(k));
-                let mut rgb = base.map(|c| (c * 255.0).round() as u8);
-                if ui.color_edit_button_srgb(&mut rgb).changed() {
-                    s.color = Some(rgb.map(|c| f64::from(c) / 255.0));
+                if let Some(by) = &s.color_by {
+                    // Coloured by a second field (the scene's): its name instead of a colour.
+                    ui.label(format!("by {}", by.field));
+                } else {
+                    let base = s.color.unwrap_or_else(|| palette_color(k));
+                    let mut rgb = base.map(|c| (c * 255.0).round() as u8);
+                    if ui.color_edit_button_srgb(&mut rgb).changed() {
+                        s.color = Some(rgb.map(|c| f64::from(c) / 255.0));
+                    }
                 }
                 let r = ui.add(
                     egui::Slider::new(&mut s.iso, lo..=hi)
                         .text(format!("iso {}", k + 1))
-                        .max_decimals(6),
+                        .max_decimals(6)
+                        // An isovalue beyond the nodal range may still cross the polynomials.
+                        .clamping(egui::SliderClamping::Never),
                 );
                 moving |= r.dragged();
-                if n > 1 && ui.small_button("✕").on_hover_text("remove").clicked() {
+                if n > 1 && ui.small_button("x").on_hover_text("remove this surface").clicked() {
                     remove = Some(k);
                 }
             });
@@ -579,7 +641,11 @@ impl App {
                 g.adapter.name, g.adapter.backend, g.adapter.device_type
             ));
         }
-        ui.label(format!("UI {} fps", self.frames.len()));
+        ui.label(format!(
+            "UI {} fps, {}",
+            self.frames.len(),
+            frame_times(&self.work[self.work.len().saturating_sub(60)..])
+        ));
         if let Some(s) = &self.shown {
             let r = &s.report;
             let ms = |d: Duration| d.as_secs_f64() * 1e3;
@@ -588,8 +654,8 @@ impl App {
                 ms(s.took),
                 1.0 / s.took.as_secs_f64().max(1e-6)
             ));
-            if let Some(l) = self.latency {
-                ui.label(format!("change to picture: {:.0} ms", ms(l)));
+            if let Some((_, l)) = self.latency {
+                ui.label(format!("last change to picture: {:.0} ms", ms(l)));
             }
             ui.label(format!(
                 "phase 1 {:.1} ms, phase 2 {:.1} ms",
@@ -692,7 +758,8 @@ impl App {
     }
 
     /// Writes the window's content to `path` and prints the view's place in it and the
-    /// `ihos render` flags that draw the same view.
+    /// `ihos render` flags that draw the same view (size, isovalues, camera) with the data,
+    /// scene and method options of this run.
     fn screenshot(&self, path: &Path, image: &Image) -> Result<(), String> {
         let buf: Vec<u8> = image.pixels.iter().flatten().copied().collect();
         image::save_buffer(
@@ -717,7 +784,7 @@ impl App {
             .map(|s| format!("--iso {}", s.iso))
             .collect();
         println!(
-            "screenshot {}: {}x{} window, view at {x},{y} {w}x{h}; the same view: ihos render --size {w}x{h} {} --eye {} --target {} --up {} {projection}",
+            "screenshot {}: {}x{} window, view at {x},{y} {w}x{h}; the same view: ihos render with this run's data, scene and method options and --size {w}x{h} {} --eye {} --target {} --up {} {projection}",
             path.display(),
             image.width,
             image.height,
@@ -737,20 +804,21 @@ impl App {
         };
         let ms = |d: Duration| d.as_secs_f64() * 1e3;
         let r = &s.report;
-        let latency = self
-            .latency
-            .map(|l| format!(", change to picture {:.0} ms", ms(l)))
-            .unwrap_or_default();
+        let latency = match self.latency {
+            Some((g, l)) if g == s.generation && s.quality == Quality::Interactive => {
+                format!(", change to picture {:.0} ms", ms(l))
+            }
+            _ => String::new(),
+        };
+        let (quality, samples) = match s.quality {
+            Quality::Interactive => ("interactive", format!("{} samples, ", r.phase1.samples)),
+            Quality::Exact => ("exact", String::new()),
+        };
         format!(
-            "{} picture in {:.0} ms (phase 1 {:.1} ms, phase 2 {:.1} ms), {} samples, {} active cells, {}{latency}",
-            match s.quality {
-                Quality::Interactive => "interactive",
-                Quality::Exact => "exact",
-            },
+            "{quality} picture in {:.0} ms (phase 1 {:.1} ms, phase 2 {:.1} ms), {samples}{} active cells, {}{latency}",
             ms(s.took),
             ms(r.timings.phase1),
             ms(r.timings.phase2),
-            r.phase1.samples,
             r.active_cells,
             if s.counted {
                 "read back and uploaded"
@@ -774,7 +842,10 @@ impl App {
                 Command::Refine(on) => self.view.refine = *on,
                 Command::Wait if settled => {}
                 Command::Wait | Command::Screenshot(_) => return false,
-                Command::Quit => return true,
+                Command::Quit => {
+                    eprintln!("{}:{line}: quit; {}", s.path.display(), ui_numbers(&self.work));
+                    return true;
+                }
             }
             match command {
                 Command::Wait => eprintln!("{}:{line}: wait: done; {summary}", s.path.display()),
@@ -787,19 +858,11 @@ impl App {
             }
         }
         // The end of the script quits, once its last work is done.
+        if settled {
+            eprintln!("{}: done; {}", s.path.display(), ui_numbers(&self.work));
+        }
         settled
     }
-}
-
-/// Whether two requests ask for the same picture.
-fn same(a: &Request, b: &Request) -> bool {
-    a.scene == b.scene
-        && a.isos == b.isos
-        && a.params == b.params
-        && a.camera == b.camera
-        && a.size == b.size
-        && a.depth == b.depth
-        && a.refine == b.refine
 }
 
 /// An egui rectangle (points) as window pixels, within the window.
@@ -812,6 +875,29 @@ fn pixel_rect(r: egui::Rect, ppp: f32, (w, h): (u32, u32)) -> Rect {
     let x1 = ((r.max.x * ppp).round() as u32).clamp(x0 + 1, w);
     let y1 = ((r.max.y * ppp).round() as u32).clamp(y0 + 1, h);
     [x0, y0, x1 - x0, y1 - y0]
+}
+
+/// The median and slowest of frame times, in words.
+fn frame_times(work: &[Duration]) -> String {
+    let mut sorted = work.to_vec();
+    sorted.sort();
+    match (sorted.get(sorted.len() / 2), sorted.last()) {
+        (Some(m), Some(x)) => format!(
+            "frame {:.1} ms (slowest {:.1} ms)",
+            m.as_secs_f64() * 1e3,
+            x.as_secs_f64() * 1e3
+        ),
+        _ => "no frame yet".into(),
+    }
+}
+
+/// The window's numbers for a script's log.
+fn ui_numbers(work: &[Duration]) -> String {
+    format!(
+        "the window drew {} frames, {} (its own work: panels, picture, present; renders run apart)",
+        work.len(),
+        frame_times(work)
+    )
 }
 
 /// The method's name in the panel.

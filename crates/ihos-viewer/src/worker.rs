@@ -45,6 +45,18 @@ pub struct Request {
     pub refine: bool,
 }
 
+impl Request {
+    /// Whether `other` asks for the same picture (whatever the generations and refinement).
+    pub fn same_picture(&self, other: &Request) -> bool {
+        self.scene == other.scene
+            && self.isos == other.isos
+            && self.params == other.params
+            && self.camera == other.camera
+            && self.size == other.size
+            && self.depth == other.depth
+    }
+}
+
 /// Which renderer drew a picture.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Quality {
@@ -100,10 +112,16 @@ pub enum Reply {
         quality: Quality,
         /// The picture.
         picture: Picture,
-        /// Phase 1 and 2's counts and times.
-        report: RenderReport,
+        /// Phase 1 and 2's counts and times (boxed: replies of other kinds are small).
+        report: Box<RenderReport>,
         /// Wall time of the whole render, effects included.
         took: Duration,
+    },
+    /// A request whose interactive picture is the last one sent (it changed only whether to
+    /// refine): that picture stands for it.
+    Unchanged {
+        /// The request's generation.
+        generation: u64,
     },
     /// Progress of long work of a request.
     Progress {
@@ -275,27 +293,40 @@ impl<B: Backend> Thread<B> {
     /// Serves requests until the UI hangs up.
     fn run(mut self) {
         let mut next: Option<Request> = None;
+        // The last request whose interactive picture was sent.
+        let mut drawn: Option<Request> = None;
         loop {
             let Some(first) = next.take().or_else(|| self.inbox.recv().ok()) else {
                 return;
             };
             // The newest request waiting wins; the others are dropped unrendered.
             let request = self.inbox.try_iter().last().unwrap_or(first);
-            self.render(&request, Quality::Interactive);
+            if drawn.as_ref().is_some_and(|d| d.same_picture(&request)) {
+                self.link.send(Reply::Unchanged {
+                    generation: request.generation,
+                });
+            } else if self.render(&request, Quality::Interactive) {
+                drawn = Some(request.clone());
+            } else {
+                drawn = None;
+            }
             if !request.refine || self.method == Method::Exact {
                 continue;
             }
             match self.inbox.recv_timeout(REFINE_DELAY) {
                 Ok(newer) => next = Some(newer),
-                Err(RecvTimeoutError::Timeout) => self.render(&request, Quality::Exact),
+                Err(RecvTimeoutError::Timeout) => {
+                    self.render(&request, Quality::Exact);
+                }
                 Err(RecvTimeoutError::Disconnected) => return,
             }
         }
     }
 
     /// Renders `request` with the interactive method or the exact renderer and sends the
-    /// picture (nothing when a newer request cancelled the refinement).
-    fn render(&mut self, request: &Request, quality: Quality) {
+    /// picture (nothing when a newer request cancelled the refinement); returns whether a
+    /// picture was sent.
+    fn render(&mut self, request: &Request, quality: Quality) -> bool {
         let t = Instant::now();
         let progress = Reporter {
             link: &self.link,
@@ -353,16 +384,18 @@ impl<B: Backend> Thread<B> {
                 generation: request.generation,
                 quality,
                 picture,
-                report,
+                report: Box::new(report),
                 took: t.elapsed(),
             },
-            Err(_) if progress.cancelled() => return,
+            Err(_) if progress.cancelled() => return false,
             Err(message) => Reply::Failed {
                 generation: request.generation,
                 message,
             },
         };
+        let sent = matches!(reply, Reply::Frame { .. });
         self.link.send(reply);
+        sent
     }
 }
 
