@@ -586,7 +586,12 @@ impl App {
                         .clamping(egui::SliderClamping::Never),
                 );
                 moving |= r.dragged();
-                if n > 1 && ui.small_button("x").on_hover_text("remove this surface").clicked() {
+                if n > 1
+                    && ui
+                        .small_button("x")
+                        .on_hover_text("remove this surface")
+                        .clicked()
+                {
                     remove = Some(k);
                 }
             });
@@ -843,7 +848,11 @@ impl App {
                 Command::Wait if settled => {}
                 Command::Wait | Command::Screenshot(_) => return false,
                 Command::Quit => {
-                    eprintln!("{}:{line}: quit; {}", s.path.display(), ui_numbers(&self.work));
+                    eprintln!(
+                        "{}:{line}: quit; {}",
+                        s.path.display(),
+                        ui_numbers(&self.work)
+                    );
                     return true;
                 }
             }
