@@ -76,7 +76,7 @@ pub struct Settings {
     /// the README's "Scenes"). The flags given override it.
     #[arg(long)]
     scene: Option<PathBuf>,
-    /// Image size, WIDTHxHEIGHT (default 512x512, or the scene's).
+    /// Image size, WIDTHxHEIGHT (default: the scene's, else 512x512 for render, 960x720 for view).
     #[arg(long)]
     size: Option<String>,
     /// The method (default ihos).
@@ -446,8 +446,9 @@ pub struct Resolved {
     pub camera: Camera,
 }
 
-/// Checks the settings, reads the scene, loads and prepares the data (with spinners).
-pub fn resolve(args: &Settings) -> Result<Resolved, String> {
+/// Checks the settings, reads the scene, loads and prepares the data (with spinners);
+/// `size` is the picture size when neither `--size` nor the scene gives one.
+pub fn resolve(args: &Settings, size: (u32, u32)) -> Result<Resolved, String> {
     if !(1..=ihos_cpu::linear::MAX_SUBDIV).contains(&args.subdiv) {
         return Err(format!(
             "--subdiv {}: expected 1..={} sub-cells a side",
@@ -461,7 +462,7 @@ pub fn resolve(args: &Settings) -> Result<Resolved, String> {
     let scene = scene(args)?;
     let size = match &args.size {
         Some(s) => parse_size(s)?,
-        None => scene.size.unwrap_or((512, 512)),
+        None => scene.size.unwrap_or(size),
     };
     let params = params(args, &scene)?;
     let method = args
@@ -509,7 +510,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         depth,
         data,
         camera,
-    } = resolve(&args.settings)?;
+    } = resolve(&args.settings, (512, 512))?;
     let out = args
         .out
         .clone()

@@ -8,6 +8,9 @@ use ihos_viewer::script::Script;
 
 use crate::render::{BackendChoice, Method, Resolved, Settings};
 
+/// The view's size without `--size` or a scene's `[image] size` (the window adds the panel).
+const VIEW_SIZE: (u32, u32) = (960, 720);
+
 /// Arguments of `ihos view`.
 #[derive(clap::Args)]
 pub struct ViewArgs {
@@ -38,7 +41,7 @@ pub fn run(args: ViewArgs) -> Result<(), String> {
         depth,
         data,
         camera,
-    } = crate::render::resolve(&args.settings)?;
+    } = crate::render::resolve(&args.settings, VIEW_SIZE)?;
     let method = match method {
         Method::Ihos => PlanMethod::Ihos { gpu: false },
         Method::Exact => PlanMethod::Exact,

@@ -9,6 +9,8 @@
 //! - [`gfx`]: the window's wgpu device and surface; the picture drawn pixel for pixel into
 //!   the view's viewport, egui over it; screenshots read back.
 //! - [`orbit`]: the orbiting camera; [`script`]: `--script` files for tests and demos.
+//! - the window itself ([`run`]): winit's event loop, the side panel, the mouse and keys and
+//!   the help overlay ([`CONTROLS`]), and the script driver.
 //!
 //! # Backends
 //! The window's adapter is the best that can present to it (a hardware GPU, else a software
@@ -34,7 +36,8 @@ use std::sync::Arc;
 use ihos_core::{Camera, DepthMode, Params, PreparedDataset};
 use ihos_scene::{Method, Scene};
 
-pub use app::{CONTROLS, run};
+pub use app::panel::CONTROLS;
+pub use app::run;
 
 /// Where iHOS renders.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
