@@ -32,17 +32,8 @@ pub fn run(args: ViewArgs) -> Result<(), String> {
         Some(path) => Some((path.clone(), Script::read(path)?)),
         None => None,
     };
-    let Resolved {
-        scene,
-        size,
-        params,
-        method,
-        backend,
-        depth,
-        data,
-        camera,
-    } = crate::render::resolve(&args.settings, VIEW_SIZE)?;
-    let method = match method {
+    let r: Resolved = crate::render::resolve(&args.settings, VIEW_SIZE)?;
+    let method = match r.method {
         Method::Ihos => PlanMethod::Ihos { gpu: false },
         Method::Exact => PlanMethod::Exact,
         Method::Certified => PlanMethod::Certified,
@@ -54,19 +45,19 @@ pub fn run(args: ViewArgs) -> Result<(), String> {
         }
     };
     // The plan's checks (translucency by the certified method, …) before the window opens.
-    ihos_scene::Plan::new(&scene, method, size)?;
-    if backend == BackendChoice::Gpu && method != (PlanMethod::Ihos { gpu: false }) {
+    ihos_scene::Plan::new(&r.scene, method, r.size)?;
+    if r.backend == BackendChoice::Gpu && method != (PlanMethod::Ihos { gpu: false }) {
         return Err("--backend gpu: only the iHOS method runs on the GPU".into());
     }
     ihos_viewer::run(ihos_viewer::Config {
-        scene,
-        data,
-        camera,
-        params,
-        depth,
-        size,
+        scene: r.scene,
+        data: r.data,
+        camera: r.camera,
+        params: r.params,
+        depth: r.depth,
+        size: r.size,
         method,
-        backend: match backend {
+        backend: match r.backend {
             BackendChoice::Auto => ihos_viewer::BackendChoice::Auto,
             BackendChoice::Cpu => ihos_viewer::BackendChoice::Cpu,
             BackendChoice::Gpu => ihos_viewer::BackendChoice::Gpu,
