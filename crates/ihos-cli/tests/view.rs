@@ -202,7 +202,15 @@ fn on_the_gpu_the_view_is_drawn_on_the_windows_device_as_ihos_render_draws_it() 
         ),
     )
     .unwrap();
-    let args = ["--builtin", "tangle", "--size", "96x72", "--backend", "gpu"];
+    // A surface colour: the device shades it (as the host would, to 8-bit rounding).
+    let scene = dir.join("blue.toml");
+    std::fs::write(
+        &scene,
+        "[data]\nbuiltin = \"tangle\"\n[[surface]]\niso = 0.3\ncolor = [0.2, 0.6, 0.9]\n",
+    )
+    .unwrap();
+    let scene = scene.display().to_string();
+    let args = ["--scene", &scene, "--size", "96x72", "--backend", "gpu"];
     let (ok, out, err) = run(view(&args, &script));
     assert!(ok, "ihos view failed:\n{out}\n{err}");
     // The GPU backend drew the picture into a texture on the window's device (the embedding
@@ -211,9 +219,17 @@ fn on_the_gpu_the_view_is_drawn_on_the_windows_device_as_ihos_render_draws_it() 
     assert!(err.contains("drawn on the window's device"), "{err}");
     let shots = shots(&out);
     assert_eq!(shots.len(), 1, "{out}");
-    let reference = render(&shots[0], &dir, "ref.png", &["--backend", "gpu"]);
+    let reference = render(
+        &shots[0],
+        &dir,
+        "ref.png",
+        &["--scene", &scene, "--backend", "gpu"],
+    );
     let n = differing(&crop(&shots[0]), &reference);
     assert!(n == 0, "{n} pixels differ from ihos render --backend gpu");
+    // And it is the colour asked for, not the palette's.
+    let blue = crop(&shots[0]).iter().filter(|p| p[2] > p[0] + 60).count();
+    assert!(blue > 200, "{blue} blue pixels");
     std::fs::remove_dir_all(&dir).ok();
 }
 

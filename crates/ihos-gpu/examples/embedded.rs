@@ -278,6 +278,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         size,
         viewport: None,
         clip_from_world: None,
+        colors: &[],
     };
     let mut encoder = device.create_command_encoder(&Default::default());
     ihos.render_into(

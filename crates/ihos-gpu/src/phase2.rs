@@ -37,6 +37,11 @@ pub struct EmbedTarget<'a> {
     /// describe `camera`'s view of the viewport (the rays come from the camera); `None` for
     /// [`crate::GpuRenderer::clip_from_world`].
     pub clip_from_world: Option<[[f32; 4]; 4]>,
+    /// The surfaces' colours (RGB in `[0, 1]`, encoded as the target stores them), one per
+    /// isovalue in order, shaded as the headless frame shades the palette; surfaces past the
+    /// list keep the palette's colour of their index. At most
+    /// [`ihos_core::shade::PALETTE_LEN`] (the palette repeats past it).
+    pub colors: &'a [[f64; 3]],
 }
 
 /// What a headless phase-2 pass drew.
@@ -153,7 +158,8 @@ fn normalised_clip(data: &GpuDataset, world: &[[f32; 4]; 4]) -> [[f32; 4]; 4] {
 }
 
 /// The view uniform of one frame: `viewport` is `[x, y, width, height]` in target pixels,
-/// `clip` the normalised-world → clip matrix (column-major) or `None` for ihos's own.
+/// `clip` the normalised-world → clip matrix (column-major) or `None` for ihos's own,
+/// `colors` the surfaces' colours replacing the palette's first ones.
 fn view_data(
     data: &GpuDataset,
     surfaces: &GpuSurfaces,
@@ -161,6 +167,7 @@ fn view_data(
     viewport: [u32; 4],
     clip: Option<[[f32; 4]; 4]>,
     params: &Params,
+    colors: &[[f64; 3]],
 ) -> ViewData {
     let [_, _, width, height] = viewport;
     let aspect = f64::from(width) / f64::from(height);
@@ -204,7 +211,10 @@ fn view_data(
         n_n2: params.n_n2,
         clip_count: params.clip.planes().len() as u32,
         pad: 0,
-        palette: PALETTE.map(|c| [c[0] as f32, c[1] as f32, c[2] as f32, 1.0]),
+        palette: std::array::from_fn(|k| {
+            let c = colors.get(k).unwrap_or(&PALETTE[k]);
+            [c[0] as f32, c[1] as f32, c[2] as f32, 1.0]
+        }),
         planes,
     }
 }
@@ -434,7 +444,15 @@ pub(crate) fn render(
     let mut frame =
         Frame::new(width, height, BACKGROUND).map_err(|e| GpuError::TooLarge(e.to_string()))?;
     let ctx = core.context().clone();
-    let view = view_data(data, surfaces, camera, [0, 0, width, height], None, params);
+    let view = view_data(
+        data,
+        surfaces,
+        camera,
+        [0, 0, width, height],
+        None,
+        params,
+        &[],
+    );
     let targets = core.frame_targets(size)?;
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     let draws = prepare(core, &mut encoder, data, surfaces, camera, &view)?;
@@ -559,7 +577,22 @@ pub(crate) fn render_into(
         )));
     }
     let clip = target.clip_from_world.map(|m| normalised_clip(data, &m));
-    let view = view_data(data, surfaces, camera, viewport, clip, params);
+    if target.colors.len() > PALETTE.len() {
+        return Err(GpuError::TooLarge(format!(
+            "{} surface colours: the embedded pass holds at most {}",
+            target.colors.len(),
+            PALETTE.len()
+        )));
+    }
+    let view = view_data(
+        data,
+        surfaces,
+        camera,
+        viewport,
+        clip,
+        params,
+        target.colors,
+    );
     let draws = prepare(core, encoder, data, surfaces, camera, &view)?;
     let mut pass = begin_pass(
         encoder,

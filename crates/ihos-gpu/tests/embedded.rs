@@ -40,34 +40,56 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
     let clip = r.clip_from_world(&data, &surfaces, &camera, 1.0);
     let bounds = ds.bounds();
     let z = 0.5 * (bounds[0][2] + bounds[1][2]);
-    let mut draw_in = |floor, size: (u32, u32), viewport, clip_from_world| {
-        let scene = embedded::draw_scene(&device, &queue, size, background, floor);
-        let (color, depth) = (
-            scene.color.create_view(&Default::default()),
-            scene.depth.create_view(&Default::default()),
-        );
-        let target = EmbedTarget {
-            color: &color,
-            color_format: embedded::COLOR,
-            depth: &depth,
-            depth_format: embedded::DEPTH,
-            size,
-            viewport,
-            clip_from_world,
+    let mut draw_with =
+        |floor, size: (u32, u32), viewport, clip_from_world, colors: &[[f64; 3]]| {
+            let scene = embedded::draw_scene(&device, &queue, size, background, floor);
+            let (color, depth) = (
+                scene.color.create_view(&Default::default()),
+                scene.depth.create_view(&Default::default()),
+            );
+            let target = EmbedTarget {
+                color: &color,
+                color_format: embedded::COLOR,
+                depth: &depth,
+                depth_format: embedded::DEPTH,
+                size,
+                viewport,
+                clip_from_world,
+                colors,
+            };
+            let mut encoder = device.create_command_encoder(&Default::default());
+            r.render_into(
+                &mut encoder,
+                &target,
+                &data,
+                &surfaces,
+                &camera,
+                &params,
+                DepthMode::Exact,
+            )
+            .unwrap();
+            queue.submit([encoder.finish()]);
+            embedded::read_color(&device, &queue, &scene.color)
         };
-        let mut encoder = device.create_command_encoder(&Default::default());
-        r.render_into(
-            &mut encoder,
-            &target,
-            &data,
-            &surfaces,
-            &camera,
-            &params,
-            DepthMode::Exact,
-        )
-        .unwrap();
-        queue.submit([encoder.finish()]);
-        embedded::read_color(&device, &queue, &scene.color)
+    // The caller's surface colours: each hit shaded as the core shades that colour (to 8-bit
+    // rounding of f32 against f64), the rest untouched.
+    let blue = [0.2, 0.6, 0.9];
+    let coloured = draw_with(None, (N, N), None, None, &[blue]);
+    for (i, (&got, &plain)) in coloured.iter().zip(&frame.color).enumerate() {
+        let (x, y) = (i as u32 % N, i as u32 / N);
+        if !frame.hit(i) {
+            assert_eq!(got, plain, "pixel ({x}, {y}) without a hit");
+            continue;
+        }
+        let n = frame.normal[i].map(f64::from);
+        let want = ihos_core::shade::shade(blue, n, camera.ray(x, y, N, N).dir);
+        assert!(
+            (0..3).all(|c| got[c].abs_diff(want[c]) <= 1),
+            "pixel ({x}, {y}): {got:?}, shaded blue {want:?}"
+        );
+    }
+    let mut draw_in = |floor, size, viewport, clip_from_world| {
+        draw_with(floor, size, viewport, clip_from_world, &[])
     };
     let mut draw = |floor| draw_in(floor, (N, N), None, None);
     // Over an empty scene: the headless frame's colours, pixel for pixel.

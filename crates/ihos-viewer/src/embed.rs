@@ -1,12 +1,15 @@
 //! [`Embedded`]: the GPU backend's interactive pictures drawn on the window's device through
 //! its embedding API ([`ihos_gpu::GpuRenderer::render_into`]) into a texture that the window
-//! shows as it is — no read-back, no upload. Used for scenes whose plan is phases 1 and 2 (and
-//! a background colour) alone; scenes with host-side effects (surface colours, lights,
-//! shadows, translucency, overlays) go through the scene renderer's read-back frame instead.
+//! shows as it is — no read-back, no upload. Used for scenes whose plan is phases 1 and 2, a
+//! background colour and surface colours (which the device shades as the host would) alone;
+//! scenes with other host-side effects (lights, shadows, colour by a field, translucency,
+//! overlays) go through the scene renderer's read-back frame instead.
 
+use ihos_core::shade::{PALETTE_LEN, palette_color};
 use ihos_core::{Phase2Stats, Progress, RenderReport, RenderSession};
 use ihos_gpu::{EmbedTarget, GpuError, GpuRenderer};
-use ihos_scene::{Method, PassKind, Plan};
+use ihos_scene::plan::lights_of;
+use ihos_scene::{Light, Method, PassKind, Plan, Scene};
 
 use crate::worker::{DeviceDraw, Picture, Request};
 
@@ -64,15 +67,9 @@ impl DeviceDraw<GpuRenderer> for Embedded {
         progress: &dyn Progress,
     ) -> Result<Option<(Picture, RenderReport)>, String> {
         let plan = Plan::new(&request.scene, Method::Ihos { gpu: true }, request.size)?;
-        let plain = plan.passes.iter().all(|p| {
-            matches!(
-                p.kind,
-                PassKind::Phase1 | PassKind::Phase2 | PassKind::Background
-            )
-        });
-        if !plain {
+        let Some(colors) = device_colors(&request.scene, &plan) else {
             return Ok(None);
-        }
+        };
         let ctx = session.backend().context().clone();
         let (color, depth) = self.targets(&ctx.device, request.size);
         let background = request
@@ -102,6 +99,7 @@ impl DeviceDraw<GpuRenderer> for Embedded {
                             size: request.size,
                             viewport: None,
                             clip_from_world: None,
+                            colors: &colors,
                         },
                         data,
                         surfaces,
@@ -120,6 +118,36 @@ impl DeviceDraw<GpuRenderer> for Embedded {
             .map_err(|e| e.to_string())?;
         Ok(Some((Picture::Texture(color), report)))
     }
+}
+
+/// The surface colours of `scene` when the device can draw its `plan` alone: passes of phases
+/// 1 and 2, the background, and shading that only gives surfaces their colours (the default
+/// headlight, opaque, no field colouring, no shadows, at most as many surfaces as the
+/// device's palette holds); `None` where a host-side effect is needed.
+pub fn device_colors(scene: &Scene, plan: &Plan) -> Option<Vec<[f64; 3]>> {
+    let passes = plan.passes.iter().all(|p| {
+        matches!(
+            p.kind,
+            PassKind::Phase1 | PassKind::Phase2 | PassKind::Background | PassKind::Shading
+        )
+    });
+    let only_colours = plan.count(PassKind::Shading) == 0
+        || (lights_of(scene) == [Light::Headlight { intensity: 1.0 }]
+            && !scene.effects.shadows
+            && scene.surfaces.len() <= PALETTE_LEN
+            && scene
+                .surfaces
+                .iter()
+                .all(|s| s.color_by.is_none() && s.opacity >= 1.0));
+    (passes && only_colours).then(|| {
+        scene
+            .surfaces
+            .iter()
+            .enumerate()
+            .take(PALETTE_LEN)
+            .map(|(k, s)| s.color.unwrap_or_else(|| palette_color(k)))
+            .collect()
+    })
 }
 
 /// Clears the picture to the background and its depth to the far plane.
@@ -150,4 +178,62 @@ fn clear(
         }),
         ..Default::default()
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use ihos_scene::Surface;
+
+    use super::*;
+
+    fn colors(scene: &Scene) -> Option<Vec<[f64; 3]>> {
+        let plan = Plan::new(scene, Method::Ihos { gpu: true }, (64, 64)).unwrap();
+        device_colors(scene, &plan)
+    }
+
+    #[test]
+    fn the_device_draws_plain_and_coloured_scenes_and_nothing_that_needs_the_host() {
+        let two = Scene {
+            surfaces: vec![Surface::plain(0.1), Surface::plain(0.2)],
+            ..Scene::default()
+        };
+        assert_eq!(colors(&two), Some(vec![palette_color(0), palette_color(1)]));
+        let mut coloured = two.clone();
+        coloured.surfaces[1].color = Some([0.1, 0.2, 0.3]);
+        coloured.background = Some([1.0, 1.0, 1.0]);
+        assert_eq!(
+            colors(&coloured),
+            Some(vec![palette_color(0), [0.1, 0.2, 0.3]])
+        );
+        let host = [
+            Scene {
+                lights: vec![Light::Headlight { intensity: 0.5 }],
+                ..coloured.clone()
+            },
+            Scene {
+                surfaces: vec![Surface {
+                    opacity: 0.5,
+                    ..Surface::plain(0.1)
+                }],
+                ..coloured.clone()
+            },
+            {
+                let mut s = coloured.clone();
+                s.effects.outline = true;
+                s
+            },
+            Scene {
+                surfaces: (0..=PALETTE_LEN)
+                    .map(|k| Surface {
+                        color: Some([0.5; 3]),
+                        ..Surface::plain(k as f64)
+                    })
+                    .collect(),
+                ..Scene::default()
+            },
+        ];
+        for scene in &host {
+            assert_eq!(colors(scene), None, "{scene:?}");
+        }
+    }
 }

@@ -170,9 +170,9 @@ impl Worker {
         Self::spawn(backend, method, None, data, wake)
     }
 
-    /// Starts the render thread on the GPU backend, drawing plain scenes' pictures through its
-    /// embedding API into textures on `renderer`'s device ([`crate::embed`]), which must be the
-    /// window's.
+    /// Starts the render thread on the GPU backend, drawing the pictures of scenes without
+    /// host-side effects (surface colours aside) through its embedding API into textures on
+    /// `renderer`'s device ([`crate::embed`]), which must be the window's.
     ///
     /// # Errors
     /// When the device cannot hold the data.
