@@ -419,6 +419,8 @@ impl App {
             return;
         };
         let newest = self.sent.as_ref().map_or(0, |r| r.generation);
+        // Whether the newest request's last picture is its refinement.
+        let refine = self.sent.as_ref().is_some_and(|r| r.refine);
         for reply in worker.replies() {
             match reply {
                 Reply::Frame {
@@ -441,8 +443,6 @@ impl App {
                             self.latency = Some((g, t.elapsed()));
                         }
                     }
-                    let refine = self.sent.as_ref().is_some_and(|r| r.refine)
-                        && self.config.method != ihos_scene::Method::Exact;
                     if generation == newest && (quality == Quality::Exact || !refine) {
                         self.settled = Some(generation);
                     }
@@ -464,8 +464,6 @@ impl App {
                 }
                 Reply::Progress { .. } => {}
                 Reply::Unchanged { generation } => {
-                    let refine = self.sent.as_ref().is_some_and(|r| r.refine)
-                        && self.config.method != ihos_scene::Method::Exact;
                     if generation == newest && !refine {
                         self.settled = Some(generation);
                     }
@@ -538,7 +536,8 @@ impl App {
             camera: self.view.orbit.camera(),
             size,
             depth: self.view.depth,
-            refine: self.view.refine && !moving,
+            // The exact method's picture is already the refined one.
+            refine: self.view.refine && !moving && self.config.method != ihos_scene::Method::Exact,
         };
         if let Some(last) = &self.sent {
             if last.same_picture(&request) && last.refine == request.refine {

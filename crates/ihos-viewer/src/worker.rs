@@ -41,7 +41,8 @@ pub struct Request {
     pub size: (u32, u32),
     /// Phase 2's depth mode.
     pub depth: DepthMode,
-    /// Refine with the exact renderer once the view stays unchanged.
+    /// Refine with the exact renderer once the view stays unchanged (the UI asks only when
+    /// the interactive method is not the exact renderer itself).
     pub refine: bool,
 }
 
@@ -310,7 +311,7 @@ impl<B: Backend> Thread<B> {
             } else {
                 drawn = None;
             }
-            if !request.refine || self.method == Method::Exact {
+            if !request.refine {
                 continue;
             }
             match self.inbox.recv_timeout(REFINE_DELAY) {
