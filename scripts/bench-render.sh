@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The rendering benchmark: `ihos render` on the CPU backend at 1024² for the built-ins tangle,
-# dg-flow and large and the PyFR file, per phase, with its accuracy against the exact renderer
+# dg-flow and large and the PyFR file, per phase, with the quads drawn, the fragments and
+# refinements per hit pixel, and the accuracy against the exact renderer
 # (whose time is the last column). With OLD=path/to/an/older/ihos, the older binary runs each
 # scene too, on the line above: old and new side by side in one run.
 #
@@ -35,8 +36,8 @@ seconds() {
 # The median of the numbers on stdin.
 median() { sort -g | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }'; }
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $SIZE"
-printf '| scene | build | phase 1 | phase 2 | fragments / hit pixel | refined / hit pixel | holes | false hits | exact renderer |\n'
-printf '|---|---|---|---|---|---|---|---|---|\n'
+printf '| scene | build | phase 1 | phase 2 | quads | fragments / hit pixel | refined / hit pixel | holes | false hits | exact renderer |\n'
+printf '|---|---|---|---|---|---|---|---|---|---|\n'
 for scene in "${scenes[@]}"; do
     name=${scene%%|*}
     read -r -a args <<< "${scene#*|}"
@@ -53,12 +54,15 @@ for scene in "${scenes[@]}"; do
         done
         hits=$(grep -o '[0-9]* pixels hit' "$out/log" | head -1 | cut -d' ' -f1)
         frags=$(grep -o '[0-9]* fragments' "$out/log" | head -1 | cut -d' ' -f1)
+        # Quads drawn (older builds did not print them: every sample was drawn).
+        quads=$(grep -o '[0-9]* quads' "$out/log" | head -1 | cut -d' ' -f1 || true)
+        [ -n "$quads" ] || quads=$(grep -o '[0-9]* samples' "$out/log" | head -1 | cut -d' ' -f1)
         refined=$(grep -o '[0-9]* refined' "$out/log" | head -1 | cut -d' ' -f1 || true)
         holes=$(grep -o 'holes [0-9.]*%' "$out/log" | cut -d' ' -f2)
         false_hits=$(grep -o 'false hits [0-9.]*%' "$out/log" | cut -d' ' -f3)
         per() { [ -n "$1" ] && awk -v a="$1" -v b="$hits" 'BEGIN { printf "%.1f", a / b }' || echo "—"; }
-        printf '| %s | %s | %.3f s | %.3f s | %s | %s | %s | %s | %.3f s |\n' "$name" "$build" \
-            "$(median < "$out/p1")" "$(median < "$out/p2")" "$(per "$frags")" "$(per "$refined")" \
+        printf '| %s | %s | %.3f s | %.3f s | %s | %s | %s | %s | %s | %.3f s |\n' "$name" "$build" \
+            "$(median < "$out/p1")" "$(median < "$out/p2")" "$quads" "$(per "$frags")" "$(per "$refined")" \
             "$holes" "$false_hits" "$(median < "$out/ex")"
     done
 done

@@ -381,8 +381,8 @@ fn summary(method: Method, r: &RenderReport, size: (u32, u32), gpu: bool) -> Str
                 })
                 .unwrap_or_default();
             format!(
-                "{} seeds, {} samples, {upload}phase 1 {:.2?}, phase 2 {:.2?} ({w}x{h}, {fragments}{hits} pixels hit)",
-                r.phase1.seeds, r.phase1.samples, t.phase1, t.phase2
+                "{} seeds, {} samples, {upload}phase 1 {:.2?}, phase 2 {:.2?} ({w}x{h}, {} quads, {fragments}{hits} pixels hit)",
+                r.phase1.seeds, r.phase1.samples, t.phase1, t.phase2, r.phase2.quads
             )
         }
     }

@@ -85,7 +85,7 @@ pub fn separation(cell: &Cell, levels: &[f64], params: &Params, tol: f64, a_min:
     for &level in levels {
         let landed: Vec<Option<[f64; 3]>> = points
             .iter()
-            .map(|&(_, p)| project(cell, level, p, h, params, tol))
+            .map(|&(_, p)| project(cell, level, p, h, params, tol, f64::INFINITY))
             .collect();
         for (n, &(i, _)) in points.iter().enumerate() {
             let Some(x) = landed[n] else { continue };

@@ -18,7 +18,8 @@ enum Step {
 
 /// One damped gradient-Newton step towards `f = iso` (Eq. 2 scaled by `damping`), at most
 /// `max_len` long in local units, or none where `|f − iso| ≤ stop`; `None` at a critical point
-/// (no direction to move in).
+/// (no direction to move in) and where the full Newton step `|f − iso|/|∇f|` is longer than
+/// `reach`.
 fn gradient_step(
     cell: &Cell,
     iso: f64,
@@ -26,13 +27,14 @@ fn gradient_step(
     damping: f64,
     max_len: f64,
     stop: f64,
+    reach: f64,
 ) -> Option<Step> {
     let (v, g) = cell.poly.value_grad(p);
     if (v - iso).abs() <= stop {
         return Some(Step::Arrived);
     }
     let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
-    if g2.is_nan() || g2 <= 0.0 || g2.is_infinite() {
+    if g2.is_nan() || g2 <= 0.0 || g2.is_infinite() || (v - iso).abs() > reach * g2.sqrt() {
         return None;
     }
     let mut s = -(v - iso) / g2 * damping;
@@ -48,7 +50,9 @@ fn gradient_step(
 /// (a seed stops integrating once within `tol` of the isovalue: work that stops when done), then
 /// up to `n_N1` directional Newton steps of at most [`PROJECTION_MAX_STEP`] spacings, accepted
 /// once `|f − iso| ≤ tol`. `None` when it leaves the cell, meets a critical point or does not
-/// converge.
+/// converge, and — where `reach` is finite — when the seed's first Newton step
+/// (`|f − iso|/|∇f|`, the distance to the surface to first order) is longer than `reach` local
+/// units: a seed that far off only lands where nearer ones do.
 pub fn project(
     cell: &Cell,
     iso: f64,
@@ -56,17 +60,27 @@ pub fn project(
     h: f64,
     params: &Params,
     tol: f64,
+    reach: f64,
 ) -> Option<[f64; 3]> {
     let mut p = seed;
     let damping = integration_damping(params.n_i);
-    for _ in 0..params.n_i {
-        match gradient_step(cell, iso, p, damping, INTEGRATION_MAX_STEP * h, tol)? {
+    for i in 0..params.n_i {
+        let reach = if i == 0 { reach } else { f64::INFINITY };
+        match gradient_step(cell, iso, p, damping, INTEGRATION_MAX_STEP * h, tol, reach)? {
             Step::To(next) => p = next,
             Step::Arrived => break, // done: on to the projection, which accepts it at once
         }
     }
     for _ in 0..params.n_n1 {
-        let Step::To(next) = gradient_step(cell, iso, p, 1.0, PROJECTION_MAX_STEP * h, -1.0)?
+        let Step::To(next) = gradient_step(
+            cell,
+            iso,
+            p,
+            1.0,
+            PROJECTION_MAX_STEP * h,
+            -1.0,
+            f64::INFINITY,
+        )?
         else {
             unreachable!("no stop below 0");
         };

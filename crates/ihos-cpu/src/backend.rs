@@ -45,12 +45,15 @@ fn drawn(frame: Frame, quads: u64, pass: Option<crate::phase2::Stats>) -> (Frame
     )
 }
 
-/// Phase 1's samples on the CPU, tagged with their dataset.
+/// Phase 1's samples on the CPU, tagged with their dataset: thinned to the quads phase 2
+/// draws ([`crate::thinning`]).
 #[derive(Clone, Debug)]
 pub struct CpuSurfaces {
     dataset: DatasetId,
     isos: Isovalues,
-    /// The samples.
+    /// How many samples phase 1 projected onto the surfaces (before thinning).
+    projected: usize,
+    /// The samples phase 2 draws.
     pub samples: Samples,
 }
 
@@ -79,10 +82,12 @@ impl Backend for CpuBackend {
         params: &Params,
         progress: &dyn Progress,
     ) -> Result<CpuSurfaces, CpuError> {
+        let (samples, projected) = crate::phase1::run_thinned(data, isos, params, progress);
         Ok(CpuSurfaces {
             dataset: data.id(),
             isos: isos.clone(),
-            samples: crate::phase1::run(data, isos, params, progress),
+            projected,
+            samples,
         })
     }
 
@@ -90,7 +95,7 @@ impl Backend for CpuBackend {
         Ok(Phase1Stats {
             pairs: s.samples.pairs,
             seeds: s.samples.seeds,
-            samples: s.samples.samples.len(),
+            samples: s.projected,
         })
     }
 

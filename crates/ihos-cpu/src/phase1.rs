@@ -9,16 +9,55 @@ use ihos_core::vec3::normalize;
 use ihos_core::{Isovalues, Params, PreparedDataset, Progress, Sample, Samples, seed_grid};
 use rayon::prelude::*;
 
+/// How far from an isovalue, in seed spacings and to first order (`|f − iso|/|∇f|` at the
+/// seed), [`run_thinned`] still projects a seed at `s_q ≥ 1.5`; `SEED_REACH · (1.5/s_q)²`
+/// below (the sample density small quads need grows as `1/s_q²`; below `s_q ≈ 0.5` the reach
+/// exceeds the cell and every seed is projected). Every point of a surface has a seed within `√3/2`
+/// spacings, and a seed farther off lands where nearer ones do (the lattice's `k` seeds along a
+/// gradient line all land at about one point): at the paper's `n_s = 8³…10³` and `s_q = 1.5`,
+/// about 3 of a column's 8–10 seeds are projected and the same surfaces drawn (README,
+/// "Rendering").
+pub const SEED_REACH: f64 = 1.0;
+
 /// Runs phase 1 for `isos` over the cells of `data` whose ranges contain them, calling
-/// `progress` once per active cell (from worker threads).
+/// `progress` once per active cell (from worker threads): every sample projected.
 pub fn run(
     data: &PreparedDataset,
     isos: &Isovalues,
     params: &Params,
     progress: &dyn Progress,
 ) -> Samples {
+    samples(data, isos, params, progress, false).0
+}
+
+/// [`run`] for what phase 2 draws: only seeds within [`SEED_REACH`] of the surface
+/// projected, each cell's samples thinned ([`crate::thinning::thin`]); and how many samples
+/// were projected.
+pub fn run_thinned(
+    data: &PreparedDataset,
+    isos: &Isovalues,
+    params: &Params,
+    progress: &dyn Progress,
+) -> (Samples, usize) {
+    samples(data, isos, params, progress, true)
+}
+
+/// Phase 1 (see [`run`]); where `drawn` is set, for what phase 2 draws (see
+/// [`run_thinned`]); and the count of samples projected.
+fn samples(
+    data: &PreparedDataset,
+    isos: &Isovalues,
+    params: &Params,
+    progress: &dyn Progress,
+    drawn: bool,
+) -> (Samples, usize) {
     let ds = data.dataset();
     let tol = field_tolerance(params.eps1, ds.field_range);
+    let reach = if drawn {
+        SEED_REACH * (1.5 / params.s_q).powi(2).max(1.0)
+    } else {
+        f64::INFINITY
+    };
     // The work list, grouped by cell: (cell, its surfaces).
     let mut cells: Vec<(u32, Vec<u8>)> = Vec::new();
     let pairs = data.pairs(isos);
@@ -32,7 +71,7 @@ pub fn run(
     let ids: Vec<u32> = cells.iter().map(|&(c, _)| c).collect();
     let scales = data.quad_scales(&ids, params, progress);
     progress.start("phase 1", cells.len() as u64);
-    let per_cell: Vec<(usize, Vec<Sample>)> = cells
+    let per_cell: Vec<(usize, usize, Vec<Sample>)> = cells
         .par_iter()
         .zip(&scales)
         .map(|((c, surfaces), scale)| {
@@ -57,7 +96,7 @@ pub fn run(
                 for (k, seed) in seeds.iter().enumerate() {
                     let h = seed.spacing;
                     let s_q = params.s_q * quad_scales.map_or(1.0, |s| f64::from(s[k]));
-                    if let Some(p) = project(cell, iso, seed.at, h, params, tol) {
+                    if let Some(p) = project(cell, iso, seed.at, h, params, tol, reach * h) {
                         let (_, g) = cell.poly.value_grad(p);
                         let n = normalize(cell.world_gradient(g));
                         if n.iter().all(|x| x.is_finite()) {
@@ -72,15 +111,21 @@ pub fn run(
                     }
                 }
             }
-            (placed, out)
+            let projected = out.len();
+            if drawn {
+                out = crate::thinning::thin(ds, out);
+            }
+            (placed, projected, out)
         })
         .inspect(|_| progress.advance(1))
         .collect();
     progress.finish();
-    let seeds = per_cell.iter().map(|(n, _)| n).sum();
-    Samples {
-        samples: per_cell.into_iter().flat_map(|(_, s)| s).collect(),
+    let seeds = per_cell.iter().map(|(n, _, _)| n).sum();
+    let projected = per_cell.iter().map(|(_, n, _)| n).sum();
+    let samples = Samples {
+        samples: per_cell.into_iter().flat_map(|(_, _, s)| s).collect(),
         pairs: pairs.len(),
         seeds,
-    }
+    };
+    (samples, projected)
 }
