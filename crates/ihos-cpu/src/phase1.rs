@@ -1,6 +1,9 @@
-//! Phase 1 (object space): seeds in every active cell (where [`cell_seeds`] puts them), moved towards the isolevel along the
-//! gradient, projected by directional Newton, kept when they land on the surface inside their
-//! cell. Runs per isovalue set (and when the data or phase-1 parameters change), not per frame.
+//! Phase 1 (object space): seeds in every active cell (where [`cell_seeds`] puts them), moved
+//! towards the isolevel along the gradient, projected by directional Newton, kept when they
+//! land on the surface inside their cell. Runs per isovalue set (and when the data or phase-1
+//! parameters change), not per frame. [`run`] projects every seed (the paper's phase 1, as the
+//! GPU's); [`run_thinned`], what the CPU backend draws, only the seeds near the surface, and
+//! thins the samples ([`crate::thinning`]).
 
 use ihos_core::coverage::{CellSeeds, Seed, cell_seeds};
 use ihos_core::policy::{field_tolerance, quad_axes};
@@ -12,11 +15,11 @@ use rayon::prelude::*;
 /// How far from an isovalue, in seed spacings and to first order (`|f − iso|/|∇f|` at the
 /// seed), [`run_thinned`] still projects a seed at `s_q ≥ 1.5`; `SEED_REACH · (1.5/s_q)²`
 /// below (the sample density small quads need grows as `1/s_q²`; below `s_q ≈ 0.5` the reach
-/// exceeds the cell and every seed is projected). Every point of a surface has a seed within `√3/2`
-/// spacings, and a seed farther off lands where nearer ones do (the lattice's `k` seeds along a
-/// gradient line all land at about one point): at the paper's `n_s = 8³…10³` and `s_q = 1.5`,
-/// about 3 of a column's 8–10 seeds are projected and the same surfaces drawn (README,
-/// "Rendering").
+/// exceeds the cell and every seed is projected). Every point of a surface has a seed within
+/// `√3/2` spacings, and a seed farther off lands where nearer ones do (the lattice's `k` seeds
+/// along a gradient line all land at about one point): at the paper's `n_s = 8³…10³` and
+/// `s_q = 1.5`, about 3 of a column's 8–10 seeds are projected and the same surfaces drawn
+/// (README, "Rendering").
 pub const SEED_REACH: f64 = 1.0;
 
 /// Runs phase 1 for `isos` over the cells of `data` whose ranges contain them, calling
