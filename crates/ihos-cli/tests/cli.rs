@@ -208,6 +208,25 @@ fn render_with_no_arguments_writes_a_picture() {
     ] {
         assert!(line.contains(part), "{part:?} missing from: {line}");
     }
+    // Only what phase 2 draws: the seeds near the surface projected (with every seed
+    // projected, about half of them land), and of their samples the quads drawn thinned.
+    let count = |key: &str| -> usize {
+        let at = line
+            .find(key)
+            .unwrap_or_else(|| panic!("no {key:?}: {line}"));
+        line[..at]
+            .rsplit([' ', '('])
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    let (seeds, samples, quads) = (count(" seeds, "), count(" samples, "), count(" quads, "));
+    assert!(3 * samples < seeds, "{samples} samples of {seeds} seeds");
+    assert!(
+        quads > 0 && quads < samples,
+        "{quads} quads of {samples} samples"
+    );
     let img = image::open(dir.join("ihos.png")).unwrap().to_rgba8();
     assert_eq!(img.dimensions(), (96, 96));
     let first = *img.get_pixel(0, 0);

@@ -22,6 +22,9 @@ use rayon::prelude::*;
 /// (README, "Rendering").
 pub const SEED_REACH: f64 = 1.0;
 
+/// The quad size (`s_q`) at and above which [`SEED_REACH`] holds as it is: the paper's.
+const SEED_REACH_S_Q: f64 = 1.5;
+
 /// Runs phase 1 for `isos` over the cells of `data` whose ranges contain them, calling
 /// `progress` once per active cell (from worker threads): every sample projected.
 pub fn run(
@@ -57,7 +60,7 @@ fn samples(
     let ds = data.dataset();
     let tol = field_tolerance(params.eps1, ds.field_range);
     let reach = if drawn {
-        SEED_REACH * (1.5 / params.s_q).powi(2).max(1.0)
+        SEED_REACH * (SEED_REACH_S_Q / params.s_q).powi(2).max(1.0)
     } else {
         f64::INFINITY
     };

@@ -10,9 +10,10 @@
 //! much closer than its half-size, so the kept quads still overlap many deep, and where the
 //! seeds were sparse (small `n_s`, a surface clipping a cell's corner) nothing is dropped.
 //!
-//! Measured (README, "Rendering"): 1.9–4.3× fewer fragments at the paper's defaults on 1024²
-//! frames, with holes and false hits against the exact renderer the same to 0.001% of the
-//! pixels, and every hard case within its bounds. Coarser rules were measured and not kept:
+//! Measured with phase 1's near seeds ([`crate::phase1::SEED_REACH`]; README, "Rendering"):
+//! 3.4–7.3× fewer fragments at the paper's defaults on 1024² frames (1.4× at s_q 0.75), with
+//! holes and false hits against the exact renderer the same to 0.001% of the pixels, and every
+//! hard case within its bounds. Coarser rules were measured and not kept:
 //! one sample per voxel of half the half-size (3× fewer fragments) or four per voxel of the
 //! whole half-size left the hard case `254-isovalues` (`n_s = 27`, 254 sheets 0.003 apart)
 //! with 1.4% of its pixels on the wrong sheet in exact depth, against 0.4% unthinned.
