@@ -98,10 +98,7 @@ impl Camera {
     /// The ray through the centre of pixel `(x, y)` of a `width × height` image (`y` down).
     #[inline]
     pub fn ray(&self, x: u32, y: u32, width: u32, height: u32) -> Ray {
-        self.ray_through(
-            [f64::from(x) + 0.5, f64::from(y) + 0.5],
-            [f64::from(width), f64::from(height)],
-        )
+        self.pixel_rays(width, height).ray(x, y)
     }
 
     /// The ray through the continuous pixel position `at` (pixel centres at `i + 0.5`) of an
@@ -109,28 +106,13 @@ impl Camera {
     /// position builtin, relative to its viewport.
     #[inline]
     pub fn ray_through(&self, at: [f64; 2], size: [f64; 2]) -> Ray {
-        let (forward, right, up) = self.basis();
-        let aspect = size[0] / size[1];
-        // The point in [-1, 1] (u right, v up).
-        let u = (2.0 * at[0] / size[0] - 1.0) * aspect;
-        let v = 1.0 - 2.0 * at[1] / size[1];
-        match self.projection {
-            Projection::Perspective { fov_y } => {
-                let s = (0.5 * fov_y.to_radians()).tan();
-                let d = [0, 1, 2].map(|a| forward[a] + s * (u * right[a] + v * up[a]));
-                Ray {
-                    origin: self.eye,
-                    dir: normalize(d),
-                }
-            }
-            Projection::Orthographic { height } => {
-                let h = 0.5 * height;
-                Ray {
-                    origin: [0, 1, 2].map(|a| self.eye[a] + h * (u * right[a] + v * up[a])),
-                    dir: forward,
-                }
-            }
-        }
+        PixelRays::new(self, size).through(at)
+    }
+
+    /// The rays of a `width × height` image, the camera's frame computed once for all of them
+    /// (what [`Camera::ray`] computes for one).
+    pub fn pixel_rays(&self, width: u32, height: u32) -> PixelRays {
+        PixelRays::new(self, [f64::from(width), f64::from(height)])
     }
 
     /// Checks that the camera defines a view: finite vectors, the eye apart from the target,
@@ -161,6 +143,66 @@ impl Camera {
                 format!("camera: orthographic height {height}: expected a positive height"),
             ),
             _ => Ok(()),
+        }
+    }
+}
+
+/// The primary rays of one image size: [`Camera::ray`] and [`Camera::ray_through`] with the
+/// camera's frame and the projection's scale computed once, bit for bit the same rays.
+#[derive(Clone, Copy, Debug)]
+pub struct PixelRays {
+    eye: [f64; 3],
+    basis: ([f64; 3], [f64; 3], [f64; 3]),
+    size: [f64; 2],
+    aspect: f64,
+    projection: Projection,
+    /// `tan(fov_y / 2)` of a perspective camera, half the height of an orthographic one.
+    scale: f64,
+}
+
+impl PixelRays {
+    /// The rays of `camera` in an image of `size` pixels.
+    fn new(camera: &Camera, size: [f64; 2]) -> Self {
+        let scale = match camera.projection {
+            Projection::Perspective { fov_y } => (0.5 * fov_y.to_radians()).tan(),
+            Projection::Orthographic { height } => 0.5 * height,
+        };
+        Self {
+            eye: camera.eye,
+            basis: camera.basis(),
+            size,
+            aspect: size[0] / size[1],
+            projection: camera.projection,
+            scale,
+        }
+    }
+
+    /// The ray through the centre of pixel `(x, y)`.
+    #[inline]
+    pub fn ray(&self, x: u32, y: u32) -> Ray {
+        self.through([f64::from(x) + 0.5, f64::from(y) + 0.5])
+    }
+
+    /// The ray through the continuous pixel position `at` (pixel centres at `i + 0.5`).
+    #[inline]
+    pub fn through(&self, at: [f64; 2]) -> Ray {
+        let (forward, right, up) = self.basis;
+        // The point in [-1, 1] (u right, v up).
+        let u = (2.0 * at[0] / self.size[0] - 1.0) * self.aspect;
+        let v = 1.0 - 2.0 * at[1] / self.size[1];
+        let s = self.scale;
+        match self.projection {
+            Projection::Perspective { .. } => {
+                let d = [0, 1, 2].map(|a| forward[a] + s * (u * right[a] + v * up[a]));
+                Ray {
+                    origin: self.eye,
+                    dir: normalize(d),
+                }
+            }
+            Projection::Orthographic { .. } => Ray {
+                origin: [0, 1, 2].map(|a| self.eye[a] + s * (u * right[a] + v * up[a])),
+                dir: forward,
+            },
         }
     }
 }

@@ -37,7 +37,7 @@ pub mod session;
 pub mod shade;
 
 pub use backend::{Backend, NoProgress, Phase1Stats, Phase2Stats, Progress, Timings};
-pub use camera::{Camera, Projection, Ray};
+pub use camera::{Camera, PixelRays, Projection, Ray};
 pub use clip::{ClipPlanes, Plane};
 pub use error::CoreError;
 pub use frame::{Frame, Layer, Layers};
