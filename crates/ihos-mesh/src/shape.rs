@@ -116,9 +116,15 @@ impl Shape {
     /// Whether `p` lies in the reference element, within `tol` of every face plane.
     #[inline]
     pub fn contains(self, p: [f64; 3], tol: f64) -> bool {
-        self.half_spaces()
-            .iter()
-            .all(|h| dot(h.normal, p) <= h.offset + tol)
+        match self {
+            // The cube's faces are the coordinate planes ±1: the same test, without the
+            // products by the face normals' zeros (a refinement's test per Newton step).
+            Shape::Hexahedron => p.iter().all(|x| x.abs() <= 1.0 + tol),
+            _ => self
+                .half_spaces()
+                .iter()
+                .all(|h| dot(h.normal, p) <= h.offset + tol),
+        }
     }
 
     /// The parameter interval `[t0, t1]` of the line `o + t·d` inside the reference element,
