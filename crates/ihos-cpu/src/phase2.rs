@@ -1,15 +1,18 @@
 //! Phase 2 on the CPU (image space): every sample's surface-tangent quad is rasterised; each
 //! covered pixel's view ray starts at the quad and is refined by `n_N2` directional Newton
 //! steps along the ray (Eq. 3) in the cell's local coordinates, and a few steps more where
-//! they converge only linearly (a multiple root, see [`refine`]). A fragment is kept when it
+//! they converge only linearly (a multiple root, see `refine`). A fragment is kept when it
 //! converged (`|f − iso| ≤ ε2` of the field's range and the next Newton step shorter than
 //! `CONVERGED_STEP`, or a sign change that close), lies inside the cell and its gradient is
 //! within the angle threshold of the sample's normal (else it jumped to another sheet). Tiles
 //! of the image run in parallel. Visibility comes before refinement: a tile first collects
-//! every quad's fragments (a ray–plane test each), then refines each pixel's fragments in
-//! quad-depth order only until the pixel is decided (see `Pass::tile`) — the quad-depth image
-//! of the paper's depth test, at about one refinement per covered pixel instead of one per
-//! fragment.
+//! every quad's fragments (a ray–plane test each), then refines each pixel's fragments only
+//! until the pixel is decided (see `Pass::tile`): the fragment nearest its own sample first
+//! (where the tangent quad lies closest to the surface), then, only where a fragment of
+//! another cell or sheet lies in front of it, those in quad-depth order — the quad-depth image
+//! of the paper's depth test (or the exact-depth one), at about one refinement per covered
+//! pixel instead of one per fragment. A refinement whose Newton iterate leaves its cell by
+//! more than `EXIT_MARGIN` (5% of the reference cube's half-width) ends there.
 
 use ihos_core::constants::{
     CONVERGED_STEP, FRAGMENT_INSIDE_TOL, GRAZING_COS, MULTIPLE_ROOT_RATIO, MULTIPLE_ROOT_STEPS,
@@ -18,10 +21,10 @@ use ihos_core::policy::field_tolerance;
 use ihos_core::shade::{BACKGROUND, palette_color, shade};
 use ihos_core::vec3::{add_scaled, dot, normalize, sub};
 use ihos_core::{
-    Camera, ClipPlanes, CoreError, DepthMode, Frame, Isovalues, Layer, Layers, Params, Ray, Sample,
-    Samples,
+    Camera, ClipPlanes, CoreError, DepthMode, Frame, Isovalues, Layer, Layers, Params, PixelRays,
+    Ray, Sample, Samples,
 };
-use ihos_mesh::Dataset;
+use ihos_mesh::{Dataset, Shape};
 use ihos_poly::Poly;
 use rayon::prelude::*;
 
@@ -36,6 +39,15 @@ pub struct Stats {
 }
 
 const TILE: u32 = 32;
+
+/// How far outside its cell (local units; the reference hexahedron is 2 wide) a fragment's
+/// Newton iterate may land before its refinement is given up. Newton's method converges
+/// quadratically from a quad point near the surface, so an iterate this far out is heading
+/// for a root outside the cell (of the polynomial's extension beyond it), which the test after
+/// convergence refuses: on the PyFR scene at s_q 1.5, 0.007% of the fragments that converge
+/// inside the cell have an iterate this far out and 55% of those that fail do — the silhouette
+/// fringes, where the quads overhang the surface and every fragment of a pixel fails.
+const EXIT_MARGIN: f64 = 0.05;
 
 /// The multiplicity of the root that Newton steps of ratio `ratio` (this step over the last)
 /// approach: `m` steps of `1 − 1/m` ratio at an `m`-fold root; 1 for a ratio below
@@ -65,8 +77,13 @@ fn multiplicity(ratio: f64) -> f64 {
 /// crossing is then proven that close, and the gradient at the bracket's ends gives the normal.
 /// A point converged by the step test moves by that last step too, lengthened by the
 /// [`multiplicity`] its ratio shows, where this brings the field closer to the isovalue.
+///
+/// A Newton iterate that lands outside `shape` by more than [`EXIT_MARGIN`] ends the
+/// refinement (`None`): the root it is heading for lies outside the cell, and the test that
+/// follows convergence would refuse it.
 fn refine(
     poly: &Poly,
+    shape: Shape,
     p0: [f64; 3],
     d: [f64; 3],
     iso: f64,
@@ -74,15 +91,24 @@ fn refine(
     tol: f64,
 ) -> Option<(f64, [f64; 3])> {
     let (mut u, mut last) = (0.0, f64::NAN);
+    let length = dot(d, d).sqrt();
     for _ in 0..n {
-        let (v, dv) = poly.value_dir(add_scaled(p0, u, d), d);
+        // value_grad and a dot product: cheaper than the generated value_dir (which computes
+        // the whole gradient too, with one more argument's registers).
+        let (v, g) = poly.value_grad(add_scaled(p0, u, d));
+        let dv = dot(g, d);
         if dv == 0.0 || !dv.is_finite() {
             break;
         }
         last = (v - iso) / dv;
         u -= last;
+        if !shape.contains(add_scaled(p0, u, d), EXIT_MARGIN) {
+            return None;
+        }
+        if last.abs() * length <= CONVERGED_STEP {
+            break; // converging: the test below takes the next step
+        }
     }
-    let length = dot(d, d).sqrt();
     for k in 0..=MULTIPLE_ROOT_STEPS {
         let (v, g) = poly.value_grad(add_scaled(p0, u, d));
         if v.is_nan() || (v - iso).abs() > tol {
@@ -115,6 +141,19 @@ fn refine(
     ((a - iso) * (b - iso) < 0.0).then(|| (u, [0, 1, 2].map(|i| ga[i] + gb[i])))
 }
 
+/// A worker's buffers, reused from tile to tile.
+#[derive(Default)]
+struct Scratch {
+    /// The tile's rays, row by row.
+    rays: Vec<Ray>,
+    /// The tile's fragments, quad by quad.
+    fragments: Vec<Fragment>,
+    /// The same, pixel by pixel.
+    grouped: Vec<Fragment>,
+    /// Where each pixel's fragments begin in `grouped` (and, last, their count).
+    start: Vec<usize>,
+}
+
 /// One tile's winning fragments (pixel index, fragment) and its work counts.
 type TileResult = (Vec<(u32, Best)>, Stats);
 
@@ -129,12 +168,25 @@ struct Best {
 }
 
 /// A quad's fragment: the tile pixel it covers, the depth along that pixel's ray where the ray
-/// meets the quad, and the sample (its index in the front-to-back order).
+/// meets the quad, and the sample (its index in the front-to-back order). 16 bytes: a tile's
+/// fragments are written once and read a few times, and their traffic is much of phase 2's.
 #[derive(Clone, Copy)]
 struct Fragment {
-    slot: u32,
+    slot: u16,
     sample: u32,
-    t_quad: f64,
+    /// The quad's depth, in f32: it orders the fragments and starts the refinement, which
+    /// converges from any start that close (the hit's depth is the f64 sum of the two).
+    t_quad: f32,
+    /// How far from its sample the ray meets the quad: `max(|a|, |b|)` of the quad point
+    /// `a·t₁ + b·t₂` (0 at the sample, 1 on the quad's edge).
+    offset: f32,
+}
+
+impl Fragment {
+    /// The quad's depth.
+    fn depth(&self) -> f64 {
+        f64::from(self.t_quad)
+    }
 }
 
 /// What phase 2 shares across tiles: the frame's camera and size, the sample order and the
@@ -144,7 +196,10 @@ struct Pass<'a> {
     isos: &'a Isovalues,
     camera: &'a Camera,
     size: (u32, u32),
+    rays: PixelRays,
     order: Vec<&'a Sample>,
+    /// The half-diagonal of each sample's quad (in `order`).
+    reach: Vec<f64>,
     n_n2: u32,
     tol: f64,
     cos_max: f64,
@@ -207,18 +262,56 @@ fn nearest_to_front(group: &mut [Fragment], k: usize) {
     }
 }
 
-/// Where `ray` meets the quad of `s` (`r1`, `r2` its half-axes' squared lengths), or `None`
-/// where it misses it, grazes it, or meets it behind the eye. A quad point `q` is inside when
-/// `|q·tᵢ| ≤ |tᵢ|²` for both half-axes.
-fn quad_depth(s: &Sample, ray: &Ray, r1: f64, r2: f64) -> Option<f64> {
-    let dn = dot(ray.dir, s.normal);
-    if dn.abs() < GRAZING_COS {
-        return None; // the ray grazes the quad
+/// The ray–quad test of one sample's quad, set up once for the rays of a tile.
+struct QuadTest {
+    position: [f64; 3],
+    normal: [f64; 3],
+    /// The half-axes over their squared lengths: `q·sᵢ` is the quad point `q`'s coordinate
+    /// along `tᵢ`, ±1 on the quad's edges.
+    s: [[f64; 3]; 2],
+    /// The origin that `at` was computed for (every ray of a perspective camera shares it).
+    origin: [f64; 3],
+    /// `(p − origin)·n` and `(p − origin)·sᵢ`, `p` the sample's position.
+    at: [f64; 3],
+}
+
+impl QuadTest {
+    /// The test of the quad of `s`, for rays from `origin` (first).
+    fn new(s: &Sample, origin: [f64; 3]) -> Self {
+        let mut test = Self {
+            position: s.position,
+            normal: s.normal,
+            s: s.half_axes.map(|t| t.map(|x| x / dot(t, t))),
+            origin,
+            at: [0.0; 3],
+        };
+        test.set_origin(origin);
+        test
     }
-    let t_quad = dot(sub(s.position, ray.origin), s.normal) / dn;
-    let q = sub(add_scaled(ray.origin, t_quad, ray.dir), s.position);
-    let [t1, t2] = s.half_axes;
-    (t_quad > 0.0 && dot(q, t1).abs() <= r1 && dot(q, t2).abs() <= r2).then_some(t_quad)
+
+    /// Sets the test up for rays from `origin`.
+    fn set_origin(&mut self, origin: [f64; 3]) {
+        let w = sub(self.position, origin);
+        self.origin = origin;
+        self.at = [dot(w, self.normal), dot(w, self.s[0]), dot(w, self.s[1])];
+    }
+
+    /// Where `ray` meets the quad and the [`Fragment::offset`] of that point, or `None` where
+    /// it misses the quad, grazes it, or meets it behind the eye.
+    #[inline]
+    fn hit(&mut self, ray: &Ray) -> Option<(f64, f32)> {
+        if ray.origin != self.origin {
+            self.set_origin(ray.origin);
+        }
+        let dn = dot(ray.dir, self.normal);
+        if dn.abs() < GRAZING_COS {
+            return None; // the ray grazes the quad
+        }
+        let t_quad = self.at[0] / dn;
+        let a = (t_quad * dot(ray.dir, self.s[0]) - self.at[1]).abs();
+        let b = (t_quad * dot(ray.dir, self.s[1]) - self.at[2]).abs();
+        (t_quad > 0.0 && a <= 1.0 && b <= 1.0).then(|| (t_quad, a.max(b) as f32))
+    }
 }
 
 impl<'a> Pass<'a> {
@@ -244,6 +337,14 @@ impl<'a> Pass<'a> {
             isos,
             camera,
             size,
+            rays: camera.pixel_rays(size.0, size.1),
+            reach: order
+                .iter()
+                .map(|s| {
+                    let [t1, t2] = s.half_axes;
+                    (dot(t1, t1) + dot(t2, t2)).sqrt()
+                })
+                .collect(),
             order,
             n_n2: params.n_n2,
             tol: field_tolerance(params.eps2, ds.field_range),
@@ -265,10 +366,10 @@ impl<'a> Pass<'a> {
         let iso = self.isos.values()[usize::from(s.surface)];
         let p0 = cell
             .to_local
-            .apply(add_scaled(ray.origin, f.t_quad, ray.dir));
+            .apply(add_scaled(ray.origin, f.depth(), ray.dir));
         let d = cell.to_local.linear(ray.dir);
-        let (u, g) = refine(&cell.poly, p0, d, iso, self.n_n2, self.tol)?;
-        let t = f.t_quad + u;
+        let (u, g) = refine(&cell.poly, cell.shape, p0, d, iso, self.n_n2, self.tol)?;
+        let t = f.depth() + u;
         if !t.is_finite()
             || t <= 0.0
             || !self.clip.keeps(add_scaled(ray.origin, t, ray.dir))
@@ -293,36 +394,48 @@ impl<'a> Pass<'a> {
     }
 
     /// One tile: every quad's fragments in it first (the ray–quad test only), then, pixel by
-    /// pixel, the fragments in quad-depth order, refined until the pixel is decided — with
-    /// quad depth (the paper's) the first that passes every test wins, so a pixel costs one
-    /// refinement where its front quad's fragment converges; with exact depth the nearest hit
-    /// wins, and refinement stops at the first fragment whose quad lies farther behind the
-    /// best hit than its own half-diagonal (a refinement that moves back farther than its
-    /// quad's size has left its sample's sheet).
-    fn tile(&self, tile: usize, list: &[(u32, [u32; 4])], tx: u32) -> TileResult {
+    /// pixel, the fragments refined until the pixel is decided ([`Pass::nearest`]) — with
+    /// quad depth (the paper's) the first in quad-depth order that passes every test wins;
+    /// with exact depth the nearest hit wins, and refinement stops at the first fragment whose
+    /// quad lies farther behind the best hit than its own half-diagonal (a refinement that
+    /// moves back farther than its quad's size has left its sample's sheet).
+    fn tile(
+        &self,
+        tile: usize,
+        list: &[(u32, [u32; 4])],
+        tx: u32,
+        scratch: &mut Scratch,
+    ) -> TileResult {
         let (width, height) = self.size;
         let (bx, by) = (tile as u32 % tx, tile as u32 / tx);
         let (ox, oy) = (bx * TILE, by * TILE);
         let (tw, th) = (TILE.min(width - ox), TILE.min(height - oy));
-        let rays: Vec<Ray> = (0..th)
-            .flat_map(|y| (0..tw).map(move |x| (ox + x, oy + y)))
-            .map(|(x, y)| self.camera.ray(x, y, width, height))
-            .collect();
-        let mut fragments = Vec::new();
+        let Scratch {
+            rays,
+            fragments,
+            grouped,
+            start,
+        } = scratch;
+        rays.clear();
+        rays.extend(
+            (0..th)
+                .flat_map(|y| (0..tw).map(move |x| (ox + x, oy + y)))
+                .map(|(x, y)| self.rays.ray(x, y)),
+        );
+        fragments.clear();
         for &(k, rect) in list {
-            let s = self.order[k as usize];
-            let [t1, t2] = s.half_axes;
-            let (r1, r2) = (dot(t1, t1), dot(t2, t2));
+            let mut quad = QuadTest::new(self.order[k as usize], rays[0].origin);
             for y in rect[1].max(oy)..rect[3].min(oy + th) {
                 for x in rect[0].max(ox)..rect[2].min(ox + tw) {
                     let slot = (y - oy) * tw + (x - ox);
-                    let Some(t_quad) = quad_depth(s, &rays[slot as usize], r1, r2) else {
+                    let Some((t_quad, offset)) = quad.hit(&rays[slot as usize]) else {
                         continue;
                     };
                     fragments.push(Fragment {
-                        slot,
+                        slot: slot as u16,
                         sample: k,
-                        t_quad,
+                        t_quad: t_quad as f32,
+                        offset,
                     });
                 }
             }
@@ -333,19 +446,24 @@ impl<'a> Pass<'a> {
         };
         // The fragments of each pixel together (a counting sort by pixel, in quad order).
         let n = (tw * th) as usize;
-        let mut start = vec![0usize; n + 1];
-        for f in &fragments {
+        start.clear();
+        start.resize(n + 1, 0);
+        for f in fragments.iter() {
             start[f.slot as usize + 1] += 1;
         }
         for i in 0..n {
             start[i + 1] += start[i];
         }
-        let mut grouped = fragments.clone();
-        let mut next = start.clone();
-        for f in &fragments {
-            grouped[next[f.slot as usize]] = *f;
-            next[f.slot as usize] += 1;
+        grouped.clear();
+        grouped.extend_from_slice(fragments);
+        for f in fragments.iter() {
+            // `start[slot]` walks through the slot's range, to its end.
+            grouped[start[f.slot as usize]] = *f;
+            start[f.slot as usize] += 1;
         }
+        // Each start moved to its range's end, the next range's beginning: shift back.
+        start.copy_within(0..n, 1);
+        start[0] = 0;
         let mut pixels = Vec::new();
         for slot in 0..n {
             let group = &mut grouped[start[slot]..start[slot + 1]];
@@ -369,28 +487,163 @@ impl<'a> Pass<'a> {
     /// The half-diagonal of the quad of fragment `f`: how far behind its quad a hit of its
     /// sample's sheet can lie.
     fn reach(&self, f: &Fragment) -> f64 {
-        let [t1, t2] = self.order[f.sample as usize].half_axes;
-        (dot(t1, t1) + dot(t2, t2)).sqrt()
+        self.reach[f.sample as usize]
     }
 
-    /// A pixel's hit: its fragments (`group`) refined in quad-depth order until it is decided
-    /// (see [`Pass::tile`]).
+    /// Whether fragment `f` (along `ray`) belongs to the sheet of `hit`: a quad of the same
+    /// surface within its reach of the hit, whose normal lies on the same side of the ray (a
+    /// fold's other crossing, where the ray leaves the surface it entered, has the gradient on
+    /// the other side). Along a ray the crossings of one isovalue alternate sides, so such a
+    /// fragment, where it converges, converges to that crossing again — unless the surface
+    /// folds twice within the quad's reach, finer than the quad sizing resolves.
+    fn same_sheet(&self, f: &Fragment, hit: &Best, ray: &Ray) -> bool {
+        let s = self.order[f.sample as usize];
+        s.surface == hit.surface
+            && s.cell == hit.cell
+            && (f.depth() - hit.t).abs() <= self.reach(f)
+            && (dot(s.normal, ray.dir) > 0.0) == (dot(hit.normal, ray.dir) > 0.0)
+    }
+
+    /// The fragment of a pixel refined first (its index in `group`): of the fragments within
+    /// the nearest one's reach of it (the front sheet's quads), the one that meets its quad
+    /// nearest its sample, where the tangent quad lies closest to the surface and Newton's
+    /// method converges in a step. The nearest fragment by quad depth is of the quad that lies
+    /// most in front: on a convex sheet that of the farthest sample, whose refinement most
+    /// often fails.
+    fn central(&self, group: &[Fragment]) -> usize {
+        let key = |f: &Fragment| (f.t_quad, f.sample);
+        let front = (0..group.len())
+            .min_by(|&a, &b| {
+                let (ka, kb) = (key(&group[a]), key(&group[b]));
+                ka.0.total_cmp(&kb.0).then(ka.1.cmp(&kb.1))
+            })
+            .unwrap_or(0);
+        let end = group[front].depth() + self.reach(&group[front]);
+        (0..group.len())
+            .filter(|&k| group[k].depth() <= end)
+            .min_by(|&a, &b| {
+                let (fa, fb) = (&group[a], &group[b]);
+                fa.offset
+                    .total_cmp(&fb.offset)
+                    .then(fa.sample.cmp(&fb.sample))
+            })
+            .unwrap_or(front)
+    }
+
+    /// A pixel's hit: its fragments (`group`) refined until it is decided (see
+    /// [`Pass::tile`]), the [`Pass::central`] one first.
+    ///
+    /// With quad depth the first fragment in quad-depth order that passes every test wins.
+    /// Where the central fragment converges and every fragment in front of it belongs to its
+    /// hit's sheet ([`Pass::same_sheet`]), that first one, wherever it passes, converges to the
+    /// same crossing: the central hit is the pixel's, after one refinement. Else the fragments
+    /// are refined in quad-depth order (the central one's result reused).
+    ///
+    /// With exact depth the nearest hit wins: after the central fragment, the rest in
+    /// quad-depth order until one's quad lies farther behind the best hit than its
+    /// half-diagonal, the fragments of the sheet of a hit already found skipped.
     fn nearest(&self, group: &mut [Fragment], ray: &Ray, stats: &mut Stats) -> Option<Best> {
-        let mut best: Option<Best> = None;
+        if group.is_empty() {
+            return None;
+        }
+        let central = group[self.central(group)];
+        stats.refined += 1;
+        let first = self.refine(&central, ray);
+        match self.depth {
+            DepthMode::Quad => self.first_passing(group, ray, stats, central, first),
+            DepthMode::Exact => self.nearest_hit(group, ray, stats, central, first),
+        }
+    }
+
+    /// [`Pass::nearest`] with quad depth, the central fragment refined to `first`.
+    fn first_passing(
+        &self,
+        group: &mut [Fragment],
+        ray: &Ray,
+        stats: &mut Stats,
+        central: Fragment,
+        first: Option<Best>,
+    ) -> Option<Best> {
+        let key = |f: &Fragment| (f.t_quad, f.sample);
+        let Some(hit) = first else {
+            // The central fragment failed: the fragments in quad-depth order.
+            for k in 0..group.len() {
+                nearest_to_front(group, k);
+                let f = group[k];
+                if f.sample != central.sample {
+                    stats.refined += 1;
+                    let hit = self.refine(&f, ray);
+                    if hit.is_some() {
+                        return hit;
+                    }
+                }
+            }
+            return None;
+        };
+        // Past the last fragment in front of the central one that is not of its hit's sheet,
+        // the first one that passes converges to the central hit: only the fragments up to
+        // that one are refined, in quad-depth order (none, mostly).
+        let last = group
+            .iter()
+            .filter(|f| key(f) < key(&central) && !self.same_sheet(f, &hit, ray))
+            .map(key)
+            .max_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let Some(last) = last else {
+            return first;
+        };
+        let mut m = 0;
+        for k in 0..group.len() {
+            if key(&group[k]) <= last {
+                group.swap(k, m);
+                m += 1;
+            }
+        }
+        let ahead = &mut group[..m];
+        ahead.sort_unstable_by(|a, b| {
+            let (ka, kb) = (key(a), key(b));
+            ka.0.total_cmp(&kb.0).then(ka.1.cmp(&kb.1))
+        });
+        for f in ahead.iter() {
+            stats.refined += 1;
+            let hit = self.refine(f, ray);
+            if hit.is_some() {
+                return hit;
+            }
+        }
+        first
+    }
+
+    /// [`Pass::nearest`] with exact depth, the central fragment refined to `first`.
+    fn nearest_hit(
+        &self,
+        group: &mut [Fragment],
+        ray: &Ray,
+        stats: &mut Stats,
+        central: Fragment,
+        first: Option<Best>,
+    ) -> Option<Best> {
+        // The hits found (the first few: a pixel's fragments reach only a few cells' sheets).
+        let mut found = Found::default();
+        found.push(first);
+        let mut best = first;
         for k in 0..group.len() {
             nearest_to_front(group, k);
             let f = group[k];
             if let Some(b) = best {
-                if self.depth == DepthMode::Quad || f.t_quad - self.reach(&f) > b.t {
+                if f.depth() - self.reach(&f) > b.t {
                     break;
                 }
             }
-            stats.refined += 1;
-            let Some(hit) = self.refine(&f, ray) else {
+            if f.sample == central.sample || found.any(|h| self.same_sheet(&f, h, ray)) {
                 continue;
-            };
-            if best.is_none_or(|b| hit.t < b.t) {
-                best = Some(hit);
+            }
+            stats.refined += 1;
+            let hit = self.refine(&f, ray);
+            found.push(hit);
+            if let Some(hit) = hit {
+                if best.is_none_or(|b| hit.t < b.t) {
+                    best = Some(hit);
+                }
             }
         }
         best
@@ -415,7 +668,7 @@ impl<'a> Pass<'a> {
             nearest_to_front(group, k);
             let f = group[k];
             let reach = self.reach(&f);
-            if f.t_quad - reach > stop {
+            if f.depth() - reach > stop {
                 break;
             }
             // A quad of a surface this ray already crosses within the quad's reach, in the same
@@ -423,13 +676,7 @@ impl<'a> Pass<'a> {
             // converges to that crossing again (a sheet's neighbouring quads overlap about
             // n_s^(1/3) deep), so it is not refined. A fold's other crossing, where the ray
             // leaves the surface it entered, has the gradient on the other side.
-            let s = self.order[f.sample as usize];
-            let side = dot(s.normal, ray.dir) > 0.0;
-            if hits.iter().any(|h| {
-                h.surface == s.surface
-                    && (f.t_quad - h.t).abs() <= reach
-                    && (dot(h.normal, ray.dir) > 0.0) == side
-            }) {
+            if hits.iter().any(|h| self.same_sheet(&f, h, ray)) {
                 continue;
             }
             stats.refined += 1;
@@ -458,6 +705,32 @@ impl<'a> Pass<'a> {
     }
 }
 
+/// The first [`Found::CAPACITY`] hits a pixel's refinements found (the rest are not
+/// remembered: a fragment of their sheet is refined again, at a cost and to the same result).
+#[derive(Default)]
+struct Found {
+    hits: [Option<Best>; Found::CAPACITY],
+    len: usize,
+}
+
+impl Found {
+    /// How many hits are remembered.
+    const CAPACITY: usize = 8;
+
+    /// Remembers `hit`, where it is one and there is room.
+    fn push(&mut self, hit: Option<Best>) {
+        if hit.is_some() && self.len < Self::CAPACITY {
+            self.hits[self.len] = hit;
+            self.len += 1;
+        }
+    }
+
+    /// Whether any remembered hit satisfies `p`.
+    fn any(&self, p: impl Fn(&Best) -> bool) -> bool {
+        self.hits[..self.len].iter().flatten().any(p)
+    }
+}
+
 /// What a pixel keeps: its nearest hit (a frame), or every crossing through the first opaque
 /// one (layers, for translucency).
 #[derive(Clone, Copy)]
@@ -475,11 +748,8 @@ fn run(pass: &Pass<'_>) -> (Vec<TileResult>, Stats) {
     let (tx, ty) = (width.div_ceil(TILE), height.div_ceil(TILE));
     let mut bins: Vec<Vec<(u32, [u32; 4])>> = vec![Vec::new(); (tx * ty) as usize];
     for (k, s) in pass.order.iter().enumerate() {
-        if !pass.clip.is_empty() {
-            let [t1, t2] = s.half_axes;
-            if pass.clip.margin(s.position) < -(dot(t1, t1) + dot(t2, t2)).sqrt() {
-                continue;
-            }
+        if !pass.clip.is_empty() && pass.clip.margin(s.position) < -pass.reach[k] {
+            continue;
         }
         let Some(rect) = screen_rect(s, pass.camera, width, height) else {
             continue;
@@ -493,7 +763,9 @@ fn run(pass: &Pass<'_>) -> (Vec<TileResult>, Stats) {
     let tiles: Vec<TileResult> = bins
         .par_iter()
         .enumerate()
-        .map(|(tile, list)| pass.tile(tile, list, tx))
+        .map_init(Scratch::default, |scratch, (tile, list)| {
+            pass.tile(tile, list, tx, scratch)
+        })
         .collect();
     let mut stats = Stats::default();
     for (_, st) in &tiles {
@@ -604,24 +876,24 @@ mod tests {
             let Some(rect) = screen_rect(s, pass.camera, width, height) else {
                 continue;
             };
-            let [t1, t2] = s.half_axes;
-            let (r1, r2) = (dot(t1, t1), dot(t2, t2));
+            let mut quad = QuadTest::new(s, pass.camera.eye);
             for y in rect[1]..rect[3] {
                 for x in rect[0]..rect[2] {
                     let ray = pass.camera.ray(x, y, width, height);
-                    let Some(t_quad) = quad_depth(s, &ray, r1, r2) else {
+                    let Some((t_quad, offset)) = quad.hit(&ray) else {
                         continue;
                     };
                     let f = Fragment {
                         slot: 0,
                         sample: k as u32,
-                        t_quad,
+                        t_quad: t_quad as f32,
+                        offset,
                     };
                     let Some(hit) = pass.refine(&f, &ray) else {
                         continue;
                     };
                     let test = if pass.depth == DepthMode::Quad {
-                        t_quad
+                        f.depth()
                     } else {
                         hit.t
                     };
@@ -636,7 +908,7 @@ mod tests {
     }
 
     #[test]
-    fn refining_front_to_back_until_decided_equals_refining_every_fragment() {
+    fn refining_until_decided_equals_refining_every_fragment() {
         let size = 96;
         for (ds, iso) in ihos_testkit::scenes().into_iter().take(3) {
             let data = PreparedDataset::new(ds);
@@ -651,15 +923,11 @@ mod tests {
                 let pass = Pass::new(ds, &samples, &isos, &camera, (size, size), &params, depth);
                 let all = refine_everything(&pass);
                 let tag = format!("{} {depth:?}", ds.source);
-                // Quad depth: the same fragment wins, the same hit, bit for bit. Exact depth:
-                // the same pixels hit; where two fragments of a quad's neighbourhood converge to
-                // the same root, the nearest of those refined may differ by the refinement's
-                // accuracy.
-                let tol = if depth == DepthMode::Quad {
-                    0.0
-                } else {
-                    1e-7 * data.diameter()
-                };
+                // The same pixels hit, at the same crossing: the fragment that decides a pixel
+                // may be another of the same sheet (the central one, or the nearest of those
+                // refined), whose refinement converged to that crossing within the convergence
+                // test's accuracy (steps of CONVERGED_STEP, polished: about its square).
+                let tol = 1e-6 * data.diameter();
                 let differ = (0..all.len())
                     .filter(|&i| match all[i] {
                         None => frame.hit(i),
@@ -695,12 +963,12 @@ mod tests {
         let poly = in_z(&[-0.027, 0.27, -0.9, 1.0]);
         let d = normalize([0.2, 0.1, -1.0]);
         let p0 = add_scaled([0.1, 0.2, 0.3], -0.05, d);
-        let (u, g) = refine(&poly, p0, d, 0.0, 3, 1e-4).expect("converged");
+        let (u, g) = refine(&poly, Shape::Hexahedron, p0, d, 0.0, 3, 1e-4).expect("converged");
         let z = add_scaled(p0, u, d)[2];
         assert!((z - 0.3).abs() < 1e-9, "z = {z}");
         assert!(g[2] > 0.0 && g[0] == 0.0 && g[1] == 0.0, "{g:?}");
         // Three plain Newton steps alone leave it 0.05·(2/3)³ away, far beyond the test.
-        let plain = refine(&poly, p0, d, 0.0, 3, 0.0);
+        let plain = refine(&poly, Shape::Hexahedron, p0, d, 0.0, 3, 0.0);
         assert!(plain.is_none());
     }
 
@@ -709,9 +977,49 @@ mod tests {
         // z² + 1e-6 along z: within 1e-5 of 0 near z = 0, but never 0 (no bracket either).
         let poly = in_z(&[1e-6, 0.0, 1.0]);
         let d = [0.0, 0.0, 1.0];
-        assert!(refine(&poly, [0.0, 0.0, -0.01], d, 0.0, 3, 1e-5).is_none());
+        assert!(refine(&poly, Shape::Hexahedron, [0.0, 0.0, -0.01], d, 0.0, 3, 1e-5).is_none());
         // A simple root converges as before, with the gradient at the root.
-        let (u, g) = refine(&poly, [0.0, 0.0, 0.45], d, 0.25 + 1e-6, 3, 1e-5).unwrap();
+        let (u, g) = refine(
+            &poly,
+            Shape::Hexahedron,
+            [0.0, 0.0, 0.45],
+            d,
+            0.25 + 1e-6,
+            3,
+            1e-5,
+        )
+        .unwrap();
         assert!((u - 0.05).abs() < 1e-9 && (g[2] - 1.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_refinement_heading_out_of_its_cell_ends_at_the_first_step_beyond_the_margin() {
+        // z − r along z from z = 0.9: the root r just inside the cell, and beyond the margin.
+        let d = [0.0, 0.0, 1.0];
+        let p0 = [0.2, -0.3, 0.9];
+        for (root, inside) in [(0.999, true), (1.0 + 0.5 * EXIT_MARGIN, true), (1.2, false)] {
+            let poly = in_z(&[-root, 1.0]);
+            let hit = refine(&poly, Shape::Hexahedron, p0, d, 0.0, 3, 1e-9);
+            assert_eq!(hit.is_some(), inside, "root at z = {root}");
+            if let Some((u, _)) = hit {
+                assert!(
+                    (p0[2] + u - root).abs() < 1e-12,
+                    "root at z = {root}: u = {u}"
+                );
+            }
+        }
+        // The same in a tetrahedron (x + y + z ≤ −1 is its slanted face): from z = −0.5, the
+        // root at z = 0 lies 0.2 beyond it.
+        let poly = in_z(&[0.0, 1.0]);
+        let tet = refine(
+            &poly,
+            Shape::Tetrahedron,
+            [-0.4, -0.4, -0.5],
+            d,
+            0.0,
+            3,
+            1e-9,
+        );
+        assert!(tet.is_none());
     }
 }
