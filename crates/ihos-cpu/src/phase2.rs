@@ -417,11 +417,11 @@ impl<'a> Pass<'a> {
             start,
         } = scratch;
         rays.clear();
-        rays.extend(
-            (0..th)
-                .flat_map(|y| (0..tw).map(move |x| (ox + x, oy + y)))
-                .map(|(x, y)| self.rays.ray(x, y)),
-        );
+        for y in oy..oy + th {
+            for x in ox..ox + tw {
+                rays.push(self.rays.ray(x, y));
+            }
+        }
         fragments.clear();
         for &(k, rect) in list {
             let mut quad = QuadTest::new(self.order[k as usize], rays[0].origin);
