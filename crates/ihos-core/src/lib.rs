@@ -2,7 +2,7 @@
 //!
 //! - The vocabulary of a render: [`Camera`] (rays, projection), [`Params`] (the paper's
 //!   parameters and presets) and [`DepthMode`], the phase-1 [`Sample`] layout and its
-//!   [`seed_grid`], the per-pixel [`Frame`], [`shade`] with the palette, and accuracy
+//!   [`seed_grid`], the per-pixel [`Frame`], [`shade()`](fn@shade) with the palette, and accuracy
 //!   [`metrics`] against the exact reference.
 //! - The numbers and rules both backends follow: [`constants`] (written once, in
 //!   `ihos-family`, and emitted into every generated WGSL module by `cargo xtask codegen`),

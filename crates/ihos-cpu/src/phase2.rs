@@ -491,11 +491,13 @@ impl<'a> Pass<'a> {
     }
 
     /// Whether fragment `f` (along `ray`) belongs to the sheet of `hit`: a quad of the same
-    /// surface within its reach of the hit, whose normal lies on the same side of the ray (a
-    /// fold's other crossing, where the ray leaves the surface it entered, has the gradient on
-    /// the other side). Along a ray the crossings of one isovalue alternate sides, so such a
-    /// fragment, where it converges, converges to that crossing again — unless the surface
-    /// folds twice within the quad's reach, finer than the quad sizing resolves.
+    /// cell and surface within its reach of the hit, whose normal lies on the same side of the
+    /// ray (a fold's other crossing, where the ray leaves the surface it entered, has the
+    /// gradient on the other side). Along a ray the crossings of one isovalue alternate sides,
+    /// so such a fragment, where it converges, converges to that crossing again — unless the
+    /// surface folds twice within the quad's reach, finer than the quad sizing resolves. A
+    /// neighbouring cell's sheet is another: in discontinuous (DG) data the two differ at
+    /// their common face.
     fn same_sheet(&self, f: &Fragment, hit: &Best, ray: &Ray) -> bool {
         let s = self.order[f.sample as usize];
         s.surface == hit.surface
