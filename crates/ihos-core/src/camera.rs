@@ -73,26 +73,7 @@ impl Camera {
     /// point `p` appears in a `width × height` image, or `None` when it is behind the eye.
     #[inline]
     pub fn project(&self, p: [f64; 3], width: u32, height: u32) -> Option<[f64; 2]> {
-        let (forward, right, up) = self.basis();
-        let aspect = f64::from(width) / f64::from(height);
-        let v = sub(p, self.eye);
-        let (u, w) = match self.projection {
-            Projection::Perspective { fov_y } => {
-                let z = dot(v, forward);
-                if z <= 1e-9 {
-                    return None;
-                }
-                let s = (0.5 * fov_y.to_radians()).tan() * z;
-                (dot(v, right) / s, dot(v, up) / s)
-            }
-            Projection::Orthographic { height } => {
-                (dot(v, right) / (0.5 * height), dot(v, up) / (0.5 * height))
-            }
-        };
-        Some([
-            (u / aspect + 1.0) * 0.5 * f64::from(width),
-            (1.0 - w) * 0.5 * f64::from(height),
-        ])
+        self.pixel_rays(width, height).project(p)
     }
 
     /// The ray through the centre of pixel `(x, y)` of a `width × height` image (`y` down).
@@ -147,8 +128,9 @@ impl Camera {
     }
 }
 
-/// The primary rays of one image size: [`Camera::ray`] and [`Camera::ray_through`] with the
-/// camera's frame and the projection's scale computed once, bit for bit the same rays.
+/// The primary rays of one image size: [`Camera::ray`], [`Camera::ray_through`] and
+/// [`Camera::project`] with the camera's frame and the projection's scale computed once, bit
+/// for bit the same rays and pixel positions.
 #[derive(Clone, Copy, Debug)]
 pub struct PixelRays {
     eye: [f64; 3],
@@ -175,6 +157,31 @@ impl PixelRays {
             projection: camera.projection,
             scale,
         }
+    }
+
+    /// The continuous pixel coordinates `(x, y)` where the world point `p` appears (the
+    /// inverse of [`PixelRays::through`]), or `None` when it is behind the eye.
+    #[inline]
+    pub fn project(&self, p: [f64; 3]) -> Option<[f64; 2]> {
+        let (forward, right, up) = self.basis;
+        let v = sub(p, self.eye);
+        let (u, w) = match self.projection {
+            Projection::Perspective { .. } => {
+                let z = dot(v, forward);
+                if z <= 1e-9 {
+                    return None;
+                }
+                let s = self.scale * z;
+                (dot(v, right) / s, dot(v, up) / s)
+            }
+            Projection::Orthographic { .. } => {
+                (dot(v, right) / self.scale, dot(v, up) / self.scale)
+            }
+        };
+        Some([
+            (u / self.aspect + 1.0) * 0.5 * self.size[0],
+            (1.0 - w) * 0.5 * self.size[1],
+        ])
     }
 
     /// The ray through the centre of pixel `(x, y)`.

@@ -189,12 +189,11 @@ impl Fragment {
     }
 }
 
-/// What phase 2 shares across tiles: the frame's camera and size, the sample order and the
+/// What phase 2 shares across tiles: the frame's rays and size, the sample order and the
 /// per-fragment tests' thresholds.
 struct Pass<'a> {
     ds: &'a Dataset,
     isos: &'a Isovalues,
-    camera: &'a Camera,
     size: (u32, u32),
     rays: PixelRays,
     order: Vec<&'a Sample>,
@@ -210,14 +209,14 @@ struct Pass<'a> {
 
 /// The screen rectangle `[x0, y0, x1, y1)` a quad covers in a `width × height` frame, or `None`
 /// when a corner is behind the camera or the quad is off screen.
-fn screen_rect(s: &Sample, camera: &Camera, width: u32, height: u32) -> Option<[u32; 4]> {
+fn screen_rect(s: &Sample, rays: &PixelRays, width: u32, height: u32) -> Option<[u32; 4]> {
     let [t1, t2] = s.half_axes;
     let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
         .map(|(a, b)| [0, 1, 2].map(|i| s.position[i] + a * t1[i] + b * t2[i]));
-    let px = corners
-        .iter()
-        .map(|&c| camera.project(c, width, height))
-        .collect::<Option<Vec<_>>>()?;
+    let mut px = [[0.0; 2]; 4];
+    for (p, c) in px.iter_mut().zip(corners) {
+        *p = rays.project(c)?;
+    }
     let (mut x0, mut x1, mut y0, mut y1) = (
         f64::INFINITY,
         f64::NEG_INFINITY,
@@ -321,7 +320,7 @@ impl<'a> Pass<'a> {
         ds: &'a Dataset,
         samples: &'a Samples,
         isos: &'a Isovalues,
-        camera: &'a Camera,
+        camera: &Camera,
         size: (u32, u32),
         params: &Params,
         depth: DepthMode,
@@ -335,7 +334,6 @@ impl<'a> Pass<'a> {
         Self {
             ds,
             isos,
-            camera,
             size,
             rays: camera.pixel_rays(size.0, size.1),
             reach: order
@@ -753,7 +751,7 @@ fn run(pass: &Pass<'_>) -> (Vec<TileResult>, Stats) {
         if !pass.clip.is_empty() && pass.clip.margin(s.position) < -pass.reach[k] {
             continue;
         }
-        let Some(rect) = screen_rect(s, pass.camera, width, height) else {
+        let Some(rect) = screen_rect(s, &pass.rays, width, height) else {
             continue;
         };
         for by in rect[1] / TILE..rect[3].div_ceil(TILE).min(ty) {
@@ -875,13 +873,13 @@ mod tests {
         let (width, height) = pass.size;
         let mut best: Vec<Option<(f64, Best)>> = vec![None; (width * height) as usize];
         for (k, s) in pass.order.iter().enumerate() {
-            let Some(rect) = screen_rect(s, pass.camera, width, height) else {
+            let Some(rect) = screen_rect(s, &pass.rays, width, height) else {
                 continue;
             };
-            let mut quad = QuadTest::new(s, pass.camera.eye);
+            let mut quad = QuadTest::new(s, pass.rays.ray(rect[0], rect[1]).origin);
             for y in rect[1]..rect[3] {
                 for x in rect[0]..rect[2] {
-                    let ray = pass.camera.ray(x, y, width, height);
+                    let ray = pass.rays.ray(x, y);
                     let Some((t_quad, offset)) = quad.hit(&ray) else {
                         continue;
                     };
