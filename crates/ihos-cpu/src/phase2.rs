@@ -187,6 +187,13 @@ impl Fragment {
     fn depth(&self) -> f64 {
         f64::from(self.t_quad)
     }
+
+    /// The paper's order of a pixel's fragments: by quad depth, ties by the samples' order.
+    fn quad_order(&self, other: &Fragment) -> std::cmp::Ordering {
+        self.t_quad
+            .total_cmp(&other.t_quad)
+            .then(self.sample.cmp(&other.sample))
+    }
 }
 
 /// What phase 2 shares across tiles: the frame's rays and size, the sample order and the
@@ -246,18 +253,13 @@ const SCANNED: usize = 4;
 /// `group[k]`, where `group[..k]` holds the `k` nearest in order: by a scan for the nearest of
 /// the rest for the first [`SCANNED`], by sorting the rest at the next.
 fn nearest_to_front(group: &mut [Fragment], k: usize) {
-    let key = |f: &Fragment| (f.t_quad, f.sample);
-    let order = |a: &Fragment, b: &Fragment| {
-        let (ka, kb) = (key(a), key(b));
-        ka.0.total_cmp(&kb.0).then(ka.1.cmp(&kb.1))
-    };
     if k < SCANNED {
         let nearest = (k..group.len())
-            .min_by(|&a, &b| order(&group[a], &group[b]))
+            .min_by(|&a, &b| group[a].quad_order(&group[b]))
             .unwrap_or(k);
         group.swap(k, nearest);
     } else if k == SCANNED {
-        group[k..].sort_unstable_by(order);
+        group[k..].sort_unstable_by(Fragment::quad_order);
     }
 }
 
@@ -511,12 +513,8 @@ impl<'a> Pass<'a> {
     /// most in front: on a convex sheet that of the farthest sample, whose refinement most
     /// often fails.
     fn central(&self, group: &[Fragment]) -> usize {
-        let key = |f: &Fragment| (f.t_quad, f.sample);
         let front = (0..group.len())
-            .min_by(|&a, &b| {
-                let (ka, kb) = (key(&group[a]), key(&group[b]));
-                ka.0.total_cmp(&kb.0).then(ka.1.cmp(&kb.1))
-            })
+            .min_by(|&a, &b| group[a].quad_order(&group[b]))
             .unwrap_or(0);
         let end = group[front].depth() + self.reach(&group[front]);
         (0..group.len())
@@ -564,7 +562,7 @@ impl<'a> Pass<'a> {
         central: Fragment,
         first: Option<Best>,
     ) -> Option<Best> {
-        let key = |f: &Fragment| (f.t_quad, f.sample);
+        let in_front = |f: &Fragment| f.quad_order(&central).is_lt();
         let Some(hit) = first else {
             // The central fragment failed: the fragments in quad-depth order.
             for k in 0..group.len() {
@@ -585,24 +583,21 @@ impl<'a> Pass<'a> {
         // that one are refined, in quad-depth order (none, mostly).
         let last = group
             .iter()
-            .filter(|f| key(f) < key(&central) && !self.same_sheet(f, &hit, ray))
-            .map(key)
-            .max_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            .filter(|f| in_front(f) && !self.same_sheet(f, &hit, ray))
+            .copied()
+            .max_by(Fragment::quad_order);
         let Some(last) = last else {
             return first;
         };
         let mut m = 0;
         for k in 0..group.len() {
-            if key(&group[k]) <= last {
+            if group[k].quad_order(&last).is_le() {
                 group.swap(k, m);
                 m += 1;
             }
         }
         let ahead = &mut group[..m];
-        ahead.sort_unstable_by(|a, b| {
-            let (ka, kb) = (key(a), key(b));
-            ka.0.total_cmp(&kb.0).then(ka.1.cmp(&kb.1))
-        });
+        ahead.sort_unstable_by(Fragment::quad_order);
         for f in ahead.iter() {
             stats.refined += 1;
             let hit = self.refine(f, ray);
