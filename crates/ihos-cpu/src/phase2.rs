@@ -33,11 +33,13 @@ use rayon::prelude::*;
 pub struct Stats {
     /// Fragments: pixels covered by quads (the overdraw), each tested against its quad.
     pub fragments: u64,
-    /// Fragments refined by Newton's method (in quad-depth order per pixel, until the pixel
-    /// is decided).
+    /// Fragments refined by Newton's method (per pixel the central one first, then others in
+    /// quad-depth order, until the pixel is decided).
     pub refined: u64,
 }
 
+/// The side of a tile (pixels): one worker's unit, its fragments generated and grouped
+/// together (16² measured within the noise of 32²).
 const TILE: u32 = 32;
 
 /// How far outside its cell (local units; the reference hexahedron is 2 wide) a fragment's
@@ -175,7 +177,9 @@ struct Fragment {
     slot: u16,
     sample: u32,
     /// The quad's depth, in f32: it orders the fragments and starts the refinement, which
-    /// converges from any start that close (the hit's depth is the f64 sum of the two).
+    /// converges from any start that close (the hit's depth is the f64 sum of the two). Its
+    /// rounding, 6·10⁻⁸ of the distance from the eye, moves the start along the ray by far
+    /// less than a quad unless the view spans some 10⁶ quads.
     t_quad: f32,
     /// How far from its sample the ray meets the quad: `max(|a|, |b|)` of the quad point
     /// `a·t₁ + b·t₂` (0 at the sample, 1 on the quad's edge).
