@@ -2,7 +2,9 @@
 //!
 //! - [`CpuBackend`]: the paper's two phases with the generated Rust evaluators in f64 —
 //!   [`phase1::run`] (seeds, gradient-guided integration, directional Newton, samples),
-//!   [`thinning::thin`] (at most a few samples per quad-sized voxel) and [`phase2::render`] (quad rasterisation in tiles, then each pixel's fragments refined by
+//!   [`thinning::thin`] (at most a few samples per quad-sized voxel, smaller quads where
+//!   they are dense) and [`phase2::render`] (quad rasterisation in tiles, then each pixel's
+//!   fragments refined by
 //!   Newton steps along its view ray in quad-depth order until one is accepted).
 //! - [`ExactBackend`]: [`exact::render`], for every pixel the nearest intersection of the view
 //!   ray with the isosurfaces over all cells, in f64, with robust root isolation (over a

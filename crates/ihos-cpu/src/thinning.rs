@@ -10,6 +10,16 @@
 //! much closer than its half-size, so the kept quads still overlap many deep, and where the
 //! seeds were sparse (small `n_s`, a surface clipping a cell's corner) nothing is dropped.
 //!
+//! Where the kept samples are dense — at least [`DENSE_NEIGHBOURS`] in the 3 × 3 × 3 voxels
+//! around a sample's, about one per seed spacing² of surface — the quads are drawn at
+//! [`DENSE_SCALE`] of their size: the quad size the paper's `s_q` sets is what covers the
+//! surface between samples as sparse as its seeds; where they are denser, smaller quads cover
+//! it as well, and each pixel lies in about a third as many. At a sheet's edges in its cell,
+//! along a fold's two sides (kept apart by their facing) and wherever the seeds were sparse the
+//! neighbourhoods hold fewer samples and the quads stay whole. Measured (README, "Rendering"):
+//! 1.9× fewer fragments on the PyFR frame, holes and false hits unchanged on the test scenes,
+//! the hard cases within their bounds.
+//!
 //! Measured with phase 1's near seeds ([`crate::phase1::SEED_REACH`]; README, "Rendering"):
 //! 3.4–7.3× fewer fragments at the paper's defaults on 1024² frames (1.4× at s_q 0.75), with
 //! holes and false hits against the exact renderer the same to 0.001% of the pixels, and every
@@ -64,9 +74,10 @@ fn key(ds: &Dataset, s: &Sample) -> Option<Key> {
         .unwrap_or(0);
     packed |= (2 * dominant as u64 + u64::from(n[dominant] > 0.0)) << 45;
     for (i, x) in p.iter().enumerate() {
-        // Local positions lie in [-1, 1] up to the inside tolerance; one voxel of margin.
+        // Local positions lie in [-1, 1] up to the inside tolerance; one voxel of margin (so
+        // that the neighbourhood's voxels, one below, have coordinates too).
         let v = ((x + 1.0) / voxel).floor() + 1.0;
-        if !(0.0..MAX_VOXELS).contains(&v) {
+        if !(1.0..MAX_VOXELS).contains(&v) {
             return None;
         }
         packed |= (v as u64) << (30 - 15 * i);
@@ -74,8 +85,44 @@ fn key(ds: &Dataset, s: &Sample) -> Option<Key> {
     Some(packed)
 }
 
+/// The fewest kept samples in a voxel's neighbourhood (the 3 × 3 × 3 voxels around it, 1.5
+/// half-sizes a side) at which its samples' quads are drawn at [`DENSE_SCALE`] of their size:
+/// about one sample per seed spacing² of the surface there, as dense as the seed lattice's
+/// columns land (the median of the paper's defaults on PyFR is 10).
+pub const DENSE_NEIGHBOURS: u32 = 8;
+
+/// The size of a quad drawn where the samples are dense ([`DENSE_NEIGHBOURS`]), as a fraction
+/// of its half-size: 0.9 seed spacings at `s_q = 1.5`, so that neighbouring quads still
+/// overlap on all sides, and each pixel lies in about 0.36 as many of them.
+pub const DENSE_SCALE: f64 = 0.6;
+
+/// One voxel's step along each local axis in a [`Key`].
+const VOXEL_STEP: [u64; 3] = [1 << 30, 1 << 15, 1];
+
+/// How many of the samples in `counts` (each voxel's kept samples, sorted by key) lie in the
+/// 3 × 3 × 3 voxels around `key`'s.
+fn neighbourhood(counts: &[(Key, u32)], key: Key) -> u32 {
+    let mut n = 0;
+    for dx in [0, 1, 2] {
+        for dy in [0, 1, 2] {
+            // The row of three voxels along the last axis lies together in the key order.
+            // Voxel coordinates start at 1 (see `key`): the one below is 0, no borrow.
+            let first =
+                key + dx * VOXEL_STEP[0] + dy * VOXEL_STEP[1] - VOXEL_STEP.iter().sum::<u64>();
+            let at = counts.partition_point(|c| c.0 < first);
+            n += counts[at..]
+                .iter()
+                .take_while(|c| c.0 <= first + 2)
+                .map(|c| c.1)
+                .sum::<u32>();
+        }
+    }
+    n
+}
+
 /// The samples phase 2 draws of one cell's (in phase 1's order): the first [`PER_VOXEL`] in
-/// each voxel (see the module's text), in their order.
+/// each voxel (see the module's text), in their order; where a voxel's neighbourhood holds
+/// [`DENSE_NEIGHBOURS`] kept samples or more, its samples' quads scaled by [`DENSE_SCALE`].
 pub fn thin(ds: &Dataset, cell_samples: Vec<Sample>) -> Vec<Sample> {
     let mut keyed: Vec<(Key, u32)> = Vec::with_capacity(cell_samples.len());
     for (i, s) in cell_samples.iter().enumerate() {
@@ -84,16 +131,31 @@ pub fn thin(ds: &Dataset, cell_samples: Vec<Sample>) -> Vec<Sample> {
         }
     }
     keyed.sort_unstable();
-    let mut kept = vec![true; cell_samples.len()];
-    for group in keyed.chunk_by(|a, b| a.0 == b.0) {
-        for &(_, i) in group.iter().skip(PER_VOXEL as usize) {
-            kept[i as usize] = false;
+    let voxels: Vec<&[(Key, u32)]> = keyed.chunk_by(|a, b| a.0 == b.0).collect();
+    let counts: Vec<(Key, u32)> = voxels
+        .iter()
+        .map(|v| (v[0].0, (v.len() as u32).min(PER_VOXEL)))
+        .collect();
+    // 0: dropped; 1: drawn as it is; DENSE_SCALE: drawn smaller.
+    let mut scale = vec![1.0; cell_samples.len()];
+    for voxel in voxels {
+        let dense = neighbourhood(&counts, voxel[0].0) >= DENSE_NEIGHBOURS;
+        for (k, &(_, i)) in voxel.iter().enumerate() {
+            scale[i as usize] = match (k < PER_VOXEL as usize, dense) {
+                (false, _) => 0.0,
+                (true, true) => DENSE_SCALE,
+                (true, false) => 1.0,
+            };
         }
     }
     cell_samples
         .into_iter()
-        .zip(kept)
-        .filter_map(|(s, k)| k.then_some(s))
+        .zip(scale)
+        .filter(|&(_, k)| k > 0.0)
+        .map(|(mut s, k)| {
+            s.half_axes = s.half_axes.map(|t| t.map(|x| k * x));
+            s
+        })
         .collect()
 }
 
@@ -103,39 +165,108 @@ mod tests {
     use ihos_core::{Isovalues, NoProgress, Params, PreparedDataset};
     use std::collections::HashMap;
 
-    #[test]
-    fn at_most_per_voxel_kept_and_a_lone_sample_never_dropped() {
+    /// Phase 1's samples of the first test scene, and its prepared dataset.
+    fn scene_samples() -> (PreparedDataset, Vec<Sample>) {
         let (ds, iso) = ihos_testkit::scenes().into_iter().next().unwrap();
         let data = PreparedDataset::new(ds);
         let isos = Isovalues::new(vec![iso]).unwrap();
         let all = crate::phase1::run(&data, &isos, &Params::default(), &NoProgress).samples;
+        (data, all)
+    }
+
+    /// Whether `kept` is sample `s`, its quad scaled by 1 or [`DENSE_SCALE`].
+    fn is_drawn_from(kept: &Sample, s: &Sample) -> bool {
+        let scaled = |k: f64| s.half_axes.map(|t| t.map(|x| k * x));
+        (kept.position, kept.normal, kept.cell, kept.surface)
+            == (s.position, s.normal, s.cell, s.surface)
+            && (kept.half_axes == s.half_axes || kept.half_axes == scaled(DENSE_SCALE))
+    }
+
+    #[test]
+    fn at_most_per_voxel_kept_and_a_lone_sample_never_dropped() {
+        let (data, all) = scene_samples();
         let ds = data.dataset();
         let kept: Vec<Sample> = all
             .chunk_by(|a, b| a.cell == b.cell)
             .flat_map(|run| thin(ds, run.to_vec()))
             .collect();
+        // Kept samples are phase 1's, in its order, their quads as they were or smaller.
+        let mut rest = all.iter();
+        let drawn: Vec<Sample> = kept
+            .iter()
+            .map(|k| {
+                *rest
+                    .find(|s| is_drawn_from(k, s))
+                    .expect("a sample of phase 1's")
+            })
+            .collect();
         let tally = |samples: &[Sample]| {
             let mut t: HashMap<(u32, Key), u32> = HashMap::new();
             for s in samples {
-                *t.entry((s.cell, key(ds, s).unwrap())).or_default() += 1;
+                if let Some(k) = key(ds, s) {
+                    *t.entry((s.cell, k)).or_default() += 1;
+                }
             }
             t
         };
-        let (before, after) = (tally(&all), tally(&kept));
+        let (before, after) = (tally(&all), tally(&drawn));
         for (k, n) in &before {
             assert_eq!(after[k], (*n).min(PER_VOXEL), "{k:?}");
         }
-        // Kept samples are phase 1's, in its order.
-        let mut rest = all.iter();
-        assert!(kept.iter().all(|k| rest.any(|s| s == k)));
+        // The scene's sheets are sampled densely inside and sparsely at their edges.
+        let smaller = kept
+            .iter()
+            .zip(&drawn)
+            .filter(|(k, s)| k.half_axes != s.half_axes);
+        let smaller = smaller.count();
+        assert!(
+            smaller > kept.len() / 4 && smaller < kept.len(),
+            "{smaller} of {}",
+            kept.len()
+        );
+    }
+
+    #[test]
+    fn quads_shrink_where_samples_are_dense_and_stay_whole_where_sparse() {
+        let (data, all) = scene_samples();
+        let ds = data.dataset();
+        // The sample nearest its cell's centre, copied on a square grid in its tangent plane
+        // `step` half-sizes apart, `(2n + 1)²` of them.
+        let local = |s: &Sample| ds.cells[s.cell as usize].to_local.apply(s.position);
+        let centre = *all
+            .iter()
+            .min_by(|a, b| dot(local(a), local(a)).total_cmp(&dot(local(b), local(b))))
+            .unwrap();
+        let grid = |step: f64, n: i32| -> Vec<Sample> {
+            let [t1, t2] = centre.half_axes;
+            let mut out = Vec::new();
+            for i in -n..=n {
+                for j in -n..=n {
+                    let (a, b) = (step * f64::from(i), step * f64::from(j));
+                    let mut s = centre;
+                    s.position = [0, 1, 2].map(|k| centre.position[k] + a * t1[k] + b * t2[k]);
+                    out.push(s);
+                }
+            }
+            out
+        };
+        // 2.5 half-sizes apart (five voxels; more than two along some local axis): every
+        // sample kept, every quad whole.
+        let sparse = grid(2.5, 1);
+        assert_eq!(thin(ds, sparse.clone()), sparse);
+        // A fifth of a half-size apart: the patch's middle drawn with smaller quads.
+        let dense = grid(0.2, 5);
+        let kept = thin(ds, dense.clone());
+        assert!(kept.len() < dense.len());
+        let middle = kept.iter().find(|k| k.position == centre.position).unwrap();
+        let smaller = centre.half_axes.map(|t| t.map(|x| DENSE_SCALE * x));
+        assert_eq!(middle.half_axes, smaller);
     }
 
     #[test]
     fn the_two_sides_of_a_fold_are_kept_apart() {
-        let (ds, iso) = ihos_testkit::scenes().into_iter().next().unwrap();
-        let data = PreparedDataset::new(ds);
-        let isos = Isovalues::new(vec![iso]).unwrap();
-        let one = crate::phase1::run(&data, &isos, &Params::default(), &NoProgress).samples[0];
+        let (data, all) = scene_samples();
+        let one = all[0];
         let mut flipped = one;
         flipped.normal = one.normal.map(|x| -x);
         let many: Vec<Sample> = (0..2 * PER_VOXEL).flat_map(|_| [one, flipped]).collect();
