@@ -99,25 +99,36 @@ pub const DENSE_SCALE: f64 = 0.6;
 /// One voxel's step along each local axis in a [`Key`].
 const VOXEL_STEP: [u64; 3] = [1 << 30, 1 << 15, 1];
 
-/// How many of the samples in `counts` (each voxel's kept samples, sorted by key) lie in the
-/// 3 × 3 × 3 voxels around `key`'s.
-fn neighbourhood(counts: &[(Key, u32)], key: Key) -> u32 {
+/// Whether the 3 × 3 × 3 voxels around `key`'s hold [`DENSE_NEIGHBOURS`] samples or more of
+/// `counts` (each voxel's kept samples, sorted by key). The middle rows first: most dense
+/// neighbourhoods are decided before the corners'.
+fn is_dense(counts: &[(Key, u32)], key: Key) -> bool {
     let mut n = 0;
-    for dx in [0, 1, 2] {
-        for dy in [0, 1, 2] {
-            // The row of three voxels along the last axis lies together in the key order.
-            // Voxel coordinates start at 1 (see `key`): the one below is 0, no borrow.
-            let first =
-                key + dx * VOXEL_STEP[0] + dy * VOXEL_STEP[1] - VOXEL_STEP.iter().sum::<u64>();
-            let at = counts.partition_point(|c| c.0 < first);
-            n += counts[at..]
-                .iter()
-                .take_while(|c| c.0 <= first + 2)
-                .map(|c| c.1)
-                .sum::<u32>();
+    for (dx, dy) in [
+        (1, 1),
+        (0, 1),
+        (2, 1),
+        (1, 0),
+        (1, 2),
+        (0, 0),
+        (0, 2),
+        (2, 0),
+        (2, 2),
+    ] {
+        // The row of three voxels along the last axis lies together in the key order.
+        // Voxel coordinates start at 1 (see `key`): the one below is 0, no borrow.
+        let first = key + dx * VOXEL_STEP[0] + dy * VOXEL_STEP[1] - VOXEL_STEP.iter().sum::<u64>();
+        let at = counts.partition_point(|c| c.0 < first);
+        n += counts[at..]
+            .iter()
+            .take_while(|c| c.0 <= first + 2)
+            .map(|c| c.1)
+            .sum::<u32>();
+        if n >= DENSE_NEIGHBOURS {
+            return true;
         }
     }
-    n
+    false
 }
 
 /// The samples phase 2 draws of one cell's (in phase 1's order): the first [`PER_VOXEL`] in
@@ -139,7 +150,7 @@ pub fn thin(ds: &Dataset, cell_samples: Vec<Sample>) -> Vec<Sample> {
     // 0: dropped; 1: drawn as it is; DENSE_SCALE: drawn smaller.
     let mut scale = vec![1.0; cell_samples.len()];
     for voxel in voxels {
-        let dense = neighbourhood(&counts, voxel[0].0) >= DENSE_NEIGHBOURS;
+        let dense = is_dense(&counts, voxel[0].0);
         for (k, &(_, i)) in voxel.iter().enumerate() {
             scale[i as usize] = match (k < PER_VOXEL as usize, dense) {
                 (false, _) => 0.0,
