@@ -184,6 +184,15 @@ impl PixelRays {
         ])
     }
 
+    /// The origin every ray starts from, where they share one (a perspective camera's eye);
+    /// `None` for an orthographic camera, whose rays start across the image plane.
+    pub fn shared_origin(&self) -> Option<[f64; 3]> {
+        match self.projection {
+            Projection::Perspective { .. } => Some(self.eye),
+            Projection::Orthographic { .. } => None,
+        }
+    }
+
     /// The ray through the centre of pixel `(x, y)`.
     #[inline]
     pub fn ray(&self, x: u32, y: u32) -> Ray {

@@ -274,23 +274,28 @@ struct QuadTest {
     /// The half-axes over their squared lengths: `q·sᵢ` is the quad point `q`'s coordinate
     /// along `tᵢ`, ±1 on the quad's edges.
     s: [[f64; 3]; 2],
-    /// The origin that `at` was computed for (every ray of a perspective camera shares it).
+    /// The origin that `at` was computed for.
     origin: [f64; 3],
+    /// Whether every ray starts at `origin` ([`PixelRays::shared_origin`]): then no ray's
+    /// origin is compared with it.
+    shared: bool,
     /// `(p − origin)·n` and `(p − origin)·sᵢ`, `p` the sample's position.
     at: [f64; 3],
 }
 
 impl QuadTest {
-    /// The test of the quad of `s`, for rays from `origin` (first).
-    fn new(s: &Sample, origin: [f64; 3]) -> Self {
+    /// The test of the quad of `s` for `rays`, the first of them starting at `origin`.
+    fn new(s: &Sample, rays: &PixelRays, origin: [f64; 3]) -> Self {
+        let shared = rays.shared_origin();
         let mut test = Self {
             position: s.position,
             normal: s.normal,
             s: s.half_axes.map(|t| t.map(|x| x / dot(t, t))),
             origin,
+            shared: shared.is_some(),
             at: [0.0; 3],
         };
-        test.set_origin(origin);
+        test.set_origin(shared.unwrap_or(origin));
         test
     }
 
@@ -305,7 +310,7 @@ impl QuadTest {
     /// it misses the quad, grazes it, or meets it behind the eye.
     #[inline]
     fn hit(&mut self, ray: &Ray) -> Option<(f64, f32)> {
-        if ray.origin != self.origin {
+        if !self.shared && ray.origin != self.origin {
             self.set_origin(ray.origin);
         }
         let dn = dot(ray.dir, self.normal);
@@ -428,7 +433,7 @@ impl<'a> Pass<'a> {
         }
         fragments.clear();
         for &(k, rect) in list {
-            let mut quad = QuadTest::new(self.order[k as usize], rays[0].origin);
+            let mut quad = QuadTest::new(self.order[k as usize], &self.rays, rays[0].origin);
             for y in rect[1].max(oy)..rect[3].min(oy + th) {
                 for x in rect[0].max(ox)..rect[2].min(ox + tw) {
                     let slot = (y - oy) * tw + (x - ox);
@@ -875,7 +880,7 @@ mod tests {
             let Some(rect) = screen_rect(s, &pass.rays, width, height) else {
                 continue;
             };
-            let mut quad = QuadTest::new(s, pass.rays.ray(rect[0], rect[1]).origin);
+            let mut quad = QuadTest::new(s, &pass.rays, pass.rays.ray(rect[0], rect[1]).origin);
             for y in rect[1]..rect[3] {
                 for x in rect[0]..rect[2] {
                     let ray = pass.rays.ray(x, y);
