@@ -4,8 +4,8 @@
 //!   [`phase1::run`] (seeds, gradient-guided integration, directional Newton, samples),
 //!   [`thinning::thin`] (at most a few samples per quad-sized voxel, smaller quads where
 //!   they are dense) and [`phase2::render`] (quad rasterisation in tiles, then each pixel's
-//!   fragments refined by
-//!   Newton steps along its view ray in quad-depth order until one is accepted).
+//!   fragments refined by Newton steps along its view ray until it is decided: the most
+//!   central first, the others in quad-depth order where needed).
 //! - [`ExactBackend`]: [`exact::render`], for every pixel the nearest intersection of the view
 //!   ray with the isosurfaces over all cells, in f64, with robust root isolation (over a
 //!   [`bvh::Bvh`] of the active cells; segments that cannot reach an isovalue skipped by a

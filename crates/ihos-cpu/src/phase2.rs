@@ -284,9 +284,11 @@ struct QuadTest {
 }
 
 impl QuadTest {
-    /// The test of the quad of `s` for `rays`, the first of them starting at `origin`.
-    fn new(s: &Sample, rays: &PixelRays, origin: [f64; 3]) -> Self {
+    /// The test of the quad of `s` for `rays` (set up for their shared origin, or for the
+    /// first pixel's and then per ray).
+    fn new(s: &Sample, rays: &PixelRays) -> Self {
         let shared = rays.shared_origin();
+        let origin = shared.unwrap_or_else(|| rays.ray(0, 0).origin);
         let mut test = Self {
             position: s.position,
             normal: s.normal,
@@ -295,7 +297,7 @@ impl QuadTest {
             shared: shared.is_some(),
             at: [0.0; 3],
         };
-        test.set_origin(shared.unwrap_or(origin));
+        test.set_origin(origin);
         test
     }
 
@@ -433,7 +435,7 @@ impl<'a> Pass<'a> {
         }
         fragments.clear();
         for &(k, rect) in list {
-            let mut quad = QuadTest::new(self.order[k as usize], &self.rays, rays[0].origin);
+            let mut quad = QuadTest::new(self.order[k as usize], &self.rays);
             for y in rect[1].max(oy)..rect[3].min(oy + th) {
                 for x in rect[0].max(ox)..rect[2].min(ox + tw) {
                     let slot = (y - oy) * tw + (x - ox);
@@ -880,7 +882,7 @@ mod tests {
             let Some(rect) = screen_rect(s, &pass.rays, width, height) else {
                 continue;
             };
-            let mut quad = QuadTest::new(s, &pass.rays, pass.rays.ray(rect[0], rect[1]).origin);
+            let mut quad = QuadTest::new(s, &pass.rays);
             for y in rect[1]..rect[3] {
                 for x in rect[0]..rect[2] {
                     let ray = pass.rays.ray(x, y);

@@ -147,25 +147,25 @@ pub fn thin(ds: &Dataset, cell_samples: Vec<Sample>) -> Vec<Sample> {
         .iter()
         .map(|v| (v[0].0, (v.len() as u32).min(PER_VOXEL)))
         .collect();
-    // 0: dropped; 1: drawn as it is; DENSE_SCALE: drawn smaller.
-    let mut scale = vec![1.0; cell_samples.len()];
+    // Each sample's quad scale where it is drawn (samples without a key are drawn whole).
+    let mut scale = vec![Some(1.0); cell_samples.len()];
     for voxel in voxels {
-        let dense = is_dense(&counts, voxel[0].0);
+        let drawn = if is_dense(&counts, voxel[0].0) {
+            DENSE_SCALE
+        } else {
+            1.0
+        };
         for (k, &(_, i)) in voxel.iter().enumerate() {
-            scale[i as usize] = match (k < PER_VOXEL as usize, dense) {
-                (false, _) => 0.0,
-                (true, true) => DENSE_SCALE,
-                (true, false) => 1.0,
-            };
+            scale[i as usize] = (k < PER_VOXEL as usize).then_some(drawn);
         }
     }
     cell_samples
         .into_iter()
         .zip(scale)
-        .filter(|&(_, k)| k > 0.0)
-        .map(|(mut s, k)| {
+        .filter_map(|(mut s, k)| {
+            let k = k?;
             s.half_axes = s.half_axes.map(|t| t.map(|x| k * x));
-            s
+            Some(s)
         })
         .collect()
 }

@@ -30,20 +30,17 @@ fn ihos_meets_the_accuracy_bounds_against_the_exact_renderer() {
     let sets = ihos_testkit::scenes();
     for ((ds, iso), orthographic) in sets.iter().flat_map(|s| [(s, false), (s, true)]) {
         let m = run(ds, *iso, 128, orthographic);
-        let ds_source = format!("{} (orthographic: {orthographic})", ds.source);
-        println!("{ds_source}: {m}");
-        assert!(m.covered > 500, "{ds_source}");
+        let tag = format!("{} (orthographic: {orthographic})", ds.source);
+        println!("{tag}: {m}");
+        assert!(m.covered > 500, "{tag}");
         // The bounds are 1% holes, 1e-3 median depth error and 2° median normal error;
         // measured far better (0 holes, ≤ 4e-11, 0.00° at 128²), so tightened.
-        assert!(m.holes < 0.005, "{ds_source}: {m}");
-        assert!(m.false_hits < 0.005, "{ds_source}: {m}");
-        assert!(
-            m.depth_median < 1e-8 && m.depth_p99 < 1e-3,
-            "{ds_source}: {m}"
-        );
+        assert!(m.holes < 0.005, "{tag}: {m}");
+        assert!(m.false_hits < 0.005, "{tag}: {m}");
+        assert!(m.depth_median < 1e-8 && m.depth_p99 < 1e-3, "{tag}: {m}");
         assert!(
             m.normal_median_deg < 0.5 && m.normal_p99_deg < 2.0,
-            "{ds_source}: {m}"
+            "{tag}: {m}"
         );
     }
 }
