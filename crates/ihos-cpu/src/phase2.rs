@@ -51,6 +51,22 @@ const TILE: u32 = 32;
 /// fringes, where the quads overhang the surface and every fragment of a pixel fails.
 const EXIT_MARGIN: f64 = 0.05;
 
+/// How far outside its cell a Newton iterate may land before its refinement ends, after a
+/// step `len` long (local units) that is `ratio` times the one before: [`EXIT_MARGIN`], or,
+/// where the steps shrink faster than [`MULTIPLE_ROOT_RATIO`]'s window (a simple root, Newton
+/// converging superlinearly, each step a fraction of the last), the inside tolerance plus
+/// this step's length, more than all the steps still to come cover: the root lies outside the
+/// cell, and the test after convergence would refuse it. On the PyFR scene at s_q 1.5, a
+/// third of the refinements that converged were refused there, most of them 0.01–0.05
+/// outside their cell, each after two evaluations more.
+fn exit_margin(ratio: f64, len: f64) -> f64 {
+    if ratio.abs() < MULTIPLE_ROOT_RATIO[0] {
+        (FRAGMENT_INSIDE_TOL + len).min(EXIT_MARGIN)
+    } else {
+        EXIT_MARGIN
+    }
+}
+
 /// The multiplicity of the root that Newton steps of ratio `ratio` (this step over the last)
 /// approach: `m` steps of `1 − 1/m` ratio at an `m`-fold root; 1 for a ratio below
 /// [`MULTIPLE_ROOT_RATIO`]'s window (a simple root, converging faster than linearly), 0
@@ -80,7 +96,7 @@ fn multiplicity(ratio: f64) -> f64 {
 /// A point converged by the step test moves by that last step too, lengthened by the
 /// [`multiplicity`] its ratio shows, where this brings the field closer to the isovalue.
 ///
-/// A Newton iterate that lands outside `shape` by more than [`EXIT_MARGIN`] ends the
+/// A Newton iterate that lands outside `shape` by more than [`exit_margin`] ends the
 /// refinement (`None`): the root it is heading for lies outside the cell, and the test that
 /// follows convergence would refuse it.
 fn refine(
@@ -102,9 +118,11 @@ fn refine(
         if dv == 0.0 || !dv.is_finite() {
             break;
         }
-        last = (v - iso) / dv;
+        let step = (v - iso) / dv;
+        let margin = exit_margin(step / last, step.abs() * length);
+        last = step;
         u -= last;
-        if !shape.contains(add_scaled(p0, u, d), EXIT_MARGIN) {
+        if !shape.contains(add_scaled(p0, u, d), margin) {
             return None;
         }
         if last.abs() * length <= CONVERGED_STEP {
@@ -1000,10 +1018,17 @@ mod tests {
 
     #[test]
     fn a_refinement_heading_out_of_its_cell_ends_at_the_first_step_beyond_the_margin() {
-        // z − r along z from z = 0.9: the root r just inside the cell, and beyond the margin.
+        // z − r along z from z = 0.9: the root r just inside the cell, within the inside
+        // tolerance of its face, within the margin (where the second step, zero at this
+        // linear field's root, shows Newton converged: the root lies outside), and beyond it.
         let d = [0.0, 0.0, 1.0];
         let p0 = [0.2, -0.3, 0.9];
-        for (root, inside) in [(0.999, true), (1.0 + 0.5 * EXIT_MARGIN, true), (1.2, false)] {
+        for (root, inside) in [
+            (0.999, true),
+            (1.0 + 0.5 * FRAGMENT_INSIDE_TOL, true),
+            (1.0 + 0.5 * EXIT_MARGIN, false),
+            (1.2, false),
+        ] {
             let poly = in_z(&[-root, 1.0]);
             let hit = refine(&poly, Shape::Hexahedron, p0, d, 0.0, 3, 1e-9);
             assert_eq!(hit.is_some(), inside, "root at z = {root}");
