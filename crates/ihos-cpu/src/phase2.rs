@@ -504,6 +504,9 @@ impl<'a> Pass<'a> {
         tx: u32,
         scratch: &mut Scratch,
     ) -> TileResult {
+        if list.is_empty() {
+            return (Vec::new(), Stats::default()); // no quad covers the tile: its rays unused
+        }
         let (width, height) = self.size;
         let (bx, by) = (tile as u32 % tx, tile as u32 / tx);
         let (ox, oy) = (bx * TILE, by * TILE);
@@ -570,8 +573,11 @@ impl<'a> Pass<'a> {
         for i in 0..n {
             start[i + 1] += start[i];
         }
-        grouped.clear();
-        grouped.extend_from_slice(fragments);
+        // Every place of `grouped[..len]` is written below: it only grows (from the first
+        // fragment's copies), what a former tile left there is overwritten.
+        if let Some(&f) = fragments.first() {
+            grouped.resize(grouped.len().max(fragments.len()), f);
+        }
         for f in fragments.iter() {
             // `start[slot]` walks through the slot's range, to its end.
             grouped[start[f.slot as usize]] = *f;
