@@ -6,13 +6,16 @@
 //! `CONVERGED_STEP`, or a sign change that close), lies inside the cell and its gradient is
 //! within the angle threshold of the sample's normal (else it jumped to another sheet). Tiles
 //! of the image run in parallel. Visibility comes before refinement: a tile first collects
-//! every quad's fragments (a ray–plane test each), then refines each pixel's fragments only
+//! every quad's fragments (a ray–plane test each, a row of pixels at a time: `QuadTest::row`),
+//! then refines each pixel's fragments only
 //! until the pixel is decided (see `Pass::tile`): the fragment nearest its own sample first
 //! (where the tangent quad lies closest to the surface), then, only where a fragment of
 //! another cell or sheet lies in front of it, those in quad-depth order — the quad-depth image
 //! of the paper's depth test (or the exact-depth one), at about one refinement per covered
 //! pixel instead of one per fragment. A refinement whose Newton iterate leaves its cell by
-//! more than `EXIT_MARGIN` (5% of the reference cube's half-width) ends there.
+//! more than `EXIT_MARGIN` (5% of the reference cube's half-width) ends there, and so does one
+//! whose steps shrink superlinearly while its iterate lies outside by more than its last step
+//! (`exit_margin`).
 
 use ihos_core::constants::{
     CONVERGED_STEP, FRAGMENT_INSIDE_TOL, GRAZING_COS, MULTIPLE_ROOT_RATIO, MULTIPLE_ROOT_STEPS,
