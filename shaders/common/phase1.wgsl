@@ -132,11 +132,13 @@ fn phase1_project(@builtin(global_invocation_id) gid: vec3<u32>) {
         if st.w == 0.0 {
             return;
         }
+        let moved = length(st.xyz - p);
         p = st.xyz;
         if !inside_element(p, SEED_INSIDE_TOL) {
             return;
         }
-        if abs(poly_value(cell.base, p) - pair.iso) <= p1.tol {
+        // As ihos_core::projection::project: within tol, and the last step short.
+        if abs(poly_value(cell.base, p) - pair.iso) <= p1.tol && moved <= PROJECTED_STEP * h {
             let g = poly_value_grad(cell.base, p).yzw;
             let gw = world_gradient(cell.to_local, g);
             let m = max(abs(gw.x), max(abs(gw.y), abs(gw.z)));

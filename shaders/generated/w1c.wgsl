@@ -14,6 +14,7 @@ const SHADE_SHININESS: f32 = 48.0;
 const PALETTE_LEN: u32 = 6u;
 const INTEGRATION_GAIN: f32 = 25.0;
 const INTEGRATION_MAX_STEP: f32 = 1.0;
+const PROJECTED_STEP: f32 = 0.01;
 const PROJECTION_MAX_STEP: f32 = 2.0;
 const SEED_INSIDE_TOL: f32 = 1e-6;
 const FRAGMENT_INSIDE_TOL: f32 = 1e-5;
@@ -299,11 +300,13 @@ fn phase1_project(@builtin(global_invocation_id) gid: vec3<u32>) {
         if st.w == 0.0 {
             return;
         }
+        let moved = length(st.xyz - p);
         p = st.xyz;
         if !inside_element(p, SEED_INSIDE_TOL) {
             return;
         }
-        if abs(poly_value(cell.base, p) - pair.iso) <= p1.tol {
+        // As ihos_core::projection::project: within tol, and the last step short.
+        if abs(poly_value(cell.base, p) - pair.iso) <= p1.tol && moved <= PROJECTED_STEP * h {
             let g = poly_value_grad(cell.base, p).yzw;
             let gw = world_gradient(cell.to_local, g);
             let m = max(abs(gw.x), max(abs(gw.y), abs(gw.z)));

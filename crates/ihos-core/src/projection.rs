@@ -5,7 +5,9 @@
 use ihos_mesh::Cell;
 
 use crate::Params;
-use crate::constants::{INTEGRATION_MAX_STEP, PROJECTION_MAX_STEP, SEED_INSIDE_TOL};
+use crate::constants::{
+    INTEGRATION_MAX_STEP, PROJECTED_STEP, PROJECTION_MAX_STEP, SEED_INSIDE_TOL,
+};
 use crate::policy::integration_damping;
 
 /// What one step of [`gradient_step`] did.
@@ -49,7 +51,8 @@ fn gradient_step(
 /// up to `n_i` damped steps of the Newton flow, each at most [`INTEGRATION_MAX_STEP`] spacings
 /// (a seed stops integrating once within `tol` of the isovalue: work that stops when done), then
 /// up to `n_N1` directional Newton steps of at most [`PROJECTION_MAX_STEP`] spacings, accepted
-/// once `|f − iso| ≤ tol`. `None` when it leaves the cell, meets a critical point or does not
+/// once `|f − iso| ≤ tol` after a step of at most [`PROJECTED_STEP`] spacings (near an extremum
+/// `tol` alone holds far off the surface). `None` when it leaves the cell, meets a critical point or does not
 /// converge, and — where `reach` is finite — when the seed's first Newton step
 /// (`|f − iso|/|∇f|`, the distance to the surface to first order) is longer than `reach` local
 /// units: a seed that far off only lands where nearer ones do.
@@ -84,13 +87,63 @@ pub fn project(
         else {
             unreachable!("no stop below 0");
         };
+        let moved = (0..3).map(|a| (next[a] - p[a]).powi(2)).sum::<f64>().sqrt();
         p = next;
         if !cell.shape.contains(p, SEED_INSIDE_TOL) {
             return None;
         }
-        if (cell.poly.value(p) - iso).abs() <= tol {
+        if (cell.poly.value(p) - iso).abs() <= tol && moved <= PROJECTED_STEP * h {
             return Some(p);
         }
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::policy::field_tolerance;
+    use ihos_mesh::{Affine, Shape};
+    use ihos_poly::{Family, Poly};
+
+    #[test]
+    fn seeds_within_the_tolerance_of_a_small_sphere_still_reach_it() {
+        // |p − c|² = r² near the field's minimum, as `near-extremum` has it: ε1 of the field's
+        // range (3e-3 of [0, 3]) is more than the isovalue's 4e-4, so every seed within 0.058
+        // of c is within ε1 of the isovalue at once, but up to twice the radius off the sphere.
+        let (c, r) = ([0.1, -0.2, 0.05], 0.02);
+        let poly = Poly::from_fn(Family::Q, 2, |[i, j, k]| match (i, j, k) {
+            (0, 0, 0) => c.iter().map(|x| x * x).sum(),
+            (1, 0, 0) => -2.0 * c[0],
+            (0, 1, 0) => -2.0 * c[1],
+            (0, 0, 1) => -2.0 * c[2],
+            (2, 0, 0) | (0, 2, 0) | (0, 0, 2) => 1.0,
+            _ => 0.0,
+        })
+        .unwrap();
+        let cell = Cell::new(Shape::Hexahedron, Affine::IDENTITY, poly).unwrap();
+        let params = Params::default();
+        let tol = field_tolerance(params.eps1, [0.0, 3.0]);
+        let h = 0.2;
+        let mut projected = 0;
+        for i in 0..9 * 9 * 9 {
+            let seed = [i % 9, i / 9 % 9, i / 81].map(|k| f64::from(k) * 0.015 - 0.06);
+            let seed = [0, 1, 2].map(|a| c[a] + seed[a]);
+            let Some(p) = project(&cell, r * r, seed, h, &params, tol, f64::INFINITY) else {
+                continue;
+            };
+            let off = (sub_len(p, c) - r).abs();
+            assert!(
+                off <= 0.01 * h,
+                "seed {seed:?}: sample {p:?} is {off:.1e} off the sphere"
+            );
+            projected += 1;
+        }
+        assert!(projected > 600, "{projected} of 729 seeds projected");
+    }
+
+    /// `|a − b|`.
+    fn sub_len(a: [f64; 3], b: [f64; 3]) -> f64 {
+        (0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt()
+    }
 }

@@ -42,6 +42,13 @@ pub const PALETTE: [[f64; 3]; PALETTE_LEN] = [
 pub const INTEGRATION_GAIN: f64 = 25.0;
 /// The longest integration step, in seed spacings.
 pub const INTEGRATION_MAX_STEP: f64 = 1.0;
+/// A projected seed is accepted once within ε1 of the isovalue *and* its last Newton step moved
+/// it at most this many seed spacings: near an extremum ε1 of the field's range can exceed the
+/// isovalue's distance from it (`near-extremum`: 3e-3 against 4e-4), and seeds accepted on ε1
+/// alone lay up to twice the sphere's radius off it (holes 0.054% → 0.38% on that case once
+/// seeds stopped integrating within ε1). One or two more full Newton steps for the seeds that
+/// arrive from afar; `large`'s phase 1 about 12% longer.
+pub const PROJECTED_STEP: f64 = 0.01;
 /// The longest directional Newton step of the seed projection (Eq. 2), in seed spacings.
 pub const PROJECTION_MAX_STEP: f64 = 2.0;
 
@@ -122,6 +129,7 @@ pub const SHARED: &[Constant] = &[
     u32c("PALETTE_LEN", PALETTE_LEN as u32),
     f32c("INTEGRATION_GAIN", INTEGRATION_GAIN),
     f32c("INTEGRATION_MAX_STEP", INTEGRATION_MAX_STEP),
+    f32c("PROJECTED_STEP", PROJECTED_STEP),
     f32c("PROJECTION_MAX_STEP", PROJECTION_MAX_STEP),
     f32c("SEED_INSIDE_TOL", SEED_INSIDE_TOL),
     f32c("FRAGMENT_INSIDE_TOL", FRAGMENT_INSIDE_TOL),
