@@ -173,6 +173,7 @@ pub fn thin(ds: &Dataset, cell_samples: Vec<Sample>) -> Vec<Sample> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use ihos_core::vec3::sub;
     use ihos_core::{Isovalues, NoProgress, Params, PreparedDataset};
     use std::collections::HashMap;
 
@@ -269,7 +270,16 @@ mod tests {
         let dense = grid(0.2, 5);
         let kept = thin(ds, dense.clone());
         assert!(kept.len() < dense.len());
-        let middle = kept.iter().find(|k| k.position == centre.position).unwrap();
+        // The kept sample nearest the patch's middle (which of a voxel's samples are kept
+        // depends on where the voxels' boundaries fall).
+        let dist = |k: &Sample| {
+            let d = sub(k.position, centre.position);
+            dot(d, d)
+        };
+        let middle = kept
+            .iter()
+            .min_by(|a, b| dist(a).total_cmp(&dist(b)))
+            .unwrap();
         let smaller = centre.half_axes.map(|t| t.map(|x| DENSE_SCALE * x));
         assert_eq!(middle.half_axes, smaller);
     }
