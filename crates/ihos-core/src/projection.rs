@@ -9,6 +9,7 @@ use crate::constants::{
     INTEGRATION_MAX_STEP, PROJECTED_STEP, PROJECTION_MAX_STEP, SEED_INSIDE_TOL,
 };
 use crate::policy::integration_damping;
+use crate::vec3::{dot, sub};
 
 /// What one step of [`gradient_step`] did.
 enum Step {
@@ -51,11 +52,11 @@ fn gradient_step(
 /// up to `n_i` damped steps of the Newton flow, each at most [`INTEGRATION_MAX_STEP`] spacings
 /// (a seed stops integrating once within `tol` of the isovalue: work that stops when done), then
 /// up to `n_N1` directional Newton steps of at most [`PROJECTION_MAX_STEP`] spacings, accepted
-/// once `|f − iso| ≤ tol` after a step of at most [`PROJECTED_STEP`] spacings (near an extremum
-/// `tol` alone holds far off the surface). `None` when it leaves the cell, meets a critical point or does not
-/// converge, and — where `reach` is finite — when the seed's first Newton step
-/// (`|f − iso|/|∇f|`, the distance to the surface to first order) is longer than `reach` local
-/// units: a seed that far off only lands where nearer ones do.
+/// once `|f − iso| ≤ tol` after a step of at most [`PROJECTED_STEP`] spacings (near an
+/// extremum `tol` alone holds far off the surface). `None` when it leaves the cell, meets a
+/// critical point or does not converge, and — where `reach` is finite — when the seed's first
+/// Newton step (`|f − iso|/|∇f|`, the distance to the surface to first order) is longer than
+/// `reach` local units: a seed that far off only lands where nearer ones do.
 pub fn project(
     cell: &Cell,
     iso: f64,
@@ -87,7 +88,7 @@ pub fn project(
         else {
             unreachable!("no stop below 0");
         };
-        let moved = (0..3).map(|a| (next[a] - p[a]).powi(2)).sum::<f64>().sqrt();
+        let moved = dot(sub(next, p), sub(next, p)).sqrt();
         p = next;
         if !cell.shape.contains(p, SEED_INSIDE_TOL) {
             return None;
@@ -132,7 +133,7 @@ mod tests {
             let Some(p) = project(&cell, r * r, seed, h, &params, tol, f64::INFINITY) else {
                 continue;
             };
-            let off = (sub_len(p, c) - r).abs();
+            let off = (dot(sub(p, c), sub(p, c)).sqrt() - r).abs();
             assert!(
                 off <= 0.01 * h,
                 "seed {seed:?}: sample {p:?} is {off:.1e} off the sphere"
@@ -140,10 +141,5 @@ mod tests {
             projected += 1;
         }
         assert!(projected > 600, "{projected} of 729 seeds projected");
-    }
-
-    /// `|a − b|`.
-    fn sub_len(a: [f64; 3], b: [f64; 3]) -> f64 {
-        (0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt()
     }
 }

@@ -47,7 +47,7 @@ pub const INTEGRATION_MAX_STEP: f64 = 1.0;
 /// isovalue's distance from it (`near-extremum`: 3e-3 against 4e-4), and seeds accepted on ε1
 /// alone lay up to twice the sphere's radius off it (holes 0.054% → 0.38% on that case once
 /// seeds stopped integrating within ε1). One or two more full Newton steps for the seeds that
-/// arrive from afar; `large`'s phase 1 about 12% longer.
+/// arrive from afar; `large`'s phase 1 7–12% longer.
 pub const PROJECTED_STEP: f64 = 0.01;
 /// The longest directional Newton step of the seed projection (Eq. 2), in seed spacings.
 pub const PROJECTION_MAX_STEP: f64 = 2.0;
