@@ -320,8 +320,16 @@ fn nearest_to_front(group: &mut [Fragment], k: usize) {
 #[derive(Clone, Copy)]
 struct RowRays<'r> {
     dir: [&'r [f64]; 3],
-    /// The rays' origins, or `None` where they start at the test's shared origin.
-    origin: Option<[&'r [f64]; 3]>,
+    origin: Origins<'r>,
+}
+
+/// Where a row's rays start.
+#[derive(Clone, Copy)]
+enum Origins<'r> {
+    /// All at one point ([`PixelRays::shared_origin`]).
+    Shared([f64; 3]),
+    /// Each at its own, by component.
+    PerRay([&'r [f64]; 3]),
 }
 
 /// The `span` of each of three arrays.
@@ -336,24 +344,16 @@ struct QuadTest {
     /// The half-axes over their squared lengths: `q·sᵢ` is the quad point `q`'s coordinate
     /// along `tᵢ`, ±1 on the quad's edges.
     s: [[f64; 3]; 2],
-    /// For rays that all start at one origin `o` ([`PixelRays::shared_origin`]),
-    /// `(p − o)·n` and `(p − o)·sᵢ`, `p` the sample's position; `None` where they do not
-    /// (each ray's computed in [`QuadTest::row`]).
-    at: Option<[f64; 3]>,
 }
 
 impl QuadTest {
-    /// The test of the quad of `s` for `rays` (set up for their shared origin, where they have
-    /// one).
-    fn new(s: &Sample, rays: &PixelRays) -> Self {
-        let mut test = Self {
+    /// The test of the quad of `s`.
+    fn new(s: &Sample) -> Self {
+        Self {
             position: s.position,
             normal: s.normal,
             s: s.half_axes.map(|t| t.map(|x| x / dot(t, t))),
-            at: None,
-        };
-        test.at = rays.shared_origin().map(|o| test.at_origin(o));
-        test
+        }
     }
 
     /// `(p − o)·n` and `(p − o)·sᵢ` for rays from `o`.
@@ -385,19 +385,19 @@ impl QuadTest {
         let n = x.len().min(y.len()).min(z.len());
         out.resize(n);
         let (t, off, on) = (&mut out.t[..n], &mut out.offset[..n], &mut out.on[..n]);
-        match (self.at, rays.origin) {
-            (Some(at), _) => {
+        match rays.origin {
+            Origins::Shared(o) => {
+                let at = self.at_origin(o);
                 for i in 0..n {
                     (t[i], off[i], on[i]) = self.test([x[i], y[i], z[i]], at);
                 }
             }
-            (None, Some([ox, oy, oz])) => {
+            Origins::PerRay([ox, oy, oz]) => {
                 for i in 0..n.min(ox.len()).min(oy.len()).min(oz.len()) {
                     let at = self.at_origin([ox[i], oy[i], oz[i]]);
                     (t[i], off[i], on[i]) = self.test([x[i], y[i], z[i]], at);
                 }
             }
-            (None, None) => on.fill(false),
         }
     }
 
@@ -409,7 +409,7 @@ impl QuadTest {
         let ([x, y, z], [ox, oy, oz]) = (ray.dir, ray.origin);
         let rays = RowRays {
             dir: [&[x], &[y], &[z]],
-            origin: Some([&[ox], &[oy], &[oz]]),
+            origin: Origins::PerRay([&[ox], &[oy], &[oz]]),
         };
         self.row(rays, &mut out);
         out.on[0].then_some((out.t[0], out.offset[0] as f32))
@@ -529,25 +529,26 @@ impl<'a> Pass<'a> {
                 rays.push(self.rays.ray(x, y));
             }
         }
-        let shared = self.rays.shared_origin().is_some();
+        let shared = self.rays.shared_origin();
         for (i, (d, o)) in dirs.iter_mut().zip(origins.iter_mut()).enumerate() {
             d.clear();
             d.extend(rays.iter().map(|r| r.dir[i]));
             o.clear();
-            if !shared {
+            if shared.is_none() {
                 o.extend(rays.iter().map(|r| r.origin[i]));
             }
         }
         fragments.clear();
         for &(k, rect) in list {
-            let quad = QuadTest::new(self.order[k as usize], &self.rays);
+            let quad = QuadTest::new(self.order[k as usize]);
             let (x0, x1) = (rect[0].max(ox) - ox, rect[2].min(ox + tw) - ox);
             for y in rect[1].max(oy)..rect[3].min(oy + th) {
                 let first = ((y - oy) * tw + x0) as usize;
                 let span = first..first + (x1 - x0) as usize;
                 let rays = RowRays {
                     dir: columns(dirs, &span),
-                    origin: (!shared).then(|| columns(origins, &span)),
+                    origin: shared
+                        .map_or_else(|| Origins::PerRay(columns(origins, &span)), Origins::Shared),
                 };
                 quad.row(rays, row);
                 for (i, slot) in span.enumerate() {
@@ -996,7 +997,7 @@ mod tests {
             let Some(rect) = screen_rect(s, &pass.rays, width, height) else {
                 continue;
             };
-            let quad = QuadTest::new(s, &pass.rays);
+            let quad = QuadTest::new(s);
             for y in rect[1]..rect[3] {
                 for x in rect[0]..rect[2] {
                     let ray = pass.rays.ray(x, y);
