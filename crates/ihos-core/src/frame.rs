@@ -1,6 +1,9 @@
 //! [`Frame`]: what a renderer produces per pixel.
 
+use rayon::prelude::*;
+
 use crate::CoreError;
+use crate::shade::{palette_color, shade};
 
 /// The largest frame side, in pixels (a 16384² frame holds about 8 GiB of per-pixel data).
 pub const MAX_FRAME_SIDE: u32 = 16384;
@@ -43,6 +46,75 @@ impl Frame {
         })
     }
 
+    /// A frame filled band by band in parallel: the image cut into bands of `rows` rows (the
+    /// last one shorter), each cleared to `background` and handed to `fill` with its index.
+    /// Every pixel is first written by the worker of its band, so the memory of a large frame
+    /// is touched (and, fresh from the system, faulted in) by all workers together rather
+    /// than by one thread before them (`new` then a serial pass took 30 ms at 1024²).
+    ///
+    /// # Errors
+    /// [`CoreError::FrameSize`] unless both sides are in `1..=MAX_FRAME_SIDE`.
+    pub fn from_bands(
+        width: u32,
+        height: u32,
+        background: [u8; 4],
+        rows: u32,
+        fill: impl Fn(usize, &mut FrameBand<'_>) + Sync,
+    ) -> Result<Self, CoreError> {
+        check_size(width, height)?;
+        let n = width as usize * height as usize;
+        // Zeros: allocated without being written (the bands write them).
+        let mut frame = Self {
+            width,
+            height,
+            color: vec![[0; 4]; n],
+            depth: vec![0.0; n],
+            normal: vec![[0.0; 3]; n],
+            cell: vec![0; n],
+            surface: vec![0; n],
+        };
+        let band = width as usize * rows.max(1) as usize;
+        let bands: Vec<FrameBand<'_>> = frame
+            .color
+            .chunks_mut(band)
+            .zip(frame.depth.chunks_mut(band))
+            .zip(frame.normal.chunks_mut(band))
+            .zip(frame.cell.chunks_mut(band))
+            .zip(frame.surface.chunks_mut(band))
+            .enumerate()
+            .map(
+                |(k, ((((color, depth), normal), cell), surface))| FrameBand {
+                    first: k * band,
+                    color,
+                    depth,
+                    normal,
+                    cell,
+                    surface,
+                },
+            )
+            .collect();
+        bands.into_par_iter().enumerate().for_each(|(k, mut b)| {
+            b.color.fill(background);
+            b.depth.fill(f64::INFINITY);
+            b.cell.fill(u32::MAX);
+            b.surface.fill(u8::MAX);
+            fill(k, &mut b);
+        });
+        Ok(frame)
+    }
+
+    /// The whole frame as one band (its first pixel 0): what [`FrameBand::show`] writes into.
+    pub fn band(&mut self) -> FrameBand<'_> {
+        FrameBand {
+            first: 0,
+            color: &mut self.color,
+            depth: &mut self.depth,
+            normal: &mut self.normal,
+            cell: &mut self.cell,
+            surface: &mut self.surface,
+        }
+    }
+
     /// Makes pixel `i` show nothing: `background`, infinite depth, no normal, cell or surface.
     pub fn clear(&mut self, i: usize, background: [u8; 4]) {
         self.color[i] = background;
@@ -79,6 +151,37 @@ impl Frame {
         })?;
         img.save(path)
             .map_err(|e| format!("{}: {e}", path.display()))
+    }
+}
+
+/// A band of whole rows of a [`Frame`] ([`Frame::from_bands`]): its pixels' slices of the
+/// frame's arrays, indexed from the band's first pixel.
+#[derive(Debug)]
+pub struct FrameBand<'f> {
+    /// The frame's index (row-major) of the band's first pixel.
+    pub first: usize,
+    /// Shaded colour.
+    pub color: &'f mut [[u8; 4]],
+    /// Distance along the view ray; infinite where nothing was hit.
+    pub depth: &'f mut [f64],
+    /// Unit normal facing the viewer; zero where nothing was hit.
+    pub normal: &'f mut [[f32; 3]],
+    /// The cell hit, `u32::MAX` where nothing was hit.
+    pub cell: &'f mut [u32],
+    /// The isovalue hit, `u8::MAX` where none.
+    pub surface: &'f mut [u8],
+}
+
+impl FrameBand<'_> {
+    /// Shows a hit at pixel `j` of the band (counted from its first): depth `t`, the normal
+    /// `n` (facing the viewer), the cell and surface, and the colour of the surface's palette
+    /// entry shaded for a view along `dir`.
+    pub fn show(&mut self, j: usize, t: f64, n: [f64; 3], cell: u32, surface: u8, dir: [f64; 3]) {
+        self.depth[j] = t;
+        self.normal[j] = n.map(|x| x as f32);
+        self.cell[j] = cell;
+        self.surface[j] = surface;
+        self.color[j] = shade(palette_color(usize::from(surface)), n, dir);
     }
 }
 
@@ -171,5 +274,42 @@ pub fn check_size(width: u32, height: u32) -> Result<(), CoreError> {
         Ok(())
     } else {
         Err(CoreError::FrameSize { width, height })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Bands of 4 rows over 7 rows (the last band shorter), each writing its own pixels: the
+    /// frame `new` and the same writes give, each band told its first pixel.
+    #[test]
+    fn bands_cover_the_frame_and_start_where_they_say() {
+        let (width, height, bg) = (5, 7, [1, 2, 3, 255]);
+        let hit = |i: usize| i % 3 == 0;
+        let banded = Frame::from_bands(width, height, bg, 4, |k, band| {
+            assert_eq!(band.first, k * 4 * width as usize);
+            for j in 0..band.depth.len() {
+                let i = band.first + j;
+                if hit(i) {
+                    band.depth[j] = i as f64;
+                    band.cell[j] = i as u32;
+                    band.surface[j] = 0;
+                    band.normal[j] = [0.0, 0.0, 1.0];
+                    band.color[j] = [9, 9, 9, 255];
+                }
+            }
+        })
+        .unwrap();
+        let mut plain = Frame::new(width, height, bg).unwrap();
+        for i in (0..35).filter(|&i| hit(i)) {
+            plain.depth[i] = i as f64;
+            plain.cell[i] = i as u32;
+            plain.surface[i] = 0;
+            plain.normal[i] = [0.0, 0.0, 1.0];
+            plain.color[i] = [9, 9, 9, 255];
+        }
+        assert_eq!(banded, plain);
+        assert!(Frame::from_bands(0, 7, bg, 4, |_, _| {}).is_err());
     }
 }

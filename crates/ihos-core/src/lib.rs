@@ -40,7 +40,7 @@ pub use backend::{Backend, NoProgress, Phase1Stats, Phase2Stats, Progress, Timin
 pub use camera::{Camera, PixelRays, Projection, Ray};
 pub use clip::{ClipPlanes, Plane};
 pub use error::CoreError;
-pub use frame::{Frame, Layer, Layers};
+pub use frame::{Frame, FrameBand, Layer, Layers};
 pub use ihos_family::constants;
 pub use ihos_mesh::vec3;
 pub use params::{Coverage, DepthMode, Params};

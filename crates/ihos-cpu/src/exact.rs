@@ -18,9 +18,11 @@
 //! edges are clipped against both cells' half-spaces with no tolerance, so a surface crossing
 //! a face is found from whichever side the ray reaches first.
 
-use ihos_core::shade::{BACKGROUND, palette_color, shade};
+use ihos_core::shade::BACKGROUND;
 use ihos_core::vec3::{dot, normalize};
-use ihos_core::{Camera, ClipPlanes, CoreError, Frame, Isovalues, Layer, Layers, Progress, Ray};
+use ihos_core::{
+    Camera, ClipPlanes, CoreError, Frame, FrameBand, Isovalues, Layer, Layers, Progress, Ray,
+};
 use ihos_mesh::Dataset;
 use rayon::prelude::*;
 
@@ -187,7 +189,7 @@ pub fn render(
     clip: &ClipPlanes,
     progress: &dyn Progress,
 ) -> Result<Frame, CoreError> {
-    let mut frame = Frame::new(width, height, BACKGROUND)?;
+    ihos_core::frame::check_size(width, height)?;
     let (t_max, tol) = search_range(ds, camera);
     progress.start("exact reference", u64::from(height));
     let rows: Vec<Vec<(usize, Hit, [f64; 3])>> = (0..height)
@@ -210,9 +212,12 @@ pub fn render(
     if progress.cancelled() {
         return Err(CoreError::Cancelled);
     }
-    for (i, hit, dir) in rows.into_iter().flatten() {
-        paint(&mut frame, i, &hit, dir);
-    }
+    // Each row's hits painted by one worker (a band of one row).
+    let frame = Frame::from_bands(width, height, BACKGROUND, 1, |y, band| {
+        for &(i, hit, dir) in &rows[y] {
+            paint_band(band, i - band.first, &hit, dir);
+        }
+    })?;
     Ok(frame)
 }
 
@@ -301,10 +306,10 @@ fn facing(hit: &Hit, dir: [f64; 3]) -> [f64; 3] {
 /// Writes `hit` of the ray along `dir` into pixel `i` of `frame`: depth, the normal facing the
 /// viewer (the ray's reverse at a critical point), cell, surface and the shaded colour.
 pub fn paint(frame: &mut Frame, i: usize, hit: &Hit, dir: [f64; 3]) {
-    let n = facing(hit, dir);
-    frame.depth[i] = hit.t;
-    frame.normal[i] = n.map(|x| x as f32);
-    frame.cell[i] = hit.cell;
-    frame.surface[i] = hit.surface;
-    frame.color[i] = shade(palette_color(usize::from(hit.surface)), n, dir);
+    paint_band(&mut frame.band(), i, hit, dir);
+}
+
+/// [`paint`] into pixel `j` of a band of a frame.
+fn paint_band(band: &mut FrameBand<'_>, j: usize, hit: &Hit, dir: [f64; 3]) {
+    band.show(j, hit.t, facing(hit, dir), hit.cell, hit.surface, dir);
 }

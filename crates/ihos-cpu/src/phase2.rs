@@ -21,7 +21,7 @@ use ihos_core::constants::{
     CONVERGED_STEP, FRAGMENT_INSIDE_TOL, GRAZING_COS, MULTIPLE_ROOT_RATIO, MULTIPLE_ROOT_STEPS,
 };
 use ihos_core::policy::field_tolerance;
-use ihos_core::shade::{BACKGROUND, palette_color, shade};
+use ihos_core::shade::BACKGROUND;
 use ihos_core::vec3::{add_scaled, dot, normalize, sub};
 use ihos_core::{
     Camera, ClipPlanes, CoreError, DepthMode, Frame, Isovalues, Layer, Layers, Params, PixelRays,
@@ -918,20 +918,25 @@ pub fn render(
     params: &Params,
     depth: DepthMode,
 ) -> Result<(Frame, Stats), CoreError> {
-    let mut frame = Frame::new(width, height, BACKGROUND)?;
+    ihos_core::frame::check_size(width, height)?;
     let pass = Pass::new(ds, samples, isos, camera, (width, height), params, depth);
     let (tiles, stats) = run(&pass);
-    for (pixels, _) in tiles {
-        for (i, b) in pixels {
-            let i = i as usize;
-            let n = facing(&b);
-            frame.depth[i] = b.t;
-            frame.normal[i] = n.map(|x| x as f32);
-            frame.cell[i] = b.cell;
-            frame.surface[i] = b.surface;
-            frame.color[i] = shade(palette_color(usize::from(b.surface)), n, b.dir);
+    // A band of the frame is a row of tiles: each band's pixels written by one worker.
+    let tx = width.div_ceil(TILE) as usize;
+    let frame = Frame::from_bands(width, height, BACKGROUND, TILE, |k, band| {
+        for (pixels, _) in &tiles[k * tx..(k + 1) * tx] {
+            for &(i, b) in pixels {
+                band.show(
+                    i as usize - band.first,
+                    b.t,
+                    facing(&b),
+                    b.cell,
+                    b.surface,
+                    b.dir,
+                );
+            }
         }
-    }
+    })?;
     Ok((frame, stats))
 }
 
