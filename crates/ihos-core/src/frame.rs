@@ -286,7 +286,7 @@ mod tests {
     #[test]
     fn bands_cover_the_frame_and_start_where_they_say() {
         let (width, height, bg) = (5, 7, [1, 2, 3, 255]);
-        let hit = |i: usize| i % 3 == 0;
+        let hit = |i: usize| i.is_multiple_of(3);
         let banded = Frame::from_bands(width, height, bg, 4, |k, band| {
             assert_eq!(band.first, k * 4 * width as usize);
             for j in 0..band.depth.len() {
