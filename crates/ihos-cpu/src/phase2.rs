@@ -428,12 +428,19 @@ impl<'a> Pass<'a> {
         params: &Params,
         depth: DepthMode,
     ) -> Self {
-        let mut order: Vec<&Sample> = samples.samples.iter().collect();
-        let dist = |s: &Sample| {
-            let c = sub(ds.cells[s.cell as usize].to_world.b, camera.eye);
-            dot(c, c)
-        };
-        order.sort_by(|a, b| dist(a).total_cmp(&dist(b)).then(a.cell.cmp(&b.cell)));
+        // Each sample's key computed once (the cell's squared distance, the cell, the sample's
+        // place: the stable order of the cells' distances), sorted in parallel.
+        let mut keyed: Vec<(f64, u32, usize)> = samples
+            .samples
+            .par_iter()
+            .enumerate()
+            .map(|(i, s)| {
+                let c = sub(ds.cells[s.cell as usize].to_world.b, camera.eye);
+                (dot(c, c), s.cell, i)
+            })
+            .collect();
+        keyed.par_sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+        let order: Vec<&Sample> = keyed.iter().map(|k| &samples.samples[k.2]).collect();
         Self {
             ds,
             isos,
