@@ -258,6 +258,12 @@ struct Pass<'a> {
     order: Vec<&'a Sample>,
     /// The half-diagonal of each sample's quad (in `order`).
     reach: Vec<f64>,
+    /// Whether each cell's quads are trimmed to it ([`QuadTest::new`]): in cells that one
+    /// isovalue crosses. Where several cross a cell, which of their sheets a pixel shows in
+    /// quad depth hangs on the quads' order, and an overhanging quad is often the front
+    /// sheet's first there (`254-isovalues`, hard-case table: 83% of its pixels show the
+    /// right surface, 52% with its quads trimmed).
+    trim: Vec<bool>,
     n_n2: u32,
     tol: f64,
     cos_max: f64,
@@ -294,6 +300,22 @@ fn screen_rect(s: &Sample, rays: &PixelRays, width: u32, height: u32) -> Option<
         (x1.ceil() as u32).min(width),
         (y1.ceil() as u32).min(height),
     ])
+}
+
+/// Whether each of `cells` cells holds samples of one surface only (of the `samples`; a cell
+/// without any: `true`, unused).
+fn one_surface(cells: usize, samples: &[&Sample]) -> Vec<bool> {
+    let mut first = vec![None; cells];
+    let mut one = vec![true; cells];
+    for s in samples {
+        let c = s.cell as usize;
+        match first[c] {
+            None => first[c] = Some(s.surface),
+            Some(f) if f != s.surface => one[c] = false,
+            Some(_) => {}
+        }
+    }
+    one
 }
 
 /// How many of a pixel's fragments are brought to the front one by one (a scan for the
@@ -337,6 +359,17 @@ fn columns<'c>(arrays: &'c [Vec<f64>; 3], span: &std::ops::Range<usize>) -> [&'c
     arrays.each_ref().map(|c| &c[span.clone()])
 }
 
+/// Whether a point lies within [`EXIT_MARGIN`] of `shape` ([`Shape::contains`]), every face
+/// tested (no early exit, so that a row's tests run as one vectorised loop).
+#[inline(always)]
+fn within(shape: Shape) -> impl Fn([f64; 3]) -> bool + Copy {
+    move |p| {
+        shape.half_spaces().iter().fold(true, |inside, h| {
+            inside & (dot(h.normal, p) <= h.offset + EXIT_MARGIN)
+        })
+    }
+}
+
 /// The ray–quad test of one sample's quad, set up once for the rays of a tile.
 struct QuadTest {
     position: [f64; 3],
@@ -344,16 +377,44 @@ struct QuadTest {
     /// The half-axes over their squared lengths: `q·sᵢ` is the quad point `q`'s coordinate
     /// along `tᵢ`, ±1 on the quad's edges.
     s: [[f64; 3]; 2],
+    /// The cell's local coordinates of the quad point `position + α·t₁ + β·t₂`, affine in
+    /// `α` and `β`: `local[0] + α·local[1] + β·local[2]`.
+    local: [[f64; 3]; 3],
+    /// The cell's shape, where the quad is trimmed to it ([`QuadTest::new`]) and overhangs it.
+    trim: Option<Shape>,
 }
 
 impl QuadTest {
-    /// The test of the quad of `s`.
-    fn new(s: &Sample) -> Self {
-        Self {
+    /// The test of the quad of `s`, in `cell`; with `trim`, of the part of the quad within
+    /// [`EXIT_MARGIN`] of the cell. A quad point is its refinement's first Newton iterate, and
+    /// a refinement ends where an iterate lies that far out: such a fragment would start
+    /// beyond the margin, and on PyFR's scene 0.07% of those passed (they made 34% of the
+    /// refinements, almost every one failing at its first step). A quad that lies within the
+    /// margin whole (most quads) is tested as untrimmed.
+    fn new(s: &Sample, cell: &ihos_mesh::Cell, trim: bool) -> Self {
+        let mut test = Self {
             position: s.position,
             normal: s.normal,
             s: s.half_axes.map(|t| t.map(|x| x / dot(t, t))),
+            local: [[0.0; 3]; 3],
+            trim: None,
+        };
+        if trim {
+            let [t1, t2] = s.half_axes;
+            let local @ [l0, la, lb] = [
+                cell.to_local.apply(s.position),
+                cell.to_local.linear(t1),
+                cell.to_local.linear(t2),
+            ];
+            // The quad's farthest point along each face's normal `n`: `n·l0 + |n·la| + |n·lb|`.
+            let overhangs = cell.shape.half_spaces().iter().any(|h| {
+                let n = h.normal;
+                dot(n, l0) + dot(n, la).abs() + dot(n, lb).abs() > h.offset + EXIT_MARGIN
+            });
+            test.local = local;
+            test.trim = overhangs.then_some(cell.shape);
         }
+        test
     }
 
     /// `(p − o)·n` and `(p − o)·sᵢ` for rays from `o`.
@@ -365,22 +426,55 @@ impl QuadTest {
 
     /// The test of the ray along `d` for which [`QuadTest::at_origin`] is `at`: the depth
     /// along the ray where it meets the quad's plane, the [`Fragment::offset`] of that point,
-    /// and whether it lies on the quad in front of the eye and the ray does not graze it.
+    /// and whether it lies on the quad in front of the eye, the ray does not graze it and
+    /// the point's local coordinates are `inside`.
     #[inline(always)]
-    fn test(&self, d: [f64; 3], at: [f64; 3]) -> (f64, f64, bool) {
+    fn test(
+        &self,
+        d: [f64; 3],
+        at: [f64; 3],
+        inside: impl Fn([f64; 3]) -> bool,
+    ) -> (f64, f64, bool) {
         let dn = dot(d, self.normal);
         let t_quad = at[0] / dn;
-        let a = (t_quad * dot(d, self.s[0]) - at[1]).abs();
-        let b = (t_quad * dot(d, self.s[1]) - at[2]).abs();
-        let on = dn.abs() >= GRAZING_COS && t_quad > 0.0 && a <= 1.0 && b <= 1.0;
-        (t_quad, a.max(b), on)
+        let (a, b) = (
+            t_quad * dot(d, self.s[0]) - at[1],
+            t_quad * dot(d, self.s[1]) - at[2],
+        );
+        let [l0, la, lb] = self.local;
+        let local = [0, 1, 2].map(|i| l0[i] + a * la[i] + b * lb[i]);
+        let on = dn.abs() >= GRAZING_COS
+            && t_quad > 0.0
+            && a.abs() <= 1.0
+            && b.abs() <= 1.0
+            && inside(local);
+        (t_quad, a.abs().max(b.abs()), on)
     }
 
     /// The tests of a row of rays, into `out`: plain loops over the components' arrays, which
     /// the compiler runs two rays at a time (SSE2; 5% faster phase 2 than a test per
-    /// fragment on PyFR).
+    /// fragment on PyFR), one loop for each way of trimming.
     #[inline]
     fn row(&self, rays: RowRays<'_>, out: &mut Row) {
+        match self.trim {
+            None => self.row_inside(rays, out, |_| true),
+            // The cube's test, without the match on the shape in the loop.
+            Some(Shape::Hexahedron) => self.row_inside(rays, out, |p| {
+                p[0].abs().max(p[1].abs()).max(p[2].abs()) <= 1.0 + EXIT_MARGIN
+            }),
+            Some(Shape::Tetrahedron) => self.row_inside(rays, out, within(Shape::Tetrahedron)),
+            Some(Shape::Wedge) => self.row_inside(rays, out, within(Shape::Wedge)),
+        }
+    }
+
+    /// [`QuadTest::row`] with the points' local coordinates tested by `inside`.
+    #[inline(always)]
+    fn row_inside(
+        &self,
+        rays: RowRays<'_>,
+        out: &mut Row,
+        inside: impl Fn([f64; 3]) -> bool + Copy,
+    ) {
         let [x, y, z] = rays.dir;
         let n = x.len().min(y.len()).min(z.len());
         out.resize(n);
@@ -389,20 +483,20 @@ impl QuadTest {
             Origins::Shared(o) => {
                 let at = self.at_origin(o);
                 for i in 0..n {
-                    (t[i], off[i], on[i]) = self.test([x[i], y[i], z[i]], at);
+                    (t[i], off[i], on[i]) = self.test([x[i], y[i], z[i]], at, inside);
                 }
             }
             Origins::PerRay([ox, oy, oz]) => {
                 for i in 0..n.min(ox.len()).min(oy.len()).min(oz.len()) {
                     let at = self.at_origin([ox[i], oy[i], oz[i]]);
-                    (t[i], off[i], on[i]) = self.test([x[i], y[i], z[i]], at);
+                    (t[i], off[i], on[i]) = self.test([x[i], y[i], z[i]], at, inside);
                 }
             }
         }
     }
 
     /// Where `ray` meets the quad and the [`Fragment::offset`] of that point, or `None` where
-    /// it misses the quad, grazes it, or meets it behind the eye.
+    /// it misses the quad (or its trimmed part), grazes it, or meets it behind the eye.
     #[cfg(test)]
     fn hit(&self, ray: &Ray) -> Option<(f64, f32)> {
         let mut out = Row::default();
@@ -439,7 +533,9 @@ impl<'a> Pass<'a> {
                 (dot(c, c), s.cell, i)
             })
             .collect();
-        keyed.par_sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+        keyed.par_sort_unstable_by(|a, b| {
+            a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2))
+        });
         let order: Vec<&Sample> = keyed.iter().map(|k| &samples.samples[k.2]).collect();
         Self {
             ds,
@@ -453,6 +549,7 @@ impl<'a> Pass<'a> {
                     (dot(t1, t1) + dot(t2, t2)).sqrt()
                 })
                 .collect(),
+            trim: one_surface(ds.cells.len(), &order),
             order,
             n_n2: params.n_n2,
             tol: field_tolerance(params.eps2, ds.field_range),
@@ -547,7 +644,12 @@ impl<'a> Pass<'a> {
         }
         fragments.clear();
         for &(k, rect) in list {
-            let quad = QuadTest::new(self.order[k as usize]);
+            let s = self.order[k as usize];
+            let quad = QuadTest::new(
+                s,
+                &self.ds.cells[s.cell as usize],
+                self.trim[s.cell as usize],
+            );
             let (x0, x1) = (rect[0].max(ox) - ox, rect[2].min(ox + tw) - ox);
             for y in rect[1].max(oy)..rect[3].min(oy + th) {
                 let first = ((y - oy) * tw + x0) as usize;
@@ -1009,7 +1111,8 @@ mod tests {
             let Some(rect) = screen_rect(s, &pass.rays, width, height) else {
                 continue;
             };
-            let quad = QuadTest::new(s);
+            let cell = s.cell as usize;
+            let quad = QuadTest::new(s, &pass.ds.cells[cell], pass.trim[cell]);
             for y in rect[1]..rect[3] {
                 for x in rect[0]..rect[2] {
                     let ray = pass.rays.ray(x, y);
@@ -1075,6 +1178,70 @@ mod tests {
                 assert!(stats.refined < stats.fragments, "{tag}");
             }
         }
+    }
+
+    #[test]
+    fn a_quad_is_trimmed_to_within_the_exit_margin_of_its_cell() {
+        // A quad in the plane z = 0 of the reference cube (the identity map), over
+        // x ∈ [0.4, 1.4], y ∈ [−0.5, 0.5]; rays down z through x: it overhangs the face x = 1.
+        let poly = Poly::from_fn(Family::Q, 1, |_| 0.0).unwrap();
+        let cube = ihos_mesh::Cell::new(Shape::Hexahedron, ihos_mesh::Affine::IDENTITY, poly);
+        let cube = cube.unwrap();
+        let sample = |position| Sample {
+            position,
+            normal: [0.0, 0.0, 1.0],
+            half_axes: [[0.5, 0.0, 0.0], [0.0, 0.5, 0.0]],
+            cell: 0,
+            surface: 0,
+        };
+        let ray = |x| Ray {
+            origin: [x, 0.1, 5.0],
+            dir: [0.0, 0.0, -1.0],
+        };
+        let edge = sample([0.9, 0.0, 0.0]);
+        let (trimmed, whole) = (
+            QuadTest::new(&edge, &cube, true),
+            QuadTest::new(&edge, &cube, false),
+        );
+        for (x, kept) in [
+            (0.5, true),
+            (1.0, true),
+            (1.0 + 0.9 * EXIT_MARGIN, true),
+            (1.0 + 1.1 * EXIT_MARGIN, false),
+            (1.3, false),
+        ] {
+            assert_eq!(trimmed.hit(&ray(x)).is_some(), kept, "x = {x}");
+            assert!(whole.hit(&ray(x)).is_some(), "x = {x}");
+        }
+        // A quad within the cube whole is tested as untrimmed.
+        assert!(QuadTest::new(&sample([0.0; 3]), &cube, true).trim.is_none());
+        // A tetrahedron's slanted face x + y + z ≤ −1 trims too: the quad over x ∈ [−1, 0] in
+        // the plane z = −0.9, at y = 0.1 inside the cell up to x = −0.2.
+        let poly = Poly::from_fn(Family::P, 1, |_| 0.0).unwrap();
+        let tet = ihos_mesh::Cell::new(Shape::Tetrahedron, ihos_mesh::Affine::IDENTITY, poly);
+        let tet = QuadTest::new(&sample([-0.5, 0.0, -0.9]), &tet.unwrap(), true);
+        for (x, kept) in [
+            (-0.5, true),
+            (-0.2 + 0.9 * EXIT_MARGIN, true),
+            (-0.2 + 1.1 * EXIT_MARGIN, false),
+            (-0.05, false),
+        ] {
+            assert_eq!(tet.hit(&ray(x)).is_some(), kept, "tetrahedron, x = {x}");
+        }
+    }
+
+    #[test]
+    fn quads_are_trimmed_only_in_cells_of_one_surface() {
+        let sample = |cell, surface| Sample {
+            position: [0.0; 3],
+            normal: [0.0, 0.0, 1.0],
+            half_axes: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+            cell,
+            surface,
+        };
+        let samples = [sample(0, 0), sample(2, 1), sample(0, 0), sample(2, 0)];
+        let order: Vec<&Sample> = samples.iter().collect();
+        assert_eq!(one_surface(4, &order), [true, true, false, true]);
     }
 
     /// `Σ c_k z^k` on a Q(n) polynomial (z the third local coordinate).
