@@ -6,8 +6,9 @@
 //! `CONVERGED_STEP`, or a sign change that close), lies inside the cell and its gradient is
 //! within the angle threshold of the sample's normal (else it jumped to another sheet). Tiles
 //! of the image run in parallel. Visibility comes before refinement: a tile first collects
-//! every quad's fragments (a ray–plane test each, a row of pixels at a time: `QuadTest::row`),
-//! then refines each pixel's fragments only
+//! every quad's fragments (a ray–plane test each, a row of pixels at a time: `QuadTest::row`;
+//! in a cell that one isovalue crosses, a quad is trimmed to within `EXIT_MARGIN` of its cell,
+//! see `QuadTest::new`), then refines each pixel's fragments only
 //! until the pixel is decided (see `Pass::tile`): the fragment nearest its own sample first
 //! (where the tangent quad lies closest to the surface), then, only where a fragment of
 //! another cell or sheet lies in front of it, those in quad-depth order — the quad-depth image
