@@ -185,24 +185,16 @@ struct Scratch {
     start: Vec<usize>,
 }
 
-/// The ray–quad tests of a row of pixels ([`QuadTest::row`]), each in an array of its own.
+/// The ray–quad tests of a row of pixels of a tile ([`QuadTest::row`]), each in an array of
+/// its own, of the tile's width: a row of a quad's rectangle in a tile is at most that wide.
 #[derive(Default)]
 struct Row {
     /// Where each ray meets the quad's plane.
-    t: Vec<f64>,
+    t: [f64; TILE as usize],
     /// The [`Fragment::offset`] of that point.
-    offset: Vec<f64>,
+    offset: [f64; TILE as usize],
     /// Whether it lies on the quad, in front of the eye, and the ray does not graze it.
-    on: Vec<bool>,
-}
-
-impl Row {
-    /// Room for `n` tests.
-    fn resize(&mut self, n: usize) {
-        self.t.resize(n, 0.0);
-        self.offset.resize(n, 0.0);
-        self.on.resize(n, false);
-    }
+    on: [bool; TILE as usize],
 }
 
 /// One tile's winning fragments (pixel index, fragment) and its work counts.
@@ -478,7 +470,6 @@ impl QuadTest {
     ) {
         let [x, y, z] = rays.dir;
         let n = x.len().min(y.len()).min(z.len());
-        out.resize(n);
         let (t, off, on) = (&mut out.t[..n], &mut out.offset[..n], &mut out.on[..n]);
         match rays.origin {
             Origins::Shared(o) => {
