@@ -28,22 +28,13 @@ pub struct Frame {
 }
 
 impl Frame {
-    /// An empty frame (nothing hit) with the given background.
+    /// An empty frame (nothing hit) with the given background ([`Frame::from_bands`] with
+    /// one band and nothing drawn).
     ///
     /// # Errors
     /// [`CoreError::FrameSize`] unless both sides are in `1..=MAX_FRAME_SIDE`.
     pub fn new(width: u32, height: u32, background: [u8; 4]) -> Result<Self, CoreError> {
-        check_size(width, height)?;
-        let n = width as usize * height as usize;
-        Ok(Self {
-            width,
-            height,
-            color: vec![background; n],
-            depth: vec![f64::INFINITY; n],
-            normal: vec![[0.0; 3]; n],
-            cell: vec![u32::MAX; n],
-            surface: vec![u8::MAX; n],
-        })
+        Self::from_bands(width, height, background, height, |_, _| {})
     }
 
     /// A frame filled band by band in parallel: the image cut into bands of `rows` rows (the
@@ -94,6 +85,7 @@ impl Frame {
             )
             .collect();
         bands.into_par_iter().enumerate().for_each(|(k, mut b)| {
+            // What shows nothing (the normals' zeros are the allocation's).
             b.color.fill(background);
             b.depth.fill(f64::INFINITY);
             b.cell.fill(u32::MAX);
@@ -281,8 +273,8 @@ pub fn check_size(width: u32, height: u32) -> Result<(), CoreError> {
 mod tests {
     use super::*;
 
-    /// Bands of 4 rows over 7 rows (the last band shorter), each writing its own pixels: the
-    /// frame `new` and the same writes give, each band told its first pixel.
+    /// Bands of 4 rows over 7 rows (the last band shorter), each writing its own pixels: an
+    /// empty frame and the same writes give, each band told its first pixel; `new` is empty.
     #[test]
     fn bands_cover_the_frame_and_start_where_they_say() {
         let (width, height, bg) = (5, 7, [1, 2, 3, 255]);
@@ -301,7 +293,16 @@ mod tests {
             }
         })
         .unwrap();
-        let mut plain = Frame::new(width, height, bg).unwrap();
+        // What an empty frame holds, written out (not `new`, itself a frame of one band).
+        let mut plain = Frame {
+            width,
+            height,
+            color: vec![bg; 35],
+            depth: vec![f64::INFINITY; 35],
+            normal: vec![[0.0; 3]; 35],
+            cell: vec![u32::MAX; 35],
+            surface: vec![u8::MAX; 35],
+        };
         for i in (0..35).filter(|&i| hit(i)) {
             plain.depth[i] = i as f64;
             plain.cell[i] = i as u32;
@@ -310,6 +311,12 @@ mod tests {
             plain.color[i] = [9, 9, 9, 255];
         }
         assert_eq!(banded, plain);
+        let empty = Frame::new(width, height, bg).unwrap();
+        assert!(empty.color.iter().all(|&c| c == bg) && empty.hits() == 0);
+        assert!(
+            empty.cell.iter().all(|&c| c == u32::MAX)
+                && empty.normal.iter().all(|n| *n == [0.0; 3])
+        );
         assert!(Frame::from_bands(0, 7, bg, 4, |_, _| {}).is_err());
     }
 }

@@ -352,17 +352,6 @@ fn columns<'c>(arrays: &'c [Vec<f64>; 3], span: &std::ops::Range<usize>) -> [&'c
     arrays.each_ref().map(|c| &c[span.clone()])
 }
 
-/// Whether a point lies within [`EXIT_MARGIN`] of `shape` ([`Shape::contains`]), every face
-/// tested (no early exit, so that a row's tests run as one vectorised loop).
-#[inline(always)]
-fn within(shape: Shape) -> impl Fn([f64; 3]) -> bool + Copy {
-    move |p| {
-        shape.half_spaces().iter().fold(true, |inside, h| {
-            inside & (dot(h.normal, p) <= h.offset + EXIT_MARGIN)
-        })
-    }
-}
-
 /// The ray–quad test of one sample's quad, set up once for the rays of a tile.
 struct QuadTest {
     position: [f64; 3],
@@ -449,12 +438,11 @@ impl QuadTest {
     /// fragment on PyFR), one loop for each way of trimming.
     #[inline]
     fn row(&self, rays: RowRays<'_>, out: &mut Row) {
+        // One loop per shape, each with its shape's test inlined (no match in the loop).
+        let within = |shape: Shape| move |p| shape.contains(p, EXIT_MARGIN);
         match self.trim {
             None => self.row_inside(rays, out, |_| true),
-            // The cube's test, without the match on the shape in the loop.
-            Some(Shape::Hexahedron) => self.row_inside(rays, out, |p| {
-                p[0].abs().max(p[1].abs()).max(p[2].abs()) <= 1.0 + EXIT_MARGIN
-            }),
+            Some(Shape::Hexahedron) => self.row_inside(rays, out, within(Shape::Hexahedron)),
             Some(Shape::Tetrahedron) => self.row_inside(rays, out, within(Shape::Tetrahedron)),
             Some(Shape::Wedge) => self.row_inside(rays, out, within(Shape::Wedge)),
         }

@@ -113,17 +113,20 @@ impl Shape {
         }
     }
 
-    /// Whether `p` lies in the reference element, within `tol` of every face plane.
+    /// Whether `p` lies in the reference element, within `tol` of every face plane. Every
+    /// face is tested (no early exit): for a known shape a loop of these tests over many
+    /// points runs vectorised (phase 2's ray–quad tests of a quad trimmed to its cell).
     #[inline]
     pub fn contains(self, p: [f64; 3], tol: f64) -> bool {
         match self {
             // The cube's faces are the coordinate planes ±1: the same test, without the
             // products by the face normals' zeros (a refinement's test per Newton step).
-            Shape::Hexahedron => p.iter().all(|x| x.abs() <= 1.0 + tol),
-            _ => self
-                .half_spaces()
+            Shape::Hexahedron => p
                 .iter()
-                .all(|h| dot(h.normal, p) <= h.offset + tol),
+                .fold(true, |inside, x| inside & (x.abs() <= 1.0 + tol)),
+            _ => self.half_spaces().iter().fold(true, |inside, h| {
+                inside & (dot(h.normal, p) <= h.offset + tol)
+            }),
         }
     }
 
