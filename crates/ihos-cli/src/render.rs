@@ -377,7 +377,12 @@ fn summary(method: Method, r: &RenderReport, size: (u32, u32), gpu: bool) -> Str
                         .refined
                         .map(|n| format!(", {n} refined"))
                         .unwrap_or_default();
-                    format!("{f} fragments ({per:.1} per pixel hit{refined}), ")
+                    let rescued = r
+                        .phase2
+                        .rescued
+                        .map(|n| format!(", {n} holes filled"))
+                        .unwrap_or_default();
+                    format!("{f} fragments ({per:.1} per pixel hit{refined}{rescued}), ")
                 })
                 .unwrap_or_default();
             format!(

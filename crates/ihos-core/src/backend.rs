@@ -54,6 +54,9 @@ pub struct Phase2Stats {
     /// Fragments refined by Newton's method, where the backend counts them (the CPU refines
     /// a pixel's fragments front to back only until one is accepted).
     pub refined: Option<u64>,
+    /// Pixels no fragment hit that were filled from a neighbour's hit, where the backend
+    /// fills holes (the CPU's frames).
+    pub rescued: Option<u64>,
     /// Pixels showing a surface.
     pub hits: usize,
     /// Pixels the certified method could not verify and drew by exact root isolation (its

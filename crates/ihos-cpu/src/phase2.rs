@@ -40,6 +40,9 @@ pub struct Stats {
     /// Fragments refined by Newton's method (per pixel the central one first, then others in
     /// quad-depth order, until the pixel is decided).
     pub refined: u64,
+    /// Pixels that no fragment hit, filled from a neighbour's hit ([`fill_holes`]; their
+    /// refinements are counted in `refined`).
+    pub rescued: u64,
 }
 
 /// The side of a tile (pixels): one worker's unit, its fragments generated and grouped
@@ -547,33 +550,32 @@ impl<'a> Pass<'a> {
     /// on the kept side of every clip plane.
     fn refine(&self, f: &Fragment, ray: &Ray) -> Option<Best> {
         let s = self.order[f.sample as usize];
-        let cell = &self.ds.cells[s.cell as usize];
-        let iso = self.isos.values()[usize::from(s.surface)];
-        let p0 = cell
-            .to_local
-            .apply(add_scaled(ray.origin, f.depth(), ray.dir));
-        let d = cell.to_local.linear(ray.dir);
-        let (u, g) = refine(&cell.poly, cell.shape, p0, d, iso, self.n_n2, self.tol)?;
-        let t = f.depth() + u;
+        self.refine_from(s.cell, s.surface, f.depth(), ray)
+            .filter(|b| dot(b.normal, s.normal) >= self.cos_max)
+    }
+
+    /// The hit of isovalue `surface` in cell `cell` along `ray`, refined from the depth `t0`:
+    /// [`Pass::refine`]'s tests but the normal's, which the caller makes.
+    fn refine_from(&self, cell: u32, surface: u8, t0: f64, ray: &Ray) -> Option<Best> {
+        let c = &self.ds.cells[cell as usize];
+        let iso = self.isos.values()[usize::from(surface)];
+        let p0 = c.to_local.apply(add_scaled(ray.origin, t0, ray.dir));
+        let d = c.to_local.linear(ray.dir);
+        let (u, g) = refine(&c.poly, c.shape, p0, d, iso, self.n_n2, self.tol)?;
+        let t = t0 + u;
         if !t.is_finite()
             || t <= 0.0
             || !self.clip.keeps(add_scaled(ray.origin, t, ray.dir))
-            || !cell
-                .shape
-                .contains(add_scaled(p0, u, d), FRAGMENT_INSIDE_TOL)
+            || !c.shape.contains(add_scaled(p0, u, d), FRAGMENT_INSIDE_TOL)
         {
             return None;
         }
-        let normal = normalize(cell.world_gradient(g));
-        let c = dot(normal, s.normal);
-        if c.is_nan() || c < self.cos_max {
-            return None;
-        }
+        let normal = normalize(c.world_gradient(g));
         Some(Best {
             t,
             normal,
-            cell: s.cell,
-            surface: s.surface,
+            cell,
+            surface,
             dir: ray.dir,
         })
     }
@@ -994,7 +996,8 @@ fn facing(b: &Best) -> [f64; 3] {
     }
 }
 
-/// Renders the samples of phase 1 (of `ds` and `isos`).
+/// Renders the samples of phase 1 (of `ds` and `isos`): the frame of their quads' fragments
+/// ([`Pass::tile`]), then its holes filled from their neighbours' hits ([`fill_holes`]).
 ///
 /// # Errors
 /// [`CoreError::FrameSize`] for an impossible frame size.
@@ -1009,7 +1012,18 @@ pub fn render(
 ) -> Result<(Frame, Stats), CoreError> {
     ihos_core::frame::check_size(width, height)?;
     let pass = Pass::new(ds, samples, isos, camera, (width, height), params, depth);
-    let (tiles, stats) = run(&pass);
+    let (mut frame, mut stats) = draw(&pass)?;
+    fill_holes(&pass, &mut frame, &mut stats);
+    Ok((frame, stats))
+}
+
+/// The frame of `pass`'s fragments, each pixel decided by its own ([`Pass::tile`]).
+///
+/// # Errors
+/// [`CoreError::FrameSize`] for an impossible frame size.
+fn draw(pass: &Pass<'_>) -> Result<(Frame, Stats), CoreError> {
+    let (width, height) = pass.size;
+    let (tiles, stats) = run(pass);
     // A band of the frame is a row of tiles: each band's pixels written by one worker.
     let tx = width.div_ceil(TILE) as usize;
     let frame = Frame::from_bands(width, height, BACKGROUND, TILE, |k, band| {
@@ -1027,6 +1041,67 @@ pub fn render(
         }
     })?;
     Ok((frame, stats))
+}
+
+/// Fills the holes of `frame`: each pixel that no fragment hit but a neighbour did (left,
+/// right, above or below) gets, of its neighbours' hits refined along its own ray — in the
+/// neighbour's cell, towards its isovalue, from its depth (a start as close as the surface is
+/// smooth) — the nearest that passes [`Pass::refine`]'s tests with its normal within the angle
+/// threshold of the neighbour's. Such a hit is a root of the cell's polynomial on the pixel's
+/// ray, inside the cell, as any other: where the quads left a pixel of a sheet uncovered, or
+/// covered it only with fragments whose refinement failed (at a silhouette, where the rays
+/// graze the surface), it shows the sheet; where the ray misses the surface, the refinement
+/// fails. The holes of the frame as it was are filled, not those the filling leaves (one
+/// pass), at 2–3 ms a 1024² frame.
+fn fill_holes(pass: &Pass<'_>, frame: &mut Frame, stats: &mut Stats) {
+    let (width, height) = (frame.width as usize, frame.height as usize);
+    let image: &Frame = frame;
+    let found: Vec<(Vec<(usize, Best)>, u64)> = (0..height)
+        .into_par_iter()
+        .map(|y| {
+            let (mut hits, mut refined) = (Vec::new(), 0);
+            for x in 0..width {
+                let i = y * width + x;
+                if image.hit(i) {
+                    continue;
+                }
+                let neighbours = [
+                    (x > 0).then(|| i - 1),
+                    (x + 1 < width).then(|| i + 1),
+                    (y > 0).then(|| i - width),
+                    (y + 1 < height).then(|| i + width),
+                ]
+                .map(|n| n.filter(|&n| image.hit(n)));
+                if neighbours.iter().all(Option::is_none) {
+                    continue;
+                }
+                let ray = pass.rays.ray(x as u32, y as u32);
+                let mut best: Option<Best> = None;
+                for n in neighbours.into_iter().flatten() {
+                    refined += 1;
+                    let kept = image.normal[n].map(f64::from);
+                    let hit = pass
+                        .refine_from(image.cell[n], image.surface[n], image.depth[n], &ray)
+                        .filter(|h| dot(facing(h), kept) >= pass.cos_max);
+                    if let Some(h) = hit {
+                        if best.is_none_or(|b| h.t < b.t) {
+                            best = Some(h);
+                        }
+                    }
+                }
+                hits.extend(best.map(|b| (i, b)));
+            }
+            (hits, refined)
+        })
+        .collect();
+    let mut band = frame.band();
+    for (hits, refined) in found {
+        stats.refined += refined;
+        stats.rescued += hits.len() as u64;
+        for (i, b) in hits {
+            band.show(i, b.t, facing(&b), b.cell, b.surface, b.dir);
+        }
+    }
 }
 
 /// The layers of the samples of phase 1 (see [`ihos_core::Backend::phase2_layers`]): every
@@ -1134,9 +1209,8 @@ mod tests {
             let camera = Camera::framing(data.bounds());
             let ds = data.dataset();
             for depth in [DepthMode::Quad, DepthMode::Exact] {
-                let (frame, stats) =
-                    render(ds, &samples, &isos, &camera, (size, size), &params, depth).unwrap();
                 let pass = Pass::new(ds, &samples, &isos, &camera, (size, size), &params, depth);
+                let (frame, stats) = draw(&pass).unwrap();
                 let all = refine_everything(&pass);
                 let tag = format!("{} {depth:?}", ds.source);
                 // The same pixels hit, at the same crossing: the fragment that decides a pixel
@@ -1157,6 +1231,88 @@ mod tests {
                 assert_eq!(differ, 0, "{tag}");
                 assert!(stats.refined < stats.fragments, "{tag}");
             }
+        }
+    }
+
+    #[test]
+    fn holes_are_filled_from_their_neighbours_with_the_exact_renderer_s_roots() {
+        let size = 96;
+        for (ds, iso) in ihos_testkit::scenes().into_iter().take(3) {
+            let data = PreparedDataset::new(ds);
+            let isos = Isovalues::new(vec![iso]).unwrap();
+            let params = Params::default();
+            let samples = crate::phase1::run(&data, &isos, &params, &NoProgress);
+            let camera = Camera::framing(data.bounds());
+            let ds = data.dataset();
+            let pass = Pass::new(
+                ds,
+                &samples,
+                &isos,
+                &camera,
+                (size, size),
+                &params,
+                DepthMode::Quad,
+            );
+            let (drawn, _) = draw(&pass).unwrap();
+            let bvh = crate::bvh::Bvh::new(&ds.cells);
+            let exact = crate::exact::render(
+                ds,
+                &bvh,
+                &isos,
+                &camera,
+                (size, size),
+                &params.clip,
+                &NoProgress,
+            )
+            .unwrap();
+            // Holes punched into the sheets, none next to another (x + 2y a multiple of 7):
+            // hit pixels whose four neighbours show the same cell's sheet.
+            let w = size as usize;
+            let punched: Vec<usize> = (0..w * w)
+                .filter(|&i| {
+                    let (x, y) = (i % w, i / w);
+                    (x + 2 * y) % 7 == 0
+                        && (1..w - 1).contains(&x)
+                        && (1..w - 1).contains(&y)
+                        && [i, i - 1, i + 1, i - w, i + w]
+                            .iter()
+                            .all(|&n| drawn.hit(n) && drawn.cell[n] == drawn.cell[i])
+                })
+                .collect();
+            let mut frame = drawn.clone();
+            for &i in &punched {
+                frame.clear(i, BACKGROUND);
+            }
+            let mut stats = Stats::default();
+            fill_holes(&pass, &mut frame, &mut stats);
+            let tag = ds.source.clone();
+            let tol = 1e-6 * data.diameter();
+            assert!(punched.len() > 50, "{tag}: {} punched", punched.len());
+            for &i in &punched {
+                assert!(frame.hit(i), "{tag}: pixel {i} left a hole");
+                assert!(
+                    (frame.depth[i] - drawn.depth[i]).abs() <= tol,
+                    "{tag}: pixel {i}"
+                );
+                assert_eq!(frame.surface[i], drawn.surface[i], "{tag}: pixel {i}");
+            }
+            // Every pixel filled (the punched and the frame's own holes) shows a crossing the
+            // exact renderer finds there too; none is filled where it finds nothing.
+            let filled: Vec<usize> = (0..w * w)
+                .filter(|&i| frame.hit(i) && (!drawn.hit(i) || punched.contains(&i)))
+                .collect();
+            assert_eq!(filled.len() as u64, stats.rescued, "{tag}");
+            for &i in &filled {
+                assert!(exact.hit(i), "{tag}: pixel {i} filled where no surface is");
+                let d = (frame.depth[i] - exact.depth[i]).abs();
+                assert!(d <= tol, "{tag}: pixel {i} {d:e} off the exact depth");
+            }
+            println!(
+                "{tag}: {} punched, {} filled, {} refined",
+                punched.len(),
+                filled.len(),
+                stats.refined
+            );
         }
     }
 

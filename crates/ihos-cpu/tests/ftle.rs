@@ -47,8 +47,9 @@ fn ftle_never_adds_holes_and_removes_most_at_small_quads() {
                 assert!(with.1 >= without.1, "{tag}");
                 if coverage == Coverage::Fixed && s_q == 0.3 {
                     // The paper's setting: quads a third of the spacing leave holes wherever
-                    // the seeds spread, and FTLE closes most of them.
-                    assert!(without.0.holes > 0.01, "{tag}: {}", without.0);
+                    // the seeds spread (0.2–2% of the pixels here, after phase 2 has filled
+                    // those between hit neighbours), and FTLE closes most of them.
+                    assert!(without.0.holes > 0.001, "{tag}: {}", without.0);
                     assert!(with.0.holes < 0.8 * without.0.holes, "{tag}");
                 }
             }

@@ -279,6 +279,7 @@ impl Backend for GpuRenderer {
                 quads: info.quads,
                 fragments: None,
                 refined: None,
+                rescued: None,
                 hits,
                 fallback: None,
             },
