@@ -16,7 +16,8 @@
 //! pixel instead of one per fragment. A refinement whose Newton iterate leaves its cell by
 //! more than `EXIT_MARGIN` (5% of the reference cube's half-width) ends there, and so does one
 //! whose steps shrink superlinearly while its iterate lies outside by more than its last step
-//! (`exit_margin`).
+//! (`exit_margin`). Last, a pixel that no fragment hit next to one that was hit is refined
+//! from its neighbours' hits (`fill_holes`).
 
 use ihos_core::constants::{
     CONVERGED_STEP, FRAGMENT_INSIDE_TOL, GRAZING_COS, MULTIPLE_ROOT_RATIO, MULTIPLE_ROOT_STEPS,
@@ -1052,44 +1053,69 @@ fn draw(pass: &Pass<'_>) -> Result<(Frame, Stats), CoreError> {
 /// covered it only with fragments whose refinement failed (at a silhouette, where the rays
 /// graze the surface), it shows the sheet; where the ray misses the surface, the refinement
 /// fails. The holes of the frame as it was are filled, not those the filling leaves (one
-/// pass), at 2–3 ms a 1024² frame.
+/// pass), at about 2.5 ms a 1024² frame.
 fn fill_holes(pass: &Pass<'_>, frame: &mut Frame, stats: &mut Stats) {
     let (width, height) = (frame.width as usize, frame.height as usize);
     let image: &Frame = frame;
+    // Which pixels are hit, a bit each (64 to a word, rows apart): the scan for holes reads
+    // these, not the frame's depths.
+    let words = width.div_ceil(64);
+    let shown: Vec<u64> = (0..height * words)
+        .into_par_iter()
+        .map(|k| {
+            let (y, x0) = (k / words, 64 * (k % words));
+            (x0..width.min(x0 + 64))
+                .filter(|&x| image.hit(y * width + x))
+                .fold(0, |bits, x| bits | 1 << (x - x0))
+        })
+        .collect();
     let found: Vec<(Vec<(usize, Best)>, u64)> = (0..height)
         .into_par_iter()
         .map(|y| {
             let (mut hits, mut refined) = (Vec::new(), 0);
-            for x in 0..width {
-                let i = y * width + x;
-                if image.hit(i) {
-                    continue;
-                }
-                let neighbours = [
-                    (x > 0).then(|| i - 1),
-                    (x + 1 < width).then(|| i + 1),
-                    (y > 0).then(|| i - width),
-                    (y + 1 < height).then(|| i + width),
-                ]
-                .map(|n| n.filter(|&n| image.hit(n)));
-                if neighbours.iter().all(Option::is_none) {
-                    continue;
-                }
-                let ray = pass.rays.ray(x as u32, y as u32);
-                let mut best: Option<Best> = None;
-                for n in neighbours.into_iter().flatten() {
-                    refined += 1;
-                    let kept = image.normal[n].map(f64::from);
-                    let hit = pass
-                        .refine_from(image.cell[n], image.surface[n], image.depth[n], &ray)
-                        .filter(|h| dot(facing(h), kept) >= pass.cos_max);
-                    if let Some(h) = hit {
-                        if best.is_none_or(|b| h.t < b.t) {
-                            best = Some(h);
+            let row = |y: usize| &shown[y * words..(y + 1) * words];
+            let (this, above, below) = (
+                row(y),
+                (y > 0).then(|| row(y - 1)),
+                (y + 1 < height).then(|| row(y + 1)),
+            );
+            for w in 0..words {
+                // Pixels not hit with a hit neighbour: left, right (across the words'
+                // edges), above, below.
+                let left = this[w] << 1 | w.checked_sub(1).map_or(0, |v| this[v] >> 63);
+                let right = this[w] >> 1 | this.get(w + 1).map_or(0, |v| v << 63);
+                let near = left | right | above.map_or(0, |r| r[w]) | below.map_or(0, |r| r[w]);
+                let mut holes = near & !this[w];
+                while holes != 0 {
+                    let x = 64 * w + holes.trailing_zeros() as usize;
+                    holes &= holes - 1;
+                    if x >= width {
+                        break;
+                    }
+                    let i = y * width + x;
+                    let neighbours = [
+                        (x > 0).then(|| i - 1),
+                        (x + 1 < width).then(|| i + 1),
+                        (y > 0).then(|| i - width),
+                        (y + 1 < height).then(|| i + width),
+                    ]
+                    .map(|n| n.filter(|&n| image.hit(n)));
+                    let ray = pass.rays.ray(x as u32, y as u32);
+                    let mut best: Option<Best> = None;
+                    for n in neighbours.into_iter().flatten() {
+                        refined += 1;
+                        let kept = image.normal[n].map(f64::from);
+                        let hit = pass
+                            .refine_from(image.cell[n], image.surface[n], image.depth[n], &ray)
+                            .filter(|h| dot(facing(h), kept) >= pass.cos_max);
+                        if let Some(h) = hit {
+                            if best.is_none_or(|b| h.t < b.t) {
+                                best = Some(h);
+                            }
                         }
                     }
+                    hits.extend(best.map(|b| (i, b)));
                 }
-                hits.extend(best.map(|b| (i, b)));
             }
             (hits, refined)
         })
