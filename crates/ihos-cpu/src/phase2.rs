@@ -1053,7 +1053,9 @@ fn draw(pass: &Pass<'_>) -> Result<(Frame, Stats), CoreError> {
 /// covered it only with fragments whose refinement failed (at a silhouette, where the rays
 /// graze the surface), it shows the sheet; where the ray misses the surface, the refinement
 /// fails. The holes of the frame as it was are filled, not those the filling leaves (one
-/// pass), at about 2.5 ms a 1024² frame.
+/// pass). On the five benchmark scenes the thinning's coarser rule for cells of one surface
+/// ([`crate::thinning::ONE_SURFACE`]) left up to 0.012% of the pixels holes without this,
+/// 0.004% with it; about 2.5 ms of a 1024² frame (README, "Rendering").
 fn fill_holes(pass: &Pass<'_>, frame: &mut Frame, stats: &mut Stats) {
     let (width, height) = (frame.width as usize, frame.height as usize);
     let image: &Frame = frame;

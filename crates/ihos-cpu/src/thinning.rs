@@ -5,13 +5,13 @@
 //! and `s_q = 1.5`, each point of a sheet lies in some 80 quads, and phase 2's cost is those
 //! quads' fragments ([`crate::phase2`]). Most of them are redundant: quads of nearly the same
 //! place, orientation and size. [`thin`] keeps, of each cell's samples of one isovalue and
-//! facing, at most [`PER_VOXEL`] in each voxel of a local grid [`VOXEL`] times their quad's
-//! half-size apart — the first in phase 1's order. Every quad keeps neighbours on all sides
-//! much closer than its half-size, so the kept quads still overlap many deep, and where the
-//! seeds were sparse (small `n_s`, a surface clipping a cell's corner) nothing is dropped.
+//! facing, at most [`Rule::per_voxel`] in each voxel of a local grid [`VOXEL`] times their
+//! quad's half-size apart — the first in phase 1's order. Every quad keeps neighbours on all
+//! sides much closer than its half-size, so the kept quads still overlap many deep, and where
+//! the seeds were sparse (small `n_s`, a surface clipping a cell's corner) nothing is dropped.
 //!
-//! Where the kept samples are dense — at least [`DENSE_NEIGHBOURS`] in the 3 × 3 × 3 voxels
-//! around a sample's, about one per seed spacing² of surface — the quads are drawn at
+//! Where the kept samples are dense — at least [`Rule::dense_neighbours`] in the 3 × 3 × 3
+//! voxels around a sample's, about one per seed spacing² of surface — the quads are drawn at
 //! [`DENSE_SCALE`] of their size: the quad size the paper's `s_q` sets is what covers the
 //! surface between samples as sparse as its seeds; where they are denser, smaller quads cover
 //! it as well, and each pixel lies in about a third as many. At a sheet's edges in its cell,
@@ -20,24 +20,66 @@
 //! 1.9× fewer fragments on the PyFR frame, holes and false hits unchanged on the test scenes,
 //! the hard cases within their bounds.
 //!
-//! Measured with phase 1's near seeds ([`crate::phase1::SEED_REACH`]; README, "Rendering"):
-//! 3.4–7.3× fewer fragments at the paper's defaults on 1024² frames (1.4× at s_q 0.75), with
-//! holes and false hits against the exact renderer the same to 0.001% of the pixels, and every
-//! hard case within its bounds. Coarser rules were measured and not kept:
-//! one sample per voxel of half the half-size (3× fewer fragments) or four per voxel of the
-//! whole half-size left the hard case `254-isovalues` (`n_s = 27`, 254 sheets 0.003 apart)
-//! with 1.4% of its pixels on the wrong sheet in exact depth, against 0.4% unthinned.
+//! The rule depends on how many isovalues cross the cell ([`Rule::of`]): where one does (most
+//! cells), one sample per voxel and smaller quads where five of the neighbourhood's voxels
+//! hold one ([`ONE_SURFACE`]); where several do, two per voxel and eight neighbours
+//! ([`SEVERAL_SURFACES`]), the rule everywhere before. Coarser rules everywhere were measured
+//! and not kept: one sample per voxel of half the half-size (3× fewer fragments) or four per
+//! voxel of the whole half-size left the hard case `254-isovalues` (`n_s = 27`, 254 sheets
+//! 0.003 apart) with 1.4% of its pixels on the wrong sheet in exact depth, against 0.4%
+//! unthinned: where sheets lie that close, which of them a pixel shows hangs on the quads that
+//! cover it. In cells of one sheet the coarser rule draws 1.5× fewer fragments on PyFR's
+//! frame; the fewer samples leave some silhouette pixels that no fragment's refinement
+//! reaches, which phase 2 fills from their neighbours ([`crate::phase2`]; README,
+//! "Rendering").
 
 use ihos_core::Sample;
 use ihos_core::vec3::dot;
 use ihos_mesh::Dataset;
 
-/// The most samples of one (cell, isovalue, facing) kept in one voxel (see the module's
-/// text).
-pub const PER_VOXEL: u32 = 2;
+/// How a cell's samples are thinned (see the module's text).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Rule {
+    /// The most samples of one (cell, isovalue, facing) kept in one voxel.
+    pub per_voxel: u32,
+    /// The fewest kept samples in a voxel's neighbourhood (the 3 × 3 × 3 voxels around it,
+    /// 1.5 half-sizes a side) at which its samples' quads are drawn at [`DENSE_SCALE`] of
+    /// their size: about one sample per seed spacing² of the surface there, as dense as the
+    /// seed lattice's columns land.
+    pub dense_neighbours: u32,
+}
 
-/// The voxel's side as a fraction of its samples' quad half-size: with [`PER_VOXEL`], at
-/// least 32 samples' worth of quads may overlap each quad's area before any is dropped.
+/// The rule in a cell that one isovalue crosses: one sample per voxel, smaller quads where five
+/// of the neighbourhood's voxels hold one. Measured against [`SEVERAL_SURFACES`]' rule there
+/// (README, "Rendering"): 1.5× fewer fragments on PyFR's frame (16.3 → 10.6 per hit pixel);
+/// four neighbours (1.7× fewer) put ten times as many of PyFR's pixels at s_q 0.75 on the wrong
+/// sheet (64 against 6 of its 1024² frame).
+pub const ONE_SURFACE: Rule = Rule {
+    per_voxel: 1,
+    dense_neighbours: 5,
+};
+
+/// The rule in a cell that several isovalues cross: two samples per voxel, and eight
+/// neighbours (on PyFR the median is 10) for smaller quads.
+pub const SEVERAL_SURFACES: Rule = Rule {
+    per_voxel: 2,
+    dense_neighbours: 8,
+};
+
+impl Rule {
+    /// The rule for one cell's samples: [`ONE_SURFACE`] where they are all of one isovalue.
+    pub fn of(cell_samples: &[Sample]) -> Rule {
+        match cell_samples.split_first() {
+            Some((first, rest)) if rest.iter().any(|s| s.surface != first.surface) => {
+                SEVERAL_SURFACES
+            }
+            _ => ONE_SURFACE,
+        }
+    }
+}
+
+/// The voxel's side as a fraction of its samples' quad half-size: with two samples per voxel,
+/// at least 32 samples' worth of quads may overlap each quad's area before any is dropped.
 pub const VOXEL: f64 = 0.5;
 
 /// Steps of the voxel size per octave: samples whose quads differ in size by more than
@@ -85,13 +127,7 @@ fn key(ds: &Dataset, s: &Sample) -> Option<Key> {
     Some(packed)
 }
 
-/// The fewest kept samples in a voxel's neighbourhood (the 3 × 3 × 3 voxels around it, 1.5
-/// half-sizes a side) at which its samples' quads are drawn at [`DENSE_SCALE`] of their size:
-/// about one sample per seed spacing² of the surface there, as dense as the seed lattice's
-/// columns land (the median of the paper's defaults on PyFR is 10).
-pub const DENSE_NEIGHBOURS: u32 = 8;
-
-/// The size of a quad drawn where the samples are dense ([`DENSE_NEIGHBOURS`]), as a fraction
+/// The size of a quad drawn where the samples are dense ([`Rule::dense_neighbours`]), as a fraction
 /// of its half-size: 0.9 seed spacings at `s_q = 1.5`, so that neighbouring quads still
 /// overlap on all sides, and each pixel lies in about 0.36 as many of them.
 pub const DENSE_SCALE: f64 = 0.6;
@@ -99,10 +135,10 @@ pub const DENSE_SCALE: f64 = 0.6;
 /// One voxel's step along each local axis in a [`Key`].
 const VOXEL_STEP: [u64; 3] = [1 << 30, 1 << 15, 1];
 
-/// Whether the 3 × 3 × 3 voxels around `key`'s hold [`DENSE_NEIGHBOURS`] samples or more of
-/// `counts` (each voxel's kept samples, sorted by key). The middle rows first: most dense
+/// Whether the 3 × 3 × 3 voxels around `key`'s hold `enough` samples or more of `counts`
+/// (each voxel's kept samples, sorted by key). The middle rows first: most dense
 /// neighbourhoods are decided before the corners'.
-fn is_dense(counts: &[(Key, u32)], key: Key) -> bool {
+fn is_dense(counts: &[(Key, u32)], key: Key, enough: u32) -> bool {
     let mut n = 0;
     for (dx, dy) in [
         (1, 1),
@@ -124,17 +160,19 @@ fn is_dense(counts: &[(Key, u32)], key: Key) -> bool {
             .take_while(|c| c.0 <= first + 2)
             .map(|c| c.1)
             .sum::<u32>();
-        if n >= DENSE_NEIGHBOURS {
+        if n >= enough {
             return true;
         }
     }
     false
 }
 
-/// The samples phase 2 draws of one cell's (in phase 1's order): the first [`PER_VOXEL`] in
-/// each voxel (see the module's text), in their order; where a voxel's neighbourhood holds
-/// [`DENSE_NEIGHBOURS`] kept samples or more, its samples' quads scaled by [`DENSE_SCALE`].
+/// The samples phase 2 draws of one cell's (in phase 1's order), by the cell's [`Rule`]: the
+/// first [`Rule::per_voxel`] in each voxel (see the module's text), in their order; where a
+/// voxel's neighbourhood holds [`Rule::dense_neighbours`] kept samples or more, its samples'
+/// quads scaled by [`DENSE_SCALE`].
 pub fn thin(ds: &Dataset, cell_samples: Vec<Sample>) -> Vec<Sample> {
+    let rule = Rule::of(&cell_samples);
     let mut keyed: Vec<(Key, u32)> = Vec::with_capacity(cell_samples.len());
     for (i, s) in cell_samples.iter().enumerate() {
         if let Some(k) = key(ds, s) {
@@ -145,18 +183,18 @@ pub fn thin(ds: &Dataset, cell_samples: Vec<Sample>) -> Vec<Sample> {
     let voxels: Vec<&[(Key, u32)]> = keyed.chunk_by(|a, b| a.0 == b.0).collect();
     let counts: Vec<(Key, u32)> = voxels
         .iter()
-        .map(|v| (v[0].0, (v.len() as u32).min(PER_VOXEL)))
+        .map(|v| (v[0].0, (v.len() as u32).min(rule.per_voxel)))
         .collect();
     // Each sample's quad scale where it is drawn (samples without a key are drawn whole).
     let mut scale = vec![Some(1.0); cell_samples.len()];
     for voxel in voxels {
-        let drawn = if is_dense(&counts, voxel[0].0) {
+        let drawn = if is_dense(&counts, voxel[0].0, rule.dense_neighbours) {
             DENSE_SCALE
         } else {
             1.0
         };
         for (k, &(_, i)) in voxel.iter().enumerate() {
-            scale[i as usize] = (k < PER_VOXEL as usize).then_some(drawn);
+            scale[i as usize] = (k < rule.per_voxel as usize).then_some(drawn);
         }
     }
     cell_samples
@@ -221,9 +259,13 @@ mod tests {
             }
             t
         };
+        let rules: HashMap<u32, Rule> = all
+            .chunk_by(|a, b| a.cell == b.cell)
+            .map(|run| (run[0].cell, Rule::of(run)))
+            .collect();
         let (before, after) = (tally(&all), tally(&drawn));
         for (k, n) in &before {
-            assert_eq!(after[k], (*n).min(PER_VOXEL), "{k:?}");
+            assert_eq!(after[k], (*n).min(rules[&k.0].per_voxel), "{k:?}");
         }
         // The scene's sheets are sampled densely inside and sparsely at their edges.
         let smaller = kept
@@ -290,12 +332,34 @@ mod tests {
         let one = all[0];
         let mut flipped = one;
         flipped.normal = one.normal.map(|x| -x);
-        let many: Vec<Sample> = (0..2 * PER_VOXEL).flat_map(|_| [one, flipped]).collect();
+        let per_voxel = ONE_SURFACE.per_voxel;
+        let many: Vec<Sample> = (0..2 * per_voxel).flat_map(|_| [one, flipped]).collect();
         let kept = thin(data.dataset(), many);
-        assert_eq!(kept.len(), 2 * PER_VOXEL as usize);
+        assert_eq!(kept.len(), 2 * per_voxel as usize);
         assert_eq!(
             kept.iter().filter(|s| s.normal == one.normal).count(),
-            PER_VOXEL as usize
+            per_voxel as usize
         );
+    }
+
+    #[test]
+    fn a_cell_of_several_surfaces_keeps_more_per_voxel() {
+        let (data, all) = scene_samples();
+        let one = all[0];
+        let mut other = one;
+        other.surface = one.surface + 1;
+        let copies = |s: Sample| vec![s; 4 * SEVERAL_SURFACES.per_voxel as usize];
+        assert_eq!(Rule::of(&copies(one)), ONE_SURFACE);
+        assert_eq!(
+            thin(data.dataset(), copies(one)).len(),
+            ONE_SURFACE.per_voxel as usize
+        );
+        let both = [copies(one), copies(other)].concat();
+        assert_eq!(Rule::of(&both), SEVERAL_SURFACES);
+        let kept = thin(data.dataset(), both);
+        for surface in [one.surface, other.surface] {
+            let n = kept.iter().filter(|s| s.surface == surface).count();
+            assert_eq!(n, SEVERAL_SURFACES.per_voxel as usize, "surface {surface}");
+        }
     }
 }
