@@ -1226,15 +1226,26 @@ mod tests {
         best
     }
 
+    /// The first three test scenes, prepared, with their isovalue, phase 1's samples at the
+    /// default parameters and a camera framing each.
+    fn first_scenes() -> Vec<(PreparedDataset, Isovalues, Samples, Camera)> {
+        let scenes = ihos_testkit::scenes().into_iter().take(3);
+        scenes
+            .map(|(ds, iso)| {
+                let data = PreparedDataset::new(ds);
+                let isos = Isovalues::new(vec![iso]).unwrap();
+                let samples = crate::phase1::run(&data, &isos, &Params::default(), &NoProgress);
+                let camera = Camera::framing(data.bounds());
+                (data, isos, samples, camera)
+            })
+            .collect()
+    }
+
     #[test]
     fn refining_until_decided_equals_refining_every_fragment() {
         let size = 96;
-        for (ds, iso) in ihos_testkit::scenes().into_iter().take(3) {
-            let data = PreparedDataset::new(ds);
-            let isos = Isovalues::new(vec![iso]).unwrap();
-            let params = Params::default();
-            let samples = crate::phase1::run(&data, &isos, &params, &NoProgress);
-            let camera = Camera::framing(data.bounds());
+        let params = Params::default();
+        for (data, isos, samples, camera) in first_scenes() {
             let ds = data.dataset();
             for depth in [DepthMode::Quad, DepthMode::Exact] {
                 let pass = Pass::new(ds, &samples, &isos, &camera, (size, size), &params, depth);
@@ -1265,12 +1276,8 @@ mod tests {
     #[test]
     fn holes_are_filled_from_their_neighbours_with_the_exact_renderer_s_roots() {
         let size = 96;
-        for (ds, iso) in ihos_testkit::scenes().into_iter().take(3) {
-            let data = PreparedDataset::new(ds);
-            let isos = Isovalues::new(vec![iso]).unwrap();
-            let params = Params::default();
-            let samples = crate::phase1::run(&data, &isos, &params, &NoProgress);
-            let camera = Camera::framing(data.bounds());
+        let params = Params::default();
+        for (data, isos, samples, camera) in first_scenes() {
             let ds = data.dataset();
             let pass = Pass::new(
                 ds,
