@@ -382,7 +382,12 @@ fn summary(method: Method, r: &RenderReport, size: (u32, u32), gpu: bool) -> Str
                         .rescued
                         .map(|n| format!(", {n} holes filled"))
                         .unwrap_or_default();
-                    format!("{f} fragments ({per:.1} per pixel hit{refined}{rescued}), ")
+                    let nearer = r
+                        .phase2
+                        .nearer
+                        .map(|n| format!(", {n} brought forward"))
+                        .unwrap_or_default();
+                    format!("{f} fragments ({per:.1} per pixel hit{refined}{rescued}{nearer}), ")
                 })
                 .unwrap_or_default();
             format!(

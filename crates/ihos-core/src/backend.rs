@@ -57,6 +57,9 @@ pub struct Phase2Stats {
     /// Pixels no fragment hit that were filled from a neighbour's hit, where the backend
     /// fills holes (the CPU's frames).
     pub rescued: Option<u64>,
+    /// Pixels whose hit was replaced by a nearer one of a neighbour's sheet, where the backend
+    /// looks for them (the CPU's frames).
+    pub nearer: Option<u64>,
     /// Pixels showing a surface.
     pub hits: usize,
     /// Pixels the certified method could not verify and drew by exact root isolation (its

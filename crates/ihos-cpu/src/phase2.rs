@@ -16,8 +16,8 @@
 //! pixel instead of one per fragment. A refinement whose Newton iterate leaves its cell by
 //! more than `EXIT_MARGIN` (5% of the reference cube's half-width) ends there, and so does one
 //! whose steps shrink superlinearly while its iterate lies outside by more than its last step
-//! (`exit_margin`). Last, a pixel that no fragment hit next to one that was hit is refined
-//! from its neighbours' hits (`fill_holes`).
+//! (`exit_margin`). Last, a pixel that no fragment hit next to one that was hit, or whose hit
+//! lies behind a neighbour's of another sheet, is refined from its neighbours' hits (`mend`).
 
 use ihos_core::constants::{
     CONVERGED_STEP, FRAGMENT_INSIDE_TOL, GRAZING_COS, MULTIPLE_ROOT_RATIO, MULTIPLE_ROOT_STEPS,
@@ -41,9 +41,11 @@ pub struct Stats {
     /// Fragments refined by Newton's method (per pixel the central one first, then others in
     /// quad-depth order, until the pixel is decided).
     pub refined: u64,
-    /// Pixels that no fragment hit, filled from a neighbour's hit ([`fill_holes`]; their
+    /// Pixels that no fragment hit, filled from a neighbour's hit ([`mend`]; its
     /// refinements are counted in `refined`).
     pub rescued: u64,
+    /// Pixels whose hit was replaced by a nearer one of a neighbour's sheet ([`mend`]).
+    pub nearer: u64,
 }
 
 /// The side of a tile (pixels): one worker's unit, its fragments generated and grouped
@@ -998,7 +1000,7 @@ fn facing(b: &Best) -> [f64; 3] {
 }
 
 /// Renders the samples of phase 1 (of `ds` and `isos`): the frame of their quads' fragments
-/// ([`Pass::tile`]), then its holes filled from their neighbours' hits ([`fill_holes`]).
+/// ([`Pass::tile`]), then mended from each pixel's neighbours' hits ([`mend`]).
 ///
 /// # Errors
 /// [`CoreError::FrameSize`] for an impossible frame size.
@@ -1014,7 +1016,7 @@ pub fn render(
     ihos_core::frame::check_size(width, height)?;
     let pass = Pass::new(ds, samples, isos, camera, (width, height), params, depth);
     let (mut frame, mut stats) = draw(&pass)?;
-    fill_holes(&pass, &mut frame, &mut stats);
+    mend(&pass, &mut frame, &mut stats);
     Ok((frame, stats))
 }
 
@@ -1044,19 +1046,34 @@ fn draw(pass: &Pass<'_>) -> Result<(Frame, Stats), CoreError> {
     Ok((frame, stats))
 }
 
-/// Fills the holes of `frame`: each pixel that no fragment hit but a neighbour did (left,
-/// right, above or below) gets, of its neighbours' hits refined along its own ray — in the
-/// neighbour's cell, towards its isovalue, from its depth (a start as close as the surface is
-/// smooth) — the nearest that passes [`Pass::refine`]'s tests with its normal within the angle
-/// threshold of the neighbour's. Such a hit is a root of the cell's polynomial on the pixel's
-/// ray, inside the cell, as any other: where the quads left a pixel of a sheet uncovered, or
-/// covered it only with fragments whose refinement failed (at a silhouette, where the rays
-/// graze the surface), it shows the sheet; where the ray misses the surface, the refinement
-/// fails. The holes of the frame as it was are filled, not those the filling leaves (one
-/// pass). On the five benchmark scenes the thinning's coarser rule for cells of one surface
+/// One row's mended pixels (index, hit, whether it replaced a hit) and the refinements tried.
+type MendedRow = (Vec<(usize, Best, bool)>, u64);
+
+/// How much nearer than a pixel's hit a neighbour's must lie, as a fraction of the pixel's
+/// depth, for [`mend`] to look for the neighbour's sheet along the pixel's ray, and the
+/// sheet's hit found there to replace the pixel's: far more than the hits' own error (about
+/// 10⁻¹⁴ of the diameter), far less than the gap between two sheets.
+const NEARER: f64 = 1e-6;
+
+/// Mends `frame` from each pixel's neighbours (left, right, above, below): a pixel that no
+/// fragment hit but a neighbour did (a hole), and a pixel whose hit lies behind a neighbour's
+/// of another cell or isovalue by more than [`NEARER`] of its depth (a sheet behind, seen
+/// where the nearer one's quads left it uncovered), gets, of those neighbours' hits refined
+/// along its own ray — in the neighbour's cell, towards its isovalue, from its depth (a start
+/// as close as the surface is smooth) — the nearest that passes [`Pass::refine`]'s tests with
+/// its normal within the angle threshold of the neighbour's, where it is nearer than the
+/// pixel's own. Such a hit is a root of the cell's polynomial on the pixel's ray, inside the
+/// cell, as any other: where the quads left a pixel of a sheet uncovered, or covered it only
+/// with fragments whose refinement failed (at a silhouette, where the rays graze the surface),
+/// it shows the sheet; where the ray misses that sheet (past a silhouette, or past the edge
+/// of a cell's sheet where the next cell's lies behind) the refinement fails and the pixel
+/// keeps what it had. The frame as it was is mended, not what the mending changes (one pass).
+/// On the five benchmark scenes the thinning's coarser rule for cells of one surface
 /// ([`crate::thinning::ONE_SURFACE`]) left up to 0.012% of the pixels holes without this,
-/// 0.004% with it; about 2.5 ms of a 1024² frame (README, "Rendering").
-fn fill_holes(pass: &Pass<'_>, frame: &mut Frame, stats: &mut Stats) {
+/// 0.004% with it, and the pixels on another sheet than the exact renderer's 2–20 of 1024²
+/// (5–15 before the rule, 2–41 with it but holes filled only); about 3 ms of a 1024² frame
+/// (README, "Rendering").
+fn mend(pass: &Pass<'_>, frame: &mut Frame, stats: &mut Stats) {
     let (width, height) = (frame.width as usize, frame.height as usize);
     let image: &Frame = frame;
     // Which pixels are hit, a bit each (64 to a word, rows apart): the scan for holes reads
@@ -1071,7 +1088,7 @@ fn fill_holes(pass: &Pass<'_>, frame: &mut Frame, stats: &mut Stats) {
                 .fold(0, |bits, x| bits | 1 << (x - x0))
         })
         .collect();
-    let found: Vec<(Vec<(usize, Best)>, u64)> = (0..height)
+    let found: Vec<MendedRow> = (0..height)
         .into_par_iter()
         .map(|y| {
             let (mut hits, mut refined) = (Vec::new(), 0);
@@ -1082,26 +1099,37 @@ fn fill_holes(pass: &Pass<'_>, frame: &mut Frame, stats: &mut Stats) {
                 (y + 1 < height).then(|| row(y + 1)),
             );
             for w in 0..words {
-                // Pixels not hit with a hit neighbour: left, right (across the words'
-                // edges), above, below.
+                // The pixels hit and those with a hit neighbour: left, right (across the
+                // words' edges), above, below.
                 let left = this[w] << 1 | w.checked_sub(1).map_or(0, |v| this[v] >> 63);
                 let right = this[w] >> 1 | this.get(w + 1).map_or(0, |v| v << 63);
                 let near = left | right | above.map_or(0, |r| r[w]) | below.map_or(0, |r| r[w]);
-                let mut holes = near & !this[w];
-                while holes != 0 {
-                    let x = 64 * w + holes.trailing_zeros() as usize;
-                    holes &= holes - 1;
+                let mut pixels = near | this[w];
+                while pixels != 0 {
+                    let x = 64 * w + pixels.trailing_zeros() as usize;
+                    pixels &= pixels - 1;
                     if x >= width {
                         break;
                     }
                     let i = y * width + x;
+                    let own = image.hit(i).then(|| image.depth[i]);
+                    let behind = |n: usize| match own {
+                        None => true,
+                        Some(t) => {
+                            (image.cell[n], image.surface[n]) != (image.cell[i], image.surface[i])
+                                && image.depth[n] < t * (1.0 - NEARER)
+                        }
+                    };
                     let neighbours = [
                         (x > 0).then(|| i - 1),
                         (x + 1 < width).then(|| i + 1),
                         (y > 0).then(|| i - width),
                         (y + 1 < height).then(|| i + width),
                     ]
-                    .map(|n| n.filter(|&n| image.hit(n)));
+                    .map(|n| n.filter(|&n| image.hit(n) && behind(n)));
+                    if neighbours.iter().all(Option::is_none) {
+                        continue;
+                    }
                     let ray = pass.rays.ray(x as u32, y as u32);
                     let mut best: Option<Best> = None;
                     for n in neighbours.into_iter().flatten() {
@@ -1116,7 +1144,10 @@ fn fill_holes(pass: &Pass<'_>, frame: &mut Frame, stats: &mut Stats) {
                             }
                         }
                     }
-                    hits.extend(best.map(|b| (i, b)));
+                    if let Some(t) = own {
+                        best = best.filter(|b| b.t < t * (1.0 - NEARER));
+                    }
+                    hits.extend(best.map(|b| (i, b, own.is_some())));
                 }
             }
             (hits, refined)
@@ -1125,8 +1156,12 @@ fn fill_holes(pass: &Pass<'_>, frame: &mut Frame, stats: &mut Stats) {
     let mut band = frame.band();
     for (hits, refined) in found {
         stats.refined += refined;
-        stats.rescued += hits.len() as u64;
-        for (i, b) in hits {
+        for (i, b, nearer) in hits {
+            if nearer {
+                stats.nearer += 1;
+            } else {
+                stats.rescued += 1;
+            }
             band.show(i, b.t, facing(&b), b.cell, b.surface, b.dir);
         }
     }
@@ -1274,7 +1309,7 @@ mod tests {
     }
 
     #[test]
-    fn holes_are_filled_from_their_neighbours_with_the_exact_renderer_s_roots() {
+    fn holes_and_sheets_behind_are_mended_with_the_exact_renderer_s_roots() {
         let size = 96;
         let params = Params::default();
         for (data, isos, samples, camera) in first_scenes() {
@@ -1300,52 +1335,68 @@ mod tests {
                 &NoProgress,
             )
             .unwrap();
-            // Holes punched into the sheets, none next to another (x + 2y a multiple of 7):
-            // hit pixels whose four neighbours show the same cell's sheet.
+            let tag = ds.source.clone();
+            let diameter = data.diameter();
+            // Pixels of the sheets whose four neighbours show the same cell's, none next to
+            // another (x + 2y ≡ 0 or 3 mod 7): the first made holes, the second made to show a
+            // sheet a tenth of the diameter behind, of another cell.
             let w = size as usize;
-            let punched: Vec<usize> = (0..w * w)
-                .filter(|&i| {
-                    let (x, y) = (i % w, i / w);
-                    (x + 2 * y) % 7 == 0
-                        && (1..w - 1).contains(&x)
-                        && (1..w - 1).contains(&y)
-                        && [i, i - 1, i + 1, i - w, i + w]
-                            .iter()
-                            .all(|&n| drawn.hit(n) && drawn.cell[n] == drawn.cell[i])
-                })
-                .collect();
+            let chosen = |residue| -> Vec<usize> {
+                (0..w * w)
+                    .filter(|&i| {
+                        let (x, y) = (i % w, i / w);
+                        (x + 2 * y) % 7 == residue
+                            && (1..w - 1).contains(&x)
+                            && (1..w - 1).contains(&y)
+                            && [i, i - 1, i + 1, i - w, i + w]
+                                .iter()
+                                .all(|&n| drawn.hit(n) && drawn.cell[n] == drawn.cell[i])
+                    })
+                    .collect()
+            };
+            let (punched, hidden) = (chosen(0), chosen(3));
+            assert!(punched.len() > 50 && hidden.len() > 50, "{tag}");
             let mut frame = drawn.clone();
             for &i in &punched {
                 frame.clear(i, BACKGROUND);
             }
+            for &i in &hidden {
+                frame.depth[i] += 0.1 * diameter;
+                frame.cell[i] = (frame.cell[i] + 1) % ds.cells.len() as u32;
+            }
+            let before = frame.clone();
             let mut stats = Stats::default();
-            fill_holes(&pass, &mut frame, &mut stats);
-            let tag = ds.source.clone();
-            let tol = 1e-6 * data.diameter();
-            assert!(punched.len() > 50, "{tag}: {} punched", punched.len());
-            for &i in &punched {
+            mend(&pass, &mut frame, &mut stats);
+            let tol = 1e-6 * diameter;
+            for &i in punched.iter().chain(&hidden) {
                 assert!(frame.hit(i), "{tag}: pixel {i} left a hole");
                 assert!(
                     (frame.depth[i] - drawn.depth[i]).abs() <= tol,
                     "{tag}: pixel {i}"
                 );
-                assert_eq!(frame.surface[i], drawn.surface[i], "{tag}: pixel {i}");
+                let shown = |f: &Frame| (f.cell[i], f.surface[i]);
+                assert_eq!(shown(&frame), shown(&drawn), "{tag}: pixel {i}");
             }
-            // Every pixel filled (the punched and the frame's own holes) shows a crossing the
-            // exact renderer finds there too; none is filled where it finds nothing.
-            let filled: Vec<usize> = (0..w * w)
-                .filter(|&i| frame.hit(i) && (!drawn.hit(i) || punched.contains(&i)))
+            // Every pixel mended (the chosen and any the frame had) shows a crossing the exact
+            // renderer finds there too, nearer than the pixel's own.
+            let mended: Vec<usize> = (0..w * w)
+                .filter(|&i| frame.depth[i] != before.depth[i])
                 .collect();
-            assert_eq!(filled.len() as u64, stats.rescued, "{tag}");
-            for &i in &filled {
+            let filled = mended.iter().filter(|&&i| !before.hit(i)).count();
+            assert_eq!(filled as u64, stats.rescued, "{tag}");
+            assert_eq!((mended.len() - filled) as u64, stats.nearer, "{tag}");
+            for &i in &mended {
                 assert!(exact.hit(i), "{tag}: pixel {i} filled where no surface is");
                 let d = (frame.depth[i] - exact.depth[i]).abs();
                 assert!(d <= tol, "{tag}: pixel {i} {d:e} off the exact depth");
+                assert!(frame.depth[i] < before.depth[i], "{tag}: pixel {i}");
             }
             println!(
-                "{tag}: {} punched, {} filled, {} refined",
+                "{tag}: {} punched, {} hidden, {} holes filled, {} brought forward, {} refined",
                 punched.len(),
-                filled.len(),
+                hidden.len(),
+                stats.rescued,
+                stats.nearer,
                 stats.refined
             );
         }

@@ -280,6 +280,7 @@ impl Backend for GpuRenderer {
                 fragments: None,
                 refined: None,
                 rescued: None,
+                nearer: None,
                 hits,
                 fallback: None,
             },
