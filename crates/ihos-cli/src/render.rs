@@ -380,7 +380,7 @@ fn summary(method: Method, r: &RenderReport, size: (u32, u32), gpu: bool) -> Str
                     let rescued = r
                         .phase2
                         .rescued
-                        .map(|n| format!(", {n} holes filled"))
+                        .map(|n| format!(", {n} hole{} filled", if n == 1 { "" } else { "s" }))
                         .unwrap_or_default();
                     let nearer = r
                         .phase2

@@ -260,8 +260,8 @@ struct Pass<'a> {
     /// Whether each cell's quads are trimmed to it ([`QuadTest::new`]): in cells that one
     /// isovalue crosses. Where several cross a cell, which of their sheets a pixel shows in
     /// quad depth hangs on the quads' order, and an overhanging quad is often the front
-    /// sheet's first there (`254-isovalues`, hard-case table: 83% of its pixels show the
-    /// right surface, 52% with its quads trimmed).
+    /// sheet's first there (`254-isovalues`, hard-case table, before the mending: 83% of its
+    /// pixels showed the right surface, 52% with its quads trimmed).
     trim: Vec<bool>,
     n_n2: u32,
     tol: f64,
@@ -1071,13 +1071,13 @@ const NEARER: f64 = 1e-6;
 /// On the five benchmark scenes the thinning's coarser rule for cells of one surface
 /// ([`crate::thinning::ONE_SURFACE`]) left up to 0.012% of the pixels holes without this,
 /// 0.004% with it, and the pixels on another sheet than the exact renderer's 2–20 of 1024²
-/// (5–15 before the rule, 2–41 with it but holes filled only); about 3 ms of a 1024² frame
+/// (0–15 before the rule, 2–41 with it and only the holes filled); 3–7 ms of a 1024² frame
 /// (README, "Rendering").
 fn mend(pass: &Pass<'_>, frame: &mut Frame, stats: &mut Stats) {
     let (width, height) = (frame.width as usize, frame.height as usize);
     let image: &Frame = frame;
-    // Which pixels are hit, a bit each (64 to a word, rows apart): the scan for holes reads
-    // these, not the frame's depths.
+    // Which pixels are hit, a bit each (64 to a word, rows apart): the scan finds the
+    // candidates (hit, or next to a hit) in these, not in the frame's depths.
     let words = width.div_ceil(64);
     let shown: Vec<u64> = (0..height * words)
         .into_par_iter()

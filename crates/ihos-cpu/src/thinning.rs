@@ -30,7 +30,7 @@
 //! unthinned: where sheets lie that close, which of them a pixel shows hangs on the quads that
 //! cover it. In cells of one sheet the coarser rule draws 1.5× fewer fragments on PyFR's
 //! frame; the fewer samples leave some silhouette pixels that no fragment's refinement
-//! reaches, which phase 2 fills from their neighbours ([`crate::phase2`]; README,
+//! reaches, which phase 2 mends from their neighbours ([`crate::phase2`]; README,
 //! "Rendering").
 
 use ihos_core::Sample;
@@ -52,8 +52,8 @@ pub struct Rule {
 /// The rule in a cell that one isovalue crosses: one sample per voxel, smaller quads where five
 /// of the neighbourhood's voxels hold one. Measured against [`SEVERAL_SURFACES`]' rule there
 /// (README, "Rendering"): 1.5× fewer fragments on PyFR's frame (16.3 → 10.6 per hit pixel);
-/// four neighbours (1.7× fewer) put ten times as many of PyFR's pixels at s_q 0.75 on the wrong
-/// sheet (64 against 6 of its 1024² frame).
+/// four neighbours (1.7× fewer) left 0.010% of `dg-flow`'s 1024² frame holes (five: 0.002%)
+/// and 33 of its pixels on another sheet than the exact renderer's (five: 20).
 pub const ONE_SURFACE: Rule = Rule {
     per_voxel: 1,
     dense_neighbours: 5,
