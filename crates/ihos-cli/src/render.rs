@@ -377,9 +377,9 @@ fn summary(method: Method, r: &RenderReport, size: (u32, u32), gpu: bool) -> Str
                         .refined
                         .map(|n| format!(", {n} refined"))
                         .unwrap_or_default();
-                    let rescued = r
+                    let filled = r
                         .phase2
-                        .rescued
+                        .filled
                         .map(|n| format!(", {n} hole{} filled", if n == 1 { "" } else { "s" }))
                         .unwrap_or_default();
                     let nearer = r
@@ -387,7 +387,7 @@ fn summary(method: Method, r: &RenderReport, size: (u32, u32), gpu: bool) -> Str
                         .nearer
                         .map(|n| format!(", {n} brought forward"))
                         .unwrap_or_default();
-                    format!("{f} fragments ({per:.1} per pixel hit{refined}{rescued}{nearer}), ")
+                    format!("{f} fragments ({per:.1} per pixel hit{refined}{filled}{nearer}), ")
                 })
                 .unwrap_or_default();
             format!(

@@ -56,7 +56,7 @@ pub struct Phase2Stats {
     pub refined: Option<u64>,
     /// Pixels no fragment hit that were filled from a neighbour's hit, where the backend
     /// fills holes (the CPU's frames).
-    pub rescued: Option<u64>,
+    pub filled: Option<u64>,
     /// Pixels whose hit was replaced by a nearer one of a neighbour's sheet, where the backend
     /// looks for them (the CPU's frames).
     pub nearer: Option<u64>,

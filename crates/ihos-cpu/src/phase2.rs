@@ -43,7 +43,7 @@ pub struct Stats {
     pub refined: u64,
     /// Pixels that no fragment hit, filled from a neighbour's hit ([`mend`]; its
     /// refinements are counted in `refined`).
-    pub rescued: u64,
+    pub filled: u64,
     /// Pixels whose hit was replaced by a nearer one of a neighbour's sheet ([`mend`]).
     pub nearer: u64,
 }
@@ -1055,6 +1055,11 @@ type MendedRow = (Vec<(usize, Best, bool)>, u64);
 /// 10⁻¹⁴ of the diameter), far less than the gap between two sheets.
 const NEARER: f64 = 1e-6;
 
+/// Whether depth `a` lies nearer than depth `t` by more than [`NEARER`] of `t`.
+fn nearer(a: f64, t: f64) -> bool {
+    a < t * (1.0 - NEARER)
+}
+
 /// Mends `frame` from each pixel's neighbours (left, right, above, below): a pixel that no
 /// fragment hit but a neighbour did (a hole), and a pixel whose hit lies behind a neighbour's
 /// of another cell or isovalue by more than [`NEARER`] of its depth (a sheet behind, seen
@@ -1117,7 +1122,7 @@ fn mend(pass: &Pass<'_>, frame: &mut Frame, stats: &mut Stats) {
                         None => true,
                         Some(t) => {
                             (image.cell[n], image.surface[n]) != (image.cell[i], image.surface[i])
-                                && image.depth[n] < t * (1.0 - NEARER)
+                                && nearer(image.depth[n], t)
                         }
                     };
                     let neighbours = [
@@ -1145,7 +1150,7 @@ fn mend(pass: &Pass<'_>, frame: &mut Frame, stats: &mut Stats) {
                         }
                     }
                     if let Some(t) = own {
-                        best = best.filter(|b| b.t < t * (1.0 - NEARER));
+                        best = best.filter(|b| nearer(b.t, t));
                     }
                     hits.extend(best.map(|b| (i, b, own.is_some())));
                 }
@@ -1156,11 +1161,11 @@ fn mend(pass: &Pass<'_>, frame: &mut Frame, stats: &mut Stats) {
     let mut band = frame.band();
     for (hits, refined) in found {
         stats.refined += refined;
-        for (i, b, nearer) in hits {
-            if nearer {
+        for (i, b, replaced) in hits {
+            if replaced {
                 stats.nearer += 1;
             } else {
-                stats.rescued += 1;
+                stats.filled += 1;
             }
             band.show(i, b.t, facing(&b), b.cell, b.surface, b.dir);
         }
@@ -1383,7 +1388,7 @@ mod tests {
                 .filter(|&i| frame.depth[i] != before.depth[i])
                 .collect();
             let filled = mended.iter().filter(|&&i| !before.hit(i)).count();
-            assert_eq!(filled as u64, stats.rescued, "{tag}");
+            assert_eq!(filled as u64, stats.filled, "{tag}");
             assert_eq!((mended.len() - filled) as u64, stats.nearer, "{tag}");
             for &i in &mended {
                 assert!(exact.hit(i), "{tag}: pixel {i} filled where no surface is");
@@ -1395,7 +1400,7 @@ mod tests {
                 "{tag}: {} punched, {} hidden, {} holes filled, {} brought forward, {} refined",
                 punched.len(),
                 hidden.len(),
-                stats.rescued,
+                stats.filled,
                 stats.nearer,
                 stats.refined
             );

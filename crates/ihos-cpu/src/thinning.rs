@@ -127,9 +127,9 @@ fn key(ds: &Dataset, s: &Sample) -> Option<Key> {
     Some(packed)
 }
 
-/// The size of a quad drawn where the samples are dense ([`Rule::dense_neighbours`]), as a fraction
-/// of its half-size: 0.9 seed spacings at `s_q = 1.5`, so that neighbouring quads still
-/// overlap on all sides, and each pixel lies in about 0.36 as many of them.
+/// The size of a quad drawn where the samples are dense ([`Rule::dense_neighbours`]), as a
+/// fraction of its half-size: 0.9 seed spacings at `s_q = 1.5`, so that neighbouring quads
+/// still overlap on all sides, and each pixel lies in about 0.36 as many of them.
 pub const DENSE_SCALE: f64 = 0.6;
 
 /// One voxel's step along each local axis in a [`Key`].

@@ -279,7 +279,7 @@ impl Backend for GpuRenderer {
                 quads: info.quads,
                 fragments: None,
                 refined: None,
-                rescued: None,
+                filled: None,
                 nearer: None,
                 hits,
                 fallback: None,
