@@ -201,6 +201,8 @@ struct Row {
     offset: [f64; TILE as usize],
     /// Whether it lies on the quad, in front of the eye, and the ray does not graze it.
     on: [bool; TILE as usize],
+    /// Whether the quad's normal points along the ray ([`Fragment::along`]).
+    along: [bool; TILE as usize],
 }
 
 /// One tile's winning fragments (pixel index, fragment) and its work counts.
@@ -216,12 +218,46 @@ struct Best {
     dir: [f64; 3],
 }
 
-/// A quad's fragment: the tile pixel it covers, the depth along that pixel's ray where the ray
-/// meets the quad, and the sample (its index in the front-to-back order). 16 bytes: a tile's
-/// fragments are written once and read a few times, and their traffic is much of phase 2's.
+impl Best {
+    /// Whether the normal points along the ray (away from the eye).
+    fn along(&self) -> bool {
+        dot(self.normal, self.dir) > 0.0
+    }
+}
+
+/// What decides a sample's fragments beyond their own depth and offset: its cell and
+/// isovalue, and its quad's half-diagonal (how far behind its quad a hit of its sheet can
+/// lie). Kept apart from the samples, 16 bytes each: a pixel's fragments are tested against
+/// them several times.
+#[derive(Clone, Copy)]
+struct Quad {
+    reach: f64,
+    cell: u32,
+    surface: u8,
+}
+
+impl Quad {
+    /// The record of sample `s`.
+    fn of(s: &Sample) -> Self {
+        let [t1, t2] = s.half_axes;
+        Self {
+            reach: (dot(t1, t1) + dot(t2, t2)).sqrt(),
+            cell: s.cell,
+            surface: s.surface,
+        }
+    }
+}
+
+/// A quad's fragment: the tile pixel it covers, the side of the quad it sees, the depth along
+/// that pixel's ray where the ray meets the quad, and the sample (its index in the
+/// front-to-back order). 16 bytes: a tile's fragments are written once and read a few times,
+/// and their traffic is much of phase 2's.
 #[derive(Clone, Copy)]
 struct Fragment {
     slot: u16,
+    /// Whether the sample's normal points along the ray (away from the eye): which side of
+    /// the sheet the ray meets ([`Pass::same_sheet`]).
+    along: bool,
     sample: u32,
     /// The quad's depth, in f32: it orders the fragments and starts the refinement, which
     /// converges from any start that close (the hit's depth is the f64 sum of the two). Its
@@ -255,8 +291,8 @@ struct Pass<'a> {
     size: (u32, u32),
     rays: PixelRays,
     order: Vec<&'a Sample>,
-    /// The half-diagonal of each sample's quad (in `order`).
-    reach: Vec<f64>,
+    /// What the fragments of each sample's quad (in `order`) are decided by.
+    quads: Vec<Quad>,
     /// Whether each cell's quads are trimmed to it ([`QuadTest::new`]): in cells that one
     /// isovalue crosses. Where several cross a cell, which of their sheets a pixel shows in
     /// quad depth hangs on the quads' order, and an overhanging quad is often the front
@@ -415,14 +451,15 @@ impl QuadTest {
     /// The test of the ray along `d` for which [`QuadTest::at_origin`] is `at`: the depth
     /// along the ray where it meets the quad's plane, the [`Fragment::offset`] of that point,
     /// and whether it lies on the quad in front of the eye, the ray does not graze it and
-    /// the point's local coordinates are `inside`.
+    /// the point's local coordinates are `inside`; last, whether the normal points along the
+    /// ray.
     #[inline(always)]
     fn test(
         &self,
         d: [f64; 3],
         at: [f64; 3],
         inside: impl Fn([f64; 3]) -> bool,
-    ) -> (f64, f64, bool) {
+    ) -> (f64, f64, bool, bool) {
         let dn = dot(d, self.normal);
         let t_quad = at[0] / dn;
         let (a, b) = (
@@ -436,7 +473,7 @@ impl QuadTest {
             && a.abs() <= 1.0
             && b.abs() <= 1.0
             && inside(local);
-        (t_quad, a.abs().max(b.abs()), on)
+        (t_quad, a.abs().max(b.abs()), on, dn > 0.0)
     }
 
     /// The tests of a row of rays, into `out`: plain loops over the components' arrays, which
@@ -464,27 +501,33 @@ impl QuadTest {
     ) {
         let [x, y, z] = rays.dir;
         let n = x.len().min(y.len()).min(z.len());
-        let (t, off, on) = (&mut out.t[..n], &mut out.offset[..n], &mut out.on[..n]);
+        let (t, off, on, along) = (
+            &mut out.t[..n],
+            &mut out.offset[..n],
+            &mut out.on[..n],
+            &mut out.along[..n],
+        );
         match rays.origin {
             Origins::Shared(o) => {
                 let at = self.at_origin(o);
                 for i in 0..n {
-                    (t[i], off[i], on[i]) = self.test([x[i], y[i], z[i]], at, inside);
+                    (t[i], off[i], on[i], along[i]) = self.test([x[i], y[i], z[i]], at, inside);
                 }
             }
             Origins::PerRay([ox, oy, oz]) => {
                 for i in 0..n.min(ox.len()).min(oy.len()).min(oz.len()) {
                     let at = self.at_origin([ox[i], oy[i], oz[i]]);
-                    (t[i], off[i], on[i]) = self.test([x[i], y[i], z[i]], at, inside);
+                    (t[i], off[i], on[i], along[i]) = self.test([x[i], y[i], z[i]], at, inside);
                 }
             }
         }
     }
 
-    /// Where `ray` meets the quad and the [`Fragment::offset`] of that point, or `None` where
-    /// it misses the quad (or its trimmed part), grazes it, or meets it behind the eye.
+    /// Where `ray` meets the quad, the [`Fragment::offset`] of that point and whether the
+    /// normal points along the ray, or `None` where it misses the quad (or its trimmed part),
+    /// grazes it, or meets it behind the eye.
     #[cfg(test)]
-    fn hit(&self, ray: &Ray) -> Option<(f64, f32)> {
+    fn hit(&self, ray: &Ray) -> Option<(f64, f32, bool)> {
         let mut out = Row::default();
         let ([x, y, z], [ox, oy, oz]) = (ray.dir, ray.origin);
         let rays = RowRays {
@@ -492,7 +535,7 @@ impl QuadTest {
             origin: Origins::PerRay([&[ox], &[oy], &[oz]]),
         };
         self.row(rays, &mut out);
-        out.on[0].then_some((out.t[0], out.offset[0] as f32))
+        out.on[0].then_some((out.t[0], out.offset[0] as f32, out.along[0]))
     }
 }
 
@@ -528,13 +571,7 @@ impl<'a> Pass<'a> {
             isos,
             size,
             rays: camera.pixel_rays(size.0, size.1),
-            reach: order
-                .iter()
-                .map(|s| {
-                    let [t1, t2] = s.half_axes;
-                    (dot(t1, t1) + dot(t2, t2)).sqrt()
-                })
-                .collect(),
+            quads: order.iter().map(|s| Quad::of(s)).collect(),
             trim: one_surface(ds.cells.len(), &order),
             order,
             n_n2: params.n_n2,
@@ -649,6 +686,7 @@ impl<'a> Pass<'a> {
                     if row.on[i] {
                         fragments.push(Fragment {
                             slot: slot as u16,
+                            along: row.along[i],
                             sample: k,
                             t_quad: row.t[i] as f32,
                             offset: row.offset[i] as f32,
@@ -707,10 +745,10 @@ impl<'a> Pass<'a> {
     /// The half-diagonal of the quad of fragment `f`: how far behind its quad a hit of its
     /// sample's sheet can lie.
     fn reach(&self, f: &Fragment) -> f64 {
-        self.reach[f.sample as usize]
+        self.quads[f.sample as usize].reach
     }
 
-    /// Whether fragment `f` (along `ray`) belongs to the sheet of `hit`: a quad of the same
+    /// Whether fragment `f` belongs to the sheet of `hit`: a quad of the same
     /// cell and surface within its reach of the hit, whose normal lies on the same side of the
     /// ray (a fold's other crossing, where the ray leaves the surface it entered, has the
     /// gradient on the other side). Along a ray the crossings of one isovalue alternate sides,
@@ -718,12 +756,12 @@ impl<'a> Pass<'a> {
     /// surface folds twice within the quad's reach, finer than the quad sizing resolves. A
     /// neighbouring cell's sheet is another: in discontinuous (DG) data the two differ at
     /// their common face.
-    fn same_sheet(&self, f: &Fragment, hit: &Best, ray: &Ray) -> bool {
-        let s = self.order[f.sample as usize];
-        s.surface == hit.surface
-            && s.cell == hit.cell
-            && (f.depth() - hit.t).abs() <= self.reach(f)
-            && (dot(s.normal, ray.dir) > 0.0) == (dot(hit.normal, ray.dir) > 0.0)
+    fn same_sheet(&self, f: &Fragment, hit: &Best) -> bool {
+        let q = &self.quads[f.sample as usize];
+        q.surface == hit.surface
+            && q.cell == hit.cell
+            && (f.depth() - hit.t).abs() <= q.reach
+            && f.along == hit.along()
     }
 
     /// The fragment of a pixel refined first (its index in `group`): of the fragments within
@@ -803,7 +841,7 @@ impl<'a> Pass<'a> {
         // that one are refined, in quad-depth order (none, mostly).
         let last = group
             .iter()
-            .filter(|f| in_front(f) && !self.same_sheet(f, &hit, ray))
+            .filter(|f| in_front(f) && !self.same_sheet(f, &hit))
             .copied()
             .max_by(Fragment::quad_order);
         let Some(last) = last else {
@@ -849,7 +887,7 @@ impl<'a> Pass<'a> {
                     break;
                 }
             }
-            if f.sample == central.sample || found.any(|h| self.same_sheet(&f, h, ray)) {
+            if f.sample == central.sample || found.any(|h| self.same_sheet(&f, h)) {
                 continue;
             }
             stats.refined += 1;
@@ -891,7 +929,7 @@ impl<'a> Pass<'a> {
             // converges to that crossing again (a sheet's neighbouring quads overlap about
             // n_s^(1/3) deep), so it is not refined. A fold's other crossing, where the ray
             // leaves the surface it entered, has the gradient on the other side.
-            if hits.iter().any(|h| self.same_sheet(&f, h, ray)) {
+            if hits.iter().any(|h| self.same_sheet(&f, h)) {
                 continue;
             }
             stats.refined += 1;
@@ -954,16 +992,15 @@ enum Keep<'o> {
     Layers { opaque: &'o [bool], merge: f64 },
 }
 
-/// Runs `pass` over the image's tiles: every tile's kept fragments (pixel index, hit; a
-/// pixel's in front-to-back order) and the work counts.
-fn run(pass: &Pass<'_>) -> (Vec<TileResult>, Stats) {
+/// Every quad's screen rectangle binned into the image's tiles (row by row of tiles): each
+/// tile's list of (sample, rectangle). Quads wholly beyond a clip plane are dropped here (no
+/// fragment of theirs could be kept).
+fn bins(pass: &Pass<'_>) -> Vec<Vec<(u32, [u32; 4])>> {
     let (width, height) = pass.size;
-    // Bin every quad's screen rectangle into tiles; quads wholly beyond a clip plane are
-    // dropped here (no fragment of theirs could be kept).
     let (tx, ty) = (width.div_ceil(TILE), height.div_ceil(TILE));
     let mut bins: Vec<Vec<(u32, [u32; 4])>> = vec![Vec::new(); (tx * ty) as usize];
     for (k, s) in pass.order.iter().enumerate() {
-        if !pass.clip.is_empty() && pass.clip.margin(s.position) < -pass.reach[k] {
+        if !pass.clip.is_empty() && pass.clip.margin(s.position) < -pass.quads[k].reach {
             continue;
         }
         let Some(rect) = screen_rect(s, &pass.rays, width, height) else {
@@ -975,19 +1012,31 @@ fn run(pass: &Pass<'_>) -> (Vec<TileResult>, Stats) {
             }
         }
     }
-    let tiles: Vec<TileResult> = bins
-        .par_iter()
-        .enumerate()
-        .map_init(Scratch::default, |scratch, (tile, list)| {
-            pass.tile(tile, list, tx, scratch)
+    bins
+}
+
+/// Runs `pass` over the tiles `tiles` of `bins` in parallel: each tile's kept fragments
+/// (pixel index, hit; a pixel's in front-to-back order) and its work counts.
+fn run(
+    pass: &Pass<'_>,
+    bins: &[Vec<(u32, [u32; 4])>],
+    tiles: std::ops::Range<usize>,
+) -> Vec<TileResult> {
+    let tx = pass.size.0.div_ceil(TILE);
+    tiles
+        .into_par_iter()
+        .map_init(Scratch::default, |scratch, tile| {
+            pass.tile(tile, &bins[tile], tx, scratch)
         })
-        .collect();
-    let mut stats = Stats::default();
-    for (_, st) in &tiles {
+        .collect()
+}
+
+/// Adds the work counts of `tiles` to `stats`.
+fn count(stats: &mut Stats, tiles: &[TileResult]) {
+    for (_, st) in tiles {
         stats.fragments += st.fragments;
         stats.refined += st.refined;
     }
-    (tiles, stats)
 }
 
 /// A hit's normal turned to face the viewer.
@@ -1026,11 +1075,15 @@ pub fn render(
 /// [`CoreError::FrameSize`] for an impossible frame size.
 fn draw(pass: &Pass<'_>) -> Result<(Frame, Stats), CoreError> {
     let (width, height) = pass.size;
-    let (tiles, stats) = run(pass);
-    // A band of the frame is a row of tiles: each band's pixels written by one worker.
+    let bins = bins(pass);
+    // A band of the frame is a row of tiles, run (in parallel) and written by the band's
+    // worker as soon as they are done: their hits are still in the cache, and the memory they
+    // took is reused by the next band's.
     let tx = width.div_ceil(TILE) as usize;
+    let stats = std::sync::Mutex::new(Stats::default());
     let frame = Frame::from_bands(width, height, BACKGROUND, TILE, |k, band| {
-        for (pixels, _) in &tiles[k * tx..(k + 1) * tx] {
+        let tiles = run(pass, &bins, k * tx..(k + 1) * tx);
+        for (pixels, _) in &tiles {
             for &(i, b) in pixels {
                 band.show(
                     i as usize - band.first,
@@ -1042,7 +1095,9 @@ fn draw(pass: &Pass<'_>) -> Result<(Frame, Stats), CoreError> {
                 );
             }
         }
+        count(&mut stats.lock().unwrap_or_else(|e| e.into_inner()), &tiles);
     })?;
+    let stats = stats.into_inner().unwrap_or_else(|e| e.into_inner());
     Ok((frame, stats))
 }
 
@@ -1060,10 +1115,27 @@ fn nearer(a: f64, t: f64) -> bool {
     a < t * (1.0 - NEARER)
 }
 
+/// Whether the tangent plane of the hit of pixel `n` of `image` (`width` wide) meets `ray`
+/// (another pixel's) nearer than that pixel's hit at depth `t`, by more than [`NEARER`] of
+/// `t` (or not at all: a plane along the ray): whether the neighbour's sheet, continued
+/// across to this ray, passes in front of this pixel's hit. Where two cells' pieces of one
+/// smooth sheet meet, a neighbour's hit lies nearer along its own ray wherever the sheet
+/// slopes towards the eye, but its plane meets this ray within the sheet's curvature of this
+/// hit: on `large`, 28 000 of the 48 000 refinements the mending tried were of such
+/// neighbours (none of them found a nearer hit).
+fn plane_nearer(pass: &Pass<'_>, image: &Frame, n: usize, width: usize, ray: &Ray, t: f64) -> bool {
+    let theirs = pass.rays.ray((n % width) as u32, (n / width) as u32);
+    let normal = image.normal[n].map(f64::from);
+    let at = add_scaled(theirs.origin, image.depth[n], theirs.dir);
+    let meets = dot(sub(at, ray.origin), normal) / dot(ray.dir, normal);
+    !meets.is_finite() || nearer(meets, t)
+}
+
 /// Mends `frame` from each pixel's neighbours (left, right, above, below): a pixel that no
 /// fragment hit but a neighbour did (a hole), and a pixel whose hit lies behind a neighbour's
-/// of another cell or isovalue by more than [`NEARER`] of its depth (a sheet behind, seen
-/// where the nearer one's quads left it uncovered), gets, of those neighbours' hits refined
+/// of another cell or isovalue by more than [`NEARER`] of its depth, both along their own
+/// rays and along its own by the neighbour's tangent plane ([`plane_nearer`]) — a sheet
+/// behind, seen where the nearer one's quads left it uncovered — gets, of those neighbours' hits refined
 /// along its own ray — in the neighbour's cell, towards its isovalue, from its depth (a start
 /// as close as the surface is smooth) — the nearest that passes [`Pass::refine`]'s tests with
 /// its normal within the angle threshold of the neighbour's, where it is nearer than the
@@ -1118,11 +1190,14 @@ fn mend(pass: &Pass<'_>, frame: &mut Frame, stats: &mut Stats) {
                     }
                     let i = y * width + x;
                     let own = image.hit(i).then(|| image.depth[i]);
+                    let ray = std::cell::OnceCell::new();
+                    let ray = || *ray.get_or_init(|| pass.rays.ray(x as u32, y as u32));
                     let behind = |n: usize| match own {
                         None => true,
                         Some(t) => {
                             (image.cell[n], image.surface[n]) != (image.cell[i], image.surface[i])
                                 && nearer(image.depth[n], t)
+                                && plane_nearer(pass, image, n, width, &ray(), t)
                         }
                     };
                     let neighbours = [
@@ -1135,7 +1210,7 @@ fn mend(pass: &Pass<'_>, frame: &mut Frame, stats: &mut Stats) {
                     if neighbours.iter().all(Option::is_none) {
                         continue;
                     }
-                    let ray = pass.rays.ray(x as u32, y as u32);
+                    let ray = ray();
                     let mut best: Option<Best> = None;
                     for n in neighbours.into_iter().flatten() {
                         refined += 1;
@@ -1203,7 +1278,10 @@ pub fn layers(
         DepthMode::Exact,
     );
     pass.keep = Keep::Layers { opaque, merge };
-    let (tiles, stats) = run(&pass);
+    let bins = bins(&pass);
+    let tiles = run(&pass, &bins, 0..bins.len());
+    let mut stats = Stats::default();
+    count(&mut stats, &tiles);
     let mut pixels: Vec<Vec<Layer>> = vec![Vec::new(); width as usize * height as usize];
     for (hits, _) in tiles {
         for (i, b) in hits {
@@ -1239,11 +1317,12 @@ mod tests {
             for y in rect[1]..rect[3] {
                 for x in rect[0]..rect[2] {
                     let ray = pass.rays.ray(x, y);
-                    let Some((t_quad, offset)) = quad.hit(&ray) else {
+                    let Some((t_quad, offset, along)) = quad.hit(&ray) else {
                         continue;
                     };
                     let f = Fragment {
                         slot: 0,
+                        along,
                         sample: k as u32,
                         t_quad: t_quad as f32,
                         offset,
@@ -1403,6 +1482,58 @@ mod tests {
                 stats.filled,
                 stats.nearer,
                 stats.refined
+            );
+        }
+    }
+
+    #[test]
+    fn a_neighbour_s_sheet_is_nearer_only_where_its_plane_passes_in_front() {
+        // Every pixel of a frame shows the plane through `c` with normal `n` (towards the
+        // eye): each neighbour's plane meets each ray at that ray's own hit, never nearer —
+        // however much nearer the neighbours' hits lie along their own rays. Where a pixel's
+        // hit lies 1% farther, each neighbour's plane passes in front of it.
+        let (data, isos, samples, camera) = first_scenes().swap_remove(0);
+        let size = 16;
+        let pass = Pass::new(
+            data.dataset(),
+            &samples,
+            &isos,
+            &camera,
+            (size, size),
+            &Params::default(),
+            DepthMode::Quad,
+        );
+        let w = size as usize;
+        let centre = camera.target;
+        let n = normalize(sub(camera.eye, centre));
+        let tilted = normalize(add_scaled(n, 0.6, [0.3, -0.8, 0.5]));
+        for normal in [n, tilted] {
+            let mut frame = Frame::new(size, size, BACKGROUND).unwrap();
+            for i in 0..w * w {
+                let ray = pass.rays.ray((i % w) as u32, (i / w) as u32);
+                let t = dot(sub(centre, ray.origin), normal) / dot(ray.dir, normal);
+                frame.depth[i] = t;
+                frame.normal[i] = normal.map(|x| x as f32);
+            }
+            let mut nearer_along_own_rays = 0;
+            for i in w + 1..w * w - w - 1 {
+                let ray = pass.rays.ray((i % w) as u32, (i / w) as u32);
+                for k in [i - 1, i + 1, i - w, i + w] {
+                    nearer_along_own_rays += usize::from(nearer(frame.depth[k], frame.depth[i]));
+                    assert!(
+                        !plane_nearer(&pass, &frame, k, w, &ray, frame.depth[i]),
+                        "pixel {i}, neighbour {k}"
+                    );
+                    let farther = frame.depth[i] * 1.01;
+                    assert!(
+                        plane_nearer(&pass, &frame, k, w, &ray, farther),
+                        "pixel {i}, neighbour {k}"
+                    );
+                }
+            }
+            assert!(
+                nearer_along_own_rays > 0,
+                "the test's premise: depths differ across pixels"
             );
         }
     }
