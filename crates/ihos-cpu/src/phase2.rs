@@ -3,7 +3,8 @@
 //! steps along the ray (Eq. 3) in the cell's local coordinates, and a few steps more where
 //! they converge only linearly (a multiple root, see `refine`). A fragment is kept when it
 //! converged (`|f − iso| ≤ ε2` of the field's range and the next Newton step shorter than
-//! `CONVERGED_STEP`, or a sign change that close), lies inside the cell and its gradient is
+//! `CONVERGED_STEP`, or a sign change that close, or a step that lands within `SETTLED` of a
+//! simple root as its quadratic shrinking shows), lies inside the cell and its gradient is
 //! within the angle threshold of the sample's normal (else it jumped to another sheet). Tiles
 //! of the image run in parallel. Visibility comes before refinement: a tile first collects
 //! every quad's fragments (a ray–plane test each, a row of pixels at a time: `QuadTest::row`;
@@ -77,6 +78,21 @@ fn exit_margin(ratio: f64, len: f64) -> f64 {
     }
 }
 
+/// The largest predicted error (local units) of a root taken after a Newton step without
+/// the convergence test at the point it reaches ([`settled`]): far below the hard cases'
+/// depth bounds (10⁻⁸ of the diameter), far above the rounding of the polynomial's values.
+const SETTLED: f64 = 1e-10;
+
+/// Whether a Newton step `len` long (local units), `ratio` times the one before, brings the
+/// iterate to within [`SETTLED`] of a simple root: the steps shrinking quadratically
+/// (`ratio` below [`MULTIPLE_ROOT_RATIO`]'s window), the error after it, `ratio²·len`, is at
+/// most that (and the step no longer than [`CONVERGED_STEP`]). Such a step needs no
+/// evaluation at its end: on the PyFR scene at s_q 1.5, 31% of the refinements that converge
+/// end so, each one `value_grad` and one `value` sooner.
+fn settled(ratio: f64, len: f64) -> bool {
+    ratio.abs() < MULTIPLE_ROOT_RATIO[0] && len <= CONVERGED_STEP && ratio * ratio * len <= SETTLED
+}
+
 /// The multiplicity of the root that Newton steps of ratio `ratio` (this step over the last)
 /// approach: `m` steps of `1 − 1/m` ratio at an `m`-fold root; 1 for a ratio below
 /// [`MULTIPLE_ROOT_RATIO`]'s window (a simple root, converging faster than linearly), 0
@@ -105,6 +121,10 @@ fn multiplicity(ratio: f64) -> f64 {
 /// crossing is then proven that close, and the gradient at the bracket's ends gives the normal.
 /// A point converged by the step test moves by that last step too, lengthened by the
 /// [`multiplicity`] its ratio shows, where this brings the field closer to the isovalue.
+/// Where a step of the `n` is [`settled`] — it lands within [`SETTLED`] of a simple root, as
+/// the quadratic shrinking of the steps shows — at a point where `|f − iso| ≤ tol`, the point
+/// it lands on is the root, with the gradient where the step was computed (a step of at most
+/// [`CONVERGED_STEP`] away).
 ///
 /// A Newton iterate that lands outside `shape` by more than [`exit_margin`] ends the
 /// refinement (`None`): the root it is heading for lies outside the cell, and the test that
@@ -129,11 +149,15 @@ fn refine(
             break;
         }
         let step = (v - iso) / dv;
-        let margin = exit_margin(step / last, step.abs() * length);
+        let ratio = step / last;
+        let margin = exit_margin(ratio, step.abs() * length);
         last = step;
         u -= last;
         if !shape.contains(add_scaled(p0, u, d), margin) {
             return None;
+        }
+        if settled(ratio, step.abs() * length) && (v - iso).abs() <= tol {
+            return Some((u, g));
         }
         if last.abs() * length <= CONVERGED_STEP {
             break; // converging: the test below takes the next step
@@ -1616,6 +1640,50 @@ mod tests {
     }
 
     #[test]
+    fn a_settled_step_lands_within_its_predicted_error_of_the_root() {
+        // Newton's method on (z − r)·((z − r − δ)² + ε), a simple root r with a near-double
+        // one δ away (seeded): the curvature over the slope is large, the steps shrink slowly
+        // at first. Wherever a step is `settled`, it lands within `SETTLED` of r; many short,
+        // quadratically shrinking steps land farther (the predicted error refuses them).
+        let mut rng = ihos_testkit::Rng::new(7);
+        let (mut taken, mut refused) = (0, 0);
+        for _ in 0..500 {
+            let r = rng.uniform(-0.5, 0.5);
+            let side = if rng.uniform(-1.0, 1.0) < 0.0 {
+                -1.0
+            } else {
+                1.0
+            };
+            let (delta, eps) = (side * rng.uniform(0.03, 0.1), rng.uniform(1e-3, 1e-2));
+            let m = r + delta;
+            let f = |z: f64| (z - r) * ((z - m) * (z - m) + eps);
+            let df = |z: f64| (z - m) * (z - m) + eps + 2.0 * (z - r) * (z - m);
+            let (mut z, mut last) = (r + rng.uniform(-0.02, 0.02), f64::NAN);
+            for _ in 0..8 {
+                let step = f(z) / df(z);
+                let ratio = step / last;
+                z -= step;
+                last = step;
+                let error = (z - r).abs();
+                if settled(ratio, step.abs()) {
+                    taken += 1;
+                    assert!(error <= SETTLED, "r {r}, δ {delta}, ε {eps}: {error:e} off");
+                } else if ratio.abs() < MULTIPLE_ROOT_RATIO[0]
+                    && step.abs() <= CONVERGED_STEP
+                    && error > SETTLED
+                {
+                    refused += 1;
+                }
+            }
+        }
+        // The premise: settled steps are common, and so are short ones farther off.
+        assert!(
+            taken > 300 && refused > 50,
+            "{taken} settled, {refused} refused"
+        );
+    }
+
+    #[test]
     fn a_triple_root_is_reached_and_proven_by_its_bracket() {
         // (z − 0.3)³ = z³ − 0.9 z² + 0.27 z − 0.027; a ray along z from 0.05 above the root.
         let poly = in_z(&[-0.027, 0.27, -0.9, 1.0]);
@@ -1636,7 +1704,8 @@ mod tests {
         let poly = in_z(&[1e-6, 0.0, 1.0]);
         let d = [0.0, 0.0, 1.0];
         assert!(refine(&poly, Shape::Hexahedron, [0.0, 0.0, -0.01], d, 0.0, 3, 1e-5).is_none());
-        // A simple root converges as before, with the gradient at the root.
+        // A simple root converges as before, with the gradient where the last step was
+        // computed, that step (here 8e-6) from the root.
         let (u, g) = refine(
             &poly,
             Shape::Hexahedron,
@@ -1647,7 +1716,7 @@ mod tests {
             1e-5,
         )
         .unwrap();
-        assert!((u - 0.05).abs() < 1e-9 && (g[2] - 1.0).abs() < 1e-9);
+        assert!((u - 0.05).abs() < 1e-9 && (g[2] - 1.0).abs() < 1e-4);
     }
 
     #[test]
