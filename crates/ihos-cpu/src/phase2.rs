@@ -589,13 +589,13 @@ impl<'a> Pass<'a> {
         keyed.par_sort_unstable_by(|a, b| {
             a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2))
         });
-        let order: Vec<&Sample> = keyed.iter().map(|k| &samples.samples[k.2]).collect();
+        let order: Vec<&Sample> = keyed.par_iter().map(|k| &samples.samples[k.2]).collect();
         Self {
             ds,
             isos,
             size,
             rays: camera.pixel_rays(size.0, size.1),
-            quads: order.iter().map(|s| Quad::of(s)).collect(),
+            quads: order.par_iter().map(|s| Quad::of(s)).collect(),
             trim: one_surface(ds.cells.len(), &order),
             order,
             n_n2: params.n_n2,
@@ -1022,12 +1022,21 @@ enum Keep<'o> {
 fn bins(pass: &Pass<'_>) -> Vec<Vec<(u32, [u32; 4])>> {
     let (width, height) = pass.size;
     let (tx, ty) = (width.div_ceil(TILE), height.div_ceil(TILE));
+    // The rectangles in parallel (four projections each), then binned in the samples' order.
+    let rects: Vec<Option<[u32; 4]>> = pass
+        .order
+        .par_iter()
+        .zip(&pass.quads)
+        .map(|(s, q)| {
+            if !pass.clip.is_empty() && pass.clip.margin(s.position) < -q.reach {
+                return None;
+            }
+            screen_rect(s, &pass.rays, width, height)
+        })
+        .collect();
     let mut bins: Vec<Vec<(u32, [u32; 4])>> = vec![Vec::new(); (tx * ty) as usize];
-    for (k, s) in pass.order.iter().enumerate() {
-        if !pass.clip.is_empty() && pass.clip.margin(s.position) < -pass.quads[k].reach {
-            continue;
-        }
-        let Some(rect) = screen_rect(s, &pass.rays, width, height) else {
+    for (k, rect) in rects.into_iter().enumerate() {
+        let Some(rect) = rect else {
             continue;
         };
         for by in rect[1] / TILE..rect[3].div_ceil(TILE).min(ty) {
@@ -1213,13 +1222,24 @@ fn mend(pass: &Pass<'_>, frame: &mut Frame, stats: &mut Stats) {
                         break;
                     }
                     let i = y * width + x;
+                    let shows = |n: usize| (image.cell[n], image.surface[n]);
+                    // Most hit pixels: inside a sheet, all four neighbours showing its cell's.
+                    if (1..width - 1).contains(&x)
+                        && (1..height - 1).contains(&y)
+                        && [i - 1, i + 1, i - width, i + width]
+                            .iter()
+                            .all(|&n| shows(n) == shows(i))
+                        && image.hit(i)
+                    {
+                        continue;
+                    }
                     let own = image.hit(i).then(|| image.depth[i]);
                     let ray = std::cell::OnceCell::new();
                     let ray = || *ray.get_or_init(|| pass.rays.ray(x as u32, y as u32));
                     let behind = |n: usize| match own {
                         None => true,
                         Some(t) => {
-                            (image.cell[n], image.surface[n]) != (image.cell[i], image.surface[i])
+                            shows(n) != shows(i)
                                 && nearer(image.depth[n], t)
                                 && plane_nearer(pass, image, n, width, &ray(), t)
                         }
