@@ -746,7 +746,11 @@ impl<'a> Pass<'a> {
         // Each start moved to its range's end, the next range's beginning: shift back.
         start.copy_within(0..n, 1);
         start[0] = 0;
-        let mut pixels = Vec::new();
+        // A frame's tile keeps at most one hit per pixel: room for all, no growing.
+        let mut pixels = Vec::with_capacity(match self.keep {
+            Keep::Nearest => n,
+            Keep::Layers { .. } => 0,
+        });
         for slot in 0..n {
             let group = &mut grouped[start[slot]..start[slot + 1]];
             let ray = &rays[slot];
