@@ -107,9 +107,36 @@ fn multiplicity(ratio: f64) -> f64 {
     }
 }
 
+/// Why a fragment's refinement gave no hit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Failure {
+    /// A Newton iterate left the cell by more than [`exit_margin`]: the root it was heading
+    /// for lies outside the cell.
+    Left,
+    /// The convergence test refused the last iterate.
+    Unconverged,
+    /// It converged to a root outside the cell, behind the eye or beyond a clip plane.
+    Outside,
+    /// It converged to a root whose normal lies beyond the angle threshold of the sample's (of
+    /// another sheet).
+    Turned,
+}
+
+impl Failure {
+    /// Whether the refinements of the fragments like this one's ([`Pass::fails_like`]) fail
+    /// too: where the ray's root near the quads lies outside the cell (the iterate left it, or
+    /// converged there). On the PyFR scene at s_q 1.5, 19 of 68 000 such fragments passed after
+    /// the central one had failed so (74 of 12 000 after it had not converged; in
+    /// `cancel-product-q8`, 162 of 39 000 against 1 600 of 49 000 and, after a root of another
+    /// sheet, 580 of 1 900).
+    fn shared(self) -> bool {
+        matches!(self, Self::Left | Self::Outside)
+    }
+}
+
 /// The directional Newton refinement of one fragment along `d` from the local point `p0`, and
 /// its convergence test: the parameter along `d` of the root and the local gradient there, or
-/// `None` when it did not converge.
+/// why it did not converge.
 ///
 /// `n` Newton steps (Eq. 3); then, where the field is already within `tol` of `iso` but the
 /// steps shrink only linearly — a root of multiplicity `m` (a flat gradient on the surface),
@@ -127,7 +154,7 @@ fn multiplicity(ratio: f64) -> f64 {
 /// [`CONVERGED_STEP`] away).
 ///
 /// A Newton iterate that lands outside `shape` by more than [`exit_margin`] ends the
-/// refinement (`None`): the root it is heading for lies outside the cell, and the test that
+/// refinement ([`Failure::Left`]): the root it is heading for lies outside the cell, and the test that
 /// follows convergence would refuse it.
 fn refine(
     poly: &Poly,
@@ -137,7 +164,7 @@ fn refine(
     iso: f64,
     n: u32,
     tol: f64,
-) -> Option<(f64, [f64; 3])> {
+) -> Result<(f64, [f64; 3]), Failure> {
     let (mut u, mut last) = (0.0, f64::NAN);
     let length = dot(d, d).sqrt();
     for _ in 0..n {
@@ -154,10 +181,10 @@ fn refine(
         last = step;
         u -= last;
         if !shape.contains(add_scaled(p0, u, d), margin) {
-            return None;
+            return Err(Failure::Left);
         }
         if settled(ratio, step.abs() * length) && (v - iso).abs() <= tol {
-            return Some((u, g));
+            return Ok((u, g));
         }
         if last.abs() * length <= CONVERGED_STEP {
             break; // converging: the test below takes the next step
@@ -166,7 +193,7 @@ fn refine(
     for k in 0..=MULTIPLE_ROOT_STEPS {
         let (v, g) = poly.value_grad(add_scaled(p0, u, d));
         if v.is_nan() || (v - iso).abs() > tol {
-            return None;
+            return Err(Failure::Unconverged);
         }
         // The next Newton step: a converged root when short. That step is taken too (it is
         // computed already), lengthened by the multiplicity its ratio to the last shows,
@@ -179,7 +206,7 @@ fn refine(
         if step.abs() * length <= CONVERGED_STEP {
             let polished = u - multiplicity(ratio) * step;
             let closer = (poly.value(add_scaled(p0, polished, d)) - iso).abs() < (v - iso).abs();
-            return Some((if closer { polished } else { u }, g));
+            return Ok((if closer { polished } else { u }, g));
         }
         if k == MULTIPLE_ROOT_STEPS
             || !(MULTIPLE_ROOT_RATIO[0]..MULTIPLE_ROOT_RATIO[1]).contains(&ratio)
@@ -192,7 +219,11 @@ fn refine(
     let h = CONVERGED_STEP / length;
     let (a, ga) = poly.value_grad(add_scaled(p0, u - h, d));
     let (b, gb) = poly.value_grad(add_scaled(p0, u + h, d));
-    ((a - iso) * (b - iso) < 0.0).then(|| (u, [0, 1, 2].map(|i| ga[i] + gb[i])))
+    if (a - iso) * (b - iso) < 0.0 {
+        Ok((u, [0, 1, 2].map(|i| ga[i] + gb[i])))
+    } else {
+        Err(Failure::Unconverged)
+    }
 }
 
 /// A worker's buffers, reused from tile to tile.
@@ -607,20 +638,24 @@ impl<'a> Pass<'a> {
         }
     }
 
-    /// The refined hit of one fragment, or `None` where it fails a test: Newton along the ray
+    /// The refined hit of one fragment, or the test it failed: Newton along the ray
     /// (Eq. 3) in local coordinates from the quad point (so that no large local coordinate
     /// cancels, as on the GPU), converged, in front of the eye, inside the cell, its gradient
     /// within the angle threshold of the sample's normal (else it jumped to another sheet), and
     /// on the kept side of every clip plane.
-    fn refine(&self, f: &Fragment, ray: &Ray) -> Option<Best> {
+    fn refine(&self, f: &Fragment, ray: &Ray) -> Result<Best, Failure> {
         let s = self.order[f.sample as usize];
-        self.refine_from(s.cell, s.surface, f.depth(), ray)
-            .filter(|b| dot(b.normal, s.normal) >= self.cos_max)
+        let hit = self.refine_from(s.cell, s.surface, f.depth(), ray)?;
+        if dot(hit.normal, s.normal) >= self.cos_max {
+            Ok(hit)
+        } else {
+            Err(Failure::Turned)
+        }
     }
 
     /// The hit of isovalue `surface` in cell `cell` along `ray`, refined from the depth `t0`:
     /// [`Pass::refine`]'s tests but the normal's, which the caller makes.
-    fn refine_from(&self, cell: u32, surface: u8, t0: f64, ray: &Ray) -> Option<Best> {
+    fn refine_from(&self, cell: u32, surface: u8, t0: f64, ray: &Ray) -> Result<Best, Failure> {
         let c = &self.ds.cells[cell as usize];
         let iso = self.isos.values()[usize::from(surface)];
         let p0 = c.to_local.apply(add_scaled(ray.origin, t0, ray.dir));
@@ -632,10 +667,10 @@ impl<'a> Pass<'a> {
             || !self.clip.keeps(add_scaled(ray.origin, t, ray.dir))
             || !c.shape.contains(add_scaled(p0, u, d), FRAGMENT_INSIDE_TOL)
         {
-            return None;
+            return Err(Failure::Outside);
         }
         let normal = normalize(c.world_gradient(g));
-        Some(Best {
+        Ok(Best {
             t,
             normal,
             cell,
@@ -792,6 +827,27 @@ impl<'a> Pass<'a> {
             && f.along == hit.along()
     }
 
+    /// Whether fragment `f` is like `g`, along the same ray: a quad of the same cell, surface
+    /// and side of the ray, met no nearer its sample than `g`'s (where the tangent quad lies
+    /// no closer to the surface), its depth within half the larger quad's half-diagonal of
+    /// `g`'s — both quads stand on the sheet near where the ray passes, and Newton's method
+    /// from either start heads for the same root. Where `g`'s failed with a failure its like
+    /// share ([`Failure::shared`]: the root lies outside the cell), `f` is not refined: on the
+    /// PyFR scene at s_q 1.5, 16% of the refinements were of such fragments, and 0.03% of them
+    /// passed (of those like a central fragment that failed in any way 0.13%, 105 of 81 000;
+    /// without the offset and half-diagonal conditions 0.26%).
+    fn fails_like(&self, f: &Fragment, g: &Fragment) -> bool {
+        let (a, b) = (
+            &self.quads[f.sample as usize],
+            &self.quads[g.sample as usize],
+        );
+        a.cell == b.cell
+            && a.surface == b.surface
+            && f.along == g.along
+            && f.offset >= g.offset
+            && (f.depth() - g.depth()).abs() <= 0.5 * a.reach.max(b.reach)
+    }
+
     /// The fragment of a pixel refined first (its index in `group`): of the fragments within
     /// the nearest one's reach of it (the front sheet's quads), the one that meets its quad
     /// nearest its sample, where the tangent quad lies closest to the surface and Newton's
@@ -821,11 +877,14 @@ impl<'a> Pass<'a> {
     /// Where the central fragment converges and every fragment in front of it belongs to its
     /// hit's sheet ([`Pass::same_sheet`]), that first one, wherever it passes, converges to the
     /// same crossing: the central hit is the pixel's, after one refinement. Else the fragments
-    /// are refined in quad-depth order (the central one's result reused).
+    /// are refined in quad-depth order (the central one's result reused); where the central
+    /// one failed, those like a fragment whose ray's root lay outside its cell
+    /// ([`Failure::shared`], [`Pass::fails_like`]) are skipped.
     ///
     /// With exact depth the nearest hit wins: after the central fragment, the rest in
     /// quad-depth order until one's quad lies farther behind the best hit than its
-    /// half-diagonal, the fragments of the sheet of a hit already found skipped.
+    /// half-diagonal, the fragments of the sheet of a hit already found, and those like a
+    /// fragment whose root lay outside its cell, skipped.
     fn nearest(&self, group: &mut [Fragment], ray: &Ray, stats: &mut Stats) -> Option<Best> {
         if group.is_empty() {
             return None;
@@ -846,23 +905,30 @@ impl<'a> Pass<'a> {
         ray: &Ray,
         stats: &mut Stats,
         central: Fragment,
-        first: Option<Best>,
+        first: Result<Best, Failure>,
     ) -> Option<Best> {
         let in_front = |f: &Fragment| f.quad_order(&central).is_lt();
-        let Some(hit) = first else {
-            // The central fragment failed: the fragments in quad-depth order.
-            for k in 0..group.len() {
-                nearest_to_front(group, k);
-                let f = group[k];
-                if f.sample != central.sample {
+        let hit = match first {
+            Ok(hit) => hit,
+            Err(why) => {
+                // The central fragment failed: the fragments in quad-depth order, but those
+                // like one that failed where the ray's root lies outside the cell.
+                let mut failed = Recent::default();
+                failed.push(why.shared().then_some(central));
+                for k in 0..group.len() {
+                    nearest_to_front(group, k);
+                    let f = group[k];
+                    if f.sample == central.sample || failed.any(|g| self.fails_like(&f, g)) {
+                        continue;
+                    }
                     stats.refined += 1;
-                    let hit = self.refine(&f, ray);
-                    if hit.is_some() {
-                        return hit;
+                    match self.refine(&f, ray) {
+                        Ok(hit) => return Some(hit),
+                        Err(why) => failed.push(why.shared().then_some(f)),
                     }
                 }
+                return None;
             }
-            return None;
         };
         // Past the last fragment in front of the central one that is not of its hit's sheet,
         // the first one that passes converges to the central hit: only the fragments up to
@@ -873,7 +939,7 @@ impl<'a> Pass<'a> {
             .copied()
             .max_by(Fragment::quad_order);
         let Some(last) = last else {
-            return first;
+            return Some(hit);
         };
         let mut m = 0;
         for k in 0..group.len() {
@@ -886,12 +952,11 @@ impl<'a> Pass<'a> {
         ahead.sort_unstable_by(Fragment::quad_order);
         for f in ahead.iter() {
             stats.refined += 1;
-            let hit = self.refine(f, ray);
-            if hit.is_some() {
-                return hit;
+            if let Ok(hit) = self.refine(f, ray) {
+                return Some(hit);
             }
         }
-        first
+        Some(hit)
     }
 
     /// [`Pass::nearest`] with exact depth, the central fragment refined to `first`.
@@ -901,12 +966,12 @@ impl<'a> Pass<'a> {
         ray: &Ray,
         stats: &mut Stats,
         central: Fragment,
-        first: Option<Best>,
+        first: Result<Best, Failure>,
     ) -> Option<Best> {
-        // The hits found (the first few: a pixel's fragments reach only a few cells' sheets).
-        let mut found = Found::default();
-        found.push(first);
-        let mut best = first;
+        // The hits found and the fragments whose failure their like share (the first few of
+        // each: a pixel's fragments reach only a few cells' sheets).
+        let (mut found, mut failed) = (Recent::default(), Recent::default());
+        let mut best = remember(&mut found, &mut failed, central, first);
         for k in 0..group.len() {
             nearest_to_front(group, k);
             let f = group[k];
@@ -915,13 +980,14 @@ impl<'a> Pass<'a> {
                     break;
                 }
             }
-            if f.sample == central.sample || found.any(|h| self.same_sheet(&f, h)) {
+            if f.sample == central.sample
+                || found.any(|h| self.same_sheet(&f, h))
+                || failed.any(|g| self.fails_like(&f, g))
+            {
                 continue;
             }
             stats.refined += 1;
-            let hit = self.refine(&f, ray);
-            found.push(hit);
-            if let Some(hit) = hit {
+            if let Some(hit) = remember(&mut found, &mut failed, f, self.refine(&f, ray)) {
                 if best.is_none_or(|b| hit.t < b.t) {
                     best = Some(hit);
                 }
@@ -961,7 +1027,7 @@ impl<'a> Pass<'a> {
                 continue;
             }
             stats.refined += 1;
-            let Some(hit) = self.refine(&f, ray) else {
+            let Ok(hit) = self.refine(&f, ray) else {
                 continue;
             };
             if Layers::is_opaque(opaque, hit.surface) {
@@ -986,30 +1052,53 @@ impl<'a> Pass<'a> {
     }
 }
 
-/// The first [`Found::CAPACITY`] hits a pixel's refinements found (the rest are not
-/// remembered: a fragment of their sheet is refined again, at a cost and to the same result).
-#[derive(Default)]
-struct Found {
-    hits: [Option<Best>; Found::CAPACITY],
+/// The first [`RECENT`] hits (or failed fragments) of a pixel's refinements; the rest are
+/// not remembered (a fragment of their sheet is refined again, at a cost and to the same
+/// result).
+struct Recent<T> {
+    items: [Option<T>; RECENT],
     len: usize,
 }
 
-impl Found {
-    /// How many hits are remembered.
-    const CAPACITY: usize = 8;
+/// How many hits, or failed fragments, a pixel's refinements remember ([`Recent`]): a pixel's
+/// fragments reach only a few cells' sheets.
+const RECENT: usize = 8;
 
-    /// Remembers `hit`, where it is one and there is room.
-    fn push(&mut self, hit: Option<Best>) {
-        if hit.is_some() && self.len < Self::CAPACITY {
-            self.hits[self.len] = hit;
+impl<T: Copy> Default for Recent<T> {
+    fn default() -> Self {
+        Self {
+            items: [None; RECENT],
+            len: 0,
+        }
+    }
+}
+
+impl<T: Copy> Recent<T> {
+    /// Remembers `item`, where it is one and there is room.
+    fn push(&mut self, item: Option<T>) {
+        if item.is_some() && self.len < RECENT {
+            self.items[self.len] = item;
             self.len += 1;
         }
     }
 
-    /// Whether any remembered hit satisfies `p`.
-    fn any(&self, p: impl Fn(&Best) -> bool) -> bool {
-        self.hits[..self.len].iter().flatten().any(p)
+    /// Whether any remembered item satisfies `p`.
+    fn any(&self, p: impl Fn(&T) -> bool) -> bool {
+        self.items[..self.len].iter().flatten().any(p)
     }
+}
+
+/// Remembers the refinement of fragment `f` to `hit`: a hit in `found`, a failure that the
+/// fragments like `f` share ([`Failure::shared`]) in `failed`; the hit, if any.
+fn remember(
+    found: &mut Recent<Best>,
+    failed: &mut Recent<Fragment>,
+    f: Fragment,
+    hit: Result<Best, Failure>,
+) -> Option<Best> {
+    failed.push(hit.err().filter(|why| why.shared()).map(|_| f));
+    found.push(hit.ok());
+    hit.ok()
 }
 
 /// What a pixel keeps: its nearest hit (a frame), or every crossing through the first opaque
@@ -1265,6 +1354,7 @@ fn mend(pass: &Pass<'_>, frame: &mut Frame, stats: &mut Stats) {
                         let kept = image.normal[n].map(f64::from);
                         let hit = pass
                             .refine_from(image.cell[n], image.surface[n], image.depth[n], &ray)
+                            .ok()
                             .filter(|h| dot(facing(h), kept) >= pass.cos_max);
                         if let Some(h) = hit {
                             if best.is_none_or(|b| h.t < b.t) {
@@ -1354,8 +1444,37 @@ mod tests {
     /// winning each pixel (the quad's, or the hit's): what refining front to back until the
     /// pixel is decided must reproduce.
     fn refine_everything(pass: &Pass<'_>) -> Vec<Option<(f64, Best)>> {
+        let pixels = every_fragment(pass);
+        let mut best: Vec<Option<(f64, Best)>> = vec![None; pixels.len()];
+        for (i, group) in pixels.into_iter().enumerate() {
+            let ray = pixel_ray(pass, i);
+            for f in group {
+                let Ok(hit) = pass.refine(&f, &ray) else {
+                    continue;
+                };
+                let test = if pass.depth == DepthMode::Quad {
+                    f.depth()
+                } else {
+                    hit.t
+                };
+                if best[i].is_none_or(|(d, _)| test < d) {
+                    best[i] = Some((test, hit));
+                }
+            }
+        }
+        best
+    }
+
+    /// The ray of pixel `i` (row-major) of `pass`'s frame.
+    fn pixel_ray(pass: &Pass<'_>, i: usize) -> Ray {
+        let w = pass.size.0 as usize;
+        pass.rays.ray((i % w) as u32, (i / w) as u32)
+    }
+
+    /// Every quad's fragments, pixel by pixel (row-major), in the samples' order.
+    fn every_fragment(pass: &Pass<'_>) -> Vec<Vec<Fragment>> {
         let (width, height) = pass.size;
-        let mut best: Vec<Option<(f64, Best)>> = vec![None; (width * height) as usize];
+        let mut pixels = vec![Vec::new(); (width * height) as usize];
         for (k, s) in pass.order.iter().enumerate() {
             let Some(rect) = screen_rect(s, &pass.rays, width, height) else {
                 continue;
@@ -1364,33 +1483,20 @@ mod tests {
             let quad = QuadTest::new(s, &pass.ds.cells[cell], pass.trim[cell]);
             for y in rect[1]..rect[3] {
                 for x in rect[0]..rect[2] {
-                    let ray = pass.rays.ray(x, y);
-                    let Some((t_quad, offset, along)) = quad.hit(&ray) else {
+                    let Some((t_quad, offset, along)) = quad.hit(&pass.rays.ray(x, y)) else {
                         continue;
                     };
-                    let f = Fragment {
+                    pixels[(y * width + x) as usize].push(Fragment {
                         slot: 0,
                         along,
                         sample: k as u32,
                         t_quad: t_quad as f32,
                         offset,
-                    };
-                    let Some(hit) = pass.refine(&f, &ray) else {
-                        continue;
-                    };
-                    let test = if pass.depth == DepthMode::Quad {
-                        f.depth()
-                    } else {
-                        hit.t
-                    };
-                    let slot = &mut best[(y * width + x) as usize];
-                    if slot.is_none_or(|(d, _)| test < d) {
-                        *slot = Some((test, hit));
-                    }
+                    });
                 }
             }
         }
-        best
+        pixels
     }
 
     /// The first three test scenes, prepared, with their isovalue, phase 1's samples at the
@@ -1438,6 +1544,46 @@ mod tests {
                 assert!(stats.refined < stats.fragments, "{tag}");
             }
         }
+    }
+
+    #[test]
+    fn a_fragment_like_one_whose_root_lies_outside_its_cell_fails_too() {
+        // Every fragment of every pixel refined, on the first three test scenes: where one's
+        // refinement failed with a failure its like share (`Failure::shared`), nearly every
+        // fragment like it (`Pass::fails_like`) fails too — the fragments phase 2 skips (99.7%
+        // of 4.4 M such pairs at 96², where the quads are large against the pixels).
+        let (mut like, mut passed) = (0, 0);
+        for (data, isos, samples, camera) in first_scenes() {
+            let pass = Pass::new(
+                data.dataset(),
+                &samples,
+                &isos,
+                &camera,
+                (96, 96),
+                &Params::default(),
+                DepthMode::Quad,
+            );
+            for (i, group) in every_fragment(&pass).into_iter().enumerate() {
+                let ray = pixel_ray(&pass, i);
+                let results: Vec<_> = group.iter().map(|f| pass.refine(f, &ray)).collect();
+                for (g, failed) in group.iter().zip(&results) {
+                    if !failed.is_err_and(Failure::shared) {
+                        continue;
+                    }
+                    for (f, result) in group.iter().zip(&results) {
+                        if f.sample != g.sample && pass.fails_like(f, g) {
+                            like += 1;
+                            passed += usize::from(result.is_ok());
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            like > 10_000,
+            "the premise: {like} fragments like a failed one"
+        );
+        assert!(passed * 200 <= like, "{passed} of {like} passed");
     }
 
     #[test]
@@ -1719,7 +1865,7 @@ mod tests {
         assert!(g[2] > 0.0 && g[0] == 0.0 && g[1] == 0.0, "{g:?}");
         // Three plain Newton steps alone leave it 0.05·(2/3)³ away, far beyond the test.
         let plain = refine(&poly, Shape::Hexahedron, p0, d, 0.0, 3, 0.0);
-        assert!(plain.is_none());
+        assert_eq!(plain.err(), Some(Failure::Unconverged));
     }
 
     #[test]
@@ -1727,7 +1873,8 @@ mod tests {
         // z² + 1e-6 along z: within 1e-5 of 0 near z = 0, but never 0 (no bracket either).
         let poly = in_z(&[1e-6, 0.0, 1.0]);
         let d = [0.0, 0.0, 1.0];
-        assert!(refine(&poly, Shape::Hexahedron, [0.0, 0.0, -0.01], d, 0.0, 3, 1e-5).is_none());
+        let hit = refine(&poly, Shape::Hexahedron, [0.0, 0.0, -0.01], d, 0.0, 3, 1e-5);
+        assert_eq!(hit.err(), Some(Failure::Unconverged));
         // A simple root converges as before, with the gradient where the last step was
         // computed, that step (here 8e-6) from the root.
         let (u, g) = refine(
@@ -1758,8 +1905,12 @@ mod tests {
         ] {
             let poly = in_z(&[-root, 1.0]);
             let hit = refine(&poly, Shape::Hexahedron, p0, d, 0.0, 3, 1e-9);
-            assert_eq!(hit.is_some(), inside, "root at z = {root}");
-            if let Some((u, _)) = hit {
+            assert_eq!(
+                hit.err(),
+                (!inside).then_some(Failure::Left),
+                "root at z = {root}"
+            );
+            if let Ok((u, _)) = hit {
                 assert!(
                     (p0[2] + u - root).abs() < 1e-12,
                     "root at z = {root}: u = {u}"
@@ -1778,6 +1929,6 @@ mod tests {
             3,
             1e-9,
         );
-        assert!(tet.is_none());
+        assert_eq!(tet.err(), Some(Failure::Left));
     }
 }
