@@ -12,7 +12,8 @@
 //! see `QuadTest::new`), then refines each pixel's fragments only
 //! until the pixel is decided (see `Pass::tile`): the fragment nearest its own sample first
 //! (where the tangent quad lies closest to the surface), then, only where a fragment of
-//! another cell or sheet lies in front of it, those in quad-depth order — the quad-depth image
+//! another cell or sheet lies in front of it, those in quad-depth order (but those like one
+//! whose ray's root lay outside its cell: `Pass::fails_like`) — the quad-depth image
 //! of the paper's depth test (or the exact-depth one), at about one refinement per covered
 //! pixel instead of one per fragment. A refinement whose Newton iterate leaves its cell by
 //! more than `EXIT_MARGIN` (5% of the reference cube's half-width) ends there, and so does one
