@@ -915,7 +915,7 @@ impl<'a> Pass<'a> {
                 // The central fragment failed: the fragments in quad-depth order, but those
                 // like one that failed where the ray's root lies outside the cell.
                 let mut failed = Recent::default();
-                failed.push(why.shared().then_some(central));
+                failed.fail(central, why);
                 for k in 0..group.len() {
                     nearest_to_front(group, k);
                     let f = group[k];
@@ -925,7 +925,7 @@ impl<'a> Pass<'a> {
                     stats.refined += 1;
                     match self.refine(&f, ray) {
                         Ok(hit) => return Some(hit),
-                        Err(why) => failed.push(why.shared().then_some(f)),
+                        Err(why) => failed.fail(f, why),
                     }
                 }
                 return None;
@@ -1089,6 +1089,14 @@ impl<T: Copy> Recent<T> {
     }
 }
 
+impl Recent<Fragment> {
+    /// Remembers fragment `f`, whose refinement failed with `why`, where the fragments like
+    /// it share that failure ([`Failure::shared`]).
+    fn fail(&mut self, f: Fragment, why: Failure) {
+        self.push(why.shared().then_some(f));
+    }
+}
+
 /// Remembers the refinement of fragment `f` to `hit`: a hit in `found`, a failure that the
 /// fragments like `f` share ([`Failure::shared`]) in `failed`; the hit, if any.
 fn remember(
@@ -1097,7 +1105,9 @@ fn remember(
     f: Fragment,
     hit: Result<Best, Failure>,
 ) -> Option<Best> {
-    failed.push(hit.err().filter(|why| why.shared()).map(|_| f));
+    if let Err(why) = hit {
+        failed.fail(f, why);
+    }
     found.push(hit.ok());
     hit.ok()
 }
@@ -1705,14 +1715,14 @@ mod tests {
         for normal in [n, tilted] {
             let mut frame = Frame::new(size, size, BACKGROUND).unwrap();
             for i in 0..w * w {
-                let ray = pass.rays.ray((i % w) as u32, (i / w) as u32);
+                let ray = pixel_ray(&pass, i);
                 let t = dot(sub(centre, ray.origin), normal) / dot(ray.dir, normal);
                 frame.depth[i] = t;
                 frame.normal[i] = normal.map(|x| x as f32);
             }
             let mut nearer_along_own_rays = 0;
             for i in w + 1..w * w - w - 1 {
-                let ray = pass.rays.ray((i % w) as u32, (i / w) as u32);
+                let ray = pixel_ray(&pass, i);
                 for k in [i - 1, i + 1, i - w, i + w] {
                     nearer_along_own_rays += usize::from(nearer(frame.depth[k], frame.depth[i]));
                     assert!(
