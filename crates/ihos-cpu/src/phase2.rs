@@ -355,6 +355,9 @@ struct Pass<'a> {
     /// sheet's first there (`254-isovalues`, hard-case table, before the mending: 83% of its
     /// pixels showed the right surface, 52% with its quads trimmed).
     trim: Vec<bool>,
+    /// Each quad's [`Footprint`] (in `order`), `None` for a quad that no pixel can show: off
+    /// screen, partly behind the eye, or wholly beyond a clip plane.
+    footprints: Vec<Option<Footprint>>,
     n_n2: u32,
     tol: f64,
     cos_max: f64,
@@ -363,34 +366,90 @@ struct Pass<'a> {
     keep: Keep<'a>,
 }
 
-/// The screen rectangle `[x0, y0, x1, y1)` a quad covers in a `width × height` frame, or `None`
-/// when a corner is behind the camera or the quad is off screen.
-fn screen_rect(s: &Sample, rays: &PixelRays, width: u32, height: u32) -> Option<[u32; 4]> {
-    let [t1, t2] = s.half_axes;
-    let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
-        .map(|(a, b)| [0, 1, 2].map(|i| s.position[i] + a * t1[i] + b * t2[i]));
-    let mut px = [[0.0; 2]; 4];
-    for (p, c) in px.iter_mut().zip(corners) {
-        *p = rays.project(c)?;
+/// How far outside its projected quad (in pixels) a pixel's centre may lie and still be
+/// tested against the quad ([`Footprint::span`]): the projection and the ray–quad test round
+/// differently, by some 10⁻¹² of a pixel.
+const SPAN_MARGIN: f64 = 1e-3;
+
+/// Where a quad appears in the frame: the edges of its projection (in continuous pixel
+/// coordinates) and the rectangle `[x0, y0, x1, y1)` of the pixels its corners span.
+#[derive(Clone, Copy)]
+struct Footprint {
+    /// Each edge that is not horizontal: `[y0, y1, x0, dx/dy]`, from its end of the least `y`
+    /// (`y0 < y1`). A horizontal edge's ends are ends of the edges beside it.
+    edges: [[f64; 4]; 4],
+    rect: [u32; 4],
+}
+
+impl Footprint {
+    /// The footprint of the quad of `s` in a `width × height` frame of `rays`, or `None` when
+    /// a corner is behind the camera or the quad is off screen.
+    fn of(s: &Sample, rays: &PixelRays, width: u32, height: u32) -> Option<Self> {
+        let [t1, t2] = s.half_axes;
+        let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+            .map(|(a, b)| [0, 1, 2].map(|i| s.position[i] + a * t1[i] + b * t2[i]));
+        let mut px = [[0.0; 2]; 4];
+        for (p, c) in px.iter_mut().zip(corners) {
+            *p = rays.project(c)?;
+        }
+        let (mut x0, mut x1, mut y0, mut y1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for p in &px {
+            (x0, x1, y0, y1) = (x0.min(p[0]), x1.max(p[0]), y0.min(p[1]), y1.max(p[1]));
+        }
+        if x1 < 0.0 || y1 < 0.0 || x0 >= f64::from(width) || y0 >= f64::from(height) {
+            return None;
+        }
+        let edges = [0, 1, 2, 3].map(|k| {
+            let (p, q) = (px[k], px[(k + 1) % 4]);
+            let (lo, hi) = if p[1] <= q[1] { (p, q) } else { (q, p) };
+            if lo[1] < hi[1] {
+                [lo[1], hi[1], lo[0], (hi[0] - lo[0]) / (hi[1] - lo[1])]
+            } else {
+                [f64::INFINITY, f64::NEG_INFINITY, 0.0, 0.0] // horizontal: matches no row
+            }
+        });
+        Some(Self {
+            edges,
+            rect: [
+                x0.floor().max(0.0) as u32,
+                y0.floor().max(0.0) as u32,
+                (x1.ceil() as u32).min(width),
+                (y1.ceil() as u32).min(height),
+            ],
+        })
     }
-    let (mut x0, mut x1, mut y0, mut y1) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
-    for p in &px {
-        (x0, x1, y0, y1) = (x0.min(p[0]), x1.max(p[0]), y0.min(p[1]), y1.max(p[1]));
+
+    /// The pixels `x0..x1` of row `y` (of the rectangle) whose centres lie within
+    /// [`SPAN_MARGIN`] of the projected quad: the only ones of the row whose rays can meet the
+    /// quad. The quad lies in front of the eye whole, so its projection is a convex
+    /// quadrilateral, and the row's centre line crosses it in one interval. On PyFR's scene
+    /// at s_q 1.5 the quads' rectangles hold 2.4 times as many pixels as their fragments, the
+    /// spans 1.3 times (6.2 M ray–quad tests at 1024², 3.4 M with the spans: 3% fewer
+    /// instructions in phase 2, the same fragments).
+    fn span(&self, y: u32) -> std::ops::Range<u32> {
+        let yc = f64::from(y) + 0.5;
+        let (mut x0, mut x1) = (f64::INFINITY, f64::NEG_INFINITY);
+        for e in &self.edges {
+            if (e[0] - SPAN_MARGIN..=e[1] + SPAN_MARGIN).contains(&yc) {
+                let x = e[2] + (yc.clamp(e[0], e[1]) - e[0]) * e[3];
+                (x0, x1) = (x0.min(x), x1.max(x));
+            }
+        }
+        if x0 > x1 {
+            return 0..0;
+        }
+        // Pixel x's centre is x + 0.5: from the pixel whose centre lies at or left of x0 to
+        // the one at or right of x1 (one more where a centre lies on them; conversions
+        // truncate non-negative numbers, without the library calls of `floor` and `ceil`).
+        let first = (x0 - SPAN_MARGIN - 0.5).max(f64::from(self.rect[0])) as u32;
+        let end = (x1 + SPAN_MARGIN + 0.5).min(f64::from(self.rect[2])) as u32;
+        first..end.max(first)
     }
-    if x1 < 0.0 || y1 < 0.0 || x0 >= f64::from(width) || y0 >= f64::from(height) {
-        return None;
-    }
-    Some([
-        x0.floor().max(0.0) as u32,
-        y0.floor().max(0.0) as u32,
-        (x1.ceil() as u32).min(width),
-        (y1.ceil() as u32).min(height),
-    ])
 }
 
 /// Whether each of `cells` cells holds samples of one surface only (of the `samples`; a cell
@@ -622,12 +681,27 @@ impl<'a> Pass<'a> {
             a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2))
         });
         let order: Vec<&Sample> = keyed.par_iter().map(|k| &samples.samples[k.2]).collect();
+        let rays = camera.pixel_rays(size.0, size.1);
+        let quads: Vec<Quad> = order.par_iter().map(|s| Quad::of(s)).collect();
+        // The footprints in parallel (four projections each); quads wholly beyond a clip plane
+        // have none (no fragment of theirs could be kept).
+        let footprints = order
+            .par_iter()
+            .zip(&quads)
+            .map(|(s, q)| {
+                if !params.clip.is_empty() && params.clip.margin(s.position) < -q.reach {
+                    return None;
+                }
+                Footprint::of(s, &rays, size.0, size.1)
+            })
+            .collect();
         Self {
             ds,
             isos,
             size,
-            rays: camera.pixel_rays(size.0, size.1),
-            quads: order.par_iter().map(|s| Quad::of(s)).collect(),
+            rays,
+            quads,
+            footprints,
             trim: one_surface(ds.cells.len(), &order),
             order,
             n_n2: params.n_n2,
@@ -686,13 +760,7 @@ impl<'a> Pass<'a> {
     /// with exact depth the nearest hit wins, and refinement stops at the first fragment whose
     /// quad lies farther behind the best hit than its own half-diagonal (a refinement that
     /// moves back farther than its quad's size has left its sample's sheet).
-    fn tile(
-        &self,
-        tile: usize,
-        list: &[(u32, [u32; 4])],
-        tx: u32,
-        scratch: &mut Scratch,
-    ) -> TileResult {
+    fn tile(&self, tile: usize, list: &[u32], tx: u32, scratch: &mut Scratch) -> TileResult {
         if list.is_empty() {
             return (Vec::new(), Stats::default()); // no quad covers the tile: its rays unused
         }
@@ -725,15 +793,24 @@ impl<'a> Pass<'a> {
             }
         }
         fragments.clear();
-        for &(k, rect) in list {
+        for &k in list {
             let s = self.order[k as usize];
+            let Some(footprint) = &self.footprints[k as usize] else {
+                continue; // not binned
+            };
+            let rect = footprint.rect;
             let quad = QuadTest::new(
                 s,
                 &self.ds.cells[s.cell as usize],
                 self.trim[s.cell as usize],
             );
-            let (x0, x1) = (rect[0].max(ox) - ox, rect[2].min(ox + tw) - ox);
             for y in rect[1].max(oy)..rect[3].min(oy + th) {
+                let xs = footprint.span(y);
+                let (x0, x1) = (xs.start.max(ox), xs.end.min(ox + tw));
+                if x0 >= x1 {
+                    continue;
+                }
+                let (x0, x1) = (x0 - ox, x1 - ox);
                 let first = ((y - oy) * tw + x0) as usize;
                 let span = first..first + (x1 - x0) as usize;
                 let rays = RowRays {
@@ -1121,31 +1198,18 @@ enum Keep<'o> {
 }
 
 /// Every quad's screen rectangle binned into the image's tiles (row by row of tiles): each
-/// tile's list of (sample, rectangle). Quads wholly beyond a clip plane are dropped here (no
-/// fragment of theirs could be kept).
-fn bins(pass: &Pass<'_>) -> Vec<Vec<(u32, [u32; 4])>> {
+/// tile's list of samples whose [`Footprint`] it overlaps.
+fn bins(pass: &Pass<'_>) -> Vec<Vec<u32>> {
     let (width, height) = pass.size;
     let (tx, ty) = (width.div_ceil(TILE), height.div_ceil(TILE));
-    // The rectangles in parallel (four projections each), then binned in the samples' order.
-    let rects: Vec<Option<[u32; 4]>> = pass
-        .order
-        .par_iter()
-        .zip(&pass.quads)
-        .map(|(s, q)| {
-            if !pass.clip.is_empty() && pass.clip.margin(s.position) < -q.reach {
-                return None;
-            }
-            screen_rect(s, &pass.rays, width, height)
-        })
-        .collect();
-    let mut bins: Vec<Vec<(u32, [u32; 4])>> = vec![Vec::new(); (tx * ty) as usize];
-    for (k, rect) in rects.into_iter().enumerate() {
-        let Some(rect) = rect else {
+    let mut bins: Vec<Vec<u32>> = vec![Vec::new(); (tx * ty) as usize];
+    for (k, footprint) in pass.footprints.iter().enumerate() {
+        let Some(Footprint { rect, .. }) = footprint else {
             continue;
         };
         for by in rect[1] / TILE..rect[3].div_ceil(TILE).min(ty) {
             for bx in rect[0] / TILE..rect[2].div_ceil(TILE).min(tx) {
-                bins[(by * tx + bx) as usize].push((k as u32, rect));
+                bins[(by * tx + bx) as usize].push(k as u32);
             }
         }
     }
@@ -1154,11 +1218,7 @@ fn bins(pass: &Pass<'_>) -> Vec<Vec<(u32, [u32; 4])>> {
 
 /// Runs `pass` over the tiles `tiles` of `bins` in parallel: each tile's kept fragments
 /// (pixel index, hit; a pixel's in front-to-back order) and its work counts.
-fn run(
-    pass: &Pass<'_>,
-    bins: &[Vec<(u32, [u32; 4])>],
-    tiles: std::ops::Range<usize>,
-) -> Vec<TileResult> {
+fn run(pass: &Pass<'_>, bins: &[Vec<u32>], tiles: std::ops::Range<usize>) -> Vec<TileResult> {
     let tx = pass.size.0.div_ceil(TILE);
     tiles
         .into_par_iter()
@@ -1448,7 +1508,7 @@ pub fn layers(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use ihos_core::{NoProgress, PreparedDataset};
+    use ihos_core::{NoProgress, PreparedDataset, Projection};
     use ihos_poly::Family;
 
     /// Every fragment refined, in the paper's order, the accepted one of least test depth
@@ -1487,7 +1547,7 @@ mod tests {
         let (width, height) = pass.size;
         let mut pixels = vec![Vec::new(); (width * height) as usize];
         for (k, s) in pass.order.iter().enumerate() {
-            let Some(rect) = screen_rect(s, &pass.rays, width, height) else {
+            let Some(Footprint { rect, .. }) = pass.footprints[k] else {
                 continue;
             };
             let cell = s.cell as usize;
@@ -1741,6 +1801,61 @@ mod tests {
                 "the test's premise: depths differ across pixels"
             );
         }
+    }
+
+    #[test]
+    fn a_quad_s_span_holds_every_pixel_of_its_row_whose_ray_meets_it() {
+        // Every quad's whole rectangle tested pixel by pixel (untrimmed, the widest test):
+        // each pixel whose ray meets the quad lies in its row's span, with perspective and
+        // orthographic cameras, and the spans leave out much of the rectangles.
+        let size = 96;
+        let (mut hits, mut spanned, mut rects) = (0, 0, 0);
+        for (data, isos, samples, camera) in first_scenes() {
+            let [lo, hi] = data.bounds();
+            let ortho = Camera {
+                projection: Projection::Orthographic {
+                    height: 0.8 * ihos_mesh::affine::dist(lo, hi),
+                },
+                ..camera
+            };
+            for camera in [camera, ortho] {
+                let pass = Pass::new(
+                    data.dataset(),
+                    &samples,
+                    &isos,
+                    &camera,
+                    (size, size),
+                    &Params::default(),
+                    DepthMode::Quad,
+                );
+                for (s, footprint) in pass.order.iter().zip(&pass.footprints) {
+                    let Some(footprint) = footprint else {
+                        continue;
+                    };
+                    let quad = QuadTest::new(s, &pass.ds.cells[s.cell as usize], false);
+                    let r = footprint.rect;
+                    rects += (r[2] - r[0]) * (r[3] - r[1]);
+                    for y in r[1]..r[3] {
+                        let span = footprint.span(y);
+                        spanned += span.len() as u32;
+                        for x in r[0]..r[2] {
+                            if quad.hit(&pass.rays.ray(x, y)).is_some() {
+                                hits += 1;
+                                assert!(span.contains(&x), "pixel ({x}, {y}) outside {span:?}");
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            hits > 10_000,
+            "the test's premise: quads cover pixels ({hits})"
+        );
+        assert!(
+            f64::from(spanned) < 0.7 * f64::from(rects),
+            "spans {spanned} of rectangles' {rects} pixels ({hits} hit)"
+        );
     }
 
     #[test]
