@@ -7,7 +7,8 @@
 //! simple root as its quadratic shrinking shows), lies inside the cell and its gradient is
 //! within the angle threshold of the sample's normal (else it jumped to another sheet). Tiles
 //! of the image run in parallel. Visibility comes before refinement: a tile first collects
-//! every quad's fragments (a ray–plane test each, a row of pixels at a time: `QuadTest::row`;
+//! every quad's fragments (a ray–plane test each, a row of pixels at a time, across the row's
+//! span of the quad's projected outline: `QuadTest::row`, `Footprint::span`;
 //! in a cell that one isovalue crosses, a quad is trimmed to within `EXIT_MARGIN` of its cell,
 //! see `QuadTest::new`), then refines each pixel's fragments only
 //! until the pixel is decided (see `Pass::tile`): the fragment nearest its own sample first
