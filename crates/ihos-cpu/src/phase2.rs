@@ -44,10 +44,10 @@ pub struct Stats {
     /// Fragments refined by Newton's method (per pixel the central one first, then others in
     /// quad-depth order, until the pixel is decided).
     pub refined: u64,
-    /// Pixels that no fragment hit, filled from a neighbour's hit ([`mend`]; its
+    /// Pixels that no fragment hit, filled from a neighbour's hit (the mending, `mend`; its
     /// refinements are counted in `refined`).
     pub filled: u64,
-    /// Pixels whose hit was replaced by a nearer one of a neighbour's sheet ([`mend`]).
+    /// Pixels whose hit was replaced by a nearer one of a neighbour's sheet (`mend`).
     pub nearer: u64,
 }
 
@@ -1247,7 +1247,8 @@ fn facing(b: &Best) -> [f64; 3] {
 }
 
 /// Renders the samples of phase 1 (of `ds` and `isos`): the frame of their quads' fragments
-/// ([`Pass::tile`]), then mended from each pixel's neighbours' hits ([`mend`]).
+/// (each tile's decided pixel by pixel, `Pass::tile`), then mended from each pixel's
+/// neighbours' hits (`mend`); the [module docs](self) tell how.
 ///
 /// # Errors
 /// [`CoreError::FrameSize`] for an impossible frame size.

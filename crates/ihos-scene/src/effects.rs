@@ -22,8 +22,9 @@ pub fn rgba(c: [f64; 3]) -> [u8; 4] {
 /// Blinn–Phong with the scene's lights, in ihos's constants: ambient, and per light `k` its
 /// intensity times `visible(k)` (1 where lit, 0 in its shadow) times a diffuse term and a
 /// white highlight. `n` is the unit normal facing the viewer, `dir` the unit view ray. A
-/// headlight lights both sides (`|n·l|`, as [`ihos_core::shade`], which one headlight of
-/// intensity 1 reproduces exactly); a directional light lights the side it faces.
+/// headlight lights both sides (`|n·l|`, as [`ihos_core::shade()`](fn@ihos_core::shade),
+/// which one headlight of intensity 1 reproduces exactly); a directional light lights the
+/// side it faces.
 pub fn lit(
     base: [f64; 3],
     n: [f64; 3],

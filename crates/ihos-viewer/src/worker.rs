@@ -173,7 +173,7 @@ impl Worker {
 
     /// Starts the render thread on the GPU backend, drawing the pictures of scenes without
     /// host-side effects (surface colours aside) through its embedding API into textures on
-    /// `renderer`'s device ([`crate::embed`]), which must be the window's.
+    /// `renderer`'s device (`embed`), which must be the window's.
     ///
     /// # Errors
     /// When the device cannot hold the data.
