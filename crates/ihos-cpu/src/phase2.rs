@@ -1572,6 +1572,26 @@ mod tests {
         pixels
     }
 
+    /// The quad-depth pass of a scene of [`first_scenes`] at the default parameters, `size`²
+    /// pixels.
+    fn default_pass<'a>(
+        data: &'a PreparedDataset,
+        samples: &'a Samples,
+        isos: &'a Isovalues,
+        camera: &Camera,
+        size: u32,
+    ) -> Pass<'a> {
+        Pass::new(
+            data.dataset(),
+            samples,
+            isos,
+            camera,
+            (size, size),
+            &Params::default(),
+            DepthMode::Quad,
+        )
+    }
+
     /// The first three test scenes, prepared, with their isovalue, phase 1's samples at the
     /// default parameters and a camera framing each.
     fn first_scenes() -> Vec<(PreparedDataset, Isovalues, Samples, Camera)> {
@@ -1627,15 +1647,7 @@ mod tests {
         // of 4.4 M such pairs at 96², where the quads are large against the pixels).
         let (mut like, mut passed) = (0, 0);
         for (data, isos, samples, camera) in first_scenes() {
-            let pass = Pass::new(
-                data.dataset(),
-                &samples,
-                &isos,
-                &camera,
-                (96, 96),
-                &Params::default(),
-                DepthMode::Quad,
-            );
+            let pass = default_pass(&data, &samples, &isos, &camera, 96);
             for (i, group) in every_fragment(&pass).into_iter().enumerate() {
                 let ray = pixel_ray(&pass, i);
                 let results: Vec<_> = group.iter().map(|f| pass.refine(f, &ray)).collect();
@@ -1761,15 +1773,7 @@ mod tests {
         // hit lies 1% farther, each neighbour's plane passes in front of it.
         let (data, isos, samples, camera) = first_scenes().swap_remove(0);
         let size = 16;
-        let pass = Pass::new(
-            data.dataset(),
-            &samples,
-            &isos,
-            &camera,
-            (size, size),
-            &Params::default(),
-            DepthMode::Quad,
-        );
+        let pass = default_pass(&data, &samples, &isos, &camera, size);
         let w = size as usize;
         let centre = camera.target;
         let n = normalize(sub(camera.eye, centre));
@@ -1821,15 +1825,7 @@ mod tests {
                 ..camera
             };
             for camera in [camera, ortho] {
-                let pass = Pass::new(
-                    data.dataset(),
-                    &samples,
-                    &isos,
-                    &camera,
-                    (size, size),
-                    &Params::default(),
-                    DepthMode::Quad,
-                );
+                let pass = default_pass(&data, &samples, &isos, &camera, size);
                 for (s, footprint) in pass.order.iter().zip(&pass.footprints) {
                     let Some(footprint) = footprint else {
                         continue;
