@@ -45,7 +45,7 @@
 //! the surface point itself.
 //!
 //! # Tests and `IHOS_REQUIRE_GPU`
-//! GPU tests open their device through `ihos-testkit` (`gpu_context`), which prints the
+//! GPU tests open their device through `ihos_testkit::device_or_skip`, which prints the
 //! adapter used. With no adapter it prints why and the test returns early (skips), unless
 //! `IHOS_REQUIRE_GPU=1`, when it panics so that CI cannot pass without running them. The
 //! evaluator harness (`eval_batch`) and the layout checks against naga's reflection of the

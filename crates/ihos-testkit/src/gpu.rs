@@ -1,6 +1,6 @@
-//! The device for GPU tests.
-
-use ihos_gpu::GpuContext;
+//! The device for GPU tests. The kit does not depend on ihos-gpu (so the CPU crates' test
+//! binaries neither wait for nor link wgpu): a GPU test passes the constructor it opens, as in
+//! `device_or_skip(GpuContext::new, GpuContext::describe)`.
 
 /// Writes a line to the process's stderr handle directly: the test harness captures only the
 /// `print!` family, so this stays visible in `cargo test` output.
@@ -9,21 +9,11 @@ fn uncaptured(line: &str) {
     let _ = writeln!(std::io::stderr(), "{line}");
 }
 
-/// The context for a GPU test, printing the adapter it uses: [`device_or_skip`] with
-/// [`GpuContext::new`].
-///
-/// # Panics
-/// As [`device_or_skip`].
-pub fn gpu_context() -> Option<GpuContext> {
-    device_or_skip(GpuContext::new, GpuContext::describe)
-}
-
 /// Opens a device for a test with `open`, printing the adapter (`describe`) it uses.
 ///
 /// Returns `None` (the test should return, i.e. skip) after printing the reason when no
 /// adapter exists. Both lines go straight to the process's stderr, past the test harness's
-/// output capture, so a CI log always shows which device ran the GPU tests. (Unit tests inside
-/// `ihos-gpu` pass their own crate's constructor: the test kit links a second copy of it.)
+/// output capture, so a CI log always shows which device ran the GPU tests.
 ///
 /// # Panics
 /// When no adapter exists and the environment sets `IHOS_REQUIRE_GPU=1` (CI does), so that CI

@@ -5,7 +5,7 @@
 //!   error bound the evaluator tests check against.
 //! - [`scenes`]: the test scenes (built-ins and the files in `tests/data`) with an isovalue
 //!   crossing each, and [`data`] for a file's path.
-//! - [`gpu_context`]: the device for a GPU test, named in the log, or a skip.
+//! - [`device_or_skip`]: the device for a GPU test, named in the log, or a skip.
 //! - [`frame`]: one frame of a backend through a render session.
 #![deny(missing_docs)]
 
@@ -13,7 +13,7 @@ mod gpu;
 pub mod poly;
 mod scenes;
 
-pub use gpu::{device_or_skip, gpu_context};
+pub use gpu::device_or_skip;
 pub use poly::Rng;
 pub use scenes::{data, scenes, thin_sheets};
 

@@ -2,8 +2,8 @@
 //! the application's device, depth tested against the application's own geometry.
 
 #[expect(dead_code, reason = "the example's main is not called here")]
-#[path = "../examples/embedded.rs"]
-mod embedded;
+#[path = "../../examples/embedded.rs"]
+mod example;
 
 use ihos_core::shade::BACKGROUND;
 use ihos_core::{Camera, DepthMode, Isovalues, Params, PreparedDataset};
@@ -13,7 +13,7 @@ const N: u32 = 128;
 
 #[test]
 fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth() {
-    let Some(ctx) = ihos_testkit::gpu_context() else {
+    let Some(ctx) = crate::gpu_context() else {
         return;
     };
     let (device, queue) = (ctx.device.clone(), ctx.queue.clone());
@@ -42,16 +42,16 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
     let z = 0.5 * (bounds[0][2] + bounds[1][2]);
     let mut draw_with =
         |floor, size: (u32, u32), viewport, clip_from_world, colors: &[[f64; 3]]| {
-            let scene = embedded::draw_scene(&device, &queue, size, background, floor);
+            let scene = example::draw_scene(&device, &queue, size, background, floor);
             let (color, depth) = (
                 scene.color.create_view(&Default::default()),
                 scene.depth.create_view(&Default::default()),
             );
             let target = EmbedTarget {
                 color: &color,
-                color_format: embedded::COLOR,
+                color_format: example::COLOR,
                 depth: &depth,
-                depth_format: embedded::DEPTH,
+                depth_format: example::DEPTH,
                 size,
                 viewport,
                 clip_from_world,
@@ -69,7 +69,7 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
             )
             .unwrap();
             queue.submit([encoder.finish()]);
-            embedded::read_color(&device, &queue, &scene.color)
+            example::read_color(&device, &queue, &scene.color)
         };
     // The caller's surface colours: each hit shaded as the core shades that colour (to 8-bit
     // rounding of f32 against f64), the rest untouched.
@@ -95,8 +95,8 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
     // Over an empty scene: the headless frame's colours, pixel for pixel.
     assert_eq!(draw(None), frame.color);
     // Over the floor: the surface where it is nearer than the floor, the floor where not.
-    let over_floor = draw(Some(embedded::Floor { clip, bounds, z }));
-    let floor_color = embedded::FLOOR.map(|c| (c * 255.0).round() as u8);
+    let over_floor = draw(Some(example::Floor { clip, bounds, z }));
+    let floor_color = example::FLOOR.map(|c| (c * 255.0).round() as u8);
     let (mut in_front, mut behind) = (0, 0);
     for y in 0..N {
         for x in 0..N {

@@ -457,7 +457,7 @@ fn render_rejects_a_bad_size() {
 
 #[test]
 fn a_distant_eye_on_the_gpu_warns_about_f32_depth_and_a_near_one_does_not() {
-    if ihos_testkit::gpu_context().is_none() {
+    if crate::gpu_context().is_none() {
         return;
     }
     let render = |eye: &str, fov: &str| {
@@ -497,7 +497,7 @@ fn a_distant_eye_on_the_gpu_warns_about_f32_depth_and_a_near_one_does_not() {
 
 #[test]
 fn render_on_the_gpu_names_the_adapter_meets_the_reference_and_dumps_its_shaders() {
-    let Some(ctx) = ihos_testkit::gpu_context() else {
+    let Some(ctx) = crate::gpu_context() else {
         return;
     };
     let dir = std::env::temp_dir().join(format!("ihos-gpu-{}", std::process::id()));
@@ -782,7 +782,7 @@ fn scene_files_are_overridden_by_flags_and_bad_ones_named_in_one_line() {
 /// clip pipelines and depth peeling, and the picture's surfaces cover what the CPU's cover.
 #[test]
 fn a_scene_on_the_gpu_matches_the_cpu() {
-    let Some(_ctx) = ihos_testkit::gpu_context() else {
+    let Some(_ctx) = crate::gpu_context() else {
         return;
     };
     let tmp = std::env::temp_dir().join(format!("ihos-scene-gpu-{}", std::process::id()));

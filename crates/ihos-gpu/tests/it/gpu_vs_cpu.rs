@@ -20,7 +20,7 @@ const SIZE: u32 = 128;
 /// oracle, within ε1 plus f32 rounding) and inside its cell.
 #[test]
 fn phase1_matches_the_cpu() {
-    let Some(ctx) = ihos_testkit::gpu_context() else {
+    let Some(ctx) = crate::gpu_context() else {
         return;
     };
     let mut r = GpuRenderer::new(ctx);
@@ -137,7 +137,7 @@ fn cameras(data: &PreparedDataset) -> Vec<(&'static str, Camera)> {
 /// distance 100 diameters long).
 #[test]
 fn frames_match_the_cpu_and_the_exact_renderer() {
-    let Some(ctx) = ihos_testkit::gpu_context() else {
+    let Some(ctx) = crate::gpu_context() else {
         return;
     };
     let mut gpu_backend = GpuRenderer::new(ctx);
@@ -182,7 +182,7 @@ fn frames_match_the_cpu_and_the_exact_renderer() {
 /// within one 8-bit level (the palette and shading constants are shared).
 #[test]
 fn the_gpu_shades_a_hit_as_the_cpu_does() {
-    let Some(ctx) = ihos_testkit::gpu_context() else {
+    let Some(ctx) = crate::gpu_context() else {
         return;
     };
     let mut gpu_backend = GpuRenderer::new(ctx);
@@ -214,7 +214,7 @@ fn the_gpu_shades_a_hit_as_the_cpu_does() {
 /// spacing have fewer holes than without, never more.
 #[test]
 fn ftle_sizes_the_gpus_quads_as_the_cpus() {
-    let Some(ctx) = ihos_testkit::gpu_context() else {
+    let Some(ctx) = crate::gpu_context() else {
         return;
     };
     let mut r = GpuRenderer::new(ctx);
@@ -282,7 +282,7 @@ fn clip_planes_cut_the_gpus_frame_as_the_exact_renderers() {
     use ihos_core::vec3::add_scaled;
     use ihos_core::{ClipPlanes, Plane};
     use ihos_gpu::Stage;
-    let Some(ctx) = ihos_testkit::gpu_context() else {
+    let Some(ctx) = crate::gpu_context() else {
         return;
     };
     let mut gpu = GpuRenderer::new(ctx);
@@ -326,7 +326,7 @@ fn clip_planes_cut_the_gpus_frame_as_the_exact_renderers() {
         assert!(m.holes < 0.01 && m.false_hits < 0.01, "{name}: {m}");
         assert!(m.depth_median < 1e-6, "{name}: {m}");
         // Later renders of this renderer reuse the clip pipelines: count them per scene.
-        gpu = GpuRenderer::new(ihos_testkit::gpu_context().unwrap());
+        gpu = GpuRenderer::new(crate::gpu_context().unwrap());
     }
 }
 
@@ -335,7 +335,7 @@ fn clip_planes_cut_the_gpus_frame_as_the_exact_renderers() {
 #[test]
 fn the_gpus_peeled_layers_are_the_cpus() {
     use ihos_core::RenderSession;
-    let Some(ctx) = ihos_testkit::gpu_context() else {
+    let Some(ctx) = crate::gpu_context() else {
         return;
     };
     let mut gpu = GpuRenderer::new(ctx);

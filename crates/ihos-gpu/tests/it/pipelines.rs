@@ -19,7 +19,7 @@ fn degrees_3_and_5() -> Dataset {
 
 #[test]
 fn only_the_pipelines_of_the_data_are_created_and_each_cell_is_drawn_by_its_own() {
-    let Some(ctx) = ihos_testkit::gpu_context() else {
+    let Some(ctx) = crate::gpu_context() else {
         return;
     };
     let ds = degrees_3_and_5();
@@ -122,7 +122,7 @@ fn only_the_pipelines_of_the_data_are_created_and_each_cell_is_drawn_by_its_own(
 
 #[test]
 fn a_dataset_split_into_chunks_renders_the_frame_of_one_chunk() {
-    let Some(ctx) = ihos_testkit::gpu_context() else {
+    let Some(ctx) = crate::gpu_context() else {
         return;
     };
     let ds = builtin::builtin("dg-flow").unwrap();
@@ -208,7 +208,7 @@ fn a_dataset_split_into_chunks_renders_the_frame_of_one_chunk() {
 
 #[test]
 fn a_binding_smaller_than_a_cell_is_a_clear_error() {
-    let Some(ctx) = ihos_testkit::gpu_context() else {
+    let Some(ctx) = crate::gpu_context() else {
         return;
     };
     let ds = builtin::builtin("tangle").unwrap();
@@ -223,7 +223,7 @@ fn a_binding_smaller_than_a_cell_is_a_clear_error() {
 
 #[test]
 fn a_frame_beyond_the_device_is_a_clear_error() {
-    let Some(ctx) = ihos_testkit::gpu_context() else {
+    let Some(ctx) = crate::gpu_context() else {
         return;
     };
     let max = ctx.device.limits().max_texture_dimension_2d;
@@ -255,7 +255,7 @@ fn a_frame_beyond_the_device_is_a_clear_error() {
 
 #[test]
 fn surfaces_of_one_dataset_are_refused_with_another() {
-    let Some(ctx) = ihos_testkit::gpu_context() else {
+    let Some(ctx) = crate::gpu_context() else {
         return;
     };
     let mut r = GpuRenderer::new(ctx);
@@ -284,7 +284,7 @@ fn surfaces_of_one_dataset_are_refused_with_another() {
 /// draws issue equal the samples phase 1 counted, the frame the CPU backend's.
 #[test]
 fn the_device_built_draw_order_covers_every_sample_of_a_large_batch() {
-    let Some(ctx) = ihos_testkit::gpu_context() else {
+    let Some(ctx) = crate::gpu_context() else {
         return;
     };
     let ds = builtin::builtin("large").unwrap();
