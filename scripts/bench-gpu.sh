@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # GPU backend against the CPU backend, side by side in one run: phase 1 and phase 2 times at
-# 1024² on tangle, dg-flow, large and the shared PyFR file (the README's GPU benchmark).
+# 1024² on tangle, dg-flow, large and the shared PyFR file (docs/performance.md, the GPU benchmark).
 #
 # Usage: scripts/bench-gpu.sh [SIZE]            (default 1024x1024)
 #   IHOS_BIN=path/to/ihos scripts/bench-gpu.sh   uses a prebuilt binary (a machine without

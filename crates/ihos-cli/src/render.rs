@@ -73,7 +73,7 @@ pub struct Settings {
     #[arg(long, allow_negative_numbers = true)]
     iso: Vec<f64>,
     /// A scene file (TOML: data, camera, surfaces, clip planes, lights, effects, method; see
-    /// the README's "Scenes"). The flags given override it.
+    /// docs/guide.md, "Scene files"). The flags given override it.
     #[arg(long)]
     scene: Option<PathBuf>,
     /// Image size, WIDTHxHEIGHT (default: the scene's, else 512x512 for render, 960x720 for view).
@@ -309,7 +309,7 @@ fn choose(method: Method, choice: BackendChoice, subdiv: u32) -> Result<Chosen, 
             Ok(ctx) if ctx.info.device_type != wgpu::DeviceType::Cpu => Chosen::Gpu(Box::new(ctx)),
             Ok(ctx) => {
                 // A software device runs the same shaders several times slower than the CPU
-                // backend's native code (README, rendering benchmark).
+                // backend's native code (docs/perf-history.md).
                 eprintln!(
                     "only a software adapter was found ({}): using the CPU backend, which is faster on this machine (--backend gpu forces the adapter)",
                     ctx.describe()

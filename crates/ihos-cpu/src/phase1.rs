@@ -19,7 +19,7 @@ use rayon::prelude::*;
 /// `√3/2` spacings, and a seed farther off lands where nearer ones do (the lattice's `k` seeds
 /// along a gradient line all land at about one point): at the paper's `n_s = 8³…10³` and
 /// `s_q = 1.5`, about 3 of a column's 8–10 seeds are projected and the same surfaces drawn
-/// (README, "Rendering").
+/// (docs/perf-history.md).
 pub const SEED_REACH: f64 = 1.0;
 
 /// The quad size (`s_q`) at and above which [`SEED_REACH`] holds as it is: the paper's.

@@ -1348,7 +1348,7 @@ fn plane_nearer(pass: &Pass<'_>, image: &Frame, n: usize, width: usize, ray: &Ra
 /// ([`crate::thinning::ONE_SURFACE`]) left up to 0.012% of the pixels holes without this,
 /// 0.004% with it, and the pixels on another sheet than the exact renderer's 2–20 of 1024²
 /// (0–15 before the rule, 2–41 with it and only the holes filled); 3–7 ms of a 1024² frame
-/// (README, "Rendering").
+/// (docs/perf-history.md).
 fn mend(pass: &Pass<'_>, frame: &mut Frame, stats: &mut Stats) {
     let (width, height) = (frame.width as usize, frame.height as usize);
     let image: &Frame = frame;

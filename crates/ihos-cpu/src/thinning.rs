@@ -16,7 +16,7 @@
 //! surface between samples as sparse as its seeds; where they are denser, smaller quads cover
 //! it as well, and each pixel lies in about a third as many. At a sheet's edges in its cell,
 //! along a fold's two sides (kept apart by their facing) and wherever the seeds were sparse the
-//! neighbourhoods hold fewer samples and the quads stay whole. Measured (README, "Rendering"):
+//! neighbourhoods hold fewer samples and the quads stay whole. Measured (docs/perf-history.md):
 //! 1.9× fewer fragments on the PyFR frame, holes and false hits unchanged on the test scenes,
 //! the hard cases within their bounds.
 //!
@@ -30,8 +30,8 @@
 //! unthinned: where sheets lie that close, which of them a pixel shows hangs on the quads that
 //! cover it. In cells of one sheet the coarser rule draws 1.5× fewer fragments on PyFR's
 //! frame; the fewer samples leave some silhouette pixels that no fragment's refinement
-//! reaches, which phase 2 mends from their neighbours ([`crate::phase2`]; README,
-//! "Rendering").
+//! reaches, which phase 2 mends from their neighbours ([`crate::phase2`];
+//! docs/perf-history.md).
 
 use ihos_core::Sample;
 use ihos_core::vec3::dot;
@@ -51,7 +51,7 @@ pub struct Rule {
 
 /// The rule in a cell that one isovalue crosses: one sample per voxel, smaller quads where five
 /// of the neighbourhood's voxels hold one. Measured against [`SEVERAL_SURFACES`]' rule there
-/// (README, "Rendering"): 1.5× fewer fragments on PyFR's frame (16.3 → 10.6 per hit pixel);
+/// (docs/perf-history.md): 1.5× fewer fragments on PyFR's frame (16.3 → 10.6 per hit pixel);
 /// four neighbours (1.7× fewer) left 0.010% of `dg-flow`'s 1024² frame holes (five: 0.002%)
 /// and 33 of its pixels on another sheet than the exact renderer's (five: 20).
 pub const ONE_SURFACE: Rule = Rule {

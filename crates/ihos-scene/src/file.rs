@@ -1,6 +1,6 @@
 //! The scene file: TOML, read with serde; unknown keys are errors, and every error is one line
-//! naming the file, the line and the key. The schema is in the crate docs and the README
-//! ("Scenes").
+//! naming the file, the line and the key. The schema is written once, in the user guide
+//! (`docs/guide.md`, "Scene files"); the tests below parse its examples.
 
 use std::path::{Path, PathBuf};
 
@@ -728,6 +728,80 @@ sq = 0.75
         assert!(s.effects.outline && s.effects.shadows && s.effects.colorbar);
         assert!(!s.effects.cell_edges);
         assert_eq!(s.method.sq, Some(0.75));
+    }
+
+    /// The fenced ```` ```toml ```` blocks of `text`, each with the line its text starts on.
+    fn toml_blocks(text: &str) -> Vec<(usize, String)> {
+        let mut blocks = Vec::new();
+        let mut open: Option<(usize, String)> = None;
+        for (n, line) in text.lines().enumerate() {
+            match open.as_mut() {
+                None if line.trim() == "```toml" => open = Some((n + 2, String::new())),
+                None => {}
+                Some(_) if line.trim() == "```" => blocks.extend(open.take()),
+                Some((_, body)) => {
+                    body.push_str(line);
+                    body.push('\n');
+                }
+            }
+        }
+        assert!(open.is_none(), "a ```toml block is not closed");
+        blocks
+    }
+
+    /// The user guide's scene examples (`docs/guide.md`, the one full copy of the schema) are
+    /// scene files the parser reads, and the schema's example means what the guide says.
+    #[test]
+    fn the_guide_s_scene_examples_parse() {
+        const GUIDE: &str = include_str!("../../../docs/guide.md");
+        let blocks = toml_blocks(GUIDE);
+        assert!(
+            blocks.len() >= 2,
+            "docs/guide.md: {} ```toml blocks",
+            blocks.len()
+        );
+        let scenes: Vec<Scene> = blocks
+            .iter()
+            .map(|(line, text)| parse(text).unwrap_or_else(|e| panic!("docs/guide.md:{line}: {e}")))
+            .collect();
+        // The schema's example is the one that reads a file.
+        let schema = scenes
+            .iter()
+            .find(|s| s.data.file.is_some())
+            .expect("the schema's example names a data file");
+        assert_eq!(schema.data.file, Some(PathBuf::from("dir/run.vtu")));
+        assert_eq!(schema.data.component, Some(ComponentSpec::Index(0)));
+        assert_eq!(schema.size, Some((1024, 1024)));
+        assert_eq!(schema.camera.fov, Some(40.0));
+        let isos: Vec<f64> = schema.surfaces.iter().map(|s| s.iso).collect();
+        assert_eq!(isos, [1.02, 0.99]);
+        assert_eq!(schema.surfaces[0].opacity, 0.4);
+        let by = schema.surfaces[1].color_by.as_ref().unwrap();
+        assert_eq!(
+            (by.field.as_str(), by.colormap, by.component, by.range),
+            (
+                "Pressure",
+                Colormap::Viridis,
+                Some(ComponentSpec::Magnitude),
+                Some([0.9, 1.1])
+            )
+        );
+        assert_eq!(schema.clip.planes().len(), 1);
+        assert!(matches!(
+            schema.lights[..],
+            [Light::Directional { intensity: 1.0, .. }]
+        ));
+        assert!(schema.effects.colorbar && !schema.effects.shadows);
+        assert_eq!(schema.method.name.as_deref(), Some("ihos"));
+        assert_eq!(schema.method.sq, Some(1.5));
+        // The smallest scene: a built-in and one surface.
+        assert!(
+            scenes
+                .iter()
+                .any(|s| s.data.builtin.as_deref() == Some("tangle")
+                    && s.surfaces.len() == 1
+                    && s.surfaces[0].iso == 0.0)
+        );
     }
 
     #[test]

@@ -10,45 +10,10 @@
 //! effects runs phases 1 and 2 only: what `ihos render` does.
 //!
 //! # The scene file
-//! ```toml
-//! [data]            # file = "x.vtu" (.pvtu, .pvd, or .mesh with gf = "x.gf"), or builtin = "dg-flow"
-//! file = "run.vtu"  # relative to the scene file
-//! field = "Density" # optional: the point-data array (a built-in's field: dg-flow has density, pressure)
-//! component = 0     # optional, for a vector field: an index or "magnitude"
-//! allow_non_affine = false
-//! [image]
-//! size = [1024, 1024]          # default 512x512
-//! background = [1.0, 1.0, 1.0] # RGB in [0, 1]; default ihos's dark grey
-//! [camera]          # any of: eye, target, up, and fov (degrees) or ortho (visible height)
-//! eye = [8.0, 6.0, -10.0]      # omitted keys: the default framing
-//! target = [0.0, 0.0, 0.0]
-//! up = [0.0, 1.0, 0.0]
-//! fov = 40.0
-//! [[surface]]       # one per isovalue; none: one at the middle of the field's range
-//! iso = 1.02
-//! color = [0.85, 0.55, 0.3]    # default: the palette's colour of its index
-//! opacity = 1.0                # below 1: translucent (not drawn yet: an error)
-//! color_by = "Pressure"        # instead of color: colour by another field (MFEM: a .gf file)
-//! component = "magnitude"      # with color_by, for a vector field
-//! colormap = "viridis"         # viridis (default), cividis, coolwarm
-//! range = [0.9, 1.1]           # the values at the map's ends; default the field's range
-//! [[clip]]          # keep the side the normal points to; up to six
-//! point = [0.0, 0.0, 0.0]
-//! normal = [1.0, 0.0, 0.0]
-//! [[light]]         # default: one headlight of intensity 1
-//! direction = [-1.0, -2.0, 1.0] # the direction the light travels; or headlight = true
-//! intensity = 1.0
-//! [effects]
-//! outline = false    # the domain's bounding box
-//! axes = false       # an axis triad at the box's lowest corner
-//! shadows = false    # shadows cast by the surfaces from the directional lights
-//! cell_edges = false # element boundaries on the surfaces
-//! colorbar = true    # the legend, when a surface is coloured by a field
-//! [method]           # name = ihos | exact | certified; backend = auto | cpu | gpu; and the
-//! name = "ihos"      # parameters of `ihos render`: preset, ns, ni, nn1, eps1, nn2, eps2, sq,
-//! sq = 1.5           # coverage (adaptive | fixed), ftle, depth (quad | exact)
-//! ```
-//! Unknown keys are errors; every error is one line naming the file, the line and the key.
+//! TOML, read by [`Scene::read`] or [`Scene::parse`]. Unknown keys are errors; every error is
+//! one line naming the file, the line and the key. Every table and key, with an example, is
+//! written once, in the user guide (`docs/guide.md`, "Scene files"); a unit test of [`file`]
+//! parses every example there with [`Scene::parse`], so the guide cannot drift from the parser.
 #![deny(missing_docs)]
 
 pub mod colormap;

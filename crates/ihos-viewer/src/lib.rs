@@ -23,6 +23,12 @@
 //! display, [`run`] fails with one line saying what to install or use instead.
 #![deny(missing_docs)]
 
+// The README's library example, compiled (not run) by `cargo test`'s doctests: this crate is
+// the one whose dependencies cover it (ihos-core with PNG output, ihos-mesh, ihos-cpu).
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+struct ReadmeExample;
+
 mod app;
 mod embed;
 pub mod gfx;
