@@ -12,7 +12,7 @@
 //! # The scene file
 //! TOML, read by [`Scene::read`] or [`Scene::parse`]. Unknown keys are errors; every error is
 //! one line naming the file, the line and the key. Every table and key, with an example, is
-//! written once, in the user guide (`docs/guide.md`, "Scene files"); a unit test of [`file`]
+//! written once, in the user guide (`docs/guide.md`, "Scene files"); a unit test of [`mod@file`]
 //! parses every example there with [`Scene::parse`], so the guide cannot drift from the parser.
 #![deny(missing_docs)]
 
