@@ -6,8 +6,8 @@
 //! the camera inside the data, the most isovalues a frame takes, heavy cancellation at degrees
 //! 6–10 on every family — each with an independent reference and the bounds every method must
 //! meet. [`run::run_case`] renders a case on every method against its reference. The test
-//! suite (`tests/suite.rs`, two tests sharing the cases out) runs every case at 96²;
-//! `ihos hard-cases` runs them at any size, prints the table and writes the frames.
+//! suite (`tests/suite.rs`) runs every case at 96²; `ihos hard-cases` runs them at any size,
+//! prints the table and writes the frames.
 #![deny(missing_docs)]
 
 pub mod cases;
