@@ -53,6 +53,16 @@ impl Input {
         self
     }
 
+    /// The data these arguments name, `None` where they name nothing (the scene's data or the
+    /// default built-in then).
+    ///
+    /// # Errors
+    /// As [`Input::spec`].
+    pub fn spec_if_given(&self) -> Result<Option<DataSpec>, String> {
+        let given = !self.is_empty() || self.names_a_field() || self.allow_non_affine;
+        given.then(|| self.spec()).transpose()
+    }
+
     /// The data these arguments name (no check that it exists).
     ///
     /// # Errors

@@ -13,17 +13,17 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Duration;
 
+use ihos::{AnyBackend, Method};
 use ihos_core::metrics::{self, Metrics};
 use ihos_core::{
-    Backend, Camera, Coverage, DepthMode, Frame, Isovalues, NoProgress, Params, PreparedDataset,
+    Camera, Coverage, DepthMode, Frame, Isovalues, NoProgress, Params, PreparedDataset,
     RenderSession,
 };
-use ihos_cpu::{CertifiedBackend, CpuBackend, ExactBackend, LinearBackend};
-use ihos_gpu::{GpuContext, GpuRenderer};
+use ihos_gpu::GpuContext;
 
 use crate::input::Input;
 use crate::plot;
-use crate::render::BackendChoice;
+use ihos::BackendChoice;
 
 /// Arguments of `ihos sweep`.
 #[derive(clap::Args)]
@@ -51,33 +51,34 @@ pub struct SweepArgs {
     reps: Option<u32>,
 }
 
-/// One setting of the grid.
+/// One setting of the grid: a method, where it runs, and its parameters.
 #[derive(Clone, Copy, Debug)]
-#[expect(
-    clippy::large_enum_variant,
-    reason = "a few dozen settings per sweep; Params carries its clip planes inline"
-)]
-enum Method {
-    Ihos {
-        params: Params,
-        depth: DepthMode,
-        gpu: bool,
-    },
-    Exact,
-    Certified,
-    Linear(u32),
+struct Setting {
+    method: Method,
+    on_gpu: bool,
+    /// iHOS's parameters (the defaults for the other methods).
+    params: Params,
+    /// iHOS's depth test (exact for the other methods).
+    depth: DepthMode,
+    /// The linearised baseline's sub-cells a side.
+    subdiv: u32,
 }
 
-impl Method {
+impl Setting {
+    /// `method` on the CPU with the default parameters.
+    fn cpu(method: Method) -> Self {
+        Self {
+            method,
+            on_gpu: false,
+            params: Params::default(),
+            depth: DepthMode::Exact,
+            subdiv: ihos::settings::DEFAULT_SUBDIV,
+        }
+    }
+
     /// The CSV's `method` and `backend` columns.
     fn names(&self) -> (&'static str, &'static str) {
-        match self {
-            Method::Ihos { gpu: false, .. } => ("ihos", "cpu"),
-            Method::Ihos { gpu: true, .. } => ("ihos", "gpu"),
-            Method::Exact => ("exact", "cpu"),
-            Method::Certified => ("certified", "cpu"),
-            Method::Linear(_) => ("linear", "cpu"),
-        }
+        (self.method.name(), if self.on_gpu { "gpu" } else { "cpu" })
     }
 
     /// The legend's name of the method's series.
@@ -98,7 +99,7 @@ const SERIES: [&str; 5] = [
 
 /// The grid: iHOS around the defaults (one parameter varied at a time) on each backend, the
 /// exact renderer, the linearised baseline.
-fn grid(quick: bool, gpu: bool) -> Vec<Method> {
+fn grid(quick: bool, gpu: bool) -> Vec<Setting> {
     let base = Params::default();
     let mut variants: Vec<(Params, DepthMode)> = vec![(base, DepthMode::Quad)];
     let mut vary = |p: Params| variants.push((p, DepthMode::Quad));
@@ -147,22 +148,26 @@ fn grid(quick: bool, gpu: bool) -> Vec<Method> {
         if on_gpu && !gpu {
             continue;
         }
-        out.extend(variants.iter().map(|&(params, depth)| Method::Ihos {
+        out.extend(variants.iter().map(|&(params, depth)| Setting {
             params,
             depth,
-            gpu: on_gpu,
+            on_gpu,
+            ..Setting::cpu(Method::Ihos)
         }));
     }
-    out.push(Method::Exact);
-    out.push(Method::Certified);
+    out.push(Setting::cpu(Method::Exact));
+    out.push(Setting::cpu(Method::Certified));
     let ks: &[u32] = if quick { &[1, 4] } else { &[1, 2, 4, 8, 16] };
-    out.extend(ks.iter().map(|&k| Method::Linear(k)));
+    out.extend(ks.iter().map(|&subdiv| Setting {
+        subdiv,
+        ..Setting::cpu(Method::Linear)
+    }));
     out
 }
 
 /// What one setting cost and got wrong.
 struct Row {
-    method: Method,
+    setting: Setting,
     /// Phase 1 of the warm-up run: with what a dataset computes once (FTLE's quad sizes where
     /// no earlier row computed them for the same projection; the GPU's pipelines).
     first_phase1: Duration,
@@ -196,51 +201,29 @@ struct View<'a> {
     size: (u32, u32),
 }
 
-/// One render of `method` in a fresh session: the frame and the phase times.
+/// One render of `setting` in a fresh session: the frame and the phase times.
 fn once(
-    method: &Method,
+    setting: &Setting,
     view: &View<'_>,
     gpu: Option<&GpuContext>,
 ) -> Result<(Frame, Duration, Duration), String> {
-    fn on<B: Backend>(
-        backend: B,
-        view: &View<'_>,
-        params: &Params,
-        depth: DepthMode,
-    ) -> Result<(Frame, Duration, Duration), String> {
-        let mut s =
-            RenderSession::new(backend, Arc::clone(view.data)).map_err(|e| e.to_string())?;
-        let (frame, report) = s
-            .render(
-                view.isos,
-                params,
-                &view.camera,
-                view.size,
-                depth,
-                &NoProgress,
-            )
-            .map_err(|e| e.to_string())?;
-        Ok((frame, report.timings.phase1, report.timings.phase2))
-    }
-    let base = Params::default();
-    match *method {
-        Method::Ihos {
-            params,
-            depth,
-            gpu: false,
-        } => on(CpuBackend, view, &params, depth),
-        Method::Ihos {
-            params,
-            depth,
-            gpu: true,
-        } => {
-            let ctx = gpu.ok_or("no GPU adapter")?.clone();
-            on(GpuRenderer::new(ctx), view, &params, depth)
-        }
-        Method::Exact => on(ExactBackend, view, &base, DepthMode::Exact),
-        Method::Certified => on(CertifiedBackend, view, &base, DepthMode::Exact),
-        Method::Linear(subdiv) => on(LinearBackend { subdiv }, view, &base, DepthMode::Exact),
-    }
+    let backend = match (setting.on_gpu, gpu) {
+        (true, Some(ctx)) => AnyBackend::gpu(ctx.clone()),
+        (true, None) => return Err("no GPU adapter".into()),
+        (false, _) => AnyBackend::cpu(setting.method, setting.subdiv),
+    };
+    let mut s = RenderSession::new(backend, Arc::clone(view.data)).map_err(|e| e.to_string())?;
+    let (frame, report) = s
+        .render(
+            view.isos,
+            &setting.params,
+            &view.camera,
+            view.size,
+            setting.depth,
+            &NoProgress,
+        )
+        .map_err(|e| e.to_string())?;
+    Ok((frame, report.timings.phase1, report.timings.phase2))
 }
 
 /// The median of `v` (not empty).
@@ -321,9 +304,10 @@ const COLUMNS: [&str; 24] = [
 ];
 
 /// The settings columns of a row (empty where the method has no such setting).
-fn settings(m: &Method) -> [String; 8] {
-    match m {
-        Method::Ihos { params, depth, .. } => [
+fn settings(setting: &Setting) -> [String; 8] {
+    let (params, depth) = (&setting.params, setting.depth);
+    match setting.method {
+        Method::Ihos => [
             params.n_s.to_string(),
             params.s_q.to_string(),
             params.n_n2.to_string(),
@@ -334,9 +318,9 @@ fn settings(m: &Method) -> [String; 8] {
             String::new(),
         ],
         Method::Exact | Method::Certified => Default::default(),
-        Method::Linear(k) => {
+        Method::Linear => {
             let mut s: [String; 8] = Default::default();
-            s[7] = k.to_string();
+            s[7] = setting.subdiv.to_string();
             s
         }
     }
@@ -344,9 +328,9 @@ fn settings(m: &Method) -> [String; 8] {
 
 /// The values of a row, in [`COLUMNS`] order.
 fn cells(r: &Row) -> Vec<String> {
-    let (m, b) = r.method.names();
+    let (m, b) = r.setting.names();
     let mut out = vec![m.to_string(), b.to_string()];
-    out.extend(settings(&r.method));
+    out.extend(settings(&r.setting));
     let m = &r.metrics;
     out.extend([
         format!("{:.6}", r.time().as_secs_f64()),
@@ -382,10 +366,10 @@ fn markdown(rows: &[Row], title: &str) -> String {
          |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
     );
     for r in order {
-        let (m, b) = r.method.names();
-        let set = settings(&r.method);
-        let setting = match r.method {
-            Method::Ihos { params, .. } => format!(
+        let (m, b) = r.setting.names();
+        let set = settings(&r.setting);
+        let setting = match r.setting.method {
+            Method::Ihos => format!(
                 "n_s {}, s_q {}, n_N2 {}, ε2 {}, {} depth, {}{}",
                 set[0],
                 set[1],
@@ -393,10 +377,10 @@ fn markdown(rows: &[Row], title: &str) -> String {
                 set[3],
                 set[4],
                 set[5],
-                if params.ftle { ", FTLE" } else { "" }
+                if r.setting.params.ftle { ", FTLE" } else { "" }
             ),
             Method::Exact | Method::Certified => String::new(),
-            Method::Linear(k) => format!("K = {k}"),
+            Method::Linear => format!("K = {}", r.setting.subdiv),
         };
         let x = &r.metrics;
         let _ = writeln!(
@@ -455,34 +439,34 @@ pub fn run(args: SweepArgs) -> Result<(), String> {
         camera: Camera::framing(data.bounds()),
         size,
     };
-    let methods = grid(args.quick, gpu.is_some());
+    let settings_grid = grid(args.quick, gpu.is_some());
     if let Some(ctx) = &gpu {
         eprintln!("gpu: {}", ctx.describe());
     }
-    let bar = indicatif::ProgressBar::new(methods.len() as u64 + 1);
+    let bar = indicatif::ProgressBar::new(settings_grid.len() as u64 + 1);
     if let Ok(style) =
         indicatif::ProgressStyle::with_template("sweep [{bar:30}] {pos}/{len} {msg}, {eta} left")
     {
         bar.set_style(style.progress_chars("=> "));
     }
     bar.set_message("the exact reference");
-    let (reference, ..) = once(&Method::Exact, &view, gpu.as_ref())?;
+    let (reference, ..) = once(&Setting::cpu(Method::Exact), &view, gpu.as_ref())?;
     bar.inc(1);
     let mut rows = Vec::new();
-    for method in methods {
-        bar.set_message(method.series());
+    for setting in settings_grid {
+        bar.set_message(setting.series());
         // The warm-up pays the one-off costs: GPU pipelines, FTLE's quad sizes.
-        let (_, first_phase1, _) = once(&method, &view, gpu.as_ref())?;
+        let (_, first_phase1, _) = once(&setting, &view, gpu.as_ref())?;
         let (mut p1, mut p2, mut frame) = (Vec::new(), Vec::new(), None);
         for _ in 0..reps {
-            let (f, a, b) = once(&method, &view, gpu.as_ref())?;
+            let (f, a, b) = once(&setting, &view, gpu.as_ref())?;
             p1.push(a);
             p2.push(b);
             frame = Some(f);
         }
         let frame = frame.expect("at least one repetition");
         rows.push(Row {
-            method,
+            setting,
             first_phase1,
             phase1: median(p1),
             phase2: median(p2),
@@ -520,7 +504,7 @@ pub fn run(args: SweepArgs) -> Result<(), String> {
             error: r.error_p99,
             series: SERIES
                 .iter()
-                .position(|n| *n == r.method.series())
+                .position(|n| *n == r.setting.series())
                 .expect("every method has a series"),
             pareto: r.pareto,
         })

@@ -3,10 +3,10 @@
 
 use std::path::PathBuf;
 
-use ihos_scene::Method as PlanMethod;
+use ihos::{BackendChoice, Method};
 use ihos_viewer::script::Script;
 
-use crate::render::{BackendChoice, Method, Resolved, Settings};
+use crate::render::Settings;
 
 /// The view's size without `--size` or a scene's `[image] size` (the window adds the panel).
 const VIEW_SIZE: (u32, u32) = (960, 720);
@@ -32,37 +32,22 @@ pub fn run(args: ViewArgs) -> Result<(), String> {
         Some(path) => Some((path.clone(), Script::read(path)?)),
         None => None,
     };
-    let r: Resolved = crate::render::resolve(&args.settings, VIEW_SIZE)?;
-    let method = match r.method {
-        Method::Ihos => PlanMethod::Ihos { gpu: false },
-        Method::Exact => PlanMethod::Exact,
-        Method::Certified => PlanMethod::Certified,
-        Method::Linear => {
-            return Err(
-                "--method linear: the viewer draws iHOS, exact or certified surfaces (ihos render draws the linearised baseline)"
-                    .into(),
-            );
-        }
-    };
+    let job = crate::render::open(&args.settings, VIEW_SIZE)?;
+    let s = &job.settings;
+    if s.method == Method::Linear {
+        return Err(
+            "--method linear: the viewer draws iHOS, exact or certified surfaces (ihos render draws the linearised baseline)"
+                .into(),
+        );
+    }
     // The plan's checks (translucency by the certified method, …) before the window opens.
-    ihos_scene::Plan::new(&r.scene, method, r.size)?;
-    if r.backend == BackendChoice::Gpu && method != (PlanMethod::Ihos { gpu: false }) {
+    ihos_scene::Plan::new(&s.scene, s.method, false, s.size)?;
+    if s.backend == BackendChoice::Gpu && !s.method.runs_on_gpu() {
         return Err("--backend gpu: only the iHOS method runs on the GPU".into());
     }
     ihos_viewer::run(ihos_viewer::Config {
-        scene: r.scene,
-        data: r.data,
-        camera: r.camera,
-        params: r.params,
-        depth: r.depth,
-        size: r.size,
-        method,
-        backend: match r.backend {
-            BackendChoice::Auto => ihos_viewer::BackendChoice::Auto,
-            BackendChoice::Cpu => ihos_viewer::BackendChoice::Cpu,
-            BackendChoice::Gpu => ihos_viewer::BackendChoice::Gpu,
-        },
         refine: !args.no_refine,
         script,
+        ..ihos_viewer::Config::new(job)
     })
 }

@@ -22,7 +22,7 @@
 use ihos_mesh::{Cell, Shape};
 use ihos_poly::BernsteinBox;
 
-use crate::params::Coverage;
+use crate::Coverage;
 use crate::sample::seed_spacing;
 use crate::{Params, PreparedDataset};
 

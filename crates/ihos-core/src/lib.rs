@@ -1,7 +1,8 @@
 //! What the ihos backends share and must agree on.
 //!
 //! - The vocabulary of a render: [`Camera`] (rays, projection), [`Params`] (the paper's
-//!   parameters and presets) and [`DepthMode`], the phase-1 [`Sample`] layout and its
+//!   parameters and presets), the [`modes`] ([`Method`], [`BackendChoice`], [`DepthMode`],
+//!   [`Coverage`]: one definition each), the phase-1 [`Sample`] layout and its
 //!   [`seed_grid`], the per-pixel [`Frame`], [`shade()`](fn@shade) with the palette, and accuracy
 //!   [`metrics`] against the exact reference.
 //! - The numbers and rules both backends follow: [`constants`] (written once, in
@@ -28,6 +29,7 @@ pub mod frame;
 pub mod ftle;
 pub mod hazard;
 pub mod metrics;
+pub mod modes;
 pub mod params;
 pub mod policy;
 mod prepared;
@@ -43,7 +45,8 @@ pub use error::CoreError;
 pub use frame::{Frame, FrameBand, Layer, Layers};
 pub use ihos_family::constants;
 pub use ihos_mesh::vec3;
-pub use params::{Coverage, DepthMode, Params};
+pub use modes::{BackendChoice, Coverage, DepthMode, Method};
+pub use params::{Params, Phase1Params};
 pub use prepared::{DatasetId, Isovalues, MAX_SURFACES, PreparedDataset};
 pub use sample::{Sample, Samples, seed_grid, seed_spacing};
 pub use session::{RenderReport, RenderSession};

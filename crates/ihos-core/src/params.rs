@@ -21,7 +21,7 @@ pub struct Params {
     /// before the fragment is taken to have jumped to another sheet.
     pub max_angle_deg: f64,
     /// Where phase 1 puts its seeds ([`crate::coverage`]).
-    pub coverage: Coverage,
+    pub coverage: crate::Coverage,
     /// FTLE quad sizing ([`crate::ftle`]): each lattice seed's quad scaled by how far its
     /// neighbours land from it on the surface (off by default, as in the paper's previews:
     /// it only ever enlarges quads, so it costs overdraw).
@@ -29,18 +29,6 @@ pub struct Params {
     /// Clip planes (phase 2 and the exact renderer): only surface points on the kept side of
     /// every plane are drawn. None by default.
     pub clip: crate::ClipPlanes,
-}
-
-/// Where phase 1 seeds a cell.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum Coverage {
-    /// The paper's: the same lattice of `n_s` seeds in every active cell.
-    Fixed,
-    /// The lattice where the cell's polynomial is monotone along an axis; elsewhere, per
-    /// isovalue, seeds in the sub-boxes of a Bernstein subdivision that can hold the surface
-    /// ([`crate::coverage`]).
-    #[default]
-    Adaptive,
 }
 
 impl Default for Params {
@@ -56,11 +44,32 @@ impl Default for Params {
             eps2: 1e-4,
             s_q: 1.5,
             max_angle_deg: 60.0,
-            coverage: Coverage::Adaptive,
+            coverage: crate::Coverage::Adaptive,
             ftle: false,
             clip: crate::ClipPlanes::NONE,
         }
     }
+}
+
+/// The parameters phase 1 uses. Surfaces made for one isovalue set are reused while these
+/// stay the same ([`crate::RenderSession`]); a change of any other parameter redraws phase 2
+/// only.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Phase1Params {
+    /// `n_s`.
+    pub n_s: u32,
+    /// `n_i`.
+    pub n_i: u32,
+    /// `n_N1`.
+    pub n_n1: u32,
+    /// `ε1`.
+    pub eps1: f64,
+    /// `s_q` (the quads are sized in phase 1).
+    pub s_q: f64,
+    /// Seed placement.
+    pub coverage: crate::Coverage,
+    /// FTLE quad sizing (computed in phase 1).
+    pub ftle: bool,
 }
 
 /// The named presets.
@@ -83,6 +92,35 @@ impl Params {
             },
             _ => return None,
         })
+    }
+
+    /// The parameters phase 1 uses. Every field of [`Params`] is named here, as phase 1's or
+    /// as phase 2's, so a new parameter cannot be left out of the choice by accident.
+    pub fn phase1(&self) -> Phase1Params {
+        let Params {
+            n_s,
+            n_i,
+            n_n1,
+            eps1,
+            s_q,
+            coverage,
+            ftle,
+            // Phase 2's: the fragment refinement, the sheet-jump angle and the clip planes
+            // (applied per hit).
+            n_n2: _,
+            eps2: _,
+            max_angle_deg: _,
+            clip: _,
+        } = *self;
+        Phase1Params {
+            n_s,
+            n_i,
+            n_n1,
+            eps1,
+            s_q,
+            coverage,
+            ftle,
+        }
     }
 
     /// Checks that the parameters can run: positive `n_s`, tolerances and `s_q` (finite), an
@@ -117,14 +155,4 @@ impl Params {
         }
         Ok(())
     }
-}
-
-/// Which depth phase 2's depth test uses.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum DepthMode {
-    /// The quad's own depth (the paper's; keeps early depth rejection).
-    #[default]
-    Quad,
-    /// The refined hit's depth.
-    Exact,
 }

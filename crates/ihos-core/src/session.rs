@@ -33,7 +33,7 @@ struct Current<S> {
 }
 
 /// A dataset on a backend. Phase 1 runs again only when the isovalues or a parameter that
-/// phase 1 uses (`n_s`, `n_i`, `n_N1`, `ε1`, `s_q`) changes; the surfaces are then replaced.
+/// phase 1 uses ([`Params::phase1`]) changes; the surfaces are then replaced.
 ///
 /// ```no_run
 /// # fn demo<B: ihos_core::Backend>(backend: B, ds: ihos_mesh::Dataset) -> Result<(), ihos_core::CoreError> {
@@ -53,12 +53,6 @@ pub struct RenderSession<B: Backend> {
     data: B::Data,
     upload: Option<std::time::Duration>,
     current: Option<Current<B::Surfaces>>,
-}
-
-/// Whether phase 1 must run again going from `old` to `new`.
-fn phase1_changed(old: &Params, new: &Params) -> bool {
-    (old.n_s, old.n_i, old.n_n1, old.eps1, old.s_q, old.coverage)
-        != (new.n_s, new.n_i, new.n_n1, new.eps1, new.s_q, new.coverage)
 }
 
 impl<B: Backend> RenderSession<B> {
@@ -98,7 +92,7 @@ impl<B: Backend> RenderSession<B> {
     ) -> Result<bool, CoreError> {
         params.validate().map_err(CoreError::Invalid)?;
         if let Some(c) = &mut self.current {
-            if &c.isos == isos && !phase1_changed(&c.params, params) {
+            if &c.isos == isos && c.params.phase1() == params.phase1() {
                 c.params.clone_from(params);
                 return Ok(false);
             }
@@ -233,5 +227,117 @@ fn backend_error<B: Backend>(backend: &B, e: &B::Error) -> CoreError {
     CoreError::Backend {
         backend: backend.describe(),
         message: e.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::cell::Cell;
+    use std::rc::Rc;
+
+    use super::*;
+    use crate::{Coverage, NoProgress};
+
+    /// Counts phase 1's runs; draws empty frames.
+    struct Counting(Rc<Cell<u32>>);
+
+    impl Backend for Counting {
+        type Data = ();
+        type Surfaces = ();
+        type Error = CoreError;
+
+        fn describe(&self) -> String {
+            "counting".into()
+        }
+        fn upload(&mut self, _: &Arc<PreparedDataset>) -> Result<(), CoreError> {
+            Ok(())
+        }
+        fn phase1(
+            &mut self,
+            _: &(),
+            _: &Isovalues,
+            _: &Params,
+            _: &dyn Progress,
+        ) -> Result<(), CoreError> {
+            self.0.set(self.0.get() + 1);
+            Ok(())
+        }
+        fn phase1_stats(&mut self, _: &()) -> Result<Phase1Stats, CoreError> {
+            Ok(Phase1Stats::default())
+        }
+        fn phase2(
+            &mut self,
+            _: &(),
+            _: &(),
+            _: &Camera,
+            (w, h): (u32, u32),
+            _: &Params,
+            _: DepthMode,
+            _: &dyn Progress,
+        ) -> Result<(Frame, Phase2Stats), CoreError> {
+            Ok((Frame::new(w, h, [0; 4])?, Phase2Stats::default()))
+        }
+    }
+
+    #[test]
+    fn every_phase_1_parameter_reruns_phase_1_and_no_phase_2_parameter_does() {
+        let runs = Rc::new(Cell::new(0));
+        let data = Arc::new(PreparedDataset::new(ihos_mesh::builtin::tangle()));
+        let camera = Camera::framing(data.bounds());
+        let mut session = RenderSession::new(Counting(Rc::clone(&runs)), data).unwrap();
+        let isos = Isovalues::new(vec![0.0]).unwrap();
+        let base = Params::default();
+        let mut render = |p: &Params| {
+            session
+                .render(&isos, p, &camera, (8, 8), DepthMode::Quad, &NoProgress)
+                .unwrap();
+            runs.get()
+        };
+        assert_eq!(render(&base), 1);
+        assert_eq!(render(&base), 1, "the same settings reuse the surfaces");
+        let phase1: [(&str, Params); 7] = [
+            ("n_s", Params { n_s: 8, ..base }),
+            ("n_i", Params { n_i: 7, ..base }),
+            ("n_N1", Params { n_n1: 4, ..base }),
+            ("ε1", Params { eps1: 1e-2, ..base }),
+            ("s_q", Params { s_q: 0.75, ..base }),
+            (
+                "coverage",
+                Params {
+                    coverage: Coverage::Fixed,
+                    ..base
+                },
+            ),
+            ("ftle", Params { ftle: true, ..base }),
+        ];
+        for (k, (name, p)) in phase1.iter().enumerate() {
+            // Each change from the defaults and back runs phase 1 twice.
+            assert_eq!(render(p), 2 * k as u32 + 2, "{name} did not rerun phase 1");
+            assert_eq!(
+                render(&base),
+                2 * k as u32 + 3,
+                "{name} back did not rerun phase 1"
+            );
+        }
+        let n = runs.get();
+        let clip = crate::ClipPlanes::new(&[crate::Plane {
+            point: [0.0; 3],
+            normal: [1.0, 0.0, 0.0],
+        }])
+        .unwrap();
+        for (name, p) in [
+            ("n_N2", Params { n_n2: 9, ..base }),
+            ("ε2", Params { eps2: 1e-6, ..base }),
+            (
+                "angle",
+                Params {
+                    max_angle_deg: 30.0,
+                    ..base
+                },
+            ),
+            ("clip", Params { clip, ..base }),
+        ] {
+            assert_eq!(render(&p), n, "{name} reran phase 1");
+        }
     }
 }

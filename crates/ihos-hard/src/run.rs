@@ -8,11 +8,13 @@
 use std::sync::Arc;
 use std::time::Instant;
 
+use ihos::AnyBackend;
 use ihos_core::hazard::{Hazard, Setup};
 use ihos_core::metrics::{self, Metrics};
 use ihos_core::policy::{Conditioning, Precision};
-use ihos_core::{Backend, DepthMode, Frame, Isovalues, NoProgress, PreparedDataset, RenderSession};
-use ihos_cpu::{CertifiedBackend, CpuBackend, ExactBackend};
+use ihos_core::{
+    Backend, DepthMode, Frame, Isovalues, Method, NoProgress, PreparedDataset, RenderSession,
+};
 use ihos_gpu::GpuRenderer;
 
 use crate::cases::{CANCELLATION_DEPTH, CANCELLATION_HOLES, HardCase};
@@ -156,32 +158,19 @@ pub fn run_case(
         frame,
         seconds,
     };
-    let mut runs = vec![
-        run(
-            "exact",
-            None,
-            Precision::F64,
-            frame(ExactBackend, &data, case, size, DepthMode::Exact)?,
-        ),
-        run(
-            "certified",
-            None,
-            Precision::F64,
-            frame(CertifiedBackend, &data, case, size, DepthMode::Quad)?,
-        ),
-        run(
-            "cpu quad",
-            Some(DepthMode::Quad),
-            Precision::F64,
-            frame(CpuBackend, &data, case, size, DepthMode::Quad)?,
-        ),
-        run(
-            "cpu exact",
-            Some(DepthMode::Exact),
-            Precision::F64,
-            frame(CpuBackend, &data, case, size, DepthMode::Exact)?,
-        ),
+    let cpu = [
+        ("exact", Method::Exact, DepthMode::Exact),
+        ("certified", Method::Certified, DepthMode::Quad),
+        ("cpu quad", Method::Ihos, DepthMode::Quad),
+        ("cpu exact", Method::Ihos, DepthMode::Exact),
     ];
+    let mut runs = Vec::new();
+    for (name, method, depth) in cpu {
+        let backend = AnyBackend::cpu(method, ihos::settings::DEFAULT_SUBDIV);
+        let ihos = (method == Method::Ihos).then_some(depth);
+        let f = frame(backend, &data, case, size, depth)?;
+        runs.push(run(name, ihos, Precision::F64, f));
+    }
     if let Some(g) = gpu {
         for (method, depth) in [
             ("gpu quad", DepthMode::Quad),

@@ -8,6 +8,11 @@ use ihos_hard::{TABLE_HEADER, hard_cases, run_case};
 
 const SIZE: u32 = 96;
 
+/// Cases run smaller: `254-isovalues` crosses up to 254 sheets per ray, which makes its GPU
+/// frames on lavapipe 60 times dearer per pixel than any other case's (180 s of the suite's
+/// 300 s at 96², docs/performance.md "CI time"); at 48² it still covers 2,000 pixels.
+const SMALLER: [(&str, u32); 1] = [("254-isovalues", 48)];
+
 #[test]
 fn every_hard_case_meets_its_bounds_on_every_method() {
     let mut gpu =
@@ -16,7 +21,11 @@ fn every_hard_case_meets_its_bounds_on_every_method() {
     println!("{TABLE_HEADER}");
     for case in hard_cases() {
         let started = std::time::Instant::now();
-        let run = run_case(&case, SIZE, gpu.as_mut()).unwrap_or_else(|e| panic!("{e}"));
+        let size = SMALLER
+            .iter()
+            .find(|(name, _)| *name == case.name)
+            .map_or(SIZE, |&(_, size)| size);
+        let run = run_case(&case, size, gpu.as_mut()).unwrap_or_else(|e| panic!("{e}"));
         for row in &run.rows {
             println!("{}", row.table_line(case.name));
         }

@@ -28,6 +28,25 @@ pub struct DataSpec {
     pub allow_non_affine: bool,
 }
 
+impl DataSpec {
+    /// The built-in dataset `name`, its first field.
+    pub fn builtin(name: &str) -> Self {
+        Self {
+            builtin: Some(name.to_owned()),
+            ..Self::default()
+        }
+    }
+
+    /// The file `path` (`.vtu`, `.pvtu`, `.pvd`; a `.mesh` needs [`DataSpec::gf`] too), its
+    /// first scalar field.
+    pub fn file(path: impl Into<PathBuf>) -> Self {
+        Self {
+            file: Some(path.into()),
+            ..Self::default()
+        }
+    }
+}
+
 /// A vector field's component.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ComponentSpec {
@@ -142,9 +161,9 @@ impl Default for Effects {
 #[serde(deny_unknown_fields)]
 pub struct MethodSpec {
     /// `ihos`, `exact`, `certified` or `linear`.
-    pub name: Option<String>,
+    pub name: Option<ihos_core::Method>,
     /// `auto`, `cpu` or `gpu`.
-    pub backend: Option<String>,
+    pub backend: Option<ihos_core::BackendChoice>,
     /// A parameter preset (`paper`, `paper-large`, `fast`).
     pub preset: Option<String>,
     /// n_s.
@@ -162,11 +181,11 @@ pub struct MethodSpec {
     /// s_q.
     pub sq: Option<f64>,
     /// `adaptive` or `fixed`.
-    pub coverage: Option<String>,
+    pub coverage: Option<ihos_core::Coverage>,
     /// FTLE quad sizing.
     pub ftle: Option<bool>,
     /// `quad` or `exact`.
-    pub depth: Option<String>,
+    pub depth: Option<ihos_core::DepthMode>,
 }
 
 /// A scene, checked: what to load, how to look at it, what to draw. The default is the
@@ -459,9 +478,17 @@ impl Scene {
     /// As [`Scene::read`].
     pub fn parse(text: &str, path: &Path) -> Result<Self, String> {
         let file: FileScene = toml::from_str(text).map_err(|e| {
-            let line = e.span().map(|s| format!(":{}", line_of(text, s.start)));
+            let line = e.span().map(|s| line_of(text, s.start));
             let message = e.message().lines().collect::<Vec<_>>().join(" ");
-            format!("{}{}: {message}", path.display(), line.unwrap_or_default())
+            // The line itself, when short, names the key (a value's error does not).
+            let quoted = line
+                .and_then(|l| text.lines().nth(l - 1))
+                .map(str::trim)
+                .filter(|l| !l.is_empty() && l.len() <= 80)
+                .map(|l| format!(" (`{l}`)"))
+                .unwrap_or_default();
+            let line = line.map(|l| format!(":{l}")).unwrap_or_default();
+            format!("{}{line}: {message}{quoted}", path.display())
         })?;
         let at = |table: &str, index: usize, key: &str, message: String| {
             let line = locate(text, table, index, key)
@@ -648,12 +675,7 @@ impl Scene {
             )),
             _ => Ok(()),
         };
-        let m = &file.method;
-        choices("name", &m.name, &["ihos", "exact", "certified", "linear"])?;
-        choices("backend", &m.backend, &["auto", "cpu", "gpu"])?;
-        choices("preset", &m.preset, &ihos_core::params::PRESETS)?;
-        choices("coverage", &m.coverage, &["adaptive", "fixed"])?;
-        choices("depth", &m.depth, &["quad", "exact"])?;
+        choices("preset", &file.method.preset, &ihos_core::params::PRESETS)?;
         Ok(Self {
             path: path.to_owned(),
             data,
@@ -792,7 +814,7 @@ sq = 0.75
             [Light::Directional { intensity: 1.0, .. }]
         ));
         assert!(schema.effects.colorbar && !schema.effects.shadows);
-        assert_eq!(schema.method.name.as_deref(), Some("ihos"));
+        assert_eq!(schema.method.name, Some(ihos_core::Method::Ihos));
         assert_eq!(schema.method.sq, Some(1.5));
         // The smallest scene: a built-in and one surface.
         assert!(

@@ -26,4 +26,4 @@ pub mod render;
 
 pub use colormap::Colormap;
 pub use file::{ColorBy, DataSpec, Effects, Light, Scene, Surface};
-pub use plan::{Method, PassKind, Plan, Ran};
+pub use plan::{PassKind, Plan, Ran};

@@ -4,6 +4,8 @@
 use std::fmt;
 use std::time::Duration;
 
+use ihos_core::Method;
+
 use crate::file::{Light, Scene};
 
 /// A kind of pass.
@@ -45,22 +47,6 @@ pub struct PlannedPass {
     pub creates: String,
 }
 
-/// How a scene is rendered, for the plan's words.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Method {
-    /// iHOS on the CPU or (`gpu`) the GPU.
-    Ihos {
-        /// On the GPU backend.
-        gpu: bool,
-    },
-    /// The exact ray caster.
-    Exact,
-    /// The certified method.
-    Certified,
-    /// The linearised baseline (marching tetrahedra on sub-cells, triangles ray cast).
-    Linear,
-}
-
 /// The passes of one scene, in the order they run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plan {
@@ -83,15 +69,16 @@ pub fn lights_of(scene: &Scene) -> Vec<Light> {
 }
 
 impl Plan {
-    /// The plan of `scene` rendered by `method` at `size`.
+    /// The plan of `scene` rendered by `method` (iHOS on the GPU when `gpu`) at `size`.
     ///
     /// # Errors
     /// A translucent surface (opacity below 1) for a method that does not draw layers (the
     /// certified method, the linear baseline): one line naming the surface.
-    pub fn new(scene: &Scene, method: Method, size: (u32, u32)) -> Result<Self, String> {
+    pub fn new(scene: &Scene, method: Method, gpu: bool, size: (u32, u32)) -> Result<Self, String> {
+        let gpu = gpu && method == Method::Ihos;
         let translucent = scene.surfaces.iter().position(|s| s.opacity < 1.0);
         if let Some(k) = translucent {
-            if !matches!(method, Method::Ihos { .. } | Method::Exact) {
+            if !matches!(method, Method::Ihos | Method::Exact) {
                 return Err(format!(
                     "{}: [[surface]] {} opacity {}: translucent surfaces are drawn by the iHOS and exact methods only (--method ihos or exact)",
                     scene.path.display(),
@@ -116,7 +103,7 @@ impl Plan {
             format!("[[surface]] iso ×{n}")
         };
         let (p1, mut p2) = match method {
-            Method::Ihos { gpu } => (
+            Method::Ihos => (
                 format!(
                     "phase 1 on the {}: seeds projected onto {n} isosurface(s)",
                     if gpu { "GPU" } else { "CPU" }
@@ -144,8 +131,8 @@ impl Plan {
             p1,
             surfaces.clone(),
             match method {
-                Method::Ihos { gpu: true } => "sample buffers per (family, degree) batch".into(),
-                Method::Ihos { gpu: false } => "samples".into(),
+                Method::Ihos if gpu => "sample buffers per (family, degree) batch".into(),
+                Method::Ihos => "samples".into(),
                 Method::Linear => "triangles".into(),
                 _ => "a BVH over the active cells".into(),
             },
@@ -155,7 +142,7 @@ impl Plan {
         if let Some(k) = translucent {
             p2.push_str(", keeping every crossing per pixel through the first opaque surface");
             frame.push_str(" and per pixel its layers, front to back");
-            if method == (Method::Ihos { gpu: true }) {
+            if gpu {
                 frame.push_str(
                     "; depth peeling: a per-pixel peel buffer and up to 8 peel passes (phase2_fragment_peel pipelines)",
                 );
@@ -165,10 +152,10 @@ impl Plan {
         let clip = scene.clip.planes().len();
         let why2 = if clip > 0 {
             frame.push_str(&match method {
-                Method::Ihos { gpu: true } => format!(
+                Method::Ihos if gpu => format!(
                     "; the clip test ({clip} plane(s)) compiled in: CLIPPED pipeline variants"
                 ),
-                Method::Ihos { gpu: false } => {
+                Method::Ihos => {
                     format!("; the clip test ({clip} plane(s)) per quad and fragment")
                 }
                 _ => format!("; each ray searched only where {clip} plane(s) keep it"),

@@ -6,12 +6,13 @@
 use std::path::Path;
 use std::sync::Arc;
 
+use ihos_core::Method;
 use ihos_core::vec3::add_scaled;
 use ihos_core::{Camera, DepthMode, Frame, NoProgress, Params, PreparedDataset, RenderSession};
 use ihos_cpu::CpuBackend;
 use ihos_scene::effects;
 use ihos_scene::render::{Job, isovalues};
-use ihos_scene::{Colormap, Method, PassKind, Plan, Ran, Scene};
+use ihos_scene::{Colormap, PassKind, Plan, Ran, Scene};
 
 /// A rendered scene: the frame, the plan, the passes run, the camera.
 struct Rendered {
@@ -25,7 +26,7 @@ const DATA: &str = "[data]\nbuiltin = \"dg-flow\"\n[image]\nsize = [128, 96]\n";
 
 /// Renders the scene `text` (dg-flow unless it names other data) on the CPU backend.
 fn render(text: &str) -> Rendered {
-    render_on(CpuBackend, Method::Ihos { gpu: false }, text)
+    render_on(CpuBackend, Method::Ihos, text)
 }
 
 /// Renders the scene `text` on `backend`, planned for `method`.
@@ -39,7 +40,7 @@ fn render_on<B: ihos_core::Backend>(backend: B, method: Method, text: &str) -> R
         camera.projection = ihos_core::Projection::Orthographic { height: h };
     }
     let size = scene.size.unwrap();
-    let plan = Plan::new(&scene, method, size).unwrap();
+    let plan = Plan::new(&scene, method, false, size).unwrap();
     let job = Job {
         scene: &scene,
         data: &data,
@@ -371,7 +372,7 @@ fn the_certified_and_linear_methods_refuse_translucency_in_one_line() {
     let text = format!("{DATA}[[surface]]\niso = 1.1\nopacity = 0.5\n");
     let scene = Scene::parse(&text, Path::new("glass.toml")).unwrap();
     for method in [Method::Linear, Method::Certified] {
-        let e = Plan::new(&scene, method, (8, 8)).unwrap_err();
+        let e = Plan::new(&scene, method, false, (8, 8)).unwrap_err();
         assert!(
             e.contains("glass.toml") && e.contains("[[surface]] 1 opacity") && !e.contains('\n'),
             "{e}"

@@ -16,11 +16,11 @@ use winit::window::{Window, WindowId};
 pub(crate) mod panel;
 mod scripting;
 
+use crate::Config;
 use crate::gfx::{Gfx, Rect};
 use crate::orbit::Orbit;
 use crate::script::Command;
 use crate::worker::{Picture, Quality, Reply, Request, Worker};
-use crate::{BackendChoice, Config};
 
 /// Width of the side panel, in points.
 const PANEL_WIDTH: f32 = 300.0;
@@ -241,45 +241,21 @@ impl App {
             let _ = proxy.send_event(());
         };
         let data = Arc::clone(&self.config.data);
-        let software = gfx.adapter.device_type == wgpu::DeviceType::Cpu;
-        let gpu = match (self.config.method, self.config.backend) {
-            (ihos_scene::Method::Ihos { .. }, BackendChoice::Gpu) => true,
-            (ihos_scene::Method::Ihos { .. }, BackendChoice::Auto) => !software,
-            _ => false,
+        let (device, queue, adapter) = (gfx.device.clone(), gfx.queue.clone(), gfx.adapter.clone());
+        // The library's rule, on the window's own device.
+        let (backend, fallback) = ihos::AnyBackend::choose(
+            self.config.method,
+            self.config.backend,
+            ihos::settings::DEFAULT_SUBDIV,
+            || Ok(ihos_gpu::GpuContext::from_device(device, queue, adapter)),
+        )
+        .map_err(|e| e.to_string())?;
+        let worker = match backend {
+            ihos::AnyBackend::Gpu(renderer) => Worker::start_embedded(*renderer, data, wake)?,
+            backend => Worker::start(backend, data, wake)?,
         };
-        let worker = match self.config.method {
-            ihos_scene::Method::Ihos { .. } if gpu => {
-                let ctx = ihos_gpu::GpuContext::from_device(
-                    gfx.device.clone(),
-                    gfx.queue.clone(),
-                    gfx.adapter.clone(),
-                );
-                Worker::start_embedded(ihos_gpu::GpuRenderer::new(ctx), data, wake)?
-            }
-            ihos_scene::Method::Ihos { .. } => Worker::start(
-                ihos_cpu::CpuBackend,
-                ihos_scene::Method::Ihos { gpu: false },
-                data,
-                wake,
-            )?,
-            ihos_scene::Method::Exact => Worker::start(
-                ihos_cpu::ExactBackend,
-                ihos_scene::Method::Exact,
-                data,
-                wake,
-            )?,
-            ihos_scene::Method::Certified | ihos_scene::Method::Linear => Worker::start(
-                ihos_cpu::CertifiedBackend,
-                ihos_scene::Method::Certified,
-                data,
-                wake,
-            )?,
-        };
-        if software && !gpu && self.config.backend == BackendChoice::Auto {
-            eprintln!(
-                "only a software adapter draws the window ({}): rendering on the CPU backend, which is faster here (--backend gpu forces the adapter)",
-                gfx.adapter.name
-            );
+        if let Some(f) = fallback {
+            eprintln!("{f} (--backend gpu forces the adapter)");
         }
         self.worker = Some(worker);
         self.egui = Some(state);
@@ -537,7 +513,7 @@ impl App {
             size,
             depth: self.view.depth,
             // The exact method's picture is already the refined one.
-            refine: self.view.refine && !moving && self.config.method != ihos_scene::Method::Exact,
+            refine: self.view.refine && !moving && self.config.method != ihos_core::Method::Exact,
         };
         if let Some(last) = &self.sent {
             if last.same_picture(&request) && last.refine == request.refine {

@@ -5,11 +5,12 @@
 //! scenes with other host-side effects (lights, shadows, colour by a field, translucency,
 //! overlays) go through the scene renderer's read-back frame instead.
 
+use ihos_core::Method;
 use ihos_core::shade::{PALETTE_LEN, palette_color};
 use ihos_core::{Phase2Stats, Progress, RenderReport, RenderSession};
 use ihos_gpu::{EmbedTarget, GpuError, GpuRenderer};
 use ihos_scene::plan::lights_of;
-use ihos_scene::{Light, Method, PassKind, Plan, Scene};
+use ihos_scene::{Light, PassKind, Plan, Scene};
 
 use crate::worker::{DeviceDraw, Picture, Request};
 
@@ -66,7 +67,7 @@ impl DeviceDraw<GpuRenderer> for Embedded {
         request: &Request,
         progress: &dyn Progress,
     ) -> Result<Option<(Picture, RenderReport)>, String> {
-        let plan = Plan::new(&request.scene, Method::Ihos { gpu: true }, request.size)?;
+        let plan = Plan::new(&request.scene, Method::Ihos, true, request.size)?;
         let Some(colors) = device_colors(&request.scene, &plan) else {
             return Ok(None);
         };
@@ -187,7 +188,7 @@ mod tests {
     use super::*;
 
     fn colors(scene: &Scene) -> Option<Vec<[f64; 3]>> {
-        let plan = Plan::new(scene, Method::Ihos { gpu: true }, (64, 64)).unwrap();
+        let plan = Plan::new(scene, Method::Ihos, true, (64, 64)).unwrap();
         device_colors(scene, &plan)
     }
 

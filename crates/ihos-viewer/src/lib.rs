@@ -23,12 +23,6 @@
 //! display, [`run`] fails with one line saying what to install or use instead.
 #![deny(missing_docs)]
 
-// The README's library example, compiled (not run) by `cargo test`'s doctests: this crate is
-// the one whose dependencies cover it (ihos-core with PNG output, ihos-mesh, ihos-cpu).
-#[cfg(doctest)]
-#[doc = include_str!("../../../README.md")]
-struct ReadmeExample;
-
 mod app;
 mod embed;
 pub mod gfx;
@@ -39,23 +33,11 @@ pub mod worker;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use ihos_core::{Camera, DepthMode, Params, PreparedDataset};
-use ihos_scene::{Method, Scene};
+use ihos_core::{BackendChoice, Camera, DepthMode, Method, Params, PreparedDataset};
+use ihos_scene::Scene;
 
 pub use app::panel::CONTROLS;
 pub use app::run;
-
-/// Where iHOS renders.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum BackendChoice {
-    /// The GPU backend on a hardware adapter, the CPU backend on a software one.
-    #[default]
-    Auto,
-    /// The CPU backend.
-    Cpu,
-    /// The GPU backend on the window's adapter, whatever it is.
-    Gpu,
-}
 
 /// What the viewer opens with.
 pub struct Config {
@@ -79,4 +61,24 @@ pub struct Config {
     pub refine: bool,
     /// A script to run, with its path for messages.
     pub script: Option<(PathBuf, script::Script)>,
+}
+
+impl Config {
+    /// The viewer on `job` (the library's resolved settings and loaded data), refining idle
+    /// views, without a script.
+    pub fn new(job: ihos::Job) -> Self {
+        let s = job.settings;
+        Self {
+            scene: s.scene,
+            data: job.data,
+            camera: job.camera,
+            params: s.params,
+            depth: s.depth,
+            size: s.size,
+            method: s.method,
+            backend: s.backend,
+            refine: true,
+            script: None,
+        }
+    }
 }

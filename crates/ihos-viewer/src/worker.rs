@@ -14,12 +14,13 @@ use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
+use ihos_core::Method;
 use ihos_core::{
     Backend, Camera, DepthMode, Isovalues, Params, PreparedDataset, Progress, RenderReport,
     RenderSession,
 };
 use ihos_cpu::ExactBackend;
-use ihos_scene::{Method, Plan, Scene};
+use ihos_scene::{Plan, Scene};
 
 /// How long the view must stay unchanged before the exact refinement starts.
 pub const REFINE_DELAY: Duration = Duration::from_millis(400);
@@ -152,23 +153,18 @@ pub struct Worker {
 }
 
 impl Worker {
-    /// Starts the render thread on `backend` (iHOS, or the method `method` names) for `data`.
-    /// `wake` is called after every reply is sent (the UI's event loop wakes up to read it).
+    /// Starts the render thread on `backend` for `data`. `wake` is called after every reply
+    /// is sent (the UI's event loop wakes up to read it).
     ///
     /// # Errors
     /// When the backend cannot hold the data (the session's message).
-    pub fn start<B>(
-        backend: B,
-        method: Method,
+    pub fn start(
+        backend: ihos::AnyBackend,
         data: Arc<PreparedDataset>,
         wake: impl Fn() + Send + Sync + 'static,
-    ) -> Result<Self, String>
-    where
-        B: Backend + Send + 'static,
-        B::Data: Send,
-        B::Surfaces: Send,
-    {
-        Self::spawn(backend, method, None, data, wake)
+    ) -> Result<Self, String> {
+        let (method, on_gpu) = (backend.method(), backend.gpu_renderer().is_some());
+        Self::spawn(backend, method, on_gpu, None, data, wake)
     }
 
     /// Starts the render thread on the GPU backend, drawing the pictures of scenes without
@@ -184,7 +180,8 @@ impl Worker {
     ) -> Result<Self, String> {
         Self::spawn(
             renderer,
-            Method::Ihos { gpu: true },
+            Method::Ihos,
+            true,
             Some(Box::new(crate::embed::Embedded::default())),
             data,
             wake,
@@ -194,6 +191,7 @@ impl Worker {
     fn spawn<B>(
         backend: B,
         method: Method,
+        gpu: bool,
         device: Option<Box<dyn DeviceDraw<B>>>,
         data: Arc<PreparedDataset>,
         wake: impl Fn() + Send + Sync + 'static,
@@ -212,6 +210,7 @@ impl Worker {
             session,
             device,
             method,
+            gpu,
             exact: None,
             data,
             inbox,
@@ -283,6 +282,8 @@ struct Thread<B: Backend> {
     /// The device's own way of drawing, tried first for interactive pictures.
     device: Option<Box<dyn DeviceDraw<B>>>,
     method: Method,
+    /// Whether the interactive method runs on the GPU.
+    gpu: bool,
     /// The exact renderer's session, made on the first refinement.
     exact: Option<RenderSession<ExactBackend>>,
     data: Arc<PreparedDataset>,
@@ -336,9 +337,9 @@ impl<B: Backend> Thread<B> {
             cancellable: quality == Quality::Exact,
             state: Mutex::new(Steps::default()),
         };
-        let method = match quality {
-            Quality::Interactive => self.method,
-            Quality::Exact => Method::Exact,
+        let (method, gpu) = match quality {
+            Quality::Interactive => (self.method, self.gpu),
+            Quality::Exact => (Method::Exact, false),
         };
         let job = ihos_scene::render::Job {
             scene: &request.scene,
@@ -356,7 +357,7 @@ impl<B: Backend> Thread<B> {
         let result = drawn.and_then(|drawn| match drawn {
             Some(d) => Ok(d),
             None => {
-                let plan = Plan::new(&request.scene, method, request.size)?;
+                let plan = Plan::new(&request.scene, method, gpu, request.size)?;
                 let (frame, report, _) = match quality {
                     Quality::Interactive => {
                         ihos_scene::render::run(&job, &plan, &mut self.session, &progress)?

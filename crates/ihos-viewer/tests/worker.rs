@@ -4,9 +4,10 @@
 use std::sync::Arc;
 use std::time::Duration;
 
+use ihos_core::Method;
 use ihos_core::{Camera, DepthMode, Isovalues, NoProgress, Params, PreparedDataset, RenderSession};
 use ihos_cpu::{CpuBackend, ExactBackend};
-use ihos_scene::{Method, Plan, Scene, Surface};
+use ihos_scene::{Plan, Scene, Surface};
 use ihos_viewer::worker::{Image, Picture, Quality, Reply, Request, Worker};
 
 const SIZE: (u32, u32) = (64, 48);
@@ -50,7 +51,7 @@ fn direct<B: ihos_core::Backend>(
         size: r.size,
         depth: r.depth,
     };
-    let plan = Plan::new(&r.scene, method, r.size).unwrap();
+    let plan = Plan::new(&r.scene, method, false, r.size).unwrap();
     let (frame, _, _) = ihos_scene::render::run(&job, &plan, &mut session, &NoProgress).unwrap();
     Image {
         width: frame.width,
@@ -92,13 +93,8 @@ fn frames(replies: &[Reply]) -> Vec<(u64, Quality, &Image)> {
 #[test]
 fn the_newest_request_wins_and_its_picture_is_the_scene_renderers() {
     let data = tangle();
-    let worker = Worker::start(
-        CpuBackend,
-        Method::Ihos { gpu: false },
-        Arc::clone(&data),
-        || {},
-    )
-    .unwrap();
+    let worker =
+        Worker::start(ihos::AnyBackend::Cpu(CpuBackend), Arc::clone(&data), || {}).unwrap();
     let requests: Vec<Request> = (1..=6)
         .map(|g| request(&data, g, -0.2 + 0.08 * g as f64, false))
         .collect();
@@ -114,7 +110,7 @@ fn the_newest_request_wins_and_its_picture_is_the_scene_renderers() {
         got.iter().map(|g| g.0).collect::<Vec<_>>()
     );
     assert!(got.iter().all(|g| g.1 == Quality::Interactive));
-    let newest = direct(CpuBackend, Method::Ihos { gpu: false }, &data, &requests[5]);
+    let newest = direct(CpuBackend, Method::Ihos, &data, &requests[5]);
     assert_eq!(got.last().unwrap().2, &newest);
     assert!(
         newest
@@ -123,20 +119,15 @@ fn the_newest_request_wins_and_its_picture_is_the_scene_renderers() {
             .any(|p| *p != ihos_core::shade::BACKGROUND)
     );
     // The isovalue changed: so did the picture.
-    let first = direct(CpuBackend, Method::Ihos { gpu: false }, &data, &requests[0]);
+    let first = direct(CpuBackend, Method::Ihos, &data, &requests[0]);
     assert_ne!(first, newest);
 }
 
 #[test]
 fn an_idle_view_is_refined_to_the_exact_picture_and_a_change_cancels_refinement() {
     let data = tangle();
-    let worker = Worker::start(
-        CpuBackend,
-        Method::Ihos { gpu: false },
-        Arc::clone(&data),
-        || {},
-    )
-    .unwrap();
+    let worker =
+        Worker::start(ihos::AnyBackend::Cpu(CpuBackend), Arc::clone(&data), || {}).unwrap();
     let r = request(&data, 1, 0.05, true);
     worker.send(r.clone());
     let replies = until(&worker, 1, Quality::Exact);

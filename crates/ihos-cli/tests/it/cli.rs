@@ -372,7 +372,7 @@ fn render_linear_cuts_the_active_cells_and_measures_against_the_reference() {
     assert!(png.exists());
     std::fs::remove_dir_all(&dir).unwrap();
     for (args, says) in [
-        (&["--subdiv", "0"][..], "--subdiv 0: expected 1..=64"),
+        (&["--subdiv", "0"][..], "subdiv 0: expected 1..=64"),
         (
             &["--backend", "gpu"][..],
             "the linearised baseline runs on the CPU only",
@@ -624,8 +624,9 @@ fn sweep_measures_every_method_and_writes_the_table_and_the_plot() {
         let t: f64 = r[col("time_s")].parse().unwrap();
         assert!(t > 0.0 && t.is_finite(), "{r:?}");
     }
-    // Measured, not assumed: 10³ seeds take longer in phase 1 than 6³ on the same run.
-    let phase1 = |n_s: &str| -> f64 {
+    // Both seed counts are measured; fewer seeds cover less of the surface (a deterministic
+    // CPU render, so this is a property, not a timing).
+    let holes = |n_s: &str| -> f64 {
         rows.iter()
             .find(|r| {
                 r[col("method")] == "ihos"
@@ -635,11 +636,11 @@ fn sweep_measures_every_method_and_writes_the_table_and_the_plot() {
                     && r[col("coverage")] == "adaptive"
                     && r[col("ftle")] == "false"
             })
-            .unwrap_or_else(|| panic!("no n_s = {n_s} row: {csv}"))[col("phase1_s")]
+            .unwrap_or_else(|| panic!("no n_s = {n_s} row: {csv}"))[col("holes_pct")]
         .parse()
         .unwrap()
     };
-    assert!(phase1("1000") > phase1("216"), "{csv}");
+    assert!(holes("216") > holes("1000"), "{csv}");
     // The exact renderer is the reference, the certified method equals it: nothing wrong.
     for method in ["exact", "certified"] {
         let row = rows.iter().find(|r| r[col("method")] == method).unwrap();

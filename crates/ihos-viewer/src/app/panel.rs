@@ -238,11 +238,12 @@ pub(super) fn frame_times(work: &[Duration]) -> String {
 }
 
 /// The method's name in the panel.
-pub(super) fn method_name(m: ihos_scene::Method) -> &'static str {
+pub(super) fn method_name(m: ihos_core::Method) -> &'static str {
     match m {
-        ihos_scene::Method::Ihos { .. } => "iHOS",
-        ihos_scene::Method::Exact => "exact ray casting",
-        ihos_scene::Method::Certified | ihos_scene::Method::Linear => "certified iHOS",
+        ihos_core::Method::Ihos => "iHOS",
+        ihos_core::Method::Exact => "exact ray casting",
+        ihos_core::Method::Certified => "certified iHOS",
+        ihos_core::Method::Linear => "linearised baseline",
     }
 }
 
