@@ -59,7 +59,7 @@ pub struct CpuSurfaces {
     pub samples: Samples,
 }
 
-/// The iHOS method on the CPU: [`crate::phase1::run`] and [`crate::phase2::render`] on
+/// The iHOS method on the CPU: [`crate::phase1::project_seeds`] and [`crate::phase2::render`] on
 /// rayon's threads.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct CpuBackend;
@@ -84,7 +84,8 @@ impl Backend for CpuBackend {
         params: &Params,
         progress: &dyn Progress,
     ) -> Result<CpuSurfaces, CpuError> {
-        let (samples, projected) = crate::phase1::run_thinned(data, isos, params, progress);
+        let (samples, projected) =
+            crate::phase1::project_seeds_thinned(data, isos, params, progress);
         Ok(CpuSurfaces {
             dataset: data.id(),
             isos: isos.clone(),

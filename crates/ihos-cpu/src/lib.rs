@@ -1,7 +1,7 @@
 //! The ihos CPU backend (rayon) and the exact reference renderer.
 //!
 //! - [`CpuBackend`]: the paper's two phases with the generated Rust evaluators in f64 —
-//!   [`phase1::run`] (seeds, gradient-guided integration, directional Newton, samples),
+//!   [`phase1::project_seeds`] (seeds, gradient-guided integration, directional Newton, samples),
 //!   [`thinning::thin`] (at most a few samples per quad-sized voxel, smaller quads where
 //!   they are dense) and [`phase2::render`] (quad rasterisation in tiles, then each pixel's
 //!   fragments refined by Newton steps along its view ray until it is decided: the most

@@ -1,8 +1,8 @@
 //! Phase 1 (object space): seeds in every active cell (where [`cell_seeds`] puts them), moved
 //! towards the isolevel along the gradient, projected by directional Newton, kept when they
 //! land on the surface inside their cell. Runs per isovalue set (and when the data or phase-1
-//! parameters change), not per frame. [`run`] projects every seed (the paper's phase 1, as the
-//! GPU's); [`run_thinned`], what the CPU backend draws, only the seeds near the surface, and
+//! parameters change), not per frame. [`project_seeds`] projects every seed (the paper's phase 1, as the
+//! GPU's); [`project_seeds_thinned`], what the CPU backend draws, only the seeds near the surface, and
 //! thins the samples ([`crate::thinning`]).
 
 use ihos_core::coverage::{CellSeeds, Seed, cell_seeds};
@@ -13,7 +13,7 @@ use ihos_core::{Isovalues, Params, PreparedDataset, Progress, Sample, Samples, s
 use rayon::prelude::*;
 
 /// How far from an isovalue, in seed spacings and to first order (`|f − iso|/|∇f|` at the
-/// seed), [`run_thinned`] still projects a seed at `s_q ≥ 1.5`; `SEED_REACH · (1.5/s_q)²`
+/// seed), [`project_seeds_thinned`] still projects a seed at `s_q ≥ 1.5`; `SEED_REACH · (1.5/s_q)²`
 /// below (the sample density small quads need grows as `1/s_q²`; below `s_q ≈ 0.5` the reach
 /// exceeds the cell and every seed is projected). Every point of a surface has a seed within
 /// `√3/2` spacings, and a seed farther off lands where nearer ones do (the lattice's `k` seeds
@@ -27,7 +27,7 @@ const SEED_REACH_S_Q: f64 = 1.5;
 
 /// Runs phase 1 for `isos` over the cells of `data` whose ranges contain them, calling
 /// `progress` once per active cell (from worker threads): every sample projected.
-pub fn run(
+pub fn project_seeds(
     data: &PreparedDataset,
     isos: &Isovalues,
     params: &Params,
@@ -36,10 +36,10 @@ pub fn run(
     samples(data, isos, params, progress, false).0
 }
 
-/// [`run`] for what phase 2 draws: only seeds within [`SEED_REACH`] of the surface
+/// [`project_seeds`] for what phase 2 draws: only seeds within [`SEED_REACH`] of the surface
 /// projected, each cell's samples thinned ([`crate::thinning::thin`]); and how many samples
 /// were projected.
-pub fn run_thinned(
+pub fn project_seeds_thinned(
     data: &PreparedDataset,
     isos: &Isovalues,
     params: &Params,
@@ -48,8 +48,8 @@ pub fn run_thinned(
     samples(data, isos, params, progress, true)
 }
 
-/// Phase 1 (see [`run`]); where `drawn` is set, for what phase 2 draws (see
-/// [`run_thinned`]); and the count of samples projected.
+/// Phase 1 (see [`project_seeds`]); where `drawn` is set, for what phase 2 draws (see
+/// [`project_seeds_thinned`]); and the count of samples projected.
 fn samples(
     data: &PreparedDataset,
     isos: &Isovalues,

@@ -220,7 +220,8 @@ mod tests {
         let (ds, iso) = ihos_testkit::scenes().into_iter().next().unwrap();
         let data = PreparedDataset::new(ds);
         let isos = Isovalues::new(vec![iso]).unwrap();
-        let all = crate::phase1::run(&data, &isos, &Params::default(), &NoProgress).samples;
+        let all =
+            crate::phase1::project_seeds(&data, &isos, &Params::default(), &NoProgress).samples;
         (data, all)
     }
 

@@ -116,7 +116,7 @@ impl<'a> BatchEvaluator<'a> {
     ///
     /// # Panics
     /// When a point's `base` leaves fewer than the family's coefficient count in `coeffs`.
-    pub(crate) fn run(
+    pub(crate) fn evaluate(
         &self,
         coeffs: &[f32],
         points: &[EvalPoint],
@@ -244,7 +244,7 @@ mod tests {
                 });
             }
         }
-        let results = eval.run(&buffer, &queries).unwrap();
+        let results = eval.evaluate(&buffer, &queries).unwrap();
         assert_eq!(results.len(), queries.len());
         results
             .chunks(points.len())

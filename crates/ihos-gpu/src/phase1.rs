@@ -106,7 +106,7 @@ type Pair = (u32, u32);
 type BatchKey = (usize, Family, u32, Basis);
 
 /// Runs phase 1 (see [`crate::GpuRenderer::phase1`]).
-pub(crate) fn run(
+pub(crate) fn project_seeds(
     core: &mut GpuCore,
     data: &GpuDataset,
     isos: &Isovalues,

@@ -124,7 +124,7 @@ impl GpuRenderer {
         isos: &Isovalues,
         params: &Params,
     ) -> Result<GpuSurfaces, GpuError> {
-        crate::phase1::run(&mut self.core, data, isos, params, &ihos_core::NoProgress)
+        crate::phase1::project_seeds(&mut self.core, data, isos, params, &ihos_core::NoProgress)
     }
 
     /// Reads phase 1's samples back, in world coordinates (for checks against the CPU).
@@ -244,7 +244,7 @@ impl Backend for GpuRenderer {
         params: &Params,
         progress: &dyn Progress,
     ) -> Result<GpuSurfaces, GpuError> {
-        let surfaces = crate::phase1::run(&mut self.core, data, isos, params, progress)?;
+        let surfaces = crate::phase1::project_seeds(&mut self.core, data, isos, params, progress)?;
         // A session times phase 1 apart from phase 2: wait for the device here.
         self.context()
             .device

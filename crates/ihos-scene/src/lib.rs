@@ -1,7 +1,7 @@
 //! Scenes for ihos: a TOML scene file ([`Scene`]), the render plan derived from it ([`Plan`]:
 //! the passes this scene needs and nothing else, each with the key that asked for it), and
 //! the effects ([`effects`]), run through any backend's [`ihos_core::RenderSession`]
-//! ([`render::run`]).
+//! ([`render::render_plan`]).
 //!
 //! The backends render the isosurfaces (with the scene's clip planes, which every method
 //! applies per hit: `ihos_core::ClipPlanes`) into a [`ihos_core::Frame`], whose per-pixel

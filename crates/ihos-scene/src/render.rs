@@ -59,7 +59,7 @@ pub fn isovalues(scene: &Scene, field_range: [f64; 2]) -> Result<Isovalues, Stri
 ///
 /// # Errors
 /// Backend failures, and a colour-by field that cannot be read or lives on other cells.
-pub fn run<B: Backend>(
+pub fn render_plan<B: Backend>(
     job: &Job<'_>,
     plan: &Plan,
     session: &mut RenderSession<B>,

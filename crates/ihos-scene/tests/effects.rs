@@ -54,7 +54,8 @@ fn render_on<B: ihos_core::Backend>(backend: B, method: Method, text: &str) -> R
         depth: DepthMode::Quad,
     };
     let mut session = RenderSession::new(backend, Arc::clone(&data)).unwrap();
-    let (frame, _, ran) = ihos_scene::render::run(&job, &plan, &mut session, &NoProgress).unwrap();
+    let (frame, _, ran) =
+        ihos_scene::render::render_plan(&job, &plan, &mut session, &NoProgress).unwrap();
     Rendered {
         frame,
         plan,

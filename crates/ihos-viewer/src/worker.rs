@@ -222,7 +222,7 @@ impl Worker {
         };
         std::thread::Builder::new()
             .name("ihos render".into())
-            .spawn(move || state.run())
+            .spawn(move || state.serve())
             .map_err(|e| format!("cannot start the render thread: {e}"))?;
         Ok(Self {
             requests,
@@ -293,7 +293,7 @@ struct Thread<B: Backend> {
 
 impl<B: Backend> Thread<B> {
     /// Serves requests until the UI hangs up.
-    fn run(mut self) {
+    fn serve(mut self) {
         let mut next: Option<Request> = None;
         // The last request whose interactive picture was sent.
         let mut drawn: Option<Request> = None;
@@ -360,7 +360,7 @@ impl<B: Backend> Thread<B> {
                 let plan = Plan::new(&request.scene, method, gpu, request.size)?;
                 let (frame, report, _) = match quality {
                     Quality::Interactive => {
-                        ihos_scene::render::run(&job, &plan, &mut self.session, &progress)?
+                        ihos_scene::render::render_plan(&job, &plan, &mut self.session, &progress)?
                     }
                     Quality::Exact => {
                         let exact = match &mut self.exact {
@@ -370,7 +370,7 @@ impl<B: Backend> Thread<B> {
                                     .map_err(|e| e.to_string())?,
                             ),
                         };
-                        ihos_scene::render::run(&job, &plan, exact, &progress)?
+                        ihos_scene::render::render_plan(&job, &plan, exact, &progress)?
                     }
                 };
                 let image = Image {

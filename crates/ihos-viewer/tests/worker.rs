@@ -52,7 +52,8 @@ fn direct<B: ihos_core::Backend>(
         depth: r.depth,
     };
     let plan = Plan::new(&r.scene, method, false, r.size).unwrap();
-    let (frame, _, _) = ihos_scene::render::run(&job, &plan, &mut session, &NoProgress).unwrap();
+    let (frame, _, _) =
+        ihos_scene::render::render_plan(&job, &plan, &mut session, &NoProgress).unwrap();
     Image {
         width: frame.width,
         height: frame.height,

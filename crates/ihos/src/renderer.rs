@@ -118,7 +118,7 @@ impl Renderer {
         };
         let mut warnings = setup.before();
         let (frame, report, passes) =
-            ihos_scene::render::run(&scene_job, &plan, &mut self.session, progress)
+            ihos_scene::render::render_plan(&scene_job, &plan, &mut self.session, progress)
                 .map_err(Error::Render)?;
         warnings.extend(setup.after(&frame));
         Ok(Rendered {

@@ -899,7 +899,8 @@ mod testing {
             .map(|(ds, iso)| {
                 let data = PreparedDataset::new(ds);
                 let isos = Isovalues::new(vec![iso]).unwrap();
-                let samples = crate::phase1::run(&data, &isos, &Params::default(), &NoProgress);
+                let samples =
+                    crate::phase1::project_seeds(&data, &isos, &Params::default(), &NoProgress);
                 let camera = Camera::framing(data.bounds());
                 (data, isos, samples, camera)
             })

@@ -11,7 +11,7 @@ use ihos_testkit as common;
 fn check(ds: &Dataset, iso: f64, params: &Params) -> usize {
     let data = PreparedDataset::new(ds.clone());
     let isos = Isovalues::new(vec![iso]).unwrap();
-    let out = phase1::run(&data, &isos, params, &NoProgress);
+    let out = phase1::project_seeds(&data, &isos, params, &NoProgress);
     let tol = params.eps1 * (ds.field_range[1] - ds.field_range[0]);
     for s in &out.samples {
         let cell = &ds.cells[s.cell as usize];

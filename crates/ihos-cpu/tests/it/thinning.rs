@@ -18,8 +18,9 @@ fn thinned_samples_draw_the_same_surfaces_from_far_fewer_fragments() {
         let ds = data.dataset();
         let reference =
             ihos_testkit::frame(ExactBackend, &data, iso, &camera, size, DepthMode::Exact);
-        let all = phase1::run(&data, &isos, &params, &NoProgress);
-        let (thinned, projected) = phase1::run_thinned(&data, &isos, &params, &NoProgress);
+        let all = phase1::project_seeds(&data, &isos, &params, &NoProgress);
+        let (thinned, projected) =
+            phase1::project_seeds_thinned(&data, &isos, &params, &NoProgress);
         assert!(thinned.samples.len() <= projected && projected <= all.samples.len());
         for depth in [DepthMode::Quad, DepthMode::Exact] {
             let draw = |s| phase2::render(ds, s, &isos, &camera, (size, size), &params, depth);

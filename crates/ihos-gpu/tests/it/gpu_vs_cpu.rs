@@ -28,7 +28,7 @@ fn phase1_matches_the_cpu() {
     for (ds, iso) in ihos_testkit::scenes() {
         let prepared = Arc::new(PreparedDataset::new(ds.clone()));
         let isos = Isovalues::new(vec![iso]).unwrap();
-        let cpu = ihos_cpu::phase1::run(&prepared, &isos, &params, &NoProgress);
+        let cpu = ihos_cpu::phase1::project_seeds(&prepared, &isos, &params, &NoProgress);
         let data = r.upload(&prepared).unwrap();
         let surfaces = r.phase1(&data, &isos, &params).unwrap();
         let gpu = r.read_samples(&data, &surfaces).unwrap();
@@ -236,7 +236,7 @@ fn ftle_sizes_the_gpus_quads_as_the_cpus() {
             ftle,
             ..Params::default()
         };
-        let cpu = ihos_cpu::phase1::run(&data, &isos, &params(true), &NoProgress);
+        let cpu = ihos_cpu::phase1::project_seeds(&data, &isos, &params(true), &NoProgress);
         let uploaded = r.upload(&data).unwrap();
         let surfaces = r.phase1(&uploaded, &isos, &params(true)).unwrap();
         let gpu = r.read_samples(&uploaded, &surfaces).unwrap();

@@ -318,7 +318,8 @@ fn the_device_built_draw_order_covers_every_sample_of_a_large_batch() {
     );
     assert!(samples > 10_000);
     assert_eq!(info.quads, samples as u64);
-    let cpu_samples = ihos_cpu::phase1::run(&data, &isos, &params, &ihos_core::NoProgress);
+    let cpu_samples =
+        ihos_cpu::phase1::project_seeds(&data, &isos, &params, &ihos_core::NoProgress);
     let (cpu, _) = ihos_cpu::phase2::render(
         &ds,
         &cpu_samples,
