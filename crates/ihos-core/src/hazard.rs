@@ -174,7 +174,7 @@ impl fmt::Display for Hazard {
                 let (what, advice) = match precision {
                     Precision::F32 => (
                         "f32 on the GPU, even in the Chebyshev basis",
-                        "--backend cpu evaluates in f64",
+                        "the CPU backend evaluates in f64",
                     ),
                     Precision::F64 => (
                         "f64",
@@ -191,7 +191,7 @@ impl fmt::Display for Hazard {
                 resolution,
             } => write!(
                 f,
-                "warning: the eye is {diameters:.1e} diameters from the data: the GPU measures depth in f32 from the eye, which resolves it to about {resolution:.0e} of the diameter here (surfaces closer than that may be drawn out of order; --backend cpu measures in f64)"
+                "warning: the eye is {diameters:.1e} diameters from the data: the GPU measures depth in f32 from the eye, which resolves it to about {resolution:.0e} of the diameter here (surfaces closer than that may be drawn out of order; the CPU backend measures in f64)"
             ),
             Hazard::CloseSheets {
                 isos: [a, b],
@@ -201,7 +201,7 @@ impl fmt::Display for Hazard {
                 quad,
             } => write!(
                 f,
-                "warning: isovalues {a} and {b} make sheets about {gap:.1e} of a cell apart in {} (first: cell {first}), closer than the quads' half-size ({quad:.2} of a cell): in quad depth the quad of a sheet behind can win and show the wrong surface (--depth exact orders by the refined depth; a smaller --sq shrinks the quads)",
+                "warning: isovalues {a} and {b} make sheets about {gap:.1e} of a cell apart in {} (first: cell {first}), closer than the quads' half-size ({quad:.2} of a cell): in quad depth the quad of a sheet behind can win and show the wrong surface (exact depth orders by the refined depth; a smaller s_q shrinks the quads)",
                 cells(n)
             ),
             Hazard::SmallSurfaces {
@@ -210,7 +210,7 @@ impl fmt::Display for Hazard {
                 first,
             } => write!(
                 f,
-                "warning: {:.1}% of the pixels checked (first: cell {first}) lie on surfaces of a radius under {SMALL_RADIUS} seed spacings: small closed surfaces about an extremum of the field, far smaller than their quads, which cover them with holes and place their hits only to the convergence test, about {PLACEMENT_LIMIT:e} of a cell (--method exact finds and places them exactly; more seeds, --ns, shrink the quads)",
+                "warning: {:.1}% of the pixels checked (first: cell {first}) lie on surfaces of a radius under {SMALL_RADIUS} seed spacings: small closed surfaces about an extremum of the field, far smaller than their quads, which cover them with holes and place their hits only to the convergence test, about {PLACEMENT_LIMIT:e} of a cell (the exact method finds and places them exactly; more seeds, n_s, shrink the quads)",
                 percent(pixels, checked)
             ),
             Hazard::FlatGradient {
@@ -220,7 +220,7 @@ impl fmt::Display for Hazard {
                 first,
             } => {
                 let (name, advice) = match precision {
-                    Precision::F32 => ("f32", "--backend cpu evaluates in f64"),
+                    Precision::F32 => ("f32", "the CPU backend evaluates in f64"),
                     Precision::F64 => (
                         "f64",
                         "no floating-point evaluation defines the surface better there",

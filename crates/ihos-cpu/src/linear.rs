@@ -158,7 +158,7 @@ pub fn triangulate(
 ) -> Result<Vec<Triangle>, CoreError> {
     if !(1..=MAX_SUBDIV).contains(&k) {
         return Err(CoreError::Invalid(format!(
-            "--subdiv {k}: expected 1..={MAX_SUBDIV} sub-cells a side"
+            "subdiv {k}: expected 1..={MAX_SUBDIV} sub-cells a side"
         )));
     }
     let pairs = data.pairs(isos);

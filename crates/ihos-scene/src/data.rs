@@ -34,7 +34,7 @@ pub fn load(spec: &DataSpec) -> Result<Dataset, String> {
     let file = spec
         .file
         .as_ref()
-        .ok_or("no input: name a data FILE or --builtin NAME")?;
+        .ok_or("no input: name a data file or a built-in dataset")?;
     let component = match spec.component {
         None => Component::Scalar,
         Some(ComponentSpec::Magnitude) => Component::Magnitude,
@@ -43,7 +43,7 @@ pub fn load(spec: &DataSpec) -> Result<Dataset, String> {
     let hint = |e: ihos_mesh::ReadError| {
         let mut m = e.to_string();
         if m.contains("not affine") {
-            m.push_str(" (--allow-non-affine)");
+            m.push_str(" (allow_non_affine accepts them through their best affine fits)");
         }
         m
     };
@@ -52,7 +52,7 @@ pub fn load(spec: &DataSpec) -> Result<Dataset, String> {
         "mesh" => {
             let gf = spec.gf.as_ref().ok_or_else(|| {
                 format!(
-                    "{}: an MFEM mesh needs its field: --gf FILE.gf",
+                    "{}: an MFEM mesh needs its field: a GridFunction file (.gf)",
                     file.display()
                 )
             })?;
@@ -60,7 +60,9 @@ pub fn load(spec: &DataSpec) -> Result<Dataset, String> {
                 Component::Scalar => 0,
                 Component::Index(i) => i,
                 Component::Magnitude => {
-                    return Err("--component magnitude is not supported for MFEM input yet".into());
+                    return Err(
+                        "the magnitude component is not supported for MFEM input yet".into(),
+                    );
                 }
             };
             ihos_mesh::mfem::read(file, gf, index, spec.allow_non_affine).map_err(hint)

@@ -80,7 +80,7 @@ impl Plan {
         if let Some(k) = translucent {
             if !matches!(method, Method::Ihos | Method::Exact) {
                 return Err(format!(
-                    "{}: [[surface]] {} opacity {}: translucent surfaces are drawn by the iHOS and exact methods only (--method ihos or exact)",
+                    "{}: [[surface]] {} opacity {}: translucent surfaces are drawn by the iHOS and exact methods only",
                     scene.path.display(),
                     k + 1,
                     scene.surfaces[k].opacity

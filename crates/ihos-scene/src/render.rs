@@ -81,7 +81,7 @@ pub fn render_plan<B: Backend>(
             .map_err(|e| e.to_string())?
             .ok_or_else(|| {
                 format!(
-                    "{}: translucent surfaces: {} does not draw layers (--backend cpu, or --method exact)",
+                    "{}: translucent surfaces: {} does not draw layers (the CPU backend and the exact method do)",
                     scene.path.display(),
                     session.backend().describe()
                 )

@@ -160,7 +160,7 @@ fn bad_input_gets_one_line_naming_the_file() {
         ),
         (
             vec!["info".to_owned(), data("small.mesh")],
-            "an MFEM mesh needs its field: --gf",
+            "an MFEM mesh needs its field: a GridFunction file (.gf)",
         ),
         (
             vec!["info".to_owned(), "--builtin".to_owned(), "cube".to_owned()],

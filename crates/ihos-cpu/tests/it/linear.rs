@@ -97,6 +97,9 @@ fn a_subdivision_out_of_range_is_an_error() {
         let err = LinearBackend { subdiv: k }
             .phase1(&data, &isos, &Params::default(), &NoProgress)
             .unwrap_err();
-        assert!(err.to_string().contains("--subdiv"), "{err}");
+        assert!(
+            err.to_string().contains(&format!("subdiv {k}: expected")),
+            "{err}"
+        );
     }
 }
