@@ -210,7 +210,7 @@ fn summary(method: Method, r: &RenderReport, size: (u32, u32), gpu: bool) -> Str
             r.phase1.samples,
             t.phase1,
             t.phase2,
-            r.phase2.fallback.unwrap_or(0)
+            r.phase2.work.get(ihos_cpu::TRACED_EXACTLY.1).unwrap_or(0)
         ),
         Method::Linear => format!(
             "method linear, {} sub-cells, {} triangles, triangulation {:.2?}, ray casting {:.2?} ({w}x{h}, {hits} pixels hit)",
@@ -222,28 +222,18 @@ fn summary(method: Method, r: &RenderReport, size: (u32, u32), gpu: bool) -> Str
             } else {
                 String::new()
             };
-            // Overdraw: fragments refined per pixel hit.
-            let fragments = r
-                .phase2
-                .fragments
+            // Overdraw: fragments per pixel hit, then the backend's other counts.
+            let work = &r.phase2.work;
+            let fragments = work
+                .get(ihos_cpu::phase2::units::FRAGMENTS.1)
                 .map(|f| {
                     let per = f as f64 / hits.max(1) as f64;
-                    let refined = r
-                        .phase2
-                        .refined
-                        .map(|n| format!(", {n} refined"))
-                        .unwrap_or_default();
-                    let filled = r
-                        .phase2
-                        .filled
-                        .map(|n| format!(", {n} hole{} filled", if n == 1 { "" } else { "s" }))
-                        .unwrap_or_default();
-                    let nearer = r
-                        .phase2
-                        .nearer
-                        .map(|n| format!(", {n} brought forward"))
-                        .unwrap_or_default();
-                    format!("{f} fragments ({per:.1} per pixel hit{refined}{filled}{nearer}), ")
+                    let rest: String = work
+                        .iter()
+                        .filter(|c| c.many != ihos_cpu::phase2::units::FRAGMENTS.1)
+                        .map(|c| format!(", {c}"))
+                        .collect();
+                    format!("{f} fragments ({per:.1} per pixel hit{rest}), ")
                 })
                 .unwrap_or_default();
             format!(

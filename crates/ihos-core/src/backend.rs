@@ -44,27 +44,71 @@ pub struct Phase1Stats {
     pub samples: usize,
 }
 
-/// What phase 2 did.
+/// What phase 2 did: what every backend counts, and the counts of its own work.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Phase2Stats {
-    /// Quads drawn.
+    /// Quads drawn (samples, or triangles for the linearised baseline).
     pub quads: u64,
-    /// Fragments (pixels covered by quads: the overdraw), where the backend counts them.
-    pub fragments: Option<u64>,
-    /// Fragments refined by Newton's method, where the backend counts them (the CPU refines
-    /// a pixel's fragments front to back only until one is accepted).
-    pub refined: Option<u64>,
-    /// Pixels no fragment hit that were filled from a neighbour's hit, where the backend
-    /// fills holes (the CPU's frames).
-    pub filled: Option<u64>,
-    /// Pixels whose hit was replaced by a nearer one of a neighbour's sheet, where the backend
-    /// looks for them (the CPU's frames).
-    pub nearer: Option<u64>,
     /// Pixels showing a surface.
     pub hits: usize,
-    /// Pixels the certified method could not verify and drew by exact root isolation (its
-    /// hits' failures and its holes), where the backend verifies.
-    pub fallback: Option<u64>,
+    /// The backend's own work counts, in the order it reports them (the CPU backend: its
+    /// fragments, refinements, holes filled, hits brought forward; the certified method: the
+    /// pixels traced exactly). Backends count different things: none is required.
+    pub work: WorkCounts,
+}
+
+/// Most work counts a backend reports ([`WorkCounts`]).
+pub const MAX_WORK_COUNTS: usize = 6;
+
+/// One work count: how many, and its unit, singular and plural (`1 hole filled`, `3 holes
+/// filled`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct WorkCount {
+    /// How many.
+    pub n: u64,
+    /// The unit for one.
+    pub one: &'static str,
+    /// The unit for any other number; what [`WorkCounts::get`] looks for.
+    pub many: &'static str,
+}
+
+impl std::fmt::Display for WorkCount {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let unit = if self.n == 1 { self.one } else { self.many };
+        write!(f, "{} {unit}", self.n)
+    }
+}
+
+/// A backend's work counts: up to [`MAX_WORK_COUNTS`], in order. `Copy`, so that reports
+/// stay plain values.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct WorkCounts {
+    counts: [Option<WorkCount>; MAX_WORK_COUNTS],
+}
+
+impl WorkCounts {
+    /// Adds `n` of `one`/`many` (its plural), replacing a count of the same unit; beyond
+    /// [`MAX_WORK_COUNTS`] units the count is dropped.
+    pub fn set(&mut self, n: u64, one: &'static str, many: &'static str) {
+        let count = WorkCount { n, one, many };
+        let slot = self
+            .counts
+            .iter()
+            .position(|c| c.is_none_or(|c| c.many == many));
+        if let Some(k) = slot {
+            self.counts[k] = Some(count);
+        }
+    }
+
+    /// The count of the unit `many` (its plural), where the backend reports one.
+    pub fn get(&self, many: &str) -> Option<u64> {
+        self.iter().find(|c| c.many == many).map(|c| c.n)
+    }
+
+    /// The counts, in order.
+    pub fn iter(&self) -> impl Iterator<Item = &WorkCount> {
+        self.counts.iter().flatten()
+    }
 }
 
 /// Wall-clock times of a render's steps. Phase times include waiting for the device; the
@@ -226,5 +270,32 @@ impl<B: Backend> Backend for &mut B {
 
     fn pipeline_time(&self) -> Duration {
         (**self).pipeline_time()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn work_counts_keep_their_order_replace_by_unit_and_say_one_or_many() {
+        let mut w = WorkCounts::default();
+        w.set(7, "fragment", "fragments");
+        w.set(1, "hole filled", "holes filled");
+        w.set(9, "fragment", "fragments");
+        assert_eq!(
+            (w.get("fragments"), w.get("holes filled")),
+            (Some(9), Some(1))
+        );
+        assert_eq!(w.get("refined"), None);
+        let text: Vec<String> = w.iter().map(ToString::to_string).collect();
+        assert_eq!(text, ["9 fragments", "1 hole filled"]);
+        for k in 0..2 * MAX_WORK_COUNTS as u64 {
+            let unit: &'static str =
+                ["a", "b", "c", "d", "e", "f", "g", "h", "i", "j", "k", "l"][k as usize];
+            w.set(k, unit, unit);
+        }
+        assert_eq!(w.iter().count(), MAX_WORK_COUNTS, "the rest dropped");
+        assert_eq!(w.get("fragments"), Some(9), "the first kept");
     }
 }

@@ -38,7 +38,9 @@ pub mod sample;
 pub mod session;
 pub mod shade;
 
-pub use backend::{Backend, NoProgress, Phase1Stats, Phase2Stats, Progress, Timings};
+pub use backend::{
+    Backend, NoProgress, Phase1Stats, Phase2Stats, Progress, Timings, WorkCount, WorkCounts,
+};
 pub use camera::{Camera, PixelRays, Projection, Ray};
 pub use clip::{ClipPlanes, Plane};
 pub use error::CoreError;

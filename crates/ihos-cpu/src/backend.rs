@@ -29,6 +29,10 @@ fn same_dataset(dataset: DatasetId, data: &PreparedDataset) -> Result<(), CpuErr
     }
 }
 
+/// The certified method's count of pixels it could not verify and drew by exact root
+/// isolation (its hits' failures and its holes): its unit, singular and plural.
+pub const TRACED_EXACTLY: (&str, &str) = ("traced exactly", "traced exactly");
+
 /// A frame with its phase-2 counts: `quads` drawn, the phase-2 pass's fragments and
 /// refinements where it ran one, its hit pixels.
 fn drawn(frame: Frame, quads: u64, pass: Option<crate::phase2::Stats>) -> (Frame, Phase2Stats) {
@@ -37,12 +41,8 @@ fn drawn(frame: Frame, quads: u64, pass: Option<crate::phase2::Stats>) -> (Frame
         frame,
         Phase2Stats {
             quads,
-            fragments: pass.map(|s| s.fragments),
-            refined: pass.map(|s| s.refined),
-            filled: pass.map(|s| s.filled),
-            nearer: pass.map(|s| s.nearer),
             hits,
-            fallback: None,
+            work: pass.map(|s| s.work_counts(true)).unwrap_or_default(),
         },
     )
 }
@@ -155,12 +155,8 @@ impl Backend for CpuBackend {
             layers,
             Phase2Stats {
                 quads: surfaces.samples.samples.len() as u64,
-                fragments: Some(stats.fragments),
-                refined: Some(stats.refined),
-                filled: None,
-                nearer: None,
                 hits,
-                fallback: None,
+                work: stats.work_counts(false),
             },
         )))
     }
@@ -419,7 +415,11 @@ impl Backend for CertifiedBackend {
             frame,
             Phase2Stats {
                 hits,
-                fallback: Some(fallback),
+                work: {
+                    let mut work = stats.work;
+                    work.set(fallback, TRACED_EXACTLY.0, TRACED_EXACTLY.1);
+                    work
+                },
                 ..stats
             },
         ))

@@ -35,5 +35,5 @@ pub mod thinning;
 
 pub use backend::{
     CertifiedBackend, CertifiedSurfaces, CpuBackend, CpuError, CpuSurfaces, ExactBackend,
-    ExactSurfaces, LinearBackend, LinearSurfaces,
+    ExactSurfaces, LinearBackend, LinearSurfaces, TRACED_EXACTLY,
 };

@@ -277,12 +277,8 @@ impl Backend for GpuRenderer {
             frame,
             Phase2Stats {
                 quads: info.quads,
-                fragments: None,
-                refined: None,
-                filled: None,
-                nearer: None,
                 hits,
-                fallback: None,
+                ..Phase2Stats::default()
             },
         ))
     }

@@ -36,7 +36,9 @@ fn check(data: &Arc<PreparedDataset>, iso: f64, params: &Params) -> (u64, usize)
     let source = &data.dataset().source;
     assert!(m.holes == 0.0 && m.false_hits == 0.0, "{source}: {m}");
     assert!(m.depth_max <= 1e-9, "{source}: {m}");
-    let fallback = report.phase2.fallback.expect("the certified method counts");
+    let fallback = (report.phase2.work)
+        .get(ihos_cpu::TRACED_EXACTLY.1)
+        .expect("the certified method counts");
     println!(
         "{source}: {m}; {fallback} pixels traced exactly, {} hit",
         exact.hits()

@@ -31,7 +31,7 @@ fn ftle_never_adds_holes_and_removes_most_at_small_quads() {
                     };
                     let (f, report) = at(CpuBackend, &params);
                     let m = metrics::compare(&f, &reference, data.diameter()).unwrap();
-                    (m, report.phase2.fragments.unwrap())
+                    (m, report.phase2.work.get("fragments").unwrap())
                 });
                 let tag = format!("{name}, {coverage:?} coverage, s_q {s_q}");
                 println!(
