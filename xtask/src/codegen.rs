@@ -4,6 +4,7 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
+use ihos_family::wgsl::compose;
 use ihos_family::{Basis, all_family_degrees};
 
 use crate::{rust, shader_check, wgsl};
@@ -44,15 +45,17 @@ pub fn generate(root: &Path) -> Result<Vec<Output>, String> {
         common.push((name, text));
     }
     let common: Vec<(&str, &str)> = common.iter().map(|(n, t)| (*n, t.as_str())).collect();
+    let shared = wgsl::shared(HEADER);
     let mut out = Vec::new();
     for (family, n) in all_family_degrees() {
         for basis in Basis::ALL {
             let name = format!("{}.wgsl", basis.module_name(family, n));
-            let source = wgsl::module(family, n, basis, &common, HEADER);
-            shader_check::check_module(&name, &source)?;
+            let evaluators = wgsl::evaluators(family, n, basis, HEADER);
+            // The module the GPU backend composes, validated before the parts are written.
+            shader_check::check_module(&name, &compose(&[&evaluators, &shared], &common))?;
             out.push(Output {
                 path: Path::new("shaders/generated").join(name),
-                contents: source,
+                contents: evaluators,
             });
         }
         out.push(Output {
@@ -63,11 +66,11 @@ pub fn generate(root: &Path) -> Result<Vec<Output>, String> {
     }
     let piece = root.join("shaders/common").join(wgsl::DRAW_ORDER_PIECE);
     let piece = fs::read_to_string(&piece).map_err(|e| format!("{}: {e}", piece.display()))?;
-    let draw_order = wgsl::draw_order_module(&piece, HEADER);
-    shader_check::validate_module("draw_order.wgsl", &draw_order)?;
+    let draw_order = compose(&[&shared], &[(wgsl::DRAW_ORDER_PIECE, &piece)]);
+    shader_check::validate_module(wgsl::DRAW_ORDER_PIECE, &draw_order)?;
     out.push(Output {
-        path: PathBuf::from("shaders/generated/draw_order.wgsl"),
-        contents: draw_order,
+        path: PathBuf::from("shaders/generated/shared.wgsl"),
+        contents: shared,
     });
     out.push(Output {
         path: PathBuf::from("crates/ihos-poly/src/generated/mod.rs"),

@@ -1,6 +1,7 @@
 //! The Rust back-end: one module per (family, degree) with the three evaluators, generic over
 //! `ihos_poly::Real`, built with `quote`, parsed with `syn` and pretty-printed.
 
+use ihos_family::wgsl::{COMMON_PIECES, DRAW_ORDER_PIECE};
 use ihos_family::{Basis, Family, all_family_degrees};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
@@ -181,7 +182,8 @@ pub fn registry(header: &str) -> String {
     )
 }
 
-/// The GPU shader registry: `(family, degree, basis)` → the complete WGSL module, embedded.
+/// The GPU shader registry: `(family, degree, basis)` → its evaluators, the shared constants
+/// and the hand-written pieces, embedded; `ihos_gpu::module_source` composes them.
 pub fn shader_registry(header: &str) -> String {
     let arms = all_family_degrees().flat_map(|(f, n)| {
         Basis::ALL.map(|basis| {
@@ -195,23 +197,32 @@ pub fn shader_registry(header: &str) -> String {
             quote!((Family::#fam, #n, Basis::#b) => include_str!(#path),)
         })
     });
+    let pieces = COMMON_PIECES.map(|name| {
+        let path = format!("../../../shaders/common/{name}");
+        quote!((#name, include_str!(#path)),)
+    });
+    let count = Literal::usize_unsuffixed(COMMON_PIECES.len());
+    let draw_order = format!("../../../shaders/common/{DRAW_ORDER_PIECE}");
     pretty(
         quote! {
-            //! The generated WGSL modules, one per (family, degree, basis), and the draw-order
-            //! module, embedded in the binary.
+            //! The WGSL parts embedded in the binary: the generated evaluators, one file per
+            //! (family, degree, basis), the shared constants, and the hand-written pieces of
+            //! `shaders/common/` (`crate::module_source` composes them).
             use ihos_poly::{Basis, Family};
-            /// The complete WGSL module of `(family, degree)` with evaluators in `basis`, or
-            /// `None` for an unsupported degree.
-            pub fn module_source(family: Family, degree: u32, basis: Basis) -> Option<&'static str> {
+            /// The evaluators of `(family, degree)` in `basis`, or `None` for an unsupported
+            /// degree.
+            pub fn evaluators(family: Family, degree: u32, basis: Basis) -> Option<&'static str> {
                 Some(match (family, degree, basis) {
                     #(#arms)*
                     _ => return None,
                 })
             }
-            /// The draw-order module of phase 2 (one for every family and degree).
-            pub fn draw_order_source() -> &'static str {
-                include_str!("../../../shaders/generated/draw_order.wgsl")
-            }
+            /// The constants shared with the CPU backend.
+            pub const SHARED: &str = include_str!("../../../shaders/generated/shared.wgsl");
+            /// The hand-written pieces of every evaluator module, in order: (name, text).
+            pub const COMMON: [(&str, &str); #count] = [#(#pieces)*];
+            /// Phase 2's draw-order piece: (name, text).
+            pub const DRAW_ORDER: (&str, &str) = (#DRAW_ORDER_PIECE, include_str!(#draw_order));
         },
         header,
     )

@@ -1,4 +1,4 @@
-//! The WGSL back-end: evaluator functions and complete modules.
+//! The WGSL back-end: the evaluator functions of each degree, and the shared constants.
 //!
 //! Every evaluator reads coefficients as `coeffs[base + K]` with constant `K` from the global
 //! storage buffer `coeffs` declared in `shaders/common/coefficients.wgsl`; [`crate::shader_check`]
@@ -10,43 +10,21 @@ use ihos_family::{Basis, Family, constants};
 
 use crate::program::{self, Entry, Op, Operand, Program};
 
-/// The hand-written pieces every module contains, in order, relative to `shaders/common/`.
-pub const COMMON_PIECES: [&str; 5] = [
-    "coefficients.wgsl",
-    "cells.wgsl",
-    "eval_batch.wgsl",
-    "phase1.wgsl",
-    "phase2.wgsl",
-];
-
-/// The hand-written piece that is a module of its own (no evaluators): phase 2's draw order.
-pub const DRAW_ORDER_PIECE: &str = "draw_order.wgsl";
+pub use ihos_family::wgsl::{COMMON_PIECES, DRAW_ORDER_PIECE};
 
 /// Every hand-written piece the generator reads.
 pub fn pieces() -> impl Iterator<Item = &'static str> {
     COMMON_PIECES.into_iter().chain([DRAW_ORDER_PIECE])
 }
 
-/// The constants shared with the CPU backend, as WGSL declarations under a heading.
-fn shared_constants(s: &mut String) {
-    s.push_str("\n// ---- shared with the CPU backend (ihos_family::constants) ----\n");
-    for c in constants::SHARED {
-        let _ = writeln!(s, "{}", constants::wgsl_declaration(c));
-    }
-}
-
-/// The draw-order module: the shared constants and [`DRAW_ORDER_PIECE`], whose text is `piece`.
-pub fn draw_order_module(piece: &str, header: &str) -> String {
+/// `shaders/generated/shared.wgsl`: the constants shared with the CPU backend, as WGSL
+/// declarations; part of every module.
+pub fn shared(header: &str) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "// {header}");
-    s.push_str("// Phase 2's draw order (one module for every family and degree).\n");
-    shared_constants(&mut s);
-    let _ = write!(
-        s,
-        "\n// ---- shaders/common/{DRAW_ORDER_PIECE} ----\n{piece}"
-    );
-    if !piece.ends_with('\n') {
-        s.push('\n');
+    s.push_str("// The constants shared with the CPU backend (ihos_family::constants): part of every module.\n");
+    for c in constants::SHARED {
+        let _ = writeln!(s, "{}", constants::wgsl_declaration(c));
     }
     s
 }
@@ -124,17 +102,10 @@ pub fn function(prog: &Program) -> String {
     s
 }
 
-/// The complete module of `(family, degree)` in `basis`: its own constants, the constants
-/// shared with the CPU backend, the common pieces and the evaluators.
-///
-/// `common` yields the text of each of [`COMMON_PIECES`], in order.
-pub fn module(
-    family: Family,
-    degree: u32,
-    basis: Basis,
-    common: &[(&str, &str)],
-    header: &str,
-) -> String {
+/// The evaluators of `(family, degree)` in `basis`, with their module's own constants: the
+/// part of the module that depends on the degree. [`ihos_family::wgsl::compose`] makes the
+/// module of it, [`shared`] and the [`COMMON_PIECES`].
+pub fn evaluators(family: Family, degree: u32, basis: Basis, header: &str) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "// {header}");
     let scheme = match basis {
@@ -143,20 +114,16 @@ pub fn module(
     };
     let _ = writeln!(
         s,
-        "// Complete module for {family}({degree}){scheme}: {} coefficients per cell, order of ihos-family.\n",
+        "// The evaluators of {family}({degree}){scheme}: {} coefficients per cell, order of ihos-family.",
         family.count(degree)
+    );
+    s.push_str(
+        "// Composed with shared.wgsl and shaders/common/ into a module when a pipeline is created (ihos_gpu::module_source).\n\n",
     );
     let _ = writeln!(s, "const POLY_FAMILY: u32 = {}u;", family.code());
     let _ = writeln!(s, "const POLY_DEGREE: u32 = {degree}u;");
     let _ = writeln!(s, "const POLY_BASIS: u32 = {}u;", basis.code());
     let _ = writeln!(s, "const POLY_COUNT: u32 = {}u;", family.count(degree));
-    shared_constants(&mut s);
-    for (name, text) in common {
-        let _ = write!(s, "\n// ---- shaders/common/{name} ----\n{text}");
-        if !text.ends_with('\n') {
-            s.push('\n');
-        }
-    }
     s.push_str("\n// ---- generated evaluators ----\n");
     for entry in Entry::ALL {
         s.push('\n');

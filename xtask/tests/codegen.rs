@@ -1,7 +1,8 @@
 //! The generated files are up to date, every module validates, and the lint bites.
 
+use ihos_family::wgsl::compose;
 use xtask::codegen::{self, Stale};
-use xtask::shader_check;
+use xtask::{shader_check, wgsl};
 
 #[test]
 fn generated_files_are_up_to_date() {
@@ -17,7 +18,8 @@ fn generated_files_are_up_to_date() {
 #[test]
 fn every_generated_file_starts_with_the_header() {
     let outputs = codegen::generate(&codegen::workspace_root()).unwrap();
-    // Per (family, degree): the monomial and Chebyshev WGSL modules and the Rust module.
+    // Per (family, degree): the monomial and Chebyshev WGSL evaluators and the Rust module;
+    // the shared constants, the Rust registry and the GPU's.
     assert_eq!(outputs.len(), 3 * 30 + 3);
     for o in &outputs {
         let first = o.contents.lines().next().unwrap();
@@ -32,18 +34,39 @@ fn every_generated_file_starts_with_the_header() {
 
 #[test]
 fn committed_wgsl_modules_validate_with_naga() {
+    // Each committed evaluator file, composed with the committed shared constants and the
+    // common pieces as the GPU backend composes it, is a valid module with its evaluators.
     let root = codegen::workspace_root();
     let dir = root.join("shaders/generated");
+    let read = |p: std::path::PathBuf| {
+        std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+    };
+    let shared = read(dir.join("shared.wgsl"));
+    let common: Vec<(&str, String)> = wgsl::COMMON_PIECES
+        .iter()
+        .map(|n| (*n, read(root.join("shaders/common").join(n))))
+        .collect();
+    let common: Vec<(&str, &str)> = common.iter().map(|(n, t)| (*n, t.as_str())).collect();
+    let order = read(root.join("shaders/common").join(wgsl::DRAW_ORDER_PIECE));
+    let m = shader_check::validate_module(
+        "draw_order.wgsl",
+        &compose(&[&shared], &[(wgsl::DRAW_ORDER_PIECE, &order)]),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert!(m.entry_points.iter().any(|e| e.name == "draw_order"));
     let mut count = 0;
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
-        let source = std::fs::read_to_string(&path).unwrap();
-        if name == "draw_order.wgsl" {
-            let m = shader_check::validate_module(&name, &source).unwrap_or_else(|e| panic!("{e}"));
-            assert!(m.entry_points.iter().any(|e| e.name == "draw_order"));
+        if name == "shared.wgsl" {
             continue;
         }
+        let evaluators = read(path);
+        assert!(
+            !evaluators.contains("// ---- shaders/common/"),
+            "{name}: the common pieces are composed, not committed"
+        );
+        let source = compose(&[&evaluators, &shared], &common);
         let module = shader_check::check_module(&name, &source).unwrap_or_else(|e| panic!("{e}"));
         for f in ["poly_value", "poly_value_dir", "poly_value_grad"] {
             assert!(
@@ -59,7 +82,7 @@ fn committed_wgsl_modules_validate_with_naga() {
     assert_eq!(
         count,
         2 * 30,
-        "a monomial and a Chebyshev module per (family, degree)"
+        "a monomial and a Chebyshev evaluator file per (family, degree)"
     );
 }
 
@@ -129,7 +152,7 @@ fn check_reports_a_changed_and_an_extra_file() {
     let _ = std::fs::remove_dir_all(&tmp);
     std::fs::create_dir_all(tmp.join("shaders/common")).unwrap();
     let root = codegen::workspace_root();
-    for piece in xtask::wgsl::pieces() {
+    for piece in wgsl::pieces() {
         std::fs::copy(
             root.join("shaders/common").join(piece),
             tmp.join("shaders/common").join(piece),

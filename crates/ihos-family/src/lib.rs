@@ -40,6 +40,7 @@
 #![deny(missing_docs)]
 
 pub mod constants;
+pub mod wgsl;
 
 use std::fmt;
 

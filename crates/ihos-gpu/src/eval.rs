@@ -78,7 +78,7 @@ impl<'a> BatchEvaluator<'a> {
                 .device
                 .create_shader_module(wgpu::ShaderModuleDescriptor {
                     label: Some(&label),
-                    source: wgpu::ShaderSource::Wgsl(Cow::Borrowed(source)),
+                    source: wgpu::ShaderSource::Wgsl(Cow::Borrowed(&source)),
                 });
             ctx.device
                 .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {

@@ -359,7 +359,7 @@ mod tests {
     }
 
     fn module() -> naga::Module {
-        parse(crate::module_source(ihos_poly::Family::W, 3, ihos_poly::Basis::Monomial).unwrap())
+        parse(&crate::module_source(ihos_poly::Family::W, 3, ihos_poly::Basis::Monomial).unwrap())
     }
 
     fn parse(source: &str) -> naga::Module {
@@ -431,7 +431,7 @@ mod tests {
         assert_eq!(wgsl, rust);
         let order: Vec<_> = ORDER_BINDINGS.iter().map(|&(b, t)| (0, b, t)).collect();
         assert_eq!(
-            bindings(&parse(crate::generated::draw_order_source())),
+            bindings(&parse(&crate::shader_source::draw_order_source())),
             order
         );
     }

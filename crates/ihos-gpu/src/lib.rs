@@ -15,9 +15,10 @@
 //!   caller's texture, viewport and depth buffer ([`GpuRenderer::render_into`], see
 //!   `examples/embedded.rs`). It implements [`ihos_core::Backend`], so an
 //!   [`ihos_core::RenderSession`] drives it like the CPU backend.
-//! - [`module_source`]: the generated WGSL module of each (family, degree, basis) (`shaders/generated/`,
-//!   written by `cargo xtask codegen` and embedded in the binary), which starts with the
-//!   constants shared with the CPU backend ([`ihos_core::constants`]).
+//! - [`module_source`]: the WGSL module of each (family, degree, basis), composed when a
+//!   pipeline is created from the parts embedded in the binary: the generated evaluators of
+//!   its degree (`shaders/generated/`, written by `cargo xtask codegen`), the constants shared
+//!   with the CPU backend ([`ihos_core::constants`]) and the hand-written `shaders/common/`.
 //!
 //! # How the phases map to wgpu
 //! wgpu has no geometry shaders or transform feedback, so phase 1 is a compute pass
@@ -69,11 +70,12 @@ mod phase2;
 mod pipelines;
 mod readback;
 mod renderer;
+mod shader_source;
 
 pub use context::{GpuContext, GpuError};
 pub use dataset::{GpuDataset, Normalization};
-pub use generated::module_source;
 pub use phase1::GpuSurfaces;
 pub use phase2::{DrawInfo, EmbedTarget, pipeline_code};
 pub use pipelines::{PipelineKey, Stage, Targets};
 pub use renderer::{GpuRenderer, MAX_PEEL_LAYERS};
+pub use shader_source::module_source;

@@ -150,14 +150,14 @@ impl PipelineCache {
             return Ok(p.clone());
         }
         let t = std::time::Instant::now();
-        let source = crate::generated::draw_order_source();
-        self.dump("draw_order.wgsl", source)?;
+        let source = crate::shader_source::draw_order_source();
+        self.dump("draw_order.wgsl", &source)?;
         let pipeline = ctx.checked("pipeline draw_order", || {
             let module = ctx
                 .device
                 .create_shader_module(wgpu::ShaderModuleDescriptor {
                     label: Some("draw_order"),
-                    source: wgpu::ShaderSource::Wgsl(Cow::Borrowed(source)),
+                    source: wgpu::ShaderSource::Wgsl(Cow::Borrowed(&source)),
                 });
             ctx.device
                 .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -227,7 +227,7 @@ impl PipelineCache {
         let variant = if clipped { "-clipped" } else { "" };
         self.dump(
             &format!("{name}-{}{variant}.wgsl", key.entry_point()),
-            source,
+            &source,
         )?;
         let module = match self.modules.entry((family, degree, basis)) {
             std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
@@ -236,7 +236,7 @@ impl PipelineCache {
                     ctx.device
                         .create_shader_module(wgpu::ShaderModuleDescriptor {
                             label: Some(&name),
-                            source: wgpu::ShaderSource::Wgsl(Cow::Borrowed(source)),
+                            source: wgpu::ShaderSource::Wgsl(Cow::Borrowed(&source)),
                         })
                 })?)
             }

@@ -1,0 +1,61 @@
+//! How a WGSL module is put together from its parts, written once for the generator (which
+//! validates every composed module with naga before it writes the parts) and the GPU backend
+//! (which composes a module when it creates a pipeline): the generated parts first (a
+//! degree's evaluators, the shared constants), then the hand-written pieces of
+//! `shaders/common/`, each under a line naming it.
+
+/// The hand-written pieces every evaluator module contains, in order, in `shaders/common/`.
+pub const COMMON_PIECES: [&str; 5] = [
+    "coefficients.wgsl",
+    "cells.wgsl",
+    "eval_batch.wgsl",
+    "phase1.wgsl",
+    "phase2.wgsl",
+];
+
+/// The hand-written piece that makes a module with the shared constants alone (no
+/// evaluators): phase 2's draw order.
+pub const DRAW_ORDER_PIECE: &str = "draw_order.wgsl";
+
+/// The module of the `generated` parts and the hand-written `pieces` (name, text), in order.
+pub fn compose(generated: &[&str], pieces: &[(&str, &str)]) -> String {
+    let len = generated.iter().map(|g| g.len() + 1).sum::<usize>()
+        + pieces
+            .iter()
+            .map(|(n, t)| n.len() + t.len() + 32)
+            .sum::<usize>();
+    let mut s = String::with_capacity(len);
+    for g in generated {
+        s.push_str(g);
+        if !g.ends_with('\n') {
+            s.push('\n');
+        }
+    }
+    for (name, text) in pieces {
+        s.push_str("\n// ---- shaders/common/");
+        s.push_str(name);
+        s.push_str(" ----\n");
+        s.push_str(text);
+        if !text.ends_with('\n') {
+            s.push('\n');
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parts_in_order_each_piece_under_its_name_each_ending_a_line() {
+        let m = compose(
+            &["a", "b\n"],
+            &[("x.wgsl", "fn x() {}"), ("y.wgsl", "fn y() {}\n")],
+        );
+        assert_eq!(
+            m,
+            "a\nb\n\n// ---- shaders/common/x.wgsl ----\nfn x() {}\n\n// ---- shaders/common/y.wgsl ----\nfn y() {}\n"
+        );
+    }
+}
