@@ -85,7 +85,9 @@ pub fn run(args: HardArgs) -> Result<(), String> {
                     .map(|r| (r.method.replace(' ', "-"), &r.frame)),
             );
             for (what, frame) in frames {
-                frame.write_png(&dir.join(format!("{}-{what}.png", case.name)))?;
+                frame
+                    .write_png(&dir.join(format!("{}-{what}.png", case.name)))
+                    .map_err(|e| e.to_string())?;
             }
         }
         failures.extend(run.failures);

@@ -93,7 +93,7 @@ pub fn load_with_spinner(input: &Input) -> Result<Dataset, String> {
 
 /// [`ihos_scene::data::load`] with a spinner.
 pub fn load_spec_with_spinner(spec: &DataSpec) -> Result<Dataset, String> {
-    with_spinner("loading", || ihos_scene::data::load(spec))
+    with_spinner("loading", || ihos_scene::data::load(spec)).map_err(|e| e.to_string())
 }
 
 /// Runs `f` with a spinner showing `message` on stderr while it runs (shown only on a

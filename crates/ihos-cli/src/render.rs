@@ -316,7 +316,8 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         if let Some(path) = &args.error_image {
             ihos::metrics::error_image(&rendered.frame, &exact, diameter)
                 .map_err(|e| e.to_string())?
-                .write_png(path)?;
+                .write_png(path)
+                .map_err(|e| e.to_string())?;
         }
     }
     Ok(())

@@ -41,7 +41,7 @@ pub fn run(args: ViewArgs) -> Result<(), String> {
         );
     }
     // The plan's checks (translucency by the certified method, …) before the window opens.
-    ihos_scene::Plan::new(&s.scene, s.method, false, s.size)?;
+    ihos_scene::Plan::new(&s.scene, s.method, false, s.size).map_err(|e| e.to_string())?;
     if s.backend == BackendChoice::Gpu && !s.method.runs_on_gpu() {
         return Err("--backend gpu: only the iHOS method runs on the GPU".into());
     }

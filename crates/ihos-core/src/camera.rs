@@ -101,31 +101,45 @@ impl Camera {
     /// positive orthographic height.
     ///
     /// # Errors
-    /// A one-line description of what is wrong.
-    pub fn validate(&self) -> Result<(), String> {
+    /// The [`CameraError`] naming what is wrong.
+    pub fn validate(&self) -> Result<(), CameraError> {
         let all = [self.eye, self.target, self.up];
         if all.iter().flatten().any(|x| !x.is_finite()) {
-            return Err("camera: eye, target and up must be finite".into());
+            return Err(CameraError::NotFinite);
         }
         let f = sub(self.target, self.eye);
         let c = cross(normalize(f), self.up);
         let sin = dot(c, c).sqrt();
         if dot(f, f) == 0.0 || sin.is_nan() || sin < 1e-12 {
-            return Err(
-                "camera: the eye must differ from the target, and up must not be parallel to the view"
-                    .into(),
-            );
+            return Err(CameraError::Degenerate);
         }
         match self.projection {
-            Projection::Perspective { fov_y } if !(fov_y > 0.0 && fov_y < 180.0) => Err(format!(
-                "camera: field of view {fov_y}°: expected degrees in (0, 180)"
-            )),
-            Projection::Orthographic { height } if !(height > 0.0 && height.is_finite()) => Err(
-                format!("camera: orthographic height {height}: expected a positive height"),
-            ),
+            Projection::Perspective { fov_y } if !(fov_y > 0.0 && fov_y < 180.0) => {
+                Err(CameraError::FieldOfView(fov_y))
+            }
+            Projection::Orthographic { height } if !(height > 0.0 && height.is_finite()) => {
+                Err(CameraError::Height(height))
+            }
             _ => Ok(()),
         }
     }
+}
+
+/// Why a camera cannot render ([`Camera::validate`]).
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum CameraError {
+    /// A coordinate of the eye, target or up is not finite.
+    #[error("camera: eye, target and up must be finite")]
+    NotFinite,
+    /// The eye is the target, or up lies along the view.
+    #[error("camera: the eye must differ from the target, and up must not be parallel to the view")]
+    Degenerate,
+    /// A field of view outside `(0°, 180°)`.
+    #[error("camera: field of view {0}°: expected degrees in (0, 180)")]
+    FieldOfView(f64),
+    /// An orthographic height that is not positive.
+    #[error("camera: orthographic height {0}: expected a positive height")]
+    Height(f64),
 }
 
 /// The primary rays of one image size: [`Camera::ray`], [`Camera::ray_through`] and

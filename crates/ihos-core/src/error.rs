@@ -28,18 +28,34 @@ pub enum CoreError {
     /// More isovalues than a frame can name.
     #[error("{0} isovalues: at most {max} surfaces per render", max = crate::MAX_SURFACES)]
     TooManyIsovalues(usize),
-    /// Invalid parameters or camera (the message names which).
+    /// Invalid parameters.
+    #[error(transparent)]
+    Params(#[from] crate::params::ParamsError),
+    /// A camera that cannot render.
+    #[error(transparent)]
+    Camera(#[from] crate::camera::CameraError),
+    /// Another setting out of range (the message names it).
     #[error("{0}")]
     Invalid(String),
     /// The caller cancelled the work through [`crate::Progress::cancelled`].
     #[error("cancelled")]
     Cancelled,
-    /// A backend failed (its message).
-    #[error("{backend}: {message}")]
+    /// A PNG could not be written.
+    #[cfg(feature = "png")]
+    #[error("{}: {source}", path.display())]
+    Png {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The image library's error (I/O, encoding).
+        source: image::ImageError,
+    },
+    /// A backend failed: its own error, kept whole.
+    #[error("{backend}: {source}")]
     Backend {
         /// The backend, as it describes itself.
         backend: String,
-        /// What went wrong.
-        message: String,
+        /// What went wrong (the backend's error type: `ihos_cpu::CpuError`,
+        /// `ihos_gpu::GpuError`, …).
+        source: Box<dyn std::error::Error + Send + Sync>,
     },
 }

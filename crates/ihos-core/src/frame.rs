@@ -129,20 +129,21 @@ impl Frame {
     /// Writes the colours as a PNG (feature `png`, on by default).
     ///
     /// # Errors
-    /// When the file cannot be written.
+    /// [`CoreError::Png`] when the file cannot be written (naming it, the I/O or encoding
+    /// error kept as the source).
     #[cfg(feature = "png")]
-    pub fn write_png(&self, path: &std::path::Path) -> Result<(), String> {
+    pub fn write_png(&self, path: &std::path::Path) -> Result<(), CoreError> {
         let bytes: Vec<u8> = self.color.iter().flatten().copied().collect();
-        let img = image::RgbaImage::from_raw(self.width, self.height, bytes).ok_or_else(|| {
-            format!(
-                "{}: the frame's colours do not fill {}x{}",
-                path.display(),
-                self.width,
-                self.height
-            )
-        })?;
-        img.save(path)
-            .map_err(|e| format!("{}: {e}", path.display()))
+        let img = image::RgbaImage::from_raw(self.width, self.height, bytes).ok_or(
+            CoreError::FrameSize {
+                width: self.width,
+                height: self.height,
+            },
+        )?;
+        img.save(path).map_err(|source| CoreError::Png {
+            path: path.to_owned(),
+            source,
+        })
     }
 }
 

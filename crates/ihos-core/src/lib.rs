@@ -41,14 +41,14 @@ pub mod shade;
 pub use backend::{
     Backend, NoProgress, Phase1Stats, Phase2Stats, Progress, Timings, WorkCount, WorkCounts,
 };
-pub use camera::{Camera, PixelRays, Projection, Ray};
+pub use camera::{Camera, CameraError, PixelRays, Projection, Ray};
 pub use clip::{ClipPlanes, Plane};
 pub use error::CoreError;
 pub use frame::{Frame, FrameBand, Layer, Layers};
 pub use ihos_family::constants;
 pub use ihos_mesh::vec3;
 pub use modes::{BackendChoice, Coverage, DepthMode, Method};
-pub use params::{Params, Phase1Params};
+pub use params::{Params, ParamsError, Phase1Params};
 pub use prepared::{DatasetId, Isovalues, MAX_SURFACES, PreparedDataset};
 pub use sample::{Sample, Samples, seed_grid, seed_spacing};
 pub use session::{RenderReport, RenderSession};

@@ -128,31 +128,52 @@ impl Params {
     /// (`n_s ≤ 10⁶`, `n_i`, `n_N1`, `n_N2 ≤ 10⁴`).
     ///
     /// # Errors
-    /// A one-line description naming the parameter.
-    pub fn validate(&self) -> Result<(), String> {
+    /// The [`ParamsError`] naming the parameter.
+    pub fn validate(&self) -> Result<(), ParamsError> {
         let positive = |x: f64| x > 0.0 && x.is_finite();
         if self.n_s == 0 || self.n_s > crate::sample::MAX_SEEDS {
-            return Err(format!(
-                "n_s = {}: expected 1..=10⁶ seeds per cell",
-                self.n_s
-            ));
+            return Err(ParamsError::Seeds(self.n_s));
         }
         for (name, v) in [("n_i", self.n_i), ("n_N1", self.n_n1), ("n_N2", self.n_n2)] {
             if v > 10_000 {
-                return Err(format!("{name} = {v}: at most 10⁴ steps"));
+                return Err(ParamsError::Steps { name, value: v });
             }
         }
         for (name, v) in [("ε1", self.eps1), ("ε2", self.eps2), ("s_q", self.s_q)] {
             if !positive(v) {
-                return Err(format!("{name} = {v}: expected a positive number"));
+                return Err(ParamsError::NotPositive { name, value: v });
             }
         }
         if !(self.max_angle_deg > 0.0 && self.max_angle_deg <= 180.0) {
-            return Err(format!(
-                "gradient angle threshold {}°: expected degrees in (0, 180]",
-                self.max_angle_deg
-            ));
+            return Err(ParamsError::Angle(self.max_angle_deg));
         }
         Ok(())
     }
+}
+
+/// Why parameters cannot run ([`Params::validate`]), naming the parameter as the paper does.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum ParamsError {
+    /// `n_s` outside `1..=10⁶`.
+    #[error("n_s = {0}: expected 1..=10⁶ seeds per cell")]
+    Seeds(u32),
+    /// A step count above 10⁴.
+    #[error("{name} = {value}: at most 10⁴ steps")]
+    Steps {
+        /// `n_i`, `n_N1` or `n_N2`.
+        name: &'static str,
+        /// Its value.
+        value: u32,
+    },
+    /// A tolerance or quad size that is not a positive number.
+    #[error("{name} = {value}: expected a positive number")]
+    NotPositive {
+        /// `ε1`, `ε2` or `s_q`.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A gradient angle threshold outside `(0°, 180°]`.
+    #[error("gradient angle threshold {0}°: expected degrees in (0, 180]")]
+    Angle(f64),
 }

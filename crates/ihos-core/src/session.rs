@@ -64,7 +64,7 @@ impl<B: Backend> RenderSession<B> {
         let t = Instant::now();
         let data = backend
             .upload(&prepared)
-            .map_err(|e| backend_error(&backend, &e))?;
+            .map_err(|e| backend_error(&backend, e))?;
         Ok(Self {
             upload: Some(t.elapsed()),
             backend,
@@ -83,14 +83,14 @@ impl<B: Backend> RenderSession<B> {
     /// and phase-1 parameters. Returns whether it ran.
     ///
     /// # Errors
-    /// [`CoreError::Invalid`] for invalid parameters, [`CoreError::Backend`] on failure.
+    /// [`CoreError::Params`] for invalid parameters, [`CoreError::Backend`] on failure.
     pub fn set_isovalues(
         &mut self,
         isos: &Isovalues,
         params: &Params,
         progress: &dyn Progress,
     ) -> Result<bool, CoreError> {
-        params.validate().map_err(CoreError::Invalid)?;
+        params.validate()?;
         if let Some(c) = &mut self.current {
             if &c.isos == isos && c.params.phase1() == params.phase1() {
                 c.params.clone_from(params);
@@ -100,7 +100,7 @@ impl<B: Backend> RenderSession<B> {
         let surfaces = self
             .backend
             .phase1(&self.data, isos, params, progress)
-            .map_err(|e| backend_error(&self.backend, &e))?;
+            .map_err(|e| backend_error(&self.backend, e))?;
         self.current = Some(Current {
             isos: isos.clone(),
             params: *params,
@@ -116,7 +116,7 @@ impl<B: Backend> RenderSession<B> {
     /// creation, which it gives apart.
     ///
     /// # Errors
-    /// [`CoreError::FrameSize`], [`CoreError::Invalid`] (parameters or camera),
+    /// [`CoreError::FrameSize`], [`CoreError::Params`], [`CoreError::Camera`],
     /// [`CoreError::Backend`].
     pub fn render(
         &mut self,
@@ -182,7 +182,7 @@ impl<B: Backend> RenderSession<B> {
         phase2: impl FnOnce(&mut B, &B::Data, &B::Surfaces) -> Result<(T, Phase2Stats), B::Error>,
     ) -> Result<(T, RenderReport), CoreError> {
         crate::frame::check_size(size.0, size.1)?;
-        camera.validate().map_err(CoreError::Invalid)?;
+        camera.validate()?;
         let pipelines0 = self.backend.pipeline_time();
         let t = Instant::now();
         let ran = self.set_isovalues(isos, params, progress)?;
@@ -195,7 +195,7 @@ impl<B: Backend> RenderSession<B> {
         let current = self.current.as_mut().expect("set_isovalues made surfaces");
         let t = Instant::now();
         let (out, phase2_stats) = phase2(&mut self.backend, &self.data, &current.surfaces)
-            .map_err(|e| backend_error(&self.backend, &e))?;
+            .map_err(|e| backend_error(&self.backend, e))?;
         let pipelines2 = self.backend.pipeline_time();
         let phase2 = t.elapsed().saturating_sub(pipelines2 - pipelines1);
         let stats = match current.stats {
@@ -204,7 +204,7 @@ impl<B: Backend> RenderSession<B> {
                 let s = self
                     .backend
                     .phase1_stats(&current.surfaces)
-                    .map_err(|e| backend_error(&self.backend, &e))?;
+                    .map_err(|e| backend_error(&self.backend, e))?;
                 *current.stats.insert(s)
             }
         };
@@ -223,10 +223,10 @@ impl<B: Backend> RenderSession<B> {
     }
 }
 
-fn backend_error<B: Backend>(backend: &B, e: &B::Error) -> CoreError {
+fn backend_error<B: Backend>(backend: &B, e: B::Error) -> CoreError {
     CoreError::Backend {
         backend: backend.describe(),
-        message: e.to_string(),
+        source: Box::new(e),
     }
 }
 

@@ -7,6 +7,7 @@ use ihos_mesh::vtu::{Component, ReadOptions};
 use ihos_mesh::{Dataset, builtin};
 use ihos_poly::Poly;
 
+use crate::SceneError;
 use crate::file::{ColorBy, ComponentSpec, DataSpec};
 
 /// Loads the dataset of `spec`, or says in one line why it cannot.
@@ -14,55 +15,55 @@ use crate::file::{ColorBy, ComponentSpec, DataSpec};
 /// # Errors
 /// An unknown built-in or field, a missing or unreadable file, a file type ihos does not
 /// read; the readers' own errors name the file and the byte offset or cell.
-pub fn load(spec: &DataSpec) -> Result<Dataset, String> {
+pub fn load(spec: &DataSpec) -> Result<Dataset, SceneError> {
     if let Some(name) = &spec.builtin {
         let fields = builtin::fields(name);
         if fields.is_empty() {
-            return Err(format!(
+            return Err(SceneError::Data(format!(
                 "unknown built-in dataset \"{name}\" (choose from {})",
                 builtin::NAMES.join(", ")
-            ));
+            )));
         }
         let field = spec.field.as_deref().unwrap_or(fields[0]);
         return builtin::builtin_field(name, field).ok_or_else(|| {
-            format!(
+            SceneError::Data(format!(
                 "built-in {name} has no field \"{field}\" (choose from {})",
                 fields.join(", ")
-            )
+            ))
         });
     }
-    let file = spec
-        .file
-        .as_ref()
-        .ok_or("no input: name a data file or a built-in dataset")?;
+    let file = spec.file.as_ref().ok_or_else(|| {
+        SceneError::Data("no input: name a data file or a built-in dataset".into())
+    })?;
     let component = match spec.component {
         None => Component::Scalar,
         Some(ComponentSpec::Magnitude) => Component::Magnitude,
         Some(ComponentSpec::Index(i)) => Component::Index(i),
     };
-    let hint = |e: ihos_mesh::ReadError| {
-        let mut m = e.to_string();
-        if m.contains("not affine") {
-            m.push_str(" (allow_non_affine accepts them through their best affine fits)");
-        }
-        m
+    let hint = |source: ihos_mesh::ReadError| {
+        let hint = if source.to_string().contains("not affine") {
+            " (allow_non_affine accepts them through their best affine fits)"
+        } else {
+            ""
+        };
+        SceneError::Read { source, hint }
     };
     let ext = file.extension().and_then(|e| e.to_str()).unwrap_or("");
     match ext {
         "mesh" => {
             let gf = spec.gf.as_ref().ok_or_else(|| {
-                format!(
+                SceneError::Data(format!(
                     "{}: an MFEM mesh needs its field: a GridFunction file (.gf)",
                     file.display()
-                )
+                ))
             })?;
             let index = match component {
                 Component::Scalar => 0,
                 Component::Index(i) => i,
                 Component::Magnitude => {
-                    return Err(
+                    return Err(SceneError::Data(
                         "the magnitude component is not supported for MFEM input yet".into(),
-                    );
+                    ));
                 }
             };
             ihos_mesh::mfem::read(file, gf, index, spec.allow_non_affine).map_err(hint)
@@ -75,10 +76,10 @@ pub fn load(spec: &DataSpec) -> Result<Dataset, String> {
             };
             ihos_mesh::vtu::read(file, &opts).map_err(hint)
         }
-        _ => Err(format!(
+        _ => Err(SceneError::Data(format!(
             "{}: unknown file type (expected .vtu, .pvtu, .pvd or .mesh)",
             file.display()
-        )),
+        ))),
     }
 }
 
@@ -112,7 +113,7 @@ pub fn load_color_field(
     by: &ColorBy,
     on: &Dataset,
     scene_dir: &Path,
-) -> Result<ColorField, String> {
+) -> Result<ColorField, SceneError> {
     let mut other = spec.clone();
     other.component = by.component;
     let is_mesh = spec
@@ -126,18 +127,18 @@ pub fn load_color_field(
     }
     let ds = load(&other)?;
     if ds.cells.len() != on.cells.len() {
-        return Err(format!(
+        return Err(SceneError::Data(format!(
             "color_by \"{}\": {} cells, the data has {}",
             by.field,
             ds.cells.len(),
             on.cells.len()
-        ));
+        )));
     }
     if let Some(k) = (0..ds.cells.len()).find(|&k| ds.cells[k].to_world != on.cells[k].to_world) {
-        return Err(format!(
+        return Err(SceneError::Data(format!(
             "color_by \"{}\": cell {k} differs from the data's cell {k}: a field on another mesh",
             by.field
-        ));
+        )));
     }
     Ok(ColorField {
         name: ds.field.clone(),

@@ -8,6 +8,7 @@ use ihos_core::{ClipPlanes, Plane};
 use serde::Deserialize;
 use serde::de::{self, Deserializer};
 
+use crate::SceneError;
 use crate::colormap::Colormap;
 
 /// Where the data comes from: a file (relative paths taken from the scene file's folder) or a
@@ -466,8 +467,11 @@ impl Scene {
     /// One line: `FILE:LINE: message` naming the key, for a file that cannot be read, bad
     /// TOML, an unknown key, a value of the wrong kind or range, or keys that contradict each
     /// other.
-    pub fn read(path: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    pub fn read(path: &Path) -> Result<Self, SceneError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
         Self::parse(&text, path)
     }
 
@@ -476,7 +480,12 @@ impl Scene {
     ///
     /// # Errors
     /// As [`Scene::read`].
-    pub fn parse(text: &str, path: &Path) -> Result<Self, String> {
+    pub fn parse(text: &str, path: &Path) -> Result<Self, SceneError> {
+        Self::checked(text, path).map_err(SceneError::Invalid)
+    }
+
+    /// [`Scene::parse`], its message one line naming the file, the line and the key.
+    fn checked(text: &str, path: &Path) -> Result<Self, String> {
         let file: FileScene = toml::from_str(text).map_err(|e| {
             let line = e.span().map(|s| line_of(text, s.start));
             let message = e.message().lines().collect::<Vec<_>>().join(" ");
@@ -696,7 +705,7 @@ mod tests {
     use super::*;
 
     fn parse(text: &str) -> Result<Scene, String> {
-        Scene::parse(text, Path::new("dir/s.toml"))
+        Scene::parse(text, Path::new("dir/s.toml")).map_err(|e| e.to_string())
     }
 
     #[test]

@@ -19,11 +19,13 @@
 pub mod colormap;
 pub mod data;
 pub mod effects;
+mod error;
 pub mod file;
 pub mod font;
 pub mod plan;
 pub mod render;
 
 pub use colormap::Colormap;
+pub use error::SceneError;
 pub use file::{ColorBy, DataSpec, Effects, Light, Scene, Surface};
 pub use plan::{PassKind, Plan, Ran};

@@ -6,6 +6,7 @@ use std::time::Duration;
 
 use ihos_core::Method;
 
+use crate::SceneError;
 use crate::file::{Light, Scene};
 
 /// A kind of pass.
@@ -74,17 +75,22 @@ impl Plan {
     /// # Errors
     /// A translucent surface (opacity below 1) for a method that does not draw layers (the
     /// certified method, the linear baseline): one line naming the surface.
-    pub fn new(scene: &Scene, method: Method, gpu: bool, size: (u32, u32)) -> Result<Self, String> {
+    pub fn new(
+        scene: &Scene,
+        method: Method,
+        gpu: bool,
+        size: (u32, u32),
+    ) -> Result<Self, SceneError> {
         let gpu = gpu && method == Method::Ihos;
         let translucent = scene.surfaces.iter().position(|s| s.opacity < 1.0);
         if let Some(k) = translucent {
             if !matches!(method, Method::Ihos | Method::Exact) {
-                return Err(format!(
+                return Err(SceneError::Invalid(format!(
                     "{}: [[surface]] {} opacity {}: translucent surfaces are drawn by the iHOS and exact methods only",
                     scene.path.display(),
                     k + 1,
                     scene.surfaces[k].opacity
-                ));
+                )));
             }
         }
         let mut passes = Vec::new();

@@ -12,6 +12,7 @@ use ihos_core::{
     RenderSession,
 };
 
+use crate::SceneError;
 use crate::data::{ColorField, load_color_field};
 use crate::effects::{self, Base, ShadowMap};
 use crate::file::{Light, Scene};
@@ -45,13 +46,13 @@ pub struct Job<'a> {
 ///
 /// # Errors
 /// Invalid isovalues (the core's message).
-pub fn isovalues(scene: &Scene, field_range: [f64; 2]) -> Result<Isovalues, String> {
+pub fn isovalues(scene: &Scene, field_range: [f64; 2]) -> Result<Isovalues, SceneError> {
     let values = if scene.surfaces.is_empty() {
         vec![0.5 * (field_range[0] + field_range[1])]
     } else {
         scene.surfaces.iter().map(|s| s.iso).collect()
     };
-    Isovalues::new(values).map_err(|e| e.to_string())
+    Ok(Isovalues::new(values)?)
 }
 
 /// Runs `plan` for `job` on `session`: the frame with every planned effect, phase 2's report,
@@ -64,7 +65,7 @@ pub fn render_plan<B: Backend>(
     plan: &Plan,
     session: &mut RenderSession<B>,
     progress: &dyn Progress,
-) -> Result<(Frame, RenderReport, Vec<Ran>), String> {
+) -> Result<(Frame, RenderReport, Vec<Ran>), SceneError> {
     let scene = job.scene;
     let mut ran = Vec::new();
     let background = scene
@@ -78,27 +79,25 @@ pub fn render_plan<B: Backend>(
         let merge = LAYER_MERGE * job.data.diameter();
         let (layers, report) = session
             .render_layers(&job.isos, &job.params, &job.camera, job.size, &opaque, merge, progress)
-            .map_err(|e| e.to_string())?
+            ?
             .ok_or_else(|| {
-                format!(
+                SceneError::Invalid(format!(
                     "{}: translucent surfaces: {} does not draw layers (the CPU backend and the exact method do)",
                     scene.path.display(),
                     session.backend().describe()
-                )
+                ))
             })?;
-        let frame = layers.front(background).map_err(|e| e.to_string())?;
+        let frame = layers.front(background)?;
         (frame, report, Some(layers))
     } else {
-        let (frame, report) = session
-            .render(
-                &job.isos,
-                &job.params,
-                &job.camera,
-                job.size,
-                job.depth,
-                progress,
-            )
-            .map_err(|e| e.to_string())?;
+        let (frame, report) = session.render(
+            &job.isos,
+            &job.params,
+            &job.camera,
+            job.size,
+            job.depth,
+            progress,
+        )?;
         (frame, report, None)
     };
     let (w, h) = job.size;
@@ -129,11 +128,11 @@ pub fn render_plan<B: Backend>(
             if let Some(by) = &s.color_by {
                 let t = Instant::now();
                 let f = load_color_field(&scene.data, by, ds, scene_dir).map_err(|e| {
-                    format!(
+                    SceneError::Data(format!(
                         "{}: [[surface]] {} color_by: {e}",
                         scene.path.display(),
                         k + 1
-                    )
+                    ))
                 })?;
                 ran.push(Ran {
                     kind: PassKind::ColorField,
@@ -156,16 +155,14 @@ pub fn render_plan<B: Backend>(
             let t = Instant::now();
             let camera = effects::light_camera(job.data.bounds(), direction);
             // Quad depth: the front surface's refined depth, at quad depth's cost.
-            let (map, _) = session
-                .render(
-                    &job.isos,
-                    &job.params,
-                    &camera,
-                    (side, side),
-                    DepthMode::Quad,
-                    progress,
-                )
-                .map_err(|e| e.to_string())?;
+            let (map, _) = session.render(
+                &job.isos,
+                &job.params,
+                &camera,
+                (side, side),
+                DepthMode::Quad,
+                progress,
+            )?;
             let texels = map.hits();
             let map = ShadowMap::new(camera, &map);
             ran.push(Ran {

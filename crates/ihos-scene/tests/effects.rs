@@ -313,7 +313,9 @@ fn a_colour_field_on_other_cells_or_unknown_is_refused_in_one_line() {
     .unwrap();
     let data = ihos_scene::data::load(&scene.data).unwrap();
     let by = scene.surfaces[0].color_by.as_ref().unwrap();
-    let e = ihos_scene::data::load_color_field(&scene.data, by, &data, Path::new("")).unwrap_err();
+    let e = ihos_scene::data::load_color_field(&scene.data, by, &data, Path::new(""))
+        .unwrap_err()
+        .to_string();
     assert!(
         e.contains("vorticity") && e.contains("density, pressure") && !e.contains('\n'),
         "{e}"
@@ -325,8 +327,9 @@ fn a_colour_field_on_other_cells_or_unknown_is_refused_in_one_line() {
         colormap: Colormap::Viridis,
         range: None,
     };
-    let e =
-        ihos_scene::data::load_color_field(&scene.data, &by, &tangle, Path::new("")).unwrap_err();
+    let e = ihos_scene::data::load_color_field(&scene.data, &by, &tangle, Path::new(""))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("cells"), "{e}");
 }
 
@@ -373,7 +376,9 @@ fn the_certified_and_linear_methods_refuse_translucency_in_one_line() {
     let text = format!("{DATA}[[surface]]\niso = 1.1\nopacity = 0.5\n");
     let scene = Scene::parse(&text, Path::new("glass.toml")).unwrap();
     for method in [Method::Linear, Method::Certified] {
-        let e = Plan::new(&scene, method, false, (8, 8)).unwrap_err();
+        let e = Plan::new(&scene, method, false, (8, 8))
+            .unwrap_err()
+            .to_string();
         assert!(
             e.contains("glass.toml") && e.contains("[[surface]] 1 opacity") && !e.contains('\n'),
             "{e}"

@@ -67,7 +67,8 @@ impl DeviceDraw<GpuRenderer> for Embedded {
         request: &Request,
         progress: &dyn Progress,
     ) -> Result<Option<(Picture, RenderReport)>, String> {
-        let plan = Plan::new(&request.scene, Method::Ihos, true, request.size)?;
+        let plan = Plan::new(&request.scene, Method::Ihos, true, request.size)
+            .map_err(|e| e.to_string())?;
         let Some(colors) = device_colors(&request.scene, &plan) else {
             return Ok(None);
         };

@@ -357,10 +357,12 @@ impl<B: Backend> Thread<B> {
         let result = drawn.and_then(|drawn| match drawn {
             Some(d) => Ok(d),
             None => {
-                let plan = Plan::new(&request.scene, method, gpu, request.size)?;
+                let plan = Plan::new(&request.scene, method, gpu, request.size)
+                    .map_err(|e| e.to_string())?;
                 let (frame, report, _) = match quality {
                     Quality::Interactive => {
-                        ihos_scene::render::render_plan(&job, &plan, &mut self.session, &progress)?
+                        ihos_scene::render::render_plan(&job, &plan, &mut self.session, &progress)
+                            .map_err(|e| e.to_string())?
                     }
                     Quality::Exact => {
                         let exact = match &mut self.exact {
@@ -370,7 +372,8 @@ impl<B: Backend> Thread<B> {
                                     .map_err(|e| e.to_string())?,
                             ),
                         };
-                        ihos_scene::render::render_plan(&job, &plan, exact, &progress)?
+                        ihos_scene::render::render_plan(&job, &plan, exact, &progress)
+                            .map_err(|e| e.to_string())?
                     }
                 };
                 let image = Image {

@@ -6,12 +6,12 @@ use crate::backend::BackendError;
 /// Why a job could not be opened or rendered.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// The scene file cannot be read or is invalid (names the file, line and key).
-    #[error("{0}")]
-    Scene(String),
-    /// The data cannot be loaded (the reader's message: the file and the byte or cell).
-    #[error("{0}")]
-    Data(String),
+    /// The scene file cannot be read or is invalid (names the file, line and key), its data
+    /// cannot be loaded (the reader's error: the file and the byte or cell), or one of its
+    /// passes cannot run (a colour field on other cells, translucency on a backend without
+    /// layers).
+    #[error(transparent)]
+    Scene(#[from] ihos_scene::SceneError),
     /// A setting out of range, a preset that does not exist, a camera that cannot render.
     #[error("{0}")]
     Settings(String),
@@ -21,11 +21,4 @@ pub enum Error {
     /// Choosing or opening the backend.
     #[error(transparent)]
     Backend(#[from] BackendError),
-    /// The scene's passes (a colour-by field that cannot be read, layers a backend does not
-    /// draw).
-    #[error("{0}")]
-    Render(String),
-    /// Writing an image.
-    #[error("{0}")]
-    Write(String),
 }

@@ -57,7 +57,7 @@ impl Job {
     /// An unreadable file, an unknown field or built-in (one line naming the file and place),
     /// invalid isovalues, a camera that cannot render.
     pub fn load(settings: Settings) -> Result<Self, Error> {
-        let ds = ihos_scene::data::load(&settings.scene.data).map_err(Error::Data)?;
+        let ds = ihos_scene::data::load(&settings.scene.data)?;
         Self::with_dataset(settings, ds)
     }
 
@@ -67,8 +67,7 @@ impl Job {
     /// Invalid isovalues, a camera that cannot render.
     pub fn with_dataset(settings: Settings, dataset: Dataset) -> Result<Self, Error> {
         let data = Arc::new(PreparedDataset::new(dataset));
-        let isos = ihos_scene::render::isovalues(&settings.scene, data.dataset().field_range)
-            .map_err(Error::Settings)?;
+        let isos = ihos_scene::render::isovalues(&settings.scene, data.dataset().field_range)?;
         let camera = settings.camera(data.bounds())?;
         Ok(Self {
             settings,

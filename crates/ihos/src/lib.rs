@@ -80,7 +80,7 @@ impl Rendered {
     /// # Errors
     /// The file cannot be written (naming it).
     pub fn write_png(&self, path: &std::path::Path) -> Result<(), Error> {
-        self.frame.write_png(path).map_err(Error::Write)
+        Ok(self.frame.write_png(path)?)
     }
 }
 

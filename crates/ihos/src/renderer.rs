@@ -97,8 +97,7 @@ impl Renderer {
         let backend = self.session.backend();
         let method = backend.method();
         let gpu = backend.gpu_renderer().is_some();
-        let plan =
-            Plan::new(&job.settings.scene, method, gpu, request.size).map_err(Error::Settings)?;
+        let plan = Plan::new(&job.settings.scene, method, gpu, request.size)?;
         let scene_job = ihos_scene::render::Job {
             scene: &job.settings.scene,
             data: &job.data,
@@ -118,8 +117,7 @@ impl Renderer {
         };
         let mut warnings = setup.before();
         let (frame, report, passes) =
-            ihos_scene::render::render_plan(&scene_job, &plan, &mut self.session, progress)
-                .map_err(Error::Render)?;
+            ihos_scene::render::render_plan(&scene_job, &plan, &mut self.session, progress)?;
         warnings.extend(setup.after(&frame));
         Ok(Rendered {
             frame,

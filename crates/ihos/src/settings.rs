@@ -111,7 +111,7 @@ impl Settings {
             )));
         }
         let mut scene = match scene {
-            Some(path) => Scene::read(path).map_err(Error::Scene)?,
+            Some(path) => Scene::read(path)?,
             None => Scene::default(),
         };
         apply_data(&mut scene, o.data.as_ref())?;
@@ -141,7 +141,7 @@ impl Settings {
         p.coverage = o.coverage.or(m.coverage).unwrap_or_default();
         p.ftle = o.ftle.or(m.ftle).unwrap_or(false);
         p.clip = scene.clip;
-        p.validate().map_err(Error::Settings)?;
+        p.validate().map_err(ihos_core::CoreError::from)?;
         let (fov, ortho) = if o.camera.fov.is_some() || o.camera.ortho.is_some() {
             (o.camera.fov, o.camera.ortho)
         } else {
@@ -183,7 +183,7 @@ impl Settings {
         if let Some(height) = spec.ortho {
             c.projection = Projection::Orthographic { height };
         }
-        c.validate().map_err(Error::Settings)?;
+        c.validate().map_err(ihos_core::CoreError::from)?;
         Ok(c)
     }
 }

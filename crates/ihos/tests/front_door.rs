@@ -126,3 +126,52 @@ fn an_isovalue_out_of_range_comes_back_as_a_warning_not_an_error() {
         out.warnings
     );
 }
+
+#[test]
+fn errors_keep_their_sources_and_name_the_file_in_one_line() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data");
+    let bad = Overrides {
+        data: Some(DataSpec::file(root.join("malformed/truncated-xml.vtu"))),
+        ..Overrides::default()
+    };
+    let e = Job::open(None, &bad, (8, 8))
+        .err()
+        .expect("a reader's error");
+    let text = e.to_string();
+    assert!(
+        text.contains("truncated-xml.vtu: byte 516") && text.lines().count() == 1,
+        "{text}"
+    );
+    assert!(
+        matches!(&e, ihos::Error::Scene(ihos_scene::SceneError::Read { .. })),
+        "{e:?}"
+    );
+    let missing = std::env::temp_dir().join("ihos-no-such-scene.toml");
+    let e = Job::open(Some(&missing), &Overrides::default(), (8, 8))
+        .err()
+        .expect("no such file");
+    let ihos::Error::Scene(ihos_scene::SceneError::Io { source, .. }) = &e else {
+        panic!("{e:?}");
+    };
+    assert_eq!(source.kind(), std::io::ErrorKind::NotFound);
+    assert!(e.to_string().contains("ihos-no-such-scene.toml"), "{e}");
+    let e = Job::open(
+        None,
+        &Overrides {
+            n_s: Some(0),
+            ..Overrides::default()
+        },
+        (8, 8),
+    )
+    .err()
+    .expect("a bad parameter");
+    assert!(
+        matches!(
+            e,
+            ihos::Error::Core(ihos_core::CoreError::Params(ihos_core::ParamsError::Seeds(
+                0
+            )))
+        ),
+        "{e:?}"
+    );
+}

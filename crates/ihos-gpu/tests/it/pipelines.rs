@@ -219,6 +219,19 @@ fn a_binding_smaller_than_a_cell_is_a_clear_error() {
         .expect("an error")
         .to_string();
     assert!(err.contains("cell 0") && err.contains("256 bytes"), "{err}");
+    // Through a render session the GPU's error is kept whole, as the source.
+    let r = GpuRenderer::new(crate::gpu_context().unwrap()).with_binding_limit(256);
+    let err = ihos_core::RenderSession::new(r, prepared(&ds))
+        .err()
+        .expect("an error");
+    let ihos_core::CoreError::Backend { source, .. } = &err else {
+        panic!("{err}");
+    };
+    assert!(
+        source.downcast_ref::<ihos_gpu::GpuError>().is_some(),
+        "{err}"
+    );
+    assert!(std::error::Error::source(&err).is_some());
 }
 
 #[test]
