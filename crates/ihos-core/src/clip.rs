@@ -25,6 +25,20 @@ pub struct ClipPlanes {
     len: usize,
 }
 
+/// Why clip planes cannot be used ([`ClipPlanes::new`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ClipError {
+    /// More planes than [`MAX_CLIP_PLANES`].
+    #[error("{0} clip planes: at most {MAX_CLIP_PLANES}")]
+    TooMany(usize),
+    /// A plane (1-based) whose point or normal is not finite.
+    #[error("clip plane {0}: point and normal must be finite")]
+    NotFinite(usize),
+    /// A plane (1-based) with a zero normal.
+    #[error("clip plane {0}: the normal must not be zero")]
+    ZeroNormal(usize),
+}
+
 impl ClipPlanes {
     /// No planes: nothing is clipped.
     pub const NONE: Self = Self {
@@ -35,27 +49,21 @@ impl ClipPlanes {
     /// The planes `planes`.
     ///
     /// # Errors
-    /// A one-line description for more than [`MAX_CLIP_PLANES`] planes, a non-finite point or
-    /// normal, or a zero normal (naming the plane, 1-based).
-    pub fn new(planes: &[Plane]) -> Result<Self, String> {
+    /// The [`ClipError`]: more than [`MAX_CLIP_PLANES`] planes, a non-finite point or normal,
+    /// or a zero normal (naming the plane, 1-based).
+    pub fn new(planes: &[Plane]) -> Result<Self, ClipError> {
         if planes.len() > MAX_CLIP_PLANES {
-            return Err(format!(
-                "{} clip planes: at most {MAX_CLIP_PLANES}",
-                planes.len()
-            ));
+            return Err(ClipError::TooMany(planes.len()));
         }
         let mut out = Self::NONE;
         for (k, p) in planes.iter().enumerate() {
             let all = p.point.iter().chain(&p.normal);
             if all.clone().any(|x| !x.is_finite()) {
-                return Err(format!(
-                    "clip plane {}: point and normal must be finite",
-                    k + 1
-                ));
+                return Err(ClipError::NotFinite(k + 1));
             }
             let n = normalize(p.normal);
             if p.normal == [0.0; 3] || n.iter().any(|x| !x.is_finite()) {
-                return Err(format!("clip plane {}: the normal must not be zero", k + 1));
+                return Err(ClipError::ZeroNormal(k + 1));
             }
             out.planes[k] = [n[0], n[1], n[2], -dot(n, p.point)];
         }
@@ -151,7 +159,11 @@ mod tests {
             normal: [0.0; 3],
         };
         let e = ClipPlanes::new(&[zero]).unwrap_err();
-        assert!(e.contains("clip plane 1") && e.contains("zero"), "{e}");
+        assert_eq!(e, ClipError::ZeroNormal(1));
+        assert!(
+            e.to_string().contains("clip plane 1") && e.to_string().contains("zero"),
+            "{e}"
+        );
         let many = vec![
             Plane {
                 point: [0.0; 3],
@@ -159,6 +171,8 @@ mod tests {
             };
             MAX_CLIP_PLANES + 1
         ];
-        assert!(ClipPlanes::new(&many).unwrap_err().contains("at most"));
+        let e = ClipPlanes::new(&many).unwrap_err();
+        assert_eq!(e, ClipError::TooMany(MAX_CLIP_PLANES + 1));
+        assert!(e.to_string().contains("at most"), "{e}");
     }
 }

@@ -42,7 +42,7 @@ pub use backend::{
     Backend, NoProgress, Phase1Stats, Phase2Stats, Progress, Timings, WorkCount, WorkCounts,
 };
 pub use camera::{Camera, CameraError, PixelRays, Projection, Ray};
-pub use clip::{ClipPlanes, Plane};
+pub use clip::{ClipError, ClipPlanes, Plane};
 pub use error::CoreError;
 pub use frame::{Frame, FrameBand, Layer, Layers};
 pub use ihos_family::constants;

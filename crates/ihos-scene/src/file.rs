@@ -626,7 +626,7 @@ impl Scene {
                 normal: c.normal.0,
             });
         }
-        let clip = ClipPlanes::new(&planes).map_err(|e| at("clip", 0, "point", e))?;
+        let clip = ClipPlanes::new(&planes).map_err(|e| at("clip", 0, "point", e.to_string()))?;
         let mut lights = Vec::new();
         for (k, l) in file.light.into_iter().enumerate() {
             let intensity = l.intensity.map_or(1.0, |i| i.0);
