@@ -74,7 +74,11 @@ pub fn run(args: HardArgs) -> Result<(), String> {
         for row in &run.rows {
             println!("{}", row.table_line(case.name));
             for h in &row.hazards {
-                eprintln!("    {}: {h}", row.method);
+                eprintln!(
+                    "    {}: {}",
+                    row.method,
+                    crate::hints::with_flags(&h.to_string())
+                );
             }
         }
         if let Some(dir) = &args.out {

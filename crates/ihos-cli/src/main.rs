@@ -2,6 +2,7 @@
 //! command parses its arguments, calls the libraries, and prints.
 
 mod hard;
+mod hints;
 mod input;
 mod plot;
 mod precision;
@@ -98,7 +99,7 @@ fn main() -> ExitCode {
     match run(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            eprintln!("error: {}", hints::with_flags(&e));
             ExitCode::FAILURE
         }
     }

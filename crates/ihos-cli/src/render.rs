@@ -294,7 +294,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         print!("{}", ihos_scene::plan::report(&rendered.passes));
     }
     for h in &rendered.warnings {
-        eprintln!("{h}");
+        eprintln!("{}", crate::hints::with_flags(&h.to_string()));
     }
     rendered.write_png(&out).map_err(|e| e.to_string())?;
     if args.reference {

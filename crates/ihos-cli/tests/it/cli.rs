@@ -490,6 +490,11 @@ fn a_distant_eye_on_the_gpu_warns_about_f32_depth_and_a_near_one_does_not() {
         err.contains("diameters from the data: the GPU measures depth in f32"),
         "{err}"
     );
+    // The library names the setting; the command line adds its flag.
+    assert!(
+        err.contains("the CPU backend measures in f64) [flags: --backend cpu]"),
+        "{err}"
+    );
     let (ok, _, err) = render("8,-6,5", "40");
     assert!(ok, "{err}");
     assert!(!err.contains("warning"), "{err}");
