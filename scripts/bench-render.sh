@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # The rendering benchmark: `ihos render` on the CPU backend at 1024² for the built-ins tangle,
-# dg-flow and large and the PyFR file, per phase, with the quads drawn, the fragments and
-# refinements per hit pixel, and the accuracy against the exact renderer
-# (whose time is the last column). With OLD=path/to/an/older/ihos, the older binary runs each
-# scene too, on the line above: old and new side by side in one run.
+# dg-flow and large and the PyFR file, per phase (min / median of REPS runs), with the quads
+# drawn, the fragments and refinements per hit pixel, and the accuracy against the exact
+# renderer (holes, false hits, wrong sheet: `ihos_core::metrics`; the exact renderer's time is
+# the last column). Prints a Markdown table, dated, with the machine. With
+# OLD=path/to/an/older/ihos the older binary runs each scene too, interleaved with the new one
+# run by run, on the line above; the new line's "frames" column is `ihos frame-diff` of the two
+# pictures ("same" or how many pixels differ).
 #
 #   scripts/bench-render.sh                     # the current release build
 #   OLD=/tmp/ihos-old scripts/bench-render.sh   # against an older build
-#   SIZE=512x512 REPS=3 scripts/bench-render.sh # another size; the median of 3 runs
+#   SIZE=512x512 REPS=5 scripts/bench-render.sh # another size; min and median of 5 runs
 set -euo pipefail
 cd "$(dirname "$0")/.."
 NEW=${NEW:-target/release/ihos}
@@ -33,36 +36,55 @@ seconds() {
         else if (d ~ /ns$/) { sub(/ns$/, "", d); print d / 1e9 }
         else { sub(/s$/, "", d); print d + 0 } }'
 }
-# The median of the numbers on stdin.
-median() { sort -g | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }'; }
-echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $SIZE"
-printf '| scene | build | phase 1 | phase 2 | quads | fragments / hit pixel | refined / hit pixel | holes | false hits | exact renderer |\n'
-printf '|---|---|---|---|---|---|---|---|---|---|\n'
+# "min / median" of the numbers in file $1, in seconds.
+spread() {
+    sort -g "$1" | awk '{ v[NR] = $1 } END { printf "%.3f / %.3f s", v[1], v[int((NR + 1) / 2)] }'
+}
+builds="${OLD:+old} new"
+echo "$(date -u +%Y-%m-%d), $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $SIZE, $REPS run(s) each"
+echo
+printf '| scene | build | phase 1 | phase 2 | quads | fragments / hit pixel | refined / hit pixel | holes | false hits | wrong sheet | exact renderer | frames |\n'
+printf '|---|---|---|---|---|---|---|---|---|---|---|---|\n'
 for scene in "${scenes[@]}"; do
     name=${scene%%|*}
     read -r -a args <<< "${scene#*|}"
-    for build in ${OLD:+old} new; do
-        bin=$NEW
-        [ "$build" = old ] && bin=$OLD
-        : > "$out/p1"; : > "$out/p2"; : > "$out/ex"
-        for _ in $(seq "$REPS"); do
+    for build in $builds; do : > "$out/$build.p1"; : > "$out/$build.p2"; : > "$out/$build.ex"; done
+    # Run by run, old and new in turn: drifts of the machine fall on both alike.
+    for _ in $(seq "$REPS"); do
+        for build in $builds; do
+            bin=$NEW
+            [ "$build" = old ] && bin=$OLD
             "$bin" render "${args[@]}" --size "$SIZE" --backend cpu --reference \
-                -o "$out/frame.png" > "$out/log" 2> "$out/err"
-            seconds "$(grep -o 'phase 1 [^,]*' "$out/log" | head -1 | cut -d' ' -f3)" >> "$out/p1"
-            seconds "$(grep -o 'phase 2 [^ ]*' "$out/log" | head -1 | cut -d' ' -f3)" >> "$out/p2"
-            seconds "$(grep -o 'exact reference ([^)]*' "$out/log" | cut -d'(' -f2)" >> "$out/ex"
+                -o "$out/$build.png" > "$out/$build.log" 2> "$out/$build.err"
+            log="$out/$build.log"
+            seconds "$(grep -o 'phase 1 [^,]*' "$log" | head -1 | cut -d' ' -f3)" >> "$out/$build.p1"
+            seconds "$(grep -o 'phase 2 [^ ]*' "$log" | head -1 | cut -d' ' -f3)" >> "$out/$build.p2"
+            seconds "$(grep -o 'exact reference ([^)]*' "$log" | cut -d'(' -f2)" >> "$out/$build.ex"
         done
-        hits=$(grep -o '[0-9]* pixels hit' "$out/log" | head -1 | cut -d' ' -f1)
-        frags=$(grep -o '[0-9]* fragments' "$out/log" | head -1 | cut -d' ' -f1)
+    done
+    for build in $builds; do
+        log="$out/$build.log"
+        hits=$(grep -o '[0-9]* pixels hit' "$log" | head -1 | cut -d' ' -f1)
+        frags=$(grep -o '[0-9]* fragments' "$log" | head -1 | cut -d' ' -f1)
         # Quads drawn (older builds did not print them: every sample was drawn).
-        quads=$(grep -o '[0-9]* quads' "$out/log" | head -1 | cut -d' ' -f1 || true)
-        [ -n "$quads" ] || quads=$(grep -o '[0-9]* samples' "$out/log" | head -1 | cut -d' ' -f1)
-        refined=$(grep -o '[0-9]* refined' "$out/log" | head -1 | cut -d' ' -f1 || true)
-        holes=$(grep -o 'holes [0-9.]*%' "$out/log" | cut -d' ' -f2)
-        false_hits=$(grep -o 'false hits [0-9.]*%' "$out/log" | cut -d' ' -f3)
+        quads=$(grep -o '[0-9]* quads' "$log" | head -1 | cut -d' ' -f1 || true)
+        [ -n "$quads" ] || quads=$(grep -o '[0-9]* samples' "$log" | head -1 | cut -d' ' -f1)
+        refined=$(grep -o '[0-9]* refined' "$log" | head -1 | cut -d' ' -f1 || true)
+        holes=$(grep -o 'holes [0-9.]*%' "$log" | cut -d' ' -f2)
+        false_hits=$(grep -o 'false hits [0-9.]*%' "$log" | cut -d' ' -f3)
+        # Older builds did not measure it.
+        wrong=$(grep -o 'wrong sheet [0-9.]*%' "$log" | cut -d' ' -f3 || true)
         per() { [ -n "$1" ] && awk -v a="$1" -v b="$hits" 'BEGIN { printf "%.1f", a / b }' || echo "—"; }
-        printf '| %s | %s | %.3f s | %.3f s | %s | %s | %s | %s | %s | %.3f s |\n' "$name" "$build" \
-            "$(median < "$out/p1")" "$(median < "$out/p2")" "$quads" "$(per "$frags")" "$(per "$refined")" \
-            "$holes" "$false_hits" "$(median < "$out/ex")"
+        frames="—"
+        if [ -n "${OLD:-}" ] && [ "$build" = new ]; then
+            if diff=$("$NEW" frame-diff "$out/old.png" "$out/new.png" 2>&1); then
+                frames=same
+            else
+                frames=$(echo "$diff" | grep -o '[0-9]* of [0-9]* pixels differ' || echo "differ")
+            fi
+        fi
+        printf '| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$name" "$build" \
+            "$(spread "$out/$build.p1")" "$(spread "$out/$build.p2")" "$quads" "$(per "$frags")" \
+            "$(per "$refined")" "$holes" "$false_hits" "${wrong:-—}" "$(spread "$out/$build.ex")" "$frames"
     done
 done

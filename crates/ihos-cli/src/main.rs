@@ -1,6 +1,7 @@
 //! `ihos`: exact isosurfaces of high-order finite-element data. This binary is thin: every
 //! command parses its arguments, calls the libraries, and prints.
 
+mod frame_diff;
 mod hard;
 mod hints;
 mod input;
@@ -62,6 +63,14 @@ enum Command {
     /// linearised baseline, each timed and compared with the exact frame; writes sweep.csv,
     /// sweep.md and pareto.png.
     Sweep(sweep::SweepArgs),
+    /// Compare two pictures pixel for pixel: "same frames", or how many pixels differ, where,
+    /// and by how much (exit status 1). What "same frames" claims are checked with.
+    FrameDiff {
+        /// The first PNG.
+        a: std::path::PathBuf,
+        /// The second PNG.
+        b: std::path::PathBuf,
+    },
     /// Write a dataset as a VTK Lagrange `.vtu` file that ParaView opens.
     Convert {
         #[command(flatten)]
@@ -138,6 +147,10 @@ fn run(cmd: Command) -> Result<(), String> {
         Command::View(args) => view::run(*args),
         Command::HardCases(args) => hard::run(args),
         Command::Sweep(args) => sweep::run(args),
+        Command::FrameDiff { a, b } => {
+            println!("{}", frame_diff::run(&a, &b)?);
+            Ok(())
+        }
         Command::Convert { input, out } => {
             let t = Instant::now();
             let ds = input::load_with_spinner(&input)?;

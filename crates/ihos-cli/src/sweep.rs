@@ -14,7 +14,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use ihos::{AnyBackend, Method};
-use ihos_core::metrics::{self, Metrics};
+use ihos_core::metrics::{self, Metrics, WRONG_SHEET_DEPTH};
 use ihos_core::{
     Camera, Coverage, DepthMode, Frame, Isovalues, NoProgress, Params, PreparedDataset,
     RenderSession,
@@ -174,9 +174,6 @@ struct Row {
     phase1: Duration,
     phase2: Duration,
     metrics: Metrics,
-    /// Holes, false hits and pixels off by more than [`OFF`] of the diameter, over the
-    /// pixels either frame covers (percent).
-    wrong_pct: f64,
     /// The 99th percentile of the per-pixel error over the pixels either frame covers: the
     /// depth error (of the diameter) where both hit, 1 at a hole or a false hit.
     error_p99: f64,
@@ -188,10 +185,14 @@ impl Row {
     fn time(&self) -> Duration {
         self.phase1 + self.phase2
     }
-}
 
-/// A hit further than this (of the diameter) from the reference's counts as wrong.
-const OFF: f64 = 1e-4;
+    /// Holes, false hits and pixels on another sheet ([`Metrics::wrong_sheet`]), percent of
+    /// the reference's pixels.
+    fn wrong_pct(&self) -> f64 {
+        let m = &self.metrics;
+        100.0 * (m.holes + m.false_hits + m.wrong_sheet)
+    }
+}
 
 /// The view of one sweep.
 struct View<'a> {
@@ -230,19 +231,6 @@ fn once(
 fn median(mut v: Vec<Duration>) -> Duration {
     v.sort();
     v[v.len() / 2]
-}
-
-/// The percentage of wrong pixels of `frame` against `reference` (see [`Row::wrong_pct`]).
-fn wrong_pct(frame: &Frame, reference: &Frame, diameter: f64) -> f64 {
-    let (mut covered, mut wrong) = (0usize, 0usize);
-    for i in 0..frame.depth.len() {
-        let (a, b) = (frame.hit(i), reference.hit(i));
-        covered += usize::from(a || b);
-        wrong += usize::from(
-            a != b || (a && (frame.depth[i] - reference.depth[i]).abs() > OFF * diameter),
-        );
-    }
-    100.0 * wrong as f64 / covered.max(1) as f64
 }
 
 /// The per-pixel error's 99th percentile (see [`Row::error_p99`]).
@@ -339,7 +327,7 @@ fn cells(r: &Row) -> Vec<String> {
         format!("{:.6}", r.first_phase1.as_secs_f64()),
         format!("{:.4}", 100.0 * m.holes),
         format!("{:.4}", 100.0 * m.false_hits),
-        format!("{:.4}", r.wrong_pct),
+        format!("{:.4}", r.wrong_pct()),
         format!("{:.3e}", r.error_p99),
         format!("{:.3e}", m.depth_median),
         format!("{:.3e}", m.depth_p99),
@@ -358,7 +346,9 @@ fn markdown(rows: &[Row], title: &str) -> String {
     let mut s = format!(
         "# {title}\n\nError p99: the 99th percentile over the pixels either frame covers of \
          the depth error (of the scene diameter), a hole or a false hit counting 1. Wrong \
-         pixels: holes, false hits and hits off by more than {OFF:e} of the diameter. ★: on \
+         pixels: holes, false hits and pixels on another sheet (another surface, or a hit more \
+         than {WRONG_SHEET_DEPTH:e} of the diameter from the reference's), of the reference's \
+         pixels. ★: on \
          the Pareto front of time against error p99 (no other row is both faster and more \
          accurate). First phase 1: the warm-up's, with the one-off costs the dataset then \
          keeps (FTLE's quad sizes, GPU pipelines).\n\n\
@@ -394,7 +384,7 @@ fn markdown(rows: &[Row], title: &str) -> String {
             r.error_p99,
             100.0 * x.holes,
             100.0 * x.false_hits,
-            r.wrong_pct,
+            r.wrong_pct(),
             x.depth_median,
             x.depth_p99,
             x.depth_max,
@@ -472,7 +462,6 @@ pub fn run(args: SweepArgs) -> Result<(), String> {
             phase2: median(p2),
             metrics: metrics::compare(&frame, &reference, data.diameter())
                 .map_err(|e| e.to_string())?,
-            wrong_pct: wrong_pct(&frame, &reference, data.diameter()),
             error_p99: error_p99(&frame, &reference, data.diameter()),
             pareto: false,
         });

@@ -11,6 +11,10 @@ pub struct Metrics {
     pub holes: f64,
     /// Frame hit, reference missed: fraction of the covered pixels.
     pub false_hits: f64,
+    /// Both hit, but the frame shows another sheet: another surface (isovalue), or a hit
+    /// farther than [`WRONG_SHEET_DEPTH`] of the diameter from the reference's (a sheet behind
+    /// or in front); fraction of the covered pixels.
+    pub wrong_sheet: f64,
     /// Depth error relative to the scene diameter over pixels both hit: median and 99th
     /// percentile.
     pub depth_median: f64,
@@ -26,6 +30,11 @@ pub struct Metrics {
     pub psnr_db: f64,
 }
 
+/// How far (of the scene diameter) a hit may lie from the reference's and still show the same
+/// sheet ([`Metrics::wrong_sheet`]): a thousand times the hard cases' depth bounds, far less
+/// than the gap between two sheets a picture tells apart.
+pub const WRONG_SHEET_DEPTH: f64 = 1e-4;
+
 fn percentile(v: &mut [f64], q: f64) -> f64 {
     if v.is_empty() {
         return 0.0;
@@ -40,7 +49,7 @@ fn percentile(v: &mut [f64], q: f64) -> f64 {
 /// [`CoreError::SizeMismatch`] when the frames differ in size.
 pub fn compare(frame: &Frame, reference: &Frame, diameter: f64) -> Result<Metrics, CoreError> {
     same_size(frame, reference)?;
-    let (mut covered, mut holes, mut false_hits) = (0, 0, 0);
+    let (mut covered, mut holes, mut false_hits, mut wrong) = (0, 0, 0, 0);
     let (mut depth, mut angle) = (Vec::new(), Vec::new());
     let mut sq = 0.0;
     for i in 0..frame.depth.len() {
@@ -49,7 +58,9 @@ pub fn compare(frame: &Frame, reference: &Frame, diameter: f64) -> Result<Metric
         holes += usize::from(b && !a);
         false_hits += usize::from(a && !b);
         if a && b {
-            depth.push((frame.depth[i] - reference.depth[i]).abs() / diameter);
+            let e = (frame.depth[i] - reference.depth[i]).abs() / diameter;
+            wrong += usize::from(frame.surface[i] != reference.surface[i] || e > WRONG_SHEET_DEPTH);
+            depth.push(e);
             let (n, m) = (frame.normal[i], reference.normal[i]);
             let c = (0..3)
                 .map(|k| f64::from(n[k]) * f64::from(m[k]))
@@ -67,6 +78,7 @@ pub fn compare(frame: &Frame, reference: &Frame, diameter: f64) -> Result<Metric
         covered,
         holes: frac(holes),
         false_hits: frac(false_hits),
+        wrong_sheet: frac(wrong),
         depth_median: percentile(&mut depth, 0.5),
         depth_p99: percentile(&mut depth, 0.99),
         depth_max: depth.iter().copied().fold(0.0, f64::max),
@@ -123,9 +135,10 @@ impl std::fmt::Display for Metrics {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "holes {:.3}%, false hits {:.3}%, depth error median {:.1e} p99 {:.1e} (of the scene diameter), normal error median {:.2}° p99 {:.2}°, PSNR {:.1} dB ({} reference pixels)",
+            "holes {:.3}%, false hits {:.3}%, wrong sheet {:.3}%, depth error median {:.1e} p99 {:.1e} (of the scene diameter), normal error median {:.2}° p99 {:.2}°, PSNR {:.1} dB ({} reference pixels)",
             100.0 * self.holes,
             100.0 * self.false_hits,
+            100.0 * self.wrong_sheet,
             self.depth_median,
             self.depth_p99,
             self.normal_median_deg,
@@ -133,5 +146,48 @@ impl std::fmt::Display for Metrics {
             self.psnr_db,
             self.covered
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 4×1 frame hitting the pixels `hits` at `depth`, of surface 0.
+    fn frame(hits: &[usize], depth: f64) -> Frame {
+        let mut f = Frame::new(4, 1, [0; 4]).unwrap();
+        for &i in hits {
+            f.depth[i] = depth;
+            f.normal[i] = [0.0, 0.0, 1.0];
+            f.color[i] = [200, 200, 200, 255];
+        }
+        f
+    }
+
+    #[test]
+    fn holes_false_hits_and_wrong_sheets_are_fractions_of_the_reference_s_pixels() {
+        let reference = frame(&[0, 1, 2], 1.0);
+        let mut f = frame(&[1, 2, 3], 1.0);
+        f.depth[2] = 1.0 + 2.0 * WRONG_SHEET_DEPTH; // a sheet behind, diameter 1
+        let m = compare(&f, &reference, 1.0).unwrap();
+        assert_eq!(m.covered, 3);
+        assert_eq!(
+            (m.holes, m.false_hits, m.wrong_sheet),
+            (1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0)
+        );
+        f.depth[2] = 1.0;
+        f.surface[1] = 1;
+        assert_eq!(compare(&f, &reference, 1.0).unwrap().wrong_sheet, 1.0 / 3.0);
+        let same = compare(&reference, &reference, 1.0).unwrap();
+        assert_eq!(
+            (same.holes, same.false_hits, same.wrong_sheet),
+            (0.0, 0.0, 0.0)
+        );
+        assert_eq!((same.depth_max, same.psnr_db), (0.0, f64::INFINITY));
+        // Nothing covered: zero fractions, not NaN.
+        let empty = frame(&[], 1.0);
+        let m = compare(&empty, &empty, 1.0).unwrap();
+        assert_eq!((m.covered, m.holes, m.depth_p99), (0, 0.0, 0.0));
+        assert!(compare(&empty, &Frame::new(2, 2, [0; 4]).unwrap(), 1.0).is_err());
     }
 }

@@ -832,3 +832,37 @@ fn a_scene_on_the_gpu_matches_the_cpu() {
     );
     std::fs::remove_dir_all(&tmp).unwrap();
 }
+
+#[test]
+fn frame_diff_says_same_frames_for_a_rerender_and_names_the_pixels_of_another() {
+    let dir = std::env::temp_dir().join(format!("ihos-frame-diff-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let png = |name: &str| dir.join(name).display().to_string();
+    let render = |iso: &str, out: &str| {
+        let (ok, _, err) = ihos(&[
+            "render",
+            "--builtin",
+            "tangle",
+            "--iso",
+            iso,
+            "--size",
+            "40x30",
+            "--backend",
+            "cpu",
+            "-o",
+            out,
+        ]);
+        assert!(ok, "{err}");
+    };
+    render("0", &png("a.png"));
+    render("0", &png("b.png"));
+    render("2", &png("c.png"));
+    let (ok, out, err) = ihos(&["frame-diff", &png("a.png"), &png("b.png")]);
+    assert!(ok && out.starts_with("same frames (40x30"), "{out}{err}");
+    let (ok, _, err) = ihos(&["frame-diff", &png("a.png"), &png("c.png")]);
+    assert!(
+        !ok && err.contains("of 1200 pixels differ") && err.lines().count() == 1,
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
