@@ -43,8 +43,8 @@ spread() {
 builds="${OLD:+old} new"
 echo "$(date -u +%Y-%m-%d), $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $SIZE, $REPS run(s) each"
 echo
-printf '| scene | build | phase 1 | phase 2 | quads | fragments / hit pixel | refined / hit pixel | holes | false hits | wrong sheet | exact renderer | frames |\n'
-printf '|---|---|---|---|---|---|---|---|---|---|---|---|\n'
+printf '| scene | build | phase 1 | phase 2 | quads | fragments / hit pixel | refined / hit pixel | holes | false hits | wrong sheet | PSNR | exact renderer | frames |\n'
+printf '|---|---|---|---|---|---|---|---|---|---|---|---|---|\n'
 for scene in "${scenes[@]}"; do
     name=${scene%%|*}
     read -r -a args <<< "${scene#*|}"
@@ -74,6 +74,7 @@ for scene in "${scenes[@]}"; do
         false_hits=$(grep -o 'false hits [0-9.]*%' "$log" | cut -d' ' -f3)
         # Older builds did not measure it.
         wrong=$(grep -o 'wrong sheet [0-9.]*%' "$log" | cut -d' ' -f3 || true)
+        psnr=$(grep -o 'PSNR [0-9.inf]* dB' "$log" | cut -d' ' -f2-)
         per() { [ -n "$1" ] && awk -v a="$1" -v b="$hits" 'BEGIN { printf "%.1f", a / b }' || echo "—"; }
         frames="—"
         if [ -n "${OLD:-}" ] && [ "$build" = new ]; then
@@ -83,8 +84,9 @@ for scene in "${scenes[@]}"; do
                 frames=$(echo "$diff" | grep -o '[0-9]* of [0-9]* pixels differ' || echo "differ")
             fi
         fi
-        printf '| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$name" "$build" \
+        printf '| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$name" "$build" \
             "$(spread "$out/$build.p1")" "$(spread "$out/$build.p2")" "$quads" "$(per "$frags")" \
-            "$(per "$refined")" "$holes" "$false_hits" "${wrong:-—}" "$(spread "$out/$build.ex")" "$frames"
+            "$(per "$refined")" "$holes" "$false_hits" "${wrong:-—}" "$psnr" \
+            "$(spread "$out/$build.ex")" "$frames"
     done
 done
