@@ -2,9 +2,14 @@
 //! exact depth, the CPU backend, …), which the scene file and the flags share; a message
 //! printed here gets the flags that set what it names.
 
-/// A setting as the library's messages name it, and the flag that sets it.
-const FLAGS: [(&str, &str); 7] = [
-    ("the CPU backend", "--backend cpu"),
+/// A setting as the library's messages name it, and the flag that sets it. A setting named as
+/// advice (the CPU backend "evaluates in f64"), not in passing (a note that
+/// the CPU backend is used), gets its flag; a flag is given once.
+const FLAGS: [(&str, &str); 10] = [
+    ("the GPU backend can be forced", "--backend gpu"),
+    ("the CPU backend evaluates", "--backend cpu"),
+    ("the CPU backend measures", "--backend cpu"),
+    ("the CPU backend and the exact method do", "--backend cpu"),
     ("exact depth", "--depth exact"),
     ("the exact method", "--method exact"),
     ("s_q", "--sq"),
@@ -20,7 +25,12 @@ pub fn with_flags(message: &str) -> String {
         .iter()
         .filter(|(setting, _)| names(message, setting))
         .map(|(_, flag)| *flag)
-        .collect();
+        .fold(Vec::new(), |mut flags, flag| {
+            if !flags.contains(&flag) {
+                flags.push(flag);
+            }
+            flags
+        });
     if flags.is_empty() {
         message.to_owned()
     } else {
@@ -49,6 +59,10 @@ mod tests {
             "exact depth orders by the refined depth; a smaller s_q shrinks the quads [flags: --depth exact, --sq]"
         );
         assert_eq!(with_flags("nothing to set"), "nothing to set");
+        assert_eq!(
+            with_flags("using the CPU backend (the GPU backend can be forced)"),
+            "using the CPU backend (the GPU backend can be forced) [flags: --backend gpu]"
+        );
         assert_eq!(with_flags("n_s_max is no setting"), "n_s_max is no setting");
     }
 }

@@ -185,7 +185,7 @@ pub fn renderer(job: Job) -> Result<Renderer, String> {
     })?;
     match r.fallback() {
         Some(f @ Fallback::SoftwareAdapter(_)) => {
-            eprintln!("{f} (--backend gpu forces the adapter)");
+            eprintln!("{}", crate::hints::with_flags(&f.to_string()));
         }
         Some(f) => eprintln!("note: {f}"),
         None => {}

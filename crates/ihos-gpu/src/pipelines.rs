@@ -217,8 +217,14 @@ impl PipelineCache {
             basis,
             ..
         } = key;
-        let source =
-            module_source(family, degree, basis).ok_or(GpuError::NoModule { family, degree })?;
+        // The module's text is composed only where it is used: for a module not made yet, or
+        // for the dump (several pipelines share one module).
+        let made = self.modules.contains_key(&(family, degree, basis));
+        let source = if made && self.dump.is_none() {
+            String::new()
+        } else {
+            module_source(family, degree, basis).ok_or(GpuError::NoModule { family, degree })?
+        };
         let name = basis.module_name(family, degree);
         let clipped = matches!(
             key.stage,

@@ -255,7 +255,7 @@ impl App {
             backend => Worker::start(backend, data, wake)?,
         };
         if let Some(f) = fallback {
-            eprintln!("{f} (--backend gpu forces the adapter)");
+            eprintln!("{f}");
         }
         self.worker = Some(worker);
         self.egui = Some(state);

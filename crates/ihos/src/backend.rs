@@ -94,7 +94,7 @@ impl std::fmt::Display for Fallback {
         match self {
             Fallback::SoftwareAdapter(adapter) => write!(
                 f,
-                "only a software adapter was found ({adapter}): using the CPU backend, which is faster on this machine"
+                "only a software adapter was found ({adapter}): using the CPU backend, which is faster on this machine (the GPU backend can be forced)"
             ),
             Fallback::NoAdapter(why) => write!(f, "{why}; using the CPU backend"),
         }
