@@ -27,9 +27,16 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
         .phase1(&data, &Isovalues::new(vec![0.0]).unwrap(), &params)
         .unwrap();
     let camera = Camera::framing(ds.bounds());
-    let (frame, _) = r
-        .render(&data, &surfaces, &camera, (N, N), &params, DepthMode::Exact)
-        .unwrap();
+    // Quad depth wherever the caller's depth plays no part (lavapipe refines every fragment
+    // of an exact-depth draw: 5 s a frame here, against 0.4 s); exact depth for the floor,
+    // whose comparison needs the refined depths.
+    let headless = |r: &mut GpuRenderer, depth| {
+        r.render(&data, &surfaces, &camera, (N, N), &params, depth)
+            .unwrap()
+            .0
+    };
+    let frame = headless(&mut r, DepthMode::Quad);
+    let exact = headless(&mut r, DepthMode::Exact);
     let bg = BACKGROUND.map(|c| f64::from(c) / 255.0);
     let background = wgpu::Color {
         r: bg[0],
@@ -41,7 +48,7 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
     let bounds = ds.bounds();
     let z = 0.5 * (bounds[0][2] + bounds[1][2]);
     let mut draw_with =
-        |floor, size: (u32, u32), viewport, clip_from_world, colors: &[[f64; 3]]| {
+        |floor, size: (u32, u32), viewport, clip_from_world, colors: &[[f64; 3]], mode| {
             let scene = example::draw_scene(&device, &queue, size, background, floor);
             let (color, depth) = (
                 scene.color.create_view(&Default::default()),
@@ -65,7 +72,7 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
                 &surfaces,
                 &camera,
                 &params,
-                DepthMode::Exact,
+                mode,
             )
             .unwrap();
             queue.submit([encoder.finish()]);
@@ -74,7 +81,7 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
     // The caller's surface colours: each hit shaded as the core shades that colour (to 8-bit
     // rounding of f32 against f64), the rest untouched.
     let blue = [0.2, 0.6, 0.9];
-    let coloured = draw_with(None, (N, N), None, None, &[blue]);
+    let coloured = draw_with(None, (N, N), None, None, &[blue], DepthMode::Quad);
     for (i, (&got, &plain)) in coloured.iter().zip(&frame.color).enumerate() {
         let (x, y) = (i as u32 % N, i as u32 / N);
         if !frame.hit(i) {
@@ -88,14 +95,18 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
             "pixel ({x}, {y}): {got:?}, shaded blue {want:?}"
         );
     }
-    let mut draw_in = |floor, size, viewport, clip_from_world| {
-        draw_with(floor, size, viewport, clip_from_world, &[])
+    let mut draw_in = |floor, size, viewport, clip_from_world, mode| {
+        draw_with(floor, size, viewport, clip_from_world, &[], mode)
     };
-    let mut draw = |floor| draw_in(floor, (N, N), None, None);
     // Over an empty scene: the headless frame's colours, pixel for pixel.
-    assert_eq!(draw(None), frame.color);
-    // Over the floor: the surface where it is nearer than the floor, the floor where not.
-    let over_floor = draw(Some(example::Floor { clip, bounds, z }));
+    assert_eq!(
+        draw_in(None, (N, N), None, None, DepthMode::Quad),
+        frame.color
+    );
+    // Over the floor, in exact depth: the surface where it is nearer than the floor, the
+    // floor where not.
+    let floor = Some(example::Floor { clip, bounds, z });
+    let over_floor = draw_in(floor, (N, N), None, None, DepthMode::Exact);
     let floor_color = example::FLOOR.map(|c| (c * 255.0).round() as u8);
     let (mut in_front, mut behind) = (0, 0);
     for y in 0..N {
@@ -105,14 +116,14 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
             let t = (z - ray.origin[2]) / ray.dir[2];
             let p = [0, 1].map(|a| ray.origin[a] + t * ray.dir[a]);
             let on_floor = t > 0.0 && (0..2).all(|a| p[a] > bounds[0][a] && p[a] < bounds[1][a]);
-            if !on_floor || !frame.hit(i) {
+            if !on_floor || !exact.hit(i) {
                 continue;
             }
             let margin = 1e-3 * ds.diameter();
-            if frame.depth[i] < t - margin {
-                assert_eq!(over_floor[i], frame.color[i], "pixel ({x}, {y}) in front");
+            if exact.depth[i] < t - margin {
+                assert_eq!(over_floor[i], exact.color[i], "pixel ({x}, {y}) in front");
                 in_front += 1;
-            } else if frame.depth[i] > t + margin {
+            } else if exact.depth[i] > t + margin {
                 assert_eq!(over_floor[i], floor_color, "pixel ({x}, {y}) behind");
                 behind += 1;
             }
@@ -124,7 +135,7 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
     // picture, so the composition with ihos's normalised coordinates is right — but for
     // pixels where two quads tie and the composed matrix's f32 rounding picks the other
     // (measured: 1 of 3071 hit pixels, with adaptive coverage's overlapping quads).
-    let with_clip = draw_in(None, (N, N), None, Some(clip));
+    let with_clip = draw_in(None, (N, N), None, Some(clip), DepthMode::Quad);
     let differ = with_clip
         .iter()
         .zip(&frame.color)
@@ -133,7 +144,7 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
     assert!(differ <= (N * N / 1000) as usize, "{differ} pixels differ");
     // A viewport: the right half of a 2N × N target shows the headless frame, the left half
     // is untouched (the rays follow the viewport, not the target).
-    let wide = draw_in(None, (2 * N, N), Some([N, 0, N, N]), None);
+    let wide = draw_in(None, (2 * N, N), Some([N, 0, N, N]), None, DepthMode::Quad);
     let bg8 = BACKGROUND;
     for y in 0..N as usize {
         for x in 0..N as usize {

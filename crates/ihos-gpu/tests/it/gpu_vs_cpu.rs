@@ -1,6 +1,6 @@
 //! The GPU backend against the CPU backend and the exact renderer, on the built-ins and the
 //! shared files (lavapipe in CI): phase-1 samples, frames in both depth modes with the
-//! default, an orthographic and a distant camera, and the shading of one hit.
+//! default, an orthographic and a distant camera, and the shading of every hit.
 
 use std::sync::Arc;
 
@@ -9,7 +9,7 @@ use ihos_core::shade::{self, shade};
 use ihos_core::vec3::dot;
 use ihos_core::{
     Backend, Camera, DepthMode, Frame, Isovalues, NoProgress, Params, PreparedDataset, Projection,
-    metrics, seed_spacing,
+    RenderSession, metrics, seed_spacing,
 };
 use ihos_cpu::{CpuBackend, ExactBackend};
 use ihos_gpu::GpuRenderer;
@@ -109,6 +109,27 @@ fn frame<B: Backend>(
     ihos_testkit::frame(backend, data, iso, camera, SIZE, depth)
 }
 
+/// The frames of `views` (camera and depth mode) from one session of `backend`, at the tests'
+/// size: phase 1 once, every frame from its surfaces.
+fn frames<B: Backend>(
+    backend: B,
+    data: &Arc<PreparedDataset>,
+    iso: f64,
+    views: &[(Camera, DepthMode)],
+) -> Vec<Frame> {
+    let isos = Isovalues::new(vec![iso]).unwrap();
+    let mut session = RenderSession::new(backend, Arc::clone(data)).unwrap();
+    let params = Params::default();
+    views
+        .iter()
+        .map(|(camera, depth)| {
+            let size = (SIZE, SIZE);
+            let r = session.render(&isos, &params, camera, size, *depth, &NoProgress);
+            r.unwrap_or_else(|e| panic!("{e}")).0
+        })
+        .collect()
+}
+
 /// The cameras every scene is seen with: the default framing, an orthographic view of the
 /// same, and the framing seen from 50 times as far with a field of view 50 times narrower.
 fn cameras(data: &PreparedDataset) -> Vec<(&'static str, Camera)> {
@@ -130,11 +151,30 @@ fn cameras(data: &PreparedDataset) -> Vec<(&'static str, Camera)> {
     ]
 }
 
+/// The largest channel difference between the GPU's colour of each hit of `gpu` and
+/// `ihos_core::shade` of the same normal and view ray.
+fn worst_shading(gpu: &Frame, camera: &Camera) -> u8 {
+    let mut worst = 0;
+    for i in (0..gpu.depth.len()).filter(|&i| gpu.hit(i)) {
+        let (x, y) = (i as u32 % SIZE, i as u32 / SIZE);
+        let dir = camera.ray(x, y, SIZE, SIZE).dir;
+        let n = gpu.normal[i].map(f64::from);
+        let base = shade::palette_color(usize::from(gpu.surface[i]));
+        let cpu = shade(base, n, dir);
+        for (a, b) in cpu.iter().zip(gpu.color[i]) {
+            worst = worst.max(a.abs_diff(b));
+        }
+    }
+    worst
+}
+
 /// Frames of both backends in both depth modes for every camera: hit masks agree on ≥ 99% of
 /// the pixels, median depths to 1e-6 of the diameter (f32 against f64) and median normals to
 /// 0.1°; against the exact renderer both meet the accuracy bounds (the depth median 1e-8 on
 /// the CPU, 1e-6 on the GPU's f32; for the distant camera 1e-5, f32's resolution of a
-/// distance 100 diameters long).
+/// distance 100 diameters long); and the GPU shades every hit as `ihos_core::shade` shades
+/// its normal, within one 8-bit level (the palette and the shading constants are shared).
+/// One session per backend and scene: phase 1 once for every camera and depth mode.
 #[test]
 fn frames_match_the_cpu_and_the_exact_renderer() {
     let Some(ctx) = crate::gpu_context() else {
@@ -144,68 +184,52 @@ fn frames_match_the_cpu_and_the_exact_renderer() {
     for (ds, iso) in ihos_testkit::scenes() {
         let data = Arc::new(PreparedDataset::new(ds));
         let name = &data.dataset().source;
-        for (view, camera) in cameras(&data) {
+        let cameras = cameras(&data);
+        let exact_views: Vec<_> = cameras
+            .iter()
+            .map(|&(_, c)| (c, DepthMode::Exact))
+            .collect();
+        let views: Vec<_> = cameras
+            .iter()
+            .flat_map(|&(_, c)| [(c, DepthMode::Quad), (c, DepthMode::Exact)])
+            .collect();
+        let references = frames(ExactBackend, &data, iso, &exact_views);
+        let gpu_frames = frames(&mut gpu_backend, &data, iso, &views);
+        let cpu_frames = frames(CpuBackend, &data, iso, &views);
+        for (k, ((gpu, cpu), (camera, depth))) in
+            gpu_frames.iter().zip(&cpu_frames).zip(&views).enumerate()
+        {
+            let (view, reference) = (cameras[k / 2].0, &references[k / 2]);
             let f32_depth = if view == "distant" { 1e-5 } else { 1e-6 };
-            let reference = frame(ExactBackend, &data, iso, &camera, DepthMode::Exact);
-            for depth in [DepthMode::Quad, DepthMode::Exact] {
-                let gpu = frame(&mut gpu_backend, &data, iso, &camera, depth);
-                let cpu = frame(CpuBackend, &data, iso, &camera, depth);
-                let m = metrics::compare(&gpu, &cpu, data.diameter()).unwrap();
-                println!("{name} {view} {depth:?}: GPU vs CPU {m}");
+            let m = metrics::compare(gpu, cpu, data.diameter()).unwrap();
+            println!("{name} {view} {depth:?}: GPU vs CPU {m}");
+            assert!(
+                m.holes + m.false_hits <= 0.01,
+                "{name} {view} {depth:?}: {m}"
+            );
+            assert!(m.depth_median < f32_depth, "{name} {view} {depth:?}: {m}");
+            assert!(m.normal_median_deg < 0.1, "{name} {view} {depth:?}: {m}");
+            let worst = worst_shading(gpu, camera);
+            assert!(
+                worst <= 1,
+                "{name} {view} {depth:?}: shading {worst} levels off"
+            );
+            for (which, f, depth_bound) in [("GPU", gpu, f32_depth), ("CPU", cpu, 1e-8)] {
+                let e = metrics::compare(f, reference, data.diameter()).unwrap();
+                println!("{name} {view} {depth:?}: {which} vs exact {e}");
+                let tag = format!("{name} {view} {depth:?} {which}");
+                assert!(e.covered > 500, "{tag}");
+                assert!(e.holes < 0.005 && e.false_hits < 0.005, "{tag}: {e}");
                 assert!(
-                    m.holes + m.false_hits <= 0.01,
-                    "{name} {view} {depth:?}: {m}"
+                    e.depth_median < depth_bound && e.depth_p99 < 1e-3,
+                    "{tag}: {e}"
                 );
-                assert!(m.depth_median < f32_depth, "{name} {view} {depth:?}: {m}");
-                assert!(m.normal_median_deg < 0.1, "{name} {view} {depth:?}: {m}");
-                for (which, f, depth_bound) in [("GPU", &gpu, f32_depth), ("CPU", &cpu, 1e-8)] {
-                    let e = metrics::compare(f, &reference, data.diameter()).unwrap();
-                    println!("{name} {view} {depth:?}: {which} vs exact {e}");
-                    let tag = format!("{name} {view} {depth:?} {which}");
-                    assert!(e.covered > 500, "{tag}");
-                    assert!(e.holes < 0.005 && e.false_hits < 0.005, "{tag}: {e}");
-                    assert!(
-                        e.depth_median < depth_bound && e.depth_p99 < 1e-3,
-                        "{tag}: {e}"
-                    );
-                    assert!(
-                        e.normal_median_deg < 0.5 && e.normal_p99_deg < 2.0,
-                        "{tag}: {e}"
-                    );
-                }
+                assert!(
+                    e.normal_median_deg < 0.5 && e.normal_p99_deg < 2.0,
+                    "{tag}: {e}"
+                );
             }
         }
-    }
-}
-
-/// The GPU's shading of each hit equals `ihos_core::shade` of the same normal and view ray
-/// within one 8-bit level (the palette and shading constants are shared).
-#[test]
-fn the_gpu_shades_a_hit_as_the_cpu_does() {
-    let Some(ctx) = crate::gpu_context() else {
-        return;
-    };
-    let mut gpu_backend = GpuRenderer::new(ctx);
-    for (ds, iso) in ihos_testkit::scenes() {
-        let data = Arc::new(PreparedDataset::new(ds));
-        let camera = Camera::framing(data.bounds());
-        let gpu = frame(&mut gpu_backend, &data, iso, &camera, DepthMode::Exact);
-        let mut worst = 0;
-        for i in (0..gpu.depth.len()).filter(|&i| gpu.hit(i)) {
-            let (x, y) = (i as u32 % SIZE, i as u32 / SIZE);
-            let dir = camera.ray(x, y, SIZE, SIZE).dir;
-            let n = gpu.normal[i].map(f64::from);
-            let base = shade::palette_color(usize::from(gpu.surface[i]));
-            let cpu = shade(base, n, dir);
-            for (a, b) in cpu.iter().zip(gpu.color[i]) {
-                worst = worst.max(a.abs_diff(b));
-            }
-        }
-        println!(
-            "{}: largest channel difference {worst}",
-            data.dataset().source
-        );
-        assert!(worst <= 1, "{}: {worst} levels", data.dataset().source);
     }
 }
 
@@ -334,7 +358,6 @@ fn clip_planes_cut_the_gpus_frame_as_the_exact_renderers() {
 /// one, the same crossings per pixel (count and depth) on almost every pixel.
 #[test]
 fn the_gpus_peeled_layers_are_the_cpus() {
-    use ihos_core::RenderSession;
     let Some(ctx) = crate::gpu_context() else {
         return;
     };
