@@ -2,6 +2,11 @@
 //! the exact renderer, iHOS on the CPU and on the GPU (lavapipe in CI), both depth modes —
 //! against its independent reference, with the case's bounds; and no NaN or infinity in any
 //! output. `cargo test -p ihos-hard -- --nocapture` prints the catalogue's table.
+//!
+//! The catalogue runs as [`GROUPS`] tests, every `GROUPS`-th case each, with a GPU renderer
+//! each: the test harness runs them side by side and hands the next group to the thread that
+//! is free, so that lavapipe, which draws a small frame in one thread, keeps both cores of CI
+//! busy (docs/performance.md "CI time").
 
 use ihos_gpu::{GpuContext, GpuRenderer};
 use ihos_hard::{TABLE_HEADER, hard_cases, run_case};
@@ -13,13 +18,17 @@ const SIZE: u32 = 96;
 /// 300 s at 96², docs/performance.md "CI time"); at 48² it still covers 2,000 pixels.
 const SMALLER: [(&str, u32); 1] = [("254-isovalues", 48)];
 
-#[test]
-fn every_hard_case_meets_its_bounds_on_every_method() {
+/// The tests the catalogue is dealt into.
+const GROUPS: usize = 4;
+
+/// Runs the cases whose index in the catalogue leaves `group` divided by [`GROUPS`], and
+/// fails with every case outside its bounds.
+fn cases_meet_their_bounds(group: usize) {
     let mut gpu =
         ihos_testkit::device_or_skip(GpuContext::new, GpuContext::describe).map(GpuRenderer::new);
     let mut failures = Vec::new();
     println!("{TABLE_HEADER}");
-    for case in hard_cases() {
+    for case in hard_cases().into_iter().skip(group).step_by(GROUPS) {
         let started = std::time::Instant::now();
         let size = SMALLER
             .iter()
@@ -42,4 +51,24 @@ fn every_hard_case_meets_its_bounds_on_every_method() {
         "outside their bounds:\n{}",
         failures.join("\n")
     );
+}
+
+#[test]
+fn cases_0_4_8_and_so_on_meet_their_bounds_on_every_method() {
+    cases_meet_their_bounds(0);
+}
+
+#[test]
+fn cases_1_5_9_and_so_on_meet_their_bounds_on_every_method() {
+    cases_meet_their_bounds(1);
+}
+
+#[test]
+fn cases_2_6_10_and_so_on_meet_their_bounds_on_every_method() {
+    cases_meet_their_bounds(2);
+}
+
+#[test]
+fn cases_3_7_11_and_so_on_meet_their_bounds_on_every_method() {
+    cases_meet_their_bounds(3);
 }
