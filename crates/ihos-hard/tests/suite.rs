@@ -1,7 +1,8 @@
 //! The hard-case suite (`docs/hard-cases.md`): every case of the catalogue on every method —
 //! the exact renderer, iHOS on the CPU and on the GPU (lavapipe in CI), both depth modes —
 //! against its independent reference, with the case's bounds; and no NaN or infinity in any
-//! output. `cargo test -p ihos-hard -- --nocapture` prints the catalogue's table.
+//! output. `cargo test -p ihos-hard -- --nocapture --test-threads=1` prints the catalogue's table
+//! (with more threads the groups' lines interleave).
 //!
 //! The catalogue runs as [`GROUPS`] tests, every `GROUPS`-th case each, with a GPU renderer
 //! each: the test harness runs them side by side and hands the next group to the thread that
