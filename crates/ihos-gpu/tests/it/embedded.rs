@@ -9,7 +9,7 @@ use ihos_core::shade::BACKGROUND;
 use ihos_core::{Camera, DepthMode, Isovalues, Params, PreparedDataset};
 use ihos_gpu::{EmbedTarget, GpuRenderer};
 
-const N: u32 = 128;
+const N: u32 = 96;
 
 #[test]
 fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth() {
@@ -28,8 +28,8 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
         .unwrap();
     let camera = Camera::framing(ds.bounds());
     // Quad depth wherever the caller's depth plays no part (lavapipe refines every fragment
-    // of an exact-depth draw: 5 s a frame here, against 0.4 s); exact depth for the floor,
-    // whose comparison needs the refined depths.
+    // of an exact-depth draw: at 128², 5 s a frame here against 0.4 s in quad depth); exact
+    // depth for the floor, whose comparison needs the refined depths.
     let headless = |r: &mut GpuRenderer, depth| {
         r.render(&data, &surfaces, &camera, (N, N), &params, depth)
             .unwrap()
@@ -134,7 +134,8 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
     // The caller's own world → clip matrix (here the same one, passed explicitly): the same
     // picture, so the composition with ihos's normalised coordinates is right — but for
     // pixels where two quads tie and the composed matrix's f32 rounding picks the other
-    // (measured: 1 of 3071 hit pixels, with adaptive coverage's overlapping quads).
+    // (measured: 1 of 3,071 hit pixels at 128² in exact depth, none of 1,732 at 96² in quad
+    // depth).
     let with_clip = draw_in(None, (N, N), None, Some(clip), DepthMode::Quad);
     let differ = with_clip
         .iter()

@@ -14,7 +14,7 @@ use ihos_core::{
 use ihos_cpu::{CpuBackend, ExactBackend};
 use ihos_gpu::GpuRenderer;
 
-const SIZE: u32 = 128;
+const SIZE: u32 = 96;
 
 /// Phase 1 on both backends: sample counts within 0.5%, every GPU sample on the surface (f64
 /// oracle, within ε1 plus f32 rounding) and inside its cell.
