@@ -1,7 +1,7 @@
 //! Generated vs naive evaluation, f32 and f64, for each family at degrees 3, 6 and 10, and
 //! the cost of value+gradient and value+directional derivative relative to value alone.
 //!
-//! `cargo bench -p ihos-poly --bench eval`; each measurement evaluates 256 points and sums
+//! `cargo bench -p ihos-bench --bench eval`; each measurement evaluates 256 points and sums
 //! every output, so no part of an evaluator is optimised away.
 
 use std::hint::black_box;

@@ -1,5 +1,5 @@
 //! Reader throughput (MB/s and cells/s), fitting cost per cell by shape and degree, and the
-//! interval-tree query at 35,000 cells. `cargo bench -p ihos-mesh --bench readers`.
+//! interval-tree query at 35,000 cells. `cargo bench -p ihos-bench --bench readers`.
 
 use std::hint::black_box;
 use std::path::PathBuf;
