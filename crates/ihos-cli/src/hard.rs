@@ -39,17 +39,18 @@ pub fn run(args: HardArgs) -> Result<(), String> {
             ));
         }
     }
-    let mut gpu = if args.no_gpu {
-        None
+    // Why the GPU rows are left out, if they are: said again on the summary line.
+    let (mut gpu, left_out) = if args.no_gpu {
+        (None, Some("--no-gpu".to_owned()))
     } else {
         match GpuContext::new() {
             Ok(ctx) => {
                 eprintln!("gpu: {}", ctx.describe());
-                Some(GpuRenderer::new(ctx))
+                (Some(GpuRenderer::new(ctx)), None)
             }
             Err(e) => {
                 eprintln!("note: {e}; the GPU rows are left out");
-                None
+                (None, Some(e.to_string()))
             }
         }
     };
@@ -97,7 +98,10 @@ pub fn run(args: HardArgs) -> Result<(), String> {
         failures.extend(run.failures);
     }
     if failures.is_empty() {
-        eprintln!("every case within its bounds");
+        let rows = left_out.map_or_else(String::new, |why| {
+            format!(" on every method but the GPU's, whose rows were left out ({why})")
+        });
+        eprintln!("every case within its bounds{rows}");
         Ok(())
     } else {
         Err(format!(

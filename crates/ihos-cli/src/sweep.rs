@@ -417,10 +417,20 @@ pub fn run(args: SweepArgs) -> Result<(), String> {
             "--iso {iso}: outside the field's range, nothing to measure"
         ));
     }
-    let gpu = match args.backend {
-        BackendChoice::Cpu => None,
-        BackendChoice::Gpu => Some(GpuContext::new().map_err(|e| format!("--backend gpu: {e}"))?),
-        BackendChoice::Auto => GpuContext::new().ok(),
+    // Why the GPU rows are left out, if they are: said again on the summary line.
+    let (gpu, left_out) = match args.backend {
+        BackendChoice::Cpu => (None, Some("--backend cpu".to_owned())),
+        BackendChoice::Gpu => (
+            Some(GpuContext::new().map_err(|e| format!("--backend gpu: {e}"))?),
+            None,
+        ),
+        BackendChoice::Auto => match GpuContext::new() {
+            Ok(ctx) => (Some(ctx), None),
+            Err(e) => {
+                eprintln!("note: {e}; the GPU rows are left out");
+                (None, Some(e.to_string()))
+            }
+        },
     };
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let view = View {
@@ -509,8 +519,11 @@ pub fn run(args: SweepArgs) -> Result<(), String> {
     .save(&png)
     .map_err(|e| format!("{}: {e}", png.display()))?;
     let best = rows.iter().filter(|r| r.pareto).count();
+    let gpu_rows = left_out.map_or_else(String::new, |why| {
+        format!(", the GPU rows left out ({why})")
+    });
     println!(
-        "{} settings measured ({reps} repetitions each after a warm-up), {best} on the Pareto front: {}",
+        "{} settings measured ({reps} repetitions each after a warm-up){gpu_rows}, {best} on the Pareto front: {}",
         rows.len(),
         args.out.display()
     );

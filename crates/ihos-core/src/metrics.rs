@@ -35,6 +35,9 @@ pub struct Metrics {
 /// than the gap between two sheets a picture tells apart.
 pub const WRONG_SHEET_DEPTH: f64 = 1e-4;
 
+/// The `q`-quantile of `v`: its element of rank `round((len − 1)·q)` in increasing order (the
+/// upper of two middles for the median of an even count); 0 for an empty set (no pixel both
+/// hit: nothing to measure, and the holes or false hits say why).
 fn percentile(v: &mut [f64], q: f64) -> f64 {
     if v.is_empty() {
         return 0.0;
@@ -189,5 +192,47 @@ mod tests {
         let m = compare(&empty, &empty, 1.0).unwrap();
         assert_eq!((m.covered, m.holes, m.depth_p99), (0, 0.0, 0.0));
         assert!(compare(&empty, &Frame::new(2, 2, [0; 4]).unwrap(), 1.0).is_err());
+    }
+
+    #[test]
+    fn percentiles_of_small_sets_are_the_elements_of_their_rank() {
+        assert_eq!(percentile(&mut [], 0.5), 0.0);
+        for q in [0.0, 0.5, 0.99, 1.0] {
+            assert_eq!(percentile(&mut [7.0], q), 7.0);
+        }
+        // Unsorted input; the median of an even count is the upper middle.
+        let mut four = [4.0, 1.0, 3.0, 2.0];
+        assert_eq!(percentile(&mut four, 0.5), 3.0);
+        assert_eq!(percentile(&mut four, 0.0), 1.0);
+        assert_eq!(percentile(&mut four, 0.99), 4.0);
+        let mut hundred: Vec<f64> = (1..=100).rev().map(f64::from).collect();
+        assert_eq!(percentile(&mut hundred, 0.99), 99.0);
+        assert_eq!(percentile(&mut hundred, 0.5), 51.0);
+    }
+
+    #[test]
+    fn depth_normal_and_colour_errors_are_the_known_ones() {
+        let reference = frame(&[0, 1, 2, 3], 1.0);
+        let mut f = reference.clone();
+        // Depths off by 0, 1, 2 and 3 µm in a scene 2 long: relative errors 0 to 1.5e-6.
+        for (i, d) in [0.0, 1e-6, 2e-6, 3e-6].into_iter().enumerate() {
+            f.depth[i] = 1.0 + d;
+        }
+        // One normal turned by a right angle, one colour channel 10 levels off.
+        f.normal[3] = [1.0, 0.0, 0.0];
+        f.color[0][1] = 210;
+        let m = compare(&f, &reference, 2.0).unwrap();
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1.0);
+        assert!(close(m.depth_median, 1e-6), "{m}");
+        assert!(
+            close(m.depth_p99, 1.5e-6) && close(m.depth_max, 1.5e-6),
+            "{m}"
+        );
+        assert_eq!(m.normal_median_deg, 0.0);
+        assert!(close(m.normal_p99_deg, 90.0), "{m}");
+        // One channel of twelve off by 10: MSE 100/12.
+        let psnr = 10.0 * (255.0f64 * 255.0 / (100.0 / 12.0)).log10();
+        assert!(close(m.psnr_db, psnr), "{m}");
+        assert_eq!((m.holes, m.false_hits, m.wrong_sheet), (0.0, 0.0, 0.0));
     }
 }

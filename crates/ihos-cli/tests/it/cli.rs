@@ -72,7 +72,10 @@ fn hard_cases_prints_the_table_and_writes_the_frames() {
         }
     }
     assert!(err.contains("the GPU uses Chebyshev"), "{err}");
-    assert!(err.contains("every case within its bounds"), "{err}");
+    assert!(
+        err.contains("every case within its bounds on every method but the GPU's, whose rows were left out (--no-gpu)"),
+        "{err}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
     let (ok, _, err) = ihos(&["hard-cases", "--case", "no-such-case"]);
     assert!(!ok);
@@ -587,7 +590,10 @@ fn sweep_measures_every_method_and_writes_the_table_and_the_plot() {
         &dir.display().to_string(),
     ]);
     assert!(ok, "{err}");
-    assert!(out.contains("settings measured"), "{out}");
+    assert!(
+        out.contains("after a warm-up), the GPU rows left out (--backend cpu)"),
+        "{out}"
+    );
     let csv = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
