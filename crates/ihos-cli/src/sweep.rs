@@ -509,15 +509,16 @@ pub fn run(args: SweepArgs) -> Result<(), String> {
         })
         .collect();
     let png = args.out.join("pareto.png");
-    plot::draw(
+    let plot = plot::draw(
         &points,
         &names,
         &title,
         "time: phase 1 + phase 2 (s)",
         "error p99 (of the diameter, a hole counts 1)",
-    )
-    .save(&png)
-    .map_err(|e| format!("{}: {e}", png.display()))?;
+    );
+    let (width, height) = plot.dimensions();
+    let rgba = image::DynamicImage::ImageRgb8(plot).into_rgba8().into_raw();
+    ihos_core::write_rgba_png(&png, width, height, rgba).map_err(|e| e.to_string())?;
     let best = rows.iter().filter(|r| r.pareto).count();
     let gpu_rows = left_out.map_or_else(String::new, |why| {
         format!(", the GPU rows left out ({why})")

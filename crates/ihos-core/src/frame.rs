@@ -126,7 +126,8 @@ impl Frame {
         self.depth.iter().filter(|d| d.is_finite()).count()
     }
 
-    /// Writes the colours as a PNG (feature `png`, on by default).
+    /// Writes the colours as a PNG (feature `png`, on by default), whole or not at all
+    /// ([`write_rgba_png`]).
     ///
     /// # Errors
     /// [`CoreError::Png`] when the file cannot be written (naming it, the I/O or encoding
@@ -134,17 +135,45 @@ impl Frame {
     #[cfg(feature = "png")]
     pub fn write_png(&self, path: &std::path::Path) -> Result<(), CoreError> {
         let bytes: Vec<u8> = self.color.iter().flatten().copied().collect();
-        let img = image::RgbaImage::from_raw(self.width, self.height, bytes).ok_or(
-            CoreError::FrameSize {
-                width: self.width,
-                height: self.height,
-            },
-        )?;
-        img.save(path).map_err(|source| CoreError::Png {
-            path: path.to_owned(),
-            source,
-        })
+        write_rgba_png(path, self.width, self.height, bytes)
     }
+}
+
+/// Writes 8-bit RGBA pixels (row-major, `y` down) as a PNG at `path`, whole or not at all: the
+/// picture is encoded in memory, written to a temporary file beside `path` and renamed onto
+/// it, so a full disk, a missing or read-only directory or a name that is a directory leaves
+/// no partial file and any earlier file of that name intact (feature `png`).
+///
+/// # Errors
+/// [`CoreError::FrameSize`] when `rgba` does not hold `width × height` pixels;
+/// [`CoreError::Png`] when the picture cannot be encoded or written (naming `path`, the error
+/// kept as the source).
+#[cfg(feature = "png")]
+pub fn write_rgba_png(
+    path: &std::path::Path,
+    width: u32,
+    height: u32,
+    rgba: Vec<u8>,
+) -> Result<(), CoreError> {
+    let img = image::RgbaImage::from_raw(width, height, rgba)
+        .ok_or(CoreError::FrameSize { width, height })?;
+    let failed = |source| CoreError::Png {
+        path: path.to_owned(),
+        source,
+    };
+    let mut png = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut png, image::ImageFormat::Png)
+        .map_err(failed)?;
+    let mut name = path.file_name().unwrap_or_default().to_owned();
+    name.push(format!(".{}.part", std::process::id()));
+    let part = path.with_file_name(name);
+    let written =
+        std::fs::write(&part, png.into_inner()).and_then(|()| std::fs::rename(&part, path));
+    written.map_err(|e| {
+        // Nothing half-written stays behind (the removal fails too when nothing was created).
+        let _ = std::fs::remove_file(&part);
+        failed(image::ImageError::IoError(e))
+    })
 }
 
 /// A band of whole rows of a [`Frame`] ([`Frame::from_bands`]): its pixels' slices of the
@@ -319,5 +348,36 @@ mod tests {
                 && empty.normal.iter().all(|n| *n == [0.0; 3])
         );
         assert!(Frame::from_bands(0, 7, bg, 4, |_, _| {}).is_err());
+    }
+
+    /// A PNG is written whole or not at all: a written one reads back pixel for pixel; where
+    /// the name is a directory or the directory is missing, the error names the file and no
+    /// temporary file stays behind.
+    #[cfg(feature = "png")]
+    #[test]
+    fn a_png_is_written_whole_or_not_at_all() {
+        let dir = std::env::temp_dir().join(format!("ihos-png-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut f = Frame::new(3, 2, [10, 20, 30, 255]).unwrap();
+        f.color[4] = [200, 100, 0, 128];
+        let good = dir.join("frame.png");
+        f.write_png(&good).unwrap();
+        let back = image::open(&good).unwrap().to_rgba8();
+        assert_eq!(back.dimensions(), (3, 2));
+        assert!(back.pixels().zip(&f.color).all(|(p, c)| p.0 == *c));
+        let onto_a_directory = dir.join("taken.png");
+        std::fs::create_dir(&onto_a_directory).unwrap();
+        let missing = dir.join("no-such-dir").join("frame.png");
+        for path in [&onto_a_directory, &missing] {
+            let e = f.write_png(path).unwrap_err().to_string();
+            assert!(e.starts_with(&path.display().to_string()), "{e}");
+        }
+        let left: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(left.len(), 2, "{left:?}");
+        assert!(onto_a_directory.is_dir());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -44,6 +44,8 @@ pub use backend::{
 pub use camera::{Camera, CameraError, PixelRays, Projection, Ray};
 pub use clip::{ClipError, ClipPlanes, Plane};
 pub use error::CoreError;
+#[cfg(feature = "png")]
+pub use frame::write_rgba_png;
 pub use frame::{Frame, FrameBand, Layer, Layers};
 pub use ihos_family::constants;
 pub use ihos_mesh::vec3;

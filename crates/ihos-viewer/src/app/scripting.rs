@@ -17,14 +17,8 @@ impl App {
     /// scene and method options of this run.
     pub(super) fn screenshot(&self, path: &Path, image: &Image) -> Result<(), String> {
         let buf: Vec<u8> = image.pixels.iter().flatten().copied().collect();
-        image::save_buffer(
-            path,
-            &buf,
-            image.width,
-            image.height,
-            image::ExtendedColorType::Rgba8,
-        )
-        .map_err(|e| format!("screenshot {}: {e}", path.display()))?;
+        ihos_core::write_rgba_png(path, image.width, image.height, buf)
+            .map_err(|e| format!("screenshot {e}"))?;
         let [x, y, w, h] = self.view_rect;
         let c = self.view.orbit.camera();
         let v = |p: [f64; 3]| format!("{},{},{}", p[0], p[1], p[2]);
