@@ -45,7 +45,7 @@ axes = true"
     "background|[image]
 background = [1.0, 1.0, 1.0]"
 )
-printf '| scene | wall | passes (measured) |\n|---|---|---|\n'
+printf '| scene | whole command | passes (measured) |\n|---|---|---|\n'
 for v in "${variants[@]}"; do
     name=${v%%|*}
     extra=${v#*|}

@@ -2,6 +2,7 @@
 //! instead of one per file).
 
 mod cli;
+mod doc_tables;
 mod view;
 
 /// The device for a GPU test, named in the log, or `None` (skip) where there is none and
