@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use ihos_core::policy::f32_basis;
-use ihos_gpu::{GpuContext, GpuRenderer};
+use ihos_gpu::GpuRenderer;
 use ihos_hard::{TABLE_HEADER, hard_cases, run_case};
 
 /// The arguments of `ihos hard-cases`.
@@ -40,20 +40,12 @@ pub fn run(args: HardArgs) -> Result<(), String> {
         }
     }
     // Why the GPU rows are left out, if they are: said again on the summary line.
-    let (mut gpu, left_out) = if args.no_gpu {
+    let (gpu, left_out) = if args.no_gpu {
         (None, Some("--no-gpu".to_owned()))
     } else {
-        match GpuContext::new() {
-            Ok(ctx) => {
-                eprintln!("gpu: {}", ctx.describe());
-                (Some(GpuRenderer::new(ctx)), None)
-            }
-            Err(e) => {
-                eprintln!("note: {e}; the GPU rows are left out");
-                (None, Some(e.to_string()))
-            }
-        }
+        crate::gpu_rows::optional_gpu()
     };
+    let mut gpu = gpu.map(GpuRenderer::new);
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }

@@ -2,6 +2,7 @@
 //! command parses its arguments, calls the libraries, and prints.
 
 mod frame_diff;
+mod gpu_rows;
 mod hard;
 mod hints;
 mod input;

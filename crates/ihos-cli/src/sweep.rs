@@ -420,17 +420,12 @@ pub fn run(args: SweepArgs) -> Result<(), String> {
     // Why the GPU rows are left out, if they are: said again on the summary line.
     let (gpu, left_out) = match args.backend {
         BackendChoice::Cpu => (None, Some("--backend cpu".to_owned())),
-        BackendChoice::Gpu => (
-            Some(GpuContext::new().map_err(|e| format!("--backend gpu: {e}"))?),
-            None,
-        ),
-        BackendChoice::Auto => match GpuContext::new() {
-            Ok(ctx) => (Some(ctx), None),
-            Err(e) => {
-                eprintln!("note: {e}; the GPU rows are left out");
-                (None, Some(e.to_string()))
-            }
-        },
+        BackendChoice::Gpu => {
+            let ctx = GpuContext::new().map_err(|e| format!("--backend gpu: {e}"))?;
+            eprintln!("gpu: {}", ctx.describe());
+            (Some(ctx), None)
+        }
+        BackendChoice::Auto => crate::gpu_rows::optional_gpu(),
     };
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let view = View {
@@ -440,9 +435,6 @@ pub fn run(args: SweepArgs) -> Result<(), String> {
         size,
     };
     let settings_grid = grid(args.quick, gpu.is_some());
-    if let Some(ctx) = &gpu {
-        eprintln!("gpu: {}", ctx.describe());
-    }
     let bar = indicatif::ProgressBar::new(settings_grid.len() as u64 + 1);
     if let Ok(style) =
         indicatif::ProgressStyle::with_template("sweep [{bar:30}] {pos}/{len} {msg}, {eta} left")
@@ -517,8 +509,8 @@ pub fn run(args: SweepArgs) -> Result<(), String> {
         "error p99 (of the diameter, a hole counts 1)",
     );
     let (width, height) = plot.dimensions();
-    let rgba = image::DynamicImage::ImageRgb8(plot).into_rgba8().into_raw();
-    ihos_core::write_rgba_png(&png, width, height, rgba).map_err(|e| e.to_string())?;
+    let rgba: Vec<[u8; 4]> = plot.pixels().map(|p| [p[0], p[1], p[2], 255]).collect();
+    ihos_core::write_rgba_png(&png, width, height, &rgba).map_err(|e| e.to_string())?;
     let best = rows.iter().filter(|r| r.pareto).count();
     let gpu_rows = left_out.map_or_else(String::new, |why| {
         format!(", the GPU rows left out ({why})")

@@ -134,8 +134,7 @@ impl Frame {
     /// error kept as the source).
     #[cfg(feature = "png")]
     pub fn write_png(&self, path: &std::path::Path) -> Result<(), CoreError> {
-        let bytes: Vec<u8> = self.color.iter().flatten().copied().collect();
-        write_rgba_png(path, self.width, self.height, bytes)
+        write_rgba_png(path, self.width, self.height, &self.color)
     }
 }
 
@@ -153,9 +152,10 @@ pub fn write_rgba_png(
     path: &std::path::Path,
     width: u32,
     height: u32,
-    rgba: Vec<u8>,
+    rgba: &[[u8; 4]],
 ) -> Result<(), CoreError> {
-    let img = image::RgbaImage::from_raw(width, height, rgba)
+    let bytes = rgba.iter().flatten().copied().collect();
+    let img = image::RgbaImage::from_raw(width, height, bytes)
         .ok_or(CoreError::FrameSize { width, height })?;
     let failed = |source| CoreError::Png {
         path: path.to_owned(),

@@ -16,8 +16,7 @@ impl App {
     /// `ihos render` flags that draw the same view (size, isovalues, camera) with the data,
     /// scene and method options of this run.
     pub(super) fn screenshot(&self, path: &Path, image: &Image) -> Result<(), String> {
-        let buf: Vec<u8> = image.pixels.iter().flatten().copied().collect();
-        ihos_core::write_rgba_png(path, image.width, image.height, buf)
+        ihos_core::write_rgba_png(path, image.width, image.height, &image.pixels)
             .map_err(|e| format!("screenshot {e}"))?;
         let [x, y, w, h] = self.view_rect;
         let c = self.view.orbit.camera();
