@@ -1,30 +1,62 @@
 #!/usr/bin/env bash
-# GPU backend against the CPU backend, side by side in one run: phase 1 and phase 2 times at
-# 1024² on tangle, dg-flow, large and the shared PyFR file (docs/performance.md, the GPU benchmark).
+# GPU backend against the CPU backend, side by side in one run: phase 1 and phase 2 at 1024²
+# on tangle, dg-flow, large and the PyFR file, the quads each backend drew and each backend's
+# accuracy against the exact renderer (`ihos_core::metrics`). Prints a Markdown table, dated,
+# with the machine and the adapter (docs/performance.md, "The GPU backend").
 #
 # Usage: scripts/bench-gpu.sh [SIZE]            (default 1024x1024)
 #   IHOS_BIN=path/to/ihos scripts/bench-gpu.sh   uses a prebuilt binary (a machine without
 #                                               network or Rust: copy target/release/ihos)
 # Each GPU command runs twice: drivers that compile shaders on first use (Mesa's lavapipe)
-# cache them on disk, so the second run shows the steady state; both lines are printed.
+# cache them on disk, so the table shows the second run and, in its last column, the first
+# run's pipeline creation.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# shellcheck source=scripts/bench-lib.sh
+. scripts/bench-lib.sh
 size=${1:-1024x1024}
 if [[ -z "${IHOS_BIN:-}" ]]; then
   cargo build --release -q -p ihos-cli
   IHOS_BIN=target/release/ihos
 fi
 out=$(mktemp -d)
-echo "== machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
-command -v nvidia-smi >/dev/null && nvidia-smi --query-gpu=name,driver_version --format=csv,noheader
-run() { echo "-- ihos render $*"; "$IHOS_BIN" render "$@" --size "$size" -o "$out/frame.png"; }
-for scene in "--builtin tangle --iso 0" "--builtin dg-flow" "--builtin large --preset paper-large" \
-             "tests/data/pyfr-tgv-hex-p4.vtu --iso 1.02"; do
-  # shellcheck disable=SC2086
-  run $scene --backend cpu
-  # shellcheck disable=SC2086
-  run $scene --backend gpu
-  # shellcheck disable=SC2086
-  run $scene --backend gpu
+trap 'rm -rf "$out"' EXIT
+scenes=(
+  "tangle, iso 0|--builtin tangle --iso 0"
+  "dg-flow|--builtin dg-flow"
+  "large, paper-large|--builtin large --preset paper-large"
+  "PyFR p4, iso 1.02|tests/data/pyfr-tgv-hex-p4.vtu --iso 1.02"
+)
+# ihos render "$@" at the size; its summary in $out/$1.log.
+run() {
+  local name=$1; shift
+  "$IHOS_BIN" render "$@" --size "$size" -o "$out/frame.png" > "$out/$name.log" 2> "$out/$name.err" ||
+    { cat "$out/$name.err" >&2; exit 1; }
+}
+field() { grep -o "$2" "$out/$1.log" | head -1; }
+p1() { seconds "$(field "$1" 'phase 1 [^,]*' | cut -d' ' -f3)"; }
+p2() { seconds "$(field "$1" 'phase 2 [^ ]*' | cut -d' ' -f3)"; }
+metric() { field "$1" "$2 [0-9.]*%" | awk '{ print $NF }'; }
+adapter=""
+rows=()
+for scene in "${scenes[@]}"; do
+  name=${scene%%|*}
+  read -r -a args <<< "${scene#*|}"
+  run cpu "${args[@]}" --backend cpu --reference
+  run gpu1 "${args[@]}" --backend gpu
+  run gpu "${args[@]}" --backend gpu --reference
+  adapter=$(field gpu 'backend gpu: .*(' | sed -e 's/^backend gpu: //' -e 's/ ([0-9]* pipelines.*//' -e 's/ ($//')
+  pipelines=$(field gpu1 'pipelines created in [^)]*' | awk '{ print $NF }')
+  rows+=("$(awk -v n="$name" -v c1="$(p1 cpu)" -v g1="$(p1 gpu)" -v c2="$(p2 cpu)" -v g2="$(p2 gpu)" \
+    -v qc="$(field cpu '[0-9]* quads' | cut -d' ' -f1)" -v qg="$(field gpu '[0-9]* quads' | cut -d' ' -f1)" \
+    -v h="$(metric cpu holes) / $(metric gpu holes)" \
+    -v f="$(metric cpu 'false hits') / $(metric gpu 'false hits')" \
+    -v w="$(metric cpu 'wrong sheet') / $(metric gpu 'wrong sheet')" -v pc="$pipelines" 'BEGIN {
+      printf "| %s | %.3f s | %.3f s | %.1f× | %.3f s | %.3f s | %.1f× | %d | %d | %s | %s | %s | %s |\n",
+        n, c1, g1, g1 / c1, c2, g2, g2 / c2, qc, qg, h, f, w, pc }')")
 done
-rm -rf "$out"
+machine_line "$size, GPU: $adapter"
+echo
+printf '| scene | phase 1 CPU | phase 1 GPU | GPU ÷ CPU | phase 2 CPU | phase 2 GPU | GPU ÷ CPU | quads CPU | quads GPU | holes CPU / GPU | false hits CPU / GPU | wrong sheet CPU / GPU | first GPU run: pipelines |\n'
+printf '|---|---|---|---|---|---|---|---|---|---|---|---|---|\n'
+printf '%s\n' "${rows[@]}"

@@ -13,6 +13,8 @@
 #   SIZE=512x512 REPS=5 scripts/bench-render.sh # another size; min and median of 5 runs
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# shellcheck source=scripts/bench-lib.sh
+. scripts/bench-lib.sh
 NEW=${NEW:-target/release/ihos}
 SIZE=${SIZE:-1024x1024}
 REPS=${REPS:-1}
@@ -28,20 +30,12 @@ scenes=(
 )
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
-# The seconds of a duration as ihos prints it (1.2s, 340.5ms, 12µs).
-seconds() {
-    awk -v d="$1" 'BEGIN {
-        if (d ~ /ms$/) { sub(/ms$/, "", d); print d / 1000 }
-        else if (d ~ /µs$/) { sub(/µs$/, "", d); print d / 1e6 }
-        else if (d ~ /ns$/) { sub(/ns$/, "", d); print d / 1e9 }
-        else { sub(/s$/, "", d); print d + 0 } }'
-}
 # "min / median" of the numbers in file $1, in seconds.
 spread() {
     sort -g "$1" | awk '{ v[NR] = $1 } END { printf "%.3f / %.3f s", v[1], v[int((NR + 1) / 2)] }'
 }
 builds="${OLD:+old} new"
-echo "$(date -u +%Y-%m-%d), $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $SIZE, $REPS run(s) each"
+machine_line "$SIZE, $REPS run(s) each"
 echo
 printf '| scene | build | phase 1 | phase 2 | quads | fragments / hit pixel | refined / hit pixel | holes | false hits | wrong sheet | PSNR | exact renderer | frames |\n'
 printf '|---|---|---|---|---|---|---|---|---|---|---|---|---|\n'

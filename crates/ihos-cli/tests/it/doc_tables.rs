@@ -1,6 +1,7 @@
-//! The benchmark tables of docs/performance.md are their scripts' output: each table's header
-//! is the header its script prints, and its rows have the header's cells, so a table edited by
-//! hand away from its script's format fails here.
+//! The docs hold to what makes them: the benchmark tables of docs/performance.md are their
+//! scripts' output (each table's header is the header its script prints, and its rows have
+//! the header's cells, so a table edited by hand away from its script's format fails here),
+//! and every relative link of the README and docs/ resolves, to a file and a heading.
 
 use std::path::PathBuf;
 
@@ -17,15 +18,17 @@ fn cells(line: &str) -> Vec<String> {
     inner.split('|').map(|c| c.trim().to_owned()).collect()
 }
 
-/// The header the script prints: its `printf '| scene | …|\n'` line.
-fn script_header(script: &str) -> Vec<String> {
-    let text = repo_file(script);
+/// The header `source` prints: the first line of its text holding `| {first} |`, up to the
+/// end of the printed line (a `\n`, or the quote closing the string).
+fn script_header(source: &str, first: &str) -> Vec<String> {
+    let text = repo_file(source);
+    let start = format!("| {first} |");
     let line = text
         .lines()
-        .find_map(|l| l.trim().strip_prefix("printf '| scene |"))
-        .unwrap_or_else(|| panic!("{script}: no table header"));
-    let header = line.split("\\n").next().unwrap();
-    cells(&format!("| scene |{header}"))
+        .find_map(|l| l.find(&start).map(|at| &l[at..]))
+        .unwrap_or_else(|| panic!("{source}: no table header starting {start:?}"));
+    let header = line.split(['\\', '"', '\'']).next().unwrap();
+    cells(header)
 }
 
 /// The header and rows of the first table under `heading` in docs/performance.md.
@@ -49,7 +52,7 @@ fn doc_table(heading: &str) -> (Vec<String>, Vec<Vec<String>>) {
 fn the_docs_benchmark_tables_have_their_scripts_format() {
     // The CPU table is bench-render.sh's output for one build, less its build and frames
     // columns (which compare two builds).
-    let want: Vec<String> = script_header("scripts/bench-render.sh")
+    let want: Vec<String> = script_header("scripts/bench-render.sh", "scene")
         .into_iter()
         .filter(|c| c != "build" && c != "frames")
         .collect();
@@ -74,6 +77,90 @@ fn the_docs_benchmark_tables_have_their_scripts_format() {
     }
     // The scene effects' table is bench-scenes.sh's output as printed.
     let (header, rows) = doc_table("Scene effects");
-    assert_eq!(header, script_header("scripts/bench-scenes.sh"));
+    assert_eq!(header, script_header("scripts/bench-scenes.sh", "scene"));
     assert!(rows.iter().all(|r| r.len() == header.len()), "{rows:?}");
+}
+
+#[test]
+fn the_docs_growth_viewer_and_gpu_tables_are_their_scripts_output() {
+    for (heading, source, first, min_rows) in [
+        (
+            "Cost growth",
+            "crates/ihos-cpu/benches/growth.rs",
+            "cells",
+            4,
+        ),
+        ("The viewer", "scripts/bench-view.sh", "data", 4),
+        ("The GPU backend", "scripts/bench-gpu.sh", "scene", 4),
+    ] {
+        let (header, rows) = doc_table(heading);
+        assert_eq!(header, script_header(source, first), "{heading}: {source}");
+        assert!(rows.len() >= min_rows, "{heading}: {rows:?}");
+        for row in &rows {
+            assert_eq!(row.len(), header.len(), "{heading}: {row:?}");
+        }
+    }
+}
+
+/// GitHub's anchor of a heading: lower case, spaces as hyphens, punctuation dropped.
+fn anchor(heading: &str) -> String {
+    heading
+        .trim()
+        .to_lowercase()
+        .chars()
+        .filter_map(|c| match c {
+            ' ' => Some('-'),
+            c if c.is_alphanumeric() || c == '-' || c == '_' => Some(c),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn every_relative_link_in_the_readme_and_docs_resolves() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut pages = vec![root.join("README.md")];
+    for e in std::fs::read_dir(root.join("docs")).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "md") {
+            pages.push(p);
+        }
+    }
+    let anchors = |page: &std::path::Path| -> Vec<String> {
+        let text = std::fs::read_to_string(page).unwrap();
+        let mut in_code = false;
+        text.lines()
+            .filter(|l| {
+                if l.starts_with("```") {
+                    in_code = !in_code;
+                }
+                !in_code && l.starts_with('#')
+            })
+            .map(|l| anchor(l.trim_start_matches('#')))
+            .collect()
+    };
+    let mut broken = Vec::new();
+    for page in &pages {
+        let text = std::fs::read_to_string(page).unwrap();
+        for link in text.split("](").skip(1).filter_map(|t| t.split(')').next()) {
+            if link.starts_with("http") || link.starts_with("mailto:") {
+                continue;
+            }
+            let (file, frag) = link.split_once('#').unwrap_or((link, ""));
+            let target = if file.is_empty() {
+                page.clone()
+            } else {
+                page.parent().unwrap().join(file)
+            };
+            if !target.exists() {
+                broken.push(format!("{}: {link} (no such file)", page.display()));
+            } else if !frag.is_empty()
+                && target.extension().is_some_and(|x| x == "md")
+                && !anchors(&target).iter().any(|a| a == frag)
+            {
+                broken.push(format!("{}: {link} (no such heading)", page.display()));
+            }
+        }
+    }
+    assert!(broken.is_empty(), "broken links:\n{}", broken.join("\n"));
 }
