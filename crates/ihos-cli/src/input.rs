@@ -29,7 +29,9 @@ pub struct Input {
     /// For a vector field: a component index (0, 1, …) or `magnitude`.
     #[arg(long)]
     component: Option<String>,
-    /// Accept cells whose geometry is not affine, using each one's best affine fit.
+    /// Read curved cells (geometry not affine) as their best affine fits, which every method
+    /// renders, instead of as curved cells, which are read and probed exactly but not yet
+    /// rendered.
     #[arg(long)]
     allow_non_affine: bool,
 }
@@ -129,6 +131,12 @@ pub fn summary(ds: &Dataset, load: Duration) -> String {
         .map(|((s, d), n)| format!("{n} {s} of degree {d}"))
         .collect();
     let coeffs: usize = ds.cells.iter().map(|c| c.poly.coeffs().len()).sum();
+    let geometry_coeffs: usize = ds
+        .cells
+        .iter()
+        .filter_map(|c| c.curved.as_ref())
+        .map(|m| 3 * m.coords()[0].coeffs().len())
+        .sum();
     let [lo, hi] = ds.bounds();
     let mut s = String::new();
     let _ = writeln!(s, "source: {}", ds.source);
@@ -143,11 +151,31 @@ pub fn summary(ds: &Dataset, load: Duration) -> String {
         "bounding box: [{:.4}, {:.4}, {:.4}] to [{:.4}, {:.4}, {:.4}]",
         lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]
     );
+    let (curved, orders) = ds.curved_cells();
+    if curved == 0 {
+        let _ = writeln!(s, "geometry: every cell affine");
+    } else {
+        let orders: Vec<String> = orders
+            .iter()
+            .map(|(g, n)| format!("{n} of order {g}"))
+            .collect();
+        let _ = writeln!(
+            s,
+            "geometry: {curved} of {} cells curved ({}), the others affine",
+            ds.cells.len(),
+            orders.join(", ")
+        );
+    }
     let _ = writeln!(
         s,
-        "memory: {coeffs} coefficients, {:.1} MiB in f64, {:.1} MiB as f32 on the GPU",
-        (coeffs * 8) as f64 / 1048576.0,
-        (coeffs * 4) as f64 / 1048576.0
+        "memory: {coeffs} field coefficients{}, {:.1} MiB in f64, {:.1} MiB as f32 on the GPU",
+        if geometry_coeffs > 0 {
+            format!(" and {geometry_coeffs} of curved geometry")
+        } else {
+            String::new()
+        },
+        ((coeffs + geometry_coeffs) * 8) as f64 / 1048576.0,
+        ((coeffs + geometry_coeffs) * 4) as f64 / 1048576.0
     );
     let _ = writeln!(
         s,

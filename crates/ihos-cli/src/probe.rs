@@ -73,15 +73,17 @@ pub fn run(ds: &Dataset, points: &Path) -> Result<(), String> {
             Some(c) => Some(c),
             None => ds.locate(p, 1e-9),
         };
-        match cell {
-            Some(c) => println!(
-                "{:?},{:?},{:?},{c},{:?}",
+        // A curved cell given by the CSV whose map cannot be inverted at the point (far
+        // outside it) leaves the value empty, like a point in no cell.
+        match cell.and_then(|c| Some((c, ds.cells[c].value_at(p)?))) {
+            Some((c, v)) => println!("{:?},{:?},{:?},{c},{v:?}", p[0], p[1], p[2]),
+            None => println!(
+                "{:?},{:?},{:?},{},",
                 p[0],
                 p[1],
                 p[2],
-                ds.cells[c].value_at(p)
+                cell.map(|c| c.to_string()).unwrap_or_default()
             ),
-            None => println!("{:?},{:?},{:?},,", p[0], p[1], p[2]),
         }
     }
     Ok(())

@@ -34,6 +34,19 @@ pub enum CoreError {
     /// A camera that cannot render.
     #[error(transparent)]
     Camera(#[from] crate::camera::CameraError),
+    /// A dataset with curved cells, which no renderer draws yet (the readers, `info` and the
+    /// probes read them exactly).
+    #[error(
+        "{source_name}: {curved} curved cell(s) ({orders}): rendering curved cells is not built yet (info and probe read them exactly); allow_non_affine renders each cell with its best affine fit, approximating its geometry"
+    )]
+    CurvedCells {
+        /// The dataset's source.
+        source_name: String,
+        /// How many cells are curved.
+        curved: usize,
+        /// Their geometry orders, in words.
+        orders: String,
+    },
     /// Another setting out of range (the message names it).
     #[error("{0}")]
     Invalid(String),

@@ -19,6 +19,7 @@
 //! wedges): the nodal DG projection, so neighbouring cells disagree on shared faces by the
 //! projection error, as real DG data does.
 
+use crate::curved::Geometry;
 use crate::fit::{equispaced_nodes, gauss_legendre_01, tensor_nodes};
 use crate::nodal::CellBuilder;
 use crate::{Affine, Cell, Dataset, Shape};
@@ -126,9 +127,14 @@ impl Mesher<'_> {
             (Shape::Hexahedron, false) => "gauss-legendre",
             (_, false) => "equispaced-shrunk",
         };
-        let cell = self
-            .builder
-            .nodal(shape, degree, to_world, set, || nodes.clone(), &values);
+        let cell = self.builder.nodal(
+            shape,
+            degree,
+            Geometry::Affine(to_world),
+            set,
+            || nodes.clone(),
+            &values,
+        );
         self.cells.push(cell.expect("built-in cells are valid"));
     }
 

@@ -2,19 +2,24 @@
 
 use ihos_poly::Poly;
 
+use crate::curved::CurvedMap;
 use crate::{Affine, Shape};
 
-/// One cell: its shape, its affine geometry, and its polynomial in local coordinates.
+/// One cell: its shape, its geometry (affine, or a [`CurvedMap`]), and its polynomial in local
+/// coordinates.
 #[derive(Clone, Debug)]
 pub struct Cell {
     /// The shape (its reference element in local coordinates, see the crate docs).
     pub shape: Shape,
-    /// Local → world.
+    /// Local → world: the geometry of an affine cell; of a curved cell, the affine map of its
+    /// corner vertices (a first guess for inverting the curved map, not its geometry).
     pub to_world: Affine,
     /// World → local (the inverse of `to_world`).
     pub to_local: Affine,
     /// The field in local coordinates, of the shape's family.
     pub poly: Poly,
+    /// The curved geometry `x(ξ)`, for cells whose nodes are not affine.
+    pub curved: Option<Box<CurvedMap>>,
 }
 
 impl Cell {
@@ -30,21 +35,92 @@ impl Cell {
             to_world,
             to_local,
             poly,
+            curved: None,
         })
     }
 
-    /// The field's value at a world point (the polynomial's, also outside the cell).
-    pub fn value_at(&self, world: [f64; 3]) -> f64 {
-        self.poly.value(self.to_local.apply(world))
+    /// A curved cell from its shape, geometry map and polynomial.
+    ///
+    /// # Errors
+    /// A message when the map's or the polynomial's family is not the shape's, or when `det J`
+    /// vanishes or changes sign in the cell ([`CurvedMap::jacobian_sign`]: an inverted or
+    /// degenerate cell), naming the local point.
+    pub fn curved(shape: Shape, map: CurvedMap, poly: Poly) -> Result<Self, String> {
+        if poly.family() != shape.family() || map.family() != shape.family() {
+            return Err(format!(
+                "a {shape:?} needs {:?}-family geometry and field",
+                shape.family()
+            ));
+        }
+        map.validate(shape)?;
+        let corners: Vec<[f64; 3]> = shape.vertices().iter().map(|&v| map.apply(v)).collect();
+        let (to_world, _) = Affine::local_to_world(shape, &corners);
+        let to_local = to_world
+            .inverse()
+            .ok_or("degenerate curved cell: its corners span no volume")?;
+        Ok(Self {
+            shape,
+            to_world,
+            to_local,
+            poly,
+            curved: Some(Box::new(map)),
+        })
+    }
+
+    /// The geometry order: 1 for an affine cell, the map's degree for a curved one.
+    pub fn geometry_order(&self) -> u32 {
+        self.curved.as_ref().map_or(1, |m| m.order())
+    }
+
+    /// The world point of local `xi`.
+    pub fn world(&self, xi: [f64; 3]) -> [f64; 3] {
+        match &self.curved {
+            Some(m) => m.apply(xi),
+            None => self.to_world.apply(xi),
+        }
+    }
+
+    /// The local coordinates of a world point: the affine inverse, or for a curved cell the
+    /// Newton inverse of its map ([`CurvedMap::invert`]), `None` when that does not converge
+    /// (a point far outside the cell).
+    pub fn local(&self, world: [f64; 3]) -> Option<[f64; 3]> {
+        let guess = self.to_local.apply(world);
+        let Some(m) = &self.curved else {
+            return Some(guess);
+        };
+        let [lo, hi] = m.bounds();
+        let slack = 0.5 * crate::affine::dist(lo, hi);
+        if (0..3).any(|a| world[a] < lo[a] - slack || world[a] > hi[a] + slack) {
+            return None;
+        }
+        m.invert(world, guess).or_else(|| {
+            let c = self.shape.vertices();
+            let centroid = [0, 1, 2].map(|a| c.iter().map(|v| v[a]).sum::<f64>() / c.len() as f64);
+            m.invert(world, centroid)
+        })
+    }
+
+    /// The field's value at a world point (the polynomial's, also outside the cell); `None`
+    /// only for a curved cell whose map cannot be inverted there ([`Cell::local`]).
+    pub fn value_at(&self, world: [f64; 3]) -> Option<f64> {
+        self.local(world).map(|l| self.poly.value(l))
     }
 
     /// Whether the world point lies in the cell, within `tol` in local coordinates.
     pub fn contains(&self, world: [f64; 3], tol: f64) -> bool {
-        self.shape.contains(self.to_local.apply(world), tol)
+        if let Some(m) = &self.curved {
+            let [lo, hi] = m.bounds();
+            let pad = tol.max(0.0) * crate::affine::dist(lo, hi);
+            if (0..3).any(|a| world[a] < lo[a] - pad || world[a] > hi[a] + pad) {
+                return false;
+            }
+        }
+        self.local(world)
+            .is_some_and(|l| self.shape.contains(l, tol))
     }
 
     /// The world-space gradient `Aᵀ·g` of the field, from its local gradient `g` (for
-    /// `local = A·world + b`).
+    /// `local = A·world + b`): an affine cell's (the renderers read affine cells only).
     #[inline]
     pub fn world_gradient(&self, g: [f64; 3]) -> [f64; 3] {
         let a = &self.to_local.a;
@@ -53,10 +129,23 @@ impl Cell {
 
     /// The corner vertices in world coordinates (VTK order).
     pub fn world_vertices(&self) -> impl Iterator<Item = [f64; 3]> + '_ {
-        self.shape
-            .vertices()
-            .iter()
-            .map(|&v| self.to_world.apply(v))
+        self.shape.vertices().iter().map(|&v| self.world(v))
+    }
+
+    /// The world bounding box `[min, max]`: of the corners for an affine cell, of the
+    /// geometry's Bernstein control points (a rigorous hull) for a curved one.
+    pub fn world_bounds(&self) -> [[f64; 3]; 2] {
+        if let Some(m) = &self.curved {
+            return m.bounds();
+        }
+        let mut b = [[f64::INFINITY; 3], [f64::NEG_INFINITY; 3]];
+        for v in self.world_vertices() {
+            for a in 0..3 {
+                b[0][a] = b[0][a].min(v[a]);
+                b[1][a] = b[1][a].max(v[a]);
+            }
+        }
+        b
     }
 }
 
@@ -82,13 +171,22 @@ impl Dataset {
     /// The world-space bounding box `[min, max]` of all cells.
     pub fn bounds(&self) -> [[f64; 3]; 2] {
         let mut b = [[f64::INFINITY; 3], [f64::NEG_INFINITY; 3]];
-        for v in self.cells.iter().flat_map(Cell::world_vertices) {
+        for [lo, hi] in self.cells.iter().map(Cell::world_bounds) {
             for a in 0..3 {
-                b[0][a] = b[0][a].min(v[a]);
-                b[1][a] = b[1][a].max(v[a]);
+                b[0][a] = b[0][a].min(lo[a]);
+                b[1][a] = b[1][a].max(hi[a]);
             }
         }
         b
+    }
+
+    /// How many cells are curved, and their geometry orders with the count of each.
+    pub fn curved_cells(&self) -> (usize, std::collections::BTreeMap<u32, usize>) {
+        let mut orders = std::collections::BTreeMap::new();
+        for c in self.cells.iter().filter(|c| c.curved.is_some()) {
+            *orders.entry(c.geometry_order()).or_insert(0) += 1;
+        }
+        (orders.values().sum(), orders)
     }
 
     /// The length of the bounding box's diagonal: the scale of depth errors and tolerances.

@@ -12,12 +12,14 @@
 //! | tetrahedron | `x, y, z ≥ −1`, `x + y + z ≤ −1` | `P(n)` |
 //! | wedge | `x, y ≥ −1`, `x + y ≤ 0`, `−1 ≤ z ≤ 1` | `W(n)` |
 //!
-//! A cell's geometry is an affine map from local to world coordinates; its inverse takes
-//! world points into the coordinates its polynomial is written in.
+//! A cell's geometry is an affine map from local to world coordinates, or, for a curved cell,
+//! a polynomial map `x(ξ)` of the same family ([`curved`]); its inverse takes world points
+//! into the coordinates its polynomial is written in.
 #![deny(missing_docs)]
 
 pub mod affine;
 pub mod builtin;
+pub mod curved;
 mod dataset;
 pub mod error;
 pub mod fit;
@@ -29,6 +31,7 @@ pub mod vec3;
 pub mod vtu;
 
 pub use affine::Affine;
+pub use curved::CurvedMap;
 pub use dataset::{Cell, Dataset};
 pub use error::{Location, ReadError};
 pub use fit::{FitError, Fitter};

@@ -3,20 +3,25 @@
 
 use std::collections::HashMap;
 
+use ihos_poly::Poly;
+
 use crate::affine::dist;
+use crate::curved::Geometry;
 use crate::fit::equispaced_nodes;
-use crate::{Affine, Cell, FitError, Fitter, Shape};
+use crate::{Affine, Cell, CurvedMap, FitError, Fitter, Shape};
 
 /// Nodes farther than this from the affine map's image, relative to the cell's diameter,
 /// make the cell non-affine (loose enough for single-precision node coordinates).
 pub const AFFINE_TOLERANCE: f64 = 1e-6;
 
 /// Why a cell could not be built.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CellProblem {
     /// The nodes deviate from an affine map by this much (relative to the cell's diameter).
+    #[error("geometry is not affine ({0:.1e})")]
     NotAffine(f64),
     /// Anything else, described.
+    #[error("{0}")]
     Invalid(String),
 }
 
@@ -114,21 +119,105 @@ impl CellBuilder {
             .ok_or_else(|| CellProblem::Invalid("degenerate cell".into()))
     }
 
+    /// A curved cell of equispaced Lagrange nodes given in a known order: node `k` sits at
+    /// the lattice point `order[k]` (indices `(i, j, k)` of `p = (i, j, k)/n` in VTK's
+    /// parametric coordinates, as [`crate::vtu::order::vtk_order`] lists them). The geometry
+    /// is the degree-`degree` map through the node positions, the field the interpolant of
+    /// the values, both fitted on the same lattice. With `allow_non_affine` the geometry is
+    /// instead the least-squares affine fit of the nodes, whose largest deviation is recorded.
+    ///
+    /// # Errors
+    /// Counts that do not match the shape and degree, a lattice point given twice, a failed
+    /// fit, or an inverted or degenerate map ([`Cell::curved`]).
+    pub fn lagrange_curved(
+        &mut self,
+        shape: Shape,
+        degree: u32,
+        points: &[[f64; 3]],
+        values: &[f64],
+        order: &[[u32; 3]],
+        allow_non_affine: bool,
+    ) -> Result<Cell, CellProblem> {
+        let family = shape.family();
+        if points.len() != family.count(degree) || order.len() != points.len() {
+            return Err(CellProblem::Invalid(format!(
+                "{} nodes for a degree-{degree} {shape:?} (needs {})",
+                points.len(),
+                family.count(degree)
+            )));
+        }
+        let mut world = vec![[f64::NAN; 3]; points.len()];
+        let mut ordered = vec![f64::NAN; points.len()];
+        for ((&p, &v), &ijk) in points.iter().zip(values).zip(order) {
+            let slot = ihos_poly::index(family, degree, ijk)
+                .filter(|&s| ordered[s].is_nan())
+                .ok_or_else(|| {
+                    CellProblem::Invalid(format!("lattice point {ijk:?} given twice"))
+                })?;
+            (world[slot], ordered[slot]) = (p, v);
+        }
+        let nodes = || equispaced_nodes(shape, degree);
+        let geometry = if allow_non_affine {
+            let local = nodes();
+            let map = Affine::least_squares(&local, &world)
+                .ok_or_else(|| CellProblem::Invalid("no affine fit of the nodes".into()))?;
+            let diameter = crate::affine::diameter(&world);
+            let worst = local
+                .iter()
+                .zip(&world)
+                .map(|(&l, &p)| dist(p, map.apply(l)) / diameter)
+                .fold(0.0, f64::max);
+            self.max_deviation = self.max_deviation.max(worst);
+            Geometry::Affine(map)
+        } else {
+            Geometry::Curved(self.curved_map(shape, degree, "equispaced", nodes, &world)?)
+        };
+        self.nodal(shape, degree, geometry, "equispaced", nodes, &ordered)
+    }
+
     /// A cell whose nodes are known in local coordinates (`nodes`, named `set` for caching),
-    /// with values in the same order, and whose geometry is `to_world`.
+    /// with values in the same order, and whose geometry is `geometry`.
     pub fn nodal(
         &mut self,
         shape: Shape,
         degree: u32,
-        to_world: Affine,
+        geometry: Geometry,
         set: &'static str,
         nodes: impl FnOnce() -> Vec<[f64; 3]>,
         values: &[f64],
     ) -> Result<Cell, CellProblem> {
         let fit = self.fitter(shape, degree, set, nodes)?.fit(values)?;
         self.max_residual = self.max_residual.max(fit.residual);
-        Cell::new(shape, to_world, fit.poly)
-            .ok_or_else(|| CellProblem::Invalid("degenerate cell (zero volume)".into()))
+        match geometry {
+            Geometry::Affine(to_world) => Cell::new(shape, to_world, fit.poly)
+                .ok_or_else(|| CellProblem::Invalid("degenerate cell (zero volume)".into())),
+            Geometry::Curved(map) => {
+                Cell::curved(shape, map, fit.poly).map_err(CellProblem::Invalid)
+            }
+        }
+    }
+
+    /// The curved geometry of order `order` through the world positions `world` of the
+    /// nodes at local `nodes` (named `set` for caching): each coordinate fitted like a field.
+    ///
+    /// # Errors
+    /// As the fit ([`Fitter::fit`]).
+    pub fn curved_map(
+        &mut self,
+        shape: Shape,
+        order: u32,
+        set: &'static str,
+        nodes: impl FnOnce() -> Vec<[f64; 3]>,
+        world: &[[f64; 3]],
+    ) -> Result<CurvedMap, CellProblem> {
+        let fitter = self.fitter(shape, order, set, nodes)?;
+        let mut coords = Vec::with_capacity(3);
+        for a in 0..3 {
+            let values: Vec<f64> = world.iter().map(|p| p[a]).collect();
+            coords.push(fitter.fit(&values)?.poly);
+        }
+        let coords: [Poly; 3] = coords.try_into().expect("three coordinates");
+        CurvedMap::new(coords).ok_or_else(|| CellProblem::Invalid("mixed geometry fits".into()))
     }
 
     fn fitter(

@@ -41,7 +41,7 @@ pub fn load(spec: &DataSpec) -> Result<Dataset, SceneError> {
         Some(ComponentSpec::Index(i)) => Component::Index(i),
     };
     let hint = |source: ihos_mesh::ReadError| {
-        let hint = if source.to_string().contains("not affine") {
+        let hint = if source.to_string().contains("off their affine map") {
             " (allow_non_affine accepts them through their best affine fits)"
         } else {
             ""

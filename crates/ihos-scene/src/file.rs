@@ -25,7 +25,7 @@ pub struct DataSpec {
     pub field: Option<String>,
     /// A vector field's component (index or magnitude).
     pub component: Option<ComponentSpec>,
-    /// Accept non-affine cells through their best affine fits.
+    /// Read curved cells as their best affine fits (renderable, approximate geometry).
     pub allow_non_affine: bool,
 }
 

@@ -206,7 +206,7 @@ fn colour_by_a_second_field_shows_its_values_through_the_colormap() {
             .camera
             .ray(i as u32 % f.width, i as u32 / f.width, f.width, f.height);
         let p = add_scaled(ray.origin, f.depth[i], ray.dir);
-        let v = pressure.cells[f.cell[i] as usize].value_at(p);
+        let v = pressure.cells[f.cell[i] as usize].value_at(p).unwrap();
         let c = Colormap::Coolwarm.color((v - 0.7) / 0.4);
         let want = effects::rgba(c.map(|x| ihos_core::constants::SHADE_AMBIENT * x));
         let got = f.color[i];

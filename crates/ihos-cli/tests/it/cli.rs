@@ -872,3 +872,50 @@ fn frame_diff_says_same_frames_for_a_rerender_and_names_the_pixels_of_another() 
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn curved_cells_are_read_and_probed_but_not_yet_rendered() {
+    let (mesh, gf) = (
+        data("curved/shell-hex-g3.mesh"),
+        data("curved/shell-hex-g3.gf"),
+    );
+    let (ok, out, err) = ihos(&["info", &mesh, "--gf", &gf]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains("geometry: 4 of 4 cells curved (4 of order 3)"),
+        "{out}"
+    );
+    // Probes without a cell column: each point located in the curved cells.
+    let csv = std::env::temp_dir().join(format!("ihos-curved-{}.csv", std::process::id()));
+    std::fs::write(&csv, "x,y,z\n1.2,0.9,0.5\n0.3,1.6,0.25\n").unwrap();
+    let (ok, out, err) = ihos(&[
+        "probe",
+        &mesh,
+        "--gf",
+        &gf,
+        "--points",
+        csv.to_str().unwrap(),
+    ]);
+    std::fs::remove_file(&csv).unwrap();
+    assert!(ok, "{err}");
+    for line in out.lines().skip(1) {
+        let f: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        let r2 = f[0] * f[0] + f[1] * f[1] + f[2] * f[2];
+        assert!((f[4] - r2).abs() < 1e-10, "{line}: |x|² = {r2}");
+    }
+    let (ok, _, err) = ihos(&[
+        "render",
+        &mesh,
+        "--gf",
+        &gf,
+        "--iso",
+        "2",
+        "-o",
+        "/dev/null",
+    ]);
+    assert!(!ok);
+    assert!(
+        err.contains("4 curved cell(s)") && err.contains("--allow-non-affine"),
+        "{err}"
+    );
+}

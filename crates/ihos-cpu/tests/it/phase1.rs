@@ -22,7 +22,7 @@ fn check(ds: &Dataset, iso: f64, params: &Params) -> usize {
             ds.source,
             s.cell
         );
-        let v = cell.value_at(s.position);
+        let v = cell.value_at(s.position).unwrap();
         assert!(
             (v - iso).abs() <= tol,
             "{}: |f − iso| = {:e} > {tol:e}",

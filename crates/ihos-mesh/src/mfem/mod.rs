@@ -9,26 +9,30 @@
 //!   hexahedra, tetrahedra and prisms, each element owning a contiguous block of dofs in
 //!   element order: lexicographic tensor nodes (`x` fastest) on hexahedra, MFEM's simplex and
 //!   prism nodes ([`crate::fit::mfem_simplex_nodes`]) on the others;
-//! - `H1_3D_Pn` (Gauss–Lobatto) on every shape, with MFEM's global numbering of edge and face
-//!   dofs and their orientations reproduced ([`h1`]);
+//! - `H1_3D_Pn` (Gauss–Lobatto) and `H1@U_3D_Pn` (equispaced) on every shape, with MFEM's
+//!   global numbering of edge and face dofs and their orientations reproduced ([`h1`]), and
+//!   MFEM's legacy collections `Linear`, `Quadratic` and `Cubic` (equispaced nodes, numbered
+//!   as H1), for geometry and fields alike;
 //! - vector functions by component (`VDim`, either ordering).
 //!
-//! Geometry given by `nodes` of any order (H1 or L2) is checked for affinity; curved elements
-//! are an error naming the first and the count, or, when allowed, are replaced by their best
-//! affine fit. Pyramids, other collections and non-nodal bases get clear errors.
+//! Geometry given by vertices or by `nodes` of any order (H1 or L2) is checked for affinity;
+//! elements that are not affine become curved cells of the nodes' order
+//! ([`crate::curved`]), or, when allowed, are replaced by their best affine fit. Pyramids,
+//! other collections and non-nodal bases get clear errors.
 
 pub mod h1;
 
 use std::path::Path;
 
+use crate::curved::Geometry;
 use crate::error::{Location, ReadError};
 use crate::fit::{gauss_legendre_01, gauss_lobatto_01, mfem_simplex_nodes, tensor_nodes};
-use crate::nodal::{AFFINE_TOLERANCE, CellBuilder, CellProblem};
+use crate::nodal::{AFFINE_TOLERANCE, CellBuilder};
 use crate::{Affine, Dataset, Shape};
 
 /// Reads an MFEM mesh and a GridFunction; `component` picks one component of a vector field;
-/// `allow_non_affine` accepts curved elements (order > 1 nodes that are not affine) with each
-/// one's least-squares affine fit, reporting the largest deviation.
+/// `allow_non_affine` reads elements that are not affine as their least-squares affine fits,
+/// reporting the largest deviation, instead of as curved cells.
 ///
 /// # Errors
 /// A [`ReadError`] naming the file and the line or element of the first problem.
@@ -165,9 +169,40 @@ struct Collection {
     /// MFEM `BasisType`: 0 Gauss–Legendre, 1 Gauss–Lobatto, …
     basis: u32,
     order: u32,
+    /// MFEM's legacy `Cubic` collection, whose hexahedra order their interior nodes
+    /// otherwise than H1 ([`h1_dofs`]).
+    legacy_cubic: bool,
 }
 
+/// MFEM's `BasisType::ClosedUniform`: equispaced nodes, the ends included.
+const CLOSED_UNIFORM: u32 = 4;
+
 fn collection(name: &str) -> Option<Collection> {
+    // MFEM's legacy collections: `Linear` and `Quadratic` have the nodes of H1 at orders 1
+    // and 2 (Gauss–Lobatto points are equispaced there), `Cubic` equispaced nodes at order 3
+    // with H1's numbering of vertex, edge and face dofs.
+    let h1 = |basis, order| {
+        Some(Collection {
+            h1: true,
+            basis,
+            order,
+            legacy_cubic: false,
+        })
+    };
+    match name {
+        "Linear" => return h1(1, 1),
+        "Quadratic" => return h1(1, 2),
+        "Cubic" => {
+            return Some(Collection {
+                legacy_cubic: true,
+                ..h1(CLOSED_UNIFORM, 3)?
+            });
+        }
+        _ => {}
+    }
+    if let Some(rest) = name.strip_prefix("H1@U_") {
+        return h1(CLOSED_UNIFORM, rest.strip_prefix("3D_P")?.parse().ok()?);
+    }
     let (h1, rest) = if let Some(r) = name.strip_prefix("H1_") {
         (true, r)
     } else {
@@ -181,7 +216,36 @@ fn collection(name: &str) -> Option<Collection> {
         None => (if h1 { 1 } else { 0 }, rest),
     };
     let order = rest.strip_prefix("3D_P")?.parse().ok()?;
-    Some(Collection { h1, basis, order })
+    Some(Collection {
+        h1,
+        basis,
+        order,
+        legacy_cubic: false,
+    })
+}
+
+/// The global dof of each node of each element of an H1 space ([`h1::dofs`]), with the
+/// interior of `Cubic` hexahedra in MFEM's order for them: each layer of four counter-clockwise
+/// (`(1,1), (2,1), (2,2), (1,2)`), where H1 is lexicographic.
+fn h1_dofs(
+    coll: Collection,
+    elements: &[(Shape, Vec<usize>)],
+    nv: usize,
+) -> (Vec<Vec<usize>>, usize) {
+    let (mut dofs, ndofs) = h1::dofs(elements, nv, coll.order);
+    if coll.legacy_cubic {
+        let at = |ijk| ihos_poly::index(ihos_poly::Family::Q, 3, ijk).expect("a Q3 node");
+        for (d, _) in dofs
+            .iter_mut()
+            .zip(elements)
+            .filter(|(_, (s, _))| *s == Shape::Hexahedron)
+        {
+            for k in 1..=2 {
+                d.swap(at([1, 2, k]), at([2, 2, k]));
+            }
+        }
+    }
+    (dofs, ndofs)
 }
 
 /// The `FiniteElementSpace` header: collection, VDim, ordering (true = byVDIM).
@@ -226,13 +290,30 @@ fn at(values: &[f64], ndofs: usize, vdim: usize, by_vdim: bool, dof: usize, c: u
     }
 }
 
-/// The 1D nodes of an MFEM nodal basis, on `[0, 1]`.
+/// The 1D nodes of an MFEM nodal basis, on `[0, 1]`, and their set's name (for L2 spaces,
+/// whose nodes are tensor or simplex sets of them).
 fn basis_points(basis: u32, order: u32) -> Option<(Vec<f64>, &'static str)> {
     match basis {
         0 => Some((gauss_legendre_01(order), "gauss-legendre")),
         1 => Some((gauss_lobatto_01(order), "gauss-lobatto")),
+        CLOSED_UNIFORM => Some((uniform_01(order), "closed-uniform")),
         _ => None,
     }
+}
+
+/// The 1D nodes of an H1 space and the name of its node set ([`h1::node_positions`]):
+/// Gauss–Lobatto (the default) or equispaced.
+fn h1_points(coll: Collection) -> Option<(Vec<f64>, &'static str)> {
+    match coll.basis {
+        1 => Some((gauss_lobatto_01(coll.order), "mfem-h1")),
+        CLOSED_UNIFORM => Some((uniform_01(coll.order), "mfem-h1-uniform")),
+        _ => None,
+    }
+}
+
+/// `n + 1` equispaced points on `[0, 1]`.
+fn uniform_01(n: u32) -> Vec<f64> {
+    (0..=n).map(|i| f64::from(i) / f64::from(n)).collect()
 }
 
 /// Reads MFEM contents; the names label errors.
@@ -302,9 +383,48 @@ pub fn read_str(
             format!("vertex {v} outside 0..{nv}"),
         ));
     }
-    // Element corner positions, VTK vertex order, and the local positions of the geometry's
-    // nodes, from which each element's affine map follows.
-    let geometry: Vec<(Affine, f64)> = if m.peek() == Some("nodes") {
+    // Each element's geometry nodes: their local positions (named for the fitter cache) and
+    // world positions. Affine elements keep their affine map; the others become curved cells
+    // of the nodes' order (or, when allowed, their best affine fit).
+    let mut builder = CellBuilder::default();
+    let mut geometry_deviation = 0.0f64;
+    let mut geometry = Vec::with_capacity(ne);
+    let mut place = |e: usize,
+                     shape: Shape,
+                     order: u32,
+                     set: &'static str,
+                     local: &dyn Fn() -> Vec<[f64; 3]>,
+                     world: &[[f64; 3]]| {
+        // Corner vertices give the map through vertex 0 and the axis vertices; higher-order
+        // nodes their least-squares fit.
+        let (map, dev) = if set == "vertices" {
+            Affine::local_to_world(shape, world)
+        } else {
+            fit_affine(&local(), world)
+        };
+        let g = if dev <= AFFINE_TOLERANCE {
+            Geometry::Affine(map)
+        } else if !dev.is_finite() {
+            return Err(ReadError::new(
+                mesh_name,
+                Some(Location::Cell(e)),
+                "degenerate element: its nodes span no volume",
+            ));
+        } else if allow_non_affine {
+            geometry_deviation = geometry_deviation.max(dev);
+            Geometry::Affine(map)
+        } else {
+            let at_cell = |m: String| ReadError::new(mesh_name, Some(Location::Cell(e)), m);
+            let map = builder
+                .curved_map(shape, order, set, local, world)
+                .map_err(|p| at_cell(p.to_string()))?;
+            map.validate(shape).map_err(at_cell)?;
+            Geometry::Curved(map)
+        };
+        geometry.push(g);
+        Ok(())
+    };
+    if m.peek() == Some("nodes") {
         m.pos += 1;
         let (name, coll, vdim, by_vdim) = space(&mut m)?;
         if vdim != 3 {
@@ -317,29 +437,37 @@ pub fn read_str(
         if coll.h1 && k == 1 {
             let v = m.numbers(3 * nv, "node coordinates")?;
             let pos = |d: usize| [0, 1, 2].map(|c| at(&v, nv, 3, by_vdim, d, c));
-            elements
-                .iter()
-                .map(|(s, vs)| {
-                    Affine::local_to_world(*s, &vs.iter().map(|&d| pos(d)).collect::<Vec<_>>())
-                })
-                .collect()
+            for (e, (shape, vs)) in elements.iter().enumerate() {
+                let world: Vec<[f64; 3]> = vs.iter().map(|&d| pos(d)).collect();
+                place(
+                    e,
+                    *shape,
+                    1,
+                    "vertices",
+                    &|| shape.vertices().to_vec(),
+                    &world,
+                )?;
+            }
         } else {
             // Each element's node positions: H1 through MFEM's global dof numbering, L2 as
             // contiguous blocks in MFEM's element node order.
-            let (pts, _) = basis_points(coll.basis, k)
-                .ok_or_else(|| m.err(format!("nodes in {name}: unsupported basis type")))?;
-            if coll.h1 && coll.basis != 1 {
-                return Err(m.err(format!(
-                    "nodes in {name}: only the Gauss–Lobatto H1 basis (the default) is supported"
-                )));
-            }
+            let unsupported = || {
+                m.err(format!(
+                    "nodes in {name}: only Gauss–Lobatto (the default) and equispaced H1 bases and Gauss–Legendre, Gauss–Lobatto and equispaced L2 bases are supported"
+                ))
+            };
+            let (pts, set) = if coll.h1 {
+                h1_points(coll).ok_or_else(unsupported)?
+            } else {
+                basis_points(coll.basis, k).ok_or_else(unsupported)?
+            };
             let local_nodes = |shape: Shape| match (coll.h1, shape) {
                 (true, _) => h1::node_positions(shape, k, &pts),
                 (false, Shape::Hexahedron) => tensor_nodes(&pts),
                 (false, _) => mfem_simplex_nodes(shape, &pts),
             };
             let (dofs, ndofs) = if coll.h1 {
-                h1::dofs(&elements, nv, k)
+                h1_dofs(coll, &elements, nv)
             } else {
                 let mut start = 0;
                 let blocks: Vec<Vec<usize>> = elements
@@ -353,16 +481,13 @@ pub fn read_str(
                 (blocks, start)
             };
             let v = m.numbers(3 * ndofs, "node coordinates")?;
-            dofs.iter()
-                .zip(&elements)
-                .map(|(d, (shape, _))| {
-                    let world: Vec<[f64; 3]> = d
-                        .iter()
-                        .map(|&d| [0, 1, 2].map(|c| at(&v, ndofs, 3, by_vdim, d, c)))
-                        .collect();
-                    fit_affine(&local_nodes(*shape), &world)
-                })
-                .collect()
+            for (e, (d, (shape, _))) in dofs.iter().zip(&elements).enumerate() {
+                let world: Vec<[f64; 3]> = d
+                    .iter()
+                    .map(|&d| [0, 1, 2].map(|c| at(&v, ndofs, 3, by_vdim, d, c)))
+                    .collect();
+                place(e, *shape, k, set, &|| local_nodes(*shape), &world)?;
+            }
         }
     } else {
         let sdim = m.count("space dimension", 3)?;
@@ -370,34 +495,20 @@ pub fn read_str(
             return Err(m.err("vertices must have 3 coordinates"));
         }
         let v = m.numbers(3 * nv, "vertex coordinates")?;
-        elements
-            .iter()
-            .map(|(s, vs)| {
-                Affine::local_to_world(
-                    *s,
-                    &vs.iter()
-                        .map(|&d| [v[3 * d], v[3 * d + 1], v[3 * d + 2]])
-                        .collect::<Vec<_>>(),
-                )
-            })
-            .collect()
-    };
-    // NaN deviations (degenerate elements) count as not affine.
-    let not_affine = |g: &&(Affine, f64)| g.1.is_nan() || g.1 > AFFINE_TOLERANCE;
-    let mut geometry_deviation = 0.0f64;
-    if let Some(e) = geometry.iter().position(|g| not_affine(&g)) {
-        let count = geometry.iter().filter(not_affine).count();
-        let worst = geometry.iter().map(|g| g.1).fold(0.0, f64::max);
-        if !allow_non_affine || !worst.is_finite() {
-            return Err(ReadError::new(
-                mesh_name,
-                Some(Location::Cell(e)),
-                format!(
-                    "geometry is not affine (curved or degenerate element): {count} such element(s), nodes up to {worst:.2e} of the element size off; allow non-affine cells to proceed with each one's best affine fit"
-                ),
-            ));
+        for (e, (shape, vs)) in elements.iter().enumerate() {
+            let world: Vec<[f64; 3]> = vs
+                .iter()
+                .map(|&d| [v[3 * d], v[3 * d + 1], v[3 * d + 2]])
+                .collect();
+            place(
+                e,
+                *shape,
+                1,
+                "vertices",
+                &|| shape.vertices().to_vec(),
+                &world,
+            )?;
         }
-        geometry_deviation = worst;
     }
     // The grid function.
     let mut g = Lines::new(gf_name, gf);
@@ -411,36 +522,27 @@ pub fn read_str(
     if !ihos_poly::is_supported_degree(n) {
         return Err(g.err(format!("{name}: order {n} outside 1..=10")));
     }
-    let mut builder = CellBuilder::default();
     let mut cells = Vec::with_capacity(ne);
     let mut range = [f64::INFINITY, f64::NEG_INFINITY];
     let cell_err = |e: usize, msg: String| ReadError::new(gf_name, Some(Location::Cell(e)), msg);
     // Builds element e of (shape, degree) from its values at `nodes` (local, named `set`).
     let mut add = |e: usize,
                    (shape, degree): (Shape, u32),
-                   map: Affine,
+                   map: &Geometry,
                    set: &'static str,
                    nodes: &dyn Fn() -> Vec<[f64; 3]>,
                    vals: Vec<f64>| {
         vals.iter()
             .for_each(|&x| range = [range[0].min(x), range[1].max(x)]);
         let cell = builder
-            .nodal(shape, degree, map, set, nodes, &vals)
-            .map_err(|p| {
-                cell_err(
-                    e,
-                    match p {
-                        CellProblem::Invalid(m) => m,
-                        CellProblem::NotAffine(d) => format!("geometry is not affine ({d:.1e})"),
-                    },
-                )
-            })?;
+            .nodal(shape, degree, map.clone(), set, nodes, &vals)
+            .map_err(|p| cell_err(e, p.to_string()))?;
         cells.push(cell);
         Ok::<(), ReadError>(())
     };
     if coll.h1 && n == 1 {
         let v = g.numbers(nv * vdim, "values")?;
-        for (e, ((shape, vs), (map, _))) in elements.iter().zip(&geometry).enumerate() {
+        for (e, ((shape, vs), map)) in elements.iter().zip(&geometry).enumerate() {
             let vals = vs
                 .iter()
                 .map(|&d| at(&v, nv, vdim, by_vdim, d, component))
@@ -448,22 +550,21 @@ pub fn read_str(
             add(
                 e,
                 (*shape, 1),
-                *map,
+                map,
                 "vertices",
                 &|| shape.vertices().to_vec(),
                 vals,
             )?;
         }
     } else if coll.h1 {
-        if coll.basis != 1 {
-            return Err(g.err(format!(
-                "{name}: only the Gauss–Lobatto H1 basis (the default) is supported"
-            )));
-        }
-        let pts = gauss_lobatto_01(n);
-        let (dofs, ndofs) = h1::dofs(&elements, nv, n);
+        let (pts, set) = h1_points(coll).ok_or_else(|| {
+            g.err(format!(
+                "{name}: only the Gauss–Lobatto (the default) and equispaced H1 bases are supported"
+            ))
+        })?;
+        let (dofs, ndofs) = h1_dofs(coll, &elements, nv);
         let v = g.numbers(ndofs * vdim, "values")?;
-        for (e, ((shape, _), (map, _))) in elements.iter().zip(&geometry).enumerate() {
+        for (e, ((shape, _), map)) in elements.iter().zip(&geometry).enumerate() {
             let vals = dofs[e]
                 .iter()
                 .map(|&d| at(&v, ndofs, vdim, by_vdim, d, component))
@@ -471,8 +572,8 @@ pub fn read_str(
             add(
                 e,
                 (*shape, n),
-                *map,
-                "mfem-h1",
+                map,
+                set,
                 &|| h1::node_positions(*shape, n, &pts),
                 vals,
             )?;
@@ -489,7 +590,7 @@ pub fn read_str(
         let ndofs: usize = counts.iter().sum();
         let v = g.numbers(ndofs * vdim, "values")?;
         let mut offset = 0;
-        for (e, ((shape, _), (map, _))) in elements.iter().zip(&geometry).enumerate() {
+        for (e, ((shape, _), map)) in elements.iter().zip(&geometry).enumerate() {
             let vals = (0..counts[e])
                 .map(|d| at(&v, ndofs, vdim, by_vdim, offset + d, component))
                 .collect();
@@ -498,7 +599,7 @@ pub fn read_str(
                 Shape::Hexahedron => tensor_nodes(&pts),
                 _ => mfem_simplex_nodes(*shape, &pts),
             };
-            add(e, (*shape, n), *map, set, &nodes, vals)?;
+            add(e, (*shape, n), map, set, &nodes, vals)?;
         }
     }
     if g.peek().is_some() {

@@ -4,10 +4,13 @@
 //! Supported: ascii, inline base64 binary, raw or base64 appended data; zlib compression;
 //! UInt32 and UInt64 headers; every integer and float type; little- and big-endian files;
 //! several pieces; `HigherOrderDegrees` cell data for per-cell degrees (otherwise the degree
-//! follows from the point count). Lagrange nodes are matched to the equispaced lattice by
-//! position, so files of VTK ≥ 9 (version ≥ 2.1) and older files, whose hexahedra order two
-//! vertical edges differently, read alike. Cell types: Lagrange hexahedron (72), tetrahedron
-//! (71), wedge (73); linear hexahedron (12), tetrahedron (10), wedge (13) as degree 1.
+//! follows from the point count). Lagrange nodes of affine cells are matched to the
+//! equispaced lattice by position, so files of VTK ≥ 9 (version ≥ 2.1) and older files, whose
+//! hexahedra order two vertical edges differently, read alike. Cells whose nodes are not
+//! affine are curved cells ([`crate::curved`]): their nodes are placed by VTK's point order
+//! ([`order`]), so curved hexahedra need files of version ≥ 2.1. Cell types: Lagrange
+//! hexahedron (72), tetrahedron (71), wedge (73); linear hexahedron (12), tetrahedron (10),
+//! wedge (13) as degree 1.
 
 mod data;
 pub mod order;
@@ -42,9 +45,9 @@ pub struct ReadOptions {
     pub field: Option<String>,
     /// Which component of a vector array.
     pub component: Component,
-    /// Keep cells whose geometry is not affine within [`crate::nodal::AFFINE_TOLERANCE`],
-    /// using the least-squares affine fit of their nodes, and report the largest deviation
-    /// ([`Dataset::geometry_deviation`]).
+    /// Read cells whose geometry is not affine within [`crate::nodal::AFFINE_TOLERANCE`] with
+    /// the least-squares affine fit of their nodes instead of as curved cells, and report the
+    /// largest deviation ([`Dataset::geometry_deviation`]).
     pub allow_non_affine: bool,
 }
 
@@ -214,6 +217,12 @@ pub fn read_bytes(name: &str, bytes: &[u8], opts: &ReadOptions) -> Result<Datase
     let mut range = [f64::INFINITY, f64::NEG_INFINITY];
     let mut field_name = None;
     let mut non_affine: Option<(usize, usize, f64)> = None; // (first cell, count, worst)
+    let version = root.attr("version").unwrap_or("0.1").to_owned();
+    let legacy_hex_order = {
+        let mut v = version.split('.').map(|x| x.parse::<u32>().unwrap_or(0));
+        (v.next().unwrap_or(0), v.next().unwrap_or(0)) < (2, 1)
+    };
+    let mut orders = std::collections::HashMap::new();
     for piece in grid.children_named("Piece") {
         let count = |key: &str| -> Result<usize, ReadError> {
             piece
@@ -382,10 +391,24 @@ pub fn read_bytes(name: &str, bytes: &[u8], opts: &ReadOptions) -> Result<Datase
             }
             match builder.lagrange(shape, degree, &pts, &vals, opts.allow_non_affine) {
                 Ok(cell) => cells.push(cell),
-                Err(CellProblem::NotAffine(dev)) => {
+                // A curved cell: its nodes in VTK's order. Hexahedra of files before 2.1
+                // order two vertical edges otherwise, which position matching absorbs for
+                // affine cells but not for curved ones.
+                Err(CellProblem::NotAffine(dev))
+                    if legacy_hex_order && shape == Shape::Hexahedron && degree > 1 =>
+                {
                     let e = non_affine.get_or_insert((base + c, 0, 0.0));
                     e.1 += 1;
                     e.2 = e.2.max(dev);
+                }
+                Err(CellProblem::NotAffine(_)) => {
+                    let order = orders
+                        .entry((shape, degree))
+                        .or_insert_with(|| order::vtk_order(shape, degree));
+                    let cell = builder
+                        .lagrange_curved(shape, degree, &pts, &vals, order, opts.allow_non_affine)
+                        .map_err(|p| cell_fail(p.to_string()))?;
+                    cells.push(cell);
                 }
                 Err(CellProblem::Invalid(m)) => return Err(cell_fail(m)),
             }
@@ -397,7 +420,7 @@ pub fn read_bytes(name: &str, bytes: &[u8], opts: &ReadOptions) -> Result<Datase
             name,
             Some(Location::Cell(first)),
             format!(
-                "geometry is not affine (curved high-order cell): {count} such cell(s), nodes up to {worst:.2e} of the cell size off; ihos needs affine cells; allow non-affine cells to proceed with each one's best affine fit"
+                "curved Lagrange hexahedra in a file of version {version} (before 2.1, whose hexahedra order their vertical edges otherwise): {count} such cell(s), nodes up to {worst:.2e} of the cell size off their affine map; write the file with VTK ≥ 9"
             ),
         ));
     }

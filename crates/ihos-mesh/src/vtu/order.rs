@@ -12,8 +12,8 @@
 //!   (0,1,4,3), (1,2,5,4), (2,0,3,5) (lexicographic, the vertical index slowest); the interior
 //!   layer by layer.
 //!
-//! The reader does not need this (it matches nodes to the lattice by position); the writer
-//! does. A test checks all three shapes at degrees 1..=10 against the parametric coordinates
+//! The reader places the nodes of curved cells by it (affine cells' nodes are matched to the
+//! lattice by position); the writer writes in it. A test checks all three shapes at degrees 1..=10 against the parametric coordinates
 //! VTK 9.7.2 itself reports.
 
 use crate::Shape;

@@ -25,10 +25,11 @@ pub fn to_bytes(ds: &Dataset) -> Vec<u8> {
     let mut types = Vec::with_capacity(ds.cells.len());
     let mut degrees = Vec::with_capacity(3 * ds.cells.len());
     for c in &ds.cells {
-        let n = c.poly.degree();
+        // A curved cell is written at its geometry's order where that is higher.
+        let n = c.poly.degree().max(c.geometry_order());
         for ijk in vtk_order(c.shape, n) {
             let local = ijk.map(|e| 2.0 * f64::from(e) / f64::from(n) - 1.0);
-            points.extend(c.to_world.apply(local));
+            points.extend(c.world(local));
             values.push(c.poly.value(local));
         }
         offsets.push((values.len()) as i64);

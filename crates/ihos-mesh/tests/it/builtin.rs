@@ -16,7 +16,10 @@ fn tangle_is_the_exact_polynomial() {
         let [x, y, z] = p;
         let want =
             x.powi(4) - 5.0 * x * x + y.powi(4) - 5.0 * y * y + z.powi(4) - 5.0 * z * z + 11.8;
-        assert!((ds.cells[c].value_at(p) - want).abs() < 1e-10, "at {p:?}");
+        assert!(
+            (ds.cells[c].value_at(p).unwrap() - want).abs() < 1e-10,
+            "at {p:?}"
+        );
     }
 }
 
@@ -56,14 +59,16 @@ fn dg_flow_mixes_shapes_degrees_and_frames_and_is_discontinuous() {
             .filter(|&i| ds.cells[i].contains(p, 1e-9))
             .collect();
         assert!(!owners.is_empty(), "{p:?} is covered");
-        let v = ds.cells[owners[0]].value_at(p);
+        let v = ds.cells[owners[0]].value_at(p).unwrap();
         assert!((0.5..1.3).contains(&v), "density {v} at {p:?}");
     }
     // Vertices shared by two cells: the two polynomials disagree there.
     for (i, c) in ds.cells.iter().enumerate() {
         for v in c.world_vertices() {
             for d in ds.cells.iter().skip(i + 1) {
-                if d.contains(v, 1e-9) && (c.value_at(v) - d.value_at(v)).abs() > 1e-9 {
+                if d.contains(v, 1e-9)
+                    && (c.value_at(v).unwrap() - d.value_at(v).unwrap()).abs() > 1e-9
+                {
                     jumps += 1;
                 }
             }
@@ -105,7 +110,7 @@ fn a_builtins_second_field_lives_on_the_same_cells() {
     let p = [0.7, 0.45, 0.2];
     let c = density.locate(p, 0.0).unwrap();
     // Low pressure in the vortex core, below the ambient 1 + 0.12 (x − 1).
-    assert!(pressure.cells[c].value_at(p) < 0.85);
+    assert!(pressure.cells[c].value_at(p).unwrap() < 0.85);
     assert!(builtin::builtin_field("dg-flow", "nope").is_none());
     assert!(builtin::builtin_field("tangle", "tangle").is_some());
 }

@@ -2,6 +2,7 @@
 //! instead of one per file).
 
 mod builtin;
+mod curved;
 mod fit;
 mod readers;
 mod shared_files;

@@ -30,7 +30,7 @@ fn check_small(ds: &Dataset, shapes: &[(Shape, u32)]) {
             }
             let w = c.to_world.apply(local);
             assert!(
-                (c.value_at(w) - field(w)).abs() < 1e-12,
+                (c.value_at(w).unwrap() - field(w)).abs() < 1e-12,
                 "{}: at {w:?}",
                 ds.source
             );
@@ -159,7 +159,7 @@ fn write_then_read_round_trips_builtins_and_shared_files() {
                 let local = rng.point(1.0);
                 let w = a.to_world.apply(local);
                 assert!(
-                    (a.value_at(w) - b.value_at(w)).abs() <= 1e-11 * scale,
+                    (a.value_at(w).unwrap() - b.value_at(w).unwrap()).abs() <= 1e-11 * scale,
                     "{}",
                     ds.source
                 );
@@ -209,7 +209,7 @@ fn arrays_by_name_component_and_magnitude() {
     ] {
         let ds = read(Some("vel"), component);
         assert!(
-            (ds.cells[0].value_at(p) - want).abs() < 1e-12,
+            (ds.cells[0].value_at(p).unwrap() - want).abs() < 1e-12,
             "{component:?}"
         );
     }
@@ -217,7 +217,7 @@ fn arrays_by_name_component_and_magnitude() {
     let ds = read(Some("vel"), Component::Magnitude);
     let node = [1.0, 1.0, 1.0];
     let want = (5.0 * field(node).powi(2) + 9.0).sqrt();
-    assert!((ds.cells[0].value_at(node) - want).abs() < 1e-12);
+    assert!((ds.cells[0].value_at(node).unwrap() - want).abs() < 1e-12);
     let err = vtu::read(
         &path,
         &ReadOptions {
@@ -247,22 +247,29 @@ fn arrays_by_name_component_and_magnitude() {
 }
 
 #[test]
-fn curved_cells_are_an_error_unless_the_affine_fit_is_allowed() {
+fn a_bent_lagrange_cell_is_curved_unless_the_affine_fit_is_asked_for() {
     let text = std::fs::read_to_string(data("small-ascii.vtu")).unwrap();
-    // Bend the tetrahedron's first edge: its midpoint moves off the straight edge.
+    // Bend the tetrahedron's first edge: its midpoint (node 12, u = 2.5) moves off the
+    // straight edge.
     let curved = text.replacen("2.5 0.0 0.0", "2.5 0.05 0.0", 1);
-    let err =
-        vtu::read_bytes("curved.vtu", curved.as_bytes(), &ReadOptions::default()).unwrap_err();
-    assert_eq!(err.location, Some(ihos_mesh::Location::Cell(1)));
+    let ds = vtu::read_bytes("curved.vtu", curved.as_bytes(), &ReadOptions::default()).unwrap();
+    assert!(ds.cells[0].curved.is_none());
+    let tet = &ds.cells[1];
+    assert_eq!(tet.geometry_order(), 2);
+    // The edge's midpoint (local (0, −1, −1)) is where the node was moved, and the field
+    // there is the node's value.
+    let moved = tet.world([0.0, -1.0, -1.0]);
     assert!(
-        err.to_string().contains("not affine") && err.to_string().contains("1 such cell"),
-        "{err}"
+        ihos_mesh::affine::dist(moved, [2.5, 0.05, 0.0]) < 1e-12,
+        "{moved:?}"
     );
+    assert!((tet.value_at([2.5, 0.05, 0.0]).unwrap() - 2.5).abs() < 1e-12);
     let opts = ReadOptions {
         allow_non_affine: true,
         ..Default::default()
     };
     let ds = vtu::read_bytes("curved.vtu", curved.as_bytes(), &opts).unwrap();
+    assert!(ds.cells[1].curved.is_none());
     assert!(
         ds.geometry_deviation > 0.01 && ds.geometry_deviation < 0.1,
         "{}",

@@ -6,14 +6,14 @@ use std::path::PathBuf;
 use ihos_mesh::vtu::{self, ReadOptions};
 use ihos_mesh::{Dataset, Shape};
 
-fn data(name: &str) -> PathBuf {
+pub(crate) fn data(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../tests/data")
         .join(name)
 }
 
 /// `(x, y, z, cell, value)` rows of a probes file.
-fn probes(name: &str) -> Vec<([f64; 3], usize, f64)> {
+pub(crate) fn probes(name: &str) -> Vec<([f64; 3], usize, f64)> {
     let text = std::fs::read_to_string(data(name)).unwrap();
     text.lines()
         .filter(|l| !l.starts_with('#') && !l.starts_with('x') && !l.trim().is_empty())
@@ -36,13 +36,13 @@ fn check_probes(ds: &Dataset, probe_file: &str) {
             "{}: probe {p:?} not inside its cell {cell}",
             ds.source
         );
-        let err = (c.value_at(p) - want).abs() / range;
+        let err = (c.value_at(p).unwrap() - want).abs() / range;
         worst = worst.max(err);
         assert!(
             err <= 1e-9,
             "{}: cell {cell} at {p:?}: {} vs {want} (rel {err:e})",
             ds.source,
-            c.value_at(p)
+            c.value_at(p).unwrap()
         );
     }
     println!(
@@ -136,7 +136,7 @@ fn pyfr_and_mfem_taylor_green_agree() {
         let (Some(a), Some(b)) = (pyfr.locate(p, -1e-6), mfem.locate(p, -1e-6)) else {
             continue;
         };
-        let diff = (pyfr.cells[a].value_at(p) - mfem.cells[b].value_at(p)).abs();
+        let diff = (pyfr.cells[a].value_at(p).unwrap() - mfem.cells[b].value_at(p).unwrap()).abs();
         worst = worst.max(diff);
     }
     println!("PyFR vs MFEM: worst difference {worst:.1e}");
@@ -215,7 +215,7 @@ fn mfem_l2_tets_prisms_and_h1_probes() {
         assert_eq!(rows.len(), 100);
         let range = ds.field_range[1] - ds.field_range[0];
         for (p, cell, want) in rows {
-            let got = ds.cells[cell].value_at(p);
+            let got = ds.cells[cell].value_at(p).unwrap();
             assert!(
                 (got - want).abs() <= 1e-9 * range,
                 "{tag}: cell {cell} at {p:?}: {got} vs {want}"
@@ -238,21 +238,16 @@ fn mfem_order_two_nodes_affine_read_and_curved_are_refused_unless_allowed() {
     let range = ds.field_range[1] - ds.field_range[0];
     for (p, cell, want) in probes("mfem-hex-h1nodes-p2.probes.csv") {
         assert!(
-            (ds.cells[cell].value_at(p) - want).abs() <= 1e-9 * range,
+            (ds.cells[cell].value_at(p).unwrap() - want).abs() <= 1e-9 * range,
             "cell {cell} at {p:?}"
         );
     }
-    // The same mesh bent by x += 0.08 sin(πy): refused, naming an element and the count.
+    // The same mesh bent by x += 0.08 sin(πy): curved cells of order 2, or with the affine
+    // fits allowed, their best affine fits.
     let (mesh, gf) = (data("mfem-hex-curved.mesh"), data("mfem-hex-curved.gf"));
-    let err = ihos_mesh::mfem::read(&mesh, &gf, 0, false).unwrap_err();
-    assert!(
-        matches!(err.location, Some(ihos_mesh::Location::Cell(_))),
-        "{err}"
-    );
-    assert!(
-        err.to_string().contains("not affine") && err.to_string().contains("12 such element(s)"),
-        "{err}"
-    );
+    let ds = ihos_mesh::mfem::read(&mesh, &gf, 0, false).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(ds.curved_cells(), (12, [(2, 12)].into()));
+    assert_eq!(ds.geometry_deviation, 0.0);
     let ds = ihos_mesh::mfem::read(&mesh, &gf, 0, true).unwrap_or_else(|e| panic!("{e}"));
     // The same least-squares deviation computed with PyMFEM's element dofs and numpy: 0.1377087…
     assert!(
@@ -272,7 +267,7 @@ fn mfem_vector_functions_by_component_in_both_orderings() {
             .unwrap_or_else(|e| panic!("{e}"));
         for &(p, cell, want) in &rows {
             assert!(
-                (ds.cells[cell].value_at(p) - want).abs() < 1e-10,
+                (ds.cells[cell].value_at(p).unwrap() - want).abs() < 1e-10,
                 "{ordering}: cell {cell}"
             );
         }
