@@ -34,10 +34,10 @@ pub enum CoreError {
     /// A camera that cannot render.
     #[error(transparent)]
     Camera(#[from] crate::camera::CameraError),
-    /// A dataset with curved cells, which no renderer draws yet (the readers, `info` and the
-    /// probes read them exactly).
+    /// A dataset with curved cells on a backend that does not draw them (only the exact
+    /// method does yet).
     #[error(
-        "{source_name}: {curved} curved cell(s) ({orders}): rendering curved cells is not built yet (info and probe read them exactly); allow_non_affine renders each cell with its best affine fit, approximating its geometry"
+        "{source_name}: {curved} curved cell(s) ({orders}): of the methods only the exact method draws curved cells yet; allow_non_affine renders each cell with its best affine fit, approximating its geometry"
     )]
     CurvedCells {
         /// The dataset's source.

@@ -409,26 +409,28 @@ impl Setup<'_> {
     fn checked_hits<'f>(&'f self, frame: &'f Frame) -> impl Iterator<Item = Checked> + 'f {
         let cells_ = &self.data.dataset().cells;
         let stride = self.hits(frame).count().div_ceil(MAX_CHECKED).max(1);
-        self.hits(frame).step_by(stride).map(move |(i, cell, iso)| {
-            let c = &cells_[cell as usize];
-            let (x, y) = (i as u32 % frame.width, i as u32 / frame.width);
-            let ray = self.camera.ray(x, y, frame.width, frame.height);
-            let p = c
-                .to_local
-                .apply(add_scaled(ray.origin, frame.depth[i], ray.dir));
-            let (_, grad) = c.poly.value_grad(p);
-            // A world normal n is the local direction Aᵀn (A the local → world map).
-            let n = frame.normal[i].map(f64::from);
-            let a = &c.to_world.a;
-            let normal = normalize([0, 1, 2].map(|j| (0..3).map(|k| a[k][j] * n[k]).sum()));
-            Checked {
-                p,
-                cell,
-                iso,
-                grad,
-                normal,
-            }
-        })
+        self.hits(frame)
+            .step_by(stride)
+            .filter_map(move |(i, cell, iso)| {
+                let c = &cells_[cell as usize];
+                let (x, y) = (i as u32 % frame.width, i as u32 / frame.width);
+                let ray = self.camera.ray(x, y, frame.width, frame.height);
+                // The hit in local coordinates (a curved cell's map inverted there).
+                let p = c.local(add_scaled(ray.origin, frame.depth[i], ray.dir))?;
+                let (_, grad) = c.poly.value_grad(p);
+                // A world normal n is the local direction Aᵀn (A the local → world map, or a
+                // curved map's Jacobian at the hit).
+                let n = frame.normal[i].map(f64::from);
+                let a = c.curved.as_ref().map_or(c.to_world.a, |m| m.jacobian(p).1);
+                let normal = normalize([0, 1, 2].map(|j| (0..3).map(|k| a[k][j] * n[k]).sum()));
+                Some(Checked {
+                    p,
+                    cell,
+                    iso,
+                    grad,
+                    normal,
+                })
+            })
     }
 
     /// At up to [`MAX_CHECKED`] hit pixels: the field [`PLACEMENT_LIMIT`] (local units) either

@@ -59,12 +59,12 @@ impl<B: Backend> RenderSession<B> {
     /// Puts `prepared` on `backend` (the upload, timed into the first render's report).
     ///
     /// # Errors
-    /// [`CoreError::CurvedCells`] for data with curved cells, [`CoreError::Backend`] when the
-    /// backend cannot hold the data.
+    /// [`CoreError::CurvedCells`] for data with curved cells on a backend that does not draw
+    /// them, [`CoreError::Backend`] when the backend cannot hold the data.
     pub fn new(mut backend: B, prepared: Arc<PreparedDataset>) -> Result<Self, CoreError> {
         let ds = prepared.dataset();
         let (curved, orders) = ds.curved_cells();
-        if curved > 0 {
+        if curved > 0 && !backend.draws_curved_cells() {
             let orders: Vec<String> = orders
                 .iter()
                 .map(|(g, n)| format!("{n} of geometry order {g}"))

@@ -15,6 +15,9 @@ pub enum CpuError {
     /// Surfaces drawn with a dataset other than the one they were made from.
     #[error("these surfaces were made from another dataset; run phase 1 on this one first")]
     WrongDataset,
+    /// Translucent layers asked of data with curved cells.
+    #[error("translucent layers of curved cells are not drawn yet: make every surface opaque")]
+    CurvedLayers,
     /// A frame or input the shared types refuse.
     #[error(transparent)]
     Core(#[from] CoreError),
@@ -186,6 +189,10 @@ impl Backend for ExactBackend {
         CpuBackend.describe()
     }
 
+    fn draws_curved_cells(&self) -> bool {
+        true
+    }
+
     fn upload(&mut self, data: &Arc<PreparedDataset>) -> Result<Self::Data, CpuError> {
         Ok(Arc::clone(data))
     }
@@ -247,6 +254,9 @@ impl Backend for ExactBackend {
         merge: f64,
     ) -> Result<Option<(Layers, Phase2Stats)>, CpuError> {
         same_dataset(surfaces.dataset, data)?;
+        if data.dataset().curved_cells().0 > 0 {
+            return Err(CpuError::CurvedLayers);
+        }
         let layers = crate::exact::layers(
             data.dataset(),
             &surfaces.bvh,

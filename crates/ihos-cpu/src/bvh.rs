@@ -6,6 +6,8 @@ use ihos_poly::bernstein::SlopeBound;
 
 use ihos_core::Ray;
 
+use crate::curved::CurvedForms;
+
 #[derive(Clone, Debug)]
 struct Node {
     lo: [f64; 3],
@@ -15,14 +17,17 @@ struct Node {
     count: u32,
 }
 
-/// A BVH over the cells of a dataset (median split on the longest axis, leaves of ≤ 4 cells),
-/// with each member cell's [`SlopeBound`] (the exact renderer's exclusion of ray segments).
+/// A BVH over the cells of a dataset (median split on the longest axis, leaves of ≤ 4 cells;
+/// a curved cell's box is its hull), with each member cell's [`SlopeBound`] (the exact
+/// renderer's exclusion of ray segments) and, for curved members, their [`CurvedForms`].
 #[derive(Clone, Debug, Default)]
 pub struct Bvh {
     nodes: Vec<Node>,
     items: Vec<u32>,
     /// By cell index: the slope bound of each member (the default elsewhere).
     slopes: Vec<SlopeBound>,
+    /// By cell index: the Bernstein forms of each curved member (`None` elsewhere).
+    curved: Vec<Option<CurvedForms>>,
 }
 
 fn bounds_of(boxes: &[([f64; 3], [f64; 3])], ids: &[u32]) -> ([f64; 3], [f64; 3]) {
@@ -49,26 +54,23 @@ impl Bvh {
         let boxes: Vec<([f64; 3], [f64; 3])> = cells
             .iter()
             .map(|c| {
-                let mut lo = [f64::INFINITY; 3];
-                let mut hi = [f64::NEG_INFINITY; 3];
-                for v in c.world_vertices() {
-                    for a in 0..3 {
-                        lo[a] = lo[a].min(v[a]);
-                        hi[a] = hi[a].max(v[a]);
-                    }
-                }
+                let [lo, hi] = c.world_bounds();
                 (lo, hi)
             })
             .collect();
         let n = ids.len() as u32;
         let mut slopes = vec![SlopeBound::default(); cells.len()];
+        let mut curved = vec![None; cells.len()];
         for &i in &ids {
-            slopes[i as usize] = cells[i as usize].poly.bernstein_box().slope_bound();
+            let cell = &cells[i as usize];
+            slopes[i as usize] = cell.poly.bernstein_box().slope_bound();
+            curved[i as usize] = cell.curved.as_ref().map(|m| CurvedForms::new(m, cell));
         }
         let mut bvh = Self {
             nodes: Vec::new(),
             items: ids,
             slopes,
+            curved,
         };
         if n == 0 {
             return bvh;
@@ -108,6 +110,11 @@ impl Bvh {
             bvh.nodes[n].count = 0; // inner
         }
         bvh
+    }
+
+    /// The Bernstein forms of member cell `cell` when it is curved.
+    pub fn curved(&self, cell: u32) -> Option<&CurvedForms> {
+        self.curved[cell as usize].as_ref()
     }
 
     /// The slope bound of member cell `cell`.

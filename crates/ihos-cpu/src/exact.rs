@@ -10,7 +10,8 @@
 //! well conditioned ([`ihos_poly::LinePoly`]); its first root isolated by
 //! Bernstein subdivision and polished ([`ihos_poly::LinePoly::first_root`]). The nearest root
 //! over all cells and isovalues wins; the normal is the normalised world gradient there.
-//! Everything is f64.
+//! Everything is f64. Curved cells take their own path ([`crate::curved`]): Bernstein
+//! subdivision of the reference box on the ray's two normal components and the field.
 //!
 //! **Tolerance.** Roots are polished to `1e-12` of the scene diameter in `t`. Simple roots
 //! are accurate to that or to `rounding / |∂f/∂t|`, whichever is larger; tangential (double)
@@ -144,6 +145,17 @@ pub fn trace(
             break; // sorted by entry: nothing later can be nearer
         }
         let cell = &ds.cells[c as usize];
+        if let (Some(map), Some(forms)) = (&cell.curved, bvh.curved(c)) {
+            if let Some(h) = crate::curved::first_hit(cell, map, forms, isos, ray, (from, limit)) {
+                best = Some(Hit {
+                    t: h.t,
+                    gradient: h.gradient,
+                    cell: c,
+                    surface: h.surface,
+                });
+            }
+            continue;
+        }
         let Some(Segment { t0, t1, line, o, d }) =
             segment(cell, bvh.slope(c), isos, ray, (from, limit))
         else {

@@ -27,6 +27,7 @@
 mod backend;
 pub mod bvh;
 pub mod certified;
+pub mod curved;
 pub mod exact;
 pub mod linear;
 pub mod phase1;

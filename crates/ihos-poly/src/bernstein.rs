@@ -109,6 +109,44 @@ impl BernsteinBox {
         }
     }
 
+    /// The Bernstein form of `Σ weights[i]·boxes[i] + constant` (Bernstein coefficients are
+    /// linear in the polynomial, and a constant's are all equal), from boxes of one degree: how
+    /// a ray-dependent combination of a curved cell's coordinate polynomials is formed without
+    /// converting it again. The margin is the weighted margins plus the combination's own
+    /// rounding (`(m + 1)·ε` of the largest sum of absolute terms for `m` boxes).
+    ///
+    /// # Panics
+    /// When the boxes differ in degree or the counts differ.
+    pub fn combine(boxes: &[&BernsteinBox], weights: &[f64], constant: f64) -> BernsteinBox {
+        assert_eq!(boxes.len(), weights.len(), "one weight per box");
+        let degree = boxes[0].degree;
+        assert!(
+            boxes.iter().all(|b| b.degree == degree),
+            "boxes of one degree"
+        );
+        let mut coeffs = vec![constant; boxes[0].coeffs.len()];
+        let mut magnitude = 0.0f64;
+        for (k, c) in coeffs.iter_mut().enumerate() {
+            let mut abs = constant.abs();
+            for (b, &w) in boxes.iter().zip(weights) {
+                *c += w * b.coeffs[k];
+                abs += (w * b.coeffs[k]).abs();
+            }
+            magnitude = magnitude.max(abs);
+        }
+        let margin = boxes
+            .iter()
+            .zip(weights)
+            .map(|(b, w)| w.abs() * b.margin)
+            .sum::<f64>()
+            + (boxes.len() as f64 + 1.0) * f64::EPSILON * magnitude;
+        BernsteinBox {
+            degree,
+            coeffs,
+            margin,
+        }
+    }
+
     /// The degree `n` in each variable.
     pub fn degree(&self) -> u32 {
         self.degree
@@ -170,7 +208,10 @@ impl BernsteinBox {
         let w = self.degree as usize + 1;
         let (mut low, mut high) = (self.coeffs.clone(), self.coeffs.clone());
         let halve = |line: &[f64], keep_low: bool, out: &mut [f64]| {
-            let mut tri = line.to_vec();
+            // Degrees are at most MAX_DEGREE: the triangle on the stack.
+            let mut tri = [0.0f64; crate::MAX_DEGREE as usize + 1];
+            let tri = &mut tri[..w];
+            tri.copy_from_slice(line);
             for level in 0..w {
                 if level > 0 {
                     for l in 0..w - level {

@@ -222,6 +222,10 @@ impl Backend for AnyBackend {
         each!(self, b => b.describe())
     }
 
+    fn draws_curved_cells(&self) -> bool {
+        each!(self, b => b.draws_curved_cells())
+    }
+
     fn upload(&mut self, data: &Arc<PreparedDataset>) -> Result<AnyData, BackendError> {
         Ok(match self {
             AnyBackend::Gpu(g) => AnyData::Gpu(Backend::upload(g.as_mut(), data)?),

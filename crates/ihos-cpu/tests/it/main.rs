@@ -4,6 +4,7 @@
 mod certified;
 mod clip;
 mod coverage;
+mod curved;
 mod exact;
 mod ftle;
 mod ihos_vs_exact;

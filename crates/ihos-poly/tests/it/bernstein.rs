@@ -308,3 +308,38 @@ fn slope_bounds_hold_and_exclusion_never_drops_a_root() {
     // Not vacuous: a good share of the segments are excluded.
     assert!(excluded * 10 > tried, "{excluded} of {tried} excluded");
 }
+
+#[test]
+fn a_combination_of_bernstein_forms_is_the_form_of_the_combination() {
+    let mut rng = Rng::new(0xC0);
+    for (family, n) in all_family_degrees() {
+        let polys: Vec<Poly> = (0..3).map(|_| random_poly(&mut rng, family, n)).collect();
+        let (w, k) = ([0.7, -1.3, 0.25], -0.4);
+        let combined = Poly::new(
+            family,
+            n,
+            (0..polys[0].coeffs().len())
+                .map(|i| {
+                    let c: f64 = (0..3).map(|a| w[a] * polys[a].coeffs()[i]).sum();
+                    // The constant term is the monomial 1, index 0.
+                    if i == 0 { c + k } else { c }
+                })
+                .collect(),
+        )
+        .unwrap();
+        let boxes: Vec<_> = polys.iter().map(Poly::bernstein_box).collect();
+        let refs: Vec<_> = boxes.iter().collect();
+        let got = ihos_poly::BernsteinBox::combine(&refs, &w, k);
+        let want = combined.bernstein_box();
+        let scale: f64 = combined.coeffs().iter().map(|c| c.abs()).sum();
+        for (a, b) in got.coeffs().iter().zip(want.coeffs()) {
+            assert!((a - b).abs() <= 1e-13 * scale, "{family}{n}: {a} vs {b}");
+        }
+        // Its range encloses the combination's values.
+        let [lo, hi] = got.range();
+        for _ in 0..200 {
+            let v = combined.value(rng.point(1.0));
+            assert!(lo <= v && v <= hi, "{family}{n}: {v} outside [{lo}, {hi}]");
+        }
+    }
+}
