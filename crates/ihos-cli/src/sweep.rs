@@ -98,8 +98,9 @@ const SERIES: [&str; 5] = [
 ];
 
 /// The grid: iHOS around the defaults (one parameter varied at a time) on each backend, the
-/// exact renderer, the linearised baseline.
-fn grid(quick: bool, gpu: bool) -> Vec<Setting> {
+/// exact renderer, the certified method and the linearised baseline (not for `curved` data,
+/// which they do not draw yet).
+fn grid(quick: bool, gpu: bool, curved: bool) -> Vec<Setting> {
     let base = Params::default();
     let mut variants: Vec<(Params, DepthMode)> = vec![(base, DepthMode::Quad)];
     let mut vary = |p: Params| variants.push((p, DepthMode::Quad));
@@ -156,6 +157,9 @@ fn grid(quick: bool, gpu: bool) -> Vec<Setting> {
         }));
     }
     out.push(Setting::cpu(Method::Exact));
+    if curved {
+        return out; // the certified and linearised methods do not draw curved cells yet
+    }
     out.push(Setting::cpu(Method::Certified));
     let ks: &[u32] = if quick { &[1, 4] } else { &[1, 2, 4, 8, 16] };
     out.extend(ks.iter().map(|&subdiv| Setting {
@@ -418,8 +422,12 @@ pub fn run(args: SweepArgs) -> Result<(), String> {
         ));
     }
     // Why the GPU rows are left out, if they are: said again on the summary line.
+    let curved = data.dataset().curved_cells().0 > 0;
+    const CURVED: &str = "curved cells, which the GPU backend does not draw yet";
     let (gpu, left_out) = match args.backend {
         BackendChoice::Cpu => (None, Some("--backend cpu".to_owned())),
+        BackendChoice::Gpu if curved => return Err(format!("--backend gpu: {CURVED}")),
+        BackendChoice::Auto if curved => (None, Some(CURVED.to_owned())),
         BackendChoice::Gpu => {
             let ctx = GpuContext::new().map_err(|e| format!("--backend gpu: {e}"))?;
             eprintln!("gpu: {}", ctx.describe());
@@ -434,7 +442,7 @@ pub fn run(args: SweepArgs) -> Result<(), String> {
         camera: Camera::framing(data.bounds()),
         size,
     };
-    let settings_grid = grid(args.quick, gpu.is_some());
+    let settings_grid = grid(args.quick, gpu.is_some(), curved);
     let bar = indicatif::ProgressBar::new(settings_grid.len() as u64 + 1);
     if let Ok(style) =
         indicatif::ProgressStyle::with_template("sweep [{bar:30}] {pos}/{len} {msg}, {eta} left")
@@ -512,9 +520,12 @@ pub fn run(args: SweepArgs) -> Result<(), String> {
     let rgba: Vec<[u8; 4]> = plot.pixels().map(|p| [p[0], p[1], p[2], 255]).collect();
     ihos_core::write_rgba_png(&png, width, height, &rgba).map_err(|e| e.to_string())?;
     let best = rows.iter().filter(|r| r.pareto).count();
-    let gpu_rows = left_out.map_or_else(String::new, |why| {
+    let mut gpu_rows = left_out.map_or_else(String::new, |why| {
         format!(", the GPU rows left out ({why})")
     });
+    if curved {
+        gpu_rows.push_str(", the certified and linearised rows left out (curved cells)");
+    }
     println!(
         "{} settings measured ({reps} repetitions each after a warm-up){gpu_rows}, {best} on the Pareto front: {}",
         rows.len(),

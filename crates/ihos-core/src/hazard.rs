@@ -375,23 +375,23 @@ impl Setup<'_> {
     fn small_surfaces(&self, checked: &[Checked]) -> Option<Hazard> {
         let small = |h: &Checked| {
             let cell = &self.data.dataset().cells[h.cell as usize];
-            // In world units: a sheared cell's local coordinates bend every surface.
-            let scale = surface_scale(&cell.to_world, h.grad);
+            // In world units: a sheared cell's local coordinates bend every surface (a curved
+            // cell's, by its tangent map at the hit).
+            let scale = surface_scale(&cell.tangent_map(h.p), h.grad);
             let spacing = finest_spacing(self.data, h.cell, self.params) * scale;
-            let g = cell.world_gradient(h.grad);
+            let g = cell.world_gradient_at(h.p, h.grad);
             let len = dot(g, g).sqrt();
             if len == 0.0 {
                 return false;
             }
-            let pw = cell.to_world.apply(h.p);
+            let pw = cell.world(h.p);
             let eps = PLACEMENT_LIMIT * scale;
             let (t1, t2) = tangent_frame(g.map(|x| x / len));
             let bend = |t: [f64; 3]| {
                 let at = |s: f64| {
-                    let (_, g) = cell
-                        .poly
-                        .value_grad(cell.to_local.apply(add_scaled(pw, s, t)));
-                    dot(cell.world_gradient(g), t)
+                    let p = cell.local(add_scaled(pw, s, t)).unwrap_or(h.p);
+                    let (_, g) = cell.poly.value_grad(p);
+                    dot(cell.world_gradient_at(p, g), t)
                 };
                 (at(eps) - at(-eps)).abs() / (2.0 * eps)
             };

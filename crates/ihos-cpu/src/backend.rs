@@ -76,6 +76,10 @@ impl Backend for CpuBackend {
         format!("cpu ({} threads)", rayon::current_num_threads())
     }
 
+    fn draws_curved_cells(&self) -> bool {
+        true
+    }
+
     fn upload(&mut self, data: &Arc<PreparedDataset>) -> Result<Self::Data, CpuError> {
         Ok(Arc::clone(data))
     }

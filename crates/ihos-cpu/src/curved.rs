@@ -260,13 +260,43 @@ fn newton(
     cell: &Cell,
     map: &CurvedMap,
     ray: &Ray,
-    [n1, n2]: [[f64; 3]; 2],
+    normals: [[f64; 3]; 2],
     iso: f64,
     start: [f64; 3],
     half: f64,
 ) -> Option<CurvedHit> {
+    let xi = solve_on_ray(cell, map, ray, normals, iso, start, 24, Some(1.5 * half))?;
+    if !cell.shape.contains(xi, 1e-9) {
+        return None;
+    }
+    Some(CurvedHit {
+        t: dot(ray.dir, ihos_mesh::vec3::sub(map.apply(xi), ray.origin)),
+        surface: 0,
+        xi,
+        gradient: world_gradient(cell, map, xi),
+    })
+}
+
+/// The point `ξ` where the ray meets `f = iso` in the curved cell by Newton's method on
+/// `g₁ = g₂ = f − iso = 0` from `start` (the normals of the ray as [`normals`] gives them):
+/// converged once a step is below `1e-14` within `steps` steps, and, with `window`, no
+/// iterate farther than that from `start` on any axis. Not checked against the element.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the system and the iteration's limits"
+)]
+fn solve_on_ray(
+    cell: &Cell,
+    map: &CurvedMap,
+    ray: &Ray,
+    [n1, n2]: [[f64; 3]; 2],
+    iso: f64,
+    start: [f64; 3],
+    steps: u32,
+    window: Option<f64>,
+) -> Option<[f64; 3]> {
     let mut xi = start;
-    for _ in 0..24 {
+    for _ in 0..steps {
         let (x, j) = map.jacobian(xi);
         let (f, gf) = cell.poly.value_grad(xi);
         let r = ihos_mesh::vec3::sub(x, ray.origin);
@@ -274,24 +304,46 @@ fn newton(
         let jac = [row(n1), row(n2), gf];
         let step = solve3(&jac, [dot(n1, r), dot(n2, r), f - iso])?;
         xi = [0, 1, 2].map(|a| xi[a] - step[a]);
-        if (0..3).any(|a| (xi[a] - start[a]).abs() > 1.5 * half) {
+        if window.is_some_and(|w| (0..3).any(|a| (xi[a] - start[a]).abs() > w))
+            || xi.iter().any(|v| !v.is_finite() || v.abs() > 3.0)
+        {
             return None;
         }
         if step.iter().all(|s| s.abs() <= 1e-14) {
-            if !cell.shape.contains(xi, 1e-9) {
-                return None;
-            }
-            let t = dot(ray.dir, ihos_mesh::vec3::sub(map.apply(xi), ray.origin));
-            return Some(CurvedHit {
-                t,
-                surface: 0,
-                xi,
-                gradient: world_gradient(cell, map, xi),
-            });
+            return Some(xi);
         }
     }
     None
 }
+
+/// iHOS's refinement of a fragment in a curved cell: from the local point `start` of its
+/// quad point, Newton's method on the ray's two normal components and `f − iso` (up to
+/// [`REFINE_STEPS`] steps, quadratic from a start near the surface); the ray parameter and the
+/// local point of the root, which the caller tests against the cell.
+pub fn refine(
+    cell: &Cell,
+    map: &CurvedMap,
+    ray: &Ray,
+    iso: f64,
+    start: [f64; 3],
+) -> Option<(f64, [f64; 3])> {
+    let xi = solve_on_ray(
+        cell,
+        map,
+        ray,
+        normals(ray.dir),
+        iso,
+        start,
+        REFINE_STEPS,
+        None,
+    )?;
+    let t = dot(ray.dir, ihos_mesh::vec3::sub(map.apply(xi), ray.origin));
+    Some((t, xi))
+}
+
+/// The most Newton steps of [`refine`] (the affine refinement's `n_N2` counts line steps,
+/// which a curved cell's three equations do not have).
+pub const REFINE_STEPS: u32 = 12;
 
 /// The world gradient `J⁻ᵀ∇_ξ f` at `xi` (zero where `J` is singular).
 pub fn world_gradient(cell: &Cell, map: &CurvedMap, xi: [f64; 3]) -> [f64; 3] {

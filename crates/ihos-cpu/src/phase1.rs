@@ -104,12 +104,13 @@ fn samples(
                     let s_q = params.s_q * quad_scales.map_or(1.0, |s| f64::from(s[k]));
                     if let Some(p) = project(cell, iso, seed.at, h, params, tol, reach * h) {
                         let (_, g) = cell.poly.value_grad(p);
-                        let n = normalize(cell.world_gradient(g));
+                        let n = normalize(cell.world_gradient_at(p, g));
                         if n.iter().all(|x| x.is_finite()) {
+                            // A curved cell's quad is sized by its tangent map at the sample.
                             out.push(Sample {
-                                position: cell.to_world.apply(p),
+                                position: cell.world(p),
                                 normal: n,
-                                half_axes: quad_axes(&cell.to_world, g, s_q, h),
+                                half_axes: quad_axes(&cell.tangent_map(p), g, s_q, h),
                                 cell: *c,
                                 surface: s,
                             });

@@ -100,7 +100,9 @@ type Key = u64;
 /// grid too fine (never thinned).
 fn key(ds: &Dataset, s: &Sample) -> Option<Key> {
     let cell = &ds.cells[s.cell as usize];
-    let axis = cell.to_local.linear(s.half_axes[0]);
+    // A curved cell's voxels are those of its tangent map at the sample.
+    let to_local = cell.local_frame(s.position)?;
+    let axis = to_local.linear(s.half_axes[0]);
     // Both half-axes are images of unit local vectors times s_q·h: one length in local units.
     let a = dot(axis, axis).sqrt();
     if !(a.is_finite() && a > 0.0) {
@@ -108,7 +110,7 @@ fn key(ds: &Dataset, s: &Sample) -> Option<Key> {
     }
     let level = (a.log2() * LEVELS_PER_OCTAVE).floor();
     let voxel = VOXEL * (level / LEVELS_PER_OCTAVE).exp2();
-    let p = cell.to_local.apply(s.position);
+    let p = to_local.apply(s.position);
     let mut packed = u64::from(s.surface) << 56 | ((level as i64 + 128) as u64 & 0xff) << 48;
     let n = s.normal;
     let dominant = (0..3)

@@ -27,6 +27,8 @@ pub enum Geometry {
 #[derive(Clone, Debug, PartialEq)]
 pub struct CurvedMap {
     coords: [Poly; 3],
+    /// [`CurvedMap::bounds`], computed once.
+    bounds: [[f64; 3]; 2],
 }
 
 /// The sign of `det J` over a cell's reference element.
@@ -56,10 +58,12 @@ impl CurvedMap {
     /// degree.
     pub fn new(coords: [Poly; 3]) -> Option<Self> {
         let (f, n) = (coords[0].family(), coords[0].degree());
-        coords
-            .iter()
-            .all(|c| c.family() == f && c.degree() == n)
-            .then_some(Self { coords })
+        if !coords.iter().all(|c| c.family() == f && c.degree() == n) {
+            return None;
+        }
+        let r = coords.each_ref().map(ihos_poly::element_range);
+        let bounds = [[r[0][0], r[1][0], r[2][0]], [r[0][1], r[1][1], r[2][1]]];
+        Some(Self { coords, bounds })
     }
 
     /// The geometry order (the polynomials' degree).
@@ -95,8 +99,7 @@ impl CurvedMap {
     /// The world bounding box `[min, max]` of the cell: each coordinate's rigorous range over
     /// the reference element ([`ihos_poly::element_range`], from its Bernstein control points).
     pub fn bounds(&self) -> [[f64; 3]; 2] {
-        let r = self.coords.each_ref().map(ihos_poly::element_range);
-        [[r[0][0], r[1][0], r[2][0]], [r[0][1], r[1][1], r[2][1]]]
+        self.bounds
     }
 
     /// The local point `ξ` with `x(ξ) = world`, by Newton's method from `start` with the step

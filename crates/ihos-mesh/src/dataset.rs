@@ -120,11 +120,46 @@ impl Cell {
     }
 
     /// The world-space gradient `Aᵀ·g` of the field, from its local gradient `g` (for
-    /// `local = A·world + b`): an affine cell's (the renderers read affine cells only).
+    /// `local = A·world + b`): an affine cell's ([`Cell::world_gradient_at`] for any cell).
     #[inline]
     pub fn world_gradient(&self, g: [f64; 3]) -> [f64; 3] {
         let a = &self.to_local.a;
         [0, 1, 2].map(|j| (0..3).map(|i| a[i][j] * g[i]).sum())
+    }
+
+    /// The world gradient of the field at local `xi` from its local gradient `g` there:
+    /// [`Cell::world_gradient`] for an affine cell, `J(ξ)⁻ᵀ·g` for a curved one (zero where
+    /// `J` is singular).
+    pub fn world_gradient_at(&self, xi: [f64; 3], g: [f64; 3]) -> [f64; 3] {
+        let Some(m) = &self.curved else {
+            return self.world_gradient(g);
+        };
+        let (_, j) = m.jacobian(xi);
+        let jt = [0, 1, 2].map(|a| [0, 1, 2].map(|b| j[b][a]));
+        crate::curved::solve3(&jt, g).unwrap_or([0.0; 3])
+    }
+
+    /// The affine map closest to the geometry at local `xi`: the cell's own for an affine
+    /// cell, the tangent map `ξ' ↦ x(ξ) + J(ξ)(ξ' − ξ)` for a curved one (what sizes a quad
+    /// there).
+    pub fn tangent_map(&self, xi: [f64; 3]) -> Affine {
+        let Some(m) = &self.curved else {
+            return self.to_world;
+        };
+        let (x, a) = m.jacobian(xi);
+        let b = [0, 1, 2].map(|r| x[r] - (0..3).map(|c| a[r][c] * xi[c]).sum::<f64>());
+        Affine { a, b }
+    }
+
+    /// The world → local affine map closest to the cell at the world point `p`: `to_local` of
+    /// an affine cell; of a curved one, the inverse of its tangent map at `p`'s local point
+    /// (`None` where the map cannot be inverted there). What quads and voxels are measured
+    /// in.
+    pub fn local_frame(&self, p: [f64; 3]) -> Option<Affine> {
+        match &self.curved {
+            None => Some(self.to_local),
+            Some(_) => self.tangent_map(self.local(p)?).inverse(),
+        }
     }
 
     /// The corner vertices in world coordinates (VTK order).

@@ -41,8 +41,9 @@ impl Renderer {
     /// A GPU asked for that cannot be opened or that cannot run the method; the upload.
     pub fn new(job: Job) -> Result<Self, Error> {
         let s = &job.settings;
+        let curved = job.data.dataset().curved_cells().0 > 0;
         let (backend, fallback) =
-            AnyBackend::choose(s.method, s.backend, s.subdiv, GpuContext::new)?;
+            AnyBackend::choose(s.method, s.backend, s.subdiv, curved, GpuContext::new)?;
         let mut r = Self::with_backend(job, backend)?;
         r.fallback = fallback;
         Ok(r)

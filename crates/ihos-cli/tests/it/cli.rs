@@ -874,7 +874,7 @@ fn frame_diff_says_same_frames_for_a_rerender_and_names_the_pixels_of_another() 
 }
 
 #[test]
-fn curved_cells_are_read_probed_and_drawn_by_the_exact_method() {
+fn curved_cells_are_read_probed_and_drawn_by_ihos_on_the_cpu_and_the_exact_method() {
     let (mesh, gf) = (
         data("curved/shell-hex-g3.mesh"),
         data("curved/shell-hex-g3.gf"),
@@ -903,7 +903,7 @@ fn curved_cells_are_read_probed_and_drawn_by_the_exact_method() {
         let r2 = f[0] * f[0] + f[1] * f[1] + f[2] * f[2];
         assert!((f[4] - r2).abs() < 1e-10, "{line}: |x|² = {r2}");
     }
-    // iHOS does not draw them yet: the message names the exact method and the affine fits.
+    // The certified method does not draw them yet: the message names the ways out.
     let (ok, _, err) = ihos(&[
         "render",
         &mesh,
@@ -911,38 +911,44 @@ fn curved_cells_are_read_probed_and_drawn_by_the_exact_method() {
         &gf,
         "--iso",
         "2",
+        "--method",
+        "certified",
         "-o",
         "/dev/null",
     ]);
     assert!(!ok);
     assert!(
         err.contains("4 curved cell(s)")
+            && err.contains("--backend cpu")
             && err.contains("--method exact")
             && err.contains("--allow-non-affine"),
         "{err}"
     );
+    // iHOS (auto keeps curved data on the CPU) and the exact method draw them.
     let png = std::env::temp_dir().join(format!("ihos-curved-{}.png", std::process::id()));
-    let (ok, out, err) = ihos(&[
-        "render",
-        &mesh,
-        "--gf",
-        &gf,
-        "--iso",
-        "2.5",
-        "--method",
-        "exact",
-        "--size",
-        "64x64",
-        "-o",
-        png.to_str().unwrap(),
-    ]);
+    for method in ["ihos", "exact"] {
+        let (ok, out, err) = ihos(&[
+            "render",
+            &mesh,
+            "--gf",
+            &gf,
+            "--iso",
+            "2.5",
+            "--method",
+            method,
+            "--size",
+            "64x64",
+            "-o",
+            png.to_str().unwrap(),
+        ]);
+        assert!(ok, "{method}: {err}");
+        let hits: usize = out
+            .split(" pixels hit")
+            .next()
+            .and_then(|s| s.rsplit(' ').next())
+            .and_then(|n| n.parse().ok())
+            .unwrap_or_else(|| panic!("{out}"));
+        assert!(hits > 100, "{method}: {out}");
+    }
     std::fs::remove_file(&png).unwrap();
-    assert!(ok, "{err}");
-    let hits: usize = out
-        .split(" pixels hit")
-        .next()
-        .and_then(|s| s.rsplit(' ').next())
-        .and_then(|n| n.parse().ok())
-        .unwrap_or_else(|| panic!("{out}"));
-    assert!(hits > 100, "{out}");
 }

@@ -82,7 +82,7 @@ fn the_docs_benchmark_tables_have_their_scripts_format() {
 }
 
 #[test]
-fn the_docs_growth_viewer_and_gpu_tables_are_their_scripts_output() {
+fn the_docs_growth_viewer_gpu_and_curved_tables_are_their_scripts_output() {
     for (heading, source, first, min_rows) in [
         (
             "Cost growth",
@@ -92,6 +92,7 @@ fn the_docs_growth_viewer_and_gpu_tables_are_their_scripts_output() {
         ),
         ("The viewer", "scripts/bench-view.sh", "data", 4),
         ("The GPU backend", "scripts/bench-gpu.sh", "scene", 4),
+        ("Curved cells", "scripts/bench-curved.sh", "mesh", 6),
     ] {
         let (header, rows) = doc_table(heading);
         assert_eq!(header, script_header(source, first), "{heading}: {source}");

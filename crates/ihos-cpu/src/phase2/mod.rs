@@ -322,6 +322,9 @@ impl<'a> Phase2<'a> {
     fn refine_from(&self, cell: u32, surface: u8, t0: f64, ray: &Ray) -> Result<Hit, Failure> {
         let c = &self.ds.cells[cell as usize];
         let iso = self.isos.values()[usize::from(surface)];
+        if let Some(map) = &c.curved {
+            return self.refine_curved(c, map, cell, surface, iso, t0, ray);
+        }
         let p0 = c.to_local.apply(add_scaled(ray.origin, t0, ray.dir));
         let d = c.to_local.linear(ray.dir);
         let (u, g) = refine(&c.poly, c.shape, p0, d, iso, self.n_n2, self.tol)?;
@@ -337,6 +340,43 @@ impl<'a> Phase2<'a> {
         Ok(Hit {
             t,
             normal,
+            cell,
+            surface,
+            dir: ray.dir,
+        })
+    }
+
+    /// [`Phase2::refine_from`] in a curved cell: the quad point's local coordinates by
+    /// inverting the map, then [`crate::curved::refine`]; the same tests of the root.
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "refine_from's arguments, resolved"
+    )]
+    fn refine_curved(
+        &self,
+        c: &ihos_mesh::Cell,
+        map: &ihos_mesh::CurvedMap,
+        cell: u32,
+        surface: u8,
+        iso: f64,
+        t0: f64,
+        ray: &Ray,
+    ) -> Result<Hit, Failure> {
+        let start = c
+            .local(add_scaled(ray.origin, t0, ray.dir))
+            .ok_or(Failure::Left)?;
+        let (t, xi) = crate::curved::refine(c, map, ray, iso, start).ok_or(Failure::Unconverged)?;
+        if !t.is_finite()
+            || t <= 0.0
+            || !self.clip.keeps(add_scaled(ray.origin, t, ray.dir))
+            || !c.shape.contains(xi, FRAGMENT_INSIDE_TOL)
+        {
+            return Err(Failure::Outside);
+        }
+        let (_, g) = c.poly.value_grad(xi);
+        Ok(Hit {
+            t,
+            normal: normalize(c.world_gradient_at(xi, g)),
             cell,
             surface,
             dir: ray.dir,

@@ -180,12 +180,14 @@ impl QuadTest {
             local: [[0.0; 3]; 3],
             trim: None,
         };
-        if trim {
+        // A curved cell's quad is trimmed in the local coordinates of its tangent map at the
+        // sample (to first order in the quad's size).
+        if let Some(to_local) = cell.local_frame(s.position).filter(|_| trim) {
             let [t1, t2] = s.half_axes;
             let local @ [l0, la, lb] = [
-                cell.to_local.apply(s.position),
-                cell.to_local.linear(t1),
-                cell.to_local.linear(t2),
+                to_local.apply(s.position),
+                to_local.linear(t1),
+                to_local.linear(t2),
             ];
             // The quad's farthest point along each face's normal `n`: `n·l0 + |n·la| + |n·lb|`.
             let overhangs = cell.shape.half_spaces().iter().any(|h| {

@@ -1,13 +1,15 @@
-//! The exact renderer on curved cells against the analytic surface: MFEM's bent shell meshes
-//! (`tests/data/curved/`) carry `|x|²` exactly, so the isosurface `|x|² = 2.5` is a sphere,
-//! which lies inside the shell (`1.22 ≤ r ≤ 1.58` against `1 ≤ r ≤ 2`) and is cut only by its
-//! flat faces `x = 0`, `y = 0`, `z = 0`, `z = 1`, which the curved geometry holds exactly.
+//! Curved cells rendered: the exact renderer against the analytic surface, and iHOS on the CPU
+//! against the exact renderer. MFEM's bent shell meshes (`tests/data/curved/`) carry `|x|²`
+//! exactly, so the isosurface `|x|² = 2.5` is a sphere, which lies inside the shell
+//! (`1.22 ≤ r ≤ 1.58` against `1 ≤ r ≤ 2`) and is cut only by its flat faces `x = 0`, `y = 0`,
+//! `z = 0`, `z = 1`, which the curved geometry holds exactly.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
-use ihos_core::{Camera, ClipPlanes, Isovalues, NoProgress};
+use ihos_core::{Camera, ClipPlanes, DepthMode, Isovalues, NoProgress, PreparedDataset, metrics};
 use ihos_cpu::bvh::Bvh;
-use ihos_cpu::exact;
+use ihos_cpu::{CpuBackend, ExactBackend, exact};
 use ihos_mesh::Dataset;
 
 const ISO: f64 = 2.5;
@@ -89,5 +91,40 @@ fn the_exact_renderer_finds_the_sphere_in_curved_cells() {
         eprintln!("{shape}: {hits} hits, {checked} checked, worst depth error {worst:e}");
         // Depths to the polished roots' accuracy, relative to the scene (diameter ~3).
         assert!(worst < 1e-9, "{shape}: depth off by {worst:e}");
+    }
+}
+
+/// A camera facing the sphere's patch from outside the shell.
+fn facing() -> Camera {
+    Camera {
+        eye: [4.2, 3.6, 2.0],
+        target: [1.0, 1.0, 0.5],
+        ..Camera::framing([[0.0; 3], [2.0, 2.0, 1.0]])
+    }
+}
+
+#[test]
+fn ihos_on_curved_cells_draws_the_exact_renderers_surface() {
+    for shape in ["hex", "tet", "prism"] {
+        let ds = shell(shape);
+        let diameter = ds.diameter();
+        let data = Arc::new(PreparedDataset::new(ds));
+        let camera = facing();
+        let size = 64;
+        let reference =
+            ihos_testkit::frame(ExactBackend, &data, ISO, &camera, size, DepthMode::Exact);
+        for depth in [DepthMode::Quad, DepthMode::Exact] {
+            let ihos = ihos_testkit::frame(CpuBackend, &data, ISO, &camera, size, depth);
+            let m = metrics::compare(&ihos, &reference, diameter).unwrap();
+            println!("{shape}, {depth:?}: {m}");
+            assert!(m.covered > 1000, "{shape}: {m}");
+            // The curved-cells issue's bounds: 0.05 % holes and false hits, median depth
+            // error 1e-9 of the diameter.
+            assert!(
+                m.holes <= 5e-4 && m.false_hits <= 5e-4,
+                "{shape} {depth:?}: {m}"
+            );
+            assert!(m.depth_median <= 1e-9, "{shape} {depth:?}: {m}");
+        }
     }
 }
