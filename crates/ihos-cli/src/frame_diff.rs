@@ -14,33 +14,31 @@ const LISTED: usize = 10;
 /// # Errors
 /// The report of the differences; an unreadable file or pictures of different sizes.
 pub fn run(a: &Path, b: &Path) -> Result<String, String> {
-    let read = |p: &Path| {
-        image::open(p)
-            .map(|i| i.to_rgba8())
-            .map_err(|e| format!("{}: {e}", p.display()))
-    };
+    let read = |p: &Path| ihos_core::read_png(p).map_err(|e| e.to_string());
     let (x, y) = (read(a)?, read(b)?);
-    if x.dimensions() != y.dimensions() {
+    if (x.width, x.height) != (y.width, y.height) {
         return Err(format!(
             "{} is {}x{}, {} is {}x{}: not the same frame",
             a.display(),
-            x.width(),
-            x.height(),
+            x.width,
+            x.height,
             b.display(),
-            y.width(),
-            y.height()
+            y.width,
+            y.height
         ));
     }
     let differ: Vec<(u32, u32, u8)> = x
-        .enumerate_pixels()
-        .zip(y.pixels())
-        .filter(|((_, _, p), q)| p != q)
-        .map(|((i, j, p), q)| {
-            let d = (0..4).map(|k| p[k].abs_diff(q[k])).max().unwrap_or(0);
-            (i, j, d)
+        .pixels
+        .iter()
+        .zip(&y.pixels)
+        .enumerate()
+        .filter(|(_, (p, q))| p != q)
+        .map(|(k, (p, q))| {
+            let d = (0..4).map(|c| p[c].abs_diff(q[c])).max().unwrap_or(0);
+            (k as u32 % x.width, k as u32 / x.width, d)
         })
         .collect();
-    let (w, h) = x.dimensions();
+    let (w, h) = (x.width, x.height);
     if differ.is_empty() {
         return Ok(format!("same frames ({w}x{h}, every pixel equal)"));
     }
@@ -79,20 +77,23 @@ mod tests {
     fn equal_pictures_are_the_same_frame_and_a_changed_pixel_is_named() {
         let dir = std::env::temp_dir().join(format!("ihos-frame-diff-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let mut img = image::RgbaImage::from_pixel(5, 4, image::Rgba([10, 20, 30, 255]));
+        let mut img = vec![[10, 20, 30, 255]; 20];
+        let save = |path: &Path, w: u32, h: u32, px: &[[u8; 4]]| {
+            ihos_core::write_rgba_png(path, w, h, px).unwrap();
+        };
         let (a, b, c) = (dir.join("a.png"), dir.join("b.png"), dir.join("c.png"));
-        img.save(&a).unwrap();
-        img.save(&b).unwrap();
+        save(&a, 5, 4, &img);
+        save(&b, 5, 4, &img);
         assert_eq!(run(&a, &b).unwrap(), "same frames (5x4, every pixel equal)");
-        img.put_pixel(3, 2, image::Rgba([10, 27, 30, 255]));
-        img.save(&c).unwrap();
+        img[2 * 5 + 3] = [10, 27, 30, 255];
+        save(&c, 5, 4, &img);
         let e = run(&a, &c).unwrap_err();
         assert!(
             e.starts_with("1 of 20 pixels differ (largest channel difference 7/255)"),
             "{e}"
         );
         assert!(e.contains("(3,2) by 7"), "{e}");
-        image::RgbaImage::new(4, 4).save(&c).unwrap();
+        save(&c, 4, 4, &[[0; 4]; 16]);
         assert!(run(&a, &c).unwrap_err().contains("not the same frame"));
         std::fs::remove_dir_all(&dir).unwrap();
     }

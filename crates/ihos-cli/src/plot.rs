@@ -3,7 +3,7 @@
 //! joined, a legend. Text uses a built-in 3×5 pixel font (digits, lowercase letters and the few
 //! symbols the labels need), drawn at twice its size, so the plot needs no font files.
 
-use image::{Rgb, RgbImage};
+use ihos_core::Picture;
 
 /// One point of the plot.
 pub struct Point {
@@ -103,7 +103,7 @@ fn glyph(c: char) -> Option<[u8; 5]> {
 
 /// Draws `text` with its top-left corner at `(x, y)`; characters without a glyph (upper case
 /// is drawn as lower case) are left blank.
-fn text(img: &mut RgbImage, x: i64, y: i64, text: &str, colour: [u8; 3]) {
+fn text(img: &mut Picture, x: i64, y: i64, text: &str, colour: [u8; 3]) {
     for (i, c) in text.chars().enumerate() {
         let Some(rows) = glyph(c.to_ascii_lowercase()) else {
             continue;
@@ -131,13 +131,14 @@ fn text_width(s: &str) -> i64 {
     s.chars().count() as i64 * 4 * SCALE - SCALE
 }
 
-fn put(img: &mut RgbImage, x: i64, y: i64, colour: [u8; 3]) {
-    if x >= 0 && y >= 0 && x < i64::from(img.width()) && y < i64::from(img.height()) {
-        img.put_pixel(x as u32, y as u32, Rgb(colour));
+fn put(img: &mut Picture, x: i64, y: i64, colour: [u8; 3]) {
+    if x >= 0 && y >= 0 && x < i64::from(img.width) && y < i64::from(img.height) {
+        let [r, g, b] = colour;
+        img.pixels[(y * i64::from(img.width) + x) as usize] = [r, g, b, 255];
     }
 }
 
-fn fill(img: &mut RgbImage, x: i64, y: i64, w: i64, h: i64, colour: [u8; 3]) {
+fn fill(img: &mut Picture, x: i64, y: i64, w: i64, h: i64, colour: [u8; 3]) {
     for yy in y..y + h {
         for xx in x..x + w {
             put(img, xx, yy, colour);
@@ -146,7 +147,7 @@ fn fill(img: &mut RgbImage, x: i64, y: i64, w: i64, h: i64, colour: [u8; 3]) {
 }
 
 /// A line from `a` to `b`, `width` pixels thick (square pen).
-fn line(img: &mut RgbImage, a: (f64, f64), b: (f64, f64), width: i64, colour: [u8; 3]) {
+fn line(img: &mut Picture, a: (f64, f64), b: (f64, f64), width: i64, colour: [u8; 3]) {
     let steps = ((b.0 - a.0).abs().max((b.1 - a.1).abs()).ceil() as i64).max(1);
     for s in 0..=steps {
         let t = s as f64 / steps as f64;
@@ -163,7 +164,7 @@ fn line(img: &mut RgbImage, a: (f64, f64), b: (f64, f64), width: i64, colour: [u
 }
 
 /// A marker of `series`'s shape centred at `(x, y)`: square, disc, diamond, triangle, …
-fn marker(img: &mut RgbImage, x: i64, y: i64, series: usize, hollow: bool) {
+fn marker(img: &mut Picture, x: i64, y: i64, series: usize, hollow: bool) {
     let colour = COLOURS[series % COLOURS.len()];
     let r = 5i64;
     for dy in -r..=r {
@@ -207,8 +208,12 @@ pub fn draw(
     title: &str,
     x_label: &str,
     y_label: &str,
-) -> RgbImage {
-    let mut img = RgbImage::from_pixel(WIDTH, HEIGHT, Rgb([255, 255, 255]));
+) -> Picture {
+    let mut img = Picture {
+        width: WIDTH,
+        height: HEIGHT,
+        pixels: vec![[255; 4]; (WIDTH * HEIGHT) as usize],
+    };
     let (x0, x1) = (LEFT, i64::from(WIDTH) - RIGHT);
     let (y0, y1) = (TOP, i64::from(HEIGHT) - BOTTOM);
     let error = |p: &Point| p.error.max(ERROR_FLOOR);
@@ -349,13 +354,15 @@ mod tests {
         ];
         let img = draw(&points, &["a".into(), "b".into()], "t", "x", "y");
         // The first point: x at the left axis (decade 1e-2), y at the top decade (10).
-        let c = img.get_pixel(LEFT as u32, TOP as u32);
-        assert_eq!(c.0, COLOURS[0]);
+        let at = |x: i64, y: i64| {
+            let [r, g, b, _] = img.pixels[(y * i64::from(WIDTH) + x) as usize];
+            [r, g, b]
+        };
+        assert_eq!(at(LEFT, TOP), COLOURS[0]);
         // The second: the right end, on the floor (the bottom axis).
-        let c = img.get_pixel(
-            (i64::from(WIDTH) - RIGHT) as u32,
-            (i64::from(HEIGHT) - BOTTOM - 3) as u32,
+        assert_eq!(
+            at(i64::from(WIDTH) - RIGHT, i64::from(HEIGHT) - BOTTOM - 3),
+            COLOURS[1]
         );
-        assert_eq!(c.0, COLOURS[1]);
     }
 }

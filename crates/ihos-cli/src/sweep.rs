@@ -516,9 +516,8 @@ pub fn run(args: SweepArgs) -> Result<(), String> {
         "time: phase 1 + phase 2 (s)",
         "error p99 (of the diameter, a hole counts 1)",
     );
-    let (width, height) = plot.dimensions();
-    let rgba: Vec<[u8; 4]> = plot.pixels().map(|p| [p[0], p[1], p[2], 255]).collect();
-    ihos_core::write_rgba_png(&png, width, height, &rgba).map_err(|e| e.to_string())?;
+    ihos_core::write_rgba_png(&png, plot.width, plot.height, &plot.pixels)
+        .map_err(|e| e.to_string())?;
     let best = rows.iter().filter(|r| r.pareto).count();
     let mut gpu_rows = left_out.map_or_else(String::new, |why| {
         format!(", the GPU rows left out ({why})")

@@ -59,8 +59,8 @@ pub enum CoreError {
     Png {
         /// The file.
         path: std::path::PathBuf,
-        /// The image library's error (I/O, encoding).
-        source: image::ImageError,
+        /// What failed: I/O, encoding or decoding.
+        source: Box<dyn std::error::Error + Send + Sync>,
     },
     /// A backend failed: its own error, kept whole.
     #[error("{backend}: {source}")]

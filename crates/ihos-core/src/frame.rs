@@ -127,53 +127,15 @@ impl Frame {
     }
 
     /// Writes the colours as a PNG (feature `png`, on by default), whole or not at all
-    /// ([`write_rgba_png`]).
+    /// ([`crate::write_rgba_png`]).
     ///
     /// # Errors
     /// [`CoreError::Png`] when the file cannot be written (naming it, the I/O or encoding
     /// error kept as the source).
     #[cfg(feature = "png")]
     pub fn write_png(&self, path: &std::path::Path) -> Result<(), CoreError> {
-        write_rgba_png(path, self.width, self.height, &self.color)
+        crate::write_rgba_png(path, self.width, self.height, &self.color)
     }
-}
-
-/// Writes 8-bit RGBA pixels (row-major, `y` down) as a PNG at `path`, whole or not at all: the
-/// picture is encoded in memory, written to a temporary file beside `path` and renamed onto
-/// it, so a full disk, a missing or read-only directory or a name that is a directory leaves
-/// no partial file and any earlier file of that name intact (feature `png`).
-///
-/// # Errors
-/// [`CoreError::FrameSize`] when `rgba` does not hold `width × height` pixels;
-/// [`CoreError::Png`] when the picture cannot be encoded or written (naming `path`, the error
-/// kept as the source).
-#[cfg(feature = "png")]
-pub fn write_rgba_png(
-    path: &std::path::Path,
-    width: u32,
-    height: u32,
-    rgba: &[[u8; 4]],
-) -> Result<(), CoreError> {
-    let bytes = rgba.iter().flatten().copied().collect();
-    let img = image::RgbaImage::from_raw(width, height, bytes)
-        .ok_or(CoreError::FrameSize { width, height })?;
-    let failed = |source| CoreError::Png {
-        path: path.to_owned(),
-        source,
-    };
-    let mut png = std::io::Cursor::new(Vec::new());
-    img.write_to(&mut png, image::ImageFormat::Png)
-        .map_err(failed)?;
-    let mut name = path.file_name().unwrap_or_default().to_owned();
-    name.push(format!(".{}.part", std::process::id()));
-    let part = path.with_file_name(name);
-    let written =
-        std::fs::write(&part, png.into_inner()).and_then(|()| std::fs::rename(&part, path));
-    written.map_err(|e| {
-        // Nothing half-written stays behind (the removal fails too when nothing was created).
-        let _ = std::fs::remove_file(&part);
-        failed(image::ImageError::IoError(e))
-    })
 }
 
 /// A band of whole rows of a [`Frame`] ([`Frame::from_bands`]): its pixels' slices of the
@@ -362,9 +324,9 @@ mod tests {
         f.color[4] = [200, 100, 0, 128];
         let good = dir.join("frame.png");
         f.write_png(&good).unwrap();
-        let back = image::open(&good).unwrap().to_rgba8();
-        assert_eq!(back.dimensions(), (3, 2));
-        assert!(back.pixels().zip(&f.color).all(|(p, c)| p.0 == *c));
+        let back = crate::read_png(&good).unwrap();
+        assert_eq!((back.width, back.height), (3, 2));
+        assert_eq!(back.pixels, f.color);
         let onto_a_directory = dir.join("taken.png");
         std::fs::create_dir(&onto_a_directory).unwrap();
         let missing = dir.join("no-such-dir").join("frame.png");

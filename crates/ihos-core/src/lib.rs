@@ -31,6 +31,8 @@ pub mod hazard;
 pub mod metrics;
 pub mod modes;
 pub mod params;
+#[cfg(feature = "png")]
+pub mod png;
 pub mod policy;
 mod prepared;
 pub mod projection;
@@ -44,13 +46,13 @@ pub use backend::{
 pub use camera::{Camera, CameraError, PixelRays, Projection, Ray};
 pub use clip::{ClipError, ClipPlanes, Plane};
 pub use error::CoreError;
-#[cfg(feature = "png")]
-pub use frame::write_rgba_png;
 pub use frame::{Frame, FrameBand, Layer, Layers};
 pub use ihos_family::constants;
 pub use ihos_mesh::vec3;
 pub use modes::{BackendChoice, Coverage, DepthMode, Method};
 pub use params::{Params, ParamsError, Phase1Params};
+#[cfg(feature = "png")]
+pub use png::{Picture, read_png, write_rgba_png};
 pub use prepared::{DatasetId, Isovalues, MAX_SURFACES, PreparedDataset};
 pub use sample::{Sample, Samples, seed_grid, seed_spacing};
 pub use session::{RenderReport, RenderSession};

@@ -292,9 +292,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     )?;
     queue.submit([encoder.finish()]);
     let pixels = read_color(&device, &queue, &scene.color);
-    let img = image::RgbaImage::from_raw(size.0, size.1, pixels.into_iter().flatten().collect())
-        .ok_or("frame size")?;
-    img.save(&out)?;
+    ihos_core::write_rgba_png(std::path::Path::new(&out), size.0, size.1, &pixels)?;
     println!(
         "{} isosurface samples drawn over the application's floor into {out}",
         ihos.sample_count(&surfaces)?

@@ -230,15 +230,15 @@ fn render_with_no_arguments_writes_a_picture() {
         quads > 0 && quads < samples,
         "{quads} quads of {samples} samples"
     );
-    let img = image::open(dir.join("ihos.png")).unwrap().to_rgba8();
-    assert_eq!(img.dimensions(), (96, 96));
-    let first = *img.get_pixel(0, 0);
-    let differing = img.pixels().filter(|p| **p != first).count();
+    let img = ihos_core::read_png(&dir.join("ihos.png")).unwrap();
+    assert_eq!((img.width, img.height), (96, 96));
+    let first = img.pixels[0];
+    let differing = img.pixels.iter().filter(|p| **p != first).count();
     assert!(
         differing > 96 * 96 / 10,
         "only {differing} pixels differ from the background"
     );
-    let distinct: std::collections::BTreeSet<[u8; 4]> = img.pixels().map(|p| p.0).collect();
+    let distinct: std::collections::BTreeSet<[u8; 4]> = img.pixels.iter().copied().collect();
     assert!(
         distinct.len() > 50,
         "a shaded surface has many tones, got {}",
@@ -659,8 +659,8 @@ fn sweep_measures_every_method_and_writes_the_table_and_the_plot() {
     }
     let md = std::fs::read_to_string(dir.join("sweep.md")).unwrap();
     assert!(md.contains("★") && md.contains("| exact |"), "{md}");
-    let plot = image::open(dir.join("pareto.png")).unwrap();
-    assert!(plot.width() > 300 && plot.height() > 200);
+    let plot = ihos_core::read_png(&dir.join("pareto.png")).unwrap();
+    assert!(plot.width > 300 && plot.height > 200);
     std::fs::remove_dir_all(&dir).unwrap();
     let (ok, _, err) = ihos(&[
         "sweep",
@@ -707,8 +707,8 @@ fn every_example_scene_renders_and_explains_its_plan() {
         assert!(out.starts_with("render plan ("), "{out}");
         assert!(out.contains("passes run:\n  1. Phase1"), "{out}");
         assert!(out.contains("pixels hit"), "{out}");
-        let img = image::open(&png).unwrap().to_rgba8();
-        assert_eq!(img.dimensions(), (96, 64));
+        let img = ihos_core::read_png(&png).unwrap();
+        assert_eq!((img.width, img.height), (96, 64));
         n += 1;
     }
     assert!(n >= 3, "{n} example scenes");
@@ -746,7 +746,8 @@ fn scene_files_are_overridden_by_flags_and_bad_ones_named_in_one_line() {
     ]);
     assert!(ok, "{err}");
     assert!(out.contains("at iso 1.5") && out.contains("48x32"), "{out}");
-    assert_eq!(image::open(&png).unwrap().to_rgba8().dimensions(), (48, 32));
+    let img = ihos_core::read_png(&png).unwrap();
+    assert_eq!((img.width, img.height), (48, 32));
     for (name, text, want) in [
         (
             "typo.toml",
@@ -824,12 +825,12 @@ fn a_scene_on_the_gpu_matches_the_cpu() {
             assert!(out.contains("depth peeling"), "{out}");
         }
         assert!(out.contains("Shadow"), "{out}");
-        images.push(image::open(&png).unwrap().to_rgba8());
+        images.push(ihos_core::read_png(&png).unwrap().pixels);
     }
-    let white = |p: &image::Rgba<u8>| p.0 == [255, 255, 255, 255];
+    let white = |p: &[u8; 4]| *p == [255, 255, 255, 255];
     let differ = images[0]
-        .pixels()
-        .zip(images[1].pixels())
+        .iter()
+        .zip(&images[1])
         .filter(|(a, b)| white(a) != white(b))
         .count();
     assert!(

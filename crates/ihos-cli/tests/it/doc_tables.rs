@@ -165,3 +165,59 @@ fn every_relative_link_in_the_readme_and_docs_resolves() {
     }
     assert!(broken.is_empty(), "broken links:\n{}", broken.join("\n"));
 }
+
+/// The first table under `heading` (a `## ` heading) of the README.
+fn readme_table(heading: &str) -> (Vec<String>, Vec<Vec<String>>) {
+    let readme = repo_file("README.md");
+    let section = readme
+        .split("\n## ")
+        .find(|s| s.starts_with(heading))
+        .unwrap_or_else(|| panic!("README.md: no section {heading:?}"));
+    let mut lines = section.lines().skip_while(|l| !l.starts_with('|'));
+    let header = cells(lines.next().expect("a table"));
+    let rows = lines
+        .skip(1)
+        .take_while(|l| l.starts_with('|'))
+        .map(cells)
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn the_readmes_table_is_the_cpu_tables_figures() {
+    // The README shows the CPU table's rows, in its order, with phase 2 as "median (min)" in
+    // milliseconds and zero errors as "0".
+    let (header, rows) = doc_table("CPU rendering: the current build");
+    let col = |name: &str| header.iter().position(|c| c == name).unwrap();
+    let (readme_header, readme_rows) = readme_table("What it costs, and how accurate it is");
+    assert_eq!(
+        readme_header,
+        [
+            "scene",
+            "phase 2, median (min)",
+            "holes",
+            "false hits",
+            "wrong sheet",
+            "PSNR"
+        ]
+    );
+    assert_eq!(readme_rows.len(), rows.len(), "one README row per scene");
+    let ms = |s: &str| (s.parse::<f64>().unwrap() * 1000.0).round();
+    for (r, row) in readme_rows.iter().zip(&rows) {
+        let p2: Vec<&str> = row[col("phase 2")]
+            .trim_end_matches(" s")
+            .split(" / ")
+            .collect();
+        let want = format!("{} ms ({} ms)", ms(p2[1]), ms(p2[0]));
+        assert_eq!(r[1], want, "{}: phase 2", r[0]);
+        for (k, name) in ["holes", "false hits", "wrong sheet", "PSNR"]
+            .iter()
+            .enumerate()
+        {
+            let doc = &row[col(name)];
+            let zero = doc.trim_end_matches('%').parse::<f64>() == Ok(0.0);
+            let want = if zero { "0" } else { doc.as_str() };
+            assert_eq!(r[2 + k], want, "{}: {name}", r[0]);
+        }
+    }
+}

@@ -29,11 +29,8 @@ fn scratch(name: &str) -> PathBuf {
 
 /// A PNG's RGBA pixels and size.
 fn png(path: &Path) -> (u32, u32, Vec<[u8; 4]>) {
-    let img = image::open(path)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-        .to_rgba8();
-    let (w, h) = img.dimensions();
-    (w, h, img.pixels().map(|p| p.0).collect())
+    let img = ihos_core::read_png(path).unwrap_or_else(|e| panic!("{e}"));
+    (img.width, img.height, img.pixels)
 }
 
 /// One screenshot line of the viewer: the file, the view's rectangle in it, and the
