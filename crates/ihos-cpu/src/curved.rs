@@ -1,5 +1,6 @@
-//! The exact renderer on curved cells: the first point of a ray where it is inside a curved
-//! cell and the field takes an isovalue.
+//! Curved cells on the CPU: the exact renderer's first hit in a curved cell ([`first_hit`]:
+//! the first point of a ray where it is inside the cell and the field takes an isovalue) and
+//! iHOS's refinement of a fragment there ([`refine`]).
 //!
 //! A point `ξ` of the reference element lies on the ray `o + t·d` when `x(ξ) − o` has no
 //! component across the ray: `g₁(ξ) = n₁·(x(ξ) − o) = 0` and `g₂(ξ) = n₂·(x(ξ) − o) = 0` for

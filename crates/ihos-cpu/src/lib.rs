@@ -19,6 +19,9 @@
 //!   sub-cells, marching tetrahedra, the triangles ray cast — what today's tools show, for
 //!   comparison.
 //!
+//! [`CpuBackend`] and [`ExactBackend`] also draw curved cells ([`curved`]); the others refuse
+//! them.
+//!
 //! All implement [`ihos_core::Backend`]; the shared vocabulary (camera, parameters, samples,
 //! frames, shading, constants) is `ihos-core`'s, and the GPU backend (`ihos-gpu`) follows the
 //! same rules. Nothing here depends on the GPU backend.
