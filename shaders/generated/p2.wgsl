@@ -9,6 +9,37 @@ const POLY_COUNT: u32 = 10u;
 
 // ---- generated evaluators ----
 
+// A row of 3 coefficients from coeffs[o]: (a).
+fn poly_row3(o: u32, x: f32) -> f32 {
+    var a: f32;
+    a = coeffs[o + 2u];
+    a = a * x + coeffs[o + 1u];
+    a = a * x + coeffs[o];
+    return a;
+}
+
+// A row of 2 coefficients from coeffs[o]: (a, ax).
+fn poly_row2_d(o: u32, x: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    a = coeffs[o + 1u];
+    ax = a;
+    a = a * x + coeffs[o];
+    return vec2<f32>(a, ax);
+}
+
+// A row of 3 coefficients from coeffs[o]: (a, ax).
+fn poly_row3_d(o: u32, x: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    a = coeffs[o + 2u];
+    ax = a;
+    a = a * x + coeffs[o + 1u];
+    ax = ax * x + a;
+    a = a * x + coeffs[o];
+    return vec2<f32>(a, ax);
+}
+
 // P(2) value f(p), for the cell whose monomial coefficients start at coeffs[base].
 fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     let x = p.x;
@@ -31,9 +62,7 @@ fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     a = coeffs[base + 4u];
     a = a * x + coeffs[base + 3u];
     b = b * y + a;
-    a = coeffs[base + 2u];
-    a = a * x + coeffs[base + 1u];
-    a = a * x + coeffs[base];
+    a = poly_row3(base, x);
     b = b * y + a;
     f = f * z + b;
     return f;
@@ -58,14 +87,13 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     var fz: f32;
     var ft: f32;
     var t: f32;
+    var r2: vec2<f32>;
     a = coeffs[base + 9u];
     b = a;
     f = b;
     a = coeffs[base + 8u];
     b = a;
-    a = coeffs[base + 7u];
-    ax = a;
-    a = a * x + coeffs[base + 6u];
+    r2 = poly_row2_d(base + 6u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
@@ -75,17 +103,11 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     f = f * z + b;
     a = coeffs[base + 5u];
     b = a;
-    a = coeffs[base + 4u];
-    ax = a;
-    a = a * x + coeffs[base + 3u];
+    r2 = poly_row2_d(base + 3u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
-    a = coeffs[base + 2u];
-    ax = a;
-    a = a * x + coeffs[base + 1u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base];
+    r2 = poly_row3_d(base, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
@@ -113,14 +135,13 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     var fx: f32;
     var fy: f32;
     var fz: f32;
+    var r2: vec2<f32>;
     a = coeffs[base + 9u];
     b = a;
     f = b;
     a = coeffs[base + 8u];
     b = a;
-    a = coeffs[base + 7u];
-    ax = a;
-    a = a * x + coeffs[base + 6u];
+    r2 = poly_row2_d(base + 6u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
@@ -130,17 +151,11 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     f = f * z + b;
     a = coeffs[base + 5u];
     b = a;
-    a = coeffs[base + 4u];
-    ax = a;
-    a = a * x + coeffs[base + 3u];
+    r2 = poly_row2_d(base + 3u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
-    a = coeffs[base + 2u];
-    ax = a;
-    a = a * x + coeffs[base + 1u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base];
+    r2 = poly_row3_d(base, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;

@@ -9,6 +9,61 @@ const POLY_COUNT: u32 = 20u;
 
 // ---- generated evaluators ----
 
+// A row of 3 coefficients from coeffs[o]: (a).
+fn poly_row3(o: u32, x: f32) -> f32 {
+    var a: f32;
+    a = coeffs[o + 2u];
+    a = a * x + coeffs[o + 1u];
+    a = a * x + coeffs[o];
+    return a;
+}
+
+// A row of 4 coefficients from coeffs[o]: (a).
+fn poly_row4(o: u32, x: f32) -> f32 {
+    var a: f32;
+    a = coeffs[o + 3u];
+    a = a * x + coeffs[o + 2u];
+    a = a * x + coeffs[o + 1u];
+    a = a * x + coeffs[o];
+    return a;
+}
+
+// A row of 2 coefficients from coeffs[o]: (a, ax).
+fn poly_row2_d(o: u32, x: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    a = coeffs[o + 1u];
+    ax = a;
+    a = a * x + coeffs[o];
+    return vec2<f32>(a, ax);
+}
+
+// A row of 3 coefficients from coeffs[o]: (a, ax).
+fn poly_row3_d(o: u32, x: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    a = coeffs[o + 2u];
+    ax = a;
+    a = a * x + coeffs[o + 1u];
+    ax = ax * x + a;
+    a = a * x + coeffs[o];
+    return vec2<f32>(a, ax);
+}
+
+// A row of 4 coefficients from coeffs[o]: (a, ax).
+fn poly_row4_d(o: u32, x: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    a = coeffs[o + 3u];
+    ax = a;
+    a = a * x + coeffs[o + 2u];
+    ax = ax * x + a;
+    a = a * x + coeffs[o + 1u];
+    ax = ax * x + a;
+    a = a * x + coeffs[o];
+    return vec2<f32>(a, ax);
+}
+
 // P(3) value f(p), for the cell whose monomial coefficients start at coeffs[base].
 fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     let x = p.x;
@@ -31,9 +86,7 @@ fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     a = coeffs[base + 14u];
     a = a * x + coeffs[base + 13u];
     b = b * y + a;
-    a = coeffs[base + 12u];
-    a = a * x + coeffs[base + 11u];
-    a = a * x + coeffs[base + 10u];
+    a = poly_row3(base + 10u, x);
     b = b * y + a;
     f = f * z + b;
     a = coeffs[base + 9u];
@@ -41,14 +94,9 @@ fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     a = coeffs[base + 8u];
     a = a * x + coeffs[base + 7u];
     b = b * y + a;
-    a = coeffs[base + 6u];
-    a = a * x + coeffs[base + 5u];
-    a = a * x + coeffs[base + 4u];
+    a = poly_row3(base + 4u, x);
     b = b * y + a;
-    a = coeffs[base + 3u];
-    a = a * x + coeffs[base + 2u];
-    a = a * x + coeffs[base + 1u];
-    a = a * x + coeffs[base];
+    a = poly_row4(base, x);
     b = b * y + a;
     f = f * z + b;
     return f;
@@ -73,14 +121,13 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     var fz: f32;
     var ft: f32;
     var t: f32;
+    var r2: vec2<f32>;
     a = coeffs[base + 19u];
     b = a;
     f = b;
     a = coeffs[base + 18u];
     b = a;
-    a = coeffs[base + 17u];
-    ax = a;
-    a = a * x + coeffs[base + 16u];
+    r2 = poly_row2_d(base + 16u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
@@ -90,17 +137,11 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     f = f * z + b;
     a = coeffs[base + 15u];
     b = a;
-    a = coeffs[base + 14u];
-    ax = a;
-    a = a * x + coeffs[base + 13u];
+    r2 = poly_row2_d(base + 13u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
-    a = coeffs[base + 12u];
-    ax = a;
-    a = a * x + coeffs[base + 11u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 10u];
+    r2 = poly_row3_d(base + 10u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
@@ -110,27 +151,15 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     f = f * z + b;
     a = coeffs[base + 9u];
     b = a;
-    a = coeffs[base + 8u];
-    ax = a;
-    a = a * x + coeffs[base + 7u];
+    r2 = poly_row2_d(base + 7u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
-    a = coeffs[base + 6u];
-    ax = a;
-    a = a * x + coeffs[base + 5u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 4u];
+    r2 = poly_row3_d(base + 4u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
-    a = coeffs[base + 3u];
-    ax = a;
-    a = a * x + coeffs[base + 2u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 1u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base];
+    r2 = poly_row4_d(base, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
@@ -158,14 +187,13 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     var fx: f32;
     var fy: f32;
     var fz: f32;
+    var r2: vec2<f32>;
     a = coeffs[base + 19u];
     b = a;
     f = b;
     a = coeffs[base + 18u];
     b = a;
-    a = coeffs[base + 17u];
-    ax = a;
-    a = a * x + coeffs[base + 16u];
+    r2 = poly_row2_d(base + 16u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
@@ -175,17 +203,11 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     f = f * z + b;
     a = coeffs[base + 15u];
     b = a;
-    a = coeffs[base + 14u];
-    ax = a;
-    a = a * x + coeffs[base + 13u];
+    r2 = poly_row2_d(base + 13u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
-    a = coeffs[base + 12u];
-    ax = a;
-    a = a * x + coeffs[base + 11u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 10u];
+    r2 = poly_row3_d(base + 10u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
@@ -195,27 +217,15 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     f = f * z + b;
     a = coeffs[base + 9u];
     b = a;
-    a = coeffs[base + 8u];
-    ax = a;
-    a = a * x + coeffs[base + 7u];
+    r2 = poly_row2_d(base + 7u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
-    a = coeffs[base + 6u];
-    ax = a;
-    a = a * x + coeffs[base + 5u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 4u];
+    r2 = poly_row3_d(base + 4u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
-    a = coeffs[base + 3u];
-    ax = a;
-    a = a * x + coeffs[base + 2u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 1u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base];
+    r2 = poly_row4_d(base, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;

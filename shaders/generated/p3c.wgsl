@@ -9,6 +9,79 @@ const POLY_COUNT: u32 = 20u;
 
 // ---- generated evaluators ----
 
+// A row of 3 coefficients from coeffs[o]: (a).
+fn poly_row3(o: u32, x: f32, x2: f32) -> f32 {
+    var a: f32;
+    var a0: f32;
+    var a1: f32;
+    a0 = coeffs[o + 2u];
+    a1 = x2 * a0 + coeffs[o + 1u];
+    a = x * a1 + (coeffs[o] - a0);
+    return a;
+}
+
+// A row of 4 coefficients from coeffs[o]: (a).
+fn poly_row4(o: u32, x: f32, x2: f32) -> f32 {
+    var a: f32;
+    var a0: f32;
+    var a1: f32;
+    a1 = coeffs[o + 3u];
+    a0 = x2 * a1 + coeffs[o + 2u];
+    a1 = x2 * a0 + (coeffs[o + 1u] - a1);
+    a = x * a1 + (coeffs[o] - a0);
+    return a;
+}
+
+// A row of 2 coefficients from coeffs[o]: (a, ax).
+fn poly_row2_d(o: u32, x: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    var a1: f32;
+    a1 = coeffs[o + 1u];
+    ax = a1;
+    a = x * a1 + coeffs[o];
+    return vec2<f32>(a, ax);
+}
+
+// A row of 3 coefficients from coeffs[o]: (a, ax).
+fn poly_row3_d(o: u32, x: f32, x2: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    var t: f32;
+    var a0: f32;
+    var a1: f32;
+    var ae1: f32;
+    a0 = coeffs[o + 2u];
+    ae1 = a0;
+    a1 = x2 * a0 + coeffs[o + 1u];
+    t = x * ae1;
+    t = t + t;
+    ax = t + a1;
+    a = x * a1 + (coeffs[o] - a0);
+    return vec2<f32>(a, ax);
+}
+
+// A row of 4 coefficients from coeffs[o]: (a, ax).
+fn poly_row4_d(o: u32, x: f32, x2: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    var t: f32;
+    var a0: f32;
+    var a1: f32;
+    var ae0: f32;
+    var ae1: f32;
+    a1 = coeffs[o + 3u];
+    ae0 = a1;
+    a0 = x2 * a1 + coeffs[o + 2u];
+    ae1 = x2 * ae0 + a0;
+    a1 = x2 * a0 + (coeffs[o + 1u] - a1);
+    t = x * ae1 - ae0;
+    t = t + t;
+    ax = t + a1;
+    a = x * a1 + (coeffs[o] - a0);
+    return vec2<f32>(a, ax);
+}
+
 // P(3) value f(p), for the cell whose Chebyshev coefficients start at coeffs[base].
 fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     let x = p.x;
@@ -20,7 +93,6 @@ fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     var x2: f32;
     var y2: f32;
     var z2: f32;
-    var a0: f32;
     var a1: f32;
     var b0: f32;
     var b1: f32;
@@ -43,9 +115,7 @@ fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     a1 = coeffs[base + 14u];
     a = x * a1 + coeffs[base + 13u];
     b1 = y2 * b0 + a;
-    a0 = coeffs[base + 12u];
-    a1 = x2 * a0 + coeffs[base + 11u];
-    a = x * a1 + (coeffs[base + 10u] - a0);
+    a = poly_row3(base + 10u, x, x2);
     b = y * b1 + (a - b0);
     f1 = z2 * f0 + (b - f1);
     a = coeffs[base + 9u];
@@ -53,14 +123,9 @@ fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     a1 = coeffs[base + 8u];
     a = x * a1 + coeffs[base + 7u];
     b0 = y2 * b1 + a;
-    a0 = coeffs[base + 6u];
-    a1 = x2 * a0 + coeffs[base + 5u];
-    a = x * a1 + (coeffs[base + 4u] - a0);
+    a = poly_row3(base + 4u, x, x2);
     b1 = y2 * b0 + (a - b1);
-    a1 = coeffs[base + 3u];
-    a0 = x2 * a1 + coeffs[base + 2u];
-    a1 = x2 * a0 + (coeffs[base + 1u] - a1);
-    a = x * a1 + (coeffs[base] - a0);
+    a = poly_row4(base, x, x2);
     b = y * b1 + (a - b0);
     f = z * f1 + (b - f0);
     return f;
@@ -88,10 +153,6 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     var x2: f32;
     var y2: f32;
     var z2: f32;
-    var a0: f32;
-    var a1: f32;
-    var ae0: f32;
-    var ae1: f32;
     var b0: f32;
     var b1: f32;
     var bx0: f32;
@@ -106,6 +167,7 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     var fy1: f32;
     var fe0: f32;
     var fe1: f32;
+    var r2: vec2<f32>;
     x2 = x + x;
     y2 = y + y;
     z2 = z + z;
@@ -114,9 +176,7 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     f1 = b;
     a = coeffs[base + 18u];
     b1 = a;
-    a1 = coeffs[base + 17u];
-    ax = a1;
-    a = x * a1 + coeffs[base + 16u];
+    r2 = poly_row2_d(base + 16u, x); a = r2.x; ax = r2.y;
     by = b1;
     bx = ax;
     b = y * b1 + a;
@@ -126,19 +186,11 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     f0 = z2 * f1 + b;
     a = coeffs[base + 15u];
     b0 = a;
-    a1 = coeffs[base + 14u];
-    ax = a1;
-    a = x * a1 + coeffs[base + 13u];
+    r2 = poly_row2_d(base + 13u, x); a = r2.x; ax = r2.y;
     be1 = b0;
     bx1 = ax;
     b1 = y2 * b0 + a;
-    a0 = coeffs[base + 12u];
-    ae1 = a0;
-    a1 = x2 * a0 + coeffs[base + 11u];
-    t = x * ae1;
-    t = t + t;
-    ax = t + a1;
-    a = x * a1 + (coeffs[base + 10u] - a0);
+    r2 = poly_row3_d(base + 10u, x, x2); a = r2.x; ax = r2.y;
     t = y * be1;
     t = t + t;
     by = t + b1;
@@ -150,31 +202,15 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     f1 = z2 * f0 + (b - f1);
     a = coeffs[base + 9u];
     b1 = a;
-    a1 = coeffs[base + 8u];
-    ax = a1;
-    a = x * a1 + coeffs[base + 7u];
+    r2 = poly_row2_d(base + 7u, x); a = r2.x; ax = r2.y;
     be0 = b1;
     bx0 = ax;
     b0 = y2 * b1 + a;
-    a0 = coeffs[base + 6u];
-    ae1 = a0;
-    a1 = x2 * a0 + coeffs[base + 5u];
-    t = x * ae1;
-    t = t + t;
-    ax = t + a1;
-    a = x * a1 + (coeffs[base + 4u] - a0);
+    r2 = poly_row3_d(base + 4u, x, x2); a = r2.x; ax = r2.y;
     be1 = y2 * be0 + b0;
     bx1 = y2 * bx0 + ax;
     b1 = y2 * b0 + (a - b1);
-    a1 = coeffs[base + 3u];
-    ae0 = a1;
-    a0 = x2 * a1 + coeffs[base + 2u];
-    ae1 = x2 * ae0 + a0;
-    a1 = x2 * a0 + (coeffs[base + 1u] - a1);
-    t = x * ae1 - ae0;
-    t = t + t;
-    ax = t + a1;
-    a = x * a1 + (coeffs[base] - a0);
+    r2 = poly_row4_d(base, x, x2); a = r2.x; ax = r2.y;
     t = y * be1 - be0;
     t = t + t;
     by = t + b1;
@@ -210,10 +246,6 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     var x2: f32;
     var y2: f32;
     var z2: f32;
-    var a0: f32;
-    var a1: f32;
-    var ae0: f32;
-    var ae1: f32;
     var b0: f32;
     var b1: f32;
     var bx0: f32;
@@ -228,6 +260,7 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     var fy1: f32;
     var fe0: f32;
     var fe1: f32;
+    var r2: vec2<f32>;
     x2 = x + x;
     y2 = y + y;
     z2 = z + z;
@@ -236,9 +269,7 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     f1 = b;
     a = coeffs[base + 18u];
     b1 = a;
-    a1 = coeffs[base + 17u];
-    ax = a1;
-    a = x * a1 + coeffs[base + 16u];
+    r2 = poly_row2_d(base + 16u, x); a = r2.x; ax = r2.y;
     by = b1;
     bx = ax;
     b = y * b1 + a;
@@ -248,19 +279,11 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     f0 = z2 * f1 + b;
     a = coeffs[base + 15u];
     b0 = a;
-    a1 = coeffs[base + 14u];
-    ax = a1;
-    a = x * a1 + coeffs[base + 13u];
+    r2 = poly_row2_d(base + 13u, x); a = r2.x; ax = r2.y;
     be1 = b0;
     bx1 = ax;
     b1 = y2 * b0 + a;
-    a0 = coeffs[base + 12u];
-    ae1 = a0;
-    a1 = x2 * a0 + coeffs[base + 11u];
-    t = x * ae1;
-    t = t + t;
-    ax = t + a1;
-    a = x * a1 + (coeffs[base + 10u] - a0);
+    r2 = poly_row3_d(base + 10u, x, x2); a = r2.x; ax = r2.y;
     t = y * be1;
     t = t + t;
     by = t + b1;
@@ -272,31 +295,15 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     f1 = z2 * f0 + (b - f1);
     a = coeffs[base + 9u];
     b1 = a;
-    a1 = coeffs[base + 8u];
-    ax = a1;
-    a = x * a1 + coeffs[base + 7u];
+    r2 = poly_row2_d(base + 7u, x); a = r2.x; ax = r2.y;
     be0 = b1;
     bx0 = ax;
     b0 = y2 * b1 + a;
-    a0 = coeffs[base + 6u];
-    ae1 = a0;
-    a1 = x2 * a0 + coeffs[base + 5u];
-    t = x * ae1;
-    t = t + t;
-    ax = t + a1;
-    a = x * a1 + (coeffs[base + 4u] - a0);
+    r2 = poly_row3_d(base + 4u, x, x2); a = r2.x; ax = r2.y;
     be1 = y2 * be0 + b0;
     bx1 = y2 * bx0 + ax;
     b1 = y2 * b0 + (a - b1);
-    a1 = coeffs[base + 3u];
-    ae0 = a1;
-    a0 = x2 * a1 + coeffs[base + 2u];
-    ae1 = x2 * ae0 + a0;
-    a1 = x2 * a0 + (coeffs[base + 1u] - a1);
-    t = x * ae1 - ae0;
-    t = t + t;
-    ax = t + a1;
-    a = x * a1 + (coeffs[base] - a0);
+    r2 = poly_row4_d(base, x, x2); a = r2.x; ax = r2.y;
     t = y * be1 - be0;
     t = t + t;
     by = t + b1;

@@ -9,6 +9,88 @@ const POLY_COUNT: u32 = 35u;
 
 // ---- generated evaluators ----
 
+// A row of 3 coefficients from coeffs[o]: (a).
+fn poly_row3(o: u32, x: f32) -> f32 {
+    var a: f32;
+    a = coeffs[o + 2u];
+    a = a * x + coeffs[o + 1u];
+    a = a * x + coeffs[o];
+    return a;
+}
+
+// A row of 4 coefficients from coeffs[o]: (a).
+fn poly_row4(o: u32, x: f32) -> f32 {
+    var a: f32;
+    a = coeffs[o + 3u];
+    a = a * x + coeffs[o + 2u];
+    a = a * x + coeffs[o + 1u];
+    a = a * x + coeffs[o];
+    return a;
+}
+
+// A row of 5 coefficients from coeffs[o]: (a).
+fn poly_row5(o: u32, x: f32) -> f32 {
+    var a: f32;
+    a = coeffs[o + 4u];
+    a = a * x + coeffs[o + 3u];
+    a = a * x + coeffs[o + 2u];
+    a = a * x + coeffs[o + 1u];
+    a = a * x + coeffs[o];
+    return a;
+}
+
+// A row of 2 coefficients from coeffs[o]: (a, ax).
+fn poly_row2_d(o: u32, x: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    a = coeffs[o + 1u];
+    ax = a;
+    a = a * x + coeffs[o];
+    return vec2<f32>(a, ax);
+}
+
+// A row of 3 coefficients from coeffs[o]: (a, ax).
+fn poly_row3_d(o: u32, x: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    a = coeffs[o + 2u];
+    ax = a;
+    a = a * x + coeffs[o + 1u];
+    ax = ax * x + a;
+    a = a * x + coeffs[o];
+    return vec2<f32>(a, ax);
+}
+
+// A row of 4 coefficients from coeffs[o]: (a, ax).
+fn poly_row4_d(o: u32, x: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    a = coeffs[o + 3u];
+    ax = a;
+    a = a * x + coeffs[o + 2u];
+    ax = ax * x + a;
+    a = a * x + coeffs[o + 1u];
+    ax = ax * x + a;
+    a = a * x + coeffs[o];
+    return vec2<f32>(a, ax);
+}
+
+// A row of 5 coefficients from coeffs[o]: (a, ax).
+fn poly_row5_d(o: u32, x: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    a = coeffs[o + 4u];
+    ax = a;
+    a = a * x + coeffs[o + 3u];
+    ax = ax * x + a;
+    a = a * x + coeffs[o + 2u];
+    ax = ax * x + a;
+    a = a * x + coeffs[o + 1u];
+    ax = ax * x + a;
+    a = a * x + coeffs[o];
+    return vec2<f32>(a, ax);
+}
+
 // P(4) value f(p), for the cell whose monomial coefficients start at coeffs[base].
 fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     let x = p.x;
@@ -31,9 +113,7 @@ fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     a = coeffs[base + 29u];
     a = a * x + coeffs[base + 28u];
     b = b * y + a;
-    a = coeffs[base + 27u];
-    a = a * x + coeffs[base + 26u];
-    a = a * x + coeffs[base + 25u];
+    a = poly_row3(base + 25u, x);
     b = b * y + a;
     f = f * z + b;
     a = coeffs[base + 24u];
@@ -41,14 +121,9 @@ fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     a = coeffs[base + 23u];
     a = a * x + coeffs[base + 22u];
     b = b * y + a;
-    a = coeffs[base + 21u];
-    a = a * x + coeffs[base + 20u];
-    a = a * x + coeffs[base + 19u];
+    a = poly_row3(base + 19u, x);
     b = b * y + a;
-    a = coeffs[base + 18u];
-    a = a * x + coeffs[base + 17u];
-    a = a * x + coeffs[base + 16u];
-    a = a * x + coeffs[base + 15u];
+    a = poly_row4(base + 15u, x);
     b = b * y + a;
     f = f * z + b;
     a = coeffs[base + 14u];
@@ -56,20 +131,11 @@ fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     a = coeffs[base + 13u];
     a = a * x + coeffs[base + 12u];
     b = b * y + a;
-    a = coeffs[base + 11u];
-    a = a * x + coeffs[base + 10u];
-    a = a * x + coeffs[base + 9u];
+    a = poly_row3(base + 9u, x);
     b = b * y + a;
-    a = coeffs[base + 8u];
-    a = a * x + coeffs[base + 7u];
-    a = a * x + coeffs[base + 6u];
-    a = a * x + coeffs[base + 5u];
+    a = poly_row4(base + 5u, x);
     b = b * y + a;
-    a = coeffs[base + 4u];
-    a = a * x + coeffs[base + 3u];
-    a = a * x + coeffs[base + 2u];
-    a = a * x + coeffs[base + 1u];
-    a = a * x + coeffs[base];
+    a = poly_row5(base, x);
     b = b * y + a;
     f = f * z + b;
     return f;
@@ -94,14 +160,13 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     var fz: f32;
     var ft: f32;
     var t: f32;
+    var r2: vec2<f32>;
     a = coeffs[base + 34u];
     b = a;
     f = b;
     a = coeffs[base + 33u];
     b = a;
-    a = coeffs[base + 32u];
-    ax = a;
-    a = a * x + coeffs[base + 31u];
+    r2 = poly_row2_d(base + 31u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
@@ -111,17 +176,11 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     f = f * z + b;
     a = coeffs[base + 30u];
     b = a;
-    a = coeffs[base + 29u];
-    ax = a;
-    a = a * x + coeffs[base + 28u];
+    r2 = poly_row2_d(base + 28u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
-    a = coeffs[base + 27u];
-    ax = a;
-    a = a * x + coeffs[base + 26u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 25u];
+    r2 = poly_row3_d(base + 25u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
@@ -131,27 +190,15 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     f = f * z + b;
     a = coeffs[base + 24u];
     b = a;
-    a = coeffs[base + 23u];
-    ax = a;
-    a = a * x + coeffs[base + 22u];
+    r2 = poly_row2_d(base + 22u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
-    a = coeffs[base + 21u];
-    ax = a;
-    a = a * x + coeffs[base + 20u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 19u];
+    r2 = poly_row3_d(base + 19u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
-    a = coeffs[base + 18u];
-    ax = a;
-    a = a * x + coeffs[base + 17u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 16u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 15u];
+    r2 = poly_row4_d(base + 15u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
@@ -161,39 +208,19 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     f = f * z + b;
     a = coeffs[base + 14u];
     b = a;
-    a = coeffs[base + 13u];
-    ax = a;
-    a = a * x + coeffs[base + 12u];
+    r2 = poly_row2_d(base + 12u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
-    a = coeffs[base + 11u];
-    ax = a;
-    a = a * x + coeffs[base + 10u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 9u];
+    r2 = poly_row3_d(base + 9u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
-    a = coeffs[base + 8u];
-    ax = a;
-    a = a * x + coeffs[base + 7u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 6u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 5u];
+    r2 = poly_row4_d(base + 5u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
-    a = coeffs[base + 4u];
-    ax = a;
-    a = a * x + coeffs[base + 3u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 2u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 1u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base];
+    r2 = poly_row5_d(base, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
@@ -221,14 +248,13 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     var fx: f32;
     var fy: f32;
     var fz: f32;
+    var r2: vec2<f32>;
     a = coeffs[base + 34u];
     b = a;
     f = b;
     a = coeffs[base + 33u];
     b = a;
-    a = coeffs[base + 32u];
-    ax = a;
-    a = a * x + coeffs[base + 31u];
+    r2 = poly_row2_d(base + 31u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
@@ -238,17 +264,11 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     f = f * z + b;
     a = coeffs[base + 30u];
     b = a;
-    a = coeffs[base + 29u];
-    ax = a;
-    a = a * x + coeffs[base + 28u];
+    r2 = poly_row2_d(base + 28u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
-    a = coeffs[base + 27u];
-    ax = a;
-    a = a * x + coeffs[base + 26u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 25u];
+    r2 = poly_row3_d(base + 25u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
@@ -258,27 +278,15 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     f = f * z + b;
     a = coeffs[base + 24u];
     b = a;
-    a = coeffs[base + 23u];
-    ax = a;
-    a = a * x + coeffs[base + 22u];
+    r2 = poly_row2_d(base + 22u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
-    a = coeffs[base + 21u];
-    ax = a;
-    a = a * x + coeffs[base + 20u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 19u];
+    r2 = poly_row3_d(base + 19u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
-    a = coeffs[base + 18u];
-    ax = a;
-    a = a * x + coeffs[base + 17u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 16u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 15u];
+    r2 = poly_row4_d(base + 15u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
@@ -288,39 +296,19 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     f = f * z + b;
     a = coeffs[base + 14u];
     b = a;
-    a = coeffs[base + 13u];
-    ax = a;
-    a = a * x + coeffs[base + 12u];
+    r2 = poly_row2_d(base + 12u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
-    a = coeffs[base + 11u];
-    ax = a;
-    a = a * x + coeffs[base + 10u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 9u];
+    r2 = poly_row3_d(base + 9u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
-    a = coeffs[base + 8u];
-    ax = a;
-    a = a * x + coeffs[base + 7u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 6u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 5u];
+    r2 = poly_row4_d(base + 5u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
-    a = coeffs[base + 4u];
-    ax = a;
-    a = a * x + coeffs[base + 3u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 2u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 1u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base];
+    r2 = poly_row5_d(base, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;

@@ -9,6 +9,115 @@ const POLY_COUNT: u32 = 35u;
 
 // ---- generated evaluators ----
 
+// A row of 3 coefficients from coeffs[o]: (a).
+fn poly_row3(o: u32, x: f32, x2: f32) -> f32 {
+    var a: f32;
+    var a0: f32;
+    var a1: f32;
+    a0 = coeffs[o + 2u];
+    a1 = x2 * a0 + coeffs[o + 1u];
+    a = x * a1 + (coeffs[o] - a0);
+    return a;
+}
+
+// A row of 4 coefficients from coeffs[o]: (a).
+fn poly_row4(o: u32, x: f32, x2: f32) -> f32 {
+    var a: f32;
+    var a0: f32;
+    var a1: f32;
+    a1 = coeffs[o + 3u];
+    a0 = x2 * a1 + coeffs[o + 2u];
+    a1 = x2 * a0 + (coeffs[o + 1u] - a1);
+    a = x * a1 + (coeffs[o] - a0);
+    return a;
+}
+
+// A row of 5 coefficients from coeffs[o]: (a).
+fn poly_row5(o: u32, x: f32, x2: f32) -> f32 {
+    var a: f32;
+    var a0: f32;
+    var a1: f32;
+    a0 = coeffs[o + 4u];
+    a1 = x2 * a0 + coeffs[o + 3u];
+    a0 = x2 * a1 + (coeffs[o + 2u] - a0);
+    a1 = x2 * a0 + (coeffs[o + 1u] - a1);
+    a = x * a1 + (coeffs[o] - a0);
+    return a;
+}
+
+// A row of 2 coefficients from coeffs[o]: (a, ax).
+fn poly_row2_d(o: u32, x: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    var a1: f32;
+    a1 = coeffs[o + 1u];
+    ax = a1;
+    a = x * a1 + coeffs[o];
+    return vec2<f32>(a, ax);
+}
+
+// A row of 3 coefficients from coeffs[o]: (a, ax).
+fn poly_row3_d(o: u32, x: f32, x2: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    var t: f32;
+    var a0: f32;
+    var a1: f32;
+    var ae1: f32;
+    a0 = coeffs[o + 2u];
+    ae1 = a0;
+    a1 = x2 * a0 + coeffs[o + 1u];
+    t = x * ae1;
+    t = t + t;
+    ax = t + a1;
+    a = x * a1 + (coeffs[o] - a0);
+    return vec2<f32>(a, ax);
+}
+
+// A row of 4 coefficients from coeffs[o]: (a, ax).
+fn poly_row4_d(o: u32, x: f32, x2: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    var t: f32;
+    var a0: f32;
+    var a1: f32;
+    var ae0: f32;
+    var ae1: f32;
+    a1 = coeffs[o + 3u];
+    ae0 = a1;
+    a0 = x2 * a1 + coeffs[o + 2u];
+    ae1 = x2 * ae0 + a0;
+    a1 = x2 * a0 + (coeffs[o + 1u] - a1);
+    t = x * ae1 - ae0;
+    t = t + t;
+    ax = t + a1;
+    a = x * a1 + (coeffs[o] - a0);
+    return vec2<f32>(a, ax);
+}
+
+// A row of 5 coefficients from coeffs[o]: (a, ax).
+fn poly_row5_d(o: u32, x: f32, x2: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    var t: f32;
+    var a0: f32;
+    var a1: f32;
+    var ae0: f32;
+    var ae1: f32;
+    a0 = coeffs[o + 4u];
+    ae1 = a0;
+    a1 = x2 * a0 + coeffs[o + 3u];
+    ae0 = x2 * ae1 + a1;
+    a0 = x2 * a1 + (coeffs[o + 2u] - a0);
+    ae1 = x2 * ae0 + (a0 - ae1);
+    a1 = x2 * a0 + (coeffs[o + 1u] - a1);
+    t = x * ae1 - ae0;
+    t = t + t;
+    ax = t + a1;
+    a = x * a1 + (coeffs[o] - a0);
+    return vec2<f32>(a, ax);
+}
+
 // P(4) value f(p), for the cell whose Chebyshev coefficients start at coeffs[base].
 fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     let x = p.x;
@@ -20,7 +129,6 @@ fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     var x2: f32;
     var y2: f32;
     var z2: f32;
-    var a0: f32;
     var a1: f32;
     var b0: f32;
     var b1: f32;
@@ -43,9 +151,7 @@ fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     a1 = coeffs[base + 29u];
     a = x * a1 + coeffs[base + 28u];
     b1 = y2 * b0 + a;
-    a0 = coeffs[base + 27u];
-    a1 = x2 * a0 + coeffs[base + 26u];
-    a = x * a1 + (coeffs[base + 25u] - a0);
+    a = poly_row3(base + 25u, x, x2);
     b = y * b1 + (a - b0);
     f0 = z2 * f1 + (b - f0);
     a = coeffs[base + 24u];
@@ -53,14 +159,9 @@ fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     a1 = coeffs[base + 23u];
     a = x * a1 + coeffs[base + 22u];
     b0 = y2 * b1 + a;
-    a0 = coeffs[base + 21u];
-    a1 = x2 * a0 + coeffs[base + 20u];
-    a = x * a1 + (coeffs[base + 19u] - a0);
+    a = poly_row3(base + 19u, x, x2);
     b1 = y2 * b0 + (a - b1);
-    a1 = coeffs[base + 18u];
-    a0 = x2 * a1 + coeffs[base + 17u];
-    a1 = x2 * a0 + (coeffs[base + 16u] - a1);
-    a = x * a1 + (coeffs[base + 15u] - a0);
+    a = poly_row4(base + 15u, x, x2);
     b = y * b1 + (a - b0);
     f1 = z2 * f0 + (b - f1);
     a = coeffs[base + 14u];
@@ -68,20 +169,11 @@ fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     a1 = coeffs[base + 13u];
     a = x * a1 + coeffs[base + 12u];
     b1 = y2 * b0 + a;
-    a0 = coeffs[base + 11u];
-    a1 = x2 * a0 + coeffs[base + 10u];
-    a = x * a1 + (coeffs[base + 9u] - a0);
+    a = poly_row3(base + 9u, x, x2);
     b0 = y2 * b1 + (a - b0);
-    a1 = coeffs[base + 8u];
-    a0 = x2 * a1 + coeffs[base + 7u];
-    a1 = x2 * a0 + (coeffs[base + 6u] - a1);
-    a = x * a1 + (coeffs[base + 5u] - a0);
+    a = poly_row4(base + 5u, x, x2);
     b1 = y2 * b0 + (a - b1);
-    a0 = coeffs[base + 4u];
-    a1 = x2 * a0 + coeffs[base + 3u];
-    a0 = x2 * a1 + (coeffs[base + 2u] - a0);
-    a1 = x2 * a0 + (coeffs[base + 1u] - a1);
-    a = x * a1 + (coeffs[base] - a0);
+    a = poly_row5(base, x, x2);
     b = y * b1 + (a - b0);
     f = z * f1 + (b - f0);
     return f;
@@ -109,10 +201,6 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     var x2: f32;
     var y2: f32;
     var z2: f32;
-    var a0: f32;
-    var a1: f32;
-    var ae0: f32;
-    var ae1: f32;
     var b0: f32;
     var b1: f32;
     var bx0: f32;
@@ -127,6 +215,7 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     var fy1: f32;
     var fe0: f32;
     var fe1: f32;
+    var r2: vec2<f32>;
     x2 = x + x;
     y2 = y + y;
     z2 = z + z;
@@ -135,9 +224,7 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     f0 = b;
     a = coeffs[base + 33u];
     b1 = a;
-    a1 = coeffs[base + 32u];
-    ax = a1;
-    a = x * a1 + coeffs[base + 31u];
+    r2 = poly_row2_d(base + 31u, x); a = r2.x; ax = r2.y;
     by = b1;
     bx = ax;
     b = y * b1 + a;
@@ -147,19 +234,11 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     f1 = z2 * f0 + b;
     a = coeffs[base + 30u];
     b0 = a;
-    a1 = coeffs[base + 29u];
-    ax = a1;
-    a = x * a1 + coeffs[base + 28u];
+    r2 = poly_row2_d(base + 28u, x); a = r2.x; ax = r2.y;
     be1 = b0;
     bx1 = ax;
     b1 = y2 * b0 + a;
-    a0 = coeffs[base + 27u];
-    ae1 = a0;
-    a1 = x2 * a0 + coeffs[base + 26u];
-    t = x * ae1;
-    t = t + t;
-    ax = t + a1;
-    a = x * a1 + (coeffs[base + 25u] - a0);
+    r2 = poly_row3_d(base + 25u, x, x2); a = r2.x; ax = r2.y;
     t = y * be1;
     t = t + t;
     by = t + b1;
@@ -171,31 +250,15 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     f0 = z2 * f1 + (b - f0);
     a = coeffs[base + 24u];
     b1 = a;
-    a1 = coeffs[base + 23u];
-    ax = a1;
-    a = x * a1 + coeffs[base + 22u];
+    r2 = poly_row2_d(base + 22u, x); a = r2.x; ax = r2.y;
     be0 = b1;
     bx0 = ax;
     b0 = y2 * b1 + a;
-    a0 = coeffs[base + 21u];
-    ae1 = a0;
-    a1 = x2 * a0 + coeffs[base + 20u];
-    t = x * ae1;
-    t = t + t;
-    ax = t + a1;
-    a = x * a1 + (coeffs[base + 19u] - a0);
+    r2 = poly_row3_d(base + 19u, x, x2); a = r2.x; ax = r2.y;
     be1 = y2 * be0 + b0;
     bx1 = y2 * bx0 + ax;
     b1 = y2 * b0 + (a - b1);
-    a1 = coeffs[base + 18u];
-    ae0 = a1;
-    a0 = x2 * a1 + coeffs[base + 17u];
-    ae1 = x2 * ae0 + a0;
-    a1 = x2 * a0 + (coeffs[base + 16u] - a1);
-    t = x * ae1 - ae0;
-    t = t + t;
-    ax = t + a1;
-    a = x * a1 + (coeffs[base + 15u] - a0);
+    r2 = poly_row4_d(base + 15u, x, x2); a = r2.x; ax = r2.y;
     t = y * be1 - be0;
     t = t + t;
     by = t + b1;
@@ -207,45 +270,19 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     f1 = z2 * f0 + (b - f1);
     a = coeffs[base + 14u];
     b0 = a;
-    a1 = coeffs[base + 13u];
-    ax = a1;
-    a = x * a1 + coeffs[base + 12u];
+    r2 = poly_row2_d(base + 12u, x); a = r2.x; ax = r2.y;
     be1 = b0;
     bx1 = ax;
     b1 = y2 * b0 + a;
-    a0 = coeffs[base + 11u];
-    ae1 = a0;
-    a1 = x2 * a0 + coeffs[base + 10u];
-    t = x * ae1;
-    t = t + t;
-    ax = t + a1;
-    a = x * a1 + (coeffs[base + 9u] - a0);
+    r2 = poly_row3_d(base + 9u, x, x2); a = r2.x; ax = r2.y;
     be0 = y2 * be1 + b1;
     bx0 = y2 * bx1 + ax;
     b0 = y2 * b1 + (a - b0);
-    a1 = coeffs[base + 8u];
-    ae0 = a1;
-    a0 = x2 * a1 + coeffs[base + 7u];
-    ae1 = x2 * ae0 + a0;
-    a1 = x2 * a0 + (coeffs[base + 6u] - a1);
-    t = x * ae1 - ae0;
-    t = t + t;
-    ax = t + a1;
-    a = x * a1 + (coeffs[base + 5u] - a0);
+    r2 = poly_row4_d(base + 5u, x, x2); a = r2.x; ax = r2.y;
     be1 = y2 * be0 + (b0 - be1);
     bx1 = y2 * bx0 + (ax - bx1);
     b1 = y2 * b0 + (a - b1);
-    a0 = coeffs[base + 4u];
-    ae1 = a0;
-    a1 = x2 * a0 + coeffs[base + 3u];
-    ae0 = x2 * ae1 + a1;
-    a0 = x2 * a1 + (coeffs[base + 2u] - a0);
-    ae1 = x2 * ae0 + (a0 - ae1);
-    a1 = x2 * a0 + (coeffs[base + 1u] - a1);
-    t = x * ae1 - ae0;
-    t = t + t;
-    ax = t + a1;
-    a = x * a1 + (coeffs[base] - a0);
+    r2 = poly_row5_d(base, x, x2); a = r2.x; ax = r2.y;
     t = y * be1 - be0;
     t = t + t;
     by = t + b1;
@@ -281,10 +318,6 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     var x2: f32;
     var y2: f32;
     var z2: f32;
-    var a0: f32;
-    var a1: f32;
-    var ae0: f32;
-    var ae1: f32;
     var b0: f32;
     var b1: f32;
     var bx0: f32;
@@ -299,6 +332,7 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     var fy1: f32;
     var fe0: f32;
     var fe1: f32;
+    var r2: vec2<f32>;
     x2 = x + x;
     y2 = y + y;
     z2 = z + z;
@@ -307,9 +341,7 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     f0 = b;
     a = coeffs[base + 33u];
     b1 = a;
-    a1 = coeffs[base + 32u];
-    ax = a1;
-    a = x * a1 + coeffs[base + 31u];
+    r2 = poly_row2_d(base + 31u, x); a = r2.x; ax = r2.y;
     by = b1;
     bx = ax;
     b = y * b1 + a;
@@ -319,19 +351,11 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     f1 = z2 * f0 + b;
     a = coeffs[base + 30u];
     b0 = a;
-    a1 = coeffs[base + 29u];
-    ax = a1;
-    a = x * a1 + coeffs[base + 28u];
+    r2 = poly_row2_d(base + 28u, x); a = r2.x; ax = r2.y;
     be1 = b0;
     bx1 = ax;
     b1 = y2 * b0 + a;
-    a0 = coeffs[base + 27u];
-    ae1 = a0;
-    a1 = x2 * a0 + coeffs[base + 26u];
-    t = x * ae1;
-    t = t + t;
-    ax = t + a1;
-    a = x * a1 + (coeffs[base + 25u] - a0);
+    r2 = poly_row3_d(base + 25u, x, x2); a = r2.x; ax = r2.y;
     t = y * be1;
     t = t + t;
     by = t + b1;
@@ -343,31 +367,15 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     f0 = z2 * f1 + (b - f0);
     a = coeffs[base + 24u];
     b1 = a;
-    a1 = coeffs[base + 23u];
-    ax = a1;
-    a = x * a1 + coeffs[base + 22u];
+    r2 = poly_row2_d(base + 22u, x); a = r2.x; ax = r2.y;
     be0 = b1;
     bx0 = ax;
     b0 = y2 * b1 + a;
-    a0 = coeffs[base + 21u];
-    ae1 = a0;
-    a1 = x2 * a0 + coeffs[base + 20u];
-    t = x * ae1;
-    t = t + t;
-    ax = t + a1;
-    a = x * a1 + (coeffs[base + 19u] - a0);
+    r2 = poly_row3_d(base + 19u, x, x2); a = r2.x; ax = r2.y;
     be1 = y2 * be0 + b0;
     bx1 = y2 * bx0 + ax;
     b1 = y2 * b0 + (a - b1);
-    a1 = coeffs[base + 18u];
-    ae0 = a1;
-    a0 = x2 * a1 + coeffs[base + 17u];
-    ae1 = x2 * ae0 + a0;
-    a1 = x2 * a0 + (coeffs[base + 16u] - a1);
-    t = x * ae1 - ae0;
-    t = t + t;
-    ax = t + a1;
-    a = x * a1 + (coeffs[base + 15u] - a0);
+    r2 = poly_row4_d(base + 15u, x, x2); a = r2.x; ax = r2.y;
     t = y * be1 - be0;
     t = t + t;
     by = t + b1;
@@ -379,45 +387,19 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     f1 = z2 * f0 + (b - f1);
     a = coeffs[base + 14u];
     b0 = a;
-    a1 = coeffs[base + 13u];
-    ax = a1;
-    a = x * a1 + coeffs[base + 12u];
+    r2 = poly_row2_d(base + 12u, x); a = r2.x; ax = r2.y;
     be1 = b0;
     bx1 = ax;
     b1 = y2 * b0 + a;
-    a0 = coeffs[base + 11u];
-    ae1 = a0;
-    a1 = x2 * a0 + coeffs[base + 10u];
-    t = x * ae1;
-    t = t + t;
-    ax = t + a1;
-    a = x * a1 + (coeffs[base + 9u] - a0);
+    r2 = poly_row3_d(base + 9u, x, x2); a = r2.x; ax = r2.y;
     be0 = y2 * be1 + b1;
     bx0 = y2 * bx1 + ax;
     b0 = y2 * b1 + (a - b0);
-    a1 = coeffs[base + 8u];
-    ae0 = a1;
-    a0 = x2 * a1 + coeffs[base + 7u];
-    ae1 = x2 * ae0 + a0;
-    a1 = x2 * a0 + (coeffs[base + 6u] - a1);
-    t = x * ae1 - ae0;
-    t = t + t;
-    ax = t + a1;
-    a = x * a1 + (coeffs[base + 5u] - a0);
+    r2 = poly_row4_d(base + 5u, x, x2); a = r2.x; ax = r2.y;
     be1 = y2 * be0 + (b0 - be1);
     bx1 = y2 * bx0 + (ax - bx1);
     b1 = y2 * b0 + (a - b1);
-    a0 = coeffs[base + 4u];
-    ae1 = a0;
-    a1 = x2 * a0 + coeffs[base + 3u];
-    ae0 = x2 * ae1 + a1;
-    a0 = x2 * a1 + (coeffs[base + 2u] - a0);
-    ae1 = x2 * ae0 + (a0 - ae1);
-    a1 = x2 * a0 + (coeffs[base + 1u] - a1);
-    t = x * ae1 - ae0;
-    t = t + t;
-    ax = t + a1;
-    a = x * a1 + (coeffs[base] - a0);
+    r2 = poly_row5_d(base, x, x2); a = r2.x; ax = r2.y;
     t = y * be1 - be0;
     t = t + t;
     by = t + b1;

@@ -9,6 +9,118 @@ const POLY_COUNT: u32 = 56u;
 
 // ---- generated evaluators ----
 
+// A row of 3 coefficients from coeffs[o]: (a).
+fn poly_row3(o: u32, x: f32) -> f32 {
+    var a: f32;
+    a = coeffs[o + 2u];
+    a = a * x + coeffs[o + 1u];
+    a = a * x + coeffs[o];
+    return a;
+}
+
+// A row of 4 coefficients from coeffs[o]: (a).
+fn poly_row4(o: u32, x: f32) -> f32 {
+    var a: f32;
+    a = coeffs[o + 3u];
+    a = a * x + coeffs[o + 2u];
+    a = a * x + coeffs[o + 1u];
+    a = a * x + coeffs[o];
+    return a;
+}
+
+// A row of 5 coefficients from coeffs[o]: (a).
+fn poly_row5(o: u32, x: f32) -> f32 {
+    var a: f32;
+    a = coeffs[o + 4u];
+    a = a * x + coeffs[o + 3u];
+    a = a * x + coeffs[o + 2u];
+    a = a * x + coeffs[o + 1u];
+    a = a * x + coeffs[o];
+    return a;
+}
+
+// A row of 6 coefficients from coeffs[o]: (a).
+fn poly_row6(o: u32, x: f32) -> f32 {
+    var a: f32;
+    a = coeffs[o + 5u];
+    a = a * x + coeffs[o + 4u];
+    a = a * x + coeffs[o + 3u];
+    a = a * x + coeffs[o + 2u];
+    a = a * x + coeffs[o + 1u];
+    a = a * x + coeffs[o];
+    return a;
+}
+
+// A row of 2 coefficients from coeffs[o]: (a, ax).
+fn poly_row2_d(o: u32, x: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    a = coeffs[o + 1u];
+    ax = a;
+    a = a * x + coeffs[o];
+    return vec2<f32>(a, ax);
+}
+
+// A row of 3 coefficients from coeffs[o]: (a, ax).
+fn poly_row3_d(o: u32, x: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    a = coeffs[o + 2u];
+    ax = a;
+    a = a * x + coeffs[o + 1u];
+    ax = ax * x + a;
+    a = a * x + coeffs[o];
+    return vec2<f32>(a, ax);
+}
+
+// A row of 4 coefficients from coeffs[o]: (a, ax).
+fn poly_row4_d(o: u32, x: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    a = coeffs[o + 3u];
+    ax = a;
+    a = a * x + coeffs[o + 2u];
+    ax = ax * x + a;
+    a = a * x + coeffs[o + 1u];
+    ax = ax * x + a;
+    a = a * x + coeffs[o];
+    return vec2<f32>(a, ax);
+}
+
+// A row of 5 coefficients from coeffs[o]: (a, ax).
+fn poly_row5_d(o: u32, x: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    a = coeffs[o + 4u];
+    ax = a;
+    a = a * x + coeffs[o + 3u];
+    ax = ax * x + a;
+    a = a * x + coeffs[o + 2u];
+    ax = ax * x + a;
+    a = a * x + coeffs[o + 1u];
+    ax = ax * x + a;
+    a = a * x + coeffs[o];
+    return vec2<f32>(a, ax);
+}
+
+// A row of 6 coefficients from coeffs[o]: (a, ax).
+fn poly_row6_d(o: u32, x: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    a = coeffs[o + 5u];
+    ax = a;
+    a = a * x + coeffs[o + 4u];
+    ax = ax * x + a;
+    a = a * x + coeffs[o + 3u];
+    ax = ax * x + a;
+    a = a * x + coeffs[o + 2u];
+    ax = ax * x + a;
+    a = a * x + coeffs[o + 1u];
+    ax = ax * x + a;
+    a = a * x + coeffs[o];
+    return vec2<f32>(a, ax);
+}
+
 // P(5) value f(p), for the cell whose monomial coefficients start at coeffs[base].
 fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     let x = p.x;
@@ -31,9 +143,7 @@ fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     a = coeffs[base + 50u];
     a = a * x + coeffs[base + 49u];
     b = b * y + a;
-    a = coeffs[base + 48u];
-    a = a * x + coeffs[base + 47u];
-    a = a * x + coeffs[base + 46u];
+    a = poly_row3(base + 46u, x);
     b = b * y + a;
     f = f * z + b;
     a = coeffs[base + 45u];
@@ -41,14 +151,9 @@ fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     a = coeffs[base + 44u];
     a = a * x + coeffs[base + 43u];
     b = b * y + a;
-    a = coeffs[base + 42u];
-    a = a * x + coeffs[base + 41u];
-    a = a * x + coeffs[base + 40u];
+    a = poly_row3(base + 40u, x);
     b = b * y + a;
-    a = coeffs[base + 39u];
-    a = a * x + coeffs[base + 38u];
-    a = a * x + coeffs[base + 37u];
-    a = a * x + coeffs[base + 36u];
+    a = poly_row4(base + 36u, x);
     b = b * y + a;
     f = f * z + b;
     a = coeffs[base + 35u];
@@ -56,20 +161,11 @@ fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     a = coeffs[base + 34u];
     a = a * x + coeffs[base + 33u];
     b = b * y + a;
-    a = coeffs[base + 32u];
-    a = a * x + coeffs[base + 31u];
-    a = a * x + coeffs[base + 30u];
+    a = poly_row3(base + 30u, x);
     b = b * y + a;
-    a = coeffs[base + 29u];
-    a = a * x + coeffs[base + 28u];
-    a = a * x + coeffs[base + 27u];
-    a = a * x + coeffs[base + 26u];
+    a = poly_row4(base + 26u, x);
     b = b * y + a;
-    a = coeffs[base + 25u];
-    a = a * x + coeffs[base + 24u];
-    a = a * x + coeffs[base + 23u];
-    a = a * x + coeffs[base + 22u];
-    a = a * x + coeffs[base + 21u];
+    a = poly_row5(base + 21u, x);
     b = b * y + a;
     f = f * z + b;
     a = coeffs[base + 20u];
@@ -77,27 +173,13 @@ fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     a = coeffs[base + 19u];
     a = a * x + coeffs[base + 18u];
     b = b * y + a;
-    a = coeffs[base + 17u];
-    a = a * x + coeffs[base + 16u];
-    a = a * x + coeffs[base + 15u];
+    a = poly_row3(base + 15u, x);
     b = b * y + a;
-    a = coeffs[base + 14u];
-    a = a * x + coeffs[base + 13u];
-    a = a * x + coeffs[base + 12u];
-    a = a * x + coeffs[base + 11u];
+    a = poly_row4(base + 11u, x);
     b = b * y + a;
-    a = coeffs[base + 10u];
-    a = a * x + coeffs[base + 9u];
-    a = a * x + coeffs[base + 8u];
-    a = a * x + coeffs[base + 7u];
-    a = a * x + coeffs[base + 6u];
+    a = poly_row5(base + 6u, x);
     b = b * y + a;
-    a = coeffs[base + 5u];
-    a = a * x + coeffs[base + 4u];
-    a = a * x + coeffs[base + 3u];
-    a = a * x + coeffs[base + 2u];
-    a = a * x + coeffs[base + 1u];
-    a = a * x + coeffs[base];
+    a = poly_row6(base, x);
     b = b * y + a;
     f = f * z + b;
     return f;
@@ -122,14 +204,13 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     var fz: f32;
     var ft: f32;
     var t: f32;
+    var r2: vec2<f32>;
     a = coeffs[base + 55u];
     b = a;
     f = b;
     a = coeffs[base + 54u];
     b = a;
-    a = coeffs[base + 53u];
-    ax = a;
-    a = a * x + coeffs[base + 52u];
+    r2 = poly_row2_d(base + 52u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
@@ -139,17 +220,11 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     f = f * z + b;
     a = coeffs[base + 51u];
     b = a;
-    a = coeffs[base + 50u];
-    ax = a;
-    a = a * x + coeffs[base + 49u];
+    r2 = poly_row2_d(base + 49u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
-    a = coeffs[base + 48u];
-    ax = a;
-    a = a * x + coeffs[base + 47u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 46u];
+    r2 = poly_row3_d(base + 46u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
@@ -159,27 +234,15 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     f = f * z + b;
     a = coeffs[base + 45u];
     b = a;
-    a = coeffs[base + 44u];
-    ax = a;
-    a = a * x + coeffs[base + 43u];
+    r2 = poly_row2_d(base + 43u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
-    a = coeffs[base + 42u];
-    ax = a;
-    a = a * x + coeffs[base + 41u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 40u];
+    r2 = poly_row3_d(base + 40u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
-    a = coeffs[base + 39u];
-    ax = a;
-    a = a * x + coeffs[base + 38u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 37u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 36u];
+    r2 = poly_row4_d(base + 36u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
@@ -189,39 +252,19 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     f = f * z + b;
     a = coeffs[base + 35u];
     b = a;
-    a = coeffs[base + 34u];
-    ax = a;
-    a = a * x + coeffs[base + 33u];
+    r2 = poly_row2_d(base + 33u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
-    a = coeffs[base + 32u];
-    ax = a;
-    a = a * x + coeffs[base + 31u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 30u];
+    r2 = poly_row3_d(base + 30u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
-    a = coeffs[base + 29u];
-    ax = a;
-    a = a * x + coeffs[base + 28u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 27u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 26u];
+    r2 = poly_row4_d(base + 26u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
-    a = coeffs[base + 25u];
-    ax = a;
-    a = a * x + coeffs[base + 24u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 23u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 22u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 21u];
+    r2 = poly_row5_d(base + 21u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
@@ -231,53 +274,23 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     f = f * z + b;
     a = coeffs[base + 20u];
     b = a;
-    a = coeffs[base + 19u];
-    ax = a;
-    a = a * x + coeffs[base + 18u];
+    r2 = poly_row2_d(base + 18u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
-    a = coeffs[base + 17u];
-    ax = a;
-    a = a * x + coeffs[base + 16u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 15u];
+    r2 = poly_row3_d(base + 15u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
-    a = coeffs[base + 14u];
-    ax = a;
-    a = a * x + coeffs[base + 13u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 12u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 11u];
+    r2 = poly_row4_d(base + 11u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
-    a = coeffs[base + 10u];
-    ax = a;
-    a = a * x + coeffs[base + 9u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 8u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 7u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 6u];
+    r2 = poly_row5_d(base + 6u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
-    a = coeffs[base + 5u];
-    ax = a;
-    a = a * x + coeffs[base + 4u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 3u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 2u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 1u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base];
+    r2 = poly_row6_d(base, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
@@ -305,14 +318,13 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     var fx: f32;
     var fy: f32;
     var fz: f32;
+    var r2: vec2<f32>;
     a = coeffs[base + 55u];
     b = a;
     f = b;
     a = coeffs[base + 54u];
     b = a;
-    a = coeffs[base + 53u];
-    ax = a;
-    a = a * x + coeffs[base + 52u];
+    r2 = poly_row2_d(base + 52u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
@@ -322,17 +334,11 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     f = f * z + b;
     a = coeffs[base + 51u];
     b = a;
-    a = coeffs[base + 50u];
-    ax = a;
-    a = a * x + coeffs[base + 49u];
+    r2 = poly_row2_d(base + 49u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
-    a = coeffs[base + 48u];
-    ax = a;
-    a = a * x + coeffs[base + 47u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 46u];
+    r2 = poly_row3_d(base + 46u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
@@ -342,27 +348,15 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     f = f * z + b;
     a = coeffs[base + 45u];
     b = a;
-    a = coeffs[base + 44u];
-    ax = a;
-    a = a * x + coeffs[base + 43u];
+    r2 = poly_row2_d(base + 43u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
-    a = coeffs[base + 42u];
-    ax = a;
-    a = a * x + coeffs[base + 41u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 40u];
+    r2 = poly_row3_d(base + 40u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
-    a = coeffs[base + 39u];
-    ax = a;
-    a = a * x + coeffs[base + 38u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 37u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 36u];
+    r2 = poly_row4_d(base + 36u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
@@ -372,39 +366,19 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     f = f * z + b;
     a = coeffs[base + 35u];
     b = a;
-    a = coeffs[base + 34u];
-    ax = a;
-    a = a * x + coeffs[base + 33u];
+    r2 = poly_row2_d(base + 33u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
-    a = coeffs[base + 32u];
-    ax = a;
-    a = a * x + coeffs[base + 31u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 30u];
+    r2 = poly_row3_d(base + 30u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
-    a = coeffs[base + 29u];
-    ax = a;
-    a = a * x + coeffs[base + 28u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 27u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 26u];
+    r2 = poly_row4_d(base + 26u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
-    a = coeffs[base + 25u];
-    ax = a;
-    a = a * x + coeffs[base + 24u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 23u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 22u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 21u];
+    r2 = poly_row5_d(base + 21u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
@@ -414,53 +388,23 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     f = f * z + b;
     a = coeffs[base + 20u];
     b = a;
-    a = coeffs[base + 19u];
-    ax = a;
-    a = a * x + coeffs[base + 18u];
+    r2 = poly_row2_d(base + 18u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
-    a = coeffs[base + 17u];
-    ax = a;
-    a = a * x + coeffs[base + 16u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 15u];
+    r2 = poly_row3_d(base + 15u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
-    a = coeffs[base + 14u];
-    ax = a;
-    a = a * x + coeffs[base + 13u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 12u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 11u];
+    r2 = poly_row4_d(base + 11u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
-    a = coeffs[base + 10u];
-    ax = a;
-    a = a * x + coeffs[base + 9u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 8u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 7u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 6u];
+    r2 = poly_row5_d(base + 6u, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;
-    a = coeffs[base + 5u];
-    ax = a;
-    a = a * x + coeffs[base + 4u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 3u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 2u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base + 1u];
-    ax = ax * x + a;
-    a = a * x + coeffs[base];
+    r2 = poly_row6_d(base, x); a = r2.x; ax = r2.y;
     by = by * y + b;
     bx = bx * y + ax;
     b = b * y + a;

@@ -9,6 +9,16 @@ const POLY_COUNT: u32 = 8u;
 
 // ---- generated evaluators ----
 
+// A row of 2 coefficients from coeffs[o]: (a, ax).
+fn poly_row2_d(o: u32, x: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    a = coeffs[o + 1u];
+    ax = a;
+    a = a * x + coeffs[o];
+    return vec2<f32>(a, ax);
+}
+
 // Q(1) value f(p), for the cell whose monomial coefficients start at coeffs[base].
 fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     let x = p.x;
@@ -53,28 +63,21 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     var fz: f32;
     var ft: f32;
     var t: f32;
-    a = coeffs[base + 7u];
-    ax = a;
-    a = a * x + coeffs[base + 6u];
+    var r2: vec2<f32>;
+    r2 = poly_row2_d(base + 6u, x); a = r2.x; ax = r2.y;
     bx = ax;
     b = a;
-    a = coeffs[base + 5u];
-    ax = a;
-    a = a * x + coeffs[base + 4u];
+    r2 = poly_row2_d(base + 4u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = bx * y + ax;
     b = b * y + a;
     fx = bx;
     fy = by;
     f = b;
-    a = coeffs[base + 3u];
-    ax = a;
-    a = a * x + coeffs[base + 2u];
+    r2 = poly_row2_d(base + 2u, x); a = r2.x; ax = r2.y;
     bx = ax;
     b = a;
-    a = coeffs[base + 1u];
-    ax = a;
-    a = a * x + coeffs[base];
+    r2 = poly_row2_d(base, x); a = r2.x; ax = r2.y;
     by = b;
     bx = bx * y + ax;
     b = b * y + a;
@@ -102,28 +105,21 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     var fx: f32;
     var fy: f32;
     var fz: f32;
-    a = coeffs[base + 7u];
-    ax = a;
-    a = a * x + coeffs[base + 6u];
+    var r2: vec2<f32>;
+    r2 = poly_row2_d(base + 6u, x); a = r2.x; ax = r2.y;
     bx = ax;
     b = a;
-    a = coeffs[base + 5u];
-    ax = a;
-    a = a * x + coeffs[base + 4u];
+    r2 = poly_row2_d(base + 4u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = bx * y + ax;
     b = b * y + a;
     fx = bx;
     fy = by;
     f = b;
-    a = coeffs[base + 3u];
-    ax = a;
-    a = a * x + coeffs[base + 2u];
+    r2 = poly_row2_d(base + 2u, x); a = r2.x; ax = r2.y;
     bx = ax;
     b = a;
-    a = coeffs[base + 1u];
-    ax = a;
-    a = a * x + coeffs[base];
+    r2 = poly_row2_d(base, x); a = r2.x; ax = r2.y;
     by = b;
     bx = bx * y + ax;
     b = b * y + a;

@@ -9,6 +9,16 @@ const POLY_COUNT: u32 = 6u;
 
 // ---- generated evaluators ----
 
+// A row of 2 coefficients from coeffs[o]: (a, ax).
+fn poly_row2_d(o: u32, x: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    a = coeffs[o + 1u];
+    ax = a;
+    a = a * x + coeffs[o];
+    return vec2<f32>(a, ax);
+}
+
 // W(1) value f(p), for the cell whose monomial coefficients start at coeffs[base].
 fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     let x = p.x;
@@ -51,11 +61,10 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     var fz: f32;
     var ft: f32;
     var t: f32;
+    var r2: vec2<f32>;
     a = coeffs[base + 5u];
     b = a;
-    a = coeffs[base + 4u];
-    ax = a;
-    a = a * x + coeffs[base + 3u];
+    r2 = poly_row2_d(base + 3u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
@@ -64,9 +73,7 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     f = b;
     a = coeffs[base + 2u];
     b = a;
-    a = coeffs[base + 1u];
-    ax = a;
-    a = a * x + coeffs[base];
+    r2 = poly_row2_d(base, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
@@ -94,11 +101,10 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     var fx: f32;
     var fy: f32;
     var fz: f32;
+    var r2: vec2<f32>;
     a = coeffs[base + 5u];
     b = a;
-    a = coeffs[base + 4u];
-    ax = a;
-    a = a * x + coeffs[base + 3u];
+    r2 = poly_row2_d(base + 3u, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;
@@ -107,9 +113,7 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     f = b;
     a = coeffs[base + 2u];
     b = a;
-    a = coeffs[base + 1u];
-    ax = a;
-    a = a * x + coeffs[base];
+    r2 = poly_row2_d(base, x); a = r2.x; ax = r2.y;
     by = b;
     bx = ax;
     b = b * y + a;

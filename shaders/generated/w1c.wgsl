@@ -9,6 +9,17 @@ const POLY_COUNT: u32 = 6u;
 
 // ---- generated evaluators ----
 
+// A row of 2 coefficients from coeffs[o]: (a, ax).
+fn poly_row2_d(o: u32, x: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    var a1: f32;
+    a1 = coeffs[o + 1u];
+    ax = a1;
+    a = x * a1 + coeffs[o];
+    return vec2<f32>(a, ax);
+}
+
 // W(1) value f(p), for the cell whose Chebyshev coefficients start at coeffs[base].
 fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     let x = p.x;
@@ -54,16 +65,14 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     var fz: f32;
     var ft: f32;
     var t: f32;
-    var a1: f32;
     var b1: f32;
     var f1: f32;
     var fx1: f32;
     var fy1: f32;
+    var r2: vec2<f32>;
     a = coeffs[base + 5u];
     b1 = a;
-    a1 = coeffs[base + 4u];
-    ax = a1;
-    a = x * a1 + coeffs[base + 3u];
+    r2 = poly_row2_d(base + 3u, x); a = r2.x; ax = r2.y;
     by = b1;
     bx = ax;
     b = y * b1 + a;
@@ -72,9 +81,7 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     f1 = b;
     a = coeffs[base + 2u];
     b1 = a;
-    a1 = coeffs[base + 1u];
-    ax = a1;
-    a = x * a1 + coeffs[base];
+    r2 = poly_row2_d(base, x); a = r2.x; ax = r2.y;
     by = b1;
     bx = ax;
     b = y * b1 + a;
@@ -102,16 +109,14 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     var fx: f32;
     var fy: f32;
     var fz: f32;
-    var a1: f32;
     var b1: f32;
     var f1: f32;
     var fx1: f32;
     var fy1: f32;
+    var r2: vec2<f32>;
     a = coeffs[base + 5u];
     b1 = a;
-    a1 = coeffs[base + 4u];
-    ax = a1;
-    a = x * a1 + coeffs[base + 3u];
+    r2 = poly_row2_d(base + 3u, x); a = r2.x; ax = r2.y;
     by = b1;
     bx = ax;
     b = y * b1 + a;
@@ -120,9 +125,7 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     f1 = b;
     a = coeffs[base + 2u];
     b1 = a;
-    a1 = coeffs[base + 1u];
-    ax = a1;
-    a = x * a1 + coeffs[base];
+    r2 = poly_row2_d(base, x); a = r2.x; ax = r2.y;
     by = b1;
     bx = ax;
     b = y * b1 + a;

@@ -9,6 +9,46 @@ const POLY_COUNT: u32 = 18u;
 
 // ---- generated evaluators ----
 
+// A row of 3 coefficients from coeffs[o]: (a).
+fn poly_row3(o: u32, x: f32, x2: f32) -> f32 {
+    var a: f32;
+    var a0: f32;
+    var a1: f32;
+    a0 = coeffs[o + 2u];
+    a1 = x2 * a0 + coeffs[o + 1u];
+    a = x * a1 + (coeffs[o] - a0);
+    return a;
+}
+
+// A row of 2 coefficients from coeffs[o]: (a, ax).
+fn poly_row2_d(o: u32, x: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    var a1: f32;
+    a1 = coeffs[o + 1u];
+    ax = a1;
+    a = x * a1 + coeffs[o];
+    return vec2<f32>(a, ax);
+}
+
+// A row of 3 coefficients from coeffs[o]: (a, ax).
+fn poly_row3_d(o: u32, x: f32, x2: f32) -> vec2<f32> {
+    var a: f32;
+    var ax: f32;
+    var t: f32;
+    var a0: f32;
+    var a1: f32;
+    var ae1: f32;
+    a0 = coeffs[o + 2u];
+    ae1 = a0;
+    a1 = x2 * a0 + coeffs[o + 1u];
+    t = x * ae1;
+    t = t + t;
+    ax = t + a1;
+    a = x * a1 + (coeffs[o] - a0);
+    return vec2<f32>(a, ax);
+}
+
 // W(2) value f(p), for the cell whose Chebyshev coefficients start at coeffs[base].
 fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     let x = p.x;
@@ -20,7 +60,6 @@ fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     var x2: f32;
     var y2: f32;
     var z2: f32;
-    var a0: f32;
     var a1: f32;
     var b0: f32;
     var b1: f32;
@@ -34,9 +73,7 @@ fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     a1 = coeffs[base + 16u];
     a = x * a1 + coeffs[base + 15u];
     b1 = y2 * b0 + a;
-    a0 = coeffs[base + 14u];
-    a1 = x2 * a0 + coeffs[base + 13u];
-    a = x * a1 + (coeffs[base + 12u] - a0);
+    a = poly_row3(base + 12u, x, x2);
     b = y * b1 + (a - b0);
     f0 = b;
     a = coeffs[base + 11u];
@@ -44,9 +81,7 @@ fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     a1 = coeffs[base + 10u];
     a = x * a1 + coeffs[base + 9u];
     b1 = y2 * b0 + a;
-    a0 = coeffs[base + 8u];
-    a1 = x2 * a0 + coeffs[base + 7u];
-    a = x * a1 + (coeffs[base + 6u] - a0);
+    a = poly_row3(base + 6u, x, x2);
     b = y * b1 + (a - b0);
     f1 = z2 * f0 + b;
     a = coeffs[base + 5u];
@@ -54,9 +89,7 @@ fn poly_value(base: u32, p: vec3<f32>) -> f32 {
     a1 = coeffs[base + 4u];
     a = x * a1 + coeffs[base + 3u];
     b1 = y2 * b0 + a;
-    a0 = coeffs[base + 2u];
-    a1 = x2 * a0 + coeffs[base + 1u];
-    a = x * a1 + (coeffs[base] - a0);
+    a = poly_row3(base, x, x2);
     b = y * b1 + (a - b0);
     f = z * f1 + (b - f0);
     return f;
@@ -84,9 +117,6 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     var x2: f32;
     var y2: f32;
     var z2: f32;
-    var a0: f32;
-    var a1: f32;
-    var ae1: f32;
     var b0: f32;
     var b1: f32;
     var bx1: f32;
@@ -98,24 +128,17 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     var fy0: f32;
     var fy1: f32;
     var fe1: f32;
+    var r2: vec2<f32>;
     x2 = x + x;
     y2 = y + y;
     z2 = z + z;
     a = coeffs[base + 17u];
     b0 = a;
-    a1 = coeffs[base + 16u];
-    ax = a1;
-    a = x * a1 + coeffs[base + 15u];
+    r2 = poly_row2_d(base + 15u, x); a = r2.x; ax = r2.y;
     be1 = b0;
     bx1 = ax;
     b1 = y2 * b0 + a;
-    a0 = coeffs[base + 14u];
-    ae1 = a0;
-    a1 = x2 * a0 + coeffs[base + 13u];
-    t = x * ae1;
-    t = t + t;
-    ax = t + a1;
-    a = x * a1 + (coeffs[base + 12u] - a0);
+    r2 = poly_row3_d(base + 12u, x, x2); a = r2.x; ax = r2.y;
     t = y * be1;
     t = t + t;
     by = t + b1;
@@ -126,19 +149,11 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     f0 = b;
     a = coeffs[base + 11u];
     b0 = a;
-    a1 = coeffs[base + 10u];
-    ax = a1;
-    a = x * a1 + coeffs[base + 9u];
+    r2 = poly_row2_d(base + 9u, x); a = r2.x; ax = r2.y;
     be1 = b0;
     bx1 = ax;
     b1 = y2 * b0 + a;
-    a0 = coeffs[base + 8u];
-    ae1 = a0;
-    a1 = x2 * a0 + coeffs[base + 7u];
-    t = x * ae1;
-    t = t + t;
-    ax = t + a1;
-    a = x * a1 + (coeffs[base + 6u] - a0);
+    r2 = poly_row3_d(base + 6u, x, x2); a = r2.x; ax = r2.y;
     t = y * be1;
     t = t + t;
     by = t + b1;
@@ -150,19 +165,11 @@ fn poly_value_dir(base: u32, p: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     f1 = z2 * f0 + b;
     a = coeffs[base + 5u];
     b0 = a;
-    a1 = coeffs[base + 4u];
-    ax = a1;
-    a = x * a1 + coeffs[base + 3u];
+    r2 = poly_row2_d(base + 3u, x); a = r2.x; ax = r2.y;
     be1 = b0;
     bx1 = ax;
     b1 = y2 * b0 + a;
-    a0 = coeffs[base + 2u];
-    ae1 = a0;
-    a1 = x2 * a0 + coeffs[base + 1u];
-    t = x * ae1;
-    t = t + t;
-    ax = t + a1;
-    a = x * a1 + (coeffs[base] - a0);
+    r2 = poly_row3_d(base, x, x2); a = r2.x; ax = r2.y;
     t = y * be1;
     t = t + t;
     by = t + b1;
@@ -198,9 +205,6 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     var x2: f32;
     var y2: f32;
     var z2: f32;
-    var a0: f32;
-    var a1: f32;
-    var ae1: f32;
     var b0: f32;
     var b1: f32;
     var bx1: f32;
@@ -212,24 +216,17 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     var fy0: f32;
     var fy1: f32;
     var fe1: f32;
+    var r2: vec2<f32>;
     x2 = x + x;
     y2 = y + y;
     z2 = z + z;
     a = coeffs[base + 17u];
     b0 = a;
-    a1 = coeffs[base + 16u];
-    ax = a1;
-    a = x * a1 + coeffs[base + 15u];
+    r2 = poly_row2_d(base + 15u, x); a = r2.x; ax = r2.y;
     be1 = b0;
     bx1 = ax;
     b1 = y2 * b0 + a;
-    a0 = coeffs[base + 14u];
-    ae1 = a0;
-    a1 = x2 * a0 + coeffs[base + 13u];
-    t = x * ae1;
-    t = t + t;
-    ax = t + a1;
-    a = x * a1 + (coeffs[base + 12u] - a0);
+    r2 = poly_row3_d(base + 12u, x, x2); a = r2.x; ax = r2.y;
     t = y * be1;
     t = t + t;
     by = t + b1;
@@ -240,19 +237,11 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     f0 = b;
     a = coeffs[base + 11u];
     b0 = a;
-    a1 = coeffs[base + 10u];
-    ax = a1;
-    a = x * a1 + coeffs[base + 9u];
+    r2 = poly_row2_d(base + 9u, x); a = r2.x; ax = r2.y;
     be1 = b0;
     bx1 = ax;
     b1 = y2 * b0 + a;
-    a0 = coeffs[base + 8u];
-    ae1 = a0;
-    a1 = x2 * a0 + coeffs[base + 7u];
-    t = x * ae1;
-    t = t + t;
-    ax = t + a1;
-    a = x * a1 + (coeffs[base + 6u] - a0);
+    r2 = poly_row3_d(base + 6u, x, x2); a = r2.x; ax = r2.y;
     t = y * be1;
     t = t + t;
     by = t + b1;
@@ -264,19 +253,11 @@ fn poly_value_grad(base: u32, p: vec3<f32>) -> vec4<f32> {
     f1 = z2 * f0 + b;
     a = coeffs[base + 5u];
     b0 = a;
-    a1 = coeffs[base + 4u];
-    ax = a1;
-    a = x * a1 + coeffs[base + 3u];
+    r2 = poly_row2_d(base + 3u, x); a = r2.x; ax = r2.y;
     be1 = b0;
     bx1 = ax;
     b1 = y2 * b0 + a;
-    a0 = coeffs[base + 2u];
-    ae1 = a0;
-    a1 = x2 * a0 + coeffs[base + 1u];
-    t = x * ae1;
-    t = t + t;
-    ax = t + a1;
-    a = x * a1 + (coeffs[base] - a0);
+    r2 = poly_row3_d(base, x, x2); a = r2.x; ax = r2.y;
     t = y * be1;
     t = t + t;
     by = t + b1;

@@ -11,6 +11,7 @@
 
 pub mod codegen;
 pub mod program;
+pub mod rows;
 pub mod rust;
 pub mod shader_check;
 pub mod wgsl;

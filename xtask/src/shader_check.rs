@@ -33,11 +33,12 @@ pub fn validate_module(name: &str, source: &str) -> Result<Module, String> {
     Ok(module)
 }
 
-/// Rejects loops, branches and dynamic indexing in every evaluator (functions named `poly_*`).
+/// Rejects loops, branches and dynamic indexing in every evaluator and row helper (functions
+/// named `poly_*`).
 ///
 /// The only indexing allowed is into the global `coeffs` at `base` or `base + K` for a constant
-/// `K`, where `base` is the function's first argument: the evaluators are the paper's
-/// fully unrolled per-degree variants.
+/// `K`, where `base` is the function's first argument (a row helper's `o`): the evaluators are
+/// the paper's fully unrolled per-degree variants.
 pub fn lint_evaluators(module: &Module) -> Result<(), Vec<String>> {
     let mut errs = Vec::new();
     let mut evaluators = 0;

@@ -1,14 +1,16 @@
 //! The WGSL back-end: the evaluator functions of each degree, and the shared constants.
 //!
 //! Every evaluator reads coefficients as `coeffs[base + K]` with constant `K` from the global
-//! storage buffer `coeffs` declared in `shaders/common/coefficients.wgsl`; [`crate::shader_check`]
-//! enforces that, and the absence of loops and branches, on the parsed module.
+//! storage buffer `coeffs` declared in `shaders/common/coefficients.wgsl`, its rows through
+//! helpers ([`crate::rows`]) that read `coeffs[o + K]`; [`crate::shader_check`] enforces that,
+//! and the absence of loops and branches, on the parsed module.
 
 use std::fmt::Write as _;
 
 use ihos_family::{Basis, Family, constants};
 
-use crate::program::{self, Entry, Op, Operand, Program};
+use crate::program::{self, Entry, Op, Operand, Program, Var};
+use crate::rows::{self, Helper, Stmt};
 
 pub use ihos_family::wgsl::{COMMON_PIECES, DRAW_ORDER_PIECE};
 
@@ -29,20 +31,101 @@ pub fn shared(header: &str) -> String {
     s
 }
 
-fn operand(o: Operand) -> String {
+/// `o` in WGSL, coefficients read at `base` plus their offset.
+fn operand(o: Operand, base: &str) -> String {
     match o {
         Operand::Var(v) => v.ident().to_owned(),
-        Operand::Coeff(0) => "coeffs[base]".to_owned(),
-        Operand::Coeff(k) => format!("coeffs[base + {k}u]"),
+        Operand::Coeff(0) => format!("coeffs[{base}]"),
+        Operand::Coeff(k) => format!("coeffs[{base} + {k}u]"),
     }
 }
 
-/// The WGSL function of one program, named `poly_<entry>`.
-pub fn function(prog: &Program) -> String {
-    let (params, ret, result) = match prog.entry {
-        Entry::Value => ("", "f32", "f".to_owned()),
-        Entry::ValueDir => (", d: vec3<f32>", "vec2<f32>", "vec2<f32>(f, ft)".to_owned()),
-        Entry::ValueGrad => ("", "vec4<f32>", "vec4<f32>(f, fx, fy, fz)".to_owned()),
+/// The WGSL statement of one operation.
+fn statement(op: Op, base: &str) -> String {
+    let o = |x| operand(x, base);
+    match op {
+        Op::Copy(d, a) => format!("{} = {};", d.ident(), o(a)),
+        Op::Mul(d, a, b) => format!("{} = {} * {};", d.ident(), o(a), o(b)),
+        Op::MulAdd(d, a, b, c) => format!("{} = {} * {} + {};", d.ident(), o(a), o(b), o(c)),
+        Op::Add(d, a, b) => format!("{} = {} + {};", d.ident(), o(a), o(b)),
+        Op::Sub(d, a, b) => format!("{} = {} - {};", d.ident(), o(a), o(b)),
+        Op::MulSub(d, a, b, c) => format!("{} = {} * {} - {};", d.ident(), o(a), o(b), o(c)),
+        Op::MulAddSub(d, a, b, c, e) => format!(
+            "{} = {} * {} + ({} - {});",
+            d.ident(),
+            o(a),
+            o(b),
+            o(c),
+            o(e)
+        ),
+    }
+}
+
+/// The WGSL type holding `n` results.
+fn result_type(n: usize) -> String {
+    match n {
+        1 => "f32".to_owned(),
+        n => format!("vec{n}<f32>"),
+    }
+}
+
+/// `return` of `outputs`: the variable itself, or a vector of them.
+fn return_statement(outputs: &[Var]) -> String {
+    let names: Vec<&str> = outputs.iter().map(|v| v.ident()).collect();
+    match names.as_slice() {
+        [one] => format!("    return {one};\n}}\n"),
+        many => format!(
+            "    return {}({});\n}}\n",
+            result_type(many.len()),
+            many.join(", ")
+        ),
+    }
+}
+
+/// The declarations of the variables `assigned`, in [`Var`] order.
+fn declarations(s: &mut String, mut assigned: Vec<Var>) {
+    assigned.sort();
+    assigned.dedup();
+    for var in assigned {
+        let _ = writeln!(s, "    var {}: f32;", var.ident());
+    }
+}
+
+/// The WGSL function of one row helper.
+fn helper_function(h: &Helper) -> String {
+    let mut s = String::new();
+    let names: Vec<&str> = h.outputs.iter().map(|v| v.ident()).collect();
+    let _ = writeln!(
+        s,
+        "// A row of {} coefficients from coeffs[o]: ({}).",
+        h.len,
+        names.join(", ")
+    );
+    let params: String = h
+        .inputs
+        .iter()
+        .map(|v| format!(", {}: f32", v.ident()))
+        .collect();
+    let _ = writeln!(
+        s,
+        "fn {}(o: u32{params}) -> {} {{",
+        h.name,
+        result_type(h.outputs.len())
+    );
+    declarations(&mut s, h.ops.iter().map(|op| op.dst()).collect());
+    for &op in &h.ops {
+        let _ = writeln!(s, "    {}", statement(op, "o"));
+    }
+    s.push_str(&return_statement(&h.outputs));
+    s
+}
+
+/// The WGSL function of one program, named `poly_<entry>`, its rows calls of `helpers`.
+fn function(prog: &Program, body: &[Stmt], helpers: &[Helper]) -> String {
+    let outputs = prog.entry.outputs();
+    let params = match prog.entry {
+        Entry::ValueDir => ", d: vec3<f32>",
+        Entry::Value | Entry::ValueGrad => "",
     };
     let doc = match prog.entry {
         Entry::Value => "value f(p)",
@@ -57,48 +140,67 @@ pub fn function(prog: &Program) -> String {
     );
     let _ = writeln!(
         s,
-        "fn poly_{}(base: u32, p: vec3<f32>{params}) -> {ret} {{",
-        prog.entry.name()
+        "fn poly_{}(base: u32, p: vec3<f32>{params}) -> {} {{",
+        prog.entry.name(),
+        result_type(outputs.len())
     );
     s.push_str("    let x = p.x;\n    let y = p.y;\n    let z = p.z;\n");
     if prog.entry == Entry::ValueDir {
         s.push_str("    let dx = d.x;\n    let dy = d.y;\n    let dz = d.z;\n");
     }
-    for (var, _) in prog.assignments() {
-        let _ = writeln!(s, "    var {}: f32;", var.ident());
+    let mut assigned = Vec::new();
+    let mut vectors = Vec::new();
+    for stmt in body {
+        match *stmt {
+            Stmt::Op(op) => assigned.push(op.dst()),
+            Stmt::Call { helper, .. } => {
+                let h = &helpers[helper];
+                assigned.extend(&h.outputs);
+                if h.outputs.len() > 1 {
+                    vectors.push(h.outputs.len());
+                }
+            }
+        }
     }
-    for op in &prog.ops {
-        let line = match *op {
-            Op::Copy(d, a) => format!("{} = {};", d.ident(), operand(a)),
-            Op::Mul(d, a, b) => format!("{} = {} * {};", d.ident(), operand(a), operand(b)),
-            Op::MulAdd(d, a, b, c) => format!(
-                "{} = {} * {} + {};",
-                d.ident(),
-                operand(a),
-                operand(b),
-                operand(c)
-            ),
-            Op::Add(d, a, b) => format!("{} = {} + {};", d.ident(), operand(a), operand(b)),
-            Op::Sub(d, a, b) => format!("{} = {} - {};", d.ident(), operand(a), operand(b)),
-            Op::MulSub(d, a, b, c) => format!(
-                "{} = {} * {} - {};",
-                d.ident(),
-                operand(a),
-                operand(b),
-                operand(c)
-            ),
-            Op::MulAddSub(d, a, b, c, e) => format!(
-                "{} = {} * {} + ({} - {});",
-                d.ident(),
-                operand(a),
-                operand(b),
-                operand(c),
-                operand(e)
-            ),
-        };
-        let _ = writeln!(s, "    {line}");
+    declarations(&mut s, assigned);
+    vectors.sort_unstable();
+    vectors.dedup();
+    for n in vectors {
+        let _ = writeln!(s, "    var r{n}: {};", result_type(n));
     }
-    let _ = writeln!(s, "    return {result};\n}}");
+    for stmt in body {
+        match *stmt {
+            Stmt::Op(op) => {
+                let _ = writeln!(s, "    {}", statement(op, "base"));
+            }
+            Stmt::Call { helper, offset } => {
+                let h = &helpers[helper];
+                let args: String = h
+                    .inputs
+                    .iter()
+                    .map(|v| format!(", {}", v.ident()))
+                    .collect();
+                let at = match offset {
+                    0 => "base".to_owned(),
+                    k => format!("base + {k}u"),
+                };
+                let call = format!("{}({at}{args})", h.name);
+                if let [one] = h.outputs.as_slice() {
+                    let _ = writeln!(s, "    {} = {call};", one.ident());
+                } else {
+                    let r = format!("r{}", h.outputs.len());
+                    let parts: String = h
+                        .outputs
+                        .iter()
+                        .zip(["x", "y", "z", "w"])
+                        .map(|(v, c)| format!(" {} = {r}.{c};", v.ident()))
+                        .collect();
+                    let _ = writeln!(s, "    {r} = {call};{parts}");
+                }
+            }
+        }
+    }
+    s.push_str(&return_statement(outputs));
     s
 }
 
@@ -125,9 +227,18 @@ pub fn evaluators(family: Family, degree: u32, basis: Basis, header: &str) -> St
     let _ = writeln!(s, "const POLY_BASIS: u32 = {}u;", basis.code());
     let _ = writeln!(s, "const POLY_COUNT: u32 = {}u;", family.count(degree));
     s.push_str("\n// ---- generated evaluators ----\n");
-    for entry in Entry::ALL {
+    let programs: Vec<Program> = Entry::ALL
+        .iter()
+        .map(|&entry| program::build(family, degree, entry, basis))
+        .collect();
+    let (helpers, bodies) = rows::factor(&programs);
+    for h in &helpers {
         s.push('\n');
-        s.push_str(&function(&program::build(family, degree, entry, basis)));
+        s.push_str(&helper_function(h));
+    }
+    for (prog, body) in programs.iter().zip(&bodies) {
+        s.push('\n');
+        s.push_str(&function(prog, body, &helpers));
     }
     s
 }
