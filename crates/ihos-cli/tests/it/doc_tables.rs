@@ -1,6 +1,7 @@
-//! The docs hold to what makes them: the benchmark tables of docs/performance.md are their
-//! scripts' output (each table's header is the header its script prints, and its rows have
-//! the header's cells, so a table edited by hand away from its script's format fails here),
+//! The docs hold to what makes them: the benchmark tables of docs/performance.md, the sweep's
+//! tables of docs/accuracy.md and the hard-case table of docs/hard-cases.md are their
+//! scripts' and commands' output (each table's header is the header its maker prints, and its
+//! rows have the header's cells, so a table edited by hand away from that format fails here),
 //! and every relative link of the README and docs/ resolves, to a file and a heading.
 
 use std::path::PathBuf;
@@ -31,21 +32,34 @@ fn script_header(source: &str, first: &str) -> Vec<String> {
     cells(header)
 }
 
-/// The header and rows of the first table under `heading` in docs/performance.md.
-fn doc_table(heading: &str) -> (Vec<String>, Vec<Vec<String>>) {
-    let doc = repo_file("docs/performance.md");
-    let section = doc
+/// A Markdown table: its header's cells and its rows' cells.
+type Table = (Vec<String>, Vec<Vec<String>>);
+
+/// Every table of the section under the `## ` heading starting `heading` in the file `path`.
+fn tables(path: &str, heading: &str) -> Vec<Table> {
+    let text = repo_file(path);
+    let section = text
         .split("\n## ")
         .find(|s| s.starts_with(heading))
-        .unwrap_or_else(|| panic!("docs/performance.md: no section {heading:?}"));
-    let mut lines = section.lines().skip_while(|l| !l.starts_with('|'));
-    let header = cells(lines.next().expect("a table"));
-    let rows = lines
-        .skip(1)
-        .take_while(|l| l.starts_with('|'))
-        .map(cells)
-        .collect();
-    (header, rows)
+        .unwrap_or_else(|| panic!("{path}: no section {heading:?}"));
+    let mut out = Vec::new();
+    let mut lines = section.lines().peekable();
+    while lines.peek().is_some() {
+        let mut table = lines.by_ref().skip_while(|l| !l.starts_with('|'));
+        let Some(header) = table.next() else { break };
+        let rows = table
+            .skip(1)
+            .take_while(|l| l.starts_with('|'))
+            .map(cells)
+            .collect();
+        out.push((cells(header), rows));
+    }
+    out
+}
+
+/// The first table under `heading` in docs/performance.md.
+fn doc_table(heading: &str) -> Table {
+    tables("docs/performance.md", heading).swap_remove(0)
 }
 
 #[test]
@@ -166,30 +180,14 @@ fn every_relative_link_in_the_readme_and_docs_resolves() {
     assert!(broken.is_empty(), "broken links:\n{}", broken.join("\n"));
 }
 
-/// The first table under `heading` (a `## ` heading) of the README.
-fn readme_table(heading: &str) -> (Vec<String>, Vec<Vec<String>>) {
-    let readme = repo_file("README.md");
-    let section = readme
-        .split("\n## ")
-        .find(|s| s.starts_with(heading))
-        .unwrap_or_else(|| panic!("README.md: no section {heading:?}"));
-    let mut lines = section.lines().skip_while(|l| !l.starts_with('|'));
-    let header = cells(lines.next().expect("a table"));
-    let rows = lines
-        .skip(1)
-        .take_while(|l| l.starts_with('|'))
-        .map(cells)
-        .collect();
-    (header, rows)
-}
-
 #[test]
 fn the_readmes_table_is_the_cpu_tables_figures() {
     // The README shows the CPU table's rows, in its order, with phase 2 as "median (min)" in
     // milliseconds and zero errors as "0".
     let (header, rows) = doc_table("CPU rendering: the current build");
     let col = |name: &str| header.iter().position(|c| c == name).unwrap();
-    let (readme_header, readme_rows) = readme_table("What it costs, and how accurate it is");
+    let (readme_header, readme_rows) =
+        tables("README.md", "What it costs, and how accurate it is").swap_remove(0);
     assert_eq!(
         readme_header,
         [
@@ -219,5 +217,38 @@ fn the_readmes_table_is_the_cpu_tables_figures() {
             let want = if zero { "0" } else { doc.as_str() };
             assert_eq!(r[2 + k], want, "{}: {name}", r[0]);
         }
+    }
+}
+
+#[test]
+fn the_sweep_and_hard_case_tables_are_the_commands_output() {
+    // docs/accuracy.md: bench-sweep.sh's two tables, sweep.md's as `ihos sweep` writes it.
+    let want = script_header("crates/ihos-cli/src/sweep.rs", "| method");
+    let sweeps = tables("docs/accuracy.md", "The sweep");
+    assert_eq!(
+        sweeps.len(),
+        2,
+        "docs/accuracy.md: the PyFR and dg-flow tables"
+    );
+    for (header, rows) in &sweeps {
+        assert_eq!(*header, want, "docs/accuracy.md's sweep table");
+        assert!(rows.len() >= 20, "{rows:?}");
+        assert!(rows.iter().any(|r| r[0] == "★"), "no Pareto row: {rows:?}");
+        for row in rows {
+            assert_eq!(row.len(), header.len(), "{row:?}");
+        }
+    }
+    // docs/hard-cases.md: `ihos hard-cases`'s table, every case on every method.
+    let want = script_header("crates/ihos-hard/src/run.rs", "case");
+    let (header, rows) = tables("docs/hard-cases.md", "Measured").swap_remove(0);
+    assert_eq!(header, want, "docs/hard-cases.md's table");
+    let names: Vec<&str> = ihos_hard::hard_cases().iter().map(|c| c.name).collect();
+    for name in &names {
+        let methods = rows.iter().filter(|r| r[0] == *name).count();
+        assert_eq!(methods, 6, "docs/hard-cases.md: {name} on every method");
+    }
+    for row in &rows {
+        assert_eq!(row.len(), header.len(), "{row:?}");
+        assert!(names.contains(&row[0].as_str()), "not a case: {row:?}");
     }
 }
