@@ -227,6 +227,20 @@ impl Op {
         }
     }
 
+    /// The operation's result in f64, its operands read by `get` (the tests' interpreter).
+    #[cfg(test)]
+    pub(crate) fn eval(self, get: impl Fn(Operand) -> f64) -> f64 {
+        match self {
+            Op::Copy(_, a) => get(a),
+            Op::Mul(_, a, b) => get(a) * get(b),
+            Op::MulAdd(_, a, b, c) => get(a) * get(b) + get(c),
+            Op::Add(_, a, b) => get(a) + get(b),
+            Op::Sub(_, a, b) => get(a) - get(b),
+            Op::MulSub(_, a, b, c) => get(a) * get(b) - get(c),
+            Op::MulAddSub(_, a, b, c, e) => get(a) * get(b) + (get(c) - get(e)),
+        }
+    }
+
     /// The operands the operation reads.
     pub fn operands(self) -> Vec<Operand> {
         match self {
@@ -645,17 +659,7 @@ mod tests {
             Operand::Coeff(k) => c[k],
         };
         for &op in &prog.ops {
-            let r = match op {
-                Op::Copy(_, a) => get(&vars, a),
-                Op::Mul(_, a, b) => get(&vars, a) * get(&vars, b),
-                Op::MulAdd(_, a, b, e) => get(&vars, a) * get(&vars, b) + get(&vars, e),
-                Op::Add(_, a, b) => get(&vars, a) + get(&vars, b),
-                Op::Sub(_, a, b) => get(&vars, a) - get(&vars, b),
-                Op::MulSub(_, a, b, e) => get(&vars, a) * get(&vars, b) - get(&vars, e),
-                Op::MulAddSub(_, a, b, e, g) => {
-                    get(&vars, a) * get(&vars, b) + (get(&vars, e) - get(&vars, g))
-                }
-            };
+            let r = op.eval(|o| get(&vars, o));
             vars.insert(op.dst().ident(), r);
         }
         prog.entry

@@ -201,17 +201,7 @@ mod tests {
             Operand::Coeff(k) => c[offset + k],
         };
         for &op in ops {
-            let r = match op {
-                Op::Copy(_, a) => get(vars, a),
-                Op::Mul(_, a, b) => get(vars, a) * get(vars, b),
-                Op::MulAdd(_, a, b, e) => get(vars, a) * get(vars, b) + get(vars, e),
-                Op::Add(_, a, b) => get(vars, a) + get(vars, b),
-                Op::Sub(_, a, b) => get(vars, a) - get(vars, b),
-                Op::MulSub(_, a, b, e) => get(vars, a) * get(vars, b) - get(vars, e),
-                Op::MulAddSub(_, a, b, e, g) => {
-                    get(vars, a) * get(vars, b) + (get(vars, e) - get(vars, g))
-                }
-            };
+            let r = op.eval(|o| get(vars, o));
             vars.push((op.dst(), r));
         }
     }

@@ -49,7 +49,7 @@ pub fn run(args: HardArgs) -> Result<(), String> {
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
-    println!("{TABLE_HEADER}");
+    outln!("{TABLE_HEADER}");
     let mut failures = Vec::new();
     let count = cases.len();
     for (k, case) in cases.iter().enumerate() {
@@ -65,7 +65,7 @@ pub fn run(args: HardArgs) -> Result<(), String> {
             f32_basis(c)
         );
         for row in &run.rows {
-            println!("{}", row.table_line(case.name));
+            outln!("{}", row.table_line(case.name));
             for h in &row.hazards {
                 eprintln!(
                     "    {}: {}",

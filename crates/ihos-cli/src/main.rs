@@ -1,6 +1,9 @@
 //! `ihos`: exact isosurfaces of high-order finite-element data. This binary is thin: every
 //! command parses its arguments, calls the libraries, and prints.
 
+#[macro_use]
+mod out;
+
 mod frame_diff;
 mod gpu_rows;
 mod hard;
@@ -121,18 +124,18 @@ fn run(cmd: Command) -> Result<(), String> {
             let t = Instant::now();
             let ds = input::load_with_spinner(&input)?;
             let load = t.elapsed();
-            print!("{}", input::summary(&ds, load));
+            out!("{}", input::summary(&ds, load));
             let t = Instant::now();
             let cells = ds.cells.len();
             let data = input::with_spinner("preparing", || ihos_core::PreparedDataset::new(ds));
             let prepare = t.elapsed();
-            print!("{}", precision::summary(&data));
-            println!("prepared (value ranges, interval tree, conditioning) in {prepare:.1?}");
+            out!("{}", precision::summary(&data));
+            outln!("prepared (value ranges, interval tree, conditioning) in {prepare:.1?}");
             for v in iso {
                 let t = Instant::now();
                 let isos = ihos_core::Isovalues::new(vec![v]).map_err(|e| e.to_string())?;
                 let active = data.active_any(&isos).len();
-                println!(
+                outln!(
                     "iso {v}: {active} of {cells} cells active ({:.1}%), query {:.1?}",
                     100.0 * active as f64 / cells.max(1) as f64,
                     t.elapsed()
@@ -149,7 +152,7 @@ fn run(cmd: Command) -> Result<(), String> {
         Command::HardCases(args) => hard::run(args),
         Command::Sweep(args) => sweep::run(args),
         Command::FrameDiff { a, b } => {
-            println!("{}", frame_diff::run(&a, &b)?);
+            outln!("{}", frame_diff::run(&a, &b)?);
             Ok(())
         }
         Command::Convert { input, out } => {

@@ -61,7 +61,7 @@ pub fn run(ds: &Dataset, points: &Path) -> Result<(), String> {
     let name = points.display().to_string();
     let text = std::fs::read_to_string(points).map_err(|e| format!("{name}: {e}"))?;
     let rows = parse(&name, &text)?;
-    println!("x,y,z,cell,value");
+    outln!("x,y,z,cell,value");
     for (p, cell) in rows {
         let cell = match cell {
             Some(c) if c >= ds.cells.len() => {
@@ -76,8 +76,8 @@ pub fn run(ds: &Dataset, points: &Path) -> Result<(), String> {
         // A curved cell given by the CSV whose map cannot be inverted at the point (far
         // outside it) leaves the value empty, like a point in no cell.
         match cell.and_then(|c| Some((c, ds.cells[c].value_at(p)?))) {
-            Some((c, v)) => println!("{:?},{:?},{:?},{c},{v:?}", p[0], p[1], p[2]),
-            None => println!(
+            Some((c, v)) => outln!("{:?},{:?},{:?},{c},{v:?}", p[0], p[1], p[2]),
+            None => outln!(
                 "{:?},{:?},{:?},{},",
                 p[0],
                 p[1],

@@ -271,12 +271,12 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     }
     .map_err(|e| e.to_string())?;
     if args.explain {
-        print!("{}", rendered.plan);
+        out!("{}", rendered.plan);
     }
     let job = renderer.job();
     let data = &job.data;
     let isos_text: Vec<String> = job.isos.values().iter().map(|v| format!("{v}")).collect();
-    println!(
+    outln!(
         "{}: {} cells, {} active at iso {}, {}, backend {}",
         data.dataset().source,
         data.dataset().cells.len(),
@@ -291,7 +291,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         renderer.describe(),
     );
     if args.explain {
-        print!("{}", ihos_scene::plan::report(&rendered.passes));
+        out!("{}", ihos_scene::plan::report(&rendered.passes));
     }
     for h in &rendered.warnings {
         eprintln!("{}", crate::hints::with_flags(&h.to_string()));
@@ -312,7 +312,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         let diameter = data.diameter();
         let m =
             ihos::metrics::compare(&rendered.frame, &exact, diameter).map_err(|e| e.to_string())?;
-        println!("against the exact reference ({:.2?}): {m}", t.elapsed());
+        outln!("against the exact reference ({:.2?}): {m}", t.elapsed());
         if let Some(path) = &args.error_image {
             ihos::metrics::error_image(&rendered.frame, &exact, diameter)
                 .map_err(|e| e.to_string())?

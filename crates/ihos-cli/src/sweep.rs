@@ -525,7 +525,7 @@ pub fn run(args: SweepArgs) -> Result<(), String> {
     if curved {
         gpu_rows.push_str(", the certified and linearised rows left out (curved cells)");
     }
-    println!(
+    outln!(
         "{} settings measured ({reps} repetitions each after a warm-up){gpu_rows}, {best} on the Pareto front: {}",
         rows.len(),
         args.out.display()

@@ -1,7 +1,7 @@
 //! The `ihos` binary end to end: info, probe, convert, and its errors.
 
 use std::path::PathBuf;
-use std::process::Command;
+use std::process::{Command, Stdio};
 
 fn data(name: &str) -> String {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -30,6 +30,22 @@ fn info_reports_cells_range_and_active_cells() {
     assert!(out.contains("cells: 250 (250 wedge of degree 4)"), "{out}");
     assert!(out.contains("field: rho, range [-1.47"), "{out}");
     assert!(out.contains("iso 0.5: 196 of 250 cells active"), "{out}");
+}
+
+#[test]
+fn output_into_a_closed_pipe_ends_quietly() {
+    // `ihos info … | head -0`: the reader is gone before ihos writes its first line.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ihos"))
+        .args(["info", &data("ngsolve-prism-p4.vtu"), "--iso", "0.5"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(out.status.success(), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
 }
 
 #[test]
