@@ -30,8 +30,8 @@ pub struct Input {
     #[arg(long)]
     component: Option<String>,
     /// Read curved cells (geometry not affine) as their best affine fits, which every method
-    /// renders, instead of as curved cells, which are read and probed exactly but not yet
-    /// rendered.
+    /// and backend renders, instead of as curved cells, which iHOS on the CPU and the exact
+    /// method render.
     #[arg(long)]
     allow_non_affine: bool,
 }

@@ -421,7 +421,7 @@ impl Setup<'_> {
                 // A world normal n is the local direction Aᵀn (A the local → world map, or a
                 // curved map's Jacobian at the hit).
                 let n = frame.normal[i].map(f64::from);
-                let a = c.curved.as_ref().map_or(c.to_world.a, |m| m.jacobian(p).1);
+                let a = c.tangent_map(p).a;
                 let normal = normalize([0, 1, 2].map(|j| (0..3).map(|k| a[k][j] * n[k]).sum()));
                 Some(Checked {
                     p,

@@ -36,9 +36,8 @@ pub fn write_rgba_png(
         encoder.set_color(png::ColorType::Rgba);
         encoder.set_depth(png::BitDepth::Eight);
         let mut writer = encoder.write_header().map_err(|e| failed(path, e))?;
-        let data: Vec<u8> = rgba.iter().flatten().copied().collect();
         writer
-            .write_image_data(&data)
+            .write_image_data(rgba.as_flattened())
             .map_err(|e| failed(path, e))?;
         writer.finish().map_err(|e| failed(path, e))?;
     }

@@ -178,7 +178,7 @@ pub fn first_hit(
                         .surfaces()
                         .find(|&(_, iso)| p.field.may_take(iso))
                         .map_or(0, |(s, _)| s);
-                    let gradient = world_gradient(cell, map, centre);
+                    let gradient = cell.world_gradient_at(centre, cell.poly.value_grad(centre).1);
                     best = Some(CurvedHit {
                         t,
                         surface,
@@ -274,7 +274,7 @@ fn newton(
         t: dot(ray.dir, ihos_mesh::vec3::sub(map.apply(xi), ray.origin)),
         surface: 0,
         xi,
-        gradient: world_gradient(cell, map, xi),
+        gradient: cell.world_gradient_at(xi, cell.poly.value_grad(xi).1),
     })
 }
 
@@ -345,11 +345,3 @@ pub fn refine(
 /// The most Newton steps of [`refine`] (the affine refinement's `n_N2` counts line steps,
 /// which a curved cell's three equations do not have).
 pub const REFINE_STEPS: u32 = 12;
-
-/// The world gradient `J⁻ᵀ∇_ξ f` at `xi` (zero where `J` is singular).
-pub fn world_gradient(cell: &Cell, map: &CurvedMap, xi: [f64; 3]) -> [f64; 3] {
-    let (_, j) = map.jacobian(xi);
-    let (_, g) = cell.poly.value_grad(xi);
-    let jt = [0, 1, 2].map(|a| [0, 1, 2].map(|b| j[b][a]));
-    solve3(&jt, g).unwrap_or([0.0; 3])
-}

@@ -186,7 +186,10 @@ impl Shading<'_> {
         let base = match &self.bases[usize::from(surface) % self.bases.len()] {
             Base::Color(c) => *c,
             Base::Field { colormap, field } => {
-                let local = self.cells[cell as usize].to_local.apply(p);
+                // A curved cell's local point by inverting its map (its affine guess where
+                // that fails, which no hit of the cell's own should reach).
+                let c = &self.cells[cell as usize];
+                let local = c.local(p).unwrap_or_else(|| c.to_local.apply(p));
                 let v = field.polys[cell as usize].value(local);
                 let [lo, hi] = field.range;
                 colormap.color((v - lo) / (hi - lo))

@@ -915,6 +915,7 @@ fn curved_cells_are_read_probed_and_drawn_by_ihos_on_the_cpu_and_the_exact_metho
     ]);
     std::fs::remove_file(&csv).unwrap();
     assert!(ok, "{err}");
+    assert_eq!(out.lines().count(), 3, "{out}");
     for line in out.lines().skip(1) {
         let f: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
         let r2 = f[0] * f[0] + f[1] * f[1] + f[2] * f[2];

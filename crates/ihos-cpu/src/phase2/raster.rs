@@ -182,7 +182,7 @@ impl QuadTest {
         };
         // A curved cell's quad is trimmed in the local coordinates of its tangent map at the
         // sample (to first order in the quad's size).
-        if let Some(to_local) = cell.local_frame(s.position).filter(|_| trim) {
+        if let Some(to_local) = trim.then(|| cell.local_frame(s.position)).flatten() {
             let [t1, t2] = s.half_axes;
             let local @ [l0, la, lb] = [
                 to_local.apply(s.position),
