@@ -5,12 +5,13 @@
 /// A setting as the library's messages name it, and the flag that sets it. A setting named as
 /// advice (the CPU backend "evaluates in f64"), not in passing (a note that
 /// the CPU backend is used), gets its flag; a flag is given once.
-const FLAGS: [(&str, &str); 11] = [
+const FLAGS: [(&str, &str); 12] = [
     ("the GPU backend can be forced", "--backend gpu"),
     ("iHOS on the CPU backend", "--backend cpu"),
     ("the CPU backend evaluates", "--backend cpu"),
     ("the CPU backend measures", "--backend cpu"),
     ("the CPU backend and the exact method do", "--backend cpu"),
+    ("every method on the CPU backend", "--backend cpu"),
     ("exact depth", "--depth exact"),
     ("the exact method", "--method exact"),
     ("s_q", "--sq"),

@@ -30,8 +30,8 @@ pub struct Input {
     #[arg(long)]
     component: Option<String>,
     /// Read curved cells (geometry not affine) as their best affine fits, which every method
-    /// and backend renders, instead of as curved cells, which iHOS on the CPU and the exact
-    /// method render.
+    /// and backend renders, instead of as curved cells, which every method renders on the CPU
+    /// backend (not yet on the GPU).
     #[arg(long)]
     allow_non_affine: bool,
 }

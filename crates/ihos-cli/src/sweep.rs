@@ -98,9 +98,8 @@ const SERIES: [&str; 5] = [
 ];
 
 /// The grid: iHOS around the defaults (one parameter varied at a time) on each backend, the
-/// exact renderer, the certified method and the linearised baseline (not for `curved` data,
-/// which they do not draw yet).
-fn grid(quick: bool, gpu: bool, curved: bool) -> Vec<Setting> {
+/// exact renderer, the certified method and the linearised baseline.
+fn grid(quick: bool, gpu: bool) -> Vec<Setting> {
     let base = Params::default();
     let mut variants: Vec<(Params, DepthMode)> = vec![(base, DepthMode::Quad)];
     let mut vary = |p: Params| variants.push((p, DepthMode::Quad));
@@ -157,9 +156,6 @@ fn grid(quick: bool, gpu: bool, curved: bool) -> Vec<Setting> {
         }));
     }
     out.push(Setting::cpu(Method::Exact));
-    if curved {
-        return out; // the certified and linearised methods do not draw curved cells yet
-    }
     out.push(Setting::cpu(Method::Certified));
     let ks: &[u32] = if quick { &[1, 4] } else { &[1, 2, 4, 8, 16] };
     out.extend(ks.iter().map(|&subdiv| Setting {
@@ -442,7 +438,7 @@ pub fn run(args: SweepArgs) -> Result<(), String> {
         camera: Camera::framing(data.bounds()),
         size,
     };
-    let settings_grid = grid(args.quick, gpu.is_some(), curved);
+    let settings_grid = grid(args.quick, gpu.is_some());
     let bar = indicatif::ProgressBar::new(settings_grid.len() as u64 + 1);
     if let Ok(style) =
         indicatif::ProgressStyle::with_template("sweep [{bar:30}] {pos}/{len} {msg}, {eta} left")
@@ -519,12 +515,9 @@ pub fn run(args: SweepArgs) -> Result<(), String> {
     ihos_core::write_rgba_png(&png, plot.width, plot.height, &plot.pixels)
         .map_err(|e| e.to_string())?;
     let best = rows.iter().filter(|r| r.pareto).count();
-    let mut gpu_rows = left_out.map_or_else(String::new, |why| {
+    let gpu_rows = left_out.map_or_else(String::new, |why| {
         format!(", the GPU rows left out ({why})")
     });
-    if curved {
-        gpu_rows.push_str(", the certified and linearised rows left out (curved cells)");
-    }
     outln!(
         "{} settings measured ({reps} repetitions each after a warm-up){gpu_rows}, {best} on the Pareto front: {}",
         rows.len(),

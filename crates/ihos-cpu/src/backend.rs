@@ -15,9 +15,6 @@ pub enum CpuError {
     /// Surfaces drawn with a dataset other than the one they were made from.
     #[error("these surfaces were made from another dataset; run phase 1 on this one first")]
     WrongDataset,
-    /// Translucent layers asked of data with curved cells.
-    #[error("translucent layers of curved cells are not drawn yet: make every surface opaque")]
-    CurvedLayers,
     /// A frame or input the shared types refuse.
     #[error(transparent)]
     Core(#[from] CoreError),
@@ -258,9 +255,6 @@ impl Backend for ExactBackend {
         merge: f64,
     ) -> Result<Option<(Layers, Phase2Stats)>, CpuError> {
         same_dataset(surfaces.dataset, data)?;
-        if data.dataset().curved_cells().0 > 0 {
-            return Err(CpuError::CurvedLayers);
-        }
         let layers = crate::exact::layers(
             data.dataset(),
             &surfaces.bvh,
@@ -308,6 +302,10 @@ impl Backend for LinearBackend {
 
     fn describe(&self) -> String {
         CpuBackend.describe()
+    }
+
+    fn draws_curved_cells(&self) -> bool {
+        true
     }
 
     fn upload(&mut self, data: &Arc<PreparedDataset>) -> Result<Self::Data, CpuError> {
@@ -374,6 +372,10 @@ impl Backend for CertifiedBackend {
 
     fn describe(&self) -> String {
         CpuBackend.describe()
+    }
+
+    fn draws_curved_cells(&self) -> bool {
+        true
     }
 
     fn upload(&mut self, data: &Arc<PreparedDataset>) -> Result<Self::Data, CpuError> {

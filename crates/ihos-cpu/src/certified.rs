@@ -9,7 +9,12 @@
 //! - no isosurface is crossed before `t − δ`: in every active cell the ray passes first, the
 //!   field provably takes no isovalue on the ray's segment in the cell (the exact renderer's
 //!   slope-bound exclusion, then [`ihos_poly::LinePoly::first_root`] on the restriction, whose
-//!   Bernstein exclusion settles most of the rest at once).
+//!   Bernstein exclusion settles most of the rest at once; in a curved cell, the exact
+//!   renderer's subdivision of the reference box, [`crate::curved::first_hit`], finds none).
+//!
+//! On a curved cell the hit's points are mapped back to the reference element by the map's
+//! Newton inverse ([`ihos_mesh::Cell::local`]); where it does not converge, the hit is not
+//! verified and the pixel is traced exactly.
 //!
 //! Then the exact renderer's first root lies within `δ` of `t`. The work is the exact
 //! renderer's in front of the hit (one restriction per cell and a Bernstein test) plus two
@@ -22,7 +27,7 @@ use ihos_mesh::Dataset;
 use rayon::prelude::*;
 
 use crate::bvh::Bvh;
-use crate::exact::{Hit, Segment, paint, search_range, segment, trace, window};
+use crate::exact::{Hit, cell_hit, paint, search_range, trace, window};
 
 /// How close to the exact renderer's depth a certified hit is, relative to the diameter.
 pub const CERTIFIED_DEPTH: f64 = 1e-10;
@@ -45,36 +50,22 @@ fn verified(
 ) -> bool {
     let c = &ds.cells[cell as usize];
     let iso = isos.values()[usize::from(surface)];
-    let local = |s: f64| {
-        c.to_local
-            .apply([0, 1, 2].map(|a| ray.origin[a] + s * ray.dir[a]))
-    };
-    let at = |s: f64| c.poly.value(local(s)) - iso;
-    // In the cell (as the exact renderer clips, without tolerance), and a proven crossing.
-    if !c.shape.contains(local(t), 0.0) || at(t - delta) * at(t + delta) >= 0.0 {
+    let local = |s: f64| c.local([0, 1, 2].map(|a| ray.origin[a] + s * ray.dir[a]));
+    let at = |s: f64| local(s).map(|xi| c.poly.value(xi) - iso);
+    // In the cell (as the exact renderer clips, without tolerance), and a proven crossing (a
+    // curved cell's map inverted at each point: where it cannot be, nothing is proven).
+    let inside = local(t).is_some_and(|xi| c.shape.contains(xi, 0.0));
+    let crosses = matches!((at(t - delta), at(t + delta)), (Some(a), Some(b)) if a * b < 0.0);
+    if !(inside && crosses) {
         return false;
     }
     let before = t - delta;
-    for (t_enter, k) in bvh.candidates(ray, before) {
-        if t_enter > before {
-            break;
-        }
-        let Some(Segment { t0, t1, line, .. }) = segment(
-            &ds.cells[k as usize],
-            bvh.slope(k),
-            isos,
-            ray,
-            (from, before),
-        ) else {
-            continue;
-        };
-        for (_, iso) in isos.surfaces() {
-            if line.minus(iso).first_root(0.0, t1 - t0, tol).is_some() {
-                return false;
-            }
-        }
-    }
-    true
+    // No crossing in any cell before: the exact renderer's search there, which a Bernstein
+    // exclusion ends at once where none is.
+    bvh.candidates(ray, before)
+        .into_iter()
+        .take_while(|&(t_enter, _)| t_enter <= before)
+        .all(|(_, k)| cell_hit(ds, bvh, k, isos, ray, (from, before), tol).is_none())
 }
 
 /// A pixel traced exactly: index, hit (`None`: background), ray direction.

@@ -144,41 +144,54 @@ pub fn trace(
         if t_enter > limit {
             break; // sorted by entry: nothing later can be nearer
         }
-        let cell = &ds.cells[c as usize];
-        if let (Some(map), Some(forms)) = (&cell.curved, bvh.curved(c)) {
-            if let Some(h) = crate::curved::first_hit(cell, map, forms, isos, ray, (from, limit)) {
-                best = Some(Hit {
-                    t: h.t,
-                    gradient: h.gradient,
-                    cell: c,
-                    surface: h.surface,
-                });
-            }
-            continue;
+        if let Some(h) = cell_hit(ds, bvh, c, isos, ray, (from, limit), tol)
+            && best.is_none_or(|b| h.t < b.t)
+        {
+            best = Some(h);
         }
-        let Some(Segment { t0, t1, line, o, d }) =
-            segment(cell, bvh.slope(c), isos, ray, (from, limit))
-        else {
-            continue;
-        };
-        for (s, iso) in isos.surfaces() {
-            let limit = best.map_or(t1, |b| b.t.min(t1));
-            if let Some(t) = line
-                .minus(iso)
-                .first_root(0.0, limit - t0, tol)
-                .map(|u| t0 + u)
-            {
-                if best.is_none_or(|b| t < b.t) {
-                    let p = [0, 1, 2].map(|a| o[a] + t * d[a]);
-                    let (_, g) = cell.poly.value_grad(p);
-                    let gradient = cell.world_gradient(g);
-                    best = Some(Hit {
-                        t,
-                        gradient,
-                        cell: c,
-                        surface: s,
-                    });
-                }
+    }
+    best
+}
+
+/// The nearest intersection of `ray` with `isos` in member cell `c` of `bvh` within
+/// `(from, limit)`: on an affine cell the first root of the restriction to the ray's segment
+/// in it, on a curved one [`crate::curved::first_hit`].
+pub fn cell_hit(
+    ds: &Dataset,
+    bvh: &Bvh,
+    c: u32,
+    isos: &Isovalues,
+    ray: &Ray,
+    (from, limit): (f64, f64),
+    tol: f64,
+) -> Option<Hit> {
+    let cell = &ds.cells[c as usize];
+    if let (Some(map), Some(forms)) = (&cell.curved, bvh.curved(c)) {
+        return crate::curved::first_hit(cell, map, forms, isos, ray, (from, limit)).map(|h| Hit {
+            t: h.t,
+            gradient: h.gradient,
+            cell: c,
+            surface: h.surface,
+        });
+    }
+    let Segment { t0, t1, line, o, d } = segment(cell, bvh.slope(c), isos, ray, (from, limit))?;
+    let mut best: Option<Hit> = None;
+    for (s, iso) in isos.surfaces() {
+        let limit = best.map_or(t1, |b| b.t.min(t1));
+        if let Some(t) = line
+            .minus(iso)
+            .first_root(0.0, limit - t0, tol)
+            .map(|u| t0 + u)
+        {
+            if best.is_none_or(|b| t < b.t) {
+                let p = [0, 1, 2].map(|a| o[a] + t * d[a]);
+                let (_, g) = cell.poly.value_grad(p);
+                best = Some(Hit {
+                    t,
+                    gradient: cell.world_gradient(g),
+                    cell: c,
+                    surface: s,
+                });
             }
         }
     }

@@ -1,8 +1,10 @@
 //! The linearised baseline: what ParaView/VTK, GLVis and Gmsh show of high-order data. Each
 //! active cell is cut into `K³` sub-cells on a lattice of `K + 1` points a side, the field is
 //! sampled at the lattice points, each sub-cell is split into tetrahedra and marching
-//! tetrahedra gives the isosurface's triangles (linear interpolation along the edges); the
-//! triangles are ray cast per pixel (the nearest hit, its flat face normal), so the error
+//! tetrahedra gives the isosurface's triangles (linear interpolation along the edges), whose
+//! corners the cell's geometry maps to world (a curved cell's map `x(ξ)`, as VTK maps its
+//! sub-cells' points: the triangles are flat however curved the cell); the triangles are ray
+//! cast per pixel (the nearest hit, its flat face normal), so the error
 //! against the exact renderer is the linearisation's alone.
 //!
 //! **The lattice.** Every shape is triangulated by the Kuhn (Freudenthal) triangulation of a
@@ -134,7 +136,7 @@ fn cell_triangles(cell: &Cell, id: u32, surfaces: &[(u8, f64)], k: u32) -> Vec<T
                         pieces.clear();
                         march(&p, t.map(|u| values[index(u)] - iso), &mut pieces);
                         out.extend(pieces.iter().map(|tri| Triangle {
-                            corners: tri.map(|q| cell.to_world.apply(q)),
+                            corners: tri.map(|q| cell.world(q)),
                             cell: id,
                             surface,
                         }));

@@ -891,7 +891,7 @@ fn frame_diff_says_same_frames_for_a_rerender_and_names_the_pixels_of_another() 
 }
 
 #[test]
-fn curved_cells_are_read_probed_and_drawn_by_ihos_on_the_cpu_and_the_exact_method() {
+fn curved_cells_are_read_probed_and_drawn_by_every_method_on_the_cpu() {
     let (mesh, gf) = (
         data("curved/shell-hex-g3.mesh"),
         data("curved/shell-hex-g3.gf"),
@@ -921,30 +921,31 @@ fn curved_cells_are_read_probed_and_drawn_by_ihos_on_the_cpu_and_the_exact_metho
         let r2 = f[0] * f[0] + f[1] * f[1] + f[2] * f[2];
         assert!((f[4] - r2).abs() < 1e-10, "{line}: |x|² = {r2}");
     }
-    // The certified method does not draw them yet: the message names the ways out.
-    let (ok, _, err) = ihos(&[
-        "render",
-        &mesh,
-        "--gf",
-        &gf,
-        "--iso",
-        "2",
-        "--method",
-        "certified",
-        "-o",
-        "/dev/null",
-    ]);
-    assert!(!ok);
-    assert!(
-        err.contains("4 curved cell(s)")
-            && err.contains("--backend cpu")
-            && err.contains("--method exact")
-            && err.contains("--allow-non-affine"),
-        "{err}"
-    );
-    // iHOS (auto keeps curved data on the CPU) and the exact method draw them.
+    // The GPU backend does not draw them yet: the message names the ways out.
+    if crate::gpu_context().is_some() {
+        let (ok, _, err) = ihos(&[
+            "render",
+            &mesh,
+            "--gf",
+            &gf,
+            "--iso",
+            "2",
+            "--backend",
+            "gpu",
+            "-o",
+            "/dev/null",
+        ]);
+        assert!(!ok);
+        assert!(
+            err.contains("4 curved cell(s)")
+                && err.contains("--backend cpu")
+                && err.contains("--allow-non-affine"),
+            "{err}"
+        );
+    }
+    // Every method on the CPU draws them (auto keeps curved data there).
     let png = std::env::temp_dir().join(format!("ihos-curved-{}.png", std::process::id()));
-    for method in ["ihos", "exact"] {
+    for method in ["ihos", "exact", "certified", "linear"] {
         let (ok, out, err) = ihos(&[
             "render",
             &mesh,
