@@ -418,7 +418,7 @@ pub fn run(args: SweepArgs) -> Result<(), String> {
         ));
     }
     // Why the GPU rows are left out, if they are: said again on the summary line.
-    let curved = data.dataset().curved_cells().0 > 0;
+    let curved = data.dataset().has_curved_cells();
     const CURVED: &str = "curved cells, which the GPU backend does not draw yet";
     let (gpu, left_out) = match args.backend {
         BackendChoice::Cpu => (None, Some("--backend cpu".to_owned())),

@@ -215,6 +215,11 @@ impl Dataset {
         b
     }
 
+    /// Whether any cell is curved.
+    pub fn has_curved_cells(&self) -> bool {
+        self.cells.iter().any(|c| c.curved.is_some())
+    }
+
     /// How many cells are curved, and their geometry orders with the count of each.
     pub fn curved_cells(&self) -> (usize, std::collections::BTreeMap<u32, usize>) {
         let mut orders = std::collections::BTreeMap::new();

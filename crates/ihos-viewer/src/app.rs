@@ -247,7 +247,7 @@ impl App {
             self.config.method,
             self.config.backend,
             ihos::settings::DEFAULT_SUBDIV,
-            data.dataset().curved_cells().0 > 0,
+            data.dataset().has_curved_cells(),
             || Ok(ihos_gpu::GpuContext::from_device(device, queue, adapter)),
         )
         .map_err(|e| e.to_string())?;

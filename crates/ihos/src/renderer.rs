@@ -41,7 +41,7 @@ impl Renderer {
     /// A GPU asked for that cannot be opened or that cannot run the method; the upload.
     pub fn new(job: Job) -> Result<Self, Error> {
         let s = &job.settings;
-        let curved = job.data.dataset().curved_cells().0 > 0;
+        let curved = job.data.dataset().has_curved_cells();
         let (backend, fallback) =
             AnyBackend::choose(s.method, s.backend, s.subdiv, curved, GpuContext::new)?;
         let mut r = Self::with_backend(job, backend)?;
@@ -130,17 +130,28 @@ impl Renderer {
     }
 
     /// The exact renderer's frame of the same request and scene: the reference the accuracy
-    /// metrics compare with ([`ihos_core::metrics`]).
+    /// metrics compare with ([`ihos_core::metrics`]). Of the data as its file holds it: where
+    /// the settings read a file's curved cells as their best affine fits (`allow_non_affine`),
+    /// the file is read again with its curved cells, so that the metrics measure the fits'
+    /// error too.
     ///
     /// # Errors
-    /// As [`Renderer::render`].
+    /// As [`Renderer::render`]; reading the file again.
     pub fn reference(
         &self,
         request: &FrameRequest,
         progress: &dyn Progress,
     ) -> Result<Rendered, Error> {
         let exact = AnyBackend::Exact(ihos_cpu::ExactBackend);
-        Renderer::with_backend(self.job.clone(), exact)?.render(request, progress)
+        let data = &self.job.settings.scene.data;
+        let job = if data.allow_non_affine && data.file.is_some() {
+            let mut settings = self.job.settings.clone();
+            settings.scene.data.allow_non_affine = false;
+            Job::load(settings)?
+        } else {
+            self.job.clone()
+        };
+        Renderer::with_backend(job, exact)?.render(request, progress)
     }
 
     /// One line naming the backend and device (on the GPU, with the pipelines created).

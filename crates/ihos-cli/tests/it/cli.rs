@@ -943,6 +943,46 @@ fn curved_cells_are_read_probed_and_drawn_by_every_method_on_the_cpu() {
             "{err}"
         );
     }
+    // Their best affine fits, measured against the curved cells the file holds: the reference
+    // is read again without the fits, so the metrics show the fits' error.
+    let depth_median = |reference_line: &str| -> f64 {
+        reference_line
+            .split("depth error median ")
+            .nth(1)
+            .and_then(|s| s.split(' ').next())
+            .and_then(|n| n.parse().ok())
+            .unwrap_or_else(|| panic!("{reference_line}"))
+    };
+    let mut medians = Vec::new();
+    for fits in [false, true] {
+        let mut args = vec![
+            "render",
+            &mesh,
+            "--gf",
+            &gf,
+            "--iso",
+            "2.5",
+            "--size",
+            "48x48",
+            "--reference",
+            "-o",
+            "/dev/null",
+        ];
+        if fits {
+            args.push("--allow-non-affine");
+        }
+        let (ok, out, err) = ihos(&args);
+        assert!(ok, "{err}");
+        let line = out
+            .lines()
+            .find(|l| l.starts_with("against the exact reference"))
+            .unwrap_or_else(|| panic!("{out}"));
+        medians.push(depth_median(line));
+    }
+    assert!(
+        medians[0] < 1e-12 && medians[1] > 1e-3,
+        "depth error median, curved and fitted: {medians:?}"
+    );
     // Every method on the CPU draws them (auto keeps curved data there).
     let png = std::env::temp_dir().join(format!("ihos-curved-{}.png", std::process::id()));
     for method in ["ihos", "exact", "certified", "linear"] {
