@@ -1,14 +1,22 @@
 //! The generated files are up to date, every module validates, and the lint bites.
 
 use ihos_family::wgsl::compose;
-use xtask::codegen::{self, Stale};
+use xtask::codegen::{self, Output, Stale};
 use xtask::{shader_check, wgsl};
+
+/// The generator's outputs from the workspace's own pieces, made once for the tests that
+/// read them (a generation takes seconds in the test build).
+fn outputs() -> &'static [Output] {
+    static OUTPUTS: std::sync::OnceLock<Vec<Output>> = std::sync::OnceLock::new();
+    OUTPUTS
+        .get_or_init(|| codegen::generate(&codegen::workspace_root()).expect("generation succeeds"))
+}
 
 #[test]
 fn generated_files_are_up_to_date() {
     let root = codegen::workspace_root();
-    let outputs = codegen::generate(&root).expect("generation succeeds");
-    let stale = codegen::stale_files(&root, &outputs);
+    let outputs = outputs();
+    let stale = codegen::stale_files(&root, outputs);
     assert!(
         stale.is_empty(),
         "stale generated files, run `cargo xtask codegen`: {stale:?}"
@@ -17,11 +25,11 @@ fn generated_files_are_up_to_date() {
 
 #[test]
 fn every_generated_file_starts_with_the_header() {
-    let outputs = codegen::generate(&codegen::workspace_root()).unwrap();
+    let outputs = outputs();
     // Per (family, degree): the monomial and Chebyshev WGSL evaluators and the Rust module;
     // the shared constants, the Rust registry and the GPU's.
     assert_eq!(outputs.len(), 3 * 30 + 3);
-    for o in &outputs {
+    for o in outputs {
         let first = o.contents.lines().next().unwrap();
         assert_eq!(
             first,
@@ -148,25 +156,18 @@ fn invalid_wgsl_reports_naga_diagnostic_with_module_name() {
 
 #[test]
 fn check_reports_a_changed_and_an_extra_file() {
+    // The outputs written into an empty root: stale until written, then up to date.
     let tmp = std::env::temp_dir().join(format!("ihos-codegen-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&tmp);
-    std::fs::create_dir_all(tmp.join("shaders/common")).unwrap();
-    let root = codegen::workspace_root();
-    for piece in wgsl::pieces() {
-        std::fs::copy(
-            root.join("shaders/common").join(piece),
-            tmp.join("shaders/common").join(piece),
-        )
-        .unwrap();
-    }
-    let outputs = codegen::generate(&tmp).unwrap();
-    assert_eq!(codegen::stale_files(&tmp, &outputs).len(), outputs.len());
-    codegen::write(&tmp, &outputs).unwrap();
-    assert!(codegen::stale_files(&tmp, &outputs).is_empty());
+    std::fs::create_dir_all(&tmp).unwrap();
+    let outputs = outputs();
+    assert_eq!(codegen::stale_files(&tmp, outputs).len(), outputs.len());
+    codegen::write(&tmp, outputs).unwrap();
+    assert!(codegen::stale_files(&tmp, outputs).is_empty());
     let q3 = tmp.join("shaders/generated/q3.wgsl");
     std::fs::write(&q3, "// edited by hand\n").unwrap();
     std::fs::write(tmp.join("shaders/generated/old.wgsl"), "").unwrap();
-    let stale = codegen::stale_files(&tmp, &outputs);
+    let stale = codegen::stale_files(&tmp, outputs);
     assert_eq!(
         stale,
         vec![
