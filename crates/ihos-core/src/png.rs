@@ -13,9 +13,9 @@ fn failed(path: &Path, source: impl std::error::Error + Send + Sync + 'static) -
 }
 
 /// Writes 8-bit RGBA pixels (row-major, `y` down) as a PNG at `path`, whole or not at all: the
-/// picture is encoded in memory, written to a temporary file beside `path` and renamed onto
-/// it, so a full disk, a missing or read-only directory or a name that is a directory leaves
-/// no partial file and any earlier file of that name intact.
+/// picture is encoded in memory ([`encode_rgba_png`]), written to a temporary file beside
+/// `path` and renamed onto it, so a full disk, a missing or read-only directory or a name that
+/// is a directory leaves no partial file and any earlier file of that name intact.
 ///
 /// # Errors
 /// [`CoreError::FrameSize`] when `rgba` does not hold `width × height` pixels or a side is
@@ -27,20 +27,13 @@ pub fn write_rgba_png(
     height: u32,
     rgba: &[[u8; 4]],
 ) -> Result<(), CoreError> {
-    if width == 0 || height == 0 || rgba.len() as u64 != u64::from(width) * u64::from(height) {
-        return Err(CoreError::FrameSize { width, height });
-    }
-    let mut bytes = Vec::new();
-    {
-        let mut encoder = png::Encoder::new(&mut bytes, width, height);
-        encoder.set_color(png::ColorType::Rgba);
-        encoder.set_depth(png::BitDepth::Eight);
-        let mut writer = encoder.write_header().map_err(|e| failed(path, e))?;
-        writer
-            .write_image_data(rgba.as_flattened())
-            .map_err(|e| failed(path, e))?;
-        writer.finish().map_err(|e| failed(path, e))?;
-    }
+    let bytes = encode_rgba_png(width, height, rgba).map_err(|e| match e {
+        CoreError::Png { source, .. } => CoreError::Png {
+            path: path.to_owned(),
+            source,
+        },
+        other => other,
+    })?;
     let mut name = path.file_name().unwrap_or_default().to_owned();
     name.push(format!(".{}.part", std::process::id()));
     let part = path.with_file_name(name);
@@ -50,6 +43,28 @@ pub fn write_rgba_png(
         let _ = std::fs::remove_file(&part);
         failed(path, e)
     })
+}
+
+/// The PNG file's bytes of 8-bit RGBA pixels (row-major, `y` down).
+///
+/// # Errors
+/// [`CoreError::FrameSize`] when `rgba` does not hold `width × height` pixels or a side is
+/// zero; [`CoreError::Png`] (with an empty path) when the encoder fails.
+pub fn encode_rgba_png(width: u32, height: u32, rgba: &[[u8; 4]]) -> Result<Vec<u8>, CoreError> {
+    if width == 0 || height == 0 || rgba.len() as u64 != u64::from(width) * u64::from(height) {
+        return Err(CoreError::FrameSize { width, height });
+    }
+    let here = Path::new("");
+    let mut bytes = Vec::new();
+    let mut encoder = png::Encoder::new(&mut bytes, width, height);
+    encoder.set_color(png::ColorType::Rgba);
+    encoder.set_depth(png::BitDepth::Eight);
+    let mut writer = encoder.write_header().map_err(|e| failed(here, e))?;
+    writer
+        .write_image_data(rgba.as_flattened())
+        .map_err(|e| failed(here, e))?;
+    writer.finish().map_err(|e| failed(here, e))?;
+    Ok(bytes)
 }
 
 /// A picture read from a PNG: its size and 8-bit RGBA pixels, row-major, `y` down.

@@ -32,6 +32,9 @@ pub struct ReadError {
     pub location: Option<Location>,
     /// What is wrong.
     pub message: String,
+    /// The kind of the I/O error, when the file could not be read at all (missing,
+    /// unreadable) rather than read and refused.
+    pub io: Option<std::io::ErrorKind>,
 }
 
 impl fmt::Display for ReadError {
@@ -50,6 +53,15 @@ impl ReadError {
             path: path.to_owned(),
             location,
             message: message.into(),
+            io: None,
+        }
+    }
+
+    /// `path` could not be read: `e` says why.
+    pub fn io(path: &str, e: &std::io::Error) -> Self {
+        Self {
+            io: Some(e.kind()),
+            ..Self::new(path, None, e.to_string())
         }
     }
 }

@@ -66,7 +66,15 @@ impl Job {
     /// # Errors
     /// Invalid isovalues, a camera that cannot render.
     pub fn with_dataset(settings: Settings, dataset: Dataset) -> Result<Self, Error> {
-        let data = Arc::new(PreparedDataset::new(dataset));
+        Self::with_prepared(settings, Arc::new(PreparedDataset::new(dataset)))
+    }
+
+    /// The settings on a dataset already prepared (shared, not prepared again: many jobs of
+    /// one dataset, e.g. the Python package's renders with different settings).
+    ///
+    /// # Errors
+    /// Invalid isovalues, a camera that cannot render.
+    pub fn with_prepared(settings: Settings, data: Arc<PreparedDataset>) -> Result<Self, Error> {
         let isos = ihos_scene::render::isovalues(&settings.scene, data.dataset().field_range)?;
         let camera = settings.camera(data.bounds())?;
         Ok(Self {

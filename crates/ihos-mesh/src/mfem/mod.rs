@@ -43,8 +43,7 @@ pub fn read(
     allow_non_affine: bool,
 ) -> Result<Dataset, ReadError> {
     let read = |p: &Path| {
-        std::fs::read_to_string(p)
-            .map_err(|e| ReadError::new(&p.display().to_string(), None, e.to_string()))
+        std::fs::read_to_string(p).map_err(|e| ReadError::io(&p.display().to_string(), &e))
     };
     read_str(
         &mesh.display().to_string(),

@@ -113,7 +113,7 @@ pub fn read(path: &Path, opts: &ReadOptions) -> Result<Dataset, ReadError> {
 /// The file's name (for errors) and contents.
 fn load(path: &Path) -> Result<(String, Vec<u8>), ReadError> {
     let name = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|e| ReadError::new(&name, None, e.to_string()))?;
+    let bytes = std::fs::read(path).map_err(|e| ReadError::io(&name, &e))?;
     Ok((name, bytes))
 }
 

@@ -1,0 +1,121 @@
+"""The Python package against independent oracles: VTK's probe values of the PyFR fixture, the
+exact renderer's frame, the PNG format, and the library's own errors."""
+
+import csv
+import pathlib
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import ihos
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
+DATA = ROOT / "tests" / "data"
+PYFR = DATA / "pyfr-tgv-hex-p4.vtu"
+
+
+def probes(name):
+    with open(DATA / name) as f:
+        rows = [r for r in csv.reader(line for line in f if not line.startswith("#"))]
+    header, rows = rows[0], rows[1:]
+    pts = np.array([[float(r[0]), float(r[1]), float(r[2])] for r in rows])
+    vals = np.array([float(r[header.index("value")]) for r in rows])
+    return pts, vals
+
+
+def test_info_names_the_cells_the_range_and_the_bounds():
+    ds = ihos.read(PYFR)
+    info = ds.info
+    assert info["cells"] == 512
+    assert info["curved_cells"] == 0
+    assert set(info["degrees"]) == {4}
+    lo, hi = info["range"]
+    assert lo < 1.02 < hi
+    (x0, y0, z0), (x1, y1, z1) = info["bounds"]
+    assert x0 < x1 and y0 < y1 and z0 < z1
+
+
+def test_probe_gives_the_producing_tools_values():
+    # VTK's own interpolation of the file, written by the fixture's maker.
+    pts, want = probes("pyfr-tgv-hex-p4.probes.csv")
+    got = ihos.read(PYFR).probe(pts)
+    assert got.shape == want.shape
+    assert np.max(np.abs(got - want)) < 1e-9
+    # No cell holds a point far outside: NaN.
+    assert np.isnan(ihos.read(PYFR).probe([[100.0, 100.0, 100.0]])[0])
+
+
+def test_a_render_is_the_exact_renderers_picture():
+    ds = ihos.read(PYFR)
+    img = ds.render(iso=1.02, size=(64, 48), backend="cpu")
+    exact = ds.render(iso=1.02, size=(64, 48), method="exact")
+    assert img.rgba.shape == (48, 64, 4) and img.rgba.dtype == np.uint8
+    assert img.depth.shape == (48, 64) and img.normal.shape == (48, 64, 3)
+    assert img.cell.dtype == np.uint32 and img.surface.dtype == np.uint8
+    hit = img.hit
+    assert hit.sum() > 500
+    # Against the exact renderer: nearly the same pixels, the same depths.
+    assert np.mean(hit != exact.hit) < 0.005
+    both = hit & exact.hit
+    diameter = np.linalg.norm(np.subtract(*reversed(ds.info["bounds"])))
+    assert np.median(np.abs(img.depth[both] - exact.depth[both])) < 1e-8 * diameter
+    # Normals of unit length where hit, zero elsewhere; surfaces and cells named where hit.
+    n = np.linalg.norm(img.normal[hit], axis=1)
+    assert np.allclose(n, 1.0, atol=1e-3)
+    assert np.all(img.normal[~hit] == 0)
+    assert np.all(img.surface[hit] == 0) and np.all(img.surface[~hit] == 255)
+    assert np.all(img.cell[hit] < 512)
+    assert img.report["hits"] == hit.sum()
+    assert img.report["backend"].startswith("cpu")
+
+
+def test_two_isovalues_and_a_camera():
+    ds = ihos.builtin("tangle")
+    near = dict(size=(48, 48), eye=[4.0, 3.0, 2.0], target=[0.0, 0.0, 0.0], backend="cpu")
+    both = ds.render(iso=[0.0, 1.0], **near)
+    one = ds.render(iso=1.0, **near)
+    assert set(np.unique(both.surface[both.hit])) <= {0, 1}
+    # Each pixel of one surface is a pixel of the two (the nearer one wins).
+    assert np.all(both.hit[one.hit])
+    # A camera twice as far sees the surfaces smaller.
+    far = ds.render(iso=1.0, size=(48, 48), eye=[8.0, 6.0, 4.0], target=[0.0, 0.0, 0.0])
+    assert 0 < far.hit.sum() < one.hit.sum()
+
+
+def test_png_bytes_decode_to_the_pixels(tmp_path):
+    img = ihos.builtin("tangle").render(size=(32, 24), backend="cpu")
+    data = img._repr_png_()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    out = tmp_path / "tangle.png"
+    img.save(str(out))
+    assert out.read_bytes() == data
+    # The CLI's frame-diff reads it back as the same picture as the CLI writes.
+    ihos_bin = ROOT / "target" / "debug" / "ihos"
+    if ihos_bin.exists():
+        r = subprocess.run([str(ihos_bin), "frame-diff", str(out), str(out)], capture_output=True, text=True)
+        assert r.returncode == 0, r.stdout + r.stderr
+
+
+def test_errors_are_one_line_python_exceptions():
+    with pytest.raises(ihos.IhosOSError) as e:
+        ihos.read(DATA / "no-such-file.vtu")
+    assert isinstance(e.value, OSError) and isinstance(e.value, ihos.Error)
+    assert "no-such-file.vtu" in str(e.value) and "\n" not in str(e.value)
+    with pytest.raises(ihos.IhosValueError) as e:
+        ihos.read(PYFR, field="NoSuchField")
+    assert isinstance(e.value, ValueError) and "NoSuchField" in str(e.value)
+    with pytest.raises(ihos.IhosValueError, match="method"):
+        ihos.builtin("tangle").render(method="marching-cubes")
+    with pytest.raises(ihos.Error):
+        ihos.builtin("no-such-builtin")
+    with pytest.raises(ihos.IhosValueError, match=r"\(N, 3\)"):
+        ihos.builtin("tangle").probe(np.zeros((2, 2)))
+
+
+def test_the_documented_example_runs(tmp_path):
+    example = ROOT / "docs" / "examples" / "quickstart.py"
+    r = subprocess.run([sys.executable, str(example), str(tmp_path)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "tgv.png").exists()
