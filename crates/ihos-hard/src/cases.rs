@@ -184,6 +184,16 @@ pub fn sheared_grid(
 /// The first `t > 0` with `|o + t·d − c| = r` (unit `d`), solved about the ray's point
 /// closest to `c`, so that an eye far away (`|o − c| ≫ r`) loses no digits to cancellation.
 pub fn ray_sphere(ray: &Ray, c: [f64; 3], r: f64) -> Option<f64> {
+    ray_sphere_where(ray, c, r, |_| true)
+}
+
+/// [`ray_sphere`]'s first crossing at a point that `keep` accepts.
+pub fn ray_sphere_where(
+    ray: &Ray,
+    c: [f64; 3],
+    r: f64,
+    keep: impl Fn([f64; 3]) -> bool,
+) -> Option<f64> {
     let tc = -dot(sub(ray.origin, c), ray.dir);
     let closest = sub(add_scaled(ray.origin, tc, ray.dir), c);
     let disc = r * r - dot(closest, closest);
@@ -191,7 +201,9 @@ pub fn ray_sphere(ray: &Ray, c: [f64; 3], r: f64) -> Option<f64> {
         return None;
     }
     let s = disc.sqrt();
-    [tc - s, tc + s].into_iter().find(|&t| t > 0.0)
+    [tc - s, tc + s]
+        .into_iter()
+        .find(|&t| t > 0.0 && keep(add_scaled(ray.origin, t, ray.dir)))
 }
 
 /// Whether `p` lies in the box `[lo, hi]`.
@@ -425,6 +437,7 @@ pub fn hard_cases() -> Vec<HardCase> {
     });
     out.extend(geometry_cases());
     out.extend(cancellation_cases());
+    out.extend(crate::curved::curved_cases());
     out
 }
 

@@ -1,5 +1,6 @@
 //! The runner: one case on every method — the exact renderer, the certified method, iHOS on the
-//! CPU backend and, when a device is given, on the GPU backend, each in quad and exact depth —
+//! CPU backend and, when a device is given (and draws the case's cells), on the GPU backend,
+//! each in quad and exact depth —
 //! against the case's
 //! reference, with its bounds, the cancellation cross-check (GPU against the f64 CPU path), a
 //! NaN/Inf check of every output, and the render-time warnings (`ihos_core::hazard`): present on
@@ -171,7 +172,9 @@ pub fn run_case(
         let f = frame(backend, &data, case, size, depth)?;
         runs.push(run(name, ihos, Precision::F64, f));
     }
-    if let Some(g) = gpu {
+    // The GPU backend refuses curved cells (`CoreError::CurvedCells`): no rows on such cases.
+    let curved = data.dataset().has_curved_cells();
+    if let Some(g) = gpu.filter(|g| !curved || g.draws_curved_cells()) {
         for (method, depth) in [
             ("gpu quad", DepthMode::Quad),
             ("gpu exact", DepthMode::Exact),

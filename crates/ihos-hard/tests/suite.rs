@@ -16,8 +16,14 @@ const SIZE: u32 = 96;
 
 /// Cases run smaller: `254-isovalues` crosses up to 254 sheets per ray, which makes its GPU
 /// frames on lavapipe 60 times dearer per pixel than any other case's (180 s of the suite's
-/// 300 s at 96², docs/performance.md "CI time"); at 48² it still covers 2,000 pixels.
-const SMALLER: [(&str, u32); 1] = [("254-isovalues", 48)];
+/// 300 s at 96², docs/performance.md "CI time"); at 48² it still covers 422 pixels. The curved
+/// cases' exact and certified frames search curved cells by subdivision (7 s each at 96² in
+/// the test build); at 64² they cover over 1,000 pixels.
+const SMALLER: [(&str, u32); 3] = [
+    ("254-isovalues", 48),
+    ("curved-quarter-annulus", 64),
+    ("near-singular-jacobian", 64),
+];
 
 /// The tests the catalogue is dealt into.
 const GROUPS: usize = 4;

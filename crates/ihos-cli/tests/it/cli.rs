@@ -93,6 +93,23 @@ fn hard_cases_prints_the_table_and_writes_the_frames() {
         "{err}"
     );
     std::fs::remove_dir_all(&dir).unwrap();
+    // A curved case where a GPU is present: its rows are left out, and the summary says so.
+    if crate::gpu_context().is_some() {
+        let case = "curved-quarter-annulus";
+        let (ok, stdout, err) = ihos(&["hard-cases", "--case", case, "--size", "48"]);
+        assert!(ok, "{err}");
+        assert!(
+            stdout.contains(&format!("| {case} | cpu exact |")),
+            "{stdout}"
+        );
+        assert!(!stdout.contains("| gpu"), "{stdout}");
+        assert!(
+            err.contains(&format!(
+                "the GPU's rows left out of {case}, whose curved cells"
+            )),
+            "{err}"
+        );
+    }
     let (ok, _, err) = ihos(&["hard-cases", "--case", "no-such-case"]);
     assert!(!ok);
     assert!(

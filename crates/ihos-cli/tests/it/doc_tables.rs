@@ -242,10 +242,21 @@ fn the_sweep_and_hard_case_tables_are_the_commands_output() {
     let want = script_header("crates/ihos-hard/src/run.rs", "case");
     let (header, rows) = tables("docs/hard-cases.md", "Measured").swap_remove(0);
     assert_eq!(header, want, "docs/hard-cases.md's table");
-    let names: Vec<&str> = ihos_hard::hard_cases().iter().map(|c| c.name).collect();
-    for name in &names {
-        let methods = rows.iter().filter(|r| r[0] == *name).count();
-        assert_eq!(methods, 6, "docs/hard-cases.md: {name} on every method");
+    let cases = ihos_hard::hard_cases();
+    let names: Vec<&str> = cases.iter().map(|c| c.name).collect();
+    for case in &cases {
+        let methods = rows.iter().filter(|r| r[0] == case.name).count();
+        // The GPU backend does not draw curved cells yet: four CPU rows on those cases.
+        let want = if case.dataset.has_curved_cells() {
+            4
+        } else {
+            6
+        };
+        assert_eq!(
+            methods, want,
+            "docs/hard-cases.md: {} on every method",
+            case.name
+        );
     }
     for row in &rows {
         assert_eq!(row.len(), header.len(), "{row:?}");
