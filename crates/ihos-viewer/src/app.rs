@@ -150,9 +150,10 @@ pub fn run(config: Config) -> Result<(), String> {
         shots: 0,
         result: Ok(()),
     };
-    event_loop
-        .run_app(&mut app)
-        .map_err(|e| format!("the window's event loop failed: {e}"))?;
+    let ran = event_loop.run_app(&mut app);
+    // The render thread stops before the window and its device go (Worker's drop joins it).
+    drop(app.worker.take());
+    ran.map_err(|e| format!("the window's event loop failed: {e}"))?;
     app.result
 }
 

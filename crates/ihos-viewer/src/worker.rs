@@ -145,11 +145,29 @@ pub enum Reply {
 
 /// The UI's handle on the render thread.
 pub struct Worker {
-    requests: Sender<Request>,
+    /// `None` only while dropping: the closed channel ends the thread's loop.
+    requests: Option<Sender<Request>>,
     replies: Receiver<Reply>,
     newest: Arc<AtomicU64>,
+    /// The render thread, joined on drop.
+    thread: Option<std::thread::JoinHandle<()>>,
     /// How the worker names its backend (`cpu (2 threads)`, `gpu: …`).
     pub backend: String,
+}
+
+impl Drop for Worker {
+    /// Stops the render thread and waits for it, so that none of its GPU work outlives the
+    /// window and the device (a process that exits while the thread draws can crash in the
+    /// driver): a refinement in progress stops at its next row (no request is newer than
+    /// `u64::MAX`), and the closed channel ends the thread's loop.
+    fn drop(&mut self) {
+        self.newest.store(u64::MAX, Ordering::SeqCst);
+        self.requests = None;
+        if let Some(thread) = self.thread.take() {
+            // A thread that panicked has reported it; nothing is left to stop.
+            let _ = thread.join();
+        }
+    }
 }
 
 impl Worker {
@@ -220,14 +238,15 @@ impl Worker {
                 wake: Box::new(wake),
             },
         };
-        std::thread::Builder::new()
+        let thread = std::thread::Builder::new()
             .name("ihos render".into())
             .spawn(move || state.serve())
             .map_err(|e| format!("cannot start the render thread: {e}"))?;
         Ok(Self {
-            requests,
+            requests: Some(requests),
             replies,
             newest,
+            thread: Some(thread),
             backend: describe,
         })
     }
@@ -237,7 +256,9 @@ impl Worker {
     pub fn send(&self, request: Request) {
         self.newest.store(request.generation, Ordering::SeqCst);
         // A closed channel means the thread ended (it reported why); nothing to do here.
-        let _ = self.requests.send(request);
+        if let Some(requests) = &self.requests {
+            let _ = requests.send(request);
+        }
     }
 
     /// The replies that have arrived, oldest first.
