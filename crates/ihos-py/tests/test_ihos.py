@@ -91,11 +91,15 @@ def test_png_bytes_decode_to_the_pixels(tmp_path):
     out = tmp_path / "tangle.png"
     img.save(str(out))
     assert out.read_bytes() == data
-    # The CLI's frame-diff reads it back as the same picture as the CLI writes.
+    # The same render by the CLI, read back by its frame-diff: the same picture.
     ihos_bin = ROOT / "target" / "debug" / "ihos"
     if ihos_bin.exists():
-        r = subprocess.run([str(ihos_bin), "frame-diff", str(out), str(out)], capture_output=True, text=True)
-        assert r.returncode == 0, r.stdout + r.stderr
+        cli = tmp_path / "cli.png"
+        args = ["render", "--builtin", "tangle", "--size", "32x24", "--backend", "cpu", "-o", str(cli)]
+        r = subprocess.run([str(ihos_bin), *args], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        r = subprocess.run([str(ihos_bin), "frame-diff", str(out), str(cli)], capture_output=True, text=True)
+        assert r.returncode == 0 and "same frames" in r.stdout, r.stdout + r.stderr
 
 
 def test_errors_are_one_line_python_exceptions():
