@@ -298,6 +298,30 @@ fn resources<'s>(core: &GpuCore, surfaces: &'s GpuSurfaces) -> &'s DrawResources
     })
 }
 
+/// +1 where `cell`'s field rises from its centre toward `eye`, −1 where it falls (0 where it
+/// is level): within a cell, the sheets of higher isovalues then lie nearer the eye, or
+/// farther, as nested sheets do. Phase 2 draws a cell's pairs in that order, nearest sheet
+/// first, so that the depth test rejects the fragments of the sheets behind it before they are
+/// refined (the frame is the same in any order: the nearest refined quad wins).
+fn rise_toward_eye(cell: &ihos_mesh::Cell, eye: [f64; 3]) -> f64 {
+    // From the local origin, whose world point orders the cells (`GpuDataset::centers`), to
+    // the local unit sphere toward the eye (a hexahedron's face centres): a difference, not a
+    // derivative, so that a field centred in the cell (nested spheres) has an order too.
+    let toward = cell.to_local.linear(sub(eye, cell.to_world.b));
+    let length = dot(toward, toward).sqrt();
+    if length <= 0.0 || !length.is_finite() {
+        return 0.0;
+    }
+    let rise = cell.poly.value(toward.map(|x| x / length)) - cell.poly.value([0.0; 3]);
+    if rise > 0.0 {
+        1.0
+    } else if rise < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
 /// One frame's draws: the view uniform written, every batch's pairs sorted front to back by
 /// cell (the paper's order, for early depth rejection) and written for the draw-order pass,
 /// which `encoder` records (it turns phase 1's counters into the draw order and the indirect
@@ -320,6 +344,8 @@ fn prepare<'s>(
         let d = sub(data.centers[cell as usize], camera.eye);
         dot(d, d)
     };
+    let isos = surfaces.isos.values();
+    let cells = &data.prepared.dataset().cells;
     let mut out: Vec<(f64, &DrawSlot)> = Vec::with_capacity(slots.len());
     {
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
@@ -330,11 +356,30 @@ fn prepare<'s>(
         for slot in slots {
             let b = &surfaces.batches[slot.batch];
             let first = data.chunks[b.chunk].first;
-            let mut pairs: Vec<(f64, u32)> = (0..b.pairs.len() as u32)
-                .map(|p| (dist(first + b.pairs[p as usize].0), p))
+            // A cell's pairs come out of phase 1 together, so the sheet order is computed once
+            // per cell.
+            let mut toward: Option<(u32, f64)> = None;
+            let mut pairs: Vec<(f64, f64, u32)> = (0..b.pairs.len() as u32)
+                .map(|p| {
+                    let (local, surface) = b.pairs[p as usize];
+                    let cell = first + local;
+                    let sign = match toward {
+                        Some((c, sign)) if c == cell => sign,
+                        _ => {
+                            let sign = rise_toward_eye(&cells[cell as usize], camera.eye);
+                            toward = Some((cell, sign));
+                            sign
+                        }
+                    };
+                    (dist(cell), -sign * isos[surface as usize], p)
+                })
                 .collect();
-            pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            let sorted: Vec<u32> = pairs.iter().map(|&(_, p)| p).collect();
+            pairs.sort_by(|a, b| {
+                a.0.total_cmp(&b.0)
+                    .then(a.1.total_cmp(&b.1))
+                    .then(a.2.cmp(&b.2))
+            });
+            let sorted: Vec<u32> = pairs.iter().map(|&(_, _, p)| p).collect();
             queue.write_buffer(&slot.sorted, 0, bytemuck::cast_slice(&sorted));
             pass.set_bind_group(0, &slot.order_bind, &[]);
             pass.dispatch_workgroups(1, 1, 1);
