@@ -12,18 +12,16 @@
 use ihos_gpu::{GpuContext, GpuRenderer};
 use ihos_hard::{TABLE_HEADER, hard_cases, run_case};
 
-const SIZE: u32 = 96;
+/// The size the cases are drawn at: the GPU rows (lavapipe in CI) cost in proportion to the
+/// pixels, and at 64² the reference of every case but those of [`OTHER_SIZES`] covers the
+/// 300 pixels a case needs (`ihos_hard::run::MIN_REFERENCE_PIXELS`).
+const SIZE: u32 = 64;
 
-/// Cases run smaller: `254-isovalues` crosses up to 254 sheets per ray, which makes its GPU
-/// frames on lavapipe 60 times dearer per pixel than any other case's (180 s of the suite's
-/// 300 s at 96², docs/performance.md "CI time"); at 48² it still covers 422 pixels. The curved
-/// cases' exact and certified frames search curved cells by subdivision (7 s each at 96² in
-/// the test build); at 64² they cover over 1,000 pixels.
-const SMALLER: [(&str, u32); 3] = [
-    ("254-isovalues", 48),
-    ("curved-quarter-annulus", 64),
-    ("near-singular-jacobian", 64),
-];
+/// Cases drawn at another size: `through-vertex`'s sphere covers 292 pixels at 64²;
+/// `254-isovalues` crosses up to 254 sheets per ray, which makes its GPU frames on lavapipe 60
+/// times dearer per pixel than any other case's (over a third of the suite's time at 48²,
+/// docs/performance.md "CI time"), and at 48² it still covers 422 pixels.
+const OTHER_SIZES: [(&str, u32); 2] = [("through-vertex", 96), ("254-isovalues", 48)];
 
 /// The tests the catalogue is dealt into.
 const GROUPS: usize = 4;
@@ -37,7 +35,7 @@ fn cases_meet_their_bounds(group: usize) {
     println!("{TABLE_HEADER}");
     for case in hard_cases().into_iter().skip(group).step_by(GROUPS) {
         let started = std::time::Instant::now();
-        let size = SMALLER
+        let size = OTHER_SIZES
             .iter()
             .find(|(name, _)| *name == case.name)
             .map_or(SIZE, |&(_, size)| size);

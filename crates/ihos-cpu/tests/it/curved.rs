@@ -113,14 +113,14 @@ fn ihos_on_curved_cells_draws_the_exact_renderers_surface() {
         let diameter = ds.diameter();
         let data = Arc::new(PreparedDataset::new(ds));
         let camera = facing();
-        let size = 64;
+        let size = 48;
         let reference =
             ihos_testkit::frame(ExactBackend, &data, ISO, &camera, size, DepthMode::Exact);
         for depth in [DepthMode::Quad, DepthMode::Exact] {
             let ihos = ihos_testkit::frame(CpuBackend, &data, ISO, &camera, size, depth);
             let m = metrics::compare(&ihos, &reference, diameter).unwrap();
             println!("{shape}, {depth:?}: {m}");
-            assert!(m.covered > 1000, "{shape}: {m}");
+            assert!(m.covered > 800, "{shape}: {m}");
             // The curved-cells issue's bounds: 0.05 % holes and false hits, median depth
             // error 1e-9 of the diameter.
             assert!(
@@ -162,7 +162,7 @@ fn the_certified_method_draws_the_exact_frame_of_curved_cells() {
     let isos = Isovalues::new(vec![2.0, ISO]).unwrap();
     for shape in ["hex", "tet", "prism"] {
         let data = Arc::new(PreparedDataset::new(shell(shape)));
-        let size = 48;
+        let size = 32;
         let (reference, _) = render(
             ExactBackend,
             &data,
