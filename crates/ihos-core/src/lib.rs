@@ -30,6 +30,7 @@ pub mod ftle;
 pub mod hazard;
 pub mod metrics;
 pub mod modes;
+pub mod orbit;
 pub mod params;
 #[cfg(feature = "png")]
 pub mod png;

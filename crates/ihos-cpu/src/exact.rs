@@ -217,26 +217,31 @@ pub fn render(
     ihos_core::frame::check_size(width, height)?;
     let (t_max, tol) = search_range(ds, camera);
     progress.start("exact reference", u64::from(height));
-    let rows: Vec<Vec<(usize, Hit, [f64; 3])>> = (0..height)
+    // A row's hits: pixel index, hit, ray direction. Rows left once the caller cancels are
+    // skipped (`None`) and not counted as done.
+    type Row = Vec<(usize, Hit, [f64; 3])>;
+    let rows: Vec<Option<Row>> = (0..height)
         .into_par_iter()
         .map(|y| {
             if progress.cancelled() {
-                return Vec::new();
+                return None;
             }
-            (0..width)
+            let row = (0..width)
                 .filter_map(|x| {
                     let ray = camera.ray(x, y, width, height);
                     trace(ds, bvh, isos, &ray, window(clip, &ray, t_max)?, tol)
                         .map(|h| ((y * width + x) as usize, h, ray.dir))
                 })
-                .collect::<Vec<_>>()
+                .collect::<Vec<_>>();
+            progress.advance(1);
+            Some(row)
         })
-        .inspect(|_| progress.advance(1))
         .collect();
-    progress.finish();
     if progress.cancelled() {
         return Err(CoreError::Cancelled);
     }
+    progress.finish();
+    let rows: Vec<_> = rows.into_iter().flatten().collect();
     // Each row's hits painted by one worker (a band of one row).
     let frame = Frame::from_bands(width, height, BACKGROUND, 1, |y, band| {
         for &(i, hit, dir) in &rows[y] {

@@ -18,6 +18,7 @@
 #![deny(missing_docs)]
 
 pub mod affine;
+pub mod arrays;
 pub mod builtin;
 pub mod curved;
 mod dataset;

@@ -35,6 +35,8 @@ impl From<FitError> for CellProblem {
 #[derive(Default)]
 pub struct CellBuilder {
     fitters: HashMap<(Shape, u32, &'static str), Fitter>,
+    /// VTK's node order per (shape, degree), for curved cells ([`CellBuilder::vtk_lagrange`]).
+    vtk_orders: HashMap<(Shape, u32), Vec<[u32; 3]>>,
     /// The largest fit residual so far.
     pub max_residual: f64,
     /// The largest accepted geometric deviation so far (relative to the cell diameter).
@@ -117,6 +119,34 @@ impl CellBuilder {
         self.max_residual = self.max_residual.max(fit.residual);
         Cell::new(shape, to_world, fit.poly)
             .ok_or_else(|| CellProblem::Invalid("degenerate cell".into()))
+    }
+
+    /// A cell of VTK Lagrange nodes as VTK orders them: affine where the nodes are (matched by
+    /// position, [`CellBuilder::lagrange`]), else curved, its nodes in VTK's order
+    /// ([`CellBuilder::lagrange_curved`] with [`crate::vtu::order::vtk_order`]).
+    ///
+    /// # Errors
+    /// As those two; never [`CellProblem::NotAffine`].
+    pub fn vtk_lagrange(
+        &mut self,
+        shape: Shape,
+        degree: u32,
+        points: &[[f64; 3]],
+        values: &[f64],
+        allow_non_affine: bool,
+    ) -> Result<Cell, CellProblem> {
+        match self.lagrange(shape, degree, points, values, allow_non_affine) {
+            Err(CellProblem::NotAffine(_)) => {
+                let key = (shape, degree);
+                let order = (self.vtk_orders.remove(&key))
+                    .unwrap_or_else(|| crate::vtu::order::vtk_order(shape, degree));
+                let built =
+                    self.lagrange_curved(shape, degree, points, values, &order, allow_non_affine);
+                self.vtk_orders.insert(key, order);
+                built
+            }
+            built => built,
+        }
     }
 
     /// A curved cell of equispaced Lagrange nodes given in a known order: node `k` sits at

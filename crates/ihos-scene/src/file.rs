@@ -72,6 +72,24 @@ pub struct CameraSpec {
     pub ortho: Option<f64>,
 }
 
+impl CameraSpec {
+    /// `base` with what this gives in place of its own (a field of view makes it a
+    /// perspective camera, a visible height an orthographic one).
+    pub fn over(&self, base: ihos_core::Camera) -> ihos_core::Camera {
+        let mut c = base;
+        c.eye = self.eye.unwrap_or(c.eye);
+        c.target = self.target.unwrap_or(c.target);
+        c.up = self.up.unwrap_or(c.up);
+        if let Some(fov_y) = self.fov {
+            c.projection = ihos_core::Projection::Perspective { fov_y };
+        }
+        if let Some(height) = self.ortho {
+            c.projection = ihos_core::Projection::Orthographic { height };
+        }
+        c
+    }
+}
+
 /// Colouring a surface by a second field.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ColorBy {

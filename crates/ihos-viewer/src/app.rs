@@ -18,9 +18,9 @@ mod scripting;
 
 use crate::Config;
 use crate::gfx::{Gfx, Rect};
-use crate::orbit::Orbit;
 use crate::script::Command;
 use crate::worker::{Picture, Quality, Reply, Request, Worker};
+use ihos_core::orbit::Orbit;
 
 /// Width of the side panel, in points.
 const PANEL_WIDTH: f32 = 300.0;

@@ -8,7 +8,8 @@
 //!   redraws it on the CPU row by row (cancelled by the next change).
 //! - [`gfx`]: the window's wgpu device and surface; the picture drawn pixel for pixel into
 //!   the view's viewport, egui over it; screenshots read back.
-//! - [`orbit`]: the orbiting camera; [`script`]: `--script` files for tests and demos.
+//! - [`script`]: `--script` files for tests and demos (the orbiting camera is
+//!   [`ihos_core::orbit`]).
 //! - the window itself ([`run`]): winit's event loop, the side panel, the mouse and keys and
 //!   the help overlay ([`CONTROLS`]), and the script driver.
 //!
@@ -26,7 +27,6 @@
 mod app;
 mod embed;
 pub mod gfx;
-pub mod orbit;
 pub mod script;
 pub mod worker;
 

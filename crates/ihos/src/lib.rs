@@ -65,12 +65,14 @@ pub use backend::{AnyBackend, BackendError, Fallback};
 pub use error::Error;
 pub use ihos_core::encode_rgba_png;
 pub use ihos_core::hazard::Hazard;
+pub use ihos_core::orbit::Orbit;
 pub use ihos_core::{
     BackendChoice, Camera, Coverage, DepthMode, Frame, Isovalues, Method, NoProgress, Params,
     PreparedDataset, Progress, Projection, RenderReport, metrics,
 };
-pub use ihos_mesh::{Dataset, ReadError};
-pub use ihos_scene::file::ComponentSpec;
+pub use ihos_mesh::arrays::{LagrangeBlock, from_lagrange};
+pub use ihos_mesh::{Dataset, ReadError, Shape};
+pub use ihos_scene::file::{CameraSpec, ComponentSpec};
 pub use ihos_scene::{DataSpec, Scene};
 pub use job::{FrameRequest, Job};
 pub use renderer::{Rendered, Renderer};

@@ -5,9 +5,7 @@
 
 use std::path::Path;
 
-use ihos_core::{
-    BackendChoice, Camera, Coverage, DepthMode, Method, Params, Projection, params::PRESETS,
-};
+use ihos_core::{BackendChoice, Camera, Coverage, DepthMode, Method, Params, params::PRESETS};
 use ihos_scene::file::CameraSpec;
 use ihos_scene::{DataSpec, Scene, Surface};
 
@@ -172,17 +170,7 @@ impl Settings {
     /// # Errors
     /// A camera that cannot render (coincident eye and target, up along the view, …).
     pub fn camera(&self, bounds: [[f64; 3]; 2]) -> Result<Camera, Error> {
-        let spec = &self.camera;
-        let mut c = Camera::framing(bounds);
-        c.eye = spec.eye.unwrap_or(c.eye);
-        c.target = spec.target.unwrap_or(c.target);
-        c.up = spec.up.unwrap_or(c.up);
-        if let Some(fov) = spec.fov {
-            c.projection = Projection::Perspective { fov_y: fov };
-        }
-        if let Some(height) = spec.ortho {
-            c.projection = Projection::Orthographic { height };
-        }
+        let c = self.camera.over(Camera::framing(bounds));
         c.validate().map_err(ihos_core::CoreError::from)?;
         Ok(c)
     }

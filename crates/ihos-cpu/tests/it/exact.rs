@@ -298,8 +298,10 @@ fn a_cancelled_render_stops_early_and_says_so() {
     };
     let err = run(&progress).unwrap_err();
     assert!(matches!(err, ihos_core::CoreError::Cancelled), "{err}");
-    // Rows not started when it was cancelled were skipped (each still counts as done).
-    assert_eq!(progress.done.load(std::sync::atomic::Ordering::SeqCst), 48);
+    // Rows not started when it was cancelled were skipped, and not counted as done: only the
+    // four and those already in flight on other threads were traced.
+    let done = progress.done.load(std::sync::atomic::Ordering::SeqCst);
+    assert!((4..48).contains(&done), "{done} rows done");
     // Never cancelled: the whole frame.
     let frame = run(&ihos_core::NoProgress).unwrap();
     assert!(frame.hits() > 100);

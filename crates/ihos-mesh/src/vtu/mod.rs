@@ -222,7 +222,6 @@ pub fn read_bytes(name: &str, bytes: &[u8], opts: &ReadOptions) -> Result<Datase
         let mut v = version.split('.').map(|x| x.parse::<u32>().unwrap_or(0));
         (v.next().unwrap_or(0), v.next().unwrap_or(0)) < (2, 1)
     };
-    let mut orders = std::collections::HashMap::new();
     for piece in grid.children_named("Piece") {
         let count = |key: &str| -> Result<usize, ReadError> {
             piece
@@ -389,26 +388,19 @@ pub fn read_bytes(name: &str, bytes: &[u8], opts: &ReadOptions) -> Result<Datase
                 vals.push(values[id]);
                 range = [range[0].min(values[id]), range[1].max(values[id])];
             }
-            match builder.lagrange(shape, degree, &pts, &vals, opts.allow_non_affine) {
+            // Hexahedra of files before 2.1 order two vertical edges otherwise, which position
+            // matching absorbs for affine cells but not for curved ones: no curved cells there.
+            let built = if legacy_hex_order && shape == Shape::Hexahedron && degree > 1 {
+                builder.lagrange(shape, degree, &pts, &vals, opts.allow_non_affine)
+            } else {
+                builder.vtk_lagrange(shape, degree, &pts, &vals, opts.allow_non_affine)
+            };
+            match built {
                 Ok(cell) => cells.push(cell),
-                // A curved cell: its nodes in VTK's order. Hexahedra of files before 2.1
-                // order two vertical edges otherwise, which position matching absorbs for
-                // affine cells but not for curved ones.
-                Err(CellProblem::NotAffine(dev))
-                    if legacy_hex_order && shape == Shape::Hexahedron && degree > 1 =>
-                {
+                Err(CellProblem::NotAffine(dev)) => {
                     let e = non_affine.get_or_insert((base + c, 0, 0.0));
                     e.1 += 1;
                     e.2 = e.2.max(dev);
-                }
-                Err(CellProblem::NotAffine(_)) => {
-                    let order = orders
-                        .entry((shape, degree))
-                        .or_insert_with(|| order::vtk_order(shape, degree));
-                    let cell = builder
-                        .lagrange_curved(shape, degree, &pts, &vals, order, opts.allow_non_affine)
-                        .map_err(|p| cell_fail(p.to_string()))?;
-                    cells.push(cell);
                 }
                 Err(CellProblem::Invalid(m)) => return Err(cell_fail(m)),
             }

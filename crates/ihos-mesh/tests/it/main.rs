@@ -1,6 +1,7 @@
 //! The integration tests of ihos-mesh, one module per area, built as one test binary (one link
 //! instead of one per file).
 
+mod arrays;
 mod builtin;
 mod curved;
 mod fit;

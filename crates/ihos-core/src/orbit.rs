@@ -1,9 +1,10 @@
-//! [`Orbit`]: the viewer's camera as a point orbiting a target — azimuth about the camera's up
-//! direction, elevation above the plane normal to it, distance — moved by the mouse or a
-//! script (`orbit`, `zoom`) and turned into an [`ihos_core::Camera`] per frame.
+//! [`Orbit`]: a camera as a point orbiting a target — azimuth about the camera's up
+//! direction, elevation above the plane normal to it, distance — moved by the viewer's mouse
+//! and scripts (`orbit`, `zoom`) or the Python package's `Camera.orbit`, and turned into a
+//! [`Camera`] per frame.
 
-use ihos_core::vec3::{cross, dot, normalize, sub};
-use ihos_core::{Camera, Projection};
+use crate::vec3::{cross, dot, normalize, sub};
+use crate::{Camera, Projection};
 
 /// Elevations stop this far (degrees) short of the poles, where the view direction would be
 /// parallel to the up direction and the camera degenerate.
