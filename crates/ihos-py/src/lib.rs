@@ -5,14 +5,17 @@
 //! exceptions; docs/python.md is the manual.
 
 use std::path::PathBuf;
-use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
 
 use ihos::{
-    BackendChoice, ComponentSpec, DataSpec, DepthMode, Job, Method, NoProgress, Overrides,
-    PreparedDataset, Renderer, Settings,
+    BackendChoice, Camera, CameraSpec, ComponentSpec, DataSpec, DepthMode, FrameRequest, Job,
+    LagrangeBlock, Method, Orbit, Overrides, PreparedDataset, Progress, Projection, Renderer,
+    Settings, Shape,
 };
 use numpy::ndarray::{Array2, Array3};
-use numpy::{IntoPyArray, PyArray1, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray2, PyReadonlyArray3};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 
@@ -36,10 +39,11 @@ fn to_py(e: &(dyn std::error::Error + 'static)) -> PyErr {
     IhosValueError::new_err(e.to_string())
 }
 
-/// A dataset: the data a file or built-in holds, prepared once for every render.
+/// A dataset: the data a file or built-in holds (`spec`), or arrays gave (`None`), prepared
+/// once for every render.
 #[pyclass(module = "ihos._ihos", frozen)]
 struct Data {
-    spec: DataSpec,
+    spec: Option<DataSpec>,
     data: Arc<PreparedDataset>,
 }
 
@@ -51,7 +55,7 @@ fn open(spec: DataSpec) -> PyResult<Data> {
     };
     let job = Job::open(None, &overrides, (512, 512)).map_err(|e| to_py(&e))?;
     Ok(Data {
-        spec,
+        spec: Some(spec),
         data: job.data,
     })
 }
@@ -97,6 +101,207 @@ fn builtin(py: Python<'_>, name: String, field: Option<String>) -> PyResult<Data
     py.detach(|| open(spec))
 }
 
+/// The shape a Python name gives (VTK's and Gmsh's names and the short ones).
+fn shape_named(name: &str) -> PyResult<Shape> {
+    match name {
+        "hexahedron" | "hex" => Ok(Shape::Hexahedron),
+        "tetrahedron" | "tetra" | "tet" => Ok(Shape::Tetrahedron),
+        "wedge" | "prism" => Ok(Shape::Wedge),
+        _ => Err(IhosValueError::new_err(format!(
+            "cell kind {name:?}: one of hexahedron, tetrahedron, wedge"
+        ))),
+    }
+}
+
+/// A dataset from arrays: `blocks` of (kind, points `(cells, nodes, 3)`, values `(cells,
+/// nodes)`), each cell's nodes as VTK orders Lagrange nodes (see docs/python.md).
+#[pyfunction]
+#[pyo3(signature = (blocks, field="field", allow_non_affine=false))]
+fn from_arrays(
+    py: Python<'_>,
+    blocks: Vec<(String, PyReadonlyArray3<'_, f64>, PyReadonlyArray2<'_, f64>)>,
+    field: &str,
+    allow_non_affine: bool,
+) -> PyResult<Data> {
+    let mut owned = Vec::with_capacity(blocks.len());
+    for (b, (kind, points, values)) in blocks.iter().enumerate() {
+        let shape = shape_named(kind)?;
+        let (p, v) = (points.as_array(), values.as_array());
+        let (cells, nodes) = (p.shape()[0], p.shape()[1]);
+        if p.shape()[2] != 3 || v.shape() != [cells, nodes] {
+            return Err(IhosValueError::new_err(format!(
+                "block {b}: points of shape {:?} and values of shape {:?}: expected (cells, \
+                 nodes, 3) and (cells, nodes)",
+                p.shape(),
+                v.shape()
+            )));
+        }
+        let pts: Vec<[f64; 3]> = p.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
+        owned.push((shape, nodes, pts, v.iter().copied().collect::<Vec<f64>>()));
+    }
+    let field = field.to_owned();
+    let data = py.detach(move || {
+        let blocks: Vec<LagrangeBlock<'_>> = owned
+            .iter()
+            .map(|(shape, nodes, points, values)| LagrangeBlock {
+                shape: *shape,
+                nodes: *nodes,
+                points,
+                values,
+            })
+            .collect();
+        ihos::from_lagrange("arrays", &field, &blocks, allow_non_affine)
+            .map(|ds| Arc::new(PreparedDataset::new(ds)))
+    });
+    let data = data.map_err(|e| to_py(&e))?;
+    Ok(Data { spec: None, data })
+}
+
+/// A camera as Python passes it: eye, target, up, and a field of view (perspective) or a
+/// visible height (orthographic); `None` fields keep the base camera's.
+type CameraArgs = (
+    Option<[f64; 3]>,
+    Option<[f64; 3]>,
+    Option<[f64; 3]>,
+    Option<f64>,
+    Option<f64>,
+);
+
+/// The [`CameraSpec`] of Python's camera arguments.
+fn camera_spec((eye, target, up, fov, ortho): CameraArgs) -> CameraSpec {
+    CameraSpec {
+        eye,
+        target,
+        up,
+        fov,
+        ortho,
+    }
+}
+
+/// A camera as the dict Python's `ihos.Camera` is made from.
+fn camera_dict<'py>(py: Python<'py>, c: &Camera) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("eye", c.eye)?;
+    d.set_item("target", c.target)?;
+    d.set_item("up", c.up)?;
+    match c.projection {
+        Projection::Perspective { fov_y } => d.set_item("fov", fov_y)?,
+        Projection::Orthographic { height } => d.set_item("ortho", height)?,
+    }
+    Ok(d)
+}
+
+/// The camera of Python's arguments over `base`, checked.
+fn camera_over(args: CameraArgs, base: Camera) -> PyResult<Camera> {
+    let c = camera_spec(args).over(base);
+    c.validate()
+        .map_err(|e| IhosValueError::new_err(format!("camera: {e}")))?;
+    Ok(c)
+}
+
+/// The camera `camera` orbited: `dx` degrees about its up direction, `dy` degrees up
+/// (stopping short of the poles), as the viewer orbits.
+#[pyfunction]
+fn orbit<'py>(
+    py: Python<'py>,
+    camera: CameraArgs,
+    dx: f64,
+    dy: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let base = Camera::framing([[0.0; 3], [1.0; 3]]);
+    let mut o = Orbit::new(&camera_over(camera, base)?);
+    o.rotate(dx, dy);
+    camera_dict(py, &o.camera())
+}
+
+/// What a render reports while it runs, and whether its caller has cancelled it: the
+/// [`Progress`] the library's renders take, read by the Python thread that waits.
+#[derive(Default)]
+struct Watch {
+    cancel: AtomicBool,
+    what: Mutex<&'static str>,
+    total: AtomicU64,
+    done: AtomicU64,
+}
+
+impl Progress for Watch {
+    fn start(&self, what: &'static str, total: u64) {
+        if let Ok(mut w) = self.what.lock() {
+            *w = what;
+        }
+        self.done.store(0, Ordering::Relaxed);
+        self.total.store(total, Ordering::Relaxed);
+    }
+    fn advance(&self, n: u64) {
+        self.done.fetch_add(n, Ordering::Relaxed);
+    }
+    fn finish(&self) {
+        self.done
+            .store(self.total.load(Ordering::Relaxed), Ordering::Relaxed);
+    }
+    fn cancelled(&self) -> bool {
+        self.cancel.load(Ordering::Relaxed)
+    }
+}
+
+/// How often the waiting Python thread looks at signals and progress.
+const POLL: Duration = Duration::from_millis(20);
+
+/// The work's state as `(what, done, total)`, once it has begun.
+fn state(watch: &Watch) -> Option<(&'static str, u64, u64)> {
+    let what = watch.what.lock().map(|w| *w).ok()?;
+    (!what.is_empty()).then(|| {
+        let done = watch.done.load(Ordering::Relaxed);
+        (what, done, watch.total.load(Ordering::Relaxed))
+    })
+}
+
+/// Runs `work` on a worker thread while this thread, with the GIL released between looks,
+/// checks every [`POLL`] for signals — Ctrl-C cancels the work ([`Progress::cancelled`]) and,
+/// once it has stopped, raises `KeyboardInterrupt` — and calls `progress(what, done, total)`
+/// whenever the work moved on, and once more with the state it ended in.
+fn interruptible<T: Send>(
+    py: Python<'_>,
+    progress: Option<&Bound<'_, PyAny>>,
+    work: impl FnOnce(&Watch) -> T + Send,
+) -> PyResult<T> {
+    let watch = Watch::default();
+    let mut shown = None;
+    let mut failure: Option<PyErr> = None;
+    let mut report = |failure: &mut Option<PyErr>| {
+        let now = state(&watch);
+        if let (Some(callback), Some(s)) = (progress, now)
+            && now != shown
+        {
+            shown = now;
+            if let Err(e) = callback.call1(s) {
+                watch.cancel.store(true, Ordering::Relaxed);
+                failure.get_or_insert(e);
+            }
+        }
+    };
+    let out = std::thread::scope(|scope| {
+        let worker = scope.spawn(|| work(&watch));
+        while !worker.is_finished() {
+            py.detach(|| std::thread::sleep(POLL));
+            if failure.is_none() {
+                if let Err(e) = py.check_signals() {
+                    watch.cancel.store(true, Ordering::Relaxed);
+                    failure = Some(e);
+                }
+            }
+            report(&mut failure);
+        }
+        worker.join()
+    });
+    report(&mut failure);
+    let out = out.map_err(|_| IhosValueError::new_err("internal error: the render panicked"))?;
+    match failure {
+        Some(e) => Err(e),
+        None => Ok(out),
+    }
+}
+
 /// `name` as one of `choices`, or an error naming the parameter and the choices.
 fn choose<T: Copy>(what: &str, name: &str, choices: &[(&str, T)]) -> PyResult<T> {
     choices
@@ -107,6 +312,71 @@ fn choose<T: Copy>(what: &str, name: &str, choices: &[(&str, T)]) -> PyResult<T>
             let names: Vec<&str> = choices.iter().map(|(n, _)| *n).collect();
             IhosValueError::new_err(format!("{what} {name:?}: one of {}", names.join(", ")))
         })
+}
+
+impl Data {
+    /// A renderer of the isosurfaces `iso` (default: the middle of the field's range) at
+    /// `size` (width, height) by `method` on `backend`, with quad or exact `depth`, and its
+    /// first frame's request (the camera: `camera` over a view framing the data).
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the keyword arguments of a render"
+    )]
+    fn renderer(
+        &self,
+        py: Python<'_>,
+        iso: Option<Vec<f64>>,
+        size: (u32, u32),
+        method: &str,
+        backend: &str,
+        depth: &str,
+        camera: CameraArgs,
+    ) -> PyResult<(Renderer, FrameRequest, String)> {
+        let method = choose(
+            "method",
+            method,
+            &[
+                ("ihos", Method::Ihos),
+                ("exact", Method::Exact),
+                ("certified", Method::Certified),
+                ("linear", Method::Linear),
+            ],
+        )?;
+        let backend = choose(
+            "backend",
+            backend,
+            &[
+                ("auto", BackendChoice::Auto),
+                ("cpu", BackendChoice::Cpu),
+                ("gpu", BackendChoice::Gpu),
+            ],
+        )?;
+        let depth = choose(
+            "depth",
+            depth,
+            &[("quad", DepthMode::Quad), ("exact", DepthMode::Exact)],
+        )?;
+        let overrides = Overrides {
+            data: self.spec.clone(),
+            iso: iso.unwrap_or_default(),
+            size: Some(size),
+            method: Some(method),
+            backend: Some(backend),
+            depth: Some(depth),
+            camera: camera_spec(camera),
+            ..Overrides::default()
+        };
+        let data = Arc::clone(&self.data);
+        let made = py.detach(move || -> Result<_, ihos::Error> {
+            let settings = Settings::resolve(None, &overrides, size)?;
+            let job = Job::with_prepared(settings, data)?;
+            let request = job.frame_request();
+            let renderer = Renderer::new(job)?;
+            let described = renderer.describe();
+            Ok((renderer, request, described))
+        });
+        made.map_err(|e| to_py(&e))
+    }
 }
 
 #[pymethods]
@@ -130,6 +400,11 @@ impl Data {
         d.set_item("range", ds.field_range)?;
         d.set_item("bounds", self.data.bounds())?;
         Ok(d)
+    }
+
+    /// The camera that frames the data (renders' default), as a dict.
+    fn framing<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        camera_dict(py, &Camera::framing(self.data.bounds()))
     }
 
     /// The field at each of the `(N, 3)` world points: the value of the cell that holds it,
@@ -165,11 +440,10 @@ impl Data {
         Ok(PyArray1::from_vec(py, values))
     }
 
-    /// Renders the isosurfaces `iso` (default: the middle of the field's range) at `size`
-    /// (width, height) by `method` on `backend`, from `eye` towards `target` (default: a view
-    /// framing the data), with quad or exact `depth`; returns the frame's arrays, the report
-    /// and the warnings as a dict (`ihos.Image` wraps it).
-    #[pyo3(signature = (iso=None, size=(512, 512), method="ihos", backend="auto", depth="quad", eye=None, target=None))]
+    /// Renders one frame (see [`Data::renderer`]; `progress(what, done, total)` is called as
+    /// the render moves on, Ctrl-C cancels it); returns the frame's arrays, the report and the
+    /// warnings as a dict (`ihos.Image` wraps it).
+    #[pyo3(signature = (iso=None, size=(512, 512), method="ihos", backend="auto", depth="quad", camera=(None, None, None, None, None), progress=None))]
     #[expect(
         clippy::too_many_arguments,
         reason = "the keyword arguments of a render"
@@ -182,55 +456,80 @@ impl Data {
         method: &str,
         backend: &str,
         depth: &str,
-        eye: Option<[f64; 3]>,
-        target: Option<[f64; 3]>,
+        camera: CameraArgs,
+        progress: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let method = choose(
-            "method",
-            method,
-            &[
-                ("ihos", Method::Ihos),
-                ("exact", Method::Exact),
-                ("certified", Method::Certified),
-                ("linear", Method::Linear),
-            ],
-        )?;
-        let backend = choose(
-            "backend",
-            backend,
-            &[
-                ("auto", BackendChoice::Auto),
-                ("cpu", BackendChoice::Cpu),
-                ("gpu", BackendChoice::Gpu),
-            ],
-        )?;
-        let depth = choose(
-            "depth",
-            depth,
-            &[("quad", DepthMode::Quad), ("exact", DepthMode::Exact)],
-        )?;
-        let mut overrides = Overrides {
-            data: Some(self.spec.clone()),
-            iso: iso.unwrap_or_default(),
-            size: Some(size),
-            method: Some(method),
-            backend: Some(backend),
-            depth: Some(depth),
-            ..Overrides::default()
+        let (mut renderer, request, described) =
+            self.renderer(py, iso, size, method, backend, depth, camera)?;
+        let out = interruptible(py, progress.as_ref(), |watch| {
+            renderer.render(&request, watch)
+        })?;
+        frame_dict(py, &out.map_err(|e| to_py(&e))?, &described)
+    }
+
+    /// A session of many frames of the same isosurfaces and settings (see [`Data::renderer`]):
+    /// phase 1 runs for the first frame only, later frames with another camera are phase 2.
+    #[pyo3(signature = (iso=None, size=(512, 512), method="ihos", backend="auto", depth="quad", camera=(None, None, None, None, None)))]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the keyword arguments of a render"
+    )]
+    fn session(
+        &self,
+        py: Python<'_>,
+        iso: Option<Vec<f64>>,
+        size: (u32, u32),
+        method: &str,
+        backend: &str,
+        depth: &str,
+        camera: CameraArgs,
+    ) -> PyResult<Session> {
+        let (renderer, request, described) =
+            self.renderer(py, iso, size, method, backend, depth, camera)?;
+        Ok(Session {
+            renderer: Mutex::new(renderer),
+            request,
+            described,
+        })
+    }
+}
+
+/// Many frames of one dataset and settings, phase 1 reused while only the camera changes.
+#[pyclass(module = "ihos._ihos", frozen)]
+struct Session {
+    renderer: Mutex<Renderer>,
+    /// The first frame's request: its camera is the default of later ones.
+    request: FrameRequest,
+    described: String,
+}
+
+#[pymethods]
+impl Session {
+    /// The session's default camera, as a dict.
+    fn camera<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        camera_dict(py, &self.request.camera)
+    }
+
+    /// Renders a frame from `camera` (over the session's default camera); as `Data.render`.
+    #[pyo3(signature = (camera=(None, None, None, None, None), progress=None))]
+    fn render<'py>(
+        &self,
+        py: Python<'py>,
+        camera: CameraArgs,
+        progress: Option<Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let request = FrameRequest {
+            camera: camera_over(camera, self.request.camera)?,
+            ..self.request
         };
-        overrides.camera.eye = eye;
-        overrides.camera.target = target;
-        let data = Arc::clone(&self.data);
-        let rendered = py.detach(move || -> Result<_, ihos::Error> {
-            let settings = Settings::resolve(None, &overrides, size)?;
-            let job = Job::with_prepared(settings, data)?;
-            let request = job.frame_request();
-            let mut renderer = Renderer::new(job)?;
-            let out = renderer.render(&request, &NoProgress)?;
-            Ok((out, renderer.describe()))
-        });
-        let (out, described) = rendered.map_err(|e| to_py(&e))?;
-        frame_dict(py, &out, &described)
+        let out = interruptible(py, progress.as_ref(), |watch| {
+            let mut renderer = match self.renderer.lock() {
+                Ok(r) => r,
+                Err(poisoned) => poisoned.into_inner(),
+            };
+            renderer.render(&request, watch)
+        })?;
+        frame_dict(py, &out.map_err(|e| to_py(&e))?, &self.described)
     }
 }
 
@@ -303,7 +602,7 @@ fn frame_dict<'py>(
 #[pyfunction]
 fn encode_png<'py>(
     py: Python<'py>,
-    rgba: numpy::PyReadonlyArray3<'py, u8>,
+    rgba: PyReadonlyArray3<'py, u8>,
 ) -> PyResult<Bound<'py, PyBytes>> {
     let a = rgba.as_array();
     let [h, w, c] = [a.shape()[0], a.shape()[1], a.shape()[2]];
@@ -334,7 +633,10 @@ fn encode_png<'py>(
 fn ihos_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Data>()?;
     m.add_function(wrap_pyfunction!(read, m)?)?;
+    m.add_class::<Session>()?;
     m.add_function(wrap_pyfunction!(builtin, m)?)?;
+    m.add_function(wrap_pyfunction!(from_arrays, m)?)?;
+    m.add_function(wrap_pyfunction!(orbit, m)?)?;
     m.add_function(wrap_pyfunction!(encode_png, m)?)?;
     Ok(())
 }

@@ -123,3 +123,99 @@ def test_the_documented_example_runs(tmp_path):
     r = subprocess.run([sys.executable, str(example), str(tmp_path)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "tgv.png").exists()
+
+
+# The vertices of VTK's hexahedron, in VTK's order, on the lattice of a degree-2 cell.
+HEX_VERTICES = [(0, 0, 0), (2, 0, 0), (2, 2, 0), (0, 2, 0), (0, 0, 2), (2, 0, 2), (2, 2, 2), (0, 2, 2)]
+
+
+def sphere_blocks(r2=lambda p: np.sum(p * p, axis=-1)):
+    """A 2x2x2 grid of degree-2 hexahedra over [-1, 1]^3 carrying |x|^2 (exact in Q(2)): each
+    cell's vertices first, in VTK's order, then its other nodes in lattice order."""
+    lattice = [(i, j, k) for k in range(3) for j in range(3) for i in range(3)]
+    order = HEX_VERTICES + [ijk for ijk in lattice if ijk not in HEX_VERTICES]
+    cells = []
+    for corner in [(x, y, z) for z in (-1, 0) for y in (-1, 0) for x in (-1, 0)]:
+        cells.append([[corner[a] + 0.5 * ijk[a] for a in range(3)] for ijk in order])
+    points = np.array(cells)
+    return points, r2(points)
+
+
+def test_from_arrays_carries_the_field_and_draws_its_sphere():
+    points, values = sphere_blocks()
+    ds = ihos.from_arrays("hexahedron", points, values, field="r2")
+    assert ds.info["cells"] == 8 and ds.info["field"] == "r2" and set(ds.info["degrees"]) == {2}
+    rng = np.random.default_rng(7)
+    p = rng.uniform(-1, 1, size=(200, 3))
+    assert np.max(np.abs(ds.probe(p) - np.sum(p * p, axis=1))) < 1e-12
+    # The sphere |x| = 0.8 seen from (0, 0, 5): the centre pixel's ray meets it at 4.2.
+    camera = ihos.Camera(eye=(0, 0, 5), target=(0, 0, 0), up=(0, 1, 0))
+    for method in ["exact", "ihos"]:
+        img = ds.render(iso=0.64, size=(65, 65), method=method, backend="cpu", camera=camera)
+        assert abs(img.depth[32, 32] - 4.2) < 1e-9, (method, img.depth[32, 32])
+        assert img.hit.sum() > 1000
+    # Blocks of several kinds are one list; a node count of no degree names its block.
+    with pytest.raises(ihos.IhosValueError, match="block 1: 5 nodes per cell"):
+        ihos.from_arrays([("hex", points, values), ("tetra", points[:, :5], values[:, :5])])
+    with pytest.raises(ihos.IhosValueError, match="cell kind"):
+        ihos.from_arrays("pyramid", points, values)
+    with pytest.raises(ihos.IhosValueError, match=r"\(cells, nodes, 3\)"):
+        ihos.from_arrays("hex", points[:, :, :2], values)
+    bad = values.copy()
+    bad[3, 4] = np.nan
+    with pytest.raises(ihos.IhosValueError, match="cell 3: value NaN at node 4"):
+        ihos.from_arrays("hex", points, bad)
+
+
+def test_a_camera_orbits_about_its_target_as_the_viewer_does():
+    ds = ihos.read(PYFR)
+    cam = ihos.Camera.framing(ds)
+    assert cam.target == tuple(np.mean(ds.info["bounds"], axis=0))
+    offset = np.subtract(cam.eye, cam.target)
+    turned = cam.orbit(90, 0)
+    moved = np.subtract(turned.eye, turned.target)
+    # About the up axis (z): the height and the distance kept, the horizontal part turned 90°.
+    assert abs(moved[2] - offset[2]) < 1e-9
+    assert abs(np.linalg.norm(moved) - np.linalg.norm(offset)) < 1e-9
+    assert abs(np.dot(moved[:2], offset[:2])) < 1e-9 * np.dot(offset, offset)
+    assert offset[0] * moved[1] - offset[1] * moved[0] > 0  # counter-clockwise from above
+    back = cam.orbit(360, 0)
+    assert np.allclose(back.eye, cam.eye, atol=1e-9)
+    # Up stops short of the pole.
+    top = cam.orbit(0, 180)
+    assert np.subtract(top.eye, top.target)[2] < np.linalg.norm(offset)
+
+
+def test_a_session_reuses_phase_1_and_draws_what_a_render_draws():
+    ds = ihos.read(PYFR)
+    s = ds.session(iso=1.02, size=(48, 40), backend="cpu")
+    first = s.render()
+    view = s.camera.orbit(40, 15)
+    second = s.render(view)
+    assert first.report["phase1_s"] > 0 and second.report["phase1_s"] == 0
+    fresh = ds.render(iso=1.02, size=(48, 40), backend="cpu", camera=view)
+    assert np.array_equal(second.rgba, fresh.rgba)
+    assert np.array_equal(second.depth, fresh.depth)
+    assert not np.array_equal(first.depth, second.depth)
+
+
+def test_ctrl_c_stops_a_long_render_and_progress_is_reported():
+    import os
+    import signal
+    import threading
+
+    ds = ihos.read(PYFR)
+    seen = []
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            ds.render(iso=1.02, size=(2048, 2048), method="exact", progress=lambda *a: seen.append(a))
+    finally:
+        timer.cancel()
+    # The exact renderer reported its rows, and the state it ended in is short of the last:
+    # it stopped at the rows in flight.
+    assert seen, "no progress reported"
+    what, done, total = seen[-1]
+    assert isinstance(what, str) and total > 0
+    assert done < total

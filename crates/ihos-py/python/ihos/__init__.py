@@ -1,14 +1,16 @@
 """ihos: the exact isosurfaces of high-order finite-element data, as numpy arrays.
 
 Read a dataset (``ihos.read`` for ``.vtu``/``.pvtu``/``.pvd`` and MFEM ``.mesh`` + ``.gf``
-files, ``ihos.builtin`` for the built-in ones), ask it for its facts (``Dataset.info``) and
-field values (``Dataset.probe``), and render its isosurfaces (``Dataset.render``) to an
-``Image`` of numpy arrays that shows itself in Jupyter. The manual is docs/python.md.
+files, ``ihos.builtin`` for the built-in ones, ``ihos.from_arrays`` for cells already in
+memory), ask it for its facts (``Dataset.info``) and field values (``Dataset.probe``), and
+render its isosurfaces (``Dataset.render``, or ``Dataset.session`` for many views) from a
+``Camera`` to an ``Image`` of numpy arrays that shows itself in Jupyter. The manual is
+docs/python.md.
 """
 
 from __future__ import annotations
 
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -16,11 +18,17 @@ __all__ = [
     "Error",
     "IhosOSError",
     "IhosValueError",
+    "Camera",
     "Dataset",
     "Image",
+    "Session",
     "read",
     "builtin",
+    "from_arrays",
 ]
+
+# A progress callback: called with (what, done, total) as a render moves on.
+Progress = Callable[[str, int, int], Any]
 
 
 class Error(Exception):
@@ -88,6 +96,89 @@ class Image:
         return f"<ihos.Image {w}x{h}, {int(self.hit.sum())} pixels hit>"
 
 
+class Camera:
+    """A look-at camera: ``eye`` looking at ``target`` with ``up`` upwards, perspective with
+    a vertical field of view ``fov`` (degrees), or orthographic showing a height ``ortho``
+    (world units) when that is given."""
+
+    def __init__(
+        self,
+        eye: Sequence[float],
+        target: Sequence[float],
+        up: Sequence[float] = (0.0, 0.0, 1.0),
+        fov: float = 30.0,
+        ortho: Optional[float] = None,
+    ):
+        self.eye = tuple(float(x) for x in eye)
+        self.target = tuple(float(x) for x in target)
+        self.up = tuple(float(x) for x in up)
+        self.fov = float(fov)
+        self.ortho = None if ortho is None else float(ortho)
+
+    @staticmethod
+    def _of(d: Dict[str, Any]) -> "Camera":
+        return Camera(d["eye"], d["target"], d["up"], d.get("fov", 30.0), d.get("ortho"))
+
+    @staticmethod
+    def framing(ds: "Dataset") -> "Camera":
+        """The camera renders use by default: the data's bounding box framed from a raised
+        three-quarter view."""
+        return Camera._of(ds._native.framing())
+
+    def _args(self) -> Tuple[Any, ...]:
+        fov = None if self.ortho is not None else self.fov
+        return (list(self.eye), list(self.target), list(self.up), fov, self.ortho)
+
+    def orbit(self, dx: float, dy: float) -> "Camera":
+        """This camera turned ``dx`` degrees about its up direction and ``dy`` degrees up
+        (stopping short of the poles), the distance to the target kept — as the viewer's
+        mouse orbits."""
+        return Camera._of(_ihos.orbit(self._args(), float(dx), float(dy)))
+
+    def __repr__(self) -> str:
+        view = f"ortho={self.ortho}" if self.ortho is not None else f"fov={self.fov}"
+        return f"ihos.Camera(eye={self.eye}, target={self.target}, up={self.up}, {view})"
+
+
+def _camera_args(
+    camera: Optional[Camera], eye: Optional[Sequence[float]], target: Optional[Sequence[float]]
+) -> Tuple[Any, ...]:
+    if camera is not None:
+        if eye is not None or target is not None:
+            raise IhosValueError("camera: give a Camera or eye and target, not both")
+        return camera._args()
+    as3 = lambda v: None if v is None else [float(x) for x in v]  # noqa: E731
+    return (as3(eye), as3(target), None, None, None)
+
+
+def _isos(iso: Optional[Sequence[float] | float]) -> Optional[List[float]]:
+    if iso is None:
+        return None
+    if not isinstance(iso, (list, tuple, np.ndarray)):
+        iso = [iso]
+    return [float(v) for v in iso]
+
+
+class Session:
+    """Many frames of one dataset's isosurfaces with the same settings
+    (``Dataset.session``): phase 1 runs for the first frame only; each further frame, from
+    another camera, is phase 2 alone (``report["phase1_s"]`` is 0)."""
+
+    def __init__(self, native: Any):
+        self._native = native
+
+    @property
+    def camera(self) -> Camera:
+        """The session's first camera (the default of ``render``)."""
+        return Camera._of(self._native.camera())
+
+    def render(self, camera: Optional[Camera] = None, progress: Optional[Progress] = None) -> Image:
+        """A frame from ``camera`` (default the session's first); ``progress`` as in
+        ``Dataset.render``."""
+        args = (None, None, None, None, None) if camera is None else camera._args()
+        return Image(self._native.render(args, progress))
+
+
 class Dataset:
     """A dataset read once and prepared for every render (cell ranges, bounds)."""
 
@@ -112,25 +203,43 @@ class Dataset:
         method: str = "ihos",
         backend: str = "auto",
         depth: str = "quad",
+        camera: Optional[Camera] = None,
         eye: Optional[Sequence[float]] = None,
         target: Optional[Sequence[float]] = None,
+        progress: Optional[Progress] = None,
     ) -> Image:
         """Renders the isosurfaces ``iso`` (a value or a list; default the middle of the
         field's range) at ``size`` (width, height).
 
         ``method``: ``"ihos"`` (the default), ``"exact"``, ``"certified"`` or ``"linear"``;
         ``backend``: ``"auto"`` (a hardware GPU, else the CPU), ``"cpu"`` or ``"gpu"``;
-        ``depth``: ``"quad"`` or ``"exact"``; ``eye`` and ``target`` place the camera (default:
-        framing the data). The GIL is released while it renders.
+        ``depth``: ``"quad"`` or ``"exact"``; ``camera`` a ``Camera``, or ``eye`` and
+        ``target`` alone (default: ``Camera.framing(self)``). ``progress(what, done, total)``
+        is called as the render moves on (e.g. to drive a tqdm bar). The GIL is released
+        while it renders; Ctrl-C cancels it (``KeyboardInterrupt``).
         """
-        if iso is not None and not isinstance(iso, (list, tuple, np.ndarray)):
-            iso = [iso]
-        isos = None if iso is None else [float(v) for v in iso]
-        as3 = lambda v: None if v is None else [float(x) for x in v]  # noqa: E731
         frame = self._native.render(
-            isos, tuple(size), method, backend, depth, as3(eye), as3(target)
+            _isos(iso), tuple(size), method, backend, depth,
+            _camera_args(camera, eye, target), progress,
         )
         return Image(frame)
+
+    def session(
+        self,
+        iso: Optional[Sequence[float] | float] = None,
+        size: Tuple[int, int] = (512, 512),
+        method: str = "ihos",
+        backend: str = "auto",
+        depth: str = "quad",
+        camera: Optional[Camera] = None,
+    ) -> Session:
+        """A ``Session`` of many frames with these settings (as ``render``'s), phase 1
+        computed once."""
+        return Session(
+            self._native.session(
+                _isos(iso), tuple(size), method, backend, depth, _camera_args(camera, None, None)
+            )
+        )
 
     def __repr__(self) -> str:
         i = self.info
@@ -155,3 +264,34 @@ def read(
 def builtin(name: str, field: Optional[str] = None) -> Dataset:
     """A built-in dataset: ``"tangle"``, ``"dg-flow"`` or ``"large"``."""
     return Dataset(_ihos.builtin(name, field))
+
+
+def from_arrays(
+    kind: str | Sequence[Tuple[str, Any, Any]],
+    points: Any = None,
+    values: Any = None,
+    field: str = "field",
+    allow_non_affine: bool = False,
+) -> Dataset:
+    """A dataset from arrays in memory: cells of ``kind`` (``"hexahedron"``,
+    ``"tetrahedron"`` or ``"wedge"``), ``points`` of shape (cells, nodes, 3) — each cell's
+    Lagrange nodes, the shape's vertices first in VTK's order, then (affine cells) the other
+    nodes in any order or (curved cells) in VTK's Lagrange order — and the field's
+    ``values`` at them, of shape (cells, nodes); the degree follows from ``nodes``. Cells of
+    several kinds: a list of ``(kind, points, values)`` as the first argument."""
+    blocks = kind if points is None and not isinstance(kind, str) else [(kind, points, values)]
+    native = [
+        (
+            str(k),
+            np.ascontiguousarray(np.asarray(p, dtype=np.float64)),
+            np.ascontiguousarray(np.asarray(v, dtype=np.float64)),
+        )
+        for k, p, v in blocks
+    ]
+    for b, (_, p, v) in enumerate(native):
+        if p.ndim != 3 or v.ndim != 2:
+            raise IhosValueError(
+                f"block {b}: points of shape {p.shape} and values of shape {v.shape}: "
+                "expected (cells, nodes, 3) and (cells, nodes)"
+            )
+    return Dataset(_ihos.from_arrays(native, field, allow_non_affine))
