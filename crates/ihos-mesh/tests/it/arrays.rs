@@ -39,7 +39,9 @@ fn bent(p: [f64; 3]) -> [f64; 3] {
 /// and carries the field exactly there, at the nodes and between them.
 #[test]
 fn cells_from_arrays_carry_the_nodes_geometry_and_values() {
-    let cells: Vec<(Shape, fn([f64; 3]) -> [f64; 3], Vec<[f64; 3]>, Vec<f64>)> = [
+    // Shape, map, nodes' world points, values.
+    type Made = (Shape, fn([f64; 3]) -> [f64; 3], Vec<[f64; 3]>, Vec<f64>);
+    let cells: Vec<Made> = [
         (Shape::Hexahedron, false),
         (Shape::Tetrahedron, false),
         (Shape::Wedge, false),
