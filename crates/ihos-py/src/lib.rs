@@ -101,6 +101,38 @@ fn builtin(py: Python<'_>, name: String, field: Option<String>) -> PyResult<Data
     py.detach(|| open(spec))
 }
 
+/// Renders a scene file (its data, surfaces, lights, effects and camera; docs/guide.md, "Scene
+/// files"), at `size` when given (else the file's, else 512²), `progress` and Ctrl-C as for
+/// `Data.render`.
+#[pyfunction]
+#[pyo3(signature = (path, size=None, backend=None, progress=None))]
+fn render_scene<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    size: Option<(u32, u32)>,
+    backend: Option<&str>,
+    progress: Option<Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let backend = backend.map(backend_named).transpose()?;
+    let overrides = Overrides {
+        size,
+        backend,
+        ..Overrides::default()
+    };
+    let made = py.detach(move || -> Result<_, ihos::Error> {
+        let job = Job::open(Some(&path), &overrides, (512, 512))?;
+        let request = job.frame_request();
+        let renderer = Renderer::new(job)?;
+        let described = renderer.describe();
+        Ok((renderer, request, described))
+    });
+    let (mut renderer, request, described) = made.map_err(|e| to_py(&e))?;
+    let out = interruptible(py, progress.as_ref(), |watch| {
+        renderer.render(&request, watch)
+    })?;
+    frame_dict(py, &out.map_err(|e| to_py(&e))?, &described)
+}
+
 /// The shape a Python name gives (VTK's and Gmsh's names and the short ones).
 fn shape_named(name: &str) -> PyResult<Shape> {
     match name {
@@ -342,15 +374,7 @@ impl Data {
                 ("linear", Method::Linear),
             ],
         )?;
-        let backend = choose(
-            "backend",
-            backend,
-            &[
-                ("auto", BackendChoice::Auto),
-                ("cpu", BackendChoice::Cpu),
-                ("gpu", BackendChoice::Gpu),
-            ],
-        )?;
+        let backend = backend_named(backend)?;
         let depth = choose(
             "depth",
             depth,
@@ -377,6 +401,19 @@ impl Data {
         });
         made.map_err(|e| to_py(&e))
     }
+}
+
+/// The backend a Python name chooses.
+fn backend_named(name: &str) -> PyResult<BackendChoice> {
+    choose(
+        "backend",
+        name,
+        &[
+            ("auto", BackendChoice::Auto),
+            ("cpu", BackendChoice::Cpu),
+            ("gpu", BackendChoice::Gpu),
+        ],
+    )
 }
 
 #[pymethods]
@@ -637,6 +674,7 @@ fn ihos_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(builtin, m)?)?;
     m.add_function(wrap_pyfunction!(from_arrays, m)?)?;
     m.add_function(wrap_pyfunction!(orbit, m)?)?;
+    m.add_function(wrap_pyfunction!(render_scene, m)?)?;
     m.add_function(wrap_pyfunction!(encode_png, m)?)?;
     Ok(())
 }

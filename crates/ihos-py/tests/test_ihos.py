@@ -219,3 +219,68 @@ def test_ctrl_c_stops_a_long_render_and_progress_is_reported():
     what, done, total = seen[-1]
     assert isinstance(what, str) and total > 0
     assert done < total
+
+
+def test_bad_isovalues_and_sizes_are_value_errors():
+    ds = ihos.builtin("tangle")
+    with pytest.raises(ihos.IhosValueError, match="isovalue"):
+        ds.render(iso=float("nan"), size=(16, 16), backend="cpu")
+    with pytest.raises(ihos.IhosValueError):
+        ds.render(size=(0, 16), backend="cpu")
+    with pytest.raises(ihos.IhosValueError, match="camera"):
+        ds.render(size=(16, 16), backend="cpu", camera=ihos.Camera(eye=(1, 1, 1), target=(1, 1, 1)))
+
+
+def test_a_render_on_one_thread_leaves_python_running_on_another():
+    import threading
+
+    ds = ihos.read(PYFR)
+    done = threading.Event()
+    out = {}
+
+    def work():
+        out["img"] = ds.render(iso=1.02, size=(256, 256), method="exact")
+        done.set()
+
+    t = threading.Thread(target=work)
+    t.start()
+    # With the GIL held through the render this loop would not run until it ended.
+    turns = 0
+    while not done.is_set():
+        turns += 1
+        done.wait(0.001)
+    t.join()
+    assert turns > 10, turns
+    assert out["img"].hit.sum() > 1000
+
+
+def test_many_renders_do_not_grow_the_process():
+    import resource
+
+    ds = ihos.builtin("tangle")
+    for _ in range(10):
+        ds.render(size=(64, 64), backend="cpu")
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    for _ in range(100):
+        ds.render(size=(64, 64), backend="cpu")
+    grown_kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before
+    # A 64x64 frame's arrays are 160 KiB; 100 of them kept would be 16 MiB.
+    assert grown_kib < 8 * 1024, grown_kib
+
+
+def test_a_scene_file_renders_as_the_cli_renders_it(tmp_path):
+    scene = ROOT / "examples" / "scenes" / "tangle.toml"
+    img = ihos.render_scene(scene, size=(48, 40), backend="cpu")
+    assert img.rgba.shape == (40, 48, 4) and img.hit.sum() > 100
+    # The CLI's render of the same scene, read back by its frame-diff: the same picture.
+    ihos_bin = ROOT / "target" / "debug" / "ihos"
+    if ihos_bin.exists():
+        ours, cli = tmp_path / "py.png", tmp_path / "cli.png"
+        img.save(str(ours))
+        args = ["render", "--scene", str(scene), "--size", "48x40", "--backend", "cpu", "-o", str(cli)]
+        r = subprocess.run([str(ihos_bin), *args], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        r = subprocess.run([str(ihos_bin), "frame-diff", str(ours), str(cli)], capture_output=True, text=True)
+        assert r.returncode == 0 and "same frames" in r.stdout, r.stdout + r.stderr
+    with pytest.raises(ihos.IhosOSError):
+        ihos.render_scene(tmp_path / "missing.toml")

@@ -25,6 +25,7 @@ __all__ = [
     "read",
     "builtin",
     "from_arrays",
+    "render_scene",
 ]
 
 # A progress callback: called with (what, done, total) as a render moves on.
@@ -295,3 +296,18 @@ def from_arrays(
                 "expected (cells, nodes, 3) and (cells, nodes)"
             )
     return Dataset(_ihos.from_arrays(native, field, allow_non_affine))
+
+
+def render_scene(
+    path: str,
+    size: Optional[Tuple[int, int]] = None,
+    backend: Optional[str] = None,
+    progress: Optional[Progress] = None,
+) -> Image:
+    """Renders a scene file (``.toml``: its data, surfaces, lights, effects and camera; the
+    schema is in docs/guide.md) as ``ihos render --scene`` does, at ``size`` when given
+    (else the file's, else 512x512) on ``backend`` when given (else the file's);
+    ``progress`` and Ctrl-C as in ``Dataset.render``."""
+    return Image(
+        _ihos.render_scene(str(path), None if size is None else tuple(size), backend, progress)
+    )
