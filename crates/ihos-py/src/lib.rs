@@ -127,10 +127,21 @@ fn render_scene<'py>(
         Ok((renderer, request, described))
     });
     let (mut renderer, request, described) = made.map_err(|e| to_py(&e))?;
-    let out = interruptible(py, progress.as_ref(), |watch| {
+    render_frame(py, &described, progress.as_ref(), |watch| {
         renderer.render(&request, watch)
-    })?;
-    frame_dict(py, &out.map_err(|e| to_py(&e))?, &described)
+    })
+}
+
+/// The frame `render` makes, run [`interruptible`], as the dict `ihos.Image` wraps
+/// (`described`: the backend's name).
+fn render_frame<'py>(
+    py: Python<'py>,
+    described: &str,
+    progress: Option<&Bound<'py, PyAny>>,
+    render: impl FnOnce(&Watch) -> Result<ihos::Rendered, ihos::Error> + Send,
+) -> PyResult<Bound<'py, PyDict>> {
+    let out = interruptible(py, progress, render)?;
+    frame_dict(py, &out.map_err(|e| to_py(&e))?, described)
 }
 
 /// The shape a Python name gives (VTK's and Gmsh's names and the short ones).
@@ -498,10 +509,9 @@ impl Data {
     ) -> PyResult<Bound<'py, PyDict>> {
         let (mut renderer, request, described) =
             self.renderer(py, iso, size, method, backend, depth, camera)?;
-        let out = interruptible(py, progress.as_ref(), |watch| {
+        render_frame(py, &described, progress.as_ref(), |watch| {
             renderer.render(&request, watch)
-        })?;
-        frame_dict(py, &out.map_err(|e| to_py(&e))?, &described)
+        })
     }
 
     /// A session of many frames of the same isosurfaces and settings (see [`Data::renderer`]):
@@ -559,14 +569,14 @@ impl Session {
             camera: camera_over(camera, self.request.camera)?,
             ..self.request
         };
-        let out = interruptible(py, progress.as_ref(), |watch| {
+        // The lock is taken on the worker thread, never while holding the GIL.
+        render_frame(py, &self.described, progress.as_ref(), |watch| {
             let mut renderer = match self.renderer.lock() {
                 Ok(r) => r,
                 Err(poisoned) => poisoned.into_inner(),
             };
             renderer.render(&request, watch)
-        })?;
-        frame_dict(py, &out.map_err(|e| to_py(&e))?, &self.described)
+        })
     }
 }
 

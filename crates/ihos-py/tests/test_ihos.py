@@ -197,6 +197,16 @@ def test_a_session_reuses_phase_1_and_draws_what_a_render_draws():
     assert np.array_equal(second.rgba, fresh.rgba)
     assert np.array_equal(second.depth, fresh.depth)
     assert not np.array_equal(first.depth, second.depth)
+    # Two threads drawing from one session take turns (no deadlock on its lock and the GIL).
+    import threading
+
+    frames = []
+    threads = [threading.Thread(target=lambda: frames.append(s.render(view))) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=60)
+    assert len(frames) == 2 and all(np.array_equal(f.depth, fresh.depth) for f in frames)
 
 
 def test_ctrl_c_stops_a_long_render_and_progress_is_reported():
