@@ -1,7 +1,10 @@
 //! The choices of a render, each defined once: the [`Method`], where it runs
 //! ([`BackendChoice`]), phase 2's [`DepthMode`] and phase 1's [`Coverage`]. With the `serde`
 //! feature they are read from scene files by their kebab-case names (`certified`, `auto`, …);
-//! with the `clap` feature they are command-line values under the same names.
+//! with the `clap` feature they are command-line values under the same names; [`FromStr`]
+//! parses those names (the Python package's keyword arguments).
+
+use std::str::FromStr;
 
 /// How the isosurfaces are found.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -26,6 +29,14 @@ pub enum Method {
 }
 
 impl Method {
+    /// Every method.
+    pub const ALL: [Self; 4] = [
+        Method::Ihos,
+        Method::Exact,
+        Method::Certified,
+        Method::Linear,
+    ];
+
     /// Its name in scene files and on the command line.
     pub fn name(self) -> &'static str {
         match self {
@@ -93,4 +104,132 @@ pub enum Coverage {
     Adaptive,
     /// The paper's: the same lattice of `n_s` seeds in every active cell.
     Fixed,
+}
+
+impl BackendChoice {
+    /// Every choice.
+    pub const ALL: [Self; 3] = [BackendChoice::Auto, BackendChoice::Cpu, BackendChoice::Gpu];
+
+    /// Its name in scene files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            BackendChoice::Auto => "auto",
+            BackendChoice::Cpu => "cpu",
+            BackendChoice::Gpu => "gpu",
+        }
+    }
+}
+
+impl DepthMode {
+    /// Every depth mode.
+    pub const ALL: [Self; 2] = [DepthMode::Quad, DepthMode::Exact];
+
+    /// Its name in scene files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            DepthMode::Quad => "quad",
+            DepthMode::Exact => "exact",
+        }
+    }
+}
+
+impl Coverage {
+    /// Every coverage.
+    pub const ALL: [Self; 2] = [Coverage::Adaptive, Coverage::Fixed];
+
+    /// Its name in scene files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Coverage::Adaptive => "adaptive",
+            Coverage::Fixed => "fixed",
+        }
+    }
+}
+
+/// A name that is none of a choice's: `what "name": one of a, b, c`.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{what} {name:?}: one of {choices}")]
+pub struct UnknownName {
+    /// What was being chosen (`method`, `backend`, …).
+    pub what: &'static str,
+    /// The name given.
+    pub name: String,
+    /// The names there are, comma-separated.
+    pub choices: String,
+}
+
+/// The one of `all` named `name` (by `name_of`), else [`UnknownName`].
+fn named<T: Copy>(
+    what: &'static str,
+    name: &str,
+    all: &[T],
+    name_of: fn(T) -> &'static str,
+) -> Result<T, UnknownName> {
+    all.iter()
+        .copied()
+        .find(|&v| name_of(v) == name)
+        .ok_or_else(|| UnknownName {
+            what,
+            name: name.to_owned(),
+            choices: all
+                .iter()
+                .map(|&v| name_of(v))
+                .collect::<Vec<_>>()
+                .join(", "),
+        })
+}
+
+impl FromStr for Method {
+    type Err = UnknownName;
+    fn from_str(s: &str) -> Result<Self, UnknownName> {
+        named("method", s, &Self::ALL, Self::name)
+    }
+}
+
+impl FromStr for BackendChoice {
+    type Err = UnknownName;
+    fn from_str(s: &str) -> Result<Self, UnknownName> {
+        named("backend", s, &Self::ALL, Self::name)
+    }
+}
+
+impl FromStr for DepthMode {
+    type Err = UnknownName;
+    fn from_str(s: &str) -> Result<Self, UnknownName> {
+        named("depth", s, &Self::ALL, Self::name)
+    }
+}
+
+impl FromStr for Coverage {
+    type Err = UnknownName;
+    fn from_str(s: &str) -> Result<Self, UnknownName> {
+        named("coverage", s, &Self::ALL, Self::name)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each name parses back to its value; another name is an error listing them all.
+    #[test]
+    fn names_parse_back_and_others_list_the_choices() {
+        for m in Method::ALL {
+            assert_eq!(m.name().parse::<Method>(), Ok(m));
+        }
+        for b in BackendChoice::ALL {
+            assert_eq!(b.name().parse::<BackendChoice>(), Ok(b));
+        }
+        for d in DepthMode::ALL {
+            assert_eq!(d.name().parse::<DepthMode>(), Ok(d));
+        }
+        for c in Coverage::ALL {
+            assert_eq!(c.name().parse::<Coverage>(), Ok(c));
+        }
+        let e = "marching-cubes".parse::<Method>().unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "method \"marching-cubes\": one of ihos, exact, certified, linear"
+        );
+    }
 }

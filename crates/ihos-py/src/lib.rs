@@ -10,9 +10,8 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use ihos::{
-    BackendChoice, Camera, CameraSpec, ComponentSpec, DataSpec, DepthMode, FrameRequest, Job,
-    LagrangeBlock, Method, Orbit, Overrides, PreparedDataset, Progress, Projection, Renderer,
-    Settings, Shape,
+    BackendChoice, Camera, CameraSpec, ComponentSpec, DataSpec, FrameRequest, Job, LagrangeBlock,
+    Orbit, Overrides, PreparedDataset, Progress, Projection, Renderer, Settings, Shape,
 };
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray2, PyReadonlyArray3};
@@ -113,7 +112,7 @@ fn render_scene<'py>(
     backend: Option<&str>,
     progress: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let backend = backend.map(backend_named).transpose()?;
+    let backend = backend.map(parse::<BackendChoice>).transpose()?;
     let overrides = Overrides {
         size,
         backend,
@@ -345,16 +344,14 @@ fn interruptible<T: Send>(
     }
 }
 
-/// `name` as one of `choices`, or an error naming the parameter and the choices.
-fn choose<T: Copy>(what: &str, name: &str, choices: &[(&str, T)]) -> PyResult<T> {
-    choices
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|&(_, v)| v)
-        .ok_or_else(|| {
-            let names: Vec<&str> = choices.iter().map(|(n, _)| *n).collect();
-            IhosValueError::new_err(format!("{what} {name:?}: one of {}", names.join(", ")))
-        })
+/// A mode enum parsed from its name (`ihos_core::modes`), or `IhosValueError` naming the
+/// parameter and the choices.
+fn parse<T: std::str::FromStr>(name: &str) -> PyResult<T>
+where
+    T::Err: std::fmt::Display,
+{
+    name.parse()
+        .map_err(|e: T::Err| IhosValueError::new_err(e.to_string()))
 }
 
 impl Data {
@@ -375,22 +372,7 @@ impl Data {
         depth: &str,
         camera: CameraArgs,
     ) -> PyResult<(Renderer, FrameRequest, String)> {
-        let method = choose(
-            "method",
-            method,
-            &[
-                ("ihos", Method::Ihos),
-                ("exact", Method::Exact),
-                ("certified", Method::Certified),
-                ("linear", Method::Linear),
-            ],
-        )?;
-        let backend = backend_named(backend)?;
-        let depth = choose(
-            "depth",
-            depth,
-            &[("quad", DepthMode::Quad), ("exact", DepthMode::Exact)],
-        )?;
+        let (method, backend, depth) = (parse(method)?, parse(backend)?, parse(depth)?);
         let overrides = Overrides {
             data: self.spec.clone(),
             iso: iso.unwrap_or_default(),
@@ -412,19 +394,6 @@ impl Data {
         });
         made.map_err(|e| to_py(&e))
     }
-}
-
-/// The backend a Python name chooses.
-fn backend_named(name: &str) -> PyResult<BackendChoice> {
-    choose(
-        "backend",
-        name,
-        &[
-            ("auto", BackendChoice::Auto),
-            ("cpu", BackendChoice::Cpu),
-            ("gpu", BackendChoice::Gpu),
-        ],
-    )
 }
 
 #[pymethods]
