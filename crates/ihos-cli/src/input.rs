@@ -70,13 +70,12 @@ impl Input {
     /// # Errors
     /// A `--component` that is neither an index nor `magnitude`.
     pub fn spec(&self) -> Result<DataSpec, String> {
-        let component = match self.component.as_deref() {
-            None => None,
-            Some("magnitude") => Some(ComponentSpec::Magnitude),
-            Some(c) => Some(ComponentSpec::Index(c.parse().map_err(|_| {
-                format!("--component {c}: expected an index or `magnitude`")
-            })?)),
-        };
+        let component = (self.component.as_deref())
+            .map(|c| {
+                c.parse::<ComponentSpec>()
+                    .map_err(|e| format!("--component {e}"))
+            })
+            .transpose()?;
         Ok(DataSpec {
             file: self.file.clone(),
             builtin: self.builtin.clone(),

@@ -356,24 +356,22 @@ fn prepare<'s>(
         for slot in slots {
             let b = &surfaces.batches[slot.batch];
             let first = data.chunks[b.chunk].first;
-            // A cell's pairs come out of phase 1 together, so the sheet order is computed once
-            // per cell.
-            let mut toward: Option<(u32, f64)> = None;
-            let mut pairs: Vec<(f64, f64, u32)> = (0..b.pairs.len() as u32)
-                .map(|p| {
-                    let (local, surface) = b.pairs[p as usize];
-                    let cell = first + local;
-                    let sign = match toward {
-                        Some((c, sign)) if c == cell => sign,
-                        _ => {
-                            let sign = rise_toward_eye(&cells[cell as usize], camera.eye);
-                            toward = Some((cell, sign));
-                            sign
-                        }
-                    };
-                    (dist(cell), -sign * isos[surface as usize], p)
-                })
-                .collect();
+            // A cell's pairs come out of phase 1 together: the sheet order is computed once
+            // per cell, and only for cells of more than one sheet.
+            let mut pairs: Vec<(f64, f64, u32)> = Vec::with_capacity(b.pairs.len());
+            for run in b.pairs.chunk_by(|x, y| x.0 == y.0) {
+                let cell = first + run[0].0;
+                let d = dist(cell);
+                let sign = if run.len() > 1 {
+                    rise_toward_eye(&cells[cell as usize], camera.eye)
+                } else {
+                    0.0
+                };
+                for &(_, surface) in run {
+                    let p = pairs.len() as u32;
+                    pairs.push((d, -sign * isos[surface as usize], p));
+                }
+            }
             pairs.sort_by(|a, b| {
                 a.0.total_cmp(&b.0)
                     .then(a.1.total_cmp(&b.1))

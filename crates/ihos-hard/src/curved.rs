@@ -8,8 +8,10 @@ use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_4};
 
 use ihos_core::vec3::{add_scaled, dot, normalize};
 use ihos_core::{Camera, Params};
+use ihos_mesh::curved::Geometry;
 use ihos_mesh::fit::equispaced_nodes;
-use ihos_mesh::{Cell, CurvedMap, Dataset, Fitter, Shape};
+use ihos_mesh::nodal::CellBuilder;
+use ihos_mesh::{Dataset, Shape};
 
 use crate::cases::{HardCase, STRICT, ray_sphere_where};
 
@@ -28,26 +30,43 @@ const GEOMETRY_ORDER: u32 = 4;
 /// When the map or the field cannot be fitted, or the cell is refused (never for the cases
 /// below).
 fn quarter_annulus(rho: [f64; 2], f: &dyn Fn([f64; 3]) -> f64, degree: u32) -> Dataset {
-    let fit = |order: u32, g: &dyn Fn([f64; 3]) -> f64| {
-        let nodes = equispaced_nodes(Shape::Hexahedron, order);
-        let fitter = Fitter::new(Shape::Hexahedron, order, &nodes).expect("a supported order");
-        let values: Vec<f64> = nodes.iter().map(|&n| g(n)).collect();
-        (fitter.fit(&values).expect("a fit").poly, values)
-    };
     let world = |[a, b, c]: [f64; 3]| {
         let r = rho[0] + 0.5 * (a + 1.0) * (rho[1] - rho[0]);
         let theta = FRAC_PI_4 * (b + 1.0);
         [r * theta.cos(), r * theta.sin(), 0.5 * (c + 1.0)]
     };
-    let coords = [0, 1, 2].map(|k| fit(GEOMETRY_ORDER, &|xi| world(xi)[k]).0);
-    let map = CurvedMap::new(coords).expect("coordinates of one family and order");
-    let (poly, values) = fit(degree, &|xi| f(map.apply(xi)));
+    let hex = Shape::Hexahedron;
+    let nodes = |order| move || equispaced_nodes(hex, order);
+    let mut builder = CellBuilder::default();
+    let points: Vec<[f64; 3]> = nodes(GEOMETRY_ORDER)().into_iter().map(world).collect();
+    let map = builder
+        .curved_map(
+            hex,
+            GEOMETRY_ORDER,
+            "equispaced",
+            nodes(GEOMETRY_ORDER),
+            &points,
+        )
+        .expect("a supported order");
+    let values: Vec<f64> = nodes(degree)()
+        .into_iter()
+        .map(|n| f(map.apply(n)))
+        .collect();
     let range = values
         .iter()
         .fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], &v| {
             [lo.min(v), hi.max(v)]
         });
-    let cell = Cell::curved(Shape::Hexahedron, map, poly).expect("a valid curved cell");
+    let cell = builder
+        .nodal(
+            hex,
+            degree,
+            Geometry::Curved(map),
+            "equispaced",
+            nodes(degree),
+            &values,
+        )
+        .expect("a valid curved cell");
     Dataset {
         source: "hard case".into(),
         field: "f".into(),

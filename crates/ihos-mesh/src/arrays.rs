@@ -44,15 +44,13 @@ pub fn from_lagrange(
     for (b, block) in blocks.iter().enumerate() {
         let fail = |m: String| ReadError::new(source, None, format!("block {b}: {m}"));
         let shape = block.shape;
-        let degree = (1..=ihos_poly::MAX_DEGREE)
-            .find(|&n| shape.family().count(n) == block.nodes)
-            .ok_or_else(|| {
-                fail(format!(
-                    "{} nodes per cell fit no degree 1..={} of a Lagrange {shape:?}",
-                    block.nodes,
-                    ihos_poly::MAX_DEGREE
-                ))
-            })?;
+        let degree = shape.lagrange_degree(block.nodes).ok_or_else(|| {
+            fail(format!(
+                "{} nodes per cell fit no degree 1..={} of a Lagrange {shape:?}",
+                block.nodes,
+                ihos_poly::MAX_DEGREE
+            ))
+        })?;
         if block.points.len() != block.values.len() || block.points.len() % block.nodes != 0 {
             return Err(fail(format!(
                 "{} points and {} values: expected as many of each, {} per cell",

@@ -86,6 +86,12 @@ impl Shape {
         }
     }
 
+    /// The degree 1..=[`ihos_poly::MAX_DEGREE`] of the Lagrange cells of this shape that
+    /// have `nodes` nodes, if any.
+    pub fn lagrange_degree(self, nodes: usize) -> Option<u32> {
+        (1..=ihos_poly::MAX_DEGREE).find(|&n| self.family().count(n) == nodes)
+    }
+
     /// The corner vertices in local coordinates, in VTK's order.
     pub fn vertices(self) -> &'static [[f64; 3]] {
         match self {

@@ -70,14 +70,10 @@ fn read(
     component: Option<String>,
     allow_non_affine: bool,
 ) -> PyResult<Data> {
-    let component = component
-        .map(|c| match c.as_str() {
-            "magnitude" => Ok(ComponentSpec::Magnitude),
-            i => i.parse().map(ComponentSpec::Index).map_err(|_| {
-                IhosValueError::new_err(format!("component {c:?}: an index or \"magnitude\""))
-            }),
-        })
-        .transpose()?;
+    let component = (component.as_deref())
+        .map(|c| c.parse::<ComponentSpec>())
+        .transpose()
+        .map_err(|e| IhosValueError::new_err(format!("component {e}")))?;
     let spec = DataSpec {
         file: Some(path),
         gf,

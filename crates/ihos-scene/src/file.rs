@@ -57,6 +57,22 @@ pub enum ComponentSpec {
     Magnitude,
 }
 
+impl std::str::FromStr for ComponentSpec {
+    type Err = String;
+
+    /// An index (`0`, `1`, …) or `magnitude`, as the command line and the Python package give
+    /// it; the error is `"x": expected a component index or "magnitude"`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "magnitude" => Ok(ComponentSpec::Magnitude),
+            _ => s
+                .parse()
+                .map(ComponentSpec::Index)
+                .map_err(|_| format!("\"{s}\": expected a component index or \"magnitude\"")),
+        }
+    }
+}
+
 /// The camera as the file gives it; what is missing comes from the default framing.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct CameraSpec {
@@ -435,10 +451,7 @@ impl<'de> Deserialize<'de> for Component {
         }
         match Raw::deserialize(d)? {
             Raw::Index(i) => Ok(Self(ComponentSpec::Index(i as usize))),
-            Raw::Name(n) if n == "magnitude" => Ok(Self(ComponentSpec::Magnitude)),
-            Raw::Name(n) => Err(de::Error::custom(format!(
-                "\"{n}\": expected a component index or \"magnitude\""
-            ))),
+            Raw::Name(n) => n.parse().map(Self).map_err(de::Error::custom),
         }
     }
 }
@@ -724,6 +737,22 @@ mod tests {
 
     fn parse(text: &str) -> Result<Scene, String> {
         Scene::parse(text, Path::new("dir/s.toml")).map_err(|e| e.to_string())
+    }
+
+    /// Components parse from an index or `magnitude`, in files as from the command line;
+    /// anything else is an error naming what it takes.
+    #[test]
+    fn components_parse_from_an_index_or_magnitude() {
+        assert_eq!("2".parse(), Ok(ComponentSpec::Index(2)));
+        assert_eq!("magnitude".parse(), Ok(ComponentSpec::Magnitude));
+        let e = "norm".parse::<ComponentSpec>().unwrap_err();
+        assert_eq!(e, "\"norm\": expected a component index or \"magnitude\"");
+        let file = "[data]\nbuiltin = \"dg-flow\"\ncomponent = \"norm\"\n";
+        assert!(
+            parse(file).unwrap_err().contains(&e),
+            "{}",
+            parse(file).unwrap_err()
+        );
     }
 
     #[test]

@@ -153,11 +153,6 @@ fn find_array<'a>(parent: &'a xml::Element, n: &str) -> Option<&'a xml::Element>
         .find(|a| a.attr("Name") == Some(n))
 }
 
-/// The degree whose point count for `shape` is `points`.
-fn degree_from_points(shape: Shape, points: usize) -> Option<u32> {
-    (1..=ihos_poly::MAX_DEGREE).find(|&n| shape.family().count(n) == points)
-}
-
 /// Reads `.vtu` contents; `name` names the source in errors.
 ///
 /// # Errors
@@ -365,7 +360,7 @@ pub fn read_bytes(name: &str, bytes: &[u8], opts: &ReadOptions) -> Result<Datase
                     }
                     d[0] as u32
                 }
-                (None, None) => degree_from_points(shape, npts).ok_or_else(|| {
+                (None, None) => shape.lagrange_degree(npts).ok_or_else(|| {
                     cell_fail(format!(
                         "{npts} points fit no degree 1..=10 of a Lagrange {shape:?}"
                     ))
