@@ -56,20 +56,6 @@ fn quad_axes(m: array<vec4<f32>, 3>, g: vec3<f32>, half: f32) -> mat2x3<f32> {
     return mat2x3<f32>(half * (c * w1 + s * w2), half * (c * w2 - s * w1));
 }
 
-// Whether the local point lies in this module's reference element, within `tol` of every
-// face: the hexahedron [-1,1]³ (Q), the tetrahedron x,y,z ≥ −1, x+y+z ≤ −1 (P), the wedge
-// x,y ≥ −1, x+y ≤ 0, |z| ≤ 1 (W), as ihos-mesh's `Shape::half_spaces`.
-fn inside_element(p: vec3<f32>, tol: f32) -> bool {
-    let lower = all(p >= vec3<f32>(-1.0 - tol));
-    if POLY_FAMILY == 1u {
-        return lower && all(p <= vec3<f32>(1.0 + tol));
-    }
-    if POLY_FAMILY == 0u {
-        return lower && p.x + p.y + p.z <= -1.0 + tol;
-    }
-    return lower && p.x + p.y <= tol && p.z <= 1.0 + tol;
-}
-
 // Whether x is finite, by its bits: WGSL lets compilers assume floats are never NaN or
 // infinite, so comparisons such as x == x cannot be relied on to detect them.
 fn is_finite(x: f32) -> bool {

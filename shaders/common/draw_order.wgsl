@@ -15,40 +15,25 @@ struct OrderParams {
 // vertex_count, instance_count, first_vertex, first_instance (wgpu's DrawIndirectArgs).
 @group(0) @binding(4) var<storage, read_write> draw_args: array<u32, 4>;
 
-var<workgroup> partial: array<u32, ORDER_WORKGROUP>;
-
-@compute @workgroup_size(ORDER_WORKGROUP)
+@compute @workgroup_size(PASS_WORKGROUP)
 fn draw_order(@builtin(local_invocation_index) t: u32) {
     let n = order_params.count;
-    // Each invocation sums one contiguous run of the sorted pairs.
-    let per = (n + ORDER_WORKGROUP - 1u) / ORDER_WORKGROUP;
-    let start = min(t * per, n);
-    let end = min(start + per, n);
+    // Each invocation sums one contiguous run of the sorted pairs (scan.wgsl).
+    let run = scan_run(t, n);
     var sum = 0u;
-    for (var i = start; i < end; i++) {
+    for (var i = run.x; i < run.y; i++) {
         sum += pair_counts[sorted_pairs[i]];
     }
-    partial[t] = sum;
-    workgroupBarrier();
-    // Inclusive scan of the runs' sums (Hillis–Steele).
-    for (var offset = 1u; offset < ORDER_WORKGROUP; offset *= 2u) {
-        var left = 0u;
-        if t >= offset {
-            left = partial[t - offset];
-        }
-        workgroupBarrier();
-        partial[t] += left;
-        workgroupBarrier();
-    }
-    var first = partial[t] - sum;
-    for (var i = start; i < end; i++) {
+    let scanned = scan_exclusive(t, sum);
+    var first = scanned.x;
+    for (var i = run.x; i < run.y; i++) {
         let p = sorted_pairs[i];
         entries[i] = vec2<u32>(first, p);
         first += pair_counts[p];
     }
-    if t == ORDER_WORKGROUP - 1u {
+    if t == 0u {
         draw_args[0] = 4u;
-        draw_args[1] = partial[t];
+        draw_args[1] = scanned.y;
         draw_args[2] = 0u;
         draw_args[3] = 0u;
     }

@@ -1,59 +1,10 @@
 // Phase 1 as a compute pass: one invocation per (pair, seed), a pair being an active cell and
 // one isovalue crossing it. Mirrors `ihos_cpu::phase1` with the same constants: n_i damped
 // gradient steps (the Newton flow), then up to n_N1 directional Newton steps along the
-// gradient (Eq. 2), kept when |f − iso| ≤ tol inside the cell. Survivors are appended to the pair's segment of the sample
-// buffer with an atomic counter (wgpu has no geometry shaders or transform feedback).
-
-struct Phase1Params {
-    // Pairs in this batch.
-    pairs: u32,
-    // Seeds per pair of a lattice batch (the seed list's length; also each pair's segment
-    // length); 0 in a batch of subdivided pairs (ihos_core::coverage), whose seed list holds
-    // every pair's seeds in turn, pair p's from pairs[p].first.
-    seeds: u32,
-    // Invocations per row of the 2-D dispatch.
-    row: u32,
-    n_i: u32,
-    n_n1: u32,
-    // Acceptance tolerance on the normalised field.
-    tol: f32,
-    // Invocations: seeds over all pairs.
-    total: u32,
-    // Quad half-size in seed spacings.
-    s_q: f32,
-    // 1 where p1_scales holds each invocation's FTLE quad scale (ihos_core::ftle), 0 where
-    // every quad keeps s_q.
-    scaled: u32,
-    pad0: u32,
-    pad1: u32,
-    pad2: u32,
-}
-
-struct Pair {
-    // The cell, as an index into this chunk's `cells`.
-    cell: u32,
-    // Which isovalue.
-    surface: u32,
-    // The isovalue, normalised.
-    iso: f32,
-    // The start of the pair's segment of the samples (and of the seeds, in a batch of
-    // subdivided pairs).
-    first: u32,
-}
-
-struct GpuSample {
-    // Normalised world position.
-    position: vec3<f32>,
-    // The cell, as an index into this chunk's `cells`.
-    cell: u32,
-    // Unit world normal.
-    normal: vec3<f32>,
-    // The length of the quad's second half-axis, cross(normal, first) (normalised world units).
-    second: f32,
-    // The quad's first (longer) half-axis (ihos_core::policy::quad_axes).
-    first: vec3<f32>,
-    pad: u32,
-}
+// gradient (Eq. 2), kept when |f − iso| ≤ tol inside the cell; a seed whose first Newton step
+// would be longer than p1.reach spacings is not projected. Survivors are appended to the pair's
+// segment of the sample buffer with an atomic counter (wgpu has no geometry shaders or
+// transform feedback); thinning.wgsl then keeps the ones phase 2 draws.
 
 @group(1) @binding(0) var<uniform> p1: Phase1Params;
 // Local position (xyz) and the spacing of its lattice (w).
@@ -63,11 +14,15 @@ struct GpuSample {
 @group(1) @binding(4) var<storage, read_write> p1_counts: array<atomic<u32>>;
 // Per invocation, the FTLE scale of its seed's quad (read only where p1.scaled is 1).
 @group(1) @binding(13) var<storage, read> p1_scales: array<f32>;
+// Per cell of the chunk, the surfaces its samples lie on, for thinning's rule: [2c] the largest
+// surface + 1, [2c + 1] 256 − the smallest (both 0 where the cell has no sample yet).
+@group(1) @binding(14) var<storage, read_write> p1_marks: array<atomic<u32>>;
 
 // One damped gradient-Newton step towards f = iso, at most max_len long (local units); w = 0
-// at a critical point, w = 2 (and p unchanged) where |f − iso| ≤ stop already. The gradient
-// is scaled by its largest component first so that |∇f|² cannot overflow f32.
-fn gradient_step(base: u32, p: vec3<f32>, iso: f32, damping: f32, max_len: f32, stop: f32) -> vec4<f32> {
+// at a critical point and, where reach > 0, where the full Newton step |f − iso|/|∇f| is
+// longer than reach; w = 2 (and p unchanged) where |f − iso| ≤ stop already. The gradient is
+// scaled by its largest component first so that |∇f|² cannot overflow f32.
+fn gradient_step(base: u32, p: vec3<f32>, iso: f32, damping: f32, max_len: f32, stop: f32, reach: f32) -> vec4<f32> {
     let vg = poly_value_grad(base, p);
     if abs(vg.x - iso) <= stop {
         return vec4<f32>(p, 2.0);
@@ -78,6 +33,9 @@ fn gradient_step(base: u32, p: vec3<f32>, iso: f32, damping: f32, max_len: f32, 
     }
     let g = vg.yzw / m;
     let g2 = dot(g, g);
+    if reach > 0.0 && abs(vg.x - iso) > reach * m * sqrt(g2) {
+        return vec4<f32>(p, 0.0);
+    }
     var s = -(vg.x - iso) / (m * g2) * damping;
     let len = abs(s) * sqrt(g2);
     if len > max_len {
@@ -94,9 +52,11 @@ fn phase1_project(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     var pair_index = 0u;
     var seed: vec4<f32>;
+    var seed_index: u32;
     if p1.seeds > 0u {
         pair_index = i / p1.seeds;
-        seed = p1_seeds[i % p1.seeds];
+        seed_index = i % p1.seeds;
+        seed = p1_seeds[seed_index];
     } else {
         // The last pair whose segment starts at or before i.
         var hi = p1.pairs;
@@ -111,14 +71,20 @@ fn phase1_project(@builtin(global_invocation_id) gid: vec3<u32>) {
         seed = p1_seeds[i];
     }
     let pair = p1_pairs[pair_index];
+    if p1.seeds == 0u {
+        seed_index = i - pair.first;
+    }
     let cell = cells[pair.cell];
     var p = seed.xyz;
     let h = seed.w;
     // As ihos_core::policy::integration_damping.
     let damping = min(INTEGRATION_GAIN / f32(max(p1.n_i, 1u)), 1.0);
     // As ihos_core::projection::project: a seed stops integrating once within tol.
+    // As ihos_core::projection::project: the reach is tested on the first step only.
+    var reach = p1.reach * h;
     for (var k = 0u; k < p1.n_i; k++) {
-        let st = gradient_step(cell.base, p, pair.iso, damping, INTEGRATION_MAX_STEP * h, p1.tol);
+        let st = gradient_step(cell.base, p, pair.iso, damping, INTEGRATION_MAX_STEP * h, p1.tol, reach);
+        reach = 0.0;
         if st.w == 0.0 {
             return;
         }
@@ -128,7 +94,7 @@ fn phase1_project(@builtin(global_invocation_id) gid: vec3<u32>) {
         p = st.xyz;
     }
     for (var k = 0u; k < p1.n_n1; k++) {
-        let st = gradient_step(cell.base, p, pair.iso, 1.0, PROJECTION_MAX_STEP * h, -1.0);
+        let st = gradient_step(cell.base, p, pair.iso, 1.0, PROJECTION_MAX_STEP * h, -1.0, 0.0);
         if st.w == 0.0 {
             return;
         }
@@ -147,6 +113,11 @@ fn phase1_project(@builtin(global_invocation_id) gid: vec3<u32>) {
                 return;
             }
             let slot = atomicAdd(&p1_counts[pair_index], 1u);
+            // The pair's first sample marks its surface on the cell.
+            if slot == 0u {
+                atomicMax(&p1_marks[2u * pair.cell], pair.surface + 1u);
+                atomicMax(&p1_marks[2u * pair.cell + 1u], 256u - pair.surface);
+            }
             var scale = 1.0;
             if p1.scaled != 0u {
                 scale = p1_scales[i];
@@ -158,7 +129,7 @@ fn phase1_project(@builtin(global_invocation_id) gid: vec3<u32>) {
                 n,
                 length(axes[1]),
                 axes[0],
-                0u,
+                seed_index,
             );
             return;
         }

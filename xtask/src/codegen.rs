@@ -38,13 +38,20 @@ pub fn workspace_root() -> PathBuf {
 
 /// Every generated file, with every WGSL module parsed, validated and linted by naga.
 pub fn generate(root: &Path) -> Result<Vec<Output>, String> {
-    let mut common = Vec::new();
-    for name in wgsl::COMMON_PIECES {
+    let mut pieces = Vec::new();
+    for name in wgsl::all_pieces() {
         let path = root.join("shaders/common").join(name);
         let text = fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        common.push((name, text));
+        pieces.push((name, text));
     }
-    let common: Vec<(&str, &str)> = common.iter().map(|(n, t)| (*n, t.as_str())).collect();
+    let piece = |name: &str| -> (&str, &str) {
+        let (n, t) = pieces
+            .iter()
+            .find(|(n, _)| *n == name)
+            .expect("every piece was read");
+        (n, t.as_str())
+    };
+    let common: Vec<(&str, &str)> = wgsl::COMMON_PIECES.iter().map(|n| piece(n)).collect();
     let shared = wgsl::shared(HEADER);
     let mut out = Vec::new();
     for (family, n) in all_family_degrees() {
@@ -64,10 +71,10 @@ pub fn generate(root: &Path) -> Result<Vec<Output>, String> {
             contents: rust::module(family, n, HEADER),
         });
     }
-    let piece = root.join("shaders/common").join(wgsl::DRAW_ORDER_PIECE);
-    let piece = fs::read_to_string(&piece).map_err(|e| format!("{}: {e}", piece.display()))?;
-    let draw_order = compose(&[&shared], &[(wgsl::DRAW_ORDER_PIECE, &piece)]);
-    shader_check::validate_module(wgsl::DRAW_ORDER_PIECE, &draw_order)?;
+    for m in wgsl::PASS_MODULES {
+        let parts: Vec<(&str, &str)> = m.pieces.iter().map(|n| piece(n)).collect();
+        shader_check::validate_module(&format!("{}.wgsl", m.name), &compose(&[&shared], &parts))?;
+    }
     out.push(Output {
         path: PathBuf::from("shaders/generated/shared.wgsl"),
         contents: shared,

@@ -1,7 +1,7 @@
 //! The Rust back-end: one module per (family, degree) with the three evaluators, generic over
 //! `ihos_poly::Real`, built with `quote`, parsed with `syn` and pretty-printed.
 
-use ihos_family::wgsl::{COMMON_PIECES, DRAW_ORDER_PIECE};
+use ihos_family::wgsl::all_pieces;
 use ihos_family::{Basis, Family, all_family_degrees};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
@@ -197,12 +197,12 @@ pub fn shader_registry(header: &str) -> String {
             quote!((Family::#fam, #n, Basis::#b) => include_str!(#path),)
         })
     });
-    let pieces = COMMON_PIECES.map(|name| {
+    let names = all_pieces();
+    let pieces = names.iter().map(|name| {
         let path = format!("../../../shaders/common/{name}");
         quote!((#name, include_str!(#path)),)
     });
-    let count = Literal::usize_unsuffixed(COMMON_PIECES.len());
-    let draw_order = format!("../../../shaders/common/{DRAW_ORDER_PIECE}");
+    let count = Literal::usize_unsuffixed(names.len());
     pretty(
         quote! {
             //! The WGSL parts embedded in the binary: the generated evaluators, one file per
@@ -219,10 +219,8 @@ pub fn shader_registry(header: &str) -> String {
             }
             /// The constants shared with the CPU backend.
             pub const SHARED: &str = include_str!("../../../shaders/generated/shared.wgsl");
-            /// The hand-written pieces of every evaluator module, in order: (name, text).
-            pub const COMMON: [(&str, &str); #count] = [#(#pieces)*];
-            /// Phase 2's draw-order piece: (name, text).
-            pub const DRAW_ORDER: (&str, &str) = (#DRAW_ORDER_PIECE, include_str!(#draw_order));
+            /// Every hand-written piece of `shaders/common/`: (name, text).
+            pub const PIECES: [(&str, &str); #count] = [#(#pieces)*];
         },
         header,
     )

@@ -12,12 +12,7 @@ use ihos_family::{Basis, Family, constants};
 use crate::program::{self, Entry, Op, Operand, Program, Var};
 use crate::rows::{self, Helper, Stmt};
 
-pub use ihos_family::wgsl::{COMMON_PIECES, DRAW_ORDER_PIECE};
-
-/// Every hand-written piece the generator reads.
-pub fn pieces() -> impl Iterator<Item = &'static str> {
-    COMMON_PIECES.into_iter().chain([DRAW_ORDER_PIECE])
-}
+pub use ihos_family::wgsl::{COMMON_PIECES, PASS_MODULES, all_pieces};
 
 /// `shaders/generated/shared.wgsl`: the constants shared with the CPU backend, as WGSL
 /// declarations; part of every module.

@@ -50,18 +50,25 @@ fn committed_wgsl_modules_validate_with_naga() {
         std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
     };
     let shared = read(dir.join("shared.wgsl"));
-    let common: Vec<(&str, String)> = wgsl::COMMON_PIECES
-        .iter()
-        .map(|n| (*n, read(root.join("shaders/common").join(n))))
+    let pieces: Vec<(&str, String)> = wgsl::all_pieces()
+        .into_iter()
+        .map(|n| (n, read(root.join("shaders/common").join(n))))
         .collect();
-    let common: Vec<(&str, &str)> = common.iter().map(|(n, t)| (*n, t.as_str())).collect();
-    let order = read(root.join("shaders/common").join(wgsl::DRAW_ORDER_PIECE));
-    let m = shader_check::validate_module(
-        "draw_order.wgsl",
-        &compose(&[&shared], &[(wgsl::DRAW_ORDER_PIECE, &order)]),
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
-    assert!(m.entry_points.iter().any(|e| e.name == "draw_order"));
+    let piece = |name: &str| -> (&str, &str) {
+        let (n, t) = pieces.iter().find(|(n, _)| *n == name).unwrap();
+        (n, t.as_str())
+    };
+    let common: Vec<(&str, &str)> = wgsl::COMMON_PIECES.iter().map(|n| piece(n)).collect();
+    for pass in wgsl::PASS_MODULES {
+        let parts: Vec<(&str, &str)> = pass.pieces.iter().map(|n| piece(n)).collect();
+        let m = shader_check::validate_module(pass.name, &compose(&[&shared], &parts))
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert!(
+            m.entry_points.iter().any(|e| e.name == pass.entry),
+            "{}",
+            pass.name
+        );
+    }
     let mut count = 0;
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();

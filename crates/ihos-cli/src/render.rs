@@ -222,18 +222,15 @@ fn summary(method: Method, r: &RenderReport, size: (u32, u32), gpu: bool) -> Str
             } else {
                 String::new()
             };
-            // Overdraw: fragments per pixel hit, then the backend's other counts.
-            let work = &r.phase2.work;
+            // Overdraw: the backend's first work count (the CPU's fragments, the GPU's
+            // refinements) per pixel hit, then its other counts.
+            let mut work = r.phase2.work.iter();
             let fragments = work
-                .get(ihos_cpu::phase2::units::FRAGMENTS.1)
-                .map(|f| {
-                    let per = f as f64 / hits.max(1) as f64;
-                    let rest: String = work
-                        .iter()
-                        .filter(|c| c.many != ihos_cpu::phase2::units::FRAGMENTS.1)
-                        .map(|c| format!(", {c}"))
-                        .collect();
-                    format!("{f} fragments ({per:.1} per pixel hit{rest}), ")
+                .next()
+                .map(|lead| {
+                    let per = lead.n as f64 / hits.max(1) as f64;
+                    let rest: String = work.map(|c| format!(", {c}")).collect();
+                    format!("{lead} ({per:.1} per pixel hit{rest}), ")
                 })
                 .unwrap_or_default();
             format!(

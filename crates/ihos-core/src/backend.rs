@@ -57,6 +57,20 @@ pub struct Phase2Stats {
     pub work: WorkCounts,
 }
 
+/// The units of the work counts backends report ([`WorkCounts`]): singular, plural. Backends
+/// that count the same thing use the same unit, so that reports compare them side by side.
+pub mod units {
+    /// Fragments generated: a quad covering a pixel (the CPU backend's rasteriser).
+    pub const FRAGMENTS: (&str, &str) = ("fragment", "fragments");
+    /// Fragments refined along their ray (Newton's steps run): on the GPU, the fragment
+    /// shader's invocations, where the device counts them.
+    pub const REFINED: (&str, &str) = ("refined", "refined");
+    /// Pixels that no fragment hit, filled from a neighbour's hit.
+    pub const FILLED: (&str, &str) = ("hole filled", "holes filled");
+    /// Pixels whose hit was replaced by a nearer one of a neighbour's sheet.
+    pub const NEARER: (&str, &str) = ("brought forward", "brought forward");
+}
+
 /// Most work counts a backend reports ([`WorkCounts`]).
 pub const MAX_WORK_COUNTS: usize = 6;
 

@@ -42,7 +42,7 @@ pub mod session;
 pub mod shade;
 
 pub use backend::{
-    Backend, NoProgress, Phase1Stats, Phase2Stats, Progress, Timings, WorkCount, WorkCounts,
+    Backend, NoProgress, Phase1Stats, Phase2Stats, Progress, Timings, WorkCount, WorkCounts, units,
 };
 pub use camera::{Camera, CameraError, PixelRays, Projection, Ray};
 pub use clip::{ClipError, ClipPlanes, Plane};

@@ -5,7 +5,7 @@
 use ihos_mesh::vec3::{cross, dot, normalize};
 use ihos_poly::Basis;
 
-use crate::constants::{INTEGRATION_GAIN, TANGENT_HELPER_SWITCH};
+use crate::constants::{INTEGRATION_GAIN, SEED_REACH, SEED_REACH_S_Q, TANGENT_HELPER_SWITCH};
 
 /// Two unit vectors spanning the plane orthogonal to the unit normal `n`: the tangent frame of
 /// a sample's quad.
@@ -25,6 +25,20 @@ pub fn tangent_frame(n: [f64; 3]) -> ([f64; 3], [f64; 3]) {
 #[inline]
 pub fn integration_damping(n_i: u32) -> f64 {
     (INTEGRATION_GAIN / f64::from(n_i.max(1))).min(1.0)
+}
+
+/// How far from its isovalue, in seed spacings and to first order (`|f − iso|/|∇f|` at the
+/// seed), phase 1 projects a seed for drawing at quad size `s_q`: [`SEED_REACH`] at `s_q ≥`
+/// [`SEED_REACH_S_Q`], `SEED_REACH · (SEED_REACH_S_Q/s_q)²` below (the sample density small
+/// quads need grows as `1/s_q²`; below `s_q ≈ 0.5` the reach exceeds the cell and every seed
+/// is projected). Every point of a surface has a seed within `√3/2` spacings, and a seed
+/// farther off lands where nearer ones do (the lattice's `k` seeds along a gradient line all
+/// land at about one point): at the paper's `n_s = 8³…10³` and `s_q = 1.5`, about 3 of a
+/// column's 8–10 seeds are projected and the same surfaces drawn (docs/perf-history.md).
+/// Both backends' phase 1 follow it.
+#[inline]
+pub fn seed_reach(s_q: f64) -> f64 {
+    SEED_REACH * (SEED_REACH_S_Q / s_q).powi(2).max(1.0)
 }
 
 /// How a cell's map stretches the surface with local gradient `g`: the world images of the

@@ -1,29 +1,16 @@
 //! Phase 1 (object space): seeds in every active cell (where [`cell_seeds`] puts them), moved
 //! towards the isolevel along the gradient, projected by directional Newton, kept when they
 //! land on the surface inside their cell. Runs per isovalue set (and when the data or phase-1
-//! parameters change), not per frame. [`project_seeds`] projects every seed (the paper's phase 1, as the
-//! GPU's); [`project_seeds_thinned`], what the CPU backend draws, only the seeds near the surface, and
-//! thins the samples ([`crate::thinning`]).
+//! parameters change), not per frame. [`project_seeds`] projects every seed (the paper's phase
+//! 1); [`project_seeds_thinned`], what both backends draw, only the seeds near the surface, and
+//! thins the samples ([`crate::thinning`]; the GPU's phase 1 does the same on the device).
 
 use ihos_core::coverage::{CellSeeds, Seed, cell_seeds};
-use ihos_core::policy::{field_tolerance, quad_axes};
+use ihos_core::policy::{field_tolerance, quad_axes, seed_reach};
 use ihos_core::projection::project;
 use ihos_core::vec3::normalize;
 use ihos_core::{Isovalues, Params, PreparedDataset, Progress, Sample, Samples, seed_grid};
 use rayon::prelude::*;
-
-/// How far from an isovalue, in seed spacings and to first order (`|f − iso|/|∇f|` at the
-/// seed), [`project_seeds_thinned`] still projects a seed at `s_q ≥ 1.5`; `SEED_REACH · (1.5/s_q)²`
-/// below (the sample density small quads need grows as `1/s_q²`; below `s_q ≈ 0.5` the reach
-/// exceeds the cell and every seed is projected). Every point of a surface has a seed within
-/// `√3/2` spacings, and a seed farther off lands where nearer ones do (the lattice's `k` seeds
-/// along a gradient line all land at about one point): at the paper's `n_s = 8³…10³` and
-/// `s_q = 1.5`, about 3 of a column's 8–10 seeds are projected and the same surfaces drawn
-/// (docs/perf-history.md).
-pub const SEED_REACH: f64 = 1.0;
-
-/// The quad size (`s_q`) at and above which [`SEED_REACH`] holds as it is: the paper's.
-const SEED_REACH_S_Q: f64 = 1.5;
 
 /// Runs phase 1 for `isos` over the cells of `data` whose ranges contain them, calling
 /// `progress` once per active cell (from worker threads): every sample projected.
@@ -36,7 +23,7 @@ pub fn project_seeds(
     samples(data, isos, params, progress, false).0
 }
 
-/// [`project_seeds`] for what phase 2 draws: only seeds within [`SEED_REACH`] of the surface
+/// [`project_seeds`] for what phase 2 draws: only seeds within [`seed_reach`] of the surface
 /// projected, each cell's samples thinned ([`crate::thinning::thin`]); and how many samples
 /// were projected.
 pub fn project_seeds_thinned(
@@ -60,7 +47,7 @@ fn samples(
     let ds = data.dataset();
     let tol = field_tolerance(params.eps1, ds.field_range);
     let reach = if drawn {
-        SEED_REACH * (SEED_REACH_S_Q / params.s_q).powi(2).max(1.0)
+        seed_reach(params.s_q)
     } else {
         f64::INFINITY
     };

@@ -5,14 +5,14 @@
 //! and `s_q = 1.5`, each point of a sheet lies in some 80 quads, and phase 2's cost is those
 //! quads' fragments ([`crate::phase2`]). Most of them are redundant: quads of nearly the same
 //! place, orientation and size. [`thin`] keeps, of each cell's samples of one isovalue and
-//! facing, at most [`Rule::per_voxel`] in each voxel of a local grid [`VOXEL`] times their
+//! facing, at most [`Rule::per_voxel`] in each voxel of a local grid [`THIN_VOXEL`] times their
 //! quad's half-size apart — the first in phase 1's order. Every quad keeps neighbours on all
 //! sides much closer than its half-size, so the kept quads still overlap many deep, and where
 //! the seeds were sparse (small `n_s`, a surface clipping a cell's corner) nothing is dropped.
 //!
 //! Where the kept samples are dense — at least [`Rule::dense_neighbours`] in the 3 × 3 × 3
 //! voxels around a sample's, about one per seed spacing² of surface — the quads are drawn at
-//! [`DENSE_SCALE`] of their size: the quad size the paper's `s_q` sets is what covers the
+//! [`THIN_DENSE_SCALE`] of their size: the quad size the paper's `s_q` sets is what covers the
 //! surface between samples as sparse as its seeds; where they are denser, smaller quads cover
 //! it as well, and each pixel lies in about a third as many. At a sheet's edges in its cell,
 //! along a fold's two sides (kept apart by their facing) and wherever the seeds were sparse the
@@ -34,6 +34,10 @@
 //! docs/perf-history.md).
 
 use ihos_core::Sample;
+use ihos_core::constants::{
+    ONE_SURFACE_DENSE, ONE_SURFACE_PER_VOXEL, SEVERAL_SURFACES_DENSE, SEVERAL_SURFACES_PER_VOXEL,
+    THIN_DENSE_SCALE, THIN_LEVEL_SLACK, THIN_LEVELS_PER_OCTAVE, THIN_MAX_VOXELS, THIN_VOXEL,
+};
 use ihos_core::vec3::dot;
 use ihos_mesh::Dataset;
 
@@ -43,7 +47,7 @@ pub struct Rule {
     /// The most samples of one (cell, isovalue, facing) kept in one voxel.
     pub per_voxel: u32,
     /// The fewest kept samples in a voxel's neighbourhood (the 3 × 3 × 3 voxels around it,
-    /// 1.5 half-sizes a side) at which its samples' quads are drawn at [`DENSE_SCALE`] of
+    /// 1.5 half-sizes a side) at which its samples' quads are drawn at [`THIN_DENSE_SCALE`] of
     /// their size: about one sample per seed spacing² of the surface there, as dense as the
     /// seed lattice's columns land.
     pub dense_neighbours: u32,
@@ -55,15 +59,15 @@ pub struct Rule {
 /// four neighbours (1.7× fewer) left 0.010% of `dg-flow`'s 1024² frame holes (five: 0.002%)
 /// and 33 of its pixels on another sheet than the exact renderer's (five: 20).
 pub const ONE_SURFACE: Rule = Rule {
-    per_voxel: 1,
-    dense_neighbours: 5,
+    per_voxel: ONE_SURFACE_PER_VOXEL,
+    dense_neighbours: ONE_SURFACE_DENSE,
 };
 
 /// The rule in a cell that several isovalues cross: two samples per voxel, and eight
 /// neighbours (on PyFR the median is 10) for smaller quads.
 pub const SEVERAL_SURFACES: Rule = Rule {
-    per_voxel: 2,
-    dense_neighbours: 8,
+    per_voxel: SEVERAL_SURFACES_PER_VOXEL,
+    dense_neighbours: SEVERAL_SURFACES_DENSE,
 };
 
 impl Rule {
@@ -77,19 +81,6 @@ impl Rule {
         }
     }
 }
-
-/// The voxel's side as a fraction of its samples' quad half-size: with two samples per voxel,
-/// at least 32 samples' worth of quads may overlap each quad's area before any is dropped.
-pub const VOXEL: f64 = 0.5;
-
-/// Steps of the voxel size per octave: samples whose quads differ in size by more than
-/// 2^(1/8) (FTLE's scales, adaptive coverage's finer leaves) fall in different grids, each
-/// voxel within 9% below [`VOXEL`] of its samples' half-size.
-const LEVELS_PER_OCTAVE: f64 = 8.0;
-
-/// Voxels a side of the local box a grid may have: finer grids (quads below 2⁻¹³ of the cell)
-/// are not thinned.
-const MAX_VOXELS: f64 = 16384.0;
 
 /// The grid cell of a sample among its cell's, packed in 64 bits: isovalue (8), quad size
 /// level (8), facing (3: the dominant axis of the normal and its sign, so that the two sides
@@ -108,8 +99,8 @@ fn key(ds: &Dataset, s: &Sample) -> Option<Key> {
     if !(a.is_finite() && a > 0.0) {
         return None;
     }
-    let level = (a.log2() * LEVELS_PER_OCTAVE).floor();
-    let voxel = VOXEL * (level / LEVELS_PER_OCTAVE).exp2();
+    let level = (a.log2() * THIN_LEVELS_PER_OCTAVE + THIN_LEVEL_SLACK).floor();
+    let voxel = THIN_VOXEL * (level / THIN_LEVELS_PER_OCTAVE).exp2();
     let p = to_local.apply(s.position);
     let mut packed = u64::from(s.surface) << 56 | ((level as i64 + 128) as u64 & 0xff) << 48;
     let n = s.normal;
@@ -118,21 +109,18 @@ fn key(ds: &Dataset, s: &Sample) -> Option<Key> {
         .unwrap_or(0);
     packed |= (2 * dominant as u64 + u64::from(n[dominant] > 0.0)) << 45;
     for (i, x) in p.iter().enumerate() {
-        // Local positions lie in [-1, 1] up to the inside tolerance; one voxel of margin (so
-        // that the neighbourhood's voxels, one below, have coordinates too).
-        let v = ((x + 1.0) / voxel).floor() + 1.0;
-        if !(1.0..MAX_VOXELS).contains(&v) {
+        // Local positions lie in [-1, 1] up to the inside tolerance: a sample just outside a
+        // face (the rounding of one on it) is in the face's voxel, not randomly unthinned by
+        // the sign of its rounding. One voxel of margin (so that the neighbourhood's voxels,
+        // one below, have coordinates too).
+        let v = ((x + 1.0) / voxel).floor().max(0.0) + 1.0;
+        if !(1.0..THIN_MAX_VOXELS).contains(&v) {
             return None;
         }
         packed |= (v as u64) << (30 - 15 * i);
     }
     Some(packed)
 }
-
-/// The size of a quad drawn where the samples are dense ([`Rule::dense_neighbours`]), as a
-/// fraction of its half-size: 0.9 seed spacings at `s_q = 1.5`, so that neighbouring quads
-/// still overlap on all sides, and each pixel lies in about 0.36 as many of them.
-pub const DENSE_SCALE: f64 = 0.6;
 
 /// One voxel's step along each local axis in a [`Key`].
 const VOXEL_STEP: [u64; 3] = [1 << 30, 1 << 15, 1];
@@ -172,7 +160,7 @@ fn is_dense(counts: &[(Key, u32)], key: Key, enough: u32) -> bool {
 /// The samples phase 2 draws of one cell's (in phase 1's order), by the cell's [`Rule`]: the
 /// first [`Rule::per_voxel`] in each voxel (see the module's text), in their order; where a
 /// voxel's neighbourhood holds [`Rule::dense_neighbours`] kept samples or more, its samples'
-/// quads scaled by [`DENSE_SCALE`].
+/// quads scaled by [`THIN_DENSE_SCALE`].
 pub fn thin(ds: &Dataset, cell_samples: Vec<Sample>) -> Vec<Sample> {
     let rule = Rule::of(&cell_samples);
     let mut keyed: Vec<(Key, u32)> = Vec::with_capacity(cell_samples.len());
@@ -191,7 +179,7 @@ pub fn thin(ds: &Dataset, cell_samples: Vec<Sample>) -> Vec<Sample> {
     let mut scale = vec![Some(1.0); cell_samples.len()];
     for voxel in voxels {
         let drawn = if is_dense(&counts, voxel[0].0, rule.dense_neighbours) {
-            DENSE_SCALE
+            THIN_DENSE_SCALE
         } else {
             1.0
         };
@@ -227,12 +215,12 @@ mod tests {
         (data, all)
     }
 
-    /// Whether `kept` is sample `s`, its quad scaled by 1 or [`DENSE_SCALE`].
+    /// Whether `kept` is sample `s`, its quad scaled by 1 or [`THIN_DENSE_SCALE`].
     fn is_drawn_from(kept: &Sample, s: &Sample) -> bool {
         let scaled = |k: f64| s.half_axes.map(|t| t.map(|x| k * x));
         (kept.position, kept.normal, kept.cell, kept.surface)
             == (s.position, s.normal, s.cell, s.surface)
-            && (kept.half_axes == s.half_axes || kept.half_axes == scaled(DENSE_SCALE))
+            && (kept.half_axes == s.half_axes || kept.half_axes == scaled(THIN_DENSE_SCALE))
     }
 
     #[test]
@@ -325,7 +313,7 @@ mod tests {
             .iter()
             .min_by(|a, b| dist(a).total_cmp(&dist(b)))
             .unwrap();
-        let smaller = centre.half_axes.map(|t| t.map(|x| DENSE_SCALE * x));
+        let smaller = centre.half_axes.map(|t| t.map(|x| THIN_DENSE_SCALE * x));
         assert_eq!(middle.half_axes, smaller);
     }
 

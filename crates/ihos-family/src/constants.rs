@@ -81,12 +81,50 @@ pub const TANGENT_HELPER_SWITCH: f64 = 0.9;
 /// many.
 pub const MAX_CLIP_PLANES: usize = 6;
 
+/// How far from an isovalue, in seed spacings and to first order (`|f − iso|/|∇f|` at the
+/// seed), phase 1 still projects a seed for drawing at `s_q ≥` [`SEED_REACH_S_Q`]; at smaller
+/// `s_q`, `SEED_REACH · (SEED_REACH_S_Q/s_q)²` (the sample density small quads need grows as
+/// `1/s_q²`). A seed farther off lands where nearer ones do (`ihos_cpu::phase1`).
+pub const SEED_REACH: f64 = 1.0;
+/// The quad size (`s_q`) at and above which [`SEED_REACH`] holds as it is: the paper's.
+pub const SEED_REACH_S_Q: f64 = 1.5;
+
+/// Thinning (`ihos_cpu::thinning`, `shaders/common/thinning.wgsl`): the voxel's side as a
+/// fraction of its samples' quad half-size: with two samples per voxel, at least 32 samples'
+/// worth of quads may overlap each quad's area before any is dropped.
+pub const THIN_VOXEL: f64 = 0.5;
+/// Thinning's steps of the voxel size per octave: samples whose quads differ in size by more
+/// than 2^(1/8) (FTLE's scales, adaptive coverage's finer leaves) fall in different grids,
+/// each voxel within 9% below [`THIN_VOXEL`] of its samples' half-size.
+pub const THIN_LEVELS_PER_OCTAVE: f64 = 8.0;
+/// A quad size within this fraction of a level below a level's boundary takes that level:
+/// sizes that are exact powers of 2^(1/8) — the wedge's default lattice gives
+/// `s_q·h = 1.5/6 = 1/4` — would otherwise fall on either side by rounding, cell by cell, and
+/// the CPU's f64 and the GPU's f32 apart.
+pub const THIN_LEVEL_SLACK: f64 = 1e-3;
+/// Voxels a side of a cell's thinning grid: samples on finer grids (quads below 2⁻¹³ of the
+/// cell) are never thinned.
+pub const THIN_MAX_VOXELS: f64 = 16384.0;
+/// The size of a quad drawn where the kept samples are dense, as a fraction of its half-size:
+/// 0.9 seed spacings at `s_q = 1.5`, so that neighbouring quads still overlap on all sides,
+/// and each pixel lies in about 0.36 as many of them.
+pub const THIN_DENSE_SCALE: f64 = 0.6;
+/// In a cell that one isovalue crosses: the samples of one voxel kept...
+pub const ONE_SURFACE_PER_VOXEL: u32 = 1;
+/// ... and the kept samples in a voxel's 3 × 3 × 3 neighbourhood at which its quads shrink.
+pub const ONE_SURFACE_DENSE: u32 = 5;
+/// In a cell that several isovalues cross: the samples of one voxel kept...
+pub const SEVERAL_SURFACES_PER_VOXEL: u32 = 2;
+/// ... and the kept samples in a voxel's neighbourhood at which its quads shrink.
+pub const SEVERAL_SURFACES_DENSE: u32 = 8;
+
 /// Invocations per workgroup of phase 1's compute pass.
 pub const PHASE1_WORKGROUP: u32 = 64;
 /// Invocations per workgroup of the batch evaluator.
 pub const EVAL_WORKGROUP: u32 = 64;
-/// Invocations of the one workgroup that builds a batch's draw order (a power of two).
-pub const ORDER_WORKGROUP: u32 = 256;
+/// Invocations of a workgroup of the GPU's pass modules (a power of two): the one that builds
+/// a batch's draw order, each that thins one (cell, isovalue) pair's samples.
+pub const PASS_WORKGROUP: u32 = 256;
 
 /// The value of a shared constant, as WGSL spells its type.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -142,7 +180,18 @@ pub const SHARED: &[Constant] = &[
     u32c("MAX_CLIP_PLANES", MAX_CLIP_PLANES as u32),
     u32c("PHASE1_WORKGROUP", PHASE1_WORKGROUP),
     u32c("EVAL_WORKGROUP", EVAL_WORKGROUP),
-    u32c("ORDER_WORKGROUP", ORDER_WORKGROUP),
+    u32c("PASS_WORKGROUP", PASS_WORKGROUP),
+    f32c("SEED_REACH", SEED_REACH),
+    f32c("SEED_REACH_S_Q", SEED_REACH_S_Q),
+    f32c("THIN_VOXEL", THIN_VOXEL),
+    f32c("THIN_LEVELS_PER_OCTAVE", THIN_LEVELS_PER_OCTAVE),
+    f32c("THIN_LEVEL_SLACK", THIN_LEVEL_SLACK),
+    f32c("THIN_MAX_VOXELS", THIN_MAX_VOXELS),
+    f32c("THIN_DENSE_SCALE", THIN_DENSE_SCALE),
+    u32c("ONE_SURFACE_PER_VOXEL", ONE_SURFACE_PER_VOXEL),
+    u32c("ONE_SURFACE_DENSE", ONE_SURFACE_DENSE),
+    u32c("SEVERAL_SURFACES_PER_VOXEL", SEVERAL_SURFACES_PER_VOXEL),
+    u32c("SEVERAL_SURFACES_DENSE", SEVERAL_SURFACES_DENSE),
 ];
 
 /// The WGSL declaration of one constant, e.g. `const GRAZING_COS: f32 = 1e-6;`.

@@ -5,17 +5,57 @@
 //! `shaders/common/`, each under a line naming it.
 
 /// The hand-written pieces every evaluator module contains, in order, in `shaders/common/`.
-pub const COMMON_PIECES: [&str; 5] = [
+pub const COMMON_PIECES: [&str; 7] = [
     "coefficients.wgsl",
     "cells.wgsl",
+    "element.wgsl",
+    "samples.wgsl",
     "eval_batch.wgsl",
     "phase1.wgsl",
     "phase2.wgsl",
 ];
 
-/// The hand-written piece that makes a module with the shared constants alone (no
-/// evaluators): phase 2's draw order.
-pub const DRAW_ORDER_PIECE: &str = "draw_order.wgsl";
+/// A module of the shared constants and hand-written pieces alone (no evaluators): one
+/// pipeline for every family and degree.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PassModule {
+    /// The module's name.
+    pub name: &'static str,
+    /// Its compute entry point.
+    pub entry: &'static str,
+    /// Its pieces, in order, in `shaders/common/`.
+    pub pieces: &'static [&'static str],
+}
+
+/// Phase 2's draw order, built on the device from phase 1's counters.
+pub const DRAW_ORDER: PassModule = PassModule {
+    name: "draw_order",
+    entry: "draw_order",
+    pieces: &["scan.wgsl", "draw_order.wgsl"],
+};
+
+/// The thinning of phase 1's samples on the device.
+pub const THINNING: PassModule = PassModule {
+    name: "thinning",
+    entry: "thin_pair",
+    pieces: &["cells.wgsl", "samples.wgsl", "scan.wgsl", "thinning.wgsl"],
+};
+
+/// Every [`PassModule`].
+pub const PASS_MODULES: [PassModule; 2] = [DRAW_ORDER, THINNING];
+
+/// Every hand-written piece, each once: the [`COMMON_PIECES`], then the pass modules' others.
+pub fn all_pieces() -> Vec<&'static str> {
+    let mut all = COMMON_PIECES.to_vec();
+    for m in PASS_MODULES {
+        for p in m.pieces {
+            if !all.contains(p) {
+                all.push(p);
+            }
+        }
+    }
+    all
+}
 
 /// The module of the `generated` parts and the hand-written `pieces` (name, text), in order.
 pub fn compose(generated: &[&str], pieces: &[(&str, &str)]) -> String {

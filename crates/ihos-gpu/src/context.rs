@@ -119,9 +119,12 @@ impl GpuContext {
                 backends: format!("{backends:?}"),
             })?;
         let info = adapter.get_info();
+        // Where the adapter counts fragment shader invocations, frames report their
+        // refinements (`DrawInfo::refined`).
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("ihos"),
             required_limits: adapter.limits(),
+            required_features: adapter.features() & wgpu::Features::PIPELINE_STATISTICS_QUERY,
             ..Default::default()
         }))
         .map_err(|source| GpuError::RequestDevice {

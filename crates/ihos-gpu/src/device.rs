@@ -120,14 +120,17 @@ impl GpuCore {
         self.pipelines.created()
     }
 
-    /// Pipelines created so far, the draw-order pass included.
+    /// Pipelines created so far, the pass modules' included.
     pub(crate) fn pipeline_count(&self) -> usize {
         self.pipelines.count()
     }
 
-    /// The draw-order pass's pipeline, created on first use.
-    pub(crate) fn order_pipeline(&mut self) -> Result<wgpu::ComputePipeline, GpuError> {
-        self.pipelines.order(&self.ctx, &self.layouts)
+    /// The pipeline of pass module `m` (phase 2's draw order, thinning), created on first use.
+    pub(crate) fn pass_pipeline(
+        &mut self,
+        m: ihos_family::wgsl::PassModule,
+    ) -> Result<wgpu::ComputePipeline, GpuError> {
+        self.pipelines.pass(&self.ctx, &self.layouts, m)
     }
 
     /// Time spent creating shader modules and pipelines so far (included in the calls that

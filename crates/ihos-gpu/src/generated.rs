@@ -194,16 +194,16 @@ pub fn evaluators(family: Family, degree: u32, basis: Basis) -> Option<&'static 
 }
 /// The constants shared with the CPU backend.
 pub const SHARED: &str = include_str!("../../../shaders/generated/shared.wgsl");
-/// The hand-written pieces of every evaluator module, in order: (name, text).
-pub const COMMON: [(&str, &str); 5] = [
+/// Every hand-written piece of `shaders/common/`: (name, text).
+pub const PIECES: [(&str, &str); 10] = [
     ("coefficients.wgsl", include_str!("../../../shaders/common/coefficients.wgsl")),
     ("cells.wgsl", include_str!("../../../shaders/common/cells.wgsl")),
+    ("element.wgsl", include_str!("../../../shaders/common/element.wgsl")),
+    ("samples.wgsl", include_str!("../../../shaders/common/samples.wgsl")),
     ("eval_batch.wgsl", include_str!("../../../shaders/common/eval_batch.wgsl")),
     ("phase1.wgsl", include_str!("../../../shaders/common/phase1.wgsl")),
     ("phase2.wgsl", include_str!("../../../shaders/common/phase2.wgsl")),
+    ("scan.wgsl", include_str!("../../../shaders/common/scan.wgsl")),
+    ("draw_order.wgsl", include_str!("../../../shaders/common/draw_order.wgsl")),
+    ("thinning.wgsl", include_str!("../../../shaders/common/thinning.wgsl")),
 ];
-/// Phase 2's draw-order piece: (name, text).
-pub const DRAW_ORDER: (&str, &str) = (
-    "draw_order.wgsl",
-    include_str!("../../../shaders/common/draw_order.wgsl"),
-);

@@ -2,11 +2,13 @@
 //! layouts every pipeline uses.
 //!
 //! Group 0 holds a chunk of the dataset (`coeffs`, `cells`); group 1 the per-pass resources:
-//! bindings 0–4 and 13 for phase 1 (`Phase1Params`, seeds, pairs, samples, counters, FTLE
-//! scales), 5–9 for phase 2 (`View`, `Phase1Params`, pairs, samples, draw order), 10–12 for
-//! the batch evaluator.
+//! bindings 0–4, 13 and 14 for phase 1 (`Phase1Params`, seeds, pairs, samples, counters, FTLE
+//! scales, the cells' surface marks), 5–9 for phase 2 (`View`, `Phase1Params`, pairs, samples,
+//! draw order), 10–12 for the batch evaluator; thinning's pass (`thinning.wgsl`) binds phase
+//! 1's 0, 2, 3, 4 and 14 with its scratch buffers 15–17.
 
 use bytemuck::{Pod, Zeroable};
+use ihos_family::wgsl::{PassModule, THINNING};
 
 /// `CellData` of `cells.wgsl`: one cell's maps in normalised world coordinates.
 #[repr(C)]
@@ -28,7 +30,7 @@ pub(crate) struct CellData {
     pub pad: u32,
 }
 
-/// `Phase1Params` of `phase1.wgsl`.
+/// `Phase1Params` of `samples.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub(crate) struct Phase1Params {
@@ -45,12 +47,13 @@ pub(crate) struct Phase1Params {
     pub s_q: f32,
     /// 1 where `p1_scales` holds each invocation's FTLE quad scale, else 0.
     pub scaled: u32,
-    pub pad0: u32,
+    /// The seed reach in seed spacings (`ihos_core::policy::seed_reach`).
+    pub reach: f32,
     pub pad1: u32,
     pub pad2: u32,
 }
 
-/// `Pair` of `phase1.wgsl`: an active cell (index into the chunk) and an isovalue crossing it.
+/// `Pair` of `samples.wgsl`: an active cell (index into the chunk) and an isovalue crossing it.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub(crate) struct PairData {
@@ -62,7 +65,7 @@ pub(crate) struct PairData {
     pub first: u32,
 }
 
-/// `GpuSample` of `phase1.wgsl`.
+/// `GpuSample` of `samples.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub(crate) struct GpuSample {
@@ -71,7 +74,8 @@ pub(crate) struct GpuSample {
     pub normal: [f32; 3],
     pub second: f32,
     pub first: [f32; 3],
-    pub pad: u32,
+    /// The sample's seed among its pair's.
+    pub seed: u32,
 }
 
 /// `View` of `phase2.wgsl`.
@@ -122,6 +126,10 @@ pub(crate) struct Layouts {
     pub order: wgpu::BindGroupLayout,
     /// The draw-order pass's pipeline layout.
     pub order_pipeline: wgpu::PipelineLayout,
+    /// Group 1 of thinning.
+    pub thin: wgpu::BindGroupLayout,
+    /// Thinning's pipeline layout: the chunk's group 0 and its group 1.
+    pub thin_pipeline: wgpu::PipelineLayout,
 }
 
 fn entry(
@@ -147,14 +155,27 @@ const UNIFORM: wgpu::BufferBindingType = wgpu::BufferBindingType::Uniform;
 
 /// Group 0: a chunk's `coeffs` and `cells`, read by every stage.
 pub(crate) const DATA_BINDINGS: [(u32, wgpu::BufferBindingType); 2] = [(0, READ), (1, READ)];
-/// Group 1 of phase 1: `p1`, `p1_seeds`, `p1_pairs`, `p1_samples`, `p1_counts`, `p1_scales`.
-pub(crate) const PHASE1_BINDINGS: [(u32, wgpu::BufferBindingType); 6] = [
+/// Group 1 of phase 1: `p1`, `p1_seeds`, `p1_pairs`, `p1_samples`, `p1_counts`, `p1_scales`,
+/// `p1_marks`.
+pub(crate) const PHASE1_BINDINGS: [(u32, wgpu::BufferBindingType); 7] = [
     (0, UNIFORM),
     (1, READ),
     (2, READ),
     (3, WRITE),
     (4, WRITE),
     (13, READ),
+    (14, WRITE),
+];
+/// Group 1 of thinning (its own module, group 0 the chunk's): `t_params`, `t_pairs`,
+/// `t_samples`, `t_counts`, `t_marks`, `t_entries`, `t_copies`.
+pub(crate) const THIN_BINDINGS: [(u32, wgpu::BufferBindingType); 7] = [
+    (0, UNIFORM),
+    (2, READ),
+    (3, WRITE),
+    (4, WRITE),
+    (14, READ),
+    (15, WRITE),
+    (16, WRITE),
 ];
 /// Group 0 of the draw-order pass (its own module): `order_params`, `sorted_pairs`,
 /// `pair_counts`, `entries`, `draw_args`.
@@ -195,6 +216,8 @@ impl Layouts {
             })
         };
         let compute = pipeline_layout("ihos phase 1", &phase1);
+        let thin = bgl("ihos thinning", &entries(&THIN_BINDINGS, S::COMPUTE));
+        let thin_pipeline = pipeline_layout("ihos thinning", &thin);
         let render = pipeline_layout("ihos phase 2", &phase2);
         let peel = bgl("ihos peel", &entries(&PEEL_BINDINGS, S::FRAGMENT));
         let render_peel = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -218,6 +241,17 @@ impl Layouts {
             render_peel,
             order,
             order_pipeline,
+            thin,
+            thin_pipeline,
+        }
+    }
+
+    /// The pipeline layout of pass module `m`.
+    pub fn pass_layout(&self, m: PassModule) -> &wgpu::PipelineLayout {
+        if m == THINNING {
+            &self.thin_pipeline
+        } else {
+            &self.order_pipeline
         }
     }
 }
@@ -250,6 +284,7 @@ mod tests {
     use std::mem::{offset_of, size_of};
 
     use super::*;
+    use ihos_family::wgsl::DRAW_ORDER;
 
     /// A WGSL struct's name, the Rust mirror's size and its field offsets in WGSL member order.
     type Mirror = (&'static str, usize, Vec<(&'static str, usize)>);
@@ -281,7 +316,7 @@ mod tests {
                     ("total", offset_of!(Phase1Params, total)),
                     ("s_q", offset_of!(Phase1Params, s_q)),
                     ("scaled", offset_of!(Phase1Params, scaled)),
-                    ("pad0", offset_of!(Phase1Params, pad0)),
+                    ("reach", offset_of!(Phase1Params, reach)),
                     ("pad1", offset_of!(Phase1Params, pad1)),
                     ("pad2", offset_of!(Phase1Params, pad2)),
                 ],
@@ -305,7 +340,7 @@ mod tests {
                     ("normal", offset_of!(GpuSample, normal)),
                     ("second", offset_of!(GpuSample, second)),
                     ("first", offset_of!(GpuSample, first)),
-                    ("pad", offset_of!(GpuSample, pad)),
+                    ("seed", offset_of!(GpuSample, seed)),
                 ],
             ),
             (
@@ -431,8 +466,14 @@ mod tests {
         assert_eq!(wgsl, rust);
         let order: Vec<_> = ORDER_BINDINGS.iter().map(|&(b, t)| (0, b, t)).collect();
         assert_eq!(
-            bindings(&parse(&crate::shader_source::draw_order_source())),
+            bindings(&parse(&crate::shader_source::pass_source(DRAW_ORDER))),
             order
         );
+        let mut thin: Vec<_> = THIN_BINDINGS.iter().map(|&(b, t)| (1, b, t)).collect();
+        thin.push((0, 1, READ));
+        thin.sort_by_key(|&(g, b, _)| (g, b));
+        let mut wgsl = bindings(&parse(&crate::shader_source::pass_source(THINNING)));
+        wgsl.sort_by_key(|&(g, b, _)| (g, b));
+        assert_eq!(wgsl, thin);
     }
 }

@@ -1,13 +1,18 @@
-//! Phase 1 on the device: [`GpuSurfaces`], the samples of one set of isovalues.
+//! Phase 1 on the device: [`GpuSurfaces`], the samples of one set of isovalues that phase 2
+//! draws. As the CPU's ([`ihos_core::policy::seed_reach`], `ihos_cpu::thinning`): seeds
+//! farther from the surface than the reach are not projected, and each pair's samples are
+//! thinned on the device (`shaders/common/thinning.wgsl`) before phase 2 draws them.
 
 use std::collections::BTreeMap;
 
 use ihos_core::constants::PHASE1_WORKGROUP;
 use ihos_core::coverage::{CellSeeds, cell_seeds};
+use ihos_core::policy::seed_reach;
 use ihos_core::vec3::{cross, normalize};
 use ihos_core::{
     DatasetId, Isovalues, Params, PreparedDataset, Progress, Sample, Samples, seed_grid,
 };
+use ihos_family::wgsl::THINNING;
 use ihos_poly::{Basis, Family};
 
 use crate::GpuError;
@@ -26,7 +31,9 @@ pub(crate) struct Batch {
     pub basis: Basis,
     /// (cell index within the chunk, surface) per pair.
     pub pairs: Vec<(u32, u32)>,
-    /// Samples found per pair (phase 1's atomic counters, on the device).
+    /// Per pair the samples drawn (phase 1's atomic counters, then thinning's), then per pair
+    /// the samples phase 1 projected (thinning writes them): `2 · pairs` counters, on the
+    /// device.
     pub counts: wgpu::Buffer,
     /// Where each pair's segment of `samples` starts (its length: the pair's seeds).
     pub firsts: Vec<u32>,
@@ -57,8 +64,12 @@ pub(crate) struct DrawResources {
     pub view: wgpu::Buffer,
     /// One slot per batch.
     pub slots: Vec<DrawSlot>,
-    /// Where a headless frame reads the slots' draw arguments back (quads drawn).
+    /// Where a headless frame reads the slots' draw arguments back (quads drawn), and after
+    /// them the fragment shader invocations the statistics query counted.
     pub args_read: wgpu::Buffer,
+    /// Where the device counts fragment shader invocations
+    /// (`wgpu::Features::PIPELINE_STATISTICS_QUERY`): the query and its resolve buffer.
+    pub invocations: Option<(wgpu::QuerySet, wgpu::Buffer)>,
 }
 
 /// The isosurface samples of phase 1, kept on the device for phase 2. Made by
@@ -141,6 +152,24 @@ pub(crate) fn project_seeds(
     let ctx = core.context().clone();
     // Bound where a batch has no FTLE scales (the shader does not read it).
     let unscaled = zeroed(&ctx, "ihos no quad scales", 4, wgpu::BufferUsages::STORAGE);
+    // Per chunk with active cells, the surfaces each cell's samples lie on (phase 1 marks
+    // them, thinning reads them): two counters per cell.
+    let mut marks: BTreeMap<usize, wgpu::Buffer> = BTreeMap::new();
+    for &(chunk, ..) in groups.keys() {
+        let end = data
+            .chunks
+            .get(chunk + 1)
+            .map_or(data.kinds.len() as u32, |c| c.first);
+        let cells = u64::from(end - data.chunks[chunk].first);
+        marks.entry(chunk).or_insert_with(|| {
+            zeroed(
+                &ctx,
+                "ihos surface marks",
+                2 * 4 * cells,
+                wgpu::BufferUsages::STORAGE,
+            )
+        });
+    }
     let mut batches = Vec::new();
     let mut seeds_total = 0usize;
     let mut max_half: f64 = 0.0;
@@ -169,7 +198,8 @@ pub(crate) fn project_seeds(
             let iso = isos.values()[surface as usize];
             match cell_seeds(&data.prepared, first + local, iso, params) {
                 CellSeeds::Lattice => lattice_pairs.push((local, surface)),
-                // A list too long for one binding goes in pieces, each drawn as a pair.
+                // A list too long for one binding goes in pieces, each drawn (and thinned)
+                // as a pair.
                 CellSeeds::Subdivided(seeds) => {
                     for piece in seeds.chunks(max_seeds) {
                         let list = piece.iter().map(|s| seed_vec(s.at, s.spacing)).collect();
@@ -221,6 +251,7 @@ pub(crate) fn project_seeds(
                     per_pair,
                     scales: scales.as_ref().unwrap_or(&unscaled),
                     scaled: scales.is_some(),
+                    marks: &marks[&chunk],
                 };
                 batches.push(dispatch(core, &mut encoder, data, isos, params, work)?);
             }
@@ -260,10 +291,13 @@ pub(crate) fn project_seeds(
                 per_pair: 0,
                 scales: &unscaled,
                 scaled: false,
+                marks: &marks[&chunk],
             };
             batches.push(dispatch(core, &mut encoder, data, isos, params, work)?);
         }
     }
+    // Once every batch's samples are marked on their cells: thinning.
+    thin(core, &mut encoder, data, &batches, &marks)?;
     // Submitted, not waited for: phase 2 reads the counters on the device.
     ctx.queue.submit([encoder.finish()]);
     Ok(GpuSurfaces {
@@ -279,7 +313,8 @@ pub(crate) fn project_seeds(
 
 /// One dispatch of phase 1: a batch's pairs, where their sample segments start, and their
 /// seeds (`per_pair` seeds shared by every pair, or 0: the list holds each pair's seeds from
-/// its segment's start), with the FTLE scale of each invocation's quad where `scaled`.
+/// its segment's start), with the FTLE scale of each invocation's quad where `scaled`, and the
+/// chunk's surface marks.
 struct Work<'a> {
     chunk: usize,
     key: PipelineKey,
@@ -289,6 +324,7 @@ struct Work<'a> {
     per_pair: u32,
     scales: &'a wgpu::Buffer,
     scaled: bool,
+    marks: &'a wgpu::Buffer,
 }
 
 /// A seed as the shader reads it: local position and its lattice's spacing.
@@ -336,6 +372,7 @@ fn dispatch(
         total: invocations as u32,
         s_q: params.s_q as f32,
         scaled: u32::from(work.scaled),
+        reach: seed_reach(params.s_q) as f32,
         ..Phase1Params::default()
     };
     let (samples, pairs_buf, params_buf, counts) =
@@ -362,7 +399,7 @@ fn dispatch(
                 zeroed(
                     &ctx,
                     "ihos counts",
-                    work.pairs.len() as u64 * 4,
+                    2 * work.pairs.len() as u64 * 4,
                     wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
                 ),
             )
@@ -378,6 +415,7 @@ fn dispatch(
             (3, &samples),
             (4, &counts),
             (13, work.scales),
+            (14, work.marks),
         ],
     );
     let Pipeline::Compute(pipeline) = core.pipeline(work.key)? else {
@@ -407,19 +445,77 @@ fn dispatch(
     })
 }
 
-/// Reads phase 1's counters back: per batch, the samples of each pair (a wait for the device:
-/// reports and checks, not the render path).
-pub(crate) fn read_counts(
-    core: &GpuCore,
-    surfaces: &GpuSurfaces,
-) -> Result<Vec<Vec<u32>>, GpuError> {
+/// Records thinning (`shaders/common/thinning.wgsl`) of every batch into `encoder`, after
+/// phase 1 of all of them (a cell's pairs may lie in several batches, and its rule depends on
+/// all its samples): one workgroup per pair, its scratch entries and copies shared by the
+/// batches, which thin one after another.
+fn thin(
+    core: &mut GpuCore,
+    encoder: &mut wgpu::CommandEncoder,
+    data: &GpuDataset,
+    batches: &[Batch],
+    marks: &BTreeMap<usize, wgpu::Buffer>,
+) -> Result<(), GpuError> {
+    let Some(largest) = batches.iter().map(|b| b.samples.size()).max() else {
+        return Ok(());
+    };
+    let slots = largest / size_of::<GpuSample>() as u64;
+    let pipeline = core.pass_pipeline(THINNING)?;
+    let ctx = core.context().clone();
+    let storage = wgpu::BufferUsages::STORAGE;
+    let (entries, copies) = ctx.allocating("thinning's scratch buffers", slots * 64, || {
+        (
+            zeroed(&ctx, "ihos thinning entries", slots * 16, storage),
+            zeroed(&ctx, "ihos thinning copies", largest, storage),
+        )
+    })?;
+    let max_x = u64::from(ctx.device.limits().max_compute_workgroups_per_dimension);
+    let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+        label: Some("ihos thinning"),
+        timestamp_writes: None,
+    });
+    pass.set_pipeline(&pipeline);
+    for b in batches {
+        let bind = bind_group(
+            &ctx.device,
+            "ihos thinning",
+            &core.layouts().thin,
+            &[
+                (0, &b.params),
+                (2, &b.pairs_buf),
+                (3, &b.samples),
+                (4, &b.counts),
+                (14, &marks[&b.chunk]),
+                (15, &entries),
+                (16, &copies),
+            ],
+        );
+        let pairs = b.pairs.len() as u64;
+        let gx = pairs.min(max_x);
+        pass.set_bind_group(0, &data.chunks[b.chunk].bind, &[]);
+        pass.set_bind_group(1, &bind, &[]);
+        pass.dispatch_workgroups(gx as u32, pairs.div_ceil(gx) as u32, 1);
+    }
+    Ok(())
+}
+
+/// A batch's counters, read back: per pair, the samples phase 2 draws and the samples phase 1
+/// projected (before thinning).
+pub(crate) struct Counts {
+    pub drawn: Vec<u32>,
+    pub projected: Vec<u32>,
+}
+
+/// Reads the counters back, per batch (a wait for the device: reports and checks, not the
+/// render path).
+pub(crate) fn read_counts(core: &GpuCore, surfaces: &GpuSurfaces) -> Result<Vec<Counts>, GpuError> {
     let ctx = core.context();
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     let reads: Vec<wgpu::Buffer> = surfaces
         .batches
         .iter()
         .map(|b| {
-            let size = b.pairs.len() as u64 * 4;
+            let size = b.counts.size();
             let read = staging(ctx, size);
             encoder.copy_buffer_to_buffer(&b.counts, 0, &read, 0, size);
             read
@@ -430,11 +526,18 @@ pub(crate) fn read_counts(
     Ok(read_all(ctx, &refs)?
         .into_iter()
         .zip(&surfaces.batches)
-        .map(|(bytes, b)| bytemuck::pod_collect_to_vec(&bytes[..b.pairs.len() * 4]))
+        .map(|(bytes, b)| {
+            let n = b.pairs.len();
+            let all: Vec<u32> = bytemuck::pod_collect_to_vec(&bytes[..2 * n * 4]);
+            Counts {
+                drawn: all[..n].to_vec(),
+                projected: all[n..].to_vec(),
+            }
+        })
         .collect())
 }
 
-/// Reads the samples back into the CPU's [`Samples`] (world coordinates, f64).
+/// Reads the samples phase 2 draws back into the CPU's [`Samples`] (world coordinates, f64).
 pub(crate) fn read(
     core: &GpuCore,
     data: &GpuDataset,
@@ -459,7 +562,8 @@ pub(crate) fn read(
     for ((b, bytes), counts) in surfaces.batches.iter().zip(all).zip(&counts) {
         let gpu: Vec<GpuSample> = bytemuck::pod_collect_to_vec(&bytes);
         let first = data.chunks[b.chunk].first;
-        for ((&(cell, surface), &count), &start) in b.pairs.iter().zip(counts).zip(&b.firsts) {
+        for ((&(cell, surface), &count), &start) in b.pairs.iter().zip(&counts.drawn).zip(&b.firsts)
+        {
             let segment = &gpu[start as usize..][..count as usize];
             for s in segment {
                 let normal = s.normal.map(f64::from);

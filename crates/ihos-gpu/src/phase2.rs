@@ -49,6 +49,10 @@ pub struct EmbedTarget<'a> {
 pub struct DrawInfo {
     /// Quads drawn (instances over all batches).
     pub quads: u64,
+    /// Fragments refined: the fragment shader's invocations, where the device counts them
+    /// (`wgpu::Features::PIPELINE_STATISTICS_QUERY`, which [`crate::GpuContext::new`] asks
+    /// for where the adapter has it); the fragments the depth test rejected early are not.
+    pub refined: Option<u64>,
     /// Per pixel, which pipeline drew it: `basis code · 1024 + family code · 256 + degree + 1`,
     /// 0 where nothing was drawn (see [`pipeline_code`]).
     pub drawn_by: Vec<u32>,
@@ -290,10 +294,31 @@ fn resources<'s>(core: &GpuCore, surfaces: &'s GpuSurfaces) -> &'s DrawResources
                 }
             })
             .collect();
+        let invocations = ctx
+            .device
+            .features()
+            .contains(wgpu::Features::PIPELINE_STATISTICS_QUERY)
+            .then(|| {
+                let set = ctx.device.create_query_set(&wgpu::QuerySetDescriptor {
+                    label: Some("ihos fragment invocations"),
+                    ty: wgpu::QueryType::PipelineStatistics(
+                        wgpu::PipelineStatisticsTypes::FRAGMENT_SHADER_INVOCATIONS,
+                    ),
+                    count: 1,
+                });
+                let resolve = zeroed(
+                    ctx,
+                    "ihos fragment invocations",
+                    8,
+                    wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                );
+                (set, resolve)
+            });
         DrawResources {
             view,
             slots,
-            args_read: staging(ctx, 16 * surfaces.batches.len().max(1) as u64),
+            args_read: staging(ctx, 16 * surfaces.batches.len().max(1) as u64 + 8),
+            invocations,
         }
     })
 }
@@ -335,7 +360,7 @@ fn prepare<'s>(
     camera: &Camera,
     view: &ViewData,
 ) -> Result<Vec<&'s DrawSlot>, GpuError> {
-    let order = core.order_pipeline()?;
+    let order = core.pass_pipeline(ihos_family::wgsl::DRAW_ORDER)?;
     let queue = core.context().queue.clone();
     let resources = resources(core, surfaces);
     queue.write_buffer(&resources.view, 0, bytemuck::bytes_of(view));
@@ -524,6 +549,10 @@ pub(crate) fn render(
             &targets.depth_view,
             wgpu::LoadOp::Clear(1.0),
         );
+        let invocations = &resources(core, surfaces).invocations;
+        if let Some((set, _)) = invocations {
+            pass.begin_pipeline_statistics_query(set, 0);
+        }
         record(
             core,
             data,
@@ -542,12 +571,22 @@ pub(crate) fn render(
             },
             peel,
         )?;
+        if invocations.is_some() {
+            pass.end_pipeline_statistics_query();
+        }
     }
     targets.copy_to_staging(&mut encoder);
-    // The instance counts of the draws, read back with the frame (quads drawn).
-    let args = &resources(core, surfaces).args_read;
+    // The instance counts of the draws, read back with the frame (quads drawn), and the
+    // fragment shader's invocations after them.
+    let resources = resources(core, surfaces);
+    let args = &resources.args_read;
     for (k, d) in draws.iter().enumerate() {
         encoder.copy_buffer_to_buffer(&d.args, 0, args, 16 * k as u64, 16);
+    }
+    let counted_at = 16 * draws.len().max(1) as u64;
+    if let Some((set, resolve)) = &resources.invocations {
+        encoder.resolve_query_set(set, 0..1, resolve, 0);
+        encoder.copy_buffer_to_buffer(resolve, 0, args, counted_at, 8);
     }
     ctx.queue.submit([encoder.finish()]);
     let mut refs: Vec<&wgpu::Buffer> = targets.staging.iter().map(|(b, _)| b).collect();
@@ -557,6 +596,11 @@ pub(crate) fn render(
         .iter()
         .map(|a| u64::from(a[1]))
         .sum();
+    let at = counted_at as usize;
+    let refined = resources
+        .invocations
+        .is_some()
+        .then(|| bytemuck::pod_read_unaligned::<u64>(&bytes[3][at..at + 8]));
     let rows = targets.staging.each_ref().map(|(_, row)| *row);
     // Unpads a target's rows into one value per pixel.
     fn pixels<T: bytemuck::Pod>(bytes: &[u8], row: u32, width: u32, height: u32) -> Vec<T> {
@@ -586,6 +630,7 @@ pub(crate) fn render(
         frame,
         DrawInfo {
             quads,
+            refined,
             drawn_by: ids.iter().map(|p| p[2]).collect(),
         },
     ))

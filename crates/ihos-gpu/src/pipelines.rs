@@ -1,12 +1,14 @@
 //! The pipeline cache: one shader module per (family, degree, basis) the data uses, one
 //! pipeline per (family, degree, basis, entry point, targets), created on first use and kept for the renderer's
-//! life; and phase 2's draw-order pass, one pipeline for all. `IHOS_SHADER_DUMP=DIR` writes the
+//! life; and the pass modules (`ihos_family::wgsl::PASS_MODULES`: thinning, phase 2's draw
+//! order), one pipeline each for all. `IHOS_SHADER_DUMP=DIR` writes the
 //! WGSL of every pipeline created into `DIR`.
 
 use std::borrow::Cow;
 use std::collections::HashMap;
 use std::path::PathBuf;
 
+use ihos_family::wgsl::PassModule;
 use ihos_poly::{Basis, Family};
 
 use crate::layout::Layouts;
@@ -94,8 +96,9 @@ pub(crate) enum Pipeline {
 pub(crate) struct PipelineCache {
     modules: HashMap<(Family, u32, Basis), wgpu::ShaderModule>,
     pipelines: HashMap<PipelineKey, Pipeline>,
-    /// The draw-order pass (one for every family and degree), once phase 2 ran.
-    order: Option<wgpu::ComputePipeline>,
+    /// The pass modules' pipelines (one each for every family and degree: phase 2's draw
+    /// order, thinning), by name, once used.
+    passes: HashMap<&'static str, wgpu::ComputePipeline>,
     /// Creation order, for reports and tests.
     created: Vec<PipelineKey>,
     /// Time spent creating modules and pipelines.
@@ -118,7 +121,7 @@ impl PipelineCache {
         Self {
             modules: HashMap::new(),
             pipelines: HashMap::new(),
-            order: None,
+            passes: HashMap::new(),
             created: Vec::new(),
             time: std::time::Duration::ZERO,
             dump: std::env::var_os("IHOS_SHADER_DUMP").map(PathBuf::from),
@@ -135,42 +138,43 @@ impl PipelineCache {
         self.time
     }
 
-    /// Pipelines created so far, the draw-order pass included.
+    /// Pipelines created so far, the pass modules' included.
     pub fn count(&self) -> usize {
-        self.created.len() + usize::from(self.order.is_some())
+        self.created.len() + self.passes.len()
     }
 
-    /// The draw-order pass's pipeline, created on first use.
-    pub fn order(
+    /// The pipeline of pass module `m`, created on first use.
+    pub fn pass(
         &mut self,
         ctx: &GpuContext,
         layouts: &Layouts,
+        m: PassModule,
     ) -> Result<wgpu::ComputePipeline, GpuError> {
-        if let Some(p) = &self.order {
+        if let Some(p) = self.passes.get(m.name) {
             return Ok(p.clone());
         }
         let t = std::time::Instant::now();
-        let source = crate::shader_source::draw_order_source();
-        self.dump("draw_order.wgsl", &source)?;
-        let pipeline = ctx.checked("pipeline draw_order", || {
+        let source = crate::shader_source::pass_source(m);
+        self.dump(&format!("{}.wgsl", m.name), &source)?;
+        let pipeline = ctx.checked(&format!("pipeline {}", m.name), || {
             let module = ctx
                 .device
                 .create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some("draw_order"),
+                    label: Some(m.name),
                     source: wgpu::ShaderSource::Wgsl(Cow::Borrowed(&source)),
                 });
             ctx.device
                 .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some("ihos draw order"),
-                    layout: Some(&layouts.order_pipeline),
+                    label: Some(m.name),
+                    layout: Some(layouts.pass_layout(m)),
                     module: &module,
-                    entry_point: Some("draw_order"),
+                    entry_point: Some(m.entry),
                     compilation_options: Default::default(),
                     cache: None,
                 })
         })?;
         self.time += t.elapsed();
-        self.order = Some(pipeline.clone());
+        self.passes.insert(m.name, pipeline.clone());
         Ok(pipeline)
     }
 

@@ -82,19 +82,37 @@ impl GpuRenderer {
     }
 
     /// The number of pipelines created so far: those of [`GpuRenderer::pipelines`] and, once
-    /// phase 2 has run, the draw-order pass.
+    /// used, the thinning and draw-order passes.
     pub fn pipeline_count(&self) -> usize {
         self.core.pipeline_count()
     }
 
-    /// The samples phase 1 found, read from its counters on the device (a wait for the
-    /// device; phase 2 itself never reads them back).
+    /// The samples phase 1 projected (before thinning), read from its counters on the
+    /// device (a wait for the device; phase 2 itself never reads them back).
     ///
     /// # Errors
     /// [`GpuError::Readback`] when the device fails.
     pub fn sample_count(&self, surfaces: &GpuSurfaces) -> Result<usize, GpuError> {
+        self.counted(surfaces, |c| &c.projected)
+    }
+
+    /// The samples phase 2 draws (those thinning kept), read back as
+    /// [`GpuRenderer::sample_count`].
+    ///
+    /// # Errors
+    /// [`GpuError::Readback`] when the device fails.
+    pub fn drawn_count(&self, surfaces: &GpuSurfaces) -> Result<usize, GpuError> {
+        self.counted(surfaces, |c| &c.drawn)
+    }
+
+    /// The sum over every batch's pairs of `which` of its counters, read back.
+    fn counted(
+        &self,
+        surfaces: &GpuSurfaces,
+        which: impl Fn(&crate::phase1::Counts) -> &Vec<u32>,
+    ) -> Result<usize, GpuError> {
         let counts = crate::phase1::read_counts(&self.core, surfaces)?;
-        Ok(counts.iter().flatten().map(|&c| c as usize).sum())
+        Ok(counts.iter().flat_map(which).map(|&c| c as usize).sum())
     }
 
     /// Uploads a prepared dataset: every cell's coefficients (normalised to the field's range,
@@ -110,7 +128,9 @@ impl GpuRenderer {
     }
 
     /// Phase 1 for `isos`: one compute dispatch per chunk and (family, degree) over every
-    /// (active cell, seed), appending the samples that land on the surface inside their cell.
+    /// (active cell, seed), appending the samples that land on the surface inside their cell
+    /// (seeds within [`ihos_core::policy::seed_reach`] of it), then one thinning dispatch per
+    /// batch, as the CPU backend's phase 1 (`ihos_cpu::thinning`): the samples phase 2 draws.
     /// Active cells come from the prepared dataset's interval tree. The work is submitted,
     /// not waited for: phase 2 reads the counters on the device. Run it again only when the
     /// isovalues, the data or the phase-1 parameters change.
@@ -127,7 +147,8 @@ impl GpuRenderer {
         crate::phase1::project_seeds(&mut self.core, data, isos, params, &ihos_core::NoProgress)
     }
 
-    /// Reads phase 1's samples back, in world coordinates (for checks against the CPU).
+    /// Reads the samples phase 2 draws back (phase 1's, thinned), in world coordinates (for
+    /// checks against the CPU).
     ///
     /// # Errors
     /// [`GpuError::WrongDataset`] for surfaces of another dataset, [`GpuError::Readback`]
@@ -140,7 +161,7 @@ impl GpuRenderer {
         crate::phase1::read(&self.core, data, surfaces)
     }
 
-    /// Phase 2, headless: draws every sample's quad (cells front to back), refines each
+    /// Phase 2, headless: draws every kept sample's quad (cells front to back), refines each
     /// fragment along its view ray, and reads back the same [`Frame`] as the CPU backend, with
     /// which pipeline drew each pixel.
     ///
@@ -278,7 +299,7 @@ impl Backend for GpuRenderer {
             Phase2Stats {
                 quads: info.quads,
                 hits,
-                ..Phase2Stats::default()
+                work: refined(info.refined),
             },
         ))
     }
@@ -313,6 +334,7 @@ impl Backend for GpuRenderer {
         );
         let mut pixels: Vec<Vec<Layer>> = vec![Vec::new(); n];
         let mut quads = 0;
+        let mut refinements = Some(0);
         let length = data.norm.length;
         for _ in 0..MAX_PEEL_LAYERS {
             ctx.queue
@@ -328,6 +350,10 @@ impl Backend for GpuRenderer {
                 Some(&bind),
             )?;
             quads += info.quads;
+            refinements = match (refinements, info.refined) {
+                (Some(a), Some(b)) => Some(a + b),
+                _ => None,
+            };
             let mut open = false;
             for i in 0..n {
                 if !frame.hit(i) {
@@ -359,7 +385,7 @@ impl Backend for GpuRenderer {
             Phase2Stats {
                 quads,
                 hits,
-                ..Phase2Stats::default()
+                work: refined(refinements),
             },
         )))
     }
@@ -367,6 +393,16 @@ impl Backend for GpuRenderer {
     fn pipeline_time(&self) -> std::time::Duration {
         GpuRenderer::pipeline_time(self)
     }
+}
+
+/// A frame's work counts: its refinements, where the device counted them.
+fn refined(n: Option<u64>) -> ihos_core::WorkCounts {
+    let mut work = ihos_core::WorkCounts::default();
+    if let Some(n) = n {
+        let (one, many) = ihos_core::units::REFINED;
+        work.set(n, one, many);
+    }
+    work
 }
 
 /// The most layers depth peeling draws per pixel: a pixel with more translucent crossings

@@ -3,6 +3,7 @@
 //! `shaders/common/`) by the rule the generator validated every module with
 //! ([`ihos_family::wgsl::compose`]).
 
+use ihos_family::wgsl::{COMMON_PIECES, PassModule, compose};
 use ihos_poly::{Basis, Family};
 
 use crate::generated;
@@ -11,13 +12,22 @@ use crate::generated;
 /// an unsupported degree. `IHOS_SHADER_DUMP` writes this text beside each pipeline it makes.
 pub fn module_source(family: Family, degree: u32, basis: Basis) -> Option<String> {
     let evaluators = generated::evaluators(family, degree, basis)?;
-    Some(ihos_family::wgsl::compose(
-        &[evaluators, generated::SHARED],
-        &generated::COMMON,
-    ))
+    let common = COMMON_PIECES.map(|name| (name, piece(name)));
+    Some(compose(&[evaluators, generated::SHARED], &common))
 }
 
-/// The draw-order module of phase 2 (one for every family and degree).
-pub(crate) fn draw_order_source() -> String {
-    ihos_family::wgsl::compose(&[generated::SHARED], &[generated::DRAW_ORDER])
+/// The module of pass `m` (one for every family and degree).
+pub(crate) fn pass_source(m: PassModule) -> String {
+    let pieces: Vec<(&str, &str)> = m.pieces.iter().map(|&name| (name, piece(name))).collect();
+    compose(&[generated::SHARED], &pieces)
+}
+
+/// The text of the hand-written piece `name` (one of [`ihos_family::wgsl::all_pieces`], which
+/// the generated registry embeds every one of).
+fn piece(name: &str) -> &'static str {
+    generated::PIECES
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, text)| *text)
+        .expect("the generated registry embeds every piece")
 }

@@ -419,8 +419,12 @@ pub fn hard_cases() -> Vec<HardCase> {
         },
         // Measured: 79% of the pixels show the right sheet in quad depth, 99.6% in exact depth;
         // median depth error 6e-6 (the Newton steps stop within ε2 of sheets 0.003 apart), 2e-5
-        // in quad depth (the wrong sheets).
+        // in quad depth (the wrong sheets). At the suite's 48², 424 pixels show a sheet, one
+        // of them 0.24%: the GPU, which does not mend holes from their neighbours' hits as the
+        // CPU does, leaves 3 silhouette pixels of the outermost sheet unhit (the CPU 2; at 96²
+        // both 0.18%).
         bounds: Bounds {
+            holes_f32: 0.0075,
             quad_surfaces: 0.75,
             depth_f64: 3e-5,
             depth_f32: 3e-5,

@@ -570,8 +570,8 @@ fn render_on_the_gpu_names_the_adapter_meets_the_reference_and_dumps_its_shaders
         stdout.contains(&adapter),
         "{adapter:?} missing from: {stdout}"
     );
-    // Phase 1, phase 2 (exact depth) and the draw-order pass.
-    assert!(stdout.contains("3 pipelines created"), "{stdout}");
+    // Phase 1, thinning, phase 2 (exact depth) and the draw-order pass.
+    assert!(stdout.contains("4 pipelines created"), "{stdout}");
     // The reference metrics: holes and false hits as percentages, both small.
     let metrics = stdout.lines().nth(1).unwrap();
     let percent = |what: &str| -> f64 {
@@ -584,10 +584,15 @@ fn render_on_the_gpu_names_the_adapter_meets_the_reference_and_dumps_its_shaders
     );
     assert!(png.exists());
     // tangle is one (family, degree): exactly its phase-1 and exact-depth phase-2 pipelines,
-    // and the draw-order module every dataset shares.
-    let order = std::fs::read_to_string(shaders.join("draw_order.wgsl")).unwrap();
-    assert!(order.contains("fn draw_order("), "{order}");
-    std::fs::remove_file(shaders.join("draw_order.wgsl")).unwrap();
+    // and the thinning and draw-order modules every dataset shares.
+    for (file, entry) in [
+        ("draw_order.wgsl", "fn draw_order("),
+        ("thinning.wgsl", "fn thin_pair("),
+    ] {
+        let pass = std::fs::read_to_string(shaders.join(file)).unwrap();
+        assert!(pass.contains(entry), "{pass}");
+        std::fs::remove_file(shaders.join(file)).unwrap();
+    }
     let mut names: Vec<String> = std::fs::read_dir(&shaders)
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())

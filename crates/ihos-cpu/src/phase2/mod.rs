@@ -64,22 +64,11 @@ pub struct Stats {
     pub nearer: u64,
 }
 
-/// The units of [`Stats`]' counts in a report ([`ihos_core::WorkCounts`]): singular, plural.
-pub mod units {
-    /// [`super::Stats::fragments`].
-    pub const FRAGMENTS: (&str, &str) = ("fragment", "fragments");
-    /// [`super::Stats::refined`].
-    pub const REFINED: (&str, &str) = ("refined", "refined");
-    /// [`super::Stats::filled`].
-    pub const FILLED: (&str, &str) = ("hole filled", "holes filled");
-    /// [`super::Stats::nearer`].
-    pub const NEARER: (&str, &str) = ("brought forward", "brought forward");
-}
-
 impl Stats {
     /// The counts as a report's work counts, in this order: fragments, refined, and, where
     /// the frame was `mended` ([`render`]; not [`layers`]), holes filled and brought forward.
     pub fn work_counts(&self, mended: bool) -> ihos_core::WorkCounts {
+        use ihos_core::units;
         let mut w = ihos_core::WorkCounts::default();
         let mut counts = vec![
             (self.fragments, units::FRAGMENTS),

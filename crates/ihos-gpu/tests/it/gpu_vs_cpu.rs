@@ -16,8 +16,10 @@ use ihos_gpu::GpuRenderer;
 
 const SIZE: u32 = 96;
 
-/// Phase 1 on both backends: sample counts within 0.5%, every GPU sample on the surface (f64
-/// oracle, within ε1 plus f32 rounding) and inside its cell.
+/// Phase 1 on both backends, thinned as phase 2 draws it: projected sample counts within 0.5%,
+/// kept counts within 2% and the share of shrunk quads within 2 points (f32 keys land on the
+/// other side of a voxel boundary now and then), every GPU sample on the surface (f64 oracle,
+/// within ε1 plus f32 rounding) and inside its cell, its quad the policy's, whole or shrunk.
 #[test]
 fn phase1_matches_the_cpu() {
     let Some(ctx) = crate::gpu_context() else {
@@ -28,22 +30,48 @@ fn phase1_matches_the_cpu() {
     for (ds, iso) in ihos_testkit::scenes() {
         let prepared = Arc::new(PreparedDataset::new(ds.clone()));
         let isos = Isovalues::new(vec![iso]).unwrap();
-        let cpu = ihos_cpu::phase1::project_seeds(&prepared, &isos, &params, &NoProgress);
+        let (cpu, cpu_projected) =
+            ihos_cpu::phase1::project_seeds_thinned(&prepared, &isos, &params, &NoProgress);
         let data = r.upload(&prepared).unwrap();
         let surfaces = r.phase1(&data, &isos, &params).unwrap();
         let gpu = r.read_samples(&data, &surfaces).unwrap();
+        let gpu_projected = r.sample_count(&surfaces).unwrap();
         let (nc, ng) = (cpu.samples.len(), gpu.samples.len());
+        let shrunk = |samples: &ihos_core::Samples| {
+            let policy = |x: &ihos_core::Sample| {
+                let cell = &ds.cells[x.cell as usize];
+                let (_, g) = cell.poly.value_grad(cell.to_local.apply(x.position));
+                let h = seed_spacing(cell.shape, params.n_s);
+                quad_axes(&cell.to_world, g, params.s_q, h)
+            };
+            let len = |v: [f64; 3]| dot(v, v).sqrt();
+            let n = samples
+                .samples
+                .iter()
+                .filter(|x| len(x.half_axes[0]) < 0.8 * len(policy(x)[0]))
+                .count();
+            n as f64 / samples.samples.len() as f64
+        };
+        let (sc, sg) = (shrunk(&cpu), shrunk(&gpu));
         println!(
-            "{}: seeds cpu {} gpu {}, samples cpu {nc} gpu {ng}",
+            "{}: seeds cpu {} gpu {}, projected cpu {cpu_projected} gpu {gpu_projected}, kept cpu {nc} gpu {ng}, shrunk cpu {sc:.3} gpu {sg:.3}",
             ds.source, cpu.seeds, gpu.seeds
         );
         assert_eq!(cpu.seeds, gpu.seeds, "{}", ds.source);
         assert!(nc > 100, "{}", ds.source);
+        let near =
+            |a: usize, b: usize, within: f64| (a as f64 - b as f64).abs() <= within * a as f64;
         assert!(
-            (nc as f64 - ng as f64).abs() <= 0.005 * nc as f64,
-            "{}: {nc} CPU samples, {ng} GPU samples",
+            near(cpu_projected, gpu_projected, 0.005),
+            "{}: {cpu_projected} CPU samples, {gpu_projected} GPU samples",
             ds.source
         );
+        assert!(
+            near(nc, ng, 0.02),
+            "{}: {nc} CPU samples kept, {ng} GPU samples",
+            ds.source
+        );
+        assert!((sc - sg).abs() <= 0.02, "{}", ds.source);
         let range = ds.field_range[1] - ds.field_range[0];
         for s in &gpu.samples {
             let cell = &ds.cells[s.cell as usize];
@@ -66,16 +94,17 @@ fn phase1_matches_the_cpu() {
             let len = |v: [f64; 3]| dot(v, v).sqrt();
             // Directions are defined only where the cell stretches the plane unequally.
             let distinct = len(want[0]) > 1.01 * len(want[1]);
-            // A subdivided cell's seeds have their leaf's spacing, at most the lattice's: both
-            // axes shrink by the same factor.
-            let shrink = if prepared.monotone()[s.cell as usize] {
-                1.0
-            } else {
-                len(s.half_axes[0]) / len(want[0])
-            };
+            // Thinning draws a quad whole or at THIN_DENSE_SCALE; a subdivided cell's seeds have
+            // their leaf's spacing, at most the lattice's: both axes shrink by the same factor.
+            let shrink = len(s.half_axes[0]) / len(want[0]);
+            let dense = ihos_core::constants::THIN_DENSE_SCALE;
             assert!(
-                shrink <= 1.0 + 1e-3,
-                "{}: quad larger than the lattice's",
+                if prepared.monotone()[s.cell as usize] {
+                    (shrink - 1.0).abs() <= 1e-3 || (shrink - dense).abs() <= 1e-3 * dense
+                } else {
+                    shrink <= 1.0 + 1e-3
+                },
+                "{}: quad {shrink} times the lattice's",
                 ds.source
             );
             for (&got, want) in s.half_axes.iter().zip(want) {
@@ -233,7 +262,7 @@ fn frames_match_the_cpu_and_the_exact_renderer() {
     }
 }
 
-/// FTLE on the GPU: the quads of its phase 1 have the CPU's total area (the scales are the
+/// FTLE on the GPU: the quads its phase 1 keeps have the CPU's total area (the scales are the
 /// core's, the samples the GPU's own: within 1%), and its frames at quads a third of the seed
 /// spacing have fewer holes than without, never more.
 #[test]
@@ -260,7 +289,8 @@ fn ftle_sizes_the_gpus_quads_as_the_cpus() {
             ftle,
             ..Params::default()
         };
-        let cpu = ihos_cpu::phase1::project_seeds(&data, &isos, &params(true), &NoProgress);
+        let (cpu, _) =
+            ihos_cpu::phase1::project_seeds_thinned(&data, &isos, &params(true), &NoProgress);
         let uploaded = r.upload(&data).unwrap();
         let surfaces = r.phase1(&uploaded, &isos, &params(true)).unwrap();
         let gpu = r.read_samples(&uploaded, &surfaces).unwrap();

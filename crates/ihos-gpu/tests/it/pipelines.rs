@@ -126,9 +126,13 @@ fn a_dataset_split_into_chunks_renders_the_frame_of_one_chunk() {
         return;
     };
     let ds = builtin::builtin("dg-flow").unwrap();
-    // 64 seeds per cell: 2 KiB of samples per cell, so that small bindings still hold one.
+    // 64 seeds per cell: 2 KiB of samples per cell, so that small bindings still hold one. The
+    // lattice alone: a subdivided cell's seed list longer than a binding goes in pieces, and
+    // each piece's samples are thinned apart (a few more kept), so only there would the
+    // samples differ.
     let params = Params {
         n_s: 64,
+        coverage: ihos_core::Coverage::Fixed,
         ..Params::default()
     };
     let iso = 0.9;
@@ -292,7 +296,7 @@ fn surfaces_of_one_dataset_are_refused_with_another() {
     );
 }
 
-/// The draw order is built on the device by one workgroup of ORDER_WORKGROUP invocations: on
+/// The draw order is built on the device by one workgroup of PASS_WORKGROUP invocations: on
 /// `large` a batch holds thousands of pairs (many per invocation), and the quads the indirect
 /// draws issue equal the samples phase 1 counted, the frame the CPU backend's.
 #[test]
@@ -306,7 +310,7 @@ fn the_device_built_draw_order_covers_every_sample_of_a_large_batch() {
     let isos = Isovalues::new(vec![iso]).unwrap();
     let pairs = data.pairs(&isos).len();
     assert!(
-        pairs > 4 * ihos_core::constants::ORDER_WORKGROUP as usize,
+        pairs > 4 * ihos_core::constants::PASS_WORKGROUP as usize,
         "{pairs} pairs"
     );
     let params = Params::preset("fast").unwrap();
@@ -325,14 +329,15 @@ fn the_device_built_draw_order_covers_every_sample_of_a_large_batch() {
         )
         .unwrap();
     let samples = r.sample_count(&surfaces).unwrap();
+    let drawn = r.drawn_count(&surfaces).unwrap();
     println!(
-        "{pairs} pairs, {samples} samples, {} quads drawn",
+        "{pairs} pairs, {samples} samples, {drawn} kept, {} quads drawn",
         info.quads
     );
-    assert!(samples > 10_000);
-    assert_eq!(info.quads, samples as u64);
-    let cpu_samples =
-        ihos_cpu::phase1::project_seeds(&data, &isos, &params, &ihos_core::NoProgress);
+    assert!(samples > 10_000 && drawn < samples);
+    assert_eq!(info.quads, drawn as u64);
+    let (cpu_samples, _) =
+        ihos_cpu::phase1::project_seeds_thinned(&data, &isos, &params, &ihos_core::NoProgress);
     let (cpu, _) = ihos_cpu::phase2::render(
         &ds,
         &cpu_samples,
