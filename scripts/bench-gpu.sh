@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # GPU backend against the CPU backend, side by side in one run: phase 1 and phase 2 at 1024²
-# on tangle, dg-flow, large and the PyFR file, the quads each backend drew, the fragments it
-# refined per pixel hit (the GPU's where the device counts its fragment shader's invocations)
+# on tangle, dg-flow, large and the PyFR file, the quads each backend drew, its fragments and
+# refinements per pixel hit (the GPU's fragments: its fragment shader's invocations, where the
+# device counts them, each of which it refines)
 # and each backend's accuracy against the exact renderer (`ihos_core::metrics`). Prints a Markdown table, dated,
 # with the machine and the adapter (docs/performance.md, "The GPU backend").
 #
@@ -38,10 +39,10 @@ field() { grep -o "$2" "$out/$1.log" | head -1; }
 p1() { seconds "$(field "$1" 'phase 1 [^,]*' | cut -d' ' -f3)"; }
 p2() { seconds "$(field "$1" 'phase 2 [^ ]*' | cut -d' ' -f3)"; }
 metric() { field "$1" "$2 [0-9.]*%" | awk '{ print $NF }'; }
-# Refinements per pixel hit, or "—" where the summary has none.
-refined() {
+# $2 (fragments, refined) per pixel hit, or "—" where the summary has none.
+per_hit() {
   local r hits
-  r=$(field "$1" '[0-9]* refined' | cut -d' ' -f1)
+  r=$(field "$1" "[0-9]* $2" | cut -d' ' -f1)
   hits=$(field "$1" '[0-9]* pixels hit' | cut -d' ' -f1)
   if [[ -n "$r" ]]; then awk -v r="$r" -v h="$hits" 'BEGIN { printf "%.1f", r / h }'; else echo "—"; fi
 }
@@ -59,13 +60,13 @@ for scene in "${scenes[@]}"; do
     -v qc="$(field cpu '[0-9]* quads' | cut -d' ' -f1)" -v qg="$(field gpu '[0-9]* quads' | cut -d' ' -f1)" \
     -v h="$(metric cpu holes) / $(metric gpu holes)" \
     -v f="$(metric cpu 'false hits') / $(metric gpu 'false hits')" \
-    -v r="$(refined cpu) / $(refined gpu)" \
+    -v fr="$(per_hit cpu fragments) / $(per_hit gpu fragments)" -v r="$(per_hit cpu refined) / $(per_hit gpu refined)" \
     -v w="$(metric cpu 'wrong sheet') / $(metric gpu 'wrong sheet')" -v pc="$pipelines" 'BEGIN {
-      printf "| %s | %.3f s | %.3f s | %.1f× | %.3f s | %.3f s | %.1f× | %d | %d | %s | %s | %s | %s | %s |\n",
-        n, c1, g1, g1 / c1, c2, g2, g2 / c2, qc, qg, r, h, f, w, pc }')")
+      printf "| %s | %.3f s | %.3f s | %.1f× | %.3f s | %.3f s | %.1f× | %d | %d | %s | %s | %s | %s | %s | %s |\n",
+        n, c1, g1, g1 / c1, c2, g2, g2 / c2, qc, qg, fr, r, h, f, w, pc }')")
 done
 machine_line "$size, GPU: $adapter"
 echo
-printf '| scene | phase 1 CPU | phase 1 GPU | GPU ÷ CPU | phase 2 CPU | phase 2 GPU | GPU ÷ CPU | quads CPU | quads GPU | refined per pixel hit CPU / GPU | holes CPU / GPU | false hits CPU / GPU | wrong sheet CPU / GPU | first GPU run: pipelines |\n'
-printf '|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n'
+printf '| scene | phase 1 CPU | phase 1 GPU | GPU ÷ CPU | phase 2 CPU | phase 2 GPU | GPU ÷ CPU | quads CPU | quads GPU | fragments per pixel hit CPU / GPU | refined per pixel hit CPU / GPU | holes CPU / GPU | false hits CPU / GPU | wrong sheet CPU / GPU | first GPU run: pipelines |\n'
+printf '|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n'
 printf '%s\n' "${rows[@]}"

@@ -60,10 +60,11 @@ pub struct Phase2Stats {
 /// The units of the work counts backends report ([`WorkCounts`]): singular, plural. Backends
 /// that count the same thing use the same unit, so that reports compare them side by side.
 pub mod units {
-    /// Fragments generated: a quad covering a pixel (the CPU backend's rasteriser).
+    /// Fragments: a quad covering a pixel (the CPU backend's rasteriser; on the GPU, the
+    /// fragment shader's invocations, where the device counts them).
     pub const FRAGMENTS: (&str, &str) = ("fragment", "fragments");
-    /// Fragments refined along their ray (Newton's steps run): on the GPU, the fragment
-    /// shader's invocations, where the device counts them.
+    /// Fragments refined along their ray (Newton's steps run): on the GPU, every fragment it
+    /// shades.
     pub const REFINED: (&str, &str) = ("refined", "refined");
     /// Pixels that no fragment hit, filled from a neighbour's hit.
     pub const FILLED: (&str, &str) = ("hole filled", "holes filled");

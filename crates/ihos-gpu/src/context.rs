@@ -120,7 +120,7 @@ impl GpuContext {
             })?;
         let info = adapter.get_info();
         // Where the adapter counts fragment shader invocations, frames report their
-        // refinements (`DrawInfo::refined`).
+        // fragments (`DrawInfo::fragments`).
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("ihos"),
             required_limits: adapter.limits(),

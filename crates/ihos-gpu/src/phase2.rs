@@ -49,10 +49,11 @@ pub struct EmbedTarget<'a> {
 pub struct DrawInfo {
     /// Quads drawn (instances over all batches).
     pub quads: u64,
-    /// Fragments refined: the fragment shader's invocations, where the device counts them
+    /// Fragments shaded: the fragment shader's invocations, where the device counts them
     /// (`wgpu::Features::PIPELINE_STATISTICS_QUERY`, which [`crate::GpuContext::new`] asks
-    /// for where the adapter has it); the fragments the depth test rejected early are not.
-    pub refined: Option<u64>,
+    /// for where the adapter has it): every fragment the rasteriser made that the depth test
+    /// did not reject early, each refined along its ray.
+    pub fragments: Option<u64>,
     /// Per pixel, which pipeline drew it: `basis code · 1024 + family code · 256 + degree + 1`,
     /// 0 where nothing was drawn (see [`pipeline_code`]).
     pub drawn_by: Vec<u32>,
@@ -597,7 +598,7 @@ pub(crate) fn render(
         .map(|a| u64::from(a[1]))
         .sum();
     let at = counted_at as usize;
-    let refined = resources
+    let fragments = resources
         .invocations
         .is_some()
         .then(|| bytemuck::pod_read_unaligned::<u64>(&bytes[3][at..at + 8]));
@@ -630,7 +631,7 @@ pub(crate) fn render(
         frame,
         DrawInfo {
             quads,
-            refined,
+            fragments,
             drawn_by: ids.iter().map(|p| p[2]).collect(),
         },
     ))

@@ -299,7 +299,7 @@ impl Backend for GpuRenderer {
             Phase2Stats {
                 quads: info.quads,
                 hits,
-                work: refined(info.refined),
+                work: shaded(info.fragments),
             },
         ))
     }
@@ -334,7 +334,7 @@ impl Backend for GpuRenderer {
         );
         let mut pixels: Vec<Vec<Layer>> = vec![Vec::new(); n];
         let mut quads = 0;
-        let mut refinements = Some(0);
+        let mut fragments = Some(0);
         let length = data.norm.length;
         for _ in 0..MAX_PEEL_LAYERS {
             ctx.queue
@@ -350,7 +350,7 @@ impl Backend for GpuRenderer {
                 Some(&bind),
             )?;
             quads += info.quads;
-            refinements = match (refinements, info.refined) {
+            fragments = match (fragments, info.fragments) {
                 (Some(a), Some(b)) => Some(a + b),
                 _ => None,
             };
@@ -385,7 +385,7 @@ impl Backend for GpuRenderer {
             Phase2Stats {
                 quads,
                 hits,
-                work: refined(refinements),
+                work: shaded(fragments),
             },
         )))
     }
@@ -395,12 +395,14 @@ impl Backend for GpuRenderer {
     }
 }
 
-/// A frame's work counts: its refinements, where the device counted them.
-fn refined(n: Option<u64>) -> ihos_core::WorkCounts {
+/// A frame's work counts: its fragments shaded, each of them refined, where the device
+/// counted them.
+fn shaded(n: Option<u64>) -> ihos_core::WorkCounts {
     let mut work = ihos_core::WorkCounts::default();
     if let Some(n) = n {
-        let (one, many) = ihos_core::units::REFINED;
-        work.set(n, one, many);
+        for (one, many) in [ihos_core::units::FRAGMENTS, ihos_core::units::REFINED] {
+            work.set(n, one, many);
+        }
     }
     work
 }

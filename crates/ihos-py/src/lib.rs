@@ -4,14 +4,14 @@
 //! (`python/ihos/__init__.py`) wraps them in `ihos.Dataset` and `ihos.Image` and defines the
 //! exceptions; docs/python.md is the manual.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use ihos::{
     BackendChoice, Camera, CameraSpec, ComponentSpec, DataSpec, FrameRequest, Job, LagrangeBlock,
-    Orbit, Overrides, PreparedDataset, Progress, Projection, Renderer, Settings, Shape,
+    Orbit, Overrides, PreparedDataset, Progress, Projection, Renderer, Scene, Settings, Shape,
 };
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray2, PyReadonlyArray3};
@@ -96,17 +96,20 @@ fn builtin(py: Python<'_>, name: String, field: Option<String>) -> PyResult<Data
     py.detach(|| open(spec))
 }
 
-/// Renders a scene file (its data, surfaces, lights, effects and camera; docs/guide.md, "Scene
-/// files"), at `size` when given (else the file's, else 512²), `progress` and Ctrl-C as for
+/// Renders a scene (its data, surfaces, lights, effects and camera; docs/guide.md, "Scene
+/// files"): the file `path`, or the scene `text` (TOML; its relative paths from the current
+/// folder, its errors naming `<scene dict>`, which the Python package writes a dict as), at
+/// `size` when given (else the scene's, else 512²), `progress` and Ctrl-C as for
 /// `Data.render`.
 #[pyfunction]
-#[pyo3(signature = (path, size=None, backend=None, progress=None))]
+#[pyo3(signature = (path, size=None, backend=None, progress=None, text=None))]
 fn render_scene<'py>(
     py: Python<'py>,
-    path: PathBuf,
+    path: Option<PathBuf>,
     size: Option<(u32, u32)>,
     backend: Option<&str>,
     progress: Option<Bound<'py, PyAny>>,
+    text: Option<String>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let backend = backend.map(parse::<BackendChoice>).transpose()?;
     let overrides = Overrides {
@@ -115,7 +118,13 @@ fn render_scene<'py>(
         ..Overrides::default()
     };
     let made = py.detach(move || -> Result<_, ihos::Error> {
-        let job = Job::open(Some(&path), &overrides, (512, 512))?;
+        let job = match text {
+            Some(text) => {
+                let scene = Scene::parse(&text, Path::new("<scene dict>"))?;
+                Job::open_scene(scene, &overrides, (512, 512))?
+            }
+            None => Job::open(path.as_deref(), &overrides, (512, 512))?,
+        };
         let request = job.frame_request();
         let renderer = Renderer::new(job)?;
         let described = renderer.describe();

@@ -294,3 +294,32 @@ def test_a_scene_file_renders_as_the_cli_renders_it(tmp_path):
         assert r.returncode == 0 and "same frames" in r.stdout, r.stdout + r.stderr
     with pytest.raises(ihos.IhosOSError):
         ihos.render_scene(tmp_path / "missing.toml")
+
+
+def test_a_scene_dict_renders_as_its_file_does(tmp_path):
+    # The scene of examples/scenes/tangle.toml, with an outline and a clip plane, as a dict
+    # and as the file scene_toml writes of it: the same picture.
+    scene = {
+        "data": {"builtin": "tangle"},
+        "surface": [{"iso": 0.0, "color": [0.2, 0.6, 0.9]}],
+        "clip": [{"point": [0.0, 0.0, 0.0], "normal": [1.0, 0.0, 0.0]}],
+        "effects": {"outline": True},
+    }
+    text = ihos.scene_toml(scene)
+    assert "[[surface]]" in text and "[effects]" in text and "outline = true" in text
+    path = tmp_path / "dict.toml"
+    path.write_text(text)
+    from_dict = ihos.render_scene(scene, size=(48, 40), backend="cpu")
+    from_file = ihos.render_scene(path, size=(48, 40), backend="cpu")
+    assert from_dict.hit.sum() > 100
+    assert np.array_equal(from_dict.rgba, from_file.rgba)
+    # The clip plane took effect: fewer pixels hit than without it.
+    unclipped = ihos.render_scene({**scene, "clip": []}, size=(48, 40), backend="cpu")
+    assert unclipped.hit.sum() > from_dict.hit.sum()
+    # Bad values: one line naming the line of scene_toml's text and quoting it.
+    with pytest.raises(ihos.IhosValueError, match=r'<scene dict>:4: .*`iso = "high"`'):
+        ihos.render_scene({"data": {"builtin": "tangle"}, "surface": [{"iso": "high"}]})
+    with pytest.raises(ihos.IhosValueError, match=r"surface\[0\]\.iso"):
+        ihos.scene_toml({"surface": [{"iso": float("nan")}]})
+    with pytest.raises(ihos.IhosValueError, match="data"):
+        ihos.scene_toml({"data": 3})

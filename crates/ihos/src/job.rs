@@ -7,7 +7,7 @@ use std::sync::Arc;
 use ihos_core::{Camera, DepthMode, Isovalues, Params, PreparedDataset};
 use ihos_mesh::Dataset;
 
-use crate::{Error, Overrides, Settings};
+use crate::{Error, Overrides, Scene, Settings};
 
 /// What one frame is: where it is seen from, how big, with which depth test and parameters.
 /// Phase 1 runs again only when the isovalues or phase 1's parameters change
@@ -49,6 +49,18 @@ impl Job {
         size: (u32, u32),
     ) -> Result<Self, Error> {
         Self::load(Settings::resolve(scene, overrides, size)?)
+    }
+
+    /// [`Job::open`] over a scene already read ([`Settings::resolve_scene`]).
+    ///
+    /// # Errors
+    /// What [`Settings::resolve_scene`] and [`Job::load`] report.
+    pub fn open_scene(
+        scene: Scene,
+        overrides: &Overrides,
+        size: (u32, u32),
+    ) -> Result<Self, Error> {
+        Self::load(Settings::resolve_scene(scene, overrides, size)?)
     }
 
     /// Loads the data the settings name (a file or a built-in) and prepares it.

@@ -95,6 +95,23 @@ impl Settings {
         overrides: &Overrides,
         size: (u32, u32),
     ) -> Result<Self, Error> {
+        let scene = match scene {
+            Some(path) => Scene::read(path)?,
+            None => Scene::default(),
+        };
+        Self::resolve_scene(scene, overrides, size)
+    }
+
+    /// [`Settings::resolve`] over a scene already read (e.g. parsed from text:
+    /// [`Scene::parse`]).
+    ///
+    /// # Errors
+    /// As [`Settings::resolve`], but for reading the scene.
+    pub fn resolve_scene(
+        mut scene: Scene,
+        overrides: &Overrides,
+        size: (u32, u32),
+    ) -> Result<Self, Error> {
         let o = overrides;
         if let Some(v) = o.iso.iter().find(|v| !v.is_finite()) {
             return Err(Error::Settings(format!(
@@ -108,10 +125,6 @@ impl Settings {
                 ihos_cpu::linear::MAX_SUBDIV
             )));
         }
-        let mut scene = match scene {
-            Some(path) => Scene::read(path)?,
-            None => Scene::default(),
-        };
         apply_data(&mut scene, o.data.as_ref())?;
         apply_isovalues(&mut scene, &o.iso);
         if let Some((w, h)) = o.size {

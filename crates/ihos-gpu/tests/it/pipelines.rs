@@ -336,6 +336,13 @@ fn the_device_built_draw_order_covers_every_sample_of_a_large_batch() {
     );
     assert!(samples > 10_000 && drawn < samples);
     assert_eq!(info.quads, drawn as u64);
+    // Where the device counts its fragment shader's invocations, every pixel hit took one at
+    // least, and no quad covers more than the frame.
+    if let Some(fragments) = info.fragments {
+        println!("{fragments} fragments shaded, {} pixels hit", frame.hits());
+        assert!(fragments >= frame.hits() as u64 && frame.hits() > 500);
+        assert!(fragments <= info.quads * 64 * 64);
+    }
     let (cpu_samples, _) =
         ihos_cpu::phase1::project_seeds_thinned(&data, &isos, &params, &ihos_core::NoProgress);
     let (cpu, _) = ihos_cpu::phase2::render(

@@ -10,7 +10,10 @@ docs/python.md.
 
 from __future__ import annotations
 
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
+import math
+import os
+import re
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -26,6 +29,7 @@ __all__ = [
     "builtin",
     "from_arrays",
     "render_scene",
+    "scene_toml",
 ]
 
 # A progress callback: called with (what, done, total) as a render moves on.
@@ -299,15 +303,87 @@ def from_arrays(
 
 
 def render_scene(
-    path: str,
+    scene: Union[str, "os.PathLike[str]", Mapping[str, Any]],
     size: Optional[Tuple[int, int]] = None,
     backend: Optional[str] = None,
     progress: Optional[Progress] = None,
 ) -> Image:
-    """Renders a scene file (``.toml``: its data, surfaces, lights, effects and camera; the
-    schema is in docs/guide.md) as ``ihos render --scene`` does, at ``size`` when given
-    (else the file's, else 512x512) on ``backend`` when given (else the file's);
-    ``progress`` and Ctrl-C as in ``Dataset.render``."""
-    return Image(
-        _ihos.render_scene(str(path), None if size is None else tuple(size), backend, progress)
+    """Renders a scene as ``ihos render --scene`` does: a scene file (``.toml``: its data,
+    surfaces, lights, effects and camera; the schema is in docs/guide.md), or a dict of the
+    same tables and keys (``{"data": {"builtin": "tangle"}, "surface": [{"iso": 0.0}]}``; its
+    relative paths from the current folder, its errors naming ``<scene dict>`` and a line of
+    ``scene_toml(scene)``), at ``size`` when given (else the scene's, else 512x512) on
+    ``backend`` when given (else the scene's); ``progress`` and Ctrl-C as in
+    ``Dataset.render``."""
+    size = None if size is None else tuple(size)
+    if isinstance(scene, Mapping):
+        return Image(_ihos.render_scene(None, size, backend, progress, scene_toml(scene)))
+    return Image(_ihos.render_scene(os.fspath(scene), size, backend, progress))
+
+
+_BARE_KEY = re.compile(r"^[A-Za-z0-9_-]+$")
+
+
+def _toml_key(key: Any) -> str:
+    if not isinstance(key, str):
+        raise IhosValueError(f"scene key {key!r}: keys are strings")
+    if _BARE_KEY.match(key):
+        return key
+    return _toml_string(key)
+
+
+def _toml_string(text: str) -> str:
+    escaped = []
+    for ch in text:
+        if ch in ('"', "\\"):
+            escaped.append("\\" + ch)
+        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
+            escaped.append(f"\\u{ord(ch):04x}")
+        else:
+            escaped.append(ch)
+    return '"' + "".join(escaped) + '"'
+
+
+def _toml_value(value: Any, where: str) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        if not math.isfinite(value):
+            raise IhosValueError(f"scene key {where}: {value} is not a finite number")
+        return repr(float(value))
+    if isinstance(value, (str, os.PathLike)):
+        return _toml_string(os.fspath(value))
+    if isinstance(value, Mapping):
+        items = (f"{_toml_key(k)} = {_toml_value(v, f'{where}.{k}')}" for k, v in value.items())
+        return "{ " + ", ".join(items) + " }"
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return "[" + ", ".join(_toml_value(v, f"{where}[{i}]") for i, v in enumerate(value)) + "]"
+    raise IhosValueError(
+        f"scene key {where}: a {type(value).__name__} (expected a number, string, bool, list "
+        "or dict)"
     )
+
+
+def scene_toml(scene: Mapping[str, Any]) -> str:
+    """The scene file a dict of scene tables is (``render_scene`` renders a dict as this
+    text): each table under its header, each list of tables (``surface``, ``light``...) as
+    ``[[name]]`` entries, nested tables inline."""
+    lines: List[str] = []
+    for key, value in scene.items():
+        name = _toml_key(key)
+        if isinstance(value, Mapping):
+            lines.append(f"[{name}]")
+            lines.extend(f"{_toml_key(k)} = {_toml_value(v, f'{key}.{k}')}" for k, v in value.items())
+        elif isinstance(value, (list, tuple)) and all(isinstance(v, Mapping) for v in value):
+            for i, table in enumerate(value):
+                lines.append(f"[[{name}]]")
+                lines.extend(
+                    f"{_toml_key(k)} = {_toml_value(v, f'{key}[{i}].{k}')}" for k, v in table.items()
+                )
+        else:
+            raise IhosValueError(
+                f"scene key {key}: a scene's top level holds tables (dicts) and lists of tables"
+            )
+    return "\n".join(lines) + "\n"
