@@ -9,7 +9,6 @@ mod gpu_rows;
 mod hard;
 mod hints;
 mod input;
-mod plot;
 mod precision;
 mod probe;
 mod progress;

@@ -13,7 +13,11 @@ pub struct Bar {
 
 impl Progress for Bar {
     fn start(&self, what: &'static str, total: u64) {
-        let unit = if what == "phase 1" { "cells" } else { "rows" };
+        let unit = match what {
+            "phase 1" => "cells",
+            "sweep" => "settings",
+            _ => "rows",
+        };
         let bar = indicatif::ProgressBar::new(total).with_message(what);
         let template = format!("{{msg}} [{{bar:30}}] {{pos}}/{{len}} {unit}, {{eta}} left");
         if let Ok(style) = indicatif::ProgressStyle::with_template(&template) {

@@ -10,8 +10,9 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use ihos::{
-    BackendChoice, Camera, CameraSpec, ComponentSpec, DataSpec, FrameRequest, Job, LagrangeBlock,
-    Orbit, Overrides, PreparedDataset, Progress, Projection, Renderer, Scene, Settings, Shape,
+    BackendChoice, Camera, CameraSpec, ComponentSpec, DataSpec, FrameRequest, GpuContext,
+    Isovalues, Job, LagrangeBlock, Orbit, Overrides, PreparedDataset, Progress, Projection,
+    Renderer, Scene, Settings, Shape,
 };
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray2, PyReadonlyArray3};
@@ -460,6 +461,74 @@ impl Data {
                 .collect::<Vec<f64>>()
         });
         Ok(PyArray1::from_vec(py, values))
+    }
+
+    /// What accuracy costs in time on this dataset ([`ihos::sweep`]): at `iso` (default the
+    /// middle of the field's range), `size`, the framing camera; the `quick` grid or the
+    /// whole; `reps` timed repetitions after each warm-up (default 1 quick, else 3); iHOS's
+    /// GPU rows where `backend` is `auto` and a device opens, or `gpu`. Returns the CSV's
+    /// columns, its rows of cells, the Markdown table and the Pareto plot's `(H, W, 4)`
+    /// pixels as a dict (`ihos.Sweep` wraps it); `progress` and Ctrl-C as for renders.
+    #[pyo3(signature = (iso=None, size=(256, 256), quick=true, reps=None, backend="auto", progress=None))]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the Python method's keyword arguments"
+    )]
+    fn sweep<'py>(
+        &self,
+        py: Python<'py>,
+        iso: Option<f64>,
+        size: (u32, u32),
+        quick: bool,
+        reps: Option<u32>,
+        backend: &str,
+        progress: Option<Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let [f0, f1] = self.data.dataset().field_range;
+        let iso = iso.unwrap_or(0.5 * (f0 + f1));
+        let isos = Isovalues::new(vec![iso]).map_err(|e| IhosValueError::new_err(e.to_string()))?;
+        ihos_core::frame::check_size(size.0, size.1)
+            .map_err(|e| IhosValueError::new_err(e.to_string()))?;
+        let gpu = match parse::<BackendChoice>(backend)? {
+            BackendChoice::Cpu => None,
+            BackendChoice::Gpu => Some(
+                py.detach(GpuContext::new)
+                    .map_err(|e| IhosValueError::new_err(format!("backend gpu: {e}")))?,
+            ),
+            BackendChoice::Auto if self.data.dataset().has_curved_cells() => None,
+            BackendChoice::Auto => py.detach(GpuContext::new).ok(),
+        };
+        let title = format!(
+            "what accuracy costs: {}, iso {iso}, {}x{}",
+            self.data.dataset().source,
+            size.0,
+            size.1
+        );
+        let job = ihos::sweep::Sweep {
+            data: Arc::clone(&self.data),
+            isos,
+            camera: Camera::framing(self.data.bounds()),
+            size,
+            quick,
+            reps: reps.unwrap_or(if quick { 1 } else { 3 }),
+            gpu,
+        };
+        let rows = interruptible(py, progress.as_ref(), |watch| ihos::sweep::run(&job, watch))?
+            .map_err(|e| to_py(&e))?;
+        let d = PyDict::new(py);
+        d.set_item("columns", ihos::sweep::COLUMNS.to_vec())?;
+        let cells: Vec<Vec<String>> = rows.iter().map(ihos::sweep::cells).collect();
+        d.set_item("rows", cells)?;
+        d.set_item("markdown", ihos::sweep::markdown(&rows, &title))?;
+        let plot = ihos::sweep::pareto_plot(&rows, &title);
+        let (h, w) = (plot.height as usize, plot.width as usize);
+        d.set_item(
+            "pareto",
+            Array3::from_shape_vec((h, w, 4), plot.pixels.as_flattened().to_vec())
+                .map_err(|e| IhosValueError::new_err(e.to_string()))?
+                .into_pyarray(py),
+        )?;
+        Ok(d)
     }
 
     /// Renders one frame (see [`Data::renderer`]; `progress(what, done, total)` is called as

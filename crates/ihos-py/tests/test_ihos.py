@@ -323,3 +323,36 @@ def test_a_scene_dict_renders_as_its_file_does(tmp_path):
         ihos.scene_toml({"surface": [{"iso": float("nan")}]})
     with pytest.raises(ihos.IhosValueError, match="data"):
         ihos.scene_toml({"data": 3})
+
+
+def test_a_sweep_measures_every_method_as_the_cli_does(tmp_path):
+    ds = ihos.builtin("tangle")
+    calls = []
+    sweep = ds.sweep(iso=0.0, size=(32, 32), backend="cpu", progress=lambda *a: calls.append(a))
+    methods = {(r["method"], r["backend"]) for r in sweep.rows}
+    assert methods == {("ihos", "cpu"), ("exact", "cpu"), ("certified", "cpu"), ("linear", "cpu")}
+    # The exact renderer against itself: no error at all; every row measured and timed.
+    exact = next(r for r in sweep.rows if r["method"] == "exact")
+    assert exact["holes_pct"] == 0.0 and exact["error_p99"] == 0.0
+    assert all(r["time_s"] > 0 and r["phase2_s"] >= 0 for r in sweep.rows)
+    # The Pareto front: a row is on it exactly when no other row is both at most as slow and
+    # at most as wrong, and better in one.
+    for r in sweep.rows:
+        beaten = any(
+            o["time_s"] <= r["time_s"] and o["error_p99"] <= r["error_p99"]
+            and (o["time_s"] < r["time_s"] or o["error_p99"] < r["error_p99"])
+            for o in sweep.rows
+        )
+        assert r["pareto"] == (not beaten), r
+    # Settings only where the method has them; the table, the plot.
+    linear = [r for r in sweep.rows if r["method"] == "linear"]
+    assert all(r["subdiv"] >= 1 and r["n_s"] is None for r in linear)
+    assert "★" in sweep.markdown and sweep.markdown.count("\n|") >= len(sweep.rows)
+    assert sweep.pareto.rgba.shape[2] == 4 and sweep.pareto.png()[:4] == b"\x89PNG"
+    table = sweep.table
+    assert len(table) == len(sweep.rows)
+    # Progress counted the settings (and the reference), to the end.
+    assert calls and calls[-1][1] == calls[-1][2] == len(sweep.rows) + 1, calls[-3:]
+    with pytest.raises(ihos.IhosValueError, match="outside the field's range"):
+        ds.sweep(iso=1e9, size=(16, 16), backend="cpu")
+

@@ -1,6 +1,7 @@
 //! ihos: the exact isosurfaces of high-order finite-element data (one polynomial per cell),
-//! rendered on the CPU or a GPU. This crate is the library's front door; the command line,
-//! the viewer, the sweep and the hard-case suite are its clients.
+//! rendered on the CPU or a GPU. This crate is the library's front door, and holds the sweep
+//! of what accuracy costs ([`sweep`]); the command line, the viewer, the Python package and
+//! the hard-case suite are its clients.
 //!
 //! 1. **Settings** ([`Settings::resolve`]): a parameter preset, then a scene file (optional;
 //!    the schema is in `docs/guide.md`, "Scene files"), then the caller's [`Overrides`].
@@ -58,8 +59,10 @@
 pub mod backend;
 mod error;
 mod job;
+mod plot;
 mod renderer;
 pub mod settings;
+pub mod sweep;
 
 pub use backend::{AnyBackend, BackendError, Fallback};
 pub use error::Error;
@@ -70,6 +73,7 @@ pub use ihos_core::{
     BackendChoice, Camera, Coverage, DepthMode, Frame, Isovalues, Method, NoProgress, Params,
     PreparedDataset, Progress, Projection, RenderReport, metrics,
 };
+pub use ihos_gpu::GpuContext;
 pub use ihos_mesh::arrays::{LagrangeBlock, from_lagrange};
 pub use ihos_mesh::{Dataset, ReadError, Shape};
 pub use ihos_scene::file::{CameraSpec, ComponentSpec};

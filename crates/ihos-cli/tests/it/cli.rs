@@ -711,7 +711,7 @@ fn sweep_measures_every_method_and_writes_the_table_and_the_plot() {
         "cpu",
     ]);
     assert!(
-        !ok && err.contains("--iso 1000000: outside the field's range"),
+        !ok && err.contains("isovalue 1000000: outside the field's range"),
         "{err}"
     );
 }

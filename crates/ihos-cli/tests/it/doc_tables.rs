@@ -223,7 +223,7 @@ fn the_readmes_table_is_the_cpu_tables_figures() {
 #[test]
 fn the_sweep_and_hard_case_tables_are_the_commands_output() {
     // docs/accuracy.md: bench-sweep.sh's two tables, sweep.md's as `ihos sweep` writes it.
-    let want = script_header("crates/ihos-cli/src/sweep.rs", "| method");
+    let want = script_header("crates/ihos/src/sweep.rs", "| method");
     let sweeps = tables("docs/accuracy.md", "The sweep");
     assert_eq!(
         sweeps.len(),

@@ -24,6 +24,8 @@ __all__ = [
     "Camera",
     "Dataset",
     "Image",
+    "Picture",
+    "Sweep",
     "Session",
     "read",
     "builtin",
@@ -52,7 +54,37 @@ class IhosValueError(Error, ValueError):
 from . import _ihos  # noqa: E402
 
 
-class Image:
+class Picture:
+    """An RGBA picture: ``rgba`` (H, W, 4) uint8, row-major, ``y`` down. Shows itself in
+    Jupyter."""
+
+    def __init__(self, rgba: np.ndarray):
+        self.rgba: np.ndarray = rgba
+
+    def png(self) -> bytes:
+        """The picture as the bytes of a PNG file."""
+        return _ihos.encode_png(np.ascontiguousarray(self.rgba))
+
+    def save(self, path: str) -> None:
+        """Writes the picture as a PNG."""
+        with open(path, "wb") as f:
+            f.write(self.png())
+
+    def _repr_png_(self) -> bytes:
+        return self.png()
+
+    def to_pil(self) -> Any:
+        """The picture as a Pillow ``Image`` (needs Pillow)."""
+        from PIL import Image as PilImage
+
+        return PilImage.fromarray(self.rgba, "RGBA")
+
+    def __repr__(self) -> str:
+        h, w = self.rgba.shape[:2]
+        return f"<ihos.Picture {w}x{h}>"
+
+
+class Image(Picture):
     """One rendered frame.
 
     Arrays (row-major, ``y`` down): ``rgba`` (H, W, 4) uint8, the shaded colours;
@@ -65,7 +97,7 @@ class Image:
     """
 
     def __init__(self, frame: Dict[str, Any]):
-        self.rgba: np.ndarray = frame["rgba"]
+        super().__init__(frame["rgba"])
         self.depth: np.ndarray = frame["depth"]
         self.normal: np.ndarray = frame["normal"]
         self.cell: np.ndarray = frame["cell"]
@@ -77,24 +109,6 @@ class Image:
     def hit(self) -> np.ndarray:
         """(H, W) bool: where a surface was hit."""
         return np.isfinite(self.depth)
-
-    def png(self) -> bytes:
-        """The image as the bytes of a PNG file."""
-        return _ihos.encode_png(np.ascontiguousarray(self.rgba))
-
-    def save(self, path: str) -> None:
-        """Writes the image as a PNG."""
-        with open(path, "wb") as f:
-            f.write(self.png())
-
-    def _repr_png_(self) -> bytes:
-        return self.png()
-
-    def to_pil(self) -> Any:
-        """The image as a Pillow ``Image`` (needs Pillow)."""
-        from PIL import Image as PilImage
-
-        return PilImage.fromarray(self.rgba, "RGBA")
 
     def __repr__(self) -> str:
         h, w = self.depth.shape
@@ -184,6 +198,60 @@ class Session:
         return Image(self._native.render(args, progress))
 
 
+def _cell(text: str) -> Any:
+    """A CSV cell of the sweep as a Python value: None (empty), a bool, an int, a float or the
+    text."""
+    if text == "":
+        return None
+    if text in ("true", "false"):
+        return text == "true"
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+class Sweep:
+    """What accuracy costs in time on one dataset (``Dataset.sweep``): every setting of the
+    grid timed and compared with the exact renderer's frame.
+
+    ``columns``: the columns of ``ihos sweep``'s ``sweep.csv`` (method, backend, the settings,
+    the times in seconds, holes, false hits and wrong pixels in percent, the depth errors of
+    the scene diameter, ``error_p99`` — the 99th percentile of the per-pixel error, a hole or a
+    false hit counting 1 —, ``pareto``); ``rows``: one dict per setting, keyed by them (None
+    where a method has no such setting); ``table``: the rows as a pandas ``DataFrame`` where
+    pandas is installed, else the list; ``markdown``: the table ``ihos sweep`` writes as
+    ``sweep.md``; ``pareto``: the plot of error p99 against time (a ``Picture``: shows itself
+    in Jupyter, ``save(path)``). ``docs/accuracy.md`` says how to read them.
+    """
+
+    def __init__(self, native: Dict[str, Any]):
+        self.columns: List[str] = list(native["columns"])
+        self.rows: List[Dict[str, Any]] = [
+            {c: _cell(v) for c, v in zip(self.columns, row)} for row in native["rows"]
+        ]
+        self.markdown: str = native["markdown"]
+        self.pareto = Picture(native["pareto"])
+
+    @property
+    def table(self) -> Any:
+        """The rows as a pandas ``DataFrame`` (where pandas is installed; else the list)."""
+        try:
+            import pandas
+        except ImportError:
+            return self.rows
+        return pandas.DataFrame(self.rows, columns=self.columns)
+
+    def _repr_markdown_(self) -> str:
+        return self.markdown
+
+    def __repr__(self) -> str:
+        front = sum(1 for r in self.rows if r["pareto"])
+        return f"<ihos.Sweep {len(self.rows)} settings, {front} on the Pareto front>"
+
+
 class Dataset:
     """A dataset read once and prepared for every render (cell ranges, bounds)."""
 
@@ -243,6 +311,28 @@ class Dataset:
         return Session(
             self._native.session(
                 _isos(iso), tuple(size), method, backend, depth, _camera_args(camera, None, None)
+            )
+        )
+
+    def sweep(
+        self,
+        iso: Optional[float] = None,
+        size: Tuple[int, int] = (256, 256),
+        quick: bool = True,
+        reps: Optional[int] = None,
+        backend: str = "auto",
+        progress: Optional[Progress] = None,
+    ) -> Sweep:
+        """What accuracy costs in time, as ``ihos sweep`` measures it: at the isovalue ``iso``
+        (default the middle of the field's range) and ``size``, from the framing camera, the
+        ``quick`` grid (a first look) or the whole one, each setting timed over ``reps``
+        repetitions after a warm-up (default 1 quick, else 3) and compared with the exact
+        renderer; iHOS's GPU rows where ``backend`` is ``"auto"`` and a GPU device opens (or
+        ``"gpu"``; ``"cpu"``: none). ``progress(what, done, total)`` counts the settings;
+        Ctrl-C stops between them."""
+        return Sweep(
+            self._native.sweep(
+                None if iso is None else float(iso), tuple(size), quick, reps, backend, progress
             )
         )
 

@@ -15,6 +15,15 @@ class Data:
     def info(self) -> Dict[str, Any]: ...
     def framing(self) -> Dict[str, Any]: ...
     def probe(self, points: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
+    def sweep(
+        self,
+        iso: Optional[float] = None,
+        size: Tuple[int, int] = (256, 256),
+        quick: bool = True,
+        reps: Optional[int] = None,
+        backend: str = "auto",
+        progress: Progress = None,
+    ) -> Dict[str, Any]: ...
     def render(
         self,
         iso: Optional[List[float]] = None,
