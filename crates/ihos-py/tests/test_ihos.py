@@ -356,3 +356,28 @@ def test_a_sweep_measures_every_method_as_the_cli_does(tmp_path):
     with pytest.raises(ihos.IhosValueError, match="outside the field's range"):
         ds.sweep(iso=1e9, size=(16, 16), backend="cpu")
 
+
+def test_probes_equal_the_clis(tmp_path):
+    # Seeded points over the PyFR fixture's box and past it: `ihos probe` of the same file
+    # gives the same values to the last bit, and no value where no cell holds a point.
+    ihos_bin = ROOT / "target" / "debug" / "ihos"
+    if not ihos_bin.exists():
+        pytest.skip("the CLI is not built (cargo test --workspace builds it)")
+    ds = ihos.read(PYFR)
+    lo, hi = (np.asarray(b) for b in ds.info["bounds"])
+    rng = np.random.default_rng(7)
+    pts = lo + (hi - lo) * rng.uniform(-0.1, 1.1, size=(200, 3))
+    csv_path = tmp_path / "points.csv"
+    csv_path.write_text("x,y,z\n" + "".join(",".join(repr(float(c)) for c in p) + "\n" for p in pts))
+    r = subprocess.run(
+        [str(ihos_bin), "probe", str(PYFR), "--points", str(csv_path)],
+        capture_output=True, text=True,
+    )
+    assert r.returncode == 0, r.stderr
+    rows = list(csv.DictReader(r.stdout.splitlines()))
+    cli = np.array([float(row["value"]) if row["value"] else np.nan for row in rows])
+    ours = ds.probe(pts)
+    assert len(cli) == len(pts) and np.isnan(ours).sum() > 10 and np.isfinite(ours).sum() > 100
+    assert np.array_equal(np.isnan(cli), np.isnan(ours))
+    assert np.array_equal(cli[np.isfinite(cli)], ours[np.isfinite(ours)])
+
