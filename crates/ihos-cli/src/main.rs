@@ -4,6 +4,7 @@
 #[macro_use]
 mod out;
 
+mod bench;
 mod frame_diff;
 mod gpu_rows;
 mod hard;
@@ -66,6 +67,10 @@ enum Command {
     /// linearised baseline, each timed and compared with the exact frame; writes sweep.csv,
     /// sweep.md and pareto.png.
     Sweep(sweep::SweepArgs),
+    /// Measure what interaction costs on one backend (the GPU by default): per frame size and
+    /// depth test, phase 1, phase 2, an isovalue change and an orbit step, as Markdown table
+    /// rows (scripts/bench-device.sh runs it on the benchmark scenes).
+    Bench(bench::BenchArgs),
     /// Compare two pictures pixel for pixel: "same frames", or how many pixels differ, where,
     /// and by how much (exit status 1). What "same frames" claims are checked with.
     FrameDiff {
@@ -150,6 +155,7 @@ fn run(cmd: Command) -> Result<(), String> {
         Command::View(args) => view::run(*args),
         Command::HardCases(args) => hard::run(args),
         Command::Sweep(args) => sweep::run(args),
+        Command::Bench(args) => bench::run(args),
         Command::FrameDiff { a, b } => {
             outln!("{}", frame_diff::run(&a, &b)?);
             Ok(())

@@ -1033,3 +1033,54 @@ fn curved_cells_are_read_probed_and_drawn_by_every_method_on_the_cpu() {
     }
     std::fs::remove_file(&png).unwrap();
 }
+
+/// The device benchmark, as CI runs it so that it cannot rot: `scripts/bench-device.sh` on
+/// lavapipe at 32², one repetition, over this build's binary: the adapter named, a row of the
+/// table's columns for every scene and depth test, positive times and quads.
+#[test]
+fn the_device_benchmark_writes_a_row_per_scene_size_and_depth() {
+    let Some(ctx) = crate::gpu_context() else {
+        return;
+    };
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let out = Command::new("bash")
+        .arg(format!("{root}/scripts/bench-device.sh"))
+        .arg("32x32")
+        .env("IHOS_BIN", env!("CARGO_BIN_EXE_ihos"))
+        .env("REPS", "1")
+        .output()
+        .unwrap();
+    let (stdout, stderr) = (
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8_lossy(&out.stderr),
+    );
+    assert!(out.status.success(), "{stderr}");
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert!(lines[0].contains(ctx.info.name.as_str()), "{stdout}");
+    let cells = |l: &str| -> Vec<String> {
+        l.trim_matches('|')
+            .split('|')
+            .map(|c| c.trim().to_owned())
+            .collect()
+    };
+    let header = cells(lines[2]);
+    assert_eq!(header[0], "data");
+    let rows: Vec<Vec<String>> = lines[4..].iter().map(|l| cells(l)).collect();
+    assert_eq!(rows.len(), 4 * 2, "{stdout}");
+    let secs = |c: &str| c.strip_suffix(" s").unwrap().parse::<f64>().unwrap();
+    for row in &rows {
+        assert_eq!(row.len(), header.len(), "{row:?}");
+        let [p1, p2, change, orbit] = [3, 4, 5, 6].map(|k| secs(&row[k]));
+        assert!(
+            p1 > 0.0 && p2 > 0.0 && change > 0.0 && orbit > 0.0,
+            "{row:?}"
+        );
+        assert!(row[7].parse::<u64>().unwrap() > 0, "{row:?}");
+    }
+    let depths: Vec<&str> = rows.iter().map(|r| r[2].as_str()).collect();
+    assert_eq!(
+        depths.iter().filter(|d| **d == "quad").count(),
+        4,
+        "{depths:?}"
+    );
+}
