@@ -21,7 +21,15 @@ fn thinned_samples_draw_the_same_surfaces_from_far_fewer_fragments() {
         let all = phase1::project_seeds(&data, &isos, &params, &NoProgress);
         let (thinned, projected) =
             phase1::project_seeds_thinned(&data, &isos, &params, &NoProgress);
-        assert!(thinned.samples.len() <= projected && projected <= all.samples.len());
+        // Only the seeds within reach of the surface are projected (about a third of a
+        // lattice column's), and the thinning keeps fewer again.
+        assert!(thinned.samples.len() < projected, "{}", ds.source);
+        assert!(
+            projected * 3 < all.samples.len() * 2,
+            "{}: {projected} of {} samples projected",
+            ds.source,
+            all.samples.len()
+        );
         for depth in [DepthMode::Quad, DepthMode::Exact] {
             let draw = |s| phase2::render(ds, s, &isos, &camera, (size, size), &params, depth);
             let (before, b) = draw(&all).unwrap();

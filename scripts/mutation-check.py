@@ -1,0 +1,118 @@
+#!/usr/bin/env python3
+"""The mutation check (docs/testing.md): each feature below is broken on purpose — one edit
+to its source — and the tests named for it must then fail; the source is restored after each.
+First every named test must pass on the code as it is; then each edit must compile (a test
+that fails to build proves nothing) and make its tests fail. Prints a Markdown table
+(feature, the edit's file, the test run, whether it failed: it must) and exits 1 where a
+broken feature passed its tests or a step could not be taken. Needs a GPU adapter (lavapipe will do) for
+the GPU rows; takes 10–20 minutes on 2 cores (each edit rebuilds its crate and the tests').
+
+Usage: scripts/mutation-check.py [FEATURE...]   (default: every feature)
+"""
+
+import datetime
+import os
+import pathlib
+import re
+import subprocess
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+
+# (feature, file, the text as it is, the text broken, the test command)
+MUTATIONS = [
+    ("thinning (CPU)", "crates/ihos-cpu/src/thinning.rs",
+     "    let rule = Rule::of(&cell_samples);",
+     "    let rule = Rule::of(&cell_samples);\n    if !cell_samples.is_empty() { return cell_samples; }",
+     "cargo test -q -p ihos-cpu --lib thinning"),
+    ("thinning (GPU)", "shaders/common/thinning.wgsl",
+     "        t_counts[pair_index] = total;",
+     "        t_counts[pair_index] = n;",
+     "cargo test -q -p ihos-gpu --test it phase1_matches_the_cpu"),
+    ("seed reach", "crates/ihos-core/src/policy.rs",
+     "    SEED_REACH * (SEED_REACH_S_Q / s_q).powi(2).max(1.0)",
+     "    f64::INFINITY + 0.0 * SEED_REACH * SEED_REACH_S_Q * s_q",
+     "cargo test -q -p ihos-cpu --test it thinned_samples"),
+    ("mending", "crates/ihos-cpu/src/phase2/mend.rs",
+     "    let (width, height) = (frame.width as usize, frame.height as usize);",
+     "    if frame.width > 0 { return; }\n    let (width, height) = (frame.width as usize, frame.height as usize);",
+     "cargo test -q -p ihos-cpu --lib mend"),
+    ("adaptive coverage", "crates/ihos-core/src/coverage.rs",
+     "    params.coverage == Coverage::Fixed || data.monotone()[cell as usize]",
+     "    params.coverage == Coverage::Fixed || data.monotone()[cell as usize] || cell < u32::MAX",
+     "cargo test -q -p ihos-cpu --test it coverage"),
+    ("FTLE quad sizing", "crates/ihos-core/src/prepared.rs",
+     "        let scaled = |c: u32| params.ftle && uses_lattice(self, c, params);",
+     "        let scaled = |c: u32| params.ftle && uses_lattice(self, c, params) && c == u32::MAX;",
+     "cargo test -q -p ihos-cpu --test it ftle"),
+    ("clip planes", "crates/ihos-core/src/clip.rs",
+     "        self.margin(p) >= 0.0",
+     "        self.margin(p) >= 0.0 || p[0].is_finite()",
+     "cargo test -q -p ihos-cpu --test it clip"),
+    ("certified verification", "crates/ihos-cpu/src/certified.rs",
+     "    if !(inside && crosses) {",
+     "    if !(inside && crosses) && t.is_nan() {",
+     "cargo test -q -p ihos-cpu --test it certified"),
+    ("metrics (holes)", "crates/ihos-core/src/metrics.rs",
+     "        holes += usize::from(b && !a);",
+     "        holes += usize::from(b && !a && a);",
+     "cargo test -q -p ihos-core --lib metrics"),
+    ("outline", "crates/ihos-scene/src/render.rs",
+     "                .map(|e| effects::line(&mut frame, &job.camera, e, ink, s))",
+     "                .map(|e| effects::line(&mut frame, &job.camera, e, ink, s) * 0)",
+     "cargo test -q -p ihos-scene --test effects the_outline"),
+    ("colour bar", "crates/ihos-scene/src/render.rs",
+     "                effects::colorbar(&mut frame, by.colormap, field.range, &field.name, ink)",
+     "                { let _ = (by, field, ink); 0 }",
+     "cargo test -q -p ihos-scene --test effects"),
+    ("shadows", "crates/ihos-scene/src/render.rs",
+     "            shadows[k] = Some(map);",
+     "            let _ = map;",
+     "cargo test -q -p ihos-scene --test effects shadows"),
+]
+
+
+def main() -> int:
+    wanted = set(sys.argv[1:])
+    env = dict(os.environ, IHOS_REQUIRE_GPU="1", CARGO_INCREMENTAL="0")
+    chosen = [m for m in MUTATIONS if not wanted or m[0] in wanted]
+    for test in dict.fromkeys(m[4] for m in chosen):
+        if subprocess.run(test.split(), cwd=ROOT, env=env, capture_output=True).returncode != 0:
+            print(f"`{test}` fails on the code as it is: fix it first", file=sys.stderr)
+            return 1
+    print(f"{datetime.date.today()}, {os.cpu_count()} cores\n")
+    print("| feature | broken in | tests run | they fail |")
+    print("|---|---|---|---|")
+    status = 0
+    for feature, file, before, after, test in chosen:
+        path = ROOT / file
+        text = path.read_text()
+        if text.count(before) != 1:
+            print(f"| {feature} | `{file}` | — | the text to break is not there once: update this script |")
+            status = 1
+            continue
+        try:
+            path.write_text(text.replace(before, after))
+            built = subprocess.run(test.split() + ["--no-run"], cwd=ROOT, env=env, capture_output=True)
+            run = built if built.returncode != 0 else subprocess.run(
+                test.split(), cwd=ROOT, env=env, capture_output=True
+            )
+        finally:
+            path.write_text(text)
+        if built.returncode != 0:
+            print(f"| {feature} | `{file}` | — | the edit does not compile: update this script |")
+            status = 1
+            continue
+        fails = run.returncode != 0
+        if not fails:
+            status = 1
+        # The tests that failed, as the harness names them.
+        failed = re.findall(r"^---- (\S+) stdout ----", run.stdout.decode(errors="replace"), re.M)
+        verdict = "yes: " + ", ".join(f"`{t}`" for t in failed) if fails else "**no: the tests passed**"
+        shown = test.removeprefix("cargo test -q ")
+        print(f"| {feature} | `{file}` | `{shown}` | {verdict} |", flush=True)
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())
