@@ -16,18 +16,10 @@ cd "$(dirname "$0")/.."
 # shellcheck source=scripts/bench-lib.sh
 . scripts/bench-lib.sh
 sizes=${1:-1024x1024,2048x2048}
-if [[ -z "${IHOS_BIN:-}" ]]; then
-  cargo build --release -q -p ihos-cli
-  IHOS_BIN=target/release/ihos
-fi
+release_ihos
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
-scenes=(
-  "tangle, iso 0|--builtin tangle --iso 0"
-  "dg-flow|--builtin dg-flow"
-  "large, paper-large|--builtin large --preset paper-large"
-  "PyFR p4, iso 1.02|tests/data/pyfr-tgv-hex-p4.vtu --iso 1.02"
-)
+scenes=("${GPU_BENCH_SCENES[@]}")
 for k in "${!scenes[@]}"; do
   scene=${scenes[$k]}
   read -r -a args <<< "${scene#*|}"

@@ -13,3 +13,21 @@ seconds() {
 machine_line() {
     echo "$(date -u +%Y-%m-%d), $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $*"
 }
+
+# IHOS_BIN, or else a release build of the CLI (target/release/ihos): the binary the
+# benchmarks run.
+release_ihos() {
+    if [[ -z "${IHOS_BIN:-}" ]]; then
+        cargo build --release -q -p ihos-cli
+        IHOS_BIN=target/release/ihos
+    fi
+}
+
+# The scenes the GPU benchmarks measure (bench-gpu.sh, bench-device.sh): "name|ihos arguments".
+# shellcheck disable=SC2034 # used by the scripts that source this file
+GPU_BENCH_SCENES=(
+    "tangle, iso 0|--builtin tangle --iso 0"
+    "dg-flow|--builtin dg-flow"
+    "large, paper-large|--builtin large --preset paper-large"
+    "PyFR p4, iso 1.02|tests/data/pyfr-tgv-hex-p4.vtu --iso 1.02"
+)
