@@ -7,7 +7,6 @@ use std::sync::Arc;
 
 use ihos::sweep::{self, Sweep};
 use ihos_core::{Camera, Isovalues, PreparedDataset};
-use ihos_gpu::GpuContext;
 
 use crate::input::Input;
 use ihos::BackendChoice;
@@ -53,19 +52,11 @@ pub fn run(args: SweepArgs) -> Result<(), String> {
     }
     let isos = Isovalues::new(vec![iso]).map_err(|e| e.to_string())?;
     // Why the GPU rows are left out, if they are: said again on the summary line.
-    let curved = data.dataset().has_curved_cells();
-    const CURVED: &str = "curved cells, which the GPU backend does not draw yet";
-    let (gpu, left_out) = match args.backend {
-        BackendChoice::Cpu => (None, Some("--backend cpu".to_owned())),
-        BackendChoice::Gpu if curved => return Err(format!("--backend gpu: {CURVED}")),
-        BackendChoice::Auto if curved => (None, Some(CURVED.to_owned())),
-        BackendChoice::Gpu => {
-            let ctx = GpuContext::new().map_err(|e| format!("--backend gpu: {e}"))?;
-            eprintln!("gpu: {}", ctx.describe());
-            (Some(ctx), None)
-        }
-        BackendChoice::Auto => crate::gpu_rows::optional_gpu(),
-    };
+    let (gpu, left_out) = sweep::device(args.backend, data.dataset().has_curved_cells())
+        .map_err(|e| e.to_string())?;
+    if let Some(ctx) = &gpu {
+        eprintln!("gpu: {}", ctx.describe());
+    }
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let title = format!(
         "what accuracy costs: {}, iso {iso}, {}x{}",

@@ -10,9 +10,9 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use ihos::{
-    BackendChoice, Camera, CameraSpec, ComponentSpec, DataSpec, FrameRequest, GpuContext,
-    Isovalues, Job, LagrangeBlock, Orbit, Overrides, PreparedDataset, Progress, Projection,
-    Renderer, Scene, Settings, Shape,
+    BackendChoice, Camera, CameraSpec, ComponentSpec, DataSpec, FrameRequest, Isovalues, Job,
+    LagrangeBlock, Orbit, Overrides, PreparedDataset, Progress, Projection, Renderer, Scene,
+    Settings, Shape,
 };
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray2, PyReadonlyArray3};
@@ -489,15 +489,11 @@ impl Data {
         let isos = Isovalues::new(vec![iso]).map_err(|e| IhosValueError::new_err(e.to_string()))?;
         ihos_core::frame::check_size(size.0, size.1)
             .map_err(|e| IhosValueError::new_err(e.to_string()))?;
-        let gpu = match parse::<BackendChoice>(backend)? {
-            BackendChoice::Cpu => None,
-            BackendChoice::Gpu => Some(
-                py.detach(GpuContext::new)
-                    .map_err(|e| IhosValueError::new_err(format!("backend gpu: {e}")))?,
-            ),
-            BackendChoice::Auto if self.data.dataset().has_curved_cells() => None,
-            BackendChoice::Auto => py.detach(GpuContext::new).ok(),
-        };
+        let choice = parse::<BackendChoice>(backend)?;
+        let curved = self.data.dataset().has_curved_cells();
+        let (gpu, _) = py
+            .detach(|| ihos::sweep::device(choice, curved))
+            .map_err(|e| to_py(&e))?;
         let title = format!(
             "what accuracy costs: {}, iso {iso}, {}x{}",
             self.data.dataset().source,

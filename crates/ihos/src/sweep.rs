@@ -21,7 +21,7 @@ use ihos_core::{
 };
 use ihos_gpu::GpuContext;
 
-use crate::{AnyBackend, Error, Method};
+use crate::{AnyBackend, BackendChoice, Error, Method};
 
 /// One setting of the grid: a method, where it runs, and its parameters.
 #[derive(Clone, Copy, Debug)]
@@ -364,6 +364,34 @@ pub fn markdown(rows: &[Row], title: &str) -> String {
         );
     }
     s
+}
+
+/// The GPU device of a sweep's GPU rows where `choice` asks for them (`auto`: a device on any
+/// adapter, software ones included), on data with or without `curved` cells: the device, or
+/// none and why the GPU rows are left out.
+///
+/// # Errors
+/// [`Error::Settings`] for `gpu` on curved cells or without an adapter.
+pub fn device(
+    choice: BackendChoice,
+    curved: bool,
+) -> Result<(Option<GpuContext>, Option<String>), Error> {
+    const CURVED: &str = "curved cells, which the GPU backend does not draw yet";
+    Ok(match choice {
+        BackendChoice::Cpu => (None, Some("--backend cpu".to_owned())),
+        BackendChoice::Gpu if curved => {
+            return Err(Error::Settings(format!("--backend gpu: {CURVED}")));
+        }
+        BackendChoice::Auto if curved => (None, Some(CURVED.to_owned())),
+        BackendChoice::Gpu => (
+            Some(GpuContext::new().map_err(|e| Error::Settings(format!("--backend gpu: {e}")))?),
+            None,
+        ),
+        BackendChoice::Auto => match GpuContext::new() {
+            Ok(ctx) => (Some(ctx), None),
+            Err(e) => (None, Some(e.to_string())),
+        },
+    })
 }
 
 /// One sweep's inputs: the dataset, its isovalue, the camera and frame size, the grid and the
