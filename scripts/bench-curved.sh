@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# What curved cells cost (docs/performance.md, "Curved cells"): iHOS on the CPU backend at
-# 1024² on MFEM's bent shells (tests/data/curved/, |x|² = 2.5, a camera facing the sphere),
+# What curved cells cost (docs/performance.md, "Curved cells"): iHOS on the CPU backend (or
+# BACKEND=gpu) at 1024² on MFEM's bent shells (tests/data/curved/, |x|² = 2.5, a camera facing the sphere),
 # each read as curved cells and, with --allow-non-affine, as their best affine fits (the same
 # data with straight cells): phase 1 and phase 2 (min / median of REPS runs), their ratios
 # (medians) and the fragments and refinements per hit pixel. Prints a Markdown table, dated,
@@ -8,12 +8,14 @@
 #
 #   scripts/bench-curved.sh                 # the current release build
 #   REPS=5 SIZE=512x512 scripts/bench-curved.sh
+#   BACKEND=gpu SIZE=256x256 REPS=1 scripts/bench-curved.sh   # the GPU's curved modules
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # shellcheck source=scripts/bench-lib.sh
 . scripts/bench-lib.sh
 SIZE=${SIZE:-1024x1024}
 REPS=${REPS:-3}
+BACKEND=${BACKEND:-cpu}
 cargo build --release -q -p ihos-cli
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
@@ -23,7 +25,7 @@ spread() {
         m = v[int((NR + 1) / 2)]
         if (only == "median") print m; else printf "%.3f / %.3f s", v[1], m }'
 }
-machine_line "$SIZE, CPU backend, $REPS run(s) each"
+machine_line "$SIZE, backend $BACKEND, $REPS run(s) each"
 echo
 printf '| mesh | geometry | phase 1 | phase 2 | fragments / hit pixel | refined / hit pixel | phase 1 ÷ affine fits | phase 2 ÷ affine fits |\n'
 printf '|---|---|---|---|---|---|---|---|\n'
@@ -37,7 +39,7 @@ for shape in hex tet prism; do
             flag=()
             [ "$geometry" = affine ] && flag=(--allow-non-affine)
             target/release/ihos render "$mesh.mesh" --gf "$mesh.gf" --iso 2.5 --eye 4.2,3.6,2 \
-                --target 1,1,0.5 --size "$SIZE" --backend cpu "${flag[@]}" -o "$out/frame.png" \
+                --target 1,1,0.5 --size "$SIZE" --backend "$BACKEND" "${flag[@]}" -o "$out/frame.png" \
                 > "$out/$geometry.log" 2> "$out/$geometry.err"
             log="$out/$geometry.log"
             seconds "$(grep -o 'phase 1 [^,]*' "$log" | head -1 | cut -d' ' -f3)" >> "$out/$geometry.p1"

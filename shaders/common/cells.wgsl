@@ -1,10 +1,12 @@
-// Per-cell geometry, shared by phase 1 and phase 2. World coordinates on the GPU are
-// normalised: (world − dataset centre) / dataset diameter, so that f32 keeps its precision for
-// data at any position and scale; the field is normalised the same way on upload
-// ((f − mid-range) / half-range), so isovalues and tolerances stay O(1) whatever the units.
+// Per-cell records, shared by phase 1 and phase 2 (a curved cell's map: geometry_curved.wgsl).
+// World coordinates on the GPU are normalised: (world − dataset centre) / dataset diameter, so
+// that f32 keeps its precision for data at any position and scale; the field is normalised the
+// same way on upload ((f − mid-range) / half-range), so isovalues and tolerances stay O(1)
+// whatever the units.
 
 struct CellData {
-    // World → local: rows of the linear part in xyz, the offset in w (local = A·world + b).
+    // World → local (of a curved cell: its corners' affine map, phase 2's first guess of a
+    // point's ξ): rows of the linear part in xyz, the offset in w (local = A·world + b).
     to_local: array<vec4<f32>, 3>,
     // Local → world, same layout.
     to_world: array<vec4<f32>, 3>,
@@ -15,8 +17,14 @@ struct CellData {
     // The rounding of one f32 evaluation of the cell's field, normalised
     // (ihos_core::policy::rounding): values of f - iso within it cannot be told from zero.
     noise: f32,
-    pad: u32,
+    // A curved cell's base index in this chunk's `geom_coeffs` (geometry_curved.wgsl: its x,
+    // y and z coordinate polynomials, GEOM_COUNT coefficients each); AFFINE_CELL for an affine
+    // cell, whose maps above are exact.
+    geometry: u32,
 }
+
+// CellData.geometry of an affine cell.
+const AFFINE_CELL: u32 = 0xffffffffu;
 
 @group(0) @binding(1) var<storage, read> cells: array<CellData>;
 

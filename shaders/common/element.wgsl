@@ -14,3 +14,14 @@ fn inside_element(p: vec3<f32>, tol: f32) -> bool {
     }
     return lower && p.x + p.y <= tol && p.z <= 1.0 + tol;
 }
+
+// The centroid of this module's reference element.
+fn element_centre() -> vec3<f32> {
+    if POLY_FAMILY == 1u {
+        return vec3<f32>(0.0);
+    }
+    if POLY_FAMILY == 0u {
+        return vec3<f32>(-0.5);
+    }
+    return vec3<f32>(-1.0 / 3.0, -1.0 / 3.0, 0.0);
+}

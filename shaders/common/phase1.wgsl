@@ -17,6 +17,9 @@
 // Per cell of the chunk, the surfaces its samples lie on, for thinning's rule: [2c] the largest
 // surface + 1, [2c + 1] 256 − the smallest (both 0 where the cell has no sample yet).
 @group(1) @binding(14) var<storage, read_write> p1_marks: array<atomic<u32>>;
+// Per sample slot of a batch of curved cells, its thinning key in its local coordinates
+// (thinning.wgsl's t_keys; written only where CURVED_GEOMETRY).
+@group(1) @binding(17) var<storage, read_write> p1_keys: array<vec2<u32>>;
 
 // One damped gradient-Newton step towards f = iso, at most max_len long (local units); w = 0
 // at a critical point and, where reach > 0, where the full Newton step |f − iso|/|∇f| is
@@ -106,7 +109,8 @@ fn phase1_project(@builtin(global_invocation_id) gid: vec3<u32>) {
         // As ihos_core::projection::project: within tol, and the last step short.
         if abs(poly_value(cell.base, p) - pair.iso) <= p1.tol && moved <= PROJECTED_STEP * h {
             let g = poly_value_grad(cell.base, p).yzw;
-            let gw = world_gradient(cell.to_local, g);
+            let frame = cell_frame(cell, p);
+            let gw = world_gradient(frame.inverse, g);
             let m = max(abs(gw.x), max(abs(gw.y), abs(gw.z)));
             let n = normalize(gw / m);
             if !is_finite3(n) {
@@ -122,9 +126,12 @@ fn phase1_project(@builtin(global_invocation_id) gid: vec3<u32>) {
             if p1.scaled != 0u {
                 scale = p1_scales[i];
             }
-            let axes = quad_axes(cell.to_world, g, p1.s_q * scale * h);
+            let axes = quad_axes(frame.tangent, g, p1.s_q * scale * h);
+            if CURVED_GEOMETRY {
+                p1_keys[pair.first + slot] = voxel_key(length(affine_linear(frame.inverse, axes[0])), p, n);
+            }
             p1_samples[pair.first + slot] = GpuSample(
-                affine_apply(cell.to_world, p),
+                frame.world,
                 pair.cell,
                 n,
                 length(axes[1]),

@@ -121,6 +121,15 @@ struct Refined {
     ok: bool,
 }
 
+// A fragment's ray refined in its cell (the geometry piece's ray_hit): the root's distance
+// along the unit ray, its local point, the world gradient there, and whether it converged.
+struct RayHit {
+    t: f32,
+    local: vec3<f32>,
+    grad: vec3<f32>,
+    ok: bool,
+}
+
 // As ihos_cpu::phase2's `multiplicity`: the multiplicity of the root that Newton steps of
 // this ratio approach; 1 below the multiple-root window (a simple root), 0 above it.
 fn multiplicity(ratio: f32) -> f32 {
@@ -230,20 +239,15 @@ fn refine(in: VertexOut) -> Hit {
     }
     let pair = p2_pairs[in.pair];
     let cell = cells[pair.cell];
-    // Newton along the ray, parametrised from the quad point so that no large local
-    // coordinate cancels.
-    let p0 = affine_apply(cell.to_local, origin + t_quad * dir);
-    let d = affine_linear(cell.to_local, dir);
-    let r = refine_along(cell.base, cell.noise, p0, d, pair.iso);
-    let s = r.s;
-    let t = t_quad + s;
-    if !r.ok || !is_finite(t) || !(t > 0.0) || !inside_element(p0 + s * d, FRAGMENT_INSIDE_TOL) {
+    let r = ray_hit(cell, pair.iso, origin, dir, t_quad);
+    let t = r.t;
+    if !r.ok || !is_finite(t) || !(t > 0.0) || !inside_element(r.local, FRAGMENT_INSIDE_TOL) {
         return miss;
     }
     if CLIPPED && !(clip_margin(origin + t * dir) >= 0.0) {
         return miss;
     }
-    let gw = world_gradient(cell.to_local, r.grad);
+    let gw = r.grad;
     let m = max(abs(gw.x), max(abs(gw.y), abs(gw.z)));
     let n = normalize(gw / m);
     let c = dot(n, in.normal);
@@ -286,8 +290,9 @@ struct ColorDepth {
     @builtin(frag_depth) depth: f32,
 }
 
-// Which pipeline drew a pixel: basis code · 1024 + family code · 256 + degree, + 1 (0 = none).
-const PIPELINE_CODE: u32 = POLY_BASIS * 1024u + POLY_FAMILY * 256u + POLY_DEGREE + 1u;
+// Which pipeline drew a pixel: geometry order · 4096 (0 for affine cells) + basis code · 1024
+// + family code · 256 + degree, + 1 (0 = none).
+const PIPELINE_CODE: u32 = GEOMETRY_CODE + POLY_BASIS * 1024u + POLY_FAMILY * 256u + POLY_DEGREE + 1u;
 
 fn targets(h: Hit) -> Targets {
     return Targets(h.color, vec4<f32>(h.normal, h.t), vec4<u32>(h.cell, h.surface, PIPELINE_CODE, 0u));

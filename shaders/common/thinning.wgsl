@@ -11,8 +11,6 @@
 // and back to the front of the pair's segment; its counter becomes the number kept, and the
 // number phase 1 projected is written after the batch's counters.
 
-const NO_KEY: u32 = 0xffffffffu;
-
 @group(1) @binding(0) var<uniform> t_params: Phase1Params;
 @group(1) @binding(2) var<storage, read> t_pairs: array<Pair>;
 @group(1) @binding(3) var<storage, read_write> t_samples: array<GpuSample>;
@@ -29,40 +27,20 @@ const NO_KEY: u32 = 0xffffffffu;
 @group(1) @binding(15) var<storage, read_write> t_entries: array<vec4<u32>>;
 // The kept samples, in key order, before they are copied back.
 @group(1) @binding(16) var<storage, read_write> t_copies: array<GpuSample>;
+// A curved batch's keys, by sample slot (phase1.wgsl's p1_keys).
+@group(1) @binding(17) var<storage, read> t_keys: array<vec2<u32>>;
 
 var<workgroup> wg_count: u32;
 
 // The key of sample s of `cell` (as ihos_cpu::thinning's `key`, without the surface: one pair
-// holds one).
-fn thin_key(cell: CellData, s: GpuSample) -> vec2<u32> {
+// holds one): of an affine cell from its maps; a curved cell's voxels are those of its tangent
+// map at the sample, which phase 1 knew and keyed it by (t_keys).
+fn thin_key(cell: CellData, s: GpuSample, at: u32) -> vec2<u32> {
+    if cell.geometry != AFFINE_CELL {
+        return t_keys[at];
+    }
     // Both half-axes are images of unit local vectors times s_q·h: one length in local units.
-    let a = length(affine_linear(cell.to_local, s.first));
-    if !(a > 0.0) || !is_finite(a) {
-        return vec2<u32>(NO_KEY, 0u);
-    }
-    let level = floor(log2(a) * THIN_LEVELS_PER_OCTAVE + THIN_LEVEL_SLACK);
-    let voxel = THIN_VOXEL * exp2(level / THIN_LEVELS_PER_OCTAVE);
-    let p = affine_apply(cell.to_local, s.position);
-    // Local positions lie in [-1, 1] up to the inside tolerance: one just outside a face is in
-    // the face's voxel. One voxel of margin.
-    let v = max(floor((p + 1.0) / voxel), vec3<f32>(0.0)) + 1.0;
-    if !is_finite3(v) || any(v < vec3<f32>(1.0)) || any(v >= vec3<f32>(THIN_MAX_VOXELS)) {
-        return vec2<u32>(NO_KEY, 0u);
-    }
-    // The dominant axis of the normal (the last of equal ones, as the CPU's max_by) and its
-    // sign: the two sides of a fold stay apart.
-    let n = abs(s.normal);
-    var dominant = 0u;
-    if n.y >= n.x {
-        dominant = 1u;
-    }
-    if n.z >= n[dominant] {
-        dominant = 2u;
-    }
-    let facing = 2u * dominant + select(0u, 1u, s.normal[dominant] > 0.0);
-    let lvl = u32(i32(level) + 128) & 0xffu;
-    let vi = vec3<u32>(v);
-    return vec2<u32>((lvl << 18u) | (facing << 15u) | vi.x, (vi.y << 15u) | vi.z);
+    return voxel_key(length(affine_linear(cell.to_local, s.first)), affine_apply(cell.to_local, s.position), s.normal);
 }
 
 // Whether entry a sorts before entry b: by key, then seed.
@@ -160,7 +138,7 @@ fn thin_pair(
     }
     for (var q = t; q < n; q += PASS_WORKGROUP) {
         let s = t_samples[base + q];
-        t_entries[base + q] = vec4<u32>(thin_key(cell, s), s.seed, q);
+        t_entries[base + q] = vec4<u32>(thin_key(cell, s, base + q), s.seed, q);
     }
     storageBarrier();
     // The bitonic network over the next power of two, every comparison putting the smaller

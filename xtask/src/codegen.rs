@@ -4,7 +4,7 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use ihos_family::wgsl::compose;
+use ihos_family::wgsl::{CURVED_PIECES, compose};
 use ihos_family::{Basis, all_family_degrees};
 
 use crate::{rust, shader_check, wgsl};
@@ -52,6 +52,7 @@ pub fn generate(root: &Path) -> Result<Vec<Output>, String> {
         (n, t.as_str())
     };
     let common: Vec<(&str, &str)> = wgsl::COMMON_PIECES.iter().map(|n| piece(n)).collect();
+    let curved: Vec<(&str, &str)> = CURVED_PIECES.iter().map(|n| piece(n)).collect();
     let shared = wgsl::shared(HEADER);
     let mut out = Vec::new();
     for (family, n) in all_family_degrees() {
@@ -65,6 +66,16 @@ pub fn generate(root: &Path) -> Result<Vec<Output>, String> {
                 contents: evaluators,
             });
         }
+        // A curved cell's geometry of order n, validated in the module of a field of the
+        // same family and degree (the field's evaluators are validated above).
+        let name = format!("{}.wgsl", geometry_module_name(family, n));
+        let geometry = wgsl::geometry_evaluators(family, n, HEADER);
+        let field = wgsl::evaluators(family, n, Basis::Monomial, HEADER);
+        shader_check::check_module(&name, &compose(&[&field, &geometry, &shared], &curved))?;
+        out.push(Output {
+            path: Path::new("shaders/generated").join(name),
+            contents: geometry,
+        });
         out.push(Output {
             path: Path::new("crates/ihos-poly/src/generated")
                 .join(format!("{}.rs", family.module_name(n))),
@@ -88,6 +99,12 @@ pub fn generate(root: &Path) -> Result<Vec<Output>, String> {
         contents: rust::shader_registry(HEADER),
     });
     Ok(out)
+}
+
+/// The name of the geometry evaluators' file of a curved `family` cell of order `n`
+/// (`geom-q3` for `shaders/generated/geom-q3.wgsl`).
+pub fn geometry_module_name(family: ihos_family::Family, n: u32) -> String {
+    format!("geom-{}", family.module_name(n))
 }
 
 /// A difference between the generated output and the files on disk.

@@ -30,7 +30,8 @@ const MIN_CALL_OPS: usize = 3;
 /// A helper function: one row's operations.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Helper {
-    /// The function name (`poly_row<L>`, `_d` when it also returns `∂a/∂x`).
+    /// The function name without its module's prefix (`row<L>`, `_d` when it also returns
+    /// `∂a/∂x`; WGSL names it `poly_row<L>` or `geom_row<L>`).
     pub name: String,
     /// How many consecutive coefficients the row reads.
     pub len: usize,
@@ -173,7 +174,7 @@ fn helper_of(run: &[Op], outputs: Vec<Var>) -> (usize, Helper) {
     inputs.sort();
     let suffix = if outputs.contains(&Var::Ax) { "_d" } else { "" };
     let helper = Helper {
-        name: format!("poly_row{len}{suffix}"),
+        name: format!("row{len}{suffix}"),
         len,
         inputs,
         ops,

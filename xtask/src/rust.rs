@@ -197,6 +197,15 @@ pub fn shader_registry(header: &str) -> String {
             quote!((Family::#fam, #n, Basis::#b) => include_str!(#path),)
         })
     });
+    let geometry = all_family_degrees().map(|(f, n)| {
+        let fam = Ident::new(&f.to_string(), Span::call_site());
+        let path = format!(
+            "../../../shaders/generated/{}.wgsl",
+            crate::codegen::geometry_module_name(f, n)
+        );
+        let n = Literal::u32_unsuffixed(n);
+        quote!((Family::#fam, #n) => include_str!(#path),)
+    });
     let names = all_pieces();
     let pieces = names.iter().map(|name| {
         let path = format!("../../../shaders/common/{name}");
@@ -206,7 +215,8 @@ pub fn shader_registry(header: &str) -> String {
     pretty(
         quote! {
             //! The WGSL parts embedded in the binary: the generated evaluators, one file per
-            //! (family, degree, basis), the shared constants, and the hand-written pieces of
+            //! (family, degree, basis), a curved cell's geometry evaluators, one file per
+            //! (family, order), the shared constants, and the hand-written pieces of
             //! `shaders/common/` (`crate::module_source` composes them).
             use ihos_poly::{Basis, Family};
             /// The evaluators of `(family, degree)` in `basis`, or `None` for an unsupported
@@ -214,6 +224,14 @@ pub fn shader_registry(header: &str) -> String {
             pub fn evaluators(family: Family, degree: u32, basis: Basis) -> Option<&'static str> {
                 Some(match (family, degree, basis) {
                     #(#arms)*
+                    _ => return None,
+                })
+            }
+            /// The geometry evaluators of a curved `family` cell of geometry order `order`, or
+            /// `None` for an unsupported order.
+            pub fn geometry(family: Family, order: u32) -> Option<&'static str> {
+                Some(match (family, order) {
+                    #(#geometry)*
                     _ => return None,
                 })
             }

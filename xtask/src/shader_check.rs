@@ -34,11 +34,12 @@ pub fn validate_module(name: &str, source: &str) -> Result<Module, String> {
 }
 
 /// Rejects loops, branches and dynamic indexing in every evaluator and row helper (functions
-/// named `poly_*`).
+/// named `poly_*`, and a curved module's geometry evaluators `geom_*`).
 ///
-/// The only indexing allowed is into the global `coeffs` at `base` or `base + K` for a constant
-/// `K`, where `base` is the function's first argument (a row helper's `o`): the evaluators are
-/// the paper's fully unrolled per-degree variants.
+/// The only indexing allowed is into the evaluators' own global buffer (`coeffs`, or
+/// `geom_coeffs` for `geom_*`) at `base` or `base + K` for a constant `K`, where `base` is the
+/// function's first argument (a row helper's `o`): the evaluators are the paper's fully
+/// unrolled per-degree variants.
 pub fn lint_evaluators(module: &Module) -> Result<(), Vec<String>> {
     let mut errs = Vec::new();
     let mut evaluators = 0;
@@ -46,12 +47,16 @@ pub fn lint_evaluators(module: &Module) -> Result<(), Vec<String>> {
         let Some(name) = f.name.as_deref() else {
             continue;
         };
-        if !name.starts_with("poly_") {
+        let buffer = if name.starts_with("poly_") {
+            evaluators += 1;
+            "coeffs"
+        } else if name.starts_with("geom_") {
+            "geom_coeffs"
+        } else {
             continue;
-        }
-        evaluators += 1;
+        };
         lint_block(name, &f.body, &mut errs);
-        lint_indexing(module, name, f, &mut errs);
+        lint_indexing(module, name, f, buffer, &mut errs);
     }
     if evaluators == 0 {
         errs.push("no evaluator functions (poly_*) found".to_owned());
@@ -72,7 +77,7 @@ fn lint_block(name: &str, block: &Block, errs: &mut Vec<String>) {
     }
 }
 
-fn lint_indexing(module: &Module, name: &str, f: &Function, errs: &mut Vec<String>) {
+fn lint_indexing(module: &Module, name: &str, f: &Function, buffer: &str, errs: &mut Vec<String>) {
     let is_base = |h| matches!(f.expressions[h], Expression::FunctionArgument(0));
     let is_const = |h| matches!(f.expressions[h], Expression::Literal(Literal::U32(_)));
     for (_, expr) in f.expressions.iter() {
@@ -81,7 +86,7 @@ fn lint_indexing(module: &Module, name: &str, f: &Function, errs: &mut Vec<Strin
         };
         let into_coeffs = match f.expressions[base] {
             Expression::GlobalVariable(g) => {
-                module.global_variables[g].name.as_deref() == Some("coeffs")
+                module.global_variables[g].name.as_deref() == Some(buffer)
             }
             _ => false,
         };
@@ -96,11 +101,11 @@ fn lint_indexing(module: &Module, name: &str, f: &Function, errs: &mut Vec<Strin
         };
         if !into_coeffs {
             errs.push(format!(
-                "{name}: dynamic indexing into something other than `coeffs`"
+                "{name}: dynamic indexing into something other than `{buffer}`"
             ));
         } else if !constant_offset {
             errs.push(format!(
-                "{name}: `coeffs` indexed at other than `base + constant`"
+                "{name}: `{buffer}` indexed at other than `base + constant`"
             ));
         }
     }

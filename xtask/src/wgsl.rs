@@ -1,8 +1,10 @@
 //! The WGSL back-end: the evaluator functions of each degree, and the shared constants.
 //!
-//! Every evaluator reads coefficients as `coeffs[base + K]` with constant `K` from the global
-//! storage buffer `coeffs` declared in `shaders/common/coefficients.wgsl`, its rows through
-//! helpers ([`crate::rows`]) that read `coeffs[o + K]`; [`crate::shader_check`] enforces that,
+//! Every field evaluator reads coefficients as `coeffs[base + K]` with constant `K` from the
+//! global storage buffer `coeffs` declared in `shaders/common/coefficients.wgsl`, its rows
+//! through helpers ([`crate::rows`]) that read `coeffs[o + K]`; a curved cell's geometry
+//! evaluators (`geom_*`, [`geometry_evaluators`]) read `geom_coeffs` of
+//! `shaders/common/geometry_curved.wgsl` the same way. [`crate::shader_check`] enforces that,
 //! and the absence of loops and branches, on the parsed module.
 
 use std::fmt::Write as _;
@@ -12,7 +14,7 @@ use ihos_family::{Basis, Family, constants};
 use crate::program::{self, Entry, Op, Operand, Program, Var};
 use crate::rows::{self, Helper, Stmt};
 
-pub use ihos_family::wgsl::{COMMON_PIECES, PASS_MODULES, all_pieces};
+pub use ihos_family::wgsl::{COMMON_PIECES, PASS_MODULES, all_pieces, pieces};
 
 /// `shaders/generated/shared.wgsl`: the constants shared with the CPU backend, as WGSL
 /// declarations; part of every module.
@@ -26,18 +28,41 @@ pub fn shared(header: &str) -> String {
     s
 }
 
-/// `o` in WGSL, coefficients read at `base` plus their offset.
-fn operand(o: Operand, base: &str) -> String {
+/// What one set of evaluators is called and reads: the field's (`poly_*` of `coeffs`) or a
+/// curved cell's geometry (`geom_*` of `geom_coeffs`).
+#[derive(Clone, Copy, Debug)]
+struct Naming {
+    /// The prefix of every function name.
+    prefix: &'static str,
+    /// The storage buffer the coefficients are read from.
+    buffer: &'static str,
+}
+
+/// The field's evaluators.
+const FIELD: Naming = Naming {
+    prefix: "poly_",
+    buffer: "coeffs",
+};
+
+/// A curved cell's geometry evaluators.
+const GEOMETRY: Naming = Naming {
+    prefix: "geom_",
+    buffer: "geom_coeffs",
+};
+
+/// `o` in WGSL, coefficients read from `naming`'s buffer at `base` plus their offset.
+fn operand(o: Operand, base: &str, naming: Naming) -> String {
+    let buf = naming.buffer;
     match o {
         Operand::Var(v) => v.ident().to_owned(),
-        Operand::Coeff(0) => format!("coeffs[{base}]"),
-        Operand::Coeff(k) => format!("coeffs[{base} + {k}u]"),
+        Operand::Coeff(0) => format!("{buf}[{base}]"),
+        Operand::Coeff(k) => format!("{buf}[{base} + {k}u]"),
     }
 }
 
 /// The WGSL statement of one operation.
-fn statement(op: Op, base: &str) -> String {
-    let o = |x| operand(x, base);
+fn statement(op: Op, base: &str, naming: Naming) -> String {
+    let o = |x| operand(x, base, naming);
     match op {
         Op::Copy(d, a) => format!("{} = {};", d.ident(), o(a)),
         Op::Mul(d, a, b) => format!("{} = {} * {};", d.ident(), o(a), o(b)),
@@ -87,13 +112,14 @@ fn declarations(s: &mut String, mut assigned: Vec<Var>) {
 }
 
 /// The WGSL function of one row helper.
-fn helper_function(h: &Helper) -> String {
+fn helper_function(h: &Helper, naming: Naming) -> String {
     let mut s = String::new();
     let names: Vec<&str> = h.outputs.iter().map(|v| v.ident()).collect();
     let _ = writeln!(
         s,
-        "// A row of {} coefficients from coeffs[o]: ({}).",
+        "// A row of {} coefficients from {}[o]: ({}).",
         h.len,
+        naming.buffer,
         names.join(", ")
     );
     let params: String = h
@@ -103,20 +129,21 @@ fn helper_function(h: &Helper) -> String {
         .collect();
     let _ = writeln!(
         s,
-        "fn {}(o: u32{params}) -> {} {{",
+        "fn {}{}(o: u32{params}) -> {} {{",
+        naming.prefix,
         h.name,
         result_type(h.outputs.len())
     );
     declarations(&mut s, h.ops.iter().map(|op| op.dst()).collect());
     for &op in &h.ops {
-        let _ = writeln!(s, "    {}", statement(op, "o"));
+        let _ = writeln!(s, "    {}", statement(op, "o", naming));
     }
     s.push_str(&return_statement(&h.outputs));
     s
 }
 
-/// The WGSL function of one program, named `poly_<entry>`, its rows calls of `helpers`.
-fn function(prog: &Program, body: &[Stmt], helpers: &[Helper]) -> String {
+/// The WGSL function of one program, named `<prefix><entry>`, its rows calls of `helpers`.
+fn function(prog: &Program, body: &[Stmt], helpers: &[Helper], naming: Naming) -> String {
     let outputs = prog.entry.outputs();
     let params = match prog.entry {
         Entry::ValueDir => ", d: vec3<f32>",
@@ -130,12 +157,13 @@ fn function(prog: &Program, body: &[Stmt], helpers: &[Helper]) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "// {}({}) {doc}, for the cell whose {} coefficients start at coeffs[base].",
-        prog.family, prog.degree, prog.basis
+        "// {}({}) {doc}, for the cell whose {} coefficients start at {}[base].",
+        prog.family, prog.degree, prog.basis, naming.buffer
     );
     let _ = writeln!(
         s,
-        "fn poly_{}(base: u32, p: vec3<f32>{params}) -> {} {{",
+        "fn {}{}(base: u32, p: vec3<f32>{params}) -> {} {{",
+        naming.prefix,
         prog.entry.name(),
         result_type(outputs.len())
     );
@@ -166,7 +194,7 @@ fn function(prog: &Program, body: &[Stmt], helpers: &[Helper]) -> String {
     for stmt in body {
         match *stmt {
             Stmt::Op(op) => {
-                let _ = writeln!(s, "    {}", statement(op, "base"));
+                let _ = writeln!(s, "    {}", statement(op, "base", naming));
             }
             Stmt::Call { helper, offset } => {
                 let h = &helpers[helper];
@@ -179,7 +207,7 @@ fn function(prog: &Program, body: &[Stmt], helpers: &[Helper]) -> String {
                     0 => "base".to_owned(),
                     k => format!("base + {k}u"),
                 };
-                let call = format!("{}({at}{args})", h.name);
+                let call = format!("{}{}({at}{args})", naming.prefix, h.name);
                 if let [one] = h.outputs.as_slice() {
                     let _ = writeln!(s, "    {} = {call};", one.ident());
                 } else {
@@ -226,14 +254,48 @@ pub fn evaluators(family: Family, degree: u32, basis: Basis, header: &str) -> St
         .iter()
         .map(|&entry| program::build(family, degree, entry, basis))
         .collect();
-    let (helpers, bodies) = rows::factor(&programs);
+    functions(&mut s, &programs, FIELD);
+    s
+}
+
+/// The functions of `programs` (one module's entry points) and their row helpers.
+fn functions(s: &mut String, programs: &[Program], naming: Naming) {
+    let (helpers, bodies) = rows::factor(programs);
     for h in &helpers {
         s.push('\n');
-        s.push_str(&helper_function(h));
+        s.push_str(&helper_function(h, naming));
     }
     for (prog, body) in programs.iter().zip(&bodies) {
         s.push('\n');
-        s.push_str(&function(prog, body, &helpers));
+        s.push_str(&function(prog, body, &helpers, naming));
     }
+}
+
+/// The geometry evaluators of a curved cell of `family` at geometry order `order`:
+/// `geom_value_grad(base, p)`, one coordinate polynomial's value and gradient (monomial
+/// coefficients, normalised world units), the three coordinates' blocks following each other
+/// from the cell's base. Composed after a field module's evaluators into a curved module
+/// ([`ihos_family::wgsl::CURVED_PIECES`]).
+pub fn geometry_evaluators(family: Family, order: u32, header: &str) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "// {header}");
+    let _ = writeln!(
+        s,
+        "// The geometry evaluators of a curved {family}({order}) cell: three coordinate polynomials of {} coefficients each, order of ihos-family.",
+        family.count(order)
+    );
+    s.push_str(
+        "// Composed with a field module's evaluators into a curved module (ihos_gpu::module_source).\n\n",
+    );
+    let _ = writeln!(s, "const GEOM_ORDER: u32 = {order}u;");
+    let _ = writeln!(s, "const GEOM_COUNT: u32 = {}u;", family.count(order));
+    s.push_str("\n// ---- generated evaluators ----\n");
+    let programs = [program::build(
+        family,
+        order,
+        Entry::ValueGrad,
+        Basis::Monomial,
+    )];
+    functions(&mut s, &programs, GEOMETRY);
     s
 }

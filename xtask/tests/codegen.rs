@@ -26,9 +26,9 @@ fn generated_files_are_up_to_date() {
 #[test]
 fn every_generated_file_starts_with_the_header() {
     let outputs = outputs();
-    // Per (family, degree): the monomial and Chebyshev WGSL evaluators and the Rust module;
-    // the shared constants, the Rust registry and the GPU's.
-    assert_eq!(outputs.len(), 3 * 30 + 3);
+    // Per (family, degree): the monomial and Chebyshev WGSL evaluators, the curved geometry's
+    // and the Rust module; the shared constants, the Rust registry and the GPU's.
+    assert_eq!(outputs.len(), 4 * 30 + 3);
     for o in outputs {
         let first = o.contents.lines().next().unwrap();
         assert_eq!(
@@ -43,7 +43,9 @@ fn every_generated_file_starts_with_the_header() {
 #[test]
 fn committed_wgsl_modules_validate_with_naga() {
     // Each committed evaluator file, composed with the committed shared constants and the
-    // common pieces as the GPU backend composes it, is a valid module with its evaluators.
+    // common pieces as the GPU backend composes it, is a valid module with its evaluators; each
+    // geometry file, so composed after the field's of its family and order with the curved
+    // pieces, too.
     let root = codegen::workspace_root();
     let dir = root.join("shaders/generated");
     let read = |p: std::path::PathBuf| {
@@ -59,6 +61,14 @@ fn committed_wgsl_modules_validate_with_naga() {
         (n, t.as_str())
     };
     let common: Vec<(&str, &str)> = wgsl::COMMON_PIECES.iter().map(|n| piece(n)).collect();
+    let curved: Vec<(&str, &str)> = wgsl::pieces(true).iter().map(|n| piece(n)).collect();
+    let has = |module: &naga::Module, f: &str| {
+        module
+            .functions
+            .iter()
+            .any(|(_, g)| g.name.as_deref() == Some(f))
+    };
+    let mut geometries = 0;
     for pass in wgsl::PASS_MODULES {
         let parts: Vec<(&str, &str)> = pass.pieces.iter().map(|n| piece(n)).collect();
         let m = shader_check::validate_module(pass.name, &compose(&[&shared], &parts))
@@ -81,19 +91,23 @@ fn committed_wgsl_modules_validate_with_naga() {
             !evaluators.contains("// ---- shaders/common/"),
             "{name}: the common pieces are composed, not committed"
         );
+        if let Some(field) = name.strip_prefix("geom-") {
+            let field = read(dir.join(field));
+            let source = compose(&[&field, &evaluators, &shared], &curved);
+            let module =
+                shader_check::check_module(&name, &source).unwrap_or_else(|e| panic!("{e}"));
+            assert!(has(&module, "geom_value_grad"), "{name}");
+            geometries += 1;
+            continue;
+        }
         let source = compose(&[&evaluators, &shared], &common);
         let module = shader_check::check_module(&name, &source).unwrap_or_else(|e| panic!("{e}"));
         for f in ["poly_value", "poly_value_dir", "poly_value_grad"] {
-            assert!(
-                module
-                    .functions
-                    .iter()
-                    .any(|(_, g)| g.name.as_deref() == Some(f)),
-                "{name}: {f}"
-            );
+            assert!(has(&module, f), "{name}: {f}");
         }
         count += 1;
     }
+    assert_eq!(geometries, 30, "a geometry file per (family, order)");
     assert_eq!(
         count,
         2 * 30,

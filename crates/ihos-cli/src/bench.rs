@@ -83,12 +83,10 @@ pub fn run(args: BenchArgs) -> Result<(), String> {
     let iso = args.iso.unwrap_or(0.5 * (f0 + f1));
     let isos = |v: f64| Isovalues::new(vec![v]).map_err(|e| e.to_string());
     let (first, changed) = (isos(iso)?, isos(iso + 0.01 * (f1 - f0))?);
-    let curved = data.dataset().has_curved_cells();
     let (backend, fallback) = AnyBackend::choose(
         Method::Ihos,
         args.backend,
         ihos::settings::DEFAULT_SUBDIV,
-        curved,
         ihos_gpu::GpuContext::new,
     )
     .map_err(|e| e.to_string())?;

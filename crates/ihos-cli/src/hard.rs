@@ -51,8 +51,6 @@ pub fn run(args: HardArgs) -> Result<(), String> {
     }
     outln!("{TABLE_HEADER}");
     let mut failures = Vec::new();
-    // The cases the GPU did not draw (it refuses curved cells), said on the summary line.
-    let mut no_gpu_rows = Vec::new();
     let count = cases.len();
     for (k, case) in cases.iter().enumerate() {
         eprintln!("[{}/{count}] {}: {}", k + 1, case.name, case.why);
@@ -89,21 +87,12 @@ pub fn run(args: HardArgs) -> Result<(), String> {
                     .map_err(|e| e.to_string())?;
             }
         }
-        if gpu.is_some() && !run.rows.iter().any(|r| r.method.starts_with("gpu")) {
-            no_gpu_rows.push(case.name);
-        }
         failures.extend(run.failures);
     }
     if failures.is_empty() {
-        let mut rows = left_out.map_or_else(String::new, |why| {
+        let rows = left_out.map_or_else(String::new, |why| {
             format!(" on every method but the GPU's, whose rows were left out ({why})")
         });
-        if !no_gpu_rows.is_empty() {
-            rows.push_str(&format!(
-                "; the GPU's rows left out of {}, whose curved cells it does not draw yet",
-                no_gpu_rows.join(", ")
-            ));
-        }
         eprintln!("every case within its bounds{rows}");
         Ok(())
     } else {

@@ -29,9 +29,9 @@ pub struct Input {
     /// For a vector field: a component index (0, 1, …) or `magnitude`.
     #[arg(long)]
     component: Option<String>,
-    /// Read curved cells (geometry not affine) as their best affine fits, which every method
-    /// and backend renders, instead of as curved cells, which every method renders on the CPU
-    /// backend (not yet on the GPU).
+    /// Read curved cells (geometry not affine) as their best affine fits instead of as curved
+    /// cells: a speed option, approximating the geometry (its cost and error:
+    /// docs/performance.md "Curved cells").
     #[arg(long)]
     allow_non_affine: bool,
 }

@@ -52,8 +52,7 @@ pub fn run(args: SweepArgs) -> Result<(), String> {
     }
     let isos = Isovalues::new(vec![iso]).map_err(|e| e.to_string())?;
     // Why the GPU rows are left out, if they are: said again on the summary line.
-    let (gpu, left_out) = sweep::device(args.backend, data.dataset().has_curved_cells())
-        .map_err(|e| e.to_string())?;
+    let (gpu, left_out) = sweep::device(args.backend).map_err(|e| e.to_string())?;
     if let Some(ctx) = &gpu {
         eprintln!("gpu: {}", ctx.describe());
     }
@@ -79,8 +78,14 @@ pub fn run(args: SweepArgs) -> Result<(), String> {
         let path = args.out.join(name);
         std::fs::write(&path, bytes).map_err(|e| format!("{}: {e}", path.display()))
     };
+    let mut report = sweep::markdown(&rows, &title);
+    // On curved cells, what they cost against the same cells straight.
+    if let Some(cost) = sweep::curved_cost(&job).map_err(|e| e.to_string())? {
+        eprintln!("{cost}");
+        report.push_str(&format!("\n{cost}\n"));
+    }
     write("sweep.csv", sweep::csv(&rows).as_bytes())?;
-    write("sweep.md", sweep::markdown(&rows, &title).as_bytes())?;
+    write("sweep.md", report.as_bytes())?;
     let plot = sweep::pareto_plot(&rows, &title);
     ihos_core::write_rgba_png(
         &args.out.join("pareto.png"),

@@ -157,12 +157,6 @@ pub trait Backend {
     /// One line naming the backend and its device, e.g. `cpu (2 threads)`.
     fn describe(&self) -> String;
 
-    /// Whether the backend draws curved cells ([`ihos_mesh::CurvedMap`]); a session refuses
-    /// data with curved cells on the others ([`crate::CoreError::CurvedCells`]).
-    fn draws_curved_cells(&self) -> bool {
-        false
-    }
-
     /// The backend's copy of `data` (on the GPU: the upload).
     ///
     /// # Errors
@@ -243,10 +237,6 @@ impl<B: Backend> Backend for &mut B {
 
     fn describe(&self) -> String {
         (**self).describe()
-    }
-
-    fn draws_curved_cells(&self) -> bool {
-        (**self).draws_curved_cells()
     }
 
     fn upload(&mut self, data: &Arc<PreparedDataset>) -> Result<Self::Data, Self::Error> {

@@ -34,19 +34,6 @@ pub enum CoreError {
     /// A camera that cannot render.
     #[error(transparent)]
     Camera(#[from] crate::camera::CameraError),
-    /// A dataset with curved cells on a backend that does not draw them (the GPU's; every
-    /// method on the CPU does).
-    #[error(
-        "{source_name}: {curved} curved cell(s) ({orders}): this backend does not draw curved cells yet; every method on the CPU backend does, and allow_non_affine renders each cell with its best affine fit, approximating its geometry"
-    )]
-    CurvedCells {
-        /// The dataset's source.
-        source_name: String,
-        /// How many cells are curved.
-        curved: usize,
-        /// Their geometry orders, in words.
-        orders: String,
-    },
     /// Another setting out of range (the message names it).
     #[error("{0}")]
     Invalid(String),

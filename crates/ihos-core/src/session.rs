@@ -59,22 +59,8 @@ impl<B: Backend> RenderSession<B> {
     /// Puts `prepared` on `backend` (the upload, timed into the first render's report).
     ///
     /// # Errors
-    /// [`CoreError::CurvedCells`] for data with curved cells on a backend that does not draw
-    /// them, [`CoreError::Backend`] when the backend cannot hold the data.
+    /// [`CoreError::Backend`] when the backend cannot hold the data.
     pub fn new(mut backend: B, prepared: Arc<PreparedDataset>) -> Result<Self, CoreError> {
-        let ds = prepared.dataset();
-        let (curved, orders) = ds.curved_cells();
-        if curved > 0 && !backend.draws_curved_cells() {
-            let orders: Vec<String> = orders
-                .iter()
-                .map(|(g, n)| format!("{n} of geometry order {g}"))
-                .collect();
-            return Err(CoreError::CurvedCells {
-                source_name: ds.source.clone(),
-                curved,
-                orders: orders.join(", "),
-            });
-        }
         let t = Instant::now();
         let data = backend
             .upload(&prepared)

@@ -73,10 +73,6 @@ impl Backend for CpuBackend {
         format!("cpu ({} threads)", rayon::current_num_threads())
     }
 
-    fn draws_curved_cells(&self) -> bool {
-        true
-    }
-
     fn upload(&mut self, data: &Arc<PreparedDataset>) -> Result<Self::Data, CpuError> {
         Ok(Arc::clone(data))
     }
@@ -190,10 +186,6 @@ impl Backend for ExactBackend {
         CpuBackend.describe()
     }
 
-    fn draws_curved_cells(&self) -> bool {
-        true
-    }
-
     fn upload(&mut self, data: &Arc<PreparedDataset>) -> Result<Self::Data, CpuError> {
         Ok(Arc::clone(data))
     }
@@ -304,10 +296,6 @@ impl Backend for LinearBackend {
         CpuBackend.describe()
     }
 
-    fn draws_curved_cells(&self) -> bool {
-        true
-    }
-
     fn upload(&mut self, data: &Arc<PreparedDataset>) -> Result<Self::Data, CpuError> {
         Ok(Arc::clone(data))
     }
@@ -372,10 +360,6 @@ impl Backend for CertifiedBackend {
 
     fn describe(&self) -> String {
         CpuBackend.describe()
-    }
-
-    fn draws_curved_cells(&self) -> bool {
-        true
     }
 
     fn upload(&mut self, data: &Arc<PreparedDataset>) -> Result<Self::Data, CpuError> {

@@ -23,6 +23,7 @@
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
+use ihos_core::constants::CURVED_REFINE_STEPS;
 use ihos_core::vec3::{cross, dot, normalize};
 use ihos_core::{Isovalues, Ray};
 use ihos_mesh::curved::solve3;
@@ -319,7 +320,7 @@ fn solve_on_ray(
 
 /// iHOS's refinement of a fragment in a curved cell: from the local point `start` of its
 /// quad point, Newton's method on the ray's two normal components and `f − iso` (up to
-/// [`REFINE_STEPS`] steps, quadratic from a start near the surface); the ray parameter and the
+/// [`CURVED_REFINE_STEPS`] steps, quadratic from a start near the surface); the ray parameter and the
 /// local point of the root, which the caller tests against the cell.
 pub fn refine(
     cell: &Cell,
@@ -335,13 +336,9 @@ pub fn refine(
         normals(ray.dir),
         iso,
         start,
-        REFINE_STEPS,
+        CURVED_REFINE_STEPS,
         None,
     )?;
     let t = dot(ray.dir, ihos_mesh::vec3::sub(map.apply(xi), ray.origin));
     Some((t, xi))
 }
-
-/// The most Newton steps of [`refine`] (the affine refinement's `n_N2` counts line steps,
-/// which a curved cell's three equations do not have).
-pub const REFINE_STEPS: u32 = 12;

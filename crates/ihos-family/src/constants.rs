@@ -70,6 +70,11 @@ pub const MULTIPLE_ROOT_STEPS: u32 = 3;
 /// double root and 0.67 for a triple one; below the window a simple root is converging, above
 /// it the steps barely shrink (no root near, or one of multiplicity beyond 20).
 pub const MULTIPLE_ROOT_RATIO: [f64; 2] = [0.3, 0.95];
+/// The most Newton steps of phase 2's refinement in a curved cell, on its three equations
+/// (the ray's two normal components and the field; `ihos_cpu::curved::refine`,
+/// `shaders/common/geometry_curved.wgsl`), quadratic from a start near the surface. An affine
+/// cell's `n_N2` counts steps along the ray, which a curved cell does not have.
+pub const CURVED_REFINE_STEPS: u32 = 12;
 /// A view ray whose `|cos|` with a quad's normal is below this is taken as parallel to the
 /// quad (grazing): the fragment is skipped.
 pub const GRAZING_COS: f64 = 1e-6;
@@ -174,6 +179,7 @@ pub const SHARED: &[Constant] = &[
     f32c("GRAZING_COS", GRAZING_COS),
     f32c("CONVERGED_STEP", CONVERGED_STEP),
     u32c("MULTIPLE_ROOT_STEPS", MULTIPLE_ROOT_STEPS),
+    u32c("CURVED_REFINE_STEPS", CURVED_REFINE_STEPS),
     f32c("MULTIPLE_ROOT_RATIO_MIN", MULTIPLE_ROOT_RATIO[0]),
     f32c("MULTIPLE_ROOT_RATIO_MAX", MULTIPLE_ROOT_RATIO[1]),
     f32c("TANGENT_HELPER_SWITCH", TANGENT_HELPER_SWITCH),

@@ -4,16 +4,36 @@
 //! degree's evaluators, the shared constants), then the hand-written pieces of
 //! `shaders/common/`, each under a line naming it.
 
-/// The hand-written pieces every evaluator module contains, in order, in `shaders/common/`.
-pub const COMMON_PIECES: [&str; 7] = [
+/// The hand-written pieces of an evaluator module for affine cells, in order, in
+/// `shaders/common/`.
+pub const COMMON_PIECES: [&str; 8] = [
     "coefficients.wgsl",
     "cells.wgsl",
     "element.wgsl",
+    "geometry_affine.wgsl",
     "samples.wgsl",
     "eval_batch.wgsl",
     "phase1.wgsl",
     "phase2.wgsl",
 ];
+
+/// The pieces of a module for curved cells (after its field and geometry evaluators): the
+/// [`COMMON_PIECES`] with the curved map's geometry in place of the affine one.
+pub const CURVED_PIECES: [&str; 8] = [
+    "coefficients.wgsl",
+    "cells.wgsl",
+    "element.wgsl",
+    "geometry_curved.wgsl",
+    "samples.wgsl",
+    "eval_batch.wgsl",
+    "phase1.wgsl",
+    "phase2.wgsl",
+];
+
+/// The pieces of an evaluator module: for curved cells or affine ones.
+pub fn pieces(curved: bool) -> [&'static str; 8] {
+    if curved { CURVED_PIECES } else { COMMON_PIECES }
+}
 
 /// A module of the shared constants and hand-written pieces alone (no evaluators): one
 /// pipeline for every family and degree.
@@ -44,11 +64,15 @@ pub const THINNING: PassModule = PassModule {
 /// Every [`PassModule`].
 pub const PASS_MODULES: [PassModule; 2] = [DRAW_ORDER, THINNING];
 
-/// Every hand-written piece, each once: the [`COMMON_PIECES`], then the pass modules' others.
+/// Every hand-written piece, each once: the [`COMMON_PIECES`], then the [`CURVED_PIECES`]'
+/// and the pass modules' others.
 pub fn all_pieces() -> Vec<&'static str> {
     let mut all = COMMON_PIECES.to_vec();
-    for m in PASS_MODULES {
-        for p in m.pieces {
+    for list in [&CURVED_PIECES[..]]
+        .into_iter()
+        .chain(PASS_MODULES.map(|m| m.pieces))
+    {
+        for p in list {
             if !all.contains(p) {
                 all.push(p);
             }

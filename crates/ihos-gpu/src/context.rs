@@ -32,6 +32,16 @@ pub enum GpuError {
         /// The degree.
         degree: u32,
     },
+    /// No generated geometry evaluators exist for a curved cell's order.
+    #[error(
+        "no generated WGSL geometry for curved {family} cells of order {order} (supported orders: 1..=10)"
+    )]
+    NoGeometry {
+        /// The family.
+        family: Family,
+        /// The geometry order.
+        order: u32,
+    },
     /// wgpu reported a validation error (a shader or pipeline the device rejected).
     #[error("{what}: {message}")]
     Validation {

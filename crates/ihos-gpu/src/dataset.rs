@@ -5,12 +5,12 @@ use std::sync::Arc;
 
 use ihos_core::PreparedDataset;
 use ihos_core::policy::{Precision, f32_basis, largest_surface_scale, rounding};
-use ihos_mesh::{Affine, Shape};
+use ihos_mesh::{Affine, CurvedMap, Shape};
 use ihos_poly::{Basis, Family};
 
 use crate::GpuError;
 use crate::device::GpuCore;
-use crate::layout::{CellData, bind_group};
+use crate::layout::{AFFINE_CELL, CellData, bind_group};
 use crate::readback::buffer_with;
 
 /// The affine change to the coordinates and field values the device works in.
@@ -101,11 +101,11 @@ impl Normalization {
     }
 }
 
-/// A contiguous range of cells whose coefficients and records each fit one binding.
+/// A contiguous range of cells whose coefficients, records and geometry each fit one binding.
 pub(crate) struct Chunk {
     /// The first cell's index in the dataset.
     pub first: u32,
-    /// Group 0 of every pipeline: `coeffs` and `cells`.
+    /// Group 0 of every pipeline: `coeffs`, `cells` and `geom_coeffs`.
     pub bind: wgpu::BindGroup,
 }
 
@@ -117,12 +117,15 @@ pub(crate) struct Chunk {
 pub struct GpuDataset {
     pub(crate) prepared: Arc<PreparedDataset>,
     pub(crate) chunks: Vec<Chunk>,
-    /// Per cell: shape, degree and the basis of its coefficients.
-    pub(crate) kinds: Vec<(Shape, u32, Basis)>,
+    /// Per cell: shape, degree, the basis of its coefficients and, for a curved cell, its
+    /// geometry order.
+    pub(crate) kinds: Vec<(Shape, u32, Basis, Option<u32>)>,
     /// Per cell: the world point the CPU sorts cells by (`to_world.b`).
     pub(crate) centers: Vec<[f64; 3]>,
-    /// Per cell: `ihos_core::policy::largest_surface_scale` of `to_world`, in normalised units
-    /// (the bound on its quads' size; each sample's own scale is the shader's).
+    /// Per cell: a bound on its tangent maps' Frobenius norm in normalised units —
+    /// `ihos_core::policy::largest_surface_scale` of `to_world` for an affine cell,
+    /// [`curved_scale`] for a curved one (the bound on its quads' size; each sample's own
+    /// scale is the shader's).
     pub(crate) scales: Vec<f64>,
     /// The normalisation.
     pub norm: Normalization,
@@ -141,27 +144,46 @@ impl GpuDataset {
         let limit = core.binding_limit();
         let norm = Normalization::of(prepared);
         let mut coeffs: Vec<f32> = Vec::new();
+        let mut geometry: Vec<f32> = Vec::new();
         let mut records: Vec<CellData> = Vec::with_capacity(ds.cells.len());
         let mut kinds = Vec::with_capacity(ds.cells.len());
-        // (first cell, coefficient range, record range) of each chunk.
-        let mut spans: Vec<(u32, std::ops::Range<usize>, std::ops::Range<usize>)> = Vec::new();
-        let (mut chunk_cell, mut chunk_coeff) = (0usize, 0usize);
+        let mut spans: Vec<Span> = Vec::new();
+        let (mut chunk_cell, mut chunk_coeff, mut chunk_geom) = (0usize, 0usize, 0usize);
         for (i, c) in ds.cells.iter().enumerate() {
             let n = c.poly.coeffs().len();
-            let need = (n as u64 * 4).max(CELL_BYTES);
+            let g = c
+                .curved
+                .as_ref()
+                .map_or(0, |m| 3 * m.coords()[0].coeffs().len());
+            let need = (n.max(g) as u64 * 4).max(CELL_BYTES);
             if need > limit {
                 return Err(GpuError::TooLarge(format!(
                     "cell {i} ({} coefficients) does not fit one storage binding of {limit} bytes",
-                    n
+                    n.max(g)
                 )));
             }
             let coeff_bytes = (coeffs.len() - chunk_coeff + n) as u64 * 4;
+            let geom_bytes = (geometry.len() - chunk_geom + g) as u64 * 4;
             let record_bytes = (i - chunk_cell + 1) as u64 * CELL_BYTES;
-            if i > chunk_cell && (coeff_bytes > limit || record_bytes > limit) {
-                spans.push((chunk_cell as u32, chunk_coeff..coeffs.len(), chunk_cell..i));
-                (chunk_cell, chunk_coeff) = (i, coeffs.len());
+            if i > chunk_cell && (coeff_bytes > limit || geom_bytes > limit || record_bytes > limit)
+            {
+                spans.push(Span {
+                    first: chunk_cell as u32,
+                    coeffs: chunk_coeff..coeffs.len(),
+                    geometry: chunk_geom..geometry.len(),
+                    records: chunk_cell..i,
+                });
+                (chunk_cell, chunk_coeff, chunk_geom) = (i, coeffs.len(), geometry.len());
             }
             let base = (coeffs.len() - chunk_coeff) as u32;
+            let geometry_base = match &c.curved {
+                None => AFFINE_CELL,
+                Some(map) => {
+                    let at = (geometry.len() - chunk_geom) as u32;
+                    push_geometry(&mut geometry, &norm, map, i)?;
+                    at
+                }
+            };
             let (family, degree) = (c.poly.family(), c.poly.degree());
             let basis = f32_basis(prepared.conditioning()[i]);
             let chebyshev;
@@ -173,7 +195,7 @@ impl GpuDataset {
                     &chebyshev
                 }
             };
-            kinds.push((c.shape, degree, basis));
+            kinds.push((c.shape, degree, basis, c.curved.as_ref().map(|m| m.order())));
             // The constant term is first in both bases (x⁰ = T₀ = 1).
             for (k, &x) in cell_coeffs.iter().enumerate() {
                 let v = if k == 0 { x - norm.mid } else { x } / norm.half;
@@ -191,22 +213,32 @@ impl GpuDataset {
                 degree,
                 prepared.sampled_ranges()[i],
             );
-            records.push(cell_record(&norm, c, base, i as u32, noise));
+            let mut record = cell_record(&norm, c, base, i as u32, noise);
+            record.geometry = geometry_base;
+            records.push(record);
         }
-        spans.push((
-            chunk_cell as u32,
-            chunk_coeff..coeffs.len(),
-            chunk_cell..ds.cells.len(),
-        ));
-        let bytes = (coeffs.len() * 4 + records.len() * size_of::<CellData>()) as u64;
+        spans.push(Span {
+            first: chunk_cell as u32,
+            coeffs: chunk_coeff..coeffs.len(),
+            geometry: chunk_geom..geometry.len(),
+            records: chunk_cell..ds.cells.len(),
+        });
+        let bytes =
+            ((coeffs.len() + geometry.len()) * 4 + records.len() * size_of::<CellData>()) as u64;
         let chunks = ctx.allocating(
             &format!("uploading {} cells", ds.cells.len()),
             bytes,
             || {
                 spans
                     .iter()
-                    .map(|(first, cr, rr)| {
-                        upload_chunk(core, *first, &coeffs[cr.clone()], &records[rr.clone()])
+                    .map(|span| {
+                        upload_chunk(
+                            core,
+                            span.first,
+                            &coeffs[span.coeffs.clone()],
+                            &geometry[span.geometry.clone()],
+                            &records[span.records.clone()],
+                        )
                     })
                     .collect()
             },
@@ -219,7 +251,10 @@ impl GpuDataset {
             scales: ds
                 .cells
                 .iter()
-                .map(|c| largest_surface_scale(&norm.world_map(&c.to_world)))
+                .map(|c| match &c.curved {
+                    None => largest_surface_scale(&norm.world_map(&c.to_world)),
+                    Some(map) => curved_scale(map) / norm.length,
+                })
                 .collect(),
             norm,
             bytes,
@@ -236,7 +271,7 @@ impl GpuDataset {
         let mut k: Vec<(Family, u32, Basis)> = self
             .kinds
             .iter()
-            .map(|&(s, d, b)| (s.family(), d, b))
+            .map(|&(s, d, b, _)| (s.family(), d, b))
             .collect();
         k.sort_unstable();
         k.dedup();
@@ -248,6 +283,58 @@ impl GpuDataset {
         let k = self.chunks.partition_point(|c| c.first <= cell) - 1;
         (k, cell - self.chunks[k].first)
     }
+}
+
+/// One chunk's cells and their ranges of the coefficients, geometry and records.
+struct Span {
+    first: u32,
+    coeffs: std::ops::Range<usize>,
+    geometry: std::ops::Range<usize>,
+    records: std::ops::Range<usize>,
+}
+
+/// Appends cell `i`'s curved map to `out`: the monomial coefficients of x, then y, then z, in
+/// normalised coordinates (`geometry_curved.wgsl`'s layout).
+fn push_geometry(
+    out: &mut Vec<f32>,
+    norm: &Normalization,
+    map: &CurvedMap,
+    i: usize,
+) -> Result<(), GpuError> {
+    for (a, coord) in map.coords().iter().enumerate() {
+        for (k, &x) in coord.coeffs().iter().enumerate() {
+            let v = if k == 0 { x - norm.center[a] } else { x } / norm.length;
+            let v32 = v as f32;
+            if !v32.is_finite() {
+                return Err(GpuError::TooLarge(format!(
+                    "cell {i}: geometry coefficient {k} of coordinate {a} ({x:e}) is beyond f32 range once normalised by the dataset's size"
+                )));
+            }
+            out.push(v32);
+        }
+    }
+    Ok(())
+}
+
+/// A bound on the Frobenius norm of a curved map's Jacobian over the box `[-1,1]³` (which
+/// holds every reference element), world units: `|∂/∂ξ_b Σ c_k ξ^k| ≤ Σ |c_k| k_b` there.
+pub(crate) fn curved_scale(map: &CurvedMap) -> f64 {
+    let exps: Vec<[u32; 3]> = ihos_family::exponents(map.family(), map.order()).collect();
+    map.coords()
+        .iter()
+        .flat_map(|coord| {
+            let c = coord.coeffs();
+            let exps = &exps;
+            (0..3).map(move |b| {
+                c.iter()
+                    .zip(exps)
+                    .map(|(x, e)| x.abs() * f64::from(e[b]))
+                    .sum::<f64>()
+            })
+        })
+        .map(|d| d * d)
+        .sum::<f64>()
+        .sqrt()
 }
 
 fn rows(m: &Affine) -> [[f32; 4]; 3] {
@@ -270,20 +357,38 @@ fn cell_record(
         base,
         id,
         noise: (noise / norm.half) as f32,
-        pad: 0,
+        geometry: AFFINE_CELL,
     }
 }
 
-fn upload_chunk(core: &GpuCore, first: u32, coeffs: &[f32], records: &[CellData]) -> Chunk {
+fn upload_chunk(
+    core: &GpuCore,
+    first: u32,
+    coeffs: &[f32],
+    geometry: &[f32],
+    records: &[CellData],
+) -> Chunk {
     let ctx = core.context();
     let storage = wgpu::BufferUsages::STORAGE;
     let coeff_buf = buffer_with(ctx, "ihos coeffs", bytemuck::cast_slice(coeffs), storage);
     let cell_buf = buffer_with(ctx, "ihos cells", bytemuck::cast_slice(records), storage);
+    // A chunk without curved cells binds one unread value (affine modules do not declare it).
+    let geometry = if geometry.is_empty() {
+        &[0.0][..]
+    } else {
+        geometry
+    };
+    let geom_buf = buffer_with(
+        ctx,
+        "ihos geometry",
+        bytemuck::cast_slice(geometry),
+        storage,
+    );
     let bind = bind_group(
         &ctx.device,
         "ihos data",
         &core.layouts().data,
-        &[(0, &coeff_buf), (1, &cell_buf)],
+        &[(0, &coeff_buf), (1, &cell_buf), (2, &geom_buf)],
     );
     Chunk { first, bind }
 }

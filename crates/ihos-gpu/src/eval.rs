@@ -70,8 +70,8 @@ impl<'a> BatchEvaluator<'a> {
         degree: u32,
         basis: Basis,
     ) -> Result<Self, GpuError> {
-        let source =
-            module_source(family, degree, basis).ok_or(GpuError::NoModule { family, degree })?;
+        let source = module_source(family, degree, basis, None)
+            .ok_or(GpuError::NoModule { family, degree })?;
         let label = basis.module_name(family, degree);
         let pipeline = ctx.checked(&format!("module {label}.wgsl"), || {
             let module = ctx

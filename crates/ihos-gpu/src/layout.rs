@@ -1,11 +1,13 @@
 //! The records shared with WGSL (`shaders/common/*.wgsl`), byte for byte, and the bind group
 //! layouts every pipeline uses.
 //!
-//! Group 0 holds a chunk of the dataset (`coeffs`, `cells`); group 1 the per-pass resources:
-//! bindings 0–4, 13 and 14 for phase 1 (`Phase1Params`, seeds, pairs, samples, counters, FTLE
-//! scales, the cells' surface marks), 5–9 for phase 2 (`View`, `Phase1Params`, pairs, samples,
-//! draw order), 10–12 for the batch evaluator; thinning's pass (`thinning.wgsl`) binds phase
-//! 1's 0, 2, 3, 4 and 14 with its scratch buffers 15–17.
+//! Group 0 holds a chunk of the dataset (`coeffs`, `cells`, and its curved cells' geometry
+//! `geom_coeffs`, which only curved modules declare); group 1 the per-pass resources:
+//! bindings 0–4, 13, 14 and 17 for phase 1 (`Phase1Params`, seeds, pairs, samples, counters,
+//! FTLE scales, the cells' surface marks, a curved batch's thinning keys), 5–9 for phase 2
+//! (`View`, `Phase1Params`, pairs, samples, draw order), 10–12 for the batch evaluator;
+//! thinning's pass (`thinning.wgsl`) binds phase 1's 0, 2, 3, 4, 14 and 17 with its scratch
+//! buffers 15 and 16.
 
 use bytemuck::{Pod, Zeroable};
 use ihos_family::wgsl::{PassModule, THINNING};
@@ -26,9 +28,13 @@ pub(crate) struct CellData {
     /// (`ihos_core::policy::rounding`): phase 2 takes a point this close to the isovalue as
     /// converged.
     pub noise: f32,
-    /// Padding.
-    pub pad: u32,
+    /// A curved cell's base index in the chunk's geometry coefficients, [`AFFINE_CELL`] for
+    /// an affine cell.
+    pub geometry: u32,
 }
+
+/// `AFFINE_CELL` of `cells.wgsl`: [`CellData::geometry`] of an affine cell.
+pub(crate) const AFFINE_CELL: u32 = u32::MAX;
 
 /// `Phase1Params` of `samples.wgsl`.
 #[repr(C)]
@@ -108,7 +114,7 @@ pub(crate) struct ViewData {
 
 /// The bind group layouts and the two pipeline layouts built from them.
 pub(crate) struct Layouts {
-    /// Group 0: a chunk's coefficients and cells.
+    /// Group 0: a chunk's coefficients, cells and geometry.
     pub data: wgpu::BindGroupLayout,
     /// Group 1 of phase 1.
     pub phase1: wgpu::BindGroupLayout,
@@ -153,11 +159,12 @@ const READ: wgpu::BufferBindingType = wgpu::BufferBindingType::Storage { read_on
 const WRITE: wgpu::BufferBindingType = wgpu::BufferBindingType::Storage { read_only: false };
 const UNIFORM: wgpu::BufferBindingType = wgpu::BufferBindingType::Uniform;
 
-/// Group 0: a chunk's `coeffs` and `cells`, read by every stage.
-pub(crate) const DATA_BINDINGS: [(u32, wgpu::BufferBindingType); 2] = [(0, READ), (1, READ)];
+/// Group 0: a chunk's `coeffs`, `cells` and `geom_coeffs`, read by every stage.
+pub(crate) const DATA_BINDINGS: [(u32, wgpu::BufferBindingType); 3] =
+    [(0, READ), (1, READ), (2, READ)];
 /// Group 1 of phase 1: `p1`, `p1_seeds`, `p1_pairs`, `p1_samples`, `p1_counts`, `p1_scales`,
-/// `p1_marks`.
-pub(crate) const PHASE1_BINDINGS: [(u32, wgpu::BufferBindingType); 7] = [
+/// `p1_marks`, `p1_keys`.
+pub(crate) const PHASE1_BINDINGS: [(u32, wgpu::BufferBindingType); 8] = [
     (0, UNIFORM),
     (1, READ),
     (2, READ),
@@ -165,10 +172,11 @@ pub(crate) const PHASE1_BINDINGS: [(u32, wgpu::BufferBindingType); 7] = [
     (4, WRITE),
     (13, READ),
     (14, WRITE),
+    (17, WRITE),
 ];
 /// Group 1 of thinning (its own module, group 0 the chunk's): `t_params`, `t_pairs`,
-/// `t_samples`, `t_counts`, `t_marks`, `t_entries`, `t_copies`.
-pub(crate) const THIN_BINDINGS: [(u32, wgpu::BufferBindingType); 7] = [
+/// `t_samples`, `t_counts`, `t_marks`, `t_entries`, `t_copies`, `t_keys`.
+pub(crate) const THIN_BINDINGS: [(u32, wgpu::BufferBindingType); 8] = [
     (0, UNIFORM),
     (2, READ),
     (3, WRITE),
@@ -176,6 +184,7 @@ pub(crate) const THIN_BINDINGS: [(u32, wgpu::BufferBindingType); 7] = [
     (14, READ),
     (15, WRITE),
     (16, WRITE),
+    (17, READ),
 ];
 /// Group 0 of the draw-order pass (its own module): `order_params`, `sorted_pairs`,
 /// `pair_counts`, `entries`, `draw_args`.
@@ -300,7 +309,7 @@ mod tests {
                     ("base", offset_of!(CellData, base)),
                     ("id", offset_of!(CellData, id)),
                     ("noise", offset_of!(CellData, noise)),
-                    ("pad", offset_of!(CellData, pad)),
+                    ("geometry", offset_of!(CellData, geometry)),
                 ],
             ),
             (
@@ -393,8 +402,12 @@ mod tests {
         ]
     }
 
+    /// A curved module: every binding of an affine one, and the geometry's.
     fn module() -> naga::Module {
-        parse(&crate::module_source(ihos_poly::Family::W, 3, ihos_poly::Basis::Monomial).unwrap())
+        parse(
+            &crate::module_source(ihos_poly::Family::W, 3, ihos_poly::Basis::Monomial, Some(2))
+                .unwrap(),
+        )
     }
 
     fn parse(source: &str) -> naga::Module {

@@ -22,13 +22,15 @@ use crate::layout::{GpuSample, PairData, Phase1Params, bind_group};
 use crate::pipelines::{Pipeline, PipelineKey, Stage};
 use crate::readback::{buffer_with, read_all, staging, zeroed};
 
-/// The pairs of one chunk and (family, degree, basis), with their sample segments on the
-/// device.
+/// The pairs of one chunk and (family, degree, basis, geometry order), with their sample
+/// segments on the device.
 pub(crate) struct Batch {
     pub chunk: usize,
     pub family: Family,
     pub degree: u32,
     pub basis: Basis,
+    /// The geometry order of its curved cells, `None` for affine ones.
+    pub geometry: Option<u32>,
     /// (cell index within the chunk, surface) per pair.
     pub pairs: Vec<(u32, u32)>,
     /// Per pair the samples drawn (phase 1's atomic counters, then thinning's), then per pair
@@ -40,6 +42,9 @@ pub(crate) struct Batch {
     pub params: wgpu::Buffer,
     pub pairs_buf: wgpu::Buffer,
     pub samples: wgpu::Buffer,
+    /// A batch of curved cells: each sample slot's thinning key, which phase 1 computes in the
+    /// cell's local coordinates and thinning reads; one unread key in an affine batch.
+    pub keys: wgpu::Buffer,
 }
 
 /// A batch's phase-2 resources, rewritten each frame: its pairs sorted front to back (by the
@@ -113,8 +118,8 @@ impl GpuSurfaces {
 /// A pair of a batch: (cell index within the chunk, surface).
 type Pair = (u32, u32);
 
-/// What a batch's pairs share: chunk, family, degree and basis.
-type BatchKey = (usize, Family, u32, Basis);
+/// What a batch's pairs share: chunk, family, degree, basis and geometry order.
+type BatchKey = (usize, Family, u32, Basis, Option<u32>);
 
 /// Runs phase 1 (see [`crate::GpuRenderer::phase1`]).
 pub(crate) fn project_seeds(
@@ -124,14 +129,15 @@ pub(crate) fn project_seeds(
     params: &Params,
     progress: &dyn Progress,
 ) -> Result<GpuSurfaces, GpuError> {
-    // Pairs (cell, surface) grouped by chunk and (family, degree, basis), cells in index order.
+    // Pairs (cell, surface) grouped by chunk and (family, degree, basis, geometry order),
+    // cells in index order.
     let mut groups: BTreeMap<BatchKey, Vec<(u32, u32)>> = BTreeMap::new();
     let all_pairs = data.prepared.pairs(isos);
     for &(c, s) in &all_pairs {
         let (chunk, local) = data.locate(c);
-        let (shape, degree, basis) = data.kinds[c as usize];
+        let (shape, degree, basis, geometry) = data.kinds[c as usize];
         groups
-            .entry((chunk, shape.family(), degree, basis))
+            .entry((chunk, shape.family(), degree, basis, geometry))
             .or_default()
             .push((local, u32::from(s)));
     }
@@ -174,7 +180,7 @@ pub(crate) fn project_seeds(
     let mut seeds_total = 0usize;
     let mut max_half: f64 = 0.0;
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
-    for ((chunk, family, degree, basis), mut pairs) in groups {
+    for ((chunk, family, degree, basis, geometry), mut pairs) in groups {
         pairs.sort_unstable();
         let first = data.chunks[chunk].first;
         let shape = data.kinds[(first + pairs[0].0) as usize].0;
@@ -182,6 +188,7 @@ pub(crate) fn project_seeds(
             family,
             degree,
             basis,
+            geometry,
             stage: Stage::Phase1,
         };
         let (lattice, h) = seed_grid(shape, params.n_s);
@@ -375,8 +382,15 @@ fn dispatch(
         reach: seed_reach(params.s_q) as f32,
         ..Phase1Params::default()
     };
-    let (samples, pairs_buf, params_buf, counts) =
-        ctx.allocating("phase 1 sample buffers", invocations * 32, || {
+    let key_slots = if work.key.geometry.is_some() {
+        invocations
+    } else {
+        1
+    };
+    let (samples, pairs_buf, params_buf, counts, keys) = ctx.allocating(
+        "phase 1 sample buffers",
+        invocations * 32 + key_slots * 8,
+        || {
             (
                 zeroed(
                     &ctx,
@@ -402,8 +416,15 @@ fn dispatch(
                     2 * work.pairs.len() as u64 * 4,
                     wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
                 ),
+                zeroed(
+                    &ctx,
+                    "ihos thinning keys",
+                    key_slots * 8,
+                    wgpu::BufferUsages::STORAGE,
+                ),
             )
-        })?;
+        },
+    )?;
     let bind = bind_group(
         &ctx.device,
         "ihos phase 1",
@@ -416,6 +437,7 @@ fn dispatch(
             (4, &counts),
             (13, work.scales),
             (14, work.marks),
+            (17, &keys),
         ],
     );
     let Pipeline::Compute(pipeline) = core.pipeline(work.key)? else {
@@ -436,12 +458,14 @@ fn dispatch(
         family: work.key.family,
         degree: work.key.degree,
         basis: work.key.basis,
+        geometry: work.key.geometry,
         pairs: work.pairs.to_vec(),
         counts,
         firsts: work.firsts,
         params: params_buf,
         pairs_buf,
         samples,
+        keys,
     })
 }
 
@@ -488,6 +512,7 @@ fn thin(
                 (14, &marks[&b.chunk]),
                 (15, &entries),
                 (16, &copies),
+                (17, &b.keys),
             ],
         );
         let pairs = b.pairs.len() as u64;

@@ -54,14 +54,21 @@ pub struct DrawInfo {
     /// for where the adapter has it): every fragment the rasteriser made that the depth test
     /// did not reject early, each refined along its ray.
     pub fragments: Option<u64>,
-    /// Per pixel, which pipeline drew it: `basis code · 1024 + family code · 256 + degree + 1`,
-    /// 0 where nothing was drawn (see [`pipeline_code`]).
+    /// Per pixel, which pipeline drew it: `geometry order · 4096 (0 for affine cells) + basis
+    /// code · 1024 + family code · 256 + degree + 1`, 0 where nothing was drawn (see
+    /// [`pipeline_code`]).
     pub drawn_by: Vec<u32>,
 }
 
-/// The code [`DrawInfo::drawn_by`] reports for the pipeline of `(family, degree, basis)`.
-pub fn pipeline_code(family: ihos_poly::Family, degree: u32, basis: ihos_poly::Basis) -> u32 {
-    basis.code() * 1024 + family.code() * 256 + degree + 1
+/// The code [`DrawInfo::drawn_by`] reports for the pipeline of `(family, degree, basis)` on
+/// affine cells (`geometry` `None`) or curved ones of that geometry order.
+pub fn pipeline_code(
+    family: ihos_poly::Family,
+    degree: u32,
+    basis: ihos_poly::Basis,
+    geometry: Option<u32>,
+) -> u32 {
+    geometry.unwrap_or(0) * 4096 + basis.code() * 1024 + family.code() * 256 + degree + 1
 }
 
 /// The near and far planes (distances along the view direction, normalised units) that
@@ -433,6 +440,7 @@ fn record(
             family: b.family,
             degree: b.degree,
             basis: b.basis,
+            geometry: b.geometry,
             stage,
         };
         let Pipeline::Render(pipeline) = core.pipeline(key)? else {

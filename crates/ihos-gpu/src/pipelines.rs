@@ -1,5 +1,6 @@
-//! The pipeline cache: one shader module per (family, degree, basis) the data uses, one
-//! pipeline per (family, degree, basis, entry point, targets), created on first use and kept for the renderer's
+//! The pipeline cache: one shader module per (family, degree, basis) the data uses (and per
+//! geometry order of its curved cells, whose modules hold their map's evaluators), one
+//! pipeline per (module, entry point, targets), created on first use and kept for the renderer's
 //! life; and the pass modules (`ihos_family::wgsl::PASS_MODULES`: thinning, phase 2's draw
 //! order), one pipeline each for all. `IHOS_SHADER_DUMP=DIR` writes the
 //! WGSL of every pipeline created into `DIR`.
@@ -61,11 +62,29 @@ pub struct PipelineKey {
     pub degree: u32,
     /// The basis of their coefficients (the module's evaluators).
     pub basis: Basis,
+    /// The geometry order of curved cells (a module with their map's evaluators), `None`
+    /// for affine cells.
+    pub geometry: Option<u32>,
     /// What it runs.
     pub stage: Stage,
 }
 
 impl PipelineKey {
+    /// The key of its module.
+    fn module(&self) -> ModuleKey {
+        (self.family, self.degree, self.basis, self.geometry)
+    }
+
+    /// Its module's name: the evaluators' (`q3`, `q3c`), `-geom2` for curved cells of
+    /// geometry order 2.
+    pub fn module_name(&self) -> String {
+        let field = self.basis.module_name(self.family, self.degree);
+        match self.geometry {
+            None => field,
+            Some(g) => format!("{field}-geom{g}"),
+        }
+    }
+
     /// The compute or fragment entry point's name in the module.
     pub fn entry_point(&self) -> &'static str {
         match self.stage {
@@ -92,9 +111,13 @@ pub(crate) enum Pipeline {
     Render(wgpu::RenderPipeline),
 }
 
+/// A module's identity: the field's family, degree and basis, and the geometry order of
+/// curved cells (`None`: affine).
+type ModuleKey = (Family, u32, Basis, Option<u32>);
+
 /// Shader modules and pipelines, created on demand.
 pub(crate) struct PipelineCache {
-    modules: HashMap<(Family, u32, Basis), wgpu::ShaderModule>,
+    modules: HashMap<ModuleKey, wgpu::ShaderModule>,
     pipelines: HashMap<PipelineKey, Pipeline>,
     /// The pass modules' pipelines (one each for every family and degree: phase 2's draw
     /// order, thinning), by name, once used.
@@ -219,17 +242,21 @@ impl PipelineCache {
             family,
             degree,
             basis,
+            geometry,
             ..
         } = key;
         // The module's text is composed only where it is used: for a module not made yet, or
         // for the dump (several pipelines share one module).
-        let made = self.modules.contains_key(&(family, degree, basis));
+        let made = self.modules.contains_key(&key.module());
         let source = if made && self.dump.is_none() {
             String::new()
         } else {
-            module_source(family, degree, basis).ok_or(GpuError::NoModule { family, degree })?
+            module_source(family, degree, basis, geometry).ok_or(match geometry {
+                Some(order) if (1..=10).contains(&degree) => GpuError::NoGeometry { family, order },
+                _ => GpuError::NoModule { family, degree },
+            })?
         };
-        let name = basis.module_name(family, degree);
+        let name = key.module_name();
         let clipped = matches!(
             key.stage,
             Stage::Phase2 { clipped: true, .. } | Stage::Peel { clipped: true }
@@ -239,7 +266,7 @@ impl PipelineCache {
             &format!("{name}-{}{variant}.wgsl", key.entry_point()),
             &source,
         )?;
-        let module = match self.modules.entry((family, degree, basis)) {
+        let module = match self.modules.entry(key.module()) {
             std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
             std::collections::hash_map::Entry::Vacant(e) => {
                 e.insert(ctx.checked(&format!("module {name}.wgsl"), || {

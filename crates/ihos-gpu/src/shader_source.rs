@@ -3,17 +3,30 @@
 //! `shaders/common/`) by the rule the generator validated every module with
 //! ([`ihos_family::wgsl::compose`]).
 
-use ihos_family::wgsl::{COMMON_PIECES, PassModule, compose};
+use ihos_family::wgsl::{PassModule, compose, pieces};
 use ihos_poly::{Basis, Family};
 
 use crate::generated;
 
-/// The complete WGSL module of `(family, degree)` with evaluators in `basis`, or `None` for
-/// an unsupported degree. `IHOS_SHADER_DUMP` writes this text beside each pipeline it makes.
-pub fn module_source(family: Family, degree: u32, basis: Basis) -> Option<String> {
+/// The complete WGSL module of `(family, degree)` with evaluators in `basis`, for affine
+/// cells (`geometry` `None`) or curved ones of geometry order `geometry`; `None` for an
+/// unsupported degree or order. `IHOS_SHADER_DUMP` writes this text beside each pipeline it
+/// makes.
+pub fn module_source(
+    family: Family,
+    degree: u32,
+    basis: Basis,
+    geometry: Option<u32>,
+) -> Option<String> {
     let evaluators = generated::evaluators(family, degree, basis)?;
-    let common = COMMON_PIECES.map(|name| (name, piece(name)));
-    Some(compose(&[evaluators, generated::SHARED], &common))
+    let common = pieces(geometry.is_some()).map(|name| (name, piece(name)));
+    Some(match geometry {
+        None => compose(&[evaluators, generated::SHARED], &common),
+        Some(order) => {
+            let map = generated::geometry(family, order)?;
+            compose(&[evaluators, map, generated::SHARED], &common)
+        }
+    })
 }
 
 /// The module of pass `m` (one for every family and degree).

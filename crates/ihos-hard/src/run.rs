@@ -172,9 +172,7 @@ pub fn run_case(
         let f = frame(backend, &data, case, size, depth)?;
         runs.push(run(name, ihos, Precision::F64, f));
     }
-    // The GPU backend refuses curved cells (`CoreError::CurvedCells`): no rows on such cases.
-    let curved = data.dataset().has_curved_cells();
-    if let Some(g) = gpu.filter(|g| !curved || g.draws_curved_cells()) {
+    if let Some(g) = gpu {
         for (method, depth) in [
             ("gpu quad", DepthMode::Quad),
             ("gpu exact", DepthMode::Exact),

@@ -229,6 +229,36 @@ impl Dataset {
         (orders.values().sum(), orders)
     }
 
+    /// The same data with straight cells: each curved cell replaced by the least-squares
+    /// affine map of its geometry at the equispaced nodes of its order (as `allow_non_affine`
+    /// reads a file's curved cells, to the lattice's difference), its field's polynomial in
+    /// local coordinates kept. What a curved dataset's cost is measured against
+    /// (`ihos::sweep::curved_cost`); a cell whose fit is degenerate stays curved.
+    pub fn affine_fits(&self) -> Dataset {
+        let cells = self
+            .cells
+            .iter()
+            .map(|c| {
+                let Some(map) = &c.curved else {
+                    return c.clone();
+                };
+                let local = crate::fit::equispaced_nodes(c.shape, map.order());
+                let world: Vec<[f64; 3]> = local.iter().map(|&l| map.apply(l)).collect();
+                Affine::least_squares(&local, &world)
+                    .and_then(|a| Cell::new(c.shape, a, c.poly.clone()))
+                    .unwrap_or_else(|| c.clone())
+            })
+            .collect();
+        Dataset {
+            source: format!("{} (affine fits)", self.source),
+            field: self.field.clone(),
+            cells,
+            field_range: self.field_range,
+            fit_residual: self.fit_residual,
+            geometry_deviation: self.geometry_deviation,
+        }
+    }
+
     /// The length of the bounding box's diagonal: the scale of depth errors and tolerances.
     pub fn diameter(&self) -> f64 {
         let [lo, hi] = self.bounds();

@@ -490,9 +490,8 @@ impl Data {
         ihos_core::frame::check_size(size.0, size.1)
             .map_err(|e| IhosValueError::new_err(e.to_string()))?;
         let choice = parse::<BackendChoice>(backend)?;
-        let curved = self.data.dataset().has_curved_cells();
         let (gpu, _) = py
-            .detach(|| ihos::sweep::device(choice, curved))
+            .detach(|| ihos::sweep::device(choice))
             .map_err(|e| to_py(&e))?;
         let title = format!(
             "what accuracy costs: {}, iso {iso}, {}x{}",
@@ -511,11 +510,18 @@ impl Data {
         };
         let rows = interruptible(py, progress.as_ref(), |watch| ihos::sweep::run(&job, watch))?
             .map_err(|e| to_py(&e))?;
+        let cost = py
+            .detach(|| ihos::sweep::curved_cost(&job))
+            .map_err(|e| to_py(&e))?;
         let d = PyDict::new(py);
         d.set_item("columns", ihos::sweep::COLUMNS.to_vec())?;
         let cells: Vec<Vec<String>> = rows.iter().map(ihos::sweep::cells).collect();
         d.set_item("rows", cells)?;
-        d.set_item("markdown", ihos::sweep::markdown(&rows, &title))?;
+        let mut report = ihos::sweep::markdown(&rows, &title);
+        if let Some(cost) = cost {
+            report.push_str(&format!("\n{cost}\n"));
+        }
+        d.set_item("markdown", report)?;
         let plot = ihos::sweep::pareto_plot(&rows, &title);
         let (h, w) = (plot.height as usize, plot.width as usize);
         d.set_item(

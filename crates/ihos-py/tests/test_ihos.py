@@ -355,6 +355,15 @@ def test_a_sweep_measures_every_method_as_the_cli_does(tmp_path):
     assert calls and calls[-1][1] == calls[-1][2] == len(sweep.rows) + 1, calls[-3:]
     with pytest.raises(ihos.IhosValueError, match="outside the field's range"):
         ds.sweep(iso=1e9, size=(16, 16), backend="cpu")
+    assert "Curved cells" not in sweep.markdown
+
+
+def test_a_sweep_of_curved_cells_reports_their_cost_against_their_affine_fits():
+    shell = DATA / "curved" / "shell-hex-g3"
+    ds = ihos.read(f"{shell}.mesh", gf=f"{shell}.gf")
+    sweep = ds.sweep(iso=2.5, size=(24, 24), backend="cpu", quick=True, reps=1)
+    line = next(l for l in sweep.markdown.splitlines() if l.startswith("Curved cells:"))
+    assert "the same cells' best affine fits" in line, line
 
 
 def test_probes_equal_the_clis(tmp_path):

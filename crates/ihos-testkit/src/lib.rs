@@ -4,7 +4,8 @@
 //! - [`Rng`] and the random and adversarial polynomials of [`poly`], with the f32 Horner
 //!   error bound the evaluator tests check against.
 //! - [`scenes`]: the test scenes (built-ins and the files in `tests/data`) with an isovalue
-//!   crossing each, and [`data`] for a file's path.
+//!   crossing each, and [`data`] for a file's path; [`curved_shell`], curved cells whose
+//!   isosurface is a known sphere.
 //! - [`device_or_skip`]: the device for a GPU test, named in the log, or a skip.
 //! - [`frame`]: one frame of a backend through a render session.
 #![deny(missing_docs)]
@@ -15,7 +16,7 @@ mod scenes;
 
 pub use gpu::device_or_skip;
 pub use poly::Rng;
-pub use scenes::{data, scenes, thin_sheets};
+pub use scenes::{SHELL_ISO, curved_shell, data, facing_the_shell, scenes, thin_sheets};
 
 use std::sync::Arc;
 

@@ -12,6 +12,36 @@ pub fn data(name: &str) -> PathBuf {
         .join(name)
 }
 
+/// The isovalue of [`curved_shell`]'s sphere: `|x|² = 2.5`.
+pub const SHELL_ISO: f64 = 2.5;
+
+/// MFEM's bent shell of `shape` (`hex`, `tet` or `prism`; `tests/data/curved/`): curved cells
+/// of geometry order 3 carrying `|x|²` exactly, so that [`SHELL_ISO`]'s isosurface is a sphere,
+/// which lies inside the shell (`1.22 ≤ r ≤ 1.58` against `1 ≤ r ≤ 2`) and is cut only by its
+/// flat faces `x = 0`, `y = 0`, `z = 0`, `z = 1`.
+///
+/// # Panics
+/// When the fixture cannot be read (a test failure).
+pub fn curved_shell(shape: &str) -> Dataset {
+    let dir = data("curved");
+    ihos_mesh::mfem::read(
+        &dir.join(format!("shell-{shape}-g3.mesh")),
+        &dir.join(format!("shell-{shape}-g3.gf")),
+        0,
+        false,
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A camera facing [`curved_shell`]'s sphere from outside the shell.
+pub fn facing_the_shell() -> ihos_core::Camera {
+    ihos_core::Camera {
+        eye: [4.2, 3.6, 2.0],
+        target: [1.0, 1.0, 0.5],
+        ..ihos_core::Camera::framing([[0.0; 3], [2.0, 2.0, 1.0]])
+    }
+}
+
 /// The built-ins `tangle` and `dg-flow` and the shared PyFR and NGSolve files, each with an
 /// isovalue that crosses it.
 ///

@@ -248,7 +248,6 @@ impl App {
             self.config.method,
             self.config.backend,
             ihos::settings::DEFAULT_SUBDIV,
-            data.dataset().has_curved_cells(),
             || Ok(ihos_gpu::GpuContext::from_device(device, queue, adapter)),
         )
         .map_err(|e| e.to_string())?;

@@ -87,8 +87,6 @@ pub enum Fallback {
     SoftwareAdapter(String),
     /// No adapter could be opened.
     NoAdapter(String),
-    /// The data has curved cells, which the GPU backend does not draw yet.
-    CurvedCells,
 }
 
 impl std::fmt::Display for Fallback {
@@ -99,10 +97,6 @@ impl std::fmt::Display for Fallback {
                 "only a software adapter was found ({adapter}): using the CPU backend, which is faster on this machine (the GPU backend can be forced)"
             ),
             Fallback::NoAdapter(why) => write!(f, "{why}; using the CPU backend"),
-            Fallback::CurvedCells => write!(
-                f,
-                "the data has curved cells, which the GPU backend does not draw yet: using the CPU backend"
-            ),
         }
     }
 }
@@ -111,9 +105,8 @@ impl AnyBackend {
     /// The backend of `method` on `choice`, with `subdiv` sub-cells a side for the linearised
     /// baseline; the GPU, when one is wanted, from `gpu` (e.g. [`GpuContext::new`], or an
     /// application's own device through [`GpuContext::from_device`]). With
-    /// [`BackendChoice::Auto`], iHOS runs on the GPU when its adapter is hardware and the data
-    /// (`curved`: whether it has curved cells) has no curved cells, else on the CPU, with the
-    /// reason returned; the other methods run on the CPU.
+    /// [`BackendChoice::Auto`], iHOS runs on the GPU when its adapter is hardware, else on the
+    /// CPU, with the reason returned; the other methods run on the CPU.
     ///
     /// # Errors
     /// [`BackendChoice::Gpu`] for a CPU-only method, or when `gpu` fails.
@@ -121,7 +114,6 @@ impl AnyBackend {
         method: Method,
         choice: BackendChoice,
         subdiv: u32,
-        curved: bool,
         gpu: impl FnOnce() -> Result<GpuContext, GpuError>,
     ) -> Result<(Self, Option<Fallback>), BackendError> {
         let cpu = AnyBackend::cpu(method, subdiv);
@@ -132,7 +124,6 @@ impl AnyBackend {
             }
             BackendChoice::Gpu => (AnyBackend::gpu(gpu()?), None),
             BackendChoice::Auto if !method.runs_on_gpu() => (cpu, None),
-            BackendChoice::Auto if curved => (cpu, Some(Fallback::CurvedCells)),
             BackendChoice::Auto => match gpu() {
                 Ok(ctx) if ctx.info.device_type != wgpu::DeviceType::Cpu => {
                     (AnyBackend::gpu(ctx), None)
@@ -229,10 +220,6 @@ impl Backend for AnyBackend {
 
     fn describe(&self) -> String {
         each!(self, b => b.describe())
-    }
-
-    fn draws_curved_cells(&self) -> bool {
-        each!(self, b => b.draws_curved_cells())
     }
 
     fn upload(&mut self, data: &Arc<PreparedDataset>) -> Result<AnyData, BackendError> {

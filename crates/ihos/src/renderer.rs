@@ -41,9 +41,8 @@ impl Renderer {
     /// A GPU asked for that cannot be opened or that cannot run the method; the upload.
     pub fn new(job: Job) -> Result<Self, Error> {
         let s = &job.settings;
-        let curved = job.data.dataset().has_curved_cells();
         let (backend, fallback) =
-            AnyBackend::choose(s.method, s.backend, s.subdiv, curved, GpuContext::new)?;
+            AnyBackend::choose(s.method, s.backend, s.subdiv, GpuContext::new)?;
         let mut r = Self::with_backend(job, backend)?;
         r.fallback = fallback;
         Ok(r)

@@ -196,6 +196,79 @@ fn once(setting: &Setting, sweep: &Sweep) -> Result<(Frame, Duration, Duration),
     Ok((frame, report.timings.phase1, report.timings.phase2))
 }
 
+/// What a sweep's curved cells cost: iHOS at the defaults (quad depth) on the CPU on the data and on the same data with straight cells
+/// ([`ihos_mesh::Dataset::affine_fits`]), the medians of the sweep's repetitions after a
+/// warm-up each. Its `Display` is the sweep report's line.
+#[derive(Clone, Copy, Debug)]
+pub struct CurvedCost {
+    /// The curved cells' phase 1 and phase 2.
+    pub curved: (Duration, Duration),
+    /// Their affine fits' phase 1 and phase 2.
+    pub affine: (Duration, Duration),
+}
+
+impl CurvedCost {
+    /// Phase 1's and phase 2's ratios, curved over affine.
+    pub fn ratios(&self) -> (f64, f64) {
+        let r = |a: Duration, b: Duration| a.as_secs_f64() / b.as_secs_f64().max(1e-9);
+        (
+            r(self.curved.0, self.affine.0),
+            r(self.curved.1, self.affine.1),
+        )
+    }
+}
+
+impl std::fmt::Display for CurvedCost {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (p1, p2) = self.ratios();
+        write!(
+            f,
+            "Curved cells: iHOS (CPU, defaults) takes {:.3} s in phase 1 and {:.3} s in phase 2, {p1:.2}× and {p2:.2}× the same cells' best affine fits ({:.3} s, {:.3} s).",
+            self.curved.0.as_secs_f64(),
+            self.curved.1.as_secs_f64(),
+            self.affine.0.as_secs_f64(),
+            self.affine.1.as_secs_f64(),
+        )
+    }
+}
+
+/// [`CurvedCost`] of `sweep`'s data, or `None` where it has no curved cells.
+///
+/// # Errors
+/// A render's error.
+pub fn curved_cost(sweep: &Sweep) -> Result<Option<CurvedCost>, Error> {
+    if !sweep.data.dataset().has_curved_cells() {
+        return Ok(None);
+    }
+    let fits = Sweep {
+        data: Arc::new(PreparedDataset::new(sweep.data.dataset().affine_fits())),
+        isos: sweep.isos.clone(),
+        camera: sweep.camera,
+        size: sweep.size,
+        quick: sweep.quick,
+        reps: sweep.reps,
+        gpu: None,
+    };
+    let ihos = Setting {
+        depth: DepthMode::Quad,
+        ..Setting::cpu(Method::Ihos)
+    };
+    let timed = |s: &Sweep| -> Result<(Duration, Duration), Error> {
+        once(&ihos, s)?;
+        let (mut p1, mut p2) = (Vec::new(), Vec::new());
+        for _ in 0..s.reps.max(1) {
+            let (_, a, b) = once(&ihos, s)?;
+            p1.push(a);
+            p2.push(b);
+        }
+        Ok((median(p1), median(p2)))
+    };
+    Ok(Some(CurvedCost {
+        curved: timed(sweep)?,
+        affine: timed(&fits)?,
+    }))
+}
+
 /// The median of `v` (not empty).
 fn median(mut v: Vec<Duration>) -> Duration {
     v.sort();
@@ -367,22 +440,13 @@ pub fn markdown(rows: &[Row], title: &str) -> String {
 }
 
 /// The GPU device of a sweep's GPU rows where `choice` asks for them (`auto`: a device on any
-/// adapter, software ones included), on data with or without `curved` cells: the device, or
-/// none and why the GPU rows are left out.
+/// adapter, software ones included): the device, or none and why the GPU rows are left out.
 ///
 /// # Errors
-/// [`Error::Settings`] for `gpu` on curved cells or without an adapter.
-pub fn device(
-    choice: BackendChoice,
-    curved: bool,
-) -> Result<(Option<GpuContext>, Option<String>), Error> {
-    const CURVED: &str = "curved cells, which the GPU backend does not draw yet";
+/// [`Error::Settings`] for `gpu` without an adapter.
+pub fn device(choice: BackendChoice) -> Result<(Option<GpuContext>, Option<String>), Error> {
     Ok(match choice {
         BackendChoice::Cpu => (None, Some("--backend cpu".to_owned())),
-        BackendChoice::Gpu if curved => {
-            return Err(Error::Settings(format!("--backend gpu: {CURVED}")));
-        }
-        BackendChoice::Auto if curved => (None, Some(CURVED.to_owned())),
         BackendChoice::Gpu => (
             Some(GpuContext::new().map_err(|e| Error::Settings(format!("--backend gpu: {e}")))?),
             None,

@@ -18,34 +18,28 @@ fn no_adapter() -> Result<GpuContext, GpuError> {
 
 #[test]
 fn auto_takes_the_cpu_without_an_adapter_and_cpu_only_methods_never_ask_for_one() {
-    let (b, why) =
-        AnyBackend::choose(Method::Ihos, BackendChoice::Auto, 4, false, no_adapter).unwrap();
+    let (b, why) = AnyBackend::choose(Method::Ihos, BackendChoice::Auto, 4, no_adapter).unwrap();
     assert!(matches!(b, AnyBackend::Cpu(_)));
     assert!(matches!(why, Some(Fallback::NoAdapter(m)) if m.contains("no GPU adapter")));
     for method in [Method::Exact, Method::Certified, Method::Linear] {
         let asked = || -> Result<GpuContext, GpuError> { panic!("{method:?} asked for a GPU") };
-        let (b, why) = AnyBackend::choose(method, BackendChoice::Auto, 3, false, asked).unwrap();
+        let (b, why) = AnyBackend::choose(method, BackendChoice::Auto, 3, asked).unwrap();
         assert_eq!((b.method(), why), (method, None));
-        let e = AnyBackend::choose(method, BackendChoice::Gpu, 3, false, asked)
+        let e = AnyBackend::choose(method, BackendChoice::Gpu, 3, asked)
             .err()
             .unwrap();
         assert!(matches!(e, BackendError::CpuOnly(m) if m == method), "{e}");
         assert!(e.to_string().ends_with("runs on the CPU only"), "{e}");
     }
-    let e = AnyBackend::choose(Method::Ihos, BackendChoice::Gpu, 4, false, no_adapter)
+    let e = AnyBackend::choose(Method::Ihos, BackendChoice::Gpu, 4, no_adapter)
         .err()
         .unwrap();
     assert!(
         matches!(e, BackendError::Gpu(GpuError::NoAdapter { .. })),
         "{e}"
     );
-    let (b, _) =
-        AnyBackend::choose(Method::Linear, BackendChoice::Cpu, 7, false, no_adapter).unwrap();
+    let (b, _) = AnyBackend::choose(Method::Linear, BackendChoice::Cpu, 7, no_adapter).unwrap();
     assert!(matches!(b, AnyBackend::Linear(l) if l.subdiv == 7));
-    // Curved cells keep auto on the CPU without asking for a GPU, which does not draw them.
-    let asked = || -> Result<GpuContext, GpuError> { panic!("curved data asked for a GPU") };
-    let (b, why) = AnyBackend::choose(Method::Ihos, BackendChoice::Auto, 4, true, asked).unwrap();
-    assert!(matches!(b, AnyBackend::Cpu(_)) && why == Some(Fallback::CurvedCells));
 }
 
 #[test]
@@ -54,20 +48,16 @@ fn a_software_adapter_is_passed_over_by_auto_and_taken_when_asked_for() {
         return;
     };
     let software = ctx.info.device_type == wgpu::DeviceType::Cpu;
-    let (b, why) = AnyBackend::choose(Method::Ihos, BackendChoice::Auto, 4, false, || {
-        Ok(ctx.clone())
-    })
-    .unwrap();
+    let (b, why) =
+        AnyBackend::choose(Method::Ihos, BackendChoice::Auto, 4, || Ok(ctx.clone())).unwrap();
     assert_eq!(b.gpu_renderer().is_none(), software);
     assert_eq!(
         matches!(why, Some(Fallback::SoftwareAdapter(_))),
         software,
         "{why:?}"
     );
-    let (b, why) = AnyBackend::choose(Method::Ihos, BackendChoice::Gpu, 4, false, || {
-        Ok(ctx.clone())
-    })
-    .unwrap();
+    let (b, why) =
+        AnyBackend::choose(Method::Ihos, BackendChoice::Gpu, 4, || Ok(ctx.clone())).unwrap();
     assert!(b.gpu_renderer().is_some() && why.is_none());
 }
 

@@ -93,22 +93,18 @@ fn hard_cases_prints_the_table_and_writes_the_frames() {
         "{err}"
     );
     std::fs::remove_dir_all(&dir).unwrap();
-    // A curved case where a GPU is present: its rows are left out, and the summary says so.
+    // A curved case where a GPU is present: its GPU rows too, and the plain summary.
     if crate::gpu_context().is_some() {
         let case = "curved-quarter-annulus";
         let (ok, stdout, err) = ihos(&["hard-cases", "--case", case, "--size", "48"]);
         assert!(ok, "{err}");
-        assert!(
-            stdout.contains(&format!("| {case} | cpu exact |")),
-            "{stdout}"
-        );
-        assert!(!stdout.contains("| gpu"), "{stdout}");
-        assert!(
-            err.contains(&format!(
-                "the GPU's rows left out of {case}, whose curved cells"
-            )),
-            "{err}"
-        );
+        for method in ["cpu exact", "gpu quad", "gpu exact"] {
+            assert!(
+                stdout.contains(&format!("| {case} | {method} |")),
+                "{stdout}"
+            );
+        }
+        assert!(err.ends_with("every case within its bounds\n"), "{err}");
     }
     let (ok, _, err) = ihos(&["hard-cases", "--case", "no-such-case"]);
     assert!(!ok);
@@ -602,11 +598,53 @@ fn render_on_the_gpu_names_the_adapter_meets_the_reference_and_dumps_its_shaders
     let module = names[0].strip_suffix("-phase1_project.wgsl").unwrap();
     assert_eq!(names[1], format!("{module}-phase2_fragment_exact.wgsl"));
     let degree: u32 = module.strip_prefix('q').unwrap().parse().unwrap();
-    let source =
-        ihos_gpu::module_source(ihos_poly::Family::Q, degree, ihos_poly::Basis::Monomial).unwrap();
+    let source = ihos_gpu::module_source(
+        ihos_poly::Family::Q,
+        degree,
+        ihos_poly::Basis::Monomial,
+        None,
+    )
+    .unwrap();
     for n in &names {
         assert_eq!(std::fs::read_to_string(shaders.join(n)).unwrap(), source);
     }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_sweep_of_curved_cells_reports_their_cost_against_their_affine_fits() {
+    let dir = std::env::temp_dir().join(format!("ihos-sweep-curved-{}", std::process::id()));
+    let (ok, _, err) = ihos(&[
+        "sweep",
+        &data("curved/shell-hex-g3.mesh"),
+        "--gf",
+        &data("curved/shell-hex-g3.gf"),
+        "--iso",
+        "2.5",
+        "--size",
+        "32x32",
+        "--backend",
+        "cpu",
+        "--quick",
+        "--reps",
+        "1",
+        "--out",
+        &dir.display().to_string(),
+    ]);
+    assert!(ok, "{err}");
+    let report = std::fs::read_to_string(dir.join("sweep.md")).unwrap();
+    let line = report
+        .lines()
+        .find(|l| l.starts_with("Curved cells: iHOS (CPU, defaults) takes"))
+        .unwrap_or_else(|| panic!("{report}"));
+    assert!(err.contains(line), "{err}");
+    // Two ratios, finite and positive (their size is a benchmark's, not a test's).
+    let ratios: Vec<f64> = line
+        .split('×')
+        .filter_map(|s| s.rsplit(' ').next()?.parse().ok())
+        .collect();
+    assert_eq!(ratios.len(), 2, "{line}");
+    assert!(ratios.iter().all(|r| r.is_finite() && *r > 0.0), "{line}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -913,7 +951,7 @@ fn frame_diff_says_same_frames_for_a_rerender_and_names_the_pixels_of_another() 
 }
 
 #[test]
-fn curved_cells_are_read_probed_and_drawn_by_every_method_on_the_cpu() {
+fn curved_cells_are_read_probed_and_drawn_on_both_backends() {
     let (mesh, gf) = (
         data("curved/shell-hex-g3.mesh"),
         data("curved/shell-hex-g3.gf"),
@@ -943,26 +981,35 @@ fn curved_cells_are_read_probed_and_drawn_by_every_method_on_the_cpu() {
         let r2 = f[0] * f[0] + f[1] * f[1] + f[2] * f[2];
         assert!((f[4] - r2).abs() < 1e-10, "{line}: |x|² = {r2}");
     }
-    // The GPU backend does not draw them yet: the message names the ways out.
+    // The GPU backend draws them too (its curved modules), as the exact renderer does.
     if crate::gpu_context().is_some() {
-        let (ok, _, err) = ihos(&[
+        let (ok, out, err) = ihos(&[
             "render",
             &mesh,
             "--gf",
             &gf,
             "--iso",
-            "2",
+            "2.5",
             "--backend",
             "gpu",
+            "--size",
+            "48x48",
+            "--reference",
             "-o",
             "/dev/null",
         ]);
-        assert!(!ok);
+        assert!(ok, "{err}");
+        let percent = |what: &str| -> f64 {
+            out.split(what)
+                .nth(1)
+                .and_then(|s| s.split('%').next())
+                .and_then(|n| n.trim().parse().ok())
+                .unwrap_or_else(|| panic!("{what}: {out}"))
+        };
+        assert!(out.contains("backend gpu"), "{out}");
         assert!(
-            err.contains("4 curved cell(s)")
-                && err.contains("--backend cpu")
-                && err.contains("--allow-non-affine"),
-            "{err}"
+            percent("holes ") <= 0.05 && percent("false hits ") <= 0.05,
+            "{out}"
         );
     }
     // Their best affine fits, measured against the curved cells the file holds: the reference

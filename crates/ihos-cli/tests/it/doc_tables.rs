@@ -246,14 +246,8 @@ fn the_sweep_and_hard_case_tables_are_the_commands_output() {
     let names: Vec<&str> = cases.iter().map(|c| c.name).collect();
     for case in &cases {
         let methods = rows.iter().filter(|r| r[0] == case.name).count();
-        // The GPU backend does not draw curved cells yet: four CPU rows on those cases.
-        let want = if case.dataset.has_curved_cells() {
-            4
-        } else {
-            6
-        };
         assert_eq!(
-            methods, want,
+            methods, 6,
             "docs/hard-cases.md: {} on every method",
             case.name
         );

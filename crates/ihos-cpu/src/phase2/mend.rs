@@ -141,7 +141,13 @@ pub(super) fn mend(pass: &Phase2<'_>, frame: &mut Frame, stats: &mut Stats) {
                         refined += 1;
                         let kept = image.normal[n].map(f64::from);
                         let hit = pass
-                            .refine_from(image.cell[n], image.surface[n], image.depth[n], &ray)
+                            .refine_from(
+                                image.cell[n],
+                                image.surface[n],
+                                image.depth[n],
+                                &ray,
+                                None,
+                            )
                             .ok()
                             .filter(|h| dot(facing(h), kept) >= pass.cos_max);
                         if let Some(h) = hit {

@@ -41,7 +41,7 @@ use ihos_core::{
     Camera, ClipPlanes, CoreError, DepthMode, Frame, Isovalues, Params, PixelRays, Ray, Sample,
     Samples,
 };
-use ihos_mesh::Dataset;
+use ihos_mesh::{Affine, Dataset};
 use rayon::prelude::*;
 
 pub use layers::layers;
@@ -196,6 +196,11 @@ struct Phase2<'a> {
     order: Vec<&'a Sample>,
     /// What the fragments of each sample's quad (in `order`) are decided by.
     quads: Vec<Quad>,
+    /// For each sample (in `order`) in a curved cell, the inverse of the cell's tangent map
+    /// at the sample ([`ihos_mesh::Cell::local_frame`]): its quad points' local coordinates to
+    /// second order in the quad's size, where their refinement starts (inverting the map at
+    /// every fragment instead cost a third of a curved cell's phase 2). `None` elsewhere.
+    frames: Vec<Option<Affine>>,
     /// Whether each cell's quads are trimmed to it ([`QuadTest::new`]): in cells that one
     /// isovalue crosses. Where several cross a cell, which of their sheets a pixel shows in
     /// quad depth hangs on the quads' order, and an overhanging quad is often the front
@@ -261,6 +266,13 @@ impl<'a> Phase2<'a> {
         let order: Vec<&Sample> = keyed.par_iter().map(|k| &samples.samples[k.2]).collect();
         let rays = camera.pixel_rays(size.0, size.1);
         let quads: Vec<Quad> = order.par_iter().map(|s| Quad::of(s)).collect();
+        let frames = order
+            .par_iter()
+            .map(|s| {
+                let cell = &ds.cells[s.cell as usize];
+                cell.curved.as_ref().and(cell.local_frame(s.position))
+            })
+            .collect();
         // The footprints in parallel (four projections each); quads wholly beyond a clip plane
         // have none (no fragment of theirs could be kept).
         let footprints = order
@@ -279,6 +291,7 @@ impl<'a> Phase2<'a> {
             size,
             rays,
             quads,
+            frames,
             footprints,
             trim: one_surface(ds.cells.len(), &order),
             order,
@@ -298,7 +311,8 @@ impl<'a> Phase2<'a> {
     /// on the kept side of every clip plane.
     fn refine(&self, f: &Fragment, ray: &Ray) -> Result<Hit, Failure> {
         let s = self.order[f.sample as usize];
-        let hit = self.refine_from(s.cell, s.surface, f.depth(), ray)?;
+        let frame = self.frames[f.sample as usize].as_ref();
+        let hit = self.refine_from(s.cell, s.surface, f.depth(), ray, frame)?;
         if dot(hit.normal, s.normal) >= self.cos_max {
             Ok(hit)
         } else {
@@ -307,12 +321,26 @@ impl<'a> Phase2<'a> {
     }
 
     /// The hit of isovalue `surface` in cell `cell` along `ray`, refined from the depth `t0`:
-    /// [`Phase2::refine`]'s tests but the normal's, which the caller makes.
-    fn refine_from(&self, cell: u32, surface: u8, t0: f64, ray: &Ray) -> Result<Hit, Failure> {
+    /// [`Phase2::refine`]'s tests but the normal's, which the caller makes. In a curved cell
+    /// the start's local coordinates come from `frame` (the sample's, see [`Phase2::frames`])
+    /// or, without one, by inverting the map.
+    fn refine_from(
+        &self,
+        cell: u32,
+        surface: u8,
+        t0: f64,
+        ray: &Ray,
+        frame: Option<&Affine>,
+    ) -> Result<Hit, Failure> {
         let c = &self.ds.cells[cell as usize];
         let iso = self.isos.values()[usize::from(surface)];
         if let Some(map) = &c.curved {
-            return self.refine_curved(c, map, cell, surface, iso, t0, ray);
+            let q = add_scaled(ray.origin, t0, ray.dir);
+            let start = match frame {
+                Some(f) => f.apply(q),
+                None => c.local(q).ok_or(Failure::Left)?,
+            };
+            return self.refine_curved(c, map, cell, surface, iso, start, ray);
         }
         let p0 = c.to_local.apply(add_scaled(ray.origin, t0, ray.dir));
         let d = c.to_local.linear(ray.dir);
@@ -335,8 +363,8 @@ impl<'a> Phase2<'a> {
         })
     }
 
-    /// [`Phase2::refine_from`] in a curved cell: the quad point's local coordinates by
-    /// inverting the map, then [`crate::curved::refine`]; the same tests of the root.
+    /// [`Phase2::refine_from`] in a curved cell from the local point `start`:
+    /// [`crate::curved::refine`]; the same tests of the root.
     #[expect(
         clippy::too_many_arguments,
         reason = "refine_from's arguments, resolved"
@@ -348,12 +376,9 @@ impl<'a> Phase2<'a> {
         cell: u32,
         surface: u8,
         iso: f64,
-        t0: f64,
+        start: [f64; 3],
         ray: &Ray,
     ) -> Result<Hit, Failure> {
-        let start = c
-            .local(add_scaled(ray.origin, t0, ray.dir))
-            .ok_or(Failure::Left)?;
         let (t, xi) = crate::curved::refine(c, map, ray, iso, start).ok_or(Failure::Unconverged)?;
         if !t.is_finite()
             || t <= 0.0

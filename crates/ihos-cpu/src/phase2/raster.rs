@@ -358,7 +358,7 @@ mod tests {
         // A quad in the plane z = 0 of the reference cube (the identity map), over
         // x ∈ [0.4, 1.4], y ∈ [−0.5, 0.5]; rays down z through x: it overhangs the face x = 1.
         let poly = Poly::from_fn(Family::Q, 1, |_| 0.0).unwrap();
-        let cube = ihos_mesh::Cell::new(Shape::Hexahedron, ihos_mesh::Affine::IDENTITY, poly);
+        let cube = ihos_mesh::Cell::new(Shape::Hexahedron, Affine::IDENTITY, poly);
         let cube = cube.unwrap();
         let sample = |position| Sample {
             position,
@@ -391,7 +391,7 @@ mod tests {
         // A tetrahedron's slanted face x + y + z ≤ −1 trims too: the quad over x ∈ [−1, 0] in
         // the plane z = −0.9, at y = 0.1 inside the cell up to x = −0.2.
         let poly = Poly::from_fn(Family::P, 1, |_| 0.0).unwrap();
-        let tet = ihos_mesh::Cell::new(Shape::Tetrahedron, ihos_mesh::Affine::IDENTITY, poly);
+        let tet = ihos_mesh::Cell::new(Shape::Tetrahedron, Affine::IDENTITY, poly);
         let tet = QuadTest::new(&sample([-0.5, 0.0, -0.9]), &tet.unwrap(), true);
         for (x, kept) in [
             (-0.5, true),

@@ -1,10 +1,8 @@
 //! Curved cells rendered: the exact renderer against the analytic surface, and iHOS on the CPU
-//! against the exact renderer. MFEM's bent shell meshes (`tests/data/curved/`) carry `|x|²`
-//! exactly, so the isosurface `|x|² = 2.5` is a sphere, which lies inside the shell
-//! (`1.22 ≤ r ≤ 1.58` against `1 ≤ r ≤ 2`) and is cut only by its flat faces `x = 0`, `y = 0`,
-//! `z = 0`, `z = 1`, which the curved geometry holds exactly.
+//! against the exact renderer, on MFEM's bent shell meshes (`ihos_testkit::curved_shell`),
+//! whose isosurface is a sphere cut only by the shell's flat faces, which the curved geometry
+//! holds exactly.
 
-use std::path::PathBuf;
 use std::sync::Arc;
 
 use ihos_core::{
@@ -15,17 +13,10 @@ use ihos_cpu::bvh::Bvh;
 use ihos_cpu::{CertifiedBackend, CpuBackend, ExactBackend, LinearBackend, exact};
 use ihos_mesh::Dataset;
 
-const ISO: f64 = 2.5;
+const ISO: f64 = ihos_testkit::SHELL_ISO;
 
 fn shell(shape: &str) -> Dataset {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/curved");
-    ihos_mesh::mfem::read(
-        &dir.join(format!("shell-{shape}-g3.mesh")),
-        &dir.join(format!("shell-{shape}-g3.gf")),
-        0,
-        false,
-    )
-    .unwrap()
+    ihos_testkit::curved_shell(shape)
 }
 
 /// The first `t ≥ 0` where the ray meets the sphere `|x|² = ISO` within the shell's flat
@@ -97,13 +88,8 @@ fn the_exact_renderer_finds_the_sphere_in_curved_cells() {
     }
 }
 
-/// A camera facing the sphere's patch from outside the shell.
 fn facing() -> Camera {
-    Camera {
-        eye: [4.2, 3.6, 2.0],
-        target: [1.0, 1.0, 0.5],
-        ..Camera::framing([[0.0; 3], [2.0, 2.0, 1.0]])
-    }
+    ihos_testkit::facing_the_shell()
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! The integration tests of ihos-gpu, one module per area, built as one test binary (one link
 //! instead of one per file).
 
+mod curved;
 mod embedded;
 mod gpu_vs_cpu;
 mod pipelines;

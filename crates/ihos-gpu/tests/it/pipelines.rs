@@ -69,6 +69,7 @@ fn only_the_pipelines_of_the_data_are_created_and_each_cell_is_drawn_by_its_own(
                 family,
                 degree,
                 basis,
+                geometry: None,
                 stage,
             });
         }
@@ -91,7 +92,8 @@ fn only_the_pipelines_of_the_data_are_created_and_each_cell_is_drawn_by_its_own(
         let cell = frame.cell[i] as usize;
         let c = &ds.cells[cell];
         let basis = f32_basis(prep.conditioning()[cell]);
-        let own = pipeline_code(c.poly.family(), c.poly.degree(), basis);
+        let geometry = c.curved.as_ref().map(|m| m.order());
+        let own = pipeline_code(c.poly.family(), c.poly.degree(), basis, geometry);
         assert_eq!(info.drawn_by[i], own, "pixel {i}, cell {}", frame.cell[i]);
         drawn.insert(own);
     }

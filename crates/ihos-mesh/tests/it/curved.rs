@@ -144,3 +144,26 @@ fn an_inverted_curved_cell_is_an_error_naming_it() {
     assert_eq!(err.location, Some(ihos_mesh::Location::Cell(3)), "{err}");
     assert!(err.to_string().contains("inverted or degenerate"), "{err}");
 }
+
+/// The same data with straight cells: no curved cell left, every field kept, each fit the
+/// least-squares map of its cell's geometry (the fit's image of the reference centre within a
+/// tenth of the cell's size of the map's).
+#[test]
+fn affine_fits_straighten_every_curved_cell_and_keep_the_fields() {
+    for name in ["shell-hex-g3", "shell-tet-g3", "shell-prism-g3"] {
+        let ds = read_mfem(name);
+        assert!(ds.has_curved_cells(), "{name}");
+        let fits = ds.affine_fits();
+        assert!(!fits.has_curved_cells(), "{name}");
+        assert_eq!(fits.cells.len(), ds.cells.len());
+        for (c, f) in ds.cells.iter().zip(&fits.cells) {
+            assert_eq!(c.poly, f.poly, "{name}");
+            let v = c.shape.vertices();
+            let centre = [0, 1, 2].map(|a| v.iter().map(|p| p[a]).sum::<f64>() / v.len() as f64);
+            let [lo, hi] = c.world_bounds();
+            let size = ihos_mesh::vec3::norm(ihos_mesh::vec3::sub(hi, lo));
+            let off = ihos_mesh::vec3::norm(ihos_mesh::vec3::sub(c.world(centre), f.world(centre)));
+            assert!(off < 0.1 * size, "{name}: {off} of {size}");
+        }
+    }
+}
