@@ -74,9 +74,15 @@ fn crop(shot: &Shot) -> Vec<[u8; 4]> {
 
 /// `ihos render` of a screenshot's view with `extra` arguments.
 fn render(shot: &Shot, dir: &Path, name: &str, extra: &[&str]) -> Vec<[u8; 4]> {
+    render_of(&["--builtin", "tangle"], shot, dir, name, extra)
+}
+
+/// [`render`] of `input` (the data's arguments).
+fn render_of(input: &[&str], shot: &Shot, dir: &Path, name: &str, extra: &[&str]) -> Vec<[u8; 4]> {
     let out = dir.join(name);
     let mut c = ihos();
-    c.args(["render", "--builtin", "tangle"])
+    c.arg("render")
+        .args(input)
         .args(&shot.render)
         .args(extra)
         .arg("-o")
@@ -227,6 +233,48 @@ fn on_the_gpu_the_view_is_drawn_on_the_windows_device_as_ihos_render_draws_it() 
     // And it is the colour asked for, not the palette's.
     let blue = crop(&shots[0]).iter().filter(|p| p[2] > p[0] + 60).count();
     assert!(blue > 200, "{blue} blue pixels");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Curved cells in the window on the GPU: the curved modules drawing on the window's device
+/// give `ihos render --backend gpu`'s picture of the same view, pixel for pixel.
+#[test]
+fn on_the_gpu_curved_cells_are_drawn_on_the_windows_device_as_ihos_render_draws_them() {
+    if !have_xvfb() {
+        return;
+    }
+    let dir = scratch("curved");
+    let shot = dir.join("curved.png");
+    let script = dir.join("curved.txt");
+    std::fs::write(
+        &script,
+        format!(
+            "refine off\norbit 20 10\nwait\nscreenshot {}\n",
+            shot.display()
+        ),
+    )
+    .unwrap();
+    let data = |f: &str| {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../tests/data/curved")
+            .join(f)
+            .display()
+            .to_string()
+    };
+    let (mesh, gf) = (data("shell-hex-g3.mesh"), data("shell-hex-g3.gf"));
+    let input = [mesh.as_str(), "--gf", &gf, "--iso", "2.5"];
+    let mut args = input.to_vec();
+    args.extend(["--size", "96x72", "--backend", "gpu"]);
+    let (ok, out, err) = run(view(&args, &script));
+    assert!(ok, "ihos view failed:\n{out}\n{err}");
+    assert!(err.contains("drawn on the window's device"), "{err}");
+    let shots = shots(&out);
+    assert_eq!(shots.len(), 1, "{out}");
+    let reference = render_of(&input, &shots[0], &dir, "ref.png", &["--backend", "gpu"]);
+    let surface = reference.iter().filter(|p| **p != reference[0]).count();
+    assert!(surface > 300, "{surface} surface pixels");
+    let n = differing(&crop(&shots[0]), &reference);
+    assert!(n == 0, "{n} pixels differ from ihos render --backend gpu");
     std::fs::remove_dir_all(&dir).ok();
 }
 
