@@ -78,14 +78,16 @@ pub fn run(args: SweepArgs) -> Result<(), String> {
         let path = args.out.join(name);
         std::fs::write(&path, bytes).map_err(|e| format!("{}: {e}", path.display()))
     };
-    let mut report = sweep::markdown(&rows, &title);
     // On curved cells, what they cost against the same cells straight.
-    if let Some(cost) = sweep::curved_cost(&job).map_err(|e| e.to_string())? {
+    let cost = sweep::curved_cost(&job).map_err(|e| e.to_string())?;
+    if let Some(cost) = &cost {
         eprintln!("{cost}");
-        report.push_str(&format!("\n{cost}\n"));
     }
     write("sweep.csv", sweep::csv(&rows).as_bytes())?;
-    write("sweep.md", report.as_bytes())?;
+    write(
+        "sweep.md",
+        sweep::report(&rows, &title, cost.as_ref()).as_bytes(),
+    )?;
     let plot = sweep::pareto_plot(&rows, &title);
     ihos_core::write_rgba_png(
         &args.out.join("pareto.png"),

@@ -517,11 +517,10 @@ impl Data {
         d.set_item("columns", ihos::sweep::COLUMNS.to_vec())?;
         let cells: Vec<Vec<String>> = rows.iter().map(ihos::sweep::cells).collect();
         d.set_item("rows", cells)?;
-        let mut report = ihos::sweep::markdown(&rows, &title);
-        if let Some(cost) = cost {
-            report.push_str(&format!("\n{cost}\n"));
-        }
-        d.set_item("markdown", report)?;
+        d.set_item(
+            "markdown",
+            ihos::sweep::report(&rows, &title, cost.as_ref()),
+        )?;
         let plot = ihos::sweep::pareto_plot(&rows, &title);
         let (h, w) = (plot.height as usize, plot.width as usize);
         d.set_item(

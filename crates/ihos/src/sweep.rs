@@ -232,6 +232,15 @@ impl std::fmt::Display for CurvedCost {
     }
 }
 
+/// The sweep's report: [`markdown`]'s table, then on curved cells their [`CurvedCost`] line.
+pub fn report(rows: &[Row], title: &str, cost: Option<&CurvedCost>) -> String {
+    let mut s = markdown(rows, title);
+    if let Some(cost) = cost {
+        let _ = write!(s, "\n{cost}\n");
+    }
+    s
+}
+
 /// [`CurvedCost`] of `sweep`'s data, or `None` where it has no curved cells.
 ///
 /// # Errors
@@ -253,20 +262,39 @@ pub fn curved_cost(sweep: &Sweep) -> Result<Option<CurvedCost>, Error> {
         depth: DepthMode::Quad,
         ..Setting::cpu(Method::Ihos)
     };
-    let timed = |s: &Sweep| -> Result<(Duration, Duration), Error> {
-        once(&ihos, s)?;
-        let (mut p1, mut p2) = (Vec::new(), Vec::new());
-        for _ in 0..s.reps.max(1) {
-            let (_, a, b) = once(&ihos, s)?;
-            p1.push(a);
-            p2.push(b);
-        }
-        Ok((median(p1), median(p2)))
-    };
+    let phases = |s: &Sweep| timed(&ihos, s).map(|t| (t.phase1, t.phase2));
     Ok(Some(CurvedCost {
-        curved: timed(sweep)?,
-        affine: timed(&fits)?,
+        curved: phases(sweep)?,
+        affine: phases(&fits)?,
     }))
+}
+
+/// One setting measured: its warm-up's phase 1, the medians of the repetitions' phases, and
+/// the last repetition's frame.
+struct Timed {
+    first_phase1: Duration,
+    phase1: Duration,
+    phase2: Duration,
+    frame: Frame,
+}
+
+/// `setting` on `sweep`: a warm-up (which pays the one-off costs: GPU pipelines, FTLE's quad
+/// sizes), then `sweep.reps` timed repetitions (at least one).
+fn timed(setting: &Setting, sweep: &Sweep) -> Result<Timed, Error> {
+    let (_, first_phase1, _) = once(setting, sweep)?;
+    let (mut p1, mut p2, mut frame) = (Vec::new(), Vec::new(), None);
+    for _ in 0..sweep.reps.max(1) {
+        let (f, a, b) = once(setting, sweep)?;
+        p1.push(a);
+        p2.push(b);
+        frame = Some(f);
+    }
+    Ok(Timed {
+        first_phase1,
+        phase1: median(p1),
+        phase2: median(p2),
+        frame: frame.expect("at least one repetition"),
+    })
 }
 
 /// The median of `v` (not empty).
@@ -510,23 +538,14 @@ pub fn run(sweep: &Sweep, progress: &dyn Progress) -> Result<Vec<Row>, Error> {
             progress.finish();
             return Err(CoreError::Cancelled.into());
         }
-        // The warm-up pays the one-off costs: GPU pipelines, FTLE's quad sizes.
-        let (_, first_phase1, _) = once(&setting, sweep)?;
-        let (mut p1, mut p2, mut frame) = (Vec::new(), Vec::new(), None);
-        for _ in 0..sweep.reps {
-            let (f, a, b) = once(&setting, sweep)?;
-            p1.push(a);
-            p2.push(b);
-            frame = Some(f);
-        }
-        let frame = frame.expect("at least one repetition");
+        let t = timed(&setting, sweep)?;
         rows.push(Row {
             setting,
-            first_phase1,
-            phase1: median(p1),
-            phase2: median(p2),
-            metrics: metrics::compare(&frame, &reference, diameter)?,
-            error_p99: error_p99(&frame, &reference, diameter),
+            first_phase1: t.first_phase1,
+            phase1: t.phase1,
+            phase2: t.phase2,
+            metrics: metrics::compare(&t.frame, &reference, diameter)?,
+            error_p99: error_p99(&t.frame, &reference, diameter),
             pareto: false,
         });
         progress.advance(1);

@@ -320,6 +320,23 @@ impl<'a> Phase2<'a> {
         }
     }
 
+    /// The ray–quad test of the sample at `k` in the order, trimmed to its cell where the cell
+    /// is ([`Phase2::trim`]): in the cell's local coordinates, for a curved cell those of its
+    /// sample's frame ([`Phase2::frames`]).
+    fn quad_test(&self, k: usize) -> QuadTest {
+        let s = self.order[k];
+        let cell = &self.ds.cells[s.cell as usize];
+        let to_local = match &cell.curved {
+            None => Some(&cell.to_local),
+            Some(_) => self.frames[k].as_ref(),
+        };
+        QuadTest::new(
+            s,
+            cell.shape,
+            to_local.filter(|_| self.trim[s.cell as usize]),
+        )
+    }
+
     /// The hit of isovalue `surface` in cell `cell` along `ray`, refined from the depth `t0`:
     /// [`Phase2::refine`]'s tests but the normal's, which the caller makes. In a curved cell
     /// the start's local coordinates come from `frame` (the sample's, see [`Phase2::frames`])
@@ -437,16 +454,11 @@ impl<'a> Phase2<'a> {
         }
         fragments.clear();
         for &k in list {
-            let s = self.order[k as usize];
             let Some(footprint) = &self.footprints[k as usize] else {
                 continue; // not binned
             };
             let rect = footprint.rect;
-            let quad = QuadTest::new(
-                s,
-                &self.ds.cells[s.cell as usize],
-                self.trim[s.cell as usize],
-            );
+            let quad = self.quad_test(k as usize);
             for y in rect[1].max(oy)..rect[3].min(oy + th) {
                 let xs = footprint.span(y);
                 let (x0, x1) = (xs.start.max(ox), xs.end.min(ox + tw));
@@ -932,12 +944,11 @@ mod testing {
     pub(super) fn every_fragment(pass: &Phase2<'_>) -> Vec<Vec<Fragment>> {
         let (width, height) = pass.size;
         let mut pixels = vec![Vec::new(); (width * height) as usize];
-        for (k, s) in pass.order.iter().enumerate() {
+        for k in 0..pass.order.len() {
             let Some(Footprint { rect, .. }) = pass.footprints[k] else {
                 continue;
             };
-            let cell = s.cell as usize;
-            let quad = QuadTest::new(s, &pass.ds.cells[cell], pass.trim[cell]);
+            let quad = pass.quad_test(k);
             for y in rect[1]..rect[3] {
                 for x in rect[0]..rect[2] {
                     let Some((t_quad, offset, along)) = quad.hit(&pass.rays.ray(x, y)) else {

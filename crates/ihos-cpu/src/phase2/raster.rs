@@ -5,7 +5,7 @@
 use ihos_core::constants::GRAZING_COS;
 use ihos_core::vec3::{dot, sub};
 use ihos_core::{PixelRays, Sample};
-use ihos_mesh::Shape;
+use ihos_mesh::{Affine, Shape};
 
 use super::TILE;
 use super::newton::EXIT_MARGIN;
@@ -166,13 +166,15 @@ pub(super) struct QuadTest {
 }
 
 impl QuadTest {
-    /// The test of the quad of `s`, in `cell`; with `trim`, of the part of the quad within
+    /// The test of the quad of `s`, in a cell of `shape`; with `to_local` (the cell's world →
+    /// local map near the sample: [`ihos_mesh::Cell::local_frame`], for a curved cell its
+    /// tangent map's inverse, first order in the quad's size), of the part of the quad within
     /// [`EXIT_MARGIN`] of the cell. A quad point is its refinement's first Newton iterate, and
     /// a refinement ends where an iterate lies that far out: such a fragment would start
     /// beyond the margin, and on PyFR's scene 0.07% of those passed (they made 34% of the
     /// refinements, almost every one failing at its first step). A quad that lies within the
     /// margin whole (most quads) is tested as untrimmed.
-    pub(super) fn new(s: &Sample, cell: &ihos_mesh::Cell, trim: bool) -> Self {
+    pub(super) fn new(s: &Sample, shape: Shape, to_local: Option<&Affine>) -> Self {
         let mut test = Self {
             position: s.position,
             normal: s.normal,
@@ -180,9 +182,7 @@ impl QuadTest {
             local: [[0.0; 3]; 3],
             trim: None,
         };
-        // A curved cell's quad is trimmed in the local coordinates of its tangent map at the
-        // sample (to first order in the quad's size).
-        if let Some(to_local) = trim.then(|| cell.local_frame(s.position)).flatten() {
+        if let Some(to_local) = to_local {
             let [t1, t2] = s.half_axes;
             let local @ [l0, la, lb] = [
                 to_local.apply(s.position),
@@ -190,12 +190,12 @@ impl QuadTest {
                 to_local.linear(t2),
             ];
             // The quad's farthest point along each face's normal `n`: `n·l0 + |n·la| + |n·lb|`.
-            let overhangs = cell.shape.half_spaces().iter().any(|h| {
+            let overhangs = shape.half_spaces().iter().any(|h| {
                 let n = h.normal;
                 dot(n, l0) + dot(n, la).abs() + dot(n, lb).abs() > h.offset + EXIT_MARGIN
             });
             test.local = local;
-            test.trim = overhangs.then_some(cell.shape);
+            test.trim = overhangs.then_some(shape);
         }
         test
     }
@@ -327,7 +327,7 @@ mod tests {
                     let Some(footprint) = footprint else {
                         continue;
                     };
-                    let quad = QuadTest::new(s, &pass.ds.cells[s.cell as usize], false);
+                    let quad = QuadTest::new(s, pass.ds.cells[s.cell as usize].shape, None);
                     let r = footprint.rect;
                     rects += (r[2] - r[0]) * (r[3] - r[1]);
                     for y in r[1]..r[3] {
@@ -373,8 +373,8 @@ mod tests {
         };
         let edge = sample([0.9, 0.0, 0.0]);
         let (trimmed, whole) = (
-            QuadTest::new(&edge, &cube, true),
-            QuadTest::new(&edge, &cube, false),
+            QuadTest::new(&edge, cube.shape, Some(&cube.to_local)),
+            QuadTest::new(&edge, cube.shape, None),
         );
         for (x, kept) in [
             (0.5, true),
@@ -387,12 +387,17 @@ mod tests {
             assert!(whole.hit(&ray(x)).is_some(), "x = {x}");
         }
         // A quad within the cube whole is tested as untrimmed.
-        assert!(QuadTest::new(&sample([0.0; 3]), &cube, true).trim.is_none());
+        assert!(
+            QuadTest::new(&sample([0.0; 3]), cube.shape, Some(&cube.to_local))
+                .trim
+                .is_none()
+        );
         // A tetrahedron's slanted face x + y + z ≤ −1 trims too: the quad over x ∈ [−1, 0] in
         // the plane z = −0.9, at y = 0.1 inside the cell up to x = −0.2.
         let poly = Poly::from_fn(Family::P, 1, |_| 0.0).unwrap();
         let tet = ihos_mesh::Cell::new(Shape::Tetrahedron, Affine::IDENTITY, poly);
-        let tet = QuadTest::new(&sample([-0.5, 0.0, -0.9]), &tet.unwrap(), true);
+        let tet = tet.unwrap();
+        let tet = QuadTest::new(&sample([-0.5, 0.0, -0.9]), tet.shape, Some(&tet.to_local));
         for (x, kept) in [
             (-0.5, true),
             (-0.2 + 0.9 * EXIT_MARGIN, true),
