@@ -8,7 +8,7 @@ use std::time::Duration;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use ihos_mesh::fit::{equispaced_nodes, gauss_legendre_01, tensor_nodes};
 use ihos_mesh::vtu::{self, ReadOptions};
-use ihos_mesh::{Fitter, Shape, builtin, mfem};
+use ihos_mesh::{Fitter, Shape, builtin, mfem, pyfr};
 use ihos_testkit::poly::Rng;
 
 fn data(name: &str) -> PathBuf {
@@ -53,6 +53,38 @@ fn readers(c: &mut Criterion) {
     g.bench_function("mfem-tgv-hex-p4 (512 cells)", |b| {
         b.iter(|| mfem::read_str("m", black_box(&mesh), "g", &gf, 0, false).unwrap())
     });
+    // PyFR's own files against its export of the same solution (density, native order).
+    for (mesh, soln, export) in [
+        (
+            "pyfr/box3.pyfrm",
+            "pyfr/dev-0.50.pyfrs",
+            "pyfr/dev-0.50.vtu",
+        ),
+        (
+            "pyfr/curved/annulus.pyfrm",
+            "pyfr/curved/curved-0.02.pyfrs",
+            "pyfr/curved/curved-0.02.vtu",
+        ),
+    ] {
+        let (m, s) = (
+            std::fs::read(data(mesh)).unwrap(),
+            std::fs::read(data(soln)).unwrap(),
+        );
+        let vtu = std::fs::read(data(export)).unwrap();
+        let opts = ReadOptions::default();
+        g.throughput(Throughput::Bytes((m.len() + s.len()) as u64));
+        g.bench_function(format!("{soln} + mesh (native)"), |b| {
+            b.iter(|| pyfr::read_bytes("m", black_box(&m), "s", &s, &opts).unwrap())
+        });
+        let density = ReadOptions {
+            field: Some("Density".into()),
+            ..ReadOptions::default()
+        };
+        g.throughput(Throughput::Bytes(vtu.len() as u64));
+        g.bench_function(format!("{export} (its pyfr export)"), |b| {
+            b.iter(|| vtu::read_bytes("v", black_box(&vtu), &density).unwrap())
+        });
+    }
     g.finish();
 }
 

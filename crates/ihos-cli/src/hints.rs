@@ -5,7 +5,7 @@
 /// A setting as the library's messages name it, and the flag that sets it. A setting named as
 /// advice (the CPU backend "evaluates in f64"), not in passing (a note that
 /// the CPU backend is used), gets its flag; a flag is given once.
-const FLAGS: [(&str, &str); 12] = [
+const FLAGS: [(&str, &str); 13] = [
     ("the GPU backend can be forced", "--backend gpu"),
     ("iHOS on the CPU backend", "--backend cpu"),
     ("the CPU backend evaluates", "--backend cpu"),
@@ -18,6 +18,7 @@ const FLAGS: [(&str, &str); 12] = [
     ("n_s", "--ns"),
     ("allow_non_affine", "--allow-non-affine"),
     ("a GridFunction file", "--gf FILE.gf"),
+    ("its solution: a .pyfrs file", "--soln FILE.pyfrs"),
 ];
 
 /// `message` with the flags for the settings it names appended, `[flags: …]`; as it was

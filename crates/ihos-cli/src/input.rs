@@ -1,5 +1,5 @@
 //! Where a command's dataset comes from: a file (`.vtu`, `.pvtu`, `.pvd`, MFEM `.mesh` with
-//! `--gf`) or a built-in dataset.
+//! `--gf`, PyFR `.pyfrm` with `--soln`, `.pyfrs`) or a built-in dataset.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -13,7 +13,8 @@ use ihos_scene::file::ComponentSpec;
 /// The dataset arguments shared by every command.
 #[derive(Clone, clap::Args)]
 pub struct Input {
-    /// The data file: .vtu, .pvtu, .pvd, or an MFEM .mesh (with --gf).
+    /// The data file: .vtu, .pvtu, .pvd, an MFEM .mesh (with --gf), a PyFR .pyfrm (with
+    /// --soln) or .pyfrs (its .pyfrm found beside it by mesh-uuid).
     #[arg(conflicts_with = "builtin")]
     file: Option<PathBuf>,
     /// A built-in dataset instead of a file: tangle, dg-flow or large (dg-flow and large
@@ -23,7 +24,11 @@ pub struct Input {
     /// The MFEM GridFunction file for a .mesh input.
     #[arg(long)]
     gf: Option<PathBuf>,
-    /// The point-data array to read (default: the first scalar array).
+    /// The PyFR solution file (.pyfrs) for a .pyfrm input.
+    #[arg(long)]
+    soln: Option<PathBuf>,
+    /// The field: a point-data array (default: the first scalar array); for PyFR a stored
+    /// variable (rho, rhou, …, E) or u, v, w, p, velocity (default rho).
     #[arg(long)]
     field: Option<String>,
     /// For a vector field: a component index (0, 1, …) or `magnitude`.
@@ -44,7 +49,7 @@ impl Input {
 
     /// Whether a field, GridFunction or component was named.
     pub fn names_a_field(&self) -> bool {
-        self.field.is_some() || self.gf.is_some() || self.component.is_some()
+        self.field.is_some() || self.gf.is_some() || self.soln.is_some() || self.component.is_some()
     }
 
     /// The same input, with the built-in dataset `name` when none was named.
@@ -80,6 +85,7 @@ impl Input {
             file: self.file.clone(),
             builtin: self.builtin.clone(),
             gf: self.gf.clone(),
+            soln: self.soln.clone(),
             field: self.field.clone(),
             component,
             allow_non_affine: self.allow_non_affine,
@@ -139,6 +145,9 @@ pub fn summary(ds: &Dataset, load: Duration) -> String {
     let [lo, hi] = ds.bounds();
     let mut s = String::new();
     let _ = writeln!(s, "source: {}", ds.source);
+    for line in &ds.about {
+        let _ = writeln!(s, "{line}");
+    }
     let _ = writeln!(
         s,
         "field: {}, range [{:.6}, {:.6}]",

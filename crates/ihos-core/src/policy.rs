@@ -204,6 +204,7 @@ mod tests {
             field_range: [-1.0, 1.0],
             fit_residual: 0.0,
             geometry_deviation: 0.0,
+            about: Vec::new(),
         })
     }
 

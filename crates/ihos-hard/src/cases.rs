@@ -178,6 +178,7 @@ pub fn sheared_grid(
         field_range: range,
         fit_residual: 0.0,
         geometry_deviation: 0.0,
+        about: Vec::new(),
     }
 }
 
@@ -853,6 +854,7 @@ fn cancellation_case(
             field_range: range,
             fit_residual: 0.0,
             geometry_deviation: 0.0,
+            about: Vec::new(),
         },
         isos: vec![iso],
         camera: Camera::framing([lo, hi]),

@@ -77,6 +77,7 @@ fn curved_cell(
         field_range: range,
         fit_residual: 0.0,
         geometry_deviation: 0.0,
+        about: Vec::new(),
     }
 }
 

@@ -94,5 +94,6 @@ pub fn from_lagrange(
         field_range: range,
         fit_residual: builder.max_residual,
         geometry_deviation: builder.max_deviation,
+        about: Vec::new(),
     })
 }

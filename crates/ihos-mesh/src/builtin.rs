@@ -146,6 +146,7 @@ impl Mesher<'_> {
             field_range: self.range,
             fit_residual: self.builder.max_residual,
             geometry_deviation: 0.0,
+            about: Vec::new(),
         }
     }
 }

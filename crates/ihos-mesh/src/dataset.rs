@@ -200,6 +200,9 @@ pub struct Dataset {
     /// The largest distance of a node from its cell's affine map, relative to the cell size
     /// (zero for exactly affine cells; non-zero only when non-affine cells were accepted).
     pub geometry_deviation: f64,
+    /// What the files say about themselves beyond the cells, one line each (a PyFR run's
+    /// solver, order, point sets and time), as `ihos info` shows it.
+    pub about: Vec<String>,
 }
 
 impl Dataset {
@@ -256,6 +259,7 @@ impl Dataset {
             field_range: self.field_range,
             fit_residual: self.fit_residual,
             geometry_deviation: self.geometry_deviation,
+            about: self.about.clone(),
         }
     }
 

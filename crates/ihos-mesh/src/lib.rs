@@ -27,6 +27,7 @@ pub mod fit;
 pub mod interval_tree;
 pub mod mfem;
 pub mod nodal;
+pub mod pyfr;
 pub mod shape;
 pub mod vec3;
 pub mod vtu;

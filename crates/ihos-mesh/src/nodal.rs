@@ -227,6 +227,46 @@ impl CellBuilder {
         }
     }
 
+    /// A cell's geometry from its geometry nodes: their local positions (`local`, named `set`
+    /// for caching; `"vertices"` for the shape's own vertices in [`Shape::vertices`] order)
+    /// and world positions `world`, of order `order`. Nodes within [`AFFINE_TOLERANCE`] of an
+    /// affine map (the vertices' map, else the least-squares fit of every node) give that map;
+    /// the others a validated curved map of the nodes' order, or, with `allow_non_affine`, the
+    /// affine fit, its deviation recorded in [`CellBuilder::max_deviation`].
+    ///
+    /// # Errors
+    /// Nodes that span no volume, a curved map that cannot be fitted, or one whose Jacobian
+    /// changes sign ([`CurvedMap::validate`]).
+    pub fn geometry(
+        &mut self,
+        shape: Shape,
+        order: u32,
+        set: &'static str,
+        local: &dyn Fn() -> Vec<[f64; 3]>,
+        world: &[[f64; 3]],
+        allow_non_affine: bool,
+    ) -> Result<Geometry, CellProblem> {
+        let (map, dev) = if set == "vertices" {
+            Affine::local_to_world(shape, world)
+        } else {
+            fit_affine(&local(), world)
+        };
+        if dev <= AFFINE_TOLERANCE {
+            Ok(Geometry::Affine(map))
+        } else if !dev.is_finite() {
+            Err(CellProblem::Invalid(
+                "degenerate element: its nodes span no volume".into(),
+            ))
+        } else if allow_non_affine {
+            self.max_deviation = self.max_deviation.max(dev);
+            Ok(Geometry::Affine(map))
+        } else {
+            let map = self.curved_map(shape, order, set, local, world)?;
+            map.validate(shape).map_err(CellProblem::Invalid)?;
+            Ok(Geometry::Curved(map))
+        }
+    }
+
     /// The curved geometry of order `order` through the world positions `world` of the
     /// nodes at local `nodes` (named `set` for caching): each coordinate fitted like a field.
     ///
@@ -263,4 +303,21 @@ impl CellBuilder {
             Entry::Vacant(e) => e.insert(Fitter::new(shape, degree, &nodes())?),
         })
     }
+}
+
+/// The least-squares affine map from `local` to `world` node positions, and the largest
+/// distance of a node from it relative to the element's size (infinite when the nodes do not
+/// determine a map: a degenerate element).
+fn fit_affine(local: &[[f64; 3]], world: &[[f64; 3]]) -> (Affine, f64) {
+    let Some(map) = Affine::least_squares(local, world) else {
+        return (Affine::IDENTITY, f64::INFINITY);
+    };
+    let size = crate::affine::diameter(world);
+    let dev = local
+        .iter()
+        .zip(world)
+        .map(|(&l, &p)| dist(map.apply(l), p))
+        .fold(0.0, f64::max)
+        / size;
+    (map, dev)
 }

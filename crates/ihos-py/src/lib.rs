@@ -60,9 +60,10 @@ fn open(spec: DataSpec) -> PyResult<Data> {
     })
 }
 
-/// Reads a `.vtu`, `.pvtu`, `.pvd` or MFEM `.mesh` (with `gf`) file.
+/// Reads a `.vtu`, `.pvtu`, `.pvd`, MFEM `.mesh` (with `gf`), PyFR `.pyfrm` (with `soln`)
+/// or `.pyfrs` file.
 #[pyfunction]
-#[pyo3(signature = (path, field=None, gf=None, component=None, allow_non_affine=false))]
+#[pyo3(signature = (path, field=None, gf=None, component=None, allow_non_affine=false, soln=None))]
 fn read(
     py: Python<'_>,
     path: PathBuf,
@@ -70,6 +71,7 @@ fn read(
     gf: Option<PathBuf>,
     component: Option<String>,
     allow_non_affine: bool,
+    soln: Option<PathBuf>,
 ) -> PyResult<Data> {
     let component = (component.as_deref())
         .map(|c| c.parse::<ComponentSpec>())
@@ -78,6 +80,7 @@ fn read(
     let spec = DataSpec {
         file: Some(path),
         gf,
+        soln,
         field,
         component,
         allow_non_affine,
@@ -405,7 +408,8 @@ impl Data {
 #[pymethods]
 impl Data {
     /// The dataset's facts: source, field, cells, curved cells and their geometry orders,
-    /// polynomial degrees, the field's range and the bounding box.
+    /// polynomial degrees, the field's range, the bounding box, and what the files say about
+    /// themselves (`about`: a PyFR run's solver, order, point sets and time).
     fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let ds = self.data.dataset();
         let d = PyDict::new(py);
@@ -422,6 +426,7 @@ impl Data {
         d.set_item("degrees", degrees)?;
         d.set_item("range", ds.field_range)?;
         d.set_item("bounds", self.data.bounds())?;
+        d.set_item("about", &ds.about)?;
         Ok(d)
     }
 

@@ -390,3 +390,22 @@ def test_probes_equal_the_clis(tmp_path):
     assert np.array_equal(np.isnan(cli), np.isnan(ours))
     assert np.array_equal(cli[np.isfinite(cli)], ours[np.isfinite(ours)])
 
+
+
+def test_pyfr_native_files_read_as_pyfr_wrote_them():
+    # PyFR's own shape and solution bases at random reference points (tests/data/pyfr/probes.py).
+    case = DATA / "pyfr" / "curved"
+    with open(case / "curved.probes.csv") as f:
+        rows = [r for r in csv.reader(line for line in f if not line.startswith("#"))][1:]
+    pts = np.array([[float(v) for v in r[:3]] for r in rows])
+    want = np.array([float(r[4]) for r in rows])
+    ds = ihos.read(case / "annulus.pyfrm", soln=case / "curved-0.02.pyfrs")
+    assert np.max(np.abs(ds.probe(pts) - want) / np.abs(want)) < 1e-10
+    info = ds.info
+    assert info["curved_cells"] == 12 and info["field"] == "rho"
+    assert "order 2, t = 0.02" in info["about"][0]
+    # A solution alone finds its mesh; a derived quantity by name.
+    alone = ihos.read(case / "curved-0.02.pyfrs", field="velocity", component="magnitude")
+    assert alone.info["field"] == "velocity magnitude"
+    with pytest.raises(ihos.Error, match="no field \"T\""):
+        ihos.read(case / "curved-0.02.pyfrs", field="T")

@@ -49,6 +49,17 @@ pub fn load(spec: &DataSpec) -> Result<Dataset, SceneError> {
         SceneError::Read { source, hint }
     };
     let ext = file.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if spec.soln.is_some() && ext != "pyfrm" {
+        return Err(SceneError::Data(format!(
+            "{}: a solution (--soln) goes with a PyFR mesh (.pyfrm)",
+            file.display()
+        )));
+    }
+    let opts = ReadOptions {
+        field: spec.field.clone(),
+        component,
+        allow_non_affine: spec.allow_non_affine,
+    };
     match ext {
         "mesh" => {
             let gf = spec.gf.as_ref().ok_or_else(|| {
@@ -68,16 +79,22 @@ pub fn load(spec: &DataSpec) -> Result<Dataset, SceneError> {
             };
             ihos_mesh::mfem::read(file, gf, index, spec.allow_non_affine).map_err(hint)
         }
-        "vtu" | "pvtu" | "pvd" => {
-            let opts = ReadOptions {
-                field: spec.field.clone(),
-                component,
-                allow_non_affine: spec.allow_non_affine,
-            };
-            ihos_mesh::vtu::read(file, &opts).map_err(hint)
+        "vtu" | "pvtu" | "pvd" => ihos_mesh::vtu::read(file, &opts).map_err(hint),
+        "pyfrm" => {
+            let soln = spec.soln.as_ref().ok_or_else(|| {
+                SceneError::Data(format!(
+                    "{}: a PyFR mesh needs its solution: a .pyfrs file",
+                    file.display()
+                ))
+            })?;
+            ihos_mesh::pyfr::read(file, soln, &opts).map_err(hint)
+        }
+        "pyfrs" => {
+            let mesh = ihos_mesh::pyfr::find_mesh(file).map_err(hint)?;
+            ihos_mesh::pyfr::read(&mesh, file, &opts).map_err(hint)
         }
         _ => Err(SceneError::Data(format!(
-            "{}: unknown file type (expected .vtu, .pvtu, .pvd or .mesh)",
+            "{}: unknown file type (expected .vtu, .pvtu, .pvd, .mesh, .pyfrm or .pyfrs)",
             file.display()
         ))),
     }

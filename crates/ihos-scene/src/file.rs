@@ -15,12 +15,15 @@ use crate::colormap::Colormap;
 /// built-in dataset.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct DataSpec {
-    /// A `.vtu`, `.pvtu`, `.pvd` or MFEM `.mesh` file.
+    /// A `.vtu`, `.pvtu`, `.pvd`, MFEM `.mesh`, PyFR `.pyfrm` (with [`DataSpec::soln`]) or
+    /// `.pyfrs` file (its mesh found beside it).
     pub file: Option<PathBuf>,
     /// A built-in dataset (`tangle`, `dg-flow`, `large`).
     pub builtin: Option<String>,
     /// The MFEM GridFunction of a `.mesh` file.
     pub gf: Option<PathBuf>,
+    /// The PyFR solution (`.pyfrs`) of a `.pyfrm` file.
+    pub soln: Option<PathBuf>,
     /// The field (point-data array, or a built-in's field); default the first.
     pub field: Option<String>,
     /// A vector field's component (index or magnitude).
@@ -277,6 +280,7 @@ struct DataTable {
     file: Option<PathBuf>,
     builtin: Option<String>,
     gf: Option<PathBuf>,
+    soln: Option<PathBuf>,
     field: Option<String>,
     component: Option<Component>,
     #[serde(default)]
@@ -562,6 +566,7 @@ impl Scene {
             file: d.file.map(resolve),
             builtin: d.builtin,
             gf: d.gf.map(resolve),
+            soln: d.soln.map(resolve),
             field: d.field,
             component: d.component.map(|c| c.0),
             allow_non_affine: d.allow_non_affine,

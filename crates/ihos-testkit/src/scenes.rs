@@ -97,5 +97,6 @@ pub fn thin_sheets() -> Dataset {
         field_range: [-1.0, 1.1],
         fit_residual: 0.0,
         geometry_deviation: 0.0,
+        about: Vec::new(),
     }
 }

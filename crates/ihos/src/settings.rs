@@ -194,7 +194,9 @@ impl Settings {
 fn apply_data(scene: &mut Scene, data: Option<&DataSpec>) -> Result<(), Error> {
     let has_scene = !scene.path.as_os_str().is_empty();
     let names_source = |d: &DataSpec| d.file.is_some() || d.builtin.is_some();
-    let names_field = |d: &DataSpec| d.field.is_some() || d.gf.is_some() || d.component.is_some();
+    let names_field = |d: &DataSpec| {
+        d.field.is_some() || d.gf.is_some() || d.soln.is_some() || d.component.is_some()
+    };
     match data {
         Some(d) if names_source(d) => scene.data = d.clone(),
         Some(d) if has_scene && names_field(d) => {

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
 
-fn data(name: &str) -> String {
+pub(crate) fn data(name: &str) -> String {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../tests/data")
         .join(name)
@@ -11,7 +11,7 @@ fn data(name: &str) -> String {
         .to_string()
 }
 
-fn ihos(args: &[&str]) -> (bool, String, String) {
+pub(crate) fn ihos(args: &[&str]) -> (bool, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_ihos"))
         .args(args)
         .output()

@@ -3,6 +3,7 @@
 
 mod cli;
 mod doc_tables;
+mod pyfr;
 mod view;
 
 /// The device for a GPU test, named in the log, or `None` (skip) where there is none and

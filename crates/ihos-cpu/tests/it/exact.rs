@@ -60,6 +60,7 @@ fn dataset(f: &dyn Fn([f64; 3]) -> f64, n: u32, boxes: &[([f64; 3], [f64; 3])]) 
         field_range: [0.0, 1.0],
         fit_residual: 0.0,
         geometry_deviation: 0.0,
+        about: Vec::new(),
     }
 }
 

@@ -45,6 +45,7 @@ fn linear_cell(shape: Shape) -> Arc<PreparedDataset> {
         field_range: [-1.75, 1.75],
         fit_residual: 0.0,
         geometry_deviation: 0.0,
+        about: Vec::new(),
     }))
 }
 

@@ -27,8 +27,8 @@ use std::path::Path;
 use crate::curved::Geometry;
 use crate::error::{Location, ReadError};
 use crate::fit::{gauss_legendre_01, gauss_lobatto_01, mfem_simplex_nodes, tensor_nodes};
-use crate::nodal::{AFFINE_TOLERANCE, CellBuilder};
-use crate::{Affine, Dataset, Shape};
+use crate::nodal::CellBuilder;
+use crate::{Dataset, Shape};
 
 /// Reads an MFEM mesh and a GridFunction; `component` picks one component of a vector field;
 /// `allow_non_affine` reads elements that are not affine as their least-squares affine fits,
@@ -386,7 +386,6 @@ pub fn read_str(
     // world positions. Affine elements keep their affine map; the others become curved cells
     // of the nodes' order (or, when allowed, their best affine fit).
     let mut builder = CellBuilder::default();
-    let mut geometry_deviation = 0.0f64;
     let mut geometry = Vec::with_capacity(ne);
     let mut place = |e: usize,
                      shape: Shape,
@@ -394,34 +393,11 @@ pub fn read_str(
                      set: &'static str,
                      local: &dyn Fn() -> Vec<[f64; 3]>,
                      world: &[[f64; 3]]| {
-        // Corner vertices give the map through vertex 0 and the axis vertices; higher-order
-        // nodes their least-squares fit.
-        let (map, dev) = if set == "vertices" {
-            Affine::local_to_world(shape, world)
-        } else {
-            fit_affine(&local(), world)
-        };
-        let g = if dev <= AFFINE_TOLERANCE {
-            Geometry::Affine(map)
-        } else if !dev.is_finite() {
-            return Err(ReadError::new(
-                mesh_name,
-                Some(Location::Cell(e)),
-                "degenerate element: its nodes span no volume",
-            ));
-        } else if allow_non_affine {
-            geometry_deviation = geometry_deviation.max(dev);
-            Geometry::Affine(map)
-        } else {
-            let at_cell = |m: String| ReadError::new(mesh_name, Some(Location::Cell(e)), m);
-            let map = builder
-                .curved_map(shape, order, set, local, world)
-                .map_err(|p| at_cell(p.to_string()))?;
-            map.validate(shape).map_err(at_cell)?;
-            Geometry::Curved(map)
-        };
+        let g = builder
+            .geometry(shape, order, set, local, world, allow_non_affine)
+            .map_err(|p| ReadError::new(mesh_name, Some(Location::Cell(e)), p.to_string()))?;
         geometry.push(g);
-        Ok(())
+        Ok::<_, ReadError>(())
     };
     if m.peek() == Some("nodes") {
         m.pos += 1;
@@ -610,23 +586,7 @@ pub fn read_str(
         cells,
         field_range: range,
         fit_residual: builder.max_residual,
-        geometry_deviation,
+        geometry_deviation: builder.max_deviation,
+        about: Vec::new(),
     })
-}
-
-/// The least-squares affine map from `local` to `world` node positions, and the largest
-/// distance of a node from it relative to the element's size (infinite when the nodes do not
-/// determine a map: a degenerate element).
-fn fit_affine(local: &[[f64; 3]], world: &[[f64; 3]]) -> (Affine, f64) {
-    let Some(map) = Affine::least_squares(local, world) else {
-        return (Affine::IDENTITY, f64::INFINITY);
-    };
-    let size = crate::affine::diameter(world);
-    let dev = local
-        .iter()
-        .zip(world)
-        .map(|(&l, &p)| crate::affine::dist(map.apply(l), p))
-        .fold(0.0, f64::max)
-        / size;
-    (map, dev)
 }

@@ -421,5 +421,6 @@ pub fn read_bytes(name: &str, bytes: &[u8], opts: &ReadOptions) -> Result<Datase
         field_range: range,
         fit_residual: builder.max_residual,
         geometry_deviation: builder.max_deviation,
+        about: Vec::new(),
     })
 }

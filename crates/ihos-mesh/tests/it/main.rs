@@ -5,5 +5,6 @@ mod arrays;
 mod builtin;
 mod curved;
 mod fit;
+mod pyfr;
 mod readers;
 mod shared_files;

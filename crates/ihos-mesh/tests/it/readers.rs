@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use ihos_mesh::vtu::{self, ReadOptions};
-use ihos_mesh::{Dataset, Shape, mfem};
+use ihos_mesh::{Dataset, Shape, mfem, pyfr};
 use ihos_testkit::poly::Rng;
 
 fn data(name: &str) -> PathBuf {
@@ -61,7 +61,14 @@ fn small_mfem_file() {
 
 fn read_any(path: &PathBuf) -> Result<Dataset, String> {
     let name = path.display().to_string();
-    if name.ends_with(".mfem") {
+    if name.ends_with(".pyfrs") {
+        // A malformed solution of the good mesh; a malformed mesh with the good solution.
+        pyfr::read(&data("pyfr/box3.pyfrm"), path, &ReadOptions::default())
+            .map_err(|e| e.to_string())
+    } else if name.ends_with(".pyfrm") {
+        pyfr::read(path, &data("pyfr/dev-0.50.pyfrs"), &ReadOptions::default())
+            .map_err(|e| e.to_string())
+    } else if name.ends_with(".mfem") {
         let text = String::from_utf8_lossy(&std::fs::read(path).unwrap()).into_owned();
         let (mesh, gf) = text.split_once("\n----GF----\n").unwrap();
         mfem::read_str(&name, mesh, &name, gf, 0, false).map_err(|e| e.to_string())
@@ -99,12 +106,14 @@ fn malformed_corpus_errors_cleanly() {
             "{file}: {}",
             msg.rsplit_once(".vtu: ")
                 .or(msg.rsplit_once(".mfem: "))
+                .or(msg.rsplit_once(".pyfrs: "))
+                .or(msg.rsplit_once(".pyfrm: "))
                 .map_or(&*msg, |m| m.1)
         );
         checked += 1;
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
-    assert_eq!(checked, 35);
+    assert_eq!(checked, 52);
 }
 
 #[test]

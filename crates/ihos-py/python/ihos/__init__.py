@@ -347,13 +347,17 @@ def read(
     gf: Optional[str] = None,
     component: Optional[str | int] = None,
     allow_non_affine: bool = False,
+    soln: Optional[str] = None,
 ) -> Dataset:
     """Reads a ``.vtu``, ``.pvtu``, ``.pvd`` or MFEM ``.mesh`` file (with its GridFunction
-    ``gf``): ``field`` picks a point-data array (default the first), ``component`` a vector's
-    component index or ``"magnitude"``; ``allow_non_affine`` reads curved cells as their best
-    affine fits."""
+    ``gf``), or PyFR's own files: a ``.pyfrm`` mesh with its solution ``soln`` (``.pyfrs``), or
+    a ``.pyfrs`` alone (its mesh found beside it by ``mesh-uuid``). ``field`` picks a point-data
+    array (default the first; for PyFR ``rho``, ``rhou``, …, ``E``, ``u``, ``v``, ``w``, ``p``
+    or ``velocity``), ``component`` a vector's component index or ``"magnitude"``;
+    ``allow_non_affine`` reads curved cells as their best affine fits."""
     comp = None if component is None else str(component)
-    return Dataset(_ihos.read(str(path), field, None if gf is None else str(gf), comp, allow_non_affine))
+    opt = lambda p: None if p is None else str(p)
+    return Dataset(_ihos.read(str(path), field, opt(gf), comp, allow_non_affine, opt(soln)))
 
 
 def builtin(name: str, field: Optional[str] = None) -> Dataset:

@@ -56,6 +56,7 @@ def read(
     gf: Optional[str] = None,
     component: Optional[str] = None,
     allow_non_affine: bool = False,
+    soln: Optional[str] = None,
 ) -> Data: ...
 def builtin(name: str, field: Optional[str] = None) -> Data: ...
 def from_arrays(
