@@ -86,6 +86,7 @@ impl Input {
             builtin: self.builtin.clone(),
             gf: self.gf.clone(),
             soln: self.soln.clone(),
+            step: None,
             field: self.field.clone(),
             component,
             allow_non_affine: self.allow_non_affine,
@@ -122,6 +123,28 @@ pub fn with_spinner<T>(message: &'static str, f: impl FnOnce() -> T) -> T {
         spinner.finish_and_clear();
         out
     })
+}
+
+/// The series the input names, in one line (its steps and times, the step shown), or `None`
+/// for data of one step.
+///
+/// # Errors
+/// As [`Input::spec`]; a series that cannot be listed.
+pub fn series_summary(input: &Input) -> Result<Option<String>, String> {
+    let spec = input.spec()?;
+    if spec.builtin.is_some() {
+        return Ok(None);
+    }
+    let series = ihos_scene::series::Series::open(&spec).map_err(|e| e.to_string())?;
+    let steps = &series.steps;
+    Ok((steps.len() > 1).then(|| {
+        format!(
+            "series: {} steps, t = {} … {} (step 0 above; `ihos render --time all` draws each)",
+            steps.len(),
+            steps[0].time,
+            steps[steps.len() - 1].time
+        )
+    }))
 }
 
 /// The `ihos info` report.

@@ -129,6 +129,9 @@ fn run(cmd: Command) -> Result<(), String> {
             let ds = input::load_with_spinner(&input)?;
             let load = t.elapsed();
             out!("{}", input::summary(&ds, load));
+            if let Some(line) = input::series_summary(&input)? {
+                outln!("{line}");
+            }
             let t = Instant::now();
             let cells = ds.cells.len();
             let data = input::with_spinner("preparing", || ihos_core::PreparedDataset::new(ds));

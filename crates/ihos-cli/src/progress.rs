@@ -16,6 +16,7 @@ impl Progress for Bar {
         let unit = match what {
             "phase 1" => "cells",
             "sweep" => "settings",
+            "series" => "steps",
             _ => "rows",
         };
         let bar = indicatif::ProgressBar::new(total).with_message(what);

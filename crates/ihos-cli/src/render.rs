@@ -97,9 +97,19 @@ pub struct RenderArgs {
     /// rendering and each pass's measured time after.
     #[arg(long)]
     explain: bool,
-    /// The PNG to write (default ihos.png, or the scene file's name with .png).
+    /// The PNG to write (default ihos.png, or the scene file's name with .png); with --time,
+    /// the folder of the steps' PNGs (default frames/).
     #[arg(long, short)]
     out: Option<PathBuf>,
+    /// Render a series' time steps (a .pvd, or PyFR solutions by pattern, --soln
+    /// 'run-*.pyfrs'): all, a step's index, or the steps with times in T0:T1 (an end may be
+    /// left out). One PNG per step, step-NNNN.png in --out, each step's time on stdout; the
+    /// camera and the isovalues of the first step kept for all.
+    #[arg(long)]
+    time: Option<String>,
+    /// With --time: write each step's time into its picture's top-left corner.
+    #[arg(long, requires = "time")]
+    label_time: bool,
     /// Also render the exact reference and print the accuracy metrics.
     #[arg(long)]
     reference: bool,
@@ -248,6 +258,9 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     if args.error_image.is_some() && !args.reference {
         return Err("--error-image needs --reference".into());
     }
+    if let Some(time) = &args.time {
+        return run_series(&args, time);
+    }
     let job = open(&args.settings, (512, 512))?;
     let out = args
         .out
@@ -317,5 +330,78 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
                 .map_err(|e| e.to_string())?;
         }
     }
+    Ok(())
+}
+
+/// A time as a solver's output names it, to six significant decimals (`0.1` for
+/// 0.09999999999999999).
+fn time_text(t: f64) -> String {
+    let s = format!("{t:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.into() }
+}
+
+/// `ihos render … --time`: the chosen steps of the series, each read, prepared and drawn only
+/// in its turn on one backend, with the first step's camera and isovalues; one progress bar for
+/// the series, one line per step on stdout.
+fn run_series(args: &RenderArgs, time: &str) -> Result<(), String> {
+    use ihos_core::Progress as _;
+    use ihos_scene::series::{Series, TimeSelection};
+    if args.reference {
+        return Err("--reference measures one frame: render a step without --time".into());
+    }
+    let selection: TimeSelection = time.parse().map_err(|e| format!("--time {e}"))?;
+    let overrides = args.settings.overrides()?;
+    let mut settings =
+        ihos::Settings::resolve(args.settings.scene.as_deref(), &overrides, (512, 512))
+            .map_err(|e| e.to_string())?;
+    let series = Series::open(&settings.scene.data).map_err(|e| e.to_string())?;
+    let chosen = series
+        .select(selection)
+        .map_err(|e| format!("--time {time}: {e}"))?;
+    let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("frames"));
+    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let load = |i: usize| {
+        crate::input::with_spinner("loading", || series.load(i)).map_err(|e| e.to_string())
+    };
+    settings.scene.data = series.steps[chosen[0]].spec.clone();
+    let job = Job::with_dataset(settings, load(chosen[0])?).map_err(|e| e.to_string())?;
+    let mut renderer = renderer(job)?;
+    let bar = Bar::default();
+    bar.start("series", chosen.len() as u64);
+    for (n, &i) in chosen.iter().enumerate() {
+        let step = &series.steps[i];
+        if n > 0 {
+            renderer
+                .set_dataset(step.spec.clone(), load(i)?)
+                .map_err(|e| e.to_string())?;
+        }
+        let request = renderer.job().frame_request();
+        let mut rendered = renderer
+            .render(&request, &ihos_core::NoProgress)
+            .map_err(|e| e.to_string())?;
+        let t = time_text(step.time);
+        if args.label_time {
+            ihos_scene::effects::caption(&mut rendered.frame, &format!("t = {t}"));
+        }
+        let out = dir.join(format!("step-{i:04}.png"));
+        rendered.write_png(&out).map_err(|e| e.to_string())?;
+        let data = renderer.job().data.dataset();
+        let r = &rendered.report;
+        outln!(
+            "step {i}, t = {t}: {} ({}: {} cells, {} active, phase 1 {:.2?}, phase 2 {:.2?})",
+            out.display(),
+            data.source,
+            data.cells.len(),
+            r.active_cells,
+            r.timings.phase1,
+            r.timings.phase2
+        );
+        for h in &rendered.warnings {
+            eprintln!("step {i}: {}", crate::hints::with_flags(&h.to_string()));
+        }
+        bar.advance(1);
+    }
+    bar.finish();
     Ok(())
 }

@@ -17,7 +17,7 @@ pub struct ViewArgs {
     #[command(flatten)]
     settings: Settings,
     /// Run the commands of this file (one a line: iso V, orbit DEG_X DEG_Y, zoom F,
-    /// refine on|off, wait, screenshot PNG, quit), then quit.
+    /// refine on|off, step I, wait, screenshot PNG, quit), then quit.
     #[arg(long)]
     script: Option<PathBuf>,
     /// Do not refine the view with the exact renderer when it stays still.
@@ -45,9 +45,16 @@ pub fn run(args: ViewArgs) -> Result<(), String> {
     if s.backend == BackendChoice::Gpu && !s.method.runs_on_gpu() {
         return Err("--backend gpu: only the iHOS method runs on the GPU".into());
     }
+    // A series (a .pvd, a pattern of solutions): the panel's time slider, from step 0.
+    let series = match &s.scene.data.builtin {
+        Some(_) => None,
+        None => Some(ihos_scene::series::Series::open(&s.scene.data).map_err(|e| e.to_string())?),
+    }
+    .filter(|series| series.steps.len() > 1);
     ihos_viewer::run(ihos_viewer::Config {
         refine: !args.no_refine,
         script,
+        series,
         ..ihos_viewer::Config::new(job)
     })
 }

@@ -79,6 +79,24 @@ impl<B: Backend> RenderSession<B> {
         &self.backend
     }
 
+    /// Puts `prepared` on the same backend in place of the data (a series' next step: the
+    /// backend's device and pipelines kept, the surfaces dropped, phase 1 run again at the
+    /// next frame; the upload timed into that frame's report).
+    ///
+    /// # Errors
+    /// [`CoreError::Backend`] when the backend cannot hold the data.
+    pub fn set_data(&mut self, prepared: Arc<PreparedDataset>) -> Result<(), CoreError> {
+        let t = Instant::now();
+        self.current = None;
+        self.data = self
+            .backend
+            .upload(&prepared)
+            .map_err(|e| backend_error(&self.backend, e))?;
+        self.prepared = prepared;
+        self.upload = Some(t.elapsed());
+        Ok(())
+    }
+
     /// Runs phase 1 for `isos` unless the current surfaces were made for the same isovalues
     /// and phase-1 parameters. Returns whether it ran.
     ///

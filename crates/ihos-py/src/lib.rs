@@ -89,6 +89,62 @@ fn read(
     py.detach(|| open(spec))
 }
 
+/// A run's time steps (a `.pvd`, or PyFR solutions by a pattern): their times, each step's
+/// data read only when asked for.
+#[pyclass(module = "ihos._ihos", frozen)]
+struct Steps {
+    series: ihos::Series,
+}
+
+#[pymethods]
+impl Steps {
+    /// The steps' times, in order.
+    fn times(&self) -> Vec<f64> {
+        self.series.steps.iter().map(|s| s.time).collect()
+    }
+
+    /// Step `i`'s data, read and prepared now.
+    fn load(&self, py: Python<'_>, i: usize) -> PyResult<Data> {
+        let step = self.series.steps.get(i).ok_or_else(|| {
+            IhosValueError::new_err(format!(
+                "no step {i} (the series has {})",
+                self.series.steps.len()
+            ))
+        })?;
+        let spec = step.spec.clone();
+        py.detach(|| open(spec))
+    }
+}
+
+/// The steps of a series named like [`read`]'s data.
+#[pyfunction]
+#[pyo3(signature = (path, field=None, component=None, allow_non_affine=false, soln=None))]
+fn series(
+    py: Python<'_>,
+    path: PathBuf,
+    field: Option<String>,
+    component: Option<String>,
+    allow_non_affine: bool,
+    soln: Option<PathBuf>,
+) -> PyResult<Steps> {
+    let component = (component.as_deref())
+        .map(|c| c.parse::<ComponentSpec>())
+        .transpose()
+        .map_err(|e| IhosValueError::new_err(format!("component {e}")))?;
+    let spec = DataSpec {
+        file: Some(path),
+        soln,
+        field,
+        component,
+        allow_non_affine,
+        ..DataSpec::default()
+    };
+    let series = py
+        .detach(|| ihos::Series::open(&spec))
+        .map_err(|e| to_py(&e))?;
+    Ok(Steps { series })
+}
+
 /// One of the built-in datasets (`tangle`, `dg-flow`, `large`).
 #[pyfunction]
 #[pyo3(signature = (name, field=None))]
@@ -729,6 +785,8 @@ fn encode_png<'py>(
 fn ihos_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Data>()?;
     m.add_function(wrap_pyfunction!(read, m)?)?;
+    m.add_class::<Steps>()?;
+    m.add_function(wrap_pyfunction!(series, m)?)?;
     m.add_class::<Session>()?;
     m.add_function(wrap_pyfunction!(builtin, m)?)?;
     m.add_function(wrap_pyfunction!(from_arrays, m)?)?;

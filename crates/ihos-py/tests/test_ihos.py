@@ -409,3 +409,21 @@ def test_pyfr_native_files_read_as_pyfr_wrote_them():
     assert alone.info["field"] == "velocity magnitude"
     with pytest.raises(ihos.Error, match="no field \"T\""):
         ihos.read(case / "curved-0.02.pyfrs", field="T")
+
+
+def test_a_series_lists_its_times_and_reads_each_step_when_reached():
+    run = DATA / "pyfr" / "hexseries"
+    s = ihos.series(run / "box3.pyfrm", soln=run / "hex-*.pyfrs")
+    assert len(s) == 4
+    assert np.allclose(s.times, [0.0, 0.1, 0.2, 0.3])
+    # Each step is its file read alone: the same probe values.
+    pts = np.array([[0.3, -0.2, 0.1], [1.0, 2.0, -2.5]])
+    alone = ihos.read(run / "box3.pyfrm", soln=run / "hex-0.20.pyfrs")
+    assert np.array_equal(s[2].probe(pts), alone.probe(pts))
+    steps = [(t, ds.info["about"][0]) for t, ds in s]
+    assert [t for t, _ in steps] == s.times and "t = 0.3" in steps[-1][1]
+    # A collection, and data of one step.
+    assert ihos.series(DATA / "series.pvd").times == [0.0, 0.5, 1.0]
+    assert len(ihos.series(PYFR)) == 1
+    with pytest.raises(ihos.Error, match="no step 9"):
+        s._native.load(9)

@@ -35,6 +35,26 @@ pub fn load(spec: &DataSpec) -> Result<Dataset, SceneError> {
     let file = spec.file.as_ref().ok_or_else(|| {
         SceneError::Data("no input: name a data file or a built-in dataset".into())
     })?;
+    // A pattern of solutions names a series: its step, one file.
+    if crate::series::is_pattern(file)
+        || spec.soln.as_deref().is_some_and(crate::series::is_pattern)
+    {
+        let series = crate::series::Series::open(spec)?;
+        let i = spec.step.unwrap_or(0);
+        let step = series.steps.get(i).ok_or_else(|| {
+            SceneError::Data(format!(
+                "{}: no step {i} (it has {})",
+                file.display(),
+                series.steps.len()
+            ))
+        })?;
+        return load(&step.spec);
+    }
+    load_step(spec, file)
+}
+
+/// The dataset of `spec`, whose `file` is `file` and names one step (no pattern).
+fn load_step(spec: &DataSpec, file: &Path) -> Result<Dataset, SceneError> {
     let component = match spec.component {
         None => Component::Scalar,
         Some(ComponentSpec::Magnitude) => Component::Magnitude,
@@ -79,7 +99,8 @@ pub fn load(spec: &DataSpec) -> Result<Dataset, SceneError> {
             };
             ihos_mesh::mfem::read(file, gf, index, spec.allow_non_affine).map_err(hint)
         }
-        "vtu" | "pvtu" | "pvd" => ihos_mesh::vtu::read(file, &opts).map_err(hint),
+        "pvd" => ihos_mesh::vtu::read_step(file, spec.step.unwrap_or(0), &opts).map_err(hint),
+        "vtu" | "pvtu" => ihos_mesh::vtu::read(file, &opts).map_err(hint),
         "pyfrm" => {
             let soln = spec.soln.as_ref().ok_or_else(|| {
                 SceneError::Data(format!(

@@ -430,6 +430,23 @@ pub fn axes(frame: &mut Frame, camera: &Camera, [lo, hi]: [[f64; 3]; 2]) -> usiz
     drawn
 }
 
+/// Writes `text` in the frame's top-left corner, in a colour that stands out against the
+/// corner's (a series' time, `ihos render --time … --label-time`). Returns the pixels drawn.
+pub fn caption(frame: &mut Frame, text: &str) -> usize {
+    let s = 2 * scale(frame);
+    let color = contrast(frame.color[0]);
+    let (w, h) = (i64::from(frame.width), i64::from(frame.height));
+    let margin = i64::from(4 * s);
+    let mut drawn = 0;
+    font::draw(text, margin, margin, s, |px, py| {
+        if (0..w).contains(&px) && (0..h).contains(&py) {
+            frame.color[(py * w + px) as usize] = color;
+            drawn += 1;
+        }
+    });
+    drawn
+}
+
 /// A tick label: enough decimals to tell ticks `step` apart, or scientific notation for very
 /// large or small values.
 pub fn tick_label(v: f64, step: f64) -> String {

@@ -22,8 +22,12 @@ pub struct DataSpec {
     pub builtin: Option<String>,
     /// The MFEM GridFunction of a `.mesh` file.
     pub gf: Option<PathBuf>,
-    /// The PyFR solution (`.pyfrs`) of a `.pyfrm` file.
+    /// The PyFR solution (`.pyfrs`) of a `.pyfrm` file; a pattern (`run-*.pyfrs`) names a
+    /// series ([`crate::series`]).
     pub soln: Option<PathBuf>,
+    /// The step of a series (a `.pvd`'s, or of a pattern of solutions) to read; the first
+    /// when `None`.
+    pub step: Option<usize>,
     /// The field (point-data array, or a built-in's field); default the first.
     pub field: Option<String>,
     /// A vector field's component (index or magnitude).
@@ -567,6 +571,7 @@ impl Scene {
             builtin: d.builtin,
             gf: d.gf.map(resolve),
             soln: d.soln.map(resolve),
+            step: None,
             field: d.field,
             component: d.component.map(|c| c.0),
             allow_non_affine: d.allow_non_affine,

@@ -1,4 +1,4 @@
-//! A 5×7 bitmap font for the colour bar's labels and the axis names: digits, `. - +`, the
+//! A 5×7 bitmap font for the colour bar's labels, the axis names and captions: digits, `. - + =`, the
 //! letters (lower case drawn as upper case) and `_`. Anything else draws as a blank.
 
 /// Glyph width and height in font pixels; glyphs advance by `GLYPH_W + 1`.
@@ -47,6 +47,9 @@ fn rows(c: char) -> Option<[&'static str; 7]> {
         ],
         '+' => [
             ".....", "..#..", "..#..", "#####", "..#..", "..#..", ".....",
+        ],
+        '=' => [
+            ".....", ".....", "#####", ".....", "#####", ".....", ".....",
         ],
         '_' => [
             ".....", ".....", ".....", ".....", ".....", ".....", "#####",

@@ -24,6 +24,7 @@ pub mod file;
 pub mod font;
 pub mod plan;
 pub mod render;
+pub mod series;
 
 pub use colormap::Colormap;
 pub use error::SceneError;

@@ -32,6 +32,9 @@ const ANIMATION_FRAME: Duration = Duration::from_millis(33);
 const FRAME_LOG: usize = 1000;
 /// While moving, frames slower than this render at half the resolution.
 const SMOOTH_FRAME: Duration = Duration::from_millis(66);
+/// While a series plays, the shortest time a step stays on screen (a step that takes longer
+/// to draw stays until it is drawn).
+const PLAY_STEP: Duration = Duration::from_millis(250);
 
 /// The settings the user changes, from which each request is made.
 struct View {
@@ -42,6 +45,11 @@ struct View {
     depth: DepthMode,
     refine: bool,
     help: bool,
+    /// The series' step shown (0 without a series), whether it plays, and when the step
+    /// shown last changed.
+    step: usize,
+    playing: bool,
+    stepped: Instant,
 }
 
 /// The picture on screen.
@@ -132,6 +140,9 @@ pub fn run(config: Config) -> Result<(), String> {
             depth: config.depth,
             refine: config.refine,
             help: false,
+            step: 0,
+            playing: false,
+            stepped: Instant::now(),
         },
         config,
         gfx: None,
@@ -241,7 +252,10 @@ impl App {
         let wake = move || {
             let _ = proxy.send_event(());
         };
-        let data = Arc::clone(&self.config.data);
+        let data = crate::worker::Data {
+            prepared: Arc::clone(&self.config.data),
+            series: self.config.series.clone(),
+        };
         let (device, queue, adapter) = (gfx.device.clone(), gfx.queue.clone(), gfx.adapter.clone());
         // The library's rule, on the window's own device.
         let (backend, fallback) = ihos::AnyBackend::choose(
@@ -319,6 +333,7 @@ impl App {
         egui.handle_platform_output(&gfx.window, output.platform_output);
         let ppp = output.pixels_per_point;
         self.view_rect = pixel_rect(view_rect, ppp, gfx.size());
+        self.play(now);
         self.request(moving);
         let settled = self.is_settled();
         let shot = match self.script.as_ref().and_then(|s| s.commands.get(s.next)) {
@@ -377,6 +392,8 @@ impl App {
             .map_or(Duration::MAX, |v| v.repaint_delay);
         let next = if self.script_can_run() {
             Some(SCRIPT_FRAME)
+        } else if self.view.playing {
+            Some(PLAY_STEP)
         } else if repaint < Duration::from_secs(3600) {
             Some(repaint.max(ANIMATION_FRAME))
         } else {
@@ -479,6 +496,23 @@ impl App {
             .is_some_and(|r| self.settled == Some(r.generation))
     }
 
+    /// While the series plays: the next step (after the last, the first) once the current
+    /// step's interactive picture is on screen and has stayed [`PLAY_STEP`].
+    fn play(&mut self, now: Instant) {
+        let Some(series) = &self.config.series else {
+            return;
+        };
+        let drawn = self
+            .shown
+            .as_ref()
+            .zip(self.sent.as_ref())
+            .is_some_and(|(s, r)| s.generation == r.generation && r.step == self.view.step);
+        if self.view.playing && drawn && now.duration_since(self.view.stepped) >= PLAY_STEP {
+            self.view.step = (self.view.step + 1) % series.steps.len();
+            self.view.stepped = now;
+        }
+    }
+
     /// Sends a request when what should be shown differs from what was last asked for. While
     /// `moving`, slow frames are asked at half the resolution and without refinement.
     fn request(&mut self, moving: bool) {
@@ -515,6 +549,7 @@ impl App {
             depth: self.view.depth,
             // The exact method's picture is already the refined one.
             refine: self.view.refine && !moving && self.config.method != ihos_core::Method::Exact,
+            step: self.view.step,
         };
         if let Some(last) = &self.sent {
             if last.same_picture(&request) && last.refine == request.refine {

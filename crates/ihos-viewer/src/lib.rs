@@ -61,6 +61,9 @@ pub struct Config {
     pub refine: bool,
     /// A script to run, with its path for messages.
     pub script: Option<(PathBuf, script::Script)>,
+    /// The series the data is step 0 of (a `.pvd`, a pattern of PyFR solutions), when it has
+    /// more than one step: the panel's time slider and play button.
+    pub series: Option<ihos_scene::series::Series>,
 }
 
 impl Config {
@@ -79,6 +82,7 @@ impl Config {
             backend: s.backend,
             refine: true,
             script: None,
+            series: None,
         }
     }
 }

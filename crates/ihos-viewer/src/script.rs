@@ -8,6 +8,7 @@
 //! | `orbit DEG_X DEG_Y` | turn the camera about the up direction, then up |
 //! | `zoom F` | move `F` times closer (`F` > 1 zooms in) |
 //! | `refine on\|off` | refinement by the exact renderer when idle |
+//! | `step I` | a series' step `I` (0-based) |
 //! | `wait` | until the work for the current state is done (phase 1, the frame, and the refinement when on) |
 //! | `screenshot PNG` | waits as `wait`, then writes the window's content |
 //! | `quit` | closes the viewer (also after the last line) |
@@ -25,6 +26,8 @@ pub enum Command {
     Zoom(f64),
     /// Refinement when idle on or off.
     Refine(bool),
+    /// Show a series' step.
+    Step(usize),
     /// Wait until the work for the current state is done.
     Wait,
     /// Wait, then write the window's content to this PNG.
@@ -112,6 +115,14 @@ fn command(line: &str) -> Result<Command, String> {
                 other => return Err(format!("refine {other}: expected on or off")),
             }
         }
+        "step" => {
+            count(1, "step I")?;
+            Command::Step(
+                args[0]
+                    .parse()
+                    .map_err(|_| format!("step: \"{}\" is not a step index", args[0]))?,
+            )
+        }
         "wait" => {
             count(0, "wait")?;
             Command::Wait
@@ -126,7 +137,7 @@ fn command(line: &str) -> Result<Command, String> {
         }
         other => {
             return Err(format!(
-                "unknown command \"{other}\" (iso, orbit, zoom, refine, wait, screenshot, quit)"
+                "unknown command \"{other}\" (iso, orbit, zoom, refine, step, wait, screenshot, quit)"
             ));
         }
     })
@@ -139,7 +150,7 @@ mod tests {
     #[test]
     fn scripts_parse_with_comments_and_line_numbers() {
         let s = Script::parse(
-            "# a demo\niso 0.25\n\norbit 30 -10  # turn\nzoom 1.5\nrefine off\nwait\nscreenshot a.png\nquit\n",
+            "# a demo\niso 0.25\n\norbit 30 -10  # turn\nzoom 1.5\nrefine off\nwait\nscreenshot a.png\nstep 2\nquit\n",
         )
         .unwrap();
         assert_eq!(
@@ -151,7 +162,8 @@ mod tests {
                 (6, Command::Refine(false)),
                 (7, Command::Wait),
                 (8, Command::Screenshot("a.png".into())),
-                (9, Command::Quit),
+                (9, Command::Step(2)),
+                (10, Command::Quit),
             ]
         );
     }
@@ -164,6 +176,7 @@ mod tests {
             ("zoom -2\n", 1, "positive factor"),
             ("orbit 1\n", 1, "expected `orbit DEG_X DEG_Y`"),
             ("refine maybe\n", 1, "expected on or off"),
+            ("step -1\n", 1, "not a step index"),
             ("\n\nspin 3\n", 3, "unknown command \"spin\""),
         ];
         for (text, line, message) in cases {

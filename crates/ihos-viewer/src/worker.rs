@@ -20,6 +20,7 @@ use ihos_core::{
     RenderSession,
 };
 use ihos_cpu::ExactBackend;
+use ihos_scene::series::Series;
 use ihos_scene::{Plan, Scene};
 
 /// How long the view must stay unchanged before the exact refinement starts.
@@ -45,6 +46,8 @@ pub struct Request {
     /// Refine with the exact renderer once the view stays unchanged (the UI asks only when
     /// the interactive method is not the exact renderer itself).
     pub refine: bool,
+    /// The step of the series to draw (0 without one).
+    pub step: usize,
 }
 
 impl Request {
@@ -56,6 +59,7 @@ impl Request {
             && self.camera == other.camera
             && self.size == other.size
             && self.depth == other.depth
+            && self.step == other.step
     }
 }
 
@@ -178,7 +182,7 @@ impl Worker {
     /// When the backend cannot hold the data (the session's message).
     pub fn start(
         backend: ihos::AnyBackend,
-        data: Arc<PreparedDataset>,
+        data: Data,
         wake: impl Fn() + Send + Sync + 'static,
     ) -> Result<Self, String> {
         let (method, on_gpu) = (backend.method(), backend.gpu_renderer().is_some());
@@ -193,7 +197,7 @@ impl Worker {
     /// When the device cannot hold the data.
     pub fn start_embedded(
         renderer: ihos_gpu::GpuRenderer,
-        data: Arc<PreparedDataset>,
+        data: Data,
         wake: impl Fn() + Send + Sync + 'static,
     ) -> Result<Self, String> {
         Self::spawn(
@@ -211,7 +215,7 @@ impl Worker {
         method: Method,
         gpu: bool,
         device: Option<Box<dyn DeviceDraw<B>>>,
-        data: Arc<PreparedDataset>,
+        Data { prepared, series }: Data,
         wake: impl Fn() + Send + Sync + 'static,
     ) -> Result<Self, String>
     where
@@ -220,7 +224,8 @@ impl Worker {
         B::Surfaces: Send,
     {
         let describe = backend.describe();
-        let session = RenderSession::new(backend, Arc::clone(&data)).map_err(|e| e.to_string())?;
+        let session =
+            RenderSession::new(backend, Arc::clone(&prepared)).map_err(|e| e.to_string())?;
         let (requests, inbox) = mpsc::channel();
         let (outbox, replies) = mpsc::channel();
         let newest = Arc::new(AtomicU64::new(0));
@@ -230,7 +235,9 @@ impl Worker {
             method,
             gpu,
             exact: None,
-            data,
+            data: prepared,
+            series,
+            step: 0,
             inbox,
             link: Link {
                 outbox: Mutex::new(outbox),
@@ -308,6 +315,9 @@ struct Thread<B: Backend> {
     /// The exact renderer's session, made on the first refinement.
     exact: Option<RenderSession<ExactBackend>>,
     data: Arc<PreparedDataset>,
+    /// The series `data` is a step of, and which step.
+    series: Option<Series>,
+    step: usize,
     inbox: Receiver<Request>,
     link: Link,
 }
@@ -351,6 +361,13 @@ impl<B: Backend> Thread<B> {
     /// picture was sent.
     fn render(&mut self, request: &Request, quality: Quality) -> bool {
         let t = Instant::now();
+        if let Err(message) = self.show_step(request.step) {
+            self.link.send(Reply::Failed {
+                generation: request.generation,
+                message,
+            });
+            return false;
+        }
         let progress = Reporter {
             link: &self.link,
             generation: request.generation,
@@ -422,6 +439,50 @@ impl<B: Backend> Thread<B> {
         let sent = matches!(reply, Reply::Frame { .. });
         self.link.send(reply);
         sent
+    }
+}
+
+impl<B: Backend> Thread<B> {
+    /// Makes step `step` of the series the data drawn (read, prepared and uploaded now, on
+    /// this thread; the exact renderer's session made again at its next refinement).
+    fn show_step(&mut self, step: usize) -> Result<(), String> {
+        if step == self.step {
+            return Ok(());
+        }
+        let series = self.series.as_ref().ok_or("no series to step through")?;
+        if step >= series.steps.len() {
+            return Err(format!(
+                "no step {step} (the series has {})",
+                series.steps.len()
+            ));
+        }
+        let ds = series.load(step).map_err(|e| e.to_string())?;
+        let data = Arc::new(PreparedDataset::new(ds));
+        self.session
+            .set_data(Arc::clone(&data))
+            .map_err(|e| e.to_string())?;
+        self.exact = None;
+        self.data = data;
+        self.step = step;
+        Ok(())
+    }
+}
+
+/// What the render thread draws: the prepared data (step 0 of the series, when there is one).
+pub struct Data {
+    /// The data, prepared.
+    pub prepared: Arc<PreparedDataset>,
+    /// The series it is the first step of, if any.
+    pub series: Option<Series>,
+}
+
+impl From<Arc<PreparedDataset>> for Data {
+    /// Data of one step.
+    fn from(prepared: Arc<PreparedDataset>) -> Self {
+        Self {
+            prepared,
+            series: None,
+        }
     }
 }
 

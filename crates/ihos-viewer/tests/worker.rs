@@ -31,6 +31,7 @@ fn request(data: &PreparedDataset, generation: u64, iso: f64, refine: bool) -> R
         size: SIZE,
         depth: DepthMode::Quad,
         refine,
+        step: 0,
     }
 }
 
@@ -94,8 +95,12 @@ fn frames(replies: &[Reply]) -> Vec<(u64, Quality, &Image)> {
 #[test]
 fn the_newest_request_wins_and_its_picture_is_the_scene_renderers() {
     let data = tangle();
-    let worker =
-        Worker::start(ihos::AnyBackend::Cpu(CpuBackend), Arc::clone(&data), || {}).unwrap();
+    let worker = Worker::start(
+        ihos::AnyBackend::Cpu(CpuBackend),
+        Arc::clone(&data).into(),
+        || {},
+    )
+    .unwrap();
     let requests: Vec<Request> = (1..=6)
         .map(|g| request(&data, g, -0.2 + 0.08 * g as f64, false))
         .collect();
@@ -127,8 +132,12 @@ fn the_newest_request_wins_and_its_picture_is_the_scene_renderers() {
 #[test]
 fn an_idle_view_is_refined_to_the_exact_picture_and_a_change_cancels_refinement() {
     let data = tangle();
-    let worker =
-        Worker::start(ihos::AnyBackend::Cpu(CpuBackend), Arc::clone(&data), || {}).unwrap();
+    let worker = Worker::start(
+        ihos::AnyBackend::Cpu(CpuBackend),
+        Arc::clone(&data).into(),
+        || {},
+    )
+    .unwrap();
     let r = request(&data, 1, 0.05, true);
     worker.send(r.clone());
     let replies = until(&worker, 1, Quality::Exact);

@@ -77,6 +77,7 @@ pub use ihos_gpu::GpuContext;
 pub use ihos_mesh::arrays::{LagrangeBlock, from_lagrange};
 pub use ihos_mesh::{Dataset, ReadError, Shape};
 pub use ihos_scene::file::{CameraSpec, ComponentSpec};
+pub use ihos_scene::series::{Series, Step, TimeSelection};
 pub use ihos_scene::{DataSpec, Scene};
 pub use job::{FrameRequest, Job};
 pub use renderer::{Rendered, Renderer};

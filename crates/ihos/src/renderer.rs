@@ -81,6 +81,24 @@ impl Renderer {
         self.job.isos = isos;
     }
 
+    /// Draws `dataset`, read from `spec`, from now on, on the same backend, with the same
+    /// isovalues and camera (a series' next step: each step prepared and uploaded only when it
+    /// is drawn).
+    ///
+    /// # Errors
+    /// The upload.
+    pub fn set_dataset(
+        &mut self,
+        spec: ihos_scene::DataSpec,
+        dataset: ihos_mesh::Dataset,
+    ) -> Result<(), Error> {
+        let data = std::sync::Arc::new(ihos_core::PreparedDataset::new(dataset));
+        self.session.set_data(std::sync::Arc::clone(&data))?;
+        self.job.data = data;
+        self.job.settings.scene.data = spec;
+        Ok(())
+    }
+
     /// One frame of the job's scene (its surfaces, clip planes and effects), as `request`
     /// asks: with the report, the passes and the warnings.
     ///

@@ -101,3 +101,91 @@ fn a_mesh_needs_its_solution_and_a_solution_needs_a_mesh() {
     ]);
     assert!(!ok && err.contains("a solution of another mesh"), "{err}");
 }
+
+#[test]
+fn a_series_renders_one_picture_per_step_each_the_render_of_its_file() {
+    let dir = std::env::temp_dir().join(format!("ihos-series-cli-{}", std::process::id()));
+    let frames = dir.join("frames");
+    let run = data("pyfr/hexseries");
+    let common = ["--iso", "1.0", "--size", "64x64", "--backend", "cpu"];
+    let pattern = format!("{run}/hex-*.pyfrs");
+    let mut args = vec![
+        "render",
+        &pattern,
+        "--time",
+        "0.1:",
+        "--out",
+        frames.to_str().unwrap(),
+    ];
+    args.extend(common);
+    let (ok, out, err) = ihos(&args);
+    assert!(ok, "{err}");
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines.len(), 3, "{out}");
+    for (line, (i, t)) in lines.iter().zip([(1, "0.1"), (2, "0.2"), (3, "0.3")]) {
+        assert!(line.starts_with(&format!("step {i}, t = {t}: ")), "{line}");
+        assert!(
+            line.contains(&format!("hex-0.{i}0.pyfrs: 27 cells")),
+            "{line}"
+        );
+    }
+    assert!(!frames.join("step-0000.png").exists());
+    // Each step's picture is the render of its own file: the same camera (one mesh) and iso.
+    let alone = dir.join("alone.png");
+    let soln = format!("{run}/hex-0.20.pyfrs");
+    let mut args = vec!["render", &soln, "-o", alone.to_str().unwrap()];
+    args.extend(common);
+    let (ok, _, err) = ihos(&args);
+    assert!(ok, "{err}");
+    let step = frames.join("step-0002.png");
+    let (same, out, err) = ihos(&[
+        "frame-diff",
+        step.to_str().unwrap(),
+        alone.to_str().unwrap(),
+    ]);
+    assert!(same && out.starts_with("same frames"), "{out}{err}");
+    // And the steps differ: the flow moved.
+    let other = frames.join("step-0003.png");
+    let (same, _, _) = ihos(&[
+        "frame-diff",
+        step.to_str().unwrap(),
+        other.to_str().unwrap(),
+    ]);
+    assert!(!same);
+    // The time in the corner changes the corner only.
+    let labelled = dir.join("labelled");
+    let mut args = vec![
+        "render",
+        &pattern,
+        "--time",
+        "2",
+        "--label-time",
+        "--out",
+        labelled.to_str().unwrap(),
+    ];
+    args.extend(common);
+    let (ok, _, err) = ihos(&args);
+    assert!(ok, "{err}");
+    let (same, _, err) = ihos(&[
+        "frame-diff",
+        step.to_str().unwrap(),
+        labelled.join("step-0002.png").to_str().unwrap(),
+    ]);
+    assert!(
+        !same && err.contains("within x 8..") && err.contains(", y 8.."),
+        "{err}"
+    );
+    let (ok, _, err) = ihos(&[
+        "render",
+        &pattern,
+        "--time",
+        "7",
+        "--out",
+        labelled.to_str().unwrap(),
+    ]);
+    assert!(
+        !ok && err.contains("--time 7: no step 7 (4 steps, t = 0 … 0.3)"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

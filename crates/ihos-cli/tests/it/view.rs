@@ -278,6 +278,61 @@ fn on_the_gpu_curved_cells_are_drawn_on_the_windows_device_as_ihos_render_draws_
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// A series in the viewer: the step the script (or the time slider) asks for is drawn as
+/// `ihos render` draws that step's file alone; a step beyond the last ends the run with its
+/// line.
+#[test]
+fn a_series_steps_through_its_time_steps_as_ihos_render_draws_each_file() {
+    if !have_xvfb() {
+        return;
+    }
+    let dir = scratch("series");
+    let run_dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/pyfr/hexseries");
+    let (first, third) = (dir.join("step0.png"), dir.join("step2.png"));
+    let script = dir.join("series.txt");
+    std::fs::write(
+        &script,
+        format!(
+            "refine off\nscreenshot {}\nstep 2\nscreenshot {}\n",
+            first.display(),
+            third.display()
+        ),
+    )
+    .unwrap();
+    let pattern = run_dir.join("hex-*.pyfrs").display().to_string();
+    let args = [
+        pattern.as_str(),
+        "--iso",
+        "1.0",
+        "--size",
+        "96x72",
+        "--backend",
+        "cpu",
+    ];
+    let (ok, out, err) = run(view(&args, &script));
+    assert!(ok, "ihos view failed:\n{out}\n{err}");
+    let shots = shots(&out);
+    assert_eq!(shots.len(), 2, "{out}");
+    for (shot, file) in shots.iter().zip(["hex-0.00.pyfrs", "hex-0.20.pyfrs"]) {
+        let soln = run_dir.join(file).display().to_string();
+        let input = [soln.as_str(), "--iso", "1.0", "--backend", "cpu"];
+        let reference = render_of(&input, shot, &dir, "ref.png", &[]);
+        let n = differing(&crop(shot), &reference);
+        assert!(
+            n == 0,
+            "{file}: {n} pixels differ from ihos render of the file alone"
+        );
+    }
+    assert!(
+        differing(&crop(&shots[0]), &crop(&shots[1])) > 100,
+        "the steps look alike"
+    );
+    std::fs::write(&script, "step 4\n").unwrap();
+    let (ok, _, err) = run(view(&args, &script));
+    assert!(!ok && err.contains("step 4: the data has 4 steps"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn view_errors_are_one_line() {
     let dir = scratch("errors");

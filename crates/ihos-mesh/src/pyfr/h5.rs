@@ -19,23 +19,38 @@ pub struct H5 {
     file: Hdf5File,
 }
 
+/// Reads limited to [`READ_LIMIT_PER_FILE_BYTE`] times a file of `len` bytes.
+fn options(len: usize) -> OpenOptions {
+    let limit = len
+        .saturating_mul(READ_LIMIT_PER_FILE_BYTE)
+        .saturating_add(1 << 20);
+    OpenOptions::default()
+        .with_chunk_cache_bytes(0)
+        .with_max_read_bytes(limit)
+        .with_max_chunk_bytes(limit)
+}
+
 impl H5 {
     /// Opens `bytes` (the whole file) as HDF5.
     pub fn from_bytes(name: &str, bytes: &[u8]) -> Result<Self, ReadError> {
-        let limit = bytes
-            .len()
-            .saturating_mul(READ_LIMIT_PER_FILE_BYTE)
-            .saturating_add(1 << 20);
-        let options = OpenOptions::default()
-            .with_chunk_cache_bytes(0)
-            .with_max_read_bytes(limit)
-            .with_max_chunk_bytes(limit);
-        let file = Hdf5File::from_bytes_with_options(bytes, options)
+        let file = Hdf5File::from_bytes_with_options(bytes, options(bytes.len()))
             .map_err(|e| ReadError::new(name, None, format!("not a readable HDF5 file ({e})")))?;
         Ok(Self {
             name: name.to_owned(),
             file,
         })
+    }
+
+    /// Opens the file `path`, reading only what is asked of it (a series' times, a mesh's
+    /// `mesh-uuid`).
+    pub fn open(path: &std::path::Path) -> Result<Self, ReadError> {
+        let name = path.display().to_string();
+        let len = std::fs::metadata(path)
+            .map_err(|e| ReadError::io(&name, &e))?
+            .len();
+        let file = Hdf5File::open_with_options(path, options(len as usize))
+            .map_err(|e| ReadError::new(&name, None, format!("not a readable HDF5 file ({e})")))?;
+        Ok(Self { name, file })
     }
 
     fn err(&self, what: &str, e: impl std::fmt::Display) -> ReadError {

@@ -63,8 +63,7 @@ pub fn read(mesh: &Path, soln: &Path, opts: &ReadOptions) -> Result<Dataset, Rea
 /// to name the mesh).
 pub fn find_mesh(soln: &Path) -> Result<PathBuf, ReadError> {
     let name = soln.display().to_string();
-    let bytes = std::fs::read(soln).map_err(|e| ReadError::io(&name, &e))?;
-    let uuid = H5::from_bytes(&name, &bytes)?.string("mesh-uuid")?;
+    let uuid = H5::open(soln)?.string("mesh-uuid")?;
     let dir = soln
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
@@ -76,10 +75,7 @@ pub fn find_mesh(soln: &Path) -> Result<PathBuf, ReadError> {
         .collect();
     meshes.sort();
     for m in &meshes {
-        let Ok(bytes) = std::fs::read(m) else {
-            continue;
-        };
-        let found = H5::from_bytes(&m.display().to_string(), &bytes)
+        let found = H5::open(m)
             .and_then(|h| h.string("mesh-uuid"))
             .is_ok_and(|u| u == uuid);
         if found {
@@ -96,6 +92,21 @@ pub fn find_mesh(soln: &Path) -> Result<PathBuf, ReadError> {
                 .map_or(name.clone(), |f| f.to_string_lossy().into_owned())
         ),
     ))
+}
+
+/// The time of the solution `soln` (`stats`' `[solver-time-integrator] tcurr`), reading
+/// nothing else of it.
+///
+/// # Errors
+/// An unreadable file, no `stats`, a `tcurr` that is not a finite number.
+pub fn time(soln: &Path) -> Result<f64, ReadError> {
+    let h = H5::open(soln)?;
+    let stats = Ini::parse(&h.string("stats")?);
+    let t = stats.get("solver-time-integrator", "tcurr").unwrap_or("");
+    t.parse::<f64>()
+        .ok()
+        .filter(|t| t.is_finite())
+        .ok_or_else(|| ReadError::new(&h.name, None, format!("stats: tcurr \"{t}\" is not a time")))
 }
 
 /// PyFR's element type names and the shapes ihos gives them.

@@ -19,7 +19,7 @@ mod write;
 pub use write::{to_bytes, write};
 pub mod xml;
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::error::{Location, ReadError};
 use crate::nodal::{CellBuilder, CellProblem};
@@ -51,44 +51,147 @@ pub struct ReadOptions {
     pub allow_non_affine: bool,
 }
 
-/// Reads a `.vtu` file, or a `.pvtu` (all its pieces) or `.pvd` (its first dataset) that
-/// points to `.vtu` files.
+/// Reads a `.vtu` file, or a `.pvtu` (all its pieces) or `.pvd` (its first time step) that
+/// points to `.vtu` or `.pvtu` files.
 ///
 /// # Errors
 /// A [`ReadError`] naming the file and the byte offset or cell index of the first problem.
 pub fn read(path: &Path, opts: &ReadOptions) -> Result<Dataset, ReadError> {
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
-    if !matches!(ext, "pvtu" | "pvd") {
-        return read_bytes_of(path, opts);
+    match path.extension().and_then(|e| e.to_str()).unwrap_or("") {
+        "pvd" => read_step(path, 0, opts),
+        "pvtu" => {
+            let (name, bytes) = load(path)?;
+            let pieces = listed(path, &name, &bytes, "PUnstructuredGrid", "Piece", "Source")?;
+            let files: Vec<PathBuf> = pieces.into_iter().map(|(_, f)| f).collect();
+            read_pieces(&name, &files, false, opts)
+        }
+        _ => read_bytes_of(path, opts),
     }
+}
+
+/// One time step of a `.pvd` collection.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Step {
+    /// Its `timestep` (the step's index where the file gives none).
+    pub time: f64,
+    /// Its parts' files (`.vtu` or `.pvtu`), in the collection's order.
+    pub files: Vec<PathBuf>,
+}
+
+/// The time steps of the `.pvd` collection `path`: its `<DataSet>` entries grouped by
+/// `timestep` (the parts of one step together), in the file's order.
+///
+/// # Errors
+/// An unreadable or malformed collection, an entry without `file=` or naming another `.pvd`,
+/// a `timestep` that is not a finite number, a collection that lists nothing.
+pub fn collection(path: &Path) -> Result<Vec<Step>, ReadError> {
     let (name, bytes) = load(path)?;
-    let doc = xml::parse(&bytes)
-        .map_err(|e| ReadError::new(&name, Some(Location::Byte(e.offset)), e.message))?;
-    let (container, tag, attr) = if ext == "pvtu" {
-        ("PUnstructuredGrid", "Piece", "Source")
-    } else {
-        ("Collection", "DataSet", "file")
-    };
-    let list = doc.root.child(container).ok_or_else(|| {
+    let mut steps: Vec<Step> = Vec::new();
+    for (i, (time, file)) in listed(path, &name, &bytes, "Collection", "DataSet", "file")?
+        .into_iter()
+        .enumerate()
+    {
+        if file.extension().is_some_and(|e| e == "pvd") {
+            return Err(ReadError::new(
+                &name,
+                None,
+                format!("entry {i} names another collection ({})", file.display()),
+            ));
+        }
+        let time = match time {
+            Some(t) => t
+                .parse::<f64>()
+                .ok()
+                .filter(|t| t.is_finite())
+                .ok_or_else(|| {
+                    ReadError::new(
+                        &name,
+                        None,
+                        format!("entry {i}: timestep \"{t}\" is not a number"),
+                    )
+                })?,
+            None => steps.len() as f64,
+        };
+        match steps.last_mut() {
+            Some(last) if last.time == time => last.files.push(file),
+            _ => steps.push(Step {
+                time,
+                files: vec![file],
+            }),
+        }
+    }
+    if steps.is_empty() {
+        return Err(ReadError::new(&name, None, "lists no <DataSet>"));
+    }
+    Ok(steps)
+}
+
+/// Step `index` of the `.pvd` collection `path` ([`collection`]), all its parts in one dataset.
+///
+/// # Errors
+/// As [`collection`]; an index past the last step; the parts' own errors.
+pub fn read_step(path: &Path, index: usize, opts: &ReadOptions) -> Result<Dataset, ReadError> {
+    let steps = collection(path)?;
+    let name = path.display().to_string();
+    let step = steps.get(index).ok_or_else(|| {
         ReadError::new(
             &name,
+            None,
+            format!("no step {index} (it has {})", steps.len()),
+        )
+    })?;
+    read_pieces(&name, &step.files, true, opts)
+}
+
+/// The `(timestep, file)` of each `<tag>` in `<container>` of the XML `bytes` (file `path`,
+/// `name` in messages), files relative to its folder.
+fn listed(
+    path: &Path,
+    name: &str,
+    bytes: &[u8],
+    container: &str,
+    tag: &str,
+    attr: &str,
+) -> Result<Vec<(Option<String>, PathBuf)>, ReadError> {
+    let doc = xml::parse(bytes)
+        .map_err(|e| ReadError::new(name, Some(Location::Byte(e.offset)), e.message))?;
+    let list = doc.root.child(container).ok_or_else(|| {
+        ReadError::new(
+            name,
             Some(Location::Byte(doc.root.offset)),
             format!("no <{container}>"),
         )
     })?;
     let dir = path.parent().unwrap_or(Path::new("."));
-    let mut files = list.children_named(tag).map(|el| {
-        el.attr(attr).map(|f| dir.join(f)).ok_or_else(|| {
-            ReadError::new(
-                &name,
-                Some(Location::Byte(el.offset)),
-                format!("<{tag}> without {attr}="),
-            )
+    list.children_named(tag)
+        .map(|el| {
+            let file = el.attr(attr).map(|f| dir.join(f)).ok_or_else(|| {
+                ReadError::new(
+                    name,
+                    Some(Location::Byte(el.offset)),
+                    format!("<{tag}> without {attr}="),
+                )
+            })?;
+            Ok((el.attr("timestep").map(str::to_owned), file))
         })
-    });
+        .collect()
+}
+
+/// The pieces `files` (`.vtu`, or with `pvtu` also `.pvtu`: a collection's steps) as one
+/// dataset named `name`.
+fn read_pieces(
+    name: &str,
+    files: &[PathBuf],
+    pvtu: bool,
+    opts: &ReadOptions,
+) -> Result<Dataset, ReadError> {
     let mut merged: Option<Dataset> = None;
-    for file in files.by_ref() {
-        let part = read_bytes_of(&file?, opts)?;
+    for file in files {
+        let part = if pvtu && file.extension().is_some_and(|e| e == "pvtu") {
+            read(file, opts)?
+        } else {
+            read_bytes_of(file, opts)?
+        };
         match &mut merged {
             None => merged = Some(part),
             Some(m) => {
@@ -101,12 +204,9 @@ pub fn read(path: &Path, opts: &ReadOptions) -> Result<Dataset, ReadError> {
                 m.geometry_deviation = m.geometry_deviation.max(part.geometry_deviation);
             }
         }
-        if ext == "pvd" {
-            break; // a collection lists time steps: read the first
-        }
     }
-    let mut ds = merged.ok_or_else(|| ReadError::new(&name, None, format!("lists no <{tag}>")))?;
-    ds.source = name;
+    let mut ds = merged.ok_or_else(|| ReadError::new(name, None, "lists no pieces"))?;
+    ds.source = name.to_owned();
     Ok(ds)
 }
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import os
 import re
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -27,7 +27,9 @@ __all__ = [
     "Picture",
     "Sweep",
     "Session",
+    "Series",
     "read",
+    "series",
     "builtin",
     "from_arrays",
     "render_scene",
@@ -358,6 +360,47 @@ def read(
     comp = None if component is None else str(component)
     opt = lambda p: None if p is None else str(p)
     return Dataset(_ihos.read(str(path), field, opt(gf), comp, allow_non_affine, opt(soln)))
+
+
+class Series:
+    """A run's time steps, as ``series`` lists them: ``times``, ``len()``, ``series[i]`` (a
+    ``Dataset``, read when asked for) and iteration over ``(time, Dataset)`` pairs, each step
+    read in its turn."""
+
+    def __init__(self, native: Any) -> None:
+        self._native = native
+        self.times: List[float] = list(native.times())
+
+    def __len__(self) -> int:
+        return len(self.times)
+
+    def __getitem__(self, i: int) -> Dataset:
+        if i < 0:
+            i += len(self.times)
+        return Dataset(self._native.load(i))
+
+    def __iter__(self) -> Iterator[Tuple[float, Dataset]]:
+        for i, t in enumerate(self.times):
+            yield t, self[i]
+
+    def __repr__(self) -> str:
+        return f"<ihos.Series of {len(self.times)} steps, t = {self.times[0]} … {self.times[-1]}>"
+
+
+def series(
+    path: str,
+    field: Optional[str] = None,
+    component: Optional[str | int] = None,
+    allow_non_affine: bool = False,
+    soln: Optional[str] = None,
+) -> Series:
+    """A run's time steps: a ``.pvd`` collection (ParaView's, MFEM's ParaView data
+    collections), or PyFR solutions by a pattern — ``series("mesh.pyfrm", soln="run-*.pyfrs")``
+    or ``series("run-*.pyfrs")`` — in time order; any other data is a series of one step.
+    ``field``, ``component`` and ``allow_non_affine`` as for ``read``."""
+    comp = None if component is None else str(component)
+    opt = lambda p: None if p is None else str(p)
+    return Series(_ihos.series(str(path), field, comp, allow_non_affine, opt(soln)))
 
 
 def builtin(name: str, field: Optional[str] = None) -> Dataset:

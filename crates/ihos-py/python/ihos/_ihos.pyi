@@ -50,6 +50,17 @@ class Session:
         self, camera: CameraArgs = (None, None, None, None, None), progress: Progress = None
     ) -> Dict[str, Any]: ...
 
+class Steps:
+    def times(self) -> List[float]: ...
+    def load(self, i: int) -> Data: ...
+
+def series(
+    path: str,
+    field: Optional[str] = None,
+    component: Optional[str] = None,
+    allow_non_affine: bool = False,
+    soln: Optional[str] = None,
+) -> Steps: ...
 def read(
     path: str,
     field: Optional[str] = None,

@@ -22,6 +22,30 @@ impl App {
         ui.heading("ihos");
         ui.label(format!("{}: {} cells", ds.source, ds.cells.len()));
         ui.label(format!("field range [{lo:.4}, {hi:.4}]"));
+        if let Some(series) = &self.config.series {
+            ui.separator();
+            ui.strong("Time");
+            let (n, before) = (series.steps.len(), self.view.step);
+            ui.horizontal(|ui| {
+                let play = if self.view.playing { "Pause" } else { "Play" };
+                if ui.button(play).on_hover_text("Space").clicked() {
+                    self.view.playing = !self.view.playing;
+                }
+                ui.add(egui::Slider::new(&mut self.view.step, 0..=n - 1).text("step"));
+            });
+            let step = &series.steps[self.view.step];
+            let file = step.spec.soln.as_ref().or(step.spec.file.as_ref());
+            ui.label(format!(
+                "t = {} (step {} of {n}{})",
+                step.time,
+                self.view.step + 1,
+                file.and_then(|f| f.file_name())
+                    .map_or(String::new(), |f| format!(", {}", f.to_string_lossy()))
+            ));
+            if self.view.step != before {
+                self.view.stepped = std::time::Instant::now();
+            }
+        }
         ui.separator();
         ui.strong("Surfaces");
         let mut remove = None;
@@ -208,6 +232,18 @@ impl App {
             if i.key_pressed(egui::Key::E) {
                 self.view.refine = !self.view.refine;
             }
+            if let Some(series) = &self.config.series {
+                let n = series.steps.len();
+                if i.key_pressed(egui::Key::Space) {
+                    self.view.playing = !self.view.playing;
+                }
+                if i.key_pressed(egui::Key::ArrowRight) {
+                    self.view.step = (self.view.step + 1) % n;
+                }
+                if i.key_pressed(egui::Key::ArrowLeft) {
+                    self.view.step = (self.view.step + n - 1) % n;
+                }
+            }
             let s = &mut self.view.surfaces[0];
             if i.key_pressed(egui::Key::ArrowUp) {
                 s.iso = (s.iso + step).min(hi);
@@ -248,13 +284,15 @@ pub(super) fn method_name(m: ihos_core::Method) -> &'static str {
 }
 
 /// The controls, as the help overlay lists them.
-pub const CONTROLS: [(&str, &str); 10] = [
+pub const CONTROLS: [(&str, &str); 12] = [
     ("left drag", "orbit"),
     ("right or middle drag, shift + left drag", "pan"),
     ("wheel", "zoom"),
     ("R", "reset the view"),
     ("↑ / ↓", "first isovalue ± 1 % of the range"),
     ("E", "refinement by the exact renderer when idle, on / off"),
+    ("Space", "a series: play / pause"),
+    ("← / →", "a series: the previous / next step"),
     ("S", "screenshot (ihos-view-N.png)"),
     ("H or F1", "this help"),
     ("Esc or Q", "quit"),

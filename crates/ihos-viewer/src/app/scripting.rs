@@ -88,6 +88,18 @@ impl App {
                 Command::Orbit(x, y) => self.view.orbit.rotate(*x, *y),
                 Command::Zoom(f) => self.view.orbit.zoom(*f),
                 Command::Refine(on) => self.view.refine = *on,
+                Command::Step(i) => {
+                    let n = self.config.series.as_ref().map_or(1, |s| s.steps.len());
+                    if *i >= n {
+                        // The next frame ends the run with this line (as a failed render does).
+                        self.status = super::Status::Failed(format!(
+                            "line {line}: step {i}: the data has {n} step{}",
+                            if n == 1 { "" } else { "s" }
+                        ));
+                        return false;
+                    }
+                    self.view.step = *i;
+                }
                 Command::Wait if settled => {}
                 Command::Wait | Command::Screenshot(_) => return false,
                 Command::Quit => {
@@ -133,6 +145,7 @@ fn describe(c: &Command) -> String {
         Command::Orbit(x, y) => format!("orbit {x} {y}"),
         Command::Zoom(f) => format!("zoom {f}"),
         Command::Refine(on) => format!("refine {}", if *on { "on" } else { "off" }),
+        Command::Step(i) => format!("step {i}"),
         Command::Wait => "wait".into(),
         Command::Screenshot(p) => format!("screenshot {}", p.display()),
         Command::Quit => "quit".into(),
