@@ -8,7 +8,7 @@ use std::time::Duration;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use ihos_mesh::fit::{equispaced_nodes, gauss_legendre_01, tensor_nodes};
 use ihos_mesh::vtu::{self, ReadOptions};
-use ihos_mesh::{Fitter, Shape, builtin, mfem, pyfr};
+use ihos_mesh::{Fitter, Shape, builtin, gmsh, mfem, pyfr};
 use ihos_testkit::poly::Rng;
 
 fn data(name: &str) -> PathBuf {
@@ -83,6 +83,21 @@ fn readers(c: &mut Criterion) {
         g.throughput(Throughput::Bytes(vtu.len() as u64));
         g.bench_function(format!("{export} (its pyfr export)"), |b| {
             b.iter(|| vtu::read_bytes("v", black_box(&vtu), &density).unwrap())
+        });
+    }
+    // Gmsh's text against the same cells written as a .vtu by ihos.
+    for file in ["gmsh/hex-o3.nodedata.msh", "gmsh/tet-o4.interp.msh"] {
+        let text = std::fs::read_to_string(data(file)).unwrap();
+        let opts = ReadOptions::default();
+        let ds = gmsh::read_str("g", &text, 0, &opts).unwrap();
+        g.throughput(Throughput::Bytes(text.len() as u64));
+        g.bench_function(format!("{file} ({} cells)", ds.cells.len()), |b| {
+            b.iter(|| gmsh::read_str("g", black_box(&text), 0, &opts).unwrap())
+        });
+        let vtu = vtu::to_bytes(&ds);
+        g.throughput(Throughput::Bytes(vtu.len() as u64));
+        g.bench_function(format!("{file} written as .vtu by ihos"), |b| {
+            b.iter(|| vtu::read_bytes("v", black_box(&vtu), &opts).unwrap())
         });
     }
     g.finish();

@@ -14,7 +14,8 @@ use ihos_scene::file::ComponentSpec;
 #[derive(Clone, clap::Args)]
 pub struct Input {
     /// The data file: .vtu, .pvtu, .pvd, an MFEM .mesh (with --gf), a PyFR .pyfrm (with
-    /// --soln) or .pyfrs (its .pyfrm found beside it by mesh-uuid).
+    /// --soln) or .pyfrs (its .pyfrm found beside it by mesh-uuid), a Gmsh .msh (with a view's
+    /// $NodeData).
     #[arg(conflicts_with = "builtin")]
     file: Option<PathBuf>,
     /// A built-in dataset instead of a file: tangle, dg-flow or large (dg-flow and large
@@ -28,7 +29,8 @@ pub struct Input {
     #[arg(long)]
     soln: Option<PathBuf>,
     /// The field: a point-data array (default: the first scalar array); for PyFR a stored
-    /// variable (rho, rhou, …, E) or u, v, w, p, velocity (default rho).
+    /// variable (rho, rhou, …, E) or u, v, w, p, velocity (default rho); for Gmsh a view's
+    /// name (default the first).
     #[arg(long)]
     field: Option<String>,
     /// For a vector field: a component index (0, 1, …) or `magnitude`.

@@ -24,6 +24,7 @@ pub mod curved;
 mod dataset;
 pub mod error;
 pub mod fit;
+pub mod gmsh;
 pub mod interval_tree;
 pub mod mfem;
 pub mod nodal;

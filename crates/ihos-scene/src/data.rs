@@ -101,6 +101,7 @@ fn load_step(spec: &DataSpec, file: &Path) -> Result<Dataset, SceneError> {
         }
         "pvd" => ihos_mesh::vtu::read_step(file, spec.step.unwrap_or(0), &opts).map_err(hint),
         "vtu" | "pvtu" => ihos_mesh::vtu::read(file, &opts).map_err(hint),
+        "msh" => ihos_mesh::gmsh::read_step(file, spec.step.unwrap_or(0), &opts).map_err(hint),
         "pyfrm" => {
             let soln = spec.soln.as_ref().ok_or_else(|| {
                 SceneError::Data(format!(
@@ -115,7 +116,7 @@ fn load_step(spec: &DataSpec, file: &Path) -> Result<Dataset, SceneError> {
             ihos_mesh::pyfr::read(&mesh, file, &opts).map_err(hint)
         }
         _ => Err(SceneError::Data(format!(
-            "{}: unknown file type (expected .vtu, .pvtu, .pvd, .mesh, .pyfrm or .pyfrs)",
+            "{}: unknown file type (expected .vtu, .pvtu, .pvd, .mesh, .pyfrm, .pyfrs or .msh)",
             file.display()
         ))),
     }

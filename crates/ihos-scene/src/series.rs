@@ -1,6 +1,7 @@
 //! A run's history as one series of time steps: a `.pvd` collection (ParaView's, MFEM's
-//! ParaView data collections), or PyFR solutions named by a pattern (`--soln 'run-*.pyfrs'`,
-//! or `'run-*.pyfrs'` alone), ordered by their times. Listing a series reads only each step's
+//! ParaView data collections), PyFR solutions named by a pattern (`--soln 'run-*.pyfrs'`,
+//! or `'run-*.pyfrs'` alone), ordered by their times, or a Gmsh view written at several times
+//! (a `.msh`'s `$NodeData` blocks of one name). Listing a series reads only each step's
 //! time; a step's data is read when it is loaded ([`Series::load`]).
 
 use std::path::{Path, PathBuf};
@@ -124,8 +125,8 @@ fn glob(pattern: &Path) -> Result<Vec<PathBuf>, SceneError> {
 
 impl Series {
     /// The steps of `spec`'s data: a `.pvd`'s time steps; PyFR solutions named by a pattern
-    /// (in [`DataSpec::soln`] beside a `.pyfrm`, or as the file itself), in time order; any
-    /// other data is a series of one step at time 0.
+    /// (in [`DataSpec::soln`] beside a `.pyfrm`, or as the file itself), in time order; a
+    /// `.msh` view's `$NodeData` blocks; any other data is a series of one step at time 0.
     ///
     /// # Errors
     /// A collection that cannot be read, a pattern that matches nothing, a solution without a
@@ -168,6 +169,25 @@ impl Series {
                         file: mesh.clone(),
                         soln: Some(soln),
                         step: None,
+                        ..spec.clone()
+                    },
+                })
+                .collect()
+        } else if ext == "msh" {
+            // A Gmsh view written at several times: its $NodeData blocks.
+            let opts = ihos_mesh::vtu::ReadOptions {
+                field: spec.field.clone(),
+                ..ihos_mesh::vtu::ReadOptions::default()
+            };
+            let path = file.expect("a .msh file");
+            ihos_mesh::gmsh::steps(path, &opts)
+                .map_err(read)?
+                .into_iter()
+                .enumerate()
+                .map(|(i, time)| Step {
+                    time,
+                    spec: DataSpec {
+                        step: Some(i),
                         ..spec.clone()
                     },
                 })

@@ -99,3 +99,18 @@ fn pyfr_solutions_by_pattern_are_a_series_in_time_order() {
     let err = Series::open(&none).unwrap_err().to_string();
     assert!(err.contains("nothing-*.pyfrs: no file matches"), "{err}");
 }
+
+#[test]
+fn a_gmsh_view_at_three_times_is_a_series() {
+    let spec = DataSpec::file(data("gmsh/hex-o3.timeseries.msh"));
+    let series = Series::open(&spec).unwrap_or_else(|e| panic!("{e}"));
+    let times: Vec<f64> = series.steps.iter().map(|s| s.time).collect();
+    assert_eq!(times, [0.0, 0.5, 1.25]);
+    let direct = ihos_mesh::gmsh::read_step(
+        &data("gmsh/hex-o3.timeseries.msh"),
+        2,
+        &ReadOptions::default(),
+    )
+    .unwrap();
+    same(&series.load(2).unwrap(), &direct);
+}

@@ -1,5 +1,6 @@
-//! PyFR's own files on the command line: `info`, a render equal to the render of PyFR's own
-//! export of the same solution, and the errors of a mesh without its solution.
+//! The solvers' own files on the command line (PyFR's, Gmsh's): `info`, a render equal to the
+//! render of PyFR's own export of the same solution, series, and the errors of a mesh without
+//! its solution.
 
 use crate::cli::{data, ihos};
 
@@ -188,4 +189,48 @@ fn a_series_renders_one_picture_per_step_each_the_render_of_its_file() {
         "{err}"
     );
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_gmsh_file_reports_its_elements_and_view_and_renders_its_steps() {
+    let file = data("gmsh/hex-o3.timeseries.msh");
+    let (ok, out, err) = ihos(&["info", &file]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains(
+            "Gmsh: 8 Hexahedron of order 3; view \"hex-o3 timeseries\", step 0 of 3, t = 0"
+        ),
+        "{out}"
+    );
+    assert!(out.contains("series: 3 steps, t = 0 … 1.25"), "{out}");
+    let dir = std::env::temp_dir().join(format!("ihos-gmsh-cli-{}", std::process::id()));
+    let (ok, out, err) = ihos(&[
+        "render",
+        &file,
+        "--time",
+        "all",
+        "--iso",
+        "0.5",
+        "--size",
+        "48x48",
+        "--backend",
+        "cpu",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert_eq!(out.lines().count(), 3, "{out}");
+    assert!(
+        out.lines()
+            .nth(2)
+            .unwrap()
+            .starts_with("step 2, t = 1.25: "),
+        "{out}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+    let (ok, _, err) = ihos(&["info", &data("gmsh/hex-o3.nodedata.bin.msh")]);
+    assert!(
+        !ok && err.contains("a binary .msh? (write it as ASCII)"),
+        "{err}"
+    );
 }

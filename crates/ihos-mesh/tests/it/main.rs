@@ -5,6 +5,7 @@ mod arrays;
 mod builtin;
 mod curved;
 mod fit;
+mod gmsh;
 mod pyfr;
 mod readers;
 mod shared_files;

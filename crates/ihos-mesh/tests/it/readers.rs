@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use ihos_mesh::vtu::{self, ReadOptions};
-use ihos_mesh::{Dataset, Shape, mfem, pyfr};
+use ihos_mesh::{Dataset, Shape, gmsh, mfem, pyfr};
 use ihos_testkit::poly::Rng;
 
 fn data(name: &str) -> PathBuf {
@@ -68,6 +68,8 @@ fn read_any(path: &PathBuf) -> Result<Dataset, String> {
     } else if name.ends_with(".pyfrm") {
         pyfr::read(path, &data("pyfr/dev-0.50.pyfrs"), &ReadOptions::default())
             .map_err(|e| e.to_string())
+    } else if name.ends_with(".msh") {
+        gmsh::read(path, &ReadOptions::default()).map_err(|e| e.to_string())
     } else if name.ends_with(".mfem") {
         let text = String::from_utf8_lossy(&std::fs::read(path).unwrap()).into_owned();
         let (mesh, gf) = text.split_once("\n----GF----\n").unwrap();
@@ -108,12 +110,13 @@ fn malformed_corpus_errors_cleanly() {
                 .or(msg.rsplit_once(".mfem: "))
                 .or(msg.rsplit_once(".pyfrs: "))
                 .or(msg.rsplit_once(".pyfrm: "))
+                .or(msg.rsplit_once(".msh: "))
                 .map_or(&*msg, |m| m.1)
         );
         checked += 1;
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
-    assert_eq!(checked, 52);
+    assert_eq!(checked, 66);
 }
 
 #[test]
