@@ -87,12 +87,12 @@ fn readers(c: &mut Criterion) {
     }
     // Gmsh's text against the same cells written as a .vtu by ihos.
     for file in ["gmsh/hex-o3.nodedata.msh", "gmsh/tet-o4.interp.msh"] {
-        let text = std::fs::read_to_string(data(file)).unwrap();
+        let text = std::fs::read(data(file)).unwrap();
         let opts = ReadOptions::default();
-        let ds = gmsh::read_str("g", &text, 0, &opts).unwrap();
+        let ds = gmsh::read_bytes("g", &text, 0, &opts).unwrap();
         g.throughput(Throughput::Bytes(text.len() as u64));
         g.bench_function(format!("{file} ({} cells)", ds.cells.len()), |b| {
-            b.iter(|| gmsh::read_str("g", black_box(&text), 0, &opts).unwrap())
+            b.iter(|| gmsh::read_bytes("g", black_box(&text), 0, &opts).unwrap())
         });
         let vtu = vtu::to_bytes(&ds);
         g.throughput(Throughput::Bytes(vtu.len() as u64));

@@ -26,6 +26,7 @@ pub mod error;
 pub mod fit;
 pub mod gmsh;
 pub mod interval_tree;
+mod lines;
 pub mod mfem;
 pub mod nodal;
 pub mod pyfr;

@@ -60,8 +60,32 @@ fn open(spec: DataSpec) -> PyResult<Data> {
     })
 }
 
-/// Reads a `.vtu`, `.pvtu`, `.pvd`, MFEM `.mesh` (with `gf`), PyFR `.pyfrm` (with `soln`)
-/// or `.pyfrs` file.
+/// The data of a file as `read` and `series` name it; `component` an index or `magnitude`.
+fn file_spec(
+    path: PathBuf,
+    field: Option<String>,
+    gf: Option<PathBuf>,
+    soln: Option<PathBuf>,
+    component: Option<String>,
+    allow_non_affine: bool,
+) -> PyResult<DataSpec> {
+    let component = (component.as_deref())
+        .map(|c| c.parse::<ComponentSpec>())
+        .transpose()
+        .map_err(|e| IhosValueError::new_err(format!("component {e}")))?;
+    Ok(DataSpec {
+        file: Some(path),
+        gf,
+        soln,
+        field,
+        component,
+        allow_non_affine,
+        ..DataSpec::default()
+    })
+}
+
+/// Reads a `.vtu`, `.pvtu`, `.pvd`, MFEM `.mesh` (with `gf`), PyFR `.pyfrm` (with `soln`),
+/// `.pyfrs` or Gmsh `.msh` file.
 #[pyfunction]
 #[pyo3(signature = (path, field=None, gf=None, component=None, allow_non_affine=false, soln=None))]
 fn read(
@@ -73,19 +97,7 @@ fn read(
     allow_non_affine: bool,
     soln: Option<PathBuf>,
 ) -> PyResult<Data> {
-    let component = (component.as_deref())
-        .map(|c| c.parse::<ComponentSpec>())
-        .transpose()
-        .map_err(|e| IhosValueError::new_err(format!("component {e}")))?;
-    let spec = DataSpec {
-        file: Some(path),
-        gf,
-        soln,
-        field,
-        component,
-        allow_non_affine,
-        ..DataSpec::default()
-    };
+    let spec = file_spec(path, field, gf, soln, component, allow_non_affine)?;
     py.detach(|| open(spec))
 }
 
@@ -127,18 +139,7 @@ fn series(
     allow_non_affine: bool,
     soln: Option<PathBuf>,
 ) -> PyResult<Steps> {
-    let component = (component.as_deref())
-        .map(|c| c.parse::<ComponentSpec>())
-        .transpose()
-        .map_err(|e| IhosValueError::new_err(format!("component {e}")))?;
-    let spec = DataSpec {
-        file: Some(path),
-        soln,
-        field,
-        component,
-        allow_non_affine,
-        ..DataSpec::default()
-    };
+    let spec = file_spec(path, field, None, soln, component, allow_non_affine)?;
     let series = py
         .detach(|| ihos::Series::open(&spec))
         .map_err(|e| to_py(&e))?;

@@ -114,3 +114,43 @@ fn a_gmsh_view_at_three_times_is_a_series() {
     .unwrap();
     same(&series.load(2).unwrap(), &direct);
 }
+
+/// `(x, y, z, value)` rows of a probes file.
+fn probes(path: &std::path::Path) -> Vec<([f64; 3], f64)> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with('x'))
+        .map(|l| {
+            let f: Vec<f64> = l.split(',').map(|s| s.parse().unwrap()).collect();
+            ([f[0], f[1], f[2]], f[3])
+        })
+        .collect()
+}
+
+#[test]
+fn an_mfem_paraview_collection_is_a_series_with_mfems_values_at_each_step() {
+    // PyMFEM 4.10's ParaViewDataCollection: .pvd, a .pvtu per cycle, Lagrange cells of order 3
+    // (tests/data/mfem-pv/README.md); at each step MFEM's GridFunction::GetValue at 30 points.
+    for kind in ["hex", "tet"] {
+        let dir = data(&format!("mfem-pv/{kind}"));
+        let series = Series::open(&DataSpec::file(dir.join("run/run.pvd"))).unwrap();
+        let times: Vec<f64> = series.steps.iter().map(|s| s.time).collect();
+        assert_eq!(times, [0.0, 0.5, 1.0, 1.5]);
+        for (k, (_, ds)) in series.datasets().enumerate() {
+            let ds = ds.unwrap_or_else(|e| panic!("{e}"));
+            let range = ds.field_range[1] - ds.field_range[0];
+            let mut worst: f64 = 0.0;
+            for (x, want) in probes(&dir.join(format!("run.step{k}.probes.csv"))) {
+                let c = ds
+                    .locate(x, 1e-9)
+                    .unwrap_or_else(|| panic!("{kind} step {k}: {x:?}"));
+                worst = worst.max((ds.cells[c].value_at(x).unwrap() - want).abs() / range);
+            }
+            assert!(
+                worst < 1e-10,
+                "{kind} step {k}: {worst:.1e} of the range from MFEM's value"
+            );
+        }
+    }
+}

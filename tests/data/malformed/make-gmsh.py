@@ -39,3 +39,12 @@ files = {
 for name, text in files.items():
     with open(name, "w") as f:
         f.write(text)
+
+# Binary 4.1, from Gmsh's own binary file: cut short, and a block count beyond the file.
+with open("../gmsh/hex-o3.nodedata.bin.msh", "rb") as f:
+    binary = f.read()
+with open("gmsh-binary-truncated.msh", "wb") as f:
+    f.write(binary[:3000])
+at = binary.index(b"$Nodes\n") + len(b"$Nodes\n")
+with open("gmsh-binary-absurd.msh", "wb") as f:
+    f.write(binary[:at] + (1 << 40).to_bytes(8, "little") + binary[at + 8:])

@@ -1,4 +1,4 @@
-# Gmsh Python-API scripts for the four PyFR fixture meshes (Gmsh 4.15, MSH 4.1 ASCII)
+# Gmsh Python-API scripts for the PyFR fixture meshes (Gmsh 4.15, MSH 4.1 ASCII)
 import math, sys
 import gmsh
 
@@ -34,7 +34,7 @@ def periodic_box_names(vol):
                                         name=f'periodic_{k}_{side}')
     gmsh.model.addPhysicalGroup(3, [vol], name='fluid')
 
-def tet():
+def tet(out='tet/tet.msh'):
     start('tet')
     occ = gmsh.model.occ
     v = occ.addBox(-PI, -PI, -PI, L, L, L)
@@ -48,10 +48,10 @@ def tet():
         gmsh.model.mesh.setTransfiniteSurface(ss)
     gmsh.model.mesh.setTransfiniteVolume(v)
     gmsh.model.mesh.generate(3)
-    gmsh.write('tet/tet.msh')
+    gmsh.write(out)
     gmsh.finalize()
 
-def pri():
+def pri(out='pri/pri.msh'):
     # Triangles in the xy plane extruded in z with recombined layers -> prisms
     start('pri')
     geo = gmsh.model.geo
@@ -80,7 +80,7 @@ def pri():
     gmsh.model.addPhysicalGroup(2, [top], name='periodic_2_r')
     gmsh.model.addPhysicalGroup(3, [vol], name='fluid')
     gmsh.model.mesh.generate(3)
-    gmsh.write('pri/pri.msh')
+    gmsh.write(out)
     gmsh.finalize()
 
 def hexbox():
@@ -133,5 +133,13 @@ def curved():
     gmsh.write('curved/annulus.msh')
     gmsh.finalize()
 
-for f in sys.argv[1:] or ['tet', 'pri', 'hexbox', 'curved']:
+def tet2():
+    # same 48-tet periodic box as tet(), for the order-2 case
+    tet('tet2/tet2.msh')
+
+def pri3():
+    # same 28-prism mesh as pri(), for the order-3 case
+    pri('pri3/pri3.msh')
+
+for f in sys.argv[1:] or ['tet', 'pri', 'hexbox', 'curved', 'tet2', 'pri3']:
     globals()[f]()

@@ -228,9 +228,9 @@ fn a_gmsh_file_reports_its_elements_and_view_and_renders_its_steps() {
         "{out}"
     );
     std::fs::remove_dir_all(&dir).unwrap();
-    let (ok, _, err) = ihos(&["info", &data("gmsh/hex-o3.nodedata.bin.msh")]);
+    let (ok, out, err) = ihos(&["info", &data("gmsh/hex-o3.nodedata.bin.msh")]);
     assert!(
-        !ok && err.contains("a binary .msh? (write it as ASCII)"),
-        "{err}"
+        ok && out.contains("cells: 8 (8 hexahedron of degree 3)"),
+        "{out}{err}"
     );
 }

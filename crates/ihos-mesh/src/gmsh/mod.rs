@@ -1,4 +1,4 @@
-//! Gmsh's `.msh` files (ASCII, formats 4.1 and 2.2): high-order hexahedra, tetrahedra and
+//! Gmsh's `.msh` files (formats 4.1, text or binary, and 2.2): high-order hexahedra, tetrahedra and
 //! prisms (complete Lagrange elements of orders 1..=10, Gmsh's node order reproduced in
 //! [`order`]) and a field from a view: `$NodeData` (the values at the nodes, interpolated by
 //! each element's own Lagrange basis, exactly as Gmsh does) or `$ElementNodeData` with its
@@ -9,16 +9,18 @@
 //! Geometry: elements whose nodes lie on an affine map get it; the others are curved cells of
 //! the element's order ([`crate::curved`]), or their best affine fits when allowed. Elements of
 //! lower dimension (points, lines, faces) are skipped; pyramids, serendipity and other
-//! incomplete elements, binary files and `$ElementData` are refused in one line naming the file
-//! and the line. Every count is checked against the lines left before anything is allocated
+//! incomplete elements and `$ElementData` are refused in one line naming the file and the line
+//! (the byte, in binary files). Every count is checked against the lines left before anything is allocated
 //! for it (each counted item takes a line of its own).
 
+mod binary;
 pub mod order;
 
 use std::collections::HashMap;
 use std::path::Path;
 
 use crate::error::{Location, ReadError};
+use crate::lines::Lines;
 use crate::nodal::CellBuilder;
 use crate::vtu::{Component, ReadOptions};
 use crate::{Dataset, Shape};
@@ -51,48 +53,9 @@ fn element_type(t: u32) -> Result<Option<(Shape, u32)>, String> {
     }
 }
 
-/// The lines of the text, numbered from 1, blank ones skipped.
-struct Lines<'a> {
-    name: &'a str,
-    lines: Vec<(usize, &'a str)>,
-    pos: usize,
-}
-
 impl<'a> Lines<'a> {
-    fn new(name: &'a str, text: &'a str) -> Self {
-        let lines = text
-            .lines()
-            .enumerate()
-            .map(|(i, l)| (i + 1, l.trim()))
-            .filter(|(_, l)| !l.is_empty())
-            .collect();
-        Self {
-            name,
-            lines,
-            pos: 0,
-        }
-    }
-
-    fn err(&self, message: impl Into<String>) -> ReadError {
-        let line = self
-            .lines
-            .get(self.pos.min(self.lines.len().saturating_sub(1)))
-            .map_or(1, |l| l.0);
-        ReadError::new(self.name, Some(Location::Line(line)), message)
-    }
-
-    fn next(&mut self, what: &str) -> Result<&'a str, ReadError> {
-        let l = self
-            .lines
-            .get(self.pos)
-            .map(|l| l.1)
-            .ok_or_else(|| self.err(format!("the file ends before {what}")))?;
-        self.pos += 1;
-        Ok(l)
-    }
-
     /// The next line's whitespace-separated numbers.
-    fn numbers<T: std::str::FromStr>(&mut self, what: &str) -> Result<Vec<T>, ReadError> {
+    fn row<T: std::str::FromStr>(&mut self, what: &str) -> Result<Vec<T>, ReadError> {
         let line = self.next(what)?;
         line.split_whitespace()
             .map(|t| t.parse::<T>())
@@ -110,7 +73,7 @@ impl<'a> Lines<'a> {
         at_least: bool,
         what: &str,
     ) -> Result<Vec<T>, ReadError> {
-        let v = self.numbers(what)?;
+        let v = self.row(what)?;
         if v.len() < n || (!at_least && v.len() > n) {
             self.pos -= 1;
             return Err(self.err(format!("{what}: expected {n} numbers, found {}", v.len())));
@@ -119,7 +82,7 @@ impl<'a> Lines<'a> {
     }
 
     /// A count that the rest of the file can hold (each item a line of its own).
-    fn count(&self, n: u64, what: &str) -> Result<usize, ReadError> {
+    fn fits(&self, n: u64, what: &str) -> Result<usize, ReadError> {
         let left = (self.lines.len() - self.pos) as u64;
         if n > 0 && left == 0 {
             return Err(self.err(format!("the file ends before its {what}")));
@@ -130,10 +93,10 @@ impl<'a> Lines<'a> {
         Ok(n as usize)
     }
 
-    /// The next line's one number, a count of `items` ([`Lines::count`]).
+    /// The next line's one number, a count of `items` ([`Lines::fits`]).
     fn counted(&mut self, what: &str, items: &str) -> Result<usize, ReadError> {
         let n = self.fixed::<u64>(1, false, what)?[0];
-        self.count(n, items)
+        self.fits(n, items)
     }
 
     /// Skips to the line after `$End<section>`.
@@ -188,7 +151,7 @@ struct Msh {
 }
 
 fn parse(name: &str, text: &str) -> Result<Msh, ReadError> {
-    let mut l = Lines::new(name, text);
+    let mut l = Lines::new(name, text, None);
     if l.next("$MeshFormat")? != "$MeshFormat" {
         l.pos -= 1;
         return Err(l.err("not a Gmsh file: no $MeshFormat"));
@@ -205,7 +168,9 @@ fn parse(name: &str, text: &str) -> Result<Msh, ReadError> {
     };
     if f.get(1) != Some(&"0") {
         l.pos -= 1;
-        return Err(l.err("a binary .msh: write it as ASCII (Mesh.Binary = 0)"));
+        return Err(l.err(format!(
+            "a binary .msh \"{format}\": ihos reads binary files of format 4.1 with 8-byte sizes, else ASCII (Mesh.Binary = 0)"
+        )));
     }
     l.skip_section("MeshFormat")?;
     let mut msh = Msh {
@@ -248,11 +213,11 @@ fn parse(name: &str, text: &str) -> Result<Msh, ReadError> {
 
 fn nodes41(l: &mut Lines, msh: &mut Msh) -> Result<(), ReadError> {
     let h = l.fixed::<u64>(4, false, "the $Nodes header")?;
-    let blocks = l.count(h[0], "entity blocks")?;
-    l.count(h[1], "nodes")?;
+    let blocks = l.fits(h[0], "entity blocks")?;
+    l.fits(h[1], "nodes")?;
     for _ in 0..blocks {
         let b = l.fixed::<u64>(4, false, "a node block header")?;
-        let (parametric, n) = (b[2] != 0, l.count(b[3], "nodes in a block")?);
+        let (parametric, n) = (b[2] != 0, l.fits(b[3], "nodes in a block")?);
         let mut tags = Vec::with_capacity(n);
         for _ in 0..n {
             tags.push(l.fixed::<u64>(1, false, "a node tag")?[0]);
@@ -290,11 +255,11 @@ fn put_node(l: &Lines, msh: &mut Msh, tag: u64, x: [f64; 3]) -> Result<(), ReadE
 
 fn elements41(l: &mut Lines, msh: &mut Msh) -> Result<(), ReadError> {
     let h = l.fixed::<u64>(4, false, "the $Elements header")?;
-    let blocks = l.count(h[0], "entity blocks")?;
-    l.count(h[1], "elements")?;
+    let blocks = l.fits(h[0], "entity blocks")?;
+    l.fits(h[1], "elements")?;
     for _ in 0..blocks {
         let b = l.fixed::<u64>(4, false, "an element block header")?;
-        let (dim, n) = (b[0], l.count(b[3], "elements in a block")?);
+        let (dim, n) = (b[0], l.fits(b[3], "elements in a block")?);
         let t = u32::try_from(b[2]).unwrap_or(u32::MAX);
         let kind = if dim == 3 {
             element_type(t).map_err(|e| {
@@ -366,13 +331,17 @@ fn element(
     Ok(())
 }
 
-/// A `$NodeData` block, or with `per_element` an `$ElementNodeData` block.
-fn view(l: &mut Lines, per_element: bool) -> Result<View, ReadError> {
-    let section = if per_element {
-        "ElementNodeData"
-    } else {
-        "NodeData"
-    };
+/// A view block's header: its string tags (the view's name, for element node data the
+/// interpolation scheme's), its time, the components per value and the count of values.
+struct Header {
+    names: Vec<String>,
+    time: f64,
+    components: usize,
+    count: u64,
+}
+
+/// The tags that open a `$NodeData` or `$ElementNodeData` block (`section`).
+fn header(l: &mut Lines, section: &str) -> Result<Header, ReadError> {
     let strings = l.counted("the string tag count", "string tags")?;
     let mut names = Vec::with_capacity(strings);
     for _ in 0..strings {
@@ -400,10 +369,50 @@ fn view(l: &mut Lines, per_element: bool) -> Result<View, ReadError> {
         c @ 1..=9 => c as usize,
         c => return Err(l.err(format!("{c} components per value"))),
     };
-    let n = l.count(tags[2], "values")?;
+    Ok(Header {
+        names,
+        time,
+        components,
+        count: tags[2],
+    })
+}
+
+/// The view of `header` and its `values` (by node tag, or with `per_element` by element tag).
+fn finish_view(
+    header: Header,
+    per_element: bool,
+    values: HashMap<u64, Vec<f64>>,
+) -> Result<View, String> {
+    let name = header.names.first().cloned().unwrap_or_default();
+    let values = if per_element {
+        let scheme = header.names.get(1).cloned().ok_or_else(|| {
+            format!("view \"{name}\": $ElementNodeData without an interpolation scheme's name")
+        })?;
+        Values::Elements { scheme, values }
+    } else {
+        Values::Nodes(values)
+    };
+    Ok(View {
+        name,
+        time: header.time,
+        components: header.components,
+        values,
+    })
+}
+
+/// A `$NodeData` block, or with `per_element` an `$ElementNodeData` block.
+fn view(l: &mut Lines, per_element: bool) -> Result<View, ReadError> {
+    let section = if per_element {
+        "ElementNodeData"
+    } else {
+        "NodeData"
+    };
+    let h = header(l, section)?;
+    let components = h.components;
+    let n = l.fits(h.count, "values")?;
     let mut values = HashMap::with_capacity(n);
     for _ in 0..n {
-        let v = l.numbers::<f64>("a value line")?;
+        let v = l.row::<f64>("a value line")?;
         let tag = v.first().copied().unwrap_or(-1.0);
         if tag < 0.0 || tag.fract() != 0.0 {
             l.pos -= 1;
@@ -443,23 +452,7 @@ fn view(l: &mut Lines, per_element: bool) -> Result<View, ReadError> {
         values.insert(tag as u64, values_of);
     }
     l.skip_section(section)?;
-    let name = names.first().cloned().unwrap_or_default();
-    let values = if per_element {
-        let scheme = names.get(1).cloned().ok_or_else(|| {
-            l.err(format!(
-                "view \"{name}\": $ElementNodeData without an interpolation scheme's name"
-            ))
-        })?;
-        Values::Elements { scheme, values }
-    } else {
-        Values::Nodes(values)
-    };
-    Ok(View {
-        name,
-        time,
-        components,
-        values,
-    })
+    finish_view(h, per_element, values).map_err(|m| l.err(m))
 }
 
 /// An `$InterpolationScheme`: per element family, the coefficient and exponent matrices.
@@ -473,7 +466,7 @@ fn scheme(l: &mut Lines, msh: &mut Msh) -> Result<(), ReadError> {
         let mut read = Vec::with_capacity(matrices);
         for _ in 0..matrices {
             let rc = l.fixed::<u64>(2, false, "a matrix's rows and columns")?;
-            let r = l.count(rc[0], "rows")?;
+            let r = l.fits(rc[0], "rows")?;
             let c = usize::try_from(rc[1]).unwrap_or(usize::MAX);
             if c == 0 || c > 1 << 12 {
                 return Err(l.err(format!("a matrix of {c} columns")));
@@ -557,20 +550,34 @@ fn chosen<'m>(name: &str, msh: &'m Msh, field: Option<&str>) -> Result<Vec<&'m V
 /// # Errors
 /// As [`read`].
 pub fn steps(path: &Path, opts: &ReadOptions) -> Result<Vec<f64>, ReadError> {
-    let (name, text) = load(path)?;
-    let msh = parse(&name, &text)?;
+    let (name, bytes) = load(path)?;
+    let msh = parse_bytes(&name, &bytes)?;
     Ok(chosen(&name, &msh, opts.field.as_deref())?
         .iter()
         .map(|d| d.time)
         .collect())
 }
 
-fn load(path: &Path) -> Result<(String, String), ReadError> {
+fn load(path: &Path) -> Result<(String, Vec<u8>), ReadError> {
     let name = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|e| ReadError::io(&name, &e))?;
-    let text = String::from_utf8(bytes)
-        .map_err(|_| ReadError::new(&name, None, "not text: a binary .msh? (write it as ASCII)"))?;
-    Ok((name, text))
+    Ok((name, bytes))
+}
+
+/// The file's sections, from its text or, for a binary `.msh` 4.1, its bytes.
+fn parse_bytes(name: &str, bytes: &[u8]) -> Result<Msh, ReadError> {
+    let head = b"$MeshFormat\n4.1 1 8\n";
+    if bytes.starts_with(head) {
+        return binary::parse(name, bytes, head.len());
+    }
+    let text = std::str::from_utf8(bytes).map_err(|_| {
+        ReadError::new(
+            name,
+            None,
+            "neither text nor a binary .msh 4.1 (\"4.1 1 8\")",
+        )
+    })?;
+    parse(name, text)
 }
 
 /// The `.msh` file `path` with the first step of view `opts.field` (default the first view).
@@ -586,21 +593,21 @@ pub fn read(path: &Path, opts: &ReadOptions) -> Result<Dataset, ReadError> {
 /// # Errors
 /// As [`read`]; a step past the view's last.
 pub fn read_step(path: &Path, step: usize, opts: &ReadOptions) -> Result<Dataset, ReadError> {
-    let (name, text) = load(path)?;
-    read_str(&name, &text, step, opts)
+    let (name, bytes) = load(path)?;
+    read_bytes(&name, &bytes, step, opts)
 }
 
-/// [`read_step`] on the file's text (`name` for messages).
+/// [`read_step`] on the file's bytes (`name` for messages).
 ///
 /// # Errors
 /// As [`read_step`].
-pub fn read_str(
+pub fn read_bytes(
     name: &str,
-    text: &str,
+    bytes: &[u8],
     step: usize,
     opts: &ReadOptions,
 ) -> Result<Dataset, ReadError> {
-    let msh = parse(name, text)?;
+    let msh = parse_bytes(name, bytes)?;
     let blocks = chosen(name, &msh, opts.field.as_deref())?;
     let data = blocks.get(step).ok_or_else(|| {
         ReadError::new(

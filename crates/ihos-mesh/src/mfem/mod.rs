@@ -27,6 +27,7 @@ use std::path::Path;
 use crate::curved::Geometry;
 use crate::error::{Location, ReadError};
 use crate::fit::{gauss_legendre_01, gauss_lobatto_01, mfem_simplex_nodes, tensor_nodes};
+use crate::lines::Lines;
 use crate::nodal::CellBuilder;
 use crate::{Dataset, Shape};
 
@@ -55,51 +56,7 @@ pub fn read(
     )
 }
 
-/// Lines without comments and blank lines, with their 1-based numbers.
-struct Lines<'a> {
-    name: &'a str,
-    lines: Vec<(usize, &'a str)>,
-    pos: usize,
-}
-
 impl<'a> Lines<'a> {
-    fn new(name: &'a str, text: &'a str) -> Self {
-        let lines = text
-            .lines()
-            .enumerate()
-            .map(|(i, l)| (i + 1, l.split('#').next().unwrap_or("").trim()))
-            .filter(|(_, l)| !l.is_empty())
-            .collect();
-        Self {
-            name,
-            lines,
-            pos: 0,
-        }
-    }
-
-    fn line_no(&self) -> usize {
-        self.lines
-            .get(self.pos)
-            .or(self.lines.last())
-            .map_or(1, |l| l.0)
-    }
-
-    fn err(&self, m: impl Into<String>) -> ReadError {
-        ReadError::new(self.name, Some(Location::Line(self.line_no())), m)
-    }
-
-    fn peek(&self) -> Option<&'a str> {
-        self.lines.get(self.pos).map(|l| l.1)
-    }
-
-    fn next(&mut self, what: &str) -> Result<&'a str, ReadError> {
-        let l = self
-            .peek()
-            .ok_or_else(|| self.err(format!("file ends before {what}")))?;
-        self.pos += 1;
-        Ok(l)
-    }
-
     fn expect(&mut self, keyword: &str) -> Result<(), ReadError> {
         let l = self.next(keyword)?;
         if l != keyword {
@@ -327,7 +284,7 @@ pub fn read_str(
     component: usize,
     allow_non_affine: bool,
 ) -> Result<Dataset, ReadError> {
-    let mut m = Lines::new(mesh_name, mesh);
+    let mut m = Lines::new(mesh_name, mesh, Some('#'));
     let head = m.next("the header")?;
     if !matches!(head, "MFEM mesh v1.0" | "MFEM mesh v1.1") {
         m.pos -= 1;
@@ -486,7 +443,7 @@ pub fn read_str(
         }
     }
     // The grid function.
-    let mut g = Lines::new(gf_name, gf);
+    let mut g = Lines::new(gf_name, gf, Some('#'));
     let (name, coll, vdim, by_vdim) = space(&mut g)?;
     if component >= vdim {
         return Err(g.err(format!(

@@ -10,27 +10,11 @@ use crate::shared_files::data;
 #[test]
 fn node_order_matches_gmsh_itself() {
     // tests/data/gmsh-node-order.txt: Gmsh 4.15.2's getElementProperties, as lattice points.
-    let table = std::fs::read_to_string(data("gmsh-node-order.txt")).unwrap();
-    let mut rows = 0;
-    for line in table.lines().filter(|l| !l.starts_with('#')) {
-        let mut it = line.split_whitespace();
-        let shape = match it.next().unwrap() {
-            "hex" => Shape::Hexahedron,
-            "tet" => Shape::Tetrahedron,
-            _ => Shape::Wedge,
-        };
-        let _type: u32 = it.next().unwrap().parse().unwrap();
-        let n: u32 = it.next().unwrap().parse().unwrap();
-        let want: Vec<[u32; 3]> = it
-            .map(|t| {
-                let v: Vec<u32> = t.split(',').map(|x| x.parse().unwrap()).collect();
-                [v[0], v[1], v[2]]
-            })
-            .collect();
-        assert_eq!(gmsh_order(shape, n), want, "{shape:?} order {n}");
-        rows += 1;
+    let rows = crate::readers::order_table("gmsh-node-order.txt", true);
+    for (shape, n, want) in &rows {
+        assert_eq!(&gmsh_order(*shape, *n), want, "{shape:?} order {n}");
     }
-    assert_eq!(rows, 28);
+    assert_eq!(rows.len(), 28);
 }
 
 /// `(x, y, z, value)` rows of a Gmsh probes file.
@@ -95,9 +79,19 @@ fn node_data_is_gmshs_own_interpolation_on_every_shape() {
             .iter()
             .all(|c| c.shape == Shape::Wedge && c.poly.degree() == 2)
     );
-    // Format 2.2 holds the same mesh and view.
+    // Format 2.2 and binary 4.1 hold the same mesh and view.
     let old = agrees("hex-o3.nodedata.v22.msh", 0, "hex-o3.nodedata.probes.csv");
     assert_eq!(old.cells.len(), hex.cells.len());
+    let binary = agrees("hex-o3.nodedata.bin.msh", 0, "hex-o3.nodedata.probes.csv");
+    for (a, b) in binary.cells.iter().zip(&hex.cells) {
+        let (x, y) = (a.world([0.3, -0.2, 0.7]), b.world([0.3, -0.2, 0.7]));
+        assert!((0..3).all(|k| (x[k] - y[k]).abs() < 1e-12), "{x:?} {y:?}");
+        let worst = (a.poly.coeffs().iter().zip(b.poly.coeffs()))
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        // ASCII holds 16 significant digits.
+        assert!(worst < 1e-12, "binary and text differ by {worst:e}");
+    }
 }
 
 #[test]

@@ -196,6 +196,31 @@ fn single_precision_tets_with_shunn_ham_points() {
 }
 
 #[test]
+fn double_precision_tets_of_order_two() {
+    let ds = probes_agree("tet2", "tet2.pyfrm", "tet2-0.05.pyfrs");
+    assert!(
+        ds.cells
+            .iter()
+            .all(|c| c.shape == Shape::Tetrahedron && c.poly.degree() == 2)
+    );
+}
+
+#[test]
+fn single_precision_prisms_of_order_three_with_gauss_lobatto_lines() {
+    let ds = probes_agree("pri3", "pri3.pyfrm", "pri3-0.05.pyfrs");
+    assert!(
+        ds.cells
+            .iter()
+            .all(|c| c.shape == Shape::Wedge && c.poly.degree() == 3)
+    );
+    assert!(
+        ds.about[1].contains("williams-shunn~gauss-legendre-lobatto"),
+        "{:?}",
+        ds.about
+    );
+}
+
+#[test]
 fn prisms_with_williams_shunn_points() {
     let ds = probes_agree("pri", "pri.pyfrm", "pri-0.10.pyfrs");
     assert!(

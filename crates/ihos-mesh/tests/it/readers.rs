@@ -116,37 +116,52 @@ fn malformed_corpus_errors_cleanly() {
         checked += 1;
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
-    assert_eq!(checked, 66);
+    assert_eq!(checked, 68);
+}
+
+/// The rows of a node-order table (`shape [type] order i,j,k …`, `#` comments): each shape,
+/// order and its nodes as lattice points; `typed` tables carry the file format's type number
+/// after the shape.
+pub(crate) fn order_table(name: &str, typed: bool) -> Vec<(Shape, u32, Vec<[u32; 3]>)> {
+    let table = std::fs::read_to_string(data(name)).unwrap();
+    table
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(|line| {
+            let mut it = line.split_whitespace();
+            let shape = match it.next().unwrap() {
+                "hex" => Shape::Hexahedron,
+                "tet" => Shape::Tetrahedron,
+                _ => Shape::Wedge,
+            };
+            if typed {
+                it.next();
+            }
+            let n: u32 = it.next().unwrap().parse().unwrap();
+            let nodes = it
+                .map(|t| {
+                    let v: Vec<u32> = t.split(',').map(|x| x.parse().unwrap()).collect();
+                    [v[0], v[1], v[2]]
+                })
+                .collect();
+            (shape, n, nodes)
+        })
+        .collect()
 }
 
 #[test]
 fn vtk_point_order_matches_vtk_itself() {
     // tests/data/vtk-lagrange-order.txt: VTK 9.7.2's vtkLagrange{Hexahedron,Tetra,Wedge}
     // parametric coordinates × n, for n = 1..=10.
-    let table = std::fs::read_to_string(data("vtk-lagrange-order.txt")).unwrap();
-    let mut rows = 0;
-    for line in table.lines() {
-        let mut it = line.split_whitespace();
-        let shape = match it.next().unwrap() {
-            "hex" => Shape::Hexahedron,
-            "tet" => Shape::Tetrahedron,
-            _ => Shape::Wedge,
-        };
-        let n: u32 = it.next().unwrap().parse().unwrap();
-        let want: Vec<[u32; 3]> = it
-            .map(|t| {
-                let v: Vec<u32> = t.split(',').map(|x| x.parse().unwrap()).collect();
-                [v[0], v[1], v[2]]
-            })
-            .collect();
+    let rows = order_table("vtk-lagrange-order.txt", false);
+    for (shape, n, want) in &rows {
         assert_eq!(
-            vtu::order::vtk_order(shape, n),
+            &vtu::order::vtk_order(*shape, *n),
             want,
             "{shape:?} degree {n}"
         );
-        rows += 1;
     }
-    assert_eq!(rows, 30);
+    assert_eq!(rows.len(), 30);
 }
 
 #[test]
