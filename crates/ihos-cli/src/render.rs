@@ -110,6 +110,12 @@ pub struct RenderArgs {
     /// With --time: write each step's time into its picture's top-left corner.
     #[arg(long, requires = "time")]
     label_time: bool,
+    /// With --time: also write the steps as one animated PNG (APNG, looping) to this file.
+    #[arg(long, requires = "time")]
+    animation: Option<PathBuf>,
+    /// The animation's frames per second (1..=60).
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u16).range(1..=60))]
+    fps: u16,
     /// Also render the exact reference and print the accuracy metrics.
     #[arg(long)]
     reference: bool,
@@ -367,6 +373,18 @@ fn run_series(args: &RenderArgs, time: &str) -> Result<(), String> {
     settings.scene.data = series.steps[chosen[0]].spec.clone();
     let job = Job::with_dataset(settings, load(chosen[0])?).map_err(|e| e.to_string())?;
     let mut renderer = renderer(job)?;
+    let mut animation = match &args.animation {
+        Some(path) => Some(
+            ihos_core::Animation::create(
+                path,
+                renderer.job().settings.size,
+                chosen.len() as u32,
+                args.fps,
+            )
+            .map_err(|e| e.to_string())?,
+        ),
+        None => None,
+    };
     let bar = Bar::default();
     bar.start("series", chosen.len() as u64);
     for (n, &i) in chosen.iter().enumerate() {
@@ -386,6 +404,9 @@ fn run_series(args: &RenderArgs, time: &str) -> Result<(), String> {
         }
         let out = dir.join(format!("step-{i:04}.png"));
         rendered.write_png(&out).map_err(|e| e.to_string())?;
+        if let Some(a) = &mut animation {
+            a.add(&rendered.frame.color).map_err(|e| e.to_string())?;
+        }
         let data = renderer.job().data.dataset();
         let r = &rendered.report;
         outln!(
@@ -403,5 +424,14 @@ fn run_series(args: &RenderArgs, time: &str) -> Result<(), String> {
         bar.advance(1);
     }
     bar.finish();
+    if let (Some(a), Some(path)) = (animation, &args.animation) {
+        a.finish().map_err(|e| e.to_string())?;
+        outln!(
+            "animation: {} ({} frames, {} per second)",
+            path.display(),
+            chosen.len(),
+            args.fps
+        );
+    }
     Ok(())
 }

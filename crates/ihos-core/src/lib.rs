@@ -53,7 +53,7 @@ pub use ihos_mesh::vec3;
 pub use modes::{BackendChoice, Coverage, DepthMode, Method};
 pub use params::{Params, ParamsError, Phase1Params};
 #[cfg(feature = "png")]
-pub use png::{Picture, encode_rgba_png, read_png, write_rgba_png};
+pub use png::{Animation, Picture, encode_rgba_png, read_png, write_rgba_png};
 pub use prepared::{DatasetId, Isovalues, MAX_SURFACES, PreparedDataset};
 pub use sample::{Sample, Samples, seed_grid, seed_spacing};
 pub use session::{RenderReport, RenderSession};

@@ -67,6 +67,96 @@ pub fn encode_rgba_png(width: u32, height: u32, rgba: &[[u8; 4]]) -> Result<Vec<
     Ok(bytes)
 }
 
+/// An animated PNG (APNG), written frame by frame as the frames come, whole or not at all: to a
+/// temporary file beside its path, renamed onto it by [`Animation::finish`] (dropped
+/// unfinished, the temporary file is removed). Viewers without APNG show the first frame.
+pub struct Animation {
+    path: std::path::PathBuf,
+    part: std::path::PathBuf,
+    writer: Option<png::Writer<std::io::BufWriter<std::fs::File>>>,
+    size: (u32, u32),
+}
+
+impl Animation {
+    /// An animation of `frames` frames of `width × height` at `fps` frames per second, played
+    /// in a loop, to be written at `path`.
+    ///
+    /// # Errors
+    /// [`CoreError::FrameSize`] for a side of zero; [`CoreError::Png`] when the file cannot be
+    /// created or the header written.
+    pub fn create(
+        path: &Path,
+        (width, height): (u32, u32),
+        frames: u32,
+        fps: u16,
+    ) -> Result<Self, CoreError> {
+        if width == 0 || height == 0 {
+            return Err(CoreError::FrameSize { width, height });
+        }
+        let mut name = path.file_name().unwrap_or_default().to_owned();
+        name.push(format!(".{}.part", std::process::id()));
+        let part = path.with_file_name(name);
+        let file = std::fs::File::create(&part).map_err(|e| failed(path, e))?;
+        let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), width, height);
+        encoder.set_color(png::ColorType::Rgba);
+        encoder.set_depth(png::BitDepth::Eight);
+        let header = encoder
+            .set_animated(frames.max(1), 0)
+            .and_then(|()| encoder.set_frame_delay(1, fps.max(1)))
+            .and_then(|()| encoder.write_header());
+        let writer = header.map_err(|e| {
+            let _ = std::fs::remove_file(&part);
+            failed(path, e)
+        })?;
+        Ok(Self {
+            path: path.to_owned(),
+            part,
+            writer: Some(writer),
+            size: (width, height),
+        })
+    }
+
+    /// Adds the next frame (8-bit RGBA, row-major, `y` down, of the animation's size).
+    ///
+    /// # Errors
+    /// [`CoreError::FrameSize`] for pixels of another size; [`CoreError::Png`] when it cannot
+    /// be written (more frames than announced included).
+    pub fn add(&mut self, rgba: &[[u8; 4]]) -> Result<(), CoreError> {
+        let (width, height) = self.size;
+        if rgba.len() as u64 != u64::from(width) * u64::from(height) {
+            return Err(CoreError::FrameSize { width, height });
+        }
+        let writer = self.writer.as_mut().expect("an unfinished animation");
+        writer
+            .write_image_data(rgba.as_flattened())
+            .map_err(|e| failed(&self.path, e))
+    }
+
+    /// Ends the file and puts it at its path.
+    ///
+    /// # Errors
+    /// [`CoreError::Png`] when fewer frames than announced were added or the file cannot be
+    /// finished or moved.
+    pub fn finish(mut self) -> Result<(), CoreError> {
+        let writer = self.writer.take().expect("an unfinished animation");
+        let done = (writer.finish().map_err(|e| failed(&self.path, e))).and_then(|()| {
+            std::fs::rename(&self.part, &self.path).map_err(|e| failed(&self.path, e))
+        });
+        if done.is_err() {
+            let _ = std::fs::remove_file(&self.part);
+        }
+        done
+    }
+}
+
+impl Drop for Animation {
+    fn drop(&mut self) {
+        if self.writer.is_some() {
+            let _ = std::fs::remove_file(&self.part);
+        }
+    }
+}
+
 /// A picture read from a PNG: its size and 8-bit RGBA pixels, row-major, `y` down.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Picture {

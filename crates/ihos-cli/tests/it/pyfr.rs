@@ -176,6 +176,29 @@ fn a_series_renders_one_picture_per_step_each_the_render_of_its_file() {
         !same && err.contains("within x 8..") && err.contains(", y 8.."),
         "{err}"
     );
+    // The steps as one animated PNG: three frames, the first the first step's picture.
+    let apng = dir.join("run.png");
+    let mut args = vec![
+        "render",
+        &pattern,
+        "--time",
+        "0.1:",
+        "--out",
+        frames.to_str().unwrap(),
+    ];
+    args.extend(["--animation", apng.to_str().unwrap(), "--fps", "4"]);
+    args.extend(common);
+    let (ok, out, err) = ihos(&args);
+    assert!(ok && out.contains("(3 frames, 4 per second)"), "{out}{err}");
+    let bytes = std::fs::read(&apng).unwrap();
+    let actl = bytes
+        .windows(4)
+        .position(|w| w == b"acTL")
+        .expect("an animation chunk");
+    assert_eq!(&bytes[actl + 4..actl + 8], &3u32.to_be_bytes(), "frames");
+    let first = ihos_core::read_png(&apng).unwrap();
+    let step1 = ihos_core::read_png(&frames.join("step-0001.png")).unwrap();
+    assert_eq!(first.pixels, step1.pixels);
     let (ok, _, err) = ihos(&[
         "render",
         &pattern,
