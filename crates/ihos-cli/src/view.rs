@@ -17,7 +17,7 @@ pub struct ViewArgs {
     #[command(flatten)]
     settings: Settings,
     /// Run the commands of this file (one a line: iso V, orbit DEG_X DEG_Y, zoom F,
-    /// refine on|off, step I, wait, screenshot PNG, quit), then quit.
+    /// refine on|off, step I, play N, wait, screenshot PNG, quit), then quit.
     #[arg(long)]
     script: Option<PathBuf>,
     /// Do not refine the view with the exact renderer when it stays still.

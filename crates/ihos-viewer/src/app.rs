@@ -50,6 +50,8 @@ struct View {
     step: usize,
     playing: bool,
     stepped: Instant,
+    /// The steps a script's `play N` still plays before pausing.
+    play_left: Option<usize>,
 }
 
 /// The picture on screen.
@@ -143,6 +145,7 @@ pub fn run(config: Config) -> Result<(), String> {
             step: 0,
             playing: false,
             stepped: Instant::now(),
+            play_left: None,
         },
         config,
         gfx: None,
@@ -335,7 +338,8 @@ impl App {
         self.view_rect = pixel_rect(view_rect, ppp, gfx.size());
         self.play(now);
         self.request(moving);
-        let settled = self.is_settled();
+        // A script's `play N` is settled only once its last step is drawn.
+        let settled = self.is_settled() && self.view.play_left.is_none();
         let shot = match self.script.as_ref().and_then(|s| s.commands.get(s.next)) {
             Some((_, Command::Screenshot(path))) if settled => Some(path.clone()),
             _ => None,
@@ -510,6 +514,13 @@ impl App {
         if self.view.playing && drawn && now.duration_since(self.view.stepped) >= PLAY_STEP {
             self.view.step = (self.view.step + 1) % series.steps.len();
             self.view.stepped = now;
+            if let Some(left) = &mut self.view.play_left {
+                *left -= 1;
+                if *left == 0 {
+                    self.view.playing = false;
+                    self.view.play_left = None;
+                }
+            }
         }
     }
 

@@ -9,6 +9,7 @@
 //! | `zoom F` | move `F` times closer (`F` > 1 zooms in) |
 //! | `refine on\|off` | refinement by the exact renderer when idle |
 //! | `step I` | a series' step `I` (0-based) |
+//! | `play N` | plays a series for `N` steps (as the Play button does), then pauses |
 //! | `wait` | until the work for the current state is done (phase 1, the frame, and the refinement when on) |
 //! | `screenshot PNG` | waits as `wait`, then writes the window's content |
 //! | `quit` | closes the viewer (also after the last line) |
@@ -28,6 +29,8 @@ pub enum Command {
     Refine(bool),
     /// Show a series' step.
     Step(usize),
+    /// Play a series for this many steps.
+    Play(usize),
     /// Wait until the work for the current state is done.
     Wait,
     /// Wait, then write the window's content to this PNG.
@@ -123,6 +126,16 @@ fn command(line: &str) -> Result<Command, String> {
                     .map_err(|_| format!("step: \"{}\" is not a step index", args[0]))?,
             )
         }
+        "play" => {
+            count(1, "play N")?;
+            Command::Play(
+                args[0]
+                    .parse()
+                    .ok()
+                    .filter(|&n| n > 0)
+                    .ok_or_else(|| format!("play: \"{}\" is not a positive step count", args[0]))?,
+            )
+        }
         "wait" => {
             count(0, "wait")?;
             Command::Wait
@@ -137,7 +150,7 @@ fn command(line: &str) -> Result<Command, String> {
         }
         other => {
             return Err(format!(
-                "unknown command \"{other}\" (iso, orbit, zoom, refine, step, wait, screenshot, quit)"
+                "unknown command \"{other}\" (iso, orbit, zoom, refine, step, play, wait, screenshot, quit)"
             ));
         }
     })
@@ -177,6 +190,7 @@ mod tests {
             ("orbit 1\n", 1, "expected `orbit DEG_X DEG_Y`"),
             ("refine maybe\n", 1, "expected on or off"),
             ("step -1\n", 1, "not a step index"),
+            ("play 0\n", 1, "not a positive step count"),
             ("\n\nspin 3\n", 3, "unknown command \"spin\""),
         ];
         for (text, line, message) in cases {

@@ -289,13 +289,15 @@ fn a_series_steps_through_its_time_steps_as_ihos_render_draws_each_file() {
     let dir = scratch("series");
     let run_dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/pyfr/hexseries");
     let (first, third) = (dir.join("step0.png"), dir.join("step2.png"));
+    let played = dir.join("played.png");
     let script = dir.join("series.txt");
     std::fs::write(
         &script,
         format!(
-            "refine off\nscreenshot {}\nstep 2\nscreenshot {}\n",
+            "refine off\nscreenshot {}\nstep 2\nscreenshot {}\nstep 0\nplay 3\nscreenshot {}\n",
             first.display(),
-            third.display()
+            third.display(),
+            played.display()
         ),
     )
     .unwrap();
@@ -312,8 +314,10 @@ fn a_series_steps_through_its_time_steps_as_ihos_render_draws_each_file() {
     let (ok, out, err) = run(view(&args, &script));
     assert!(ok, "ihos view failed:\n{out}\n{err}");
     let shots = shots(&out);
-    assert_eq!(shots.len(), 2, "{out}");
-    for (shot, file) in shots.iter().zip(["hex-0.00.pyfrs", "hex-0.20.pyfrs"]) {
+    assert_eq!(shots.len(), 3, "{out}");
+    // Playing three steps from step 0 stops at step 3.
+    let files = ["hex-0.00.pyfrs", "hex-0.20.pyfrs", "hex-0.30.pyfrs"];
+    for (shot, file) in shots.iter().zip(files) {
         let soln = run_dir.join(file).display().to_string();
         let input = [soln.as_str(), "--iso", "1.0", "--backend", "cpu"];
         let reference = render_of(&input, shot, &dir, "ref.png", &[]);

@@ -79,6 +79,10 @@ impl App {
     /// Runs the script's commands up to the next one that must wait; returns whether it quits.
     pub(super) fn step_script(&mut self, settled: bool) -> bool {
         let summary = self.summary();
+        // A `play N` runs its steps before the next command.
+        if self.view.play_left.is_some() {
+            return false;
+        }
         let Some(s) = &mut self.script else {
             return false;
         };
@@ -99,6 +103,17 @@ impl App {
                         return false;
                     }
                     self.view.step = *i;
+                }
+                Command::Play(n) => {
+                    if self.config.series.is_none() {
+                        self.status = super::Status::Failed(format!(
+                            "line {line}: play: the data has one step"
+                        ));
+                        return false;
+                    }
+                    self.view.playing = true;
+                    self.view.play_left = Some(*n);
+                    self.view.stepped = std::time::Instant::now();
                 }
                 Command::Wait if settled => {}
                 Command::Wait | Command::Screenshot(_) => return false,
@@ -146,6 +161,7 @@ fn describe(c: &Command) -> String {
         Command::Zoom(f) => format!("zoom {f}"),
         Command::Refine(on) => format!("refine {}", if *on { "on" } else { "off" }),
         Command::Step(i) => format!("step {i}"),
+        Command::Play(n) => format!("play {n}"),
         Command::Wait => "wait".into(),
         Command::Screenshot(p) => format!("screenshot {}", p.display()),
         Command::Quit => "quit".into(),
