@@ -24,11 +24,21 @@ pub enum Geometry {
 }
 
 /// A cell's geometry `x(ξ)`: three polynomials of one family and degree (the geometry order).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct CurvedMap {
     coords: [Poly; 3],
     /// [`CurvedMap::bounds`], computed once.
     bounds: [[f64; 3]; 2],
+    /// [`CurvedMap::validate`]'s answer, found once (a reader checks a map where it builds
+    /// it, the cell made of it again).
+    valid: std::sync::OnceLock<Result<(), String>>,
+}
+
+impl PartialEq for CurvedMap {
+    /// Equal coordinate polynomials.
+    fn eq(&self, other: &Self) -> bool {
+        self.coords == other.coords
+    }
 }
 
 /// The sign of `det J` over a cell's reference element.
@@ -63,7 +73,11 @@ impl CurvedMap {
         }
         let r = coords.each_ref().map(ihos_poly::element_range);
         let bounds = [[r[0][0], r[1][0], r[2][0]], [r[0][1], r[1][1], r[2][1]]];
-        Some(Self { coords, bounds })
+        Some(Self {
+            coords,
+            bounds,
+            valid: std::sync::OnceLock::new(),
+        })
     }
 
     /// The geometry order (the polynomials' degree).
@@ -195,18 +209,21 @@ impl CurvedMap {
     }
 
     /// `Ok` unless `det J` vanishes or changes sign in the reference element of `shape`
-    /// ([`CurvedMap::jacobian_sign`]); the error names the order and the local point.
+    /// (the shape of the map's family; [`CurvedMap::jacobian_sign`]); the error names the
+    /// order and the local point. Found once per map.
     ///
     /// # Errors
     /// The message for an inverted or degenerate cell.
     pub fn validate(&self, shape: Shape) -> Result<(), String> {
-        match self.jacobian_sign(shape) {
-            JacobianSign::ChangesSign { at } => Err(format!(
-                "inverted or degenerate curved cell: det J of its order-{} geometry vanishes or changes sign (at local {at:.3?})",
-                self.order()
-            )),
-            _ => Ok(()),
-        }
+        self.valid
+            .get_or_init(|| match self.jacobian_sign(shape) {
+                JacobianSign::ChangesSign { at } => Err(format!(
+                    "inverted or degenerate curved cell: det J of its order-{} geometry vanishes or changes sign (at local {at:.3?})",
+                    self.order()
+                )),
+                _ => Ok(()),
+            })
+            .clone()
     }
 
     /// `det J` as a polynomial of the family, when its degree is at most 10.
