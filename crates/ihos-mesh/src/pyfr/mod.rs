@@ -45,15 +45,8 @@ use ini::Ini;
 /// # Errors
 /// A [`ReadError`] naming the file, the dataset and the element of the first problem.
 pub fn read(mesh: &Path, soln: &Path, opts: &ReadOptions) -> Result<Dataset, ReadError> {
-    let bytes =
-        |p: &Path| std::fs::read(p).map_err(|e| ReadError::io(&p.display().to_string(), &e));
-    read_bytes(
-        &mesh.display().to_string(),
-        &bytes(mesh)?,
-        &soln.display().to_string(),
-        &bytes(soln)?,
-        opts,
-    )
+    // Opened, not loaded: only the datasets asked for are read from the files.
+    read_files(&H5::open(mesh)?, &H5::open(soln)?, opts)
 }
 
 /// The `.pyfrm` beside the solution `soln` whose `mesh-uuid` is the solution's.
@@ -136,6 +129,12 @@ pub fn read_bytes(
 ) -> Result<Dataset, ReadError> {
     let m = H5::from_bytes(mesh_name, mesh)?;
     let s = H5::from_bytes(soln_name, soln)?;
+    read_files(&m, &s, opts)
+}
+
+/// The dataset of the open mesh `m` and solution `s`.
+fn read_files(m: &H5, s: &H5, opts: &ReadOptions) -> Result<Dataset, ReadError> {
+    let (mesh_name, soln_name) = (m.name.as_str(), s.name.as_str());
     let (mesh_groups, mesh_sets) = m.members("")?;
     if !mesh_groups.iter().any(|g| g == "eles") {
         let old = mesh_sets.iter().any(|d| d.starts_with("spt_"));
@@ -200,7 +199,7 @@ pub fn read_bytes(
     )
     .map_err(|e| ReadError::new(soln_name, None, e))?;
 
-    let nodes = node_locations(&m)?;
+    let nodes = node_locations(m)?;
     let (_, etypes) = m.members("eles")?;
     let mut builder = CellBuilder::default();
     let mut cells = Vec::new();
@@ -221,7 +220,7 @@ pub fn read_bytes(
         let Elements {
             shape_points: spts,
             nodes: conn,
-        } = element_nodes(&m, &eles, shape, nodes.len())?;
+        } = element_nodes(m, &eles, shape, nodes.len())?;
         let geometry_order = shape
             .lagrange_degree(spts.len())
             .ok_or_else(|| {
@@ -232,7 +231,7 @@ pub fn read_bytes(
                 )
             })?;
         let (values, dims) = s.floats(&key)?;
-        let upts = points(&s, &key)?;
+        let upts = points(s, &key)?;
         let nupts = family.count(order);
         let nvars = fields.len();
         if dims.len() != 3 || dims[1] != nvars || dims[2] != nupts || upts.len() != nupts {
