@@ -127,26 +127,17 @@ pub fn with_spinner<T>(message: &'static str, f: impl FnOnce() -> T) -> T {
     })
 }
 
-/// The series the input names, in one line (its steps and times, the step shown), or `None`
-/// for data of one step.
-///
-/// # Errors
-/// As [`Input::spec`]; a series that cannot be listed.
-pub fn series_summary(input: &Input) -> Result<Option<String>, String> {
-    let spec = input.spec()?;
-    if spec.builtin.is_some() {
-        return Ok(None);
-    }
-    let series = ihos_scene::series::Series::open(&spec).map_err(|e| e.to_string())?;
+/// `series` in one line (its steps and times, the step shown), or `None` for data of one step.
+pub fn series_summary(series: &ihos_scene::series::Series) -> Option<String> {
     let steps = &series.steps;
-    Ok((steps.len() > 1).then(|| {
+    (steps.len() > 1).then(|| {
         format!(
             "series: {} steps, t = {} … {} (step 0 above; `ihos render --time all` draws each)",
             steps.len(),
             steps[0].time,
             steps[steps.len() - 1].time
         )
-    }))
+    })
 }
 
 /// The `ihos info` report.

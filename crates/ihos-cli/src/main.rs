@@ -126,10 +126,14 @@ fn run(cmd: Command) -> Result<(), String> {
     match cmd {
         Command::Info { input, iso } => {
             let t = Instant::now();
-            let ds = input::load_with_spinner(&input)?;
+            // The data's series (one step for most data), listed once; its first step shown.
+            let series =
+                ihos_scene::series::Series::open(&input.spec()?).map_err(|e| e.to_string())?;
+            let ds =
+                input::with_spinner("loading", || series.load(0)).map_err(|e| e.to_string())?;
             let load = t.elapsed();
             out!("{}", input::summary(&ds, load));
-            if let Some(line) = input::series_summary(&input)? {
+            if let Some(line) = input::series_summary(&series) {
                 outln!("{line}");
             }
             let t = Instant::now();

@@ -189,6 +189,34 @@ pub fn open(args: &Settings, size: (u32, u32)) -> Result<Job, String> {
     .map_err(|e| e.to_string())
 }
 
+/// The settings resolved, the series their data is (one step for most data, listed once) and
+/// the job on the first step that `time` (`--time`'s text: `all`, `I`, `T0:T1`) chooses,
+/// loaded with a spinner, with the steps chosen.
+///
+/// # Errors
+/// As [`open`]; a series that cannot be listed; a bad or empty `--time`.
+pub fn open_series(
+    args: &Settings,
+    size: (u32, u32),
+    time: &str,
+) -> Result<(Job, ihos_scene::series::Series, Vec<usize>), String> {
+    let selection: ihos_scene::series::TimeSelection =
+        time.parse().map_err(|e| format!("--time {e}"))?;
+    let overrides = args.overrides()?;
+    let mut settings = ihos::Settings::resolve(args.scene.as_deref(), &overrides, size)
+        .map_err(|e| e.to_string())?;
+    let series =
+        ihos_scene::series::Series::open(&settings.scene.data).map_err(|e| e.to_string())?;
+    let chosen = series
+        .select(selection)
+        .map_err(|e| format!("--time {time}: {e}"))?;
+    settings.scene.data = series.steps[chosen[0]].spec.clone();
+    let ds = crate::input::with_spinner("loading", || series.load(chosen[0]))
+        .map_err(|e| e.to_string())?;
+    let job = Job::with_dataset(settings, ds).map_err(|e| e.to_string())?;
+    Ok((job, series, chosen))
+}
+
 /// The backend of `job`; the reason on stderr when `auto` took the CPU.
 pub fn renderer(job: Job) -> Result<Renderer, String> {
     let forced = job.settings.backend == BackendChoice::Gpu;
@@ -352,26 +380,15 @@ fn time_text(t: f64) -> String {
 /// the series, one line per step on stdout.
 fn run_series(args: &RenderArgs, time: &str) -> Result<(), String> {
     use ihos_core::Progress as _;
-    use ihos_scene::series::{Series, TimeSelection};
     if args.reference {
         return Err("--reference measures one frame: render a step without --time".into());
     }
-    let selection: TimeSelection = time.parse().map_err(|e| format!("--time {e}"))?;
-    let overrides = args.settings.overrides()?;
-    let mut settings =
-        ihos::Settings::resolve(args.settings.scene.as_deref(), &overrides, (512, 512))
-            .map_err(|e| e.to_string())?;
-    let series = Series::open(&settings.scene.data).map_err(|e| e.to_string())?;
-    let chosen = series
-        .select(selection)
-        .map_err(|e| format!("--time {time}: {e}"))?;
+    let (job, series, chosen) = open_series(&args.settings, (512, 512), time)?;
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("frames"));
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let load = |i: usize| {
         crate::input::with_spinner("loading", || series.load(i)).map_err(|e| e.to_string())
     };
-    settings.scene.data = series.steps[chosen[0]].spec.clone();
-    let job = Job::with_dataset(settings, load(chosen[0])?).map_err(|e| e.to_string())?;
     let mut renderer = renderer(job)?;
     let mut animation = match &args.animation {
         Some(path) => Some(

@@ -32,7 +32,8 @@ pub fn run(args: ViewArgs) -> Result<(), String> {
         Some(path) => Some((path.clone(), Script::read(path)?)),
         None => None,
     };
-    let job = crate::render::open(&args.settings, VIEW_SIZE)?;
+    // The data's series (one step for most data), listed once; the view opens on step 0.
+    let (job, series, _) = crate::render::open_series(&args.settings, VIEW_SIZE, "all")?;
     let s = &job.settings;
     if s.method == Method::Linear {
         return Err(
@@ -45,16 +46,11 @@ pub fn run(args: ViewArgs) -> Result<(), String> {
     if s.backend == BackendChoice::Gpu && !s.method.runs_on_gpu() {
         return Err("--backend gpu: only the iHOS method runs on the GPU".into());
     }
-    // A series (a .pvd, a pattern of solutions): the panel's time slider, from step 0.
-    let series = match &s.scene.data.builtin {
-        Some(_) => None,
-        None => Some(ihos_scene::series::Series::open(&s.scene.data).map_err(|e| e.to_string())?),
-    }
-    .filter(|series| series.steps.len() > 1);
     ihos_viewer::run(ihos_viewer::Config {
         refine: !args.no_refine,
         script,
-        series,
+        // A series (a .pvd, a pattern of solutions): the panel's time slider.
+        series: Some(series).filter(|series| series.steps.len() > 1),
         ..ihos_viewer::Config::new(job)
     })
 }

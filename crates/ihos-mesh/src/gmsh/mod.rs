@@ -16,6 +16,7 @@
 mod binary;
 pub mod order;
 
+use std::borrow::Cow;
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -691,10 +692,9 @@ pub fn read_bytes(
                 format!("element {}: {m}", e.tag),
             )
         };
-        let local = locals
+        let local: &Vec<[f64; 3]> = locals
             .entry((e.shape, e.order))
-            .or_insert_with(|| order::gmsh_nodes(e.shape, e.order))
-            .clone();
+            .or_insert_with(|| order::gmsh_nodes(e.shape, e.order));
         let world = e
             .nodes
             .iter()
@@ -736,7 +736,7 @@ pub fn read_bytes(
                 Sampled {
                     degree: e.order,
                     set: "gmsh",
-                    nodes: local.clone(),
+                    nodes: Cow::Borrowed(local),
                     values,
                 }
             }
@@ -771,7 +771,14 @@ pub fn read_bytes(
             range = [range[0].min(v), range[1].max(v)];
         }
         let cell = builder
-            .nodal(e.shape, degree, geometry, set, || nodes, &values)
+            .nodal(
+                e.shape,
+                degree,
+                geometry,
+                set,
+                || nodes.into_owned(),
+                &values,
+            )
             .map_err(|p| at(p.to_string()))?;
         cells.push(cell);
     }
@@ -804,7 +811,7 @@ pub fn read_bytes(
 /// An element's field from its interpolation-scheme coefficients `v` (`Σ_i v_i f_i`, each
 /// `f_i` a sum of monomials in Gmsh's reference coordinates), sampled at the equispaced nodes
 /// of the degree that holds it: what the cell's polynomial is fitted to, exactly.
-fn scheme_values(shape: Shape, basis: &Basis, v: &[f64]) -> Result<Sampled, String> {
+fn scheme_values(shape: Shape, basis: &Basis, v: &[f64]) -> Result<Sampled<'static>, String> {
     let d = basis.exponents.len();
     if v.len() != d {
         return Err(format!("{} values for a scheme of {d} functions", v.len()));
@@ -851,16 +858,16 @@ fn scheme_values(shape: Shape, basis: &Basis, v: &[f64]) -> Result<Sampled, Stri
     Ok(Sampled {
         degree,
         set: "gmsh-scheme",
-        nodes,
+        nodes: Cow::Owned(nodes),
         values,
     })
 }
 
 /// An element's field at the nodes it is fitted at: the degree, the node set's name (for the
-/// fitter cache), the nodes (local coordinates) and the values.
-struct Sampled {
+/// fitter cache), the nodes (local coordinates; copied only to make a fitter) and the values.
+struct Sampled<'a> {
     degree: u32,
     set: &'static str,
-    nodes: Vec<[f64; 3]>,
+    nodes: Cow<'a, [[f64; 3]]>,
     values: Vec<f64>,
 }
