@@ -8,7 +8,9 @@
 //! on the others the cell's polynomial minus the
 //! isovalue restricted to that segment, parametrised from the entry point so that it stays
 //! well conditioned ([`ihos_poly::LinePoly`]); its first root isolated by
-//! Bernstein subdivision and polished ([`ihos_poly::LinePoly::first_root`]). The nearest root
+//! Bernstein subdivision and polished ([`ihos_poly::LinePoly::first_root`]); where that form
+//! rounds too much (cells whose monomials cancel), in pieces restricted from their own starts
+//! (`RESTRICTION_LIMIT`). The nearest root
 //! over all cells and isovalues wins; the normal is the normalised world gradient there.
 //! Everything is f64. Curved cells take their own path ([`crate::curved`]): Bernstein
 //! subdivision of the reference box on the ray's two normal components and the field.
@@ -28,6 +30,7 @@ use ihos_mesh::Dataset;
 use rayon::prelude::*;
 
 use crate::bvh::Bvh;
+use ihos_poly::RootSearch;
 use ihos_poly::bernstein::SlopeBound;
 
 /// The nearest hit of one ray: distance, world normal (unnormalised gradient), cell, surface.
@@ -174,15 +177,22 @@ pub fn cell_hit(
             surface: h.surface,
         });
     }
-    let Segment { t0, t1, line, o, d } = segment(cell, bvh.slope(c), isos, ray, (from, limit))?;
+    let slope = bvh.slope(c);
+    let Segment { t0, t1, line, o, d } = segment(cell, slope, isos, ray, (from, limit))?;
     let mut best: Option<Hit> = None;
     for (s, iso) in isos.surfaces() {
         let limit = best.map_or(t1, |b| b.t.min(t1));
-        if let Some(t) = line
+        let found = match line
             .minus(iso)
-            .first_root(0.0, limit - t0, tol)
-            .map(|u| t0 + u)
+            .first_root_within(0.0, limit - t0, tol, RESTRICTION_LIMIT)
         {
+            RootSearch::Root(u) => Some(t0 + u),
+            RootSearch::NoRoot => None,
+            RootSearch::TooRounded => {
+                first_root_in_pieces(cell, slope, iso, o, d, (t0, limit), tol)
+            }
+        };
+        if let Some(t) = found {
             if best.is_none_or(|b| t < b.t) {
                 let p = [0, 1, 2].map(|a| o[a] + t * d[a]);
                 let (_, g) = cell.poly.value_grad(p);
@@ -196,6 +206,64 @@ pub fn cell_hit(
         }
     }
     best
+}
+
+/// The largest rounding of a restriction's Bernstein form, relative to its largest
+/// coefficient, at which its roots are isolated on the whole segment. Restricted from the
+/// entry point, a cell's polynomial of degree `m` along a segment of local length `L` has
+/// coefficients that grow like `Lᵏ`, and where the cell's monomials cancel (the cancellation
+/// hard cases, monomial terms 10³–10⁸ times the range) the form rounds by more than the
+/// field's values along the segment (measured up to 1: the whole segment within rounding of
+/// the isovalue, its entry point taken for a root). Measured at most 1e-11 on the real
+/// datasets, which therefore never take the longer path of [`first_root_in_pieces`].
+const RESTRICTION_LIMIT: f64 = 1e-9;
+
+/// The shortest piece [`first_root_in_pieces`] restricts again, in local units (the cell
+/// spans 2): below it the form's rounding is the monomials' own, which shorter pieces do not
+/// reduce.
+const SHORTEST_PIECE: f64 = 1.0 / 64.0;
+
+/// The first root of `f − iso` on the local ray `o + t·d`, `t ∈ [ta, tb]`, where the
+/// restriction from `ta` rounds too much ([`RESTRICTION_LIMIT`]): the segment halved, each
+/// half (left first) skipped where the cell's slope bound excludes the isovalue on it, else
+/// restricted again from its own start and searched, or halved again while it rounds too much
+/// and is longer than [`SHORTEST_PIECE`].
+fn first_root_in_pieces(
+    cell: &ihos_mesh::Cell,
+    slope: &SlopeBound,
+    iso: f64,
+    o: [f64; 3],
+    d: [f64; 3],
+    (ta, tb): (f64, f64),
+    tol: f64,
+) -> Option<f64> {
+    let one = Isovalues::new(vec![iso]).ok()?;
+    let local = (0..3).map(|a| d[a] * d[a]).sum::<f64>().sqrt();
+    // A stack of pieces, the left one on top.
+    let mut stack = vec![(ta, tb)];
+    while let Some((a, b)) = stack.pop() {
+        if excluded(cell, slope, &one, (a, b), o, d) {
+            continue;
+        }
+        let start = [0, 1, 2].map(|k| o[k] + a * d[k]);
+        let line = cell.poly.restrict_to_line(start, d).minus(iso);
+        let short = (b - a) * local <= SHORTEST_PIECE;
+        let limit = if short {
+            f64::INFINITY
+        } else {
+            RESTRICTION_LIMIT
+        };
+        match line.first_root_within(0.0, b - a, tol, limit) {
+            RootSearch::Root(u) => return Some(a + u),
+            RootSearch::NoRoot => {}
+            RootSearch::TooRounded => {
+                let m = 0.5 * (a + b);
+                stack.push((m, b));
+                stack.push((a, m));
+            }
+        }
+    }
+    None
 }
 
 /// Renders the isosurfaces `isos` of `ds` seen by `camera` at `width × height`, exactly, on

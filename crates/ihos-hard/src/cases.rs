@@ -20,26 +20,40 @@ pub struct Bounds {
     pub holes_f32: f64,
     /// Largest fraction of false hits.
     pub false_hits: f64,
-    /// Largest median depth error in f64 (the CPU backends).
+    /// Largest median depth error of the exact renderer (root isolation in f64); the certified
+    /// method must equal the exact renderer ([`CERTIFIED_DEPTH`]).
+    pub depth_exact: f64,
+    /// Largest median depth error of iHOS in f64 (the CPU backend).
     pub depth_f64: f64,
     /// Largest median depth error in f32 (the GPU backend).
     pub depth_f32: f64,
     /// Largest median normal error, degrees.
     pub normal_deg: f64,
     /// Least fraction of the pixels both hit where the surface (isovalue) agrees, in quad-depth
-    /// mode (exact depth and the exact renderer must agree on 99%).
+    /// mode on the CPU (exact depth and the exact renderer must agree on 99%).
     pub quad_surfaces: f64,
+    /// As `quad_surfaces`, on the GPU.
+    pub quad_surfaces_f32: f64,
 }
 
-/// The bounds of a well-posed case: what the friendly scenes meet.
+/// How far the certified method's frame may lie from the exact renderer's on any case: no hole
+/// and no false hit against it, and every depth within this fraction of the diameter (both
+/// verify the same roots in f64).
+pub const CERTIFIED_DEPTH: f64 = 1e-9;
+
+/// The bounds of a well-posed case: what the friendly scenes meet. A case's own bounds lie at
+/// most 10 times above what each method measures on it in error and 2 times in fractions of
+/// pixels (its comment gives the figures, at the suite's size).
 pub const STRICT: Bounds = Bounds {
     holes: 0.005,
     holes_f32: 0.005,
     false_hits: 0.005,
+    depth_exact: 1e-8,
     depth_f64: 1e-8,
     depth_f32: 1e-6,
     normal_deg: 0.5,
     quad_surfaces: 0.99,
+    quad_surfaces_f32: 0.99,
 };
 
 /// The first hit along a ray: distance, unit normal (any sign), surface index.
@@ -319,12 +333,10 @@ pub fn hard_cases() -> Vec<HardCase> {
             n_s: 216,
             ..Params::default()
         },
-        // Measured with adaptive coverage: holes 0.095% on both backends (11.5% CPU, 0.6% GPU
-        // on the fixed lattice), median depth error 1e-10 (CPU) and 1.0e-6 (GPU) of the
-        // diameter (9e-5 and 1.3e-4 on the lattice).
+        // Measured with adaptive coverage at the suite's 64²: holes 0 on the CPU and 0.22% on
+        // the GPU (11.5% CPU, 0.6% GPU on the fixed lattice), median depth error 2.4e-11 (CPU)
+        // and 9.5e-7 (GPU) of the diameter (9e-5 and 1.3e-4 on the lattice).
         bounds: Bounds {
-            holes: 0.01,
-            holes_f32: 0.01,
             depth_f32: 3e-6,
             ..STRICT
         },
@@ -335,7 +347,8 @@ pub fn hard_cases() -> Vec<HardCase> {
              spacings) cover it with holes (11.5% on the CPU at 216 seeds) and ε2, relative to the \
              field's whole range, places hits only to 1e-4 of the diameter; adaptive coverage \
              subdivides the cell around the minimum and seeds the sphere at an eighth of the \
-             spacing: 0.095% holes, 1e-10. --coverage fixed warns (small surfaces)",
+             spacing: no holes on the CPU (0.22% on the GPU), 2.4e-11 of the diameter. \
+             --coverage fixed warns (small surfaces)",
         ),
     });
     let f = |p: [f64; 3]| dot(p, p);
@@ -418,17 +431,19 @@ pub fn hard_cases() -> Vec<HardCase> {
             n_s: 27,
             ..Params::default()
         },
-        // Measured: 79% of the pixels show the right sheet in quad depth, 99.6% in exact depth;
-        // median depth error 6e-6 (the Newton steps stop within ε2 of sheets 0.003 apart), 2e-5
-        // in quad depth (the wrong sheets). At the suite's 48², 424 pixels show a sheet, one
-        // of them 0.24%: the GPU, which does not mend holes from their neighbours' hits as the
-        // CPU does, leaves 3 silhouette pixels of the outermost sheet unhit (the CPU 2; at 96²
-        // both 0.18%).
+        // Measured at the suite's 48² (424 pixels show a sheet): the right sheet on 98.8% of
+        // the pixels in quad depth on the CPU, 82.9% on the GPU (which draws every sample's
+        // quad), 100% and 99.8% in exact depth; median depth error 2.9e-9 (CPU) and 1.3e-7
+        // (GPU) of the diameter; holes 0.47% (CPU, 2 silhouette pixels of the outermost
+        // sheet) and 0.71% (GPU, 3: it does not mend holes from their neighbours' hits as the
+        // CPU does); at 96² both 0.18%.
         bounds: Bounds {
-            holes_f32: 0.0075,
-            quad_surfaces: 0.75,
-            depth_f64: 3e-5,
-            depth_f32: 3e-5,
+            holes: 0.01,
+            holes_f32: 0.015,
+            quad_surfaces: 0.975,
+            quad_surfaces_f32: 0.7,
+            depth_f64: 3e-8,
+            depth_f32: 2e-6,
             ..STRICT
         },
         cancellation: false,
@@ -436,8 +451,9 @@ pub fn hard_cases() -> Vec<HardCase> {
         known: Some(
             "quad depth orders fragments by their quads, not by the surface: where sheets lie \
              closer than a quad's half-size, an inner sheet's quad can be nearer and win (with \
-             27 seeds in one cell, a fifth of the pixels show a sheet behind the right one; \
-             --depth exact shows the right one on 99.6%)",
+             27 seeds in one cell, at 48², 1.2% of the pixels show a sheet behind the right one \
+             on the CPU, whose quads are trimmed and thinned, 17% on the GPU; --depth exact \
+             shows the right one on 99.8-100%)",
         ),
     });
     out.extend(geometry_cases());
@@ -638,15 +654,17 @@ fn geometry_cases() -> Vec<HardCase> {
         }
         .build(),
     ];
-    // Measured: the exact renderer 6e-6 (f64's cube root of its rounding); iHOS on the CPU
-    // 4e-11 (its multiple-root steps); on the GPU 2.3e-3 of the diameter, with 0.56% false hits
-    // and 0.64% holes (64% before phase 2 took a point within the cell's f32 rounding of the
-    // isovalue as converged: adaptive coverage seeds inside that zone).
+    // Measured at the suite's 64²: the exact renderer (and the certified method) 6.0e-6 (f64's
+    // cube root of its rounding); iHOS on the CPU 6.9e-12 (its multiple-root steps); on the
+    // GPU 2.3e-3 of the diameter, with 0.54% false hits and 0.54% holes (64% before phase 2
+    // took a point within the cell's f32 rounding of the isovalue as converged: adaptive
+    // coverage seeds inside that zone).
     if let Some(flat) = out.last_mut() {
         flat.bounds = Bounds {
             false_hits: 0.01,
             holes_f32: 0.01,
-            depth_f64: 1e-5,
+            depth_exact: 6e-5,
+            depth_f64: 1e-10,
             depth_f32: 3e-3,
             ..STRICT
         };

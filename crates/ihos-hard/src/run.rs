@@ -18,7 +18,7 @@ use ihos_core::{
 };
 use ihos_gpu::GpuRenderer;
 
-use crate::cases::{CANCELLATION_DEPTH, CANCELLATION_HOLES, HardCase};
+use crate::cases::{CANCELLATION_DEPTH, CANCELLATION_HOLES, CERTIFIED_DEPTH, HardCase};
 
 /// The fewest pixels a case's reference must cover for its fractions to mean something.
 pub const MIN_REFERENCE_PIXELS: usize = 300;
@@ -192,9 +192,10 @@ pub fn run_case(
         seconds,
     } in runs
     {
-        let (depth_bound, holes_bound) = match precision {
-            Precision::F64 => (b.depth_f64, b.holes),
-            Precision::F32 => (b.depth_f32, b.holes_f32),
+        let (depth_bound, holes_bound, quad_surfaces) = match (ihos, precision) {
+            (None, _) => (b.depth_exact, b.holes, b.quad_surfaces),
+            (Some(_), Precision::F64) => (b.depth_f64, b.holes, b.quad_surfaces),
+            (Some(_), Precision::F32) => (b.depth_f32, b.holes_f32, b.quad_surfaces_f32),
         };
         let setup = Setup {
             data: &data,
@@ -235,7 +236,7 @@ pub fn run_case(
             same as f64 / both.len() as f64
         };
         let least_agreement = if ihos == Some(DepthMode::Quad) {
-            b.quad_surfaces
+            quad_surfaces
         } else {
             0.99
         };
@@ -262,6 +263,7 @@ pub fn run_case(
     if case.cancellation {
         failures.extend(cancellation_failures(case.name, &rows));
     }
+    failures.extend(certified_failures(case.name, &rows, data.diameter())?);
     let conditioning = data
         .conditioning()
         .iter()
@@ -274,6 +276,26 @@ pub fn run_case(
         rows,
         failures,
     })
+}
+
+/// The certified method against the exact renderer (not only against the reference): no hole,
+/// no false hit, every depth within [`CERTIFIED_DEPTH`] of the diameter.
+fn certified_failures(case: &str, rows: &[Row], diameter: f64) -> Result<Vec<String>, String> {
+    let find = |method: &str| rows.iter().find(|r| r.method == method).map(|r| &r.frame);
+    let (Some(certified), Some(exact)) = (find("certified"), find("exact")) else {
+        return Ok(Vec::new());
+    };
+    let m = metrics::compare(certified, exact, diameter).map_err(|e| e.to_string())?;
+    Ok(
+        if m.holes > 0.0 || m.false_hits > 0.0 || m.depth_max > CERTIFIED_DEPTH {
+            vec![format!(
+                "{case} certified: against the exact renderer's frame, {m}, depth max {:.1e}",
+                m.depth_max
+            )]
+        } else {
+            Vec::new()
+        },
+    )
 }
 
 /// On a cancellation case, the GPU (f32) against the f64 CPU path at the same seeds, per depth

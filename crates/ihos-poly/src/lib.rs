@@ -54,4 +54,4 @@ pub use ihos_family::{
     is_supported_degree,
 };
 pub use poly::{Poly, PolyError};
-pub use ray::LinePoly;
+pub use ray::{LinePoly, RootSearch};

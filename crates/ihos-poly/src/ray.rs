@@ -13,6 +13,17 @@ use crate::Poly;
 /// The most coefficients a restricted polynomial can have (`Q(10)`: degree 30).
 pub const MAX_LINE_COEFFS: usize = 3 * crate::MAX_DEGREE as usize + 1;
 
+/// What [`LinePoly::first_root_within`] found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RootSearch {
+    /// The first root.
+    Root(f64),
+    /// No root on the interval.
+    NoRoot,
+    /// The Bernstein form on the interval rounds too much to search it.
+    TooRounded,
+}
+
 /// A univariate polynomial in the monomial basis of `t`, degree ≤ 30, stored inline.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LinePoly {
@@ -161,6 +172,24 @@ impl LinePoly {
         (bern, (2 * m + 4) as f64 * f64::EPSILON * mag)
     }
 
+    /// [`LinePoly::first_root`], unless the Bernstein form on `[t0, t1]` rounds by more than
+    /// `limit` times its largest coefficient: then [`RootSearch::TooRounded`], without a
+    /// search (the caller restricts shorter pieces, whose forms round less).
+    pub fn first_root_within(&self, t0: f64, t1: f64, tol: f64, limit: f64) -> RootSearch {
+        if t0.is_nan() || t1.is_nan() || t0 > t1 || self.coeffs().is_empty() {
+            return RootSearch::NoRoot;
+        }
+        let (bern, margin) = self.bernstein_on(t0, t1);
+        let largest = bern.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        if margin > limit * largest {
+            return RootSearch::TooRounded;
+        }
+        match self.isolate(t0, t1, tol, bern, margin) {
+            Some(t) => RootSearch::Root(t),
+            None => RootSearch::NoRoot,
+        }
+    }
+
     /// The smallest `t ∈ [t0, t1]` with `p(t) = 0`, found robustly, or `None`.
     ///
     /// The interval is converted to Bernstein form and subdivided (left half first): a piece
@@ -178,6 +207,12 @@ impl LinePoly {
             return None;
         }
         let (bern, margin) = self.bernstein_on(t0, t1);
+        self.isolate(t0, t1, tol, bern, margin)
+    }
+
+    /// The subdivision of [`LinePoly::first_root`] from the Bernstein form `bern` on
+    /// `[t0, t1]` and its rounding `margin`.
+    fn isolate(&self, t0: f64, t1: f64, tol: f64, bern: Vec<f64>, margin: f64) -> Option<f64> {
         // Pieces as (s0, s1, Bernstein coefficients on [s0, s1]); a stack, left piece on top.
         let mut stack = vec![(0.0f64, 1.0f64, bern)];
         let h = t1 - t0;

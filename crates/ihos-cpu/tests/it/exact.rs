@@ -307,3 +307,65 @@ fn a_cancelled_render_stops_early_and_says_so() {
     let frame = run(&ihos_core::NoProgress).unwrap();
     assert!(frame.hits() > 100);
 }
+
+/// `T₈(x)·T₈(y)·T₈(z) = 0.3` on one Q(8) hexahedron, its monomials cancelling (terms up to
+/// 2·10⁶ times the range): every hit of the exact renderer is a root of the field (evaluated
+/// directly, not through the restriction), the nearest along its ray, which a fine scan of the
+/// field confirms. Restricted over the whole segment, the form rounded by more than the
+/// field's values and the search took the cell's face for a root on a tenth of the pixels.
+#[test]
+fn cancelling_monomials_give_true_roots_and_no_faces() {
+    let t8 = ihos_poly::chebyshev::monomials_of(8);
+    let poly = ihos_poly::Poly::from_fn(ihos_poly::Family::Q, 8, |[i, j, k]| {
+        t8[i as usize] * t8[j as usize] * t8[k as usize]
+    })
+    .unwrap();
+    let cell = Cell::new(Shape::Hexahedron, Affine::IDENTITY, poly).unwrap();
+    let ds = Dataset {
+        source: "test".into(),
+        field: "T8 T8 T8".into(),
+        cells: vec![cell],
+        field_range: [-1.0, 1.0],
+        fit_residual: 0.0,
+        geometry_deviation: 0.0,
+        about: Vec::new(),
+    };
+    let bvh = Bvh::new(&ds.cells);
+    let iso = 0.3;
+    let series = |p: [f64; 3]| {
+        let t = |x: f64| (8.0 * x.clamp(-1.0, 1.0).acos()).cos();
+        t(p[0]) * t(p[1]) * t(p[2]) - iso
+    };
+    let camera = Camera::framing(ds.bounds());
+    let (w, h) = (48, 48);
+    let (mut hits, mut checked) = (0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let ray = camera.ray(x, y, w, h);
+            let Some(hit) = trace(&ds, &bvh, &isos(iso), &ray, (0.0, 100.0), 1e-12) else {
+                continue;
+            };
+            hits += 1;
+            let at = |t: f64| series(ihos_core::vec3::add_scaled(ray.origin, t, ray.dir));
+            // Within the monomials' own rounding (κ·u ≈ 4e-10 of the range).
+            assert!(
+                at(hit.t).abs() < 1e-7,
+                "pixel ({x}, {y}): f − iso = {:.2e} at the hit",
+                at(hit.t)
+            );
+            // No sign change before it (a scan from the cell's entry, 1e-3 apart).
+            let [t0, _] = ds.cells[0].shape.clip_line(ray.origin, ray.dir).unwrap();
+            let n = ((hit.t - t0) / 1e-3) as usize;
+            let s0 = at(t0).signum();
+            if let Some(k) = (1..n).find(|&k| at(t0 + k as f64 * 1e-3).signum() != s0) {
+                panic!(
+                    "pixel ({x}, {y}): a root near {} before the hit at {}",
+                    t0 + k as f64 * 1e-3,
+                    hit.t
+                );
+            }
+            checked += 1;
+        }
+    }
+    assert!(hits > 800 && checked == hits, "{hits} hits");
+}
