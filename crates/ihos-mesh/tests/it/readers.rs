@@ -1,10 +1,9 @@
-//! Small hand-made files in every encoding read correctly, and every file of the malformed
-//! corpus gets a clear error naming the file — never a panic.
+//! Small hand-made files in every encoding read correctly (the malformed corpus: tests/malformed.rs).
 
 use std::path::PathBuf;
 
 use ihos_mesh::vtu::{self, ReadOptions};
-use ihos_mesh::{Dataset, Shape, gmsh, mfem, pyfr};
+use ihos_mesh::{Dataset, Shape, mfem};
 use ihos_testkit::poly::Rng;
 
 fn data(name: &str) -> PathBuf {
@@ -57,66 +56,6 @@ fn small_mfem_file() {
     let ds = mfem::read(&data("small.mesh"), &data("small-l2.gf"), 0, false)
         .unwrap_or_else(|e| panic!("{e}"));
     check_small(&ds, &[(Shape::Hexahedron, 1)]);
-}
-
-fn read_any(path: &PathBuf) -> Result<Dataset, String> {
-    let name = path.display().to_string();
-    if name.ends_with(".pyfrs") {
-        // A malformed solution of the good mesh; a malformed mesh with the good solution.
-        pyfr::read(&data("pyfr/box3.pyfrm"), path, &ReadOptions::default())
-            .map_err(|e| e.to_string())
-    } else if name.ends_with(".pyfrm") {
-        pyfr::read(path, &data("pyfr/dev-0.50.pyfrs"), &ReadOptions::default())
-            .map_err(|e| e.to_string())
-    } else if name.ends_with(".msh") {
-        gmsh::read(path, &ReadOptions::default()).map_err(|e| e.to_string())
-    } else if name.ends_with(".mfem") {
-        let text = String::from_utf8_lossy(&std::fs::read(path).unwrap()).into_owned();
-        let (mesh, gf) = text.split_once("\n----GF----\n").unwrap();
-        mfem::read_str(&name, mesh, &name, gf, 0, false).map_err(|e| e.to_string())
-    } else {
-        vtu::read(path, &ReadOptions::default()).map_err(|e| e.to_string())
-    }
-}
-
-#[test]
-fn malformed_corpus_errors_cleanly() {
-    let expected = std::fs::read_to_string(data("malformed/EXPECTED")).unwrap();
-    let mut checked = 0;
-    let mut failures = Vec::new();
-    for line in expected.lines().filter(|l| !l.starts_with('#')) {
-        let (file, substring) = line.split_once('\t').unwrap();
-        let path = data(&format!("malformed/{file}"));
-        let result = std::panic::catch_unwind(|| read_any(&path));
-        let Ok(result) = result else {
-            failures.push(format!("{file}: the reader panicked"));
-            continue;
-        };
-        let Err(msg) = result else {
-            failures.push(format!("{file}: read without error"));
-            continue;
-        };
-        if !msg.starts_with(&path.display().to_string())
-            || msg.contains('\n')
-            || !msg.contains(substring)
-        {
-            failures.push(format!(
-                "{file}: expected one line naming the file and containing \"{substring}\": {msg}"
-            ));
-        }
-        println!(
-            "{file}: {}",
-            msg.rsplit_once(".vtu: ")
-                .or(msg.rsplit_once(".mfem: "))
-                .or(msg.rsplit_once(".pyfrs: "))
-                .or(msg.rsplit_once(".pyfrm: "))
-                .or(msg.rsplit_once(".msh: "))
-                .map_or(&*msg, |m| m.1)
-        );
-        checked += 1;
-    }
-    assert!(failures.is_empty(), "{}", failures.join("\n"));
-    assert_eq!(checked, 68);
 }
 
 /// The rows of a node-order table (`shape [type] order i,j,k …`, `#` comments): each shape,
