@@ -236,3 +236,139 @@ impl PixelRays {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ihos_mesh::vec3::add_scaled;
+
+    fn cameras() -> Vec<Camera> {
+        let framing = Camera::framing([[-1.0, 0.0, 2.0], [3.0, 1.0, 2.5]]);
+        vec![
+            framing,
+            Camera {
+                projection: Projection::Orthographic { height: 1.7 },
+                ..framing
+            },
+            // Up not orthogonal to the view, a narrow and a wide field of view.
+            Camera {
+                eye: [0.3, -4.0, 1.0],
+                target: [0.0, 0.5, -0.2],
+                up: [0.2, 0.3, 1.0],
+                projection: Projection::Perspective { fov_y: 0.5 },
+            },
+            Camera {
+                eye: [0.3, -4.0, 1.0],
+                target: [0.0, 0.5, -0.2],
+                up: [0.2, 0.3, 1.0],
+                projection: Projection::Perspective { fov_y: 150.0 },
+            },
+        ]
+    }
+
+    #[test]
+    fn project_inverts_the_rays_at_every_pixel_and_distance() {
+        let (w, h) = (37, 23);
+        for camera in cameras() {
+            camera.validate().unwrap();
+            let (forward, right, up) = camera.basis();
+            assert!(
+                (dot(forward, right).abs() + dot(right, up).abs() + dot(up, forward).abs()) < 1e-15
+            );
+            for y in 0..h {
+                for x in 0..w {
+                    let ray = camera.ray(x, y, w, h);
+                    assert!((dot(ray.dir, ray.dir) - 1.0).abs() < 1e-15);
+                    for t in [0.1, 1.0, 7.5] {
+                        let [px, py] = camera
+                            .project(add_scaled(ray.origin, t, ray.dir), w, h)
+                            .unwrap();
+                        let want = [f64::from(x) + 0.5, f64::from(y) + 0.5];
+                        assert!(
+                            (px - want[0]).abs() < 1e-9 && (py - want[1]).abs() < 1e-9,
+                            "{camera:?}: pixel ({x}, {y}) at t = {t} projects to ({px}, {py})"
+                        );
+                    }
+                }
+            }
+            // y grows downwards, x rightwards.
+            let p = camera
+                .project(add_scaled(camera.target, 0.01, up), w, h)
+                .unwrap();
+            let q = camera
+                .project(add_scaled(camera.target, 0.01, right), w, h)
+                .unwrap();
+            let c = camera.project(camera.target, w, h).unwrap();
+            assert!(p[1] < c[1] && q[0] > c[0]);
+            assert!(
+                (c[0] - f64::from(w) / 2.0).abs() < 1e-9
+                    && (c[1] - f64::from(h) / 2.0).abs() < 1e-9
+            );
+        }
+    }
+
+    #[test]
+    fn a_point_behind_the_eye_does_not_project_and_framing_sees_the_whole_box() {
+        let [lo, hi] = [[-1.0, 0.0, 2.0], [3.0, 1.0, 2.5]];
+        let camera = Camera::framing([lo, hi]);
+        let behind = add_scaled(camera.eye, -1.0, camera.basis().0);
+        assert_eq!(camera.project(behind, 64, 64), None);
+        for (w, h) in [(64, 64), (100, 40), (40, 100)] {
+            for k in 0..8 {
+                let corner = [0, 1, 2].map(|a| if k >> a & 1 == 1 { hi[a] } else { lo[a] });
+                let [x, y] = camera.project(corner, w, h).unwrap();
+                // The vertical field of view holds the bounding sphere; a narrow image crops
+                // the sides.
+                assert!((0.0..=f64::from(h)).contains(&y), "{corner:?} at y = {y}");
+                if w >= h {
+                    assert!((0.0..=f64::from(w)).contains(&x), "{corner:?} at x = {x}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn degenerate_cameras_are_refused_with_their_reason() {
+        let good = Camera::framing([[0.0; 3], [1.0; 3]]);
+        let cases = [
+            (
+                Camera {
+                    eye: [f64::NAN, 0.0, 0.0],
+                    ..good
+                },
+                CameraError::NotFinite,
+            ),
+            (
+                Camera {
+                    eye: good.target,
+                    ..good
+                },
+                CameraError::Degenerate,
+            ),
+            (
+                Camera {
+                    up: sub(good.target, good.eye),
+                    ..good
+                },
+                CameraError::Degenerate,
+            ),
+            (
+                Camera {
+                    projection: Projection::Perspective { fov_y: 180.0 },
+                    ..good
+                },
+                CameraError::FieldOfView(180.0),
+            ),
+            (
+                Camera {
+                    projection: Projection::Orthographic { height: 0.0 },
+                    ..good
+                },
+                CameraError::Height(0.0),
+            ),
+        ];
+        for (camera, error) in cases {
+            assert_eq!(camera.validate(), Err(error));
+        }
+    }
+}

@@ -235,4 +235,35 @@ mod tests {
         assert!(close(m.psnr_db, psnr), "{m}");
         assert_eq!((m.holes, m.false_hits, m.wrong_sheet), (0.0, 0.0, 0.0));
     }
+
+    #[test]
+    fn the_error_image_paints_holes_false_hits_and_depth_errors_and_keeps_the_rest() {
+        // Pixel 0 a hole, 1 a false hit, 2 a depth error of 5e-4 of the diameter (half the
+        // saturation), 3 missed by both; a 4-long diameter.
+        let reference = frame(&[0, 2], 1.0);
+        let mut f = frame(&[1, 2], 1.0);
+        f.depth[2] = 1.0 + 4.0 * 5e-4;
+        f.color[3] = [1, 2, 3, 4];
+        let img = error_image(&f, &reference, 4.0).unwrap();
+        assert_eq!(img.color[0], [255, 40, 40, 255], "a hole is red");
+        assert_eq!(img.color[1], [40, 80, 255, 255], "a false hit is blue");
+        let g = (40.0 + 215.0 * 0.5) as u8;
+        assert_eq!(img.color[2], [g, g, g, 255], "grey by the depth error");
+        assert_eq!(
+            img.color[3],
+            [1, 2, 3, 4],
+            "the frame's own colour where neither hits"
+        );
+        // No error: the darkest grey; beyond 1e-3 of the diameter: saturated.
+        assert_eq!(
+            error_image(&reference, &reference, 4.0).unwrap().color[2],
+            [40, 40, 40, 255]
+        );
+        f.depth[2] = 2.0;
+        assert_eq!(
+            error_image(&f, &reference, 4.0).unwrap().color[2],
+            [255, 255, 255, 255]
+        );
+        assert!(error_image(&f, &Frame::new(2, 2, [0; 4]).unwrap(), 4.0).is_err());
+    }
 }

@@ -297,3 +297,118 @@ impl PreparedDataset {
             .collect()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::sync::atomic::AtomicU64;
+
+    use super::*;
+    use crate::NoProgress;
+
+    /// Counts the cells reported.
+    #[derive(Default)]
+    struct Count(AtomicU64);
+
+    impl Progress for Count {
+        fn start(&self, _: &'static str, _: u64) {}
+        fn advance(&self, n: u64) {
+            self.0.fetch_add(n, Ordering::Relaxed);
+        }
+        fn finish(&self) {}
+    }
+
+    #[test]
+    fn isovalues_must_be_finite_and_at_most_max_surfaces() {
+        assert!(
+            matches!(Isovalues::new(vec![0.0, f64::NAN]), Err(CoreError::Isovalue(v)) if v.is_nan())
+        );
+        assert!(matches!(
+            Isovalues::new(vec![f64::INFINITY]),
+            Err(CoreError::Isovalue(_))
+        ));
+        assert!(matches!(
+            Isovalues::new(vec![0.0; MAX_SURFACES + 1]),
+            Err(CoreError::TooManyIsovalues(n)) if n == MAX_SURFACES + 1
+        ));
+        let isos = Isovalues::new(vec![0.5; MAX_SURFACES]).unwrap();
+        assert_eq!(isos.surfaces().last(), Some((253, 0.5)));
+    }
+
+    #[test]
+    fn pairs_are_exactly_the_cells_whose_rigorous_range_holds_the_isovalue() {
+        for name in ["tangle", "dg-flow"] {
+            let data = PreparedDataset::new(ihos_mesh::builtin::builtin(name).unwrap());
+            let ranges = data.dataset().cell_ranges();
+            let [lo, hi] = data.value_range();
+            assert!(lo <= data.dataset().field_range[0] && data.dataset().field_range[1] <= hi);
+            let values: Vec<f64> = (0..=8)
+                .map(|k| lo + (hi - lo) * f64::from(k) / 8.0)
+                .collect();
+            let isos = Isovalues::new(values.clone()).unwrap();
+            let mut want = Vec::new();
+            for (c, r) in ranges.iter().enumerate() {
+                // The sampled range is inside the rigorous one.
+                let s = data.sampled_ranges()[c];
+                assert!(
+                    r[0] <= s[0] && s[1] <= r[1],
+                    "{name} cell {c}: {s:?} outside {r:?}"
+                );
+                for (k, &v) in values.iter().enumerate() {
+                    if r[0] <= v && v <= r[1] {
+                        want.push((c as u32, k as u8));
+                    }
+                }
+            }
+            want.sort_unstable();
+            assert_eq!(data.pairs(&isos), want, "{name}");
+            let cells = data.active_any(&isos);
+            assert!(cells.windows(2).all(|w| w[0] < w[1]));
+            assert_eq!(cells, PreparedDataset::cells_of(&want));
+            let beyond = Isovalues::new(vec![hi + 1.0, 0.5 * (lo + hi), lo - 1.0]).unwrap();
+            assert_eq!(data.unreachable(&beyond), [hi + 1.0, lo - 1.0], "{name}");
+            // The box holds every cell's vertices; the diameter is its diagonal.
+            let [blo, bhi] = data.bounds();
+            for p in data.dataset().cells.iter().flat_map(|c| c.world_vertices()) {
+                assert!((0..3).all(|a| blo[a] <= p[a] && p[a] <= bhi[a]));
+            }
+            assert!((data.diameter() - ihos_mesh::affine::dist(blo, bhi)).abs() == 0.0);
+        }
+    }
+
+    #[test]
+    fn ftle_quad_scales_are_computed_once_per_lattice_and_kept() {
+        let data = PreparedDataset::new(ihos_mesh::builtin::builtin("tangle").unwrap());
+        let cells: Vec<u32> = (0..data.dataset().cells.len() as u32).collect();
+        let without = Params::default();
+        assert!(
+            data.quad_scales(&cells, &without, &NoProgress)
+                .iter()
+                .all(Option::is_none)
+        );
+        // FTLE sizes the quads of cells seeded with the lattice: all of them with fixed
+        // coverage.
+        let ftle = Params {
+            ftle: true,
+            coverage: crate::Coverage::Fixed,
+            ..without
+        };
+        let count = Count::default();
+        let first = data.quad_scales(&cells, &ftle, &count);
+        let computed = count.0.load(Ordering::Relaxed);
+        assert!(computed > 0 && first.iter().any(Option::is_some));
+        let again = data.quad_scales(&cells, &ftle, &count);
+        assert_eq!(
+            count.0.load(Ordering::Relaxed),
+            computed,
+            "kept, not computed again"
+        );
+        assert_eq!(first, again);
+        // Another lattice is another computation.
+        let other = Params { n_s: 512, ..ftle };
+        data.quad_scales(&cells, &other, &count);
+        assert!(count.0.load(Ordering::Relaxed) > computed);
+        // Two preparations are told apart.
+        let twin = PreparedDataset::new(ihos_mesh::builtin::builtin("tangle").unwrap());
+        assert_ne!(twin.id(), data.id());
+    }
+}

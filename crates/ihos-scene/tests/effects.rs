@@ -32,10 +32,22 @@ fn render(text: &str) -> Rendered {
 /// Renders the scene `text` on `backend`, planned for `method`.
 fn render_on<B: ihos_core::Backend>(backend: B, method: Method, text: &str) -> Rendered {
     let scene = Scene::parse(text, Path::new("test.toml")).unwrap();
-    let data = Arc::new(PreparedDataset::new(
-        ihos_scene::data::load(&scene.data).unwrap(),
-    ));
-    let mut camera = Camera::framing(data.bounds());
+    let data = ihos_scene::data::load(&scene.data).unwrap();
+    render_data(backend, method, text, data, None)
+}
+
+/// Renders the scene `text` of `data` (in place of the scene's) on `backend`, planned for
+/// `method`, seen by `camera` (default: framing the data).
+fn render_data<B: ihos_core::Backend>(
+    backend: B,
+    method: Method,
+    text: &str,
+    data: ihos_mesh::Dataset,
+    camera: Option<Camera>,
+) -> Rendered {
+    let scene = Scene::parse(text, Path::new("test.toml")).unwrap();
+    let data = Arc::new(PreparedDataset::new(data));
+    let mut camera = camera.unwrap_or_else(|| Camera::framing(data.bounds()));
     if let Some(h) = scene.camera.ortho {
         camera.projection = ihos_core::Projection::Orthographic { height: h };
     }
@@ -384,4 +396,272 @@ fn the_certified_and_linear_methods_refuse_translucency_in_one_line() {
             "{e}"
         );
     }
+}
+
+/// A sphere of radius `R` centred `C` above the plane `z = PLANE`, both the zero set of one
+/// Q(3) polynomial `(z − PLANE)·(|x − C|² − R²)` on the hexahedron `[-1, 1]³`.
+const C: [f64; 3] = [0.0, 0.0, 0.2];
+const R: f64 = 0.35;
+const PLANE: f64 = -0.7;
+
+fn sphere_over_plane() -> ihos_mesh::Dataset {
+    let a = -PLANE;
+    let (c, r2) = (C[2], R * R);
+    let poly = ihos_poly::Poly::from_fn(ihos_poly::Family::Q, 3, |e| match e {
+        [2, 0, 1] | [0, 2, 1] | [0, 0, 3] => 1.0,
+        [0, 0, 2] => a - 2.0 * c,
+        [0, 0, 1] => c * c - r2 - 2.0 * a * c,
+        [2, 0, 0] | [0, 2, 0] => a,
+        [0, 0, 0] => a * (c * c - r2),
+        _ => 0.0,
+    })
+    .unwrap();
+    let cell = ihos_mesh::Cell::new(
+        ihos_mesh::Shape::Hexahedron,
+        ihos_mesh::Affine::IDENTITY,
+        poly,
+    )
+    .unwrap();
+    let f =
+        |p: [f64; 3]| (p[2] - PLANE) * (p[0].powi(2) + p[1].powi(2) + (p[2] - C[2]).powi(2) - r2);
+    for p in [[0.3, -0.2, PLANE], [C[0] + R, C[1], C[2]], [0.1, 0.4, 0.9]] {
+        let v = cell.value_at(p).unwrap();
+        assert!(
+            (v - f(p)).abs() < 1e-12,
+            "the polynomial is the product at {p:?}"
+        );
+    }
+    ihos_mesh::Dataset {
+        source: "sphere over a plane".into(),
+        field: "(z + 0.7)(|x - c|^2 - r^2)".into(),
+        cells: vec![cell],
+        field_range: [-1.0, 6.0],
+        fit_residual: 0.0,
+        geometry_deviation: 0.0,
+        about: Vec::new(),
+    }
+}
+
+#[test]
+fn a_sphere_shadows_the_plane_below_it_exactly_where_its_light_is_blocked() {
+    let d = ihos_core::vec3::normalize([0.35, 0.25, -1.0]);
+    let base = format!(
+        "[data]\nbuiltin = \"tangle\"\n[image]\nsize = [160, 120]\n[[surface]]\niso = 0.0\n[[light]]\ndirection = [{}, {}, {}]\n",
+        d[0], d[1], d[2]
+    );
+    let camera = Camera {
+        eye: [2.2, -2.8, 3.2],
+        target: [0.0, 0.0, -0.4],
+        up: [0.0, 0.0, 1.0],
+        projection: ihos_core::Projection::Perspective { fov_y: 40.0 },
+    };
+    let render = |text: &str| {
+        render_data(
+            CpuBackend,
+            Method::Ihos,
+            text,
+            sphere_over_plane(),
+            Some(camera),
+        )
+    };
+    let without = render(&base);
+    let with = render(&format!("{base}[effects]\nshadows = true\n"));
+    assert!(same_geometry(&with.frame, &without.frame));
+    // The shadow map's texel: the light's view holds the whole cell.
+    let side = f64::from(effects::shadow_side((160, 120)));
+    let light = effects::light_camera([[-1.0; 3], [1.0; 3]], d);
+    let ihos_core::Projection::Orthographic { height } = light.projection else {
+        panic!("a directional light's camera is orthographic");
+    };
+    let margin = 4.0 * height / side;
+    let f = &with.frame;
+    let (mut dark, mut lit) = (0, 0);
+    for i in (0..f.color.len()).filter(|&i| f.hit(i)) {
+        let ray = camera.ray(i as u32 % f.width, i as u32 / f.width, f.width, f.height);
+        let p = add_scaled(ray.origin, f.depth[i], ray.dir);
+        if (p[2] - PLANE).abs() > 1e-6 {
+            continue; // the sphere
+        }
+        // The distance from the sphere's centre to the ray from p towards the light.
+        let v = ihos_core::vec3::sub(C, p);
+        let along = -ihos_core::vec3::dot(v, d);
+        let miss = (ihos_core::vec3::dot(v, v) - along * along).sqrt();
+        let (a, b) = (f.color[i], without.frame.color[i]);
+        if miss < R - margin {
+            dark += 1;
+            assert!(
+                (0..3).all(|c| a[c] < b[c])
+                    && (0..3).map(|c| u32::from(b[c] - a[c])).sum::<u32>() > 30,
+                "pixel {i} at {p:?} in the shadow: {a:?}, unshadowed {b:?}"
+            );
+        } else if miss > R + margin {
+            lit += 1;
+            assert_eq!(a, b, "pixel {i} at {p:?} in the light");
+        }
+    }
+    println!("{dark} shadowed and {lit} lit plane pixels checked");
+    assert!(dark > 150 && lit > 1500, "{dark} {lit}");
+}
+
+/// The distance from the point `p` to the segment `a`–`b` (image coordinates).
+fn to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let len2 = dx * dx + dy * dy;
+    let t = if len2 > 0.0 {
+        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
+}
+
+/// The pixels whose centre lies within 0.3 pixels of the world segment `a`–`b` at
+/// fractions `from..to`, seen by `camera`, where no surface of `frame` hides it.
+fn visible_points(
+    frame: &Frame,
+    camera: &Camera,
+    [a, b]: [[f64; 3]; 2],
+    (from, to): (f64, f64),
+) -> Vec<usize> {
+    let (w, h) = (frame.width, frame.height);
+    let mut out: Vec<usize> = (0..=400)
+        .filter_map(|k| {
+            let s = from + (to - from) * f64::from(k) / 400.0;
+            let p = add_scaled(a, s, ihos_core::vec3::sub(b, a));
+            let [x, y] = camera.project(p, w, h)?;
+            let (x, y) = (x.floor(), y.floor());
+            if x < 0.0 || y < 0.0 || x >= f64::from(w) || y >= f64::from(h) {
+                return None;
+            }
+            let [pa, pb] = [a, b].map(|q| camera.project(q, w, h).unwrap());
+            let i = y as usize * w as usize + x as usize;
+            let t = ihos_mesh::affine::dist(p, camera.eye);
+            (t < frame.depth[i] * (1.0 - 1e-6) && to_segment([x + 0.5, y + 0.5], pa, pb) <= 0.3)
+                .then_some(i)
+        })
+        .collect();
+    out.dedup();
+    out
+}
+
+/// The box's twelve edges, from its corners.
+fn edges([lo, hi]: [[f64; 3]; 2]) -> Vec<[[f64; 3]; 2]> {
+    let corner = |k: usize| [0, 1, 2].map(|a| if k >> a & 1 == 1 { hi[a] } else { lo[a] });
+    let mut out = Vec::new();
+    for k in 0..8usize {
+        for j in 0..8usize {
+            // Corners one axis apart.
+            if k < j && (k ^ j).count_ones() == 1 {
+                out.push([corner(k), corner(j)]);
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn the_outline_draws_the_data_s_box_where_no_surface_hides_it_and_nothing_else() {
+    let base = format!("{DATA}[[surface]]\niso = 0.9\n[effects]\ncolorbar = false\n");
+    let none = render(&base);
+    let with = render(&format!("{base}outline = true\n"));
+    let bounds = ihos_mesh::builtin::builtin("dg-flow").unwrap().bounds();
+    let ink = effects::contrast(ihos_core::shade::BACKGROUND);
+    let (w, h) = (with.frame.width, with.frame.height);
+    let projected: Vec<[[f64; 2]; 2]> = edges(bounds)
+        .iter()
+        .map(|e| e.map(|p| with.camera.project(p, w, h).unwrap()))
+        .collect();
+    let changed = differ(&with.frame, &none.frame);
+    assert!(changed.len() > 200, "{}", changed.len());
+    for &i in &changed {
+        let centre = [(i as u32 % w) as f64 + 0.5, (i as u32 / w) as f64 + 0.5];
+        let near = projected
+            .iter()
+            .map(|&[a, b]| to_segment(centre, a, b))
+            .fold(f64::INFINITY, f64::min);
+        assert!(near <= 0.75, "pixel {i}: {near} pixels from every edge");
+        assert_eq!(with.frame.color[i], ink);
+    }
+    let mut seen = 0;
+    for e in edges(bounds) {
+        for i in visible_points(&none.frame, &none.camera, e, (0.0, 1.0)) {
+            assert_eq!(with.frame.color[i], ink, "pixel {i} of a visible edge");
+            seen += 1;
+        }
+    }
+    assert!(seen > 150, "{seen}");
+}
+
+#[test]
+fn the_axes_start_at_the_box_s_lowest_corner_in_their_colours() {
+    let base = format!("{DATA}[[surface]]\niso = 1.3\n[effects]\ncolorbar = false\n")
+        .replace("[128, 96]", "[320, 240]");
+    let none = render(&base);
+    let with = render(&format!("{base}axes = true\n"));
+    let [lo, hi] = ihos_mesh::builtin::builtin("dg-flow").unwrap().bounds();
+    let len = 0.25 * (0..3).map(|a| hi[a] - lo[a]).fold(0.0, f64::max);
+    let colors = [[230, 60, 50, 255], [60, 190, 70, 255], [70, 120, 240, 255]];
+    for (a, color) in colors.into_iter().enumerate() {
+        let mut end = lo;
+        end[a] += len;
+        // Beyond the first fifth, where the other axes cross it.
+        let points = visible_points(&none.frame, &none.camera, [lo, end], (0.2, 1.0));
+        let right = points
+            .iter()
+            .filter(|&&i| with.frame.color[i] == color)
+            .count();
+        assert!(
+            points.len() > 12 && right == points.len(),
+            "axis {a}: {right} of {} visible points in its colour",
+            points.len()
+        );
+    }
+    let [x, y] = with
+        .camera
+        .project(lo, with.frame.width, with.frame.height)
+        .unwrap();
+    let at = y.floor() as usize * with.frame.width as usize + x.floor() as usize;
+    assert!(colors.contains(&with.frame.color[at]), "the origin's pixel");
+}
+
+#[test]
+fn the_colour_bar_shows_the_colormap_from_low_to_high_with_ticks_at_the_quarters() {
+    let text = format!(
+        "{DATA}[[surface]]\niso = 0.9\ncolor_by = \"pressure\"\ncolormap = \"coolwarm\"\nrange = [0.7, 1.1]\n"
+    );
+    let r = render(&text);
+    let f = &r.frame;
+    let (w, h) = (f.width as usize, f.height as usize);
+    let ink = effects::contrast(ihos_core::shade::BACKGROUND);
+    // The bar spans the middle half of the height at the right edge: each row holds a run of
+    // the map's colour at the row's height, low at the bottom.
+    let (y0, y1) = (h / 4, 3 * h / 4);
+    let mut bar_end = None;
+    for y in y0..=y1 {
+        let want = effects::rgba(Colormap::Coolwarm.color((y1 - y) as f64 / (y1 - y0) as f64));
+        let run: Vec<usize> = (w / 2..w).filter(|&x| f.color[y * w + x] == want).collect();
+        assert!(run.len() >= 6, "row {y}: {} pixels of {want:?}", run.len());
+        assert!(run.windows(2).all(|p| p[1] == p[0] + 1), "row {y}: one run");
+        let end = *run.last().unwrap();
+        assert_eq!(
+            *bar_end.get_or_insert(end),
+            end,
+            "row {y}: the bar's right side"
+        );
+    }
+    let end = bar_end.unwrap();
+    // A tick beside the bar at each quarter's row, none half-way between.
+    for k in 0..5 {
+        let y = y1 - (y1 - y0) * k / 4;
+        assert_eq!(f.color[y * w + end + 1], ink, "tick {k} at row {y}");
+        let between = y1 - (y1 - y0) * (2 * k + 1) / 8;
+        if k < 4 {
+            assert_ne!(f.color[between * w + end + 1], ink, "row {between}");
+        }
+    }
+    // The labels name the quarters' values.
+    let labels: Vec<String> = (0..5)
+        .map(|k| effects::tick_label(0.7 + 0.1 * f64::from(k), 0.1))
+        .collect();
+    assert_eq!(labels, ["0.70", "0.80", "0.90", "1.00", "1.10"]);
 }

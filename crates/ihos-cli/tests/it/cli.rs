@@ -868,7 +868,8 @@ fn scene_files_are_overridden_by_flags_and_bad_ones_named_in_one_line() {
 }
 
 /// A scene with a clip plane, a translucent surface and shadows on the GPU: the plan names the
-/// clip pipelines and depth peeling, and the picture's surfaces cover what the CPU's cover.
+/// clip pipelines and depth peeling, and the picture's surfaces cover what the CPU's cover, in
+/// the CPU's colours.
 #[test]
 fn a_scene_on_the_gpu_matches_the_cpu() {
     let Some(_ctx) = crate::gpu_context() else {
@@ -912,6 +913,24 @@ fn a_scene_on_the_gpu_matches_the_cpu() {
     assert!(
         differ <= 96 * 64 / 100,
         "{differ} pixels covered by one backend only"
+    );
+    // Where both cover a pixel, the same colour: the same lights, shadows and compositing.
+    let both: Vec<u8> = images[0]
+        .iter()
+        .zip(&images[1])
+        .filter(|(a, b)| !white(a) && !white(b))
+        .map(|(a, b)| (0..3).map(|c| a[c].abs_diff(b[c])).max().unwrap())
+        .collect();
+    let off = both.iter().filter(|&&d| d > 1).count();
+    println!(
+        "{} pixels covered by both, {off} differ by more than 1 level, at most {}",
+        both.len(),
+        both.iter().max().unwrap()
+    );
+    assert!(
+        both.len() > 400 && off <= both.len() / 100,
+        "{off} of {} pixels differ in colour by more than 1 level",
+        both.len()
     );
     std::fs::remove_dir_all(&tmp).unwrap();
 }

@@ -101,14 +101,17 @@ fn a_clip_plane_removes_exactly_the_hits_on_its_far_side() {
             );
             let m = metrics::compare(&frame, &exact, d).unwrap();
             println!("{source} {name}: {m}");
+            // Measured at 64² (2026-12-24): no hole and no false hit on any dataset, depth
+            // error median ≤ 2.7e-15 of the diameter; quad depth shows a sheet behind on 3 of
+            // dg-flow's 491 pixels. The bounds: one pixel in 400, 10× the errors.
             assert!(
-                m.holes <= 0.01 && m.false_hits <= 0.01,
+                m.holes <= 0.0025 && m.false_hits <= 0.0025,
                 "{source} {name}: {m}"
             );
             if name == "certified" {
                 assert!(m.holes == 0.0 && m.false_hits == 0.0 && m.depth_max <= 1e-9);
             } else {
-                assert!(m.depth_median <= 1e-6, "{source} {name}: {m}");
+                assert!(m.depth_median <= 3e-14, "{source} {name}: {m}");
             }
         }
     }

@@ -9,7 +9,7 @@ use ihos_cpu::{CpuBackend, ExactBackend};
 use ihos_testkit::frame_with;
 
 #[test]
-fn ftle_never_adds_holes_and_removes_most_at_small_quads() {
+fn ftle_never_adds_holes_and_removes_a_fifth_or_more_at_small_quads() {
     for (ds, iso) in ihos_testkit::scenes() {
         let data = Arc::new(PreparedDataset::new(ds));
         let name = &data.dataset().source;
@@ -48,7 +48,8 @@ fn ftle_never_adds_holes_and_removes_most_at_small_quads() {
                 if coverage == Coverage::Fixed && s_q == 0.3 {
                     // The paper's setting: quads a third of the spacing leave holes wherever
                     // the seeds spread (0.2–2% of the pixels here, after phase 2 has filled
-                    // those between hit neighbours), and FTLE closes most of them.
+                    // those between hit neighbours), and FTLE closes 26% (NGSolve's tets) to
+                    // all of them (tangle), measured 2026-12-24.
                     assert!(without.0.holes > 0.001, "{tag}: {}", without.0);
                     assert!(with.0.holes < 0.8 * without.0.holes, "{tag}");
                 }
