@@ -1,6 +1,7 @@
 //! Adapter choice and device creation.
 
 use std::fmt;
+use std::sync::{Arc, OnceLock};
 
 use ihos_poly::Family;
 
@@ -66,6 +67,10 @@ pub enum GpuError {
         /// wgpu's message.
         message: String,
     },
+    /// The device was lost (a driver reset, a removed GPU, a device destroyed): nothing more
+    /// runs on it.
+    #[error("the GPU device was lost ({0}): render again, or on the CPU backend")]
+    DeviceLost(String),
     /// Something does not fit the device's limits or f32.
     #[error("{0}")]
     TooLarge(String),
@@ -88,6 +93,8 @@ pub struct GpuContext {
     pub queue: wgpu::Queue,
     /// What was chosen: name, backend, device type.
     pub info: wgpu::AdapterInfo,
+    /// Why the device was lost, once it is ([`GpuContext::lost`]).
+    lost: Arc<OnceLock<String>>,
 }
 
 impl fmt::Debug for GpuContext {
@@ -141,21 +148,63 @@ impl GpuContext {
             adapter: info.name.clone(),
             source,
         })?;
-        Ok(Self {
-            device,
-            queue,
-            info,
-        })
+        Ok(Self::watching(device, queue, info))
     }
 
     /// A context on an application's own device and queue (for embedding ihos in a wgpu
-    /// application); `info` names the adapter in reports.
+    /// application); `info` names the adapter in reports. The device's callbacks stay the
+    /// application's: ihos does not watch it for a loss ([`GpuContext::watching`] does).
     pub fn from_device(device: wgpu::Device, queue: wgpu::Queue, info: wgpu::AdapterInfo) -> Self {
         Self {
             device,
             queue,
             info,
+            lost: Arc::new(OnceLock::new()),
         }
+    }
+
+    /// [`GpuContext::from_device`] watching the device for a loss (what [`GpuContext::new`]
+    /// and the viewer's window do): it sets the device's lost callback, so that after a loss
+    /// ihos's calls fail with [`GpuError::DeviceLost`] instead of touching the device, and its
+    /// uncaptured-error handler, which drops the errors of a lost device and panics on others
+    /// as wgpu's default handler does.
+    pub fn watching(device: wgpu::Device, queue: wgpu::Queue, info: wgpu::AdapterInfo) -> Self {
+        let lost = Arc::new(OnceLock::new());
+        let on_loss = Arc::clone(&lost);
+        device.set_device_lost_callback(move |reason, message| {
+            let _ = on_loss.set(if message.is_empty() {
+                format!("{reason:?}")
+            } else {
+                format!("{reason:?}: {message}")
+            });
+        });
+        let seen = Arc::clone(&lost);
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            if seen.get().is_none() {
+                panic!("wgpu error: {e}");
+            }
+        }));
+        Self {
+            device,
+            queue,
+            info,
+            lost,
+        }
+    }
+
+    /// Why the device was lost, if it was (after a poll that does not wait: wgpu reports a loss
+    /// when the device is maintained).
+    pub fn lost(&self) -> Option<&str> {
+        if self.lost.get().is_none() {
+            let _ = self.device.poll(wgpu::PollType::Poll);
+        }
+        self.lost.get().map(String::as_str)
+    }
+
+    /// [`GpuError::DeviceLost`] once the device is lost.
+    pub(crate) fn alive(&self) -> Result<(), GpuError> {
+        self.lost()
+            .map_or(Ok(()), |why| Err(GpuError::DeviceLost(why.to_owned())))
     }
 
     /// One line naming the adapter, e.g. `llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu)`.

@@ -70,6 +70,7 @@ pub(crate) fn read_all(
     ctx.device
         .poll(wgpu::PollType::wait_indefinitely())
         .map_err(|e| err(&e))?;
+    ctx.alive()?;
     for (_, r) in rx.iter() {
         r.map_err(|e| err(&e))?;
     }

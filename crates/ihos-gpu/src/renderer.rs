@@ -255,6 +255,7 @@ impl Backend for GpuRenderer {
     }
 
     fn upload(&mut self, data: &Arc<PreparedDataset>) -> Result<GpuDataset, GpuError> {
+        self.context().alive()?;
         GpuRenderer::upload(self, data)
     }
 
@@ -265,16 +266,19 @@ impl Backend for GpuRenderer {
         params: &Params,
         progress: &dyn Progress,
     ) -> Result<GpuSurfaces, GpuError> {
+        self.context().alive()?;
         let surfaces = crate::phase1::project_seeds(&mut self.core, data, isos, params, progress)?;
         // A session times phase 1 apart from phase 2: wait for the device here.
         self.context()
             .device
             .poll(wgpu::PollType::wait_indefinitely())
             .map_err(|e| GpuError::Readback(e.to_string()))?;
+        self.context().alive()?;
         Ok(surfaces)
     }
 
     fn phase1_stats(&mut self, s: &GpuSurfaces) -> Result<Phase1Stats, GpuError> {
+        self.context().alive()?;
         Ok(Phase1Stats {
             pairs: s.pairs,
             seeds: s.seeds,
@@ -292,6 +296,7 @@ impl Backend for GpuRenderer {
         depth: DepthMode,
         _: &dyn Progress,
     ) -> Result<(Frame, Phase2Stats), GpuError> {
+        self.context().alive()?;
         let (frame, info) = self.render(data, surfaces, camera, size, params, depth)?;
         let hits = frame.hits();
         Ok((
@@ -317,6 +322,7 @@ impl Backend for GpuRenderer {
         opaque: &[bool],
         merge: f64,
     ) -> Result<Option<(Layers, Phase2Stats)>, GpuError> {
+        self.context().alive()?;
         let n = width as usize * height as usize;
         let ctx = self.context().clone();
         let mut beyond = vec![-1.0f32; n];

@@ -241,6 +241,33 @@ impl App {
                 .create_window(attributes)
                 .map_err(|e| format!("cannot open a window: {e}"))?,
         );
+        self.attach(event_loop, window)
+    }
+
+    /// After the window's device was lost (`why`): one line, then the window drawn by a new
+    /// device (on any adapter that can present to it) and the render thread on the CPU
+    /// backend, which draws the view again.
+    fn fall_back(&mut self, event_loop: &ActiveEventLoop, why: &str) -> Result<(), String> {
+        eprintln!(
+            "the window's GPU device was lost ({why}): the viewer goes on with the CPU backend"
+        );
+        // The render thread stops before the device it may draw on goes.
+        drop(self.worker.take());
+        self.egui = None;
+        let window = match self.gfx.take() {
+            Some(gfx) => Arc::clone(&gfx.window),
+            None => return Ok(()),
+        };
+        self.config.backend = ihos_core::BackendChoice::Cpu;
+        self.sent = None;
+        self.shown = None;
+        self.settled = None;
+        self.status = Status::Idle;
+        self.attach(event_loop, window)
+    }
+
+    /// Draws `window` with a device of its own, and starts the render thread.
+    fn attach(&mut self, event_loop: &ActiveEventLoop, window: Arc<Window>) -> Result<(), String> {
         let gfx = Gfx::new(Arc::clone(&window), event_loop.owned_display_handle())?;
         let ctx = egui::Context::default();
         let state = egui_winit::State::new(
@@ -249,7 +276,7 @@ impl App {
             &window,
             Some(window.scale_factor() as f32),
             None,
-            Some(gfx.device.limits().max_texture_dimension_2d as usize),
+            Some(gfx.context.device.limits().max_texture_dimension_2d as usize),
         );
         let proxy = self.proxy.clone();
         let wake = move || {
@@ -259,13 +286,13 @@ impl App {
             prepared: Arc::clone(&self.config.data),
             series: self.config.series.clone(),
         };
-        let (device, queue, adapter) = (gfx.device.clone(), gfx.queue.clone(), gfx.adapter.clone());
+        let context = gfx.context.clone();
         // The library's rule, on the window's own device.
         let (backend, fallback) = ihos::AnyBackend::choose(
             self.config.method,
             self.config.backend,
             ihos::settings::DEFAULT_SUBDIV,
-            || Ok(ihos_gpu::GpuContext::from_device(device, queue, adapter)),
+            || Ok(context),
         )
         .map_err(|e| e.to_string())?;
         let worker = match backend {
@@ -285,6 +312,13 @@ impl App {
     /// One frame: the worker's news, the panels, the request for what is shown now, the
     /// drawing, and the script's next commands.
     fn frame(&mut self, event_loop: &ActiveEventLoop) -> Result<(), String> {
+        if let Some(why) = self
+            .gfx
+            .as_ref()
+            .and_then(|g| g.context.lost().map(str::to_owned))
+        {
+            return self.fall_back(event_loop, &why);
+        }
         self.receive();
         // A script stops at the first render that fails: its screenshots would be wrong.
         if let (Some(s), Status::Failed(m)) = (&self.script, &self.status) {

@@ -36,12 +36,9 @@ const NO_ADAPTER: &str = "no graphics adapter can draw into the window: install 
 pub struct Gfx {
     /// The window.
     pub window: Arc<Window>,
-    /// The window's device.
-    pub device: wgpu::Device,
-    /// Its queue.
-    pub queue: wgpu::Queue,
-    /// The adapter's description.
-    pub adapter: wgpu::AdapterInfo,
+    /// The window's device, its queue and adapter, watched for a loss
+    /// ([`ihos_gpu::GpuContext::lost`]); the GPU backend draws on it.
+    pub context: ihos_gpu::GpuContext,
     surface: wgpu::Surface<'static>,
     config: wgpu::SurfaceConfiguration,
     /// The format drawn in (the surface's, without sRGB encoding: pictures are stored
@@ -132,9 +129,7 @@ impl Gfx {
         });
         Ok(Self {
             window,
-            device,
-            queue,
-            adapter: info,
+            context: ihos_gpu::GpuContext::watching(device, queue, info),
             surface,
             config,
             format,
@@ -152,7 +147,7 @@ impl Gfx {
         if width > 0 && height > 0 {
             self.config.width = width;
             self.config.height = height;
-            self.surface.configure(&self.device, &self.config);
+            self.surface.configure(&self.context.device, &self.config);
         }
     }
 
@@ -168,7 +163,7 @@ impl Gfx {
             Picture::Texture(t) => t.clone(),
             Picture::Pixels(image) => {
                 let texture = self.upload_texture(image.width, image.height);
-                self.queue.write_texture(
+                self.context.queue.write_texture(
                     texture.as_image_copy(),
                     bytemuck::cast_slice(&image.pixels),
                     wgpu::TexelCopyBufferLayout {
@@ -185,20 +180,23 @@ impl Gfx {
             return;
         }
         let view = texture.create_view(&Default::default());
-        let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("ihos viewer picture"),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: self.place.as_entire_binding(),
-                },
-            ],
-        });
+        let bind = self
+            .context
+            .device
+            .create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("ihos viewer picture"),
+                layout: &self.layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: wgpu::BindingResource::TextureView(&view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: self.place.as_entire_binding(),
+                    },
+                ],
+            });
         self.picture = Some((texture, bind));
     }
 
@@ -212,16 +210,19 @@ impl Gfx {
         if let Some(t) = self.uploads.as_ref().filter(|t| t.size() == size) {
             return t.clone();
         }
-        let t = self.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("ihos viewer picture"),
-            size,
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba8Unorm,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        });
+        let t = self
+            .context
+            .device
+            .create_texture(&wgpu::TextureDescriptor {
+                label: Some("ihos viewer picture"),
+                size,
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba8Unorm,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            });
         self.uploads = Some(t.clone());
         t
     }
@@ -244,7 +245,7 @@ impl Gfx {
         for (id, deltas) in &textures.set {
             for delta in deltas {
                 self.egui
-                    .update_texture(&self.device, &self.queue, *id, delta);
+                    .update_texture(&self.context.device, &self.context.queue, *id, delta);
             }
         }
         // Textures egui frees are used by none of this frame's shapes.
@@ -256,24 +257,32 @@ impl Gfx {
             size_in_pixels: [self.config.width, self.config.height],
             pixels_per_point,
         };
-        let mut encoder = self.device.create_command_encoder(&Default::default());
-        let extra =
-            self.egui
-                .update_buffers(&self.device, &self.queue, &mut encoder, paint, &screen);
+        let mut encoder = self
+            .context
+            .device
+            .create_command_encoder(&Default::default());
+        let extra = self.egui.update_buffers(
+            &self.context.device,
+            &self.context.queue,
+            &mut encoder,
+            paint,
+            &screen,
+        );
         if let Some((t, _)) = &self.picture {
             let scale = [
                 t.width() as f32 / view[2].max(1) as f32,
                 t.height() as f32 / view[3].max(1) as f32,
             ];
             let place = [view[0] as f32, view[1] as f32, scale[0], scale[1]];
-            self.queue
+            self.context
+                .queue
                 .write_buffer(&self.place, 0, bytemuck::cast_slice(&place));
         }
         let frame = match self.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(f)
             | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
             other => {
-                self.surface.configure(&self.device, &self.config);
+                self.surface.configure(&self.context.device, &self.config);
                 return Err(format!("the window gave no frame to draw ({other:?})"));
             }
         };
@@ -283,20 +292,23 @@ impl Gfx {
         });
         self.record(&mut encoder, &target, background, view, paint, &screen);
         let shot = shot.then(|| {
-            let texture = self.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("ihos viewer screenshot"),
-                size: frame.texture.size(),
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: self.format,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            });
+            let texture = self
+                .context
+                .device
+                .create_texture(&wgpu::TextureDescriptor {
+                    label: Some("ihos viewer screenshot"),
+                    size: frame.texture.size(),
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: self.format,
+                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                    view_formats: &[],
+                });
             let view_of = texture.create_view(&Default::default());
             self.record(&mut encoder, &view_of, background, view, paint, &screen);
             let row = (4 * texture.width()).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
-            let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
+            let buffer = self.context.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("ihos viewer screenshot"),
                 size: u64::from(row) * u64::from(texture.height()),
                 usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
@@ -316,10 +328,11 @@ impl Gfx {
             );
             (buffer, row, texture.width(), texture.height())
         });
-        self.queue
+        self.context
+            .queue
             .submit(extra.into_iter().chain([encoder.finish()]));
         self.window.pre_present_notify();
-        self.queue.present(frame);
+        self.context.queue.present(frame);
         match shot {
             Some((buffer, row, width, height)) => self.read(&buffer, row, width, height).map(Some),
             None => Ok(None),
@@ -387,7 +400,8 @@ impl Gfx {
         slice.map_async(wgpu::MapMode::Read, move |r| {
             let _ = tx.send(r);
         });
-        self.device
+        self.context
+            .device
             .poll(wgpu::PollType::wait_indefinitely())
             .map_err(|e| format!("screenshot: {e}"))?;
         rx.recv()

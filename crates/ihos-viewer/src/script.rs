@@ -12,6 +12,7 @@
 //! | `play N` | plays a series for `N` steps (as the Play button does), then pauses |
 //! | `wait` | until the work for the current state is done (phase 1, the frame, and the refinement when on) |
 //! | `screenshot PNG` | waits as `wait`, then writes the window's content |
+//! | `lose-device` | destroys the window's GPU device, as a driver reset would: the viewer goes on with a new device and the CPU backend (for testing that fallback) |
 //! | `quit` | closes the viewer (also after the last line) |
 
 use std::path::{Path, PathBuf};
@@ -35,6 +36,8 @@ pub enum Command {
     Wait,
     /// Wait, then write the window's content to this PNG.
     Screenshot(PathBuf),
+    /// Destroy the window's GPU device.
+    LoseDevice,
     /// Close the viewer.
     Quit,
 }
@@ -144,13 +147,17 @@ fn command(line: &str) -> Result<Command, String> {
             count(1, "screenshot PNG")?;
             Command::Screenshot(PathBuf::from(args[0]))
         }
+        "lose-device" => {
+            count(0, "lose-device")?;
+            Command::LoseDevice
+        }
         "quit" => {
             count(0, "quit")?;
             Command::Quit
         }
         other => {
             return Err(format!(
-                "unknown command \"{other}\" (iso, orbit, zoom, refine, step, play, wait, screenshot, quit)"
+                "unknown command \"{other}\" (iso, orbit, zoom, refine, step, play, wait, screenshot, lose-device, quit)"
             ));
         }
     })

@@ -236,6 +236,53 @@ fn on_the_gpu_the_view_is_drawn_on_the_windows_device_as_ihos_render_draws_it() 
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// The window's device lost mid-run (the script's `lose-device` destroys it, as a driver reset
+/// would): one line, and the viewer goes on with a new device and the CPU backend, whose
+/// picture is `ihos render`'s on the CPU.
+#[test]
+fn a_lost_device_leaves_the_viewer_on_the_cpu_backend() {
+    if !have_xvfb() {
+        return;
+    }
+    let dir = scratch("lost");
+    let [a, b] = ["gpu.png", "cpu.png"].map(|n| dir.join(n));
+    let script = dir.join("lost.txt");
+    std::fs::write(
+        &script,
+        format!(
+            "refine off\niso 0.3\nwait\nscreenshot {}\nlose-device\nwait\nscreenshot {}\n",
+            a.display(),
+            b.display()
+        ),
+    )
+    .unwrap();
+    let args = ["--builtin", "tangle", "--size", "96x72", "--backend", "gpu"];
+    let (ok, out, err) = run(view(&args, &script));
+    assert!(ok, "ihos view failed:\n{out}\n{err}");
+    let lost: Vec<&str> = err
+        .lines()
+        .filter(|l| l.contains("device was lost"))
+        .collect();
+    assert_eq!(lost.len(), 1, "{err}");
+    assert!(lost[0].contains("goes on with the CPU backend"), "{err}");
+    let shots = shots(&out);
+    assert_eq!(shots.len(), 2, "{out}");
+    for (shot, extra) in shots
+        .iter()
+        .zip([&["--backend", "gpu"][..], &["--backend", "cpu"]])
+    {
+        let reference = render(shot, &dir, "ref.png", extra);
+        let n = differing(&crop(shot), &reference);
+        assert!(n == 0, "{n} pixels differ from ihos render {extra:?}");
+    }
+    // Before, drawn on the window's device; after, on the CPU and uploaded.
+    let waits: Vec<&str> = err.lines().filter(|l| l.contains("wait: done")).collect();
+    assert_eq!(waits.len(), 2, "{err}");
+    assert!(waits[0].contains("drawn on the window's device"), "{err}");
+    assert!(waits[1].contains("read back and uploaded"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// Curved cells in the window on the GPU: the curved modules drawing on the window's device
 /// give `ihos render --backend gpu`'s picture of the same view, pixel for pixel.
 #[test]

@@ -2,6 +2,7 @@
 //! instead of one per file).
 
 mod curved;
+mod device_loss;
 mod embedded;
 mod gpu_vs_cpu;
 mod pipelines;

@@ -125,10 +125,7 @@ impl App {
     /// The measured numbers and the status line.
     pub(super) fn numbers(&self, ui: &mut egui::Ui) {
         if let Some(g) = &self.gfx {
-            ui.label(format!(
-                "adapter: {} ({:?}, {:?})",
-                g.adapter.name, g.adapter.backend, g.adapter.device_type
-            ));
+            ui.label(format!("adapter: {}", g.context.describe()));
         }
         ui.label(format!(
             "UI {} fps, {}",

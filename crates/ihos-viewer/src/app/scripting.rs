@@ -115,6 +115,11 @@ impl App {
                     self.view.play_left = Some(*n);
                     self.view.stepped = std::time::Instant::now();
                 }
+                Command::LoseDevice => {
+                    if let Some(gfx) = &self.gfx {
+                        gfx.context.device.destroy();
+                    }
+                }
                 Command::Wait if settled => {}
                 Command::Wait | Command::Screenshot(_) => return false,
                 Command::Quit => {
@@ -164,6 +169,7 @@ fn describe(c: &Command) -> String {
         Command::Play(n) => format!("play {n}"),
         Command::Wait => "wait".into(),
         Command::Screenshot(p) => format!("screenshot {}", p.display()),
+        Command::LoseDevice => "lose-device".into(),
         Command::Quit => "quit".into(),
     }
 }
