@@ -416,30 +416,17 @@ fn sphere_over_plane() -> ihos_mesh::Dataset {
         _ => 0.0,
     })
     .unwrap();
-    let cell = ihos_mesh::Cell::new(
-        ihos_mesh::Shape::Hexahedron,
-        ihos_mesh::Affine::IDENTITY,
-        poly,
-    )
-    .unwrap();
+    let ds = ihos_testkit::unit_cube(poly, "(z + 0.7)(|x - c|^2 - r^2)", [-1.0, 6.0]);
     let f =
         |p: [f64; 3]| (p[2] - PLANE) * (p[0].powi(2) + p[1].powi(2) + (p[2] - C[2]).powi(2) - r2);
     for p in [[0.3, -0.2, PLANE], [C[0] + R, C[1], C[2]], [0.1, 0.4, 0.9]] {
-        let v = cell.value_at(p).unwrap();
+        let v = ds.cells[0].value_at(p).unwrap();
         assert!(
             (v - f(p)).abs() < 1e-12,
             "the polynomial is the product at {p:?}"
         );
     }
-    ihos_mesh::Dataset {
-        source: "sphere over a plane".into(),
-        field: "(z + 0.7)(|x - c|^2 - r^2)".into(),
-        cells: vec![cell],
-        field_range: [-1.0, 6.0],
-        fit_residual: 0.0,
-        geometry_deviation: 0.0,
-        about: Vec::new(),
-    }
+    ds
 }
 
 #[test]

@@ -16,7 +16,7 @@ mod scenes;
 
 pub use gpu::device_or_skip;
 pub use poly::Rng;
-pub use scenes::{SHELL_ISO, curved_shell, data, facing_the_shell, scenes, thin_sheets};
+pub use scenes::{SHELL_ISO, curved_shell, data, facing_the_shell, scenes, thin_sheets, unit_cube};
 
 use std::sync::Arc;
 

@@ -84,6 +84,15 @@ pub fn thin_sheets() -> Dataset {
         }
     })
     .expect("a Q(10) polynomial");
+    unit_cube(poly, "T10(x) + y^2/10", [-1.0, 1.1])
+}
+
+/// One hexahedron `[-1,1]³` (the identity map) carrying `poly`, a dataset named for `field`
+/// whose nodal range is `field_range`.
+///
+/// # Panics
+/// Never: the identity is a regular map.
+pub fn unit_cube(poly: ihos_poly::Poly, field: &str, field_range: [f64; 2]) -> Dataset {
     let cell = ihos_mesh::Cell::new(
         ihos_mesh::Shape::Hexahedron,
         ihos_mesh::Affine::IDENTITY,
@@ -91,10 +100,10 @@ pub fn thin_sheets() -> Dataset {
     )
     .expect("the identity is regular");
     Dataset {
-        source: "thin sheets".into(),
-        field: "T10(x) + y^2/10".into(),
+        source: field.into(),
+        field: field.into(),
         cells: vec![cell],
-        field_range: [-1.0, 1.1],
+        field_range,
         fit_residual: 0.0,
         geometry_deviation: 0.0,
         about: Vec::new(),

@@ -320,16 +320,7 @@ fn cancelling_monomials_give_true_roots_and_no_faces() {
         t8[i as usize] * t8[j as usize] * t8[k as usize]
     })
     .unwrap();
-    let cell = Cell::new(Shape::Hexahedron, Affine::IDENTITY, poly).unwrap();
-    let ds = Dataset {
-        source: "test".into(),
-        field: "T8 T8 T8".into(),
-        cells: vec![cell],
-        field_range: [-1.0, 1.0],
-        fit_residual: 0.0,
-        geometry_deviation: 0.0,
-        about: Vec::new(),
-    };
+    let ds = ihos_testkit::unit_cube(poly, "T8(x) T8(y) T8(z)", [-1.0, 1.0]);
     let bvh = Bvh::new(&ds.cells);
     let iso = 0.3;
     let series = |p: [f64; 3]| {
