@@ -34,6 +34,12 @@ pub struct Bounds {
     pub quad_surfaces: f64,
     /// As `quad_surfaces`, on the GPU.
     pub quad_surfaces_f32: f64,
+    /// Largest fraction of the pixels both hit whose depth lies farther than
+    /// `ihos_core::metrics::WRONG_SHEET_DEPTH` from the reference's (a sheet behind the right
+    /// one, or a depth that far off) in f64 (the CPU methods).
+    pub wrong_sheet: f64,
+    /// As `wrong_sheet`, in f32 (the GPU backend).
+    pub wrong_sheet_f32: f64,
 }
 
 /// How far the certified method's frame may lie from the exact renderer's on any case: no hole
@@ -54,6 +60,8 @@ pub const STRICT: Bounds = Bounds {
     normal_deg: 0.5,
     quad_surfaces: 0.99,
     quad_surfaces_f32: 0.99,
+    wrong_sheet: 0.01,
+    wrong_sheet_f32: 0.01,
 };
 
 /// The first hit along a ray: distance, unit normal (any sign), surface index.
@@ -338,6 +346,10 @@ pub fn hard_cases() -> Vec<HardCase> {
         // and 9.5e-7 (GPU) of the diameter (9e-5 and 1.3e-4 on the lattice).
         bounds: Bounds {
             depth_f32: 3e-6,
+            // 3.1% (CPU) and 3.2% (GPU) of the pixels show the sphere's far side at its rim,
+            // where the near side's quads left no fragment.
+            wrong_sheet: 0.07,
+            wrong_sheet_f32: 0.07,
             ..STRICT
         },
         cancellation: false,
@@ -444,6 +456,10 @@ pub fn hard_cases() -> Vec<HardCase> {
             quad_surfaces_f32: 0.7,
             depth_f64: 3e-8,
             depth_f32: 2e-6,
+            // A sheet behind on 2.6% (CPU) and 18.2% (GPU) of the pixels in quad depth, 1.4%
+            // in exact depth on both.
+            wrong_sheet: 0.06,
+            wrong_sheet_f32: 0.37,
             ..STRICT
         },
         cancellation: false,
@@ -666,6 +682,8 @@ fn geometry_cases() -> Vec<HardCase> {
             depth_exact: 6e-5,
             depth_f64: 1e-10,
             depth_f32: 3e-3,
+            // The GPU's depths, 2.3e-3 off, are all beyond the wrong-sheet distance (1e-4).
+            wrong_sheet_f32: 1.0,
             ..STRICT
         };
         flat.warns_on = &["gpu quad", "gpu exact"];
@@ -735,8 +753,10 @@ fn geometry_cases() -> Vec<HardCase> {
     );
     ortho.camera.projection = Projection::Orthographic { height: 3.2 };
     out.push(ortho);
-    // Measured: the GPU 2.3e-4 of the diameter (the CPU 1e-11 or better).
+    // Measured: the GPU 1.7–2.0e-4 of the diameter (the CPU 1e-11 or better), beyond the
+    // wrong-sheet distance (1e-4) on 79% of the pixels.
     narrow.bounds.depth_f32 = 5e-4;
+    narrow.bounds.wrong_sheet_f32 = 1.0;
     narrow.warns_on = &["gpu quad", "gpu exact"];
     narrow.known = Some(
         "the GPU measures depth in f32 from the eye: 2·10⁴ diameters away its resolution is \
@@ -918,7 +938,7 @@ fn cancellation_cases() -> Vec<HardCase> {
             })
             .collect(),
     };
-    vec![
+    let mut cases = vec![
         cancellation_case(
             "cancel-sum-q8",
             "T₈(x)+T₈(y)+T₈(z) on a Q(8) hexahedron: monomial terms up to 1.7e3 times the range",
@@ -987,5 +1007,18 @@ fn cancellation_cases() -> Vec<HardCase> {
             0.0,
             1000,
         ),
-    ]
+    ];
+    // Measured at 64²: the products' quads of a sheet behind win on 2.2% (Q(6)) and 1.1%
+    // (Q(8)) of the pixels on the CPU in quad depth, 3.6% and 1.4% on the GPU (0.2–0.4% in
+    // exact depth); every other cancellation case below 0.5%.
+    for case in &mut cases {
+        let (cpu, gpu) = match case.name {
+            "cancel-product-q6" => (0.045, 0.075),
+            "cancel-product-q8" => (0.022, 0.03),
+            _ => continue,
+        };
+        case.bounds.wrong_sheet = cpu;
+        case.bounds.wrong_sheet_f32 = gpu;
+    }
+    cases
 }

@@ -192,10 +192,15 @@ pub fn run_case(
         seconds,
     } in runs
     {
-        let (depth_bound, holes_bound, quad_surfaces) = match (ihos, precision) {
-            (None, _) => (b.depth_exact, b.holes, b.quad_surfaces),
-            (Some(_), Precision::F64) => (b.depth_f64, b.holes, b.quad_surfaces),
-            (Some(_), Precision::F32) => (b.depth_f32, b.holes_f32, b.quad_surfaces_f32),
+        let (depth_bound, holes_bound, quad_surfaces, wrong_bound) = match (ihos, precision) {
+            (None, _) => (b.depth_exact, b.holes, b.quad_surfaces, b.wrong_sheet),
+            (Some(_), Precision::F64) => (b.depth_f64, b.holes, b.quad_surfaces, b.wrong_sheet),
+            (Some(_), Precision::F32) => (
+                b.depth_f32,
+                b.holes_f32,
+                b.quad_surfaces_f32,
+                b.wrong_sheet_f32,
+            ),
         };
         let setup = Setup {
             data: &data,
@@ -243,6 +248,7 @@ pub fn run_case(
         if !(m.holes <= holes_bound
             && m.false_hits <= b.false_hits
             && m.depth_median <= depth_bound
+            && m.wrong_sheet <= wrong_bound
             && m.normal_median_deg <= b.normal_deg
             && agreement >= least_agreement)
         {
