@@ -1,10 +1,7 @@
-//! Any bytes given to the Gmsh reader (text or binary) produce a dataset or an error, never a panic, a hang or
-//! an allocation beyond what the text holds.
+//! The `gmsh` target of `../entries.rs`.
 #![no_main]
 
-use ihos_mesh::vtu::ReadOptions;
-use libfuzzer_sys::fuzz_target;
+#[path = "../entries.rs"]
+mod entries;
 
-fuzz_target!(|data: &[u8]| {
-    let _ = ihos_mesh::gmsh::read_bytes("fuzz.msh", data, 0, &ReadOptions::default());
-});
+libfuzzer_sys::fuzz_target!(|data: &[u8]| entries::run("gmsh", data));

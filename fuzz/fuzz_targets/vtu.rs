@@ -1,8 +1,7 @@
-//! Any bytes given to the VTU reader produce a dataset or an error, never a panic or a hang.
+//! The `vtu` target of `../entries.rs`.
 #![no_main]
 
-use libfuzzer_sys::fuzz_target;
+#[path = "../entries.rs"]
+mod entries;
 
-fuzz_target!(|data: &[u8]| {
-    let _ = ihos_mesh::vtu::read_bytes("fuzz.vtu", data, &Default::default());
-});
+libfuzzer_sys::fuzz_target!(|data: &[u8]| entries::run("vtu", data));

@@ -60,6 +60,7 @@ pub mod backend;
 mod error;
 mod job;
 mod plot;
+pub mod probe;
 mod renderer;
 pub mod settings;
 pub mod sweep;

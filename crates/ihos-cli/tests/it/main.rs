@@ -3,6 +3,7 @@
 
 mod cli;
 mod doc_tables;
+mod fuzz_seeds;
 mod pyfr;
 mod view;
 

@@ -61,9 +61,7 @@ pub fn read(path: &Path, opts: &ReadOptions) -> Result<Dataset, ReadError> {
         "pvd" => read_step(path, 0, opts),
         "pvtu" => {
             let (name, bytes) = load(path)?;
-            let pieces = listed(path, &name, &bytes, "PUnstructuredGrid", "Piece", "Source")?;
-            let files: Vec<PathBuf> = pieces.into_iter().map(|(_, f)| f).collect();
-            read_pieces(&name, &files, false, opts)
+            read_pieces(&name, &pieces(path, &bytes)?, false, opts)
         }
         _ => read_bytes_of(path, opts),
     }
@@ -85,9 +83,29 @@ pub struct Step {
 /// An unreadable or malformed collection, an entry without `file=` or naming another `.pvd`,
 /// a `timestep` that is not a finite number, a collection that lists nothing.
 pub fn collection(path: &Path) -> Result<Vec<Step>, ReadError> {
-    let (name, bytes) = load(path)?;
+    let (_, bytes) = load(path)?;
+    collection_bytes(path, &bytes)
+}
+
+/// The files a `.pvtu` file `path` with contents `bytes` lists as its pieces (`<Piece
+/// Source=…>`), relative to its folder.
+///
+/// # Errors
+/// Malformed XML, no `<PUnstructuredGrid>`, a piece without `Source=`.
+pub fn pieces(path: &Path, bytes: &[u8]) -> Result<Vec<PathBuf>, ReadError> {
+    let name = path.display().to_string();
+    let listed = listed(path, &name, bytes, "PUnstructuredGrid", "Piece", "Source")?;
+    Ok(listed.into_iter().map(|(_, f)| f).collect())
+}
+
+/// [`collection`] of a `.pvd` file's contents `bytes` (`path` names it and its folder).
+///
+/// # Errors
+/// As [`collection`], but for reading the file.
+pub fn collection_bytes(path: &Path, bytes: &[u8]) -> Result<Vec<Step>, ReadError> {
+    let name = path.display().to_string();
     let mut steps: Vec<Step> = Vec::new();
-    for (i, (time, file)) in listed(path, &name, &bytes, "Collection", "DataSet", "file")?
+    for (i, (time, file)) in listed(path, &name, bytes, "Collection", "DataSet", "file")?
         .into_iter()
         .enumerate()
     {

@@ -1,0 +1,7 @@
+//! The `collection` target of `../entries.rs`.
+#![no_main]
+
+#[path = "../entries.rs"]
+mod entries;
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| entries::run("collection", data));
