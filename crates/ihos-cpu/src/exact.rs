@@ -239,8 +239,10 @@ fn first_root_in_pieces(
 ) -> Option<f64> {
     let one = Isovalues::new(vec![iso]).ok()?;
     let local = (0..3).map(|a| d[a] * d[a]).sum::<f64>().sqrt();
-    // A stack of pieces, the left one on top.
-    let mut stack = vec![(ta, tb)];
+    // A stack of pieces, the left one on top: the two halves of the segment whose
+    // restriction rounded too much.
+    let m = 0.5 * (ta + tb);
+    let mut stack = vec![(m, tb), (ta, m)];
     while let Some((a, b)) = stack.pop() {
         if excluded(cell, slope, &one, (a, b), o, d) {
             continue;

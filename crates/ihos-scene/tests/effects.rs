@@ -33,19 +33,18 @@ fn render(text: &str) -> Rendered {
 fn render_on<B: ihos_core::Backend>(backend: B, method: Method, text: &str) -> Rendered {
     let scene = Scene::parse(text, Path::new("test.toml")).unwrap();
     let data = ihos_scene::data::load(&scene.data).unwrap();
-    render_data(backend, method, text, data, None)
+    render_data(backend, method, scene, data, None)
 }
 
-/// Renders the scene `text` of `data` (in place of the scene's) on `backend`, planned for
-/// `method`, seen by `camera` (default: framing the data).
+/// Renders `scene` of `data` (in place of the scene's) on `backend`, planned for `method`,
+/// seen by `camera` (default: framing the data).
 fn render_data<B: ihos_core::Backend>(
     backend: B,
     method: Method,
-    text: &str,
+    scene: Scene,
     data: ihos_mesh::Dataset,
     camera: Option<Camera>,
 ) -> Rendered {
-    let scene = Scene::parse(text, Path::new("test.toml")).unwrap();
     let data = Arc::new(PreparedDataset::new(data));
     let mut camera = camera.unwrap_or_else(|| Camera::framing(data.bounds()));
     if let Some(h) = scene.camera.ortho {
@@ -443,10 +442,11 @@ fn a_sphere_shadows_the_plane_below_it_exactly_where_its_light_is_blocked() {
         projection: ihos_core::Projection::Perspective { fov_y: 40.0 },
     };
     let render = |text: &str| {
+        let scene = Scene::parse(text, Path::new("test.toml")).unwrap();
         render_data(
             CpuBackend,
             Method::Ihos,
-            text,
+            scene,
             sphere_over_plane(),
             Some(camera),
         )

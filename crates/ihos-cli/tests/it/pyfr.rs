@@ -110,7 +110,8 @@ fn a_series_renders_one_picture_per_step_each_the_render_of_its_file() {
     let run = data("pyfr/hexseries");
     let common = ["--iso", "1.0", "--size", "64x64", "--backend", "cpu"];
     let pattern = format!("{run}/hex-*.pyfrs");
-    let mut args = vec![
+    // The steps from t = 0.1 on, into `frames`.
+    let series = [
         "render",
         &pattern,
         "--time",
@@ -118,6 +119,7 @@ fn a_series_renders_one_picture_per_step_each_the_render_of_its_file() {
         "--out",
         frames.to_str().unwrap(),
     ];
+    let mut args = series.to_vec();
     args.extend(common);
     let (ok, out, err) = ihos(&args);
     assert!(ok, "{err}");
@@ -178,14 +180,7 @@ fn a_series_renders_one_picture_per_step_each_the_render_of_its_file() {
     );
     // The steps as one animated PNG: three frames, the first the first step's picture.
     let apng = dir.join("run.png");
-    let mut args = vec![
-        "render",
-        &pattern,
-        "--time",
-        "0.1:",
-        "--out",
-        frames.to_str().unwrap(),
-    ];
+    let mut args = series.to_vec();
     args.extend(["--animation", apng.to_str().unwrap(), "--fps", "4"]);
     args.extend(common);
     let (ok, out, err) = ihos(&args);
