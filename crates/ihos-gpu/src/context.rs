@@ -1,6 +1,7 @@
 //! Adapter choice and device creation.
 
 use std::fmt;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, OnceLock};
 
 use ihos_poly::Family;
@@ -84,6 +85,14 @@ pub enum GpuError {
     },
 }
 
+impl GpuError {
+    /// Whether the device could not hold the work (out of memory, or beyond its limits or
+    /// f32's range): the CPU backend, in f64 and host memory, can still draw it.
+    pub fn exceeds_device(&self) -> bool {
+        matches!(self, Self::OutOfMemory { .. } | Self::TooLarge(_))
+    }
+}
+
 /// A device and queue on the best adapter available (cheap to clone: wgpu handles are shared).
 #[derive(Clone)]
 pub struct GpuContext {
@@ -95,6 +104,9 @@ pub struct GpuContext {
     pub info: wgpu::AdapterInfo,
     /// Why the device was lost, once it is ([`GpuContext::lost`]).
     lost: Arc<OnceLock<String>>,
+    /// The most bytes one step may allocate ([`GpuContext::limit_allocations`]; `u64::MAX`:
+    /// what the device holds).
+    allocation_limit: Arc<AtomicU64>,
 }
 
 impl fmt::Debug for GpuContext {
@@ -160,6 +172,7 @@ impl GpuContext {
             queue,
             info,
             lost: Arc::new(OnceLock::new()),
+            allocation_limit: Arc::new(AtomicU64::new(u64::MAX)),
         }
     }
 
@@ -189,7 +202,16 @@ impl GpuContext {
             queue,
             info,
             lost,
+            allocation_limit: Arc::new(AtomicU64::new(u64::MAX)),
         }
+    }
+
+    /// Makes every step of ihos on this context (and its clones) that allocates more than
+    /// `bytes` fail with [`GpuError::OutOfMemory`], as a device holding only that much would:
+    /// for testing what callers do when the device is full (the viewer's script command
+    /// `limit-gpu-memory`). `u64::MAX` lifts the limit.
+    pub fn limit_allocations(&self, bytes: u64) {
+        self.allocation_limit.store(bytes, Ordering::Relaxed);
     }
 
     /// Why the device was lost, if it was (after a poll that does not wait: wgpu reports a loss
@@ -217,13 +239,26 @@ impl GpuContext {
 
     /// Runs `f`, which allocates about `bytes` for `what`, turning an allocation failure into
     /// [`GpuError::OutOfMemory`] stating the size and a validation error (e.g. a buffer past
-    /// `max_buffer_size`) into [`GpuError::Validation`].
-    pub(crate) fn allocating<T>(
+    /// `max_buffer_size`) into [`GpuError::Validation`] (for an embedding application's own
+    /// resources too).
+    ///
+    /// # Errors
+    /// Those two, and [`GpuError::OutOfMemory`] without running `f` when `bytes` exceeds
+    /// [`GpuContext::limit_allocations`]'s limit.
+    pub fn allocating<T>(
         &self,
         what: &str,
         bytes: u64,
         f: impl FnOnce() -> T,
     ) -> Result<T, GpuError> {
+        let limit = self.allocation_limit.load(Ordering::Relaxed);
+        if bytes > limit {
+            return Err(GpuError::OutOfMemory {
+                what: what.to_owned(),
+                mib: bytes as f64 / (1024.0 * 1024.0),
+                message: format!("limited to {:.1} MiB", limit as f64 / (1024.0 * 1024.0)),
+            });
+        }
         let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let out = self.checked(what, f);
         match pollster::block_on(oom.pop()) {

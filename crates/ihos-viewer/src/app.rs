@@ -87,6 +87,8 @@ struct App {
     /// refinement, when asked for).
     settled: Option<u64>,
     status: Status,
+    /// Why the GPU backend could not hold a render, until the viewer goes on with the CPU.
+    exceeded: Option<String>,
     /// The view's rectangle in window pixels (from the last layout).
     view_rect: Rect,
     /// Frame times of the UI, for its fps.
@@ -155,6 +157,7 @@ pub fn run(config: Config) -> Result<(), String> {
         shown: None,
         settled: None,
         status: Status::Idle,
+        exceeded: None,
         view_rect: [0, 0, 1, 1],
         frames: Vec::new(),
         work: Vec::new(),
@@ -251,19 +254,34 @@ impl App {
         eprintln!(
             "the window's GPU device was lost ({why}): the viewer goes on with the CPU backend"
         );
-        // The render thread stops before the device it may draw on goes.
-        drop(self.worker.take());
+        self.stop_worker_for_cpu();
         self.egui = None;
         let window = match self.gfx.take() {
             Some(gfx) => Arc::clone(&gfx.window),
             None => return Ok(()),
         };
+        self.attach(event_loop, window)
+    }
+
+    /// After the GPU backend could not hold a render (`why`: out of device memory, or beyond
+    /// the device's limits): one line, then the render thread on the CPU backend, which draws
+    /// the view again; the window keeps its device for drawing.
+    fn exceeded_device(&mut self, why: &str) -> Result<(), String> {
+        eprintln!("the GPU cannot hold this view ({why}): the viewer goes on with the CPU backend");
+        self.stop_worker_for_cpu();
+        self.start_worker()
+    }
+
+    /// Stops the render thread and forgets what it was asked and showed, for a new one on the
+    /// CPU backend.
+    fn stop_worker_for_cpu(&mut self) {
+        // The render thread stops before the device it may draw on goes.
+        drop(self.worker.take());
         self.config.backend = ihos_core::BackendChoice::Cpu;
         self.sent = None;
         self.shown = None;
         self.settled = None;
         self.status = Status::Idle;
-        self.attach(event_loop, window)
     }
 
     /// Draws `window` with a device of its own, and starts the render thread.
@@ -278,6 +296,18 @@ impl App {
             None,
             Some(gfx.context.device.limits().max_texture_dimension_2d as usize),
         );
+        self.egui = Some(state);
+        window.request_redraw();
+        self.gfx = Some(gfx);
+        self.start_worker()
+    }
+
+    /// Starts the render thread with the configured method and backend (the GPU's on the
+    /// window's device); one that cannot hold the data on the GPU starts on the CPU.
+    fn start_worker(&mut self) -> Result<(), String> {
+        let Some(gfx) = &self.gfx else {
+            return Ok(());
+        };
         let proxy = self.proxy.clone();
         let wake = move || {
             let _ = proxy.send_event(());
@@ -295,17 +325,20 @@ impl App {
             || Ok(context),
         )
         .map_err(|e| e.to_string())?;
-        let worker = match backend {
-            ihos::AnyBackend::Gpu(renderer) => Worker::start_embedded(*renderer, data, wake)?,
-            backend => Worker::start(backend, data, wake)?,
+        let started = match backend {
+            ihos::AnyBackend::Gpu(renderer) => Worker::start_embedded(*renderer, data, wake),
+            backend => Worker::start(backend, data, wake),
+        };
+        let worker = match started {
+            Ok(worker) => worker,
+            Err(f) if f.exceeds_device => return self.exceeded_device(&f.message),
+            Err(f) => return Err(f.message),
         };
         if let Some(f) = fallback {
             eprintln!("{f}");
         }
         self.worker = Some(worker);
-        self.egui = Some(state);
-        window.request_redraw();
-        self.gfx = Some(gfx);
+        gfx.window.request_redraw();
         Ok(())
     }
 
@@ -320,6 +353,9 @@ impl App {
             return self.fall_back(event_loop, &why);
         }
         self.receive();
+        if let Some(why) = self.exceeded.take() {
+            self.exceeded_device(&why)?;
+        }
         // A script stops at the first render that fails: its screenshots would be wrong.
         if let (Some(s), Status::Failed(m)) = (&self.script, &self.status) {
             return Err(format!("{}: {m}", s.path.display()));
@@ -505,13 +541,17 @@ impl App {
                     self.status = Status::Idle;
                 }
                 Reply::Failed {
+                    generation: _,
+                    failure,
+                } if failure.exceeds_device => self.exceeded = Some(failure.message),
+                Reply::Failed {
                     generation,
-                    message,
+                    failure,
                 } => {
                     if generation == newest {
                         self.settled = Some(generation);
                     }
-                    self.status = Status::Failed(message);
+                    self.status = Status::Failed(failure.message);
                 }
             }
         }

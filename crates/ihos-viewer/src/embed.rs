@@ -8,11 +8,11 @@
 use ihos_core::Method;
 use ihos_core::shade::{PALETTE_LEN, palette_color};
 use ihos_core::{Phase2Stats, Progress, RenderReport, RenderSession};
-use ihos_gpu::{EmbedTarget, GpuError, GpuRenderer};
+use ihos_gpu::{EmbedTarget, GpuContext, GpuError, GpuRenderer};
 use ihos_scene::plan::lights_of;
 use ihos_scene::{Light, PassKind, Plan, Scene};
 
-use crate::worker::{DeviceDraw, Picture, Request};
+use crate::worker::{DeviceDraw, Failure, Picture, Request};
 
 /// The picture's formats: those of the headless frame's colour and depth, so that the
 /// pictures equal `ihos render --backend gpu`'s.
@@ -26,21 +26,26 @@ pub struct Embedded {
 }
 
 impl Embedded {
+    /// The picture's colour and depth textures of `(w, h)`.
+    ///
+    /// # Errors
+    /// [`GpuError::OutOfMemory`] when the device cannot hold them.
     fn targets(
         &mut self,
-        device: &wgpu::Device,
+        ctx: &GpuContext,
         (w, h): (u32, u32),
-    ) -> (wgpu::Texture, wgpu::Texture) {
+    ) -> Result<(wgpu::Texture, wgpu::Texture), GpuError> {
         let size = wgpu::Extent3d {
             width: w,
             height: h,
             depth_or_array_layers: 1,
         };
         if let Some(t) = self.targets.as_ref().filter(|t| t.0.size() == size) {
-            return t.clone();
+            return Ok(t.clone());
         }
+        self.targets = None; // release the old size first
         let texture = |format, usage| {
-            device.create_texture(&wgpu::TextureDescriptor {
+            ctx.device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("ihos viewer picture (embedded)"),
                 size,
                 mip_level_count: 1,
@@ -51,12 +56,18 @@ impl Embedded {
                 view_formats: &[],
             })
         };
-        let made = (
-            texture(COLOR, wgpu::TextureUsages::TEXTURE_BINDING),
-            texture(DEPTH, wgpu::TextureUsages::empty()),
-        );
+        let made = ctx.allocating(
+            &format!("the viewer's {w}x{h} picture"),
+            u64::from(w) * u64::from(h) * 8,
+            || {
+                (
+                    texture(COLOR, wgpu::TextureUsages::TEXTURE_BINDING),
+                    texture(DEPTH, wgpu::TextureUsages::empty()),
+                )
+            },
+        )?;
         self.targets = Some(made.clone());
-        made
+        Ok(made)
     }
 }
 
@@ -66,14 +77,13 @@ impl DeviceDraw<GpuRenderer> for Embedded {
         session: &mut RenderSession<GpuRenderer>,
         request: &Request,
         progress: &dyn Progress,
-    ) -> Result<Option<(Picture, RenderReport)>, String> {
-        let plan = Plan::new(&request.scene, Method::Ihos, true, request.size)
-            .map_err(|e| e.to_string())?;
+    ) -> Result<Option<(Picture, RenderReport)>, Failure> {
+        let plan = Plan::new(&request.scene, Method::Ihos, true, request.size)?;
         let Some(colors) = device_colors(&request.scene, &plan) else {
             return Ok(None);
         };
         let ctx = session.backend().context().clone();
-        let (color, depth) = self.targets(&ctx.device, request.size);
+        let (color, depth) = self.targets(&ctx, request.size)?;
         let background = request
             .scene
             .background
@@ -81,43 +91,41 @@ impl DeviceDraw<GpuRenderer> for Embedded {
             .map(|c| f64::from(c) / 255.0);
         let color_view = color.create_view(&Default::default());
         let depth_view = depth.create_view(&Default::default());
-        let ((), report) = session
-            .render_with(
-                &request.isos,
-                &request.params,
-                &request.camera,
-                request.size,
-                progress,
-                |renderer, data, surfaces| {
-                    let mut encoder = ctx.device.create_command_encoder(&Default::default());
-                    clear(&mut encoder, &color_view, &depth_view, background);
-                    renderer.render_into(
-                        &mut encoder,
-                        &EmbedTarget {
-                            color: &color_view,
-                            color_format: COLOR,
-                            depth: &depth_view,
-                            depth_format: DEPTH,
-                            size: request.size,
-                            viewport: None,
-                            clip_from_world: None,
-                            colors: &colors,
-                        },
-                        data,
-                        surfaces,
-                        &request.camera,
-                        &request.params,
-                        request.depth,
-                    )?;
-                    ctx.queue.submit([encoder.finish()]);
-                    // Phase 2's time is the device's: wait for it.
-                    ctx.device
-                        .poll(wgpu::PollType::wait_indefinitely())
-                        .map_err(|e| GpuError::Readback(e.to_string()))?;
-                    Ok(((), Phase2Stats::default()))
-                },
-            )
-            .map_err(|e| e.to_string())?;
+        let ((), report) = session.render_with(
+            &request.isos,
+            &request.params,
+            &request.camera,
+            request.size,
+            progress,
+            |renderer, data, surfaces| {
+                let mut encoder = ctx.device.create_command_encoder(&Default::default());
+                clear(&mut encoder, &color_view, &depth_view, background);
+                renderer.render_into(
+                    &mut encoder,
+                    &EmbedTarget {
+                        color: &color_view,
+                        color_format: COLOR,
+                        depth: &depth_view,
+                        depth_format: DEPTH,
+                        size: request.size,
+                        viewport: None,
+                        clip_from_world: None,
+                        colors: &colors,
+                    },
+                    data,
+                    surfaces,
+                    &request.camera,
+                    &request.params,
+                    request.depth,
+                )?;
+                ctx.queue.submit([encoder.finish()]);
+                // Phase 2's time is the device's: wait for it.
+                ctx.device
+                    .poll(wgpu::PollType::wait_indefinitely())
+                    .map_err(|e| GpuError::Readback(e.to_string()))?;
+                Ok(((), Phase2Stats::default()))
+            },
+        )?;
         Ok(Some((Picture::Texture(color), report)))
     }
 }

@@ -13,6 +13,7 @@
 //! | `wait` | until the work for the current state is done (phase 1, the frame, and the refinement when on) |
 //! | `screenshot PNG` | waits as `wait`, then writes the window's content |
 //! | `lose-device` | destroys the window's GPU device, as a driver reset would: the viewer goes on with a new device and the CPU backend (for testing that fallback) |
+//! | `limit-gpu-memory MIB` | makes the GPU backend's steps that allocate more than `MIB` MiB fail as on a device out of memory: the viewer goes on with the CPU backend (for testing that fallback) |
 //! | `quit` | closes the viewer (also after the last line) |
 
 use std::path::{Path, PathBuf};
@@ -38,6 +39,8 @@ pub enum Command {
     Screenshot(PathBuf),
     /// Destroy the window's GPU device.
     LoseDevice,
+    /// Refuse the GPU backend's allocations of more than this many MiB.
+    LimitGpuMemory(f64),
     /// Close the viewer.
     Quit,
 }
@@ -151,13 +154,21 @@ fn command(line: &str) -> Result<Command, String> {
             count(0, "lose-device")?;
             Command::LoseDevice
         }
+        "limit-gpu-memory" => {
+            count(1, "limit-gpu-memory MIB")?;
+            let mib = number(args[0])?;
+            if mib < 0.0 {
+                return Err(format!("limit-gpu-memory {mib}: expected MiB ≥ 0"));
+            }
+            Command::LimitGpuMemory(mib)
+        }
         "quit" => {
             count(0, "quit")?;
             Command::Quit
         }
         other => {
             return Err(format!(
-                "unknown command \"{other}\" (iso, orbit, zoom, refine, step, play, wait, screenshot, lose-device, quit)"
+                "unknown command \"{other}\" (iso, orbit, zoom, refine, step, play, wait, screenshot, lose-device, limit-gpu-memory, quit)"
             ));
         }
     })
@@ -170,7 +181,7 @@ mod tests {
     #[test]
     fn scripts_parse_with_comments_and_line_numbers() {
         let s = Script::parse(
-            "# a demo\niso 0.25\n\norbit 30 -10  # turn\nzoom 1.5\nrefine off\nwait\nscreenshot a.png\nstep 2\nquit\n",
+            "# a demo\niso 0.25\n\norbit 30 -10  # turn\nzoom 1.5\nrefine off\nwait\nscreenshot a.png\nstep 2\nlimit-gpu-memory 0.5\nquit\n",
         )
         .unwrap();
         assert_eq!(
@@ -183,7 +194,8 @@ mod tests {
                 (7, Command::Wait),
                 (8, Command::Screenshot("a.png".into())),
                 (9, Command::Step(2)),
-                (10, Command::Quit),
+                (10, Command::LimitGpuMemory(0.5)),
+                (11, Command::Quit),
             ]
         );
     }
@@ -198,6 +210,7 @@ mod tests {
             ("refine maybe\n", 1, "expected on or off"),
             ("step -1\n", 1, "not a step index"),
             ("play 0\n", 1, "not a positive step count"),
+            ("limit-gpu-memory -1\n", 1, "expected MiB ≥ 0"),
             ("\n\nspin 3\n", 3, "unknown command \"spin\""),
         ];
         for (text, line, message) in cases {

@@ -92,19 +92,49 @@ pub enum Picture {
     Texture(wgpu::Texture),
 }
 
+/// Why a render failed: one line, and whether the GPU could not hold the work.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Failure {
+    /// What went wrong.
+    pub message: String,
+    /// The GPU backend ran out of device memory or met a limit of the device or of f32
+    /// ([`ihos_gpu::GpuError::exceeds_device`]): the CPU backend can draw it.
+    pub exceeds_device: bool,
+}
+
+impl Failure {
+    /// A failure that is not the device's.
+    pub fn line(message: impl Into<String>) -> Self {
+        Self {
+            message: message.into(),
+            exceeds_device: false,
+        }
+    }
+}
+
+impl<E: std::error::Error + 'static> From<E> for Failure {
+    fn from(e: E) -> Self {
+        Self {
+            exceeds_device: ihos::backend::gpu_error(&e)
+                .is_some_and(ihos_gpu::GpuError::exceeds_device),
+            message: e.to_string(),
+        }
+    }
+}
+
 /// A way of drawing interactive pictures on the device, tried before the scene renderer.
 pub trait DeviceDraw<B: Backend>: Send {
     /// The picture of `request` with its report, or `None` when this scene needs the scene
     /// renderer (its host-side effects).
     ///
     /// # Errors
-    /// The backend's failures, one line.
+    /// The backend's failures.
     fn draw(
         &mut self,
         session: &mut RenderSession<B>,
         request: &Request,
         progress: &dyn Progress,
-    ) -> Result<Option<(Picture, RenderReport)>, String>;
+    ) -> Result<Option<(Picture, RenderReport)>, Failure>;
 }
 
 /// What the worker sends back.
@@ -138,12 +168,12 @@ pub enum Reply {
         /// Fraction done, 0 to 1.
         fraction: f64,
     },
-    /// A render failed (one line).
+    /// A render failed.
     Failed {
         /// The request's generation.
         generation: u64,
         /// What went wrong.
-        message: String,
+        failure: Failure,
     },
 }
 
@@ -184,7 +214,7 @@ impl Worker {
         backend: ihos::AnyBackend,
         data: Data,
         wake: impl Fn() + Send + Sync + 'static,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, Failure> {
         let (method, on_gpu) = (backend.method(), backend.gpu_renderer().is_some());
         Self::spawn(backend, method, on_gpu, None, data, wake)
     }
@@ -199,7 +229,7 @@ impl Worker {
         renderer: ihos_gpu::GpuRenderer,
         data: Data,
         wake: impl Fn() + Send + Sync + 'static,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, Failure> {
         Self::spawn(
             renderer,
             Method::Ihos,
@@ -217,15 +247,14 @@ impl Worker {
         device: Option<Box<dyn DeviceDraw<B>>>,
         Data { prepared, series }: Data,
         wake: impl Fn() + Send + Sync + 'static,
-    ) -> Result<Self, String>
+    ) -> Result<Self, Failure>
     where
         B: Backend + Send + 'static,
         B::Data: Send,
         B::Surfaces: Send,
     {
         let describe = backend.describe();
-        let session =
-            RenderSession::new(backend, Arc::clone(&prepared)).map_err(|e| e.to_string())?;
+        let session = RenderSession::new(backend, Arc::clone(&prepared))?;
         let (requests, inbox) = mpsc::channel();
         let (outbox, replies) = mpsc::channel();
         let newest = Arc::new(AtomicU64::new(0));
@@ -248,7 +277,7 @@ impl Worker {
         let thread = std::thread::Builder::new()
             .name("ihos render".into())
             .spawn(move || state.serve())
-            .map_err(|e| format!("cannot start the render thread: {e}"))?;
+            .map_err(|e| Failure::line(format!("cannot start the render thread: {e}")))?;
         Ok(Self {
             requests: Some(requests),
             replies,
@@ -361,10 +390,10 @@ impl<B: Backend> Thread<B> {
     /// picture was sent.
     fn render(&mut self, request: &Request, quality: Quality) -> bool {
         let t = Instant::now();
-        if let Err(message) = self.show_step(request.step) {
+        if let Err(failure) = self.show_step(request.step) {
             self.link.send(Reply::Failed {
                 generation: request.generation,
-                message,
+                failure,
             });
             return false;
         }
@@ -395,23 +424,19 @@ impl<B: Backend> Thread<B> {
         let result = drawn.and_then(|drawn| match drawn {
             Some(d) => Ok(d),
             None => {
-                let plan = Plan::new(&request.scene, method, gpu, request.size)
-                    .map_err(|e| e.to_string())?;
+                let plan = Plan::new(&request.scene, method, gpu, request.size)?;
                 let (frame, report, _) = match quality {
                     Quality::Interactive => {
-                        ihos_scene::render::render_plan(&job, &plan, &mut self.session, &progress)
-                            .map_err(|e| e.to_string())?
+                        ihos_scene::render::render_plan(&job, &plan, &mut self.session, &progress)?
                     }
                     Quality::Exact => {
                         let exact = match &mut self.exact {
                             Some(s) => s,
-                            None => self.exact.insert(
-                                RenderSession::new(ExactBackend, Arc::clone(&self.data))
-                                    .map_err(|e| e.to_string())?,
-                            ),
+                            None => self
+                                .exact
+                                .insert(RenderSession::new(ExactBackend, Arc::clone(&self.data))?),
                         };
-                        ihos_scene::render::render_plan(&job, &plan, exact, &progress)
-                            .map_err(|e| e.to_string())?
+                        ihos_scene::render::render_plan(&job, &plan, exact, &progress)?
                     }
                 };
                 let image = Image {
@@ -431,9 +456,9 @@ impl<B: Backend> Thread<B> {
                 took: t.elapsed(),
             },
             Err(_) if progress.cancelled() => return false,
-            Err(message) => Reply::Failed {
+            Err(failure) => Reply::Failed {
                 generation: request.generation,
-                message,
+                failure,
             },
         };
         let sent = matches!(reply, Reply::Frame { .. });
@@ -445,22 +470,23 @@ impl<B: Backend> Thread<B> {
 impl<B: Backend> Thread<B> {
     /// Makes step `step` of the series the data drawn (read, prepared and uploaded now, on
     /// this thread; the exact renderer's session made again at its next refinement).
-    fn show_step(&mut self, step: usize) -> Result<(), String> {
+    fn show_step(&mut self, step: usize) -> Result<(), Failure> {
         if step == self.step {
             return Ok(());
         }
-        let series = self.series.as_ref().ok_or("no series to step through")?;
+        let series = self
+            .series
+            .as_ref()
+            .ok_or_else(|| Failure::line("no series to step through"))?;
         if step >= series.steps.len() {
-            return Err(format!(
+            return Err(Failure::line(format!(
                 "no step {step} (the series has {})",
                 series.steps.len()
-            ));
+            )));
         }
-        let ds = series.load(step).map_err(|e| e.to_string())?;
+        let ds = series.load(step)?;
         let data = Arc::new(PreparedDataset::new(ds));
-        self.session
-            .set_data(Arc::clone(&data))
-            .map_err(|e| e.to_string())?;
+        self.session.set_data(Arc::clone(&data))?;
         self.exact = None;
         self.data = data;
         self.step = step;

@@ -164,7 +164,7 @@ fn an_idle_view_is_refined_to_the_exact_picture_and_a_change_cancels_refinement(
                 what: "exact reference",
                 ..
             } => break,
-            Reply::Failed { message, .. } => panic!("{message}"),
+            Reply::Failed { failure, .. } => panic!("{}", failure.message),
             _ => {}
         }
     }

@@ -69,6 +69,23 @@ pub enum BackendError {
     CpuOnly(Method),
 }
 
+/// The GPU backend's error among `error`'s causes (a scene's, a session's or a backend's
+/// error, kept whole down to the device's), if there is one.
+pub fn gpu_error<'e>(error: &'e (dyn std::error::Error + 'static)) -> Option<&'e GpuError> {
+    let mut cause = Some(error);
+    while let Some(e) = cause {
+        if let Some(g) = e.downcast_ref::<GpuError>() {
+            return Some(g);
+        }
+        // `BackendError::Gpu` is transparent: its causes skip the GPU error itself.
+        if let Some(BackendError::Gpu(g)) = e.downcast_ref::<BackendError>() {
+            return Some(g);
+        }
+        cause = e.source();
+    }
+    None
+}
+
 /// `method` in a message.
 fn what(method: Method) -> &'static str {
     match method {
@@ -302,5 +319,37 @@ impl Backend for AnyBackend {
 
     fn pipeline_time(&self) -> Duration {
         each!(self, b => b.pipeline_time())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_gpu_error_is_found_under_the_scene_and_session_errors() {
+        let full = || GpuError::OutOfMemory {
+            what: "phase 1".into(),
+            mib: 1.0,
+            message: "full".into(),
+        };
+        let session = |source: Box<dyn std::error::Error + Send + Sync>| {
+            ihos_scene::SceneError::Core(ihos_core::CoreError::Backend {
+                backend: "gpu".into(),
+                source,
+            })
+        };
+        // The GPU backend's own error, and the one an `AnyBackend` wraps.
+        for scene in [
+            session(Box::new(full())),
+            session(Box::new(BackendError::Gpu(full()))),
+        ] {
+            let found = gpu_error(&scene).expect("the GPU's error");
+            assert!(found.exceeds_device(), "{found}");
+        }
+        let lost = session(Box::new(GpuError::DeviceLost("reset".into())));
+        assert!(!gpu_error(&lost).unwrap().exceeds_device());
+        let cpu = session(Box::new(BackendError::Mismatch));
+        assert!(gpu_error(&cpu).is_none());
     }
 }

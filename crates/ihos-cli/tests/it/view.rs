@@ -241,16 +241,35 @@ fn on_the_gpu_the_view_is_drawn_on_the_windows_device_as_ihos_render_draws_it() 
 /// picture is `ihos render`'s on the CPU.
 #[test]
 fn a_lost_device_leaves_the_viewer_on_the_cpu_backend() {
+    goes_on_with_the_cpu("lost", "lose-device", "device was lost");
+}
+
+/// A device out of memory mid-run (the script's `limit-gpu-memory 0` makes every allocation
+/// of the GPU backend fail as on a full device): one line, and the viewer goes on with the CPU
+/// backend on the window's device, whose picture is `ihos render`'s on the CPU.
+#[test]
+fn a_device_out_of_memory_leaves_the_viewer_on_the_cpu_backend() {
+    goes_on_with_the_cpu(
+        "full",
+        "limit-gpu-memory 0\niso 0.35",
+        "GPU cannot hold this view",
+    );
+}
+
+/// Runs a script whose `failure` lines break the GPU backend between two screenshots and
+/// checks the fallback: one line containing `says`, the pictures before and after equal to
+/// `ihos render`'s on the GPU and on the CPU.
+fn goes_on_with_the_cpu(name: &str, failure: &str, says: &str) {
     if !have_xvfb() {
         return;
     }
-    let dir = scratch("lost");
+    let dir = scratch(name);
     let [a, b] = ["gpu.png", "cpu.png"].map(|n| dir.join(n));
-    let script = dir.join("lost.txt");
+    let script = dir.join("script.txt");
     std::fs::write(
         &script,
         format!(
-            "refine off\niso 0.3\nwait\nscreenshot {}\nlose-device\nwait\nscreenshot {}\n",
+            "refine off\niso 0.3\nwait\nscreenshot {}\n{failure}\nwait\nscreenshot {}\n",
             a.display(),
             b.display()
         ),
@@ -259,12 +278,9 @@ fn a_lost_device_leaves_the_viewer_on_the_cpu_backend() {
     let args = ["--builtin", "tangle", "--size", "96x72", "--backend", "gpu"];
     let (ok, out, err) = run(view(&args, &script));
     assert!(ok, "ihos view failed:\n{out}\n{err}");
-    let lost: Vec<&str> = err
-        .lines()
-        .filter(|l| l.contains("device was lost"))
-        .collect();
-    assert_eq!(lost.len(), 1, "{err}");
-    assert!(lost[0].contains("goes on with the CPU backend"), "{err}");
+    let lines: Vec<&str> = err.lines().filter(|l| l.contains(says)).collect();
+    assert_eq!(lines.len(), 1, "{err}");
+    assert!(lines[0].contains("goes on with the CPU backend"), "{err}");
     let shots = shots(&out);
     assert_eq!(shots.len(), 2, "{out}");
     for (shot, extra) in shots

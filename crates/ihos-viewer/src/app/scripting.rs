@@ -120,6 +120,14 @@ impl App {
                         gfx.context.device.destroy();
                     }
                 }
+                Command::LimitGpuMemory(mib) => {
+                    if let Some(gfx) = &self.gfx {
+                        // The render thread's context is a clone of the window's: it shares
+                        // the limit.
+                        gfx.context
+                            .limit_allocations((mib * 1024.0 * 1024.0) as u64);
+                    }
+                }
                 Command::Wait if settled => {}
                 Command::Wait | Command::Screenshot(_) => return false,
                 Command::Quit => {
@@ -170,6 +178,7 @@ fn describe(c: &Command) -> String {
         Command::Wait => "wait".into(),
         Command::Screenshot(p) => format!("screenshot {}", p.display()),
         Command::LoseDevice => "lose-device".into(),
+        Command::LimitGpuMemory(mib) => format!("limit-gpu-memory {mib}"),
         Command::Quit => "quit".into(),
     }
 }
