@@ -27,10 +27,15 @@ struct View {
     n_n2: u32,
     // The clip planes in use (the first of `planes`).
     clip_count: u32,
+    // The lights in use (the first of `lights`).
+    light_count: u32,
     // Surface colours, one per isovalue in order (then repeated).
     palette: array<vec4<f32>, PALETTE_LEN>,
     // Clip planes (n, d), normalised world: a point p is kept where dot(n, p) + d >= 0.
     planes: array<vec4<f32>, MAX_CLIP_PLANES>,
+    // Lights: the direction the light travels in (xyz; zero for a headlight) and its
+    // intensity (w).
+    lights: array<vec4<f32>, MAX_LIGHTS>,
 }
 
 // Whether the clip tests are compiled in: set by the pipeline (ihos-gpu's `Stage::Phase2`),
@@ -103,11 +108,26 @@ struct Hit {
     ok: u32,
 }
 
-// As ihos_core::shade.
+// As ihos_core::shade::lit with the view's lights, every one visible: ambient, and per light
+// its intensity times a diffuse term and a white highlight; a headlight lights both sides, a
+// directional light the side it faces. One headlight of intensity 1 (the headless frame's)
+// is ihos_core::shade::shade.
 fn shade(base: vec3<f32>, n: vec3<f32>, dir: vec3<f32>) -> vec4<f32> {
-    let ndl = abs(dot(n, dir));
-    let spec = SHADE_SPECULAR * pow(ndl, SHADE_SHININESS);
-    let c = SHADE_AMBIENT * base + SHADE_DIFFUSE * base * ndl + spec;
+    var diffuse = 0.0;
+    var spec = 0.0;
+    for (var k = 0u; k < view.light_count; k++) {
+        let light = view.lights[k];
+        var ndl = abs(dot(n, dir));
+        var ndh = ndl;
+        if any(light.xyz != vec3<f32>(0.0)) {
+            let l = -light.xyz;
+            ndl = max(dot(n, l), 0.0);
+            ndh = select(0.0, max(dot(n, normalize(l - dir)), 0.0), ndl > 0.0);
+        }
+        diffuse += light.w * ndl;
+        spec += light.w * pow(ndh, SHADE_SHININESS);
+    }
+    let c = SHADE_AMBIENT * base + SHADE_DIFFUSE * base * diffuse + SHADE_SPECULAR * spec;
     return vec4<f32>(clamp(c, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
 }
 

@@ -1,8 +1,10 @@
-//! Blinn–Phong shading, two-sided, with a headlight; the constants are those of
-//! [`crate::constants`], which the GPU's `shade` reads too.
+//! Blinn–Phong shading: two-sided with a headlight ([`shade()`]), or with a scene's lights
+//! ([`lit`]); the constants are those of [`crate::constants`], which the GPU's `shade` reads
+//! too.
 
 pub use crate::constants::{PALETTE, PALETTE_LEN};
 use crate::constants::{SHADE_AMBIENT, SHADE_DIFFUSE, SHADE_SHININESS, SHADE_SPECULAR};
+use crate::vec3::{dot, normalize, sub};
 
 /// The background colour.
 pub const BACKGROUND: [u8; 4] = [24, 26, 30, 255];
@@ -28,4 +30,62 @@ pub fn shade(base: [f64; 3], n: [f64; 3], dir: [f64; 3]) -> [u8; 4] {
         (x * 255.0 + 0.5) as u8
     });
     [c[0], c[1], c[2], 255]
+}
+
+/// A light.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Light {
+    /// A light at the eye, shining along each view ray (casts no visible shadow).
+    Headlight {
+        /// Its strength (1: the default shading).
+        intensity: f64,
+    },
+    /// A light at infinity.
+    Directional {
+        /// The unit direction its light travels in (towards the scene).
+        direction: [f64; 3],
+        /// Its strength.
+        intensity: f64,
+    },
+}
+
+/// Blinn–Phong with the scene's lights, in ihos's constants: ambient, and per light `k` its
+/// intensity times `visible(k)` (1 where lit, 0 in its shadow) times a diffuse term and a
+/// white highlight. `n` is the unit normal facing the viewer, `dir` the unit view ray. A
+/// headlight lights both sides (`|n·l|`, as [`shade()`], which one headlight of intensity 1
+/// reproduces exactly); a directional light lights the side it faces.
+pub fn lit(
+    base: [f64; 3],
+    n: [f64; 3],
+    dir: [f64; 3],
+    lights: &[Light],
+    visible: impl Fn(usize) -> f64,
+) -> [f64; 3] {
+    let mut diffuse = 0.0;
+    let mut spec = 0.0;
+    for (k, light) in lights.iter().enumerate() {
+        let (ndl, ndh, intensity) = match *light {
+            Light::Headlight { intensity } => {
+                let ndl = dot(n, dir).abs();
+                (ndl, ndl, intensity)
+            }
+            Light::Directional {
+                direction,
+                intensity,
+            } => {
+                let l = direction.map(|x| -x);
+                let ndl = dot(n, l).max(0.0);
+                let h = normalize(sub(l, dir));
+                let ndh = if ndl > 0.0 { dot(n, h).max(0.0) } else { 0.0 };
+                (ndl, ndh, intensity)
+            }
+        };
+        if ndl == 0.0 {
+            continue;
+        }
+        let v = intensity * visible(k);
+        diffuse += v * ndl;
+        spec += v * ndh.powi(SHADE_SHININESS as i32);
+    }
+    base.map(|b| SHADE_AMBIENT * b + SHADE_DIFFUSE * b * diffuse + SHADE_SPECULAR * spec)
 }

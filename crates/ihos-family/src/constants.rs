@@ -18,6 +18,10 @@ pub const SHADE_SPECULAR: f64 = 0.35;
 /// Blinn–Phong exponent of the highlight (an integer: the CPU raises to it by `powi`).
 pub const SHADE_SHININESS: u32 = 48;
 
+/// The most lights a GPU pass shades with (its view uniform's `array<vec4<f32>, MAX_LIGHTS>`);
+/// a scene with more is shaded on the host.
+pub const MAX_LIGHTS: usize = 8;
+
 /// The number of default surface colours.
 pub const PALETTE_LEN: usize = 6;
 
@@ -170,6 +174,7 @@ pub const SHARED: &[Constant] = &[
     f32c("SHADE_SPECULAR", SHADE_SPECULAR),
     f32c("SHADE_SHININESS", SHADE_SHININESS as f64),
     u32c("PALETTE_LEN", PALETTE_LEN as u32),
+    u32c("MAX_LIGHTS", MAX_LIGHTS as u32),
     f32c("INTEGRATION_GAIN", INTEGRATION_GAIN),
     f32c("INTEGRATION_MAX_STEP", INTEGRATION_MAX_STEP),
     f32c("PROJECTED_STEP", PROJECTED_STEP),

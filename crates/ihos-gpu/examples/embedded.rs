@@ -279,6 +279,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         viewport: None,
         clip_from_world: None,
         colors: &[],
+        lights: &[],
     };
     let mut encoder = device.create_command_encoder(&Default::default());
     ihos.render_into(

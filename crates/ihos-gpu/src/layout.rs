@@ -106,10 +106,14 @@ pub(crate) struct ViewData {
     pub n_n2: u32,
     /// The clip planes in use (the first of `planes`).
     pub clip_count: u32,
-    pub pad: u32,
+    /// The lights in use (the first of `lights`).
+    pub light_count: u32,
     pub palette: [[f32; 4]; ihos_core::shade::PALETTE_LEN],
     /// Clip planes `[n, d]` in normalised world coordinates (kept where `n·p + d ≥ 0`).
     pub planes: [[f32; 4]; ihos_core::constants::MAX_CLIP_PLANES],
+    /// Lights: the direction the light travels in (`xyz`; zero for a headlight) and its
+    /// intensity (`w`).
+    pub lights: [[f32; 4]; ihos_core::constants::MAX_LIGHTS],
 }
 
 /// The bind group layouts and the two pipeline layouts built from them.
@@ -370,8 +374,10 @@ mod tests {
                     ("cos_max", offset_of!(ViewData, cos_max)),
                     ("n_n2", offset_of!(ViewData, n_n2)),
                     ("clip_count", offset_of!(ViewData, clip_count)),
+                    ("light_count", offset_of!(ViewData, light_count)),
                     ("palette", offset_of!(ViewData, palette)),
                     ("planes", offset_of!(ViewData, planes)),
+                    ("lights", offset_of!(ViewData, lights)),
                 ],
             ),
             (

@@ -1,7 +1,7 @@
 //! Phase 2 on the device: instanced quads from the phase-1 samples, refined per fragment.
 
-use ihos_core::constants::MAX_CLIP_PLANES;
-use ihos_core::shade::{BACKGROUND, PALETTE};
+use ihos_core::constants::{MAX_CLIP_PLANES, MAX_LIGHTS};
+use ihos_core::shade::{BACKGROUND, Light, PALETTE};
 use ihos_core::vec3::{dot, sub};
 use ihos_core::{Camera, DepthMode, Frame, Params, Projection};
 
@@ -42,7 +42,23 @@ pub struct EmbedTarget<'a> {
     /// list keep the palette's colour of their index. At most
     /// [`ihos_core::shade::PALETTE_LEN`] (the palette repeats past it).
     pub colors: &'a [[f64; 3]],
+    /// The lights the surfaces are shaded with (as [`ihos_core::shade::lit`], each light
+    /// visible), at most [`ihos_core::constants::MAX_LIGHTS`]; none: one headlight of
+    /// intensity 1, the headless frame's shading.
+    pub lights: &'a [Light],
 }
+
+/// How a pass shades its hits: the surface colours (the palette's past them) and the lights.
+struct Look<'a> {
+    colors: &'a [[f64; 3]],
+    lights: &'a [Light],
+}
+
+/// The headless frame's look: the palette, one headlight of intensity 1.
+const HEADLESS: Look<'static> = Look {
+    colors: &[],
+    lights: &[Light::Headlight { intensity: 1.0 }],
+};
 
 /// What a headless phase-2 pass drew.
 #[derive(Clone, Debug, Default)]
@@ -179,7 +195,7 @@ fn view_data(
     viewport: [u32; 4],
     clip: Option<[[f32; 4]; 4]>,
     params: &Params,
-    colors: &[[f64; 3]],
+    look: &Look<'_>,
 ) -> ViewData {
     let [_, _, width, height] = viewport;
     let aspect = f64::from(width) / f64::from(height);
@@ -222,12 +238,20 @@ fn view_data(
         cos_max: params.max_angle_deg.to_radians().cos() as f32,
         n_n2: params.n_n2,
         clip_count: params.clip.planes().len() as u32,
-        pad: 0,
+        light_count: look.lights.len().min(MAX_LIGHTS) as u32,
         palette: std::array::from_fn(|k| {
-            let c = colors.get(k).unwrap_or(&PALETTE[k]);
+            let c = look.colors.get(k).unwrap_or(&PALETTE[k]);
             [c[0] as f32, c[1] as f32, c[2] as f32, 1.0]
         }),
         planes,
+        lights: std::array::from_fn(|k| match look.lights.get(k) {
+            Some(&Light::Directional {
+                direction: d,
+                intensity,
+            }) => [d[0] as f32, d[1] as f32, d[2] as f32, intensity as f32],
+            Some(&Light::Headlight { intensity }) => [0.0, 0.0, 0.0, intensity as f32],
+            None => [0.0; 4],
+        }),
     }
 }
 
@@ -528,7 +552,7 @@ pub(crate) fn render(
         [0, 0, width, height],
         None,
         params,
-        &[],
+        &HEADLESS,
     );
     let targets = core.frame_targets(size)?;
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
@@ -681,15 +705,21 @@ pub(crate) fn render_into(
             PALETTE.len()
         )));
     }
-    let view = view_data(
-        data,
-        surfaces,
-        camera,
-        viewport,
-        clip,
-        params,
-        target.colors,
-    );
+    if target.lights.len() > MAX_LIGHTS {
+        return Err(GpuError::TooLarge(format!(
+            "{} lights: the embedded pass shades with at most {MAX_LIGHTS}",
+            target.lights.len()
+        )));
+    }
+    let look = Look {
+        colors: target.colors,
+        lights: if target.lights.is_empty() {
+            HEADLESS.lights
+        } else {
+            target.lights
+        },
+    };
+    let view = view_data(data, surfaces, camera, viewport, clip, params, &look);
     let draws = prepare(core, encoder, data, surfaces, camera, &view)?;
     let mut pass = begin_pass(
         encoder,

@@ -3,8 +3,8 @@
 //! and shadow maps, surface colours and colour by a second field, the background, cell
 //! edges, the outline and axis triad (depth tested against the surfaces), and the colour bar.
 
-use ihos_core::constants::{SHADE_AMBIENT, SHADE_DIFFUSE, SHADE_SHININESS, SHADE_SPECULAR};
-use ihos_core::vec3::{add_scaled, dot, normalize, sub};
+use ihos_core::shade::lit;
+use ihos_core::vec3::{add_scaled, dot, sub};
 use ihos_core::{Camera, Frame, Projection};
 use rayon::prelude::*;
 
@@ -17,48 +17,6 @@ use crate::font;
 pub fn rgba(c: [f64; 3]) -> [u8; 4] {
     let q = c.map(|x| (x.clamp(0.0, 1.0) * 255.0).round() as u8);
     [q[0], q[1], q[2], 255]
-}
-
-/// Blinn–Phong with the scene's lights, in ihos's constants: ambient, and per light `k` its
-/// intensity times `visible(k)` (1 where lit, 0 in its shadow) times a diffuse term and a
-/// white highlight. `n` is the unit normal facing the viewer, `dir` the unit view ray. A
-/// headlight lights both sides (`|n·l|`, as [`ihos_core::shade()`](fn@ihos_core::shade),
-/// which one headlight of intensity 1 reproduces exactly); a directional light lights the
-/// side it faces.
-pub fn lit(
-    base: [f64; 3],
-    n: [f64; 3],
-    dir: [f64; 3],
-    lights: &[Light],
-    visible: impl Fn(usize) -> f64,
-) -> [f64; 3] {
-    let mut diffuse = 0.0;
-    let mut spec = 0.0;
-    for (k, light) in lights.iter().enumerate() {
-        let (ndl, ndh, intensity) = match *light {
-            Light::Headlight { intensity } => {
-                let ndl = dot(n, dir).abs();
-                (ndl, ndl, intensity)
-            }
-            Light::Directional {
-                direction,
-                intensity,
-            } => {
-                let l = direction.map(|x| -x);
-                let ndl = dot(n, l).max(0.0);
-                let h = normalize(sub(l, dir));
-                let ndh = if ndl > 0.0 { dot(n, h).max(0.0) } else { 0.0 };
-                (ndl, ndh, intensity)
-            }
-        };
-        if ndl == 0.0 {
-            continue;
-        }
-        let v = intensity * visible(k);
-        diffuse += v * ndl;
-        spec += v * ndh.powi(SHADE_SHININESS as i32);
-    }
-    base.map(|b| SHADE_AMBIENT * b + SHADE_DIFFUSE * b * diffuse + SHADE_SPECULAR * spec)
 }
 
 /// A directional light's view of the data, and the depth of the surfaces it sees.
@@ -525,7 +483,9 @@ pub fn colorbar(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use ihos_core::constants::SHADE_AMBIENT;
     use ihos_core::shade::{palette_color, shade as core_shade};
+    use ihos_core::vec3::normalize;
 
     #[test]
     fn one_headlight_shades_as_the_backends_do() {

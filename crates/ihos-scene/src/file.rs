@@ -4,6 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
+pub use ihos_core::shade::Light;
 use ihos_core::{ClipPlanes, Plane};
 use serde::Deserialize;
 use serde::de::{self, Deserializer};
@@ -150,23 +151,6 @@ impl Surface {
             color_by: None,
         }
     }
-}
-
-/// A light.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Light {
-    /// A light at the eye, shining along each view ray (casts no visible shadow).
-    Headlight {
-        /// Its strength (1: the default shading).
-        intensity: f64,
-    },
-    /// A light at infinity.
-    Directional {
-        /// The unit direction its light travels in (towards the scene).
-        direction: [f64; 3],
-        /// Its strength.
-        intensity: f64,
-    },
 }
 
 /// The effects a scene can ask for; all off by default except the colour bar (drawn only when

@@ -1,11 +1,12 @@
 //! [`Embedded`]: the GPU backend's interactive pictures drawn on the window's device through
 //! its embedding API ([`ihos_gpu::GpuRenderer::render_into`]) into a texture that the window
 //! shows as it is — no read-back, no upload. Used for scenes whose plan is phases 1 and 2, a
-//! background colour and surface colours (which the device shades as the host would) alone;
-//! scenes with other host-side effects (lights, shadows, colour by a field, translucency,
-//! overlays) go through the scene renderer's read-back frame instead.
+//! background colour, surface colours and the scene's lights (which the device shades as the
+//! host would) alone; scenes with other host-side effects (shadows, colour by a field,
+//! translucency, overlays) go through the scene renderer's read-back frame instead.
 
 use ihos_core::Method;
+use ihos_core::constants::MAX_LIGHTS;
 use ihos_core::shade::{PALETTE_LEN, palette_color};
 use ihos_core::{Phase2Stats, Progress, RenderReport, RenderSession};
 use ihos_gpu::{EmbedTarget, GpuContext, GpuError, GpuRenderer};
@@ -79,7 +80,7 @@ impl DeviceDraw<GpuRenderer> for Embedded {
         progress: &dyn Progress,
     ) -> Result<Option<(Picture, RenderReport)>, Failure> {
         let plan = Plan::new(&request.scene, Method::Ihos, true, request.size)?;
-        let Some(colors) = device_colors(&request.scene, &plan) else {
+        let Some(look) = device_look(&request.scene, &plan) else {
             return Ok(None);
         };
         let ctx = session.backend().context().clone();
@@ -110,7 +111,8 @@ impl DeviceDraw<GpuRenderer> for Embedded {
                         size: request.size,
                         viewport: None,
                         clip_from_world: None,
-                        colors: &colors,
+                        colors: &look.colors,
+                        lights: &look.lights,
                     },
                     data,
                     surfaces,
@@ -130,33 +132,44 @@ impl DeviceDraw<GpuRenderer> for Embedded {
     }
 }
 
-/// The surface colours of `scene` when the device can draw its `plan` alone: passes of phases
-/// 1 and 2, the background, and shading that only gives surfaces their colours (the default
-/// headlight, opaque, no field colouring, no shadows, at most as many surfaces as the
-/// device's palette holds); `None` where a host-side effect is needed.
-pub fn device_colors(scene: &Scene, plan: &Plan) -> Option<Vec<[f64; 3]>> {
+/// How the device shades a scene it draws alone: the surfaces' colours and the lights.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DeviceLook {
+    /// Per surface its colour.
+    pub colors: Vec<[f64; 3]>,
+    /// The scene's lights (one headlight where it names none).
+    pub lights: Vec<Light>,
+}
+
+/// How the device shades `scene` when it can draw its `plan` alone: passes of phases 1 and 2,
+/// the background, and shading that only gives surfaces their colours, lit by the scene's
+/// lights (opaque, no field colouring, no shadows, at most as many surfaces as the device's
+/// palette holds and [`MAX_LIGHTS`] lights); `None` where a host-side effect is needed.
+pub fn device_look(scene: &Scene, plan: &Plan) -> Option<DeviceLook> {
     let passes = plan.passes.iter().all(|p| {
         matches!(
             p.kind,
             PassKind::Phase1 | PassKind::Phase2 | PassKind::Background | PassKind::Shading
         )
     });
-    let only_colours = plan.count(PassKind::Shading) == 0
-        || (lights_of(scene) == [Light::Headlight { intensity: 1.0 }]
+    let lights = lights_of(scene);
+    let on_device = plan.count(PassKind::Shading) == 0
+        || (lights.len() <= MAX_LIGHTS
             && !scene.effects.shadows
             && scene.surfaces.len() <= PALETTE_LEN
             && scene
                 .surfaces
                 .iter()
                 .all(|s| s.color_by.is_none() && s.opacity >= 1.0));
-    (passes && only_colours).then(|| {
-        scene
+    (passes && on_device).then(|| DeviceLook {
+        colors: scene
             .surfaces
             .iter()
             .enumerate()
             .take(PALETTE_LEN)
             .map(|(k, s)| s.color.unwrap_or_else(|| palette_color(k)))
-            .collect()
+            .collect(),
+        lights,
     })
 }
 
@@ -198,11 +211,11 @@ mod tests {
 
     fn colors(scene: &Scene) -> Option<Vec<[f64; 3]>> {
         let plan = Plan::new(scene, Method::Ihos, true, (64, 64)).unwrap();
-        device_colors(scene, &plan)
+        device_look(scene, &plan).map(|l| l.colors)
     }
 
     #[test]
-    fn the_device_draws_plain_and_coloured_scenes_and_nothing_that_needs_the_host() {
+    fn the_device_draws_plain_coloured_and_lit_scenes_and_nothing_that_needs_the_host() {
         let two = Scene {
             surfaces: vec![Surface::plain(0.1), Surface::plain(0.2)],
             ..Scene::default()
@@ -215,10 +228,30 @@ mod tests {
             colors(&coloured),
             Some(vec![palette_color(0), [0.1, 0.2, 0.3]])
         );
+        // The scene's lights, up to the device's count, go with it.
+        let lit = |n| Scene {
+            lights: (0..n)
+                .map(|k| Light::Directional {
+                    direction: [0.0, 0.0, -1.0],
+                    intensity: 1.0 / f64::from(k + 1),
+                })
+                .collect(),
+            ..coloured.clone()
+        };
+        let eight = lit(MAX_LIGHTS as u32);
+        let plan = Plan::new(&eight, Method::Ihos, true, (64, 64)).unwrap();
+        assert_eq!(device_look(&eight, &plan).unwrap().lights, eight.lights);
+        let plan = Plan::new(&two, Method::Ihos, true, (64, 64)).unwrap();
+        assert_eq!(
+            device_look(&two, &plan).unwrap().lights,
+            [Light::Headlight { intensity: 1.0 }]
+        );
         let host = [
-            Scene {
-                lights: vec![Light::Headlight { intensity: 0.5 }],
-                ..coloured.clone()
+            lit(MAX_LIGHTS as u32 + 1),
+            {
+                let mut s = lit(1);
+                s.effects.shadows = true;
+                s
             },
             Scene {
                 surfaces: vec![Surface {

@@ -190,7 +190,7 @@ fn a_scripted_view_under_xvfb_matches_ihos_render_of_the_same_views() {
 }
 
 #[test]
-fn on_the_gpu_the_view_is_drawn_on_the_windows_device_as_ihos_render_draws_it() {
+fn on_the_gpu_a_lit_view_is_drawn_on_the_windows_device_as_ihos_render_draws_it() {
     if !have_xvfb() {
         return;
     }
@@ -205,11 +205,14 @@ fn on_the_gpu_the_view_is_drawn_on_the_windows_device_as_ihos_render_draws_it() 
         ),
     )
     .unwrap();
-    // A surface colour: the device shades it (as the host would, to 8-bit rounding).
+    // A surface colour and the scene's lights: the device shades with them (as the host would,
+    // to 8-bit rounding).
     let scene = dir.join("blue.toml");
     std::fs::write(
         &scene,
-        "[data]\nbuiltin = \"tangle\"\n[[surface]]\niso = 0.3\ncolor = [0.2, 0.6, 0.9]\n",
+        "[data]\nbuiltin = \"tangle\"\n[[surface]]\niso = 0.3\ncolor = [0.2, 0.6, 0.9]\n\
+         [[light]]\ndirection = [0.3, -0.2, -1.0]\nintensity = 0.8\n\
+         [[light]]\nheadlight = true\nintensity = 0.4\n",
     )
     .unwrap();
     let scene = scene.display().to_string();

@@ -5,11 +5,14 @@
 #[path = "../../examples/embedded.rs"]
 mod example;
 
-use ihos_core::shade::BACKGROUND;
+use ihos_core::shade::{BACKGROUND, Light, lit};
 use ihos_core::{Camera, DepthMode, Isovalues, Params, PreparedDataset};
 use ihos_gpu::{EmbedTarget, GpuRenderer};
 
 const N: u32 = 96;
+
+/// The caller's surface colours and lights.
+type Look<'a> = (&'a [[f64; 3]], &'a [Light]);
 
 #[test]
 fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth() {
@@ -48,7 +51,7 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
     let bounds = ds.bounds();
     let z = 0.5 * (bounds[0][2] + bounds[1][2]);
     let mut draw_with =
-        |floor, size: (u32, u32), viewport, clip_from_world, colors: &[[f64; 3]], mode| {
+        |floor, size: (u32, u32), viewport, clip_from_world, look: Look<'_>, mode| {
             let scene = example::draw_scene(&device, &queue, size, background, floor);
             let (color, depth) = (
                 scene.color.create_view(&Default::default()),
@@ -62,7 +65,8 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
                 size,
                 viewport,
                 clip_from_world,
-                colors,
+                colors: look.0,
+                lights: look.1,
             };
             let mut encoder = device.create_command_encoder(&Default::default());
             r.render_into(
@@ -80,23 +84,62 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
         };
     // The caller's surface colours: each hit shaded as the core shades that colour (to 8-bit
     // rounding of f32 against f64), the rest untouched.
+    // And with the caller's lights, each hit lit as the scene renderer lights it on the host
+    // (`lit`, every light visible): a directional light from above and one from the side,
+    // which light the side they face, and a dimmer headlight.
     let blue = [0.2, 0.6, 0.9];
-    let coloured = draw_with(None, (N, N), None, None, &[blue], DepthMode::Quad);
-    for (i, (&got, &plain)) in coloured.iter().zip(&frame.color).enumerate() {
-        let (x, y) = (i as u32 % N, i as u32 / N);
-        if !frame.hit(i) {
-            assert_eq!(got, plain, "pixel ({x}, {y}) without a hit");
-            continue;
+    let unit = |v: [f64; 3]| ihos_core::vec3::normalize(v);
+    let lights = [
+        Light::Directional {
+            direction: unit([0.3, -0.2, -1.0]),
+            intensity: 0.7,
+        },
+        Light::Directional {
+            direction: unit([-1.0, 0.5, 0.1]),
+            intensity: 0.5,
+        },
+        Light::Headlight { intensity: 0.3 },
+    ];
+    let rgba = |c: [f64; 3]| c.map(|x| (x.clamp(0.0, 1.0) * 255.0).round() as u8);
+    for (look, lights) in [(&[][..], &[][..]), (&lights[..], &lights[..])] {
+        let coloured = draw_with(None, (N, N), None, None, (&[blue], look), DepthMode::Quad);
+        let (mut facing, mut away) = (0, 0);
+        for (i, (&got, &plain)) in coloured.iter().zip(&frame.color).enumerate() {
+            let (x, y) = (i as u32 % N, i as u32 / N);
+            if !frame.hit(i) {
+                assert_eq!(got, plain, "pixel ({x}, {y}) without a hit");
+                continue;
+            }
+            let n = frame.normal[i].map(f64::from);
+            let dir = camera.ray(x, y, N, N).dir;
+            let want = match lights {
+                [] => ihos_core::shade::shade(blue, n, dir),
+                lights => {
+                    let c = rgba(lit(blue, n, dir, lights, |_| 1.0));
+                    [c[0], c[1], c[2], 255]
+                }
+            };
+            assert!(
+                (0..3).all(|c| got[c].abs_diff(want[c]) <= 1),
+                "pixel ({x}, {y}): {got:?}, shaded blue {want:?} with {lights:?}"
+            );
+            let faces = |k: usize| match lights.get(k) {
+                Some(Light::Directional { direction, .. }) => {
+                    ihos_core::vec3::dot(n, *direction) < 0.0
+                }
+                _ => false,
+            };
+            facing += usize::from(faces(0));
+            away += usize::from(!lights.is_empty() && !faces(0));
         }
-        let n = frame.normal[i].map(f64::from);
-        let want = ihos_core::shade::shade(blue, n, camera.ray(x, y, N, N).dir);
-        assert!(
-            (0..3).all(|c| got[c].abs_diff(want[c]) <= 1),
-            "pixel ({x}, {y}): {got:?}, shaded blue {want:?}"
-        );
+        // The lit scene shows both sides of the first light.
+        if !lights.is_empty() {
+            println!("{facing} pixels face the first light, {away} face away");
+            assert!(facing > 200 && away > 200, "{facing}, {away}");
+        }
     }
     let mut draw_in = |floor, size, viewport, clip_from_world, mode| {
-        draw_with(floor, size, viewport, clip_from_world, &[], mode)
+        draw_with(floor, size, viewport, clip_from_world, (&[], &[]), mode)
     };
     // Over an empty scene: the headless frame's colours, pixel for pixel.
     assert_eq!(
