@@ -19,8 +19,9 @@
 //!
 //! The directional derivative is the gradient dotted with `d` at the end. A dual-number form
 //! (carrying `∂/∂t` through the `y` and `z` levels: fewer live variables) was measured first and
-//! ran 1.3–1.6× slower than the gradient on the CPU for degrees 6 and 10 (`cargo bench -p
-//! ihos-poly`), and needs more operations per row, so it was dropped.
+//! ran 1.3–1.6× slower than the gradient on the CPU for degrees 6 and 10 (in the evaluator
+//! bench of then, now `cargo bench -p ihos-bench --bench eval`), and needs more operations per
+//! row, so it was dropped.
 
 use ihos_family::{Basis, Family};
 

@@ -4,8 +4,8 @@
 //! The paper's fixed lattice of `n_s` seeds per cell ([`crate::seed_grid`]) misses sheets of
 //! the surface that lie closer together than its spacing `h`, and surface that lies between
 //! its points: seeds flow to the nearest sheet, so a sheet with no seed nearer to it than to
-//! its neighbours gets no sample (the hard-case suite's Chebyshev products lost 1.2–1.4% of
-//! their pixels so). With [`Coverage::Adaptive`] (the default) a cell whose polynomial is
+//! its neighbours gets no sample (the hard cases `cancel-product-q8` and `cancel-random-q7`
+//! lost 1.2–1.4% of their pixels so, docs/hard-cases.md). With [`Coverage::Adaptive`] (the default) a cell whose polynomial is
 //! proven monotone along some axis on its whole box keeps the lattice: every line along that
 //! axis meets the isosurface once, so the surface is one sheet, a graph the lattice's seeds
 //! all flow onto. Every other cell is subdivided, per isovalue, by Bernstein subdivision

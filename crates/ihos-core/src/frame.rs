@@ -41,7 +41,7 @@ impl Frame {
     /// last one shorter), each cleared to `background` and handed to `fill` with its index.
     /// Every pixel is first written by the worker of its band, so the memory of a large frame
     /// is touched (and, fresh from the system, faulted in) by all workers together rather
-    /// than by one thread before them (`new` then a serial pass took 30 ms at 1024²).
+    /// than by one thread before them (`new` then a serial pass took 30 ms at 1024² on 2026-12-18).
     ///
     /// # Errors
     /// [`CoreError::FrameSize`] unless both sides are in `1..=MAX_FRAME_SIDE`.

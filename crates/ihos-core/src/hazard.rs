@@ -27,7 +27,8 @@ pub const SMALL_RADIUS: f64 = 0.25;
 
 /// The share of the pixels checked that small surfaces must reach to be reported. Higher than
 /// [`WARN_SHARE`]: oscillatory fields have tightly curved blobs here and there that seeds cover
-/// well (measured on the hard cases' Chebyshev sums: 1–2% of their pixels, no holes), while a
+/// well (measured on the hard cases' Chebyshev sums on 2026-12-13: 1–2% of their pixels, no
+/// holes), while a
 /// small surface that seeds cover poorly is most of what a view of it shows.
 pub const SMALL_SHARE: f64 = 0.05;
 

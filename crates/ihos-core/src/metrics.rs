@@ -31,8 +31,8 @@ pub struct Metrics {
 }
 
 /// How far (of the scene diameter) a hit may lie from the reference's and still show the same
-/// sheet ([`Metrics::wrong_sheet`]): a thousand times the hard cases' depth bounds, far less
-/// than the gap between two sheets a picture tells apart.
+/// sheet ([`Metrics::wrong_sheet`]): 10⁴ times the hard cases' strict depth bound in f64 and
+/// 100 times the one in f32, far less than the gap between two sheets a picture tells apart.
 pub const WRONG_SHEET_DEPTH: f64 = 1e-4;
 
 /// The `q`-quantile of `v`: its element of rank `round((len − 1)·q)` in increasing order (the

@@ -33,8 +33,9 @@ pub fn integration_damping(n_i: u32) -> f64 {
 /// quads need grows as `1/s_q²`; below `s_q ≈ 0.5` the reach exceeds the cell and every seed
 /// is projected). Every point of a surface has a seed within `√3/2` spacings, and a seed
 /// farther off lands where nearer ones do (the lattice's `k` seeds along a gradient line all
-/// land at about one point): at the paper's `n_s = 8³…10³` and `s_q = 1.5`, about 3 of a
-/// column's 8–10 seeds are projected and the same surfaces drawn (docs/perf-history.md).
+/// land at about one point): at the paper's `n_s = 10³` and `s_q = 1.5`, a fifth to a third of
+/// the samples that every seed would give are projected and the same surfaces drawn
+/// (ihos-cpu's thinning test prints it: 18–31% on its three scenes).
 /// Both backends' phase 1 follow it.
 #[inline]
 pub fn seed_reach(s_q: f64) -> f64 {
@@ -72,8 +73,8 @@ pub fn surface_scale(to_world: &ihos_mesh::Affine, g: [f64; 3]) -> f64 {
 /// stretches most and least, whatever the cell's shape. The paper's square of `cbrt|det|`
 /// shrinks quads in slivers (aspect 10⁴: 98% holes); any one size per cell fails some surface:
 /// the middle singular value leaves holes where the surface contains a sheared cell's long
-/// direction (18% on the hard case `sheared-cells`), the largest one more than doubles
-/// `dg-flow`'s fragments (`docs/hard-cases.md`).
+/// direction (18% on the hard case `sheared-cells`), the largest one more than doubled
+/// `dg-flow`'s fragments when tried on 2026-12-13 (`docs/hard-cases.md`).
 pub fn quad_axes(
     to_world: &ihos_mesh::Affine,
     g: [f64; 3],
@@ -104,8 +105,8 @@ pub fn field_tolerance(eps: f64, range: [f64; 2]) -> f64 {
 /// How well one cell's polynomial survives rounding, in each basis (see
 /// [`ihos_poly::chebyshev::conditioning`]). `κ·u` estimates how far, as a fraction of the
 /// cell, an evaluation with unit roundoff `u` can move the surface: the rigorous bound is
-/// `κ·m·u` (`m` the total degree), and on the built-in `dg-flow` the device's measured f32
-/// errors are 0.1–0.5 `κ·u` in both bases.
+/// `κ·m·u` (`m` the total degree), and on the built-in `dg-flow` the device's f32
+/// errors measured 0.1–0.5 `κ·u` in both bases (2026-12-13).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Conditioning {
     /// `κ` of the monomial form (what the readers produce and the CPU backend evaluates).
@@ -122,7 +123,7 @@ pub const F32_MONOMIAL_LIMIT: f64 = 16.0;
 
 /// How much better conditioned the Chebyshev form must be before an `f32` backend uses it:
 /// Clenshaw's recurrence rounds about twice as much as Horner's at equal `κ` (measured on the
-/// device on `dg-flow`'s cells), and costs up to twice the operations.
+/// device on `dg-flow`'s cells, 2026-12-13), and costs up to twice the operations.
 pub const CHEBYSHEV_GAIN: f64 = 2.0;
 
 /// The basis an `f32` backend evaluates a cell of this conditioning in: monomials (nested
@@ -178,7 +179,8 @@ pub fn rounding(precision: Precision, c: Conditioning, degree: u32, range: [f64;
 }
 
 /// How far, as a fraction of the cell, rounding may be estimated to move a surface (`κ·u`)
-/// before ihos warns: a thousandth of a cell is about a pixel of a 1024² view across ten cells.
+/// before ihos warns: a thousandth of a cell is a pixel where one cell fills a 1024² view, a
+/// tenth of a pixel where ten cells span it.
 pub const PLACEMENT_LIMIT: f64 = 1e-3;
 
 /// Whether evaluating a cell of conditioning `c` in `precision` keeps the surface within

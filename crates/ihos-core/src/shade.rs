@@ -19,7 +19,7 @@ pub fn palette_color(surface: usize) -> [f64; 3] {
 /// `dir`, lit by a light at the eye: ambient, diffuse `|n·l|` and a Blinn–Phong highlight.
 /// Two-sided: the normal's sign does not matter. Channels round to the nearest 8-bit value,
 /// as a `Rgba8Unorm` target stores the GPU's colour (by adding ½ and truncating: `f64::round`
-/// is a library call on baseline x86-64, a few percent of a CPU frame's phase 2).
+/// is a library call on baseline x86-64: a few percent of a CPU frame's phase 2 on 2026-12-20).
 #[inline]
 pub fn shade(base: [f64; 3], n: [f64; 3], dir: [f64; 3]) -> [u8; 4] {
     let ndl = (n[0] * dir[0] + n[1] * dir[1] + n[2] * dir[2]).abs();

@@ -16,7 +16,8 @@
 //! as a hit at its centre.
 //!
 //! **Tolerance.** Newton stops at steps below `1e-14` in `ξ`; its roots satisfy the equations
-//! to about `1e-13` of the cell's size (simple roots). Tangential hits are located to the
+//! to about `1e-13` of the cell's size (simple roots; the curved-sphere test of ihos-cpu prints
+//! its worst depth error, 1.3e-13). Tangential hits are located to the
 //! leaf's size, `2⁻²⁴` of the element. Cost: tens of boxes per ray and cell, each the
 //! de Casteljau split of four polynomials; far more than the affine path's one restriction.
 

@@ -214,8 +214,9 @@ pub fn cell_hit(
 /// coefficients that grow like `Lᵏ`, and where the cell's monomials cancel (the cancellation
 /// hard cases, monomial terms 10³–10⁸ times the range) the form rounds by more than the
 /// field's values along the segment (measured up to 1: the whole segment within rounding of
-/// the isovalue, its entry point taken for a root). Measured at most 1e-11 on the real
-/// datasets, which therefore never take the longer path of [`first_root_in_pieces`].
+/// the isovalue, its entry point taken for a root). On the real datasets it measured at most
+/// 1e-11 (2026-12-24: six datasets' exact frames, built-ins and `tests/data` files, the same
+/// bit for bit by `ihos frame-diff` before and after [`first_root_in_pieces`] was added).
 const RESTRICTION_LIMIT: f64 = 1e-9;
 
 /// The shortest piece [`first_root_in_pieces`] restricts again, in local units (the cell

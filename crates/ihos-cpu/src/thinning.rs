@@ -2,8 +2,9 @@
 //!
 //! Phase 1's seeds are a 3-D lattice of `k³` points per cell, each projected onto a 2-D
 //! surface, so about `k` samples land per seed spacing² of surface: at the paper's `n_s = 10³`
-//! and `s_q = 1.5`, each point of a sheet lies in some 80 quads, and phase 2's cost is those
-//! quads' fragments ([`crate::phase2`]). Most of them are redundant: quads of nearly the same
+//! and `s_q = 1.5`, each point of a sheet lies in some 90 quads (10 samples per spacing² over a
+//! quad's (2 · 1.5)² spacings²), and phase 2's cost is those quads' fragments
+//! ([`crate::phase2`]). Most of them are redundant: quads of nearly the same
 //! place, orientation and size. [`thin`] keeps, of each cell's samples of one isovalue and
 //! facing, at most [`Rule::per_voxel`] in each voxel of a local grid [`THIN_VOXEL`] times their
 //! quad's half-size apart — the first in phase 1's order. Every quad keeps neighbours on all
@@ -55,16 +56,17 @@ pub struct Rule {
 
 /// The rule in a cell that one isovalue crosses: one sample per voxel, smaller quads where five
 /// of the neighbourhood's voxels hold one. Measured against [`SEVERAL_SURFACES`]' rule there
-/// (docs/perf-history.md): 1.5× fewer fragments on PyFR's frame (16.3 → 10.6 per hit pixel);
-/// four neighbours (1.7× fewer) left 0.010% of `dg-flow`'s 1024² frame holes (five: 0.002%)
-/// and 33 of its pixels on another sheet than the exact renderer's (five: 20).
+/// on 2026-12-19 (docs/perf-history.md): 1.5× fewer fragments on PyFR's frame (16.3 → 10.6 per
+/// hit pixel); four neighbours (1.7× fewer) left 0.010% of `dg-flow`'s 1024² frame holes
+/// (five: 0.002%) and 33 of its pixels coloured otherwise than the exact renderer's (five: 20;
+/// a colour count, not today's wrong-sheet depth metric).
 pub const ONE_SURFACE: Rule = Rule {
     per_voxel: ONE_SURFACE_PER_VOXEL,
     dense_neighbours: ONE_SURFACE_DENSE,
 };
 
 /// The rule in a cell that several isovalues cross: two samples per voxel, and eight
-/// neighbours (on PyFR the median is 10) for smaller quads.
+/// neighbours (on PyFR the median was 10, counted 2026-12-18) for smaller quads.
 pub const SEVERAL_SURFACES: Rule = Rule {
     per_voxel: SEVERAL_SURFACES_PER_VOXEL,
     dense_neighbours: SEVERAL_SURFACES_DENSE,

@@ -40,8 +40,8 @@ pub const PALETTE: [[f64; 3]; PALETTE_LEN] = [
 /// each step taking this fraction times `1/n_i` of a full Newton step (at most a whole one),
 /// and at most [`INTEGRATION_MAX_STEP`] spacings long. At the paper's 50 steps, half a Newton
 /// step each: a seed a spacing from the surface arrives within ε1 in about ten, and stops
-/// there (with a gain of 4, the flow over unit time, every seed took all 50: phase 1 cost
-/// 2.7× as much on PyFR p4 and 3× on `large` for the same samples, within 0.3%, and the same
+/// there (with a gain of 4, the flow over unit time, every seed took all 50: on 2026-12-14
+/// phase 1 cost 2.7× as much on PyFR p4 and 3× on `large` for the same samples, within 0.3%, and the same
 /// holes).
 pub const INTEGRATION_GAIN: f64 = 25.0;
 /// The longest integration step, in seed spacings.
@@ -49,7 +49,7 @@ pub const INTEGRATION_MAX_STEP: f64 = 1.0;
 /// A projected seed is accepted once within ε1 of the isovalue *and* its last Newton step moved
 /// it at most this many seed spacings: near an extremum ε1 of the field's range can exceed the
 /// isovalue's distance from it (`near-extremum`: 3e-3 against 4e-4), and seeds accepted on ε1
-/// alone lay up to twice the sphere's radius off it (holes 0.054% → 0.38% on that case once
+/// alone lay up to twice the sphere's radius off it (on 2026-12-18, holes 0.054% → 0.38% on that case once
 /// seeds stopped integrating within ε1). One or two more full Newton steps for the seeds that
 /// arrive from afar; `large`'s phase 1 7–12% longer.
 pub const PROJECTED_STEP: f64 = 0.01;

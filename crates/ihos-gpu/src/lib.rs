@@ -41,9 +41,9 @@
 //! Chebyshev basis and drawn by the Clenshaw modules (`ihos_core::policy::f32_basis`). Containment tests allow `SEED_INSIDE_TOL` (1e-6, phase 1) and
 //! `FRAGMENT_INSIDE_TOL` (1e-5, phase 2) in local coordinates, the same constants as the CPU.
 //! Depth is a distance in normalised units in f32: with the eye `D` diameters away its
-//! resolution is about `6e-8·D` of the diameter (1e-6 at the default framing, 1e-5 with the eye
-//! 100 diameters away, as the tests check); past that f32 stops being enough for depth, not for
-//! the surface point itself.
+//! resolution is about `6e-8·D` of the diameter (about 1e-7 at the default framing, 2
+//! diameters away; 6e-6 with the eye 100 diameters away, where the tests allow 1e-6 and 1e-5);
+//! past that f32 stops being enough for depth, not for the surface point itself.
 //!
 //! # Tests and `IHOS_REQUIRE_GPU`
 //! GPU tests open their device through `ihos_testkit::device_or_skip`, which prints the

@@ -348,8 +348,8 @@ pub fn hard_cases() -> Vec<HardCase> {
             depth_f32: 3e-6,
             // 3.1% (CPU) and 3.2% (GPU) of the pixels show the sphere's far side at its rim,
             // where the near side's quads left no fragment.
-            wrong_sheet: 0.07,
-            wrong_sheet_f32: 0.07,
+            wrong_sheet: 0.062,
+            wrong_sheet_f32: 0.064,
             ..STRICT
         },
         cancellation: false,
@@ -443,7 +443,7 @@ pub fn hard_cases() -> Vec<HardCase> {
             n_s: 27,
             ..Params::default()
         },
-        // Measured at the suite's 48² (424 pixels show a sheet): the right sheet on 98.8% of
+        // Measured at the suite's 48² (422 pixels show a sheet): the right sheet on 98.8% of
         // the pixels in quad depth on the CPU, 82.9% on the GPU (which draws every sample's
         // quad), 100% and 99.8% in exact depth; median depth error 2.9e-9 (CPU) and 1.3e-7
         // (GPU) of the diameter; holes 0.47% (CPU, 2 silhouette pixels of the outermost
@@ -455,7 +455,7 @@ pub fn hard_cases() -> Vec<HardCase> {
             quad_surfaces: 0.975,
             quad_surfaces_f32: 0.7,
             depth_f64: 3e-8,
-            depth_f32: 2e-6,
+            depth_f32: 1.3e-6,
             // A sheet behind on 2.6% (CPU) and 18.2% (GPU) of the pixels in quad depth, 1.4%
             // in exact depth on both.
             wrong_sheet: 0.06,
@@ -467,8 +467,8 @@ pub fn hard_cases() -> Vec<HardCase> {
         known: Some(
             "quad depth orders fragments by their quads, not by the surface: where sheets lie \
              closer than a quad's half-size, an inner sheet's quad can be nearer and win (with \
-             27 seeds in one cell, at 48², 1.2% of the pixels show a sheet behind the right one \
-             on the CPU, whose quads are trimmed and thinned, 17% on the GPU; --depth exact \
+             27 seeds in one cell, at 48², 2.6% of the pixels show a sheet behind the right one \
+             on the CPU, whose quads are trimmed and thinned, 18% on the GPU; --depth exact \
              shows the right one on 99.8-100%)",
         ),
     });
@@ -672,15 +672,15 @@ fn geometry_cases() -> Vec<HardCase> {
     ];
     // Measured at the suite's 64²: the exact renderer (and the certified method) 6.0e-6 (f64's
     // cube root of its rounding); iHOS on the CPU 6.9e-12 (its multiple-root steps); on the
-    // GPU 2.3e-3 of the diameter, with 0.54% false hits and 0.54% holes (64% before phase 2
-    // took a point within the cell's f32 rounding of the isovalue as converged: adaptive
-    // coverage seeds inside that zone).
+    // GPU 2.3e-3 of the diameter, with 0.54% false hits and 0.54% holes (64% holes before
+    // phase 2 took a point within the cell's f32 rounding of the isovalue as converged:
+    // adaptive coverage seeds inside that zone).
     if let Some(flat) = out.last_mut() {
         flat.bounds = Bounds {
             false_hits: 0.01,
             holes_f32: 0.01,
             depth_exact: 6e-5,
-            depth_f64: 1e-10,
+            depth_f64: 6e-11,
             depth_f32: 3e-3,
             // The GPU's depths, 2.3e-3 off, are all beyond the wrong-sheet distance (1e-4).
             wrong_sheet_f32: 1.0,
@@ -691,11 +691,11 @@ fn geometry_cases() -> Vec<HardCase> {
             "a triple root: plain Newton converges linearly there (each step a third of the \
              distance), so phase 2 lengthens its steps by the multiplicity their ratio shows and \
              proves the crossing by a sign change (the next step is rounding where ∇f = 0): the \
-             CPU places it to 4e-11. In f32 the field is within rounding of the isovalue 2e-3 of \
+             CPU places it to 7e-12. In f32 the field is within rounding of the isovalue 2e-3 of \
              the diameter away, where the GPU's steps stop: a surface defined only to u^(1/3). \
              Adaptive coverage (no box around the plane is ever proven monotone) seeds within \
              that zone, where f32's steps have no signal: phase 2 takes a point within the \
-             cell's f32 rounding of the isovalue as converged (64% holes before, 0.64% now). \
+             cell's f32 rounding of the isovalue as converged (64% holes before, under 1% now). \
              ihos render warns (flat gradient) and names --backend cpu",
         );
     }
@@ -723,10 +723,10 @@ fn geometry_cases() -> Vec<HardCase> {
     out.push(dg_jump());
     out.push(sheared_cells());
     out.push(outside_range());
-    // A sphere seen through a field of view of 0.01°, from about 10⁴ diameters away.
+    // A sphere seen through a field of view of 0.01°, from 6·10³ diameters of the data away.
     let mut narrow = sphere_case(
         "fov-near-zero",
-        "a field of view of 0.01°: the eye 2·10⁴ diameters away, rays almost parallel",
+        "a field of view of 0.01°: the eye 6·10³ diameters away, rays almost parallel",
         [0.0; 3],
         1.0,
         1.5,
@@ -759,8 +759,9 @@ fn geometry_cases() -> Vec<HardCase> {
     narrow.bounds.wrong_sheet_f32 = 1.0;
     narrow.warns_on = &["gpu quad", "gpu exact"];
     narrow.known = Some(
-        "the GPU measures depth in f32 from the eye: 2·10⁴ diameters away its resolution is \
-         1e-3 of the diameter, so depths are right to 2e-4 (normals and coverage are unaffected)",
+        "the GPU measures depth in f32 from the eye: 6·10³ diameters away its resolution is \
+         about 4e-4 of the diameter, so depths are right to 2e-4 (normals and coverage are \
+         unaffected)",
     );
     out.push(narrow);
     out

@@ -196,8 +196,8 @@ pub fn curved_cases() -> Vec<HardCase> {
         warns_on: &[],
         cancellation: false,
     };
-    // A sliver: 1/50 as thick as it is wide, bent by z = BEND·(x + 1)² (as thick as 60 of
-    // itself over its width); the sheet half-way through it.
+    // A sliver: 1/50 as thick as it is wide, bent by z = BEND·(x + 1)² (by 30 times its thickness
+    // over its width); the sheet half-way through it.
     let thin = 0.04;
     let sliver = HardCase {
         name: "curved-sliver-tet",

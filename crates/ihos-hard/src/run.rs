@@ -44,20 +44,21 @@ impl Row {
     pub fn table_line(&self, case: &str) -> String {
         let m = &self.metrics;
         format!(
-            "| {case} | {} | {:.3}% | {:.3}% | {:.1e} | {:.2}° | {:.2}% | {:.2} s |",
+            "| {case} | {} | {:.3}% | {:.3}% | {:.1e} | {:.2}° | {:.2}% | {:.2}% | {:.2} s |",
             self.method,
             100.0 * m.holes,
             100.0 * m.false_hits,
             m.depth_median,
             m.normal_median_deg,
             100.0 * self.agreement,
+            100.0 * m.wrong_sheet,
             self.seconds
         )
     }
 }
 
 /// The catalogue table's header (two lines).
-pub const TABLE_HEADER: &str = "| case | method | holes | false hits | depth median | normal median | surface agreement | time |\n|---|---|---|---|---|---|---|---|";
+pub const TABLE_HEADER: &str = "| case | method | holes | false hits | depth median | normal median | surface agreement | wrong sheet | time |\n|---|---|---|---|---|---|---|---|---|";
 
 /// A case's run: the reference, every method's row, and what fell outside the bounds.
 pub struct CaseRun {

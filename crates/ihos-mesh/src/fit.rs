@@ -9,11 +9,13 @@
 //! `(n+1)⁶`). Wedge nodes given as a triangle node set times a set of `z` values (triangle
 //! fastest, as the equispaced lattice is) are solved as a triangle system and a 1D system.
 //!
-//! **Accuracy.** The interpolant as a function is reproduced to about `1e-12` relative to the
-//! values. Its monomial coefficients are as well determined as the node set allows: from
-//! equispaced nodes, random degree-`n` polynomials come back with coefficient errors of about
-//! `1e-15·10ⁿ` (measured: `1e-14` at degree 4, `1e-6`–`1e-5` at degree 10, all shapes), the
-//! conditioning of monomials at equispaced points, not of the solver. Monomials are bounded by 1 on `[-1,1]³`, so the
+//! **Accuracy.** The interpolant as a function is reproduced to about `1e-11` relative to the
+//! values (ihos-mesh's fitting test prints at most 7e-12 for random polynomials of degree up to
+//! 10). Its monomial coefficients are as well determined as the node set allows: from
+//! equispaced nodes, random degree-`n` polynomials come back with coefficient errors that grow
+//! about tenfold per degree (measured by ihos-mesh's fitting test, worst of all shapes:
+//! `4e-14` at degree 4, `1.5e-6` at degree 10), the conditioning of monomials at equispaced
+//! points, not of the solver. Monomials are bounded by 1 on `[-1,1]³`, so the
 //! matrix needs no scaling; its conditioning is that of the node set (equispaced nodes grow
 //! worse with degree, Gauss–Lobatto and Gauss–Legendre nodes stay good). Each fit reports its
 //! residual so ill-conditioning is visible rather than silent.

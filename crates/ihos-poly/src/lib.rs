@@ -17,7 +17,7 @@
 //! They are **one generic function per entry point over the small scalar trait [`Real`]**,
 //! rather than separate generated functions per scalar type. Generic functions are
 //! monomorphised, so `f32` and `f64` get the machine code a hand-specialised copy would. This
-//! was measured on the 2-core development machine with criterion: `Q(6)` `value_grad` over 256
+//! was measured on the 2-core development machine with criterion on 2026-12-12: `Q(6)` `value_grad` over 256
 //! points, the generic `f64` instantiation against a non-generic copy of the same generated
 //! source, in two alternating rounds: 31.4 µs vs 31.9 µs and 35.9 µs vs 33.8 µs, within that
 //! machine's noise. Generic code keeps one copy of the generated source, and later scalar types
@@ -31,8 +31,9 @@
 //! satisfies the standard bound `|fl(f) − f| ≤ γ₂ₘ · Σ|cᵢⱼₖ xⁱ yʲ zᵏ|` with `γ₂ₘ ≈ 2m·u` and
 //! `m` the largest total degree (P: `n`, Q: `3n`, W: `2n`): [`oracle::abs_terms`] computes the
 //! sum. In `f32` this means about 7 significant digits relative to that sum, so a field whose
-//! monomial terms cancel heavily (a degree-10 Chebyshev product has terms of size ~10³ summing
-//! to ≤ 1) keeps only about 4 digits; use `f64` (the CPU and exact paths) where that matters.
+//! monomial terms cancel heavily keeps fewer: `T₁₀(x)`, terms up to 1280 summing to ≤ 1,
+//! about 4 digits; `T₁₀(x)·T₁₀(y)·T₁₀(z)`, terms up to 1280³ ≈ 2·10⁹, none. Use `f64` (the CPU
+//! and exact paths) where that matters; the GPU uploads such cells in the Chebyshev basis.
 //! For finite coefficients and points in `[-1,1]³` no evaluation overflows unless
 //! `Σ|c|` itself is near `f32::MAX`.
 #![deny(missing_docs)]

@@ -17,7 +17,8 @@
 //! The window's adapter is the best that can present to it (a hardware GPU, else a software
 //! one such as Mesa's lavapipe). iHOS renders on the GPU backend on that same device when it
 //! is a hardware GPU (`auto`), and on the CPU backend otherwise — on a software adapter the
-//! CPU backend's native code is several times faster than the same shaders on the CPU
+//! CPU backend's native code is 8–25 times faster than the same shaders on the same cores
+//! (docs/performance.md, "The GPU backend")
 //! (`--backend gpu` forces the adapter). The picture reaches the window as a texture either
 //! way, with the scene's effects applied exactly as `ihos render` applies them, so a
 //! screenshot's view equals `ihos render` of the same view. With no adapter at all, or no

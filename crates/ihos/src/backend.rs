@@ -99,8 +99,8 @@ fn what(method: Method) -> &'static str {
 /// Why [`AnyBackend::choose`] with [`BackendChoice::Auto`] took the CPU: to tell the user.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Fallback {
-    /// Only a software adapter (e.g. lavapipe) was found; it runs the same shaders several
-    /// times slower than the CPU backend's native code.
+    /// Only a software adapter (e.g. lavapipe) was found; it runs the same shaders 8–25 times
+    /// slower than the CPU backend's native code (docs/performance.md, "The GPU backend").
     SoftwareAdapter(String),
     /// No adapter could be opened.
     NoAdapter(String),

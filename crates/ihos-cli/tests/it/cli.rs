@@ -240,8 +240,8 @@ fn render_with_no_arguments_writes_a_picture() {
     ] {
         assert!(line.contains(part), "{part:?} missing from: {line}");
     }
-    // Only what phase 2 draws: the seeds near the surface projected (with every seed
-    // projected, about half of them land), and of their samples the quads drawn thinned.
+    // Only what phase 2 draws: the seeds near the surface projected, and of their samples
+    // the quads drawn thinned.
     let count = |key: &str| -> usize {
         let at = line
             .find(key)

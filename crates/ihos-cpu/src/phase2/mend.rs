@@ -28,7 +28,7 @@ fn nearer(a: f64, t: f64) -> bool {
 /// across to this ray, passes in front of this pixel's hit. Where two cells' pieces of one
 /// smooth sheet meet, a neighbour's hit lies nearer along its own ray wherever the sheet
 /// slopes towards the eye, but its plane meets this ray within the sheet's curvature of this
-/// hit: on `large`, 28 000 of the 48 000 refinements the mending tried were of such
+/// hit: on `large` (counted 2026-12-20), 28 000 of the 48 000 refinements the mending tried were of such
 /// neighbours (none of them found a nearer hit).
 fn plane_nearer(
     pass: &Phase2<'_>,
@@ -59,11 +59,11 @@ fn plane_nearer(
 /// it shows the sheet; where the ray misses that sheet (past a silhouette, or past the edge
 /// of a cell's sheet where the next cell's lies behind) the refinement fails and the pixel
 /// keeps what it had. The frame as it was is mended, not what the mending changes (one pass).
-/// On the five benchmark scenes the thinning's coarser rule for cells of one surface
-/// ([`crate::thinning::ONE_SURFACE`]) left up to 0.012% of the pixels holes without this,
-/// 0.004% with it, and the pixels on another sheet than the exact renderer's 2–20 of 1024²
-/// (0–15 before the rule, 2–41 with it and only the holes filled); 3–7 ms of a 1024² frame
-/// (docs/perf-history.md).
+/// On the five benchmark scenes on 2026-12-19 (docs/perf-history.md) the thinning's coarser
+/// rule for cells of one surface ([`crate::thinning::ONE_SURFACE`]) left up to 0.012% of the
+/// pixels holes without this, 0.004% with it, and the pixels coloured otherwise than the exact
+/// renderer's (a colour count, not today's wrong-sheet depth metric) 2–20 of 1024² (0–15
+/// before the rule, 2–41 with it and only the holes filled); 3–7 ms of a 1024² frame.
 pub(super) fn mend(pass: &Phase2<'_>, frame: &mut Frame, stats: &mut Stats) {
     let (width, height) = (frame.width as usize, frame.height as usize);
     let image: &Frame = frame;

@@ -85,7 +85,7 @@ impl Stats {
 }
 
 /// The side of a tile (pixels): one worker's unit, its fragments generated and grouped
-/// together (16² measured within the noise of 32²).
+/// together (16² measured within the noise of 32² on 2026-12-18).
 const TILE: u32 = 32;
 
 /// A worker's buffers, reused from tile to tile.
@@ -199,7 +199,7 @@ struct Phase2<'a> {
     /// For each sample (in `order`) in a curved cell, the inverse of the cell's tangent map
     /// at the sample ([`ihos_mesh::Cell::local_frame`]): its quad points' local coordinates to
     /// second order in the quad's size, where their refinement starts (inverting the map at
-    /// every fragment instead cost a third of a curved cell's phase 2). `None` elsewhere.
+    /// every fragment instead cost a third of a curved cell's phase 2, measured 2026-12-24). `None` elsewhere.
     frames: Vec<Option<Affine>>,
     /// Whether each cell's quads are trimmed to it ([`QuadTest::new`]): in cells that one
     /// isovalue crosses. Where several cross a cell, which of their sheets a pixel shows in
@@ -565,8 +565,8 @@ impl<'a> Phase2<'a> {
     /// no closer to the surface), its depth within half the larger quad's half-diagonal of
     /// `g`'s — both quads stand on the sheet near where the ray passes, and Newton's method
     /// from either start heads for the same root. Where `g`'s failed with a failure its like
-    /// share ([`Failure::shared`]: the root lies outside the cell), `f` is not refined: on the
-    /// PyFR scene at s_q 1.5, 16% of the refinements were of such fragments, and 0.03% of them
+    /// share ([`Failure::shared`]: the root lies outside the cell), `f` is not refined: counted on
+    /// 2026-12-20 (counters not kept), on the PyFR scene at s_q 1.5, 16% of the refinements were of such fragments, and 0.03% of them
     /// passed (of those like a central fragment that failed in any way 0.13%, 105 of 81 000;
     /// without the offset and half-diagonal conditions 0.26%).
     fn fails_like(&self, f: &Fragment, g: &Fragment) -> bool {

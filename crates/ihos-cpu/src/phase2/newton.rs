@@ -13,7 +13,7 @@ use ihos_poly::Poly;
 /// Newton iterate may land before its refinement is given up. Newton's method converges
 /// quadratically from a quad point near the surface, so an iterate this far out is heading
 /// for a root outside the cell (of the polynomial's extension beyond it), which the test after
-/// convergence refuses: on the PyFR scene at s_q 1.5, 0.007% of the fragments that converge
+/// convergence refuses: counted on 2026-12-18 on the PyFR scene at s_q 1.5, 0.007% of the fragments that converge
 /// inside the cell have an iterate this far out and 55% of those that fail do — the silhouette
 /// fringes, where the quads overhang the surface and every fragment of a pixel fails.
 pub(super) const EXIT_MARGIN: f64 = 0.05;
@@ -23,8 +23,8 @@ pub(super) const EXIT_MARGIN: f64 = 0.05;
 /// where the steps shrink faster than [`MULTIPLE_ROOT_RATIO`]'s window (a simple root, Newton
 /// converging superlinearly, each step a fraction of the last), the inside tolerance plus
 /// this step's length, more than all the steps still to come cover: the root lies outside the
-/// cell, and the test after convergence would refuse it. On the PyFR scene at s_q 1.5, a
-/// third of the refinements that converged were refused there, most of them 0.01–0.05
+/// cell, and the test after convergence would refuse it. Counted on the PyFR scene at s_q 1.5
+/// (2026-12-20), a third of the refinements that converged were refused there, most of them 0.01–0.05
 /// outside their cell, each after two evaluations more.
 fn exit_margin(ratio: f64, len: f64) -> f64 {
     if ratio.abs() < MULTIPLE_ROOT_RATIO[0] {
@@ -43,7 +43,7 @@ const SETTLED: f64 = 1e-10;
 /// iterate to within [`SETTLED`] of a simple root: the steps shrinking quadratically
 /// (`ratio` below [`MULTIPLE_ROOT_RATIO`]'s window), the error after it, `ratio²·len`, is at
 /// most that (and the step no longer than [`CONVERGED_STEP`]). Such a step needs no
-/// evaluation at its end: on the PyFR scene at s_q 1.5, 31% of the refinements that converge
+/// evaluation at its end: on the PyFR scene at s_q 1.5 (counted 2026-12-20), 31% of the refinements that converge
 /// end so, each one `value_grad` and one `value` sooner.
 fn settled(ratio: f64, len: f64) -> bool {
     ratio.abs() < MULTIPLE_ROOT_RATIO[0] && len <= CONVERGED_STEP && ratio * ratio * len <= SETTLED
@@ -81,7 +81,7 @@ pub(super) enum Failure {
 impl Failure {
     /// Whether the refinements of the fragments like this one's ([`Phase2::fails_like`]) fail
     /// too: where the ray's root near the quads lies outside the cell (the iterate left it, or
-    /// converged there). On the PyFR scene at s_q 1.5, 19 of 68 000 such fragments passed after
+    /// converged there). Counted on 2026-12-20: on the PyFR scene at s_q 1.5, 19 of 68 000 such fragments passed after
     /// the central one had failed so (74 of 12 000 after it had not converged; in
     /// `cancel-product-q8`, 162 of 39 000 against 1 600 of 49 000 and, after a root of another
     /// sheet, 580 of 1 900).
@@ -155,7 +155,7 @@ pub(super) fn refine(
         // computed already), lengthened by the multiplicity its ratio to the last shows,
         // where it brings the field closer to the isovalue: at a simple root the hit's error
         // goes from the step's length to about its square (1e-8 → 1e-14 of the diameter on the
-        // hard cases), at a triple root from a third of the distance to rounding; where value
+        // hard cases, 2026-12-14), at a triple root from a third of the distance to rounding; where value
         // and gradient are both rounding the step is noise and the check refuses it.
         let step = (v - iso) / dot(g, d);
         let ratio = step / last;

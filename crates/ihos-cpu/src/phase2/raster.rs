@@ -72,7 +72,7 @@ impl Footprint {
     /// [`SPAN_MARGIN`] of the projected quad: the only ones of the row whose rays can meet the
     /// quad. The quad lies in front of the eye whole, so its projection is a convex
     /// quadrilateral, and the row's centre line crosses it in one interval. On PyFR's scene
-    /// at s_q 1.5 the quads' rectangles hold 2.4 times as many pixels as their fragments, the
+    /// at s_q 1.5 (counted 2026-12-20) the quads' rectangles hold 2.4 times as many pixels as their fragments, the
     /// spans 1.3 times (6.2 M ray–quad tests at 1024², 3.4 M with the spans: 3% fewer
     /// instructions in phase 2, the same fragments).
     pub(super) fn span(&self, y: u32) -> std::ops::Range<u32> {
@@ -171,7 +171,7 @@ impl QuadTest {
     /// tangent map's inverse, first order in the quad's size), of the part of the quad within
     /// [`EXIT_MARGIN`] of the cell. A quad point is its refinement's first Newton iterate, and
     /// a refinement ends where an iterate lies that far out: such a fragment would start
-    /// beyond the margin, and on PyFR's scene 0.07% of those passed (they made 34% of the
+    /// beyond the margin, and on PyFR's scene (counted 2026-12-18) 0.07% of those passed (they made 34% of the
     /// refinements, almost every one failing at its first step). A quad that lies within the
     /// margin whole (most quads) is tested as untrimmed.
     pub(super) fn new(s: &Sample, shape: Shape, to_local: Option<&Affine>) -> Self {
@@ -237,7 +237,7 @@ impl QuadTest {
 
     /// The tests of a row of rays, into `out`: plain loops over the components' arrays, which
     /// the compiler runs two rays at a time (SSE2; 5% faster phase 2 than a test per
-    /// fragment on PyFR), one loop for each way of trimming.
+    /// fragment on PyFR, 2026-12-18), one loop for each way of trimming.
     #[inline]
     pub(super) fn row(&self, rays: RowRays<'_>, out: &mut RowTests) {
         // One loop per shape, each with its shape's test inlined (no match in the loop).

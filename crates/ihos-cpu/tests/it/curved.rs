@@ -188,7 +188,8 @@ fn the_certified_method_draws_the_exact_frame_of_curved_cells() {
 
 /// The linearised baseline on curved cells: sub-cells mapped through the curved geometry, so
 /// its depth error against the exact renderer shrinks with the sub-cells to far below what
-/// the cells' affine fits would leave (the shell's cells bend by about 1% of the diameter).
+/// the cells' affine fits would leave (printed: one sub-cell per cell, the corners' affine
+/// map, leaves a median depth error of 4e-2 of the diameter, eight per axis 6e-4).
 #[test]
 fn the_linearised_baseline_follows_the_curved_geometry() {
     for shape in ["hex", "tet", "prism"] {

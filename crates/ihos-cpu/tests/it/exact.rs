@@ -309,7 +309,7 @@ fn a_cancelled_render_stops_early_and_says_so() {
 }
 
 /// `T₈(x)·T₈(y)·T₈(z) = 0.3` on one Q(8) hexahedron, its monomials cancelling (terms up to
-/// 2·10⁶ times the range): every hit of the exact renderer is a root of the field (evaluated
+/// 256³ ≈ 1.7·10⁷, their magnitudes summing to 577³ ≈ 1.9·10⁸, for values in `[-1, 1]`): every hit of the exact renderer is a root of the field (evaluated
 /// directly, not through the restriction), the nearest along its ray, which a fine scan of the
 /// field confirms. Restricted over the whole segment, the form rounded by more than the
 /// field's values and the search took the cell's face for a root on a tenth of the pixels.
@@ -338,7 +338,7 @@ fn cancelling_monomials_give_true_roots_and_no_faces() {
             };
             hits += 1;
             let at = |t: f64| series(ihos_core::vec3::add_scaled(ray.origin, t, ray.dir));
-            // Within the monomials' own rounding (κ·u ≈ 4e-10 of the range).
+            // Within the monomials' own rounding (Σ|cᵢ|·u ≈ 1.9·10⁸ · 1.1e-16 ≈ 2e-8).
             assert!(
                 at(hit.t).abs() < 1e-7,
                 "pixel ({x}, {y}): f − iso = {:.2e} at the hit",

@@ -21,8 +21,13 @@ fn thinned_samples_draw_the_same_surfaces_from_far_fewer_fragments() {
         let all = phase1::project_seeds(&data, &isos, &params, &NoProgress);
         let (thinned, projected) =
             phase1::project_seeds_thinned(&data, &isos, &params, &NoProgress);
-        // Only the seeds within reach of the surface are projected (about a third of a
-        // lattice column's), and the thinning keeps fewer again.
+        // Only the seeds within reach of the surface are projected (a fifth to a third of the
+        // samples here), and the thinning keeps fewer again.
+        println!(
+            "{}: {projected} of {} seeds' samples projected",
+            ds.source,
+            all.samples.len()
+        );
         assert!(thinned.samples.len() < projected, "{}", ds.source);
         assert!(
             projected * 3 < all.samples.len() * 2,

@@ -31,8 +31,9 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
         .unwrap();
     let camera = Camera::framing(ds.bounds());
     // Quad depth wherever the caller's depth plays no part (lavapipe refines every fragment
-    // of an exact-depth draw: at 128², 5 s a frame here against 0.4 s in quad depth); exact
-    // depth for the floor, whose comparison needs the refined depths.
+    // of an exact-depth draw: at 96², `ihos render --backend gpu` of this view takes 0.95 s
+    // in phase 2 against 0.08 s in quad depth); exact depth for the floor, whose comparison
+    // needs the refined depths.
     let headless = |r: &mut GpuRenderer, depth| {
         r.render(&data, &surfaces, &camera, (N, N), &params, depth)
             .unwrap()
@@ -177,14 +178,17 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
     // The caller's own world → clip matrix (here the same one, passed explicitly): the same
     // picture, so the composition with ihos's normalised coordinates is right — but for
     // pixels where two quads tie and the composed matrix's f32 rounding picks the other
-    // (measured: 1 of 3,071 hit pixels at 128² in exact depth, none of 1,732 at 96² in quad
-    // depth).
+    // (printed: none of the hit pixels here).
     let with_clip = draw_in(None, (N, N), None, Some(clip), DepthMode::Quad);
     let differ = with_clip
         .iter()
         .zip(&frame.color)
         .filter(|(a, b)| a != b)
         .count();
+    println!(
+        "{differ} of {} hit pixels differ with the caller's matrix",
+        frame.hits()
+    );
     assert!(differ <= (N * N / 1000) as usize, "{differ} pixels differ");
     // A viewport: the right half of a 2N × N target shows the headless frame, the left half
     // is untouched (the rays follow the viewport, not the target).

@@ -71,6 +71,7 @@ fn fitting_reproduces_random_polynomials_through_affine_maps() {
                     fit.residual
                 );
                 // Same polynomial: values agree at random points of the element.
+                let mut worst = 0.0f64;
                 for _ in 0..50 {
                     let p = rng.point(1.0);
                     if !shape.contains(p, 0.0) {
@@ -78,6 +79,7 @@ fn fitting_reproduces_random_polynomials_through_affine_maps() {
                     }
                     let diff = (fit.poly.value(p) - truth.value(p)).abs();
                     assert!(diff < 1e-8, "{shape:?} degree {degree}: {diff:e} at {p:?}");
+                    worst = worst.max(diff);
                 }
                 // And the factored fitter of the exact nodes gives the same coefficients.
                 let exact = fitter.fit(&values).unwrap();
@@ -88,9 +90,13 @@ fn fitting_reproduces_random_polynomials_through_affine_maps() {
                     .zip(truth.coeffs())
                     .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
                 // Monomial coefficients from equispaced values are determined only to the
-                // conditioning of the problem, measured at about 1e-15·10ⁿ (see fit.rs).
+                // conditioning of the problem (see fit.rs; the worst measured, 1.5e-6 at
+                // degree 10, lies 27× below this bound).
                 let tol = 4e-15 * 10f64.powi(degree as i32);
-                println!("{shape:?} degree {degree}: coefficient error {cdiff:.1e}");
+                println!(
+                    "{shape:?} degree {degree}: coefficient error {cdiff:.1e}, values {worst:.1e}, residual {:.1e}",
+                    fit.residual
+                );
                 assert!(
                     cdiff < tol,
                     "{shape:?} degree {degree}: coefficient error {cdiff:e} > {tol:e}"

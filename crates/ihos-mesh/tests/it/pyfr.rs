@@ -250,16 +250,18 @@ fn curved_hexes_keep_their_quadratic_geometry() {
             .all(|c| c.curved.as_ref().is_some_and(|m| m.order() == 2))
     );
     // The annulus's walls r = 1 and r = 2 are arcs of 30° per cell: a face whose corners lie
-    // on one keeps its points there to the quadratic's interpolation error (~1e-4), where
+    // on one keeps its points there to the quadratic's interpolation error (2.2e-4, printed), where
     // straight faces would sag by up to R(1 − cos 15°) ≈ 0.07.
     let radius = |x: [f64; 3]| x[0].hypot(x[1]);
     let (mut faces, mut worst) = (0, 0.0f64);
     for c in &ds.cells {
         for (a, side) in [0, 1, 2].into_iter().flat_map(|a| [(a, -1.0), (a, 1.0)]) {
+            // The face's point (u, v): `side` on axis `a`, u and v on the two others.
             let on_face = |u: f64, v: f64| {
-                let mut p = [u, v, 0.0];
-                p.rotate_right(2 - a);
+                let mut p = [0.0; 3];
                 p[a] = side;
+                p[(a + 1) % 3] = u;
+                p[(a + 2) % 3] = v;
                 p
             };
             let corners = [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)];
@@ -279,5 +281,6 @@ fn curved_hexes_keep_their_quadratic_geometry() {
         }
     }
     assert_eq!(faces, 12, "faces on the walls r = 1 and r = 2");
+    println!("{faces} wall faces, points at most {worst:.1e} off their circle");
     assert!(worst < 1e-3, "a wall point is {worst:.1e} off its circle");
 }

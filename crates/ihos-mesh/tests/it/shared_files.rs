@@ -125,7 +125,7 @@ fn mfem_hex_probes() {
 
 #[test]
 fn pyfr_and_mfem_taylor_green_agree() {
-    // Same problem, same mesh, two solvers: they agree to about 1e-7 at random points.
+    // Same problem, same mesh, two solvers: they agree to 2.7e-8 at random points (printed).
     let (pyfr, mfem) = (load("pyfr-tgv-hex-p4.vtu"), load_mfem());
     let mut rng = ihos_testkit::poly::Rng::new(0x7A6);
     let [lo, hi] = pyfr.bounds();

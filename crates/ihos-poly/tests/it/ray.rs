@@ -110,10 +110,12 @@ fn first_root_handles_tangents_clusters_ends_and_misses() {
     assert!((t - 0.37).abs() < 1e-6, "{t}");
     // A double root after a simple one: the simple one first.
     assert!((root(&[0.6, 0.6, 0.2], None).unwrap() - 0.2).abs() < 1e-12);
-    // Clustered simple roots 1e-4 apart: the left one (slope 1e-4 there: located to ~1e-11).
-    assert!((root(&[0.5 + 1e-4, 0.5], None).unwrap() - 0.5).abs() < 1e-10);
-    // Roots closer than √ε are a tangent within rounding: found, to about 1e-8.
-    assert!((root(&[0.5 + 1e-9, 0.5], None).unwrap() - 0.5).abs() < 1e-7);
+    // Clustered simple roots 1e-4 apart: the left one (slope 1e-4 there: located to 4e-11).
+    let near = (root(&[0.5 + 1e-4, 0.5], None).unwrap() - 0.5).abs();
+    // Roots closer than √ε are a tangent within rounding: found, to 8e-9.
+    let touching = (root(&[0.5 + 1e-9, 0.5], None).unwrap() - 0.5).abs();
+    println!("roots 1e-4 apart: error {near:.1e}; 1e-9 apart: {touching:.1e}");
+    assert!(near < 1e-10 && touching < 1e-7, "{near:e}, {touching:e}");
     // Roots exactly at the ends.
     assert!(root(&[0.0, 3.0], None).unwrap().abs() < 1e-12);
     assert!((root(&[1.0, -3.0], None).unwrap() - 1.0).abs() < 1e-9);
