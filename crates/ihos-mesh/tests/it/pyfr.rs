@@ -284,3 +284,15 @@ fn curved_hexes_keep_their_quadratic_geometry() {
     println!("{faces} wall faces, points at most {worst:.1e} off their circle");
     assert!(worst < 1e-3, "a wall point is {worst:.1e} off its circle");
 }
+
+/// A solution written by two MPI ranks on a mesh partitioned in two (`pyfr partition add -p
+/// scotch`, `mpiexec -n 2 pyfr run -P 2`): the mesh holds `/partitionings`, the solution its
+/// rows in `/eles/hex` order with `p3-hex-parts` naming each row's rank (both ranks' rows
+/// present) and a `config-0` beside `config` — read as one rank's file, to PyFR's own values at
+/// the probes.
+#[test]
+fn a_solution_written_by_two_ranks_on_a_partitioned_mesh() {
+    let ds = probes_agree("parts2", "box3.pyfrm", "parts2-0.00.pyfrs");
+    assert_eq!(ds.cells.len(), 27);
+    assert!(ds.about[0].contains("t = 0"), "{:?}", ds.about);
+}
