@@ -291,7 +291,7 @@ fn refine(in: VertexOut) -> Hit {
 // the pixel is done. Bound (group 2) only for the peel pipelines, which alone read it.
 @group(2) @binding(0) var<storage, read> peel: array<f32>;
 
-// Headless targets: colour, (normal, distance), (cell, surface, pipeline code, 0).
+// Headless targets: colour, (normal, distance), (cell, surface, pipeline code, depth bits).
 struct Targets {
     @location(0) color: vec4<f32>,
     @location(1) normal_t: vec4<f32>,
@@ -314,8 +314,9 @@ struct ColorDepth {
 // + family code · 256 + degree, + 1 (0 = none).
 const PIPELINE_CODE: u32 = GEOMETRY_CODE + POLY_BASIS * 1024u + POLY_FAMILY * 256u + POLY_DEGREE + 1u;
 
+// The fourth id is the hit's depth-buffer value (bits), which compose.wgsl writes.
 fn targets(h: Hit) -> Targets {
-    return Targets(h.color, vec4<f32>(h.normal, h.t), vec4<u32>(h.cell, h.surface, PIPELINE_CODE, 0u));
+    return Targets(h.color, vec4<f32>(h.normal, h.t), vec4<u32>(h.cell, h.surface, PIPELINE_CODE, bitcast<u32>(h.depth)));
 }
 
 // Headless, quad depth (the depth test keeps the quad's depth: early rejection).

@@ -22,6 +22,9 @@ pub const SHADE_SHININESS: u32 = 48;
 /// a scene with more is shaded on the host.
 pub const MAX_LIGHTS: usize = 8;
 
+/// How much of its colour a pixel on a cell edge keeps (the scene effect `cell_edges`).
+pub const CELL_EDGE_SHADE: f64 = 0.35;
+
 /// The number of default surface colours.
 pub const PALETTE_LEN: usize = 6;
 
@@ -175,6 +178,7 @@ pub const SHARED: &[Constant] = &[
     f32c("SHADE_SHININESS", SHADE_SHININESS as f64),
     u32c("PALETTE_LEN", PALETTE_LEN as u32),
     u32c("MAX_LIGHTS", MAX_LIGHTS as u32),
+    f32c("CELL_EDGE_SHADE", CELL_EDGE_SHADE),
     f32c("INTEGRATION_GAIN", INTEGRATION_GAIN),
     f32c("INTEGRATION_MAX_STEP", INTEGRATION_MAX_STEP),
     f32c("PROJECTED_STEP", PROJECTED_STEP),

@@ -41,7 +41,7 @@ pub fn pieces(curved: bool) -> [&'static str; 8] {
 pub struct PassModule {
     /// The module's name.
     pub name: &'static str,
-    /// Its compute entry point.
+    /// Its entry point: the compute one, or a render module's fragment one.
     pub entry: &'static str,
     /// Its pieces, in order, in `shaders/common/`.
     pub pieces: &'static [&'static str],
@@ -61,8 +61,16 @@ pub const THINNING: PassModule = PassModule {
     pieces: &["cells.wgsl", "samples.wgsl", "scan.wgsl", "thinning.wgsl"],
 };
 
+/// The composition of a headless phase-2 frame into a caller's targets, with the cell edges
+/// (a render module: `compose_vertex`, `compose_fragment`).
+pub const COMPOSE: PassModule = PassModule {
+    name: "compose",
+    entry: "compose_fragment",
+    pieces: &["compose.wgsl"],
+};
+
 /// Every [`PassModule`].
-pub const PASS_MODULES: [PassModule; 2] = [DRAW_ORDER, THINNING];
+pub const PASS_MODULES: [PassModule; 3] = [DRAW_ORDER, THINNING, COMPOSE];
 
 /// Every hand-written piece, each once: the [`COMMON_PIECES`], then the [`CURVED_PIECES`]'
 /// and the pass modules' others.

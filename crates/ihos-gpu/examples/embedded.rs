@@ -280,6 +280,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         clip_from_world: None,
         colors: &[],
         lights: &[],
+        cell_edges: None,
     };
     let mut encoder = device.create_command_encoder(&Default::default());
     ihos.render_into(

@@ -56,7 +56,10 @@ fn texture(ctx: &GpuContext, (w, h): (u32, u32), format: wgpu::TextureFormat) ->
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
         format,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        // Read by the composition of a frame into a caller's targets (`compose.wgsl`).
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+            | wgpu::TextureUsages::COPY_SRC
+            | wgpu::TextureUsages::TEXTURE_BINDING,
         view_formats: &[],
     })
 }
@@ -123,6 +126,17 @@ impl GpuCore {
     /// Pipelines created so far, the pass modules' included.
     pub(crate) fn pipeline_count(&self) -> usize {
         self.pipelines.count()
+    }
+
+    /// The composition's pipeline for a caller's colour and depth formats, created on first
+    /// use.
+    pub(crate) fn compose_pipeline(
+        &mut self,
+        color: wgpu::TextureFormat,
+        depth: wgpu::TextureFormat,
+    ) -> Result<wgpu::RenderPipeline, GpuError> {
+        self.pipelines
+            .compose(&self.ctx, &self.layouts, color, depth)
     }
 
     /// The pipeline of pass module `m` (phase 2's draw order, thinning), created on first use.

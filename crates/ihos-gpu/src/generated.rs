@@ -235,7 +235,7 @@ pub fn geometry(family: Family, order: u32) -> Option<&'static str> {
 /// The constants shared with the CPU backend.
 pub const SHARED: &str = include_str!("../../../shaders/generated/shared.wgsl");
 /// Every hand-written piece of `shaders/common/`: (name, text).
-pub const PIECES: [(&str, &str); 12] = [
+pub const PIECES: [(&str, &str); 13] = [
     ("coefficients.wgsl", include_str!("../../../shaders/common/coefficients.wgsl")),
     ("cells.wgsl", include_str!("../../../shaders/common/cells.wgsl")),
     ("element.wgsl", include_str!("../../../shaders/common/element.wgsl")),
@@ -254,4 +254,5 @@ pub const PIECES: [(&str, &str); 12] = [
     ("scan.wgsl", include_str!("../../../shaders/common/scan.wgsl")),
     ("draw_order.wgsl", include_str!("../../../shaders/common/draw_order.wgsl")),
     ("thinning.wgsl", include_str!("../../../shaders/common/thinning.wgsl")),
+    ("compose.wgsl", include_str!("../../../shaders/common/compose.wgsl")),
 ];

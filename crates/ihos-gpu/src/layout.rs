@@ -116,6 +116,17 @@ pub(crate) struct ViewData {
     pub lights: [[f32; 4]; ihos_core::constants::MAX_LIGHTS],
 }
 
+/// `Compose` of `compose.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub(crate) struct ComposeData {
+    /// The viewport's top-left corner in target pixels.
+    pub origin: [u32; 2],
+    /// The cell edges' continuity, normalised units (negative: none).
+    pub continuity: f32,
+    pub pad: u32,
+}
+
 /// The bind group layouts and the two pipeline layouts built from them.
 pub(crate) struct Layouts {
     /// Group 0: a chunk's coefficients, cells and geometry.
@@ -132,6 +143,11 @@ pub(crate) struct Layouts {
     pub peel: wgpu::BindGroupLayout,
     /// The peel pipelines' layout: phase 2's and group 2.
     pub render_peel: wgpu::PipelineLayout,
+    /// Group 0 of the composition (`compose.wgsl`): its uniform and the frame's colour,
+    /// normal-and-distance and ids targets.
+    pub compose: wgpu::BindGroupLayout,
+    /// The composition's pipeline layout.
+    pub compose_pipeline: wgpu::PipelineLayout,
     /// Group 0 of the draw-order pass.
     pub order: wgpu::BindGroupLayout,
     /// The draw-order pass's pipeline layout.
@@ -238,6 +254,31 @@ impl Layouts {
             bind_group_layouts: &[Some(&data), Some(&phase2), Some(&peel)],
             immediate_size: 0,
         });
+        let texture = |binding, sample_type| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: S::FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type,
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        };
+        let unfiltered = wgpu::TextureSampleType::Float { filterable: false };
+        let compose = bgl(
+            "ihos compose",
+            &[
+                entry(0, S::FRAGMENT, UNIFORM),
+                texture(1, unfiltered),
+                texture(2, unfiltered),
+                texture(3, wgpu::TextureSampleType::Uint),
+            ],
+        );
+        let compose_pipeline = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("ihos compose"),
+            bind_group_layouts: &[Some(&compose)],
+            immediate_size: 0,
+        });
         let order = bgl("ihos draw order", &entries(&ORDER_BINDINGS, S::COMPUTE));
         let order_pipeline = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("ihos draw order"),
@@ -252,6 +293,8 @@ impl Layouts {
             render,
             peel,
             render_peel,
+            compose,
+            compose_pipeline,
             order,
             order_pipeline,
             thin,
@@ -443,8 +486,26 @@ mod tests {
 
     #[test]
     fn rust_structs_match_the_wgsl_structs() {
-        let m = module();
-        for (name, size, fields) in mirrors() {
+        let compose = vec![(
+            "Compose",
+            size_of::<ComposeData>(),
+            vec![
+                ("origin", offset_of!(ComposeData, origin)),
+                ("continuity", offset_of!(ComposeData, continuity)),
+                ("pad", offset_of!(ComposeData, pad)),
+            ],
+        )];
+        let compose_module = parse(&crate::shader_source::pass_source(
+            ihos_family::wgsl::COMPOSE,
+        ));
+        for (m, mirrors) in [(module(), mirrors()), (compose_module, compose)] {
+            check_mirrors(&m, mirrors);
+        }
+    }
+
+    /// Each mirror's size and offsets against its struct in `m`.
+    fn check_mirrors(m: &naga::Module, mirrors: Vec<Mirror>) {
+        for (name, size, fields) in mirrors {
             let (members, span) = m
                 .types
                 .iter()

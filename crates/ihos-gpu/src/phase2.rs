@@ -8,7 +8,7 @@ use ihos_core::{Camera, DepthMode, Frame, Params, Projection};
 use crate::GpuError;
 use crate::dataset::GpuDataset;
 use crate::device::GpuCore;
-use crate::layout::{ViewData, bind_group};
+use crate::layout::{ComposeData, ViewData, bind_group};
 use crate::phase1::{DrawResources, DrawSlot, GpuSurfaces};
 use crate::pipelines::{Pipeline, PipelineKey, Stage, Targets};
 use crate::readback::{buffer_with, read_all, staging, zeroed};
@@ -46,6 +46,12 @@ pub struct EmbedTarget<'a> {
     /// visible), at most [`ihos_core::constants::MAX_LIGHTS`]; none: one headlight of
     /// intensity 1, the headless frame's shading.
     pub lights: &'a [Light],
+    /// The cell edges, as the scene effect draws them (`ihos_scene::effects::cell_edges`):
+    /// a hit whose right or lower neighbour shows the same surface in another cell, within
+    /// this distance along the ray (world units), is darkened; `None` for none. With edges
+    /// the frame is drawn into ihos's own targets first and then composed into the caller's,
+    /// each hit at its refined depth.
+    pub cell_edges: Option<f64>,
 }
 
 /// How a pass shades its hits: the surface colours (the palette's past them) and the lights.
@@ -517,6 +523,58 @@ fn begin_pass<'e>(
     })
 }
 
+/// Records the headless pass of `draws` into `targets` (colours cleared to the background and
+/// nothing, depth to the far plane) with the pipelines of `stage`, counting the fragment
+/// shader's invocations where the device can.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the pass's inputs, its targets and stage"
+)]
+fn headless_pass(
+    core: &mut GpuCore,
+    encoder: &mut wgpu::CommandEncoder,
+    data: &GpuDataset,
+    surfaces: &GpuSurfaces,
+    draws: &[&DrawSlot],
+    targets: &crate::device::FrameTargets,
+    stage: Stage,
+    peel: Option<&wgpu::BindGroup>,
+) -> Result<(), GpuError> {
+    let bg = BACKGROUND.map(|c| f64::from(c) / 255.0);
+    let clears = [
+        wgpu::Color {
+            r: bg[0],
+            g: bg[1],
+            b: bg[2],
+            a: bg[3],
+        },
+        wgpu::Color::TRANSPARENT,
+        wgpu::Color::TRANSPARENT,
+    ];
+    let colors: Vec<_> = targets
+        .views
+        .iter()
+        .zip(clears)
+        .map(|(v, clear)| (v, wgpu::LoadOp::Clear(clear)))
+        .collect();
+    let mut pass = begin_pass(
+        encoder,
+        "ihos phase 2",
+        &colors,
+        &targets.depth_view,
+        wgpu::LoadOp::Clear(1.0),
+    );
+    let invocations = &resources(core, surfaces).invocations;
+    if let Some((set, _)) = invocations {
+        pass.begin_pipeline_statistics_query(set, 0);
+    }
+    record(core, data, surfaces, draws, &mut pass, stage, peel)?;
+    if invocations.is_some() {
+        pass.end_pipeline_statistics_query();
+    }
+    Ok(())
+}
+
 /// Renders the headless frame and reads it back (see [`crate::GpuRenderer::render`]); with
 /// `peel` (the bind group of a per-pixel peel-distance buffer), one layer of depth peeling:
 /// the nearest hit beyond each pixel's distance, at exact depth.
@@ -557,57 +615,26 @@ pub(crate) fn render(
     let targets = core.frame_targets(size)?;
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     let draws = prepare(core, &mut encoder, data, surfaces, camera, &view)?;
-    let bg = BACKGROUND.map(|c| f64::from(c) / 255.0);
-    let clears = [
-        wgpu::Color {
-            r: bg[0],
-            g: bg[1],
-            b: bg[2],
-            a: bg[3],
+    let stage = match peel {
+        Some(_) => Stage::Peel {
+            clipped: !params.clip.is_empty(),
         },
-        wgpu::Color::TRANSPARENT,
-        wgpu::Color::TRANSPARENT,
-    ];
-    {
-        let colors: Vec<_> = targets
-            .views
-            .iter()
-            .zip(clears)
-            .map(|(v, clear)| (v, wgpu::LoadOp::Clear(clear)))
-            .collect();
-        let mut pass = begin_pass(
-            &mut encoder,
-            "ihos phase 2",
-            &colors,
-            &targets.depth_view,
-            wgpu::LoadOp::Clear(1.0),
-        );
-        let invocations = &resources(core, surfaces).invocations;
-        if let Some((set, _)) = invocations {
-            pass.begin_pipeline_statistics_query(set, 0);
-        }
-        record(
-            core,
-            data,
-            surfaces,
-            &draws,
-            &mut pass,
-            match peel {
-                Some(_) => Stage::Peel {
-                    clipped: !params.clip.is_empty(),
-                },
-                None => Stage::Phase2 {
-                    exact_depth: depth == DepthMode::Exact,
-                    clipped: !params.clip.is_empty(),
-                    targets: Targets::Frame,
-                },
-            },
-            peel,
-        )?;
-        if invocations.is_some() {
-            pass.end_pipeline_statistics_query();
-        }
-    }
+        None => Stage::Phase2 {
+            exact_depth: depth == DepthMode::Exact,
+            clipped: !params.clip.is_empty(),
+            targets: Targets::Frame,
+        },
+    };
+    headless_pass(
+        core,
+        &mut encoder,
+        data,
+        surfaces,
+        &draws,
+        &targets,
+        stage,
+        peel,
+    )?;
     targets.copy_to_staging(&mut encoder);
     // The instance counts of the draws, read back with the frame (quads drawn), and the
     // fragment shader's invocations after them.
@@ -719,17 +746,22 @@ pub(crate) fn render_into(
             target.lights
         },
     };
+    if let Some(continuity) = target.cell_edges {
+        return compose_into(
+            core,
+            encoder,
+            target,
+            data,
+            surfaces,
+            camera,
+            params,
+            depth,
+            (clip, &look, continuity),
+        );
+    }
     let view = view_data(data, surfaces, camera, viewport, clip, params, &look);
     let draws = prepare(core, encoder, data, surfaces, camera, &view)?;
-    let mut pass = begin_pass(
-        encoder,
-        "ihos phase 2 (embedded)",
-        &[(target.color, wgpu::LoadOp::Load)],
-        target.depth,
-        wgpu::LoadOp::Load,
-    );
-    pass.set_viewport(x as f32, y as f32, w as f32, h as f32, 0.0, 1.0);
-    pass.set_scissor_rect(x, y, w, h);
+    let mut pass = caller_pass(encoder, "ihos phase 2 (embedded)", target, viewport);
     record(
         core,
         data,
@@ -746,4 +778,98 @@ pub(crate) fn render_into(
         },
         None,
     )
+}
+
+/// [`render_into`] with the cell edges: the frame drawn into ihos's own targets of the
+/// viewport's size with the caller's clip matrix (`clip`, normalised) and `look`, then composed
+/// into the caller's targets by `compose.wgsl`, which darkens the edges (`continuity` in world
+/// units) and writes each hit at its refined depth, depth tested against the caller's scene.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "render_into's inputs, and how it shades"
+)]
+fn compose_into(
+    core: &mut GpuCore,
+    encoder: &mut wgpu::CommandEncoder,
+    target: &EmbedTarget<'_>,
+    data: &GpuDataset,
+    surfaces: &GpuSurfaces,
+    camera: &Camera,
+    params: &Params,
+    depth: DepthMode,
+    (clip, look, continuity): (Option<[[f32; 4]; 4]>, &Look<'_>, f64),
+) -> Result<(), GpuError> {
+    let [x, y, w, h] = target
+        .viewport
+        .unwrap_or([0, 0, target.size.0, target.size.1]);
+    let view = view_data(data, surfaces, camera, [0, 0, w, h], clip, params, look);
+    let targets = core.frame_targets((w, h))?;
+    let draws = prepare(core, encoder, data, surfaces, camera, &view)?;
+    let stage = Stage::Phase2 {
+        exact_depth: depth == DepthMode::Exact,
+        clipped: !params.clip.is_empty(),
+        targets: Targets::Frame,
+    };
+    headless_pass(core, encoder, data, surfaces, &draws, &targets, stage, None)?;
+    let ctx = core.context().clone();
+    let pipeline = core.compose_pipeline(target.color_format, target.depth_format)?;
+    let uniform = ComposeData {
+        origin: [x, y],
+        continuity: (continuity / data.norm.length) as f32,
+        pad: 0,
+    };
+    let uniform = buffer_with(
+        &ctx,
+        "ihos compose",
+        bytemuck::bytes_of(&uniform),
+        wgpu::BufferUsages::UNIFORM,
+    );
+    let [color, normal_t, ids] = &targets.views;
+    let bind = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("ihos compose"),
+        layout: &core.layouts().compose,
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: uniform.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: wgpu::BindingResource::TextureView(color),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: wgpu::BindingResource::TextureView(normal_t),
+            },
+            wgpu::BindGroupEntry {
+                binding: 3,
+                resource: wgpu::BindingResource::TextureView(ids),
+            },
+        ],
+    });
+    let mut pass = caller_pass(encoder, "ihos compose", target, [x, y, w, h]);
+    pass.set_pipeline(&pipeline);
+    pass.set_bind_group(0, &bind, &[]);
+    pass.draw(0..3, 0..1);
+    Ok(())
+}
+
+/// A render pass over the caller's colour target and depth buffer, both kept, drawing into
+/// `viewport` only.
+fn caller_pass<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
+    label: &str,
+    target: &EmbedTarget<'_>,
+    [x, y, w, h]: [u32; 4],
+) -> wgpu::RenderPass<'e> {
+    let mut pass = begin_pass(
+        encoder,
+        label,
+        &[(target.color, wgpu::LoadOp::Load)],
+        target.depth,
+        wgpu::LoadOp::Load,
+    );
+    pass.set_viewport(x as f32, y as f32, w as f32, h as f32, 0.0, 1.0);
+    pass.set_scissor_rect(x, y, w, h);
+    pass
 }

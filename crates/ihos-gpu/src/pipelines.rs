@@ -122,6 +122,8 @@ pub(crate) struct PipelineCache {
     /// The pass modules' pipelines (one each for every family and degree: phase 2's draw
     /// order, thinning), by name, once used.
     passes: HashMap<&'static str, wgpu::ComputePipeline>,
+    /// The composition's pipelines (`compose.wgsl`), by the caller's colour and depth formats.
+    compose: HashMap<(wgpu::TextureFormat, wgpu::TextureFormat), wgpu::RenderPipeline>,
     /// Creation order, for reports and tests.
     created: Vec<PipelineKey>,
     /// Time spent creating modules and pipelines.
@@ -145,6 +147,7 @@ impl PipelineCache {
             modules: HashMap::new(),
             pipelines: HashMap::new(),
             passes: HashMap::new(),
+            compose: HashMap::new(),
             created: Vec::new(),
             time: std::time::Duration::ZERO,
             dump: std::env::var_os("IHOS_SHADER_DUMP").map(PathBuf::from),
@@ -163,7 +166,49 @@ impl PipelineCache {
 
     /// Pipelines created so far, the pass modules' included.
     pub fn count(&self) -> usize {
-        self.created.len() + self.passes.len()
+        self.created.len() + self.passes.len() + self.compose.len()
+    }
+
+    /// The composition's pipeline for a caller's `color` and `depth` formats, created on
+    /// first use: a triangle over the viewport whose fragments write the frame's hits, depth
+    /// tested against the caller's scene.
+    pub fn compose(
+        &mut self,
+        ctx: &GpuContext,
+        layouts: &Layouts,
+        color: wgpu::TextureFormat,
+        depth: wgpu::TextureFormat,
+    ) -> Result<wgpu::RenderPipeline, GpuError> {
+        if let Some(p) = self.compose.get(&(color, depth)) {
+            return Ok(p.clone());
+        }
+        let m = ihos_family::wgsl::COMPOSE;
+        let pipeline = self.built_from_pass(ctx, m, |module| {
+            ctx.device
+                .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some(m.name),
+                    layout: Some(&layouts.compose_pipeline),
+                    vertex: wgpu::VertexState {
+                        module,
+                        entry_point: Some("compose_vertex"),
+                        compilation_options: Default::default(),
+                        buffers: &[],
+                    },
+                    primitive: Default::default(),
+                    depth_stencil: Some(nearest_kept(depth)),
+                    multisample: Default::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module,
+                        entry_point: Some(m.entry),
+                        compilation_options: Default::default(),
+                        targets: &[Some(color.into())],
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                })
+        })?;
+        self.compose.insert((color, depth), pipeline.clone());
+        Ok(pipeline)
     }
 
     /// The pipeline of pass module `m`, created on first use.
@@ -176,29 +221,43 @@ impl PipelineCache {
         if let Some(p) = self.passes.get(m.name) {
             return Ok(p.clone());
         }
+        let pipeline = self.built_from_pass(ctx, m, |module| {
+            ctx.device
+                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(m.name),
+                    layout: Some(layouts.pass_layout(m)),
+                    module,
+                    entry_point: Some(m.entry),
+                    compilation_options: Default::default(),
+                    cache: None,
+                })
+        })?;
+        self.passes.insert(m.name, pipeline.clone());
+        Ok(pipeline)
+    }
+
+    /// What `make` builds from pass module `m`'s shader module (its text dumped with
+    /// `IHOS_SHADER_DUMP`), its time counted.
+    fn built_from_pass<T>(
+        &mut self,
+        ctx: &GpuContext,
+        m: PassModule,
+        make: impl FnOnce(&wgpu::ShaderModule) -> T,
+    ) -> Result<T, GpuError> {
         let t = std::time::Instant::now();
         let source = crate::shader_source::pass_source(m);
         self.dump(&format!("{}.wgsl", m.name), &source)?;
-        let pipeline = ctx.checked(&format!("pipeline {}", m.name), || {
+        let made = ctx.checked(&format!("pipeline {}", m.name), || {
             let module = ctx
                 .device
                 .create_shader_module(wgpu::ShaderModuleDescriptor {
                     label: Some(m.name),
                     source: wgpu::ShaderSource::Wgsl(Cow::Borrowed(&source)),
                 });
-            ctx.device
-                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(m.name),
-                    layout: Some(layouts.pass_layout(m)),
-                    module: &module,
-                    entry_point: Some(m.entry),
-                    compilation_options: Default::default(),
-                    cache: None,
-                })
+            make(&module)
         })?;
         self.time += t.elapsed();
-        self.passes.insert(m.name, pipeline.clone());
-        Ok(pipeline)
+        Ok(made)
     }
 
     /// With `IHOS_SHADER_DUMP=DIR`, writes `source` to `DIR/file`.
@@ -333,13 +392,7 @@ impl PipelineCache {
                                 topology: wgpu::PrimitiveTopology::TriangleStrip,
                                 ..Default::default()
                             },
-                            depth_stencil: Some(wgpu::DepthStencilState {
-                                format: depth,
-                                depth_write_enabled: Some(true),
-                                depth_compare: Some(wgpu::CompareFunction::Less),
-                                stencil: Default::default(),
-                                bias: Default::default(),
-                            }),
+                            depth_stencil: Some(nearest_kept(depth)),
                             multisample: Default::default(),
                             fragment: Some(wgpu::FragmentState {
                                 module,
@@ -354,5 +407,17 @@ impl PipelineCache {
                 .map(Pipeline::Render)
             }
         }
+    }
+}
+
+/// The depth test of phase 2 and of the composition: the nearest fragment kept, its depth
+/// written.
+fn nearest_kept(format: wgpu::TextureFormat) -> wgpu::DepthStencilState {
+    wgpu::DepthStencilState {
+        format,
+        depth_write_enabled: Some(true),
+        depth_compare: Some(wgpu::CompareFunction::Less),
+        stencil: Default::default(),
+        bias: Default::default(),
     }
 }

@@ -3,6 +3,7 @@
 //! and shadow maps, surface colours and colour by a second field, the background, cell
 //! edges, the outline and axis triad (depth tested against the surfaces), and the colour bar.
 
+use ihos_core::constants::CELL_EDGE_SHADE;
 use ihos_core::shade::lit;
 use ihos_core::vec3::{add_scaled, dot, sub};
 use ihos_core::{Camera, Frame, Projection};
@@ -247,8 +248,9 @@ pub fn background(frame: &mut Frame, background: [u8; 4]) {
     }
 }
 
-/// How much of its colour an edge pixel keeps.
-const EDGE_SHADE: f64 = 0.35;
+/// The cell edges' continuity as a fraction of the data's diameter: a depth step between
+/// neighbouring pixels up to this is a cell face on one surface, a larger one a silhouette.
+pub const CELL_EDGE_CONTINUITY: f64 = 0.01;
 
 /// Darkens the pixels where a surface crosses from one cell into the next: a hit pixel whose
 /// right or lower neighbour shows the same surface in another cell at a depth within
@@ -274,7 +276,7 @@ pub fn cell_edges(frame: &mut Frame, continuity: f64) -> usize {
     let mut n = 0;
     for (i, e) in edge.into_iter().enumerate() {
         if e {
-            let dark = |c: u8| (f64::from(c) * EDGE_SHADE).round() as u8;
+            let dark = |c: u8| (f64::from(c) * CELL_EDGE_SHADE).round() as u8;
             let [r, g, b, a] = frame.color[i];
             frame.color[i] = [dark(r), dark(g), dark(b), a];
             n += 1;

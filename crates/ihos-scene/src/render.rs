@@ -224,7 +224,7 @@ pub fn render_plan<B: Backend>(
     }
     let ink = effects::contrast(background);
     if plan.count(PassKind::CellEdges) > 0 {
-        let continuity = 0.01 * job.data.diameter();
+        let continuity = effects::CELL_EDGE_CONTINUITY * job.data.diameter();
         timed(&mut ran, PassKind::CellEdges, &mut || {
             effects::cell_edges(&mut frame, continuity)
         });

@@ -8,8 +8,9 @@
 use ihos_core::Method;
 use ihos_core::constants::MAX_LIGHTS;
 use ihos_core::shade::{PALETTE_LEN, palette_color};
-use ihos_core::{Phase2Stats, Progress, RenderReport, RenderSession};
+use ihos_core::{Phase2Stats, PreparedDataset, Progress, RenderReport, RenderSession};
 use ihos_gpu::{EmbedTarget, GpuContext, GpuError, GpuRenderer};
+use ihos_scene::effects::CELL_EDGE_CONTINUITY;
 use ihos_scene::plan::lights_of;
 use ihos_scene::{Light, PassKind, Plan, Scene};
 
@@ -76,6 +77,7 @@ impl DeviceDraw<GpuRenderer> for Embedded {
     fn draw(
         &mut self,
         session: &mut RenderSession<GpuRenderer>,
+        prepared: &PreparedDataset,
         request: &Request,
         progress: &dyn Progress,
     ) -> Result<Option<(Picture, RenderReport)>, Failure> {
@@ -83,6 +85,9 @@ impl DeviceDraw<GpuRenderer> for Embedded {
         let Some(look) = device_look(&request.scene, &plan) else {
             return Ok(None);
         };
+        let edges = look
+            .cell_edges
+            .then(|| CELL_EDGE_CONTINUITY * prepared.diameter());
         let ctx = session.backend().context().clone();
         let (color, depth) = self.targets(&ctx, request.size)?;
         let background = request
@@ -113,6 +118,7 @@ impl DeviceDraw<GpuRenderer> for Embedded {
                         clip_from_world: None,
                         colors: &look.colors,
                         lights: &look.lights,
+                        cell_edges: edges,
                     },
                     data,
                     surfaces,
@@ -139,17 +145,24 @@ pub struct DeviceLook {
     pub colors: Vec<[f64; 3]>,
     /// The scene's lights (one headlight where it names none).
     pub lights: Vec<Light>,
+    /// Whether the cell edges are drawn.
+    pub cell_edges: bool,
 }
 
 /// How the device shades `scene` when it can draw its `plan` alone: passes of phases 1 and 2,
-/// the background, and shading that only gives surfaces their colours, lit by the scene's
-/// lights (opaque, no field colouring, no shadows, at most as many surfaces as the device's
-/// palette holds and [`MAX_LIGHTS`] lights); `None` where a host-side effect is needed.
+/// the background, the cell edges, and shading that only gives surfaces their colours, lit by
+/// the scene's lights (opaque, no field colouring, no shadows, at most as many surfaces as
+/// the device's palette holds and [`MAX_LIGHTS`] lights); `None` where a host-side effect is
+/// needed.
 pub fn device_look(scene: &Scene, plan: &Plan) -> Option<DeviceLook> {
     let passes = plan.passes.iter().all(|p| {
         matches!(
             p.kind,
-            PassKind::Phase1 | PassKind::Phase2 | PassKind::Background | PassKind::Shading
+            PassKind::Phase1
+                | PassKind::Phase2
+                | PassKind::Background
+                | PassKind::Shading
+                | PassKind::CellEdges
         )
     });
     let lights = lights_of(scene);
@@ -170,6 +183,7 @@ pub fn device_look(scene: &Scene, plan: &Plan) -> Option<DeviceLook> {
             .map(|(k, s)| s.color.unwrap_or_else(|| palette_color(k)))
             .collect(),
         lights,
+        cell_edges: plan.count(PassKind::CellEdges) > 0,
     })
 }
 

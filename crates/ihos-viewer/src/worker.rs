@@ -132,6 +132,7 @@ pub trait DeviceDraw<B: Backend>: Send {
     fn draw(
         &mut self,
         session: &mut RenderSession<B>,
+        data: &PreparedDataset,
         request: &Request,
         progress: &dyn Progress,
     ) -> Result<Option<(Picture, RenderReport)>, Failure>;
@@ -418,7 +419,9 @@ impl<B: Backend> Thread<B> {
             depth: request.depth,
         };
         let drawn = match (&mut self.device, quality) {
-            (Some(d), Quality::Interactive) => d.draw(&mut self.session, request, &progress),
+            (Some(d), Quality::Interactive) => {
+                d.draw(&mut self.session, &self.data, request, &progress)
+            }
             _ => Ok(None),
         };
         let result = drawn.and_then(|drawn| match drawn {

@@ -190,7 +190,7 @@ fn a_scripted_view_under_xvfb_matches_ihos_render_of_the_same_views() {
 }
 
 #[test]
-fn on_the_gpu_a_lit_view_is_drawn_on_the_windows_device_as_ihos_render_draws_it() {
+fn on_the_gpu_a_lit_view_with_cell_edges_is_drawn_on_the_windows_device_as_ihos_render_draws_it() {
     if !have_xvfb() {
         return;
     }
@@ -205,14 +205,14 @@ fn on_the_gpu_a_lit_view_is_drawn_on_the_windows_device_as_ihos_render_draws_it(
         ),
     )
     .unwrap();
-    // A surface colour and the scene's lights: the device shades with them (as the host would,
-    // to 8-bit rounding).
+    // A surface colour, the scene's lights and the cell edges: the device shades with them and
+    // draws the edges (as the host would, to 8-bit rounding).
     let scene = dir.join("blue.toml");
     std::fs::write(
         &scene,
         "[data]\nbuiltin = \"tangle\"\n[[surface]]\niso = 0.3\ncolor = [0.2, 0.6, 0.9]\n\
          [[light]]\ndirection = [0.3, -0.2, -1.0]\nintensity = 0.8\n\
-         [[light]]\nheadlight = true\nintensity = 0.4\n",
+         [[light]]\nheadlight = true\nintensity = 0.4\n[effects]\ncell_edges = true\n",
     )
     .unwrap();
     let scene = scene.display().to_string();
@@ -233,6 +233,23 @@ fn on_the_gpu_a_lit_view_is_drawn_on_the_windows_device_as_ihos_render_draws_it(
     );
     let n = differing(&crop(&shots[0]), &reference);
     assert!(n == 0, "{n} pixels differ from ihos render --backend gpu");
+    // The edges are there: without them the picture differs.
+    let plain = dir.join("plain.toml");
+    let text = std::fs::read_to_string(&scene).unwrap();
+    std::fs::write(
+        &plain,
+        text.replace("cell_edges = true", "cell_edges = false"),
+    )
+    .unwrap();
+    let plain = plain.display().to_string();
+    let without = render(
+        &shots[0],
+        &dir,
+        "plain.png",
+        &["--scene", &plain, "--backend", "gpu"],
+    );
+    let edges = differing(&reference, &without);
+    assert!(edges > 20, "{edges} edge pixels");
     // And it is the colour asked for, not the palette's.
     let blue = crop(&shots[0]).iter().filter(|p| p[2] > p[0] + 60).count();
     assert!(blue > 200, "{blue} blue pixels");

@@ -11,8 +11,8 @@ use ihos_gpu::{EmbedTarget, GpuRenderer};
 
 const N: u32 = 96;
 
-/// The caller's surface colours and lights.
-type Look<'a> = (&'a [[f64; 3]], &'a [Light]);
+/// The caller's surface colours, lights and cell edges' continuity.
+type Look<'a> = (&'a [[f64; 3]], &'a [Light], Option<f64>);
 
 #[test]
 fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth() {
@@ -68,6 +68,7 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
                 clip_from_world,
                 colors: look.0,
                 lights: look.1,
+                cell_edges: look.2,
             };
             let mut encoder = device.create_command_encoder(&Default::default());
             r.render_into(
@@ -103,7 +104,14 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
     ];
     let rgba = |c: [f64; 3]| c.map(|x| (x.clamp(0.0, 1.0) * 255.0).round() as u8);
     for (look, lights) in [(&[][..], &[][..]), (&lights[..], &lights[..])] {
-        let coloured = draw_with(None, (N, N), None, None, (&[blue], look), DepthMode::Quad);
+        let coloured = draw_with(
+            None,
+            (N, N),
+            None,
+            None,
+            (&[blue], look, None),
+            DepthMode::Quad,
+        );
         let (mut facing, mut away) = (0, 0);
         for (i, (&got, &plain)) in coloured.iter().zip(&frame.color).enumerate() {
             let (x, y) = (i as u32 % N, i as u32 / N);
@@ -139,47 +147,81 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
             assert!(facing > 200 && away > 200, "{facing}, {away}");
         }
     }
-    let mut draw_in = |floor, size, viewport, clip_from_world, mode| {
-        draw_with(floor, size, viewport, clip_from_world, (&[], &[]), mode)
+    let mut draw_in = |floor, size, viewport, clip_from_world, edges, mode| {
+        draw_with(
+            floor,
+            size,
+            viewport,
+            clip_from_world,
+            (&[], &[], edges),
+            mode,
+        )
     };
     // Over an empty scene: the headless frame's colours, pixel for pixel.
     assert_eq!(
-        draw_in(None, (N, N), None, None, DepthMode::Quad),
+        draw_in(None, (N, N), None, None, None, DepthMode::Quad),
         frame.color
     );
-    // Over the floor, in exact depth: the surface where it is nearer than the floor, the
-    // floor where not.
-    let floor = Some(example::Floor { clip, bounds, z });
-    let over_floor = draw_in(floor, (N, N), None, None, DepthMode::Exact);
+    // Over the floor, in exact depth: `surface`'s colours where the surface is nearer than
+    // the floor (to 8-bit rounding), the floor's where not.
+    let floor = || Some(example::Floor { clip, bounds, z });
     let floor_color = example::FLOOR.map(|c| (c * 255.0).round() as u8);
-    let (mut in_front, mut behind) = (0, 0);
-    for y in 0..N {
-        for x in 0..N {
-            let i = (y * N + x) as usize;
-            let ray = camera.ray(x, y, N, N);
-            let t = (z - ray.origin[2]) / ray.dir[2];
-            let p = [0, 1].map(|a| ray.origin[a] + t * ray.dir[a]);
-            let on_floor = t > 0.0 && (0..2).all(|a| p[a] > bounds[0][a] && p[a] < bounds[1][a]);
-            if !on_floor || !exact.hit(i) {
-                continue;
-            }
-            let margin = 1e-3 * ds.diameter();
-            if exact.depth[i] < t - margin {
-                assert_eq!(over_floor[i], exact.color[i], "pixel ({x}, {y}) in front");
-                in_front += 1;
-            } else if exact.depth[i] > t + margin {
-                assert_eq!(over_floor[i], floor_color, "pixel ({x}, {y}) behind");
-                behind += 1;
+    let check_floor = |drawn: &[[u8; 4]], surface: &[[u8; 4]]| {
+        let (mut in_front, mut behind) = (0, 0);
+        for y in 0..N {
+            for x in 0..N {
+                let i = (y * N + x) as usize;
+                let ray = camera.ray(x, y, N, N);
+                let t = (z - ray.origin[2]) / ray.dir[2];
+                let p = [0, 1].map(|a| ray.origin[a] + t * ray.dir[a]);
+                let on_floor =
+                    t > 0.0 && (0..2).all(|a| p[a] > bounds[0][a] && p[a] < bounds[1][a]);
+                if !on_floor || !exact.hit(i) {
+                    continue;
+                }
+                let margin = 1e-3 * ds.diameter();
+                if exact.depth[i] < t - margin {
+                    let (got, want) = (drawn[i], surface[i]);
+                    assert!(
+                        (0..3).all(|c| got[c].abs_diff(want[c]) <= 1),
+                        "pixel ({x}, {y}) in front: {got:?}, want {want:?}"
+                    );
+                    in_front += 1;
+                } else if exact.depth[i] > t + margin {
+                    assert_eq!(drawn[i], floor_color, "pixel ({x}, {y}) behind");
+                    behind += 1;
+                }
             }
         }
-    }
-    println!("{in_front} surface pixels in front of the floor, {behind} behind it");
-    assert!(in_front > 200 && behind > 200);
+        println!("{in_front} surface pixels in front of the floor, {behind} behind it");
+        assert!(in_front > 200 && behind > 200);
+    };
+    check_floor(
+        &draw_in(floor(), (N, N), None, None, None, DepthMode::Exact),
+        &exact.color,
+    );
+    // With the cell edges the frame is composed into the caller's targets at its refined
+    // depths: in front of the floor, the headless frame with the scene renderer's edges.
+    let continuity = ihos_scene::effects::CELL_EDGE_CONTINUITY * ds.diameter();
+    let mut edged = exact.clone();
+    let edges = ihos_scene::effects::cell_edges(&mut edged, continuity);
+    assert!(edges > 20, "{edges} edge pixels");
+    check_floor(
+        &draw_in(
+            floor(),
+            (N, N),
+            None,
+            None,
+            Some(continuity),
+            DepthMode::Exact,
+        ),
+        &edged.color,
+    );
     // The caller's own world → clip matrix (here the same one, passed explicitly): the same
     // picture, so the composition with ihos's normalised coordinates is right — but for
     // pixels where two quads tie and the composed matrix's f32 rounding picks the other
     // (printed: none of the hit pixels here).
-    let with_clip = draw_in(None, (N, N), None, Some(clip), DepthMode::Quad);
+    let with_clip = draw_in(None, (N, N), None, Some(clip), None, DepthMode::Quad);
     let differ = with_clip
         .iter()
         .zip(&frame.color)
@@ -192,7 +234,14 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
     assert!(differ <= (N * N / 1000) as usize, "{differ} pixels differ");
     // A viewport: the right half of a 2N × N target shows the headless frame, the left half
     // is untouched (the rays follow the viewport, not the target).
-    let wide = draw_in(None, (2 * N, N), Some([N, 0, N, N]), None, DepthMode::Quad);
+    let wide = draw_in(
+        None,
+        (2 * N, N),
+        Some([N, 0, N, N]),
+        None,
+        None,
+        DepthMode::Quad,
+    );
     let bg8 = BACKGROUND;
     for y in 0..N as usize {
         for x in 0..N as usize {

@@ -1,0 +1,58 @@
+// Composes a headless phase-2 frame, drawn with the caller's clip matrix, into a caller's
+// colour target and depth buffer (ihos-gpu's phase2.rs, `render_into`), applying the
+// effects the device draws on the frame: the cell edges, as ihos_scene::effects::cell_edges.
+// The frame's pixels are the viewport's; each hit writes its refined depth (the ids target's
+// fourth channel), depth tested against the caller's scene.
+
+struct Compose {
+    // The viewport's top-left corner in target pixels.
+    origin: vec2<u32>,
+    // Cell edges: a hit whose right or lower neighbour shows the same surface in another
+    // cell within this distance along the ray (normalised units) is darkened; negative: none.
+    continuity: f32,
+    pad: u32,
+}
+
+@group(0) @binding(0) var<uniform> compose: Compose;
+@group(0) @binding(1) var frame_color: texture_2d<f32>;
+@group(0) @binding(2) var frame_normal_t: texture_2d<f32>;
+@group(0) @binding(3) var frame_ids: texture_2d<u32>;
+
+// One triangle over the whole target; the viewport and scissor keep it to the view.
+@vertex
+fn compose_vertex(@builtin(vertex_index) k: u32) -> @builtin(position) vec4<f32> {
+    let xy = vec2<f32>(f32((k << 1u) & 2u), f32(k & 2u));
+    return vec4<f32>(xy * 2.0 - 1.0, 0.0, 1.0);
+}
+
+struct Composed {
+    @location(0) color: vec4<f32>,
+    @builtin(frag_depth) depth: f32,
+}
+
+// Whether the neighbour q of the hit p (ids) shows the same surface in another cell within
+// the continuity distance.
+fn across(p: vec2<u32>, q: vec2<u32>, ids: vec4<u32>) -> bool {
+    let size = textureDimensions(frame_ids);
+    if q.x >= size.x || q.y >= size.y {
+        return false;
+    }
+    let other = textureLoad(frame_ids, q, 0);
+    let t = textureLoad(frame_normal_t, p, 0).w;
+    let u = textureLoad(frame_normal_t, q, 0).w;
+    return other.z != 0u && other.y == ids.y && other.x != ids.x && abs(u - t) <= compose.continuity;
+}
+
+@fragment
+fn compose_fragment(@builtin(position) at: vec4<f32>) -> Composed {
+    let p = vec2<u32>(at.xy) - compose.origin;
+    let ids = textureLoad(frame_ids, p, 0);
+    if ids.z == 0u {
+        discard;
+    }
+    var color = textureLoad(frame_color, p, 0);
+    if compose.continuity >= 0.0 && (across(p, p + vec2<u32>(1u, 0u), ids) || across(p, p + vec2<u32>(0u, 1u), ids)) {
+        color = vec4<f32>(color.rgb * CELL_EDGE_SHADE, color.a);
+    }
+    return Composed(color, bitcast<f32>(ids.w));
+}
