@@ -1045,8 +1045,9 @@ mod tests {
     fn a_fragment_like_one_whose_root_lies_outside_its_cell_fails_too() {
         // Every fragment of every pixel refined, on the first three test scenes: where one's
         // refinement failed with a failure its like share (`Failure::shared`), nearly every
-        // fragment like it (`Phase2::fails_like`) fails too — the fragments phase 2 skips (99.7%
-        // of 4.4 M such pairs at 96², where the quads are large against the pixels).
+        // fragment like it (`Phase2::fails_like`) fails too — the fragments phase 2 skips
+        // (printed: 99.7% of 4.4 M such pairs at 96², where the quads are large against the
+        // pixels).
         let (mut like, mut passed) = (0, 0);
         for (data, isos, samples, camera) in first_scenes() {
             let pass = default_pass(&data, &samples, &isos, &camera, 96);
@@ -1066,6 +1067,7 @@ mod tests {
                 }
             }
         }
+        println!("{passed} of {like} fragments like a failed one passed");
         assert!(
             like > 10_000,
             "the premise: {like} fragments like a failed one"
