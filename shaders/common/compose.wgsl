@@ -30,15 +30,14 @@ struct Composed {
     @builtin(frag_depth) depth: f32,
 }
 
-// Whether the neighbour q of the hit p (ids) shows the same surface in another cell within
-// the continuity distance.
-fn across(p: vec2<u32>, q: vec2<u32>, ids: vec4<u32>) -> bool {
+// Whether the neighbour q of a hit (ids, at distance t) shows the same surface in another
+// cell within the continuity distance.
+fn across(q: vec2<u32>, ids: vec4<u32>, t: f32) -> bool {
     let size = textureDimensions(frame_ids);
     if q.x >= size.x || q.y >= size.y {
         return false;
     }
     let other = textureLoad(frame_ids, q, 0);
-    let t = textureLoad(frame_normal_t, p, 0).w;
     let u = textureLoad(frame_normal_t, q, 0).w;
     return other.z != 0u && other.y == ids.y && other.x != ids.x && abs(u - t) <= compose.continuity;
 }
@@ -51,7 +50,8 @@ fn compose_fragment(@builtin(position) at: vec4<f32>) -> Composed {
         discard;
     }
     var color = textureLoad(frame_color, p, 0);
-    if compose.continuity >= 0.0 && (across(p, p + vec2<u32>(1u, 0u), ids) || across(p, p + vec2<u32>(0u, 1u), ids)) {
+    let t = textureLoad(frame_normal_t, p, 0).w;
+    if compose.continuity >= 0.0 && (across(p + vec2<u32>(1u, 0u), ids, t) || across(p + vec2<u32>(0u, 1u), ids, t)) {
         color = vec4<f32>(color.rgb * CELL_EDGE_SHADE, color.a);
     }
     return Composed(color, bitcast<f32>(ids.w));

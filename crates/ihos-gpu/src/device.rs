@@ -2,9 +2,9 @@
 //! group layouts, the pipeline cache, the binding limit. The phase modules and the dataset
 //! upload build on it; [`crate::GpuRenderer`] wraps it. Nothing here imports a phase module.
 
-use crate::layout::Layouts;
+use crate::layout::{ComposeData, Layouts};
 use crate::pipelines::{FRAME_DEPTH, FRAME_FORMATS, Pipeline, PipelineCache, PipelineKey};
-use crate::readback::staging;
+use crate::readback::{staging, zeroed};
 use crate::{GpuContext, GpuError};
 
 /// Bytes per pixel of each headless colour target ([`FRAME_FORMATS`]).
@@ -22,6 +22,9 @@ pub(crate) struct FrameTargets {
     pub depth_view: wgpu::TextureView,
     /// Per colour target: the readback buffer and its padded row length in bytes.
     pub staging: [(wgpu::Buffer, u32); 3],
+    /// The composition of this frame into a caller's targets (`compose.wgsl`): its uniform
+    /// (`ComposeData`, written per frame) and its group 0 over the colour targets.
+    pub compose: (wgpu::Buffer, wgpu::BindGroup),
 }
 
 impl FrameTargets {
@@ -165,6 +168,7 @@ impl GpuCore {
         self.frame = None; // release the old size first
         let (width, height) = size;
         let ctx = &self.ctx;
+        let layout = &self.layouts.compose;
         let made = ctx.allocating(
             &format!("a {width}x{height} frame"),
             u64::from(width) * u64::from(height) * 76,
@@ -175,11 +179,13 @@ impl GpuCore {
                     let row = (width * bpp).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
                     (staging(ctx, u64::from(row) * u64::from(height)), row)
                 });
+                let views = textures
+                    .each_ref()
+                    .map(|t| t.create_view(&Default::default()));
                 FrameTargets {
                     size,
-                    views: textures
-                        .each_ref()
-                        .map(|t| t.create_view(&Default::default())),
+                    compose: compose_group(ctx, layout, &views),
+                    views,
                     depth_view: depth.create_view(&Default::default()),
                     textures,
                     staging,
@@ -189,4 +195,37 @@ impl GpuCore {
         self.frame = Some(made.clone());
         Ok(made)
     }
+}
+
+/// The composition's uniform and its group 0 over the frame's colour targets `views`.
+fn compose_group(
+    ctx: &GpuContext,
+    layout: &wgpu::BindGroupLayout,
+    views: &[wgpu::TextureView; 3],
+) -> (wgpu::Buffer, wgpu::BindGroup) {
+    let uniform = zeroed(
+        ctx,
+        "ihos compose",
+        size_of::<ComposeData>() as u64,
+        wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+    );
+    let [color, normal_t, ids] = views;
+    let texture = |binding, view| wgpu::BindGroupEntry {
+        binding,
+        resource: wgpu::BindingResource::TextureView(view),
+    };
+    let bind = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("ihos compose"),
+        layout,
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: uniform.as_entire_binding(),
+            },
+            texture(1, color),
+            texture(2, normal_t),
+            texture(3, ids),
+        ],
+    });
+    (uniform, bind)
 }

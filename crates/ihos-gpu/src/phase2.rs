@@ -756,7 +756,7 @@ pub(crate) fn render_into(
             camera,
             params,
             depth,
-            (clip, &look, continuity),
+            (viewport, clip, &look, continuity),
         );
     }
     let view = view_data(data, surfaces, camera, viewport, clip, params, &look);
@@ -781,7 +781,7 @@ pub(crate) fn render_into(
 }
 
 /// [`render_into`] with the cell edges: the frame drawn into ihos's own targets of the
-/// viewport's size with the caller's clip matrix (`clip`, normalised) and `look`, then composed
+/// `viewport`'s size with the caller's clip matrix (`clip`, normalised) and `look`, then composed
 /// into the caller's targets by `compose.wgsl`, which darkens the edges (`continuity` in world
 /// units) and writes each hit at its refined depth, depth tested against the caller's scene.
 #[expect(
@@ -797,11 +797,9 @@ fn compose_into(
     camera: &Camera,
     params: &Params,
     depth: DepthMode,
-    (clip, look, continuity): (Option<[[f32; 4]; 4]>, &Look<'_>, f64),
+    (viewport, clip, look, continuity): ([u32; 4], Option<[[f32; 4]; 4]>, &Look<'_>, f64),
 ) -> Result<(), GpuError> {
-    let [x, y, w, h] = target
-        .viewport
-        .unwrap_or([0, 0, target.size.0, target.size.1]);
+    let [x, y, w, h] = viewport;
     let view = view_data(data, surfaces, camera, [0, 0, w, h], clip, params, look);
     let targets = core.frame_targets((w, h))?;
     let draws = prepare(core, encoder, data, surfaces, camera, &view)?;
@@ -811,45 +809,19 @@ fn compose_into(
         targets: Targets::Frame,
     };
     headless_pass(core, encoder, data, surfaces, &draws, &targets, stage, None)?;
-    let ctx = core.context().clone();
     let pipeline = core.compose_pipeline(target.color_format, target.depth_format)?;
-    let uniform = ComposeData {
+    let (uniform, bind) = &targets.compose;
+    let compose = ComposeData {
         origin: [x, y],
         continuity: (continuity / data.norm.length) as f32,
         pad: 0,
     };
-    let uniform = buffer_with(
-        &ctx,
-        "ihos compose",
-        bytemuck::bytes_of(&uniform),
-        wgpu::BufferUsages::UNIFORM,
-    );
-    let [color, normal_t, ids] = &targets.views;
-    let bind = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("ihos compose"),
-        layout: &core.layouts().compose,
-        entries: &[
-            wgpu::BindGroupEntry {
-                binding: 0,
-                resource: uniform.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 1,
-                resource: wgpu::BindingResource::TextureView(color),
-            },
-            wgpu::BindGroupEntry {
-                binding: 2,
-                resource: wgpu::BindingResource::TextureView(normal_t),
-            },
-            wgpu::BindGroupEntry {
-                binding: 3,
-                resource: wgpu::BindingResource::TextureView(ids),
-            },
-        ],
-    });
-    let mut pass = caller_pass(encoder, "ihos compose", target, [x, y, w, h]);
+    core.context()
+        .queue
+        .write_buffer(uniform, 0, bytemuck::bytes_of(&compose));
+    let mut pass = caller_pass(encoder, "ihos compose", target, viewport);
     pass.set_pipeline(&pipeline);
-    pass.set_bind_group(0, &bind, &[]);
+    pass.set_bind_group(0, bind, &[]);
     pass.draw(0..3, 0..1);
     Ok(())
 }

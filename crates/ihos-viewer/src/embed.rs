@@ -1,9 +1,9 @@
 //! [`Embedded`]: the GPU backend's interactive pictures drawn on the window's device through
 //! its embedding API ([`ihos_gpu::GpuRenderer::render_into`]) into a texture that the window
 //! shows as it is — no read-back, no upload. Used for scenes whose plan is phases 1 and 2, a
-//! background colour, surface colours and the scene's lights (which the device shades as the
-//! host would) alone; scenes with other host-side effects (shadows, colour by a field,
-//! translucency, overlays) go through the scene renderer's read-back frame instead.
+//! background colour, surface colours, the scene's lights and the cell edges (which the
+//! device draws as the host would) alone; scenes with other host-side effects (shadows, colour
+//! by a field, translucency, overlays) go through the scene renderer's read-back frame instead.
 
 use ihos_core::Method;
 use ihos_core::constants::MAX_LIGHTS;
