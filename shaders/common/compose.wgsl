@@ -1,8 +1,9 @@
 // Composes a headless phase-2 frame, drawn with the caller's clip matrix, into a caller's
 // colour target and depth buffer (ihos-gpu's phase2.rs, `render_into`), applying the
-// effects the device draws on the frame: the cell edges, as ihos_scene::effects::cell_edges.
-// The frame's pixels are the viewport's; each hit writes its refined depth (the ids target's
-// fourth channel), depth tested against the caller's scene.
+// effects the device draws on the frame: the cell edges, as ihos_scene::effects::cell_edges,
+// and the overlay marks, as ihos_core::Frame::mark. The frame's pixels are the viewport's;
+// each hit writes its refined depth (the ids target's fourth channel), depth tested against
+// the caller's scene; the marks are drawn after it, over the caller's scene.
 
 struct Compose {
     // The viewport's top-left corner in target pixels.
@@ -55,4 +56,40 @@ fn compose_fragment(@builtin(position) at: vec4<f32>) -> Composed {
         color = vec4<f32>(color.rgb * CELL_EDGE_SHADE, color.a);
     }
     return Composed(color, bitcast<f32>(ids.w));
+}
+
+// An overlay mark: its pixel in the viewport, the least f32 distance of a surface it shows in
+// front of (-inf: never hidden; ihos-gpu's `least_distance` gives the host's rule), and its
+// colour (RGBA8).
+struct Mark {
+    pixel: vec2<u32>,
+    least: f32,
+    color: u32,
+}
+
+@group(1) @binding(0) var<storage, read> marks: array<Mark>;
+
+struct MarkOut {
+    @builtin(position) at: vec4<f32>,
+    @location(0) @interpolate(flat) index: u32,
+}
+
+// One point per mark, at its pixel's centre; drawn in order, so later marks cover earlier
+// ones as on the host.
+@vertex
+fn marks_vertex(@builtin(vertex_index) k: u32) -> MarkOut {
+    let size = vec2<f32>(textureDimensions(frame_ids));
+    let p = (vec2<f32>(marks[k].pixel) + 0.5) / size;
+    return MarkOut(vec4<f32>(2.0 * p.x - 1.0, 1.0 - 2.0 * p.y, 0.0, 1.0), k);
+}
+
+// A mark where no surface of the frame lies nearer than it.
+@fragment
+fn marks_fragment(in: MarkOut) -> @location(0) vec4<f32> {
+    let m = marks[in.index];
+    let ids = textureLoad(frame_ids, m.pixel, 0);
+    if ids.z != 0u && !(m.least <= textureLoad(frame_normal_t, m.pixel, 0).w) {
+        discard;
+    }
+    return unpack4x8unorm(m.color);
 }

@@ -27,6 +27,27 @@ pub struct Frame {
     pub surface: Vec<u8>,
 }
 
+/// How far beyond a surface, relative to its distance, an overlay mark still shows
+/// ([`Frame::mark`]): a line drawn on the surface is not hidden by its own rounding.
+pub const MARK_DEPTH_SLACK: f64 = 1e-9;
+
+/// One pixel of an overlay — a line of the outline or the axes, a label, the colour bar —
+/// drawn over a frame by [`Frame::mark`] on the host, or on the device by ihos-gpu's
+/// composition (`EmbedTarget::marks`), with the same rule.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Mark {
+    /// The pixel's column.
+    pub x: u32,
+    /// The pixel's row (`y` down).
+    pub y: u32,
+    /// The mark's distance along the pixel's ray, as [`Frame::depth`] measures it: hidden by
+    /// a surface nearer than this; `f64::NEG_INFINITY` for marks never hidden (text, the
+    /// colour bar).
+    pub t: f64,
+    /// Its colour.
+    pub color: [u8; 4],
+}
+
 impl Frame {
     /// An empty frame (nothing hit) with the given background ([`Frame::from_bands`] with
     /// one band and nothing drawn).
@@ -124,6 +145,24 @@ impl Frame {
     /// The number of pixels showing a surface.
     pub fn hits(&self) -> usize {
         self.depth.iter().filter(|d| d.is_finite()).count()
+    }
+
+    /// Draws overlay `marks` in order (later ones over earlier ones): each where it is not
+    /// hidden, i.e. where the pixel shows no surface or the mark lies at most `1e-9` of the
+    /// surface's distance beyond it ([`MARK_DEPTH_SLACK`]). Returns the marks drawn.
+    pub fn mark(&mut self, marks: &[Mark]) -> usize {
+        let mut drawn = 0;
+        for m in marks {
+            if m.x >= self.width || m.y >= self.height {
+                continue;
+            }
+            let i = m.y as usize * self.width as usize + m.x as usize;
+            if m.t <= self.depth[i] * (1.0 + MARK_DEPTH_SLACK) {
+                self.color[i] = m.color;
+                drawn += 1;
+            }
+        }
+        drawn
     }
 
     /// Writes the colours as a PNG (feature `png`, on by default), whole or not at all

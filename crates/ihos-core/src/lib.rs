@@ -47,7 +47,7 @@ pub use backend::{
 pub use camera::{Camera, CameraError, PixelRays, Projection, Ray};
 pub use clip::{ClipError, ClipPlanes, Plane};
 pub use error::CoreError;
-pub use frame::{Frame, FrameBand, Layer, Layers};
+pub use frame::{Frame, FrameBand, Layer, Layers, Mark};
 pub use ihos_family::constants;
 pub use ihos_mesh::vec3;
 pub use modes::{BackendChoice, Coverage, DepthMode, Method};

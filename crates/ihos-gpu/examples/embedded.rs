@@ -281,6 +281,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         colors: &[],
         lights: &[],
         cell_edges: None,
+        marks: &[],
     };
     let mut encoder = device.create_command_encoder(&Default::default());
     ihos.render_into(

@@ -2,8 +2,10 @@
 //! group layouts, the pipeline cache, the binding limit. The phase modules and the dataset
 //! upload build on it; [`crate::GpuRenderer`] wraps it. Nothing here imports a phase module.
 
-use crate::layout::{ComposeData, Layouts};
-use crate::pipelines::{FRAME_DEPTH, FRAME_FORMATS, Pipeline, PipelineCache, PipelineKey};
+use crate::layout::{ComposeData, GpuMark, Layouts};
+use crate::pipelines::{
+    Composition, FRAME_DEPTH, FRAME_FORMATS, Pipeline, PipelineCache, PipelineKey,
+};
 use crate::readback::{staging, zeroed};
 use crate::{GpuContext, GpuError};
 
@@ -74,6 +76,8 @@ pub(crate) struct GpuCore {
     pipelines: PipelineCache,
     binding_limit: u64,
     frame: Option<FrameTargets>,
+    /// The overlay marks' buffer and its group 1, made by the first frame with marks.
+    marks: Option<(wgpu::Buffer, wgpu::BindGroup)>,
 }
 
 impl GpuCore {
@@ -91,6 +95,7 @@ impl GpuCore {
             binding_limit,
             ctx,
             frame: None,
+            marks: None,
         }
     }
 
@@ -131,15 +136,63 @@ impl GpuCore {
         self.pipelines.count()
     }
 
-    /// The composition's pipeline for a caller's colour and depth formats, created on first
-    /// use.
+    /// The composition's pipeline drawing `what` for a caller's colour and depth formats,
+    /// created on first use.
     pub(crate) fn compose_pipeline(
         &mut self,
+        what: Composition,
         color: wgpu::TextureFormat,
         depth: wgpu::TextureFormat,
     ) -> Result<wgpu::RenderPipeline, GpuError> {
         self.pipelines
-            .compose(&self.ctx, &self.layouts, color, depth)
+            .compose(&self.ctx, &self.layouts, what, color, depth)
+    }
+
+    /// The marks' group 1 holding `marks`, written into the marks buffer, which is kept and
+    /// grown (to the next power of two) only when `marks` do not fit.
+    ///
+    /// # Errors
+    /// [`GpuError::TooLarge`] beyond one storage binding; [`GpuError::OutOfMemory`] when the
+    /// device cannot hold them.
+    pub(crate) fn marks_group(&mut self, marks: &[GpuMark]) -> Result<wgpu::BindGroup, GpuError> {
+        let bytes = size_of_val(marks) as u64;
+        if bytes > self.binding_limit {
+            return Err(GpuError::TooLarge(format!(
+                "{} overlay marks need {bytes} bytes, more than one storage binding ({} bytes)",
+                marks.len(),
+                self.binding_limit
+            )));
+        }
+        if self.marks.as_ref().is_none_or(|(b, _)| b.size() < bytes) {
+            self.marks = None; // release the smaller one first
+            let size = bytes
+                .next_power_of_two()
+                .clamp(256, self.binding_limit.max(256));
+            let ctx = &self.ctx;
+            let layout = &self.layouts.marks;
+            self.marks = Some(ctx.allocating("the overlay marks", size, || {
+                let buffer = zeroed(
+                    ctx,
+                    "ihos marks",
+                    size,
+                    wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                );
+                let bind = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("ihos marks"),
+                    layout,
+                    entries: &[wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: buffer.as_entire_binding(),
+                    }],
+                });
+                (buffer, bind)
+            })?);
+        }
+        let (buffer, bind) = self.marks.as_ref().expect("made above");
+        self.ctx
+            .queue
+            .write_buffer(buffer, 0, bytemuck::cast_slice(marks));
+        Ok(bind.clone())
     }
 
     /// The pipeline of pass module `m` (phase 2's draw order, thinning), created on first use.

@@ -127,6 +127,19 @@ pub(crate) struct ComposeData {
     pub pad: u32,
 }
 
+/// `Mark` of `compose.wgsl`: an overlay mark (`ihos_core::Mark`) as the device draws it.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub(crate) struct GpuMark {
+    /// The pixel, in the viewport.
+    pub pixel: [u32; 2],
+    /// The least surface distance (normalised units, f32) the mark shows in front of: the
+    /// host's rule for a frame of f32 distances (see `phase2::least_distance`).
+    pub least: f32,
+    /// Its colour, RGBA8 packed as `unpack4x8unorm` reads it.
+    pub color: u32,
+}
+
 /// The bind group layouts and the two pipeline layouts built from them.
 pub(crate) struct Layouts {
     /// Group 0: a chunk's coefficients, cells and geometry.
@@ -148,6 +161,10 @@ pub(crate) struct Layouts {
     pub compose: wgpu::BindGroupLayout,
     /// The composition's pipeline layout.
     pub compose_pipeline: wgpu::PipelineLayout,
+    /// Group 1 of the overlay marks' pass (`compose.wgsl`'s `marks`).
+    pub marks: wgpu::BindGroupLayout,
+    /// The marks' pipeline layout: the composition's group 0 and their group 1.
+    pub marks_pipeline: wgpu::PipelineLayout,
     /// Group 0 of the draw-order pass.
     pub order: wgpu::BindGroupLayout,
     /// The draw-order pass's pipeline layout.
@@ -254,9 +271,10 @@ impl Layouts {
             bind_group_layouts: &[Some(&data), Some(&phase2), Some(&peel)],
             immediate_size: 0,
         });
+        // The marks' vertex stage reads the frame's size.
         let texture = |binding, sample_type| wgpu::BindGroupLayoutEntry {
             binding,
-            visibility: S::FRAGMENT,
+            visibility: S::VERTEX_FRAGMENT,
             ty: wgpu::BindingType::Texture {
                 sample_type,
                 view_dimension: wgpu::TextureViewDimension::D2,
@@ -279,6 +297,12 @@ impl Layouts {
             bind_group_layouts: &[Some(&compose)],
             immediate_size: 0,
         });
+        let marks = bgl("ihos marks", &[entry(0, S::VERTEX_FRAGMENT, READ)]);
+        let marks_pipeline = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("ihos marks"),
+            bind_group_layouts: &[Some(&compose), Some(&marks)],
+            immediate_size: 0,
+        });
         let order = bgl("ihos draw order", &entries(&ORDER_BINDINGS, S::COMPUTE));
         let order_pipeline = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("ihos draw order"),
@@ -295,6 +319,8 @@ impl Layouts {
             render_peel,
             compose,
             compose_pipeline,
+            marks,
+            marks_pipeline,
             order,
             order_pipeline,
             thin,
@@ -486,15 +512,26 @@ mod tests {
 
     #[test]
     fn rust_structs_match_the_wgsl_structs() {
-        let compose = vec![(
-            "Compose",
-            size_of::<ComposeData>(),
-            vec![
-                ("origin", offset_of!(ComposeData, origin)),
-                ("continuity", offset_of!(ComposeData, continuity)),
-                ("pad", offset_of!(ComposeData, pad)),
-            ],
-        )];
+        let compose = vec![
+            (
+                "Compose",
+                size_of::<ComposeData>(),
+                vec![
+                    ("origin", offset_of!(ComposeData, origin)),
+                    ("continuity", offset_of!(ComposeData, continuity)),
+                    ("pad", offset_of!(ComposeData, pad)),
+                ],
+            ),
+            (
+                "Mark",
+                size_of::<GpuMark>(),
+                vec![
+                    ("pixel", offset_of!(GpuMark, pixel)),
+                    ("least", offset_of!(GpuMark, least)),
+                    ("color", offset_of!(GpuMark, color)),
+                ],
+            ),
+        ];
         let compose_module = parse(&crate::shader_source::pass_source(
             ihos_family::wgsl::COMPOSE,
         ));

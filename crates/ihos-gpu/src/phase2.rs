@@ -1,16 +1,17 @@
 //! Phase 2 on the device: instanced quads from the phase-1 samples, refined per fragment.
 
 use ihos_core::constants::{MAX_CLIP_PLANES, MAX_LIGHTS};
+use ihos_core::frame::MARK_DEPTH_SLACK;
 use ihos_core::shade::{BACKGROUND, Light, PALETTE};
 use ihos_core::vec3::{dot, sub};
-use ihos_core::{Camera, DepthMode, Frame, Params, Projection};
+use ihos_core::{Camera, DepthMode, Frame, Mark, Params, Projection};
 
 use crate::GpuError;
 use crate::dataset::GpuDataset;
 use crate::device::GpuCore;
-use crate::layout::{ComposeData, ViewData, bind_group};
+use crate::layout::{ComposeData, GpuMark, ViewData, bind_group};
 use crate::phase1::{DrawResources, DrawSlot, GpuSurfaces};
-use crate::pipelines::{Pipeline, PipelineKey, Stage, Targets};
+use crate::pipelines::{Composition, Pipeline, PipelineKey, Stage, Targets};
 use crate::readback::{buffer_with, read_all, staging, zeroed};
 
 /// A caller's render target for [`crate::GpuRenderer::render_into`]: a colour view and a
@@ -52,6 +53,11 @@ pub struct EmbedTarget<'a> {
     /// the frame is drawn into ihos's own targets first and then composed into the caller's,
     /// each hit at its refined depth.
     pub cell_edges: Option<f64>,
+    /// Overlay marks (the outline, the axes, labels: `ihos_scene::effects::overlay`), in the
+    /// viewport's pixels, drawn in order over the frame as [`ihos_core::Frame::mark`] draws
+    /// them on the headless frame — each where no surface of the frame lies nearer — and
+    /// over the caller's own scene. With marks, as with edges, the frame is composed.
+    pub marks: &'a [Mark],
 }
 
 /// How a pass shades its hits: the surface colours (the palette's past them) and the lights.
@@ -746,7 +752,7 @@ pub(crate) fn render_into(
             target.lights
         },
     };
-    if let Some(continuity) = target.cell_edges {
+    if target.cell_edges.is_some() || !target.marks.is_empty() {
         return compose_into(
             core,
             encoder,
@@ -756,7 +762,7 @@ pub(crate) fn render_into(
             camera,
             params,
             depth,
-            (viewport, clip, &look, continuity),
+            (viewport, clip, &look),
         );
     }
     let view = view_data(data, surfaces, camera, viewport, clip, params, &look);
@@ -780,10 +786,11 @@ pub(crate) fn render_into(
     )
 }
 
-/// [`render_into`] with the cell edges: the frame drawn into ihos's own targets of the
-/// `viewport`'s size with the caller's clip matrix (`clip`, normalised) and `look`, then composed
-/// into the caller's targets by `compose.wgsl`, which darkens the edges (`continuity` in world
-/// units) and writes each hit at its refined depth, depth tested against the caller's scene.
+/// [`render_into`] with the cell edges or overlay marks: the frame drawn into ihos's own
+/// targets of the `viewport`'s size with the caller's clip matrix (`clip`, normalised) and
+/// `look`, then composed into the caller's targets by `compose.wgsl`, which darkens the edges
+/// and writes each hit at its refined depth, depth tested against the caller's scene, and
+/// then draws the marks over it.
 #[expect(
     clippy::too_many_arguments,
     reason = "render_into's inputs, and how it shades"
@@ -797,7 +804,7 @@ fn compose_into(
     camera: &Camera,
     params: &Params,
     depth: DepthMode,
-    (viewport, clip, look, continuity): ([u32; 4], Option<[[f32; 4]; 4]>, &Look<'_>, f64),
+    (viewport, clip, look): ([u32; 4], Option<[[f32; 4]; 4]>, &Look<'_>),
 ) -> Result<(), GpuError> {
     let [x, y, w, h] = viewport;
     let view = view_data(data, surfaces, camera, [0, 0, w, h], clip, params, look);
@@ -809,11 +816,32 @@ fn compose_into(
         targets: Targets::Frame,
     };
     headless_pass(core, encoder, data, surfaces, &draws, &targets, stage, None)?;
-    let pipeline = core.compose_pipeline(target.color_format, target.depth_format)?;
+    let formats = (target.color_format, target.depth_format);
+    let pipeline = core.compose_pipeline(Composition::Frame, formats.0, formats.1)?;
+    let marks = if target.marks.is_empty() {
+        None
+    } else {
+        let length = data.norm.length;
+        let marks: Vec<GpuMark> = target
+            .marks
+            .iter()
+            .filter(|m| m.x < w && m.y < h && !m.t.is_nan())
+            .map(|m| GpuMark {
+                pixel: [m.x, m.y],
+                least: least_distance(m.t, length),
+                color: u32::from_le_bytes(m.color),
+            })
+            .collect();
+        let group = core.marks_group(&marks)?;
+        let pipeline = core.compose_pipeline(Composition::Marks, formats.0, formats.1)?;
+        Some((pipeline, group, marks.len() as u32))
+    };
     let (uniform, bind) = &targets.compose;
     let compose = ComposeData {
         origin: [x, y],
-        continuity: (continuity / data.norm.length) as f32,
+        continuity: target
+            .cell_edges
+            .map_or(-1.0, |c| (c / data.norm.length) as f32),
         pad: 0,
     };
     core.context()
@@ -823,7 +851,32 @@ fn compose_into(
     pass.set_pipeline(&pipeline);
     pass.set_bind_group(0, bind, &[]);
     pass.draw(0..3, 0..1);
+    if let Some((pipeline, group, count)) = &marks {
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(1, group, &[]);
+        pass.draw(0..*count, 0..1);
+    }
     Ok(())
+}
+
+/// The least f32 surface distance (normalised units) that a mark at world distance `t` shows
+/// in front of by [`Frame::mark`]'s rule on the headless frame, whose distances are the
+/// device's f32 ones times `length`: the smallest `d` with
+/// `t <= d · length · (1 + MARK_DEPTH_SLACK)` in f64 — so that the device's f32 comparison
+/// `least <= d` decides every pixel as the host does. `-inf` for marks never hidden.
+fn least_distance(t: f64, length: f64) -> f32 {
+    let shown = |d: f32| t <= f64::from(d) * length * (1.0 + MARK_DEPTH_SLACK);
+    let mut d = (t / length) as f32;
+    if d == f32::NEG_INFINITY {
+        return d;
+    }
+    while !shown(d) && d < f32::INFINITY {
+        d = d.next_up();
+    }
+    while d > f32::NEG_INFINITY && shown(d.next_down()) {
+        d = d.next_down();
+    }
+    d
 }
 
 /// A render pass over the caller's colour target and depth buffer, both kept, drawing into
@@ -844,4 +897,35 @@ fn caller_pass<'e>(
     pass.set_viewport(x as f32, y as f32, w as f32, h as f32, 0.0, 1.0);
     pass.set_scissor_rect(x, y, w, h);
     pass
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each mark's least distance decides every f32 surface distance as `Frame::mark` does on
+    /// the headless frame (distances `f64::from(d) * length`): shown at it, hidden below it.
+    #[test]
+    fn a_marks_least_distance_is_the_hosts_rule_in_f32() {
+        let mut rng = ihos_testkit::Rng::new(11);
+        for _ in 0..2000 {
+            let length = rng.uniform(1e-3, 1e3);
+            let t = length * rng.uniform(0.0, 5.0);
+            let least = least_distance(t, length);
+            let host = |d: f32| {
+                let mut frame = Frame::new(1, 1, [0; 4]).unwrap();
+                frame.depth[0] = f64::from(d) * length;
+                let mark = Mark {
+                    x: 0,
+                    y: 0,
+                    t,
+                    color: [255; 4],
+                };
+                frame.mark(&[mark]) == 1
+            };
+            assert!(host(least), "t {t}, length {length}: hidden at {least}");
+            assert!(!host(least.next_down()), "t {t}, length {length}: {least}");
+        }
+        assert_eq!(least_distance(f64::NEG_INFINITY, 2.0), f32::NEG_INFINITY);
+    }
 }

@@ -122,13 +122,25 @@ pub(crate) struct PipelineCache {
     /// The pass modules' pipelines (one each for every family and degree: phase 2's draw
     /// order, thinning), by name, once used.
     passes: HashMap<&'static str, wgpu::ComputePipeline>,
-    /// The composition's pipelines (`compose.wgsl`), by the caller's colour and depth formats.
-    compose: HashMap<(wgpu::TextureFormat, wgpu::TextureFormat), wgpu::RenderPipeline>,
+    /// The composition's pipelines (`compose.wgsl`), by what they draw and the caller's colour
+    /// and depth formats.
+    compose: HashMap<(Composition, wgpu::TextureFormat, wgpu::TextureFormat), wgpu::RenderPipeline>,
     /// Creation order, for reports and tests.
     created: Vec<PipelineKey>,
     /// Time spent creating modules and pipelines.
     time: std::time::Duration,
     dump: Option<PathBuf>,
+}
+
+/// What a composition pipeline (`compose.wgsl`) draws into a caller's targets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) enum Composition {
+    /// The frame's hits, with the cell edges: a triangle over the viewport, each hit at its
+    /// refined depth, depth tested against the caller's scene.
+    Frame,
+    /// The overlay marks, one point each, in order, where the frame's surfaces do not hide
+    /// them (over the caller's own scene).
+    Marks,
 }
 
 /// The formats of the headless frame's colour targets, in location order.
@@ -169,37 +181,62 @@ impl PipelineCache {
         self.created.len() + self.passes.len() + self.compose.len()
     }
 
-    /// The composition's pipeline for a caller's `color` and `depth` formats, created on
-    /// first use: a triangle over the viewport whose fragments write the frame's hits, depth
-    /// tested against the caller's scene.
+    /// The composition's pipeline drawing `what` for a caller's `color` and `depth` formats,
+    /// created on first use.
     pub fn compose(
         &mut self,
         ctx: &GpuContext,
         layouts: &Layouts,
+        what: Composition,
         color: wgpu::TextureFormat,
         depth: wgpu::TextureFormat,
     ) -> Result<wgpu::RenderPipeline, GpuError> {
-        if let Some(p) = self.compose.get(&(color, depth)) {
+        if let Some(p) = self.compose.get(&(what, color, depth)) {
             return Ok(p.clone());
         }
         let m = ihos_family::wgsl::COMPOSE;
+        let (layout, vertex, fragment, topology, depth_stencil) = match what {
+            Composition::Frame => (
+                &layouts.compose_pipeline,
+                "compose_vertex",
+                m.entry,
+                wgpu::PrimitiveTopology::TriangleList,
+                nearest_kept(depth),
+            ),
+            Composition::Marks => (
+                &layouts.marks_pipeline,
+                "marks_vertex",
+                "marks_fragment",
+                wgpu::PrimitiveTopology::PointList,
+                wgpu::DepthStencilState {
+                    format: depth,
+                    depth_write_enabled: Some(false),
+                    depth_compare: Some(wgpu::CompareFunction::Always),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                },
+            ),
+        };
         let pipeline = self.built_from_pass(ctx, m, |module| {
             ctx.device
                 .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                     label: Some(m.name),
-                    layout: Some(&layouts.compose_pipeline),
+                    layout: Some(layout),
                     vertex: wgpu::VertexState {
                         module,
-                        entry_point: Some("compose_vertex"),
+                        entry_point: Some(vertex),
                         compilation_options: Default::default(),
                         buffers: &[],
                     },
-                    primitive: Default::default(),
-                    depth_stencil: Some(nearest_kept(depth)),
+                    primitive: wgpu::PrimitiveState {
+                        topology,
+                        ..Default::default()
+                    },
+                    depth_stencil: Some(depth_stencil),
                     multisample: Default::default(),
                     fragment: Some(wgpu::FragmentState {
                         module,
-                        entry_point: Some(m.entry),
+                        entry_point: Some(fragment),
                         compilation_options: Default::default(),
                         targets: &[Some(color.into())],
                     }),
@@ -207,7 +244,7 @@ impl PipelineCache {
                     cache: None,
                 })
         })?;
-        self.compose.insert((color, depth), pipeline.clone());
+        self.compose.insert((what, color, depth), pipeline.clone());
         Ok(pipeline)
     }
 

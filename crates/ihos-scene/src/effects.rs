@@ -6,12 +6,13 @@
 use ihos_core::constants::CELL_EDGE_SHADE;
 use ihos_core::shade::lit;
 use ihos_core::vec3::{add_scaled, dot, sub};
-use ihos_core::{Camera, Frame, Projection};
+use ihos_core::{Camera, Frame, Mark, Projection};
 use rayon::prelude::*;
 
 use crate::colormap::Colormap;
 use crate::file::Light;
 use crate::font;
+use crate::plan::PassKind;
 
 /// An 8-bit colour of `c` (channels clamped to `[0, 1]`, rounded as a `Rgba8Unorm` target
 /// stores them).
@@ -297,22 +298,24 @@ pub fn contrast(background: [u8; 4]) -> [u8; 4] {
     }
 }
 
-/// Draws the world segment `a`–`b` into `frame` seen by `camera`, `width` pixels wide, hidden
-/// where a surface lies in front of it. Returns the pixels drawn.
+/// The marks of the world segment `a`–`b` seen by `camera` in an image of `size`, `width`
+/// pixels wide, appended to `marks`: each pixel once, at the segment's nearest distance
+/// there (a line of one colour shows on a pixel wherever any of its points does), hidden
+/// where a surface lies in front of it.
 pub fn line(
-    frame: &mut Frame,
+    marks: &mut Vec<Mark>,
     camera: &Camera,
+    (w, h): (u32, u32),
     [a, b]: [[f64; 3]; 2],
     color: [u8; 4],
     width: u32,
-) -> usize {
-    let (w, h) = (frame.width, frame.height);
+) {
     let (Some(pa), Some(pb)) = (camera.project(a, w, h), camera.project(b, w, h)) else {
-        return 0;
+        return;
     };
     let (forward, _, _) = camera.basis();
     let pixels = ((pb[0] - pa[0]).hypot(pb[1] - pa[1]) * 2.0).ceil() as usize + 1;
-    let mut drawn = 0;
+    let first = marks.len();
     for k in 0..=pixels.min(1 << 16) {
         let p = add_scaled(a, k as f64 / pixels as f64, sub(b, a));
         let Some([x, y]) = camera.project(p, w, h) else {
@@ -331,15 +334,48 @@ pub fn line(
                 if px < 0 || py < 0 || px >= i64::from(w) || py >= i64::from(h) {
                     continue;
                 }
-                let i = (py * i64::from(w) + px) as usize;
-                if t <= frame.depth[i] * (1.0 + 1e-9) {
-                    frame.color[i] = color;
-                    drawn += 1;
-                }
+                marks.push(Mark {
+                    x: px as u32,
+                    y: py as u32,
+                    t,
+                    color,
+                });
             }
         }
     }
-    drawn
+    // Each pixel once, at its nearest distance.
+    let line = &mut marks[first..];
+    line.sort_by(|m, n| (m.y, m.x).cmp(&(n.y, n.x)).then(m.t.total_cmp(&n.t)));
+    let mut kept = first;
+    for k in first..marks.len() {
+        if kept == first || (marks[kept - 1].x, marks[kept - 1].y) != (marks[k].x, marks[k].y) {
+            marks[kept] = marks[k];
+            kept += 1;
+        }
+    }
+    marks.truncate(kept);
+}
+
+/// The marks of `text` with its top-left corner at `(x0, y0)`, `scale` pixels per font pixel,
+/// never hidden, in an image of `size`, appended to `marks`.
+fn text(
+    marks: &mut Vec<Mark>,
+    (w, h): (u32, u32),
+    text: &str,
+    (x0, y0): (i64, i64),
+    scale: u32,
+    color: [u8; 4],
+) {
+    font::draw(text, x0, y0, scale, |x, y| {
+        if (0..i64::from(w)).contains(&x) && (0..i64::from(h)).contains(&y) {
+            marks.push(Mark {
+                x: x as u32,
+                y: y as u32,
+                t: f64::NEG_INFINITY,
+                color,
+            });
+        }
+    });
 }
 
 /// The twelve edges of the box `[lo, hi]`.
@@ -358,53 +394,100 @@ pub fn box_edges([lo, hi]: [[f64; 3]; 2]) -> Vec<[[f64; 3]; 2]> {
 
 /// Line widths and text scales grow with the image: 1 up to 600 pixels high, then one more
 /// per 600.
-pub fn scale(frame: &Frame) -> u32 {
-    frame.height / 600 + 1
+pub fn scale((_, h): (u32, u32)) -> u32 {
+    h / 600 + 1
 }
 
-/// Draws the axis triad at the box's lowest corner: x red, y green, z blue, each a quarter of
-/// the box's largest side, named at its end. Returns the pixels drawn.
-pub fn axes(frame: &mut Frame, camera: &Camera, [lo, hi]: [[f64; 3]; 2]) -> usize {
+/// The colour bar's legend: its colour map, the field's range and name.
+#[derive(Clone, Copy, Debug)]
+pub struct Legend<'a> {
+    /// The colour map.
+    pub colormap: Colormap,
+    /// The field's range, the bar's bottom and top.
+    pub range: [f64; 2],
+    /// The field's name, the bar's title.
+    pub name: &'a str,
+}
+
+/// What the overlays of a frame are drawn from.
+#[derive(Clone, Copy, Debug)]
+pub struct Overlay<'a> {
+    /// The frame's camera.
+    pub camera: &'a Camera,
+    /// The frame's size.
+    pub size: (u32, u32),
+    /// The data's bounding box.
+    pub bounds: [[f64; 3]; 2],
+    /// The colour of the outline and the colour bar's text ([`contrast`] of the background).
+    pub ink: [u8; 4],
+    /// The colour bar's legend, where a surface is coloured by a field.
+    pub legend: Option<Legend<'a>>,
+}
+
+/// The overlay passes, in the order they are drawn (later ones over earlier ones).
+pub const OVERLAYS: [PassKind; 3] = [PassKind::Outline, PassKind::Axes, PassKind::Colorbar];
+
+/// The marks of overlay pass `kind` (one of [`OVERLAYS`]; none for another kind, and none
+/// for the colour bar without a legend): the outline, the bounding box's twelve edges,
+/// depth tested; the axis triad at the box's lowest corner, x red, y green, z blue, each a
+/// quarter of the box's largest side, depth tested, named at its end; the colour bar at the
+/// right edge, the map from bottom (low) to top (high) with five tick labels and the title.
+pub fn overlay(kind: PassKind, o: &Overlay<'_>) -> Vec<Mark> {
+    let mut marks = Vec::new();
+    let s = scale(o.size);
+    match kind {
+        PassKind::Outline => {
+            for e in box_edges(o.bounds) {
+                line(&mut marks, o.camera, o.size, e, o.ink, s);
+            }
+        }
+        PassKind::Axes => axes(&mut marks, o),
+        PassKind::Colorbar => {
+            if let Some(legend) = o.legend {
+                colorbar(&mut marks, o.size, legend, o.ink);
+            }
+        }
+        _ => {}
+    }
+    marks
+}
+
+/// The axis triad's marks (see [`overlay`]).
+fn axes(marks: &mut Vec<Mark>, o: &Overlay<'_>) {
+    let [lo, hi] = o.bounds;
     let len = 0.25 * (0..3).map(|a| hi[a] - lo[a]).fold(0.0, f64::max);
     let colors = [[230, 60, 50, 255], [60, 190, 70, 255], [70, 120, 240, 255]];
-    let s = scale(frame);
-    let mut drawn = 0;
+    let s = scale(o.size);
     for (a, (color, name)) in colors.into_iter().zip(["x", "y", "z"]).enumerate() {
         let mut end = lo;
         end[a] += len;
-        drawn += line(frame, camera, [lo, end], color, s + 1);
+        line(marks, o.camera, o.size, [lo, end], color, s + 1);
         let mut label = lo;
         label[a] += 1.15 * len;
-        if let Some([x, y]) = camera.project(label, frame.width, frame.height) {
-            let (w, h) = (i64::from(frame.width), i64::from(frame.height));
+        if let Some([x, y]) = o.camera.project(label, o.size.0, o.size.1) {
             let x0 = x as i64 - i64::from(font::text_width(name, s)) / 2;
             let y0 = y as i64 - i64::from(font::GLYPH_H * s) / 2;
-            font::draw(name, x0, y0, s, |px, py| {
-                if (0..w).contains(&px) && (0..h).contains(&py) {
-                    frame.color[(py * w + px) as usize] = color;
-                    drawn += 1;
-                }
-            });
+            text(marks, o.size, name, (x0, y0), s, color);
         }
     }
-    drawn
 }
 
 /// Writes `text` in the frame's top-left corner, in a colour that stands out against the
 /// corner's (a series' time, `ihos render --time … --label-time`). Returns the pixels drawn.
-pub fn caption(frame: &mut Frame, text: &str) -> usize {
-    let s = 2 * scale(frame);
-    let color = contrast(frame.color[0]);
-    let (w, h) = (i64::from(frame.width), i64::from(frame.height));
+pub fn caption(frame: &mut Frame, label: &str) -> usize {
+    let size = (frame.width, frame.height);
+    let s = 2 * scale(size);
     let margin = i64::from(4 * s);
-    let mut drawn = 0;
-    font::draw(text, margin, margin, s, |px, py| {
-        if (0..w).contains(&px) && (0..h).contains(&py) {
-            frame.color[(py * w + px) as usize] = color;
-            drawn += 1;
-        }
-    });
-    drawn
+    let mut marks = Vec::new();
+    text(
+        &mut marks,
+        size,
+        label,
+        (margin, margin),
+        s,
+        contrast(frame.color[0]),
+    );
+    frame.mark(&marks)
 }
 
 /// A tick label: enough decimals to tell ticks `step` apart, or scientific notation for very
@@ -423,17 +506,11 @@ pub fn tick_label(v: f64, step: f64) -> String {
     }
 }
 
-/// Draws the colour bar of `colormap` over `range`, titled `name`, at the right edge: the map
-/// from bottom (low) to top (high), five tick labels beside it. Returns the pixels drawn.
-pub fn colorbar(
-    frame: &mut Frame,
-    colormap: Colormap,
-    range: [f64; 2],
-    name: &str,
-    text: [u8; 4],
-) -> usize {
-    let (w, h) = (i64::from(frame.width), i64::from(frame.height));
-    let s = scale(frame);
+/// The colour bar's marks (see [`overlay`]), its text in `ink`.
+fn colorbar(marks: &mut Vec<Mark>, (w, h): (u32, u32), legend: Legend<'_>, ink: [u8; 4]) {
+    let s = scale((w, h));
+    let (w, h) = (i64::from(w), i64::from(h));
+    let range = legend.range;
     let ticks: Vec<String> = (0..5)
         .map(|k| {
             tick_label(
@@ -451,35 +528,46 @@ pub fn colorbar(
     let margin = 6 * i64::from(s);
     let x0 = w - margin - label_w - margin / 2 - bar_w;
     let (y0, y1) = (h / 4, 3 * h / 4);
-    let mut drawn = 0;
-    let mut set = |frame: &mut Frame, x: i64, y: i64, c: [u8; 4]| {
+    let size = (w as u32, h as u32);
+    let set = |marks: &mut Vec<Mark>, x: i64, y: i64, color: [u8; 4]| {
         if (0..w).contains(&x) && (0..h).contains(&y) {
-            frame.color[(y * w + x) as usize] = c;
-            drawn += 1;
+            marks.push(Mark {
+                x: x as u32,
+                y: y as u32,
+                t: f64::NEG_INFINITY,
+                color,
+            });
         }
     };
     for y in y0..=y1 {
-        let c = rgba(colormap.color((y1 - y) as f64 / (y1 - y0).max(1) as f64));
+        let c = rgba(
+            legend
+                .colormap
+                .color((y1 - y) as f64 / (y1 - y0).max(1) as f64),
+        );
         for x in x0..x0 + bar_w {
-            set(frame, x, y, c);
+            set(marks, x, y, c);
         }
     }
     let glyph_h = i64::from(font::GLYPH_H * s);
     for (k, t) in ticks.iter().enumerate() {
         let y = y1 - (y1 - y0) * k as i64 / 4;
         for x in x0 + bar_w..x0 + bar_w + margin / 3 {
-            set(frame, x, y, text);
+            set(marks, x, y, ink);
         }
-        font::draw(t, x0 + bar_w + margin / 2, y - glyph_h / 2, s, |x, y| {
-            set(frame, x, y, text)
-        });
+        text(
+            marks,
+            size,
+            t,
+            (x0 + bar_w + margin / 2, y - glyph_h / 2),
+            s,
+            ink,
+        );
     }
-    let title_w = i64::from(font::text_width(name, s));
+    let title_w = i64::from(font::text_width(legend.name, s));
     let tx = (x0 + bar_w / 2 - title_w / 2).min(w - title_w - 2).max(0);
-    font::draw(name, tx, y0 - glyph_h - 2 * i64::from(s) - 4, s, |x, y| {
-        set(frame, x, y, text)
-    });
-    drawn
+    let ty = y0 - glyph_h - 2 * i64::from(s) - 4;
+    text(marks, size, legend.name, (tx, ty), s, ink);
 }
 
 #[cfg(test)]

@@ -229,29 +229,27 @@ pub fn render_plan<B: Backend>(
             effects::cell_edges(&mut frame, continuity)
         });
     }
-    if plan.count(PassKind::Outline) > 0 {
-        timed(&mut ran, PassKind::Outline, &mut || {
-            let s = effects::scale(&frame);
-            effects::box_edges(job.data.bounds())
-                .into_iter()
-                .map(|e| effects::line(&mut frame, &job.camera, e, ink, s))
-                .sum()
+    let legend = scene
+        .surfaces
+        .iter()
+        .zip(&fields)
+        .find_map(|(s, f)| Some((s.color_by.as_ref()?, f.as_ref()?)))
+        .map(|(by, field)| effects::Legend {
+            colormap: by.colormap,
+            range: field.range,
+            name: &field.name,
         });
-    }
-    if plan.count(PassKind::Axes) > 0 {
-        timed(&mut ran, PassKind::Axes, &mut || {
-            effects::axes(&mut frame, &job.camera, job.data.bounds())
-        });
-    }
-    if plan.count(PassKind::Colorbar) > 0 {
-        if let Some((by, field)) = scene
-            .surfaces
-            .iter()
-            .zip(&fields)
-            .find_map(|(s, f)| Some((s.color_by.as_ref()?, f.as_ref()?)))
-        {
-            timed(&mut ran, PassKind::Colorbar, &mut || {
-                effects::colorbar(&mut frame, by.colormap, field.range, &field.name, ink)
+    let overlay = effects::Overlay {
+        camera: &job.camera,
+        size: job.size,
+        bounds: job.data.bounds(),
+        ink,
+        legend,
+    };
+    for kind in effects::OVERLAYS {
+        if plan.count(kind) > 0 {
+            timed(&mut ran, kind, &mut || {
+                frame.mark(&effects::overlay(kind, &overlay))
             });
         }
     }

@@ -1,16 +1,17 @@
 //! [`Embedded`]: the GPU backend's interactive pictures drawn on the window's device through
 //! its embedding API ([`ihos_gpu::GpuRenderer::render_into`]) into a texture that the window
-//! shows as it is — no read-back, no upload. Used for scenes whose plan is phases 1 and 2, a
-//! background colour, surface colours, the scene's lights and the cell edges (which the
-//! device draws as the host would) alone; scenes with other host-side effects (shadows, colour
-//! by a field, translucency, overlays) go through the scene renderer's read-back frame instead.
+//! shows as it is — no read-back, no upload but the overlays' marks. Used for scenes whose
+//! plan is phases 1 and 2, a background colour, surface colours, the scene's lights, the cell
+//! edges, the outline and the axes (which the device draws as the host would) alone; scenes
+//! with other host-side effects (shadows, colour by a field and its colour bar, translucency)
+//! go through the scene renderer's read-back frame instead.
 
 use ihos_core::Method;
 use ihos_core::constants::MAX_LIGHTS;
 use ihos_core::shade::{PALETTE_LEN, palette_color};
-use ihos_core::{Phase2Stats, PreparedDataset, Progress, RenderReport, RenderSession};
+use ihos_core::{Mark, Phase2Stats, PreparedDataset, Progress, RenderReport, RenderSession};
 use ihos_gpu::{EmbedTarget, GpuContext, GpuError, GpuRenderer};
-use ihos_scene::effects::CELL_EDGE_CONTINUITY;
+use ihos_scene::effects::{self, CELL_EDGE_CONTINUITY};
 use ihos_scene::plan::lights_of;
 use ihos_scene::{Light, PassKind, Plan, Scene};
 
@@ -90,11 +91,24 @@ impl DeviceDraw<GpuRenderer> for Embedded {
             .then(|| CELL_EDGE_CONTINUITY * prepared.diameter());
         let ctx = session.backend().context().clone();
         let (color, depth) = self.targets(&ctx, request.size)?;
-        let background = request
+        let background8 = request
             .scene
             .background
-            .map_or(ihos_core::shade::BACKGROUND, ihos_scene::effects::rgba)
-            .map(|c| f64::from(c) / 255.0);
+            .map_or(ihos_core::shade::BACKGROUND, effects::rgba);
+        let background = background8.map(|c| f64::from(c) / 255.0);
+        // The outline's and the axes' marks for this view, drawn by the device.
+        let overlay = effects::Overlay {
+            camera: &request.camera,
+            size: request.size,
+            bounds: prepared.bounds(),
+            ink: effects::contrast(background8),
+            legend: None,
+        };
+        let marks: Vec<Mark> = effects::OVERLAYS
+            .into_iter()
+            .filter(|&k| plan.count(k) > 0)
+            .flat_map(|k| effects::overlay(k, &overlay))
+            .collect();
         let color_view = color.create_view(&Default::default());
         let depth_view = depth.create_view(&Default::default());
         let ((), report) = session.render_with(
@@ -119,6 +133,7 @@ impl DeviceDraw<GpuRenderer> for Embedded {
                         colors: &look.colors,
                         lights: &look.lights,
                         cell_edges: edges,
+                        marks: &marks,
                     },
                     data,
                     surfaces,
@@ -150,7 +165,8 @@ pub struct DeviceLook {
 }
 
 /// How the device shades `scene` when it can draw its `plan` alone: passes of phases 1 and 2,
-/// the background, the cell edges, and shading that only gives surfaces their colours, lit by
+/// the background, the cell edges, the outline and the axes, and shading that only gives
+/// surfaces their colours, lit by
 /// the scene's lights (opaque, no field colouring, no shadows, at most as many surfaces as
 /// the device's palette holds and [`MAX_LIGHTS`] lights); `None` where a host-side effect is
 /// needed.
@@ -163,6 +179,8 @@ pub fn device_look(scene: &Scene, plan: &Plan) -> Option<DeviceLook> {
                 | PassKind::Background
                 | PassKind::Shading
                 | PassKind::CellEdges
+                | PassKind::Outline
+                | PassKind::Axes
         )
     });
     let lights = lights_of(scene);
@@ -242,6 +260,11 @@ mod tests {
             colors(&coloured),
             Some(vec![palette_color(0), [0.1, 0.2, 0.3]])
         );
+        // The outline and the axes are drawn by the device too.
+        let mut framed = coloured.clone();
+        framed.effects.outline = true;
+        framed.effects.axes = true;
+        assert_eq!(colors(&framed), colors(&coloured));
         // The scene's lights, up to the device's count, go with it.
         let lit = |n| Scene {
             lights: (0..n)
@@ -274,10 +297,18 @@ mod tests {
                 }],
                 ..coloured.clone()
             },
-            {
-                let mut s = coloured.clone();
-                s.effects.outline = true;
-                s
+            // Colour by a field (and its colour bar).
+            Scene {
+                surfaces: vec![Surface {
+                    color_by: Some(ihos_scene::ColorBy {
+                        field: "f".into(),
+                        component: None,
+                        colormap: ihos_scene::Colormap::Viridis,
+                        range: None,
+                    }),
+                    ..Surface::plain(0.1)
+                }],
+                ..framed.clone()
             },
             Scene {
                 surfaces: (0..=PALETTE_LEN)

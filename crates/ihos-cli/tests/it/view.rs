@@ -190,7 +190,8 @@ fn a_scripted_view_under_xvfb_matches_ihos_render_of_the_same_views() {
 }
 
 #[test]
-fn on_the_gpu_a_lit_view_with_cell_edges_is_drawn_on_the_windows_device_as_ihos_render_draws_it() {
+fn on_the_gpu_a_lit_view_with_cell_edges_and_overlays_is_drawn_on_the_windows_device_as_ihos_render_draws_it()
+ {
     if !have_xvfb() {
         return;
     }
@@ -205,14 +206,14 @@ fn on_the_gpu_a_lit_view_with_cell_edges_is_drawn_on_the_windows_device_as_ihos_
         ),
     )
     .unwrap();
-    // A surface colour, the scene's lights and the cell edges: the device shades with them and
-    // draws the edges (as the host would, to 8-bit rounding).
+    // A surface colour, the scene's lights, the cell edges, the outline and the axes: the
+    // device shades with them and draws the edges and the overlays as the host would.
     let scene = dir.join("blue.toml");
     std::fs::write(
         &scene,
         "[data]\nbuiltin = \"tangle\"\n[[surface]]\niso = 0.3\ncolor = [0.2, 0.6, 0.9]\n\
          [[light]]\ndirection = [0.3, -0.2, -1.0]\nintensity = 0.8\n\
-         [[light]]\nheadlight = true\nintensity = 0.4\n[effects]\ncell_edges = true\n",
+         [[light]]\nheadlight = true\nintensity = 0.4\n[effects]\ncell_edges = true\noutline = true\naxes = true\n",
     )
     .unwrap();
     let scene = scene.display().to_string();
@@ -233,25 +234,30 @@ fn on_the_gpu_a_lit_view_with_cell_edges_is_drawn_on_the_windows_device_as_ihos_
     );
     let n = differing(&crop(&shots[0]), &reference);
     assert!(n == 0, "{n} pixels differ from ihos render --backend gpu");
-    // The edges are there: without them the picture differs.
-    let plain = dir.join("plain.toml");
+    // The edges and the overlays are there: without each the picture differs.
     let text = std::fs::read_to_string(&scene).unwrap();
-    std::fs::write(
-        &plain,
-        text.replace("cell_edges = true", "cell_edges = false"),
-    )
-    .unwrap();
-    let plain = plain.display().to_string();
-    let without = render(
-        &shots[0],
-        &dir,
-        "plain.png",
-        &["--scene", &plain, "--backend", "gpu"],
-    );
-    let edges = differing(&reference, &without);
-    assert!(edges > 20, "{edges} edge pixels");
+    for effect in ["cell_edges", "outline", "axes"] {
+        let without = dir.join(format!("no-{effect}.toml"));
+        std::fs::write(
+            &without,
+            text.replace(&format!("{effect} = true"), &format!("{effect} = false")),
+        )
+        .unwrap();
+        let without = without.display().to_string();
+        let drawn = render(
+            &shots[0],
+            &dir,
+            &format!("no-{effect}.png"),
+            &["--scene", &without, "--backend", "gpu"],
+        );
+        let n = differing(&reference, &drawn);
+        assert!(n > 20, "{n} pixels of the {effect}");
+    }
     // And it is the colour asked for, not the palette's.
-    let blue = crop(&shots[0]).iter().filter(|p| p[2] > p[0] + 60).count();
+    let blue = crop(&shots[0])
+        .iter()
+        .filter(|p| u16::from(p[2]) > u16::from(p[0]) + 60)
+        .count();
     assert!(blue > 200, "{blue} blue pixels");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -6,13 +6,14 @@
 mod example;
 
 use ihos_core::shade::{BACKGROUND, Light, lit};
-use ihos_core::{Camera, DepthMode, Isovalues, Params, PreparedDataset};
+use ihos_core::{Camera, DepthMode, Isovalues, Mark, Params, PreparedDataset};
 use ihos_gpu::{EmbedTarget, GpuRenderer};
+use ihos_scene::PassKind;
 
 const N: u32 = 96;
 
-/// The caller's surface colours, lights and cell edges' continuity.
-type Look<'a> = (&'a [[f64; 3]], &'a [Light], Option<f64>);
+/// The caller's surface colours, lights, cell edges' continuity and overlay marks.
+type Look<'a> = (&'a [[f64; 3]], &'a [Light], Option<f64>, &'a [Mark]);
 
 #[test]
 fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth() {
@@ -69,6 +70,7 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
                 colors: look.0,
                 lights: look.1,
                 cell_edges: look.2,
+                marks: look.3,
             };
             let mut encoder = device.create_command_encoder(&Default::default());
             r.render_into(
@@ -109,7 +111,7 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
             (N, N),
             None,
             None,
-            (&[blue], look, None),
+            (&[blue], look, None, &[]),
             DepthMode::Quad,
         );
         let (mut facing, mut away) = (0, 0);
@@ -147,13 +149,63 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
             assert!(facing > 200 && away > 200, "{facing}, {away}");
         }
     }
+    // The outline and the axes, as the scene renderer draws them on the headless frame: every
+    // pixel the same, marks in front of the surface and behind it among them.
+    let overlay = ihos_scene::effects::Overlay {
+        camera: &camera,
+        size: (N, N),
+        bounds,
+        ink: ihos_scene::effects::contrast(BACKGROUND),
+        legend: None,
+    };
+    let marks: Vec<Mark> = [PassKind::Outline, PassKind::Axes]
+        .into_iter()
+        .flat_map(|k| ihos_scene::effects::overlay(k, &overlay))
+        .collect();
+    let mut marked = frame.clone();
+    let drawn = marked.mark(&marks);
+    // Marks on pixels that show the surface: in front of it (drawn) and behind it (hidden).
+    let (mut in_front, mut hidden) = (0, 0);
+    for m in &marks {
+        let i = (m.y * N + m.x) as usize;
+        if frame.hit(i) {
+            if m.t < frame.depth[i] {
+                in_front += 1;
+            } else {
+                hidden += 1;
+            }
+        }
+    }
+    println!(
+        "{drawn} of {} marks drawn; on the surface's pixels {in_front} in front, {hidden} hidden",
+        marks.len()
+    );
+    assert!(in_front > 20 && hidden > 20, "{in_front}, {hidden}");
+    let drawn_marks = draw_with(
+        None,
+        (N, N),
+        None,
+        None,
+        (&[], &[], None, &marks),
+        DepthMode::Quad,
+    );
+    let differ: Vec<usize> = (0..drawn_marks.len())
+        .filter(|&i| drawn_marks[i] != marked.color[i])
+        .collect();
+    assert!(
+        differ.is_empty(),
+        "{} pixels differ from the host's marks, the first ({}, {})",
+        differ.len(),
+        differ.first().map_or(0, |i| i % N as usize),
+        differ.first().map_or(0, |i| i / N as usize)
+    );
     let mut draw_in = |floor, size, viewport, clip_from_world, edges, mode| {
         draw_with(
             floor,
             size,
             viewport,
             clip_from_world,
-            (&[], &[], edges),
+            (&[], &[], edges, &[]),
             mode,
         )
     };
