@@ -11,13 +11,41 @@ struct Compose {
     // Cell edges: a hit whose right or lower neighbour shows the same surface in another
     // cell within this distance along the ray (normalised units) is darkened; negative: none.
     continuity: f32,
-    pad: u32,
+    // 1: each hit shaded anew with `shading`'s lights and the shadow maps; 0: the frame's
+    // colour kept.
+    shaded: u32,
 }
 
 @group(0) @binding(0) var<uniform> compose: Compose;
 @group(0) @binding(1) var frame_color: texture_2d<f32>;
 @group(0) @binding(2) var frame_normal_t: texture_2d<f32>;
 @group(0) @binding(3) var frame_ids: texture_2d<u32>;
+// The frame's view (phase 2's), for the rays and the lights of the shading.
+@group(0) @binding(4) var<uniform> shading: View;
+
+// A directional light's shadow map (ihos_scene::effects::ShadowMap, in normalised units):
+// the light's orthographic camera — its eye and frame, half its height (`scale`) — a
+// texel's size, texels a side, and the map's layer of `shadow_maps` (-1: no map).
+struct ShadowLight {
+    eye: vec3<f32>,
+    layer: i32,
+    forward: vec3<f32>,
+    scale: f32,
+    right: vec3<f32>,
+    texel: f32,
+    up: vec3<f32>,
+    side: f32,
+}
+
+// Per light of the view, its shadow map.
+struct Shadows {
+    lights: array<ShadowLight, MAX_LIGHTS>,
+}
+
+@group(1) @binding(0) var<uniform> shadows: Shadows;
+// The maps: each a quad-depth frame drawn from its light, its distance in the 4th channel
+// (0 where no surface: every hit lies at a positive distance).
+@group(1) @binding(1) var shadow_maps: texture_2d_array<f32>;
 
 // One triangle over the whole target; the viewport and scissor keep it to the view.
 @vertex
@@ -43,6 +71,31 @@ fn across(q: vec2<u32>, ids: vec4<u32>, t: f32) -> bool {
     return other.z != 0u && other.y == ids.y && other.x != ids.x && abs(u - t) <= compose.continuity;
 }
 
+// As ihos_scene::effects::ShadowMap::visibility: the fraction of the 3×3 texels around p (a
+// surface point whose normal makes an angle of cosine `cos` with the light) in which p is not
+// behind the light's nearest surface, with the host's depth bias (two texels plus a slope of
+// that angle across 1.5 texels, the angle capped at cosine 0.12).
+fn visibility(s: ShadowLight, p: vec3<f32>, cos: f32) -> f32 {
+    let v = p - s.eye;
+    let px = (dot(v, s.right) / s.scale + 1.0) * 0.5 * s.side;
+    let py = (1.0 - dot(v, s.up) / s.scale) * 0.5 * s.side;
+    let t = dot(v, s.forward);
+    let c = max(abs(cos), 0.12);
+    let bias = s.texel * (2.0 + 1.5 * sqrt(1.0 - c * c) / c);
+    let side = i32(s.side);
+    let ix = i32(clamp(floor(px), -1.0, s.side));
+    let iy = i32(clamp(floor(py), -1.0, s.side));
+    var seen = 0u;
+    for (var dy = -1; dy <= 1; dy++) {
+        for (var dx = -1; dx <= 1; dx++) {
+            let q = vec2<i32>(clamp(ix + dx, 0, side - 1), clamp(iy + dy, 0, side - 1));
+            let d = textureLoad(shadow_maps, q, s.layer, 0).w;
+            seen += u32(d == 0.0 || t <= d + bias);
+        }
+    }
+    return f32(seen) / 9.0;
+}
+
 @fragment
 fn compose_fragment(@builtin(position) at: vec4<f32>) -> Composed {
     let p = vec2<u32>(at.xy) - compose.origin;
@@ -51,7 +104,21 @@ fn compose_fragment(@builtin(position) at: vec4<f32>) -> Composed {
         discard;
     }
     var color = textureLoad(frame_color, p, 0);
-    let t = textureLoad(frame_normal_t, p, 0).w;
+    let normal_t = textureLoad(frame_normal_t, p, 0);
+    let t = normal_t.w;
+    if compose.shaded == 1u {
+        let ray = view_ray(shading, vec2<f32>(p) + 0.5);
+        let at = ray.origin + t * ray.dir;
+        let n = normal_t.xyz;
+        var blocked = array<f32, MAX_LIGHTS>();
+        for (var k = 0u; k < shading.light_count; k++) {
+            let s = shadows.lights[k];
+            if s.layer >= 0 {
+                blocked[k] = 1.0 - visibility(s, at, dot(n, shading.lights[k].xyz));
+            }
+        }
+        color = lit(shading.palette[ids.y % PALETTE_LEN].xyz, n, ray.dir, shading, blocked);
+    }
     if compose.continuity >= 0.0 && (across(p + vec2<u32>(1u, 0u), ids, t) || across(p + vec2<u32>(0u, 1u), ids, t)) {
         color = vec4<f32>(color.rgb * CELL_EDGE_SHADE, color.a);
     }
@@ -67,7 +134,7 @@ struct Mark {
     color: u32,
 }
 
-@group(1) @binding(0) var<storage, read> marks: array<Mark>;
+@group(1) @binding(2) var<storage, read> marks: array<Mark>;
 
 struct MarkOut {
     @builtin(position) at: vec4<f32>,

@@ -1,42 +1,7 @@
 // Phase 2 as a render pass: one instanced quad per phase-1 sample, drawn front to back by
 // cell; each fragment refines its view ray with n_N2 directional Newton steps (Eq. 3) in the
-// cell's local coordinates. Mirrors `ihos_cpu::phase2` with the same constants.
-
-struct View {
-    // Normalised world → clip space (column-major), computed by ihos-gpu's `clip_matrix`.
-    clip: mat4x4<f32>,
-    // Normalised world position of the eye.
-    eye: vec3<f32>,
-    // 1 for an orthographic camera, 0 for perspective.
-    ortho: u32,
-    forward: vec3<f32>,
-    // tan(fov_y / 2) (perspective) or half the visible height (orthographic).
-    half_height: f32,
-    right: vec3<f32>,
-    // Width / height.
-    aspect: f32,
-    up: vec3<f32>,
-    // Fragment tolerance on the normalised field.
-    tol: f32,
-    // The viewport's top-left corner in target pixels.
-    origin: vec2<f32>,
-    // The viewport's size in pixels.
-    size: vec2<f32>,
-    // Cosine of the gradient angle threshold.
-    cos_max: f32,
-    n_n2: u32,
-    // The clip planes in use (the first of `planes`).
-    clip_count: u32,
-    // The lights in use (the first of `lights`).
-    light_count: u32,
-    // Surface colours, one per isovalue in order (then repeated).
-    palette: array<vec4<f32>, PALETTE_LEN>,
-    // Clip planes (n, d), normalised world: a point p is kept where dot(n, p) + d >= 0.
-    planes: array<vec4<f32>, MAX_CLIP_PLANES>,
-    // Lights: the direction the light travels in (xyz; zero for a headlight) and its
-    // intensity (w).
-    lights: array<vec4<f32>, MAX_LIGHTS>,
-}
+// cell's local coordinates. Mirrors `ihos_cpu::phase2` with the same constants. The view
+// (camera, colours, lights) and its shading are view.wgsl's.
 
 // Whether the clip tests are compiled in: set by the pipeline (ihos-gpu's `Stage::Phase2`),
 // true only for renders with clip planes, so that others carry no clip code.
@@ -106,29 +71,6 @@ struct Hit {
     // Depth-buffer value of the refined hit.
     depth: f32,
     ok: u32,
-}
-
-// As ihos_core::shade::lit with the view's lights, every one visible: ambient, and per light
-// its intensity times a diffuse term and a white highlight; a headlight lights both sides, a
-// directional light the side it faces. One headlight of intensity 1 (the headless frame's)
-// is ihos_core::shade::shade.
-fn shade(base: vec3<f32>, n: vec3<f32>, dir: vec3<f32>) -> vec4<f32> {
-    var diffuse = 0.0;
-    var spec = 0.0;
-    for (var k = 0u; k < view.light_count; k++) {
-        let light = view.lights[k];
-        var ndl = abs(dot(n, dir));
-        var ndh = ndl;
-        if any(light.xyz != vec3<f32>(0.0)) {
-            let l = -light.xyz;
-            ndl = max(dot(n, l), 0.0);
-            ndh = select(0.0, max(dot(n, normalize(l - dir)), 0.0), ndl > 0.0);
-        }
-        diffuse += light.w * ndl;
-        spec += light.w * pow(ndh, SHADE_SHININESS);
-    }
-    let c = SHADE_AMBIENT * base + SHADE_DIFFUSE * base * diffuse + SHADE_SPECULAR * spec;
-    return vec4<f32>(clamp(c, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
 }
 
 // A fragment refined along its ray.
@@ -239,16 +181,9 @@ fn refine(in: VertexOut) -> Hit {
     let frag = in.clip.xy - view.origin;
     var miss: Hit;
     miss.ok = 0u;
-    // The view ray through this pixel's centre (as ihos_core's `Camera::ray_through`).
-    let u = (2.0 * frag.x / view.size.x - 1.0) * view.aspect;
-    let v = 1.0 - 2.0 * frag.y / view.size.y;
-    var origin = view.eye;
-    var dir = view.forward;
-    if view.ortho == 1u {
-        origin = view.eye + view.half_height * (u * view.right + v * view.up);
-    } else {
-        dir = normalize(view.forward + view.half_height * (u * view.right + v * view.up));
-    }
+    let ray = view_ray(view, frag);
+    let origin = ray.origin;
+    let dir = ray.dir;
     let dn = dot(dir, in.normal);
     if abs(dn) < GRAZING_COS {
         return miss;
@@ -276,7 +211,7 @@ fn refine(in: VertexOut) -> Hit {
     }
     var hit: Hit;
     hit.normal = select(n, -n, dot(n, dir) > 0.0);
-    hit.color = shade(view.palette[pair.surface % PALETTE_LEN].xyz, hit.normal, dir);
+    hit.color = lit(view.palette[pair.surface % PALETTE_LEN].xyz, hit.normal, dir, view, array<f32, MAX_LIGHTS>());
     hit.t = t;
     hit.cell = cell.id;
     hit.surface = pair.surface;

@@ -6,7 +6,7 @@
 
 /// The hand-written pieces of an evaluator module for affine cells, in order, in
 /// `shaders/common/`.
-pub const COMMON_PIECES: [&str; 8] = [
+pub const COMMON_PIECES: [&str; 9] = [
     "coefficients.wgsl",
     "cells.wgsl",
     "element.wgsl",
@@ -14,12 +14,13 @@ pub const COMMON_PIECES: [&str; 8] = [
     "samples.wgsl",
     "eval_batch.wgsl",
     "phase1.wgsl",
+    "view.wgsl",
     "phase2.wgsl",
 ];
 
 /// The pieces of a module for curved cells (after its field and geometry evaluators): the
 /// [`COMMON_PIECES`] with the curved map's geometry in place of the affine one.
-pub const CURVED_PIECES: [&str; 8] = [
+pub const CURVED_PIECES: [&str; 9] = [
     "coefficients.wgsl",
     "cells.wgsl",
     "element.wgsl",
@@ -27,11 +28,12 @@ pub const CURVED_PIECES: [&str; 8] = [
     "samples.wgsl",
     "eval_batch.wgsl",
     "phase1.wgsl",
+    "view.wgsl",
     "phase2.wgsl",
 ];
 
 /// The pieces of an evaluator module: for curved cells or affine ones.
-pub fn pieces(curved: bool) -> [&'static str; 8] {
+pub fn pieces(curved: bool) -> [&'static str; 9] {
     if curved { CURVED_PIECES } else { COMMON_PIECES }
 }
 
@@ -61,12 +63,13 @@ pub const THINNING: PassModule = PassModule {
     pieces: &["cells.wgsl", "samples.wgsl", "scan.wgsl", "thinning.wgsl"],
 };
 
-/// The composition of a headless phase-2 frame into a caller's targets, with the cell edges
-/// (a render module: `compose_vertex`, `compose_fragment`).
+/// The composition of a headless phase-2 frame into a caller's targets — each hit shaded anew
+/// with the shadow maps where there are any, the cell edges — and the overlay marks over it (a
+/// render module: `compose_vertex`, `compose_fragment`; `marks_vertex`, `marks_fragment`).
 pub const COMPOSE: PassModule = PassModule {
     name: "compose",
     entry: "compose_fragment",
-    pieces: &["compose.wgsl"],
+    pieces: &["view.wgsl", "compose.wgsl"],
 };
 
 /// Every [`PassModule`].

@@ -282,6 +282,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         lights: &[],
         cell_edges: None,
         marks: &[],
+        shadows: &[],
     };
     let mut encoder = device.create_command_encoder(&Default::default());
     ihos.render_into(

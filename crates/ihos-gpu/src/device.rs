@@ -2,7 +2,7 @@
 //! group layouts, the pipeline cache, the binding limit. The phase modules and the dataset
 //! upload build on it; [`crate::GpuRenderer`] wraps it. Nothing here imports a phase module.
 
-use crate::layout::{ComposeData, GpuMark, Layouts};
+use crate::layout::{ComposeData, GpuMark, Layouts, ShadowsData, ViewData};
 use crate::pipelines::{
     Composition, FRAME_DEPTH, FRAME_FORMATS, Pipeline, PipelineCache, PipelineKey,
 };
@@ -22,17 +22,45 @@ pub(crate) struct FrameTargets {
     pub views: [wgpu::TextureView; 3],
     /// The depth buffer's view.
     pub depth_view: wgpu::TextureView,
-    /// Per colour target: the readback buffer and its padded row length in bytes.
-    pub staging: [(wgpu::Buffer, u32); 3],
-    /// The composition of this frame into a caller's targets (`compose.wgsl`): its uniform
-    /// (`ComposeData`, written per frame) and its group 0 over the colour targets.
-    pub compose: (wgpu::Buffer, wgpu::BindGroup),
+    /// Per colour target: the readback buffer and its padded row length in bytes (`None`
+    /// for targets never read back: the shadow maps').
+    staging: Option<[(wgpu::Buffer, u32); 3]>,
+    /// The composition of this frame into a caller's targets (`compose.wgsl`).
+    pub compose: ComposeGroup,
+}
+
+/// The composition's group 0 of a frame: its uniforms, written per frame, over the frame's
+/// colour targets.
+#[derive(Clone)]
+pub(crate) struct ComposeGroup {
+    /// `ComposeData`.
+    pub uniform: wgpu::Buffer,
+    /// The frame's view (`ViewData`), for the shading.
+    pub view: wgpu::Buffer,
+    /// The group.
+    pub bind: wgpu::BindGroup,
+}
+
+/// The composition's group 1 and what it holds: the shadow maps (one layer per shadowed
+/// light, each the normal-and-distance target of a frame drawn from the light) and their
+/// uniform, and the overlay marks. Each part is made for the first frame that needs it and
+/// made again only when a frame needs another size.
+#[derive(Clone)]
+pub(crate) struct Extras {
+    /// `ShadowsData`.
+    pub shadows: wgpu::Buffer,
+    /// The shadow maps, `Rgba32Float`, `(side, side, layers)`.
+    pub maps: wgpu::Texture,
+    /// The marks (`GpuMark`s).
+    pub marks: wgpu::Buffer,
+    /// The group.
+    pub bind: wgpu::BindGroup,
 }
 
 impl FrameTargets {
     /// Records the copies of every colour target into its readback buffer.
     pub fn copy_to_staging(&self, encoder: &mut wgpu::CommandEncoder) {
-        for (t, (read, row)) in self.textures.iter().zip(&self.staging) {
+        for (t, (read, row)) in self.textures.iter().zip(self.staging()) {
             encoder.copy_texture_to_buffer(
                 t.as_image_copy(),
                 wgpu::TexelCopyBufferInfo {
@@ -46,6 +74,19 @@ impl FrameTargets {
                 t.size(),
             );
         }
+    }
+
+    /// Per colour target its readback buffer and padded row length in bytes: the frame's
+    /// targets ([`GpuCore::frame_targets`]) are always read back, a shadow map's never.
+    pub fn staging(&self) -> &[(wgpu::Buffer, u32); 3] {
+        self.staging
+            .as_ref()
+            .expect("only the frame's targets are read back, and they have readback buffers")
+    }
+
+    /// The normal-and-distance target (the shadow maps copy it).
+    pub fn normal_t(&self) -> &wgpu::Texture {
+        &self.textures[1]
     }
 }
 
@@ -75,9 +116,10 @@ pub(crate) struct GpuCore {
     layouts: Layouts,
     pipelines: PipelineCache,
     binding_limit: u64,
-    frame: Option<FrameTargets>,
-    /// The overlay marks' buffer and its group 1, made by the first frame with marks.
-    marks: Option<(wgpu::Buffer, wgpu::BindGroup)>,
+    /// The headless frame's targets, and a shadow map's (never read back).
+    frame: [Option<FrameTargets>; 2],
+    /// The composition's group 1, made by the first composition.
+    extras: Option<Extras>,
 }
 
 impl GpuCore {
@@ -94,8 +136,8 @@ impl GpuCore {
             pipelines: PipelineCache::new(),
             binding_limit,
             ctx,
-            frame: None,
-            marks: None,
+            frame: [None, None],
+            extras: None,
         }
     }
 
@@ -148,51 +190,122 @@ impl GpuCore {
             .compose(&self.ctx, &self.layouts, what, color, depth)
     }
 
-    /// The marks' group 1 holding `marks`, written into the marks buffer, which is kept and
-    /// grown (to the next power of two) only when `marks` do not fit.
+    /// The composition's group 1 with room for `marks` marks and shadow maps of `maps` —
+    /// `(side, layers)`, `None` for none (a 1×1 map that is never read) — keeping the parts
+    /// that already fit: the marks' buffer grows to the next power of two, the maps are
+    /// made again for another size.
     ///
     /// # Errors
-    /// [`GpuError::TooLarge`] beyond one storage binding; [`GpuError::OutOfMemory`] when the
-    /// device cannot hold them.
-    pub(crate) fn marks_group(&mut self, marks: &[GpuMark]) -> Result<wgpu::BindGroup, GpuError> {
-        let bytes = size_of_val(marks) as u64;
+    /// [`GpuError::TooLarge`] beyond one storage binding or the device's texture limits;
+    /// [`GpuError::OutOfMemory`] when the device cannot hold them.
+    pub(crate) fn extras(
+        &mut self,
+        marks: usize,
+        maps: Option<(u32, u32)>,
+    ) -> Result<Extras, GpuError> {
+        let bytes = (marks * size_of::<GpuMark>()) as u64;
         if bytes > self.binding_limit {
             return Err(GpuError::TooLarge(format!(
-                "{} overlay marks need {bytes} bytes, more than one storage binding ({} bytes)",
-                marks.len(),
+                "{marks} overlay marks need {bytes} bytes, more than one storage binding ({} bytes)",
                 self.binding_limit
             )));
         }
-        if self.marks.as_ref().is_none_or(|(b, _)| b.size() < bytes) {
-            self.marks = None; // release the smaller one first
-            let size = bytes
-                .next_power_of_two()
-                .clamp(256, self.binding_limit.max(256));
-            let ctx = &self.ctx;
-            let layout = &self.layouts.marks;
-            self.marks = Some(ctx.allocating("the overlay marks", size, || {
-                let buffer = zeroed(
-                    ctx,
-                    "ihos marks",
-                    size,
-                    wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-                );
-                let bind = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("ihos marks"),
-                    layout,
-                    entries: &[wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: buffer.as_entire_binding(),
-                    }],
-                });
-                (buffer, bind)
-            })?);
+        let (side, layers) = maps.unwrap_or((1, 1));
+        let limits = self.ctx.device.limits();
+        if side > limits.max_texture_dimension_2d || layers > limits.max_texture_array_layers {
+            return Err(GpuError::TooLarge(format!(
+                "{layers} shadow maps of {side}x{side}: this device holds at most {} of {} a side",
+                limits.max_texture_array_layers, limits.max_texture_dimension_2d
+            )));
         }
-        let (buffer, bind) = self.marks.as_ref().expect("made above");
-        self.ctx
-            .queue
-            .write_buffer(buffer, 0, bytemuck::cast_slice(marks));
-        Ok(bind.clone())
+        let maps_size = wgpu::Extent3d {
+            width: side,
+            height: side,
+            depth_or_array_layers: layers,
+        };
+        let old = self.extras.take();
+        let ctx = &self.ctx;
+        let keep_marks = old.as_ref().map(|e| &e.marks).filter(|m| m.size() >= bytes);
+        let keep_maps = old
+            .as_ref()
+            .map(|e| &e.maps)
+            .filter(|m| m.size() == maps_size);
+        if let (Some(_), Some(_), Some(e)) = (keep_marks, keep_maps, &old) {
+            self.extras = Some(e.clone());
+            return Ok(e.clone());
+        }
+        let marks_size = bytes
+            .next_power_of_two()
+            .clamp(256, self.binding_limit.max(256));
+        let map_bytes = u64::from(side) * u64::from(side) * u64::from(layers) * 16;
+        let layout = &self.layouts.extras;
+        let made = ctx.allocating(
+            "the shadow maps and overlay marks",
+            map_bytes + marks_size,
+            || {
+                let marks = keep_marks.cloned().unwrap_or_else(|| {
+                    zeroed(
+                        ctx,
+                        "ihos marks",
+                        marks_size,
+                        wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                    )
+                });
+                let maps = keep_maps.cloned().unwrap_or_else(|| {
+                    ctx.device.create_texture(&wgpu::TextureDescriptor {
+                        label: Some("ihos shadow maps"),
+                        size: maps_size,
+                        mip_level_count: 1,
+                        sample_count: 1,
+                        dimension: wgpu::TextureDimension::D2,
+                        format: FRAME_FORMATS[1],
+                        usage: wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::TEXTURE_BINDING,
+                        view_formats: &[],
+                    })
+                });
+                let shadows = old.as_ref().map_or_else(
+                    || {
+                        zeroed(
+                            ctx,
+                            "ihos shadows",
+                            size_of::<ShadowsData>() as u64,
+                            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                        )
+                    },
+                    |e| e.shadows.clone(),
+                );
+                let view = maps.create_view(&wgpu::TextureViewDescriptor {
+                    dimension: Some(wgpu::TextureViewDimension::D2Array),
+                    ..Default::default()
+                });
+                let bind = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("ihos compose extras"),
+                    layout,
+                    entries: &[
+                        wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: shadows.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 1,
+                            resource: wgpu::BindingResource::TextureView(&view),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 2,
+                            resource: marks.as_entire_binding(),
+                        },
+                    ],
+                });
+                Extras {
+                    shadows,
+                    maps,
+                    marks,
+                    bind,
+                }
+            },
+        )?;
+        self.extras = Some(made.clone());
+        Ok(made)
     }
 
     /// The pipeline of pass module `m` (phase 2's draw order, thinning), created on first use.
@@ -215,22 +328,41 @@ impl GpuCore {
     /// # Errors
     /// [`GpuError::OutOfMemory`] when the device cannot allocate them.
     pub(crate) fn frame_targets(&mut self, size: (u32, u32)) -> Result<FrameTargets, GpuError> {
-        if let Some(f) = self.frame.as_ref().filter(|f| f.size == size) {
+        self.targets(0, size)
+    }
+
+    /// The targets a shadow map of `side`² is drawn into, kept apart from the frame's (and
+    /// never read back).
+    ///
+    /// # Errors
+    /// [`GpuError::OutOfMemory`] when the device cannot allocate them.
+    pub(crate) fn shadow_targets(&mut self, side: u32) -> Result<FrameTargets, GpuError> {
+        self.targets(1, (side, side))
+    }
+
+    /// The targets of `slot` (0: the frame's, readable; 1: a shadow map's) of `size`.
+    fn targets(&mut self, slot: usize, size: (u32, u32)) -> Result<FrameTargets, GpuError> {
+        if let Some(f) = self.frame[slot].as_ref().filter(|f| f.size == size) {
             return Ok(f.clone());
         }
-        self.frame = None; // release the old size first
+        self.frame[slot] = None; // release the old size first
         let (width, height) = size;
+        let readable = slot == 0;
         let ctx = &self.ctx;
         let layout = &self.layouts.compose;
+        let per_pixel = if readable { 76 } else { 40 };
         let made = ctx.allocating(
             &format!("a {width}x{height} frame"),
-            u64::from(width) * u64::from(height) * 76,
+            u64::from(width) * u64::from(height) * per_pixel,
             || {
                 let textures = FRAME_FORMATS.map(|f| texture(ctx, size, f));
                 let depth = texture(ctx, size, FRAME_DEPTH);
-                let staging = FRAME_BYTES_PER_PIXEL.map(|bpp| {
-                    let row = (width * bpp).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
-                    (staging(ctx, u64::from(row) * u64::from(height)), row)
+                let staging = readable.then(|| {
+                    FRAME_BYTES_PER_PIXEL.map(|bpp| {
+                        let row =
+                            (width * bpp).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
+                        (staging(ctx, u64::from(row) * u64::from(height)), row)
+                    })
                 });
                 let views = textures
                     .each_ref()
@@ -245,23 +377,27 @@ impl GpuCore {
                 }
             },
         )?;
-        self.frame = Some(made.clone());
+        self.frame[slot] = Some(made.clone());
         Ok(made)
     }
 }
 
-/// The composition's uniform and its group 0 over the frame's colour targets `views`.
+/// The composition's group 0 over the frame's colour targets `views`, with its uniforms.
 fn compose_group(
     ctx: &GpuContext,
     layout: &wgpu::BindGroupLayout,
     views: &[wgpu::TextureView; 3],
-) -> (wgpu::Buffer, wgpu::BindGroup) {
-    let uniform = zeroed(
-        ctx,
-        "ihos compose",
-        size_of::<ComposeData>() as u64,
-        wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-    );
+) -> ComposeGroup {
+    let uniform = |label, size| {
+        zeroed(
+            ctx,
+            label,
+            size,
+            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        )
+    };
+    let compose = uniform("ihos compose", size_of::<ComposeData>() as u64);
+    let view = uniform("ihos compose view", size_of::<ViewData>() as u64);
     let [color, normal_t, ids] = views;
     let texture = |binding, view| wgpu::BindGroupEntry {
         binding,
@@ -273,12 +409,20 @@ fn compose_group(
         entries: &[
             wgpu::BindGroupEntry {
                 binding: 0,
-                resource: uniform.as_entire_binding(),
+                resource: compose.as_entire_binding(),
             },
             texture(1, color),
             texture(2, normal_t),
             texture(3, ids),
+            wgpu::BindGroupEntry {
+                binding: 4,
+                resource: view.as_entire_binding(),
+            },
         ],
     });
-    (uniform, bind)
+    ComposeGroup {
+        uniform: compose,
+        view,
+        bind,
+    }
 }

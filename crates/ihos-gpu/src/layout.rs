@@ -124,7 +124,38 @@ pub(crate) struct ComposeData {
     pub origin: [u32; 2],
     /// The cell edges' continuity, normalised units (negative: none).
     pub continuity: f32,
-    pub pad: u32,
+    /// 1: the hits shaded anew with the shadow maps; 0: the frame's colours kept.
+    pub shaded: u32,
+}
+
+/// `ShadowLight` of `compose.wgsl`: a directional light's shadow map, normalised units.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub(crate) struct ShadowLightData {
+    /// The light camera's eye.
+    pub eye: [f32; 3],
+    /// The map's layer of the shadow maps; -1 for a light without one.
+    pub layer: i32,
+    /// The light camera's view direction.
+    pub forward: [f32; 3],
+    /// Half the light camera's height.
+    pub scale: f32,
+    /// Its right vector.
+    pub right: [f32; 3],
+    /// A texel's size.
+    pub texel: f32,
+    /// Its up vector.
+    pub up: [f32; 3],
+    /// Texels a side.
+    pub side: f32,
+}
+
+/// `Shadows` of `compose.wgsl`: per light of the view its shadow map.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub(crate) struct ShadowsData {
+    /// The lights' maps, in the view's light order.
+    pub lights: [ShadowLightData; ihos_core::constants::MAX_LIGHTS],
 }
 
 /// `Mark` of `compose.wgsl`: an overlay mark (`ihos_core::Mark`) as the device draws it.
@@ -159,12 +190,11 @@ pub(crate) struct Layouts {
     /// Group 0 of the composition (`compose.wgsl`): its uniform and the frame's colour,
     /// normal-and-distance and ids targets.
     pub compose: wgpu::BindGroupLayout,
-    /// The composition's pipeline layout.
+    /// The composition's pipeline layout (the frame's and the marks' pipelines): its groups 0
+    /// and 1.
     pub compose_pipeline: wgpu::PipelineLayout,
-    /// Group 1 of the overlay marks' pass (`compose.wgsl`'s `marks`).
-    pub marks: wgpu::BindGroupLayout,
-    /// The marks' pipeline layout: the composition's group 0 and their group 1.
-    pub marks_pipeline: wgpu::PipelineLayout,
+    /// Group 1 of the composition: the shadow maps and their uniform, and the overlay marks.
+    pub extras: wgpu::BindGroupLayout,
     /// Group 0 of the draw-order pass.
     pub order: wgpu::BindGroupLayout,
     /// The draw-order pass's pipeline layout.
@@ -290,17 +320,29 @@ impl Layouts {
                 texture(1, unfiltered),
                 texture(2, unfiltered),
                 texture(3, wgpu::TextureSampleType::Uint),
+                entry(4, S::FRAGMENT, UNIFORM),
+            ],
+        );
+        let extras = bgl(
+            "ihos compose extras",
+            &[
+                entry(0, S::FRAGMENT, UNIFORM),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: S::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: unfiltered,
+                        view_dimension: wgpu::TextureViewDimension::D2Array,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                entry(2, S::VERTEX_FRAGMENT, READ),
             ],
         );
         let compose_pipeline = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("ihos compose"),
-            bind_group_layouts: &[Some(&compose)],
-            immediate_size: 0,
-        });
-        let marks = bgl("ihos marks", &[entry(0, S::VERTEX_FRAGMENT, READ)]);
-        let marks_pipeline = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("ihos marks"),
-            bind_group_layouts: &[Some(&compose), Some(&marks)],
+            bind_group_layouts: &[Some(&compose), Some(&extras)],
             immediate_size: 0,
         });
         let order = bgl("ihos draw order", &entries(&ORDER_BINDINGS, S::COMPUTE));
@@ -319,8 +361,7 @@ impl Layouts {
             render_peel,
             compose,
             compose_pipeline,
-            marks,
-            marks_pipeline,
+            extras,
             order,
             order_pipeline,
             thin,
@@ -512,14 +553,28 @@ mod tests {
 
     #[test]
     fn rust_structs_match_the_wgsl_structs() {
-        let compose = vec![
+        let mut compose = vec![
             (
                 "Compose",
                 size_of::<ComposeData>(),
                 vec![
                     ("origin", offset_of!(ComposeData, origin)),
                     ("continuity", offset_of!(ComposeData, continuity)),
-                    ("pad", offset_of!(ComposeData, pad)),
+                    ("shaded", offset_of!(ComposeData, shaded)),
+                ],
+            ),
+            (
+                "ShadowLight",
+                size_of::<ShadowLightData>(),
+                vec![
+                    ("eye", offset_of!(ShadowLightData, eye)),
+                    ("layer", offset_of!(ShadowLightData, layer)),
+                    ("forward", offset_of!(ShadowLightData, forward)),
+                    ("scale", offset_of!(ShadowLightData, scale)),
+                    ("right", offset_of!(ShadowLightData, right)),
+                    ("texel", offset_of!(ShadowLightData, texel)),
+                    ("up", offset_of!(ShadowLightData, up)),
+                    ("side", offset_of!(ShadowLightData, side)),
                 ],
             ),
             (
@@ -532,6 +587,8 @@ mod tests {
                 ],
             ),
         ];
+        // The composition's module holds the view (view.wgsl) too.
+        compose.extend(mirrors().into_iter().filter(|m| m.0 == "View"));
         let compose_module = parse(&crate::shader_source::pass_source(
             ihos_family::wgsl::COMPOSE,
         ));

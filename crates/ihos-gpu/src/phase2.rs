@@ -9,7 +9,7 @@ use ihos_core::{Camera, DepthMode, Frame, Mark, Params, Projection};
 use crate::GpuError;
 use crate::dataset::GpuDataset;
 use crate::device::GpuCore;
-use crate::layout::{ComposeData, GpuMark, ViewData, bind_group};
+use crate::layout::{ComposeData, GpuMark, ShadowLightData, ShadowsData, ViewData, bind_group};
 use crate::phase1::{DrawResources, DrawSlot, GpuSurfaces};
 use crate::pipelines::{Composition, Pipeline, PipelineKey, Stage, Targets};
 use crate::readback::{buffer_with, read_all, staging, zeroed};
@@ -58,6 +58,24 @@ pub struct EmbedTarget<'a> {
     /// them on the headless frame — each where no surface of the frame lies nearer — and
     /// over the caller's own scene. With marks, as with edges, the frame is composed.
     pub marks: &'a [Mark],
+    /// Shadow maps of some of the directional `lights` (as the scene renderer makes them:
+    /// `ihos_scene::effects::ShadowMap`), each drawn on the device before the frame; with
+    /// shadows the frame is composed and each hit shaded anew with them.
+    pub shadows: &'a [ShadowLight],
+}
+
+/// A directional light's shadow map for [`EmbedTarget::shadows`], as the scene renderer makes
+/// it (`ihos_scene::effects::ShadowMap`): the surfaces drawn by the device from the light's
+/// orthographic `camera` (`ihos_scene::effects::light_camera`) into a `side`² map in quad
+/// depth, and looked up per hit with the host's 3×3 filter and depth bias.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadowLight {
+    /// The light's index in [`EmbedTarget::lights`]: a directional light.
+    pub light: usize,
+    /// The light's orthographic camera, which sees the whole data.
+    pub camera: Camera,
+    /// The map's texels a side (`ihos_scene::effects::shadow_side`).
+    pub side: u32,
 }
 
 /// How a pass shades its hits: the surface colours (the palette's past them) and the lights.
@@ -655,7 +673,7 @@ pub(crate) fn render(
         encoder.copy_buffer_to_buffer(resolve, 0, args, counted_at, 8);
     }
     ctx.queue.submit([encoder.finish()]);
-    let mut refs: Vec<&wgpu::Buffer> = targets.staging.iter().map(|(b, _)| b).collect();
+    let mut refs: Vec<&wgpu::Buffer> = targets.staging().iter().map(|(b, _)| b).collect();
     refs.push(args);
     let bytes = read_all(&ctx, &refs)?;
     let quads: u64 = bytemuck::pod_collect_to_vec::<u8, [u32; 4]>(&bytes[3][..16 * draws.len()])
@@ -667,7 +685,7 @@ pub(crate) fn render(
         .invocations
         .is_some()
         .then(|| bytemuck::pod_read_unaligned::<u64>(&bytes[3][at..at + 8]));
-    let rows = targets.staging.each_ref().map(|(_, row)| *row);
+    let rows = targets.staging().each_ref().map(|(_, row)| *row);
     // Unpads a target's rows into one value per pixel.
     fn pixels<T: bytemuck::Pod>(bytes: &[u8], row: u32, width: u32, height: u32) -> Vec<T> {
         let px = size_of::<T>();
@@ -752,7 +770,8 @@ pub(crate) fn render_into(
             target.lights
         },
     };
-    if target.cell_edges.is_some() || !target.marks.is_empty() {
+    check_shadows(core, target)?;
+    if target.cell_edges.is_some() || !target.marks.is_empty() || !target.shadows.is_empty() {
         return compose_into(
             core,
             encoder,
@@ -786,11 +805,12 @@ pub(crate) fn render_into(
     )
 }
 
-/// [`render_into`] with the cell edges or overlay marks: the frame drawn into ihos's own
-/// targets of the `viewport`'s size with the caller's clip matrix (`clip`, normalised) and
-/// `look`, then composed into the caller's targets by `compose.wgsl`, which darkens the edges
-/// and writes each hit at its refined depth, depth tested against the caller's scene, and
-/// then draws the marks over it.
+/// [`render_into`] with the cell edges, overlay marks or shadows: the shadow maps drawn (each
+/// in a submission of its own, as the draws share one view uniform), then the frame drawn
+/// into ihos's own targets of the `viewport`'s size with the caller's clip matrix (`clip`,
+/// normalised) and `look`, then composed into the caller's targets by `compose.wgsl`, which
+/// shades each hit anew with the shadows, darkens the edges and writes each hit at its
+/// refined depth, depth tested against the caller's scene, and then draws the marks over it.
 #[expect(
     clippy::too_many_arguments,
     reason = "render_into's inputs, and how it shades"
@@ -807,6 +827,12 @@ fn compose_into(
     (viewport, clip, look): ([u32; 4], Option<[[f32; 4]; 4]>, &Look<'_>),
 ) -> Result<(), GpuError> {
     let [x, y, w, h] = viewport;
+    let side = target.shadows.iter().map(|s| s.side).max();
+    let extras = core.extras(
+        target.marks.len(),
+        side.map(|side| (side, target.shadows.len() as u32)),
+    )?;
+    let shadows = shadow_maps(core, data, surfaces, params, target.shadows, &extras.maps)?;
     let view = view_data(data, surfaces, camera, [0, 0, w, h], clip, params, look);
     let targets = core.frame_targets((w, h))?;
     let draws = prepare(core, encoder, data, surfaces, camera, &view)?;
@@ -818,45 +844,160 @@ fn compose_into(
     headless_pass(core, encoder, data, surfaces, &draws, &targets, stage, None)?;
     let formats = (target.color_format, target.depth_format);
     let pipeline = core.compose_pipeline(Composition::Frame, formats.0, formats.1)?;
-    let marks = if target.marks.is_empty() {
+    let length = data.norm.length;
+    let marks: Vec<GpuMark> = target
+        .marks
+        .iter()
+        .filter(|m| m.x < w && m.y < h && !m.t.is_nan())
+        .map(|m| GpuMark {
+            pixel: [m.x, m.y],
+            least: least_distance(m.t, length),
+            color: u32::from_le_bytes(m.color),
+        })
+        .collect();
+    let marks_pipeline = if marks.is_empty() {
         None
     } else {
-        let length = data.norm.length;
-        let marks: Vec<GpuMark> = target
-            .marks
-            .iter()
-            .filter(|m| m.x < w && m.y < h && !m.t.is_nan())
-            .map(|m| GpuMark {
-                pixel: [m.x, m.y],
-                least: least_distance(m.t, length),
-                color: u32::from_le_bytes(m.color),
-            })
-            .collect();
-        let group = core.marks_group(&marks)?;
-        let pipeline = core.compose_pipeline(Composition::Marks, formats.0, formats.1)?;
-        Some((pipeline, group, marks.len() as u32))
+        Some(core.compose_pipeline(Composition::Marks, formats.0, formats.1)?)
     };
-    let (uniform, bind) = &targets.compose;
+    let queue = &core.context().queue;
+    queue.write_buffer(&extras.marks, 0, bytemuck::cast_slice(&marks));
+    queue.write_buffer(&extras.shadows, 0, bytemuck::bytes_of(&shadows));
+    let group = &targets.compose;
     let compose = ComposeData {
         origin: [x, y],
-        continuity: target
-            .cell_edges
-            .map_or(-1.0, |c| (c / data.norm.length) as f32),
-        pad: 0,
+        continuity: target.cell_edges.map_or(-1.0, |c| (c / length) as f32),
+        shaded: u32::from(!target.shadows.is_empty()),
     };
-    core.context()
-        .queue
-        .write_buffer(uniform, 0, bytemuck::bytes_of(&compose));
+    queue.write_buffer(&group.uniform, 0, bytemuck::bytes_of(&compose));
+    queue.write_buffer(&group.view, 0, bytemuck::bytes_of(&view));
     let mut pass = caller_pass(encoder, "ihos compose", target, viewport);
     pass.set_pipeline(&pipeline);
-    pass.set_bind_group(0, bind, &[]);
+    pass.set_bind_group(0, &group.bind, &[]);
+    pass.set_bind_group(1, &extras.bind, &[]);
     pass.draw(0..3, 0..1);
-    if let Some((pipeline, group, count)) = &marks {
+    if let Some(pipeline) = &marks_pipeline {
         pass.set_pipeline(pipeline);
-        pass.set_bind_group(1, group, &[]);
-        pass.draw(0..*count, 0..1);
+        pass.draw(0..marks.len() as u32, 0..1);
     }
     Ok(())
+}
+
+/// Checks `target`'s shadow maps: each of a directional light of its own, seen by an
+/// orthographic camera, of a side the device can draw.
+///
+/// # Errors
+/// [`GpuError::TooLarge`] naming the first that is not.
+fn check_shadows(core: &GpuCore, target: &EmbedTarget<'_>) -> Result<(), GpuError> {
+    let max = core.context().device.limits().max_texture_dimension_2d;
+    for (k, s) in target.shadows.iter().enumerate() {
+        let problem = if !matches!(target.lights.get(s.light), Some(Light::Directional { .. })) {
+            Some(format!(
+                "light {} is not a directional light of the pass",
+                s.light
+            ))
+        } else if target.shadows[..k].iter().any(|o| o.light == s.light) {
+            Some(format!("light {} has two", s.light))
+        } else if !matches!(s.camera.projection, Projection::Orthographic { .. }) {
+            Some("its camera is not orthographic".to_owned())
+        } else if s.side == 0 || s.side > max {
+            Some(format!(
+                "{} texels a side: this device draws 1..={max}",
+                s.side
+            ))
+        } else {
+            None
+        };
+        if let Some(p) = problem {
+            return Err(GpuError::TooLarge(format!("shadow map {}: {p}", k + 1)));
+        }
+    }
+    Ok(())
+}
+
+/// Draws each of `shadows` on the device — phase 2 from the light's camera in quad depth, in
+/// a submission of its own — into its layer of `maps`, and returns their uniform (layer -1
+/// for the lights without one).
+fn shadow_maps(
+    core: &mut GpuCore,
+    data: &GpuDataset,
+    surfaces: &GpuSurfaces,
+    params: &Params,
+    shadows: &[ShadowLight],
+    maps: &wgpu::Texture,
+) -> Result<ShadowsData, GpuError> {
+    let mut out = ShadowsData::default();
+    for light in &mut out.lights {
+        light.layer = -1;
+    }
+    let n = data.norm;
+    for (layer, s) in shadows.iter().enumerate() {
+        let size = (s.side, s.side);
+        let view = view_data(
+            data,
+            surfaces,
+            &s.camera,
+            [0, 0, s.side, s.side],
+            None,
+            params,
+            &HEADLESS,
+        );
+        let targets = core.shadow_targets(s.side)?;
+        let ctx = core.context().clone();
+        let mut encoder = ctx.device.create_command_encoder(&Default::default());
+        let draws = prepare(core, &mut encoder, data, surfaces, &s.camera, &view)?;
+        let stage = Stage::Phase2 {
+            exact_depth: false,
+            clipped: !params.clip.is_empty(),
+            targets: Targets::Frame,
+        };
+        headless_pass(
+            core,
+            &mut encoder,
+            data,
+            surfaces,
+            &draws,
+            &targets,
+            stage,
+            None,
+        )?;
+        encoder.copy_texture_to_texture(
+            targets.normal_t().as_image_copy(),
+            wgpu::TexelCopyTextureInfo {
+                texture: maps,
+                mip_level: 0,
+                origin: wgpu::Origin3d {
+                    x: 0,
+                    y: 0,
+                    z: layer as u32,
+                },
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::Extent3d {
+                width: size.0,
+                height: size.1,
+                depth_or_array_layers: 1,
+            },
+        );
+        ctx.queue.submit([encoder.finish()]);
+        let height = match s.camera.projection {
+            Projection::Orthographic { height } => height,
+            Projection::Perspective { .. } => f64::NAN, // refused by check_shadows
+        };
+        let (f, r, u) = s.camera.basis();
+        let v3 = |v: [f64; 3]| v.map(|x| x as f32);
+        out.lights[s.light] = ShadowLightData {
+            eye: v3(n.point(s.camera.eye)),
+            layer: layer as i32,
+            forward: v3(f),
+            scale: (0.5 * height / n.length) as f32,
+            right: v3(r),
+            texel: (height / f64::from(s.side) / n.length) as f32,
+            up: v3(u),
+            side: s.side as f32,
+        };
+    }
+    Ok(out)
 }
 
 /// The least f32 surface distance (normalised units) that a mark at world distance `t` shows

@@ -204,7 +204,7 @@ impl PipelineCache {
                 nearest_kept(depth),
             ),
             Composition::Marks => (
-                &layouts.marks_pipeline,
+                &layouts.compose_pipeline,
                 "marks_vertex",
                 "marks_fragment",
                 wgpu::PrimitiveTopology::PointList,

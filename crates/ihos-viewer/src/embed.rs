@@ -1,16 +1,17 @@
 //! [`Embedded`]: the GPU backend's interactive pictures drawn on the window's device through
 //! its embedding API ([`ihos_gpu::GpuRenderer::render_into`]) into a texture that the window
 //! shows as it is — no read-back, no upload but the overlays' marks. Used for scenes whose
-//! plan is phases 1 and 2, a background colour, surface colours, the scene's lights, the cell
-//! edges, the outline and the axes (which the device draws as the host would) alone; scenes
-//! with other host-side effects (shadows, colour by a field and its colour bar, translucency)
+//! plan is phases 1 and 2, a background colour, surface colours, the scene's lights and their
+//! shadows, the cell edges, the outline and the axes (which the device draws as the host
+//! would) alone; scenes
+//! with other host-side effects (colour by a field and its colour bar, translucency)
 //! go through the scene renderer's read-back frame instead.
 
 use ihos_core::Method;
 use ihos_core::constants::MAX_LIGHTS;
 use ihos_core::shade::{PALETTE_LEN, palette_color};
 use ihos_core::{Mark, Phase2Stats, PreparedDataset, Progress, RenderReport, RenderSession};
-use ihos_gpu::{EmbedTarget, GpuContext, GpuError, GpuRenderer};
+use ihos_gpu::{EmbedTarget, GpuContext, GpuError, GpuRenderer, ShadowLight};
 use ihos_scene::effects::{self, CELL_EDGE_CONTINUITY};
 use ihos_scene::plan::lights_of;
 use ihos_scene::{Light, PassKind, Plan, Scene};
@@ -109,6 +110,24 @@ impl DeviceDraw<GpuRenderer> for Embedded {
             .filter(|&k| plan.count(k) > 0)
             .flat_map(|k| effects::overlay(k, &overlay))
             .collect();
+        // The shadow maps of the directional lights, as the scene renderer makes them.
+        let side = effects::shadow_side(request.size);
+        let shadows: Vec<ShadowLight> = if look.shadows {
+            look.lights
+                .iter()
+                .enumerate()
+                .filter_map(|(light, l)| match *l {
+                    Light::Directional { direction, .. } => Some(ShadowLight {
+                        light,
+                        camera: effects::light_camera(prepared.bounds(), direction),
+                        side,
+                    }),
+                    Light::Headlight { .. } => None,
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         let color_view = color.create_view(&Default::default());
         let depth_view = depth.create_view(&Default::default());
         let ((), report) = session.render_with(
@@ -134,6 +153,7 @@ impl DeviceDraw<GpuRenderer> for Embedded {
                         lights: &look.lights,
                         cell_edges: edges,
                         marks: &marks,
+                        shadows: &shadows,
                     },
                     data,
                     surfaces,
@@ -162,14 +182,15 @@ pub struct DeviceLook {
     pub lights: Vec<Light>,
     /// Whether the cell edges are drawn.
     pub cell_edges: bool,
+    /// Whether the directional lights cast shadows.
+    pub shadows: bool,
 }
 
 /// How the device shades `scene` when it can draw its `plan` alone: passes of phases 1 and 2,
-/// the background, the cell edges, the outline and the axes, and shading that only gives
-/// surfaces their colours, lit by
-/// the scene's lights (opaque, no field colouring, no shadows, at most as many surfaces as
-/// the device's palette holds and [`MAX_LIGHTS`] lights); `None` where a host-side effect is
-/// needed.
+/// the shadow maps, the background, the cell edges, the outline and the axes, and shading
+/// that gives surfaces their colours, lit by the scene's lights and shadowed (opaque, no
+/// field colouring, at most as many surfaces as the device's palette holds and
+/// [`MAX_LIGHTS`] lights); `None` where a host-side effect is needed.
 pub fn device_look(scene: &Scene, plan: &Plan) -> Option<DeviceLook> {
     let passes = plan.passes.iter().all(|p| {
         matches!(
@@ -181,12 +202,12 @@ pub fn device_look(scene: &Scene, plan: &Plan) -> Option<DeviceLook> {
                 | PassKind::CellEdges
                 | PassKind::Outline
                 | PassKind::Axes
+                | PassKind::Shadow
         )
     });
     let lights = lights_of(scene);
     let on_device = plan.count(PassKind::Shading) == 0
         || (lights.len() <= MAX_LIGHTS
-            && !scene.effects.shadows
             && scene.surfaces.len() <= PALETTE_LEN
             && scene
                 .surfaces
@@ -202,6 +223,7 @@ pub fn device_look(scene: &Scene, plan: &Plan) -> Option<DeviceLook> {
             .collect(),
         lights,
         cell_edges: plan.count(PassKind::CellEdges) > 0,
+        shadows: plan.count(PassKind::Shadow) > 0,
     })
 }
 
@@ -283,13 +305,13 @@ mod tests {
             device_look(&two, &plan).unwrap().lights,
             [Light::Headlight { intensity: 1.0 }]
         );
+        // Shadows too.
+        let mut shadowed = lit(2);
+        shadowed.effects.shadows = true;
+        let plan = Plan::new(&shadowed, Method::Ihos, true, (64, 64)).unwrap();
+        assert!(device_look(&shadowed, &plan).unwrap().shadows);
         let host = [
             lit(MAX_LIGHTS as u32 + 1),
-            {
-                let mut s = lit(1);
-                s.effects.shadows = true;
-                s
-            },
             Scene {
                 surfaces: vec![Surface {
                     opacity: 0.5,

@@ -190,7 +190,7 @@ fn a_scripted_view_under_xvfb_matches_ihos_render_of_the_same_views() {
 }
 
 #[test]
-fn on_the_gpu_a_lit_view_with_cell_edges_and_overlays_is_drawn_on_the_windows_device_as_ihos_render_draws_it()
+fn on_the_gpu_a_shadowed_view_with_cell_edges_and_overlays_is_drawn_on_the_windows_device_as_ihos_render_draws_it()
  {
     if !have_xvfb() {
         return;
@@ -206,14 +206,16 @@ fn on_the_gpu_a_lit_view_with_cell_edges_and_overlays_is_drawn_on_the_windows_de
         ),
     )
     .unwrap();
-    // A surface colour, the scene's lights, the cell edges, the outline and the axes: the
-    // device shades with them and draws the edges and the overlays as the host would.
+    // A surface colour, the scene's lights and their shadows, the cell edges, the outline and
+    // the axes: the device shades with them and draws the edges and the overlays as the host
+    // would.
     let scene = dir.join("blue.toml");
     std::fs::write(
         &scene,
         "[data]\nbuiltin = \"tangle\"\n[[surface]]\niso = 0.3\ncolor = [0.2, 0.6, 0.9]\n\
          [[light]]\ndirection = [0.3, -0.2, -1.0]\nintensity = 0.8\n\
-         [[light]]\nheadlight = true\nintensity = 0.4\n[effects]\ncell_edges = true\noutline = true\naxes = true\n",
+         [[light]]\nheadlight = true\nintensity = 0.4\n[effects]\ncell_edges = true\noutline = true\naxes = true\n\
+         shadows = true\n",
     )
     .unwrap();
     let scene = scene.display().to_string();
@@ -236,7 +238,7 @@ fn on_the_gpu_a_lit_view_with_cell_edges_and_overlays_is_drawn_on_the_windows_de
     assert!(n == 0, "{n} pixels differ from ihos render --backend gpu");
     // The edges and the overlays are there: without each the picture differs.
     let text = std::fs::read_to_string(&scene).unwrap();
-    for effect in ["cell_edges", "outline", "axes"] {
+    for effect in ["cell_edges", "outline", "axes", "shadows"] {
         let without = dir.join(format!("no-{effect}.toml"));
         std::fs::write(
             &without,

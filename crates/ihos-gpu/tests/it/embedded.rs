@@ -7,8 +7,9 @@ mod example;
 
 use ihos_core::shade::{BACKGROUND, Light, lit};
 use ihos_core::{Camera, DepthMode, Isovalues, Mark, Params, PreparedDataset};
-use ihos_gpu::{EmbedTarget, GpuRenderer};
+use ihos_gpu::{EmbedTarget, GpuRenderer, ShadowLight};
 use ihos_scene::PassKind;
+use ihos_scene::effects::{Base, Shading, ShadowMap};
 
 const N: u32 = 96;
 
@@ -71,6 +72,7 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
                 lights: look.1,
                 cell_edges: look.2,
                 marks: look.3,
+                shadows: &[],
             };
             let mut encoder = device.create_command_encoder(&Default::default());
             r.render_into(
@@ -306,4 +308,152 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
             );
         }
     }
+}
+
+/// Shadows drawn on the device: each hit shaded anew with the device's shadow maps, as the
+/// scene renderer shades the headless frame with the host's (`ShadowMap::visibility`, maps
+/// drawn by the GPU backend from the lights): every pixel within 1/255 but where the 3×3
+/// filter's f32 and f64 decisions part (printed; at most 1 in 500 of the hits), both lit and
+/// shadowed hits among them.
+#[test]
+fn shadows_on_the_device_are_the_scene_renderers() {
+    let Some(ctx) = crate::gpu_context() else {
+        return;
+    };
+    let (device, queue) = (ctx.device.clone(), ctx.queue.clone());
+    let ds = std::sync::Arc::new(PreparedDataset::new(
+        ihos_mesh::builtin::builtin("tangle").unwrap(),
+    ));
+    let mut r = GpuRenderer::new(ctx);
+    let params = Params::default();
+    let data = r.upload(&ds).unwrap();
+    let isos = Isovalues::new(vec![0.0]).unwrap();
+    let surfaces = r.phase1(&data, &isos, &params).unwrap();
+    let mut camera = Camera::framing(ds.bounds());
+    let mut orbit = ihos_core::orbit::Orbit::new(&camera);
+    orbit.rotate(30.0, 20.0);
+    camera = orbit.camera();
+    let unit = ihos_core::vec3::normalize;
+    let lights = [
+        Light::Directional {
+            direction: unit([0.4, -0.3, -1.0]),
+            intensity: 0.8,
+        },
+        Light::Headlight { intensity: 0.3 },
+        Light::Directional {
+            direction: unit([-1.0, 0.2, -0.2]),
+            intensity: 0.5,
+        },
+    ];
+    let side = ihos_scene::effects::shadow_side((N, N));
+    let shadows: Vec<ShadowLight> = [0, 2]
+        .into_iter()
+        .map(|light| {
+            let Light::Directional { direction, .. } = lights[light] else {
+                unreachable!()
+            };
+            ShadowLight {
+                light,
+                camera: ihos_scene::effects::light_camera(ds.bounds(), direction),
+                side,
+            }
+        })
+        .collect();
+    // The host's: the headless frame shaded with maps the GPU backend drew from the lights.
+    let (mut want, _) = r
+        .render(&data, &surfaces, &camera, (N, N), &params, DepthMode::Quad)
+        .unwrap();
+    let maps: Vec<Option<ShadowMap>> = lights
+        .iter()
+        .enumerate()
+        .map(|(k, _)| {
+            let s = shadows.iter().find(|s| s.light == k)?;
+            let (map, _) = r
+                .render(
+                    &data,
+                    &surfaces,
+                    &s.camera,
+                    (side, side),
+                    &params,
+                    DepthMode::Quad,
+                )
+                .unwrap();
+            Some(ShadowMap::new(s.camera, &map))
+        })
+        .collect();
+    let bases = [Base::Color(ihos_core::shade::palette_color(0))];
+    let shading = Shading {
+        cells: &ds.dataset().cells,
+        bases: &bases,
+        lights: &lights,
+        shadows: &maps,
+    };
+    let unshadowed = {
+        let mut f = want.clone();
+        let none: Vec<Option<ShadowMap>> = lights.iter().map(|_| None).collect();
+        let plain = Shading {
+            shadows: &none,
+            ..shading
+        };
+        ihos_scene::effects::shade(&mut f, &camera, &plain);
+        f
+    };
+    ihos_scene::effects::shade(&mut want, &camera, &shading);
+    // The device's, composed over an empty scene.
+    let bg = BACKGROUND.map(|c| f64::from(c) / 255.0);
+    let background = wgpu::Color {
+        r: bg[0],
+        g: bg[1],
+        b: bg[2],
+        a: bg[3],
+    };
+    let scene = example::draw_scene(&device, &queue, (N, N), background, None);
+    let (color, depth) = (
+        scene.color.create_view(&Default::default()),
+        scene.depth.create_view(&Default::default()),
+    );
+    let mut encoder = device.create_command_encoder(&Default::default());
+    r.render_into(
+        &mut encoder,
+        &EmbedTarget {
+            color: &color,
+            color_format: example::COLOR,
+            depth: &depth,
+            depth_format: example::DEPTH,
+            size: (N, N),
+            viewport: None,
+            clip_from_world: None,
+            colors: &[],
+            lights: &lights,
+            cell_edges: None,
+            marks: &[],
+            shadows: &shadows,
+        },
+        &data,
+        &surfaces,
+        &camera,
+        &params,
+        DepthMode::Quad,
+    )
+    .unwrap();
+    queue.submit([encoder.finish()]);
+    let got = example::read_color(&device, &queue, &scene.color);
+    let (mut differ, mut shadowed) = (0, 0);
+    for (i, (g, w)) in got.iter().zip(&want.color).enumerate() {
+        if !want.hit(i) {
+            assert_eq!(g, w, "pixel {i} without a hit");
+            continue;
+        }
+        differ += usize::from((0..3).any(|c| g[c].abs_diff(w[c]) > 1));
+        shadowed += usize::from(want.color[i] != unshadowed.color[i]);
+    }
+    println!(
+        "{differ} of {} hits differ from the host's shading; {shadowed} in a shadow",
+        want.hits()
+    );
+    assert!(
+        shadowed > 100 && shadowed + 100 < want.hits(),
+        "{shadowed} shadowed"
+    );
+    assert!(differ * 500 <= want.hits(), "{differ} pixels differ");
 }
