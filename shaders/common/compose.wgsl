@@ -96,6 +96,29 @@ fn visibility(s: ShadowLight, p: vec3<f32>, cos: f32) -> f32 {
     return f32(seen) / 9.0;
 }
 
+// The hit (ids, normal and distance) at viewport pixel p shaded with `shading`'s lights,
+// each blocked by its shadow map where it has one.
+fn shaded(p: vec2<u32>, ids: vec4<u32>, normal_t: vec4<f32>) -> vec4<f32> {
+    let ray = view_ray(shading, vec2<f32>(p) + 0.5);
+    let at = ray.origin + normal_t.w * ray.dir;
+    let n = normal_t.xyz;
+    var blocked = array<f32, MAX_LIGHTS>();
+    for (var k = 0u; k < shading.light_count; k++) {
+        let s = shadows.lights[k];
+        if s.layer >= 0 {
+            blocked[k] = 1.0 - visibility(s, at, dot(n, shading.lights[k].xyz));
+        }
+    }
+    return lit(shading.palette[ids.y % PALETTE_LEN].xyz, n, ray.dir, shading, blocked);
+}
+
+// The factor of the cell edges at the hit (ids, at distance t) of viewport pixel p:
+// CELL_EDGE_SHADE on an edge, else 1.
+fn edge_factor(p: vec2<u32>, ids: vec4<u32>, t: f32) -> f32 {
+    let edge = compose.continuity >= 0.0 && (across(p + vec2<u32>(1u, 0u), ids, t) || across(p + vec2<u32>(0u, 1u), ids, t));
+    return select(1.0, CELL_EDGE_SHADE, edge);
+}
+
 @fragment
 fn compose_fragment(@builtin(position) at: vec4<f32>) -> Composed {
     let p = vec2<u32>(at.xy) - compose.origin;
@@ -105,24 +128,68 @@ fn compose_fragment(@builtin(position) at: vec4<f32>) -> Composed {
     }
     var color = textureLoad(frame_color, p, 0);
     let normal_t = textureLoad(frame_normal_t, p, 0);
-    let t = normal_t.w;
     if compose.shaded == 1u {
-        let ray = view_ray(shading, vec2<f32>(p) + 0.5);
-        let at = ray.origin + t * ray.dir;
-        let n = normal_t.xyz;
-        var blocked = array<f32, MAX_LIGHTS>();
-        for (var k = 0u; k < shading.light_count; k++) {
-            let s = shadows.lights[k];
-            if s.layer >= 0 {
-                blocked[k] = 1.0 - visibility(s, at, dot(n, shading.lights[k].xyz));
-            }
-        }
-        color = lit(shading.palette[ids.y % PALETTE_LEN].xyz, n, ray.dir, shading, blocked);
+        color = shaded(p, ids, normal_t);
     }
-    if compose.continuity >= 0.0 && (across(p + vec2<u32>(1u, 0u), ids, t) || across(p + vec2<u32>(0u, 1u), ids, t)) {
-        color = vec4<f32>(color.rgb * CELL_EDGE_SHADE, color.a);
-    }
+    color = vec4<f32>(color.rgb * edge_factor(p, ids, normal_t.w), color.a);
     return Composed(color, bitcast<f32>(ids.w));
+}
+
+// Translucency on the device: the frame's layers peeled one pass each (phase2.wgsl's
+// phase2_fragment_peel, reading `beyond` as its peel distances), each layer composited front
+// to back into `accumulated` by `accumulate_fragment` as ihos_scene::effects::composite does,
+// then `layers_fragment` composes the sum over the caller's colour. The surfaces' opacities
+// (x, per surface, repeating) and the merge distance (normalised units).
+struct Layering {
+    merge: f32,
+    pad: u32,
+    pad2: vec2<u32>,
+    opacity: array<vec4<f32>, PALETTE_LEN>,
+}
+
+@group(2) @binding(0) var<uniform> layering: Layering;
+// Per viewport pixel the distance the next layer's hit must lie beyond (0: none yet; ≥ 3.4e38:
+// the pixel is done, at its first opaque crossing or its first pass without a hit).
+@group(2) @binding(1) var<storage, read_write> beyond: array<f32>;
+// Per viewport pixel the layers so far: their colours, each weighted by its opacity and the
+// light that reaches it through the layers in front (rgb), and the covered fraction (a).
+@group(2) @binding(2) var<storage, read_write> accumulated: array<vec4<f32>>;
+
+// One layer: the frame's hit (the nearest beyond the pixel's peel distance) shaded and put
+// behind the layers so far; the peel distance moved past it (the merge distance on), or the
+// pixel done. Writes no colour (a render pass of the frame's depth alone).
+@fragment
+fn accumulate_fragment(@builtin(position) at: vec4<f32>) {
+    let p = vec2<u32>(at.xy);
+    let i = p.y * textureDimensions(frame_ids).x + p.x;
+    let ids = textureLoad(frame_ids, p, 0);
+    if ids.z == 0u {
+        beyond[i] = 3.4e38;
+        return;
+    }
+    let normal_t = textureLoad(frame_normal_t, p, 0);
+    let a = layering.opacity[ids.y % PALETTE_LEN].x;
+    beyond[i] = select(normal_t.w + layering.merge, 3.4e38, a >= 1.0);
+    let c = shaded(p, ids, normal_t).rgb;
+    let acc = accumulated[i];
+    accumulated[i] = vec4<f32>(acc.rgb + (1.0 - acc.a) * a * c, acc.a + (1.0 - acc.a) * a);
+}
+
+// The layers composed over the caller's colour (blended: the sum plus the caller's colour
+// times the light that passes every layer), at the front layer's depth, with the cell edges
+// of the front layer (this group 0's frame) darkening both.
+@fragment
+fn layers_fragment(@builtin(position) at: vec4<f32>) -> Composed {
+    let p = vec2<u32>(at.xy) - compose.origin;
+    let ids = textureLoad(frame_ids, p, 0);
+    if ids.z == 0u {
+        discard;
+    }
+    let acc = accumulated[p.y * textureDimensions(frame_ids).x + p.x];
+    let f = edge_factor(p, ids, textureLoad(frame_normal_t, p, 0).w);
+    // Blended as rgb + (1 − a) · caller's: the sum and the light through every layer, both
+    // darkened on an edge.
+    return Composed(vec4<f32>(acc.rgb * f, 1.0 - (1.0 - acc.a) * f), bitcast<f32>(ids.w));
 }
 
 // An overlay mark: its pixel in the viewport, the least f32 distance of a surface it shows in

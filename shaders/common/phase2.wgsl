@@ -279,9 +279,13 @@ fn phase2_fragment_exact(in: VertexOut) -> TargetsDepth {
 // distance (exact depth).
 @fragment
 fn phase2_fragment_peel(in: VertexOut) -> TargetsDepth {
-    let h = refine(in);
     let frag = in.clip.xy - view.origin;
     let beyond = peel[u32(frag.y) * u32(view.size.x) + u32(frag.x)];
+    // A pixel done (its peel distance infinite, or f32's largest): nothing to refine.
+    if beyond >= 3.4e38 {
+        discard;
+    }
+    let h = refine(in);
     if h.ok == 0u || !(h.t > beyond) {
         discard;
     }

@@ -283,6 +283,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         cell_edges: None,
         marks: &[],
         shadows: &[],
+        translucency: None,
     };
     let mut encoder = device.create_command_encoder(&Default::default());
     ihos.render_into(

@@ -2,7 +2,9 @@
 //! group layouts, the pipeline cache, the binding limit. The phase modules and the dataset
 //! upload build on it; [`crate::GpuRenderer`] wraps it. Nothing here imports a phase module.
 
-use crate::layout::{ComposeData, GpuMark, Layouts, ShadowsData, ViewData};
+use crate::layout::{
+    ComposeData, GpuMark, LayeringData, Layouts, ShadowsData, ViewData, bind_group,
+};
 use crate::pipelines::{
     Composition, FRAME_DEPTH, FRAME_FORMATS, Pipeline, PipelineCache, PipelineKey,
 };
@@ -84,6 +86,13 @@ impl FrameTargets {
             .expect("only the frame's targets are read back, and they have readback buffers")
     }
 
+    /// Records the copies of the colour targets into `other`'s, of the same size.
+    pub fn copy_to(&self, encoder: &mut wgpu::CommandEncoder, other: &FrameTargets) {
+        for (from, to) in self.textures.iter().zip(&other.textures) {
+            encoder.copy_texture_to_texture(from.as_image_copy(), to.as_image_copy(), from.size());
+        }
+    }
+
     /// The normal-and-distance target (the shadow maps copy it).
     pub fn normal_t(&self) -> &wgpu::Texture {
         &self.textures[1]
@@ -102,9 +111,11 @@ fn texture(ctx: &GpuContext, (w, h): (u32, u32), format: wgpu::TextureFormat) ->
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
         format,
-        // Read by the composition of a frame into a caller's targets (`compose.wgsl`).
+        // Read by the composition of a frame into a caller's targets (`compose.wgsl`);
+        // translucency's front layer is copied into its targets.
         usage: wgpu::TextureUsages::RENDER_ATTACHMENT
             | wgpu::TextureUsages::COPY_SRC
+            | wgpu::TextureUsages::COPY_DST
             | wgpu::TextureUsages::TEXTURE_BINDING,
         view_formats: &[],
     })
@@ -116,10 +127,30 @@ pub(crate) struct GpuCore {
     layouts: Layouts,
     pipelines: PipelineCache,
     binding_limit: u64,
-    /// The headless frame's targets, and a shadow map's (never read back).
-    frame: [Option<FrameTargets>; 2],
+    /// The headless frame's targets, a shadow map's and translucency's front layer's (these
+    /// two never read back).
+    frame: [Option<FrameTargets>; 3],
     /// The composition's group 1, made by the first composition.
     extras: Option<Extras>,
+    /// Translucency's per-pixel state, made by the first translucent composition.
+    layered: Option<Layered>,
+}
+
+/// Translucency's per-pixel state on the device for a viewport of `pixels` pixels, and its
+/// groups (`compose.wgsl`'s `Layering`, `beyond`, `accumulated`).
+#[derive(Clone)]
+pub(crate) struct Layered {
+    pixels: u64,
+    /// `LayeringData`.
+    pub uniform: wgpu::Buffer,
+    /// The peel distances.
+    pub beyond: wgpu::Buffer,
+    /// The layers so far.
+    pub accumulated: wgpu::Buffer,
+    /// Group 2 of the layers' accumulation and composition.
+    pub bind: wgpu::BindGroup,
+    /// Group 2 of the peel pipelines, over `beyond`.
+    pub peel: wgpu::BindGroup,
 }
 
 impl GpuCore {
@@ -136,8 +167,9 @@ impl GpuCore {
             pipelines: PipelineCache::new(),
             binding_limit,
             ctx,
-            frame: [None, None],
+            frame: [None, None, None],
             extras: None,
+            layered: None,
         }
     }
 
@@ -340,7 +372,57 @@ impl GpuCore {
         self.targets(1, (side, side))
     }
 
-    /// The targets of `slot` (0: the frame's, readable; 1: a shadow map's) of `size`.
+    /// The targets translucency's front layer of `size` is kept in (never read back).
+    ///
+    /// # Errors
+    /// [`GpuError::OutOfMemory`] when the device cannot allocate them.
+    pub(crate) fn front_targets(&mut self, size: (u32, u32)) -> Result<FrameTargets, GpuError> {
+        self.targets(2, size)
+    }
+
+    /// Translucency's per-pixel state for `pixels` pixels, kept while the count stays.
+    ///
+    /// # Errors
+    /// [`GpuError::OutOfMemory`] when the device cannot allocate it.
+    pub(crate) fn layered(&mut self, pixels: u64) -> Result<Layered, GpuError> {
+        if let Some(l) = self.layered.as_ref().filter(|l| l.pixels == pixels) {
+            return Ok(l.clone());
+        }
+        self.layered = None; // release the old size first
+        let ctx = &self.ctx;
+        let layouts = &self.layouts;
+        let made = ctx.allocating("translucency's layers", 20 * pixels, || {
+            let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
+            let uniform = zeroed(
+                ctx,
+                "ihos layering",
+                size_of::<LayeringData>() as u64,
+                wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            );
+            let beyond = zeroed(ctx, "ihos peel", 4 * pixels, storage);
+            let accumulated = zeroed(ctx, "ihos layers", 16 * pixels, storage);
+            let bind = bind_group(
+                &ctx.device,
+                "ihos layers",
+                &layouts.layered,
+                &[(0, &uniform), (1, &beyond), (2, &accumulated)],
+            );
+            let peel = bind_group(&ctx.device, "ihos peel", &layouts.peel, &[(0, &beyond)]);
+            Layered {
+                pixels,
+                uniform,
+                beyond,
+                accumulated,
+                bind,
+                peel,
+            }
+        })?;
+        self.layered = Some(made.clone());
+        Ok(made)
+    }
+
+    /// The targets of `slot` (0: the frame's, readable; 1: a shadow map's; 2: translucency's
+    /// front layer's) of `size`.
     fn targets(&mut self, slot: usize, size: (u32, u32)) -> Result<FrameTargets, GpuError> {
         if let Some(f) = self.frame[slot].as_ref().filter(|f| f.size == size) {
             return Ok(f.clone());

@@ -158,6 +158,17 @@ pub(crate) struct ShadowsData {
     pub lights: [ShadowLightData; ihos_core::constants::MAX_LIGHTS],
 }
 
+/// `Layering` of `compose.wgsl`: translucency's opacities and merge distance.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub(crate) struct LayeringData {
+    /// Crossings of one surface closer than this along a ray are one layer, normalised units.
+    pub merge: f32,
+    pub pad: [u32; 3],
+    /// Per surface its opacity (`x`).
+    pub opacity: [[f32; 4]; ihos_core::shade::PALETTE_LEN],
+}
+
 /// `Mark` of `compose.wgsl`: an overlay mark (`ihos_core::Mark`) as the device draws it.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
@@ -193,6 +204,10 @@ pub(crate) struct Layouts {
     /// The composition's pipeline layout (the frame's and the marks' pipelines): its groups 0
     /// and 1.
     pub compose_pipeline: wgpu::PipelineLayout,
+    /// Group 2 of translucency's composition: the opacities, peel distances and layers so far.
+    pub layered: wgpu::BindGroupLayout,
+    /// Translucency's pipeline layout (the layers' accumulation and composition): groups 0 to 2.
+    pub layered_pipeline: wgpu::PipelineLayout,
     /// Group 1 of the composition: the shadow maps and their uniform, and the overlay marks.
     pub extras: wgpu::BindGroupLayout,
     /// Group 0 of the draw-order pass.
@@ -345,6 +360,19 @@ impl Layouts {
             bind_group_layouts: &[Some(&compose), Some(&extras)],
             immediate_size: 0,
         });
+        let layered = bgl(
+            "ihos layers",
+            &[
+                entry(0, S::FRAGMENT, UNIFORM),
+                entry(1, S::FRAGMENT, WRITE),
+                entry(2, S::FRAGMENT, WRITE),
+            ],
+        );
+        let layered_pipeline = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("ihos layers"),
+            bind_group_layouts: &[Some(&compose), Some(&extras), Some(&layered)],
+            immediate_size: 0,
+        });
         let order = bgl("ihos draw order", &entries(&ORDER_BINDINGS, S::COMPUTE));
         let order_pipeline = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("ihos draw order"),
@@ -362,6 +390,8 @@ impl Layouts {
             compose,
             compose_pipeline,
             extras,
+            layered,
+            layered_pipeline,
             order,
             order_pipeline,
             thin,
@@ -561,6 +591,16 @@ mod tests {
                     ("origin", offset_of!(ComposeData, origin)),
                     ("continuity", offset_of!(ComposeData, continuity)),
                     ("shaded", offset_of!(ComposeData, shaded)),
+                ],
+            ),
+            (
+                "Layering",
+                size_of::<LayeringData>(),
+                vec![
+                    ("merge", offset_of!(LayeringData, merge)),
+                    ("pad", offset_of!(LayeringData, pad)),
+                    ("pad2", offset_of!(LayeringData, pad) + 4),
+                    ("opacity", offset_of!(LayeringData, opacity)),
                 ],
             ),
             (

@@ -75,7 +75,7 @@ mod shader_source;
 pub use context::{GpuContext, GpuError};
 pub use dataset::{GpuDataset, Normalization};
 pub use phase1::GpuSurfaces;
-pub use phase2::{DrawInfo, EmbedTarget, ShadowLight, pipeline_code};
+pub use phase2::{DrawInfo, EmbedTarget, ShadowLight, Translucency, pipeline_code};
 pub use pipelines::{PipelineKey, Stage, Targets};
 pub use renderer::{GpuRenderer, MAX_PEEL_LAYERS};
 pub use shader_source::module_source;

@@ -9,7 +9,9 @@ use ihos_core::{Camera, DepthMode, Frame, Mark, Params, Projection};
 use crate::GpuError;
 use crate::dataset::GpuDataset;
 use crate::device::GpuCore;
-use crate::layout::{ComposeData, GpuMark, ShadowLightData, ShadowsData, ViewData, bind_group};
+use crate::layout::{
+    ComposeData, GpuMark, LayeringData, ShadowLightData, ShadowsData, ViewData, bind_group,
+};
 use crate::phase1::{DrawResources, DrawSlot, GpuSurfaces};
 use crate::pipelines::{Composition, Pipeline, PipelineKey, Stage, Targets};
 use crate::readback::{buffer_with, read_all, staging, zeroed};
@@ -62,6 +64,22 @@ pub struct EmbedTarget<'a> {
     /// `ihos_scene::effects::ShadowMap`), each drawn on the device before the frame; with
     /// shadows the frame is composed and each hit shaded anew with them.
     pub shadows: &'a [ShadowLight],
+    /// Translucent surfaces: the frame's layers peeled on the device (up to
+    /// [`crate::MAX_PEEL_LAYERS`] a pixel, through its first opaque crossing) and composited
+    /// front to back over the caller's colour as the scene renderer composites them
+    /// (`ihos_scene::effects::composite`), at the front layer's depth; `None` for opaque
+    /// surfaces.
+    pub translucency: Option<Translucency<'a>>,
+}
+
+/// The translucent surfaces of an [`EmbedTarget`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Translucency<'a> {
+    /// Per surface its opacity in `[0, 1]` (surfaces past the list opaque).
+    pub opacity: &'a [f64],
+    /// Crossings of one surface closer than this along a ray (world units) are one layer
+    /// (`ihos_scene::LAYER_MERGE` times the data's diameter).
+    pub merge: f64,
 }
 
 /// A directional light's shadow map for [`EmbedTarget::shadows`], as the scene renderer makes
@@ -771,7 +789,11 @@ pub(crate) fn render_into(
         },
     };
     check_shadows(core, target)?;
-    if target.cell_edges.is_some() || !target.marks.is_empty() || !target.shadows.is_empty() {
+    if target.cell_edges.is_some()
+        || !target.marks.is_empty()
+        || !target.shadows.is_empty()
+        || target.translucency.is_some()
+    {
         return compose_into(
             core,
             encoder,
@@ -841,9 +863,26 @@ fn compose_into(
         clipped: !params.clip.is_empty(),
         targets: Targets::Frame,
     };
-    headless_pass(core, encoder, data, surfaces, &draws, &targets, stage, None)?;
     let formats = (target.color_format, target.depth_format);
-    let pipeline = core.compose_pipeline(Composition::Frame, formats.0, formats.1)?;
+    let layers = match target.translucency {
+        None => {
+            headless_pass(core, encoder, data, surfaces, &draws, &targets, stage, None)?;
+            None
+        }
+        Some(t) => Some(peel_layers(
+            core,
+            encoder,
+            (data, surfaces, &draws),
+            &targets,
+            (&extras, &view),
+            params,
+            t,
+        )?),
+    };
+    let pipeline = match layers {
+        None => core.compose_pipeline(Composition::Frame, formats.0, formats.1)?,
+        Some(_) => core.compose_pipeline(Composition::Layers, formats.0, formats.1)?,
+    };
     let length = data.norm.length;
     let marks: Vec<GpuMark> = target
         .marks
@@ -863,7 +902,12 @@ fn compose_into(
     let queue = &core.context().queue;
     queue.write_buffer(&extras.marks, 0, bytemuck::cast_slice(&marks));
     queue.write_buffer(&extras.shadows, 0, bytemuck::bytes_of(&shadows));
-    let group = &targets.compose;
+    // The front layer's targets where there are layers.
+    let front = match &layers {
+        Some((front, _)) => front,
+        None => &targets,
+    };
+    let group = &front.compose;
     let compose = ComposeData {
         origin: [x, y],
         continuity: target.cell_edges.map_or(-1.0, |c| (c / length) as f32),
@@ -875,12 +919,88 @@ fn compose_into(
     pass.set_pipeline(&pipeline);
     pass.set_bind_group(0, &group.bind, &[]);
     pass.set_bind_group(1, &extras.bind, &[]);
+    if let Some((_, layered)) = &layers {
+        pass.set_bind_group(2, &layered.bind, &[]);
+    }
     pass.draw(0..3, 0..1);
     if let Some(pipeline) = &marks_pipeline {
         pass.set_pipeline(pipeline);
         pass.draw(0..marks.len() as u32, 0..1);
     }
     Ok(())
+}
+
+/// Translucency's layers on the device: up to [`crate::MAX_PEEL_LAYERS`] peel passes into
+/// `targets` (the nearest hit beyond each pixel's peel distance), each followed by the pass
+/// that shades the layer and puts it behind the layers so far (`compose.wgsl`'s
+/// `accumulate_fragment`, which also moves the peel distances on); the first layer is kept in
+/// the front targets for the composition. Returns them and the layers' state.
+fn peel_layers(
+    core: &mut GpuCore,
+    encoder: &mut wgpu::CommandEncoder,
+    (data, surfaces, draws): (&GpuDataset, &GpuSurfaces, &[&DrawSlot]),
+    targets: &crate::device::FrameTargets,
+    (extras, view): (&crate::device::Extras, &ViewData),
+    params: &Params,
+    t: Translucency<'_>,
+) -> Result<(crate::device::FrameTargets, crate::device::Layered), GpuError> {
+    let (w, h) = (view.size[0] as u32, view.size[1] as u32);
+    let front = core.front_targets((w, h))?;
+    let layered = core.layered(u64::from(w) * u64::from(h))?;
+    let accumulate = core.compose_pipeline(
+        Composition::Accumulate,
+        crate::pipelines::FRAME_FORMATS[0],
+        crate::pipelines::FRAME_DEPTH,
+    )?;
+    let layering = LayeringData {
+        merge: (t.merge / data.norm.length) as f32,
+        pad: [0; 3],
+        opacity: std::array::from_fn(|k| [t.opacity.get(k).copied().unwrap_or(1.0) as f32; 4]),
+    };
+    let queue = &core.context().queue;
+    queue.write_buffer(&layered.uniform, 0, bytemuck::bytes_of(&layering));
+    // The shading of each layer reads the frame's view.
+    queue.write_buffer(&targets.compose.view, 0, bytemuck::bytes_of(view));
+    // No layer yet: every peel distance 0 (every hit lies beyond), nothing accumulated.
+    encoder.clear_buffer(&layered.beyond, 0, None);
+    encoder.clear_buffer(&layered.accumulated, 0, None);
+    let stage = Stage::Peel {
+        clipped: !params.clip.is_empty(),
+    };
+    for layer in 0..crate::MAX_PEEL_LAYERS {
+        headless_pass(
+            core,
+            encoder,
+            data,
+            surfaces,
+            draws,
+            targets,
+            stage,
+            Some(&layered.peel),
+        )?;
+        if layer == 0 {
+            targets.copy_to(encoder, &front);
+        }
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("ihos layers"),
+            color_attachments: &[],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &targets.depth_view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Load,
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            ..Default::default()
+        });
+        pass.set_pipeline(&accumulate);
+        pass.set_bind_group(0, &targets.compose.bind, &[]);
+        pass.set_bind_group(1, &extras.bind, &[]);
+        pass.set_bind_group(2, &layered.bind, &[]);
+        pass.draw(0..3, 0..1);
+    }
+    Ok((front, layered))
 }
 
 /// Checks `target`'s shadow maps: each of a directional light of its own, seen by an
@@ -1004,11 +1124,13 @@ fn shadow_maps(
 /// in front of by [`Frame::mark`]'s rule on the headless frame, whose distances are the
 /// device's f32 ones times `length`: the smallest `d` with
 /// `t <= d · length · (1 + MARK_DEPTH_SLACK)` in f64 — so that the device's f32 comparison
-/// `least <= d` decides every pixel as the host does. `-inf` for marks never hidden.
+/// `least <= d` decides every pixel as the host does. `-inf` for marks never hidden, `+inf`
+/// for marks beyond every f32 distance.
 fn least_distance(t: f64, length: f64) -> f32 {
     let shown = |d: f32| t <= f64::from(d) * length * (1.0 + MARK_DEPTH_SLACK);
     let mut d = (t / length) as f32;
-    if d == f32::NEG_INFINITY {
+    if !d.is_finite() {
+        // Never hidden (-inf), or beyond every f32 distance (hidden by every surface).
         return d;
     }
     while !shown(d) && d < f32::INFINITY {
@@ -1068,5 +1190,7 @@ mod tests {
             assert!(!host(least.next_down()), "t {t}, length {length}: {least}");
         }
         assert_eq!(least_distance(f64::NEG_INFINITY, 2.0), f32::NEG_INFINITY);
+        assert_eq!(least_distance(f64::INFINITY, 2.0), f32::INFINITY);
+        assert_eq!(least_distance(1e300, 2.0), f32::INFINITY);
     }
 }

@@ -141,6 +141,11 @@ pub(crate) enum Composition {
     /// The overlay marks, one point each, in order, where the frame's surfaces do not hide
     /// them (over the caller's own scene).
     Marks,
+    /// Translucency: one peeled layer put behind the layers so far (a pass of the frame's
+    /// depth alone, writing storage).
+    Accumulate,
+    /// Translucency: the layers composed over the caller's colour, blended.
+    Layers,
 }
 
 /// The formats of the headless frame's colour targets, in location order.
@@ -195,12 +200,20 @@ impl PipelineCache {
             return Ok(p.clone());
         }
         let m = ihos_family::wgsl::COMPOSE;
+        let always = wgpu::DepthStencilState {
+            format: depth,
+            depth_write_enabled: Some(false),
+            depth_compare: Some(wgpu::CompareFunction::Always),
+            stencil: Default::default(),
+            bias: Default::default(),
+        };
+        let triangle = wgpu::PrimitiveTopology::TriangleList;
         let (layout, vertex, fragment, topology, depth_stencil) = match what {
             Composition::Frame => (
                 &layouts.compose_pipeline,
                 "compose_vertex",
                 m.entry,
-                wgpu::PrimitiveTopology::TriangleList,
+                triangle,
                 nearest_kept(depth),
             ),
             Composition::Marks => (
@@ -208,14 +221,45 @@ impl PipelineCache {
                 "marks_vertex",
                 "marks_fragment",
                 wgpu::PrimitiveTopology::PointList,
-                wgpu::DepthStencilState {
-                    format: depth,
-                    depth_write_enabled: Some(false),
-                    depth_compare: Some(wgpu::CompareFunction::Always),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                },
+                always,
             ),
+            Composition::Accumulate => (
+                &layouts.layered_pipeline,
+                "compose_vertex",
+                "accumulate_fragment",
+                triangle,
+                always,
+            ),
+            Composition::Layers => (
+                &layouts.layered_pipeline,
+                "compose_vertex",
+                "layers_fragment",
+                triangle,
+                nearest_kept(depth),
+            ),
+        };
+        // The layers' sum over the caller's colour: rgb + (1 − a)·dst, the caller's alpha kept.
+        let over = wgpu::BlendState {
+            color: wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::One,
+                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+                operation: wgpu::BlendOperation::Add,
+            },
+            alpha: wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::Zero,
+                dst_factor: wgpu::BlendFactor::One,
+                operation: wgpu::BlendOperation::Add,
+            },
+        };
+        let target = [Some(wgpu::ColorTargetState {
+            format: color,
+            blend: (what == Composition::Layers).then_some(over),
+            write_mask: wgpu::ColorWrites::ALL,
+        })];
+        let targets: &[Option<wgpu::ColorTargetState>] = if what == Composition::Accumulate {
+            &[]
+        } else {
+            &target
         };
         let pipeline = self.built_from_pass(ctx, m, |module| {
             ctx.device
@@ -238,7 +282,7 @@ impl PipelineCache {
                         module,
                         entry_point: Some(fragment),
                         compilation_options: Default::default(),
-                        targets: &[Some(color.into())],
+                        targets,
                     }),
                     multiview_mask: None,
                     cache: None,

@@ -2,16 +2,15 @@
 //! its embedding API ([`ihos_gpu::GpuRenderer::render_into`]) into a texture that the window
 //! shows as it is — no read-back, no upload but the overlays' marks. Used for scenes whose
 //! plan is phases 1 and 2, a background colour, surface colours, the scene's lights and their
-//! shadows, the cell edges, the outline and the axes (which the device draws as the host
-//! would) alone; scenes
-//! with other host-side effects (colour by a field and its colour bar, translucency)
-//! go through the scene renderer's read-back frame instead.
+//! shadows, translucency, the cell edges, the outline and the axes (which the device draws as
+//! the host would) alone; scenes colouring a surface by a field (and its colour bar) go
+//! through the scene renderer's read-back frame instead.
 
 use ihos_core::Method;
 use ihos_core::constants::MAX_LIGHTS;
 use ihos_core::shade::{PALETTE_LEN, palette_color};
 use ihos_core::{Mark, Phase2Stats, PreparedDataset, Progress, RenderReport, RenderSession};
-use ihos_gpu::{EmbedTarget, GpuContext, GpuError, GpuRenderer, ShadowLight};
+use ihos_gpu::{EmbedTarget, GpuContext, GpuError, GpuRenderer, ShadowLight, Translucency};
 use ihos_scene::effects::{self, CELL_EDGE_CONTINUITY};
 use ihos_scene::plan::lights_of;
 use ihos_scene::{Light, PassKind, Plan, Scene};
@@ -154,6 +153,10 @@ impl DeviceDraw<GpuRenderer> for Embedded {
                         cell_edges: edges,
                         marks: &marks,
                         shadows: &shadows,
+                        translucency: look.opacity.as_ref().map(|opacity| Translucency {
+                            opacity,
+                            merge: ihos_scene::render::LAYER_MERGE * prepared.diameter(),
+                        }),
                     },
                     data,
                     surfaces,
@@ -184,13 +187,15 @@ pub struct DeviceLook {
     pub cell_edges: bool,
     /// Whether the directional lights cast shadows.
     pub shadows: bool,
+    /// Per surface its opacity, where some surface is translucent.
+    pub opacity: Option<Vec<f64>>,
 }
 
 /// How the device shades `scene` when it can draw its `plan` alone: passes of phases 1 and 2,
 /// the shadow maps, the background, the cell edges, the outline and the axes, and shading
-/// that gives surfaces their colours, lit by the scene's lights and shadowed (opaque, no
-/// field colouring, at most as many surfaces as the device's palette holds and
-/// [`MAX_LIGHTS`] lights); `None` where a host-side effect is needed.
+/// that gives surfaces their colours, lit by the scene's lights and shadowed, translucent
+/// ones composited (no field colouring, at most as many surfaces as the device's palette
+/// holds and [`MAX_LIGHTS`] lights); `None` where a host-side effect is needed.
 pub fn device_look(scene: &Scene, plan: &Plan) -> Option<DeviceLook> {
     let passes = plan.passes.iter().all(|p| {
         matches!(
@@ -209,10 +214,7 @@ pub fn device_look(scene: &Scene, plan: &Plan) -> Option<DeviceLook> {
     let on_device = plan.count(PassKind::Shading) == 0
         || (lights.len() <= MAX_LIGHTS
             && scene.surfaces.len() <= PALETTE_LEN
-            && scene
-                .surfaces
-                .iter()
-                .all(|s| s.color_by.is_none() && s.opacity >= 1.0));
+            && scene.surfaces.iter().all(|s| s.color_by.is_none()));
     (passes && on_device).then(|| DeviceLook {
         colors: scene
             .surfaces
@@ -224,6 +226,11 @@ pub fn device_look(scene: &Scene, plan: &Plan) -> Option<DeviceLook> {
         lights,
         cell_edges: plan.count(PassKind::CellEdges) > 0,
         shadows: plan.count(PassKind::Shadow) > 0,
+        opacity: scene
+            .surfaces
+            .iter()
+            .any(|s| s.opacity < 1.0)
+            .then(|| scene.surfaces.iter().map(|s| s.opacity).collect()),
     })
 }
 
@@ -310,15 +317,26 @@ mod tests {
         shadowed.effects.shadows = true;
         let plan = Plan::new(&shadowed, Method::Ihos, true, (64, 64)).unwrap();
         assert!(device_look(&shadowed, &plan).unwrap().shadows);
-        let host = [
-            lit(MAX_LIGHTS as u32 + 1),
-            Scene {
-                surfaces: vec![Surface {
+        // And translucency, with every surface's opacity.
+        let translucent = Scene {
+            surfaces: vec![
+                Surface {
                     opacity: 0.5,
                     ..Surface::plain(0.1)
-                }],
-                ..coloured.clone()
-            },
+                },
+                Surface::plain(0.2),
+            ],
+            ..coloured.clone()
+        };
+        let plan = Plan::new(&translucent, Method::Ihos, true, (64, 64)).unwrap();
+        assert_eq!(
+            device_look(&translucent, &plan).unwrap().opacity,
+            Some(vec![0.5, 1.0])
+        );
+        let plan = Plan::new(&framed, Method::Ihos, true, (64, 64)).unwrap();
+        assert_eq!(device_look(&framed, &plan).unwrap().opacity, None);
+        let host = [
+            lit(MAX_LIGHTS as u32 + 1),
             // Colour by a field (and its colour bar).
             Scene {
                 surfaces: vec![Surface {

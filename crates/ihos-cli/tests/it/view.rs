@@ -264,6 +264,60 @@ fn on_the_gpu_a_shadowed_view_with_cell_edges_and_overlays_is_drawn_on_the_windo
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// A translucent surface around an opaque one: the GPU backend peels and composites the layers
+/// on the window's device, and the screenshot is `ihos render --backend gpu`'s picture (the
+/// layers read back and composited by the scene renderer).
+#[test]
+fn on_the_gpu_translucent_layers_are_composited_on_the_windows_device_as_ihos_render_draws_them() {
+    if !have_xvfb() {
+        return;
+    }
+    let dir = scratch("layers");
+    let shot = dir.join("layers.png");
+    let script = dir.join("layers.txt");
+    std::fs::write(
+        &script,
+        format!(
+            "refine off\norbit 20 10\nwait\nscreenshot {}\n",
+            shot.display()
+        ),
+    )
+    .unwrap();
+    let scene = dir.join("layers.toml");
+    // The outer sheet translucent, the inner one seen through it.
+    let text = "[data]\nbuiltin = \"tangle\"\n[[surface]]\niso = 0.0\n\
+                [[surface]]\niso = 5.0\nopacity = 0.4\n[effects]\ncell_edges = true\n";
+    std::fs::write(&scene, text).unwrap();
+    let scene = scene.display().to_string();
+    let args = ["--scene", &scene, "--size", "64x48", "--backend", "gpu"];
+    let (ok, out, err) = run(view(&args, &script));
+    assert!(ok, "ihos view failed:\n{out}\n{err}");
+    assert!(err.contains("drawn on the window's device"), "{err}");
+    let shots = shots(&out);
+    assert_eq!(shots.len(), 1, "{out}");
+    let reference = render(
+        &shots[0],
+        &dir,
+        "ref.png",
+        &["--scene", &scene, "--backend", "gpu"],
+    );
+    let n = differing(&crop(&shots[0]), &reference);
+    assert!(n == 0, "{n} pixels differ from ihos render --backend gpu");
+    // Opaque, the picture differs: the layer behind shows through.
+    let opaque = dir.join("opaque.toml");
+    std::fs::write(&opaque, text.replace("opacity = 0.4", "opacity = 1.0")).unwrap();
+    let opaque = opaque.display().to_string();
+    let drawn = render(
+        &shots[0],
+        &dir,
+        "opaque.png",
+        &["--scene", &opaque, "--backend", "gpu"],
+    );
+    let n = differing(&reference, &drawn);
+    assert!(n > 200, "{n} pixels show the translucency");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// The window's device lost mid-run (the script's `lose-device` destroys it, as a driver reset
 /// would): one line, and the viewer goes on with a new device and the CPU backend, whose
 /// picture is `ihos render`'s on the CPU.

@@ -7,7 +7,7 @@ mod example;
 
 use ihos_core::shade::{BACKGROUND, Light, lit};
 use ihos_core::{Camera, DepthMode, Isovalues, Mark, Params, PreparedDataset};
-use ihos_gpu::{EmbedTarget, GpuRenderer, ShadowLight};
+use ihos_gpu::{EmbedTarget, GpuRenderer, ShadowLight, Translucency};
 use ihos_scene::PassKind;
 use ihos_scene::effects::{Base, Shading, ShadowMap};
 
@@ -73,6 +73,7 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
                 cell_edges: look.2,
                 marks: look.3,
                 shadows: &[],
+                translucency: None,
             };
             let mut encoder = device.create_command_encoder(&Default::default());
             r.render_into(
@@ -428,6 +429,7 @@ fn shadows_on_the_device_are_the_scene_renderers() {
             cell_edges: None,
             marks: &[],
             shadows: &shadows,
+            translucency: None,
         },
         &data,
         &surfaces,
@@ -455,5 +457,116 @@ fn shadows_on_the_device_are_the_scene_renderers() {
         shadowed > 100 && shadowed + 100 < want.hits(),
         "{shadowed} shadowed"
     );
+    assert!(differ * 500 <= want.hits(), "{differ} pixels differ");
+}
+
+/// Translucency on the device: the layers peeled and composited there equal the scene
+/// renderer's composite of the GPU backend's peeled layers (`effects::composite`, within
+/// 1/255 but at most 1 in 500 of the hits), hundreds of pixels showing a layer behind another,
+/// with the front layer's cell edges.
+#[test]
+fn translucent_layers_on_the_device_are_the_scene_renderers() {
+    use ihos_core::Backend;
+    let Some(ctx) = crate::gpu_context() else {
+        return;
+    };
+    let (device, queue) = (ctx.device.clone(), ctx.queue.clone());
+    let ds = std::sync::Arc::new(PreparedDataset::new(
+        ihos_mesh::builtin::builtin("tangle").unwrap(),
+    ));
+    let mut r = GpuRenderer::new(ctx);
+    let params = Params::default();
+    let data = r.upload(&ds).unwrap();
+    let [f0, f1] = ds.dataset().field_range;
+    let isos = Isovalues::new(vec![f0 + 0.45 * (f1 - f0), f0 + 0.55 * (f1 - f0)]).unwrap();
+    let surfaces = r.phase1(&data, &isos, &params).unwrap();
+    let camera = Camera::framing(ds.bounds());
+    let opacity = [0.45, 1.0];
+    let merge = ihos_scene::render::LAYER_MERGE * ds.diameter();
+    let continuity = ihos_scene::effects::CELL_EDGE_CONTINUITY * ds.diameter();
+    let lights = [Light::Headlight { intensity: 1.0 }];
+    // The host's: the GPU backend's layers, composited and edged by the scene renderer.
+    let (layers, _) = r
+        .phase2_layers(
+            &data,
+            &surfaces,
+            &camera,
+            (N, N),
+            &params,
+            &[false, true],
+            merge,
+        )
+        .unwrap()
+        .unwrap();
+    let mut want = layers.front(BACKGROUND).unwrap();
+    let bases = [0, 1].map(|k| Base::Color(ihos_core::shade::palette_color(k)));
+    let none: Vec<Option<ShadowMap>> = vec![None];
+    let shading = Shading {
+        cells: &ds.dataset().cells,
+        bases: &bases,
+        lights: &lights,
+        shadows: &none,
+    };
+    ihos_scene::effects::composite(&mut want, &camera, &shading, &layers, &opacity, BACKGROUND);
+    let mut opaque = want.clone();
+    ihos_scene::effects::shade(&mut opaque, &camera, &shading);
+    let edges = ihos_scene::effects::cell_edges(&mut want, continuity);
+    // The device's, over an empty scene.
+    let bg = BACKGROUND.map(|c| f64::from(c) / 255.0);
+    let background = wgpu::Color {
+        r: bg[0],
+        g: bg[1],
+        b: bg[2],
+        a: bg[3],
+    };
+    let scene = example::draw_scene(&device, &queue, (N, N), background, None);
+    let (color, depth) = (
+        scene.color.create_view(&Default::default()),
+        scene.depth.create_view(&Default::default()),
+    );
+    let mut encoder = device.create_command_encoder(&Default::default());
+    r.render_into(
+        &mut encoder,
+        &EmbedTarget {
+            color: &color,
+            color_format: example::COLOR,
+            depth: &depth,
+            depth_format: example::DEPTH,
+            size: (N, N),
+            viewport: None,
+            clip_from_world: None,
+            colors: &[],
+            lights: &lights,
+            cell_edges: Some(continuity),
+            marks: &[],
+            shadows: &[],
+            translucency: Some(Translucency {
+                opacity: &opacity,
+                merge,
+            }),
+        },
+        &data,
+        &surfaces,
+        &camera,
+        &params,
+        DepthMode::Exact,
+    )
+    .unwrap();
+    queue.submit([encoder.finish()]);
+    let got = example::read_color(&device, &queue, &scene.color);
+    let (mut differ, mut see_through) = (0, 0);
+    for (i, (g, w)) in got.iter().zip(&want.color).enumerate() {
+        if !want.hit(i) {
+            assert_eq!(g, w, "pixel {i} without a hit");
+            continue;
+        }
+        differ += usize::from((0..3).any(|c| g[c].abs_diff(w[c]) > 1));
+        see_through += usize::from(layers.pixel(i).len() > 1 && w != &opaque.color[i]);
+    }
+    println!(
+        "{differ} of {} hits differ from the host's composite; {see_through} show a layer behind, {edges} edge pixels",
+        want.hits()
+    );
+    assert!(see_through > 200, "{see_through} see through");
     assert!(differ * 500 <= want.hits(), "{differ} pixels differ");
 }
