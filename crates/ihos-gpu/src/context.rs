@@ -107,6 +107,8 @@ pub struct GpuContext {
     /// The most bytes one step may allocate ([`GpuContext::limit_allocations`]; `u64::MAX`:
     /// what the device holds).
     allocation_limit: Arc<AtomicU64>,
+    /// The read-backs made so far ([`GpuContext::read_backs`]).
+    read_backs: Arc<AtomicU64>,
 }
 
 impl fmt::Debug for GpuContext {
@@ -173,6 +175,7 @@ impl GpuContext {
             info,
             lost: Arc::new(OnceLock::new()),
             allocation_limit: Arc::new(AtomicU64::new(u64::MAX)),
+            read_backs: Arc::new(AtomicU64::new(0)),
         }
     }
 
@@ -203,6 +206,7 @@ impl GpuContext {
             info,
             lost,
             allocation_limit: Arc::new(AtomicU64::new(u64::MAX)),
+            read_backs: Arc::new(AtomicU64::new(0)),
         }
     }
 
@@ -212,6 +216,18 @@ impl GpuContext {
     /// `limit-gpu-memory`). `u64::MAX` lifts the limit.
     pub fn limit_allocations(&self, bytes: u64) {
         self.allocation_limit.store(bytes, Ordering::Relaxed);
+    }
+
+    /// How many times ihos has read the device's memory back into host memory on this context
+    /// (and its clones) so far: each headless frame, peel layer, phase-1 sample read, evaluator
+    /// batch. The embedded path ([`crate::GpuRenderer::render_into`]) reads nothing back.
+    pub fn read_backs(&self) -> u64 {
+        self.read_backs.load(Ordering::Relaxed)
+    }
+
+    /// Counts one read-back ([`GpuContext::read_backs`]).
+    pub(crate) fn count_read_back(&self) {
+        self.read_backs.fetch_add(1, Ordering::Relaxed);
     }
 
     /// Why the device was lost, if it was (after a poll that does not wait: wgpu reports a loss

@@ -59,6 +59,7 @@ pub(crate) fn read_all(
     buffers: &[&wgpu::Buffer],
 ) -> Result<Vec<Vec<u8>>, GpuError> {
     let err = |e: &dyn std::fmt::Display| GpuError::Readback(e.to_string());
+    ctx.count_read_back();
     let (tx, rx) = std::sync::mpsc::channel();
     for (i, b) in buffers.iter().enumerate() {
         let tx = tx.clone();

@@ -92,6 +92,20 @@ fn render_of(input: &[&str], shot: &Shot, dir: &Path, name: &str, extra: &[&str]
     png(&out).2
 }
 
+/// Every picture of the run drawn on the window's device, and none of them read anything back
+/// from it: the read-backs the viewer reports stay those of its first picture's phase 1 (the
+/// samples' count, read once per set of isovalues).
+fn assert_no_read_back_in_the_draws(err: &str) {
+    let counts: Vec<u64> = err
+        .split("drawn on the window's device (")
+        .skip(1)
+        .map(|rest| rest.split(' ').next().unwrap().parse().unwrap())
+        .collect();
+    assert!(!counts.is_empty(), "{err}");
+    assert!(counts.iter().all(|&n| n == counts[0] && n <= 1), "{err}");
+    assert!(!err.contains("read back and uploaded"), "{err}");
+}
+
 /// Pixels farther apart than 1 in some channel (8-bit rounding).
 fn differing(a: &[[u8; 4]], b: &[[u8; 4]]) -> usize {
     assert_eq!(a.len(), b.len());
@@ -201,7 +215,7 @@ fn on_the_gpu_a_shadowed_view_with_cell_edges_and_overlays_is_drawn_on_the_windo
     std::fs::write(
         &script,
         format!(
-            "refine off\niso 0.3\norbit 35 12\nwait\nscreenshot {}\n",
+            "refine off\niso 0.3\norbit 35 12\nwait\nscreenshot {}\norbit 10 0\nwait\n",
             shot.display()
         ),
     )
@@ -225,7 +239,7 @@ fn on_the_gpu_a_shadowed_view_with_cell_edges_and_overlays_is_drawn_on_the_windo
     // The GPU backend drew the picture into a texture on the window's device (the embedding
     // API), never read back.
     assert!(err.contains("wait: done; interactive picture"), "{err}");
-    assert!(err.contains("drawn on the window's device"), "{err}");
+    assert_no_read_back_in_the_draws(&err);
     let shots = shots(&out);
     assert_eq!(shots.len(), 1, "{out}");
     let reference = render(
@@ -292,7 +306,7 @@ fn on_the_gpu_translucent_layers_are_composited_on_the_windows_device_as_ihos_re
     let args = ["--scene", &scene, "--size", "64x48", "--backend", "gpu"];
     let (ok, out, err) = run(view(&args, &script));
     assert!(ok, "ihos view failed:\n{out}\n{err}");
-    assert!(err.contains("drawn on the window's device"), "{err}");
+    assert_no_read_back_in_the_draws(&err);
     let shots = shots(&out);
     assert_eq!(shots.len(), 1, "{out}");
     let reference = render(
@@ -412,7 +426,7 @@ fn on_the_gpu_curved_cells_are_drawn_on_the_windows_device_as_ihos_render_draws_
     args.extend(["--size", "96x72", "--backend", "gpu"]);
     let (ok, out, err) = run(view(&args, &script));
     assert!(ok, "ihos view failed:\n{out}\n{err}");
-    assert!(err.contains("drawn on the window's device"), "{err}");
+    assert_no_read_back_in_the_draws(&err);
     let shots = shots(&out);
     assert_eq!(shots.len(), 1, "{out}");
     let reference = render_of(&input, &shots[0], &dir, "ref.png", &["--backend", "gpu"]);

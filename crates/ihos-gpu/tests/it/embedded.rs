@@ -41,7 +41,10 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
             .unwrap()
             .0
     };
+    let counted = r.context().read_backs();
     let frame = headless(&mut r, DepthMode::Quad);
+    // The read-backs are counted: a headless frame is one.
+    assert_eq!(r.context().read_backs(), counted + 1);
     let exact = headless(&mut r, DepthMode::Exact);
     let bg = BACKGROUND.map(|c| f64::from(c) / 255.0);
     let background = wgpu::Color {
@@ -76,6 +79,7 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
                 translucency: None,
             };
             let mut encoder = device.create_command_encoder(&Default::default());
+            let read_backs = r.context().read_backs();
             r.render_into(
                 &mut encoder,
                 &target,
@@ -87,6 +91,8 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
             )
             .unwrap();
             queue.submit([encoder.finish()]);
+            // ihos read nothing back (the test reads the caller's texture itself).
+            assert_eq!(r.context().read_backs(), read_backs);
             example::read_color(&device, &queue, &scene.color)
         };
     // The caller's surface colours: each hit shaded as the core shades that colour (to 8-bit
@@ -414,6 +420,7 @@ fn shadows_on_the_device_are_the_scene_renderers() {
         scene.depth.create_view(&Default::default()),
     );
     let mut encoder = device.create_command_encoder(&Default::default());
+    let read_backs = r.context().read_backs();
     r.render_into(
         &mut encoder,
         &EmbedTarget {
@@ -439,6 +446,7 @@ fn shadows_on_the_device_are_the_scene_renderers() {
     )
     .unwrap();
     queue.submit([encoder.finish()]);
+    assert_eq!(r.context().read_backs(), read_backs, "ihos read back");
     let got = example::read_color(&device, &queue, &scene.color);
     let (mut differ, mut shadowed) = (0, 0);
     for (i, (g, w)) in got.iter().zip(&want.color).enumerate() {
@@ -525,6 +533,7 @@ fn translucent_layers_on_the_device_are_the_scene_renderers() {
         scene.depth.create_view(&Default::default()),
     );
     let mut encoder = device.create_command_encoder(&Default::default());
+    let read_backs = r.context().read_backs();
     r.render_into(
         &mut encoder,
         &EmbedTarget {
@@ -553,6 +562,7 @@ fn translucent_layers_on_the_device_are_the_scene_renderers() {
     )
     .unwrap();
     queue.submit([encoder.finish()]);
+    assert_eq!(r.context().read_backs(), read_backs, "ihos read back");
     let got = example::read_color(&device, &queue, &scene.color);
     let (mut differ, mut see_through) = (0, 0);
     for (i, (g, w)) in got.iter().zip(&want.color).enumerate() {

@@ -69,9 +69,11 @@ impl App {
             ms(r.timings.phase2),
             r.active_cells,
             if s.counted {
-                "read back and uploaded"
+                "read back and uploaded".to_owned()
             } else {
-                "drawn on the window's device"
+                // What the GPU backend has read back from the window's device so far.
+                let read_backs = self.gfx.as_ref().map_or(0, |g| g.context.read_backs());
+                format!("drawn on the window's device ({read_backs} read-backs from it so far)")
             },
         )
     }
