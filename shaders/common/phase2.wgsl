@@ -105,8 +105,10 @@ fn multiplicity(ratio: f32) -> f32 {
 }
 
 // The directional Newton refinement of one fragment along d from the local point p0 and its
-// convergence test, as ihos_cpu's `refine`: n_N2 steps; then, where the field is within tol but
-// the steps shrink only linearly (a multiple root), up to MULTIPLE_ROOT_STEPS steps lengthened
+// convergence test, as ihos_cpu's `refine`: n_N2 steps (fewer where one is short enough for
+// the test to take the next; no hit where an iterate leaves the cell, EXIT_MARGIN); then, where
+// the field is within tol but the steps shrink only linearly (a multiple root), up to
+// MULTIPLE_ROOT_STEPS steps lengthened
 // by the multiplicity their ratio shows; converged when |f - iso| <= tol and the next step is
 // at most CONVERGED_STEP, or f - iso changes sign across ±CONVERGED_STEP along the ray (the
 // normal then from the gradients at the bracket's ends), or — f32 only — |f - iso| is within
@@ -115,6 +117,7 @@ fn multiplicity(ratio: f32) -> f32 {
 fn refine_along(base: u32, noise: f32, p0: vec3<f32>, d: vec3<f32>, iso: f32) -> Refined {
     var out: Refined;
     out.ok = false;
+    let len = length(d);
     var s = 0.0;
     var last = 0.0;
     for (var k = 0u; k < view.n_n2; k++) {
@@ -126,13 +129,26 @@ fn refine_along(base: u32, noise: f32, p0: vec3<f32>, d: vec3<f32>, iso: f32) ->
         // Within the cell's f32 rounding of the isovalue, a long step is noise over noise (a
         // multiple root's zone, where the derivative is rounding too) and can throw the point
         // anywhere: stay.
-        if abs(vd.x - iso) <= noise && abs(step) * length(d) > CONVERGED_STEP {
+        if abs(vd.x - iso) <= noise && abs(step) * len > CONVERGED_STEP {
             break;
+        }
+        // As the CPU's `exit_margin`: an iterate beyond EXIT_MARGIN of the cell — or, where
+        // the steps shrink faster than the multiple-root window (a simple root), beyond the
+        // inside tolerance plus this step — heads for a root outside it: no hit.
+        var margin = EXIT_MARGIN;
+        if last != 0.0 && abs(step) < MULTIPLE_ROOT_RATIO_MIN * abs(last) {
+            margin = min(FRAGMENT_INSIDE_TOL + abs(step) * len, EXIT_MARGIN);
         }
         last = step;
         s -= last;
+        if !inside_element(p0 + s * d, margin) {
+            return out;
+        }
+        // Converging: the test below takes the next step.
+        if abs(last) * len <= CONVERGED_STEP {
+            break;
+        }
     }
-    let len = length(d);
     var vg = poly_value_grad(base, p0 + s * d);
     var k = 0u;
     loop {

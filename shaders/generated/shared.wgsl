@@ -13,6 +13,7 @@ const PROJECTED_STEP: f32 = 0.01;
 const PROJECTION_MAX_STEP: f32 = 2.0;
 const SEED_INSIDE_TOL: f32 = 1e-6;
 const FRAGMENT_INSIDE_TOL: f32 = 1e-5;
+const EXIT_MARGIN: f32 = 0.05;
 const GRAZING_COS: f32 = 1e-6;
 const CONVERGED_STEP: f32 = 0.001;
 const MULTIPLE_ROOT_STEPS: u32 = 3u;

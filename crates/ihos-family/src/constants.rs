@@ -65,6 +65,14 @@ pub const SEED_INSIDE_TOL: f64 = 1e-6;
 /// The same for a refined fragment (phase 2), whose point carries the rounding of the ray as
 /// well.
 pub const FRAGMENT_INSIDE_TOL: f64 = 1e-5;
+/// How far outside its cell (local units; the reference hexahedron is 2 wide) a fragment's
+/// Newton iterate may land before its refinement is given up. Newton's method converges
+/// quadratically from a quad point near the surface, so an iterate this far out is heading
+/// for a root outside the cell (of the polynomial's extension beyond it), which the test after
+/// convergence refuses (the CPU's `refine` and the GPU's `refine_along` alike): counted on 2026-12-18 on the PyFR scene at s_q 1.5, 0.007% of the fragments that converge
+/// inside the cell have an iterate this far out and 55% of those that fail do — the silhouette
+/// fringes, where the quads overhang the surface and every fragment of a pixel fails.
+pub const EXIT_MARGIN: f64 = 0.05;
 /// A refined fragment is accepted only when the Newton step that would follow its last one is at
 /// most this long (local units): a converged root, not a point near a minimum of the field
 /// along a ray that misses the surface, where `|f − iso|` can be within `ε2` as well.
@@ -185,6 +193,7 @@ pub const SHARED: &[Constant] = &[
     f32c("PROJECTION_MAX_STEP", PROJECTION_MAX_STEP),
     f32c("SEED_INSIDE_TOL", SEED_INSIDE_TOL),
     f32c("FRAGMENT_INSIDE_TOL", FRAGMENT_INSIDE_TOL),
+    f32c("EXIT_MARGIN", EXIT_MARGIN),
     f32c("GRAZING_COS", GRAZING_COS),
     f32c("CONVERGED_STEP", CONVERGED_STEP),
     u32c("MULTIPLE_ROOT_STEPS", MULTIPLE_ROOT_STEPS),

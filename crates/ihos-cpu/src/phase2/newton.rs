@@ -2,21 +2,13 @@
 //! local coordinates, the steps for multiple roots, the settled-step stop, the exit margin,
 //! and the convergence test.
 
+pub(super) use ihos_core::constants::EXIT_MARGIN;
 use ihos_core::constants::{
     CONVERGED_STEP, FRAGMENT_INSIDE_TOL, MULTIPLE_ROOT_RATIO, MULTIPLE_ROOT_STEPS,
 };
 use ihos_core::vec3::{add_scaled, dot};
 use ihos_mesh::Shape;
 use ihos_poly::Poly;
-
-/// How far outside its cell (local units; the reference hexahedron is 2 wide) a fragment's
-/// Newton iterate may land before its refinement is given up. Newton's method converges
-/// quadratically from a quad point near the surface, so an iterate this far out is heading
-/// for a root outside the cell (of the polynomial's extension beyond it), which the test after
-/// convergence refuses: counted on 2026-12-18 on the PyFR scene at s_q 1.5, 0.007% of the fragments that converge
-/// inside the cell have an iterate this far out and 55% of those that fail do — the silhouette
-/// fringes, where the quads overhang the surface and every fragment of a pixel fails.
-pub(super) const EXIT_MARGIN: f64 = 0.05;
 
 /// How far outside its cell a Newton iterate may land before its refinement ends, after a
 /// step `len` long (local units) that is `ratio` times the one before: [`EXIT_MARGIN`], or,

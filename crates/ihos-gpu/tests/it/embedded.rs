@@ -317,6 +317,114 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
     }
 }
 
+/// The GPU renderer of the tests below, with tangle uploaded and its surfaces at `isos`.
+fn tangle_on_the_gpu(
+    isos: impl FnOnce([f64; 2]) -> Vec<f64>,
+) -> Option<(
+    std::sync::Arc<PreparedDataset>,
+    GpuRenderer,
+    ihos_gpu::GpuDataset,
+    ihos_gpu::GpuSurfaces,
+)> {
+    let ctx = crate::gpu_context()?;
+    let ds = std::sync::Arc::new(PreparedDataset::new(
+        ihos_mesh::builtin::builtin("tangle").unwrap(),
+    ));
+    let mut r = GpuRenderer::new(ctx);
+    let data = r.upload(&ds).unwrap();
+    let isos = Isovalues::new(isos(ds.dataset().field_range)).unwrap();
+    let surfaces = r.phase1(&data, &isos, &Params::default()).unwrap();
+    Some((ds, r, data, surfaces))
+}
+
+/// An empty scene of the example's background, N × N, and views of its targets.
+struct Canvas {
+    scene: example::Scene,
+    color: wgpu::TextureView,
+    depth: wgpu::TextureView,
+}
+
+impl Canvas {
+    fn new(r: &GpuRenderer) -> Self {
+        let (device, queue) = (&r.context().device, &r.context().queue);
+        let bg = BACKGROUND.map(|c| f64::from(c) / 255.0);
+        let background = wgpu::Color {
+            r: bg[0],
+            g: bg[1],
+            b: bg[2],
+            a: bg[3],
+        };
+        let scene = example::draw_scene(device, queue, (N, N), background, None);
+        Self {
+            color: scene.color.create_view(&Default::default()),
+            depth: scene.depth.create_view(&Default::default()),
+            scene,
+        }
+    }
+
+    /// An embedding target of the example's formats over the canvas, nothing asked for but
+    /// the lights (the tests set the other fields).
+    fn target<'t>(&'t self, lights: &'t [Light]) -> EmbedTarget<'t> {
+        EmbedTarget {
+            color: &self.color,
+            color_format: example::COLOR,
+            depth: &self.depth,
+            depth_format: example::DEPTH,
+            size: (N, N),
+            viewport: None,
+            clip_from_world: None,
+            colors: &[],
+            lights,
+            cell_edges: None,
+            marks: &[],
+            shadows: &[],
+            translucency: None,
+        }
+    }
+
+    /// The colours `render_into` draws into `target` (over this canvas), which must read
+    /// nothing back.
+    fn drawn(
+        &self,
+        r: &mut GpuRenderer,
+        (data, surfaces): (&ihos_gpu::GpuDataset, &ihos_gpu::GpuSurfaces),
+        camera: &Camera,
+        depth_mode: DepthMode,
+        target: &EmbedTarget<'_>,
+    ) -> Vec<[u8; 4]> {
+        let (device, queue) = (r.context().device.clone(), r.context().queue.clone());
+        let mut encoder = device.create_command_encoder(&Default::default());
+        let read_backs = r.context().read_backs();
+        r.render_into(
+            &mut encoder,
+            target,
+            data,
+            surfaces,
+            camera,
+            &Params::default(),
+            depth_mode,
+        )
+        .unwrap();
+        queue.submit([encoder.finish()]);
+        assert_eq!(r.context().read_backs(), read_backs, "ihos read back");
+        example::read_color(&device, &queue, &self.scene.color)
+    }
+}
+
+/// The hits of `want` whose colour in `got` differs by more than 1/255; the pixels without a
+/// hit must be equal.
+fn hits_differing(got: &[[u8; 4]], want: &ihos_core::Frame) -> usize {
+    let mut differ = 0;
+    for (i, (g, w)) in got.iter().zip(&want.color).enumerate() {
+        if want.hit(i) {
+            differ += usize::from((0..3).any(|c| g[c].abs_diff(w[c]) > 1));
+        } else {
+            assert_eq!(g, w, "pixel {i} without a hit");
+        }
+    }
+    differ
+}
+
 /// Shadows drawn on the device: each hit shaded anew with the device's shadow maps, as the
 /// scene renderer shades the headless frame with the host's (`ShadowMap::visibility`, maps
 /// drawn by the GPU backend from the lights): every pixel within 1/255 but where the 3×3
@@ -324,22 +432,13 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
 /// shadowed hits among them.
 #[test]
 fn shadows_on_the_device_are_the_scene_renderers() {
-    let Some(ctx) = crate::gpu_context() else {
+    let Some((ds, mut r, data, surfaces)) = tangle_on_the_gpu(|_| vec![0.0]) else {
         return;
     };
-    let (device, queue) = (ctx.device.clone(), ctx.queue.clone());
-    let ds = std::sync::Arc::new(PreparedDataset::new(
-        ihos_mesh::builtin::builtin("tangle").unwrap(),
-    ));
-    let mut r = GpuRenderer::new(ctx);
     let params = Params::default();
-    let data = r.upload(&ds).unwrap();
-    let isos = Isovalues::new(vec![0.0]).unwrap();
-    let surfaces = r.phase1(&data, &isos, &params).unwrap();
-    let mut camera = Camera::framing(ds.bounds());
-    let mut orbit = ihos_core::orbit::Orbit::new(&camera);
+    let mut orbit = ihos_core::orbit::Orbit::new(&Camera::framing(ds.bounds()));
     orbit.rotate(30.0, 20.0);
-    camera = orbit.camera();
+    let camera = orbit.camera();
     let unit = ihos_core::vec3::normalize;
     let lights = [
         Light::Directional {
@@ -370,10 +469,8 @@ fn shadows_on_the_device_are_the_scene_renderers() {
     let (mut want, _) = r
         .render(&data, &surfaces, &camera, (N, N), &params, DepthMode::Quad)
         .unwrap();
-    let maps: Vec<Option<ShadowMap>> = lights
-        .iter()
-        .enumerate()
-        .map(|(k, _)| {
+    let maps: Vec<Option<ShadowMap>> = (0..lights.len())
+        .map(|k| {
             let s = shadows.iter().find(|s| s.light == k)?;
             let (map, _) = r
                 .render(
@@ -395,68 +492,31 @@ fn shadows_on_the_device_are_the_scene_renderers() {
         lights: &lights,
         shadows: &maps,
     };
-    let unshadowed = {
-        let mut f = want.clone();
-        let none: Vec<Option<ShadowMap>> = lights.iter().map(|_| None).collect();
-        let plain = Shading {
-            shadows: &none,
-            ..shading
-        };
-        ihos_scene::effects::shade(&mut f, &camera, &plain);
-        f
+    let mut unshadowed = want.clone();
+    let none: Vec<Option<ShadowMap>> = lights.iter().map(|_| None).collect();
+    let plain = Shading {
+        shadows: &none,
+        ..shading
     };
+    ihos_scene::effects::shade(&mut unshadowed, &camera, &plain);
     ihos_scene::effects::shade(&mut want, &camera, &shading);
-    // The device's, composed over an empty scene.
-    let bg = BACKGROUND.map(|c| f64::from(c) / 255.0);
-    let background = wgpu::Color {
-        r: bg[0],
-        g: bg[1],
-        b: bg[2],
-        a: bg[3],
+    // The device's.
+    let canvas = Canvas::new(&r);
+    let target = EmbedTarget {
+        shadows: &shadows,
+        ..canvas.target(&lights)
     };
-    let scene = example::draw_scene(&device, &queue, (N, N), background, None);
-    let (color, depth) = (
-        scene.color.create_view(&Default::default()),
-        scene.depth.create_view(&Default::default()),
-    );
-    let mut encoder = device.create_command_encoder(&Default::default());
-    let read_backs = r.context().read_backs();
-    r.render_into(
-        &mut encoder,
-        &EmbedTarget {
-            color: &color,
-            color_format: example::COLOR,
-            depth: &depth,
-            depth_format: example::DEPTH,
-            size: (N, N),
-            viewport: None,
-            clip_from_world: None,
-            colors: &[],
-            lights: &lights,
-            cell_edges: None,
-            marks: &[],
-            shadows: &shadows,
-            translucency: None,
-        },
-        &data,
-        &surfaces,
+    let got = canvas.drawn(
+        &mut r,
+        (&data, &surfaces),
         &camera,
-        &params,
         DepthMode::Quad,
-    )
-    .unwrap();
-    queue.submit([encoder.finish()]);
-    assert_eq!(r.context().read_backs(), read_backs, "ihos read back");
-    let got = example::read_color(&device, &queue, &scene.color);
-    let (mut differ, mut shadowed) = (0, 0);
-    for (i, (g, w)) in got.iter().zip(&want.color).enumerate() {
-        if !want.hit(i) {
-            assert_eq!(g, w, "pixel {i} without a hit");
-            continue;
-        }
-        differ += usize::from((0..3).any(|c| g[c].abs_diff(w[c]) > 1));
-        shadowed += usize::from(want.color[i] != unshadowed.color[i]);
-    }
+        &target,
+    );
+    let differ = hits_differing(&got, &want);
+    let shadowed = (0..got.len())
+        .filter(|&i| want.hit(i) && want.color[i] != unshadowed.color[i])
+        .count();
     println!(
         "{differ} of {} hits differ from the host's shading; {shadowed} in a shadow",
         want.hits()
@@ -475,19 +535,12 @@ fn shadows_on_the_device_are_the_scene_renderers() {
 #[test]
 fn translucent_layers_on_the_device_are_the_scene_renderers() {
     use ihos_core::Backend;
-    let Some(ctx) = crate::gpu_context() else {
+    let Some((ds, mut r, data, surfaces)) =
+        tangle_on_the_gpu(|[f0, f1]| vec![f0 + 0.45 * (f1 - f0), f0 + 0.55 * (f1 - f0)])
+    else {
         return;
     };
-    let (device, queue) = (ctx.device.clone(), ctx.queue.clone());
-    let ds = std::sync::Arc::new(PreparedDataset::new(
-        ihos_mesh::builtin::builtin("tangle").unwrap(),
-    ));
-    let mut r = GpuRenderer::new(ctx);
     let params = Params::default();
-    let data = r.upload(&ds).unwrap();
-    let [f0, f1] = ds.dataset().field_range;
-    let isos = Isovalues::new(vec![f0 + 0.45 * (f1 - f0), f0 + 0.55 * (f1 - f0)]).unwrap();
-    let surfaces = r.phase1(&data, &isos, &params).unwrap();
     let camera = Camera::framing(ds.bounds());
     let opacity = [0.45, 1.0];
     let merge = ihos_scene::render::LAYER_MERGE * ds.diameter();
@@ -508,71 +561,37 @@ fn translucent_layers_on_the_device_are_the_scene_renderers() {
         .unwrap();
     let mut want = layers.front(BACKGROUND).unwrap();
     let bases = [0, 1].map(|k| Base::Color(ihos_core::shade::palette_color(k)));
-    let none: Vec<Option<ShadowMap>> = vec![None];
     let shading = Shading {
         cells: &ds.dataset().cells,
         bases: &bases,
         lights: &lights,
-        shadows: &none,
+        shadows: &[None],
     };
     ihos_scene::effects::composite(&mut want, &camera, &shading, &layers, &opacity, BACKGROUND);
     let mut opaque = want.clone();
     ihos_scene::effects::shade(&mut opaque, &camera, &shading);
     let edges = ihos_scene::effects::cell_edges(&mut want, continuity);
-    // The device's, over an empty scene.
-    let bg = BACKGROUND.map(|c| f64::from(c) / 255.0);
-    let background = wgpu::Color {
-        r: bg[0],
-        g: bg[1],
-        b: bg[2],
-        a: bg[3],
+    // The device's.
+    let canvas = Canvas::new(&r);
+    let target = EmbedTarget {
+        cell_edges: Some(continuity),
+        translucency: Some(Translucency {
+            opacity: &opacity,
+            merge,
+        }),
+        ..canvas.target(&lights)
     };
-    let scene = example::draw_scene(&device, &queue, (N, N), background, None);
-    let (color, depth) = (
-        scene.color.create_view(&Default::default()),
-        scene.depth.create_view(&Default::default()),
-    );
-    let mut encoder = device.create_command_encoder(&Default::default());
-    let read_backs = r.context().read_backs();
-    r.render_into(
-        &mut encoder,
-        &EmbedTarget {
-            color: &color,
-            color_format: example::COLOR,
-            depth: &depth,
-            depth_format: example::DEPTH,
-            size: (N, N),
-            viewport: None,
-            clip_from_world: None,
-            colors: &[],
-            lights: &lights,
-            cell_edges: Some(continuity),
-            marks: &[],
-            shadows: &[],
-            translucency: Some(Translucency {
-                opacity: &opacity,
-                merge,
-            }),
-        },
-        &data,
-        &surfaces,
+    let got = canvas.drawn(
+        &mut r,
+        (&data, &surfaces),
         &camera,
-        &params,
         DepthMode::Exact,
-    )
-    .unwrap();
-    queue.submit([encoder.finish()]);
-    assert_eq!(r.context().read_backs(), read_backs, "ihos read back");
-    let got = example::read_color(&device, &queue, &scene.color);
-    let (mut differ, mut see_through) = (0, 0);
-    for (i, (g, w)) in got.iter().zip(&want.color).enumerate() {
-        if !want.hit(i) {
-            assert_eq!(g, w, "pixel {i} without a hit");
-            continue;
-        }
-        differ += usize::from((0..3).any(|c| g[c].abs_diff(w[c]) > 1));
-        see_through += usize::from(layers.pixel(i).len() > 1 && w != &opaque.color[i]);
-    }
+        &target,
+    );
+    let differ = hits_differing(&got, &want);
+    let see_through = (0..got.len())
+        .filter(|&i| layers.pixel(i).len() > 1 && want.color[i] != opaque.color[i])
+        .count();
     println!(
         "{differ} of {} hits differ from the host's composite; {see_through} show a layer behind, {edges} edge pixels",
         want.hits()
