@@ -55,8 +55,9 @@ fn view_ray(v: View, frag: vec2<f32>) -> ViewRay {
 }
 
 // As ihos_core::shade::lit with view `v`'s lights, light k blocked by the fraction
-// `shadowed[k]` (0 where lit, 1 in its shadow; `array<f32, MAX_LIGHTS>()` for none): ambient, and per light its intensity times a diffuse term and a
-// white highlight; a headlight lights both sides, a directional light the side it faces.
+// `shadowed[k]` (0 where lit, 1 in its shadow; `array<f32, MAX_LIGHTS>()` for none):
+// ambient, and per light its intensity times a diffuse term and a white highlight; a
+// headlight lights both sides, a directional light the side it faces.
 // One headlight of intensity 1 (the headless frame's) is ihos_core::shade::shade.
 fn lit(base: vec3<f32>, n: vec3<f32>, dir: vec3<f32>, v: View, shadowed: array<f32, MAX_LIGHTS>) -> vec4<f32> {
     var diffuse = 0.0;

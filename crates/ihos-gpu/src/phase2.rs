@@ -65,10 +65,10 @@ pub struct EmbedTarget<'a> {
     /// shadows the frame is composed and each hit shaded anew with them.
     pub shadows: &'a [ShadowLight],
     /// Translucent surfaces: the frame's layers peeled on the device (up to
-    /// [`crate::MAX_PEEL_LAYERS`] a pixel, through its first opaque crossing) and composited
-    /// front to back over the caller's colour as the scene renderer composites them
-    /// (`ihos_scene::effects::composite`), at the front layer's depth; `None` for opaque
-    /// surfaces.
+    /// [`crate::MAX_PEEL_LAYERS`] a pixel, through its first opaque crossing, each at its
+    /// refined depth whatever the depth mode) and composited front to back over the caller's
+    /// colour as the scene renderer composites them (`ihos_scene::effects::composite`), at the
+    /// front layer's depth; `None` for opaque surfaces.
     pub translucency: Option<Translucency<'a>>,
 }
 
