@@ -93,6 +93,11 @@ impl FrameTargets {
         }
     }
 
+    /// The targets' size in pixels.
+    pub fn size(&self) -> (u32, u32) {
+        self.size
+    }
+
     /// The normal-and-distance target (the shadow maps copy it).
     pub fn normal_t(&self) -> &wgpu::Texture {
         &self.textures[1]

@@ -864,6 +864,9 @@ fn compose_into(
         targets: Targets::Frame,
     };
     let formats = (target.color_format, target.depth_format);
+    // The frame's view, for the shading (of the frame, or of each layer).
+    let queue = core.context().queue.clone();
+    queue.write_buffer(&targets.compose.view, 0, bytemuck::bytes_of(&view));
     let layers = match target.translucency {
         None => {
             headless_pass(core, encoder, data, surfaces, &draws, &targets, stage, None)?;
@@ -874,7 +877,7 @@ fn compose_into(
             encoder,
             (data, surfaces, &draws),
             &targets,
-            (&extras, &view),
+            &extras,
             params,
             t,
         )?),
@@ -899,7 +902,6 @@ fn compose_into(
     } else {
         Some(core.compose_pipeline(Composition::Marks, formats.0, formats.1)?)
     };
-    let queue = &core.context().queue;
     queue.write_buffer(&extras.marks, 0, bytemuck::cast_slice(&marks));
     queue.write_buffer(&extras.shadows, 0, bytemuck::bytes_of(&shadows));
     // The front layer's targets where there are layers.
@@ -914,7 +916,6 @@ fn compose_into(
         shaded: u32::from(!target.shadows.is_empty()),
     };
     queue.write_buffer(&group.uniform, 0, bytemuck::bytes_of(&compose));
-    queue.write_buffer(&group.view, 0, bytemuck::bytes_of(&view));
     let mut pass = caller_pass(encoder, "ihos compose", target, viewport);
     pass.set_pipeline(&pipeline);
     pass.set_bind_group(0, &group.bind, &[]);
@@ -940,11 +941,11 @@ fn peel_layers(
     encoder: &mut wgpu::CommandEncoder,
     (data, surfaces, draws): (&GpuDataset, &GpuSurfaces, &[&DrawSlot]),
     targets: &crate::device::FrameTargets,
-    (extras, view): (&crate::device::Extras, &ViewData),
+    extras: &crate::device::Extras,
     params: &Params,
     t: Translucency<'_>,
 ) -> Result<(crate::device::FrameTargets, crate::device::Layered), GpuError> {
-    let (w, h) = (view.size[0] as u32, view.size[1] as u32);
+    let (w, h) = targets.size();
     let front = core.front_targets((w, h))?;
     let layered = core.layered(u64::from(w) * u64::from(h))?;
     let accumulate = core.compose_pipeline(
@@ -959,8 +960,6 @@ fn peel_layers(
     };
     let queue = &core.context().queue;
     queue.write_buffer(&layered.uniform, 0, bytemuck::bytes_of(&layering));
-    // The shading of each layer reads the frame's view.
-    queue.write_buffer(&targets.compose.view, 0, bytemuck::bytes_of(view));
     // No layer yet: every peel distance 0 (every hit lies beyond), nothing accumulated.
     encoder.clear_buffer(&layered.beyond, 0, None);
     encoder.clear_buffer(&layered.accumulated, 0, None);
