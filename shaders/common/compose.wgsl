@@ -68,7 +68,7 @@ fn across(q: vec2<u32>, ids: vec4<u32>, t: f32) -> bool {
     }
     let other = textureLoad(frame_ids, q, 0);
     let u = textureLoad(frame_normal_t, q, 0).w;
-    return other.z != 0u && other.y == ids.y && other.x != ids.x && abs(u - t) <= compose.continuity;
+    return other.z != 0u && (other.y & 0xffu) == (ids.y & 0xffu) && other.x != ids.x && abs(u - t) <= compose.continuity;
 }
 
 // As ihos_scene::effects::ShadowMap::visibility: the fraction of the 3×3 texels around p (a
@@ -97,7 +97,7 @@ fn visibility(s: ShadowLight, p: vec3<f32>, cos: f32) -> f32 {
 }
 
 // The hit (ids, normal and distance) at viewport pixel p shaded with `shading`'s lights,
-// each blocked by its shadow map where it has one.
+// each blocked by its shadow map where it has one, in its surface's colour or its field's.
 fn shaded(p: vec2<u32>, ids: vec4<u32>, normal_t: vec4<f32>) -> vec4<f32> {
     let ray = view_ray(shading, vec2<f32>(p) + 0.5);
     let at = ray.origin + normal_t.w * ray.dir;
@@ -109,7 +109,7 @@ fn shaded(p: vec2<u32>, ids: vec4<u32>, normal_t: vec4<f32>) -> vec4<f32> {
             blocked[k] = 1.0 - visibility(s, at, dot(n, shading.lights[k].xyz));
         }
     }
-    return lit(shading.palette[ids.y % PALETTE_LEN].xyz, n, ray.dir, shading, blocked);
+    return lit(base_color(shading, ids.y), n, ray.dir, shading, blocked);
 }
 
 // The factor of the cell edges at the hit (ids, at distance t) of viewport pixel p:
@@ -168,7 +168,7 @@ fn accumulate_fragment(@builtin(position) at: vec4<f32>) {
         return;
     }
     let normal_t = textureLoad(frame_normal_t, p, 0);
-    let a = layering.opacity[ids.y % PALETTE_LEN].x;
+    let a = layering.opacity[(ids.y & 0xffu) % PALETTE_LEN].x;
     beyond[i] = select(normal_t.w + layering.merge, 3.4e38, a >= 1.0);
     let c = shaded(p, ids, normal_t).rgb;
     let acc = accumulated[i];

@@ -1,5 +1,6 @@
 // Batch evaluation harness: runs the three evaluators of this module at many points, each
-// point naming the base index of its polynomial's coefficients.
+// point naming the base index of its polynomial's coefficients, and color_field.wgsl's
+// evaluator of the same polynomial (its cell: the polynomial's index in `color_coeffs`).
 
 struct EvalPoint {
     // Point in local coordinates.
@@ -8,7 +9,8 @@ struct EvalPoint {
     base: u32,
     // Direction for the directional derivative.
     d: vec3<f32>,
-    pad: u32,
+    // The polynomial's cell in `color_coeffs`.
+    cell: u32,
 }
 
 struct EvalResult {
@@ -20,7 +22,8 @@ struct EvalResult {
     // poly_value_grad(p): value and gradient
     grad_value: f32,
     grad: vec3<f32>,
-    pad: f32,
+    // color_value(cell, p)
+    color: f32,
 }
 
 struct EvalParams {
@@ -41,5 +44,5 @@ fn eval_batch(@builtin(global_invocation_id) gid: vec3<u32>) {
     let v = poly_value(q.base, q.p);
     let vd = poly_value_dir(q.base, q.p, q.d);
     let vg = poly_value_grad(q.base, q.p);
-    eval_results[i] = EvalResult(v, vd.x, vd.y, vg.x, vg.yzw, 0.0);
+    eval_results[i] = EvalResult(v, vd.x, vd.y, vg.x, vg.yzw, color_value(q.cell, q.p));
 }

@@ -1,7 +1,8 @@
 // Phase 2 as a render pass: one instanced quad per phase-1 sample, drawn front to back by
 // cell; each fragment refines its view ray with n_N2 directional Newton steps (Eq. 3) in the
 // cell's local coordinates. Mirrors `ihos_cpu::phase2` with the same constants. The view
-// (camera, colours, lights) and its shading are view.wgsl's.
+// (camera, colours, lights) and its shading are view.wgsl's; a colouring field's evaluation
+// color_field.wgsl's.
 
 // Whether the clip tests are compiled in: set by the pipeline (ihos-gpu's `Stage::Phase2`),
 // true only for renders with clip planes, so that others carry no clip code.
@@ -67,6 +68,8 @@ struct Hit {
     // Distance along the unit view ray, normalised world units.
     t: f32,
     cell: u32,
+    // The surface and, where it is coloured by a field, the field's colour-map position
+    // (view.wgsl's surface_id).
     surface: u32,
     // Depth-buffer value of the refined hit.
     depth: f32,
@@ -227,10 +230,15 @@ fn refine(in: VertexOut) -> Hit {
     }
     var hit: Hit;
     hit.normal = select(n, -n, dot(n, dir) > 0.0);
-    hit.color = lit(view.palette[pair.surface % PALETTE_LEN].xyz, hit.normal, dir, view, array<f32, MAX_LIGHTS>());
+    // A surface coloured by a field: the field at the hit's local point.
+    var x = 0.0;
+    if COLORED && view.palette[pair.surface % PALETTE_LEN].w == 1.0 {
+        x = color_value(pair.cell, r.local);
+    }
+    hit.surface = surface_id(pair.surface, x);
+    hit.color = lit(base_color(view, hit.surface), hit.normal, dir, view, array<f32, MAX_LIGHTS>());
     hit.t = t;
     hit.cell = cell.id;
-    hit.surface = pair.surface;
     let c_hit = view.clip * vec4<f32>(origin + t * dir, 1.0);
     hit.depth = c_hit.z / c_hit.w;
     hit.ok = 1u;
@@ -242,7 +250,7 @@ fn refine(in: VertexOut) -> Hit {
 // the pixel is done. Bound (group 2) only for the peel pipelines, which alone read it.
 @group(2) @binding(0) var<storage, read> peel: array<f32>;
 
-// Headless targets: colour, (normal, distance), (cell, surface, pipeline code, depth bits).
+// Headless targets: colour, (normal, distance), (cell, surface id, pipeline code, depth bits).
 struct Targets {
     @location(0) color: vec4<f32>,
     @location(1) normal_t: vec4<f32>,

@@ -1,5 +1,5 @@
-// The view a frame is drawn with — its camera, surface colours, clip planes and lights —
-// and its shading, shared by phase 2 (phase2.wgsl) and the composition (compose.wgsl).
+// The view a frame is drawn with — its camera, surface colours, clip planes, lights and colour
+// map — and its shading, shared by phase 2 (phase2.wgsl) and the composition (compose.wgsl).
 
 struct View {
     // Normalised world → clip space (column-major), computed by ihos-gpu's `clip_matrix`.
@@ -28,13 +28,45 @@ struct View {
     clip_count: u32,
     // The lights in use (the first of `lights`).
     light_count: u32,
-    // Surface colours, one per isovalue in order (then repeated).
+    // Surface colours, one per isovalue in order (then repeated), xyz; w = 1 where the surface
+    // is coloured by the field of color_field.wgsl instead, through `colormap`.
     palette: array<vec4<f32>, PALETTE_LEN>,
     // Clip planes (n, d), normalised world: a point p is kept where dot(n, p) + d >= 0.
     planes: array<vec4<f32>, MAX_CLIP_PLANES>,
     // Lights: the direction the light travels in (xyz; zero for a headlight) and its
     // intensity (w).
     lights: array<vec4<f32>, MAX_LIGHTS>,
+    // The colour map of the surfaces coloured by a field: its samples (xyz), evenly spaced
+    // over [0, 1].
+    colormap: array<vec4<f32>, COLORMAP_SAMPLES>,
+}
+
+// As ihos_scene's Colormap::color: the colour of x in view v's map, the samples interpolated
+// linearly (x clamped to [0, 1]; NaN: 0).
+fn colormap(v: View, x: f32) -> vec3<f32> {
+    let nan = (bitcast<u32>(x) & 0x7fffffffu) > 0x7f800000u;
+    let f = select(clamp(x, 0.0, 1.0), 0.0, nan) * f32(COLORMAP_SAMPLES - 1u);
+    let i = min(u32(floor(f)), COLORMAP_SAMPLES - 2u);
+    let w = f - f32(i);
+    return v.colormap[i].xyz * (1.0 - w) + v.colormap[i + 1u].xyz * w;
+}
+
+// A hit's surface and its field's colour-map position x (`colormap`'s argument, clamped to
+// [0, 1] in 2^-24 steps; NaN: 0) in one id: the surface in the low 8 bits, x above them.
+fn surface_id(surface: u32, x: f32) -> u32 {
+    let nan = (bitcast<u32>(x) & 0x7fffffffu) > 0x7f800000u;
+    let steps = select(clamp(x, 0.0, 1.0), 0.0, nan) * 16777215.0;
+    return (surface & 0xffu) | (u32(round(steps)) << 8u);
+}
+
+// The base colour of the hit of surface id `id` (`surface_id`): its surface's colour, or the
+// colour map's at its field's position.
+fn base_color(v: View, id: u32) -> vec3<f32> {
+    let c = v.palette[(id & 0xffu) % PALETTE_LEN];
+    if c.w == 1.0 {
+        return colormap(v, f32(id >> 8u) / 16777215.0);
+    }
+    return c.xyz;
 }
 
 // A view ray: its origin and unit direction, normalised world.

@@ -6,6 +6,7 @@ const SHADE_SPECULAR: f32 = 0.35;
 const SHADE_SHININESS: f32 = 48.0;
 const PALETTE_LEN: u32 = 6u;
 const MAX_LIGHTS: u32 = 8u;
+const COLORMAP_SAMPLES: u32 = 17u;
 const CELL_EDGE_SHADE: f32 = 0.35;
 const INTEGRATION_GAIN: f32 = 25.0;
 const INTEGRATION_MAX_STEP: f32 = 1.0;

@@ -22,6 +22,11 @@ pub const SHADE_SHININESS: u32 = 48;
 /// a scene with more is shaded on the host.
 pub const MAX_LIGHTS: usize = 8;
 
+/// The samples of a colour map (`ihos_scene::Colormap`'s tables, interpolated linearly); the GPU
+/// receives the map of a field-coloured frame in its view uniform
+/// (`array<vec4<f32>, COLORMAP_SAMPLES>`).
+pub const COLORMAP_SAMPLES: usize = 17;
+
 /// How much of its colour a pixel on a cell edge keeps (the scene effect `cell_edges`).
 pub const CELL_EDGE_SHADE: f64 = 0.35;
 
@@ -186,6 +191,7 @@ pub const SHARED: &[Constant] = &[
     f32c("SHADE_SHININESS", SHADE_SHININESS as f64),
     u32c("PALETTE_LEN", PALETTE_LEN as u32),
     u32c("MAX_LIGHTS", MAX_LIGHTS as u32),
+    u32c("COLORMAP_SAMPLES", COLORMAP_SAMPLES as u32),
     f32c("CELL_EDGE_SHADE", CELL_EDGE_SHADE),
     f32c("INTEGRATION_GAIN", INTEGRATION_GAIN),
     f32c("INTEGRATION_MAX_STEP", INTEGRATION_MAX_STEP),

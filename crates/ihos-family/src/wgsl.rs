@@ -6,7 +6,7 @@
 
 /// The hand-written pieces of an evaluator module for affine cells, in order, in
 /// `shaders/common/`.
-pub const COMMON_PIECES: [&str; 9] = [
+pub const COMMON_PIECES: [&str; 10] = [
     "coefficients.wgsl",
     "cells.wgsl",
     "element.wgsl",
@@ -15,12 +15,13 @@ pub const COMMON_PIECES: [&str; 9] = [
     "eval_batch.wgsl",
     "phase1.wgsl",
     "view.wgsl",
+    "color_field.wgsl",
     "phase2.wgsl",
 ];
 
 /// The pieces of a module for curved cells (after its field and geometry evaluators): the
 /// [`COMMON_PIECES`] with the curved map's geometry in place of the affine one.
-pub const CURVED_PIECES: [&str; 9] = [
+pub const CURVED_PIECES: [&str; 10] = [
     "coefficients.wgsl",
     "cells.wgsl",
     "element.wgsl",
@@ -29,11 +30,12 @@ pub const CURVED_PIECES: [&str; 9] = [
     "eval_batch.wgsl",
     "phase1.wgsl",
     "view.wgsl",
+    "color_field.wgsl",
     "phase2.wgsl",
 ];
 
 /// The pieces of an evaluator module: for curved cells or affine ones.
-pub fn pieces(curved: bool) -> [&'static str; 9] {
+pub fn pieces(curved: bool) -> [&'static str; 10] {
     if curved { CURVED_PIECES } else { COMMON_PIECES }
 }
 

@@ -279,6 +279,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         viewport: None,
         clip_from_world: None,
         colors: &[],
+        color_by: None,
         lights: &[],
         cell_edges: None,
         marks: &[],

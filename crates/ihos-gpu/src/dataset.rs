@@ -105,7 +105,10 @@ impl Normalization {
 pub(crate) struct Chunk {
     /// The first cell's index in the dataset.
     pub first: u32,
-    /// Group 0 of every pipeline: `coeffs`, `cells` and `geom_coeffs`.
+    /// Its `coeffs`, `cells` and `geom_coeffs` (bindings 0 to 2 of group 0), which a colouring
+    /// field's group 0 binds too ([`crate::GpuColorField`]).
+    pub buffers: [wgpu::Buffer; 3],
+    /// Group 0 of every pipeline: the `buffers` and an unread `color_coeffs`.
     pub bind: wgpu::BindGroup,
 }
 
@@ -384,11 +387,22 @@ fn upload_chunk(
         bytemuck::cast_slice(geometry),
         storage,
     );
+    // No colouring field: one unread value (the pipelines that read it bind their field's).
+    let no_field = buffer_with(ctx, "ihos no colour field", &[0; 4], storage);
     let bind = bind_group(
         &ctx.device,
         "ihos data",
         &core.layouts().data,
-        &[(0, &coeff_buf), (1, &cell_buf), (2, &geom_buf)],
+        &[
+            (0, &coeff_buf),
+            (1, &cell_buf),
+            (2, &geom_buf),
+            (3, &no_field),
+        ],
     );
-    Chunk { first, bind }
+    Chunk {
+        first,
+        buffers: [coeff_buf, cell_buf, geom_buf],
+        bind,
+    }
 }

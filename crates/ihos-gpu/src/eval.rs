@@ -28,8 +28,8 @@ pub(crate) struct EvalPoint {
     pub base: u32,
     /// Direction of the directional derivative.
     pub d: [f32; 3],
-    /// Padding.
-    pub pad: u32,
+    /// The polynomial's cell in the colouring-field buffer (its index).
+    pub cell: u32,
 }
 
 /// The three evaluators' results at one point. Matches `EvalResult` in WGSL.
@@ -46,8 +46,8 @@ pub(crate) struct EvalResult {
     pub grad_value: f32,
     /// The gradient from `poly_value_grad`.
     pub grad: [f32; 3],
-    /// Padding.
-    pub pad: f32,
+    /// `color_value` of the same polynomial (`color_field.wgsl`).
+    pub color: f32,
 }
 
 /// The compute pipeline running the generated evaluators of one (family, degree, basis).
@@ -108,7 +108,9 @@ impl<'a> BatchEvaluator<'a> {
     }
 
     /// Evaluates at every point, with `coeffs` as the coefficient buffer (each point's `base`
-    /// indexes it; every polynomial must have this evaluator's family and degree).
+    /// indexes it; every polynomial must have this evaluator's family and degree) and
+    /// `color` as the colouring-field buffer (`color_field.wgsl`'s layout, each point's
+    /// `cell` indexing it).
     ///
     /// # Errors
     /// [`GpuError::TooLarge`] past [`BatchEvaluator::max_points`];
@@ -119,6 +121,7 @@ impl<'a> BatchEvaluator<'a> {
     pub(crate) fn evaluate(
         &self,
         coeffs: &[f32],
+        color: &[u32],
         points: &[EvalPoint],
     ) -> Result<Vec<EvalResult>, GpuError> {
         let count = self.family.count(self.degree);
@@ -143,6 +146,12 @@ impl<'a> BatchEvaluator<'a> {
             ctx,
             "coeffs",
             bytemuck::cast_slice(coeffs),
+            wgpu::BufferUsages::STORAGE,
+        );
+        let color_buf = buffer_with(
+            ctx,
+            "color_coeffs",
+            bytemuck::cast_slice(color),
             wgpu::BufferUsages::STORAGE,
         );
         let point_buf = buffer_with(
@@ -171,7 +180,7 @@ impl<'a> BatchEvaluator<'a> {
             dev,
             "eval coeffs",
             &self.pipeline.get_bind_group_layout(0),
-            &[(0, &coeff_buf)],
+            &[(0, &coeff_buf), (3, &color_buf)],
         );
         let io = bind_group(
             dev,
@@ -202,7 +211,9 @@ impl<'a> BatchEvaluator<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use ihos_testkit::poly::{F32Eval, check_f32_eval, round_point, round_to_f32, test_polys};
+    use ihos_testkit::poly::{
+        F32Eval, check_f32_eval, f32_bounds, round_point, round_to_f32, test_polys,
+    };
     use ihos_testkit::{Rng, device_or_skip};
 
     /// A device for these unit tests (the crate's own `GpuContext`, not the test kit's copy).
@@ -229,33 +240,41 @@ mod tests {
         eval: &BatchEvaluator<'_>,
         coeffs: &[Vec<f64>],
         points: &[([f64; 3], [f64; 3])],
-    ) -> Vec<Vec<F32Eval>> {
+    ) -> Vec<Vec<(F32Eval, f32)>> {
         let mut buffer: Vec<f32> = Vec::new();
+        // The same coefficients as a colouring field (color_field.wgsl): one block each.
+        let mut color: Vec<u32> = vec![0; coeffs.len()];
         let mut queries = Vec::new();
-        for c in coeffs {
+        for (k, c) in coeffs.iter().enumerate() {
             let base = buffer.len() as u32;
             buffer.extend(c.iter().map(|&x| x as f32));
+            color[k] = color.len() as u32;
+            color.push(eval.degree);
+            color.extend(c.iter().map(|&x| (x as f32).to_bits()));
             for (p, d) in points {
                 queries.push(EvalPoint {
                     p: p.map(|x| x as f32),
                     base,
                     d: d.map(|x| x as f32),
-                    pad: 0,
+                    cell: k as u32,
                 });
             }
         }
-        let results = eval.evaluate(&buffer, &queries).unwrap();
+        let results = eval.evaluate(&buffer, &color, &queries).unwrap();
         assert_eq!(results.len(), queries.len());
         results
             .chunks(points.len())
             .map(|rs| {
                 rs.iter()
-                    .map(|r| F32Eval {
-                        value: r.value,
-                        dir_value: r.dir_value,
-                        dir_deriv: r.dir_deriv,
-                        grad_value: r.grad_value,
-                        grad: r.grad,
+                    .map(|r| {
+                        let e = F32Eval {
+                            value: r.value,
+                            dir_value: r.dir_value,
+                            dir_deriv: r.dir_deriv,
+                            grad_value: r.grad_value,
+                            grad: r.grad,
+                        };
+                        (e, r.color)
                     })
                     .collect()
             })
@@ -264,13 +283,15 @@ mod tests {
 
     /// Every degree of `family` in the monomial basis: random, wide-magnitude, alternating and
     /// Chebyshev polynomials side by side in one coefficient buffer, 48 points each (corners
-    /// included), within the f32 Horner bound.
+    /// included), within the f32 Horner bound; and the colouring field's evaluator
+    /// (`color_value`, rows by Horner, rows and slabs by ascending powers) within that bound
+    /// widened to its roundings per term, `6n + 6` for `2m`.
     fn check_family(family: Family, seed: u64) {
         let Some(ctx) = context() else {
             return;
         };
         let mut rng = Rng::new(seed);
-        let mut worst: f64 = 0.0;
+        let (mut worst, mut worst_color): (f64, f64) = (0.0, 0.0);
         for n in ihos_poly::MIN_DEGREE..=ihos_poly::MAX_DEGREE {
             let eval = BatchEvaluator::new(&ctx, family, n, Basis::Monomial).unwrap();
             let polys: Vec<_> = test_polys(&mut rng, family, n)
@@ -279,15 +300,27 @@ mod tests {
                 .collect();
             let pts = points(&mut rng);
             let coeffs: Vec<Vec<f64>> = polys.iter().map(|p| p.coeffs().to_vec()).collect();
+            let widen = f64::from(6 * n + 6) / f64::from(2 * family.max_total_degree(n));
             for (poly, got) in polys.iter().zip(run_all(&eval, &coeffs, &pts)) {
-                for ((p, d), got) in pts.iter().zip(&got) {
+                for ((p, d), (got, color)) in pts.iter().zip(&got) {
                     let ratio = check_f32_eval(poly, *p, *d, got)
                         .unwrap_or_else(|e| panic!("on {}: {e}", ctx.describe()));
                     worst = worst.max(ratio);
+                    let want = poly.value(*p);
+                    let bound = widen.max(1.0) * f32_bounds(poly, *p, *d).value;
+                    let err = (f64::from(*color) - want).abs();
+                    assert!(
+                        color.is_finite() && err <= bound,
+                        "{family}({n}) color_value at {p:?} on {}: {color} vs {want} (bound {bound:e})",
+                        ctx.describe()
+                    );
+                    worst_color = worst_color.max(err / bound);
                 }
             }
         }
-        println!("{family}: worst device f32 error / Horner bound: {worst:.3}");
+        println!(
+            "{family}: worst device f32 error / Horner bound: {worst:.3}; color_value's / its bound {worst_color:.3}"
+        );
     }
 
     /// Every degree of `family` in the Chebyshev basis, on the same kinds of polynomials
@@ -322,7 +355,7 @@ mod tests {
                 let sum: f64 = d.iter().map(|x| x.abs()).sum();
                 let (bound, dbound) = (gamma * sum + 1e-30, gamma * sum * f64::from(n * n) + 1e-30);
                 let is_product = which >= polys.len() - products;
-                for ((p, dir), got) in pts.iter().zip(&got) {
+                for ((p, dir), (got, _)) in pts.iter().zip(&got) {
                     let (f, g) = ihos_poly::chebyshev::value_grad(family, n, d, *p);
                     let fd: f64 = (0..3).map(|a| g[a] * dir[a]).sum();
                     let dsum: f64 = dir.iter().map(|x| x.abs()).sum();

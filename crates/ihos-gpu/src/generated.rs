@@ -235,7 +235,7 @@ pub fn geometry(family: Family, order: u32) -> Option<&'static str> {
 /// The constants shared with the CPU backend.
 pub const SHARED: &str = include_str!("../../../shaders/generated/shared.wgsl");
 /// Every hand-written piece of `shaders/common/`: (name, text).
-pub const PIECES: [(&str, &str); 14] = [
+pub const PIECES: [(&str, &str); 15] = [
     ("coefficients.wgsl", include_str!("../../../shaders/common/coefficients.wgsl")),
     ("cells.wgsl", include_str!("../../../shaders/common/cells.wgsl")),
     ("element.wgsl", include_str!("../../../shaders/common/element.wgsl")),
@@ -247,6 +247,7 @@ pub const PIECES: [(&str, &str); 14] = [
     ("eval_batch.wgsl", include_str!("../../../shaders/common/eval_batch.wgsl")),
     ("phase1.wgsl", include_str!("../../../shaders/common/phase1.wgsl")),
     ("view.wgsl", include_str!("../../../shaders/common/view.wgsl")),
+    ("color_field.wgsl", include_str!("../../../shaders/common/color_field.wgsl")),
     ("phase2.wgsl", include_str!("../../../shaders/common/phase2.wgsl")),
     (
         "geometry_curved.wgsl",

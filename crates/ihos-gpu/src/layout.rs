@@ -114,6 +114,8 @@ pub(crate) struct ViewData {
     /// Lights: the direction the light travels in (`xyz`; zero for a headlight) and its
     /// intensity (`w`).
     pub lights: [[f32; 4]; ihos_core::constants::MAX_LIGHTS],
+    /// The colour map of surfaces coloured by a field (`palette[k][3] == 1`): its samples.
+    pub colormap: [[f32; 4]; ihos_core::constants::COLORMAP_SAMPLES],
 }
 
 /// `Compose` of `compose.wgsl`.
@@ -184,7 +186,7 @@ pub(crate) struct GpuMark {
 
 /// The bind group layouts and the two pipeline layouts built from them.
 pub(crate) struct Layouts {
-    /// Group 0: a chunk's coefficients, cells and geometry.
+    /// Group 0: a chunk's coefficients, cells, geometry and colouring field.
     pub data: wgpu::BindGroupLayout,
     /// Group 1 of phase 1.
     pub phase1: wgpu::BindGroupLayout,
@@ -241,9 +243,9 @@ const READ: wgpu::BufferBindingType = wgpu::BufferBindingType::Storage { read_on
 const WRITE: wgpu::BufferBindingType = wgpu::BufferBindingType::Storage { read_only: false };
 const UNIFORM: wgpu::BufferBindingType = wgpu::BufferBindingType::Uniform;
 
-/// Group 0: a chunk's `coeffs`, `cells` and `geom_coeffs`, read by every stage.
-pub(crate) const DATA_BINDINGS: [(u32, wgpu::BufferBindingType); 3] =
-    [(0, READ), (1, READ), (2, READ)];
+/// Group 0: a chunk's `coeffs`, `cells`, `geom_coeffs` and `color_coeffs`, read by every stage.
+pub(crate) const DATA_BINDINGS: [(u32, wgpu::BufferBindingType); 4] =
+    [(0, READ), (1, READ), (2, READ), (3, READ)];
 /// Group 1 of phase 1: `p1`, `p1_seeds`, `p1_pairs`, `p1_samples`, `p1_counts`, `p1_scales`,
 /// `p1_marks`, `p1_keys`.
 pub(crate) const PHASE1_BINDINGS: [(u32, wgpu::BufferBindingType); 8] = [
@@ -518,6 +520,7 @@ mod tests {
                     ("palette", offset_of!(ViewData, palette)),
                     ("planes", offset_of!(ViewData, planes)),
                     ("lights", offset_of!(ViewData, lights)),
+                    ("colormap", offset_of!(ViewData, colormap)),
                 ],
             ),
             (
@@ -527,7 +530,7 @@ mod tests {
                     ("p", offset_of!(crate::eval::EvalPoint, p)),
                     ("base", offset_of!(crate::eval::EvalPoint, base)),
                     ("d", offset_of!(crate::eval::EvalPoint, d)),
-                    ("pad", offset_of!(crate::eval::EvalPoint, pad)),
+                    ("cell", offset_of!(crate::eval::EvalPoint, cell)),
                 ],
             ),
             (
@@ -542,7 +545,7 @@ mod tests {
                         offset_of!(crate::eval::EvalResult, grad_value),
                     ),
                     ("grad", offset_of!(crate::eval::EvalResult, grad)),
-                    ("pad", offset_of!(crate::eval::EvalResult, pad)),
+                    ("color", offset_of!(crate::eval::EvalResult, color)),
                 ],
             ),
         ]

@@ -57,6 +57,7 @@
 //! `DIR/<module>-<entry point>.wgsl`.
 #![deny(missing_docs)]
 
+mod color_field;
 mod context;
 mod dataset;
 mod device;
@@ -72,10 +73,11 @@ mod readback;
 mod renderer;
 mod shader_source;
 
+pub use color_field::GpuColorField;
 pub use context::{GpuContext, GpuError};
 pub use dataset::{GpuDataset, Normalization};
 pub use phase1::GpuSurfaces;
-pub use phase2::{DrawInfo, EmbedTarget, ShadowLight, Translucency, pipeline_code};
+pub use phase2::{ColorBy, DrawInfo, EmbedTarget, ShadowLight, Translucency, pipeline_code};
 pub use pipelines::{PipelineKey, Stage, Targets};
 pub use renderer::{GpuRenderer, MAX_PEEL_LAYERS};
 pub use shader_source::module_source;

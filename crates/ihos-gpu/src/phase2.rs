@@ -1,12 +1,13 @@
 //! Phase 2 on the device: instanced quads from the phase-1 samples, refined per fragment.
 
-use ihos_core::constants::{MAX_CLIP_PLANES, MAX_LIGHTS};
+use ihos_core::constants::{COLORMAP_SAMPLES, MAX_CLIP_PLANES, MAX_LIGHTS};
 use ihos_core::frame::MARK_DEPTH_SLACK;
 use ihos_core::shade::{BACKGROUND, Light, PALETTE};
 use ihos_core::vec3::{dot, sub};
 use ihos_core::{Camera, DepthMode, Frame, Mark, Params, Projection};
 
 use crate::GpuError;
+use crate::color_field::GpuColorField;
 use crate::dataset::GpuDataset;
 use crate::device::GpuCore;
 use crate::layout::{
@@ -45,6 +46,10 @@ pub struct EmbedTarget<'a> {
     /// list keep the palette's colour of their index. At most
     /// [`ihos_core::shade::PALETTE_LEN`] (the palette repeats past it).
     pub colors: &'a [[f64; 3]],
+    /// Surfaces coloured by a second field instead of their colour, evaluated per pixel at
+    /// the hit from the field's own polynomials (as the scene renderer's shading,
+    /// `ihos_scene::effects::Shading`); `None` for none.
+    pub color_by: Option<ColorBy<'a>>,
     /// The lights the surfaces are shaded with (as [`ihos_core::shade::lit`], each light
     /// visible), at most [`ihos_core::constants::MAX_LIGHTS`]; none: one headlight of
     /// intensity 1, the headless frame's shading.
@@ -72,6 +77,19 @@ pub struct EmbedTarget<'a> {
     pub translucency: Option<Translucency<'a>>,
 }
 
+/// The surfaces of an [`EmbedTarget`] coloured by a second field.
+#[derive(Clone, Copy)]
+pub struct ColorBy<'a> {
+    /// The field, uploaded on the data drawn ([`crate::GpuRenderer::upload_color_field`]),
+    /// with the range its colour map spans.
+    pub field: &'a GpuColorField,
+    /// The colour map's samples, evenly spaced over its range and interpolated linearly
+    /// (`ihos_scene::Colormap::table`).
+    pub colormap: &'a [[f64; 3]; COLORMAP_SAMPLES],
+    /// Per surface whether the field colours it (surfaces past the list keep their colour).
+    pub surfaces: &'a [bool],
+}
+
 /// The translucent surfaces of an [`EmbedTarget`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Translucency<'a> {
@@ -96,17 +114,29 @@ pub struct ShadowLight {
     pub side: u32,
 }
 
-/// How a pass shades its hits: the surface colours (the palette's past them) and the lights.
+/// How a pass shades its hits: the surface colours (the palette's past them), the surfaces
+/// coloured by a field and the lights.
 struct Look<'a> {
     colors: &'a [[f64; 3]],
+    color_by: Option<ColorBy<'a>>,
     lights: &'a [Light],
 }
 
 /// The headless frame's look: the palette, one headlight of intensity 1.
 const HEADLESS: Look<'static> = Look {
     colors: &[],
+    color_by: None,
     lights: &[Light::Headlight { intensity: 1.0 }],
 };
+
+impl Look<'_> {
+    /// The colouring field, where a surface is coloured by one.
+    fn field(&self) -> Option<&GpuColorField> {
+        self.color_by
+            .filter(|c| c.surfaces.iter().any(|&s| s))
+            .map(|c| c.field)
+    }
+}
 
 /// What a headless phase-2 pass drew.
 #[derive(Clone, Debug, Default)]
@@ -289,7 +319,15 @@ fn view_data(
         light_count: look.lights.len().min(MAX_LIGHTS) as u32,
         palette: std::array::from_fn(|k| {
             let c = look.colors.get(k).unwrap_or(&PALETTE[k]);
-            [c[0] as f32, c[1] as f32, c[2] as f32, 1.0]
+            let by_field = look
+                .color_by
+                .is_some_and(|c| c.surfaces.get(k).copied().unwrap_or(false));
+            [
+                c[0] as f32,
+                c[1] as f32,
+                c[2] as f32,
+                f32::from(u8::from(by_field)),
+            ]
         }),
         planes,
         lights: std::array::from_fn(|k| match look.lights.get(k) {
@@ -298,6 +336,13 @@ fn view_data(
                 intensity,
             }) => [d[0] as f32, d[1] as f32, d[2] as f32, intensity as f32],
             Some(&Light::Headlight { intensity }) => [0.0, 0.0, 0.0, intensity as f32],
+            None => [0.0; 4],
+        }),
+        colormap: std::array::from_fn(|k| match look.color_by {
+            Some(c) => {
+                let [r, g, b] = c.colormap[k];
+                [r as f32, g as f32, b as f32, 1.0]
+            }
             None => [0.0; 4],
         }),
     }
@@ -493,7 +538,12 @@ fn prepare<'s>(
     Ok(out.into_iter().map(|(_, s)| s).collect())
 }
 
-/// Records the draws of every batch into `pass`, creating their pipelines as needed.
+/// Records the draws of every batch into `pass`, creating their pipelines as needed; with a
+/// colouring `field`, each chunk's group 0 is the field's.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the draws, the pass, its stage and its extra groups"
+)]
 fn record(
     core: &mut GpuCore,
     data: &GpuDataset,
@@ -502,6 +552,7 @@ fn record(
     pass: &mut wgpu::RenderPass<'_>,
     stage: Stage,
     peel: Option<&wgpu::BindGroup>,
+    field: Option<&GpuColorField>,
 ) -> Result<(), GpuError> {
     if let Some(peel) = peel {
         pass.set_bind_group(2, peel, &[]);
@@ -519,7 +570,8 @@ fn record(
             unreachable!("phase 2 keys give render pipelines");
         };
         pass.set_pipeline(&pipeline);
-        pass.set_bind_group(0, &data.chunks[b.chunk].bind, &[]);
+        let group0 = field.map_or(&data.chunks[b.chunk].bind, |f| &f.binds[b.chunk]);
+        pass.set_bind_group(0, group0, &[]);
         pass.set_bind_group(1, &d.bind, &[]);
         pass.draw_indirect(&d.args, 0);
     }
@@ -580,7 +632,7 @@ fn headless_pass(
     draws: &[&DrawSlot],
     targets: &crate::device::FrameTargets,
     stage: Stage,
-    peel: Option<&wgpu::BindGroup>,
+    (peel, field): (Option<&wgpu::BindGroup>, Option<&GpuColorField>),
 ) -> Result<(), GpuError> {
     let bg = BACKGROUND.map(|c| f64::from(c) / 255.0);
     let clears = [
@@ -610,7 +662,7 @@ fn headless_pass(
     if let Some((set, _)) = invocations {
         pass.begin_pipeline_statistics_query(set, 0);
     }
-    record(core, data, surfaces, draws, &mut pass, stage, peel)?;
+    record(core, data, surfaces, draws, &mut pass, stage, peel, field)?;
     if invocations.is_some() {
         pass.end_pipeline_statistics_query();
     }
@@ -660,10 +712,12 @@ pub(crate) fn render(
     let stage = match peel {
         Some(_) => Stage::Peel {
             clipped: !params.clip.is_empty(),
+            colored: false,
         },
         None => Stage::Phase2 {
             exact_depth: depth == DepthMode::Exact,
             clipped: !params.clip.is_empty(),
+            colored: false,
             targets: Targets::Frame,
         },
     };
@@ -675,7 +729,7 @@ pub(crate) fn render(
         &draws,
         &targets,
         stage,
-        peel,
+        (peel, None),
     )?;
     targets.copy_to_staging(&mut encoder);
     // The instance counts of the draws, read back with the frame (quads drawn), and the
@@ -780,8 +834,12 @@ pub(crate) fn render_into(
             target.lights.len()
         )));
     }
+    if let Some(c) = &target.color_by {
+        c.field.check(data)?;
+    }
     let look = Look {
         colors: target.colors,
+        color_by: target.color_by,
         lights: if target.lights.is_empty() {
             HEADLESS.lights
         } else {
@@ -818,12 +876,14 @@ pub(crate) fn render_into(
         Stage::Phase2 {
             exact_depth: depth == DepthMode::Exact,
             clipped: !params.clip.is_empty(),
+            colored: look.field().is_some(),
             targets: Targets::Color {
                 color: target.color_format,
                 depth: target.depth_format,
             },
         },
         None,
+        look.field(),
     )
 }
 
@@ -858,9 +918,11 @@ fn compose_into(
     let view = view_data(data, surfaces, camera, [0, 0, w, h], clip, params, look);
     let targets = core.frame_targets((w, h))?;
     let draws = prepare(core, encoder, data, surfaces, camera, &view)?;
+    let field = look.field();
     let stage = Stage::Phase2 {
         exact_depth: depth == DepthMode::Exact,
         clipped: !params.clip.is_empty(),
+        colored: field.is_some(),
         targets: Targets::Frame,
     };
     let formats = (target.color_format, target.depth_format);
@@ -869,13 +931,22 @@ fn compose_into(
     queue.write_buffer(&targets.compose.view, 0, bytemuck::bytes_of(&view));
     let layers = match target.translucency {
         None => {
-            headless_pass(core, encoder, data, surfaces, &draws, &targets, stage, None)?;
+            headless_pass(
+                core,
+                encoder,
+                data,
+                surfaces,
+                &draws,
+                &targets,
+                stage,
+                (None, field),
+            )?;
             None
         }
         Some(t) => Some(peel_layers(
             core,
             encoder,
-            (data, surfaces, &draws),
+            (data, surfaces, &draws, field),
             &targets,
             &extras,
             params,
@@ -939,7 +1010,12 @@ fn compose_into(
 fn peel_layers(
     core: &mut GpuCore,
     encoder: &mut wgpu::CommandEncoder,
-    (data, surfaces, draws): (&GpuDataset, &GpuSurfaces, &[&DrawSlot]),
+    (data, surfaces, draws, field): (
+        &GpuDataset,
+        &GpuSurfaces,
+        &[&DrawSlot],
+        Option<&GpuColorField>,
+    ),
     targets: &crate::device::FrameTargets,
     extras: &crate::device::Extras,
     params: &Params,
@@ -965,6 +1041,7 @@ fn peel_layers(
     encoder.clear_buffer(&layered.accumulated, 0, None);
     let stage = Stage::Peel {
         clipped: !params.clip.is_empty(),
+        colored: field.is_some(),
     };
     for layer in 0..crate::MAX_PEEL_LAYERS {
         headless_pass(
@@ -975,7 +1052,7 @@ fn peel_layers(
             draws,
             targets,
             stage,
-            Some(&layered.peel),
+            (Some(&layered.peel), field),
         )?;
         if layer == 0 {
             targets.copy_to(encoder, &front);
@@ -1068,6 +1145,7 @@ fn shadow_maps(
         let stage = Stage::Phase2 {
             exact_depth: false,
             clipped: !params.clip.is_empty(),
+            colored: false,
             targets: Targets::Frame,
         };
         headless_pass(
@@ -1078,7 +1156,7 @@ fn shadow_maps(
             &draws,
             &targets,
             stage,
-            None,
+            (None, None),
         )?;
         encoder.copy_texture_to_texture(
             targets.normal_t().as_image_copy(),

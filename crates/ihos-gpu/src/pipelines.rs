@@ -42,6 +42,9 @@ pub enum Stage {
         /// Whether the clip-plane tests are compiled in (the `CLIPPED` override constant):
         /// only for renders with clip planes.
         clipped: bool,
+        /// Whether the hits of surfaces coloured by a field evaluate it (the `COLORED`
+        /// override constant, `color_field.wgsl`): only for frames colouring by one.
+        colored: bool,
         /// Where it draws.
         targets: Targets,
     },
@@ -50,6 +53,8 @@ pub enum Stage {
     Peel {
         /// Whether the clip-plane tests are compiled in.
         clipped: bool,
+        /// Whether a colouring field is evaluated.
+        colored: bool,
     },
 }
 
@@ -397,11 +402,18 @@ impl PipelineCache {
             })?
         };
         let name = key.module_name();
-        let clipped = matches!(
-            key.stage,
-            Stage::Phase2 { clipped: true, .. } | Stage::Peel { clipped: true }
+        let (clipped, colored) = match key.stage {
+            Stage::Phase2 {
+                clipped, colored, ..
+            }
+            | Stage::Peel { clipped, colored } => (clipped, colored),
+            Stage::Phase1 => (false, false),
+        };
+        let variant = format!(
+            "{}{}",
+            if clipped { "-clipped" } else { "" },
+            if colored { "-colored" } else { "" }
         );
-        let variant = if clipped { "-clipped" } else { "" };
         self.dump(
             &format!("{name}-{}{variant}.wgsl", key.entry_point()),
             &source,
@@ -420,8 +432,12 @@ impl PipelineCache {
         };
         let module = &*module;
         let what = format!("pipeline {name}/{}{variant}", key.entry_point());
-        // Phase 2's clip tests are pipeline-overridable: off, the compiler drops them.
-        let constants = [("CLIPPED", if clipped { 1.0 } else { 0.0 })];
+        // Phase 2's clip tests and field colouring are pipeline-overridable: off, the
+        // compiler drops them.
+        let constants = [
+            ("CLIPPED", if clipped { 1.0 } else { 0.0 }),
+            ("COLORED", if colored { 1.0 } else { 0.0 }),
+        ];
         let phase2_options = wgpu::PipelineCompilationOptions {
             constants: &constants,
             ..Default::default()

@@ -2,6 +2,7 @@
 //! latter also for colour-vision deficiencies) and coolwarm (diverging), each as 17 samples of
 //! the published maps (matplotlib's tables) interpolated linearly.
 
+use ihos_core::constants::COLORMAP_SAMPLES;
 use serde::Deserialize;
 
 /// A colour map.
@@ -18,13 +19,19 @@ pub enum Colormap {
 }
 
 impl Colormap {
-    /// The colour (RGB in `[0, 1]`) of `x` in `[0, 1]` (clamped; NaN maps to 0).
-    pub fn color(self, x: f64) -> [f64; 3] {
-        let table = match self {
+    /// Its samples, evenly spaced over `[0, 1]` (what the GPU interpolates as [`Colormap::color`]
+    /// does).
+    pub fn table(self) -> &'static [[f64; 3]; COLORMAP_SAMPLES] {
+        match self {
             Self::Viridis => &VIRIDIS,
             Self::Cividis => &CIVIDIS,
             Self::Coolwarm => &COOLWARM,
-        };
+        }
+    }
+
+    /// The colour (RGB in `[0, 1]`) of `x` in `[0, 1]` (clamped; NaN maps to 0).
+    pub fn color(self, x: f64) -> [f64; 3] {
+        let table = self.table();
         let x = if x.is_nan() { 0.0 } else { x.clamp(0.0, 1.0) };
         let f = x * (table.len() - 1) as f64;
         let i = (f.floor() as usize).min(table.len() - 2);
@@ -33,7 +40,7 @@ impl Colormap {
     }
 }
 
-const VIRIDIS: [[f64; 3]; 17] = [
+const VIRIDIS: [[f64; 3]; COLORMAP_SAMPLES] = [
     [0.2670, 0.0049, 0.3294],
     [0.2823, 0.0950, 0.4173],
     [0.2788, 0.1755, 0.4834],
@@ -53,7 +60,7 @@ const VIRIDIS: [[f64; 3]; 17] = [
     [0.9932, 0.9062, 0.1439],
 ];
 
-const CIVIDIS: [[f64; 3]; 17] = [
+const CIVIDIS: [[f64; 3]; COLORMAP_SAMPLES] = [
     [0.0000, 0.1351, 0.3048],
     [0.0000, 0.1788, 0.4148],
     [0.1034, 0.2204, 0.4358],
@@ -73,7 +80,7 @@ const CIVIDIS: [[f64; 3]; 17] = [
     [0.9957, 0.9093, 0.2178],
 ];
 
-const COOLWARM: [[f64; 3]; 17] = [
+const COOLWARM: [[f64; 3]; COLORMAP_SAMPLES] = [
     [0.2298, 0.2987, 0.7537],
     [0.3042, 0.4069, 0.8453],
     [0.3837, 0.5102, 0.9178],

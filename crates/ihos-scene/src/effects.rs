@@ -151,8 +151,8 @@ impl Shading<'_> {
                 let c = &self.cells[cell as usize];
                 let local = c.local(p).unwrap_or_else(|| c.to_local.apply(p));
                 let v = field.polys[cell as usize].value(local);
-                let [lo, hi] = field.range;
-                colormap.color((v - lo) / (hi - lo))
+                let (lo, scale) = ihos_core::shade::colormap_scale(field.range);
+                colormap.color((v - lo) * scale)
             }
         };
         let visible = |k: usize| match &self.shadows[k] {

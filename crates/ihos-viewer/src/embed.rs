@@ -1,19 +1,26 @@
 //! [`Embedded`]: the GPU backend's interactive pictures drawn on the window's device through
 //! its embedding API ([`ihos_gpu::GpuRenderer::render_into`]) into a texture that the window
-//! shows as it is — no read-back, no upload but the overlays' marks. Used for scenes whose
-//! plan is phases 1 and 2, a background colour, surface colours, the scene's lights and their
-//! shadows, translucency, the cell edges, the outline and the axes (which the device draws as
-//! the host would) alone; scenes colouring a surface by a field (and its colour bar) go
+//! shows as it is — no read-back, no upload but the overlays' marks (and, once per field, a
+//! colouring field). Used for scenes whose plan is phases 1 and 2, a background colour,
+//! surface colours or one field colouring surfaces, the scene's lights and their shadows,
+//! translucency, the cell edges, the outline, the axes and the colour bar (which the device
+//! draws as the host would) alone; scenes colouring surfaces by more than one field go
 //! through the scene renderer's read-back frame instead.
 
 use ihos_core::Method;
 use ihos_core::constants::MAX_LIGHTS;
 use ihos_core::shade::{PALETTE_LEN, palette_color};
-use ihos_core::{Mark, Phase2Stats, PreparedDataset, Progress, RenderReport, RenderSession};
-use ihos_gpu::{EmbedTarget, GpuContext, GpuError, GpuRenderer, ShadowLight, Translucency};
+use ihos_core::{
+    DatasetId, Mark, Phase2Stats, PreparedDataset, Progress, RenderReport, RenderSession,
+};
+use ihos_gpu::{
+    ColorBy as DeviceColorBy, EmbedTarget, GpuColorField, GpuContext, GpuError, GpuRenderer,
+    ShadowLight, Translucency,
+};
+use ihos_scene::data::{ColorField, load_color_field};
 use ihos_scene::effects::{self, CELL_EDGE_CONTINUITY};
 use ihos_scene::plan::lights_of;
-use ihos_scene::{Light, PassKind, Plan, Scene};
+use ihos_scene::{ColorBy, Light, PassKind, Plan, Scene};
 
 use crate::worker::{DeviceDraw, Failure, Picture, Request};
 
@@ -22,10 +29,21 @@ use crate::worker::{DeviceDraw, Failure, Picture, Request};
 const COLOR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
-/// The picture's targets, kept while the size stays.
+/// The picture's targets, kept while the size stays, and the colouring field, kept while the
+/// data and the field stay.
 #[derive(Default)]
 pub struct Embedded {
     targets: Option<(wgpu::Texture, wgpu::Texture)>,
+    field: Option<Colouring>,
+}
+
+/// A colouring field on the window's device: what it was loaded for, its name and range (for
+/// the colour bar) and, once uploaded, the device's copy.
+struct Colouring {
+    data: DatasetId,
+    by: ColorBy,
+    field: ColorField,
+    on_device: Option<GpuColorField>,
 }
 
 impl Embedded {
@@ -96,13 +114,53 @@ impl DeviceDraw<GpuRenderer> for Embedded {
             .background
             .map_or(ihos_core::shade::BACKGROUND, effects::rgba);
         let background = background8.map(|c| f64::from(c) / 255.0);
-        // The outline's and the axes' marks for this view, drawn by the device.
+        // The colouring field, read once per data and field.
+        if let Some((by, _)) = &look.color_by {
+            let kept = self
+                .field
+                .as_ref()
+                .is_some_and(|f| f.data == prepared.id() && f.by == *by);
+            if !kept {
+                self.field = None; // release the old one first
+                let scene = &request.scene;
+                let dir = scene.path.parent().unwrap_or(std::path::Path::new(""));
+                let field =
+                    load_color_field(&scene.data, by, prepared.dataset(), dir).map_err(|e| {
+                        // As the scene renderer says it, naming the first surface it colours.
+                        let k = scene
+                            .surfaces
+                            .iter()
+                            .position(|s| s.color_by.as_ref() == Some(by));
+                        Failure::line(format!(
+                            "{}: [[surface]] {} color_by: {e}",
+                            scene.path.display(),
+                            k.map_or(0, |k| k + 1)
+                        ))
+                    })?;
+                self.field = Some(Colouring {
+                    data: prepared.id(),
+                    by: by.clone(),
+                    field,
+                    on_device: None,
+                });
+            }
+        }
+        // The outline's, the axes' and the colour bar's marks for this view, drawn by the
+        // device.
         let overlay = effects::Overlay {
             camera: &request.camera,
             size: request.size,
             bounds: prepared.bounds(),
             ink: effects::contrast(background8),
-            legend: None,
+            legend: look
+                .color_by
+                .as_ref()
+                .zip(self.field.as_ref())
+                .map(|((by, _), f)| effects::Legend {
+                    colormap: by.colormap,
+                    range: f.field.range,
+                    name: &f.field.name,
+                }),
         };
         let marks: Vec<Mark> = effects::OVERLAYS
             .into_iter()
@@ -129,6 +187,7 @@ impl DeviceDraw<GpuRenderer> for Embedded {
         };
         let color_view = color.create_view(&Default::default());
         let depth_view = depth.create_view(&Default::default());
+        let field = &mut self.field;
         let ((), report) = session.render_with(
             &request.isos,
             &request.params,
@@ -136,6 +195,23 @@ impl DeviceDraw<GpuRenderer> for Embedded {
             request.size,
             progress,
             |renderer, data, surfaces| {
+                let color_by = match (&look.color_by, field.as_mut()) {
+                    (Some((by, surfaces)), Some(f)) => {
+                        if f.on_device.is_none() {
+                            f.on_device = Some(renderer.upload_color_field(
+                                data,
+                                &f.field.polys,
+                                f.field.range,
+                            )?);
+                        }
+                        f.on_device.as_ref().map(|on_device| DeviceColorBy {
+                            field: on_device,
+                            colormap: by.colormap.table(),
+                            surfaces,
+                        })
+                    }
+                    _ => None,
+                };
                 let mut encoder = ctx.device.create_command_encoder(&Default::default());
                 clear(&mut encoder, &color_view, &depth_view, background);
                 renderer.render_into(
@@ -149,6 +225,7 @@ impl DeviceDraw<GpuRenderer> for Embedded {
                         viewport: None,
                         clip_from_world: None,
                         colors: &look.colors,
+                        color_by,
                         lights: &look.lights,
                         cell_edges: edges,
                         marks: &marks,
@@ -181,6 +258,9 @@ impl DeviceDraw<GpuRenderer> for Embedded {
 pub struct DeviceLook {
     /// Per surface its colour.
     pub colors: Vec<[f64; 3]>,
+    /// The field that colours some surfaces (one for all of them) and, per surface, whether
+    /// it colours it.
+    pub color_by: Option<(ColorBy, Vec<bool>)>,
     /// The scene's lights (one headlight where it names none).
     pub lights: Vec<Light>,
     /// Whether the cell edges are drawn.
@@ -192,10 +272,11 @@ pub struct DeviceLook {
 }
 
 /// How the device shades `scene` when it can draw its `plan` alone: passes of phases 1 and 2,
-/// the shadow maps, the background, the cell edges, the outline and the axes, and shading
-/// that gives surfaces their colours, lit by the scene's lights and shadowed, translucent
-/// ones composited (no field colouring, at most as many surfaces as the device's palette
-/// holds and [`MAX_LIGHTS`] lights); `None` where a host-side effect is needed.
+/// the colouring field, the shadow maps, the background, the cell edges, the outline, the
+/// axes and the colour bar, and shading that gives surfaces their colours or one field's,
+/// lit by the scene's lights and shadowed, translucent ones composited (at most one field
+/// colouring surfaces, as many surfaces as the device's palette holds and [`MAX_LIGHTS`]
+/// lights); `None` where a host-side effect is needed.
 pub fn device_look(scene: &Scene, plan: &Plan) -> Option<DeviceLook> {
     let passes = plan.passes.iter().all(|p| {
         matches!(
@@ -208,13 +289,20 @@ pub fn device_look(scene: &Scene, plan: &Plan) -> Option<DeviceLook> {
                 | PassKind::Outline
                 | PassKind::Axes
                 | PassKind::Shadow
+                | PassKind::ColorField
+                | PassKind::Colorbar
         )
     });
     let lights = lights_of(scene);
+    let fields: Vec<&ColorBy> = scene
+        .surfaces
+        .iter()
+        .filter_map(|s| s.color_by.as_ref())
+        .collect();
     let on_device = plan.count(PassKind::Shading) == 0
         || (lights.len() <= MAX_LIGHTS
             && scene.surfaces.len() <= PALETTE_LEN
-            && scene.surfaces.iter().all(|s| s.color_by.is_none()));
+            && fields.windows(2).all(|w| w[0] == w[1]));
     (passes && on_device).then(|| DeviceLook {
         colors: scene
             .surfaces
@@ -223,6 +311,14 @@ pub fn device_look(scene: &Scene, plan: &Plan) -> Option<DeviceLook> {
             .take(PALETTE_LEN)
             .map(|(k, s)| s.color.unwrap_or_else(|| palette_color(k)))
             .collect(),
+        color_by: fields.first().map(|&by| {
+            let surfaces = scene
+                .surfaces
+                .iter()
+                .map(|s| s.color_by.is_some())
+                .collect();
+            (by.clone(), surfaces)
+        }),
         lights,
         cell_edges: plan.count(PassKind::CellEdges) > 0,
         shadows: plan.count(PassKind::Shadow) > 0,
@@ -335,19 +431,37 @@ mod tests {
         );
         let plan = Plan::new(&framed, Method::Ihos, true, (64, 64)).unwrap();
         assert_eq!(device_look(&framed, &plan).unwrap().opacity, None);
+        // Colour by one field (and its colour bar), on the surfaces it colours.
+        let by = |field: &str| ColorBy {
+            field: field.into(),
+            component: None,
+            colormap: ihos_scene::Colormap::Viridis,
+            range: None,
+        };
+        let mut by_field = framed.clone();
+        by_field.effects.colorbar = true;
+        by_field.surfaces[1].color = None;
+        by_field.surfaces[1].color_by = Some(by("f"));
+        let plan = Plan::new(&by_field, Method::Ihos, true, (64, 64)).unwrap();
+        assert!(plan.count(PassKind::Colorbar) > 0);
+        assert_eq!(
+            device_look(&by_field, &plan).unwrap().color_by,
+            Some((by("f"), vec![false, true]))
+        );
         let host = [
             lit(MAX_LIGHTS as u32 + 1),
-            // Colour by a field (and its colour bar).
+            // Colour by two fields.
             Scene {
-                surfaces: vec![Surface {
-                    color_by: Some(ihos_scene::ColorBy {
-                        field: "f".into(),
-                        component: None,
-                        colormap: ihos_scene::Colormap::Viridis,
-                        range: None,
-                    }),
-                    ..Surface::plain(0.1)
-                }],
+                surfaces: vec![
+                    Surface {
+                        color_by: Some(by("f")),
+                        ..Surface::plain(0.1)
+                    },
+                    Surface {
+                        color_by: Some(by("g")),
+                        ..Surface::plain(0.2)
+                    },
+                ],
                 ..framed.clone()
             },
             Scene {

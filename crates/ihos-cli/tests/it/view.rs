@@ -332,6 +332,86 @@ fn on_the_gpu_translucent_layers_are_composited_on_the_windows_device_as_ihos_re
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// Colour by a second field on the GPU (dg-flow's pressure, with a shadowed light and the
+/// colour bar): the device evaluates the field at each hit and draws the bar, and the
+/// screenshot is `ihos render --backend gpu`'s picture (the field evaluated in f64 on the
+/// host) within 1/255 but where the f32 colour-map position rounds the other way (at most 1
+/// pixel in 500), nothing read back.
+#[test]
+fn on_the_gpu_colour_by_a_field_is_drawn_on_the_windows_device_as_ihos_render_draws_it() {
+    if !have_xvfb() {
+        return;
+    }
+    let dir = scratch("field");
+    let shot = dir.join("field.png");
+    let script = dir.join("field.txt");
+    std::fs::write(
+        &script,
+        format!(
+            "refine off\norbit 15 10\nwait\nscreenshot {}\n",
+            shot.display()
+        ),
+    )
+    .unwrap();
+    let scene = dir.join("field.toml");
+    let text = "[data]\nbuiltin = \"dg-flow\"\n[[surface]]\niso = 0.9\ncolor_by = \"pressure\"\n\
+                colormap = \"coolwarm\"\n[[surface]]\niso = 1.1\ncolor = [0.85, 0.55, 0.3]\n\
+                [[light]]\ndirection = [-1.0, 0.3, -0.45]\n[[light]]\nheadlight = true\nintensity = 0.3\n\
+                [effects]\nshadows = true\ncolorbar = true\n";
+    std::fs::write(&scene, text).unwrap();
+    let scene = scene.display().to_string();
+    let args = ["--scene", &scene, "--size", "96x72", "--backend", "gpu"];
+    let (ok, out, err) = run(view(&args, &script));
+    assert!(ok, "ihos view failed:\n{out}\n{err}");
+    assert_no_read_back_in_the_draws(&err);
+    let shots = shots(&out);
+    assert_eq!(shots.len(), 1, "{out}");
+    let reference = render_of(
+        &["--scene", &scene],
+        &shots[0],
+        &dir,
+        "ref.png",
+        &["--backend", "gpu"],
+    );
+    let n = differing(&crop(&shots[0]), &reference);
+    println!(
+        "{n} of {} pixels differ from ihos render --backend gpu",
+        reference.len()
+    );
+    assert!(
+        n * 500 <= reference.len(),
+        "{n} pixels differ from ihos render --backend gpu"
+    );
+    // The colour bar and the field's colours are there: without each the picture differs.
+    let gpu = |name: &str, text: &str| {
+        let path = dir.join(format!("{name}.toml"));
+        std::fs::write(&path, text).unwrap();
+        let path = path.display().to_string();
+        render_of(
+            &["--scene", &path],
+            &shots[0],
+            &dir,
+            &format!("{name}.png"),
+            &["--backend", "gpu"],
+        )
+    };
+    let no_bar = text.replace("colorbar = true", "colorbar = false");
+    let no_field = no_bar.replace(
+        "color_by = \"pressure\"\ncolormap = \"coolwarm\"",
+        "color = [0.3, 0.6, 0.9]",
+    );
+    let (no_bar, no_field) = (gpu("no-bar", &no_bar), gpu("no-field", &no_field));
+    let (bar, field) = (
+        differing(&reference, &no_bar),
+        differing(&no_bar, &no_field),
+    );
+    assert!(
+        bar > 50 && field > 200,
+        "{bar} pixels of the colour bar, {field} of the field"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// The window's device lost mid-run (the script's `lose-device` destroys it, as a driver reset
 /// would): one line, and the viewer goes on with a new device and the CPU backend, whose
 /// picture is `ihos render`'s on the CPU.

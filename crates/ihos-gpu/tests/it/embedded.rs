@@ -7,7 +7,7 @@ mod example;
 
 use ihos_core::shade::{BACKGROUND, Light, lit};
 use ihos_core::{Camera, DepthMode, Isovalues, Mark, Params, PreparedDataset};
-use ihos_gpu::{EmbedTarget, GpuRenderer, ShadowLight, Translucency};
+use ihos_gpu::{ColorBy, EmbedTarget, GpuRenderer, ShadowLight, Translucency};
 use ihos_scene::PassKind;
 use ihos_scene::effects::{Base, Shading, ShadowMap};
 
@@ -72,6 +72,7 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
                 viewport,
                 clip_from_world,
                 colors: look.0,
+                color_by: None,
                 lights: look.1,
                 cell_edges: look.2,
                 marks: look.3,
@@ -374,6 +375,7 @@ impl Canvas {
             viewport: None,
             clip_from_world: None,
             colors: &[],
+            color_by: None,
             lights,
             cell_edges: None,
             marks: &[],
@@ -409,6 +411,32 @@ impl Canvas {
         assert_eq!(r.context().read_backs(), read_backs, "ihos read back");
         example::read_color(&device, &queue, &self.scene.color)
     }
+}
+
+/// The shadow maps the scene renderer would shade with, per light of `count`: those of
+/// `shadows` drawn headless by the GPU backend from their lights.
+fn host_shadow_maps(
+    r: &mut GpuRenderer,
+    (data, surfaces): (&ihos_gpu::GpuDataset, &ihos_gpu::GpuSurfaces),
+    shadows: &[ShadowLight],
+    count: usize,
+) -> Vec<Option<ShadowMap>> {
+    (0..count)
+        .map(|k| {
+            let s = shadows.iter().find(|s| s.light == k)?;
+            let (map, _) = r
+                .render(
+                    data,
+                    surfaces,
+                    &s.camera,
+                    (s.side, s.side),
+                    &Params::default(),
+                    DepthMode::Quad,
+                )
+                .unwrap();
+            Some(ShadowMap::new(s.camera, &map))
+        })
+        .collect()
 }
 
 /// The hits of `want` whose colour in `got` differs by more than 1/255; the pixels without a
@@ -469,22 +497,7 @@ fn shadows_on_the_device_are_the_scene_renderers() {
     let (mut want, _) = r
         .render(&data, &surfaces, &camera, (N, N), &params, DepthMode::Quad)
         .unwrap();
-    let maps: Vec<Option<ShadowMap>> = (0..lights.len())
-        .map(|k| {
-            let s = shadows.iter().find(|s| s.light == k)?;
-            let (map, _) = r
-                .render(
-                    &data,
-                    &surfaces,
-                    &s.camera,
-                    (side, side),
-                    &params,
-                    DepthMode::Quad,
-                )
-                .unwrap();
-            Some(ShadowMap::new(s.camera, &map))
-        })
-        .collect();
+    let maps = host_shadow_maps(&mut r, (&data, &surfaces), &shadows, lights.len());
     let bases = [Base::Color(ihos_core::shade::palette_color(0))];
     let shading = Shading {
         cells: &ds.dataset().cells,
@@ -598,4 +611,136 @@ fn translucent_layers_on_the_device_are_the_scene_renderers() {
     );
     assert!(see_through > 200, "{see_through} see through");
     assert!(differ * 500 <= want.hits(), "{differ} pixels differ");
+}
+
+/// A second field on `ds`'s cells: `x · y` of the world point (normalised by the data's
+/// size), degree 2 in each cell's local coordinates, whatever the data's degree.
+fn world_xy(ds: &PreparedDataset) -> ihos_scene::data::ColorField {
+    let [lo, hi] = ds.bounds();
+    let polys = ds
+        .dataset()
+        .cells
+        .iter()
+        .map(|c| {
+            let family = c.poly.family();
+            // Each world coordinate, affine in ξ and scaled to [0, 1] over the data's box:
+            // (constant, ∂/∂ξ).
+            let coord = |a: usize| {
+                let s = 1.0 / (hi[a] - lo[a]);
+                (
+                    (c.to_world.b[a] - lo[a]) * s,
+                    c.to_world.a[a].map(|x| x * s),
+                )
+            };
+            let ((x0, xd), (y0, yd)) = (coord(0), coord(1));
+            let mut coeffs = vec![0.0; family.count(2)];
+            let mut add = |e: [u32; 3], v: f64| {
+                coeffs[ihos_poly::index(family, 2, e).unwrap()] += v;
+            };
+            add([0, 0, 0], x0 * y0);
+            for i in 0..3 {
+                let mut e = [0; 3];
+                e[i] = 1;
+                add(e, x0 * yd[i] + y0 * xd[i]);
+                for j in 0..3 {
+                    let mut e = e;
+                    e[j] += 1;
+                    add(e, xd[i] * yd[j]);
+                }
+            }
+            ihos_poly::Poly::new(family, 2, coeffs).unwrap()
+        })
+        .collect();
+    ihos_scene::data::ColorField {
+        name: "x·y".into(),
+        polys,
+        range: [0.1, 0.7],
+    }
+}
+
+/// Colour by a field on the device: each hit's colour from the field's own polynomial at the
+/// hit, through the colour map, as the scene renderer's shading colours the headless frame
+/// (`Base::Field`) — drawn straight into the caller's target, and composed with a shadowed
+/// light (each hit shaded anew from its ids) — within 1/255 on all but at most 1 in 500 hits,
+/// the field's colours spread over the map.
+#[test]
+fn colour_by_a_field_on_the_device_is_the_scene_renderers() {
+    let Some((ds, mut r, data, surfaces)) = tangle_on_the_gpu(|_| vec![0.0]) else {
+        return;
+    };
+    let field = world_xy(&ds);
+    let on_device = r
+        .upload_color_field(&data, &field.polys, field.range)
+        .unwrap();
+    let colormap = ihos_scene::Colormap::Coolwarm;
+    let camera = Camera::framing(ds.bounds());
+    let (frame, _) = r
+        .render(
+            &data,
+            &surfaces,
+            &camera,
+            (N, N),
+            &Params::default(),
+            DepthMode::Exact,
+        )
+        .unwrap();
+    let lights = [
+        Light::Directional {
+            direction: ihos_core::vec3::normalize([0.4, -0.3, -1.0]),
+            intensity: 0.8,
+        },
+        Light::Headlight { intensity: 0.3 },
+    ];
+    let shadows = [ShadowLight {
+        light: 0,
+        camera: ihos_scene::effects::light_camera(ds.bounds(), [0.4, -0.3, -1.0]),
+        side: ihos_scene::effects::shadow_side((N, N)),
+    }];
+    let maps = host_shadow_maps(&mut r, (&data, &surfaces), &shadows, lights.len());
+    let bases = [Base::Field {
+        colormap,
+        field: &field,
+    }];
+    for shadowed in [false, true] {
+        let canvas = Canvas::new(&r);
+        let none = [None, None];
+        let shading = Shading {
+            cells: &ds.dataset().cells,
+            bases: &bases,
+            lights: &lights,
+            shadows: if shadowed { &maps } else { &none },
+        };
+        let mut want = frame.clone();
+        ihos_scene::effects::shade(&mut want, &camera, &shading);
+        let target = EmbedTarget {
+            color_by: Some(ColorBy {
+                field: &on_device,
+                colormap: colormap.table(),
+                surfaces: &[true],
+            }),
+            shadows: if shadowed { &shadows } else { &[] },
+            ..canvas.target(&lights)
+        };
+        let got = canvas.drawn(
+            &mut r,
+            (&data, &surfaces),
+            &camera,
+            DepthMode::Exact,
+            &target,
+        );
+        let differ = hits_differing(&got, &want);
+        let mut colours: Vec<[u8; 4]> = (0..got.len())
+            .filter(|&i| want.hit(i))
+            .map(|i| want.color[i])
+            .collect();
+        colours.sort_unstable();
+        colours.dedup();
+        println!(
+            "shadowed {shadowed}: {differ} of {} hits differ from the host's shading; {} colours",
+            want.hits(),
+            colours.len()
+        );
+        assert!(colours.len() > 500, "{} colours", colours.len());
+        assert!(differ * 500 <= want.hits(), "{differ} pixels differ");
+    }
 }

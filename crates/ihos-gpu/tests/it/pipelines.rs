@@ -62,6 +62,7 @@ fn only_the_pipelines_of_the_data_are_created_and_each_cell_is_drawn_by_its_own(
             Stage::Phase2 {
                 exact_depth: false,
                 clipped: false,
+                colored: false,
                 targets: Targets::Frame,
             },
         ] {
