@@ -544,7 +544,7 @@ fn shadows_on_the_device_are_the_scene_renderers() {
 /// Translucency on the device: the layers peeled and composited there equal the scene
 /// renderer's composite of the GPU backend's peeled layers (`effects::composite`, within
 /// 1/255 but at most 1 in 500 of the hits), hundreds of pixels showing a layer behind another,
-/// with the front layer's cell edges.
+/// with the front layer's cell edges and the translucent sheet coloured by a field.
 #[test]
 fn translucent_layers_on_the_device_are_the_scene_renderers() {
     use ihos_core::Backend;
@@ -573,7 +573,19 @@ fn translucent_layers_on_the_device_are_the_scene_renderers() {
         .unwrap()
         .unwrap();
     let mut want = layers.front(BACKGROUND).unwrap();
-    let bases = [0, 1].map(|k| Base::Color(ihos_core::shade::palette_color(k)));
+    // The translucent sheet coloured by a field (the peeled layers evaluate it).
+    let field = world_xy(&ds);
+    let on_device = r
+        .upload_color_field(&data, &field.polys, field.range)
+        .unwrap();
+    let colormap = ihos_scene::Colormap::Viridis;
+    let bases = [
+        Base::Field {
+            colormap,
+            field: &field,
+        },
+        Base::Color(ihos_core::shade::palette_color(1)),
+    ];
     let shading = Shading {
         cells: &ds.dataset().cells,
         bases: &bases,
@@ -588,6 +600,11 @@ fn translucent_layers_on_the_device_are_the_scene_renderers() {
     let canvas = Canvas::new(&r);
     let target = EmbedTarget {
         cell_edges: Some(continuity),
+        color_by: Some(ColorBy {
+            field: &on_device,
+            colormap: colormap.table(),
+            surfaces: &[true, false],
+        }),
         translucency: Some(Translucency {
             opacity: &opacity,
             merge,
