@@ -182,6 +182,30 @@ pub trait Backend {
     /// Device failures.
     fn phase1_stats(&mut self, surfaces: &Self::Surfaces) -> Result<Phase1Stats, Self::Error>;
 
+    /// Starts reading what phase 1 found without waiting for the device (the GPU copies its
+    /// counters into buffers mapped once the device has done them), for
+    /// [`Backend::phase1_stats_ready`] after the caller's own wait. Nothing by default.
+    ///
+    /// # Errors
+    /// Device failures.
+    fn request_phase1_stats(&mut self, surfaces: &Self::Surfaces) -> Result<(), Self::Error> {
+        let _ = surfaces;
+        Ok(())
+    }
+
+    /// What phase 1 found, where it can be had without waiting for the device (on the GPU,
+    /// once [`Backend::request_phase1_stats`]'s read has arrived); `None` before. By default
+    /// [`Backend::phase1_stats`].
+    ///
+    /// # Errors
+    /// Device failures.
+    fn phase1_stats_ready(
+        &mut self,
+        surfaces: &Self::Surfaces,
+    ) -> Result<Option<Phase1Stats>, Self::Error> {
+        self.phase1_stats(surfaces).map(Some)
+    }
+
     /// Phase 2: the frame of `surfaces` seen by `camera`, `size` pixels.
     ///
     /// # Errors
@@ -255,6 +279,17 @@ impl<B: Backend> Backend for &mut B {
 
     fn phase1_stats(&mut self, surfaces: &Self::Surfaces) -> Result<Phase1Stats, Self::Error> {
         (**self).phase1_stats(surfaces)
+    }
+
+    fn request_phase1_stats(&mut self, surfaces: &Self::Surfaces) -> Result<(), Self::Error> {
+        (**self).request_phase1_stats(surfaces)
+    }
+
+    fn phase1_stats_ready(
+        &mut self,
+        surfaces: &Self::Surfaces,
+    ) -> Result<Option<Phase1Stats>, Self::Error> {
+        (**self).phase1_stats_ready(surfaces)
     }
 
     fn phase2(

@@ -186,7 +186,9 @@ impl<B: Backend> RenderSession<B> {
     /// Phase 1 when needed, then the caller's own `phase2` on the backend, its data and the
     /// current surfaces (e.g. the GPU backend drawing into an application's texture through
     /// its embedding API), timed (without pipeline creation) into the report as
-    /// [`RenderSession::render`] times its own.
+    /// [`RenderSession::render`] times its own. Phase 1's counts for the report are asked for
+    /// before `phase2` ([`Backend::request_phase1_stats`]) and taken after it: where `phase2`
+    /// waits for the device (to time it), they arrive with it, without a wait of their own.
     ///
     /// # Errors
     /// As [`RenderSession::render`], and `phase2`'s own.
@@ -211,6 +213,12 @@ impl<B: Backend> RenderSession<B> {
             std::time::Duration::ZERO
         };
         let current = self.current.as_mut().expect("set_isovalues made surfaces");
+        // Phase 1's counts read while the caller's phase 2 runs, not waited for apart.
+        if current.stats.is_none() {
+            self.backend
+                .request_phase1_stats(&current.surfaces)
+                .map_err(|e| backend_error(&self.backend, e))?;
+        }
         let t = Instant::now();
         let (out, phase2_stats) = phase2(&mut self.backend, &self.data, &current.surfaces)
             .map_err(|e| backend_error(&self.backend, e))?;
@@ -219,10 +227,18 @@ impl<B: Backend> RenderSession<B> {
         let stats = match current.stats {
             Some(s) => s,
             None => {
-                let s = self
+                // Arrived where the caller waited for its phase 2; else read now.
+                let ready = self
                     .backend
-                    .phase1_stats(&current.surfaces)
+                    .phase1_stats_ready(&current.surfaces)
                     .map_err(|e| backend_error(&self.backend, e))?;
+                let s = match ready {
+                    Some(s) => s,
+                    None => self
+                        .backend
+                        .phase1_stats(&current.surfaces)
+                        .map_err(|e| backend_error(&self.backend, e))?,
+                };
                 *current.stats.insert(s)
             }
         };

@@ -218,9 +218,12 @@ impl GpuContext {
         self.allocation_limit.store(bytes, Ordering::Relaxed);
     }
 
-    /// How many times ihos has read the device's memory back into host memory on this context
-    /// (and its clones) so far: each headless frame, peel layer, phase-1 sample read, evaluator
-    /// batch. The embedded path ([`crate::GpuRenderer::render_into`]) reads nothing back.
+    /// How many times ihos has waited for the device to read its memory back into host memory
+    /// on this context (and its clones) so far: each headless frame, peel layer, phase-1
+    /// sample read, evaluator batch. The embedded path ([`crate::GpuRenderer::render_into`])
+    /// reads nothing back; the phase-1 counts of a session's report around it
+    /// (`ihos_core::RenderSession::render_with`) come from a copy of the counters, a few bytes
+    /// a batch, mapped while the caller's frame runs and never waited for, which is not counted.
     pub fn read_backs(&self) -> u64 {
         self.read_backs.load(Ordering::Relaxed)
     }

@@ -20,7 +20,7 @@ use crate::dataset::GpuDataset;
 use crate::device::GpuCore;
 use crate::layout::{GpuSample, PairData, Phase1Params, bind_group};
 use crate::pipelines::{Pipeline, PipelineKey, Stage};
-use crate::readback::{buffer_with, read_all, staging, zeroed};
+use crate::readback::{PendingRead, buffer_with, read_all, staging, zeroed};
 
 /// The pairs of one chunk and (family, degree, basis, geometry order), with their sample
 /// segments on the device.
@@ -93,6 +93,8 @@ pub struct GpuSurfaces {
     pub(crate) max_half: f64,
     /// Phase 2's resources, made on the first frame and reused.
     pub(crate) draw: std::sync::OnceLock<DrawResources>,
+    /// The counters' read without a wait ([`request_counts`]), once asked for.
+    pub(crate) counting: std::sync::OnceLock<PendingRead>,
 }
 
 impl GpuSurfaces {
@@ -315,6 +317,7 @@ pub(crate) fn project_seeds(
         isos: isos.clone(),
         max_half,
         draw: std::sync::OnceLock::new(),
+        counting: std::sync::OnceLock::new(),
     })
 }
 
@@ -534,6 +537,31 @@ pub(crate) struct Counts {
 /// Reads the counters back, per batch (a wait for the device: reports and checks, not the
 /// render path).
 pub(crate) fn read_counts(core: &GpuCore, surfaces: &GpuSurfaces) -> Result<Vec<Counts>, GpuError> {
+    let reads = copy_counts(core, surfaces);
+    let refs: Vec<&wgpu::Buffer> = reads.iter().collect();
+    Ok(decode_counts(surfaces, read_all(core.context(), &refs)?))
+}
+
+/// Starts reading the counters without a wait, once per surface set (what [`ready_counts`]
+/// takes once the device has copied them).
+pub(crate) fn request_counts(core: &GpuCore, surfaces: &GpuSurfaces) {
+    surfaces
+        .counting
+        .get_or_init(|| PendingRead::start(copy_counts(core, surfaces)));
+}
+
+/// The counters of [`request_counts`], once they have arrived (`None` before, or when never
+/// asked for); a poll of the device, never a wait.
+pub(crate) fn ready_counts(
+    core: &GpuCore,
+    surfaces: &GpuSurfaces,
+) -> Option<Result<Vec<Counts>, GpuError>> {
+    let read = surfaces.counting.get()?.take(core.context())?;
+    Some(read.map(|bytes| decode_counts(surfaces, bytes)))
+}
+
+/// Staging buffers with every batch's counters copied in (submitted).
+fn copy_counts(core: &GpuCore, surfaces: &GpuSurfaces) -> Vec<wgpu::Buffer> {
     let ctx = core.context();
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     let reads: Vec<wgpu::Buffer> = surfaces
@@ -547,8 +575,12 @@ pub(crate) fn read_counts(core: &GpuCore, surfaces: &GpuSurfaces) -> Result<Vec<
         })
         .collect();
     ctx.queue.submit([encoder.finish()]);
-    let refs: Vec<&wgpu::Buffer> = reads.iter().collect();
-    Ok(read_all(ctx, &refs)?
+    reads
+}
+
+/// The counters of every batch from their staging buffers' bytes.
+fn decode_counts(surfaces: &GpuSurfaces, bytes: Vec<Vec<u8>>) -> Vec<Counts> {
+    bytes
         .into_iter()
         .zip(&surfaces.batches)
         .map(|(bytes, b)| {
@@ -559,7 +591,7 @@ pub(crate) fn read_counts(core: &GpuCore, surfaces: &GpuSurfaces) -> Result<Vec<
                 projected: all[n..].to_vec(),
             }
         })
-        .collect())
+        .collect()
 }
 
 /// Reads the samples phase 2 draws back into the CPU's [`Samples`] (world coordinates, f64).

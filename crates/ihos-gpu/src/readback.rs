@@ -1,4 +1,8 @@
-//! Buffers: creation with contents, and reading results back from the device.
+//! Buffers: creation with contents, and reading results back from the device — waiting for
+//! it ([`read_all`]) or not ([`PendingRead`]).
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, OnceLock};
 
 use wgpu::util::DeviceExt;
 
@@ -52,6 +56,77 @@ pub(crate) fn staging(ctx: &GpuContext, size: u64) -> wgpu::Buffer {
     )
 }
 
+/// Staging buffers being mapped without a wait (the copies into them submitted): their
+/// contents are there once the device has done the copies, which any later wait of the
+/// caller's, or a poll, finds out. Not a read-back of [`GpuContext::read_backs`]: nothing
+/// waits for it.
+pub(crate) struct PendingRead {
+    buffers: Vec<wgpu::Buffer>,
+    mapped: Arc<AtomicUsize>,
+    failed: Arc<OnceLock<String>>,
+    /// The contents, once taken (the buffers then unmapped).
+    taken: OnceLock<Vec<Vec<u8>>>,
+}
+
+impl PendingRead {
+    /// Starts mapping `buffers`.
+    pub(crate) fn start(buffers: Vec<wgpu::Buffer>) -> Self {
+        let mapped = Arc::new(AtomicUsize::new(0));
+        let failed = Arc::new(OnceLock::new());
+        for b in &buffers {
+            let (mapped, failed) = (Arc::clone(&mapped), Arc::clone(&failed));
+            b.slice(..)
+                .map_async(wgpu::MapMode::Read, move |r| match r {
+                    Ok(()) => {
+                        mapped.fetch_add(1, Ordering::Release);
+                    }
+                    Err(e) => {
+                        let _ = failed.set(e.to_string());
+                    }
+                });
+        }
+        Self {
+            buffers,
+            mapped,
+            failed,
+            taken: OnceLock::new(),
+        }
+    }
+
+    /// The buffers' contents once all are mapped (after a poll of the device that does not
+    /// wait), `None` before; the buffers are unmapped and the contents kept.
+    pub(crate) fn take(&self, ctx: &GpuContext) -> Option<Result<Vec<Vec<u8>>, GpuError>> {
+        if let Some(bytes) = self.taken.get() {
+            return Some(Ok(bytes.clone()));
+        }
+        let err = |e: &dyn std::fmt::Display| GpuError::Readback(e.to_string());
+        if let Err(e) = ctx.device.poll(wgpu::PollType::Poll) {
+            return Some(Err(err(&e)));
+        }
+        if let Some(e) = self.failed.get() {
+            return Some(Err(err(e)));
+        }
+        if self.mapped.load(Ordering::Acquire) < self.buffers.len() {
+            return None;
+        }
+        let bytes: Result<Vec<Vec<u8>>, GpuError> = self
+            .buffers
+            .iter()
+            .map(|b| contents(b).map_err(|e| err(&e)))
+            .collect();
+        Some(bytes.map(|b| self.taken.get_or_init(|| b).clone()))
+    }
+}
+
+/// A mapped buffer's contents, the buffer unmapped.
+fn contents(b: &wgpu::Buffer) -> Result<Vec<u8>, wgpu::MapRangeError> {
+    let view = b.slice(..).get_mapped_range()?;
+    let out = view.to_vec();
+    drop(view);
+    b.unmap();
+    Ok(out)
+}
+
 /// Maps every staging buffer (after the copies into them were submitted), waits, and returns
 /// their contents.
 pub(crate) fn read_all(
@@ -77,12 +152,6 @@ pub(crate) fn read_all(
     }
     buffers
         .iter()
-        .map(|b| {
-            let view = b.slice(..).get_mapped_range().map_err(|e| err(&e))?;
-            let out = view.to_vec();
-            drop(view);
-            b.unmap();
-            Ok(out)
-        })
+        .map(|b| contents(b).map_err(|e| err(&e)))
         .collect()
 }

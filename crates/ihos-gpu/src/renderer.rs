@@ -112,8 +112,10 @@ impl GpuRenderer {
         surfaces: &GpuSurfaces,
         which: impl Fn(&crate::phase1::Counts) -> &Vec<u32>,
     ) -> Result<usize, GpuError> {
-        let counts = crate::phase1::read_counts(&self.core, surfaces)?;
-        Ok(counts.iter().flat_map(which).map(|&c| c as usize).sum())
+        Ok(total(
+            &crate::phase1::read_counts(&self.core, surfaces)?,
+            which,
+        ))
     }
 
     /// Uploads a prepared dataset: every cell's coefficients (normalised to the field's range,
@@ -300,11 +302,21 @@ impl Backend for GpuRenderer {
 
     fn phase1_stats(&mut self, s: &GpuSurfaces) -> Result<Phase1Stats, GpuError> {
         self.context().alive()?;
-        Ok(Phase1Stats {
-            pairs: s.pairs,
-            seeds: s.seeds,
-            samples: self.sample_count(s)?,
-        })
+        Ok(stats_of(s, self.sample_count(s)?))
+    }
+
+    fn request_phase1_stats(&mut self, s: &GpuSurfaces) -> Result<(), GpuError> {
+        self.context().alive()?;
+        crate::phase1::request_counts(&self.core, s);
+        Ok(())
+    }
+
+    fn phase1_stats_ready(&mut self, s: &GpuSurfaces) -> Result<Option<Phase1Stats>, GpuError> {
+        self.context().alive()?;
+        let Some(counts) = crate::phase1::ready_counts(&self.core, s) else {
+            return Ok(None);
+        };
+        Ok(Some(stats_of(s, total(&counts?, |c| &c.projected))))
     }
 
     fn phase2(
@@ -437,3 +449,20 @@ fn shaded(n: Option<u64>) -> ihos_core::WorkCounts {
 /// The most layers depth peeling draws per pixel: a pixel with more translucent crossings
 /// before its first opaque one composites only the first this many.
 pub const MAX_PEEL_LAYERS: usize = 8;
+
+/// Phase 1's statistics of `s` with its `samples` counted.
+fn stats_of(s: &GpuSurfaces, samples: usize) -> Phase1Stats {
+    Phase1Stats {
+        pairs: s.pairs,
+        seeds: s.seeds,
+        samples,
+    }
+}
+
+/// The sum over every batch's pairs of `which` of its counters.
+fn total(
+    counts: &[crate::phase1::Counts],
+    which: impl Fn(&crate::phase1::Counts) -> &Vec<u32>,
+) -> usize {
+    counts.iter().flat_map(which).map(|&c| c as usize).sum()
+}

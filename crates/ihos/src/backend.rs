@@ -287,6 +287,27 @@ impl Backend for AnyBackend {
         })
     }
 
+    fn request_phase1_stats(&mut self, surfaces: &AnySurfaces) -> Result<(), BackendError> {
+        match (self, surfaces) {
+            (AnyBackend::Gpu(b), AnySurfaces::Gpu(s)) => {
+                Ok(Backend::request_phase1_stats(b.as_mut(), s)?)
+            }
+            _ => Ok(()),
+        }
+    }
+
+    fn phase1_stats_ready(
+        &mut self,
+        surfaces: &AnySurfaces,
+    ) -> Result<Option<Phase1Stats>, BackendError> {
+        match (self, surfaces) {
+            (AnyBackend::Gpu(b), AnySurfaces::Gpu(s)) => {
+                Ok(Backend::phase1_stats_ready(b.as_mut(), s)?)
+            }
+            (b, s) => b.phase1_stats(s).map(Some),
+        }
+    }
+
     fn phase2(
         &mut self,
         data: &AnyData,

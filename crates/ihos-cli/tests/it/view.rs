@@ -93,8 +93,8 @@ fn render_of(input: &[&str], shot: &Shot, dir: &Path, name: &str, extra: &[&str]
 }
 
 /// Every picture of the run drawn on the window's device, and none of them read anything back
-/// from it: the read-backs the viewer reports stay those of its first picture's phase 1 (the
-/// samples' count, read once per set of isovalues).
+/// from it: the read-backs the viewer reports stay 0 (phase 1's sample count for the report
+/// arrives with the wait that times phase 2).
 fn assert_no_read_back_in_the_draws(err: &str) {
     let counts: Vec<u64> = err
         .split("drawn on the window's device (")
@@ -102,7 +102,7 @@ fn assert_no_read_back_in_the_draws(err: &str) {
         .map(|rest| rest.split(' ').next().unwrap().parse().unwrap())
         .collect();
     assert!(!counts.is_empty(), "{err}");
-    assert!(counts.iter().all(|&n| n == counts[0] && n <= 1), "{err}");
+    assert!(counts.iter().all(|&n| n == 0), "{err}");
     assert!(!err.contains("read back and uploaded"), "{err}");
 }
 

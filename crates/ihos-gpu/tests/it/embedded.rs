@@ -761,3 +761,37 @@ fn colour_by_a_field_on_the_device_is_the_scene_renderers() {
         assert!(differ * 500 <= want.hits(), "{differ} pixels differ");
     }
 }
+
+/// A render through `RenderSession::render_with` whose phase 2 waits for the device (as the
+/// viewer's does, to time it) gets phase 1's sample count for its report with that wait: no
+/// read-back of its own, and the count the blocking read gives.
+#[test]
+fn render_with_counts_phase_1_samples_without_a_read_back() {
+    let Some((ds, r, data, surfaces)) = tangle_on_the_gpu(|_| vec![0.0]) else {
+        return;
+    };
+    let want = r.sample_count(&surfaces).unwrap();
+    let ctx = r.context().clone();
+    let mut session = ihos_core::RenderSession::new(r, std::sync::Arc::clone(&ds)).unwrap();
+    drop((data, surfaces));
+    let before = ctx.read_backs();
+    let ((), report) = session
+        .render_with(
+            &Isovalues::new(vec![0.0]).unwrap(),
+            &Params::default(),
+            &Camera::framing(ds.bounds()),
+            (N, N),
+            &ihos_core::NoProgress,
+            |r, _, _| {
+                r.context()
+                    .device
+                    .poll(wgpu::PollType::wait_indefinitely())
+                    .unwrap();
+                Ok(((), ihos_core::Phase2Stats::default()))
+            },
+        )
+        .unwrap();
+    assert_eq!(ctx.read_backs(), before, "the count was read back");
+    assert!(want > 1000, "{want} samples");
+    assert_eq!(report.phase1.samples, want);
+}
