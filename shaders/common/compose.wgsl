@@ -11,7 +11,7 @@ struct Compose {
     // Cell edges: a hit whose right or lower neighbour shows the same surface in another
     // cell within this distance along the ray (normalised units) is darkened; negative: none.
     continuity: f32,
-    // 1: each hit shaded anew with `shading`'s lights and the shadow maps; 0: the frame's
+    // 1: each hit shaded anew with `view`'s lights and the shadow maps; 0: the frame's
     // colour kept.
     shaded: u32,
 }
@@ -21,7 +21,7 @@ struct Compose {
 @group(0) @binding(2) var frame_normal_t: texture_2d<f32>;
 @group(0) @binding(3) var frame_ids: texture_2d<u32>;
 // The frame's view (phase 2's), for the rays and the lights of the shading.
-@group(0) @binding(4) var<uniform> shading: View;
+@group(0) @binding(4) var<uniform> view: View;
 
 // A directional light's shadow map (ihos_scene::effects::ShadowMap, in normalised units):
 // the light's orthographic camera — its eye and frame, half its height (`scale`) — a
@@ -96,20 +96,20 @@ fn visibility(s: ShadowLight, p: vec3<f32>, cos: f32) -> f32 {
     return f32(seen) / 9.0;
 }
 
-// The hit (ids, normal and distance) at viewport pixel p shaded with `shading`'s lights,
+// The hit (ids, normal and distance) at viewport pixel p shaded with `view`'s lights,
 // each blocked by its shadow map where it has one, in its surface's colour or its field's.
 fn shaded(p: vec2<u32>, ids: vec4<u32>, normal_t: vec4<f32>) -> vec4<f32> {
-    let ray = view_ray(shading, vec2<f32>(p) + 0.5);
+    let ray = view_ray(vec2<f32>(p) + 0.5);
     let at = ray.origin + normal_t.w * ray.dir;
     let n = normal_t.xyz;
     var blocked = array<f32, MAX_LIGHTS>();
-    for (var k = 0u; k < shading.light_count; k++) {
+    for (var k = 0u; k < view.light_count; k++) {
         let s = shadows.lights[k];
         if s.layer >= 0 {
-            blocked[k] = 1.0 - visibility(s, at, dot(n, shading.lights[k].xyz));
+            blocked[k] = 1.0 - visibility(s, at, dot(n, view.lights[k].xyz));
         }
     }
-    return lit(base_color(shading, ids.y), n, ray.dir, shading, blocked);
+    return lit(base_color(ids.y), n, ray.dir, blocked);
 }
 
 // The factor of the cell edges at the hit (ids, at distance t) of viewport pixel p:

@@ -1,6 +1,7 @@
 // Batch evaluation harness: runs the three evaluators of this module at many points, each
 // point naming the base index of its polynomial's coefficients, and color_field.wgsl's
-// evaluator of the same polynomial (its cell: the polynomial's index in `color_coeffs`).
+// evaluator of the same polynomial (field 0 of `color_coeffs`, its cell the polynomial's
+// index).
 
 struct EvalPoint {
     // Point in local coordinates.
@@ -44,5 +45,5 @@ fn eval_batch(@builtin(global_invocation_id) gid: vec3<u32>) {
     let v = poly_value(q.base, q.p);
     let vd = poly_value_dir(q.base, q.p, q.d);
     let vg = poly_value_grad(q.base, q.p);
-    eval_results[i] = EvalResult(v, vd.x, vd.y, vg.x, vg.yzw, color_value(q.cell, q.p));
+    eval_results[i] = EvalResult(v, vd.x, vd.y, vg.x, vg.yzw, color_value(0u, q.cell, q.p));
 }

@@ -200,7 +200,7 @@ fn refine(in: VertexOut) -> Hit {
     let frag = in.clip.xy - view.origin;
     var miss: Hit;
     miss.ok = 0u;
-    let ray = view_ray(view, frag);
+    let ray = view_ray(frag);
     let origin = ray.origin;
     let dir = ray.dir;
     let dn = dot(dir, in.normal);
@@ -232,11 +232,12 @@ fn refine(in: VertexOut) -> Hit {
     hit.normal = select(n, -n, dot(n, dir) > 0.0);
     // A surface coloured by a field: the field at the hit's local point.
     var x = 0.0;
-    if COLORED && view.palette[pair.surface % PALETTE_LEN].w == 1.0 {
-        x = color_value(pair.cell, r.local);
+    let field = surface_field(pair.surface);
+    if COLORED && field != 0xffffffffu {
+        x = color_value(field, pair.cell, r.local);
     }
     hit.surface = surface_id(pair.surface, x);
-    hit.color = lit(base_color(view, hit.surface), hit.normal, dir, view, array<f32, MAX_LIGHTS>());
+    hit.color = lit(base_color(hit.surface), hit.normal, dir, array<f32, MAX_LIGHTS>());
     hit.t = t;
     hit.cell = cell.id;
     let c_hit = view.clip * vec4<f32>(origin + t * dir, 1.0);

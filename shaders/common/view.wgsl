@@ -1,5 +1,8 @@
 // The view a frame is drawn with — its camera, surface colours, clip planes, lights and colour
-// map — and its shading, shared by phase 2 (phase2.wgsl) and the composition (compose.wgsl).
+// maps — and its shading, shared by phase 2 (phase2.wgsl) and the composition (compose.wgsl).
+// The functions read the module's `view` uniform, which each of them declares: passing the
+// View by value made every call a copy of it, which Mesa's lavapipe took minutes to compile
+// once the colour maps were in it.
 
 struct View {
     // Normalised world → clip space (column-major), computed by ihos-gpu's `clip_matrix`.
@@ -28,27 +31,34 @@ struct View {
     clip_count: u32,
     // The lights in use (the first of `lights`).
     light_count: u32,
-    // Surface colours, one per isovalue in order (then repeated), xyz; w = 1 where the surface
-    // is coloured by the field of color_field.wgsl instead, through `colormap`.
+    // Surface colours, one per isovalue in order (then repeated), xyz; w = 1 + f where the
+    // surface is coloured by field f of color_field.wgsl instead, through its `colormaps`
+    // entry (w = 0: its colour).
     palette: array<vec4<f32>, PALETTE_LEN>,
     // Clip planes (n, d), normalised world: a point p is kept where dot(n, p) + d >= 0.
     planes: array<vec4<f32>, MAX_CLIP_PLANES>,
     // Lights: the direction the light travels in (xyz; zero for a headlight) and its
     // intensity (w).
     lights: array<vec4<f32>, MAX_LIGHTS>,
-    // The colour map of the surfaces coloured by a field: its samples (xyz), evenly spaced
-    // over [0, 1].
-    colormap: array<vec4<f32>, COLORMAP_SAMPLES>,
+    // Per surface coloured by a field, its colour map: the samples (xyz), evenly spaced over
+    // [0, 1].
+    colormaps: array<array<vec4<f32>, COLORMAP_SAMPLES>, PALETTE_LEN>,
 }
 
-// As ihos_scene's Colormap::color: the colour of x in view v's map, the samples interpolated
-// linearly (x clamped to [0, 1]; NaN: 0).
-fn colormap(v: View, x: f32) -> vec3<f32> {
+// The field colouring surface s (palette's w − 1), or 0xffffffff for none.
+fn surface_field(s: u32) -> u32 {
+    return u32(view.palette[s % PALETTE_LEN].w) - 1u;
+}
+
+// As ihos_scene's Colormap::color: the colour of x in surface s's colour map, the samples
+// interpolated linearly (x clamped to [0, 1]; NaN: 0).
+fn colormap(s: u32, x: f32) -> vec3<f32> {
     let nan = (bitcast<u32>(x) & 0x7fffffffu) > 0x7f800000u;
     let f = select(clamp(x, 0.0, 1.0), 0.0, nan) * f32(COLORMAP_SAMPLES - 1u);
     let i = min(u32(floor(f)), COLORMAP_SAMPLES - 2u);
     let w = f - f32(i);
-    return v.colormap[i].xyz * (1.0 - w) + v.colormap[i + 1u].xyz * w;
+    let map = s % PALETTE_LEN;
+    return view.colormaps[map][i].xyz * (1.0 - w) + view.colormaps[map][i + 1u].xyz * w;
 }
 
 // A hit's surface and its field's colour-map position x (`colormap`'s argument, clamped to
@@ -59,12 +69,13 @@ fn surface_id(surface: u32, x: f32) -> u32 {
     return (surface & 0xffu) | (u32(round(steps)) << 8u);
 }
 
-// The base colour of the hit of surface id `id` (`surface_id`): its surface's colour, or the
+// The base colour of the hit of surface id `id` (`surface_id`): its surface's colour, or its
 // colour map's at its field's position.
-fn base_color(v: View, id: u32) -> vec3<f32> {
-    let c = v.palette[(id & 0xffu) % PALETTE_LEN];
-    if c.w == 1.0 {
-        return colormap(v, f32(id >> 8u) / 16777215.0);
+fn base_color(id: u32) -> vec3<f32> {
+    let s = id & 0xffu;
+    let c = view.palette[s % PALETTE_LEN];
+    if c.w > 0.0 {
+        return colormap(s, f32(id >> 8u) / 16777215.0);
     }
     return c.xyz;
 }
@@ -75,28 +86,28 @@ struct ViewRay {
     dir: vec3<f32>,
 }
 
-// The ray of view `v` through `frag`, a position in the viewport's pixels (pixel centres at
+// The view's ray through `frag`, a position in the viewport's pixels (pixel centres at
 // i + 0.5), as ihos_core's `Camera::ray_through`.
-fn view_ray(v: View, frag: vec2<f32>) -> ViewRay {
-    let u = (2.0 * frag.x / v.size.x - 1.0) * v.aspect;
-    let w = 1.0 - 2.0 * frag.y / v.size.y;
-    if v.ortho == 1u {
-        return ViewRay(v.eye + v.half_height * (u * v.right + w * v.up), v.forward);
+fn view_ray(frag: vec2<f32>) -> ViewRay {
+    let u = (2.0 * frag.x / view.size.x - 1.0) * view.aspect;
+    let w = 1.0 - 2.0 * frag.y / view.size.y;
+    if view.ortho == 1u {
+        return ViewRay(view.eye + view.half_height * (u * view.right + w * view.up), view.forward);
     }
-    return ViewRay(v.eye, normalize(v.forward + v.half_height * (u * v.right + w * v.up)));
+    return ViewRay(view.eye, normalize(view.forward + view.half_height * (u * view.right + w * view.up)));
 }
 
-// As ihos_core::shade::lit with view `v`'s lights, light k blocked by the fraction
+// As ihos_core::shade::lit with the view's lights, light k blocked by the fraction
 // `shadowed[k]` (0 where lit, 1 in its shadow; `array<f32, MAX_LIGHTS>()` for none):
 // ambient, and per light its intensity times a diffuse term and a white highlight; a
 // headlight lights both sides, a directional light the side it faces.
 // One headlight of intensity 1 (the headless frame's) is ihos_core::shade::shade.
-fn lit(base: vec3<f32>, n: vec3<f32>, dir: vec3<f32>, v: View, shadowed: array<f32, MAX_LIGHTS>) -> vec4<f32> {
+fn lit(base: vec3<f32>, n: vec3<f32>, dir: vec3<f32>, shadowed: array<f32, MAX_LIGHTS>) -> vec4<f32> {
     var diffuse = 0.0;
     var spec = 0.0;
     var blocked = shadowed;
-    for (var k = 0u; k < v.light_count; k++) {
-        let light = v.lights[k];
+    for (var k = 0u; k < view.light_count; k++) {
+        let light = view.lights[k];
         var ndl = abs(dot(n, dir));
         var ndh = ndl;
         if any(light.xyz != vec3<f32>(0.0)) {

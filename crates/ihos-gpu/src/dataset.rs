@@ -106,7 +106,7 @@ pub(crate) struct Chunk {
     /// The first cell's index in the dataset.
     pub first: u32,
     /// Its `coeffs`, `cells` and `geom_coeffs` (bindings 0 to 2 of group 0), which a colouring
-    /// field's group 0 binds too ([`crate::GpuColorField`]).
+    /// fields' group 0 binds too ([`crate::GpuColorFields`]).
     pub buffers: [wgpu::Buffer; 3],
     /// Group 0 of every pipeline: the `buffers` and an unread `color_coeffs`.
     pub bind: wgpu::BindGroup,

@@ -242,13 +242,15 @@ mod tests {
         points: &[([f64; 3], [f64; 3])],
     ) -> Vec<Vec<(F32Eval, f32)>> {
         let mut buffer: Vec<f32> = Vec::new();
-        // The same coefficients as a colouring field (color_field.wgsl): one block each.
-        let mut color: Vec<u32> = vec![0; coeffs.len()];
+        // The same coefficients as a colouring field (color_field.wgsl): one block each, the
+        // polynomials its cells.
+        let mut color: Vec<u32> = vec![0; 1 + coeffs.len()];
+        color[0] = coeffs.len() as u32;
         let mut queries = Vec::new();
         for (k, c) in coeffs.iter().enumerate() {
             let base = buffer.len() as u32;
             buffer.extend(c.iter().map(|&x| x as f32));
-            color[k] = color.len() as u32;
+            color[1 + k] = color.len() as u32;
             color.push(eval.degree);
             color.extend(c.iter().map(|&x| (x as f32).to_bits()));
             for (p, d) in points {

@@ -114,8 +114,10 @@ pub(crate) struct ViewData {
     /// Lights: the direction the light travels in (`xyz`; zero for a headlight) and its
     /// intensity (`w`).
     pub lights: [[f32; 4]; ihos_core::constants::MAX_LIGHTS],
-    /// The colour map of surfaces coloured by a field (`palette[k][3] == 1`): its samples.
-    pub colormap: [[f32; 4]; ihos_core::constants::COLORMAP_SAMPLES],
+    /// Per surface coloured by a field (`palette[k][3]` = 1 + the field), its colour map's
+    /// samples.
+    pub colormaps:
+        [[[f32; 4]; ihos_core::constants::COLORMAP_SAMPLES]; ihos_core::shade::PALETTE_LEN],
 }
 
 /// `Compose` of `compose.wgsl`.
@@ -520,7 +522,7 @@ mod tests {
                     ("palette", offset_of!(ViewData, palette)),
                     ("planes", offset_of!(ViewData, planes)),
                     ("lights", offset_of!(ViewData, lights)),
-                    ("colormap", offset_of!(ViewData, colormap)),
+                    ("colormaps", offset_of!(ViewData, colormaps)),
                 ],
             ),
             (

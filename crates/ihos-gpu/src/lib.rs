@@ -73,11 +73,13 @@ mod readback;
 mod renderer;
 mod shader_source;
 
-pub use color_field::GpuColorField;
+pub use color_field::GpuColorFields;
 pub use context::{GpuContext, GpuError};
 pub use dataset::{GpuDataset, Normalization};
 pub use phase1::GpuSurfaces;
-pub use phase2::{ColorBy, DrawInfo, EmbedTarget, ShadowLight, Translucency, pipeline_code};
+pub use phase2::{
+    ColorBy, DrawInfo, EmbedTarget, FieldColors, ShadowLight, Translucency, pipeline_code,
+};
 pub use pipelines::{PipelineKey, Stage, Targets};
 pub use renderer::{GpuRenderer, MAX_PEEL_LAYERS};
 pub use shader_source::module_source;

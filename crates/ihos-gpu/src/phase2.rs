@@ -7,7 +7,7 @@ use ihos_core::vec3::{dot, sub};
 use ihos_core::{Camera, DepthMode, Frame, Mark, Params, Projection};
 
 use crate::GpuError;
-use crate::color_field::GpuColorField;
+use crate::color_field::GpuColorFields;
 use crate::dataset::GpuDataset;
 use crate::device::GpuCore;
 use crate::layout::{
@@ -77,17 +77,26 @@ pub struct EmbedTarget<'a> {
     pub translucency: Option<Translucency<'a>>,
 }
 
-/// The surfaces of an [`EmbedTarget`] coloured by a second field.
+/// The surfaces of an [`EmbedTarget`] coloured by second fields.
 #[derive(Clone, Copy)]
 pub struct ColorBy<'a> {
-    /// The field, uploaded on the data drawn ([`crate::GpuRenderer::upload_color_field`]),
-    /// with the range its colour map spans.
-    pub field: &'a GpuColorField,
-    /// The colour map's samples, evenly spaced over its range and interpolated linearly
-    /// (`ihos_scene::Colormap::table`).
+    /// The fields, uploaded on the data drawn ([`crate::GpuRenderer::upload_color_fields`]),
+    /// each with the range its colour map spans.
+    pub fields: &'a GpuColorFields,
+    /// Per surface the field that colours it and its colour map, or `None` for its colour
+    /// (surfaces past the list keep their colour); at most
+    /// [`ihos_core::shade::PALETTE_LEN`].
+    pub surfaces: &'a [Option<FieldColors<'a>>],
+}
+
+/// How a field colours one surface of [`ColorBy`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FieldColors<'a> {
+    /// The field's index in [`ColorBy::fields`] (the order they were uploaded in).
+    pub field: usize,
+    /// The colour map's samples, evenly spaced over the field's range and interpolated
+    /// linearly (`ihos_scene::Colormap::table`).
     pub colormap: &'a [[f64; 3]; COLORMAP_SAMPLES],
-    /// Per surface whether the field colours it (surfaces past the list keep their colour).
-    pub surfaces: &'a [bool],
 }
 
 /// The translucent surfaces of an [`EmbedTarget`].
@@ -130,11 +139,17 @@ const HEADLESS: Look<'static> = Look {
 };
 
 impl Look<'_> {
-    /// The colouring field, where a surface is coloured by one.
-    fn field(&self) -> Option<&GpuColorField> {
+    /// The colouring fields, where a surface is coloured by one.
+    fn field(&self) -> Option<&GpuColorFields> {
         self.color_by
-            .filter(|c| c.surfaces.iter().any(|&s| s))
-            .map(|c| c.field)
+            .filter(|c| c.surfaces.iter().any(Option::is_some))
+            .map(|c| c.fields)
+    }
+
+    /// How surface `k` is coloured by a field, if it is.
+    fn field_colors(&self, k: usize) -> Option<FieldColors<'_>> {
+        self.color_by
+            .and_then(|c| c.surfaces.get(k).copied().flatten())
     }
 }
 
@@ -319,15 +334,9 @@ fn view_data(
         light_count: look.lights.len().min(MAX_LIGHTS) as u32,
         palette: std::array::from_fn(|k| {
             let c = look.colors.get(k).unwrap_or(&PALETTE[k]);
-            let by_field = look
-                .color_by
-                .is_some_and(|c| c.surfaces.get(k).copied().unwrap_or(false));
-            [
-                c[0] as f32,
-                c[1] as f32,
-                c[2] as f32,
-                f32::from(u8::from(by_field)),
-            ]
+            // 1 + the field colouring the surface, 0 for none.
+            let field = look.field_colors(k).map_or(0, |f| f.field + 1);
+            [c[0] as f32, c[1] as f32, c[2] as f32, field as f32]
         }),
         planes,
         lights: std::array::from_fn(|k| match look.lights.get(k) {
@@ -338,12 +347,11 @@ fn view_data(
             Some(&Light::Headlight { intensity }) => [0.0, 0.0, 0.0, intensity as f32],
             None => [0.0; 4],
         }),
-        colormap: std::array::from_fn(|k| match look.color_by {
-            Some(c) => {
-                let [r, g, b] = c.colormap[k];
-                [r as f32, g as f32, b as f32, 1.0]
-            }
-            None => [0.0; 4],
+        colormaps: std::array::from_fn(|k| match look.field_colors(k) {
+            Some(f) => f
+                .colormap
+                .map(|[r, g, b]| [r as f32, g as f32, b as f32, 1.0]),
+            None => [[0.0; 4]; COLORMAP_SAMPLES],
         }),
     }
 }
@@ -552,7 +560,7 @@ fn record(
     pass: &mut wgpu::RenderPass<'_>,
     stage: Stage,
     peel: Option<&wgpu::BindGroup>,
-    field: Option<&GpuColorField>,
+    field: Option<&GpuColorFields>,
 ) -> Result<(), GpuError> {
     if let Some(peel) = peel {
         pass.set_bind_group(2, peel, &[]);
@@ -632,7 +640,7 @@ fn headless_pass(
     draws: &[&DrawSlot],
     targets: &crate::device::FrameTargets,
     stage: Stage,
-    (peel, field): (Option<&wgpu::BindGroup>, Option<&GpuColorField>),
+    (peel, field): (Option<&wgpu::BindGroup>, Option<&GpuColorFields>),
 ) -> Result<(), GpuError> {
     let bg = BACKGROUND.map(|c| f64::from(c) / 255.0);
     let clears = [
@@ -835,7 +843,25 @@ pub(crate) fn render_into(
         )));
     }
     if let Some(c) = &target.color_by {
-        c.field.check(data)?;
+        c.fields.check(data)?;
+        if c.surfaces.len() > PALETTE.len() {
+            return Err(GpuError::TooLarge(format!(
+                "{} surfaces coloured: the embedded pass holds at most {}",
+                c.surfaces.len(),
+                PALETTE.len()
+            )));
+        }
+        if let Some(f) = c
+            .surfaces
+            .iter()
+            .flatten()
+            .find(|f| f.field >= c.fields.count)
+        {
+            return Err(GpuError::Validation {
+                what: "colour by a field".into(),
+                message: format!("field {} asked for, {} uploaded", f.field, c.fields.count),
+            });
+        }
     }
     let look = Look {
         colors: target.colors,
@@ -1014,7 +1040,7 @@ fn peel_layers(
         &GpuDataset,
         &GpuSurfaces,
         &[&DrawSlot],
-        Option<&GpuColorField>,
+        Option<&GpuColorFields>,
     ),
     targets: &crate::device::FrameTargets,
     extras: &crate::device::Extras,

@@ -7,7 +7,7 @@ use ihos_core::{
     PreparedDataset, Progress, Samples,
 };
 
-use crate::color_field::GpuColorField;
+use crate::color_field::GpuColorFields;
 use crate::dataset::GpuDataset;
 use crate::device::GpuCore;
 use crate::phase1::GpuSurfaces;
@@ -130,24 +130,23 @@ impl GpuRenderer {
         GpuDataset::new(&self.core, ds)
     }
 
-    /// Uploads a second field of `data`'s cells for colouring its surfaces
-    /// ([`crate::EmbedTarget::color_by`]): `polys` one per cell in order, each in its cell's
-    /// local coordinates and of any degree, as their colour-map positions over `range` (the
-    /// values at the map's ends; [`ihos_core::shade::colormap_scale`]), f32 monomials. Once per
-    /// field and dataset.
+    /// Uploads second fields of `data`'s cells for colouring its surfaces
+    /// ([`crate::EmbedTarget::color_by`]): each field's polynomials, one per cell in order, in
+    /// the cell's local coordinates and of any degree, as their colour-map positions over the
+    /// field's range (the values at the map's ends; [`ihos_core::shade::colormap_scale`]), f32
+    /// monomials. Once per set of fields and dataset.
     ///
     /// # Errors
     /// [`GpuError::Validation`] for a field of other cells than `data`'s;
     /// [`GpuError::TooLarge`] for a coefficient beyond f32 range once scaled, or a chunk's
-    /// field beyond one storage binding; [`GpuError::OutOfMemory`] when the device cannot hold
-    /// it.
-    pub fn upload_color_field(
+    /// fields beyond one storage binding; [`GpuError::OutOfMemory`] when the device cannot
+    /// hold them.
+    pub fn upload_color_fields(
         &self,
         data: &GpuDataset,
-        polys: &[ihos_poly::Poly],
-        range: [f64; 2],
-    ) -> Result<GpuColorField, GpuError> {
-        GpuColorField::new(&self.core, data, polys, range)
+        fields: &[(&[ihos_poly::Poly], [f64; 2])],
+    ) -> Result<GpuColorFields, GpuError> {
+        GpuColorFields::new(&self.core, data, fields)
     }
 
     /// Phase 1 for `isos`: one compute dispatch per chunk and (family, degree) over every

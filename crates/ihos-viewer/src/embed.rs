@@ -1,11 +1,12 @@
 //! [`Embedded`]: the GPU backend's interactive pictures drawn on the window's device through
 //! its embedding API ([`ihos_gpu::GpuRenderer::render_into`]) into a texture that the window
-//! shows as it is — no read-back, no upload but the overlays' marks (and, once per field, a
-//! colouring field). Used for scenes whose plan is phases 1 and 2, a background colour,
-//! surface colours or one field colouring surfaces, the scene's lights and their shadows,
-//! translucency, the cell edges, the outline, the axes and the colour bar (which the device
-//! draws as the host would) alone; scenes colouring surfaces by more than one field go
-//! through the scene renderer's read-back frame instead.
+//! shows as it is — no read-back, no upload but the overlays' marks (and, once per set of
+//! fields, the colouring fields). Used for scenes whose plan is phases 1 and 2, a background
+//! colour, surface colours or fields colouring surfaces, the scene's lights and their
+//! shadows, translucency, the cell edges, the outline, the axes and the colour bar (which the
+//! device draws as the host would) alone; scenes of more surfaces than the device's palette
+//! holds or more than [`MAX_LIGHTS`] lights go through the scene renderer's read-back frame
+//! instead.
 
 use ihos_core::Method;
 use ihos_core::constants::MAX_LIGHTS;
@@ -14,13 +15,13 @@ use ihos_core::{
     DatasetId, Mark, Phase2Stats, PreparedDataset, Progress, RenderReport, RenderSession,
 };
 use ihos_gpu::{
-    ColorBy as DeviceColorBy, EmbedTarget, GpuColorField, GpuContext, GpuError, GpuRenderer,
-    ShadowLight, Translucency,
+    ColorBy as DeviceColorBy, EmbedTarget, FieldColors, GpuColorFields, GpuContext, GpuError,
+    GpuRenderer, ShadowLight, Translucency,
 };
 use ihos_scene::data::{ColorField, load_color_field};
 use ihos_scene::effects::{self, CELL_EDGE_CONTINUITY};
 use ihos_scene::plan::lights_of;
-use ihos_scene::{ColorBy, Light, PassKind, Plan, Scene};
+use ihos_scene::{ColorBy, Colormap, Light, PassKind, Plan, Scene};
 
 use crate::worker::{DeviceDraw, Failure, Picture, Request};
 
@@ -34,16 +35,16 @@ const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 #[derive(Default)]
 pub struct Embedded {
     targets: Option<(wgpu::Texture, wgpu::Texture)>,
-    field: Option<Colouring>,
+    colouring: Option<Colouring>,
 }
 
-/// A colouring field on the window's device: what it was loaded for, its name and range (for
-/// the colour bar) and, once uploaded, the device's copy.
+/// The colouring fields on the window's device: what they were loaded for, the fields (their
+/// names and ranges for the colour bar) and, once uploaded, the device's copy.
 struct Colouring {
     data: DatasetId,
-    by: ColorBy,
-    field: ColorField,
-    on_device: Option<GpuColorField>,
+    by: Vec<ColorBy>,
+    fields: Vec<ColorField>,
+    on_device: Option<GpuColorFields>,
 }
 
 impl Embedded {
@@ -114,33 +115,39 @@ impl DeviceDraw<GpuRenderer> for Embedded {
             .background
             .map_or(ihos_core::shade::BACKGROUND, effects::rgba);
         let background = background8.map(|c| f64::from(c) / 255.0);
-        // The colouring field, read once per data and field.
-        if let Some((by, _)) = &look.color_by {
-            let kept = self
-                .field
-                .as_ref()
-                .is_some_and(|f| f.data == prepared.id() && f.by == *by);
-            if !kept {
-                self.field = None; // release the old one first
+        // The colouring fields, read once per data and fields.
+        let kept = self
+            .colouring
+            .as_ref()
+            .is_some_and(|c| c.data == prepared.id() && c.by == look.fields);
+        if !kept {
+            self.colouring = None; // release the old ones first
+            if !look.fields.is_empty() {
                 let scene = &request.scene;
                 let dir = scene.path.parent().unwrap_or(std::path::Path::new(""));
-                let field =
-                    load_color_field(&scene.data, by, prepared.dataset(), dir).map_err(|e| {
-                        // As the scene renderer says it, naming the first surface it colours.
-                        let k = scene
-                            .surfaces
-                            .iter()
-                            .position(|s| s.color_by.as_ref() == Some(by));
-                        Failure::line(format!(
-                            "{}: [[surface]] {} color_by: {e}",
-                            scene.path.display(),
-                            k.map_or(0, |k| k + 1)
-                        ))
-                    })?;
-                self.field = Some(Colouring {
+                let fields = look
+                    .fields
+                    .iter()
+                    .enumerate()
+                    .map(|(f, by)| {
+                        load_color_field(&scene.data, by, prepared.dataset(), dir).map_err(|e| {
+                            // As the scene renderer says it, naming the first surface it colours.
+                            let k = look
+                                .colored
+                                .iter()
+                                .position(|c| c.is_some_and(|c| c.0 == f));
+                            Failure::line(format!(
+                                "{}: [[surface]] {} color_by: {e}",
+                                scene.path.display(),
+                                k.map_or(0, |k| k + 1)
+                            ))
+                        })
+                    })
+                    .collect::<Result<Vec<_>, _>>()?;
+                self.colouring = Some(Colouring {
                     data: prepared.id(),
-                    by: by.clone(),
-                    field,
+                    by: look.fields.clone(),
+                    fields,
                     on_device: None,
                 });
             }
@@ -152,14 +159,17 @@ impl DeviceDraw<GpuRenderer> for Embedded {
             size: request.size,
             bounds: prepared.bounds(),
             ink: effects::contrast(background8),
+            // The first coloured surface's field and map, as the scene renderer's.
             legend: look
-                .color_by
-                .as_ref()
-                .zip(self.field.as_ref())
-                .map(|((by, _), f)| effects::Legend {
-                    colormap: by.colormap,
-                    range: f.field.range,
-                    name: &f.field.name,
+                .colored
+                .iter()
+                .flatten()
+                .next()
+                .zip(self.colouring.as_ref())
+                .map(|(&(f, colormap), c)| effects::Legend {
+                    colormap,
+                    range: c.fields[f].range,
+                    name: &c.fields[f].name,
                 }),
         };
         let marks: Vec<Mark> = effects::OVERLAYS
@@ -187,7 +197,7 @@ impl DeviceDraw<GpuRenderer> for Embedded {
         };
         let color_view = color.create_view(&Default::default());
         let depth_view = depth.create_view(&Default::default());
-        let field = &mut self.field;
+        let colouring = &mut self.colouring;
         let ((), report) = session.render_with(
             &request.isos,
             &request.params,
@@ -195,22 +205,29 @@ impl DeviceDraw<GpuRenderer> for Embedded {
             request.size,
             progress,
             |renderer, data, surfaces| {
-                let color_by = match (&look.color_by, field.as_mut()) {
-                    (Some((by, surfaces)), Some(f)) => {
-                        if f.on_device.is_none() {
-                            f.on_device = Some(renderer.upload_color_field(
-                                data,
-                                &f.field.polys,
-                                f.field.range,
-                            )?);
+                let colored: Vec<Option<FieldColors<'_>>> = look
+                    .colored
+                    .iter()
+                    .map(|c| {
+                        c.map(|(field, map)| FieldColors {
+                            field,
+                            colormap: map.table(),
+                        })
+                    })
+                    .collect();
+                let color_by = match colouring.as_mut() {
+                    Some(c) => {
+                        if c.on_device.is_none() {
+                            let fields: Vec<_> =
+                                c.fields.iter().map(|f| (&f.polys[..], f.range)).collect();
+                            c.on_device = Some(renderer.upload_color_fields(data, &fields)?);
                         }
-                        f.on_device.as_ref().map(|on_device| DeviceColorBy {
-                            field: on_device,
-                            colormap: by.colormap.table(),
-                            surfaces,
+                        c.on_device.as_ref().map(|fields| DeviceColorBy {
+                            fields,
+                            surfaces: &colored,
                         })
                     }
-                    _ => None,
+                    None => None,
                 };
                 let mut encoder = ctx.device.create_command_encoder(&Default::default());
                 clear(&mut encoder, &color_view, &depth_view, background);
@@ -258,9 +275,11 @@ impl DeviceDraw<GpuRenderer> for Embedded {
 pub struct DeviceLook {
     /// Per surface its colour.
     pub colors: Vec<[f64; 3]>,
-    /// The field that colours some surfaces (one for all of them) and, per surface, whether
-    /// it colours it.
-    pub color_by: Option<(ColorBy, Vec<bool>)>,
+    /// The fields that colour surfaces, each once (a scene's `color_by` but its colour map,
+    /// which is the surface's), in the order surfaces first name them.
+    pub fields: Vec<ColorBy>,
+    /// Per surface, the field colouring it (its index in `fields`) and its colour map.
+    pub colored: Vec<Option<(usize, Colormap)>>,
     /// The scene's lights (one headlight where it names none).
     pub lights: Vec<Light>,
     /// Whether the cell edges are drawn.
@@ -273,10 +292,10 @@ pub struct DeviceLook {
 
 /// How the device shades `scene` when it can draw its `plan` alone: passes of phases 1 and 2,
 /// the colouring field, the shadow maps, the background, the cell edges, the outline, the
-/// axes and the colour bar, and shading that gives surfaces their colours or one field's,
-/// lit by the scene's lights and shadowed, translucent ones composited (at most one field
-/// colouring surfaces, as many surfaces as the device's palette holds and [`MAX_LIGHTS`]
-/// lights); `None` where a host-side effect is needed.
+/// axes and the colour bar, and shading that gives surfaces their colours or fields' colours,
+/// lit by the scene's lights and shadowed, translucent ones composited (at most as many
+/// surfaces as the device's palette holds and [`MAX_LIGHTS`] lights); `None` where a
+/// host-side effect is needed.
 pub fn device_look(scene: &Scene, plan: &Plan) -> Option<DeviceLook> {
     let passes = plan.passes.iter().all(|p| {
         matches!(
@@ -294,15 +313,30 @@ pub fn device_look(scene: &Scene, plan: &Plan) -> Option<DeviceLook> {
         )
     });
     let lights = lights_of(scene);
-    let fields: Vec<&ColorBy> = scene
+    let on_device = plan.count(PassKind::Shading) == 0
+        || (lights.len() <= MAX_LIGHTS && scene.surfaces.len() <= PALETTE_LEN);
+    // A field is its name, component and range; the colour map is the surface's.
+    let field_of = |by: &ColorBy| ColorBy {
+        colormap: Colormap::default(),
+        ..by.clone()
+    };
+    let mut fields: Vec<ColorBy> = Vec::new();
+    let colored = scene
         .surfaces
         .iter()
-        .filter_map(|s| s.color_by.as_ref())
+        .map(|s| {
+            let by = s.color_by.as_ref()?;
+            let field = field_of(by);
+            let f = match fields.iter().position(|f| *f == field) {
+                Some(f) => f,
+                None => {
+                    fields.push(field);
+                    fields.len() - 1
+                }
+            };
+            Some((f, by.colormap))
+        })
         .collect();
-    let on_device = plan.count(PassKind::Shading) == 0
-        || (lights.len() <= MAX_LIGHTS
-            && scene.surfaces.len() <= PALETTE_LEN
-            && fields.windows(2).all(|w| w[0] == w[1]));
     (passes && on_device).then(|| DeviceLook {
         colors: scene
             .surfaces
@@ -311,14 +345,8 @@ pub fn device_look(scene: &Scene, plan: &Plan) -> Option<DeviceLook> {
             .take(PALETTE_LEN)
             .map(|(k, s)| s.color.unwrap_or_else(|| palette_color(k)))
             .collect(),
-        color_by: fields.first().map(|&by| {
-            let surfaces = scene
-                .surfaces
-                .iter()
-                .map(|s| s.color_by.is_some())
-                .collect();
-            (by.clone(), surfaces)
-        }),
+        fields,
+        colored,
         lights,
         cell_edges: plan.count(PassKind::CellEdges) > 0,
         shadows: plan.count(PassKind::Shadow) > 0,
@@ -431,39 +459,39 @@ mod tests {
         );
         let plan = Plan::new(&framed, Method::Ihos, true, (64, 64)).unwrap();
         assert_eq!(device_look(&framed, &plan).unwrap().opacity, None);
-        // Colour by one field (and its colour bar), on the surfaces it colours.
-        let by = |field: &str| ColorBy {
+        // Colour by fields (and the colour bar): each field once, whatever map a surface
+        // shows it in.
+        let by = |field: &str, colormap| ColorBy {
             field: field.into(),
             component: None,
-            colormap: ihos_scene::Colormap::Viridis,
+            colormap,
             range: None,
         };
+        let (viridis, coolwarm) = (Colormap::Viridis, Colormap::Coolwarm);
         let mut by_field = framed.clone();
         by_field.effects.colorbar = true;
         by_field.surfaces[1].color = None;
-        by_field.surfaces[1].color_by = Some(by("f"));
+        by_field.surfaces[1].color_by = Some(by("f", coolwarm));
         let plan = Plan::new(&by_field, Method::Ihos, true, (64, 64)).unwrap();
         assert!(plan.count(PassKind::Colorbar) > 0);
+        let look = device_look(&by_field, &plan).unwrap();
+        assert_eq!(look.fields, [by("f", viridis)]);
+        assert_eq!(look.colored, [None, Some((0, coolwarm))]);
+        let mut three = by_field.clone();
+        three.surfaces[0].color_by = Some(by("g", viridis));
+        three.surfaces.push(Surface {
+            color_by: Some(by("g", coolwarm)),
+            ..Surface::plain(0.3)
+        });
+        let plan = Plan::new(&three, Method::Ihos, true, (64, 64)).unwrap();
+        let look = device_look(&three, &plan).unwrap();
+        assert_eq!(look.fields, [by("g", viridis), by("f", viridis)]);
         assert_eq!(
-            device_look(&by_field, &plan).unwrap().color_by,
-            Some((by("f"), vec![false, true]))
+            look.colored,
+            [Some((0, viridis)), Some((1, coolwarm)), Some((0, coolwarm))]
         );
         let host = [
             lit(MAX_LIGHTS as u32 + 1),
-            // Colour by two fields.
-            Scene {
-                surfaces: vec![
-                    Surface {
-                        color_by: Some(by("f")),
-                        ..Surface::plain(0.1)
-                    },
-                    Surface {
-                        color_by: Some(by("g")),
-                        ..Surface::plain(0.2)
-                    },
-                ],
-                ..framed.clone()
-            },
             Scene {
                 surfaces: (0..=PALETTE_LEN)
                     .map(|k| Surface {

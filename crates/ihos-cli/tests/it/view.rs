@@ -332,8 +332,9 @@ fn on_the_gpu_translucent_layers_are_composited_on_the_windows_device_as_ihos_re
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// Colour by a second field on the GPU (dg-flow's pressure, with a shadowed light and the
-/// colour bar): the device evaluates the field at each hit and draws the bar, and the
+/// Colour by second fields on the GPU (dg-flow's pressure on one sheet, its density on the
+/// other, in maps of their own, with a shadowed light and the colour bar): the device
+/// evaluates the fields at each hit and draws the bar, and the
 /// screenshot is `ihos render --backend gpu`'s picture (the field evaluated in f64 on the
 /// host) within 1/255 but where the f32 colour-map position rounds the other way (at most 1
 /// pixel in 500), nothing read back.
@@ -355,7 +356,7 @@ fn on_the_gpu_colour_by_a_field_is_drawn_on_the_windows_device_as_ihos_render_dr
     .unwrap();
     let scene = dir.join("field.toml");
     let text = "[data]\nbuiltin = \"dg-flow\"\n[[surface]]\niso = 0.9\ncolor_by = \"pressure\"\n\
-                colormap = \"coolwarm\"\n[[surface]]\niso = 1.1\ncolor = [0.85, 0.55, 0.3]\n\
+                colormap = \"coolwarm\"\n[[surface]]\niso = 1.1\ncolor_by = \"density\"\n\
                 [[light]]\ndirection = [-1.0, 0.3, -0.45]\n[[light]]\nheadlight = true\nintensity = 0.3\n\
                 [effects]\nshadows = true\ncolorbar = true\n";
     std::fs::write(&scene, text).unwrap();

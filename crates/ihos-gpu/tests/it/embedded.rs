@@ -7,7 +7,7 @@ mod example;
 
 use ihos_core::shade::{BACKGROUND, Light, lit};
 use ihos_core::{Camera, DepthMode, Isovalues, Mark, Params, PreparedDataset};
-use ihos_gpu::{ColorBy, EmbedTarget, GpuRenderer, ShadowLight, Translucency};
+use ihos_gpu::{ColorBy, EmbedTarget, FieldColors, GpuRenderer, ShadowLight, Translucency};
 use ihos_scene::PassKind;
 use ihos_scene::effects::{Base, Shading, ShadowMap};
 
@@ -544,7 +544,7 @@ fn shadows_on_the_device_are_the_scene_renderers() {
 /// Translucency on the device: the layers peeled and composited there equal the scene
 /// renderer's composite of the GPU backend's peeled layers (`effects::composite`, within
 /// 1/255 but at most 1 in 500 of the hits), hundreds of pixels showing a layer behind another,
-/// with the front layer's cell edges and the translucent sheet coloured by a field.
+/// with the front layer's cell edges and each sheet coloured by a field of its own.
 #[test]
 fn translucent_layers_on_the_device_are_the_scene_renderers() {
     use ihos_core::Backend;
@@ -573,19 +573,20 @@ fn translucent_layers_on_the_device_are_the_scene_renderers() {
         .unwrap()
         .unwrap();
     let mut want = layers.front(BACKGROUND).unwrap();
-    // The translucent sheet coloured by a field (the peeled layers evaluate it).
-    let field = world_xy(&ds);
+    // Each sheet coloured by a field of its own, in a map of its own (the peeled layers
+    // evaluate them).
+    let fields = [world_product(&ds, [0, 1]), world_product(&ds, [1, 2])];
     let on_device = r
-        .upload_color_field(&data, &field.polys, field.range)
+        .upload_color_fields(&data, &fields.each_ref().map(|f| (&f.polys[..], f.range)))
         .unwrap();
-    let colormap = ihos_scene::Colormap::Viridis;
-    let bases = [
-        Base::Field {
-            colormap,
-            field: &field,
-        },
-        Base::Color(ihos_core::shade::palette_color(1)),
+    let colormaps = [
+        ihos_scene::Colormap::Viridis,
+        ihos_scene::Colormap::Coolwarm,
     ];
+    let bases = [0, 1].map(|k| Base::Field {
+        colormap: colormaps[k],
+        field: &fields[k],
+    });
     let shading = Shading {
         cells: &ds.dataset().cells,
         bases: &bases,
@@ -601,9 +602,13 @@ fn translucent_layers_on_the_device_are_the_scene_renderers() {
     let target = EmbedTarget {
         cell_edges: Some(continuity),
         color_by: Some(ColorBy {
-            field: &on_device,
-            colormap: colormap.table(),
-            surfaces: &[true, false],
+            fields: &on_device,
+            surfaces: &[0, 1].map(|field| {
+                Some(FieldColors {
+                    field,
+                    colormap: colormaps[field].table(),
+                })
+            }),
         }),
         translucency: Some(Translucency {
             opacity: &opacity,
@@ -630,9 +635,10 @@ fn translucent_layers_on_the_device_are_the_scene_renderers() {
     assert!(differ * 500 <= want.hits(), "{differ} pixels differ");
 }
 
-/// A second field on `ds`'s cells: `x · y` of the world point (normalised by the data's
-/// size), degree 2 in each cell's local coordinates, whatever the data's degree.
-fn world_xy(ds: &PreparedDataset) -> ihos_scene::data::ColorField {
+/// A second field on `ds`'s cells: the product of world coordinates `a` and `b` (each scaled
+/// to [0, 1] over the data's box), degree 2 in each cell's local coordinates, whatever the
+/// data's degree.
+fn world_product(ds: &PreparedDataset, [a, b]: [usize; 2]) -> ihos_scene::data::ColorField {
     let [lo, hi] = ds.bounds();
     let polys = ds
         .dataset()
@@ -649,7 +655,7 @@ fn world_xy(ds: &PreparedDataset) -> ihos_scene::data::ColorField {
                     c.to_world.a[a].map(|x| x * s),
                 )
             };
-            let ((x0, xd), (y0, yd)) = (coord(0), coord(1));
+            let ((x0, xd), (y0, yd)) = (coord(a), coord(b));
             let mut coeffs = vec![0.0; family.count(2)];
             let mut add = |e: [u32; 3], v: f64| {
                 coeffs[ihos_poly::index(family, 2, e).unwrap()] += v;
@@ -669,7 +675,7 @@ fn world_xy(ds: &PreparedDataset) -> ihos_scene::data::ColorField {
         })
         .collect();
     ihos_scene::data::ColorField {
-        name: "x·y".into(),
+        name: format!("{}·{}", ["x", "y", "z"][a], ["x", "y", "z"][b]),
         polys,
         range: [0.1, 0.7],
     }
@@ -685,9 +691,9 @@ fn colour_by_a_field_on_the_device_is_the_scene_renderers() {
     let Some((ds, mut r, data, surfaces)) = tangle_on_the_gpu(|_| vec![0.0]) else {
         return;
     };
-    let field = world_xy(&ds);
+    let field = world_product(&ds, [0, 1]);
     let on_device = r
-        .upload_color_field(&data, &field.polys, field.range)
+        .upload_color_fields(&data, &[(&field.polys, field.range)])
         .unwrap();
     let colormap = ihos_scene::Colormap::Coolwarm;
     let camera = Camera::framing(ds.bounds());
@@ -731,9 +737,11 @@ fn colour_by_a_field_on_the_device_is_the_scene_renderers() {
         ihos_scene::effects::shade(&mut want, &camera, &shading);
         let target = EmbedTarget {
             color_by: Some(ColorBy {
-                field: &on_device,
-                colormap: colormap.table(),
-                surfaces: &[true],
+                fields: &on_device,
+                surfaces: &[Some(FieldColors {
+                    field: 0,
+                    colormap: colormap.table(),
+                })],
             }),
             shadows: if shadowed { &shadows } else { &[] },
             ..canvas.target(&lights)
