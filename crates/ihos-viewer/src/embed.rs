@@ -30,8 +30,8 @@ use crate::worker::{DeviceDraw, Failure, Picture, Request};
 const COLOR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
-/// The picture's targets, kept while the size stays, and the colouring field, kept while the
-/// data and the field stay.
+/// The picture's targets, kept while the size stays, and the colouring fields, kept while the
+/// data and the fields stay.
 #[derive(Default)]
 pub struct Embedded {
     targets: Option<(wgpu::Texture, wgpu::Texture)>,

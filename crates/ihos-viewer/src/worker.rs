@@ -398,6 +398,18 @@ impl<B: Backend> Thread<B> {
             });
             return false;
         }
+        // A series' step is drawn with the scene's data that step's own (what a colouring
+        // field is read from, as `ihos render --time` does).
+        let stepped;
+        let request = match &self.series {
+            Some(series) => {
+                let mut r = request.clone();
+                r.scene.data = series.steps[self.step].spec.clone();
+                stepped = r;
+                &stepped
+            }
+            None => request,
+        };
         let progress = Reporter {
             link: &self.link,
             generation: request.generation,

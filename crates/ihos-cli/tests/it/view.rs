@@ -577,6 +577,59 @@ fn a_series_steps_through_its_time_steps_as_ihos_render_draws_each_file() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// A series coloured by a second field: each step's surface is coloured by that step's field
+/// (read from its own file), as `ihos render` colours the step's file alone.
+#[test]
+fn a_series_colours_each_step_by_that_steps_field() {
+    if !have_xvfb() {
+        return;
+    }
+    let dir = scratch("series-field");
+    let run_dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/pyfr/hexseries");
+    let shot = dir.join("step2.png");
+    let script = dir.join("series.txt");
+    std::fs::write(
+        &script,
+        format!("refine off\nstep 2\nscreenshot {}\n", shot.display()),
+    )
+    .unwrap();
+    let scene = |name: &str, soln: &str| {
+        let path = dir.join(name);
+        let text = format!(
+            "[data]\nfile = \"{}\"\nsoln = \"{}\"\n[[surface]]\niso = 1.0\ncolor_by = \"p\"\nrange = [7.6, 8.3]\n",
+            run_dir.join("box3.pyfrm").display(),
+            run_dir.join(soln).display()
+        );
+        std::fs::write(&path, text).unwrap();
+        path.display().to_string()
+    };
+    let series = scene("series.toml", "hex-*.pyfrs");
+    let args = ["--scene", &series, "--size", "96x72", "--backend", "cpu"];
+    let (ok, out, err) = run(view(&args, &script));
+    assert!(ok, "ihos view failed:\n{out}\n{err}");
+    let shots = shots(&out);
+    assert_eq!(shots.len(), 1, "{out}");
+    let got = crop(&shots[0]);
+    let [first, third] = ["hex-0.00.pyfrs", "hex-0.20.pyfrs"].map(|soln| {
+        let alone = scene(&format!("{soln}.toml"), soln);
+        render_of(
+            &["--scene", &alone],
+            &shots[0],
+            &dir,
+            "ref.png",
+            &["--backend", "cpu"],
+        )
+    });
+    let n = differing(&got, &third);
+    assert!(
+        n == 0,
+        "{n} pixels differ from ihos render of step 2's file alone"
+    );
+    let n = differing(&third, &first);
+    assert!(n > 100, "{n} pixels: the steps' fields look alike");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn view_errors_are_one_line() {
     let dir = scratch("errors");
