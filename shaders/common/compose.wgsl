@@ -68,7 +68,7 @@ fn across(q: vec2<u32>, ids: vec4<u32>, t: f32) -> bool {
     }
     let other = textureLoad(frame_ids, q, 0);
     let u = textureLoad(frame_normal_t, q, 0).w;
-    return other.z != 0u && (other.y & 0xffu) == (ids.y & 0xffu) && other.x != ids.x && abs(u - t) <= compose.continuity;
+    return other.z != 0u && id_surface(other.y) == id_surface(ids.y) && other.x != ids.x && abs(u - t) <= compose.continuity;
 }
 
 // As ihos_scene::effects::ShadowMap::visibility: the fraction of the 3×3 texels around p (a
@@ -168,7 +168,7 @@ fn accumulate_fragment(@builtin(position) at: vec4<f32>) {
         return;
     }
     let normal_t = textureLoad(frame_normal_t, p, 0);
-    let a = layering.opacity[(ids.y & 0xffu) % PALETTE_LEN].x;
+    let a = layering.opacity[id_surface(ids.y) % PALETTE_LEN].x;
     beyond[i] = select(normal_t.w + layering.merge, 3.4e38, a >= 1.0);
     let c = shaded(p, ids, normal_t).rgb;
     let acc = accumulated[i];

@@ -50,32 +50,40 @@ fn surface_field(s: u32) -> u32 {
     return u32(view.palette[s % PALETTE_LEN].w) - 1u;
 }
 
-// As ihos_scene's Colormap::color: the colour of x in surface s's colour map, the samples
-// interpolated linearly (x clamped to [0, 1]; NaN: 0).
+// As ihos_scene's Colormap::color: the colour of x in [0, 1] in surface s's colour map, the
+// samples interpolated linearly.
 fn colormap(s: u32, x: f32) -> vec3<f32> {
-    let nan = (bitcast<u32>(x) & 0x7fffffffu) > 0x7f800000u;
-    let f = select(clamp(x, 0.0, 1.0), 0.0, nan) * f32(COLORMAP_SAMPLES - 1u);
+    let f = x * f32(COLORMAP_SAMPLES - 1u);
     let i = min(u32(floor(f)), COLORMAP_SAMPLES - 2u);
     let w = f - f32(i);
     let map = s % PALETTE_LEN;
     return view.colormaps[map][i].xyz * (1.0 - w) + view.colormaps[map][i + 1u].xyz * w;
 }
 
-// A hit's surface and its field's colour-map position x (`colormap`'s argument, clamped to
-// [0, 1] in 2^-24 steps; NaN: 0) in one id: the surface in the low 8 bits, x above them.
+// The steps of a field's colour-map position in a surface id: 2^24 − 1 over [0, 1].
+const POSITION_STEPS: f32 = 16777215.0;
+
+// A hit's surface and its field's colour-map position x (clamped to [0, 1], as
+// Colormap::color clamps it, in POSITION_STEPS; NaN: 0) in one id: the surface in the low 8
+// bits, x above them.
 fn surface_id(surface: u32, x: f32) -> u32 {
     let nan = (bitcast<u32>(x) & 0x7fffffffu) > 0x7f800000u;
-    let steps = select(clamp(x, 0.0, 1.0), 0.0, nan) * 16777215.0;
+    let steps = select(clamp(x, 0.0, 1.0), 0.0, nan) * POSITION_STEPS;
     return (surface & 0xffu) | (u32(round(steps)) << 8u);
 }
 
-// The base colour of the hit of surface id `id` (`surface_id`): its surface's colour, or its
-// colour map's at its field's position.
+// The surface of surface id `id` (`surface_id`).
+fn id_surface(id: u32) -> u32 {
+    return id & 0xffu;
+}
+
+// The base colour of the hit of surface id `id`: its surface's colour, or its colour map's at
+// its field's position.
 fn base_color(id: u32) -> vec3<f32> {
-    let s = id & 0xffu;
+    let s = id_surface(id);
     let c = view.palette[s % PALETTE_LEN];
     if c.w > 0.0 {
-        return colormap(s, f32(id >> 8u) / 16777215.0);
+        return colormap(s, f32(id >> 8u) / POSITION_STEPS);
     }
     return c.xyz;
 }

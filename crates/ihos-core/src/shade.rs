@@ -17,14 +17,14 @@ pub fn palette_color(surface: usize) -> [f64; 3] {
 
 /// The affine map `x = (v − lo) · scale` that puts a field value `v` on a colour map spanning
 /// `range = [lo, hi]` (`x` from 0 at `lo` to 1 at `hi`; a reversed range reverses the map):
-/// `(lo, 1 / (hi − lo))`, or a scale of 0 — every value at the map's start — where the range
-/// is empty or not finite. The host's shading and the GPU's field upload both use it.
+/// `(lo, 1 / (hi − lo))`, or `(0, 0)` — every value at the map's start — where the range is
+/// empty or not finite. The host's shading and the GPU's field upload both use it.
 pub fn colormap_scale([lo, hi]: [f64; 2]) -> (f64, f64) {
     let width = hi - lo;
     if width != 0.0 && width.is_finite() && lo.is_finite() {
         (lo, 1.0 / width)
     } else {
-        (if lo.is_finite() { lo } else { 0.0 }, 0.0)
+        (0.0, 0.0)
     }
 }
 

@@ -6,9 +6,8 @@ use ihos_core::shade::colormap_scale;
 use ihos_poly::Poly;
 
 use crate::GpuError;
-use crate::dataset::GpuDataset;
+use crate::dataset::{GpuDataset, data_group};
 use crate::device::GpuCore;
-use crate::layout::bind_group;
 use crate::readback::buffer_with;
 
 /// Colouring fields uploaded beside a dataset: per chunk, one buffer
@@ -110,13 +109,7 @@ impl GpuColorFields {
                         bytemuck::cast_slice(block),
                         wgpu::BufferUsages::STORAGE,
                     );
-                    let [coeffs, records, geometry] = &chunk.buffers;
-                    bind_group(
-                        &ctx.device,
-                        "ihos data (coloured)",
-                        &core.layouts().data,
-                        &[(0, coeffs), (1, records), (2, geometry), (3, &field)],
-                    )
+                    data_group(core, &chunk.buffers, &field)
                 })
                 .collect()
         })?;

@@ -387,22 +387,27 @@ fn upload_chunk(
         bytemuck::cast_slice(geometry),
         storage,
     );
+    let buffers = [coeff_buf, cell_buf, geom_buf];
     // No colouring field: one unread value (the pipelines that read it bind their field's).
     let no_field = buffer_with(ctx, "ihos no colour field", &[0; 4], storage);
-    let bind = bind_group(
-        &ctx.device,
-        "ihos data",
-        &core.layouts().data,
-        &[
-            (0, &coeff_buf),
-            (1, &cell_buf),
-            (2, &geom_buf),
-            (3, &no_field),
-        ],
-    );
+    let bind = data_group(core, &buffers, &no_field);
     Chunk {
         first,
-        buffers: [coeff_buf, cell_buf, geom_buf],
+        buffers,
         bind,
     }
+}
+
+/// Group 0 of a chunk: its `buffers` (coefficients, cells, geometry) and `color_coeffs`.
+pub(crate) fn data_group(
+    core: &GpuCore,
+    [coeffs, cells, geometry]: &[wgpu::Buffer; 3],
+    color: &wgpu::Buffer,
+) -> wgpu::BindGroup {
+    bind_group(
+        &core.context().device,
+        "ihos data",
+        &core.layouts().data,
+        &[(0, coeffs), (1, cells), (2, geometry), (3, color)],
+    )
 }
