@@ -2,7 +2,7 @@
 # GPU backend against the CPU backend, side by side in one run: phase 1 and phase 2 at 1024²
 # on tangle, dg-flow, large and the PyFR file, the quads each backend drew, its fragments and
 # refinements per pixel hit (the GPU's fragments: its fragment shader's invocations, where the
-# device counts them, each of which it refines)
+# device counts them, each of which it refines, and the mending's refinements)
 # and each backend's accuracy against the exact renderer (`ihos_core::metrics`). Prints a Markdown table, dated,
 # with the machine and the adapter (docs/performance.md, "The GPU backend").
 #

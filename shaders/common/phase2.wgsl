@@ -246,6 +246,53 @@ fn refine(in: VertexOut) -> Hit {
     return hit;
 }
 
+// The mending's refinements (ihos_core::mend, ihos-gpu's mend.rs): per job, a pixel's ray
+// refined in the cell of a neighbour's hit towards its isovalue, from that hit's depth, with
+// the tests of `refine` but the sample's normal (the host tests the normal against the
+// neighbour's and picks each pixel's hit).
+struct MendJob {
+    // The pixel, its index in the headless frame (row by row).
+    pixel: u32,
+    // The neighbour's cell, its index in this chunk.
+    cell: u32,
+    // The neighbour's isovalue, normalised.
+    iso: f32,
+    // The neighbour's hit's distance along the unit ray (normalised units): the start.
+    t0: f32,
+}
+
+struct MendResult {
+    // The root's unit normal, facing the viewer.
+    normal: vec3<f32>,
+    // Its distance along the unit ray (normalised units); negative where the refinement failed.
+    t: f32,
+}
+
+@group(1) @binding(18) var<storage, read> mend_jobs: array<MendJob>;
+@group(1) @binding(19) var<storage, read_write> mend_results: array<MendResult>;
+
+@compute @workgroup_size(MEND_WORKGROUP)
+fn phase2_mend(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let k = gid.x;
+    if k >= arrayLength(&mend_jobs) {
+        return;
+    }
+    let job = mend_jobs[k];
+    let width = u32(view.size.x);
+    let ray = view_ray(vec2<f32>(f32(job.pixel % width) + 0.5, f32(job.pixel / width) + 0.5));
+    var out = MendResult(vec3<f32>(0.0), -1.0);
+    let r = ray_hit(cells[job.cell], job.iso, ray.origin, ray.dir, job.t0);
+    if r.ok && is_finite(r.t) && r.t > 0.0 && inside_element(r.local, FRAGMENT_INSIDE_TOL)
+        && (!CLIPPED || clip_margin(ray.origin + r.t * ray.dir) >= 0.0) {
+        let gw = r.grad;
+        let n = normalize(gw / max(abs(gw.x), max(abs(gw.y), abs(gw.z))));
+        if is_finite3(n) {
+            out = MendResult(select(n, -n, dot(n, ray.dir) > 0.0), r.t);
+        }
+    }
+    mend_results[k] = out;
+}
+
 // Depth peeling (translucency): per viewport pixel the distance (normalised units) a hit must
 // lie beyond — the previous layer's plus the merge distance, -1 for the first layer, +inf where
 // the pixel is done. Bound (group 2) only for the peel pipelines, which alone read it.

@@ -63,8 +63,8 @@ pub mod units {
     /// Fragments: a quad covering a pixel (the CPU backend's rasteriser; on the GPU, the
     /// fragment shader's invocations, where the device counts them).
     pub const FRAGMENTS: (&str, &str) = ("fragment", "fragments");
-    /// Fragments refined along their ray (Newton's steps run): on the GPU, every fragment it
-    /// shades.
+    /// Fragments refined along their ray (Newton's steps run), and the mending's refinements
+    /// from neighbours' hits: on the GPU, every fragment it shades and the mending's.
     pub const REFINED: (&str, &str) = ("refined", "refined");
     /// Pixels that no fragment hit, filled from a neighbour's hit.
     pub const FILLED: (&str, &str) = ("hole filled", "holes filled");

@@ -28,6 +28,7 @@ mod error;
 pub mod frame;
 pub mod ftle;
 pub mod hazard;
+pub mod mend;
 pub mod metrics;
 pub mod modes;
 pub mod orbit;

@@ -28,6 +28,16 @@ pub fn colormap_scale([lo, hi]: [f64; 2]) -> (f64, f64) {
     }
 }
 
+/// `normal` turned to face the eye along a ray of direction `dir` (its side of the surface
+/// the one the ray meets).
+pub fn facing(normal: [f64; 3], dir: [f64; 3]) -> [f64; 3] {
+    if dot(normal, dir) > 0.0 {
+        normal.map(|x| -x)
+    } else {
+        normal
+    }
+}
+
 /// The colour of a surface point with unit normal `n` seen along the unit view direction
 /// `dir`, lit by a light at the eye: ambient, diffuse `|n·l|` and a Blinn–Phong highlight.
 /// Two-sided: the normal's sign does not matter. Channels round to the nearest 8-bit value,

@@ -21,8 +21,8 @@
 //! edges are clipped against both cells' half-spaces with no tolerance, so a surface crossing
 //! a face is found from whichever side the ray reaches first.
 
-use ihos_core::shade::BACKGROUND;
-use ihos_core::vec3::{dot, normalize};
+use ihos_core::shade::{BACKGROUND, facing};
+use ihos_core::vec3::normalize;
 use ihos_core::{
     Camera, ClipPlanes, CoreError, Frame, FrameBand, Isovalues, Layer, Layers, Progress, Ray,
 };
@@ -357,7 +357,7 @@ pub fn layers(
                 return out;
             };
             while let Some(h) = trace(ds, bvh, isos, &ray, (from, to), tol) {
-                let n = facing(&h, ray.dir);
+                let n = unit_facing(&h, ray.dir);
                 out.push(Layer {
                     t: h.t,
                     normal: n.map(|x| x as f32),
@@ -396,12 +396,12 @@ pub fn search_range(ds: &Dataset, camera: &Camera) -> (f64, f64) {
 
 /// The unit normal of `hit` facing the viewer along `dir` (the ray's reverse at a critical
 /// point).
-fn facing(hit: &Hit, dir: [f64; 3]) -> [f64; 3] {
+fn unit_facing(hit: &Hit, dir: [f64; 3]) -> [f64; 3] {
     let n = normalize(hit.gradient);
     if n.iter().any(|x| !x.is_finite()) {
         return dir.map(|x| -x);
     }
-    if dot(n, dir) > 0.0 { n.map(|x| -x) } else { n }
+    facing(n, dir)
 }
 
 /// Writes `hit` of the ray along `dir` into pixel `i` of `frame`: depth, the normal facing the
@@ -412,5 +412,5 @@ pub fn paint(frame: &mut Frame, i: usize, hit: &Hit, dir: [f64; 3]) {
 
 /// [`paint`] into pixel `j` of a band of a frame.
 fn paint_band(band: &mut FrameBand<'_>, j: usize, hit: &Hit, dir: [f64; 3]) {
-    band.show(j, hit.t, facing(hit, dir), hit.cell, hit.surface, dir);
+    band.show(j, hit.t, unit_facing(hit, dir), hit.cell, hit.surface, dir);
 }

@@ -120,6 +120,30 @@ pub(crate) struct ViewData {
         [[[f32; 4]; ihos_core::constants::COLORMAP_SAMPLES]; ihos_core::shade::PALETTE_LEN],
 }
 
+/// `MendJob` of `phase2.wgsl`: one refinement of the mending (`ihos_core::mend::Job`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub(crate) struct MendJobData {
+    /// The pixel's index in the headless frame.
+    pub pixel: u32,
+    /// The neighbour's cell, its index in the chunk.
+    pub cell: u32,
+    /// The neighbour's isovalue, normalised.
+    pub iso: f32,
+    /// The neighbour's hit's distance, normalised units.
+    pub t0: f32,
+}
+
+/// `MendResult` of `phase2.wgsl`: a mending job's root.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub(crate) struct MendResultData {
+    /// Its unit normal, facing the viewer.
+    pub normal: [f32; 3],
+    /// Its distance along the unit ray, normalised units; negative for none.
+    pub t: f32,
+}
+
 /// `Compose` of `compose.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
@@ -198,6 +222,10 @@ pub(crate) struct Layouts {
     pub compute: wgpu::PipelineLayout,
     /// Phase 2's pipeline layout.
     pub render: wgpu::PipelineLayout,
+    /// Group 1 of the mending's refinements (`phase2_mend`): the view, the jobs, the results.
+    pub mend: wgpu::BindGroupLayout,
+    /// The mending's pipeline layout: the chunk's group 0 and its group 1.
+    pub mend_pipeline: wgpu::PipelineLayout,
     /// Group 2 of the peel pipelines: the per-pixel peel distances.
     pub peel: wgpu::BindGroupLayout,
     /// The peel pipelines' layout: phase 2's and group 2.
@@ -278,6 +306,9 @@ pub(crate) const ORDER_BINDINGS: [(u32, wgpu::BufferBindingType); 5] =
     [(0, UNIFORM), (1, READ), (2, READ), (3, WRITE), (4, WRITE)];
 /// Group 2 of the peel pipelines: `peel`.
 pub(crate) const PEEL_BINDINGS: [(u32, wgpu::BufferBindingType); 1] = [(0, READ)];
+/// Group 1 of the mending's refinements, beside phase 2's `view` (binding 5): `mend_jobs`,
+/// `mend_results`.
+pub(crate) const MEND_BINDINGS: [(u32, wgpu::BufferBindingType); 2] = [(18, READ), (19, WRITE)];
 /// Group 1 of phase 2: `view`, `p2`, `p2_pairs`, `p2_samples`, `p2_order`.
 pub(crate) const PHASE2_BINDINGS: [(u32, wgpu::BufferBindingType); 5] =
     [(5, UNIFORM), (6, UNIFORM), (7, READ), (8, READ), (9, READ)];
@@ -314,6 +345,10 @@ impl Layouts {
         let thin = bgl("ihos thinning", &entries(&THIN_BINDINGS, S::COMPUTE));
         let thin_pipeline = pipeline_layout("ihos thinning", &thin);
         let render = pipeline_layout("ihos phase 2", &phase2);
+        let mut mend_entries = entries(&MEND_BINDINGS, S::COMPUTE);
+        mend_entries.push(entry(5, S::COMPUTE, UNIFORM));
+        let mend = bgl("ihos mend", &mend_entries);
+        let mend_pipeline = pipeline_layout("ihos mend", &mend);
         let peel = bgl("ihos peel", &entries(&PEEL_BINDINGS, S::FRAGMENT));
         let render_peel = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("ihos phase 2 (peel)"),
@@ -389,6 +424,8 @@ impl Layouts {
             phase2,
             compute,
             render,
+            mend,
+            mend_pipeline,
             peel,
             render_peel,
             compose,
@@ -448,6 +485,24 @@ mod tests {
 
     fn mirrors() -> Vec<Mirror> {
         vec![
+            (
+                "MendJob",
+                size_of::<MendJobData>(),
+                vec![
+                    ("pixel", offset_of!(MendJobData, pixel)),
+                    ("cell", offset_of!(MendJobData, cell)),
+                    ("iso", offset_of!(MendJobData, iso)),
+                    ("t0", offset_of!(MendJobData, t0)),
+                ],
+            ),
+            (
+                "MendResult",
+                size_of::<MendResultData>(),
+                vec![
+                    ("normal", offset_of!(MendResultData, normal)),
+                    ("t", offset_of!(MendResultData, t)),
+                ],
+            ),
             (
                 "CellData",
                 size_of::<CellData>(),
@@ -680,6 +735,7 @@ mod tests {
         rust.extend(PHASE1_BINDINGS.iter().map(|&(b, t)| (1, b, t)));
         rust.extend(PHASE2_BINDINGS.iter().map(|&(b, t)| (1, b, t)));
         rust.extend(PEEL_BINDINGS.iter().map(|&(b, t)| (2, b, t)));
+        rust.extend(MEND_BINDINGS.iter().map(|&(b, t)| (1, b, t)));
         wgsl.sort_by_key(|&(g, b, _)| (g, b));
         rust.sort_by_key(|&(g, b, _)| (g, b));
         assert_eq!(wgsl, rust);

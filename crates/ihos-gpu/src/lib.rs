@@ -66,6 +66,7 @@ mod eval;
 #[rustfmt::skip]
 mod generated;
 mod layout;
+mod mend;
 mod phase1;
 mod phase2;
 mod pipelines;
@@ -76,6 +77,7 @@ mod shader_source;
 pub use color_field::GpuColorFields;
 pub use context::{GpuContext, GpuError};
 pub use dataset::{GpuDataset, Normalization};
+pub use mend::Mending;
 pub use phase1::GpuSurfaces;
 pub use phase2::{
     ColorBy, DrawInfo, EmbedTarget, FieldColors, ShadowLight, Translucency, pipeline_code,

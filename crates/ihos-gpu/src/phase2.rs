@@ -13,6 +13,7 @@ use crate::device::GpuCore;
 use crate::layout::{
     ComposeData, GpuMark, LayeringData, ShadowLightData, ShadowsData, ViewData, bind_group,
 };
+use crate::mend::Mending;
 use crate::phase1::{DrawResources, DrawSlot, GpuSurfaces};
 use crate::pipelines::{Composition, Pipeline, PipelineKey, Stage, Targets};
 use crate::readback::{buffer_with, read_all, staging, zeroed};
@@ -163,7 +164,10 @@ pub struct DrawInfo {
     /// for where the adapter has it): every fragment the rasteriser made that the depth test
     /// did not reject early, each refined along its ray.
     pub fragments: Option<u64>,
-    /// Per pixel, which pipeline drew it: `geometry order · 4096 (0 for affine cells) + basis
+    /// What the mending of the frame from each pixel's neighbours did (`ihos_core::mend`);
+    /// `None` for a peeled layer, which is not mended.
+    pub mended: Option<Mending>,
+    /// Per pixel, which pipeline drew it (a mended pixel: the pipeline of its cell): `geometry order · 4096 (0 for affine cells) + basis
     /// code · 1024 + family code · 256 + degree + 1`, 0 where nothing was drawn (see
     /// [`pipeline_code`]).
     pub drawn_by: Vec<u32>,
@@ -790,12 +794,28 @@ pub(crate) fn render(
         frame.cell[i] = ids[i][0];
         frame.surface[i] = ids[i][1] as u8;
     }
+    let mut drawn_by: Vec<u32> = ids.iter().map(|p| p[2]).collect();
+    // A frame is mended from its neighbours; a peeled layer is not (nor are the CPU's).
+    let mended = match peel {
+        None => Some(crate::mend::mend(
+            core,
+            data,
+            surfaces,
+            &resources.view,
+            camera,
+            params,
+            &mut frame,
+            &mut drawn_by,
+        )?),
+        Some(_) => None,
+    };
     Ok((
         frame,
         DrawInfo {
             quads,
             fragments,
-            drawn_by: ids.iter().map(|p| p[2]).collect(),
+            mended,
+            drawn_by,
         },
     ))
 }

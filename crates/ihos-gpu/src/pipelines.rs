@@ -48,6 +48,11 @@ pub enum Stage {
         /// Where it draws.
         targets: Targets,
     },
+    /// The mending's refinements of a headless frame (`phase2_mend`, a compute pass).
+    Mend {
+        /// Whether the clip-plane tests are compiled in.
+        clipped: bool,
+    },
     /// One layer of depth peeling (translucency): `phase2_vertex` with
     /// `phase2_fragment_peel`, headless targets, exact depth, group 2 bound.
     Peel {
@@ -105,6 +110,7 @@ impl PipelineKey {
                 (true, Targets::Color { .. }) => "phase2_fragment_exact_color",
             },
             Stage::Peel { .. } => "phase2_fragment_peel",
+            Stage::Mend { .. } => "phase2_mend",
         }
     }
 }
@@ -407,6 +413,7 @@ impl PipelineCache {
                 clipped, colored, ..
             }
             | Stage::Peel { clipped, colored } => (clipped, colored),
+            Stage::Mend { clipped } => (clipped, false),
             Stage::Phase1 => (false, false),
         };
         let variant = format!(
@@ -444,19 +451,24 @@ impl PipelineCache {
         };
         let label = what.as_str();
         match key.stage {
-            Stage::Phase1 => ctx
-                .checked(label, || {
+            Stage::Phase1 | Stage::Mend { .. } => {
+                let (layout, options) = match key.stage {
+                    Stage::Phase1 => (&layouts.compute, Default::default()),
+                    _ => (&layouts.mend_pipeline, phase2_options.clone()),
+                };
+                ctx.checked(label, || {
                     ctx.device
                         .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                             label: Some(label),
-                            layout: Some(&layouts.compute),
+                            layout: Some(layout),
                             module,
                             entry_point: Some(key.entry_point()),
-                            compilation_options: Default::default(),
+                            compilation_options: options,
                             cache: None,
                         })
                 })
-                .map(Pipeline::Compute),
+                .map(Pipeline::Compute)
+            }
             Stage::Phase2 { .. } | Stage::Peel { .. } => {
                 let (colors, depth): (Vec<_>, _) = match key.stage {
                     Stage::Phase2 {

@@ -184,8 +184,10 @@ impl GpuRenderer {
     }
 
     /// Phase 2, headless: draws every kept sample's quad (cells front to back), refines each
-    /// fragment along its view ray, and reads back the same [`Frame`] as the CPU backend, with
-    /// which pipeline drew each pixel.
+    /// fragment along its view ray, reads back the same [`Frame`] as the CPU backend, with
+    /// which pipeline drew each pixel, and mends it from each pixel's neighbours as the CPU
+    /// backend does (`ihos_core::mend`; the jobs refined on the device, a second read-back:
+    /// [`DrawInfo::mended`]).
     ///
     /// # Errors
     /// [`GpuError::WrongDataset`] for surfaces of another dataset, [`GpuError::TooLarge`] for
@@ -336,7 +338,7 @@ impl Backend for GpuRenderer {
             Phase2Stats {
                 quads: info.quads,
                 hits,
-                work: shaded(info.fragments),
+                work: shaded(info.fragments, info.mended.as_ref()),
             },
         ))
     }
@@ -423,7 +425,7 @@ impl Backend for GpuRenderer {
             Phase2Stats {
                 quads,
                 hits,
-                work: shaded(fragments),
+                work: shaded(fragments, None),
             },
         )))
     }
@@ -434,12 +436,19 @@ impl Backend for GpuRenderer {
 }
 
 /// A frame's work counts: its fragments shaded, each of them refined, where the device
-/// counted them.
-fn shaded(n: Option<u64>) -> ihos_core::WorkCounts {
+/// counted them, and the mending's refinements, holes filled and hits brought forward where
+/// the frame was `mended` (a peeled layer is not).
+fn shaded(n: Option<u64>, mended: Option<&crate::Mending>) -> ihos_core::WorkCounts {
+    use ihos_core::units;
     let mut work = ihos_core::WorkCounts::default();
+    let (refined, filled, nearer) = mended.map_or((0, 0, 0), |m| (m.refined, m.filled, m.nearer));
     if let Some(n) = n {
-        for (one, many) in [ihos_core::units::FRAGMENTS, ihos_core::units::REFINED] {
-            work.set(n, one, many);
+        work.set(n, units::FRAGMENTS.0, units::FRAGMENTS.1);
+        work.set(n + refined, units::REFINED.0, units::REFINED.1);
+    }
+    if mended.is_some() {
+        for (k, (one, many)) in [(filled, units::FILLED), (nearer, units::NEARER)] {
+            work.set(k, one, many);
         }
     }
     work

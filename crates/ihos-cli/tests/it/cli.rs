@@ -566,8 +566,9 @@ fn render_on_the_gpu_names_the_adapter_meets_the_reference_and_dumps_its_shaders
         stdout.contains(&adapter),
         "{adapter:?} missing from: {stdout}"
     );
-    // Phase 1, thinning, phase 2 (exact depth) and the draw-order pass.
-    assert!(stdout.contains("4 pipelines created"), "{stdout}");
+    // Phase 1, thinning, phase 2 (exact depth), the draw-order pass and the mending's
+    // refinements.
+    assert!(stdout.contains("5 pipelines created"), "{stdout}");
     // The reference metrics: holes and false hits as percentages, both small.
     let metrics = stdout.lines().nth(1).unwrap();
     let percent = |what: &str| -> f64 {
@@ -579,8 +580,8 @@ fn render_on_the_gpu_names_the_adapter_meets_the_reference_and_dumps_its_shaders
         "{metrics}"
     );
     assert!(png.exists());
-    // tangle is one (family, degree): exactly its phase-1 and exact-depth phase-2 pipelines,
-    // and the thinning and draw-order modules every dataset shares.
+    // tangle is one (family, degree): exactly its phase-1, exact-depth phase-2 and mending
+    // pipelines, and the thinning and draw-order modules every dataset shares.
     for (file, entry) in [
         ("draw_order.wgsl", "fn draw_order("),
         ("thinning.wgsl", "fn thin_pair("),
@@ -594,9 +595,10 @@ fn render_on_the_gpu_names_the_adapter_meets_the_reference_and_dumps_its_shaders
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
     names.sort();
-    assert_eq!(names.len(), 2, "{names:?}");
+    assert_eq!(names.len(), 3, "{names:?}");
     let module = names[0].strip_suffix("-phase1_project.wgsl").unwrap();
     assert_eq!(names[1], format!("{module}-phase2_fragment_exact.wgsl"));
+    assert_eq!(names[2], format!("{module}-phase2_mend.wgsl"));
     let degree: u32 = module.strip_prefix('q').unwrap().parse().unwrap();
     let source = ihos_gpu::module_source(
         ihos_poly::Family::Q,
@@ -1026,8 +1028,9 @@ fn curved_cells_are_read_probed_and_drawn_on_both_backends() {
                 .unwrap_or_else(|| panic!("{what}: {out}"))
         };
         assert!(out.contains("backend gpu"), "{out}");
+        // The reference's metrics (the summary line names the holes the mending filled).
         assert!(
-            percent("holes ") <= 0.05 && percent("false hits ") <= 0.05,
+            percent("): holes ") <= 0.05 && percent("false hits ") <= 0.05,
             "{out}"
         );
     }

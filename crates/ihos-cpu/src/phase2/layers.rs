@@ -1,12 +1,11 @@
 //! Translucency's phase 2: every crossing along each pixel's ray, front to back, through the
 //! first opaque one ([`layers`]).
 
+use ihos_core::shade::facing;
 use ihos_core::{Camera, CoreError, DepthMode, Isovalues, Layer, Layers, Params, Ray, Samples};
 use ihos_mesh::Dataset;
 
-use super::{
-    Fragment, Hit, Output, Phase2, Stats, bins, count, facing, nearest_to_front, render_tiles,
-};
+use super::{Fragment, Hit, Output, Phase2, Stats, bins, count, nearest_to_front, render_tiles};
 
 impl Phase2<'_> {
     /// A pixel's layers: its fragments refined in quad-depth order until the next one's quad
@@ -105,7 +104,7 @@ pub fn layers(
         for (i, b) in hits {
             pixels[i as usize].push(Layer {
                 t: b.t,
-                normal: facing(&b).map(|x| x as f32),
+                normal: facing(b.normal, b.dir).map(|x| x as f32),
                 cell: b.cell,
                 surface: b.surface,
             });

@@ -35,7 +35,7 @@ mod raster;
 
 use ihos_core::constants::FRAGMENT_INSIDE_TOL;
 use ihos_core::policy::field_tolerance;
-use ihos_core::shade::BACKGROUND;
+use ihos_core::shade::{BACKGROUND, facing};
 use ihos_core::vec3::{add_scaled, dot, normalize, sub};
 use ihos_core::{
     Camera, ClipPlanes, CoreError, DepthMode, Frame, Isovalues, Params, PixelRays, Ray, Sample,
@@ -840,15 +840,6 @@ fn count(stats: &mut Stats, tiles: &[TileResult]) {
     }
 }
 
-/// A hit's normal turned to face the viewer.
-fn facing(b: &Hit) -> [f64; 3] {
-    if dot(b.normal, b.dir) > 0.0 {
-        b.normal.map(|x| -x)
-    } else {
-        b.normal
-    }
-}
-
 /// Renders the samples of phase 1 (of `ds` and `isos`): the frame of their quads' fragments
 /// (each tile's decided pixel by pixel, `Phase2::tile`), then mended from each pixel's
 /// neighbours' hits (`mend`); the [module docs](self) tell how.
@@ -890,7 +881,7 @@ fn draw(pass: &Phase2<'_>) -> Result<(Frame, Stats), CoreError> {
                 band.show(
                     i as usize - band.first,
                     b.t,
-                    facing(&b),
+                    facing(b.normal, b.dir),
                     b.cell,
                     b.surface,
                     b.dir,

@@ -42,9 +42,12 @@ fn embedded_rendering_matches_the_headless_frame_and_respects_the_callers_depth(
             .0
     };
     let counted = r.context().read_backs();
-    let frame = headless(&mut r, DepthMode::Quad);
-    // The read-backs are counted: a headless frame is one.
-    assert_eq!(r.context().read_backs(), counted + 1);
+    let (frame, info) = r
+        .render(&data, &surfaces, &camera, (N, N), &params, DepthMode::Quad)
+        .unwrap();
+    // The read-backs are counted: a headless frame is one, its mending's refinements another.
+    let mending = u64::from(info.mended.as_ref().is_some_and(|m| m.refined > 0));
+    assert_eq!(r.context().read_backs(), counted + 1 + mending);
     let exact = headless(&mut r, DepthMode::Exact);
     let bg = BACKGROUND.map(|c| f64::from(c) / 255.0);
     let background = wgpu::Color {

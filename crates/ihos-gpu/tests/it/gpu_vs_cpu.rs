@@ -264,7 +264,8 @@ fn frames_match_the_cpu_and_the_exact_renderer() {
 
 /// FTLE on the GPU: the quads its phase 1 keeps have the CPU's total area (the scales are the
 /// core's, the samples the GPU's own: within 1%), and its frames at quads a third of the seed
-/// spacing have fewer holes than without, never more.
+/// spacing have fewer pixels wrong — holes or the wrong sheet shown, where quads too small
+/// leave a sheet uncovered that the mending cannot reach from its neighbours — than without.
 #[test]
 fn ftle_sizes_the_gpus_quads_as_the_cpus() {
     let Some(ctx) = crate::gpu_context() else {
@@ -311,9 +312,10 @@ fn ftle_sizes_the_gpus_quads_as_the_cpus() {
             );
             metrics::compare(&f, &reference, data.diameter()).unwrap()
         });
-        println!("{name}: GPU holes {without} → with FTLE {with}");
-        assert!(without.holes > 0.01, "{name}: {without}");
-        assert!(with.holes < 0.8 * without.holes, "{name}: {with}");
+        println!("{name}: GPU {without} → with FTLE {with}");
+        let wrong = |m: &metrics::Metrics| m.holes + m.wrong_sheet;
+        assert!(wrong(&without) > 0.01, "{name}: {without}");
+        assert!(wrong(&with) < 0.8 * wrong(&without), "{name}: {with}");
     }
 }
 
@@ -326,6 +328,79 @@ fn frame_with<B: Backend>(
     params: &Params,
 ) -> Frame {
     ihos_testkit::frame_with(backend, data, iso, camera, SIZE, DepthMode::Quad, params).0
+}
+
+/// The GPU mends its frames from each pixel's neighbours as the CPU does (`ihos_core::mend`):
+/// with quads a third of the seed spacing, which leave holes between them, it fills holes and
+/// brings sheets behind forward, in both depth modes. Every pixel it mended shows a root of
+/// its cell's polynomial (the f64 evaluator) on the pixel's ray, inside the cell, and nearly
+/// all of them the crossing the exact renderer finds there (depth within f32's 1e-5 of the
+/// diameter; the others a sheet behind the nearest, in discontinuous data where the
+/// neighbour's cell is not the front one); the counts are its pixels', and a mended pixel is
+/// drawn by its cell's pipeline.
+#[test]
+fn the_gpu_mends_its_frames_with_the_exact_renderers_roots() {
+    let Some(ctx) = crate::gpu_context() else {
+        return;
+    };
+    let mut r = GpuRenderer::new(ctx);
+    let params = Params {
+        s_q: 0.3,
+        ..Params::default()
+    };
+    let (mut mended, mut exactly) = (0, 0);
+    let mut filled = 0;
+    for (ds, iso) in ihos_testkit::scenes().into_iter().take(3) {
+        let data = Arc::new(PreparedDataset::new(ds));
+        let name = data.dataset().source.clone();
+        let cells = &data.dataset().cells;
+        let range = data.dataset().field_range[1] - data.dataset().field_range[0];
+        let isos = Isovalues::new(vec![iso]).unwrap();
+        let camera = Camera::framing(data.bounds());
+        let exact = frame(ExactBackend, &data, iso, &camera, DepthMode::Exact);
+        let uploaded = r.upload(&data).unwrap();
+        let surfaces = r.phase1(&uploaded, &isos, &params).unwrap();
+        for depth in [DepthMode::Quad, DepthMode::Exact] {
+            let (gpu, info) = r
+                .render(&uploaded, &surfaces, &camera, (SIZE, SIZE), &params, depth)
+                .unwrap();
+            let m = info.mended.expect("a frame is mended");
+            println!(
+                "{name} {depth:?}: {} refined, {} holes filled, {} brought forward",
+                m.refined, m.filled, m.nearer
+            );
+            assert_eq!(m.pixels.len() as u64, m.filled + m.nearer, "{name}");
+            assert!(m.refined >= m.filled + m.nearer, "{name}");
+            filled += m.filled;
+            for &i in &m.pixels {
+                let i = i as usize;
+                let tag = format!("{name} {depth:?}: pixel {i}");
+                let ray = camera.ray(i as u32 % SIZE, i as u32 / SIZE, SIZE, SIZE);
+                let cell = &cells[gpu.cell[i] as usize];
+                let local = cell
+                    .local(ihos_core::vec3::add_scaled(
+                        ray.origin,
+                        gpu.depth[i],
+                        ray.dir,
+                    ))
+                    .unwrap_or_else(|| panic!("{tag}: no local point"));
+                let off = (cell.poly.value(local) - iso).abs() / range;
+                assert!(off < 2e-3, "{tag}: {off:e} of the range off the isovalue");
+                assert!(cell.shape.contains(local, 1e-4), "{tag}: outside its cell");
+                assert_ne!(info.drawn_by[i], 0, "{tag}");
+                mended += 1;
+                let same =
+                    exact.hit(i) && (gpu.depth[i] - exact.depth[i]).abs() <= 1e-5 * data.diameter();
+                exactly += usize::from(same);
+            }
+        }
+    }
+    println!("{exactly} of {mended} mended pixels at the exact renderer's depth");
+    assert!(filled > 10, "{filled} holes filled");
+    assert!(
+        exactly as f64 >= 0.9 * mended as f64,
+        "{exactly} of {mended}"
+    );
 }
 
 /// Clip planes on the GPU: the clip-test pipelines are created only for a render with planes

@@ -65,6 +65,9 @@ fn only_the_pipelines_of_the_data_are_created_and_each_cell_is_drawn_by_its_own(
                 colored: false,
                 targets: Targets::Frame,
             },
+            // The mending's refinements: silhouettes of every kind's cells have holes beside
+            // their hits.
+            Stage::Mend { clipped: false },
         ] {
             expected.push(PipelineKey {
                 family,
