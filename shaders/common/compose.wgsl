@@ -22,6 +22,7 @@ struct Compose {
 @group(0) @binding(3) var frame_ids: texture_2d<u32>;
 // The frame's view (phase 2's), for the rays and the lights of the shading.
 @group(0) @binding(4) var<uniform> view: View;
+@group(0) @binding(5) var<storage, read> looks: array<SurfaceLook>;
 
 // A directional light's shadow map (ihos_scene::effects::ShadowMap, in normalised units):
 // the light's orthographic camera — its eye and frame, half its height (`scale`) — a
@@ -138,13 +139,12 @@ fn compose_fragment(@builtin(position) at: vec4<f32>) -> Composed {
 // Translucency on the device: the frame's layers peeled one pass each (phase2.wgsl's
 // phase2_fragment_peel, reading `beyond` as its peel distances), each layer composited front
 // to back into `accumulated` by `accumulate_fragment` as ihos_scene::effects::composite does,
-// then `layers_fragment` composes the sum over the caller's colour. The surfaces' opacities
-// (x, per surface, repeating) and the merge distance (normalised units).
+// then `layers_fragment` composes the sum over the caller's colour. The merge distance
+// (normalised units); the surfaces' opacities are their `looks`'.
 struct Layering {
     merge: f32,
     pad: u32,
     pad2: vec2<u32>,
-    opacity: array<vec4<f32>, PALETTE_LEN>,
 }
 
 @group(2) @binding(0) var<uniform> layering: Layering;
@@ -168,7 +168,7 @@ fn accumulate_fragment(@builtin(position) at: vec4<f32>) {
         return;
     }
     let normal_t = textureLoad(frame_normal_t, p, 0);
-    let a = layering.opacity[id_surface(ids.y) % PALETTE_LEN].x;
+    let a = looks[look_of(id_surface(ids.y))].opacity;
     beyond[i] = select(normal_t.w + layering.merge, 3.4e38, a >= 1.0);
     let c = shaded(p, ids, normal_t).rgb;
     let acc = accumulated[i];

@@ -25,6 +25,7 @@ struct VertexOut {
 }
 
 @group(1) @binding(5) var<uniform> view: View;
+@group(1) @binding(20) var<storage, read> looks: array<SurfaceLook>;
 @group(1) @binding(6) var<uniform> p2: Phase1Params;
 @group(1) @binding(7) var<storage, read> p2_pairs: array<Pair>;
 @group(1) @binding(8) var<storage, read> p2_samples: array<GpuSample>;

@@ -1,8 +1,8 @@
-// The view a frame is drawn with — its camera, surface colours, clip planes, lights and colour
-// maps — and its shading, shared by phase 2 (phase2.wgsl) and the composition (compose.wgsl).
-// The functions read the module's `view` uniform, which each of them declares: passing the
-// View by value made every call a copy of it, which Mesa's lavapipe took minutes to compile
-// once the colour maps were in it.
+// The view a frame is drawn with — its camera, clip planes and lights — the looks of its
+// surfaces (colours, colour maps, opacities) and its shading, shared by phase 2 (phase2.wgsl)
+// and the composition (compose.wgsl). The functions read the module's `view` uniform and
+// `looks` storage, which each of them declares: passing the View by value made every call a
+// copy of it, which Mesa's lavapipe took minutes to compile once colour maps were in it.
 
 struct View {
     // Normalised world → clip space (column-major), computed by ihos-gpu's `clip_matrix`.
@@ -31,23 +31,35 @@ struct View {
     clip_count: u32,
     // The lights in use (the first of `lights`).
     light_count: u32,
-    // Surface colours, one per isovalue in order (then repeated), xyz; w = 1 + f where the
-    // surface is coloured by field f of color_field.wgsl instead, through its `colormaps`
-    // entry (w = 0: its colour).
-    palette: array<vec4<f32>, PALETTE_LEN>,
     // Clip planes (n, d), normalised world: a point p is kept where dot(n, p) + d >= 0.
     planes: array<vec4<f32>, MAX_CLIP_PLANES>,
     // Lights: the direction the light travels in (xyz; zero for a headlight) and its
     // intensity (w).
     lights: array<vec4<f32>, MAX_LIGHTS>,
-    // Per surface coloured by a field, its colour map: the samples (xyz), evenly spaced over
-    // [0, 1].
-    colormaps: array<array<vec4<f32>, COLORMAP_SAMPLES>, PALETTE_LEN>,
 }
 
-// The field colouring surface s (palette's w − 1), or 0xffffffff for none.
+// How one surface of the frame is drawn (the frame's `looks`, one per isovalue in order).
+struct SurfaceLook {
+    // Its colour (xyz); w = 1 + f where it is coloured by field f of color_field.wgsl
+    // instead, through its `colormap` (w = 0: its colour).
+    color: vec4<f32>,
+    // Its opacity (translucency's; 1: opaque).
+    opacity: f32,
+    pad: u32,
+    pad2: vec2<u32>,
+    // Where it is coloured by a field, its colour map: the samples (xyz), evenly spaced over
+    // [0, 1].
+    colormap: array<vec4<f32>, COLORMAP_SAMPLES>,
+}
+
+// The entry of surface s in `looks` (the last for a surface past them).
+fn look_of(s: u32) -> u32 {
+    return min(s, arrayLength(&looks) - 1u);
+}
+
+// The field colouring surface s (its colour's w − 1), or 0xffffffff for none.
 fn surface_field(s: u32) -> u32 {
-    return u32(view.palette[s % PALETTE_LEN].w) - 1u;
+    return u32(looks[look_of(s)].color.w) - 1u;
 }
 
 // As ihos_scene's Colormap::color: the colour of x in [0, 1] in surface s's colour map, the
@@ -56,8 +68,8 @@ fn colormap(s: u32, x: f32) -> vec3<f32> {
     let f = x * f32(COLORMAP_SAMPLES - 1u);
     let i = min(u32(floor(f)), COLORMAP_SAMPLES - 2u);
     let w = f - f32(i);
-    let map = s % PALETTE_LEN;
-    return view.colormaps[map][i].xyz * (1.0 - w) + view.colormaps[map][i + 1u].xyz * w;
+    let k = look_of(s);
+    return looks[k].colormap[i].xyz * (1.0 - w) + looks[k].colormap[i + 1u].xyz * w;
 }
 
 // The steps of a field's colour-map position in a surface id: 2^24 − 1 over [0, 1].
@@ -81,7 +93,7 @@ fn id_surface(id: u32) -> u32 {
 // its field's position.
 fn base_color(id: u32) -> vec3<f32> {
     let s = id_surface(id);
-    let c = view.palette[s % PALETTE_LEN];
+    let c = looks[look_of(s)].color;
     if c.w > 0.0 {
         return colormap(s, f32(id >> 8u) / POSITION_STEPS);
     }

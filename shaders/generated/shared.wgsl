@@ -4,7 +4,6 @@ const SHADE_AMBIENT: f32 = 0.12;
 const SHADE_DIFFUSE: f32 = 0.88;
 const SHADE_SPECULAR: f32 = 0.35;
 const SHADE_SHININESS: f32 = 48.0;
-const PALETTE_LEN: u32 = 6u;
 const MAX_LIGHTS: u32 = 8u;
 const COLORMAP_SAMPLES: u32 = 17u;
 const CELL_EDGE_SHADE: f32 = 0.35;

@@ -34,7 +34,7 @@ pub const CELL_EDGE_SHADE: f64 = 0.35;
 pub const PALETTE_LEN: usize = 6;
 
 /// Default surface colours (RGB in `[0, 1]`), one per isovalue in order, then repeated. The
-/// GPU receives them in its view uniform (`array<vec4<f32>, PALETTE_LEN>`).
+/// GPU receives each surface's in its looks (`view.wgsl`'s `SurfaceLook`).
 pub const PALETTE: [[f64; 3]; PALETTE_LEN] = [
     [0.90, 0.55, 0.25],
     [0.30, 0.60, 0.90],
@@ -191,7 +191,6 @@ pub const SHARED: &[Constant] = &[
     f32c("SHADE_DIFFUSE", SHADE_DIFFUSE),
     f32c("SHADE_SPECULAR", SHADE_SPECULAR),
     f32c("SHADE_SHININESS", SHADE_SHININESS as f64),
-    u32c("PALETTE_LEN", PALETTE_LEN as u32),
     u32c("MAX_LIGHTS", MAX_LIGHTS as u32),
     u32c("COLORMAP_SAMPLES", COLORMAP_SAMPLES as u32),
     f32c("CELL_EDGE_SHADE", CELL_EDGE_SHADE),

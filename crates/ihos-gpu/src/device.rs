@@ -3,7 +3,7 @@
 //! upload build on it; [`crate::GpuRenderer`] wraps it. Nothing here imports a phase module.
 
 use crate::layout::{
-    ComposeData, GpuMark, LayeringData, Layouts, ShadowsData, ViewData, bind_group,
+    ComposeData, GpuMark, LayeringData, Layouts, ShadowsData, SurfaceLookData, ViewData, bind_group,
 };
 use crate::pipelines::{
     Composition, FRAME_DEPTH, FRAME_FORMATS, Pipeline, PipelineCache, PipelineKey,
@@ -139,6 +139,9 @@ pub(crate) struct GpuCore {
     extras: Option<Extras>,
     /// Translucency's per-pixel state, made by the first translucent composition.
     layered: Option<Layered>,
+    /// The looks of a composed frame's surfaces (`SurfaceLookData`, room for
+    /// [`ihos_core::MAX_SURFACES`]), which every composition group binds.
+    compose_looks: wgpu::Buffer,
 }
 
 /// Translucency's per-pixel state on the device for a viewport of `pixels` pixels, and its
@@ -167,6 +170,12 @@ impl GpuCore {
             .max_storage_buffer_binding_size
             .min(limits.max_buffer_size)
             & !3;
+        let compose_looks = zeroed(
+            &ctx,
+            "ihos compose looks",
+            (ihos_core::MAX_SURFACES * size_of::<SurfaceLookData>()) as u64,
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        );
         Self {
             layouts: Layouts::new(&ctx.device),
             pipelines: PipelineCache::new(),
@@ -175,6 +184,7 @@ impl GpuCore {
             frame: [None, None, None],
             extras: None,
             layered: None,
+            compose_looks,
         }
     }
 
@@ -198,6 +208,11 @@ impl GpuCore {
 
     pub(crate) fn layouts(&self) -> &Layouts {
         &self.layouts
+    }
+
+    /// The looks of a composed frame's surfaces, which every composition group binds.
+    pub(crate) fn compose_looks(&self) -> &wgpu::Buffer {
+        &self.compose_looks
     }
 
     pub(crate) fn pipeline(&mut self, key: PipelineKey) -> Result<Pipeline, GpuError> {
@@ -437,6 +452,7 @@ impl GpuCore {
         let readable = slot == 0;
         let ctx = &self.ctx;
         let layout = &self.layouts.compose;
+        let looks = &self.compose_looks;
         let per_pixel = if readable { 76 } else { 40 };
         let made = ctx.allocating(
             &format!("a {width}x{height} frame"),
@@ -456,7 +472,7 @@ impl GpuCore {
                     .map(|t| t.create_view(&Default::default()));
                 FrameTargets {
                     size,
-                    compose: compose_group(ctx, layout, &views),
+                    compose: compose_group(ctx, layout, &views, looks),
                     views,
                     depth_view: depth.create_view(&Default::default()),
                     textures,
@@ -469,11 +485,13 @@ impl GpuCore {
     }
 }
 
-/// The composition's group 0 over the frame's colour targets `views`, with its uniforms.
+/// The composition's group 0 over the frame's colour targets `views`, with its uniforms and
+/// the surfaces' `looks`.
 fn compose_group(
     ctx: &GpuContext,
     layout: &wgpu::BindGroupLayout,
     views: &[wgpu::TextureView; 3],
+    looks: &wgpu::Buffer,
 ) -> ComposeGroup {
     let uniform = |label, size| {
         zeroed(
@@ -504,6 +522,10 @@ fn compose_group(
             wgpu::BindGroupEntry {
                 binding: 4,
                 resource: view.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 5,
+                resource: looks.as_entire_binding(),
             },
         ],
     });

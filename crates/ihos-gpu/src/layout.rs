@@ -108,16 +108,24 @@ pub(crate) struct ViewData {
     pub clip_count: u32,
     /// The lights in use (the first of `lights`).
     pub light_count: u32,
-    pub palette: [[f32; 4]; ihos_core::shade::PALETTE_LEN],
     /// Clip planes `[n, d]` in normalised world coordinates (kept where `n·p + d ≥ 0`).
     pub planes: [[f32; 4]; ihos_core::constants::MAX_CLIP_PLANES],
     /// Lights: the direction the light travels in (`xyz`; zero for a headlight) and its
     /// intensity (`w`).
     pub lights: [[f32; 4]; ihos_core::constants::MAX_LIGHTS],
-    /// Per surface coloured by a field (`palette[k][3]` = 1 + the field), its colour map's
-    /// samples.
-    pub colormaps:
-        [[[f32; 4]; ihos_core::constants::COLORMAP_SAMPLES]; ihos_core::shade::PALETTE_LEN],
+}
+
+/// `SurfaceLook` of `view.wgsl`: how one surface is drawn.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub(crate) struct SurfaceLookData {
+    /// Its colour (`xyz`); `w` = 1 + the field colouring it instead (0: none).
+    pub color: [f32; 4],
+    /// Its opacity (1: opaque).
+    pub opacity: f32,
+    pub pad: [u32; 3],
+    /// Its colour map's samples, where a field colours it.
+    pub colormap: [[f32; 4]; ihos_core::constants::COLORMAP_SAMPLES],
 }
 
 /// `MendJob` of `phase2.wgsl`: one refinement of the mending (`ihos_core::mend::Job`).
@@ -186,15 +194,13 @@ pub(crate) struct ShadowsData {
     pub lights: [ShadowLightData; ihos_core::constants::MAX_LIGHTS],
 }
 
-/// `Layering` of `compose.wgsl`: translucency's opacities and merge distance.
+/// `Layering` of `compose.wgsl`: translucency's merge distance.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub(crate) struct LayeringData {
     /// Crossings of one surface closer than this along a ray are one layer, normalised units.
     pub merge: f32,
     pub pad: [u32; 3],
-    /// Per surface its opacity (`x`).
-    pub opacity: [[f32; 4]; ihos_core::shade::PALETTE_LEN],
 }
 
 /// `Mark` of `compose.wgsl`: an overlay mark (`ihos_core::Mark`) as the device draws it.
@@ -309,9 +315,15 @@ pub(crate) const PEEL_BINDINGS: [(u32, wgpu::BufferBindingType); 1] = [(0, READ)
 /// Group 1 of the mending's refinements, beside phase 2's `view` (binding 5): `mend_jobs`,
 /// `mend_results`.
 pub(crate) const MEND_BINDINGS: [(u32, wgpu::BufferBindingType); 2] = [(18, READ), (19, WRITE)];
-/// Group 1 of phase 2: `view`, `p2`, `p2_pairs`, `p2_samples`, `p2_order`.
-pub(crate) const PHASE2_BINDINGS: [(u32, wgpu::BufferBindingType); 5] =
-    [(5, UNIFORM), (6, UNIFORM), (7, READ), (8, READ), (9, READ)];
+/// Group 1 of phase 2: `view`, `p2`, `p2_pairs`, `p2_samples`, `p2_order`, `looks`.
+pub(crate) const PHASE2_BINDINGS: [(u32, wgpu::BufferBindingType); 6] = [
+    (5, UNIFORM),
+    (6, UNIFORM),
+    (7, READ),
+    (8, READ),
+    (9, READ),
+    (20, READ),
+];
 
 impl Layouts {
     pub fn new(device: &wgpu::Device) -> Self {
@@ -375,6 +387,7 @@ impl Layouts {
                 texture(2, unfiltered),
                 texture(3, wgpu::TextureSampleType::Uint),
                 entry(4, S::FRAGMENT, UNIFORM),
+                entry(5, S::FRAGMENT, READ),
             ],
         );
         let extras = bgl(
@@ -574,10 +587,8 @@ mod tests {
                     ("n_n2", offset_of!(ViewData, n_n2)),
                     ("clip_count", offset_of!(ViewData, clip_count)),
                     ("light_count", offset_of!(ViewData, light_count)),
-                    ("palette", offset_of!(ViewData, palette)),
                     ("planes", offset_of!(ViewData, planes)),
                     ("lights", offset_of!(ViewData, lights)),
-                    ("colormaps", offset_of!(ViewData, colormaps)),
                 ],
             ),
             (
@@ -660,7 +671,17 @@ mod tests {
                     ("merge", offset_of!(LayeringData, merge)),
                     ("pad", offset_of!(LayeringData, pad)),
                     ("pad2", offset_of!(LayeringData, pad) + 4),
-                    ("opacity", offset_of!(LayeringData, opacity)),
+                ],
+            ),
+            (
+                "SurfaceLook",
+                size_of::<SurfaceLookData>(),
+                vec![
+                    ("color", offset_of!(SurfaceLookData, color)),
+                    ("opacity", offset_of!(SurfaceLookData, opacity)),
+                    ("pad", offset_of!(SurfaceLookData, pad)),
+                    ("pad2", offset_of!(SurfaceLookData, pad) + 4),
+                    ("colormap", offset_of!(SurfaceLookData, colormap)),
                 ],
             ),
             (

@@ -67,6 +67,9 @@ pub(crate) struct DrawSlot {
 pub(crate) struct DrawResources {
     /// The view uniform every slot's bind group holds.
     pub view: wgpu::Buffer,
+    /// The surfaces' looks (`SurfaceLookData`, one per isovalue), which every slot's bind
+    /// group holds.
+    pub looks: wgpu::Buffer,
     /// One slot per batch.
     pub slots: Vec<DrawSlot>,
     /// Where a headless frame reads the slots' draw arguments back (quads drawn), and after

@@ -2,7 +2,7 @@
 
 use ihos_core::constants::{COLORMAP_SAMPLES, MAX_CLIP_PLANES, MAX_LIGHTS};
 use ihos_core::frame::MARK_DEPTH_SLACK;
-use ihos_core::shade::{BACKGROUND, Light, PALETTE};
+use ihos_core::shade::{BACKGROUND, Light, palette_color};
 use ihos_core::vec3::{dot, sub};
 use ihos_core::{Camera, DepthMode, Frame, Mark, Params, Projection};
 
@@ -11,7 +11,8 @@ use crate::color_field::GpuColorFields;
 use crate::dataset::GpuDataset;
 use crate::device::GpuCore;
 use crate::layout::{
-    ComposeData, GpuMark, LayeringData, ShadowLightData, ShadowsData, ViewData, bind_group,
+    ComposeData, GpuMark, LayeringData, ShadowLightData, ShadowsData, SurfaceLookData, ViewData,
+    bind_group,
 };
 use crate::mend::Mending;
 use crate::phase1::{DrawResources, DrawSlot, GpuSurfaces};
@@ -43,9 +44,9 @@ pub struct EmbedTarget<'a> {
     /// [`crate::GpuRenderer::clip_from_world`].
     pub clip_from_world: Option<[[f32; 4]; 4]>,
     /// The surfaces' colours (RGB in `[0, 1]`, encoded as the target stores them), one per
-    /// isovalue in order, shaded as the headless frame shades the palette; surfaces past the
-    /// list keep the palette's colour of their index. At most
-    /// [`ihos_core::shade::PALETTE_LEN`] (the palette repeats past it).
+    /// isovalue in order (any number: colours past the isovalues are not used), shaded as the
+    /// headless frame shades the palette; surfaces past the list keep the palette's colour of
+    /// their index.
     pub colors: &'a [[f64; 3]],
     /// Surfaces coloured by a second field instead of their colour, evaluated per pixel at
     /// the hit from the field's own polynomials (as the scene renderer's shading,
@@ -85,8 +86,7 @@ pub struct ColorBy<'a> {
     /// each with the range its colour map spans.
     pub fields: &'a GpuColorFields,
     /// Per surface the field that colours it and its colour map, or `None` for its colour
-    /// (surfaces past the list keep their colour); at most
-    /// [`ihos_core::shade::PALETTE_LEN`].
+    /// (surfaces past the list keep their colour).
     pub surfaces: &'a [Option<FieldColors<'a>>],
 }
 
@@ -283,8 +283,8 @@ fn normalised_clip(data: &GpuDataset, world: &[[f32; 4]; 4]) -> [[f32; 4]; 4] {
 }
 
 /// The view uniform of one frame: `viewport` is `[x, y, width, height]` in target pixels,
-/// `clip` the normalised-world → clip matrix (column-major) or `None` for ihos's own,
-/// `colors` the surfaces' colours replacing the palette's first ones.
+/// `clip` the normalised-world → clip matrix (column-major) or `None` for ihos's own, and
+/// the look's lights.
 fn view_data(
     data: &GpuDataset,
     surfaces: &GpuSurfaces,
@@ -336,12 +336,6 @@ fn view_data(
         n_n2: params.n_n2,
         clip_count: params.clip.planes().len() as u32,
         light_count: look.lights.len().min(MAX_LIGHTS) as u32,
-        palette: std::array::from_fn(|k| {
-            let c = look.colors.get(k).unwrap_or(&PALETTE[k]);
-            // 1 + the field colouring the surface, 0 for none.
-            let field = look.field_colors(k).map_or(0, |f| f.field + 1);
-            [c[0] as f32, c[1] as f32, c[2] as f32, field as f32]
-        }),
         planes,
         lights: std::array::from_fn(|k| match look.lights.get(k) {
             Some(&Light::Directional {
@@ -351,13 +345,30 @@ fn view_data(
             Some(&Light::Headlight { intensity }) => [0.0, 0.0, 0.0, intensity as f32],
             None => [0.0; 4],
         }),
-        colormaps: std::array::from_fn(|k| match look.field_colors(k) {
-            Some(f) => f
-                .colormap
-                .map(|[r, g, b]| [r as f32, g as f32, b as f32, 1.0]),
-            None => [[0.0; 4]; COLORMAP_SAMPLES],
-        }),
     }
+}
+
+/// The looks of the frame's surfaces, one per isovalue of `surfaces` (at least one entry):
+/// each its colour (the look's, else the palette's of its index), the field colouring it and
+/// that field's colour map, and its `opacity` (opaque past the list).
+fn surface_looks(look: &Look<'_>, surfaces: &GpuSurfaces, opacity: &[f64]) -> Vec<SurfaceLookData> {
+    (0..surfaces.isos.values().len().max(1))
+        .map(|k| {
+            let c = look.colors.get(k).copied().unwrap_or(palette_color(k));
+            let field = look.field_colors(k);
+            // 1 + the field colouring the surface, 0 for none.
+            let w = field.map_or(0, |f| f.field + 1) as f32;
+            SurfaceLookData {
+                color: [c[0] as f32, c[1] as f32, c[2] as f32, w],
+                opacity: opacity.get(k).copied().unwrap_or(1.0) as f32,
+                pad: [0; 3],
+                colormap: field.map_or([[0.0; 4]; COLORMAP_SAMPLES], |f| {
+                    f.colormap
+                        .map(|[r, g, b]| [r as f32, g as f32, b as f32, 1.0])
+                }),
+            }
+        })
+        .collect()
 }
 
 /// The phase-2 resources of `surfaces`, made on its first frame: the view uniform and per
@@ -371,6 +382,12 @@ fn resources<'s>(core: &GpuCore, surfaces: &'s GpuSurfaces) -> &'s DrawResources
             "ihos view",
             size_of::<ViewData>() as u64,
             wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        );
+        let looks = zeroed(
+            ctx,
+            "ihos surface looks",
+            (surfaces.isos.values().len().max(1) * size_of::<SurfaceLookData>()) as u64,
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
         );
         let slots = surfaces
             .batches
@@ -420,6 +437,7 @@ fn resources<'s>(core: &GpuCore, surfaces: &'s GpuSurfaces) -> &'s DrawResources
                         (7, &b.pairs_buf),
                         (8, &b.samples),
                         (9, &entries),
+                        (20, &looks),
                     ],
                 );
                 DrawSlot {
@@ -453,6 +471,7 @@ fn resources<'s>(core: &GpuCore, surfaces: &'s GpuSurfaces) -> &'s DrawResources
             });
         DrawResources {
             view,
+            looks,
             slots,
             args_read: staging(ctx, 16 * surfaces.batches.len().max(1) as u64 + 8),
             invocations,
@@ -484,7 +503,7 @@ fn rise_toward_eye(cell: &ihos_mesh::Cell, eye: [f64; 3]) -> f64 {
     }
 }
 
-/// One frame's draws: the view uniform written, every batch's pairs sorted front to back by
+/// One frame's draws: the view uniform and the surfaces' looks written, every batch's pairs sorted front to back by
 /// cell (the paper's order, for early depth rejection) and written for the draw-order pass,
 /// which `encoder` records (it turns phase 1's counters into the draw order and the indirect
 /// arguments on the device: no readback). Returns the slots with batches ordered by their
@@ -496,11 +515,13 @@ fn prepare<'s>(
     surfaces: &'s GpuSurfaces,
     camera: &Camera,
     view: &ViewData,
+    looks: &[SurfaceLookData],
 ) -> Result<Vec<&'s DrawSlot>, GpuError> {
     let order = core.pass_pipeline(ihos_family::wgsl::DRAW_ORDER)?;
     let queue = core.context().queue.clone();
     let resources = resources(core, surfaces);
     queue.write_buffer(&resources.view, 0, bytemuck::bytes_of(view));
+    queue.write_buffer(&resources.looks, 0, bytemuck::cast_slice(looks));
     let slots = &resources.slots;
     let dist = |cell: u32| {
         let d = sub(data.centers[cell as usize], camera.eye);
@@ -720,7 +741,8 @@ pub(crate) fn render(
     );
     let targets = core.frame_targets(size)?;
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
-    let draws = prepare(core, &mut encoder, data, surfaces, camera, &view)?;
+    let looks = surface_looks(&HEADLESS, surfaces, &[]);
+    let draws = prepare(core, &mut encoder, data, surfaces, camera, &view, &looks)?;
     let stage = match peel {
         Some(_) => Stage::Peel {
             clipped: !params.clip.is_empty(),
@@ -849,13 +871,6 @@ pub(crate) fn render_into(
         )));
     }
     let clip = target.clip_from_world.map(|m| normalised_clip(data, &m));
-    if target.colors.len() > PALETTE.len() {
-        return Err(GpuError::TooLarge(format!(
-            "{} surface colours: the embedded pass holds at most {}",
-            target.colors.len(),
-            PALETTE.len()
-        )));
-    }
     if target.lights.len() > MAX_LIGHTS {
         return Err(GpuError::TooLarge(format!(
             "{} lights: the embedded pass shades with at most {MAX_LIGHTS}",
@@ -864,13 +879,6 @@ pub(crate) fn render_into(
     }
     if let Some(c) = &target.color_by {
         c.fields.check(data)?;
-        if c.surfaces.len() > PALETTE.len() {
-            return Err(GpuError::TooLarge(format!(
-                "{} surfaces coloured: the embedded pass holds at most {}",
-                c.surfaces.len(),
-                PALETTE.len()
-            )));
-        }
         if let Some(f) = c
             .surfaces
             .iter()
@@ -911,7 +919,8 @@ pub(crate) fn render_into(
         );
     }
     let view = view_data(data, surfaces, camera, viewport, clip, params, &look);
-    let draws = prepare(core, encoder, data, surfaces, camera, &view)?;
+    let looks = surface_looks(&look, surfaces, &[]);
+    let draws = prepare(core, encoder, data, surfaces, camera, &view, &looks)?;
     let mut pass = caller_pass(encoder, "ihos phase 2 (embedded)", target, viewport);
     record(
         core,
@@ -963,7 +972,9 @@ fn compose_into(
     let shadows = shadow_maps(core, data, surfaces, params, target.shadows, &extras.maps)?;
     let view = view_data(data, surfaces, camera, [0, 0, w, h], clip, params, look);
     let targets = core.frame_targets((w, h))?;
-    let draws = prepare(core, encoder, data, surfaces, camera, &view)?;
+    let opacity = target.translucency.map_or(&[][..], |t| t.opacity);
+    let looks = surface_looks(look, surfaces, opacity);
+    let draws = prepare(core, encoder, data, surfaces, camera, &view, &looks)?;
     let field = look.field();
     let stage = Stage::Phase2 {
         exact_depth: depth == DepthMode::Exact,
@@ -975,6 +986,7 @@ fn compose_into(
     // The frame's view, for the shading (of the frame, or of each layer).
     let queue = core.context().queue.clone();
     queue.write_buffer(&targets.compose.view, 0, bytemuck::bytes_of(&view));
+    queue.write_buffer(core.compose_looks(), 0, bytemuck::cast_slice(&looks));
     let layers = match target.translucency {
         None => {
             headless_pass(
@@ -1078,7 +1090,6 @@ fn peel_layers(
     let layering = LayeringData {
         merge: (t.merge / data.norm.length) as f32,
         pad: [0; 3],
-        opacity: std::array::from_fn(|k| [t.opacity.get(k).copied().unwrap_or(1.0) as f32; 4]),
     };
     let queue = &core.context().queue;
     queue.write_buffer(&layered.uniform, 0, bytemuck::bytes_of(&layering));
@@ -1187,7 +1198,8 @@ fn shadow_maps(
         let targets = core.shadow_targets(s.side)?;
         let ctx = core.context().clone();
         let mut encoder = ctx.device.create_command_encoder(&Default::default());
-        let draws = prepare(core, &mut encoder, data, surfaces, &s.camera, &view)?;
+        let looks = surface_looks(&HEADLESS, surfaces, &[]);
+        let draws = prepare(core, &mut encoder, data, surfaces, &s.camera, &view, &looks)?;
         let stage = Stage::Phase2 {
             exact_depth: false,
             clipped: !params.clip.is_empty(),

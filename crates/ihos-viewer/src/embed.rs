@@ -4,13 +4,12 @@
 //! fields, the colouring fields). Used for scenes whose plan is phases 1 and 2, a background
 //! colour, surface colours or fields colouring surfaces, the scene's lights and their
 //! shadows, translucency, the cell edges, the outline, the axes and the colour bar (which the
-//! device draws as the host would) alone; scenes of more surfaces than the device's palette
-//! holds or more than [`MAX_LIGHTS`] lights go through the scene renderer's read-back frame
-//! instead.
+//! device draws as the host would) alone, of any number of surfaces; scenes of more than
+//! [`MAX_LIGHTS`] lights go through the scene renderer's read-back frame instead.
 
 use ihos_core::Method;
 use ihos_core::constants::MAX_LIGHTS;
-use ihos_core::shade::{PALETTE_LEN, palette_color};
+use ihos_core::shade::palette_color;
 use ihos_core::{
     DatasetId, Mark, Phase2Stats, PreparedDataset, Progress, RenderReport, RenderSession,
 };
@@ -293,9 +292,8 @@ pub struct DeviceLook {
 /// How the device shades `scene` when it can draw its `plan` alone: passes of phases 1 and 2,
 /// the colouring field, the shadow maps, the background, the cell edges, the outline, the
 /// axes and the colour bar, and shading that gives surfaces their colours or fields' colours,
-/// lit by the scene's lights and shadowed, translucent ones composited (at most as many
-/// surfaces as the device's palette holds and [`MAX_LIGHTS`] lights); `None` where a
-/// host-side effect is needed.
+/// lit by the scene's lights and shadowed, translucent ones composited (at most
+/// [`MAX_LIGHTS`] lights); `None` where a host-side effect is needed.
 pub fn device_look(scene: &Scene, plan: &Plan) -> Option<DeviceLook> {
     let passes = plan.passes.iter().all(|p| {
         matches!(
@@ -313,8 +311,7 @@ pub fn device_look(scene: &Scene, plan: &Plan) -> Option<DeviceLook> {
         )
     });
     let lights = lights_of(scene);
-    let on_device = plan.count(PassKind::Shading) == 0
-        || (lights.len() <= MAX_LIGHTS && scene.surfaces.len() <= PALETTE_LEN);
+    let on_device = plan.count(PassKind::Shading) == 0 || lights.len() <= MAX_LIGHTS;
     // A field is its name, component and range; the colour map is the surface's.
     let field_of = |by: &ColorBy| ColorBy {
         colormap: Colormap::default(),
@@ -342,7 +339,6 @@ pub fn device_look(scene: &Scene, plan: &Plan) -> Option<DeviceLook> {
             .surfaces
             .iter()
             .enumerate()
-            .take(PALETTE_LEN)
             .map(|(k, s)| s.color.unwrap_or_else(|| palette_color(k)))
             .collect(),
         fields,
@@ -490,20 +486,25 @@ mod tests {
             look.colored,
             [Some((0, viridis)), Some((1, coolwarm)), Some((0, coolwarm))]
         );
-        let host = [
-            lit(MAX_LIGHTS as u32 + 1),
-            Scene {
-                surfaces: (0..=PALETTE_LEN)
-                    .map(|k| Surface {
-                        color: Some([0.5; 3]),
-                        ..Surface::plain(k as f64)
-                    })
-                    .collect(),
-                ..Scene::default()
-            },
-        ];
-        for scene in &host {
-            assert_eq!(colors(scene), None, "{scene:?}");
-        }
+        // Any number of surfaces, each with its colour; more lights than the device shades
+        // with go to the host.
+        let many = Scene {
+            surfaces: (0..12)
+                .map(|k| Surface {
+                    color: (k % 2 == 0).then_some([0.5, 0.1 * k as f64, 0.2]),
+                    ..Surface::plain(k as f64)
+                })
+                .collect(),
+            ..Scene::default()
+        };
+        let want: Vec<[f64; 3]> = (0..12)
+            .map(|k| match k % 2 {
+                0 => [0.5, 0.1 * k as f64, 0.2],
+                _ => palette_color(k),
+            })
+            .collect();
+        assert_eq!(colors(&many), Some(want));
+        let bright = lit(MAX_LIGHTS as u32 + 1);
+        assert_eq!(colors(&bright), None, "{bright:?}");
     }
 }

@@ -684,26 +684,23 @@ fn world_product(ds: &PreparedDataset, [a, b]: [usize; 2]) -> ihos_scene::data::
     }
 }
 
-/// Colour by a field on the device: each hit's colour from the field's own polynomial at the
-/// hit, through the colour map, as the scene renderer's shading colours the headless frame
-/// (`Base::Field`) — drawn straight into the caller's target, and composed with a shadowed
-/// light (each hit shaded anew from its ids) — within 1/255 on all but at most 1 in 500 hits,
-/// the field's colours spread over the map.
-#[test]
-fn colour_by_a_field_on_the_device_is_the_scene_renderers() {
-    let Some((ds, mut r, data, surfaces)) = tangle_on_the_gpu(|_| vec![0.0]) else {
-        return;
-    };
-    let field = world_product(&ds, [0, 1]);
-    let on_device = r
-        .upload_color_fields(&data, &[(&field.polys, field.range)])
-        .unwrap();
-    let colormap = ihos_scene::Colormap::Coolwarm;
+/// The scene renderer's shading of tangle's headless frame (exact depth, framing camera)
+/// with `bases` and two lights, against the device's: for the unshadowed pass and the pass
+/// with the first light's shadow map, the hits whose colour `render_into` draws more than
+/// 1/255 off, and the host's shaded frame. The target has the surfaces' `colors` and
+/// `color_by`.
+fn against_the_host(
+    r: &mut GpuRenderer,
+    ds: &PreparedDataset,
+    (data, surfaces): (&ihos_gpu::GpuDataset, &ihos_gpu::GpuSurfaces),
+    bases: &[Base<'_>],
+    (colors, color_by): (&[[f64; 3]], Option<ColorBy<'_>>),
+) -> Vec<(usize, ihos_core::Frame)> {
     let camera = Camera::framing(ds.bounds());
     let (frame, _) = r
         .render(
-            &data,
-            &surfaces,
+            data,
+            surfaces,
             &camera,
             (N, N),
             &Params::default(),
@@ -722,53 +719,132 @@ fn colour_by_a_field_on_the_device_is_the_scene_renderers() {
         camera: ihos_scene::effects::light_camera(ds.bounds(), [0.4, -0.3, -1.0]),
         side: ihos_scene::effects::shadow_side((N, N)),
     }];
-    let maps = host_shadow_maps(&mut r, (&data, &surfaces), &shadows, lights.len());
+    let maps = host_shadow_maps(r, (data, surfaces), &shadows, lights.len());
+    [false, true]
+        .into_iter()
+        .map(|shadowed| {
+            let canvas = Canvas::new(r);
+            let none = [None, None];
+            let shading = Shading {
+                cells: &ds.dataset().cells,
+                bases,
+                lights: &lights,
+                shadows: if shadowed { &maps } else { &none },
+            };
+            let mut want = frame.clone();
+            ihos_scene::effects::shade(&mut want, &camera, &shading);
+            let target = EmbedTarget {
+                colors,
+                color_by,
+                shadows: if shadowed { &shadows } else { &[] },
+                ..canvas.target(&lights)
+            };
+            let got = canvas.drawn(r, (data, surfaces), &camera, DepthMode::Exact, &target);
+            let differ = hits_differing(&got, &want);
+            println!(
+                "shadowed {shadowed}: {differ} of {} hits differ from the host's shading",
+                want.hits()
+            );
+            (differ, want)
+        })
+        .collect()
+}
+
+/// Colour by a field on the device: each hit's colour from the field's own polynomial at the
+/// hit, through the colour map, as the scene renderer's shading colours the headless frame
+/// (`Base::Field`) — drawn straight into the caller's target, and composed with a shadowed
+/// light (each hit shaded anew from its ids) — within 1/255 on all but at most 1 in 500 hits,
+/// the field's colours spread over the map.
+#[test]
+fn colour_by_a_field_on_the_device_is_the_scene_renderers() {
+    let Some((ds, mut r, data, surfaces)) = tangle_on_the_gpu(|_| vec![0.0]) else {
+        return;
+    };
+    let field = world_product(&ds, [0, 1]);
+    let on_device = r
+        .upload_color_fields(&data, &[(&field.polys, field.range)])
+        .unwrap();
+    let colormap = ihos_scene::Colormap::Coolwarm;
     let bases = [Base::Field {
         colormap,
         field: &field,
     }];
-    for shadowed in [false, true] {
-        let canvas = Canvas::new(&r);
-        let none = [None, None];
-        let shading = Shading {
-            cells: &ds.dataset().cells,
-            bases: &bases,
-            lights: &lights,
-            shadows: if shadowed { &maps } else { &none },
-        };
-        let mut want = frame.clone();
-        ihos_scene::effects::shade(&mut want, &camera, &shading);
-        let target = EmbedTarget {
-            color_by: Some(ColorBy {
-                fields: &on_device,
-                surfaces: &[Some(FieldColors {
-                    field: 0,
-                    colormap: colormap.table(),
-                })],
-            }),
-            shadows: if shadowed { &shadows } else { &[] },
-            ..canvas.target(&lights)
-        };
-        let got = canvas.drawn(
-            &mut r,
-            (&data, &surfaces),
-            &camera,
-            DepthMode::Exact,
-            &target,
-        );
-        let differ = hits_differing(&got, &want);
-        let mut colours: Vec<[u8; 4]> = (0..got.len())
+    let by_field = [Some(FieldColors {
+        field: 0,
+        colormap: colormap.table(),
+    })];
+    let by = ColorBy {
+        fields: &on_device,
+        surfaces: &by_field,
+    };
+    let passes = against_the_host(&mut r, &ds, (&data, &surfaces), &bases, (&[], Some(by)));
+    for (differ, want) in passes {
+        let mut colours: Vec<[u8; 4]> = (0..want.color.len())
             .filter(|&i| want.hit(i))
             .map(|i| want.color[i])
             .collect();
         colours.sort_unstable();
         colours.dedup();
-        println!(
-            "shadowed {shadowed}: {differ} of {} hits differ from the host's shading; {} colours",
-            want.hits(),
-            colours.len()
-        );
         assert!(colours.len() > 500, "{} colours", colours.len());
+        assert!(differ * 500 <= want.hits(), "{differ} pixels differ");
+    }
+}
+
+/// More surfaces than the palette holds, on the device: nine nested sheets of tangle, eight
+/// with colours of their own (the ninth the palette's of its index), the eighth coloured by a
+/// field instead, drawn straight into the caller's target and composed with a shadowed
+/// light, each equal to the scene renderer's shading of the headless frame within 1/255 on
+/// all but at most 1 in 500 hits, the sheets past the palette's six in the frame.
+#[test]
+fn surfaces_past_the_palette_have_their_own_looks_on_the_device() {
+    let Some((ds, mut r, data, surfaces)) = tangle_on_the_gpu(|[lo, hi]| {
+        (1..=9)
+            .map(|k| lo + (hi - lo) * f64::from(k) / 10.0)
+            .collect()
+    }) else {
+        return;
+    };
+    let field = world_product(&ds, [1, 2]);
+    let on_device = r
+        .upload_color_fields(&data, &[(&field.polys, field.range)])
+        .unwrap();
+    let colormap = ihos_scene::Colormap::Viridis;
+    let colors: Vec<[f64; 3]> = (0..8)
+        .map(|k| {
+            let x = f64::from(k) / 7.0;
+            [0.2 + 0.7 * x, 0.9 - 0.6 * x, 0.4 + 0.3 * (x - 0.5).abs()]
+        })
+        .collect();
+    let bases: Vec<Base<'_>> = (0..9)
+        .map(|k| match k {
+            7 => Base::Field {
+                colormap,
+                field: &field,
+            },
+            8 => Base::Color(ihos_core::shade::palette_color(8)),
+            _ => Base::Color(colors[k]),
+        })
+        .collect();
+    let mut by_field = vec![None; 9];
+    by_field[7] = Some(FieldColors {
+        field: 0,
+        colormap: colormap.table(),
+    });
+    let by = ColorBy {
+        fields: &on_device,
+        surfaces: &by_field,
+    };
+    let passes = against_the_host(&mut r, &ds, (&data, &surfaces), &bases, (&colors, Some(by)));
+    for (differ, want) in passes {
+        let shown: std::collections::BTreeSet<u8> = (0..want.depth.len())
+            .filter(|&i| want.hit(i))
+            .map(|i| want.surface[i])
+            .collect();
+        // The surfaces past the palette show (the inner sheets, 0 and 1, are hidden).
+        assert!(
+            [6, 7, 8].iter().all(|k| shown.contains(k)),
+            "sheets shown: {shown:?}"
+        );
         assert!(differ * 500 <= want.hits(), "{differ} pixels differ");
     }
 }
