@@ -1,8 +1,11 @@
 //! Loading a scene's data: the dataset of a [`DataSpec`] (a file or a built-in) and the second
-//! fields that surfaces are coloured by ([`ColorField`]), checked to live on the same cells.
+//! fields that surfaces are coloured by ([`ColorField`]), checked to live on the same cells and
+//! kept across renders ([`ColorFields`]).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
+use ihos_core::{DatasetId, PreparedDataset};
 use ihos_mesh::vtu::{Component, ReadOptions};
 use ihos_mesh::{Dataset, builtin};
 use ihos_poly::Poly;
@@ -184,4 +187,64 @@ pub fn load_color_field(
         range: by.range.unwrap_or(ds.field_range),
         polys: ds.cells.into_iter().map(|c| c.poly).collect(),
     })
+}
+
+/// The colouring fields read for one dataset, kept across renders (a viewer's frames, a
+/// sweep's, a notebook's renders): each field of the data is read from its file once, not on
+/// every render. It holds the fields of the last dataset asked for, so that a series' steps
+/// do not pile up.
+#[derive(Debug, Default)]
+pub struct ColorFields {
+    /// The dataset they live on, and per field its spec (the colour map left out: it does not
+    /// change the field), the data's spec and folder, and the field.
+    loaded: std::sync::Mutex<Option<Loaded>>,
+}
+
+/// What names one colouring field of a dataset.
+type FieldKey = (ColorBy, DataSpec, PathBuf);
+
+/// A dataset's colouring fields, each with its key.
+type Loaded = (DatasetId, Vec<(FieldKey, Arc<ColorField>)>);
+
+impl ColorFields {
+    /// The field that colours surface `k` (0-based) of `scene`, `by`, on the cells of `on`:
+    /// read once per dataset ([`load_color_field`]), then kept.
+    ///
+    /// # Errors
+    /// What [`load_color_field`] reports, as one line naming the scene file and the surface.
+    pub fn of_surface(
+        &self,
+        scene: &crate::Scene,
+        k: usize,
+        by: &ColorBy,
+        on: &PreparedDataset,
+    ) -> Result<Arc<ColorField>, SceneError> {
+        let dir = scene.path.parent().unwrap_or(Path::new("")).to_path_buf();
+        let key = (
+            ColorBy {
+                colormap: crate::Colormap::default(),
+                ..by.clone()
+            },
+            scene.data.clone(),
+            dir,
+        );
+        let mut loaded = self.loaded.lock().unwrap_or_else(|e| e.into_inner());
+        if loaded.as_ref().is_none_or(|(id, _)| *id != on.id()) {
+            *loaded = Some((on.id(), Vec::new())); // another dataset: release the old fields
+        }
+        let (_, fields) = loaded.as_mut().expect("set above");
+        if let Some((_, f)) = fields.iter().find(|(k, _)| *k == key) {
+            return Ok(Arc::clone(f));
+        }
+        let field = load_color_field(&scene.data, by, on.dataset(), &key.2).map_err(|e| {
+            SceneError::Data(format!(
+                "{}: [[surface]] {} color_by: {e}",
+                scene.path.display(),
+                k + 1
+            ))
+        })?;
+        let field = Arc::new(field);
+        fields.push((key, Arc::clone(&field)));
+        Ok(field)
+    }
 }

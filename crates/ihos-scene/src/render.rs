@@ -2,7 +2,6 @@
 //! any method), then only the planned passes, each timed and its allocations recorded
 //! ([`Ran`]).
 
-use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -13,7 +12,7 @@ use ihos_core::{
 };
 
 use crate::SceneError;
-use crate::data::{ColorField, load_color_field};
+use crate::data::{ColorField, ColorFields};
 use crate::effects::{self, Base, ShadowMap};
 use crate::file::{Light, Scene};
 use crate::plan::{PassKind, Plan, Ran, lights_of};
@@ -40,6 +39,8 @@ pub struct Job<'a> {
     pub size: (u32, u32),
     /// Depth mode of the iHOS method.
     pub depth: DepthMode,
+    /// The colouring fields read so far, kept by the caller from render to render.
+    pub fields: &'a ColorFields,
 }
 
 /// The isovalues of `scene`'s surfaces, or the middle of `field_range` without surfaces.
@@ -119,21 +120,13 @@ pub fn render_plan<B: Backend>(
             .collect(),
         pixels: frame.hits(),
     });
-    let ds = job.data.dataset();
-    let scene_dir = scene.path.parent().unwrap_or(Path::new(""));
-    // The second fields, per surface.
-    let mut fields: Vec<Option<ColorField>> = vec![None; scene.surfaces.len()];
+    // The second fields, per surface (read once per dataset: `job.fields`).
+    let mut fields: Vec<Option<Arc<ColorField>>> = vec![None; scene.surfaces.len()];
     if plan.count(PassKind::ColorField) > 0 {
         for (k, s) in scene.surfaces.iter().enumerate() {
             if let Some(by) = &s.color_by {
                 let t = Instant::now();
-                let f = load_color_field(&scene.data, by, ds, scene_dir).map_err(|e| {
-                    SceneError::Data(format!(
-                        "{}: [[surface]] {} color_by: {e}",
-                        scene.path.display(),
-                        k + 1
-                    ))
-                })?;
+                let f = job.fields.of_surface(scene, k, by, job.data)?;
                 ran.push(Ran {
                     kind: PassKind::ColorField,
                     time: t.elapsed(),
@@ -201,7 +194,7 @@ pub fn render_plan<B: Backend>(
             })
             .collect();
         let shading = effects::Shading {
-            cells: &ds.cells,
+            cells: &job.data.dataset().cells,
             bases: &bases,
             lights: &lights,
             shadows: &shadows,

@@ -63,6 +63,7 @@ fn render_data<B: ihos_core::Backend>(
         camera,
         size,
         depth: DepthMode::Quad,
+        fields: &Default::default(),
     };
     let mut session = RenderSession::new(backend, Arc::clone(&data)).unwrap();
     let (frame, _, ran) =
@@ -342,6 +343,51 @@ fn a_colour_field_on_other_cells_or_unknown_is_refused_in_one_line() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("cells"), "{e}");
+}
+
+/// The colouring fields are read once per dataset and kept across renders
+/// (`ColorFields`): the same field again, in any colour map and for any surface, is the one
+/// read first; another dataset reads it anew and lets the first go; a field that cannot be
+/// read is one line naming the scene file and the surface.
+#[test]
+fn a_colouring_field_is_read_once_per_dataset() {
+    let scene = Scene::parse(
+        &format!(
+            "{DATA}[[surface]]\niso = 0.9\ncolor_by = \"pressure\"\n\
+             [[surface]]\niso = 1.0\ncolor_by = \"pressure\"\ncolormap = \"coolwarm\"\n"
+        ),
+        Path::new("t.toml"),
+    )
+    .unwrap();
+    let data = Arc::new(PreparedDataset::new(
+        ihos_scene::data::load(&scene.data).unwrap(),
+    ));
+    let cache = ihos_scene::data::ColorFields::default();
+    let by = |k: usize| scene.surfaces[k].color_by.clone().unwrap();
+    let first = cache.of_surface(&scene, 0, &by(0), &data).unwrap();
+    let again = cache.of_surface(&scene, 1, &by(1), &data).unwrap();
+    assert!(Arc::ptr_eq(&first, &again), "read twice");
+    assert_eq!(first.name, "pressure");
+    let other = Arc::new(PreparedDataset::new(
+        ihos_scene::data::load(&scene.data).unwrap(),
+    ));
+    let anew = cache.of_surface(&scene, 0, &by(0), &other).unwrap();
+    assert!(!Arc::ptr_eq(&first, &anew), "kept for another dataset");
+    assert_eq!(anew.polys, first.polys);
+    let unknown = ihos_scene::ColorBy {
+        field: "vorticity".into(),
+        ..by(0)
+    };
+    let e = cache
+        .of_surface(&scene, 1, &unknown, &data)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("t.toml: [[surface]] 2 color_by:")
+            && e.contains("vorticity")
+            && !e.contains('\n'),
+        "{e}"
+    );
 }
 
 #[test]

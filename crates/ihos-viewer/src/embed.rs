@@ -7,6 +7,8 @@
 //! device draws as the host would) alone, of any number of surfaces; scenes of more than
 //! [`MAX_LIGHTS`] lights go through the scene renderer's read-back frame instead.
 
+use std::sync::Arc;
+
 use ihos_core::Method;
 use ihos_core::constants::MAX_LIGHTS;
 use ihos_core::shade::palette_color;
@@ -17,7 +19,7 @@ use ihos_gpu::{
     ColorBy as DeviceColorBy, EmbedTarget, FieldColors, GpuColorFields, GpuContext, GpuError,
     GpuRenderer, ShadowLight, Translucency,
 };
-use ihos_scene::data::{ColorField, load_color_field};
+use ihos_scene::data::{ColorField, ColorFields};
 use ihos_scene::effects::{self, CELL_EDGE_CONTINUITY};
 use ihos_scene::plan::lights_of;
 use ihos_scene::{ColorBy, Colormap, Light, PassKind, Plan, Scene};
@@ -42,7 +44,7 @@ pub struct Embedded {
 struct Colouring {
     data: DatasetId,
     by: Vec<ColorBy>,
-    fields: Vec<ColorField>,
+    fields: Vec<Arc<ColorField>>,
     on_device: Option<GpuColorFields>,
 }
 
@@ -96,7 +98,7 @@ impl DeviceDraw<GpuRenderer> for Embedded {
     fn draw(
         &mut self,
         session: &mut RenderSession<GpuRenderer>,
-        prepared: &PreparedDataset,
+        (prepared, cache): (&PreparedDataset, &ColorFields),
         request: &Request,
         progress: &dyn Progress,
     ) -> Result<Option<(Picture, RenderReport)>, Failure> {
@@ -123,24 +125,18 @@ impl DeviceDraw<GpuRenderer> for Embedded {
             self.colouring = None; // release the old ones first
             if !look.fields.is_empty() {
                 let scene = &request.scene;
-                let dir = scene.path.parent().unwrap_or(std::path::Path::new(""));
                 let fields = look
                     .fields
                     .iter()
                     .enumerate()
                     .map(|(f, by)| {
-                        load_color_field(&scene.data, by, prepared.dataset(), dir).map_err(|e| {
-                            // As the scene renderer says it, naming the first surface it colours.
-                            let k = look
-                                .colored
-                                .iter()
-                                .position(|c| c.is_some_and(|c| c.0 == f));
-                            Failure::line(format!(
-                                "{}: [[surface]] {} color_by: {e}",
-                                scene.path.display(),
-                                k.map_or(0, |k| k + 1)
-                            ))
-                        })
+                        // Named, as the scene renderer names it, by the first surface it
+                        // colours.
+                        let k = look
+                            .colored
+                            .iter()
+                            .position(|c| c.is_some_and(|c| c.0 == f));
+                        cache.of_surface(scene, k.unwrap_or(0), by, prepared)
                     })
                     .collect::<Result<Vec<_>, _>>()?;
                 self.colouring = Some(Colouring {

@@ -20,6 +20,7 @@ use ihos_core::{
     RenderSession,
 };
 use ihos_cpu::ExactBackend;
+use ihos_scene::data::ColorFields;
 use ihos_scene::series::Series;
 use ihos_scene::{Plan, Scene};
 
@@ -124,15 +125,16 @@ impl<E: std::error::Error + 'static> From<E> for Failure {
 
 /// A way of drawing interactive pictures on the device, tried before the scene renderer.
 pub trait DeviceDraw<B: Backend>: Send {
-    /// The picture of `request` with its report, or `None` when this scene needs the scene
-    /// renderer (its host-side effects).
+    /// The picture of `request` on `data` with its report, or `None` when this scene needs
+    /// the scene renderer (its host-side effects); its colouring fields read through the
+    /// worker's cache (`data.1`).
     ///
     /// # Errors
     /// The backend's failures.
     fn draw(
         &mut self,
         session: &mut RenderSession<B>,
-        data: &PreparedDataset,
+        data: (&PreparedDataset, &ColorFields),
         request: &Request,
         progress: &dyn Progress,
     ) -> Result<Option<(Picture, RenderReport)>, Failure>;
@@ -266,6 +268,7 @@ impl Worker {
             gpu,
             exact: None,
             data: prepared,
+            fields: ColorFields::default(),
             series,
             step: 0,
             inbox,
@@ -345,6 +348,9 @@ struct Thread<B: Backend> {
     /// The exact renderer's session, made on the first refinement.
     exact: Option<RenderSession<ExactBackend>>,
     data: Arc<PreparedDataset>,
+    /// The colouring fields read so far (each once per dataset), for the scene renderer and
+    /// the device alike.
+    fields: ColorFields,
     /// The series `data` is a step of, and which step.
     series: Option<Series>,
     step: usize,
@@ -429,11 +435,15 @@ impl<B: Backend> Thread<B> {
             camera: request.camera,
             size: request.size,
             depth: request.depth,
+            fields: &self.fields,
         };
         let drawn = match (&mut self.device, quality) {
-            (Some(d), Quality::Interactive) => {
-                d.draw(&mut self.session, &self.data, request, &progress)
-            }
+            (Some(d), Quality::Interactive) => d.draw(
+                &mut self.session,
+                (&self.data, &self.fields),
+                request,
+                &progress,
+            ),
             _ => Ok(None),
         };
         let result = drawn.and_then(|drawn| match drawn {

@@ -51,6 +51,7 @@ fn direct<B: ihos_core::Backend>(
         camera: r.camera,
         size: r.size,
         depth: r.depth,
+        fields: &Default::default(),
     };
     let plan = Plan::new(&r.scene, method, false, r.size).unwrap();
     let (frame, _, _) =

@@ -31,6 +31,8 @@ pub struct Renderer {
     job: Job,
     session: RenderSession<AnyBackend>,
     fallback: Option<Fallback>,
+    /// The colouring fields read so far (each once per dataset).
+    fields: ihos_scene::data::ColorFields,
 }
 
 impl Renderer {
@@ -58,6 +60,7 @@ impl Renderer {
             job,
             session,
             fallback: None,
+            fields: Default::default(),
         })
     }
 
@@ -124,6 +127,7 @@ impl Renderer {
             camera: request.camera,
             size: request.size,
             depth: request.depth,
+            fields: &self.fields,
         };
         let setup = Setup {
             data: &job.data,
