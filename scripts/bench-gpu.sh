@@ -2,7 +2,8 @@
 # GPU backend against the CPU backend, side by side in one run: phase 1 and phase 2 at 1024²
 # on tangle, dg-flow, large and the PyFR file, the quads each backend drew, its fragments and
 # refinements per pixel hit (the GPU's fragments: its fragment shader's invocations, where the
-# device counts them, each of which it refines, and the mending's refinements)
+# device counts them; its refinements: those of the fragments its ray–quad and trimming tests
+# pass, and the mending's, counted in a run of their own: counting slows the GPU's phase 2)
 # and each backend's accuracy against the exact renderer (`ihos_core::metrics`). Prints a Markdown table, dated,
 # with the machine and the adapter (docs/performance.md, "The GPU backend").
 #
@@ -10,8 +11,9 @@
 #   IHOS_BIN=path/to/ihos scripts/bench-gpu.sh   uses a prebuilt binary (a machine without
 #                                               network or Rust: copy target/release/ihos)
 # Each GPU command runs twice: drivers that compile shaders on first use (Mesa's lavapipe)
-# cache them on disk, so the table shows the second run and, in its last column, the first
-# run's pipeline creation.
+# cache them on disk, so the table shows the second run's times and, in its last column, the
+# first run's pipeline creation; a third run, with --reference --count-work, gives the work
+# counts and the accuracy.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # shellcheck source=scripts/bench-lib.sh
@@ -45,15 +47,17 @@ for scene in "${scenes[@]}"; do
   read -r -a args <<< "${scene#*|}"
   run cpu "${args[@]}" --backend cpu --reference
   run gpu1 "${args[@]}" --backend gpu
-  run gpu "${args[@]}" --backend gpu --reference
+  run gpu "${args[@]}" --backend gpu
+  # The accuracy and the fragments refined, which the GPU counts only when asked (slower).
+  run gpuref "${args[@]}" --backend gpu --reference --count-work
   adapter=$(field gpu 'backend gpu: .*(' | sed -e 's/^backend gpu: //' -e 's/ ([0-9]* pipelines.*//' -e 's/ ($//')
   pipelines=$(field gpu1 'pipelines created in [^)]*' | awk '{ print $NF }')
   rows+=("$(awk -v n="$name" -v c1="$(p1 cpu)" -v g1="$(p1 gpu)" -v c2="$(p2 cpu)" -v g2="$(p2 gpu)" \
     -v qc="$(field cpu '[0-9]* quads' | cut -d' ' -f1)" -v qg="$(field gpu '[0-9]* quads' | cut -d' ' -f1)" \
-    -v h="$(metric cpu holes) / $(metric gpu holes)" \
-    -v f="$(metric cpu 'false hits') / $(metric gpu 'false hits')" \
-    -v fr="$(per_hit cpu fragments) / $(per_hit gpu fragments)" -v r="$(per_hit cpu refined) / $(per_hit gpu refined)" \
-    -v w="$(metric cpu 'wrong sheet') / $(metric gpu 'wrong sheet')" -v pc="$pipelines" 'BEGIN {
+    -v h="$(metric cpu holes) / $(metric gpuref holes)" \
+    -v f="$(metric cpu 'false hits') / $(metric gpuref 'false hits')" \
+    -v fr="$(per_hit cpu fragments) / $(per_hit gpuref fragments)" -v r="$(per_hit cpu refined) / $(per_hit gpuref refined)" \
+    -v w="$(metric cpu 'wrong sheet') / $(metric gpuref 'wrong sheet')" -v pc="$pipelines" 'BEGIN {
       printf "| %s | %.3f s | %.3f s | %.1f× | %.3f s | %.3f s | %.1f× | %d | %d | %s | %s | %s | %s | %s | %s |\n",
         n, c1, g1, g1 / c1, c2, g2, g2 / c2, qc, qg, fr, r, h, f, w, pc }')")
 done

@@ -8,6 +8,12 @@
 // true only for renders with clip planes, so that others carry no clip code.
 override CLIPPED: bool = false;
 
+// Whether the fragments refined are counted (`p2_refined`): set by the pipeline, true only
+// for a headless frame whose caller asked for the count (ihos-gpu's
+// `GpuRenderer::set_count_refined`): a fragment shader that writes storage keeps a GPU from
+// testing depth early, and made lavapipe's phase 2 three times slower (2026-12-25).
+override COUNTED: bool = false;
+
 // The signed distance of p to the nearest plane's discarded side (>= 0: kept).
 fn clip_margin(p: vec3<f32>) -> f32 {
     var m = 3.4e38;
@@ -22,10 +28,25 @@ struct VertexOut {
     @location(0) @interpolate(flat) center: vec3<f32>,
     @location(1) @interpolate(flat) normal: vec3<f32>,
     @location(2) @interpolate(flat) pair: u32,
+    // 1 where the quad is trimmed to its cell (`trimmed`), else 0.
+    @location(3) @interpolate(flat) trim: u32,
+}
+
+// Whether a quad of pair `k` is trimmed to within EXIT_MARGIN of its cell, as the CPU's
+// `QuadTest` trims it: in an affine cell that no other pair of the batch crosses (a cell's
+// pairs are neighbours in `p2_pairs`); where several isovalues cross a cell, which sheet a
+// pixel shows hangs on the quads' order, and an overhanging quad is often the front sheet's.
+fn trimmed(k: u32) -> u32 {
+    let cell = p2_pairs[k].cell;
+    let crossed = (k > 0u && p2_pairs[k - 1u].cell == cell) || (k + 1u < p2.pairs && p2_pairs[k + 1u].cell == cell);
+    return u32(!crossed && cells[cell].geometry == AFFINE_CELL);
 }
 
 @group(1) @binding(5) var<uniform> view: View;
 @group(1) @binding(20) var<storage, read> looks: array<SurfaceLook>;
+// The fragments refined, spread over REFINED_COUNTERS counters by pixel (fewer threads
+// contend for each); the host sums them.
+@group(1) @binding(21) var<storage, read_write> p2_refined: array<atomic<u32>, REFINED_COUNTERS>;
 @group(1) @binding(6) var<uniform> p2: Phase1Params;
 @group(1) @binding(7) var<storage, read> p2_pairs: array<Pair>;
 @group(1) @binding(8) var<storage, read> p2_samples: array<GpuSample>;
@@ -56,9 +77,9 @@ fn phase2_vertex(@builtin(vertex_index) corner: u32, @builtin(instance_index) in
     let w = s.position + a * s.first + b * second;
     // A quad wholly beyond a clip plane: degenerate (all corners at one point), no fragments.
     if CLIPPED && clip_margin(s.position) < -sqrt(dot(s.first, s.first) + s.second * s.second) {
-        return VertexOut(vec4<f32>(0.0, 0.0, 2.0, 1.0), s.position, s.normal, entry.y);
+        return VertexOut(vec4<f32>(0.0, 0.0, 2.0, 1.0), s.position, s.normal, entry.y, 0u);
     }
-    return VertexOut(view.clip * vec4<f32>(w, 1.0), s.position, s.normal, entry.y);
+    return VertexOut(view.clip * vec4<f32>(w, 1.0), s.position, s.normal, entry.y, trimmed(entry.y));
 }
 
 // A refined fragment: ok = 0 when it must be discarded.
@@ -214,6 +235,13 @@ fn refine(in: VertexOut) -> Hit {
     }
     let pair = p2_pairs[in.pair];
     let cell = cells[pair.cell];
+    // A trimmed quad's point beyond EXIT_MARGIN of its cell: no fragment (the CPU draws none).
+    if in.trim == 1u && !inside_element(affine_apply(cell.to_local, origin + t_quad * dir), EXIT_MARGIN) {
+        return miss;
+    }
+    if COUNTED {
+        atomicAdd(&p2_refined[(u32(in.clip.x) + u32(in.clip.y)) % REFINED_COUNTERS], 1u);
+    }
     let r = ray_hit(cell, pair.iso, origin, dir, t_quad);
     let t = r.t;
     if !r.ok || !is_finite(t) || !(t > 0.0) || !inside_element(r.local, FRAGMENT_INSIDE_TOL) {

@@ -25,6 +25,7 @@ const MAX_CLIP_PLANES: u32 = 6u;
 const PHASE1_WORKGROUP: u32 = 64u;
 const EVAL_WORKGROUP: u32 = 64u;
 const MEND_WORKGROUP: u32 = 64u;
+const REFINED_COUNTERS: u32 = 64u;
 const PASS_WORKGROUP: u32 = 256u;
 const SEED_REACH: f32 = 1.0;
 const SEED_REACH_S_Q: f32 = 1.5;

@@ -3,8 +3,8 @@
 //! phase 2 of an isovalue 1% of the field's range away) and an orbit step (phase 2 of a camera
 //! turned 10°), each the median of `--reps` after a warm-up that pays the one-off costs
 //! (pipelines, shader compilation), wall-clock with the device waited on (every frame is read
-//! back). Prints a Markdown table, a row per (size, depth) with the work per pixel hit, and
-//! the device on stderr; `scripts/bench-device.sh` runs it on the benchmark scenes.
+//! back). Prints a Markdown table, a row per (size, depth) with the work per pixel hit (from
+//! one more frame, untimed, that counts all of it), and the device on stderr; `scripts/bench-device.sh` runs it on the benchmark scenes.
 
 use std::sync::Arc;
 use std::time::Duration;
@@ -112,7 +112,6 @@ pub fn run(args: BenchArgs) -> Result<(), String> {
             // The warm-up: the one-off costs, then the surfaces of `first` for the frames.
             frame(&changed, &framing)?;
             let (mut p1, mut p2, mut change, mut orbit) = (vec![], vec![], vec![], vec![]);
-            let mut report = None;
             for _ in 0..args.reps {
                 let r = frame(&first, &framing)?;
                 p1.push(r.timings.phase1);
@@ -121,9 +120,15 @@ pub fn run(args: BenchArgs) -> Result<(), String> {
                 change.push(c.timings.phase1 + c.timings.phase2);
                 let o = frame(&changed, &turned)?;
                 orbit.push(o.timings.phase2);
-                report = Some(r);
             }
-            let r = report.expect("at least one repetition");
+            // The work per pixel hit from one more frame, untimed, that counts all of it (on
+            // the GPU the fragments refined too, which slows the frame).
+            session.backend_mut().set_count_work(true);
+            let r = session
+                .render(&first, &params, &framing, size, depth, &NoProgress)
+                .map(|(_, report)| report)
+                .map_err(|e| e.to_string())?;
+            session.backend_mut().set_count_work(false);
             let s = |d: Duration| format!("{:.3} s", d.as_secs_f64());
             outln!(
                 "| {name} | {}x{} | {} | {} | {} | {} | {} | {} | {} | {} |",

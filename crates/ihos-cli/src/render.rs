@@ -122,6 +122,10 @@ pub struct RenderArgs {
     /// With --reference: write an image of where the frame differs (holes red, false hits blue).
     #[arg(long)]
     error_image: Option<PathBuf>,
+    /// On the GPU, also count the fragments refined (the summary's "refined"; the CPU always
+    /// counts): its fragment shader then writes counters, which makes phase 2 slower.
+    #[arg(long)]
+    count_work: bool,
 }
 
 pub(crate) fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -305,6 +309,7 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
         });
     let request = job.frame_request();
     let mut renderer = renderer(job)?;
+    renderer.set_count_work(args.count_work);
     let gpu = renderer.backend().gpu_renderer().is_some();
     let rendered = if gpu {
         crate::input::with_spinner("rendering on the GPU", || {

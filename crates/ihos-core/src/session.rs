@@ -79,6 +79,12 @@ impl<B: Backend> RenderSession<B> {
         &self.backend
     }
 
+    /// The backend, to change how it renders (what it counts, say); the data and surfaces it
+    /// holds for this session stay as they are.
+    pub fn backend_mut(&mut self) -> &mut B {
+        &mut self.backend
+    }
+
     /// Puts `prepared` on the same backend in place of the data (a series' next step: the
     /// backend's device and pipelines kept, the surfaces dropped, phase 1 run again at the
     /// next frame; the upload timed into that frame's report).

@@ -149,6 +149,9 @@ pub const PHASE1_WORKGROUP: u32 = 64;
 pub const EVAL_WORKGROUP: u32 = 64;
 /// Invocations per workgroup of the GPU's mending refinements (`phase2_mend`, one job each).
 pub const MEND_WORKGROUP: u32 = 64;
+/// The counters the GPU's headless phase 2 counts its refined fragments in, a pixel's by its
+/// coordinates (fewer fragment threads contend for each atomic); the host sums them.
+pub const REFINED_COUNTERS: u32 = 64;
 /// Invocations of a workgroup of the GPU's pass modules (a power of two): the one that builds
 /// a batch's draw order, each that thins one (cell, isovalue) pair's samples.
 pub const PASS_WORKGROUP: u32 = 256;
@@ -212,6 +215,7 @@ pub const SHARED: &[Constant] = &[
     u32c("PHASE1_WORKGROUP", PHASE1_WORKGROUP),
     u32c("EVAL_WORKGROUP", EVAL_WORKGROUP),
     u32c("MEND_WORKGROUP", MEND_WORKGROUP),
+    u32c("REFINED_COUNTERS", REFINED_COUNTERS),
     u32c("PASS_WORKGROUP", PASS_WORKGROUP),
     f32c("SEED_REACH", SEED_REACH),
     f32c("SEED_REACH_S_Q", SEED_REACH_S_Q),

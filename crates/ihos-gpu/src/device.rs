@@ -142,6 +142,9 @@ pub(crate) struct GpuCore {
     /// The looks of a composed frame's surfaces (`SurfaceLookData`, room for
     /// [`ihos_core::MAX_SURFACES`]), which every composition group binds.
     compose_looks: wgpu::Buffer,
+    /// Whether headless frames count the fragments they refine
+    /// ([`crate::GpuRenderer::set_count_refined`]).
+    pub count_refined: bool,
 }
 
 /// Translucency's per-pixel state on the device for a viewport of `pixels` pixels, and its
@@ -185,6 +188,7 @@ impl GpuCore {
             extras: None,
             layered: None,
             compose_looks,
+            count_refined: false,
         }
     }
 

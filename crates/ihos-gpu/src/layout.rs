@@ -315,14 +315,16 @@ pub(crate) const PEEL_BINDINGS: [(u32, wgpu::BufferBindingType); 1] = [(0, READ)
 /// Group 1 of the mending's refinements, beside phase 2's `view` (binding 5): `mend_jobs`,
 /// `mend_results`.
 pub(crate) const MEND_BINDINGS: [(u32, wgpu::BufferBindingType); 2] = [(18, READ), (19, WRITE)];
-/// Group 1 of phase 2: `view`, `p2`, `p2_pairs`, `p2_samples`, `p2_order`, `looks`.
-pub(crate) const PHASE2_BINDINGS: [(u32, wgpu::BufferBindingType); 6] = [
+/// Group 1 of phase 2: `view`, `p2`, `p2_pairs`, `p2_samples`, `p2_order`, `looks`,
+/// `p2_refined`.
+pub(crate) const PHASE2_BINDINGS: [(u32, wgpu::BufferBindingType); 7] = [
     (5, UNIFORM),
     (6, UNIFORM),
     (7, READ),
     (8, READ),
     (9, READ),
     (20, READ),
+    (21, WRITE),
 ];
 
 impl Layouts {
@@ -342,10 +344,15 @@ impl Layouts {
             &entries(&DATA_BINDINGS, S::COMPUTE | S::VERTEX | S::FRAGMENT),
         );
         let phase1 = bgl("ihos phase 1", &entries(&PHASE1_BINDINGS, S::COMPUTE));
-        let phase2 = bgl(
-            "ihos phase 2",
-            &entries(&PHASE2_BINDINGS, S::VERTEX | S::FRAGMENT),
-        );
+        // The fragment stage alone writes (the refinement counters): vertex stages may not.
+        let phase2_entries: Vec<_> = PHASE2_BINDINGS
+            .iter()
+            .map(|&(b, ty)| match ty {
+                WRITE => entry(b, S::FRAGMENT, ty),
+                _ => entry(b, S::VERTEX | S::FRAGMENT, ty),
+            })
+            .collect();
+        let phase2 = bgl("ihos phase 2", &phase2_entries);
         let pipeline_layout = |label, group1| {
             device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some(label),

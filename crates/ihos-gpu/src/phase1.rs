@@ -70,10 +70,14 @@ pub(crate) struct DrawResources {
     /// The surfaces' looks (`SurfaceLookData`, one per isovalue), which every slot's bind
     /// group holds.
     pub looks: wgpu::Buffer,
+    /// The headless frame's counters of fragments refined (`p2_refined`), which every slot's
+    /// bind group holds.
+    pub refined: wgpu::Buffer,
     /// One slot per batch.
     pub slots: Vec<DrawSlot>,
-    /// Where a headless frame reads the slots' draw arguments back (quads drawn), and after
-    /// them the fragment shader invocations the statistics query counted.
+    /// Where a headless frame reads the slots' draw arguments back (quads drawn), after them
+    /// the fragment shader invocations the statistics query counted, and last the fragments
+    /// refined.
     pub args_read: wgpu::Buffer,
     /// Where the device counts fragment shader invocations
     /// (`wgpu::Features::PIPELINE_STATISTICS_QUERY`): the query and its resolve buffer.

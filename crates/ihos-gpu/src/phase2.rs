@@ -1,6 +1,6 @@
 //! Phase 2 on the device: instanced quads from the phase-1 samples, refined per fragment.
 
-use ihos_core::constants::{COLORMAP_SAMPLES, MAX_CLIP_PLANES, MAX_LIGHTS};
+use ihos_core::constants::{COLORMAP_SAMPLES, MAX_CLIP_PLANES, MAX_LIGHTS, REFINED_COUNTERS};
 use ihos_core::frame::MARK_DEPTH_SLACK;
 use ihos_core::shade::{BACKGROUND, Light, palette_color};
 use ihos_core::vec3::{dot, sub};
@@ -164,6 +164,11 @@ pub struct DrawInfo {
     /// for where the adapter has it): every fragment the rasteriser made that the depth test
     /// did not reject early, each refined along its ray.
     pub fragments: Option<u64>,
+    /// Fragments refined: those of the fragments shaded that the shader's tests before
+    /// Newton's method passed (a quad trimmed to its cell, as the CPU trims it, makes none
+    /// beyond it), counted on the device where the caller asked
+    /// ([`crate::GpuRenderer::set_count_refined`]).
+    pub refined: Option<u64>,
     /// What the mending of the frame from each pixel's neighbours did (`ihos_core::mend`);
     /// `None` for a peeled layer, which is not mended.
     pub mended: Option<Mending>,
@@ -172,6 +177,9 @@ pub struct DrawInfo {
     /// [`pipeline_code`]).
     pub drawn_by: Vec<u32>,
 }
+
+/// The bytes of phase 2's refinement counters (`p2_refined`).
+const REFINED_BYTES: u64 = 4 * REFINED_COUNTERS as u64;
 
 /// The code [`DrawInfo::drawn_by`] reports for the pipeline of `(family, degree, basis)` on
 /// affine cells (`geometry` `None`) or curved ones of that geometry order.
@@ -383,6 +391,14 @@ fn resources<'s>(core: &GpuCore, surfaces: &'s GpuSurfaces) -> &'s DrawResources
             size_of::<ViewData>() as u64,
             wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         );
+        let refined = zeroed(
+            ctx,
+            "ihos fragments refined",
+            REFINED_BYTES,
+            wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_DST
+                | wgpu::BufferUsages::COPY_SRC,
+        );
         let looks = zeroed(
             ctx,
             "ihos surface looks",
@@ -438,6 +454,7 @@ fn resources<'s>(core: &GpuCore, surfaces: &'s GpuSurfaces) -> &'s DrawResources
                         (8, &b.samples),
                         (9, &entries),
                         (20, &looks),
+                        (21, &refined),
                     ],
                 );
                 DrawSlot {
@@ -472,8 +489,12 @@ fn resources<'s>(core: &GpuCore, surfaces: &'s GpuSurfaces) -> &'s DrawResources
         DrawResources {
             view,
             looks,
+            refined,
             slots,
-            args_read: staging(ctx, 16 * surfaces.batches.len().max(1) as u64 + 8),
+            args_read: staging(
+                ctx,
+                16 * surfaces.batches.len().max(1) as u64 + 8 + REFINED_BYTES,
+            ),
             invocations,
         }
     })
@@ -743,15 +764,21 @@ pub(crate) fn render(
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     let looks = surface_looks(&HEADLESS, surfaces, &[]);
     let draws = prepare(core, &mut encoder, data, surfaces, camera, &view, &looks)?;
+    let counted = core.count_refined;
+    if counted {
+        encoder.clear_buffer(&resources(core, surfaces).refined, 0, None);
+    }
     let stage = match peel {
         Some(_) => Stage::Peel {
             clipped: !params.clip.is_empty(),
             colored: false,
+            counted,
         },
         None => Stage::Phase2 {
             exact_depth: depth == DepthMode::Exact,
             clipped: !params.clip.is_empty(),
             colored: false,
+            counted,
             targets: Targets::Frame,
         },
     };
@@ -766,8 +793,8 @@ pub(crate) fn render(
         (peel, None),
     )?;
     targets.copy_to_staging(&mut encoder);
-    // The instance counts of the draws, read back with the frame (quads drawn), and the
-    // fragment shader's invocations after them.
+    // The instance counts of the draws, read back with the frame (quads drawn), the
+    // fragment shader's invocations after them, and the fragments refined last.
     let resources = resources(core, surfaces);
     let args = &resources.args_read;
     for (k, d) in draws.iter().enumerate() {
@@ -777,6 +804,10 @@ pub(crate) fn render(
     if let Some((set, resolve)) = &resources.invocations {
         encoder.resolve_query_set(set, 0..1, resolve, 0);
         encoder.copy_buffer_to_buffer(resolve, 0, args, counted_at, 8);
+    }
+    let refined_at = counted_at + 8;
+    if counted {
+        encoder.copy_buffer_to_buffer(&resources.refined, 0, args, refined_at, REFINED_BYTES);
     }
     ctx.queue.submit([encoder.finish()]);
     let mut refs: Vec<&wgpu::Buffer> = targets.staging().iter().map(|(b, _)| b).collect();
@@ -791,6 +822,13 @@ pub(crate) fn render(
         .invocations
         .is_some()
         .then(|| bytemuck::pod_read_unaligned::<u64>(&bytes[3][at..at + 8]));
+    let at = refined_at as usize;
+    let refined = counted.then(|| {
+        bytemuck::pod_collect_to_vec::<u8, u32>(&bytes[3][at..at + REFINED_BYTES as usize])
+            .iter()
+            .map(|&n| u64::from(n))
+            .sum()
+    });
     let rows = targets.staging().each_ref().map(|(_, row)| *row);
     // Unpads a target's rows into one value per pixel.
     fn pixels<T: bytemuck::Pod>(bytes: &[u8], row: u32, width: u32, height: u32) -> Vec<T> {
@@ -836,6 +874,7 @@ pub(crate) fn render(
         DrawInfo {
             quads,
             fragments,
+            refined,
             mended,
             drawn_by,
         },
@@ -932,6 +971,7 @@ pub(crate) fn render_into(
             exact_depth: depth == DepthMode::Exact,
             clipped: !params.clip.is_empty(),
             colored: look.field().is_some(),
+            counted: false,
             targets: Targets::Color {
                 color: target.color_format,
                 depth: target.depth_format,
@@ -980,6 +1020,7 @@ fn compose_into(
         exact_depth: depth == DepthMode::Exact,
         clipped: !params.clip.is_empty(),
         colored: field.is_some(),
+        counted: false,
         targets: Targets::Frame,
     };
     let formats = (target.color_format, target.depth_format);
@@ -1099,6 +1140,7 @@ fn peel_layers(
     let stage = Stage::Peel {
         clipped: !params.clip.is_empty(),
         colored: field.is_some(),
+        counted: false,
     };
     for layer in 0..crate::MAX_PEEL_LAYERS {
         headless_pass(
@@ -1204,6 +1246,7 @@ fn shadow_maps(
             exact_depth: false,
             clipped: !params.clip.is_empty(),
             colored: false,
+            counted: false,
             targets: Targets::Frame,
         };
         headless_pass(

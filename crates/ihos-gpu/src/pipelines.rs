@@ -45,6 +45,9 @@ pub enum Stage {
         /// Whether the hits of surfaces coloured by a field evaluate it (the `COLORED`
         /// override constant, `color_field.wgsl`): only for frames colouring by one.
         colored: bool,
+        /// Whether the fragments refined are counted (the `COUNTED` override constant): only
+        /// for the headless frame, whose work is reported.
+        counted: bool,
         /// Where it draws.
         targets: Targets,
     },
@@ -60,6 +63,8 @@ pub enum Stage {
         clipped: bool,
         /// Whether a colouring field is evaluated.
         colored: bool,
+        /// Whether the fragments refined are counted.
+        counted: bool,
     },
 }
 
@@ -408,18 +413,26 @@ impl PipelineCache {
             })?
         };
         let name = key.module_name();
-        let (clipped, colored) = match key.stage {
+        let (clipped, colored, counted) = match key.stage {
             Stage::Phase2 {
-                clipped, colored, ..
+                clipped,
+                colored,
+                counted,
+                ..
             }
-            | Stage::Peel { clipped, colored } => (clipped, colored),
-            Stage::Mend { clipped } => (clipped, false),
-            Stage::Phase1 => (false, false),
+            | Stage::Peel {
+                clipped,
+                colored,
+                counted,
+            } => (clipped, colored, counted),
+            Stage::Mend { clipped } => (clipped, false, false),
+            Stage::Phase1 => (false, false, false),
         };
         let variant = format!(
-            "{}{}",
+            "{}{}{}",
             if clipped { "-clipped" } else { "" },
-            if colored { "-colored" } else { "" }
+            if colored { "-colored" } else { "" },
+            if counted { "-counted" } else { "" }
         );
         self.dump(
             &format!("{name}-{}{variant}.wgsl", key.entry_point()),
@@ -444,6 +457,7 @@ impl PipelineCache {
         let constants = [
             ("CLIPPED", if clipped { 1.0 } else { 0.0 }),
             ("COLORED", if colored { 1.0 } else { 0.0 }),
+            ("COUNTED", if counted { 1.0 } else { 0.0 }),
         ];
         let phase2_options = wgpu::PipelineCompilationOptions {
             constants: &constants,

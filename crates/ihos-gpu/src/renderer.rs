@@ -64,6 +64,14 @@ impl GpuRenderer {
         self.core.context()
     }
 
+    /// Whether headless frames count the fragments they refine ([`DrawInfo::refined`], the
+    /// `refined` of their work counts; off by default). Counting makes the fragment shader
+    /// write storage, which keeps a GPU from testing depth early and made lavapipe's phase 2
+    /// about three times slower (2026-12-25): for measurements, not for interaction.
+    pub fn set_count_refined(&mut self, on: bool) {
+        self.core.count_refined = on;
+    }
+
     /// The most bytes one storage binding holds: the device's `max_storage_buffer_binding_size`
     /// (and `max_buffer_size`), or less after [`GpuRenderer::with_binding_limit`].
     pub fn binding_limit(&self) -> u64 {
@@ -338,7 +346,7 @@ impl Backend for GpuRenderer {
             Phase2Stats {
                 quads: info.quads,
                 hits,
-                work: shaded(info.fragments, info.mended.as_ref()),
+                work: shaded(info.fragments, info.refined, info.mended.as_ref()),
             },
         ))
     }
@@ -375,6 +383,7 @@ impl Backend for GpuRenderer {
         let mut pixels: Vec<Vec<Layer>> = vec![Vec::new(); n];
         let mut quads = 0;
         let mut fragments = Some(0);
+        let mut refined = Some(0);
         let length = data.norm.length;
         for _ in 0..MAX_PEEL_LAYERS {
             ctx.queue
@@ -390,6 +399,7 @@ impl Backend for GpuRenderer {
                 Some(&bind),
             )?;
             quads += info.quads;
+            refined = refined.zip(info.refined).map(|(a, b)| a + b);
             fragments = match (fragments, info.fragments) {
                 (Some(a), Some(b)) => Some(a + b),
                 _ => None,
@@ -425,7 +435,7 @@ impl Backend for GpuRenderer {
             Phase2Stats {
                 quads,
                 hits,
-                work: shaded(fragments, None),
+                work: shaded(fragments, refined, None),
             },
         )))
     }
@@ -435,16 +445,22 @@ impl Backend for GpuRenderer {
     }
 }
 
-/// A frame's work counts: its fragments shaded, each of them refined, where the device
-/// counted them, and the mending's refinements, holes filled and hits brought forward where
-/// the frame was `mended` (a peeled layer is not).
-fn shaded(n: Option<u64>, mended: Option<&crate::Mending>) -> ihos_core::WorkCounts {
+/// A frame's work counts: its fragments shaded (`fragments`, where the device counts them),
+/// those `refined` with the mending's refinements (where the renderer counted them), and the
+/// holes filled and hits brought forward where the frame was `mended` (a peeled layer is not).
+fn shaded(
+    fragments: Option<u64>,
+    refined: Option<u64>,
+    mended: Option<&crate::Mending>,
+) -> ihos_core::WorkCounts {
     use ihos_core::units;
     let mut work = ihos_core::WorkCounts::default();
-    let (refined, filled, nearer) = mended.map_or((0, 0, 0), |m| (m.refined, m.filled, m.nearer));
-    if let Some(n) = n {
+    let (again, filled, nearer) = mended.map_or((0, 0, 0), |m| (m.refined, m.filled, m.nearer));
+    if let Some(n) = fragments {
         work.set(n, units::FRAGMENTS.0, units::FRAGMENTS.1);
-        work.set(n + refined, units::REFINED.0, units::REFINED.1);
+    }
+    if let Some(n) = refined {
+        work.set(n + again, units::REFINED.0, units::REFINED.1);
     }
     if mended.is_some() {
         for (k, (one, many)) in [(filled, units::FILLED), (nearer, units::NEARER)] {

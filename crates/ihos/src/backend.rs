@@ -184,6 +184,14 @@ impl AnyBackend {
         }
     }
 
+    /// Whether its frames count every piece of their work: on the GPU, the fragments refined
+    /// too ([`GpuRenderer::set_count_refined`], slower); the other backends always count.
+    pub fn set_count_work(&mut self, on: bool) {
+        if let AnyBackend::Gpu(g) = self {
+            g.set_count_refined(on);
+        }
+    }
+
     /// One line naming the backend and its device; on the GPU with the pipelines created so
     /// far and the time they took.
     pub fn describe_with_pipelines(&self) -> String {

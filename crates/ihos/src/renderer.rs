@@ -74,6 +74,12 @@ impl Renderer {
         self.session.backend()
     }
 
+    /// Whether frames count every piece of their work ([`AnyBackend::set_count_work`]: on the
+    /// GPU the fragments refined, at a cost).
+    pub fn set_count_work(&mut self, on: bool) {
+        self.session.backend_mut().set_count_work(on);
+    }
+
     /// Why `auto` chose the CPU, when it did.
     pub fn fallback(&self) -> Option<&Fallback> {
         self.fallback.as_ref()

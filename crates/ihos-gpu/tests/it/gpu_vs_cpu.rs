@@ -330,6 +330,55 @@ fn frame_with<B: Backend>(
     ihos_testkit::frame_with(backend, data, iso, camera, SIZE, DepthMode::Quad, params).0
 }
 
+/// The GPU's quads trimmed to their cells as the CPU's are: the fragments it refines (counted
+/// where asked, `set_count_refined`) are the CPU's fragments — its quads' pixels within
+/// `EXIT_MARGIN` of their cells — within 3% on each test scene of one kind of cell (f32
+/// against f64 ray–quad tests; the GPU trims affine cells that one isovalue crosses; the
+/// count is the same in either depth mode, measured 2026-12-25); uncounted frames report
+/// none.
+#[test]
+fn the_gpu_refines_the_fragments_of_quads_trimmed_to_their_cells() {
+    let Some(ctx) = crate::gpu_context() else {
+        return;
+    };
+    let mut r = GpuRenderer::new(ctx);
+    let params = Params::default();
+    let (size, depth) = ((SIZE, SIZE), DepthMode::Quad);
+    // dg-flow's seven kinds of cell would compile seven counting pipelines more.
+    let scenes = ihos_testkit::scenes()
+        .into_iter()
+        .filter(|(ds, _)| ds.source != "builtin:dg-flow");
+    for (ds, iso) in scenes {
+        let data = Arc::new(PreparedDataset::new(ds));
+        let name = data.dataset().source.clone();
+        let isos = Isovalues::new(vec![iso]).unwrap();
+        let camera = Camera::framing(data.bounds());
+        let mut cpu = RenderSession::new(CpuBackend, Arc::clone(&data)).unwrap();
+        let (_, report) = cpu
+            .render(&isos, &params, &camera, size, depth, &NoProgress)
+            .unwrap();
+        let want = report.phase2.work.get("fragments").unwrap();
+        let uploaded = r.upload(&data).unwrap();
+        let surfaces = r.phase1(&uploaded, &isos, &params).unwrap();
+        r.set_count_refined(false);
+        let (_, plain) = r
+            .render(&uploaded, &surfaces, &camera, size, &params, depth)
+            .unwrap();
+        assert_eq!(plain.refined, None, "{name}: counted unasked");
+        r.set_count_refined(true);
+        let (_, info) = r
+            .render(&uploaded, &surfaces, &camera, size, &params, depth)
+            .unwrap();
+        let got = info.refined.unwrap();
+        println!(
+            "{name}: GPU refined {got} of {:?} shaded, CPU fragments {want}",
+            info.fragments
+        );
+        let off = (got as f64 - want as f64).abs() / want as f64;
+        assert!(off <= 0.03, "{name}: {got} refined, {want} CPU fragments");
+    }
+}
+
 /// The GPU mends its frames from each pixel's neighbours as the CPU does (`ihos_core::mend`):
 /// with quads a third of the seed spacing, which leave holes between them, it fills holes and
 /// brings sheets behind forward, in both depth modes. Every pixel it mended shows a root of

@@ -63,6 +63,7 @@ fn only_the_pipelines_of_the_data_are_created_and_each_cell_is_drawn_by_its_own(
                 exact_depth: false,
                 clipped: false,
                 colored: false,
+                counted: false,
                 targets: Targets::Frame,
             },
             // The mending's refinements: silhouettes of every kind's cells have holes beside
