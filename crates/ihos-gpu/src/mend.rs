@@ -31,6 +31,9 @@ pub struct Mending {
     pub pixels: Vec<u32>,
 }
 
+/// A dispatch's chunk and pipeline.
+type Group = (usize, PipelineKey);
+
 /// The most jobs of one dispatch: its workgroups within the device's limit per dimension.
 fn dispatch_jobs(core: &GpuCore) -> usize {
     let groups = core
@@ -63,16 +66,18 @@ pub(crate) fn mend(
     if jobs.is_empty() {
         return Ok(Mending::default());
     }
-    // The jobs by the chunk and kind of the neighbour's cell (its pipeline), groups in the
-    // order of their first jobs.
-    let mut groups: Vec<((usize, PipelineKey), Vec<usize>)> = Vec::new();
-    let mut group_of: HashMap<(usize, PipelineKey), usize> = HashMap::new();
+    // The jobs (their indices and device records) by the chunk and kind of the neighbour's
+    // cell (its pipeline), groups in the order of their first jobs.
+    let mut groups: Vec<(Group, Vec<(usize, MendJobData)>)> = Vec::new();
+    let mut group_of: HashMap<Group, usize> = HashMap::new();
     let stage = Stage::Mend {
         clipped: !params.clip.is_empty(),
     };
+    let isos = surfaces.isos.values();
     for (k, job) in jobs.iter().enumerate() {
-        let cell = frame.cell[job.from as usize];
-        let (chunk, _) = data.locate(cell);
+        let from = job.from as usize;
+        let cell = frame.cell[from];
+        let (chunk, local) = data.locate(cell);
         let (shape, degree, basis, geometry) = data.kinds[cell as usize];
         let key = PipelineKey {
             family: shape.family(),
@@ -85,16 +90,23 @@ pub(crate) fn mend(
             groups.push(((chunk, key), Vec::new()));
             groups.len() - 1
         });
-        groups[g].1.push(k);
+        groups[g].1.push((
+            k,
+            MendJobData {
+                pixel: job.pixel,
+                cell: local,
+                iso: data.norm.value(isos[usize::from(frame.surface[from])]) as f32,
+                t0: (frame.depth[from] / data.norm.length) as f32,
+            },
+        ));
     }
     let ctx = core.context().clone();
-    let isos = surfaces.isos.values();
     let length = data.norm.length;
     let result_bytes = size_of::<MendResultData>() as u64;
     let read = staging(&ctx, result_bytes * jobs.len() as u64);
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     // Where each group's results land in `read`, in the order of the groups.
-    let mut placed: Vec<&[usize]> = Vec::new();
+    let mut placed: Vec<&[(usize, MendJobData)]> = Vec::new();
     let mut at = 0;
     let most = dispatch_jobs(core);
     for ((chunk, key), members) in &groups {
@@ -102,10 +114,7 @@ pub(crate) fn mend(
             unreachable!("the mending's keys give compute pipelines");
         };
         for piece in members.chunks(most) {
-            let records: Vec<MendJobData> = piece
-                .iter()
-                .map(|&k| record(data, frame, isos, &jobs[k]))
-                .collect();
+            let records: Vec<MendJobData> = piece.iter().map(|&(_, r)| r).collect();
             let input = buffer_with(
                 &ctx,
                 "ihos mend jobs",
@@ -148,7 +157,7 @@ pub(crate) fn mend(
     let bytes = read_all(&ctx, &[&read])?;
     let results: Vec<MendResultData> = bytemuck::pod_collect_to_vec(&bytes[0]);
     let mut refined: Vec<Option<Refined>> = vec![None; jobs.len()];
-    for (&k, r) in placed.iter().flat_map(|p| p.iter()).zip(&results) {
+    for (&(k, _), r) in placed.iter().flat_map(|p| p.iter()).zip(&results) {
         refined[k] = (r.t > 0.0).then(|| Refined {
             t: f64::from(r.t) * length,
             normal: r.normal.map(f64::from),
@@ -168,17 +177,4 @@ pub(crate) fn mend(
         nearer: mended.nearer,
         pixels,
     })
-}
-
-/// The device's record of `job`: the pixel, the neighbour's cell in its chunk, its isovalue
-/// and depth, normalised.
-fn record(data: &GpuDataset, frame: &Frame, isos: &[f64], job: &Job) -> MendJobData {
-    let from = job.from as usize;
-    let (_, cell) = data.locate(frame.cell[from]);
-    MendJobData {
-        pixel: job.pixel,
-        cell,
-        iso: data.norm.value(isos[usize::from(frame.surface[from])]) as f32,
-        t0: (frame.depth[from] / data.norm.length) as f32,
-    }
 }

@@ -162,7 +162,7 @@ pub struct DrawInfo {
     /// Fragments shaded: the fragment shader's invocations, where the device counts them
     /// (`wgpu::Features::PIPELINE_STATISTICS_QUERY`, which [`crate::GpuContext::new`] asks
     /// for where the adapter has it): every fragment the rasteriser made that the depth test
-    /// did not reject early, each refined along its ray.
+    /// did not reject early.
     pub fragments: Option<u64>,
     /// Fragments refined: those of the fragments shaded that the shader's tests before
     /// Newton's method passed (a quad trimmed to its cell, as the CPU trims it, makes none
@@ -172,9 +172,9 @@ pub struct DrawInfo {
     /// What the mending of the frame from each pixel's neighbours did (`ihos_core::mend`);
     /// `None` for a peeled layer, which is not mended.
     pub mended: Option<Mending>,
-    /// Per pixel, which pipeline drew it (a mended pixel: the pipeline of its cell): `geometry order · 4096 (0 for affine cells) + basis
-    /// code · 1024 + family code · 256 + degree + 1`, 0 where nothing was drawn (see
-    /// [`pipeline_code`]).
+    /// Per pixel, which pipeline drew it (a mended pixel: the pipeline of its cell):
+    /// `geometry order · 4096 (0 for affine cells) + basis code · 1024 + family code · 256 +
+    /// degree + 1`, 0 where nothing was drawn (see [`pipeline_code`]).
     pub drawn_by: Vec<u32>,
 }
 
@@ -379,8 +379,9 @@ fn surface_looks(look: &Look<'_>, surfaces: &GpuSurfaces, opacity: &[f64]) -> Ve
         .collect()
 }
 
-/// The phase-2 resources of `surfaces`, made on its first frame: the view uniform and per
-/// batch the buffers and bind groups of the draw-order pass and of the draw. Later frames only
+/// The phase-2 resources of `surfaces`, made on its first frame: the view uniform, the
+/// surfaces' looks, the refinement counters and per batch the buffers and bind groups of the
+/// draw-order pass and of the draw. Later frames only
 /// rewrite their contents.
 fn resources<'s>(core: &GpuCore, surfaces: &'s GpuSurfaces) -> &'s DrawResources {
     surfaces.draw.get_or_init(|| {
@@ -524,10 +525,10 @@ fn rise_toward_eye(cell: &ihos_mesh::Cell, eye: [f64; 3]) -> f64 {
     }
 }
 
-/// One frame's draws: the view uniform and the surfaces' looks written, every batch's pairs sorted front to back by
-/// cell (the paper's order, for early depth rejection) and written for the draw-order pass,
-/// which `encoder` records (it turns phase 1's counters into the draw order and the indirect
-/// arguments on the device: no readback). Returns the slots with batches ordered by their
+/// One frame's draws: the view uniform and the surfaces' looks written, every batch's pairs
+/// sorted front to back by cell (the paper's order, for early depth rejection) and written for
+/// the draw-order pass, which `encoder` records (it turns phase 1's counters into the draw
+/// order and the indirect arguments on the device: no readback). Returns the slots with batches ordered by their
 /// nearest cell.
 fn prepare<'s>(
     core: &mut GpuCore,
