@@ -97,20 +97,21 @@ fn visibility(s: ShadowLight, p: vec3<f32>, cos: f32) -> f32 {
     return f32(seen) / 9.0;
 }
 
+// view.wgsl's `lit` in the composition: the fraction of light k that its shadow map blocks
+// at `at` (normal n), 0 for a light without one.
+fn light_blocked(k: u32, at: vec3<f32>, n: vec3<f32>) -> f32 {
+    let s = shadows.lights[k];
+    if s.layer < 0 {
+        return 0.0;
+    }
+    return 1.0 - visibility(s, at, dot(n, view.lights[k].xyz));
+}
+
 // The hit (ids, normal and distance) at viewport pixel p shaded with `view`'s lights,
 // each blocked by its shadow map where it has one, in its surface's colour or its field's.
 fn shaded(p: vec2<u32>, ids: vec4<u32>, normal_t: vec4<f32>) -> vec4<f32> {
     let ray = view_ray(vec2<f32>(p) + 0.5);
-    let at = ray.origin + normal_t.w * ray.dir;
-    let n = normal_t.xyz;
-    var blocked = array<f32, MAX_LIGHTS>();
-    for (var k = 0u; k < view.light_count; k++) {
-        let s = shadows.lights[k];
-        if s.layer >= 0 {
-            blocked[k] = 1.0 - visibility(s, at, dot(n, view.lights[k].xyz));
-        }
-    }
-    return lit(base_color(ids.y), n, ray.dir, blocked);
+    return lit(base_color(ids.y), normal_t.xyz, ray.dir, ray.origin + normal_t.w * ray.dir);
 }
 
 // The factor of the cell edges at the hit (ids, at distance t) of viewport pixel p:

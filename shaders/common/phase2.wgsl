@@ -82,6 +82,11 @@ fn phase2_vertex(@builtin(vertex_index) corner: u32, @builtin(instance_index) in
     return VertexOut(view.clip * vec4<f32>(w, 1.0), s.position, s.normal, entry.y, trimmed(entry.y));
 }
 
+// view.wgsl's `lit` in phase 2: no light is blocked (the composition shades shadows).
+fn light_blocked(k: u32, at: vec3<f32>, n: vec3<f32>) -> f32 {
+    return 0.0;
+}
+
 // A refined fragment: ok = 0 when it must be discarded.
 struct Hit {
     color: vec4<f32>,
@@ -266,7 +271,7 @@ fn refine(in: VertexOut) -> Hit {
         x = color_value(field, pair.cell, r.local);
     }
     hit.surface = surface_id(pair.surface, x);
-    hit.color = lit(base_color(hit.surface), hit.normal, dir, array<f32, MAX_LIGHTS>());
+    hit.color = lit(base_color(hit.surface), hit.normal, dir, origin + t * dir);
     hit.t = t;
     hit.cell = cell.id;
     let c_hit = view.clip * vec4<f32>(origin + t * dir, 1.0);

@@ -117,15 +117,15 @@ fn view_ray(frag: vec2<f32>) -> ViewRay {
     return ViewRay(view.eye, normalize(view.forward + view.half_height * (u * view.right + w * view.up)));
 }
 
-// As ihos_core::shade::lit with the view's lights, light k blocked by the fraction
-// `shadowed[k]` (0 where lit, 1 in its shadow; `array<f32, MAX_LIGHTS>()` for none):
-// ambient, and per light its intensity times a diffuse term and a white highlight; a
-// headlight lights both sides, a directional light the side it faces.
+// As ihos_core::shade::lit with the view's lights at the hit point `at` (normalised world),
+// light k blocked there by the fraction `light_blocked(k, at, n)` (0 where lit, 1 in its
+// shadow; each module that shades defines it: phase 2 shadows nothing, the composition looks
+// up the shadow maps): ambient, and per light its intensity times a diffuse term and a white
+// highlight; a headlight lights both sides, a directional light the side it faces.
 // One headlight of intensity 1 (the headless frame's) is ihos_core::shade::shade.
-fn lit(base: vec3<f32>, n: vec3<f32>, dir: vec3<f32>, shadowed: array<f32, MAX_LIGHTS>) -> vec4<f32> {
+fn lit(base: vec3<f32>, n: vec3<f32>, dir: vec3<f32>, at: vec3<f32>) -> vec4<f32> {
     var diffuse = 0.0;
     var spec = 0.0;
-    var blocked = shadowed;
     for (var k = 0u; k < view.light_count; k++) {
         let light = view.lights[k];
         var ndl = abs(dot(n, dir));
@@ -135,7 +135,7 @@ fn lit(base: vec3<f32>, n: vec3<f32>, dir: vec3<f32>, shadowed: array<f32, MAX_L
             ndl = max(dot(n, l), 0.0);
             ndh = select(0.0, max(dot(n, normalize(l - dir)), 0.0), ndl > 0.0);
         }
-        let intensity = light.w * (1.0 - blocked[k]);
+        let intensity = light.w * (1.0 - light_blocked(k, at, n));
         diffuse += intensity * ndl;
         spec += intensity * pow(ndh, SHADE_SHININESS);
     }

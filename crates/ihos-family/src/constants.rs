@@ -18,9 +18,10 @@ pub const SHADE_SPECULAR: f64 = 0.35;
 /// Blinn–Phong exponent of the highlight (an integer: the CPU raises to it by `powi`).
 pub const SHADE_SHININESS: u32 = 48;
 
-/// The most lights a GPU pass shades with (its view uniform's `array<vec4<f32>, MAX_LIGHTS>`);
-/// a scene with more is shaded on the host.
-pub const MAX_LIGHTS: usize = 8;
+/// The most lights a GPU pass shades with (its view uniform's `array<vec4<f32>, MAX_LIGHTS>`,
+/// the composition's shadow maps' `array<ShadowLight, MAX_LIGHTS>`); a scene with more is
+/// shaded on the host.
+pub const MAX_LIGHTS: usize = 32;
 
 /// The samples of a colour map (`ihos_scene::Colormap`'s tables, interpolated linearly); the GPU
 /// receives the map of a field-coloured frame in its view uniform

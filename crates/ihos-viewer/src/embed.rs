@@ -420,9 +420,9 @@ mod tests {
                 .collect(),
             ..coloured.clone()
         };
-        let eight = lit(MAX_LIGHTS as u32);
-        let plan = Plan::new(&eight, Method::Ihos, true, (64, 64)).unwrap();
-        assert_eq!(device_look(&eight, &plan).unwrap().lights, eight.lights);
+        let most = lit(MAX_LIGHTS as u32);
+        let plan = Plan::new(&most, Method::Ihos, true, (64, 64)).unwrap();
+        assert_eq!(device_look(&most, &plan).unwrap().lights, most.lights);
         let plan = Plan::new(&two, Method::Ihos, true, (64, 64)).unwrap();
         assert_eq!(
             device_look(&two, &plan).unwrap().lights,

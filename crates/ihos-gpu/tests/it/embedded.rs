@@ -684,16 +684,28 @@ fn world_product(ds: &PreparedDataset, [a, b]: [usize; 2]) -> ihos_scene::data::
     }
 }
 
+/// The shading tests' lights: a directional one from the side (the shadowed one) and a
+/// headlight.
+fn two_lights() -> [Light; 2] {
+    [
+        Light::Directional {
+            direction: ihos_core::vec3::normalize([0.4, -0.3, -1.0]),
+            intensity: 0.8,
+        },
+        Light::Headlight { intensity: 0.3 },
+    ]
+}
+
 /// The scene renderer's shading of tangle's headless frame (exact depth, framing camera)
-/// with `bases` and two lights, against the device's: for the unshadowed pass and the pass
-/// with the first light's shadow map, the hits whose colour `render_into` draws more than
-/// 1/255 off, and the host's shaded frame. The target has the surfaces' `colors` and
-/// `color_by`.
+/// with `bases` and `lights`, against the device's: for the unshadowed pass and the pass with
+/// the shadow map of light `lights.0[lights.1]` (directional), the hits whose colour
+/// `render_into` draws more than 1/255 off, and the host's shaded frame. The target has the
+/// surfaces' `colors` and `color_by`.
 fn against_the_host(
     r: &mut GpuRenderer,
     ds: &PreparedDataset,
     (data, surfaces): (&ihos_gpu::GpuDataset, &ihos_gpu::GpuSurfaces),
-    bases: &[Base<'_>],
+    (bases, lights): (&[Base<'_>], (&[Light], usize)),
     (colors, color_by): (&[[f64; 3]], Option<ColorBy<'_>>),
 ) -> Vec<(usize, ihos_core::Frame)> {
     let camera = Camera::framing(ds.bounds());
@@ -707,28 +719,25 @@ fn against_the_host(
             DepthMode::Exact,
         )
         .unwrap();
-    let lights = [
-        Light::Directional {
-            direction: ihos_core::vec3::normalize([0.4, -0.3, -1.0]),
-            intensity: 0.8,
-        },
-        Light::Headlight { intensity: 0.3 },
-    ];
+    let (lights, shadowing) = lights;
+    let Light::Directional { direction, .. } = lights[shadowing] else {
+        panic!("light {shadowing} casts no shadow map: not directional");
+    };
     let shadows = [ShadowLight {
-        light: 0,
-        camera: ihos_scene::effects::light_camera(ds.bounds(), [0.4, -0.3, -1.0]),
+        light: shadowing,
+        camera: ihos_scene::effects::light_camera(ds.bounds(), direction),
         side: ihos_scene::effects::shadow_side((N, N)),
     }];
     let maps = host_shadow_maps(r, (data, surfaces), &shadows, lights.len());
+    let none: Vec<Option<ShadowMap>> = (0..lights.len()).map(|_| None).collect();
     [false, true]
         .into_iter()
         .map(|shadowed| {
             let canvas = Canvas::new(r);
-            let none = [None, None];
             let shading = Shading {
                 cells: &ds.dataset().cells,
                 bases,
-                lights: &lights,
+                lights,
                 shadows: if shadowed { &maps } else { &none },
             };
             let mut want = frame.clone();
@@ -737,7 +746,7 @@ fn against_the_host(
                 colors,
                 color_by,
                 shadows: if shadowed { &shadows } else { &[] },
-                ..canvas.target(&lights)
+                ..canvas.target(lights)
             };
             let got = canvas.drawn(r, (data, surfaces), &camera, DepthMode::Exact, &target);
             let differ = hits_differing(&got, &want);
@@ -777,7 +786,14 @@ fn colour_by_a_field_on_the_device_is_the_scene_renderers() {
         fields: &on_device,
         surfaces: &by_field,
     };
-    let passes = against_the_host(&mut r, &ds, (&data, &surfaces), &bases, (&[], Some(by)));
+    let lights = two_lights();
+    let passes = against_the_host(
+        &mut r,
+        &ds,
+        (&data, &surfaces),
+        (&bases, (&lights, 0)),
+        (&[], Some(by)),
+    );
     for (differ, want) in passes {
         let mut colours: Vec<[u8; 4]> = (0..want.color.len())
             .filter(|&i| want.hit(i))
@@ -834,7 +850,14 @@ fn surfaces_past_the_palette_have_their_own_looks_on_the_device() {
         fields: &on_device,
         surfaces: &by_field,
     };
-    let passes = against_the_host(&mut r, &ds, (&data, &surfaces), &bases, (&colors, Some(by)));
+    let lights = two_lights();
+    let passes = against_the_host(
+        &mut r,
+        &ds,
+        (&data, &surfaces),
+        (&bases, (&lights, 0)),
+        (&colors, Some(by)),
+    );
     for (differ, want) in passes {
         let shown: std::collections::BTreeSet<u8> = (0..want.depth.len())
             .filter(|&i| want.hit(i))
@@ -845,6 +868,37 @@ fn surfaces_past_the_palette_have_their_own_looks_on_the_device() {
             [6, 7, 8].iter().all(|k| shown.contains(k)),
             "sheets shown: {shown:?}"
         );
+        assert!(differ * 500 <= want.hits(), "{differ} pixels differ");
+    }
+}
+
+/// More lights than eight on the device: twelve, eleven directional ones from around the data
+/// and a headlight, the eleventh shadowed, as the scene renderer shades the headless frame
+/// with them, drawn straight and composed, within 1/255 on all but at most 1 in 500 hits.
+#[test]
+fn a_dozen_lights_shade_on_the_device_as_on_the_host() {
+    let Some((ds, mut r, data, surfaces)) = tangle_on_the_gpu(|_| vec![0.0]) else {
+        return;
+    };
+    let mut lights: Vec<Light> = (0..11)
+        .map(|k| {
+            let a = std::f64::consts::TAU * f64::from(k) / 11.0;
+            Light::Directional {
+                direction: ihos_core::vec3::normalize([a.cos(), a.sin(), -0.8]),
+                intensity: 0.05 + 0.01 * f64::from(k),
+            }
+        })
+        .collect();
+    lights.push(Light::Headlight { intensity: 0.2 });
+    let bases = [Base::Color([0.8, 0.5, 0.3])];
+    let passes = against_the_host(
+        &mut r,
+        &ds,
+        (&data, &surfaces),
+        (&bases, (&lights, 10)),
+        (&[[0.8, 0.5, 0.3]], None),
+    );
+    for (differ, want) in passes {
         assert!(differ * 500 <= want.hits(), "{differ} pixels differ");
     }
 }
