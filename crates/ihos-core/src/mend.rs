@@ -193,7 +193,9 @@ pub fn apply(
     cos_max: f64,
 ) -> (Mended, Vec<usize>) {
     assert_eq!(jobs.len(), refined.len(), "one refinement per job");
-    let mut chosen = Vec::new();
+    // Per pixel mended: the job chosen, the ray's direction, whether the pixel had a hit, and
+    // the neighbour's cell and surface, all of the frame as it was.
+    let mut chosen: Vec<(usize, [f64; 3], bool, u32, u8)> = Vec::new();
     let mut start = 0;
     for group in jobs.chunk_by(|a, b| a.pixel == b.pixel) {
         let i = group[0].pixel as usize;
@@ -212,34 +214,30 @@ pub fn apply(
         if frame.hit(i) {
             best = best.filter(|&(t, _)| nearer(t, frame.depth[i]));
         }
-        chosen.extend(best.map(|(_, k)| k));
+        if let Some((_, k)) = best {
+            let from = jobs[k].from as usize;
+            chosen.push((k, dir, frame.hit(i), frame.cell[from], frame.surface[from]));
+        }
     }
     let mut mended = Mended::default();
-    let shows: Vec<(bool, u32, u8)> = chosen
-        .iter()
-        .map(|&k| {
-            let from = jobs[k].from as usize;
-            (
-                frame.hit(jobs[k].pixel as usize),
-                frame.cell[from],
-                frame.surface[from],
-            )
-        })
-        .collect();
-    let width = frame.width;
     let mut band = frame.band();
-    for (&k, (replaced, cell, surface)) in chosen.iter().zip(shows) {
+    for &(k, dir, replaced, cell, surface) in &chosen {
         if replaced {
             mended.nearer += 1;
         } else {
             mended.filled += 1;
         }
-        let i = jobs[k].pixel;
-        let dir = rays.ray(i % width, i / width).dir;
         let h = refined[k].expect("a chosen job's refinement passed");
-        band.show(i as usize, h.t, facing(h.normal, dir), cell, surface, dir);
+        band.show(
+            jobs[k].pixel as usize,
+            h.t,
+            facing(h.normal, dir),
+            cell,
+            surface,
+            dir,
+        );
     }
-    (mended, chosen)
+    (mended, chosen.into_iter().map(|c| c.0).collect())
 }
 
 #[cfg(test)]
