@@ -28,5 +28,5 @@ fn ray_hit(cell: CellData, iso: f32, origin: vec3<f32>, dir: vec3<f32>, t_quad: 
     let p0 = affine_apply(cell.to_local, origin + t_quad * dir);
     let d = affine_linear(cell.to_local, dir);
     let r = refine_along(cell.base, cell.noise, p0, d, iso);
-    return RayHit(t_quad + r.s, p0 + r.s * d, world_gradient(cell.to_local, r.grad), r.ok);
+    return RayHit(t_quad + r.s, p0 + r.s * d, world_gradient(cell.to_local, r.grad), r.ok, r.left);
 }

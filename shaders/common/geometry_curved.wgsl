@@ -143,6 +143,7 @@ fn ray_hit(cell: CellData, iso: f32, origin: vec3<f32>, dir: vec3<f32>, t_quad: 
             step = solve_rows(a0, a1, vg.yzw, vec3<f32>(dot(n1, r), dot(n2, r), vg.x - iso));
             xi -= step;
             if !in_reach(xi) {
+                out.left = true;
                 return out;
             }
             converged = max_abs(step) <= CURVED_STEP;

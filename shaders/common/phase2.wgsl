@@ -30,6 +30,14 @@ struct VertexOut {
     @location(2) @interpolate(flat) pair: u32,
     // 1 where the quad is trimmed to its cell (`trimmed`), else 0.
     @location(3) @interpolate(flat) trim: u32,
+    // The quad point's coordinates along the half-axes (±1 on the quad's edges), interpolated
+    // to where the pixel's ray meets the quad: the fragment's `offset`.
+    @location(4) ab: vec2<f32>,
+    // The quad's half-diagonal: how far behind its quad a hit of its sheet can lie.
+    @location(5) @interpolate(flat) reach: f32,
+    // The fragment's quad among the frame's: the batch's first id (`p2.first_id`) plus the
+    // instance (visibility.wgsl tells a pixel's fragments apart by it).
+    @location(6) @interpolate(flat) id: u32,
 }
 
 // Whether a quad of pair `k` is trimmed to within EXIT_MARGIN of its cell, as the CPU's
@@ -75,11 +83,13 @@ fn phase2_vertex(@builtin(vertex_index) corner: u32, @builtin(instance_index) in
     let a = f32(corner & 1u) * 2.0 - 1.0;
     let b = f32(corner >> 1u) * 2.0 - 1.0;
     let w = s.position + a * s.first + b * second;
+    let reach = sqrt(dot(s.first, s.first) + s.second * s.second);
+    let id = p2.first_id + instance;
     // A quad wholly beyond a clip plane: degenerate (all corners at one point), no fragments.
-    if CLIPPED && clip_margin(s.position) < -sqrt(dot(s.first, s.first) + s.second * s.second) {
-        return VertexOut(vec4<f32>(0.0, 0.0, 2.0, 1.0), s.position, s.normal, entry.y, 0u);
+    if CLIPPED && clip_margin(s.position) < -reach {
+        return VertexOut(vec4<f32>(0.0, 0.0, 2.0, 1.0), s.position, s.normal, entry.y, 0u, vec2<f32>(0.0), reach, id);
     }
-    return VertexOut(view.clip * vec4<f32>(w, 1.0), s.position, s.normal, entry.y, trimmed(entry.y));
+    return VertexOut(view.clip * vec4<f32>(w, 1.0), s.position, s.normal, entry.y, trimmed(entry.y), vec2<f32>(a, b), reach, id);
 }
 
 // view.wgsl's `lit` in phase 2: no light is blocked (the composition shades shadows).
@@ -101,6 +111,12 @@ struct Hit {
     // Depth-buffer value of the refined hit.
     depth: f32,
     ok: u32,
+    // The hit's sheet as visibility.wgsl tells sheets apart: surface · 2 + 1 where its
+    // gradient points along the ray (away from the eye).
+    sheet: u32,
+    // Where it failed: 1 where the fragments like it fail too (the CPU's `Failure::shared`: its
+    // iterate left the cell, or it converged outside it or beyond a clip plane).
+    like_fail: u32,
 }
 
 // A fragment refined along its ray.
@@ -111,6 +127,8 @@ struct Refined {
     grad: vec3<f32>,
     // Whether it converged.
     ok: bool,
+    // Whether an iterate left the cell (the CPU's `Failure::Left`).
+    left: bool,
 }
 
 // A fragment's ray refined in its cell (the geometry piece's ray_hit): the root's distance
@@ -120,6 +138,8 @@ struct RayHit {
     local: vec3<f32>,
     grad: vec3<f32>,
     ok: bool,
+    // Whether an iterate left the cell.
+    left: bool,
 }
 
 // As ihos_cpu::phase2's `multiplicity`: the multiplicity of the root that Newton steps of
@@ -172,6 +192,7 @@ fn refine_along(base: u32, noise: f32, p0: vec3<f32>, d: vec3<f32>, iso: f32) ->
         last = step;
         s -= last;
         if !inside_element(p0 + s * d, margin) {
+            out.left = true;
             return out;
         }
         // Converging: the test below takes the next step.
@@ -221,40 +242,74 @@ fn refine_along(base: u32, noise: f32, p0: vec3<f32>, d: vec3<f32>, iso: f32) ->
     return out;
 }
 
-fn refine(in: VertexOut) -> Hit {
+// A quad's fragment before its refinement: the pixel's view ray, where it meets the quad's
+// plane (`t_quad`, distance along the unit ray), how far from the sample (`offset`, the CPU's
+// `Fragment::offset`) and from which side; ok = false where the ray grazes the quad, meets it
+// behind the eye, or (a trimmed quad) beyond EXIT_MARGIN of its cell: no fragment, as on the CPU.
+struct Fragment {
+    origin: vec3<f32>,
+    dir: vec3<f32>,
+    t_quad: f32,
+    offset: f32,
+    // Whether the sample's normal points along the ray.
+    along: bool,
+    ok: bool,
+}
+
+fn fragment(in: VertexOut) -> Fragment {
     // In the fragment stage the position builtin is the pixel centre (x + 0.5, y + 0.5) in
     // target pixels; rays are relative to the viewport.
-    let frag = in.clip.xy - view.origin;
+    let ray = view_ray(in.clip.xy - view.origin);
+    var out = Fragment(ray.origin, ray.dir, 0.0, max(abs(in.ab.x), abs(in.ab.y)), false, false);
+    let dn = dot(ray.dir, in.normal);
+    if abs(dn) < GRAZING_COS {
+        return out;
+    }
+    out.t_quad = dot(in.center - ray.origin, in.normal) / dn;
+    out.along = dn > 0.0;
+    if !(out.t_quad > 0.0) {
+        return out;
+    }
+    // A trimmed quad's point beyond EXIT_MARGIN of its cell: no fragment (the CPU draws none).
+    let cell = cells[p2_pairs[in.pair].cell];
+    out.ok = in.trim == 0u || inside_element(affine_apply(cell.to_local, ray.origin + out.t_quad * ray.dir), EXIT_MARGIN);
+    return out;
+}
+
+fn refine(in: VertexOut) -> Hit {
+    return refine_fragment(in, fragment(in));
+}
+
+// Fragment `fr` of `in`'s quad refined (a miss where it is no fragment).
+fn refine_fragment(in: VertexOut, fr: Fragment) -> Hit {
     var miss: Hit;
     miss.ok = 0u;
-    let ray = view_ray(frag);
-    let origin = ray.origin;
-    let dir = ray.dir;
-    let dn = dot(dir, in.normal);
-    if abs(dn) < GRAZING_COS {
+    miss.like_fail = 0u;
+    if !fr.ok {
         return miss;
     }
-    let t_quad = dot(in.center - origin, in.normal) / dn;
-    if !(t_quad > 0.0) {
-        return miss;
-    }
+    let origin = fr.origin;
+    let dir = fr.dir;
+    let t_quad = fr.t_quad;
     let pair = p2_pairs[in.pair];
     let cell = cells[pair.cell];
-    // A trimmed quad's point beyond EXIT_MARGIN of its cell: no fragment (the CPU draws none).
-    if in.trim == 1u && !inside_element(affine_apply(cell.to_local, origin + t_quad * dir), EXIT_MARGIN) {
-        return miss;
-    }
     if COUNTED {
         atomicAdd(&p2_refined[(u32(in.clip.x) + u32(in.clip.y)) % REFINED_COUNTERS], 1u);
     }
     let r = ray_hit(cell, pair.iso, origin, dir, t_quad);
     let t = r.t;
-    if !r.ok || !is_finite(t) || !(t > 0.0) || !inside_element(r.local, FRAGMENT_INSIDE_TOL) {
+    miss.like_fail = u32(r.left);
+    if !r.ok {
+        return miss;
+    }
+    miss.like_fail = 1u;
+    if !is_finite(t) || !(t > 0.0) || !inside_element(r.local, FRAGMENT_INSIDE_TOL) {
         return miss;
     }
     if CLIPPED && !(clip_margin(origin + t * dir) >= 0.0) {
         return miss;
     }
+    miss.like_fail = 0u;
     let gw = r.grad;
     let m = max(abs(gw.x), max(abs(gw.y), abs(gw.z)));
     let n = normalize(gw / m);
@@ -264,6 +319,8 @@ fn refine(in: VertexOut) -> Hit {
     }
     var hit: Hit;
     hit.normal = select(n, -n, dot(n, dir) > 0.0);
+    hit.sheet = pair.surface * 2u + u32(dot(n, dir) > 0.0);
+    hit.like_fail = 0u;
     // A surface coloured by a field: the field at the hit's local point.
     var x = 0.0;
     let field = surface_field(pair.surface);
@@ -360,7 +417,8 @@ fn targets(h: Hit) -> Targets {
     return Targets(h.color, vec4<f32>(h.normal, h.t), vec4<u32>(h.cell, h.surface, PIPELINE_CODE, bitcast<u32>(h.depth)));
 }
 
-// Headless, quad depth (the depth test keeps the quad's depth: early rejection).
+// Headless, quad depth (the depth test keeps the quad's depth: early rejection), every
+// fragment the depth test passes refined (`Visibility::Every`; the walk's are visibility.wgsl's).
 @fragment
 fn phase2_fragment_quad(in: VertexOut) -> Targets {
     let h = refine(in);

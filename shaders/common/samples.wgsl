@@ -24,7 +24,9 @@ struct Phase1Params {
     // How far from its isovalue (to first order, in seed spacings) a seed is still projected
     // (ihos_core::policy::seed_reach).
     reach: f32,
-    pad1: u32,
+    // Phase 2: the id of the batch's first quad (the samples of the batches before it), that
+    // its instances' ids follow (phase2.wgsl's VertexOut.id).
+    first_id: u32,
     pad2: u32,
 }
 

@@ -9,7 +9,7 @@
 use std::sync::Arc;
 use std::time::Duration;
 
-use ihos::{AnyBackend, BackendChoice, Method};
+use ihos::{AnyBackend, BackendChoice, GpuVisibility, Method};
 use ihos_core::orbit::Orbit;
 use ihos_core::{
     Backend, Camera, DepthMode, Isovalues, NoProgress, Params, PreparedDataset, RenderReport,
@@ -41,10 +41,15 @@ pub struct BenchArgs {
     /// The table's name for the data (default: its source).
     #[arg(long)]
     name: Option<String>,
+    /// On the GPU, how phase 2 chooses the fragments it refines, comma-separated (a row
+    /// each): every (every fragment the depth test passes), walk or walk:ROUNDS (the CPU's
+    /// order, until each pixel is decided).
+    #[arg(long, default_value = "every,walk")]
+    visibility: String,
 }
 
 /// The table's header, printed with its separator above the rows.
-pub const HEADER: &str = "| data | size | depth | phase 1 | phase 2 | isovalue change | orbit step | quads | fragments per pixel hit | refined per pixel hit |";
+pub const HEADER: &str = "| data | size | depth | phase 2 refines | phase 1 | phase 2 | isovalue change | orbit step | quads | fragments per pixel hit | refined per pixel hit |";
 
 /// The median of `v` (not empty).
 fn median(mut v: Vec<Duration>) -> Duration {
@@ -76,6 +81,11 @@ pub fn run(args: BenchArgs) -> Result<(), String> {
             args.preset
         )
     })?;
+    let modes = args
+        .visibility
+        .split(',')
+        .map(crate::render::parse_visibility)
+        .collect::<Result<Vec<_>, _>>()?;
     let ds = crate::input::load_with_spinner(&args.input.clone().or_builtin("dg-flow"))?;
     let name = args.name.clone().unwrap_or_else(|| ds.source.clone());
     let data = Arc::new(PreparedDataset::new(ds));
@@ -101,8 +111,20 @@ pub fn run(args: BenchArgs) -> Result<(), String> {
     let mut turned = Orbit::new(&framing);
     turned.rotate(10.0, 0.0);
     let turned = turned.camera();
+    // The visibility modes apply on the GPU alone: the CPU has one row per size and depth.
+    let modes: Vec<Option<GpuVisibility>> = if session.backend().gpu_renderer().is_some() {
+        modes.into_iter().map(Some).collect()
+    } else {
+        vec![None]
+    };
     for size in sizes {
-        for depth in [DepthMode::Quad, DepthMode::Exact] {
+        for (depth, mode) in [DepthMode::Quad, DepthMode::Exact]
+            .into_iter()
+            .flat_map(|d| modes.iter().map(move |&m| (d, m)))
+        {
+            if let Some(m) = mode {
+                session.backend_mut().set_gpu_visibility(m);
+            }
             let mut frame = |isos: &Isovalues, camera: &Camera| {
                 session
                     .render(isos, &params, camera, size, depth, &NoProgress)
@@ -131,10 +153,11 @@ pub fn run(args: BenchArgs) -> Result<(), String> {
             session.backend_mut().set_count_work(false);
             let s = |d: Duration| format!("{:.3} s", d.as_secs_f64());
             outln!(
-                "| {name} | {}x{} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {name} | {}x{} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 size.0,
                 size.1,
                 depth.name(),
+                mode.map_or_else(|| "—".to_owned(), |m| m.to_string()),
                 s(median(p1)),
                 s(median(p2)),
                 s(median(change)),

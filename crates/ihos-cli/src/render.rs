@@ -4,7 +4,8 @@
 use std::path::PathBuf;
 
 use ihos::{
-    BackendChoice, Coverage, DepthMode, Fallback, Job, Method, Overrides, RenderReport, Renderer,
+    BackendChoice, Coverage, DepthMode, Fallback, GpuVisibility, Job, Method, Overrides,
+    RenderReport, Renderer,
 };
 use ihos_scene::file::CameraSpec;
 
@@ -126,6 +127,17 @@ pub struct RenderArgs {
     /// counts): its fragment shader then writes counters, which makes phase 2 slower.
     #[arg(long)]
     count_work: bool,
+    /// On the GPU, how phase 2 chooses the fragments it refines: every (every fragment the
+    /// depth test passes, one pass), walk or walk:ROUNDS (the CPU's order, each pixel's
+    /// fragments refined only until it is decided, in rounds of passes). The default: every
+    /// on a software adapter, walk on a GPU.
+    #[arg(long, value_parser = parse_visibility)]
+    gpu_visibility: Option<GpuVisibility>,
+}
+
+/// `every`, `walk` or `walk:ROUNDS` as a GPU visibility mode (its `FromStr`).
+pub(crate) fn parse_visibility(s: &str) -> Result<GpuVisibility, String> {
+    s.parse()
 }
 
 pub(crate) fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -310,6 +322,9 @@ pub fn run(args: RenderArgs) -> Result<(), String> {
     let request = job.frame_request();
     let mut renderer = renderer(job)?;
     renderer.set_count_work(args.count_work);
+    if let Some(v) = args.gpu_visibility {
+        renderer.set_gpu_visibility(v);
+    }
     let gpu = renderer.backend().gpu_renderer().is_some();
     let rendered = if gpu {
         crate::input::with_spinner("rendering on the GPU", || {

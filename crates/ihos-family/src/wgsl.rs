@@ -6,7 +6,7 @@
 
 /// The hand-written pieces of an evaluator module for affine cells, in order, in
 /// `shaders/common/`.
-pub const COMMON_PIECES: [&str; 10] = [
+pub const COMMON_PIECES: [&str; 11] = [
     "coefficients.wgsl",
     "cells.wgsl",
     "element.wgsl",
@@ -17,11 +17,12 @@ pub const COMMON_PIECES: [&str; 10] = [
     "view.wgsl",
     "color_field.wgsl",
     "phase2.wgsl",
+    "visibility.wgsl",
 ];
 
 /// The pieces of a module for curved cells (after its field and geometry evaluators): the
 /// [`COMMON_PIECES`] with the curved map's geometry in place of the affine one.
-pub const CURVED_PIECES: [&str; 10] = [
+pub const CURVED_PIECES: [&str; 11] = [
     "coefficients.wgsl",
     "cells.wgsl",
     "element.wgsl",
@@ -32,10 +33,11 @@ pub const CURVED_PIECES: [&str; 10] = [
     "view.wgsl",
     "color_field.wgsl",
     "phase2.wgsl",
+    "visibility.wgsl",
 ];
 
 /// The pieces of an evaluator module: for curved cells or affine ones.
-pub fn pieces(curved: bool) -> [&'static str; 10] {
+pub fn pieces(curved: bool) -> [&'static str; 11] {
     if curved { CURVED_PIECES } else { COMMON_PIECES }
 }
 

@@ -150,12 +150,9 @@ impl GpuContext {
                 backends: format!("{backends:?}"),
             })?;
         let info = adapter.get_info();
-        // Where the adapter counts fragment shader invocations, frames report their
-        // fragments (`DrawInfo::fragments`).
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("ihos"),
             required_limits: adapter.limits(),
-            required_features: adapter.features() & wgpu::Features::PIPELINE_STATISTICS_QUERY,
             ..Default::default()
         }))
         .map_err(|source| GpuError::RequestDevice {

@@ -3,10 +3,12 @@
 //! upload build on it; [`crate::GpuRenderer`] wraps it. Nothing here imports a phase module.
 
 use crate::layout::{
-    ComposeData, GpuMark, LayeringData, Layouts, ShadowsData, SurfaceLookData, ViewData, bind_group,
+    ComposeData, GpuMark, LayeringData, Layouts, RoundData, ShadowsData, SurfaceLookData,
+    VIS_STATE_BYTES, ViewData, bind_group, round_entries,
 };
 use crate::pipelines::{
-    Composition, FRAME_DEPTH, FRAME_FORMATS, Pipeline, PipelineCache, PipelineKey,
+    Composition, FRAME_DEPTH, FRAME_FORMATS, Pipeline, PipelineCache, PipelineKey, VIS_CHOSEN,
+    VIS_FRONT,
 };
 use crate::readback::{staging, zeroed};
 use crate::{GpuContext, GpuError};
@@ -29,6 +31,25 @@ pub(crate) struct FrameTargets {
     staging: Option<[(wgpu::Buffer, u32); 3]>,
     /// The composition of this frame into a caller's targets (`compose.wgsl`).
     pub compose: ComposeGroup,
+    /// Phase 2's visibility passes' targets and state for this frame.
+    pub vis: VisTargets,
+}
+
+/// What phase 2's visibility passes (`visibility.wgsl`) keep per pixel of a frame: the front
+/// and choice targets, their own depth buffer, the pixels' walk state, and the groups 2 that
+/// bind them.
+#[derive(Clone)]
+pub(crate) struct VisTargets {
+    /// The nearest fragment's quad depth and half-diagonal ([`VIS_FRONT`]).
+    pub front: wgpu::TextureView,
+    /// The fragment each pixel refines in a round ([`VIS_CHOSEN`]).
+    pub chosen: wgpu::TextureView,
+    /// The depth buffer of the front and choice passes.
+    pub depth: wgpu::TextureView,
+    /// Group 2 of the choices: the rounds, the state, the front target.
+    pub choose: wgpu::BindGroup,
+    /// Group 2 of the frame's refinements: the rounds, the state, the choice target.
+    pub refine: wgpu::BindGroup,
 }
 
 /// The composition's group 0 of a frame: its uniforms, written per frame, over the frame's
@@ -145,6 +166,83 @@ pub(crate) struct GpuCore {
     /// Whether headless frames count the fragments they refine
     /// ([`crate::GpuRenderer::set_count_refined`]).
     pub count_refined: bool,
+    /// The visibility rounds' uniform entries (`layout::round_entries`), bound at dynamic
+    /// offsets `round_stride` bytes apart.
+    rounds: wgpu::Buffer,
+    /// The device's uniform offset alignment: the rounds' entries' spacing.
+    pub round_stride: u64,
+    /// How phase 2 chooses the fragments it refines.
+    pub visibility: Visibility,
+}
+
+/// How phase 2 on the device chooses the fragments of a pixel it refines (both give the
+/// paper's result: with quad depth the first accepted fragment in quad-depth order, with exact
+/// depth the nearest hit).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Visibility {
+    /// Every fragment the depth test passes, in one pass over the quads: the depth test
+    /// rejects those behind a fragment already accepted (cells drawn front to back), the rest
+    /// are refined — several times the CPU's refinements.
+    Every,
+    /// The CPU's walk (`visibility.wgsl`): the fragment nearest its own sample first, the rest
+    /// in quad-depth order only until the pixel is decided, in `rounds` rounds (1 to 8, each
+    /// two passes over the quads) before one pass that refines every
+    /// fragment still wanted. About the CPU's refinements, for passes over the quads that
+    /// refine almost nothing.
+    Walk {
+        /// The rounds of one refinement per undecided pixel.
+        rounds: u32,
+    },
+}
+
+/// `every`, or `walk:ROUNDS`.
+impl std::fmt::Display for Visibility {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Visibility::Every => write!(f, "every"),
+            Visibility::Walk { rounds } => write!(f, "walk:{rounds}"),
+        }
+    }
+}
+
+/// `every`, `walk` (of [`Visibility::ROUNDS`]) or `walk:ROUNDS` (1 to 8).
+impl std::str::FromStr for Visibility {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("{s}: expected every, walk or walk:ROUNDS (ROUNDS 1 to 8)");
+        match s.split_once(':') {
+            None if s == "every" => Ok(Visibility::Every),
+            None if s == "walk" => Ok(Visibility::Walk {
+                rounds: Self::ROUNDS,
+            }),
+            Some(("walk", n)) => match n.parse::<u32>() {
+                Ok(rounds @ 1..=8) => Ok(Visibility::Walk { rounds }),
+                _ => Err(bad()),
+            },
+            _ => Err(bad()),
+        }
+    }
+}
+
+impl Visibility {
+    /// The walk's default rounds (measured on the benchmark scenes: docs/perf-history.md
+    /// 12-25).
+    pub const ROUNDS: u32 = 4;
+
+    /// The default on an adapter of `kind`: on a software rasteriser (Mesa's lavapipe), whose
+    /// every fragment costs about what a refinement does and which shades a fragment shader
+    /// that writes storage several times slower, [`Visibility::Every`] (at 1024² on tangle
+    /// 2.3 s against the walk's 20 s, 2026-12-25); on a GPU, where a pass over the quads that
+    /// refines nothing costs little beside the refinements it saves, the walk.
+    pub fn default_for(kind: wgpu::DeviceType) -> Self {
+        match kind {
+            wgpu::DeviceType::Cpu => Visibility::Every,
+            _ => Visibility::Walk {
+                rounds: Self::ROUNDS,
+            },
+        }
+    }
 }
 
 /// Translucency's per-pixel state on the device for a viewport of `pixels` pixels, and its
@@ -179,16 +277,28 @@ impl GpuCore {
             (ihos_core::MAX_SURFACES * size_of::<SurfaceLookData>()) as u64,
             wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
         );
+        let round_stride = u64::from(limits.min_uniform_buffer_offset_alignment)
+            .max(size_of::<RoundData>() as u64);
+        let rounds = crate::readback::buffer_with(
+            &ctx,
+            "ihos visibility rounds",
+            &round_entries(round_stride),
+            wgpu::BufferUsages::UNIFORM,
+        );
+        let visibility = Visibility::default_for(ctx.info.device_type);
         Self {
             layouts: Layouts::new(&ctx.device),
             pipelines: PipelineCache::new(),
             binding_limit,
-            ctx,
             frame: [None, None, None],
             extras: None,
             layered: None,
             compose_looks,
             count_refined: false,
+            rounds,
+            round_stride,
+            visibility,
+            ctx,
         }
     }
 
@@ -457,7 +567,9 @@ impl GpuCore {
         let ctx = &self.ctx;
         let layout = &self.layouts.compose;
         let looks = &self.compose_looks;
-        let per_pixel = if readable { 76 } else { 40 };
+        let per_pixel = if readable { 76 } else { 40 } + 20 + VIS_STATE_BYTES;
+        let rounds = &self.rounds;
+        let layouts = &self.layouts;
         let made = ctx.allocating(
             &format!("a {width}x{height} frame"),
             u64::from(width) * u64::from(height) * per_pixel,
@@ -477,6 +589,7 @@ impl GpuCore {
                 FrameTargets {
                     size,
                     compose: compose_group(ctx, layout, &views, looks),
+                    vis: vis_targets(ctx, layouts, size, rounds),
                     views,
                     depth_view: depth.create_view(&Default::default()),
                     textures,
@@ -486,6 +599,65 @@ impl GpuCore {
         )?;
         self.frame[slot] = Some(made.clone());
         Ok(made)
+    }
+}
+
+/// The visibility passes' targets and state for a frame of `size`, bound with the `rounds`.
+fn vis_targets(
+    ctx: &GpuContext,
+    layouts: &Layouts,
+    size: (u32, u32),
+    rounds: &wgpu::Buffer,
+) -> VisTargets {
+    let view = |format| texture(ctx, size, format).create_view(&Default::default());
+    let (front, chosen, depth) = (view(VIS_FRONT), view(VIS_CHOSEN), view(FRAME_DEPTH));
+    let pixels = u64::from(size.0) * u64::from(size.1);
+    let state = zeroed(
+        ctx,
+        "ihos visibility state",
+        pixels * VIS_STATE_BYTES,
+        wgpu::BufferUsages::STORAGE,
+    );
+    let last = zeroed(
+        ctx,
+        "ihos visibility last",
+        pixels * 4,
+        wgpu::BufferUsages::STORAGE,
+    );
+    let group = |label, layout, binding, target| {
+        ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(label),
+            layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                        buffer: rounds,
+                        offset: 0,
+                        size: std::num::NonZeroU64::new(size_of::<RoundData>() as u64),
+                    }),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: state.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: last.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding,
+                    resource: wgpu::BindingResource::TextureView(target),
+                },
+            ],
+        })
+    };
+    VisTargets {
+        choose: group("ihos visibility (choice)", &layouts.choose, 3, &front),
+        refine: group("ihos visibility (refinement)", &layouts.refine, 4, &chosen),
+        front,
+        chosen,
+        depth,
     }
 }
 

@@ -235,7 +235,7 @@ pub fn geometry(family: Family, order: u32) -> Option<&'static str> {
 /// The constants shared with the CPU backend.
 pub const SHARED: &str = include_str!("../../../shaders/generated/shared.wgsl");
 /// Every hand-written piece of `shaders/common/`: (name, text).
-pub const PIECES: [(&str, &str); 15] = [
+pub const PIECES: [(&str, &str); 16] = [
     ("coefficients.wgsl", include_str!("../../../shaders/common/coefficients.wgsl")),
     ("cells.wgsl", include_str!("../../../shaders/common/cells.wgsl")),
     ("element.wgsl", include_str!("../../../shaders/common/element.wgsl")),
@@ -249,6 +249,7 @@ pub const PIECES: [(&str, &str); 15] = [
     ("view.wgsl", include_str!("../../../shaders/common/view.wgsl")),
     ("color_field.wgsl", include_str!("../../../shaders/common/color_field.wgsl")),
     ("phase2.wgsl", include_str!("../../../shaders/common/phase2.wgsl")),
+    ("visibility.wgsl", include_str!("../../../shaders/common/visibility.wgsl")),
     (
         "geometry_curved.wgsl",
         include_str!("../../../shaders/common/geometry_curved.wgsl"),

@@ -55,7 +55,9 @@ pub(crate) struct Phase1Params {
     pub scaled: u32,
     /// The seed reach in seed spacings (`ihos_core::policy::seed_reach`).
     pub reach: f32,
-    pub pad1: u32,
+    /// Phase 2: the id of the batch's first quad (the samples of the batches before it),
+    /// written by the first frame (`phase2::resources`).
+    pub first_id: u32,
     pub pad2: u32,
 }
 
@@ -216,6 +218,60 @@ pub(crate) struct GpuMark {
     pub color: u32,
 }
 
+/// `Round` of `visibility.wgsl`: which pass of phase 2's visibility walk a draw is.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub(crate) struct RoundData {
+    /// The round (0: the central fragment's), or [`VIS_ALL`] for the last pass.
+    pub index: u32,
+    /// 1 with exact depth.
+    pub exact: u32,
+    pub pad: [u32; 2],
+}
+
+/// `RoundData::index` of the visibility's last pass (`visibility.wgsl`'s `VIS_ALL`).
+pub(crate) const VIS_ALL: u32 = u32::MAX;
+
+/// The most rounds of phase 2's visibility walk before its last pass (`visibility.wgsl`).
+pub(crate) const VIS_MAX_ROUNDS: u32 = 8;
+
+/// Bytes of one pixel's `VisState` (`visibility.wgsl`; pinned by the mirror test).
+pub(crate) const VIS_STATE_BYTES: u64 = 112;
+
+/// The rounds' indices in their uniform entries' order ([`round_entries`]).
+fn round_indices() -> impl Iterator<Item = u32> {
+    (0..VIS_MAX_ROUNDS).chain([VIS_ALL])
+}
+
+/// The rounds' uniform entries: with quad depth each of [`round_indices`], then the same with
+/// exact depth; each `stride` bytes apart (the device's uniform offset alignment), as
+/// `vis_round`'s dynamic offsets pick them.
+pub(crate) fn round_entries(stride: u64) -> Vec<u8> {
+    let mut bytes = Vec::new();
+    for exact in [0, 1] {
+        for index in round_indices() {
+            let at = bytes.len();
+            bytes.extend_from_slice(bytemuck::bytes_of(&RoundData {
+                index,
+                exact,
+                pad: [0; 2],
+            }));
+            bytes.resize(at + stride as usize, 0);
+        }
+    }
+    bytes
+}
+
+/// The dynamic offset of the entry of round `index` (one of [`round_indices`]) with `exact`
+/// depth in [`round_entries`].
+pub(crate) fn round_offset(stride: u64, index: u32, exact: bool) -> u32 {
+    let k = round_indices()
+        .position(|i| i == index)
+        .expect("a round of the entries");
+    let per_mode = round_indices().count();
+    ((usize::from(exact) * per_mode + k) as u64 * stride) as u32
+}
+
 /// The bind group layouts and the two pipeline layouts built from them.
 pub(crate) struct Layouts {
     /// Group 0: a chunk's coefficients, cells, geometry and colouring field.
@@ -236,6 +292,16 @@ pub(crate) struct Layouts {
     pub peel: wgpu::BindGroupLayout,
     /// The peel pipelines' layout: phase 2's and group 2.
     pub render_peel: wgpu::PipelineLayout,
+    /// Group 2 of the visibility's choices (`visibility_choose`): the round, the pixels'
+    /// state, the front target.
+    pub choose: wgpu::BindGroupLayout,
+    /// The choices' pipeline layout: phase 2's and group 2.
+    pub render_choose: wgpu::PipelineLayout,
+    /// Group 2 of the headless frame's refinements (`phase2_fragment_quad`, `_exact`): the
+    /// round, the pixels' state, the choice target.
+    pub refine: wgpu::BindGroupLayout,
+    /// The headless refinements' pipeline layout: phase 2's and group 2.
+    pub render_refine: wgpu::PipelineLayout,
     /// Group 0 of the composition (`compose.wgsl`): its uniform and the frame's colour,
     /// normal-and-distance and ids targets.
     pub compose: wgpu::BindGroupLayout,
@@ -316,8 +382,8 @@ pub(crate) const PEEL_BINDINGS: [(u32, wgpu::BufferBindingType); 1] = [(0, READ)
 /// `mend_results`.
 pub(crate) const MEND_BINDINGS: [(u32, wgpu::BufferBindingType); 2] = [(18, READ), (19, WRITE)];
 /// Group 1 of phase 2: `view`, `p2`, `p2_pairs`, `p2_samples`, `p2_order`, `looks`,
-/// `p2_refined`.
-pub(crate) const PHASE2_BINDINGS: [(u32, wgpu::BufferBindingType); 7] = [
+/// `p2_refined`, `p2_fragments`.
+pub(crate) const PHASE2_BINDINGS: [(u32, wgpu::BufferBindingType); 8] = [
     (5, UNIFORM),
     (6, UNIFORM),
     (7, READ),
@@ -325,7 +391,13 @@ pub(crate) const PHASE2_BINDINGS: [(u32, wgpu::BufferBindingType); 7] = [
     (9, READ),
     (20, READ),
     (21, WRITE),
+    (22, WRITE),
 ];
+/// The buffers of group 2 of phase 2's visibility passes (`visibility.wgsl`): `vis_round` (at
+/// a dynamic offset: one entry per round), `vis_state` and `vis_last`; beside them the choice's group has
+/// the front target (binding 3), the refinements' the choice target (binding 4).
+pub(crate) const VIS_BINDINGS: [(u32, wgpu::BufferBindingType); 3] =
+    [(1, UNIFORM), (2, WRITE), (5, WRITE)];
 
 impl Layouts {
     pub fn new(device: &wgpu::Device) -> Self {
@@ -386,6 +458,34 @@ impl Layouts {
             count: None,
         };
         let unfiltered = wgpu::TextureSampleType::Float { filterable: false };
+        let visibility = |label, target: wgpu::BindGroupLayoutEntry| {
+            let mut round = entry(VIS_BINDINGS[0].0, S::FRAGMENT, VIS_BINDINGS[0].1);
+            if let wgpu::BindingType::Buffer {
+                has_dynamic_offset, ..
+            } = &mut round.ty
+            {
+                *has_dynamic_offset = true;
+            }
+            let mut entries = vec![round, target];
+            entries.extend(
+                VIS_BINDINGS[1..]
+                    .iter()
+                    .map(|&(b, ty)| entry(b, S::FRAGMENT, ty)),
+            );
+            let layout = bgl(label, &entries);
+            let pipeline = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(label),
+                bind_group_layouts: &[Some(&data), Some(&phase2), Some(&layout)],
+                immediate_size: 0,
+            });
+            (layout, pipeline)
+        };
+        let (choose, render_choose) =
+            visibility("ihos visibility (choice)", texture(3, unfiltered));
+        let (refine, render_refine) = visibility(
+            "ihos visibility (refinement)",
+            texture(4, wgpu::TextureSampleType::Uint),
+        );
         let compose = bgl(
             "ihos compose",
             &[
@@ -448,6 +548,10 @@ impl Layouts {
             mend_pipeline,
             peel,
             render_peel,
+            choose,
+            render_choose,
+            refine,
+            render_refine,
             compose,
             compose_pipeline,
             extras,
@@ -549,7 +653,7 @@ mod tests {
                     ("s_q", offset_of!(Phase1Params, s_q)),
                     ("scaled", offset_of!(Phase1Params, scaled)),
                     ("reach", offset_of!(Phase1Params, reach)),
-                    ("pad1", offset_of!(Phase1Params, pad1)),
+                    ("first_id", offset_of!(Phase1Params, first_id)),
                     ("pad2", offset_of!(Phase1Params, pad2)),
                 ],
             ),
@@ -646,6 +750,7 @@ mod tests {
             .filter_map(|(_, g)| {
                 let b = g.binding.as_ref()?;
                 let ty = match g.space {
+                    naga::AddressSpace::Handle => return None, // textures
                     naga::AddressSpace::Uniform => UNIFORM,
                     naga::AddressSpace::Storage { access } => wgpu::BufferBindingType::Storage {
                         read_only: !access.contains(naga::StorageAccess::STORE),
@@ -717,6 +822,26 @@ mod tests {
         ];
         // The composition's module holds the view (view.wgsl) too.
         compose.extend(mirrors().into_iter().filter(|m| m.0 == "View"));
+        let visibility = module();
+        check_mirrors(
+            &visibility,
+            vec![(
+                "Round",
+                size_of::<RoundData>(),
+                vec![
+                    ("index", offset_of!(RoundData, index)),
+                    ("exact", offset_of!(RoundData, exact)),
+                    ("pad", offset_of!(RoundData, pad)),
+                ],
+            )],
+        );
+        let state = visibility.types.iter().find_map(|(_, t)| match &t.inner {
+            naga::TypeInner::Struct { span, .. } if t.name.as_deref() == Some("VisState") => {
+                Some(u64::from(*span))
+            }
+            _ => None,
+        });
+        assert_eq!(state, Some(VIS_STATE_BYTES));
         let compose_module = parse(&crate::shader_source::pass_source(
             ihos_family::wgsl::COMPOSE,
         ));
@@ -763,6 +888,7 @@ mod tests {
         rust.extend(PHASE1_BINDINGS.iter().map(|&(b, t)| (1, b, t)));
         rust.extend(PHASE2_BINDINGS.iter().map(|&(b, t)| (1, b, t)));
         rust.extend(PEEL_BINDINGS.iter().map(|&(b, t)| (2, b, t)));
+        rust.extend(VIS_BINDINGS.iter().map(|&(b, t)| (2, b, t)));
         rust.extend(MEND_BINDINGS.iter().map(|&(b, t)| (1, b, t)));
         wgsl.sort_by_key(|&(g, b, _)| (g, b));
         rust.sort_by_key(|&(g, b, _)| (g, b));

@@ -77,6 +77,7 @@ mod shader_source;
 pub use color_field::GpuColorFields;
 pub use context::{GpuContext, GpuError};
 pub use dataset::{GpuDataset, Normalization};
+pub use device::Visibility;
 pub use mend::Mending;
 pub use phase1::GpuSurfaces;
 pub use phase2::{

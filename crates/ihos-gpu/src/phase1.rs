@@ -73,15 +73,13 @@ pub(crate) struct DrawResources {
     /// The headless frame's counters of fragments refined (`p2_refined`), which every slot's
     /// bind group holds.
     pub refined: wgpu::Buffer,
+    /// Its counters of fragments (`p2_fragments`, the visibility's first pass), held the same.
+    pub fragments: wgpu::Buffer,
     /// One slot per batch.
     pub slots: Vec<DrawSlot>,
     /// Where a headless frame reads the slots' draw arguments back (quads drawn), after them
-    /// the fragment shader invocations the statistics query counted, and last the fragments
-    /// refined.
+    /// the fragments and the fragments refined.
     pub args_read: wgpu::Buffer,
-    /// Where the device counts fragment shader invocations
-    /// (`wgpu::Features::PIPELINE_STATISTICS_QUERY`): the query and its resolve buffer.
-    pub invocations: Option<(wgpu::QuerySet, wgpu::Buffer)>,
 }
 
 /// The isosurface samples of phase 1, kept on the device for phase 2. Made by
@@ -418,7 +416,8 @@ fn dispatch(
                     &ctx,
                     "ihos phase 1 params",
                     bytemuck::bytes_of(&p1),
-                    wgpu::BufferUsages::UNIFORM,
+                    // Phase 2's first frame writes the batch's first quad id.
+                    wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                 ),
                 zeroed(
                     &ctx,

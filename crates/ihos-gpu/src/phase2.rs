@@ -10,9 +10,10 @@ use crate::GpuError;
 use crate::color_field::GpuColorFields;
 use crate::dataset::GpuDataset;
 use crate::device::GpuCore;
+use crate::device::Visibility;
 use crate::layout::{
-    ComposeData, GpuMark, LayeringData, ShadowLightData, ShadowsData, SurfaceLookData, ViewData,
-    bind_group,
+    ComposeData, GpuMark, LayeringData, ShadowLightData, ShadowsData, SurfaceLookData, VIS_ALL,
+    VIS_MAX_ROUNDS, ViewData, bind_group, round_offset,
 };
 use crate::mend::Mending;
 use crate::phase1::{DrawResources, DrawSlot, GpuSurfaces};
@@ -159,15 +160,16 @@ impl Look<'_> {
 pub struct DrawInfo {
     /// Quads drawn (instances over all batches).
     pub quads: u64,
-    /// Fragments shaded: the fragment shader's invocations, where the device counts them
-    /// (`wgpu::Features::PIPELINE_STATISTICS_QUERY`, which [`crate::GpuContext::new`] asks
-    /// for where the adapter has it): every fragment the rasteriser made that the depth test
-    /// did not reject early.
+    /// Fragments, as the CPU counts them: the quads' pixels whose rays pass the tests before
+    /// Newton's method (not grazing, in front of the eye; a quad trimmed to its cell, as the
+    /// CPU trims it, makes none beyond it), counted on the device where the caller asked
+    /// ([`crate::GpuRenderer::set_count_refined`]) — by the walk's first pass
+    /// ([`crate::Visibility::Walk`]); refining every fragment the depth test passes
+    /// ([`crate::Visibility::Every`]), those it refines (the depth test rejects the rest
+    /// before they are counted). A peeled layer's: its refinements.
     pub fragments: Option<u64>,
-    /// Fragments refined: those of the fragments shaded that the shader's tests before
-    /// Newton's method passed (a quad trimmed to its cell, as the CPU trims it, makes none
-    /// beyond it), counted on the device where the caller asked
-    /// ([`crate::GpuRenderer::set_count_refined`]).
+    /// Fragments refined by Newton's method (the mending's apart: [`Mending::refined`]),
+    /// counted where the caller asked.
     pub refined: Option<u64>,
     /// What the mending of the frame from each pixel's neighbours did (`ihos_core::mend`);
     /// `None` for a peeled layer, which is not mended.
@@ -400,6 +402,29 @@ fn resources<'s>(core: &GpuCore, surfaces: &'s GpuSurfaces) -> &'s DrawResources
                 | wgpu::BufferUsages::COPY_DST
                 | wgpu::BufferUsages::COPY_SRC,
         );
+        let fragments = zeroed(
+            ctx,
+            "ihos fragments",
+            REFINED_BYTES,
+            wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_DST
+                | wgpu::BufferUsages::COPY_SRC,
+        );
+        // Each batch's quads take the ids after the batch before it's (`VertexOut.id`), at
+        // most its samples.
+        let mut first_id = 0u64;
+        for b in &surfaces.batches {
+            ctx.queue.write_buffer(
+                &b.params,
+                std::mem::offset_of!(crate::layout::Phase1Params, first_id) as u64,
+                bytemuck::bytes_of(&(first_id as u32)),
+            );
+            first_id += b.samples.size() / size_of::<crate::layout::GpuSample>() as u64;
+        }
+        assert!(
+            first_id < u64::from(u32::MAX),
+            "phase 1's sample buffers hold fewer than 2³² samples (their bytes are bound)"
+        );
         let looks = zeroed(
             ctx,
             "ihos surface looks",
@@ -456,6 +481,7 @@ fn resources<'s>(core: &GpuCore, surfaces: &'s GpuSurfaces) -> &'s DrawResources
                         (9, &entries),
                         (20, &looks),
                         (21, &refined),
+                        (22, &fragments),
                     ],
                 );
                 DrawSlot {
@@ -467,36 +493,16 @@ fn resources<'s>(core: &GpuCore, surfaces: &'s GpuSurfaces) -> &'s DrawResources
                 }
             })
             .collect();
-        let invocations = ctx
-            .device
-            .features()
-            .contains(wgpu::Features::PIPELINE_STATISTICS_QUERY)
-            .then(|| {
-                let set = ctx.device.create_query_set(&wgpu::QuerySetDescriptor {
-                    label: Some("ihos fragment invocations"),
-                    ty: wgpu::QueryType::PipelineStatistics(
-                        wgpu::PipelineStatisticsTypes::FRAGMENT_SHADER_INVOCATIONS,
-                    ),
-                    count: 1,
-                });
-                let resolve = zeroed(
-                    ctx,
-                    "ihos fragment invocations",
-                    8,
-                    wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-                );
-                (set, resolve)
-            });
         DrawResources {
             view,
             looks,
             refined,
+            fragments,
             slots,
             args_read: staging(
                 ctx,
-                16 * surfaces.batches.len().max(1) as u64 + 8 + REFINED_BYTES,
+                16 * surfaces.batches.len().max(1) as u64 + 2 * REFINED_BYTES,
             ),
-            invocations,
         }
     })
 }
@@ -594,7 +600,8 @@ fn prepare<'s>(
 }
 
 /// Records the draws of every batch into `pass`, creating their pipelines as needed; with a
-/// colouring `field`, each chunk's group 0 is the field's.
+/// colouring `field`, each chunk's group 0 is the field's; `group2` (with its dynamic
+/// offsets) where the stage has one.
 #[expect(
     clippy::too_many_arguments,
     reason = "the draws, the pass, its stage and its extra groups"
@@ -606,11 +613,11 @@ fn record(
     draws: &[&DrawSlot],
     pass: &mut wgpu::RenderPass<'_>,
     stage: Stage,
-    peel: Option<&wgpu::BindGroup>,
+    group2: Option<(&wgpu::BindGroup, &[u32])>,
     field: Option<&GpuColorFields>,
 ) -> Result<(), GpuError> {
-    if let Some(peel) = peel {
-        pass.set_bind_group(2, peel, &[]);
+    if let Some((group, offsets)) = group2 {
+        pass.set_bind_group(2, group, offsets);
     }
     for d in draws {
         let b = &surfaces.batches[d.batch];
@@ -672,23 +679,13 @@ fn begin_pass<'e>(
     })
 }
 
-/// Records the headless pass of `draws` into `targets` (colours cleared to the background and
-/// nothing, depth to the far plane) with the pipelines of `stage`, counting the fragment
-/// shader's invocations where the device can.
-#[expect(
-    clippy::too_many_arguments,
-    reason = "the pass's inputs, its targets and stage"
-)]
-fn headless_pass(
-    core: &mut GpuCore,
-    encoder: &mut wgpu::CommandEncoder,
-    data: &GpuDataset,
-    surfaces: &GpuSurfaces,
-    draws: &[&DrawSlot],
+/// Begins a pass over the frame's `targets`: colours cleared to the background and nothing
+/// and depth to the far plane where `clear`, else kept.
+fn frame_pass<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
     targets: &crate::device::FrameTargets,
-    stage: Stage,
-    (peel, field): (Option<&wgpu::BindGroup>, Option<&GpuColorFields>),
-) -> Result<(), GpuError> {
+    clear: bool,
+) -> wgpu::RenderPass<'e> {
     let bg = BACKGROUND.map(|c| f64::from(c) / 255.0);
     let clears = [
         wgpu::Color {
@@ -704,22 +701,121 @@ fn headless_pass(
         .views
         .iter()
         .zip(clears)
-        .map(|(v, clear)| (v, wgpu::LoadOp::Clear(clear)))
+        .map(|(v, c)| {
+            (
+                v,
+                if clear {
+                    wgpu::LoadOp::Clear(c)
+                } else {
+                    wgpu::LoadOp::Load
+                },
+            )
+        })
         .collect();
-    let mut pass = begin_pass(
-        encoder,
-        "ihos phase 2",
-        &colors,
-        &targets.depth_view,
-        wgpu::LoadOp::Clear(1.0),
-    );
-    let invocations = &resources(core, surfaces).invocations;
-    if let Some((set, _)) = invocations {
-        pass.begin_pipeline_statistics_query(set, 0);
+    let depth = if clear {
+        wgpu::LoadOp::Clear(1.0)
+    } else {
+        wgpu::LoadOp::Load
+    };
+    begin_pass(encoder, "ihos phase 2", &colors, &targets.depth_view, depth)
+}
+
+/// Records one layer of depth peeling (`Stage::Peel`, the peel distances in `peel`) into the
+/// cleared `targets`: every fragment beyond a pixel's distance refined, the nearest hit kept.
+fn peel_pass(
+    core: &mut GpuCore,
+    encoder: &mut wgpu::CommandEncoder,
+    (data, surfaces, draws): (&GpuDataset, &GpuSurfaces, &[&DrawSlot]),
+    targets: &crate::device::FrameTargets,
+    stage: Stage,
+    (peel, field): (&wgpu::BindGroup, Option<&GpuColorFields>),
+) -> Result<(), GpuError> {
+    let mut pass = frame_pass(encoder, targets, true);
+    record(
+        core,
+        data,
+        surfaces,
+        draws,
+        &mut pass,
+        stage,
+        Some((peel, &[])),
+        field,
+    )
+}
+
+/// Records phase 2's frame of `draws` into `targets` with the refinements of `stage` (a
+/// `Stage::Phase2` of the frame's targets): the visibility walk of `visibility.wgsl`, which
+/// refines each pixel's fragments in the CPU's order until the pixel is decided — the front
+/// pass, then [`VIS_ROUNDS`] rounds of a choice and a refinement of the chosen fragments, then
+/// one refinement of every fragment still wanted.
+fn resolve(
+    core: &mut GpuCore,
+    encoder: &mut wgpu::CommandEncoder,
+    (data, surfaces, draws): (&GpuDataset, &GpuSurfaces, &[&DrawSlot]),
+    targets: &crate::device::FrameTargets,
+    stage: Stage,
+    field: Option<&GpuColorFields>,
+) -> Result<(), GpuError> {
+    let Stage::Phase2 {
+        exact_depth,
+        clipped,
+        counted,
+        targets: Targets::Frame,
+        ..
+    } = stage
+    else {
+        unreachable!("a frame's refinements draw into the frame's targets");
+    };
+    let rounds = match core.visibility {
+        Visibility::Every => {
+            let mut pass = frame_pass(encoder, targets, true);
+            return record(core, data, surfaces, draws, &mut pass, stage, None, field);
+        }
+        Visibility::Walk { rounds } => rounds.clamp(1, VIS_MAX_ROUNDS),
+    };
+    let walk = Stage::Walk {
+        exact_depth,
+        clipped,
+        colored: field.is_some(),
+        counted,
+    };
+    let vis = &targets.vis;
+    let stride = core.round_stride;
+    {
+        let mut pass = begin_pass(
+            encoder,
+            "ihos visibility front",
+            &[(&vis.front, wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT))],
+            &vis.depth,
+            wgpu::LoadOp::Clear(1.0),
+        );
+        let front = Stage::Front { clipped, counted };
+        record(core, data, surfaces, draws, &mut pass, front, None, field)?;
     }
-    record(core, data, surfaces, draws, &mut pass, stage, peel, field)?;
-    if invocations.is_some() {
-        pass.end_pipeline_statistics_query();
+    let none = f64::from(u32::MAX);
+    let unchosen = wgpu::Color {
+        r: none,
+        g: none,
+        b: none,
+        a: none,
+    };
+    for k in (0..rounds).chain([VIS_ALL]) {
+        let offset = [round_offset(stride, k, exact_depth)];
+        if k != VIS_ALL {
+            let mut pass = begin_pass(
+                encoder,
+                "ihos visibility choice",
+                &[(&vis.chosen, wgpu::LoadOp::Clear(unchosen))],
+                &vis.depth,
+                wgpu::LoadOp::Clear(1.0),
+            );
+            let choose = Stage::Choose { clipped };
+            let group = Some((&vis.choose, &offset[..]));
+            record(core, data, surfaces, draws, &mut pass, choose, group, field)?;
+        }
+        let mut pass = frame_pass(encoder, targets, k == 0);
+        let group = Some((&vis.refine, &offset[..]));
+        record(core, data, surfaces, draws, &mut pass, walk, group, field)?;
     }
     Ok(())
 }
@@ -767,7 +863,9 @@ pub(crate) fn render(
     let draws = prepare(core, &mut encoder, data, surfaces, camera, &view, &looks)?;
     let counted = core.count_refined;
     if counted {
-        encoder.clear_buffer(&resources(core, surfaces).refined, 0, None);
+        let r = resources(core, surfaces);
+        encoder.clear_buffer(&r.refined, 0, None);
+        encoder.clear_buffer(&r.fragments, 0, None);
     }
     let stage = match peel {
         Some(_) => Stage::Peel {
@@ -783,31 +881,24 @@ pub(crate) fn render(
             targets: Targets::Frame,
         },
     };
-    headless_pass(
-        core,
-        &mut encoder,
-        data,
-        surfaces,
-        &draws,
-        &targets,
-        stage,
-        (peel, None),
-    )?;
+    let batches = (data, surfaces, &draws[..]);
+    let walked = matches!(core.visibility, Visibility::Walk { .. });
+    match peel {
+        Some(peel) => peel_pass(core, &mut encoder, batches, &targets, stage, (peel, None))?,
+        None => resolve(core, &mut encoder, batches, &targets, stage, None)?,
+    }
     targets.copy_to_staging(&mut encoder);
     // The instance counts of the draws, read back with the frame (quads drawn), the
-    // fragment shader's invocations after them, and the fragments refined last.
+    // fragments after them, and the fragments refined last.
     let resources = resources(core, surfaces);
     let args = &resources.args_read;
     for (k, d) in draws.iter().enumerate() {
         encoder.copy_buffer_to_buffer(&d.args, 0, args, 16 * k as u64, 16);
     }
     let counted_at = 16 * draws.len().max(1) as u64;
-    if let Some((set, resolve)) = &resources.invocations {
-        encoder.resolve_query_set(set, 0..1, resolve, 0);
-        encoder.copy_buffer_to_buffer(resolve, 0, args, counted_at, 8);
-    }
-    let refined_at = counted_at + 8;
+    let refined_at = counted_at + REFINED_BYTES;
     if counted {
+        encoder.copy_buffer_to_buffer(&resources.fragments, 0, args, counted_at, REFINED_BYTES);
         encoder.copy_buffer_to_buffer(&resources.refined, 0, args, refined_at, REFINED_BYTES);
     }
     ctx.queue.submit([encoder.finish()]);
@@ -818,18 +909,20 @@ pub(crate) fn render(
         .iter()
         .map(|a| u64::from(a[1]))
         .sum();
-    let at = counted_at as usize;
-    let fragments = resources
-        .invocations
-        .is_some()
-        .then(|| bytemuck::pod_read_unaligned::<u64>(&bytes[3][at..at + 8]));
-    let at = refined_at as usize;
-    let refined = counted.then(|| {
+    let sum = |at: u64| -> u64 {
+        let at = at as usize;
         bytemuck::pod_collect_to_vec::<u8, u32>(&bytes[3][at..at + REFINED_BYTES as usize])
             .iter()
             .map(|&n| u64::from(n))
             .sum()
-    });
+    };
+    // The walk's first pass counts the fragments; without the walk every fragment is refined
+    // (and a peeled layer counts only its refinements).
+    let fragments = match (peel, walked) {
+        (None, true) => counted.then(|| sum(counted_at)),
+        _ => counted.then(|| sum(refined_at)),
+    };
+    let refined = counted.then(|| sum(refined_at));
     let rows = targets.staging().each_ref().map(|(_, row)| *row);
     // Unpads a target's rows into one value per pixel.
     fn pixels<T: bytemuck::Pod>(bytes: &[u8], row: u32, width: u32, height: u32) -> Vec<T> {
@@ -941,10 +1034,12 @@ pub(crate) fn render_into(
         },
     };
     check_shadows(core, target)?;
+    // The walk needs the frame's own targets: its frames are composed.
     if target.cell_edges.is_some()
         || !target.marks.is_empty()
         || !target.shadows.is_empty()
         || target.translucency.is_some()
+        || matches!(core.visibility, Visibility::Walk { .. })
     {
         return compose_into(
             core,
@@ -1031,15 +1126,13 @@ fn compose_into(
     queue.write_buffer(core.compose_looks(), 0, bytemuck::cast_slice(&looks));
     let layers = match target.translucency {
         None => {
-            headless_pass(
+            resolve(
                 core,
                 encoder,
-                data,
-                surfaces,
-                &draws,
+                (data, surfaces, &draws),
                 &targets,
                 stage,
-                (None, field),
+                field,
             )?;
             None
         }
@@ -1144,15 +1237,13 @@ fn peel_layers(
         counted: false,
     };
     for layer in 0..crate::MAX_PEEL_LAYERS {
-        headless_pass(
+        peel_pass(
             core,
             encoder,
-            data,
-            surfaces,
-            draws,
+            (data, surfaces, draws),
             targets,
             stage,
-            (Some(&layered.peel), field),
+            (&layered.peel, field),
         )?;
         if layer == 0 {
             targets.copy_to(encoder, &front);
@@ -1250,15 +1341,13 @@ fn shadow_maps(
             counted: false,
             targets: Targets::Frame,
         };
-        headless_pass(
+        resolve(
             core,
             &mut encoder,
-            data,
-            surfaces,
-            &draws,
+            (data, surfaces, &draws),
             &targets,
             stage,
-            (None, None),
+            None,
         )?;
         encoder.copy_texture_to_texture(
             targets.normal_t().as_image_copy(),

@@ -56,6 +56,32 @@ pub enum Stage {
         /// Whether the clip-plane tests are compiled in.
         clipped: bool,
     },
+    /// Phase 2's visibility, pass 1 (`visibility.wgsl`): the nearest fragment's quad depth and
+    /// half-diagonal per pixel (an `Rg32Float` target and the frame's depth format).
+    Front {
+        /// Whether the clip-plane tests are compiled in.
+        clipped: bool,
+        /// Whether the fragments are counted (`p2_fragments`).
+        counted: bool,
+    },
+    /// Phase 2's visibility, a round's choice of the fragment each pixel refines next
+    /// (`visibility_choose`: an `R32Uint` target, the frame's depth format, group 2 the choice's).
+    Choose {
+        /// Whether the clip-plane tests are compiled in.
+        clipped: bool,
+    },
+    /// Phase 2's visibility, the refinements of a round or of the last pass into the frame's
+    /// targets (`visibility_refine_quad`, `_exact`; group 2 the refinements').
+    Walk {
+        /// Whether the fragment writes the refined depth.
+        exact_depth: bool,
+        /// Whether the clip-plane tests are compiled in.
+        clipped: bool,
+        /// Whether a colouring field is evaluated.
+        colored: bool,
+        /// Whether the fragments refined are counted.
+        counted: bool,
+    },
     /// One layer of depth peeling (translucency): `phase2_vertex` with
     /// `phase2_fragment_peel`, headless targets, exact depth, group 2 bound.
     Peel {
@@ -116,6 +142,14 @@ impl PipelineKey {
             },
             Stage::Peel { .. } => "phase2_fragment_peel",
             Stage::Mend { .. } => "phase2_mend",
+            Stage::Front { .. } => "visibility_front",
+            Stage::Choose { .. } => "visibility_choose",
+            Stage::Walk {
+                exact_depth: false, ..
+            } => "visibility_refine_quad",
+            Stage::Walk {
+                exact_depth: true, ..
+            } => "visibility_refine_exact",
         }
     }
 }
@@ -171,8 +205,15 @@ pub(crate) const FRAME_FORMATS: [wgpu::TextureFormat; 3] = [
     wgpu::TextureFormat::Rgba32Uint,
 ];
 
-/// The headless frame's depth format.
+/// The headless frame's depth format (also that of the visibility passes' own depth buffer).
 pub(crate) const FRAME_DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// The format of the visibility's front target: the nearest fragment's quad depth and
+/// half-diagonal (`visibility.wgsl`'s `vis_front`).
+pub(crate) const VIS_FRONT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Float;
+
+/// The format of the visibility's choice target: the chosen fragment's id (`vis_chosen`).
+pub(crate) const VIS_CHOSEN: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 
 impl PipelineCache {
     pub fn new() -> Self {
@@ -424,8 +465,15 @@ impl PipelineCache {
                 clipped,
                 colored,
                 counted,
+            }
+            | Stage::Walk {
+                clipped,
+                colored,
+                counted,
+                ..
             } => (clipped, colored, counted),
-            Stage::Mend { clipped } => (clipped, false, false),
+            Stage::Mend { clipped } | Stage::Choose { clipped } => (clipped, false, false),
+            Stage::Front { clipped, counted } => (clipped, false, counted),
             Stage::Phase1 => (false, false, false),
         };
         let variant = format!(
@@ -483,18 +531,25 @@ impl PipelineCache {
                 })
                 .map(Pipeline::Compute)
             }
-            Stage::Phase2 { .. } | Stage::Peel { .. } => {
+            Stage::Phase2 { .. }
+            | Stage::Peel { .. }
+            | Stage::Front { .. }
+            | Stage::Choose { .. }
+            | Stage::Walk { .. } => {
                 let (colors, depth): (Vec<_>, _) = match key.stage {
                     Stage::Phase2 {
                         targets: Targets::Color { color, depth },
                         ..
                     } => (vec![color], depth),
+                    Stage::Front { .. } => (vec![VIS_FRONT], FRAME_DEPTH),
+                    Stage::Choose { .. } => (vec![VIS_CHOSEN], FRAME_DEPTH),
                     _ => (FRAME_FORMATS.to_vec(), FRAME_DEPTH),
                 };
-                let layout = if matches!(key.stage, Stage::Peel { .. }) {
-                    &layouts.render_peel
-                } else {
-                    &layouts.render
+                let layout = match key.stage {
+                    Stage::Peel { .. } => &layouts.render_peel,
+                    Stage::Choose { .. } => &layouts.render_choose,
+                    Stage::Walk { .. } => &layouts.render_refine,
+                    _ => &layouts.render,
                 };
                 let colors: Vec<Option<wgpu::ColorTargetState>> = colors
                     .into_iter()

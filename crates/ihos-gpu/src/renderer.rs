@@ -9,7 +9,7 @@ use ihos_core::{
 
 use crate::color_field::GpuColorFields;
 use crate::dataset::GpuDataset;
-use crate::device::GpuCore;
+use crate::device::{GpuCore, Visibility};
 use crate::phase1::GpuSurfaces;
 use crate::phase2::{DrawInfo, EmbedTarget};
 use crate::pipelines::PipelineKey;
@@ -70,6 +70,18 @@ impl GpuRenderer {
     /// about three times slower (2026-12-25): for measurements, not for interaction.
     pub fn set_count_refined(&mut self, on: bool) {
         self.core.count_refined = on;
+    }
+
+    /// How phase 2 chooses the fragments it refines ([`Visibility::default_for`] the adapter
+    /// unless set): the frames are the same to the mending's rounding (each the paper's
+    /// result), the work differs.
+    pub fn set_visibility(&mut self, visibility: Visibility) {
+        self.core.visibility = visibility;
+    }
+
+    /// How phase 2 chooses the fragments it refines.
+    pub fn visibility(&self) -> Visibility {
+        self.core.visibility
     }
 
     /// The most bytes one storage binding holds: the device's `max_storage_buffer_binding_size`

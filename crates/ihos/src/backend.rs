@@ -192,15 +192,24 @@ impl AnyBackend {
         }
     }
 
+    /// On the GPU, how phase 2 chooses the fragments it refines
+    /// ([`GpuRenderer::set_visibility`]); the other backends walk a pixel's fragments always.
+    pub fn set_gpu_visibility(&mut self, visibility: ihos_gpu::Visibility) {
+        if let AnyBackend::Gpu(g) = self {
+            g.set_visibility(visibility);
+        }
+    }
+
     /// One line naming the backend and its device; on the GPU with the pipelines created so
     /// far and the time they took.
     pub fn describe_with_pipelines(&self) -> String {
         match self {
             AnyBackend::Gpu(g) => format!(
-                "{} ({} pipelines created in {:.2?})",
+                "{} ({} pipelines created in {:.2?}; visibility {})",
                 g.describe(),
                 g.pipeline_count(),
-                g.pipeline_time()
+                g.pipeline_time(),
+                g.visibility()
             ),
             other => other.describe(),
         }

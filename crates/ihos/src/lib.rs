@@ -74,7 +74,7 @@ pub use ihos_core::{
     BackendChoice, Camera, Coverage, DepthMode, Frame, Isovalues, Method, NoProgress, Params,
     PreparedDataset, Progress, Projection, RenderReport, metrics,
 };
-pub use ihos_gpu::GpuContext;
+pub use ihos_gpu::{GpuContext, Visibility as GpuVisibility};
 pub use ihos_mesh::arrays::{LagrangeBlock, from_lagrange};
 pub use ihos_mesh::{Dataset, ReadError, Shape};
 pub use ihos_scene::file::{CameraSpec, ComponentSpec};

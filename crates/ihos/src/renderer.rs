@@ -80,6 +80,12 @@ impl Renderer {
         self.session.backend_mut().set_count_work(on);
     }
 
+    /// On the GPU, how phase 2 chooses the fragments it refines
+    /// ([`AnyBackend::set_gpu_visibility`]).
+    pub fn set_gpu_visibility(&mut self, visibility: ihos_gpu::Visibility) {
+        self.session.backend_mut().set_gpu_visibility(visibility);
+    }
+
     /// Why `auto` chose the CPU, when it did.
     pub fn fallback(&self) -> Option<&Fallback> {
         self.fallback.as_ref()

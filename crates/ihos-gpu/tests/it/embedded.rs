@@ -903,6 +903,30 @@ fn a_dozen_lights_shade_on_the_device_as_on_the_host() {
     }
 }
 
+/// By the walk (`Visibility::Walk`, the default on a GPU), the device's frames — headless,
+/// composed into a caller's target (as a GPU's viewer draws every scene then) and drawn from
+/// a light for its shadow map — are shaded as the scene renderer shades the walk's headless
+/// frame, within 1/255 on all but at most 1 in 500 hits, shadowed and not.
+#[test]
+fn the_walks_frames_shade_on_the_device_as_on_the_host() {
+    let Some((ds, mut r, data, surfaces)) = tangle_on_the_gpu(|_| vec![0.0]) else {
+        return;
+    };
+    r.set_visibility(ihos_gpu::Visibility::Walk { rounds: 4 });
+    let lights = two_lights();
+    let bases = [Base::Color([0.3, 0.7, 0.5])];
+    let passes = against_the_host(
+        &mut r,
+        &ds,
+        (&data, &surfaces),
+        (&bases, (&lights, 0)),
+        (&[[0.3, 0.7, 0.5]], None),
+    );
+    for (differ, want) in passes {
+        assert!(differ * 500 <= want.hits(), "{differ} pixels differ");
+    }
+}
+
 /// A render through `RenderSession::render_with` whose phase 2 waits for the device (as the
 /// viewer's does, to time it) gets phase 1's sample count for its report with that wait: no
 /// read-back of its own, and the count the blocking read gives.

@@ -12,7 +12,7 @@ use ihos_core::{
     RenderSession, metrics, seed_spacing,
 };
 use ihos_cpu::{CpuBackend, ExactBackend};
-use ihos_gpu::GpuRenderer;
+use ihos_gpu::{GpuRenderer, Visibility};
 
 const SIZE: u32 = 96;
 
@@ -223,40 +223,46 @@ fn frames_match_the_cpu_and_the_exact_renderer() {
             .flat_map(|&(_, c)| [(c, DepthMode::Quad), (c, DepthMode::Exact)])
             .collect();
         let references = frames(ExactBackend, &data, iso, &exact_views);
-        let gpu_frames = frames(&mut gpu_backend, &data, iso, &views);
         let cpu_frames = frames(CpuBackend, &data, iso, &views);
-        for (k, ((gpu, cpu), (camera, depth))) in
-            gpu_frames.iter().zip(&cpu_frames).zip(&views).enumerate()
-        {
-            let (view, reference) = (cameras[k / 2].0, &references[k / 2]);
-            let f32_depth = if view == "distant" { 1e-5 } else { 1e-6 };
-            let m = metrics::compare(gpu, cpu, data.diameter()).unwrap();
-            println!("{name} {view} {depth:?}: GPU vs CPU {m}");
-            assert!(
-                m.holes + m.false_hits <= 0.01,
-                "{name} {view} {depth:?}: {m}"
-            );
-            assert!(m.depth_median < f32_depth, "{name} {view} {depth:?}: {m}");
-            assert!(m.normal_median_deg < 0.1, "{name} {view} {depth:?}: {m}");
-            let worst = worst_shading(gpu, camera);
-            assert!(
-                worst <= 1,
-                "{name} {view} {depth:?}: shading {worst} levels off"
-            );
-            for (which, f, depth_bound) in [("GPU", gpu, f32_depth), ("CPU", cpu, 1e-8)] {
-                let e = metrics::compare(f, reference, data.diameter()).unwrap();
-                println!("{name} {view} {depth:?}: {which} vs exact {e}");
-                let tag = format!("{name} {view} {depth:?} {which}");
-                assert!(e.covered > 500, "{tag}");
-                assert!(e.holes < 0.005 && e.false_hits < 0.005, "{tag}: {e}");
+        // Both ways of choosing the fragments to refine: every one the depth test passes,
+        // and the CPU's walk.
+        for visibility in [Visibility::Every, Visibility::Walk { rounds: 4 }] {
+            gpu_backend.set_visibility(visibility);
+            let gpu_frames = frames(&mut gpu_backend, &data, iso, &views);
+            let name = format!("{name} ({visibility})");
+            for (k, ((gpu, cpu), (camera, depth))) in
+                gpu_frames.iter().zip(&cpu_frames).zip(&views).enumerate()
+            {
+                let (view, reference) = (cameras[k / 2].0, &references[k / 2]);
+                let f32_depth = if view == "distant" { 1e-5 } else { 1e-6 };
+                let m = metrics::compare(gpu, cpu, data.diameter()).unwrap();
+                println!("{name} {view} {depth:?}: GPU vs CPU {m}");
                 assert!(
-                    e.depth_median < depth_bound && e.depth_p99 < 1e-3,
-                    "{tag}: {e}"
+                    m.holes + m.false_hits <= 0.01,
+                    "{name} {view} {depth:?}: {m}"
                 );
+                assert!(m.depth_median < f32_depth, "{name} {view} {depth:?}: {m}");
+                assert!(m.normal_median_deg < 0.1, "{name} {view} {depth:?}: {m}");
+                let worst = worst_shading(gpu, camera);
                 assert!(
-                    e.normal_median_deg < 0.5 && e.normal_p99_deg < 2.0,
-                    "{tag}: {e}"
+                    worst <= 1,
+                    "{name} {view} {depth:?}: shading {worst} levels off"
                 );
+                for (which, f, depth_bound) in [("GPU", gpu, f32_depth), ("CPU", cpu, 1e-8)] {
+                    let e = metrics::compare(f, reference, data.diameter()).unwrap();
+                    println!("{name} {view} {depth:?}: {which} vs exact {e}");
+                    let tag = format!("{name} {view} {depth:?} {which}");
+                    assert!(e.covered > 500, "{tag}");
+                    assert!(e.holes < 0.005 && e.false_hits < 0.005, "{tag}: {e}");
+                    assert!(
+                        e.depth_median < depth_bound && e.depth_p99 < 1e-3,
+                        "{tag}: {e}"
+                    );
+                    assert!(
+                        e.normal_median_deg < 0.5 && e.normal_p99_deg < 2.0,
+                        "{tag}: {e}"
+                    );
+                }
             }
         }
     }
@@ -330,14 +336,14 @@ fn frame_with<B: Backend>(
     ihos_testkit::frame_with(backend, data, iso, camera, SIZE, DepthMode::Quad, params).0
 }
 
-/// The GPU's quads trimmed to their cells as the CPU's are: the fragments it refines (counted
-/// where asked, `set_count_refined`) are the CPU's fragments — its quads' pixels within
-/// `EXIT_MARGIN` of their cells — within 3% on each test scene of one kind of cell (f32
-/// against f64 ray–quad tests; the GPU trims affine cells that one isovalue crosses; the
-/// count is the same in either depth mode, measured 2026-12-25); uncounted frames report
-/// none.
+/// The GPU's work on a frame counted as the CPU counts its own (`ihos_cpu::phase2::Stats`):
+/// its fragments — quads trimmed to their cells as the CPU trims them — are the CPU's within
+/// 3% (refining every fragment the depth test passes, its fragments are those it refines); by
+/// the walk, which refines a pixel's fragments in the CPU's order only until the pixel is
+/// decided, as many as the CPU within [`REFINED_OFF`], and less than a third of refining every
+/// fragment. Nothing is counted unasked.
 #[test]
-fn the_gpu_refines_the_fragments_of_quads_trimmed_to_their_cells() {
+fn the_gpu_does_the_cpus_work_by_the_walk() {
     let Some(ctx) = crate::gpu_context() else {
         return;
     };
@@ -357,27 +363,53 @@ fn the_gpu_refines_the_fragments_of_quads_trimmed_to_their_cells() {
         let (_, report) = cpu
             .render(&isos, &params, &camera, size, depth, &NoProgress)
             .unwrap();
-        let want = report.phase2.work.get("fragments").unwrap();
+        let work = |unit| report.phase2.work.get(unit).unwrap() as f64;
+        let (fragments, refined) = (work("fragments"), work("refined"));
         let uploaded = r.upload(&data).unwrap();
         let surfaces = r.phase1(&uploaded, &isos, &params).unwrap();
-        r.set_count_refined(false);
-        let (_, plain) = r
-            .render(&uploaded, &surfaces, &camera, size, &params, depth)
-            .unwrap();
-        assert_eq!(plain.refined, None, "{name}: counted unasked");
-        r.set_count_refined(true);
-        let (_, info) = r
-            .render(&uploaded, &surfaces, &camera, size, &params, depth)
-            .unwrap();
-        let got = info.refined.unwrap();
+        let mut counted = |visibility| {
+            r.set_visibility(visibility);
+            r.set_count_refined(false);
+            let (_, plain) = r
+                .render(&uploaded, &surfaces, &camera, size, &params, depth)
+                .unwrap();
+            assert_eq!(plain.refined, None, "{name}: counted unasked");
+            r.set_count_refined(true);
+            let (_, info) = r
+                .render(&uploaded, &surfaces, &camera, size, &params, depth)
+                .unwrap();
+            // The CPU counts its mending's refinements among its own.
+            let mended = info.mended.as_ref().map_or(0, |m| m.refined);
+            (
+                info.fragments.unwrap() as f64,
+                (info.refined.unwrap() + mended) as f64,
+            )
+        };
+        let (every_fragments, every) = counted(Visibility::Every);
+        let (walk_fragments, walk) = counted(Visibility::Walk { rounds: 4 });
         println!(
-            "{name}: GPU refined {got} of {:?} shaded, CPU fragments {want}",
-            info.fragments
+            "{name}: CPU {fragments} fragments, {refined} refined; GPU {every_fragments} / \
+             {walk_fragments} fragments, {every} / {walk} refined (every fragment / the walk)"
         );
-        let off = (got as f64 - want as f64).abs() / want as f64;
-        assert!(off <= 0.03, "{name}: {got} refined, {want} CPU fragments");
+        let off = |a: f64, b: f64| (a - b).abs() / b;
+        for f in [every_fragments, walk_fragments] {
+            assert!(off(f, fragments) <= 0.03, "{name}: {f} against {fragments}");
+        }
+        assert!(
+            off(walk, refined) <= REFINED_OFF,
+            "{name}: {walk} against {refined}"
+        );
+        assert!(
+            walk * 3.0 < every,
+            "{name}: the walk refined {walk} of {every}"
+        );
     }
 }
+
+/// How far the walk's refinements may lie from the CPU's
+/// ([`the_gpu_does_the_cpus_work_by_the_walk`]): the issue's bound (0.8–4.4% measured at 96²
+/// on 2026-12-25; 2–6% at 1024² on the benchmark scenes, docs/performance.md).
+const REFINED_OFF: f64 = 0.10;
 
 /// The GPU mends its frames from each pixel's neighbours as the CPU does (`ihos_core::mend`):
 /// with quads a third of the seed spacing, which leave holes between them, it fills holes and
