@@ -56,7 +56,7 @@ for scene in "${scenes[@]}"; do
   run walkref "${args[@]}" --backend gpu --gpu-visibility walk --reference --count-work
   run walk "${args[@]}" --backend gpu --gpu-visibility walk
   adapter=$(field gpu 'backend gpu: .*(' | sed -e 's/^backend gpu: //' -e 's/ ([0-9]* pipelines.*//' -e 's/ ($//')
-  pipelines=$(field gpu1 'pipelines created in [^)]*' | awk '{ print $NF }')
+  pipelines=$(field gpu1 'pipelines created in [^;)]*' | awk '{ print $NF }')
   rows+=("$(awk -v n="$name" -v c1="$(p1 cpu)" -v g1="$(p1 gpu)" -v c2="$(p2 cpu)" -v g2="$(p2 gpu)" -v w2="$(p2 walk)" \
     -v qc="$(field cpu '[0-9]* quads' | cut -d' ' -f1)" -v qg="$(field gpu '[0-9]* quads' | cut -d' ' -f1)" \
     -v h="$(three metric holes)" -v f="$(three metric 'false hits')" \

@@ -60,11 +60,11 @@ pub struct Phase2Stats {
 /// The units of the work counts backends report ([`WorkCounts`]): singular, plural. Backends
 /// that count the same thing use the same unit, so that reports compare them side by side.
 pub mod units {
-    /// Fragments: a quad covering a pixel (the CPU backend's rasteriser; on the GPU, the
-    /// fragment shader's invocations, where the device counts them).
+    /// Fragments: a quad covering a pixel whose ray passes the tests before Newton's method
+    /// (on the GPU counted the same way, where the caller asks).
     pub const FRAGMENTS: (&str, &str) = ("fragment", "fragments");
     /// Fragments refined along their ray (Newton's steps run), and the mending's refinements
-    /// from neighbours' hits: on the GPU, every fragment it shades and the mending's.
+    /// from neighbours' hits.
     pub const REFINED: (&str, &str) = ("refined", "refined");
     /// Pixels that no fragment hit, filled from a neighbour's hit.
     pub const FILLED: (&str, &str) = ("hole filled", "holes filled");

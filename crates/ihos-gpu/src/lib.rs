@@ -24,12 +24,14 @@
 //! wgpu has no geometry shaders or transform feedback, so phase 1 is a compute pass
 //! (`phase1_project`): one invocation per (active cell, isovalue, seed) runs the damped
 //! gradient flow and the directional Newton projection and appends survivors to the pair's
-//! segment of a storage buffer with an atomic counter. Phase 2 is a render pass: an instanced
+//! segment of a storage buffer with an atomic counter. Phase 2 is render passes: an instanced
 //! triangle strip per sample (`phase2_vertex` expands the quad in the tangent plane, finding
 //! its sample through a per-frame draw order that lists cells front to back), and a fragment
 //! shader per (family, degree) that runs the `n_N2` Newton steps along the pixel's ray,
-//! discards failures and shades. `DepthMode::Quad` keeps the quad's rasterised depth (early
-//! depth rejection); `DepthMode::Exact` writes the refined hit's depth.
+//! discards failures and shades — for every fragment the depth test passes in one pass
+//! ([`Visibility::Every`]), or for each pixel's fragments in the CPU's order until the pixel
+//! is decided, in rounds of passes ([`Visibility::Walk`]). `DepthMode::Quad` keeps the quad's
+//! rasterised depth; `DepthMode::Exact` writes the refined hit's depth.
 //!
 //! # Precision
 //! The device works in f32 on normalised data (see [`Normalization`]): positions relative to

@@ -394,21 +394,20 @@ fn resources<'s>(core: &GpuCore, surfaces: &'s GpuSurfaces) -> &'s DrawResources
             size_of::<ViewData>() as u64,
             wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         );
-        let refined = zeroed(
-            ctx,
-            "ihos fragments refined",
-            REFINED_BYTES,
-            wgpu::BufferUsages::STORAGE
-                | wgpu::BufferUsages::COPY_DST
-                | wgpu::BufferUsages::COPY_SRC,
-        );
-        let fragments = zeroed(
-            ctx,
-            "ihos fragments",
-            REFINED_BYTES,
-            wgpu::BufferUsages::STORAGE
-                | wgpu::BufferUsages::COPY_DST
-                | wgpu::BufferUsages::COPY_SRC,
+        // The counters (`p2_refined`, `p2_fragments`): cleared and read back per frame.
+        let counters = |label| {
+            zeroed(
+                ctx,
+                label,
+                REFINED_BYTES,
+                wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_DST
+                    | wgpu::BufferUsages::COPY_SRC,
+            )
+        };
+        let (refined, fragments) = (
+            counters("ihos fragments refined"),
+            counters("ihos fragments"),
         );
         // Each batch's quads take the ids after the batch before it's (`VertexOut.id`), at
         // most its samples.

@@ -1105,7 +1105,8 @@ fn curved_cells_are_read_probed_and_drawn_on_both_backends() {
 
 /// The device benchmark, as CI runs it so that it cannot rot: `scripts/bench-device.sh` on
 /// lavapipe at 32², one repetition, over this build's binary: the adapter named, a row of the
-/// table's columns for every scene and depth test, positive times and quads.
+/// table's columns for every scene, depth test and way the GPU chooses the fragments it
+/// refines, positive times and quads.
 #[test]
 fn the_device_benchmark_writes_a_row_per_scene_size_and_depth() {
     let Some(ctx) = crate::gpu_context() else {
@@ -1117,6 +1118,7 @@ fn the_device_benchmark_writes_a_row_per_scene_size_and_depth() {
         .arg("32x32")
         .env("IHOS_BIN", env!("CARGO_BIN_EXE_ihos"))
         .env("REPS", "1")
+        .env("VISIBILITY", "every,walk")
         .output()
         .unwrap();
     let (stdout, stderr) = (
@@ -1135,21 +1137,27 @@ fn the_device_benchmark_writes_a_row_per_scene_size_and_depth() {
     let header = cells(lines[2]);
     assert_eq!(header[0], "data");
     let rows: Vec<Vec<String>> = lines[4..].iter().map(|l| cells(l)).collect();
-    assert_eq!(rows.len(), 4 * 2, "{stdout}");
+    assert_eq!(rows.len(), 4 * 2 * 2, "{stdout}");
     let secs = |c: &str| c.strip_suffix(" s").unwrap().parse::<f64>().unwrap();
     for row in &rows {
         assert_eq!(row.len(), header.len(), "{row:?}");
-        let [p1, p2, change, orbit] = [3, 4, 5, 6].map(|k| secs(&row[k]));
+        let [p1, p2, change, orbit] = [4, 5, 6, 7].map(|k| secs(&row[k]));
         assert!(
             p1 > 0.0 && p2 > 0.0 && change > 0.0 && orbit > 0.0,
             "{row:?}"
         );
-        assert!(row[7].parse::<u64>().unwrap() > 0, "{row:?}");
+        assert!(row[8].parse::<u64>().unwrap() > 0, "{row:?}");
     }
+    let modes: Vec<&str> = rows.iter().map(|r| r[3].as_str()).collect();
+    assert_eq!(
+        modes.iter().filter(|m| **m == "walk:4").count(),
+        8,
+        "{modes:?}"
+    );
     let depths: Vec<&str> = rows.iter().map(|r| r[2].as_str()).collect();
     assert_eq!(
         depths.iter().filter(|d| **d == "quad").count(),
-        4,
+        8,
         "{depths:?}"
     );
 }
