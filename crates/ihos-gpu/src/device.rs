@@ -711,3 +711,30 @@ fn compose_group(
         bind,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Visibility;
+
+    /// `--gpu-visibility` reads what the summary line prints, and refuses the rest in one line.
+    #[test]
+    fn a_visibility_reads_as_it_prints() {
+        for v in [
+            Visibility::Every,
+            Visibility::Walk { rounds: 1 },
+            Visibility::Walk { rounds: 8 },
+        ] {
+            assert_eq!(v.to_string().parse::<Visibility>(), Ok(v));
+        }
+        assert_eq!(
+            "walk".parse::<Visibility>(),
+            Ok(Visibility::Walk {
+                rounds: Visibility::ROUNDS
+            })
+        );
+        for bad in ["", "all", "walk:0", "walk:9", "walk:x", "every:2"] {
+            let e = bad.parse::<Visibility>().unwrap_err();
+            assert!(e.starts_with(&format!("{bad}: expected")), "{e}");
+        }
+    }
+}
