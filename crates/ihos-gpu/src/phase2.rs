@@ -743,10 +743,11 @@ fn peel_pass(
 }
 
 /// Records phase 2's frame of `draws` into `targets` with the refinements of `stage` (a
-/// `Stage::Phase2` of the frame's targets): the visibility walk of `visibility.wgsl`, which
-/// refines each pixel's fragments in the CPU's order until the pixel is decided — the front
-/// pass, then [`VIS_ROUNDS`] rounds of a choice and a refinement of the chosen fragments, then
-/// one refinement of every fragment still wanted.
+/// `Stage::Phase2` of the frame's targets), as the core's [`Visibility`] says: every fragment
+/// the depth test passes, in one pass; or the walk of `visibility.wgsl`, which refines each
+/// pixel's fragments in the CPU's order until the pixel is decided — the front pass, then the
+/// walk's rounds of a choice and a refinement of the chosen fragments, then one refinement of
+/// every fragment still wanted.
 fn resolve(
     core: &mut GpuCore,
     encoder: &mut wgpu::CommandEncoder,
@@ -758,9 +759,9 @@ fn resolve(
     let Stage::Phase2 {
         exact_depth,
         clipped,
+        colored,
         counted,
         targets: Targets::Frame,
-        ..
     } = stage
     else {
         unreachable!("a frame's refinements draw into the frame's targets");
@@ -775,7 +776,7 @@ fn resolve(
     let walk = Stage::Walk {
         exact_depth,
         clipped,
-        colored: field.is_some(),
+        colored,
         counted,
     };
     let vis = &targets.vis;
