@@ -1104,9 +1104,10 @@ fn curved_cells_are_read_probed_and_drawn_on_both_backends() {
 }
 
 /// The device benchmark, as CI runs it so that it cannot rot: `scripts/bench-device.sh` on
-/// lavapipe at 32², one repetition, over this build's binary: the adapter named, a row of the
-/// table's columns for every scene, depth test and way the GPU chooses the fragments it
-/// refines, positive times and quads.
+/// lavapipe at 32², one repetition, over this build's binary, refining every fragment (the
+/// walk costs lavapipe several times more: it is measured on one scene, below): the adapter
+/// named, a row of the table's columns for every scene and depth test, positive times and
+/// quads. And `ihos bench` with both ways on tangle at 16²: a row for each and depth test.
 #[test]
 fn the_device_benchmark_writes_a_row_per_scene_size_and_depth() {
     let Some(ctx) = crate::gpu_context() else {
@@ -1118,7 +1119,7 @@ fn the_device_benchmark_writes_a_row_per_scene_size_and_depth() {
         .arg("32x32")
         .env("IHOS_BIN", env!("CARGO_BIN_EXE_ihos"))
         .env("REPS", "1")
-        .env("VISIBILITY", "every,walk")
+        .env("VISIBILITY", "every")
         .output()
         .unwrap();
     let (stdout, stderr) = (
@@ -1137,7 +1138,7 @@ fn the_device_benchmark_writes_a_row_per_scene_size_and_depth() {
     let header = cells(lines[2]);
     assert_eq!(header[0], "data");
     let rows: Vec<Vec<String>> = lines[4..].iter().map(|l| cells(l)).collect();
-    assert_eq!(rows.len(), 4 * 2 * 2, "{stdout}");
+    assert_eq!(rows.len(), 4 * 2, "{stdout}");
     let secs = |c: &str| c.strip_suffix(" s").unwrap().parse::<f64>().unwrap();
     for row in &rows {
         assert_eq!(row.len(), header.len(), "{row:?}");
@@ -1148,16 +1149,29 @@ fn the_device_benchmark_writes_a_row_per_scene_size_and_depth() {
         );
         assert!(row[8].parse::<u64>().unwrap() > 0, "{row:?}");
     }
-    let modes: Vec<&str> = rows.iter().map(|r| r[3].as_str()).collect();
-    assert_eq!(
-        modes.iter().filter(|m| **m == "walk:4").count(),
-        8,
-        "{modes:?}"
-    );
+    assert!(rows.iter().all(|r| r[3] == "every"), "{stdout}");
     let depths: Vec<&str> = rows.iter().map(|r| r[2].as_str()).collect();
     assert_eq!(
         depths.iter().filter(|d| **d == "quad").count(),
-        8,
+        4,
         "{depths:?}"
     );
+    let (ok, stdout, stderr) = ihos(&[
+        "bench",
+        "--builtin",
+        "tangle",
+        "--sizes",
+        "16x16",
+        "--reps",
+        "1",
+        "--visibility",
+        "every,walk:2",
+    ]);
+    assert!(ok, "{stderr}");
+    let modes: Vec<String> = stdout
+        .lines()
+        .skip(2)
+        .map(|l| cells(l)[3].clone())
+        .collect();
+    assert_eq!(modes, ["every", "walk:2", "every", "walk:2"], "{stdout}");
 }

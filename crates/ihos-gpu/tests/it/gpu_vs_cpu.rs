@@ -202,8 +202,9 @@ fn worst_shading(gpu: &Frame, camera: &Camera) -> u8 {
 /// 0.1°; against the exact renderer both meet the accuracy bounds (the depth median 1e-8 on
 /// the CPU, 1e-6 on the GPU's f32; for the distant camera 1e-5, f32's resolution of a
 /// distance 100 diameters long); and the GPU shades every hit as `ihos_core::shade` shades
-/// its normal, within one 8-bit level (the palette and the shading constants are shared).
-/// One session per backend and scene: phase 1 once for every camera and depth mode.
+/// its normal, within one 8-bit level (the palette and the shading constants are shared) —
+/// refining every fragment the depth test passes and by the walk (`Visibility`). One session
+/// per backend and scene: phase 1 once for every camera and depth mode.
 #[test]
 fn frames_match_the_cpu_and_the_exact_renderer() {
     let Some(ctx) = crate::gpu_context() else {
@@ -225,10 +226,11 @@ fn frames_match_the_cpu_and_the_exact_renderer() {
         let references = frames(ExactBackend, &data, iso, &exact_views);
         let cpu_frames = frames(CpuBackend, &data, iso, &views);
         // Both ways of choosing the fragments to refine: every one the depth test passes,
-        // and the CPU's walk.
-        for visibility in [Visibility::Every, Visibility::Walk { rounds: 4 }] {
+        // and the CPU's walk — the framing camera in both depth modes and the orthographic one
+        // with quad depth (the walk's passes cost lavapipe several times the single pass).
+        for (visibility, seen) in [(Visibility::Every, 6), (Visibility::Walk { rounds: 4 }, 3)] {
             gpu_backend.set_visibility(visibility);
-            let gpu_frames = frames(&mut gpu_backend, &data, iso, &views);
+            let gpu_frames = frames(&mut gpu_backend, &data, iso, &views[..seen]);
             let name = format!("{name} ({visibility})");
             for (k, ((gpu, cpu), (camera, depth))) in
                 gpu_frames.iter().zip(&cpu_frames).zip(&views).enumerate()
