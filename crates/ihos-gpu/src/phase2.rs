@@ -696,26 +696,20 @@ fn frame_pass<'e>(
         wgpu::Color::TRANSPARENT,
         wgpu::Color::TRANSPARENT,
     ];
+    fn load<T>(clear: bool, value: T) -> wgpu::LoadOp<T> {
+        if clear {
+            wgpu::LoadOp::Clear(value)
+        } else {
+            wgpu::LoadOp::Load
+        }
+    }
     let colors: Vec<_> = targets
         .views
         .iter()
         .zip(clears)
-        .map(|(v, c)| {
-            (
-                v,
-                if clear {
-                    wgpu::LoadOp::Clear(c)
-                } else {
-                    wgpu::LoadOp::Load
-                },
-            )
-        })
+        .map(|(v, c)| (v, load(clear, c)))
         .collect();
-    let depth = if clear {
-        wgpu::LoadOp::Clear(1.0)
-    } else {
-        wgpu::LoadOp::Load
-    };
+    let depth = load(clear, 1.0);
     begin_pass(encoder, "ihos phase 2", &colors, &targets.depth_view, depth)
 }
 

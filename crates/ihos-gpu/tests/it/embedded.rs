@@ -697,17 +697,17 @@ fn two_lights() -> [Light; 2] {
 }
 
 /// The scene renderer's shading of tangle's headless frame (exact depth, framing camera)
-/// with `bases` and `lights`, against the device's: for the unshadowed pass and the pass with
-/// the shadow map of light `lights.0[lights.1]` (directional), the hits whose colour
-/// `render_into` draws more than 1/255 off, and the host's shaded frame. The target has the
-/// surfaces' `colors` and `color_by`.
+/// with `bases` and `lights`, against the device's, for the unshadowed pass and the pass with
+/// the shadow map of light `lights.0[lights.1]` (directional): `render_into` draws all but at
+/// most 1 in 500 hits within 1/255 of it (asserted). Returns the host's shaded frames. The
+/// target has the surfaces' `colors` and `color_by`.
 fn against_the_host(
     r: &mut GpuRenderer,
     ds: &PreparedDataset,
     (data, surfaces): (&ihos_gpu::GpuDataset, &ihos_gpu::GpuSurfaces),
     (bases, lights): (&[Base<'_>], (&[Light], usize)),
     (colors, color_by): (&[[f64; 3]], Option<ColorBy<'_>>),
-) -> Vec<(usize, ihos_core::Frame)> {
+) -> Vec<ihos_core::Frame> {
     let camera = Camera::framing(ds.bounds());
     let (frame, _) = r
         .render(
@@ -754,7 +754,8 @@ fn against_the_host(
                 "shadowed {shadowed}: {differ} of {} hits differ from the host's shading",
                 want.hits()
             );
-            (differ, want)
+            assert!(differ * 500 <= want.hits(), "{differ} pixels differ");
+            want
         })
         .collect()
 }
@@ -794,7 +795,7 @@ fn colour_by_a_field_on_the_device_is_the_scene_renderers() {
         (&bases, (&lights, 0)),
         (&[], Some(by)),
     );
-    for (differ, want) in passes {
+    for want in passes {
         let mut colours: Vec<[u8; 4]> = (0..want.color.len())
             .filter(|&i| want.hit(i))
             .map(|i| want.color[i])
@@ -802,7 +803,6 @@ fn colour_by_a_field_on_the_device_is_the_scene_renderers() {
         colours.sort_unstable();
         colours.dedup();
         assert!(colours.len() > 500, "{} colours", colours.len());
-        assert!(differ * 500 <= want.hits(), "{differ} pixels differ");
     }
 }
 
@@ -858,7 +858,7 @@ fn surfaces_past_the_palette_have_their_own_looks_on_the_device() {
         (&bases, (&lights, 0)),
         (&colors, Some(by)),
     );
-    for (differ, want) in passes {
+    for want in passes {
         let shown: std::collections::BTreeSet<u8> = (0..want.depth.len())
             .filter(|&i| want.hit(i))
             .map(|i| want.surface[i])
@@ -868,7 +868,6 @@ fn surfaces_past_the_palette_have_their_own_looks_on_the_device() {
             [6, 7, 8].iter().all(|k| shown.contains(k)),
             "sheets shown: {shown:?}"
         );
-        assert!(differ * 500 <= want.hits(), "{differ} pixels differ");
     }
 }
 
@@ -891,16 +890,13 @@ fn a_dozen_lights_shade_on_the_device_as_on_the_host() {
         .collect();
     lights.push(Light::Headlight { intensity: 0.2 });
     let bases = [Base::Color([0.8, 0.5, 0.3])];
-    let passes = against_the_host(
+    against_the_host(
         &mut r,
         &ds,
         (&data, &surfaces),
         (&bases, (&lights, 10)),
         (&[[0.8, 0.5, 0.3]], None),
     );
-    for (differ, want) in passes {
-        assert!(differ * 500 <= want.hits(), "{differ} pixels differ");
-    }
 }
 
 /// By the walk (`Visibility::Walk`, the default on a GPU), the device's frames — headless,
@@ -915,16 +911,13 @@ fn the_walks_frames_shade_on_the_device_as_on_the_host() {
     r.set_visibility(ihos_gpu::Visibility::Walk { rounds: 4 });
     let lights = two_lights();
     let bases = [Base::Color([0.3, 0.7, 0.5])];
-    let passes = against_the_host(
+    against_the_host(
         &mut r,
         &ds,
         (&data, &surfaces),
         (&bases, (&lights, 0)),
         (&[[0.3, 0.7, 0.5]], None),
     );
-    for (differ, want) in passes {
-        assert!(differ * 500 <= want.hits(), "{differ} pixels differ");
-    }
 }
 
 /// A render through `RenderSession::render_with` whose phase 2 waits for the device (as the
