@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # The GPU's interactive costs on the benchmark scenes, in one short run on a machine with a
 # GPU (docs/performance.md, "The GPU on a device"): a release build, then `ihos bench` on
-# tangle, dg-flow, large (paper-large) and the PyFR file at 1024² and 2048² in both depth
-# modes, each way phase 2 chooses the fragments it refines (every one the depth test passes,
-# and the CPU's walk) — phase 1, phase 2, an isovalue change and an orbit step, each the
+# tangle, dg-flow, large (paper-large) and the PyFR file (at s_q 1.5 and 0.75) at 1024² and
+# 2048² in both depth modes, each way phase 2 chooses the fragments it refines (every one the
+# depth test passes, and the CPU's walk) — phase 1, phase 2, an isovalue change and an orbit step, each the
 # median of REPS after a warm-up, wall-clock with the device waited on (every frame is read
 # back) — and the work per pixel hit. Prints a Markdown table, dated, with the machine and the adapter.
 #

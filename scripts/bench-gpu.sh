@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # GPU backend against the CPU backend, side by side in one run: phase 1 and phase 2 at 1024²
-# on tangle, dg-flow, large and the PyFR file, the quads each backend drew, its fragments and
-# refinements per pixel hit (the GPU's counted as the CPU counts them, with the mending's, in
-# runs of their own: counting slows the GPU's phase 2) and each backend's accuracy against the
-# exact renderer (`ihos_core::metrics`) — the GPU both ways it chooses the fragments it refines
-# (`--gpu-visibility`): every fragment the depth test passes, and the CPU's walk. Prints a
+# on tangle, dg-flow, large and the PyFR file (at s_q 1.5 and 0.75), the quads each backend
+# drew, its fragments and refinements per pixel hit (the GPU's counted as the CPU counts them,
+# with the mending's, in runs of their own: counting slows the GPU's phase 2) and each
+# backend's accuracy against the exact renderer (`ihos_core::metrics`) — the GPU both ways it
+# chooses the fragments it refines (`--gpu-visibility`): every fragment the depth test passes,
+# and the CPU's walk. Prints a
 # Markdown table, dated, with the machine and the adapter (docs/performance.md, "The GPU
 # backend").
 #

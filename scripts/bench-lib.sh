@@ -30,4 +30,5 @@ GPU_BENCH_SCENES=(
     "dg-flow|--builtin dg-flow"
     "large, paper-large|--builtin large --preset paper-large"
     "PyFR p4, iso 1.02|tests/data/pyfr-tgv-hex-p4.vtu --iso 1.02"
+    "PyFR p4, s_q 0.75|tests/data/pyfr-tgv-hex-p4.vtu --iso 1.02 --sq 0.75"
 )

@@ -161,9 +161,11 @@ fn multiplicity(ratio: f32) -> f32 {
 // MULTIPLE_ROOT_STEPS steps lengthened
 // by the multiplicity their ratio shows; converged when |f - iso| <= tol and the next step is
 // at most CONVERGED_STEP, or f - iso changes sign across ±CONVERGED_STEP along the ray (the
-// normal then from the gradients at the bracket's ends), or — f32 only — |f - iso| is within
-// the cell's rounding `noise` where the next step is long (noise over noise: nothing finer can
-// be told; the CPU's f64 rounding is below every tolerance).
+// normal then from the gradients at the bracket's ends). f32 only (the CPU's f64 rounding is
+// below every tolerance): where |f - iso| is within the cell's rounding `noise` but the next
+// step is long (a flat gradient, or a grazing ray from a quad point near the surface), the step
+// cannot be told from noise, and the sign change is sought across twice that step instead (at
+// most EXIT_MARGIN), the hit where the chord through the bracket's ends crosses the isovalue.
 fn refine_along(base: u32, noise: f32, p0: vec3<f32>, d: vec3<f32>, iso: f32) -> Refined {
     var out: Refined;
     out.ok = false;
@@ -202,6 +204,8 @@ fn refine_along(base: u32, noise: f32, p0: vec3<f32>, d: vec3<f32>, iso: f32) ->
     }
     var vg = poly_value_grad(base, p0 + s * d);
     var k = 0u;
+    // The bracket's half-width where the test below cannot be told from f32's rounding.
+    var wide = 0.0;
     loop {
         out.s = s;
         out.grad = vg.yzw;
@@ -221,10 +225,10 @@ fn refine_along(base: u32, noise: f32, p0: vec3<f32>, d: vec3<f32>, iso: f32) ->
             out.ok = true;
             return out;
         }
-        // As close as f32 can tell, where the step is noise: converged.
+        // As close as f32 can tell, but the step is long: a bracket of its length either side.
         if abs(vg.x - iso) <= noise {
-            out.ok = true;
-            return out;
+            wide = min(2.0 * abs(step), EXIT_MARGIN / len);
+            break;
         }
         if k == MULTIPLE_ROOT_STEPS || !(ratio >= MULTIPLE_ROOT_RATIO_MIN && ratio < MULTIPLE_ROOT_RATIO_MAX) {
             break;
@@ -234,11 +238,14 @@ fn refine_along(base: u32, noise: f32, p0: vec3<f32>, d: vec3<f32>, iso: f32) ->
         k++;
         vg = poly_value_grad(base, p0 + s * d);
     }
-    let h = CONVERGED_STEP / len;
+    let h = max(CONVERGED_STEP / len, wide);
     let a = poly_value_grad(base, p0 + (s - h) * d);
     let b = poly_value_grad(base, p0 + (s + h) * d);
     out.ok = (a.x - iso) * (b.x - iso) < 0.0;
     out.grad = a.yzw + b.yzw;
+    if out.ok && wide > CONVERGED_STEP / len {
+        out.s = s - h + 2.0 * h * (a.x - iso) / ((a.x - iso) - (b.x - iso));
+    }
     return out;
 }
 

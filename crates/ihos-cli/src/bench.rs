@@ -29,6 +29,9 @@ pub struct BenchArgs {
     /// A parameter preset: paper (the default), paper-large, fast.
     #[arg(long, default_value = "paper")]
     preset: String,
+    /// Quad half-size in seed spacings (s_q), over the preset's.
+    #[arg(long)]
+    sq: Option<f64>,
     /// Frame sizes, WIDTHxHEIGHT, comma-separated.
     #[arg(long, default_value = "1024x1024,2048x2048")]
     sizes: String,
@@ -75,12 +78,16 @@ pub fn run(args: BenchArgs) -> Result<(), String> {
         .split(',')
         .map(crate::render::parse_size)
         .collect::<Result<Vec<_>, _>>()?;
-    let params = Params::preset(&args.preset).ok_or_else(|| {
+    let mut params = Params::preset(&args.preset).ok_or_else(|| {
         format!(
             "--preset {}: expected paper, paper-large or fast",
             args.preset
         )
     })?;
+    if let Some(s_q) = args.sq {
+        params.s_q = s_q;
+        params.validate().map_err(|e| format!("--sq: {e}"))?;
+    }
     let modes = args
         .visibility
         .split(',')

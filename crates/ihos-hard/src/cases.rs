@@ -672,9 +672,9 @@ fn geometry_cases() -> Vec<HardCase> {
     ];
     // Measured at the suite's 64²: the exact renderer (and the certified method) 6.0e-6 (f64's
     // cube root of its rounding); iHOS on the CPU 6.9e-12 (its multiple-root steps); on the
-    // GPU 2.3e-3 of the diameter, with 0.54% false hits and 0.54% holes (64% holes before
-    // phase 2 took a point within the cell's f32 rounding of the isovalue as converged:
-    // adaptive coverage seeds inside that zone).
+    // GPU 2.3e-3 of the diameter, with 0.54% false hits and no holes (64% holes before
+    // phase 2 bracketed a point within the cell's f32 rounding of the isovalue by twice its
+    // step: adaptive coverage seeds inside that zone).
     if let Some(flat) = out.last_mut() {
         flat.bounds = Bounds {
             false_hits: 0.01,
@@ -695,7 +695,8 @@ fn geometry_cases() -> Vec<HardCase> {
              the diameter away, where the GPU's steps stop: a surface defined only to u^(1/3). \
              Adaptive coverage (no box around the plane is ever proven monotone) seeds within \
              that zone, where f32's steps have no signal: phase 2 takes a point within the \
-             cell's f32 rounding of the isovalue as converged (64% holes before, under 1% now). \
+             cell's f32 rounding of the isovalue where a sign change across twice its step \
+             proves the crossing (64% holes before, none now). \
              ihos render warns (flat gradient) and names --backend cpu",
         );
     }

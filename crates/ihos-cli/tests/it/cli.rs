@@ -1107,7 +1107,8 @@ fn curved_cells_are_read_probed_and_drawn_on_both_backends() {
 /// lavapipe at 32², one repetition, over this build's binary, refining every fragment (the
 /// walk costs lavapipe several times more: it is measured on one scene, below): the adapter
 /// named, a row of the table's columns for every scene and depth test, positive times and
-/// quads. And `ihos bench` with both ways on tangle at 16²: a row for each and depth test.
+/// quads. And `ihos bench` with both ways on tangle at 16²: a row for each and depth test; a
+/// quad size that cannot run refused in one line.
 #[test]
 fn the_device_benchmark_writes_a_row_per_scene_size_and_depth() {
     let Some(ctx) = crate::gpu_context() else {
@@ -1138,7 +1139,9 @@ fn the_device_benchmark_writes_a_row_per_scene_size_and_depth() {
     let header = cells(lines[2]);
     assert_eq!(header[0], "data");
     let rows: Vec<Vec<String>> = lines[4..].iter().map(|l| cells(l)).collect();
-    assert_eq!(rows.len(), 4 * 2, "{stdout}");
+    assert_eq!(rows.len(), 5 * 2, "{stdout}");
+    // The fifth scene is the fourth's file with smaller quads (`ihos bench --sq`).
+    assert_eq!(rows[8][0], "PyFR p4, s_q 0.75", "{stdout}");
     let secs = |c: &str| c.strip_suffix(" s").unwrap().parse::<f64>().unwrap();
     for row in &rows {
         assert_eq!(row.len(), header.len(), "{row:?}");
@@ -1153,7 +1156,7 @@ fn the_device_benchmark_writes_a_row_per_scene_size_and_depth() {
     let depths: Vec<&str> = rows.iter().map(|r| r[2].as_str()).collect();
     assert_eq!(
         depths.iter().filter(|d| **d == "quad").count(),
-        4,
+        5,
         "{depths:?}"
     );
     let (ok, stdout, stderr) = ihos(&[
@@ -1174,4 +1177,6 @@ fn the_device_benchmark_writes_a_row_per_scene_size_and_depth() {
         .map(|l| cells(l)[3].clone())
         .collect();
     assert_eq!(modes, ["every", "walk:2", "every", "walk:2"], "{stdout}");
+    let (ok, _, stderr) = ihos(&["bench", "--builtin", "tangle", "--sq", "0"]);
+    assert!(!ok && stderr.contains("--sq: s_q = 0"), "{stderr}");
 }

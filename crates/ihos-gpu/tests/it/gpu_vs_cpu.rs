@@ -270,6 +270,69 @@ fn frames_match_the_cpu_and_the_exact_renderer() {
     }
 }
 
+/// The size of [`the_gpu_errs_no_more_than_the_cpu`]'s frames: large enough that `dg-flow`'s
+/// grazing rays number in the thousands.
+const ERRS_SIZE: u32 = 384;
+
+/// The pixels each of the GPU's error counts may exceed the CPU's by in
+/// [`the_gpu_errs_no_more_than_the_cpu`].
+const ERRS_SLACK: f64 = 2.0;
+
+/// Against the exact renderer, the GPU's frames of `dg-flow` (at its mid-range isovalue, as
+/// `ihos render` draws it) have as few holes, false hits and wrong-sheet pixels as the CPU's,
+/// to [`ERRS_SLACK`] pixels each (f32 cannot always tell whether a ray that grazes the surface
+/// meets it), in both depth modes (refining every fragment the depth test passes: the walk
+/// refines by the same function, and `frames_match_the_cpu_and_the_exact_renderer` checks
+/// its frames against the CPU's). Where the field
+/// lies within its f32 rounding of the isovalue but the Newton step is long (a grazing ray,
+/// the quad's point near the surface but not on the ray's crossing), the refinement takes the
+/// point only where a bracket of twice that step proves a crossing: taken as converged, as
+/// before, such points put 2.3 times the CPU's wrong-sheet pixels into this frame (14 against 6).
+#[test]
+fn the_gpu_errs_no_more_than_the_cpu() {
+    let Some(ctx) = crate::gpu_context() else {
+        return;
+    };
+    let mut gpu = GpuRenderer::new(ctx);
+    let data = Arc::new(PreparedDataset::new(
+        ihos_mesh::builtin::builtin("dg-flow").expect("a built-in"),
+    ));
+    let [f0, f1] = data.dataset().field_range;
+    let iso = 0.5 * (f0 + f1);
+    let camera = Camera::framing(data.bounds());
+    let reference = ihos_testkit::frame(
+        ExactBackend,
+        &data,
+        iso,
+        &camera,
+        ERRS_SIZE,
+        DepthMode::Exact,
+    );
+    let errs = |f: &Frame| metrics::compare(f, &reference, data.diameter()).unwrap();
+    for depth in [DepthMode::Quad, DepthMode::Exact] {
+        let c = errs(&ihos_testkit::frame(
+            CpuBackend, &data, iso, &camera, ERRS_SIZE, depth,
+        ));
+        let g = errs(&ihos_testkit::frame(
+            &mut gpu, &data, iso, &camera, ERRS_SIZE, depth,
+        ));
+        println!("dg-flow {depth:?}: GPU {g}; CPU {c}");
+        let pixels = |x: f64| x * g.covered as f64;
+        for (what, on_gpu, on_cpu) in [
+            ("holes", g.holes, c.holes),
+            ("false hits", g.false_hits, c.false_hits),
+            ("wrong sheet", g.wrong_sheet, c.wrong_sheet),
+        ] {
+            assert!(
+                pixels(on_gpu) <= pixels(on_cpu) + ERRS_SLACK,
+                "dg-flow {depth:?}: {what} on the GPU {}, on the CPU {}",
+                pixels(on_gpu),
+                pixels(on_cpu)
+            );
+        }
+    }
+}
+
 /// FTLE on the GPU: the quads its phase 1 keeps have the CPU's total area (the scales are the
 /// core's, the samples the GPU's own: within 1%), and its frames at quads a third of the seed
 /// spacing have fewer pixels wrong — holes or the wrong sheet shown, where quads too small
