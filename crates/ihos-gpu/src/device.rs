@@ -21,6 +21,9 @@ const FRAME_BYTES_PER_PIXEL: [u32; 3] = [4, 16, 16];
 #[derive(Clone)]
 pub(crate) struct FrameTargets {
     size: (u32, u32),
+    /// Which of the core's targets these are (`GpuCore::frame`'s index): the walk's state
+    /// for them is made beside them, on the walk's first frame ([`GpuCore::walk_targets`]).
+    slot: usize,
     textures: [wgpu::Texture; 3],
     /// Views of the colour targets, in location order.
     pub views: [wgpu::TextureView; 3],
@@ -31,8 +34,6 @@ pub(crate) struct FrameTargets {
     staging: Option<[(wgpu::Buffer, u32); 3]>,
     /// The composition of this frame into a caller's targets (`compose.wgsl`).
     pub compose: ComposeGroup,
-    /// Phase 2's visibility passes' targets and state for this frame.
-    pub vis: VisTargets,
 }
 
 /// What phase 2's visibility passes (`visibility.wgsl`) keep per pixel of a frame: the front
@@ -40,6 +41,7 @@ pub(crate) struct FrameTargets {
 /// bind them.
 #[derive(Clone)]
 pub(crate) struct VisTargets {
+    size: (u32, u32),
     /// The nearest fragment's quad depth and half-diagonal ([`VIS_FRONT`]).
     pub front: wgpu::TextureView,
     /// The fragment each pixel refines in a round ([`VIS_CHOSEN`]).
@@ -156,6 +158,9 @@ pub(crate) struct GpuCore {
     /// The headless frame's targets, a shadow map's and translucency's front layer's (these
     /// two never read back).
     frame: [Option<FrameTargets>; 3],
+    /// The walk's targets and state for each of `frame`'s, made by the walk's first frame of
+    /// that size: refining every fragment needs none.
+    walk: [Option<VisTargets>; 3],
     /// The composition's group 1, made by the first composition.
     extras: Option<Extras>,
     /// Translucency's per-pixel state, made by the first translucent composition.
@@ -291,6 +296,7 @@ impl GpuCore {
             pipelines: PipelineCache::new(),
             binding_limit,
             frame: [None, None, None],
+            walk: [None, None, None],
             extras: None,
             layered: None,
             compose_looks,
@@ -567,9 +573,7 @@ impl GpuCore {
         let ctx = &self.ctx;
         let layout = &self.layouts.compose;
         let looks = &self.compose_looks;
-        let per_pixel = if readable { 76 } else { 40 } + 20 + VIS_STATE_BYTES;
-        let rounds = &self.rounds;
-        let layouts = &self.layouts;
+        let per_pixel = if readable { 76 } else { 40 };
         let made = ctx.allocating(
             &format!("a {width}x{height} frame"),
             u64::from(width) * u64::from(height) * per_pixel,
@@ -588,8 +592,8 @@ impl GpuCore {
                     .map(|t| t.create_view(&Default::default()));
                 FrameTargets {
                     size,
+                    slot,
                     compose: compose_group(ctx, layout, &views, looks),
-                    vis: vis_targets(ctx, layouts, size, rounds),
                     views,
                     depth_view: depth.create_view(&Default::default()),
                     textures,
@@ -598,6 +602,28 @@ impl GpuCore {
             },
         )?;
         self.frame[slot] = Some(made.clone());
+        Ok(made)
+    }
+
+    /// The walk's targets and state for `targets` (the front and choice targets, their depth
+    /// buffer, [`VIS_STATE_BYTES`] of state and 4 of `vis_last` per pixel), made on the walk's first
+    /// frame of their size and reused after.
+    ///
+    /// # Errors
+    /// [`GpuError::OutOfMemory`] when the device cannot allocate them.
+    pub(crate) fn walk_targets(&mut self, targets: &FrameTargets) -> Result<VisTargets, GpuError> {
+        let (slot, size) = (targets.slot, targets.size);
+        if let Some(v) = self.walk[slot].as_ref().filter(|v| v.size == size) {
+            return Ok(v.clone());
+        }
+        self.walk[slot] = None; // release the old size first
+        let (width, height) = size;
+        let made = self.ctx.allocating(
+            &format!("the walk's state for a {width}x{height} frame"),
+            u64::from(width) * u64::from(height) * (20 + VIS_STATE_BYTES),
+            || vis_targets(&self.ctx, &self.layouts, size, &self.rounds),
+        )?;
+        self.walk[slot] = Some(made.clone());
         Ok(made)
     }
 }
@@ -653,6 +679,7 @@ fn vis_targets(
         })
     };
     VisTargets {
+        size,
         choose: group("ihos visibility (choice)", &layouts.choose, 3, &front),
         refine: group("ihos visibility (refinement)", &layouts.refine, 4, &chosen),
         front,

@@ -773,7 +773,7 @@ fn resolve(
         colored,
         counted,
     };
-    let vis = &targets.vis;
+    let vis = &core.walk_targets(targets)?;
     let stride = core.round_stride;
     {
         let mut pass = begin_pass(

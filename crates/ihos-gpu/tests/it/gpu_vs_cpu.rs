@@ -401,6 +401,50 @@ fn frame_with<B: Backend>(
     ihos_testkit::frame_with(backend, data, iso, camera, SIZE, DepthMode::Quad, params).0
 }
 
+/// The walk's targets and state (132 bytes a pixel) are made by the walk's first frame, not
+/// with the frame's targets (76 bytes a pixel): on a device that holds 100 bytes a pixel of a
+/// 512² frame in one allocation, every fragment refined draws the frame, and the walk fails in
+/// one line naming its state.
+#[test]
+fn only_the_walk_makes_the_walks_state() {
+    let Some(ctx) = crate::gpu_context() else {
+        return;
+    };
+    let size = 512;
+    ctx.limit_allocations(100 * u64::from(size * size));
+    let mut gpu = GpuRenderer::new(ctx);
+    let data = Arc::new(PreparedDataset::new(
+        ihos_mesh::builtin::builtin("tangle").expect("a built-in"),
+    ));
+    let isos = Isovalues::new(vec![0.0]).unwrap();
+    let camera = Camera::framing(data.bounds());
+    let mut session = RenderSession::new(&mut gpu, Arc::clone(&data)).unwrap();
+    let mut render = |visibility| {
+        session.backend_mut().set_visibility(visibility);
+        let (w, h) = (size, size);
+        session
+            .render(
+                &isos,
+                &Params::default(),
+                &camera,
+                (w, h),
+                DepthMode::Quad,
+                &NoProgress,
+            )
+            .map(|(frame, _)| frame)
+    };
+    let every = render(Visibility::Every).unwrap_or_else(|e| panic!("{e}"));
+    assert!(every.depth.iter().any(|d| d.is_finite()));
+    let walk = render(Visibility::Walk { rounds: 4 })
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        walk.contains("the walk's state for a 512x512 frame") && !walk.contains('\n'),
+        "{walk}"
+    );
+}
+
 /// The GPU's work on a frame counted as the CPU counts its own (`ihos_cpu::phase2::Stats`):
 /// its fragments — quads trimmed to their cells as the CPU trims them — are the CPU's within
 /// 3% (refining every fragment the depth test passes, its fragments are those it refines); by
