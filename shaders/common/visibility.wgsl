@@ -49,6 +49,31 @@ struct Tried {
     hit_sheet: u32,
 }
 
+// A hit kept after the central one's, as `same_sheet` reads it.
+struct Kept {
+    cell: u32,
+    // The hit's sheet (Hit.sheet) and distance.
+    sheet: u32,
+    t_hit: f32,
+}
+
+// A failure whose like fail too, as `fails_like` reads it.
+struct Failure {
+    t_quad: f32,
+    offset: f32,
+    reach: f32,
+    cell: u32,
+    sheet: u32,
+}
+
+fn kept(f: Tried) -> Kept {
+    return Kept(f.cell, f.hit_sheet, f.t_hit);
+}
+
+fn failure(f: Tried) -> Failure {
+    return Failure(f.t_quad, f.offset, f.reach, f.cell, f.sheet);
+}
+
 // VisState.flags: the pixel is decided; the central fragment hit; it failed so that its like
 // fail too; a later hit is kept in `best`; a later such failure in `failed`.
 const VIS_DONE: u32 = 1u;
@@ -64,12 +89,11 @@ struct VisState {
     // The last fragment the walk refined: its order key and id (0, 0: the walk's start).
     cursor: f32,
     cursor_id: u32,
-    pad: u32,
     central: Tried,
     // With exact depth, the nearest hit after the central one's.
-    best: Tried,
+    best: Kept,
     // The last fragment that failed so that its like fail too.
-    failed: Tried,
+    failed: Failure,
 }
 
 @group(2) @binding(1) var<uniform> vis_round: Round;
@@ -98,14 +122,14 @@ fn tried(in: VertexOut, fr: Fragment) -> Tried {
     return Tried(fr.t_quad, fr.offset, in.reach, in.id, cells[pair.cell].id, pair.surface * 2u + u32(fr.along), -1.0, 0u);
 }
 
-// The CPU's `Phase2::same_sheet`: f is of the sheet of `g`'s hit — a quad of its cell and
+// The CPU's `Phase2::same_sheet`: f is of the sheet of hit `g` — a quad of its cell and
 // surface, met from the same side, within its reach of the hit.
-fn same_sheet(f: Tried, g: Tried) -> bool {
-    return f.cell == g.cell && f.sheet == g.hit_sheet && abs(f.t_quad - g.t_hit) <= f.reach;
+fn same_sheet(f: Tried, g: Kept) -> bool {
+    return f.cell == g.cell && f.sheet == g.sheet && abs(f.t_quad - g.t_hit) <= f.reach;
 }
 
 // The CPU's `Phase2::fails_like`: f is like g, which failed so that its like fail too.
-fn fails_like(f: Tried, g: Tried) -> bool {
+fn fails_like(f: Tried, g: Failure) -> bool {
     return f.cell == g.cell && f.sheet == g.sheet && f.offset >= g.offset
         && abs(f.t_quad - g.t_quad) <= 0.5 * max(f.reach, g.reach);
 }
@@ -149,14 +173,14 @@ fn wanted(f: Tried, s: VisState, last: f32) -> bool {
         return before(f, s.central) && key <= last;
     }
     if vis_round.exact == 1u {
-        if (central_hit && same_sheet(f, s.central)) || ((s.flags & VIS_BEST) != 0u && same_sheet(f, s.best)) {
+        if (central_hit && same_sheet(f, kept(s.central))) || ((s.flags & VIS_BEST) != 0u && same_sheet(f, s.best)) {
             return false;
         }
         if f.t_quad - f.reach > nearest_kept(s) {
             return false;
         }
     }
-    return !((s.flags & VIS_CENTRAL_SHARED) != 0u && fails_like(f, s.central))
+    return !((s.flags & VIS_CENTRAL_SHARED) != 0u && fails_like(f, failure(s.central)))
         && !((s.flags & VIS_FAILED) != 0u && fails_like(f, s.failed));
 }
 
@@ -204,7 +228,7 @@ fn visibility_choose(in: VertexOut) -> Chosen {
     // Round 1 finds `vis_last` while it chooses the front fragment of those in front.
     var last = 2.0;
     if vis_round.index == 1u {
-        if vis_round.exact == 0u && (s.flags & VIS_CENTRAL_HIT) != 0u && before(f, s.central) && !same_sheet(f, s.central) {
+        if vis_round.exact == 0u && (s.flags & VIS_CENTRAL_HIT) != 0u && before(f, s.central) && !same_sheet(f, kept(s.central)) {
             atomicMax(&vis_last[px], bitcast<u32>(order_key(f.t_quad)));
         }
     } else {
@@ -263,10 +287,10 @@ fn visible(in: VertexOut) -> Hit {
             s.flags |= VIS_DONE;
         } else if h.ok == 1u && h.t < nearest_kept(s) {
             s.flags |= VIS_BEST;
-            s.best = f;
+            s.best = kept(f);
         } else if h.ok == 0u && h.like_fail == 1u {
             s.flags |= VIS_FAILED;
-            s.failed = f;
+            s.failed = failure(f);
         }
     }
     vis_state[px] = s;

@@ -236,7 +236,7 @@ pub(crate) const VIS_ALL: u32 = u32::MAX;
 pub(crate) const VIS_MAX_ROUNDS: u32 = 8;
 
 /// Bytes of one pixel's `VisState` (`visibility.wgsl`; pinned by the mirror test).
-pub(crate) const VIS_STATE_BYTES: u64 = 112;
+pub(crate) const VIS_STATE_BYTES: u64 = 76;
 
 /// The rounds' indices in their uniform entries' order ([`round_entries`]).
 fn round_indices() -> impl Iterator<Item = u32> {

@@ -401,8 +401,8 @@ fn frame_with<B: Backend>(
     ihos_testkit::frame_with(backend, data, iso, camera, SIZE, DepthMode::Quad, params).0
 }
 
-/// The walk's targets and state (132 bytes a pixel) are made by the walk's first frame, not
-/// with the frame's targets (76 bytes a pixel): on a device that holds 100 bytes a pixel of a
+/// The walk's targets and state (96 bytes a pixel) are made by the walk's first frame, not
+/// with the frame's targets (76 bytes a pixel): on a device that holds 86 bytes a pixel of a
 /// 512² frame in one allocation, every fragment refined draws the frame, and the walk fails in
 /// one line naming its state.
 #[test]
@@ -411,7 +411,7 @@ fn only_the_walk_makes_the_walks_state() {
         return;
     };
     let size = 512;
-    ctx.limit_allocations(100 * u64::from(size * size));
+    ctx.limit_allocations(86 * u64::from(size * size));
     let mut gpu = GpuRenderer::new(ctx);
     let data = Arc::new(PreparedDataset::new(
         ihos_mesh::builtin::builtin("tangle").expect("a built-in"),
