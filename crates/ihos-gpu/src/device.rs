@@ -567,7 +567,10 @@ impl GpuCore {
         if let Some(f) = self.frame[slot].as_ref().filter(|f| f.size == size) {
             return Ok(f.clone());
         }
-        self.frame[slot] = None; // release the old size first
+        // Release the old size first, and the walk's state for it (made again by the walk's
+        // next frame).
+        self.frame[slot] = None;
+        self.walk[slot] = None;
         let (width, height) = size;
         let readable = slot == 0;
         let ctx = &self.ctx;
@@ -606,8 +609,8 @@ impl GpuCore {
     }
 
     /// The walk's targets and state for `targets` (the front and choice targets, their depth
-    /// buffer, [`VIS_STATE_BYTES`] of state and 4 of `vis_last` per pixel), made on the walk's first
-    /// frame of their size and reused after.
+    /// buffer, [`VIS_STATE_BYTES`] of state and 4 of `vis_last` per pixel), made on the
+    /// walk's first frame of their size and reused after (released with `targets`' size).
     ///
     /// # Errors
     /// [`GpuError::OutOfMemory`] when the device cannot allocate them.
