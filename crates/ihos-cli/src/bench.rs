@@ -91,7 +91,7 @@ pub fn run(args: BenchArgs) -> Result<(), String> {
     let modes = args
         .visibility
         .split(',')
-        .map(crate::render::parse_visibility)
+        .map(str::parse::<GpuVisibility>)
         .collect::<Result<Vec<_>, _>>()?;
     let ds = crate::input::load_with_spinner(&args.input.clone().or_builtin("dg-flow"))?;
     let name = args.name.clone().unwrap_or_else(|| ds.source.clone());

@@ -131,13 +131,8 @@ pub struct RenderArgs {
     /// depth test passes, one pass), walk or walk:ROUNDS (the CPU's order, each pixel's
     /// fragments refined only until it is decided, in rounds of passes). The default: every
     /// on a software adapter, walk on a GPU.
-    #[arg(long, value_parser = parse_visibility)]
+    #[arg(long)]
     gpu_visibility: Option<GpuVisibility>,
-}
-
-/// `every`, `walk` or `walk:ROUNDS` as a GPU visibility mode (its `FromStr`).
-pub(crate) fn parse_visibility(s: &str) -> Result<GpuVisibility, String> {
-    s.parse()
 }
 
 pub(crate) fn parse_size(s: &str) -> Result<(u32, u32), String> {

@@ -4,7 +4,7 @@
 
 use crate::layout::{
     ComposeData, GpuMark, LayeringData, Layouts, RoundData, ShadowsData, SurfaceLookData,
-    VIS_STATE_BYTES, ViewData, bind_group, round_entries,
+    VIS_MAX_ROUNDS, VIS_STATE_BYTES, ViewData, bind_group, round_entries,
 };
 use crate::pipelines::{
     Composition, FRAME_DEPTH, FRAME_FORMATS, Pipeline, PipelineCache, PipelineKey, VIS_CHOSEN,
@@ -41,7 +41,6 @@ pub(crate) struct FrameTargets {
 /// bind them.
 #[derive(Clone)]
 pub(crate) struct VisTargets {
-    size: (u32, u32),
     /// The nearest fragment's quad depth and half-diagonal ([`VIS_FRONT`]).
     pub front: wgpu::TextureView,
     /// The fragment each pixel refines in a round ([`VIS_CHOSEN`]).
@@ -158,8 +157,8 @@ pub(crate) struct GpuCore {
     /// The headless frame's targets, a shadow map's and translucency's front layer's (these
     /// two never read back).
     frame: [Option<FrameTargets>; 3],
-    /// The walk's targets and state for each of `frame`'s, made by the walk's first frame of
-    /// that size: refining every fragment needs none.
+    /// The walk's targets and state for each of `frame`'s, of its size: made by the walk's
+    /// first frame there, released with it (refining every fragment needs none).
     walk: [Option<VisTargets>; 3],
     /// The composition's group 1, made by the first composition.
     extras: Option<Extras>,
@@ -215,14 +214,17 @@ impl std::str::FromStr for Visibility {
     type Err = String;
 
     fn from_str(s: &str) -> Result<Self, String> {
-        let bad = || format!("{s}: expected every, walk or walk:ROUNDS (ROUNDS 1 to 8)");
+        let bad =
+            || format!("{s}: expected every, walk or walk:ROUNDS (ROUNDS 1 to {VIS_MAX_ROUNDS})");
         match s.split_once(':') {
             None if s == "every" => Ok(Visibility::Every),
             None if s == "walk" => Ok(Visibility::Walk {
                 rounds: Self::ROUNDS,
             }),
             Some(("walk", n)) => match n.parse::<u32>() {
-                Ok(rounds @ 1..=8) => Ok(Visibility::Walk { rounds }),
+                Ok(rounds) if (1..=VIS_MAX_ROUNDS).contains(&rounds) => {
+                    Ok(Visibility::Walk { rounds })
+                }
                 _ => Err(bad()),
             },
             _ => Err(bad()),
@@ -616,10 +618,9 @@ impl GpuCore {
     /// [`GpuError::OutOfMemory`] when the device cannot allocate them.
     pub(crate) fn walk_targets(&mut self, targets: &FrameTargets) -> Result<VisTargets, GpuError> {
         let (slot, size) = (targets.slot, targets.size);
-        if let Some(v) = self.walk[slot].as_ref().filter(|v| v.size == size) {
+        if let Some(v) = &self.walk[slot] {
             return Ok(v.clone());
         }
-        self.walk[slot] = None; // release the old size first
         let (width, height) = size;
         let made = self.ctx.allocating(
             &format!("the walk's state for a {width}x{height} frame"),
@@ -682,7 +683,6 @@ fn vis_targets(
         })
     };
     VisTargets {
-        size,
         choose: group("ihos visibility (choice)", &layouts.choose, 3, &front),
         refine: group("ihos visibility (refinement)", &layouts.refine, 4, &chosen),
         front,

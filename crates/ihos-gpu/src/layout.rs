@@ -297,7 +297,7 @@ pub(crate) struct Layouts {
     pub choose: wgpu::BindGroupLayout,
     /// The choices' pipeline layout: phase 2's and group 2.
     pub render_choose: wgpu::PipelineLayout,
-    /// Group 2 of the headless frame's refinements (`phase2_fragment_quad`, `_exact`): the
+    /// Group 2 of the walk's refinements (`visibility_refine_quad`, `_exact`): the
     /// round, the pixels' state, the choice target.
     pub refine: wgpu::BindGroupLayout,
     /// The headless refinements' pipeline layout: phase 2's and group 2.
